@@ -31,7 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["CableChain", "discretize", "GAUSS_POINTS"]
+__all__ = ["CableChain", "discretize", "GAUSS_POINTS", "section_exponent", "polynomial_top_state",
+           "squarings_for"]
 
 GAUSS_POINTS = np.array([0.5 - np.sqrt(3.0) / 6.0, 0.5 + np.sqrt(3.0) / 6.0])  # on [0, 1]
 _SMALL = 1e-2  # |delta^2| below which sinh(delta)/delta and its derivative use their series
@@ -237,9 +238,7 @@ class CableChain:
         dy = dp = np.zeros_like(x) if derivative else None
         log_scale = np.zeros(x.shape)
         for i in range(self.segments):
-            alpha = self.alpha2[i] * x2 + self.alpha1[i] * x + self.alpha0[i]
-            gamma = self.gamma2[i] * x2 + self.gamma1[i] * x
-            beta = self.beta[i]
+            alpha, beta, gamma = section_exponent(self, i, x, x2)
             D = alpha * alpha + beta * gamma
             C, S, S2, log_section = _cosh_sinhc(D, derivative)
             e00, e01, e10, e11 = C + S * alpha, S * beta, S * gamma, C - S * alpha
@@ -265,6 +264,77 @@ class CableChain:
                     dy, dp = dy / scale, dp / scale
                 log_scale += np.log(scale)
         return [y, p, dy, dp, log_scale]
+
+
+def section_exponent(chain, i, x, x2):
+    """Entries (alpha, beta, gamma) of section i's traceless exponent at sigma = x.
+
+    Generic: ``x`` (and ``x2 = x * x``) may be numpy complex arrays or
+    :class:`~tethercs.realpair.RealPair` objects, the chain's arrays numpy or CasADi vectors.
+    """
+    alpha = x2 * chain.alpha2[i] + x * chain.alpha1[i] + chain.alpha0[i]
+    gamma = x2 * chain.gamma2[i] + x * chain.gamma1[i]
+    return alpha, chain.beta[i], gamma
+
+
+def polynomial_top_state(chain, x, squarings):
+    """The top state (y, y') for y(0) = 0, y'(0) = 1 by plain arithmetic on any number type.
+
+    cosh(delta) and sinh(delta)/delta come from their series in D = delta^2 after halving delta
+    ``squarings[i]`` times, and the doubling formulas cosh 2d = 2 cosh^2 d - 1,
+    sinhc 2d = sinhc d cosh d bring them back. Without square roots or branches the recurrence
+    is a polynomial in sigma and the chain's coefficients, which is what automatic
+    differentiation (CasADi) needs; on numpy complex arrays it reproduces
+    :meth:`CableChain.top_state`. It is unscaled: the result is the top state times
+    ``exp(-sum(half_trace))``, and the squarings must cover the frequencies used (see
+    :func:`squarings_for`).
+
+    Parameters
+    ----------
+    chain : CableChain or object with the same per-section arrays (numpy or CasADi)
+    x : complex ndarray or RealPair
+        sigma [rad/s].
+    squarings : sequence of int
+        Halvings per section.
+
+    Returns
+    -------
+    y, dy_ds : same type as ``x``
+    """
+    x2 = x * x
+    y, p = x * 0.0, x * 0.0 + 1.0
+    for i, halvings in enumerate(squarings):
+        alpha, beta, gamma = section_exponent(chain, i, x, x2)
+        D = (alpha * alpha + gamma * beta) * 0.25**halvings
+        C, S, _ = _series(D, False)
+        for _ in range(halvings):
+            C, S = C * C * 2.0 - 1.0, S * C
+        Sa = S * alpha
+        y, p = (C + Sa) * y + S * beta * p, S * gamma * y + (C - Sa) * p
+    return y, p
+
+
+def squarings_for(chain, sigma):
+    """Halvings per section that keep |D| <= 1/8 at every ``sigma`` (a margin of 4 over the
+    series' range |D| <= 1/2, for designs that move the roots).
+
+    Parameters
+    ----------
+    chain : CableChain
+    sigma : complex array_like
+        The frequencies [rad/s] the polynomial recurrence will be used at.
+
+    Returns
+    -------
+    list of int, one per section
+    """
+    x = np.atleast_1d(np.asarray(sigma, dtype=complex))[:, None]
+    alpha = (chain.alpha2 * x + chain.alpha1) * x + chain.alpha0
+    gamma = (chain.gamma2 * x + chain.gamma1) * x
+    size = np.abs(alpha * alpha + chain.beta * gamma).max(axis=0)
+    with np.errstate(divide="ignore"):
+        halvings = np.ceil(np.log(np.maximum(size, 1e-300) / 0.125) / np.log(4.0))
+    return [int(k) for k in np.maximum(halvings, 0)]
 
 
 _WIDE = 64  # up to this many points, evaluate all sections at once

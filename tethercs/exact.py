@@ -24,11 +24,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .cable import discretize
+from .cable import discretize, polynomial_top_state
 from .errors import CaseError, RootFindingError
 from .model import PLANES
 
-__all__ = ["characteristic", "CharacteristicFunction", "Convergence"]
+__all__ = ["characteristic", "CharacteristicFunction", "Convergence", "polynomial_characteristic"]
 
 _MAX_SEGMENTS = 4096
 
@@ -218,6 +218,29 @@ def cable_chain(line, segments, order):
     if key not in cache:
         cache[key] = discretize(line, segments, order)
     return cache[key]
+
+
+def polynomial_characteristic(chain, M, C, K, tension_top, s, squarings):
+    """chi(s) by the polynomial recurrence, on any number type (numpy complex or RealPair).
+
+    The same function as :class:`CharacteristicFunction` computes, divided by the positive
+    constant ``exp(sum(chain.half_trace))`` instead of its s-dependent scale; written with ``+``,
+    ``-`` and ``*`` only, so that CasADi expressions for the chain, the body matrices and s give
+    the optimiser this function with exact derivatives.
+
+    Parameters
+    ----------
+    chain : CableChain or object with the same per-section arrays
+    M, C, K : nested sequences (n x n) of numbers or expressions
+    tension_top : number or expression
+    s : complex ndarray or RealPair
+    squarings : sequence of int
+        See :func:`tethercs.cable.squarings_for`.
+    """
+    y, yp = polynomial_top_state(chain, s, squarings)
+    n = len(M)
+    B = [[(s * M[i][j] + C[i][j]) * s + K[i][j] for j in range(n)] for i in range(n)]
+    return y * _det(B) + yp * _det([row[1:] for row in B[1:]]) * tension_top
 
 
 def _det(B):

@@ -1,0 +1,859 @@
+"""Design of fins and attachment point by constrained optimisation on the characteristic roots.
+
+The problem, over the design variables p (fin sizes, the attachment point, any quantity of the
+case), the tracked roots sigma_j = a_j + i b_j of every operating point and plane, and a bound t:
+
+    minimise    t                               (objective "abscissa")
+    subject to  chi_k(sigma_j; theta_k(p)) = 0   real and imaginary parts, for every tracked root
+                a_j <= t
+                statics limits on theta_k(p)    trim angle of attack, cable angles, tensions
+                fin area budget                 linear in p
+                bounds on p
+
+or, for the objective "damping_ratio", maximise z subject to -a_j >= z |sigma_j|.
+
+theta_k(p) is the linear model of operating point k for the design p: the cable chain's section
+coefficients (at a section count fixed from the initial design's certified analysis), the body
+matrices M, C, K, the top tension and the equilibrium quantities. It comes from the numpy analysis
+itself (statics solved, then linearised) through a CasADi callback, so the equilibrium follows the
+design; the callback's Jacobian is formed by central differences of that analysis. chi_k is
+:func:`tethercs.exact.polynomial_characteristic`, the same recurrence the analysis evaluates,
+built here on CasADi expressions with real and imaginary parts carried separately, so its
+derivatives are exact. IPOPT solves the problem with a limited-memory Hessian.
+
+Tracked roots are an active set: after each solve a certified search of every operating point
+and plane (:func:`tethercs.roots.roots`) checks that no untracked root is as far right as the
+tracked ones; any that is gets tracked and the problem is solved again.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .cable import discretize, squarings_for
+from .errors import CaseError, EquilibriumError, TethercsError
+from .exact import polynomial_characteristic
+from .fins import FIN_VARIABLES, FinGeometry, apply_fins
+from .model import PLANES
+from .realpair import RealPair
+
+__all__ = ["Variable", "Constraints", "DesignResult", "DesignError", "DesignProblem",
+           "optimize", "design_system"]
+
+_EQUILIBRIUM_FIELDS = ("angle_of_attack", "angle_top", "angle_anchor", "tension_top",
+                       "tension_anchor")
+# Relative step of the central differences of theta: the equilibrium carries noise of ~1e-11
+# relative (its shooting and integration tolerances), so the best step is ~(1e-11)^(1/3);
+# measured: root gradients agree with differences of the root tracker to 3e-9 at 1e-3, and to
+# only 4e-5 at 1e-4 and 1e-5, where the noise dominates.
+_STEP = 1e-3
+_CHAIN_FIELDS = ("alpha2", "alpha1", "alpha0", "beta", "gamma2", "gamma1", "half_trace")
+
+
+class DesignError(TethercsError):
+    """A design problem that cannot be posed or solved (infeasible, no equilibrium, ...)."""
+
+
+@dataclass(frozen=True)
+class Variable:
+    """A design variable with its bounds (SI).
+
+    Attributes
+    ----------
+    name : str
+        A fin size (``horizontal_fin_area``, ``horizontal_fin_arm``, ``vertical_fin_area``,
+        ``vertical_fin_arm``) or the dotted path of a quantity of the case, e.g.
+        ``"body.attachment.x"`` or ``"body.derivatives.C_nr"`` (a raw derivative).
+    lower, upper : float
+    initial : float, optional
+        Start value; default the case's value (0 for fin sizes), clipped to the bounds.
+    """
+
+    name: str
+    lower: float
+    upper: float
+    initial: float | None = None
+
+
+@dataclass(frozen=True)
+class Constraints:
+    """Limits on the statics at every operating point, and the fin budget (SI, radians).
+
+    Attributes
+    ----------
+    angle_of_attack : (float, float), optional
+        Trim angle-of-attack range [rad].
+    angle_top_min, angle_anchor_min : float, optional
+        Least cable elevation at the body and at the anchor (blow-down limit) [rad].
+    tension_top_max, tension_anchor_max : float, optional
+        Largest cable tension at the body and at the anchor [N].
+    fin_area_max : float, optional
+        Budget for the sum of the fin-area variables [m^2].
+    """
+
+    angle_of_attack: tuple | None = None
+    angle_top_min: float | None = None
+    angle_anchor_min: float | None = None
+    tension_top_max: float | None = None
+    tension_anchor_max: float | None = None
+    fin_area_max: float | None = None
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if value is None:
+                continue
+            values = value if f.name == "angle_of_attack" else (value,)
+            if f.name == "angle_of_attack" and (not isinstance(value, (tuple, list))
+                                                or len(value) != 2):
+                raise CaseError("design.constraints.angle_of_attack", value,
+                                "a pair (lowest, highest) of angles")
+            if not all(_is_number(v) and math.isfinite(v) for v in values):
+                raise CaseError(f"design.constraints.{f.name}", value, "finite numbers")
+        if self.angle_of_attack is not None:
+            lo, hi = self.angle_of_attack
+            if lo >= hi:
+                raise CaseError("design.constraints.angle_of_attack", self.angle_of_attack,
+                                "lowest below highest: the range is empty")
+        for name in ("tension_top_max", "tension_anchor_max"):
+            if getattr(self, name) is not None and getattr(self, name) <= 0:
+                raise CaseError(f"design.constraints.{name}", getattr(self, name),
+                                "a positive tension")
+
+    def statics(self):
+        """(field, sign, limit) triples: sign * (value - limit) <= 0 must hold."""
+        out = []
+        if self.angle_of_attack is not None:
+            out += [("angle_of_attack", -1.0, self.angle_of_attack[0]),
+                    ("angle_of_attack", 1.0, self.angle_of_attack[1])]
+        for name, sign in (("angle_top_min", -1.0), ("angle_anchor_min", -1.0),
+                           ("tension_top_max", 1.0), ("tension_anchor_max", 1.0)):
+            if getattr(self, name) is not None:
+                out.append((name.rsplit("_", 1)[0], sign, getattr(self, name)))
+        return out
+
+
+def _is_number(value):
+    return isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(value, bool)
+
+
+def design_system(sys, variables, values, fins=None):
+    """The system with the design variables set to ``values``.
+
+    Parameters
+    ----------
+    sys : TetheredSystem
+    variables : sequence of Variable
+    values : sequence of float
+    fins : FinGeometry, optional
+        Used when fin sizes are among the variables.
+
+    Returns
+    -------
+    TetheredSystem
+    """
+    paths, sizes = {}, {}
+    for var, value in zip(variables, values):
+        (sizes if var.name in FIN_VARIABLES else paths)[var.name] = float(value)
+    out = sys.replace(paths) if paths else sys
+    return apply_fins(out, fins, **sizes) if sizes else out
+
+
+def _current_value(sys, name):
+    if name in FIN_VARIABLES:
+        return 0.0
+    obj = sys
+    for part in name.split("."):
+        obj = getattr(obj, part, None)
+    return obj
+
+
+def _check_variables(sys, variables):
+    if not variables:
+        raise CaseError("design.variables", variables, "at least one design variable")
+    names = [v.name for v in variables]
+    for i, var in enumerate(variables):
+        where = f"design.variables[{i}]"
+        if names.count(var.name) > 1:
+            raise CaseError(f"{where}.name", var.name, "each variable once")
+        current = _current_value(sys, var.name) if isinstance(var.name, str) else None
+        if not _is_number(current):
+            raise CaseError(f"{where}.name", var.name,
+                            "a fin size (" + ", ".join(FIN_VARIABLES) + ") or the dotted path "
+                            "of a quantity of the case, e.g. 'body.attachment.x'")
+        for bound in ("lower", "upper"):
+            value = getattr(var, bound)
+            if not _is_number(value) or not math.isfinite(value):
+                raise CaseError(f"{where}.{bound}", value, "a finite number (SI)")
+        if not var.lower < var.upper:
+            raise CaseError(f"{where}.upper", var.upper,
+                            f"above the lower bound {var.lower!r}: the bounds are empty")
+        if var.initial is not None and not (_is_number(var.initial)
+                                            and var.lower <= var.initial <= var.upper):
+            raise CaseError(f"{where}.initial", var.initial,
+                            f"a number within [{var.lower!r}, {var.upper!r}]")
+        if var.name not in FIN_VARIABLES:
+            sys.replace(var.name, float(np.clip(current, var.lower, var.upper)))  # validates
+
+
+def _check_points(sys, operating_points):
+    points = [{}] if not operating_points else list(operating_points)
+    systems = []
+    for i, point in enumerate(points):
+        if not isinstance(point, dict):
+            raise CaseError(f"design.operating_points[{i}]", point,
+                            "a table of case paths and values")
+        systems.append(sys.replace(point) if point else sys)
+    return points, systems
+
+
+# --------------------------------------------------------------------------------------------
+# theta(p): the numpy analysis of the designed system at every operating point
+# --------------------------------------------------------------------------------------------
+
+@dataclass
+class _Layout:
+    """Where each part of one operating point's theta vector sits."""
+
+    sections: dict  # plane -> section count
+    dofs: dict  # plane -> body degrees of freedom
+    offsets: dict = field(default_factory=dict)  # plane -> start of its block
+    size: int = 0
+
+    def __post_init__(self):
+        at = len(_EQUILIBRIUM_FIELDS)
+        for plane, n in self.sections.items():
+            self.offsets[plane] = at
+            at += 7 * n + 3 * self.dofs[plane] ** 2 + 1
+        self.size = at
+
+
+class _ModelMap:
+    """p -> theta (all operating points), memoised, with its central-difference Jacobian."""
+
+    def __init__(self, problem):
+        self.problem = problem
+        self._cache = {}
+        self._heights = None  # attachment heights of the first design: shooting guesses
+        self.evaluations = 0
+
+    def theta(self, p):
+        return self.thetas([p])[0]
+
+    def thetas(self, ps):
+        """theta of several designs; the equilibria not yet known are solved in one batch."""
+        keys = [np.asarray(p, dtype=float).tobytes() for p in ps]
+        todo = [i for i, key in enumerate(keys) if key not in self._cache]
+        if todo:
+            if len(self._cache) > 256:
+                self._cache.clear()
+            for i, theta in zip(todo, self._compute([ps[i] for i in todo])):
+                self._cache[keys[i]] = theta
+        return [self._cache[key] for key in keys]
+
+    def _compute(self, ps):
+        from .equilibrium import solve_equilibria
+        from .linear import linearize
+
+        problem = self.problem
+        systems = [design_system(base, problem.variables, p, problem.fins)
+                   for p in ps for base in problem.point_systems]
+        guesses = self._heights * len(ps) if self._heights else None
+        equilibria = solve_equilibria(systems, height_guesses=guesses)
+        self.evaluations += len(ps)
+        npoints = len(problem.point_systems)
+        out = []
+        for j in range(len(ps)):
+            parts = []
+            for k in range(npoints):
+                eq = equilibria[j * npoints + k]
+                if isinstance(eq, Exception):
+                    raise DesignError(f"operating point {k} ({problem.points[k] or 'the case'})"
+                                      f" at the design {list(ps[j])}: {eq}")
+                parts.append(_theta_of(linearize(eq), problem.layouts[k]))
+            out.append(np.concatenate(parts))
+        if not self._heights:
+            self._heights = [equilibria[k].height for k in range(npoints)]
+        return out
+
+    def jacobian(self, p):
+        """Central differences of theta, all perturbed designs analysed in one batch."""
+        p = np.asarray(p, dtype=float)
+        steps, designs = [], []
+        for i, var in enumerate(self.problem.variables):
+            h = _STEP * max(abs(p[i]), var.upper - var.lower, 1e-3)
+            for sign in (1.0, -1.0):
+                q = p.copy()
+                q[i] += sign * h
+                designs.append(q)
+            steps.append(h)
+        values = self.thetas(designs)
+        return np.stack([(values[2 * i] - values[2 * i + 1]) / (2.0 * h)
+                         for i, h in enumerate(steps)], axis=1)
+
+
+def _theta_of(lin, layout):
+    eq = lin.equilibrium
+    out = [float(getattr(eq, name)) for name in _EQUILIBRIUM_FIELDS]
+    for plane, n in layout.sections.items():
+        pm = lin.plane(plane)
+        chain = discretize(pm.cable, n, 4)
+        out += [x for name in _CHAIN_FIELDS for x in getattr(chain, name)]
+        out += [x for a in (pm.M, pm.C, pm.K) for x in np.asarray(a, float).ravel()]
+        out.append(float(pm.tension_top))
+    return np.array(out)
+
+
+def _statics_callback(model_map, n_in, n_out):
+    """CasADi functions theta(p) and its Jacobian, evaluated by the numpy analysis."""
+    import casadi as ca
+
+    class Jacobian(ca.Callback):
+        def __init__(self, name, opts):
+            ca.Callback.__init__(self)
+            self.construct(name, opts)
+
+        def get_n_in(self):
+            return 2
+
+        def get_n_out(self):
+            return 1
+
+        def get_sparsity_in(self, i):
+            return ca.Sparsity.dense(n_in, 1) if i == 0 else ca.Sparsity.dense(n_out, 1)
+
+        def get_sparsity_out(self, i):
+            return ca.Sparsity.dense(n_out, n_in)
+
+        def eval(self, arg):
+            return [ca.DM(model_map.jacobian(np.array(arg[0]).ravel()))]
+
+    class Statics(ca.Callback):
+        def __init__(self):
+            ca.Callback.__init__(self)
+            self.construct("statics", {})
+
+        def get_n_in(self):
+            return 1
+
+        def get_n_out(self):
+            return 1
+
+        def get_sparsity_in(self, i):
+            return ca.Sparsity.dense(n_in, 1)
+
+        def get_sparsity_out(self, i):
+            return ca.Sparsity.dense(n_out, 1)
+
+        def eval(self, arg):
+            return [ca.DM(model_map.theta(np.array(arg[0]).ravel()))]
+
+        def has_jacobian(self):
+            return True
+
+        def get_jacobian(self, name, inames, onames, opts):
+            self._jacobian = Jacobian(name, opts)  # CasADi does not own Python callbacks
+            return self._jacobian
+
+    return Statics()
+
+
+# --------------------------------------------------------------------------------------------
+# chi(sigma; theta) in CasADi
+# --------------------------------------------------------------------------------------------
+
+class _SymbolicChain:
+    """The per-section arrays of a CableChain as slices of a CasADi vector."""
+
+    def __init__(self, theta, start, n):
+        for i, name in enumerate(_CHAIN_FIELDS):
+            setattr(self, name, theta[start + i * n:start + (i + 1) * n])
+
+
+def _chi_function(plane, n, dofs, squarings):
+    """CasADi function (re, im, theta_plane) -> (Re chi, Im chi) of one plane's block."""
+    import casadi as ca
+
+    size = 7 * n + 3 * dofs**2 + 1
+    theta = ca.SX.sym("theta", size)
+    re, im = ca.SX.sym("re"), ca.SX.sym("im")
+    chain = _SymbolicChain(theta, 0, n)
+    at = 7 * n
+    mats = []
+    for _ in range(3):
+        mats.append([[theta[at + i * dofs + j] for j in range(dofs)] for i in range(dofs)])
+        at += dofs * dofs
+    value = polynomial_characteristic(chain, *mats, theta[at], RealPair(re, im), squarings)
+    return ca.Function(f"chi_{plane}", [re, im, theta], [value.re, value.im])
+
+
+# --------------------------------------------------------------------------------------------
+# The problem
+# --------------------------------------------------------------------------------------------
+
+@dataclass
+class _Track:
+    """One tracked root: operating point, plane, start value and its residual scale."""
+
+    point: int
+    plane: str
+    root: complex
+    scale: float = 1.0
+
+    @property
+    def real(self):
+        return abs(self.root.imag) <= 1e-9 * max(abs(self.root), 1e-300)
+
+
+class DesignProblem:
+    """The design problem: variables, operating points, tracked roots and their CasADi model.
+
+    Parameters
+    ----------
+    sys : TetheredSystem
+    variables : sequence of Variable
+    operating_points : sequence of dict, optional
+        Case paths and values for each operating point (default: the case itself).
+    planes : sequence of str
+    constraints : Constraints, optional
+    fins : FinGeometry, optional
+    tolerance : float, optional
+        Relative accuracy of the certified root searches (default the case's).
+    """
+
+    def __init__(self, sys, variables, operating_points=None, planes=PLANES, constraints=None,
+                 fins=None, tolerance=None):
+        self.base = sys
+        self.variables = tuple(variables)
+        _check_variables(sys, self.variables)
+        self.points, self.point_systems = _check_points(sys, operating_points)
+        self.planes = _check_planes(planes)
+        self.constraints = constraints or Constraints()
+        self.fins = fins or FinGeometry()
+        self.tolerance = tolerance
+        self.lower = np.array([v.lower for v in self.variables])
+        self.upper = np.array([v.upper for v in self.variables])
+        self.initial = np.array([float(np.clip(
+            _current_value(sys, v.name) if v.initial is None else v.initial, v.lower, v.upper))
+            for v in self.variables])
+        self._check_fin_budget()
+        self.layouts, self.squarings, self.pendulum = [], {}, {}
+        self.map = _ModelMap(self)
+
+    def _check_fin_budget(self):
+        budget = self.constraints.fin_area_max
+        areas = [i for i, v in enumerate(self.variables) if v.name.endswith("fin_area")]
+        if budget is not None and areas and self.lower[areas].sum() > budget:
+            raise CaseError("design.constraints.fin_area_max", budget,
+                            f"at least the sum of the fin areas' lower bounds "
+                            f"({self.lower[areas].sum():g} m^2): the constraints contradict")
+
+    def system(self, p, point=None):
+        """The designed system (at an operating point, or the base case)."""
+        base = self.base if point is None else self.point_systems[point]
+        return design_system(base, self.variables, p, self.fins)
+
+    def linear_model(self, base, p):
+        from .linear import linearize
+
+        return linearize(design_system(base, self.variables, p, self.fins))
+
+    def certified_roots(self, p):
+        """Certified root sets {(point, plane): RootSet} of the design ``p``."""
+        from .roots import roots
+
+        out = {}
+        for k in range(len(self.points)):
+            try:
+                lin = self.linear_model(self.point_systems[k], p)
+            except EquilibriumError as exc:
+                raise DesignError(f"operating point {k} ({self.points[k] or 'the case'}): "
+                                  f"{exc}") from exc
+            for plane in self.planes:
+                out[k, plane] = roots(lin, plane, tolerance=self.tolerance)
+        return out
+
+    def prepare(self, root_sets, tracks):
+        """Fix section counts and squarings from the root sets; scale the tracked roots."""
+        self.layouts = [_Layout({pl: root_sets[k, pl].convergence.segments for pl in self.planes},
+                                {pl: root_sets[k, pl].function.model.M.shape[0]
+                                 for pl in self.planes})
+                        for k in range(len(self.points))]
+        self._functions = {}
+        for (k, plane), rs in root_sets.items():
+            f = rs.function
+            chain = discretize(f.model.cable, self.layouts[k].sections[plane], 4)
+            extent = max(4.0 * max(abs(t.root) for t in tracks if t.point == k) if any(
+                t.point == k for t in tracks) else 0.0, 2.0 * f.scales["pendulum"])
+            ring = extent * np.exp(2j * np.pi * np.arange(16) / 16)
+            self.squarings[k, plane] = squarings_for(chain, ring)
+            self.pendulum[k, plane] = f.scales["pendulum"]
+            self._functions[k, plane] = _chi_function(
+                plane, self.layouts[k].sections[plane], self.layouts[k].dofs[plane],
+                self.squarings[k, plane])
+        theta = self.map.theta(self.initial)
+        for t in tracks:
+            t.scale = self._residual_scale(t, theta)
+
+    def _block(self, theta, k, plane):
+        start = sum(lay.size for lay in self.layouts[:k]) + self.layouts[k].offsets[plane]
+        lay = self.layouts[k]
+        return theta[start:start + 7 * lay.sections[plane] + 3 * lay.dofs[plane] ** 2 + 1]
+
+    def _equilibrium_values(self, theta, k):
+        start = sum(lay.size for lay in self.layouts[:k])
+        return theta[start:start + len(_EQUILIBRIUM_FIELDS)]
+
+    def chi(self, track, sigma, theta):
+        """(Re chi, Im chi) of a tracked root's plane at sigma (numbers or CasADi)."""
+        f = self._functions[track.point, track.plane]
+        block = self._block(theta, track.point, track.plane)
+        re, im = (sigma.re, sigma.im) if isinstance(sigma, RealPair) else (sigma.real,
+                                                                            sigma.imag)
+        return f(re, im, block)
+
+    def _residual_scale(self, track, theta):
+        """|d chi/d sigma| times the pendulum rate: residuals then read as relative root moves."""
+        import casadi as ca
+
+        f = self._functions[track.point, track.plane]
+        re, im = ca.SX.sym("re"), ca.SX.sym("im")
+        block = self._block(theta, track.point, track.plane)
+        out = f(re, im, ca.DM(block))
+        jac = ca.Function("j", [re, im], [ca.jacobian(ca.vertcat(*out), re)])
+        d = np.array(jac(track.root.real, track.root.imag)).ravel()
+        return float(np.hypot(*d)) * self.pendulum[track.point, track.plane] or 1.0
+
+    def root_gradient(self, track, p, root):
+        """d sigma/d p of a root of the design p (implicit function theorem on chi = 0).
+
+        Parameters
+        ----------
+        track : _Track
+        p : array_like
+        root : complex
+            The root at p.
+
+        Returns
+        -------
+        complex ndarray, shape (len(variables),)
+        """
+        import casadi as ca
+
+        p = np.asarray(p, dtype=float)
+        theta = self.map.theta(p)
+        block = self._block(theta, track.point, track.plane)
+        f = self._functions[track.point, track.plane]
+        re, im = ca.SX.sym("re"), ca.SX.sym("im")
+        th = ca.SX.sym("th", block.size)
+        value = ca.vertcat(*f(re, im, th))
+        jac = ca.Function("j", [re, im, th], [ca.jacobian(value, ca.vertcat(re, im)),
+                                              ca.jacobian(value, th)])
+        d_sigma, d_theta = (np.array(a) for a in jac(root.real, root.imag, block))
+        start = sum(lay.size for lay in self.layouts[:track.point]) + \
+            self.layouts[track.point].offsets[track.plane]
+        d_theta_p = self.map.jacobian(p)[start:start + block.size]
+        move = -np.linalg.solve(d_sigma, d_theta @ d_theta_p)  # rows: Re, Im
+        return move[0] + 1j * move[1]
+
+
+def _check_planes(planes):
+    planes = (planes,) if isinstance(planes, str) else tuple(planes)
+    if not planes or any(p not in PLANES for p in planes) or len(set(planes)) < len(planes):
+        raise CaseError("design.planes", planes, "one or both of 'longitudinal', 'lateral'")
+    return planes
+
+
+# --------------------------------------------------------------------------------------------
+# The optimisation
+# --------------------------------------------------------------------------------------------
+
+@dataclass
+class DesignResult:
+    """The outcome of :func:`optimize`.
+
+    Attributes
+    ----------
+    system : TetheredSystem
+        The designed system (the base case with the optimal variables).
+    variables : dict
+        Name -> optimal value (SI).
+    initial_abscissa, final_abscissa : float
+        Spectral abscissa [1/s] over all operating points and planes, from certified root
+        searches of the initial and the final design (including the cable-mode asymptote).
+    certified : bool
+        True when every final root search is certified and no untracked root lies as far right
+        as the objective.
+    roots_before, roots_after : dict
+        (operating point index, plane) -> RootSet.
+    active_constraints : list of str
+        Bounds and limits that hold with equality at the optimum.
+    stats : dict
+        Solver statistics: ``status``, ``success``, ``iterations``, ``rounds``,
+        ``evaluations`` (analyses of the design), ``time`` [s], ``tracked`` roots.
+    operating_points : list of dict
+    """
+
+    system: object
+    variables: dict
+    initial_abscissa: float
+    final_abscissa: float
+    certified: bool
+    roots_before: dict
+    roots_after: dict
+    active_constraints: list
+    stats: dict
+    operating_points: list
+
+    def __str__(self):
+        lines = [f"design: spectral abscissa {self.initial_abscissa:.6g} -> "
+                 f"{self.final_abscissa:.6g} 1/s "
+                 f"({'certified' if self.certified else 'NOT certified'})"]
+        lines += [f"  {name} = {value:.6g}" for name, value in self.variables.items()]
+        lines.append("  active: " + (", ".join(self.active_constraints) or "none"))
+        for (k, plane), rs in self.roots_after.items():
+            before = self.roots_before[k, plane].dominant
+            lines.append(f"  point {k} {plane}: dominant {before:.6g} -> {rs.dominant:.6g}")
+        s = self.stats
+        lines.append(f"  solver: {s['status']}, {s['iterations']} iterations in "
+                     f"{s['rounds']} round(s), {s['evaluations']} analyses, {s['time']:.1f} s")
+        return "\n".join(lines)
+
+
+def _abscissa(root_sets):
+    return max(rs.spectral_abscissa for rs in root_sets.values())
+
+
+def _pick_tracks(root_sets, tracked):
+    """The ``tracked`` rightmost roots (upper half plane) of every point and plane."""
+    out = []
+    for (k, plane), rs in root_sets.items():
+        upper = sorted((r for r in rs.roots if r.imag >= -1e-12), key=lambda r: -r.real)
+        out += [_Track(k, plane, complex(r.real, max(r.imag, 0.0))) for r in upper[:tracked]]
+    return out
+
+
+def _untracked(root_sets, tracks, level):
+    """Certified roots right of ``level`` that no track follows."""
+    found = []
+    for (k, plane), rs in root_sets.items():
+        mine = [t.root for t in tracks if t.point == k and t.plane == plane]
+        tol = 1e-6 * rs.function.scales["pendulum"]
+        for r in rs.roots:
+            if r.imag < -1e-12 or r.real < level:
+                continue
+            if all(abs(r - m) > max(tol, 1e-4 * abs(r)) for m in mine):
+                found.append(_Track(k, plane, complex(r.real, max(r.imag, 0.0))))
+    return found
+
+
+def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective="abscissa",
+             constraints=None, fins=None, tracked=2, track=None, max_rounds=4, tolerance=None,
+             options=None):
+    """Choose design variables that maximise the damping of the dominant characteristic root.
+
+    Parameters
+    ----------
+    sys : TetheredSystem
+    variables : sequence of Variable
+    operating_points : sequence of dict, optional
+        Case changes defining each operating point, e.g.
+        ``[{"environment.wind_speed": 2.0}, {"environment.wind_speed": 4.0}]``; all are
+        designed for at once. Default: the case itself.
+    planes : sequence of {"longitudinal", "lateral"}
+    objective : {"abscissa", "damping_ratio"}
+        Minimise the largest real part of the tracked roots, or maximise their least damping
+        ratio.
+    constraints : Constraints, optional
+    fins : FinGeometry, optional
+        Properties of the fins whose sizes are variables.
+    tracked : int
+        Rightmost roots (upper half plane) tracked per operating point and plane at the start.
+    track : sequence of (point, plane, root), optional
+        Roots to track instead (the certificate adds any dominant root left out).
+    max_rounds : int
+        Solves at most; each adds the untracked roots the certificate finds.
+    tolerance : float, optional
+        Relative accuracy of the certified root searches.
+    options : dict, optional
+        IPOPT options (e.g. ``{"max_iter": 100}``).
+
+    Returns
+    -------
+    DesignResult
+
+    Raises
+    ------
+    CaseError
+        For bad variables, bounds, operating points or constraints.
+    DesignError
+        When an operating point has no equilibrium at the initial design, or the solver finds
+        the constraints infeasible.
+    """
+    if objective not in ("abscissa", "damping_ratio"):
+        raise CaseError("design.objective", objective, "'abscissa' or 'damping_ratio'")
+    if isinstance(tracked, bool) or not isinstance(tracked, int) or tracked < 1:
+        raise CaseError("design.tracked", tracked, "a positive integer")
+    start = time.perf_counter()
+    problem = DesignProblem(sys, variables, operating_points, planes, constraints, fins,
+                            tolerance)
+    before = problem.certified_roots(problem.initial)
+    tracks = (_pick_tracks(before, tracked) if track is None
+              else [_Track(int(k), pl, complex(r)) for k, pl, r in track])
+    problem.prepare(before, tracks)
+    p, iterations, rounds, after, status, success = problem.initial, 0, 0, before, "", False
+    while rounds < max_rounds:
+        rounds += 1
+        p, solved = _solve(problem, tracks, p, objective, options or {})
+        iterations += solved["iterations"]
+        status, success = solved["status"], solved["success"]
+        if solved["infeasible"]:
+            raise DesignError(f"the design constraints are infeasible (IPOPT: {status}); "
+                              "relax the bounds or limits")
+        after = problem.certified_roots(p)
+        _update_tracks(tracks, after)
+        level = max(t_root.root.real for t_root in tracks)
+        missing = _untracked(after, tracks, level - 1e-3 * abs(level))
+        if not missing:
+            break
+        tracks += missing
+        problem.prepare(after, tracks)
+    final = _abscissa(after)
+    certified = all(rs.certified for rs in after.values()) and not _untracked(
+        after, tracks, max(t.root.real for t in tracks) - 1e-3 * abs(final))
+    return DesignResult(
+        system=problem.system(p), variables={v.name: float(x) for v, x in
+                                             zip(problem.variables, p)},
+        initial_abscissa=_abscissa(before), final_abscissa=final, certified=bool(certified),
+        roots_before=before, roots_after=after,
+        active_constraints=_active(problem, p),
+        stats=dict(status=status, success=success, iterations=iterations, rounds=rounds,
+                   evaluations=problem.map.evaluations, time=time.perf_counter() - start,
+                   tracked=[(t.point, t.plane, t.root) for t in tracks]),
+        operating_points=problem.points)
+
+
+def _update_tracks(tracks, root_sets):
+    """Move each track to the nearest certified root of its point and plane."""
+    for t in tracks:
+        roots = root_sets[t.point, t.plane].roots
+        upper = roots[roots.imag >= -1e-12]
+        if upper.size:
+            r = upper[np.argmin(np.abs(upper - t.root))]
+            t.root = complex(r.real, max(r.imag, 0.0))
+
+
+def _solve(problem, tracks, p0, objective, options):
+    """One IPOPT solve with the given tracked roots; returns the design and solver stats."""
+    import casadi as ca
+
+    n_p = len(problem.variables)
+    width = problem.upper - problem.lower
+    statics = _statics_callback(problem.map, n_p, problem.map.theta(p0).size)
+    u = ca.MX.sym("u", n_p)  # design variables scaled to [0, 1]
+    p = problem.lower + width * u
+    theta = statics(p)
+    unknowns, guess, lbx, ubx = [u], list((p0 - problem.lower) / width), [0.0] * n_p, [1.0] * n_p
+    g, lbg, ubg, real_parts, sizes = [], [], [], [], []
+    for t in tracks:
+        w = problem.pendulum[t.point, t.plane]
+        a = ca.MX.sym("a")
+        unknowns.append(a)
+        guess.append(t.root.real / w)
+        lbx.append(-ca.inf)
+        ubx.append(ca.inf)
+        if t.real:
+            b = 0.0
+        else:
+            b = ca.MX.sym("b")
+            unknowns.append(b)
+            guess.append(t.root.imag / w)
+            lbx.append(1e-9)
+            ubx.append(ca.inf)
+        re, im = problem.chi(t, RealPair(a * w, b * w), theta)
+        g += [re / t.scale] + ([] if t.real else [im / t.scale])
+        lbg += [0.0] * (1 if t.real else 2)
+        ubg += [0.0] * (1 if t.real else 2)
+        real_parts.append(a)
+        sizes.append(ca.sqrt(a * a + b * b))
+    bound = ca.MX.sym("t")
+    unknowns.append(bound)
+    if objective == "abscissa":
+        guess.append(max(t.root.real / problem.pendulum[t.point, t.plane] for t in tracks))
+        g += [a - bound for a in real_parts]
+        cost = bound
+    else:
+        guess.append(min(-t.root.real / abs(t.root) for t in tracks))
+        g += [-a - bound * r for a, r in zip(real_parts, sizes)]
+        cost = -bound
+    lbx.append(-ca.inf)
+    ubx.append(ca.inf)
+    lbg += [-ca.inf] * len(tracks)
+    ubg += [0.0] * len(tracks)
+    for expr, lo, hi in _limit_expressions(problem, theta, p):
+        g.append(expr)
+        lbg.append(lo)
+        ubg.append(hi)
+    nlp = {"x": ca.vertcat(*unknowns), "f": cost, "g": ca.vertcat(*g)}
+    opts = {"ipopt.hessian_approximation": "limited-memory", "ipopt.print_level": 0,
+            "ipopt.sb": "yes", "print_time": False, "ipopt.max_iter": 200,
+            # theta's Jacobian is a central difference of an equilibrium solved to ~1e-11:
+            # good to ~1e-8, with the objective and residuals scaled to O(1)
+            "ipopt.tol": 1e-6, "ipopt.acceptable_tol": 1e-5, "ipopt.acceptable_iter": 3}
+    opts.update({f"ipopt.{k}": v for k, v in options.items()})
+    solver = ca.nlpsol("design", "ipopt", nlp, opts)
+    out = solver(x0=guess, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+    stats = solver.stats()
+    x = np.array(out["x"]).ravel()
+    p_opt = problem.lower + width * np.clip(x[:n_p], 0.0, 1.0)
+    status = stats.get("return_status", "")
+    return p_opt, dict(status=status, success=bool(stats.get("success")),
+                       iterations=int(stats.get("iter_count", 0)),
+                       infeasible="Infeasible" in status)
+
+
+def _limit_expressions(problem, theta, p):
+    """(expression, lower, upper) of the statics limits and the fin budget, scaled to O(1)."""
+    out = []
+    for k, base in enumerate(problem.point_systems):
+        values = problem._equilibrium_values(theta, k)
+        reference = max(float(problem.map.theta(problem.initial)[
+            sum(lay.size for lay in problem.layouts[:k]) + 3]), 1.0)  # top tension
+        for name, sign, limit in problem.constraints.statics():
+            value = values[_EQUILIBRIUM_FIELDS.index(name)]
+            scale = reference if name.startswith("tension") else 1.0
+            out.append(((value - limit) * sign / scale, -np.inf, 0.0))
+    budget = problem.constraints.fin_area_max
+    areas = [i for i, v in enumerate(problem.variables) if v.name.endswith("fin_area")]
+    if budget is not None and areas:
+        total = sum(p[i] for i in areas)
+        out.append(((total - budget) / max(budget, 1.0), -np.inf, 0.0))
+    return out
+
+
+def _active(problem, p):
+    """Names of the bounds and limits that hold with equality (within 1e-6 relative)."""
+    out = []
+    for var, x in zip(problem.variables, p):
+        width = var.upper - var.lower
+        if x <= var.lower + 1e-6 * width:
+            out.append(f"{var.name} >= {var.lower:g}")
+        elif x >= var.upper - 1e-6 * width:
+            out.append(f"{var.name} <= {var.upper:g}")
+    theta = problem.map.theta(p)
+    for k in range(len(problem.points)):
+        values = problem._equilibrium_values(theta, k)
+        for name, sign, limit in problem.constraints.statics():
+            value = values[_EQUILIBRIUM_FIELDS.index(name)]
+            if abs(value - limit) <= 1e-6 * max(abs(limit), 1.0):
+                out.append(f"point {k}: {name} {'<=' if sign > 0 else '>='} {limit:g}")
+    budget = problem.constraints.fin_area_max
+    areas = [i for i, v in enumerate(problem.variables) if v.name.endswith("fin_area")]
+    if budget is not None and areas and sum(p[i] for i in areas) >= budget * (1 - 1e-6):
+        out.append(f"fin area <= {budget:g}")
+    return out
