@@ -5,7 +5,7 @@ segments obeying linear wave equations with aerodynamic damping, and the body su
 conditions through rigid-body equations with stability derivatives.
 """
 
-from .errors import CaseError, EquilibriumError, RootFindingError, TethercsError
+from .errors import CaseError, DesignError, EquilibriumError, RootFindingError, TethercsError
 from .model import (
     LATERAL_DERIVATIVES,
     LONGITUDINAL_DERIVATIVES,
@@ -25,7 +25,7 @@ from .model import (
 __version__ = "0.1.0"
 
 __all__ = [
-    "TethercsError", "CaseError", "EquilibriumError", "RootFindingError",
+    "TethercsError", "CaseError", "EquilibriumError", "RootFindingError", "DesignError",
     "Analysis", "Body", "Cable", "Curve", "Derivatives", "Environment", "Inertia", "Point",
     "StaticAerodynamics", "TetheredSystem", "PLANES", "LONGITUDINAL_DERIVATIVES",
     "LATERAL_DERIVATIVES",
@@ -51,6 +51,8 @@ for _mod, _names in (
                    "extrapolated_roots")),
     ("sweep", ("sweep", "stability_map", "SweepResult", "load_sweep")),
     ("report", ("report",)),
+    ("fins", ("FinGeometry", "apply_fins")),
+    ("design", ("DesignResult",)),
 ):
     try:
         _export(__import__(f"{__name__}.{_mod}", fromlist=list(_names)), list(_names))

@@ -192,6 +192,14 @@ def build_parser():
                        help="file to write: .mat (MATLAB) or .npz (default model.mat)")
     space.set_defaults(run=cmd_statespace)
 
+    design = commands.add_parser("design", parents=[case_options],
+                                 help="optimise fins and attachment point for stability")
+    design.add_argument("--spec", required=True, metavar="DESIGN.toml",
+                        help="design variables, operating points and limits (TOML)")
+    design.add_argument("--json", action="store_true", help="print the results as JSON (SI)")
+    design.add_argument("--save", metavar="CASE.toml", help="write the designed case")
+    design.set_defaults(run=cmd_design)
+
     sim = commands.add_parser("simulate", parents=[case_options],
                               help="nonlinear time simulation (lumped-mass cable, 6-DOF body)")
     sim.add_argument("--gust", nargs=3, type=float, default=(0.0, 0.0, 0.0),
@@ -411,6 +419,28 @@ def cmd_bode(args):
     save_control_figure(draw, args.file, (7.0, 6.0))
     print(response_summary(H, args))
     print(f"\nBode plot written to {args.file}")
+    return EXIT_OK
+
+
+def cmd_design(args):
+    """``tethercs design CASE --spec FILE``: fins and attachment point by optimisation."""
+    from .case import save_case
+    from .design import load_spec, optimize
+
+    system = load_system(args.case, args.overrides)
+    result = optimize(system, **load_spec(args.spec, system))
+    if args.save:
+        save_case(result.system, args.save)
+    if args.json:
+        print(to_json(dict(variables=result.variables,
+                           initial_abscissa=result.initial_abscissa,
+                           final_abscissa=result.final_abscissa, certified=result.certified,
+                           active_constraints=result.active_constraints,
+                           dominant={f"{k} {plane}": rs.dominant
+                                     for (k, plane), rs in result.roots_after.items()},
+                           stats={k: v for k, v in result.stats.items() if k != "tracked"})))
+    else:
+        print(result)
     return EXIT_OK
 
 

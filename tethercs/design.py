@@ -36,14 +36,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .cable import discretize, squarings_for
-from .errors import CaseError, EquilibriumError, TethercsError
+from .errors import CaseError, DesignError, EquilibriumError
 from .exact import polynomial_characteristic
 from .fins import FIN_VARIABLES, FinGeometry, apply_fins
 from .model import PLANES
 from .realpair import RealPair
 
 __all__ = ["Variable", "Constraints", "DesignResult", "DesignError", "DesignProblem",
-           "optimize", "design_system"]
+           "optimize", "design_system", "load_spec"]
 
 _EQUILIBRIUM_FIELDS = ("angle_of_attack", "angle_top", "angle_anchor", "tension_top",
                        "tension_anchor")
@@ -53,10 +53,6 @@ _EQUILIBRIUM_FIELDS = ("angle_of_attack", "angle_top", "angle_anchor", "tension_
 # only 4e-5 at 1e-4 and 1e-5, where the noise dominates.
 _STEP = 1e-3
 _CHAIN_FIELDS = ("alpha2", "alpha1", "alpha0", "beta", "gamma2", "gamma1", "half_trace")
-
-
-class DesignError(TethercsError):
-    """A design problem that cannot be posed or solved (infeasible, no equilibrium, ...)."""
 
 
 @dataclass(frozen=True)
@@ -529,6 +525,29 @@ class DesignProblem:
         d = np.array(jac(track.root.real, track.root.imag)).ravel()
         return float(np.hypot(*d)) * self.pendulum[track.point, track.plane] or 1.0
 
+    def root_function(self, track, index):
+        """CasADi function (guess, theta block) -> the tracked root scaled by the pendulum rate.
+
+        Newton's method on (Re chi, Im chi), or on chi alone for a real root; its derivatives
+        follow from the implicit function theorem. The guess is in rad/s.
+        """
+        import casadi as ca
+
+        f = self._functions[track.point, track.plane]
+        w = self.pendulum[track.point, track.plane]
+        size = 7 * self.layouts[track.point].sections[track.plane] + \
+            3 * self.layouts[track.point].dofs[track.plane] ** 2 + 1
+        theta = ca.SX.sym("theta", size)
+        z = ca.SX.sym("z", 1 if track.real else 2)
+        re, im = f(z[0] * w, 0.0 if track.real else z[1] * w, theta)
+        residual = re / track.scale if track.real else ca.vertcat(re, im) / track.scale
+        newton = ca.rootfinder(f"root_{index}", "newton",
+                               ca.Function(f"chi_{index}", [z, theta], [residual]),
+                               {"abstol": 1e-12, "max_iter": 30})
+        guess = ca.MX.sym("guess", z.numel())
+        block = ca.MX.sym("block", size)
+        return ca.Function(f"track_{index}", [guess, block], [newton(guess / w, block)])
+
     def root_gradient(self, track, p, root):
         """d sigma/d p of a root of the design p (implicit function theorem on chi = 0).
 
@@ -749,7 +768,14 @@ def _update_tracks(tracks, root_sets):
 
 
 def _solve(problem, tracks, p0, objective, options):
-    """One IPOPT solve with the given tracked roots; returns the design and solver stats."""
+    """One IPOPT solve with the given tracked roots; returns the design and solver stats.
+
+    The problem is posed in the design variables alone: each tracked root is a function of
+    theta(p) through a Newton root finder on chi (CasADi's ``rootfinder``, differentiated by the
+    implicit function theorem). Carrying the roots as unknowns with chi = 0 as equality
+    constraints instead leaves IPOPT's limited-memory Hessian a poor model of the curvature
+    along the constraints: it crept in steps of 1e-4 and stopped at the iteration limit.
+    """
     import casadi as ca
 
     n_p = len(problem.variables)
@@ -758,56 +784,39 @@ def _solve(problem, tracks, p0, objective, options):
     u = ca.MX.sym("u", n_p)  # design variables scaled to [0, 1]
     p = problem.lower + width * u
     theta = statics(p)
-    unknowns, guess, lbx, ubx = [u], list((p0 - problem.lower) / width), [0.0] * n_p, [1.0] * n_p
-    g, lbg, ubg, real_parts, sizes = [], [], [], [], []
-    for t in tracks:
+    real_parts, sizes = [], []
+    for j, t in enumerate(tracks):
         w = problem.pendulum[t.point, t.plane]
-        a = ca.MX.sym("a")
-        unknowns.append(a)
-        guess.append(t.root.real / w)
-        lbx.append(-ca.inf)
-        ubx.append(ca.inf)
-        if t.real:
-            b = 0.0
-        else:
-            b = ca.MX.sym("b")
-            unknowns.append(b)
-            guess.append(t.root.imag / w)
-            lbx.append(1e-9)
-            ubx.append(ca.inf)
-        re, im = problem.chi(t, RealPair(a * w, b * w), theta)
-        g += [re / t.scale] + ([] if t.real else [im / t.scale])
-        lbg += [0.0] * (1 if t.real else 2)
-        ubg += [0.0] * (1 if t.real else 2)
+        z = problem.root_function(t, j)(_guess(t), problem._block(theta, t.point, t.plane))
+        a, b = (z, 0.0) if t.real else (z[0], z[1])
         real_parts.append(a)
         sizes.append(ca.sqrt(a * a + b * b))
     bound = ca.MX.sym("t")
-    unknowns.append(bound)
+    scaled = [t.root / problem.pendulum[t.point, t.plane] for t in tracks]
     if objective == "abscissa":
-        guess.append(max(t.root.real / problem.pendulum[t.point, t.plane] for t in tracks))
-        g += [a - bound for a in real_parts]
+        start = max(r.real for r in scaled)
+        g = [a - bound for a in real_parts]
         cost = bound
     else:
-        guess.append(min(-t.root.real / abs(t.root) for t in tracks))
-        g += [-a - bound * r for a, r in zip(real_parts, sizes)]
+        start = min(-r.real / abs(r) for r in scaled)
+        g = [-a - bound * r for a, r in zip(real_parts, sizes)]
         cost = -bound
-    lbx.append(-ca.inf)
-    ubx.append(ca.inf)
-    lbg += [-ca.inf] * len(tracks)
-    ubg += [0.0] * len(tracks)
+    lbg, ubg = [-ca.inf] * len(g), [0.0] * len(g)
     for expr, lo, hi in _limit_expressions(problem, theta, p):
         g.append(expr)
         lbg.append(lo)
         ubg.append(hi)
-    nlp = {"x": ca.vertcat(*unknowns), "f": cost, "g": ca.vertcat(*g)}
+    nlp = {"x": ca.vertcat(u, bound), "f": cost, "g": ca.vertcat(*g)}
     opts = {"ipopt.hessian_approximation": "limited-memory", "ipopt.print_level": 0,
             "ipopt.sb": "yes", "print_time": False, "ipopt.max_iter": 200,
             # theta's Jacobian is a central difference of an equilibrium solved to ~1e-11:
-            # good to ~1e-8, with the objective and residuals scaled to O(1)
-            "ipopt.tol": 1e-6, "ipopt.acceptable_tol": 1e-5, "ipopt.acceptable_iter": 3}
+            # good to ~1e-8, with the objective scaled by the pendulum rate to O(0.1)
+            "ipopt.tol": 1e-7, "ipopt.acceptable_tol": 1e-5, "ipopt.acceptable_iter": 5}
     opts.update({f"ipopt.{k}": v for k, v in options.items()})
     solver = ca.nlpsol("design", "ipopt", nlp, opts)
-    out = solver(x0=guess, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+    guess = list((p0 - problem.lower) / width) + [start + 1e-3 * abs(start)]
+    out = solver(x0=guess, lbx=[0.0] * n_p + [-ca.inf], ubx=[1.0] * n_p + [ca.inf], lbg=lbg,
+                 ubg=ubg)
     stats = solver.stats()
     x = np.array(out["x"]).ravel()
     p_opt = problem.lower + width * np.clip(x[:n_p], 0.0, 1.0)
@@ -815,6 +824,11 @@ def _solve(problem, tracks, p0, objective, options):
     return p_opt, dict(status=status, success=bool(stats.get("success")),
                        iterations=int(stats.get("iter_count", 0)),
                        infeasible="Infeasible" in status)
+
+
+def _guess(track):
+    """A tracked root's start value, scaled by the pendulum rate (see root_function)."""
+    return [track.root.real] if track.real else [track.root.real, track.root.imag]
 
 
 def _limit_expressions(problem, theta, p):
@@ -857,3 +871,134 @@ def _active(problem, p):
     if budget is not None and areas and sum(p[i] for i in areas) >= budget * (1 - 1e-6):
         out.append(f"fin area <= {budget:g}")
     return out
+
+
+# --------------------------------------------------------------------------------------------
+# Specification files
+# --------------------------------------------------------------------------------------------
+
+_SPEC_KEYS = {"objective", "planes", "tracked", "max_rounds", "tolerance", "fins", "variables",
+              "operating_points", "constraints"}
+_CONSTRAINT_UNITS = {"angle_of_attack": "rad", "angle_top_min": "rad", "angle_anchor_min": "rad",
+                     "tension_top_max": "N", "tension_anchor_max": "N", "fin_area_max": "m^2"}
+
+
+def load_spec(path_or_table, sys=None):
+    """Read a design specification (TOML) into keyword arguments of :func:`optimize`.
+
+    Parameters
+    ----------
+    path_or_table : str, path or dict
+        A TOML file, or its parsed table.
+    sys : TetheredSystem, optional
+        The case, to find the units of variables that are case quantities (default SI numbers
+        only for those).
+
+    Returns
+    -------
+    dict
+        ``variables``, ``operating_points``, ``constraints``, ``fins`` and the other keywords.
+
+    Examples
+    --------
+    A file::
+
+        objective = "abscissa"          # or "damping_ratio"
+        planes = ["longitudinal", "lateral"]
+        [fins]
+        aspect_ratio = 1.5
+        [[variables]]
+        name = "horizontal_fin_area"
+        lower = "0 ft^2"
+        upper = "600 ft^2"
+        [[variables]]
+        name = "body.attachment.x"
+        lower = "0 ft"
+        upper = "40 ft"
+        [[operating_points]]
+        "environment.wind_speed" = "10 ft/s"
+        [constraints]
+        angle_of_attack = ["-8 deg", "12 deg"]
+        fin_area_max = "800 ft^2"
+    """
+    from .units import parse_quantity
+
+    table = path_or_table if isinstance(path_or_table, dict) else _read_toml(path_or_table)
+    unknown = set(table) - _SPEC_KEYS
+    if unknown:
+        raise CaseError(f"design.{sorted(unknown)[0]}", table[sorted(unknown)[0]],
+                        "a key of a design specification: " + ", ".join(sorted(_SPEC_KEYS)))
+    out = {k: table[k] for k in ("objective", "planes", "tracked", "max_rounds", "tolerance")
+           if k in table}
+    variables = []
+    for i, item in enumerate(_table_list(table.get("variables", []), "design.variables")):
+        where = f"design.variables[{i}]"
+        _only(item, {"name", "lower", "upper", "initial"}, where)
+        name = item.get("name")
+        unit = _variable_unit(name, sys)
+        values = {k: parse_quantity(item[k], unit, f"{where}.{k}")
+                  for k in ("lower", "upper", "initial") if k in item}
+        for k in ("lower", "upper"):
+            if k not in values:
+                raise CaseError(f"{where}.{k}", None, "a bound is required")
+        variables.append(Variable(str(name), values["lower"], values["upper"],
+                                  values.get("initial")))
+    out["variables"] = variables
+    out["operating_points"] = _table_list(table.get("operating_points", []),
+                                          "design.operating_points") or None
+    limits = table.get("constraints", {})
+    _only(limits, set(_CONSTRAINT_UNITS), "design.constraints")
+    parsed = {}
+    for key, value in limits.items():
+        where, unit = f"design.constraints.{key}", _CONSTRAINT_UNITS[key]
+        if key == "angle_of_attack":
+            if not isinstance(value, list) or len(value) != 2:
+                raise CaseError(where, value, "a pair [lowest, highest] of angles")
+            parsed[key] = tuple(parse_quantity(v, unit, where) for v in value)
+        else:
+            parsed[key] = parse_quantity(value, unit, where)
+    out["constraints"] = Constraints(**parsed)
+    fins = table.get("fins", {})
+    _only(fins, {f.name for f in dataclasses.fields(FinGeometry)}, "design.fins")
+    out["fins"] = FinGeometry(**fins)
+    return out
+
+
+def _read_toml(path):
+    import tomllib
+
+    try:
+        with open(path, "rb") as handle:
+            return tomllib.load(handle)
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError("design", str(path), f"a valid TOML file ({exc})") from exc
+
+
+def _table_list(value, where):
+    if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+        raise CaseError(where, value, "an array of tables ([[...]])")
+    return value
+
+
+def _only(table, allowed, where):
+    if not isinstance(table, dict):
+        raise CaseError(where, table, "a table")
+    for key in table:
+        if key not in allowed:
+            raise CaseError(f"{where}.{key}", table[key], "one of " + ", ".join(sorted(allowed)))
+
+
+def _variable_unit(name, sys):
+    """SI unit of a design variable: fin sizes, or the case field's metadata."""
+    if name in FIN_VARIABLES:
+        return FIN_VARIABLES[name]
+    if not isinstance(name, str):
+        raise CaseError("design.variables.name", name, "a string")
+    obj, meta = sys, None
+    for part in name.split("."):
+        fields = {f.name: f for f in dataclasses.fields(obj)} if dataclasses.is_dataclass(
+            obj) else {}
+        if part not in fields:
+            return ""  # unknown paths are reported by optimize() with the allowed names
+        meta, obj = fields[part].metadata, getattr(obj, part)
+    return meta.get("unit", "") if meta else ""

@@ -4,7 +4,7 @@ Every error the library raises on purpose derives from :class:`TethercsError`, s
 the command line) can tell bad input and physically impossible cases from programming errors.
 """
 
-__all__ = ["TethercsError", "CaseError", "EquilibriumError", "RootFindingError"]
+__all__ = ["TethercsError", "CaseError", "EquilibriumError", "RootFindingError", "DesignError"]
 
 
 class TethercsError(Exception):
@@ -37,3 +37,8 @@ class EquilibriumError(TethercsError):
 
 class RootFindingError(TethercsError, ValueError):
     """Bad root-finding input (region, plane, tolerance) or a search that could not complete."""
+
+
+class DesignError(TethercsError):
+    """A design problem that cannot be solved: infeasible limits, or an operating point without
+    an equilibrium at a design the optimiser needs."""

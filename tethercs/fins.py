@@ -4,14 +4,11 @@ A fin set of planform area S_f whose aerodynamic centre sits a tail arm l behind
 with lift-curve slope a and dynamic-pressure ratio eta, adds (area ratio V = S_f/S, arm ratio
 l/b, rate factor k = l/(U t*), i.e. 2 l/b for t* = b/2U and l/b for t* = b/U):
 
-===================  ===========================  =============================================
-horizontal fins      vertical fins                static curves (horizontal fins)
-===================  ===========================  =============================================
-dC_zw = -a eta V     dC_Yv = -a eta V             dC_L = a eta V alpha
-dC_mw = -a eta V l/b dC_nv = +a eta V l/b         dC_m = -a eta V (l/b) alpha
-dC_zq = -a eta V k   dC_Yr = +a eta V k           dC_D = C_Df (S_h + S_v)/S   (both fin sets)
-dC_mq = -a eta V l/b k  dC_nr = -a eta V (l/b) k
-===================  ===========================  =============================================
+- horizontal fins: dC_zw = -a eta V, dC_mw = -a eta V l/b, dC_zq = -a eta V k,
+  dC_mq = -a eta V (l/b) k; static curves dC_L = a eta V alpha, dC_m = -a eta V (l/b) alpha;
+- vertical fins: dC_Yv = -a eta V, dC_nv = +a eta V l/b, dC_Yr = +a eta V k,
+  dC_nr = -a eta V (l/b) k;
+- both: the drag curve gains dC_D = C_Df (S_h + S_v)/S.
 
 These are the tail contributions of airplane stability theory (Etkin and Reid, *Dynamics of
 Flight*, 3rd ed., 1996, sections 2.4 and 5.5: C_mq = -2 a_t V_H l_t/c for t* = c/2U), in the
