@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["CableChain", "discretize", "GAUSS_POINTS", "section_exponent", "polynomial_top_state",
-           "squarings_for"]
+           "polynomial_section", "squarings_for"]
 
 GAUSS_POINTS = np.array([0.5 - np.sqrt(3.0) / 6.0, 0.5 + np.sqrt(3.0) / 6.0])  # on [0, 1]
 _SMALL = 1e-2  # |delta^2| below which sinh(delta)/delta and its derivative use their series
@@ -304,14 +304,19 @@ def polynomial_top_state(chain, x, squarings):
     x2 = x * x
     y, p = x * 0.0, x * 0.0 + 1.0
     for i, halvings in enumerate(squarings):
-        alpha, beta, gamma = section_exponent(chain, i, x, x2)
-        D = (alpha * alpha + gamma * beta) * 0.25**halvings
-        C, S, _ = _series(D, False)
-        for _ in range(halvings):
-            C, S = C * C * 2.0 - 1.0, S * C
-        Sa = S * alpha
-        y, p = (C + Sa) * y + S * beta * p, S * gamma * y + (C - Sa) * p
+        y, p = polynomial_section(chain, i, x, x2, y, p, halvings)
     return y, p
+
+
+def polynomial_section(chain, i, x, x2, y, p, halvings):
+    """Carry the state (y, y') across section i (one step of :func:`polynomial_top_state`)."""
+    alpha, beta, gamma = section_exponent(chain, i, x, x2)
+    D = (alpha * alpha + gamma * beta) * 0.25**halvings
+    C, S, _ = _series(D, False)
+    for _ in range(halvings):
+        C, S = C * C * 2.0 - 1.0, S * C
+    Sa = S * alpha
+    return (C + Sa) * y + S * beta * p, S * gamma * y + (C - Sa) * p
 
 
 def squarings_for(chain, sigma):

@@ -363,29 +363,50 @@ def _statics_callback(model_map, n_in, n_out):
 # chi(sigma; theta) in CasADi
 # --------------------------------------------------------------------------------------------
 
-class _SymbolicChain:
-    """The per-section arrays of a CableChain as slices of a CasADi vector."""
+class _Section:
+    """One section's exponent coefficients as CasADi scalars, shaped like a one-section chain."""
 
-    def __init__(self, theta, start, n):
-        for i, name in enumerate(_CHAIN_FIELDS):
-            setattr(self, name, theta[start + i * n:start + (i + 1) * n])
+    def __init__(self, c):
+        for i, name in enumerate(_CHAIN_FIELDS[:6]):
+            setattr(self, name, [c[i]])
 
 
-def _chi_function(plane, n, dofs, squarings):
-    """CasADi function (re, im, theta_plane) -> (Re chi, Im chi) of one plane's block."""
+def _chi_function(plane, n, dofs, halvings):
+    """CasADi function (re, im, theta_plane) -> (Re chi, Im chi) of one plane's block.
+
+    The section step of :func:`tethercs.cable.polynomial_top_state` becomes one small CasADi
+    function, folded over the n sections (``mapaccum``): the Python-level expression is built
+    once per section type instead of once per section.
+    """
     import casadi as ca
 
-    size = 7 * n + 3 * dofs**2 + 1
-    theta = ca.SX.sym("theta", size)
-    re, im = ca.SX.sym("re"), ca.SX.sym("im")
-    chain = _SymbolicChain(theta, 0, n)
+    from .cable import polynomial_section
+    from .exact import terminated
+
+    c, state = ca.SX.sym("c", 6), ca.SX.sym("state", 4)
+    xr, xi = ca.SX.sym("xr"), ca.SX.sym("xi")
+    x = RealPair(xr, xi)
+    y, p = polynomial_section(_Section(c), 0, x, x * x, RealPair(state[0], state[1]),
+                              RealPair(state[2], state[3]), halvings)
+    section = ca.Function("section", [state, c, xr, xi], [ca.vertcat(y.re, y.im, p.re, p.im)])
+    chain = section.mapaccum("chain", n)
+
+    theta = ca.MX.sym("theta", 7 * n + 3 * dofs**2 + 1)
+    re, im = ca.MX.sym("re"), ca.MX.sym("im")
+    coefficients = ca.reshape(theta[:6 * n], n, 6).T  # rows alpha2 ... gamma1, one column each
+    states = chain(ca.DM([0.0, 0.0, 1.0, 0.0]), coefficients, ca.repmat(re, 1, n),
+                   ca.repmat(im, 1, n))
+    top = states[:, n - 1]
     at = 7 * n
     mats = []
     for _ in range(3):
         mats.append([[theta[at + i * dofs + j] for j in range(dofs)] for i in range(dofs)])
         at += dofs * dofs
-    value = polynomial_characteristic(chain, *mats, theta[at], RealPair(re, im), squarings)
-    return ca.Function(f"chi_{plane}", [re, im, theta], [value.re, value.im])
+    value = terminated(RealPair(top[0], top[1]), RealPair(top[2], top[3]), *mats, theta[at],
+                       RealPair(re, im))
+    # Expanded to scalar operations once built: evaluating it in the root finders is then ~4x
+    # faster than through the MX graph (measured on benchmarks/bench_design.py).
+    return ca.Function(f"chi_{plane}", [re, im, theta], [value.re, value.im]).expand()
 
 
 # --------------------------------------------------------------------------------------------
@@ -491,7 +512,7 @@ class DesignProblem:
             self.pendulum[k, plane] = f.scales["pendulum"]
             self._functions[k, plane] = _chi_function(
                 plane, self.layouts[k].sections[plane], self.layouts[k].dofs[plane],
-                self.squarings[k, plane])
+                max(self.squarings[k, plane]))
         theta = self.map.theta(self.initial)
         for t in tracks:
             t.scale = self._residual_scale(t, theta)
@@ -518,7 +539,7 @@ class DesignProblem:
         import casadi as ca
 
         f = self._functions[track.point, track.plane]
-        re, im = ca.SX.sym("re"), ca.SX.sym("im")
+        re, im = ca.MX.sym("re"), ca.MX.sym("im")
         block = self._block(theta, track.point, track.plane)
         out = f(re, im, ca.DM(block))
         jac = ca.Function("j", [re, im], [ca.jacobian(ca.vertcat(*out), re)])
@@ -537,8 +558,8 @@ class DesignProblem:
         w = self.pendulum[track.point, track.plane]
         size = 7 * self.layouts[track.point].sections[track.plane] + \
             3 * self.layouts[track.point].dofs[track.plane] ** 2 + 1
-        theta = ca.SX.sym("theta", size)
-        z = ca.SX.sym("z", 1 if track.real else 2)
+        theta = ca.MX.sym("theta", size)
+        z = ca.MX.sym("z", 1 if track.real else 2)
         re, im = f(z[0] * w, 0.0 if track.real else z[1] * w, theta)
         residual = re / track.scale if track.real else ca.vertcat(re, im) / track.scale
         newton = ca.rootfinder(f"root_{index}", "newton",
@@ -568,8 +589,8 @@ class DesignProblem:
         theta = self.map.theta(p)
         block = self._block(theta, track.point, track.plane)
         f = self._functions[track.point, track.plane]
-        re, im = ca.SX.sym("re"), ca.SX.sym("im")
-        th = ca.SX.sym("th", block.size)
+        re, im = ca.MX.sym("re"), ca.MX.sym("im")
+        th = ca.MX.sym("th", block.size)
         value = ca.vertcat(*f(re, im, th))
         jac = ca.Function("j", [re, im, th], [ca.jacobian(value, ca.vertcat(re, im)),
                                               ca.jacobian(value, th)])

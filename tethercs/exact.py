@@ -238,6 +238,11 @@ def polynomial_characteristic(chain, M, C, K, tension_top, s, squarings):
         See :func:`tethercs.cable.squarings_for`.
     """
     y, yp = polynomial_top_state(chain, s, squarings)
+    return terminated(y, yp, M, C, K, tension_top, s)
+
+
+def terminated(y, yp, M, C, K, tension_top, s):
+    """chi = y det B(s) + T0 y' det B11(s) from the cable's top state, on any number type."""
     n = len(M)
     B = [[(s * M[i][j] + C[i][j]) * s + K[i][j] for j in range(n)] for i in range(n)]
     return y * _det(B) + yp * _det([row[1:] for row in B[1:]]) * tension_top
