@@ -1,0 +1,70 @@
+"""Benchmark of the curvature-coupled in-plane model against the paper's theory.
+
+Run as a script: ``python benchmarks/bench_coupled.py``. For the packaged DeLaurier case and a
+300 m windy balloon, both characteristic functions of the longitudinal plane are built to the
+same tolerance (each chooses its own section count) and timed on
+
+1. 10^4 points spread over the default root region (the root finder's maps);
+2. one point, ``log_derivative_at`` (Newton steps and continuation);
+
+and the ratio coupled / paper is printed (the issue's target: at most 2).
+"""
+
+import os
+import sys
+
+import numpy as np
+
+import tethercs as tc
+from tethercs.coupled import coupled_characteristic
+from tethercs.roots import default_region
+
+sys.path.insert(0, os.path.dirname(__file__))
+from timing import timings
+
+TOLERANCE = 1e-8
+
+
+def windy_balloon():
+    """The 300 m cable with a drag-only balloon in 5.5 m/s of wind (a 4.9 deg turn)."""
+    return tc.TetheredSystem(
+        cable=tc.Cable(length=300.0, diameter=0.01, mass_per_length=0.1,
+                       normal_drag_coefficient=1.2, tangential_drag_coefficient=0.01),
+        body=tc.Body(mass=20.0, buoyancy=1500.0, inertia=tc.Inertia(xx=2.0, yy=2.0, zz=2.0),
+                     attachment=tc.Point(0.0, 0.5), center_of_buoyancy=tc.Point(0.0, -0.5),
+                     reference_length=1.0, reference_area=5.0,
+                     aerodynamics=tc.StaticAerodynamics(drag=tc.Curve(coefficients=(1.0,)))),
+        environment=tc.Environment(wind_speed=5.5, fluid="constant", density=1.225))
+
+
+def region_points(pm, count, seed=0):
+    """Points spread uniformly over the default region of the plane."""
+    x0, x1, y0, y1 = default_region(pm)
+    rng = np.random.default_rng(seed)
+    return x0 + (x1 - x0) * rng.random(count) + 1j * (y0 + (y1 - y0) * rng.random(count))
+
+
+def bench(name, system):
+    lin = tc.linearize(system)
+    paper = tc.characteristic(lin, "longitudinal", tolerance=TOLERANCE)
+    coupled = coupled_characteristic(lin, tolerance=TOLERANCE)
+    z = region_points(lin.longitudinal, 10_000)
+    point = complex(z[0])
+    print(f"{name}: {paper.segments} sections (paper), {coupled.segments} (coupled), "
+          f"tolerance {TOLERANCE:.0e}")
+    for label, run, repeats in (
+            ("10^4 points, value and chi'/chi", lambda f: f.evaluate(z), 2),
+            ("one point, log_derivative_at", lambda f: f.log_derivative_at(point), 20)):
+        t_paper, t_coupled = (np.min(timings(lambda f=f, run=run: run(f), repeats)[1])
+                              for f in (paper, coupled))
+        print(f"   {label:34s} paper {t_paper * 1e3:9.2f} ms   coupled "
+              f"{t_coupled * 1e3:9.2f} ms   ratio {t_coupled / t_paper:6.1f} (target <= 2)")
+
+
+def main():
+    bench("windy balloon, 300 m", windy_balloon())
+    bench("delaurier1972", tc.load_case("delaurier1972"))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,248 @@
+"""The curvature-coupled in-plane model: exact reduction to the paper's theory on straight cables,
+agreement with the independent nonlinear lumped-mass model on curved ones, and the function's
+own consistency (log-derivative, symmetry, convergence order, the 2x2 cable stiffness)."""
+
+import math
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+import tethercs as tc
+from conftest import taut_string_system
+from test_nonlinear import low_roots, windy_balloon
+from tethercs.coupled import (CoupledCharacteristicFunction, additive_compound,
+                              coupled_body_matrices, coupled_characteristic,
+                              multiplicative_compound)
+from tethercs.exact import CharacteristicFunction
+from tethercs.nonlinear import extrapolated_roots
+from tethercs.roots import _newton
+
+GRAVITY = 9.80665
+
+
+def straight_current_cable():
+    """A buoyant cable in a water current, straight at 72.6 deg although loaded by drag.
+
+    Its weight in the water is negative and chosen so that ``w cos(phi) + q d K sin^2(phi) = 0``
+    at the top angle the body sets: the curvature vanishes there, hence everywhere (the
+    equation for phi' does not involve T), while the tension varies (31 N at the top, 206 N at
+    the anchor) and the drag terms of the normal equation are all present.
+    """
+    rho, d, K, U = 1000.0, 0.02, 1.2, 0.25
+    drag_coefficient, area, net_lift = 0.6, 0.5, 30.0
+    body = tc.Body(mass=50.0, buoyancy=50.0 * GRAVITY + net_lift,
+                   inertia=tc.Inertia(xx=2.0, yy=3.0, zz=3.0),
+                   attachment=tc.Point(0.2, 0.4), center_of_buoyancy=tc.Point(0.0, -0.2),
+                   reference_length=1.0, reference_area=area,
+                   aerodynamics=tc.StaticAerodynamics(drag=tc.Curve(
+                       coefficients=(drag_coefficient,))))
+    phi = math.atan2(net_lift, 0.5 * rho * U**2 * area * drag_coefficient)
+    weight = -0.5 * rho * d * K * U**2 * math.sin(phi) ** 2 / math.cos(phi)
+    cable = tc.Cable(length=80.0, diameter=d, normal_drag_coefficient=K,
+                     mass_per_length=weight / GRAVITY + rho * math.pi * d * d / 4,
+                     tangential_drag_coefficient=0.01)
+    return tc.TetheredSystem(cable=cable, body=body, environment=tc.Environment(
+        wind_speed=U, fluid="constant", density=rho))
+
+
+def straight_cases():
+    """Straight cables: a heavy cable hanging vertically in vacuum (tension varies by half),
+    and the buoyant cable in a current."""
+    vertical = taut_string_system(length=100.0, tension=1000.0, mass=10.0, mass_per_length=0.5,
+                                  center_of_buoyancy=tc.Point(0.1, -0.3))
+    return {"vertical": vertical, "current": straight_current_cable()}
+
+
+@pytest.fixture(scope="module")
+def windy():
+    """The 300 m windy balloon of test_nonlinear at 5.5 m/s (a 4.9 deg turn), linearised."""
+    return tc.linearize(windy_balloon(5.5))
+
+
+def coupled_roots(f, start):
+    """Roots of ``f`` by Newton's method from ``start`` (the paper's roots: close to them)."""
+    z, _ = _newton(f, np.asarray(start, dtype=complex).copy(), 0.1)
+    return z
+
+
+# --------------------------------------------------------------------------------------------
+# Building blocks
+# --------------------------------------------------------------------------------------------
+
+def test_compound_exponential_is_the_minors_of_the_exponential():
+    # exp(W^[2]) = (exp W)^(2): the additive compound generates the 2x2 minors (scipy's expm
+    # as the reference; both sides O(1), so 1e-13 is rounding).
+    rng = np.random.default_rng(3)
+    W = rng.standard_normal((4, 4))
+    expected = multiplicative_compound(scipy.linalg.expm(W))
+    assert np.allclose(scipy.linalg.expm(additive_compound(W)), expected, rtol=0, atol=1e-13)
+
+
+def test_body_matrices_contain_the_paper_plane(windy):
+    # The (zeta_A, theta) rows and columns are linear.py's 2x2 matrices; u_A's column is the
+    # 6-DOF equations projected on the top tangent (the body mass shows along it).
+    pm = windy.longitudinal
+    m3, c3, k3 = coupled_body_matrices(pm)
+    keep = np.ix_([0, 2], [0, 2])
+    for full, paper in ((m3, pm.M), (c3, pm.C), (k3, pm.K)):
+        assert np.allclose(full[keep], paper, rtol=1e-14, atol=1e-12)
+    assert m3[1, 1] == pytest.approx(windy.equilibrium.system.body.mass, rel=1e-12)
+
+
+# --------------------------------------------------------------------------------------------
+# Straight cable: the paper's theory exactly
+# --------------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("name", ["vertical", "current"])
+def test_straight_cable_is_the_papers_theory_to_rounding(name):
+    # With zero curvature the coupled function is T0 times the paper's, section by section
+    # (the 4x4 Magnus exponent is block triangular with the paper's 2x2 block), so values,
+    # log-derivatives and roots agree to rounding for any section count, even where the
+    # tension varies along the cable. 1e-10 leaves room for the conditioning of the roots.
+    lin = tc.linearize(straight_cases()[name])
+    pm = lin.longitudinal
+    eq = lin.equilibrium
+    assert abs(eq.angle_top - eq.angle_anchor) < 1e-12
+    rng = np.random.default_rng(7)
+    z = (rng.random(40) - 0.5) + 1j * rng.random(40) * 10
+    for n in (3, 16):
+        paper = CharacteristicFunction(pm, n, 4)
+        coupled = CoupledCharacteristicFunction(pm, n, 4)
+        vp, lp, sp = paper.evaluate(z)
+        vc, lc, sc = coupled.evaluate(z)
+        assert np.allclose(lc, lp, rtol=1e-10, atol=0)
+        ratio = vc / vp * np.exp(sc - sp) / pm.tension_top
+        assert np.allclose(ratio, 1.0, rtol=0, atol=1e-10)
+    reference = tc.roots(lin, "longitudinal", tolerance=1e-10).roots
+    reference = reference[np.abs(reference) < 8.0][:8]
+    paper = coupled_roots(CharacteristicFunction(pm, 16, 4), reference)
+    coupled = coupled_roots(CoupledCharacteristicFunction(pm, 16, 4), paper)
+    assert np.all(np.abs(coupled - paper) <= 1e-10 * np.abs(paper))
+
+
+# --------------------------------------------------------------------------------------------
+# Curved cable: the independent nonlinear model
+# --------------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("wind_speed, turn, paper_error", [(5.5, 4.9, 3e-4), (9.2, 12.4, 2e-3)])
+def test_curved_cable_agrees_with_the_nonlinear_model(wind_speed, turn, paper_error):
+    # Reference: the linearised lumped-mass model (tethercs.nonlinear), extrapolated in N from
+    # 32 and 64 links: its own error is the links' stretch (1e-6) and the extrapolation's
+    # remainder, measured below 2e-6 here. The issue's target for the coupled theory is 2e-5
+    # (measured 3e-8..2.6e-6); the paper's theory errs 5e-4..4e-3 at 4.9 deg and 3e-3..3e-2 at
+    # 12.4 deg, as the square of the turn.
+    sys = windy_balloon(wind_speed)
+    eq = sys.equilibrium()
+    assert math.degrees(eq.angle_top - eq.angle_anchor) == pytest.approx(turn, abs=0.05)
+    paper = low_roots(sys, "longitudinal", limit=3.0)
+    assert paper.size == 4  # the pendulum mode, two cable modes and a body mode
+    f = coupled_characteristic(tc.linearize(sys), tolerance=1e-9)
+    coupled = coupled_roots(f, paper)
+    reference, _ = extrapolated_roots(sys, "longitudinal", coupled, elements=(32, 64))
+    error = np.abs(coupled - reference) / np.abs(reference)
+    assert np.all(error < 2e-5), error
+    first_order = np.abs(paper - reference) / np.abs(reference)
+    assert np.all(first_order > paper_error), first_order
+    assert np.all(first_order > 50 * error)
+
+
+def test_lateral_plane_is_left_to_the_papers_theory():
+    # The lateral plane has no curvature coupling: the paper's theory meets the nonlinear model
+    # there on the strongly curved cable too (to the links' stretch), and the coupled model
+    # refuses it.
+    sys = windy_balloon(9.2)
+    exact = low_roots(sys, "lateral")
+    estimate, _ = extrapolated_roots(sys, "lateral", exact, elements=(32, 64))
+    assert np.all(np.abs(estimate - exact) / np.abs(exact) < 2e-5)
+    with pytest.raises(tc.CaseError, match="plane"):
+        CoupledCharacteristicFunction(tc.linearize(sys).lateral, 8)
+
+
+# --------------------------------------------------------------------------------------------
+# The function itself
+# --------------------------------------------------------------------------------------------
+
+def test_log_derivative_matches_a_finite_difference(windy):
+    # Central difference of log chi (value and log-scale) with step 1e-5: truncation ~1e-10
+    # of |chi'/chi| near these points; rounding of the difference ~1e-16/1e-5.
+    f = CoupledCharacteristicFunction(windy.longitudinal, 64, 4)
+    z = np.array([0.05 + 0.3j, -0.3 + 1.1j, -0.4 + 6.0j, 0.2 + 20.0j, -1.0 + 0.0j])
+    h = 1e-5
+    vp, _, sp = f.evaluate(z + h, derivative=False)
+    vm, _, sm = f.evaluate(z - h, derivative=False)
+    difference = (np.log(vp / vm) + (sp - sm)) / (2 * h)
+    exact = f.log_derivative(z)
+    assert np.allclose(exact, difference, rtol=1e-7, atol=0)
+    # the few-point path (all sections at once) and the many-point march agree
+    many = f.log_derivative(np.concatenate([z, np.full(60, 0.5j)]))[:5]
+    assert np.allclose(many, exact, rtol=1e-12, atol=0)
+    assert f.log_derivative_at(z[1]) == pytest.approx(exact[1], rel=1e-12)
+
+
+def test_conjugate_symmetry(windy):
+    # chi has real coefficients: chi(conj s) = conj chi(s), to rounding.
+    f = CoupledCharacteristicFunction(windy.longitudinal, 32, 4)
+    z = np.array([0.05 + 0.3j, -0.3 + 1.1j, -0.4 + 6.0j, 0.2 + 20.0j])
+    v, logd, scale = f.evaluate(z)
+    vc, logdc, scalec = f.evaluate(z.conj())
+    assert np.allclose(vc, v.conj(), rtol=1e-12, atol=0)
+    assert np.allclose(logdc, logd.conj(), rtol=1e-12, atol=0)
+    assert np.allclose(scalec, scale, rtol=1e-14, atol=0)
+    assert abs(f(np.array([-0.7 + 0j]))[0].imag) < 1e-13 * abs(f(np.array([-0.7 + 0j]))[0])
+
+
+@pytest.mark.parametrize("order, rate", [(4, 16.0), (2, 4.0)])
+def test_section_count_converges_at_the_magnus_order(windy, order, rate):
+    # Halving the sections divides the root error by 2^order (reference: 512 sections).
+    # Measured ratios 15.9..16.0 (order 4) and 4.0 (order 2) on the pendulum mode and the
+    # first cable mode; +-15 % allowed.
+    pm = windy.longitudinal
+    start = low_roots(windy.equilibrium.system, "longitudinal", limit=3.0)[:3]
+    best = coupled_roots(CoupledCharacteristicFunction(pm, 512, order), start)
+    errors = [np.abs(coupled_roots(CoupledCharacteristicFunction(pm, n, order), best) - best)
+              for n in (8, 16, 32)]
+    ratios = np.array(errors[:-1]) / np.array(errors[1:])
+    assert np.all((ratios > 0.85 * rate) & (ratios < 1.15 * rate)), ratios
+
+
+def test_cable_stiffness_closes_the_three_dof_body(windy):
+    # The 3x3 determinant of the body with the cable's 2x2 stiffness, times the determinant of
+    # the top displacements (p_02), is the characteristic function (same scaling): the
+    # stiffness and the function are two writings of the same top conditions.
+    f = CoupledCharacteristicFunction(windy.longitudinal, 32, 4)
+    z = np.array([0.05 + 0.3j, -0.3 + 1.1j, -0.4 + 6.0j])
+    K = f.cable_stiffness(z)
+    p = f.chain.top_state(z, derivative=False)[0]
+    m3, c3, k3 = coupled_body_matrices(windy.longitudinal)
+    B = m3 * z[:, None, None] ** 2 + c3 * z[:, None, None] + k3 + 0j
+    B[:, :2, :2] += K
+    assert np.allclose(np.linalg.det(B) * p[1], f(z), rtol=1e-9, atol=0)
+
+
+def test_function_interface_for_the_root_finder(windy):
+    # roots.py works on the function as it is (a CharacteristicFunction to it): the region's
+    # roots are found and certified, and they are the Newton roots.
+    f = coupled_characteristic(windy, tolerance=1e-6, segments=32)
+    assert f.plane == "longitudinal" and f.convergence.fixed and f.segments == 32
+    assert f.scales["pendulum"] > 0 and f.model is windy.longitudinal
+    region = (-0.6, 0.05, -1.5, 1.5)
+    rs = tc.roots(f, "longitudinal", region=region)
+    assert rs.certified and rs.count == 3
+    newton = coupled_roots(f, rs.roots)
+    assert np.allclose(rs.roots, newton, rtol=1e-10, atol=1e-12)
+    g = f.resized(64)
+    assert isinstance(g, CoupledCharacteristicFunction) and g.segments == 64
+    assert np.abs(f.newton_step(rs.roots)).max() < 1e-10
+    value, derivative = f.entire(rs.roots[:1] + 0.01)
+    assert np.isfinite(value).all() and np.isfinite(derivative).all()
+    assert np.isfinite(f.log_abs(np.array([0.3j, 1.0j]))).all()
+
+
+def test_bad_arguments_are_rejected(windy):
+    with pytest.raises(tc.CaseError, match="segments"):
+        coupled_characteristic(windy, tolerance=1e-6, segments=0)
+    with pytest.raises(tc.CaseError, match="order"):
+        coupled_characteristic(windy, tolerance=1e-6, order=3)
+    with pytest.raises(tc.RootFindingError, match="tolerance"):
+        coupled_characteristic(windy, tolerance=0.5)

@@ -1,0 +1,718 @@
+"""The curvature-coupled in-plane theory: a curved inextensible cable and a 3-DOF body.
+
+The paper's first-order theory keeps only the cable's normal displacement in the plane of the
+wind. On a curved cable that is not exact even at first order: inextensibility ties the tangential
+displacement to the normal one, the attachment point can move along the cable, and the tension
+perturbation acts through the curvature. This module keeps all of it (docs/theory/coupled.rst
+has the derivation).
+
+The cable
+    With the equilibrium tangent ``t = (cos phi, sin phi)`` and normal ``n = (-sin phi, cos phi)``
+    (cable frame: X downwind, Z up), curvature ``kappa = phi'``, a mode ``exp(sigma t)`` of
+    normal displacement ``zeta``, tangential displacement ``u``, tangent rotation ``beta`` and
+    tension perturbation ``tau`` obeys, on each piece of cable,
+
+        zeta' = beta - kappa u                         (the rotated tangent)
+        u'    = kappa zeta                             (inextensibility)
+        (T beta)' = (m sigma^2 + c sigma) zeta - g_n beta - kappa tau          (normal)
+        tau'  = (rho_c sigma^2 + c_t sigma) u + (kappa T - g_t) beta          (tangential)
+
+    with the drag perturbations linearised from the Hoerner loads of the equilibrium:
+    ``c = rho d K U sin(phi)``, ``c_t = rho d_t C_a0 U |cos(phi)|``,
+    ``g_n = a_t U^2 cos(phi)|cos(phi)| - c U cos(phi)`` and
+    ``g_t = a_n U^2 sin(phi)|sin(phi)| - c_t U sin(phi)`` (``a_n = rho d K/2``,
+    ``a_t = rho d_t C_a0/2``). ``m`` includes the added mass of cross-flow, ``rho_c`` does not
+    (no added mass along the cable). With the equilibrium ``T' = w sin(phi) - a_t U^2
+    cos(phi)|cos(phi)|`` the normal equation becomes ``T beta' = k zeta - G beta - kappa tau``
+    with exactly the paper's ``G = w sin(phi) - c U cos(phi)``: for ``kappa = 0`` the normal
+    block is :class:`tethercs.linear.CableLine`'s equation.
+
+    The state ``v = (zeta, beta, u, tau/T0)`` obeys ``v' = A(s, sigma) v``; sections carry it by
+    4th-order Magnus exponentials. The anchor fixes ``zeta = u = 0``, leaving a two-dimensional
+    space of solutions, which is carried as one exterior product (the six 2x2 minors of its two
+    columns, the "compound matrix" method): no two columns can collapse onto the fastest-growing
+    wave, and the characteristic function is linear in it.
+
+The body
+    Three in-plane degrees of freedom ``q = (zeta_A, u_A, theta)``: attachment displacement along
+    the top normal ``n0`` and tangent ``t0`` (in F: ``n0 = (sin phi_t, 0, -cos phi_t)``,
+    ``t0 = (-cos phi_t, 0, -sin phi_t)``), pitch about A. ``B3(sigma) = J3^T (M6 sigma^2 + C6
+    sigma + K6) J3`` from the 6-DOF matrices of the linear model, and the cable's force on the
+    body ``-(tau t0 + T0 beta n0)`` closes ``B3 q + (T0 beta(L), tau(L), 0) = 0``.
+
+The characteristic function
+    With the anchor unknowns ``(beta(0), tau(0))`` and ``theta``, the 3x3 determinant of the top
+    conditions is entire in sigma. Written on the exterior product ``p = v1 ^ v2`` of the two
+    anchor solutions it is ``chi = sum c_ij(sigma) p_ij(L)`` with ``c_ij`` 3x3 determinants of
+    the body's columns. For a straight cable it equals ``T0`` times the paper's function
+    (:mod:`tethercs.exact`), section by section.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .cable import GAUSS_POINTS
+from .errors import CaseError
+from .exact import (CharacteristicFunction, Convergence, check_tolerance, default_probes,
+                    initial_segments, physical_scales)
+
+__all__ = [
+    "CoupledCharacteristicFunction",
+    "CoupledChain",
+    "coupled_characteristic",
+    "coupled_body_matrices",
+    "coupled_basis",
+    "tangential_coefficients",
+    "PAIRS",
+]
+
+_MAX_SEGMENTS = 4096
+PAIRS = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))
+"""Index pairs (i, j) of the exterior-product coordinates ``p_ij = v1_i v2_j - v1_j v2_i`` of
+the state ``(zeta, beta, u, tau/T0)``."""
+_ANCHOR = PAIRS.index((1, 3))  # the anchor solutions are the unit beta and unit tau states
+_PAIR_I = np.array([i for i, _ in PAIRS])
+_PAIR_J = np.array([j for _, j in PAIRS])
+_THETA = 1.0  # largest decay rate of a Taylor step of the exponential (larger are subdivided)
+_WIDE = 48  # up to this many points, every section's propagator is built at once
+_CHUNK = 2048  # points marched together over the sections
+
+
+# --------------------------------------------------------------------------------------------
+# Cable coefficients
+# --------------------------------------------------------------------------------------------
+
+def tangential_coefficients(line, s):
+    """The coefficients of the coupling and of the tangential equation at arc lengths ``s``.
+
+    Parameters
+    ----------
+    line : tethercs.linear.CableLine
+        The longitudinal cable line (its equilibrium profile and cable).
+    s : array_like
+        Arc length from the anchor [m].
+
+    Returns
+    -------
+    kappa : ndarray
+        Curvature ``phi'`` of the equilibrium [1/m], from the cable equilibrium equation
+        ``T phi' = w cos(phi) + a_n U^2 sin(phi)|sin(phi)|``.
+    mass : ndarray
+        Mass per length of tangential motion, ``rho_c`` (no added mass along the cable) [kg/m].
+    damping : ndarray
+        Tangential drag derivative ``c_t = rho d_t C_a0 U |cos(phi)|`` [N s/m^2].
+    rotation : ndarray
+        ``g_t = a_n U^2 sin(phi)|sin(phi)| - c_t U sin(phi)``: tangential load per unit rotation
+        of the tangent [N/m].
+    """
+    s = np.asarray(s, dtype=float)
+    eq = line.equilibrium
+    cable, env = eq.system.cable, eq.system.environment
+    profile = line._profile
+    tension, angle, _, _ = (np.broadcast_to(a, s.shape) for a in profile.cable_state(s))
+    density = np.broadcast_to(profile.density_along(s), s.shape)
+    speed = env.wind_speed
+    sin, cos = np.sin(angle), np.cos(angle)
+    normal = 0.5 * density * cable.diameter * cable.normal_drag_coefficient * speed**2
+    friction = density * cable.friction_length * cable.tangential_drag_coefficient
+    weight = cable.weight_per_length(density, env.gravity)
+    kappa = (weight * cos + normal * sin * np.abs(sin)) / tension
+    damping = friction * speed * np.abs(cos)
+    rotation = normal * sin * np.abs(sin) - damping * speed * sin
+    mass = np.full(s.shape, float(cable.mass_per_length))
+    return kappa, mass, np.asarray(damping, float), np.asarray(rotation, float)
+
+
+def _system_matrices(line, s):
+    """``A = X + sigma Y + sigma^2 Z`` of ``v = (zeta, beta, u, tau/T0)`` at arc lengths ``s``.
+
+    Returns three arrays of shape ``s.shape + (4, 4)``.
+    """
+    T, G, m, c = (np.asarray(a, float) for a in line.coefficients(s))
+    kappa, rho_c, c_t, g_t = tangential_coefficients(line, s)
+    T0 = float(line.tension_top)
+    X = np.zeros(s.shape + (4, 4))
+    Y = np.zeros_like(X)
+    Z = np.zeros_like(X)
+    X[..., 0, 1] = 1.0
+    X[..., 0, 2] = -kappa
+    X[..., 1, 1] = -G / T
+    X[..., 1, 3] = -kappa * T0 / T
+    X[..., 2, 0] = kappa
+    X[..., 3, 1] = (kappa * T - g_t) / T0
+    Y[..., 1, 0] = c / T
+    Y[..., 3, 2] = c_t / T0
+    Z[..., 1, 0] = m / T
+    Z[..., 3, 2] = rho_c / T0
+    return X, Y, Z
+
+
+def _commutator(a, b):
+    return a @ b - b @ a
+
+
+def additive_compound(W):
+    """The second additive compound of 4x4 matrices: how ``W`` acts on ``v1 ^ v2``.
+
+    ``(W v1) ^ v2 + v1 ^ (W v2)``, in the coordinates :data:`PAIRS`; shape ``(..., 6, 6)``.
+    """
+    W = np.asarray(W)
+    out = np.zeros(W.shape[:-2] + (6, 6), dtype=W.dtype)
+    for a, (i, j) in enumerate(PAIRS):
+        for b, (k, l) in enumerate(PAIRS):
+            term = 0.0
+            if j == l:
+                term = term + W[..., i, k]
+            if i == l:
+                term = term - W[..., j, k]
+            if i == k:
+                term = term + W[..., j, l]
+            if j == k:
+                term = term - W[..., i, l]
+            out[..., a, b] = term
+    return out
+
+
+def multiplicative_compound(E):
+    """The 2x2 minors of 4x4 matrices: how ``E`` maps ``v1 ^ v2`` to ``E v1 ^ E v2``."""
+    i, j = _PAIR_I[:, None], _PAIR_J[:, None]
+    k, l = _PAIR_I[None, :], _PAIR_J[None, :]
+    return E[..., i, k] * E[..., j, l] - E[..., i, l] * E[..., j, k]
+
+
+# --------------------------------------------------------------------------------------------
+# The chain of sections
+# --------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True, eq=False)
+class CoupledChain:
+    """Magnus exponents of the cable sections, as polynomials in sigma.
+
+    Section ``i`` carries the state by ``exp(Omega_i)``, ``Omega_i = trace_i/4 I + N0_i +
+    sigma N1_i + sigma^2 N2_i`` (the commutator terms of higher degree vanish: the sigma
+    entries of A never multiply each other). Attributes are arrays over the sections, from the
+    anchor up.
+
+    Attributes
+    ----------
+    exponent : ndarray, shape (n, 3, 4, 4)
+        ``(N0, N1, N2)`` of the traceless part, per section.
+    compound : ndarray, shape (n, 3, 6, 6)
+        Their additive compounds (acting on the exterior product).
+    log_factor : ndarray, shape (n,)
+        ``trace_i/2``: the logarithm of the positive factor ``exp(Omega)`` multiplies exterior
+        products by beyond ``exp(N)``.
+    norms : ndarray, shape (n, 3)
+        Infinity norms of the compound coefficients.
+    norms2 : ndarray, shape (n, 5)
+        Infinity norms of the coefficients of the compound exponent's square, a polynomial of
+        degree 4 in sigma: ``sqrt(||N^2||)`` measures how fast the Taylor terms fall (the
+        plain norm overstates it: the ``ds`` entry of the displacement is not small).
+    order : int
+    """
+
+    exponent: np.ndarray
+    compound: np.ndarray
+    log_factor: np.ndarray
+    norms: np.ndarray
+    norms2: np.ndarray
+    order: int
+
+    @classmethod
+    def from_line(cls, line, segments, order=4):
+        """Sample a longitudinal cable line on ``segments`` equal sections.
+
+        Parameters
+        ----------
+        line : tethercs.linear.CableLine
+        segments : int
+        order : {2, 4}
+            Magnus order: 2 samples the midpoints, 4 the two Gauss points and adds the
+            commutator.
+        """
+        h = line.length / segments
+        start = h * np.arange(segments)
+        if order == 2:
+            X, Y, Z = _system_matrices(line, start + 0.5 * h)
+            omega = h * np.stack([X, Y, Z], axis=1)
+        else:
+            s = start[:, None] + h * GAUSS_POINTS[None, :]
+            (X1, X2), (Y1, Y2), (Z1, Z2) = (np.moveaxis(a, 1, 0) for a in _system_matrices(line, s))
+            k = math.sqrt(3.0) / 12.0 * h * h
+            omega = np.stack([
+                0.5 * h * (X1 + X2) + k * _commutator(X2, X1),
+                0.5 * h * (Y1 + Y2) + k * (_commutator(X2, Y1) + _commutator(Y2, X1)),
+                0.5 * h * (Z1 + Z2) + k * (_commutator(X2, Z1) + _commutator(Z2, X1)
+                                           + _commutator(Y2, Y1)),
+            ], axis=1)
+        trace = np.trace(omega[:, 0], axis1=-2, axis2=-1)
+        exponent = omega.copy()
+        exponent[:, 0] -= 0.25 * trace[:, None, None] * np.eye(4)
+        compound = additive_compound(exponent)
+        norms = np.abs(compound).sum(axis=-1).max(axis=-1)
+        W0, W1, W2 = (compound[:, k] for k in range(3))
+        square = np.stack([W0 @ W0, W0 @ W1 + W1 @ W0, W0 @ W2 + W2 @ W0 + W1 @ W1,
+                           W1 @ W2 + W2 @ W1, W2 @ W2], axis=1)
+        norms2 = np.abs(square).sum(axis=-1).max(axis=-1)
+        return cls(exponent, compound, 0.5 * trace, norms, norms2, int(order))
+
+    @property
+    def segments(self):
+        return self.log_factor.size
+
+    def _plans(self, radius):
+        """(substeps, Taylor degree) per section for |sigma| <= radius; see :func:`_plan`."""
+        rho1 = self.norms @ radius ** np.arange(3)
+        rho2 = np.sqrt(self.norms2 @ radius ** np.arange(5))
+        return [_plan(a, b) for a, b in zip(rho1.tolist(), rho2.tolist())]
+
+    def top_state(self, sigma, derivative=True):
+        """The exterior product of the two anchor solutions at the top, and its derivative.
+
+        Parameters
+        ----------
+        sigma : complex array_like
+        derivative : bool
+
+        Returns
+        -------
+        p, dp : complex ndarray, shape ``(6,) + sigma.shape``
+            ``p_ij`` in the order of :data:`PAIRS` (``dp``: d/dsigma, None without
+            ``derivative``), both divided by ``exp(log_scale)``.
+        log_scale : float ndarray, shape of sigma
+        """
+        sigma = np.asarray(sigma, dtype=complex)
+        flat = sigma.ravel()
+        if flat.size <= _WIDE:
+            p, dp, log_scale = self._top_state_wide(flat)
+        else:
+            # blocks of similar |sigma|: the slow points need fewer Taylor terms
+            order = np.argsort(np.abs(flat))
+            parts = [self._top_state_long(flat[order[i:i + _CHUNK]], derivative)
+                     for i in range(0, flat.size, _CHUNK)]
+            back = np.argsort(order)
+            p = np.concatenate([q[0] for q in parts], axis=1)[:, back]
+            dp = np.concatenate([q[1] for q in parts], axis=1)[:, back] if derivative else None
+            log_scale = np.concatenate([q[2] for q in parts])[back]
+        if not derivative:
+            dp = None
+        shape = (6,) + sigma.shape
+        return (p.reshape(shape), None if dp is None else dp.reshape(shape),
+                log_scale.reshape(sigma.shape))
+
+    # ---------------------------------------------------------------- few points: all at once
+
+    def _top_state_wide(self, sigma):
+        """Every section's propagator at once, multiplied by a tree reduction.
+
+        Each section's propagator of exterior products, exp(N^[2]), comes from the Taylor series
+        of the compound exponent with scaling and squaring (renormalised at each squaring), not
+        from the minors of exp(N): those cancel where one wave grows much faster than another.
+        """
+        x = sigma[:, None, None, None]
+        W0, W1, W2 = (self.compound[None, :, k] for k in range(3))
+        radius = float(np.abs(sigma).max()) if sigma.size else 0.0
+        steps, degree = max(self._plans(radius))
+        squarings = (steps - 1).bit_length()  # steps rounded up to a power of 2
+        scale = 2.0 ** -squarings
+        N = (W0 + x * (W1 + x * W2)) * scale
+        dN = (W1 + 2.0 * x * W2) * scale
+        C, dC = _taylor_matrix(N, dN, degree)
+        log_scale = np.zeros(C.shape[:2])
+        for _ in range(squarings):
+            C, dC = C @ C, dC @ C + C @ dC
+            size = np.abs(C).max(axis=(-2, -1))
+            C, dC = C / size[..., None, None], dC / size[..., None, None]
+            log_scale = 2.0 * log_scale + np.log(size)
+        C, dC, norm = _tree_product(C, dC)
+        p, dp = C[:, :, _ANCHOR].T, dC[:, :, _ANCHOR].T
+        return p, dp, norm + log_scale.sum(axis=1) + self.log_factor.sum()
+
+    # ---------------------------------------------------------------- many points: march
+
+    def _top_state_long(self, sigma, derivative):
+        """March the exterior product section by section with Taylor steps on the vector."""
+        P = sigma.size
+        p = np.zeros((6, P), dtype=complex)
+        p[_ANCHOR] = 1.0
+        dp = np.zeros_like(p) if derivative else None
+        log_scale = np.full(P, float(self.log_factor.sum()))
+        plans = self._plans(float(np.abs(sigma).max()))
+        x = sigma[None, None, :]
+        for i, (steps, degree) in enumerate(plans):
+            W0, W1, W2 = (self.compound[i, k][:, :, None] for k in range(3))
+            h = 1.0 / steps
+            N = (W0 + x * (W1 + x * W2)) * h
+            dN = (W1 + 2.0 * x * W2) * h if derivative else None
+            for step in range(steps):
+                p, dp = _taylor_vector(N, dN, p, dp, degree)
+                if step % 8 == 7 or step == steps - 1 and (i % 4 == 3 or i == self.segments - 1):
+                    p, dp, log_size = _renormalised(p, dp)
+                    log_scale += log_size
+        return p, dp, log_scale
+
+
+def _renormalised(p, dp):
+    """p and dp divided by the largest |p_ij| of each point, and the logarithm of it."""
+    size = np.abs(p).max(axis=0)
+    size = np.where(size > 0, size, 1.0)
+    return p / size, None if dp is None else dp / size, np.log(size)
+
+
+def _plan(rho1, rho2):
+    """Substeps and Taylor degree for exp(N) to rounding, from ||N|| <= rho1, ||N^2|| <= rho2^2.
+
+    The terms fall like rho2^k/k! (times at most max(1, rho1/rho2)); substeps keep
+    rho2/steps <= 1/2, and the degree is the first whose next term is below 1e-17.
+    """
+    steps = max(1, math.ceil(rho2 / _THETA))
+    rate = rho2 / steps
+    term = max(1.0, rho1 / rho2) if rho2 > 0 else rho1 / steps
+    if rho2 == 0:
+        rate = rho1 / steps
+    m = 0
+    while m < 30:
+        m += 1
+        term *= rate / m
+        if term * rate / (m + 1) < 1e-17:
+            break
+    return steps, max(m, 2)
+
+
+def _taylor_matrix(N, dN, degree):
+    """exp(N) and its derivative along dN by the Taylor series (stacks of matrices)."""
+    eye = np.broadcast_to(np.eye(N.shape[-1], dtype=complex), N.shape)
+    X, dX = eye, np.zeros_like(N)
+    E, dE = eye.copy(), np.zeros_like(N)
+    for k in range(1, degree + 1):
+        X, dX = (N @ X) / k, (dN @ X + N @ dX) / k
+        E += X
+        dE += dX
+    return E, dE
+
+
+def _matvec(N, v):
+    """Entry-wise ``N @ v`` for N of shape (6, 6, P) and v of shape (6, P)."""
+    out = N[:, 0] * v[0]
+    for b in range(1, 6):
+        out += N[:, b] * v[b]
+    return out
+
+
+def _taylor_vector(N, dN, p, dp, degree):
+    """``exp(N) p`` and ``d/dsigma [exp(N) p] = dexp(N)[dN] p + exp(N) dp`` by Taylor terms."""
+    y, out = p, p.copy()
+    if dN is None:
+        for k in range(1, degree + 1):
+            y = _matvec(N, y) / k
+            out += y
+        return out, None
+    z, dout = dp, dp.copy()
+    for k in range(1, degree + 1):
+        y, z = _matvec(N, y) / k, (_matvec(N, z) + _matvec(dN, y)) / k
+        out += y
+        dout += z
+    return out, dout
+
+
+def _tree_product(C, dC):
+    """Product C_n ... C_1 (axis 1) and its derivative by pairwise reduction, renormalised."""
+    norm = np.zeros(C.shape[0])
+    eye = np.eye(C.shape[-1], dtype=complex)
+    while C.shape[1] > 1:
+        if C.shape[1] % 2:
+            pad = np.broadcast_to(eye, (C.shape[0], 1) + eye.shape)
+            C = np.concatenate([C, pad], axis=1)
+            dC = np.concatenate([dC, np.zeros_like(pad)], axis=1)
+        lo, hi = C[:, 0::2], C[:, 1::2]
+        dlo, dhi = dC[:, 0::2], dC[:, 1::2]
+        C = hi @ lo
+        dC = dhi @ lo + hi @ dlo
+        scale = np.abs(C).max(axis=(-2, -1))
+        scale = np.where(scale > 0, scale, 1.0)
+        norm += np.log(scale).sum(axis=1)
+        C = C / scale[..., None, None]
+        dC = dC / scale[..., None, None]
+    return C[:, 0], dC[:, 0], norm
+
+
+# --------------------------------------------------------------------------------------------
+# The body's three in-plane degrees of freedom
+# --------------------------------------------------------------------------------------------
+
+def coupled_basis(plane_model):
+    """The map J3 from ``(zeta_A, u_A, theta)`` to the 6-DOF perturbation ``X = (d, eps)``.
+
+    ``zeta_A``: A moves along the top normal ``n0`` (linear.py's first column); ``u_A``: along the
+    top tangent ``t0 = (-cos phi_t, 0, -sin phi_t)`` in F, away from the anchor; ``theta``: the
+    body pitches about A (linear.py's second column).
+
+    Parameters
+    ----------
+    plane_model : tethercs.linear.PlaneModel
+        The longitudinal plane.
+
+    Returns
+    -------
+    ndarray, shape (6, 3)
+    """
+    angle = plane_model.cable.equilibrium.angle_top
+    tangent = np.array([-math.cos(angle), 0.0, -math.sin(angle), 0.0, 0.0, 0.0])
+    J = np.asarray(plane_model.J, float)
+    return np.column_stack([J[:, 0], tangent, J[:, 1]])
+
+
+def coupled_body_matrices(plane_model):
+    """The body's 3x3 mass, damping and stiffness in ``(zeta_A, u_A, theta)``.
+
+    ``J3^T (M6, C6, K6) J3``: generalised forces along the attachment's normal and tangential
+    displacement and the pitching moment about A. Rows and columns 0 and 2 are the paper's
+    2x2 :class:`tethercs.linear.PlaneModel` matrices.
+
+    Returns
+    -------
+    M3, C3, K3 : ndarray, shape (3, 3)
+    """
+    J3 = coupled_basis(plane_model)
+    return tuple(J3.T @ np.asarray(a, float) @ J3
+                 for a in (plane_model.M6, plane_model.C6, plane_model.K6))
+
+
+def _check_plane_model(plane_model):
+    if getattr(plane_model, "plane", None) != "longitudinal":
+        raise CaseError("plane", getattr(plane_model, "plane", plane_model),
+                        "'longitudinal' (the lateral plane has no curvature coupling)")
+
+
+# --------------------------------------------------------------------------------------------
+# The characteristic function
+# --------------------------------------------------------------------------------------------
+
+def coupled_chain(line, segments, order):
+    """The coupled chain of a cable line, computed once per (line, segments, order)."""
+    cache = line.__dict__.setdefault("_coupled_chains", {})
+    key = (int(segments), int(order))
+    if key not in cache:
+        cache[key] = CoupledChain.from_line(line, segments, order)
+    return cache[key]
+
+
+class CoupledCharacteristicFunction(CharacteristicFunction):
+    """The entire characteristic function of the curvature-coupled longitudinal plane.
+
+    Same interface as :class:`tethercs.exact.CharacteristicFunction` (it is one, to the root
+    finder): calling it returns chi divided by a positive real factor; :meth:`evaluate` gives
+    the logarithm of that factor and the exact logarithmic derivative chi'/chi.
+
+    Parameters
+    ----------
+    plane_model : tethercs.linear.PlaneModel
+        The longitudinal plane of a linear model (its 6-DOF body matrices and cable line).
+    segments : int
+    order : {2, 4}
+        Magnus order of the sections.
+    convergence : Convergence, optional
+    time_scale : float, optional
+    """
+
+    def __init__(self, plane_model, segments, order=4, convergence=None, time_scale=None):
+        _check_plane_model(plane_model)
+        self.model = plane_model
+        self.time_scale = time_scale
+        self.plane = plane_model.plane
+        self.segments = int(segments)
+        self.order = int(order)
+        self.convergence = convergence
+        self.chain = coupled_chain(plane_model.cable, self.segments, self.order)
+        self._M, self._C, self._K = coupled_body_matrices(plane_model)
+        self._T0 = float(plane_model.tension_top)
+
+    def __repr__(self):
+        return (f"<CoupledCharacteristicFunction {self.plane}: {self.segments} sections, "
+                f"order {self.order}>")
+
+    def resized(self, segments):
+        """The same function with another number of cable sections.
+
+        Parameters
+        ----------
+        segments : int
+
+        Returns
+        -------
+        CoupledCharacteristicFunction
+        """
+        return CoupledCharacteristicFunction(self.model, segments, self.order,
+                                             time_scale=self.time_scale)
+
+    def evaluate(self, s, derivative=True):
+        """Scaled value, logarithmic derivative and logarithm of the scale.
+
+        Parameters
+        ----------
+        s : complex array_like
+            Laplace variable [rad/s].
+        derivative : bool
+            Also return chi'/chi.
+
+        Returns
+        -------
+        value : complex ndarray
+            chi(s) * exp(-log_scale).
+        log_derivative : complex ndarray or None
+            chi'(s)/chi(s) [s/rad].
+        log_scale : float ndarray
+        """
+        s = np.asarray(s, dtype=complex)
+        p, dp, log_scale = self.chain.top_state(s, derivative)
+        c, dc = self._body_coefficients(s, derivative)
+        value = sum(c[k] * p[k] for k in range(6))
+        if not derivative:
+            return value, None, log_scale
+        dvalue = sum(dc[k] * p[k] + c[k] * dp[k] for k in range(6))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return value, dvalue / value, log_scale
+
+    def log_derivative_at(self, s):
+        """chi'(s)/chi(s) at one complex s (Newton steps)."""
+        value, logd, _ = self.evaluate(np.array([complex(s)]))
+        out = complex(logd[0])
+        return out if value[0] != 0 else complex("nan")
+
+    def cable_stiffness(self, s):
+        """The cable's 2x2 dynamic stiffness at the top [N/m].
+
+        ``K(s)`` maps the attachment displacement ``(zeta_A, u_A)`` to ``(T0 beta(L),
+        tau(L))``, the normal and tangential components of the force the body exerts on the
+        cable (the cable pulls on the body with ``-(tau t0 + T0 beta n0)``). For a straight
+        cable the tangential direction is rigid (``u_A`` is held at 0) and ``K`` is singular
+        in the limit; ``K[0, 0]`` then tends to the paper's ``T0 y'(L)/y(L)``.
+
+        Returns
+        -------
+        complex ndarray, shape ``s.shape + (2, 2)``
+        """
+        s = np.asarray(s, dtype=complex)
+        p, _, _ = self.chain.top_state(s, derivative=False)
+        p01, p02, p03, p12, _, p23 = p
+        with np.errstate(divide="ignore", invalid="ignore"):
+            scale = self._T0 / p02
+            rows = [[p12 * scale, p01 * scale], [-p23 * scale, p03 * scale]]
+        return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
+
+    def _body_coefficients(self, s, derivative):
+        """``c_ij = det[col_i, col_j, b]`` of the top conditions, and their derivatives.
+
+        The columns of the state ``(zeta, beta, u, tau/T0)`` in the three top conditions are
+        ``B3[:, 0]``, ``(T0, 0, 0)``, ``B3[:, 1]`` and ``(0, T0, 0)``; ``b = B3[:, 2]`` is
+        theta's column.
+        """
+        M, C, K = self._lists()
+        B = [[(M[i][j] * s + C[i][j]) * s + K[i][j] for j in range(3)] for i in range(3)]
+        dB = [[2.0 * M[i][j] * s + C[i][j] for j in range(3)] for i in range(3)]
+        T0 = self._T0
+        z, u, b = ([B[r][col] for r in range(3)] for col in range(3))
+        c = [-T0 * (z[1] * b[2] - z[2] * b[1]),
+             _det3(z, u, b),
+             T0 * (z[0] * b[2] - z[2] * b[0]),
+             T0 * (u[1] * b[2] - u[2] * b[1]),
+             T0 * T0 * b[2] + 0.0 * s,
+             T0 * (u[0] * b[2] - u[2] * b[0])]
+        if not derivative:
+            return c, None
+        dz, du, db = ([dB[r][col] for r in range(3)] for col in range(3))
+        dc = [-T0 * (dz[1] * b[2] + z[1] * db[2] - dz[2] * b[1] - z[2] * db[1]),
+              _det3(dz, u, b) + _det3(z, du, b) + _det3(z, u, db),
+              T0 * (dz[0] * b[2] + z[0] * db[2] - dz[2] * b[0] - z[2] * db[0]),
+              T0 * (du[1] * b[2] + u[1] * db[2] - du[2] * b[1] - u[2] * db[1]),
+              T0 * T0 * db[2] + 0.0 * s,
+              T0 * (du[0] * b[2] + u[0] * db[2] - du[2] * b[0] - u[2] * db[0])]
+        return c, dc
+
+    def _lists(self):
+        lists = self.__dict__.get("_body_lists")
+        if lists is None:
+            lists = self.__dict__["_body_lists"] = tuple(a.tolist() for a in
+                                                         (self._M, self._C, self._K))
+        return lists
+
+
+def _det3(a, b, c):
+    """Determinant of the 3x3 matrix with columns a, b, c (sequences of arrays)."""
+    return (a[0] * (b[1] * c[2] - b[2] * c[1]) - b[0] * (a[1] * c[2] - a[2] * c[1])
+            + c[0] * (a[1] * b[2] - a[2] * b[1]))
+
+
+# --------------------------------------------------------------------------------------------
+# Accuracy
+# --------------------------------------------------------------------------------------------
+
+def _step_change(plane_model, n, order, probes, scale):
+    """Estimated relative root error of n sections: the change of the Newton correction when
+    the sections are doubled, Richardson-scaled (as :mod:`tethercs.exact` measures it)."""
+    steps = [CoupledCharacteristicFunction(plane_model, k, order).newton_step(probes)
+             for k in (n, 2 * n)]
+    change = np.abs(steps[1] - steps[0]) / np.maximum(np.abs(probes), scale)
+    return float(change.max()) * 2**order / (2**order - 1)
+
+
+def coupled_characteristic(lin, *, tolerance, segments=None, order=4, probes=None):
+    """The curvature-coupled characteristic function of the longitudinal plane.
+
+    Parameters
+    ----------
+    lin : LinearModel or PlaneModel
+        A linear model (its longitudinal plane is used) or its longitudinal plane.
+    tolerance : float
+        Relative accuracy of the roots: the sections are doubled until doubling them moves the
+        Newton correction chi/chi' at the probes by less than this.
+    segments : int, optional
+        A fixed number of sections instead.
+    order : {2, 4}
+        Magnus order of the sections.
+    probes : complex array_like, optional
+        Frequencies [rad/s] where the accuracy is measured; default
+        :func:`tethercs.exact.default_probes` of the plane.
+
+    Returns
+    -------
+    CoupledCharacteristicFunction
+        ``.convergence`` says what accuracy was achieved.
+
+    Examples
+    --------
+    >>> import tethercs as tc
+    >>> from tethercs.coupled import coupled_characteristic
+    >>> lin = tc.linearize(tc.load_case("delaurier1972"))
+    >>> f = coupled_characteristic(lin, tolerance=1e-6)
+    >>> f.plane
+    'longitudinal'
+    """
+    pm = lin.plane("longitudinal") if hasattr(lin, "plane") and callable(lin.plane) else lin
+    _check_plane_model(pm)
+    time_scale = getattr(lin, "time_scale", None)
+    tolerance = check_tolerance(tolerance)
+    if order not in (2, 4):
+        raise CaseError("order", order, "2 or 4")
+    probes = default_probes(pm) if probes is None else np.atleast_1d(
+        np.asarray(probes, dtype=complex))
+    scale = physical_scales(pm)["pendulum"]
+    if segments is not None:
+        if isinstance(segments, bool) or not isinstance(segments, (int, np.integer)) or not (
+                1 <= segments <= 100000):
+            raise CaseError("segments", segments, "an integer from 1 to 100000")
+        error = _step_change(pm, segments, order, probes, scale)
+        conv = Convergence(int(segments), order, tolerance, error, probes, fixed=True)
+        return CoupledCharacteristicFunction(pm, segments, order, conv, time_scale)
+    n = initial_segments(pm, probes, order)
+    while True:
+        error = _step_change(pm, n, order, probes, scale)
+        if error <= tolerance or 2 * n > _MAX_SEGMENTS:
+            break
+        n *= 2
+    conv = Convergence(n, order, tolerance, error, probes)
+    return CoupledCharacteristicFunction(pm, n, order, conv, time_scale)
