@@ -189,3 +189,26 @@ def test_contradictory_limits_are_infeasible(light_wind):
     with pytest.raises(DesignError, match="infeasible"):
         optimize(light_wind, [Variable("body.attachment.x", 0.0, 12.0)], planes=["lateral"],
                  constraints=Constraints(angle_of_attack=(np.radians(20), np.radians(30))))
+
+
+def test_damping_ratio_objective_and_plot(light_wind):
+    """Maximise the least damping ratio: it must beat the initial design and every point of a
+    coarse scan of the exact model (the scan is a feasible set of designs)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    # The lateral pendulum mode's ratio peaks near x = 6.5 m; start well away from it.
+    result = optimize(light_wind, [Variable("body.attachment.x", 3.0, 16.0, initial=12.0)],
+                      objective="damping_ratio")
+
+    def least_ratio(rs_by_plane):
+        return min(-rs.dominant.real / abs(rs.dominant) for rs in rs_by_plane)
+
+    best = least_ratio(result.roots_after.values())
+    assert best > least_ratio(result.roots_before.values())
+    for x in (3.0, 5.0, 6.0, 6.5, 7.0, 8.0):
+        moved = light_wind.replace("body.attachment.x", x)
+        scan = least_ratio([tc.roots(moved, plane) for plane in tc.PLANES])
+        assert scan <= best + 1e-7  # the optimiser's tolerance on the ratio
+    axes = result.plot()
+    assert len(axes) == 2 and axes[0].get_title().startswith("longitudinal")

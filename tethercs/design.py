@@ -1,11 +1,13 @@
 """Design of fins and attachment point by constrained optimisation on the characteristic roots.
 
 The problem, over the design variables p (fin sizes, the attachment point, any quantity of the
-case), the tracked roots sigma_j = a_j + i b_j of every operating point and plane, and a bound t:
+case) and a bound t, with the tracked roots sigma_j(p) = a_j + i b_j of every operating point
+and plane::
 
     minimise    t                               (objective "abscissa")
-    subject to  chi_k(sigma_j; theta_k(p)) = 0   real and imaginary parts, for every tracked root
-                a_j <= t
+    where       chi_k(sigma_j; theta_k(p)) = 0   defines each tracked root (Newton, implicit
+                                                 function theorem for its derivatives)
+    subject to  a_j <= t
                 statics limits on theta_k(p)    trim angle of attack, cable angles, tensions
                 fin area budget                 linear in p
                 bounds on p
@@ -37,7 +39,7 @@ import numpy as np
 
 from .cable import discretize, squarings_for
 from .errors import CaseError, DesignError, EquilibriumError
-from .exact import polynomial_characteristic
+from .exact import polynomial_characteristic, require_paper_theory
 from .fins import FIN_VARIABLES, FinGeometry, apply_fins
 from .model import PLANES
 from .realpair import RealPair
@@ -450,6 +452,7 @@ class DesignProblem:
         _check_variables(sys, self.variables)
         self.points, self.point_systems = _check_points(sys, operating_points)
         self.planes = _check_planes(planes)
+        require_paper_theory(sys, self.planes, "design")
         self.constraints = constraints or Constraints()
         self.fins = fins or FinGeometry()
         self.tolerance = tolerance
@@ -649,6 +652,48 @@ class DesignResult:
     active_constraints: list
     stats: dict
     operating_points: list
+    notes: tuple = ()
+
+    def plot(self, ax=None, window=None):
+        """Roots before (open) and after (filled) the design, one panel per plane.
+
+        Parameters
+        ----------
+        ax : sequence of matplotlib Axes, optional
+            One per plane.
+        window : (re_min, re_max, im_min, im_max), optional
+            Axis limits [rad/s]; default around the dominant roots.
+
+        Returns
+        -------
+        ndarray of matplotlib Axes
+        """
+        import matplotlib.pyplot as plt
+
+        planes = sorted({plane for _, plane in self.roots_after}, key=PLANES.index)
+        if ax is None:
+            _, ax = plt.subplots(1, len(planes), figsize=(5.5 * len(planes), 4.2),
+                                 squeeze=False)
+            ax = ax[0]
+        colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+        for axis, plane in zip(ax, planes):
+            for (k, pl), after in self.roots_after.items():
+                if pl != plane:
+                    continue
+                color = colors[k % len(colors)]
+                label = _point_label(self.operating_points[k], k)
+                before = self.roots_before[k, pl].roots
+                axis.plot(before.real, before.imag, "o", mfc="none", color=color)
+                axis.plot(after.roots.real, after.roots.imag, "o", color=color, label=label)
+            dominant = [rs.dominant for (k, pl), rs in self.roots_after.items() if pl == plane]
+            top = max(abs(d.imag) for d in dominant)
+            span = max(abs(d.real) for d in dominant) or top
+            re_min, re_max, im_min, im_max = window or (-2.5 * span, 0.5 * span, 0.0, 2 * top)
+            axis.set(xlim=(re_min, re_max), ylim=(im_min, im_max), xlabel="Re sigma [1/s]",
+                     ylabel="Im sigma [rad/s]", title=f"{plane}: before (open), after")
+            axis.axvline(0.0, color="0.6", lw=0.8)
+            axis.legend(fontsize="small")
+        return np.asarray(ax)
 
     def __str__(self):
         lines = [f"design: spectral abscissa {self.initial_abscissa:.6g} -> "
@@ -659,6 +704,7 @@ class DesignResult:
         for (k, plane), rs in self.roots_after.items():
             before = self.roots_before[k, plane].dominant
             lines.append(f"  point {k} {plane}: dominant {before:.6g} -> {rs.dominant:.6g}")
+        lines += [f"  note: {note}" for note in self.notes]
         s = self.stats
         lines.append(f"  solver: {s['status']}, {s['iterations']} iterations in "
                      f"{s['rounds']} round(s), {s['evaluations']} analyses, {s['time']:.1f} s")
@@ -764,6 +810,7 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
         tracks += missing
         problem.prepare(after, tracks)
     final = _abscissa(after)
+    notes = _notes(after, tracks, status, success)
     certified = all(rs.certified for rs in after.values()) and not _untracked(
         after, tracks, max(t.root.real for t in tracks) - 1e-3 * abs(final))
     return DesignResult(
@@ -775,7 +822,30 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
         stats=dict(status=status, success=success, iterations=iterations, rounds=rounds,
                    evaluations=problem.map.evaluations, time=time.perf_counter() - start,
                    tracked=[(t.point, t.plane, t.root) for t in tracks]),
-        operating_points=problem.points)
+        operating_points=problem.points, notes=tuple(notes))
+
+
+def _point_label(point, k):
+    text = ", ".join(f"{key.rsplit('.', 1)[-1]} "
+                     + (value if isinstance(value, str) else f"{value:.4g}")
+                     for key, value in point.items())
+    return f"point {k}" + (f": {text}" if text else "")
+
+
+def _notes(root_sets, tracks, status, success):
+    """What the result's reader must know: a dominant cable-mode chain, a solver that stopped."""
+    notes = []
+    level = max(t.root.real for t in tracks)
+    for (k, plane), rs in root_sets.items():
+        if rs.asymptote >= level:
+            notes.append(f"point {k} {plane}: the cable-mode chain's asymptote "
+                         f"{rs.asymptote:.6g} 1/s is right of the tracked roots; the body "
+                         "design cannot move it (it is the cable's drag damping)")
+        if not rs.certified:
+            notes.append(f"point {k} {plane}: root search not certified ({'; '.join(rs.notes)})")
+    if not success:
+        notes.append(f"IPOPT stopped with {status}")
+    return notes
 
 
 def _update_tracks(tracks, root_sets):
@@ -820,8 +890,9 @@ def _solve(problem, tracks, p0, objective, options):
         cost = bound
     else:
         start = min(-r.real / abs(r) for r in scaled)
-        g = [-a - bound * r for a, r in zip(real_parts, sizes)]
+        g = [a + bound * r for a, r in zip(real_parts, sizes)]  # z <= -a/|sigma|
         cost = -bound
+    start += 1e-3 * abs(start) * (1.0 if objective == "abscissa" else -1.0)  # feasible
     lbg, ubg = [-ca.inf] * len(g), [0.0] * len(g)
     for expr, lo, hi in _limit_expressions(problem, theta, p):
         g.append(expr)
@@ -835,7 +906,7 @@ def _solve(problem, tracks, p0, objective, options):
             "ipopt.tol": 1e-7, "ipopt.acceptable_tol": 1e-5, "ipopt.acceptable_iter": 5}
     opts.update({f"ipopt.{k}": v for k, v in options.items()})
     solver = ca.nlpsol("design", "ipopt", nlp, opts)
-    guess = list((p0 - problem.lower) / width) + [start + 1e-3 * abs(start)]
+    guess = list((p0 - problem.lower) / width) + [start]
     out = solver(x0=guess, lbx=[0.0] * n_p + [-ca.inf], ubx=[1.0] * n_p + [ca.inf], lbg=lbg,
                  ubg=ubg)
     stats = solver.stats()

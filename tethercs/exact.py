@@ -105,6 +105,11 @@ class CharacteristicFunction:
             cached = self.__dict__["_scales"] = physical_scales(self.model)
         return cached
 
+    def resized(self, segments):
+        """The same function on another number of cable sections."""
+        return CharacteristicFunction(self.model, segments, self.order,
+                                      time_scale=self.time_scale)
+
     def __repr__(self):
         return (f"<CharacteristicFunction {self.plane}: {self.segments} sections, "
                 f"order {self.order}>")
@@ -288,7 +293,34 @@ def check_tolerance(tolerance):
     return float(tolerance)
 
 
-def characteristic(sys, plane, *, tolerance=None, segments=None, order=None, probes=None):
+IN_PLANE_MODELS = ("delaurier", "coupled")
+
+
+def check_in_plane(in_plane, where="in_plane"):
+    """Validate the name of an in-plane cable model."""
+    if in_plane not in IN_PLANE_MODELS:
+        raise CaseError(where, in_plane, "'delaurier' (the paper's theory) or 'coupled'")
+    return in_plane
+
+
+def selected_in_plane(lin, in_plane=None):
+    """The in-plane model asked for: the keyword, else the case's ``analysis.in_plane``."""
+    analysis = lin.equilibrium.system.analysis
+    return check_in_plane(analysis.in_plane if in_plane is None else in_plane)
+
+
+def require_paper_theory(sys_or_lin, planes, what):
+    """Raise where a consumer implements only the paper's in-plane theory (so far)."""
+    system = getattr(getattr(sys_or_lin, "equilibrium", None), "system", sys_or_lin)
+    planes = (planes,) if isinstance(planes, str) else planes
+    if "longitudinal" in planes and system.analysis.in_plane != "delaurier":
+        raise CaseError("analysis.in_plane", "coupled",
+                        f"'delaurier' for {what} (the coupled in-plane model is available to "
+                        "characteristic functions and roots so far)")
+
+
+def characteristic(sys, plane, *, tolerance=None, segments=None, order=None, probes=None,
+                   in_plane=None):
     """The exact characteristic function of one plane.
 
     Parameters
@@ -308,6 +340,10 @@ def characteristic(sys, plane, *, tolerance=None, segments=None, order=None, pro
     probes : complex array_like, optional
         Frequencies [rad/s] at which accuracy is measured; default: the physical scales of the
         system (pendulum frequency, first cable modes, body modes).
+    in_plane : {"delaurier", "coupled"}, optional
+        In-plane cable model of the longitudinal plane (default ``sys.analysis.in_plane``):
+        the paper's first-order theory or the curvature-coupled model
+        (:mod:`tethercs.coupled`). The lateral plane has no such coupling.
 
     Returns
     -------
@@ -331,6 +367,11 @@ def characteristic(sys, plane, *, tolerance=None, segments=None, order=None, pro
     if order not in (2, 4):
         raise CaseError("order", order, "2 or 4")
     segments = analysis.segments if segments is None else segments
+    if plane == "longitudinal" and selected_in_plane(lin, in_plane) == "coupled":
+        from .coupled import coupled_characteristic
+
+        return coupled_characteristic(lin, tolerance=tolerance, segments=segments, order=order,
+                                      probes=probes)
     pm = lin.plane(plane)
     probes = default_probes(pm) if probes is None else np.atleast_1d(
         np.asarray(probes, dtype=complex))
@@ -342,6 +383,18 @@ def characteristic(sys, plane, *, tolerance=None, segments=None, order=None, pro
         conv = Convergence(int(segments), order, tolerance, error, probes, fixed=True)
         return CharacteristicFunction(pm, segments, order, conv, lin.time_scale)
     return accurate_function(pm, tolerance, order, probes, lin.time_scale)
+
+
+def refined_function(f, tolerance):
+    """A function of the same model as ``f`` with sections chosen for ``tolerance``."""
+    from .coupled import CoupledCharacteristicFunction, coupled_characteristic
+
+    probes = f.convergence.probes if f.convergence is not None else default_probes(f.model)
+    if isinstance(f, CoupledCharacteristicFunction):
+        g = coupled_characteristic(f.model, tolerance=tolerance, order=f.order, probes=probes)
+        g.time_scale = f.time_scale
+        return g
+    return accurate_function(f.model, tolerance, f.order, probes, f.time_scale)
 
 
 def accurate_function(plane_model, tolerance, order, probes, time_scale=None):

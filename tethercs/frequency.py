@@ -31,7 +31,7 @@ import numpy as np
 
 from .cable import GAUSS_POINTS, CableChain
 from .errors import CaseError, TethercsError
-from .exact import check_plane, check_tolerance
+from .exact import check_plane, check_tolerance, require_paper_theory
 
 __all__ = ["transfer", "frequency_response", "cable_port", "ExactTransfer", "CablePort"]
 
@@ -788,6 +788,7 @@ def transfer(sys, plane, *, inputs=None, outputs=None, tolerance=None, segments=
     """
     check_plane(plane)
     model = _linear_model(sys)
+    require_paper_theory(model, plane, "frequency responses")
     analysis = model.equilibrium.system.analysis
     pm = model.plane(plane)
     engine = _Engine(pm.cable, pm.tension_top,

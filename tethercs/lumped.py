@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import CaseError, TethercsError
-from .exact import check_plane
+from .exact import check_plane, require_paper_theory
 
 __all__ = ["lumped_ss", "balanced_truncation", "BalancedTruncation", "save_statespace",
            "load_statespace", "static_state"]
@@ -173,6 +173,7 @@ def lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=None):
     check_plane(plane)
     N = _check_elements(elements)
     model = _linear_model(sys)
+    require_paper_theory(model, plane, "lumped models")
     pm = model.plane(plane)
     signals = model.signals(plane).select(inputs, outputs)
     cab = _cable_matrices(pm.cable, N, signals)

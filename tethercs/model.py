@@ -447,8 +447,9 @@ class Analysis(_Validated):
     order: int = field(default=4, metadata=dict(
         kind="integer", doc="order of the integration along the cable: 2 (the paper's "
         "piecewise-constant segments) or 4 (Magnus)", options=(2, 4)))
-    in_plane: str = choice(("delaurier",), "in-plane cable model: the paper's first-order "
-                           "theory", "delaurier")
+    in_plane: str = choice(("delaurier", "coupled"), "in-plane cable model: the paper's "
+                           "first-order theory, or the curvature-coupled model (normal and "
+                           "tangential motion with the tension perturbation)", "delaurier")
 
     def _check(self):
         if self.segments is not None and (isinstance(self.segments, bool) or not isinstance(

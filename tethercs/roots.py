@@ -30,8 +30,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import RootFindingError
-from .exact import (_MAX_SEGMENTS, CharacteristicFunction, Convergence, accurate_function,
-                    characteristic, check_plane, check_tolerance, physical_scales)
+from .exact import (_MAX_SEGMENTS, CharacteristicFunction, Convergence, characteristic,
+                    check_plane, check_tolerance, physical_scales, refined_function)
 
 __all__ = ["roots", "RootSet", "track_root", "default_region", "winding_number"]
 
@@ -252,7 +252,7 @@ def default_region(plane_model):
     return (-left * 1.0137, right * 1.0091, -top * 1.0073, top * 1.0073)
 
 
-def roots(sys, plane, region=None, *, tolerance=None):
+def roots(sys, plane, region=None, *, tolerance=None, in_plane=None):
     """All characteristic roots of one plane in a region, certified complete.
 
     Parameters
@@ -263,6 +263,9 @@ def roots(sys, plane, region=None, *, tolerance=None):
         (re_min, re_max, im_min, im_max) in rad/s. Default: :func:`default_region`.
     tolerance : float, optional
         Relative accuracy of the roots (default ``sys.analysis.tolerance``).
+    in_plane : {"delaurier", "coupled"}, optional
+        In-plane cable model (default ``sys.analysis.in_plane``); see
+        :func:`tethercs.characteristic`.
 
     Returns
     -------
@@ -276,7 +279,7 @@ def roots(sys, plane, region=None, *, tolerance=None):
     True
     """
     check_plane(plane)
-    f, tol, given = _mapping_function(sys, plane, tolerance)
+    f, tol, given = _mapping_function(sys, plane, tolerance, in_plane)
     region = default_region(f.model) if region is None else check_region(region)
     scale = f.scales["pendulum"]
     count, notes = winding_number(f, region)
@@ -296,7 +299,7 @@ def _polish_and_recount(f, region, count, found, mult, steps, tol, notes):
     if len(found):
         found, mult, steps, f = _refine(f, found, mult, steps, tol, f.scales["pendulum"])
     else:
-        f = accurate_function(f.model, tol, f.order, f.convergence.probes, f.time_scale)
+        f = refined_function(f, tol)
     if count is not None:
         recount, more = winding_number(f, region)
         notes += more
@@ -333,7 +336,7 @@ def _root_set(f, region, count, found, mult, steps, notes):
                    conv, f)
 
 
-def track_root(sys, plane, root, *, tolerance=None):
+def track_root(sys, plane, root, *, tolerance=None, in_plane=None):
     """Follow one root to a modified system by Newton's method from its old position.
 
     Parameters
@@ -346,6 +349,8 @@ def track_root(sys, plane, root, *, tolerance=None):
         The root of the neighbouring system.
     tolerance : float, optional
         Relative accuracy (default ``sys.analysis.tolerance``).
+    in_plane : {"delaurier", "coupled"}, optional
+        In-plane cable model (default ``sys.analysis.in_plane``).
 
     Returns
     -------
@@ -360,7 +365,7 @@ def track_root(sys, plane, root, *, tolerance=None):
     else:
         if tolerance is not None:
             check_tolerance(tolerance)
-        f = characteristic(sys, plane, tolerance=tolerance, probes=[root])
+        f = characteristic(sys, plane, tolerance=tolerance, probes=[root], in_plane=in_plane)
     scale = f.scales["pendulum"]
     accuracy = 1e-3 * f.convergence.tolerance if f.convergence else 1e-14
     z, error = _newton_scalar(f, root, scale, accuracy)
@@ -369,7 +374,7 @@ def track_root(sys, plane, root, *, tolerance=None):
     return z, ok
 
 
-def _mapping_function(sys, plane, tolerance):
+def _mapping_function(sys, plane, tolerance, in_plane=None):
     """A cheap function to map the region with, and the tolerance the roots must meet.
 
     Mapping needs the roots only to a fraction of a cell; the accuracy comes from polishing.
@@ -385,8 +390,9 @@ def _mapping_function(sys, plane, tolerance):
     tol = lin.equilibrium.system.analysis.tolerance if tolerance is None else tolerance
     tol = check_tolerance(tol)
     if lin.equilibrium.system.analysis.segments is not None:
-        return characteristic(lin, plane, tolerance=tol), tol, True
-    return characteristic(lin, plane, tolerance=max(tol, _MAP_TOLERANCE)), tol, False
+        return characteristic(lin, plane, tolerance=tol, in_plane=in_plane), tol, True
+    return characteristic(lin, plane, tolerance=max(tol, _MAP_TOLERANCE),
+                          in_plane=in_plane), tol, False
 
 
 _MAP_TOLERANCE = 1e-5
@@ -675,7 +681,7 @@ def _refine(f, found, mult, steps, tol, scale):
     simple = mult == 1
     found, steps = found.copy(), steps.copy()
     while True:
-        g = CharacteristicFunction(f.model, 2 * f.segments, f.order, time_scale=f.time_scale)
+        g = f.resized(2 * f.segments)
         z, s = _newton(g, found[simple], scale)
         change = np.abs(z - found[simple]) / np.maximum(np.abs(z), scale)
         error = float(change.max()) / p if change.size else 0.0

@@ -46,6 +46,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import CaseError, TethercsError
+from .exact import require_paper_theory
 from .model import PLANES, TetheredSystem
 
 __all__ = ["sweep", "stability_map", "SweepResult", "PlaneMap", "load_sweep"]
@@ -156,6 +157,7 @@ def sweep(sys, parameters, *, planes=PLANES, executor=None, progress=True,
     if not isinstance(sys, TetheredSystem):
         raise TypeError(f"sweep() needs a TetheredSystem, not {type(sys).__name__}")
     planes = _check_planes(planes)
+    require_paper_theory(sys, planes, "sweeps and stability maps")
     certify_every = _check_count("certify_every", certify_every)
     tolerance = _check_tolerance(sys, tolerance)
     base = _fresh(sys)

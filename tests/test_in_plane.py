@@ -1,0 +1,64 @@
+"""The in-plane model option: case files, keywords, and consumers that support only the paper's
+theory so far. The coupled model itself is checked in tests/test_coupled.py."""
+
+import numpy as np
+import pytest
+
+import tethercs as tc
+from tethercs.coupled import CoupledCharacteristicFunction
+
+
+def test_case_files_accept_the_coupled_model(delaurier, tmp_path):
+    coupled = delaurier.replace("analysis.in_plane", "coupled")
+    path = tmp_path / "coupled.toml"
+    tc.save_case(coupled, path)
+    assert tc.load_case(path).analysis.in_plane == "coupled"
+    with pytest.raises(tc.CaseError, match="analysis.in_plane"):
+        delaurier.replace("analysis.in_plane", "curved")
+
+
+def test_keyword_and_case_option_select_the_same_function(delaurier):
+    by_case = tc.characteristic(delaurier.replace("analysis.in_plane", "coupled"),
+                                "longitudinal", tolerance=1e-6)
+    by_keyword = tc.characteristic(delaurier, "longitudinal", tolerance=1e-6,
+                                   in_plane="coupled")
+    assert isinstance(by_case, CoupledCharacteristicFunction)
+    assert isinstance(by_keyword, CoupledCharacteristicFunction)
+    s = np.array([-0.01 + 0.02j, 0.3j])
+    np.testing.assert_array_equal(by_case(s), by_keyword(s))
+    # The lateral plane has no curvature coupling: the same function either way.
+    lateral = tc.characteristic(delaurier, "lateral", in_plane="coupled")
+    assert type(lateral) is tc.CharacteristicFunction
+    with pytest.raises(tc.CaseError, match="in_plane"):
+        tc.characteristic(delaurier, "longitudinal", in_plane="straight")
+
+
+def test_roots_of_the_coupled_model_are_certified_and_move(delaurier):
+    paper = tc.roots(delaurier, "longitudinal").dominant
+    coupled = tc.roots(delaurier, "longitudinal", in_plane="coupled")
+    assert coupled.certified and coupled.convergence.met
+    assert isinstance(coupled.function, CoupledCharacteristicFunction)
+    # The paper's case turns 18 deg: the coupling changes the pendulum mode's damping by
+    # about 13 % (tests/test_coupled.py checks the coupled model against the nonlinear one).
+    assert abs(coupled.dominant - paper) > 1e-3 * abs(paper)
+    assert coupled.dominant.real < paper.real
+    tracked, ok = tc.track_root(delaurier, "longitudinal", coupled.dominant, in_plane="coupled")
+    assert ok and abs(tracked - coupled.dominant) < 1e-8 * abs(tracked)
+
+
+@pytest.mark.parametrize("call", [
+    lambda s: tc.frequency_response(s, [0.01, 0.1], "longitudinal"),
+    lambda s: tc.lumped_ss(s, "longitudinal", elements=8),
+    lambda s: tc.stability_map(s, wind_speed=[5.0], cable_length=[1000.0], progress=False),
+    lambda s: tc.design.optimize(s, [tc.design.Variable("body.attachment.x", 0.0, 1.0)]),
+])
+def test_consumers_of_the_paper_theory_refuse_the_coupled_model(delaurier, call):
+    with pytest.raises(tc.CaseError, match="analysis.in_plane"):
+        call(delaurier.replace("analysis.in_plane", "coupled"))
+
+
+def test_lateral_consumers_still_work_with_the_coupled_option(delaurier):
+    coupled = delaurier.replace("analysis.in_plane", "coupled")
+    H = tc.frequency_response(coupled, [0.01, 0.1], "lateral")
+    reference = tc.frequency_response(delaurier, [0.01, 0.1], "lateral")
+    np.testing.assert_array_equal(H.frdata, reference.frdata)
