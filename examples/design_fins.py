@@ -2,7 +2,8 @@
 
 Runs the specification examples/design_fins.toml (both fin sets' areas and arms and the
 attachment point, for 5, 10 and 15 ft/s), prints the result and draws the roots before and
-after. With --docs it also writes the text and figure that the documentation includes.
+after. A sweep over wind speed then checks the design between and beyond its operating points.
+With --docs it also writes the texts and figures that the documentation includes.
 
 Usage: python examples/design_fins.py [--docs]
 """
@@ -11,8 +12,11 @@ import argparse
 import pathlib
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
 
 import tethercs as tc  # noqa: E402
 from tethercs.design import load_spec, optimize  # noqa: E402
@@ -31,11 +35,29 @@ def main(argv=None):
     axes = result.plot()
     figure = axes[0].figure
     figure.tight_layout()
+    check = sweep_figure(sys, result.system)
+    target = STATIC if args.docs else pathlib.Path(".")
     if args.docs:
         (STATIC / "design_example.txt").write_text(str(result) + "\n")
-        figure.savefig(STATIC / "design_roots.png", dpi=110)
-    else:
-        figure.savefig("design_roots.png", dpi=110)
+    figure.savefig(target / "design_roots.png", dpi=110)
+    check.savefig(target / "design_sweep.png", dpi=110)
+
+
+def sweep_figure(original, designed):
+    """Dominant real parts against wind speed, before and after the design (L = 4000 ft)."""
+    winds = np.arange(3.0, 31.0, 1.0) * 0.3048
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    for sys, style, label in ((original, "--", "paper's balloon"), (designed, "-", "designed")):
+        result = tc.sweep(sys, {"environment.wind_speed": winds}, progress=False)
+        for ax, plane in zip(axes, tc.PLANES):
+            ax.plot(winds / 0.3048, result[plane].root.real.ravel(), style, label=label)
+    for ax, plane in zip(axes, tc.PLANES):
+        ax.axvspan(5, 15, color="0.9", label="design points")
+        ax.set(xlabel="wind speed [ft/s]", title=plane)
+        ax.legend(fontsize="small")
+    axes[0].set_ylabel("Re of the dominant root [1/s]")
+    fig.tight_layout()
+    return fig
 
 
 if __name__ == "__main__":
