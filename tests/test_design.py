@@ -212,3 +212,16 @@ def test_damping_ratio_objective_and_plot(light_wind):
         assert scan <= best + 1e-7  # the optimiser's tolerance on the ratio
     axes = result.plot()
     assert len(axes) == 2 and axes[0].get_title().startswith("longitudinal")
+
+
+def test_a_dominant_cable_mode_chain_joins_the_problem(light_wind):
+    """Little cable drag: the chain of cable modes (its asymptote) is right of every root."""
+    slick = light_wind.replace("cable.normal_drag_coefficient", 0.02)
+    lateral = tc.roots(slick, "lateral")
+    assert lateral.asymptote > lateral.roots.real.max()  # the premise of the test
+    result = optimize(slick, [Variable("body.attachment.x", 0.0, 20.0)], planes=["lateral"])
+    assert result.stats["chains"] == [(0, "lateral")]
+    assert any("asymptote" in note for note in result.notes)
+    assert result.final_abscissa == pytest.approx(result.roots_after[0, "lateral"].asymptote)
+    assert result.final_abscissa <= result.initial_abscissa  # never worse than the start
+    assert result.certified

@@ -224,7 +224,8 @@ class _Layout:
     size: int = 0
 
     def __post_init__(self):
-        at = len(_EQUILIBRIUM_FIELDS)
+        # equilibrium quantities, then each plane's cable-mode asymptote, then the planes' blocks
+        at = len(_EQUILIBRIUM_FIELDS) + len(self.sections)
         for plane, n in self.sections.items():
             self.offsets[plane] = at
             at += 7 * n + 3 * self.dofs[plane] ** 2 + 1
@@ -298,6 +299,7 @@ class _ModelMap:
 def _theta_of(lin, layout):
     eq = lin.equilibrium
     out = [float(getattr(eq, name)) for name in _EQUILIBRIUM_FIELDS]
+    out += [lin.plane(plane).cable.asymptote for plane in layout.sections]
     for plane, n in layout.sections.items():
         pm = lin.plane(plane)
         chain = discretize(pm.cable, n, 4)
@@ -529,6 +531,11 @@ class DesignProblem:
         start = sum(lay.size for lay in self.layouts[:k])
         return theta[start:start + len(_EQUILIBRIUM_FIELDS)]
 
+    def asymptote(self, theta, k, plane):
+        """The cable-mode chain's abscissa [1/s] of point k and plane, from theta."""
+        start = sum(lay.size for lay in self.layouts[:k]) + len(_EQUILIBRIUM_FIELDS)
+        return theta[start + self.planes.index(plane)]
+
     def chi(self, track, sigma, theta):
         """(Re chi, Im chi) of a tracked root's plane at sigma (numbers or CasADi)."""
         f = self._functions[track.point, track.plane]
@@ -724,6 +731,13 @@ def _pick_tracks(root_sets, tracked):
     return out
 
 
+def _score(root_sets, objective):
+    """The certified objective of a design (lower is better)."""
+    if objective == "abscissa":
+        return _abscissa(root_sets)
+    return -min(-rs.dominant.real / abs(rs.dominant) for rs in root_sets.values())
+
+
 def _untracked(root_sets, tracks, level):
     """Certified roots right of ``level`` that no track follows."""
     found = []
@@ -792,25 +806,35 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
     tracks = (_pick_tracks(before, tracked) if track is None
               else [_Track(int(k), pl, complex(r)) for k, pl, r in track])
     problem.prepare(before, tracks)
+    chains = []  # (point, plane) whose cable-mode asymptote bounds the abscissa
     p, iterations, rounds, after, status, success = problem.initial, 0, 0, before, "", False
+    best = (_score(before, objective), p, before)
     while rounds < max_rounds:
         rounds += 1
-        p, solved = _solve(problem, tracks, p, objective, options or {})
+        p, solved = _solve(problem, tracks, chains, p, objective, options or {})
         iterations += solved["iterations"]
         status, success = solved["status"], solved["success"]
         if solved["infeasible"]:
             raise DesignError(f"the design constraints are infeasible (IPOPT: {status}); "
                               "relax the bounds or limits")
         after = problem.certified_roots(p)
+        if _score(after, objective) < best[0]:
+            best = (_score(after, objective), p, after)
         _update_tracks(tracks, after)
         level = max(t_root.root.real for t_root in tracks)
         missing = _untracked(after, tracks, level - 1e-3 * abs(level))
-        if not missing:
+        new_chains = [key for key, rs in after.items() if key not in chains and objective ==
+                      "abscissa" and rs.asymptote >= level - 1e-3 * abs(level)]
+        if not missing and not new_chains:
             break
         tracks += missing
+        chains += new_chains
         problem.prepare(after, tracks)
+    if _score(after, objective) > best[0]:  # a later round ended worse: keep the best design
+        p, after = best[1], best[2]
+        _update_tracks(tracks, after)
     final = _abscissa(after)
-    notes = _notes(after, tracks, status, success)
+    notes = _notes(after, tracks, chains, status, success)
     certified = all(rs.certified for rs in after.values()) and not _untracked(
         after, tracks, max(t.root.real for t in tracks) - 1e-3 * abs(final))
     return DesignResult(
@@ -821,7 +845,7 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
         active_constraints=_active(problem, p),
         stats=dict(status=status, success=success, iterations=iterations, rounds=rounds,
                    evaluations=problem.map.evaluations, time=time.perf_counter() - start,
-                   tracked=[(t.point, t.plane, t.root) for t in tracks]),
+                   tracked=[(t.point, t.plane, t.root) for t in tracks], chains=chains),
         operating_points=problem.points, notes=tuple(notes))
 
 
@@ -832,15 +856,15 @@ def _point_label(point, k):
     return f"point {k}" + (f": {text}" if text else "")
 
 
-def _notes(root_sets, tracks, status, success):
+def _notes(root_sets, tracks, chains, status, success):
     """What the result's reader must know: a dominant cable-mode chain, a solver that stopped."""
     notes = []
     level = max(t.root.real for t in tracks)
     for (k, plane), rs in root_sets.items():
-        if rs.asymptote >= level:
+        if (k, plane) in chains or rs.asymptote >= level:
             notes.append(f"point {k} {plane}: the cable-mode chain's asymptote "
-                         f"{rs.asymptote:.6g} 1/s is right of the tracked roots; the body "
-                         "design cannot move it (it is the cable's drag damping)")
+                         f"{rs.asymptote:.6g} 1/s bounds the abscissa (the cable's drag "
+                         "damping; the design moves it only through the cable's shape)")
         if not rs.certified:
             notes.append(f"point {k} {plane}: root search not certified ({'; '.join(rs.notes)})")
     if not success:
@@ -858,7 +882,7 @@ def _update_tracks(tracks, root_sets):
             t.root = complex(r.real, max(r.imag, 0.0))
 
 
-def _solve(problem, tracks, p0, objective, options):
+def _solve(problem, tracks, chains, p0, objective, options):
     """One IPOPT solve with the given tracked roots; returns the design and solver stats.
 
     The problem is posed in the design variables alone: each tracked root is a function of
@@ -876,17 +900,21 @@ def _solve(problem, tracks, p0, objective, options):
     p = problem.lower + width * u
     theta = statics(p)
     real_parts, sizes = [], []
+    unit = max(problem.pendulum.values())  # t is the abscissa in units of the fastest pendulum
     for j, t in enumerate(tracks):
         w = problem.pendulum[t.point, t.plane]
         z = problem.root_function(t, j)(_guess(t), problem._block(theta, t.point, t.plane))
-        a, b = (z, 0.0) if t.real else (z[0], z[1])
-        real_parts.append(a)
-        sizes.append(ca.sqrt(a * a + b * b))
+        a, b = (z, 0.0) if t.real else (z[0], z[1])  # the root over its own pendulum rate
+        real_parts.append(a * (w / unit))
+        sizes.append(ca.sqrt(a * a + b * b) * (w / unit))
     bound = ca.MX.sym("t")
-    scaled = [t.root / problem.pendulum[t.point, t.plane] for t in tracks]
+    scaled = [t.root / unit for t in tracks]
     if objective == "abscissa":
-        start = max(r.real for r in scaled)
+        start = max([r.real for r in scaled]
+                    + [problem.asymptote(problem.map.theta(p0), k, pl) / unit
+                       for k, pl in chains])
         g = [a - bound for a in real_parts]
+        g += [problem.asymptote(theta, k, pl) / unit - bound for k, pl in chains]
         cost = bound
     else:
         start = min(-r.real / abs(r) for r in scaled)
@@ -903,7 +931,11 @@ def _solve(problem, tracks, p0, objective, options):
             "ipopt.sb": "yes", "print_time": False, "ipopt.max_iter": 200,
             # theta's Jacobian is a central difference of an equilibrium solved to ~1e-11:
             # good to ~1e-8, with the objective scaled by the pendulum rate to O(0.1)
-            "ipopt.tol": 1e-7, "ipopt.acceptable_tol": 1e-5, "ipopt.acceptable_iter": 5}
+            "ipopt.tol": 1e-7, "ipopt.acceptable_tol": 1e-3, "ipopt.acceptable_iter": 5,
+            # ... and stop when five steps in a row improve the objective by less than 1e-6
+            # of itself: a flat objective (a cable-mode asymptote the body barely moves) would
+            # otherwise creep at the limited-memory Hessian's initial scale to the iteration limit
+            "ipopt.acceptable_obj_change_tol": 1e-6}
     opts.update({f"ipopt.{k}": v for k, v in options.items()})
     solver = ca.nlpsol("design", "ipopt", nlp, opts)
     guess = list((p0 - problem.lower) / width) + [start]
