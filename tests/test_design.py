@@ -225,3 +225,29 @@ def test_a_dominant_cable_mode_chain_joins_the_problem(light_wind):
     assert result.final_abscissa == pytest.approx(result.roots_after[0, "lateral"].asymptote)
     assert result.final_abscissa <= result.initial_abscissa  # never worse than the start
     assert result.certified
+
+
+def test_least_fin_area_that_stabilises_an_unstable_balloon(delaurier):
+    """A pitch-damping derivative of the wrong sign (C_mq = +0.5) makes a pitch mode grow at
+    0.047/s; horizontal fins on a 20 m arm damp it. The least area that brings the spectral
+    abscissa to -0.005 1/s, against a bisection of the exact model."""
+    from tethercs.fins import apply_fins
+
+    unstable = delaurier.replace({"environment.wind_speed": 4.0, "body.derivatives.C_mq": 0.5})
+    fins = FinGeometry(horizontal_arm=20.0)
+    target = -0.005
+    result = optimize(unstable, [Variable("horizontal_fin_area", 0.0, 80.0, initial=60.0)],
+                      planes=["longitudinal"], objective="fin_area", fins=fins,
+                      constraints=Constraints(abscissa_max=target))
+    lo, hi = 20.0, 40.0  # abscissa +0.016 and -0.0099 there
+    pitch = tc.roots(apply_fins(unstable, fins, horizontal_fin_area=30.0,
+                                horizontal_fin_arm=20.0), "longitudinal").dominant
+    while hi - lo > 1e-4:
+        mid = 0.5 * (lo + hi)
+        moved = apply_fins(unstable, fins, horizontal_fin_area=mid, horizontal_fin_arm=20.0)
+        pitch, ok = tc.track_root(moved, "longitudinal", pitch)
+        lo, hi = (mid, hi) if pitch.real > target else (lo, mid)
+    assert result.initial_abscissa < target  # the start (60 m^2) is stable already
+    assert result.variables["horizontal_fin_area"] == pytest.approx(0.5 * (lo + hi), abs=1e-2)
+    assert result.final_abscissa == pytest.approx(target, abs=1e-6)
+    assert result.certified

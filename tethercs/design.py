@@ -47,6 +47,7 @@ from .realpair import RealPair
 __all__ = ["Variable", "Constraints", "DesignResult", "DesignError", "DesignProblem",
            "optimize", "design_system", "load_spec"]
 
+OBJECTIVES = ("abscissa", "damping_ratio", "fin_area")
 _EQUILIBRIUM_FIELDS = ("angle_of_attack", "angle_top", "angle_anchor", "tension_top",
                        "tension_anchor")
 # Relative step of the central differences of theta: the equilibrium carries noise of ~1e-11
@@ -92,6 +93,11 @@ class Constraints:
         Largest cable tension at the body and at the anchor [N].
     fin_area_max : float, optional
         Budget for the sum of the fin-area variables [m^2].
+    abscissa_max : float, optional
+        Largest real part [1/s] allowed for every tracked root (and a dominant cable-mode
+        asymptote): a stability margin.
+    damping_ratio_min : float, optional
+        Least damping ratio allowed for every tracked root.
     """
 
     angle_of_attack: tuple | None = None
@@ -100,6 +106,8 @@ class Constraints:
     tension_top_max: float | None = None
     tension_anchor_max: float | None = None
     fin_area_max: float | None = None
+    abscissa_max: float | None = None
+    damping_ratio_min: float | None = None
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -118,6 +126,9 @@ class Constraints:
             if lo >= hi:
                 raise CaseError("design.constraints.angle_of_attack", self.angle_of_attack,
                                 "lowest below highest: the range is empty")
+        if self.damping_ratio_min is not None and not -1.0 < self.damping_ratio_min < 1.0:
+            raise CaseError("design.constraints.damping_ratio_min", self.damping_ratio_min,
+                            "a damping ratio between -1 and 1")
         for name in ("tension_top_max", "tension_anchor_max"):
             if getattr(self, name) is not None and getattr(self, name) <= 0:
                 raise CaseError(f"design.constraints.{name}", getattr(self, name),
@@ -159,7 +170,12 @@ def design_system(sys, variables, values, fins=None):
     for var, value in zip(variables, values):
         (sizes if var.name in FIN_VARIABLES else paths)[var.name] = float(value)
     out = sys.replace(paths) if paths else sys
-    return apply_fins(out, fins, **sizes) if sizes else out
+    if not sizes:
+        return out
+    fins = fins or FinGeometry()
+    sizes.setdefault("horizontal_fin_arm", fins.horizontal_arm)
+    sizes.setdefault("vertical_fin_arm", fins.vertical_arm)
+    return apply_fins(out, fins, **sizes)
 
 
 def _current_value(sys, name):
@@ -732,9 +748,11 @@ def _pick_tracks(root_sets, tracked):
 
 
 def _score(root_sets, objective):
-    """The certified objective of a design (lower is better)."""
+    """The certified objective of a design (lower is better; None: not comparable by roots)."""
     if objective == "abscissa":
         return _abscissa(root_sets)
+    if objective == "fin_area":
+        return None
     return -min(-rs.dominant.real / abs(rs.dominant) for rs in root_sets.values())
 
 
@@ -766,9 +784,10 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
         ``[{"environment.wind_speed": 2.0}, {"environment.wind_speed": 4.0}]``; all are
         designed for at once. Default: the case itself.
     planes : sequence of {"longitudinal", "lateral"}
-    objective : {"abscissa", "damping_ratio"}
-        Minimise the largest real part of the tracked roots, or maximise their least damping
-        ratio.
+    objective : {"abscissa", "damping_ratio", "fin_area"}
+        Minimise the largest real part of the tracked roots, maximise their least damping
+        ratio, or minimise the total fin area (with ``constraints.abscissa_max`` or
+        ``damping_ratio_min`` saying how stable the design must be).
     constraints : Constraints, optional
     fins : FinGeometry, optional
         Properties of the fins whose sizes are variables.
@@ -795,8 +814,12 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
         When an operating point has no equilibrium at the initial design, or the solver finds
         the constraints infeasible.
     """
-    if objective not in ("abscissa", "damping_ratio"):
-        raise CaseError("design.objective", objective, "'abscissa' or 'damping_ratio'")
+    if objective not in OBJECTIVES:
+        raise CaseError("design.objective", objective, "one of " + ", ".join(map(repr,
+                                                                                  OBJECTIVES)))
+    if objective == "fin_area" and not any(v.name.endswith("fin_area") for v in variables):
+        raise CaseError("design.objective", objective,
+                        "a fin-area variable to minimise (horizontal_fin_area, vertical_fin_area)")
     if isinstance(tracked, bool) or not isinstance(tracked, int) or tracked < 1:
         raise CaseError("design.tracked", tracked, "a positive integer")
     start = time.perf_counter()
@@ -818,19 +841,20 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
             raise DesignError(f"the design constraints are infeasible (IPOPT: {status}); "
                               "relax the bounds or limits")
         after = problem.certified_roots(p)
-        if _score(after, objective) < best[0]:
+        if objective != "fin_area" and _score(after, objective) < best[0]:
             best = (_score(after, objective), p, after)
         _update_tracks(tracks, after)
         level = max(t_root.root.real for t_root in tracks)
         missing = _untracked(after, tracks, level - 1e-3 * abs(level))
-        new_chains = [key for key, rs in after.items() if key not in chains and objective ==
-                      "abscissa" and rs.asymptote >= level - 1e-3 * abs(level)]
+        bounded = objective == "abscissa" or problem.constraints.abscissa_max is not None
+        new_chains = [key for key, rs in after.items() if key not in chains and bounded
+                      and rs.asymptote >= level - 1e-3 * abs(level)]
         if not missing and not new_chains:
             break
         tracks += missing
         chains += new_chains
         problem.prepare(after, tracks)
-    if _score(after, objective) > best[0]:  # a later round ended worse: keep the best design
+    if objective != "fin_area" and _score(after, objective) > best[0]:  # keep the best round
         p, after = best[1], best[2]
         _update_tracks(tracks, after)
     final = _abscissa(after)
@@ -916,11 +940,24 @@ def _solve(problem, tracks, chains, p0, objective, options):
         g = [a - bound for a in real_parts]
         g += [problem.asymptote(theta, k, pl) / unit - bound for k, pl in chains]
         cost = bound
-    else:
+    elif objective == "damping_ratio":
         start = min(-r.real / abs(r) for r in scaled)
         g = [a + bound * r for a, r in zip(real_parts, sizes)]  # z <= -a/|sigma|
         cost = -bound
-    start += 1e-3 * abs(start) * (1.0 if objective == "abscissa" else -1.0)  # feasible
+    else:  # "fin_area": the bound is the total fin area over its budget scale
+        areas = [i for i, v in enumerate(problem.variables) if v.name.endswith("fin_area")]
+        size = max(float(problem.upper[areas].sum()), 1e-6)
+        start = float(p0[areas].sum()) / size
+        g = [sum(p[i] for i in areas) / size - bound]
+        cost = bound
+    start += 1e-3 * abs(start) * (-1.0 if objective == "damping_ratio" else 1.0)  # feasible
+    limits = problem.constraints
+    if limits.abscissa_max is not None:
+        g += [a - limits.abscissa_max / unit for a in real_parts]
+        g += [problem.asymptote(theta, k, pl) / unit - limits.abscissa_max / unit
+              for k, pl in chains]
+    if limits.damping_ratio_min is not None:
+        g += [a + limits.damping_ratio_min * r for a, r in zip(real_parts, sizes)]
     lbg, ubg = [-ca.inf] * len(g), [0.0] * len(g)
     for expr, lo, hi in _limit_expressions(problem, theta, p):
         g.append(expr)
@@ -1004,7 +1041,8 @@ def _active(problem, p):
 _SPEC_KEYS = {"objective", "planes", "tracked", "max_rounds", "tolerance", "fins", "variables",
               "operating_points", "constraints"}
 _CONSTRAINT_UNITS = {"angle_of_attack": "rad", "angle_top_min": "rad", "angle_anchor_min": "rad",
-                     "tension_top_max": "N", "tension_anchor_max": "N", "fin_area_max": "m^2"}
+                     "tension_top_max": "N", "tension_anchor_max": "N", "fin_area_max": "m^2",
+                     "abscissa_max": "1/s", "damping_ratio_min": ""}
 
 
 def load_spec(path_or_table, sys=None):

@@ -53,15 +53,20 @@ class FinGeometry:
     drag_coefficient : float
         Profile drag coefficient on the fins' planform area (both faces; about 0.008-0.012 for
         smooth fabric fins).
+    horizontal_arm, vertical_arm : float
+        Tail arms [m] used when a fin's area is designed but its arm is not.
     """
 
     aspect_ratio: float = 2.0
     efficiency: float = 1.0
     drag_coefficient: float = 0.01
+    horizontal_arm: float = 0.0
+    vertical_arm: float = 0.0
 
     def __post_init__(self):
         checks = (("aspect_ratio", 0.1, 20.0), ("efficiency", 0.0, 1.5),
-                  ("drag_coefficient", 0.0, 0.2))
+                  ("drag_coefficient", 0.0, 0.2), ("horizontal_arm", -1e4, 1e4),
+                  ("vertical_arm", -1e4, 1e4))
         for name, lo, hi in checks:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
