@@ -7,7 +7,8 @@ same tolerance (each chooses its own section count) and timed on
 1. 10^4 points spread over the default root region (the root finder's maps);
 2. one point, ``log_derivative_at`` (Newton steps and continuation);
 
-and the ratio coupled / paper is printed (the issue's target: at most 2).
+and the ratio coupled / paper is printed (the issue's target: at most 2); where the coupled
+function needs more sections for the tolerance, one point is also timed at the paper's count.
 """
 
 import os
@@ -59,6 +60,12 @@ def bench(name, system):
                               for f in (paper, coupled))
         print(f"   {label:34s} paper {t_paper * 1e3:9.2f} ms   coupled "
               f"{t_coupled * 1e3:9.2f} ms   ratio {t_coupled / t_paper:6.1f} (target <= 2)")
+    if coupled.segments != paper.segments:  # the part of the ratio the section count explains
+        same = coupled.resized(paper.segments)
+        t_paper, t_same = (np.min(timings(lambda f=f: f.log_derivative_at(point), 20)[1])
+                           for f in (paper, same))
+        print(f"   {'one point, same section count':34s} paper {t_paper * 1e3:9.2f} ms   coupled "
+              f"{t_same * 1e3:9.2f} ms   ratio {t_same / t_paper:6.1f}")
 
 
 def main():

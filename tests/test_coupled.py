@@ -16,7 +16,7 @@ from tethercs.coupled import (CoupledCharacteristicFunction, additive_compound,
                               multiplicative_compound)
 from tethercs.exact import CharacteristicFunction
 from tethercs.nonlinear import extrapolated_roots
-from tethercs.roots import _newton
+from tethercs.roots import _newton, default_region
 
 GRAVITY = 9.80665
 
@@ -246,3 +246,38 @@ def test_bad_arguments_are_rejected(windy):
         coupled_characteristic(windy, tolerance=1e-6, order=3)
     with pytest.raises(tc.RootFindingError, match="tolerance"):
         coupled_characteristic(windy, tolerance=0.5)
+
+
+def test_fast_few_point_path_matches_the_compound_reference(windy):
+    # The few-point path exponentiates the 4x4 exponents (block matrix for the derivative,
+    # Paterson-Stockmeyer Taylor polynomial, squarings) and forms minors of small groups of
+    # sections; the reference exponentiates the 6x6 compound of every section (no minors). Both
+    # are exp(Omega) to rounding: measured 3e-14..6e-14 relative to the largest component over
+    # the default region (sums of ~100 rounded products of the tree); 1e-12 allowed.
+    # Odd and non-power-of-2 section counts exercise the identity padding of the tree.
+    delaurier = tc.linearize(tc.load_case("delaurier1972")).longitudinal
+    for pm, n in ((windy.longitudinal, 128), (windy.longitudinal, 40), (windy.longitudinal, 37),
+                  (delaurier, 64), (delaurier, 24)):
+        chain = CoupledCharacteristicFunction(pm, n, 4).chain
+        x0, x1, y0, y1 = default_region(pm)
+        rng = np.random.default_rng(5)
+        z = x0 + (x1 - x0) * rng.random(24) + 1j * (y0 + (y1 - y0) * rng.random(24))
+        assert chain._fast_plan(float(np.abs(z).max())) is not None
+        p, dp, scale = chain._top_state_fast(z)
+        q, dq, ref = chain._top_state_reference(z)
+        ratio = np.exp(ref - scale)
+        for a, b in ((p, q), (dp, dq)):
+            error = np.abs(a - b * ratio).max(axis=0) / np.abs(a).max(axis=0)
+            assert error.max() < 1e-12, error.max()
+
+
+def test_fast_path_refuses_large_section_exponents(windy):
+    # Far from the origin a section's exponent is too large for minors of its exponential;
+    # the plan then declines and the reference path (compound exponent) is used, so the
+    # function stays finite and consistent there.
+    f = CoupledCharacteristicFunction(windy.longitudinal, 8, 4)
+    far = np.array([-5.0 + 400.0j])
+    assert f.chain._fast_plan(float(np.abs(far).max())) is None
+    value, logd, _ = f.evaluate(far)
+    assert np.isfinite(value).all() and np.isfinite(logd).all()
+    assert f.log_derivative_at(far[0]) == pytest.approx(logd[0], rel=1e-12)

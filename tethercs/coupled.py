@@ -31,7 +31,10 @@ The cable
     4th-order Magnus exponentials. The anchor fixes ``zeta = u = 0``, leaving a two-dimensional
     space of solutions, which is carried as one exterior product (the six 2x2 minors of its two
     columns, the "compound matrix" method): no two columns can collapse onto the fastest-growing
-    wave, and the characteristic function is linear in it.
+    wave, and the characteristic function is linear in it. For few points (Newton steps) each
+    section's 4x4 exponential is formed and short groups of sections are turned into exterior
+    propagators by their minors; for many points, or sections too long for minors, the
+    compound exponent itself is exponentiated (the reference).
 
 The body
     Three in-plane degrees of freedom ``q = (zeta_A, u_A, theta)``: attachment displacement along
@@ -80,6 +83,8 @@ _PAIR_J = np.array([j for _, j in PAIRS])
 _THETA = 1.0  # largest decay rate of a Taylor step of the exponential (larger are subdivided)
 _WIDE = 48  # up to this many points, every section's propagator is built at once
 _CHUNK = 2048  # points marched together over the sections
+_FAST_LIMIT = 4.0  # largest balanced exponent norm the fast path accepts
+_GROUP_GROWTH = 2.0  # largest summed exponent norm of sections multiplied as 4x4 matrices
 
 
 # --------------------------------------------------------------------------------------------
@@ -213,6 +218,8 @@ class CoupledChain:
         degree 4 in sigma: ``sqrt(||N^2||)`` measures how fast the Taylor terms fall (the
         plain norm overstates it: the ``ds`` entry of the displacement is not small).
     order : int
+    magnitude : ndarray, shape (n, 3, 4, 4)
+        Entry-wise magnitudes of ``(N0, N1, N2)``: bounds of the exponent for ``|sigma| <= r``.
     """
 
     exponent: np.ndarray
@@ -221,6 +228,7 @@ class CoupledChain:
     norms: np.ndarray
     norms2: np.ndarray
     order: int
+    magnitude: np.ndarray = None
 
     @classmethod
     def from_line(cls, line, segments, order=4):
@@ -258,7 +266,7 @@ class CoupledChain:
         square = np.stack([W0 @ W0, W0 @ W1 + W1 @ W0, W0 @ W2 + W2 @ W0 + W1 @ W1,
                            W1 @ W2 + W2 @ W1, W2 @ W2], axis=1)
         norms2 = np.abs(square).sum(axis=-1).max(axis=-1)
-        return cls(exponent, compound, 0.5 * trace, norms, norms2, int(order))
+        return cls(exponent, compound, 0.5 * trace, norms, norms2, int(order), np.abs(exponent))
 
     @property
     def segments(self):
@@ -269,6 +277,19 @@ class CoupledChain:
         rho1 = self.norms @ radius ** np.arange(3)
         rho2 = np.sqrt(self.norms2 @ radius ** np.arange(5))
         return [_plan(a, b) for a, b in zip(rho1.tolist(), rho2.tolist())]
+
+    def _balanced_norms(self, radius):
+        """Per section, the infinity norm of the 4x4 exponent for |sigma| <= radius after the
+        diagonal similarity that balances its displacement-slope pair (zeta and u scaled by
+        ``d``): the raw norm is dominated by the ``ds`` entry, which is not small, while the
+        exponential's Taylor terms fall like the balanced norm."""
+        bound = np.einsum("nkij,k->nij", self.magnitude, radius ** np.arange(3))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            d = np.sqrt(bound[:, 0, 1] / bound[:, 1, 0])
+        d = np.where(np.isfinite(d) & (d > 0), d, 1.0)
+        scale = np.ones((d.size, 4))
+        scale[:, 0] = scale[:, 2] = d
+        return (bound * scale[:, None, :] / scale[:, :, None]).sum(axis=-1).max(axis=-1)
 
     def top_state(self, sigma, derivative=True):
         """The exterior product of the two anchor solutions at the top, and its derivative.
@@ -307,6 +328,59 @@ class CoupledChain:
     # ---------------------------------------------------------------- few points: all at once
 
     def _top_state_wide(self, sigma):
+        """Few points: the fast path where it applies, else the reference."""
+        if self._fast_plan(float(np.abs(sigma).max()) if sigma.size else 0.0) is not None:
+            return self._top_state_fast(sigma)
+        return self._top_state_reference(sigma)
+
+    # ---------------------------------------------------------------- fast: 4x4 exponentials
+
+    def _fast_plan(self, radius):
+        """(squarings, Taylor degree, sections per group) for |sigma| <= radius, or None.
+
+        The bound is the infinity norm of the exponent after the diagonal similarity that
+        balances its displacement-slope pair (scaling zeta and u by ``d``): the raw norm is
+        dominated by the ``ds`` entry, which is not small, while the exponential's Taylor terms
+        fall like the balanced norm. ``None`` where a section's exponent is too large for the
+        minors of its exponential to be formed without cancellation (the reference path then
+        exponentiates the compound itself).
+        """
+        rho = float(self._balanced_norms(radius).max())
+        return _fast_degrees(rho, self.segments) if rho <= _FAST_LIMIT else None
+
+    def _top_state_fast(self, sigma):
+        """Each section's 4x4 exponential, the minors of small groups of them, a tree product.
+
+        ``exp`` of the block matrix ``[[Omega, dOmega], [0, Omega]]`` is ``[[E, dE], [0, E]]``
+        (the derivative along dOmega): a Paterson-Stockmeyer Taylor polynomial with scaling
+        and squaring gives both. Groups of consecutive sections whose exponents sum to at most
+        :data:`_GROUP_GROWTH` in the balanced norm are multiplied as 4x4 matrices, and only then
+        turned into exterior-product propagators (2x2 minors): within such a group no wave
+        outgrows another by more than ``exp(2 * _GROUP_GROWTH)``, so the minors lose at most a
+        few bits. The product over the groups is then carried on exterior products.
+        """
+        squarings, degree, group = self._fast_plan(float(np.abs(sigma).max()))
+        x = sigma[:, None, None, None]
+        W = self.exponent[None]
+        scale = 2.0 ** -squarings
+        G = np.zeros(sigma.shape + (self.segments, 8, 8), dtype=complex)
+        A = (W[:, :, 0] + x * (W[:, :, 1] + x * W[:, :, 2])) * scale
+        G[..., :4, :4] = A
+        G[..., 4:, 4:] = A
+        G[..., :4, 4:] = (W[:, :, 1] + 2.0 * x * W[:, :, 2]) * scale
+        E = _taylor_polynomial(G, degree)
+        for _ in range(squarings):
+            E = E @ E
+        while group > 1:  # a tree level on the 4x4 propagators (no cancellation yet)
+            E = E[:, 1::2] @ E[:, 0::2]
+            group //= 2
+        C, dC = _compound_with_derivative(E[..., :4, :4], E[..., :4, 4:])
+        C, dC, norm = _tree_product_bounded(C, dC, 2.0 * _GROUP_GROWTH + math.log(6.0))
+        return C[:, :, _ANCHOR].T, dC[:, :, _ANCHOR].T, norm + self.log_factor.sum()
+
+    # ---------------------------------------------------------------- reference: compound
+
+    def _top_state_reference(self, sigma):
         """Every section's propagator at once, multiplied by a tree reduction.
 
         Each section's propagator of exterior products, exp(N^[2]), comes from the Taylor series
@@ -363,6 +437,57 @@ def _renormalised(p, dp):
     return p / size, None if dp is None else dp / size, np.log(size)
 
 
+def _fast_degrees(rho, segments):
+    """Squarings, Taylor degree and group size (a power of 2 dividing ``segments``) for
+    exponents of balanced norm ``rho``: halve to ``rho <= 1/2``, then the first degree whose
+    remainder ``r^(m+1)/(m+1)! e^r`` is below 1e-17."""
+    squarings = max(0, math.ceil(math.log2(rho / 0.5))) if rho > 0.5 else 0
+    r = rho * 2.0 ** -squarings
+    degree, term = 1, r
+    while degree < 30 and term * r / (degree + 1) * math.exp(r) >= 1e-17:
+        degree += 1
+        term *= r / degree
+    group = 1
+    while segments % (2 * group) == 0 and 2 * group * rho <= _GROUP_GROWTH:
+        group *= 2
+    return squarings, max(degree, 2), group
+
+
+def _taylor_polynomial(G, degree):
+    """``sum_k G^k / k!`` to ``degree`` by the Paterson-Stockmeyer scheme (about
+    2 sqrt(degree) matrix products instead of degree)."""
+    block = max(2, math.isqrt(degree))
+    eye = np.eye(G.shape[-1])
+    powers = [None, G]
+    for _ in range(2, block + 1):
+        powers.append(powers[-1] @ G)
+    coefficients = [1.0 / math.factorial(k) for k in range(degree + 1)]
+
+    def chunk(j):  # sum_{i < block} c_{j block + i} G^i
+        out = coefficients[j * block] * eye
+        for i in range(1, block):
+            k = j * block + i
+            if k <= degree:
+                out = out + coefficients[k] * powers[i]
+        return out
+
+    top = degree // block
+    result = chunk(top)
+    for j in range(top - 1, -1, -1):
+        result = chunk(j) + powers[block] @ result
+    return result
+
+
+def _compound_with_derivative(E, dE):
+    """The 2x2 minors of 4x4 matrices E (the multiplicative compound) and their derivative
+    along dE."""
+    i, j = _PAIR_I[:, None], _PAIR_J[:, None]
+    k, l = _PAIR_I[None, :], _PAIR_J[None, :]
+    a, b, c, d = E[..., i, k], E[..., j, l], E[..., i, l], E[..., j, k]
+    da, db, dc, dd = dE[..., i, k], dE[..., j, l], dE[..., i, l], dE[..., j, k]
+    return a * b - c * d, da * b + a * db - dc * d - c * dd
+
+
 def _plan(rho1, rho2):
     """Substeps and Taylor degree for exp(N) to rounding, from ||N|| <= rho1, ||N^2|| <= rho2^2.
 
@@ -417,6 +542,38 @@ def _taylor_vector(N, dN, p, dp, degree):
         out += y
         dout += z
     return out, dout
+
+
+def _tree_product_bounded(C, dC, log_bound):
+    """Product C_n ... C_1 (axis 1) and its derivative by pairwise reduction.
+
+    Each factor's entries are at most ``exp(log_bound)``, so a level is renormalised only when
+    the product could otherwise leave the floating-point range, and the result once at the
+    end (its largest entry is not small: the compounds have unit determinant).
+    """
+    norm = np.zeros(C.shape[0])
+    bound = log_bound
+    eye = np.eye(C.shape[-1], dtype=complex)
+    while C.shape[1] > 1:
+        if C.shape[1] % 2:  # pad with the identity
+            pad = np.broadcast_to(eye, (C.shape[0], 1) + eye.shape)
+            C = np.concatenate([C, pad], axis=1)
+            dC = np.concatenate([dC, np.zeros_like(pad)], axis=1)
+        lo, hi = C[:, 0::2], C[:, 1::2]
+        C, dC = hi @ lo, dC[:, 1::2] @ lo + hi @ dC[:, 0::2]
+        bound = 2.0 * bound + math.log(6.0)
+        if bound > 300.0 or C.shape[1] == 1:
+            scale = np.abs(C).max(axis=(-2, -1))
+            scale = np.where(scale > 0, scale, 1.0)
+            norm += np.log(scale).sum(axis=1)
+            C, dC = C / scale[..., None, None], dC / scale[..., None, None]
+            bound = 0.0
+    if bound != 0.0:  # a single factor
+        scale = np.abs(C).max(axis=(-2, -1))
+        scale = np.where(scale > 0, scale, 1.0)
+        norm += np.log(scale).sum(axis=1)
+        C, dC = C / scale[..., None, None], dC / scale[..., None, None]
+    return C[:, 0], dC[:, 0], norm
 
 
 def _tree_product(C, dC):
@@ -578,10 +735,14 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
             return value, dvalue / value, log_scale
 
     def log_derivative_at(self, s):
-        """chi'(s)/chi(s) at one complex s (Newton steps)."""
-        value, logd, _ = self.evaluate(np.array([complex(s)]))
-        out = complex(logd[0])
-        return out if value[0] != 0 else complex("nan")
+        """chi'(s)/chi(s) at one complex s (Newton steps): the body in plain complex numbers."""
+        s = complex(s)
+        p, dp, _ = self.chain.top_state(np.array([s]))
+        p, dp = p[:, 0].tolist(), dp[:, 0].tolist()
+        c, dc = self._body_coefficients(s, True)
+        value = sum(c[k] * p[k] for k in range(6))
+        dvalue = sum(dc[k] * p[k] + c[k] * dp[k] for k in range(6))
+        return dvalue / value if value != 0 else complex("nan")
 
     def cable_stiffness(self, s):
         """The cable's 2x2 dynamic stiffness at the top [N/m].
