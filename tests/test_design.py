@@ -251,3 +251,17 @@ def test_least_fin_area_that_stabilises_an_unstable_balloon(delaurier):
     assert result.variables["horizontal_fin_area"] == pytest.approx(0.5 * (lo + hi), abs=1e-2)
     assert result.final_abscissa == pytest.approx(target, abs=1e-6)
     assert result.certified
+
+
+def test_a_design_that_runs_off_the_equilibrium_keeps_the_best_one(light_wind, capfd):
+    """A longer cable damps the lateral mode until the heavy cable reaches the ground near the
+    anchor (no equilibrium beyond about 1400 m here): the optimiser steps past the frontier,
+    and the result keeps the best certified design and says why, without noise on stderr."""
+    result = optimize(light_wind, [Variable("cable.length", 800.0, 1600.0, initial=1219.2)],
+                      planes=["lateral"])
+    assert not result.stats["success"]
+    assert "without equilibrium" in result.stats["status"] and result.notes
+    assert result.certified
+    assert result.final_abscissa <= result.initial_abscissa
+    assert result.system.equilibrium() is not None
+    assert "NaN" not in capfd.readouterr().err

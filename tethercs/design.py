@@ -55,6 +55,9 @@ _EQUILIBRIUM_FIELDS = ("angle_of_attack", "angle_top", "angle_anchor", "tension_
 # measured: root gradients agree with differences of the root tracker to 3e-9 at 1e-3, and to
 # only 4e-5 at 1e-4 and 1e-5, where the noise dominates.
 _STEP = 1e-3
+# Trial designs without an equilibrium that IPOPT may cut its step back from, per solve, before
+# the solve stops (an optimum on the equilibrium's frontier needs a statics limit instead).
+_MAX_FAILURES = 10
 _CHAIN_FIELDS = ("alpha2", "alpha1", "alpha0", "beta", "gamma2", "gamma1", "half_trace")
 
 
@@ -256,12 +259,30 @@ class _ModelMap:
         self._cache = {}
         self._heights = None  # attachment heights of the first design: shooting guesses
         self.evaluations = 0
+        self.failure, self.failures = None, 0
 
-    def theta(self, p):
-        return self.thetas([p])[0]
+    @property
+    def size(self):
+        return sum(lay.size for lay in self.problem.layouts)
+
+    def theta(self, p, strict=True):
+        """theta of the design p.
+
+        Where an operating point has no equilibrium: DesignError, or with ``strict=False`` (in
+        the optimiser's callbacks) NaN, which makes IPOPT cut its step back.
+        """
+        value = self.thetas([p])[0]
+        if isinstance(value, DesignError):
+            self.failure = value
+            self.failures += 1
+            if strict or self.failures > _MAX_FAILURES:  # raising stops IPOPT (see _solve)
+                raise value
+            return np.full(self.size, np.nan)
+        return value
 
     def thetas(self, ps):
-        """theta of several designs; the equilibria not yet known are solved in one batch."""
+        """theta of several designs (or the DesignError of a design without equilibrium); the
+        equilibria not yet known are solved in one batch."""
         keys = [np.asarray(p, dtype=float).tobytes() for p in ps]
         todo = [i for i, key in enumerate(keys) if key not in self._cache]
         if todo:
@@ -284,15 +305,18 @@ class _ModelMap:
         npoints = len(problem.point_systems)
         out = []
         for j in range(len(ps)):
-            parts = []
-            for k in range(npoints):
-                eq = equilibria[j * npoints + k]
-                if isinstance(eq, Exception):
-                    raise DesignError(f"operating point {k} ({problem.points[k] or 'the case'})"
-                                      f" at the design {list(ps[j])}: {eq}")
-                parts.append(_theta_of(linearize(eq), problem.layouts[k]))
-            out.append(np.concatenate(parts))
-        if not self._heights:
+            failed = [(k, eq) for k, eq in enumerate(equilibria[j * npoints:(j + 1) * npoints])
+                      if isinstance(eq, Exception)]
+            if failed:
+                k, eq = failed[0]
+                out.append(DesignError(
+                    f"operating point {k} ({problem.points[k] or 'the case'}) at the design "
+                    f"{[float(x) for x in ps[j]]}: {eq}; a statics limit (e.g. "
+                    "constraints.angle_anchor_min) keeps the design away from it"))
+                continue
+            out.append(np.concatenate([_theta_of(linearize(equilibria[j * npoints + k]),
+                                                 problem.layouts[k]) for k in range(npoints)]))
+        if not self._heights and not isinstance(out[0], DesignError):
             self._heights = [equilibria[k].height for k in range(npoints)]
         return out
 
@@ -308,8 +332,20 @@ class _ModelMap:
                 designs.append(q)
             steps.append(h)
         values = self.thetas(designs)
-        return np.stack([(values[2 * i] - values[2 * i + 1]) / (2.0 * h)
-                         for i, h in enumerate(steps)], axis=1)
+        centre = None
+        columns = []
+        for i, h in enumerate(steps):
+            up, down = values[2 * i], values[2 * i + 1]
+            if isinstance(up, DesignError) or isinstance(down, DesignError):
+                # one side of the stencil has no equilibrium: a one-sided difference
+                centre = self.theta(p, strict=False) if centre is None else centre
+                if isinstance(up, DesignError) and isinstance(down, DesignError):
+                    self.failure = up
+                    centre = up = down = np.full(self.size, np.nan)
+                up, down, h = ((centre, down, h / 2) if isinstance(up, DesignError)
+                               else (up, centre, h / 2))
+            columns.append((up - down) / (2.0 * h))
+        return np.stack(columns, axis=1)
 
 
 def _theta_of(lin, layout):
@@ -347,7 +383,7 @@ def _statics_callback(model_map, n_in, n_out):
             return ca.Sparsity.dense(n_out, n_in)
 
         def eval(self, arg):
-            return [ca.DM(model_map.jacobian(np.array(arg[0]).ravel()))]
+            return [ca.DM(model_map.jacobian(np.array(arg[0]).ravel()))]  # NaN: see theta
 
     class Statics(ca.Callback):
         def __init__(self):
@@ -367,7 +403,7 @@ def _statics_callback(model_map, n_in, n_out):
             return ca.Sparsity.dense(n_out, 1)
 
         def eval(self, arg):
-            return [ca.DM(model_map.theta(np.array(arg[0]).ravel()))]
+            return [ca.DM(model_map.theta(np.array(arg[0]).ravel(), strict=False))]
 
         def has_jacobian(self):
             return True
@@ -590,7 +626,7 @@ class DesignProblem:
         residual = re / track.scale if track.real else ca.vertcat(re, im) / track.scale
         newton = ca.rootfinder(f"root_{index}", "newton",
                                ca.Function(f"chi_{index}", [z, theta], [residual]),
-                               {"abstol": 1e-12, "max_iter": 30})
+                               {"abstol": 1e-12, "max_iter": 30, "show_eval_warnings": False})
         guess = ca.MX.sym("guess", z.numel())
         block = ca.MX.sym("block", size)
         return ca.Function(f"track_{index}", [guess, block], [newton(guess / w, block)])
@@ -840,7 +876,12 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
         if solved["infeasible"]:
             raise DesignError(f"the design constraints are infeasible (IPOPT: {status}); "
                               "relax the bounds or limits")
-        after = problem.certified_roots(p)
+        try:
+            after = problem.certified_roots(p)
+        except DesignError as exc:  # IPOPT ended where an operating point has no equilibrium
+            p, after = best[1], best[2]
+            status, success = f"ended without equilibrium ({exc}); kept the best design", False
+            break
         if objective != "fin_area" and _score(after, objective) < best[0]:
             best = (_score(after, objective), p, after)
         _update_tracks(tracks, after)
@@ -966,6 +1007,8 @@ def _solve(problem, tracks, chains, p0, objective, options):
     nlp = {"x": ca.vertcat(u, bound), "f": cost, "g": ca.vertcat(*g)}
     opts = {"ipopt.hessian_approximation": "limited-memory", "ipopt.print_level": 0,
             "ipopt.sb": "yes", "print_time": False, "ipopt.max_iter": 200,
+            "ipopt.max_wall_time": 300.0,  # per solve: line searches at a steep frontier
+            "show_eval_warnings": False,  # NaN where a trial design has no equilibrium
             # theta's Jacobian is a central difference of an equilibrium solved to ~1e-11:
             # good to ~1e-8, with the objective scaled by the pendulum rate to O(0.1)
             "ipopt.tol": 1e-7, "ipopt.acceptable_tol": 1e-3, "ipopt.acceptable_iter": 5,
@@ -976,8 +1019,17 @@ def _solve(problem, tracks, chains, p0, objective, options):
     opts.update({f"ipopt.{k}": v for k, v in options.items()})
     solver = ca.nlpsol("design", "ipopt", nlp, opts)
     guess = list((p0 - problem.lower) / width) + [start]
-    out = solver(x0=guess, lbx=[0.0] * n_p + [-ca.inf], ubx=[1.0] * n_p + [ca.inf], lbg=lbg,
-                 ubg=ubg)
+    problem.map.failure, problem.map.failures = None, 0
+    try:
+        out = solver(x0=guess, lbx=[0.0] * n_p + [-ca.inf], ubx=[1.0] * n_p + [ca.inf],
+                     lbg=lbg, ubg=ubg)
+    except RuntimeError:
+        if problem.map.failure is None:
+            raise
+        # IPOPT stepped where an operating point has no equilibrium and could not recover:
+        # keep this round's start, say why
+        return p0, dict(status=f"stopped: {problem.map.failure}", success=False,
+                        iterations=int(solver.stats().get("iter_count", 0)), infeasible=False)
     stats = solver.stats()
     x = np.array(out["x"]).ravel()
     p_opt = problem.lower + width * np.clip(x[:n_p], 0.0, 1.0)
