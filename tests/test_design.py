@@ -9,10 +9,16 @@ import numpy as np
 import pytest
 
 import tethercs as tc
-from tethercs.design import (Constraints, DesignError, DesignProblem, Variable, _pick_tracks,
-                             optimize)
-from tethercs.exact import polynomial_characteristic
 from tethercs.cable import squarings_for
+from tethercs.design import (
+    Constraints,
+    DesignError,
+    DesignProblem,
+    Variable,
+    _pick_tracks,
+    optimize,
+)
+from tethercs.exact import polynomial_characteristic
 from tethercs.fins import FinGeometry, apply_fins, fin_increments, lift_slope
 from tethercs.realpair import RealPair
 

@@ -39,7 +39,7 @@ import numpy as np
 
 from .cable import discretize, squarings_for
 from .errors import CaseError, DesignError, EquilibriumError
-from .exact import polynomial_characteristic, require_paper_theory
+from .exact import require_paper_theory
 from .fins import FIN_VARIABLES, FinGeometry, apply_fins
 from .model import PLANES
 from .realpair import RealPair
@@ -587,14 +587,6 @@ class DesignProblem:
         """The cable-mode chain's abscissa [1/s] of point k and plane, from theta."""
         start = sum(lay.size for lay in self.layouts[:k]) + len(_EQUILIBRIUM_FIELDS)
         return theta[start + self.planes.index(plane)]
-
-    def chi(self, track, sigma, theta):
-        """(Re chi, Im chi) of a tracked root's plane at sigma (numbers or CasADi)."""
-        f = self._functions[track.point, track.plane]
-        block = self._block(theta, track.point, track.plane)
-        re, im = (sigma.re, sigma.im) if isinstance(sigma, RealPair) else (sigma.real,
-                                                                            sigma.imag)
-        return f(re, im, block)
 
     def _residual_scale(self, track, theta):
         """|d chi/d sigma| times the pendulum rate: residuals then read as relative root moves."""

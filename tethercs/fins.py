@@ -27,7 +27,7 @@ import math
 from dataclasses import dataclass
 
 from .errors import CaseError
-from .model import Curve, Derivatives, StaticAerodynamics
+from .model import Derivatives, StaticAerodynamics
 
 __all__ = ["FinGeometry", "FIN_VARIABLES", "lift_slope", "fin_increments", "apply_fins"]
 
