@@ -281,3 +281,36 @@ def test_fast_path_refuses_large_section_exponents(windy):
     value, logd, _ = f.evaluate(far)
     assert np.isfinite(value).all() and np.isfinite(logd).all()
     assert f.log_derivative_at(far[0]) == pytest.approx(logd[0], rel=1e-12)
+
+
+def test_many_point_march_matches_the_compound_reference(windy):
+    # The many-point path marches two 4-vector solutions with their derivatives (Taylor terms
+    # on the 4x4 exponent, Gram-Schmidt re-orthonormalisation); the reference exponentiates the
+    # 6x6 compound of every section and multiplies them by a tree. Both are exp(Omega) to
+    # rounding: measured 4e-14..6e-14 relative to the largest component over the default
+    # region, and up to 7e-13 far out (|sigma| up to 400, where a section's exponent has
+    # balanced norm ~40 and the march re-orthonormalises at every substep); 1e-11 allowed.
+    delaurier = tc.linearize(tc.load_case("delaurier1972")).longitudinal
+    far = np.array([-5.0 + 100.0j, 0.0, 1e-3j])
+    for pm, n, extra in ((windy.longitudinal, 128, far[1:]), (windy.longitudinal, 37, far),
+                         (delaurier, 24, far[:1])):
+        chain = CoupledCharacteristicFunction(pm, n, 4).chain
+        x0, x1, y0, y1 = default_region(pm)
+        rng = np.random.default_rng(11)
+        z = x0 + (x1 - x0) * rng.random(60) + 1j * (y0 + (y1 - y0) * rng.random(60))
+        for points in (z, extra):
+            p, dp, scale = chain._top_state_long(points, True)
+            q, dq, ref = chain._top_state_reference(points)
+            ratio = np.exp(ref - scale)
+            for a, b in ((p, q), (dp, dq)):
+                error = np.abs(a - b * ratio).max(axis=0) / np.abs(a).max(axis=0)
+                assert error.max() < 1e-11, error.max()
+        value, none, _ = chain._top_state_long(z, False)  # without the derivative vectors
+        assert none is None
+        assert np.allclose(value, chain._top_state_long(z, True)[0], rtol=0, atol=1e-13)
+    # through the public entry point (> 48 points take the march)
+    f = CoupledCharacteristicFunction(windy.longitudinal, 64, 4)
+    few = f.evaluate(z[:8])
+    many = f.evaluate(np.concatenate([z[:8], np.full(60, 0.5j)]))
+    assert np.allclose(many[1][:8], few[1], rtol=1e-12, atol=0)
+    assert np.allclose(many[0][:8] * np.exp(many[2][:8] - few[2]), few[0], rtol=1e-12, atol=0)

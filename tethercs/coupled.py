@@ -33,8 +33,10 @@ The cable
     columns, the "compound matrix" method): no two columns can collapse onto the fastest-growing
     wave, and the characteristic function is linear in it. For few points (Newton steps) each
     section's 4x4 exponential is formed and short groups of sections are turned into exterior
-    propagators by their minors; for many points, or sections too long for minors, the
-    compound exponent itself is exponentiated (the reference).
+    propagators by their minors; where sections are too long for minors the compound exponent
+    itself is exponentiated (the reference). For many points two 4-vector solutions are marched
+    with their derivatives and re-orthonormalised now and then (the plane they span is all the
+    exterior product needs).
 
 The body
     Three in-plane degrees of freedom ``q = (zeta_A, u_A, theta)``: attachment displacement along
@@ -409,7 +411,72 @@ class CoupledChain:
     # ---------------------------------------------------------------- many points: march
 
     def _top_state_long(self, sigma, derivative):
-        """March the exterior product section by section with Taylor steps on the vector."""
+        """Many points: march two 4-vector solutions (and their sigma-derivatives) section by
+        section, re-orthonormalising the pair now and then.
+
+        Each section applies ``exp(N)`` by its Taylor series on the vectors, with substeps and
+        degree from the balanced norm of the exponent (as the few-point path): the entries of
+        ``N`` are formed once per section and point (15 of its 16 are non-zero), and the four
+        vectors ``v1, v2, dv1, dv2`` are multiplied together. The plane the pair spans is all
+        the exterior product ``p = v1 ^ v2`` needs: Gram-Schmidt with a real positive diagonal
+        (``v = v' R``) divides ``p`` and ``dp`` by the same positive ``det R``, so chi'/chi is
+        unchanged and the value keeps its positive real scale. It runs whenever the waves could
+        have drifted apart by ``exp(2 * _ORTHO_GROWTH)`` since the last time.
+        """
+        P = sigma.size
+        radius = float(np.abs(sigma).max()) if P else 0.0
+        rho = self._balanced_norms(radius)
+        weight = self._ortho_weight(radius)
+        count = 4 if derivative else 2
+        V = np.zeros((4, count, P), dtype=complex)  # V[i, k]: component i of vector k
+        V[1, 0] = 1.0  # the unit beta and unit tau states at the anchor
+        V[3, 1] = 1.0
+        log_scale = np.full(P, float(self.log_factor.sum()))
+        x = sigma
+        x2 = x * x
+        entries = self._entry_lists()
+        growth = 0.0
+        for i in range(self.segments):
+            steps, degree = _march_plan(float(rho[i]))
+            N, dN = _section_entries(entries[i], x, x2, 1.0 / steps, derivative)
+            for _ in range(steps):
+                V = _taylor_pair(N, dN, V, degree)
+                growth += rho[i] / steps
+                if growth >= _ORTHO_GROWTH:
+                    log_scale += _orthonormalise(V, weight)
+                    growth = 0.0
+        log_scale += _orthonormalise(V, weight)
+        p, dp = _wedge(V, derivative)
+        return p, dp, log_scale
+
+    def _ortho_weight(self, radius):
+        """Weights of (zeta, beta, u, tau) in the inner product of the re-orthonormalisation:
+        the displacements scaled by the balancing ``d`` of the sections (their median), so
+        that the pair stays well conditioned as the waves see it."""
+        bound = np.einsum("nkij,k->nij", self.magnitude, radius ** np.arange(3))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            d = np.sqrt(bound[:, 0, 1] / bound[:, 1, 0])
+        d = d[np.isfinite(d) & (d > 0)]
+        d = float(np.median(d)) if d.size else 1.0
+        return np.array([1.0 / d**2, 1.0, 1.0 / d**2, 1.0])
+
+    def _entry_lists(self):
+        """Per section, the non-zero entries of ``(N0, N1, N2)`` as plain numbers:
+        ``[(i, j, n0, n1, n2), ...]`` (cached)."""
+        lists = self.__dict__.get("_entries")
+        if lists is None:
+            nonzero = np.abs(self.exponent).max(axis=(0, 1)) > 0
+            index = [(i, j) for i in range(4) for j in range(4) if nonzero[i, j]]
+            lists = [[(i, j, *(float(self.exponent[n, k, i, j]) for k in range(3)))
+                      for i, j in index] for n in range(self.segments)]
+            object.__setattr__(self, "_entries", lists)
+        return lists
+
+    # ---------------------------------------------------------------- compound march (reference)
+
+    def _top_state_compound_march(self, sigma, derivative):
+        """March the exterior product section by section with Taylor steps of the 6x6 compound
+        exponent on it (the former many-point path, kept as a reference for it)."""
         P = sigma.size
         p = np.zeros((6, P), dtype=complex)
         p[_ANCHOR] = 1.0
@@ -435,6 +502,114 @@ def _renormalised(p, dp):
     size = np.abs(p).max(axis=0)
     size = np.where(size > 0, size, 1.0)
     return p / size, None if dp is None else dp / size, np.log(size)
+
+
+_ORTHO_GROWTH = 1.0  # largest summed balanced exponent norm between re-orthonormalisations
+
+
+def _march_plan(rho):
+    """Substeps and Taylor degree of ``exp(N)`` on vectors, for balanced norm ``rho``: the
+    fewest Taylor terms in all, each substep's remainder ``r^(m+1)/(m+1)! e^r`` below 1e-17
+    and ``r <= 1`` (the terms of larger steps cancel: ``e^r`` against ``e^-r``)."""
+    best = None
+    least = max(1, math.ceil(rho))
+    for steps in range(least, least + 3):
+        r = rho / steps
+        degree, term = 1, r
+        while degree < 40 and term * r / (degree + 1) * math.exp(r) >= 1e-17:
+            degree += 1
+            term *= r / degree
+        degree = max(degree, 2)
+        if best is None or steps * degree < best[0] * best[1]:
+            best = (steps, degree)
+    return best
+
+
+def _section_entries(entries, x, x2, scale, derivative):
+    """The non-zero entries of a section's ``N(sigma) * scale`` and of ``dN/dsigma * scale``
+    (dict ``(i, j) -> array or number``; dN only where sigma appears)."""
+    N, dN = {}, {}
+    for i, j, n0, n1, n2 in entries:
+        if n1 == 0.0 and n2 == 0.0:
+            N[i, j] = n0 * scale
+            continue
+        N[i, j] = (n0 * scale) + (n1 * scale) * x + (n2 * scale) * x2
+        if derivative:
+            dN[i, j] = (n1 * scale) + (2.0 * n2 * scale) * x
+    return N, dN
+
+
+def _taylor_pair(N, dN, V, degree):
+    """``exp(N)`` applied to the vectors ``V[:, k]`` by Taylor terms; with four vectors the
+    last two are the derivatives of the first two and pick up ``dexp(N)[dN]``.
+
+    In place into preallocated buffers (temporaries of this size would be fresh pages each
+    time); constant entries multiply the real view (half the work of a complex product).
+    """
+    rows = [[(j, a) for (i, j), a in N.items() if i == r] for r in range(4)]
+    drows = [[(j, a) for (i, j), a in dN.items() if i == r] for r in range(4)]
+    with_derivative = V.shape[1] == 4
+    out = V.copy()
+    y, z = V.copy(), np.empty_like(V)
+    tmp = np.empty_like(V[0])
+    tmp_real, dtmp = tmp.view(float), tmp[:2]
+    for k in range(1, degree + 1):
+        for r in range(4):
+            for n, (j, a) in enumerate(rows[r]):
+                target = z[r] if n == 0 else tmp
+                if isinstance(a, float):
+                    np.multiply(y[j].view(float), a, out=target.view(float))
+                else:
+                    np.multiply(y[j], a, out=target)
+                if n:
+                    z[r] += tmp
+            if with_derivative:
+                for j, a in drows[r]:
+                    if isinstance(a, float):
+                        np.multiply(y[j, :2].view(float), a, out=tmp_real[:2])
+                    else:
+                        np.multiply(y[j, :2], a, out=dtmp)
+                    z[r, 2:] += dtmp
+        z.view(float)[...] *= 1.0 / k
+        out += z
+        y, z = z, y
+    return out
+
+
+def _orthonormalise(V, weight):
+    """Gram-Schmidt on the first two vectors in the weighted inner product, in place; the
+    derivatives (vectors 2, 3) follow by the same constant change of basis. Returns the
+    logarithm of the positive determinant divided out of ``v1 ^ v2``."""
+    w = weight[:, None]
+    v1, v2 = V[:, 0], V[:, 1]
+    r11 = np.sqrt((w * (v1.real**2 + v1.imag**2)).sum(axis=0))
+    r11 = np.where(r11 > 0, r11, 1.0)
+    V[:, 0] /= r11
+    r12 = (w * V[:, 0].conj() * v2).sum(axis=0)
+    V[:, 1] -= r12 * V[:, 0]
+    r22 = np.sqrt((w * (V[:, 1].real**2 + V[:, 1].imag**2)).sum(axis=0))
+    r22 = np.where(r22 > 0, r22, 1.0)
+    V[:, 1] /= r22
+    if V.shape[1] == 4:
+        V[:, 2] /= r11
+        V[:, 3] -= r12 * V[:, 2]
+        V[:, 3] /= r22
+        # dp = dv1 ^ v2 + v1 ^ dv2 does not see dv2's part along v1 nor dv1's along v2; left
+        # alone, that part of dv2 grows with the fast wave and dp would cancel it out
+        V[:, 3] -= (w * V[:, 0].conj() * V[:, 3]).sum(axis=0) * V[:, 0]
+        V[:, 2] -= (w * V[:, 1].conj() * V[:, 2]).sum(axis=0) * V[:, 1]
+    return np.log(r11) + np.log(r22)
+
+
+def _wedge(V, derivative):
+    """The exterior product ``v1 ^ v2`` in the coordinates :data:`PAIRS` and its derivative."""
+    i, j = _PAIR_I, _PAIR_J
+    a, b = V[:, 0], V[:, 1]
+    p = a[i] * b[j] - a[j] * b[i]
+    if not derivative:
+        return p, None
+    da, db = V[:, 2], V[:, 3]
+    return p, da[i] * b[j] - da[j] * b[i] + a[i] * db[j] - a[j] * db[i]
 
 
 def _fast_degrees(rho, segments):
