@@ -72,13 +72,28 @@ def report(sys, directory, *, wind_speed=None, cable_length=None, executor=None,
     sections = [_inputs_section(sys), _equilibrium_section(eq)]
     sections += [_roots_section(sys, plane) for plane in PLANES]
     sections.append(_bode_section(sys))
-    stability = stability_map(sys, executor=executor, progress=progress, **grid)
+    stability = stability_map(sys, planes=_paper_theory_planes(sys), executor=executor,
+                              progress=progress, **grid)
     stability.save(directory / MAP_FILE)
-    sections.append(_maps_section(stability))
+    sections.append(_maps_section(stability, _coupled_note(sys)))
     page = _page(sys, sections)
     path = directory / REPORT_FILE
     path.write_text(page, encoding="utf-8")
     return path
+
+
+def _paper_theory_planes(sys):
+    """The planes whose frequency responses and maps this build can give for the case."""
+    return PLANES if sys.analysis.in_plane == "delaurier" else ("lateral",)
+
+
+def _coupled_note(sys):
+    if sys.analysis.in_plane == "delaurier":
+        return ""
+    return ("<p>The case asks for the curvature-coupled in-plane model "
+            "(<code>analysis.in_plane = \"coupled\"</code>): the longitudinal roots above use "
+            "it; longitudinal frequency responses and maps are not available with it yet and "
+            "are left out.</p>")
 
 
 def default_map_grid(sys):
@@ -230,8 +245,10 @@ def _bode_section(sys):
     from .linear import linearize
 
     lin = linearize(sys)
-    parts = []
+    parts = [_coupled_note(sys)]
     for plane, gust, output, what in BODE:
+        if plane not in _paper_theory_planes(sys):
+            continue
         scales = physical_scales(lin.plane(plane))
         omega = np.logspace(math.log10(0.05 * scales["pendulum"]),
                             math.log10(scales["frequency_top"]), 150)
@@ -260,10 +277,10 @@ def _bode_figure(H, gust, output, what):
     return fig
 
 
-def _maps_section(stability):
+def _maps_section(stability, note=""):
     from matplotlib.figure import Figure
 
-    parts = []
+    parts = [note]
     for kind, what in (("stability", "spectral abscissa with the neutral boundary"),
                        ("frequency", "frequency of the dominant mode")):
         fig = Figure(figsize=(11.0, 4.4), layout="constrained")
@@ -278,7 +295,7 @@ def _maps_section(stability):
     summary = (f"<p>{stability.shape[0]} wind speeds × {stability.shape[1]} cable lengths: "
                f"{counts['ok']} points ok, {counts['uncertified']} uncertified, "
                f"{counts['failed']} without a result. Data: <code>{MAP_FILE}</code>.</p>")
-    parts.insert(0, summary)
+    parts.insert(1, summary)
     if rows:
         parts.append("<h3>Points without a certified result</h3>")
         parts.append(_table(("point (SI)", "reason"), rows, "failures"))
