@@ -62,3 +62,22 @@ def test_lateral_consumers_still_work_with_the_coupled_option(delaurier):
     H = tc.frequency_response(coupled, [0.01, 0.1], "lateral")
     reference = tc.frequency_response(delaurier, [0.01, 0.1], "lateral")
     np.testing.assert_array_equal(H.frdata, reference.frdata)
+
+
+def test_coupled_roots_outside_the_paper_region_are_found(delaurier):
+    """C_mq = +0.5 at 4 m/s: the paper's theory has its pitch mode growing at 0.047/s, the
+    coupled model (and the independent nonlinear model) at twice that, beyond the default
+    region sized from the paper's body modes. The region is widened to hold it."""
+    from tethercs.nonlinear import extrapolated_roots
+
+    unstable = delaurier.replace({"environment.wind_speed": 4.0, "body.derivatives.C_mq": 0.5})
+    paper = tc.roots(unstable, "longitudinal")
+    coupled = tc.roots(unstable, "longitudinal", in_plane="coupled")
+    assert coupled.certified and coupled.region[1] > paper.region[1]
+    pitch = coupled.dominant
+    assert pitch.real > paper.region[1]  # outside the paper's default region
+    nonlinear, _ = extrapolated_roots(unstable, "longitudinal", [pitch], elements=(16, 32))
+    # Richardson from 16 and 32 links is good to a few 1e-4 here (the links' second-order
+    # error on a 4000 ft cable); the paper's theory is off by a factor of two.
+    assert abs(nonlinear[0] - pitch) < 5e-4 * abs(pitch)
+    assert abs(paper.dominant - pitch) > 0.1 * abs(pitch)

@@ -30,8 +30,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import RootFindingError
-from .exact import (_MAX_SEGMENTS, CharacteristicFunction, Convergence, characteristic,
-                    check_plane, check_tolerance, physical_scales, refined_function)
+from .exact import (_MAX_SEGMENTS, CharacteristicFunction, Convergence, accurate_function,
+                    characteristic, check_plane, check_tolerance, default_probes,
+                    physical_scales, refined_function)
 
 __all__ = ["roots", "RootSet", "track_root", "default_region", "winding_number"]
 
@@ -252,6 +253,35 @@ def default_region(plane_model):
     return (-left * 1.0137, right * 1.0091, -top * 1.0073, top * 1.0073)
 
 
+def _covering_region(f):
+    """The default region, widened where needed to hold the roots the paper's theory seeds.
+
+    The default region is sized from the body modes of the paper's theory. A model that moves
+    roots further (the curvature-coupled one: on a strongly curved cable an unstable pitch mode
+    can grow twice as fast) is seeded with the paper's certified roots; every seed that
+    converges by Newton's method on ``f`` must lie inside, with a margin.
+    """
+    region = default_region(f.model)
+    if type(f) is CharacteristicFunction:
+        return region
+    paper = accurate_function(f.model, 1e-6, 4, default_probes(f.model), f.time_scale)
+    seeds = roots(paper, f.plane, region).roots
+    seeds = seeds[seeds.imag >= 0]
+    if not seeds.size:
+        return region
+    scale = f.scales["pendulum"]
+    z, steps = _newton(f, seeds, scale)
+    inside = np.isfinite(z) & (steps <= 1e-8 * np.maximum(np.abs(z), scale))
+    z = z[inside]
+    if not z.size:
+        return region
+    re_min, re_max, im_min, im_max = region
+    right = max(re_max, 1.3091 * float(z.real.max()))
+    left = min(re_min, 1.3137 * float(z.real.min()))
+    top = max(im_max, 1.3073 * float(np.abs(z.imag).max()))
+    return (left, right, -top, top)
+
+
 def roots(sys, plane, region=None, *, tolerance=None, in_plane=None):
     """All characteristic roots of one plane in a region, certified complete.
 
@@ -280,7 +310,10 @@ def roots(sys, plane, region=None, *, tolerance=None, in_plane=None):
     """
     check_plane(plane)
     f, tol, given = _mapping_function(sys, plane, tolerance, in_plane)
-    region = default_region(f.model) if region is None else check_region(region)
+    if region is None:
+        region = _covering_region(f)
+    else:
+        region = check_region(region)
     scale = f.scales["pendulum"]
     count, notes = winding_number(f, region)
     found, mult, steps, more = _find_in(f, region, scale)
