@@ -6,11 +6,11 @@ import math
 import control
 import numpy as np
 import pytest
+from conftest import taut_string_system
 from scipy.integrate import solve_ivp
 
 import tethercs as tc
-from conftest import taut_string_system
-from tethercs.nonlinear import NONLINEAR_INPUTS, NonlinearModel, extrapolated_roots
+from tethercs.nonlinear import NONLINEAR_INPUTS, NonlinearModel, extrapolated_roots, limit_cycle
 
 
 def windy_balloon(wind_speed):
@@ -213,3 +213,110 @@ def test_bad_arguments_are_rejected(delaurier):
         NonlinearModel(delaurier, 4).plane_states("vertical")
     with pytest.raises(tc.CaseError, match="elements"):
         extrapolated_roots(delaurier, "lateral", [0.1j], elements=(8,))
+
+
+# --------------------------------------------------------------------------------------------
+# Fast simulation (compiled right-hand side, CVODES)
+# --------------------------------------------------------------------------------------------
+
+def test_compiled_right_hand_side_equals_the_numpy_one(delaurier):
+    # Second formulation: the CasADi expression against the numpy equations at a random,
+    # strongly disturbed state with gusts, forces and anchor motion (ISA density, the static
+    # curves, added mass, drag all active). Round-off only: 1e-13 of the largest rate.
+    model = NonlinearModel(delaurier, 5)
+    rng = np.random.default_rng(7)
+    x = model.equilibrium().state + 0.05 * rng.standard_normal(model.nstates) \
+        * model._state_scales()
+    u = 0.5 * rng.standard_normal(len(NONLINEAR_INPUTS))
+    fast = np.array(model.compiled(x, u)).ravel()
+    slow = model.derivative(x, u)
+    assert np.max(np.abs(fast - slow)) < 1e-13 * np.max(np.abs(slow))
+
+
+def test_simulate_agrees_with_scipy_on_the_numpy_equations(delaurier):
+    # Independent integration: LSODA at rtol 1e-11 on NonlinearModel.derivative, against
+    # CVODES on the compiled equations at rtol 1e-9 (measured 9e-8 m on y_cm, which moves
+    # ~2 m in these 4 s; the bound leaves a factor 10).
+    model = NonlinearModel(delaurier, 3, stretch=1e-3)
+    x0 = model.swinging_state(forward=1.0, sideways=1.0)
+    t = np.linspace(0.0, 4.0, 9)
+    u = np.zeros(len(NONLINEAR_INPUTS))
+    ref = solve_ivp(lambda s, x: model.derivative(x, u), (0.0, 4.0), x0, method="LSODA",
+                    t_eval=t, rtol=1e-11, atol=1e-11)
+    resp = model.simulate(t, x0, rtol=1e-9)
+    assert isinstance(resp, control.TimeResponseData)
+    y_cm = list(resp.output_labels).index("y_cm")
+    assert np.ptp(resp.outputs[y_cm]) > 1.0
+    assert np.max(np.abs(resp.states - ref.y)) < 1e-5
+    reference = model.outputs(ref.y.T, u).T
+    assert np.max(np.abs(resp.outputs[y_cm] - reference[y_cm])) < 1e-6
+
+
+def test_simulate_interpolates_inputs_as_input_output_response(delaurier):
+    # A ramped side gust: the fast path against control.input_output_response on the
+    # python-control system (both interpolate the inputs linearly between the time points);
+    # scipy's BDF at rtol 1e-8 against CVODES at 1e-9: agreement to 1e-5 m.
+    model = NonlinearModel(delaurier, 3, stretch=1e-3)
+    t = np.linspace(0.0, 6.0, 13)
+    gust = np.minimum(t / 3.0, 1.0)
+    resp = model.simulate(t, inputs={"v_gust": gust}, rtol=1e-9)
+    u = np.zeros((len(NONLINEAR_INPUTS), t.size))
+    u[NONLINEAR_INPUTS.index("v_gust")] = gust
+    ref = control.input_output_response(model.io_system(), t, u, model.equilibrium().state,
+                                        solve_ivp_method="BDF",
+                                        solve_ivp_kwargs=dict(rtol=1e-8, atol=1e-10))
+    k = list(resp.output_labels).index("y_cm")
+    assert resp.outputs[k, -1] > 0.05  # pushed to starboard by the gust
+    assert np.max(np.abs(resp.outputs[k] - ref.outputs[k])) < 1e-5
+
+
+def test_swinging_state_stretches_no_link(delaurier):
+    model = NonlinearModel(delaurier, 6)
+    x0 = model.swinging_state(forward=1.0, sideways=1.0)
+    points, speeds, _ = model._kinematics(x0, np.zeros(len(NONLINEAR_INPUTS)))
+    chord = np.diff(points, axis=0)
+    rate = np.sum(np.diff(speeds, axis=0) * chord, axis=1)  # d(length^2)/dt / 2
+    assert np.max(np.abs(rate)) < 1e-9 * np.max(np.abs(speeds))
+    top = speeds[-1]
+    assert top[1] == pytest.approx(1.0) and math.hypot(top[0], top[2]) == pytest.approx(1.0)
+
+
+def test_bad_simulation_arguments_are_rejected(delaurier):
+    model = NonlinearModel(delaurier, 3)
+    with pytest.raises(tc.CaseError, match="timepts"):
+        model.simulate([0.0, 0.0])
+    with pytest.raises(tc.CaseError, match="inputs"):
+        model.simulate([0.0, 1.0], inputs={"gust": 1.0})
+    with pytest.raises(tc.CaseError, match="inputs"):
+        model.simulate([0.0, 1.0], inputs=np.zeros(3))
+    with pytest.raises(tc.CaseError, match="x0"):
+        model.simulate([0.0, 1.0], x0=np.zeros(3))
+    with pytest.raises(tc.CaseError, match="rtol"):
+        model.simulate([0.0, 1.0], rtol=0.5)
+    with pytest.raises(tc.CaseError, match="output"):
+        limit_cycle(delaurier, output="height")
+
+
+# --------------------------------------------------------------------------------------------
+# Limit cycles
+# --------------------------------------------------------------------------------------------
+
+def test_lateral_instability_grows_at_the_linear_rate_then_settles_on_a_limit_cycle(delaurier):
+    # C_Yv = +0.5 makes a lateral mode grow (exact theory: 0.0148/s at 4 m/s). The early,
+    # small motion of the nonlinear simulation must grow at that rate: the lateral plane has
+    # no curvature coupling, so the exact theory and the lumped model's linearisation agree
+    # (to the O(N^-2) discretisation, 1e-3 here with 4 links); the fit of the simulated swing
+    # is measured within 1 % of both. Then the envelope settles (a bounded limit cycle).
+    unstable = delaurier.replace("body.derivatives.C_Yv", 0.5)
+    study = limit_cycle(unstable, [4.0], output="y_cm", elements=4, duration=2500.0,
+                        disturbance=1e-4,
+                        step=1.0)
+    run = study.runs[0]
+    assert run.linear_root.real == pytest.approx(0.0148, abs=2e-4)
+    assert run.lumped_root.real == pytest.approx(run.linear_root.real, rel=1e-2)
+    assert run.growth_rate == pytest.approx(run.lumped_root.real, rel=2e-2)
+    assert run.frequency == pytest.approx(run.lumped_root.imag, rel=2e-2)
+    assert run.status == "limit cycle", run.reason
+    assert 100.0 < run.amplitude < 500.0  # bounded: less than half the 1219 m cable
+    assert "limit cycle" in str(study)
+

@@ -48,7 +48,7 @@ for _mod, _names in (
     ("lumped", ("lumped_ss", "balanced_truncation", "BalancedTruncation", "save_statespace",
                 "load_statespace", "static_state")),
     ("nonlinear", ("nonlinear_system", "NonlinearModel", "LumpedEquilibrium",
-                   "extrapolated_roots")),
+                   "extrapolated_roots", "limit_cycle", "LimitCycleStudy")),
     ("sweep", ("sweep", "stability_map", "SweepResult", "load_sweep")),
     ("report", ("report",)),
     ("fins", ("FinGeometry", "apply_fins")),

@@ -446,8 +446,6 @@ def cmd_design(args):
 
 def cmd_simulate(args):
     """``tethercs simulate CASE --gust U V W -o FILE.png``: nonlinear response to a gust."""
-    from scipy.integrate import solve_ivp
-
     from .nonlinear import NONLINEAR_INPUTS, NONLINEAR_OUTPUTS, NonlinearModel
 
     if args.duration <= 0 or args.rise < 0 or args.elements < 2:
@@ -457,22 +455,18 @@ def cmd_simulate(args):
     model = NonlinearModel(load_system(args.case, args.overrides), args.elements)
     gust = np.asarray(args.gust, dtype=float)
 
-    def inputs(t):  # a smooth (1 - cos) rise to the gust, then constant
-        u = np.zeros(len(NONLINEAR_INPUTS))
-        u[:3] = gust * 0.5 * (1.0 - np.cos(np.pi * min(t, args.rise) / max(args.rise, 1e-9)))
-        return u
-
     t = np.linspace(0.0, args.duration, 400)
-    run = solve_ivp(lambda s, x: model.derivative(x, inputs(s)), (0.0, args.duration),
-                    model.equilibrium().state, method="BDF", t_eval=t,
-                    **model.solver_options(rtol=1e-4))
-    y = model.outputs(run.y.T, np.array([inputs(s) for s in run.t]))
+    # a smooth (1 - cos) rise to the gust, then constant
+    ramp = 0.5 * (1.0 - np.cos(np.pi * np.minimum(t, args.rise) / max(args.rise, 1e-9)))
+    table = np.zeros((len(NONLINEAR_INPUTS), t.size))
+    table[:3] = gust[:, None] * ramp
+    y = model.simulate(t, inputs=table, rtol=1e-5).outputs.T
     names = ("x_cm", "y_cm", "z_cm", "theta", "psi", "tension_A")
 
     def draw(fig):
         axes = fig.subplots(len(names), 1, sharex=True)
         for ax, name in zip(axes, names):
-            ax.plot(run.t, y[:, NONLINEAR_OUTPUTS.index(name)])
+            ax.plot(t, y[:, NONLINEAR_OUTPUTS.index(name)])
             ax.set_ylabel(name)
             ax.grid(True)
         axes[-1].set_xlabel("t [s]")

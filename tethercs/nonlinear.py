@@ -36,16 +36,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import CaseError, EquilibriumError
+from .errors import CaseError, EquilibriumError, TethercsError
 from .linear import dimensional_derivatives, pitch_rotation
 
 __all__ = [
-    "NonlinearModel",
-    "LumpedEquilibrium",
-    "nonlinear_system",
-    "extrapolated_roots",
     "NONLINEAR_INPUTS",
     "NONLINEAR_OUTPUTS",
+    "LimitCycleRun",
+    "LimitCycleStudy",
+    "LumpedEquilibrium",
+    "NonlinearModel",
+    "extrapolated_roots",
+    "limit_cycle",
+    "nonlinear_system",
 ]
 
 Z_HAT = np.array([0.0, 0.0, 1.0])
@@ -111,6 +114,98 @@ def _apply(matrix, vector):
 
 def _apply_transpose(matrix, vector):
     return np.einsum("...ji,...j->...i", matrix, vector)
+
+
+# ------------------------------------------------------------------------------ CasADi helpers
+
+def _sx_norm(rows):
+    """Euclidean norm of each row; the tiny floor keeps the derivative finite at zero (it is
+    below the round-off of any non-zero square)."""
+    import casadi as ca
+
+    return ca.sqrt(ca.sum2(rows**2) + 1e-300)
+
+
+def _sx_rotation(euler):
+    """:func:`_euler_rotation` of one SX column."""
+    import casadi as ca
+
+    cf, sf = ca.cos(euler[0]), ca.sin(euler[0])
+    ct, st = ca.cos(euler[1]), ca.sin(euler[1])
+    cp, sp = ca.cos(euler[2]), ca.sin(euler[2])
+    return ca.vertcat(
+        ca.horzcat(ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp),
+        ca.horzcat(ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp),
+        ca.horzcat(-st, sf * ct, cf * ct))
+
+
+def _sx_euler_rates(euler, omega):
+    """:func:`_euler_rates` of SX columns."""
+    import casadi as ca
+
+    cf, sf = ca.cos(euler[0]), ca.sin(euler[0])
+    ct, tt = ca.cos(euler[1]), ca.tan(euler[1])
+    turn = omega[1] * sf + omega[2] * cf
+    return ca.vertcat(omega[0] + tt * turn, omega[1] * cf - omega[2] * sf, turn / ct)
+
+
+def _sx_solve_node_mass(diag, outer, tangent, force):
+    """Node accelerations: solve ``M a = F`` with ``M`` the mean of the two adjacent links'
+    ``diag I - outer t t^T``, by the symmetric 3 x 3 inverse, all nodes at once."""
+    import casadi as ca
+
+    def entry(i, j):
+        own = outer * tangent[:, i] * tangent[:, j]
+        return 0.5 * ((diag[:-1] + diag[1:]) * float(i == j) - own[:-1] - own[1:])
+
+    a, b, c = entry(0, 0), entry(1, 1), entry(2, 2)
+    d, e, f = entry(0, 1), entry(1, 2), entry(0, 2)
+    cof = [b * c - e * e, f * e - d * c, d * e - f * b, a * c - f * f, d * f - a * e,
+           a * b - d * d]
+    det = a * cof[0] + d * cof[1] + f * cof[2]
+    fx, fy, fz = force[:, 0], force[:, 1], force[:, 2]
+    return ca.horzcat(cof[0] * fx + cof[1] * fy + cof[2] * fz,
+                      cof[1] * fx + cof[3] * fy + cof[4] * fz,
+                      cof[2] * fx + cof[4] * fy + cof[5] * fz) / ca.repmat(det, 1, 3)
+
+
+def _sx_curve(curve, alpha):
+    """A static curve (polynomial, or the PCHIP of a table) of an SX angle of attack."""
+    import casadi as ca
+
+    if hasattr(curve, "c"):  # scipy PPoly: cubic pieces, extrapolated by the end pieces
+        breaks, c = curve.x, curve.c
+        value = None
+        for i in range(c.shape[1]):
+            piece = _sx_polyval(c[::-1, i], alpha - breaks[i])
+            value = piece if value is None else ca.if_else(alpha >= breaks[i], piece, value)
+        return value
+    if not curve.coefficients:
+        return ca.DM(0.0)
+    return _sx_polyval(curve.coefficients, alpha - curve.alpha_ref)
+
+
+def _sx_polyval(coefficients, x):
+    """Horner's rule, lowest coefficient first."""
+    out = 0.0 * x + float(coefficients[-1])
+    for c in coefficients[-2::-1]:
+        out = out * x + float(c)
+    return out
+
+
+def _sx_isa_density(altitude):
+    """:func:`tethercs.atmosphere.isa_density` in SX (no range check: the caller checks)."""
+    import casadi as ca
+
+    from . import atmosphere as isa
+
+    geo = isa._EARTH_RADIUS * altitude / (isa._EARTH_RADIUS + altitude)
+    exponent = isa._G0 / (isa._R * isa._LAPSE)
+    troposphere = isa._T0 - isa._LAPSE * geo
+    tropo_p = isa._P0 * (ca.fmax(troposphere, isa._T11) / isa._T0) ** exponent
+    strato_p = isa._P11 * ca.exp(-isa._G0 * (geo - isa._H_TROPOPAUSE) / (isa._R * isa._T11))
+    low = geo < isa._H_TROPOPAUSE
+    return ca.if_else(low, tropo_p, strato_p) / (isa._R * ca.if_else(low, troposphere, isa._T11))
 
 
 @dataclass(frozen=True, eq=False)
@@ -475,6 +570,142 @@ class NonlinearModel:
         return np.concatenate([v_cm, acc[..., :3], _euler_rates(euler, omega), acc[..., 3:]],
                               axis=-1)
 
+    # ---------------------------------------------------------------------------- compiled
+
+    @functools.cached_property
+    def compiled(self):
+        """The right-hand side as a CasADi function ``f(x, u) -> dx/dt``.
+
+        The same equations as :meth:`derivative`, built once as a CasADi ``SX`` expression:
+        evaluating it costs microseconds instead of the milliseconds of numpy's per-call
+        overhead, and CasADi differentiates it exactly, with the sparse (banded) Jacobian that
+        :meth:`simulate` hands to the stiff integrator.
+
+        Returns
+        -------
+        casadi.Function
+            Inputs ``x`` (nstates) and ``u`` (11), output ``xdot`` (nstates).
+        """
+        import casadi as ca
+
+        x = ca.SX.sym("x", self.nstates)
+        u = ca.SX.sym("u", len(NONLINEAR_INPUTS))
+        return ca.Function("tethered_rhs", [x, u], [self._symbolic_derivative(x, u)],
+                           ["x", "u"], ["xdot"])
+
+    def _symbolic_derivative(self, x, u):
+        """:meth:`derivative` on CasADi SX columns (rows of matrices are nodes or links)."""
+        import casadi as ca
+
+        n = self.free_nodes
+        nodes = ca.reshape(x[:6 * n], 6, n).T
+        r_cm, v_cm, euler, omega = (x[6 * n + 3 * k:6 * n + 3 * k + 3] for k in range(4))
+        rotation = _sx_rotation(euler)
+        r_attach = ca.DM(self.r_attach)
+        r_a = r_cm + ca.mtimes(rotation, r_attach)
+        v_a = v_cm + ca.mtimes(rotation, ca.cross(omega, r_attach))
+        anchor = u[9] * ca.DM(self.anchor_normal) + u[10] * ca.DM([0.0, 1.0, 0.0])
+        points = ca.vertcat(anchor.T, nodes[:, :3], r_a.T)
+        speeds = ca.vertcat(ca.DM.zeros(1, 3), nodes[:, 3:], v_a.T)
+        tension, tangent, loads, mass_diag, mass_outer = self._symbolic_links(points, speeds, u)
+        pull = ca.repmat(tension, 1, 3) * tangent
+        node_force = 0.5 * (loads[:-1, :] + loads[1:, :]) + pull[1:, :] - pull[:-1, :]
+        node_acc = _sx_solve_node_mass(mass_diag, mass_outer, tangent, node_force)
+        force_a = (0.5 * loads[-1, :] - pull[-1, :]).T
+        t_top = tangent[-1, :].T
+        mass_a = 0.5 * (mass_diag[-1] * ca.DM.eye(3) - mass_outer[-1] * ca.mtimes(t_top, t_top.T))
+        body = self._symbolic_body(u, r_cm, v_cm, euler, omega, rotation, force_a, mass_a,
+                                   points[-1, 2])
+        cable = ca.reshape(ca.horzcat(nodes[:, 3:], node_acc).T, 6 * n, 1)
+        return ca.vertcat(cable, body)
+
+    def _symbolic_density(self, depth):
+        import casadi as ca
+
+        env = self.system.environment
+        if env.fluid == "constant":
+            return ca.DM.ones(depth.shape) * float(env.density)
+        return _sx_isa_density(env.ground_altitude - depth)
+
+    def _symbolic_links(self, points, speeds, u):
+        """Tension, tangent, loads and the mass matrices ``a I - b t t^T`` as (a, b) per link."""
+        import casadi as ca
+
+        h = self.link_length
+        chord = points[1:, :] - points[:-1, :]
+        length = ca.sqrt(ca.sum2(chord**2))
+        tangent = chord / ca.repmat(length, 1, 3)
+        rate = ca.sum2((speeds[1:, :] - speeds[:-1, :]) * tangent)
+        tension = ca.fmax(self.axial_stiffness * (length / h - 1.0)
+                          + self.axial_damping * rate / h, 0.0)
+        density = self._symbolic_density(0.5 * (points[1:, 2] + points[:-1, 2]))
+        air = ca.horzcat(-self.wind_speed + u[0], u[1], u[2])
+        relative = 0.5 * (speeds[1:, :] + speeds[:-1, :]) - ca.repmat(air, self.elements, 1)
+        v_t = ca.sum2(relative * tangent)
+        v_n = relative - ca.repmat(v_t, 1, 3) * tangent
+        speed_n = _sx_norm(v_n)
+        weight = (self.mass_per_length - density * self.area) * self.gravity
+        loads = h * (ca.horzcat(ca.DM.zeros(self.elements, 2), weight)
+                     - ca.repmat(density * self.normal_drag * speed_n, 1, 3) * v_n
+                     - ca.repmat(density * self.tangential_drag * ca.fabs(v_t) * v_t, 1, 3)
+                     * tangent)
+        added = self.added_mass * density
+        return tension, tangent, loads, h * (self.mass_per_length + added), h * added
+
+    def _symbolic_static_aerodynamics(self, velocity, density):
+        import casadi as ca
+
+        if self._curves is None:
+            return ca.DM.zeros(3), ca.DM.zeros(3)
+        u, w = velocity[0], velocity[2]
+        speed2 = ca.sumsqr(velocity)
+        speed = _sx_norm(velocity.T)
+        safe = ca.if_else(speed > 0.0, speed, 1.0)
+        alpha = self.trim_alpha + ca.atan2(w, u)
+        lift, drag, moment = (_sx_curve(c, alpha) for c in self._curves)
+        qs = 0.5 * density * speed2 * self._qs
+        side = _sx_norm(ca.horzcat(u, w))
+        side = ca.if_else(side > 0.0, side, 1.0)
+        lift_dir = ca.vertcat(w / side, 0.0, -u / side)
+        force = qs * (lift * lift_dir - drag * velocity / safe)
+        return force, ca.vertcat(0.0, qs * self._b * moment, 0.0)
+
+    def _symbolic_body(self, u, r_cm, v_cm, euler, omega, rotation, force_a, mass_a, depth_a):
+        """:meth:`_body_derivative` in SX."""
+        import casadi as ca
+
+        density = self._symbolic_density(depth_a)
+        buoyancy = self.system.body.buoyancy_force(density, self.gravity) * ca.DM.ones(1)
+        air = ca.vertcat(-self.wind_speed + u[0], u[1], u[2])
+        rt = rotation.T
+        velocity = ca.mtimes(rt, v_cm - air)
+        static_f, static_m = self._symbolic_static_aerodynamics(velocity, density)
+        perturbation = ca.vertcat(velocity - ca.DM([self.wind_speed, 0.0, 0.0]), omega)
+        scale = density / self.reference.density if self.reference.density > 0 else 0 * density
+        dv = scale * ca.DM(self.velocity_increments)
+        da = scale * ca.DM(self.acceleration_derivatives)
+        gyro = ca.cross(velocity, omega)
+        known = ca.mtimes(dv, perturbation) + ca.mtimes(da[:, :3], gyro)
+        r_a = ca.DM(self.r_attach)
+        centripetal = ca.mtimes(rotation, ca.cross(omega, ca.cross(omega, r_a)))
+        z_hat = ca.DM(Z_HAT)
+        pull_a = force_a - ca.mtimes(mass_a, centripetal)
+        rhs_f = (self.mass * self.gravity * z_hat - buoyancy * z_hat + u[3:6]
+                 + ca.mtimes(rotation, static_f + known[:3]) + pull_a)
+        inertia = ca.DM(self.inertia)
+        rhs_m = (-ca.cross(omega, ca.mtimes(inertia, omega)) + ca.cross(r_a, ca.mtimes(rt, pull_a))
+                 + ca.cross(ca.DM(self.r_buoyancy), ca.mtimes(rt, -buoyancy * z_hat))
+                 + ca.mtimes(rt, u[6:9]) + static_m + known[3:])
+        skew_a = ca.DM(_skew(self.r_attach))
+        mass_rotated = ca.mtimes([rt, mass_a, rotation])
+        a11 = self.mass * ca.DM.eye(3) + mass_a - ca.mtimes([rotation, da[:3, :3], rt])
+        a12 = -ca.mtimes([mass_a, rotation, skew_a]) - ca.mtimes(rotation, da[:3, 3:])
+        a21 = -ca.mtimes(da[3:, :3], rt) + ca.mtimes([skew_a, rt, mass_a])
+        a22 = inertia - da[3:, 3:] - ca.mtimes([skew_a, mass_rotated, skew_a])
+        matrix = ca.vertcat(ca.horzcat(a11, a12), ca.horzcat(a21, a22))
+        acc = ca.solve(matrix, ca.vertcat(rhs_f, rhs_m))
+        return ca.vertcat(v_cm, acc[:3], _sx_euler_rates(euler, omega), acc[3:])
+
     # ---------------------------------------------------------------------------- outputs
 
     def outputs(self, x, u):
@@ -753,6 +984,194 @@ class NonlinearModel:
             atol = rtol * self._state_scales()
         return dict(rtol=rtol, atol=atol, jac_sparsity=self.jacobian_sparsity())
 
+    # ---------------------------------------------------------------------------- simulation
+
+    def swinging_state(self, forward=0.0, sideways=0.0):
+        """The equilibrium set swinging rigidly about the anchor: a disturbance to release from.
+
+        Every node, the body and its attitude turn with one angular velocity about the anchor,
+        chosen so that A moves with ``forward`` [m/s] in the plane of the wind (normal to the
+        chord from the anchor, upwind and up positive) and ``sideways`` [m/s] (starboard
+        positive). A rigid rotation stretches no link, so the release excites the cable's
+        slow modes and not the axial or short transverse waves that a kick of the body alone
+        sends down the cable.
+
+        Parameters
+        ----------
+        forward, sideways : float
+            Velocity of the attachment point A [m/s].
+
+        Returns
+        -------
+        ndarray, shape (nstates,)
+        """
+        eq = self.equilibrium()
+        top = eq.nodes[-1]
+        in_plane = np.cross(top, [0.0, 1.0, 0.0])
+        velocity = forward * in_plane / np.linalg.norm(in_plane) + np.array([0.0, sideways, 0.0])
+        spin = np.cross(top, velocity) / top.dot(top)
+        state = eq.state.copy()
+        n = self.free_nodes
+        nodes = state[:6 * n].reshape(n, 6)
+        nodes[:, 3:] = np.cross(spin, nodes[:, :3])
+        state[6 * n + 3:6 * n + 6] = np.cross(spin, state[6 * n:6 * n + 3])
+        rotation = _euler_rotation(state[6 * n + 6:6 * n + 9])
+        state[6 * n + 9:] = rotation.T @ spin  # the body turns with the cable; rates in S
+        return state
+
+    def simulate(self, timepts, x0=None, inputs=None, *, rtol=1e-5, atol=None,
+                 max_steps=100000):
+        """Time response of the nonlinear model, fast: CVODES on the compiled equations.
+
+        The equations are :attr:`compiled` (equal to :meth:`derivative` to round-off) and
+        integrated by SUNDIALS' CVODES (through CasADi) with BDF of order at most 2, which is
+        A-stable for the cable's lightly damped short waves, and with the exact sparse
+        Jacobian, which takes the stiff links. The result is the same as
+        ``control.input_output_response(self.io_system(), timepts, inputs, x0)`` to the
+        integrators' tolerances, in a fraction of the time.
+
+        Parameters
+        ----------
+        timepts : array_like
+            Increasing times [s] at which to report the response; the first is the start.
+        x0 : array_like, optional
+            Initial state (default: the lumped equilibrium, :meth:`equilibrium`); see also
+            :meth:`swinging_state`.
+        inputs : array_like or dict, optional
+            Zero by default. An array of 11 values (constant inputs), an array of shape
+            ``(11, len(timepts))`` interpolated linearly in time (as
+            ``control.input_output_response`` does), or a mapping of input names
+            (:data:`NONLINEAR_INPUTS`) to a value or an array over ``timepts``.
+        rtol : float, optional
+            Relative tolerance on the state's departure from the equilibrium.
+        atol : float or array_like, optional
+            Absolute tolerance per state (default ``rtol`` times 1 m, 1 m/s, 1 rad, 1 rad/s).
+        max_steps : int, optional
+            Most integrator steps between two reporting times.
+
+        Returns
+        -------
+        control.TimeResponseData
+            Named outputs (:data:`NONLINEAR_OUTPUTS`), states and inputs; ``.plot()`` works.
+
+        Raises
+        ------
+        TethercsError
+            If the integrator cannot continue (too many steps, or the motion left the model's
+            range, e.g. a slack cable snapping).
+        """
+        import control
+
+        timepts = _check_timepts(timepts)
+        reference = self.equilibrium().state
+        start = reference if x0 is None else np.asarray(x0, dtype=float)
+        if start.shape != (self.nstates,):
+            raise CaseError("x0", start.shape, f"a state of {self.nstates} values")
+        table = self._input_table(inputs, timepts)
+        scale = self._tolerance_scale(rtol, atol)
+        varying = tuple(np.flatnonzero(np.any(table != table[:, :1], axis=1)))
+        integrator = self._integrator(tuple(timepts - timepts[0]), varying, rtol, scale,
+                                      int(max_steps))
+        parameters = np.concatenate([table[:, 0], table[list(varying)].ravel(order="F")])
+        try:
+            final = integrator(x0=(start - reference) / scale, p=parameters)["xf"]
+        except RuntimeError as exc:
+            raise TethercsError("the integrator stopped: " + _cvodes_reason(exc)) from None
+        states = reference[:, None] + scale[:, None] * np.hstack(
+            [((start - reference) / scale)[:, None], np.array(final)])
+        outputs = self.outputs(states.T, table.T).T
+        return control.TimeResponseData(
+            timepts, outputs, states, table, output_labels=list(NONLINEAR_OUTPUTS),
+            state_labels=list(self.state_names), input_labels=list(NONLINEAR_INPUTS),
+            sysname=self.system.name or "tethered", plot_inputs=bool(np.any(table)),
+            title=f"Nonlinear response of {self.system.name or 'the case'} "
+                  f"({self.elements} links)")
+
+    def _input_table(self, inputs, timepts):
+        """Inputs as an array (11, len(timepts))."""
+        count = len(NONLINEAR_INPUTS)
+        table = np.zeros((count, timepts.size))
+        if inputs is None:
+            return table
+        if isinstance(inputs, dict):
+            unknown = sorted(set(inputs) - set(NONLINEAR_INPUTS))
+            if unknown:
+                raise CaseError("inputs", unknown, "names from " + ", ".join(NONLINEAR_INPUTS))
+            for name, value in inputs.items():
+                table[NONLINEAR_INPUTS.index(name)] = np.broadcast_to(
+                    np.asarray(value, dtype=float), timepts.shape)
+            return table
+        values = np.asarray(inputs, dtype=float)
+        if values.shape == (count,):
+            return table + values[:, None]
+        if values.shape != table.shape:
+            raise CaseError("inputs", values.shape, f"({count},) or ({count}, {timepts.size})")
+        return table + values
+
+    def _tolerance_scale(self, rtol, atol):
+        """Per-state scale ``atol / rtol``: the integrator works on the scaled departure."""
+        if not (isinstance(rtol, (int, float)) and 1e-12 <= rtol <= 1e-1):
+            raise CaseError("rtol", rtol, "a relative tolerance from 1e-12 to 0.1")
+        if atol is None:
+            return np.ones(self.nstates)
+        atol = np.broadcast_to(np.asarray(atol, dtype=float), (self.nstates,))
+        if not np.all(atol > 0):
+            raise CaseError("atol", atol, "positive tolerances")
+        return atol / rtol
+
+    def _integrator(self, grid, varying, rtol, scale, max_steps):
+        """A CVODES integrator over ``grid`` (from 0) of the scaled departure from equilibrium,
+        kept for reuse (an autonomous run in equal chunks builds it once)."""
+        key = (grid, varying, rtol, scale.tobytes(), max_steps)
+        cache = self.__dict__.setdefault("_integrators", {})
+        if key not in cache:
+            if len(cache) >= 8:
+                cache.pop(next(iter(cache)))
+            cache[key] = self._build_integrator(np.array(grid), varying, rtol, scale, max_steps)
+        return cache[key]
+
+    def _build_integrator(self, grid, varying, rtol, scale, max_steps):
+        """CVODES on ``f(x_eq + scale xi, u(t)) / scale``: inputs ``x0 = xi(0)`` and ``p`` (the
+        11 inputs at the start, then the rows ``varying`` over the grid, interpolated)."""
+        import casadi as ca
+
+        count = len(NONLINEAR_INPUTS)
+        departure = ca.SX.sym("departure", self.nstates)
+        time = ca.SX.sym("t")
+        parameters = ca.SX.sym("inputs", count + grid.size * len(varying))
+        inputs = [parameters[k] for k in range(count)]
+        if varying:
+            table = ca.interpolant("inputs", "linear", [grid], len(varying))
+            values = table(time, parameters[count:])
+            for row, k in enumerate(varying):
+                inputs[k] = values[row]
+        state = ca.DM(self.equilibrium().state) + ca.DM(scale) * departure
+        rate = self.compiled(state, ca.vertcat(*inputs)) / ca.DM(scale)
+        options = dict(reltol=rtol, abstol=rtol, max_order=2, max_num_steps=max_steps,
+                       linear_solver="csparse")
+        return ca.integrator("nonlinear", "cvodes",
+                             dict(x=departure, p=parameters, t=time, ode=rate),
+                             0.0, list(grid[1:]), options)
+
+def _check_timepts(timepts):
+    timepts = np.asarray(timepts, dtype=float)
+    if timepts.ndim != 1 or timepts.size < 2 or not np.all(np.diff(timepts) > 0) \
+            or not np.all(np.isfinite(timepts)):
+        raise CaseError("timepts", timepts.shape, "at least two increasing, finite times")
+    return timepts
+
+
+def _cvodes_reason(exc):
+    """The CVODES flag in a CasADi error, with what to do about it."""
+    text = str(exc)
+    for flag, advice in (("CV_TOO_MUCH_WORK", "too many steps (raise max_steps)"),
+                         ("CV_CONV_FAILURE", "Newton's method failed (a link went slack?)"),
+                         ("CV_ERR_FAILURE", "the error test failed repeatedly"),
+                         ("CV_TOO_CLOSE", "the reporting times are too close")):
+        if flag in text:
+            return f"{flag}: {advice}"
+    return text.splitlines()[-1] if text else type(exc).__name__
+
 
 def nonlinear_system(sys, elements=20, *, stretch=1e-6, name=None):
     """The nonlinear lumped-mass model of a tethered system as a python-control system.
@@ -786,6 +1205,295 @@ def nonlinear_system(sys, elements=20, *, stretch=1e-6, name=None):
     """
     return NonlinearModel(sys, elements, stretch=stretch).io_system(name=name)
 
+
+# ------------------------------------------------------------------------------ limit cycles
+
+_TUMBLE = math.radians(80.0)  # pitch beyond which the run stops (3-2-1 angles fail at 90 deg)
+_STEPS_PER_SAMPLE = 5000  # a run needing more is leaving the model's range (slack links)
+_LATERAL_OUTPUTS = ("y_cm", "phi", "psi", "p", "r", "y_A", "cable_side_angle_anchor",
+                    "cable_side_angle_top")
+
+
+@dataclass(frozen=True, eq=False)
+class LimitCycleRun:
+    """The large-motion outcome of one case released from a small disturbance.
+
+    Attributes
+    ----------
+    wind_speed : float
+        [m/s]
+    status : {"limit cycle", "growing", "decaying", "unsettled"}
+        ``"limit cycle"``: the envelope settled (the last cycles agree to the tolerance);
+        ``"growing"``: the motion left the model's range (see ``reason``) or was still growing
+        at the end; ``"decaying"``: it died out; ``"unsettled"``: none of these by the end.
+    reason : str
+        Why the run ended.
+    amplitude : float or None
+        Half the peak-to-peak swing of the output over the last cycle (limit cycles only).
+    period : float or None
+        Period of the last cycles [s] (limit cycles only).
+    growth_rate, frequency : float or None
+        sigma [1/s] and omega [rad/s] of ``exp(sigma t) cos(omega t)`` fitted to the early,
+        small (linear) part of the motion; None if that part is too short to fit.
+    linear_root : complex
+        The dominant root of the plane from the exact linear theory (``tc.roots``) [rad/s].
+    lumped_root : complex
+        The dominant eigenvalue of the lumped model linearised at its equilibrium [rad/s].
+    time, signal : ndarray
+        The simulated output (perturbation from equilibrium) against time.
+    """
+
+    wind_speed: float
+    status: str
+    reason: str
+    amplitude: float | None
+    period: float | None
+    growth_rate: float | None
+    frequency: float | None
+    linear_root: complex
+    lumped_root: complex
+    time: np.ndarray
+    signal: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class LimitCycleStudy:
+    """Limit cycles (or their absence) over wind speed; see :func:`limit_cycle`.
+
+    Attributes
+    ----------
+    output : str
+        The output whose amplitude is reported (:data:`NONLINEAR_OUTPUTS`).
+    elements : int
+    runs : tuple of LimitCycleRun
+        One per wind speed, in the order given.
+    """
+
+    output: str
+    elements: int
+    runs: tuple
+
+    @property
+    def wind_speeds(self):
+        return np.array([r.wind_speed for r in self.runs])
+
+    def __str__(self):
+        unit = _OUTPUT_UNITS.get(self.output, "")
+        lines = [f"{'U [m/s]':>8} {'status':>12} {'amplitude':>11} {'period [s]':>10} "
+                 f"{'sigma fit':>10} {'sigma lin':>10}  ({self.output} [{unit}], "
+                 f"{self.elements} links)"]
+        for r in self.runs:
+            def show(value, fmt):
+                return format(value, fmt) if value is not None else "-"
+            lines.append(f"{r.wind_speed:8.3g} {r.status:>12} {show(r.amplitude, '11.4g')} "
+                         f"{show(r.period, '10.4g')} {show(r.growth_rate, '10.4f')} "
+                         f"{r.linear_root.real:10.4f}")
+        return "\n".join(lines)
+
+    def plot(self, fig=None):
+        """Amplitude against wind speed, and the time histories.
+
+        Parameters
+        ----------
+        fig : matplotlib.figure.Figure, optional
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        import matplotlib.pyplot as plt
+
+        fig = fig or plt.figure(figsize=(8.0, 6.5))
+        top, bottom = fig.subplots(2, 1)
+        unit = _OUTPUT_UNITS.get(self.output, "")
+        cycles = [r for r in self.runs if r.status == "limit cycle"]
+        top.plot([r.wind_speed for r in cycles], [r.amplitude for r in cycles], "o-",
+                 label="limit cycle")
+        for r in self.runs:
+            if r.status != "limit cycle":
+                top.plot(r.wind_speed, np.max(np.abs(r.signal)), "x", color="C3")
+                top.annotate(r.status, (r.wind_speed, np.max(np.abs(r.signal))), fontsize=8)
+        top.set_xlabel("wind speed [m/s]")
+        top.set_ylabel(f"amplitude of {self.output} [{unit}]")
+        top.grid(True)
+        for r in self.runs:
+            bottom.plot(r.time, r.signal, lw=0.8, label=f"{r.wind_speed:g} m/s")
+        bottom.set_xlabel("t [s]")
+        bottom.set_ylabel(f"{self.output} [{unit}]")
+        bottom.legend(fontsize=8, ncol=3)
+        bottom.grid(True)
+        fig.tight_layout()
+        return fig
+
+
+_OUTPUT_UNITS = dict(x_cm="m", y_cm="m", z_cm="m", phi="rad", theta="rad", psi="rad",
+                     p="rad/s", q="rad/s", r="rad/s", zeta_A="m", y_A="m",
+                     cable_angle_anchor="rad", cable_angle_top="rad",
+                     cable_side_angle_anchor="rad", cable_side_angle_top="rad", tension_A="N")
+
+
+def limit_cycle(sys, wind_speeds=None, *, output="y_cm", elements=20, disturbance=1e-3,
+                duration=4000.0, step=0.5, chunk=100.0, tolerance=0.01, stretch=1e-6,
+                rtol=1e-6):
+    """Release a case from a small disturbance and follow it until its envelope settles.
+
+    For a case the linear theory calls unstable, this shows whether the nonlinear model
+    reaches a bounded limit cycle, and its amplitude and period against wind speed, or says
+    that the motion keeps growing (or decays). The early, small motion is fitted by a growing
+    oscillation whose rate can be compared with the linear theory's dominant root.
+
+    Parameters
+    ----------
+    sys : TetheredSystem
+    wind_speeds : array_like, optional
+        Wind speeds [m/s] (default: the case's own).
+    output : str, optional
+        The output to follow (:data:`NONLINEAR_OUTPUTS`); its plane selects the disturbance
+        (sideways for lateral outputs, forward otherwise) and the linear roots compared.
+    elements : int, optional
+        Cable links of the nonlinear model.
+    disturbance : float, optional
+        Speed of the attachment point in the release [m/s] (:meth:`NonlinearModel.swinging_state`).
+    duration : float, optional
+        Longest simulated time per wind speed [s].
+    step : float, optional
+        Sampling interval of the output [s].
+    chunk : float, optional
+        The run is checked every ``chunk`` seconds (for a settled envelope or a tumble).
+    tolerance : float, optional
+        Relative agreement of the last three cycles' amplitudes that counts as settled.
+    stretch, rtol : float, optional
+        Link stretch (:class:`NonlinearModel`) and integrator tolerance
+        (:meth:`NonlinearModel.simulate`).
+
+    Returns
+    -------
+    LimitCycleStudy
+    """
+    if output not in NONLINEAR_OUTPUTS:
+        raise CaseError("output", output, "one of " + ", ".join(NONLINEAR_OUTPUTS))
+    for name, value in (("duration", duration), ("step", step), ("chunk", chunk)):
+        if not (isinstance(value, (int, float)) and value > 0):
+            raise CaseError(name, value, "a positive time [s]")
+    if not 0 < tolerance < 1:
+        raise CaseError("tolerance", tolerance, "a relative tolerance between 0 and 1")
+    speeds = [sys.environment.wind_speed] if wind_speeds is None else \
+        [float(u) for u in np.atleast_1d(wind_speeds)]
+    runs = []
+    for speed in speeds:
+        case = sys if wind_speeds is None else sys.replace("environment.wind_speed", speed)
+        model = NonlinearModel(case, elements, stretch=stretch)
+        runs.append(_follow(model, output, disturbance, duration, step, chunk, tolerance,
+                            rtol))
+    return LimitCycleStudy(output=output, elements=int(elements), runs=tuple(runs))
+
+
+def _follow(model, output, disturbance, duration, step, chunk, tolerance, rtol):
+    """One release, simulated chunk by chunk until settled, tumbling, or out of time."""
+    from .roots import roots
+
+    plane = "lateral" if output in _LATERAL_OUTPUTS else "longitudinal"
+    lumped = model.eigenvalues(plane)
+    lumped_root = complex(lumped[np.argmax(lumped.real + 1e-9 * lumped.imag)])
+    linear_root = roots(model.system, plane).dominant
+    state = model.swinging_state(*((0.0, disturbance) if plane == "lateral"
+                                   else (disturbance, 0.0)))
+    if abs(lumped_root.imag) > 0:  # check at least every two periods (a tumble is quick)
+        chunk = min(chunk, max(4 * np.pi / abs(lumped_root.imag), 20 * step))
+    grid = np.arange(0.0, chunk + 0.5 * step, step)
+    column = NONLINEAR_OUTPUTS.index(output)
+    pitch = NONLINEAR_OUTPUTS.index("theta")
+    times, values = [np.zeros(1)], [model.outputs(state, np.zeros(11))[column:column + 1]]
+    status, reason, start = "unsettled", f"not settled in {duration:g} s", 0.0
+    while start < duration - 0.5 * step:
+        try:
+            response = model.simulate(grid, state, rtol=rtol, max_steps=_STEPS_PER_SAMPLE)
+        except TethercsError as exc:
+            status, reason = "growing", f"the simulation stopped at t = {start:g} s ({exc})"
+            break
+        state = response.states[:, -1]
+        times.append(start + grid[1:])
+        values.append(response.outputs[column, 1:])
+        start += grid[-1]
+        if np.max(np.abs(response.outputs[pitch])) > _TUMBLE:
+            status, reason = "growing", "the body pitched past 80 deg (tumbling)"
+            break
+        status, reason = _envelope_status(np.concatenate(times), np.concatenate(values),
+                                          tolerance, status, reason)
+        if status in ("limit cycle", "decaying"):
+            break
+    time, signal = np.concatenate(times), np.concatenate(values)
+    amplitude = period = None
+    if status == "limit cycle":
+        amplitude, period = _last_cycles(time, signal)[-1]
+    elif status == "unsettled" and _still_growing(time, signal):
+        status, reason = "growing", f"still growing at {time[-1]:g} s"
+    sigma, omega = _fit_growth(time, signal, lumped_root)
+    return LimitCycleRun(wind_speed=float(model.wind_speed), status=status, reason=reason,
+                         amplitude=amplitude, period=period, growth_rate=sigma,
+                         frequency=omega, linear_root=complex(linear_root),
+                         lumped_root=lumped_root, time=time, signal=signal)
+
+
+def _last_cycles(time, signal):
+    """(amplitude, period) of each full cycle, cut at the upward crossings of the mean of the
+    second half of the record."""
+    level = np.mean(signal[signal.size // 2:])
+    above = signal > level
+    ups = np.flatnonzero(~above[:-1] & above[1:])
+    cycles = []
+    for a, b in zip(ups[:-1], ups[1:]):
+        piece = signal[a:b + 1]
+        cycles.append((0.5 * float(np.ptp(piece)), float(time[b] - time[a])))
+    return cycles
+
+
+def _envelope_status(time, signal, tolerance, status, reason):
+    """Settled (limit cycle) or died out (decaying), from the last cycles."""
+    cycles = _last_cycles(time, signal)
+    if len(cycles) < 4:
+        return status, reason
+    amplitudes = np.array([c[0] for c in cycles[-3:]])
+    peak = np.max(np.abs(signal))
+    if amplitudes[-1] < 1e-3 * peak:
+        return "decaying", f"the swing fell below 1e-3 of its largest by t = {time[-1]:g} s"
+    if np.ptp(amplitudes) <= tolerance * amplitudes[-1]:
+        return "limit cycle", f"the last three cycles agree to {tolerance:g}"
+    return status, reason
+
+
+def _still_growing(time, signal):
+    cycles = _last_cycles(time, signal)
+    return len(cycles) >= 2 and cycles[-1][0] > cycles[-2][0]
+
+
+def _fit_growth(time, signal, guess, linear_fraction=0.03):
+    """sigma, omega of ``c + exp(sigma t) (a cos omega t + b sin omega t)`` fitted where the
+    swing is still below ``linear_fraction`` of its largest, after one period of the guess."""
+    from scipy.optimize import least_squares
+
+    omega0 = abs(guess.imag)
+    if omega0 <= 0:
+        return None, None
+    peak = np.max(np.abs(signal - signal[0]))
+    big = np.flatnonzero(np.abs(signal - signal[0]) > linear_fraction * peak)
+    end = time[big[0]] if big.size else time[-1]
+    keep = (time >= 2 * np.pi / omega0) & (time <= end)
+    if np.count_nonzero(keep) < 20 or end - 2 * np.pi / omega0 < np.pi / omega0:
+        return None, None
+    t, y = time[keep] - time[keep][0], signal[keep]
+    size = np.max(np.abs(y))
+
+    def residual(p):
+        c, a, b, sigma, omega = p
+        wave = a * np.cos(omega * t) + b * np.sin(omega * t)
+        return (c + np.exp(sigma * t) * wave - y) / size
+
+    basis = np.column_stack([np.ones_like(t), np.exp(guess.real * t) * np.cos(omega0 * t),
+                             np.exp(guess.real * t) * np.sin(omega0 * t)])
+    c, a, b = np.linalg.lstsq(basis, y, rcond=None)[0]
+    fit = least_squares(residual, [c, a, b, guess.real, omega0], x_scale="jac")
+    return float(fit.x[3]), float(abs(fit.x[4]))
 
 def _richardson(values, elements):
     """Extrapolate values converging as N^-2 from their last two members."""
