@@ -265,6 +265,10 @@ class _ModelMap:
     def size(self):
         return sum(lay.size for lay in self.problem.layouts)
 
+    def forget(self):
+        """Drop the memoised theta (after the layout changed)."""
+        self._cache.clear()
+
     def theta(self, p, strict=True):
         """theta of the design p.
 
@@ -559,6 +563,7 @@ class DesignProblem:
                                  for pl in self.planes})
                         for k in range(len(self.points))]
         self._functions = {}
+        self.map.forget()  # the layout (section counts) may have changed
         for (k, plane), rs in root_sets.items():
             f = rs.function
             chain = discretize(f.model.cable, self.layouts[k].sections[plane], 4)
