@@ -47,7 +47,6 @@ def test_roots_of_the_coupled_model_are_certified_and_move(delaurier):
 
 
 @pytest.mark.parametrize("call", [
-    lambda s: tc.frequency_response(s, [0.01, 0.1], "longitudinal"),
     lambda s: tc.lumped_ss(s, "longitudinal", elements=8),
     lambda s: tc.stability_map(s, wind_speed=[5.0], cable_length=[1000.0], progress=False),
     lambda s: tc.design.optimize(s, [tc.design.Variable("body.attachment.x", 0.0, 1.0)]),
@@ -81,3 +80,44 @@ def test_coupled_roots_outside_the_paper_region_are_found(delaurier):
     # error on a 4000 ft cable); the paper's theory is off by a factor of two.
     assert abs(nonlinear[0] - pitch) < 5e-4 * abs(pitch)
     assert abs(paper.dominant - pitch) > 0.1 * abs(pitch)
+
+
+def test_coupled_frequency_response_refuses_what_needs_the_cable_forcing(delaurier):
+    coupled = delaurier.replace("analysis.in_plane", "coupled")
+    H = tc.frequency_response(coupled, [0.01, 0.1], "longitudinal")  # the body loads
+    assert H.input_labels == ["F_x", "F_z", "M_y"] and "tension_A" in H.output_labels
+    for kwargs, field in ((dict(inputs="w_gust"), "inputs"),
+                          (dict(outputs="cable_angle_top"), "outputs")):
+        with pytest.raises(tc.CaseError) as info:
+            tc.frequency_response(coupled, [0.01], "longitudinal", **kwargs)
+        assert info.value.field == field
+
+
+@pytest.mark.parametrize("wind_speed", [5.5, 9.2])
+def test_coupled_frequency_response_agrees_with_the_nonlinear_model(wind_speed):
+    """Body loads to body motion on the curved 300 m cable (4.9 and 12.4 deg turns), against
+    the linearised nonlinear lumped-mass model extrapolated from 16 and 32 links."""
+    import control as ct
+    from test_nonlinear import windy_balloon
+
+    from tethercs.nonlinear import NonlinearModel
+
+    sys = windy_balloon(wind_speed)
+    omega = np.array([0.05, 0.3, 1.0, 2.0])
+    pairs = [("F_z", "theta"), ("F_x", "x_cm"), ("M_y", "zeta_A")]
+    lumped = {n: NonlinearModel(sys, n).linearize() for n in (16, 32)}
+    coupled = tc.frequency_response(sys.replace("analysis.in_plane", "coupled"), omega,
+                                    "longitudinal", inputs=[p[0] for p in pairs],
+                                    outputs=[p[1] for p in pairs])
+    paper = tc.frequency_response(sys, omega, "longitudinal", inputs=[p[0] for p in pairs],
+                                  outputs=[p[1] for p in pairs])
+    for k, (u, y) in enumerate(pairs):
+        h16, h32 = (ct.frequency_response(lumped[n][y, u], omega).complex.ravel()
+                    for n in (16, 32))
+        reference = (4 * h32 - h16) / 3  # the links' error is second order
+        error = np.abs(coupled.complex[k, k] - reference) / np.abs(reference)
+        # Measured 7e-7 .. 1.1e-4, the residual of the extrapolation (h32 itself differs by
+        # up to 4e-3 at 2 rad/s); the paper's theory misses by 1e-3 .. 0.86.
+        assert error.max() < 3e-4, (u, y, error)
+        paper_error = np.abs(paper.complex[k, k] - reference) / np.abs(reference)
+        assert paper_error.max() > 5 * error.max()

@@ -31,7 +31,7 @@ import numpy as np
 
 from .cable import GAUSS_POINTS, CableChain
 from .errors import CaseError, TethercsError
-from .exact import check_plane, check_tolerance, require_paper_theory
+from .exact import check_plane, check_tolerance
 
 __all__ = ["transfer", "frequency_response", "cable_port", "ExactTransfer", "CablePort"]
 
@@ -788,8 +788,9 @@ def transfer(sys, plane, *, inputs=None, outputs=None, tolerance=None, segments=
     """
     check_plane(plane)
     model = _linear_model(sys)
-    require_paper_theory(model, plane, "frequency responses")
     analysis = model.equilibrium.system.analysis
+    if plane == "longitudinal" and analysis.in_plane == "coupled":
+        return _coupled(model, inputs, outputs, tolerance, segments, order, name)
     pm = model.plane(plane)
     engine = _Engine(pm.cable, pm.tension_top,
                      analysis.tolerance if tolerance is None else tolerance,
@@ -799,6 +800,22 @@ def transfer(sys, plane, *, inputs=None, outputs=None, tolerance=None, segments=
     if name is None:
         name = f"{model.equilibrium.system.name or 'tethercs'}_{plane}"
     return ExactTransfer(engine, pm, signals, _system_name(name))
+
+
+def _coupled(model, inputs, outputs, tolerance, segments, order, name):
+    """The transfer of the curvature-coupled in-plane model (body loads; see
+    :mod:`tethercs.coupled_response`)."""
+    from .coupled import coupled_characteristic
+    from .coupled_response import coupled_transfer
+
+    analysis = model.equilibrium.system.analysis
+    function = coupled_characteristic(
+        model, tolerance=analysis.tolerance if tolerance is None else tolerance,
+        segments=analysis.segments if segments is None else segments,
+        order=analysis.order if order is None else order)
+    if name is None:
+        name = f"{model.equilibrium.system.name or 'tethercs'}_longitudinal"
+    return coupled_transfer(model, function, inputs, outputs, _system_name(name))
 
 
 def frequency_response(sys, omega, plane=None, inputs=None, outputs=None, *, tolerance=None,
