@@ -47,7 +47,6 @@ def test_roots_of_the_coupled_model_are_certified_and_move(delaurier):
 
 
 @pytest.mark.parametrize("call", [
-    lambda s: tc.lumped_ss(s, "longitudinal", elements=8),
     lambda s: tc.stability_map(s, wind_speed=[5.0], cable_length=[1000.0], progress=False),
     lambda s: tc.design.optimize(s, [tc.design.Variable("body.attachment.x", 0.0, 1.0)]),
 ])
@@ -121,3 +120,23 @@ def test_coupled_frequency_response_agrees_with_the_nonlinear_model(wind_speed):
         assert error.max() < 3e-4, (u, y, error)
         paper_error = np.abs(paper.complex[k, k] - reference) / np.abs(reference)
         assert paper_error.max() > 5 * error.max()
+
+
+def test_coupled_lumped_model_converges_to_the_exact_coupled_response():
+    """lumped_ss with the coupled model (the linearised nonlinear model's longitudinal plane):
+    second-order convergence to the exact coupled transfer, and the plane's signal names."""
+    import control as ct
+    from test_nonlinear import windy_balloon
+
+    sys = windy_balloon(5.5).replace("analysis.in_plane", "coupled")
+    omega = np.array([0.05, 0.3, 1.0])
+    exact = tc.frequency_response(sys, omega, "longitudinal", inputs="F_z",
+                                  outputs="theta").complex.ravel()
+    models = {n: tc.lumped_ss(sys, "longitudinal", elements=n) for n in (8, 16, 32)}
+    assert models[16].input_labels == ["u_gust", "w_gust", "F_x", "F_z", "M_y", "x_anchor"]
+    assert "tension_A" in models[16].output_labels
+    errors = [np.abs(ct.frequency_response(models[n]["theta", "F_z"], omega).complex.ravel()
+                     - exact) / np.abs(exact) for n in (8, 16, 32)]
+    ratios = errors[1] / errors[2]
+    assert np.all((3.5 < ratios) & (ratios < 4.5)), ratios  # second order in 1/N
+    assert errors[2].max() < 1e-3

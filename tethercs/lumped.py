@@ -23,13 +23,44 @@ from pathlib import Path
 import numpy as np
 
 from .errors import CaseError, TethercsError
-from .exact import check_plane, require_paper_theory
+from .exact import check_plane
 
 __all__ = ["lumped_ss", "balanced_truncation", "BalancedTruncation", "save_statespace",
            "load_statespace", "static_state"]
 
 _NODE_NAME = {"longitudinal": "zeta", "lateral": "y"}
 _MAX_ELEMENTS = 20000
+
+
+def _coupled_lumped(system, elements, inputs, outputs, name):
+    """The longitudinal plane of the linearised nonlinear lumped-mass model.
+
+    It carries the coupled physics (normal and tangential motion of each node, the tension
+    through the links); inextensibility is the links' stiffness (a stretch of 1e-6 under the
+    top tension), so it has fast axial modes besides the slow ones.
+    """
+    import control
+
+    from .frequency import _system_name
+    from .linear import INPUT_SIGNALS, OUTPUT_SIGNALS, _signal_indices
+    from .nonlinear import NONLINEAR_INPUTS, NONLINEAR_OUTPUTS, NonlinearModel
+
+    nonlinear = NonlinearModel(system, elements)
+    full = nonlinear.linearize()
+    keep = nonlinear.plane_states("longitudinal")
+    names = [s.name for s in INPUT_SIGNALS["longitudinal"]]
+    out_names = [s.name for s in OUTPUT_SIGNALS["longitudinal"]]
+    ins = [names[k] for k in _signal_indices(inputs, names, "inputs", "longitudinal")]
+    outs = [out_names[k] for k in _signal_indices(outputs, out_names, "outputs",
+                                                  "longitudinal")]
+    i = [NONLINEAR_INPUTS.index(n) for n in ins]
+    o = [NONLINEAR_OUTPUTS.index(n) for n in outs]
+    A, B, C, D = (np.asarray(m) for m in (full.A, full.B, full.C, full.D))
+    if name is None:
+        name = f"{system.name or 'tethercs'}_longitudinal_coupled{elements}"
+    return control.ss(A[np.ix_(keep, keep)], B[np.ix_(keep, i)], C[np.ix_(o, keep)],
+                      D[np.ix_(o, i)], inputs=ins, outputs=outs,
+                      states=[nonlinear.state_names[k] for k in keep], name=_system_name(name))
 
 
 def _check_elements(elements):
@@ -173,7 +204,8 @@ def lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=None):
     check_plane(plane)
     N = _check_elements(elements)
     model = _linear_model(sys)
-    require_paper_theory(model, plane, "lumped models")
+    if plane == "longitudinal" and model.equilibrium.system.analysis.in_plane == "coupled":
+        return _coupled_lumped(model.equilibrium.system, N, inputs, outputs, name)
     pm = model.plane(plane)
     signals = model.signals(plane).select(inputs, outputs)
     cab = _cable_matrices(pm.cable, N, signals)
