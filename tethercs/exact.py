@@ -316,8 +316,8 @@ def require_paper_theory(sys_or_lin, planes, what):
     if "longitudinal" in planes and system.analysis.in_plane != "delaurier":
         raise CaseError("analysis.in_plane", "coupled",
                         f"'delaurier' for {what} (the coupled in-plane model is available to "
-                        "characteristic functions, roots and body-load frequency responses so "
-                        "far)")
+                        "characteristic functions, roots, body-load frequency responses and "
+                        "lumped models so far)")
 
 
 def characteristic(sys, plane, *, tolerance=None, segments=None, order=None, probes=None,
