@@ -27,15 +27,8 @@ TOLERANCE = 1e-8
 
 
 def windy_balloon():
-    """The 300 m cable with a drag-only balloon in 5.5 m/s of wind (a 4.9 deg turn)."""
-    return tc.TetheredSystem(
-        cable=tc.Cable(length=300.0, diameter=0.01, mass_per_length=0.1,
-                       normal_drag_coefficient=1.2, tangential_drag_coefficient=0.01),
-        body=tc.Body(mass=20.0, buoyancy=1500.0, inertia=tc.Inertia(xx=2.0, yy=2.0, zz=2.0),
-                     attachment=tc.Point(0.0, 0.5), center_of_buoyancy=tc.Point(0.0, -0.5),
-                     reference_length=1.0, reference_area=5.0,
-                     aerodynamics=tc.StaticAerodynamics(drag=tc.Curve(coefficients=(1.0,)))),
-        environment=tc.Environment(wind_speed=5.5, fluid="constant", density=1.225))
+    """The packaged 300 m cable with a drag-only balloon in 5.5 m/s of wind (a 4.9 deg turn)."""
+    return tc.load_case("windy300")
 
 
 def region_points(pm, count, seed=0):

@@ -19,14 +19,7 @@ def windy_balloon(wind_speed):
     The wind curves the cable: the turn phi_top - phi_anchor is 2.6 deg at 4 m/s and 4.9 deg at
     5.5 m/s.
     """
-    return tc.TetheredSystem(
-        cable=tc.Cable(length=300.0, diameter=0.01, mass_per_length=0.1,
-                       normal_drag_coefficient=1.2, tangential_drag_coefficient=0.01),
-        body=tc.Body(mass=20.0, buoyancy=1500.0, inertia=tc.Inertia(xx=2.0, yy=2.0, zz=2.0),
-                     attachment=tc.Point(0.0, 0.5), center_of_buoyancy=tc.Point(0.0, -0.5),
-                     reference_length=1.0, reference_area=5.0,
-                     aerodynamics=tc.StaticAerodynamics(drag=tc.Curve(coefficients=(1.0,)))),
-        environment=tc.Environment(wind_speed=wind_speed, fluid="constant", density=1.225))
+    return tc.load_case("windy300").replace("environment.wind_speed", wind_speed)
 
 
 def low_roots(sys, plane, limit=3.0):
