@@ -71,7 +71,6 @@ __all__ = [
     "coupled_characteristic",
     "coupled_body_matrices",
     "coupled_basis",
-    "tangential_coefficients",
     "PAIRS",
 ]
 
@@ -93,45 +92,6 @@ _GROUP_GROWTH = 2.0  # largest summed exponent norm of sections multiplied as 4x
 # Cable coefficients
 # --------------------------------------------------------------------------------------------
 
-def tangential_coefficients(line, s):
-    """The coefficients of the coupling and of the tangential equation at arc lengths ``s``.
-
-    Parameters
-    ----------
-    line : tethercs.linear.CableLine
-        The longitudinal cable line (its equilibrium profile and cable).
-    s : array_like
-        Arc length from the anchor [m].
-
-    Returns
-    -------
-    kappa : ndarray
-        Curvature ``phi'`` of the equilibrium [1/m], from the cable equilibrium equation
-        ``T phi' = w cos(phi) + a_n U^2 sin(phi)|sin(phi)|``.
-    mass : ndarray
-        Mass per length of tangential motion, ``rho_c`` (no added mass along the cable) [kg/m].
-    damping : ndarray
-        Tangential drag derivative ``c_t = rho d_t C_a0 U |cos(phi)|`` [N s/m^2].
-    rotation : ndarray
-        ``g_t = a_n U^2 sin(phi)|sin(phi)| - c_t U sin(phi)``: tangential load per unit rotation
-        of the tangent [N/m].
-    """
-    s = np.asarray(s, dtype=float)
-    eq = line.equilibrium
-    cable, env = eq.system.cable, eq.system.environment
-    profile = line._profile
-    tension, angle, _, _ = (np.broadcast_to(a, s.shape) for a in profile.cable_state(s))
-    density = np.broadcast_to(profile.density_along(s), s.shape)
-    speed = env.wind_speed
-    sin, cos = np.sin(angle), np.cos(angle)
-    normal = 0.5 * density * cable.diameter * cable.normal_drag_coefficient * speed**2
-    friction = density * cable.friction_length * cable.tangential_drag_coefficient
-    weight = cable.weight_per_length(density, env.gravity)
-    kappa = (weight * cos + normal * sin * np.abs(sin)) / tension
-    damping = friction * speed * np.abs(cos)
-    rotation = normal * sin * np.abs(sin) - damping * speed * sin
-    mass = np.full(s.shape, float(cable.mass_per_length))
-    return kappa, mass, np.asarray(damping, float), np.asarray(rotation, float)
 
 
 def _system_matrices(line, s):
@@ -140,7 +100,7 @@ def _system_matrices(line, s):
     Returns three arrays of shape ``s.shape + (4, 4)``.
     """
     T, G, m, c = (np.asarray(a, float) for a in line.coefficients(s))
-    kappa, rho_c, c_t, g_t = tangential_coefficients(line, s)
+    kappa, rho_c, c_t, g_t = line.tangential_coefficients(s)
     T0 = float(line.tension_top)
     X = np.zeros(s.shape + (4, 4))
     Y = np.zeros_like(X)

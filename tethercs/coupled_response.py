@@ -15,35 +15,18 @@ need the forced solutions of the 4-state chain.
 
 from __future__ import annotations
 
-from types import SimpleNamespace
-
 import numpy as np
 
 from .coupled import coupled_basis, coupled_body_matrices
 from .errors import CaseError
 from .frequency import ExactTransfer, _solve
-from .linear import (INPUT_SIGNALS, OUTPUT_SIGNALS, PlaneSignals, _input_loads, _output_maps,
-                     _top_directions)
+from .linear import plane_signals
 
 __all__ = ["COUPLED_INPUTS", "COUPLED_OUTPUTS", "coupled_transfer", "CoupledTransfer"]
 
 COUPLED_INPUTS = ("F_x", "F_z", "M_y")
 COUPLED_OUTPUTS = ("x_cm", "z_cm", "theta", "q", "zeta_A", "tension_A")
 _ORDER = [0, 2, 1]  # (zeta_A, u_A, theta) of tethercs.coupled -> (zeta_A, theta, u_A)
-
-
-def coupled_signals(lin):
-    """The PlaneSignals of the longitudinal plane on the coupled coordinates."""
-    pm = lin.longitudinal
-    basis = coupled_basis(pm)[:, _ORDER]
-    loads, gust, anchor = _input_loads("longitudinal", lin.aerodynamics)
-    body = SimpleNamespace(J=basis, M6=pm.M6, C6=pm.C6, K6=pm.K6)
-    tangent = _top_directions(lin.equilibrium.angle_top)[0]
-    state, slope, direct = _output_maps("longitudinal", body, tangent, loads)
-    return PlaneSignals(plane="longitudinal", inputs=INPUT_SIGNALS["longitudinal"],
-                        outputs=OUTPUT_SIGNALS["longitudinal"], body_load=basis.T @ loads,
-                        gust=gust, anchor=anchor, output_state=state, output_slope=slope,
-                        output_input=direct, cable=pm.cable)
 
 
 def coupled_transfer(lin, function, inputs=None, outputs=None, name="tethercs_longitudinal"):
@@ -65,7 +48,8 @@ def coupled_transfer(lin, function, inputs=None, outputs=None, name="tethercs_lo
     """
     inputs = COUPLED_INPUTS if inputs is None else inputs
     outputs = COUPLED_OUTPUTS if outputs is None else outputs
-    signals = coupled_signals(lin).select(inputs, outputs)
+    basis = coupled_basis(lin.longitudinal)[:, _ORDER]
+    signals = plane_signals(lin, "longitudinal", basis).select(inputs, outputs)
     for kind, chosen, allowed in (("inputs", signals.input_names, COUPLED_INPUTS),
                                   ("outputs", signals.output_names, COUPLED_OUTPUTS)):
         extra = [n for n in chosen if n not in allowed]

@@ -39,7 +39,7 @@ import numpy as np
 
 from .cable import discretize, squarings_for
 from .errors import CaseError, DesignError, EquilibriumError
-from .exact import require_paper_theory
+from .exact import check_planes, require_paper_theory
 from .fins import FIN_VARIABLES, FinGeometry, apply_fins
 from .model import PLANES
 from .realpair import RealPair
@@ -245,10 +245,14 @@ class _Layout:
     def __post_init__(self):
         # equilibrium quantities, then each plane's cable-mode asymptote, then the planes' blocks
         at = len(_EQUILIBRIUM_FIELDS) + len(self.sections)
-        for plane, n in self.sections.items():
+        for plane in self.sections:
             self.offsets[plane] = at
-            at += 7 * n + 3 * self.dofs[plane] ** 2 + 1
+            at += self.block_size(plane)
         self.size = at
+
+    def block_size(self, plane):
+        """Chain coefficients (7 per section), M, C, K and T0 of one plane."""
+        return 7 * self.sections[plane] + 3 * self.dofs[plane] ** 2 + 1
 
 
 class _ModelMap:
@@ -509,7 +513,7 @@ class DesignProblem:
         self.variables = tuple(variables)
         _check_variables(sys, self.variables)
         self.points, self.point_systems = _check_points(sys, operating_points)
-        self.planes = _check_planes(planes)
+        self.planes = check_planes(planes, "design.planes")
         require_paper_theory(sys, self.planes, "design")
         self.constraints = constraints or Constraints()
         self.fins = fins or FinGeometry()
@@ -579,19 +583,26 @@ class DesignProblem:
         for t in tracks:
             t.scale = self._residual_scale(t, theta)
 
-    def _block(self, theta, k, plane):
-        start = sum(lay.size for lay in self.layouts[:k]) + self.layouts[k].offsets[plane]
+    def _point_start(self, k):
+        return sum(lay.size for lay in self.layouts[:k])
+
+    def _plane_slice(self, k, plane):
+        """Where the chain and body block of point k and plane sits in theta."""
         lay = self.layouts[k]
-        return theta[start:start + 7 * lay.sections[plane] + 3 * lay.dofs[plane] ** 2 + 1]
+        start = self._point_start(k) + lay.offsets[plane]
+        return slice(start, start + lay.block_size(plane))
+
+    def _block(self, theta, k, plane):
+        return theta[self._plane_slice(k, plane)]
 
     def _equilibrium_values(self, theta, k):
-        start = sum(lay.size for lay in self.layouts[:k])
+        start = self._point_start(k)
         return theta[start:start + len(_EQUILIBRIUM_FIELDS)]
 
     def asymptote(self, theta, k, plane):
         """The cable-mode chain's abscissa [1/s] of point k and plane, from theta."""
-        start = sum(lay.size for lay in self.layouts[:k]) + len(_EQUILIBRIUM_FIELDS)
-        return theta[start + self.planes.index(plane)]
+        return theta[self._point_start(k) + len(_EQUILIBRIUM_FIELDS)
+                     + self.planes.index(plane)]
 
     def _residual_scale(self, track, theta):
         """|d chi/d sigma| times the pendulum rate: residuals then read as relative root moves."""
@@ -615,8 +626,7 @@ class DesignProblem:
 
         f = self._functions[track.point, track.plane]
         w = self.pendulum[track.point, track.plane]
-        size = 7 * self.layouts[track.point].sections[track.plane] + \
-            3 * self.layouts[track.point].dofs[track.plane] ** 2 + 1
+        size = self.layouts[track.point].block_size(track.plane)
         theta = ca.MX.sym("theta", size)
         z = ca.MX.sym("z", 1 if track.real else 2)
         re, im = f(z[0] * w, 0.0 if track.real else z[1] * w, theta)
@@ -654,18 +664,9 @@ class DesignProblem:
         jac = ca.Function("j", [re, im, th], [ca.jacobian(value, ca.vertcat(re, im)),
                                               ca.jacobian(value, th)])
         d_sigma, d_theta = (np.array(a) for a in jac(root.real, root.imag, block))
-        start = sum(lay.size for lay in self.layouts[:track.point]) + \
-            self.layouts[track.point].offsets[track.plane]
-        d_theta_p = self.map.jacobian(p)[start:start + block.size]
+        d_theta_p = self.map.jacobian(p)[self._plane_slice(track.point, track.plane)]
         move = -np.linalg.solve(d_sigma, d_theta @ d_theta_p)  # rows: Re, Im
         return move[0] + 1j * move[1]
-
-
-def _check_planes(planes):
-    planes = (planes,) if isinstance(planes, str) else tuple(planes)
-    if not planes or any(p not in PLANES for p in planes) or len(set(planes)) < len(planes):
-        raise CaseError("design.planes", planes, "one or both of 'longitudinal', 'lateral'")
-    return planes
 
 
 # --------------------------------------------------------------------------------------------
@@ -1046,8 +1047,8 @@ def _limit_expressions(problem, theta, p):
     out = []
     for k, base in enumerate(problem.point_systems):
         values = problem._equilibrium_values(theta, k)
-        reference = max(float(problem.map.theta(problem.initial)[
-            sum(lay.size for lay in problem.layouts[:k]) + 3]), 1.0)  # top tension
+        initial = problem._equilibrium_values(problem.map.theta(problem.initial), k)
+        reference = max(float(initial[_EQUILIBRIUM_FIELDS.index("tension_top")]), 1.0)
         for name, sign, limit in problem.constraints.statics():
             value = values[_EQUILIBRIUM_FIELDS.index(name)]
             scale = reference if name.startswith("tension") else 1.0

@@ -187,29 +187,14 @@ class CharacteristicFunction:
         if s.size == 1:  # Newton steps: plain Python numbers avoid numpy's per-call cost
             out = self._body_determinants_at(complex(s.ravel()[0]), derivative)
             return tuple(None if v is None else np.full(s.shape, v) for v in out)
-        M, C, K = self._M, self._C, self._K
-        n = M.shape[0]
-        B = [[(M[i, j] * s + C[i, j]) * s + K[i, j] for j in range(n)] for i in range(n)]
-        dB = [[2.0 * M[i, j] * s + C[i, j] for j in range(n)] for i in range(n)]
-        det, minor = _det(B), _det([row[1:] for row in B[1:]])
-        if not derivative:
-            return det, None, minor, None
-        return det, _ddet(B, dB), minor, _ddet([r[1:] for r in B[1:]], [r[1:] for r in dB[1:]])
-
+        return body_determinants(self._M, self._C, self._K, s, derivative)
 
     def _body_determinants_at(self, s, derivative):
         lists = self.__dict__.get("_lists")
         if lists is None:
             lists = self.__dict__["_lists"] = tuple(a.tolist() for a in (self._M, self._C,
                                                                            self._K))
-        M, C, K = lists
-        n = len(M)
-        B = [[(M[i][j] * s + C[i][j]) * s + K[i][j] for j in range(n)] for i in range(n)]
-        det, minor = _det(B), _det([row[1:] for row in B[1:]])
-        if not derivative:
-            return det, None, minor, None
-        dB = [[2.0 * M[i][j] * s + C[i][j] for j in range(n)] for i in range(n)]
-        return det, _ddet(B, dB), minor, _ddet([r[1:] for r in B[1:]], [r[1:] for r in dB[1:]])
+        return body_determinants(*lists, s, derivative)
 
 
 def cable_chain(line, segments, order):
@@ -248,9 +233,24 @@ def polynomial_characteristic(chain, M, C, K, tension_top, s, squarings):
 
 def terminated(y, yp, M, C, K, tension_top, s):
     """chi = y det B(s) + T0 y' det B11(s) from the cable's top state, on any number type."""
+    det, _, minor, _ = body_determinants(M, C, K, s, derivative=False)
+    return y * det + yp * minor * tension_top
+
+
+def body_determinants(M, C, K, s, derivative=True):
+    """det B, d det B/ds, det B11 and its derivative, with B = M s^2 + C s + K.
+
+    Generic: ``M[i][j]`` (and C, K) may be numbers, arrays broadcasting against ``s`` (a stack
+    of models, indexed ``[i][j]`` over its last axis), or CasADi expressions with ``s`` a
+    RealPair on the left of every product. The derivatives are None without ``derivative``.
+    """
     n = len(M)
     B = [[(s * M[i][j] + C[i][j]) * s + K[i][j] for j in range(n)] for i in range(n)]
-    return y * _det(B) + yp * _det([row[1:] for row in B[1:]]) * tension_top
+    det, minor = _det(B), _det([row[1:] for row in B[1:]])
+    if not derivative:
+        return det, None, minor, None
+    dB = [[s * M[i][j] * 2.0 + C[i][j] for j in range(n)] for i in range(n)]
+    return det, _ddet(B, dB), minor, _ddet([r[1:] for r in B[1:]], [r[1:] for r in dB[1:]])
 
 
 def _det(B):
@@ -282,6 +282,14 @@ def check_plane(plane):
     if plane not in PLANES:
         raise CaseError("plane", plane, "one of 'longitudinal', 'lateral'")
     return plane
+
+
+def check_planes(planes, field="planes"):
+    """Validate one plane name or a sequence of distinct ones; returns a tuple."""
+    planes = (planes,) if isinstance(planes, str) else tuple(planes)
+    if not planes or any(p not in PLANES for p in planes) or len(set(planes)) != len(planes):
+        raise CaseError(field, planes, "one or both of 'longitudinal', 'lateral'")
+    return planes
 
 
 def check_tolerance(tolerance):

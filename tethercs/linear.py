@@ -407,11 +407,8 @@ class CableLine:
             drag damping per length [N s/m^2], each of the shape of ``s``.
         """
         s = np.asarray(s, dtype=float)
-        eq = self.equilibrium
-        cable, env = eq.system.cable, eq.system.environment
-        profile = self._profile
-        tension, angle, _, _ = (np.broadcast_to(a, s.shape) for a in profile.cable_state(s))
-        density = np.broadcast_to(profile.density_along(s), s.shape)
+        cable, env = self._cable_and_environment
+        tension, angle, density = self._local_state(s)
         share = 1.0 if self.plane == "longitudinal" else 0.5  # in-line vs cross-line drag
         damping = share * density * cable.diameter * cable.normal_drag_coefficient \
             * env.wind_speed * np.sin(angle)
@@ -420,6 +417,54 @@ class CableLine:
         mass = cable.virtual_mass_per_length(density)
         return (np.array(tension, dtype=float), np.asarray(gradient, dtype=float),
                 np.broadcast_to(mass, s.shape).astype(float), np.asarray(damping, dtype=float))
+
+    def tangential_coefficients(self, s):
+        """Coefficients of the curvature-coupled in-plane model (:mod:`tethercs.coupled`): the
+        coupling and the tangential equation at arc lengths ``s``.
+
+        Parameters
+        ----------
+        s : array_like
+            Arc length from the anchor [m].
+
+        Returns
+        -------
+        kappa : ndarray
+            Curvature ``phi'`` of the equilibrium [1/m], from the cable equilibrium equation
+            ``T phi' = w cos(phi) + a_n U^2 sin(phi)|sin(phi)|``.
+        mass : ndarray
+            Mass per length of tangential motion, ``rho_c`` (no added mass along the cable)
+            [kg/m].
+        damping : ndarray
+            Tangential drag derivative ``c_t = rho d_t C_a0 U |cos(phi)|`` [N s/m^2].
+        rotation : ndarray
+            ``g_t = a_n U^2 sin(phi)|sin(phi)| - c_t U sin(phi)``: tangential load per unit
+            rotation of the tangent [N/m].
+        """
+        s = np.asarray(s, dtype=float)
+        cable, env = self._cable_and_environment
+        tension, angle, density = self._local_state(s)
+        speed = env.wind_speed
+        sin, cos = np.sin(angle), np.cos(angle)
+        normal = 0.5 * density * cable.diameter * cable.normal_drag_coefficient * speed**2
+        friction = density * cable.friction_length * cable.tangential_drag_coefficient
+        weight = cable.weight_per_length(density, env.gravity)
+        kappa = (weight * cos + normal * sin * np.abs(sin)) / tension
+        damping = friction * speed * np.abs(cos)
+        rotation = normal * sin * np.abs(sin) - damping * speed * sin
+        mass = np.full(s.shape, float(cable.mass_per_length))
+        return kappa, mass, np.asarray(damping, float), np.asarray(rotation, float)
+
+    @property
+    def _cable_and_environment(self):
+        system = self.equilibrium.system
+        return system.cable, system.environment
+
+    def _local_state(self, s):
+        """Tension, elevation and fluid density of the equilibrium at arc lengths ``s``."""
+        profile = self._profile
+        tension, angle, _, _ = (np.broadcast_to(a, s.shape) for a in profile.cable_state(s))
+        return tension, angle, np.broadcast_to(profile.density_along(s), s.shape)
 
     def gust_loads(self, s):
         """Normal load per length on the cable per unit gust velocity component.
@@ -447,7 +492,7 @@ class CableLine:
         damping = self.coefficients(s)[3]
         if self.plane != "longitudinal":
             return damping[None, ...]
-        angle = np.broadcast_to(self._profile.cable_state(s)[1], s.shape)
+        angle = self._local_state(s)[1]
         return np.stack([damping * np.sin(angle), -damping * np.cos(angle)])
 
     @property
@@ -896,10 +941,11 @@ def _input_loads(plane, aero):
     return loads, gust, anchor
 
 
-def _output_maps(plane, pm, tangent, loads):
-    """(O0, O1, O2), slope and feedthrough matrices of the plane's outputs."""
+def _output_maps(plane, pm, basis, tangent, loads):
+    """(O0, O1, O2), slope and feedthrough matrices of the plane's outputs, on the coordinates
+    that ``basis`` maps to the 6-DOF perturbation."""
     names = [sig.name for sig in OUTPUT_SIGNALS[plane]]
-    n = pm.J.shape[1]
+    n = basis.shape[1]
     state = np.zeros((3, len(names), n))
     slope = np.zeros((len(names), 2))
     direct = np.zeros((len(names), loads.shape[1]))
@@ -908,7 +954,7 @@ def _output_maps(plane, pm, tangent, loads):
             index, order = _COORDINATE_OUTPUTS[name]
             state[order, k, index] = 1.0
         elif name in _CM_OUTPUTS:
-            state[0, k] = pm.J[_CM_OUTPUTS[name]]
+            state[0, k] = basis[_CM_OUTPUTS[name]]
         elif name == "cable_angle_anchor":
             slope[k, 0] = 1.0
         elif name == "cable_angle_top":
@@ -916,12 +962,12 @@ def _output_maps(plane, pm, tangent, loads):
         elif name == "tension_A":
             # Force balance along the cable: A6 X = dF_c + f_ext with tangent . dF_c = -dT.
             for order, matrix in enumerate((pm.K6, pm.C6, pm.M6)):
-                state[order, k] = -tangent @ (matrix[:3] @ pm.J)
+                state[order, k] = -tangent @ (matrix[:3] @ basis)
             direct[k] = tangent @ loads[:3]
     return state, slope, direct
 
 
-def plane_signals(model, plane):
+def plane_signals(model, plane, basis=None):
     """The named inputs and outputs of one plane and their linear maps.
 
     Inputs (see :data:`INPUT_SIGNALS`): gusts, a force and moment on the body, a transverse
@@ -933,6 +979,9 @@ def plane_signals(model, plane):
     ----------
     model : LinearModel
     plane : {"longitudinal", "lateral"}
+    basis : ndarray, shape (6, n), optional
+        The coordinates' map to the 6-DOF perturbation, when they are not the plane's own
+        (``PlaneModel.J``): e.g. the three in-plane coordinates of the coupled model.
 
     Returns
     -------
@@ -946,9 +995,10 @@ def plane_signals(model, plane):
     ('v_gust', 'F_y', 'M_x', 'M_z', 'y_anchor')
     """
     pm = model.plane(plane)
+    basis = pm.J if basis is None else np.asarray(basis, float)
     loads, gust, anchor = _input_loads(plane, model.aerodynamics)
     tangent = _top_directions(model.equilibrium.angle_top)[0]
-    state, slope, direct = _output_maps(plane, pm, tangent, loads)
+    state, slope, direct = _output_maps(plane, pm, basis, tangent, loads)
     return PlaneSignals(plane=plane, inputs=INPUT_SIGNALS[plane], outputs=OUTPUT_SIGNALS[plane],
-                        body_load=pm.J.T @ loads, gust=gust, anchor=anchor, output_state=state,
+                        body_load=basis.T @ loads, gust=gust, anchor=anchor, output_state=state,
                         output_slope=slope, output_input=direct, cable=pm.cable)

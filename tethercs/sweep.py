@@ -46,7 +46,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import CaseError, TethercsError
-from .exact import require_paper_theory
+from .exact import check_planes, require_paper_theory
 from .model import PLANES, TetheredSystem
 
 __all__ = ["sweep", "stability_map", "SweepResult", "PlaneMap", "load_sweep"]
@@ -156,7 +156,7 @@ def sweep(sys, parameters, *, planes=PLANES, executor=None, progress=True,
     """
     if not isinstance(sys, TetheredSystem):
         raise TypeError(f"sweep() needs a TetheredSystem, not {type(sys).__name__}")
-    planes = _check_planes(planes)
+    planes = check_planes(planes)
     require_paper_theory(sys, planes, "sweeps and stability maps")
     certify_every = _check_count("certify_every", certify_every)
     tolerance = _check_tolerance(sys, tolerance)
@@ -193,13 +193,6 @@ def load_sweep(path):
 # ---------------------------------------------------------------------------------------------
 # Input checking and the grid
 # ---------------------------------------------------------------------------------------------
-
-def _check_planes(planes):
-    planes = (planes,) if isinstance(planes, str) else tuple(planes)
-    if not planes or any(p not in PLANES for p in planes) or len(set(planes)) != len(planes):
-        raise CaseError("planes", planes, "one or both of 'longitudinal', 'lateral'")
-    return planes
-
 
 def _check_count(name, value):
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
@@ -733,65 +726,18 @@ class _ChainStack:
     def log_derivative(self, z, rows):
         """chi'/chi at z[i] for the models ``rows`` [s/rad]."""
         from .cable import CableChain
+        from .exact import body_determinants
 
+        # a chain whose arrays have one row per model: each row meets its own point of z
         chain = CableChain(**{k: v[rows] for k, v in self.arrays.items()}, order=self.order)
-        E, dE, _ = chain.sections(z)
-        y, yp, dy, dyp = _top_state(E, dE)
-        det, ddet, minor, dminor = _determinants(self.M[rows], self.C[rows], self.K[rows], z)
+        y, yp, dy, dyp, _ = chain._top_state_wide(z)
+        stacks = (np.moveaxis(a[rows], 0, -1) for a in (self.M, self.C, self.K))  # [i][j] rows
+        det, ddet, minor, dminor = body_determinants(*stacks, z)
         T0 = self.T0[rows]
         value = y * det + T0 * yp * minor
         dvalue = dy * det + y * ddet + T0 * (dyp * minor + yp * dminor)
         with np.errstate(divide="ignore", invalid="ignore"):
             return dvalue / value
-
-
-def _top_state(E, dE):
-    """(y, y', dy/dsigma, dy'/dsigma) at the top for y(0) = 0, y'(0) = 1, up to a common
-    positive factor per row: the product of the sections by pairs, renormalised level by level.
-    """
-    while E[0].shape[1] > 1:
-        if E[0].shape[1] % 2:  # pad with the identity section
-            one, zero = np.ones_like(E[0][:, :1]), np.zeros_like(E[0][:, :1])
-            E = tuple(np.concatenate([a, b], axis=1) for a, b in zip(E, (one, zero, zero, one)))
-            dE = tuple(np.concatenate([a, zero], axis=1) for a in dE)
-        lo, hi = tuple(a[:, 0::2] for a in E), tuple(a[:, 1::2] for a in E)
-        dlo, dhi = tuple(a[:, 0::2] for a in dE), tuple(a[:, 1::2] for a in dE)
-        E, dE = _mul(hi, lo), tuple(a + b for a, b in zip(_mul(dhi, lo), _mul(hi, dlo)))
-        scale = np.max([np.abs(a) for a in E], axis=0)
-        scale = np.where(scale > 0, scale, 1.0)
-        E, dE = tuple(a / scale for a in E), tuple(a / scale for a in dE)
-    return E[1][:, 0], E[3][:, 0], dE[1][:, 0], dE[3][:, 0]
-
-
-def _mul(A, B):
-    """Entry-wise product of stacks of 2x2 matrices given as 4-tuples of arrays."""
-    a00, a01, a10, a11 = A
-    b00, b01, b10, b11 = B
-    return (a00 * b00 + a01 * b10, a00 * b01 + a01 * b11,
-            a10 * b00 + a11 * b10, a10 * b01 + a11 * b11)
-
-
-def _determinants(M, C, K, z):
-    """det B, its z-derivative, and the same for B without its first row and column, with
-    B = M z^2 + C z + K for stacks of matrices (Jacobi's formula by columns)."""
-    s = z[:, None, None]
-    B = (M * s + C) * s + K
-    dB = 2.0 * M * s + C
-    det, ddet = _det_and_derivative(B, dB)
-    minor, dminor = _det_and_derivative(B[:, 1:, 1:], dB[:, 1:, 1:])
-    return det, ddet, minor, dminor
-
-
-def _det_and_derivative(B, dB):
-    n = B.shape[-1]
-    if n == 0:
-        return np.ones(B.shape[0]), np.zeros(B.shape[0])
-    total = 0.0
-    for j in range(n):
-        Bj = B.copy()
-        Bj[:, :, j] = dB[:, :, j]
-        total = total + np.linalg.det(Bj)
-    return np.linalg.det(B), total
 
 
 def _track_batch(plane_models, segments, order, seeds):
