@@ -283,6 +283,44 @@ def test_fast_path_refuses_large_section_exponents(windy):
     assert f.log_derivative_at(far[0]) == pytest.approx(logd[0], rel=1e-12)
 
 
+def test_many_point_series_matches_the_compound_reference(windy):
+    # Many points of similar modulus take the sigma-series of groups of sections (powers of
+    # sigma times precomputed real coefficients) where it converges; the reference
+    # exponentiates every section's 6x6 compound. Both are exp(Omega) to rounding: measured
+    # 4e-15..5e-14 relative to the largest component, over the default region and beyond it
+    # (|sigma| up to 100, where groups shrink to single sections); 1e-11 allowed, as for the
+    # march. 37 sections leave a short last group.
+    delaurier = tc.linearize(tc.load_case("delaurier1972")).longitudinal
+    rng = np.random.default_rng(5)
+    for pm, n in ((windy.longitudinal, 128), (windy.longitudinal, 37), (delaurier, 24)):
+        chain = CoupledCharacteristicFunction(pm, n, 4).chain
+        x0, x1, y0, y1 = default_region(pm)
+        z = x0 + (x1 - x0) * rng.random(40) + 1j * (y0 + (y1 - y0) * rng.random(40))
+        groups = set()
+        for points in (0.05 * z, z, np.array([-5.0 + 100.0j, 1e-3j, 0.0])):
+            plan = chain._series_plan(float(np.abs(points).max()))
+            if plan is None:  # sections too long for the stored degrees: the march serves
+                assert np.abs(points).max() > 50
+                continue
+            groups.add(plan[0])
+            p, dp, scale = chain._top_state_series(points, True, *plan)
+            q, dq, ref = chain._top_state_reference(points)
+            ratio = np.exp(ref - scale)
+            for a, b in ((p, q), (dp, dq)):
+                error = np.abs(a - b * ratio).max(axis=0) / np.abs(a).max(axis=0)
+                assert error.max() < 1e-11, error.max()
+            value, none, _ = chain._top_state_series(points, False, *plan)
+            assert none is None
+            assert np.allclose(value, p, rtol=0, atol=1e-13)
+        assert max(groups) > min(groups)  # groups grow as |sigma| falls
+    # through the public entry point: more than 16 points of similar modulus take the series
+    f = CoupledCharacteristicFunction(windy.longitudinal, 64, 4)
+    few = f.evaluate(z[:8])
+    many = f.evaluate(np.concatenate([z[:8], np.full(60, 0.5j)]))
+    assert np.allclose(many[1][:8], few[1], rtol=1e-12, atol=0)
+    assert np.allclose(many[0][:8] * np.exp(many[2][:8] - few[2]), few[0], rtol=1e-12, atol=0)
+
+
 def test_many_point_march_matches_the_compound_reference(windy):
     # The many-point path marches two 4-vector solutions with their derivatives (Taylor terms
     # on the 4x4 exponent, Gram-Schmidt re-orthonormalisation); the reference exponentiates the
@@ -308,9 +346,10 @@ def test_many_point_march_matches_the_compound_reference(windy):
         value, none, _ = chain._top_state_long(z, False)  # without the derivative vectors
         assert none is None
         assert np.allclose(value, chain._top_state_long(z, True)[0], rtol=0, atol=1e-13)
-    # through the public entry point (> 48 points take the march)
-    f = CoupledCharacteristicFunction(windy.longitudinal, 64, 4)
-    few = f.evaluate(z[:8])
-    many = f.evaluate(np.concatenate([z[:8], np.full(60, 0.5j)]))
-    assert np.allclose(many[1][:8], few[1], rtol=1e-12, atol=0)
-    assert np.allclose(many[0][:8] * np.exp(many[2][:8] - few[2]), few[0], rtol=1e-12, atol=0)
+    # where the series does not converge (sections too long for |sigma|), the march serves
+    chain = CoupledCharacteristicFunction(windy.longitudinal, 24, 4).chain
+    far = np.full(20, -5.0 + 100.0j) * np.linspace(1.0, 1.1, 20)
+    assert chain._series_plan(float(np.abs(far).max())) is None
+    p, _, scale = chain._top_state_many(far, True)
+    q, _, ref = chain._top_state_long(far, True)
+    assert np.array_equal(p, q) and np.array_equal(scale, ref)

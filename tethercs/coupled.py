@@ -36,7 +36,11 @@ The cable
     propagators by their minors; where sections are too long for minors the compound exponent
     itself is exponentiated (the reference). For many points two 4-vector solutions are marched
     with their derivatives and re-orthonormalised now and then (the plane they span is all the
-    exterior product needs).
+    exterior product needs); the propagators of groups of sections come from their Taylor
+    series in sigma, whose real coefficients are computed once per chain, so a block of points
+    costs a real matrix product with the powers of sigma per block of groups. Where that series
+    does not converge (long sections, large |sigma|) each section's exponential is applied by
+    Taylor terms on the vectors instead.
 
 The body
     Three in-plane degrees of freedom ``q = (zeta_A, u_A, theta)``: attachment displacement along
@@ -82,10 +86,15 @@ _ANCHOR = PAIRS.index((1, 3))  # the anchor solutions are the unit beta and unit
 _PAIR_I = np.array([i for i, _ in PAIRS])
 _PAIR_J = np.array([j for _, j in PAIRS])
 _THETA = 1.0  # largest decay rate of a Taylor step of the exponential (larger are subdivided)
-_WIDE = 48  # up to this many points, every section's propagator is built at once
+_WIDE = 16  # up to this many points, every section's propagator is built at once
 _CHUNK = 2048  # points marched together over the sections
 _FAST_LIMIT = 4.0  # largest balanced exponent norm the fast path accepts
 _GROUP_GROWTH = 2.0  # largest summed exponent norm of sections multiplied as 4x4 matrices
+_SERIES_DEGREES = (24, 48)  # sigma-Taylor degrees of the section propagators tried in turn
+_SERIES_GROWTH = 4.0  # largest log of the balanced majorant of a group's sigma-series
+_SERIES_TAIL = 1e-17  # truncation of a group's sigma-series, relative to its majorant
+_SERIES_APPLY = 20  # cost of applying a group's propagator, in terms of its series
+_SERIES_BLOCK = 1 << 16  # groups x points whose propagators are summed at once
 
 
 # --------------------------------------------------------------------------------------------
@@ -245,13 +254,7 @@ class CoupledChain:
         diagonal similarity that balances its displacement-slope pair (zeta and u scaled by
         ``d``): the raw norm is dominated by the ``ds`` entry, which is not small, while the
         exponential's Taylor terms fall like the balanced norm."""
-        bound = np.einsum("nkij,k->nij", self.magnitude, radius ** np.arange(3))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            d = np.sqrt(bound[:, 0, 1] / bound[:, 1, 0])
-        d = np.where(np.isfinite(d) & (d > 0), d, 1.0)
-        scale = np.ones((d.size, 4))
-        scale[:, 0] = scale[:, 2] = d
-        return (bound * scale[:, None, :] / scale[:, :, None]).sum(axis=-1).max(axis=-1)
+        return _balanced_norm(np.einsum("nkij,k->nij", self.magnitude, radius ** np.arange(3)))
 
     def top_state(self, sigma, derivative=True):
         """The exterior product of the two anchor solutions at the top, and its derivative.
@@ -275,7 +278,7 @@ class CoupledChain:
         else:
             # blocks of similar |sigma|: the slow points need fewer Taylor terms
             order = np.argsort(np.abs(flat))
-            parts = [self._top_state_long(flat[order[i:i + _CHUNK]], derivative)
+            parts = [self._top_state_many(flat[order[i:i + _CHUNK]], derivative)
                      for i in range(0, flat.size, _CHUNK)]
             back = np.argsort(order)
             p = np.concatenate([q[0] for q in parts], axis=1)[:, back]
@@ -367,6 +370,163 @@ class CoupledChain:
         C, dC, norm = _tree_product(C, dC)
         p, dp = C[:, :, _ANCHOR].T, dC[:, :, _ANCHOR].T
         return p, dp, norm + log_scale.sum(axis=1) + self.log_factor.sum()
+
+    # ---------------------------------------------------------------- many points: series
+
+    def _top_state_many(self, sigma, derivative):
+        """Many points of similar modulus: the sigma-series of groups of sections where they
+        converge within their precomputed degree, else the Taylor march."""
+        radius = float(np.abs(sigma).max()) if sigma.size else 0.0
+        plan = self._series_plan(radius)
+        if plan is None:
+            return self._top_state_long(sigma, derivative)
+        return self._top_state_series(sigma, derivative, *plan)
+
+    def _section_series(self, degree):
+        """Taylor coefficients in sigma of every section's ``exp(N(sigma))`` (cached).
+
+        ``exp(t N)`` with ``N = N0 + sigma N1 + sigma^2 N2`` is the double series
+        ``sum c_jk t^j sigma^k``, ``c_(j+1)k = (N0 c_jk + N1 c_j(k-1) + N2 c_j(k-2))/(j+1)``,
+        summed at ``t = 1``. The sections are short (their balanced exponent norm is well
+        below 1), so ``j`` need not run much beyond ``k/2``: 16 terms past it are kept.
+
+        Returns
+        -------
+        ndarray, shape (n, degree + 1, 4, 4), real
+        """
+        cache = self.__dict__.setdefault("_series", {})
+        if degree not in cache:
+            N0, N1, N2 = (self.exponent[:, k] for k in range(3))
+            # layout (section, row, power * 4 + column): one 4 x 4(degree+1) product per section
+            width = 4 * (degree + 1)
+            term = np.zeros((self.segments, 4, width))
+            term[:, :, :4] = np.eye(4)
+            total = term.copy()
+            for j in range(degree // 2 + 16):
+                top = 4 * (min(degree, 2 * j + 2) + 1)  # c_jk vanishes for k > 2j
+                new = N0 @ term[:, :, :top]
+                new[:, :, 4:] += N1 @ term[:, :, :top - 4]
+                new[:, :, 8:] += N2 @ term[:, :, :top - 8]
+                new /= j + 1
+                term[:, :, :top] = new
+                total[:, :, :top] += new
+            cache[degree] = total.reshape(self.segments, 4, degree + 1, 4).transpose(0, 2, 1, 3)
+        return cache[degree]
+
+    def _group_series(self, group, degree):
+        """The sigma-series of the products of ``group`` consecutive sections (cached):
+        truncated products of the section series, by a tree.
+
+        Returns
+        -------
+        series : ndarray, shape (n / group, degree + 1, 4, 4), real
+        """
+        cache = self.__dict__.setdefault("_group_series_cache", {})
+        key = (group, degree)
+        if key not in cache:
+            if group == 1:
+                cache[key] = self._section_series(degree)
+            else:
+                lower = self._group_series(group // 2, degree)
+                if lower.shape[0] % 2:  # pad with an identity section
+                    lower = np.concatenate([lower, np.zeros_like(lower[:1])])
+                    lower[-1, 0] = np.eye(4)
+                cache[key] = _series_product(lower[1::2], lower[0::2], degree)
+        return cache[key]
+
+    def _series_plan(self, radius):
+        """(group, degree, series, log growth per group) for |sigma| <= radius, or None.
+
+        Groups are powers of 2 (the last one may be short). A group is admissible where its
+        series, summed with absolute values at ``radius`` (its majorant), stays below
+        ``exp(_SERIES_GROWTH)`` in the balanced norm, which bounds both the rounding of the
+        sum (it loses at most that factor against the largest propagator entry) and how far
+        two waves can drift apart within a group, and where the terms beyond the stored degree
+        are below :data:`_SERIES_TAIL` of the majorant. The degree used is where the remaining
+        terms fall below that; the higher stored degree is tried only where the lower one
+        stopped the groups from growing. Of the admissible plans the cheapest is taken (cost
+        ``groups * (degree + _SERIES_APPLY)``); None if there is none.
+        """
+        plans = []
+        for degree in _SERIES_DEGREES:
+            powers = radius ** np.arange(degree + 1.0)
+            group, short = 1, False
+            while True:
+                series, magnitude, peaks = self._series_bounds(group, degree)
+                majorant = (magnitude @ powers).reshape(-1, 4, 4)
+                balanced = _balanced_norm(majorant)
+                tail = (peaks * powers / majorant.max(axis=(1, 2))[:, None]).max(axis=0)
+                if balanced.max() > math.exp(_SERIES_GROWTH):
+                    break
+                if tail[-1] > _SERIES_TAIL:
+                    short = True
+                    break
+                kept = np.nonzero(tail > _SERIES_TAIL)[0]
+                used = max(int(kept.max()) if kept.size else 0, 1)
+                cost = series.shape[0] * (used + _SERIES_APPLY)
+                plans.append((cost, group, used, series, np.log(balanced)))
+                if group >= self.segments:
+                    break
+                group *= 2
+            if not short:
+                break
+        if not plans:
+            return None
+        return min(plans, key=lambda plan: plan[0])[1:]
+
+    def _series_bounds(self, group, degree):
+        """A group series with its entry magnitudes, shape (groups * 16, degree + 1), and the
+        largest magnitude of each power per group, shape (groups, degree + 1) (cached)."""
+        cache = self.__dict__.setdefault("_series_bound_cache", {})
+        key = (group, degree)
+        if key not in cache:
+            series = self._group_series(group, degree)
+            magnitude = np.abs(series).transpose(0, 2, 3, 1).reshape(-1, degree + 1)
+            cache[key] = series, magnitude, np.abs(series).max(axis=(2, 3))
+        return cache[key]
+
+    def _top_state_series(self, sigma, derivative, group, degree, series, growths):
+        """March the two anchor solutions over groups of sections, each group's propagator
+        ``M(sigma)`` (and ``M'(sigma)``) summed from its sigma-series.
+
+        The coefficients are real and shared by all points, so the sums for a block of groups
+        are one real matrix product ``(16 groups, degree + 1) @ (degree + 1, points)`` with the
+        powers of sigma (and their derivatives ``k sigma^(k-1)``); the re-orthonormalisation
+        is the march's (:meth:`_top_state_long`).
+        """
+        P = sigma.size
+        radius = float(np.abs(sigma).max()) if P else 0.0
+        weight = self._ortho_weight(radius)
+        count = 4 if derivative else 2
+        V = np.zeros((4, count, P), dtype=complex)
+        V[1, 0] = 1.0  # the unit beta and unit tau states at the anchor
+        V[3, 1] = 1.0
+        log_scale = np.full(P, float(self.log_factor.sum()))
+        powers = np.empty((degree + 1, P), dtype=complex)
+        powers[0] = 1.0
+        for k in range(1, degree + 1):
+            np.multiply(powers[k - 1], sigma, out=powers[k])
+        slopes = None
+        if derivative:
+            slopes = np.zeros_like(powers)
+            slopes[1:] = powers[:-1] * np.arange(1, degree + 1)[:, None]
+        rows = series[:, :degree + 1].transpose(0, 2, 3, 1).reshape(series.shape[0], 16, -1)
+        growth = 0.0
+        block = max(1, _SERIES_BLOCK // P)
+        for first in range(0, series.shape[0], block):
+            coefficients = rows[first:first + block].reshape(-1, degree + 1)
+            M = _real_times_complex(coefficients, powers).reshape(-1, 4, 4, P)
+            dM = _real_times_complex(coefficients, slopes).reshape(-1, 4, 4, P) if derivative \
+                else [None] * M.shape[0]
+            for g in range(M.shape[0]):
+                V = _apply(M[g], dM[g], V)
+                growth += growths[first + g]
+                if growth >= _SERIES_GROWTH:
+                    log_scale += _orthonormalise(V, weight)
+                    growth = 0.0
+        log_scale += _orthonormalise(V, weight)
+        p, dp = _wedge(V, derivative)
+        return p, dp, log_scale
 
     # ---------------------------------------------------------------- many points: march
 
@@ -462,6 +622,44 @@ def _renormalised(p, dp):
     size = np.abs(p).max(axis=0)
     size = np.where(size > 0, size, 1.0)
     return p / size, None if dp is None else dp / size, np.log(size)
+
+
+def _series_product(later, earlier, degree):
+    """Truncated product ``later(sigma) @ earlier(sigma)`` of matrix series (axis 1: powers)."""
+    out = np.zeros_like(later)
+    for a in range(degree + 1):
+        out[:, a:] += later[:, a:a + 1] @ earlier[:, :degree + 1 - a]
+    return out
+
+
+def _balanced_norm(bound):
+    """Infinity norms of non-negative 4x4 bounds after the diagonal similarity that balances
+    their displacement-slope pair (zeta and u scaled by ``d``; see
+    :meth:`CoupledChain._balanced_norms`)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d = np.sqrt(bound[:, 0, 1] / bound[:, 1, 0])
+    d = np.where(np.isfinite(d) & (d > 0), d, 1.0)
+    scale = np.ones((d.size, 4))
+    scale[:, 0] = scale[:, 2] = d
+    return (bound * scale[:, None, :] / scale[:, :, None]).sum(axis=-1).max(axis=-1)
+
+
+def _real_times_complex(R, Z):
+    """``R @ Z`` for a real matrix and a complex one, as one real matrix product."""
+    out = R @ Z.view(float).reshape(Z.shape[0], -1)
+    return out.view(complex).reshape(R.shape[0], Z.shape[1])
+
+
+def _apply(M, dM, V):
+    """``M V`` for the vectors ``V[:, k]`` (entries over points on the last axis); with the
+    derivative ``dM`` the last two vectors (the derivatives of the first two) gain ``dM V``."""
+    out = M[:, 0, None] * V[0]
+    for j in range(1, 4):
+        out += M[:, j, None] * V[j]
+    if dM is not None:
+        for j in range(4):
+            out[:, 2:] += dM[:, j, None] * V[j, :2]
+    return out
 
 
 _ORTHO_GROWTH = 1.0  # largest summed balanced exponent norm between re-orthonormalisations
