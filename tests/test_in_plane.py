@@ -47,7 +47,6 @@ def test_roots_of_the_coupled_model_are_certified_and_move(delaurier):
 
 
 @pytest.mark.parametrize("call", [
-    lambda s: tc.stability_map(s, wind_speed=[5.0], cable_length=[1000.0], progress=False),
     lambda s: tc.design.optimize(s, [tc.design.Variable("body.attachment.x", 0.0, 1.0)]),
 ])
 def test_consumers_of_the_paper_theory_refuse_the_coupled_model(delaurier, call):

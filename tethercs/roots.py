@@ -275,10 +275,17 @@ def _covering_region(f):
     z = z[inside]
     if not z.size:
         return region
+    return widened_region(region, z)
+
+
+def widened_region(region, points):
+    """``region`` widened to hold ``points`` with a margin of about 30 % (the factors are
+    irregular so that a widened edge does not fall on a root by construction)."""
+    points = np.asarray(points, dtype=complex)
     re_min, re_max, im_min, im_max = region
-    right = max(re_max, 1.3091 * float(z.real.max()))
-    left = min(re_min, 1.3137 * float(z.real.min()))
-    top = max(im_max, 1.3073 * float(np.abs(z.imag).max()))
+    right = max(re_max, 1.3091 * float(points.real.max()))
+    left = min(re_min, 1.3137 * float(points.real.min()))
+    top = max(im_max, 1.3073 * float(np.abs(points.imag).max()))
     return (left, right, -top, top)
 
 

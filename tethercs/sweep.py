@@ -24,14 +24,24 @@ of the whole region. A certified search (:func:`tethercs.roots`) is made
 The number of cable sections of a line is the one the last certified search needed to meet the
 tolerance; tracked points use it.
 
+In-plane cable model
+--------------------
+The longitudinal plane uses the case's ``analysis.in_plane`` (or the ``in_plane=`` keyword):
+the paper's first-order theory, or the curvature-coupled model (:mod:`tethercs.coupled`), for
+the certified searches and the Newton steps alike. The lateral plane has no curvature coupling
+and always uses the paper's theory, which is exact there. The result records the model
+(``options["in_plane"]``, saved with it).
+
 Scaling out
 -----------
 Lines are grouped into chunks; a chunk is one task, so any :class:`concurrent.futures.Executor`
 (or a ``dask.distributed.Client``) runs the sweep. Within a chunk the lines are advanced in
 lockstep, so each Newton step evaluates the characteristic functions of all its lines in one
-vectorised call. The chunking depends on the grid only, never on the executor, and every
-point's arithmetic is independent of the other points in its chunk: the same sweep gives the
-same numbers serially, through processes or on a cluster.
+vectorised call (with the coupled model, one call per candidate: see :class:`_CoupledStack`).
+The chunking depends on the grid only, never on the executor, and no point's Newton steps
+depend on the other points in its chunk: the same sweep gives the same numbers serially,
+through processes or on a cluster. (The equilibria of a chunk are solved as one batch, whose
+rounding, about 1e-15 relative, does depend on the chunk's points.)
 """
 
 from __future__ import annotations
@@ -46,7 +56,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import CaseError, TethercsError
-from .exact import check_planes, require_paper_theory
+from .exact import check_in_plane, check_planes
 from .model import PLANES, TetheredSystem
 
 __all__ = ["sweep", "stability_map", "SweepResult", "PlaneMap", "load_sweep"]
@@ -69,7 +79,9 @@ _EQUILIBRIUM_FIELDS = (
 )
 _PLANE_FIELDS = ("root", "asymptote", "error", "segments", "certified", "method", "status",
                  "reason")
-_FORMAT = "tethercs-sweep-1"
+_FORMAT = "tethercs-sweep-2"  # 2: text options (the in-plane model)
+_FORMATS = ("tethercs-sweep-1", _FORMAT)  # readable; version 1 maps are all the paper's theory
+_PAPER = "delaurier"
 
 
 # ---------------------------------------------------------------------------------------------
@@ -96,7 +108,7 @@ def stability_map(sys, wind_speed=None, cable_length=None, planes=PLANES, execut
     progress : bool
         Show a progress bar (tqdm).
     **options
-        ``certify_every``, ``tolerance``, ``chunk_lines``: see :func:`sweep`.
+        ``certify_every``, ``tolerance``, ``chunk_lines``, ``in_plane``: see :func:`sweep`.
 
     Returns
     -------
@@ -121,7 +133,7 @@ def stability_map(sys, wind_speed=None, cable_length=None, planes=PLANES, execut
 
 
 def sweep(sys, parameters, *, planes=PLANES, executor=None, progress=True,
-          certify_every=CERTIFY_EVERY, tolerance=None, chunk_lines=None):
+          certify_every=CERTIFY_EVERY, tolerance=None, chunk_lines=None, in_plane=None):
     """Solve a system over a grid of parameter values: equilibrium and dominant roots.
 
     Parameters
@@ -144,23 +156,28 @@ def sweep(sys, parameters, *, planes=PLANES, executor=None, progress=True,
         Relative accuracy of the roots (default: the case's ``analysis.tolerance``).
     chunk_lines : int, optional
         Lines per chunk (task); by default the grid is cut into about six chunks.
+    in_plane : {"delaurier", "coupled"}, optional
+        In-plane cable model of the longitudinal plane (default: the case's
+        ``analysis.in_plane``): the paper's first-order theory or the curvature-coupled model.
+        The lateral plane always uses the paper's theory (exact there).
 
     Returns
     -------
     SweepResult
+        ``options["in_plane"]`` (and :attr:`SweepResult.in_plane`) names the in-plane model.
 
     Raises
     ------
     CaseError
-        For an unknown field, a non-numeric field or a value out of its range.
+        For an unknown field, a non-numeric field, a value out of its range, or an unknown
+        in-plane model.
     """
     if not isinstance(sys, TetheredSystem):
         raise TypeError(f"sweep() needs a TetheredSystem, not {type(sys).__name__}")
     planes = check_planes(planes)
-    require_paper_theory(sys, planes, "sweeps and stability maps")
     certify_every = _check_count("certify_every", certify_every)
     tolerance = _check_tolerance(sys, tolerance)
-    base = _fresh(sys)
+    base = _with_in_plane(_fresh(sys), in_plane)
     paths, units, coords = _grid_coordinates(base, parameters)
     shape = tuple(len(c) for c in coords)
     lines = _lines(shape)
@@ -173,7 +190,8 @@ def sweep(sys, parameters, *, planes=PLANES, executor=None, progress=True,
     return SweepResult(name=sys.name, parameters=paths, units=units, coords=coords,
                        planes=planes, data=data, display_units=sys.display_units,
                        options=dict(certify_every=certify_every, tolerance=tolerance,
-                                    chunk_lines=per_chunk), seconds=seconds)
+                                    chunk_lines=per_chunk, in_plane=base.analysis.in_plane),
+                       seconds=seconds)
 
 
 def load_sweep(path):
@@ -209,6 +227,14 @@ def _check_tolerance(sys, tolerance):
 def _fresh(sys):
     """A copy of the system without cached results (cheap to send to other processes)."""
     return dataclasses.replace(sys)
+
+
+def _with_in_plane(sys, in_plane):
+    """The system with the in-plane model asked for (its own when None): every point's
+    system inherits it, so the certified searches and the Newton steps use the same model."""
+    if in_plane is None or in_plane == sys.analysis.in_plane:
+        return sys
+    return sys.replace("analysis.in_plane", check_in_plane(in_plane))
 
 
 def _field_meta(sys, path):
@@ -517,7 +543,8 @@ class _Chunk:
                 continue
             pm = lin.plane(plane)
             found, ok = self._timed("continuation", _track_batch, [pm] * len(track.roots),
-                                    track.segments, self._order(lin), np.array(track.roots))
+                                    track.segments, self._order(lin), np.array(track.roots),
+                                    self._in_plane(plane))
             if not ok[0]:
                 return False
             self.tracks[plane][k].segments = track.segments
@@ -541,7 +568,8 @@ class _Chunk:
             lines = np.array([k for k, _ in rows])
             found, ok = self._timed("continuation", _track_batch,
                                     [models[k].plane(plane) for k, _ in rows], segments,
-                                    self._order(models[ids[0]]), np.array([s for _, s in rows]))
+                                    self._order(models[ids[0]]), np.array([s for _, s in rows]),
+                                    self._in_plane(plane))
             for k in ids:
                 mine = lines == k
                 roots, good = found[mine], ok[mine]
@@ -572,12 +600,30 @@ class _Chunk:
     def _order(lin):
         return lin.equilibrium.system.analysis.order
 
+    def _in_plane(self, plane):
+        """The cable theory of a plane: the case's in-plane model for the longitudinal plane,
+        the paper's (exact there) for the lateral one."""
+        return self.task.system.analysis.in_plane if plane == "longitudinal" else _PAPER
+
+    def _check_region(self, plane, lin, root):
+        """The region whose part right of ``root`` a cadence check searches.
+
+        The default region is sized from the paper's body modes; the coupled model's roots
+        can lie beyond it (:func:`tethercs.roots` then widens its region to hold the roots the
+        paper's seeds converge to), so for it the region is widened around the tracked root
+        by the same margins.
+        """
+        from .roots import default_region, widened_region
+
+        region = default_region(lin.plane(plane))
+        if self._in_plane(plane) == _PAPER:
+            return region
+        return widened_region(region, [root])
+
     def _check(self, plane, step, k, lin, candidates, x):
         """Certified search right of the tracked root; False when a full search is needed."""
-        from .roots import default_region
-
         root = candidates[0]
-        region = default_region(lin.plane(plane))
+        region = self._check_region(plane, lin, root)
         left = root.real - max(0.3 * abs(root), 1e-9)
         if not (region[0] < left and root.real < region[1] and abs(root.imag) < region[3]):
             return False
@@ -740,14 +786,43 @@ class _ChainStack:
             return dvalue / value
 
 
-def _track_batch(plane_models, segments, order, seeds):
+class _CoupledStack:
+    """The curvature-coupled characteristic functions of several longitudinal plane models.
+
+    Same interface as :class:`_ChainStack`. Each row is evaluated at its own point by
+    :meth:`tethercs.coupled.CoupledCharacteristicFunction.log_derivative_at`, one call per
+    row: the coupled chain chooses its Taylor degree and squarings from the largest ``|s|`` of
+    a call, so evaluating the rows together would make a point's rounding depend on the other
+    points of its chunk. The rows are the candidates of a chunk's lines (a few), and each call
+    is vectorised over the cable sections.
+    """
+
+    def __init__(self, plane_models, segments, order):
+        from .coupled import CoupledCharacteristicFunction
+
+        unique = {id(pm): CoupledCharacteristicFunction(pm, segments, order)
+                  for pm in plane_models}  # candidates share their line's function
+        self.functions = [unique[id(pm)] for pm in plane_models]
+
+    def log_derivative(self, z, rows):
+        """chi'/chi at z[i] for the models ``rows`` [s/rad]."""
+        return np.array([self.functions[r].log_derivative_at(x)
+                         for r, x in zip(rows.tolist(), z.tolist())], dtype=complex)
+
+
+_STACKS = {"delaurier": _ChainStack, "coupled": _CoupledStack}
+
+
+def _track_batch(plane_models, segments, order, seeds, in_plane=_PAPER):
     """Newton's method on each model from its seed; (roots, trustworthy) arrays.
 
-    A result is trusted when Newton's method converged, the root moved by less than
-    ``_JUMP`` of its modulus and less than ``_MIRROR`` of the distance to the seed's mirror
-    image (a complex root stays off the real axis). Roots are returned in the upper half-plane.
+    ``in_plane`` selects the cable theory ("delaurier" or "coupled"; the plane models are
+    longitudinal for "coupled"). A result is trusted when Newton's method converged, the root
+    moved by less than ``_JUMP`` of its modulus and less than ``_MIRROR`` of the distance to
+    the seed's mirror image (a complex root stays off the real axis). Roots are returned in
+    the upper half-plane.
     """
-    stack = _ChainStack(plane_models, segments, order)
+    stack = _STACKS[in_plane](plane_models, segments, order)
     scale = np.array([_pendulum(pm) for pm in plane_models])
     z = seeds.astype(complex).copy()
     step = np.full(z.shape, np.inf)
@@ -883,7 +958,8 @@ class SweepResult:
     display_units : str
         "SI" or "US": the units of the plots.
     options : dict
-        The sweep's options (cadence, tolerance, lines per chunk).
+        The sweep's options: ``certify_every`` (cadence), ``tolerance``, ``chunk_lines``
+        (lines per chunk) and ``in_plane`` (the longitudinal plane's cable theory).
     seconds : dict
         CPU time spent in each phase, summed over the chunks: ``equilibrium``, ``linear
         model`` (linearisation and cable sampling), ``continuation`` (Newton's method on the
@@ -918,6 +994,12 @@ class SweepResult:
     def ok(self):
         """True where every plane has a root (certified or tracked)."""
         return self.status == "ok"
+
+    @property
+    def in_plane(self):
+        """The longitudinal plane's cable theory: "delaurier" (the paper's first-order
+        theory) or "coupled" (curvature-coupled); the lateral plane is always the paper's."""
+        return str(self.options.get("in_plane", _PAPER))
 
     def coordinate(self, path):
         """The values of one parameter [SI]."""
@@ -963,7 +1045,8 @@ class SweepResult:
         if not isinstance(other, SweepResult):
             return False
         same = (self.parameters == other.parameters and self.planes == other.planes
-                and self.units == other.units and set(self.data) == set(other.data)
+                and self.units == other.units and self.in_plane == other.in_plane
+                and set(self.data) == set(other.data)
                 and all(np.array_equal(a, b) for a, b in zip(self.coords, other.coords)))
         return same and all(_same_values(self.data[k], other.data[k]) for k in self.data)
 
@@ -971,8 +1054,8 @@ class SweepResult:
         dims = ", ".join(f"{p}: {len(c)}" for p, c in zip(self.parameters, self.coords))
         counts = {s: int(np.sum(self.status == s)) for s in _STATUSES}
         return (f"<SweepResult {self.name or 'case'} ({dims}); planes {', '.join(self.planes)};"
-                f" {counts['ok']} ok, {counts['uncertified']} uncertified, "
-                f"{counts['failed']} failed>")
+                f" in-plane {self.in_plane}; {counts['ok']} ok, {counts['uncertified']} "
+                f"uncertified, {counts['failed']} failed>")
 
     # -- saving ------------------------------------------------------------------------------
 
@@ -980,7 +1063,7 @@ class SweepResult:
         """Write the sweep to ``.npz`` (always available) or ``.nc`` (needs xarray).
 
         The ``.npz`` file holds plain arrays only (strings as fixed-width unicode) and loads
-        with ``allow_pickle=False``.
+        with ``allow_pickle=False``; the options, the in-plane model among them, are saved.
 
         Parameters
         ----------
@@ -999,8 +1082,7 @@ class SweepResult:
                   "units": np.array(self.units, dtype=str),
                   "planes": np.array(self.planes, dtype=str),
                   "display_units": np.array(self.display_units),
-                  "options_keys": np.array(list(self.options), dtype=str),
-                  "options_values": np.array([float(v) for v in self.options.values()])}
+                  **_option_arrays(self.options)}
         for i, c in enumerate(self.coords):
             arrays[f"coord_{i}"] = np.asarray(c, dtype=float)
         for name, values in self.data.items():
@@ -1026,13 +1108,10 @@ class SweepResult:
         if path.suffix == ".nc":
             return cls.from_xarray(_xarray().open_dataset(path))
         with np.load(path, allow_pickle=False) as f:
-            if "format" not in f or str(f["format"]) != _FORMAT:
+            if "format" not in f or str(f["format"]) not in _FORMATS:
                 raise CaseError("path", str(path), f"a sweep saved by tethercs ({_FORMAT})")
             parameters = tuple(str(p) for p in f["parameters"])
-            keys = [str(k) for k in f["options_keys"]]
-            values = [float(v) for v in f["options_values"]]
-            options = {k: (int(v) if v.is_integer() and k != "tolerance" else v)
-                       for k, v in zip(keys, values)}
+            options = _options_from_arrays(f)
             return cls(name=str(f["name"]), parameters=parameters,
                        units=tuple(str(u) for u in f["units"]),
                        coords=tuple(f[f"coord_{i}"] for i in range(len(parameters))),
@@ -1073,7 +1152,10 @@ class SweepResult:
             elif not name.endswith("_imag"):
                 data[name] = values.astype(str) if values.dtype.kind in "OU" else values
         attrs = dataset.attrs
-        options = {k[len("option_"):]: v for k, v in attrs.items() if k.startswith("option_")}
+        options = {k[len("option_"):]: (str(v) if isinstance(v, str) else v.item()
+                                        if hasattr(v, "item") else v)
+                   for k, v in attrs.items() if k.startswith("option_")}
+        options.setdefault("in_plane", _PAPER)  # maps saved before the option are the paper's
         del dims
         return cls(name=str(attrs.get("name", "")), parameters=paths,
                    units=tuple(str(dataset[d].attrs.get("units", "")) for d in dataset.coords),
@@ -1127,6 +1209,30 @@ class SweepResult:
         return axes[0] if len(axes) == 1 else axes
 
 
+def _option_arrays(options):
+    """The options as plain arrays: numbers and texts apart (no object arrays)."""
+    numbers = {k: v for k, v in options.items() if not isinstance(v, str)}
+    texts = {k: v for k, v in options.items() if isinstance(v, str)}
+    return {"options_keys": np.array(list(numbers), dtype=str),
+            "options_values": np.array([float(v) for v in numbers.values()]),
+            "text_options_keys": np.array(list(texts), dtype=str),
+            "text_options_values": np.array(list(texts.values()), dtype=str)}
+
+
+def _options_from_arrays(f):
+    """The inverse of :func:`_option_arrays` (a version 1 file has no text options: its
+    longitudinal plane is the paper's theory, the only one sweeps then had)."""
+    keys = [str(k) for k in f["options_keys"]]
+    values = [float(v) for v in f["options_values"]]
+    options = {k: (int(v) if v.is_integer() and k != "tolerance" else v)
+               for k, v in zip(keys, values)}
+    if "text_options_keys" in f:
+        options.update(zip((str(k) for k in f["text_options_keys"]),
+                           (str(v) for v in f["text_options_values"])))
+    options.setdefault("in_plane", _PAPER)
+    return options
+
+
 def _same_values(a, b):
     if a.shape != b.shape:
         return False
@@ -1170,6 +1276,12 @@ def _display(result, axis):
     return result.coords[axis] / factor, f"{label} [{shown}]" if shown else label
 
 
+def _title(result, plane, what):
+    """"<plane> <what>: <case>", naming the coupled model where the plane uses it."""
+    model = " (coupled)" if plane == "longitudinal" and result.in_plane != _PAPER else ""
+    return f"{plane}{model} {what}{': ' + result.name if result.name else ''}"
+
+
 def plot_frequency_map(result, plane, ax=None, lines=8):
     """The dominant frequency against the first parameter, one line per second-axis value.
 
@@ -1208,7 +1320,7 @@ def plot_frequency_map(result, plane, ax=None, lines=8):
         ax.plot(x[failed[:, 0]], np.zeros(failed[:, 0].sum()), "x", color="C3")
     ax.set_xlabel(xlabel)
     ax.set_ylabel("frequency of the dominant mode |Im σ| [rad/s]")
-    ax.set_title(f"{plane} frequency{': ' + result.name if result.name else ''}")
+    ax.set_title(_title(result, plane, "frequency"))
     ax.set_ylim(bottom=0)
     ax.grid(alpha=0.3)
     return ax
@@ -1241,7 +1353,7 @@ def plot_stability_map(result, plane, ax=None, quantity="spectral_abscissa"):
              "damping_ratio": "damping ratio ζ"}[quantity]
     x, xlabel = _display(result, 0)
     failed = pm.status == "failed"
-    title = f"{plane} stability{': ' + result.name if result.name else ''}"
+    title = _title(result, plane, "stability")
     if len(result.coords) < 2 or min(result.shape[:2]) < 2:
         flat = values.reshape(len(x), -1)[:, 0]
         ax.plot(x, flat, "-o", ms=3)
