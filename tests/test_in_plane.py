@@ -80,15 +80,14 @@ def test_coupled_roots_outside_the_paper_region_are_found(delaurier):
     assert abs(paper.dominant - pitch) > 0.1 * abs(pitch)
 
 
-def test_coupled_frequency_response_refuses_what_needs_the_cable_forcing(delaurier):
+def test_coupled_frequency_response_has_every_longitudinal_signal(delaurier):
     coupled = delaurier.replace("analysis.in_plane", "coupled")
-    H = tc.frequency_response(coupled, [0.01, 0.1], "longitudinal")  # the body loads
-    assert H.input_labels == ["F_x", "F_z", "M_y"] and "tension_A" in H.output_labels
-    for kwargs, field in ((dict(inputs="w_gust"), "inputs"),
-                          (dict(outputs="cable_angle_top"), "outputs")):
-        with pytest.raises(tc.CaseError) as info:
-            tc.frequency_response(coupled, [0.01], "longitudinal", **kwargs)
-        assert info.value.field == field
+    H = tc.frequency_response(coupled, [0.01, 0.1], "longitudinal")
+    paper = tc.frequency_response(delaurier, [0.01, 0.1], "longitudinal")
+    assert H.input_labels == paper.input_labels and H.output_labels == paper.output_labels
+    # the coupling moves the responses on this 18 deg turn (tests/test_coupled_response.py
+    # checks them against the nonlinear model)
+    assert np.abs(H.frdata - paper.frdata).max() > 1e-3 * np.abs(paper.frdata).max()
 
 
 @pytest.mark.parametrize("wind_speed", [5.5, 9.2])

@@ -1,85 +1,371 @@
-"""Longitudinal transfer matrix of the curvature-coupled in-plane model, for loads on the body.
+"""Longitudinal transfer matrix of the curvature-coupled in-plane model, for every input.
 
-With the coupled model the body keeps three in-plane degrees of freedom; ordered here as
-q = (zeta_A, theta, u_A) so that the paper's coordinates come first,
+The body keeps three in-plane degrees of freedom, ordered here as ``q = (zeta_A, theta, u_A)``
+so that the paper's coordinates come first; the cable is the 4-state chain of
+:mod:`tethercs.coupled`, ``v = (zeta, beta, u, tau/T0)``, now with the inputs that load it.
 
-    (M3 s^2 + C3 s + K3 + E Kc(s) E^T) q = J3^T f_ext u,
+Forcing of the cable
+    A uniform gust ``g`` (the air's velocity perturbation, in F) changes the cable's
+    air-relative velocity by ``-g``. The Hoerner loads of the coupled equations,
+    ``-a_n |v_n| v_n`` across and ``-a_t |v_t| v_t`` along the cable, then change by
+    ``f_n = c (g . n)`` and ``f_t = c_t (g . t)`` per unit length (the same derivatives
+    ``c = 2 a_n U sin(phi)`` and ``c_t = 2 a_t U |cos(phi)|`` as the cable's own motion; the
+    turned directions only add second-order terms), with ``n = (sin phi, 0, -cos phi)`` and
+    ``t = (-cos phi, 0, -sin phi)`` in F. The normal and tangential equations gain them:
 
-where Kc is the cable's 2x2 dynamic stiffness on (zeta_A, u_A)
-(:meth:`tethercs.coupled.CoupledCharacteristicFunction.cable_stiffness`) and f_ext the 6-DOF load
-per unit input. The outputs are read off q as in the paper's theory (the tension perturbation
-at A from the body's momentum balance along the cable). Inputs that load the cable itself
-(gusts, anchor motion) and outputs that need the cable's slope are not available yet: they
-need the forced solutions of the 4-state chain.
+        T beta' = ... - f_n,        tau' = ... - f_t,
+
+    so ``v' = A(s) v + b g`` with ``b = (0, -f_n/T, 0, -f_t/T0)`` per gust component. The
+    anchor displacement ``a n(0)`` (input ``x_anchor``) prescribes ``zeta(0) = a`` and
+    ``u(0) = 0`` (its two components on the anchor's normal and tangent).
+
+Sections
+    On each of the equal sections the augmented state ``(v, 1)`` obeys ``(v, 1)' = [[A, b],
+    [0, 0]] (v, 1)`` (one forcing column per gust component). Its 4th-order Magnus exponent is
+    ``h/2 (Â1 + Â2) + sqrt(3) h^2/12 [Â2, Â1]``: the 4x4 block is the chain's, the forcing
+    column ``h/2 (b1 + b2) + sqrt(3) h^2/12 (A2 b1 - A1 b2)`` does not depend on s (the s
+    entries of A act on zeta and u, where b is zero). Its exponential ``[[E, e], [0, I]]``
+    is a Taylor polynomial with scaling and squaring, after the diagonal similarity that
+    balances the displacement-slope pair.
+
+Invariant imbedding
+    The solutions of the unforced cable that leave a fixed anchor form a plane: there the
+    displacements ``x = (zeta, u)`` are a linear function of the loads ``y = (beta, tau/T0)``,
+    ``x = R y`` with ``R(0) = 0``; a forced solution (gust, anchor motion) adds a particular
+    part, ``x = R y + xi``, ``xi(0) = (a, 0)``; and the anchor's loads follow from those at
+    ``s`` as ``y(0) = Q y(s) + eta``, ``Q(0) = I``, ``eta(0) = 0``. A section with the
+    blocks ``[[Bxx, Bxy, fx], [Byx, Byy, fy]]`` of its propagator updates them by
+
+        M = Byx R + Byy,        R <- (Bxx R + Bxy) M^-1,
+        g = Byx xi + fy,        xi <- Bxx xi + fx - R g,
+        Q <- Q M^-1,            eta <- eta - Q g,
+
+    (the new R on the right). This is the Riccati form of the exterior product of
+    :mod:`tethercs.coupled` (``R`` is ``p`` divided by its ``(beta, tau)`` minor) extended to
+    the forced solutions: it only ever carries the plane the growing waves span, so nothing
+    large is subtracted where waves grow, and each step is a few 2x2 operations.
+
+Top conditions
+    With ``x(L) = R y(L) + xi`` the attachment's displacements ``(zeta_A, u_A)`` and the
+    cable's force on the body ``-(tau t0 + T0 beta n0)``, the body's equations
+    ``B3(s) q + (T0 beta(L), 0, tau(L)) = J3^T f_ext u`` become a 3x3 system in
+    ``(beta(L), tau(L)/T0, theta)``:
+
+        [B3[:, (0, 2)] R + T0 E, B3[:, 1]] (y(L), theta) = J3^T f_ext u - B3[:, (0, 2)] xi,
+
+    with ``E`` the columns ``e_0`` and ``e_2``. Straight cables need no limit: there ``u``
+    stays 0 (``R``'s second row vanishes) and the system is the paper's. The outputs are
+    read off ``q`` as in the paper's theory (the tension at A from the body's momentum balance
+    along the cable), and the cable angles are the tangent's rotation ``beta`` (at the anchor
+    ``beta(0) = Q y(L) + eta``, at the top ``beta(L)``), which is ``zeta'`` where ``u = 0``.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from .coupled import coupled_basis, coupled_body_matrices
-from .errors import CaseError
+from .cable import GAUSS_POINTS
+from .coupled import _system_matrices, _taylor_polynomial, coupled_basis, coupled_body_matrices
+from .errors import CaseError, TethercsError
 from .frequency import ExactTransfer, _solve
-from .linear import plane_signals
+from .linear import INPUT_SIGNALS, OUTPUT_SIGNALS, plane_signals
 
-__all__ = ["COUPLED_INPUTS", "COUPLED_OUTPUTS", "coupled_transfer", "CoupledTransfer"]
+__all__ = ["COUPLED_INPUTS", "COUPLED_OUTPUTS", "coupled_transfer", "CoupledTransfer",
+           "CoupledCable"]
 
-COUPLED_INPUTS = ("F_x", "F_z", "M_y")
-COUPLED_OUTPUTS = ("x_cm", "z_cm", "theta", "q", "zeta_A", "tension_A")
+COUPLED_INPUTS = tuple(sig.name for sig in INPUT_SIGNALS["longitudinal"])
+COUPLED_OUTPUTS = tuple(sig.name for sig in OUTPUT_SIGNALS["longitudinal"])
 _ORDER = [0, 2, 1]  # (zeta_A, u_A, theta) of tethercs.coupled -> (zeta_A, theta, u_A)
+_X, _Y = [0, 2], [1, 3]  # displacements (zeta, u) and loads (beta, tau/T0) in the state
+_CHUNK = 1 << 16  # points x sections whose propagators are formed together
+_HALF = 0.5  # balanced norm of a section's exponent after scaling (before squaring)
+_GROUP_GROWTH = 2.0  # largest summed balanced norm of sections multiplied before the march
+_LOWEST_BAND = -14  # bands below the first cable mode / 2^14 share the static accuracy
+_MAX_SEGMENTS = 4096  # sections chosen for a tolerance at most
 
 
 def coupled_transfer(lin, function, inputs=None, outputs=None, name="tethercs_longitudinal"):
-    """The coupled model's transfer matrix from body loads to body outputs.
+    """The coupled model's longitudinal transfer matrix.
 
     Parameters
     ----------
     lin : LinearModel
     function : CoupledCharacteristicFunction
-        Gives the cable's dynamic stiffness (its sections set the accuracy).
+        Its section count and Magnus order set the cable integration.
     inputs, outputs : str or sequence of str, optional
-        Among :data:`COUPLED_INPUTS` and :data:`COUPLED_OUTPUTS` (default all of them).
+        Among :data:`COUPLED_INPUTS` and :data:`COUPLED_OUTPUTS`, the paper's longitudinal
+        signals (default all of them).
     name : str
 
     Returns
     -------
     CoupledTransfer
         An ExactTransfer: callable on complex s, with ``frequency_response``.
+
+    Raises
+    ------
+    CaseError
+        For a name that is not a longitudinal signal.
     """
-    inputs = COUPLED_INPUTS if inputs is None else inputs
-    outputs = COUPLED_OUTPUTS if outputs is None else outputs
     basis = coupled_basis(lin.longitudinal)[:, _ORDER]
     signals = plane_signals(lin, "longitudinal", basis).select(inputs, outputs)
-    for kind, chosen, allowed in (("inputs", signals.input_names, COUPLED_INPUTS),
-                                  ("outputs", signals.output_names, COUPLED_OUTPUTS)):
-        extra = [n for n in chosen if n not in allowed]
-        if extra:
-            raise CaseError(kind, extra, "with analysis.in_plane = 'coupled', so far one of "
-                            + ", ".join(allowed) + " (the others need the coupled cable's "
-                            "forced solutions)")
-    return CoupledTransfer(function, lin.longitudinal, signals, name)
+    conv = function.convergence
+    fixed = function.segments if conv is not None and conv.fixed else None
+    tolerance = conv.tolerance if conv is not None else 1e-8
+    cable = CoupledCable(lin.longitudinal.cable, tolerance, fixed, function.order)
+    return CoupledTransfer(function, lin.longitudinal, signals, name, cable)
+
+
+class CoupledCable:
+    """The coupled cable's sections with the gust forcing, and its imbedding at complex s.
+
+    Each band of ``|s|`` (a factor 2 wide, from the first cable mode ``pi / travel_time``)
+    gets the fewest sections (a power of two) whose imbedding changes by less than the
+    tolerance, Richardson-corrected, when they are doubled, at probes on the top of the band
+    (on the imaginary axis and on the stable side): low frequencies need few sections. A fixed
+    section count applies to every band instead.
+
+    Parameters
+    ----------
+    line : tethercs.linear.CableLine
+        The longitudinal cable line.
+    tolerance : float
+        Relative accuracy of the cable integration.
+    segments : int or None
+        A fixed number of sections instead.
+    order : {2, 4}
+        Magnus order of the sections.
+    """
+
+    def __init__(self, line, tolerance, segments=None, order=4):
+        self.line, self.tolerance, self.order = line, float(tolerance), int(order)
+        self.segments = None if segments is None else int(segments)
+        self.reference = math.pi / line.travel_time
+        self._exponents = {}  # section count -> Magnus exponents
+        self.bands = {}  # band index -> (sections, estimated error)
+
+    def exponents(self, segments):
+        """Magnus exponents of the augmented sections, ``W0 + s W1 + s^2 W2`` (cached).
+
+        Returns
+        -------
+        ndarray, shape (segments, 3, 6, 6)
+            Rows and columns 0-3 the state ``(zeta, beta, u, tau/T0)``, columns 4 and 5 the
+            forcing of a unit u_gust and w_gust (the last two rows are zero).
+        """
+        if segments not in self._exponents:
+            self._exponents[segments] = _augmented_exponents(self.line, segments, self.order)
+        return self._exponents[segments]
+
+    @property
+    def estimated_error(self):
+        """Largest estimated relative error of the integration over the bands used."""
+        return max((e for _, e in self.bands.values()), default=0.0)
+
+    def band_of(self, radius):
+        with np.errstate(divide="ignore"):
+            k = np.ceil(np.log2(np.maximum(radius, 1e-300) / self.reference))
+        return np.maximum(k, _LOWEST_BAND).astype(int)
+
+    def band_segments(self, band):
+        """Section count meeting the tolerance at the top of a band (cached)."""
+        if band not in self.bands:
+            r = self.reference * 2.0 ** band
+            probes = np.array([1j * r, r * (-0.6 + 0.8j)])
+            below = [n for k, (n, _) in self.bands.items() if k < band]
+            n = self.segments or max(below, default=4)  # higher bands never need fewer
+            while True:
+                error = self._change(n, probes)
+                if self.segments or error <= self.tolerance or 2 * n > _MAX_SEGMENTS:
+                    break
+                n *= 2
+            self.bands[band] = (n, error)
+        return self.bands[band][0]
+
+    def _change(self, n, probes):
+        """Richardson-corrected relative change of the imbedding from n to 2n sections (each
+        of R, xi, Q, eta relative to its largest entry)."""
+        a, b = (self._imbedding(k, probes, True) for k in (n, 2 * n))
+        change = max(float(np.abs(u - v).max() / max(np.abs(v).max(), 1e-300))
+                     for u, v in zip(a, b))
+        return change * 2 ** self.order / (2 ** self.order - 1)
+
+    def imbedding(self, sigma, forced):
+        """``R``, ``xi``, ``Q`` and ``eta`` at the top, at the points ``sigma`` (1-D).
+
+        Parameters
+        ----------
+        sigma : complex ndarray, shape (P,)
+        forced : bool
+            Carry the gust forcing (else only the anchor displacement).
+
+        Returns
+        -------
+        R, Q : complex ndarray, shape (P, 2, 2)
+        xi, eta : complex ndarray, shape (P, 2, 3)
+            Columns: unit u_gust, unit w_gust, unit anchor displacement.
+        """
+        out = [np.empty((sigma.size, 2, k), complex) for k in (2, 3, 2, 3)]
+        bands = self.band_of(np.abs(sigma))
+        for band in np.unique(bands).tolist():
+            index = np.nonzero(bands == band)[0]
+            values = self._imbedding(self.band_segments(band), sigma[index], forced)
+            for target, value in zip(out, values):
+                target[index] = value
+        return out
+
+    def _imbedding(self, segments, sigma, forced):
+        W = self.exponents(segments)
+        W = W if forced else W[:, :, :4, :4]
+        out = [np.empty((sigma.size, 2, k), complex) for k in (2, 3, 2, 3)]
+        order = np.argsort(np.abs(sigma))  # chunks of similar |s| share their Taylor degree
+        step = max(1, _CHUNK // segments)
+        for start in range(0, sigma.size, step):
+            index = order[start:start + step]
+            for target, value in zip(out, _march(_propagators(W, sigma[index]))):
+                target[index] = value
+        return out
+
+
+def _augmented_exponents(line, segments, order):
+    """Per section, the Magnus exponent of ``(v, 1)' = [[A, b], [0, 0]] (v, 1)`` as
+    coefficients of 1, s and s^2 (see the module docstring)."""
+    h = line.length / segments
+    start = h * np.arange(segments)
+    fractions = np.array([0.5]) if order == 2 else GAUSS_POINTS
+    s = start[:, None] + h * fractions[None, :]
+    X, Y, Z = _system_matrices(line, s)  # (n, g, 4, 4)
+    b = _gust_forcing(line, s)  # (n, g, 4, 2)
+    W = np.zeros((segments, 3, 6, 6))
+    if order == 2:
+        W[:, 0, :4, :4], W[:, 1, :4, :4], W[:, 2, :4, :4] = h * X[:, 0], h * Y[:, 0], h * Z[:, 0]
+        W[:, 0, :4, 4:] = h * b[:, 0]
+        return W
+    k = math.sqrt(3.0) / 12.0 * h * h
+    (X1, X2), (Y1, Y2), (Z1, Z2), (b1, b2) = (np.moveaxis(a, 1, 0) for a in (X, Y, Z, b))
+
+    def commutator(p, q):
+        return p @ q - q @ p
+
+    W[:, 0, :4, :4] = 0.5 * h * (X1 + X2) + k * commutator(X2, X1)
+    W[:, 1, :4, :4] = 0.5 * h * (Y1 + Y2) + k * (commutator(X2, Y1) + commutator(Y2, X1))
+    W[:, 2, :4, :4] = 0.5 * h * (Z1 + Z2) + k * (commutator(X2, Z1) + commutator(Z2, X1))
+    # Y and Z act only on zeta and u, where b vanishes: the forcing has no s terms
+    W[:, 0, :4, 4:] = 0.5 * h * (b1 + b2) + k * (X2 @ b1 - X1 @ b2)
+    return W
+
+
+def _gust_forcing(line, s):
+    """``b = (0, -f_n/T, 0, -f_t/T0)`` per unit u_gust and w_gust at arc lengths ``s``.
+
+    Returns
+    -------
+    ndarray, shape ``s.shape + (4, 2)``
+    """
+    T = np.asarray(line.coefficients(s)[0], float)
+    c_t = np.asarray(line.tangential_coefficients(s)[2], float)
+    angle = line._local_state(s)[1]
+    normal = np.moveaxis(np.asarray(line.gust_loads(s), float), 0, -1)  # c (g . n)
+    tangential = c_t[..., None] * np.stack([-np.cos(angle), -np.sin(angle)], axis=-1)
+    b = np.zeros(s.shape + (4, 2))
+    b[..., 1, :] = -normal / T[..., None]
+    b[..., 3, :] = -tangential / float(line.tension_top)
+    return b
+
+
+def _propagators(W, sigma):
+    """Propagators of groups of consecutive sections at each point: shape (P, groups, m, m).
+
+    Each section's exponent is balanced by ``D = diag(d, 1, d, 1, 1, ...)``,
+    ``d = sqrt(|N01|/|N10|)`` (its raw norm is dominated by the ``ds`` entry, while the Taylor
+    terms fall like the balanced norm), scaled by ``2^-j`` to a balanced norm of at most 1/2,
+    summed to the first degree whose remainder is below 1e-17, and squared back. Sections whose
+    balanced norms add up to at most :data:`_GROUP_GROWTH` are then multiplied (no wave
+    outgrows another by much inside such a group).
+    """
+    x = sigma[:, None, None, None]
+    N = W[None, :, 0] + x * (W[None, :, 1] + x * W[None, :, 2])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d = np.sqrt(np.abs(N[..., 0, 1]) / np.abs(N[..., 1, 0]))
+    d = np.where(np.isfinite(d) & (d > 0), d, 1.0)
+    D = np.ones(N.shape[:-1])
+    D[..., 0] = D[..., 2] = d
+    N *= D[..., None, :] / D[..., :, None]
+    rho = float(np.abs(N[..., :4, :4]).sum(axis=-1).max()) if N.size else 0.0
+    squarings = max(0, math.ceil(math.log2(rho / _HALF))) if rho > _HALF else 0
+    r = rho * 2.0 ** -squarings
+    degree, term = 1, r
+    while degree < 30 and term * r / (degree + 1) * math.exp(r) >= 1e-17:
+        degree += 1
+        term *= r / degree
+    N *= 2.0 ** -squarings
+    E = _taylor_polynomial(N, max(degree, 2))
+    for _ in range(squarings):
+        E = E @ E
+    E *= D[..., :, None] / D[..., None, :]
+    while E.shape[1] % 2 == 0 and 2 * rho <= _GROUP_GROWTH:
+        E = E[:, 1::2] @ E[:, 0::2]
+        rho *= 2.0
+    return E
+
+
+def _march(E):
+    """The imbedding (R, xi, Q, eta) at the top from the section propagators E (P, n, m, m),
+    section by section from the anchor (the module docstring's recursion)."""
+    P, n, m = E.shape[0], E.shape[1], E.shape[-1]
+    blocks = [E[:, :, rows][:, :, :, cols] for rows in (_X, _Y) for cols in (_X, _Y)]
+    Bxx, Bxy, Byx, Byy = (np.ascontiguousarray(np.moveaxis(b, 1, 0)) for b in blocks)
+    f = np.zeros((n, P, 4, 3), complex)  # gust columns (zero without forcing), anchor column
+    f[..., :m - 4] = np.moveaxis(E[:, :, :4, 4:], 1, 0)
+    fx, fy = f[:, :, _X], f[:, :, _Y]
+    R = np.zeros((P, 2, 2), complex)
+    Q = np.broadcast_to(np.eye(2, dtype=complex), (P, 2, 2)).copy()
+    xi = np.zeros((P, 2, 3), complex)
+    xi[:, 0, 2] = 1.0  # the anchor moves along its normal: zeta(0) = 1, u(0) = 0
+    eta = np.zeros((P, 2, 3), complex)
+    for i in range(n):
+        inverse = _inverse2(Byx[i] @ R + Byy[i])
+        g = Byx[i] @ xi + fy[i]
+        R = (Bxx[i] @ R + Bxy[i]) @ inverse
+        xi = Bxx[i] @ xi + fx[i] - R @ g
+        Q = Q @ inverse
+        eta = eta - Q @ g
+    return R, xi, Q, eta
+
+
+def _inverse2(M):
+    """Inverse of 2x2 matrices (P, 2, 2) from their entries."""
+    a, b, c, d = M[:, 0, 0], M[:, 0, 1], M[:, 1, 0], M[:, 1, 1]
+    det = a * d - b * c
+    out = np.empty_like(M)
+    out[:, 0, 0], out[:, 0, 1], out[:, 1, 0], out[:, 1, 1] = d, -b, -c, a
+    return out / det[:, None, None]
 
 
 class CoupledTransfer(ExactTransfer):
-    """The longitudinal transfer matrix of the coupled model (body loads and outputs)."""
+    """The longitudinal transfer matrix of the coupled model (all the paper's signals)."""
 
-    def __init__(self, function, plane_model, signals, name):
+    def __init__(self, function, plane_model, signals, name, cable):
         super().__init__(None, plane_model, signals, name)
         self._function = function
+        self._cable = cable
         self._M, self._C, self._K = (np.asarray(a, float)[np.ix_(_ORDER, _ORDER)]
                                      for a in coupled_body_matrices(plane_model))
 
     @property
     def estimated_error(self):
-        return self._function.convergence.estimated_error
+        """Estimated relative error of the cable integration at the frequencies evaluated."""
+        return self._cable.estimated_error
 
     @property
     def tolerance(self):
-        return self._function.convergence.tolerance
+        return self._cable.tolerance
 
     def select(self, inputs=None, outputs=None):
         return CoupledTransfer(self._function, self._plane_model,
-                               self._signals.select(inputs, outputs), self.name)
+                               self._signals.select(inputs, outputs), self.name, self._cable)
 
     def cable_port(self, s):
         raise CaseError("cable_port", "coupled", "the paper's in-plane theory (its port "
@@ -87,13 +373,33 @@ class CoupledTransfer(ExactTransfer):
 
     def _evaluate(self, s):
         sig = self._signals
+        R, xi, Q, eta = self._cable.imbedding(s, sig.has_gust)
+        # per input: the gust components and the anchor displacement loading the cable
+        loading = np.vstack([sig.gust, sig.anchor[None, :]]).astype(complex)  # (3, n_in)
+        xi, eta = xi @ loading, eta @ loading
         x = s[:, None, None]
-        A = (self._M * x + self._C) * x + self._K + 0j
-        stiffness = self._function.cable_stiffness(s)  # on (zeta_A, u_A): rows/columns 0, 2
-        for i, row in enumerate((0, 2)):
-            for j, col in enumerate((0, 2)):
-                A[:, row, col] += stiffness[:, i, j]
-        rhs = np.broadcast_to(sig.body_load.astype(complex), (s.size,) + sig.body_load.shape)
-        q = _solve(A, rhs.copy(), s)
+        B = (self._M * x + self._C) * x + self._K + 0j
+        Bx = B[:, :, [0, 2]]  # the columns of zeta_A and u_A
+        A = np.empty_like(B)
+        A[:, :, :2] = Bx @ R
+        A[:, 0, 0] += self._T0  # the cable's pull on the body: T0 beta along n0, tau along t0
+        A[:, 2, 1] += self._T0
+        A[:, :, 2] = B[:, :, 1]
+        rhs = sig.body_load.astype(complex) - Bx @ xi
+        z = _solve(A, rhs, s)  # (beta(L), tau(L)/T0, theta) per input
+        top = z[:, :2]
+        displacement = R @ top + xi
+        q = np.stack([displacement[:, 0], z[:, 2], displacement[:, 1]], axis=1)
+        slope_anchor = (Q @ top + eta)[:, 0]
+        slope_top = top[:, 0]
         O0, O1, O2 = sig.output_state
-        return ((O2 * x + O1) * x + O0) @ q + sig.output_input
+        Y = ((O2 * x + O1) * x + O0) @ q
+        Y += sig.output_slope[:, 0][None, :, None] * slope_anchor[:, None, :]
+        Y += sig.output_slope[:, 1][None, :, None] * slope_top[:, None, :]
+        Y += sig.output_input
+        if not np.all(np.isfinite(Y)):
+            bad = s[~np.isfinite(Y).all(axis=(1, 2))][0]
+            raise TethercsError(f"the transfer matrix is not finite at s = {bad:.6g} rad/s: "
+                                "a characteristic root or an undamped cable resonance sits "
+                                "there; evaluate at other frequencies")
+        return Y

@@ -1,0 +1,137 @@
+"""The coupled model's exact longitudinal transfer for every signal of the paper's theory: gusts
+loading the cable, anchor motion, cable angles. Checked against the paper's theory on straight
+cables (where the two theories coincide) and against the linearised nonlinear lumped-mass model
+on the curved 300 m cable."""
+
+import numpy as np
+import pytest
+
+import tethercs as tc
+from conftest import taut_string_system
+from test_coupled import straight_current_cable
+from tethercs.coupled_response import COUPLED_INPUTS, COUPLED_OUTPUTS
+from tethercs.linear import INPUT_SIGNALS, OUTPUT_SIGNALS
+from tethercs.nonlinear import NonlinearModel
+
+
+def both_theories(sys, **kwargs):
+    coupled = tc.transfer(sys.replace("analysis.in_plane", "coupled"), "longitudinal", **kwargs)
+    paper = tc.transfer(sys.replace("analysis.in_plane", "delaurier"), "longitudinal", **kwargs)
+    return coupled, paper
+
+
+def relative_error(a, b):
+    """Entry-wise error relative to the largest entry of each output row (an entry can be
+    exactly zero in one theory and rounding in the other, e.g. a pitch from a gust)."""
+    scale = np.abs(b).max(axis=(1, 2), keepdims=True)
+    return np.abs(a - b) / scale
+
+
+def test_all_signal_names_are_accepted():
+    G = tc.transfer(tc.load_case("windy300").replace("analysis.in_plane", "coupled"),
+                    "longitudinal")
+    names = [s.name for s in INPUT_SIGNALS["longitudinal"]], \
+        [s.name for s in OUTPUT_SIGNALS["longitudinal"]]
+    assert (G.input_labels, G.output_labels) == names
+    assert (list(COUPLED_INPUTS), list(COUPLED_OUTPUTS)) == names
+    assert G(0.1j).shape == (8, 6)
+    H = G.select("w_gust", "cable_angle_anchor").frequency_response([0.0, 0.1])
+    assert H.input_labels == ["w_gust"] and H.output_labels == ["cable_angle_anchor"]
+    assert np.all(np.isfinite(H.complex))
+
+
+@pytest.mark.parametrize("kind, name", [("inputs", "v_gust"), ("outputs", "y_A"),
+                                        ("inputs", "u_gusts")])
+def test_a_bad_signal_name_is_a_case_error_naming_it(kind, name):
+    sys = tc.load_case("windy300").replace("analysis.in_plane", "coupled")
+    with pytest.raises(tc.CaseError) as info:
+        tc.frequency_response(sys, [0.1], "longitudinal", **{kind: name})
+    assert info.value.field == kind and name in str(info.value)
+
+
+def test_straight_cable_in_a_current_equals_the_paper_theory():
+    """The buoyant cable straight at 72.6 deg with all drag terms (test_coupled): the coupled
+    sections are block triangular with the paper's, the tangential motion stays zero and the
+    gust's tangential load only changes the tension, so every pair is the paper's transfer.
+    Both with the same 16 fixed sections: they agree to rounding (measured below 1e-11)."""
+    coupled, paper = both_theories(straight_current_cable(), segments=16, tolerance=1e-10)
+    s = np.concatenate([1j * np.array([0.0, 0.01, 0.1, 0.5, 1.0]), [-0.05 + 0.3j, 0.02 - 1j]])
+    error = relative_error(coupled(s), paper(s))
+    assert error.max() < 1e-9, error.max()
+
+
+def test_heavy_vertical_cable_in_vacuum_equals_the_paper_theory():
+    """A hanging cable in vacuum (no drag, tension varying by half): no damping, so evaluated
+    off the imaginary axis; gusts load nothing (zero in both theories)."""
+    sys = taut_string_system(length=100.0, tension=1000.0, mass=10.0, mass_per_length=0.5,
+                             center_of_buoyancy=tc.Point(0.1, -0.3))
+    coupled, paper = both_theories(sys, segments=16, tolerance=1e-10)
+    s = np.array([-0.02 + 0.05j, -0.1 + 1.0j, -0.3 + 3.0j])
+    error = relative_error(coupled(s), paper(s))
+    assert error.max() < 1e-9, error.max()
+
+
+@pytest.fixture(scope="module")
+def windy_responses():
+    """The packaged curved case (a 4.9 deg turn): both theories and the linearised nonlinear
+    model with 16, 32 and 64 links, at frequencies from the pendulum to the first cable
+    modes."""
+    import control as ct
+
+    sys = tc.load_case("windy300")
+    omega = np.array([0.05, 0.3, 1.0, 2.0])
+    inputs = ["u_gust", "w_gust", "x_anchor"]
+    outputs = ["x_cm", "z_cm", "theta", "zeta_A", "cable_angle_anchor", "cable_angle_top"]
+    coupled, paper = (G.frequency_response(omega).complex for G in both_theories(
+        sys, inputs=inputs, outputs=outputs))
+    lumped = {}
+    for n in (16, 32, 64):
+        model = NonlinearModel(sys, n).linearize()
+        lumped[n] = np.array([[ct.frequency_response(model[y, u], omega).complex.ravel()
+                               for u in inputs] for y in outputs])
+    return coupled, paper, lumped, outputs
+
+
+def test_gust_and_anchor_body_responses_agree_with_the_nonlinear_model(windy_responses):
+    """Body motion per gust and anchor motion. The links' error is second order in 1/N:
+    Richardson on 32 and 64 links. Measured 2e-7 .. 3.7e-4, except z_cm per w_gust (mostly
+    along the steep cable) at 1.15e-3 at 2 rad/s, growing with frequency; that one is the same
+    from 64/128 links and from a three-level extrapolation, so it is a model difference, not
+    the links' discretisation (likely the lumped links' axial stretch, which the inextensible
+    theory leaves out). The paper's theory misses by 9e-4 .. 1.3, z_cm per w_gust by 0.84."""
+    coupled, paper, lumped, outputs = windy_responses
+    body = [outputs.index(y) for y in ("x_cm", "z_cm", "theta", "zeta_A")]
+    reference = (4 * lumped[64] - lumped[32])[body] / 3
+    error = np.abs(coupled[body] - reference) / np.abs(reference)
+    paper_error = np.abs(paper[body] - reference) / np.abs(reference)
+    assert error.max() < 2e-3, error.max(axis=-1)
+    # per pair, the paper's theory is measurably worse (the coupling matters)
+    assert np.all(paper_error.max(axis=-1) > 3 * error.max(axis=-1))
+
+
+def test_cable_angles_agree_with_the_nonlinear_model(windy_responses):
+    """The cable angles at the anchor and the top: the nonlinear model's are the first and
+    last links' elevations, taken half a link from the ends, so its error has a first-order
+    term: Richardson on 16, 32 and 64 links removing the h and h^2 terms. Measured
+    1.2e-4 .. 6.7e-4 (h64 alone is 1e-2 off); the paper's theory misses by 3e-3 .. 0.43."""
+    coupled, paper, lumped, outputs = windy_responses
+    angles = [outputs.index(y) for y in ("cable_angle_anchor", "cable_angle_top")]
+    reference = ((8 * lumped[64] - 6 * lumped[32] + lumped[16]) / 3)[angles]
+    error = np.abs(coupled[angles] - reference) / np.abs(reference)
+    paper_error = np.abs(paper[angles] - reference) / np.abs(reference)
+    assert error.max() < 2e-3, error.max(axis=-1)
+    assert np.all(paper_error.max(axis=-1) > 3 * error.max(axis=-1))
+
+
+def test_a_thousand_frequencies_run_fast():
+    """An FRD of 1000 frequencies over the packaged case's band, with all signals."""
+    import time
+
+    G = tc.transfer(tc.load_case("windy300").replace("analysis.in_plane", "coupled"),
+                    "longitudinal")
+    omega = np.logspace(-3, 0.5, 1000)
+    G.frequency_response(omega[::50])  # sections of every band chosen
+    start = time.process_time()
+    H = G.frequency_response(omega)
+    assert time.process_time() - start < 2.0
+    assert H.complex.shape == (8, 6, 1000) and np.all(np.isfinite(H.complex))
