@@ -8,6 +8,7 @@ import matplotlib
 import numpy as np
 import pytest
 
+from tethercs.model import PLANES
 from tethercs.report import REPORT_FILE, report
 from tethercs.sweep import load_sweep
 
@@ -67,13 +68,14 @@ def test_report_writes_only_into_its_directory(written):
     assert m.shape == (3, 2) and np.all(m.status == "ok")
 
 
-def test_report_with_the_coupled_model_leaves_out_what_it_cannot_give(delaurier, tmp_path):
+def test_report_with_the_coupled_model_says_so_and_gives_everything(delaurier, tmp_path):
     coupled = delaurier.replace("analysis.in_plane", "coupled")
     path = report(coupled, tmp_path / "coupled", wind_speed=[20 * FT, 40 * FT],
                   cable_length=[4000 * FT])
     page = path.read_text(encoding="utf-8")
     assert 'id="fig-root-locus-longitudinal"' in page and 'id="fig-bode-v_gust-psi"' in page
-    assert 'id="fig-bode-w_gust-theta"' not in page  # longitudinal responses: paper theory only
+    assert 'id="fig-bode-w_gust-theta"' in page
     assert page.count("curvature-coupled in-plane model") == 2  # said in both sections
-    assert load_sweep(tmp_path / "coupled" / "map.npz").planes == ("lateral",)
+    m = load_sweep(tmp_path / "coupled" / "map.npz")
+    assert m.planes == PLANES and m.in_plane == "coupled"
     assert "-0.016736" in page or "-0.01674" in page  # the coupled dominant root

@@ -385,7 +385,8 @@ def map_summary(result):
     lines = [f"Stability map of {result.name or 'the case'}: "
              f"{result.shape[0]} wind speeds x {result.shape[1]} cable lengths; "
              f"{counts['ok']} points ok, {counts['uncertified']} uncertified, "
-             f"{counts['failed']} without an equilibrium or root"]
+             f"{counts['failed']} without an equilibrium or root; in-plane cable model "
+             f"{result.in_plane!r}"]
     for plane in result.planes:
         pm = result[plane]
         abscissa = pm.spectral_abscissa[pm.status != "failed"]

@@ -72,8 +72,7 @@ def report(sys, directory, *, wind_speed=None, cable_length=None, executor=None,
     sections = [_inputs_section(sys), _equilibrium_section(eq)]
     sections += [_roots_section(sys, plane) for plane in PLANES]
     sections.append(_bode_section(sys))
-    stability = stability_map(sys, planes=_paper_theory_planes(sys), executor=executor,
-                              progress=progress, **grid)
+    stability = stability_map(sys, executor=executor, progress=progress, **grid)
     stability.save(directory / MAP_FILE)
     sections.append(_maps_section(stability, _coupled_note(sys)))
     page = _page(sys, sections)
@@ -82,18 +81,13 @@ def report(sys, directory, *, wind_speed=None, cable_length=None, executor=None,
     return path
 
 
-def _paper_theory_planes(sys):
-    """The planes whose frequency responses and maps this build can give for the case."""
-    return PLANES if sys.analysis.in_plane == "delaurier" else ("lateral",)
-
-
 def _coupled_note(sys):
     if sys.analysis.in_plane == "delaurier":
         return ""
     return ("<p>The case asks for the curvature-coupled in-plane model "
-            "(<code>analysis.in_plane = \"coupled\"</code>): the longitudinal roots above use "
-            "it; longitudinal frequency responses and maps are not available with it yet and "
-            "are left out.</p>")
+            "(<code>analysis.in_plane = \"coupled\"</code>): the longitudinal roots, "
+            "responses and maps use it; the lateral plane has no curvature coupling and uses "
+            "the paper's theory, which is exact there.</p>")
 
 
 def default_map_grid(sys):
@@ -163,8 +157,11 @@ def _inputs_section(sys):
     assumptions = [
         "Linear (first-order) stability about the static equilibrium: small perturbations; "
         "an unstable root means growth at first order (the paper expects limit cycles).",
-        f"In-plane cable model: {analysis.in_plane!r} (DeLaurier's first-order theory: no "
-        "curvature coupling of the tension perturbation).",
+        f"In-plane cable model: {analysis.in_plane!r} "
+        + ("(DeLaurier's first-order theory: no curvature coupling of the tension "
+           "perturbation)." if analysis.in_plane == "delaurier" else
+           "(curvature-coupled: the tangential motion and the tension perturbation on the "
+           "curved cable, docs/theory/coupled)."),
         "Fluid: " + ("ICAO standard atmosphere at the local altitude" if env.fluid == "isa"
                      else f"constant density {env.density:g} kg/m^3") + ".",
         f"Cable integration: Magnus order {analysis.order}, "
@@ -247,8 +244,6 @@ def _bode_section(sys):
     lin = linearize(sys)
     parts = [_coupled_note(sys)]
     for plane, gust, output, what in BODE:
-        if plane not in _paper_theory_planes(sys):
-            continue
         scales = physical_scales(lin.plane(plane))
         omega = np.logspace(math.log10(0.05 * scales["pendulum"]),
                             math.log10(scales["frequency_top"]), 150)
