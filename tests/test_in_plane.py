@@ -46,14 +46,6 @@ def test_roots_of_the_coupled_model_are_certified_and_move(delaurier):
     assert ok and abs(tracked - coupled.dominant) < 1e-8 * abs(tracked)
 
 
-@pytest.mark.parametrize("call", [
-    lambda s: tc.design.optimize(s, [tc.design.Variable("body.attachment.x", 0.0, 1.0)]),
-])
-def test_consumers_of_the_paper_theory_refuse_the_coupled_model(delaurier, call):
-    with pytest.raises(tc.CaseError, match="analysis.in_plane"):
-        call(delaurier.replace("analysis.in_plane", "coupled"))
-
-
 def test_lateral_consumers_still_work_with_the_coupled_option(delaurier):
     coupled = delaurier.replace("analysis.in_plane", "coupled")
     H = tc.frequency_response(coupled, [0.01, 0.1], "lateral")

@@ -1110,12 +1110,8 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
         dB = [[2.0 * M[i][j] * s + C[i][j] for j in range(3)] for i in range(3)]
         T0 = self._T0
         z, u, b = ([B[r][col] for r in range(3)] for col in range(3))
-        c = [-T0 * (z[1] * b[2] - z[2] * b[1]),
-             _det3(z, u, b),
-             T0 * (z[0] * b[2] - z[2] * b[0]),
-             T0 * (u[1] * b[2] - u[2] * b[1]),
-             T0 * T0 * b[2] + 0.0 * s,
-             T0 * (u[0] * b[2] - u[2] * b[0])]
+        c = top_determinants(z, u, b, T0)
+        c[4] = c[4] + 0.0 * s
         if not derivative:
             return c, None
         dz, du, db = ([dB[r][col] for r in range(3)] for col in range(3))
@@ -1133,6 +1129,23 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
             lists = self.__dict__["_body_lists"] = tuple(a.tolist() for a in
                                                          (self._M, self._C, self._K))
         return lists
+
+
+def top_determinants(z, u, b, T0):
+    """``c_ij = det[col_i, col_j, b]`` of the three top conditions, in the order of
+    :data:`PAIRS`, by plain arithmetic (numbers, numpy arrays or
+    :class:`~tethercs.realpair.RealPair`).
+
+    The columns of the state ``(zeta, beta, u, tau/T0)`` are ``z = B3[:, 0]``, ``(T0, 0, 0)``,
+    ``u = B3[:, 1]`` and ``(0, T0, 0)``, and ``b = B3[:, 2]`` is theta's, with ``B3 = M s^2 +
+    C s + K`` in ``(zeta_A, u_A, theta)``.
+    """
+    return [(z[2] * b[1] - z[1] * b[2]) * T0,
+            _det3(z, u, b),
+            (z[0] * b[2] - z[2] * b[0]) * T0,
+            (u[1] * b[2] - u[2] * b[1]) * T0,
+            b[2] * (T0 * T0),
+            (u[0] * b[2] - u[2] * b[0]) * T0]
 
 
 def _det3(a, b, c):

@@ -21,7 +21,10 @@ itself (statics solved, then linearised) through a CasADi callback, so the equil
 design; the callback's Jacobian is formed by central differences of that analysis. chi_k is
 :func:`tethercs.exact.polynomial_characteristic`, the same recurrence the analysis evaluates,
 built here on CasADi expressions with real and imaginary parts carried separately, so its
-derivatives are exact. IPOPT solves the problem with a limited-memory Hessian.
+derivatives are exact. With ``analysis.in_plane = "coupled"`` the longitudinal plane's chi is
+:func:`tethercs.coupled_polynomial.polynomial_characteristic` instead (4x4 section exponentials,
+their minors on the exterior product, the 3-DOF body), and theta carries its exponent
+coefficients and the 3x3 body matrices. IPOPT solves the problem with a limited-memory Hessian.
 
 Tracked roots are an active set: after each solve a certified search of every operating point
 and plane (:func:`tethercs.roots.roots`) checks that no untracked root is as far right as the
@@ -37,9 +40,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import coupled_polynomial
 from .cable import discretize, squarings_for
+from .coupled import PAIRS, CoupledChain, coupled_body_matrices
 from .errors import CaseError, DesignError, EquilibriumError
-from .exact import check_planes, require_paper_theory
+from .exact import check_planes
 from .fins import FIN_VARIABLES, FinGeometry, apply_fins
 from .model import PLANES
 from .realpair import RealPair
@@ -59,6 +64,9 @@ _STEP = 1e-3
 # the solve stops (an optimum on the equilibrium's frontier needs a statics limit instead).
 _MAX_FAILURES = 10
 _CHAIN_FIELDS = ("alpha2", "alpha1", "alpha0", "beta", "gamma2", "gamma1", "half_trace")
+# Per section of the coupled in-plane model: the possibly non-zero exponent entries, then the
+# log factor (carried like half_trace: chi leaves out that positive constant).
+_COUPLED_ENTRIES = sum(len(p) for p in coupled_polynomial.EXPONENT_PATTERN)
 
 
 @dataclass(frozen=True)
@@ -239,6 +247,7 @@ class _Layout:
 
     sections: dict  # plane -> section count
     dofs: dict  # plane -> body degrees of freedom
+    coupled: dict = field(default_factory=dict)  # plane -> the curvature-coupled model?
     offsets: dict = field(default_factory=dict)  # plane -> start of its block
     size: int = 0
 
@@ -250,9 +259,15 @@ class _Layout:
             at += self.block_size(plane)
         self.size = at
 
+    def section_size(self, plane):
+        """theta entries per cable section: 7 (paper), or the coupled exponent's and its log
+        factor."""
+        return _COUPLED_ENTRIES + 1 if self.coupled.get(plane) else len(_CHAIN_FIELDS)
+
     def block_size(self, plane):
-        """Chain coefficients (7 per section), M, C, K and T0 of one plane."""
-        return 7 * self.sections[plane] + 3 * self.dofs[plane] ** 2 + 1
+        """Chain coefficients, M, C, K and T0 of one plane."""
+        return (self.section_size(plane) * self.sections[plane] + 3 * self.dofs[plane] ** 2
+                + 1)
 
 
 class _ModelMap:
@@ -362,11 +377,24 @@ def _theta_of(lin, layout):
     out += [lin.plane(plane).cable.asymptote for plane in layout.sections]
     for plane, n in layout.sections.items():
         pm = lin.plane(plane)
-        chain = discretize(pm.cable, n, 4)
-        out += [x for name in _CHAIN_FIELDS for x in getattr(chain, name)]
-        out += [x for a in (pm.M, pm.C, pm.K) for x in np.asarray(a, float).ravel()]
+        if layout.coupled.get(plane):
+            out += _coupled_chain_theta(pm.cable, n)
+            matrices = coupled_body_matrices(pm)
+        else:
+            chain = discretize(pm.cable, n, 4)
+            out += [x for name in _CHAIN_FIELDS for x in getattr(chain, name)]
+            matrices = (pm.M, pm.C, pm.K)
+        out += [x for a in matrices for x in np.asarray(a, float).ravel()]
         out.append(float(pm.tension_top))
     return np.array(out)
+
+
+def _coupled_chain_theta(line, n):
+    """The coupled chain's exponent entries, entry by entry over the sections (the layout
+    :func:`_coupled_chi_function` reads), then the log factors."""
+    chain = CoupledChain.from_line(line, n, 4)
+    return (coupled_polynomial.exponent_entries(chain).T.ravel().tolist()
+            + chain.log_factor.tolist())
 
 
 def _statics_callback(model_map, n_in, n_out):
@@ -473,6 +501,49 @@ def _chi_function(plane, n, dofs, halvings):
     return ca.Function(f"chi_{plane}", [re, im, theta], [value.re, value.im]).expand()
 
 
+def _coupled_chi_function(plane, n, halvings):
+    """CasADi function (re, im, theta_plane) -> (Re chi, Im chi) of the coupled in-plane model.
+
+    One section of :func:`tethercs.coupled_polynomial.polynomial_top_state` (the 4x4
+    exponential's minors applied to the exterior product) is a small CasADi function folded over
+    the n sections; the body's 3x3 determinants terminate it.
+    """
+    import casadi as ca
+
+    m = _COUPLED_ENTRIES
+    c, state = ca.SX.sym("c", m), ca.SX.sym("state", 12)
+    xr, xi = ca.SX.sym("xr"), ca.SX.sym("xi")
+    x = RealPair(xr, xi)
+    p = [RealPair(state[2 * k], state[2 * k + 1]) for k in range(6)]
+    out = coupled_polynomial.polynomial_section(
+        coupled_polynomial.exponent_matrices([c[i] for i in range(m)]), x, x * x, p, halvings)
+    section = ca.Function("section", [state, c, xr, xi],
+                          [ca.vertcat(*[part for q in out for part in (q.re, q.im)])])
+    chain = section.mapaccum("chain", n)
+
+    theta = ca.MX.sym("theta", (m + 1) * n + 3 * 9 + 1)
+    re, im = ca.MX.sym("re"), ca.MX.sym("im")
+    start = np.zeros(12)
+    start[2 * PAIRS.index((1, 3))] = 1.0  # the unit beta and unit tau anchor states
+    states = chain(ca.DM(start), ca.reshape(theta[:m * n], n, m).T, ca.repmat(re, 1, n),
+                   ca.repmat(im, 1, n))
+    top = states[:, n - 1]
+    at = (m + 1) * n
+    mats = []
+    for _ in range(3):
+        mats.append([[theta[at + 3 * i + j] for j in range(3)] for i in range(3)])
+        at += 9
+    s = RealPair(re, im)
+    coefficients = coupled_polynomial.body_coefficients(*mats, theta[at], s)
+    value = s * 0.0
+    for k, ck in enumerate(coefficients):
+        value = value + ck * RealPair(top[2 * k], top[2 * k + 1])
+    # Not expanded: with ~3,200 operations per section the scalar graph of 128 sections made
+    # building the root finders and the NLP 2 s slower and the solve no faster (measured on
+    # DeLaurier's case at 4 m/s).
+    return ca.Function(f"chi_{plane}", [re, im, theta], [value.re, value.im])
+
+
 # --------------------------------------------------------------------------------------------
 # The problem
 # --------------------------------------------------------------------------------------------
@@ -514,7 +585,8 @@ class DesignProblem:
         _check_variables(sys, self.variables)
         self.points, self.point_systems = _check_points(sys, operating_points)
         self.planes = check_planes(planes, "design.planes")
-        require_paper_theory(sys, self.planes, "design")
+        # the in-plane cable model of each operating point (the lateral plane has one only)
+        self.in_plane = [s.analysis.in_plane for s in self.point_systems]
         self.constraints = constraints or Constraints()
         self.fins = fins or FinGeometry()
         self.tolerance = tolerance
@@ -557,28 +629,41 @@ class DesignProblem:
                 raise DesignError(f"operating point {k} ({self.points[k] or 'the case'}): "
                                   f"{exc}") from exc
             for plane in self.planes:
-                out[k, plane] = roots(lin, plane, tolerance=self.tolerance)
+                out[k, plane] = roots(lin, plane, tolerance=self.tolerance,
+                                      in_plane=self.in_plane[k])
         return out
+
+    def coupled(self, k, plane):
+        """Whether operating point k's plane uses the curvature-coupled in-plane model."""
+        return plane == "longitudinal" and self.in_plane[k] == "coupled"
 
     def prepare(self, root_sets, tracks):
         """Fix section counts and squarings from the root sets; scale the tracked roots."""
         self.layouts = [_Layout({pl: root_sets[k, pl].convergence.segments for pl in self.planes},
-                                {pl: root_sets[k, pl].function.model.M.shape[0]
-                                 for pl in self.planes})
+                                {pl: 3 if self.coupled(k, pl) else
+                                 root_sets[k, pl].function.model.M.shape[0]
+                                 for pl in self.planes},
+                                {pl: self.coupled(k, pl) for pl in self.planes})
                         for k in range(len(self.points))]
         self._functions = {}
         self.map.forget()  # the layout (section counts) may have changed
         for (k, plane), rs in root_sets.items():
             f = rs.function
-            chain = discretize(f.model.cable, self.layouts[k].sections[plane], 4)
+            n = self.layouts[k].sections[plane]
             extent = max(4.0 * max(abs(t.root) for t in tracks if t.point == k) if any(
                 t.point == k for t in tracks) else 0.0, 2.0 * f.scales["pendulum"])
             ring = extent * np.exp(2j * np.pi * np.arange(16) / 16)
-            self.squarings[k, plane] = squarings_for(chain, ring)
             self.pendulum[k, plane] = f.scales["pendulum"]
-            self._functions[k, plane] = _chi_function(
-                plane, self.layouts[k].sections[plane], self.layouts[k].dofs[plane],
-                max(self.squarings[k, plane]))
+            if self.coupled(k, plane):
+                chain = CoupledChain.from_line(f.model.cable, n, 4)
+                self.squarings[k, plane] = coupled_polynomial.squarings_for(chain, ring)
+                self._functions[k, plane] = _coupled_chi_function(
+                    plane, n, max(self.squarings[k, plane]))
+            else:
+                chain = discretize(f.model.cable, n, 4)
+                self.squarings[k, plane] = squarings_for(chain, ring)
+                self._functions[k, plane] = _chi_function(
+                    plane, n, self.layouts[k].dofs[plane], max(self.squarings[k, plane]))
         theta = self.map.theta(self.initial)
         for t in tracks:
             t.scale = self._residual_scale(t, theta)

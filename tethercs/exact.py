@@ -317,17 +317,6 @@ def selected_in_plane(lin, in_plane=None):
     return check_in_plane(analysis.in_plane if in_plane is None else in_plane)
 
 
-def require_paper_theory(sys_or_lin, planes, what):
-    """Raise where a consumer implements only the paper's in-plane theory (so far)."""
-    system = getattr(getattr(sys_or_lin, "equilibrium", None), "system", sys_or_lin)
-    planes = (planes,) if isinstance(planes, str) else planes
-    if "longitudinal" in planes and system.analysis.in_plane != "delaurier":
-        raise CaseError("analysis.in_plane", "coupled",
-                        f"'delaurier' for {what} (the coupled in-plane model is available to "
-                        "characteristic functions, roots, body-load frequency responses and "
-                        "lumped models so far)")
-
-
 def characteristic(sys, plane, *, tolerance=None, segments=None, order=None, probes=None,
                    in_plane=None):
     """The exact characteristic function of one plane.
