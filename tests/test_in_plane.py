@@ -130,3 +130,22 @@ def test_coupled_lumped_model_converges_to_the_exact_coupled_response():
     ratios = errors[1] / errors[2]
     assert np.all((3.5 < ratios) & (ratios < 4.5)), ratios  # second order in 1/N
     assert errors[2].max() < 1e-3
+
+
+def test_coupled_lumped_model_is_laid_out_as_the_papers():
+    # positions, then their rates named <position>_dot, so static_state reads it: released from
+    # rest with the body pitched, no cable node accelerates (to rounding of link stiffnesses
+    # about 1e5 times the slow ones)
+    from tethercs.lumped import static_state
+
+    sys = tc.load_case("windy300").replace("analysis.in_plane", "coupled")
+    G = tc.lumped_ss(sys, "longitudinal", elements=10)
+    size = G.nstates // 2
+    assert G.state_labels[size:] == [f"{n}_dot" for n in G.state_labels[:size]]
+    assert G.state_labels[:2] == ["x_1", "z_1"] and G.state_labels[size - 1] == "theta"
+    x = static_state(G, theta=0.01)
+    acceleration = (G.A @ x)[size:]
+    assert np.abs(acceleration[:18]).max() < 1e-9 * np.abs(G.A).max()
+    assert abs(acceleration[-1]) > 1e-3  # the pitched body itself is not at rest
+    with pytest.raises(tc.CaseError, match="theta"):
+        static_state(G, zeta_A=1.0)
