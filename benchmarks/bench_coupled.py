@@ -9,6 +9,8 @@ same tolerance (each chooses its own section count) and timed on
 
 and the ratio coupled / paper is printed (the issue's target: at most 2); where the coupled
 function needs more sections for the tolerance, one point is also timed at the paper's count.
+CPU times by default; ``--wall`` for wall-clock times (the coupled many-point path spends its
+time in a real matrix product, which BLAS may spread over the cores).
 """
 
 import os
@@ -24,6 +26,7 @@ sys.path.insert(0, os.path.dirname(__file__))
 from timing import timings
 
 TOLERANCE = 1e-8
+CLOCK = 1  # 0: wall-clock, 1: CPU time (summed over threads: BLAS threads count twice)
 
 
 def windy_balloon():
@@ -40,7 +43,7 @@ def region_points(pm, count, seed=0):
 
 def bench(name, system):
     lin = tc.linearize(system)
-    paper = tc.characteristic(lin, "longitudinal", tolerance=TOLERANCE)
+    paper = tc.characteristic(lin, "longitudinal", tolerance=TOLERANCE, in_plane="delaurier")
     coupled = coupled_characteristic(lin, tolerance=TOLERANCE)
     z = region_points(lin.longitudinal, 10_000)
     point = complex(z[0])
@@ -49,19 +52,23 @@ def bench(name, system):
     for label, run, repeats in (
             ("10^4 points, value and chi'/chi", lambda f: f.evaluate(z), 2),
             ("one point, log_derivative_at", lambda f: f.log_derivative_at(point), 20)):
-        t_paper, t_coupled = (np.min(timings(lambda f=f, run=run: run(f), repeats)[1])
+        t_paper, t_coupled = (np.min(timings(lambda f=f, run=run: run(f), repeats)[CLOCK])
                               for f in (paper, coupled))
         print(f"   {label:34s} paper {t_paper * 1e3:9.2f} ms   coupled "
               f"{t_coupled * 1e3:9.2f} ms   ratio {t_coupled / t_paper:6.1f} (target <= 2)")
     if coupled.segments != paper.segments:  # the part of the ratio the section count explains
         same = coupled.resized(paper.segments)
-        t_paper, t_same = (np.min(timings(lambda f=f: f.log_derivative_at(point), 20)[1])
+        t_paper, t_same = (np.min(timings(lambda f=f: f.log_derivative_at(point), 20)[CLOCK])
                            for f in (paper, same))
         print(f"   {'one point, same section count':34s} paper {t_paper * 1e3:9.2f} ms   coupled "
               f"{t_same * 1e3:9.2f} ms   ratio {t_same / t_paper:6.1f}")
 
 
 def main():
+    global CLOCK
+    if "--wall" in sys.argv:
+        CLOCK = 0
+    print("wall-clock times" if CLOCK == 0 else "CPU times")
     bench("windy balloon, 300 m", windy_balloon())
     bench("delaurier1972", tc.load_case("delaurier1972"))
 

@@ -288,8 +288,10 @@ def test_packaged_case_round_trips_through_a_file(delaurier, tmp_path):
     assert tc.load_case(path) == delaurier
     as_si = dataclasses.replace(delaurier, display_units="SI")
     path = tc.save_case(as_si, tmp_path / "si.toml")
+    # SI quantities are plain numbers: the only strings are names and choices
     assert '"' not in "".join(line for line in path.read_text().splitlines()
-                              if not line.startswith(("name", "description")))
+                              if not line.startswith(("name", "description", "in_plane")))
+    assert 'in_plane = "delaurier"' in path.read_text()  # the paper's case keeps its theory
     assert tc.load_case(path) == as_si
 
 

@@ -135,7 +135,7 @@ def test_curved_cable_agrees_with_the_nonlinear_model(wind_speed, turn, paper_er
     sys = windy_balloon(wind_speed)
     eq = sys.equilibrium()
     assert math.degrees(eq.angle_top - eq.angle_anchor) == pytest.approx(turn, abs=0.05)
-    paper = low_roots(sys, "longitudinal", limit=3.0)
+    paper = low_roots(sys, "longitudinal", limit=3.0, in_plane="delaurier")
     assert paper.size == 4  # the pendulum mode, two cable modes and a body mode
     f = coupled_characteristic(tc.linearize(sys), tolerance=1e-9)
     coupled = coupled_roots(f, paper)

@@ -98,7 +98,8 @@ def test_coupled_frequency_response_agrees_with_the_nonlinear_model(wind_speed):
     coupled = tc.frequency_response(sys.replace("analysis.in_plane", "coupled"), omega,
                                     "longitudinal", inputs=[p[0] for p in pairs],
                                     outputs=[p[1] for p in pairs])
-    paper = tc.frequency_response(sys, omega, "longitudinal", inputs=[p[0] for p in pairs],
+    paper = tc.frequency_response(sys.replace("analysis.in_plane", "delaurier"), omega,
+                                  "longitudinal", inputs=[p[0] for p in pairs],
                                   outputs=[p[1] for p in pairs])
     for k, (u, y) in enumerate(pairs):
         h16, h32 = (ct.frequency_response(lumped[n][y, u], omega).complex.ravel()

@@ -132,7 +132,8 @@ def test_release_from_a_displacement_decays_with_the_dominant_root(model, exact_
 
 
 def test_static_state_is_at_rest_in_the_static_shape():
-    G = lumped_ss(vacuum_string(gravity=G0), "longitudinal", elements=50)
+    string = vacuum_string(gravity=G0).replace("analysis.in_plane", "delaurier")
+    G = lumped_ss(string, "longitudinal", elements=50)
     x = static_state(G, zeta_A=0.5)
     names = G.state_labels
     size = G.nstates // 2

@@ -22,9 +22,10 @@ def windy_balloon(wind_speed):
     return tc.load_case("windy300").replace("environment.wind_speed", wind_speed)
 
 
-def low_roots(sys, plane, limit=3.0):
-    """Exact roots of the upper half plane below ``limit`` rad/s, without the neutral yaw."""
-    r = tc.roots(sys, plane).roots
+def low_roots(sys, plane, limit=3.0, in_plane=None):
+    """Exact roots of the upper half plane below ``limit`` rad/s, without the neutral yaw
+    (``in_plane``: the longitudinal cable theory, default the case's)."""
+    r = tc.roots(sys, plane, in_plane=in_plane).roots
     return r[(np.abs(r) < limit) & (r.imag >= 0) & (np.abs(r) > 1e-6)]
 
 
@@ -86,7 +87,7 @@ def test_lateral_roots_agree_with_the_exact_theory_after_extrapolation():
 def _longitudinal_error(wind_speed):
     """Relative frequency error of the first-order theory's lowest longitudinal oscillation."""
     sys = windy_balloon(wind_speed)
-    exact = low_roots(sys, "longitudinal", limit=1.5)
+    exact = low_roots(sys, "longitudinal", limit=1.5, in_plane="delaurier")
     exact = exact[exact.imag > 0]
     estimate, _ = extrapolated_roots(sys, "longitudinal", exact, elements=(32, 64))
     eq = sys.equilibrium()

@@ -294,8 +294,9 @@ class CoupledChain:
 
     def _top_state_wide(self, sigma):
         """Few points: the fast path where it applies, else the reference."""
-        if self._fast_plan(float(np.abs(sigma).max()) if sigma.size else 0.0) is not None:
-            return self._top_state_fast(sigma)
+        plan = self._fast_plan(float(np.abs(sigma).max()) if sigma.size else 0.0)
+        if plan is not None:
+            return self._top_state_fast(sigma, plan)
         return self._top_state_reference(sigma)
 
     # ---------------------------------------------------------------- fast: 4x4 exponentials
@@ -313,7 +314,7 @@ class CoupledChain:
         rho = float(self._balanced_norms(radius).max())
         return _fast_degrees(rho, self.segments) if rho <= _FAST_LIMIT else None
 
-    def _top_state_fast(self, sigma):
+    def _top_state_fast(self, sigma, plan=None):
         """Each section's 4x4 exponential, the minors of small groups of them, a tree product.
 
         ``exp`` of the block matrix ``[[Omega, dOmega], [0, Omega]]`` is ``[[E, dE], [0, E]]``
@@ -324,7 +325,9 @@ class CoupledChain:
         outgrows another by more than ``exp(2 * _GROUP_GROWTH)``, so the minors lose at most a
         few bits. The product over the groups is then carried on exterior products.
         """
-        squarings, degree, group = self._fast_plan(float(np.abs(sigma).max()))
+        if plan is None:
+            plan = self._fast_plan(float(np.abs(sigma).max()))
+        squarings, degree, group = plan
         x = sigma[:, None, None, None]
         W = self.exponent[None]
         scale = 2.0 ** -squarings
@@ -1167,6 +1170,15 @@ def _step_change(plane_model, n, order, probes, scale):
     return float(change.max()) * 2**order / (2**order - 1)
 
 
+def _more_segments(n, error, tolerance, order):
+    """The next section count to try after ``n`` gave ``error``: the count the error's
+    ``n^-order`` law puts at the tolerance (5 % beyond it, rounded up to a multiple of 8 so
+    that the few-point path can group sections), at most twice ``n``. Sections cost in
+    proportion, and the coupled model is often just short of the tolerance at a power of 2."""
+    wanted = n * (error / tolerance) ** (1.0 / order) * 1.05
+    return int(min(2 * n, max(n + 8, 8 * math.ceil(wanted / 8))))
+
+
 def coupled_characteristic(lin, *, tolerance, segments=None, order=4, probes=None):
     """The curvature-coupled characteristic function of the longitudinal plane.
 
@@ -1175,8 +1187,9 @@ def coupled_characteristic(lin, *, tolerance, segments=None, order=4, probes=Non
     lin : LinearModel or PlaneModel
         A linear model (its longitudinal plane is used) or its longitudinal plane.
     tolerance : float
-        Relative accuracy of the roots: the sections are doubled until doubling them moves the
-        Newton correction chi/chi' at the probes by less than this.
+        Relative accuracy of the roots: the sections are increased (see
+        :func:`_more_segments`) until doubling them moves the Newton correction chi/chi' at the
+        probes by less than this.
     segments : int, optional
         A fixed number of sections instead.
     order : {2, 4}
@@ -1220,6 +1233,6 @@ def coupled_characteristic(lin, *, tolerance, segments=None, order=4, probes=Non
         error = _step_change(pm, n, order, probes, scale)
         if error <= tolerance or 2 * n > _MAX_SEGMENTS:
             break
-        n *= 2
+        n = _more_segments(n, error, tolerance, order)
     conv = Convergence(n, order, tolerance, error, probes)
     return CoupledCharacteristicFunction(pm, n, order, conv, time_scale)

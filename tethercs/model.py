@@ -449,7 +449,7 @@ class Analysis(_Validated):
         "piecewise-constant segments) or 4 (Magnus)", options=(2, 4)))
     in_plane: str = choice(("delaurier", "coupled"), "in-plane cable model: the paper's "
                            "first-order theory, or the curvature-coupled model (normal and "
-                           "tangential motion with the tension perturbation)", "delaurier")
+                           "tangential motion with the tension perturbation)", "coupled")
 
     def _check(self):
         if self.segments is not None and (isinstance(self.segments, bool) or not isinstance(
