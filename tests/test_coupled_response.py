@@ -81,7 +81,8 @@ def windy_responses():
     sys = tc.load_case("windy300")
     omega = np.array([0.05, 0.3, 1.0, 2.0])
     inputs = ["u_gust", "w_gust", "x_anchor"]
-    outputs = ["x_cm", "z_cm", "theta", "zeta_A", "cable_angle_anchor", "cable_angle_top"]
+    outputs = ["x_cm", "z_cm", "theta", "zeta_A", "tension_A", "cable_angle_anchor",
+               "cable_angle_top"]
     coupled, paper = (G.frequency_response(omega).complex for G in both_theories(
         sys, inputs=inputs, outputs=outputs))
     lumped = {}
@@ -92,35 +93,35 @@ def windy_responses():
     return coupled, paper, lumped, outputs
 
 
-def test_gust_and_anchor_body_responses_agree_with_the_nonlinear_model(windy_responses):
-    """Body motion per gust and anchor motion. The links' error is second order in 1/N:
-    Richardson on 32 and 64 links. Measured 2e-7 .. 3.7e-4, except z_cm per w_gust (mostly
-    along the steep cable) at 1.15e-3 at 2 rad/s, growing with frequency; that one is the same
-    from 64/128 links and from a three-level extrapolation, so it is a model difference, not
-    the links' discretisation (likely the lumped links' axial stretch, which the inextensible
-    theory leaves out). The paper's theory misses by 9e-4 .. 1.3, z_cm per w_gust by 0.84."""
+def test_gust_and_anchor_responses_agree_with_the_nonlinear_model(windy_responses):
+    """Body motion, the tension at A and the cable's end angles per gust and anchor motion.
+    The links' error is second order in 1/N (the nonlinear model extrapolates its end angles
+    and tension from the two links next to each end): Richardson on 32 and 64 links. The
+    anchor angle per anchor motion is the exception: there the nonlinear model converges at
+    first order, and slowly above 1 rad/s (at 1 rad/s, 16 to 128 links: 3.2e-2, 1.9e-2,
+    1.0e-2, 5.4e-3 from the coupled value), so its reference is the first-order extrapolation,
+    good to about 1e-2 at 2 rad/s; both theories are within 1e-2 of it there, so that pair
+    does not tell them apart.
+
+    Measured: body motion 2e-7 .. 3.7e-4, tension 1.4e-6 .. 4e-4, angles 4e-5 .. 3.4e-4, the
+    anchor angle per anchor motion 4.5e-5 .. 6.9e-3. z_cm per w_gust and F_z (motion along the steep
+    cable) reach 1.1e-3 and 2.4e-3 at 2 rad/s: the links' stretch (1e-6 under the top
+    tension), which the inextensible theory leaves out, is not small against the attachment's
+    small sliding compliance there; links ten times stiffer bring it to 1e-4 and 2e-4. The
+    paper's theory misses by 7e-3 .. 2.8."""
     coupled, paper, lumped, outputs = windy_responses
-    body = [outputs.index(y) for y in ("x_cm", "z_cm", "theta", "zeta_A")]
-    reference = (4 * lumped[64] - lumped[32])[body] / 3
-    error = np.abs(coupled[body] - reference) / np.abs(reference)
-    paper_error = np.abs(paper[body] - reference) / np.abs(reference)
-    assert error.max() < 2e-3, error.max(axis=-1)
+    reference = (4 * lumped[64] - lumped[32]) / 3
+    anchor_angle, anchor = outputs.index("cable_angle_anchor"), 2  # inputs: u, w gust, anchor
+    reference[anchor_angle, anchor] = 2 * lumped[64][anchor_angle, anchor] \
+        - lumped[32][anchor_angle, anchor]
+    error = (np.abs(np.asarray(coupled) - reference) / np.abs(reference)).max(axis=-1)
+    paper_error = (np.abs(np.asarray(paper) - reference) / np.abs(reference)).max(axis=-1)
+    slow = np.zeros(error.shape, bool)
+    slow[anchor_angle, anchor] = True
+    assert error[~slow].max() < 3e-3, error
+    assert error[slow].max() < 1e-2, error
     # per pair, the paper's theory is measurably worse (the coupling matters)
-    assert np.all(paper_error.max(axis=-1) > 3 * error.max(axis=-1))
-
-
-def test_cable_angles_agree_with_the_nonlinear_model(windy_responses):
-    """The cable angles at the anchor and the top: the nonlinear model's are the first and
-    last links' elevations, taken half a link from the ends, so its error has a first-order
-    term: Richardson on 16, 32 and 64 links removing the h and h^2 terms. Measured
-    1.2e-4 .. 6.7e-4 (h64 alone is 1e-2 off); the paper's theory misses by 3e-3 .. 0.43."""
-    coupled, paper, lumped, outputs = windy_responses
-    angles = [outputs.index(y) for y in ("cable_angle_anchor", "cable_angle_top")]
-    reference = ((8 * lumped[64] - 6 * lumped[32] + lumped[16]) / 3)[angles]
-    error = np.abs(coupled[angles] - reference) / np.abs(reference)
-    paper_error = np.abs(paper[angles] - reference) / np.abs(reference)
-    assert error.max() < 2e-3, error.max(axis=-1)
-    assert np.all(paper_error.max(axis=-1) > 3 * error.max(axis=-1))
+    assert np.all(paper_error[~slow] > 3 * error[~slow]), paper_error / error
 
 
 def test_a_thousand_frequencies_run_fast():

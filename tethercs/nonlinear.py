@@ -66,7 +66,16 @@ NONLINEAR_OUTPUTS = ("x_cm", "y_cm", "z_cm", "phi", "theta", "psi", "p", "q", "r
 [m]; Euler angles of the body relative to its trim attitude [rad] and rates in S [rad/s];
 attachment displacement along the top normal ``n0`` and along y [m]; change of the elevation of
 the first and last links (``cable_angle_*``, steeper positive) and the sine of their angle toward
-starboard (``cable_side_angle_*``) [rad]; tension change of the last link [N]."""
+starboard (``cable_side_angle_*``) [rad]; tension change at the attachment point [N]. The
+cable's angles and tension at its ends are extrapolated linearly from the two links next to
+each end (their midpoints lie h/2 and 3h/2 from it), so they converge at second order in the
+link length as the other outputs do."""
+
+def _at_end(pair):
+    """A cable quantity at an end from its values on the nearest and the next link (axis -1):
+    linear extrapolation from their midpoints, ``(3 q1 - q2) / 2``."""
+    return (1.5 * pair[..., 0] - 0.5 * pair[..., 1])[..., None]
+
 
 _STATIC_TOLERANCE = 1e-9  # static force left by Newton's method, relative to the top tension
 _GUST = slice(0, 3)
@@ -726,15 +735,18 @@ class NonlinearModel:
     def _raw_outputs(self, x, u):
         _, _, r_cm, _, euler, omega = self._unpack(x)
         points, speeds, _ = self._kinematics(x, u)
-        chord = np.diff(points[..., [0, 1, -2, -1], :], axis=-2)[..., [0, 2], :]
+        # the two links at each end: (first, second) and (last, second last)
+        chord = np.diff(points[..., [0, 1, 2, -3, -2, -1], :], axis=-2)[..., [0, 1, 4, 3], :]
         length = np.sqrt(np.sum(chord**2, axis=-1))
         elevation = np.arctan2(-chord[..., 2], np.hypot(chord[..., 0], chord[..., 1]))
         side = chord[..., 1] / length
         top = points[..., -1, :]
-        tension = self.axial_stiffness * np.maximum(length[..., 1] / self.link_length - 1, 0.0)
+        links = self._links(points, speeds, u)[0]  # the links' force, their damping included
+        tension = links[..., [-1, -2]]
         return np.concatenate([
             r_cm, euler, omega, (top @ self.top_normal)[..., None], top[..., 1:2],
-            elevation, side, tension[..., None]], axis=-1)
+            _at_end(elevation[..., :2]), _at_end(elevation[..., 2:]),
+            _at_end(side[..., :2]), _at_end(side[..., 2:]), _at_end(tension)], axis=-1)
 
     @functools.cached_property
     def _output_offset(self):
