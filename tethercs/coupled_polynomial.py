@@ -104,19 +104,6 @@ def exponent_matrices(row):
     return tuple(out)
 
 
-def _balanced_norms(chain, radius):
-    """Per section, a bound of the exponent's infinity norm for |sigma| <= radius after the
-    diagonal similarity that balances the displacement-slope pair (zeta and u scaled by d):
-    the Taylor terms of the exponential fall like this norm, not like the raw one."""
-    bound = np.einsum("nkij,k->nij", np.abs(chain.exponent), radius ** np.arange(3))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        d = np.sqrt(bound[:, 0, 1] / bound[:, 1, 0])
-    d = np.where(np.isfinite(d) & (d > 0), d, 1.0)
-    scale = np.ones((d.size, 4))
-    scale[:, 0] = scale[:, 2] = d
-    return (bound * scale[:, None, :] / scale[:, :, None]).sum(axis=-1).max(axis=-1)
-
-
 def squarings_for(chain, sigma):
     """Halvings per section that bring the balanced exponent norm to 1/4 at every ``sigma``.
 
@@ -134,7 +121,7 @@ def squarings_for(chain, sigma):
     list of int, one per section
     """
     radius = float(np.abs(np.asarray(sigma, dtype=complex)).max(initial=0.0))
-    rho = _balanced_norms(chain, radius)
+    rho = chain._balanced_norms(radius)
     with np.errstate(divide="ignore"):
         halvings = np.ceil(np.log2(np.maximum(rho, 1e-300) / _TARGET))
     return [int(k) for k in np.maximum(halvings, 0)]

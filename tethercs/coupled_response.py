@@ -68,8 +68,8 @@ import numpy as np
 
 from .cable import GAUSS_POINTS
 from .coupled import _system_matrices, _taylor_polynomial, coupled_basis, coupled_body_matrices
-from .errors import CaseError, TethercsError
-from .frequency import ExactTransfer, _solve
+from .errors import CaseError
+from .frequency import ExactTransfer, _outputs, _solve
 from .linear import INPUT_SIGNALS, OUTPUT_SIGNALS, plane_signals
 
 __all__ = ["COUPLED_INPUTS", "COUPLED_OUTPUTS", "coupled_transfer", "CoupledTransfer",
@@ -392,14 +392,4 @@ class CoupledTransfer(ExactTransfer):
         q = np.stack([displacement[:, 0], z[:, 2], displacement[:, 1]], axis=1)
         slope_anchor = (Q @ top + eta)[:, 0]
         slope_top = top[:, 0]
-        O0, O1, O2 = sig.output_state
-        Y = ((O2 * x + O1) * x + O0) @ q
-        Y += sig.output_slope[:, 0][None, :, None] * slope_anchor[:, None, :]
-        Y += sig.output_slope[:, 1][None, :, None] * slope_top[:, None, :]
-        Y += sig.output_input
-        if not np.all(np.isfinite(Y)):
-            bad = s[~np.isfinite(Y).all(axis=(1, 2))][0]
-            raise TethercsError(f"the transfer matrix is not finite at s = {bad:.6g} rad/s: "
-                                "a characteristic root or an undamped cable resonance sits "
-                                "there; evaluate at other frequencies")
-        return Y
+        return _outputs(sig, s, q, slope_anchor, slope_top)

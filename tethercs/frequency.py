@@ -631,17 +631,7 @@ class ExactTransfer:
         slope_anchor = inv_u1[:, None] * q0 - kappa[:, None] * sig.anchor
         if with_gust:
             slope_anchor = slope_anchor - chi @ sig.gust
-        O0, O1, O2 = sig.output_state
-        Y = ((O2 * x + O1) * x + O0) @ q
-        Y += sig.output_slope[:, 0][None, :, None] * slope_anchor[:, None, :]
-        Y += sig.output_slope[:, 1][None, :, None] * slope_top[:, None, :]
-        Y += sig.output_input
-        if not np.all(np.isfinite(Y)):
-            bad = s[~np.isfinite(Y).all(axis=(1, 2))][0]
-            raise TethercsError(f"the transfer matrix is not finite at s = {bad:.6g} rad/s: "
-                                "a characteristic root or an undamped cable resonance sits "
-                                "there; evaluate at other frequencies")
-        return Y
+        return _outputs(sig, s, q, slope_anchor, slope_top)
 
     def frequency_response(self, omega, *, name=None):
         """The exact frequency response on the frequencies ``omega``.
@@ -800,6 +790,23 @@ def transfer(sys, plane, *, inputs=None, outputs=None, tolerance=None, segments=
     if name is None:
         name = f"{model.equilibrium.system.name or 'tethercs'}_{plane}"
     return ExactTransfer(engine, pm, signals, _system_name(name))
+
+
+def _outputs(sig, s, q, slope_anchor, slope_top):
+    """The transfer matrix from the body coordinates ``q`` (per input) and the cable's slopes
+    at the anchor and the top, by the plane's output maps; an error where it is not finite."""
+    x = s[:, None, None]
+    O0, O1, O2 = sig.output_state
+    Y = ((O2 * x + O1) * x + O0) @ q
+    Y += sig.output_slope[:, 0][None, :, None] * slope_anchor[:, None, :]
+    Y += sig.output_slope[:, 1][None, :, None] * slope_top[:, None, :]
+    Y += sig.output_input
+    if not np.all(np.isfinite(Y)):
+        bad = s[~np.isfinite(Y).all(axis=(1, 2))][0]
+        raise TethercsError(f"the transfer matrix is not finite at s = {bad:.6g} rad/s: "
+                            "a characteristic root or an undamped cable resonance sits "
+                            "there; evaluate at other frequencies")
+    return Y
 
 
 def _coupled(model, inputs, outputs, tolerance, segments, order, name):
