@@ -69,7 +69,7 @@ import numpy as np
 from .cable import GAUSS_POINTS
 from .coupled import _system_matrices, _taylor_polynomial, coupled_basis, coupled_body_matrices
 from .errors import CaseError
-from .frequency import ExactTransfer, _outputs, _solve
+from .frequency import ExactTransfer, _outputs, _solve, band_section_count
 from .linear import INPUT_SIGNALS, OUTPUT_SIGNALS, plane_signals
 
 __all__ = ["COUPLED_INPUTS", "COUPLED_OUTPUTS", "coupled_transfer", "CoupledTransfer",
@@ -83,7 +83,6 @@ _CHUNK = 1 << 16  # points x sections whose propagators are formed together
 _HALF = 0.5  # balanced norm of a section's exponent after scaling (before squaring)
 _GROUP_GROWTH = 2.0  # largest summed balanced norm of sections multiplied before the march
 _LOWEST_BAND = -14  # bands below the first cable mode / 2^14 share the static accuracy
-_MAX_SEGMENTS = 4096  # sections chosen for a tolerance at most
 
 
 def coupled_transfer(lin, function, inputs=None, outputs=None, name="tethercs_longitudinal"):
@@ -172,16 +171,10 @@ class CoupledCable:
     def band_segments(self, band):
         """Section count meeting the tolerance at the top of a band (cached)."""
         if band not in self.bands:
-            r = self.reference * 2.0 ** band
-            probes = np.array([1j * r, r * (-0.6 + 0.8j)])
             below = [n for k, (n, _) in self.bands.items() if k < band]
-            n = self.segments or max(below, default=4)  # higher bands never need fewer
-            while True:
-                error = self._change(n, probes)
-                if self.segments or error <= self.tolerance or 2 * n > _MAX_SEGMENTS:
-                    break
-                n *= 2
-            self.bands[band] = (n, error)
+            start = max(below, default=4)  # higher bands never need fewer
+            self.bands[band] = band_section_count(self._change, self.reference * 2.0 ** band,
+                                                  start, self.tolerance, self.segments)
         return self.bands[band][0]
 
     def _change(self, n, probes):

@@ -425,14 +425,8 @@ class _Engine:
         """Section count meeting the tolerance at the top of a band (cached)."""
         if band not in self.bands:
             r = self.reference * _BAND ** band
-            probes = np.array([1j * r, r * (-0.6 + 0.8j)])
-            n = self.segments or 4
-            while True:
-                error = self._change(n, probes)
-                if self.segments or error <= self.tolerance or 2 * n > _MAX_SEGMENTS:
-                    break
-                n *= 2
-            self.bands[band] = (n, error)
+            self.bands[band] = band_section_count(self._change, r, 4, self.tolerance,
+                                                  self.segments)
         return self.bands[band][0]
 
     def band_polynomial(self, band):
@@ -790,6 +784,19 @@ def transfer(sys, plane, *, inputs=None, outputs=None, tolerance=None, segments=
     if name is None:
         name = f"{model.equilibrium.system.name or 'tethercs'}_{plane}"
     return ExactTransfer(engine, pm, signals, _system_name(name))
+
+
+def band_section_count(change, radius, start, tolerance, fixed=None):
+    """(sections, estimated error) for a band of radius ``radius``: from ``start`` sections,
+    doubled until ``change(n, probes)`` (the Richardson-corrected change from n to 2n at the
+    band's top, on the axis and off it) meets the tolerance; ``fixed`` sections if given."""
+    probes = np.array([1j * radius, radius * (-0.6 + 0.8j)])
+    n = fixed or start
+    while True:
+        error = change(n, probes)
+        if fixed or error <= tolerance or 2 * n > _MAX_SEGMENTS:
+            return n, error
+        n *= 2
 
 
 def _outputs(sig, s, q, slope_anchor, slope_top):
