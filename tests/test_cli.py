@@ -303,7 +303,8 @@ def test_roots_of_a_taut_string_match_the_closed_form(capsys, tmp_path):
     np.testing.assert_allclose([re_ for re_, im in found["roots"]], 0.0, atol=1e-6)
     code, out, _ = run(capsys, "roots", path, "--plane", "longitudinal", "--region",
                        "-0.3", "0.3", "0.2", "7.0")
-    assert code == 0 and "longitudinal roots in Re" in out and "certified" in out
+    assert code == 0 and "longitudinal roots (curvature-coupled cable) in Re" in out
+    assert "certified" in out
 
 
 def test_report_of_the_paper_case_gives_its_dominant_modes(capsys):

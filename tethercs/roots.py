@@ -173,10 +173,17 @@ class RootSet:
                        asymptote="1/s", time_scale="s"),
         )
 
+    def _model_label(self):
+        """The longitudinal plane's cable model, as the summary names it."""
+        if self.plane != "longitudinal":
+            return ""
+        return (" (DeLaurier's cable theory)" if type(self.function) is CharacteristicFunction
+                else " (curvature-coupled cable)")
+
     def __str__(self):
         r = self.region
-        head = [f"{self.plane} roots in Re [{r[0]:.4g}, {r[1]:.4g}], Im [{r[2]:.4g}, {r[3]:.4g}]"
-                " rad/s",
+        head = [f"{self.plane} roots{self._model_label()} in Re [{r[0]:.4g}, {r[1]:.4g}], "
+                f"Im [{r[2]:.4g}, {r[3]:.4g}] rad/s",
                 f"  count by argument principle {self.count}, found {int(self.multiplicity.sum())}"
                 f": {'certified' if self.certified else 'NOT certified'}",
                 f"  {self.convergence}"]
