@@ -6,7 +6,10 @@ Prints the wall time against the issue's 30 s target and against a derivative-fr
 user would otherwise reach for (scipy's Nelder-Mead on the certified spectral abscissa, stopped
 at the same objective value or after a budget of analyses).
 
-Usage: python benchmarks/bench_design.py [--baseline]
+Usage: python benchmarks/bench_design.py [--baseline] [--coupled]
+
+``--coupled`` runs the same design with the curvature-coupled in-plane model (the packaged case
+asks for the paper's theory).
 """
 
 import argparse
@@ -34,8 +37,12 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--baseline", action="store_true",
                         help="also run the Nelder-Mead baseline (slow)")
+    parser.add_argument("--coupled", action="store_true",
+                        help="with the curvature-coupled in-plane model")
     args = parser.parse_args(argv)
     sys = tc.load_case("delaurier1972")
+    if args.coupled:
+        sys = sys.replace("analysis.in_plane", "coupled")
     start = time.perf_counter()
     result = optimize(sys, VARIABLES, operating_points=POINTS, constraints=CONSTRAINTS)
     wall = time.perf_counter() - start
