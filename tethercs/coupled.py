@@ -311,8 +311,14 @@ class CoupledChain:
         minors of its exponential to be formed without cancellation (the reference path then
         exponentiates the compound itself).
         """
-        rho = float(self._balanced_norms(radius).max())
-        return _fast_degrees(rho, self.segments) if rho <= _FAST_LIMIT else None
+        # plans are cached on radii rounded up to quarter powers of 2: a plan for a larger
+        # radius is as exact, and a point's arithmetic still depends on the points alone
+        bucket = 2.0 ** (math.ceil(4.0 * math.log2(radius)) / 4.0) if radius > 0 else 0.0
+        cache = self.__dict__.setdefault("_fast_plans", {})
+        if bucket not in cache:
+            rho = float(self._balanced_norms(bucket).max())
+            cache[bucket] = _fast_degrees(rho, self.segments) if rho <= _FAST_LIMIT else None
+        return cache[bucket]
 
     def _top_state_fast(self, sigma, plan=None):
         """Each section's 4x4 exponential, the minors of small groups of them, a tree product.
@@ -329,13 +335,12 @@ class CoupledChain:
             plan = self._fast_plan(float(np.abs(sigma).max()))
         squarings, degree, group = plan
         x = sigma[:, None, None, None]
-        W = self.exponent[None]
-        scale = 2.0 ** -squarings
+        W0, W1, W2, dW2 = self._scaled_exponent(squarings)
         G = np.zeros(sigma.shape + (self.segments, 8, 8), dtype=complex)
-        A = (W[:, :, 0] + x * (W[:, :, 1] + x * W[:, :, 2])) * scale
+        A = W0 + x * (W1 + x * W2)
         G[..., :4, :4] = A
         G[..., 4:, 4:] = A
-        G[..., :4, 4:] = (W[:, :, 1] + 2.0 * x * W[:, :, 2]) * scale
+        G[..., :4, 4:] = W1 + x * dW2
         E = _taylor_polynomial(G, degree)
         for _ in range(squarings):
             E = E @ E
@@ -345,6 +350,15 @@ class CoupledChain:
         C, dC = _compound_with_derivative(E[..., :4, :4], E[..., :4, 4:])
         C, dC, norm = _tree_product_bounded(C, dC, 2.0 * _GROUP_GROWTH + math.log(6.0))
         return C[:, :, _ANCHOR].T, dC[:, :, _ANCHOR].T, norm + self.log_factor.sum()
+
+    def _scaled_exponent(self, squarings):
+        """``(N0, N1, N2, 2 N2) / 2^squarings``, each of shape (1, n, 4, 4) (cached)."""
+        cache = self.__dict__.setdefault("_scaled", {})
+        if squarings not in cache:
+            W = self.exponent[None] * 2.0 ** -squarings
+            cache[squarings] = (W[:, :, 0].copy(), W[:, :, 1].copy(), W[:, :, 2].copy(),
+                                2.0 * W[:, :, 2])
+        return cache[squarings]
 
     # ---------------------------------------------------------------- reference: compound
 
