@@ -12,6 +12,7 @@ import pytest
 import tethercs as tc
 from tethercs import coupled_polynomial
 from tethercs.coupled import coupled_characteristic
+from test_design import check_design_gradient
 from tethercs.design import (
     DesignProblem,
     Variable,
@@ -85,16 +86,8 @@ def test_coupled_root_gradient_against_the_coupled_tracker(coupled_case, name, p
     tracks = _pick_tracks(before, 1)
     problem.prepare(before, tracks)
     h = 1e-4
-    for track in tracks:
-        gradient = problem.root_gradient(track, problem.initial, track.root)[0]
-        moved = [tc.track_root(coupled_case.replace(name, x0 + d), track.plane, track.root,
-                               tolerance=1e-11, in_plane="coupled")[0] for d in (h, -h)]
-        fd = (moved[0] - moved[1]) / (2 * h)
-        # The tracker's roots are good to ~1e-11 relative, so its central difference with
-        # h = 1e-4 to ~1e-9 relative of the root over h; theta's own central difference inside
-        # the gradient is good to ~1e-8. Measured: 6e-9 (x) and 3e-8 (C_mq) longitudinally,
-        # 3e-8 (x) laterally.
-        assert abs(gradient - fd) <= 1e-6 * abs(fd), track.plane
+    for track in tracks:  # against the optimiser's own sections (see test_design.py)
+        check_design_gradient(coupled_case, problem, track, name, x0, in_plane="coupled")
     # The paper's theory moves the longitudinal root differently: the comparison can tell the
     # models apart.
     root = tracks[0].root

@@ -548,6 +548,40 @@ def _coupled_chi_function(plane, n, halvings):
 # The problem
 # --------------------------------------------------------------------------------------------
 
+_DESIGN_TOLERANCE = 1e-6  # loosest relative error of the tracked roots inside the optimiser
+
+
+def _design_sections(root_set, tracked):
+    """Sections of a plane's chain in the optimiser: the fewest (from 8, doubling) whose
+    estimated error at the tracked roots meets the root set's tolerance or
+    :data:`_DESIGN_TOLERANCE`, whichever is looser, and at most the analysis' count.
+
+    The analysis chooses its sections at probes that span the cable modes; the design follows
+    only its tracked roots, which are slow, and the optimiser's cost grows with the sections.
+    1e-6 is below what moves an optimum the certified result can see: the objective is flat
+    there, so a root error e shifts its value by about e^2, and the certified searches after
+    each solve keep the analysis' sections and tolerance.
+    """
+    from .coupled import CoupledCharacteristicFunction, _step_change
+    from .exact import _state_change, physical_scales
+
+    f, conv = root_set.function, root_set.convergence
+    if not tracked:
+        return conv.segments
+    probes = np.array(tracked, dtype=complex)
+    n = 8
+    while n < conv.segments:
+        if isinstance(f, CoupledCharacteristicFunction):
+            error = _step_change(f.model, n, conv.order, probes,
+                                 physical_scales(f.model)["pendulum"])
+        else:
+            error = _state_change(f.model, n, conv.order, probes)
+        if error <= max(conv.tolerance, _DESIGN_TOLERANCE):
+            return n
+        n *= 2
+    return conv.segments
+
+
 @dataclass
 class _Track:
     """One tracked root: operating point, plane, start value and its residual scale."""
@@ -639,7 +673,9 @@ class DesignProblem:
 
     def prepare(self, root_sets, tracks):
         """Fix section counts and squarings from the root sets; scale the tracked roots."""
-        self.layouts = [_Layout({pl: root_sets[k, pl].convergence.segments for pl in self.planes},
+        self.layouts = [_Layout({pl: _design_sections(root_sets[k, pl], [
+                                    t.root for t in tracks if t.point == k and t.plane == pl])
+                                 for pl in self.planes},
                                 {pl: 3 if self.coupled(k, pl) else
                                  root_sets[k, pl].function.model.M.shape[0]
                                  for pl in self.planes},
