@@ -508,8 +508,10 @@ def cmd_statespace(args):
     system = load_system(args.case, args.overrides)
     G = lumped_ss(system, args.plane, elements=args.elements, inputs=args.input,
                   outputs=args.output)
-    print(f"Lumped model of {system.name or 'the case'}, {args.plane} plane: "
-          f"{args.elements} cable elements, {G.nstates} states")
+    coupled = args.plane == "longitudinal" and system.analysis.in_plane == "coupled"
+    print(f"Lumped model of {system.name or 'the case'}, {args.plane} plane"
+          + (" (curvature-coupled: the linearised lumped-mass model, stiff links)" if coupled
+             else "") + f": {args.elements} cable elements, {G.nstates} states")
     print(f"inputs:  {', '.join(G.input_labels)}")
     print(f"outputs: {', '.join(G.output_labels)}")
     if args.order is not None:
