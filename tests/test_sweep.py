@@ -188,3 +188,17 @@ def test_plots_draw_both_kinds(small_map):
     assert len(ax.get_lines()) >= 2  # one line per cable length
     with pytest.raises(tc.CaseError):
         small_map.plot("bode")
+
+
+def test_a_neutral_double_root_stays_neutral_along_continuation():
+    # The drag-only balloon of windy300 has no yaw stiffness: a double root at the origin,
+    # which rounding splits to about +-6e-8. The certified search sees its multiplicity (error
+    # 1.8e-7) and calls it neutral; Newton's steps along the line do not see the spread, so the
+    # continued points keep the search's error and stay neutral instead of "unstable".
+    case = tc.load_case("windy300")
+    m = tc.sweep(case, {"environment.wind_speed": [4.0, 4.5, 5.0, 5.5]}, planes=["lateral"],
+                 progress=False)
+    lateral = m["lateral"]
+    assert list(lateral.method).count("continuation") >= 2
+    assert np.all(np.abs(lateral.spectral_abscissa) < 1e-6)
+    assert np.all(lateral.stability == "neutral"), lateral.stability

@@ -398,9 +398,11 @@ class _Track:
     previous: list = field(default_factory=list)
     segments: int = 0
     since_check: int = 0
+    multiple_error: float = 0.0  # the certified error of a multiple dominant root, else 0
 
     def reset(self):
         self.coordinates, self.roots, self.previous, self.since_check = [], [], [], 0
+        self.multiple_error = 0.0
 
     def seeds(self, x):
         """The candidates predicted at coordinate x: linear extrapolation from the last two."""
@@ -593,7 +595,8 @@ class _Chunk:
                 doubtful.append(k)
             return
         continued = len(roots) == len(track.roots)
-        self._record(plane, k, step, lin, roots[0], segments, "continuation", certified=False)
+        self._record(plane, k, step, lin, roots[0], segments, "continuation", certified=False,
+                     error=track.multiple_error or None)
         track.accept(x, roots, segments, continued)
 
     @staticmethod
@@ -668,6 +671,9 @@ class _Chunk:
                      error=float(rs.errors[i]), notes=rs.notes)
         track = self.tracks[plane][k]
         track.since_check = 0
+        # Newton's steps do not see a multiple root's spread (a double root at the origin, a
+        # neutral yaw, splits to +-1e-8 by rounding): continuation keeps the search's error
+        track.multiple_error = float(rs.errors[i]) if rs.multiplicity[i] > 1 else 0.0
         candidates = _distinct(np.concatenate([ranked, np.asarray(extra, complex)]))
         track.accept(x, candidates[:_CANDIDATES], segments, continued=False)
 
