@@ -609,13 +609,7 @@ class NonlinearModel:
         n = self.free_nodes
         nodes = ca.reshape(x[:6 * n], 6, n).T
         r_cm, v_cm, euler, omega = (x[6 * n + 3 * k:6 * n + 3 * k + 3] for k in range(4))
-        rotation = _sx_rotation(euler)
-        r_attach = ca.DM(self.r_attach)
-        r_a = r_cm + ca.mtimes(rotation, r_attach)
-        v_a = v_cm + ca.mtimes(rotation, ca.cross(omega, r_attach))
-        anchor = u[9] * ca.DM(self.anchor_normal) + u[10] * ca.DM([0.0, 1.0, 0.0])
-        points = ca.vertcat(anchor.T, nodes[:, :3], r_a.T)
-        speeds = ca.vertcat(ca.DM.zeros(1, 3), nodes[:, 3:], v_a.T)
+        points, speeds, rotation = self._symbolic_kinematics(x, u)
         tension, tangent, loads, mass_diag, mass_outer = self._symbolic_links(points, speeds, u)
         pull = ca.repmat(tension, 1, 3) * tangent
         node_force = 0.5 * (loads[:-1, :] + loads[1:, :]) + pull[1:, :] - pull[:-1, :]
@@ -627,6 +621,23 @@ class NonlinearModel:
                                    points[-1, 2])
         cable = ca.reshape(ca.horzcat(nodes[:, 3:], node_acc).T, 6 * n, 1)
         return ca.vertcat(cable, body)
+
+    def _symbolic_kinematics(self, x, u):
+        """:meth:`_kinematics` in SX: node positions and velocities (anchor, free nodes, A) as
+        rows, and the body's rotation."""
+        import casadi as ca
+
+        n = self.free_nodes
+        nodes = ca.reshape(x[:6 * n], 6, n).T
+        r_cm, v_cm, euler, omega = (x[6 * n + 3 * k:6 * n + 3 * k + 3] for k in range(4))
+        rotation = _sx_rotation(euler)
+        r_attach = ca.DM(self.r_attach)
+        r_a = r_cm + ca.mtimes(rotation, r_attach)
+        v_a = v_cm + ca.mtimes(rotation, ca.cross(omega, r_attach))
+        anchor = u[9] * ca.DM(self.anchor_normal) + u[10] * ca.DM([0.0, 1.0, 0.0])
+        points = ca.vertcat(anchor.T, nodes[:, :3], r_a.T)
+        speeds = ca.vertcat(ca.DM.zeros(1, 3), nodes[:, 3:], v_a.T)
+        return points, speeds, rotation
 
     def _symbolic_density(self, depth):
         import casadi as ca
