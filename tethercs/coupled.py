@@ -514,11 +514,7 @@ class CoupledChain:
         P = sigma.size
         radius = float(np.abs(sigma).max()) if P else 0.0
         weight = self._ortho_weight(radius)
-        count = 4 if derivative else 2
-        V = np.zeros((4, count, P), dtype=complex)
-        V[1, 0] = 1.0  # the unit beta and unit tau states at the anchor
-        V[3, 1] = 1.0
-        log_scale = np.full(P, float(self.log_factor.sum()))
+        V, log_scale = self._anchor_pair(P, derivative)
         powers = np.empty((degree + 1, P), dtype=complex)
         powers[0] = 1.0
         for k in range(1, degree + 1):
@@ -564,11 +560,7 @@ class CoupledChain:
         radius = float(np.abs(sigma).max()) if P else 0.0
         rho = self._balanced_norms(radius)
         weight = self._ortho_weight(radius)
-        count = 4 if derivative else 2
-        V = np.zeros((4, count, P), dtype=complex)  # V[i, k]: component i of vector k
-        V[1, 0] = 1.0  # the unit beta and unit tau states at the anchor
-        V[3, 1] = 1.0
-        log_scale = np.full(P, float(self.log_factor.sum()))
+        V, log_scale = self._anchor_pair(P, derivative)
         x = sigma
         x2 = x * x
         entries = self._entry_lists()
@@ -585,6 +577,15 @@ class CoupledChain:
         log_scale += _orthonormalise(V, weight)
         p, dp = _wedge(V, derivative)
         return p, dp, log_scale
+
+    def _anchor_pair(self, points, derivative):
+        """The two anchor solutions (unit beta, unit tau) at ``points`` points, with zero
+        derivatives when asked for: ``V[i, k]`` is component i of vector k; and the log scale
+        they start with (the exponents' trace factors)."""
+        V = np.zeros((4, 4 if derivative else 2, points), dtype=complex)
+        V[1, 0] = 1.0
+        V[3, 1] = 1.0
+        return V, np.full(points, float(self.log_factor.sum()))
 
     def _ortho_weight(self, radius):
         """Weights of (zeta, beta, u, tau) in the inner product of the re-orthonormalisation:
