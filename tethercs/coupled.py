@@ -1058,23 +1058,8 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
                                              time_scale=self.time_scale)
 
     def evaluate(self, s, derivative=True):
-        """Scaled value, logarithmic derivative and logarithm of the scale.
-
-        Parameters
-        ----------
-        s : complex array_like
-            Laplace variable [rad/s].
-        derivative : bool
-            Also return chi'/chi.
-
-        Returns
-        -------
-        value : complex ndarray
-            chi(s) * exp(-log_scale).
-        log_derivative : complex ndarray or None
-            chi'(s)/chi(s) [s/rad].
-        log_scale : float ndarray
-        """
+        """As :meth:`tethercs.exact.CharacteristicFunction.evaluate`: chi on the exterior
+        product of the anchor solutions, ``sum c_ij p_ij``."""
         s = np.asarray(s, dtype=complex)
         p, dp, log_scale = self.chain.top_state(s, derivative)
         c, dc = self._body_coefficients(s, derivative)

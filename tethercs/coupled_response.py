@@ -69,7 +69,8 @@ import numpy as np
 from .cable import GAUSS_POINTS
 from .coupled import _system_matrices, _taylor_polynomial, coupled_basis, coupled_body_matrices
 from .errors import CaseError
-from .frequency import ExactTransfer, _outputs, _solve, band_section_count
+from .frequency import (ExactTransfer, _outputs, _solve, band_section_count,
+                        check_integration)
 from .linear import INPUT_SIGNALS, OUTPUT_SIGNALS, plane_signals
 
 __all__ = ["COUPLED_INPUTS", "COUPLED_OUTPUTS", "coupled_transfer", "CoupledTransfer",
@@ -85,18 +86,23 @@ _GROUP_GROWTH = 2.0  # largest summed balanced norm of sections multiplied befor
 _LOWEST_BAND = -14  # bands below the first cable mode / 2^14 share the static accuracy
 
 
-def coupled_transfer(lin, function, inputs=None, outputs=None, name="tethercs_longitudinal"):
+def coupled_transfer(lin, inputs=None, outputs=None, name="tethercs_longitudinal", *,
+                     tolerance=1e-8, segments=None, order=4):
     """The coupled model's longitudinal transfer matrix.
 
     Parameters
     ----------
     lin : LinearModel
-    function : CoupledCharacteristicFunction
-        Its section count and Magnus order set the cable integration.
     inputs, outputs : str or sequence of str, optional
         Among :data:`COUPLED_INPUTS` and :data:`COUPLED_OUTPUTS`, the paper's longitudinal
         signals (default all of them).
     name : str
+    tolerance : float
+        Relative accuracy of the cable integration (see :class:`CoupledCable`).
+    segments : int, optional
+        A fixed number of cable sections instead.
+    order : {2, 4}
+        Magnus order of the sections.
 
     Returns
     -------
@@ -106,15 +112,12 @@ def coupled_transfer(lin, function, inputs=None, outputs=None, name="tethercs_lo
     Raises
     ------
     CaseError
-        For a name that is not a longitudinal signal.
+        For a name that is not a longitudinal signal, or bad integration options.
     """
     basis = coupled_basis(lin.longitudinal)[:, _ORDER]
     signals = plane_signals(lin, "longitudinal", basis).select(inputs, outputs)
-    conv = function.convergence
-    fixed = function.segments if conv is not None and conv.fixed else None
-    tolerance = conv.tolerance if conv is not None else 1e-8
-    cable = CoupledCable(lin.longitudinal.cable, tolerance, fixed, function.order)
-    return CoupledTransfer(function, lin.longitudinal, signals, name, cable)
+    cable = CoupledCable(lin.longitudinal.cable, tolerance, segments, order)
+    return CoupledTransfer(lin.longitudinal, signals, name, cable)
 
 
 class CoupledCable:
@@ -139,8 +142,8 @@ class CoupledCable:
     """
 
     def __init__(self, line, tolerance, segments=None, order=4):
-        self.line, self.tolerance, self.order = line, float(tolerance), int(order)
-        self.segments = None if segments is None else int(segments)
+        self.line = line
+        self.tolerance, self.segments, self.order = check_integration(tolerance, segments, order)
         self.reference = math.pi / line.travel_time
         self._exponents = {}  # section count -> Magnus exponents
         self.bands = {}  # band index -> (sections, estimated error)
@@ -258,10 +261,8 @@ def _gust_forcing(line, s):
     ndarray, shape ``s.shape + (4, 2)``
     """
     T = np.asarray(line.coefficients(s)[0], float)
-    c_t = np.asarray(line.tangential_coefficients(s)[2], float)
-    angle = line._local_state(s)[1]
     normal = np.moveaxis(np.asarray(line.gust_loads(s), float), 0, -1)  # c (g . n)
-    tangential = c_t[..., None] * np.stack([-np.cos(angle), -np.sin(angle)], axis=-1)
+    tangential = np.moveaxis(np.asarray(line.tangential_gust_loads(s), float), 0, -1)
     b = np.zeros(s.shape + (4, 2))
     b[..., 1, :] = -normal / T[..., None]
     b[..., 3, :] = -tangential / float(line.tension_top)
@@ -340,9 +341,8 @@ def _inverse2(M):
 class CoupledTransfer(ExactTransfer):
     """The longitudinal transfer matrix of the coupled model (all the paper's signals)."""
 
-    def __init__(self, function, plane_model, signals, name, cable):
+    def __init__(self, plane_model, signals, name, cable):
         super().__init__(None, plane_model, signals, name)
-        self._function = function
         self._cable = cable
         self._M, self._C, self._K = (np.asarray(a, float)[np.ix_(_ORDER, _ORDER)]
                                      for a in coupled_body_matrices(plane_model))
@@ -357,8 +357,8 @@ class CoupledTransfer(ExactTransfer):
         return self._cable.tolerance
 
     def select(self, inputs=None, outputs=None):
-        return CoupledTransfer(self._function, self._plane_model,
-                               self._signals.select(inputs, outputs), self.name, self._cable)
+        return CoupledTransfer(self._plane_model, self._signals.select(inputs, outputs),
+                               self.name, self._cable)
 
     def cable_port(self, s):
         raise CaseError("cable_port", "coupled", "the paper's in-plane theory (its port "

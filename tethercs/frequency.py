@@ -395,13 +395,7 @@ class _Engine:
     def __init__(self, line, tension_top, tolerance, segments, order):
         self.line = line
         self.tension_top = float(tension_top)
-        self.tolerance = check_tolerance(tolerance)
-        if isinstance(order, bool) or order not in (2, 4):
-            raise CaseError("order", order, "2 or 4")
-        if segments is not None and (isinstance(segments, bool) or not isinstance(
-                segments, (int, np.integer)) or not 1 <= segments <= _MAX_SEGMENTS):
-            raise CaseError("segments", segments, f"an integer from 1 to {_MAX_SEGMENTS}")
-        self.order, self.segments = order, segments
+        self.tolerance, self.segments, self.order = check_integration(tolerance, segments, order)
         x, w = _QUADRATURE
         s = 0.5 * line.length * (x + 1.0)
         T, _, m, _ = line.coefficients(s)
@@ -786,6 +780,16 @@ def transfer(sys, plane, *, inputs=None, outputs=None, tolerance=None, segments=
     return ExactTransfer(engine, pm, signals, _system_name(name))
 
 
+def check_integration(tolerance, segments, order):
+    """The cable integration's options, checked: (tolerance, segments or None, order)."""
+    if isinstance(order, bool) or order not in (2, 4):
+        raise CaseError("order", order, "2 or 4")
+    if segments is not None and (isinstance(segments, bool) or not isinstance(
+            segments, (int, np.integer)) or not 1 <= segments <= _MAX_SEGMENTS):
+        raise CaseError("segments", segments, f"an integer from 1 to {_MAX_SEGMENTS}")
+    return check_tolerance(tolerance), None if segments is None else int(segments), int(order)
+
+
 def band_section_count(change, radius, start, tolerance, fixed=None):
     """(sections, estimated error) for a band of radius ``radius``: from ``start`` sections,
     doubled until ``change(n, probes)`` (the Richardson-corrected change from n to 2n at the
@@ -817,19 +821,17 @@ def _outputs(sig, s, q, slope_anchor, slope_top):
 
 
 def _coupled(model, inputs, outputs, tolerance, segments, order, name):
-    """The transfer of the curvature-coupled in-plane model (body loads; see
+    """The transfer of the curvature-coupled in-plane model (see
     :mod:`tethercs.coupled_response`)."""
-    from .coupled import coupled_characteristic
     from .coupled_response import coupled_transfer
 
     analysis = model.equilibrium.system.analysis
-    function = coupled_characteristic(
-        model, tolerance=analysis.tolerance if tolerance is None else tolerance,
-        segments=analysis.segments if segments is None else segments,
-        order=analysis.order if order is None else order)
     if name is None:
         name = f"{model.equilibrium.system.name or 'tethercs'}_longitudinal"
-    return coupled_transfer(model, function, inputs, outputs, _system_name(name))
+    return coupled_transfer(model, inputs, outputs, _system_name(name),
+                            tolerance=analysis.tolerance if tolerance is None else tolerance,
+                            segments=analysis.segments if segments is None else segments,
+                            order=analysis.order if order is None else order)
 
 
 def frequency_response(sys, omega, plane=None, inputs=None, outputs=None, *, tolerance=None,

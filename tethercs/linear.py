@@ -495,6 +495,27 @@ class CableLine:
         angle = self._local_state(s)[1]
         return np.stack([damping * np.sin(angle), -damping * np.cos(angle)])
 
+    def tangential_gust_loads(self, s):
+        """Load per length along the cable per unit gust (u_gust, w_gust), for the
+        curvature-coupled model: the linearised tangential drag ``c_t (g . t)`` with the
+        tangent ``t = (-cos phi, 0, -sin phi)`` in F and ``c_t`` of
+        :meth:`tangential_coefficients`.
+
+        Parameters
+        ----------
+        s : array_like
+            Arc length from the anchor [m], in [0, L].
+
+        Returns
+        -------
+        ndarray, shape ``(2,) + s.shape``
+            [N s/m^2].
+        """
+        s = np.asarray(s, dtype=float)
+        c_t = np.asarray(self.tangential_coefficients(s)[2], dtype=float)
+        angle = self._local_state(s)[1]
+        return np.stack([-c_t * np.cos(angle), -c_t * np.sin(angle)])
+
     @property
     def _profile(self):
         """The object with ``cable_state`` and ``density_along``: the equilibrium's profile (or
