@@ -8,6 +8,7 @@ from scipy.optimize import brentq
 from scipy.special import j0, j1, y0, y1
 
 import tethercs as tc
+from tethercs.roots import winding_number
 
 G0 = 9.80665
 LBF, FT, SLUG = 4.4482216152605, 0.3048, 14.593902937206364
@@ -252,9 +253,12 @@ def test_root_on_the_boundary_is_reported(delaurier):
     f = tc.characteristic(delaurier, "lateral", tolerance=1e-6)
     dom = tc.roots(f, "lateral", region=(-0.05, 0.02, 0.005, 0.05)).dominant
     for region in ((dom.real, 0.01, 0.0, 0.05), (-0.05, 0.01, dom.imag, 0.05)):
+        count, notes = winding_number(f, region)
+        assert count is None and any("boundary" in n for n in notes)
+        # roots() moves the edge off the root, says so, and certifies the moved region
         rs = tc.roots(f, "lateral", region=region)
-        assert not rs.certified
-        assert any("boundary" in n for n in rs.notes)
+        assert rs.region != region and any("edge ran through a root" in n for n in rs.notes)
+        assert rs.certified and abs(rs.dominant - dom) < 1e-12
     # A hair inside, it is found and certified.
     rs = tc.roots(f, "lateral", region=(dom.real - 1e-7, 0.01, 0.0, 0.05))
     assert rs.certified and rs.count == 1 and abs(rs.roots[0] - dom) < 1e-12

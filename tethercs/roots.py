@@ -24,6 +24,7 @@ certified complete for the region.
 from __future__ import annotations
 
 import cmath
+import copy
 import math
 from dataclasses import dataclass, field
 
@@ -34,13 +35,15 @@ from .exact import (_MAX_SEGMENTS, CharacteristicFunction, Convergence, accurate
                     characteristic, check_plane, check_tolerance, default_probes,
                     physical_scales, refined_function)
 
-__all__ = ["roots", "RootSet", "track_root", "default_region", "winding_number"]
+__all__ = ["roots", "RootSet", "track_root", "default_region", "winding_number",
+           "covers_unstable_roots", "disc_windings", "uncertainty"]
 
 _GRID = 48  # cells along each side of the first map of a region
 _SUBGRID = 6  # cells along each side when a cell is mapped again
 _MAX_DEPTH = 12
 _NEWTON_ITERATIONS = 60
-_CLUSTER = 1e-6  # roots closer than this (times the pendulum frequency) are one multiple root
+_CLUSTER = 1e-6  # cells holding several roots are not mapped below this (times the pendulum
+# frequency): their roots are left to the small-disc certificate of multiplicities
 
 
 @dataclass(frozen=True)
@@ -73,6 +76,10 @@ class RootSet:
         t* = b/(2U) of the derivatives (None in calm air or without a reference length).
     convergence : Convergence
     function : CharacteristicFunction
+    covers : bool
+        True when the region holds every root that can lie right of the imaginary axis (the
+        default region, or one containing its right part): only then does a stable or
+        neutral verdict speak for the system (see :attr:`stability`).
     """
 
     plane: str
@@ -87,6 +94,7 @@ class RootSet:
     time_scale: float | None
     convergence: Convergence
     function: CharacteristicFunction = field(repr=False, compare=False)
+    covers: bool = True
 
     def __len__(self):
         return len(self.roots)
@@ -121,13 +129,11 @@ class RootSet:
 
     @property
     def dominant(self):
-        """The root with the largest real part (the upper one of a conjugate pair)."""
-        if not len(self.roots):
-            return None
-        top = self.roots.real.max()
-        near = self.roots[np.isclose(self.roots.real, top, rtol=0, atol=1e-12 * max(
-            1.0, abs(top)))]
-        return complex(near[np.argmax(near.imag)])
+        """The rightmost root: of the roots whose real parts tie with the largest within their
+        errors (calm air puts every mode on the imaginary axis), the slowest, in the upper
+        half-plane."""
+        i = dominant_index(self.roots, self.errors)
+        return None if i is None else complex(self.roots[i])
 
     @property
     def spectral_abscissa(self):
@@ -135,19 +141,41 @@ class RootSet:
         top = self.roots.real.max() if len(self.roots) else -np.inf
         return float(max(top, self.asymptote))
 
+    def _abscissa_bounds(self):
+        """(lowest, highest) spectral abscissa the roots allow, each within its own error."""
+        if not len(self.roots):
+            return self.asymptote, self.asymptote
+        return (float(max(np.max(self.roots.real - self.errors), self.asymptote)),
+                float(max(np.max(self.roots.real + self.errors), self.asymptote)))
+
     @property
     def stable(self):
-        """True when the spectral abscissa is negative by more than the roots' error."""
-        margin = float(self.errors.max()) if len(self.errors) else 0.0
-        return self.spectral_abscissa < -margin
+        """True when the system is stable: every root found is left of the imaginary axis by
+        more than its own error, the set is certified and the region holds every root that
+        could be unstable (:attr:`covers`)."""
+        return self.stability == "stable"
 
     @property
     def stability(self):
-        """"stable", "unstable" or "neutral" (the abscissa is zero within the roots' error)."""
-        margin = float(self.errors.max()) if len(self.errors) else 0.0
-        if self.spectral_abscissa < -margin:
-            return "stable"
-        return "unstable" if self.spectral_abscissa > margin else "neutral"
+        """The verdict the roots support.
+
+        "unstable" when a root is right of the axis by more than its error (that root
+        exists, whatever the region). Otherwise, for a certified set in a region that
+        :attr:`covers` the unstable roots, "stable" (every root left by more than its own
+        error) or "neutral" (a root on the axis within its error: a yaw without stiffness).
+        Without that support, the verdict holds for the roots found only: "stable in this
+        region" / "neutral in this region" (a region that does not cover), or "stable (not
+        certified)" / "neutral (not certified)".
+        """
+        lowest, highest = self._abscissa_bounds()
+        if lowest > 0.0:
+            return "unstable"
+        verdict = "stable" if highest < 0.0 else "neutral"
+        if not self.covers:
+            return f"{verdict} in this region"
+        if not self.certified:
+            return f"{verdict} (not certified)"
+        return verdict
 
     def to_dict(self):
         """JSON-friendly summary."""
@@ -165,6 +193,8 @@ class RootSet:
             dominant=None if self.dominant is None else [self.dominant.real, self.dominant.imag],
             asymptote=self.asymptote,
             spectral_abscissa=self.spectral_abscissa,
+            stability=self.stability,
+            covers=self.covers,
             time_scale=self.time_scale,
             segments=self.convergence.segments,
             order=self.convergence.order,
@@ -202,9 +232,14 @@ class RootSet:
             rows.append("  {:>12.6g} {:>12} {:>10.4g} {:>10.4g} {:>10} {:>9.1e}{}".format(
                 root.real, im, self.damping_ratio[k], self.period[k], shat, self.errors[k],
                 mult))
-        tail = [f"  dominant {self.dominant}, chain asymptote {self.asymptote:.4g} 1/s, "
-                f"spectral abscissa {self.spectral_abscissa:.4g} 1/s "
-                f"({self.stability})"]
+        if self.covers:
+            tail = [f"  dominant {self.dominant}, chain asymptote {self.asymptote:.4g} 1/s, "
+                    f"spectral abscissa {self.spectral_abscissa:.4g} 1/s ({self.stability})"]
+        else:
+            tail = [f"  rightmost root in this region {self.dominant}, chain asymptote "
+                    f"{self.asymptote:.4g} 1/s ({self.stability}): the region does not hold "
+                    "every root that could be unstable, so this is no verdict on the system "
+                    "(search the default region for one)"]
         return "\n".join(head + rows + tail)
 
     def plot(self, ax=None, grid=200):
@@ -223,6 +258,25 @@ class RootSet:
         from .plot import plot_root_locus
 
         return plot_root_locus(self, ax=ax, grid=grid)
+
+
+def dominant_index(roots, errors):
+    """Index of the dominant root: the slowest of those tied with the rightmost within their
+    errors (upper half-plane); None without roots.
+
+    A root ties when its real part plus its error reaches the largest real part minus that
+    root's error: each root's own accuracy decides, not the worst error of the set.
+    """
+    roots, errors = np.asarray(roots, dtype=complex), np.asarray(errors, dtype=float)
+    if not roots.size:
+        return None
+    i = int(np.argmax(roots.real))
+    lead = roots.real + errors >= roots.real[i] - errors[i]
+    lead &= roots.imag >= 0
+    if not lead.any():
+        return i
+    candidates = np.flatnonzero(lead)
+    return int(candidates[np.argmin(np.abs(roots.imag[candidates]))])
 
 
 def check_region(region):
@@ -323,21 +377,78 @@ def roots(sys, plane, region=None, *, tolerance=None, in_plane=None):
     True
     """
     check_plane(plane)
-    f, tol, given = _mapping_function(sys, plane, tolerance, in_plane)
-    if region is None:
-        region = _covering_region(f)
-    else:
-        region = check_region(region)
+    custom = None if region is None else check_region(region)
+    f, tol, given = _mapping_function(sys, plane, tolerance, in_plane, custom)
+    region = _covering_region(f) if custom is None else custom
     scale = f.scales["pendulum"]
-    count, notes = winding_number(f, region)
+    count, region, notes = _counted_region(f, region)
     found, mult, steps, more = _find_in(f, region, scale)
     notes += more
     if not given:
         f, count, found, steps = _polish_and_recount(f, region, count, found, mult, steps, tol,
                                                      notes)
-    found, mult, steps, more = _merge_clusters(found, mult, steps, scale)
+        if count is not None and int(mult.sum()) != count:
+            # the map's coarse sections misplaced roots: map again on the polished function
+            found, mult, steps, more = _find_in(f, region, scale)
+            notes.append(f"mapped again on {f.segments} sections: the map on fewer sections "
+                         "had misplaced roots")
+            notes += more
+    found, mult, steps, more = _certify_multiplicities(f, found, mult, steps, scale)
     notes += more
-    return _root_set(f, region, count, found, mult, steps, notes)
+    covers = custom is None or covers_unstable_roots(region, _covering_region(f))
+    return _root_set(f, region, count, found, mult, steps, notes, covers)
+
+
+def covers_unstable_roots(region, default):
+    """Whether ``region`` holds every root that can lie right of the imaginary axis.
+
+    The default region does (MODEL.md section 4): no body mode is faster than its height or
+    further right than its right edge, and above it the roots follow the chain of cable modes
+    toward its asymptote, left of the axis. By conjugate symmetry a region needs the upper
+    (or lower) half of that only, from the imaginary axis (inclusive) to the right edge.
+    """
+    x0, x1, y0, y1 = region
+    height = default[3]
+    upper = y0 <= 0.0 and y1 >= height
+    lower = y1 >= 0.0 and y0 <= -height
+    return bool(x0 < 0.0 and x1 >= default[1] and (upper or lower))
+
+
+_NUDGES = 3  # times an edge with a root on it is moved outward before giving up
+
+
+def _counted_region(f, region):
+    """The boundary count, with the edges that pass through a root moved slightly outward.
+
+    A region whose edge runs along the real axis meets every real root there (a neutral yaw
+    at the origin); its edge is moved outward by 0.37 % of the region's size (then 0.74 %,
+    ...), which changes which roots are inside only by the root on the edge.
+
+    Returns
+    -------
+    count : int or None
+    region : tuple
+        The region counted (moved edges included).
+    notes : list of str
+    """
+    moved = region
+    for attempt in range(_NUDGES + 1):
+        count, notes, edges = _boundary_count(f, moved)
+        if count is not None or attempt == _NUDGES:
+            break
+        moved = _nudged(moved, edges, 0.0037 * (attempt + 1))
+    if moved != region and count is not None:
+        notes.append(f"the region's edge ran through a root; region moved to "
+                     f"{tuple(float(f'{v:.6g}') for v in moved)} rad/s")
+    return count, moved, notes
+
+
+def _nudged(region, edges, fraction):
+    """``region`` with the given edges (0 bottom, 1 right, 2 top, 3 left) moved outward."""
+    x0, x1, y0, y1 = region
+    dx, dy = fraction * (x1 - x0), fraction * (y1 - y0)
+    return (x0 - dx if 3 in edges else x0, x1 + dx if 1 in edges else x1,
+            y0 - dy if 0 in edges else y0, y1 + dy if 2 in edges else y1)
 
 
 def _polish_and_recount(f, region, count, found, mult, steps, tol, notes):
@@ -358,18 +469,17 @@ def _polish_and_recount(f, region, count, found, mult, steps, tol, notes):
     return f, count, found, steps
 
 
-def _root_set(f, region, count, found, mult, steps, notes):
+def _root_set(f, region, count, found, mult, steps, notes, covers=True):
     """Errors, ordering and the completeness certificate of the roots found."""
     conv, scale = f.convergence, f.scales["pendulum"]
     errors = np.maximum(steps, conv.estimated_error * np.maximum(np.abs(found), scale))
-    # A root of multiplicity k is determined only to about eps^(1/k) of the scale.
-    errors = np.maximum(errors, np.where(mult > 1, 2.2e-16 ** (1.0 / mult) * scale, 0.0))
     found = np.where(np.abs(found.imag) <= errors, found.real + 0j, found)  # real roots
     order = np.lexsort((found.imag, -np.round(found.real, 12)))
     found, mult, errors = found[order], mult[order], errors[order]
     # Completeness: every root of the returned function in the region has been found.
+    doubtful = ("boundary", "multiplicity not certified", "mapping stopped")
     certified = (count is not None and int(mult.sum()) == count
-                 and not any(n.startswith("boundary") for n in notes))
+                 and not any(n.startswith(doubtful) for n in notes))
     if count is not None and int(mult.sum()) != count:
         notes.append(f"found {int(mult.sum())} roots but the boundary counts {count}")
     if conv.fixed:
@@ -378,9 +488,27 @@ def _root_set(f, region, count, found, mult, steps, notes):
     elif not conv.met:
         notes.append(f"tolerance {conv.tolerance:.0e} not met: estimated error "
                      f"{conv.estimated_error:.1e}")
+    if not certified or not (conv.met or conv.fixed):
+        notes.append(_advice(region, count, conv, notes))
     return RootSet(f.plane, found, mult, errors, region, -1 if count is None else count,
                    bool(certified), tuple(notes), float(f.model.cable.asymptote), f.time_scale,
-                   conv, f)
+                   conv, f, bool(covers))
+
+
+def _advice(region, count, conv, notes):
+    """What would certify an uncertified result, from what failed."""
+    x0, x1, y0, y1 = region
+    if any(n.startswith("boundary") for n in notes):
+        return ("to certify: move the edge the note names off the root (a root on the edge "
+                "cannot be counted)")
+    if conv.segments * 2 > _MAX_SEGMENTS and not conv.met:
+        return (f"to certify: a smaller region (the cable needs more than {_MAX_SEGMENTS} "
+                f"sections up to Im {max(abs(y0), abs(y1)):.4g} rad/s), or a looser "
+                "analysis.tolerance")
+    middle = 0.5 * (y0 + y1)
+    return (f"to certify: split the region (e.g. Im [{y0:.4g}, {middle:.4g}] and "
+            f"[{middle:.4g}, {y1:.4g}] rad/s), or fix analysis.segments above "
+            f"{conv.segments} to integrate the cable more finely")
 
 
 def track_root(sys, plane, root, *, tolerance=None, in_plane=None):
@@ -421,10 +549,12 @@ def track_root(sys, plane, root, *, tolerance=None, in_plane=None):
     return z, ok
 
 
-def _mapping_function(sys, plane, tolerance, in_plane=None):
+def _mapping_function(sys, plane, tolerance, in_plane=None, region=None):
     """A cheap function to map the region with, and the tolerance the roots must meet.
 
     Mapping needs the roots only to a fraction of a cell; the accuracy comes from polishing.
+    A region given by the user is probed too: at high frequency the sections chosen for the
+    body modes leave the roots too far from their place to be polished (a whole mode spacing).
     """
     if isinstance(sys, CharacteristicFunction):
         if tolerance is not None:
@@ -438,8 +568,17 @@ def _mapping_function(sys, plane, tolerance, in_plane=None):
     tol = check_tolerance(tol)
     if lin.equilibrium.system.analysis.segments is not None:
         return characteristic(lin, plane, tolerance=tol, in_plane=in_plane), tol, True
-    return characteristic(lin, plane, tolerance=max(tol, _MAP_TOLERANCE),
+    probes = None if region is None else region_probes(lin.plane(plane), region)
+    return characteristic(lin, plane, tolerance=max(tol, _MAP_TOLERANCE), probes=probes,
                           in_plane=in_plane), tol, False
+
+
+def region_probes(plane_model, region):
+    """The default probes and points spanning ``region`` (its corners and centre) [rad/s]."""
+    x0, x1, y0, y1 = region
+    corners = np.array([x0 + 1j * y0, x1 + 1j * y0, x1 + 1j * y1, x0 + 1j * y1,
+                        0.5 * (x0 + x1) + 0.5j * (y0 + y1)])
+    return np.concatenate([default_probes(plane_model), corners])
 
 
 _MAP_TOLERANCE = 1e-5
@@ -465,6 +604,13 @@ def winding_number(f, region, pieces=64):
         None when the boundary could not be resolved (a root on or very near it).
     notes : list of str
     """
+    count, notes, _ = _boundary_count(f, region, pieces)
+    return count, notes
+
+
+def _boundary_count(f, region, pieces=64):
+    """:func:`winding_number`, and the edges (0 bottom, 1 right, 2 top, 3 left) that could
+    not be resolved."""
     x0, x1, y0, y1 = region
     corners = np.array([x0 + 1j * y0, x1 + 1j * y0, x1 + 1j * y1, x0 + 1j * y1])
     za, zb = corners, np.roll(corners, -1)
@@ -475,15 +621,24 @@ def winding_number(f, region, pieces=64):
                              v[:, 1:].ravel(), logd[:, :-1].ravel(), logd[:, 1:].ravel())
     if not ok.all():
         where = 0.5 * (pts[:, :-1].ravel() + pts[:, 1:].ravel())[~ok][0]
+        edges = set(np.flatnonzero(~ok.reshape(4, pieces).all(axis=1)).tolist())
         return None, [f"boundary: a root lies on or very near the region's edge near "
-                      f"{where:.6g} rad/s; move the region"]
+                      f"{where:.6g} rad/s; move that edge"], edges
     total = phase.sum() / (2 * np.pi)
     count = int(round(total))
     if abs(total - count) > 1e-6:
-        return None, [f"boundary: winding {total:.6f} is not an integer"]
-    return count, []
+        return None, [f"boundary: winding {total:.6f} is not an integer"], {0, 1, 2, 3}
+    if count > _MAX_ROOTS:
+        raise RootFindingError(
+            f"region = {tuple(float(f'{v:.6g}') for v in region)}: it holds {count} roots by "
+            f"the argument principle, more than the {_MAX_ROOTS} a search maps; make the "
+            "region smaller (a lower im_max)")
+    return count, [], set()
 
 
+_MAX_MAPS = 20_000  # cells of a region mapped again (a work bound)
+_MAX_ROOTS = 2000  # roots one search maps (a work bound: a region of 50 rad/s holds ~170)
+_MAX_PIECES = 200_000  # pieces of edge refined at once by bisection (a work bound)
 def _phase_steps(v, logd, dz):
     """Phase change along edges and whether each is resolved.
 
@@ -531,6 +686,9 @@ def _edge_phases(f, za, zb, va, vb, la, lb, max_rounds=60):
         if not bad.any():
             break
         za, zb, va, vb, la, lb, ids = (a[bad] for a in (za, zb, va, vb, la, lb, ids))
+        if za.size > _MAX_PIECES:  # phase noise everywhere: give up rather than double on
+            ok[ids] = False
+            break
         zm = 0.5 * (za + zb)
         vm, lm, _ = f.evaluate(zm)
         za, zb = np.concatenate([za, zm]), np.concatenate([zm, zb])
@@ -547,13 +705,20 @@ def _find_in(f, region, scale):
 
     A cell still holding several roots when it is smaller than the cluster size is a multiple
     root (or roots rounding cannot separate): its centre is reported with the multiplicity,
-    since Newton's method is erratic there.
+    since Newton's method is erratic there, and certified by :func:`_certify_multiplicities`.
+    At most ``_MAX_MAPS`` cells are mapped again (a work bound).
     """
     pending = [(region, 0)]
     found, mult, steps, notes = [], [], [], []
     cluster = _CLUSTER * scale
+    maps = 0
     while pending:
         batch, pending = pending, []
+        maps += len(batch)
+        if maps > _MAX_MAPS:
+            notes.append(f"mapping stopped after {_MAX_MAPS} cells: {len(batch)} cells left "
+                         "unmapped; make the region smaller")
+            break
         seeds, cells = [], []
         for rect, depth in batch:
             for cell, k in _map(f, rect, _GRID if depth == 0 else _SUBGRID, notes):
@@ -563,11 +728,9 @@ def _find_in(f, region, scale):
                     seeds.append(centre)
                     cells.append((cell, depth))
                 elif k > 1 and (size < cluster or depth >= _MAX_DEPTH):
-                    found.append(centre)
+                    found.append(centre)  # certified later (_certify_multiplicities)
                     mult.append(k)
                     steps.append(size)
-                    notes.append(f"a root of multiplicity {k} at {centre:.8g} (or roots closer "
-                                 f"than {size:.1e} rad/s)")
                 elif k > 1:
                     pending.append((cell, depth + 1))
         if not seeds:
@@ -628,31 +791,176 @@ def _cell_windings(f, rect, n):
     return out, bool(resolved.all())
 
 
-def _merge_clusters(found, mult, steps, scale):
-    """Roots closer than rounding can separate are one multiple root.
+_RESOLVED = 8.0  # |chi| above this many times its uncertainty is resolved
+_SIDES = 32  # sides of the polygon a small disc's winding number is taken on
+_ETA = 4 * np.finfo(float).eps  # relative rounding of the body matrices' entries
 
-    A double root of chi appears numerically as two simple roots about sqrt(eps) apart.
+
+def uncertainty(f, s):
+    """How much chi(s) is uncertain by rounding: the change under perturbations of the model.
+
+    The body matrices are built from terms much larger than some of their entries (a yaw
+    stiffness that vanishes exactly is computed as 1e-12 N m); each entry is perturbed by a
+    few units of rounding of its row's and column's scale, and the tension at the top, which
+    weighs the cable's term against the body's, by a few units relative. Three fixed
+    perturbations bound the change of chi (in the function's own scaling).
+
+    Parameters
+    ----------
+    f : CharacteristicFunction
+    s : complex ndarray
+
+    Returns
+    -------
+    float ndarray
+        An estimate of |delta chi(s)|, scaled as ``f.evaluate(s)[0]``.
     """
-    cluster = _CLUSTER * scale
-    order = np.argsort(found.real)
-    found, mult, steps = found[order], mult[order], steps[order]
-    keep = np.ones(len(found), bool)
+    s = np.asarray(s, dtype=complex)
+    value = f.evaluate(s, derivative=False)[0]
+    rng = np.random.default_rng(20261216)
+    change = np.zeros(s.shape)
+    for _ in range(3):
+        other = _perturbed(f, rng)
+        change = np.maximum(change, np.abs(other.evaluate(s, derivative=False)[0] - value))
+    return change + _ETA * np.abs(value)
+
+
+def _perturbed(f, rng):
+    """A shallow copy of ``f`` with its body matrices and top tension perturbed by rounding."""
+    g = copy.copy(f)
+    for name in ("_M", "_C", "_K"):
+        A = np.asarray(getattr(f, name), dtype=float)
+        size = np.sqrt(np.outer(np.abs(A).max(axis=1), np.abs(A).max(axis=0)))
+        setattr(g, name, A + _ETA * size * rng.choice([-1.0, 1.0], size=A.shape))
+    g._T0 = f._T0 * (1.0 + _ETA * rng.choice([-1.0, 1.0]))
+    for cached in ("_lists", "_body_lists"):  # plain-list copies of the matrices
+        g.__dict__.pop(cached, None)
+    return g
+
+
+def disc_windings(f, centres, radii):
+    """Winding numbers of f on small circles (polygons of 32 sides), and whether each holds.
+
+    A circle *holds* when every phase step along it is resolved and |chi| exceeds its
+    uncertainty (:func:`uncertainty`) by a factor 8 at every vertex: by Rouché's theorem any
+    function within the uncertainty of chi then has the same number of roots inside.
+
+    Returns
+    -------
+    winding : int ndarray
+    holds : bool ndarray
+    """
+    centres = np.atleast_1d(np.asarray(centres, dtype=complex))
+    radii = np.atleast_1d(np.asarray(radii, dtype=float))
+    angles = np.exp(2j * np.pi * (np.arange(_SIDES + 1) + 0.37) / _SIDES)
+    pts = centres[:, None] + radii[:, None] * angles[None, :]
+    v, logd, _ = f.evaluate(pts)
+    resolved = np.all(np.abs(v) > _RESOLVED * uncertainty(f, pts), axis=1)
+    phase, ok = _edge_phases(f, pts[:, :-1].ravel(), pts[:, 1:].ravel(), v[:, :-1].ravel(),
+                             v[:, 1:].ravel(), logd[:, :-1].ravel(), logd[:, 1:].ravel())
+    total = phase.reshape(len(centres), _SIDES).sum(axis=1) / (2 * np.pi)
+    ok = ok.reshape(len(centres), _SIDES).all(axis=1)
+    winding = np.rint(np.nan_to_num(total)).astype(int)
+    holds = resolved & ok & (np.abs(total - winding) < 1e-6)
+    return winding, holds
+
+
+def _conditioning(f, z):
+    """The distance a root moves under the uncertainty of chi: |delta chi| / |chi'| [rad/s]."""
+    v, logd, _ = f.evaluate(z)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        e = uncertainty(f, z) / np.abs(v * logd)
+    return np.where(np.isfinite(e), e, np.inf)
+
+
+def _clusters(f, found):
+    """Groups of found roots that chi cannot tell apart (labels, one per root).
+
+    Two nearest neighbours are one cluster when chi halfway between them is within its
+    uncertainty: rounding of the model could merge them. A double root split by rounding
+    into two simple roots (a yaw without stiffness: +-1e-6 at the origin) is one cluster;
+    two close but distinct roots are not, however close.
+    """
+    n = len(found)
+    labels = np.arange(n)
+    if n < 2:
+        return labels
+    distance = np.abs(found[:, None] - found[None, :])
+    np.fill_diagonal(distance, np.inf)
+    nearest = np.argmin(distance, axis=1)
+    middle = 0.5 * (found + found[nearest])
+    value = np.abs(f.evaluate(middle, derivative=False)[0])
+    merged = value <= _RESOLVED * uncertainty(f, middle)
+    for i in np.flatnonzero(merged):  # union of the two groups
+        a, b = labels[i], labels[nearest[i]]
+        labels[labels == max(a, b)] = min(a, b)
+    return labels
+
+
+def _certify_multiplicities(f, found, mult, steps, scale):
+    """Multiplicities and errors of the roots, certified by winding numbers on small discs.
+
+    Roots chi cannot tell apart (:func:`_clusters`) are one cluster; every cluster and every
+    simple root gets the smallest disc, growing by factors of 2, on which the winding number
+    holds against rounding (:func:`disc_windings`). The winding number is the multiplicity
+    (a duplicate, two cells whose Newton iterations found the same root, counts once); the
+    error of a cluster is its disc's radius, since Newton's method and chi'/chi, inaccurate
+    there, cannot place its roots better. A simple root's error includes its conditioning.
+
+    Returns
+    -------
+    found, mult, errors : ndarrays
+    notes : list of str
+    """
     notes = []
-    for i in range(len(found)):
-        if not keep[i]:
-            continue
-        near = keep & (np.abs(found - found[i]) < cluster)
-        near[i] = False
-        if near.any():
-            group = np.flatnonzero(near)
-            weights = np.concatenate([[mult[i]], mult[group]])
-            found[i] = np.average(np.concatenate([[found[i]], found[group]]), weights=weights)
-            mult[i] = weights.sum()
-            steps[i] = max(steps[i], *steps[group], np.abs(found[group] - found[i]).max())
-            keep[group] = False
-            notes.append(f"a root of multiplicity {mult[i]} at {found[i]:.8g} (roots closer "
-                         f"than {cluster:.1e} rad/s are merged)")
-    return found[keep], mult[keep], steps[keep], notes
+    if not len(found):
+        return found, mult, steps, notes
+    labels = _clusters(f, found)
+    groups = [np.flatnonzero(labels == g) for g in np.unique(labels)]
+    centres = np.array([np.average(found[g], weights=mult[g]) for g in groups])
+    spread = np.array([np.abs(found[g] - c).max() for g, c in zip(groups, centres)])
+    weight = np.array([int(mult[g].sum()) for g in groups])
+    floor = 1e-11 * np.maximum(np.abs(centres), scale)
+    newton = np.array([2.0 * steps[g].max() for g in groups])
+    # chi'/chi is meaningless at a cluster's centre: only a simple root has a conditioning
+    single = weight == 1
+    conditioning = np.zeros(len(groups))
+    conditioning[single] = _conditioning(f, centres[single])
+    radius = np.maximum.reduce([2.0 * spread, 16.0 * conditioning, newton, floor])
+    radius = np.where(np.isfinite(radius), radius, floor)
+    others = np.abs(centres[:, None] - centres[None, :])
+    np.fill_diagonal(others, np.inf)
+    cap = 0.45 * others.min(axis=1) if len(centres) > 1 else np.full(1, np.inf)
+    cap = np.minimum(cap, 1e-2 * np.maximum(np.abs(centres), scale))
+    winding = weight.copy()
+    holds = np.zeros(len(groups), bool)
+    todo = np.flatnonzero(radius <= cap)
+    while todo.size:
+        w, h = disc_windings(f, centres[todo], radius[todo])
+        winding[todo[h]], holds[todo[h]] = w[h], True
+        radius[todo[~h]] *= 2.0
+        todo = todo[~h & (radius[todo] <= cap[todo])]
+    errors, keep = np.empty(len(groups)), np.ones(len(groups), bool)
+    for i, g in enumerate(groups):
+        where = f"{centres[i]:.8g} rad/s"
+        if not holds[i]:
+            winding[i] = weight[i]
+            radius[i] = max(spread[i], steps[g].max())
+            notes.append(f"multiplicity not certified at {where}: no disc around it resolves "
+                         "chi against its rounding")
+        elif winding[i] == 0:
+            keep[i] = False
+            notes.append(f"no root at {where} (a disc of radius {radius[i]:.1e} rad/s holds "
+                         "none): dropped")
+        elif winding[i] != weight[i]:
+            notes.append(f"{weight[i]} roots found within {radius[i]:.1e} rad/s of {where}, "
+                         f"where the winding number counts {winding[i]}")
+        if winding[i] > 1:
+            notes.append(f"a root of multiplicity {winding[i]} at {where} (certified on a "
+                         f"disc of radius {radius[i]:.1e} rad/s)")
+        errors[i] = radius[i] if winding[i] > 1 or len(g) > 1 else max(
+            steps[g[0]], radius[i] / 16.0)
+    return centres[keep], winding[keep], errors[keep], notes
 
 
 def _inside(z, rect, margin):
