@@ -41,6 +41,7 @@ __all__ = ["main", "build_parser"]
 
 EXIT_OK = 0
 EXIT_ERROR = 2  # bad input and usage errors alike, as argparse does
+EXIT_UNCERTIFIED = 3  # roots: a result whose certificate or tolerance failed (see its notes)
 
 
 class CommandLineError(TethercsError):
@@ -254,7 +255,12 @@ def cmd_roots(args):
         print(to_json({plane: rs.to_dict() for plane, rs in results.items()}))
     else:
         print("\n\n".join(str(rs) for rs in results.values()))
-    return EXIT_OK
+    return EXIT_OK if all(_trustworthy(rs) for rs in results.values()) else EXIT_UNCERTIFIED
+
+
+def _trustworthy(rs):
+    """Certified complete, and the tolerance met (or the sections fixed by the user)."""
+    return rs.certified and (rs.convergence.met or rs.convergence.fixed)
 
 
 def cmd_report(args):

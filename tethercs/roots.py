@@ -32,11 +32,11 @@ import numpy as np
 
 from .errors import RootFindingError
 from .exact import (_MAX_SEGMENTS, CharacteristicFunction, Convergence, accurate_function,
-                    characteristic, check_plane, check_tolerance, default_probes,
+                    body_determinants, characteristic, check_plane, check_tolerance, default_probes,
                     physical_scales, refined_function)
 
 __all__ = ["roots", "RootSet", "track_root", "default_region", "winding_number",
-           "covers_unstable_roots", "disc_windings", "uncertainty"]
+           "covers_unstable_roots", "disc_windings", "certify_cluster", "uncertainty"]
 
 _GRID = 48  # cells along each side of the first map of a region
 _SUBGRID = 6  # cells along each side when a cell is mapped again
@@ -380,6 +380,7 @@ def roots(sys, plane, region=None, *, tolerance=None, in_plane=None):
     custom = None if region is None else check_region(region)
     f, tol, given = _mapping_function(sys, plane, tolerance, in_plane, custom)
     region = _covering_region(f) if custom is None else custom
+    _check_work(f, region)
     scale = f.scales["pendulum"]
     count, region, notes = _counted_region(f, region)
     found, mult, steps, more = _find_in(f, region, scale)
@@ -412,6 +413,21 @@ def covers_unstable_roots(region, default):
     upper = y0 <= 0.0 and y1 >= height
     lower = y1 >= 0.0 and y0 <= -height
     return bool(x0 < 0.0 and x1 >= default[1] and (upper or lower))
+
+
+def _check_work(f, region):
+    """Refuse, before any evaluation, a region holding more cable modes than a search maps.
+
+    The cable's modes are spaced by about pi over its wave travel time along the imaginary
+    axis (MODEL.md section 4), so their number follows from the region's height.
+    """
+    expected = (region[3] - region[2]) * f.model.cable.travel_time / math.pi
+    if expected > _MAX_ROOTS:
+        raise RootFindingError(
+            f"region = {tuple(float(f'{v:.6g}') for v in region)}: it holds about "
+            f"{expected:.0f} cable modes, more than the {_MAX_ROOTS} a search maps; make the "
+            f"region smaller (an imaginary extent below "
+            f"{_MAX_ROOTS * math.pi / f.model.cable.travel_time:.4g} rad/s)")
 
 
 _NUDGES = 3  # times an edge with a root on it is moved outward before giving up
@@ -792,7 +808,7 @@ def _cell_windings(f, rect, n):
 
 
 _RESOLVED = 8.0  # |chi| above this many times its uncertainty is resolved
-_SIDES = 32  # sides of the polygon a small disc's winding number is taken on
+_SIDES = 16  # sides of the polygon a small disc's winding number is taken on
 _ETA = 4 * np.finfo(float).eps  # relative rounding of the body matrices' entries
 
 
@@ -816,13 +832,24 @@ def uncertainty(f, s):
         An estimate of |delta chi(s)|, scaled as ``f.evaluate(s)[0]``.
     """
     s = np.asarray(s, dtype=complex)
-    value = f.evaluate(s, derivative=False)[0]
+    state = f.chain.top_state(s, False)  # the cable's part, shared by the perturbed bodies
+    value = _terminated(f, state, s)
     rng = np.random.default_rng(20261216)
     change = np.zeros(s.shape)
     for _ in range(3):
-        other = _perturbed(f, rng)
-        change = np.maximum(change, np.abs(other.evaluate(s, derivative=False)[0] - value))
+        change = np.maximum(change, np.abs(_terminated(_perturbed(f, rng), state, s) - value))
     return change + _ETA * np.abs(value)
+
+
+def _terminated(f, state, s):
+    """chi(s), scaled as ``f.evaluate``, from the cable's top state and f's body."""
+    if hasattr(f, "_body_coefficients"):  # the curvature-coupled function
+        p = state[0]
+        c, _ = f._body_coefficients(s, False)
+        return sum(c[k] * p[k] for k in range(len(c)))
+    y, yp = state[0], state[1]
+    det, _, minor, _ = body_determinants(f._M, f._C, f._K, s, derivative=False)
+    return y * det + f._T0 * yp * minor
 
 
 def _perturbed(f, rng):
@@ -839,7 +866,7 @@ def _perturbed(f, rng):
 
 
 def disc_windings(f, centres, radii):
-    """Winding numbers of f on small circles (polygons of 32 sides), and whether each holds.
+    """Winding numbers of f on small circles (polygons of 16 sides), and whether each holds.
 
     A circle *holds* when every phase step along it is resolved and |chi| exceeds its
     uncertainty (:func:`uncertainty`) by a factor 8 at every vertex: by Rouché's theorem any
@@ -863,6 +890,25 @@ def disc_windings(f, centres, radii):
     winding = np.rint(np.nan_to_num(total)).astype(int)
     holds = resolved & ok & (np.abs(total - winding) < 1e-6)
     return winding, holds
+
+
+def certify_cluster(f, centre, multiplicity, radius, growth=64.0):
+    """The smallest disc around ``centre`` whose winding number holds and counts
+    ``multiplicity`` roots, from ``radius / 4`` up to ``growth`` times ``radius``.
+
+    Follows a multiple root (a neutral yaw's double root at the origin) from one system to a
+    neighbouring one, where Newton's method cannot.
+
+    Returns
+    -------
+    float or None
+        The disc's radius [rad/s] (the error of the multiple root), or None when no disc
+        in that range holds with that count.
+    """
+    radii = 0.25 * radius * 2.0 ** np.arange(int(np.log2(4 * growth)) + 1)
+    winding, holds = disc_windings(f, np.full(radii.shape, complex(centre)), radii)
+    good = np.flatnonzero(holds & (winding == multiplicity))
+    return float(radii[good[0]]) if good.size else None
 
 
 def _conditioning(f, z):

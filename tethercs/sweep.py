@@ -398,11 +398,13 @@ class _Track:
     previous: list = field(default_factory=list)
     segments: int = 0
     since_check: int = 0
-    multiple_error: float = 0.0  # the certified error of a multiple dominant root, else 0
+    # (multiplicity, disc radius) of a multiple dominant root, else None: Newton's method and
+    # chi'/chi are inaccurate there, so each point certifies it by a small disc instead
+    cluster: tuple = None
 
     def reset(self):
         self.coordinates, self.roots, self.previous, self.since_check = [], [], [], 0
-        self.multiple_error = 0.0
+        self.cluster = None
 
     def seeds(self, x):
         """The candidates predicted at coordinate x: linear extrapolation from the last two."""
@@ -568,35 +570,69 @@ class _Chunk:
         for segments, ids in sorted(by_segments.items()):
             rows = [(k, seed) for k in ids for seed in tracks[k].seeds(x)]
             lines = np.array([k for k, _ in rows])
-            found, ok = self._timed("continuation", _track_batch,
-                                    [models[k].plane(plane) for k, _ in rows], segments,
-                                    self._order(models[ids[0]]), np.array([s for _, s in rows]),
-                                    self._in_plane(plane))
+            found, ok, steps = self._timed(
+                "continuation", _track_batch, [models[k].plane(plane) for k, _ in rows],
+                segments, self._order(models[ids[0]]), np.array([s for _, s in rows]),
+                self._in_plane(plane), True)
             for k in ids:
                 mine = lines == k
-                roots, good = found[mine], ok[mine]
+                roots, good, errors = found[mine], ok[mine], steps[mine]
+                if tracks[k].cluster is not None:
+                    disc = self._recertify_cluster(plane, models[k], tracks[k], segments)
+                    if disc is None:
+                        doubtful.append(k)
+                        continue
+                    roots, good, errors = roots.copy(), good.copy(), errors.copy()
+                    roots[0], good[0], errors[0] = tracks[k].roots[0], True, disc
                 if not good[0]:
                     doubtful.append(k)
                     continue
-                self._continued(plane, step, k, models[k], roots[good], good, segments, x,
-                                doubtful)
+                self._continued(plane, step, k, models[k], roots[good], good, errors[good],
+                                segments, x, doubtful)
         return doubtful
 
-    def _continued(self, plane, step, k, lin, roots, good, segments, x, doubtful):
-        """Record a line's continued candidates, or certify them when the cadence says so."""
+    def _recertify_cluster(self, plane, lin, track, segments):
+        """The radius of a disc around the tracked multiple root on which the winding number
+        still counts its multiplicity (None when none does: search again)."""
+        from .roots import certify_cluster
+
+        multiplicity, radius = track.cluster
+        f = _function(lin.plane(plane), segments, self._order(lin), self._in_plane(plane))
+        disc = self._timed("continuation", certify_cluster, f, track.roots[0], multiplicity,
+                           radius)
+        if disc is not None:
+            track.cluster = (multiplicity, disc)
+        return disc
+
+    def _continued(self, plane, step, k, lin, roots, good, errors, segments, x, doubtful):
+        """Record a line's continued candidates, or certify them when the cadence says so.
+
+        A continued root's error is the larger of its last Newton step and the tolerance
+        (relative to max(|root|, pendulum frequency)) that the line's sections were chosen
+        for; a multiple root's is the radius of its certifying disc.
+        """
         track = self.tracks[plane][k]
         if not good.all():  # keep the extrapolation consistent with the candidates kept
             track.roots = list(np.array(track.roots)[good])
             track.previous = list(np.array(track.previous)[good]) if track.previous else []
-        roots = _ranked(_distinct(roots), _pendulum(lin.plane(plane)))
+        scale = _pendulum(lin.plane(plane))
+        cluster = track.roots[0] if track.cluster is not None else None
+        continued_roots = np.where(roots.imag < 0, roots.conjugate(), roots)
+        roots = _ranked(_distinct(roots), scale)
         track.since_check += 1
         if track.since_check >= self.task.certify_every:
             if not self._check(plane, step, k, lin, roots, x):
                 doubtful.append(k)
             return
+        newton = float(errors[np.argmin(np.abs(continued_roots - roots[0]))])
+        if cluster is not None and roots[0] == cluster:
+            error = newton  # the disc's radius
+        else:
+            track.cluster = None  # another root overtook the multiple one
+            error = max(newton, self.task.tolerance * max(abs(roots[0]), scale))
         continued = len(roots) == len(track.roots)
         self._record(plane, k, step, lin, roots[0], segments, "continuation", certified=False,
-                     error=track.multiple_error or None)
+                     error=error)
         track.accept(x, roots, segments, continued)
 
     @staticmethod
@@ -671,9 +707,10 @@ class _Chunk:
                      error=float(rs.errors[i]), notes=rs.notes)
         track = self.tracks[plane][k]
         track.since_check = 0
-        # Newton's steps do not see a multiple root's spread (a double root at the origin, a
-        # neutral yaw, splits to +-1e-8 by rounding): continuation keeps the search's error
-        track.multiple_error = float(rs.errors[i]) if rs.multiplicity[i] > 1 else 0.0
+        # Newton's method cannot follow a multiple root (a neutral yaw's double root at the
+        # origin): continuation certifies it on a small disc at every point instead
+        track.cluster = ((int(rs.multiplicity[i]), float(rs.errors[i]))
+                         if rs.multiplicity[i] > 1 else None)
         candidates = _distinct(np.concatenate([ranked, np.asarray(extra, complex)]))
         track.accept(x, candidates[:_CANDIDATES], segments, continued=False)
 
@@ -819,7 +856,18 @@ class _CoupledStack:
 _STACKS = {"delaurier": _ChainStack, "coupled": _CoupledStack}
 
 
-def _track_batch(plane_models, segments, order, seeds, in_plane=_PAPER):
+def _function(plane_model, segments, order, in_plane):
+    """The characteristic function of one plane model on the given sections."""
+    if in_plane == _PAPER:
+        from .exact import CharacteristicFunction
+
+        return CharacteristicFunction(plane_model, segments, order)
+    from .coupled import CoupledCharacteristicFunction
+
+    return CoupledCharacteristicFunction(plane_model, segments, order)
+
+
+def _track_batch(plane_models, segments, order, seeds, in_plane=_PAPER, with_steps=False):
     """Newton's method on each model from its seed; (roots, trustworthy) arrays.
 
     ``in_plane`` selects the cable theory ("delaurier" or "coupled"; the plane models are
@@ -852,7 +900,7 @@ def _track_batch(plane_models, segments, order, seeds, in_plane=_PAPER):
     near_axis = np.abs(seeds.imag) <= 1e-9 * np.maximum(np.abs(seeds), scale)
     ok = (converged & (moved <= _JUMP * np.maximum(np.abs(seeds), scale))
           & (near_axis | (moved <= _MIRROR * np.abs(seeds.imag))))
-    return z, ok
+    return (z, ok, step) if with_steps else (z, ok)
 
 
 def _pendulum(plane_model):
