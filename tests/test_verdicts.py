@@ -189,3 +189,13 @@ def test_cli_exits_3_when_the_result_is_not_certified(capsys, monkeypatch):
     monkeypatch.setattr(tc, "roots", real)
     code, out, _ = run(capsys, "roots", "windy300", "--plane", "lateral")
     assert code == 0 and "(neutral)" in out
+
+
+def test_map_summary_says_how_each_point_was_obtained(capsys):
+    code, out, _ = run(capsys, "map", "windy300", "--wind", "45:65:5", "--length", "300:300:1")
+    assert code == 0
+    lateral = [line for line in out.splitlines()[out.splitlines().index(next(
+        line for line in out.splitlines() if line.startswith("lateral"))):]]
+    points = lateral[1]
+    assert "1 by a certified search" in points and "4 continued from a neighbour" in points
+    assert "error up to" in points and "nan" not in points

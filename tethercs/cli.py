@@ -390,7 +390,8 @@ def map_summary(result):
     counts = {s: int(np.sum(result.status == s)) for s in ("ok", "uncertified", "failed")}
     lines = [f"Stability map of {result.name or 'the case'}: "
              f"{result.shape[0]} wind speeds x {result.shape[1]} cable lengths; "
-             f"{counts['ok']} points ok, {counts['uncertified']} uncertified, "
+             f"{counts['ok']} points ok (how each was obtained: below), "
+             f"{counts['uncertified']} uncertified, "
              f"{counts['failed']} without an equilibrium or root; in-plane cable model "
              f"{result.in_plane!r}"]
     for plane in result.planes:
@@ -404,6 +405,7 @@ def map_summary(result):
         lines.append(f"{plane:<12}  spectral abscissa from {abscissa.min():.4g} to "
                      f"{abscissa.max():.4g} 1/s; {verdicts['stable']} stable, "
                      f"{verdicts['neutral']} neutral, {verdicts['unstable']} unstable points")
+        lines.append(f"{'':<12}  points: {'; '.join(pm.provenance())}")
     failures = result.failures()
     if failures:
         point, reason = failures[0]

@@ -986,6 +986,32 @@ class PlaneMap:
         """True where the point is stable (False where neutral, unstable or failed)."""
         return self.stability == "stable"
 
+    def provenance(self):
+        """How the points were obtained: a line per method with its count and error.
+
+        Returns
+        -------
+        list of str
+            E.g. "3 by a certified search, error up to 2.1e-10 rad/s", "191 continued from
+            a neighbour (not certified complete), error up to 4.0e-10 rad/s",
+            "2 uncertified", "1 failed".
+        """
+        names = {"search": "by a certified search", "checked": "continued and confirmed by "
+                 "a certified search", "continuation": "continued from a neighbour (not "
+                 "certified complete)"}
+        lines = []
+        ok = self.status == "ok"
+        for method, name in names.items():
+            where = ok & (self.method == method)
+            if where.any():
+                lines.append(f"{int(where.sum())} {name}, error up to "
+                             f"{np.nanmax(self.error[where]):.1e} rad/s")
+        for status in ("uncertified", "failed"):
+            count = int(np.sum(self.status == status))
+            if count:
+                lines.append(f"{count} {status}")
+        return lines
+
 
 @dataclass(frozen=True, eq=False)
 class SweepResult:
