@@ -416,9 +416,12 @@ class _Track:
             return roots
         return roots + (roots - np.array(self.previous)) * (x - x1) / (x1 - x0)
 
-    def accept(self, x, roots, segments, continued):
-        """Move to a new point; ``continued``: the candidates are the old ones followed."""
-        self.previous = list(self.roots) if continued else []
+    def accept(self, x, roots, segments, continued, previous=None):
+        """Move to a new point; ``continued``: the candidates are the old ones followed, and
+        ``previous`` their positions at the last point, in the order of ``roots`` (ranking
+        may reorder them: extrapolating from a mismatched pair walks up the chain of cable
+        modes by a whole mode spacing per point)."""
+        self.previous = list(self.roots if previous is None else previous) if continued else []
         self.coordinates = (self.coordinates + [x])[-2:] if continued else [x]
         self.roots = list(roots)
         self.segments = segments
@@ -570,10 +573,11 @@ class _Chunk:
         for segments, ids in sorted(by_segments.items()):
             rows = [(k, seed) for k in ids for seed in tracks[k].seeds(x)]
             lines = np.array([k for k, _ in rows])
+            anchors = np.array([r for k in ids for r in tracks[k].roots], dtype=complex)
             found, ok, steps = self._timed(
                 "continuation", _track_batch, [models[k].plane(plane) for k, _ in rows],
                 segments, self._order(models[ids[0]]), np.array([s for _, s in rows]),
-                self._in_plane(plane), True)
+                self._in_plane(plane), True, anchors)
             for k in ids:
                 mine = lines == k
                 roots, good, errors = found[mine], ok[mine], steps[mine]
@@ -618,7 +622,9 @@ class _Chunk:
         scale = _pendulum(lin.plane(plane))
         cluster = track.roots[0] if track.cluster is not None else None
         continued_roots = np.where(roots.imag < 0, roots.conjugate(), roots)
+        old_roots = np.array(track.roots, dtype=complex)  # aligned with continued_roots
         roots = _ranked(_distinct(roots), scale)
+        origin = [int(np.argmin(np.abs(continued_roots - r))) for r in roots]
         track.since_check += 1
         if track.since_check >= self.task.certify_every:
             if not self._check(plane, step, k, lin, roots, x):
@@ -633,7 +639,7 @@ class _Chunk:
         continued = len(roots) == len(track.roots)
         self._record(plane, k, step, lin, roots[0], segments, "continuation", certified=False,
                      error=error)
-        track.accept(x, roots, segments, continued)
+        track.accept(x, roots, segments, continued, previous=old_roots[origin])
 
     @staticmethod
     def _order(lin):
@@ -757,12 +763,16 @@ def _ranked(roots, scale, tie=None):
 
 
 def _ranked_rootset(rs):
-    """The roots of a RootSet ranked as :func:`_ranked`, ties within the roots' errors."""
+    """The roots of a RootSet in the upper half-plane: its dominant root first (the slowest
+    of those tied with the rightmost within their own errors, :attr:`RootSet.dominant`),
+    then the others by decreasing real part."""
     upper = rs.roots[rs.roots.imag >= 0]
-    errors = rs.errors[rs.roots.imag >= 0]
-    scale = max(float(np.abs(upper).max()) if upper.size else 1.0, 1e-300)
-    tie = max(10.0 * float(errors.max()) if errors.size else 0.0, 1e-12 * scale)
-    return _ranked(upper, scale, tie)
+    if not upper.size:
+        return upper
+    first = int(np.argmin(np.abs(upper - rs.dominant)))
+    rest = np.delete(upper, first)
+    return np.concatenate([upper[first:first + 1], rest[np.argsort(-rest.real,
+                                                                    kind="stable")]])
 
 
 def _distinct(roots, rtol=1e-7):
@@ -867,14 +877,17 @@ def _function(plane_model, segments, order, in_plane):
     return CoupledCharacteristicFunction(plane_model, segments, order)
 
 
-def _track_batch(plane_models, segments, order, seeds, in_plane=_PAPER, with_steps=False):
+def _track_batch(plane_models, segments, order, seeds, in_plane=_PAPER, with_steps=False,
+                 anchors=None):
     """Newton's method on each model from its seed; (roots, trustworthy) arrays.
 
     ``in_plane`` selects the cable theory ("delaurier" or "coupled"; the plane models are
     longitudinal for "coupled"). A result is trusted when Newton's method converged, the root
     moved by less than ``_JUMP`` of its modulus and less than ``_MIRROR`` of the distance to
-    the seed's mirror image (a complex root stays off the real axis). Roots are returned in
-    the upper half-plane.
+    its mirror image (a complex root stays off the real axis), both measured from
+    ``anchors`` (the roots at the last point; default the seeds), not from the extrapolated
+    seeds. Roots are returned in the upper half-plane; ``with_steps`` also returns the last
+    Newton steps [rad/s].
     """
     stack = _STACKS[in_plane](plane_models, segments, order)
     scale = np.array([_pendulum(pm) for pm in plane_models])
@@ -896,10 +909,12 @@ def _track_batch(plane_models, segments, order, seeds, in_plane=_PAPER, with_ste
             np.abs(z[rows]), scale[rows]))
     converged = np.isfinite(z) & (step <= _NEWTON_STEP * np.maximum(np.abs(z), scale))
     z = np.where(z.imag < 0, z.conjugate(), z)
-    moved = np.abs(z - seeds)
-    near_axis = np.abs(seeds.imag) <= 1e-9 * np.maximum(np.abs(seeds), scale)
-    ok = (converged & (moved <= _JUMP * np.maximum(np.abs(seeds), scale))
-          & (near_axis | (moved <= _MIRROR * np.abs(seeds.imag))))
+    start = seeds if anchors is None else np.where(anchors.imag < 0, anchors.conjugate(),
+                                                     anchors)
+    moved = np.abs(z - start)
+    near_axis = np.abs(start.imag) <= 1e-9 * np.maximum(np.abs(start), scale)
+    ok = (converged & (moved <= _JUMP * np.maximum(np.abs(start), scale))
+          & (near_axis | (moved <= _MIRROR * np.abs(start.imag))))
     return (z, ok, step) if with_steps else (z, ok)
 
 
@@ -1365,7 +1380,8 @@ def _title(result, plane, what):
 def plot_frequency_map(result, plane, ax=None, lines=8):
     """The dominant frequency against the first parameter, one line per second-axis value.
 
-    Failed points leave gaps and are marked with a cross on the axis.
+    Points without a result leave gaps and are marked by crosses along the bottom of the
+    axes ("no result" in the legend); the legend sits outside the axes.
 
     Parameters
     ----------
@@ -1379,25 +1395,36 @@ def plot_frequency_map(result, plane, ax=None, lines=8):
     -------
     matplotlib.axes.Axes
     """
+    import matplotlib
+
     ax = _new_axes(1)[0] if ax is None else ax
     pm = result[plane]
     x, xlabel = _display(result, 0)
     freq = pm.frequency.reshape(len(x), -1)
     failed = (pm.status == "failed").reshape(len(x), -1)
+    bottom = ax.get_xaxis_transform()  # x in data, y in axes fraction: always visible
     if len(result.coords) > 1:
         values, vlabel = _display(result, 1)
         count = freq.shape[1]
         columns = np.unique(np.linspace(0, count - 1, min(lines, count)).round().astype(int))
-        cmap = __import__("matplotlib").colormaps["viridis"]
+        cmap = matplotlib.colormaps["viridis"]
         for n, j in enumerate(columns):
             color = cmap(n / max(len(columns) - 1, 1))
             ax.plot(x, freq[:, j], "-o", ms=2.5, color=color,
                     label=f"{vlabel.split(' [')[0].split()[-1]} = {values[j]:.4g}")
-            ax.plot(x[failed[:, j]], np.zeros(failed[:, j].sum()), "x", color=color)
-        ax.legend(fontsize="x-small", title=vlabel, title_fontsize="x-small")
+            ax.plot(x[failed[:, j]], np.full(failed[:, j].sum(), 0.03), "x", color=color,
+                    transform=bottom)
+        title = vlabel
     else:
         ax.plot(x, freq[:, 0], "-o", ms=2.5)
-        ax.plot(x[failed[:, 0]], np.zeros(failed[:, 0].sum()), "x", color="C3")
+        ax.plot(x[failed[:, 0]], np.full(failed[:, 0].sum(), 0.03), "x", color="C3",
+                transform=bottom)
+        title = None
+    if failed.any():
+        ax.plot([], [], "x", color="0.3", label="no result (see the reasons)")
+    if ax.get_legend_handles_labels()[0]:  # below the axes, off the data
+        ax.legend(fontsize="x-small", title=title, title_fontsize="x-small", ncol=3,
+                  loc="upper center", bbox_to_anchor=(0.5, -0.14), frameon=False)
     ax.set_xlabel(xlabel)
     ax.set_ylabel("frequency of the dominant mode |Im σ| [rad/s]")
     ax.set_title(_title(result, plane, "frequency"))
@@ -1406,12 +1433,29 @@ def plot_frequency_map(result, plane, ax=None, lines=8):
     return ax
 
 
+def _shown_values(pm, quantity):
+    """The map's values with the points that are neutral within their error set to 0.
+
+    A neutral root's abscissa is rounding (+-1e-7 around a yaw without stiffness); drawn as
+    it is, it paints red and blue islands on an all-neutral map.
+    """
+    values = np.array(getattr(pm, quantity), dtype=float)
+    values[pm.stability == "neutral"] = 0.0
+    values[pm.status == "failed"] = np.nan
+    return values
+
+
+_MISSING = dict(facecolor="0.82", hatch="///", edgecolor="0.45")  # points without a result
+
+
 def plot_stability_map(result, plane, ax=None, quantity="spectral_abscissa"):
     """Filled contours of the spectral abscissa (or damping ratio) with the neutral boundary.
 
-    Over the first two parameters of the sweep; its zero contour (stable on one side,
-    unstable on the other) is drawn bold, and failed points are marked with crosses. A sweep of
-    one parameter gives a curve with the zero line.
+    Over the first two parameters of the sweep. Points neutral within their error are drawn
+    as exactly neutral (white, the centre of the colour scale); the neutral boundary (the
+    zero contour) is drawn bold and named in the legend; points without a result are
+    hatched grey, also in the legend, so white means neutral only. A sweep of one parameter
+    gives a curve with the zero line and the missing points marked.
 
     Parameters
     ----------
@@ -1425,10 +1469,12 @@ def plot_stability_map(result, plane, ax=None, quantity="spectral_abscissa"):
     matplotlib.axes.Axes
     """
     from matplotlib.colors import TwoSlopeNorm
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
 
     ax = _new_axes(1)[0] if ax is None else ax
     pm = result[plane]
-    values = getattr(pm, quantity)
+    values = _shown_values(pm, quantity)
     label = {"spectral_abscissa": "spectral abscissa [1/s]",
              "damping_ratio": "damping ratio ζ"}[quantity]
     x, xlabel = _display(result, 0)
@@ -1436,14 +1482,28 @@ def plot_stability_map(result, plane, ax=None, quantity="spectral_abscissa"):
     title = _title(result, plane, "stability")
     if len(result.coords) < 2 or min(result.shape[:2]) < 2:
         flat = values.reshape(len(x), -1)[:, 0]
+        missing = failed.reshape(len(x), -1)[:, 0]
         ax.plot(x, flat, "-o", ms=3)
         ax.axhline(0.0, color="k", lw=1.5)
+        if missing.any():
+            ax.plot(x[missing], np.full(missing.sum(), 0.03), "x", color="C3",
+                    transform=ax.get_xaxis_transform(),
+                    label="no result (see the reasons)")
+            ax.legend(fontsize="x-small", loc="upper center", bbox_to_anchor=(0.5, -0.14),
+                      frameon=False)
         ax.set(xlabel=xlabel, ylabel=label, title=title)
         return ax
     y, ylabel = _display(result, 1)
     grid = values.reshape(len(x), len(y), -1)[:, :, 0].T
+    bad = failed.reshape(len(x), len(y), -1)[:, :, 0].T
+    handles = []
     finite = grid[np.isfinite(grid)]
-    if finite.size:
+    if finite.size and not finite.any():  # all neutral: one white field, no colour scale
+        ax.contourf(x, y, np.where(np.isfinite(grid), 0.0, np.nan), levels=[-1.0, 1.0],
+                    colors=["white"])
+        handles.append(Patch(facecolor="white", edgecolor="0.5",
+                             label="neutral within the roots' errors"))
+    elif finite.size:
         sign = 1.0 if quantity == "spectral_abscissa" else -1.0  # positive = unstable side
         lo, hi = float(finite.min()), float(finite.max())
         span = max(abs(lo), abs(hi), 1e-12)
@@ -1452,12 +1512,15 @@ def plot_stability_map(result, plane, ax=None, quantity="spectral_abscissa"):
                          norm=norm)
         ax.figure.colorbar(cs, ax=ax, label=label)
         if lo < 0.0 < hi:
-            zero = ax.contour(x, y, grid, levels=[0.0], colors="k", linewidths=2.5)
-            ax.clabel(zero, fmt={0.0: "neutral"}, fontsize="small")
-    bad = failed.reshape(len(x), len(y), -1)[:, :, 0].T
+            ax.contour(x, y, grid, levels=[0.0], colors="k", linewidths=2.5)
+            handles.append(Line2D([], [], color="k", lw=2.5, label="neutral boundary"))
+    # what the contours leave unpainted has no result: hatched grey, never white
+    ax.patch.set(facecolor=_MISSING["facecolor"], hatch=_MISSING["hatch"],
+                 edgecolor=_MISSING["edgecolor"])
     if bad.any():
-        X, Y = np.meshgrid(x, y)
-        ax.plot(X[bad], Y[bad], "kx", ms=5, label="no result (see reason)")
-        ax.legend(fontsize="x-small", loc="upper right")
+        handles.append(Patch(**_MISSING, label="no result (see the reasons)"))
+    if handles:
+        ax.legend(handles=handles, fontsize="x-small", loc="upper center",
+                  bbox_to_anchor=(0.5, -0.14), ncol=len(handles), frameon=False)
     ax.set(xlabel=xlabel, ylabel=ylabel, title=title)
     return ax
