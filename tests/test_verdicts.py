@@ -197,5 +197,7 @@ def test_map_summary_says_how_each_point_was_obtained(capsys):
     lateral = [line for line in out.splitlines()[out.splitlines().index(next(
         line for line in out.splitlines() if line.startswith("lateral"))):]]
     points = lateral[1]
-    assert "1 by a certified search" in points and "4 continued from a neighbour" in points
+    assert "by a certified search" in points and "continued from a neighbour" in points
+    counts = [int(part.split()[0]) for part in points.split(":", 1)[1].split(";")]
+    assert sum(counts) == 5  # every point accounted for
     assert "error up to" in points and "nan" not in points

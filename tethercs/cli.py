@@ -155,7 +155,8 @@ def build_parser():
     maps.add_argument("--workers", type=int, default=1, metavar="N",
                       help="processes to run the map on (default 1: this process)")
     maps.add_argument("--cadence", type=int, default=None, metavar="K",
-                      help="certified root search every K points along a line (default 25)")
+                      help="certified root search every K points along a line (default: "
+                      "a quarter of the line, from 4 to 25 points)")
     maps.add_argument("-o", "--output", metavar="MAP.png", default="map.png",
                       help="figure of the stability and frequency maps (default map.png)")
     maps.add_argument("--data", metavar="MAP.npz", help="also save the map's data (.npz)")
@@ -284,14 +285,14 @@ def cmd_report(args):
 
 def cmd_map(args):
     """``tethercs map CASE``: stability and frequency maps over wind speed and cable length."""
-    from .sweep import CERTIFY_EVERY, stability_map
+    from .sweep import stability_map
 
     system = load_system(args.case, args.overrides)
     wind, length = map_grid(system, args)
     if args.workers < 1:
         raise CommandLineError(f"--workers {args.workers}: expected a positive integer")
-    cadence = CERTIFY_EVERY if args.cadence is None else args.cadence
-    if cadence < 1:
+    cadence = args.cadence
+    if cadence is not None and cadence < 1:
         raise CommandLineError(f"--cadence {cadence}: expected a positive integer")
     executor = None
     if args.workers > 1:

@@ -14,7 +14,9 @@ points), which costs a few evaluations of the exact characteristic function inst
 of the whole region. A certified search (:func:`tethercs.roots`) is made
 
 * at the first point of every line, and after a point without a result;
-* every ``certify_every`` points along a line (the *cadence*, default 25): a certified search
+* every ``certify_every`` points along a line (the *cadence*; default a quarter of the line,
+  from 4 to 25 points, since a mode that continuation does not follow can overtake the
+  tracked one between checks): a certified search
   of the part of the region to the right of the tracked root confirms that it is still the
   rightmost root (or hands over to the root that overtook it);
 * wherever continuation is in doubt: Newton's method did not converge, the root moved by more
@@ -61,7 +63,7 @@ from .model import PLANES, TetheredSystem
 
 __all__ = ["sweep", "stability_map", "SweepResult", "PlaneMap", "load_sweep"]
 
-CERTIFY_EVERY = 25  # default cadence of certified searches along a line
+CERTIFY_EVERY = 25  # longest default cadence of certified searches along a line
 _TARGET_CHUNKS = 6  # a grid is cut into about this many chunks (tasks)
 _JUMP = 0.5  # relative move of a tracked root beyond which continuation is in doubt
 _MIRROR = 0.75  # fraction of the distance to the mirror image beyond which it is in doubt
@@ -133,7 +135,7 @@ def stability_map(sys, wind_speed=None, cable_length=None, planes=PLANES, execut
 
 
 def sweep(sys, parameters, *, planes=PLANES, executor=None, progress=True,
-          certify_every=CERTIFY_EVERY, tolerance=None, chunk_lines=None, in_plane=None):
+          certify_every=None, tolerance=None, chunk_lines=None, in_plane=None):
     """Solve a system over a grid of parameter values: equilibrium and dominant roots.
 
     Parameters
@@ -149,9 +151,9 @@ def sweep(sys, parameters, *, planes=PLANES, executor=None, progress=True,
         Runs the chunks; serial in this process when None.
     progress : bool
         Show a progress bar (tqdm) over the points.
-    certify_every : int
+    certify_every : int, optional
         Cadence of the certified searches along a line (see the module notes); 1 certifies
-        every point.
+        every point. Default: a quarter of the points of a line, from 4 to 25.
     tolerance : float, optional
         Relative accuracy of the roots (default: the case's ``analysis.tolerance``).
     chunk_lines : int, optional
@@ -175,10 +177,13 @@ def sweep(sys, parameters, *, planes=PLANES, executor=None, progress=True,
     if not isinstance(sys, TetheredSystem):
         raise TypeError(f"sweep() needs a TetheredSystem, not {type(sys).__name__}")
     planes = check_planes(planes)
-    certify_every = _check_count("certify_every", certify_every)
+    if certify_every is not None:
+        certify_every = _check_count("certify_every", certify_every)
     tolerance = _check_tolerance(sys, tolerance)
     base = _with_in_plane(_fresh(sys), in_plane)
     paths, units, coords = _grid_coordinates(base, parameters)
+    if certify_every is None:
+        certify_every = default_cadence(len(coords[0]))
     shape = tuple(len(c) for c in coords)
     lines = _lines(shape)
     per_chunk = _chunk_size(len(lines), chunk_lines)
@@ -211,6 +216,11 @@ def load_sweep(path):
 # ---------------------------------------------------------------------------------------------
 # Input checking and the grid
 # ---------------------------------------------------------------------------------------------
+
+def default_cadence(points):
+    """Certified checks every quarter of a line of ``points`` points (4 to 25 points apart)."""
+    return int(min(CERTIFY_EVERY, max(4, points // 4)))
+
 
 def _check_count(name, value):
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
@@ -625,17 +635,20 @@ class _Chunk:
         old_roots = np.array(track.roots, dtype=complex)  # aligned with continued_roots
         roots = _ranked(_distinct(roots), scale)
         origin = [int(np.argmin(np.abs(continued_roots - r))) for r in roots]
-        track.since_check += 1
-        if track.since_check >= self.task.certify_every:
-            if not self._check(plane, step, k, lin, roots, x):
-                doubtful.append(k)
-            return
         newton = float(errors[np.argmin(np.abs(continued_roots - roots[0]))])
         if cluster is not None and roots[0] == cluster:
             error = newton  # the disc's radius
         else:
             track.cluster = None  # another root overtook the multiple one
             error = max(newton, self.task.tolerance * max(abs(roots[0]), scale))
+        track.since_check += 1
+        # A simple root neutral within its error (calm air: every mode is on the axis) ties
+        # with roots continuation does not follow: certify which one is dominant.
+        tied = track.cluster is None and abs(roots[0].real) <= error
+        if track.since_check >= self.task.certify_every or tied:
+            if not self._check(plane, step, k, lin, roots, x):
+                doubtful.append(k)
+            return
         continued = len(roots) == len(track.roots)
         self._record(plane, k, step, lin, roots[0], segments, "continuation", certified=False,
                      error=error)
