@@ -201,3 +201,42 @@ def test_map_summary_says_how_each_point_was_obtained(capsys):
     counts = [int(part.split()[0]) for part in points.split(":", 1)[1].split(";")]
     assert sum(counts) == 5  # every point accounted for
     assert "error up to" in points and "nan" not in points
+
+
+def _legend_texts(ax):
+    legend = ax.get_legend()
+    return [] if legend is None else [t.get_text() for t in legend.get_texts()]
+
+
+def test_all_neutral_map_is_drawn_neutral_without_islands(windy):
+    # Rounding leaves the neutral yaw's abscissa at +-1e-7..1e-22; drawn as it is, a
+    # diverging scale painted it as red and blue islands.
+    m = tc.stability_map(windy, wind_speed=[3.0, 6.0, 9.0], cable_length=[200.0, 300.0],
+                         planes=("lateral",), progress=False)
+    assert np.all(m["lateral"].stability == "neutral")
+    ax = m.plot("stability", "lateral")
+    assert len(ax.figure.axes) == 1  # no colour scale for a field that is zero
+    assert "neutral within the roots' errors" in _legend_texts(ax)
+    colours = {tuple(np.round(c, 3)) for coll in ax.collections
+               for c in np.atleast_2d(coll.get_facecolor())}
+    assert colours == {(1.0, 1.0, 1.0, 1.0)}
+
+
+def test_missing_points_are_marked_and_in_the_legend(delaurier):
+    # A 7000 ft cable in calm air has no equilibrium (the cable is too heavy).
+    m = tc.stability_map(delaurier, wind_speed=["0 ft/s", "30 ft/s", "60 ft/s"],
+                         cable_length=["3000 ft", "7000 ft"], planes=("lateral",),
+                         progress=False)
+    assert (m.status == "failed").any() and (m.status == "ok").any()
+    ax = m.plot("stability", "lateral")
+    assert "no result (see the reasons)" in _legend_texts(ax)
+    assert ax.patch.get_facecolor()[:3] != (1.0, 1.0, 1.0)  # missing is never white
+    assert ax.patch.get_hatch()
+    ax = m.plot("frequency", "lateral")
+    assert "no result (see the reasons)" in _legend_texts(ax)
+    crosses = [line for line in ax.get_lines() if line.get_marker() == "x" and
+               len(line.get_xdata())]
+    assert crosses and all(line.get_transform() != ax.transData for line in crosses)
+    # legends below the axes, off the data
+    ax.figure.draw_without_rendering()
+    assert ax.get_legend().get_window_extent().y1 <= ax.get_window_extent().y0
