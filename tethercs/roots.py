@@ -358,7 +358,9 @@ def roots(sys, plane, region=None, *, tolerance=None, in_plane=None):
     sys : TetheredSystem, LinearModel or CharacteristicFunction
     plane : {"longitudinal", "lateral"}
     region : tuple, optional
-        (re_min, re_max, im_min, im_max) in rad/s. Default: :func:`default_region`.
+        (re_min, re_max, im_min, im_max) in rad/s. Default: :func:`default_region`. An edge
+        that runs through a root is moved slightly outward (the notes say so); a region
+        holding more than about 2000 cable modes is refused (:class:`RootFindingError`).
     tolerance : float, optional
         Relative accuracy of the roots (default ``sys.analysis.tolerance``).
     in_plane : {"delaurier", "coupled"}, optional
@@ -368,6 +370,9 @@ def roots(sys, plane, region=None, *, tolerance=None, in_plane=None):
     Returns
     -------
     RootSet
+        Multiplicities certified by small-disc winding numbers; ``stability`` speaks for the
+        system only when the region holds every possibly unstable root (``covers``); an
+        uncertified set's notes say why and what would certify it.
 
     Examples
     --------
@@ -375,6 +380,17 @@ def roots(sys, plane, region=None, *, tolerance=None, in_plane=None):
     >>> rs = tc.roots(tc.load_case("delaurier1972"), "longitudinal")
     >>> rs.certified
     True
+    """
+    return certified_roots(sys, plane, region, tolerance=tolerance, in_plane=in_plane)
+
+
+def certified_roots(sys, plane, region=None, *, tolerance=None, in_plane=None,
+                    judge_cover=True):
+    """:func:`roots`; without ``judge_cover`` a given region is not tested for holding every
+    possibly unstable root (for a coupled function that test costs a search of the paper's
+    theory) and the set gives no system verdict (``covers`` False).
+
+    Sweeps use it for their checks right of a tracked root, which read the roots only.
     """
     check_plane(plane)
     custom = None if region is None else check_region(region)
@@ -396,7 +412,8 @@ def roots(sys, plane, region=None, *, tolerance=None, in_plane=None):
             notes += more
     found, mult, steps, more = _certify_multiplicities(f, found, mult, steps, scale)
     notes += more
-    covers = custom is None or covers_unstable_roots(region, _covering_region(f))
+    covers = custom is None or (judge_cover and covers_unstable_roots(region,
+                                                                     _covering_region(f)))
     return _root_set(f, region, count, found, mult, steps, notes, covers)
 
 

@@ -708,11 +708,11 @@ class _Chunk:
         self._accept_search(plane, step, k, lin, rs, x, "search")
 
     def _roots(self, plane, step, k, lin, region):
-        from .roots import roots
+        from .roots import certified_roots
 
         try:
-            return self._timed("certified search", lambda: roots(
-                lin, plane, region=region, tolerance=self.task.tolerance))
+            return self._timed("certified search", lambda: certified_roots(
+                lin, plane, region=region, tolerance=self.task.tolerance, judge_cover=False))
         except _POINT_ERRORS as exc:
             self.tracks[plane][k].reset()
             self._fail(plane, k, step, "root finding failed: " + _reason(exc))
