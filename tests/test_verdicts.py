@@ -52,6 +52,9 @@ def test_yaw_without_stiffness_is_a_double_root_at_the_origin(windy):
     k = int(np.argmin(np.abs(rs.roots)))
     assert rs.multiplicity[k] == 2 and rs.certified
     assert abs(rs.roots[k]) <= rs.errors[k] < 1e-4  # the disc holds the rounding split
+    # the error is the certifying disc's radius, not a Newton step on chi'/chi (meaningless
+    # at the merged root): an independent winding number on that disc counts both roots
+    assert round(winding_on_circle(rs.function, rs.roots[k], rs.errors[k])) == 2
     assert rs.stability == "neutral" and not rs.stable
     assert "unstable" not in str(rs)
 
@@ -240,3 +243,18 @@ def test_missing_points_are_marked_and_in_the_legend(delaurier):
     # legends below the axes, off the data
     ax.figure.draw_without_rendering()
     assert ax.get_legend().get_window_extent().y1 <= ax.get_window_extent().y0
+
+
+def test_calm_air_frequency_map_follows_the_certified_dominant_root(windy):
+    # Reproducer of the ~140 rad/s calm-air 'dominant' modes: a re-ranking paired a real root
+    # with a cable mode, and the linear extrapolation walked up the chain of cable modes by a
+    # mode spacing per point. Each point now agrees with a certified search of its own.
+    winds = np.linspace(0.0, 8.25, 7)
+    short = windy.replace("cable.length", 75.0)
+    m = tc.stability_map(short, wind_speed=winds, planes=("longitudinal",), progress=False)
+    root = m["longitudinal"].root[:, 0]
+    assert np.all(np.abs(root.imag) < 30.0), root
+    for i in (0, 3):
+        truth = tc.roots(short.replace("environment.wind_speed", float(winds[i])),
+                         "longitudinal").dominant
+        assert abs(root[i] - truth) < 1e-6 * max(abs(truth), 1.0), (winds[i], root[i], truth)
