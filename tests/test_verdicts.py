@@ -56,6 +56,7 @@ def test_yaw_without_stiffness_is_a_double_root_at_the_origin(windy):
     # at the merged root): an independent winding number on that disc counts both roots
     assert round(winding_on_circle(rs.function, rs.roots[k], rs.errors[k])) == 2
     assert rs.stability == "neutral" and not rs.stable
+    assert rs.damping_ratio[k] == 0.0  # not -1 or 1 by the sign of the rounding
     assert "unstable" not in str(rs)
 
 

@@ -111,9 +111,10 @@ class RootSet:
 
     @property
     def damping_ratio(self):
-        """-Re sigma / |sigma| (1 for a stable real root, negative when unstable)."""
+        """-Re sigma / |sigma| (1 for a stable real root, negative when unstable; 0 for a
+        root at the origin within its error, such as a neutral yaw's double root)."""
         with np.errstate(divide="ignore", invalid="ignore"):
-            return np.where(self.natural_frequency > 0,
+            return np.where(self.natural_frequency > self.errors,
                             -self.roots.real / self.natural_frequency, 0.0)
 
     @property

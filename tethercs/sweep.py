@@ -987,9 +987,12 @@ class PlaneMap:
 
     @property
     def damping_ratio(self):
-        """-Re sigma / |sigma| of the dominant root (negative when unstable)."""
+        """-Re sigma / |sigma| of the dominant root (negative when unstable; 0 for a root at
+        the origin within its error)."""
         with np.errstate(divide="ignore", invalid="ignore"):
-            return np.where(np.abs(self.root) > 0, -self.root.real / np.abs(self.root), 0.0)
+            at_origin = np.abs(self.root) <= np.nan_to_num(self.error)
+            return np.where((np.abs(self.root) > 0) & ~at_origin,
+                            -self.root.real / np.abs(self.root), 0.0)
 
     @property
     def spectral_abscissa(self):
