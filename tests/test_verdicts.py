@@ -259,3 +259,16 @@ def test_calm_air_frequency_map_follows_the_certified_dominant_root(windy):
         truth = tc.roots(short.replace("environment.wind_speed", float(winds[i])),
                          "longitudinal").dominant
         assert abs(root[i] - truth) < 1e-6 * max(abs(truth), 1.0), (winds[i], root[i], truth)
+
+
+def test_an_uncertified_search_says_what_would_certify_it(capsys, monkeypatch):
+    # A work bound reached (here made tiny) leaves roots unmapped: the result is not
+    # certified, its notes say why and what to change, and the command exits with 3.
+    import sys
+
+    monkeypatch.setattr(sys.modules["tethercs.roots"], "_MAX_MAPS", 1)
+    code, out, err = run(capsys, "roots", "windy300", "--plane", "lateral")
+    assert code == 3 and not err
+    assert "NOT certified" in out and "mapping stopped" in out
+    assert "to certify: split the region" in out
+    assert "(neutral)" not in out  # no system verdict from an incomplete set
