@@ -539,10 +539,13 @@ def _advice(region, count, conv, notes):
         return (f"to certify: a smaller region (the cable needs more than {_MAX_SEGMENTS} "
                 f"sections up to Im {max(abs(y0), abs(y1)):.4g} rad/s), or a looser "
                 "analysis.tolerance")
-    middle = 0.5 * (y0 + y1)
-    return (f"to certify: split the region (e.g. Im [{y0:.4g}, {middle:.4g}] and "
-            f"[{middle:.4g}, {y1:.4g}] rad/s), or fix analysis.segments above "
-            f"{conv.segments} to integrate the cable more finely")
+    middle = y0 + 0.4863 * (y1 - y0)  # off the real axis, where real roots sit
+    split = (f"split the region (e.g. Im [{y0:.4g}, {middle:.4g}] and [{middle:.4g}, "
+             f"{y1:.4g}] rad/s)")
+    if any(n.startswith("mapping stopped") for n in notes):
+        return f"to certify: {split}: smaller regions hold fewer roots to map"
+    return (f"to certify: {split}, or fix analysis.segments above {conv.segments} to "
+            "integrate the cable more finely")
 
 
 def track_root(sys, plane, root, *, tolerance=None, in_plane=None):
