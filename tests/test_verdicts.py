@@ -272,3 +272,13 @@ def test_an_uncertified_search_says_what_would_certify_it(capsys, monkeypatch):
     assert "NOT certified" in out and "mapping stopped" in out
     assert "to certify: split the region" in out
     assert "(neutral)" not in out  # no system verdict from an incomplete set
+
+
+def test_an_uncertified_map_point_gets_no_stable_verdict(windy, monkeypatch):
+    import sys
+
+    monkeypatch.setattr(sys.modules["tethercs.roots"], "_MAX_MAPS", 1)
+    m = tc.sweep(windy, {"environment.wind_speed": [5.0]}, planes=["lateral"], progress=False)
+    lateral = m["lateral"]
+    assert lateral.status[0] == "uncertified"
+    assert lateral.stability[0].endswith("(not certified)")

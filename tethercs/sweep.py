@@ -1002,14 +1002,20 @@ class PlaneMap:
 
     @property
     def stability(self):
-        """"stable", "unstable", "neutral" (the abscissa is zero within the roots' accuracy:
-        ``tolerance`` times the root's modulus, or the searched root's error) or "" (failed).
+        """"stable", "unstable", "neutral" (the abscissa is zero within the point's error:
+        ``tolerance`` times the root's modulus, or the root's own error) or "" (failed).
+
+        A point whose search was not certified may miss a root: its "stable" or "neutral"
+        reads "stable (not certified)" / "neutral (not certified)" ("unstable" stands: the
+        root found exists).
         """
         abscissa = self.spectral_abscissa
         with np.errstate(invalid="ignore"):
             band = np.fmax(self.tolerance * np.abs(self.root), np.nan_to_num(self.error))
             out = np.where(abscissa > band, "unstable", np.where(abscissa < -band, "stable",
                                                                    "neutral"))
+        doubtful = (self.status == "uncertified") & (out != "unstable")
+        out = np.where(doubtful, np.char.add(out, " (not certified)"), out)
         return np.where(self.status == "failed", "", out)
 
     @property
