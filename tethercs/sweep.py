@@ -1066,10 +1066,14 @@ class SweepResult:
     # -- saving ------------------------------------------------------------------------------
 
     def save(self, path):
-        """Write the sweep to ``.npz`` (always available) or ``.nc`` (needs xarray).
+        """Write the sweep to ``.npz`` (always available), ``.nc`` (needs xarray) or ``.csv``.
 
         The ``.npz`` file holds plain arrays only (strings as fixed-width unicode) and loads
         with ``allow_pickle=False``; the options, the in-plane model among them, are saved.
+        The ``.csv`` file is a table for spreadsheets (one row per point, SI units in the
+        header, see :meth:`to_csv`); :meth:`load` reads ``.npz`` and ``.nc``. The file is
+        written under a temporary name and renamed: an interrupted save leaves an existing
+        file as it was.
 
         Parameters
         ----------
@@ -1079,9 +1083,18 @@ class SweepResult:
         -------
         pathlib.Path
         """
+        from .files import atomic_open, atomic_path, check_output
+
         path = Path(path)
-        if path.suffix == ".nc":
-            self.to_xarray().to_netcdf(path)
+        check_output(path, SAVE_FORMATS)
+        if path.suffix.lower() == ".nc":
+            dataset = self.to_xarray()
+            with atomic_path(path) as temporary:
+                dataset.to_netcdf(temporary)
+            return path
+        if path.suffix.lower() == ".csv":
+            with atomic_open(path, "w", encoding="utf-8", newline="") as handle:
+                handle.write(self.to_csv())
             return path
         arrays = {"format": np.array(_FORMAT), "name": np.array(self.name),
                   "parameters": np.array(self.parameters, dtype=str),
@@ -1094,9 +1107,46 @@ class SweepResult:
         for name, values in self.data.items():
             arrays[f"data_{name}"] = (values.astype(str) if values.dtype.kind in "OU"
                                       else values)
-        with open(path, "wb") as handle:
+        with atomic_open(path) as handle:
             np.savez_compressed(handle, **arrays)
         return path
+
+    def to_csv(self):
+        """The sweep as CSV text: one row per grid point, the units in the header (SI).
+
+        Columns: the parameters; the point's ``status`` and ``reason``; the equilibrium
+        summary; per plane its verdict, spectral abscissa, dominant root (real and imaginary
+        parts), frequency, damping ratio, error, how the root was obtained and status.
+
+        Returns
+        -------
+        str
+        """
+        import csv
+        import io
+
+        columns = {f"{p} [{u}]" if u else p: c for p, u, c in zip(
+            self.parameters, self.units, np.meshgrid(*self.coords, indexing="ij"))}
+        columns.update(status=self.status, reason=self.reason)
+        columns.update({f"{k} [{u}]": self.data[k] for k, u in _EQUILIBRIUM_UNITS.items()
+                        if k in self.data})
+        for plane in self.planes:
+            pm = self[plane]
+            columns.update({
+                f"{plane} stability": pm.stability,
+                f"{plane} spectral abscissa [1/s]": pm.spectral_abscissa,
+                f"{plane} root real [1/s]": pm.root.real,
+                f"{plane} root imag [rad/s]": pm.root.imag,
+                f"{plane} frequency [rad/s]": pm.frequency,
+                f"{plane} damping ratio": pm.damping_ratio,
+                f"{plane} error [rad/s]": pm.error,
+                f"{plane} method": pm.method, f"{plane} status": pm.status})
+        buffer = io.StringIO()
+        writer = csv.writer(buffer, lineterminator="\n")
+        writer.writerow(columns)
+        writer.writerows(zip(*(np.broadcast_to(v, self.shape).ravel().tolist()
+                               for v in columns.values())))
+        return buffer.getvalue()
 
     @classmethod
     def load(cls, path):
@@ -1215,6 +1265,11 @@ class SweepResult:
         return axes[0] if len(axes) == 1 else axes
 
 
+SAVE_FORMATS = (".npz", ".nc", ".csv")
+_EQUILIBRIUM_UNITS = dict(tension_top="N", tension_anchor="N", angle_top="rad",
+                          angle_anchor="rad", height="m", offset="m", trim_pitch="rad")
+
+
 def _option_arrays(options):
     """The options as plain arrays: numbers and texts apart (no object arrays)."""
     numbers = {k: v for k, v in options.items() if not isinstance(v, str)}
@@ -1262,10 +1317,11 @@ def _xarray():
 # ---------------------------------------------------------------------------------------------
 
 def _new_axes(n):
-    from matplotlib.figure import Figure
+    """A new pyplot figure of ``n`` panels (``plt.show()`` and Jupyter display it)."""
+    import matplotlib.pyplot as plt
 
-    fig = Figure(figsize=(5.6 * n, 4.4), layout="constrained")
-    return list(np.atleast_1d(fig.subplots(1, n)))
+    _, axes = plt.subplots(1, n, figsize=(5.6 * n, 4.4), layout="constrained", squeeze=False)
+    return list(axes[0])
 
 
 _LABELS = {"environment.wind_speed": "wind speed U", "cable.length": "cable length L"}
