@@ -345,8 +345,9 @@ def test_simulate_writes_the_gust_response(capsys, tmp_path):
                          "--duration", "30", "--elements", "4", "-o", str(out_file))
     assert code == 0, err
     assert out_file.stat().st_size > 1000
-    y_final = float(next(line for line in out.splitlines() if line.startswith("y_cm")).split()[-1])
-    assert y_final > 0
+    _, _, y_final, unit = next(line for line in out.splitlines()
+                               if line.startswith("y_cm")).split()
+    assert float(y_final) > 0 and unit == "m"
 
 
 def test_simulate_rejects_a_bad_duration(capsys, tmp_path):

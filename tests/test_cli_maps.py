@@ -14,18 +14,29 @@ FT = 0.3048
 
 def test_map_writes_the_figure_and_the_data(capsys, tmp_path):
     png, data = tmp_path / "map.png", tmp_path / "map.npz"
-    code, out, err = run(capsys, "map", "delaurier1972", "--wind", "20:50:3", "--length",
-                         "3000:4000:2", "-o", str(png), "--data", str(data))
+    code, out, err = run(capsys, "map", "delaurier1972", "--wind", "20:50:3 ft/s", "--length",
+                         "3000:4000:2 ft", "-o", str(png), "--data", str(data))
     assert code == 0, err
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     m = load_sweep(data)
-    # a US case: the numbers are ft/s and ft
+    # a US case, with the units given: ft/s and ft
+    assert "wind speeds: 6.096 m/s .. 15.24 m/s (20 ft/s .. 50 ft/s), 3 values" in out
     np.testing.assert_allclose(m.coordinate("environment.wind_speed"), [20 * FT, 35 * FT,
                                                                       50 * FT], rtol=1e-12)
     np.testing.assert_allclose(m.coordinate("cable.length"), [3000 * FT, 4000 * FT],
                                rtol=1e-12)
     assert "3 wind speeds x 2 cable lengths" in out and "6 points ok" in out
     assert "lateral" in out and "6 stable" in out
+
+
+def test_plain_numbers_are_si_even_for_a_us_case(capsys, tmp_path):
+    data = tmp_path / "map.npz"
+    code, out, err = run(capsys, "map", "delaurier1972", "--wind", "6:8:2", "--length",
+                         "1000:1000:1", "-o", str(data))
+    assert code == 0, err
+    m = load_sweep(data)
+    np.testing.assert_allclose(m.coordinate("environment.wind_speed"), [6.0, 8.0], rtol=0)
+    np.testing.assert_allclose(m.coordinate("cable.length"), [1000.0], rtol=0)
 
 
 def test_ranges_take_explicit_units():

@@ -415,13 +415,14 @@ def save_case(sys, path):
     ----------
     sys : TetheredSystem
     path : str or os.PathLike
-        The file to write (overwritten if it exists).
+        The file to write (replaced if it exists, atomically: under a temporary name, then
+        renamed).
 
     Returns
     -------
     pathlib.Path
         The path written.
     """
-    path = Path(path)
-    path.write_text(_HEADER + tomli_w.dumps(case_to_dict(sys)), encoding="utf-8")
-    return path
+    from .files import write_text
+
+    return write_text(Path(path), _HEADER + tomli_w.dumps(case_to_dict(sys)))

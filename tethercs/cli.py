@@ -16,8 +16,17 @@
 ``CASE`` is a packaged case name (``tethercs cases``) or the path of a TOML case file. The
 analysis commands take ``--set PATH=VALUE`` (repeatable) to change one field of the case, e.g.
 ``--set environment.wind_speed="30 ft/s"``. Bad input (a case that does not load, a field out of
-range, a case with no equilibrium) ends with a single line ``tethercs: error: ...`` on stderr and
-exit status 2; success is 0.
+range, a case with no equilibrium, an output file that cannot be written) ends with a single
+line ``tethercs: error: ...`` on stderr and exit status 2, before any work when the input can
+be checked first; an interrupt (Ctrl-C) prints one line and exits with 130; success is 0.
+
+Units: a plain number is in SI units, as in case files (m, m/s, s, N, rad; rad/s for
+frequencies and roots); a string with a unit (``"30 ft/s"``, ``'0:60:31 ft/s'``) is always
+accepted. Every printed value carries its unit.
+
+Files: every output is checked before the work starts, written under a temporary name and
+renamed into place (an interrupt never leaves half a file), never through a symbolic link; an
+existing file is replaced and the command says so.
 """
 
 from __future__ import annotations
@@ -28,19 +37,25 @@ import dataclasses
 import json
 import math
 import os
+import re
 import sys
+import warnings
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
 from . import __version__
 from .errors import TethercsError
 from .model import PLANES, Curve
+from .plot import plain_text
+from .report import REPORT_FILES, point_text
 
 __all__ = ["main", "build_parser"]
 
 EXIT_OK = 0
 EXIT_ERROR = 2  # bad input and usage errors alike, as argparse does
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report it
 
 
 class CommandLineError(TethercsError):
@@ -67,13 +82,20 @@ def main(argv=None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help, --version and usage errors: argparse has printed
         return exc.code if isinstance(exc.code, int) else EXIT_ERROR
-    try:
-        return args.run(args)
-    except BrokenPipeError:  # the reader went away (``| head``): stop quietly
-        _silence_stdout()
-        return 1
-    except (TethercsError, OSError) as exc:
-        return _report_error(exc)
+    # numpy's and scipy's warnings are about intermediate numerics that the results already
+    # judge (certificates, error estimates): not printed, so that an error stays one line
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            return args.run(args)
+        except KeyboardInterrupt:  # the files' context managers have removed partial output
+            print("tethercs: interrupted", file=sys.stderr)
+            return EXIT_INTERRUPTED
+        except BrokenPipeError:  # the reader went away (``| head``): stop quietly
+            _silence_stdout()
+            return 1
+        except (TethercsError, OSError) as exc:
+            return _report_error(exc)
 
 
 def _silence_stdout():
@@ -95,6 +117,23 @@ def _report_error(exc):
     return EXIT_ERROR
 
 
+# Negative numbers in exponent form (-1e-3) are values, not options; argparse's own pattern
+# knows only -1 and -1.5.
+_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
+def _accept_negative_numbers(*parsers):
+    for parser in parsers:
+        parser._negative_number_matcher = _NEGATIVE_NUMBER
+
+
+UNITS_RULE = ("Units: a plain number is SI, as in case files (m, m/s, s, N, rad; rad/s for "
+              "frequencies and roots); a value with a unit ('30 ft/s', '0:60:31 ft/s') is "
+              "always accepted. Printed values carry their units. Output files are checked "
+              "before the work, written atomically, never through a symbolic link; an "
+              "existing file is replaced and the command says so.")
+
+
 def build_parser():
     """The argument parser of the ``tethercs`` command.
 
@@ -105,7 +144,8 @@ def build_parser():
     parser = argparse.ArgumentParser(
         prog="tethercs",
         description="Linear stability of tethered bodies (DeLaurier 1972 theory).",
-        epilog="CASE is a packaged case name (see 'tethercs cases') or a TOML file.")
+        epilog="CASE is a packaged case name (see 'tethercs cases') or a TOML file. "
+        + UNITS_RULE)
     parser.add_argument("--version", action="version", version=f"tethercs {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
@@ -113,52 +153,55 @@ def build_parser():
     case_options.add_argument("case", metavar="CASE", help="packaged case name or TOML file")
     case_options.add_argument(
         "--set", action="append", default=[], metavar="PATH=VALUE", dest="overrides",
-        help='change one field, e.g. environment.wind_speed="30 ft/s" (repeatable)')
+        help='change one field, e.g. environment.wind_speed="30 ft/s" or cable.length=1200 '
+        "(a plain number is SI; repeatable)")
+    case_options.add_argument("-q", "--quiet", action="store_true",
+                              help="no progress bars (they are shown on a terminal only)")
 
-    cases = commands.add_parser("cases", help="list the packaged cases")
-    cases.set_defaults(run=cmd_cases)
+    def command(name, run, help, parents=(case_options,)):
+        sub = commands.add_parser(name, parents=list(parents), help=help, epilog=UNITS_RULE)
+        sub.set_defaults(run=run)
+        return sub
 
-    eq = commands.add_parser("equilibrium", parents=[case_options],
-                             help="static equilibrium: tensions, cable shape, trim")
+    command("cases", cmd_cases, "list the packaged cases", parents=())
+
+    eq = command("equilibrium", cmd_equilibrium,
+                 "static equilibrium: tensions, cable shape, trim")
     eq.add_argument("--json", action="store_true", help="print the results as JSON (SI)")
-    eq.add_argument("--plot", metavar="FILE.png", help="save a plot of the cable profile")
-    eq.set_defaults(run=cmd_equilibrium)
+    eq.add_argument("--plot", metavar="FILE.png",
+                    help=f"save a plot of the cable profile ({_listed(FIGURE_FORMATS)})")
 
-    roots = commands.add_parser("roots", parents=[case_options],
-                                help="characteristic roots (stability) of one or both planes")
+    roots = command("roots", cmd_roots, "characteristic roots (stability) of one or both planes")
     roots.add_argument("--plane", choices=PLANES + ("both",), default="both")
     roots.add_argument("--region", nargs=4, metavar=("RE_MIN", "RE_MAX", "IM_MIN", "IM_MAX"),
                        help="rectangle of the complex plane to search [rad/s]")
     roots.add_argument("--json", action="store_true", help="print the results as JSON")
-    roots.set_defaults(run=cmd_roots)
 
-    report = commands.add_parser("report", parents=[case_options],
-                                 help="everything about one case (the main job)")
+    report = command("report", cmd_report, "everything about one case (the main job)")
     report.add_argument("-o", "--output", metavar="DIR",
-                        help="also write the HTML report (report.html), its data and figures "
-                        "into DIR")
+                        help="also write " + ", ".join(REPORT_DIRECTORY_FILES) + " into DIR "
+                        "(created if missing; nothing else is touched)")
     report.add_argument("--wind", metavar="START:STOP:COUNT",
                         help="wind speeds of the report's maps (as for 'tethercs map')")
     report.add_argument("--length", metavar="START:STOP:COUNT",
                         help="cable lengths of the report's maps (as for 'tethercs map')")
-    report.set_defaults(run=cmd_report)
 
-    maps = commands.add_parser("map", parents=[case_options],
-                               help="stability and frequency maps over wind speed and length")
+    maps = command("map", cmd_map, "stability and frequency maps over wind speed and length")
     maps.add_argument("--wind", metavar="START:STOP:COUNT",
-                      help="wind speeds, in the case's units (ft/s for a US case) or with a "
-                      "unit, e.g. 0:60:31 or '0:18:31 m/s' (default: calm to 3 U, 13 values)")
+                      help="wind speeds in m/s, or with a unit, e.g. 0:18:31 or "
+                      "'0:60:31 ft/s' (default: calm to 3 U, 13 values)")
     maps.add_argument("--length", metavar="START:STOP:COUNT",
-                      help="cable lengths, e.g. 1000:8000:15 or '300:2400:15 m' (default: "
-                      "L/4 to 2 L, 6 values)")
+                      help="cable lengths in m, or with a unit, e.g. 300:2400:15 or "
+                      "'1000:8000:15 ft' (default: L/4 to 2 L, 6 values)")
     maps.add_argument("--workers", type=int, default=1, metavar="N",
                       help="processes to run the map on (default 1: this process)")
     maps.add_argument("--cadence", type=int, default=None, metavar="K",
                       help="certified root search every K points along a line (default 25)")
     maps.add_argument("-o", "--output", metavar="MAP.png", default="map.png",
-                      help="figure of the stability and frequency maps (default map.png)")
-    maps.add_argument("--data", metavar="MAP.npz", help="also save the map's data (.npz)")
-    maps.set_defaults(run=cmd_map)
+                      help="the figure of the stability and frequency maps, or their data "
+                      f"({_listed(FIGURE_FORMATS + MAP_DATA_FORMATS)}; default map.png)")
+    maps.add_argument("--data", metavar="MAP.npz",
+                      help=f"also save the map's data ({_listed(MAP_DATA_FORMATS)})")
 
     signal = argparse.ArgumentParser(add_help=False, parents=[case_options])
     signal.add_argument("--plane", choices=PLANES, required=True)
@@ -171,14 +214,14 @@ def build_parser():
                         "a thirtieth of the pendulum frequency past the first cable modes)")
     for name, run, what in (("bode", cmd_bode, "Bode plot"),
                             ("nyquist", cmd_nyquist, "Nyquist plot")):
-        sub = commands.add_parser(name, parents=[signal],
-                                  help=f"{what} of the exact frequency response U -> Y")
+        sub = command(name, run, f"{what} of the exact frequency response U -> Y",
+                      parents=(signal,))
         sub.add_argument("-o", "--file", metavar="FILE.png", default=f"{name}.png",
-                         help=f"figure to write (default {name}.png)")
-        sub.set_defaults(run=run)
+                         help=f"the {what}, or the response as a table "
+                         f"({_listed(FIGURE_FORMATS + ('.csv',))}; default {name}.png)")
 
-    space = commands.add_parser("statespace", parents=[case_options],
-                                help="lumped-mass state-space model, saved for MATLAB or numpy")
+    space = command("statespace", cmd_statespace,
+                    "lumped-mass state-space model, saved for MATLAB, numpy or as JSON")
     space.add_argument("--plane", choices=PLANES, required=True)
     space.add_argument("--elements", type=int, default=40, metavar="N",
                        help="cable elements (default 40)")
@@ -189,29 +232,126 @@ def build_parser():
     space.add_argument("--order", type=int, metavar="K",
                        help="balanced truncation to K states (prints its error bound)")
     space.add_argument("-o", "--file", metavar="MODEL.mat", default="model.mat",
-                       help="file to write: .mat (MATLAB) or .npz (default model.mat)")
-    space.set_defaults(run=cmd_statespace)
+                       help="file to write: .mat (MATLAB), .npz (numpy) or .json (matrices, "
+                       "signal names and units) (default model.mat)")
 
-    design = commands.add_parser("design", parents=[case_options],
-                                 help="optimise fins and attachment point for stability")
+    design = command("design", cmd_design, "optimise fins and attachment point for stability")
     design.add_argument("--spec", required=True, metavar="DESIGN.toml",
                         help="design variables, operating points and limits (TOML)")
-    design.add_argument("--json", action="store_true", help="print the results as JSON (SI)")
-    design.add_argument("--save", metavar="CASE.toml", help="write the designed case")
-    design.set_defaults(run=cmd_design)
+    design.add_argument("--json", action="store_true",
+                        help="print the results as JSON (SI, with a map of the units)")
+    design.add_argument("--save", metavar="CASE.toml", help="write the designed case (.toml)")
 
-    sim = commands.add_parser("simulate", parents=[case_options],
-                              help="nonlinear time simulation (lumped-mass cable, 6-DOF body)")
-    sim.add_argument("--gust", nargs=3, type=float, default=(0.0, 0.0, 0.0),
-                     metavar=("U", "V", "W"),
-                     help="gust velocity in the flight frame [m/s] (x upwind, y starboard, z down)")
-    sim.add_argument("--rise", type=float, default=10.0, help="gust rise time [s] (default 10)")
-    sim.add_argument("--duration", type=float, default=100.0,
-                     help="simulated time [s] (default 100)")
+    sim = command("simulate", cmd_simulate,
+                  "nonlinear time simulation (lumped-mass cable, 6-DOF body)")
+    sim.add_argument("--gust", nargs=3, default=("0", "0", "0"), metavar=("U", "V", "W"),
+                     help="gust velocity in the flight frame (x upwind, y starboard, z down) "
+                     "in m/s, or with a unit, e.g. --gust 0 '3 ft/s' 0")
+    sim.add_argument("--rise", default="10",
+                     help="gust rise time in s, or with a unit (default 10)")
+    sim.add_argument("--duration", default="100",
+                     help="simulated time in s, or with a unit, e.g. '5 min' (default 100)")
     sim.add_argument("--elements", type=int, default=10, help="cable links (default 10)")
-    sim.add_argument("-o", "--file", required=True, metavar="FILE.png")
-    sim.set_defaults(run=cmd_simulate)
+    sim.add_argument("-o", "--file", required=True, metavar="FILE.png",
+                     help="the time histories as a figure or a table "
+                     f"({_listed(FIGURE_FORMATS + SIMULATION_DATA_FORMATS)})")
+    _accept_negative_numbers(parser, *commands.choices.values())
     return parser
+
+
+def _listed(formats):
+    return ", ".join(formats)
+
+
+# -- output files ----------------------------------------------------------------------------
+
+# The formats are checked before any work. Images: those matplotlib writes without LaTeX.
+FIGURE_FORMATS = (".png", ".pdf", ".svg", ".svgz", ".eps", ".ps", ".jpg", ".jpeg", ".tif",
+                  ".tiff", ".webp")
+MAP_DATA_FORMATS = (".csv", ".npz", ".nc")
+SIMULATION_DATA_FORMATS = (".csv", ".npz")
+CASE_FORMATS = (".toml",)
+# what ``report -o DIR`` writes: the text report and its data, then the HTML report's files
+REPORT_TEXT_FILES = ("report.txt", "equilibrium.json", "equilibrium.png")
+REPORT_DIRECTORY_FILES = REPORT_TEXT_FILES + REPORT_FILES
+
+
+class PlannedOutput(NamedTuple):
+    """An output file checked before the work: where, and whether it replaces a file."""
+
+    path: Path
+    replaces: bool
+
+    @property
+    def suffix(self):
+        return self.path.suffix.lower()
+
+    def written(self, what):
+        """"<what> written to <path>", saying when an existing file was replaced."""
+        note = " (replaced the existing file)" if self.replaces else ""
+        return f"{what} written to {self.path}{note}"
+
+
+def planned_output(path, option, formats):
+    """Check an output path before any work: a one-line error now rather than after the run.
+
+    Parameters
+    ----------
+    path : str
+    option : str
+        The option that gave it, for the message.
+    formats : sequence of str
+        Allowed extensions.
+
+    Returns
+    -------
+    PlannedOutput
+    """
+    from .files import check_output
+
+    replaces = check_output(path, formats, option=option)
+    if Path(path).suffix.lower() == ".nc":
+        import importlib.util
+
+        if importlib.util.find_spec("xarray") is None:
+            raise CommandLineError(f"{option} {path!r}: .nc needs xarray (pip install "
+                                   "'tethercs[xarray]'); .npz and .csv need nothing")
+    return PlannedOutput(Path(path), replaces)
+
+
+def save_figure(fig, output, dpi=110):
+    """Save a figure to a planned output, atomically, in the format its extension names."""
+    from .files import save_figure as save
+
+    save(fig, output.path, dpi=dpi)
+
+
+def new_figure(size):
+    """A figure outside pyplot: the command saves it and nothing displays or keeps it."""
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=size, layout="constrained")
+
+
+def write_table(output, names, units, columns):
+    """Write named columns as CSV (a header row ``name [unit]``) or as ``.npz`` arrays.
+
+    The ``.npz`` file holds each column under its name, and ``names`` and ``units``.
+    """
+    from .files import atomic_open
+
+    columns = [np.asarray(c) for c in columns]
+    if output.suffix == ".npz":
+        with atomic_open(output.path) as handle:
+            np.savez(handle, names=np.array(names, dtype=str), units=np.array(units, dtype=str),
+                     **dict(zip(names, columns)))
+        return
+    import csv
+
+    with atomic_open(output.path, "w", encoding="utf-8", newline="") as handle:
+        writer = csv.writer(handle, lineterminator="\n")
+        writer.writerow([f"{n} [{u}]" if u else n for n, u in zip(names, units)])
+        writer.writerows(zip(*(c.tolist() for c in columns)))
 
 
 # -- subcommands ------------------------------------------------------------------------------
@@ -229,16 +369,17 @@ def cmd_cases(args):
 
 def cmd_equilibrium(args):
     """``tethercs equilibrium CASE``: the static equilibrium as a table or JSON."""
+    plot = None if args.plot is None else planned_output(args.plot, "--plot", FIGURE_FORMATS)
     system = load_system(args.case, args.overrides)
     eq = system.equilibrium()
     if args.json:
         print(to_json(eq.to_dict()))
     else:
         print(str(eq))
-    if args.plot:
-        save_plot(eq, args.plot)
+    if plot is not None:
+        save_plot(eq, plot.path)
         if not args.json:
-            print(f"\nCable profile plot written to {args.plot}")
+            print("\n" + plot.written("Cable profile plot"))
     return EXIT_OK
 
 
@@ -259,20 +400,36 @@ def cmd_roots(args):
 
 def cmd_report(args):
     """``tethercs report CASE``: case summary, equilibrium, roots and what to run next."""
-    system = load_system(args.case, args.overrides)
-    eq = system.equilibrium()
-    text = "\n\n".join([case_summary(system), str(eq), roots_section(system),
-                        next_steps(args.case)])
-    print(text)
-    if args.output:
-        written = write_report_files(Path(args.output), text, eq)
-        if roots_api(required=False) is not None:  # the HTML report needs root finding
-            from .report import report
+    from .files import check_directory, staged_directory
 
-            wind, length = map_grid(system, args)
-            written.append(report(system, Path(args.output), wind_speed=wind,
-                                  cable_length=length))
-        print("\nWritten: " + ", ".join(str(p) for p in written))
+    html = roots_api(required=False) is not None  # the HTML report needs root finding
+    names = REPORT_DIRECTORY_FILES if html else REPORT_TEXT_FILES
+    replaced = [] if args.output is None else check_directory(args.output, names,
+                                                              option="-o")
+    system = load_system(args.case, args.overrides)
+    grid = map_grid(system, args)
+    progress = show_progress(args)
+    with progress_bar(progress, total=4 if args.output and html else 3,
+                      desc="report") as bar:
+        eq = system.equilibrium()
+        bar.update()
+        roots = roots_section(system, bar)
+        text = "\n\n".join([case_summary(system), str(eq), roots, next_steps(args.case)])
+        if args.output is not None:
+            with staged_directory(args.output, names) as staging:
+                written = write_report_files(staging, text, eq)
+                if html:
+                    from .report import build_report
+
+                    bar.set_postfix_str("HTML report and maps")
+                    written += build_report(system, staging, wind_speed=grid[0],
+                                            cable_length=grid[1], progress=progress)
+                    bar.update()
+    print(text)
+    if args.output is not None:
+        directory = Path(args.output)
+        print("\nWritten: " + ", ".join(str(directory / p.name) for p in written)
+              + (f" (replaced the existing {', '.join(replaced)})" if replaced else ""))
     return EXIT_OK
 
 
@@ -280,47 +437,64 @@ def cmd_map(args):
     """``tethercs map CASE``: stability and frequency maps over wind speed and cable length."""
     from .sweep import CERTIFY_EVERY, stability_map
 
-    system = load_system(args.case, args.overrides)
-    wind, length = map_grid(system, args)
+    figure = planned_output(args.output, "-o", FIGURE_FORMATS + MAP_DATA_FORMATS)
+    data = None if args.data is None else planned_output(args.data, "--data",
+                                                         MAP_DATA_FORMATS)
     if args.workers < 1:
         raise CommandLineError(f"--workers {args.workers}: expected a positive integer")
     cadence = CERTIFY_EVERY if args.cadence is None else args.cadence
     if cadence < 1:
         raise CommandLineError(f"--cadence {cadence}: expected a positive integer")
-    executor = None
-    if args.workers > 1:
-        from concurrent.futures import ProcessPoolExecutor
-
-        executor = ProcessPoolExecutor(args.workers)
-    try:
+    system = load_system(args.case, args.overrides)
+    wind, length = map_grid(system, args)
+    with map_executor(args.workers) as executor:
         result = stability_map(system, wind_speed=wind, cable_length=length,
-                               executor=executor, progress=sys.stderr.isatty(),
+                               executor=executor, progress=show_progress(args),
                                certify_every=cadence)
-    finally:
-        if executor is not None:
-            executor.shutdown()
-    save_map_figure(result, args.output)
+    if figure.suffix in MAP_DATA_FORMATS:
+        result.save(figure.path)
+    else:
+        save_map_figure(result, figure)
     print(map_summary(result))
-    print(f"\nMap figure written to {args.output}")
-    if args.data:
-        result.save(args.data)
-        print(f"Map data written to {args.data}")
+    print("\n" + figure.written("Map data" if figure.suffix in MAP_DATA_FORMATS
+                                else "Map figure"))
+    if data is not None:
+        result.save(data.path)
+        print(data.written("Map data"))
     return EXIT_OK
+
+
+@contextlib.contextmanager
+def map_executor(workers):
+    """None for one worker, else a process pool whose workers leave Ctrl-C to this process."""
+    if workers == 1:
+        yield None
+        return
+    import signal
+    from concurrent.futures import ProcessPoolExecutor
+
+    executor = ProcessPoolExecutor(workers, initializer=signal.signal,
+                                   initargs=(signal.SIGINT, signal.SIG_IGN))
+    try:
+        yield executor
+    except BaseException:
+        executor.shutdown(wait=False, cancel_futures=True)
+        raise
+    executor.shutdown()
 
 
 def map_grid(system, args):
     """The wind speeds and cable lengths of ``--wind`` and ``--length`` [SI], or the defaults.
 
-    Numbers without a unit are in the case's own units (ft/s and ft for a US case).
+    Plain numbers are SI (m/s, m), as everywhere; a unit may follow (``'0:60:31 ft/s'``).
     """
     from .report import default_map_grid
 
-    us = system.display_units == "US"
     wind, length = default_map_grid(system)
     if getattr(args, "wind", None) is not None:
-        wind = parse_range(args.wind, "--wind", "ft/s" if us else "m/s", "m/s")
+        wind = parse_range(args.wind, "--wind", "m/s", "m/s")
     if getattr(args, "length", None) is not None:
-        length = parse_range(args.length, "--length", "ft" if us else "m", "m")
+        length = parse_range(args.length, "--length", "m", "m")
     return wind, length
 
 
@@ -330,11 +504,11 @@ def parse_range(text, option, default_unit, si_unit):
     Parameters
     ----------
     text : str
-        E.g. ``"0:60:31"`` (in ``default_unit``) or ``"0:18:31 m/s"``.
+        E.g. ``"0:18:31"`` (in ``default_unit``) or ``"0:60:31 ft/s"``.
     option : str
         The option's name, for the message.
     default_unit : str
-        Unit of numbers without one (the case's own units).
+        Unit of numbers without one.
     si_unit : str
         The SI unit of the quantity.
 
@@ -350,7 +524,7 @@ def parse_range(text, option, default_unit, si_unit):
     from .units import parse_quantity
 
     allowed = (f"expected START:STOP:COUNT with COUNT >= 1, in {default_unit} or followed by "
-               f"a unit, e.g. {option} 0:60:31 or {option} '0:18:31 {si_unit}'")
+               f"a unit, e.g. {option} 0:60:31 or {option} '0:60:31 {_EXAMPLE_UNIT[si_unit]}'")
     body, _, unit = text.strip().partition(" ")
     parts = body.split(":")
     unit = unit.strip() or default_unit
@@ -366,17 +540,18 @@ def parse_range(text, option, default_unit, si_unit):
     return np.linspace(lo, hi, int(count))
 
 
-def save_map_figure(result, path):
-    """The stability maps (top row) and frequency maps (bottom row) of both planes."""
-    from matplotlib.figure import Figure
+_EXAMPLE_UNIT = {"m/s": "ft/s", "m": "ft", "s": "min"}
 
+
+def save_map_figure(result, output):
+    """The stability maps (top row) and frequency maps (bottom row) of both planes."""
     planes = result.planes
-    fig = Figure(figsize=(5.8 * len(planes), 9.0), layout="constrained")
+    fig = new_figure((5.8 * len(planes), 9.0))
     axes = np.atleast_2d(fig.subplots(2, len(planes)).reshape(2, len(planes)))
     for col, plane in enumerate(planes):
         result.plot("stability", plane, ax=axes[0, col])
         result.plot("frequency", plane, ax=axes[1, col])
-    fig.savefig(path, dpi=110)
+    save_figure(fig, output)
 
 
 def map_summary(result):
@@ -387,6 +562,8 @@ def map_summary(result):
              f"{counts['ok']} points ok, {counts['uncertified']} uncertified, "
              f"{counts['failed']} without an equilibrium or root; in-plane cable model "
              f"{result.in_plane!r}"]
+    lines += [f"{_GRID_LABELS.get(p, p)}: {grid_range(c, u, result.display_units)}"
+              for p, u, c in zip(result.parameters, result.units, result.coords)]
     for plane in result.planes:
         pm = result[plane]
         abscissa = pm.spectral_abscissa[pm.status != "failed"]
@@ -401,26 +578,57 @@ def map_summary(result):
     failures = result.failures()
     if failures:
         point, reason = failures[0]
-        where = ", ".join(f"{p} = {v:.6g}" for p, v in point.items())
-        lines.append(f"first point without a result: {where}: {reason}")
+        lines.append(f"first point without a result: "
+                     f"{point_text(point, result)}: {reason}")
     return "\n".join(lines)
+
+
+_GRID_LABELS = {"environment.wind_speed": "wind speeds", "cable.length": "cable lengths"}
+
+
+def grid_range(values, unit, display_units):
+    """``first..last unit`` in SI, and in US units too for a US case."""
+    from .units import format_quantity
+
+    ends = [format_quantity(float(v), unit, "SI") for v in (values[0], values[-1])]
+    text = f"{ends[0]} .. {ends[1]}"
+    if display_units == "US" and unit:
+        us = [format_quantity(float(v), unit, "US") for v in (values[0], values[-1])]
+        text += f" ({us[0]} .. {us[1]})"
+    return f"{text}, {len(values)} values"
 
 
 def cmd_bode(args):
     """``tethercs bode CASE``: the exact frequency response U -> Y as a Bode plot."""
     import control
 
+    output = planned_output(args.file, "-o", FIGURE_FORMATS + (".csv",))
     H, line = exact_response(args)
-
-    def draw(fig):
+    unit = response_unit(args)
+    if output.suffix == ".csv":
+        write_response_table(H, output, unit)
+    else:
+        fig = new_figure((7.0, 6.0))
         axes = fig.subplots(2, 1, sharex=True).reshape(2, 1)
         control.bode_plot(H, ax=axes)
-        axes[0, 0].set_title(line)
-
-    save_control_figure(draw, args.file, (7.0, 6.0))
+        axes[0, 0].set_title(plain_text(line))
+        axes[0, 0].set_ylabel(f"magnitude [{unit}]")
+        axes[1, 0].set_ylabel("phase [deg]")
+        axes[1, 0].set_xlabel("frequency ω [rad/s]")
+        save_figure(fig, output)
     print(response_summary(H, args))
-    print(f"\nBode plot written to {args.file}")
+    print("\n" + output.written("Bode data" if output.suffix == ".csv" else "Bode plot"))
     return EXIT_OK
+
+
+def write_response_table(H, output, unit):
+    """The frequency response as a table: frequency, magnitude, dB, phase, real and imaginary
+    parts."""
+    response = np.asarray(H.frdata)[0, 0]
+    write_table(output, ["omega", "magnitude", "magnitude_db", "phase", "real", "imag"],
+                ["rad/s", unit, "dB", "deg", unit, unit],
+                [H.omega, np.abs(response), 20 * np.log10(np.abs(response)),
+                 np.degrees(np.unwrap(np.angle(response))), response.real, response.imag])
 
 
 def cmd_design(args):
@@ -428,10 +636,13 @@ def cmd_design(args):
     from .case import save_case
     from .design import load_spec, optimize
 
+    save = None if args.save is None else planned_output(args.save, "--save", CASE_FORMATS)
     system = load_system(args.case, args.overrides)
-    result = optimize(system, **load_spec(args.spec, system))
-    if args.save:
-        save_case(result.system, args.save)
+    spec = load_spec(args.spec, system)
+    with working(show_progress(args), "design: optimising (CasADi, certified roots)"):
+        result = optimize(system, **spec)
+    if save is not None:
+        save_case(result.system, save.path)
     if args.json:
         print(to_json(dict(variables=result.variables,
                            initial_abscissa=result.initial_abscissa,
@@ -439,72 +650,150 @@ def cmd_design(args):
                            active_constraints=result.active_constraints,
                            dominant={f"{k} {plane}": rs.dominant
                                      for (k, plane), rs in result.roots_after.items()},
-                           stats={k: v for k, v in result.stats.items() if k != "tracked"})))
+                           stats={k: v for k, v in result.stats.items() if k != "tracked"},
+                           units=design_units(result))))
     else:
         print(result)
+        if save is not None:
+            print("\n" + save.written("Designed case"))
     return EXIT_OK
 
 
+def design_units(result):
+    """The units map of ``design --json`` (dotted keys, as in ``equilibrium --json``)."""
+    from .design import _variable_unit
+
+    units = {f"variables.{name}": _variable_unit(name, result.system)
+             for name in result.variables}
+    units.update(initial_abscissa="1/s", final_abscissa="1/s", dominant="rad/s",
+                 **{"stats.time": "s"})
+    return units
+
+
+SIMULATED = ("x_cm", "y_cm", "z_cm", "theta", "psi", "tension_A")
+
+
+def output_unit(name):
+    """The SI unit of a nonlinear model's output."""
+    from .nonlinear import _OUTPUT_UNITS
+
+    return _OUTPUT_UNITS.get(name, "")
+
+
 def cmd_simulate(args):
-    """``tethercs simulate CASE --gust U V W -o FILE.png``: nonlinear response to a gust."""
+    """``tethercs simulate CASE --gust U V W -o FILE``: nonlinear response to a gust."""
     from .nonlinear import NONLINEAR_INPUTS, NONLINEAR_OUTPUTS, NonlinearModel
 
-    if args.duration <= 0 or args.rise < 0 or args.elements < 2:
+    output = planned_output(args.file, "-o", FIGURE_FORMATS + SIMULATION_DATA_FORMATS)
+    gust = np.array([option_quantity(v, "--gust", "m/s") for v in args.gust])
+    rise = option_quantity(args.rise, "--rise", "s")
+    duration = option_quantity(args.duration, "--duration", "s")
+    if duration <= 0 or rise < 0 or args.elements < 2:
         raise CommandLineError(f"--duration = {args.duration}, --rise = {args.rise}, "
                                f"--elements = {args.elements}: need a positive duration, a "
                                "rise time >= 0 and at least 2 elements")
     model = NonlinearModel(load_system(args.case, args.overrides), args.elements)
-    gust = np.asarray(args.gust, dtype=float)
 
-    t = np.linspace(0.0, args.duration, 400)
+    t = np.linspace(0.0, duration, 400)
     # a smooth (1 - cos) rise to the gust, then constant
-    ramp = 0.5 * (1.0 - np.cos(np.pi * np.minimum(t, args.rise) / max(args.rise, 1e-9)))
+    ramp = 0.5 * (1.0 - np.cos(np.pi * np.minimum(t, rise) / max(rise, 1e-9)))
     table = np.zeros((len(NONLINEAR_INPUTS), t.size))
     table[:3] = gust[:, None] * ramp
-    y = model.simulate(t, inputs=table, rtol=1e-5).outputs.T
-    names = ("x_cm", "y_cm", "z_cm", "theta", "psi", "tension_A")
-
-    def draw(fig):
-        axes = fig.subplots(len(names), 1, sharex=True)
-        for ax, name in zip(axes, names):
-            ax.plot(t, y[:, NONLINEAR_OUTPUTS.index(name)])
-            ax.set_ylabel(name)
-            ax.grid(True)
-        axes[-1].set_xlabel("t [s]")
-
-    save_control_figure(draw, args.file, (7.0, 9.0))
-    for name in names:
-        print(f"{name:10s} final {y[-1, NONLINEAR_OUTPUTS.index(name)]: .4g}")
-    print(f"\nTime response written to {args.file}")
+    y = simulate_with_progress(model, t, table, show_progress(args))
+    units = [output_unit(name) for name in NONLINEAR_OUTPUTS]
+    if output.suffix in SIMULATION_DATA_FORMATS:
+        write_table(output, ["t", *NONLINEAR_OUTPUTS], ["s", *units], [t, *y.T])
+    else:
+        save_figure(simulation_figure(t, y, model.system), output)
+    for name in SIMULATED:
+        k = NONLINEAR_OUTPUTS.index(name)
+        print(f"{name:10s} final {y[-1, k]: .4g} {units[k]}")
+    print("\n" + output.written("Time response"))
     return EXIT_OK
+
+
+def simulation_figure(t, y, system):
+    """The simulated outputs against time, each axis with its unit."""
+    from .nonlinear import NONLINEAR_OUTPUTS
+
+    fig = new_figure((7.0, 9.0))
+    axes = fig.subplots(len(SIMULATED), 1, sharex=True)
+    for ax, name in zip(axes, SIMULATED):
+        ax.plot(t, y[:, NONLINEAR_OUTPUTS.index(name)])
+        ax.set_ylabel(f"{name} [{output_unit(name)}]")
+        ax.grid(True)
+    axes[0].set_title(plain_text(f"{system.name or 'case'}: nonlinear gust response"))
+    axes[-1].set_xlabel("t [s]")
+    return fig
+
+
+def simulate_with_progress(model, t, table, progress, chunks=20):
+    """The outputs over ``t`` (rows), run in equal chunks so that a bar can follow the time.
+
+    Each chunk starts from the state where the previous one ended; the integrator is built
+    once for the chunks' common time grid.
+    """
+    if not progress:
+        return model.simulate(t, inputs=table, rtol=SIMULATE_RTOL).outputs.T
+    edges = np.unique(np.linspace(0, t.size - 1, chunks + 1).round().astype(int))
+    outputs, state = [], None
+    with progress_bar(True, total=float(t[-1]), desc="simulate", unit="s") as bar:
+        for start, stop in zip(edges[:-1], edges[1:]):
+            run = model.simulate(t[start:stop + 1], x0=state,
+                                 inputs=table[:, start:stop + 1], rtol=SIMULATE_RTOL)
+            outputs.append(run.outputs.T[1 if outputs else 0:])
+            state = run.states[:, -1]
+            bar.update(float(t[stop] - t[start]))
+    return np.vstack(outputs)
+
+
+SIMULATE_RTOL = 1e-5
+
+
+def option_quantity(text, option, unit):
+    """An option's value: a plain number in ``unit`` (SI) or a string with a unit."""
+    from .units import parse_quantity
+
+    number = _as_float(text)
+    try:
+        return parse_quantity(text if number is None else number, unit, option)
+    except TethercsError as exc:
+        raise CommandLineError(f"{option} {text!r}: expected a number in {unit} or a value "
+                               f"with a unit, e.g. '3 ft/s' ({exc})") from None
 
 
 def cmd_nyquist(args):
     """``tethercs nyquist CASE``: the exact frequency response U -> Y as a Nyquist plot."""
     import control
 
+    output = planned_output(args.file, "-o", FIGURE_FORMATS + (".csv",))
     H, line = exact_response(args)
-
-    def draw(fig):
+    if output.suffix == ".csv":
+        write_response_table(H, output, response_unit(args))
+    else:
+        fig = new_figure((6.5, 6.0))
         ax = fig.add_subplot()
         # The frequencies start above 0, so the contour is not closed: no encirclement count.
         control.nyquist_plot(control.nyquist_response(H, warn_encirclements=False), ax=ax)
-        ax.set_title(line)
-
-    save_control_figure(draw, args.file, (6.5, 6.0))
+        ax.set_title(plain_text(line))
+        unit = response_unit(args)
+        ax.set_xlabel(f"real part [{unit}]")
+        ax.set_ylabel(f"imaginary part [{unit}]")
+        save_figure(fig, output)
     response = H.frdata[0, 0]
     k = int(np.argmin(np.abs(1 + response)))
     print(response_summary(H, args))
     print(f"closest approach to -1: |1 + H| = {abs(1 + response[k]):.4g} at "
           f"{H.omega[k]:.4g} rad/s")
-    print(f"\nNyquist plot written to {args.file}")
+    print("\n" + output.written("Nyquist data" if output.suffix == ".csv" else "Nyquist plot"))
     return EXIT_OK
 
 
 def cmd_statespace(args):
     """``tethercs statespace CASE``: the lumped model, optionally reduced, saved to a file."""
     with feature("lumped models"):
-        from .lumped import balanced_truncation, lumped_ss, save_statespace
+        from .lumped import STATESPACE_FORMATS, balanced_truncation, lumped_ss, save_statespace
+    output = planned_output(args.file, "-o", STATESPACE_FORMATS)
     system = load_system(args.case, args.overrides)
     G = lumped_ss(system, args.plane, elements=args.elements, inputs=args.input,
                   outputs=args.output)
@@ -518,9 +807,9 @@ def cmd_statespace(args):
         reduced = balanced_truncation(G, args.order)
         G = reduced.system
         print(str(reduced))
-    path = save_statespace(G, args.file, case=system.name or "", plane=args.plane,
-                           elements=args.elements, units="SI")
-    print(f"\nState-space model (A, B, C, D and the signal names) written to {path}")
+    save_statespace(G, output.path, case=system.name or "", plane=args.plane,
+                    elements=args.elements, units="SI")
+    print("\n" + output.written("State-space model (A, B, C, D and the signal names, SI)"))
     return EXIT_OK
 
 
@@ -529,16 +818,15 @@ def exact_response(args):
     with feature("frequency responses"):
         from .exact import physical_scales
         from .frequency import frequency_response
+    omega = None if args.omega is None else parse_omega(args.omega)
     system = load_system(args.case, args.overrides)
     from .linear import linearize
 
     model = linearize(system)
-    if args.omega is None:
+    if omega is None:
         scales = physical_scales(model.plane(args.plane))
         omega = np.logspace(math.log10(scales["pendulum"] / 30),
                             math.log10(3 * scales["frequency_top"]), 1000)
-    else:
-        omega = parse_omega(args.omega)
     H = frequency_response(model, omega, args.plane, inputs=[args.input],
                            outputs=[args.output])
     return H, f"{system.name or 'case'} {args.plane}: {args.output} / {args.input}"
@@ -562,12 +850,17 @@ def parse_omega(text):
     return np.logspace(math.log10(numbers[0]), math.log10(numbers[1]), int(count))
 
 
-def response_summary(H, args):
-    """The signals with their units, the frequency range, the low-frequency and peak gains."""
+def response_unit(args):
+    """The unit of the response ``--output`` per ``--input``, e.g. ``m per m/s``."""
     from .linear import INPUT_SIGNALS, OUTPUT_SIGNALS
 
     units = {s.name: s.unit for s in INPUT_SIGNALS[args.plane] + OUTPUT_SIGNALS[args.plane]}
-    unit = f"{units[args.output]} per {units[args.input]}"
+    return f"{units.get(args.output, '?')} per {units.get(args.input, '?')}"
+
+
+def response_summary(H, args):
+    """The signals with their units, the frequency range, the low-frequency and peak gains."""
+    unit = response_unit(args)
     magnitude = np.abs(H.frdata[0, 0])
     k = int(np.argmax(magnitude))
     return "\n".join([
@@ -577,13 +870,42 @@ def response_summary(H, args):
         f"peak gain: {magnitude[k]:.6g} {unit} at {H.omega[k]:.6g} rad/s"])
 
 
-def save_control_figure(draw, path, size):
-    """Draw a python-control plot on a fresh figure (no display needed) and save it."""
-    from matplotlib.figure import Figure
+# -- progress ---------------------------------------------------------------------------------
 
-    fig = Figure(figsize=size, layout="constrained")
-    draw(fig)
-    fig.savefig(path, dpi=110)
+def show_progress(args):
+    """Progress bars on stderr: on a terminal, unless ``--quiet``."""
+    return not getattr(args, "quiet", False) and sys.stderr.isatty()
+
+
+def progress_bar(enabled, **kwargs):
+    """A tqdm bar on stderr that stays when done (disabled: a bar that draws nothing)."""
+    from tqdm.auto import tqdm
+
+    return tqdm(disable=not enabled, file=sys.stderr, leave=True, **kwargs)
+
+
+@contextlib.contextmanager
+def working(enabled, what, every=0.5):
+    """A line on stderr with the time spent so far, for work that reports no steps."""
+    if not enabled:
+        yield
+        return
+    import threading
+
+    done = threading.Event()
+    with progress_bar(True, total=None, bar_format="{desc} {elapsed}", desc=what) as bar:
+        ticker = threading.Thread(target=_tick, args=(bar, done, every), daemon=True)
+        ticker.start()
+        try:
+            yield
+        finally:
+            done.set()
+            ticker.join()
+
+
+def _tick(bar, done, every):
+    while not done.wait(every):
+        bar.refresh()
 
 
 # -- shared helpers ---------------------------------------------------------------------------
@@ -723,15 +1045,24 @@ def parse_region(values):
     return re_min, re_max, im_min, im_max
 
 
-def roots_section(system):
-    """A stability summary and the roots of both planes, or a note without root finding."""
+def roots_section(system, bar=None):
+    """A stability summary and the roots of both planes, or a note without root finding.
+
+    ``bar``, a progress bar, advances once per plane.
+    """
     unavailable = "Stability: root finding is not available in this build of tethercs."
     find_roots = roots_api(required=False)
     if find_roots is None:
         return unavailable
+    results = {}
     try:
         with feature("root finding"):
-            results = {plane: find_roots(system, plane) for plane in PLANES}
+            for plane in PLANES:
+                if bar is not None:
+                    bar.set_postfix_str(f"{plane} roots")
+                results[plane] = find_roots(system, plane)
+                if bar is not None:
+                    bar.update()
     except CommandLineError:
         return unavailable
     summary = _titled("Stability", "\n".join(stability_line(plane, rs)
@@ -788,13 +1119,13 @@ def roots_api(required=True):
 
 
 def save_plot(eq, path):
-    """Save ``eq.plot()`` to an image file (no display needed)."""
-    from matplotlib.figure import Figure
+    """Save ``eq.plot()`` to an image file, atomically (no display needed)."""
+    from .files import save_figure as save
 
-    fig = Figure(figsize=(7, 5), layout="constrained")
+    fig = new_figure((7, 5))
     with feature("plotting"):
         eq.plot(ax=fig.add_subplot())
-    fig.savefig(path, dpi=120)
+    save(fig, path, dpi=120)
 
 
 def to_json(data):
@@ -875,19 +1206,28 @@ def next_steps(case):
 def write_report_files(directory, text, eq):
     """Write the report text, the equilibrium data and the profile plot into ``directory``.
 
-    Nothing is written outside ``directory``, which is created when missing.
+    Parameters
+    ----------
+    directory : pathlib.Path
+        An existing directory (the report's staging directory: see
+        :func:`tethercs.files.staged_directory`).
+    text : str
+    eq : Equilibrium
 
     Returns
     -------
     list of pathlib.Path
+        :data:`REPORT_TEXT_FILES` in ``directory`` (without the plot in a build without
+        plotting).
     """
-    directory.mkdir(parents=True, exist_ok=True)
-    written = [directory / "report.txt", directory / "equilibrium.json"]
-    written[0].write_text(text + "\n", encoding="utf-8")
-    written[1].write_text(to_json(eq.to_dict()) + "\n", encoding="utf-8")
+    from .files import write_text
+
+    text_file, data_file, plot_file = (directory / name for name in REPORT_TEXT_FILES)
+    written = [write_text(text_file, text + "\n"),
+               write_text(data_file, to_json(eq.to_dict()) + "\n")]
     try:
-        save_plot(eq, directory / "equilibrium.png")
-        written.append(directory / "equilibrium.png")
+        save_plot(eq, plot_file)
+        written.append(plot_file)
     except CommandLineError:
         pass  # no plotting in this build: the text and data are still written
     return written

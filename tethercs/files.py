@@ -39,12 +39,14 @@ class OutputError(TethercsError, ValueError):
         The path as given.
     problem : str
         What is wrong and what is allowed.
+    option : str, optional
+        The option or argument that gave the path.
     """
 
-    def __init__(self, path, problem):
+    def __init__(self, path, problem, option=None):
         self.path = str(path)
         self.problem = problem
-        super().__init__(f"{str(path)!r}: {problem}")
+        super().__init__(f"{option + ' ' if option else ''}{str(path)!r}: {problem}")
 
 
 def figure_formats():
@@ -84,25 +86,25 @@ def check_output(path, formats=None, *, option="path"):
         For an empty path, an extension not in ``formats``, a missing or unwritable
         directory, or a target that is a symbolic link, a directory or a device.
     """
-    text = os.fspath(path) if not isinstance(path, str) else path
+    text = os.fspath(path)
     if not text.strip():
-        raise OutputError(text, f"{option} needs a file name"
-                          + (f" ending in {_choices(formats)}" if formats else ""))
+        raise OutputError(text, "an empty file name; give a file"
+                          + (f" ending in {_choices(formats)}" if formats else ""), option)
     path = Path(text)
-    if formats is not None and path.suffix.lower() not in formats:
-        got = f"extension {path.suffix!r}" if path.suffix else "no extension"
-        raise OutputError(text, f"{option} has {got}; allowed: {_choices(formats)}")
     if path.is_symlink():
-        raise OutputError(text, f"{option} is a symbolic link; tethercs writes only regular "
-                          "files and does not follow links")
+        raise OutputError(text, "a symbolic link; tethercs writes only regular files and "
+                          "does not follow links", option)
     if path.exists() and not path.is_file():
-        raise OutputError(text, f"{option} is not a regular file (a directory or a device); "
-                          "give the path of a file to write")
+        raise OutputError(text, "not a regular file (a directory or a device); give the path "
+                          "of a file to write", option)
+    if formats is not None and path.suffix.lower() not in formats:
+        got = f"the extension {path.suffix!r}" if path.suffix else "no extension"
+        raise OutputError(text, f"{got}; allowed: {_choices(formats)}", option)
     directory = path.parent
     if not directory.is_dir():
-        raise OutputError(text, f"the directory {str(directory)!r} does not exist")
+        raise OutputError(text, f"the directory {str(directory)!r} does not exist", option)
     if not os.access(directory, os.W_OK | os.X_OK):
-        raise OutputError(text, f"the directory {str(directory)!r} is not writable")
+        raise OutputError(text, f"the directory {str(directory)!r} is not writable", option)
     return path.is_file()
 
 
@@ -240,10 +242,10 @@ def check_directory(directory, names, *, option="directory"):
     """
     text = os.fspath(directory)
     if not text.strip():
-        raise OutputError(text, f"{option} needs a directory name")
+        raise OutputError(text, "an empty directory name", option)
     directory = Path(text)
     if directory.exists() and not directory.is_dir():
-        raise OutputError(text, f"{option} is not a directory (a file of that name exists)")
+        raise OutputError(text, "not a directory (a file or a device of that name exists)", option)
     existing = []
     for name in names:
         target = directory / name
@@ -258,7 +260,7 @@ def check_directory(directory, names, *, option="directory"):
             existing.append(name)
     ancestor = next(p for p in (directory, *directory.parents) if p.exists() or p == Path(""))
     if not ancestor.is_dir() or not os.access(ancestor, os.W_OK | os.X_OK):
-        raise OutputError(text, f"{str(ancestor) or '.'!r} is not a writable directory")
+        raise OutputError(text, f"{str(ancestor)!r} is not a writable directory", option)
     return existing
 
 

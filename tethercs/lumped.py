@@ -388,26 +388,31 @@ def balanced_truncation(G, order):
 # Files
 # --------------------------------------------------------------------------------------------
 
+STATESPACE_FORMATS = (".mat", ".npz", ".json")
+
+
 def _suffix(path):
     suffix = Path(path).suffix.lower()
-    if suffix not in (".mat", ".npz"):
-        raise CaseError("path", str(path), "a file name ending in .mat (MATLAB) or .npz "
-                        "(numpy)")
+    if suffix not in STATESPACE_FORMATS:
+        raise CaseError("path", str(path), "a file name ending in .mat (MATLAB), .npz "
+                        "(numpy) or .json")
     return suffix
 
 
 def save_statespace(G, path, **metadata):
-    """Write a state-space model to a MATLAB ``.mat`` or a numpy ``.npz`` file.
+    """Write a state-space model to a MATLAB ``.mat``, a numpy ``.npz`` or a ``.json`` file.
 
     The file holds ``A``, ``B``, ``C``, ``D`` (SI), the names ``inputs``, ``outputs``,
-    ``states``, the system ``name`` and any ``metadata`` given as text or numbers. The ``.npz``
-    file loads with ``numpy.load(path, allow_pickle=False)``.
+    ``states``, the system ``name`` and any ``metadata`` given as text or numbers; the JSON
+    file also maps each input and output to its SI unit (``units``). The ``.npz`` file loads
+    with ``numpy.load(path, allow_pickle=False)``. The file is written under a temporary name
+    and renamed into place.
 
     Parameters
     ----------
     G : control.StateSpace
     path : str or Path
-        Ending in ``.mat`` or ``.npz``.
+        Ending in ``.mat``, ``.npz`` or ``.json``.
     **metadata : str or number
         Extra fields, e.g. ``case="delaurier1972"``, ``plane="lateral"``.
 
@@ -425,15 +430,33 @@ def save_statespace(G, path, **metadata):
         if not isinstance(value, (str, int, float)) or isinstance(value, bool):
             raise CaseError(key, value, "text or a number")
         extra[key] = value
-    if suffix == ".npz":
-        np.savez(path, **data, **{k: np.array(v, dtype=str) for k, v in names.items()},
-                 name=np.array(str(G.name)), **{k: np.array(v) for k, v in extra.items()})
-    else:
-        from scipy.io import savemat
+    from .files import atomic_open
 
-        cells = {k: np.array(v, dtype=object) for k, v in names.items()}
-        savemat(path, {**data, **cells, "name": str(G.name), **extra})
+    with atomic_open(path, "wb") as handle:
+        if suffix == ".npz":
+            np.savez(handle, **data, **{k: np.array(v, dtype=str) for k, v in names.items()},
+                     name=np.array(str(G.name)), **{k: np.array(v) for k, v in extra.items()})
+        elif suffix == ".json":
+            handle.write(_statespace_json(data, names, str(G.name), extra).encode("utf-8"))
+        else:
+            from scipy.io import savemat
+
+            cells = {k: np.array(v, dtype=object) for k, v in names.items()}
+            savemat(handle, {**data, **cells, "name": str(G.name), **extra})
     return path
+
+
+def _statespace_json(matrices, names, name, extra):
+    """JSON text of a model: matrices as nested lists, names, and the signals' SI units."""
+    import json
+
+    from .linear import INPUT_SIGNALS, OUTPUT_SIGNALS
+
+    known = {s.name: s.unit for table in (INPUT_SIGNALS, OUTPUT_SIGNALS)
+             for signals in table.values() for s in signals}
+    units = {n: known.get(n, "") for n in names["inputs"] + names["outputs"]}
+    return json.dumps({"name": name, **{k: v.tolist() for k, v in matrices.items()}, **names,
+                       "units": units, **extra}, indent=1) + "\n"
 
 
 def load_statespace(path):
@@ -442,7 +465,7 @@ def load_statespace(path):
     Parameters
     ----------
     path : str or Path
-        A ``.mat`` or ``.npz`` file.
+        A ``.mat``, ``.npz`` or ``.json`` file.
 
     Returns
     -------
@@ -453,7 +476,13 @@ def load_statespace(path):
 
     path = Path(path)
     suffix = _suffix(path)
-    if suffix == ".npz":
+    if suffix == ".json":
+        import json
+
+        data = json.loads(path.read_text(encoding="utf-8"))
+        names = {k: [str(v) for v in data[k]] for k in ("inputs", "outputs", "states")}
+        sysname = str(data["name"])
+    elif suffix == ".npz":
         with np.load(path, allow_pickle=False) as f:
             data = {k: f[k] for k in f.files}
         names = {k: [str(v) for v in data[k].ravel()] for k in ("inputs", "outputs", "states")}

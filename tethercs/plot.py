@@ -11,16 +11,32 @@ import math
 
 import numpy as np
 
-__all__ = ["plot_equilibrium", "plot_root_locus"]
+__all__ = ["plot_equilibrium", "plot_root_locus", "plain_text"]
 
 _FT, _LBF = 0.3048, 4.4482216152605
 _DISPLAY = {"SI": ("m", 1.0, "N", 1.0), "US": ("ft", 1 / _FT, "lbf", 1 / _LBF)}
 
 
 def _new_axes():
+    """Axes on a new pyplot figure: ``plt.show()`` and Jupyter display it."""
     import matplotlib.pyplot as plt
 
     return plt.figure().add_subplot()
+
+
+def plain_text(text):
+    """Text that matplotlib draws as written: a ``$`` (in a case's name) starts no mathtext.
+
+    Parameters
+    ----------
+    text : str
+
+    Returns
+    -------
+    str
+        ``text`` with every ``$`` escaped.
+    """
+    return str(text).replace("$", r"\$")
 
 
 def plot_equilibrium(eq, ax=None, *, units=None, cmap="viridis", colorbar=True):
@@ -90,7 +106,7 @@ def _annotate_end(ax, point, tension, angle, force_unit, above):
 def _title(eq, lk, length_unit):
     sys = eq.system
     speed_unit, sk = ("ft/s", 1 / _FT) if length_unit == "ft" else ("m/s", 1.0)
-    name = f"{sys.name}: " if sys.name else ""
+    name = f"{plain_text(sys.name)}: " if sys.name else ""
     return (f"{name}L = {sys.cable.length * lk:.4g} {length_unit}, "
             f"U = {sys.environment.wind_speed * sk:.3g} {speed_unit}")
 

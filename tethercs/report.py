@@ -5,10 +5,12 @@ modelling assumptions, the equilibrium (table and figure), the certified roots o
 (table and roots-locus plot), Bode plots of the gust responses (vertical gust to pitch, side gust
 to yaw) and the stability and frequency maps over a modest grid around the operating point. The
 figures are embedded as PNG images, so the file stands alone; a ``map.npz`` with the map's data
-is written beside it.
+is written beside it (:data:`REPORT_FILES`).
 
 Every text that comes from the case (its name, description, values, reasons) is escaped before it
-reaches the page, and nothing is written outside the directory.
+reaches the page, and nothing is written outside the directory: the files are built in a
+temporary directory inside it and moved into place together at the end, an interrupted or
+failed report leaves the directory as it was, and symbolic links in it are refused.
 """
 
 from __future__ import annotations
@@ -22,13 +24,14 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import CaseError, TethercsError
+from .errors import TethercsError
 from .model import PLANES
 
-__all__ = ["report", "default_map_grid"]
+__all__ = ["report", "default_map_grid", "REPORT_FILES"]
 
 REPORT_FILE = "report.html"
 MAP_FILE = "map.npz"
+REPORT_FILES = (REPORT_FILE, MAP_FILE)  # everything report() writes, in its directory
 # (plane, gust input, output, what it means)
 BODE = (("longitudinal", "w_gust", "theta", "vertical gust to pitch"),
         ("lateral", "v_gust", "psi", "side gust to yaw"))
@@ -43,42 +46,74 @@ def report(sys, directory, *, wind_speed=None, cable_length=None, executor=None,
     ----------
     sys : TetheredSystem
     directory : str or os.PathLike
-        Created if missing; only ``report.html`` and ``map.npz`` are written, inside it.
+        Created if missing; only ``report.html`` and ``map.npz`` (:data:`REPORT_FILES`) are
+        written, inside it, replacing earlier ones. They are built in a temporary directory
+        inside it and moved into place at the end: an error or an interrupt leaves the
+        directory as it was. A symbolic link of either name in it is refused.
     wind_speed, cable_length : array_like of float or str, optional
         The grid of the stability and frequency maps (SI, or strings with units); by default
         :func:`default_map_grid`.
     executor : concurrent.futures.Executor, optional
         Runs the map (see :func:`tethercs.sweep`).
     progress : bool
-        Progress bar of the map.
+        Progress bars (tqdm, on stderr) of the report's sections and of its map.
 
     Returns
     -------
     pathlib.Path
         The HTML file written.
 
+    Raises
+    ------
+    tethercs.files.OutputError
+        When ``directory`` is a file, or holds a link or a directory of a report file's name.
+
     Examples
     --------
     >>> import tethercs as tc
     >>> path = tc.report(tc.load_case("delaurier1972"), "report")  # doctest: +SKIP
     """
+    from .files import staged_directory
+
+    directory = Path(directory)
+    with staged_directory(directory, REPORT_FILES) as staging:
+        build_report(sys, staging, wind_speed=wind_speed, cable_length=cable_length,
+                     executor=executor, progress=progress)
+    return directory / REPORT_FILE
+
+
+def build_report(sys, directory, *, wind_speed=None, cable_length=None, executor=None,
+                 progress=False):
+    """Write :data:`REPORT_FILES` into an existing (staging) directory; see :func:`report`.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+    """
+    from tqdm.auto import tqdm
+
     from .sweep import stability_map
 
-    directory = _prepare(directory)
     default_wind, default_length = default_map_grid(sys)
     grid = dict(wind_speed=default_wind if wind_speed is None else wind_speed,
                 cable_length=default_length if cable_length is None else cable_length)
-    eq = sys.equilibrium()
-    sections = [_inputs_section(sys), _equilibrium_section(eq)]
-    sections += [_roots_section(sys, plane) for plane in PLANES]
-    sections.append(_bode_section(sys))
+    steps = [("equilibrium", lambda: _equilibrium_section(sys.equilibrium()))]
+    steps += [(f"{plane} roots", lambda plane=plane: _roots_section(sys, plane))
+              for plane in PLANES]
+    steps.append(("gust responses", lambda: _bode_section(sys)))
+    sections = [_inputs_section(sys)]
+    with tqdm(steps, desc="report", disable=not progress, leave=True) as bar:
+        for what, section in bar:
+            bar.set_postfix_str(what)
+            sections.append(section())
     stability = stability_map(sys, executor=executor, progress=progress, **grid)
     stability.save(directory / MAP_FILE)
     sections.append(_maps_section(stability, _coupled_note(sys)))
-    page = _page(sys, sections)
-    path = directory / REPORT_FILE
-    path.write_text(page, encoding="utf-8")
-    return path
+    from .files import write_text
+
+    page = write_text(directory / REPORT_FILE, _page(sys, sections))
+    return [page, directory / MAP_FILE]
 
 
 def _coupled_note(sys):
@@ -106,14 +141,6 @@ def default_map_grid(sys):
     length = sys.cable.length
     return (np.linspace(0.0, min(top, 200.0), _MAP_POINTS[0]),
             np.linspace(0.25 * length, 2.0 * length, _MAP_POINTS[1]))
-
-
-def _prepare(directory):
-    directory = Path(directory)
-    if directory.exists() and not directory.is_dir():
-        raise CaseError("directory", str(directory), "a directory (a file of that name exists)")
-    directory.mkdir(parents=True, exist_ok=True)
-    return directory
 
 
 # ---------------------------------------------------------------------------------------------
@@ -284,8 +311,7 @@ def _maps_section(stability, note=""):
             stability.plot(kind, plane, ax=ax)
         parts.append(_figure(fig, f"{kind}-map", f"{kind} map: {what}"))
     failures = stability.failures()
-    rows = [(", ".join(f"{p} = {v:.6g}" for p, v in point.items()), reason)
-            for point, reason in failures]
+    rows = [(point_text(point, stability), reason) for point, reason in failures]
     counts = {s: int(np.sum(stability.status == s)) for s in ("ok", "uncertified", "failed")}
     summary = (f"<p>{stability.shape[0]} wind speeds × {stability.shape[1]} cable lengths: "
                f"{counts['ok']} points ok, {counts['uncertified']} uncertified, "
@@ -293,8 +319,34 @@ def _maps_section(stability, note=""):
     parts.insert(1, summary)
     if rows:
         parts.append("<h3>Points without a certified result</h3>")
-        parts.append(_table(("point (SI)", "reason"), rows, "failures"))
+        parts.append(_table(("point", "reason"), rows, "failures"))
     return _section("Stability and frequency maps", *parts, anchor="maps")
+
+
+def point_text(point, stability):
+    """A grid point with its units: SI, and US units too for a US case.
+
+    Parameters
+    ----------
+    point : dict
+        Field path to value [SI], as in :meth:`SweepResult.failures`.
+    stability : SweepResult
+
+    Returns
+    -------
+    str
+        E.g. ``environment.wind_speed = 6.096 m/s (20 ft/s), cable.length = ...``.
+    """
+    from .units import format_quantity
+
+    units = dict(zip(stability.parameters, stability.units))
+    systems = ("SI", "US") if stability.display_units == "US" else ("SI",)
+    parts = []
+    for path, value in point.items():
+        shown = ([format_quantity(value, units[path], s) for s in systems] if units[path]
+                 else [f"{value:.6g}"])
+        parts.append(f"{path} = {shown[0]}" + (f" ({shown[1]})" if len(shown) > 1 else ""))
+    return ", ".join(parts)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -1341,7 +1341,9 @@ def _display(result, axis):
 def _title(result, plane, what):
     """"<plane> <what>: <case>", naming the coupled model where the plane uses it."""
     model = " (coupled)" if plane == "longitudinal" and result.in_plane != _PAPER else ""
-    return f"{plane}{model} {what}{': ' + result.name if result.name else ''}"
+    from .plot import plain_text
+
+    return f"{plane}{model} {what}{': ' + plain_text(result.name) if result.name else ''}"
 
 
 def plot_frequency_map(result, plane, ax=None, lines=8):
