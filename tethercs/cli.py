@@ -595,7 +595,7 @@ def grid_range(values, unit, display_units):
     if display_units == "US" and unit:
         us = [format_quantity(float(v), unit, "US") for v in (values[0], values[-1])]
         text += f" ({us[0]} .. {us[1]})"
-    return f"{text}, {len(values)} values"
+    return f"{text}, {len(values)} value{'s' if len(values) != 1 else ''}"
 
 
 def cmd_bode(args):

@@ -877,11 +877,13 @@ class DesignResult:
         lines = [f"design: spectral abscissa {self.initial_abscissa:.6g} -> "
                  f"{self.final_abscissa:.6g} 1/s "
                  f"({'certified' if self.certified else 'NOT certified'})"]
-        lines += [f"  {name} = {value:.6g}" for name, value in self.variables.items()]
+        lines += [f"  {name} = {value:.6g} {_variable_unit(name, self.system)}".rstrip()
+                  for name, value in self.variables.items()]
         lines.append("  active: " + (", ".join(self.active_constraints) or "none"))
         for (k, plane), rs in self.roots_after.items():
             before = self.roots_before[k, plane].dominant
-            lines.append(f"  point {k} {plane}: dominant {before:.6g} -> {rs.dominant:.6g}")
+            lines.append(f"  point {k} {plane}: dominant {before:.6g} -> {rs.dominant:.6g} "
+                         "rad/s")
         lines += [f"  note: {note}" for note in self.notes]
         s = self.stats
         lines.append(f"  solver: {s['status']}, {s['iterations']} iterations in "

@@ -404,7 +404,8 @@ def save_statespace(G, path, **metadata):
 
     The file holds ``A``, ``B``, ``C``, ``D`` (SI), the names ``inputs``, ``outputs``,
     ``states``, the system ``name`` and any ``metadata`` given as text or numbers; the JSON
-    file also maps each input and output to its SI unit (``units``). The ``.npz`` file loads
+    file also maps each input and output to its SI unit (``units``) and keeps the metadata
+    under ``metadata``. The ``.npz`` file loads
     with ``numpy.load(path, allow_pickle=False)``. The file is written under a temporary name
     and renamed into place.
 
@@ -456,7 +457,7 @@ def _statespace_json(matrices, names, name, extra):
              for signals in table.values() for s in signals}
     units = {n: known.get(n, "") for n in names["inputs"] + names["outputs"]}
     return json.dumps({"name": name, **{k: v.tolist() for k, v in matrices.items()}, **names,
-                       "units": units, **extra}, indent=1) + "\n"
+                       "units": units, "metadata": extra}, indent=1) + "\n"
 
 
 def load_statespace(path):

@@ -312,7 +312,8 @@ def _execute(tasks, executor, progress, total):
     """Yield (task, result) pairs, serially or through the executor, with a progress bar."""
     from tqdm.auto import tqdm
 
-    bar = tqdm(total=total, disable=not progress, desc="sweep", unit="pt", leave=False)
+    # the bar stays when done: the count and the time it took remain visible
+    bar = tqdm(total=total, disable=not progress, desc="sweep", unit="pt", leave=True)
     try:
         if executor is None:
             for task in tasks:
