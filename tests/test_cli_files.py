@@ -260,6 +260,32 @@ def test_interrupted_save_leaves_the_old_file_intact(tmp_path, monkeypatch, smal
     assert [p.name for p in tmp_path.iterdir()] == ["map.npz"]
 
 
+def test_netcdf_map_needs_xarray_and_reads_back(capsys, tmp_path):
+    case, path = write_case(tmp_path), tmp_path / "map.nc"
+    argv = command("map", case, "-o", path)
+    try:
+        import xarray  # noqa: F401
+    except ModuleNotFoundError:
+        message = one_line_error(*run(capsys, *argv)[::2])
+        assert "xarray" in message and not path.exists()
+        return
+    assert run(capsys, *argv)[0] == 0
+    m = tc.load_sweep(path)
+    assert m.shape == (2, 1) and list(m.coordinate("environment.wind_speed")) == [0.0, 1.0]
+
+
+def test_netcdf_without_xarray_is_one_line_before_the_work(capsys, tmp_path, monkeypatch):
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "xarray" else real(name, *a))
+    monkeypatch.setattr(cli, "load_system", _no_work)
+    message = one_line_error(*run(capsys, "map", "delaurier1972", "--data",
+                                  str(tmp_path / "m.nc"))[::2])
+    assert "tethercs[xarray]" in message
+
+
 def test_atomic_open_refuses_to_replace_a_link(tmp_path):
     (tmp_path / "link.csv").symlink_to(tmp_path / "target.csv")
     with pytest.raises(OutputError, match="not a regular file"):

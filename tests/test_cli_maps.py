@@ -67,7 +67,7 @@ def test_parse_range_raises_a_tethercs_error():
 
 def test_report_command_writes_the_html_report(capsys, tmp_path):
     code, out, err = run(capsys, "report", "delaurier1972", "-o", str(tmp_path / "r"),
-                         "--wind", "10:40:2", "--length", "4000:4000:1")
+                         "--wind", "10:40:2 ft/s", "--length", "4000:4000:1 ft")
     assert code == 0, err
     page = (tmp_path / "r" / "report.html").read_text(encoding="utf-8")
     assert page.count("data:image/png;base64,") == 7

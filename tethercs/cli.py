@@ -731,13 +731,14 @@ def simulate_with_progress(model, t, table, progress, chunks=20):
     """The outputs over ``t`` (rows), run in equal chunks so that a bar can follow the time.
 
     Each chunk starts from the state where the previous one ended; the integrator is built
-    once for the chunks' common time grid.
+    once for the chunks' common time grid. The run is chunked with or without the bar, so
+    the result does not depend on whether stderr is a terminal.
     """
-    if not progress:
-        return model.simulate(t, inputs=table, rtol=SIMULATE_RTOL).outputs.T
     edges = np.unique(np.linspace(0, t.size - 1, chunks + 1).round().astype(int))
     outputs, state = [], None
-    with progress_bar(True, total=float(t[-1]), desc="simulate", unit="s") as bar:
+    with progress_bar(progress, total=float(t[-1]), desc="simulate",
+                      bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.0f}/{total:.0f} s "
+                      "simulated [{elapsed}<{remaining}]") as bar:
         for start, stop in zip(edges[:-1], edges[1:]):
             run = model.simulate(t[start:stop + 1], x0=state,
                                  inputs=table[:, start:stop + 1], rtol=SIMULATE_RTOL)
