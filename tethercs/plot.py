@@ -1,8 +1,11 @@
 """Figures of tethercs results, as plain functions that draw on matplotlib Axes.
 
-Each function takes the result to draw and an optional ``ax``; without one it draws on a new
-figure. None of them calls ``pyplot.show()``: display is the caller's choice, and the functions
-work with any backend, including the non-interactive Agg.
+Each function takes the result to draw and an optional ``ax`` and returns the axes drawn on.
+Without ``ax`` it draws on a new pyplot figure (``plt.figure``/``plt.subplots``), so that
+``plt.show()`` and Jupyter display it; with ``ax`` it makes no figure. None of them calls
+``pyplot.show()``: display is the caller's choice, and the functions work with any backend,
+including the non-interactive Agg. Every ``.plot()`` method of a tethercs result follows the
+same rule. Text from the case (its name) is drawn as plain text, never as mathtext.
 """
 
 from __future__ import annotations
