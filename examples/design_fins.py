@@ -3,13 +3,16 @@
 Runs the specification examples/design_fins.toml (both fin sets' areas and arms and the
 attachment point, for 5, 10 and 15 ft/s), prints the result and draws the roots before and
 after. A sweep over wind speed then checks the design between and beyond its operating points.
-With --docs it also writes the texts and figures that the documentation includes.
+The figures (design_roots.png, design_sweep.png) go to OUTPUT_DIR (created if missing), or to
+a new temporary directory; with --docs to docs/_static, with the texts the documentation
+includes.
 
-Usage: python examples/design_fins.py [--docs]
+Usage: python examples/design_fins.py [OUTPUT_DIR] [--docs]
 """
 
 import argparse
 import pathlib
+import tempfile
 
 import matplotlib
 import numpy as np
@@ -27,6 +30,8 @@ STATIC = HERE.parent / "docs" / "_static"
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("directory", nargs="?", default=None,
+                        help="output directory (default: a new temporary one)")
     parser.add_argument("--docs", action="store_true", help="write docs/_static files")
     args = parser.parse_args(argv)
     sys = tc.load_case("delaurier1972")
@@ -36,11 +41,15 @@ def main(argv=None):
     figure = axes[0].figure
     figure.tight_layout()
     check = sweep_figure(sys, result.system)
-    target = STATIC if args.docs else pathlib.Path(".")
     if args.docs:
+        target = STATIC
         (STATIC / "design_example.txt").write_text(str(result) + "\n")
+    else:
+        target = pathlib.Path(args.directory or tempfile.mkdtemp(prefix="tethercs-design-"))
+        target.mkdir(parents=True, exist_ok=True)
     figure.savefig(target / "design_roots.png", dpi=110)
     check.savefig(target / "design_sweep.png", dpi=110)
+    print(f"figures in {target}")
 
 
 def sweep_figure(original, designed):

@@ -5,8 +5,9 @@ disturbance, grows at the linear rate and settles on a bounded limit cycle whose
 printed against wind speed. C_mq = +0.5 makes the pitch mode unstable; there the motion keeps
 growing until the balloon pitches past 80 deg.
 
-Usage: python examples/limit_cycle.py [FIGURE.png] [--elements N]
-(the figure goes to a temporary file by default; the numbers are printed).
+Usage: python examples/limit_cycle.py [OUTPUT_DIR] [--elements N]
+(the figure limit_cycle.png goes to OUTPUT_DIR, created if missing, or to a new temporary
+directory; the numbers are printed).
 """
 
 import argparse
@@ -24,7 +25,8 @@ from tethercs.nonlinear import limit_cycle
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("figure", nargs="?", default=None)
+    parser.add_argument("directory", nargs="?", default=None,
+                        help="output directory (default: a new temporary one)")
     parser.add_argument("--elements", type=int, default=20)
     args = parser.parse_args(argv)
     base = tc.load_case("delaurier1972")
@@ -45,7 +47,9 @@ def main(argv=None):
     fig.suptitle("DeLaurier balloon with C_Yv = +0.5: lateral limit cycles "
                  f"({args.elements} links)", fontsize=10)
     fig.tight_layout()
-    path = pathlib.Path(args.figure or tempfile.mkstemp(suffix=".png")[1])
+    directory = pathlib.Path(args.directory or tempfile.mkdtemp(prefix="tethercs-limit-cycle-"))
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / "limit_cycle.png"
     fig.savefig(path, dpi=100)
     print(f"\nfigure written to {path}")
 
