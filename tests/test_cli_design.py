@@ -30,6 +30,9 @@ def test_design_reads_units_and_saves_the_case(capsys, tmp_path):
     # The optimum of tests/test_design.py (a dense scan gives 11.695 m); 65 ft parsed to SI.
     assert data["variables"]["body.attachment.x"] == pytest.approx(11.695, abs=5e-3)
     assert data["certified"] and data["final_abscissa"] < data["initial_abscissa"]
+    assert data["units"]["variables.body.attachment.x"] == "m"
+    assert data["units"]["final_abscissa"] == "1/s" and data["units"]["dominant"] == "rad/s"
+    assert f"Designed case written to {saved}" in err
     assert tc.load_case(saved).body.attachment.x == pytest.approx(
         data["variables"]["body.attachment.x"], rel=1e-9)
 

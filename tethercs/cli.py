@@ -421,7 +421,7 @@ def cmd_report(args):
                 if html:
                     from .report import build_report
 
-                    bar.set_postfix_str("HTML report and maps")
+                    bar.set_postfix_str("HTML report and its maps")
                     written += build_report(system, staging, wind_speed=grid[0],
                                             cable_length=grid[1], progress=progress)
                     bar.update()
@@ -654,8 +654,9 @@ def cmd_design(args):
                            units=design_units(result))))
     else:
         print(result)
-        if save is not None:
-            print("\n" + save.written("Designed case"))
+    if save is not None:  # beside JSON on stdout, the note goes to stderr
+        print(("" if args.json else "\n") + save.written("Designed case"),
+              file=sys.stderr if args.json else sys.stdout)
     return EXIT_OK
 
 

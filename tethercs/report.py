@@ -103,7 +103,7 @@ def build_report(sys, directory, *, wind_speed=None, cable_length=None, executor
               for plane in PLANES]
     steps.append(("gust responses", lambda: _bode_section(sys)))
     sections = [_inputs_section(sys)]
-    with tqdm(steps, desc="report", disable=not progress, leave=True) as bar:
+    with tqdm(steps, desc="HTML report", disable=not progress, leave=True) as bar:
         for what, section in bar:
             bar.set_postfix_str(what)
             sections.append(section())
