@@ -31,7 +31,8 @@ html_static_path = ["_static"]
 mathjax_path = "mathjax/tex-chtml-full.js"
 
 # Links into the libraries whose objects tethercs takes and returns. The inventories are
-# fetched when the docs are built; without a network the build warns and keeps plain text.
+# fetched when the docs are built; without a network the build warns (set
+# TETHERCS_DOCS_OFFLINE=1 to leave them out) and keeps plain text.
 intersphinx_mapping = {
     "python": ("https://docs.python.org/3", None),
     "control": ("https://python-control.readthedocs.io/en/latest", None),
@@ -40,6 +41,8 @@ intersphinx_mapping = {
     "matplotlib": ("https://matplotlib.org/stable", None),
     "xarray": ("https://docs.xarray.dev/en/stable", None),
 }
+if os.environ.get("TETHERCS_DOCS_OFFLINE"):  # a build without a network: no inventories
+    intersphinx_mapping = {}
 # CasADi's Python API pages are not built with Sphinx and publish no inventory: the pages
 # link to them by address (the target ``CasADi``_ of every page) instead.
 rst_epilog = ".. _CasADi: https://web.casadi.org/python-api/\n"

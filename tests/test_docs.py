@@ -8,6 +8,7 @@ lists when it rejects an unknown key.
 import copy
 import dataclasses
 import importlib.util
+import os
 import re
 import subprocess
 import sys
@@ -100,6 +101,7 @@ def test_the_documentation_builds_without_warnings(tmp_path):
     pytest.importorskip("sphinx")
     pytest.importorskip("numpydoc")
     proc = subprocess.run([sys.executable, "-m", "sphinx", "-q", "-W", "-b", "html", str(DOCS),
-                           str(tmp_path / "html")], capture_output=True, text=True, timeout=300)
+                           str(tmp_path / "html")], capture_output=True, text=True, timeout=300,
+                          env={**os.environ, "TETHERCS_DOCS_OFFLINE": "1"})  # no network
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "html" / "case-files.html").read_text().count("<table") == len(TABLES)

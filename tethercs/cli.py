@@ -75,7 +75,7 @@ def main(argv=None) -> int:
     Returns
     -------
     int
-        Exit status: 0 on success, 2 on bad input or a usage error.
+        Exit status: 0 on success, 2 on bad input or a usage error, 130 after an interrupt.
     """
     parser = build_parser()
     try:
@@ -409,27 +409,24 @@ def cmd_report(args):
     system = load_system(args.case, args.overrides)
     grid = map_grid(system, args)
     progress = show_progress(args)
-    with progress_bar(progress, total=4 if args.output and html else 3,
-                      desc="report") as bar:
+    with progress_bar(progress, total=3, desc="report") as bar:
         eq = system.equilibrium()
         bar.update()
         roots = roots_section(system, bar)
-        text = "\n\n".join([case_summary(system), str(eq), roots, next_steps(args.case)])
-        if args.output is not None:
-            with staged_directory(args.output, names) as staging:
-                written = write_report_files(staging, text, eq)
-                if html:
-                    from .report import build_report
+    text = "\n\n".join([case_summary(system), str(eq), roots, next_steps(args.case)])
+    print(text, flush=True)
+    if args.output is None:
+        return EXIT_OK
+    with staged_directory(args.output, names) as staging:
+        written = write_report_files(staging, text, eq)
+        if html:
+            from .report import build_report
 
-                    bar.set_postfix_str("HTML report and its maps")
-                    written += build_report(system, staging, wind_speed=grid[0],
-                                            cable_length=grid[1], progress=progress)
-                    bar.update()
-    print(text)
-    if args.output is not None:
-        directory = Path(args.output)
-        print("\nWritten: " + ", ".join(str(directory / p.name) for p in written)
-              + (f" (replaced the existing {', '.join(replaced)})" if replaced else ""))
+            written += build_report(system, staging, wind_speed=grid[0],
+                                    cable_length=grid[1], progress=progress)
+    directory = Path(args.output)
+    print("\nWritten: " + ", ".join(str(directory / p.name) for p in written)
+          + (f" (replaced the existing {', '.join(replaced)})" if replaced else ""))
     return EXIT_OK
 
 
