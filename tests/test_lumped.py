@@ -240,6 +240,6 @@ def test_export_round_trip(model, tmp_path, suffix):
 def test_export_rejects_other_formats(model, tmp_path):
     G = lumped_ss(model, "lateral", elements=3)
     with pytest.raises(CaseError, match=r"\.mat"):
-        save_statespace(G, tmp_path / "model.json")
+        save_statespace(G, tmp_path / "model.csv")  # (.json is written now)
     with pytest.raises(CaseError, match="text or a number"):
         save_statespace(G, tmp_path / "model.npz", note=[1, 2])

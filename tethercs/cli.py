@@ -378,9 +378,13 @@ def cmd_equilibrium(args):
         print(str(eq))
     if plot is not None:
         save_plot(eq, plot.path)
-        if not args.json:
-            print("\n" + plot.written("Cable profile plot"))
+        note(plot.written("Cable profile plot"), args.json)
     return EXIT_OK
+
+
+def note(text, json_output):
+    """A closing note: after a blank line on stdout, or on stderr beside JSON on stdout."""
+    print(text if json_output else "\n" + text, file=sys.stderr if json_output else sys.stdout)
 
 
 def cmd_roots(args):
@@ -651,9 +655,8 @@ def cmd_design(args):
                            units=design_units(result))))
     else:
         print(result)
-    if save is not None:  # beside JSON on stdout, the note goes to stderr
-        print(("" if args.json else "\n") + save.written("Designed case"),
-              file=sys.stderr if args.json else sys.stdout)
+    if save is not None:
+        note(save.written("Designed case"), args.json)
     return EXIT_OK
 
 
