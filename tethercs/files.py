@@ -149,7 +149,7 @@ def _mode_for(path):
     try:
         return stat.S_IMODE(path.stat().st_mode)
     except FileNotFoundError:
-        mask = os.umask(0)
+        mask = os.umask(0)  # the only way to read the umask: set it and put it back
         os.umask(mask)
         return 0o666 & ~mask
 
