@@ -23,7 +23,7 @@ from test_cli import write_case
 
 import tethercs as tc
 import tethercs.cli as cli
-from tethercs.files import OutputError, atomic_open
+from tethercs.files import FIGURE_FORMATS, OutputError, atomic_open, save_figure
 from tethercs.frequency import frequency_response
 from tethercs.lumped import load_statespace, lumped_ss
 
@@ -284,6 +284,16 @@ def test_netcdf_without_xarray_is_one_line_before_the_work(capsys, tmp_path, mon
     message = one_line_error(*run(capsys, "map", "delaurier1972", "--data",
                                   str(tmp_path / "m.nc"))[::2])
     assert "tethercs[xarray]" in message
+
+
+@pytest.mark.parametrize("ext", FIGURE_FORMATS)
+def test_every_figure_format_offered_is_written(tmp_path, ext):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(2, 2))
+    fig.add_subplot().plot([0, 1], [1, 0])
+    path = save_figure(fig, tmp_path / f"f{ext}")
+    assert path.stat().st_size > 100 and [p.name for p in tmp_path.iterdir()] == [path.name]
 
 
 def test_atomic_open_refuses_to_replace_a_link(tmp_path):

@@ -47,6 +47,7 @@ import numpy as np
 
 from . import __version__
 from .errors import TethercsError
+from .files import FIGURE_FORMATS
 from .model import PLANES, Curve
 from .plot import plain_text
 from .report import REPORT_FILES, point_text
@@ -265,9 +266,7 @@ def _listed(formats):
 
 # -- output files ----------------------------------------------------------------------------
 
-# The formats are checked before any work. Images: those matplotlib writes without LaTeX.
-FIGURE_FORMATS = (".png", ".pdf", ".svg", ".svgz", ".eps", ".ps", ".jpg", ".jpeg", ".tif",
-                  ".tiff", ".webp")
+# The formats are checked before any work.
 MAP_DATA_FORMATS = (".csv", ".npz", ".nc")
 SIMULATION_DATA_FORMATS = (".csv", ".npz")
 CASE_FORMATS = (".toml",)

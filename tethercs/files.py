@@ -27,7 +27,7 @@ from .errors import TethercsError
 
 __all__ = ["OutputError", "check_output", "check_directory", "atomic_path", "atomic_open",
            "write_text", "save_figure", "staged_directory", "deferred_interrupt",
-           "figure_formats"]
+           "FIGURE_FORMATS"]
 
 
 class OutputError(TethercsError, ValueError):
@@ -49,18 +49,10 @@ class OutputError(TethercsError, ValueError):
         super().__init__(f"{option + ' ' if option else ''}{str(path)!r}: {problem}")
 
 
-def figure_formats():
-    """The image formats matplotlib writes without extra tools (``.png``, ``.pdf``, ...).
-
-    Returns
-    -------
-    frozenset of str
-        Extensions with their dot, lower case.
-    """
-    from matplotlib.backend_bases import FigureCanvasBase
-
-    # pgf needs a LaTeX installation: leave it out rather than fail after the work
-    return frozenset("." + f for f in FigureCanvasBase.get_supported_filetypes() if f != "pgf")
+# The image formats every figure may be saved in: those matplotlib writes with its own
+# backends and Pillow (a matplotlib dependency), without LaTeX (pgf) or raw buffers.
+FIGURE_FORMATS = (".png", ".pdf", ".svg", ".svgz", ".eps", ".ps", ".jpg", ".jpeg", ".tif",
+                  ".tiff", ".webp")
 
 
 def check_output(path, formats=None, *, option="path"):
@@ -202,7 +194,7 @@ def save_figure(fig, path, **kwargs):
     ----------
     fig : matplotlib.figure.Figure
     path : str or os.PathLike
-        Ending in one of :func:`figure_formats`.
+        Ending in one of :data:`FIGURE_FORMATS`.
     **kwargs
         Passed on to ``Figure.savefig`` (e.g. ``dpi``).
 
@@ -211,7 +203,7 @@ def save_figure(fig, path, **kwargs):
     pathlib.Path
     """
     path = Path(path)
-    check_output(path, figure_formats())
+    check_output(path, FIGURE_FORMATS)
     with atomic_open(path) as handle:
         fig.savefig(handle, format=path.suffix[1:].lower(), **kwargs)
     return path
