@@ -639,8 +639,7 @@ def cmd_design(args):
     save = None if args.save is None else planned_output(args.save, "--save", CASE_FORMATS)
     system = load_system(args.case, args.overrides)
     spec = load_spec(args.spec, system)
-    with working(show_progress(args), "design: optimising (CasADi, certified roots)"):
-        result = optimize(system, **spec)
+    result = optimize(system, **spec, progress=show_progress(args))
     if save is not None:
         save_case(result.system, save.path)
     if args.json:
@@ -883,30 +882,6 @@ def progress_bar(enabled, **kwargs):
     from tqdm.auto import tqdm
 
     return tqdm(disable=not enabled, file=sys.stderr, leave=True, **kwargs)
-
-
-@contextlib.contextmanager
-def working(enabled, what, every=0.5):
-    """A line on stderr with the time spent so far, for work that reports no steps."""
-    if not enabled:
-        yield
-        return
-    import threading
-
-    done = threading.Event()
-    with progress_bar(True, total=None, bar_format="{desc} {elapsed}", desc=what) as bar:
-        ticker = threading.Thread(target=_tick, args=(bar, done, every), daemon=True)
-        ticker.start()
-        try:
-            yield
-        finally:
-            done.set()
-            ticker.join()
-
-
-def _tick(bar, done, every):
-    while not done.wait(every):
-        bar.refresh()
 
 
 # -- shared helpers ---------------------------------------------------------------------------

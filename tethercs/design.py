@@ -929,7 +929,7 @@ def _untracked(root_sets, tracks, level):
 
 def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective="abscissa",
              constraints=None, fins=None, tracked=2, track=None, max_rounds=4, tolerance=None,
-             options=None):
+             options=None, progress=False):
     """Choose design variables that maximise the damping of the dominant characteristic root.
 
     Parameters
@@ -958,6 +958,8 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
         Relative accuracy of the certified root searches.
     options : dict, optional
         IPOPT options (e.g. ``{"max_iter": 100}``).
+    progress : bool
+        A progress bar (tqdm, on stderr) over the solver's rounds, naming the current phase.
 
     Returns
     -------
@@ -980,6 +982,7 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
     if isinstance(tracked, bool) or not isinstance(tracked, int) or tracked < 1:
         raise CaseError("design.tracked", tracked, "a positive integer")
     start = time.perf_counter()
+    bar = _progress_bar(progress, max_rounds)
     problem = DesignProblem(sys, variables, operating_points, planes, constraints, fins,
                             tolerance)
     before = problem.certified_roots(problem.initial)
@@ -991,6 +994,7 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
     best = (_score(before, objective), p, before)
     while rounds < max_rounds:
         rounds += 1
+        bar.set_postfix_str(f"round {rounds}: IPOPT, then certified roots")
         p, solved = _solve(problem, tracks, chains, p, objective, options or {})
         iterations += solved["iterations"]
         status, success = solved["status"], solved["success"]
@@ -1005,6 +1009,7 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
             break
         if objective != "fin_area" and _score(after, objective) < best[0]:
             best = (_score(after, objective), p, after)
+        bar.update()
         _update_tracks(tracks, after)
         level = max(t_root.root.real for t_root in tracks)
         missing = _untracked(after, tracks, level - 1e-3 * abs(level))
@@ -1019,6 +1024,9 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
     if objective != "fin_area" and _score(after, objective) > best[0]:  # keep the best round
         p, after = best[1], best[2]
         _update_tracks(tracks, after)
+    bar.total = rounds  # the rounds it took: the bar ends full
+    bar.set_postfix_str("done")
+    bar.close()
     final = _abscissa(after)
     notes = _notes(after, tracks, chains, status, success)
     certified = all(rs.certified for rs in after.values()) and not _untracked(
@@ -1033,6 +1041,14 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
                    evaluations=problem.map.evaluations, time=time.perf_counter() - start,
                    tracked=[(t.point, t.plane, t.root) for t in tracks], chains=chains),
         operating_points=problem.points, notes=tuple(notes))
+
+
+def _progress_bar(enabled, rounds):
+    """A bar over the solver's rounds (at most ``rounds``; it stops early when certified)."""
+    from tqdm.auto import tqdm
+
+    return tqdm(total=rounds, desc="design", unit="round", disable=not enabled, leave=True,
+                postfix="certified roots of the initial design")
 
 
 def _point_label(point, k):
