@@ -14,6 +14,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -230,6 +231,41 @@ def test_interrupted_report_keeps_the_old_one(tmp_path):
     assert err.strip() == "tethercs: interrupted"
     assert [p.name for p in out_dir.iterdir()] == ["report.html"]
     assert (out_dir / "report.html").read_text() == "old"
+
+
+def _cpu_seconds(pid):
+    """User and system CPU time of a process and its running children, from /proc."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        children = Path(f"/proc/{pid}/task/{pid}/children").read_text().split()
+    except (FileNotFoundError, ProcessLookupError):
+        return 0.0
+    own = (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    return own + sum(_cpu_seconds(int(child)) for child in children)
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
+@pytest.mark.parametrize("workers", ["1", "2"])
+def test_interrupted_map_is_one_line_and_keeps_the_old_file(tmp_path, workers):
+    """Ctrl-C to the whole process group (as a terminal sends it) in the middle of a map, in
+    this process or with worker processes: one line, exit 130, the old figure untouched."""
+    case = write_case(tmp_path)
+    old = tmp_path / "map.png"
+    old.write_bytes(b"old figure")
+    process = subprocess.Popen(
+        [sys.executable, "-m", "tethercs", "map", case, "--wind", "0:5:40", "--length",
+         "50:150:6", "--workers", workers, "-o", str(old), "--data", str(tmp_path / "m.csv")],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    deadline = time.monotonic() + 60
+    while _cpu_seconds(process.pid) < 3.0:  # past the imports, into the map (~10 s of CPU)
+        assert process.poll() is None and time.monotonic() < deadline, process.stderr.read()
+        time.sleep(0.05)
+    os.killpg(process.pid, signal.SIGINT)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130
+    assert err.strip() == "tethercs: interrupted"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["case.toml", "map.png"]
+    assert old.read_bytes() == b"old figure"
 
 
 # -- saves -------------------------------------------------------------------------------------

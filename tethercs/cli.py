@@ -477,7 +477,13 @@ def map_executor(workers):
                                    initargs=(signal.SIGINT, signal.SIG_IGN))
     try:
         yield executor
-    except BaseException:
+    except BaseException:  # an interrupt or an error: stop the workers' chunks now
+        stop = getattr(executor, "terminate_workers", None)  # Python 3.14
+        if stop is not None:
+            stop()
+        else:
+            for process in list((getattr(executor, "_processes", None) or {}).values()):
+                process.terminate()
         executor.shutdown(wait=False, cancel_futures=True)
         raise
     executor.shutdown()
