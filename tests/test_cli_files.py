@@ -257,7 +257,7 @@ def test_interrupted_map_is_one_line_and_keeps_the_old_file(tmp_path, workers):
          "50:150:6", "--workers", workers, "-o", str(old), "--data", str(tmp_path / "m.csv")],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     deadline = time.monotonic() + 60
-    while _cpu_seconds(process.pid) < 3.0:  # past the imports, into the map (~10 s of CPU)
+    while _cpu_seconds(process.pid) < 2.0:  # past the imports (~1 s), into the map (~10 s)
         assert process.poll() is None and time.monotonic() < deadline, process.stderr.read()
         time.sleep(0.05)
     os.killpg(process.pid, signal.SIGINT)
