@@ -877,11 +877,13 @@ class DesignResult:
         lines = [f"design: spectral abscissa {self.initial_abscissa:.6g} -> "
                  f"{self.final_abscissa:.6g} 1/s "
                  f"({'certified' if self.certified else 'NOT certified'})"]
-        lines += [f"  {name} = {value:.6g}" for name, value in self.variables.items()]
+        lines += [f"  {name} = {value:.6g} {_variable_unit(name, self.system)}".rstrip()
+                  for name, value in self.variables.items()]
         lines.append("  active: " + (", ".join(self.active_constraints) or "none"))
         for (k, plane), rs in self.roots_after.items():
             before = self.roots_before[k, plane].dominant
-            lines.append(f"  point {k} {plane}: dominant {before:.6g} -> {rs.dominant:.6g}")
+            lines.append(f"  point {k} {plane}: dominant {before:.6g} -> {rs.dominant:.6g} "
+                         "rad/s")
         lines += [f"  note: {note}" for note in self.notes]
         s = self.stats
         lines.append(f"  solver: {s['status']}, {s['iterations']} iterations in "
@@ -927,7 +929,7 @@ def _untracked(root_sets, tracks, level):
 
 def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective="abscissa",
              constraints=None, fins=None, tracked=2, track=None, max_rounds=4, tolerance=None,
-             options=None):
+             options=None, progress=False):
     """Choose design variables that maximise the damping of the dominant characteristic root.
 
     Parameters
@@ -956,6 +958,8 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
         Relative accuracy of the certified root searches.
     options : dict, optional
         IPOPT options (e.g. ``{"max_iter": 100}``).
+    progress : bool
+        A progress bar (tqdm, on stderr) over the solver's rounds, naming the current phase.
 
     Returns
     -------
@@ -978,6 +982,7 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
     if isinstance(tracked, bool) or not isinstance(tracked, int) or tracked < 1:
         raise CaseError("design.tracked", tracked, "a positive integer")
     start = time.perf_counter()
+    bar = _progress_bar(progress, max_rounds)
     problem = DesignProblem(sys, variables, operating_points, planes, constraints, fins,
                             tolerance)
     before = problem.certified_roots(problem.initial)
@@ -989,6 +994,7 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
     best = (_score(before, objective), p, before)
     while rounds < max_rounds:
         rounds += 1
+        bar.set_postfix_str(f"round {rounds}: IPOPT, then certified roots")
         p, solved = _solve(problem, tracks, chains, p, objective, options or {})
         iterations += solved["iterations"]
         status, success = solved["status"], solved["success"]
@@ -1003,6 +1009,7 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
             break
         if objective != "fin_area" and _score(after, objective) < best[0]:
             best = (_score(after, objective), p, after)
+        bar.update()
         _update_tracks(tracks, after)
         level = max(t_root.root.real for t_root in tracks)
         missing = _untracked(after, tracks, level - 1e-3 * abs(level))
@@ -1017,6 +1024,9 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
     if objective != "fin_area" and _score(after, objective) > best[0]:  # keep the best round
         p, after = best[1], best[2]
         _update_tracks(tracks, after)
+    bar.total = rounds  # the rounds it took: the bar ends full
+    bar.set_postfix_str("done")
+    bar.close()
     final = _abscissa(after)
     notes = _notes(after, tracks, chains, status, success)
     certified = all(rs.certified for rs in after.values()) and not _untracked(
@@ -1031,6 +1041,14 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
                    evaluations=problem.map.evaluations, time=time.perf_counter() - start,
                    tracked=[(t.point, t.plane, t.root) for t in tracks], chains=chains),
         operating_points=problem.points, notes=tuple(notes))
+
+
+def _progress_bar(enabled, rounds):
+    """A bar over the solver's rounds (at most ``rounds``; it stops early when certified)."""
+    from tqdm.auto import tqdm
+
+    return tqdm(total=rounds, desc="design", unit="round", disable=not enabled, leave=True,
+                postfix="certified roots of the initial design")
 
 
 def _point_label(point, k):
