@@ -290,7 +290,8 @@ def test_packaged_case_round_trips_through_a_file(delaurier, tmp_path):
     path = tc.save_case(as_si, tmp_path / "si.toml")
     # SI quantities are plain numbers: the only strings are names and choices
     assert '"' not in "".join(line for line in path.read_text().splitlines()
-                              if not line.startswith(("name", "description", "in_plane")))
+                              if not line.startswith(("name", "description", "in_plane",
+                                                     "stratification")))
     assert 'in_plane = "delaurier"' in path.read_text()  # the paper's case keeps its theory
     assert tc.load_case(path) == as_si
 

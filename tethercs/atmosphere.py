@@ -1,4 +1,5 @@
-"""Fluid density models: the ICAO/ISO standard atmosphere (ISA) to 20 km, and constant fluids.
+"""The fluid: density models (the ICAO/ISO standard atmosphere (ISA) to 20 km, constant fluids),
+their vertical gradients, and wind profiles.
 
 The ISA is the 1976 US/ICAO standard: a troposphere with a lapse rate of 6.5 K/km to the
 tropopause at 11 km geopotential, then an isothermal lower stratosphere at 216.65 K to 20 km.
@@ -6,12 +7,16 @@ Altitudes are geometric; they are converted to geopotential altitude with the Ea
 standard, as the published tables do.
 """
 
+import bisect
+import math
+
 import numpy as np
 
-from .errors import EquilibriumError
+from .errors import CaseError, EquilibriumError
 
-__all__ = ["isa_density", "isa_temperature", "isa_pressure", "AIR_SEA_LEVEL", "FRESH_WATER",
-           "SEA_WATER", "ISA_CEILING"]
+__all__ = ["isa_density", "isa_density_gradient", "isa_temperature", "isa_pressure",
+           "WindProfile", "WIND_PROFILES", "AIR_SEA_LEVEL", "FRESH_WATER", "SEA_WATER",
+           "ISA_CEILING"]
 
 AIR_SEA_LEVEL = 1.225  #: ISA sea-level density [kg/m^3]
 FRESH_WATER = 998.2  #: fresh water at 20 C [kg/m^3]
@@ -61,3 +66,139 @@ def isa_density(altitude):
     """
     out = isa_pressure(altitude) / (_R * isa_temperature(altitude))
     return out if np.ndim(out) else float(out)
+
+
+def isa_density_gradient(altitude):
+    """d rho/dz of the ISA [kg/m^4] at geometric ``altitude`` [m] (scalar or array).
+
+    From rho = p/(R T) with the hydrostatic dp/dH = -rho g0 and dT/dH = -lapse (0 in the
+    stratosphere): d rho/dH = -rho (g0/R + dT/dH)/T, times dH/dz = (r/(r + z))^2 for the
+    geometric altitude z. At the tropopause the gradient jumps (the lapse rate does); the
+    troposphere's value is taken at it.
+
+    Raises
+    ------
+    EquilibriumError
+        Outside -5 km to 20 km.
+    """
+    H = _geopotential(altitude)
+    z = np.asarray(altitude, dtype=float)
+    lapse = np.where(H <= _H_TROPOPAUSE, _LAPSE, 0.0)
+    temperature = np.where(H <= _H_TROPOPAUSE, _T0 - _LAPSE * H, _T11)
+    density = isa_pressure(altitude) / (_R * temperature)
+    out = -density * (_G0 / _R - lapse) / temperature * (_EARTH_RADIUS / (_EARTH_RADIUS + z))**2
+    return out if np.ndim(out) else float(out)
+
+
+WIND_PROFILES = ("uniform", "power", "logarithmic", "table")
+"""Names of the wind profiles of :class:`WindProfile`."""
+
+
+class WindProfile:
+    """Wind speed U(z) and shear dU/dz against the height z above the ground.
+
+    Every profile is scaled by its reference speed ``speed`` = U(reference height), so that
+    changing the one wind speed of a case scales the whole profile:
+
+    - ``"uniform"``: U = speed at every height;
+    - ``"power"``: U = speed (z/z_ref)^alpha (zero at the ground);
+    - ``"logarithmic"``: U = speed ln(z/z0)/ln(z_ref/z0), the neutral surface layer
+      (u*/kappa) ln(z/z0) with u* fixed by the reference speed; zero below z0;
+    - ``"table"``: a monotone cubic (PCHIP) through the table's (height, speed) points, scaled
+      by speed/U_table(z_ref); dU/dz is continuous and the interpolant never overshoots.
+
+    Parameters
+    ----------
+    kind : {"uniform", "power", "logarithmic", "table"}
+    speed : float
+        U at ``reference_height`` [m/s].
+    reference_height : float
+        [m] above the ground.
+    exponent : float
+        alpha of the power law.
+    roughness_length : float
+        z0 of the logarithmic profile [m].
+    heights, speeds : sequence of float
+        The table [m], [m/s].
+    """
+
+    def __init__(self, kind="uniform", speed=0.0, reference_height=10.0, exponent=1 / 7,
+                 roughness_length=0.03, heights=None, speeds=None):
+        if kind not in WIND_PROFILES:
+            raise CaseError("environment.wind_profile", kind,
+                            "one of " + ", ".join(repr(k) for k in WIND_PROFILES))
+        self.kind, self.speed = kind, float(speed)
+        self.reference_height = float(reference_height)
+        self.exponent, self.roughness_length = float(exponent), float(roughness_length)
+        self._table = None
+        if kind == "table":
+            from scipy.interpolate import PchipInterpolator
+
+            self.heights = np.asarray(heights, dtype=float)
+            self._table = PchipInterpolator(self.heights, np.asarray(speeds, dtype=float),
+                                            extrapolate=False)
+            self._breaks = self._table.x.tolist()
+            self._cubics = [tuple(self._table.c[:, i].tolist())
+                            for i in range(self._table.c.shape[1])]
+            reference = float(self._table(self.reference_height))
+            self._factor = self.speed / reference if reference > 0 else 0.0
+        elif kind == "logarithmic":
+            self._factor = self.speed / math.log(self.reference_height / self.roughness_length)
+        elif kind == "power":
+            self._factor = self.speed / self.reference_height**self.exponent
+
+    def table_speed(self, z):
+        """The table's own (unscaled) speed at height ``z`` [m/s]."""
+        return float(self._table(z))
+
+    @property
+    def is_uniform(self):
+        """True for the uniform profile (no shear anywhere)."""
+        return self.kind == "uniform"
+
+    def covers(self, lo, hi):
+        """Whether heights [lo, hi] lie where the profile is defined (the table's range)."""
+        if self.kind != "table":
+            return lo >= 0.0 or self.kind == "uniform"
+        return self.heights[0] <= lo and hi <= self.heights[-1]
+
+    def scalar(self, z):
+        """U at one height, with plain floats (what the cable integrator calls per stage)."""
+        kind = self.kind
+        if kind == "uniform":
+            return self.speed
+        if kind == "power":
+            return self._factor * z**self.exponent if z > 0.0 else 0.0
+        if kind == "logarithmic":
+            return self._factor * math.log(z / self.roughness_length) \
+                if z > self.roughness_length else 0.0
+        breaks = self._breaks
+        i = min(max(bisect.bisect_right(breaks, z) - 1, 0), len(self._cubics) - 1)
+        x, (c3, c2, c1, c0) = z - breaks[i], self._cubics[i]
+        return self._factor * (((c3 * x + c2) * x + c1) * x + c0)
+
+    def __call__(self, z):
+        """U [m/s] at heights ``z`` above the ground [m] (array)."""
+        return self._evaluate(z, 0)
+
+    def shear(self, z):
+        """dU/dz [1/s] at heights ``z`` above the ground [m] (array)."""
+        return self._evaluate(z, 1)
+
+    def _evaluate(self, z, nu):
+        z = np.asarray(z, dtype=float)
+        if self.kind == "uniform":
+            return np.full(z.shape, self.speed if nu == 0 else 0.0)
+        if self.kind == "table":
+            inside = np.clip(z, self.heights[0], self.heights[-1])
+            return self._factor * self._table(inside, nu)
+        if self.kind == "power":
+            a, positive = self.exponent, z > 0.0
+            safe = np.where(positive, z, 1.0)
+            value = self._factor * safe**a if nu == 0 else self._factor * a * safe**(a - 1.0)
+            return np.where(positive, value, 0.0)
+        above = z > self.roughness_length
+        safe = np.where(above, z, 2.0 * self.roughness_length)
+        value = (self._factor * np.log(safe / self.roughness_length) if nu == 0
+                 else self._factor / safe)
+        return np.where(above, value, 0.0)

@@ -2,10 +2,11 @@
 
 In each plane the cable's normal displacement obeys, for a mode ``exp(sigma t)``,
 
-    T(s) y'' + G(s) y' - (m(s) sigma^2 + c(s) sigma) y = 0,        0 <= s <= L,
+    T(s) y'' + G(s) y' - (m(s) sigma^2 + c(s) sigma + e(s)) y = 0,        0 <= s <= L,
 
-with y(0) = 0 at the anchor. Written on the state v = (y, y') it is v' = A(s, sigma) v with
-A = [[0, 1], [k/T, -G/T]], k = m sigma^2 + c sigma. A section of length h carries v across by a
+with y(0) = 0 at the anchor (``e`` the stiffness of the altitude-dependent loads of a stratified
+fluid or a sheared wind, zero otherwise). Written on the state v = (y, y') it is
+v' = A(s, sigma) v with A = [[0, 1], [k/T, -G/T]], k = m sigma^2 + c sigma + e. A section of length h carries v across by a
 2x2 transfer matrix, the propagator of that ODE; the chain of sections is their product, and the
 body terminates the line at the top.
 
@@ -31,8 +32,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["CableChain", "discretize", "GAUSS_POINTS", "section_exponent", "polynomial_top_state",
-           "polynomial_section", "squarings_for"]
+__all__ = ["CableChain", "discretize", "altitude_stiffness", "GAUSS_POINTS", "section_exponent",
+           "polynomial_top_state", "polynomial_section", "squarings_for"]
 
 GAUSS_POINTS = np.array([0.5 - np.sqrt(3.0) / 6.0, 0.5 + np.sqrt(3.0) / 6.0])  # on [0, 1]
 _SMALL = 1e-2  # |delta^2| below which sinh(delta)/delta and its derivative use their series
@@ -59,17 +60,24 @@ def discretize(line, segments, order):
     fractions = np.array([0.5, 0.5]) if order == 2 else GAUSS_POINTS
     s = start[:, None] + h * fractions[None, :]
     T, G, m, c = (np.asarray(a, dtype=float).reshape(s.shape) for a in line.coefficients(s))
-    return CableChain.from_samples(h, T, G, m, c, order)
+    return CableChain.from_samples(h, T, G, m, c, order, altitude_stiffness(line, s))
+
+
+def altitude_stiffness(line, s):
+    """The line's altitude stiffness ``e(s)`` (zero for lines that have none)."""
+    method = getattr(line, "altitude_stiffness", None)
+    s = np.asarray(s, dtype=float)
+    return np.zeros(s.shape) if method is None else np.asarray(method(s), float).reshape(s.shape)
 
 
 @dataclass(frozen=True)
 class CableChain:
     """Per-section polynomial coefficients of the traceless Magnus exponent.
 
-    With a = k/T = p sigma^2 + r sigma at each Gauss point (p = m/T, r = c/T) and g = G/T, the
-    exponent's traceless part is N = [[alpha, beta], [gamma, -alpha]] with
+    With a = k/T = p sigma^2 + r sigma + o at each Gauss point (p = m/T, r = c/T, o = e/T) and
+    g = G/T, the exponent's traceless part is N = [[alpha, beta], [gamma, -alpha]] with
     alpha = alpha2 sigma^2 + alpha1 sigma + alpha0, beta constant, gamma = gamma2 sigma^2 +
-    gamma1 sigma, and its trace term ``half_trace`` is independent of sigma. Arrays have one
+    gamma1 sigma + gamma0, and its trace term ``half_trace`` is independent of sigma. Arrays have one
     entry per section, from the anchor up.
     """
 
@@ -81,20 +89,27 @@ class CableChain:
     gamma1: np.ndarray
     half_trace: np.ndarray
     order: int
+    gamma0: np.ndarray = None
+
+    def __post_init__(self):
+        if self.gamma0 is None:
+            object.__setattr__(self, "gamma0", np.zeros_like(np.asarray(self.gamma1, float)))
 
     @classmethod
-    def from_samples(cls, h, T, G, m, c, order):
+    def from_samples(cls, h, T, G, m, c, order, e=None):
         """Build the chain from coefficients sampled at two points per section (columns)."""
         p, r, g = m / T, c / T, G / T
+        o = np.zeros_like(p) if e is None else e / T
         kappa = np.sqrt(3.0) / 12.0 * h**2 if order == 4 else 0.0
-        (p1, p2), (r1, r2), (g1, g2) = p.T, r.T, g.T
+        (p1, p2), (r1, r2), (g1, g2), (o1, o2) = p.T, r.T, g.T, o.T
         return cls(
             alpha2=kappa * (p1 - p2),
             alpha1=kappa * (r1 - r2),
-            alpha0=h * (g1 + g2) / 4.0,
+            alpha0=h * (g1 + g2) / 4.0 + kappa * (o1 - o2),
             beta=h + kappa * (g2 - g1),
             gamma2=h * (p1 + p2) / 2.0 + kappa * (g1 * p2 - g2 * p1),
             gamma1=h * (r1 + r2) / 2.0 + kappa * (g1 * r2 - g2 * r1),
+            gamma0=h * (o1 + o2) / 2.0 + kappa * (g1 * o2 - g2 * o1),
             half_trace=-h * (g1 + g2) / 4.0,
             order=order,
         )
@@ -118,7 +133,7 @@ class CableChain:
         """
         x = sigma[:, None]
         alpha = (self.alpha2 * x + self.alpha1) * x + self.alpha0
-        gamma = (self.gamma2 * x + self.gamma1) * x
+        gamma = (self.gamma2 * x + self.gamma1) * x + self.gamma0
         d_alpha = 2.0 * self.alpha2 * x + self.alpha1
         d_gamma = 2.0 * self.gamma2 * x + self.gamma1
         beta = self.beta
@@ -177,9 +192,9 @@ class CableChain:
         y, p, dy, dp, log_scale = 0j, 1 + 0j, 0j, 0j, 0.0
         x2, two_x = x * x, 2.0 * x
         sqrt, exp, cis = cmath.sqrt, math.exp, cmath.exp
-        for a2, a1, a0, beta, g2, g1, ht in self._columns:
+        for a2, a1, a0, beta, g2, g1, g0, ht in self._columns:
             alpha = a2 * x2 + a1 * x + a0
-            gamma = g2 * x2 + g1 * x
+            gamma = g2 * x2 + g1 * x + g0
             d_alpha = a2 * two_x + a1
             d_gamma = g2 * two_x + g1
             D = alpha * alpha + beta * gamma
@@ -222,7 +237,7 @@ class CableChain:
         if cols is None:
             cols = list(zip(*(a.tolist() for a in (
                 self.alpha2, self.alpha1, self.alpha0, self.beta, self.gamma2, self.gamma1,
-                self.half_trace))))
+                self.gamma0, self.half_trace))))
             object.__setattr__(self, "_cols", cols)
         return cols
 
@@ -273,7 +288,7 @@ def section_exponent(chain, i, x, x2):
     :class:`~tethercs.realpair.RealPair` objects, the chain's arrays numpy or CasADi vectors.
     """
     alpha = x2 * chain.alpha2[i] + x * chain.alpha1[i] + chain.alpha0[i]
-    gamma = x2 * chain.gamma2[i] + x * chain.gamma1[i]
+    gamma = x2 * chain.gamma2[i] + x * chain.gamma1[i] + chain.gamma0[i]
     return alpha, chain.beta[i], gamma
 
 
@@ -335,7 +350,7 @@ def squarings_for(chain, sigma):
     """
     x = np.atleast_1d(np.asarray(sigma, dtype=complex))[:, None]
     alpha = (chain.alpha2 * x + chain.alpha1) * x + chain.alpha0
-    gamma = (chain.gamma2 * x + chain.gamma1) * x
+    gamma = (chain.gamma2 * x + chain.gamma1) * x + chain.gamma0
     size = np.abs(alpha * alpha + chain.beta * gamma).max(axis=0)
     with np.errstate(divide="ignore"):
         halvings = np.ceil(np.log(np.maximum(size, 1e-300) / 0.125) / np.log(4.0))

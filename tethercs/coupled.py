@@ -14,14 +14,16 @@ The cable
 
         zeta' = beta - kappa u                         (the rotated tangent)
         u'    = kappa zeta                             (inextensibility)
-        (T beta)' = (m sigma^2 + c sigma) zeta - g_n beta - kappa tau          (normal)
-        tau'  = (rho_c sigma^2 + c_t sigma) u + (kappa T - g_t) beta          (tangential)
+        (T beta)' = (m sigma^2 + c sigma) zeta - g_n beta - kappa tau + k_n dz     (normal)
+        tau'  = (rho_c sigma^2 + c_t sigma) u + (kappa T - g_t) beta + k_t dz     (tangential)
 
     with the drag perturbations linearised from the Hoerner loads of the equilibrium:
     ``c = rho d K U sin(phi)``, ``c_t = rho d_t C_a0 U |cos(phi)|``,
     ``g_n = a_t U^2 cos(phi)|cos(phi)| - c U cos(phi)`` and
     ``g_t = a_n U^2 sin(phi)|sin(phi)| - c_t U sin(phi)`` (``a_n = rho d K/2``,
-    ``a_t = rho d_t C_a0/2``). ``m`` includes the added mass of cross-flow, ``rho_c`` does not
+    ``a_t = rho d_t C_a0/2``); ``dz = zeta cos(phi) + u sin(phi)`` is the element's climb and
+    ``k_n``, ``k_t`` the load changes per unit climb in a stratified fluid or a sheared wind
+    (:meth:`tethercs.linear.CableLine.altitude_loads`). ``m`` includes the added mass of cross-flow, ``rho_c`` does not
     (no added mass along the cable). With the equilibrium ``T' = w sin(phi) - a_t U^2
     cos(phi)|cos(phi)|`` the normal equation becomes ``T beta' = k zeta - G beta - kappa tau``
     with exactly the paper's ``G = w sin(phi) - c U cos(phi)``: for ``kappa = 0`` the normal
@@ -110,6 +112,9 @@ def _system_matrices(line, s):
     """
     T, G, m, c = (np.asarray(a, float) for a in line.coefficients(s))
     kappa, rho_c, c_t, g_t = line.tangential_coefficients(s)
+    k_n, k_t = line.altitude_loads(s)
+    angle = np.asarray(line._local_state(s)[1], float)
+    climb_zeta, climb_u = np.cos(angle), np.sin(angle)  # height change per unit zeta, u
     T0 = float(line.tension_top)
     X = np.zeros(s.shape + (4, 4))
     Y = np.zeros_like(X)
@@ -120,6 +125,11 @@ def _system_matrices(line, s):
     X[..., 1, 3] = -kappa * T0 / T
     X[..., 2, 0] = kappa
     X[..., 3, 1] = (kappa * T - g_t) / T0
+    # the loads of the element's new height: -k_n dz normal, -k_t dz tangential
+    X[..., 1, 0] = k_n * climb_zeta / T
+    X[..., 1, 2] = k_n * climb_u / T
+    X[..., 3, 0] = k_t * climb_zeta / T0
+    X[..., 3, 2] = k_t * climb_u / T0
     Y[..., 1, 0] = c / T
     Y[..., 3, 2] = c_t / T0
     Z[..., 1, 0] = m / T

@@ -44,7 +44,8 @@ def _structural_pattern():
     sigma^2 Z`` (:mod:`tethercs.coupled`): the 4th-order Magnus exponent adds the commutators
     [X, X], [X, Y] and [X, Z], [Y, Y], and the trace is taken off the diagonal of N0."""
     X = np.zeros((4, 4), bool)
-    for i, j in ((0, 1), (0, 2), (1, 1), (1, 3), (2, 0), (3, 1)):
+    for i, j in ((0, 1), (0, 2), (1, 0), (1, 1), (1, 2), (1, 3), (2, 0), (3, 0), (3, 1),
+                 (3, 2)):
         X[i, j] = True
     Y = np.zeros((4, 4), bool)
     Y[1, 0] = Y[3, 2] = True

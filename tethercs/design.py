@@ -63,7 +63,9 @@ _STEP = 1e-3
 # Trial designs without an equilibrium that IPOPT may cut its step back from, per solve, before
 # the solve stops (an optimum on the equilibrium's frontier needs a statics limit instead).
 _MAX_FAILURES = 10
-_CHAIN_FIELDS = ("alpha2", "alpha1", "alpha0", "beta", "gamma2", "gamma1", "half_trace")
+_CHAIN_FIELDS = ("alpha2", "alpha1", "alpha0", "beta", "gamma2", "gamma1", "gamma0",
+                 "half_trace")
+_EXPONENT_FIELDS = len(_CHAIN_FIELDS) - 1  # all but the trace
 # Per section of the coupled in-plane model: the possibly non-zero exponent entries, then the
 # log factor (carried like half_trace: chi leaves out that positive constant).
 _COUPLED_ENTRIES = sum(len(p) for p in coupled_polynomial.EXPONENT_PATTERN)
@@ -260,7 +262,7 @@ class _Layout:
         self.size = at
 
     def section_size(self, plane):
-        """theta entries per cable section: 7 (paper), or the coupled exponent's and its log
+        """theta entries per cable section: 8 (paper), or the coupled exponent's and its log
         factor."""
         return _COUPLED_ENTRIES + 1 if self.coupled.get(plane) else len(_CHAIN_FIELDS)
 
@@ -459,7 +461,7 @@ class _Section:
     """One section's exponent coefficients as CasADi scalars, shaped like a one-section chain."""
 
     def __init__(self, c):
-        for i, name in enumerate(_CHAIN_FIELDS[:6]):
+        for i, name in enumerate(_CHAIN_FIELDS[:_EXPONENT_FIELDS]):
             setattr(self, name, [c[i]])
 
 
@@ -475,7 +477,7 @@ def _chi_function(plane, n, dofs, halvings):
     from .cable import polynomial_section
     from .exact import terminated
 
-    c, state = ca.SX.sym("c", 6), ca.SX.sym("state", 4)
+    c, state = ca.SX.sym("c", _EXPONENT_FIELDS), ca.SX.sym("state", 4)
     xr, xi = ca.SX.sym("xr"), ca.SX.sym("xi")
     x = RealPair(xr, xi)
     y, p = polynomial_section(_Section(c), 0, x, x * x, RealPair(state[0], state[1]),
@@ -483,13 +485,15 @@ def _chi_function(plane, n, dofs, halvings):
     section = ca.Function("section", [state, c, xr, xi], [ca.vertcat(y.re, y.im, p.re, p.im)])
     chain = section.mapaccum("chain", n)
 
-    theta = ca.MX.sym("theta", 7 * n + 3 * dofs**2 + 1)
+    fields = len(_CHAIN_FIELDS)
+    theta = ca.MX.sym("theta", fields * n + 3 * dofs**2 + 1)
     re, im = ca.MX.sym("re"), ca.MX.sym("im")
-    coefficients = ca.reshape(theta[:6 * n], n, 6).T  # rows alpha2 ... gamma1, one column each
+    # rows alpha2 ... gamma0, one column each
+    coefficients = ca.reshape(theta[:_EXPONENT_FIELDS * n], n, _EXPONENT_FIELDS).T
     states = chain(ca.DM([0.0, 0.0, 1.0, 0.0]), coefficients, ca.repmat(re, 1, n),
                    ca.repmat(im, 1, n))
     top = states[:, n - 1]
-    at = 7 * n
+    at = fields * n
     mats = []
     for _ in range(3):
         mats.append([[theta[at + i * dofs + j] for j in range(dofs)] for i in range(dofs)])

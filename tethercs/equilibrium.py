@@ -3,7 +3,7 @@
 The cable lies in the vertical plane of the wind. In the cable frame (X horizontal downwind, Z up,
 anchor at the origin, arc length s from the anchor to the attachment point A at s = L), with the
 tangent elevation phi(s), dynamic pressure q = rho U^2/2 and weight per length in the fluid w,
-the Hoerner loads give
+the Hoerner loads give (q, w at the local height: the density model and the wind profile)
 
     dT/ds   = w sin(phi) - q d_t C_a0 cos(phi)|cos(phi)|
     dphi/ds = [w cos(phi) + q d K sin(phi)|sin(phi)|] / T
@@ -11,8 +11,9 @@ the Hoerner loads give
 
 The body pivots freely on the cable at A, so its trim pitch makes the moment about A vanish; its
 net force then fixes the tension and the angle of the cable at the top, and the equations are
-integrated from the top down to the anchor. Where the density depends on height (the standard
-atmosphere), the top height is found by shooting until the cable ends at the anchor.
+integrated from the top down to the anchor. Where the density or the wind depends on height (the
+standard atmosphere, a wind profile), the top height is found by shooting until the cable ends at
+the anchor.
 """
 
 from __future__ import annotations
@@ -49,6 +50,7 @@ _UNITS = {
     "length": ("m", "ft", 1 / _FT),
     "angle": ("rad", "deg", 180 / math.pi),
     "density": ("kg/m^3", "slug/ft^3", _FT**3 / _SLUG),
+    "speed": ("m/s", "ft/s", 1 / _FT),
     "pressure": ("Pa", "lbf/ft^2", _FT**2 / _LBF),
     "moment": ("N*m", "lbf*ft", 1 / (_LBF * _FT)),
     "count": ("", "", 1.0),
@@ -71,6 +73,7 @@ _REPORT = (
     ("pitching_moment", "moment", "aerodynamic moment about the mass centre"),
     ("density", "density", "fluid density at the body"),
     ("dynamic_pressure", "pressure", "dynamic pressure at the body"),
+    ("wind_at_body", "speed", "wind speed at the body"),
     ("iterations", "count", "shooting iterations"),
 )
 _PROFILE_KINDS = (("s", "length"), ("x", "length"), ("z", "length"), ("tension", "force"),
@@ -101,7 +104,8 @@ class Profile:
     _state: object = field(repr=False)
     _origin: tuple = field(repr=False)
     _density: object = field(repr=False)
-    _ground_altitude: float = field(repr=False)
+    _ground_altitude: float = field(repr=False)  # altitude of the anchor above sea level
+    _wind: object = field(default=None, repr=False)  # U of the height above the anchor
 
     @property
     def length(self):
@@ -135,6 +139,11 @@ class Profile:
         z = self.cable_state(s)[3]
         return self._density(self._ground_altitude + z)
 
+    def wind_along(self, s):
+        """Wind speed at the height of the cable point at arc length ``s`` [m/s]."""
+        z = self.cable_state(s)[3]
+        return np.zeros_like(z) if self._wind is None else self._wind(z)
+
 
 @dataclass(frozen=True, eq=False)
 class Equilibrium:
@@ -165,11 +174,13 @@ class Equilibrium:
     pitching_moment : float
         Aerodynamic pitching moment about the mass centre at trim, nose up positive [N m].
     density, dynamic_pressure : float
-        Fluid density [kg/m^3] and dynamic pressure [Pa] at the body.
+        Fluid density [kg/m^3] and dynamic pressure [Pa] at the body (at A).
     iterations : int
         Number of cable integrations of the altitude shooting (1 for a constant density).
     profile : Profile
         The cable shape and tension from the anchor to the top.
+    wind_at_body : float
+        Wind speed at the body (at A) [m/s]: the profile's speed at its height.
     """
 
     system: object = field(repr=False)
@@ -191,6 +202,7 @@ class Equilibrium:
     dynamic_pressure: float
     iterations: int
     profile: Profile = field(repr=False)
+    wind_at_body: float = 0.0
 
     @property
     def cable_force(self):
@@ -265,6 +277,7 @@ class _BodyState:
     weight: float
     density: float
     dynamic_pressure: float
+    speed: float = 0.0
 
     @property
     def net_lift(self):
@@ -307,12 +320,28 @@ def solve_equilibrium(sys, *, rtol=_RTOL, height_guess=None):
         raise CaseError("rtol", rtol, "a relative tolerance > 0 and <= 1e-3")
     env = sys.environment
     trim = _Trim(sys)
-    if env.fluid == "constant":
+    if env.fluid == "constant" and env.wind.is_uniform:
         density = float(env.density)
-        body = trim(density)
+        body = trim(density, env.wind_speed)
         run = _integrate_cable(sys, body, 0.0, lambda z: density, rtol, dense=True)
         return _result(sys, body, run, 1)
     return _shoot(sys, trim, rtol, height_guess)
+
+
+def _body_state(env, trim, height):
+    """The trimmed body with its top at ``height`` above the anchor."""
+    _check_wind_covers(env, 0.0, height)
+    return trim(_density(env, height), float(env.wind_at(height)))
+
+
+def _check_wind_covers(env, lo, hi):
+    """A wind table must cover the heights of the cable (a case error naming the table)."""
+    wind = env.wind
+    low, high = env.anchor_height + min(lo, hi), env.anchor_height + max(lo, hi)
+    if wind.kind == "table" and not wind.covers(low, high):
+        raise CaseError("environment.wind_heights", list(env.wind_heights),
+                        f"a table covering the cable's heights above the ground, {low:.6g} to "
+                        f"{high:.6g} m")
 
 
 def _shoot(sys, trim, rtol, height_guess=None):
@@ -327,13 +356,13 @@ def _shoot(sys, trim, rtol, height_guess=None):
     if _usable_guess(height_guess, length):
         top = float(height_guess)
     else:
-        body = trim(_density(env, 0.0))
+        body = trim(_density(env, 0.0), env.wind.speed)
         top = length * math.sin(math.atan2(body.net_lift, body.drag))
     history, fit = [], None
     for iteration in range(1, _MAX_SHOOTING + 1):
         tol = _pass_tolerance(history, length, rtol)
         final = tol <= rtol
-        body = trim(_density(env, top))
+        body = _body_state(env, trim, top)
         fit = _covering_fit(env, fit, top - length, top, 0.05 * length)
         run = _integrate_cable(sys, body, top, fit._call, tol, dense=final)
         miss = run.y[3, -1]  # Z at the anchor end
@@ -391,7 +420,7 @@ def _inverse_quadratic(p0, p1, p2):
 
 def _density(env, height):
     """Exact density at ``height`` above the anchor (the body's altitude)."""
-    altitude = env.ground_altitude + height
+    altitude = float(env.altitude_of(height))
     try:
         return float(env.density_at(altitude))
     except EquilibriumError as exc:
@@ -409,7 +438,7 @@ def _covering_fit(env, fit, lo, hi, margin):
         return fit
 
     def density(height):
-        return env.density_at(env.ground_altitude + height)
+        return env.density_at(env.altitude_of(height))
 
     try:
         return _DensityFit(density, lo - margin, hi + margin)
@@ -498,7 +527,7 @@ class _Trim:
 
     def __init__(self, sys):
         body, env = sys.body, sys.environment
-        self._body, self._gravity, self._speed = body, env.gravity, env.wind_speed
+        self._body, self._gravity = body, env.gravity
         self.weight = body.mass * env.gravity
         aero = body.aerodynamics
         self._curves = None if aero is None else tuple(
@@ -542,9 +571,9 @@ class _Trim:
         (cl, cd, cm), (xa, za, xb) = coefficients, arms
         return qsb * cm + buoyancy * (xb - xa) + za * qs * cd + xa * (self.weight - qs * cl)
 
-    def __call__(self, density):
+    def __call__(self, density, speed):
         body = self._body
-        q = 0.5 * density * self._speed**2
+        q = 0.5 * density * speed**2
         buoyancy = body.buoyancy_force(density, self._gravity)
         qs = q * body.reference_area if self._curves else 0.0
         qsb = qs * body.reference_length if self._curves else 0.0
@@ -567,7 +596,8 @@ class _Trim:
         scale = (self.weight + buoyancy + qs) * self._length_scale
         pitch = _stable_root(moment, self.grid, values, scale)
         cl, cd, cm = (float(c) for c in self._coefficients(np.asarray(pitch)))
-        state = _BodyState(pitch, qs * cl, qs * cd, qsb * cm, buoyancy, self.weight, density, q)
+        state = _BodyState(pitch, qs * cl, qs * cd, qsb * cm, buoyancy, self.weight, density, q,
+                           speed)
         if state.net_lift <= 0:
             _raise_net_lift(state.lift, buoyancy, self.weight,
                             f"at the trim pitch {math.degrees(pitch):.3f} deg")
@@ -628,10 +658,11 @@ class _CableLoads:
         return cls(*(np.array([getattr(e, f.name) for e in each])[:, None]
                      for f in dataclasses.fields(cls)))
 
-    def slopes(self, tension, angle, density, sin, cos):
-        """dT/ds, dphi/ds, dX/ds, dZ/ds at the given tension, elevation and fluid density."""
+    def slopes(self, tension, angle, density, sin, cos, speed_squared=None):
+        """dT/ds, dphi/ds, dX/ds, dZ/ds at the given tension, elevation and fluid density (and
+        squared wind speed, where it varies along the cable)."""
         w = (self.mass_per_length - density * self.area) * self.gravity
-        q = 0.5 * density * self.speed_squared
+        q = 0.5 * density * (self.speed_squared if speed_squared is None else speed_squared)
         c, sn = cos(angle), sin(angle)
         return (w * sn - q * self.friction * c * abs(c),
                 (w * c + q * self.normal * sn * abs(sn)) / tension, c, sn)
@@ -640,17 +671,25 @@ class _CableLoads:
 def _integrate_cable(sys, body, top, density, rtol, dense):
     """Integrate the cable from the top (X = 0, Z = top) down to the anchor end s = 0.
 
-    ``density`` is a function of the height Z above the anchor.
+    ``density`` is a function of the height Z above the anchor; the wind follows the
+    environment's profile.
     """
     length = sys.cable.length
     loads = _CableLoads.of(sys)
     tension0 = math.hypot(body.drag, body.net_lift)
     angle0 = math.atan2(body.net_lift, body.drag)
     sin, cos, slopes = math.sin, math.cos, loads.slopes
+    env = sys.environment
+    if env.wind.is_uniform:
+        def rhs(s, y):
+            tension, angle, _, z = y.tolist()
+            return slopes(tension, angle, density(z), sin, cos)
+    else:
+        wind, base = env.wind.scalar, env.anchor_height
 
-    def rhs(s, y):
-        tension, angle, _, z = y.tolist()
-        return slopes(tension, angle, density(z), sin, cos)
+        def rhs(s, y):
+            tension, angle, _, z = y.tolist()
+            return slopes(tension, angle, density(z), sin, cos, wind(base + z)**2)
 
     def slack(s, y):
         return y[0] - _SLACK * tension0
@@ -688,8 +727,9 @@ def _result(sys, body, run, iterations):
         a.flags.writeable = False
     env = sys.environment
     profile = Profile(*arrays, _state=run.sol, _origin=origin, _density=env.density_at,
-                      _ground_altitude=env.ground_altitude)
+                      _ground_altitude=float(env.altitude_of(0.0)), _wind=env.wind_at)
     height = float(run.y[3, 0] - origin[1])
+    _check_wind_covers(env, float(np.min(profile.z)), height)
     if np.min(profile.z) < -1e-9 * length:
         raise EquilibriumError(
             f"no equilibrium: the cable is on the ground: it dips {-np.min(profile.z):.6g} m "
@@ -697,11 +737,11 @@ def _result(sys, body, run, iterations):
     return Equilibrium(
         system=sys, tension_top=float(run.y[0, 0]), tension_anchor=float(anchor[0]),
         angle_top=float(run.y[1, 0]), angle_anchor=float(anchor[1]), height=height,
-        altitude=env.ground_altitude + height, offset=float(-origin[0]),
+        altitude=float(env.altitude_of(height)), offset=float(-origin[0]),
         trim_pitch=body.pitch, angle_of_attack=body.pitch, lift=body.lift, drag=body.drag,
         buoyancy=body.buoyancy, weight=body.weight, pitching_moment=body.moment,
         density=body.density, dynamic_pressure=body.dynamic_pressure, iterations=iterations,
-        profile=profile)
+        profile=profile, wind_at_body=body.speed)
 
 
 
@@ -768,6 +808,11 @@ class _BatchShooting:
         self.states = [None] * len(systems)  # last pass's nodes, to start the next one
         self.pieces = [_BATCH_SEGMENTS] * len(systems)
         for i, sys in enumerate(systems):
+            if not sys.environment.wind.is_uniform:
+                # the vectorised cable carries one wind speed per system: a profile is
+                # integrated by the scalar solver
+                self.results[i] = _solve_one(sys, rtol, guesses[i])
+                continue
             try:
                 self.trims[i] = _Trim(sys)
                 self.tops[i] = self._first_top(i) if self.isa[i] else 0.0
@@ -778,7 +823,7 @@ class _BatchShooting:
         sys = self.systems[i]
         if _usable_guess(self.guesses[i], sys.cable.length):
             return float(self.guesses[i])
-        body = self.trims[i](_density(sys.environment, 0.0))
+        body = self.trims[i](_density(sys.environment, 0.0), sys.environment.wind_speed)
         return sys.cable.length * math.sin(math.atan2(body.net_lift, body.drag))
 
     def _fallback(self, i):
@@ -795,7 +840,8 @@ class _BatchShooting:
                 try:
                     if density is None:
                         raise EquilibriumError("outside the density model")
-                    bodies[i] = self.trims[i](density)
+                    bodies[i] = self.trims[i](density,
+                                              self.systems[i].environment.wind_speed)
                 except EquilibriumError:
                     self._fallback(i)
             pending = [i for i in pending if i in bodies]
@@ -811,7 +857,7 @@ class _BatchShooting:
         from .atmosphere import ISA_CEILING, isa_density
 
         out = []
-        altitudes = np.array([self.systems[i].environment.ground_altitude + self.tops[i]
+        altitudes = np.array([float(self.systems[i].environment.altitude_of(self.tops[i]))
                               for i in pending])
         inside = np.isfinite(altitudes) & (altitudes >= -5000.0) & (altitudes <= ISA_CEILING)
         rho = np.atleast_1d(isa_density(np.where(inside, altitudes, 0.0)))
@@ -976,7 +1022,7 @@ class _ChebyshevCable:
 
     def _density_model(self, systems):
         envs = [s.environment for s in systems]
-        self.ground = np.array([e.ground_altitude for e in envs])[:, None]
+        self.ground = np.array([float(e.altitude_of(0.0)) for e in envs])[:, None]
         self.isa = np.array([e.fluid == "isa" for e in envs])[:, None]
         self.constant = np.array([0.0 if e.density is None else e.density for e in envs])[:, None]
 

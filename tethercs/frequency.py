@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .cable import GAUSS_POINTS, CableChain
+from .cable import GAUSS_POINTS, CableChain, altitude_stiffness
 from .errors import CaseError, TethercsError
 from .exact import check_plane, check_tolerance
 
@@ -125,7 +125,7 @@ class _Sections:
         fractions = np.array([0.5, 0.5]) if order == 2 else GAUSS_POINTS
         s = h * np.arange(segments)[:, None] + h * fractions[None, :]
         T, G, m, c = (np.asarray(a, dtype=float).reshape(s.shape) for a in line.coefficients(s))
-        chain = CableChain.from_samples(h, T, G, m, c, order)
+        chain = CableChain.from_samples(h, T, G, m, c, order, altitude_stiffness(line, s))
         size = 1 << (segments - 1).bit_length()
         pad = size - segments  # identity sections: zero exponent
 
@@ -137,6 +137,7 @@ class _Sections:
                                                  padded(chain.alpha0))
         self.beta, self.gamma2, self.gamma1 = (padded(chain.beta), padded(chain.gamma2),
                                                padded(chain.gamma1))
+        self.gamma0 = padded(chain.gamma0)
         tau = chain.half_trace
         self.decay = padded(np.exp(-tau), 1.0)
         self.total_decay = float(np.exp(-tau.sum()))
@@ -186,6 +187,7 @@ def _section_matrices(sec, sigma, tolerance):
     gamma = sec.gamma2 * x
     gamma += sec.gamma1
     gamma *= x
+    gamma += sec.gamma0
     D = alpha * alpha
     D += sec.beta * gamma
     d_max = float(np.abs(D).max())
@@ -295,7 +297,7 @@ def _chain_product(sec, sigma, tolerance, max_growth):
         return None
     x = sigma[:, None]
     alpha = (sec.alpha2 * x + sec.alpha1) * x + sec.alpha0
-    D = alpha * alpha + sec.beta * (sec.gamma2 * x + sec.gamma1) * x
+    D = alpha * alpha + sec.beta * ((sec.gamma2 * x + sec.gamma1) * x + sec.gamma0)
     if np.sqrt(D).real.sum(axis=1).max() > max_growth:  # e-folds of the growing wave
         return None
     E, p, _ = _reduce_blocks(E, p, sec.decay, sec.size)

@@ -248,7 +248,7 @@ def dimensional_derivatives(eq):
     body = eq.system.body
     if not body.has_aerodynamics:
         return AerodynamicDerivatives(np.zeros((6, 6)), np.zeros((6, 6)))
-    b, speed = body.reference_length, eq.system.environment.wind_speed
+    b, speed = body.reference_length, body_wind(eq)
     kb = _time_scale_factor(body) * b
     rows = 0.5 * eq.density * body.reference_area * np.repeat([1.0, b], 3)
     columns = np.repeat([speed, speed * kb, kb, kb * kb], 3)
@@ -313,11 +313,55 @@ def assemble_6dof(eq, aero=None):
     rigid[3:, 3:] = inertia
     # (dV, omega) = (s I + P0) X: the rotated body sees the wind from a new direction.
     turning = np.zeros((6, 6))
-    turning[:3, 3:] = cross_matrix(eq.system.environment.wind_speed * X_HAT)
+    turning[:3, 3:] = cross_matrix(body_wind(eq) * X_HAT)
     mass = rigid - aero.acceleration
     damping = -(aero.velocity + aero.acceleration @ turning)
-    stiffness = _static_stiffness(eq, r_attach, r_buoyancy) - aero.velocity @ turning
+    stiffness = (_static_stiffness(eq, r_attach, r_buoyancy) - aero.velocity @ turning
+                 - np.outer(_altitude_loads(eq, aero, r_buoyancy), _altitude_row(r_attach)))
     return mass, damping, stiffness
+
+
+def body_wind(eq):
+    """Wind speed at the body [m/s] (the profile's speed at A)."""
+    speed = getattr(eq, "wind_at_body", None)
+    return eq.system.environment.wind_speed if speed is None else float(speed)
+
+
+def stratified(system):
+    """Whether the linearisation keeps the altitude dependence of the loads."""
+    return system.analysis.stratification == "consistent"
+
+
+def _altitude_row(r_attach):
+    """Height change of A per unit X = (d, eps): ``-(d + eps x r_A) . z`` (F's z is down)."""
+    return np.concatenate([-Z_HAT, cross_matrix(r_attach)[2]])
+
+
+def _altitude_loads(eq, aero, r_buoyancy):
+    """d(force, moment about the mass centre)/dh of the body's loads for a climb h of A.
+
+    Buoyancy (volume cases) ``rho V g`` changes by ``rho' V g`` per metre; the trim aerodynamic
+    force and moment scale with the density, ``(rho'/rho) (F0, M0)``; the wind at the new height
+    is faster by ``U'``, which the body meets as a u perturbation, ``X_u U'`` (its speed
+    derivatives then carry the ``2 F0/U`` of the dynamic pressure). Zero with the paper's
+    homogeneous stream.
+    """
+    sys = eq.system
+    env, body = sys.environment, sys.body
+    out = np.zeros(6)
+    if not stratified(sys):
+        return out
+    d_density = float(env.density_gradient_at(eq.altitude))
+    shear = float(env.wind_shear_at(eq.height))
+    d_buoyancy = -(body.buoyancy_force(d_density, env.gravity) if body.volume is not None
+                   else 0.0) * Z_HAT
+    out[:3] += d_buoyancy
+    out[3:] += np.cross(r_buoyancy, d_buoyancy)
+    if eq.density > 0.0:
+        trim = np.array([-eq.drag, 0.0, -eq.lift, 0.0, eq.pitching_moment, 0.0])
+        out += d_density / eq.density * trim
+    out += np.asarray(aero.velocity)[:, 0] * shear
+    return out
 
 
 def plane_basis(plane, eq):
@@ -409,11 +453,12 @@ class CableLine:
         s = np.asarray(s, dtype=float)
         cable, env = self._cable_and_environment
         tension, angle, density = self._local_state(s)
+        speed = self._fluid(s)[0]
         share = 1.0 if self.plane == "longitudinal" else 0.5  # in-line vs cross-line drag
         damping = share * density * cable.diameter * cable.normal_drag_coefficient \
-            * env.wind_speed * np.sin(angle)
+            * speed * np.sin(angle)
         gradient = (cable.weight_per_length(density, env.gravity) * np.sin(angle)
-                    - damping * env.wind_speed * np.cos(angle))
+                    - damping * speed * np.cos(angle))
         mass = cable.virtual_mass_per_length(density)
         return (np.array(tension, dtype=float), np.asarray(gradient, dtype=float),
                 np.broadcast_to(mass, s.shape).astype(float), np.asarray(damping, dtype=float))
@@ -444,7 +489,7 @@ class CableLine:
         s = np.asarray(s, dtype=float)
         cable, env = self._cable_and_environment
         tension, angle, density = self._local_state(s)
-        speed = env.wind_speed
+        speed = self._fluid(s)[0]
         sin, cos = np.sin(angle), np.cos(angle)
         normal = 0.5 * density * cable.diameter * cable.normal_drag_coefficient * speed**2
         friction = density * cable.friction_length * cable.tangential_drag_coefficient
@@ -454,6 +499,65 @@ class CableLine:
         rotation = normal * sin * np.abs(sin) - damping * speed * sin
         mass = np.full(s.shape, float(cable.mass_per_length))
         return kappa, mass, np.asarray(damping, float), np.asarray(rotation, float)
+
+    def altitude_loads(self, s):
+        """Load changes per unit climb of a cable element: ``(k_n, k_t)`` at arc lengths ``s``.
+
+        An element displaced by ``dz`` upward meets the density ``rho + rho' dz`` and the wind
+        ``U + U' dz`` (the same direction, so the flow angle is unchanged): its weight in the
+        fluid changes by ``w' = -rho' A g``, its dynamic pressure by ``q' = rho' U^2/2 +
+        rho U U'``. With the normal load ``f_n = -w cos(phi) - q d K sin(phi)|sin(phi)|`` and
+        the tangential ``f_t = -w sin(phi) + q d_t C_a0 cos(phi)|cos(phi)|``, the load changes are
+        ``-k_n dz`` and ``-k_t dz``:
+
+            k_n = w' cos(phi) + q' d K sin(phi)|sin(phi)|
+            k_t = w' sin(phi) - q' d_t C_a0 cos(phi)|cos(phi)|
+
+        The added mass changes too, but it multiplies the equilibrium's zero acceleration: no
+        first-order term. Zero laterally (no vertical motion to first order) and with the
+        paper's homogeneous stream (``analysis.stratification = "homogeneous"``).
+
+        Parameters
+        ----------
+        s : array_like
+            Arc length from the anchor [m].
+
+        Returns
+        -------
+        k_n, k_t : ndarray
+            [N/m^2].
+        """
+        s = np.asarray(s, dtype=float)
+        cable, env = self._cable_and_environment
+        zero = np.zeros(s.shape)
+        if self.plane != "longitudinal" or not stratified(self.equilibrium.system):
+            return zero, zero
+        _, angle, density = self._local_state(s)
+        speed, shear, d_density = self._fluid(s)
+        d_weight = -d_density * cable.area * env.gravity
+        d_pressure = 0.5 * d_density * speed**2 + density * speed * shear
+        sin, cos = np.sin(angle), np.cos(angle)
+        k_n = d_weight * cos + d_pressure * cable.diameter * cable.normal_drag_coefficient \
+            * sin * np.abs(sin)
+        k_t = d_weight * sin - d_pressure * cable.friction_length \
+            * cable.tangential_drag_coefficient * cos * np.abs(cos)
+        return np.asarray(k_n + zero, float), np.asarray(k_t + zero, float)
+
+    def altitude_stiffness(self, s):
+        """The first-order theory's stiffness of the altitude loads, ``e = k_n cos(phi)``: a
+        normal displacement ``zeta`` climbs ``zeta cos(phi)``, so the line equation becomes
+        ``T y'' + G y' - (m sigma^2 + c sigma + e) y = 0`` [N/m^2] (0 laterally)."""
+        s = np.asarray(s, dtype=float)
+        k_n, _ = self.altitude_loads(s)
+        return k_n * np.cos(self._local_state(s)[1])
+
+    def _fluid(self, s):
+        """Wind speed, its shear dU/dz and the density gradient at the cable points ``s``."""
+        env = self._cable_and_environment[1]
+        height = np.broadcast_to(self._profile.cable_state(s)[3], s.shape)
+        return (np.asarray(env.wind_at(height), float),
+                np.asarray(env.wind_shear_at(height), float),
+                np.asarray(env.density_gradient_at(env.altitude_of(height)), float))
 
     @property
     def _cable_and_environment(self):
@@ -666,8 +770,8 @@ def _plane_model(plane, eq, matrices):
                       M6=matrices[0], C6=matrices[1], K6=matrices[2])
 
 
-def _time_scale(system):
-    body, speed = system.body, system.environment.wind_speed
+def _time_scale(eq):
+    body, speed = eq.system.body, body_wind(eq)
     if speed <= 0.0 or body.reference_length is None:
         return None
     return _time_scale_factor(body) * body.reference_length / speed
@@ -708,7 +812,7 @@ def linearize(sys_or_equilibrium):
     return LinearModel(equilibrium=eq,
                        longitudinal=_plane_model("longitudinal", eq, matrices),
                        lateral=_plane_model("lateral", eq, matrices),
-                       aerodynamics=aero, time_scale=_time_scale(eq.system))
+                       aerodynamics=aero, time_scale=_time_scale(eq))
 
 
 # --------------------------------------------------------------------------------------------

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import CaseError, TethercsError
+from .cable import altitude_stiffness
 from .exact import check_plane
 
 __all__ = ["lumped_ss", "balanced_truncation", "BalancedTruncation", "save_statespace",
@@ -111,20 +112,22 @@ def _cable_matrices(line, elements, signals):
     mids = h * (np.arange(1, N + 1) - 0.5)
     T_mid = np.asarray(line.coefficients(mids)[0], dtype=float)
     T, G, m, c = (np.asarray(a, dtype=float) for a in line.coefficients(nodes))
+    e = altitude_stiffness(line, nodes)  # the altitude loads' stiffness per length
     cell = np.full(N, h)
     cell[-1] = 0.5 * h
     # (G - T') y' over an interior cell, T' from the neighbouring element tensions.
     slope = h * G[:-1] - (T_mid[1:] - T_mid[:-1])
     lower = -T_mid[:-1] / h + slope / (2 * h)
-    diagonal = (T_mid[:-1] + T_mid[1:]) / h
+    diagonal = (T_mid[:-1] + T_mid[1:]) / h + h * e[:-1]
     upper = -T_mid[1:] / h - slope / (2 * h)
     # Top half cell: T0 y'(L) = (T_N - h G_N / 2)(y_N - y_(N-1))/h + h/2 (k y_N - f).
     top = (T[-1] - 0.5 * h * G[-1]) / h
+    top_cell = 0.5 * h * e[-1]  # the top half cell's own altitude stiffness, on y_N
     load = (cell[:, None] * signals.cable_load(nodes).T) if signals.has_gust else np.zeros(
         (N, len(signals.inputs)))
     anchor = -lower[0] * signals.anchor
     return dict(h=h, mass=cell * m, damping=cell * c, lower=lower, diagonal=diagonal,
-                upper=upper, top=top, load=load, anchor=anchor)
+                upper=upper, top=top, top_cell=top_cell, load=load, anchor=anchor)
 
 
 def _assemble(pm, cab, signals):
@@ -146,7 +149,7 @@ def _assemble(pm, cab, signals):
     Kz[body, body] = pm.K
     Mz[nc, nc] += cab["mass"][-1]
     Cz[nc, nc] += cab["damping"][-1]
-    Kz[nc, nc] += cab["top"]
+    Kz[nc, nc] += cab["top"] + cab["top_cell"]
     Kz[nc, nc - 1] -= cab["top"]
     Bz = np.zeros((size, len(signals.inputs)))
     Bz[:nc] = cab["load"][:-1]

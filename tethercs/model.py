@@ -398,19 +398,46 @@ class Environment(_Validated):
     ``fluid = "isa"``: ICAO standard atmosphere, density at the local altitude (troposphere and
     lower stratosphere, to 20 km). ``fluid = "constant"``: uniform ``density``, which may be 0 for
     analytical checks (air 1.225, fresh water 998.2, sea water 1025 kg/m^3).
+
+    The wind blows along the ground, its speed a function of the height above the ground
+    (:class:`tethercs.atmosphere.WindProfile`): ``wind_profile = "uniform"`` (``wind_speed``
+    everywhere), ``"power"`` (``wind_speed (z/reference_height)^power_exponent``),
+    ``"logarithmic"`` (``wind_speed ln(z/z0)/ln(reference_height/z0)``, z0 the
+    ``roughness_length``) or ``"table"`` (``wind_heights`` and ``wind_speeds`` joined by a
+    monotone cubic, scaled so that the speed at ``reference_height`` is ``wind_speed``; with
+    ``wind_speed`` 0 or absent, the table as given). The anchor stands ``anchor_height`` above
+    the ground (a winch on a mast or a truck), the ground ``ground_altitude`` above sea level.
     """
 
     _section: ClassVar[str] = "environment"
 
-    wind_speed: float = quantity("m/s", "uniform wind (or tow) speed U", 0.0, minimum=0,
+    wind_speed: float = quantity("m/s", "wind (or tow) speed U: everywhere for a uniform wind, "
+                                 "at reference_height for a profile", 0.0, minimum=0,
                                  maximum=200)
     fluid: str = choice(("isa", "constant"), "density model", "isa")
     density: float | None = quantity("kg/m^3", "fluid density when fluid = 'constant'", None,
                                      minimum=0, maximum=2000, optional=True)
-    ground_altitude: float = quantity("m", "altitude of the anchor above sea level", 0.0,
+    ground_altitude: float = quantity("m", "altitude of the ground above sea level", 0.0,
                                       minimum=-500, maximum=20000)
     gravity: float = quantity("m/s^2", "gravitational acceleration", 9.80665, minimum=0,
                               exclusive=True, maximum=100)
+    wind_profile: str = choice(("uniform", "power", "logarithmic", "table"),
+                               "wind speed against height above the ground", "uniform")
+    reference_height: float = quantity("m", "height above the ground at which the wind speed "
+                                       "is wind_speed (profiles)", 10.0, minimum=0,
+                                       exclusive=True, maximum=20000)
+    power_exponent: float = quantity("", "exponent alpha of the power-law profile", 1 / 7,
+                                     minimum=0, exclusive=True, maximum=1)
+    roughness_length: float = quantity("m", "surface roughness length z0 of the logarithmic "
+                                       "profile", 0.03, minimum=0, exclusive=True, maximum=100)
+    wind_heights: tuple | None = field(default=None, metadata=dict(
+        kind="quantities", unit="m", optional=True,
+        doc="heights above the ground of the wind table, increasing (wind_profile = 'table')"))
+    wind_speeds: tuple | None = field(default=None, metadata=dict(
+        kind="quantities", unit="m/s", optional=True,
+        doc="wind speeds of the table at wind_heights, >= 0 (wind_profile = 'table')"))
+    anchor_height: float = quantity("m", "height of the anchor (winch) above the ground", 0.0,
+                                    minimum=0, maximum=10000)
 
     def _check(self):
         if self.fluid == "constant" and self.density is None:
@@ -418,6 +445,75 @@ class Environment(_Validated):
         if self.fluid == "isa" and self.density is not None:
             raise CaseError("environment.density", self.density,
                             "only with fluid = 'constant' (the ISA gives the density)")
+        if self.wind_profile == "table":
+            self._check_table()
+        else:
+            for name in ("wind_heights", "wind_speeds"):
+                if getattr(self, name) is not None:
+                    raise CaseError(self._path(name), getattr(self, name),
+                                    "only with wind_profile = 'table'")
+        if (self.wind_profile == "logarithmic"
+                and not self.reference_height > self.roughness_length):
+            raise CaseError("environment.reference_height", self.reference_height,
+                            f"a height above the roughness length {self.roughness_length:g} m "
+                            "(the logarithmic profile is zero below it)")
+
+    def _check_table(self):
+        columns = {}
+        for name, minimum in (("wind_heights", 0.0), ("wind_speeds", 0.0)):
+            values = getattr(self, name)
+            path = self._path(name)
+            if values is None:
+                raise CaseError(path, None, "required when wind_profile = 'table'")
+            if isinstance(values, (str, bytes)) or not np.iterable(values):
+                raise CaseError(path, values, "a list of at least 2 numbers")
+            if any(isinstance(v, bool) or not isinstance(v, (int, float, np.floating,
+                                                             np.integer)) for v in values):
+                raise CaseError(path, values, "a list of numbers")
+            array = np.asarray(values, dtype=float)
+            if array.ndim != 1 or array.size < 2:
+                raise CaseError(path, values, "a list of at least 2 numbers")
+            bad = ~np.isfinite(array) | (array < minimum)
+            if bad.any():
+                raise CaseError(f"{path}[{int(np.argmax(bad))}]", float(array[bad][0]),
+                                f"a finite number >= {minimum:g}")
+            columns[name] = array
+            object.__setattr__(self, name, tuple(array.tolist()))
+        heights, speeds = columns["wind_heights"], columns["wind_speeds"]
+        if heights.size != speeds.size:
+            raise CaseError("environment.wind_speeds", self.wind_speeds,
+                            f"{heights.size} speeds, one for each of wind_heights")
+        steps = np.diff(heights)
+        if np.any(steps <= 0):
+            k = int(np.argmax(steps <= 0)) + 1
+            raise CaseError(f"environment.wind_heights[{k}]", float(heights[k]),
+                            f"a height above the previous one ({heights[k - 1]:g} m): the "
+                            "heights must increase")
+        if not heights[0] <= self.reference_height <= heights[-1]:
+            raise CaseError("environment.reference_height", self.reference_height,
+                            f"a height within the wind table, {heights[0]:g} to "
+                            f"{heights[-1]:g} m")
+        if self.wind_speed == 0.0:
+            object.__setattr__(self, "wind_speed", float(self.wind.table_speed(
+                self.reference_height)))
+            self.__dict__.pop("_wind", None)
+
+    @property
+    def wind(self):
+        """The wind profile, a :class:`tethercs.atmosphere.WindProfile` (built once)."""
+        profile = self.__dict__.get("_wind")
+        if profile is None:
+            from .atmosphere import WindProfile
+
+            profile = WindProfile(self.wind_profile, self.wind_speed, self.reference_height,
+                                  self.power_exponent, self.roughness_length,
+                                  self.wind_heights, self.wind_speeds)
+            object.__setattr__(self, "_wind", profile)
+        return profile
+
+    def altitude_of(self, height):
+        """Altitude above sea level [m] of points ``height`` above the anchor [m]."""
+        return self.ground_altitude + self.anchor_height + np.asarray(height, dtype=float)
 
     def density_at(self, altitude):
         """Fluid density [kg/m^3] at ``altitude`` above sea level [m] (scalar or array)."""
@@ -426,6 +522,22 @@ class Environment(_Validated):
         from .atmosphere import isa_density
 
         return isa_density(altitude)
+
+    def density_gradient_at(self, altitude):
+        """d rho/dz [kg/m^4] at ``altitude`` above sea level [m] (0 for a constant fluid)."""
+        if self.fluid == "constant":
+            return np.zeros_like(np.asarray(altitude, dtype=float))
+        from .atmosphere import isa_density_gradient
+
+        return isa_density_gradient(altitude)
+
+    def wind_at(self, height):
+        """Wind speed [m/s] at ``height`` above the anchor [m] (array)."""
+        return self.wind(self.anchor_height + np.asarray(height, dtype=float))
+
+    def wind_shear_at(self, height):
+        """dU/dz [1/s] at ``height`` above the anchor [m] (array)."""
+        return self.wind.shear(self.anchor_height + np.asarray(height, dtype=float))
 
 
 @dataclass(frozen=True)
@@ -450,6 +562,12 @@ class Analysis(_Validated):
     in_plane: str = choice(("delaurier", "coupled"), "in-plane cable model: the paper's "
                            "first-order theory, or the curvature-coupled model (normal and "
                            "tangential motion with the tension perturbation)", "coupled")
+    stratification: str = choice(
+        ("consistent", "homogeneous"),
+        "altitude dependence of the loads in the linearisation: 'consistent' perturbs the "
+        "density- and wind-dependent loads with the altitude change of each moving element; "
+        "'homogeneous' drops those terms (the paper's homogeneous stream, its assumption 2)",
+        "consistent")
 
     def _check(self):
         if self.segments is not None and (isinstance(self.segments, bool) or not isinstance(

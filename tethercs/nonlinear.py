@@ -24,8 +24,9 @@ The body
 Frames as in the linear model: F is fixed, x upwind, y starboard, z down, origin at the anchor.
 The body's attitude is given by the 3-2-1 Euler angles (psi, theta, phi) of its trim stability
 axes S (body axes turned by the trim pitch) relative to F: zero at trim. Rates (p, q, r) are in S.
-Density follows the case's fluid model at each link's altitude; the body's buoyancy and
-aerodynamics use the density at A, as the static equilibrium does.
+Density and wind follow the case's fluid model and wind profile at each link's midpoint; the
+body's buoyancy and aerodynamics use the density and the wind at A, as the static equilibrium
+does.
 """
 
 from __future__ import annotations
@@ -217,6 +218,21 @@ def _sx_isa_density(altitude):
     return ca.if_else(low, tropo_p, strato_p) / (isa._R * ca.if_else(low, troposphere, isa._T11))
 
 
+def _sx_wind(profile, height):
+    """:class:`tethercs.atmosphere.WindProfile` of SX heights above the ground."""
+    import casadi as ca
+
+    if profile.kind == "uniform":
+        return profile.speed + 0.0 * height
+    if profile.kind == "power":
+        return ca.if_else(height > 0.0, profile._factor * ca.fmax(height, 1e-300)
+                          ** profile.exponent, 0.0)
+    if profile.kind == "logarithmic":
+        z0 = profile.roughness_length
+        return ca.if_else(height > z0, profile._factor * ca.log(ca.fmax(height, z0) / z0), 0.0)
+    return profile._factor * _sx_curve(profile._table, height)
+
+
 @dataclass(frozen=True, eq=False)
 class LumpedEquilibrium:
     """The static equilibrium of the lumped equations.
@@ -324,6 +340,7 @@ class NonlinearModel:
         self.tangential_drag = 0.5 * cable.friction_length * cable.tangential_drag_coefficient
         self.added_mass = cable.added_mass_coefficient * cable.area
         self.gravity, self.wind_speed = env.gravity, env.wind_speed
+        self.body_wind = float(getattr(eq, "wind_at_body", env.wind_speed))
         phi0 = eq.angle_anchor
         self.anchor_normal = np.array([math.sin(phi0), 0.0, -math.cos(phi0)])
         phit = eq.angle_top
@@ -355,7 +372,7 @@ class NonlinearModel:
 
         Central differences on the smooth static model (error ~1e-10 relative).
         """
-        speed = self.wind_speed
+        speed = self.body_wind
         if self._curves is None or speed <= 0.0:
             return np.zeros((6, 3))
         step = 1e-5 * speed
@@ -427,7 +444,18 @@ class NonlinearModel:
         env = self.system.environment
         if env.fluid == "constant":
             return np.full(np.shape(depth), float(env.density))
-        return np.asarray(env.density_at(env.ground_altitude - depth), dtype=float)
+        return np.asarray(env.density_at(env.altitude_of(-np.asarray(depth))), dtype=float)
+
+    def _air(self, depth, u):
+        """The air's velocity in F at points ``depth`` below the anchor: the profile's wind
+        (blowing toward -x) plus the uniform gust inputs; shape ``depth.shape + (3,)``."""
+        wind = self.system.environment.wind_at(-np.asarray(depth))
+        gust = np.asarray(u[..., :3])
+        gust = gust.reshape(gust.shape[:-1] + (1,) * (np.ndim(depth) - gust.ndim + 1) + (3,))
+        out = np.zeros(np.broadcast_shapes(np.shape(depth) + (3,), gust.shape))
+        out[...] = gust
+        out[..., 0] -= wind
+        return out
 
     def _static_aerodynamics(self, velocity, density):
         """Static force and moment in S from the curves, for air-relative velocities in S."""
@@ -492,8 +520,8 @@ class NonlinearModel:
                              + self.axial_damping * rate / h, 0.0)
         middle = 0.5 * (points[..., 1:, :] + points[..., :-1, :])
         density = self._density(middle[..., 2])
-        air = np.concatenate([(-self.wind_speed + u[..., 0])[..., None], u[..., 1:3]], axis=-1)
-        relative = 0.5 * (speeds[..., 1:, :] + speeds[..., :-1, :]) - air[..., None, :]
+        air = self._air(middle[..., 2], u)
+        relative = 0.5 * (speeds[..., 1:, :] + speeds[..., :-1, :]) - air
         v_t = np.sum(relative * tangent, axis=-1)
         v_n = relative - v_t[..., None] * tangent
         speed_n = np.sqrt(np.sum(v_n**2, axis=-1))
@@ -542,10 +570,10 @@ class NonlinearModel:
         density = self._density(depth_a)
         buoyancy = np.broadcast_to(self.system.body.buoyancy_force(density, self.gravity),
                                    density.shape)
-        air = np.concatenate([(-self.wind_speed + u[..., 0])[..., None], u[..., 1:3]], axis=-1)
+        air = self._air(depth_a, u)
         velocity = _apply_transpose(rotation, v_cm - air)  # air-relative, in S
         static_f, static_m = self._static_aerodynamics(velocity, density)
-        trim = np.array([self.wind_speed, 0.0, 0.0])
+        trim = np.array([self.body_wind, 0.0, 0.0])
         perturbation = np.concatenate([velocity - trim, omega], axis=-1)
         scale = density / self.reference.density if self.reference.density > 0 else 0.0 * density
         dv = np.asarray(scale)[..., None, None] * self.velocity_increments
@@ -645,7 +673,12 @@ class NonlinearModel:
         env = self.system.environment
         if env.fluid == "constant":
             return ca.DM.ones(depth.shape) * float(env.density)
-        return _sx_isa_density(env.ground_altitude - depth)
+        return _sx_isa_density(env.ground_altitude + env.anchor_height - depth)
+
+    def _symbolic_wind(self, depth):
+        """The profile's wind speed at SX points ``depth`` below the anchor."""
+        env = self.system.environment
+        return _sx_wind(env.wind, env.anchor_height - depth)
 
     def _symbolic_links(self, points, speeds, u):
         """Tension, tangent, loads and the mass matrices ``a I - b t t^T`` as (a, b) per link."""
@@ -658,9 +691,10 @@ class NonlinearModel:
         rate = ca.sum2((speeds[1:, :] - speeds[:-1, :]) * tangent)
         tension = ca.fmax(self.axial_stiffness * (length / h - 1.0)
                           + self.axial_damping * rate / h, 0.0)
-        density = self._symbolic_density(0.5 * (points[1:, 2] + points[:-1, 2]))
-        air = ca.horzcat(-self.wind_speed + u[0], u[1], u[2])
-        relative = 0.5 * (speeds[1:, :] + speeds[:-1, :]) - ca.repmat(air, self.elements, 1)
+        middle = 0.5 * (points[1:, 2] + points[:-1, 2])
+        density = self._symbolic_density(middle)
+        air = ca.horzcat(-self._symbolic_wind(middle) + u[0], ca.repmat(u[1:3].T, self.elements, 1))
+        relative = 0.5 * (speeds[1:, :] + speeds[:-1, :]) - air
         v_t = ca.sum2(relative * tangent)
         v_n = relative - ca.repmat(v_t, 1, 3) * tangent
         speed_n = _sx_norm(v_n)
@@ -696,11 +730,11 @@ class NonlinearModel:
 
         density = self._symbolic_density(depth_a)
         buoyancy = self.system.body.buoyancy_force(density, self.gravity) * ca.DM.ones(1)
-        air = ca.vertcat(-self.wind_speed + u[0], u[1], u[2])
+        air = ca.vertcat(-self._symbolic_wind(depth_a) + u[0], u[1], u[2])
         rt = rotation.T
         velocity = ca.mtimes(rt, v_cm - air)
         static_f, static_m = self._symbolic_static_aerodynamics(velocity, density)
-        perturbation = ca.vertcat(velocity - ca.DM([self.wind_speed, 0.0, 0.0]), omega)
+        perturbation = ca.vertcat(velocity - ca.DM([self.body_wind, 0.0, 0.0]), omega)
         scale = density / self.reference.density if self.reference.density > 0 else 0 * density
         dv = scale * ca.DM(self.velocity_increments)
         da = scale * ca.DM(self.acceleration_derivatives)
