@@ -219,6 +219,8 @@ def _allowed(meta):
         return f"integer from {meta['minimum']} to {meta['maximum']}"
     if kind == "quantity":
         return _range_text(meta)
+    if kind == "quantities":
+        return "a list of numbers or strings with units; optional"
     return ""
 
 

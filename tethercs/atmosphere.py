@@ -138,6 +138,7 @@ class WindProfile:
             self._table = PchipInterpolator(self.heights, np.asarray(speeds, dtype=float),
                                             extrapolate=False)
             self._breaks = self._table.x.tolist()
+            self._top = self._breaks[-1]
             self._cubics = [tuple(self._table.c[:, i].tolist())
                             for i in range(self._table.c.shape[1])]
             reference = float(self._table(self.reference_height))
@@ -173,6 +174,7 @@ class WindProfile:
             return self._factor * math.log(z / self.roughness_length) \
                 if z > self.roughness_length else 0.0
         breaks = self._breaks
+        z = min(max(z, breaks[0]), self._top)
         i = min(max(bisect.bisect_right(breaks, z) - 1, 0), len(self._cubics) - 1)
         x, (c3, c2, c1, c0) = z - breaks[i], self._cubics[i]
         return self._factor * (((c3 * x + c2) * x + c1) * x + c0)

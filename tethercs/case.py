@@ -46,7 +46,7 @@ class _Key:
     """One case-file key: a field of a model class."""
 
     name: str
-    kind: str  # "quantity", "choice", "integer", "section" or "text"
+    kind: str  # "quantity", "quantities", "choice", "integer", "section" or "text"
     meta: typing.Mapping
     required: bool
     default: typing.Any  # the value the model takes when the key is absent
@@ -152,6 +152,11 @@ def _check_table(table, path, allowed):
 def _read_value(key, value, path, reader):
     if key.kind == "quantity":
         return reader.quantity(value, key.meta["unit"], path)
+    if key.kind == "quantities":
+        if not isinstance(value, list):
+            raise CaseError(path, value, "a list of " + describe_quantity(key.meta["unit"]))
+        return tuple(reader.quantity(v, key.meta["unit"], f"{path}[{k}]")
+                     for k, v in enumerate(value))
     if key.kind == "section":
         return _read_table(key.cls, value, path, reader)
     if key.kind == "choice":
@@ -183,6 +188,8 @@ def _describe(key):
     meta = key.meta
     if key.kind == "quantity":
         return describe_quantity(meta["unit"])
+    if key.kind == "quantities":
+        return "a list of " + describe_quantity(meta["unit"])
     if key.kind == "choice":
         return "one of " + ", ".join(repr(option) for option in meta["options"])
     if key.kind == "integer":
@@ -377,6 +384,8 @@ def _write_table(obj, system):
             continue
         if key.kind == "quantity":
             out[name] = _write_quantity(value, key.meta["unit"], system)
+        elif key.kind == "quantities":
+            out[name] = [_write_quantity(v, key.meta["unit"], system) for v in value]
         elif key.kind == "section":
             out[name] = _write_table(value, system)
         else:

@@ -329,8 +329,8 @@ def solve_equilibrium(sys, *, rtol=_RTOL, height_guess=None):
 
 
 def _body_state(env, trim, height):
-    """The trimmed body with its top at ``height`` above the anchor."""
-    _check_wind_covers(env, 0.0, height)
+    """The trimmed body with its top at ``height`` above the anchor (a wind table is held at
+    its end values while the shooting aims; the result is checked to lie inside it)."""
     return trim(_density(env, height), float(env.wind_at(height)))
 
 

@@ -1,0 +1,273 @@
+"""The real atmosphere: a stratified fluid and a sheared wind in the statics and the linear model.
+
+References: the linearised nonlinear lumped-mass model (its own density and wind at every link
+and at the body, differentiated by CasADi), extrapolated in N; closed forms written out here;
+an independent scipy solve_ivp integration of the cable equations with each profile.
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.interpolate import PchipInterpolator
+from scipy.optimize import brentq
+
+import tethercs as tc
+from tethercs.atmosphere import isa_density, isa_density_gradient
+from tethercs.case import case_from_dict, case_to_dict
+from tethercs.nonlinear import extrapolated_roots
+
+
+def with_environment(sys, **changes):
+    return dataclasses.replace(sys, environment=dataclasses.replace(sys.environment, **changes))
+
+
+ISA = dict(fluid="isa", density=None, ground_altitude=1000.0)
+
+
+@pytest.fixture(scope="module")
+def sheared():
+    """windy300 in the ISA at 1 km with a power-law wind (alpha 0.2: 5.5 m/s at 10 m, about
+    10 m/s at the top) and its winch 2 m above the ground: a curved cable."""
+    return with_environment(tc.load_case("windy300"), wind_profile="power", power_exponent=0.2,
+                            anchor_height=2.0, **ISA)
+
+
+def slow_roots(sys, plane, limit=3.0):
+    r = tc.roots(sys, plane).roots
+    return r[(np.abs(r) < limit) & (r.imag >= 0) & (np.abs(r) > 1e-6)]
+
+
+# --------------------------------------------------------------------------------------------
+# The linear model against the nonlinear model
+# --------------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("plane", ["longitudinal", "lateral"])
+def test_isa_and_sheared_wind_agree_with_the_nonlinear_model(sheared, plane):
+    # The coupled theory (longitudinal) and the lateral theory against the nonlinear model
+    # extrapolated from 24 and 48 links (its remainder ~1e-6 here); the issue's bar is 2e-5.
+    # Without the altitude terms (the homogeneous stream) the same roots are off by far more.
+    eq = sheared.equilibrium()
+    assert math.degrees(eq.angle_top - eq.angle_anchor) > 8.0  # a curved cable
+    assert eq.wind_at_body > 1.8 * sheared.environment.wind_speed  # a sheared wind
+    exact = slow_roots(sheared, plane)
+    assert exact.size >= 3
+    reference, _ = extrapolated_roots(sheared, plane, exact, elements=(24, 48))
+    error = np.abs(exact - reference) / np.abs(reference)
+    assert np.all(error < 2e-5), error
+    if plane == "longitudinal":
+        homogeneous = slow_roots(sheared.replace("analysis.stratification", "homogeneous"),
+                                 plane)
+        off = np.abs(homogeneous[:, None] - reference[None, :]).min(axis=1) / np.abs(homogeneous)
+        assert off.max() > 100 * error.max()
+
+
+def test_the_paper_case_in_the_isa_agrees_with_its_lumped_model():
+    # The issue's reproducer: with ISA air the coupled exact root was -0.016736+0.017484j
+    # against -0.01646+0.01855j of the lumped model (6 % in frequency): the buoyancy gradient
+    # V g rho' = -5.9 N/m was missing. The lumped (linearised nonlinear) model extrapolated
+    # from 20 and 40 elements is the reference.
+    sys = tc.load_case("delaurier1972").replace({"analysis.in_plane": "coupled",
+                                                 "analysis.stratification": "consistent"})
+    dominant = tc.roots(sys, "longitudinal").dominant
+    reference, _ = extrapolated_roots(sys, "longitudinal", [dominant], elements=(20, 40))
+    assert abs(dominant - reference[0]) / abs(reference[0]) < 2e-5
+    paper = tc.roots(tc.load_case("delaurier1972").replace("analysis.in_plane", "coupled"),
+                     "longitudinal").dominant
+    assert abs(paper.imag - dominant.imag) / abs(dominant.imag) > 0.04  # the 6 % of the issue
+
+
+def test_constant_density_and_uniform_wind_are_unchanged():
+    # Every altitude term is zero: the consistent and homogeneous models are the same numbers.
+    sys = tc.load_case("windy300")
+    homogeneous = sys.replace("analysis.stratification", "homogeneous")
+    z = np.array([-0.05 + 0.3j, -0.2 + 2.0j, 0.1 + 7.0j])
+    for plane in ("longitudinal", "lateral"):
+        a, b = tc.characteristic(sys, plane), tc.characteristic(homogeneous, plane)
+        assert np.array_equal(a(z), b(z))
+        pa, pb = tc.linearize(sys).plane(plane), tc.linearize(homogeneous).plane(plane)
+        assert np.array_equal(pa.K, pb.K)
+    G1 = tc.lumped_ss(sys, "longitudinal", elements=10)
+    G2 = tc.lumped_ss(homogeneous, "longitudinal", elements=10)
+    assert np.array_equal(G1.A, G2.A)
+
+
+# --------------------------------------------------------------------------------------------
+# Hand checks
+# --------------------------------------------------------------------------------------------
+
+def test_buoyancy_gradient_stiffness_by_hand():
+    # A drag-only balloon given by its volume, in the ISA at 1 km on a light, inclined string.
+    # A normal displacement zeta of A climbs zeta cos(phi_t); the buoyancy changes by
+    # rho' V g per metre and the drag by (rho'/rho) D, so the stiffness of zeta gains
+    #   -cos(phi_t) [rho' V g cos(phi_t) + (rho'/rho)(L cos(phi_t) - D sin(phi_t))]
+    # and a pitch about A (which does not move A) gains nothing.
+    base = tc.load_case("windy300")
+    body = dataclasses.replace(base.body, buoyancy=None, volume=150.0)
+    sys = with_environment(dataclasses.replace(base, body=body), **ISA)
+    eq = sys.equilibrium()
+    consistent = tc.linearize(sys).longitudinal.K
+    homogeneous = tc.linearize(sys.replace("analysis.stratification", "homogeneous")
+                               ).longitudinal.K
+    rho, d_rho = eq.density, isa_density_gradient(eq.altitude)
+    assert rho == pytest.approx(isa_density(eq.altitude), rel=1e-14)
+    c, s = math.cos(eq.angle_top), math.sin(eq.angle_top)
+    gravity = sys.environment.gravity
+    expected = -c * (d_rho * 150.0 * gravity * c + d_rho / rho * (eq.lift * c - eq.drag * s))
+    change = consistent - homogeneous
+    assert change[0, 0] == pytest.approx(expected, rel=1e-10)
+    assert np.all(np.abs(change[:, 1]) <= 1e-14 * abs(expected))  # rounding of r_A terms
+
+
+def test_isa_density_gradient_is_the_derivative_of_the_density():
+    # Central differences of the ISA density (step 1 m: truncation ~1e-9 relative) in the
+    # troposphere and the stratosphere.
+    z = np.array([0.0, 1200.0, 5000.0, 10000.0, 13000.0, 19000.0])
+    numeric = (isa_density(z + 1.0) - isa_density(z - 1.0)) / 2.0
+    assert np.allclose(isa_density_gradient(z), numeric, rtol=1e-8, atol=0)
+    # ISA at 1200 m: -1.075e-4 kg/m^4 (MODEL.md section 10 rounds it to "about -1.06e-4")
+    assert isa_density_gradient(1200.0) == pytest.approx(-1.0751e-4, rel=1e-4)
+
+
+# --------------------------------------------------------------------------------------------
+# Wind profiles: statics against an independent integration
+# --------------------------------------------------------------------------------------------
+
+TABLE_HEIGHTS = [0.0, 20.0, 80.0, 200.0, 400.0]
+TABLE_SPEEDS = [2.0, 5.0, 7.0, 8.5, 9.0]
+
+
+def profile_speed(kind, z, speed):
+    """The profiles as written in the docs, written out again here (heights above ground)."""
+    if kind == "uniform":
+        return speed
+    if kind == "power":
+        return speed * (z / 10.0) ** 0.2 if z > 0 else 0.0
+    if kind == "logarithmic":
+        return speed * math.log(z / 0.05) / math.log(10.0 / 0.05) if z > 0.05 else 0.0
+    table = PchipInterpolator(TABLE_HEIGHTS, TABLE_SPEEDS)
+    return speed * float(table(z)) / float(table(10.0))
+
+
+def profile_case(kind):
+    changes = dict(wind_profile=kind, anchor_height=3.0, ground_altitude=500.0, fluid="isa",
+                   density=None)
+    if kind == "power":
+        changes["power_exponent"] = 0.2
+    if kind == "logarithmic":
+        changes["roughness_length"] = 0.05
+    if kind == "table":
+        changes.update(wind_heights=tuple(TABLE_HEIGHTS), wind_speeds=tuple(TABLE_SPEEDS))
+    return with_environment(tc.load_case("windy300"), **changes)
+
+
+def independent_statics(sys, kind):
+    """Shoot on the top height with solve_ivp (RK45, rtol 1e-13) on the cable ODEs of the
+    drag-only windy300 balloon: top force (D, B - mg) with D = q(top) C_D S."""
+    cable, body, env = sys.cable, sys.body, sys.environment
+    speed, g = env.wind_speed, env.gravity
+    area = math.pi * cable.diameter**2 / 4
+
+    def fluid(z):
+        rho = isa_density(env.ground_altitude + env.anchor_height + z)
+        return rho, 0.5 * rho * profile_speed(kind, env.anchor_height + z, speed) ** 2
+
+    def rhs(s, y):
+        T, phi, _, z = y
+        rho, q = fluid(z)
+        w = (cable.mass_per_length - rho * area) * g
+        return [w * math.sin(phi) - q * cable.diameter * cable.tangential_drag_coefficient
+                * math.cos(phi) * abs(math.cos(phi)),
+                (w * math.cos(phi) + q * cable.diameter * cable.normal_drag_coefficient
+                 * math.sin(phi) ** 2) / T, math.cos(phi), math.sin(phi)]
+
+    def run(top):
+        drag = fluid(top)[1] * 5.0  # C_D S = 5 m^2
+        lift = body.buoyancy - body.mass * g
+        y0 = [math.hypot(drag, lift), math.atan2(lift, drag), 0.0, top]
+        return solve_ivp(rhs, (cable.length, 0.0), y0, method="RK45", rtol=1e-13, atol=1e-12)
+
+    top = brentq(lambda h: run(h).y[3, -1], 0.5 * cable.length, cable.length, xtol=1e-12)
+    end = run(top).y
+    return dict(tension_top=end[0, 0], angle_top=end[1, 0], tension_anchor=end[0, -1],
+                angle_anchor=end[1, -1], height=top, offset=-end[2, -1])
+
+
+@pytest.mark.parametrize("kind", ["uniform", "power", "logarithmic", "table"])
+def test_profile_statics_match_an_independent_integration(kind):
+    sys = profile_case(kind)
+    eq = sys.equilibrium()
+    expected = independent_statics(sys, kind)
+    for name, value in expected.items():
+        assert getattr(eq, name) == pytest.approx(value, rel=1e-8), name
+    assert eq.wind_at_body == pytest.approx(
+        profile_speed(kind, 3.0 + eq.height, sys.environment.wind_speed), rel=1e-9)  # shooting
+
+
+def test_profile_statics_of_many_systems_match_one_at_a_time():
+    systems = [profile_case(kind) for kind in ("power", "table")]
+    for eq, sys in zip(tc.solve_equilibria(systems), systems):
+        assert eq.tension_top == pytest.approx(sys.equilibrium().tension_top, rel=1e-9)
+
+
+def test_wind_speed_scales_the_profile():
+    sys = profile_case("table")
+    faster = sys.replace("environment.wind_speed", 2 * sys.environment.wind_speed)
+    z = np.linspace(0.0, 300.0, 7)
+    assert np.allclose(faster.environment.wind_at(z), 2 * sys.environment.wind_at(z),
+                       rtol=1e-14)
+    # a table alone (no wind speed): the table as given, its speed at the reference height
+    alone = with_environment(sys, wind_speed=0.0).environment
+    assert np.allclose(alone.wind_at(z), PchipInterpolator(
+        TABLE_HEIGHTS, TABLE_SPEEDS)(z + alone.anchor_height), rtol=1e-14)
+    assert alone.wind_speed == pytest.approx(
+        float(PchipInterpolator(TABLE_HEIGHTS, TABLE_SPEEDS)(10.0)), rel=1e-14)
+
+
+def test_profile_round_trips_through_a_case_file(tmp_path):
+    sys = profile_case("table")
+    assert tc.load_case(tc.save_case(sys, tmp_path / "table.toml")) == sys
+
+
+# --------------------------------------------------------------------------------------------
+# Bad profiles
+# --------------------------------------------------------------------------------------------
+
+def case_with(environment):
+    data = case_to_dict(tc.load_case("windy300"))
+    data["environment"] = environment
+    return data
+
+
+TABLE = dict(wind_profile="table", wind_heights=[0.0, 100.0, 400.0], wind_speeds=[3.0, 6.0, 8.0])
+
+
+@pytest.mark.parametrize("environment, field, allowed", [
+    (dict(TABLE, wind_speeds=[3.0, -1.0, 8.0]), "environment.wind_speeds[1]", ">= 0"),
+    (dict(TABLE, wind_heights=[0.0, 400.0, 100.0]), "environment.wind_heights[2]", "increase"),
+    (dict(TABLE, wind_heights=[0.0, "100 m", "-5 m"]), "environment.wind_heights[2]", ">= 0"),
+    (dict(TABLE, wind_speeds=[3.0, 6.0]), "environment.wind_speeds", "3 speeds"),
+    (dict(TABLE, wind_speeds="fast"), "environment.wind_speeds", "a list"),
+    (dict(wind_profile="table"), "environment.wind_heights", "required"),
+    (dict(wind_profile="power", wind_heights=[0.0, 10.0]), "environment.wind_heights",
+     "only with wind_profile = 'table'"),
+    (dict(TABLE, reference_height=500.0), "environment.reference_height", "within the wind"),
+    (dict(wind_profile="logarithmic", roughness_length=20.0), "environment.reference_height",
+     "roughness"),
+    (dict(wind_profile="gusty"), "environment.wind_profile", "'power'"),
+    (dict(anchor_height="-2 m"), "environment.anchor_height", ">= 0"),
+])
+def test_bad_profiles_are_case_errors_naming_the_field(environment, field, allowed):
+    with pytest.raises(tc.CaseError) as info:
+        case_from_dict(case_with(environment))
+    assert info.value.field == field
+    assert allowed in str(info.value)
+
+
+def test_a_table_that_does_not_cover_the_cable_is_a_case_error():
+    sys = case_from_dict(case_with(dict(TABLE, wind_heights=[0.0, 100.0, 200.0])))
+    with pytest.raises(tc.CaseError, match="covering the cable's heights") as info:
+        sys.equilibrium()
+    assert info.value.field == "environment.wind_heights"
