@@ -271,3 +271,45 @@ def test_a_table_that_does_not_cover_the_cable_is_a_case_error():
     with pytest.raises(tc.CaseError, match="covering the cable's heights") as info:
         sys.equilibrium()
     assert info.value.field == "environment.wind_heights"
+
+
+def test_exact_frequency_response_agrees_with_the_nonlinear_model(sheared):
+    # The exact coupled response against the linearised nonlinear model (24 and 48 links,
+    # Richardson): body motion per force and gust at the pendulum and a cable frequency. Its
+    # remainder here is ~1e-4 (test_coupled_response measures the uniform case); the altitude
+    # terms move these responses by several per cent.
+    import control as ct
+
+    from tethercs.nonlinear import NonlinearModel
+
+    omega = np.array([0.05, 0.3])
+    inputs, outputs = ["u_gust", "F_x", "F_z"], ["x_cm", "z_cm", "theta"]
+    exact = tc.frequency_response(sheared, omega, "longitudinal", inputs=inputs,
+                                  outputs=outputs).complex
+    homogeneous = tc.frequency_response(
+        sheared.replace("analysis.stratification", "homogeneous"), omega, "longitudinal",
+        inputs=inputs, outputs=outputs).complex
+    lumped = []
+    for n in (24, 48):
+        model = NonlinearModel(sheared, n).linearize()
+        lumped.append(np.array([[ct.frequency_response(model[y, u], omega).complex.ravel()
+                                 for u in inputs] for y in outputs]))
+    reference = (4 * lumped[1] - lumped[0]) / 3
+    error = np.abs(exact - reference) / np.abs(reference)
+    assert error.max() < 1e-3, error.max()
+    assert (np.abs(homogeneous - reference) / np.abs(reference)).max() > 10 * error.max()
+
+
+def test_first_order_theory_lumped_model_converges_to_its_exact_roots(sheared):
+    # The paper's theory with the altitude stiffness e = k_n cos(phi): its lumped model (the
+    # same line equation by finite volumes) converges to the exact roots at second order.
+    sys = sheared.replace("analysis.in_plane", "delaurier")
+    exact = slow_roots(sys, "longitudinal")
+    # (measured relative errors at 40 and 80 elements: 5e-5 .. 1.2e-3, then a quarter of them)
+    errors = []
+    for n in (40, 80):
+        eig = np.linalg.eigvals(tc.lumped_ss(sys, "longitudinal", elements=n).A)
+        nearest = eig[np.argmin(np.abs(eig[None, :] - exact[:, None]), axis=1)]
+        errors.append(np.abs(nearest - exact) / np.abs(exact))
+    assert errors[1].max() < 5e-4
+    assert np.allclose(errors[0] / errors[1], 4.0, rtol=0.05)
