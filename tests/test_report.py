@@ -33,12 +33,12 @@ def test_report_has_every_figure_and_table(written):
     figures = re.findall(r'<figure id="fig-([^"]+)"><img alt="[^"]*" '
                          r'src="data:image/png;base64,([A-Za-z0-9+/=]+)"', page)
     names = {name for name, _ in figures}
-    assert names == {"equilibrium", "root-locus-longitudinal", "root-locus-lateral",
+    assert names == {"equilibrium", "fluid", "root-locus-longitudinal", "root-locus-lateral",
                      "bode-w_gust-theta", "bode-v_gust-psi", "stability-map", "frequency-map"}
     assert all(len(data) > 2000 for _, data in figures)  # real images, embedded
     for table in ("inputs", "roots roots-longitudinal", "roots roots-lateral"):
         assert f'<table class="{table}">' in page
-    for section in ("inputs", "equilibrium", "roots-longitudinal", "roots-lateral", "bode",
+    for section in ("inputs", "equilibrium", "fluid", "roots-longitudinal", "roots-lateral", "bode",
                     "maps"):
         assert f'<section id="{section}">' in page
 

@@ -313,3 +313,18 @@ def test_first_order_theory_lumped_model_converges_to_its_exact_roots(sheared):
         errors.append(np.abs(nearest - exact) / np.abs(exact))
     assert errors[1].max() < 5e-4
     assert np.allclose(errors[0] / errors[1], 4.0, rtol=0.05)
+
+
+def test_report_and_summary_show_the_density_and_wind_along_the_cable():
+    from tethercs.cli import case_summary
+    from tethercs.report import _fluid_section
+
+    sys = profile_case("power")
+    eq = sys.equilibrium()
+    html = _fluid_section(eq)
+    assert 'id="fig-fluid"' in html and "data:image/png;base64," in html
+    top_wind = profile_speed("power", 3.0 + eq.height, sys.environment.wind_speed)
+    assert f"{top_wind:.4g} m/s" in html
+    assert f"{isa_density(500.0 + 3.0):.6g} to" in html  # the density at the anchor
+    assert "wind: power law, 5.5 m/s at 10 m, exponent 0.2; anchor 3 m above the ground" in \
+        case_summary(sys)

@@ -847,7 +847,10 @@ def case_summary(system):
     ground = format_quantity(env.ground_altitude, "m", systems[-1])
     title = f"Case {system.name}" if system.name else "Case"
     lines = [title, "-" * len(title)] + ([system.description] if system.description else [])
-    lines += [_table(cells), f"fluid: {fluid}, anchor altitude {ground}"]
+    from .report import wind_description
+
+    lines += [_table(cells), f"fluid: {fluid}, ground altitude {ground}",
+              f"wind: {wind_description(env)}"]
     return "\n".join(lines)
 
 

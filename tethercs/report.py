@@ -69,7 +69,7 @@ def report(sys, directory, *, wind_speed=None, cable_length=None, executor=None,
     grid = dict(wind_speed=default_wind if wind_speed is None else wind_speed,
                 cable_length=default_length if cable_length is None else cable_length)
     eq = sys.equilibrium()
-    sections = [_inputs_section(sys), _equilibrium_section(eq)]
+    sections = [_inputs_section(sys), _equilibrium_section(eq), _fluid_section(eq)]
     sections += [_roots_section(sys, plane) for plane in PLANES]
     sections.append(_bode_section(sys))
     stability = stability_map(sys, executor=executor, progress=progress, **grid)
@@ -163,7 +163,13 @@ def _inputs_section(sys):
            "(curvature-coupled: the tangential motion and the tension perturbation on the "
            "curved cable, docs/theory/coupled)."),
         "Fluid: " + ("ICAO standard atmosphere at the local altitude" if env.fluid == "isa"
-                     else f"constant density {env.density:g} kg/m^3") + ".",
+                     else f"constant density {env.density:g} kg/m^3") + "; wind: "
+        + wind_description(env) + ".",
+        "Altitude dependence in the linearisation: "
+        + ("consistent (buoyancy, aerodynamic and cable loads perturbed with the altitude "
+           "change of each moving element, docs/theory/atmosphere)."
+           if analysis.stratification == "consistent" else
+           "homogeneous stream (the paper's assumption 2: no altitude terms)."),
         f"Cable integration: Magnus order {analysis.order}, "
         + (f"{analysis.segments} sections (fixed)" if analysis.segments
            else f"sections chosen for a relative root accuracy of {analysis.tolerance:.0e}")
@@ -191,6 +197,47 @@ def _equilibrium_section(eq):
     return _section("Static equilibrium", f"<pre>{_e(eq)}</pre>",
                     _figure(fig, "equilibrium", "cable profile coloured by tension"),
                     anchor="equilibrium")
+
+
+def wind_description(env):
+    """The wind profile in words (SI), e.g. ``"power law 5.5 m/s at 10 m, exponent 0.2"``."""
+    kind, speed, height = env.wind_profile, env.wind_speed, env.reference_height
+    text = {"uniform": f"uniform {speed:g} m/s",
+            "power": f"power law, {speed:g} m/s at {height:g} m, exponent "
+                     f"{env.power_exponent:g}",
+            "logarithmic": f"logarithmic, {speed:g} m/s at {height:g} m, roughness length "
+                           f"{env.roughness_length:g} m",
+            "table": f"table of {len(env.wind_heights or ())} heights from "
+                     f"{(env.wind_heights or (0,))[0]:g} to {(env.wind_heights or (0,))[-1]:g} m, "
+                     f"{speed:g} m/s at {height:g} m"}[kind]
+    if env.anchor_height:
+        text += f"; anchor {env.anchor_height:g} m above the ground"
+    return text
+
+
+def _fluid_section(eq):
+    """Density and wind along the cable against the height above the anchor (a figure)."""
+    from matplotlib.figure import Figure
+
+    profile = eq.profile
+    height = profile.z
+    density, wind = profile.density_along(profile.s), profile.wind_along(profile.s)
+    fig = Figure(figsize=(8.0, 4.0), layout="constrained")
+    left, right = fig.subplots(1, 2, sharey=True)
+    for ax, values, label in ((left, density, "density [kg/m^3]"),
+                              (right, wind, "wind speed [m/s]")):
+        ax.plot(values, height)
+        ax.plot(values[-1:], height[-1:], "o", color="C3", label="body (A)")
+        ax.set_xlabel(label)
+        ax.grid(True, alpha=0.3)
+    left.set_ylabel("height above the anchor [m]")
+    right.legend(loc="best")
+    text = (f"<p>Along the cable from the anchor to the body: density {density[0]:.6g} to "
+            f"{density[-1]:.6g} kg/m^3, wind {wind[0]:.4g} to {wind[-1]:.4g} m/s "
+            f"({_e(wind_description(eq.system.environment))}).</p>")
+    return _section("Density and wind along the cable", text,
+                    _figure(fig, "fluid", "density and wind speed along the cable"),
+                    anchor="fluid")
 
 
 def _roots_section(sys, plane):
