@@ -328,3 +328,18 @@ def test_report_and_summary_show_the_density_and_wind_along_the_cable():
     assert f"{isa_density(500.0 + 3.0):.6g} to" in html  # the density at the anchor
     assert "wind: power law, 5.5 m/s at 10 m, exponent 0.2; anchor 3 m above the ground" in \
         case_summary(sys)
+
+
+@pytest.mark.parametrize("kind", ["power", "logarithmic", "table"])
+def test_compiled_nonlinear_model_uses_the_same_profile(kind):
+    # The CasADi equations (what the linearisation and simulate use) and the numpy ones agree
+    # to round-off with a wind profile and the ISA, away from the equilibrium too.
+    from tethercs.nonlinear import NonlinearModel
+
+    model = NonlinearModel(profile_case(kind), 6)
+    rng = np.random.default_rng(1)
+    x = model.equilibrium().state + 1e-3 * rng.standard_normal(model.nstates)
+    u = 1e-2 * rng.standard_normal(11)
+    expected = model.derivative(x, u)
+    compiled = np.array(model.compiled(x, u)).ravel()
+    assert np.allclose(compiled, expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max())

@@ -630,6 +630,39 @@ class NonlinearModel:
         return ca.Function("tethered_rhs", [x, u], [self._symbolic_derivative(x, u)],
                            ["x", "u"], ["xdot"])
 
+    @functools.cached_property
+    def _jacobians(self):
+        """CasADi function ``(x, u) -> (A, B, C, D)``: the exact derivatives of the state
+        derivative and of the outputs."""
+        import casadi as ca
+
+        x = ca.SX.sym("x", self.nstates)
+        u = ca.SX.sym("u", len(NONLINEAR_INPUTS))
+        rate, out = self.compiled(x, u), self._symbolic_outputs(x, u)
+        return ca.Function("tethered_jacobians", [x, u],
+                           [ca.densify(ca.jacobian(f, v)) for f in (rate, out) for v in (x, u)])
+
+    def _symbolic_outputs(self, x, u):
+        """:meth:`_raw_outputs` in SX (what the linearisation differentiates)."""
+        import casadi as ca
+
+        n = self.free_nodes
+        r_cm, euler, omega = x[6 * n:6 * n + 3], x[6 * n + 6:6 * n + 9], x[6 * n + 9:]
+        points, speeds, _ = self._symbolic_kinematics(x, u)
+        tension = self._symbolic_links(points, speeds, u)[0]
+        ends = [0, 1, 2, -3, -2, -1]
+        chords = [points[ends[k + 1], :] - points[ends[k], :] for k in (0, 1, 4, 3)]
+        elevation = [ca.atan2(-c[2], _sx_norm(c[:2])) for c in chords]
+        side = [c[1] / _sx_norm(c) for c in chords]
+        top = points[-1, :].T
+
+        def at_end(first, second):
+            return 1.5 * first - 0.5 * second
+
+        return ca.vertcat(r_cm, euler, omega, ca.dot(top, ca.DM(self.top_normal)), top[1],
+                          at_end(*elevation[:2]), at_end(*elevation[2:]), at_end(*side[:2]),
+                          at_end(*side[2:]), at_end(tension[-1], tension[-2]))
+
     def _symbolic_derivative(self, x, u):
         """:meth:`derivative` on CasADi SX columns (rows of matrices are nodes or links)."""
         import casadi as ca
@@ -928,7 +961,13 @@ class NonlinearModel:
     # ---------------------------------------------------------------------------- linear
 
     def linearize(self):
-        """The linearisation at the lumped equilibrium, by central differences.
+        """The linearisation at the lumped equilibrium.
+
+        The matrices are CasADi's exact derivatives of :attr:`compiled` and of the outputs.
+        (Central differences are not accurate enough: their position steps, small against the
+        links' stretch, are a few hundred times the round-off of node coordinates, and the
+        round-off of a stiff link's tension divided by such a step is far above the cable's
+        transverse stiffness; the slow eigenvalues then stop converging in N at ~1e-5.)
 
         Returns
         -------
@@ -938,12 +977,7 @@ class NonlinearModel:
         import control
 
         eq = self.equilibrium()
-        steps = self._state_steps()
-        a = self._central_jacobian(lambda x: self.derivative(x, eq.inputs), eq.state, steps)
-        c = self._central_jacobian(lambda x: self.outputs(x, eq.inputs), eq.state, steps)
-        usteps = np.full(11, 1e-6)
-        b = self._central_jacobian(lambda v: self.derivative(eq.state, v), eq.inputs, usteps)
-        d = self._central_jacobian(lambda v: self.outputs(eq.state, v), eq.inputs, usteps)
+        a, b, c, d = (np.array(m) for m in self._jacobians(eq.state, eq.inputs))
         return control.ss(a, b, c, d, states=list(self.state_names),
                           inputs=list(NONLINEAR_INPUTS), outputs=list(NONLINEAR_OUTPUTS),
                           name=self.system.name or "tethered")
