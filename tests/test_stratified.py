@@ -343,3 +343,17 @@ def test_compiled_nonlinear_model_uses_the_same_profile(kind):
     expected = model.derivative(x, u)
     compiled = np.array(model.compiled(x, u)).ravel()
     assert np.allclose(compiled, expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max())
+
+
+def test_stability_map_over_wind_speed_scales_the_profile(sheared):
+    # A map's wind axis sets the profile's reference speed: each point is the case with
+    # replace("environment.wind_speed", U), profile, ISA and altitude terms included.
+    speeds = [4.0, 7.0]
+    result = tc.stability_map(sheared, wind_speed=speeds, cable_length=[300.0],
+                              planes=("longitudinal",), progress=False)
+    for i, speed in enumerate(speeds):
+        point = sheared.replace("environment.wind_speed", speed)
+        assert result.data["tension_top"][i, 0] == pytest.approx(
+            point.equilibrium().tension_top, rel=1e-9)
+        expected = tc.roots(point, "longitudinal").dominant
+        assert abs(result.data["longitudinal_root"][i, 0] - expected) < 1e-7 * abs(expected)
