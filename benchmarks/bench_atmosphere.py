@@ -1,0 +1,75 @@
+"""Benchmark of the real atmosphere: wind profiles and the altitude terms against the uniform wind.
+
+Run as a script: ``python benchmarks/bench_atmosphere.py [--quick]``. On the packaged 300 m case
+in the ISA (1000 m ground, the winch 2 m above it), each wind profile is timed against the
+uniform wind of the same reference speed:
+
+1. the equilibrium (the issue's target: within 1.5x of the uniform wind);
+2. the certified roots of both planes and the exact frequency response of the longitudinal
+   plane at 200 frequencies (target: within 1.2x);
+
+and, for the paper's case, the consistent atmosphere against the homogeneous stream (the cost
+of the altitude terms alone). Median CPU times (robust to a busy machine).
+"""
+
+import dataclasses
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(__file__))
+from timing import timings  # noqa: E402
+
+import tethercs as tc  # noqa: E402
+from tethercs.equilibrium import solve_equilibrium  # noqa: E402
+
+PROFILES = {
+    "uniform": {},
+    "power": dict(wind_profile="power", power_exponent=0.2),
+    "logarithmic": dict(wind_profile="logarithmic", roughness_length=0.05),
+    "table": dict(wind_profile="table", wind_heights=(0.0, 20.0, 80.0, 200.0, 400.0),
+                  wind_speeds=(2.0, 5.0, 7.0, 8.5, 9.0)),
+}
+
+
+def case(profile):
+    base = tc.load_case("windy300")
+    env = dataclasses.replace(base.environment, fluid="isa", density=None,
+                              ground_altitude=1000.0, anchor_height=2.0, **PROFILES[profile])
+    return dataclasses.replace(base, environment=env)
+
+
+def median_cpu(func, repeats):
+    return float(np.median(timings(func, repeats)[1]))
+
+
+def main(quick=False):
+    repeats = 3 if quick else 7
+    omega = np.logspace(-2, 0.5, 200)
+    rows = {}
+    for name in PROFILES:
+        sys_ = case(name)
+        rows[name] = (
+            median_cpu(lambda: solve_equilibrium(sys_), 5 * repeats),
+            median_cpu(lambda: tc.roots(sys_, "longitudinal"), repeats),
+            median_cpu(lambda: tc.roots(sys_, "lateral"), repeats),
+            median_cpu(lambda: tc.frequency_response(sys_, omega, "longitudinal"), repeats),
+        )
+    base = rows["uniform"]
+    print(f"{'profile':12s} {'equilibrium':>18s} {'roots lon':>16s} {'roots lat':>16s} "
+          f"{'FRD lon':>16s}")
+    for name, times in rows.items():
+        print(f"{name:12s} " + " ".join(f"{t * 1e3:9.1f} ms x{t / b:4.2f}"
+                                        for t, b in zip(times, base)))
+    paper = tc.load_case("delaurier1972").replace("analysis.in_plane", "coupled")
+    consistent = paper.replace("analysis.stratification", "consistent")
+    for label, s in (("paper case, homogeneous", paper), ("paper case, consistent", consistent)):
+        s.equilibrium()
+        t = median_cpu(lambda: tc.roots(s, "longitudinal"), repeats)
+        f = median_cpu(lambda: tc.frequency_response(s, omega, "longitudinal"), repeats)
+        print(f"{label:26s} roots {t * 1e3:8.1f} ms  FRD {f * 1e3:8.1f} ms")
+
+
+if __name__ == "__main__":
+    main(quick="--quick" in sys.argv)
