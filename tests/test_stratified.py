@@ -139,12 +139,12 @@ TABLE_HEIGHTS = [0.0, 20.0, 80.0, 200.0, 400.0]
 TABLE_SPEEDS = [2.0, 5.0, 7.0, 8.5, 9.0]
 
 
-def profile_speed(kind, z, speed):
+def profile_speed(kind, z, speed, exponent=0.2):
     """The profiles as written in the docs, written out again here (heights above ground)."""
     if kind == "uniform":
         return speed
     if kind == "power":
-        return speed * (z / 10.0) ** 0.2 if z > 0 else 0.0
+        return speed * (z / 10.0) ** exponent if z > 0 else 0.0
     if kind == "logarithmic":
         return speed * math.log(z / 0.05) / math.log(10.0 / 0.05) if z > 0.05 else 0.0
     table = PchipInterpolator(TABLE_HEIGHTS, TABLE_SPEEDS)
@@ -172,7 +172,8 @@ def independent_statics(sys, kind):
 
     def fluid(z):
         rho = isa_density(env.ground_altitude + env.anchor_height + z)
-        return rho, 0.5 * rho * profile_speed(kind, env.anchor_height + z, speed) ** 2
+        wind = profile_speed(kind, env.anchor_height + z, speed, env.power_exponent)
+        return rho, 0.5 * rho * wind**2
 
     def rhs(s, y):
         T, phi, _, z = y
@@ -189,7 +190,7 @@ def independent_statics(sys, kind):
         y0 = [math.hypot(drag, lift), math.atan2(lift, drag), 0.0, top]
         return solve_ivp(rhs, (cable.length, 0.0), y0, method="RK45", rtol=1e-13, atol=1e-12)
 
-    top = brentq(lambda h: run(h).y[3, -1], 0.5 * cable.length, cable.length, xtol=1e-12)
+    top = brentq(lambda h: run(h).y[3, -1], 0.1 * cable.length, cable.length, xtol=1e-12)
     end = run(top).y
     return dict(tension_top=end[0, 0], angle_top=end[1, 0], tension_anchor=end[0, -1],
                 angle_anchor=end[1, -1], height=top, offset=-end[2, -1])
@@ -204,6 +205,18 @@ def test_profile_statics_match_an_independent_integration(kind):
         assert getattr(eq, name) == pytest.approx(value, rel=1e-8), name
     assert eq.wind_at_body == pytest.approx(
         profile_speed(kind, 3.0 + eq.height, sys.environment.wind_speed), rel=1e-9)  # shooting
+
+
+def test_steep_shear_statics_converge():
+    # A linear wind profile (39 m/s at the balloon, 70 m up): the miss at the anchor rises
+    # three times faster than the top height, where the fixed-point step diverged (30
+    # iterations without converging); the secant, kept inside the bracket, converges.
+    sys = with_environment(profile_case("power"), power_exponent=1.0)
+    eq = sys.equilibrium()
+    expected = independent_statics(sys, "power")
+    for name, value in expected.items():
+        assert getattr(eq, name) == pytest.approx(value, rel=1e-8), name
+    assert eq.height < 0.3 * sys.cable.length and eq.iterations < 15
 
 
 def test_profile_statics_of_many_systems_match_one_at_a_time():

@@ -403,12 +403,28 @@ def _next_top(history):
         return top - miss
     top0, miss0 = history[-2]
     slope = (miss - miss0) / (top - top0) if top != top0 else 1.0
-    secant = top - miss / slope if 0.5 < slope < 2.0 else top - miss
+    # the slope is near 1 in a uniform wind; a sheared wind steepens it (the drag grows with
+    # the top height), where the fixed point would diverge
+    secant = top - miss / slope if 0.5 < slope < 20.0 else top - miss
+    step = secant
     if len(history) > 2 and len({m for _, m in history[-3:]}) == 3:
         quadratic = _inverse_quadratic(*history[-3:])
         if abs(quadratic - secant) < 0.5 * abs(secant - top):
-            return quadratic
-    return secant
+            step = quadratic
+    return _inside_bracket(step, history)
+
+
+def _inside_bracket(top, history):
+    """``top``, or the middle of the tightest bracket of the miss's sign change when ``top``
+    leaves it (a safeguard for steep or curved misses)."""
+    below = [t for t, m in history if m < 0]
+    above = [t for t, m in history if m > 0]
+    if not below or not above:
+        return top
+    lo, hi = max(below), min(above)  # the miss rises with the top height
+    if lo < hi and not lo < top < hi:
+        return 0.5 * (lo + hi)
+    return top
 
 
 def _inverse_quadratic(p0, p1, p2):
