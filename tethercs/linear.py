@@ -5,8 +5,10 @@ responses, lumped models, design) reads the :class:`LinearModel` built here.
 
 The cable
     Each plane has a :class:`CableLine`: the coefficients of the cable's normal-displacement
-    equation ``T y'' + G y' - (m sigma^2 + c sigma) y = 0`` along the arc length (a transmission
-    line whose propagation constant and impedance vary along it).
+    equation ``T y'' + G y' - (m sigma^2 + c sigma + e) y = 0`` along the arc length (a
+    transmission line whose propagation constant and impedance vary along it), with the local
+    density and wind; ``e`` and the coupled theory's altitude loads carry the change of the
+    loads with the height of a moving element (:meth:`CableLine.altitude_loads`).
 
 The body
     Each plane has a :class:`PlaneModel`: matrices M, C, K such that the body end condition is
@@ -16,7 +18,8 @@ The body
     the projection ``J^T A6 J`` of the 6-DOF linearised Newton-Euler equations ``A6(sigma) X``
     of the body on the coordinates ``q`` of the plane, where ``X = J q`` keeps the attachment
     point on the cable's normal plane (the tension perturbation is the constraint reaction and
-    does no work).
+    does no work). In a stratified fluid or a sheared wind the stiffness includes the change of
+    the buoyancy and of the aerodynamic loads with the height of A (``analysis.stratification``).
 
 Frames: the flight frame F is the trim stability frame of the body, x forward (upwind),
 y starboard, z down. Body-axes vectors are rotated into F by the trim pitch. The 6-DOF
@@ -418,7 +421,9 @@ class CableLine:
     L). In the plane (displacement along the normal ``n``): ``c = c_N = rho d K U sin(phi)`` and
     ``G = G_N = w sin(phi) - rho d K U^2 sin(phi) cos(phi)``; laterally the drag derivative is
     halved: ``c = c_N/2``, ``G = w sin(phi) - rho d K U^2 sin(phi) cos(phi)/2``. ``m`` includes
-    the added mass of the fluid and ``w`` is the weight per length in the fluid.
+    the added mass of the fluid and ``w`` is the weight per length in the fluid; ``rho`` and
+    ``U`` are those at the height of each point (fluid model, wind profile). In the plane a
+    stratified fluid or a sheared wind adds the stiffness ``e`` of :meth:`altitude_stiffness`.
 
     Attributes
     ----------
