@@ -325,7 +325,8 @@ def curves(draw, name):
 def systems(draw):
     positive = _floats(1e-4, 1e7)
     cable = tc.Cable(
-        length=draw(positive), diameter=draw(positive), mass_per_length=draw(positive),
+        length=draw(_floats(1e-4, 1e6)), diameter=draw(_floats(1e-4, 1.0)),
+        mass_per_length=draw(_floats(1e-4, 1e4)),
         normal_drag_coefficient=draw(_floats(0, 3)),
         tangential_drag_coefficient=draw(_floats(0, 1)),
         tangential_drag_reference=draw(st.sampled_from(["diameter", "circumference"])),
@@ -346,7 +347,8 @@ def systems(draw):
         st.sampled_from(["coefficient_only", "as_given"])))
     lift = draw(st.sampled_from(["none", "buoyancy", "volume"]))
     has_aero = aerodynamics is not None or derivatives is not None
-    reference = positive if has_aero else st.none() | positive
+    size = _floats(1e-4, 1e3)  # the body size bound of the reference length
+    reference = size if has_aero else st.none() | size
     body = tc.Body(
         mass=draw(positive), inertia=inertia, attachment=draw(point),
         center_of_buoyancy=draw(point),

@@ -23,6 +23,7 @@ import dataclasses
 import functools
 import os
 import re
+import stat
 import tomllib
 import typing
 from importlib import resources
@@ -31,13 +32,17 @@ from pathlib import Path
 import tomli_w
 
 from .errors import CaseError
-from .model import Curve, Environment, TetheredSystem
+from .model import Curve, Environment, TetheredSystem, did_you_mean
 from .units import describe_quantity, parse_quantity, quantity_text, unit_system
 
 __all__ = ["load_case", "save_case", "list_cases", "case_from_dict", "case_to_dict"]
 
 _CURVE_KEYS = ("coefficients", "alpha_ref", "alpha", "values")
 _PACKAGED_NAME = re.compile(r"^[A-Za-z0-9_-]+$")
+MAX_CASE_BYTES = 1 << 20  # 1 MiB: the packaged cases are some 6 KB
+MAX_NESTING = 32  # levels of arrays and inline tables
+MAX_KEY_PARTS = 16  # names of one dotted key
+MAX_NUMBER_DIGITS = 100
 _HEADER = "# tethercs case file: plain numbers are SI, strings carry their units.\n"
 
 
@@ -146,7 +151,8 @@ def _check_table(table, path, allowed):
     for name, value in table.items():
         if name not in allowed:
             raise CaseError(_join(path, name), value,
-                            f"a key allowed at {where}: one of {', '.join(allowed)}")
+                            f"a key allowed at {where}: one of {', '.join(allowed)}"
+                            + did_you_mean(name, allowed))
 
 
 def _read_value(key, value, path, reader):
@@ -297,31 +303,93 @@ def _locate(name_or_path):
         resource = _cases_dir().joinpath(name_or_path + ".toml")
         if resource.is_file():
             return name_or_path, resource.read_text(encoding="utf-8"), name_or_path
-        if not Path(name_or_path).is_file():
-            raise CaseError("case", name_or_path, "a packaged case (one of "
-                            + ", ".join(name for name, _ in list_cases())
-                            + ") or the path of a .toml file")
+        if not Path(name_or_path).exists():
+            names = [name for name, _ in list_cases()]
+            raise CaseError("case", name_or_path, "a packaged case"
+                            + did_you_mean(name_or_path, names) + " (one of "
+                            + ", ".join(names) + ") or the path of a .toml file")
     if not isinstance(name_or_path, (str, os.PathLike)):
         raise CaseError("case", name_or_path, "a packaged case name or the path of a .toml file")
     path = Path(name_or_path)
+    return str(name_or_path), _read_limited(path), path.stem
+
+
+def _read_limited(path):
+    """The text of a case file: a regular file of at most MAX_CASE_BYTES, UTF-8 (BOM allowed).
+
+    The file is opened without blocking and checked on its descriptor before anything is read,
+    so a FIFO or a device never hangs the reader and a huge file is never loaded.
+    """
+    label = str(path)
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0)
     try:
-        text = path.read_text(encoding="utf-8")
+        fd = os.open(path, flags)
     except FileNotFoundError:
-        raise CaseError("case", str(name_or_path), "an existing .toml file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CaseError("case", str(name_or_path), f"a readable UTF-8 TOML file ({exc})") from None
-    return str(name_or_path), text, path.stem
+        raise CaseError("case", label, "an existing .toml file") from None
+    except OSError as exc:
+        raise CaseError("case", label, f"a readable TOML file ({exc.strerror or exc})") from None
+    with os.fdopen(fd, "rb") as handle:
+        info = os.fstat(handle.fileno())
+        if not stat.S_ISREG(info.st_mode):
+            raise CaseError("case", label, "a regular file (not a directory, FIFO or device)")
+        if info.st_size > MAX_CASE_BYTES:
+            raise CaseError("case", label, f"a case file of at most {MAX_CASE_BYTES} bytes, "
+                            f"not {info.st_size}")
+        data = handle.read(MAX_CASE_BYTES + 1)
+    if len(data) > MAX_CASE_BYTES:  # it grew while being read
+        raise CaseError("case", label, f"a case file of at most {MAX_CASE_BYTES} bytes")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise CaseError("case", label, f"a UTF-8 text file ({exc.reason} at byte "
+                        f"{exc.start})") from None
 
 
 def _parse_toml(text, source):
+    text = text.removeprefix("\ufeff")
+    _check_structure(text, source)
     try:
         return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
+    except RecursionError:
+        raise CaseError(source, "nesting", f"arrays and tables nested at most {MAX_NESTING} "
+                        "deep") from None
+    except ValueError as exc:  # tomllib's own int() limit: over 4300 digits
+        if not isinstance(exc, tomllib.TOMLDecodeError):
+            raise CaseError(source, "a number", f"numbers of at most {MAX_NUMBER_DIGITS} "
+                            "digits") from None
         message = str(exc)
         where = re.search(r"\(at (line \d+, column \d+)\)", message)
         reason = re.sub(r"\s*\(at [^)]*\)", "", message)
         raise CaseError(source, where.group(1) if where else "?",
                         f"valid TOML syntax: {reason}") from None
+
+
+# Strings and comments of TOML text, to be blanked out before the structure is measured.
+_STRINGS = re.compile(r'"""(?:[^\\]|\\.)*?"""|\'\'\'.*?\'\'\'|"(?:[^"\\\n]|\\.)*"|\'[^\'\n]*\''
+                      r"|#[^\n]*", re.S)
+_DOTTED = re.compile(r"(?<![\w-])(?:[\w-]+\s*\.\s*){%d,}" % MAX_KEY_PARTS)
+_NUMBER_RUN = re.compile(r"[\d_]{%d,}" % 101)
+
+
+def _check_structure(text, source):
+    """Limits a TOML parser does not enforce, measured outside strings and comments.
+
+    tomllib takes time quadratic in the length of a dotted key and recurses once per level of
+    nesting; a case file needs keys of a few names, nesting a few levels deep, numbers of a
+    few digits.
+    """
+    bare = _STRINGS.sub(lambda m: "s" if m.group(0)[0] != "#" else "", text)
+    if _DOTTED.search(bare):
+        raise CaseError(source, "a dotted key", f"dotted keys of at most {MAX_KEY_PARTS} names")
+    if _NUMBER_RUN.search(bare):
+        raise CaseError(source, "a number", f"numbers of at most {MAX_NUMBER_DIGITS} digits")
+    depth = deepest = 0
+    for char in re.sub(r"[^\[\]{}]", "", bare):
+        depth = depth + 1 if char in "[{" else depth - 1
+        deepest = max(deepest, depth)
+        if deepest > MAX_NESTING:
+            raise CaseError(source, "nesting", f"arrays and tables nested at most {MAX_NESTING} "
+                            "deep")
 
 
 def _cases_dir():

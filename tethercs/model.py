@@ -12,7 +12,10 @@ forward and z down; the cable frame has X horizontal downwind and Z up from the 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
+import numbers
+import typing
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
@@ -37,6 +40,19 @@ __all__ = [
 ]
 
 PLANES = ("longitudinal", "lateral")
+
+# Physical bounds of the fields: generous beyond any tethered system built, and small enough
+# that every solver stays in floating-point range and bounded work.
+MAX_CABLE_LENGTH = 1e6  # m; the longest tethers and tow cables are some 10 km
+MAX_MASS = 1e9  # kg; a large ship is 1e8 kg
+MAX_BODY_SIZE = 1e3  # m; body lengths, positions on the body
+MAX_INERTIA = 1e15  # kg m^2; the largest mass at a radius of gyration of 1 km
+MAX_VOLUME = 1e7  # m^3; the largest airships displace 2e5 m^3
+MAX_BUOYANCY = 1e11  # N; the weight of 1e7 m^3 of sea water
+MAX_DERIVATIVE = 1e3  # nondimensional derivatives are of order 1 (added masses of order 10)
+MAX_COEFFICIENT = 100.0  # static force and moment coefficients
+MAX_CURVE_POINTS = 1000  # points of a coefficient table
+MAX_POLYNOMIAL_TERMS = 10  # terms of a coefficient polynomial
 
 
 def quantity(unit, doc, default=dataclasses.MISSING, *, minimum=None, maximum=None,
@@ -70,6 +86,46 @@ def _allowed_range(meta):
     return "a finite number" + (" " + " and ".join(parts) if parts else "") + unit
 
 
+def finite_float(value, field, allowed):
+    """``value`` as a finite float, or a CaseError naming ``field``.
+
+    Booleans, complex numbers, strings and other non-real objects are refused rather than
+    converted (``True`` is not 1, ``1+1j`` does not lose its imaginary part); integers too large
+    for a float and NaN or infinite values are refused with ``allowed`` as the reason.
+    """
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise CaseError(field, value, allowed)
+    try:
+        number = float(value)
+    except (OverflowError, ValueError, TypeError):
+        raise CaseError(field, value, allowed) from None
+    if not math.isfinite(number):
+        raise CaseError(field, value, allowed)
+    return number
+
+
+def _in_range(value, minimum, maximum, exclusive=False):
+    if minimum is not None and (value <= minimum if exclusive else value < minimum):
+        return False
+    return maximum is None or value <= maximum
+
+
+@functools.cache
+def _hints(cls):
+    return typing.get_type_hints(cls)
+
+
+def _section_class(hint):
+    """The model class in a type hint (``Point``, ``Derivatives | None``), or None."""
+    for candidate in (hint, *typing.get_args(hint)):
+        if isinstance(candidate, type) and dataclasses.is_dataclass(candidate):
+            return candidate
+    return None
+
+
+_INTERNAL = ("name",)  # Curve.name: set by the reader, not a case-file key
+
+
 class _Validated:
     """Validation of the fields declared with :func:`quantity`, :func:`choice`, :func:`section`."""
 
@@ -84,6 +140,8 @@ class _Validated:
             value = getattr(self, f.name)
             if kind == "quantity":
                 self._check_quantity(f, value)
+            elif kind == "section":
+                self._check_section(f, value, _hints(type(self)))
             elif kind == "choice" and value not in f.metadata["options"]:
                 raise CaseError(self._path(f.name), value,
                                 "one of " + ", ".join(repr(o) for o in f.metadata["options"]))
@@ -95,16 +153,24 @@ class _Validated:
             if meta["optional"]:
                 return
             raise CaseError(self._path(f.name), value, "required: " + _allowed_range(meta))
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-            raise CaseError(self._path(f.name), value, _allowed_range(meta))
-        value = float(value)
-        lo, hi = meta["minimum"], meta["maximum"]
-        bad = (not math.isfinite(value)
-               or (lo is not None and (value <= lo if meta["exclusive"] else value < lo))
-               or (hi is not None and value > hi))
-        if bad:
+        if isinstance(value, str):
+            from .units import parse_quantity
+
+            value = parse_quantity(value, meta["unit"], field=self._path(f.name))
+        value = finite_float(value, self._path(f.name), _allowed_range(meta))
+        if not _in_range(value, meta["minimum"], meta["maximum"], meta["exclusive"]):
             raise CaseError(self._path(f.name), value, _allowed_range(meta))
         object.__setattr__(self, f.name, value)
+
+    def _check_section(self, f, value, hints):
+        cls = _section_class(hints[f.name])
+        if value is None and f.metadata.get("optional"):
+            return
+        if cls is not None and not isinstance(value, cls):
+            raise CaseError(self._path(f.name), value,
+                            f"a tethercs.{cls.__name__} (a table with keys "
+                            + ", ".join(g.name for g in dataclasses.fields(cls)
+                                        if g.name not in _INTERNAL) + ")")
 
     def _check(self):
         """Cross-field checks of a subclass."""
@@ -121,10 +187,11 @@ class Cable(_Validated):
     _section: ClassVar[str] = "cable"
 
     length: float = quantity("m", "unstretched length from anchor to attachment point",
-                             minimum=0, exclusive=True)
-    diameter: float = quantity("m", "diameter d", minimum=0, exclusive=True)
-    mass_per_length: float = quantity("kg/m", "mass per unit length rho_c", minimum=0,
-                                      exclusive=True)
+                             minimum=0, exclusive=True, maximum=MAX_CABLE_LENGTH)
+    diameter: float = quantity("m", "diameter d (a slender tether: at most 1 m)", minimum=0,
+                               exclusive=True, maximum=1.0)
+    mass_per_length: float = quantity("kg/m", "mass per unit length rho_c (heavy chain: some "
+                                      "100 kg/m)", minimum=0, exclusive=True, maximum=1e4)
     normal_drag_coefficient: float = quantity(
         "", "cross-flow drag coefficient K (Hoerner; about 1.2 subcritical)", 1.2, minimum=0,
         maximum=3)
@@ -168,10 +235,14 @@ class Inertia(_Validated):
 
     _section: ClassVar[str] = "body.inertia"
 
-    xx: float = quantity("kg*m^2", "roll moment of inertia Ixx", minimum=0, exclusive=True)
-    yy: float = quantity("kg*m^2", "pitch moment of inertia Iyy", minimum=0, exclusive=True)
-    zz: float = quantity("kg*m^2", "yaw moment of inertia Izz", minimum=0, exclusive=True)
-    xz: float = quantity("kg*m^2", "product of inertia Ixz", 0.0)
+    xx: float = quantity("kg*m^2", "roll moment of inertia Ixx", minimum=0, exclusive=True,
+                         maximum=MAX_INERTIA)
+    yy: float = quantity("kg*m^2", "pitch moment of inertia Iyy", minimum=0, exclusive=True,
+                         maximum=MAX_INERTIA)
+    zz: float = quantity("kg*m^2", "yaw moment of inertia Izz", minimum=0, exclusive=True,
+                         maximum=MAX_INERTIA)
+    xz: float = quantity("kg*m^2", "product of inertia Ixz", 0.0, minimum=-MAX_INERTIA,
+                         maximum=MAX_INERTIA)
 
     def _check(self):
         if self.xz**2 >= self.xx * self.zz:
@@ -190,8 +261,10 @@ class Point(_Validated):
 
     _section: ClassVar[str] = "body.point"
 
-    x: float = quantity("m", "forward of the mass centre", 0.0)
-    z: float = quantity("m", "below the mass centre", 0.0)
+    x: float = quantity("m", "forward of the mass centre", 0.0, minimum=-MAX_BODY_SIZE,
+                        maximum=MAX_BODY_SIZE)
+    z: float = quantity("m", "below the mass centre", 0.0, minimum=-MAX_BODY_SIZE,
+                        maximum=MAX_BODY_SIZE)
 
     def vector(self):
         """The point as a 3-vector (x, 0, z) in body axes."""
@@ -214,14 +287,17 @@ class Curve:
     name: str = dataclasses.field(default="curve", compare=False)
 
     def __post_init__(self):
-        for attr in ("coefficients", "alpha", "values"):
-            seq = tuple(float(v) for v in np.atleast_1d(getattr(self, attr)))
-            if not all(math.isfinite(v) for v in seq):
-                raise CaseError(f"{self.name}.{attr}", seq, "finite numbers")
-            object.__setattr__(self, attr, seq)
-        if not math.isfinite(float(self.alpha_ref)):
-            raise CaseError(f"{self.name}.alpha_ref", self.alpha_ref, "a finite angle")
-        object.__setattr__(self, "alpha_ref", float(self.alpha_ref))
+        coefficients = self._numbers("coefficients", lambda k: f"rad^-{k}" if k else "",
+                                     MAX_DERIVATIVE, MAX_POLYNOMIAL_TERMS)
+        alpha = self._numbers("alpha", lambda k: "rad", math.pi, MAX_CURVE_POINTS)
+        values = self._numbers("values", lambda k: "", MAX_COEFFICIENT, MAX_CURVE_POINTS)
+        alpha_ref = _curve_number(self.alpha_ref, f"{self.name}.alpha_ref", "rad", math.pi)
+        for attr, value in (("coefficients", coefficients), ("alpha", alpha), ("values", values),
+                            ("alpha_ref", alpha_ref)):
+            object.__setattr__(self, attr, value)
+        if self.coefficients and abs(self.coefficients[0]) > MAX_COEFFICIENT:
+            raise CaseError(f"{self.name}.coefficients[0]", self.coefficients[0],
+                            f"a coefficient at alpha_ref of magnitude <= {MAX_COEFFICIENT:g}")
         if self.coefficients and self.alpha:
             raise CaseError(self.name, "coefficients and table",
                             "either polynomial coefficients or an (alpha, values) table, not both")
@@ -231,6 +307,19 @@ class Curve:
                                 "as many values as alpha points, at least 2")
             if np.any(np.diff(self.alpha) <= 0):
                 raise CaseError(f"{self.name}.alpha", self.alpha, "strictly increasing angles")
+
+    def _numbers(self, attr, unit, bound, longest):
+        """The list ``attr`` as a tuple of finite floats within +-``bound``."""
+        items = getattr(self, attr)
+        path = f"{self.name}.{attr}"
+        if isinstance(items, (str, bytes, dict)) or not np.iterable(items):
+            items = (items,)
+        items = list(np.asarray(items, dtype=object).ravel()) if isinstance(
+            items, np.ndarray) else list(items)
+        if len(items) > longest:
+            raise CaseError(path, f"{len(items)} entries", f"at most {longest} entries")
+        return tuple(_curve_number(v, f"{path}[{k}]", unit(k), bound)
+                     for k, v in enumerate(items))
 
     @property
     def is_table(self):
@@ -265,6 +354,19 @@ class Curve:
         return np.polynomial.polynomial.polyval(np.asarray(alpha) - self.alpha_ref, dc)
 
 
+def _curve_number(value, path, unit, bound):
+    """One number of a curve: a float, or a string with units, within +-``bound``."""
+    if isinstance(value, str):
+        from .units import parse_quantity
+
+        value = parse_quantity(value, unit, field=path)
+    allowed = f"a finite number from {-bound:g} to {bound:g}" + (f" [{unit}]" if unit else "")
+    number = finite_float(value, path, allowed)
+    if abs(number) > bound:
+        raise CaseError(path, number, allowed)
+    return number
+
+
 @dataclass(frozen=True)
 class StaticAerodynamics:
     """Static lift, drag and pitching-moment coefficients against angle of attack.
@@ -277,6 +379,13 @@ class StaticAerodynamics:
     lift: Curve = Curve(name="body.aerodynamics.lift")
     drag: Curve = Curve(name="body.aerodynamics.drag")
     pitching_moment: Curve = Curve(name="body.aerodynamics.pitching_moment")
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            if not isinstance(getattr(self, f.name), Curve):
+                raise CaseError(f"body.aerodynamics.{f.name}", getattr(self, f.name),
+                                "a tethercs.Curve (a table with keys coefficients, alpha_ref, "
+                                "alpha, values)")
 
 
 LONGITUDINAL_DERIVATIVES = (
@@ -298,7 +407,8 @@ def _derivative_field(name):
     what = {"u": "u/U", "w": "w/U", "v": "v/U", "q": "q t*", "p": "p t*", "r": "r t*",
             "a1": "du/dt t*/U", "a2": "dv/dt t*/U", "a3": "dw/dt t*/U",
             "alpha1": "dp/dt t*^2", "alpha2": "dq/dt t*^2", "alpha3": "dr/dt t*^2"}[var]
-    return quantity("", f"derivative of the {axis} coefficient with respect to {what}", 0.0)
+    return quantity("", f"derivative of the {axis} coefficient with respect to {what}", 0.0,
+                    minimum=-MAX_DERIVATIVE, maximum=MAX_DERIVATIVE)
 
 
 def _make_derivatives():
@@ -351,21 +461,22 @@ class Body(_Validated):
 
     _section: ClassVar[str] = "body"
 
-    mass: float = quantity("kg", "total mass including enclosed gases", minimum=0, exclusive=True)
+    mass: float = quantity("kg", "total mass including enclosed gases", minimum=0, exclusive=True,
+                           maximum=MAX_MASS)
     inertia: Inertia = section("moments of inertia about the mass centre, body axes")
     attachment: Point = section("cable attachment (confluence) point, from the mass centre")
     center_of_buoyancy: Point = section("centre of buoyancy, from the mass centre",
                                         default_factory=Point)
     buoyancy: float | None = quantity("N", "buoyancy force (instead of volume)", None, minimum=0,
-                                      optional=True)
+                                      maximum=MAX_BUOYANCY, optional=True)
     volume: float | None = quantity("m^3", "displaced volume (instead of buoyancy)", None,
-                                    minimum=0, exclusive=True, optional=True)
+                                    minimum=0, exclusive=True, maximum=MAX_VOLUME, optional=True)
     reference_length: float | None = quantity(
         "m", "reference length b of the coefficients (hull length)", None, minimum=0,
-        exclusive=True, optional=True)
+        exclusive=True, maximum=MAX_BODY_SIZE, optional=True)
     reference_area: float | None = quantity(
         "m^2", "reference area S of the coefficients (e.g. volume^(2/3))", None, minimum=0,
-        exclusive=True, optional=True)
+        exclusive=True, maximum=MAX_BODY_SIZE**2, optional=True)
     aerodynamics: StaticAerodynamics | None = section("static coefficient curves", None,
                                                       optional=True)
     derivatives: Derivatives | None = section("stability derivatives", None, optional=True)
@@ -497,6 +608,9 @@ class TetheredSystem:
                                 f"a tethercs.{cls.__name__}")
         if self.display_units not in ("SI", "US"):
             raise CaseError("display_units", self.display_units, "'SI' or 'US'")
+        for attr in ("name", "description"):
+            if not isinstance(getattr(self, attr), str):
+                raise CaseError(attr, getattr(self, attr), "a string")
 
     def replace(self, path, value=dataclasses.MISSING):
         """A copy with one field (or several) changed.
@@ -514,12 +628,14 @@ class TetheredSystem:
         TetheredSystem
         """
         changes = path if isinstance(path, dict) else {path: value}
-        out = self
+        tree = {}
         for key, val in changes.items():
             if val is dataclasses.MISSING:
                 raise TypeError("replace() needs a value for " + repr(key))
-            out = _replace_path(out, key.split("."), val, key)
-        return out
+            if not isinstance(key, str) or not key:
+                raise CaseError("path", key, "a dotted field path such as 'cable.length'")
+            _insert(tree, key.split("."), val, key)
+        return _replace_tree(self, tree, "")
 
     def equilibrium(self):
         """The static equilibrium (computed once per system object).
@@ -542,19 +658,111 @@ class TetheredSystem:
         return cached
 
 
-def _replace_path(obj, parts, value, full):
-    name = parts[0]
-    if not dataclasses.is_dataclass(obj) or name not in {f.name for f in dataclasses.fields(obj)}:
-        raise CaseError(full, value, f"a field of {type(obj).__name__}: no field {name!r}")
-    if len(parts) > 1:
-        value = _replace_path(getattr(obj, name), parts[1:], value, full)
-    else:
-        meta = next(f for f in dataclasses.fields(obj) if f.name == name).metadata
-        if isinstance(value, str) and meta.get("kind") == "quantity":
-            from .units import parse_quantity
+_MAX_PATH_PARTS = 8  # the deepest field is body.aerodynamics.drag.alpha_ref
 
-            value = parse_quantity(value, meta["unit"], field=full)
-    return dataclasses.replace(obj, **{name: value})
+
+def _insert(tree, parts, value, full):
+    """Put ``value`` at ``parts`` of a nested dict of changes."""
+    if len(parts) > _MAX_PATH_PARTS:
+        raise CaseError(_shorten(full), value, f"a field path of at most {_MAX_PATH_PARTS} names")
+    node = tree
+    for depth, name in enumerate(parts[:-1]):
+        child = node.setdefault(name, _Changes(".".join(parts[:depth + 1])))
+        if not isinstance(child, _Changes):
+            raise CaseError(full, value, f"not both {child.path!r} and a field inside it")
+        node = child
+    if isinstance(node.get(parts[-1]), _Changes):
+        raise CaseError(full, value, f"not both {full!r} and a field inside it")
+    node[parts[-1]] = value
+
+
+class _Changes(dict):
+    """The changes inside one section, keyed by field name."""
+
+    def __init__(self, path):
+        super().__init__()
+        self.path = path
+
+
+def _replace_tree(obj, tree, path):
+    """``obj`` with the changes of ``tree`` made, each object rebuilt (and validated) once."""
+    fields = {f.name: f for f in dataclasses.fields(obj)} if dataclasses.is_dataclass(obj) else {}
+    updates = {}
+    for name, change in tree.items():
+        full = f"{path}.{name}" if path else name
+        if name not in fields or not fields[name].init:
+            raise CaseError(full, _display_value(change), _field_hint(obj, name, fields))
+        if isinstance(change, _Changes):
+            current = getattr(obj, name)
+            if current is None:
+                current = _empty_section(obj, fields[name], full)
+            updates[name] = _replace_tree(current, change, full)
+        else:
+            updates[name] = _parsed(fields[name].metadata, change, full)
+    try:
+        return dataclasses.replace(obj, **updates)
+    except CaseError as exc:
+        section = obj.name if isinstance(obj, Curve) else getattr(obj, "_section", "")
+        raise _relocated(exc, section, path) from None
+
+
+def _parsed(meta, value, full):
+    if isinstance(value, str) and meta.get("kind") == "quantity":
+        from .units import parse_quantity
+
+        return parse_quantity(value, meta["unit"], field=full)
+    return value
+
+
+def _empty_section(obj, f, full):
+    """A section absent so far (``body.derivatives``), at its defaults, to set fields in."""
+    cls = _section_class(_hints(type(obj))[f.name])
+    try:
+        return cls()
+    except (TypeError, CaseError):
+        raise CaseError(full, None, f"a table: set the whole {full} (a tethercs."
+                        f"{cls.__name__}) first") from None
+
+
+def _field_hint(obj, name, fields):
+    """What is allowed instead of an unknown field ``name``: the fields there, the nearest."""
+    if not fields:
+        return f"no fields inside a {type(obj).__name__} value"
+    names = [n for n, f in fields.items() if f.init and n not in _INTERNAL_OF.get(type(obj), ())]
+    return (f"a field of {type(obj).__name__}: no field {name!r}" + did_you_mean(name, names)
+            + "; fields: " + ", ".join(names))
+
+
+_INTERNAL_OF = {Curve: ("name",)}  # fields that are not case-file keys
+
+
+def did_you_mean(word, candidates):
+    """``" (did you mean 'x'?)"`` for the candidate nearest ``word``, or ``""``."""
+    import difflib
+
+    close = difflib.get_close_matches(str(word)[:100], list(candidates), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def _display_value(change):
+    return dict(change) if isinstance(change, _Changes) else change
+
+
+def _shorten(text, limit=80):
+    return text if len(text) <= limit else text[:limit] + "..."
+
+
+def _relocated(exc, section, path):
+    """The error with a field named in the model's generic section moved to ``path``."""
+    field = relocate(exc.field, section, path)
+    return exc if field == exc.field else CaseError(field, exc.value, exc.allowed)
+
+
+def relocate(field, section, path):
+    """Rewrite a field named in the model's generic section (``body.point.x``) to ``path``."""
+    if section and path and (field == section or field.startswith(section + ".")):
+        return path + field[len(section):]
+    return field
 
 
 def field_metadata(cls) -> dict[str, Any]:

@@ -59,6 +59,7 @@ _US_NAMES = frozenset({
 # Endings of pint's names of metric units (with any prefix: kilogram, centimeter, kilonewton).
 _METRIC_ENDINGS = ("meter", "gram", "newton", "liter", "tonne", "metric_ton", "pascal", "bar")
 
+MAX_QUANTITY_TEXT = 100  # characters of a quantity string: "8.906e4 slug*ft^2" is 17
 _NUMBER = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d{1,3})?"
 _QUANTITY_RE = re.compile(rf"^\s*(?P<number>{_NUMBER})\s*(?P<unit>.*?)\s*$")
 # A unit expression: names (or 1, %) with small integer powers, joined by *, / or spaces.
@@ -152,13 +153,21 @@ def parse_quantity(value, unit, field):
     unit = unit or ""
     if isinstance(value, bool) or not isinstance(value, (str, numbers.Real)):
         raise CaseError(field, value, describe_quantity(unit))
-    result = _parse_text(value, unit, field) if isinstance(value, str) else float(value)
+    try:
+        result = _parse_text(value, unit, field) if isinstance(value, str) else float(value)
+    except (OverflowError, ValueError) as exc:  # an int beyond the float range
+        if isinstance(exc, CaseError):
+            raise
+        result = math.inf
     if not math.isfinite(result):
         raise CaseError(field, value, "a finite value: " + describe_quantity(unit))
     return result
 
 
 def _parse_text(text, unit, field):
+    if len(text) > MAX_QUANTITY_TEXT:  # before any regular expression or pint sees it
+        raise CaseError(field, text, f"a quantity of at most {MAX_QUANTITY_TEXT} characters: "
+                        + describe_quantity(unit))
     match = _QUANTITY_RE.match(text)
     if match is None:
         raise CaseError(field, text, "a number followed by a unit: " + describe_quantity(unit))
@@ -168,8 +177,8 @@ def _parse_text(text, unit, field):
     try:
         factor, root = _root(unit_text)
     except Exception:  # pint raises several kinds (undefined unit, syntax)
-        raise CaseError(field, text,
-                        f"a known unit, not {unit_text!r}: " + describe_quantity(unit)) from None
+        raise CaseError(field, text, f"a known unit, not {unit_text!r}{_unit_suggestion(unit_text)}"
+                        ": " + describe_quantity(unit)) from None
     si_factor, si_root = _root(unit)
     if root != si_root:
         raise CaseError(field, text, "a unit of the right dimension: " + describe_quantity(unit))
@@ -178,6 +187,18 @@ def _parse_text(text, unit, field):
         return float(Fraction(number) * factor)
     except OverflowError:
         raise CaseError(field, text, "a finite value: " + describe_quantity(unit)) from None
+
+
+def _unit_suggestion(unit_text):
+    """``" (did you mean 'feet'?)"`` for the first unknown name in a unit expression."""
+    import difflib
+
+    registry = _registry()
+    for name in re.findall(r"[^\W\d]\w*", unit_text):
+        if name not in registry:
+            close = difflib.get_close_matches(name, list(registry), n=1)
+            return f" (did you mean {close[0]!r}?)" if close else ""
+    return ""
 
 
 def _check_system(system):
@@ -293,6 +314,8 @@ def unit_system(text):
         ``"US"`` when any unit is US customary (ft, slug, lbf, ...), ``"SI"`` when any is
         metric (m, kg, N, with prefixes), None for numbers, angles, times and unknown units.
     """
+    if len(text) > MAX_QUANTITY_TEXT:
+        return None
     match = _QUANTITY_RE.match(text)
     unit_text = match.group("unit") if match else text.strip()
     if unit_text.startswith("/"):
