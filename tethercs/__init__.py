@@ -5,7 +5,14 @@ segments obeying linear wave equations with aerodynamic damping, and the body su
 conditions through rigid-body equations with stability derivatives.
 """
 
-from .errors import CaseError, DesignError, EquilibriumError, RootFindingError, TethercsError
+from .errors import (
+    CaseError,
+    DesignError,
+    EquilibriumError,
+    RootFindingError,
+    TethercsError,
+    WorkLimitError,
+)
 from .model import (
     LATERAL_DERIVATIVES,
     LONGITUDINAL_DERIVATIVES,
@@ -26,6 +33,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "TethercsError", "CaseError", "EquilibriumError", "RootFindingError", "DesignError",
+    "WorkLimitError",
     "Analysis", "Body", "Cable", "Curve", "Derivatives", "Environment", "Inertia", "Point",
     "StaticAerodynamics", "TetheredSystem", "PLANES", "LONGITUDINAL_DERIVATIVES",
     "LATERAL_DERIVATIVES",

@@ -31,9 +31,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["CableChain", "discretize", "GAUSS_POINTS", "section_exponent", "polynomial_top_state",
+from .errors import WorkLimitError
+
+__all__ = ["CableChain", "discretize", "check_section_count", "MAX_SECTIONS", "GAUSS_POINTS",
+           "section_exponent", "polynomial_top_state",
            "polynomial_section", "squarings_for"]
 
+MAX_SECTIONS = 100_000  # the largest analysis.segments; beyond, memory and time run out
 GAUSS_POINTS = np.array([0.5 - np.sqrt(3.0) / 6.0, 0.5 + np.sqrt(3.0) / 6.0])  # on [0, 1]
 _SMALL = 1e-2  # |delta^2| below which sinh(delta)/delta and its derivative use their series
 
@@ -53,13 +57,37 @@ def discretize(line, segments, order):
     Returns
     -------
     CableChain
+
+    Raises
+    ------
+    WorkLimitError
+        For more than :data:`MAX_SECTIONS` sections.
     """
+    check_section_count(segments)
     h = line.length / segments
     start = h * np.arange(segments)
     fractions = np.array([0.5, 0.5]) if order == 2 else GAUSS_POINTS
     s = start[:, None] + h * fractions[None, :]
     T, G, m, c = (np.asarray(a, dtype=float).reshape(s.shape) for a in line.coefficients(s))
     return CableChain.from_samples(h, T, G, m, c, order)
+
+
+def check_section_count(segments):
+    """Refuse a section count beyond :data:`MAX_SECTIONS` (or not a finite count at all)."""
+    if not (isinstance(segments, (int, np.integer)) and 1 <= segments <= MAX_SECTIONS):
+        raise WorkLimitError(
+            f"the cable would need {_count_text(segments)} sections, more than the "
+            f"{MAX_SECTIONS} allowed: "
+            "the case's fastest rates (stiff or light body, large derivatives) cross a long "
+            "cable in many wavelengths; change cable.length or the body, set analysis.segments, "
+            "or ask for a looser analysis.tolerance")
+
+
+def _count_text(count):
+    try:
+        return f"{float(count):.3g}"
+    except (TypeError, ValueError, OverflowError):
+        return repr(count)
 
 
 @dataclass(frozen=True)

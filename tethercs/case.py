@@ -305,9 +305,8 @@ def _locate(name_or_path):
             return name_or_path, resource.read_text(encoding="utf-8"), name_or_path
         if not Path(name_or_path).exists():
             names = [name for name, _ in list_cases()]
-            raise CaseError("case", name_or_path, "a packaged case"
-                            + did_you_mean(name_or_path, names) + " (one of "
-                            + ", ".join(names) + ") or the path of a .toml file")
+            raise CaseError("case", name_or_path, "a packaged case (one of " + ", ".join(names)
+                            + ") or the path of a .toml file" + did_you_mean(name_or_path, names))
     if not isinstance(name_or_path, (str, os.PathLike)):
         raise CaseError("case", name_or_path, "a packaged case name or the path of a .toml file")
     path = Path(name_or_path)
@@ -328,14 +327,18 @@ def _read_limited(path):
         raise CaseError("case", label, "an existing .toml file") from None
     except OSError as exc:
         raise CaseError("case", label, f"a readable TOML file ({exc.strerror or exc})") from None
-    with os.fdopen(fd, "rb") as handle:
-        info = os.fstat(handle.fileno())
+    try:
+        info = os.fstat(fd)
         if not stat.S_ISREG(info.st_mode):
             raise CaseError("case", label, "a regular file (not a directory, FIFO or device)")
         if info.st_size > MAX_CASE_BYTES:
             raise CaseError("case", label, f"a case file of at most {MAX_CASE_BYTES} bytes, "
                             f"not {info.st_size}")
-        data = handle.read(MAX_CASE_BYTES + 1)
+        data = _read_at_most(fd, MAX_CASE_BYTES + 1)
+    except OSError as exc:
+        raise CaseError("case", label, f"a readable TOML file ({exc.strerror or exc})") from None
+    finally:
+        os.close(fd)
     if len(data) > MAX_CASE_BYTES:  # it grew while being read
         raise CaseError("case", label, f"a case file of at most {MAX_CASE_BYTES} bytes")
     try:
@@ -343,6 +346,17 @@ def _read_limited(path):
     except UnicodeDecodeError as exc:
         raise CaseError("case", label, f"a UTF-8 text file ({exc.reason} at byte "
                         f"{exc.start})") from None
+
+
+def _read_at_most(fd, limit):
+    chunks, size = [], 0
+    while size < limit:
+        chunk = os.read(fd, min(1 << 16, limit - size))
+        if not chunk:
+            break
+        chunks.append(chunk)
+        size += len(chunk)
+    return b"".join(chunks)
 
 
 def _parse_toml(text, source):

@@ -28,6 +28,7 @@ import dataclasses
 import json
 import math
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -95,6 +96,37 @@ def _report_error(exc):
     return EXIT_ERROR
 
 
+class _SuggestingParser(argparse.ArgumentParser):
+    """An argument parser whose usage errors suggest the nearest command or option."""
+
+    def error(self, message):
+        import difflib
+
+        choice = re.search(r"invalid choice: '([^']*)' \(choose from (.*)\)", message)
+        if choice:
+            options = re.findall(r"'([^']*)'", choice.group(2))
+            word = choice.group(1)
+        else:
+            unknown = re.search(r"unrecognized arguments: (\S+)", message)
+            options = _option_strings(self)
+            word = unknown.group(1) if unknown else ""
+        close = difflib.get_close_matches(word[:100], options, n=1) if word else []
+        if close:
+            message += f" (did you mean {close[0]!r}?)"
+        super().error(message)
+
+
+def _option_strings(parser):
+    """The options of a parser and of its subcommands."""
+    options = []
+    for action in parser._actions:
+        options += action.option_strings
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                options += [o for o in _option_strings(sub) if o not in options]
+    return options
+
+
 def build_parser():
     """The argument parser of the ``tethercs`` command.
 
@@ -102,7 +134,7 @@ def build_parser():
     -------
     argparse.ArgumentParser
     """
-    parser = argparse.ArgumentParser(
+    parser = _SuggestingParser(
         prog="tethercs",
         description="Linear stability of tethered bodies (DeLaurier 1972 theory).",
         epilog="CASE is a packaged case name (see 'tethercs cases') or a TOML file.")
@@ -612,10 +644,11 @@ def load_system(case, overrides=()):
     from .case import load_case
 
     system = load_case(case)
-    for item in overrides:
+    changes = {}
+    for item in overrides:  # all at once: fields that depend on each other change together
         path, value = parse_override(item)
-        system = system.replace(path, _typed_value(system, path, value))
-    return system
+        changes[path] = _typed_value(system, path, value)
+    return system.replace(changes) if changes else system
 
 
 def parse_override(item):
@@ -673,8 +706,8 @@ def _curve_value(text, unit, path, many):
     """An angle, or a comma-separated list of numbers or angles (``"0 deg, 5 deg"``)."""
     from .units import parse_quantity
 
-    if not many:
-        return parse_quantity(text, unit, path)
+    if not many:  # a plain number is in rad, as in a case file
+        return parse_quantity(text if _as_float(text) is None else _as_float(text), unit, path)
     parts = [part.strip() for part in text.strip("[]()").split(",") if part.strip()]
     return tuple(parse_quantity(_as_float(part) if _as_float(part) is not None else part,
                                 unit, f"{path}[{k}]") for k, part in enumerate(parts))

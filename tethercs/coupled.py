@@ -64,8 +64,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .cable import GAUSS_POINTS
-from .errors import CaseError
+from .cable import GAUSS_POINTS, check_section_count
+from .errors import CaseError, WorkLimitError
 from .exact import (CharacteristicFunction, Convergence, check_tolerance, default_probes,
                     initial_segments, physical_scales)
 
@@ -213,6 +213,7 @@ class CoupledChain:
             Magnus order: 2 samples the midpoints, 4 the two Gauss points and adds the
             commutator.
         """
+        check_section_count(segments)
         h = line.length / segments
         start = h * np.arange(segments)
         if order == 2:
@@ -1175,6 +1176,11 @@ def _more_segments(n, error, tolerance, order):
     ``n^-order`` law puts at the tolerance (5 % beyond it, rounded up to a multiple of 8 so
     that the few-point path can group sections), at most twice ``n``. Sections cost in
     proportion, and the coupled model is often just short of the tolerance at a power of 2."""
+    if not math.isfinite(error):
+        raise WorkLimitError(
+            f"the coupled cable model's accuracy estimate is {error} at {n} sections (the "
+            "characteristic function overflows at the probes): check the case's magnitudes, "
+            "or set analysis.segments, or use analysis.in_plane = 'delaurier'")
     wanted = n * (error / tolerance) ** (1.0 / order) * 1.05
     return int(min(2 * n, max(n + 8, 8 * math.ceil(wanted / 8))))
 

@@ -38,6 +38,7 @@ _FIRST_PASS_RTOL = 1e-6
 _PASS_TOLERANCES = ((1e-2, 1e-7), (1e-4, 1e-10))
 _SHOOTING_TOL = 1e-9  # |Z(0)| / L at which the top height has converged
 _MAX_SHOOTING = 30
+_MAX_EVALUATIONS = 200_000  # of the cable's slopes in one integration (a smooth one needs 1e3)
 _PROFILE_POINTS = 257
 _PITCH_GRID = 721  # trim search grid, 0.5 deg over a full turn
 _SLACK = 1e-9  # tension / top tension regarded as zero
@@ -647,8 +648,14 @@ def _integrate_cable(sys, body, top, density, rtol, dense):
     tension0 = math.hypot(body.drag, body.net_lift)
     angle0 = math.atan2(body.net_lift, body.drag)
     sin, cos, slopes = math.sin, math.cos, loads.slopes
+    calls = iter(range(_MAX_EVALUATIONS))
 
     def rhs(s, y):
+        if next(calls, None) is None:
+            raise EquilibriumError(
+                f"no equilibrium found: the cable integration needed more than "
+                f"{_MAX_EVALUATIONS} evaluations (the loads vary too fast along the cable): "
+                "change cable.length, cable.diameter or environment.wind_speed")
         tension, angle, _, z = y.tolist()
         return slopes(tension, angle, density(z), sin, cos)
 

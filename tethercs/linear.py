@@ -315,6 +315,7 @@ def assemble_6dof(eq, aero=None):
     turning = np.zeros((6, 6))
     turning[:3, 3:] = cross_matrix(eq.system.environment.wind_speed * X_HAT)
     mass = rigid - aero.acceleration
+    _check_virtual_mass(mass)
     damping = -(aero.velocity + aero.acceleration @ turning)
     stiffness = _static_stiffness(eq, r_attach, r_buoyancy) - aero.velocity @ turning
     return mass, damping, stiffness
@@ -671,6 +672,18 @@ def _time_scale(system):
     if speed <= 0.0 or body.reference_length is None:
         return None
     return _time_scale_factor(body) * body.reference_length / speed
+
+
+def _check_virtual_mass(mass):
+    """Refuse acceleration derivatives that leave the body a non-positive mass or inertia: its
+    equations would have no finite rates (every solver downstream would diverge)."""
+    smallest = float(np.min(np.linalg.eigvals(mass).real))
+    if not smallest > 1e-9 * float(np.max(np.abs(np.diag(mass)))):
+        raise CaseError("body.derivatives", "the acceleration derivatives",
+                        "added masses that leave the body's mass and inertia positive (the "
+                        "mass matrix minus the acceleration derivatives has an eigenvalue "
+                        f"{smallest:.3g}): check the signs and sizes of C_xa1, C_za3, "
+                        "C_m_alpha2, C_Ya2, C_l_alpha1, C_n_alpha3 and their cross terms")
 
 
 def linearize(sys_or_equilibrium):

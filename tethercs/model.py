@@ -669,7 +669,8 @@ def _insert(tree, parts, value, full):
     for depth, name in enumerate(parts[:-1]):
         child = node.setdefault(name, _Changes(".".join(parts[:depth + 1])))
         if not isinstance(child, _Changes):
-            raise CaseError(full, value, f"not both {child.path!r} and a field inside it")
+            raise CaseError(full, value, "not both "
+                            f"{'.'.join(parts[:depth + 1])!r} and a field inside it")
         node = child
     if isinstance(node.get(parts[-1]), _Changes):
         raise CaseError(full, value, f"not both {full!r} and a field inside it")
