@@ -56,10 +56,15 @@ _ALLOWED_PLAIN = {
     (model.TetheredSystem, "name"): "any string",
     (model.TetheredSystem, "description"): "any string",
     (model.TetheredSystem, "display_units"): "``\"SI\"``, ``\"US\"``",
-    (model.Curve, "alpha_ref"): "any finite angle, e.g. ``\"3.91 deg\"``",
-    (model.Curve, "coefficients"): "finite numbers; not together with a table",
-    (model.Curve, "alpha"): "at least 2, strictly increasing; not together with coefficients",
-    (model.Curve, "values"): "as many as ``alpha``",
+    (model.Curve, "alpha_ref"): "an angle from -180 deg to 180 deg, e.g. ``\"3.91 deg\"``",
+    (model.Curve, "coefficients"): (
+        f"at most {model.MAX_POLYNOMIAL_TERMS} finite numbers, the first of magnitude "
+        f"≤ {model.MAX_COEFFICIENT:g}, the others ≤ {model.MAX_DERIVATIVE:g}; not together "
+        "with a table"),
+    (model.Curve, "alpha"): (
+        f"2 to {model.MAX_CURVE_POINTS} angles from -180 deg to 180 deg, strictly increasing; "
+        "not together with coefficients"),
+    (model.Curve, "values"): f"as many as ``alpha``, of magnitude ≤ {model.MAX_COEFFICIENT:g}",
 }
 
 # Defaults that the case reader supplies rather than the model.

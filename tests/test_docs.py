@@ -63,7 +63,8 @@ def test_every_row_has_unit_default_and_allowed_values():
     rst = reference.case_reference_rst()
     cable = next(t for t in TABLES if t.paths == ("cable",))
     length = next(r for r in cable.rows if r.key == "length")
-    assert (length.unit, length.default, length.allowed) == ("``m``", "required", "> 0")
+    assert (length.unit, length.default, length.allowed) == ("``m``", "required",
+                                                             "0 < value ≤ 1e+06")
     fluid = next(r for r in next(t for t in TABLES if t.paths == ("environment",)).rows
                  if r.key == "fluid")
     assert '``"isa"``' in fluid.allowed and '``"constant"``' in fluid.allowed

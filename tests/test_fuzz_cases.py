@@ -1,0 +1,152 @@
+"""A seeded fuzzer over the case-file schema: clean error or valid result, in bounded time.
+
+Every key of the packaged cases (and every key the schema allows) is mutated: wrong types,
+signs, NaN, infinities, 1e300, tiny values, integers beyond the float range, wrong or unknown
+units, unknown keys, missing keys. Each mutated case is read (from the dict, or from TOML text
+for a share of them), and a case that reads is solved for its equilibrium and its exact
+characteristic function (the section growth of the cable theories). Each outcome must be a
+result or a :class:`tethercs.TethercsError`: never another exception, never longer than a bound.
+"""
+
+import math
+import time
+
+import numpy as np
+import pytest
+import tomli_w
+
+import tethercs as tc
+from tethercs.case import _CURVE_KEYS, _keys, case_from_dict, case_to_dict
+
+CASES = 500
+SEED = 20  # the issue's number: any seed must pass; a fixed one keeps CI reproducible
+PER_CASE_SECONDS = 10.0  # far above a normal case (0.01-1 s): a bound, not a benchmark
+TOTAL_SECONDS = 60.0
+
+
+def _schema(cls, path=""):
+    """(dotted path, kind, unit) of every key the reader accepts, from the model classes."""
+    if cls is tc.Curve:
+        return [(f"{path}.{key}", "curve", None) for key in _CURVE_KEYS]
+    out = []
+    for name, key in _keys(cls).items():
+        full = f"{path}.{name}" if path else name
+        if key.kind == "section":
+            out.append((full, "section", None))
+            out += _schema(key.cls, full)
+        else:
+            out.append((full, key.kind, key.meta.get("unit")))
+    return out
+
+
+SCHEMA = _schema(tc.TetheredSystem)
+
+
+def _mutations(rng, kind, unit, current):
+    """Candidate hostile values for a key of ``kind`` (one is drawn)."""
+    number = current if isinstance(current, (int, float)) and not isinstance(current, bool) \
+        else 1.0
+    hostile = [math.nan, math.inf, -math.inf, 1e300, -1e300, 1e-300, 10**400, -number,
+               0, True, "", "abc", [1, 2], {"a": 1}, "1e999 m", "nan", "3 fet", "4000 ft",
+               "1 " + "m*" * 80 + "m", "x" * 5000, float(rng.normal() * 10.0 ** rng.integers(-6, 9))]
+    # plausible changes, so that many cases reach the solvers
+    hostile += [float(number * 10.0 ** rng.uniform(-2, 2)) for _ in range(len(hostile) // 2)]
+    if unit:
+        hostile += [f"{number} {unit}", f"{number}", f"{number} s", f"{number} deg"]
+    if kind == "curve":
+        hostile += [[1e300], [math.nan], [1.0] * 2000, ["3 deg", "1 deg"], [True], [1 + 0j]]
+    if kind == "section":
+        hostile += [{"unknown": 1}, [], 5.0, {}]
+    return hostile
+
+
+def _set(data, path, value):
+    parts = path.split(".")
+    table = data
+    for name in parts[:-1]:
+        nxt = table.get(name)
+        if not isinstance(nxt, dict):
+            nxt = table[name] = {}
+        table = nxt
+    table[parts[-1]] = value
+
+
+def _get(data, path):
+    for name in path.split("."):
+        if not isinstance(data, dict) or name not in data:
+            return None
+        data = data[name]
+    return data
+
+
+def _delete(data, path):
+    parts = path.split(".")
+    table = _get(data, ".".join(parts[:-1])) if len(parts) > 1 else data
+    if isinstance(table, dict):
+        table.pop(parts[-1], None)
+
+
+def _mutated(rng, base):
+    """A deep copy of ``base`` with one to three hostile changes."""
+    import copy
+
+    data = copy.deepcopy(base)
+    for _ in range(int(rng.integers(1, 4))):
+        path, kind, unit = SCHEMA[int(rng.integers(len(SCHEMA)))]
+        action = rng.random()
+        if action < 0.08:
+            _delete(data, path)
+        elif action < 0.14:
+            _set(data, path + "_typo", 1.0)
+        else:
+            candidates = _mutations(rng, kind, unit, _get(data, path))
+            _set(data, path, candidates[int(rng.integers(len(candidates)))])
+    return data
+
+
+def _exercise(data, via_text, tmp_path, index):
+    """Read and solve one case; the kind of outcome, or raise what is not allowed."""
+    try:
+        if via_text:
+            path = tmp_path / f"case{index}.toml"
+            path.write_text(tomli_w.dumps(data), encoding="utf-8")
+            sys = tc.load_case(path)
+        else:
+            sys = case_from_dict(data, name="fuzz")
+    except (tc.TethercsError, TypeError, ValueError) as exc:
+        # tomli_w itself refuses some Python values (sets, complex): the fuzzer's, not ours
+        if via_text and not isinstance(exc, tc.TethercsError):
+            return "unwritable"
+        if not isinstance(exc, tc.TethercsError):
+            raise
+        return "case error"
+    try:
+        sys.equilibrium()
+        f = tc.characteristic(sys, ("longitudinal", "lateral")[index % 2])
+        value = f(np.array([0.1j, -0.05 + 0.2j]))
+        assert value.shape == (2,)
+    except tc.TethercsError:
+        return "no result"
+    return "ok"
+
+
+def test_fuzzed_cases_end_cleanly_in_bounded_time(tmp_path):
+    rng = np.random.default_rng(SEED)
+    bases = [case_to_dict(tc.load_case(name)) for name in ("delaurier1972", "windy300")]
+    outcomes, slowest, start = {}, (0.0, None), time.monotonic()
+    for index in range(CASES):
+        data = _mutated(rng, bases[index % 2])
+        began = time.monotonic()
+        try:
+            outcome = _exercise(data, index % 5 == 0, tmp_path, index)
+        except Exception as exc:  # noqa: BLE001 - the point: name the case that escaped
+            pytest.fail(f"case {index} raised {type(exc).__name__}: {exc}\n{data!r:.2000}")
+        elapsed = time.monotonic() - began
+        assert elapsed < PER_CASE_SECONDS, (index, elapsed, repr(data)[:2000])
+        slowest = max(slowest, (elapsed, index))
+        outcomes[outcome] = outcomes.get(outcome, 0) + 1
+    total = time.monotonic() - start
+    assert total < TOTAL_SECONDS, (total, outcomes, slowest)
+    # the fuzzer is not trivial: it reaches the solvers as well as the validation
+    assert outcomes.get("case error", 0) > CASES / 3
+    assert outcomes.get("ok", 0) + outcomes.get("no result", 0) > CASES / 20, outcomes
