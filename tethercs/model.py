@@ -142,6 +142,8 @@ class _Validated:
                 self._check_quantity(f, value)
             elif kind == "section":
                 self._check_section(f, value, _hints(type(self)))
+            elif kind == "integer":
+                self._check_integer(f, value)
             elif kind == "choice" and value not in f.metadata["options"]:
                 raise CaseError(self._path(f.name), value,
                                 "one of " + ", ".join(repr(o) for o in f.metadata["options"]))
@@ -161,6 +163,20 @@ class _Validated:
         if not _in_range(value, meta["minimum"], meta["maximum"], meta["exclusive"]):
             raise CaseError(self._path(f.name), value, _allowed_range(meta))
         object.__setattr__(self, f.name, value)
+
+    def _check_integer(self, f, value):
+        meta = f.metadata
+        if value is None and meta.get("optional"):
+            return
+        if "options" in meta:
+            ok, allowed = value in meta["options"], " or ".join(map(str, meta["options"]))
+        else:
+            ok = _in_range(value, meta.get("minimum"), meta.get("maximum")) if isinstance(
+                value, (int, np.integer)) else False
+            allowed = f"an integer from {meta.get('minimum')} to {meta.get('maximum')}"
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) \
+                or not ok:
+            raise CaseError(self._path(f.name), value, allowed)
 
     def _check_section(self, f, value, hints):
         cls = _section_class(hints[f.name])
@@ -561,14 +577,6 @@ class Analysis(_Validated):
     in_plane: str = choice(("delaurier", "coupled"), "in-plane cable model: the paper's "
                            "first-order theory, or the curvature-coupled model (normal and "
                            "tangential motion with the tension perturbation)", "coupled")
-
-    def _check(self):
-        if self.segments is not None and (isinstance(self.segments, bool) or not isinstance(
-                self.segments, (int, np.integer)) or not 1 <= self.segments <= 100000):
-            raise CaseError("analysis.segments", self.segments, "an integer from 1 to 100000")
-        if (isinstance(self.order, bool) or not isinstance(self.order, (int, np.integer))
-                or self.order not in (2, 4)):
-            raise CaseError("analysis.order", self.order, "2 or 4")
 
 
 @dataclass(frozen=True)
