@@ -42,6 +42,7 @@ __all__ = ["main", "build_parser"]
 
 EXIT_OK = 0
 EXIT_ERROR = 2  # bad input and usage errors alike, as argparse does
+_MAX_MESSAGE = 1000  # characters of the one error line
 
 
 class CommandLineError(TethercsError):
@@ -92,7 +93,10 @@ def _report_error(exc):
         message = f"{exc.filename}: {exc.strerror or exc}"
     else:
         message = str(exc) or type(exc).__name__
-    print("tethercs: error: " + " ".join(message.split()), file=sys.stderr)
+    message = " ".join(message.split())
+    if len(message) > _MAX_MESSAGE:  # a huge value echoed by an option's own check
+        message = message[:_MAX_MESSAGE] + f"... ({len(message)} characters)"
+    print("tethercs: error: " + message, file=sys.stderr)
     return EXIT_ERROR
 
 
