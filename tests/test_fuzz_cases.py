@@ -48,7 +48,8 @@ def _mutations(rng, kind, unit, current):
         else 1.0
     hostile = [math.nan, math.inf, -math.inf, 1e300, -1e300, 1e-300, 10**400, -number,
                0, True, "", "abc", [1, 2], {"a": 1}, "1e999 m", "nan", "3 fet", "4000 ft",
-               "1 " + "m*" * 80 + "m", "x" * 5000, float(rng.normal() * 10.0 ** rng.integers(-6, 9))]
+               "1 " + "m*" * 80 + "m", "x" * 5000,
+               float(rng.normal() * 10.0 ** rng.integers(-6, 9))]
     # plausible changes, so that many cases reach the solvers
     hostile += [float(number * 10.0 ** rng.uniform(-2, 2)) for _ in range(len(hostile) // 2)]
     if unit:

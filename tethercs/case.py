@@ -32,7 +32,8 @@ from pathlib import Path
 import tomli_w
 
 from .errors import CaseError
-from .model import Curve, Environment, TetheredSystem, did_you_mean
+from .model import (Curve, Environment, TetheredSystem, did_you_mean, relocate,
+                    section_class)
 from .units import describe_quantity, parse_quantity, quantity_text, unit_system
 
 __all__ = ["load_case", "save_case", "list_cases", "case_from_dict", "case_to_dict"]
@@ -64,7 +65,7 @@ def _keys(cls):
     hints = typing.get_type_hints(cls)
     keys = {}
     for f in dataclasses.fields(cls):
-        section_cls = _dataclass_in(hints[f.name])
+        section_cls = section_class(hints[f.name])
         kind = f.metadata.get("kind") or ("section" if section_cls else
                                           "text" if hints[f.name] is str else None)
         if kind is None or not f.init:
@@ -74,14 +75,6 @@ def _keys(cls):
                    else f.default_factory())
         keys[f.name] = _Key(f.name, kind, f.metadata, required, default, section_cls)
     return keys
-
-
-def _dataclass_in(hint):
-    """The dataclass in a type hint (``Inertia``, ``StaticAerodynamics | None``), or None."""
-    for candidate in (hint, *typing.get_args(hint)):
-        if isinstance(candidate, type) and dataclasses.is_dataclass(candidate):
-            return candidate
-    return None
 
 
 def _join(path, name):
@@ -207,15 +200,8 @@ def _construct(cls, kwargs, path, reader):
     try:
         return cls(**kwargs)
     except CaseError as exc:
-        field = _relocate(exc.field, getattr(cls, "_section", ""), path)
+        field = relocate(exc.field, getattr(cls, "_section", ""), path)
         raise CaseError(field, reader.raw.get(field, exc.value), exc.allowed) from None
-
-
-def _relocate(field, section, path):
-    """Rewrite a field named in the model's generic section (``body.point.x``) to ``path``."""
-    if section and (field == section or field.startswith(section + ".")):
-        return path + field[len(section):]
-    return field
 
 
 def _read_curve(table, path, reader):

@@ -115,7 +115,7 @@ def _hints(cls):
     return typing.get_type_hints(cls)
 
 
-def _section_class(hint):
+def section_class(hint):
     """The model class in a type hint (``Point``, ``Derivatives | None``), or None."""
     for candidate in (hint, *typing.get_args(hint)):
         if isinstance(candidate, type) and dataclasses.is_dataclass(candidate):
@@ -179,7 +179,7 @@ class _Validated:
             raise CaseError(self._path(f.name), value, allowed)
 
     def _check_section(self, f, value, hints):
-        cls = _section_class(hints[f.name])
+        cls = section_class(hints[f.name])
         if value is None and f.metadata.get("optional"):
             return
         if cls is not None and not isinstance(value, cls):
@@ -725,7 +725,7 @@ def _parsed(meta, value, full):
 
 def _empty_section(obj, f, full):
     """A section absent so far (``body.derivatives``), at its defaults, to set fields in."""
-    cls = _section_class(_hints(type(obj))[f.name])
+    cls = section_class(_hints(type(obj))[f.name])
     try:
         return cls()
     except (TypeError, CaseError):
