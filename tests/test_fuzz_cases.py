@@ -131,7 +131,23 @@ def _exercise(data, via_text, tmp_path, index):
     return "ok"
 
 
-def test_fuzzed_cases_end_cleanly_in_bounded_time(tmp_path):
+def _command_line(data, tmp_path, index, capsys):
+    """``tethercs equilibrium`` on the case as a file: exit 0, or 2 with one line."""
+    from tethercs.cli import main
+
+    path = tmp_path / f"cli{index}.toml"
+    try:
+        path.write_text(tomli_w.dumps(data), encoding="utf-8")
+    except (TypeError, ValueError):
+        return
+    code = main(["equilibrium", str(path)])
+    _, err = capsys.readouterr()
+    assert code in (0, 2), (code, err)
+    if code == 2:
+        assert len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
+
+
+def test_fuzzed_cases_end_cleanly_in_bounded_time(tmp_path, capsys):
     rng = np.random.default_rng(SEED)
     bases = [case_to_dict(tc.load_case(name)) for name in ("delaurier1972", "windy300")]
     outcomes, slowest, start = {}, (0.0, None), time.monotonic()
@@ -142,6 +158,8 @@ def test_fuzzed_cases_end_cleanly_in_bounded_time(tmp_path):
             outcome = _exercise(data, index % 5 == 0, tmp_path, index)
         except Exception as exc:  # noqa: BLE001 - the point: name the case that escaped
             pytest.fail(f"case {index} raised {type(exc).__name__}: {exc}\n{data!r:.2000}")
+        if index % 10 == 3:
+            _command_line(data, tmp_path, index, capsys)
         elapsed = time.monotonic() - began
         assert elapsed < PER_CASE_SECONDS, (index, elapsed, repr(data)[:2000])
         slowest = max(slowest, (elapsed, index))

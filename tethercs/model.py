@@ -57,7 +57,12 @@ MAX_POLYNOMIAL_TERMS = 10  # terms of a coefficient polynomial
 
 def quantity(unit, doc, default=dataclasses.MISSING, *, minimum=None, maximum=None,
              exclusive=False, optional=False):
-    """A float field with its unit, description and allowed range in the metadata."""
+    """A float field with its unit, description and allowed range in the metadata.
+
+    Give every quantity a physically plausible ``minimum`` and ``maximum``: the range is checked
+    on construction (before any solver runs), stated in the case-file reference, and keeps the
+    solvers within floating-point range and bounded work.
+    """
     meta = dict(kind="quantity", unit=unit, doc=doc, minimum=minimum, maximum=maximum,
                 exclusive=exclusive, optional=optional)
     return field(default=default, metadata=meta)
