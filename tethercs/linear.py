@@ -315,7 +315,7 @@ def assemble_6dof(eq, aero=None):
     turning = np.zeros((6, 6))
     turning[:3, 3:] = cross_matrix(eq.system.environment.wind_speed * X_HAT)
     mass = rigid - aero.acceleration
-    _check_virtual_mass(mass)
+    _check_virtual_mass(mass, rigid)
     damping = -(aero.velocity + aero.acceleration @ turning)
     stiffness = _static_stiffness(eq, r_attach, r_buoyancy) - aero.velocity @ turning
     return mass, damping, stiffness
@@ -674,16 +674,23 @@ def _time_scale(system):
     return _time_scale_factor(body) * body.reference_length / speed
 
 
-def _check_virtual_mass(mass):
+def _check_virtual_mass(mass, rigid):
     """Refuse acceleration derivatives that leave the body a non-positive mass or inertia: its
-    equations would have no finite rates (every solver downstream would diverge)."""
-    smallest = float(np.min(np.linalg.eigvals(mass).real))
-    if not smallest > 1e-9 * float(np.max(np.abs(np.diag(mass)))):
+    equations would have no finite rates (every solver downstream would diverge).
+
+    The eigenvalues are those of the mass matrix scaled by the rigid body's own masses and
+    moments of inertia (the identity without derivatives), so the test does not depend on units
+    or on how the masses compare with the inertias.
+    """
+    scale = 1.0 / np.sqrt(np.diag(rigid))
+    smallest = float(np.min(np.linalg.eigvals(scale[:, None] * mass * scale[None, :]).real))
+    if not smallest > 1e-9:
         raise CaseError("body.derivatives", "the acceleration derivatives",
                         "added masses that leave the body's mass and inertia positive (the "
-                        "mass matrix minus the acceleration derivatives has an eigenvalue "
-                        f"{smallest:.3g}): check the signs and sizes of C_xa1, C_za3, "
-                        "C_m_alpha2, C_Ya2, C_l_alpha1, C_n_alpha3 and their cross terms")
+                        "mass matrix minus the acceleration derivatives, relative to the body's "
+                        f"own, has an eigenvalue {smallest:.3g}): check the signs and sizes of "
+                        "C_xa1, C_za3, C_m_alpha2, C_Ya2, C_l_alpha1, C_n_alpha3 and their "
+                        "cross terms")
 
 
 def linearize(sys_or_equilibrium):
