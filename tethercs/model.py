@@ -128,9 +128,6 @@ def section_class(hint):
     return None
 
 
-_INTERNAL = ("name",)  # Curve.name: set by the reader, not a case-file key
-
-
 class _Validated:
     """Validation of the fields declared with :func:`quantity`, :func:`choice`, :func:`section`."""
 
@@ -173,15 +170,12 @@ class _Validated:
         meta = f.metadata
         if value is None and meta.get("optional"):
             return
-        if "options" in meta:
-            ok, allowed = value in meta["options"], " or ".join(map(str, meta["options"]))
-        else:
-            ok = _in_range(value, meta.get("minimum"), meta.get("maximum")) if isinstance(
-                value, (int, np.integer)) else False
-            allowed = f"an integer from {meta.get('minimum')} to {meta.get('maximum')}"
-        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) \
-                or not ok:
-            raise CaseError(self._path(f.name), value, allowed)
+        options = meta.get("options")
+        low, high = meta.get("minimum"), meta.get("maximum")
+        integer = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+        if not integer or not (value in options if options else _in_range(value, low, high)):
+            raise CaseError(self._path(f.name), value, " or ".join(map(str, options)) if options
+                            else f"an integer from {low} to {high}")
 
     def _check_section(self, f, value, hints):
         cls = section_class(hints[f.name])
@@ -191,7 +185,7 @@ class _Validated:
             raise CaseError(self._path(f.name), value,
                             f"a tethercs.{cls.__name__} (a table with keys "
                             + ", ".join(g.name for g in dataclasses.fields(cls)
-                                        if g.name not in _INTERNAL) + ")")
+                                        if g.name not in _INTERNAL_OF.get(cls, ())) + ")")
 
     def _check(self):
         """Cross-field checks of a subclass."""
@@ -680,7 +674,7 @@ def _insert(tree, parts, value, full):
         raise CaseError(_shorten(full), value, f"a field path of at most {_MAX_PATH_PARTS} names")
     node = tree
     for depth, name in enumerate(parts[:-1]):
-        child = node.setdefault(name, _Changes(".".join(parts[:depth + 1])))
+        child = node.setdefault(name, _Changes())
         if not isinstance(child, _Changes):
             raise CaseError(full, value, "not both "
                             f"{'.'.join(parts[:depth + 1])!r} and a field inside it")
@@ -691,11 +685,7 @@ def _insert(tree, parts, value, full):
 
 
 class _Changes(dict):
-    """The changes inside one section, keyed by field name."""
-
-    def __init__(self, path):
-        super().__init__()
-        self.path = path
+    """The changes inside one section, keyed by field name (a value may be a plain dict)."""
 
 
 def _replace_tree(obj, tree, path):
@@ -712,20 +702,12 @@ def _replace_tree(obj, tree, path):
                 current = _empty_section(obj, fields[name], full)
             updates[name] = _replace_tree(current, change, full)
         else:
-            updates[name] = _parsed(fields[name].metadata, change, full)
+            updates[name] = change  # strings with units are parsed by the field's check
     try:
         return dataclasses.replace(obj, **updates)
     except CaseError as exc:
         section = obj.name if isinstance(obj, Curve) else getattr(obj, "_section", "")
         raise _relocated(exc, section, path) from None
-
-
-def _parsed(meta, value, full):
-    if isinstance(value, str) and meta.get("kind") == "quantity":
-        from .units import parse_quantity
-
-        return parse_quantity(value, meta["unit"], field=full)
-    return value
 
 
 def _empty_section(obj, f, full):
