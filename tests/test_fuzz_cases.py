@@ -22,6 +22,7 @@ CASES = 500
 SEED = 20  # the issue's number: any seed must pass; a fixed one keeps CI reproducible
 PER_CASE_SECONDS = 10.0  # far above a normal case (0.01-1 s): a bound, not a benchmark
 TOTAL_SECONDS = 60.0
+PLAUSIBLE_SHARE = 0.35  # of the cases: numbers scaled within physics, the rest hostile
 
 
 def _schema(cls, path=""):
@@ -92,6 +93,8 @@ def _mutated(rng, base):
     import copy
 
     data = copy.deepcopy(base)
+    if rng.random() < PLAUSIBLE_SHARE:
+        return _plausibly_changed(rng, data)
     for _ in range(int(rng.integers(1, 4))):
         path, kind, unit = SCHEMA[int(rng.integers(len(SCHEMA)))]
         action = rng.random()
@@ -102,6 +105,16 @@ def _mutated(rng, base):
         else:
             candidates = _mutations(rng, kind, unit, _get(data, path))
             _set(data, path, candidates[int(rng.integers(len(candidates)))])
+    return data
+
+
+def _plausibly_changed(rng, data):
+    """``data`` with a few numbers scaled by up to 100 either way: cases that reach solvers."""
+    numeric = [path for path, kind, _ in SCHEMA if kind == "quantity"
+               and isinstance(_get(data, path), (int, float)) and _get(data, path) != 0]
+    for _ in range(int(rng.integers(1, 4))):
+        path = numeric[int(rng.integers(len(numeric)))]
+        _set(data, path, float(_get(data, path) * 10.0 ** rng.uniform(-2, 2)))
     return data
 
 
@@ -168,4 +181,4 @@ def test_fuzzed_cases_end_cleanly_in_bounded_time(tmp_path, capsys):
     assert total < TOTAL_SECONDS, (total, outcomes, slowest)
     # the fuzzer is not trivial: it reaches the solvers as well as the validation
     assert outcomes.get("case error", 0) > CASES / 3
-    assert outcomes.get("ok", 0) + outcomes.get("no result", 0) > CASES / 20, outcomes
+    assert outcomes.get("ok", 0) + outcomes.get("no result", 0) > CASES / 4, outcomes

@@ -371,6 +371,14 @@ def test_command_line_typos_get_a_suggestion(capsys, argv, suggestion):
     assert code == 2 and suggestion in err and "Traceback" not in err
 
 
+def test_negative_numbers_in_exponent_form_are_values():
+    from tethercs.cli import build_parser
+
+    args = build_parser().parse_args(["roots", "delaurier1972", "--region", "-1e-3", "1E-2",
+                                      "-.5", "50"])
+    assert [float(v) for v in args.region] == [-1e-3, 1e-2, -0.5, 50.0]
+
+
 # -- work bounds -------------------------------------------------------------------------------
 
 def test_section_counts_beyond_the_bound_name_what_to_change(delaurier):

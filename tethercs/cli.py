@@ -101,7 +101,12 @@ def _report_error(exc):
 
 
 class _SuggestingParser(argparse.ArgumentParser):
-    """An argument parser whose usage errors suggest the nearest command or option."""
+    """An argument parser whose usage errors suggest the nearest command or option, and which
+    reads negative numbers in exponent form (``--region -1e-3 0 0 1``) as values."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
 
     def error(self, message):
         import difflib
@@ -118,6 +123,9 @@ class _SuggestingParser(argparse.ArgumentParser):
         if close:
             message += f" (did you mean {close[0]!r}?)"
         super().error(message)
+
+
+_NEGATIVE_NUMBER = re.compile(r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?$")
 
 
 def _option_strings(parser):
