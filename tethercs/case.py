@@ -368,7 +368,7 @@ def _parse_toml(text, source):
 _STRINGS = re.compile(r'"""(?:[^\\]|\\.)*?"""|\'\'\'.*?\'\'\'|"(?:[^"\\\n]|\\.)*"|\'[^\'\n]*\''
                       r"|#[^\n]*", re.S)
 _DOTTED = re.compile(r"(?<![\w-])(?:[\w-]+\s*\.\s*){%d,}" % MAX_KEY_PARTS)
-_NUMBER_RUN = re.compile(r"[\d_]{%d,}" % 101)
+_NUMBER_RUN = re.compile(r"[\d_]{%d,}" % (MAX_NUMBER_DIGITS + 1))
 
 
 def _check_structure(text, source):
