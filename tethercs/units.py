@@ -153,12 +153,13 @@ def parse_quantity(value, unit, field):
     unit = unit or ""
     if isinstance(value, bool) or not isinstance(value, (str, numbers.Real)):
         raise CaseError(field, value, describe_quantity(unit))
-    try:
-        result = _parse_text(value, unit, field) if isinstance(value, str) else float(value)
-    except (OverflowError, ValueError) as exc:  # an int beyond the float range
-        if isinstance(exc, CaseError):
-            raise
-        result = math.inf
+    if isinstance(value, str):
+        result = _parse_text(value, unit, field)
+    else:
+        try:
+            result = float(value)
+        except OverflowError:  # an int beyond the float range
+            result = math.inf
     if not math.isfinite(result):
         raise CaseError(field, value, "a finite value: " + describe_quantity(unit))
     return result
