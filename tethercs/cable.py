@@ -34,8 +34,7 @@ import numpy as np
 from .errors import WorkLimitError
 
 __all__ = ["CableChain", "discretize", "check_section_count", "MAX_SECTIONS", "GAUSS_POINTS",
-           "section_exponent", "polynomial_top_state",
-           "polynomial_section", "squarings_for"]
+           "section_exponent", "polynomial_top_state", "polynomial_section", "squarings_for"]
 
 MAX_SECTIONS = 100_000  # the largest analysis.segments; beyond, memory and time run out
 GAUSS_POINTS = np.array([0.5 - np.sqrt(3.0) / 6.0, 0.5 + np.sqrt(3.0) / 6.0])  # on [0, 1]
