@@ -104,6 +104,19 @@ def test_values_beyond_physics_are_refused_before_any_solver(delaurier, path, va
     assert words in str(info.value)
 
 
+@pytest.mark.parametrize("setting", [
+    "body.derivatives.C_xu=1e300", "body.derivatives.C_za1=1e300", "body.derivatives.C_zu=1e300",
+    "body.derivatives.C_xa3=1e300", "body.derivatives.C_xa1=1e300", "body.volume=1e300",
+    "body.aerodynamics.drag.coefficients=1e300", "cable.normal_drag_coefficient=1e300",
+])
+def test_the_reviews_roots_reproducers_are_one_line_errors(capsys, setting):
+    """The review's ``tethercs roots`` runs that hung or crashed: refused before any solver."""
+    start = time.monotonic()
+    line = one_line_error(*run(capsys, "roots", "delaurier1972", "--set", setting)[::2])
+    assert setting.split("=")[0] in line and "1e+300" in line
+    assert time.monotonic() - start < 5
+
+
 def test_huge_buoyancy_is_refused(windy, capsys):
     with pytest.raises(tc.CaseError, match=r"body.buoyancy = 1e\+300: .*<= 1e\+11 \[N\]"):
         windy.replace("body.buoyancy", 1e300)
