@@ -135,10 +135,13 @@ def _exercise(data, via_text, tmp_path, index):
             raise
         return "case error"
     try:
-        sys.equilibrium()
+        eq = sys.equilibrium()
         f = tc.characteristic(sys, ("longitudinal", "lateral")[index % 2])
         value = f(np.array([0.1j, -0.05 + 0.2j]))
-        assert value.shape == (2,)
+        # a valid result is a finite one: NaN is never an answer
+        assert math.isfinite(eq.tension_top) and math.isfinite(eq.altitude), eq
+        assert value.shape == (2,) and np.all(np.isfinite(value)), value
+        assert math.isfinite(f.convergence.estimated_error), f.convergence
     except tc.TethercsError:
         return "no result"
     return "ok"
