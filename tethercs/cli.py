@@ -58,6 +58,7 @@ EXIT_OK = 0
 EXIT_ERROR = 2  # bad input and usage errors alike, as argparse does
 EXIT_UNCERTIFIED = 3  # roots: a result whose certificate or tolerance failed (see its notes)
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report it
+_MAX_MESSAGE = 1000  # characters of the one error line
 
 
 class CommandLineError(TethercsError):
@@ -115,18 +116,11 @@ def _report_error(exc):
         message = f"{exc.filename}: {exc.strerror or exc}"
     else:
         message = str(exc) or type(exc).__name__
-    print("tethercs: error: " + " ".join(message.split()), file=sys.stderr)
+    message = " ".join(message.split())
+    if len(message) > _MAX_MESSAGE:  # a huge value echoed by an option's own check
+        message = message[:_MAX_MESSAGE] + f"... ({len(message)} characters)"
+    print("tethercs: error: " + message, file=sys.stderr)
     return EXIT_ERROR
-
-
-# Negative numbers in exponent form (-1e-3) are values, not options; argparse's own pattern
-# knows only -1 and -1.5.
-_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
-
-
-def _accept_negative_numbers(*parsers):
-    for parser in parsers:
-        parser._negative_number_matcher = _NEGATIVE_NUMBER
 
 
 UNITS_RULE = ("Units: a plain number is SI, as in case files (m, m/s, s, N, rad; rad/s for "
@@ -136,6 +130,45 @@ UNITS_RULE = ("Units: a plain number is SI, as in case files (m, m/s, s, N, rad;
               "existing file is replaced and the command says so.")
 
 
+class _SuggestingParser(argparse.ArgumentParser):
+    """An argument parser whose usage errors suggest the nearest command or option, and which
+    reads negative numbers in exponent form (``--region -1e-3 0 0 1``) as values."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
+
+    def error(self, message):
+        import difflib
+
+        choice = re.search(r"invalid choice: '([^']*)' \(choose from (.*)\)", message)
+        if choice:
+            options = re.findall(r"'([^']*)'", choice.group(2))
+            word = choice.group(1)
+        else:
+            unknown = re.search(r"unrecognized arguments: (\S+)", message)
+            options = _option_strings(self)
+            word = unknown.group(1) if unknown else ""
+        close = difflib.get_close_matches(word[:100], options, n=1) if word else []
+        if close:
+            message += f" (did you mean {close[0]!r}?)"
+        super().error(message)
+
+
+_NEGATIVE_NUMBER = re.compile(r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?$")
+
+
+def _option_strings(parser):
+    """The options of a parser and of its subcommands."""
+    options = []
+    for action in parser._actions:
+        options += action.option_strings
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                options += [o for o in _option_strings(sub) if o not in options]
+    return options
+
+
 def build_parser():
     """The argument parser of the ``tethercs`` command.
 
@@ -143,7 +176,7 @@ def build_parser():
     -------
     argparse.ArgumentParser
     """
-    parser = argparse.ArgumentParser(
+    parser = _SuggestingParser(
         prog="tethercs",
         description="Linear stability of tethered bodies (DeLaurier 1972 theory).",
         epilog="CASE is a packaged case name (see 'tethercs cases') or a TOML file. "
@@ -258,7 +291,6 @@ def build_parser():
     sim.add_argument("-o", "--file", required=True, metavar="FILE.png",
                      help="the time histories as a figure or a table "
                      f"({_listed(FIGURE_FORMATS + SIMULATION_DATA_FORMATS)})")
-    _accept_negative_numbers(parser, *commands.choices.values())
     return parser
 
 
@@ -925,10 +957,11 @@ def load_system(case, overrides=()):
     from .case import load_case
 
     system = load_case(case)
-    for item in overrides:
+    changes = {}
+    for item in overrides:  # all at once: fields that depend on each other change together
         path, value = parse_override(item)
-        system = system.replace(path, _typed_value(system, path, value))
-    return system
+        changes[path] = _typed_value(system, path, value)
+    return system.replace(changes) if changes else system
 
 
 def parse_override(item):
@@ -986,8 +1019,8 @@ def _curve_value(text, unit, path, many):
     """An angle, or a comma-separated list of numbers or angles (``"0 deg, 5 deg"``)."""
     from .units import parse_quantity
 
-    if not many:
-        return parse_quantity(text, unit, path)
+    if not many:  # a plain number is in rad, as in a case file
+        return parse_quantity(text if _as_float(text) is None else _as_float(text), unit, path)
     parts = [part.strip() for part in text.strip("[]()").split(",") if part.strip()]
     return tuple(parse_quantity(_as_float(part) if _as_float(part) is not None else part,
                                 unit, f"{path}[{k}]") for k, part in enumerate(parts))
