@@ -46,6 +46,7 @@ __all__ = [
     "LimitCycleStudy",
     "LumpedEquilibrium",
     "NonlinearModel",
+    "TetheredIOSystem",
     "extrapolated_roots",
     "limit_cycle",
     "nonlinear_system",
@@ -726,6 +727,30 @@ class NonlinearModel:
         acc = ca.solve(matrix, ca.vertcat(rhs_f, rhs_m))
         return ca.vertcat(v_cm, acc[:3], _sx_euler_rates(euler, omega), acc[3:])
 
+    def _symbolic_outputs(self, x, u):
+        """:meth:`_raw_outputs` in SX (the constant offset left out)."""
+        import casadi as ca
+
+        n = self.free_nodes
+        r_cm, _, euler, omega = (x[6 * n + 3 * k:6 * n + 3 * k + 3] for k in range(4))
+        points, speeds, _ = self._symbolic_kinematics(x, u)
+        tension = self._symbolic_links(points, speeds, u)[0]
+        chord = points[1:, :] - points[:-1, :]
+        ends = [0, 1, self.elements - 1, self.elements - 2]  # first, second, last, second last
+        ends_chord = ca.vertcat(*(chord[k, :] for k in ends))
+        elevation = ca.atan2(-ends_chord[:, 2], _sx_norm(ends_chord[:, :2]))
+        side = ends_chord[:, 1] / _sx_norm(ends_chord)
+        top = points[-1, :].T
+
+        def at_end(first, second):
+            return 1.5 * first - 0.5 * second
+
+        return ca.vertcat(
+            r_cm, euler, omega, ca.dot(top, ca.DM(self.top_normal)), top[1],
+            at_end(elevation[0], elevation[1]), at_end(elevation[2], elevation[3]),
+            at_end(side[0], side[1]), at_end(side[2], side[3]),
+            at_end(tension[-1], tension[-2]))
+
     # ---------------------------------------------------------------------------- outputs
 
     def outputs(self, x, u):
@@ -969,7 +994,7 @@ class NonlinearModel:
     # ---------------------------------------------------------------------------- python-control
 
     def io_system(self, name=None):
-        """The model as a python-control ``NonlinearIOSystem``.
+        """The model as a python-control ``NonlinearIOSystem``, with its equilibrium.
 
         Parameters
         ----------
@@ -978,19 +1003,103 @@ class NonlinearModel:
 
         Returns
         -------
-        control.NonlinearIOSystem
+        TetheredIOSystem
+            A ``control.NonlinearIOSystem`` whose ``x_eq`` and ``u_eq`` are the lumped
+            equilibrium and whose ``linearize`` (reached by ``control.linearize``) uses the exact
+            Jacobian.
         """
-        import control
+        return _tethered_io_system_class()(self, name=name)
 
-        def update(t, x, u, params):
-            return self.derivative(x, u)
+    @functools.cached_property
+    def _symbolic_jacobians(self):
+        """CasADi function ``(x, u) -> (A, B, C, D)``: the exact Jacobians of the state
+        derivative and of the outputs."""
+        import casadi as ca
 
-        def output(t, x, u, params):
-            return self.outputs(x, u)
+        x = ca.SX.sym("x", self.nstates)
+        u = ca.SX.sym("u", len(NONLINEAR_INPUTS))
+        rate, out = self._symbolic_derivative(x, u), self._symbolic_outputs(x, u)
+        return ca.Function("tethered_jacobians", [x, u],
+                           [ca.jacobian(rate, x), ca.jacobian(rate, u), ca.jacobian(out, x),
+                            ca.jacobian(out, u)])
 
-        return control.nlsys(update, output, states=list(self.state_names),
-                             inputs=list(NONLINEAR_INPUTS), outputs=list(NONLINEAR_OUTPUTS),
-                             name=name or self.system.name or "tethered")
+    def jacobians(self, x=None, u=None):
+        """The exact linearisation matrices at a state and input, by CasADi.
+
+        Finite differences fail on this model: the links' axial stiffness is about
+        ``1/stretch`` times the cable's geometric (pendulum) stiffness, so the round-off of a
+        difference quotient swamps the slow modes. CasADi differentiates the compiled
+        equations exactly.
+
+        Parameters
+        ----------
+        x : array_like, optional
+            State (default: the lumped equilibrium).
+        u : array_like, optional
+            Inputs (default: zero).
+
+        Returns
+        -------
+        A, B, C, D : ndarray
+            ``d(xdot)/dx``, ``d(xdot)/du``, ``d(y)/dx``, ``d(y)/du``.
+
+        Raises
+        ------
+        TethercsError
+            If the state is far from the model's range (:meth:`check_state`).
+        """
+        eq = self.equilibrium()
+        x = eq.state if x is None else np.asarray(x, dtype=float).ravel()
+        u = eq.inputs if u is None else np.asarray(u, dtype=float).ravel()
+        x, u = self._batch(x, u)
+        self.check_state(x, u)
+        return tuple(np.array(m) for m in self._symbolic_jacobians(x, u))
+
+    def check_state(self, x, u=None):
+        """Raise a clear error for a state the model cannot represent.
+
+        A state is refused when it is not finite, when two neighbouring nodes coincide (a link
+        without direction), when a link is stretched a thousand times more than the most loaded
+        link at equilibrium (a tension a thousand times the static one), when the body pitches
+        to within 0.1 deg of 90 deg (where the 3-2-1 Euler angles are singular), or when a node
+        leaves the standard atmosphere. The zero state (every node at the anchor) is such a
+        state: start from :attr:`TetheredIOSystem.x_eq` instead.
+
+        Parameters
+        ----------
+        x : array_like, shape (nstates,)
+        u : array_like, shape (11,), optional
+
+        Raises
+        ------
+        TethercsError
+        """
+        u = np.zeros(len(NONLINEAR_INPUTS)) if u is None else u
+        x, u = self._batch(x, u)
+        hint = ("; start from the equilibrium: X0=nl.x_eq for a system nl of "
+                "tc.nonlinear_system, or model.equilibrium().state")
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(u))):
+            raise TethercsError("the state or input is not finite" + hint)
+        pitch = np.abs(self._unpack(x)[4][..., 1])
+        if np.max(pitch) > 0.5 * np.pi - math.radians(0.1):
+            raise TethercsError(f"the body pitch {np.degrees(np.max(pitch)):.2f} deg is within "
+                                "0.1 deg of 90 deg, where the Euler angles are singular" + hint)
+        points, _, _ = self._kinematics(x, u)
+        strain = np.sqrt(np.sum(np.diff(points, axis=-2)**2, axis=-1)) / self.link_length - 1.0
+        if np.min(strain) <= -1.0 + 1e-9:
+            k = int(np.argmin(strain))
+            raise TethercsError(f"link {k + 1} of {self.elements} has zero length (its end "
+                                f"nodes coincide): the state is far from physical" + hint)
+        if np.max(strain) > 1e3 * self.stretch:
+            k = int(np.argmax(strain))
+            raise TethercsError(f"link {k + 1} of {self.elements} is stretched by "
+                                f"{np.max(strain):.3g}, more than 1000 times the static "
+                                f"{self.stretch:g}: the state is far from physical" + hint)
+        if self.system.environment.fluid != "constant":
+            try:
+                self._density(points[..., 2])
+            except TethercsError as exc:
+                raise TethercsError(f"a node left the atmosphere ({exc})" + hint) from None
 
     def solver_options(self, *, rtol=1e-6, atol=None):
         """Keywords for ``scipy.integrate.solve_ivp`` that suit the stiff links.
@@ -1176,6 +1285,88 @@ class NonlinearModel:
                              dict(x=departure, p=parameters, t=time, ode=rate),
                              0.0, list(grid[1:]), options)
 
+
+@functools.cache
+def _tethered_io_system_class():
+    """:class:`TetheredIOSystem`, built on first use (python-control is imported lazily)."""
+    import control
+
+    class TetheredIOSystem(control.NonlinearIOSystem):
+        """The nonlinear lumped-mass model as a python-control system, with its equilibrium.
+
+        Made by :func:`nonlinear_system` or :meth:`NonlinearModel.io_system`. States, inputs
+        and outputs are those of :class:`NonlinearModel` (absolute states: node and mass-centre
+        positions in F; outputs are perturbations from the equilibrium).
+
+        Attributes
+        ----------
+        model : NonlinearModel
+        x_eq : ndarray
+            The lumped equilibrium state: the natural ``X0`` of
+            ``control.input_output_response`` and the point of ``control.linearize``.
+        u_eq : ndarray
+            The inputs at equilibrium (zeros).
+
+        Notes
+        -----
+        ``control.linearize(nl, nl.x_eq, nl.u_eq)`` (or ``nl.linearize()``) differentiates the
+        equations exactly (:meth:`NonlinearModel.jacobians`): python-control's default forward
+        differences fail on the stiff links. States the model cannot represent (such as
+        python-control's default ``X0 = 0``, every node at the anchor) raise a
+        :class:`~tethercs.TethercsError` saying so (:meth:`NonlinearModel.check_state`).
+        """
+
+        def __init__(self, model, name=None):
+            def update(t, x, u, params):
+                model.check_state(x, u)
+                return model.derivative(x, u)
+
+            def output(t, x, u, params):
+                model.check_state(x, u)
+                return model.outputs(x, u)
+
+            super().__init__(update, output, states=list(model.state_names),
+                             inputs=list(NONLINEAR_INPUTS), outputs=list(NONLINEAR_OUTPUTS),
+                             name=name or model.system.name or "tethered")
+            self.model = model
+            eq = model.equilibrium()
+            self.x_eq = eq.state.copy()
+            self.u_eq = eq.inputs.copy()
+
+        def linearize(self, x0=None, u0=None, t=0, params=None, eps=None, copy_names=False,
+                      **kwargs):
+            """The exact linearisation at a state and input (default: the equilibrium).
+
+            The signature of ``control.NonlinearIOSystem.linearize``; ``eps`` is accepted
+            and ignored (no finite differences are taken), ``t`` and ``params`` too (the
+            model is time-invariant and has no parameters). ``x0`` may be a
+            ``control.OperatingPoint``. The state, input and output names are kept.
+
+            Returns
+            -------
+            control.StateSpace
+            """
+            if isinstance(x0, control.OperatingPoint):
+                x0, u0 = x0.states, x0.inputs if u0 is None else u0
+            if u0 is not None and np.ndim(u0) == 0:
+                u0 = np.full(self.ninputs, float(u0))
+            a, b, c, d = self.model.jacobians(x0, u0)
+            names = dict(states=list(self.state_labels), inputs=list(self.input_labels),
+                         outputs=list(self.output_labels))
+            linear = control.StateSpace(a, b, c, d, remove_useless_states=False, **names)
+            if copy_names:
+                linear._copy_names(self, prefix_suffix_name="linearized")
+            return control.StateSpace(linear, **kwargs) if kwargs else linear
+
+    return TetheredIOSystem
+
+
+def __getattr__(name):
+    if name == "TetheredIOSystem":
+        return _tethered_io_system_class()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 def _check_timepts(timepts):
     timepts = np.asarray(timepts, dtype=float)
     if timepts.ndim != 1 or timepts.size < 2 or not np.all(np.diff(timepts) > 0) \
@@ -1211,20 +1402,31 @@ def nonlinear_system(sys, elements=20, *, stretch=1e-6, name=None):
 
     Returns
     -------
-    control.NonlinearIOSystem
-        States as :attr:`NonlinearModel.state_names`, inputs :data:`NONLINEAR_INPUTS`, outputs
-        :data:`NONLINEAR_OUTPUTS` (perturbations from the lumped equilibrium). The equilibrium
-        state is ``NonlinearModel(sys, elements).equilibrium().state``.
+    TetheredIOSystem
+        A ``control.NonlinearIOSystem``: states as :attr:`NonlinearModel.state_names`, inputs
+        :data:`NONLINEAR_INPUTS`, outputs :data:`NONLINEAR_OUTPUTS` (perturbations from the
+        lumped equilibrium). Its ``x_eq`` and ``u_eq`` are the equilibrium state and inputs,
+        ``model`` the :class:`NonlinearModel`; ``control.linearize(nl, nl.x_eq, nl.u_eq)``
+        uses the exact Jacobian (:meth:`NonlinearModel.jacobians`).
 
     Examples
     --------
     >>> import control, tethercs as tc
-    >>> from tethercs.nonlinear import NonlinearModel
-    >>> model = NonlinearModel(tc.load_case("delaurier1972"), elements=8)
-    >>> nl = model.io_system()
-    >>> x0 = model.equilibrium().state
-    >>> bool(abs(nl.dynamics(0, x0, [0.0] * 11)).max() < 1e-4)  # the static residual
+    >>> nl = tc.nonlinear_system(tc.load_case("delaurier1972"), elements=8)
+    >>> bool(abs(nl.dynamics(0, nl.x_eq, nl.u_eq)).max() < 1e-4)  # the static residual
     True
+    >>> plant = control.linearize(nl, nl.x_eq, nl.u_eq)  # exact, with the signal names
+    >>> plant.output_labels[-1]
+    'tension_A'
+
+    Simulate from the equilibrium (python-control's default ``X0 = 0`` puts every node at the
+    anchor, which is refused), with the stiff integrator options of the model:
+
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 1.0, 3)
+    >>> resp = control.input_output_response(
+    ...     nl, t, 0.0, X0=nl.x_eq, solve_ivp_method="BDF",
+    ...     solve_ivp_kwargs=nl.model.solver_options())
     """
     return NonlinearModel(sys, elements, stretch=stretch).io_system(name=name)
 
