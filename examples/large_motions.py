@@ -15,20 +15,22 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from scipy.integrate import solve_ivp  # noqa: E402
 
 import tethercs as tc  # noqa: E402
 from tethercs.nonlinear import NONLINEAR_INPUTS, NONLINEAR_OUTPUTS, NonlinearModel  # noqa: E402
 
 
 def simulate(model, x0, duration, gust=None, points=600):
-    """Outputs of ``model`` from ``x0`` over ``duration`` s; ``gust(t)`` gives the inputs."""
-    zero = np.zeros(len(NONLINEAR_INPUTS))
-    inputs = gust or (lambda t: zero)
+    """Outputs of ``model`` from ``x0`` over ``duration`` s; ``gust(t)`` gives the inputs.
+
+    CVODES on the compiled equations, with the tolerances the model chooses by the links'
+    stiffness (scipy's BDF on the absolute state at rtol 1e-4 showed tension errors of
+    hundreds of newtons, and took 18 s instead of 1 s).
+    """
     t = np.linspace(0.0, duration, points)
-    run = solve_ivp(lambda s, x: model.derivative(x, inputs(s)), (0.0, duration), x0,
-                    method="BDF", t_eval=t, **model.solver_options(rtol=1e-4))
-    return run.t, model.outputs(run.y.T, np.array([inputs(s) for s in run.t]))
+    inputs = None if gust is None else np.array([gust(s) for s in t]).T
+    response = model.simulate(t, x0, inputs)
+    return response.time, response.outputs.T
 
 
 def disturbed(model, **velocities):

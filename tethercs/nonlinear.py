@@ -70,7 +70,8 @@ the first and last links (``cable_angle_*``, steeper positive) and the sine of t
 starboard (``cable_side_angle_*``) [rad]; tension change at the attachment point [N]. The
 cable's angles and tension at its ends are extrapolated linearly from the two links next to
 each end (their midpoints lie h/2 and 3h/2 from it), so they converge at second order in the
-link length as the other outputs do."""
+link length as the other outputs do; the extrapolated tension is not allowed below zero (when
+the end link goes slack, ``tension_A`` is minus the static tension, not less)."""
 
 def _at_end(pair):
     """A cable quantity at an end from its values on the nearest and the next link (axis -1):
@@ -749,7 +750,7 @@ class NonlinearModel:
             r_cm, euler, omega, ca.dot(top, ca.DM(self.top_normal)), top[1],
             at_end(elevation[0], elevation[1]), at_end(elevation[2], elevation[3]),
             at_end(side[0], side[1]), at_end(side[2], side[3]),
-            at_end(tension[-1], tension[-2]))
+            ca.fmax(at_end(tension[-1], tension[-2]), 0.0))
 
     # ---------------------------------------------------------------------------- outputs
 
@@ -782,7 +783,8 @@ class NonlinearModel:
         return np.concatenate([
             r_cm, euler, omega, (top @ self.top_normal)[..., None], top[..., 1:2],
             _at_end(elevation[..., :2]), _at_end(elevation[..., 2:]),
-            _at_end(side[..., :2]), _at_end(side[..., 2:]), _at_end(tension)], axis=-1)
+            _at_end(side[..., :2]), _at_end(side[..., 2:]),
+            np.maximum(_at_end(tension), 0.0)], axis=-1)  # a slack end link pulls nothing
 
     @functools.cached_property
     def _output_offset(self):
@@ -908,6 +910,36 @@ class NonlinearModel:
         blocks = scales[:n].reshape(-1, 6)
         blocks[:, :3], blocks[:, 3:] = self.link_length, max(self.wind_speed, 1.0)
         scales[n:n + 3], scales[n + 3:n + 6] = self.link_length, max(self.wind_speed, 1.0)
+        return scales
+
+    def tolerance_scales(self):
+        """Absolute tolerance per state for a unit relative tolerance, from the links' stiffness.
+
+        A link's tension is its axial stiffness times its stretch, so an error ``e`` in a node's
+        position changes it by ``EA e / h``: a fixed absolute tolerance of the order of the
+        stretch (1e-5 m against a static stretch of 6e-5 m) gives spurious tension spikes of
+        hundreds of newtons. The scales below keep the tension error of a step at ``rtol``
+        times the largest static tension: positions (nodes and mass centre) ``stretch h``
+        [m], velocities ``T_max h / D`` [m/s] (D the links' strain-rate damping, so that
+        ``D e_v / h`` is as large), each at most 1 m or 1 m/s, and the body's angles and rates
+        these divided by the attachment arm.
+
+        Returns
+        -------
+        ndarray, shape (nstates,)
+            Multiply by ``rtol`` for the absolute tolerances.
+        """
+        h = self.link_length
+        position = min(self.stretch * h, 1.0)
+        tension = self.axial_stiffness * self.stretch  # the largest static tension
+        speed = min(tension * h / self.axial_damping, 1.0) if self.axial_damping > 0 else 1.0
+        arm = max(float(np.linalg.norm(self.r_attach)), 1.0)
+        scales = np.empty(self.nstates)
+        n = 6 * self.free_nodes
+        blocks = scales[:n].reshape(-1, 6)
+        blocks[:, :3], blocks[:, 3:] = position, speed
+        scales[n:n + 3], scales[n + 3:n + 6] = position, speed
+        scales[n + 6:n + 9], scales[n + 9:] = position / arm, speed / arm
         return scales
 
     @staticmethod
@@ -1108,12 +1140,26 @@ class NonlinearModel:
         ``control.input_output_response`` (with ``solve_ivp_method="BDF"``) or to
         ``solve_ivp`` directly.
 
+        Parameters
+        ----------
+        rtol : float, optional
+        atol : float or array_like, optional
+            Default: ``rtol`` times :meth:`tolerance_scales` (by the links' stiffness), not
+            below the round-off of the positions.
+
         Returns
         -------
         dict
+
+        Notes
+        -----
+        scipy applies ``rtol`` to the absolute state (node positions of the order of the
+        cable's length), so the tension error of a step can reach ``rtol`` times the cable's
+        length times ``EA / h``; :meth:`simulate` integrates the departure from the
+        equilibrium instead and is both faster and more accurate.
         """
         if atol is None:
-            atol = rtol * self._state_scales()
+            atol = rtol * self._tolerance_scale(rtol, None)
         return dict(rtol=rtol, atol=atol, jac_sparsity=self.jacobian_sparsity())
 
     # ---------------------------------------------------------------------------- simulation
@@ -1175,9 +1221,12 @@ class NonlinearModel:
             ``control.input_output_response`` does), or a mapping of input names
             (:data:`NONLINEAR_INPUTS`) to a value or an array over ``timepts``.
         rtol : float, optional
-            Relative tolerance on the state's departure from the equilibrium.
+            Relative tolerance on the state's departure from the equilibrium; the default
+            absolute tolerances hold the links' tension to ``rtol`` times the largest static
+            tension in each step.
         atol : float or array_like, optional
-            Absolute tolerance per state (default ``rtol`` times 1 m, 1 m/s, 1 rad, 1 rad/s).
+            Absolute tolerance per state (default ``rtol`` times :meth:`tolerance_scales`,
+            chosen by the links' stiffness, and not below the round-off of the positions).
         max_steps : int, optional
             Most integrator steps between two reporting times.
 
@@ -1245,7 +1294,9 @@ class NonlinearModel:
         if not (isinstance(rtol, (int, float)) and 1e-12 <= rtol <= 1e-1):
             raise CaseError("rtol", rtol, "a relative tolerance from 1e-12 to 0.1")
         if atol is None:
-            return np.ones(self.nstates)
+            # not below the round-off of the positions (a few ulp of the cable's length)
+            floor = 100 * np.finfo(float).eps * self.system.cable.length / rtol
+            return np.maximum(self.tolerance_scales(), floor)
         atol = np.broadcast_to(np.asarray(atol, dtype=float), (self.nstates,))
         if not np.all(atol > 0):
             raise CaseError("atol", atol, "positive tolerances")
