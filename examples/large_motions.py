@@ -24,8 +24,9 @@ def simulate(model, x0, duration, gust=None, points=600):
     """Outputs of ``model`` from ``x0`` over ``duration`` s; ``gust(t)`` gives the inputs.
 
     CVODES on the compiled equations, with the tolerances the model chooses by the links'
-    stiffness (scipy's BDF on the absolute state at rtol 1e-4 showed tension errors of
-    hundreds of newtons, and took 18 s instead of 1 s).
+    stiffness (scipy's BDF on the absolute state, at rtol 1e-4, took 18 s for the release
+    against 2.6 s, and its tolerance on the node positions was far looser than the links'
+    stretch).
     """
     t = np.linspace(0.0, duration, points)
     inputs = None if gust is None else np.array([gust(s) for s in t]).T

@@ -43,6 +43,7 @@ import numpy as np
 from . import coupled_polynomial
 from .cable import discretize, squarings_for
 from .coupled import PAIRS, CoupledChain, coupled_body_matrices
+from .display import Table, rich_display
 from .errors import CaseError, DesignError, EquilibriumError
 from .exact import check_planes
 from .fins import FIN_VARIABLES, FinGeometry, apply_fins
@@ -794,6 +795,7 @@ class DesignProblem:
 # The optimisation
 # --------------------------------------------------------------------------------------------
 
+@rich_display
 @dataclass
 class DesignResult:
     """The outcome of :func:`optimize`.
@@ -872,6 +874,25 @@ class DesignResult:
             axis.axvline(0.0, color="0.6", lw=0.8)
             axis.legend(fontsize="small")
         return np.asarray(ax)
+
+    def _summary(self):
+        names = ", ".join(self.variables) or "no variables"
+        return (f"{self.system.name or 'case'}: spectral abscissa "
+                f"{self.initial_abscissa:.6g} -> {self.final_abscissa:.6g} 1/s "
+                f"({'certified' if self.certified else 'NOT certified'}); {names}")
+
+    def _table(self):
+        rows = [("variable", name, f"{value:.6g}") for name, value in self.variables.items()]
+        for (k, plane), rs in self.roots_after.items():
+            before = self.roots_before[k, plane].dominant
+            rows.append((f"point {k} {plane}", "dominant root [rad/s]",
+                         f"{before:.6g} -> {rs.dominant:.6g}"))
+        notes = ("active: " + (", ".join(self.active_constraints) or "none"),) + tuple(
+            self.notes)
+        return Table(f"Design of {self.system.name or 'the case'}: spectral abscissa "
+                     f"{self.initial_abscissa:.6g} -> {self.final_abscissa:.6g} 1/s "
+                     f"({'certified' if self.certified else 'NOT certified'})",
+                     ("", "name", "value"), rows, notes)
 
     def __str__(self):
         lines = [f"design: spectral abscissa {self.initial_abscissa:.6g} -> "

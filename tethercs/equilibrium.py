@@ -27,6 +27,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from .errors import CaseError, EquilibriumError
+from .display import Table, rich_display
 
 __all__ = ["Equilibrium", "Profile", "solve_equilibrium", "solve_equilibria"]
 
@@ -136,6 +137,7 @@ class Profile:
         return self._density(self._ground_altitude + z)
 
 
+@rich_display
 @dataclass(frozen=True, eq=False)
 class Equilibrium:
     """The static equilibrium of a tethered system. SI units throughout.
@@ -220,9 +222,31 @@ class Equilibrium:
         out["units"] = units
         return out
 
-    def __str__(self):
+    def _title(self):
+        return f"Static equilibrium{' of ' + self.system.name if self.system.name else ''}"
+
+    def _summary(self):
+        return (f"{self.system.name or 'case'}: tension {self.tension_top:.6g} N at the body, "
+                f"{self.tension_anchor:.6g} N at the anchor, height {self.height:.6g} m, trim "
+                f"pitch {math.degrees(self.trim_pitch):.4g} deg")
+
+    def _table(self):
         us = self.system.display_units == "US"
-        title = f"Static equilibrium{' of ' + self.system.name if self.system.name else ''}"
+        header = ("quantity", "SI", "US") if us else ("quantity", "value")
+        return Table(self._title(), header, [r if us else r[:2] for r in self._rows()])
+
+    def __str__(self):
+        rows = self._rows()
+        title = self._title()
+        width = max(len(r[0]) for r in rows)
+        vwidth = max(len(r[1]) for r in rows)
+        lines = [title, "-" * len(title)]
+        lines += [f"{a:<{width}}  {b:>{vwidth}}  {c}".rstrip() for a, b, c in rows]
+        return "\n".join(lines)
+
+    def _rows(self):
+        """(label, value in SI, value in US units or "") for each reported quantity."""
+        us = self.system.display_units == "US"
         rows = []
         for attr, kind, label in _REPORT:
             si_unit, us_unit, factor = _UNITS[kind]
@@ -235,11 +259,7 @@ class Equilibrium:
                 continue
             rows.append((label, f"{value:.6g} {si_unit}",
                          f"{value * factor:.6g} {us_unit}" if us else ""))
-        width = max(len(r[0]) for r in rows)
-        vwidth = max(len(r[1]) for r in rows)
-        lines = [title, "-" * len(title)]
-        lines += [f"{a:<{width}}  {b:>{vwidth}}  {c}".rstrip() for a, b, c in rows]
-        return "\n".join(lines)
+        return rows
 
     def plot(self, ax=None, **kwargs):
         """Plot the cable profile coloured by tension; see :func:`tethercs.plot.plot_equilibrium`.

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .display import Table, rich_display
 from .errors import CaseError
 from .model import LATERAL_DERIVATIVES, LONGITUDINAL_DERIVATIVES, PLANES
 
@@ -545,6 +546,7 @@ class CableLine:
         return float(-np.sum(weights * rate) / np.sum(weights))
 
 
+@rich_display
 @dataclass(frozen=True, eq=False)
 class PlaneModel:
     """The body end condition of one plane: ``A(sigma) q = 0``.
@@ -608,7 +610,22 @@ class PlaneModel:
         out[..., 0, 0] += self.tension_top * np.asarray(log_derivative)
         return out
 
+    def _summary(self):
+        return (f"{self.plane} ({', '.join(self.coordinates)}): top tension "
+                f"{self.tension_top:.6g} N")
 
+    def _rows(self):
+        """(plane, coordinates, matrix, entries) for M, C and K in SI."""
+        coords = ", ".join(self.coordinates)
+        return [(self.plane, coords, name, _matrix_text(getattr(self, name)))
+                for name in ("M", "C", "K")]
+
+    def _table(self):
+        return Table(f"{self.plane} body end condition, top tension {self.tension_top:.6g} N",
+                     ("plane", "coordinates", "matrix", "entries (SI)"), self._rows())
+
+
+@rich_display
 @dataclass(frozen=True, eq=False)
 class LinearModel:
     """The linear model of a tethered system about its equilibrium.
@@ -654,6 +671,24 @@ class LinearModel:
         PlaneSignals
         """
         return plane_signals(self, name)
+
+    def _summary(self):
+        t_star = "" if self.time_scale is None else f", t* {self.time_scale:.4g} s"
+        name = self.equilibrium.system.name or "case"
+        return (f"{name}: {self.longitudinal._summary()}; "
+                f"lateral ({', '.join(self.lateral.coordinates)}){t_star}")
+
+    def _table(self):
+        t_star = "none" if self.time_scale is None else f"{self.time_scale:.4g} s"
+        return Table(f"Linear model of {self.equilibrium.system.name or 'the case'} "
+                     f"(t* = {t_star})", ("plane", "coordinates", "matrix", "entries (SI)"),
+                     self.longitudinal._rows() + self.lateral._rows())
+
+
+def _matrix_text(matrix):
+    """A small matrix on one line, 4 significant digits."""
+    return np.array2string(np.asarray(matrix), separator=", ", max_line_width=10**6,
+                           formatter={"float_kind": lambda v: f"{v:.4g}"}).replace("\n", "")
 
 
 def _plane_model(plane, eq, matrices):

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .display import Table, rich_display
 from .errors import CaseError, TethercsError
 from .exact import check_plane
 
@@ -295,6 +296,7 @@ def static_state(G, **displacements):
     return x
 
 
+@rich_display
 @dataclass(frozen=True)
 class BalancedTruncation:
     """A balanced truncation of a stable state-space model.
@@ -316,6 +318,16 @@ class BalancedTruncation:
     hankel_singular_values: np.ndarray
     error_bound: float
     order: int
+
+    def _summary(self):
+        return (f"{self.order} of {self.hankel_singular_values.size} states, H-infinity "
+                f"error <= {self.error_bound:.3e}")
+
+    def _table(self):
+        hsv = self.hankel_singular_values
+        rows = [(str(k + 1), f"{v:.4e}", "kept" if k < self.order else "discarded")
+                for k, v in enumerate(hsv[:self.order + 10])]
+        return Table(str(self), ("state", "Hankel singular value", ""), rows)
 
     def __str__(self):
         hsv = self.hankel_singular_values

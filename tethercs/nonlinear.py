@@ -36,6 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .display import Table, rich_display
 from .errors import CaseError, EquilibriumError, TethercsError
 from .linear import dimensional_derivatives, pitch_rotation
 
@@ -219,6 +220,7 @@ def _sx_isa_density(altitude):
     return ca.if_else(low, tropo_p, strato_p) / (isa._R * ca.if_else(low, troposphere, isa._T11))
 
 
+@rich_display
 @dataclass(frozen=True, eq=False)
 class LumpedEquilibrium:
     """The static equilibrium of the lumped equations.
@@ -261,6 +263,19 @@ class LumpedEquilibrium:
         """Elevation of each link above the horizontal, from the anchor up [rad]."""
         links = np.diff(self.nodes, axis=0)
         return np.arctan2(-links[:, 2], np.hypot(links[:, 0], links[:, 1]))
+
+    def _summary(self):
+        return (f"{self.tension.size} links: height {self.height:.6g} m, offset "
+                f"{self.offset:.6g} m, tension {self.tension[-1]:.6g} N at the top, "
+                f"residual {self.residual:.1e}")
+
+    def _table(self):
+        rows = [(str(k + 1), f"{t:.6g}", f"{math.degrees(a):.5g}")
+                for k, (t, a) in enumerate(zip(self.tension, self.angles))]
+        return Table(f"Lumped equilibrium: height {self.height:.6g} m, offset "
+                     f"{self.offset:.6g} m, residual {self.residual:.1e} "
+                     f"({self.iterations} Newton iterations)",
+                     ("link", "tension [N]", "elevation [deg]"), rows)
 
 
 class NonlinearModel:
@@ -1532,6 +1547,7 @@ class LimitCycleRun:
     signal: np.ndarray
 
 
+@rich_display
 @dataclass(frozen=True, eq=False)
 class LimitCycleStudy:
     """Limit cycles (or their absence) over wind speed; see :func:`limit_cycle`.
@@ -1552,6 +1568,24 @@ class LimitCycleStudy:
     @property
     def wind_speeds(self):
         return np.array([r.wind_speed for r in self.runs])
+
+    def _summary(self):
+        statuses = ", ".join(f"{r.wind_speed:g} m/s {r.status}" for r in self.runs[:6])
+        more = f", ... ({len(self.runs)} runs)" if len(self.runs) > 6 else ""
+        return f"{self.output}, {self.elements} links: {statuses}{more}"
+
+    def _table(self):
+        unit = _OUTPUT_UNITS.get(self.output, "")
+
+        def show(value, fmt):
+            return format(value, fmt) if value is not None else "-"
+
+        rows = [(f"{r.wind_speed:g}", r.status, show(r.amplitude, ".4g"),
+                 show(r.period, ".4g"), show(r.growth_rate, ".4f"),
+                 f"{r.linear_root.real:.4f}", r.reason) for r in self.runs]
+        return Table(f"Limit cycles of {self.output} [{unit}], {self.elements} links",
+                     ("U [m/s]", "status", "amplitude", "period [s]", "sigma fit",
+                      "sigma linear", "reason"), rows)
 
     def __str__(self):
         unit = _OUTPUT_UNITS.get(self.output, "")

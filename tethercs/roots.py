@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .display import Table, rich_display
 from .errors import RootFindingError
 from .exact import (_MAX_SEGMENTS, CharacteristicFunction, Convergence, accurate_function,
                     characteristic, check_plane, check_tolerance, default_probes,
@@ -43,6 +44,7 @@ _NEWTON_ITERATIONS = 60
 _CLUSTER = 1e-6  # roots closer than this (times the pendulum frequency) are one multiple root
 
 
+@rich_display
 @dataclass(frozen=True)
 class RootSet:
     """All characteristic roots of one plane in a rectangle of the complex plane.
@@ -180,17 +182,28 @@ class RootSet:
         return (" (DeLaurier's cable theory)" if type(self.function) is CharacteristicFunction
                 else " (curvature-coupled cable)")
 
-    def __str__(self):
+    def _summary(self):
+        dominant = "none" if self.dominant is None else f"{self.dominant:.6g}"
+        return (f"{self.plane}{self._model_label()}: {len(self.roots)} roots, "
+                f"{'certified' if self.certified else 'NOT certified'}, dominant {dominant} "
+                f"rad/s, {self.stability}")
+
+    def _head(self):
         r = self.region
-        head = [f"{self.plane} roots{self._model_label()} in Re [{r[0]:.4g}, {r[1]:.4g}], "
+        return [f"{self.plane} roots{self._model_label()} in Re [{r[0]:.4g}, {r[1]:.4g}], "
                 f"Im [{r[2]:.4g}, {r[3]:.4g}] rad/s",
-                f"  count by argument principle {self.count}, found {int(self.multiplicity.sum())}"
+                f"count by argument principle {self.count}, found {int(self.multiplicity.sum())}"
                 f": {'certified' if self.certified else 'NOT certified'}",
-                f"  {self.convergence}"]
-        head += [f"  note: {n}" for n in self.notes]
-        rows = ["  {:>12} {:>12} {:>10} {:>10} {:>10} {:>9}".format(
-            "Re [1/s]", "Im [rad/s]", "zeta", "period [s]", "sigma t*", "error")]
+                f"{self.convergence}"] + [f"note: {n}" for n in self.notes]
+
+    def _tail(self):
+        return (f"dominant {self.dominant}, chain asymptote {self.asymptote:.4g} 1/s, "
+                f"spectral abscissa {self.spectral_abscissa:.4g} 1/s ({self.stability})")
+
+    def _root_rows(self):
+        """One row of strings per root, one per conjugate pair (written with ±)."""
         sig = self.sigma_hat
+        rows = []
         for k, root in enumerate(self.roots):
             paired = abs(root.imag) > 1e-12 * max(1.0, abs(root)) and np.any(np.isclose(
                 self.roots, root.conjugate(), rtol=1e-9, atol=1e-14))
@@ -199,13 +212,23 @@ class RootSet:
             im = f"{'±' if paired else ''}{abs(root.imag) if paired else root.imag:.6g}"
             shat = "" if sig is None else f"{sig[k].real:.4g}"
             mult = f" (x{self.multiplicity[k]})" if self.multiplicity[k] > 1 else ""
-            rows.append("  {:>12.6g} {:>12} {:>10.4g} {:>10.4g} {:>10} {:>9.1e}{}".format(
-                root.real, im, self.damping_ratio[k], self.period[k], shat, self.errors[k],
-                mult))
-        tail = [f"  dominant {self.dominant}, chain asymptote {self.asymptote:.4g} 1/s, "
-                f"spectral abscissa {self.spectral_abscissa:.4g} 1/s "
-                f"({self.stability})"]
-        return "\n".join(head + rows + tail)
+            rows.append((f"{root.real:.6g}", im, f"{self.damping_ratio[k]:.4g}",
+                         f"{self.period[k]:.4g}", shat, f"{self.errors[k]:.1e}{mult}"))
+        return rows
+
+    _HEADER = ("Re [1/s]", "Im [rad/s]", "zeta", "period [s]", "sigma t*", "error")
+
+    def _table(self):
+        head = self._head()
+        return Table(head[0], self._HEADER, self._root_rows(),
+                     notes=tuple(head[1:]) + (self._tail(),))
+
+    def __str__(self):
+        rows = ["  {:>12} {:>12} {:>10} {:>10} {:>10} {:>9}".format(*row)
+                for row in [self._HEADER] + self._root_rows()]
+        head = self._head()
+        return "\n".join([head[0]] + ["  " + h for h in head[1:]] + rows
+                         + ["  " + self._tail()])
 
     def plot(self, ax=None, grid=200):
         """The roots-locus plot (the paper's Figs 3-4): zero-contours of Re and Im of chi.

@@ -55,6 +55,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .display import Table, rich_display
 from .errors import CaseError, TethercsError
 from .exact import check_in_plane, check_planes
 from .model import PLANES, TetheredSystem
@@ -865,6 +866,7 @@ def _pendulum(plane_model):
 # The result
 # ---------------------------------------------------------------------------------------------
 
+@rich_display
 @dataclass(frozen=True, eq=False)
 class PlaneMap:
     """The dominant root of one plane over the grid of a sweep.
@@ -938,7 +940,25 @@ class PlaneMap:
         """True where the point is stable (False where neutral, unstable or failed)."""
         return self.stability == "stable"
 
+    def _counts(self):
+        stability = self.stability
+        return {kind or "failed": int(np.sum(stability == kind))
+                for kind in ("stable", "neutral", "unstable", "")}
 
+    def _summary(self):
+        counts = ", ".join(f"{n} {kind}" for kind, n in self._counts().items())
+        return f"{self.plane}, grid {self.root.shape}: {counts}"
+
+    def _table(self):
+        finite = self.spectral_abscissa[np.isfinite(self.spectral_abscissa)]
+        rows = [(kind, str(n)) for kind, n in self._counts().items()]
+        if finite.size:
+            rows.append(("spectral abscissa [1/s]", f"{finite.min():.4g} to {finite.max():.4g}"))
+        return Table(f"{self.plane} stability over a grid {self.root.shape}", ("", "points"),
+                     rows)
+
+
+@rich_display
 @dataclass(frozen=True, eq=False)
 class SweepResult:
     """Equilibrium and dominant roots over a grid of parameter values.
@@ -1056,12 +1076,22 @@ class SweepResult:
                 and all(np.array_equal(a, b) for a, b in zip(self.coords, other.coords)))
         return same and all(_same_values(self.data[k], other.data[k]) for k in self.data)
 
-    def __repr__(self):
+    def _summary(self):
         dims = ", ".join(f"{p}: {len(c)}" for p, c in zip(self.parameters, self.coords))
         counts = {s: int(np.sum(self.status == s)) for s in _STATUSES}
-        return (f"<SweepResult {self.name or 'case'} ({dims}); planes {', '.join(self.planes)};"
+        return (f"{self.name or 'case'} ({dims}); planes {', '.join(self.planes)};"
                 f" in-plane {self.in_plane}; {counts['ok']} ok, {counts['uncertified']} "
-                f"uncertified, {counts['failed']} failed>")
+                f"uncertified, {counts['failed']} failed")
+
+    def _table(self):
+        rows = [(p, u, f"{c.min():.6g} to {c.max():.6g}" if len(c) else "", str(len(c)))
+                for p, u, c in zip(self.parameters, self.units, self.coords)]
+        notes = [f"{plane}: {self[plane]._summary().split(': ', 1)[1]}"
+                 for plane in self.planes]
+        notes += [f"{n} points {s}" for s in _STATUSES
+                  if (n := int(np.sum(self.status == s))) and s != "ok"]
+        return Table(f"Sweep of {self.name or 'the case'} (in-plane {self.in_plane})",
+                     ("parameter", "unit", "range", "values"), rows, tuple(notes))
 
     # -- saving ------------------------------------------------------------------------------
 
