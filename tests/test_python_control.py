@@ -140,3 +140,29 @@ def test_input_output_response_from_the_equilibrium_stays_there(nl20):
     # the static residual left by Newton (1e-9 of the top tension) drives a drift of
     # well under a newton in 2 s
     assert np.max(np.abs(resp.outputs[k])) < 1.0
+
+
+def test_margins_of_a_pid_loop_around_the_lumped_model(delaurier):
+    # python-control's stability_margins on a StateSpace loop goes through a transfer function
+    # of degree ~85 here, which overflows (measured gm 0.922, pm 5.6 deg, sm 0.992 for this
+    # loop); the documented remedies must agree with the exact FRD: the lumped model's own
+    # FRD, and a 10-state balanced truncation. Exact loop: gm inf, pm 26.344 deg, sm 0.4151;
+    # the 40-element model's discretisation error is 2e-4 of the phase margin.
+    import control as ct
+
+    s = ct.tf("s")
+    pid = 1e6 * (1 + 1 / (50 * s) + 10 * s / (1 + s))
+    omega = np.logspace(-3, 1, 1000)
+    exact = ct.stability_margins(ct.series(tc.frequency_response(
+        delaurier, omega, "longitudinal", inputs="M_y", outputs="theta"), pid))
+    G = tc.lumped_ss(delaurier, "longitudinal", elements=40, inputs="M_y", outputs="theta")
+    lumped_frd = ct.stability_margins(ct.series(ct.frequency_response(G, omega), pid))
+    reduced = tc.balanced_truncation(G, 10)
+    truncated = ct.stability_margins(ct.series(reduced.system, ct.ss(pid)))
+    assert exact[0] == np.inf and exact[1] == pytest.approx(26.344, abs=0.01)
+    for margins in (lumped_frd, truncated):
+        assert margins[1] == pytest.approx(exact[1], rel=1e-3)  # phase margin
+        assert margins[2] == pytest.approx(exact[2], rel=1e-3)  # stability margin
+        assert margins[4] == pytest.approx(exact[4], rel=1e-3)  # crossover frequency
+    # the truncation's phase crossover is beyond the grid, with a gain margin above 1000
+    assert lumped_frd[0] == np.inf and truncated[0] > 1e3

@@ -214,6 +214,16 @@ def lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=None):
     CaseError
         For a bad plane, element count or signal name.
 
+    Notes
+    -----
+    Do not compute stability margins on a loop around the full model:
+    ``control.stability_margins`` converts it to a transfer function whose polynomials (degree
+    80 for 40 elements) overflow. For a PID on ``theta`` through ``M_y`` with 40 elements it
+    returned gain margin 0.92 and phase margin 5.6 deg, against inf and 26.34 deg on the exact
+    FRD. Use the exact FRD (:func:`tethercs.frequency_response`), this model's
+    ``control.frequency_response(G, omega)``, or :func:`balanced_truncation` to about ten
+    states, which all agree to 2e-4.
+
     Examples
     --------
     >>> import tethercs as tc
