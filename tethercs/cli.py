@@ -428,13 +428,12 @@ def cmd_bode(args):
 
 def cmd_design(args):
     """``tethercs design CASE --spec FILE``: fins and attachment point by optimisation."""
-    from .case import save_case
     from .design import load_spec, optimize
 
     system = load_system(args.case, args.overrides)
     result = optimize(system, **load_spec(args.spec, system))
     if args.save:
-        save_case(result.system, args.save)
+        result.save(args.save)  # the case, headed by the record of the fins folded into it
     if args.json:
         print(to_json(dict(variables=result.variables,
                            initial_abscissa=result.initial_abscissa,

@@ -820,6 +820,9 @@ class DesignResult:
         Solver statistics: ``status``, ``success``, ``iterations``, ``rounds``,
         ``evaluations`` (analyses of the design), ``time`` [s], ``tracked`` roots.
     operating_points : list of dict
+    notes : tuple of str
+    fins : FinGeometry or None
+        The fin properties the fin variables were sized with.
     """
 
     system: object
@@ -833,6 +836,67 @@ class DesignResult:
     stats: dict
     operating_points: list
     notes: tuple = ()
+    fins: object = None
+
+    def provenance(self):
+        """What the designed case was made from, as comment lines for its case file.
+
+        The fins are not a part of the case: their increments are folded into the body's
+        derivatives and static curves. These lines keep the record (the fin sizes and
+        geometry, the other variables, the operating points and the result), so that the
+        case is not given the same fins twice.
+
+        Returns
+        -------
+        list of str
+        """
+        from .fins import FIN_VARIABLES
+
+        lines = ["designed by tethercs.design.optimize from the case "
+                 f"{self.system.name or '(unnamed)'}; its fins are already folded into the body's",
+                 "derivatives and static curves: do not add them again."]
+        fins = {n: v for n, v in self.variables.items() if n in FIN_VARIABLES}
+        if fins:
+            geometry = self.fins or FinGeometry()
+            lines.append("fins: " + ", ".join(f"{n} = {v:.12g} {FIN_VARIABLES[n]}"
+                                              for n, v in fins.items()))
+            lines.append("fin geometry: " + ", ".join(
+                f"{f.name} = {getattr(geometry, f.name)!r}" for f in dataclasses.fields(geometry)))
+        others = {n: v for n, v in self.variables.items() if n not in FIN_VARIABLES}
+        if others:
+            lines.append("variables (SI): " + ", ".join(f"{n} = {v:.12g}" for n, v in
+                                                       others.items()))
+        for k, point in enumerate(self.operating_points):
+            lines.append(f"operating point {k}: " + (", ".join(
+                f"{n} = {v}" for n, v in point.items()) or "the case as given"))
+        lines.append(f"spectral abscissa {self.initial_abscissa:.6g} -> "
+                     f"{self.final_abscissa:.6g} 1/s "
+                     f"({'certified' if self.certified else 'NOT certified'})")
+        for (k, plane), rs in self.roots_after.items():
+            lines.append(f"point {k} {plane}: dominant root "
+                         f"{self.roots_before[k, plane].dominant:.6g} -> {rs.dominant:.6g} rad/s")
+        return lines
+
+    def save(self, path):
+        """Write the designed case (:func:`tethercs.save_case`) with its provenance.
+
+        The record of :meth:`provenance` heads the file as TOML comments, which
+        :func:`tethercs.load_case` ignores.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+
+        Returns
+        -------
+        pathlib.Path
+        """
+        from .case import save_case
+
+        path = save_case(self.system, path)
+        record = "".join(f"# {line}\n" for line in self.provenance())
+        path.write_text(record + path.read_text(encoding="utf-8"), encoding="utf-8")
+        return path
 
     def plot(self, ax=None, window=None):
         """Roots before (open) and after (filled) the design, one panel per plane.
@@ -1051,7 +1115,7 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
         stats=dict(status=status, success=success, iterations=iterations, rounds=rounds,
                    evaluations=problem.map.evaluations, time=time.perf_counter() - start,
                    tracked=[(t.point, t.plane, t.root) for t in tracks], chains=chains),
-        operating_points=problem.points, notes=tuple(notes))
+        operating_points=problem.points, notes=tuple(notes), fins=problem.fins)
 
 
 def _point_label(point, k):
