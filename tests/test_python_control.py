@@ -166,3 +166,20 @@ def test_margins_of_a_pid_loop_around_the_lumped_model(delaurier):
         assert margins[4] == pytest.approx(exact[4], rel=1e-3)  # crossover frequency
     # the truncation's phase crossover is beyond the grid, with a gain margin above 1000
     assert lumped_frd[0] == np.inf and truncated[0] > 1e3
+
+
+def test_frequency_response_takes_the_plane_in_either_place(delaurier):
+    omega = np.logspace(-3, 0, 7)
+    usual = tc.frequency_response(delaurier, omega, "lateral", inputs="F_y", outputs="y_A")
+    plane_first = tc.frequency_response(delaurier, "lateral", omega, inputs="F_y",
+                                        outputs="y_A")
+    assert np.array_equal(usual.frdata, plane_first.frdata)
+    assert np.array_equal(usual.omega, plane_first.omega)
+    # the plane where the frequencies belong, without frequencies: the error says so (it said
+    # "plane = None" before)
+    with pytest.raises(tc.CaseError, match=r"omega = None: frequencies.*'lateral'"):
+        tc.frequency_response(delaurier, "lateral")
+    with pytest.raises(tc.CaseError, match="omega = 'vertical'"):
+        tc.frequency_response(delaurier, "vertical", omega)
+    with pytest.raises(tc.CaseError, match="omega = 'longitudinal'"):
+        tc.frequency_response(delaurier, "lateral", "longitudinal")

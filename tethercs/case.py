@@ -283,8 +283,8 @@ def load_case(name_or_path):
     Examples
     --------
     >>> import tethercs as tc
-    >>> sys = tc.load_case("delaurier1972")
-    >>> round(sys.cable.length, 4)
+    >>> case = tc.load_case("delaurier1972")
+    >>> round(case.cable.length, 4)
     1219.2
     """
     source, text, stem = _locate(name_or_path)

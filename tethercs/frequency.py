@@ -32,6 +32,7 @@ import numpy as np
 from .cable import GAUSS_POINTS, CableChain
 from .errors import CaseError, TethercsError
 from .exact import check_plane, check_tolerance
+from .model import PLANES
 
 __all__ = ["transfer", "frequency_response", "cable_port", "ExactTransfer", "CablePort"]
 
@@ -715,6 +716,20 @@ def _check_omega(omega):
     return w
 
 
+def _omega_and_plane(omega, plane):
+    """(omega, plane) from either order of the two positional arguments."""
+    if not isinstance(omega, str):
+        return omega, plane
+    if omega not in PLANES:
+        raise CaseError("omega", omega, "frequencies in rad/s, or a plane name "
+                        "('longitudinal', 'lateral') followed by the frequencies")
+    if plane is None or isinstance(plane, str):
+        raise CaseError("omega", plane, f"frequencies in rad/s after the plane {omega!r}: "
+                        f"frequency_response(sys, omega, {omega!r}) or "
+                        f"frequency_response(sys, {omega!r}, omega)")
+    return plane, omega
+
+
 def _system_name(text):
     """A python-control system name: no dots (they address subsystem signals)."""
     name = re.sub(r"[^0-9A-Za-z_]", "_", str(text)).strip("_")
@@ -851,6 +866,8 @@ def frequency_response(sys, omega, plane=None, inputs=None, outputs=None, *, tol
     omega : array_like
         Frequencies [rad/s], finite and >= 0.
     plane : {"longitudinal", "lateral"}
+        The plane may also come first, ``frequency_response(sys, plane, omega)``, in the
+        order of :func:`transfer` and :func:`tethercs.lumped_ss`.
     inputs, outputs : str or list of str, optional
         Signal names (default all).
     tolerance, segments, order, name
@@ -868,6 +885,7 @@ def frequency_response(sys, omega, plane=None, inputs=None, outputs=None, *, tol
     >>> H.input_labels, H.output_labels
     (['u_gust'], ['x_cm'])
     """
+    omega, plane = _omega_and_plane(omega, plane)
     if isinstance(sys, ExactTransfer):
         if plane is not None and plane != sys.plane:
             raise CaseError("plane", plane, f"{sys.plane!r}, the plane of the transfer given")

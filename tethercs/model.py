@@ -477,8 +477,8 @@ class TetheredSystem:
     Examples
     --------
     >>> import tethercs as tc
-    >>> sys = tc.load_case("delaurier1972")
-    >>> windy = sys.replace("environment.wind_speed", 10.0)
+    >>> case = tc.load_case("delaurier1972")
+    >>> windy = case.replace("environment.wind_speed", 10.0)
     """
 
     cable: Cable
