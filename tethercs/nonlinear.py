@@ -1159,8 +1159,8 @@ class NonlinearModel:
         ----------
         rtol : float, optional
         atol : float or array_like, optional
-            Default: ``rtol`` times :meth:`tolerance_scales` (by the links' stiffness), not
-            below the round-off of the positions.
+            Default: ``rtol`` times a link length for positions, the wind speed (at least
+            1 m/s) for velocities, 1 rad and 1 rad/s for the body's angles and rates.
 
         Returns
         -------
@@ -1170,11 +1170,13 @@ class NonlinearModel:
         -----
         scipy applies ``rtol`` to the absolute state (node positions of the order of the
         cable's length), so the tension error of a step can reach ``rtol`` times the cable's
-        length times ``EA / h``; :meth:`simulate` integrates the departure from the
-        equilibrium instead and is both faster and more accurate.
+        length times ``EA / h``, and the stiffness-based absolute tolerances of
+        :meth:`simulate` would sit below the round-off of the absolute positions (the run
+        crawls). :meth:`simulate` integrates the departure from the equilibrium instead and is
+        both faster and more accurate.
         """
         if atol is None:
-            atol = rtol * self._tolerance_scale(rtol, None)
+            atol = rtol * self._state_scales()
         return dict(rtol=rtol, atol=atol, jac_sparsity=self.jacobian_sparsity())
 
     # ---------------------------------------------------------------------------- simulation
