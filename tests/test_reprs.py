@@ -70,13 +70,13 @@ def results(marked_case):
                         period=None, growth_rate=-0.01, frequency=0.02,
                         linear_root=complex(before.dominant), lumped_root=-0.01 + 0.02j,
                         time=np.zeros(2), signal=np.zeros(2))
-    return dict(equilibrium=eq, roots=before, linear=model, plane=model.longitudinal,
+    return dict(equilibrium=eq, profile=eq.profile, run=run, roots=before, linear=model, plane=model.longitudinal,
                 design=design, sweep=sweep, map=sweep["lateral"], lumped=lumped,
                 truncation=tc.balanced_truncation(G, 4),
                 limit_cycles=LimitCycleStudy(output="y_cm", elements=4, runs=(run,)))
 
 
-NAMES = ("equilibrium", "roots", "linear", "plane", "design", "sweep", "map", "lumped",
+NAMES = ("equilibrium", "profile", "run", "roots", "linear", "plane", "design", "sweep", "map", "lumped",
          "truncation", "limit_cycles")
 
 
@@ -112,7 +112,7 @@ def test_html_is_a_table_with_the_markup_escaped(results, name):
     assert len(fragment) < 20000
 
 
-@pytest.mark.parametrize("name", ("equilibrium", "design", "sweep", "limit_cycles"))
+@pytest.mark.parametrize("name", ("equilibrium", "design", "sweep", "run", "limit_cycles"))
 def test_the_case_text_reaches_the_html_as_text(results, name):
     text = "".join(parse(results[name]._repr_html_()).text)
     assert MARKUP in text

@@ -84,7 +84,3 @@ def rich_display(cls):
         cls.__str__ = lambda self: self._table().text()
     return cls
 
-
-def number(value, digits=6):
-    """A float (or complex) with ``digits`` significant digits."""
-    return f"{value:.{digits}g}"

@@ -78,6 +78,7 @@ _PROFILE_KINDS = (("s", "length"), ("x", "length"), ("z", "length"), ("tension",
                   ("angle", "angle"))
 
 
+@rich_display
 @dataclass(frozen=True, eq=False)
 class Profile:
     """The equilibrium shape and tension of the cable, from the anchor (s = 0) to the top (s = L).
@@ -135,6 +136,18 @@ class Profile:
         """Fluid density at the altitude of the cable point at arc length ``s`` [kg/m^3]."""
         z = self.cable_state(s)[3]
         return self._density(self._ground_altitude + z)
+
+    def _summary(self):
+        return (f"{self.s.size} points over {self.length:.6g} m: tension "
+                f"{self.tension[0]:.6g} -> {self.tension[-1]:.6g} N, elevation "
+                f"{math.degrees(self.angle[0]):.4g} -> {math.degrees(self.angle[-1]):.4g} deg")
+
+    def _table(self):
+        picks = np.unique(np.linspace(0, self.s.size - 1, 11).round().astype(int))
+        rows = [(f"{self.s[k]:.6g}", f"{self.x[k]:.6g}", f"{self.z[k]:.6g}",
+                 f"{self.tension[k]:.6g}", f"{math.degrees(self.angle[k]):.5g}") for k in picks]
+        return Table("Cable profile (downwind x, up z from the anchor)",
+                     ("s [m]", "x [m]", "z [m]", "tension [N]", "elevation [deg]"), rows)
 
 
 @rich_display

@@ -1426,6 +1426,7 @@ def _tethered_io_system_class():
                 linear._copy_names(self, prefix_suffix_name="linearized")
             return control.StateSpace(linear, **kwargs) if kwargs else linear
 
+    TetheredIOSystem.__qualname__ = "TetheredIOSystem"
     return TetheredIOSystem
 
 
@@ -1507,6 +1508,7 @@ _LATERAL_OUTPUTS = ("y_cm", "phi", "psi", "p", "r", "y_A", "cable_side_angle_anc
                     "cable_side_angle_top")
 
 
+@rich_display
 @dataclass(frozen=True, eq=False)
 class LimitCycleRun:
     """The large-motion outcome of one case released from a small disturbance.
@@ -1547,6 +1549,23 @@ class LimitCycleRun:
     lumped_root: complex
     time: np.ndarray
     signal: np.ndarray
+
+    def _summary(self):
+        amplitude = "" if self.amplitude is None else f", amplitude {self.amplitude:.4g}"
+        return f"{self.wind_speed:g} m/s: {self.status}{amplitude} ({self.reason})"
+
+    def _table(self):
+        def show(value, fmt):
+            return "-" if value is None else format(value, fmt)
+
+        rows = [("status", self.status), ("reason", self.reason),
+                ("amplitude", show(self.amplitude, ".4g")), ("period [s]", show(self.period,
+                                                                                ".4g")),
+                ("growth rate fitted [1/s]", show(self.growth_rate, ".4g")),
+                ("frequency fitted [rad/s]", show(self.frequency, ".4g")),
+                ("linear root [rad/s]", f"{self.linear_root:.6g}"),
+                ("lumped root [rad/s]", f"{self.lumped_root:.6g}")]
+        return Table(f"Release at {self.wind_speed:g} m/s", ("", "value"), rows)
 
 
 @rich_display
