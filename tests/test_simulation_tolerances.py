@@ -32,15 +32,23 @@ def test_tolerance_scales_follow_the_link_stiffness(model):
     assert scales[model.state_names.index("cm_z")] == pytest.approx(position)
     tension = model.axial_stiffness * position / model.link_length
     assert tension == pytest.approx(np.max(model.reference.profile.tension))
-    speed = scales[model.state_names.index("vz_1")]
-    assert model.axial_damping * speed / model.link_length == pytest.approx(
-        min(tension, model.axial_damping / model.link_length))
+    assert scales[model.state_names.index("vz_1")] == 1.0
+
+
+def test_default_rtol_follows_the_link_damping(delaurier, model):
+    # D e / h for a velocity error e = rtol * 1 m/s is 1e-3 of the largest static tension
+    fine = NonlinearModel(delaurier, 200)
+    for m in (model, fine):
+        tension = m.axial_stiffness * m.stretch
+        expected = min(1e-5, 1e-3 * tension * m.link_length / m.axial_damping)
+        assert m.default_rtol() == pytest.approx(expected)
+    assert model.default_rtol() == 1e-5 and fine.default_rtol() < 1e-6
 
 
 def test_default_tolerances_remove_the_spurious_tension_spikes(model):
     # Reference: the same run at rtol 1e-8. The former default (an absolute tolerance equal
     # to rtol in metres, 1e-5 m against a static link stretch of 1.2e-4 m) left tension errors
-    # of 55 N over these 40 s; the stiffness-based tolerances at the same rtol leave 2.3 N (bounds
+    # of 55 N over these 40 s; the stiffness-based tolerances at the same rtol leave 2.25 N (bounds
     # with a factor 2-4 of margin; both measured on this 10-link case).
     reference = vertical_gust_run(model, rtol=1e-8)
     default = vertical_gust_run(model)

@@ -209,9 +209,9 @@ def build_parser():
     sim.add_argument("--duration", type=float, default=100.0,
                      help="simulated time [s] (default 100)")
     sim.add_argument("--elements", type=int, default=10, help="cable links (default 10)")
-    sim.add_argument("--rtol", type=float, default=1e-5,
-                     help="integrator relative tolerance, on the motion and on the tension "
-                          "relative to the largest static tension (default 1e-5)")
+    sim.add_argument("--rtol", type=float, default=None,
+                     help="integrator relative tolerance (default: chosen by the links' "
+                          "stiffness, 1e-5 or less)")
     sim.add_argument("-o", "--file", required=True, metavar="FILE.png")
     sim.set_defaults(run=cmd_simulate)
     return parser
@@ -455,7 +455,7 @@ def cmd_simulate(args):
         raise CommandLineError(f"--duration = {args.duration}, --rise = {args.rise}, "
                                f"--elements = {args.elements}: need a positive duration, a "
                                "rise time >= 0 and at least 2 elements")
-    if not 1e-12 <= args.rtol <= 0.1:
+    if args.rtol is not None and not 1e-12 <= args.rtol <= 0.1:
         raise CommandLineError(f"--rtol = {args.rtol}: a relative tolerance from 1e-12 to 0.1")
     model = NonlinearModel(load_system(args.case, args.overrides), args.elements)
     gust = np.asarray(args.gust, dtype=float)

@@ -932,30 +932,46 @@ class NonlinearModel:
 
         A link's tension is its axial stiffness times its stretch, so an error ``e`` in a node's
         position changes it by ``EA e / h``: a fixed absolute tolerance of the order of the
-        stretch (1e-5 m against a static stretch of 6e-5 m) gives spurious tension spikes of
-        hundreds of newtons. The scales below keep the tension error of a step at ``rtol``
-        times the largest static tension: positions (nodes and mass centre) ``stretch h``
-        [m], velocities ``T_max h / D`` [m/s] (D the links' strain-rate damping, so that
-        ``D e_v / h`` is as large), each at most 1 m or 1 m/s, and the body's angles and rates
-        these divided by the attachment arm.
+        stretch (1e-5 m against a static stretch of 1.2e-4 m with 10 links) gives spurious
+        tension errors of tens of newtons. The positions' scale is therefore the static stretch
+        of a link, ``stretch h`` [m] (at most 1 m), which keeps the tension error of a step at
+        ``rtol`` times the largest static tension, and the body's angles get that over the
+        attachment arm. Velocities keep 1 m/s and rates 1 rad/s over the arm: tighter, the
+        round-off of the stiff link forces (a few ulp of the absolute positions times
+        ``EA / h``) would fail the integrator's error test in quiet stretches.
 
         Returns
         -------
         ndarray, shape (nstates,)
             Multiply by ``rtol`` for the absolute tolerances.
         """
-        h = self.link_length
-        position = min(self.stretch * h, 1.0)
-        tension = self.axial_stiffness * self.stretch  # the largest static tension
-        speed = min(tension * h / self.axial_damping, 1.0) if self.axial_damping > 0 else 1.0
+        position = min(self.stretch * self.link_length, 1.0)
         arm = max(float(np.linalg.norm(self.r_attach)), 1.0)
         scales = np.empty(self.nstates)
         n = 6 * self.free_nodes
         blocks = scales[:n].reshape(-1, 6)
-        blocks[:, :3], blocks[:, 3:] = position, speed
-        scales[n:n + 3], scales[n + 3:n + 6] = position, speed
-        scales[n + 6:n + 9], scales[n + 9:] = position / arm, speed / arm
+        blocks[:, :3], blocks[:, 3:] = position, 1.0
+        scales[n:n + 3], scales[n + 3:n + 6] = position, 1.0
+        scales[n + 6:n + 9], scales[n + 9:] = position / arm, 1.0 / arm
         return scales
+
+    def default_rtol(self):
+        """The relative tolerance of :meth:`simulate` by default, from the links' damping.
+
+        The links' strain-rate damping ``D`` turns a velocity error ``e`` of a node into a
+        tension error ``D e / h``: with ``e = rtol`` times 1 m/s, that stays below 1e-3 of the
+        largest static tension ``T_max`` for ``rtol = 1e-3 T_max h / (D 1 m/s)``, and at most
+        1e-5. Packaged case: 1e-5 with 10 links, 5.6e-6 with 20, 5.6e-7 with 200.
+
+        Returns
+        -------
+        float
+        """
+        if self.axial_damping <= 0:
+            return 1e-5
+        tension = self.axial_stiffness * self.stretch
+        return float(min(1e-5, max(1e-3 * tension * self.link_length / self.axial_damping,
+                                   1e-10)))
 
     @staticmethod
     def _central_jacobian(function, x, steps):
@@ -1214,7 +1230,7 @@ class NonlinearModel:
         state[6 * n + 9:] = rotation.T @ spin  # the body turns with the cable; rates in S
         return state
 
-    def simulate(self, timepts, x0=None, inputs=None, *, rtol=1e-5, atol=None,
+    def simulate(self, timepts, x0=None, inputs=None, *, rtol=None, atol=None,
                  max_steps=100000):
         """Time response of the nonlinear model, fast: CVODES on the compiled equations.
 
@@ -1238,9 +1254,8 @@ class NonlinearModel:
             ``control.input_output_response`` does), or a mapping of input names
             (:data:`NONLINEAR_INPUTS`) to a value or an array over ``timepts``.
         rtol : float, optional
-            Relative tolerance on the state's departure from the equilibrium; the default
-            absolute tolerances hold the links' tension to ``rtol`` times the largest static
-            tension in each step.
+            Relative tolerance on the state's departure from the equilibrium (default
+            :meth:`default_rtol`, by the links' stiffness).
         atol : float or array_like, optional
             Absolute tolerance per state (default ``rtol`` times :meth:`tolerance_scales`,
             chosen by the links' stiffness, and not below the round-off of the positions).
@@ -1266,6 +1281,7 @@ class NonlinearModel:
         if start.shape != (self.nstates,):
             raise CaseError("x0", start.shape, f"a state of {self.nstates} values")
         table = self._input_table(inputs, timepts)
+        rtol = self.default_rtol() if rtol is None else rtol
         scale = self._tolerance_scale(rtol, atol)
         varying = tuple(np.flatnonzero(np.any(table != table[:, :1], axis=1)))
         integrator = self._integrator(tuple(timepts - timepts[0]), varying, rtol, scale,
