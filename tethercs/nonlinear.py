@@ -984,6 +984,10 @@ class NonlinearModel:
     def linearize(self):
         """The linearisation at the lumped equilibrium, by central differences.
 
+        Steps sized to the links' stretch keep it within a few 1e-6 of the exact Jacobian
+        (:meth:`jacobians`, which ``control.linearize`` on :meth:`io_system` uses); it stays
+        as the independent check of that one.
+
         Returns
         -------
         control.StateSpace
