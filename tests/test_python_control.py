@@ -104,7 +104,7 @@ def test_linearised_roots_converge_to_the_exact_roots(delaurier):
 def test_the_lateral_roots_agree_with_the_lumped_state_space(delaurier):
     # Third reference: tc.lumped_ss, the lumped form of the linear theory (not derived from the
     # nonlinear model). Same N, two discretisations of one continuum: both within their O(N^-2)
-    # error of each other (measured 2.1e-4 relative at N = 16).
+    # error of each other (measured 2.6e-4 relative at N = 16).
     case = calm_density_coupled(delaurier)
     nl = tc.nonlinear_system(case, elements=16)
     keep = nl.model.plane_states("lateral")
