@@ -282,8 +282,8 @@ def load_case(name_or_path):
     Examples
     --------
     >>> import tethercs as tc
-    >>> sys = tc.load_case("delaurier1972")
-    >>> round(sys.cable.length, 4)
+    >>> case = tc.load_case("delaurier1972")
+    >>> round(case.cable.length, 4)
     1219.2
     """
     source, text, stem = _locate(name_or_path)
@@ -481,7 +481,7 @@ def _write_curve(curve, system):
     return out
 
 
-def save_case(sys, path):
+def save_case(sys, path, *, comments=()):
     """Write a system as a TOML case file that :func:`load_case` reads back to an equal system.
 
     In a system whose ``display_units`` are ``"US"`` the quantities are written in ft, slug,
@@ -494,6 +494,8 @@ def save_case(sys, path):
     path : str or os.PathLike
         The file to write (replaced if it exists, atomically: under a temporary name, then
         renamed).
+    comments : sequence of str, optional
+        Lines written first, as TOML comments (a record of where the case came from).
 
     Returns
     -------
@@ -502,4 +504,5 @@ def save_case(sys, path):
     """
     from .files import write_text
 
-    return write_text(Path(path), _HEADER + tomli_w.dumps(case_to_dict(sys)))
+    record = "".join(f"# {line}\n" for line in comments)
+    return write_text(Path(path), record + _HEADER + tomli_w.dumps(case_to_dict(sys)))

@@ -288,6 +288,9 @@ def build_parser():
     sim.add_argument("--duration", default="100",
                      help="simulated time in s, or with a unit, e.g. '5 min' (default 100)")
     sim.add_argument("--elements", type=int, default=10, help="cable links (default 10)")
+    sim.add_argument("--rtol", type=float, default=None,
+                     help="integrator relative tolerance (default: chosen by the links' "
+                     "stiffness, 1e-5 or less)")
     sim.add_argument("-o", "--file", required=True, metavar="FILE.png",
                      help="the time histories as a figure or a table "
                      f"({_listed(FIGURE_FORMATS + SIMULATION_DATA_FORMATS)})")
@@ -680,15 +683,13 @@ def write_response_table(H, output, unit):
 
 def cmd_design(args):
     """``tethercs design CASE --spec FILE``: fins and attachment point by optimisation."""
-    from .case import save_case
     from .design import load_spec, optimize
 
     save = None if args.save is None else planned_output(args.save, "--save", CASE_FORMATS)
     system = load_system(args.case, args.overrides)
-    spec = load_spec(args.spec, system)
-    result = optimize(system, **spec, progress=show_progress(args))
+    result = optimize(system, **load_spec(args.spec, system), progress=show_progress(args))
     if save is not None:
-        save_case(result.system, save.path)
+        result.save(save.path)  # the case, headed by the record of the fins folded into it
     if args.json:
         print(to_json(dict(variables=result.variables,
                            initial_abscissa=result.initial_abscissa,
@@ -738,6 +739,8 @@ def cmd_simulate(args):
         raise CommandLineError(f"--duration = {args.duration}, --rise = {args.rise}, "
                                f"--elements = {args.elements}: need a positive duration, a "
                                "rise time >= 0 and at least 2 elements")
+    if args.rtol is not None and not 1e-12 <= args.rtol <= 0.1:
+        raise CommandLineError(f"--rtol = {args.rtol}: a relative tolerance from 1e-12 to 0.1")
     model = NonlinearModel(load_system(args.case, args.overrides), args.elements)
 
     t = np.linspace(0.0, duration, 400)
@@ -745,7 +748,7 @@ def cmd_simulate(args):
     ramp = 0.5 * (1.0 - np.cos(np.pi * np.minimum(t, rise) / max(rise, 1e-9)))
     table = np.zeros((len(NONLINEAR_INPUTS), t.size))
     table[:3] = gust[:, None] * ramp
-    y = simulate_with_progress(model, t, table, show_progress(args))
+    y = simulate_with_progress(model, t, table, show_progress(args), args.rtol)
     units = [output_unit(name) for name in NONLINEAR_OUTPUTS]
     if output.suffix in SIMULATION_DATA_FORMATS:
         write_table(output, ["t", *NONLINEAR_OUTPUTS], ["s", *units], [t, *y.T])
@@ -773,7 +776,7 @@ def simulation_figure(t, y, system):
     return fig
 
 
-def simulate_with_progress(model, t, table, progress, chunks=20):
+def simulate_with_progress(model, t, table, progress, rtol=None, chunks=20):
     """The outputs over ``t`` (rows), run in equal chunks so that a bar can follow the time.
 
     Each chunk starts from the state where the previous one ended; the integrator is built
@@ -787,14 +790,11 @@ def simulate_with_progress(model, t, table, progress, chunks=20):
                       "simulated [{elapsed}<{remaining}]") as bar:
         for start, stop in zip(edges[:-1], edges[1:]):
             run = model.simulate(t[start:stop + 1], x0=state,
-                                 inputs=table[:, start:stop + 1], rtol=SIMULATE_RTOL)
+                                 inputs=table[:, start:stop + 1], rtol=rtol)
             outputs.append(run.outputs.T[1 if outputs else 0:])
             state = run.states[:, -1]
             bar.update(float(t[stop] - t[start]))
     return np.vstack(outputs)
-
-
-SIMULATE_RTOL = 1e-5
 
 
 def option_quantity(text, option, unit):

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .display import Table, rich_display
 from .errors import CaseError, TethercsError
 from .cable import altitude_stiffness
 from .exact import check_plane
@@ -216,6 +217,16 @@ def lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=None):
     CaseError
         For a bad plane, element count or signal name.
 
+    Notes
+    -----
+    Do not compute stability margins on a loop around the full model:
+    ``control.stability_margins`` converts it to a transfer function whose polynomials (degree
+    80 for 40 elements) overflow. For a PID on ``theta`` through ``M_y`` with 40 elements it
+    returned gain margin 0.92 and phase margin 5.6 deg, against inf and 26.34 deg on the exact
+    FRD. Use the exact FRD (:func:`tethercs.frequency_response`), this model's
+    ``control.frequency_response(G, omega)``, or :func:`balanced_truncation` to about ten
+    states, which all agree to 2e-4.
+
     Examples
     --------
     >>> import tethercs as tc
@@ -298,6 +309,7 @@ def static_state(G, **displacements):
     return x
 
 
+@rich_display
 @dataclass(frozen=True)
 class BalancedTruncation:
     """A balanced truncation of a stable state-space model.
@@ -319,6 +331,16 @@ class BalancedTruncation:
     hankel_singular_values: np.ndarray
     error_bound: float
     order: int
+
+    def _summary(self):
+        return (f"{self.order} of {self.hankel_singular_values.size} states, H-infinity "
+                f"error <= {self.error_bound:.3e}")
+
+    def _table(self):
+        hsv = self.hankel_singular_values
+        rows = [(str(k + 1), f"{v:.4e}", "kept" if k < self.order else "discarded")
+                for k, v in enumerate(hsv[:self.order + 10])]
+        return Table(str(self), ("state", "Hankel singular value", ""), rows)
 
     def __str__(self):
         hsv = self.hankel_singular_values

@@ -37,6 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .display import Table, rich_display
 from .errors import CaseError, EquilibriumError, TethercsError
 from .linear import dimensional_derivatives, pitch_rotation
 
@@ -47,6 +48,7 @@ __all__ = [
     "LimitCycleStudy",
     "LumpedEquilibrium",
     "NonlinearModel",
+    "TetheredIOSystem",
     "extrapolated_roots",
     "limit_cycle",
     "nonlinear_system",
@@ -70,7 +72,8 @@ the first and last links (``cable_angle_*``, steeper positive) and the sine of t
 starboard (``cable_side_angle_*``) [rad]; tension change at the attachment point [N]. The
 cable's angles and tension at its ends are extrapolated linearly from the two links next to
 each end (their midpoints lie h/2 and 3h/2 from it), so they converge at second order in the
-link length as the other outputs do."""
+link length as the other outputs do; the extrapolated tension is not allowed below zero (when
+the end link goes slack, ``tension_A`` is minus the static tension, not less)."""
 
 def _at_end(pair):
     """A cable quantity at an end from its values on the nearest and the next link (axis -1):
@@ -233,6 +236,7 @@ def _sx_wind(profile, height):
     return profile._factor * _sx_curve(profile._table, height)
 
 
+@rich_display
 @dataclass(frozen=True, eq=False)
 class LumpedEquilibrium:
     """The static equilibrium of the lumped equations.
@@ -275,6 +279,19 @@ class LumpedEquilibrium:
         """Elevation of each link above the horizontal, from the anchor up [rad]."""
         links = np.diff(self.nodes, axis=0)
         return np.arctan2(-links[:, 2], np.hypot(links[:, 0], links[:, 1]))
+
+    def _summary(self):
+        return (f"{self.tension.size} links: height {self.height:.6g} m, offset "
+                f"{self.offset:.6g} m, tension {self.tension[-1]:.6g} N at the top, "
+                f"residual {self.residual:.1e}")
+
+    def _table(self):
+        rows = [(str(k + 1), f"{t:.6g}", f"{math.degrees(a):.5g}")
+                for k, (t, a) in enumerate(zip(self.tension, self.angles))]
+        return Table(f"Lumped equilibrium: height {self.height:.6g} m, offset "
+                     f"{self.offset:.6g} m, residual {self.residual:.1e} "
+                     f"({self.iterations} Newton iterations)",
+                     ("link", "tension [N]", "elevation [deg]"), rows)
 
 
 class NonlinearModel:
@@ -793,6 +810,30 @@ class NonlinearModel:
         acc = ca.solve(matrix, ca.vertcat(rhs_f, rhs_m))
         return ca.vertcat(v_cm, acc[:3], _sx_euler_rates(euler, omega), acc[3:])
 
+    def _symbolic_outputs(self, x, u):
+        """:meth:`_raw_outputs` in SX (the constant offset left out)."""
+        import casadi as ca
+
+        n = self.free_nodes
+        r_cm, _, euler, omega = (x[6 * n + 3 * k:6 * n + 3 * k + 3] for k in range(4))
+        points, speeds, _ = self._symbolic_kinematics(x, u)
+        tension = self._symbolic_links(points, speeds, u)[0]
+        chord = points[1:, :] - points[:-1, :]
+        ends = [0, 1, self.elements - 1, self.elements - 2]  # first, second, last, second last
+        ends_chord = ca.vertcat(*(chord[k, :] for k in ends))
+        elevation = ca.atan2(-ends_chord[:, 2], _sx_norm(ends_chord[:, :2]))
+        side = ends_chord[:, 1] / _sx_norm(ends_chord)
+        top = points[-1, :].T
+
+        def at_end(first, second):
+            return 1.5 * first - 0.5 * second
+
+        return ca.vertcat(
+            r_cm, euler, omega, ca.dot(top, ca.DM(self.top_normal)), top[1],
+            at_end(elevation[0], elevation[1]), at_end(elevation[2], elevation[3]),
+            at_end(side[0], side[1]), at_end(side[2], side[3]),
+            ca.fmax(at_end(tension[-1], tension[-2]), 0.0))
+
     # ---------------------------------------------------------------------------- outputs
 
     def outputs(self, x, u):
@@ -824,7 +865,8 @@ class NonlinearModel:
         return np.concatenate([
             r_cm, euler, omega, (top @ self.top_normal)[..., None], top[..., 1:2],
             _at_end(elevation[..., :2]), _at_end(elevation[..., 2:]),
-            _at_end(side[..., :2]), _at_end(side[..., 2:]), _at_end(tension)], axis=-1)
+            _at_end(side[..., :2]), _at_end(side[..., 2:]),
+            np.maximum(_at_end(tension), 0.0)], axis=-1)  # a slack end link pulls nothing
 
     @functools.cached_property
     def _output_offset(self):
@@ -952,6 +994,52 @@ class NonlinearModel:
         scales[n:n + 3], scales[n + 3:n + 6] = self.link_length, max(self.wind_speed, 1.0)
         return scales
 
+    def tolerance_scales(self):
+        """Absolute tolerance per state for a unit relative tolerance, from the links' stiffness.
+
+        A link's tension is its axial stiffness times its stretch, so an error ``e`` in a node's
+        position changes it by ``EA e / h``: a fixed absolute tolerance of the order of the
+        stretch (1e-5 m against a static stretch of 1.2e-4 m with 10 links) gives spurious
+        tension errors of tens of newtons. The positions' scale is therefore the static stretch
+        of a link, ``stretch h`` [m] (at most 1 m), which keeps the tension error of a step at
+        ``rtol`` times the largest static tension, and the body's angles get that over the
+        attachment arm. Velocities keep 1 m/s and rates 1 rad/s over the arm: tighter, the
+        round-off of the stiff link forces (a few ulp of the absolute positions times
+        ``EA / h``) would fail the integrator's error test in quiet stretches.
+
+        Returns
+        -------
+        ndarray, shape (nstates,)
+            Multiply by ``rtol`` for the absolute tolerances.
+        """
+        position = min(self.stretch * self.link_length, 1.0)
+        arm = max(float(np.linalg.norm(self.r_attach)), 1.0)
+        scales = np.empty(self.nstates)
+        n = 6 * self.free_nodes
+        blocks = scales[:n].reshape(-1, 6)
+        blocks[:, :3], blocks[:, 3:] = position, 1.0
+        scales[n:n + 3], scales[n + 3:n + 6] = position, 1.0
+        scales[n + 6:n + 9], scales[n + 9:] = position / arm, 1.0 / arm
+        return scales
+
+    def default_rtol(self):
+        """The relative tolerance of :meth:`simulate` by default, from the links' damping.
+
+        The links' strain-rate damping ``D`` turns a velocity error ``e`` of a node into a
+        tension error ``D e / h``: with ``e = rtol`` times 1 m/s, that stays below 1e-3 of the
+        largest static tension ``T_max`` for ``rtol = 1e-3 T_max h / (D 1 m/s)``, and at most
+        1e-5. Packaged case: 1e-5 with 10 links, 5.6e-6 with 20, 5.6e-7 with 200.
+
+        Returns
+        -------
+        float
+        """
+        if self.axial_damping <= 0:
+            return 1e-5
+        tension = self.axial_stiffness * self.stretch
+        return float(min(1e-5, max(1e-3 * tension * self.link_length / self.axial_damping,
+                                   1e-10)))
+
     @staticmethod
     def _central_jacobian(function, x, steps):
         shift = np.diag(steps)
@@ -968,6 +1056,7 @@ class NonlinearModel:
         links' stretch, are a few hundred times the round-off of node coordinates, and the
         round-off of a stiff link's tension divided by such a step is far above the cable's
         transverse stiffness; the slow eigenvalues then stop converging in N at ~1e-5.)
+        ``control.linearize`` on :meth:`io_system` uses the same :meth:`jacobians`.
 
         Returns
         -------
@@ -977,7 +1066,7 @@ class NonlinearModel:
         import control
 
         eq = self.equilibrium()
-        a, b, c, d = (np.array(m) for m in self._jacobians(eq.state, eq.inputs))
+        a, b, c, d = self.jacobians(eq.state, eq.inputs)
         return control.ss(a, b, c, d, states=list(self.state_names),
                           inputs=list(NONLINEAR_INPUTS), outputs=list(NONLINEAR_OUTPUTS),
                           name=self.system.name or "tethered")
@@ -1037,7 +1126,7 @@ class NonlinearModel:
     # ---------------------------------------------------------------------------- python-control
 
     def io_system(self, name=None):
-        """The model as a python-control ``NonlinearIOSystem``.
+        """The model as a python-control ``NonlinearIOSystem``, with its equilibrium.
 
         Parameters
         ----------
@@ -1046,19 +1135,90 @@ class NonlinearModel:
 
         Returns
         -------
-        control.NonlinearIOSystem
+        TetheredIOSystem
+            A ``control.NonlinearIOSystem`` whose ``x_eq`` and ``u_eq`` are the lumped
+            equilibrium and whose ``linearize`` (reached by ``control.linearize``) uses the exact
+            Jacobian.
         """
-        import control
+        return _tethered_io_system_class()(self, name=name)
 
-        def update(t, x, u, params):
-            return self.derivative(x, u)
+    def jacobians(self, x=None, u=None):
+        """The exact linearisation matrices at a state and input, by CasADi.
 
-        def output(t, x, u, params):
-            return self.outputs(x, u)
+        Finite differences fail on this model: the links' axial stiffness is about
+        ``1/stretch`` times the cable's geometric (pendulum) stiffness, so the round-off of a
+        difference quotient swamps the slow modes. CasADi differentiates the compiled
+        equations exactly.
 
-        return control.nlsys(update, output, states=list(self.state_names),
-                             inputs=list(NONLINEAR_INPUTS), outputs=list(NONLINEAR_OUTPUTS),
-                             name=name or self.system.name or "tethered")
+        Parameters
+        ----------
+        x : array_like, optional
+            State (default: the lumped equilibrium).
+        u : array_like, optional
+            Inputs (default: zero).
+
+        Returns
+        -------
+        A, B, C, D : ndarray
+            ``d(xdot)/dx``, ``d(xdot)/du``, ``d(y)/dx``, ``d(y)/du``.
+
+        Raises
+        ------
+        TethercsError
+            If the state is far from the model's range (:meth:`check_state`).
+        """
+        eq = self.equilibrium()
+        x = eq.state if x is None else np.asarray(x, dtype=float).ravel()
+        u = eq.inputs if u is None else np.asarray(u, dtype=float).ravel()
+        x, u = self._batch(x, u)
+        self.check_state(x, u)
+        return tuple(np.array(m) for m in self._jacobians(x, u))
+
+    def check_state(self, x, u=None):
+        """Raise a clear error for a state the model cannot represent.
+
+        A state is refused when it is not finite, when two neighbouring nodes coincide (a link
+        without direction), when a link is stretched a thousand times more than the most loaded
+        link at equilibrium (a tension a thousand times the static one), when the body pitches
+        to within 0.1 deg of 90 deg (where the 3-2-1 Euler angles are singular), or when a node
+        leaves the standard atmosphere. The zero state (every node at the anchor) is such a
+        state: start from :attr:`TetheredIOSystem.x_eq` instead.
+
+        Parameters
+        ----------
+        x : array_like, shape (nstates,)
+        u : array_like, shape (11,), optional
+
+        Raises
+        ------
+        TethercsError
+        """
+        u = np.zeros(len(NONLINEAR_INPUTS)) if u is None else u
+        x, u = self._batch(x, u)
+        hint = ("; start from the equilibrium: X0=nl.x_eq for a system nl of "
+                "tc.nonlinear_system, or model.equilibrium().state")
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(u))):
+            raise TethercsError("the state or input is not finite" + hint)
+        pitch = np.abs(self._unpack(x)[4][..., 1])
+        if np.max(pitch) > 0.5 * np.pi - math.radians(0.1):
+            raise TethercsError(f"the body pitch {np.degrees(np.max(pitch)):.2f} deg is within "
+                                "0.1 deg of 90 deg, where the Euler angles are singular" + hint)
+        points, _, _ = self._kinematics(x, u)
+        strain = np.sqrt(np.sum(np.diff(points, axis=-2)**2, axis=-1)) / self.link_length - 1.0
+        if np.min(strain) <= -1.0 + 1e-9:
+            k = int(np.argmin(strain))
+            raise TethercsError(f"link {k + 1} of {self.elements} has zero length (its end "
+                                f"nodes coincide): the state is far from physical" + hint)
+        if np.max(strain) > 1e3 * self.stretch:
+            k = int(np.argmax(strain))
+            raise TethercsError(f"link {k + 1} of {self.elements} is stretched by "
+                                f"{np.max(strain):.3g}, more than 1000 times the static "
+                                f"{self.stretch:g}: the state is far from physical" + hint)
+        if self.system.environment.fluid != "constant":
+            try:
+                self._density(points[..., 2])
+            except TethercsError as exc:
+                raise TethercsError(f"a node left the atmosphere ({exc})" + hint) from None
 
     def solver_options(self, *, rtol=1e-6, atol=None):
         """Keywords for ``scipy.integrate.solve_ivp`` that suit the stiff links.
@@ -1067,9 +1227,25 @@ class NonlinearModel:
         ``control.input_output_response`` (with ``solve_ivp_method="BDF"``) or to
         ``solve_ivp`` directly.
 
+        Parameters
+        ----------
+        rtol : float, optional
+        atol : float or array_like, optional
+            Default: ``rtol`` times a link length for positions, the wind speed (at least
+            1 m/s) for velocities, 1 rad and 1 rad/s for the body's angles and rates.
+
         Returns
         -------
         dict
+
+        Notes
+        -----
+        scipy applies ``rtol`` to the absolute state (node positions of the order of the
+        cable's length), so the tension error of a step can reach ``rtol`` times the cable's
+        length times ``EA / h``, and the stiffness-based absolute tolerances of
+        :meth:`simulate` would sit below the round-off of the absolute positions (the run
+        crawls). :meth:`simulate` integrates the departure from the equilibrium instead and is
+        both faster and more accurate.
         """
         if atol is None:
             atol = rtol * self._state_scales()
@@ -1110,7 +1286,7 @@ class NonlinearModel:
         state[6 * n + 9:] = rotation.T @ spin  # the body turns with the cable; rates in S
         return state
 
-    def simulate(self, timepts, x0=None, inputs=None, *, rtol=1e-5, atol=None,
+    def simulate(self, timepts, x0=None, inputs=None, *, rtol=None, atol=None,
                  max_steps=100000):
         """Time response of the nonlinear model, fast: CVODES on the compiled equations.
 
@@ -1134,9 +1310,11 @@ class NonlinearModel:
             ``control.input_output_response`` does), or a mapping of input names
             (:data:`NONLINEAR_INPUTS`) to a value or an array over ``timepts``.
         rtol : float, optional
-            Relative tolerance on the state's departure from the equilibrium.
+            Relative tolerance on the state's departure from the equilibrium (default
+            :meth:`default_rtol`, by the links' stiffness).
         atol : float or array_like, optional
-            Absolute tolerance per state (default ``rtol`` times 1 m, 1 m/s, 1 rad, 1 rad/s).
+            Absolute tolerance per state (default ``rtol`` times :meth:`tolerance_scales`,
+            chosen by the links' stiffness, and not below the round-off of the positions).
         max_steps : int, optional
             Most integrator steps between two reporting times.
 
@@ -1159,6 +1337,7 @@ class NonlinearModel:
         if start.shape != (self.nstates,):
             raise CaseError("x0", start.shape, f"a state of {self.nstates} values")
         table = self._input_table(inputs, timepts)
+        rtol = self.default_rtol() if rtol is None else rtol
         scale = self._tolerance_scale(rtol, atol)
         varying = tuple(np.flatnonzero(np.any(table != table[:, :1], axis=1)))
         integrator = self._integrator(tuple(timepts - timepts[0]), varying, rtol, scale,
@@ -1204,7 +1383,9 @@ class NonlinearModel:
         if not (isinstance(rtol, (int, float)) and 1e-12 <= rtol <= 1e-1):
             raise CaseError("rtol", rtol, "a relative tolerance from 1e-12 to 0.1")
         if atol is None:
-            return np.ones(self.nstates)
+            # not below the round-off of the positions (a few ulp of the cable's length)
+            floor = 100 * np.finfo(float).eps * self.system.cable.length / rtol
+            return np.maximum(self.tolerance_scales(), floor)
         atol = np.broadcast_to(np.asarray(atol, dtype=float), (self.nstates,))
         if not np.all(atol > 0):
             raise CaseError("atol", atol, "positive tolerances")
@@ -1244,6 +1425,89 @@ class NonlinearModel:
                              dict(x=departure, p=parameters, t=time, ode=rate),
                              0.0, list(grid[1:]), options)
 
+
+@functools.cache
+def _tethered_io_system_class():
+    """:class:`TetheredIOSystem`, built on first use (python-control is imported lazily)."""
+    import control
+
+    class TetheredIOSystem(control.NonlinearIOSystem):
+        """The nonlinear lumped-mass model as a python-control system, with its equilibrium.
+
+        Made by :func:`nonlinear_system` or :meth:`NonlinearModel.io_system`. States, inputs
+        and outputs are those of :class:`NonlinearModel` (absolute states: node and mass-centre
+        positions in F; outputs are perturbations from the equilibrium).
+
+        Attributes
+        ----------
+        model : NonlinearModel
+        x_eq : ndarray
+            The lumped equilibrium state: the natural ``X0`` of
+            ``control.input_output_response`` and the point of ``control.linearize``.
+        u_eq : ndarray
+            The inputs at equilibrium (zeros).
+
+        Notes
+        -----
+        ``control.linearize(nl, nl.x_eq, nl.u_eq)`` (or ``nl.linearize()``) differentiates the
+        equations exactly (:meth:`NonlinearModel.jacobians`): python-control's default forward
+        differences fail on the stiff links. States the model cannot represent (such as
+        python-control's default ``X0 = 0``, every node at the anchor) raise a
+        :class:`~tethercs.TethercsError` saying so (:meth:`NonlinearModel.check_state`).
+        """
+
+        def __init__(self, model, name=None):
+            def update(t, x, u, params):
+                model.check_state(x, u)
+                return model.derivative(x, u)
+
+            def output(t, x, u, params):
+                model.check_state(x, u)
+                return model.outputs(x, u)
+
+            super().__init__(update, output, states=list(model.state_names),
+                             inputs=list(NONLINEAR_INPUTS), outputs=list(NONLINEAR_OUTPUTS),
+                             name=name or model.system.name or "tethered")
+            self.model = model
+            eq = model.equilibrium()
+            self.x_eq = eq.state.copy()
+            self.u_eq = eq.inputs.copy()
+
+        def linearize(self, x0=None, u0=None, t=0, params=None, eps=None, copy_names=False,
+                      **kwargs):
+            """The exact linearisation at a state and input (default: the equilibrium).
+
+            The signature of ``control.NonlinearIOSystem.linearize``; ``eps`` is accepted
+            and ignored (no finite differences are taken), ``t`` and ``params`` too (the
+            model is time-invariant and has no parameters). ``x0`` may be a
+            ``control.OperatingPoint``. The state, input and output names are kept.
+
+            Returns
+            -------
+            control.StateSpace
+            """
+            if isinstance(x0, control.OperatingPoint):
+                x0, u0 = x0.states, x0.inputs if u0 is None else u0
+            if u0 is not None and np.ndim(u0) == 0:
+                u0 = np.full(self.ninputs, float(u0))
+            a, b, c, d = self.model.jacobians(x0, u0)
+            names = dict(states=list(self.state_labels), inputs=list(self.input_labels),
+                         outputs=list(self.output_labels))
+            linear = control.StateSpace(a, b, c, d, remove_useless_states=False, **names)
+            if copy_names:
+                linear._copy_names(self, prefix_suffix_name="linearized")
+            return control.StateSpace(linear, **kwargs) if kwargs else linear
+
+    TetheredIOSystem.__qualname__ = "TetheredIOSystem"
+    return TetheredIOSystem
+
+
+def __getattr__(name):
+    if name == "TetheredIOSystem":
+        return _tethered_io_system_class()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 def _check_timepts(timepts):
     timepts = np.asarray(timepts, dtype=float)
     if timepts.ndim != 1 or timepts.size < 2 or not np.all(np.diff(timepts) > 0) \
@@ -1279,20 +1543,31 @@ def nonlinear_system(sys, elements=20, *, stretch=1e-6, name=None):
 
     Returns
     -------
-    control.NonlinearIOSystem
-        States as :attr:`NonlinearModel.state_names`, inputs :data:`NONLINEAR_INPUTS`, outputs
-        :data:`NONLINEAR_OUTPUTS` (perturbations from the lumped equilibrium). The equilibrium
-        state is ``NonlinearModel(sys, elements).equilibrium().state``.
+    TetheredIOSystem
+        A ``control.NonlinearIOSystem``: states as :attr:`NonlinearModel.state_names`, inputs
+        :data:`NONLINEAR_INPUTS`, outputs :data:`NONLINEAR_OUTPUTS` (perturbations from the
+        lumped equilibrium). Its ``x_eq`` and ``u_eq`` are the equilibrium state and inputs,
+        ``model`` the :class:`NonlinearModel`; ``control.linearize(nl, nl.x_eq, nl.u_eq)``
+        uses the exact Jacobian (:meth:`NonlinearModel.jacobians`).
 
     Examples
     --------
     >>> import control, tethercs as tc
-    >>> from tethercs.nonlinear import NonlinearModel
-    >>> model = NonlinearModel(tc.load_case("delaurier1972"), elements=8)
-    >>> nl = model.io_system()
-    >>> x0 = model.equilibrium().state
-    >>> bool(abs(nl.dynamics(0, x0, [0.0] * 11)).max() < 1e-4)  # the static residual
+    >>> nl = tc.nonlinear_system(tc.load_case("delaurier1972"), elements=8)
+    >>> bool(abs(nl.dynamics(0, nl.x_eq, nl.u_eq)).max() < 1e-4)  # the static residual
     True
+    >>> plant = control.linearize(nl, nl.x_eq, nl.u_eq)  # exact, with the signal names
+    >>> plant.output_labels[-1]
+    'tension_A'
+
+    Simulate from the equilibrium (python-control's default ``X0 = 0`` puts every node at the
+    anchor, which is refused), with the stiff integrator options of the model:
+
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 1.0, 3)
+    >>> resp = control.input_output_response(
+    ...     nl, t, 0.0, X0=nl.x_eq, solve_ivp_method="BDF",
+    ...     solve_ivp_kwargs=nl.model.solver_options())
     """
     return NonlinearModel(sys, elements, stretch=stretch).io_system(name=name)
 
@@ -1305,6 +1580,7 @@ _LATERAL_OUTPUTS = ("y_cm", "phi", "psi", "p", "r", "y_A", "cable_side_angle_anc
                     "cable_side_angle_top")
 
 
+@rich_display
 @dataclass(frozen=True, eq=False)
 class LimitCycleRun:
     """The large-motion outcome of one case released from a small disturbance.
@@ -1346,7 +1622,25 @@ class LimitCycleRun:
     time: np.ndarray
     signal: np.ndarray
 
+    def _summary(self):
+        amplitude = "" if self.amplitude is None else f", amplitude {self.amplitude:.4g}"
+        return f"{self.wind_speed:g} m/s: {self.status}{amplitude} ({self.reason})"
 
+    def _table(self):
+        def show(value, fmt):
+            return "-" if value is None else format(value, fmt)
+
+        rows = [("status", self.status), ("reason", self.reason),
+                ("amplitude", show(self.amplitude, ".4g")), ("period [s]", show(self.period,
+                                                                                ".4g")),
+                ("growth rate fitted [1/s]", show(self.growth_rate, ".4g")),
+                ("frequency fitted [rad/s]", show(self.frequency, ".4g")),
+                ("linear root [rad/s]", f"{self.linear_root:.6g}"),
+                ("lumped root [rad/s]", f"{self.lumped_root:.6g}")]
+        return Table(f"Release at {self.wind_speed:g} m/s", ("", "value"), rows)
+
+
+@rich_display
 @dataclass(frozen=True, eq=False)
 class LimitCycleStudy:
     """Limit cycles (or their absence) over wind speed; see :func:`limit_cycle`.
@@ -1367,6 +1661,24 @@ class LimitCycleStudy:
     @property
     def wind_speeds(self):
         return np.array([r.wind_speed for r in self.runs])
+
+    def _summary(self):
+        statuses = ", ".join(f"{r.wind_speed:g} m/s {r.status}" for r in self.runs[:6])
+        more = f", ... ({len(self.runs)} runs)" if len(self.runs) > 6 else ""
+        return f"{self.output}, {self.elements} links: {statuses}{more}"
+
+    def _table(self):
+        unit = _OUTPUT_UNITS.get(self.output, "")
+
+        def show(value, fmt):
+            return format(value, fmt) if value is not None else "-"
+
+        rows = [(f"{r.wind_speed:g}", r.status, show(r.amplitude, ".4g"),
+                 show(r.period, ".4g"), show(r.growth_rate, ".4f"),
+                 f"{r.linear_root.real:.4f}", r.reason) for r in self.runs]
+        return Table(f"Limit cycles of {self.output} [{unit}], {self.elements} links",
+                     ("U [m/s]", "status", "amplitude", "period [s]", "sigma fit",
+                      "sigma linear", "reason"), rows)
 
     def __str__(self):
         unit = _OUTPUT_UNITS.get(self.output, "")
