@@ -182,6 +182,9 @@ class Equilibrium:
         The cable shape and tension from the anchor to the top.
     wind_at_body : float
         Wind speed at the body (at A) [m/s]: the profile's speed at its height.
+    mass_properties : tethercs.gas.MassProperties
+        The body's mass, mass centre, inertia and positions at this equilibrium (with a
+        lifting gas: at its altitude, the ballonet air included).
     """
 
     system: object = field(repr=False)
@@ -204,6 +207,7 @@ class Equilibrium:
     iterations: int
     profile: Profile = field(repr=False)
     wind_at_body: float = 0.0
+    mass_properties: object = field(default=None, repr=False)
 
     @property
     def cable_force(self):
@@ -279,6 +283,7 @@ class _BodyState:
     density: float
     dynamic_pressure: float
     speed: float = 0.0
+    mass_properties: object = None
 
     @property
     def net_lift(self):
@@ -323,7 +328,7 @@ def solve_equilibrium(sys, *, rtol=_RTOL, height_guess=None):
     trim = _Trim(sys)
     if env.fluid == "constant" and env.wind.is_uniform:
         density = float(env.density)
-        body = trim(density, env.wind_speed)
+        body = trim(density, env.wind_speed, float(env.altitude_of(0.0)))
         run = _integrate_cable(sys, body, 0.0, lambda z: density, rtol, dense=True)
         return _result(sys, body, run, 1)
     return _shoot(sys, trim, rtol, height_guess)
@@ -332,7 +337,7 @@ def solve_equilibrium(sys, *, rtol=_RTOL, height_guess=None):
 def _body_state(env, trim, height):
     """The trimmed body with its top at ``height`` above the anchor (a wind table is held at
     its end values while the shooting aims; the result is checked to lie inside it)."""
-    return trim(_density(env, height), float(env.wind_at(height)))
+    return trim(_density(env, height), float(env.wind_at(height)), float(env.altitude_of(height)))
 
 
 def _check_wind_covers(env, lo, hi):
@@ -357,7 +362,7 @@ def _shoot(sys, trim, rtol, height_guess=None):
     if _usable_guess(height_guess, length):
         top = float(height_guess)
     else:
-        body = trim(_density(env, 0.0), env.wind.speed)
+        body = trim(_density(env, 0.0), env.wind.speed, float(env.altitude_of(0.0)))
         top = length * math.sin(math.atan2(body.net_lift, body.drag))
     history, fit = [], None
     for iteration in range(1, _MAX_SHOOTING + 1):
@@ -545,7 +550,6 @@ class _Trim:
     def __init__(self, sys):
         body, env = sys.body, sys.environment
         self._body, self._gravity = body, env.gravity
-        self.weight = body.mass * env.gravity
         aero = body.aerodynamics
         self._curves = None if aero is None else tuple(
             c._interpolant() if c.is_table else c
@@ -553,14 +557,30 @@ class _Trim:
         self.range = _pitch_range(body)
         self.grid = np.linspace(*self.range, _PITCH_GRID)
         self._grid_coefficients = self._coefficients(self.grid)
-        self._grid_arms = self._arms(np.cos(self.grid), np.sin(self.grid))
-        a, b = body.attachment, body.center_of_buoyancy
-        self._length_scale = abs(a.x) + abs(a.z) + abs(b.x) + abs(b.z) + (
-            body.reference_length or 0.0)
         self._polynomials = None if aero is None or any(
             c.is_table for c in (aero.lift, aero.drag, aero.pitching_moment)) else tuple(
             (c.alpha_ref, c.coefficients[::-1]) for c in (aero.lift, aero.drag,
                                                           aero.pitching_moment))
+        self._altitude = None
+        self._use(body.mass_properties(0.0 if body.gas is not None else None, clamp=True))
+
+    def _use(self, props):
+        """Take the mass and the positions (from the mass centre) of ``props``."""
+        self.mass_properties = props
+        self.weight = props.mass * self._gravity
+        (ax, _, az), (bx, _, bz) = props.attachment, props.center_of_buoyancy
+        self._points = (float(ax), float(az), float(bx), float(bz))
+        self._grid_arms = self._arms(np.cos(self.grid), np.sin(self.grid))
+        self._length_scale = abs(ax) + abs(az) + abs(bx) + abs(bz) + (
+            self._body.reference_length or 0.0)
+
+    def at_altitude(self, altitude):
+        """Follow the mass properties of a gas body to ``altitude`` [m] (the empty ballonet
+        above the pressure ceiling: the shooting may aim across it; the result is checked)."""
+        if self._body.gas is not None and altitude != self._altitude:
+            self._altitude = altitude
+            self._use(self._body.mass_properties(altitude, clamp=True))
+        return self
 
     def _scalar_coefficients(self, theta):
         """The polynomial curves at one pitch, by Horner's rule on floats."""
@@ -580,15 +600,17 @@ class _Trim:
 
     def _arms(self, cos, sin):
         """Attachment (x, z) and buoyancy-centre x in the flight frame at the pitch (cos, sin)."""
-        a, b = self._body.attachment, self._body.center_of_buoyancy
-        return a.x * cos + a.z * sin, -a.x * sin + a.z * cos, b.x * cos + b.z * sin
+        ax, az, bx, bz = self._points
+        return ax * cos + az * sin, -ax * sin + az * cos, bx * cos + bz * sin
 
     def _moment(self, coefficients, arms, qs, qsb, buoyancy):
         """Pitching moment about A (r_z F_x - r_x F_z) of aerodynamics, buoyancy and weight."""
         (cl, cd, cm), (xa, za, xb) = coefficients, arms
         return qsb * cm + buoyancy * (xb - xa) + za * qs * cd + xa * (self.weight - qs * cl)
 
-    def __call__(self, density, speed):
+    def __call__(self, density, speed, altitude=None):
+        if altitude is not None:
+            self.at_altitude(altitude)
         body = self._body
         q = 0.5 * density * speed**2
         buoyancy = body.buoyancy_force(density, self._gravity)
@@ -614,7 +636,7 @@ class _Trim:
         pitch = _stable_root(moment, self.grid, values, scale)
         cl, cd, cm = (float(c) for c in self._coefficients(np.asarray(pitch)))
         state = _BodyState(pitch, qs * cl, qs * cd, qsb * cm, buoyancy, self.weight, density, q,
-                           speed)
+                           speed, self.mass_properties)
         if state.net_lift <= 0:
             _raise_net_lift(state.lift, buoyancy, self.weight,
                             f"at the trim pitch {math.degrees(pitch):.3f} deg")
@@ -755,6 +777,8 @@ def _result(sys, body, run, iterations):
                       _ground_altitude=float(env.altitude_of(0.0)), _wind=env.wind_at)
     height = float(run.y[3, 0] - origin[1])
     _check_wind_covers(env, float(np.min(profile.z)), height)
+    if sys.body.gas is not None:  # the shooting may have aimed above the pressure ceiling
+        sys.body.mass_properties(float(env.altitude_of(height)))
     if np.min(profile.z) < -1e-9 * length:
         raise EquilibriumError(
             f"no equilibrium: the cable is on the ground: it dips {-np.min(profile.z):.6g} m "
@@ -766,7 +790,8 @@ def _result(sys, body, run, iterations):
         trim_pitch=body.pitch, angle_of_attack=body.pitch, lift=body.lift, drag=body.drag,
         buoyancy=body.buoyancy, weight=body.weight, pitching_moment=body.moment,
         density=body.density, dynamic_pressure=body.dynamic_pressure, iterations=iterations,
-        profile=profile, wind_at_body=body.speed)
+        profile=profile, wind_at_body=body.speed,
+        mass_properties=body.mass_properties)
 
 
 
@@ -848,7 +873,8 @@ class _BatchShooting:
         sys = self.systems[i]
         if _usable_guess(self.guesses[i], sys.cable.length):
             return float(self.guesses[i])
-        body = self.trims[i](_density(sys.environment, 0.0), sys.environment.wind_speed)
+        env = sys.environment
+        body = self.trims[i](_density(env, 0.0), env.wind_speed, float(env.altitude_of(0.0)))
         return sys.cable.length * math.sin(math.atan2(body.net_lift, body.drag))
 
     def _fallback(self, i):
@@ -865,8 +891,9 @@ class _BatchShooting:
                 try:
                     if density is None:
                         raise EquilibriumError("outside the density model")
-                    bodies[i] = self.trims[i](density,
-                                              self.systems[i].environment.wind_speed)
+                    env = self.systems[i].environment
+                    bodies[i] = self.trims[i](density, env.wind_speed,
+                                              float(env.altitude_of(self.tops[i])))
                 except EquilibriumError:
                     self._fallback(i)
             pending = [i for i in pending if i in bodies]

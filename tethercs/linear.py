@@ -265,10 +265,17 @@ def dimensional_derivatives(eq):
 
 def _body_geometry(eq):
     """Attachment, centre of buoyancy and inertia tensor in F."""
-    body = eq.system.body
+    props = mass_properties(eq)
     rotation = pitch_rotation(eq.trim_pitch)
-    inertia = rotation @ body.inertia.tensor() @ rotation.T
-    return rotation @ body.attachment.vector(), rotation @ body.center_of_buoyancy.vector(), inertia
+    inertia = rotation @ props.inertia @ rotation.T
+    return rotation @ props.attachment, rotation @ props.center_of_buoyancy, inertia
+
+
+def mass_properties(eq):
+    """The body's mass properties at the equilibrium, held in the dynamics (a gas body's
+    ballonet air keeps its equilibrium mass: blowers and valves are slow)."""
+    props = getattr(eq, "mass_properties", None)
+    return eq.system.body.mass_properties() if props is None else props
 
 
 def _static_stiffness(eq, r_attach, r_buoyancy):
@@ -312,7 +319,7 @@ def assemble_6dof(eq, aero=None):
         aero = dimensional_derivatives(eq)
     r_attach, r_buoyancy, inertia = _body_geometry(eq)
     rigid = np.zeros((6, 6))
-    rigid[:3, :3] = eq.system.body.mass * np.eye(3)
+    rigid[:3, :3] = mass_properties(eq).mass * np.eye(3)
     rigid[3:, 3:] = inertia
     # (dV, omega) = (s I + P0) X: the rotated body sees the wind from a new direction.
     turning = np.zeros((6, 6))

@@ -33,6 +33,8 @@ __all__ = [
     "LONGITUDINAL_DERIVATIVES",
     "LATERAL_DERIVATIVES",
     "Body",
+    "Gas",
+    "Gyration",
     "Environment",
     "Analysis",
     "TetheredSystem",
@@ -465,19 +467,99 @@ Derivatives.__qualname__ = "Derivatives"
 
 
 @dataclass(frozen=True)
+class Gyration(_Validated):
+    """Radii of gyration of a part about axes through its centroid, parallel to the body axes."""
+
+    _section: ClassVar[str] = "body.gyration"
+
+    x: float = quantity("m", "radius of gyration about the x axis (roll)", 0.0, minimum=0,
+                        maximum=MAX_BODY_SIZE)
+    y: float = quantity("m", "radius of gyration about the y axis (pitch)", 0.0, minimum=0,
+                        maximum=MAX_BODY_SIZE)
+    z: float = quantity("m", "radius of gyration about the z axis (yaw)", 0.0, minimum=0,
+                        maximum=MAX_BODY_SIZE)
+
+    def vector(self):
+        """The radii (x, y, z) as a 3-vector."""
+        return np.array([self.x, self.y, self.z])
+
+
+@dataclass(frozen=True)
+class Gas(_Validated):
+    """The lifting gas and the ballonet of a hull of volume ``body.volume``.
+
+    With a gas section the body's ``mass`` and ``inertia`` are the structure's (everything but
+    the lifting gas and the ballonet air; the inertia about ``structure_center``), and every
+    position of the body (attachment, centre of buoyancy, the centres here) is from a datum
+    fixed in the hull, body axes. The lifting gas is given by its ``mass`` or by its
+    ``fill_fraction`` of the hull at ``launch_altitude``; see :mod:`tethercs.gas` for the
+    model. It needs the standard atmosphere (``environment.fluid = "isa"``).
+    """
+
+    _section: ClassVar[str] = "body.gas"
+
+    gas: str = choice(("helium", "hydrogen", "custom"), "the lifting gas ('custom': give "
+                      "gas_constant)", "helium")
+    gas_constant: float | None = quantity("J/(kg*K)", "specific gas constant R/M of a custom "
+                                          "gas", None, minimum=100, maximum=10000,
+                                          optional=True)
+    mass: float | None = quantity("kg", "mass of the lifting gas (or fill_fraction)", None,
+                                  minimum=0, exclusive=True, maximum=MAX_MASS, optional=True)
+    fill_fraction: float | None = quantity(
+        "", "gas volume / hull volume at launch_altitude (instead of mass)", None, minimum=0,
+        exclusive=True, maximum=1, optional=True)
+    launch_altitude: float = quantity("m", "altitude at which fill_fraction is given", 0.0,
+                                      minimum=-500, maximum=20000)
+    superpressure: float = quantity("Pa", "hull pressure above the ambient", 0.0, minimum=0,
+                                    maximum=1e5)
+    superheat: float = quantity("K", "gas temperature above the ambient", 0.0, minimum=-100,
+                                maximum=200)
+    structure_center: Point = section("mass centre of the structure, from the datum",
+                                      default_factory=Point)
+    gas_center: Point = section("centroid of the lifting gas, from the datum",
+                                default_factory=Point)
+    ballonet_center: Point = section("centroid of the ballonet air, from the datum",
+                                     default_factory=Point)
+    gas_gyration: Gyration = section("radii of gyration of the lifting gas about its centroid",
+                                     default_factory=Gyration)
+    ballonet_gyration: Gyration = section("radii of gyration of the ballonet air about its "
+                                          "centroid", default_factory=Gyration)
+
+    def _check(self):
+        if (self.mass is None) == (self.fill_fraction is None):
+            raise CaseError(self._path("mass"), self.mass,
+                            "give either body.gas.mass or body.gas.fill_fraction (one of them)")
+        if (self.gas == "custom") != (self.gas_constant is not None):
+            raise CaseError(self._path("gas_constant"), self.gas_constant,
+                            "a value with gas = 'custom' only (helium and hydrogen have theirs)")
+
+    def ceiling(self, hull_volume):
+        """The pressure ceiling [m] of this gas in a hull of ``hull_volume`` (computed once)."""
+        cache = self.__dict__.setdefault("_ceilings", {})
+        if hull_volume not in cache:
+            from .gas import pressure_ceiling
+
+            cache[hull_volume] = pressure_ceiling(self, hull_volume)
+        return cache[hull_volume]
+
+
+@dataclass(frozen=True)
 class Body(_Validated):
     """The rigid body on the tether (balloon, kite, towed body).
 
     Positions are from the mass centre in body axes (x forward, z down). The mass includes any
-    enclosed gas; buoyancy is given either as a force or as a displaced volume (then
+    enclosed gas. With a ``gas`` section (:class:`Gas`) the mass properties follow the altitude
+    instead (:meth:`mass_properties`): ``mass`` and ``inertia`` are the structure's and the
+    positions are from a datum fixed in the hull. Buoyancy is given either as a force or as a displaced volume (then
     ``rho(altitude) * volume * g``), or neither (no buoyancy, e.g. a kite). Without
     ``aerodynamics`` and ``derivatives`` the body feels no aerodynamic force or moment.
     """
 
     _section: ClassVar[str] = "body"
 
-    mass: float = quantity("kg", "total mass including enclosed gases", minimum=0, exclusive=True,
-                           maximum=MAX_MASS)
+    mass: float = quantity("kg", "total mass including enclosed gases (with body.gas: the "
+                           "structure's, without the gas and the ballonet air)", minimum=0,
+                           exclusive=True, maximum=MAX_MASS)
     inertia: Inertia = section("moments of inertia about the mass centre, body axes")
     attachment: Point = section("cable attachment (confluence) point, from the mass centre")
     center_of_buoyancy: Point = section("centre of buoyancy, from the mass centre",
@@ -495,20 +577,65 @@ class Body(_Validated):
     aerodynamics: StaticAerodynamics | None = section("static coefficient curves", None,
                                                       optional=True)
     derivatives: Derivatives | None = section("stability derivatives", None, optional=True)
+    gas: Gas | None = section("lifting gas and ballonet: mass properties that follow the "
+                              "altitude (mass and inertia are then the structure's, positions "
+                              "from a hull datum)", None, optional=True)
 
     def _check(self):
         if self.buoyancy is not None and self.volume is not None:
             raise CaseError("body.volume", self.volume,
                             "give either body.buoyancy or body.volume, not both")
+        if self.gas is not None:
+            self._check_gas()
         if self.aerodynamics is not None or self.derivatives is not None:
             for name in ("reference_length", "reference_area"):
                 if getattr(self, name) is None:
                     raise CaseError(self._path(name), None,
                                     "required when aerodynamics or derivatives are given")
 
+    def _check_gas(self):
+        if self.volume is None:
+            raise CaseError("body.volume", None, "required with body.gas: the hull volume")
+        from .gas import gas_state
+
+        ceiling = self.gas.ceiling(self.volume)
+        if ceiling == -math.inf:
+            state = gas_state(self.gas, self.volume, -5000.0, ceiling, clamp=True)
+            raise CaseError("body.gas.mass", state.gas_mass,
+                            f"a gas mass that fits the hull of {self.volume:g} m^3 (it would "
+                            "overfill it at every altitude of the standard atmosphere)")
+
     @property
     def has_aerodynamics(self):
         return self.aerodynamics is not None or self.derivatives is not None
+
+    def mass_properties(self, altitude=None, *, clamp=False):
+        """Mass, mass centre, inertia and the positions from the mass centre at ``altitude``.
+
+        Parameters
+        ----------
+        altitude : float, optional
+            Altitude above sea level [m]; needed with a ``gas`` section (a body without gas
+            has the same properties everywhere).
+        clamp : bool
+            Above the pressure ceiling, the empty ballonet instead of an error (for solvers).
+
+        Returns
+        -------
+        tethercs.gas.MassProperties
+
+        Raises
+        ------
+        EquilibriumError
+            Above the pressure ceiling of a gas body.
+        """
+        from .gas import fixed_mass_properties, mass_properties
+
+        if self.gas is None:
+            return fixed_mass_properties(self)
+        if altitude is None:
+            raise CaseError("altitude", None, "an altitude for a body with body.gas")
+        return mass_properties(self, float(altitude), clamp=clamp)
 
     def buoyancy_force(self, density, gravity):
         """Buoyancy [N] in a fluid of ``density`` [kg/m^3]."""
@@ -731,6 +858,10 @@ class TetheredSystem:
             if not isinstance(getattr(self, attr), cls):
                 raise CaseError(attr, type(getattr(self, attr)).__name__,
                                 f"a tethercs.{cls.__name__}")
+        if self.body.gas is not None and self.environment.fluid != "isa":
+            raise CaseError("environment.fluid", self.environment.fluid,
+                            "'isa' with body.gas (the gas law needs the ambient pressure and "
+                            "temperature)")
         if self.display_units not in ("SI", "US"):
             raise CaseError("display_units", self.display_units, "'SI' or 'US'")
         for attr in ("name", "description"):

@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import CaseError, EquilibriumError, TethercsError
-from .linear import dimensional_derivatives, pitch_rotation
+from .linear import dimensional_derivatives, mass_properties, pitch_rotation
 
 __all__ = [
     "NONLINEAR_INPUTS",
@@ -350,10 +350,11 @@ class NonlinearModel:
         sys, eq = self.system, self.reference
         body = sys.body
         rotation = pitch_rotation(eq.trim_pitch)
-        self.mass = body.mass
-        self.inertia = rotation @ body.inertia.tensor() @ rotation.T
-        self.r_attach = rotation @ body.attachment.vector()
-        self.r_buoyancy = rotation @ body.center_of_buoyancy.vector()
+        props = mass_properties(eq)  # held at the equilibrium's (the ballonet air too)
+        self.mass = props.mass
+        self.inertia = rotation @ props.inertia @ rotation.T
+        self.r_attach = rotation @ props.attachment
+        self.r_buoyancy = rotation @ props.center_of_buoyancy
         self.trim_alpha = eq.angle_of_attack
         aero = body.aerodynamics
         self._curves = None if aero is None else tuple(
