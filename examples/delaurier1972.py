@@ -6,8 +6,10 @@ length; Figs 10-11: the longitudinal and lateral stability maps over (U, L) with
 boundary. The missing data of the paper are completed as documented in the case file (site at sea
 level, ISA, centre of buoyancy, confluence point, static curves); see the paper-comparison page.
 
-Usage: ``python examples/delaurier1972.py [OUTPUT_DIRECTORY] [--workers N]``; the figures (PNG)
-and the map's data (``map.npz``) go into the directory (a new temporary one by default).
+Usage: ``python examples/delaurier1972.py [OUTPUT_DIRECTORY] [--workers N] [--case NAME]
+[--coarse]``; the figures (PNG) and the map's data (``map.npz``) go into the directory (a new
+temporary one by default). ``--case delaurier1972_ballonet`` maps the balloon whose helium and
+ballonet follow the altitude; ``--coarse`` a 13 x 8 grid instead of 31 x 15.
 """
 
 import argparse
@@ -40,10 +42,10 @@ def figure_7(case, directory):
     fig.savefig(directory / "fig7_equilibrium.png", dpi=110)
 
 
-def maps(case, directory, workers):
+def maps(case, directory, workers, coarse=False):
     """Figs 8-11 from one stability map."""
-    wind = np.linspace(0.0, 60.0, 31) * FT
-    length = np.linspace(1000.0, 8000.0, 15) * FT
+    wind = np.linspace(0.0, 60.0, 13 if coarse else 31) * FT
+    length = np.linspace(1000.0, 8000.0, 8 if coarse else 15) * FT
     with concurrent.futures.ProcessPoolExecutor(workers) as pool:
         m = stability_map(case, wind_speed=wind, cable_length=length, executor=pool)
     m.save(directory / "map.npz")
@@ -83,12 +85,14 @@ def main():
     parser.add_argument("directory", nargs="?", help="output directory (default: a new "
                         "temporary directory)")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--case", default="delaurier1972", help="packaged case or file")
+    parser.add_argument("--coarse", action="store_true", help="a 13 x 8 grid")
     args = parser.parse_args()
     directory = Path(args.directory or tempfile.mkdtemp(prefix="delaurier1972-"))
     directory.mkdir(parents=True, exist_ok=True)
-    case = tc.load_case("delaurier1972")
+    case = tc.load_case(args.case)
     figure_7(case, directory)
-    summary(maps(case, directory, args.workers))
+    summary(maps(case, directory, args.workers, args.coarse))
     print(f"figures written to {directory}")
 
 

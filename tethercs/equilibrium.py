@@ -55,6 +55,8 @@ _UNITS = {
     "pressure": ("Pa", "lbf/ft^2", _FT**2 / _LBF),
     "moment": ("N*m", "lbf*ft", 1 / (_LBF * _FT)),
     "count": ("", "", 1.0),
+    "mass": ("kg", "slug", 1 / _SLUG),
+    "fraction": ("", "", 1.0),
 }
 # Equilibrium attribute -> (kind, label) for reports
 _REPORT = (
@@ -71,6 +73,9 @@ _REPORT = (
     ("drag", "force", "aerodynamic drag"),
     ("buoyancy", "force", "buoyancy"),
     ("weight", "force", "weight"),
+    ("mass", "mass", "body mass (with the lifting gas and ballonet air)"),
+    ("ballonet_fill", "fraction", "ballonet volume / hull volume"),
+    ("pressure_ceiling", "length", "pressure ceiling (altitude of the empty ballonet)"),
     ("pitching_moment", "moment", "aerodynamic moment about the mass centre"),
     ("density", "density", "fluid density at the body"),
     ("dynamic_pressure", "pressure", "dynamic pressure at the body"),
@@ -210,6 +215,25 @@ class Equilibrium:
     mass_properties: object = field(default=None, repr=False)
 
     @property
+    def mass(self):
+        """Mass of the body at this equilibrium [kg] (a gas body's with its ballonet air)."""
+        props = self.mass_properties
+        return self.system.body.mass if props is None else float(props.mass)
+
+    @property
+    def ballonet_fill(self):
+        """Ballonet volume / hull volume at this equilibrium, or None without a gas model."""
+        props = self.mass_properties
+        return None if props is None else props.ballonet_fill
+
+    @property
+    def pressure_ceiling(self):
+        """Altitude of the body's pressure ceiling [m] (inf above the standard atmosphere), or
+        None without a gas model."""
+        props = self.mass_properties
+        return None if props is None else props.pressure_ceiling
+
+    @property
     def cable_force(self):
         """Force of the cable on the body at A in the flight frame (x forward, z down) [N]."""
         return self.tension_top * np.array([math.cos(self.angle_top), 0.0,
@@ -228,6 +252,8 @@ class Equilibrium:
         units = {}
         for attr, kind, _ in _REPORT:
             value = getattr(self, attr)
+            if value is None:  # the gas rows of a body without gas
+                continue
             out[attr] = int(value) if kind == "count" else float(value)
             units[attr] = _UNITS[kind][0]
         out["profile"] = {}
@@ -244,6 +270,8 @@ class Equilibrium:
         for attr, kind, label in _REPORT:
             si_unit, us_unit, factor = _UNITS[kind]
             value = getattr(self, attr)
+            if value is None:
+                continue
             if kind == "count":
                 rows.append((label, f"{value:d}", ""))
                 continue

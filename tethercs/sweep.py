@@ -78,6 +78,10 @@ _EQUILIBRIUM_FIELDS = (
     ("height", "m", "height of the attachment above the anchor"),
     ("offset", "m", "downwind offset of the attachment"),
     ("trim_pitch", "rad", "trim pitch (nose up +)"),
+    ("altitude", "m", "altitude of the attachment"),
+    ("mass", "kg", "body mass (a gas body's with its ballonet air)"),
+    ("ballonet_fill", "", "ballonet volume / hull volume (NaN without body.gas)"),
+    ("pressure_ceiling", "m", "pressure ceiling (NaN without body.gas)"),
 )
 _PLANE_FIELDS = ("root", "asymptote", "error", "segments", "certified", "method", "status",
                  "reason")
@@ -510,7 +514,8 @@ class _Chunk:
                 self._fail(plane, k, step, _reason(exc))
             return None
         for name, _, _ in _EQUILIBRIUM_FIELDS:
-            self.out[name][k, step] = getattr(eq, name)
+            value = getattr(eq, name)
+            self.out[name][k, step] = np.nan if value is None else value
         return lin
 
     def _fail(self, plane, k, step, reason):
@@ -1240,8 +1245,8 @@ class SweepResult:
         columns = {f"{p} [{u}]" if u else p: c for p, u, c in zip(
             self.parameters, self.units, np.meshgrid(*self.coords, indexing="ij"))}
         columns.update(status=self.status, reason=self.reason)
-        columns.update({f"{k} [{u}]": self.data[k] for k, u in _EQUILIBRIUM_UNITS.items()
-                        if k in self.data})
+        columns.update({f"{k} [{u}]" if u else k: self.data[k]
+                        for k, u in _EQUILIBRIUM_UNITS.items() if k in self.data})
         for plane in self.planes:
             pm = self[plane]
             columns.update({
@@ -1378,8 +1383,7 @@ class SweepResult:
 
 
 SAVE_FORMATS = (".npz", ".nc", ".csv")
-_EQUILIBRIUM_UNITS = dict(tension_top="N", tension_anchor="N", angle_top="rad",
-                          angle_anchor="rad", height="m", offset="m", trim_pitch="rad")
+_EQUILIBRIUM_UNITS = {name: unit for name, unit, _ in _EQUILIBRIUM_FIELDS}
 
 
 def _option_arrays(options):
