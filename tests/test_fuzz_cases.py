@@ -46,7 +46,7 @@ SCHEMA = _schema(tc.TetheredSystem)
 def _mutations(rng, kind, unit, current):
     """Candidate hostile values for a key of ``kind`` (one is drawn)."""
     number = current if isinstance(current, (int, float)) and not isinstance(current, bool) \
-        else 1.0
+        and abs(current) < 1e300 else 1.0  # not an earlier mutation's 10**400
     hostile = [math.nan, math.inf, -math.inf, 1e300, -1e300, 1e-300, 10**400, -number,
                0, True, "", "abc", [1, 2], {"a": 1}, "1e999 m", "nan", "3 fet", "4000 ft",
                "1 " + "m*" * 80 + "m", "x" * 5000,

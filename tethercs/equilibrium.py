@@ -73,7 +73,7 @@ _REPORT = (
     ("drag", "force", "aerodynamic drag"),
     ("buoyancy", "force", "buoyancy"),
     ("weight", "force", "weight"),
-    ("mass", "mass", "body mass (with the lifting gas and ballonet air)"),
+    ("mass", "mass", "body mass"),
     ("ballonet_fill", "fraction", "ballonet volume / hull volume"),
     ("pressure_ceiling", "length", "pressure ceiling (altitude of the empty ballonet)"),
     ("pitching_moment", "moment", "aerodynamic moment about the mass centre"),

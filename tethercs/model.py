@@ -479,6 +479,16 @@ class Gyration(_Validated):
     z: float = quantity("m", "radius of gyration about the z axis (yaw)", 0.0, minimum=0,
                         maximum=MAX_BODY_SIZE)
 
+    def _check(self):
+        squares = {name: getattr(self, name) ** 2 for name in ("x", "y", "z")}
+        total = sum(squares.values())
+        for name, square in squares.items():
+            if square > (total - square) * (1 + 1e-12):
+                raise CaseError(self._path(name), getattr(self, name),
+                                f"at most sqrt of the sum of the other squares, "
+                                f"{math.sqrt(total - square):g} m (a mass distribution's "
+                                "moments obey I_x <= I_y + I_z)")
+
     def vector(self):
         """The radii (x, y, z) as a 3-vector."""
         return np.array([self.x, self.y, self.z])

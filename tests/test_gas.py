@@ -1,0 +1,218 @@
+"""The lifting gas and ballonet: gas law, mass properties, statics and sweeps that follow them."""
+
+import math
+
+import numpy as np
+import pytest
+
+import tethercs as tc
+from tethercs.case import case_from_dict
+from tethercs.model import Body, Gas, Gyration, Inertia, Point
+
+FT, SLUG = 0.3048, 14.593902937206364
+
+# The ISA written out independently of tethercs.atmosphere (troposphere, geopotential altitude).
+_R_AIR, _G0, _RE = 287.05287, 9.80665, 6356766.0
+
+
+def isa_by_hand(h):
+    H = _RE * h / (_RE + h)
+    T = 288.15 - 0.0065 * H
+    return 101325.0 * (T / 288.15) ** (_G0 / (_R_AIR * 0.0065)), T
+
+
+R_HELIUM = 8.314462618 / 4.002602e-3
+HULL = 5000.0  # m^3
+
+
+def gas_body(**gas):
+    gas.setdefault("mass", 600.0)
+    parts = dict(gas_center=Point(x=-0.5, z=-1.0), ballonet_center=Point(x=0.3, z=4.0),
+                 structure_center=Point(x=1.0, z=2.0), gas_gyration=Gyration(x=5, y=12, z=11),
+                 ballonet_gyration=Gyration(x=4, y=6, z=5))
+    parts.update({k: v for k, v in gas.items()})
+    return Body(mass=2000.0, inertia=Inertia(xx=1e5, yy=4e5, zz=3.5e5, xz=2e4),
+                attachment=Point(x=3.0, z=12.0), center_of_buoyancy=Point(x=0.0, z=0.0),
+                volume=HULL, gas=Gas(**parts))
+
+
+@pytest.mark.parametrize("superpressure", [0.0, 400.0])
+@pytest.mark.parametrize("altitude", [0.0, 1500.0, 3000.0])
+def test_gas_law_against_hand_calculation(altitude, superpressure):
+    body = gas_body(superpressure=superpressure, superheat=3.0)
+    p, t = isa_by_hand(altitude)
+    inside = p + superpressure
+    volume = 600.0 * R_HELIUM * (t + 3.0) / inside
+    ballonet = HULL - volume
+    air = ballonet * inside / (_R_AIR * t)
+    state = body.mass_properties(altitude).gas
+    assert state.gas_volume == pytest.approx(volume, rel=1e-10)
+    assert state.ballonet_volume == pytest.approx(ballonet, rel=1e-10)
+    assert state.ballonet_mass == pytest.approx(air, rel=1e-10)
+    assert state.ballonet_fill == pytest.approx(ballonet / HULL, rel=1e-10)
+    assert body.mass_properties(altitude).mass == pytest.approx(2000.0 + 600.0 + air, rel=1e-10)
+
+
+def test_fill_fraction_at_launch_altitude_and_the_pressure_ceiling():
+    body = gas_body(mass=None, fill_fraction=0.8, launch_altitude=500.0, superpressure=250.0)
+    p, t = isa_by_hand(500.0)
+    mass = 0.8 * HULL * (p + 250.0) / (R_HELIUM * t)
+    state = body.mass_properties(500.0).gas
+    assert state.gas_mass == pytest.approx(mass, rel=1e-12)
+    assert state.gas_volume == pytest.approx(0.8 * HULL, rel=1e-12)
+    ceiling = state.pressure_ceiling
+    pc, tc_ = isa_by_hand(ceiling)
+    assert mass * R_HELIUM * tc_ / (pc + 250.0) == pytest.approx(HULL, rel=1e-10)
+    assert body.mass_properties(ceiling - 1.0).gas.ballonet_volume > 0.0
+    with pytest.raises(tc.EquilibriumError, match=f"pressure ceiling at {ceiling:.1f} m"):
+        body.mass_properties(ceiling + 1.0)
+
+
+def cloud(mass, center, tensor):
+    """Six point masses with the given mass, centroid and inertia about it."""
+    values, vectors = np.linalg.eigh(tensor)
+    second = values.sum() / 2 - values  # principal second moments of mass
+    points = []
+    for j in range(3):
+        arm = math.sqrt(3 * second[j] / mass) * vectors[:, j]
+        points += [(mass / 6, center + arm), (mass / 6, center - arm)]
+    return points
+
+
+def test_mass_centre_and_inertia_against_a_direct_sum():
+    body = gas_body(superpressure=300.0)
+    props = body.mass_properties(1200.0)
+    state, g = props.gas, body.gas
+    points = (cloud(body.mass, g.structure_center.vector(), body.inertia.tensor())
+              + cloud(state.gas_mass, g.gas_center.vector(),
+                      state.gas_mass * np.diag(g.gas_gyration.vector() ** 2))
+              + cloud(state.ballonet_mass, g.ballonet_center.vector(),
+                      state.ballonet_mass * np.diag(g.ballonet_gyration.vector() ** 2)))
+    mass = sum(m for m, _ in points)
+    center = sum(m * r for m, r in points) / mass
+    inertia = sum(m * ((r - center) @ (r - center) * np.eye(3)
+                       - np.outer(r - center, r - center)) for m, r in points)
+    assert props.mass == pytest.approx(mass, rel=1e-12)
+    np.testing.assert_allclose(props.center, center, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(props.inertia, inertia, rtol=1e-10, atol=1e-6)
+    np.testing.assert_allclose(props.attachment, body.attachment.vector() - center, atol=1e-12)
+    np.testing.assert_allclose(props.center_of_buoyancy, -center, atol=1e-12)
+
+
+def test_a_body_without_gas_keeps_its_fields_exactly():
+    sys = tc.load_case("delaurier1972")
+    body = sys.body
+    props = body.mass_properties()
+    assert props.mass == body.mass and props.gas is None
+    assert np.array_equal(props.inertia, body.inertia.tensor())
+    assert np.array_equal(props.attachment, body.attachment.vector())
+    assert np.array_equal(props.center_of_buoyancy, body.center_of_buoyancy.vector())
+    eq = sys.equilibrium()
+    assert eq.mass == body.mass and eq.ballonet_fill is None and eq.pressure_ceiling is None
+    assert "ballonet" not in str(eq) and "body mass" in str(eq)
+
+
+def test_the_ballonet_case_reproduces_the_paper_at_its_operating_point():
+    gas = tc.load_case("delaurier1972_ballonet")
+    fixed = tc.load_case("delaurier1972")
+    eq = gas.equilibrium()
+    props = eq.mass_properties
+    assert props.mass / SLUG == pytest.approx(386.5, rel=1e-7)
+    np.testing.assert_allclose(props.center / FT, [-72.65, 0.0, 6.16], atol=1e-6)
+    np.testing.assert_allclose(props.inertia, fixed.body.inertia.tensor(), rtol=1e-8)
+    assert eq.altitude == pytest.approx(fixed.equilibrium().altitude, rel=1e-8)
+    for plane in tc.PLANES:
+        assert tc.roots(gas, plane).dominant == pytest.approx(
+            tc.roots(fixed, plane).dominant, rel=1e-6)
+    assert eq.pressure_ceiling / FT == pytest.approx(10000.0, rel=1e-9)
+
+
+def test_a_map_over_cable_length_follows_the_gas_model():
+    sys = tc.load_case("delaurier1972_ballonet")
+    lengths = np.array([1000.0, 2500.0, 5000.0]) * FT
+    m = tc.sweep(sys, {"cable.length": lengths}, planes=("longitudinal",), progress=False)
+    assert (m.status == "ok").all()
+    masses = []
+    hull, superpressure = sys.body.volume, sys.body.gas.superpressure
+    p, t = isa_by_hand(10000 * FT)  # the helium fills the hull there
+    gas_mass = hull * (p + superpressure) / (R_HELIUM * t)
+    for k, altitude in enumerate(m.data["altitude"]):
+        p, t = isa_by_hand(altitude)
+        inside = p + superpressure
+        air = (hull - gas_mass * R_HELIUM * t / inside) * inside / (_R_AIR * t)
+        masses.append(sys.body.mass + gas_mass + air)
+        assert m.data["ballonet_fill"][k] > 0
+    np.testing.assert_allclose(m.data["mass"], masses, rtol=1e-8)
+    assert np.ptp(m.data["mass"]) > 20 * SLUG  # the ballonet air follows the altitude
+    np.testing.assert_allclose(m.data["pressure_ceiling"], 10000 * FT, rtol=1e-9)
+
+
+def test_equilibrium_above_the_pressure_ceiling_is_refused_with_the_ceiling():
+    sys = tc.load_case("delaurier1972_ballonet").replace(
+        {"body.gas.launch_altitude": "3000 ft", "cable.length": "5000 ft"})
+    with pytest.raises(tc.EquilibriumError, match="above its pressure ceiling at 914.4 m"):
+        sys.equilibrium()
+    eqs = tc.solve_equilibria([sys])
+    assert isinstance(eqs[0], tc.EquilibriumError) and "pressure ceiling" in str(eqs[0])
+
+
+def test_fewer_map_points_fail_than_with_a_fixed_mass():
+    """The paper's balloon on 6000 ft of cable in a 20 ft/s wind: the fixed mass is blown down;
+    the ballonet balloon, lighter by the air it expelled, flies."""
+    case = {"cable.length": "6000 ft", "environment.wind_speed": "20 ft/s"}
+    with pytest.raises(tc.EquilibriumError):
+        tc.load_case("delaurier1972").replace(case).equilibrium()
+    eq = tc.load_case("delaurier1972_ballonet").replace(case).equilibrium()
+    assert eq.mass < 386.5 * SLUG and eq.ballonet_fill < 0.1696
+
+
+BASE = {
+    "cable": {"length": 1000.0, "diameter": 0.01, "mass_per_length": 0.1},
+    "body": {"mass": 2000.0, "volume": HULL, "inertia": {"xx": 1e5, "yy": 4e5, "zz": 3.5e5},
+             "attachment": {"x": 0.0, "z": 10.0}, "gas": {"mass": 600.0}},
+}
+
+
+def case_with(path, value):
+    import copy
+
+    data = copy.deepcopy(BASE)
+    node = data
+    *parents, last = path.split(".")
+    for name in parents:
+        node = node.setdefault(name, {})
+    if value is None:
+        node.pop(last, None)
+    else:
+        node[last] = value
+    return data
+
+
+@pytest.mark.parametrize("path, value, field, words", [
+    ("body.gas.fill_fraction", 0.5, "body.gas.mass", "either"),
+    ("body.gas.mass", None, "body.gas.mass", "either"),
+    ("body.gas.fill_fraction", 1.5, "body.gas.fill_fraction", "<= 1"),
+    ("body.gas.gas_constant", 2000.0, "body.gas.gas_constant", "custom"),
+    ("body.gas.gas", "xenon", "body.gas.gas", "helium"),
+    ("body.gas.superpressure", -5.0, "body.gas.superpressure", ">= 0"),
+    ("body.gas.mass", 5e4, "body.gas.mass", "overfill"),
+    ("body.volume", None, "body.volume", "hull volume"),
+    ("body.gas.gas_center.x", "2 kg", "body.gas.gas_center.x", "length"),
+    ("environment.density", 1.2, "environment.fluid", "isa"),
+    ("body.gas.ballonet_gyration.y", -1.0, "body.gas.ballonet_gyration.y", ">= 0"),
+    ("body.gas.gas_gyration", {"x": 1.0, "y": 5.0}, "body.gas.gas_gyration.y", "I_x <= I_y"),
+])
+def test_bad_gas_input_is_a_case_error(path, value, field, words):
+    data = case_with(path, value)
+    with pytest.raises(tc.CaseError) as info:
+        case_from_dict(data)
+    assert info.value.field == field
+    assert words in str(info.value)
+
+
+def test_custom_gas_and_hydrogen():
+    hydrogen = gas_body(gas="hydrogen", mass=300.0)
+    custom = gas_body(gas="custom", gas_constant=8.314462618 / 2.01588e-3, mass=300.0)
+    assert hydrogen.mass_properties(800.0).mass == pytest.approx(
+        custom.mass_properties(800.0).mass, rel=1e-14)
+    assert case_from_dict(BASE).equilibrium().mass > 2600.0
