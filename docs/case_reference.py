@@ -25,6 +25,7 @@ __all__ = ["KeyRow", "Table", "case_tables", "case_reference_rst", "model_classe
 # Fields of model classes that are not case-file keys.
 INTERNAL_FIELDS = {
     (model.Curve, "name"): "the curve's dotted path, set by the reader for error messages",
+    (model.Body, "derivative_function"): "a Python callable, not a case-file key",
 }
 
 # Descriptions of the fields declared without metadata (plain dataclasses): key -> (unit, doc).
@@ -226,6 +227,8 @@ def _allowed(meta):
         return _range_text(meta)
     if kind == "quantities":
         return "a list of numbers or strings with units; optional"
+    if kind == "grid":
+        return "rows (one per wind speed) of numbers (one per altitude); optional"
     return ""
 
 

@@ -68,7 +68,7 @@ def _keys(cls):
         section_cls = section_class(hints[f.name])
         kind = f.metadata.get("kind") or ("section" if section_cls else
                                           "text" if hints[f.name] is str else None)
-        if kind is None or not f.init:
+        if kind in (None, "function") or not f.init:  # functions are Python-only
             continue
         required = f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
         default = (None if required else f.default if f.default is not dataclasses.MISSING
@@ -158,6 +158,11 @@ def _read_value(key, value, path, reader):
                      for k, v in enumerate(value))
     if key.kind == "section":
         return _read_table(key.cls, value, path, reader)
+    if key.kind == "grid":
+        if not isinstance(value, list) or not all(isinstance(row, list) for row in value):
+            raise CaseError(path, value, "a list of rows, each a list of numbers")
+        return tuple(tuple(reader.quantity(v, "", f"{path}[{i}][{j}]")
+                           for j, v in enumerate(row)) for i, row in enumerate(value))
     if key.kind == "choice":
         if not isinstance(value, str) or value not in key.meta["options"]:
             raise CaseError(path, value, _describe(key))
@@ -199,6 +204,8 @@ def _describe(key):
         return " ".join(["an integer", *bounds])
     if key.kind == "section":
         return "a table with keys " + ", ".join(_allowed_keys(key.cls))
+    if key.kind == "grid":
+        return "a list of rows, each a list of numbers"
     return "a string"
 
 
@@ -454,6 +461,8 @@ def _write_table(obj, system):
             out[name] = _write_quantity(value, key.meta["unit"], system)
         elif key.kind == "quantities":
             out[name] = [_write_quantity(v, key.meta["unit"], system) for v in value]
+        elif key.kind == "grid":
+            out[name] = [list(row) for row in value]
         elif key.kind == "section":
             out[name] = _write_table(value, system)
         else:

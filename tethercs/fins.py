@@ -149,7 +149,27 @@ def apply_fins(sys, fins=None, **sizes):
     aero = StaticAerodynamics(lift=_add_linear(aero.lift, 0.0, d_lift),
                               drag=_add_linear(aero.drag, d_drag, 0.0),
                               pitching_moment=_add_linear(aero.pitching_moment, 0.0, d_moment))
-    return sys.replace({"body.derivatives": derivatives, "body.aerodynamics": aero})
+    return sys.replace({"body.derivatives": derivatives, "body.aerodynamics": aero,
+                        **_operating_point_increments(body, increments)})
+
+
+def _operating_point_increments(body, increments):
+    """The fin increments added to a derivative table and function too (their values replace
+    ``body.derivatives``' at each operating point)."""
+    changes = {}
+    table = body.derivative_table
+    if table is not None:
+        changes["body.derivative_table"] = dataclasses.replace(table, **{
+            name: tuple(tuple(v + increments[name] for v in row) for row in getattr(table, name))
+            for name in table.names if name in increments})
+    function = body.derivative_function
+    if function is not None:
+        def shifted(wind_speed, altitude):
+            values = dict(function(wind_speed, altitude))
+            return {name: value + increments.get(name, 0.0) for name, value in values.items()}
+
+        changes["body.derivative_function"] = shifted
+    return changes
 
 
 def _add_linear(curve, offset, slope):

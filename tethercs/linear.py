@@ -29,6 +29,7 @@ perturbation is ``X = (d, eps)``: displacement of the mass centre and small rota
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from dataclasses import dataclass, field
@@ -190,10 +191,11 @@ def nondimensional_derivatives(eq):
     """
     body = eq.system.body
     table = np.zeros((6, 12))
-    if body.derivatives is not None:
-        values = {n: getattr(body.derivatives, n)
+    derivatives = operating_derivatives(eq)
+    if derivatives is not None:
+        values = {n: getattr(derivatives, n)
                   for n in LONGITUDINAL_DERIVATIVES + LATERAL_DERIVATIVES}
-        reading = body.derivatives.u_reading
+        reading = derivatives.u_reading
     elif body.aerodynamics is not None:
         values = _static_derivatives(body.aerodynamics, eq.angle_of_attack)
         reading = "coefficient_only"
@@ -204,6 +206,16 @@ def nondimensional_derivatives(eq):
     if reading == "coefficient_only":
         table[_SPEED_ROWS, 0] += 2.0 * _trim_coefficients(eq)
     return table
+
+
+def operating_derivatives(eq):
+    """The body's stability derivatives at the equilibrium's operating point (the wind at the
+    body and the altitude), resolved once per equilibrium."""
+    cached = eq.__dict__.get("_derivatives", dataclasses.MISSING)
+    if cached is dataclasses.MISSING:
+        cached = eq.system.body.derivatives_at(body_wind(eq), eq.altitude)
+        object.__setattr__(eq, "_derivatives", cached)
+    return cached
 
 
 @dataclass(frozen=True, eq=False)

@@ -30,6 +30,7 @@ __all__ = [
     "Curve",
     "StaticAerodynamics",
     "Derivatives",
+    "DerivativeTable",
     "LONGITUDINAL_DERIVATIVES",
     "LATERAL_DERIVATIVES",
     "Body",
@@ -466,6 +467,119 @@ Derivatives = _make_derivatives()
 Derivatives.__qualname__ = "Derivatives"
 
 
+MAX_TABLE_NODES = 200  # nodes of an operating-point table axis
+
+
+def _check_axis(table, name, unit):
+    """An axis of an operating-point table: at least 2 increasing finite numbers."""
+    values = getattr(table, name)
+    path = table._path(name)
+    if values is None or isinstance(values, (str, bytes)) or not np.iterable(values):
+        raise CaseError(path, values, f"a list of at least 2 increasing numbers [{unit}]")
+    values = tuple(finite_float(v, f"{path}[{k}]", f"a finite number [{unit}]")
+                   for k, v in enumerate(values))
+    if not 2 <= len(values) <= MAX_TABLE_NODES:
+        raise CaseError(path, f"{len(values)} entries", f"2 to {MAX_TABLE_NODES} nodes")
+    if any(b <= a for a, b in zip(values, values[1:])):
+        raise CaseError(path, values, "strictly increasing values")
+    object.__setattr__(table, name, values)
+    return values
+
+
+def _make_derivative_table():
+    ns = {"__annotations__": {}}
+    ns["__doc__"] = """Stability derivatives tabulated over the operating point.
+
+    ``wind_speeds`` (the wind at the body) and ``altitudes`` (of the attachment point) are the
+    axes; each derivative given is a grid of ``len(wind_speeds)`` rows of ``len(altitudes)``
+    values, interpolated by a shape-preserving cubic (PCHIP) along each axis, so that the
+    values are exact at the nodes and stay between neighbouring nodes. A tabulated derivative
+    replaces the one of ``body.derivatives`` (whose convention, time scale and reading of the
+    speed derivatives apply); an operating point outside the table is an error.
+    """
+    ns["_section"] = "body.derivative_table"
+    ns["__annotations__"]["_section"] = ClassVar[str]
+    ns["__annotations__"]["wind_speeds"] = tuple
+    ns["wind_speeds"] = field(default=None, metadata=dict(
+        kind="quantities", unit="m/s", doc="wind speeds at the body of the table's rows, "
+        "increasing"))
+    ns["__annotations__"]["altitudes"] = tuple
+    ns["altitudes"] = field(default=None, metadata=dict(
+        kind="quantities", unit="m", doc="altitudes of the table's columns, increasing"))
+    for name in LONGITUDINAL_DERIVATIVES + LATERAL_DERIVATIVES:
+        ns["__annotations__"][name] = tuple | None
+        ns[name] = field(default=None, metadata=dict(
+            kind="grid", optional=True, doc=f"{name} over (wind_speeds, altitudes)"))
+    ns["_check"] = _check_derivative_table
+    ns["at"] = _table_at
+    ns["names"] = property(lambda self: tuple(
+        n for n in LONGITUDINAL_DERIVATIVES + LATERAL_DERIVATIVES
+        if getattr(self, n) is not None))
+    cls = type("DerivativeTable", (_Validated,), ns)
+    cls.__module__ = __name__
+    return dataclass(frozen=True)(cls)
+
+
+def _check_derivative_table(self):
+    speeds = _check_axis(self, "wind_speeds", "m/s")
+    altitudes = _check_axis(self, "altitudes", "m")
+    for name in LONGITUDINAL_DERIVATIVES + LATERAL_DERIVATIVES:
+        grid = getattr(self, name)
+        if grid is None:
+            continue
+        path = self._path(name)
+        rows = list(grid) if np.iterable(grid) and not isinstance(grid, (str, bytes)) else None
+        if rows is None or len(rows) != len(speeds) or any(
+                isinstance(r, (str, bytes)) or not np.iterable(r) or len(r) != len(altitudes)
+                for r in rows):
+            raise CaseError(path, _shorten(str(grid)), f"{len(speeds)} rows (one a wind speed) "
+                            f"of {len(altitudes)} numbers (one an altitude)")
+        allowed = f"a finite number from {-MAX_DERIVATIVE:g} to {MAX_DERIVATIVE:g}"
+        values = tuple(tuple(finite_float(v, f"{path}[{i}][{j}]", allowed)
+                             for j, v in enumerate(r)) for i, r in enumerate(rows))
+        for i, r in enumerate(values):
+            for j, v in enumerate(r):
+                if abs(v) > MAX_DERIVATIVE:
+                    raise CaseError(f"{path}[{i}][{j}]", v, allowed)
+        object.__setattr__(self, name, values)
+    if not self.names:
+        raise CaseError(self._path("C_xu"), None, "at least one tabulated derivative")
+
+
+def _table_at(self, wind_speed, altitude):
+    """The tabulated derivatives at the operating point ``(wind_speed, altitude)`` (SI).
+
+    Returns
+    -------
+    dict
+        Name -> value of each tabulated derivative.
+
+    Raises
+    ------
+    CaseError
+        Outside the table, naming the axis and its range.
+    """
+    from scipy.interpolate import PchipInterpolator
+
+    point = []
+    for axis, value, unit in (("wind_speeds", wind_speed, "m/s"), ("altitudes", altitude, "m")):
+        nodes = getattr(self, axis)
+        slack = 1e-9 * max(abs(nodes[0]), abs(nodes[-1]), 1.0)
+        if not nodes[0] - slack <= value <= nodes[-1] + slack:
+            raise CaseError(self._path(axis), float(value),
+                            f"an operating point inside the table: {nodes[0]:g} to "
+                            f"{nodes[-1]:g} {unit}")
+        point.append(min(max(float(value), nodes[0]), nodes[-1]))
+    grids = np.array([getattr(self, n) for n in self.names])  # (names, speeds, altitudes)
+    across = PchipInterpolator(self.altitudes, grids, axis=2)(point[1])  # (names, speeds)
+    values = PchipInterpolator(self.wind_speeds, across, axis=1)(point[0])
+    return dict(zip(self.names, (float(v) for v in values)))
+
+
+DerivativeTable = _make_derivative_table()
+DerivativeTable.__qualname__ = "DerivativeTable"
+
+
 @dataclass(frozen=True)
 class Gyration(_Validated):
     """Radii of gyration of a part about axes through its centroid, parallel to the body axes."""
@@ -587,6 +701,12 @@ class Body(_Validated):
     aerodynamics: StaticAerodynamics | None = section("static coefficient curves", None,
                                                       optional=True)
     derivatives: Derivatives | None = section("stability derivatives", None, optional=True)
+    derivative_table: DerivativeTable | None = section(
+        "stability derivatives over the operating point (wind speed, altitude)", None,
+        optional=True)
+    derivative_function: Any = field(default=None, metadata=dict(
+        kind="function", doc="(wind_speed, altitude) -> {name: value}: derivatives at the "
+        "operating point (Python only)"))
     gas: Gas | None = section("lifting gas and ballonet: mass properties that follow the "
                               "altitude (mass and inertia are then the structure's, positions "
                               "from a hull datum)", None, optional=True)
@@ -597,7 +717,10 @@ class Body(_Validated):
                             "give either body.buoyancy or body.volume, not both")
         if self.gas is not None:
             self._check_gas()
-        if self.aerodynamics is not None or self.derivatives is not None:
+        if self.derivative_function is not None and not callable(self.derivative_function):
+            raise CaseError("body.derivative_function", self.derivative_function,
+                            "a callable (wind_speed, altitude) -> {derivative name: value}")
+        if self.has_aerodynamics:
             for name in ("reference_length", "reference_area"):
                 if getattr(self, name) is None:
                     raise CaseError(self._path(name), None,
@@ -617,7 +740,52 @@ class Body(_Validated):
 
     @property
     def has_aerodynamics(self):
-        return self.aerodynamics is not None or self.derivatives is not None
+        return (self.aerodynamics is not None or self.derivatives is not None
+                or self.derivative_table is not None or self.derivative_function is not None)
+
+    @property
+    def follows_operating_point(self):
+        """Whether the derivatives depend on the operating point (a table or a function)."""
+        return self.derivative_table is not None or self.derivative_function is not None
+
+    def derivatives_at(self, wind_speed, altitude):
+        """The stability derivatives at the operating point (wind at the body, altitude).
+
+        ``body.derivatives`` (or zeros) with the tabulated values, then the function's values,
+        put in their place.
+
+        Returns
+        -------
+        Derivatives or None
+            None for a body with neither derivatives nor a table or function.
+
+        Raises
+        ------
+        CaseError
+            Outside the table, or a function's value that is not a valid derivative.
+        """
+        if not self.follows_operating_point:
+            return self.derivatives
+        values = {}
+        if self.derivative_table is not None:
+            values.update(self.derivative_table.at(wind_speed, altitude))
+        if self.derivative_function is not None:
+            given = self.derivative_function(float(wind_speed), float(altitude))
+            if not isinstance(given, dict):
+                raise CaseError("body.derivative_function", type(given).__name__,
+                                "a function returning a dict of derivative names and values")
+            names = set(LONGITUDINAL_DERIVATIVES + LATERAL_DERIVATIVES)
+            for name in given:
+                if name not in names:
+                    raise CaseError("body.derivative_function", name, "derivative names, "
+                                    "e.g. C_mq" + did_you_mean(name, names))
+            values.update(given)
+        base = self.derivatives or Derivatives()
+        try:
+            return dataclasses.replace(base, **values)
+        except CaseError as exc:
+            raise CaseError(f"{exc.field} at wind {wind_speed:g} m/s, altitude {altitude:g} m",
+                            exc.value, exc.allowed) from None
 
     def mass_properties(self, altitude=None, *, clamp=False):
         """Mass, mass centre, inertia and the positions from the mass centre at ``altitude``.
