@@ -216,3 +216,112 @@ def test_custom_gas_and_hydrogen():
     assert hydrogen.mass_properties(800.0).mass == pytest.approx(
         custom.mass_properties(800.0).mass, rel=1e-14)
     assert case_from_dict(BASE).equilibrium().mass > 2600.0
+
+
+# ---------------------------------------------------------------------------------------------
+# Derivatives over the operating point
+# ---------------------------------------------------------------------------------------------
+
+SPEEDS = [3.0, 6.0, 9.0, 12.0]
+ALTITUDES = [300.0, 1200.0, 2400.0]
+C_MQ = [[-0.30, -0.35, -0.45], [-0.32, -0.353, -0.40], [-0.20, -0.25, -0.36],
+        [-0.10, -0.30, -0.31]]
+
+
+def table(**grids):
+    return tc.DerivativeTable(wind_speeds=SPEEDS, altitudes=ALTITUDES, **grids)
+
+
+def test_table_is_exact_at_the_nodes_and_bounded_between_them():
+    t = table(C_mq=C_MQ, C_zw=[[-1.9] * 3] * 4)
+    for i, u in enumerate(SPEEDS):
+        for j, h in enumerate(ALTITUDES):
+            assert t.at(u, h)["C_mq"] == pytest.approx(C_MQ[i][j], abs=1e-15)
+    grid = np.array(C_MQ)
+    for u in np.linspace(SPEEDS[0], SPEEDS[-1], 23):
+        for h in np.linspace(ALTITUDES[0], ALTITUDES[-1], 19):
+            i = min(np.searchsorted(SPEEDS, u, side="right") - 1, len(SPEEDS) - 2)
+            j = min(np.searchsorted(ALTITUDES, h, side="right") - 1, len(ALTITUDES) - 2)
+            cell = grid[i:i + 2, j:j + 2]
+            value = t.at(u, h)["C_mq"]
+            assert cell.min() - 1e-12 <= value <= cell.max() + 1e-12
+            assert t.at(u, h)["C_zw"] == pytest.approx(-1.9, abs=1e-14)
+
+
+@pytest.mark.parametrize("u, h, field, words", [
+    (2.0, 1000.0, "body.derivative_table.wind_speeds", "3 to 12 m/s"),
+    (13.0, 1000.0, "body.derivative_table.wind_speeds", "3 to 12 m/s"),
+    (5.0, 100.0, "body.derivative_table.altitudes", "300 to 2400 m"),
+    (5.0, 3000.0, "body.derivative_table.altitudes", "300 to 2400 m"),
+])
+def test_table_errors_outside_name_the_axis_and_its_range(u, h, field, words):
+    with pytest.raises(tc.CaseError) as info:
+        table(C_mq=C_MQ).at(u, h)
+    assert info.value.field == field and words in str(info.value)
+
+
+@pytest.mark.parametrize("grids, field, words", [
+    ({"C_mq": [[1.0, 2.0]] * 4}, "body.derivative_table.C_mq", "4 rows"),
+    ({"C_mq": [[1.0, 2.0, "x"]] * 4}, "body.derivative_table.C_mq[0][2]", "finite"),
+    ({"C_mq": [[1.0, 2.0, 5e3]] * 4}, "body.derivative_table.C_mq[0][2]", "1000"),
+    ({}, "body.derivative_table.C_xu", "at least one"),
+])
+def test_bad_tables_are_case_errors(grids, field, words):
+    with pytest.raises(tc.CaseError) as info:
+        table(**grids)
+    assert info.value.field == field and words in str(info.value)
+    with pytest.raises(tc.CaseError) as info:
+        tc.DerivativeTable(wind_speeds=[3.0, 2.0], altitudes=ALTITUDES, C_mq=[[0.0] * 3] * 2)
+    assert info.value.field == "body.derivative_table.wind_speeds"
+
+
+def test_every_sweep_point_uses_its_own_operating_point():
+    """C_mq tabulated over the wind: each point of a wind sweep has the roots of the fixed
+    derivatives taken at its own wind speed and altitude (a second, independent formulation)."""
+    base = tc.load_case("delaurier1972_ballonet")
+    speeds = np.array([10.0, 25.0, 40.0]) * FT
+    t = tc.DerivativeTable(wind_speeds=[2.0, 8.0, 14.0], altitudes=[0.0, 3000.0],
+                           C_mq=[[-0.2, -0.25], [-0.5, -0.6], [-0.9, -1.0]],
+                           C_nr=[[-0.3, -0.3], [-0.6, -0.7], [-0.9, -0.9]])
+    varying = base.replace("body.derivative_table", t)
+    m = tc.sweep(varying, {"environment.wind_speed": speeds}, progress=False,
+                 certify_every=1)
+    for k, u in enumerate(speeds):
+        eq = varying.replace("environment.wind_speed", u).equilibrium()
+        values = t.at(eq.wind_at_body, eq.altitude)
+        fixed = base.replace({"environment.wind_speed": u, "body.derivatives.C_mq":
+                              values["C_mq"], "body.derivatives.C_nr": values["C_nr"]})
+        for plane in tc.PLANES:
+            assert m[plane].root[k] == pytest.approx(tc.roots(fixed, plane).dominant, rel=1e-6)
+    assert abs(m["longitudinal"].root[0] - m["longitudinal"].root[2]) > 1e-3
+
+
+def test_a_derivative_function_and_its_errors():
+    base = tc.load_case("delaurier1972")
+    calls = []
+
+    def c_mq(wind_speed, altitude):
+        calls.append((wind_speed, altitude))
+        return {"C_mq": -0.353 * wind_speed / 6.096}
+
+    sys = base.replace("body.derivative_function", c_mq)
+    assert tc.roots(sys, "longitudinal").dominant == pytest.approx(
+        tc.roots(base, "longitudinal").dominant, rel=1e-9)
+    eq = sys.equilibrium()
+    assert calls[0] == (pytest.approx(eq.wind_at_body), pytest.approx(eq.altitude))
+    for bad, field in (({"C_mqq": 1.0}, "body.derivative_function"),
+                       ({"C_mq": math.nan}, "body.derivatives.C_mq at wind")):
+        broken = base.replace("body.derivative_function", lambda u, h, bad=bad: bad)
+        with pytest.raises(tc.CaseError) as info:
+            tc.roots(broken, "longitudinal")
+        assert info.value.field.startswith(field)
+    with pytest.raises(tc.CaseError, match="callable"):
+        base.replace("body.derivative_function", 3.0)
+
+
+def test_a_derivative_table_in_a_case_file_round_trips(tmp_path):
+    sys = tc.load_case("delaurier1972").replace("body.derivative_table", table(C_mq=C_MQ))
+    path = tc.save_case(sys, tmp_path / "t.toml")
+    assert tc.load_case(path).body.derivative_table == sys.body.derivative_table
+    text = path.read_text()
+    assert "[body.derivative_table]" in text

@@ -22,7 +22,10 @@ from .model import (
     Cable,
     Curve,
     Derivatives,
+    DerivativeTable,
     Environment,
+    Gas,
+    Gyration,
     Inertia,
     Point,
     StaticAerodynamics,
@@ -34,7 +37,8 @@ __version__ = "0.1.0"
 __all__ = [
     "TethercsError", "CaseError", "EquilibriumError", "RootFindingError", "DesignError",
     "WorkLimitError",
-    "Analysis", "Body", "Cable", "Curve", "Derivatives", "Environment", "Inertia", "Point",
+    "Analysis", "Body", "Cable", "Curve", "Derivatives", "DerivativeTable", "Environment",
+    "Gas", "Gyration", "Inertia", "Point",
     "StaticAerodynamics", "TetheredSystem", "PLANES", "LONGITUDINAL_DERIVATIVES",
     "LATERAL_DERIVATIVES",
 ]
