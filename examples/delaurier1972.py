@@ -54,6 +54,11 @@ def maps(case, directory, workers, coarse=False):
         fig = Figure(figsize=(7, 5), layout="constrained")
         m.plot(kind, plane, ax=fig.add_subplot(), lines=8)
         fig.savefig(directory / f"fig{number}_{plane}_{kind}.png", dpi=110)
+    if case.body.gas is not None:
+        for name in ("mass", "ballonet_fill"):
+            fig = Figure(figsize=(7, 5), layout="constrained")
+            m.plot_equilibrium(name, ax=fig.add_subplot(), lines=8)
+            fig.savefig(directory / f"{name}.png", dpi=110)
     return m
 
 

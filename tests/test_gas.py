@@ -145,6 +145,12 @@ def test_a_map_over_cable_length_follows_the_gas_model():
     np.testing.assert_allclose(m.data["mass"], masses, rtol=1e-8)
     assert np.ptp(m.data["mass"]) > 20 * SLUG  # the ballonet air follows the altitude
     np.testing.assert_allclose(m.data["pressure_ceiling"], 10000 * FT, rtol=1e-9)
+    assert "ballonet_fill" in m.to_csv().splitlines()[0]
+    import matplotlib.pyplot as plt
+
+    ax = m.plot_equilibrium("mass")
+    np.testing.assert_array_equal(ax.lines[0].get_ydata(), m.data["mass"])
+    plt.close("all")
 
 
 def test_equilibrium_above_the_pressure_ceiling_is_refused_with_the_ceiling():

@@ -1189,9 +1189,14 @@ def case_summary(system):
     cable, body, env = system.cable, system.body, system.environment
     rows = [("cable length", cable.length, "m"), ("cable diameter", cable.diameter, "m"),
             ("cable mass per length", cable.mass_per_length, "kg/m"),
-            ("wind speed", env.wind_speed, "m/s"), ("body mass", body.mass, "kg")]
+            ("wind speed", env.wind_speed, "m/s"),
+            ("structure mass (without gas and ballonet air)" if body.gas is not None
+             else "body mass", body.mass, "kg")]
     if body.volume is not None:
-        rows.append(("body volume", body.volume, "m^3"))
+        rows.append(("hull volume" if body.gas is not None else "body volume", body.volume,
+                     "m^3"))
+    if body.gas is not None:
+        rows.append(("pressure ceiling", body.gas.ceiling(body.volume), "m"))
     if body.buoyancy is not None:
         rows.append(("body buoyancy", body.buoyancy, "N"))
     systems = ("SI", "US") if system.display_units == "US" else ("SI",)

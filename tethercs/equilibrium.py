@@ -275,6 +275,9 @@ class Equilibrium:
             if kind == "count":
                 rows.append((label, f"{value:d}", ""))
                 continue
+            if kind == "fraction":
+                rows.append((label, f"{value:.6g}", ""))
+                continue
             if kind == "angle":
                 rows.append((label, f"{value * factor:.6g} deg", ""))
                 continue

@@ -1245,7 +1245,7 @@ class SweepResult:
         columns = {f"{p} [{u}]" if u else p: c for p, u, c in zip(
             self.parameters, self.units, np.meshgrid(*self.coords, indexing="ij"))}
         columns.update(status=self.status, reason=self.reason)
-        columns.update({f"{k} [{u}]" if u else k: self.data[k]
+        columns.update({f"{k} [{u or '1'}]": self.data[k]  # [1]: a dimensionless ratio
                         for k, u in _EQUILIBRIUM_UNITS.items() if k in self.data})
         for plane in self.planes:
             pm = self[plane]
@@ -1380,6 +1380,32 @@ class SweepResult:
             else:
                 plot_stability_map(self, p, ax=a, quantity=quantity)
         return axes[0] if len(axes) == 1 else axes
+
+    def plot_equilibrium(self, name="mass", *, lines=8, ax=None):
+        """An equilibrium variable (``"mass"``, ``"ballonet_fill"``, ``"altitude"``, ...)
+        against the first parameter, one line per value of the second (in SI units).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
+        values = self.equilibrium(name)
+        if ax is None:
+            ax = _new_axes(1)[0]
+        x = self.coords[0]
+        columns = values.reshape(len(x), -1)
+        picks = np.unique(np.linspace(0, columns.shape[1] - 1, min(lines, columns.shape[1]))
+                          .round().astype(int))
+        for j in picks:
+            label = (f"{self.parameters[1]} = {self.coords[1][j]:.6g} {self.units[1]}"
+                     if len(self.parameters) > 1 else None)
+            ax.plot(x, columns[:, j], marker=".", label=label)
+        unit = _EQUILIBRIUM_UNITS[name]
+        ax.set(xlabel=f"{self.parameters[0]} [{self.units[0]}]",
+               ylabel=f"{name} [{unit}]" if unit else name)
+        if len(self.parameters) > 1:
+            ax.legend(fontsize="small")
+        return ax
 
 
 SAVE_FORMATS = (".npz", ".nc", ".csv")
