@@ -26,6 +26,7 @@ __all__ = ["KeyRow", "Table", "case_tables", "case_reference_rst", "model_classe
 INTERNAL_FIELDS = {
     (model.Curve, "name"): "the curve's dotted path, set by the reader for error messages",
     (model.Body, "derivative_function"): "a Python callable, not a case-file key",
+    (model.Body, "aerodynamics_function"): "a Python callable, not a case-file key",
 }
 
 # Descriptions of the fields declared without metadata (plain dataclasses): key -> (unit, doc).

@@ -331,3 +331,31 @@ def test_a_derivative_table_in_a_case_file_round_trips(tmp_path):
     assert tc.load_case(path).body.derivative_table == sys.body.derivative_table
     text = path.read_text()
     assert "[body.derivative_table]" in text
+
+
+def test_static_curves_of_the_operating_point():
+    """A function giving the lift slope of each wind speed: each point of a wind sweep has the
+    equilibrium and roots of the fixed curves of its own wind speed."""
+    import dataclasses
+
+    base = tc.load_case("delaurier1972")
+    aero = base.body.aerodynamics
+
+    def curves(wind_speed, altitude):
+        slope = 1.907 * (1.0 + 0.05 * (wind_speed - 6.096)) * (1.0 - 1e-5 * (altitude - 1195.0))
+        return dataclasses.replace(aero, lift=tc.Curve(coefficients=(0.0, slope)))
+
+    varying = base.replace("body.aerodynamics_function", curves)
+    speeds = np.array([10.0, 30.0]) * FT
+    m = tc.sweep(varying, {"environment.wind_speed": speeds}, progress=False, certify_every=1)
+    for k, u in enumerate(speeds):
+        eq = varying.replace("environment.wind_speed", u).equilibrium()
+        fixed = base.replace({"environment.wind_speed": u,
+                              "body.aerodynamics": curves(eq.wind_at_body, eq.altitude)})
+        fixed_eq = fixed.equilibrium()
+        assert eq.lift == pytest.approx(fixed_eq.lift, rel=1e-7)
+        assert m.data["tension_top"][k] == pytest.approx(fixed_eq.tension_top, rel=1e-7)
+        for plane in tc.PLANES:
+            assert m[plane].root[k] == pytest.approx(tc.roots(fixed, plane).dominant, rel=1e-6)
+    with pytest.raises(tc.CaseError, match="StaticAerodynamics"):
+        base.replace("body.aerodynamics_function", lambda u, h: {"lift": 1.0}).equilibrium()

@@ -190,6 +190,9 @@ class Equilibrium:
     mass_properties : tethercs.gas.MassProperties
         The body's mass, mass centre, inertia and positions at this equilibrium (with a
         lifting gas: at its altitude, the ballonet air included).
+    aerodynamics : StaticAerodynamics or None
+        The static curves of this operating point (``body.aerodynamics``, or the
+        ``body.aerodynamics_function``'s at the wind at the body and the altitude).
     """
 
     system: object = field(repr=False)
@@ -213,6 +216,7 @@ class Equilibrium:
     profile: Profile = field(repr=False)
     wind_at_body: float = 0.0
     mass_properties: object = field(default=None, repr=False)
+    aerodynamics: object = field(default=None, repr=False)
 
     @property
     def mass(self):
@@ -315,6 +319,7 @@ class _BodyState:
     dynamic_pressure: float
     speed: float = 0.0
     mass_properties: object = None
+    aerodynamics: object = None
 
     @property
     def net_lift(self):
@@ -553,7 +558,7 @@ class _DensityFit:
         return self._call(height)
 
 
-def _pitch_range(body):
+def _pitch_range(aero):
     """Pitch interval searched for the trim: the common range of the tables, or a full turn.
 
     A full turn reaches slightly past +-180 deg so that a root at an inverted attitude is
@@ -561,9 +566,8 @@ def _pitch_range(body):
     """
     full = math.pi + 1e-6
     lo, hi = -full, full
-    if body.aerodynamics is not None:
-        for curve in (body.aerodynamics.lift, body.aerodynamics.drag,
-                      body.aerodynamics.pitching_moment):
+    if aero is not None:
+        for curve in (aero.lift, aero.drag, aero.pitching_moment):
             if curve.is_table:
                 lo, hi = max(lo, curve.range[0]), min(hi, curve.range[1])
     return lo, hi
@@ -581,19 +585,33 @@ class _Trim:
     def __init__(self, sys):
         body, env = sys.body, sys.environment
         self._body, self._gravity = body, env.gravity
-        aero = body.aerodynamics
+        self._operating_point = None
+        self._set_curves(body.aerodynamics)
+        self._altitude = None
+        self._use(body.mass_properties(0.0 if body.gas is not None else None, clamp=True))
+
+    def _set_curves(self, aero):
+        """Take the static curves ``aero`` (StaticAerodynamics or None)."""
+        self.aerodynamics = aero
         self._curves = None if aero is None else tuple(
             c._interpolant() if c.is_table else c
             for c in (aero.lift, aero.drag, aero.pitching_moment))
-        self.range = _pitch_range(body)
+        self.range = _pitch_range(aero)
         self.grid = np.linspace(*self.range, _PITCH_GRID)
         self._grid_coefficients = self._coefficients(self.grid)
         self._polynomials = None if aero is None or any(
             c.is_table for c in (aero.lift, aero.drag, aero.pitching_moment)) else tuple(
             (c.alpha_ref, c.coefficients[::-1]) for c in (aero.lift, aero.drag,
                                                           aero.pitching_moment))
-        self._altitude = None
-        self._use(body.mass_properties(0.0 if body.gas is not None else None, clamp=True))
+        if hasattr(self, "mass_properties"):
+            self._use(self.mass_properties)
+
+    def _follow(self, speed, altitude):
+        """Curves of the operating point, for a body whose curves are a function of it."""
+        point = (speed, altitude)
+        if self._body.aerodynamics_function is not None and point != self._operating_point:
+            self._operating_point = point
+            self._set_curves(self._body.aerodynamics_at(speed, altitude))
 
     def _use(self, props):
         """Take the mass and the positions (from the mass centre) of ``props``."""
@@ -642,6 +660,7 @@ class _Trim:
     def __call__(self, density, speed, altitude=None):
         if altitude is not None:
             self.at_altitude(altitude)
+            self._follow(speed, altitude)
         body = self._body
         q = 0.5 * density * speed**2
         buoyancy = body.buoyancy_force(density, self._gravity)
@@ -667,7 +686,7 @@ class _Trim:
         pitch = _stable_root(moment, self.grid, values, scale)
         cl, cd, cm = (float(c) for c in self._coefficients(np.asarray(pitch)))
         state = _BodyState(pitch, qs * cl, qs * cd, qsb * cm, buoyancy, self.weight, density, q,
-                           speed, self.mass_properties)
+                           speed, self.mass_properties, self.aerodynamics)
         if state.net_lift <= 0:
             _raise_net_lift(state.lift, buoyancy, self.weight,
                             f"at the trim pitch {math.degrees(pitch):.3f} deg")
@@ -822,7 +841,7 @@ def _result(sys, body, run, iterations):
         buoyancy=body.buoyancy, weight=body.weight, pitching_moment=body.moment,
         density=body.density, dynamic_pressure=body.dynamic_pressure, iterations=iterations,
         profile=profile, wind_at_body=body.speed,
-        mass_properties=body.mass_properties)
+        mass_properties=body.mass_properties, aerodynamics=body.aerodynamics)
 
 
 

@@ -145,12 +145,20 @@ def apply_fins(sys, fins=None, **sizes):
         body, old.time_scale, fins or FinGeometry(), **sizes)
     derivatives = dataclasses.replace(
         old, **{name: getattr(old, name) + value for name, value in increments.items()})
-    aero = body.aerodynamics or StaticAerodynamics()
-    aero = StaticAerodynamics(lift=_add_linear(aero.lift, 0.0, d_lift),
-                              drag=_add_linear(aero.drag, d_drag, 0.0),
-                              pitching_moment=_add_linear(aero.pitching_moment, 0.0, d_moment))
-    return sys.replace({"body.derivatives": derivatives, "body.aerodynamics": aero,
-                        **_operating_point_increments(body, increments)})
+
+    def with_fins(aero):
+        aero = aero or StaticAerodynamics()
+        return StaticAerodynamics(lift=_add_linear(aero.lift, 0.0, d_lift),
+                                  drag=_add_linear(aero.drag, d_drag, 0.0),
+                                  pitching_moment=_add_linear(aero.pitching_moment, 0.0,
+                                                              d_moment))
+
+    changes = {"body.derivatives": derivatives, "body.aerodynamics": with_fins(body.aerodynamics),
+               **_operating_point_increments(body, increments)}
+    if body.aerodynamics_function is not None:
+        function = body.aerodynamics_function
+        changes["body.aerodynamics_function"] = lambda u, h: with_fins(function(u, h))
+    return sys.replace(changes)
 
 
 def _operating_point_increments(body, increments):

@@ -196,8 +196,8 @@ def nondimensional_derivatives(eq):
         values = {n: getattr(derivatives, n)
                   for n in LONGITUDINAL_DERIVATIVES + LATERAL_DERIVATIVES}
         reading = derivatives.u_reading
-    elif body.aerodynamics is not None:
-        values = _static_derivatives(body.aerodynamics, eq.angle_of_attack)
+    elif operating_aerodynamics(eq) is not None:
+        values = _static_derivatives(operating_aerodynamics(eq), eq.angle_of_attack)
         reading = "coefficient_only"
     else:
         return table
@@ -206,6 +206,13 @@ def nondimensional_derivatives(eq):
     if reading == "coefficient_only":
         table[_SPEED_ROWS, 0] += 2.0 * _trim_coefficients(eq)
     return table
+
+
+def operating_aerodynamics(eq):
+    """The static curves of the equilibrium's operating point."""
+    if getattr(eq, "aerodynamics", None) is not None:
+        return eq.aerodynamics
+    return eq.system.body.aerodynamics
 
 
 def operating_derivatives(eq):

@@ -707,6 +707,9 @@ class Body(_Validated):
     derivative_function: Any = field(default=None, metadata=dict(
         kind="function", doc="(wind_speed, altitude) -> {name: value}: derivatives at the "
         "operating point (Python only)"))
+    aerodynamics_function: Any = field(default=None, metadata=dict(
+        kind="function", doc="(wind_speed, altitude) -> StaticAerodynamics: the static curves "
+        "at the operating point (Python only)"))
     gas: Gas | None = section("lifting gas and ballonet: mass properties that follow the "
                               "altitude (mass and inertia are then the structure's, positions "
                               "from a hull datum)", None, optional=True)
@@ -720,6 +723,10 @@ class Body(_Validated):
         if self.derivative_function is not None and not callable(self.derivative_function):
             raise CaseError("body.derivative_function", self.derivative_function,
                             "a callable (wind_speed, altitude) -> {derivative name: value}")
+        if self.aerodynamics_function is not None and not callable(
+                self.aerodynamics_function):
+            raise CaseError("body.aerodynamics_function", self.aerodynamics_function,
+                            "a callable (wind_speed, altitude) -> tethercs.StaticAerodynamics")
         if self.has_aerodynamics:
             for name in ("reference_length", "reference_area"):
                 if getattr(self, name) is None:
@@ -741,7 +748,26 @@ class Body(_Validated):
     @property
     def has_aerodynamics(self):
         return (self.aerodynamics is not None or self.derivatives is not None
-                or self.derivative_table is not None or self.derivative_function is not None)
+                or self.derivative_table is not None or self.derivative_function is not None
+                or self.aerodynamics_function is not None)
+
+    def aerodynamics_at(self, wind_speed, altitude):
+        """The static curves at the operating point (wind at the body, altitude): the
+        ``aerodynamics_function``'s, or the fixed ``aerodynamics``.
+
+        Raises
+        ------
+        CaseError
+            When the function does not return a StaticAerodynamics.
+        """
+        if self.aerodynamics_function is None:
+            return self.aerodynamics
+        aero = self.aerodynamics_function(float(wind_speed), float(altitude))
+        if not isinstance(aero, StaticAerodynamics):
+            raise CaseError("body.aerodynamics_function", type(aero).__name__,
+                            "a function returning a tethercs.StaticAerodynamics at "
+                            f"wind {wind_speed:g} m/s, altitude {altitude:g} m")
+        return aero
 
     @property
     def follows_operating_point(self):

@@ -38,7 +38,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import CaseError, EquilibriumError, TethercsError
-from .linear import dimensional_derivatives, mass_properties, pitch_rotation
+from .linear import (dimensional_derivatives, mass_properties, operating_aerodynamics,
+                     pitch_rotation)
 
 __all__ = [
     "NONLINEAR_INPUTS",
@@ -356,7 +357,7 @@ class NonlinearModel:
         self.r_attach = rotation @ props.attachment
         self.r_buoyancy = rotation @ props.center_of_buoyancy
         self.trim_alpha = eq.angle_of_attack
-        aero = body.aerodynamics
+        aero = operating_aerodynamics(eq)  # the curves of the reference operating point
         self._curves = None if aero is None else tuple(
             c._interpolant() if c.is_table else c
             for c in (aero.lift, aero.drag, aero.pitching_moment))
