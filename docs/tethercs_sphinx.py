@@ -26,6 +26,7 @@ _MODULE_TITLES = {
     "tethercs.model": "Model objects",
     "tethercs.case": "Case files",
     "tethercs.units": "Units",
+    "tethercs.gas": "Lifting gas and mass properties",
     "tethercs.equilibrium": "Equilibrium",
     "tethercs.linear": "Linear model",
     "tethercs.exact": "Exact characteristic function",

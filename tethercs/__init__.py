@@ -52,6 +52,7 @@ def _export(module, names):
 # Optional parts are imported when present so that the package stays importable while it grows.
 for _mod, _names in (
     ("case", ("load_case", "save_case", "list_cases")),
+    ("gas", ("MassProperties", "GasState")),
     ("equilibrium", ("Equilibrium", "Profile", "solve_equilibrium", "solve_equilibria")),
     ("linear", ("LinearModel", "PlaneModel", "CableLine", "linearize")),
     ("exact", ("characteristic", "CharacteristicFunction", "Convergence")),
