@@ -359,3 +359,17 @@ def test_static_curves_of_the_operating_point():
             assert m[plane].root[k] == pytest.approx(tc.roots(fixed, plane).dominant, rel=1e-6)
     with pytest.raises(tc.CaseError, match="StaticAerodynamics"):
         base.replace("body.aerodynamics_function", lambda u, h: {"lift": 1.0}).equilibrium()
+
+
+def test_the_report_shows_the_gas_model_and_the_mass_over_the_map():
+    import importlib
+
+    report = importlib.import_module("tethercs.report")
+    sys = tc.load_case("delaurier1972_ballonet")
+    m = tc.stability_map(sys, wind_speed=[3.0, 6.0], cable_length=[600.0, 1200.0],
+                         progress=False)
+    assert "mass-map" in report._maps_section(m)
+    assert "Lifting gas (helium) and ballonet" in report._inputs_section(sys)
+    from tethercs.cli import case_summary
+
+    assert "pressure ceiling" in case_summary(sys) and "structure mass" in case_summary(sys)

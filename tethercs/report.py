@@ -211,6 +211,15 @@ def _inputs_section(sys):
             f"speed derivatives read {derivatives.u_reading.replace('_', ' ')!r}.")
     if not body.has_aerodynamics:
         assumptions.append("No aerodynamic forces or moments on the body.")
+    if body.gas is not None:
+        assumptions.append(
+            f"Lifting gas ({body.gas.gas}) and ballonet: the mass, mass centre and inertia "
+            "follow the altitude in the statics (pressure ceiling "
+            f"{body.gas.ceiling(body.volume):.6g} m); the dynamics hold the equilibrium's, the "
+            "ballonet air included (docs/theory/gas).")
+    if body.follows_operating_point or body.aerodynamics_function is not None:
+        assumptions.append("Aerodynamic data of each operating point (a table or a function "
+                           "of the wind at the body and the altitude).")
     items = "\n".join(f"<li>{_e(a)}</li>" for a in assumptions)
     return _section("Inputs and assumptions",
                     f"<p>Values as in the case, in its own units ({_e(sys.display_units)}).</p>",
@@ -359,6 +368,11 @@ def _maps_section(stability, note=""):
         for ax, plane in zip(np.atleast_1d(axes), stability.planes):
             stability.plot(kind, plane, ax=ax)
         parts.append(_figure(fig, f"{kind}-map", f"{kind} map: {what}"))
+    if np.isfinite(stability.data.get("ballonet_fill", np.nan)).any():
+        fig = Figure(figsize=(11.0, 4.4), layout="constrained")
+        for ax, name in zip(fig.subplots(1, 2), ("mass", "ballonet_fill")):
+            stability.plot_equilibrium(name, ax=ax)
+        parts.append(_figure(fig, "mass-map", "body mass and ballonet fill over the map"))
     failures = stability.failures()
     rows = [(point_text(point, stability), reason) for point, reason in failures]
     counts = {s: int(np.sum(stability.status == s)) for s in ("ok", "uncertified", "failed")}
