@@ -373,3 +373,9 @@ def test_the_report_shows_the_gas_model_and_the_mass_over_the_map():
     from tethercs.cli import case_summary
 
     assert "pressure ceiling" in case_summary(sys) and "structure mass" in case_summary(sys)
+
+
+def test_the_gas_case_round_trips_through_a_case_file(tmp_path):
+    sys = tc.load_case("delaurier1972_ballonet")
+    again = tc.load_case(tc.save_case(sys, tmp_path / "gas.toml"))
+    assert again.body == sys.body
