@@ -674,9 +674,11 @@ class Body(_Validated):
     Positions are from the mass centre in body axes (x forward, z down). The mass includes any
     enclosed gas. With a ``gas`` section (:class:`Gas`) the mass properties follow the altitude
     instead (:meth:`mass_properties`): ``mass`` and ``inertia`` are the structure's and the
-    positions are from a datum fixed in the hull. Buoyancy is given either as a force or as a displaced volume (then
-    ``rho(altitude) * volume * g``), or neither (no buoyancy, e.g. a kite). Without
-    ``aerodynamics`` and ``derivatives`` the body feels no aerodynamic force or moment.
+    positions are from a datum fixed in the hull. Buoyancy is given either as a force or as a
+    displaced volume (then ``rho(altitude) * volume * g``), or neither (no buoyancy, e.g. a
+    kite). Without ``aerodynamics`` and ``derivatives`` the body feels no aerodynamic force or
+    moment. Derivatives and static curves may follow the operating point
+    (``derivative_table``, ``derivative_function``, ``aerodynamics_function``).
     """
 
     _section: ClassVar[str] = "body"
