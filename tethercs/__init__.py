@@ -22,7 +22,10 @@ from .model import (
     Cable,
     Curve,
     Derivatives,
+    DerivativeTable,
     Environment,
+    Gas,
+    Gyration,
     Inertia,
     Point,
     StaticAerodynamics,
@@ -34,7 +37,8 @@ __version__ = "0.1.0"
 __all__ = [
     "TethercsError", "CaseError", "EquilibriumError", "RootFindingError", "DesignError",
     "WorkLimitError",
-    "Analysis", "Body", "Cable", "Curve", "Derivatives", "Environment", "Inertia", "Point",
+    "Analysis", "Body", "Cable", "Curve", "Derivatives", "DerivativeTable", "Environment",
+    "Gas", "Gyration", "Inertia", "Point",
     "StaticAerodynamics", "TetheredSystem", "PLANES", "LONGITUDINAL_DERIVATIVES",
     "LATERAL_DERIVATIVES",
 ]
@@ -48,6 +52,7 @@ def _export(module, names):
 # Optional parts are imported when present so that the package stays importable while it grows.
 for _mod, _names in (
     ("case", ("load_case", "save_case", "list_cases")),
+    ("gas", ("MassProperties", "GasState")),
     ("equilibrium", ("Equilibrium", "Profile", "solve_equilibrium", "solve_equilibria")),
     ("linear", ("LinearModel", "PlaneModel", "CableLine", "linearize")),
     ("exact", ("characteristic", "CharacteristicFunction", "Convergence")),

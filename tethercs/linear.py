@@ -29,6 +29,7 @@ perturbation is ``X = (d, eps)``: displacement of the mass centre and small rota
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from dataclasses import dataclass, field
@@ -191,12 +192,13 @@ def nondimensional_derivatives(eq):
     """
     body = eq.system.body
     table = np.zeros((6, 12))
-    if body.derivatives is not None:
-        values = {n: getattr(body.derivatives, n)
+    derivatives = operating_derivatives(eq)
+    if derivatives is not None:
+        values = {n: getattr(derivatives, n)
                   for n in LONGITUDINAL_DERIVATIVES + LATERAL_DERIVATIVES}
-        reading = body.derivatives.u_reading
-    elif body.aerodynamics is not None:
-        values = _static_derivatives(body.aerodynamics, eq.angle_of_attack)
+        reading = derivatives.u_reading
+    elif operating_aerodynamics(eq) is not None:
+        values = _static_derivatives(operating_aerodynamics(eq), eq.angle_of_attack)
         reading = "coefficient_only"
     else:
         return table
@@ -205,6 +207,23 @@ def nondimensional_derivatives(eq):
     if reading == "coefficient_only":
         table[_SPEED_ROWS, 0] += 2.0 * _trim_coefficients(eq)
     return table
+
+
+def operating_aerodynamics(eq):
+    """The static curves of the equilibrium's operating point."""
+    if getattr(eq, "aerodynamics", None) is not None:
+        return eq.aerodynamics
+    return eq.system.body.aerodynamics
+
+
+def operating_derivatives(eq):
+    """The body's stability derivatives at the equilibrium's operating point (the wind at the
+    body and the altitude), resolved once per equilibrium."""
+    cached = eq.__dict__.get("_derivatives", dataclasses.MISSING)
+    if cached is dataclasses.MISSING:
+        cached = eq.system.body.derivatives_at(body_wind(eq), eq.altitude)
+        object.__setattr__(eq, "_derivatives", cached)
+    return cached
 
 
 @dataclass(frozen=True, eq=False)
@@ -266,10 +285,17 @@ def dimensional_derivatives(eq):
 
 def _body_geometry(eq):
     """Attachment, centre of buoyancy and inertia tensor in F."""
-    body = eq.system.body
+    props = mass_properties(eq)
     rotation = pitch_rotation(eq.trim_pitch)
-    inertia = rotation @ body.inertia.tensor() @ rotation.T
-    return rotation @ body.attachment.vector(), rotation @ body.center_of_buoyancy.vector(), inertia
+    inertia = rotation @ props.inertia @ rotation.T
+    return rotation @ props.attachment, rotation @ props.center_of_buoyancy, inertia
+
+
+def mass_properties(eq):
+    """The body's mass properties at the equilibrium, held in the dynamics (a gas body's
+    ballonet air keeps its equilibrium mass: blowers and valves are slow)."""
+    props = getattr(eq, "mass_properties", None)
+    return eq.system.body.mass_properties() if props is None else props
 
 
 def _static_stiffness(eq, r_attach, r_buoyancy):
@@ -313,7 +339,7 @@ def assemble_6dof(eq, aero=None):
         aero = dimensional_derivatives(eq)
     r_attach, r_buoyancy, inertia = _body_geometry(eq)
     rigid = np.zeros((6, 6))
-    rigid[:3, :3] = eq.system.body.mass * np.eye(3)
+    rigid[:3, :3] = mass_properties(eq).mass * np.eye(3)
     rigid[3:, 3:] = inertia
     # (dV, omega) = (s I + P0) X: the rotated body sees the wind from a new direction.
     turning = np.zeros((6, 6))

@@ -30,9 +30,12 @@ __all__ = [
     "Curve",
     "StaticAerodynamics",
     "Derivatives",
+    "DerivativeTable",
     "LONGITUDINAL_DERIVATIVES",
     "LATERAL_DERIVATIVES",
     "Body",
+    "Gas",
+    "Gyration",
     "Environment",
     "Analysis",
     "TetheredSystem",
@@ -464,20 +467,225 @@ Derivatives = _make_derivatives()
 Derivatives.__qualname__ = "Derivatives"
 
 
+MAX_TABLE_NODES = 200  # nodes of an operating-point table axis
+
+
+def _check_axis(table, name, unit):
+    """An axis of an operating-point table: at least 2 increasing finite numbers."""
+    values = getattr(table, name)
+    path = table._path(name)
+    if values is None or isinstance(values, (str, bytes)) or not np.iterable(values):
+        raise CaseError(path, values, f"a list of at least 2 increasing numbers [{unit}]")
+    values = tuple(finite_float(v, f"{path}[{k}]", f"a finite number [{unit}]")
+                   for k, v in enumerate(values))
+    if not 2 <= len(values) <= MAX_TABLE_NODES:
+        raise CaseError(path, f"{len(values)} entries", f"2 to {MAX_TABLE_NODES} nodes")
+    if any(b <= a for a, b in zip(values, values[1:])):
+        raise CaseError(path, values, "strictly increasing values")
+    object.__setattr__(table, name, values)
+    return values
+
+
+def _make_derivative_table():
+    ns = {"__annotations__": {}}
+    ns["__doc__"] = """Stability derivatives tabulated over the operating point.
+
+    ``wind_speeds`` (the wind at the body) and ``altitudes`` (of the attachment point) are the
+    axes; each derivative given is a grid of ``len(wind_speeds)`` rows of ``len(altitudes)``
+    values, interpolated by a shape-preserving cubic (PCHIP) along each axis, so that the
+    values are exact at the nodes and stay between neighbouring nodes. A tabulated derivative
+    replaces the one of ``body.derivatives`` (whose convention, time scale and reading of the
+    speed derivatives apply); an operating point outside the table is an error.
+    """
+    ns["_section"] = "body.derivative_table"
+    ns["__annotations__"]["_section"] = ClassVar[str]
+    ns["__annotations__"]["wind_speeds"] = tuple
+    ns["wind_speeds"] = field(default=None, metadata=dict(
+        kind="quantities", unit="m/s", doc="wind speeds at the body of the table's rows, "
+        "increasing"))
+    ns["__annotations__"]["altitudes"] = tuple
+    ns["altitudes"] = field(default=None, metadata=dict(
+        kind="quantities", unit="m", doc="altitudes of the table's columns, increasing"))
+    for name in LONGITUDINAL_DERIVATIVES + LATERAL_DERIVATIVES:
+        ns["__annotations__"][name] = tuple | None
+        ns[name] = field(default=None, metadata=dict(
+            kind="grid", optional=True, doc=f"{name} over (wind_speeds, altitudes)"))
+    ns["_check"] = _check_derivative_table
+    ns["at"] = _table_at
+    ns["names"] = property(lambda self: tuple(
+        n for n in LONGITUDINAL_DERIVATIVES + LATERAL_DERIVATIVES
+        if getattr(self, n) is not None))
+    cls = type("DerivativeTable", (_Validated,), ns)
+    cls.__module__ = __name__
+    return dataclass(frozen=True)(cls)
+
+
+def _check_derivative_table(self):
+    speeds = _check_axis(self, "wind_speeds", "m/s")
+    altitudes = _check_axis(self, "altitudes", "m")
+    for name in LONGITUDINAL_DERIVATIVES + LATERAL_DERIVATIVES:
+        grid = getattr(self, name)
+        if grid is None:
+            continue
+        path = self._path(name)
+        rows = list(grid) if np.iterable(grid) and not isinstance(grid, (str, bytes)) else None
+        if rows is None or len(rows) != len(speeds) or any(
+                isinstance(r, (str, bytes)) or not np.iterable(r) or len(r) != len(altitudes)
+                for r in rows):
+            raise CaseError(path, _shorten(str(grid)), f"{len(speeds)} rows (one a wind speed) "
+                            f"of {len(altitudes)} numbers (one an altitude)")
+        allowed = f"a finite number from {-MAX_DERIVATIVE:g} to {MAX_DERIVATIVE:g}"
+        values = tuple(tuple(finite_float(v, f"{path}[{i}][{j}]", allowed)
+                             for j, v in enumerate(r)) for i, r in enumerate(rows))
+        for i, r in enumerate(values):
+            for j, v in enumerate(r):
+                if abs(v) > MAX_DERIVATIVE:
+                    raise CaseError(f"{path}[{i}][{j}]", v, allowed)
+        object.__setattr__(self, name, values)
+    if not self.names:
+        raise CaseError(self._path("C_xu"), None, "at least one tabulated derivative")
+
+
+def _table_at(self, wind_speed, altitude):
+    """The tabulated derivatives at the operating point ``(wind_speed, altitude)`` (SI).
+
+    Returns
+    -------
+    dict
+        Name -> value of each tabulated derivative.
+
+    Raises
+    ------
+    CaseError
+        Outside the table, naming the axis and its range.
+    """
+    from scipy.interpolate import PchipInterpolator
+
+    point = []
+    for axis, value, unit in (("wind_speeds", wind_speed, "m/s"), ("altitudes", altitude, "m")):
+        nodes = getattr(self, axis)
+        slack = 1e-9 * max(abs(nodes[0]), abs(nodes[-1]), 1.0)
+        if not nodes[0] - slack <= value <= nodes[-1] + slack:
+            raise CaseError(self._path(axis), float(value),
+                            f"an operating point inside the table: {nodes[0]:g} to "
+                            f"{nodes[-1]:g} {unit}")
+        point.append(min(max(float(value), nodes[0]), nodes[-1]))
+    grids = np.array([getattr(self, n) for n in self.names])  # (names, speeds, altitudes)
+    across = PchipInterpolator(self.altitudes, grids, axis=2)(point[1])  # (names, speeds)
+    values = PchipInterpolator(self.wind_speeds, across, axis=1)(point[0])
+    return dict(zip(self.names, (float(v) for v in values)))
+
+
+DerivativeTable = _make_derivative_table()
+DerivativeTable.__qualname__ = "DerivativeTable"
+
+
+@dataclass(frozen=True)
+class Gyration(_Validated):
+    """Radii of gyration of a part about axes through its centroid, parallel to the body axes."""
+
+    _section: ClassVar[str] = "body.gyration"
+
+    x: float = quantity("m", "radius of gyration about the x axis (roll)", 0.0, minimum=0,
+                        maximum=MAX_BODY_SIZE)
+    y: float = quantity("m", "radius of gyration about the y axis (pitch)", 0.0, minimum=0,
+                        maximum=MAX_BODY_SIZE)
+    z: float = quantity("m", "radius of gyration about the z axis (yaw)", 0.0, minimum=0,
+                        maximum=MAX_BODY_SIZE)
+
+    def _check(self):
+        squares = {name: getattr(self, name) ** 2 for name in ("x", "y", "z")}
+        total = sum(squares.values())
+        for name, square in squares.items():
+            if square > (total - square) * (1 + 1e-12):
+                raise CaseError(self._path(name), getattr(self, name),
+                                f"at most sqrt of the sum of the other squares, "
+                                f"{math.sqrt(total - square):g} m (a mass distribution's "
+                                "moments obey I_x <= I_y + I_z)")
+
+    def vector(self):
+        """The radii (x, y, z) as a 3-vector."""
+        return np.array([self.x, self.y, self.z])
+
+
+@dataclass(frozen=True)
+class Gas(_Validated):
+    """The lifting gas and the ballonet of a hull of volume ``body.volume``.
+
+    With a gas section the body's ``mass`` and ``inertia`` are the structure's (everything but
+    the lifting gas and the ballonet air; the inertia about ``structure_center``), and every
+    position of the body (attachment, centre of buoyancy, the centres here) is from a datum
+    fixed in the hull, body axes. The lifting gas is given by its ``mass`` or by its
+    ``fill_fraction`` of the hull at ``launch_altitude``; see :mod:`tethercs.gas` for the
+    model. It needs the standard atmosphere (``environment.fluid = "isa"``).
+    """
+
+    _section: ClassVar[str] = "body.gas"
+
+    gas: str = choice(("helium", "hydrogen", "custom"), "the lifting gas ('custom': give "
+                      "gas_constant)", "helium")
+    gas_constant: float | None = quantity("J/(kg*K)", "specific gas constant R/M of a custom "
+                                          "gas", None, minimum=100, maximum=10000,
+                                          optional=True)
+    mass: float | None = quantity("kg", "mass of the lifting gas (or fill_fraction)", None,
+                                  minimum=0, exclusive=True, maximum=MAX_MASS, optional=True)
+    fill_fraction: float | None = quantity(
+        "", "gas volume / hull volume at launch_altitude (instead of mass)", None, minimum=0,
+        exclusive=True, maximum=1, optional=True)
+    launch_altitude: float = quantity("m", "altitude at which fill_fraction is given", 0.0,
+                                      minimum=-500, maximum=20000)
+    superpressure: float = quantity("Pa", "hull pressure above the ambient", 0.0, minimum=0,
+                                    maximum=1e5)
+    superheat: float = quantity("K", "gas temperature above the ambient", 0.0, minimum=-100,
+                                maximum=200)
+    structure_center: Point = section("mass centre of the structure, from the datum",
+                                      default_factory=Point)
+    gas_center: Point = section("centroid of the lifting gas, from the datum",
+                                default_factory=Point)
+    ballonet_center: Point = section("centroid of the ballonet air, from the datum",
+                                     default_factory=Point)
+    gas_gyration: Gyration = section("radii of gyration of the lifting gas about its centroid",
+                                     default_factory=Gyration)
+    ballonet_gyration: Gyration = section("radii of gyration of the ballonet air about its "
+                                          "centroid", default_factory=Gyration)
+
+    def _check(self):
+        if (self.mass is None) == (self.fill_fraction is None):
+            raise CaseError(self._path("mass"), self.mass,
+                            "give either body.gas.mass or body.gas.fill_fraction (one of them)")
+        if (self.gas == "custom") != (self.gas_constant is not None):
+            raise CaseError(self._path("gas_constant"), self.gas_constant,
+                            "a value with gas = 'custom' only (helium and hydrogen have theirs)")
+
+    def ceiling(self, hull_volume):
+        """The pressure ceiling [m] of this gas in a hull of ``hull_volume`` (computed once)."""
+        cache = self.__dict__.setdefault("_ceilings", {})
+        if hull_volume not in cache:
+            from .gas import pressure_ceiling
+
+            cache[hull_volume] = pressure_ceiling(self, hull_volume)
+        return cache[hull_volume]
+
+
 @dataclass(frozen=True)
 class Body(_Validated):
     """The rigid body on the tether (balloon, kite, towed body).
 
     Positions are from the mass centre in body axes (x forward, z down). The mass includes any
-    enclosed gas; buoyancy is given either as a force or as a displaced volume (then
-    ``rho(altitude) * volume * g``), or neither (no buoyancy, e.g. a kite). Without
-    ``aerodynamics`` and ``derivatives`` the body feels no aerodynamic force or moment.
+    enclosed gas. With a ``gas`` section (:class:`Gas`) the mass properties follow the altitude
+    instead (:meth:`mass_properties`): ``mass`` and ``inertia`` are the structure's and the
+    positions are from a datum fixed in the hull. Buoyancy is given either as a force or as a
+    displaced volume (then ``rho(altitude) * volume * g``), or neither (no buoyancy, e.g. a
+    kite). Without ``aerodynamics`` and ``derivatives`` the body feels no aerodynamic force or
+    moment. Derivatives and static curves may follow the operating point
+    (``derivative_table``, ``derivative_function``, ``aerodynamics_function``).
     """
 
     _section: ClassVar[str] = "body"
 
-    mass: float = quantity("kg", "total mass including enclosed gases", minimum=0, exclusive=True,
-                           maximum=MAX_MASS)
+    mass: float = quantity("kg", "total mass including enclosed gases (with body.gas: the "
+                           "structure's, without the gas and the ballonet air)", minimum=0,
+                           exclusive=True, maximum=MAX_MASS)
     inertia: Inertia = section("moments of inertia about the mass centre, body axes")
     attachment: Point = section("cable attachment (confluence) point, from the mass centre")
     center_of_buoyancy: Point = section("centre of buoyancy, from the mass centre",
@@ -495,20 +703,145 @@ class Body(_Validated):
     aerodynamics: StaticAerodynamics | None = section("static coefficient curves", None,
                                                       optional=True)
     derivatives: Derivatives | None = section("stability derivatives", None, optional=True)
+    derivative_table: DerivativeTable | None = section(
+        "stability derivatives over the operating point (wind speed, altitude)", None,
+        optional=True)
+    derivative_function: Any = field(default=None, metadata=dict(
+        kind="function", doc="(wind_speed, altitude) -> {name: value}: derivatives at the "
+        "operating point (Python only)"))
+    aerodynamics_function: Any = field(default=None, metadata=dict(
+        kind="function", doc="(wind_speed, altitude) -> StaticAerodynamics: the static curves "
+        "at the operating point (Python only)"))
+    gas: Gas | None = section("lifting gas and ballonet: mass properties that follow the "
+                              "altitude (mass and inertia are then the structure's, positions "
+                              "from a hull datum)", None, optional=True)
 
     def _check(self):
         if self.buoyancy is not None and self.volume is not None:
             raise CaseError("body.volume", self.volume,
                             "give either body.buoyancy or body.volume, not both")
-        if self.aerodynamics is not None or self.derivatives is not None:
+        if self.gas is not None:
+            self._check_gas()
+        if self.derivative_function is not None and not callable(self.derivative_function):
+            raise CaseError("body.derivative_function", self.derivative_function,
+                            "a callable (wind_speed, altitude) -> {derivative name: value}")
+        if self.aerodynamics_function is not None and not callable(
+                self.aerodynamics_function):
+            raise CaseError("body.aerodynamics_function", self.aerodynamics_function,
+                            "a callable (wind_speed, altitude) -> tethercs.StaticAerodynamics")
+        if self.has_aerodynamics:
             for name in ("reference_length", "reference_area"):
                 if getattr(self, name) is None:
                     raise CaseError(self._path(name), None,
                                     "required when aerodynamics or derivatives are given")
 
+    def _check_gas(self):
+        if self.volume is None:
+            raise CaseError("body.volume", None, "required with body.gas: the hull volume")
+        from .gas import gas_state
+
+        ceiling = self.gas.ceiling(self.volume)
+        if ceiling == -math.inf:
+            state = gas_state(self.gas, self.volume, -5000.0, ceiling, clamp=True)
+            raise CaseError("body.gas.mass", state.gas_mass,
+                            f"a gas mass that fits the hull of {self.volume:g} m^3 (it would "
+                            "overfill it at every altitude of the standard atmosphere)")
+
     @property
     def has_aerodynamics(self):
-        return self.aerodynamics is not None or self.derivatives is not None
+        return (self.aerodynamics is not None or self.derivatives is not None
+                or self.derivative_table is not None or self.derivative_function is not None
+                or self.aerodynamics_function is not None)
+
+    def aerodynamics_at(self, wind_speed, altitude):
+        """The static curves at the operating point (wind at the body, altitude): the
+        ``aerodynamics_function``'s, or the fixed ``aerodynamics``.
+
+        Raises
+        ------
+        CaseError
+            When the function does not return a StaticAerodynamics.
+        """
+        if self.aerodynamics_function is None:
+            return self.aerodynamics
+        aero = self.aerodynamics_function(float(wind_speed), float(altitude))
+        if not isinstance(aero, StaticAerodynamics):
+            raise CaseError("body.aerodynamics_function", type(aero).__name__,
+                            "a function returning a tethercs.StaticAerodynamics at "
+                            f"wind {wind_speed:g} m/s, altitude {altitude:g} m")
+        return aero
+
+    @property
+    def follows_operating_point(self):
+        """Whether the derivatives depend on the operating point (a table or a function)."""
+        return self.derivative_table is not None or self.derivative_function is not None
+
+    def derivatives_at(self, wind_speed, altitude):
+        """The stability derivatives at the operating point (wind at the body, altitude).
+
+        ``body.derivatives`` (or zeros) with the tabulated values, then the function's values,
+        put in their place.
+
+        Returns
+        -------
+        Derivatives or None
+            None for a body with neither derivatives nor a table or function.
+
+        Raises
+        ------
+        CaseError
+            Outside the table, or a function's value that is not a valid derivative.
+        """
+        if not self.follows_operating_point:
+            return self.derivatives
+        values = {}
+        if self.derivative_table is not None:
+            values.update(self.derivative_table.at(wind_speed, altitude))
+        if self.derivative_function is not None:
+            given = self.derivative_function(float(wind_speed), float(altitude))
+            if not isinstance(given, dict):
+                raise CaseError("body.derivative_function", type(given).__name__,
+                                "a function returning a dict of derivative names and values")
+            names = set(LONGITUDINAL_DERIVATIVES + LATERAL_DERIVATIVES)
+            for name in given:
+                if name not in names:
+                    raise CaseError("body.derivative_function", name, "derivative names, "
+                                    "e.g. C_mq" + did_you_mean(name, names))
+            values.update(given)
+        base = self.derivatives or Derivatives()
+        try:
+            return dataclasses.replace(base, **values)
+        except CaseError as exc:
+            raise CaseError(f"{exc.field} at wind {wind_speed:g} m/s, altitude {altitude:g} m",
+                            exc.value, exc.allowed) from None
+
+    def mass_properties(self, altitude=None, *, clamp=False):
+        """Mass, mass centre, inertia and the positions from the mass centre at ``altitude``.
+
+        Parameters
+        ----------
+        altitude : float, optional
+            Altitude above sea level [m]; needed with a ``gas`` section (a body without gas
+            has the same properties everywhere).
+        clamp : bool
+            Above the pressure ceiling, the empty ballonet instead of an error (for solvers).
+
+        Returns
+        -------
+        tethercs.gas.MassProperties
+
+        Raises
+        ------
+        EquilibriumError
+            Above the pressure ceiling of a gas body.
+        """
+        from .gas import fixed_mass_properties, mass_properties
+
+        if self.gas is None:
+            return fixed_mass_properties(self)
+        if altitude is None:
+            raise CaseError("altitude", None, "an altitude for a body with body.gas")
+        return mass_properties(self, float(altitude), clamp=clamp)
 
     def buoyancy_force(self, density, gravity):
         """Buoyancy [N] in a fluid of ``density`` [kg/m^3]."""
@@ -731,6 +1064,10 @@ class TetheredSystem:
             if not isinstance(getattr(self, attr), cls):
                 raise CaseError(attr, type(getattr(self, attr)).__name__,
                                 f"a tethercs.{cls.__name__}")
+        if self.body.gas is not None and self.environment.fluid != "isa":
+            raise CaseError("environment.fluid", self.environment.fluid,
+                            "'isa' with body.gas (the gas law needs the ambient pressure and "
+                            "temperature)")
         if self.display_units not in ("SI", "US"):
             raise CaseError("display_units", self.display_units, "'SI' or 'US'")
         for attr in ("name", "description"):

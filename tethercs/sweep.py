@@ -79,6 +79,10 @@ _EQUILIBRIUM_FIELDS = (
     ("height", "m", "height of the attachment above the anchor"),
     ("offset", "m", "downwind offset of the attachment"),
     ("trim_pitch", "rad", "trim pitch (nose up +)"),
+    ("altitude", "m", "altitude of the attachment"),
+    ("mass", "kg", "body mass (a gas body's with its ballonet air)"),
+    ("ballonet_fill", "", "ballonet volume / hull volume (NaN without body.gas)"),
+    ("pressure_ceiling", "m", "pressure ceiling (NaN without body.gas)"),
 )
 _PLANE_FIELDS = ("root", "asymptote", "error", "segments", "certified", "method", "status",
                  "reason")
@@ -511,7 +515,8 @@ class _Chunk:
                 self._fail(plane, k, step, _reason(exc))
             return None
         for name, _, _ in _EQUILIBRIUM_FIELDS:
-            self.out[name][k, step] = getattr(eq, name)
+            value = getattr(eq, name)
+            self.out[name][k, step] = np.nan if value is None else value
         return lin
 
     def _fail(self, plane, k, step, reason):
@@ -1270,8 +1275,8 @@ class SweepResult:
         columns = {f"{p} [{u}]" if u else p: c for p, u, c in zip(
             self.parameters, self.units, np.meshgrid(*self.coords, indexing="ij"))}
         columns.update(status=self.status, reason=self.reason)
-        columns.update({f"{k} [{u}]": self.data[k] for k, u in _EQUILIBRIUM_UNITS.items()
-                        if k in self.data})
+        columns.update({f"{k} [{u or '1'}]": self.data[k]  # [1]: a dimensionless ratio
+                        for k, u in _EQUILIBRIUM_UNITS.items() if k in self.data})
         for plane in self.planes:
             pm = self[plane]
             columns.update({
@@ -1406,10 +1411,35 @@ class SweepResult:
                 plot_stability_map(self, p, ax=a, quantity=quantity)
         return axes[0] if len(axes) == 1 else axes
 
+    def plot_equilibrium(self, name="mass", *, lines=8, ax=None):
+        """An equilibrium variable (``"mass"``, ``"ballonet_fill"``, ``"altitude"``, ...)
+        against the first parameter, one line per value of the second (in SI units).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
+        values = self.equilibrium(name)
+        if ax is None:
+            ax = _new_axes(1)[0]
+        x = self.coords[0]
+        columns = values.reshape(len(x), -1)
+        picks = np.unique(np.linspace(0, columns.shape[1] - 1, min(lines, columns.shape[1]))
+                          .round().astype(int))
+        for j in picks:
+            label = (f"{self.parameters[1]} = {self.coords[1][j]:.6g} {self.units[1]}"
+                     if len(self.parameters) > 1 else None)
+            ax.plot(x, columns[:, j], marker=".", label=label)
+        unit = _EQUILIBRIUM_UNITS[name]
+        ax.set(xlabel=f"{self.parameters[0]} [{self.units[0]}]",
+               ylabel=f"{name} [{unit}]" if unit else name)
+        if len(self.parameters) > 1:
+            ax.legend(fontsize="small")
+        return ax
+
 
 SAVE_FORMATS = (".npz", ".nc", ".csv")
-_EQUILIBRIUM_UNITS = dict(tension_top="N", tension_anchor="N", angle_top="rad",
-                          angle_anchor="rad", height="m", offset="m", trim_pitch="rad")
+_EQUILIBRIUM_UNITS = {name: unit for name, unit, _ in _EQUILIBRIUM_FIELDS}
 
 
 def _option_arrays(options):
