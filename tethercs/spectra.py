@@ -128,6 +128,28 @@ class GustSpectrum(ABC):
         x = L * np.abs(np.asarray(omega, dtype=float)) / V
         return self.sigma[component] ** 2 * (L / (math.pi * V)) * self._shape(component, x)
 
+    def tail(self, component, omega):
+        """The PSD's integral from ``omega`` to infinity [(m/s)^2], in closed form.
+
+        Parameters
+        ----------
+        component : {"u", "v", "w"}
+        omega : array_like
+            Frequencies [rad/s], >= 0.
+
+        Returns
+        -------
+        ndarray of the shape of ``omega``; ``variance(component)`` at 0.
+        """
+        if component not in COMPONENTS:
+            raise CaseError("component", component, "one of 'u', 'v', 'w'")
+        x = self.scale[component] * np.abs(np.asarray(omega, dtype=float)) / self.airspeed
+        return self.sigma[component] ** 2 * self._tail_shape(component, x) / math.pi
+
+    @abstractmethod
+    def _tail_shape(self, component, x):
+        """Integral of the shape from ``x`` to infinity (pi at 0)."""
+
     def variance(self, component):
         """sigma^2 of a component [(m/s)^2], the integral of its PSD."""
         return self.sigma[component] ** 2
@@ -152,6 +174,12 @@ class Dryden(GustSpectrum):
         if component == "u":
             return 2.0 / (1.0 + x2)
         return (1.0 + 3.0 * x2) / (1.0 + x2) ** 2
+
+    def _tail_shape(self, component, x):
+        r = np.arctan2(1.0, x)  # atan(1/x), pi/2 at 0
+        if component == "u":
+            return 2.0 * r
+        return 2.0 * r + x / (1.0 + x * x)  # (1+3x^2)/(1+x^2)^2 = d/dx (2 atan x - x/(1+x^2))
 
     def shaping_filter(self, component=None, *, name=None):
         """Rational shaping filter(s) of unit-intensity white noise.
@@ -266,6 +294,21 @@ class VonKarman(GustSpectrum):
         if component == "u":
             return 2.0 / (1.0 + y) ** (5.0 / 6.0)
         return (1.0 + 8.0 / 3.0 * y) / (1.0 + y) ** (11.0 / 6.0)
+
+    def _tail_shape(self, component, x):
+        # With z = 1/(1 + a^2 x^2): int_x^inf (1 + a^2 t^2)^-(k) dt = B(z; k - 1/2, 1/2)/(2a),
+        # the incomplete beta function.
+        from scipy.special import beta, betainc
+
+        z = 1.0 / (1.0 + (KARMAN_A * x) ** 2)
+
+        def part(k):
+            return betainc(k - 0.5, 0.5, z) * beta(k - 0.5, 0.5) / (2.0 * KARMAN_A)
+
+        if component == "u":
+            return 2.0 * part(5.0 / 6.0)
+        # (1 + 8/3 y)/(1 + y)^(11/6) = 8/3 (1 + y)^(-5/6) - 5/3 (1 + y)^(-11/6)
+        return 8.0 / 3.0 * part(5.0 / 6.0) - 5.0 / 3.0 * part(11.0 / 6.0)
 
 
 _KINDS = {"dryden": Dryden, "karman": VonKarman, "vonkarman": VonKarman,
