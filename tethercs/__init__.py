@@ -51,6 +51,8 @@ for _mod, _names in (
                    "extrapolated_roots", "limit_cycle", "LimitCycleStudy")),
     ("sweep", ("sweep", "stability_map", "SweepResult", "load_sweep")),
     ("report", ("report",)),
+    ("spectra", ("GustSpectrum", "Dryden", "VonKarman", "gust_spectrum", "mil_turbulence")),
+    ("turbulence", ("turbulence_response", "TurbulenceResponse")),
     ("fins", ("FinGeometry", "apply_fins")),
     ("design", ("DesignResult",)),
 ):

@@ -288,7 +288,15 @@ def _breaks(spectrum, roots, comps, omega_top):
     grid = np.geomspace(omega_lo, omega_top, int(6 * math.log10(omega_top / omega_lo)) + 2)
     width = np.maximum(np.abs(lam.real), 1e-6 * lam.imag)
     near = (lam.imag[:, None] + width[:, None] * np.array([-4, -1, 0, 1, 4])).ravel()
-    b = np.concatenate([[0.0], grid, near[(near > omega_lo) & (near < omega_top)], corners])
+    # Above the roots found, the cable's modes go on with about the spacing of the highest
+    # ones: panels no wider than half of it, so no panel holds a resonance unseen.
+    peaks = np.sort(lam.imag)
+    chain = np.array([])
+    if peaks.size >= 2 and peaks[-1] < omega_top:
+        step = 0.5 * np.diff(peaks[-3:]).min()
+        chain = np.arange(peaks[-1] + step, omega_top, step)
+    b = np.concatenate([[0.0], grid, near[(near > omega_lo) & (near < omega_top)], corners,
+                        chain])
     return np.unique(b)
 
 
@@ -365,10 +373,10 @@ def _variance_tail(psd, spectrum, comps, top):
     The gains |H_c|^2 are sampled over [top/2, top]; beyond ``top`` they are taken as their
     mean there times the spectrum's exact tail integral (:meth:`GustSpectrum.tail`), which is
     exact for an output that follows the gust at once (|H| tends to a constant) and an upper
-    bound for one whose gain still falls. The uncertainty is half the gains' spread times the
+    bound for one whose gain still falls. The uncertainty is the gains' spread times the
     spectrum's tail, plus the mean for a falling gain.
     """
-    w = np.linspace(0.5 * top, top, 9)
+    w = np.linspace(0.5 * top, top, 65)  # resolves the cable's resonance ripple
     H2 = psd(w, gains=True)  # (n_out, n_c, 9)
     tails = np.array([spectrum.tail(c, top) for c in comps])  # (n_c,)
     mean = H2.mean(axis=-1) @ tails
@@ -385,19 +393,21 @@ def _cutoff(model, spectrum):
 def _plane_moments(psd, spectrum, roots, plane, tolerance, omega_max, cut):
     """m0, m2, error of m0, m2 up to ``cut``, nodes, PSDs, evaluations for one plane.
 
-    The panels reach ``omega_max`` (default: 200 times the spectrum's highest corner and 4
-    times the largest root found); the rest is :func:`_variance_tail`.
+    The panels reach ``omega_max`` (default: 200 times the spectrum's highest corner, or 4
+    times the largest root found if higher, up to 2000 corners); the rest is
+    :func:`_variance_tail`.
     """
     comps = _COMPONENTS[plane]
     corners = max(spectrum.airspeed / spectrum.scale[c] for c in comps)
-    top = omega_max or max(200.0 * corners, 4.0 * float(np.abs(roots).max(initial=0.0)))
+    highest = float(np.abs(roots).max(initial=0.0))
+    top = omega_max or max(200.0 * corners, min(4.0 * highest, 2000.0 * corners))
     breaks = _breaks(spectrum, roots, comps, top)
     breaks = np.unique(np.append(breaks, cut)) if cut < top else breaks
     a, b, K, E, omega, S, evaluations = _moments(psd, breaks, tolerance)
     k = K.shape[0] // 2
     m0, m2, err = K[:k].sum(1), K[k:].sum(1), E[:k].sum(1)
     cut_m2 = K[k:, b <= cut * (1 + 1e-12)].sum(1)
-    t0, dt0, n = _variance_tail(psd, spectrum, comps, b[-1])
+    t0, dt0, n = _variance_tail(psd, spectrum, comps, breaks[-1])
     m0, m2 = m0 + t0, m2 + _moment2_tail(omega, S)
     return m0, m2, err + dt0, cut_m2, omega, S, evaluations + n
 
