@@ -243,3 +243,24 @@ def test_plot_draws_psds_and_returns_axes(delaurier_exact):
     ax = delaurier_exact[2].plot()
     assert len(ax) == 2 and ax[0].get_lines()
     plt.close("all")
+
+
+def test_cli_turbulence_json_and_bad_input(capsys, tmp_path):
+    import json
+
+    from tethercs.cli import main
+
+    png = tmp_path / "psd.png"
+    assert main(["turbulence", "delaurier1972", "--intensity", "light", "--json",
+                 "-o", str(png)]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["spectrum"]["spectrum"] == "dryden" and png.stat().st_size > 0
+    names = {(o["plane"], o["name"]) for o in data["outputs"]}
+    assert ("longitudinal", "tension_A") in names and ("lateral", "psi") in names
+    assert data["tension"]["anchor"]["extreme"] > data["tension"]["anchor"]["mean"]
+    assert main(["turbulence", "delaurier1972", "--intensity", "light", "--exposure",
+                 "-5"]) == 2
+    assert main(["turbulence", "delaurier1972", "--intensity", "light", "--set",
+                 "environment.wind_speed=0"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and all(line.startswith("tethercs: error:") for line in err)

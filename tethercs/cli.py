@@ -213,6 +213,18 @@ def build_parser():
     sim.add_argument("--elements", type=int, default=10, help="cable links (default 10)")
     sim.add_argument("-o", "--file", required=True, metavar="FILE.png")
     sim.set_defaults(run=cmd_simulate)
+
+    turb = commands.add_parser("turbulence", parents=[case_options],
+                               help="RMS motion and tension, extremes in MIL-F-8785C turbulence")
+    turb.add_argument("--intensity", required=True, choices=("light", "moderate", "severe"))
+    turb.add_argument("--spectrum", default="dryden", choices=("dryden", "karman"))
+    turb.add_argument("--spatial", default="coherent", choices=("coherent", "body"),
+                      help="gust over body and cable (default) or the body only")
+    turb.add_argument("--exposure", type=float, default=3600.0,
+                      help="exposure time of the expected extremes [s] (default 3600)")
+    turb.add_argument("--json", action="store_true", help="print JSON")
+    turb.add_argument("-o", "--file", metavar="FILE.png", help="write the output PSDs plot")
+    turb.set_defaults(run=cmd_turbulence)
     return parser
 
 
@@ -485,6 +497,26 @@ def cmd_simulate(args):
     for name in names:
         print(f"{name:10s} final {y[-1, NONLINEAR_OUTPUTS.index(name)]: .4g}")
     print(f"\nTime response written to {args.file}")
+    return EXIT_OK
+
+
+def cmd_turbulence(args):
+    """``tethercs turbulence CASE --intensity I``: statistics of the response to turbulence."""
+    from .spectra import gust_spectrum
+    from .turbulence import turbulence_response
+
+    if not (np.isfinite(args.exposure) and args.exposure > 0):
+        raise CommandLineError(f"--exposure = {args.exposure}: need a positive time [s]")
+    system = load_system(args.case, args.overrides)
+    spectrum = gust_spectrum(system, args.intensity, spectrum=args.spectrum)
+    result = turbulence_response(system, spectrum, spatial=args.spatial,
+                                 exposure=args.exposure)
+    print(to_json(result.to_dict()) if args.json else str(result))
+    if args.file:
+        save_control_figure(lambda fig: result.plot(ax=fig.subplots(len(result.psd), 1)),
+                            args.file, (7.0, 7.0))
+        if not args.json:
+            print(f"\nOutput PSDs written to {args.file}")
     return EXIT_OK
 
 
