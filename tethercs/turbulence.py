@@ -370,17 +370,40 @@ def _moment2_tail(omega, S):
 def _variance_tail(psd, spectrum, comps, top):
     """Integral of S beyond ``top`` and its uncertainty.
 
-    The gains |H_c|^2 are sampled over [top/2, top]; beyond ``top`` they are taken as their
-    mean there times the spectrum's exact tail integral (:meth:`GustSpectrum.tail`), which is
-    exact for an output that follows the gust at once (|H| tends to a constant) and an upper
-    bound for one whose gain still falls. The uncertainty is the gains' spread times the
-    spectrum's tail, plus the mean for a falling gain.
+    The gains |H_c|^2 are sampled over [top/2, top] (finely enough to average over the cable's
+    resonance ripple) and their means over its two halves give their local power law
+    ``omega^-q``. A gain that levels off (q < 0.1: an output that follows the gust at once,
+    such as the tension) is taken as its mean times the spectrum's exact tail integral
+    (:meth:`GustSpectrum.tail`); a falling one as the power law times the spectrum's own
+    local power law, integrated in closed form. The uncertainty is the gains' spread times the
+    spectrum's tail for the first; for the second, half its tail plus the change with q taken
+    from the quarters instead of the halves.
     """
-    w = np.linspace(0.5 * top, top, 65)  # resolves the cable's resonance ripple
-    H2 = psd(w, gains=True)  # (n_out, n_c, 9)
+    w = np.linspace(0.5 * top, top, 65)
+    H2 = psd(w, gains=True)  # (n_out, n_c, 65)
     tails = np.array([spectrum.tail(c, top) for c in comps])  # (n_c,)
-    mean = H2.mean(axis=-1) @ tails
-    spread = np.ptp(H2, axis=-1) @ tails
+    phi = np.array([spectrum.psd(c, [top, 2.0 * top]) for c in comps])  # (n_c, 2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        p_phi = np.log(phi[:, 0] / phi[:, 1]) / math.log(2.0)  # Phi ~ omega^-p_phi at top
+
+        def falling(lo, hi, w_lo, w_hi):
+            """Power-law tail from the gains' means over two parts of the octave."""
+            g_lo, g_hi = H2[..., lo].mean(-1), H2[..., hi].mean(-1)
+            q = np.log(g_lo / g_hi) / np.log(w_hi / w_lo)
+            g_top = g_hi * (top / w_hi) ** -q
+            return q, g_top * phi[:, 0] * top / (q + p_phi - 1.0)
+
+        half = w.size // 2
+        q, fall = falling(slice(0, half), slice(half, None), w[:half].mean(), w[half:].mean())
+        quarter = w.size // 4
+        _, fall2 = falling(slice(0, quarter), slice(-quarter, None), w[:quarter].mean(),
+                           w[-quarter:].mean())
+    flat = H2.mean(axis=-1) * tails
+    use_fall = np.isfinite(fall) & (q > 0.1) & (q + p_phi > 1.1) & (fall <= flat)
+    mean = np.where(use_fall, fall, flat).sum(axis=1)
+    # a falling gain's power law is a local fit: half of its tail is counted as uncertain
+    spread = np.where(use_fall, np.abs(fall - np.where(np.isfinite(fall2), fall2, flat))
+                      + 0.5 * fall, np.ptp(H2, axis=-1) * tails).sum(axis=1)
     return mean, spread, w.size
 
 
