@@ -146,7 +146,7 @@ def delaurier_exact():
     system = tc.load_case("delaurier1972")
     spectrum = Dryden((2.0, 2.0, 1.5), (300.0, 300.0, 150.0), system.environment.wind_speed)
     return system, spectrum, turbulence_response(system, spectrum, tolerance=1e-8,
-                                                 omega_max=24.0)
+                                                 omega_max=12.0)
 
 
 @pytest.mark.parametrize("plane, comps", [("longitudinal", "uw"), ("lateral", "v")])
