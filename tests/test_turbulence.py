@@ -154,8 +154,8 @@ def test_exact_rms_equals_lyapunov_rms_of_lumped_model_with_shaping_filter(delau
                                                                           plane, comps):
     # The lumped model (N and 2N elements) in series with the Dryden filters; the stationary
     # covariance from the Lyapunov equation A P + P A^T + B B^T = 0; Richardson on the
-    # O(N^-2) convergence. Measured agreement 1e-9 to 8e-5 (the rate outputs, whose spectra
-    # reach highest); asserted 1e-4 for every output.
+    # O(N^-2) convergence. Measured agreement 1e-9 to 1e-5 (the cable angles, which the lumped
+    # model forms by one-sided differences); asserted 1e-4 for every output.
     system, spectrum, exact = delaurier_exact
     F = spectrum.shaping_filter(list(comps))
     rms = []
@@ -264,3 +264,16 @@ def test_cli_turbulence_json_and_bad_input(capsys, tmp_path):
                  "environment.wind_speed=0"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 2 and all(line.startswith("tethercs: error:") for line in err)
+
+
+def test_cli_simulate_with_seeded_turbulence(capsys, tmp_path):
+    from tethercs.cli import main
+
+    png = tmp_path / "sim.png"
+    args = ["simulate", "delaurier1972", "--turbulence", "light", "--seed", "3", "--duration",
+            "20", "--elements", "3", "-o", str(png)]
+    assert main(args) == 0
+    first = capsys.readouterr().out
+    assert png.stat().st_size > 0 and "tension_A" in first
+    assert main(args) == 0
+    assert capsys.readouterr().out == first  # same seed, same record, same response

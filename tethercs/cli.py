@@ -211,6 +211,9 @@ def build_parser():
     sim.add_argument("--duration", type=float, default=100.0,
                      help="simulated time [s] (default 100)")
     sim.add_argument("--elements", type=int, default=10, help="cable links (default 10)")
+    sim.add_argument("--turbulence", choices=("light", "moderate", "severe"),
+                     help="add MIL-F-8785C Dryden turbulence (a seeded record)")
+    sim.add_argument("--seed", type=int, default=0, help="turbulence record seed (default 0)")
     sim.add_argument("-o", "--file", required=True, metavar="FILE.png")
     sim.set_defaults(run=cmd_simulate)
 
@@ -482,6 +485,10 @@ def cmd_simulate(args):
     ramp = 0.5 * (1.0 - np.cos(np.pi * np.minimum(t, args.rise) / max(args.rise, 1e-9)))
     table = np.zeros((len(NONLINEAR_INPUTS), t.size))
     table[:3] = gust[:, None] * ramp
+    if args.turbulence:  # a seeded Dryden record (u, v, w) on top of the steady gust
+        from .spectra import gust_spectrum
+
+        table[:3] += gust_spectrum(model.system, args.turbulence).time_series(t, seed=args.seed)
     y = model.simulate(t, inputs=table, rtol=1e-5).outputs.T
     names = ("x_cm", "y_cm", "z_cm", "theta", "psi", "tension_A")
 
