@@ -277,3 +277,10 @@ def test_cli_simulate_with_seeded_turbulence(capsys, tmp_path):
     assert png.stat().st_size > 0 and "tension_A" in first
     assert main(args) == 0
     assert capsys.readouterr().out == first  # same seed, same record, same response
+
+
+def test_unstable_system_has_no_stationary_statistics():
+    # negative drag damping (C_xu > 0): the single-DOF mode grows
+    system, _ = _single_dof(C_xu=0.8)
+    with pytest.raises(tc.TethercsError, match="right half-plane"):
+        turbulence_response(system, SPECTRA[0], planes="longitudinal")

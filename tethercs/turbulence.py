@@ -44,7 +44,7 @@ import math
 
 import numpy as np
 
-from .errors import CaseError
+from .errors import CaseError, TethercsError
 from .spectra import GUST_INPUT, GustSpectrum
 
 __all__ = ["turbulence_response", "TurbulenceResponse", "OutputStatistics",
@@ -407,6 +407,22 @@ def _variance_tail(psd, spectrum, comps, top):
     return mean, spread, w.size
 
 
+def _check_stable(rs, plane):
+    """No stationary response with a growing mode: an error naming the root.
+
+    A neutral root (on the imaginary axis, e.g. an undamped mode in vacuum) is let through:
+    the gust may not excite it; if it does, the variance is infinite and the quadrature's
+    stated error says so.
+    """
+    scale = np.abs(rs.roots).max(initial=1.0)
+    bad = rs.roots[rs.roots.real > 1e-9 * scale]
+    if bad.size:
+        raise TethercsError(
+            f"the {plane} plane has a characteristic root at {bad[0]:.6g} rad/s in the right "
+            "half-plane: the response to turbulence has no stationary statistics (an "
+            "unstable mode grows without bound)")
+
+
 def _cutoff(model, spectrum):
     """Frequency [rad/s] of a gust wavelength equal to the body's reference length."""
     b = model.equilibrium.system.body.reference_length
@@ -506,6 +522,7 @@ def turbulence_response(sys, spectrum, outputs=None, planes=None, *, spatial="co
             continue
         psd, G = _plane_psd(sys, model, plane, spectrum, names, spatial)
         rs = find_roots(model, plane)
+        _check_stable(rs, plane)
         cut = _cutoff(model, spectrum)
         m0, m2, err, cut_m2, omega, S, n = _plane_moments(psd, spectrum, rs.roots, plane,
                                                            tolerance, omega_max, cut)
