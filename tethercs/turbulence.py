@@ -231,7 +231,7 @@ class TurbulenceResponse:
             for s, row in zip(stats, S):
                 if np.any(row > 0):
                     a.loglog(omega, np.where(row > 0, row, np.nan),
-                             label=f"{s.name} [{s.unit}$^2$ s/rad]")
+                             label=f"{s.name} [({s.unit})$^2$/(rad/s)]")
             a.set_title(f"{plane}: output PSDs")
             a.set_ylabel("PSD")
             a.grid(True, which="both", alpha=0.3)
