@@ -222,6 +222,8 @@ def test_monte_carlo_rms_of_seeded_record_within_confidence_interval():
     (dict(spatial="partial"), "spatial"),
     (dict(exposure=-1.0), "exposure"),
     (dict(tolerance=0.5), "tolerance"),
+    (dict(exposure=True), "exposure"),
+    (dict(omega_max=-3.0), "omega_max"),
     (dict(outputs=["no_such_output"]), "outputs"),
     (dict(planes="vertical"), None),
 ])

@@ -451,16 +451,23 @@ def _plane_moments(psd, spectrum, roots, plane, tolerance, omega_max, cut):
     return m0, m2, err + dt0, cut_m2, omega, S, evaluations + n
 
 
-def _check(spectrum, spatial, exposure, tolerance):
+def _check(spectrum, spatial, exposure, tolerance, omega_max):
     if not isinstance(spectrum, GustSpectrum):
         raise CaseError("spectrum", spectrum, "a tethercs.spectra.GustSpectrum (Dryden or "
                         "VonKarman; see tc.gust_spectrum)")
     if spatial not in _SPATIAL:
         raise CaseError("spatial", spatial, "'coherent' (body and whole cable) or 'body'")
-    if not (isinstance(exposure, (int, float)) and math.isfinite(exposure) and exposure > 0):
+    if not (_number(exposure) and math.isfinite(exposure) and exposure > 0):
         raise CaseError("exposure", exposure, "a positive exposure time [s]")
-    if not (isinstance(tolerance, float) and 1e-12 <= tolerance <= 1e-2):
+    if not (_number(tolerance) and 1e-12 <= tolerance <= 1e-2):
         raise CaseError("tolerance", tolerance, "a relative tolerance from 1e-12 to 1e-2")
+    if omega_max is not None and not (_number(omega_max) and math.isfinite(omega_max)
+                                      and omega_max > 0):
+        raise CaseError("omega_max", omega_max, "a positive frequency [rad/s] or None")
+
+
+def _number(x):
+    return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, bool)
 
 
 def turbulence_response(sys, spectrum, outputs=None, planes=None, *, spatial="coherent",
@@ -504,7 +511,7 @@ def turbulence_response(sys, spectrum, outputs=None, planes=None, *, spatial="co
     from .frequency import _linear_model
     from .roots import roots as find_roots
 
-    _check(spectrum, spatial, exposure, tolerance)
+    _check(spectrum, spatial, exposure, tolerance, omega_max)
     planes = ["longitudinal", "lateral"] if planes is None else (
         [planes] if isinstance(planes, str) else list(planes))
     for p in planes:
