@@ -286,3 +286,19 @@ def test_unstable_system_has_no_stationary_statistics():
     system, _ = _single_dof(C_xu=0.8)
     with pytest.raises(tc.TethercsError, match="right half-plane"):
         turbulence_response(system, SPECTRA[0], planes="longitudinal")
+
+
+def test_turbulence_map_over_wind_speed():
+    system = tc.load_case("delaurier1972")
+    m = tc.turbulence_map(system, [6.0, 9.0], "light", outputs=["tension_A", "theta"],
+                          planes="longitudinal")
+    windy = system.replace("environment.wind_speed", 9.0)
+    direct = turbulence_response(windy, gust_spectrum(windy, "light"), outputs=["tension_A"],
+                                 planes="longitudinal")
+    assert m.rms("longitudinal", "tension_A")[1] == pytest.approx(direct["tension_A"].rms,
+                                                                  rel=1e-12)
+    assert m.extreme_tension("anchor")[1] == pytest.approx(
+        direct.tension["anchor"]["extreme"], rel=1e-12)
+    assert "wind [m/s]" in str(m)
+    with pytest.raises(tc.CaseError):
+        tc.turbulence_map(system, [0.0, 5.0])

@@ -52,7 +52,8 @@ for _mod, _names in (
     ("sweep", ("sweep", "stability_map", "SweepResult", "load_sweep")),
     ("report", ("report",)),
     ("spectra", ("GustSpectrum", "Dryden", "VonKarman", "gust_spectrum", "mil_turbulence")),
-    ("turbulence", ("turbulence_response", "TurbulenceResponse")),
+    ("turbulence", ("turbulence_response", "TurbulenceResponse", "turbulence_map",
+                    "TurbulenceMap")),
     ("fins", ("FinGeometry", "apply_fins")),
     ("design", ("DesignResult",)),
 ):

@@ -48,7 +48,7 @@ from .errors import CaseError, TethercsError
 from .spectra import GUST_INPUT, GustSpectrum
 
 __all__ = ["turbulence_response", "TurbulenceResponse", "OutputStatistics",
-           "davenport_peak_factor"]
+           "davenport_peak_factor", "turbulence_map", "TurbulenceMap"]
 
 _COMPONENTS = {"longitudinal": ("u", "w"), "lateral": ("v",)}
 _BODY_FORCES = {"longitudinal": ("F_x", "F_z", "M_y"), "lateral": ("F_y", "M_x", "M_z")}
@@ -564,3 +564,96 @@ def _tensions(model, stats, exposure):
     return {end: {"mean": float(mean), "rms": t.rms, "peak_factor": t.peak_factor,
                   "extreme": float(mean + t.peak)}
             for end, mean in (("top", eq.tension_top), ("anchor", eq.tension_anchor))}
+
+
+class TurbulenceMap:
+    """RMS values and expected extremes over wind speed (:func:`turbulence_map`).
+
+    Attributes
+    ----------
+    wind_speed : ndarray
+        Wind speeds [m/s].
+    responses : list of TurbulenceResponse
+        One per wind speed.
+    """
+
+    def __init__(self, wind_speed, responses):
+        self.wind_speed, self.responses = wind_speed, responses
+
+    def rms(self, plane, name):
+        """RMS of one output at every wind speed [its unit]."""
+        return np.array([r[plane, name].rms for r in self.responses])
+
+    def extreme_tension(self, end="anchor"):
+        """Mean plus expected extreme tension at ``end`` ("top" or "anchor") [N]."""
+        return np.array([r.tension[end]["extreme"] if r.tension else np.nan
+                         for r in self.responses])
+
+    def __repr__(self):
+        return f"<TurbulenceMap {self.wind_speed.size} wind speeds>"
+
+    def __str__(self):
+        stats = self.responses[0].statistics
+        rows = [("wind [m/s]",) + tuple(f"{s.plane[:3]}:{s.name} [{s.unit}]" for s in stats)]
+        for U, r in zip(self.wind_speed, self.responses):
+            rows.append((f"{U:.4g}",) + tuple(f"{r[s.plane, s.name].rms:.4g}" for s in stats))
+        return "RMS in turbulence over wind speed\n" + _table(rows)
+
+    def plot(self, ax=None):
+        """RMS of every output against wind speed, one axes per output.
+
+        Returns
+        -------
+        ndarray of Axes
+        """
+        import matplotlib.pyplot as plt
+
+        stats = self.responses[0].statistics
+        if ax is None:
+            _, ax = plt.subplots(len(stats), 1, sharex=True, squeeze=False,
+                                 figsize=(6, 1.6 * len(stats)))
+            ax = ax[:, 0]
+        ax = np.atleast_1d(ax)
+        if len(ax) != len(stats):
+            raise CaseError("ax", ax, f"{len(stats)} axes, one per output")
+        for a, s in zip(ax, stats):
+            a.plot(self.wind_speed, self.rms(s.plane, s.name), marker="o")
+            a.set_ylabel(f"{s.name} [{s.unit}]", fontsize="small")
+            a.grid(True, alpha=0.3)
+        ax[-1].set_xlabel("wind speed [m/s]")
+        return ax
+
+
+def turbulence_map(sys, wind_speed, intensity="moderate", *, spectrum="dryden", outputs=None,
+                   planes=None, **options):
+    """RMS values and extremes in MIL-F-8785C turbulence over a range of wind speeds.
+
+    At each wind speed the equilibrium, the linear model, the spectrum (height above ground and
+    V from that equilibrium) and :func:`turbulence_response` are computed afresh.
+
+    Parameters
+    ----------
+    sys : TetheredSystem
+    wind_speed : array_like
+        Wind speeds [m/s], positive.
+    intensity : {"light", "moderate", "severe"}
+    spectrum : {"dryden", "karman"}
+    outputs, planes, **options
+        As in :func:`turbulence_response`.
+
+    Returns
+    -------
+    TurbulenceMap
+    """
+    from .spectra import gust_spectrum
+
+    speeds = np.atleast_1d(np.asarray(wind_speed, dtype=float))
+    if speeds.ndim != 1 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0):
+        raise CaseError("wind_speed", wind_speed, "a 1-D array of positive wind speeds [m/s]")
+    responses = []
+    for U in speeds:  # one equilibrium and linear model per wind speed
+        windy = sys.replace("environment.wind_speed", float(U))
+        responses.append(turbulence_response(
+            windy, gust_spectrum(windy, intensity, spectrum=spectrum), outputs=outputs,
+            planes=planes, **options))
+    return TurbulenceMap(speeds, responses)
