@@ -294,6 +294,22 @@ def build_parser():
     sim.add_argument("-o", "--file", required=True, metavar="FILE.png",
                      help="the time histories as a figure or a table "
                      f"({_listed(FIGURE_FORMATS + SIMULATION_DATA_FORMATS)})")
+    sim.add_argument("--turbulence", choices=("light", "moderate", "severe"),
+                     help="add MIL-F-8785C Dryden turbulence (a seeded record)")
+    sim.add_argument("--seed", type=int, default=0, help="turbulence record seed (default 0)")
+
+    turb = command("turbulence", cmd_turbulence,
+                   "RMS motion and tension, extremes in MIL-F-8785C turbulence")
+    turb.add_argument("--intensity", required=True, choices=("light", "moderate", "severe"))
+    turb.add_argument("--spectrum", default="dryden", choices=("dryden", "karman"))
+    turb.add_argument("--spatial", default="coherent", choices=("coherent", "body"),
+                      help="gust over body and cable (default) or the body only")
+    turb.add_argument("--exposure", default="3600",
+                      help="exposure time of the expected extremes in s, or with a unit, "
+                      "e.g. '1 h' (default 3600)")
+    turb.add_argument("--json", action="store_true", help="print JSON")
+    turb.add_argument("-o", "--file", metavar="FILE.png",
+                      help=f"write the output PSDs plot ({_listed(FIGURE_FORMATS)})")
     return parser
 
 
@@ -748,6 +764,10 @@ def cmd_simulate(args):
     ramp = 0.5 * (1.0 - np.cos(np.pi * np.minimum(t, rise) / max(rise, 1e-9)))
     table = np.zeros((len(NONLINEAR_INPUTS), t.size))
     table[:3] = gust[:, None] * ramp
+    if args.turbulence:  # a seeded Dryden record (u, v, w) on top of the steady gust
+        from .spectra import gust_spectrum
+
+        table[:3] += gust_spectrum(model.system, args.turbulence).time_series(t, seed=args.seed)
     y = simulate_with_progress(model, t, table, show_progress(args), args.rtol)
     units = [output_unit(name) for name in NONLINEAR_OUTPUTS]
     if output.suffix in SIMULATION_DATA_FORMATS:
@@ -807,6 +827,29 @@ def option_quantity(text, option, unit):
     except TethercsError as exc:
         raise CommandLineError(f"{option} {text!r}: expected a number in {unit} or a value "
                                f"with a unit, e.g. '3 ft/s' ({exc})") from None
+
+
+def cmd_turbulence(args):
+    """``tethercs turbulence CASE --intensity I``: statistics of the response to turbulence."""
+    from .spectra import gust_spectrum
+    from .turbulence import turbulence_response
+
+    output = None if args.file is None else planned_output(args.file, "-o", FIGURE_FORMATS)
+    exposure = option_quantity(args.exposure, "--exposure", "s")
+    if not (np.isfinite(exposure) and exposure > 0):
+        raise CommandLineError(f"--exposure = {args.exposure}: need a positive time [s]")
+    system = load_system(args.case, args.overrides)
+    spectrum = gust_spectrum(system, args.intensity, spectrum=args.spectrum)
+    result = turbulence_response(system, spectrum, spatial=args.spatial,
+                                 exposure=exposure)
+    print(to_json(result.to_dict()) if args.json else str(result))
+    if output is not None:
+        fig = new_figure((7.0, 7.0))
+        result.plot(ax=fig.subplots(len(result.psd), 1))
+        save_figure(fig, output)
+        if not args.json:
+            print("\n" + output.written("Output PSDs"))
+    return EXIT_OK
 
 
 def cmd_nyquist(args):
