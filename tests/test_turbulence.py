@@ -278,7 +278,10 @@ def test_cli_simulate_with_seeded_turbulence(capsys, tmp_path):
     first = capsys.readouterr().out
     assert png.stat().st_size > 0 and "tension_A" in first
     assert main(args) == 0
-    assert capsys.readouterr().out == first  # same seed, same record, same response
+    again = capsys.readouterr().out
+    assert "(replaced the existing file)" in again
+    # same seed, same record, same response
+    assert again.replace(" (replaced the existing file)", "") == first
 
 
 def test_unstable_system_has_no_stationary_statistics():
