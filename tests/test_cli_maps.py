@@ -70,5 +70,5 @@ def test_report_command_writes_the_html_report(capsys, tmp_path):
                          "--wind", "10:40:2 ft/s", "--length", "4000:4000:1 ft")
     assert code == 0, err
     page = (tmp_path / "r" / "report.html").read_text(encoding="utf-8")
-    assert page.count("data:image/png;base64,") == 8  # with the density and wind figure
+    assert page.count("data:image/png;base64,") == 9  # with the fluid and turbulence figures
     assert "report.html" in out

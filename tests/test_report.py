@@ -34,12 +34,14 @@ def test_report_has_every_figure_and_table(written):
                          r'src="data:image/png;base64,([A-Za-z0-9+/=]+)"', page)
     names = {name for name, _ in figures}
     assert names == {"equilibrium", "fluid", "root-locus-longitudinal", "root-locus-lateral",
-                     "bode-w_gust-theta", "bode-v_gust-psi", "stability-map", "frequency-map"}
+                     "bode-w_gust-theta", "bode-v_gust-psi", "turbulence-psd", "stability-map",
+                     "frequency-map"}
     assert all(len(data) > 2000 for _, data in figures)  # real images, embedded
-    for table in ("inputs", "roots roots-longitudinal", "roots roots-lateral"):
+    for table in ("inputs", "roots roots-longitudinal", "roots roots-lateral", "turbulence",
+                  "turbulence-tension"):
         assert f'<table class="{table}">' in page
     for section in ("inputs", "equilibrium", "fluid", "roots-longitudinal", "roots-lateral", "bode",
-                    "maps"):
+                    "turbulence", "maps"):
         assert f'<section id="{section}">' in page
 
 

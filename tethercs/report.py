@@ -3,7 +3,8 @@
 :func:`report` writes ``report.html`` into a directory: the case's inputs in its own units and the
 modelling assumptions, the equilibrium (table and figure), the certified roots of each plane
 (table and roots-locus plot), Bode plots of the gust responses (vertical gust to pitch, side gust
-to yaw) and the stability and frequency maps over a modest grid around the operating point. The
+to yaw), the RMS motion and tension in light MIL-F-8785C turbulence (tables and output PSDs) and
+the stability and frequency maps over a modest grid around the operating point. The
 figures are embedded as PNG images, so the file stands alone; a ``map.npz`` with the map's data
 is written beside it (:data:`REPORT_FILES`).
 
@@ -104,6 +105,7 @@ def build_report(sys, directory, *, wind_speed=None, cable_length=None, executor
     steps += [(f"{plane} roots", lambda plane=plane: _roots_section(sys, plane))
               for plane in PLANES]
     steps.append(("gust responses", lambda: _bode_section(sys)))
+    steps.append(("turbulence", lambda: _turbulence_section(sys)))
     sections = [_inputs_section(sys)]
     with tqdm(steps, desc="HTML report", disable=not progress, leave=True) as bar:
         for what, section in bar:
@@ -338,6 +340,41 @@ def _bode_section(sys):
     return _section("Gust responses", "<p>Exact frequency responses (transcendental transfer "
                     "functions) from a unit gust [m/s] to the body's attitude [rad].</p>",
                     *parts, anchor="bode")
+
+
+def _turbulence_section(sys, intensity="light"):
+    """RMS motion and tension in MIL-F-8785C turbulence (the exact model's output PSDs)."""
+    from .errors import TethercsError
+    from .spectra import gust_spectrum
+    from .turbulence import turbulence_response
+
+    title = f"Turbulence ({intensity}, MIL-F-8785C Dryden)"
+    try:
+        result = turbulence_response(sys, gust_spectrum(sys, intensity))
+    except TethercsError as exc:  # calm air, an unstable plane: no stationary statistics
+        return _section(title, f"<p>No turbulence statistics: {_e(exc)}</p>",
+                        anchor="turbulence")
+    rows = [(s.plane, s.name, s.unit, f"{s.rms:.4g}", f"{s.error:.1e}",
+             f"{s.upcrossing_rate:.4g}", f"{s.peak:.4g}") for s in result.statistics]
+    parts = [_table(("plane", "output", "unit", "RMS", "error", "upcrossings [1/s]",
+                     f"expected extreme in {result.exposure:g} s"), rows, css="turbulence")]
+    if result.tension:
+        parts.append(_table(("cable end", "mean [N]", "RMS [N]", "mean + extreme [N]"),
+                            [(end, f"{v['mean']:.6g}", f"{v['rms']:.4g}", f"{v['extreme']:.6g}")
+                             for end, v in result.tension.items()], css="turbulence-tension"))
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(7.0, 3.2 * len(result.psd)), layout="constrained")
+    result.plot(ax=fig.subplots(len(result.psd), 1, squeeze=False)[:, 0])
+    parts.append(_figure(fig, "turbulence-psd", "Output PSDs in turbulence"))
+    spectrum = result.spectrum
+    text = (f"<p>Dryden spectra with the MIL-F-8785C {_e(intensity)} intensities and scales at "
+            f"the body's height: sigma u/v/w = "
+            + "/".join(f"{spectrum.sigma[c]:.3g}" for c in "uvw") + " m/s, L u/v/w = "
+            + "/".join(f"{spectrum.scale[c]:.4g}" for c in "uvw") + " m; the gust is coherent "
+            "over body and cable (the long-wavelength limit). RMS values integrate the exact "
+            "output PSDs (see the turbulence page of the documentation).</p>")
+    return _section(title, text, *parts, anchor="turbulence")
 
 
 def _bode_figure(H, gust, output, what):
