@@ -34,7 +34,7 @@ import numpy as np
 
 from .errors import WorkLimitError
 
-__all__ = ["CableChain", "discretize", "altitude_stiffness", "check_section_count", "MAX_SECTIONS",
+__all__ = ["CableChain", "discretize", "section_edges", "altitude_stiffness", "check_section_count", "MAX_SECTIONS",
            "GAUSS_POINTS", "section_exponent", "polynomial_top_state", "polynomial_section",
            "squarings_for"]
 
@@ -65,12 +65,133 @@ def discretize(line, segments, order):
         For more than :data:`MAX_SECTIONS` sections.
     """
     check_section_count(segments)
-    h = line.length / segments
-    start = h * np.arange(segments)
+    edges = section_edges(line, segments)
+    h, start = np.diff(edges), edges[:-1]
     fractions = np.array([0.5, 0.5]) if order == 2 else GAUSS_POINTS
-    s = start[:, None] + h * fractions[None, :]
+    s = start[:, None] + h[:, None] * fractions[None, :]
     T, G, m, c = (np.asarray(a, dtype=float).reshape(s.shape) for a in line.coefficients(s))
     return CableChain.from_samples(h, T, G, m, c, order, altitude_stiffness(line, s))
+
+
+_DYADIC_BITS = 7  # knots sit on section edges for section counts that are multiples of 2^bits
+
+
+def section_edges(line, segments):
+    """Arc lengths of the edges of ``segments`` sections, from 0 to the cable's length.
+
+    The sections are equal, except where the line's coefficients are less smooth than the
+    sections' Magnus order assumes: at the knots of a wind table (its cubic pieces join with a
+    jump of the second derivative), at the height where a logarithmic profile starts and at
+    the tropopause. There the sections end exactly on the knot, so the chain keeps its order
+    of convergence. The cable is cut at the knots into pieces, each given a dyadic share
+    ``k / 2^j`` of the sections (close to its share of the length, ``j`` at most 7) and cut
+    into equal sections: for section counts that are multiples of ``2^j`` every knot is an
+    edge and doubling the count halves every section, as the error estimates assume.
+
+    Parameters
+    ----------
+    line : tethercs.linear.CableLine
+        Or any object with ``length`` (equal sections without an ``equilibrium``).
+    segments : int
+
+    Returns
+    -------
+    ndarray, shape (segments + 1,)
+    """
+    length = float(line.length)
+    u = np.linspace(0.0, 1.0, segments + 1)
+    knots, singular = _knots(line), _anchor_singularity(line)
+    if knots.size == 0 and singular is None:
+        return length * u
+    ends = np.concatenate([[0.0], knots, [length]])
+    shares = np.concatenate([[0.0], np.cumsum(_dyadic_shares(np.diff(ends) / length))])
+    edges = np.interp(u, shares, ends)
+    if singular is not None:  # grade the first piece toward the profile's singular height
+        first = u <= shares[1]
+        edges[first] = _graded(u[first] / shares[1], ends[1], singular)
+    edges[0], edges[-1] = 0.0, length
+    return edges
+
+
+_GRADED = 0.5  # share of a graded piece's sections spaced geometrically
+
+
+def _graded(u, b, d):
+    """Points of [0, b] at the fractions ``u`` of a map whose section density is the sum of
+    a uniform part and a geometric one toward the point ``d`` below the anchor:
+    ``u(s) = (1 - g) s/b + g ln(1 + s/d)/ln(1 + b/d)``, ``g`` = :data:`_GRADED`."""
+    g, scale = _GRADED, math.log1p(b / d)
+
+    def fraction(s):
+        return (1.0 - g) * s / b + g * np.log1p(s / d) / scale
+
+    table = np.unique(np.concatenate([np.linspace(0.0, b, 257), d * np.expm1(
+        np.linspace(0.0, scale, 257))]))
+    s = np.interp(u, fraction(table), table)
+    for _ in range(2):  # Newton on the concave, increasing fraction(s)
+        s = np.clip(s - (fraction(s) - u) / ((1.0 - g) / b + g / ((s + d) * scale)), 0.0, b)
+    return s
+
+
+def _anchor_singularity(line):
+    """Distance [m] below the anchor, along the cable's direction there, of the ground where a
+    power or logarithmic profile is singular (its shear grows as 1/height), or None."""
+    eq = getattr(line, "equilibrium", None)
+    system, profile = getattr(eq, "system", None), getattr(eq, "profile", None)
+    if system is None or profile is None or system.environment.wind.kind not in (
+            "power", "logarithmic"):
+        return None
+    env = system.environment
+    sine = max(math.sin(float(profile.angle[0])), 1e-3)
+    length = float(line.length)
+    return max(env.anchor_height / sine, 1e-6 * length)
+
+
+def _dyadic_shares(fractions):
+    """Dyadic fractions k/2^j summing to 1, each within a factor 2 of ``fractions`` where the
+    bits allow (a piece too short for 2^-7 gets 2^-7)."""
+    for bits in range(1, _DYADIC_BITS + 1):
+        units = 2**bits
+        shares = np.maximum(np.round(fractions * units), 1.0)
+        shares[np.argmax(shares)] += units - shares.sum()
+        ratio = shares / units / fractions
+        if shares.min() >= 1 and np.all((ratio >= 0.5) & (ratio <= 2.0)):
+            return shares / units
+    return shares / units
+
+
+def _knots(line):
+    """Arc lengths strictly inside the cable where the coefficients lose smoothness (see
+    :func:`section_edges`): none without an equilibrium profile."""
+    eq = getattr(line, "equilibrium", None)
+    system, profile = getattr(eq, "system", None), getattr(eq, "profile", None)
+    if system is None or profile is None:
+        return np.zeros(0)
+    env = system.environment
+    wind = env.wind
+    heights = []  # above the ground
+    if wind.kind == "table":
+        heights += list(wind.heights)
+    elif wind.kind == "logarithmic":
+        heights.append(wind.roughness_length)
+    if env.fluid == "isa":
+        from .atmosphere import _EARTH_RADIUS, _H_TROPOPAUSE
+
+        tropopause = _EARTH_RADIUS * _H_TROPOPAUSE / (_EARTH_RADIUS - _H_TROPOPAUSE)
+        heights.append(tropopause - env.ground_altitude)
+    z = np.asarray(profile.z, float)  # height above the anchor, increasing along the cable
+    target = np.asarray(heights, float) - env.anchor_height
+    length = float(line.length)
+    inside = target[(target > z[0]) & (target < z[-1])]
+    if inside.size == 0:
+        return np.zeros(0)
+    s = np.interp(inside, z, np.asarray(profile.s, float))
+    for _ in range(3):  # Newton on z(s) = target, dz/ds = sin(angle)
+        _, angle, _, zs = profile.cable_state(s)
+        s = np.clip(s - (zs - inside) / np.maximum(np.sin(angle), 1e-3), 0.0, length)
+    s = np.unique(s)
+    keep = (s > 1e-6 * length) & (s < (1 - 1e-6) * length)
+    return s[keep]
 
 
 def altitude_stiffness(line, s):

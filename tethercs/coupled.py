@@ -66,7 +66,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .cable import GAUSS_POINTS, check_section_count
+from .cable import GAUSS_POINTS, check_section_count, section_edges
 from .errors import CaseError, WorkLimitError
 from .exact import (CharacteristicFunction, Convergence, check_tolerance, default_probes,
                     initial_segments, physical_scales)
@@ -213,7 +213,8 @@ class CoupledChain:
 
     @classmethod
     def from_line(cls, line, segments, order=4):
-        """Sample a longitudinal cable line on ``segments`` equal sections.
+        """Sample a longitudinal cable line on ``segments`` sections (equal, but for the
+        knots of :func:`tethercs.cable.section_edges`).
 
         Parameters
         ----------
@@ -224,13 +225,13 @@ class CoupledChain:
             commutator.
         """
         check_section_count(segments)
-        h = line.length / segments
-        start = h * np.arange(segments)
+        edges = section_edges(line, segments)  # on the knots of the atmosphere's profiles
+        h, start = np.diff(edges)[:, None, None], edges[:-1]
         if order == 2:
-            X, Y, Z = _system_matrices(line, start + 0.5 * h)
-            omega = h * np.stack([X, Y, Z], axis=1)
+            X, Y, Z = _system_matrices(line, start + 0.5 * h[:, 0, 0])
+            omega = h[:, None] * np.stack([X, Y, Z], axis=1)
         else:
-            s = start[:, None] + h * GAUSS_POINTS[None, :]
+            s = start[:, None] + h[:, 0] * GAUSS_POINTS[None, :]
             (X1, X2), (Y1, Y2), (Z1, Z2) = (np.moveaxis(a, 1, 0) for a in _system_matrices(line, s))
             k = math.sqrt(3.0) / 12.0 * h * h
             omega = np.stack([

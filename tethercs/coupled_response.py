@@ -66,7 +66,7 @@ import math
 
 import numpy as np
 
-from .cable import GAUSS_POINTS
+from .cable import GAUSS_POINTS, section_edges
 from .coupled import _system_matrices, _taylor_polynomial, coupled_basis, coupled_body_matrices
 from .errors import CaseError
 from .frequency import (ExactTransfer, _outputs, _solve, band_section_count,
@@ -228,10 +228,10 @@ class CoupledCable:
 def _augmented_exponents(line, segments, order):
     """Per section, the Magnus exponent of ``(v, 1)' = [[A, b], [0, 0]] (v, 1)`` as
     coefficients of 1, s and s^2 (see the module docstring)."""
-    h = line.length / segments
-    start = h * np.arange(segments)
+    edges = section_edges(line, segments)
+    h, start = np.diff(edges)[:, None, None], edges[:-1]
     fractions = np.array([0.5]) if order == 2 else GAUSS_POINTS
-    s = start[:, None] + h * fractions[None, :]
+    s = start[:, None] + h[:, 0] * fractions[None, :]
     X, Y, Z = _system_matrices(line, s)  # (n, g, 4, 4)
     b = _gust_forcing(line, s)  # (n, g, 4, 2)
     W = np.zeros((segments, 3, 6, 6))

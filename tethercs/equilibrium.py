@@ -740,18 +740,55 @@ def _integrate_cable(sys, body, top, density, rtol, dense):
     return run
 
 
+class _DenseSolution:
+    """DOP853's dense output evaluated at many points in one vectorised pass.
+
+    The same polynomials and arithmetic as ``scipy``'s ``OdeSolution`` (same values), without
+    its Python loop over the solver's steps: the linear model samples the profile at thousands
+    of points, and a sheared wind takes several times more steps than a uniform one.
+    """
+
+    def __init__(self, solution):
+        steps = solution.interpolants
+        self._F = np.stack([np.asarray(p.F)[::-1] for p in steps])  # (steps, terms, states)
+        self._t_old = np.array([p.t_old for p in steps])
+        self._h = np.array([p.h for p in steps])
+        self._y_old = np.stack([p.y_old for p in steps])
+        ends = np.asarray(solution.ts, float)
+        self._descending = ends[-1] < ends[0]
+        self._sorted = ends[::-1] if self._descending else ends
+
+    def __call__(self, t):
+        t = np.asarray(t, dtype=float)
+        flat = np.atleast_1d(t).ravel()
+        n = self._t_old.size
+        side = "right" if self._descending else "left"
+        index = np.clip(np.searchsorted(self._sorted, flat, side=side) - 1, 0, n - 1)
+        if self._descending:
+            index = n - 1 - index
+        x = ((flat - self._t_old[index]) / self._h[index])[:, None]
+        y = np.zeros((flat.size, self._y_old.shape[1]))
+        F = self._F[index]
+        for i in range(F.shape[1]):
+            y += F[:, i]
+            y *= x if i % 2 == 0 else 1 - x
+        y += self._y_old[index]
+        return y.T if t.ndim else y[0]
+
+
 def _result(sys, body, run, iterations):
     """Assemble the Equilibrium from the trimmed body and the integrated cable."""
     length = sys.cable.length
     anchor = run.y[:, -1]
     origin = (float(anchor[2]), float(anchor[3]))
     s = np.linspace(0.0, length, _PROFILE_POINTS)
-    tension, angle, x, z = run.sol(s)
+    sol = _DenseSolution(run.sol)
+    tension, angle, x, z = sol(s)
     arrays = [s, x - origin[0], z - origin[1], tension, angle]
     for a in arrays:
         a.flags.writeable = False
     env = sys.environment
-    profile = Profile(*arrays, _state=run.sol, _origin=origin, _density=env.density_at,
+    profile = Profile(*arrays, _state=sol, _origin=origin, _density=env.density_at,
                       _ground_altitude=float(env.altitude_of(0.0)), _wind=env.wind_at)
     height = float(run.y[3, 0] - origin[1])
     _check_wind_covers(env, float(np.min(profile.z)), height)

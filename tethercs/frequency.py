@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .cable import GAUSS_POINTS, CableChain, altitude_stiffness
+from .cable import GAUSS_POINTS, CableChain, altitude_stiffness, section_edges
 from .errors import CaseError, TethercsError
 from .exact import check_plane, check_tolerance
 
@@ -121,9 +121,10 @@ class _Sections:
     """
 
     def __init__(self, line, segments, order, with_gust):
-        h = line.length / segments
+        edges = section_edges(line, segments)  # on the knots of the atmosphere's profiles
+        h = np.diff(edges)
         fractions = np.array([0.5, 0.5]) if order == 2 else GAUSS_POINTS
-        s = h * np.arange(segments)[:, None] + h * fractions[None, :]
+        s = edges[:-1, None] + h[:, None] * fractions[None, :]
         T, G, m, c = (np.asarray(a, dtype=float).reshape(s.shape) for a in line.coefficients(s))
         chain = CableChain.from_samples(h, T, G, m, c, order, altitude_stiffness(line, s))
         size = 1 << (segments - 1).bit_length()
