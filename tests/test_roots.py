@@ -284,3 +284,16 @@ def test_bad_plane(delaurier, plane):
 def test_bad_tolerance(delaurier, tolerance):
     with pytest.raises(tc.RootFindingError, match="tolerance"):
         tc.roots(delaurier, "lateral", tolerance=tolerance)
+
+
+def test_fast_body_mode_default_region_refused_at_once():
+    """Issue 20: C_mw = -1000 (valid) puts a pitch mode at ~200 rad/s; mapping the default
+    region that reaches it took minutes (614 roots). It is refused at once, naming the mode
+    and a region to give instead."""
+    import time
+
+    sys_ = tc.load_case("windy300").replace("body.derivatives.C_mw", -1000.0)
+    start = time.perf_counter()
+    with pytest.raises(tc.RootFindingError, match=r"body's fastest mode.*region=\("):
+        tc.roots(sys_, "longitudinal")
+    assert time.perf_counter() - start < 30.0

@@ -324,6 +324,7 @@ def _covering_region(f):
     converges by Newton's method on ``f`` must lie inside, with a margin.
     """
     region = default_region(f.model)
+    _check_default_work(f, region)
     if type(f) is CharacteristicFunction:
         return region
     paper = accurate_function(f.model, 1e-6, 4, default_probes(f.model), f.time_scale)
@@ -446,6 +447,31 @@ def _check_work(f, region):
             f"{expected:.0f} cable modes, more than the {_MAX_ROOTS} a search maps; make the "
             f"region smaller (an imaginary extent below "
             f"{_MAX_ROOTS * math.pi / f.model.cable.travel_time:.4g} rad/s)")
+
+
+_MAX_DEFAULT_MODES = 300  # cable modes a default region may hold (minutes of mapping beyond)
+_SUGGESTED_MODES = 100  # cable modes of the region the refusal suggests (seconds to a minute)
+
+
+def _check_default_work(f, region):
+    """Refuse, before any evaluation, a default region with more than
+    :data:`_MAX_DEFAULT_MODES` cable modes: a body mode so fast that the region reaching it
+    would take many minutes to map, naming that mode and what to change."""
+    travel = f.model.cable.travel_time
+    expected = (region[3] - region[2]) * travel / math.pi
+    if expected <= _MAX_DEFAULT_MODES:
+        return
+    body = physical_scales(f.model)["body"]
+    body = body[np.isfinite(body)]
+    fastest = f"{float(np.abs(body).max()):.4g} rad/s" if body.size else "unknown"
+    height = _SUGGESTED_MODES * math.pi / (2.0 * travel)
+    raise RootFindingError(
+        f"the default region reaches {region[3]:.4g} rad/s to hold the body's fastest mode "
+        f"({fastest} on a massless string) and would hold about {expected:.0f} cable modes, "
+        f"more than the {_MAX_DEFAULT_MODES} a default search maps: give a region, e.g. "
+        f"region=({region[0]:.4g}, {region[1]:.4g}, {-height:.4g}, {height:.4g}) "
+        "(--region on the command line), or make that body mode slower (the body's "
+        "derivatives, inertia or attachment)")
 
 
 _NUDGES = 3  # times an edge with a root on it is moved outward before giving up
