@@ -18,7 +18,8 @@ analysis commands take ``--set PATH=VALUE`` (repeatable) to change one field of 
 ``--set environment.wind_speed="30 ft/s"``. Bad input (a case that does not load, a field out of
 range, a case with no equilibrium, an output file that cannot be written) ends with a single
 line ``tethercs: error: ...`` on stderr and exit status 2, before any work when the input can
-be checked first; an interrupt (Ctrl-C) prints one line and exits with 130; success is 0.
+be checked first; an interrupt (Ctrl-C) prints one line and exits with 130, a command that
+runs out of its ``--time-limit`` (default one hour) with 124; success is 0.
 
 Units: a plain number is in SI units, as in case files (m, m/s, s, N, rad; rad/s for
 frequencies and roots); a string with a unit (``"30 ft/s"``, ``'0:60:31 ft/s'``) is always
@@ -58,6 +59,8 @@ EXIT_OK = 0
 EXIT_ERROR = 2  # bad input and usage errors alike, as argparse does
 EXIT_UNCERTIFIED = 3  # roots: a result whose certificate or tolerance failed (see its notes)
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report it
+EXIT_TIME_LIMIT = 124  # as timeout(1) reports it
+DEFAULT_TIME_LIMIT = 3600.0  # seconds of wall time of one command (--time-limit)
 _MAX_MESSAGE = 1000  # characters of the one error line
 
 
@@ -78,7 +81,8 @@ def main(argv=None) -> int:
     Returns
     -------
     int
-        Exit status: 0 on success, 2 on bad input or a usage error, 130 after an interrupt.
+        Exit status: 0 on success, 2 on bad input or a usage error, 124 when the
+        ``--time-limit`` passed, 130 after an interrupt.
     """
     parser = build_parser()
     try:
@@ -90,7 +94,11 @@ def main(argv=None) -> int:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         try:
-            return args.run(args)
+            with _wall_time_limit(getattr(args, "time_limit", None)):
+                return args.run(args)
+        except _TimeLimit as exc:  # like an interrupt: no partial output is left
+            print(f"tethercs: error: {exc}", file=sys.stderr)
+            return EXIT_TIME_LIMIT
         except KeyboardInterrupt:  # the files' context managers have removed partial output
             print("tethercs: interrupted", file=sys.stderr)
             return EXIT_INTERRUPTED
@@ -99,6 +107,47 @@ def main(argv=None) -> int:
             return 1
         except (TethercsError, OSError) as exc:
             return _report_error(exc)
+
+
+class _TimeLimit(BaseException):
+    """The command's wall-time limit passed (a BaseException, as KeyboardInterrupt is, so that
+    no library handler takes it for a numerical failure)."""
+
+
+@contextlib.contextmanager
+def _wall_time_limit(seconds):
+    """Raise :class:`_TimeLimit` after ``seconds`` of wall time (SIGALRM: in the main thread
+    of a POSIX system; elsewhere, or with 0, no limit)."""
+    import signal
+    import threading
+
+    if (not seconds or not hasattr(signal, "setitimer")
+            or threading.current_thread() is not threading.main_thread()):
+        yield
+        return
+
+    def expire(number, frame):
+        raise _TimeLimit(f"the command ran out of its time limit of {seconds:g} s; give "
+                         "--time-limit SECONDS (0: none) or a smaller task")
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def _time_limit(text):
+    """argparse type of --time-limit: seconds >= 0 (0: no limit)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and 0.0 <= value <= 1e7):
+        raise argparse.ArgumentTypeError(f"{text!r}: seconds from 0 (no limit) to 1e7")
+    return value
 
 
 def _silence_stdout():
@@ -192,6 +241,10 @@ def build_parser():
         "(a plain number is SI; repeatable)")
     case_options.add_argument("-q", "--quiet", action="store_true",
                               help="no progress bars (they are shown on a terminal only)")
+    case_options.add_argument(
+        "--time-limit", type=_time_limit, default=DEFAULT_TIME_LIMIT, metavar="SECONDS",
+        help=f"stop after this wall time with exit status {EXIT_TIME_LIMIT} (default "
+        f"{DEFAULT_TIME_LIMIT:g}; 0: no limit)")
 
     def command(name, run, help, parents=(case_options,)):
         sub = commands.add_parser(name, parents=list(parents), help=help, epilog=UNITS_RULE)

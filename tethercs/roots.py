@@ -341,6 +341,15 @@ def _covering_region(f):
     return widened_region(region, z)
 
 
+def _judged_cover(f, region):
+    """Whether a given region holds every possibly unstable root; False (no system verdict)
+    where the default region that decides it is too large to search."""
+    try:
+        return covers_unstable_roots(region, _covering_region(f))
+    except RootFindingError:
+        return False
+
+
 def widened_region(region, points):
     """``region`` widened to hold ``points`` with a margin of about 30 % (the factors are
     irregular so that a widened edge does not fall on a root by construction)."""
@@ -414,8 +423,7 @@ def certified_roots(sys, plane, region=None, *, tolerance=None, in_plane=None,
             notes += more
     found, mult, steps, more = _certify_multiplicities(f, found, mult, steps, scale)
     notes += more
-    covers = custom is None or (judge_cover and covers_unstable_roots(region,
-                                                                     _covering_region(f)))
+    covers = custom is None or (judge_cover and _judged_cover(f, region))
     return _root_set(f, region, count, found, mult, steps, notes, covers)
 
 
