@@ -9,7 +9,8 @@ uniform wind of the same reference speed:
    plane at 200 frequencies (target: within 1.2x);
 
 and, for the paper's case, the consistent atmosphere against the homogeneous stream (the cost
-of the altitude terms alone). Median CPU times (robust to a busy machine).
+of the altitude terms alone). Median CPU times (robust to a busy machine); each ratio is taken
+within one round, the profiles interleaved.
 """
 
 import dataclasses
@@ -44,24 +45,40 @@ def median_cpu(func, repeats):
     return float(np.median(timings(func, repeats)[1]))
 
 
+TASKS = ("equilibrium", "roots lon", "roots lat", "FRD lon")
+
+
+def _tasks(sys_, omega):
+    return (lambda: solve_equilibrium(sys_), lambda: tc.roots(sys_, "longitudinal"),
+            lambda: tc.roots(sys_, "lateral"),
+            lambda: tc.frequency_response(sys_, omega, "longitudinal"))
+
+
+def same_run_ratios(omega, repeats):
+    """CPU times per profile and task, and their ratios to the uniform wind measured in the
+    same round (the profiles interleaved, so that a change of the machine's load between
+    rounds cancels): medians over the rounds."""
+    systems = {name: case(name) for name in PROFILES}
+    times = {name: [[] for _ in TASKS] for name in PROFILES}
+    for _ in range(repeats):
+        for name, sys_ in systems.items():
+            for k, task in enumerate(_tasks(sys_, omega)):
+                count = 5 if k == 0 else 1  # the equilibrium is short: time five
+                times[name][k].append(float(np.sum(timings(task, count)[1])) / count)
+    base = times["uniform"]
+    return {name: [(float(np.median(t)), float(np.median(np.divide(t, b))))
+                   for t, b in zip(rows, base)] for name, rows in times.items()}
+
+
 def main(quick=False):
     repeats = 3 if quick else 7
     omega = np.logspace(-2, 0.5, 200)
-    rows = {}
-    for name in PROFILES:
-        sys_ = case(name)
-        rows[name] = (
-            median_cpu(lambda: solve_equilibrium(sys_), 5 * repeats),
-            median_cpu(lambda: tc.roots(sys_, "longitudinal"), repeats),
-            median_cpu(lambda: tc.roots(sys_, "lateral"), repeats),
-            median_cpu(lambda: tc.frequency_response(sys_, omega, "longitudinal"), repeats),
-        )
-    base = rows["uniform"]
-    print(f"{'profile':12s} {'equilibrium':>18s} {'roots lon':>16s} {'roots lat':>16s} "
-          f"{'FRD lon':>16s}")
-    for name, times in rows.items():
-        print(f"{name:12s} " + " ".join(f"{t * 1e3:9.1f} ms x{t / b:4.2f}"
-                                        for t, b in zip(times, base)))
+    results = same_run_ratios(omega, repeats)
+    print("CPU time and its ratio to the uniform wind in the same round (medians of "
+          f"{repeats} rounds)")
+    print(f"{'profile':12s} " + " ".join(f"{t:>18s}" for t in TASKS))
+    for name, row in results.items():
+        print(f"{name:12s} " + " ".join(f"{t * 1e3:9.1f} ms x{r:5.2f}" for t, r in row))
     paper = tc.load_case("delaurier1972").replace("analysis.in_plane", "coupled")
     consistent = paper.replace("analysis.stratification", "consistent")
     for label, s in (("paper case, homogeneous", paper), ("paper case, consistent", consistent)):

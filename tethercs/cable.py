@@ -113,7 +113,7 @@ def section_edges(line, segments):
     return edges
 
 
-_GRADED = 0.5  # share of a graded piece's sections spaced geometrically
+_GRADED = 0.4  # share of a graded piece's sections spaced geometrically
 
 
 def _graded(u, b, d):

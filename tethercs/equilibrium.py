@@ -782,7 +782,7 @@ def _result(sys, body, run, iterations):
     anchor = run.y[:, -1]
     origin = (float(anchor[2]), float(anchor[3]))
     s = np.linspace(0.0, length, _PROFILE_POINTS)
-    sol = _DenseSolution(run.sol)
+    sol = _DenseSolution(run.sol) if hasattr(run.sol, "interpolants") else run.sol
     tension, angle, x, z = sol(s)
     arrays = [s, x - origin[0], z - origin[1], tension, angle]
     for a in arrays:
