@@ -76,7 +76,7 @@ def discretize(line, segments, order):
 _DYADIC_BITS = 7  # knots sit on section edges for section counts that are multiples of 2^bits
 
 
-def section_edges(line, segments):
+def section_edges(line, segments, graded=False):
     """Arc lengths of the edges of ``segments`` sections, from 0 to the cable's length.
 
     The sections are equal, except where the line's coefficients are less smooth than the
@@ -93,6 +93,11 @@ def section_edges(line, segments):
     line : tethercs.linear.CableLine
         Or any object with ``length`` (equal sections without an ``equilibrium``).
     segments : int
+    graded : bool
+        Also grade the first piece toward the ground under a power or logarithmic profile
+        (:data:`_GRADED` of its sections spaced geometrically). That pays where the profile's
+        error dominates the cable waves' (a response's low-frequency bands); a chain that must
+        resolve the waves of a whole root-search region is better with equal sections.
 
     Returns
     -------
@@ -100,7 +105,7 @@ def section_edges(line, segments):
     """
     length = float(line.length)
     u = np.linspace(0.0, 1.0, segments + 1)
-    knots, singular = _knots(line), _anchor_singularity(line)
+    knots, singular = _knots(line), _anchor_singularity(line) if graded else None
     if knots.size == 0 and singular is None:
         return length * u
     ends = np.concatenate([[0.0], knots, [length]])

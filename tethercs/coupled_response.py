@@ -228,7 +228,7 @@ class CoupledCable:
 def _augmented_exponents(line, segments, order):
     """Per section, the Magnus exponent of ``(v, 1)' = [[A, b], [0, 0]] (v, 1)`` as
     coefficients of 1, s and s^2 (see the module docstring)."""
-    edges = section_edges(line, segments)
+    edges = section_edges(line, segments, graded=True)
     h, start = np.diff(edges)[:, None, None], edges[:-1]
     fractions = np.array([0.5]) if order == 2 else GAUSS_POINTS
     s = start[:, None] + h[:, 0] * fractions[None, :]

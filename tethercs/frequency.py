@@ -121,7 +121,7 @@ class _Sections:
     """
 
     def __init__(self, line, segments, order, with_gust):
-        edges = section_edges(line, segments)  # on the knots of the atmosphere's profiles
+        edges = section_edges(line, segments, graded=True)  # on the profiles' knots
         h = np.diff(edges)
         fractions = np.array([0.5, 0.5]) if order == 2 else GAUSS_POINTS
         s = edges[:-1, None] + h[:, None] * fractions[None, :]
