@@ -11,6 +11,7 @@ import pytest
 import tethercs as tc
 from tethercs.coupled import CoupledCharacteristicFunction
 from tethercs.linear import linearize
+from tethercs.theories import theory_named
 from tethercs.sweep import load_sweep, stability_map, _CoupledStack, _track_batch
 
 FT = 0.3048
@@ -99,7 +100,8 @@ def test_coupled_newton_rows_are_independent_of_each_other(coupled_case):
     # Newton's method in the batch lands on the certified coupled root from a 1 % offset seed.
     rs = tc.roots(coupled_case.replace("environment.wind_speed", 20 * FT), "longitudinal")
     roots, ok = _track_batch(models, rs.convergence.segments, 4,
-                             np.array([1.01 * rs.dominant, -0.15 + 0.09j]), "coupled")
+                             np.array([1.01 * rs.dominant, -0.15 + 0.09j]),
+                             theory_named("coupled"))
     assert ok[0]
     # the tolerance 1e-8 of the search; Newton converges to its step limit 1e-7 squared
     assert abs(roots[0] - rs.dominant) <= 1e-8 * abs(rs.dominant)

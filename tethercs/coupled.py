@@ -68,8 +68,9 @@ import numpy as np
 
 from .cable import GAUSS_POINTS, check_section_count
 from .errors import CaseError, WorkLimitError
-from .exact import (CharacteristicFunction, Convergence, check_tolerance, default_probes,
-                    initial_segments, physical_scales)
+from .exact import (CharacteristicFunction, Convergence, _state_change, accurate_function,
+                    default_probes)
+from .validation import check_order, check_segments, check_tolerance
 
 __all__ = [
     "CoupledCharacteristicFunction",
@@ -80,7 +81,6 @@ __all__ = [
     "PAIRS",
 ]
 
-_MAX_SEGMENTS = 4096
 PAIRS = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))
 """Index pairs (i, j) of the exterior-product coordinates ``p_ij = v1_i v2_j - v1_j v2_i`` of
 the state ``(zeta, beta, u, tau/T0)``."""
@@ -1038,6 +1038,8 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
     time_scale : float, optional
     """
 
+    in_plane = "coupled"  # the theory it belongs to (tethercs.theories)
+
     def __init__(self, plane_model, segments, order=4, convergence=None, time_scale=None):
         _check_plane_model(plane_model)
         self.model = plane_model
@@ -1112,6 +1114,13 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
             rows = [[p12 * scale, p01 * scale], [-p23 * scale, p03 * scale]]
         return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
 
+    def from_top_state(self, state, s):
+        """chi(s), scaled as :meth:`evaluate`, from ``chain.top_state(s, False)`` (see
+        :meth:`tethercs.exact.CharacteristicFunction.from_top_state`)."""
+        p = state[0]
+        c, _ = self._body_coefficients(s, False)
+        return sum(c[k] * p[k] for k in range(len(c)))
+
     def _body_coefficients(self, s, derivative):
         """``c_ij = det[col_i, col_j, b]`` of the top conditions, and their derivatives.
 
@@ -1172,15 +1181,6 @@ def _det3(a, b, c):
 # Accuracy
 # --------------------------------------------------------------------------------------------
 
-def _step_change(plane_model, n, order, probes, scale):
-    """Estimated relative root error of n sections: the change of the Newton correction when
-    the sections are doubled, Richardson-scaled (as :mod:`tethercs.exact` measures it)."""
-    steps = [CoupledCharacteristicFunction(plane_model, k, order).newton_step(probes)
-             for k in (n, 2 * n)]
-    change = np.abs(steps[1] - steps[0]) / np.maximum(np.abs(probes), scale)
-    return float(change.max()) * 2**order / (2**order - 1)
-
-
 def _more_segments(n, error, tolerance, order):
     """The next section count to try after ``n`` gave ``error``: the count the error's
     ``n^-order`` law puts at the tolerance (5 % beyond it, rounded up to a multiple of 8 so
@@ -1228,27 +1228,19 @@ def coupled_characteristic(lin, *, tolerance, segments=None, order=4, probes=Non
     >>> f.plane
     'longitudinal'
     """
+    from .theories import theory_named
+
     pm = lin.plane("longitudinal") if hasattr(lin, "plane") and callable(lin.plane) else lin
     _check_plane_model(pm)
     time_scale = getattr(lin, "time_scale", None)
     tolerance = check_tolerance(tolerance)
-    if order not in (2, 4):
-        raise CaseError("order", order, "2 or 4")
+    order = check_order(order)
     probes = default_probes(pm) if probes is None else np.atleast_1d(
         np.asarray(probes, dtype=complex))
-    scale = physical_scales(pm)["pendulum"]
+    theory = theory_named("coupled")
     if segments is not None:
-        if isinstance(segments, bool) or not isinstance(segments, (int, np.integer)) or not (
-                1 <= segments <= 100000):
-            raise CaseError("segments", segments, "an integer from 1 to 100000")
-        error = _step_change(pm, segments, order, probes, scale)
-        conv = Convergence(int(segments), order, tolerance, error, probes, fixed=True)
+        segments = check_segments(segments)
+        error = _state_change(pm, segments, order, probes, theory)
+        conv = Convergence(segments, order, tolerance, error, probes, fixed=True)
         return CoupledCharacteristicFunction(pm, segments, order, conv, time_scale)
-    n = initial_segments(pm, probes, order)
-    while True:
-        error = _step_change(pm, n, order, probes, scale)
-        if error <= tolerance or 2 * n > _MAX_SEGMENTS:
-            break
-        n = _more_segments(n, error, tolerance, order)
-    conv = Convergence(n, order, tolerance, error, probes)
-    return CoupledCharacteristicFunction(pm, n, order, conv, time_scale)
+    return accurate_function(pm, tolerance, order, probes, time_scale, theory)

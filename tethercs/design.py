@@ -566,8 +566,8 @@ def _design_sections(root_set, tracked):
     there, so a root error e shifts its value by about e^2, and the certified searches after
     each solve keep the analysis' sections and tolerance.
     """
-    from .coupled import CoupledCharacteristicFunction, _step_change
-    from .exact import _state_change, physical_scales
+    from .exact import _state_change
+    from .theories import theory_of
 
     f, conv = root_set.function, root_set.convergence
     if not tracked:
@@ -575,11 +575,7 @@ def _design_sections(root_set, tracked):
     probes = np.array(tracked, dtype=complex)
     n = 8
     while n < conv.segments:
-        if isinstance(f, CoupledCharacteristicFunction):
-            error = _step_change(f.model, n, conv.order, probes,
-                                 physical_scales(f.model)["pendulum"])
-        else:
-            error = _state_change(f.model, n, conv.order, probes)
+        error = _state_change(f.model, n, conv.order, probes, theory_of(f))
         if error <= max(conv.tolerance, _DESIGN_TOLERANCE):
             return n
         n *= 2

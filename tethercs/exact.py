@@ -25,12 +25,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from .cable import discretize, polynomial_top_state
-from .errors import CaseError, RootFindingError
-from .model import PLANES
+from .theories import PAPER, theory_for, theory_of
+from .validation import (IN_PLANE_MODELS, MAX_ADAPTIVE_SEGMENTS, check_in_plane,  # noqa: F401
+                         check_order, check_plane, check_planes, check_segments,
+                         check_tolerance)
 
 __all__ = ["characteristic", "CharacteristicFunction", "Convergence", "polynomial_characteristic"]
 
-_MAX_SEGMENTS = 4096
+_MAX_SEGMENTS = MAX_ADAPTIVE_SEGMENTS
 
 
 @dataclass(frozen=True)
@@ -84,6 +86,8 @@ class CharacteristicFunction:
     order : {2, 4}
     convergence : Convergence, optional
     """
+
+    in_plane = "delaurier"  # the theory it belongs to (tethercs.theories)
 
     def __init__(self, plane_model, segments, order, convergence=None, time_scale=None):
         self.model = plane_model
@@ -182,6 +186,13 @@ class CharacteristicFunction:
         with np.errstate(divide="ignore", invalid="ignore"):
             return self._T0 * yp / y
 
+    def from_top_state(self, state, s):
+        """chi(s), scaled as :meth:`evaluate`, from ``chain.top_state(s, False)``: the body's
+        termination of a given cable state (the root finder perturbs the body alone)."""
+        y, yp = state[0], state[1]
+        det, _, minor, _ = body_determinants(self._M, self._C, self._K, s, derivative=False)
+        return y * det + self._T0 * yp * minor
+
     def _body_determinants(self, s, derivative):
         """det B, d det B/ds, det B11 and its derivative, entry-wise over s."""
         if s.size == 1:  # Newton steps: plain Python numbers avoid numpy's per-call cost
@@ -277,40 +288,6 @@ def _ddet(B, dB):
     return total
 
 
-def check_plane(plane):
-    """Validate a plane name."""
-    if plane not in PLANES:
-        raise CaseError("plane", plane, "one of 'longitudinal', 'lateral'")
-    return plane
-
-
-def check_planes(planes, field="planes"):
-    """Validate one plane name or a sequence of distinct ones; returns a tuple."""
-    planes = (planes,) if isinstance(planes, str) else tuple(planes)
-    if not planes or any(p not in PLANES for p in planes) or len(set(planes)) != len(planes):
-        raise CaseError(field, planes, "one or both of 'longitudinal', 'lateral'")
-    return planes
-
-
-def check_tolerance(tolerance):
-    """Validate a relative tolerance."""
-    if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) or not (
-            1e-13 <= float(tolerance) <= 1e-2):
-        raise RootFindingError(f"tolerance = {tolerance!r}: a relative tolerance from 1e-13 "
-                               "to 1e-2")
-    return float(tolerance)
-
-
-IN_PLANE_MODELS = ("delaurier", "coupled")
-
-
-def check_in_plane(in_plane, where="in_plane"):
-    """Validate the name of an in-plane cable model."""
-    if in_plane not in IN_PLANE_MODELS:
-        raise CaseError(where, in_plane, "'delaurier' (the paper's theory) or 'coupled'")
-    return in_plane
-
-
 def selected_in_plane(lin, in_plane=None):
     """The in-plane model asked for: the keyword, else the case's ``analysis.in_plane``."""
     analysis = lin.equilibrium.system.analysis
@@ -361,50 +338,37 @@ def characteristic(sys, plane, *, tolerance=None, segments=None, order=None, pro
     lin = sys if isinstance(sys, LinearModel) else linearize(sys)
     analysis = lin.equilibrium.system.analysis
     tolerance = check_tolerance(analysis.tolerance if tolerance is None else tolerance)
-    order = analysis.order if order is None else order
-    if order not in (2, 4):
-        raise CaseError("order", order, "2 or 4")
+    order = check_order(analysis.order if order is None else order)
     segments = analysis.segments if segments is None else segments
-    if plane == "longitudinal" and selected_in_plane(lin, in_plane) == "coupled":
-        from .coupled import coupled_characteristic
-
-        return coupled_characteristic(lin, tolerance=tolerance, segments=segments, order=order,
-                                      probes=probes)
+    theory = theory_for(lin, plane, in_plane)
     pm = lin.plane(plane)
     probes = default_probes(pm) if probes is None else np.atleast_1d(
         np.asarray(probes, dtype=complex))
     if segments is not None:
-        if isinstance(segments, bool) or not isinstance(segments, (int, np.integer)) or not (
-                1 <= segments <= 100000):
-            raise CaseError("segments", segments, "an integer from 1 to 100000")
-        error = _state_change(pm, segments, order, probes)
-        conv = Convergence(int(segments), order, tolerance, error, probes, fixed=True)
-        return CharacteristicFunction(pm, segments, order, conv, lin.time_scale)
-    return accurate_function(pm, tolerance, order, probes, lin.time_scale)
+        segments = check_segments(segments)
+        error = _state_change(pm, segments, order, probes, theory)
+        conv = Convergence(segments, order, tolerance, error, probes, fixed=True)
+        return theory.function(pm, segments, order, conv, lin.time_scale)
+    return accurate_function(pm, tolerance, order, probes, lin.time_scale, theory)
 
 
 def refined_function(f, tolerance):
     """A function of the same model as ``f`` with sections chosen for ``tolerance``."""
-    from .coupled import CoupledCharacteristicFunction, coupled_characteristic
-
     probes = f.convergence.probes if f.convergence is not None else default_probes(f.model)
-    if isinstance(f, CoupledCharacteristicFunction):
-        g = coupled_characteristic(f.model, tolerance=tolerance, order=f.order, probes=probes)
-        g.time_scale = f.time_scale
-        return g
-    return accurate_function(f.model, tolerance, f.order, probes, f.time_scale)
+    return accurate_function(f.model, tolerance, f.order, probes, f.time_scale, theory_of(f))
 
 
-def accurate_function(plane_model, tolerance, order, probes, time_scale=None):
-    """The characteristic function with sections doubled until the probes meet the tolerance."""
+def accurate_function(plane_model, tolerance, order, probes, time_scale=None, theory=PAPER):
+    """The characteristic function of ``theory`` with sections increased (by the theory's
+    rule) until the probes meet the tolerance: the one accuracy loop of every theory."""
     n = initial_segments(plane_model, probes, order)
     while True:
-        error = _state_change(plane_model, n, order, probes)
+        error = _state_change(plane_model, n, order, probes, theory)
         if error <= tolerance or 2 * n > _MAX_SEGMENTS:
             break
-        n *= 2
+        n = theory.next_segments(n, error, tolerance, order)
     conv = Convergence(n, order, tolerance, error, probes)
-    return CharacteristicFunction(plane_model, n, order, conv, time_scale)
+    return theory.function(plane_model, n, order, conv, time_scale)
 
 
 def default_probes(plane_model):
@@ -461,7 +425,7 @@ def initial_segments(plane_model, probes, order):
     return 1 << (n - 1).bit_length()
 
 
-def _state_change(plane_model, n, order, probes):
+def _state_change(plane_model, n, order, probes, theory=PAPER):
     """Estimated relative root error of n sections: the change of the Newton correction.
 
     Near a probe, chi/chi' is the distance to the nearby roots; how much it moves when the
@@ -469,6 +433,6 @@ def _state_change(plane_model, n, order, probes):
     pendulum frequency), as the root tolerance is.
     """
     scale = physical_scales(plane_model)["pendulum"]
-    steps = [CharacteristicFunction(plane_model, k, order).newton_step(probes) for k in (n, 2 * n)]
+    steps = [theory.function(plane_model, k, order).newton_step(probes) for k in (n, 2 * n)]
     change = np.abs(steps[1] - steps[0]) / np.maximum(np.abs(probes), scale)
     return float(change.max()) * 2**order / (2**order - 1)

@@ -31,7 +31,9 @@ import numpy as np
 
 from .cable import GAUSS_POINTS, CableChain, altitude_stiffness
 from .errors import CaseError, TethercsError
-from .exact import check_plane, check_tolerance
+from .theories import theory_for
+from .validation import (MAX_ADAPTIVE_SEGMENTS, check_order, check_plane, check_segments,
+                         check_tolerance)
 
 __all__ = ["transfer", "frequency_response", "cable_port", "ExactTransfer", "CablePort"]
 
@@ -43,7 +45,7 @@ _CHUNK = 16384  # points x sections evaluated together (fits the cache)
 _BAND = 2.0  # ratio of |s| across a band of frequencies sharing one section count
 _LOWEST_BAND = -14  # bands below the first cable mode / 2^14 share the static accuracy
 _QUADRATURE = np.polynomial.legendre.leggauss(24)
-_MAX_SEGMENTS = 4096  # sections chosen for a tolerance at most
+_MAX_SEGMENTS = MAX_ADAPTIVE_SEGMENTS  # sections chosen for a tolerance at most
 _MAX_REFINED = 65536  # sections at most when a point lies beyond its band's probes
 _FFT_FLOOR = 1e-14  # Taylor coefficients below this (relative) are rounding noise
 _CHECK = 1e-2  # a band polynomial must reproduce the chain to this fraction of the tolerance
@@ -730,7 +732,7 @@ def _linear_model(sys):
 
 
 def transfer(sys, plane, *, inputs=None, outputs=None, tolerance=None, segments=None,
-             order=None, name=None):
+             order=None, name=None, in_plane=None):
     """The exact transfer matrix of one plane, as a callable on complex s.
 
     Parameters
@@ -748,6 +750,9 @@ def transfer(sys, plane, *, inputs=None, outputs=None, tolerance=None, segments=
         Magnus order of the sections (default ``sys.analysis.order``).
     name : str, optional
         System name (default ``<case name>_<plane>``).
+    in_plane : {"delaurier", "coupled"}, optional
+        In-plane cable theory of the longitudinal plane (default ``sys.analysis.in_plane``);
+        see :func:`tethercs.characteristic`.
 
     Returns
     -------
@@ -769,27 +774,26 @@ def transfer(sys, plane, *, inputs=None, outputs=None, tolerance=None, segments=
     check_plane(plane)
     model = _linear_model(sys)
     analysis = model.equilibrium.system.analysis
-    if plane == "longitudinal" and analysis.in_plane == "coupled":
-        return _coupled(model, inputs, outputs, tolerance, segments, order, name)
-    pm = model.plane(plane)
-    engine = _Engine(pm.cable, pm.tension_top,
-                     analysis.tolerance if tolerance is None else tolerance,
-                     analysis.segments if segments is None else segments,
-                     analysis.order if order is None else order)
-    signals = model.signals(plane).select(inputs, outputs)
     if name is None:
         name = f"{model.equilibrium.system.name or 'tethercs'}_{plane}"
-    return ExactTransfer(engine, pm, signals, _system_name(name))
+    return theory_for(model, plane, in_plane).transfer(
+        model, plane, inputs, outputs, analysis.tolerance if tolerance is None else tolerance,
+        analysis.segments if segments is None else segments,
+        analysis.order if order is None else order, _system_name(name))
+
+
+def paper_transfer(model, plane, inputs, outputs, tolerance, segments, order, name):
+    """The exact transfer of a plane in the paper's theory (its cable port engine)."""
+    pm = model.plane(plane)
+    engine = _Engine(pm.cable, pm.tension_top, tolerance, segments, order)
+    signals = model.signals(plane).select(inputs, outputs)
+    return ExactTransfer(engine, pm, signals, name)
 
 
 def check_integration(tolerance, segments, order):
     """The cable integration's options, checked: (tolerance, segments or None, order)."""
-    if isinstance(order, bool) or order not in (2, 4):
-        raise CaseError("order", order, "2 or 4")
-    if segments is not None and (isinstance(segments, bool) or not isinstance(
-            segments, (int, np.integer)) or not 1 <= segments <= _MAX_SEGMENTS):
-        raise CaseError("segments", segments, f"an integer from 1 to {_MAX_SEGMENTS}")
-    return check_tolerance(tolerance), None if segments is None else int(segments), int(order)
+    order = check_order(order)
+    return check_tolerance(tolerance), check_segments(segments), order
 
 
 def band_section_count(change, radius, start, tolerance, fixed=None):
@@ -837,7 +841,7 @@ def _coupled(model, inputs, outputs, tolerance, segments, order, name):
 
 
 def frequency_response(sys, omega, plane=None, inputs=None, outputs=None, *, tolerance=None,
-                       segments=None, order=None, name=None):
+                       segments=None, order=None, name=None, in_plane=None):
     """The exact frequency response of one plane as a ``control.FrequencyResponseData``.
 
     The transfer matrix is the transcendental one of the cable-body system: the only
@@ -855,7 +859,7 @@ def frequency_response(sys, omega, plane=None, inputs=None, outputs=None, *, tol
     plane : {"longitudinal", "lateral"}
     inputs, outputs : str or list of str, optional
         Signal names (default all).
-    tolerance, segments, order, name
+    tolerance, segments, order, name, in_plane
         As in :func:`transfer`.
 
     Returns
@@ -873,8 +877,8 @@ def frequency_response(sys, omega, plane=None, inputs=None, outputs=None, *, tol
     if isinstance(sys, ExactTransfer):
         if plane is not None and plane != sys.plane:
             raise CaseError("plane", plane, f"{sys.plane!r}, the plane of the transfer given")
-        given = {k: v for k, v in dict(tolerance=tolerance, segments=segments,
-                                       order=order).items() if v is not None}
+        given = {k: v for k, v in dict(tolerance=tolerance, segments=segments, order=order,
+                                       in_plane=in_plane).items() if v is not None}
         if given:
             raise TypeError(f"{', '.join(given)} cannot change an existing ExactTransfer; "
                             "build a new one with tc.transfer")
@@ -884,5 +888,5 @@ def frequency_response(sys, omega, plane=None, inputs=None, outputs=None, *, tol
         raise CaseError("plane", None, "one of 'longitudinal', 'lateral'")
     omega = _check_omega(omega)
     G = transfer(sys, plane, inputs=inputs, outputs=outputs, tolerance=tolerance,
-                 segments=segments, order=order, name=name)
+                 segments=segments, order=order, name=name, in_plane=in_plane)
     return G.frequency_response(omega)

@@ -24,13 +24,13 @@ import numpy as np
 
 from .errors import CaseError, TethercsError
 from .cable import altitude_stiffness
-from .exact import check_plane
+from .theories import theory_for
+from .validation import check_elements, check_plane
 
 __all__ = ["lumped_ss", "balanced_truncation", "BalancedTruncation", "save_statespace",
            "load_statespace", "static_state"]
 
 _NODE_NAME = {"longitudinal": "zeta", "lateral": "y"}
-_MAX_ELEMENTS = 20000
 
 
 def _coupled_lumped(system, elements, inputs, outputs, name):
@@ -85,13 +85,6 @@ def _positions_then_rates(names, keep, A):
             and np.array_equal(block[:, size:], np.eye(size))):
         raise TethercsError("the nonlinear model's rates are not its positions' derivatives")
     return order, positions + [f"{n}_dot" for n in positions]
-
-
-def _check_elements(elements):
-    if isinstance(elements, bool) or not isinstance(elements, (int, np.integer)) or not (
-            2 <= elements <= _MAX_ELEMENTS):
-        raise CaseError("elements", elements, f"an integer from 2 to {_MAX_ELEMENTS}")
-    return int(elements)
 
 
 def _cable_matrices(line, elements, signals):
@@ -190,7 +183,7 @@ def _solve_mass(Mz, nc, rhs):
     return out
 
 
-def lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=None):
+def lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=None, in_plane=None):
     """The lumped-mass state-space model of one plane.
 
     Parameters
@@ -204,6 +197,10 @@ def lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=None):
         Signal names (default all); the same names as :func:`tethercs.frequency_response`.
     name : str, optional
         System name (default ``<case name>_<plane>_lumped<N>``).
+    in_plane : {"delaurier", "coupled"}, optional
+        In-plane cable theory of the longitudinal plane (default ``sys.analysis.in_plane``):
+        the paper's string of masses, or the linearised nonlinear lumped-mass model (normal
+        and tangential motion of each node).
 
     Returns
     -------
@@ -223,15 +220,20 @@ def lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=None):
     >>> G.nstates, G.input_labels[:2]
     (42, ['u_gust', 'w_gust'])
     """
-    import control
-
-    from .frequency import _linear_model, _system_name
+    from .frequency import _linear_model
 
     check_plane(plane)
-    N = _check_elements(elements)
+    N = check_elements(elements)
     model = _linear_model(sys)
-    if plane == "longitudinal" and model.equilibrium.system.analysis.in_plane == "coupled":
-        return _coupled_lumped(model.equilibrium.system, N, inputs, outputs, name)
+    return theory_for(model, plane, in_plane).lumped(model, plane, N, inputs, outputs, name)
+
+
+def string_lumped(model, plane, N, inputs, outputs, name):
+    """The paper's theory lumped: N - 1 cable nodes moving normal to the cable, and the body."""
+    import control
+
+    from .frequency import _system_name
+
     pm = model.plane(plane)
     signals = model.signals(plane).select(inputs, outputs)
     cab = _cable_matrices(pm.cable, N, signals)

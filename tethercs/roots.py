@@ -32,8 +32,9 @@ import numpy as np
 
 from .errors import RootFindingError
 from .exact import (_MAX_SEGMENTS, CharacteristicFunction, Convergence, accurate_function,
-                    body_determinants, characteristic, check_plane, check_tolerance, default_probes,
+                    characteristic, check_plane, check_tolerance, default_probes,
                     physical_scales, refined_function)
+from .theories import theory_of
 
 __all__ = ["roots", "RootSet", "track_root", "default_region", "winding_number",
            "covers_unstable_roots", "disc_windings", "certify_cluster", "uncertainty"]
@@ -208,8 +209,7 @@ class RootSet:
         """The longitudinal plane's cable model, as the summary names it."""
         if self.plane != "longitudinal":
             return ""
-        return (" (DeLaurier's cable theory)" if type(self.function) is CharacteristicFunction
-                else " (curvature-coupled cable)")
+        return f" ({theory_of(self.function).label})"
 
     def __str__(self):
         r = self.region
@@ -323,9 +323,11 @@ def _covering_region(f):
     can grow twice as fast) is seeded with the paper's certified roots; every seed that
     converges by Newton's method on ``f`` must lie inside, with a margin.
     """
-    region = default_region(f.model)
-    if type(f) is CharacteristicFunction:
-        return region
+    return theory_of(f).covering_region(f, default_region(f.model))
+
+
+def paper_seeded_region(f, region):
+    """``region`` widened to hold the roots of ``f`` that the paper's certified roots seed."""
     paper = accurate_function(f.model, 1e-6, 4, default_probes(f.model), f.time_scale)
     seeds = roots(paper, f.plane, region).roots
     seeds = seeds[seeds.imag >= 0]
@@ -864,13 +866,7 @@ def uncertainty(f, s):
 
 def _terminated(f, state, s):
     """chi(s), scaled as ``f.evaluate``, from the cable's top state and f's body."""
-    if hasattr(f, "_body_coefficients"):  # the curvature-coupled function
-        p = state[0]
-        c, _ = f._body_coefficients(s, False)
-        return sum(c[k] * p[k] for k in range(len(c)))
-    y, yp = state[0], state[1]
-    det, _, minor, _ = body_determinants(f._M, f._C, f._K, s, derivative=False)
-    return y * det + f._T0 * yp * minor
+    return f.from_top_state(state, s)
 
 
 def _perturbed(f, rng):

@@ -59,6 +59,7 @@ import numpy as np
 
 from .errors import CaseError, TethercsError
 from .exact import check_in_plane, check_planes
+from .theories import PAPER, theory_for
 from .model import PLANES, TetheredSystem
 
 __all__ = ["sweep", "stability_map", "SweepResult", "PlaneMap", "load_sweep"]
@@ -660,9 +661,8 @@ class _Chunk:
         return lin.equilibrium.system.analysis.order
 
     def _in_plane(self, plane):
-        """The cable theory of a plane: the case's in-plane model for the longitudinal plane,
-        the paper's (exact there) for the lateral one."""
-        return self.task.system.analysis.in_plane if plane == "longitudinal" else _PAPER
+        """The cable theory of a plane (:func:`tethercs.theories.theory_for`)."""
+        return theory_for(self.task.system, plane)
 
     def _check_region(self, plane, lin, root):
         """The region whose part right of ``root`` a cadence check searches.
@@ -672,12 +672,9 @@ class _Chunk:
         paper's seeds converge to), so for it the region is widened around the tracked root
         by the same margins.
         """
-        from .roots import default_region, widened_region
+        from .roots import default_region
 
-        region = default_region(lin.plane(plane))
-        if self._in_plane(plane) == _PAPER:
-            return region
-        return widened_region(region, [root])
+        return self._in_plane(plane).search_region(default_region(lin.plane(plane)), [root])
 
     def _check(self, plane, step, k, lin, candidates, x):
         """Certified search right of the tracked root; False when a full search is needed."""
@@ -877,33 +874,23 @@ class _CoupledStack:
                          for r, x in zip(rows.tolist(), z.tolist())], dtype=complex)
 
 
-_STACKS = {"delaurier": _ChainStack, "coupled": _CoupledStack}
-
-
-def _function(plane_model, segments, order, in_plane):
+def _function(plane_model, segments, order, theory):
     """The characteristic function of one plane model on the given sections."""
-    if in_plane == _PAPER:
-        from .exact import CharacteristicFunction
-
-        return CharacteristicFunction(plane_model, segments, order)
-    from .coupled import CoupledCharacteristicFunction
-
-    return CoupledCharacteristicFunction(plane_model, segments, order)
+    return theory.function(plane_model, segments, order)
 
 
-def _track_batch(plane_models, segments, order, seeds, in_plane=_PAPER, with_steps=False,
+def _track_batch(plane_models, segments, order, seeds, theory=PAPER, with_steps=False,
                  anchors=None):
     """Newton's method on each model from its seed; (roots, trustworthy) arrays.
 
-    ``in_plane`` selects the cable theory ("delaurier" or "coupled"; the plane models are
-    longitudinal for "coupled"). A result is trusted when Newton's method converged, the root
+    ``theory`` is the plane's :class:`~tethercs.theories.CableTheory` (its batch evaluation). A result is trusted when Newton's method converged, the root
     moved by less than ``_JUMP`` of its modulus and less than ``_MIRROR`` of the distance to
     its mirror image (a complex root stays off the real axis), both measured from
     ``anchors`` (the roots at the last point; default the seeds), not from the extrapolated
     seeds. Roots are returned in the upper half-plane; ``with_steps`` also returns the last
     Newton steps [rad/s].
     """
-    stack = _STACKS[in_plane](plane_models, segments, order)
+    stack = theory.batch(plane_models, segments, order)
     scale = np.array([_pendulum(pm) for pm in plane_models])
     z = seeds.astype(complex).copy()
     step = np.full(z.shape, np.inf)

@@ -1,0 +1,77 @@
+"""The interface every in-plane cable theory implements.
+
+A theory is the cable's side of one plane: the chain of sections and its top state, the body
+coordinates and matrices it terminates with, and from those the characteristic function, the
+exact transfer, the batch evaluation of sweeps and the lumped reduction. The analyses
+(:mod:`tethercs.exact`, :mod:`tethercs.frequency`, :mod:`tethercs.lumped`,
+:mod:`tethercs.sweep`, :mod:`tethercs.roots`) hold a theory and call these methods; none of
+them asks which theory it holds.
+"""
+
+from __future__ import annotations
+
+import abc
+
+__all__ = ["CableTheory"]
+
+
+class CableTheory(abc.ABC):
+    """One cable theory of one plane.
+
+    Attributes
+    ----------
+    name : str
+        The value of ``analysis.in_plane`` that selects it.
+    label : str
+        How summaries name it.
+    """
+
+    name: str = ""
+    label: str = ""
+
+    def __repr__(self):
+        return f"<{type(self).__name__} {self.name!r}>"
+
+    @abc.abstractmethod
+    def function(self, plane_model, segments, order, convergence=None, time_scale=None):
+        """The characteristic function of a plane model on ``segments`` sections.
+
+        Returns
+        -------
+        tethercs.exact.CharacteristicFunction
+            Or an object with its interface (``evaluate``, ``log_derivative_at``,
+            ``newton_step``, ``resized``, ``from_top_state``, ``chain``).
+        """
+
+    def next_segments(self, n, error, tolerance, order):
+        """The section count the accuracy loop tries after ``n`` gave ``error``: twice ``n``."""
+        return 2 * n
+
+    @abc.abstractmethod
+    def transfer(self, model, plane, inputs, outputs, tolerance, segments, order, name):
+        """The exact transfer (an :class:`tethercs.frequency.ExactTransfer`) of a plane."""
+
+    @abc.abstractmethod
+    def lumped(self, model, plane, elements, inputs, outputs, name):
+        """The lumped ``control.StateSpace`` of a plane on ``elements`` cable elements."""
+
+    @abc.abstractmethod
+    def batch(self, plane_models, segments, order):
+        """Several plane models' functions for Newton's method in sweeps.
+
+        Returns
+        -------
+        object
+            With ``log_derivative(z, rows)``: chi'/chi of model ``rows[i]`` at ``z[i]``,
+            each row's numbers independent of the other rows.
+        """
+
+    def search_region(self, region, roots):
+        """The region a sweep's certified search around tracked ``roots`` uses, from the
+        default region (sized from the paper's body modes)."""
+        return region
+
+    def covering_region(self, function, region):
+        """The region :func:`tethercs.roots` searches by default for ``function``: the
+        default ``region``, widened where this theory's roots may lie beyond it."""
+        return region

@@ -1,0 +1,63 @@
+"""The curvature-coupled in-plane cable theory (``analysis.in_plane = "coupled"``).
+
+Normal and tangential motion and the tension perturbation on the curved cable
+(:mod:`tethercs.coupled`), the body in ``(zeta_A, u_A, theta)``; the exact transfer by
+:mod:`tethercs.coupled_response`, the lumped model the linearised nonlinear one.
+"""
+
+from __future__ import annotations
+
+from .base import CableTheory
+
+__all__ = ["CoupledTheory"]
+
+
+class CoupledTheory(CableTheory):
+    """The curvature-coupled theory of the longitudinal plane."""
+
+    name = "coupled"
+    label = "curvature-coupled cable"
+
+    def function(self, plane_model, segments, order, convergence=None, time_scale=None):
+        from ..coupled import CoupledCharacteristicFunction
+
+        return CoupledCharacteristicFunction(plane_model, segments, order, convergence,
+                                             time_scale)
+
+    def next_segments(self, n, error, tolerance, order):
+        """The count the error's ``n^-order`` law puts at the tolerance (see
+        :func:`tethercs.coupled._more_segments`): sections cost in proportion, and the coupled
+        model is often just short of the tolerance at a power of 2."""
+        from ..coupled import _more_segments
+
+        return _more_segments(n, error, tolerance, order)
+
+    def transfer(self, model, plane, inputs, outputs, tolerance, segments, order, name):
+        from ..coupled_response import coupled_transfer
+
+        return coupled_transfer(model, inputs, outputs, name, tolerance=tolerance,
+                                segments=segments, order=order)
+
+    def lumped(self, model, plane, elements, inputs, outputs, name):
+        from ..lumped import _coupled_lumped
+
+        return _coupled_lumped(model.equilibrium.system, elements, inputs, outputs, name)
+
+    def batch(self, plane_models, segments, order):
+        from ..sweep import _CoupledStack
+
+        return _CoupledStack(plane_models, segments, order)
+
+    def search_region(self, region, roots):
+        """The paper's default region widened around ``roots``: the coupled model's roots can
+        lie beyond the region sized from the paper's body modes."""
+        from ..roots import widened_region
+
+        return widened_region(region, roots)
+
+    def covering_region(self, function, region):
+        """The default region widened to hold the roots the paper's certified roots seed (on
+        a strongly curved cable an unstable pitch mode can grow twice as fast)."""
+        from ..roots import paper_seeded_region
+
+        return paper_seeded_region(function, region)
