@@ -12,6 +12,7 @@ import pytest
 import tethercs as tc
 from tethercs import coupled_polynomial
 from tethercs.coupled import coupled_characteristic
+from tethercs.theories import theory_named
 from test_design import check_design_gradient
 from tethercs.design import (
     DesignProblem,
@@ -57,7 +58,8 @@ def test_polynomial_chi_equals_the_coupled_analysis(case):
     np.testing.assert_allclose(chi, reference, rtol=1e-10)
 
     n = f.segments
-    layout = _Layout({"longitudinal": n}, {"longitudinal": 3}, {"longitudinal": True})
+    layout = _Layout({"longitudinal": n}, {"longitudinal": 3},
+                     {"longitudinal": theory_named("coupled")})
     block = _theta_of(lin, layout)[layout.offsets["longitudinal"]:]
     g = _coupled_chi_function("longitudinal", n, max(halvings))
     re, im = ca.MX.sym("re"), ca.MX.sym("im")

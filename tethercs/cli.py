@@ -51,6 +51,7 @@ from .files import FIGURE_FORMATS
 from .model import PLANES, Curve
 from .plot import plain_text
 from .report import REPORT_FILES, point_text
+from .theories import theory_for
 
 __all__ = ["main", "build_parser"]
 
@@ -844,10 +845,10 @@ def cmd_statespace(args):
     system = load_system(args.case, args.overrides)
     G = lumped_ss(system, args.plane, elements=args.elements, inputs=args.input,
                   outputs=args.output)
-    coupled = args.plane == "longitudinal" and system.analysis.in_plane == "coupled"
+    special = theory_for(system, args.plane).lumped_label
     print(f"Lumped model of {system.name or 'the case'}, {args.plane} plane"
-          + (" (curvature-coupled: the linearised lumped-mass model, stiff links)" if coupled
-             else "") + f": {args.elements} cable elements, {G.nstates} states")
+          + (f" ({special})" if special else "") + f": {args.elements} cable elements, "
+          f"{G.nstates} states")
     print(f"inputs:  {', '.join(G.input_labels)}")
     print(f"outputs: {', '.join(G.output_labels)}")
     if args.order is not None:

@@ -70,6 +70,7 @@ from .cable import GAUSS_POINTS, check_section_count
 from .errors import CaseError, WorkLimitError
 from .exact import (CharacteristicFunction, Convergence, _state_change, accurate_function,
                     default_probes)
+from .theories import theory_named
 from .validation import check_order, check_segments, check_tolerance
 
 __all__ = [
@@ -1228,8 +1229,6 @@ def coupled_characteristic(lin, *, tolerance, segments=None, order=4, probes=Non
     >>> f.plane
     'longitudinal'
     """
-    from .theories import theory_named
-
     pm = lin.plane("longitudinal") if hasattr(lin, "plane") and callable(lin.plane) else lin
     _check_plane_model(pm)
     time_scale = getattr(lin, "time_scale", None)

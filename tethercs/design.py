@@ -41,10 +41,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import coupled_polynomial
-from .cable import discretize, squarings_for
-from .coupled import PAIRS, CoupledChain, coupled_body_matrices
+from .cable import discretize
+from .coupled import PAIRS, CoupledChain
 from .errors import CaseError, DesignError, EquilibriumError
 from .exact import check_planes
+from .theories import theory_for
 from .fins import FIN_VARIABLES, FinGeometry, apply_fins
 from .model import PLANES
 from .realpair import RealPair
@@ -249,7 +250,7 @@ class _Layout:
 
     sections: dict  # plane -> section count
     dofs: dict  # plane -> body degrees of freedom
-    coupled: dict = field(default_factory=dict)  # plane -> the curvature-coupled model?
+    theories: dict = field(default_factory=dict)  # plane -> its CableTheory
     offsets: dict = field(default_factory=dict)  # plane -> start of its block
     size: int = 0
 
@@ -264,7 +265,7 @@ class _Layout:
     def section_size(self, plane):
         """theta entries per cable section: 8 (paper), or the coupled exponent's and its log
         factor."""
-        return _COUPLED_ENTRIES + 1 if self.coupled.get(plane) else len(_CHAIN_FIELDS)
+        return self.theories[plane].design_section_size()
 
     def block_size(self, plane):
         """Chain coefficients, M, C, K and T0 of one plane."""
@@ -379,16 +380,18 @@ def _theta_of(lin, layout):
     out += [lin.plane(plane).cable.asymptote for plane in layout.sections]
     for plane, n in layout.sections.items():
         pm = lin.plane(plane)
-        if layout.coupled.get(plane):
-            out += _coupled_chain_theta(pm.cable, n)
-            matrices = coupled_body_matrices(pm)
-        else:
-            chain = discretize(pm.cable, n, 4)
-            out += [x for name in _CHAIN_FIELDS for x in getattr(chain, name)]
-            matrices = (pm.M, pm.C, pm.K)
+        chain, matrices = layout.theories[plane].design_theta(pm, n)
+        out += chain
         out += [x for a in matrices for x in np.asarray(a, float).ravel()]
         out.append(float(pm.tension_top))
     return np.array(out)
+
+
+def _paper_chain_theta(line, n):
+    """The paper's chain coefficients, field by field over the sections (the layout
+    :func:`_chi_function` reads)."""
+    chain = discretize(line, n, 4)
+    return [x for name in _CHAIN_FIELDS for x in getattr(chain, name)]
 
 
 def _coupled_chain_theta(line, n):
@@ -621,6 +624,8 @@ class DesignProblem:
         self.planes = check_planes(planes, "design.planes")
         # the in-plane cable model of each operating point (the lateral plane has one only)
         self.in_plane = [s.analysis.in_plane for s in self.point_systems]
+        self.theories = [{pl: theory_for(s, pl) for pl in self.planes}
+                         for s in self.point_systems]
         self.constraints = constraints or Constraints()
         self.fins = fins or FinGeometry()
         self.tolerance = tolerance
@@ -667,19 +672,14 @@ class DesignProblem:
                                       in_plane=self.in_plane[k])
         return out
 
-    def coupled(self, k, plane):
-        """Whether operating point k's plane uses the curvature-coupled in-plane model."""
-        return plane == "longitudinal" and self.in_plane[k] == "coupled"
-
     def prepare(self, root_sets, tracks):
         """Fix section counts and squarings from the root sets; scale the tracked roots."""
         self.layouts = [_Layout({pl: _design_sections(root_sets[k, pl], [
                                     t.root for t in tracks if t.point == k and t.plane == pl])
                                  for pl in self.planes},
-                                {pl: 3 if self.coupled(k, pl) else
-                                 root_sets[k, pl].function.model.M.shape[0]
-                                 for pl in self.planes},
-                                {pl: self.coupled(k, pl) for pl in self.planes})
+                                {pl: self.theories[k][pl].design_dofs(
+                                    root_sets[k, pl].function.model) for pl in self.planes},
+                                self.theories[k])
                         for k in range(len(self.points))]
         self._functions = {}
         self.map.forget()  # the layout (section counts) may have changed
@@ -690,16 +690,8 @@ class DesignProblem:
                 t.point == k for t in tracks) else 0.0, 2.0 * f.scales["pendulum"])
             ring = extent * np.exp(2j * np.pi * np.arange(16) / 16)
             self.pendulum[k, plane] = f.scales["pendulum"]
-            if self.coupled(k, plane):
-                chain = CoupledChain.from_line(f.model.cable, n, 4)
-                self.squarings[k, plane] = coupled_polynomial.squarings_for(chain, ring)
-                self._functions[k, plane] = _coupled_chi_function(
-                    plane, n, max(self.squarings[k, plane]))
-            else:
-                chain = discretize(f.model.cable, n, 4)
-                self.squarings[k, plane] = squarings_for(chain, ring)
-                self._functions[k, plane] = _chi_function(
-                    plane, n, self.layouts[k].dofs[plane], max(self.squarings[k, plane]))
+            self.squarings[k, plane], self._functions[k, plane] = self.theories[k][
+                plane].design_chi(plane, f.model, n, self.layouts[k].dofs[plane], ring)
         theta = self.map.theta(self.initial)
         for t in tracks:
             t.scale = self._residual_scale(t, theta)

@@ -826,20 +826,6 @@ def _outputs(sig, s, q, slope_anchor, slope_top):
     return Y
 
 
-def _coupled(model, inputs, outputs, tolerance, segments, order, name):
-    """The transfer of the curvature-coupled in-plane model (see
-    :mod:`tethercs.coupled_response`)."""
-    from .coupled_response import coupled_transfer
-
-    analysis = model.equilibrium.system.analysis
-    if name is None:
-        name = f"{model.equilibrium.system.name or 'tethercs'}_longitudinal"
-    return coupled_transfer(model, inputs, outputs, _system_name(name),
-                            tolerance=analysis.tolerance if tolerance is None else tolerance,
-                            segments=analysis.segments if segments is None else segments,
-                            order=analysis.order if order is None else order)
-
-
 def frequency_response(sys, omega, plane=None, inputs=None, outputs=None, *, tolerance=None,
                        segments=None, order=None, name=None, in_plane=None):
     """The exact frequency response of one plane as a ``control.FrequencyResponseData``.

@@ -26,6 +26,7 @@ import numpy as np
 
 from .errors import TethercsError
 from .model import PLANES
+from .theories import theory_for
 
 __all__ = ["report", "default_map_grid", "REPORT_FILES"]
 
@@ -119,12 +120,8 @@ def build_report(sys, directory, *, wind_speed=None, cable_length=None, executor
 
 
 def _coupled_note(sys):
-    if sys.analysis.in_plane == "delaurier":
-        return ""
-    return ("<p>The case asks for the curvature-coupled in-plane model "
-            "(<code>analysis.in_plane = \"coupled\"</code>): the longitudinal roots, "
-            "responses and maps use it; the lateral plane has no curvature coupling and uses "
-            "the paper's theory, which is exact there.</p>")
+    """The longitudinal theory's note on where it is used (none for the paper's)."""
+    return theory_for(sys, "longitudinal").note
 
 
 def default_map_grid(sys):
@@ -187,10 +184,7 @@ def _inputs_section(sys):
         "Linear (first-order) stability about the static equilibrium: small perturbations; "
         "an unstable root means growth at first order (the paper expects limit cycles).",
         f"In-plane cable model: {analysis.in_plane!r} "
-        + ("(DeLaurier's first-order theory: no curvature coupling of the tension "
-           "perturbation)." if analysis.in_plane == "delaurier" else
-           "(curvature-coupled: the tangential motion and the tension perturbation on the "
-           "curved cable, docs/theory/coupled)."),
+        f"({theory_for(sys, 'longitudinal').summary}).",
         "Fluid: " + ("ICAO standard atmosphere at the local altitude" if env.fluid == "isa"
                      else f"constant density {env.density:g} kg/m^3") + "; wind: "
         + wind_description(env) + ".",

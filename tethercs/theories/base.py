@@ -28,6 +28,9 @@ class CableTheory(abc.ABC):
 
     name: str = ""
     label: str = ""
+    summary: str = ""  # the report's one-sentence statement of the theory
+    note: str = ""  # the report's note on where it is used (HTML), if any
+    lumped_label: str = ""  # how the statespace command names its lumped model, if specially
 
     def __repr__(self):
         return f"<{type(self).__name__} {self.name!r}>"
@@ -75,3 +78,23 @@ class CableTheory(abc.ABC):
         """The region :func:`tethercs.roots` searches by default for ``function``: the
         default ``region``, widened where this theory's roots may lie beyond it."""
         return region
+
+    # The polynomial form of chi for CasADi (tethercs.design): the chain's coefficients and
+    # the body's matrices are the parameters theta, chi(s; theta) a CasADi function.
+
+    @abc.abstractmethod
+    def design_dofs(self, plane_model):
+        """The body's degrees of freedom in this theory's coordinates."""
+
+    @abc.abstractmethod
+    def design_section_size(self):
+        """theta entries per cable section."""
+
+    @abc.abstractmethod
+    def design_theta(self, plane_model, n):
+        """(chain entries, (M, C, K)) of a plane model on n sections: its part of theta."""
+
+    @abc.abstractmethod
+    def design_chi(self, plane, plane_model, n, dofs, ring):
+        """(squarings per section, CasADi function (re, im, theta) -> (Re chi, Im chi)) on n
+        sections, the squarings chosen for the points ``ring``."""

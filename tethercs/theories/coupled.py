@@ -17,6 +17,13 @@ class CoupledTheory(CableTheory):
 
     name = "coupled"
     label = "curvature-coupled cable"
+    summary = ("curvature-coupled: the tangential motion and the tension perturbation on the "
+               "curved cable, docs/theory/coupled")
+    note = ("<p>The case asks for the curvature-coupled in-plane model "
+            "(<code>analysis.in_plane = \"coupled\"</code>): the longitudinal roots, "
+            "responses and maps use it; the lateral plane has no curvature coupling and uses "
+            "the paper's theory, which is exact there.</p>")
+    lumped_label = "curvature-coupled: the linearised lumped-mass model, stiff links"
 
     def function(self, plane_model, segments, order, convergence=None, time_scale=None):
         from ..coupled import CoupledCharacteristicFunction
@@ -61,3 +68,26 @@ class CoupledTheory(CableTheory):
         from ..roots import paper_seeded_region
 
         return paper_seeded_region(function, region)
+
+    def design_dofs(self, plane_model):
+        return 3  # (zeta_A, u_A, theta)
+
+    def design_section_size(self):
+        from ..design import _COUPLED_ENTRIES
+
+        return _COUPLED_ENTRIES + 1
+
+    def design_theta(self, plane_model, n):
+        from ..coupled import coupled_body_matrices
+        from ..design import _coupled_chain_theta
+
+        return _coupled_chain_theta(plane_model.cable, n), coupled_body_matrices(plane_model)
+
+    def design_chi(self, plane, plane_model, n, dofs, ring):
+        from .. import coupled_polynomial
+        from ..coupled import CoupledChain
+        from ..design import _coupled_chi_function
+
+        chain = CoupledChain.from_line(plane_model.cable, n, 4)
+        squarings = coupled_polynomial.squarings_for(chain, ring)
+        return squarings, _coupled_chi_function(plane, n, max(squarings))

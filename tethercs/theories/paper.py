@@ -18,6 +18,8 @@ class PaperTheory(CableTheory):
 
     name = "delaurier"
     label = "DeLaurier's cable theory"
+    summary = ("DeLaurier's first-order theory: no curvature coupling of the tension "
+               "perturbation")
 
     def function(self, plane_model, segments, order, convergence=None, time_scale=None):
         from ..exact import CharacteristicFunction
@@ -38,3 +40,24 @@ class PaperTheory(CableTheory):
         from ..sweep import _ChainStack
 
         return _ChainStack(plane_models, segments, order)
+
+    def design_dofs(self, plane_model):
+        return plane_model.M.shape[0]
+
+    def design_section_size(self):
+        from ..design import _CHAIN_FIELDS
+
+        return len(_CHAIN_FIELDS)
+
+    def design_theta(self, plane_model, n):
+        from ..design import _paper_chain_theta
+
+        return (_paper_chain_theta(plane_model.cable, n),
+                (plane_model.M, plane_model.C, plane_model.K))
+
+    def design_chi(self, plane, plane_model, n, dofs, ring):
+        from ..cable import discretize, squarings_for
+        from ..design import _chi_function
+
+        squarings = squarings_for(discretize(plane_model.cable, n, 4), ring)
+        return squarings, _chi_function(plane, n, dofs, max(squarings))
