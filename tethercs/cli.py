@@ -52,6 +52,7 @@ from .model import PLANES, Curve
 from .plot import plain_text
 from .report import REPORT_FILES, point_text
 from .theories import theory_for
+from .validation import field_path
 
 __all__ = ["main", "build_parser"]
 
@@ -1029,14 +1030,8 @@ def _curve_value(text, unit, path, many):
 
 def _field_at(obj, path):
     """(owner class, dataclass field, current value) at a dotted path, or Nones if absent."""
-    owner = field = None
-    for name in path.split("."):
-        fields = {f.name: f for f in dataclasses.fields(obj)} if dataclasses.is_dataclass(
-            obj) else {}
-        if name not in fields:
-            return None, None, None
-        owner, field, obj = type(obj), fields[name], getattr(obj, name)
-    return owner, field, obj
+    steps = field_path(obj, path)
+    return steps[-1] if len(steps) == path.count(".") + 1 else (None, None, None)
 
 
 def _as_float(text):

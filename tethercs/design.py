@@ -46,6 +46,7 @@ from .coupled import PAIRS, CoupledChain
 from .errors import CaseError, DesignError, EquilibriumError
 from .exact import check_planes
 from .theories import theory_for
+from .validation import field_path
 from .fins import FIN_VARIABLES, FinGeometry, apply_fins
 from .model import PLANES
 from .realpair import RealPair
@@ -195,10 +196,8 @@ def design_system(sys, variables, values, fins=None):
 def _current_value(sys, name):
     if name in FIN_VARIABLES:
         return 0.0
-    obj = sys
-    for part in name.split("."):
-        obj = getattr(obj, part, None)
-    return obj
+    steps = field_path(sys, name)
+    return steps[-1][2] if len(steps) == name.count(".") + 1 else None
 
 
 def _check_variables(sys, variables):
@@ -1337,11 +1336,8 @@ def _variable_unit(name, sys):
         return FIN_VARIABLES[name]
     if not isinstance(name, str):
         raise CaseError("design.variables.name", name, "a string")
-    obj, meta = sys, None
-    for part in name.split("."):
-        fields = {f.name: f for f in dataclasses.fields(obj)} if dataclasses.is_dataclass(
-            obj) else {}
-        if part not in fields:
-            return ""  # unknown paths are reported by optimize() with the allowed names
-        meta, obj = fields[part].metadata, getattr(obj, part)
+    steps = field_path(sys, name)
+    if len(steps) < name.count(".") + 1:
+        return ""  # unknown paths are reported by optimize() with the allowed names
+    meta = steps[-1][1].metadata
     return meta.get("unit", "") if meta else ""

@@ -60,6 +60,7 @@ import numpy as np
 from .errors import CaseError, TethercsError
 from .exact import check_in_plane, check_planes
 from .theories import PAPER, theory_for
+from .validation import field_path
 from .model import PLANES, TetheredSystem
 
 __all__ = ["sweep", "stability_map", "SweepResult", "PlaneMap", "load_sweep"]
@@ -250,13 +251,12 @@ def _with_in_plane(sys, in_plane):
 
 def _field_meta(sys, path):
     """Field metadata at a dotted path, or a CaseError naming the path."""
-    obj, meta = sys, None
-    for name in path.split("."):
-        fields = {f.name: f for f in dataclasses.fields(obj)} if dataclasses.is_dataclass(
-            obj) else {}
-        if name not in fields:
-            raise CaseError(path, None, f"a field of the case: no field {name!r}")
-        meta, obj = fields[name].metadata, getattr(obj, name)
+    steps = field_path(sys, path)
+    names = path.split(".")
+    if len(steps) < len(names):
+        raise CaseError(path, None, f"a field of the case: no field {names[len(steps)]!r}")
+    _, field_, obj = steps[-1]
+    meta = field_.metadata
     if meta.get("kind") not in ("quantity", "integer"):
         raise CaseError(path, obj, "a numeric field (a quantity or an integer) to sweep")
     return meta
