@@ -60,6 +60,8 @@ import numpy as np
 from .errors import CaseError, TethercsError
 from .exact import check_in_plane, check_planes
 from .theories import PAPER, theory_for
+from .theories.coupled import CoupledBatch
+from .theories.paper import PaperBatch
 from .validation import field_path
 from .model import PLANES, TetheredSystem
 
@@ -812,66 +814,8 @@ def _typed(system, path, value):
 # Batched characteristic functions and Newton's method
 # ---------------------------------------------------------------------------------------------
 
-class _ChainStack:
-    """The characteristic functions of several plane models, evaluated in one call.
-
-    Row i holds the cable chain (``segments`` sections of the given Magnus order) and the body
-    matrices of plane model i; :meth:`log_derivative` evaluates chi'/chi of every row at its own
-    point, exactly as :class:`tethercs.exact.CharacteristicFunction` does for one model.
-    """
-
-    def __init__(self, plane_models, segments, order):
-        from .cable import discretize
-
-        unique = {id(pm): pm for pm in plane_models}  # candidates share their line's model
-        chains = {key: discretize(pm.cable, segments, order) for key, pm in unique.items()}
-        each = [chains[id(pm)] for pm in plane_models]
-        self.order = order
-        self.arrays = {f.name: np.stack([getattr(c, f.name) for c in each])
-                       for f in dataclasses.fields(each[0]) if f.name != "order"}
-        self.M, self.C, self.K = (np.stack([np.asarray(getattr(pm, a), float)
-                                            for pm in plane_models]) for a in "MCK")
-        self.T0 = np.array([pm.tension_top for pm in plane_models])
-
-    def log_derivative(self, z, rows):
-        """chi'/chi at z[i] for the models ``rows`` [s/rad]."""
-        from .cable import CableChain
-        from .exact import body_determinants
-
-        # a chain whose arrays have one row per model: each row meets its own point of z
-        chain = CableChain(**{k: v[rows] for k, v in self.arrays.items()}, order=self.order)
-        y, yp, dy, dyp, _ = chain._top_state_wide(z)
-        stacks = (np.moveaxis(a[rows], 0, -1) for a in (self.M, self.C, self.K))  # [i][j] rows
-        det, ddet, minor, dminor = body_determinants(*stacks, z)
-        T0 = self.T0[rows]
-        value = y * det + T0 * yp * minor
-        dvalue = dy * det + y * ddet + T0 * (dyp * minor + yp * dminor)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return dvalue / value
-
-
-class _CoupledStack:
-    """The curvature-coupled characteristic functions of several longitudinal plane models.
-
-    Same interface as :class:`_ChainStack`. Each row is evaluated at its own point by
-    :meth:`tethercs.coupled.CoupledCharacteristicFunction.log_derivative_at`, one call per
-    row: the coupled chain chooses its Taylor degree and squarings from the largest ``|s|`` of
-    a call, so evaluating the rows together would make a point's rounding depend on the other
-    points of its chunk. The rows are the candidates of a chunk's lines (a few), and each call
-    is vectorised over the cable sections.
-    """
-
-    def __init__(self, plane_models, segments, order):
-        from .coupled import CoupledCharacteristicFunction
-
-        unique = {id(pm): CoupledCharacteristicFunction(pm, segments, order)
-                  for pm in plane_models}  # candidates share their line's function
-        self.functions = [unique[id(pm)] for pm in plane_models]
-
-    def log_derivative(self, z, rows):
-        """chi'/chi at z[i] for the models ``rows`` [s/rad]."""
-        return np.array([self.functions[r].log_derivative_at(x)
-                         for r, x in zip(rows.tolist(), z.tolist())], dtype=complex)
+# The batch evaluations of the theories, by the names sweeps gave them before.
+_ChainStack, _CoupledStack = PaperBatch, CoupledBatch
 
 
 def _function(plane_model, segments, order, theory):

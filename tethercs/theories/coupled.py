@@ -7,9 +7,11 @@ Normal and tangential motion and the tension perturbation on the curved cable
 
 from __future__ import annotations
 
+import numpy as np
+
 from .base import CableTheory
 
-__all__ = ["CoupledTheory"]
+__all__ = ["CoupledTheory", "CoupledBatch"]
 
 
 class CoupledTheory(CableTheory):
@@ -51,9 +53,7 @@ class CoupledTheory(CableTheory):
         return _coupled_lumped(model.equilibrium.system, elements, inputs, outputs, name)
 
     def batch(self, plane_models, segments, order):
-        from ..sweep import _CoupledStack
-
-        return _CoupledStack(plane_models, segments, order)
+        return CoupledBatch(plane_models, segments, order)
 
     def search_region(self, region, roots):
         """The paper's default region widened around ``roots``: the coupled model's roots can
@@ -91,3 +91,28 @@ class CoupledTheory(CableTheory):
         chain = CoupledChain.from_line(plane_model.cable, n, 4)
         squarings = coupled_polynomial.squarings_for(chain, ring)
         return squarings, _coupled_chi_function(plane, n, max(squarings))
+
+
+class CoupledBatch:
+    """The curvature-coupled characteristic functions of several longitudinal plane models.
+
+    Same interface as :class:`~tethercs.theories.paper.PaperBatch`. Each row is evaluated at
+    its own point by
+    :meth:`tethercs.coupled.CoupledCharacteristicFunction.log_derivative_at`, one call per
+    row: the coupled chain chooses its Taylor degree and squarings from the largest ``|s|`` of
+    a call, so evaluating the rows together would make a point's rounding depend on the other
+    points of its chunk. The rows are the candidates of a chunk's lines (a few), and each call
+    is vectorised over the cable sections.
+    """
+
+    def __init__(self, plane_models, segments, order):
+        from ..coupled import CoupledCharacteristicFunction
+
+        unique = {id(pm): CoupledCharacteristicFunction(pm, segments, order)
+                  for pm in plane_models}  # candidates share their line's function
+        self.functions = [unique[id(pm)] for pm in plane_models]
+
+    def log_derivative(self, z, rows):
+        """chi'/chi at z[i] for the models ``rows`` [s/rad]."""
+        return np.array([self.functions[r].log_derivative_at(x)
+                         for r, x in zip(rows.tolist(), z.tolist())], dtype=complex)

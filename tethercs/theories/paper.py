@@ -8,9 +8,13 @@ it. The exact transfer is :mod:`tethercs.frequency`'s engine, the lumped model
 
 from __future__ import annotations
 
+import dataclasses
+
+import numpy as np
+
 from .base import CableTheory
 
-__all__ = ["PaperTheory"]
+__all__ = ["PaperTheory", "PaperBatch"]
 
 
 class PaperTheory(CableTheory):
@@ -37,9 +41,7 @@ class PaperTheory(CableTheory):
         return string_lumped(model, plane, elements, inputs, outputs, name)
 
     def batch(self, plane_models, segments, order):
-        from ..sweep import _ChainStack
-
-        return _ChainStack(plane_models, segments, order)
+        return PaperBatch(plane_models, segments, order)
 
     def design_dofs(self, plane_model):
         return plane_model.M.shape[0]
@@ -61,3 +63,41 @@ class PaperTheory(CableTheory):
 
         squarings = squarings_for(discretize(plane_model.cable, n, 4), ring)
         return squarings, _chi_function(plane, n, dofs, max(squarings))
+
+
+class PaperBatch:
+    """The characteristic functions of several plane models, evaluated in one call.
+
+    Row i holds the cable chain (``segments`` sections of the given Magnus order) and the body
+    matrices of plane model i; :meth:`log_derivative` evaluates chi'/chi of every row at its own
+    point, exactly as :class:`tethercs.exact.CharacteristicFunction` does for one model.
+    """
+
+    def __init__(self, plane_models, segments, order):
+        from ..cable import discretize
+
+        unique = {id(pm): pm for pm in plane_models}  # candidates share their line's model
+        chains = {key: discretize(pm.cable, segments, order) for key, pm in unique.items()}
+        each = [chains[id(pm)] for pm in plane_models]
+        self.order = order
+        self.arrays = {f.name: np.stack([getattr(c, f.name) for c in each])
+                       for f in dataclasses.fields(each[0]) if f.name != "order"}
+        self.M, self.C, self.K = (np.stack([np.asarray(getattr(pm, a), float)
+                                            for pm in plane_models]) for a in "MCK")
+        self.T0 = np.array([pm.tension_top for pm in plane_models])
+
+    def log_derivative(self, z, rows):
+        """chi'/chi at z[i] for the models ``rows`` [s/rad]."""
+        from ..cable import CableChain
+        from ..exact import body_determinants
+
+        # a chain whose arrays have one row per model: each row meets its own point of z
+        chain = CableChain(**{k: v[rows] for k, v in self.arrays.items()}, order=self.order)
+        y, yp, dy, dyp, _ = chain._top_state_wide(z)
+        stacks = (np.moveaxis(a[rows], 0, -1) for a in (self.M, self.C, self.K))  # [i][j] rows
+        det, ddet, minor, dminor = body_determinants(*stacks, z)
+        T0 = self.T0[rows]
+        value = y * det + T0 * yp * minor
+        dvalue = dy * det + y * ddet + T0 * (dyp * minor + yp * dminor)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return dvalue / value

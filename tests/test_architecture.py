@@ -1,0 +1,153 @@
+"""The package's import graph: no loops, and the layers keep their order.
+
+The graph is read from the source (an AST walk of tethercs/), with the imports inside
+functions as well as the module-level ones: a deferred import is a dependency too.
+"""
+
+import ast
+import pathlib
+
+import pytest
+
+import tethercs
+
+ROOT = pathlib.Path(tethercs.__file__).parent
+
+# Lowest first. A module imports only from its own layer or below.
+LAYERS = [
+    {"errors", "realpair", "plot", "files", "units", "atmosphere", "cable"},
+    {"model", "equilibrium", "case", "fins", "linear", "validation"},
+    {"theories", "theories.base", "theories.paper", "theories.coupled", "exact", "coupled",
+     "coupled_polynomial", "frequency", "coupled_response"},
+    {"roots", "lumped", "nonlinear", "sweep", "design"},
+    {"report", "cli", "__main__"},
+]
+
+
+def _name(path, root):
+    parts = list(path.relative_to(root).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _targets(module, node, is_package, modules):
+    """The package modules an ``import``/``from ... import`` node names."""
+    if isinstance(node, ast.Import):
+        names = [a.name for a in node.names]
+        return [n[len("tethercs."):] for n in names if n.startswith("tethercs.")
+                and n[len("tethercs."):] in modules]
+    if not node.level:
+        if not (node.module or "").startswith("tethercs"):
+            return []
+        base = (node.module or "")[len("tethercs."):]
+    else:
+        here = module.split(".") if module else []
+        package = here if is_package else here[:-1]
+        package = package[:len(package) - (node.level - 1)]
+        base = ".".join(package + ([node.module] if node.module else []))
+    found = [base] if base in modules and base else []
+    found += [f"{base}.{a.name}".strip(".") for a in node.names
+              if f"{base}.{a.name}".strip(".") in modules]
+    return found
+
+
+def import_graph(root=ROOT):
+    """{module: {(imported module, deferred)}} for the modules under ``root``."""
+    paths = {_name(p, root): p for p in root.rglob("*.py")}
+    graph = {}
+    for module, path in paths.items():
+        tree = ast.parse(path.read_text())
+        top = {id(n) for n in tree.body}
+        edges = set()
+        for node in ast.walk(tree):
+            if isinstance(node, (ast.Import, ast.ImportFrom)):
+                for target in _targets(module, node, path.name == "__init__.py", paths):
+                    if target and target != module:  # "" is the package itself
+                        edges.add((target, id(node) not in top))
+        graph[module] = edges
+    return graph
+
+
+def _binding(module, deferred):
+    """A theory's deferred import of its implementation in an analysis module (the theories
+    bind to code that still lives there); every other edge counts."""
+    return deferred and module.startswith("theories.")
+
+
+def dependencies(graph):
+    return {m: {t for t, deferred in edges if not _binding(m, deferred)}
+            for m, edges in graph.items()}
+
+
+def find_cycle(deps):
+    """One import cycle as a list of modules, or None (depth-first search)."""
+    state, stack = {}, []
+
+    def visit(m):
+        state[m] = "open"
+        stack.append(m)
+        for t in sorted(deps.get(m, ())):
+            if state.get(t) == "open":
+                return stack[stack.index(t):] + [t]
+            if t not in state:
+                found = visit(t)
+                if found:
+                    return found
+        state[m] = "done"
+        stack.pop()
+        return None
+
+    for m in sorted(deps):
+        if m not in state:
+            found = visit(m)
+            if found:
+                return found
+    return None
+
+
+def test_the_cycle_finder_finds_a_loop(tmp_path):
+    pkg = tmp_path / "pkg"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "a.py").write_text("from . import b\n")
+    (pkg / "b.py").write_text("def f():\n    from .a import g\n")
+    (pkg / "c.py").write_text("from .a import x\n")
+    cycle = find_cycle(dependencies(import_graph(pkg)))
+    assert cycle in (["a", "b", "a"], ["b", "a", "b"])
+    (pkg / "b.py").write_text("x = 1\n")
+    assert find_cycle(dependencies(import_graph(pkg))) is None
+
+
+def test_no_import_loops():
+    cycle = find_cycle(dependencies(import_graph()))
+    assert cycle is None, "import loop: " + " -> ".join(cycle)
+
+
+def test_no_module_level_import_loops():
+    top = {m: {t for t, deferred in edges if not deferred} for m, edges in import_graph().items()}
+    cycle = find_cycle(top)
+    assert cycle is None, "import loop at import time: " + " -> ".join(cycle)
+
+
+def test_every_module_has_a_layer():
+    placed = set().union(*LAYERS)
+    modules = set(import_graph()) - {""}
+    assert modules - placed == set(), "place new modules in a layer of LAYERS"
+    assert placed - modules == set()
+
+
+def test_layers_keep_their_order():
+    level = {m: k for k, layer in enumerate(LAYERS) for m in layer}
+    upward = sorted(f"{m} -> {t}" for m, targets in dependencies(import_graph()).items()
+                    if m in level for t in targets if level.get(t, -1) > level[m])
+    assert upward == []
+
+
+@pytest.mark.parametrize("consumer", ["exact", "frequency", "lumped", "roots", "sweep",
+                                      "design", "report", "cli"])
+def test_consumers_never_test_which_theory_they_hold(consumer):
+    # The theory classes and their function types are named only inside tethercs/theories and
+    # the theories' own modules; a consumer holds a CableTheory.
+    source = (ROOT / f"{consumer}.py").read_text()
+    for name in ("CoupledCharacteristicFunction", "PaperTheory", "CoupledTheory",
+                 '== "coupled"', "== 'coupled'", '== "delaurier"', "_body_coefficients"):
+        assert name not in source, f"{consumer}.py names {name}"
