@@ -126,3 +126,50 @@ def test_response_has_poles_at_the_roots(lin, theory):
     d = 1e-3 * abs(root)
     near, nearer = (abs(complex(G(root + e * d * (1 + 1j)))) for e in (1.0, 0.1))
     assert 5.0 < nearer / near < 20.0  # a simple pole: |G| ~ 1/distance
+
+
+# ------------------------------------------------------------- every analysis takes in_plane=
+
+@pytest.fixture(scope="module")
+def windy():
+    return tc.load_case("windy300")
+
+
+def test_transfer_and_frequency_response_take_in_plane(windy, theory):
+    by_case = windy.replace("analysis.in_plane", theory.name)
+    other = [n for n in THEORY_NAMES if n != theory.name][0]
+    keyword = windy.replace("analysis.in_plane", other)
+    s = np.array([0.05j, -0.02 + 0.2j])
+    G = tc.transfer(keyword, "longitudinal", inputs="F_x", outputs="x_cm", in_plane=theory.name)
+    reference = tc.transfer(by_case, "longitudinal", inputs="F_x", outputs="x_cm")
+    np.testing.assert_array_equal(G(s), reference(s))
+    w = np.array([0.05, 0.2])
+    H = tc.frequency_response(keyword, w, "longitudinal", inputs="F_x", outputs="x_cm",
+                              in_plane=theory.name)
+    np.testing.assert_array_equal(H.frdata, reference.frequency_response(w).frdata)
+    with pytest.raises(TypeError, match="in_plane"):
+        tc.frequency_response(G, w, in_plane=theory.name)
+
+
+def test_lumped_ss_takes_in_plane(windy, theory):
+    other = [n for n in THEORY_NAMES if n != theory.name][0]
+    G = tc.lumped_ss(windy.replace("analysis.in_plane", other), "longitudinal", elements=6,
+                     in_plane=theory.name)
+    reference = tc.lumped_ss(windy.replace("analysis.in_plane", theory.name), "longitudinal",
+                             elements=6)
+    assert G.state_labels == reference.state_labels
+    np.testing.assert_array_equal(G.A, reference.A)
+
+
+def test_one_bound_on_fixed_sections():
+    # A fixed section count the characteristic function accepts, the transfer accepts too.
+    sys = tc.load_case("delaurier1972")
+    f = tc.characteristic(sys, "lateral", segments=5000)
+    G = tc.transfer(sys, "lateral", inputs="F_y", outputs="y_A", segments=5000)
+    coarse = tc.transfer(sys, "lateral", inputs="F_y", outputs="y_A", segments=2000)
+    assert f.segments == 5000
+    assert abs(G(0.02j) - coarse(0.02j)) <= 1e-8 * abs(G(0.02j))
+    for analysis in (lambda n: tc.characteristic(sys, "lateral", segments=n),
+                     lambda n: tc.transfer(sys, "lateral", segments=n)):
+        with pytest.raises(tc.CaseError, match="an integer from 1 to 100000"):
+            analysis(100001)
