@@ -40,16 +40,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import coupled_polynomial
-from .cable import discretize
-from .coupled import PAIRS, CoupledChain
 from .errors import CaseError, DesignError, EquilibriumError
 from .exact import check_planes
 from .theories import theory_for
+from .theories.coupled import chi_function as _coupled_chi_function  # noqa: F401 (its tests)
 from .validation import field_path
 from .fins import FIN_VARIABLES, FinGeometry, apply_fins
 from .model import PLANES
-from .realpair import RealPair
 
 __all__ = ["Variable", "Constraints", "DesignResult", "DesignError", "DesignProblem",
            "optimize", "design_system", "load_spec"]
@@ -65,12 +62,6 @@ _STEP = 1e-3
 # Trial designs without an equilibrium that IPOPT may cut its step back from, per solve, before
 # the solve stops (an optimum on the equilibrium's frontier needs a statics limit instead).
 _MAX_FAILURES = 10
-_CHAIN_FIELDS = ("alpha2", "alpha1", "alpha0", "beta", "gamma2", "gamma1", "gamma0",
-                 "half_trace")
-_EXPONENT_FIELDS = len(_CHAIN_FIELDS) - 1  # all but the trace
-# Per section of the coupled in-plane model: the possibly non-zero exponent entries, then the
-# log factor (carried like half_trace: chi leaves out that positive constant).
-_COUPLED_ENTRIES = sum(len(p) for p in coupled_polynomial.EXPONENT_PATTERN)
 
 
 @dataclass(frozen=True)
@@ -386,21 +377,6 @@ def _theta_of(lin, layout):
     return np.array(out)
 
 
-def _paper_chain_theta(line, n):
-    """The paper's chain coefficients, field by field over the sections (the layout
-    :func:`_chi_function` reads)."""
-    chain = discretize(line, n, 4)
-    return [x for name in _CHAIN_FIELDS for x in getattr(chain, name)]
-
-
-def _coupled_chain_theta(line, n):
-    """The coupled chain's exponent entries, entry by entry over the sections (the layout
-    :func:`_coupled_chi_function` reads), then the log factors."""
-    chain = CoupledChain.from_line(line, n, 4)
-    return (coupled_polynomial.exponent_entries(chain).T.ravel().tolist()
-            + chain.log_factor.tolist())
-
-
 def _statics_callback(model_map, n_in, n_out):
     """CasADi functions theta(p) and its Jacobian, evaluated by the numpy analysis."""
     import casadi as ca
@@ -453,101 +429,6 @@ def _statics_callback(model_map, n_in, n_out):
             return self._jacobian
 
     return Statics()
-
-
-# --------------------------------------------------------------------------------------------
-# chi(sigma; theta) in CasADi
-# --------------------------------------------------------------------------------------------
-
-class _Section:
-    """One section's exponent coefficients as CasADi scalars, shaped like a one-section chain."""
-
-    def __init__(self, c):
-        for i, name in enumerate(_CHAIN_FIELDS[:_EXPONENT_FIELDS]):
-            setattr(self, name, [c[i]])
-
-
-def _chi_function(plane, n, dofs, halvings):
-    """CasADi function (re, im, theta_plane) -> (Re chi, Im chi) of one plane's block.
-
-    The section step of :func:`tethercs.cable.polynomial_top_state` becomes one small CasADi
-    function, folded over the n sections (``mapaccum``): the Python-level expression is built
-    once per section type instead of once per section.
-    """
-    import casadi as ca
-
-    from .cable import polynomial_section
-    from .exact import terminated
-
-    c, state = ca.SX.sym("c", _EXPONENT_FIELDS), ca.SX.sym("state", 4)
-    xr, xi = ca.SX.sym("xr"), ca.SX.sym("xi")
-    x = RealPair(xr, xi)
-    y, p = polynomial_section(_Section(c), 0, x, x * x, RealPair(state[0], state[1]),
-                              RealPair(state[2], state[3]), halvings)
-    section = ca.Function("section", [state, c, xr, xi], [ca.vertcat(y.re, y.im, p.re, p.im)])
-    chain = section.mapaccum("chain", n)
-
-    fields = len(_CHAIN_FIELDS)
-    theta = ca.MX.sym("theta", fields * n + 3 * dofs**2 + 1)
-    re, im = ca.MX.sym("re"), ca.MX.sym("im")
-    # rows alpha2 ... gamma0, one column each
-    coefficients = ca.reshape(theta[:_EXPONENT_FIELDS * n], n, _EXPONENT_FIELDS).T
-    states = chain(ca.DM([0.0, 0.0, 1.0, 0.0]), coefficients, ca.repmat(re, 1, n),
-                   ca.repmat(im, 1, n))
-    top = states[:, n - 1]
-    at = fields * n
-    mats = []
-    for _ in range(3):
-        mats.append([[theta[at + i * dofs + j] for j in range(dofs)] for i in range(dofs)])
-        at += dofs * dofs
-    value = terminated(RealPair(top[0], top[1]), RealPair(top[2], top[3]), *mats, theta[at],
-                       RealPair(re, im))
-    # Expanded to scalar operations once built: evaluating it in the root finders is then ~4x
-    # faster than through the MX graph (measured on benchmarks/bench_design.py).
-    return ca.Function(f"chi_{plane}", [re, im, theta], [value.re, value.im]).expand()
-
-
-def _coupled_chi_function(plane, n, halvings):
-    """CasADi function (re, im, theta_plane) -> (Re chi, Im chi) of the coupled in-plane model.
-
-    One section of :func:`tethercs.coupled_polynomial.polynomial_top_state` (the 4x4
-    exponential's minors applied to the exterior product) is a small CasADi function folded over
-    the n sections; the body's 3x3 determinants terminate it.
-    """
-    import casadi as ca
-
-    m = _COUPLED_ENTRIES
-    c, state = ca.SX.sym("c", m), ca.SX.sym("state", 12)
-    xr, xi = ca.SX.sym("xr"), ca.SX.sym("xi")
-    x = RealPair(xr, xi)
-    p = [RealPair(state[2 * k], state[2 * k + 1]) for k in range(6)]
-    out = coupled_polynomial.polynomial_section(
-        coupled_polynomial.exponent_matrices([c[i] for i in range(m)]), x, x * x, p, halvings)
-    section = ca.Function("section", [state, c, xr, xi],
-                          [ca.vertcat(*[part for q in out for part in (q.re, q.im)])])
-    chain = section.mapaccum("chain", n)
-
-    theta = ca.MX.sym("theta", (m + 1) * n + 3 * 9 + 1)
-    re, im = ca.MX.sym("re"), ca.MX.sym("im")
-    start = np.zeros(12)
-    start[2 * PAIRS.index((1, 3))] = 1.0  # the unit beta and unit tau anchor states
-    states = chain(ca.DM(start), ca.reshape(theta[:m * n], n, m).T, ca.repmat(re, 1, n),
-                   ca.repmat(im, 1, n))
-    top = states[:, n - 1]
-    at = (m + 1) * n
-    mats = []
-    for _ in range(3):
-        mats.append([[theta[at + 3 * i + j] for j in range(3)] for i in range(3)])
-        at += 9
-    s = RealPair(re, im)
-    coefficients = coupled_polynomial.body_coefficients(*mats, theta[at], s)
-    value = s * 0.0
-    for k, ck in enumerate(coefficients):
-        value = value + ck * RealPair(top[2 * k], top[2 * k + 1])
-    # Not expanded: with ~3,200 operations per section the scalar graph of 128 sections made
-    # building the root finders and the NLP 2 s slower and the solve no faster (measured on
-    # DeLaurier's case at 4 m/s).
-    return ca.Function(f"chi_{plane}", [re, im, theta], [value.re, value.im])
 
 
 # --------------------------------------------------------------------------------------------

@@ -33,60 +33,6 @@ __all__ = ["lumped_ss", "balanced_truncation", "BalancedTruncation", "save_state
 _NODE_NAME = {"longitudinal": "zeta", "lateral": "y"}
 
 
-def _coupled_lumped(system, elements, inputs, outputs, name):
-    """The longitudinal plane of the linearised nonlinear lumped-mass model.
-
-    It carries the coupled physics (normal and tangential motion of each node, the tension
-    through the links); inextensibility is the links' stiffness (a stretch of 1e-6 under the
-    top tension), so it has fast axial modes besides the slow ones.
-    """
-    import control
-
-    from .frequency import _system_name
-    from .linear import INPUT_SIGNALS, OUTPUT_SIGNALS, _signal_indices
-    from .nonlinear import NONLINEAR_INPUTS, NONLINEAR_OUTPUTS, NonlinearModel
-
-    nonlinear = NonlinearModel(system, elements)
-    full = nonlinear.linearize()
-    keep = nonlinear.plane_states("longitudinal")
-    names = [s.name for s in INPUT_SIGNALS["longitudinal"]]
-    out_names = [s.name for s in OUTPUT_SIGNALS["longitudinal"]]
-    ins = [names[k] for k in _signal_indices(inputs, names, "inputs", "longitudinal")]
-    outs = [out_names[k] for k in _signal_indices(outputs, out_names, "outputs",
-                                                  "longitudinal")]
-    i = [NONLINEAR_INPUTS.index(n) for n in ins]
-    o = [NONLINEAR_OUTPUTS.index(n) for n in outs]
-    A, B, C, D = (np.asarray(m) for m in (full.A, full.B, full.C, full.D))
-    keep, states = _positions_then_rates(nonlinear.state_names, keep, A)
-    if name is None:
-        name = f"{system.name or 'tethercs'}_longitudinal_coupled{elements}"
-    return control.ss(A[np.ix_(keep, keep)], B[np.ix_(keep, i)], C[np.ix_(o, keep)],
-                      D[np.ix_(o, i)], inputs=ins, outputs=outs, states=states,
-                      name=_system_name(name))
-
-
-_RATES = {"theta": "q", "cm_x": "cm_vx", "cm_z": "cm_vz"}  # else x_i -> vx_i, z_i -> vz_i
-
-
-def _positions_then_rates(names, keep, A):
-    """The nonlinear model's in-plane states ordered as :func:`lumped_ss` orders its own
-    (positions, then their rates named ``<position>_dot``), so that :func:`static_state` and
-    the reductions read both models alike; checks that each rate is its position's derivative
-    in the linearisation."""
-    chosen = [names[k] for k in keep]
-    positions = [n for n in chosen if n in _RATES or n[:2] in ("x_", "z_")]
-    rates = [_RATES.get(n, "v" + n) for n in positions]
-    order = [names.index(n) for n in positions + rates]
-    if sorted(order) != sorted(keep):
-        raise TethercsError(f"unexpected states of the nonlinear model's plane: {chosen}")
-    size = len(positions)
-    block = A[np.ix_(order[:size], order)]
-    if not (np.array_equal(block[:, :size], np.zeros((size, size)))
-            and np.array_equal(block[:, size:], np.eye(size))):
-        raise TethercsError("the nonlinear model's rates are not its positions' derivatives")
-    return order, positions + [f"{n}_dot" for n in positions]
-
-
 def _cable_matrices(line, elements, signals):
     """Mass, damping and stiffness of the cable nodes and the top half cell, and the loads.
 

@@ -827,12 +827,12 @@ def _track_batch(plane_models, segments, order, seeds, theory=PAPER, with_steps=
                  anchors=None):
     """Newton's method on each model from its seed; (roots, trustworthy) arrays.
 
-    ``theory`` is the plane's :class:`~tethercs.theories.CableTheory` (its batch evaluation). A result is trusted when Newton's method converged, the root
-    moved by less than ``_JUMP`` of its modulus and less than ``_MIRROR`` of the distance to
-    its mirror image (a complex root stays off the real axis), both measured from
-    ``anchors`` (the roots at the last point; default the seeds), not from the extrapolated
-    seeds. Roots are returned in the upper half-plane; ``with_steps`` also returns the last
-    Newton steps [rad/s].
+    ``theory`` is the plane's :class:`~tethercs.theories.CableTheory` (its batch
+    evaluation). A result is trusted when Newton's method converged, the root moved by less
+    than ``_JUMP`` of its modulus and less than ``_MIRROR`` of the distance to its mirror
+    image (a complex root stays off the real axis), both measured from ``anchors`` (the roots
+    at the last point; default the seeds), not from the extrapolated seeds. Roots are returned
+    in the upper half-plane; ``with_steps`` also returns the last Newton steps [rad/s].
     """
     stack = theory.batch(plane_models, segments, order)
     scale = np.array([_pendulum(pm) for pm in plane_models])

@@ -1,17 +1,21 @@
 """The curvature-coupled in-plane cable theory (``analysis.in_plane = "coupled"``).
 
-Normal and tangential motion and the tension perturbation on the curved cable
-(:mod:`tethercs.coupled`), the body in ``(zeta_A, u_A, theta)``; the exact transfer by
-:mod:`tethercs.coupled_response`, the lumped model the linearised nonlinear one.
+Normal and tangential motion and the tension perturbation on the curved cable, the body in
+``(zeta_A, u_A, theta)``: the chain and characteristic function are :mod:`tethercs.coupled`'s,
+the exact transfer :mod:`tethercs.coupled_response`'s. This module owns the theory's binding
+(:class:`CoupledTheory`), its batch evaluation for sweeps (:class:`CoupledBatch`), its chi as a
+CasADi function for design (:func:`chi_function`) and its lumped model (:func:`lumped`, the
+linearised nonlinear lumped-mass model).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..errors import TethercsError
 from .base import CableTheory
 
-__all__ = ["CoupledTheory", "CoupledBatch"]
+__all__ = ["CoupledTheory", "CoupledBatch", "lumped", "chain_theta", "chi_function"]
 
 
 class CoupledTheory(CableTheory):
@@ -48,9 +52,7 @@ class CoupledTheory(CableTheory):
                                 segments=segments, order=order)
 
     def lumped(self, model, plane, elements, inputs, outputs, name):
-        from ..lumped import _coupled_lumped
-
-        return _coupled_lumped(model.equilibrium.system, elements, inputs, outputs, name)
+        return lumped(model.equilibrium.system, elements, inputs, outputs, name)
 
     def batch(self, plane_models, segments, order):
         return CoupledBatch(plane_models, segments, order)
@@ -73,24 +75,20 @@ class CoupledTheory(CableTheory):
         return 3  # (zeta_A, u_A, theta)
 
     def design_section_size(self):
-        from ..design import _COUPLED_ENTRIES
-
-        return _COUPLED_ENTRIES + 1
+        return exponent_entries() + 1
 
     def design_theta(self, plane_model, n):
         from ..coupled import coupled_body_matrices
-        from ..design import _coupled_chain_theta
 
-        return _coupled_chain_theta(plane_model.cable, n), coupled_body_matrices(plane_model)
+        return chain_theta(plane_model.cable, n), coupled_body_matrices(plane_model)
 
     def design_chi(self, plane, plane_model, n, dofs, ring):
         from .. import coupled_polynomial
         from ..coupled import CoupledChain
-        from ..design import _coupled_chi_function
 
         chain = CoupledChain.from_line(plane_model.cable, n, 4)
         squarings = coupled_polynomial.squarings_for(chain, ring)
-        return squarings, _coupled_chi_function(plane, n, max(squarings))
+        return squarings, chi_function(plane, n, max(squarings))
 
 
 class CoupledBatch:
@@ -116,3 +114,128 @@ class CoupledBatch:
         """chi'/chi at z[i] for the models ``rows`` [s/rad]."""
         return np.array([self.functions[r].log_derivative_at(x)
                          for r, x in zip(rows.tolist(), z.tolist())], dtype=complex)
+
+
+# The polynomial form of chi for CasADi (tethercs.design)
+
+def exponent_entries():
+    """Per section of the coupled chain: the possibly non-zero exponent entries (theta carries
+    them, then the log factor, like the paper's half_trace: chi leaves out that positive
+    constant)."""
+    from ..coupled_polynomial import EXPONENT_PATTERN
+
+    return sum(len(p) for p in EXPONENT_PATTERN)
+
+
+def chain_theta(line, n):
+    """The coupled chain's exponent entries, entry by entry over the sections (the layout
+    :func:`chi_function` reads), then the log factors."""
+    from .. import coupled_polynomial
+    from ..coupled import CoupledChain
+
+    chain = CoupledChain.from_line(line, n, 4)
+    return (coupled_polynomial.exponent_entries(chain).T.ravel().tolist()
+            + chain.log_factor.tolist())
+
+
+def chi_function(plane, n, halvings):
+    """CasADi function (re, im, theta_plane) -> (Re chi, Im chi) of the coupled in-plane model.
+
+    One section of :func:`tethercs.coupled_polynomial.polynomial_top_state` (the 4x4
+    exponential's minors applied to the exterior product) is a small CasADi function folded over
+    the n sections; the body's 3x3 determinants terminate it.
+    """
+    import casadi as ca
+
+    from .. import coupled_polynomial
+    from ..coupled import PAIRS
+    from ..realpair import RealPair
+
+    m = exponent_entries()
+    c, state = ca.SX.sym("c", m), ca.SX.sym("state", 12)
+    xr, xi = ca.SX.sym("xr"), ca.SX.sym("xi")
+    x = RealPair(xr, xi)
+    p = [RealPair(state[2 * k], state[2 * k + 1]) for k in range(6)]
+    out = coupled_polynomial.polynomial_section(
+        coupled_polynomial.exponent_matrices([c[i] for i in range(m)]), x, x * x, p, halvings)
+    section = ca.Function("section", [state, c, xr, xi],
+                          [ca.vertcat(*[part for q in out for part in (q.re, q.im)])])
+    chain = section.mapaccum("chain", n)
+
+    theta = ca.MX.sym("theta", (m + 1) * n + 3 * 9 + 1)
+    re, im = ca.MX.sym("re"), ca.MX.sym("im")
+    start = np.zeros(12)
+    start[2 * PAIRS.index((1, 3))] = 1.0  # the unit beta and unit tau anchor states
+    states = chain(ca.DM(start), ca.reshape(theta[:m * n], n, m).T, ca.repmat(re, 1, n),
+                   ca.repmat(im, 1, n))
+    top = states[:, n - 1]
+    at = (m + 1) * n
+    mats = []
+    for _ in range(3):
+        mats.append([[theta[at + 3 * i + j] for j in range(3)] for i in range(3)])
+        at += 9
+    s = RealPair(re, im)
+    coefficients = coupled_polynomial.body_coefficients(*mats, theta[at], s)
+    value = s * 0.0
+    for k, ck in enumerate(coefficients):
+        value = value + ck * RealPair(top[2 * k], top[2 * k + 1])
+    # Not expanded: with ~3,200 operations per section the scalar graph of 128 sections made
+    # building the root finders and the NLP 2 s slower and the solve no faster (measured on
+    # DeLaurier's case at 4 m/s).
+    return ca.Function(f"chi_{plane}", [re, im, theta], [value.re, value.im])
+
+
+# The lumped reduction
+
+def lumped(system, elements, inputs, outputs, name):
+    """The longitudinal plane of the linearised nonlinear lumped-mass model.
+
+    It carries the coupled physics (normal and tangential motion of each node, the tension
+    through the links); inextensibility is the links' stiffness (a stretch of 1e-6 under the
+    top tension), so it has fast axial modes besides the slow ones.
+    """
+    import control
+
+    from ..frequency import _system_name
+    from ..linear import INPUT_SIGNALS, OUTPUT_SIGNALS, _signal_indices
+    from ..nonlinear import NONLINEAR_INPUTS, NONLINEAR_OUTPUTS, NonlinearModel
+
+    nonlinear = NonlinearModel(system, elements)
+    full = nonlinear.linearize()
+    keep = nonlinear.plane_states("longitudinal")
+    names = [s.name for s in INPUT_SIGNALS["longitudinal"]]
+    out_names = [s.name for s in OUTPUT_SIGNALS["longitudinal"]]
+    ins = [names[k] for k in _signal_indices(inputs, names, "inputs", "longitudinal")]
+    outs = [out_names[k] for k in _signal_indices(outputs, out_names, "outputs",
+                                                  "longitudinal")]
+    i = [NONLINEAR_INPUTS.index(n) for n in ins]
+    o = [NONLINEAR_OUTPUTS.index(n) for n in outs]
+    A, B, C, D = (np.asarray(m) for m in (full.A, full.B, full.C, full.D))
+    keep, states = _positions_then_rates(nonlinear.state_names, keep, A)
+    if name is None:
+        name = f"{system.name or 'tethercs'}_longitudinal_coupled{elements}"
+    return control.ss(A[np.ix_(keep, keep)], B[np.ix_(keep, i)], C[np.ix_(o, keep)],
+                      D[np.ix_(o, i)], inputs=ins, outputs=outs, states=states,
+                      name=_system_name(name))
+
+
+_RATES = {"theta": "q", "cm_x": "cm_vx", "cm_z": "cm_vz"}  # else x_i -> vx_i, z_i -> vz_i
+
+
+def _positions_then_rates(names, keep, A):
+    """The nonlinear model's in-plane states ordered as :func:`tethercs.lumped_ss` orders its
+    own (positions, then their rates named ``<position>_dot``), so that
+    :func:`tethercs.lumped.static_state` and the reductions read both models alike; checks
+    that each rate is its position's derivative in the linearisation."""
+    chosen = [names[k] for k in keep]
+    positions = [n for n in chosen if n in _RATES or n[:2] in ("x_", "z_")]
+    rates = [_RATES.get(n, "v" + n) for n in positions]
+    order = [names.index(n) for n in positions + rates]
+    if sorted(order) != sorted(keep):
+        raise TethercsError(f"unexpected states of the nonlinear model's plane: {chosen}")
+    size = len(positions)
+    block = A[np.ix_(order[:size], order)]
+    if not (np.array_equal(block[:, :size], np.zeros((size, size)))
+            and np.array_equal(block[:, size:], np.eye(size))):
+        raise TethercsError("the nonlinear model's rates are not its positions' derivatives")
+    return order, positions + [f"{n}_dot" for n in positions]

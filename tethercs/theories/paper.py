@@ -1,9 +1,11 @@
 """DeLaurier's first-order cable theory (``analysis.in_plane = "delaurier"``).
 
 The cable's normal displacement y and slope from the anchor (:mod:`tethercs.cable`),
-terminated by the body's plane matrices (:mod:`tethercs.exact`); the lateral plane always uses
-it. The exact transfer is :mod:`tethercs.frequency`'s engine, the lumped model
-:mod:`tethercs.lumped`'s string of masses.
+terminated by the body's plane matrices (:class:`tethercs.exact.CharacteristicFunction`); the
+lateral plane always uses it. This module owns the theory's binding (:class:`PaperTheory`), its
+batch evaluation for sweeps (:class:`PaperBatch`) and its chi as a CasADi function for design
+(:func:`chi_function`); the exact transfer is :mod:`tethercs.frequency`'s engine, the lumped
+model :func:`tethercs.lumped.string_lumped`.
 """
 
 from __future__ import annotations
@@ -12,9 +14,15 @@ import dataclasses
 
 import numpy as np
 
+from ..cable import discretize
+from ..realpair import RealPair
 from .base import CableTheory
 
-__all__ = ["PaperTheory", "PaperBatch"]
+__all__ = ["PaperTheory", "PaperBatch", "chain_theta", "chi_function"]
+
+CHAIN_FIELDS = ("alpha2", "alpha1", "alpha0", "beta", "gamma2", "gamma1", "gamma0",
+                "half_trace")
+_EXPONENT_FIELDS = len(CHAIN_FIELDS) - 1  # all but the trace
 
 
 class PaperTheory(CableTheory):
@@ -47,22 +55,17 @@ class PaperTheory(CableTheory):
         return plane_model.M.shape[0]
 
     def design_section_size(self):
-        from ..design import _CHAIN_FIELDS
-
-        return len(_CHAIN_FIELDS)
+        return len(CHAIN_FIELDS)
 
     def design_theta(self, plane_model, n):
-        from ..design import _paper_chain_theta
-
-        return (_paper_chain_theta(plane_model.cable, n),
+        return (chain_theta(plane_model.cable, n),
                 (plane_model.M, plane_model.C, plane_model.K))
 
     def design_chi(self, plane, plane_model, n, dofs, ring):
-        from ..cable import discretize, squarings_for
-        from ..design import _chi_function
+        from ..cable import squarings_for
 
         squarings = squarings_for(discretize(plane_model.cable, n, 4), ring)
-        return squarings, _chi_function(plane, n, dofs, max(squarings))
+        return squarings, chi_function(plane, n, dofs, max(squarings))
 
 
 class PaperBatch:
@@ -101,3 +104,60 @@ class PaperBatch:
         dvalue = dy * det + y * ddet + T0 * (dyp * minor + yp * dminor)
         with np.errstate(divide="ignore", invalid="ignore"):
             return dvalue / value
+
+
+# The polynomial form of chi for CasADi (tethercs.design)
+
+def chain_theta(line, n):
+    """The paper's chain coefficients, field by field over the sections (the layout
+    :func:`chi_function` reads)."""
+    chain = discretize(line, n, 4)
+    return [x for name in CHAIN_FIELDS for x in getattr(chain, name)]
+
+
+class _Section:
+    """One section's exponent coefficients as CasADi scalars, shaped like a one-section chain."""
+
+    def __init__(self, c):
+        for i, name in enumerate(CHAIN_FIELDS[:_EXPONENT_FIELDS]):
+            setattr(self, name, [c[i]])
+
+
+def chi_function(plane, n, dofs, halvings):
+    """CasADi function (re, im, theta_plane) -> (Re chi, Im chi) of one plane's block.
+
+    The section step of :func:`tethercs.cable.polynomial_top_state` becomes one small CasADi
+    function, folded over the n sections (``mapaccum``): the Python-level expression is built
+    once per section type instead of once per section.
+    """
+    import casadi as ca
+
+    from ..cable import polynomial_section
+    from ..exact import terminated
+
+    c, state = ca.SX.sym("c", _EXPONENT_FIELDS), ca.SX.sym("state", 4)
+    xr, xi = ca.SX.sym("xr"), ca.SX.sym("xi")
+    x = RealPair(xr, xi)
+    y, p = polynomial_section(_Section(c), 0, x, x * x, RealPair(state[0], state[1]),
+                              RealPair(state[2], state[3]), halvings)
+    section = ca.Function("section", [state, c, xr, xi], [ca.vertcat(y.re, y.im, p.re, p.im)])
+    chain = section.mapaccum("chain", n)
+
+    fields = len(CHAIN_FIELDS)
+    theta = ca.MX.sym("theta", fields * n + 3 * dofs**2 + 1)
+    re, im = ca.MX.sym("re"), ca.MX.sym("im")
+    # rows alpha2 ... gamma0, one column each
+    coefficients = ca.reshape(theta[:_EXPONENT_FIELDS * n], n, _EXPONENT_FIELDS).T
+    states = chain(ca.DM([0.0, 0.0, 1.0, 0.0]), coefficients, ca.repmat(re, 1, n),
+                   ca.repmat(im, 1, n))
+    top = states[:, n - 1]
+    at = fields * n
+    mats = []
+    for _ in range(3):
+        mats.append([[theta[at + i * dofs + j] for j in range(dofs)] for i in range(dofs)])
+        at += dofs * dofs
+    value = terminated(RealPair(top[0], top[1]), RealPair(top[2], top[3]), *mats, theta[at],
+                       RealPair(re, im))
+    # Expanded to scalar operations once built: evaluating it in the root finders is then ~4x
+    # faster than through the MX graph (measured on benchmarks/bench_design.py).
+    return ca.Function(f"chi_{plane}", [re, im, theta], [value.re, value.im]).expand()
