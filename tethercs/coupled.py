@@ -1043,15 +1043,17 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
 
     def __init__(self, plane_model, segments, order=4, convergence=None, time_scale=None):
         _check_plane_model(plane_model)
-        self.model = plane_model
-        self.time_scale = time_scale
-        self.plane = plane_model.plane
-        self.segments = int(segments)
-        self.order = int(order)
-        self.convergence = convergence
-        self.chain = coupled_chain(plane_model.cable, self.segments, self.order)
-        self._M, self._C, self._K = coupled_body_matrices(plane_model)
-        self._T0 = float(plane_model.tension_top)
+        super().__init__(plane_model, segments, order, convergence, time_scale)
+
+    @staticmethod
+    def _chain(line, segments, order):
+        """The coupled chain (the exterior product of the anchor solutions)."""
+        return coupled_chain(line, segments, order)
+
+    @staticmethod
+    def _body_matrices(plane_model):
+        """The body's 3x3 matrices in ``(zeta_A, u_A, theta)``."""
+        return coupled_body_matrices(plane_model)
 
     def __repr__(self):
         return (f"<CoupledCharacteristicFunction {self.plane}: {self.segments} sections, "

@@ -95,11 +95,21 @@ class CharacteristicFunction:
         self.plane = plane_model.plane
         self.segments = int(segments)
         self.order = int(order)
-        self.chain = cable_chain(plane_model.cable, self.segments, self.order)
         self.convergence = convergence
-        self._M, self._C, self._K = (np.asarray(a, dtype=float)
-                                     for a in (plane_model.M, plane_model.C, plane_model.K))
+        self.chain = self._chain(plane_model.cable, self.segments, self.order)
+        self._M, self._C, self._K = self._body_matrices(plane_model)
         self._T0 = float(plane_model.tension_top)
+
+    @staticmethod
+    def _chain(line, segments, order):
+        """The theory's cable chain (the paper's: the mode shape y and its slope)."""
+        return cable_chain(line, segments, order)
+
+    @staticmethod
+    def _body_matrices(plane_model):
+        """The body's M, C, K in the theory's coordinates (the paper's plane matrices)."""
+        return tuple(np.asarray(a, dtype=float)
+                     for a in (plane_model.M, plane_model.C, plane_model.K))
 
     @property
     def scales(self):
