@@ -52,6 +52,8 @@ from .files import FIGURE_FORMATS
 from .model import PLANES, Curve
 from .plot import plain_text
 from .report import REPORT_FILES, point_text
+from .theories import theory_for
+from .validation import field_path
 
 __all__ = ["main", "build_parser"]
 
@@ -940,10 +942,10 @@ def cmd_statespace(args):
     system = load_system(args.case, args.overrides)
     G = lumped_ss(system, args.plane, elements=args.elements, inputs=args.input,
                   outputs=args.output)
-    coupled = args.plane == "longitudinal" and system.analysis.in_plane == "coupled"
+    special = theory_for(system, args.plane).lumped_label
     print(f"Lumped model of {system.name or 'the case'}, {args.plane} plane"
-          + (" (curvature-coupled: the linearised lumped-mass model, stiff links)" if coupled
-             else "") + f": {args.elements} cable elements, {G.nstates} states")
+          + (f" ({special})" if special else "") + f": {args.elements} cable elements, "
+          f"{G.nstates} states")
     print(f"inputs:  {', '.join(G.input_labels)}")
     print(f"outputs: {', '.join(G.output_labels)}")
     if args.order is not None:
@@ -1124,14 +1126,8 @@ def _curve_value(text, unit, path, many):
 
 def _field_at(obj, path):
     """(owner class, dataclass field, current value) at a dotted path, or Nones if absent."""
-    owner = field = None
-    for name in path.split("."):
-        fields = {f.name: f for f in dataclasses.fields(obj)} if dataclasses.is_dataclass(
-            obj) else {}
-        if name not in fields:
-            return None, None, None
-        owner, field, obj = type(obj), fields[name], getattr(obj, name)
-    return owner, field, obj
+    steps = field_path(obj, path)
+    return steps[-1] if len(steps) == path.count(".") + 1 else (None, None, None)
 
 
 def _as_float(text):

@@ -40,15 +40,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import coupled_polynomial
-from .cable import discretize, squarings_for
-from .coupled import PAIRS, CoupledChain, coupled_body_matrices
 from .display import Table, rich_display
 from .errors import CaseError, DesignError, EquilibriumError
 from .exact import check_planes
+from .theories import theory_for
+from .theories.coupled import chi_function as _coupled_chi_function  # noqa: F401 (its tests)
+from .validation import field_path
 from .fins import FIN_VARIABLES, FinGeometry, apply_fins
 from .model import PLANES
-from .realpair import RealPair
 
 __all__ = ["Variable", "Constraints", "DesignResult", "DesignError", "DesignProblem",
            "optimize", "design_system", "load_spec"]
@@ -64,12 +63,6 @@ _STEP = 1e-3
 # Trial designs without an equilibrium that IPOPT may cut its step back from, per solve, before
 # the solve stops (an optimum on the equilibrium's frontier needs a statics limit instead).
 _MAX_FAILURES = 10
-_CHAIN_FIELDS = ("alpha2", "alpha1", "alpha0", "beta", "gamma2", "gamma1", "gamma0",
-                 "half_trace")
-_EXPONENT_FIELDS = len(_CHAIN_FIELDS) - 1  # all but the trace
-# Per section of the coupled in-plane model: the possibly non-zero exponent entries, then the
-# log factor (carried like half_trace: chi leaves out that positive constant).
-_COUPLED_ENTRIES = sum(len(p) for p in coupled_polynomial.EXPONENT_PATTERN)
 
 
 @dataclass(frozen=True)
@@ -195,10 +188,8 @@ def design_system(sys, variables, values, fins=None):
 def _current_value(sys, name):
     if name in FIN_VARIABLES:
         return 0.0
-    obj = sys
-    for part in name.split("."):
-        obj = getattr(obj, part, None)
-    return obj
+    steps = field_path(sys, name)
+    return steps[-1][2] if len(steps) == name.count(".") + 1 else None
 
 
 def _check_variables(sys, variables):
@@ -250,7 +241,7 @@ class _Layout:
 
     sections: dict  # plane -> section count
     dofs: dict  # plane -> body degrees of freedom
-    coupled: dict = field(default_factory=dict)  # plane -> the curvature-coupled model?
+    theories: dict = field(default_factory=dict)  # plane -> its CableTheory
     offsets: dict = field(default_factory=dict)  # plane -> start of its block
     size: int = 0
 
@@ -265,7 +256,7 @@ class _Layout:
     def section_size(self, plane):
         """theta entries per cable section: 8 (paper), or the coupled exponent's and its log
         factor."""
-        return _COUPLED_ENTRIES + 1 if self.coupled.get(plane) else len(_CHAIN_FIELDS)
+        return self.theories[plane].design_section_size()
 
     def block_size(self, plane):
         """Chain coefficients, M, C, K and T0 of one plane."""
@@ -380,24 +371,11 @@ def _theta_of(lin, layout):
     out += [lin.plane(plane).cable.asymptote for plane in layout.sections]
     for plane, n in layout.sections.items():
         pm = lin.plane(plane)
-        if layout.coupled.get(plane):
-            out += _coupled_chain_theta(pm.cable, n)
-            matrices = coupled_body_matrices(pm)
-        else:
-            chain = discretize(pm.cable, n, 4)
-            out += [x for name in _CHAIN_FIELDS for x in getattr(chain, name)]
-            matrices = (pm.M, pm.C, pm.K)
+        chain, matrices = layout.theories[plane].design_theta(pm, n)
+        out += chain
         out += [x for a in matrices for x in np.asarray(a, float).ravel()]
         out.append(float(pm.tension_top))
     return np.array(out)
-
-
-def _coupled_chain_theta(line, n):
-    """The coupled chain's exponent entries, entry by entry over the sections (the layout
-    :func:`_coupled_chi_function` reads), then the log factors."""
-    chain = CoupledChain.from_line(line, n, 4)
-    return (coupled_polynomial.exponent_entries(chain).T.ravel().tolist()
-            + chain.log_factor.tolist())
 
 
 def _statics_callback(model_map, n_in, n_out):
@@ -455,101 +433,6 @@ def _statics_callback(model_map, n_in, n_out):
 
 
 # --------------------------------------------------------------------------------------------
-# chi(sigma; theta) in CasADi
-# --------------------------------------------------------------------------------------------
-
-class _Section:
-    """One section's exponent coefficients as CasADi scalars, shaped like a one-section chain."""
-
-    def __init__(self, c):
-        for i, name in enumerate(_CHAIN_FIELDS[:_EXPONENT_FIELDS]):
-            setattr(self, name, [c[i]])
-
-
-def _chi_function(plane, n, dofs, halvings):
-    """CasADi function (re, im, theta_plane) -> (Re chi, Im chi) of one plane's block.
-
-    The section step of :func:`tethercs.cable.polynomial_top_state` becomes one small CasADi
-    function, folded over the n sections (``mapaccum``): the Python-level expression is built
-    once per section type instead of once per section.
-    """
-    import casadi as ca
-
-    from .cable import polynomial_section
-    from .exact import terminated
-
-    c, state = ca.SX.sym("c", _EXPONENT_FIELDS), ca.SX.sym("state", 4)
-    xr, xi = ca.SX.sym("xr"), ca.SX.sym("xi")
-    x = RealPair(xr, xi)
-    y, p = polynomial_section(_Section(c), 0, x, x * x, RealPair(state[0], state[1]),
-                              RealPair(state[2], state[3]), halvings)
-    section = ca.Function("section", [state, c, xr, xi], [ca.vertcat(y.re, y.im, p.re, p.im)])
-    chain = section.mapaccum("chain", n)
-
-    fields = len(_CHAIN_FIELDS)
-    theta = ca.MX.sym("theta", fields * n + 3 * dofs**2 + 1)
-    re, im = ca.MX.sym("re"), ca.MX.sym("im")
-    # rows alpha2 ... gamma0, one column each
-    coefficients = ca.reshape(theta[:_EXPONENT_FIELDS * n], n, _EXPONENT_FIELDS).T
-    states = chain(ca.DM([0.0, 0.0, 1.0, 0.0]), coefficients, ca.repmat(re, 1, n),
-                   ca.repmat(im, 1, n))
-    top = states[:, n - 1]
-    at = fields * n
-    mats = []
-    for _ in range(3):
-        mats.append([[theta[at + i * dofs + j] for j in range(dofs)] for i in range(dofs)])
-        at += dofs * dofs
-    value = terminated(RealPair(top[0], top[1]), RealPair(top[2], top[3]), *mats, theta[at],
-                       RealPair(re, im))
-    # Expanded to scalar operations once built: evaluating it in the root finders is then ~4x
-    # faster than through the MX graph (measured on benchmarks/bench_design.py).
-    return ca.Function(f"chi_{plane}", [re, im, theta], [value.re, value.im]).expand()
-
-
-def _coupled_chi_function(plane, n, halvings):
-    """CasADi function (re, im, theta_plane) -> (Re chi, Im chi) of the coupled in-plane model.
-
-    One section of :func:`tethercs.coupled_polynomial.polynomial_top_state` (the 4x4
-    exponential's minors applied to the exterior product) is a small CasADi function folded over
-    the n sections; the body's 3x3 determinants terminate it.
-    """
-    import casadi as ca
-
-    m = _COUPLED_ENTRIES
-    c, state = ca.SX.sym("c", m), ca.SX.sym("state", 12)
-    xr, xi = ca.SX.sym("xr"), ca.SX.sym("xi")
-    x = RealPair(xr, xi)
-    p = [RealPair(state[2 * k], state[2 * k + 1]) for k in range(6)]
-    out = coupled_polynomial.polynomial_section(
-        coupled_polynomial.exponent_matrices([c[i] for i in range(m)]), x, x * x, p, halvings)
-    section = ca.Function("section", [state, c, xr, xi],
-                          [ca.vertcat(*[part for q in out for part in (q.re, q.im)])])
-    chain = section.mapaccum("chain", n)
-
-    theta = ca.MX.sym("theta", (m + 1) * n + 3 * 9 + 1)
-    re, im = ca.MX.sym("re"), ca.MX.sym("im")
-    start = np.zeros(12)
-    start[2 * PAIRS.index((1, 3))] = 1.0  # the unit beta and unit tau anchor states
-    states = chain(ca.DM(start), ca.reshape(theta[:m * n], n, m).T, ca.repmat(re, 1, n),
-                   ca.repmat(im, 1, n))
-    top = states[:, n - 1]
-    at = (m + 1) * n
-    mats = []
-    for _ in range(3):
-        mats.append([[theta[at + 3 * i + j] for j in range(3)] for i in range(3)])
-        at += 9
-    s = RealPair(re, im)
-    coefficients = coupled_polynomial.body_coefficients(*mats, theta[at], s)
-    value = s * 0.0
-    for k, ck in enumerate(coefficients):
-        value = value + ck * RealPair(top[2 * k], top[2 * k + 1])
-    # Not expanded: with ~3,200 operations per section the scalar graph of 128 sections made
-    # building the root finders and the NLP 2 s slower and the solve no faster (measured on
-    # DeLaurier's case at 4 m/s).
-    return ca.Function(f"chi_{plane}", [re, im, theta], [value.re, value.im])
-
-
-# --------------------------------------------------------------------------------------------
 # The problem
 # --------------------------------------------------------------------------------------------
 
@@ -567,8 +450,8 @@ def _design_sections(root_set, tracked):
     there, so a root error e shifts its value by about e^2, and the certified searches after
     each solve keep the analysis' sections and tolerance.
     """
-    from .coupled import CoupledCharacteristicFunction, _step_change
-    from .exact import _state_change, physical_scales
+    from .exact import _state_change
+    from .theories import theory_of
 
     f, conv = root_set.function, root_set.convergence
     if not tracked:
@@ -576,11 +459,7 @@ def _design_sections(root_set, tracked):
     probes = np.array(tracked, dtype=complex)
     n = 8
     while n < conv.segments:
-        if isinstance(f, CoupledCharacteristicFunction):
-            error = _step_change(f.model, n, conv.order, probes,
-                                 physical_scales(f.model)["pendulum"])
-        else:
-            error = _state_change(f.model, n, conv.order, probes)
+        error = _state_change(f.model, n, conv.order, probes, theory_of(f))
         if error <= max(conv.tolerance, _DESIGN_TOLERANCE):
             return n
         n *= 2
@@ -626,6 +505,8 @@ class DesignProblem:
         self.planes = check_planes(planes, "design.planes")
         # the in-plane cable model of each operating point (the lateral plane has one only)
         self.in_plane = [s.analysis.in_plane for s in self.point_systems]
+        self.theories = [{pl: theory_for(s, pl) for pl in self.planes}
+                         for s in self.point_systems]
         self.constraints = constraints or Constraints()
         self.fins = fins or FinGeometry()
         self.tolerance = tolerance
@@ -672,19 +553,14 @@ class DesignProblem:
                                       in_plane=self.in_plane[k])
         return out
 
-    def coupled(self, k, plane):
-        """Whether operating point k's plane uses the curvature-coupled in-plane model."""
-        return plane == "longitudinal" and self.in_plane[k] == "coupled"
-
     def prepare(self, root_sets, tracks):
         """Fix section counts and squarings from the root sets; scale the tracked roots."""
         self.layouts = [_Layout({pl: _design_sections(root_sets[k, pl], [
                                     t.root for t in tracks if t.point == k and t.plane == pl])
                                  for pl in self.planes},
-                                {pl: 3 if self.coupled(k, pl) else
-                                 root_sets[k, pl].function.model.M.shape[0]
-                                 for pl in self.planes},
-                                {pl: self.coupled(k, pl) for pl in self.planes})
+                                {pl: self.theories[k][pl].design_dofs(
+                                    root_sets[k, pl].function.model) for pl in self.planes},
+                                self.theories[k])
                         for k in range(len(self.points))]
         self._functions = {}
         self.map.forget()  # the layout (section counts) may have changed
@@ -695,16 +571,8 @@ class DesignProblem:
                 t.point == k for t in tracks) else 0.0, 2.0 * f.scales["pendulum"])
             ring = extent * np.exp(2j * np.pi * np.arange(16) / 16)
             self.pendulum[k, plane] = f.scales["pendulum"]
-            if self.coupled(k, plane):
-                chain = CoupledChain.from_line(f.model.cable, n, 4)
-                self.squarings[k, plane] = coupled_polynomial.squarings_for(chain, ring)
-                self._functions[k, plane] = _coupled_chi_function(
-                    plane, n, max(self.squarings[k, plane]))
-            else:
-                chain = discretize(f.model.cable, n, 4)
-                self.squarings[k, plane] = squarings_for(chain, ring)
-                self._functions[k, plane] = _chi_function(
-                    plane, n, self.layouts[k].dofs[plane], max(self.squarings[k, plane]))
+            self.squarings[k, plane], self._functions[k, plane] = self.theories[k][
+                plane].design_chi(plane, f.model, n, self.layouts[k].dofs[plane], ring)
         theta = self.map.theta(self.initial)
         for t in tracks:
             t.scale = self._residual_scale(t, theta)
@@ -1431,11 +1299,8 @@ def _variable_unit(name, sys):
         return FIN_VARIABLES[name]
     if not isinstance(name, str):
         raise CaseError("design.variables.name", name, "a string")
-    obj, meta = sys, None
-    for part in name.split("."):
-        fields = {f.name: f for f in dataclasses.fields(obj)} if dataclasses.is_dataclass(
-            obj) else {}
-        if part not in fields:
-            return ""  # unknown paths are reported by optimize() with the allowed names
-        meta, obj = fields[part].metadata, getattr(obj, part)
+    steps = field_path(sys, name)
+    if len(steps) < name.count(".") + 1:
+        return ""  # unknown paths are reported by optimize() with the allowed names
+    meta = steps[-1][1].metadata
     return meta.get("unit", "") if meta else ""

@@ -190,7 +190,6 @@ def nondimensional_derivatives(eq):
     -------
     ndarray, shape (6, 12)
     """
-    body = eq.system.body
     table = np.zeros((6, 12))
     derivatives = operating_derivatives(eq)
     if derivatives is not None:

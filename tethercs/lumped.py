@@ -25,74 +25,13 @@ import numpy as np
 from .display import Table, rich_display
 from .errors import CaseError, TethercsError
 from .cable import altitude_stiffness
-from .exact import check_plane
+from .theories import theory_for
+from .validation import check_elements, check_plane
 
 __all__ = ["lumped_ss", "balanced_truncation", "BalancedTruncation", "save_statespace",
            "load_statespace", "static_state"]
 
 _NODE_NAME = {"longitudinal": "zeta", "lateral": "y"}
-_MAX_ELEMENTS = 20000
-
-
-def _coupled_lumped(system, elements, inputs, outputs, name):
-    """The longitudinal plane of the linearised nonlinear lumped-mass model.
-
-    It carries the coupled physics (normal and tangential motion of each node, the tension
-    through the links); inextensibility is the links' stiffness (a stretch of 1e-6 under the
-    top tension), so it has fast axial modes besides the slow ones.
-    """
-    import control
-
-    from .frequency import _system_name
-    from .linear import INPUT_SIGNALS, OUTPUT_SIGNALS, _signal_indices
-    from .nonlinear import NONLINEAR_INPUTS, NONLINEAR_OUTPUTS, NonlinearModel
-
-    nonlinear = NonlinearModel(system, elements)
-    full = nonlinear.linearize()
-    keep = nonlinear.plane_states("longitudinal")
-    names = [s.name for s in INPUT_SIGNALS["longitudinal"]]
-    out_names = [s.name for s in OUTPUT_SIGNALS["longitudinal"]]
-    ins = [names[k] for k in _signal_indices(inputs, names, "inputs", "longitudinal")]
-    outs = [out_names[k] for k in _signal_indices(outputs, out_names, "outputs",
-                                                  "longitudinal")]
-    i = [NONLINEAR_INPUTS.index(n) for n in ins]
-    o = [NONLINEAR_OUTPUTS.index(n) for n in outs]
-    A, B, C, D = (np.asarray(m) for m in (full.A, full.B, full.C, full.D))
-    keep, states = _positions_then_rates(nonlinear.state_names, keep, A)
-    if name is None:
-        name = f"{system.name or 'tethercs'}_longitudinal_coupled{elements}"
-    return control.ss(A[np.ix_(keep, keep)], B[np.ix_(keep, i)], C[np.ix_(o, keep)],
-                      D[np.ix_(o, i)], inputs=ins, outputs=outs, states=states,
-                      name=_system_name(name))
-
-
-_RATES = {"theta": "q", "cm_x": "cm_vx", "cm_z": "cm_vz"}  # else x_i -> vx_i, z_i -> vz_i
-
-
-def _positions_then_rates(names, keep, A):
-    """The nonlinear model's in-plane states ordered as :func:`lumped_ss` orders its own
-    (positions, then their rates named ``<position>_dot``), so that :func:`static_state` and
-    the reductions read both models alike; checks that each rate is its position's derivative
-    in the linearisation."""
-    chosen = [names[k] for k in keep]
-    positions = [n for n in chosen if n in _RATES or n[:2] in ("x_", "z_")]
-    rates = [_RATES.get(n, "v" + n) for n in positions]
-    order = [names.index(n) for n in positions + rates]
-    if sorted(order) != sorted(keep):
-        raise TethercsError(f"unexpected states of the nonlinear model's plane: {chosen}")
-    size = len(positions)
-    block = A[np.ix_(order[:size], order)]
-    if not (np.array_equal(block[:, :size], np.zeros((size, size)))
-            and np.array_equal(block[:, size:], np.eye(size))):
-        raise TethercsError("the nonlinear model's rates are not its positions' derivatives")
-    return order, positions + [f"{n}_dot" for n in positions]
-
-
-def _check_elements(elements):
-    if isinstance(elements, bool) or not isinstance(elements, (int, np.integer)) or not (
-            2 <= elements <= _MAX_ELEMENTS):
-        raise CaseError("elements", elements, f"an integer from 2 to {_MAX_ELEMENTS}")
-    return int(elements)
 
 
 def _cable_matrices(line, elements, signals):
@@ -191,7 +130,7 @@ def _solve_mass(Mz, nc, rhs):
     return out
 
 
-def lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=None):
+def lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=None, in_plane=None):
     """The lumped-mass state-space model of one plane.
 
     Parameters
@@ -205,6 +144,10 @@ def lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=None):
         Signal names (default all); the same names as :func:`tethercs.frequency_response`.
     name : str, optional
         System name (default ``<case name>_<plane>_lumped<N>``).
+    in_plane : {"delaurier", "coupled"}, optional
+        In-plane cable theory of the longitudinal plane (default ``sys.analysis.in_plane``):
+        the paper's string of masses, or the linearised nonlinear lumped-mass model (normal
+        and tangential motion of each node).
 
     Returns
     -------
@@ -234,15 +177,20 @@ def lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=None):
     >>> G.nstates, G.input_labels[:2]
     (42, ['u_gust', 'w_gust'])
     """
-    import control
-
-    from .frequency import _linear_model, _system_name
+    from .frequency import _linear_model
 
     check_plane(plane)
-    N = _check_elements(elements)
+    N = check_elements(elements)
     model = _linear_model(sys)
-    if plane == "longitudinal" and model.equilibrium.system.analysis.in_plane == "coupled":
-        return _coupled_lumped(model.equilibrium.system, N, inputs, outputs, name)
+    return theory_for(model, plane, in_plane).lumped(model, plane, N, inputs, outputs, name)
+
+
+def string_lumped(model, plane, N, inputs, outputs, name):
+    """The paper's theory lumped: N - 1 cable nodes moving normal to the cable, and the body."""
+    import control
+
+    from .frequency import _system_name
+
     pm = model.plane(plane)
     signals = model.signals(plane).select(inputs, outputs)
     cab = _cable_matrices(pm.cable, N, signals)

@@ -60,6 +60,10 @@ import numpy as np
 from .display import Table, rich_display
 from .errors import CaseError, TethercsError
 from .exact import check_in_plane, check_planes
+from .theories import PAPER, theory_for
+from .theories.coupled import CoupledBatch
+from .theories.paper import PaperBatch
+from .validation import field_path
 from .model import PLANES, TetheredSystem
 
 __all__ = ["sweep", "stability_map", "SweepResult", "PlaneMap", "load_sweep"]
@@ -254,13 +258,12 @@ def _with_in_plane(sys, in_plane):
 
 def _field_meta(sys, path):
     """Field metadata at a dotted path, or a CaseError naming the path."""
-    obj, meta = sys, None
-    for name in path.split("."):
-        fields = {f.name: f for f in dataclasses.fields(obj)} if dataclasses.is_dataclass(
-            obj) else {}
-        if name not in fields:
-            raise CaseError(path, None, f"a field of the case: no field {name!r}")
-        meta, obj = fields[name].metadata, getattr(obj, name)
+    steps = field_path(sys, path)
+    names = path.split(".")
+    if len(steps) < len(names):
+        raise CaseError(path, None, f"a field of the case: no field {names[len(steps)]!r}")
+    _, field_, obj = steps[-1]
+    meta = field_.metadata
     if meta.get("kind") not in ("quantity", "integer"):
         raise CaseError(path, obj, "a numeric field (a quantity or an integer) to sweep")
     return meta
@@ -666,9 +669,8 @@ class _Chunk:
         return lin.equilibrium.system.analysis.order
 
     def _in_plane(self, plane):
-        """The cable theory of a plane: the case's in-plane model for the longitudinal plane,
-        the paper's (exact there) for the lateral one."""
-        return self.task.system.analysis.in_plane if plane == "longitudinal" else _PAPER
+        """The cable theory of a plane (:func:`tethercs.theories.theory_for`)."""
+        return theory_for(self.task.system, plane)
 
     def _check_region(self, plane, lin, root):
         """The region whose part right of ``root`` a cadence check searches.
@@ -678,12 +680,9 @@ class _Chunk:
         paper's seeds converge to), so for it the region is widened around the tracked root
         by the same margins.
         """
-        from .roots import default_region, widened_region
+        from .roots import default_region
 
-        region = default_region(lin.plane(plane))
-        if self._in_plane(plane) == _PAPER:
-            return region
-        return widened_region(region, [root])
+        return self._in_plane(plane).search_region(default_region(lin.plane(plane)), [root])
 
     def _check(self, plane, step, k, lin, candidates, x):
         """Certified search right of the tracked root; False when a full search is needed."""
@@ -821,95 +820,27 @@ def _typed(system, path, value):
 # Batched characteristic functions and Newton's method
 # ---------------------------------------------------------------------------------------------
 
-class _ChainStack:
-    """The characteristic functions of several plane models, evaluated in one call.
-
-    Row i holds the cable chain (``segments`` sections of the given Magnus order) and the body
-    matrices of plane model i; :meth:`log_derivative` evaluates chi'/chi of every row at its own
-    point, exactly as :class:`tethercs.exact.CharacteristicFunction` does for one model.
-    """
-
-    def __init__(self, plane_models, segments, order):
-        from .cable import discretize
-
-        unique = {id(pm): pm for pm in plane_models}  # candidates share their line's model
-        chains = {key: discretize(pm.cable, segments, order) for key, pm in unique.items()}
-        each = [chains[id(pm)] for pm in plane_models]
-        self.order = order
-        self.arrays = {f.name: np.stack([getattr(c, f.name) for c in each])
-                       for f in dataclasses.fields(each[0]) if f.name != "order"}
-        self.M, self.C, self.K = (np.stack([np.asarray(getattr(pm, a), float)
-                                            for pm in plane_models]) for a in "MCK")
-        self.T0 = np.array([pm.tension_top for pm in plane_models])
-
-    def log_derivative(self, z, rows):
-        """chi'/chi at z[i] for the models ``rows`` [s/rad]."""
-        from .cable import CableChain
-        from .exact import body_determinants
-
-        # a chain whose arrays have one row per model: each row meets its own point of z
-        chain = CableChain(**{k: v[rows] for k, v in self.arrays.items()}, order=self.order)
-        y, yp, dy, dyp, _ = chain._top_state_wide(z)
-        stacks = (np.moveaxis(a[rows], 0, -1) for a in (self.M, self.C, self.K))  # [i][j] rows
-        det, ddet, minor, dminor = body_determinants(*stacks, z)
-        T0 = self.T0[rows]
-        value = y * det + T0 * yp * minor
-        dvalue = dy * det + y * ddet + T0 * (dyp * minor + yp * dminor)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return dvalue / value
+# The batch evaluations of the theories, by the names sweeps gave them before.
+_ChainStack, _CoupledStack = PaperBatch, CoupledBatch
 
 
-class _CoupledStack:
-    """The curvature-coupled characteristic functions of several longitudinal plane models.
-
-    Same interface as :class:`_ChainStack`. Each row is evaluated at its own point by
-    :meth:`tethercs.coupled.CoupledCharacteristicFunction.log_derivative_at`, one call per
-    row: the coupled chain chooses its Taylor degree and squarings from the largest ``|s|`` of
-    a call, so evaluating the rows together would make a point's rounding depend on the other
-    points of its chunk. The rows are the candidates of a chunk's lines (a few), and each call
-    is vectorised over the cable sections.
-    """
-
-    def __init__(self, plane_models, segments, order):
-        from .coupled import CoupledCharacteristicFunction
-
-        unique = {id(pm): CoupledCharacteristicFunction(pm, segments, order)
-                  for pm in plane_models}  # candidates share their line's function
-        self.functions = [unique[id(pm)] for pm in plane_models]
-
-    def log_derivative(self, z, rows):
-        """chi'/chi at z[i] for the models ``rows`` [s/rad]."""
-        return np.array([self.functions[r].log_derivative_at(x)
-                         for r, x in zip(rows.tolist(), z.tolist())], dtype=complex)
-
-
-_STACKS = {"delaurier": _ChainStack, "coupled": _CoupledStack}
-
-
-def _function(plane_model, segments, order, in_plane):
+def _function(plane_model, segments, order, theory):
     """The characteristic function of one plane model on the given sections."""
-    if in_plane == _PAPER:
-        from .exact import CharacteristicFunction
-
-        return CharacteristicFunction(plane_model, segments, order)
-    from .coupled import CoupledCharacteristicFunction
-
-    return CoupledCharacteristicFunction(plane_model, segments, order)
+    return theory.function(plane_model, segments, order)
 
 
-def _track_batch(plane_models, segments, order, seeds, in_plane=_PAPER, with_steps=False,
+def _track_batch(plane_models, segments, order, seeds, theory=PAPER, with_steps=False,
                  anchors=None):
     """Newton's method on each model from its seed; (roots, trustworthy) arrays.
 
-    ``in_plane`` selects the cable theory ("delaurier" or "coupled"; the plane models are
-    longitudinal for "coupled"). A result is trusted when Newton's method converged, the root
-    moved by less than ``_JUMP`` of its modulus and less than ``_MIRROR`` of the distance to
-    its mirror image (a complex root stays off the real axis), both measured from
-    ``anchors`` (the roots at the last point; default the seeds), not from the extrapolated
-    seeds. Roots are returned in the upper half-plane; ``with_steps`` also returns the last
-    Newton steps [rad/s].
+    ``theory`` is the plane's :class:`~tethercs.theories.CableTheory` (its batch
+    evaluation). A result is trusted when Newton's method converged, the root moved by less
+    than ``_JUMP`` of its modulus and less than ``_MIRROR`` of the distance to its mirror
+    image (a complex root stays off the real axis), both measured from ``anchors`` (the roots
+    at the last point; default the seeds), not from the extrapolated seeds. Roots are returned
+    in the upper half-plane; ``with_steps`` also returns the last Newton steps [rad/s].
     """
-    stack = _STACKS[in_plane](plane_models, segments, order)
+    stack = theory.batch(plane_models, segments, order)
     scale = np.array([_pendulum(pm) for pm in plane_models])
     z = seeds.astype(complex).copy()
     step = np.full(z.shape, np.inf)
