@@ -15,11 +15,12 @@ ROOT = pathlib.Path(tethercs.__file__).parent
 
 # Lowest first. A module imports only from its own layer or below.
 LAYERS = [
-    {"errors", "realpair", "plot", "files", "units", "atmosphere", "cable"},
+    {"errors", "realpair", "plot", "files", "display", "units", "atmosphere", "gas", "spectra",
+     "cable"},
     {"model", "equilibrium", "case", "fins", "linear", "validation"},
     {"theories", "theories.base", "theories.paper", "theories.coupled", "exact", "coupled",
      "coupled_polynomial", "frequency", "coupled_response"},
-    {"roots", "lumped", "nonlinear", "sweep", "design"},
+    {"roots", "lumped", "nonlinear", "sweep", "design", "turbulence"},
     {"report", "cli", "__main__"},
 ]
 
