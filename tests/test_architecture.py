@@ -152,3 +152,17 @@ def test_consumers_never_test_which_theory_they_hold(consumer):
     for name in ("CoupledCharacteristicFunction", "PaperTheory", "CoupledTheory",
                  '== "coupled"', "== 'coupled'", '== "delaurier"', "_body_coefficients"):
         assert name not in source, f"{consumer}.py names {name}"
+
+
+def test_every_subpackage_is_installed():
+    """A non-editable install ships only the packages pyproject.toml lists."""
+    import tomllib
+
+    root = pathlib.Path(tethercs.__file__).parent
+    pyproject = root.parent / "pyproject.toml"
+    if not pyproject.exists():
+        pytest.skip("not a source checkout")
+    listed = set(tomllib.loads(pyproject.read_text())["tool"]["setuptools"]["packages"])
+    found = {".".join(("tethercs",) + p.parent.relative_to(root).parts)
+             for p in root.rglob("__init__.py")}
+    assert found <= listed, f"add to [tool.setuptools] packages: {sorted(found - listed)}"
