@@ -158,11 +158,11 @@ def test_every_subpackage_is_installed():
     """A non-editable install ships only the packages pyproject.toml lists."""
     import tomllib
 
-    root = pathlib.Path(tethercs.__file__).parent
-    pyproject = root.parent / "pyproject.toml"
-    if not pyproject.exists():
-        pytest.skip("not a source checkout")
+    checkout = pathlib.Path(__file__).resolve().parents[1]
+    pyproject = checkout / "pyproject.toml"
     listed = set(tomllib.loads(pyproject.read_text())["tool"]["setuptools"]["packages"])
-    found = {".".join(("tethercs",) + p.parent.relative_to(root).parts)
-             for p in root.rglob("__init__.py")}
+    source = checkout / "tethercs"
+    found = {".".join(("tethercs",) + p.parent.relative_to(source).parts)
+             for p in source.rglob("__init__.py")}
+    assert "tethercs.theories" in found
     assert found <= listed, f"add to [tool.setuptools] packages: {sorted(found - listed)}"
