@@ -46,6 +46,7 @@ __all__ = [
     "LinearModel",
     "AerodynamicDerivatives",
     "linearize",
+    "body_gust_loads",
     "pitch_rotation",
     "cross_matrix",
     "nondimensional_derivatives",
@@ -1149,6 +1150,34 @@ def _input_loads(plane, aero):
         elif name == _ANCHOR_INPUT[plane]:
             anchor[j] = 1.0
     return loads, gust, anchor
+
+
+def body_gust_loads(plane, aero):
+    """The plane's gust inputs acting on the body alone, as its load inputs.
+
+    The body part of each gust input of :func:`_input_loads` (the cable's part dropped): a gust
+    on the body only is its load inputs mixed by these columns.
+
+    Parameters
+    ----------
+    plane : {"longitudinal", "lateral"}
+    aero : AerodynamicDerivatives
+
+    Returns
+    -------
+    load_inputs : list of str
+        The plane's body force and moment inputs (``F_x``, ...).
+    gust_inputs : list of str
+        The plane's gust inputs (``u_gust``, ...).
+    mix : ndarray, shape (len(load_inputs), len(gust_inputs))
+        Load input per unit gust input [N s/m or N s].
+    """
+    names = [sig.name for sig in INPUT_SIGNALS[plane]]
+    loads = _input_loads(plane, aero)[0]
+    forces = [name for name in names if name in _LOAD_ROWS]
+    gusts = list(_GUST_ORDER[plane])
+    mix = np.array([[loads[_LOAD_ROWS[f], names.index(g)] for g in gusts] for f in forces])
+    return forces, gusts, mix
 
 
 def _output_maps(plane, pm, basis, tangent, loads):

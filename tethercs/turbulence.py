@@ -51,9 +51,6 @@ __all__ = ["turbulence_response", "TurbulenceResponse", "OutputStatistics",
            "davenport_peak_factor", "turbulence_map", "TurbulenceMap"]
 
 _COMPONENTS = {"longitudinal": ("u", "w"), "lateral": ("v",)}
-_BODY_FORCES = {"longitudinal": ("F_x", "F_z", "M_y"), "lateral": ("F_y", "M_x", "M_z")}
-_LOAD_ROW = {"F_x": 0, "F_y": 1, "F_z": 2, "M_x": 3, "M_y": 4, "M_z": 5}
-_VELOCITY_COLUMN = {"u": 0, "v": 1, "w": 2}
 _SPATIAL = ("coherent", "body")
 _EULER = 0.5772156649015329
 _MAX_ROUNDS = 12
@@ -252,6 +249,7 @@ def _table(rows):
 def _plane_psd(sys, model, plane, spectrum, outputs, spatial):
     """(callable omega -> S (n_out, P), output signals, cable integration error callable)."""
     from .frequency import transfer
+    from .linear import body_gust_loads
 
     comps = _COMPONENTS[plane]
     gusts = [GUST_INPUT[c] for c in comps]
@@ -259,12 +257,9 @@ def _plane_psd(sys, model, plane, spectrum, outputs, spatial):
         G = transfer(model, plane, inputs=gusts, outputs=outputs)
         mix = np.eye(len(comps))
     else:
-        forces = _BODY_FORCES[plane]
-        G = transfer(model, plane, inputs=list(forces), outputs=outputs)
-        # The body's gust load per unit gust: minus the velocity derivatives (linear.py).
-        loads = -np.asarray(model.aerodynamics.velocity)
-        mix = np.array([[loads[_LOAD_ROW[f], _VELOCITY_COLUMN[c]] for c in comps]
-                        for f in forces])
+        # The body's share of each gust input, as its load inputs (the LinearModel's own map).
+        forces, _, mix = body_gust_loads(plane, model.aerodynamics)
+        G = transfer(model, plane, inputs=forces, outputs=outputs)
 
     def psd(omega, gains=False):
         """S (n_out, P); with ``gains`` the |H_c|^2 (n_out, n_c, P) instead."""
