@@ -157,6 +157,21 @@ class WindProfile:
         """True for the uniform profile (no shear anywhere)."""
         return self.kind == "uniform"
 
+    @property
+    def knots(self):
+        """Heights above the ground [m] where U(z) is less smooth than elsewhere: a table's
+        points (its cubics join with a jump of d2U/dz2) and the logarithmic profile's
+        roughness length (below it, no wind)."""
+        if self.kind == "table":
+            return tuple(self._breaks)
+        return (self.roughness_length,) if self.kind == "logarithmic" else ()
+
+    @property
+    def singular_height(self):
+        """Height above the ground [m] where the shear of a power or logarithmic profile grows
+        without bound (0, or the roughness length), or None for a smooth profile."""
+        return {"power": 0.0, "logarithmic": self.roughness_length}.get(self.kind)
+
     def covers(self, lo, hi):
         """Whether heights [lo, hi] lie where the profile is defined (the table's range)."""
         if self.kind != "table":

@@ -24,7 +24,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import DOP853
 from scipy.optimize import brentq
 
 from .errors import CaseError, EquilibriumError
@@ -40,6 +40,7 @@ _FIRST_PASS_RTOL = 1e-6
 _PASS_TOLERANCES = ((1e-2, 1e-7), (1e-4, 1e-10))
 _SHOOTING_TOL = 1e-9  # |Z(0)| / L at which the top height has converged
 _MAX_SHOOTING = 30
+_GUESS_STEPS = 4  # fixed-point steps of the first top height under a wind profile
 _MAX_EVALUATIONS = 200_000  # of the cable's slopes in one integration (a smooth one needs 1e3)
 _PROFILE_POINTS = 257
 _PITCH_GRID = 721  # trim search grid, 0.5 deg over a full turn
@@ -431,8 +432,7 @@ def _shoot(sys, trim, rtol, height_guess=None):
     if _usable_guess(height_guess, length):
         top = float(height_guess)
     else:
-        body = trim(_density(env, 0.0), env.wind.speed, float(env.altitude_of(0.0)))
-        top = length * math.sin(math.atan2(body.net_lift, body.drag))
+        top = _first_top(env, trim, length)
     history, fit = [], None
     for iteration in range(1, _MAX_SHOOTING + 1):
         tol = _pass_tolerance(history, length, rtol)
@@ -448,6 +448,31 @@ def _shoot(sys, trim, rtol, height_guess=None):
     raise EquilibriumError(
         f"no equilibrium found: the top height did not converge in {_MAX_SHOOTING} shooting "
         f"iterations (last miss at the anchor {history[-1][1]:.3g} m)")
+
+
+def _first_top(env, trim, length):
+    """The first guess of the top height: the straight cable along the body's net force.
+
+    The body is trimmed once, at the anchor's density and the reference wind speed; under a
+    wind profile its forces are then scaled to the dynamic pressure and the density at the
+    guessed height for a few fixed-point steps (no further trim: a guess, to ~1 % of L, that
+    saves the shooting a pass in a sheared wind).
+    """
+    body = trim(_density(env, 0.0), env.wind.speed, float(env.altitude_of(0.0)))
+    top = length * math.sin(math.atan2(body.net_lift, body.drag))
+    if env.wind.is_uniform or body.dynamic_pressure <= 0.0:
+        return top
+    for _ in range(_GUESS_STEPS):
+        try:
+            density = _density(env, top)
+        except EquilibriumError:
+            break
+        ratio = 0.5 * density * float(env.wind_at(top))**2 / body.dynamic_pressure
+        lift = body.lift * ratio + body.buoyancy * density / body.density - body.weight
+        top = length * math.sin(math.atan2(lift, body.drag * ratio))
+        if not 0.0 < top <= length:
+            break
+    return min(max(top, 1e-3 * length), length)
 
 
 def _usable_guess(height, length):
@@ -794,55 +819,164 @@ def _integrate_cable(sys, body, top, density, rtol, dense):
     """Integrate the cable from the top (X = 0, Z = top) down to the anchor end s = 0.
 
     ``density`` is a function of the height Z above the anchor; the wind follows the
-    environment's profile.
+    environment's profile. Returns the top and anchor states (``y``) and, if ``dense``, the
+    solution at any arc length (``sol``).
     """
-    length = sys.cable.length
-    loads = _CableLoads.of(sys)
+    length, env = sys.cable.length, sys.environment
     tension0 = math.hypot(body.drag, body.net_lift)
     angle0 = math.atan2(body.net_lift, body.drag)
-    sin, cos, slopes = math.sin, math.cos, loads.slopes
+    shift = _stretch(env, length, angle0)
+    rhs = _cable_rhs(sys, density, shift)
+    ends = (length, 0.0) if shift is None else (math.log(length + shift), math.log(shift))
+    knots = sorted((k - env.anchor_height for k in env.wind.knots
+                    if 0.0 < k - env.anchor_height < top), reverse=True)
+    scale = np.array([tension0, 1.0, length, length])
+    march = _March(rhs, ends, [tension0, angle0, 0.0, top], rtol, rtol * scale, knots, dense)
+    march.run(_SLACK * tension0)
+    if march.event is not None:
+        kind, t = march.event
+        s = t if shift is None else math.exp(t) - shift
+        if kind == "slack":
+            raise EquilibriumError(
+                f"no equilibrium: cable too heavy: tension falls to zero at s = {s:.6g} m "
+                f"from the anchor (top tension {tension0:.6g} N)")
+        raise EquilibriumError(
+            f"no equilibrium: the cable is blown down / on the ground at s = {s:.6g} m from "
+            f"the anchor (its elevation falls to zero; top elevation "
+            f"{math.degrees(angle0):.3f} deg)")
+    sol = _DenseSolution(march.steps, shift) if dense else None
+    return _PiecewiseRun(np.column_stack([march.start, march.solver.y]), sol)
+
+
+def _stretch(env, length, angle):
+    """The shift c of the integration variable t = ln(s + c) under a power or logarithmic
+    wind, or None (integrate in s).
+
+    Their shear grows as 1/height toward the ground, so that steps in s shrink toward the
+    anchor; in t, which is nearly the log of the distance from the singular height along the
+    cable (c: three times the anchor's height above it, along the cable's top direction), the
+    profile is smooth and the steps stay long. The map is fixed, so that the dense output's
+    lookup in s costs one logarithm.
+    """
+    floor = env.wind.singular_height
+    if floor is None or env.anchor_height < floor:
+        return None
+    return max(3.0 * (env.anchor_height - floor) / max(math.sin(angle), 1e-3), 1e-6 * length)
+
+
+def _cable_rhs(sys, density, shift):
+    """d(T, phi, X, Z)/dt with t = s, or t = ln(s + c) (ds/dt = e^t)."""
+    loads = _CableLoads.of(sys)
+    sin, cos, slopes, exp = math.sin, math.cos, loads.slopes, math.exp
     env = sys.environment
     calls = iter(range(_MAX_EVALUATIONS))
-    if env.wind.is_uniform:
-        def local_loads(tension, angle, z):
-            return slopes(tension, angle, density(z), sin, cos)
-    else:
-        wind, base = env.wind.scalar, env.anchor_height
+    wind, base = env.wind.scalar, env.anchor_height
+    uniform = env.wind.is_uniform
 
-        def local_loads(tension, angle, z):
-            return slopes(tension, angle, density(z), sin, cos, wind(base + z)**2)
-
-    def rhs(s, y):
+    def rhs(t, y):
         if next(calls, None) is None:
             raise EquilibriumError(
                 f"no equilibrium found: the cable integration needed more than "
                 f"{_MAX_EVALUATIONS} evaluations (the loads vary too fast along the cable): "
                 "change cable.length, cable.diameter or environment.wind_speed")
         tension, angle, _, z = y.tolist()
-        return local_loads(tension, angle, z)
+        out = slopes(tension, angle, density(z), sin, cos,
+                     None if uniform else wind(base + z)**2)
+        if shift is None:
+            return out
+        k = exp(t)
+        return [v * k for v in out]
 
-    def slack(s, y):
-        return y[0] - _SLACK * tension0
+    return rhs
 
-    def ground(s, y):
-        return sin(y[1])
 
-    slack.terminal = ground.terminal = True
-    scale = np.array([tension0, 1.0, length, length])
-    run = solve_ivp(rhs, (length, 0.0), [tension0, angle0, 0.0, top], method="DOP853",
-                    rtol=rtol, atol=rtol * scale, dense_output=dense, events=(slack, ground))
-    if run.t_events[0].size:
-        raise EquilibriumError(
-            f"no equilibrium: cable too heavy: tension falls to zero at s = "
-            f"{run.t_events[0][0]:.6g} m from the anchor (top tension {tension0:.6g} N)")
-    if run.t_events[1].size:
-        raise EquilibriumError(
-            f"no equilibrium: the cable is blown down / on the ground at s = "
-            f"{run.t_events[1][0]:.6g} m from the anchor (its elevation falls to zero; "
-            f"top elevation {math.degrees(angle0):.3f} deg)")
-    if run.status != 0:
-        raise EquilibriumError(f"no equilibrium: the cable integration failed: {run.message}")
-    return run
+class _March:
+    """DOP853 from the top down, stepped here rather than by ``solve_ivp``.
+
+    Driving the solver directly saves what ``solve_ivp`` spends on every step when it watches
+    events (a dense output, three more slope evaluations a step): the slack and ground events
+    are checked at the step ends, and located on that step's dense output only where one
+    occurs. A step ends on each ``knot`` (a height above the anchor, where the loads' second
+    derivative jumps): the knot's crossing is predicted from the slope and the curvature of Z,
+    so that no step straddles it (such a step is rejected until it is tiny, and its error
+    estimate is poor).
+    """
+
+    def __init__(self, rhs, ends, start, rtol, atol, knots, dense):
+        self.start = np.asarray(start, dtype=float)
+        self.solver = DOP853(rhs, ends[0], self.start, ends[1], rtol=rtol, atol=atol)
+        self.end, self.knots, self.dense = ends[1], list(knots), dense
+        self.steps, self.event = [], None
+
+    def run(self, slack):
+        solver = self.solver
+        curvature = 0.0
+        while solver.status == "running":
+            t, z, slope = solver.t, solver.y[3], solver.f[3]
+            landing = self._aim(t, z, slope, curvature)
+            message = solver.step()
+            if solver.status == "failed":
+                raise EquilibriumError(
+                    f"no equilibrium: the cable integration failed: {message}")
+            if landing is not None:
+                self._landed(landing, z)
+            y = solver.y
+            if y[0] <= slack or math.sin(y[1]) <= 0.0:
+                self.event = self._locate(slack)
+                return
+            if self.dense:
+                self.steps.append(solver.dense_output())
+            if solver.t != t:
+                curvature = (solver.f[3] - slope) / (solver.t - t)
+
+    def _aim(self, t, z, slope, curvature):
+        """End the next step on the next knot where the step would cross it; returns the
+        planned step size, or None."""
+        solver = self.solver
+        while self.knots and self.knots[0] >= z:
+            self.knots.pop(0)  # crossed (or on it)
+        if not self.knots or slope <= 0.0:
+            return None
+        h = -solver.h_abs  # downward: t decreases
+        gap = self.knots[0] - z  # negative
+        if z + 1.5 * (slope * h + 0.5 * curvature * h * h) > self.knots[0]:
+            return None  # not reached by this step
+        # the step to the knot: slope x + curvature x^2 / 2 = gap, the root of the same sign
+        a, b = 0.5 * curvature, slope
+        disc = b * b + 4.0 * a * gap
+        x = gap / b if abs(a * gap) < 1e-12 * b * b or disc < 0 else \
+            2.0 * gap / (b + math.sqrt(disc))
+        target = t + x
+        if target <= self.end or x >= 0:
+            return None
+        planned = solver.h_abs
+        solver.t_bound = target
+        return planned
+
+    def _landed(self, planned, z_before):
+        """Resume toward the end after a step that was to end on a knot."""
+        solver = self.solver
+        if solver.status == "finished":
+            solver.status = "running"
+            drop = z_before - solver.y[3]
+            if abs(solver.y[3] - self.knots[0]) <= 1e-3 * abs(drop):
+                self.knots.pop(0)  # on the knot to well inside the step's own error
+            solver.h_abs = max(solver.h_abs, planned)
+        solver.t_bound = self.end
+
+    def _locate(self, slack):
+        """(kind, t) of the first event inside the last step."""
+        sol = self.solver.dense_output()
+        t0, t1 = sol.t_old, sol.t
+        found = []
+        for kind, value in (("slack", lambda t: sol(t)[0] - slack),
+                            ("ground", lambda t: math.sin(sol(t)[1]))):
+            if value(t1) <= 0.0 < value(t0):
+                found.append((brentq(value, t1, t0, xtol=1e-14 * max(1.0, abs(t0))), kind))
+        if not found:
+            return ("slack", t1) if self.solver.y[0] <= slack else ("ground", t1)
+        t, kind = max(found)  # the first met going down
+        return kind, t
 
 
 class _DenseSolution:
@@ -850,35 +984,32 @@ class _DenseSolution:
 
     The same polynomials and arithmetic as ``scipy``'s ``OdeSolution`` (same values), without
     its Python loop over the solver's steps: the linear model samples the profile at thousands
-    of points, and a sheared wind takes several times more steps than a uniform one.
+    of points, and a sheared wind takes several times more steps than a uniform one. Under a
+    stretched variable (``shift`` c) the arc length s is looked up at t = ln(s + c).
     """
 
-    def __init__(self, solution):
-        steps = solution.interpolants
+    def __init__(self, steps, shift=None):
         self._F = np.stack([np.asarray(p.F)[::-1] for p in steps])  # (steps, terms, states)
         self._t_old = np.array([p.t_old for p in steps])
         self._h = np.array([p.h for p in steps])
         self._y_old = np.stack([p.y_old for p in steps])
-        ends = np.asarray(solution.ts, float)
-        self._descending = ends[-1] < ends[0]
-        self._sorted = ends[::-1] if self._descending else ends
+        self._shift = shift
+        self._sorted = np.concatenate([[steps[-1].t], self._t_old[::-1]])
 
-    def __call__(self, t):
-        t = np.asarray(t, dtype=float)
-        flat = np.atleast_1d(t).ravel()
+    def __call__(self, s):
+        s = np.asarray(s, dtype=float)
+        flat = np.atleast_1d(s).ravel()
+        t = flat if self._shift is None else np.log(flat + self._shift)
         n = self._t_old.size
-        side = "right" if self._descending else "left"
-        index = np.clip(np.searchsorted(self._sorted, flat, side=side) - 1, 0, n - 1)
-        if self._descending:
-            index = n - 1 - index
-        x = ((flat - self._t_old[index]) / self._h[index])[:, None]
+        index = n - 1 - np.clip(np.searchsorted(self._sorted, t, side="right") - 1, 0, n - 1)
+        x = ((t - self._t_old[index]) / self._h[index])[:, None]
         y = np.zeros((flat.size, self._y_old.shape[1]))
         F = self._F[index]
         for i in range(F.shape[1]):
             y += F[:, i]
             y *= x if i % 2 == 0 else 1 - x
         y += self._y_old[index]
-        return y.T if t.ndim else y[0]
+        return y.T if s.ndim else y[0]
 
 
 def _result(sys, body, run, iterations):
@@ -887,7 +1018,7 @@ def _result(sys, body, run, iterations):
     anchor = run.y[:, -1]
     origin = (float(anchor[2]), float(anchor[3]))
     s = np.linspace(0.0, length, _PROFILE_POINTS)
-    sol = _DenseSolution(run.sol) if hasattr(run.sol, "interpolants") else run.sol
+    sol = run.sol
     tension, angle, x, z = sol(s)
     arrays = [s, x - origin[0], z - origin[1], tension, angle]
     for a in arrays:
