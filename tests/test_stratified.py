@@ -163,10 +163,9 @@ def profile_case(kind):
     return with_environment(tc.load_case("windy300"), **changes)
 
 
-def independent_statics(sys, kind):
-    """Shoot on the top height with solve_ivp (RK45, rtol 1e-13) on the cable ODEs of the
-    drag-only windy300 balloon: top force (D, B - mg) with D = q(top) C_D S."""
-    cable, body, env = sys.cable, sys.body, sys.environment
+def independent_rhs(sys, kind):
+    """The fluid at a height above the anchor, and the cable ODEs d(T, phi, X, Z)/ds."""
+    cable, env = sys.cable, sys.environment
     speed, g = env.wind_speed, env.gravity
     area = math.pi * cable.diameter**2 / 4
 
@@ -183,6 +182,15 @@ def independent_statics(sys, kind):
                 * math.cos(phi) * abs(math.cos(phi)),
                 (w * math.cos(phi) + q * cable.diameter * cable.normal_drag_coefficient
                  * math.sin(phi) ** 2) / T, math.cos(phi), math.sin(phi)]
+
+    return fluid, rhs
+
+
+def independent_statics(sys, kind):
+    """Shoot on the top height with solve_ivp (RK45, rtol 1e-13) on the cable ODEs of the
+    drag-only windy300 balloon: top force (D, B - mg) with D = q(top) C_D S."""
+    cable, body, g = sys.cable, sys.body, sys.environment.gravity
+    fluid, rhs = independent_rhs(sys, kind)
 
     def run(top):
         drag = fluid(top)[1] * 5.0  # C_D S = 5 m^2
@@ -205,6 +213,26 @@ def test_profile_statics_match_an_independent_integration(kind):
         assert getattr(eq, name) == pytest.approx(value, rel=1e-8), name
     assert eq.wind_at_body == pytest.approx(
         profile_speed(kind, 3.0 + eq.height, sys.environment.wind_speed), rel=1e-9)  # shooting
+
+
+@pytest.mark.parametrize("kind", ["power", "logarithmic", "table"])
+def test_profile_between_the_solver_steps_matches_an_independent_integration(kind):
+    # The profile is integrated in ln(s + c) (power, logarithmic) or with steps ending on the
+    # table's knots, and looked up in s: from the top state, RK45 at rtol 1e-13 gives the
+    # cable at 64 arc lengths between the solver's steps (1e-9: the 1e-11 integration).
+    sys = profile_case(kind)
+    eq = sys.equilibrium()
+    _, rhs = independent_rhs(sys, kind)
+    top = [eq.tension_top, eq.angle_top, eq.offset, eq.height]
+    s = np.sort(np.random.default_rng(3).uniform(0.0, sys.cable.length, 64))
+    run = solve_ivp(rhs, (sys.cable.length, 0.0), top, method="RK45", rtol=1e-13, atol=1e-12,
+                    t_eval=s[::-1])
+    tension, angle, x, z = eq.profile.cable_state(s)
+    expected = run.y[:, ::-1]
+    assert np.allclose(tension, expected[0], rtol=1e-9, atol=0)
+    assert np.allclose(angle, expected[1], rtol=1e-9, atol=0)
+    for got, want in ((x, expected[2]), (z, expected[3])):
+        assert np.max(np.abs(got - want)) < 1e-9 * sys.cable.length
 
 
 def test_steep_shear_statics_converge():

@@ -37,10 +37,11 @@ _RTOL = 1e-11  # relative tolerance of the cable integration
 # miss the passes use the full tolerance. The pass before the last must be accurate to well
 # under the convergence test so that a single pass at the full tolerance finishes.
 _FIRST_PASS_RTOL = 1e-6
-_PASS_TOLERANCES = ((1e-2, 1e-7), (1e-4, 1e-10))
+_PASS_TOLERANCES = ((1e-2, 1e-6), (1e-4, 1e-9))
 _SHOOTING_TOL = 1e-9  # |Z(0)| / L at which the top height has converged
 _MAX_SHOOTING = 30
 _GUESS_STEPS = 4  # fixed-point steps of the first top height under a wind profile
+_KNOT_LANDING = 1e-2  # a step ends on a knot to this fraction of its length
 _MAX_EVALUATIONS = 200_000  # of the cable's slopes in one integration (a smooth one needs 1e3)
 _PROFILE_POINTS = 257
 _PITCH_GRID = 721  # trim search grid, 0.5 deg over a full turn
@@ -959,9 +960,9 @@ class _March:
         if solver.status == "finished":
             solver.status = "running"
             drop = z_before - solver.y[3]
-            if abs(solver.y[3] - self.knots[0]) <= 1e-3 * abs(drop):
-                self.knots.pop(0)  # on the knot to well inside the step's own error
-            solver.h_abs = max(solver.h_abs, planned)
+            if abs(solver.y[3] - self.knots[0]) <= _KNOT_LANDING * abs(drop):
+                self.knots.pop(0)  # near enough: the next step starts on the knot
+            solver.h_abs = max(solver.h_abs, planned)  # the clipped step is no measure
         solver.t_bound = self.end
 
     def _locate(self, slack):
