@@ -22,12 +22,15 @@ def direct_equilibrium(system, rtol=1e-11):
     trim = eqm._Trim(system)
 
     def density(z):
-        return float(env.density_at(env.ground_altitude + z))
+        return float(env.density_at(env.altitude_of(z)))
 
-    body = trim(density(0.0))
+    def body_at(z):
+        return trim(density(z), env.wind_speed, float(env.altitude_of(z)))
+
+    body = body_at(0.0)
     top = length * math.sin(math.atan2(body.net_lift, body.drag))
     for iteration in range(1, 50):
-        body = trim(density(top))
+        body = body_at(top)
         run = eqm._integrate_cable(system, body, top, density, rtol, dense=True)
         if abs(run.y[3, -1]) < 1e-9 * length:
             return run.y[0, 0], iteration

@@ -396,3 +396,33 @@ def test_plot_draws_the_profile_with_labelled_axes(delaurier):
     ax = delaurier.equilibrium().plot(units="SI")
     assert ax.get_xlabel() == "downwind distance x [m]" and ax.get_ylabel() == "height z [m]"
     plt.close("all")
+
+
+def test_a_first_pass_on_the_ground_does_not_decide_the_equilibrium():
+    # The paper's balloon on 5286 ft of cable in 19.6 ft/s: the first shooting pass, aimed
+    # from a top guess far above the equilibrium's, bends the cable onto the ground; the
+    # equilibrium exists (its top 1407.8 m). Check it independently: RK45 from its top state
+    # ends on the anchor with the cable everywhere above the horizontal.
+    sys = tc.load_case("delaurier1972").replace(
+        {"environment.wind_speed": 5.971591836734694, "cable.length": 1611.0857142857146})
+    eq = sys.equilibrium()
+    assert eq.height == pytest.approx(1407.822, abs=1e-3)
+    env, cable = sys.environment, sys.cable
+
+    def rhs(s, y):
+        tension, phi, _, z = y
+        rho = float(env.density_at(env.altitude_of(z)))
+        w = (cable.mass_per_length - rho * cable.area) * env.gravity
+        q = 0.5 * rho * env.wind_speed**2
+        return [w * math.sin(phi) - q * cable.diameter * cable.tangential_drag_coefficient
+                * math.cos(phi) * abs(math.cos(phi)),
+                (w * math.cos(phi) + q * cable.diameter * cable.normal_drag_coefficient
+                 * math.sin(phi) * abs(math.sin(phi))) / tension, math.cos(phi), math.sin(phi)]
+
+    run = solve_ivp(rhs, (cable.length, 0.0), [eq.tension_top, eq.angle_top, 0.0, eq.height],
+                    method="RK45", rtol=1e-12, atol=1e-9)
+    assert abs(run.y[3, -1]) < 1e-6 * cable.length  # on the anchor
+    assert run.y[1].min() > 0.2  # rad: nowhere near the ground
+    assert run.y[0, -1] == pytest.approx(eq.tension_anchor, rel=1e-7)
+    batch = tc.solve_equilibria([sys])[0]
+    assert batch.tension_anchor == pytest.approx(eq.tension_anchor, rel=1e-8)

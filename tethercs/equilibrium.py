@@ -40,6 +40,9 @@ _FIRST_PASS_RTOL = 1e-6
 _PASS_TOLERANCES = ((1e-2, 1e-6), (1e-4, 1e-9))
 _SHOOTING_TOL = 1e-9  # |Z(0)| / L at which the top height has converged
 _MAX_SHOOTING = 30
+# a grounded pass with a miss below _GROUNDED_MISS * L and an elevation whose sine falls below
+# _GROUNDED_SINE settles "no equilibrium" without the full-tolerance passes
+_GROUNDED_MISS, _GROUNDED_SINE = 1e-4, -1e-3
 _GUESS_STEPS = 4  # fixed-point steps of the first top height under a wind profile
 _KNOT_LANDING = 1e-2  # a step ends on a knot to this fraction of its length
 _MAX_EVALUATIONS = 200_000  # of the cable's slopes in one integration (a smooth one needs 1e3)
@@ -426,6 +429,8 @@ def _shoot(sys, trim, rtol, height_guess=None):
 
     The first passes use loose tolerances without dense output (they only aim the top height);
     once the miss at the anchor is small, a pass at the full tolerance finishes the iteration.
+    A pass that puts the cable on the ground goes on through it (its miss still aims the
+    next pass); only the converged cable's grounding is the error.
     """
     env, length = sys.environment, sys.cable.length
     # the miss is smooth in the top height only to about the integration error
@@ -433,47 +438,101 @@ def _shoot(sys, trim, rtol, height_guess=None):
     if _usable_guess(height_guess, length):
         top = float(height_guess)
     else:
-        top = _first_top(env, trim, length)
+        top = _first_top(sys, trim)
     history, fit = [], None
     for iteration in range(1, _MAX_SHOOTING + 1):
         tol = _pass_tolerance(history, length, rtol)
         final = tol <= rtol
         body = _body_state(env, trim, top)
         fit = _covering_fit(env, fit, top - length, top, 0.05 * length)
-        run = _integrate_cable(sys, body, top, fit._call, tol, dense=final)
+        run = _integrate_cable(sys, body, top, fit._call, tol, dense=final,
+                               through_ground=True)
         miss = run.y[3, -1]  # Z at the anchor end
+        if run.grounded is not None and _surely_grounded(miss, length, run.lowest):
+            raise run.grounded
         if final and abs(miss) < converged:
+            if run.grounded is not None:
+                raise run.grounded
             return _result(sys, body, run, iteration)
         history.append((top, miss))
-        top = _next_top(history)
+        top = _clamped_top(_next_top(history), length)
+    if run.grounded is not None:
+        raise run.grounded
     raise EquilibriumError(
         f"no equilibrium found: the top height did not converge in {_MAX_SHOOTING} shooting "
         f"iterations (last miss at the anchor {history[-1][1]:.3g} m)")
 
 
-def _first_top(env, trim, length):
-    """The first guess of the top height: the straight cable along the body's net force.
+def _first_top(sys, trim):
+    """The first guess of the top height: the cable under a uniform load, its weight and the
+    normal drag at the top's elevation (see :func:`_hanging_height`).
 
     The body is trimmed once, at the anchor's density and the reference wind speed; under a
     wind profile its forces are then scaled to the dynamic pressure and the density at the
-    guessed height for a few fixed-point steps (no further trim: a guess, to ~1 % of L, that
-    saves the shooting a pass in a sheared wind).
+    guessed height for a few fixed-point steps (no further trim: a guess that saves the
+    shooting a pass in a sheared wind).
     """
-    body = trim(_density(env, 0.0), env.wind.speed, float(env.altitude_of(0.0)))
-    top = length * math.sin(math.atan2(body.net_lift, body.drag))
-    if env.wind.is_uniform or body.dynamic_pressure <= 0.0:
+    env = sys.environment
+    density = _density(env, 0.0)
+    body = trim(density, env.wind.speed, float(env.altitude_of(0.0)))
+    q = body.dynamic_pressure
+    top = _hanging_height(sys, body.drag, body.net_lift, density, q)
+    if env.wind.is_uniform or q <= 0.0:
         return top
     for _ in range(_GUESS_STEPS):
         try:
             density = _density(env, top)
+            mid = 0.5 * _density(env, 0.5 * top) * float(env.wind_at(0.5 * top))**2
         except EquilibriumError:
             break
-        ratio = 0.5 * density * float(env.wind_at(top))**2 / body.dynamic_pressure
+        ratio = 0.5 * density * float(env.wind_at(top))**2 / q
         lift = body.lift * ratio + body.buoyancy * density / body.density - body.weight
-        top = length * math.sin(math.atan2(lift, body.drag * ratio))
-        if not 0.0 < top <= length:
-            break
-    return min(max(top, 1e-3 * length), length)
+        top = _hanging_height(sys, body.drag * ratio, lift, density, mid)
+    return top
+
+
+def _hanging_height(sys, horizontal, vertical, density, q):
+    """Height above the anchor, within [1e-3 L, L], of the top of a cable pulled at the top by
+    the force (horizontal, vertical) under a uniform load per length: its weight in the fluid
+    and the normal drag q d K sin^2(phi) of the top's elevation phi, normal to the cable there.
+
+    The tension vector is then linear in the arc length, F + p u (u from the top), and the
+    chord the closed form of the integral of (F + p u)/|F + p u| (a catenary in the frame of
+    the load).
+    """
+    cable, length = sys.cable, sys.cable.length
+    force = np.array([horizontal, vertical], dtype=float)
+    magnitude = math.hypot(horizontal, vertical)
+    if not magnitude > 0:
+        return length
+    sine, cosine = vertical / magnitude, horizontal / magnitude
+    weight = (cable.mass_per_length - density * cable.area) * sys.environment.gravity
+    drag = q * cable.diameter * cable.normal_drag_coefficient * sine * abs(sine)
+    load = np.array([drag * sine, -drag * cosine - weight])  # on the cable, per length
+    strength = math.hypot(*load)
+    if strength * length <= 1e-9 * magnitude:
+        return _clamped_top(length * sine, length)
+    along = load / strength
+    a = float(force @ along)
+    across = force - a * along
+    b = math.hypot(*across)
+    end = a + strength * length
+    chord = along * (math.hypot(b, end) - math.hypot(b, a)) / strength
+    if b > 0:
+        chord += across / strength * (math.asinh(end / b) - math.asinh(a / b))
+    return _clamped_top(float(chord[1]), length)
+
+
+def _clamped_top(height, length):
+    """A top height inside [1e-3 L, L] (a secant step may leave the possible heights)."""
+    return min(max(height, 1e-3 * length), length)
+
+
+def _surely_grounded(miss, length, lowest):
+    """Whether a cable that reached the ground with this miss at the anchor stays there at
+    the converged top height: it is already near (the miss below 1e-4 L) and dips well below
+    zero elevation (sin < -1e-3), far more than the last correction can lift it."""
+    return abs(miss) < _GROUNDED_MISS * length and lowest < _GROUNDED_SINE
 
 
 def _usable_guess(height, length):
@@ -816,12 +875,15 @@ class _CableLoads:
                 (w * c + q * self.normal * sn * abs(sn)) / tension, c, sn)
 
 
-def _integrate_cable(sys, body, top, density, rtol, dense):
+def _integrate_cable(sys, body, top, density, rtol, dense, through_ground=False):
     """Integrate the cable from the top (X = 0, Z = top) down to the anchor end s = 0.
 
     ``density`` is a function of the height Z above the anchor; the wind follows the
     environment's profile. Returns the top and anchor states (``y``) and, if ``dense``, the
-    solution at any arc length (``sol``).
+    solution at any arc length (``sol``). Where the elevation falls to zero the cable is on
+    the ground: an error, or with ``through_ground`` the error is kept (``grounded``) and the
+    integration goes on (a shooting pass aimed at a wrong top height may ground a cable whose
+    equilibrium does not).
     """
     length, env = sys.cable.length, sys.environment
     tension0 = math.hypot(body.drag, body.net_lift)
@@ -833,20 +895,24 @@ def _integrate_cable(sys, body, top, density, rtol, dense):
                     if 0.0 < k - env.anchor_height < top), reverse=True)
     scale = np.array([tension0, 1.0, length, length])
     march = _March(rhs, ends, [tension0, angle0, 0.0, top], rtol, rtol * scale, knots, dense)
-    march.run(_SLACK * tension0)
-    if march.event is not None:
-        kind, t = march.event
-        s = t if shift is None else math.exp(t) - shift
-        if kind == "slack":
-            raise EquilibriumError(
-                f"no equilibrium: cable too heavy: tension falls to zero at s = {s:.6g} m "
-                f"from the anchor (top tension {tension0:.6g} N)")
-        raise EquilibriumError(
-            f"no equilibrium: the cable is blown down / on the ground at s = {s:.6g} m from "
-            f"the anchor (its elevation falls to zero; top elevation "
-            f"{math.degrees(angle0):.3f} deg)")
+    march.run(_SLACK * tension0, through_ground)
+
+    def arc(t):
+        return t if shift is None else math.exp(t) - shift
+
+    grounded = None if march.ground is None else EquilibriumError(
+        f"no equilibrium: the cable is blown down / on the ground at s = {arc(march.ground):.6g}"
+        f" m from the anchor (its elevation falls to zero; top elevation "
+        f"{math.degrees(angle0):.3f} deg)")
+    if march.slack is not None:
+        raise grounded or EquilibriumError(  # grounded first: that is the reason
+            f"no equilibrium: cable too heavy: tension falls to zero at s = "
+            f"{arc(march.slack):.6g} m from the anchor (top tension {tension0:.6g} N)")
+    if grounded is not None and not through_ground:
+        raise grounded
     sol = _DenseSolution(march.steps, shift) if dense else None
-    return _PiecewiseRun(np.column_stack([march.start, march.solver.y]), sol)
+    return _PiecewiseRun(np.column_stack([march.start, march.solver.y]), sol, grounded,
+                         march.lowest)
 
 
 def _stretch(env, length, angle):
@@ -907,9 +973,12 @@ class _March:
         self.start = np.asarray(start, dtype=float)
         self.solver = DOP853(rhs, ends[0], self.start, ends[1], rtol=rtol, atol=atol)
         self.end, self.knots, self.dense = ends[1], list(knots), dense
-        self.steps, self.event = [], None
+        self.steps, self.slack, self.ground = [], None, None
+        self.lowest = math.sin(self.start[1])  # least sin(elevation) at the step ends
 
-    def run(self, slack):
+    def run(self, slack, through_ground=False):
+        """Step to the end, or to the first zero of the tension, or of the elevation unless
+        ``through_ground``; ``slack`` and ``ground`` are where these occurred (or None)."""
         solver = self.solver
         curvature = 0.0
         while solver.status == "running":
@@ -922,8 +991,13 @@ class _March:
             if landing is not None:
                 self._landed(landing, z)
             y = solver.y
-            if y[0] <= slack or math.sin(y[1]) <= 0.0:
-                self.event = self._locate(slack)
+            self.lowest = min(self.lowest, math.sin(y[1]))
+            if self.ground is None and math.sin(y[1]) <= 0.0:
+                self.ground = self._locate(lambda y: math.sin(y[1]))
+                if not through_ground:
+                    return
+            if y[0] <= slack:
+                self.slack = self._locate(lambda y: y[0] - slack)
                 return
             if self.dense:
                 self.steps.append(solver.dense_output())
@@ -965,19 +1039,13 @@ class _March:
             solver.h_abs = max(solver.h_abs, planned)  # the clipped step is no measure
         solver.t_bound = self.end
 
-    def _locate(self, slack):
-        """(kind, t) of the first event inside the last step."""
+    def _locate(self, event):
+        """Where ``event`` of the state falls to zero inside the last step (the variable t)."""
         sol = self.solver.dense_output()
         t0, t1 = sol.t_old, sol.t
-        found = []
-        for kind, value in (("slack", lambda t: sol(t)[0] - slack),
-                            ("ground", lambda t: math.sin(sol(t)[1]))):
-            if value(t1) <= 0.0 < value(t0):
-                found.append((brentq(value, t1, t0, xtol=1e-14 * max(1.0, abs(t0))), kind))
-        if not found:
-            return ("slack", t1) if self.solver.y[0] <= slack else ("ground", t1)
-        t, kind = max(found)  # the first met going down
-        return kind, t
+        if not event(sol(t1)) <= 0.0 < event(sol(t0)):
+            return t1
+        return brentq(lambda t: event(sol(t)), t1, t0, xtol=1e-14 * max(1.0, abs(t0)))
 
 
 class _DenseSolution:
@@ -1125,9 +1193,7 @@ class _BatchShooting:
         sys = self.systems[i]
         if _usable_guess(self.guesses[i], sys.cable.length):
             return float(self.guesses[i])
-        env = sys.environment
-        body = self.trims[i](_density(env, 0.0), env.wind_speed, float(env.altitude_of(0.0)))
-        return sys.cable.length * math.sin(math.atan2(body.net_lift, body.drag))
+        return _first_top(sys, self.trims[i])
 
     def _fallback(self, i):
         self.results[i] = _solve_one(self.systems[i], self.rtol, self.guesses[i])
@@ -1200,16 +1266,20 @@ class _BatchShooting:
         retry = []
         for j, i in enumerate(ids):
             if not cable.ok[j]:
+                retry.append(i)
+                continue
+            self.states[i] = cable.nodes[j]
+            miss = cable.anchor[j, 3]
+            length = self.systems[i].cable.length
+            done = abs(miss) < max(_SHOOTING_TOL, 100 * self.rtol) * length
+            if (done or not self.isa[i]) and cable.grounded[j]:
+                # only the converged cable's grounding is the error (as in _shoot)
                 error = cable.ground_error(j)
                 if error is None:
                     retry.append(i)
                 else:
                     self.results[i] = error
                 continue
-            self.states[i] = cable.nodes[j]
-            miss = cable.anchor[j, 3]
-            length = self.systems[i].cable.length
-            done = abs(miss) < max(_SHOOTING_TOL, 100 * self.rtol) * length
             if done or not self.isa[i]:
                 try:
                     self.results[i] = _result(self.systems[i], bodies[i], cable.run(j),
@@ -1218,7 +1288,7 @@ class _BatchShooting:
                     self.results[i] = exc
                 continue
             self.histories[i].append((self.tops[i], miss))
-            self.tops[i] = _next_top(self.histories[i])
+            self.tops[i] = _clamped_top(_next_top(self.histories[i]), length)
         return retry
 
 
@@ -1288,8 +1358,9 @@ class _ChebyshevCable:
         self.converged = self.ok.copy()
         self.settled = self.ok & (self.tails <= rtol).all(axis=1)
         self.grounded = (np.sin(self.nodes[:, 1]) <= 0).any(axis=(1, 2))
-        self.ok = self.settled & ~self.grounded & (
-            self.nodes[:, 0] > _SLACK * tension0[:, None, None]).all(axis=(1, 2))
+        # a grounded cable is ok while the shooting aims (see _BatchShooting._integrate_group)
+        self.ok = self.settled & (self.nodes[:, 0] > _SLACK * tension0[:, None, None]).all(
+            axis=(1, 2))
 
     def ground_error(self, j):
         """The error of a converged cable whose elevation falls to zero, as the integrator's.
@@ -1367,6 +1438,8 @@ class _PiecewiseRun:
 
     y: np.ndarray  # columns: the top (s = L) and the anchor (s = 0)
     sol: object
+    grounded: object = None  # the EquilibriumError of a cable whose elevation fell to zero
+    lowest: float = 1.0  # least sin(elevation) found
 
 
 class _PiecewiseChebyshev:
