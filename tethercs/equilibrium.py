@@ -34,9 +34,8 @@ __all__ = ["Equilibrium", "Profile", "solve_equilibrium", "solve_equilibria"]
 
 _RTOL = 1e-11  # relative tolerance of the cable integration
 # Shooting passes: (miss at the anchor / L above which, integration tolerance); below the last
-# miss the passes use the full tolerance. The pass before the last must be accurate to well
-# under the convergence test so that a single pass at the full tolerance finishes.
-_FIRST_PASS_RTOL = 1e-6
+# miss the passes use the full tolerance (see _pass_tolerance). The pass before the last must
+# be accurate to well under the convergence test so that one pass at the full tolerance ends.
 _PASS_TOLERANCES = ((1e-2, 1e-6), (1e-4, 1e-9))
 _SHOOTING_TOL = 1e-9  # |Z(0)| / L at which the top height has converged
 _MAX_SHOOTING = 30
@@ -439,9 +438,10 @@ def _shoot(sys, trim, rtol, height_guess=None):
         top = float(height_guess)
     else:
         top = _first_top(sys, trim)
-    history, fit = [], None
+    history, fit, tol = [], None, 1.0
+    sheared = not env.wind.is_uniform
     for iteration in range(1, _MAX_SHOOTING + 1):
-        tol = _pass_tolerance(history, length, rtol)
+        tol = _pass_tolerance(history, length, rtol, sheared, tol)
         final = tol <= rtol
         body = _body_state(env, trim, top)
         fit = _covering_fit(env, fit, top - length, top, 0.05 * length)
@@ -542,12 +542,21 @@ def _usable_guess(height, length):
             and 0.0 < height <= length)
 
 
-def _pass_tolerance(history, length, rtol):
-    """Integration tolerance of the next shooting pass, from the last miss at the anchor."""
-    if not history:
-        return max(_FIRST_PASS_RTOL, rtol)
+def _pass_tolerance(history, length, rtol, sheared, last_tol):
+    """Integration tolerance of the next shooting pass, from the last miss at the anchor (and
+    the last pass's tolerance ``last_tol``).
+
+    Loose passes aim while the miss is large, and in a sheared wind until two passes give the
+    secant (the first step's slope is off by the shear's share); the full tolerance follows a
+    pass whose miss was both small and accurate.
+    """
+    cheap, aiming = (max(tol, rtol) for _, tol in _PASS_TOLERANCES)
+    if not history or (sheared and len(history) == 1):
+        return cheap
     last = abs(history[-1][1]) / length
-    return max(next((tol for above, tol in _PASS_TOLERANCES if last > above), rtol), rtol)
+    if last > _PASS_TOLERANCES[0][0]:
+        return cheap
+    return aiming if last > _PASS_TOLERANCES[1][0] or last_tol > aiming else rtol
 
 
 def _next_top(history):
