@@ -40,8 +40,10 @@ _PASS_TOLERANCES = ((1e-2, 1e-6), (1e-4, 1e-9))
 _SHOOTING_TOL = 1e-9  # |Z(0)| / L at which the top height has converged
 _MAX_SHOOTING = 30
 # a grounded pass with a miss below _GROUNDED_MISS * L and an elevation whose sine falls below
-# _GROUNDED_SINE settles "no equilibrium" without the full-tolerance passes
-_GROUNDED_MISS, _GROUNDED_SINE = 1e-4, -1e-3
+# _GROUNDED_SINE settles "no equilibrium" without the full-tolerance passes: the last 1 % of L
+# changes the density at the body by under 0.1 % per 100 m of cable and turns the lowest
+# elevation by ~0.05 (sine), a quarter of the margin
+_GROUNDED_MISS, _GROUNDED_SINE = 1e-2, -0.2
 _GUESS_STEPS = 4  # fixed-point steps of the first top height under a wind profile
 _KNOT_LANDING = 1e-2  # a step ends on a knot to this fraction of its length
 _MAX_EVALUATIONS = 200_000  # of the cable's slopes in one integration (a smooth one needs 1e3)
@@ -530,8 +532,8 @@ def _clamped_top(height, length):
 
 def _surely_grounded(miss, length, lowest):
     """Whether a cable that reached the ground with this miss at the anchor stays there at
-    the converged top height: it is already near (the miss below 1e-4 L) and dips well below
-    zero elevation (sin < -1e-3), far more than the last correction can lift it."""
+    the converged top height: it is already near (the miss below 1e-2 L) and dips well below
+    zero elevation (sin < -0.2), far more than the last correction can lift it."""
     return abs(miss) < _GROUNDED_MISS * length and lowest < _GROUNDED_SINE
 
 
@@ -1274,20 +1276,27 @@ class _BatchShooting:
                                 pieces)
         retry = []
         for j, i in enumerate(ids):
-            if not cable.ok[j]:
+            # a grounded cable converges slowly on its pieces (the loads' kink at zero
+            # elevation) but aims the next pass all the same, as in _shoot
+            grounded = cable.grounded[j]
+            if not (cable.ok[j] or grounded and cable.converged[j] and cable.taut[j]):
                 retry.append(i)
                 continue
             self.states[i] = cable.nodes[j]
             miss = cable.anchor[j, 3]
             length = self.systems[i].cable.length
             done = abs(miss) < max(_SHOOTING_TOL, 100 * self.rtol) * length
-            if (done or not self.isa[i]) and cable.grounded[j]:
-                # only the converged cable's grounding is the error (as in _shoot)
+            if grounded and (done or not self.isa[i]
+                             or _surely_grounded(miss, length, cable.lowest[j])):
                 error = cable.ground_error(j)
                 if error is None:
                     retry.append(i)
                 else:
                     self.results[i] = error
+                continue
+            if not cable.ok[j]:  # grounded, aiming
+                self.histories[i].append((self.tops[i], miss))
+                self.tops[i] = _clamped_top(_next_top(self.histories[i]), length)
                 continue
             if done or not self.isa[i]:
                 try:
@@ -1367,9 +1376,9 @@ class _ChebyshevCable:
         self.converged = self.ok.copy()
         self.settled = self.ok & (self.tails <= rtol).all(axis=1)
         self.grounded = (np.sin(self.nodes[:, 1]) <= 0).any(axis=(1, 2))
-        # a grounded cable is ok while the shooting aims (see _BatchShooting._integrate_group)
-        self.ok = self.settled & (self.nodes[:, 0] > _SLACK * tension0[:, None, None]).all(
-            axis=(1, 2))
+        self.taut = (self.nodes[:, 0] > _SLACK * tension0[:, None, None]).all(axis=(1, 2))
+        self.lowest = np.min(np.sin(self.nodes[:, 1]), axis=(1, 2))
+        self.ok = self.settled & self.taut
 
     def ground_error(self, j):
         """The error of a converged cable whose elevation falls to zero, as the integrator's.
