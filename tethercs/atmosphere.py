@@ -50,10 +50,16 @@ def isa_temperature(altitude):
 
 def isa_pressure(altitude):
     """ISA pressure [Pa] at geometric ``altitude`` [m]."""
-    H = _geopotential(altitude)
+    return _pressure(_geopotential(altitude))
+
+
+def _pressure(H):
     tropo = _P0 * (np.maximum(_T0 - _LAPSE * H, _T11) / _T0) ** (_G0 / (_R * _LAPSE))
+    below = H < _H_TROPOPAUSE
+    if np.all(below):  # the troposphere alone (the usual case): no stratosphere to evaluate
+        return tropo
     strato = _P11 * np.exp(-_G0 * (H - _H_TROPOPAUSE) / (_R * _T11))
-    return np.where(H < _H_TROPOPAUSE, tropo, strato)
+    return np.where(below, tropo, strato)
 
 
 def isa_density(altitude):
@@ -64,7 +70,9 @@ def isa_density(altitude):
     EquilibriumError
         Outside -5 km to 20 km.
     """
-    out = isa_pressure(altitude) / (_R * isa_temperature(altitude))
+    H = _geopotential(altitude)  # once for the pressure and the temperature
+    temperature = np.where(H < _H_TROPOPAUSE, _T0 - _LAPSE * H, _T11)
+    out = _pressure(H) / (_R * temperature)
     return out if np.ndim(out) else float(out)
 
 

@@ -1466,18 +1466,18 @@ class _PiecewiseChebyshev:
     def __init__(self, coefficients, length):
         self.coefficients = coefficients  # (4, pieces, terms)
         self.length = length
+        self._by_piece = np.ascontiguousarray(coefficients.transpose(1, 2, 0))  # (p, terms, 4)
+        self._orders = np.arange(coefficients.shape[2])
 
     def __call__(self, s):
         s = np.asarray(s, dtype=float)
-        pieces = self.coefficients.shape[1]
-        sigma = (1.0 - s / self.length) * pieces
+        flat = s.ravel()
+        pieces = self._by_piece.shape[0]
+        sigma = (1.0 - flat / self.length) * pieces
         piece = np.clip(np.floor(sigma).astype(int), 0, pieces - 1)
         t = 2.0 * (sigma - piece) - 1.0
-        # T_k(t) = cos(k arccos t): the basis at all points in two array operations
-        basis = np.cos(np.arccos(np.clip(t, -1.0, 1.0))[..., None]
-                       * np.arange(self.coefficients.shape[2]))
-        out = np.empty((4,) + s.shape)
-        for p in np.unique(piece):
-            here = piece == p
-            out[:, here] = (basis[here] @ self.coefficients[:, p, :].T).T
-        return out
+        # T_k(t) = cos(k arccos t): the basis at all points in two array operations, then
+        # each point's own piece (the linear model asks for a few points at a time)
+        basis = np.cos(np.arccos(np.clip(t, -1.0, 1.0))[:, None] * self._orders)
+        out = np.einsum("nk,nks->sn", basis, self._by_piece[piece])
+        return out.reshape((4,) + s.shape)
