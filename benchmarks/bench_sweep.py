@@ -1,12 +1,17 @@
 """Time the 50 x 50 DeLaurier stability map (2,500 points, both planes) on two processes.
 
-Prints the wall time (target: 20 s or less on a 2-core machine), the CPU time per point of each
-phase (equilibrium, linear model, continuation, certified search), and two baselines measured in
-the same run on a sample of points: a certified search of the whole region at every point
-(``tc.roots``, what a user would otherwise call) and the scalar equilibrium solver
-(``tc.solve_equilibrium``) against the batched one.
+Prints the two targets of the map, each against its baseline measured in the same run:
 
-Run as a script: ``python benchmarks/bench_sweep.py [workers]``.
+1. the CPU time of a map point (all its phases: equilibrium, linear model, continuation,
+   certified searches) against a fresh certified search of both planes at a point
+   (``tc.roots``, what a user would otherwise call), on a sample of the map's points; target:
+   at most 1/10;
+2. the wall time of the whole map on two processes (target: 15 s or less; on a shared machine
+   the CPU time is the steadier number, also printed).
+
+It also prints each phase's CPU time per point and the batched equilibrium of a line against
+the scalar solver. Run as a script: ``python benchmarks/bench_sweep.py [workers] [--quick]``
+(``--quick``: a smaller sample for the baseline).
 """
 
 import concurrent.futures
@@ -28,45 +33,58 @@ def cpu(func):
     return time.process_time() - start
 
 
-def main(workers=2):
-    case = tc.load_case("delaurier1972")
+def the_map(case, workers):
     wind = np.linspace(0.0, 60.0, 50) * FT
     length = np.linspace(1000.0, 8000.0, 50) * FT
     start = time.perf_counter()
     with concurrent.futures.ProcessPoolExecutor(workers) as pool:
         m = stability_map(case, wind_speed=wind, cable_length=length, executor=pool,
                           progress=False)
-    wall = time.perf_counter() - start
+    return m, time.perf_counter() - start
+
+
+def main(argv):
+    workers = int(next((a for a in argv if a.isdigit()), 2))
+    quick = "--quick" in argv
+    case = tc.load_case("delaurier1972")
+    m, wall = the_map(case, workers)
     points = m.status.size
     solved = int(np.sum(m.status != "failed"))
-    print(f"50 x 50 DeLaurier map, both planes, {workers} processes: {wall:.1f} s wall "
-          f"(target <= 20 s); {solved} points with a root, {points - solved} without an "
-          f"equilibrium")
     total = sum(m.seconds.values())
-    print(f"CPU per point ({total:.1f} s over {points} points):")
+    # the baseline on a sample of solved points spread over the map
+    solved_at = np.argwhere(m.status != "failed")
+    sample = solved_at[np.linspace(0, len(solved_at) - 1, 4 if quick else 8).astype(int)]
+    systems = [case.replace({"environment.wind_speed": float(m.coordinate(
+        "environment.wind_speed")[i]), "cable.length": float(m.coordinate("cable.length")[j])})
+        for i, j in sample]
+    for s in systems:
+        s.equilibrium()
+    search = cpu(lambda: [tc.roots(s, p) for s in systems for p in tc.PLANES]) / len(systems)
+    per_point = total / points
+    print(f"50 x 50 DeLaurier map, both planes: {solved} points with a root, "
+          f"{points - solved} without an equilibrium")
+    print(f"  map point: {per_point * 1e3:.1f} ms CPU (all phases, {total:.1f} s over {points} "
+          f"points); fresh certified search of both planes: {search * 1e3:.0f} ms CPU a point "
+          f"({len(systems)} points): ratio 1/{search / per_point:.1f} (target 1/10 or less)")
+    print(f"  whole map on {workers} processes: {wall:.1f} s wall (target <= 15 s), "
+          f"{total:.1f} s CPU ({total / workers:.1f} s a process)")
+    print("  CPU per point by phase:")
     for phase, seconds in m.seconds.items():
-        print(f"  {phase:<17} {seconds / points * 1e3:7.2f} ms  ({seconds / total:5.1%})")
+        print(f"    {phase:<17} {seconds / points * 1e3:7.2f} ms  ({seconds / total:5.1%})")
     for plane in m.planes:
         methods = {k: int(np.sum(m[plane].method == k))
                    for k in ("search", "checked", "continuation")}
         print(f"  {plane}: {methods['continuation']} points by continuation, "
               f"{methods['checked']} confirmed and {methods['search']} found by a certified "
               "search")
-
-    line = [case.replace({"environment.wind_speed": u, "cable.length": 4000 * FT})
+    wind = m.coordinate("environment.wind_speed")
+    line = [case.replace({"environment.wind_speed": float(u), "cable.length": 4000 * FT})
             for u in wind]
-    sample = line[10::8]
-    search = cpu(lambda: [tc.roots(s, p) for s in sample for p in tc.PLANES]) / len(sample)
     scalar = cpu(lambda: [tc.solve_equilibrium(s) for s in line]) / len(line)
     batch = cpu(lambda: solve_equilibria(line)) / len(line)
-    roots_per_point = (m.seconds.get("continuation", 0) + m.seconds.get("certified search", 0)
-                       ) / max(solved, 1)
-    print(f"baseline, certified search of both planes at every point: {search * 1e3:.0f} ms per "
-          f"point; the map's root finding: {roots_per_point * 1e3:.1f} ms per point "
-          f"({search / roots_per_point:.0f}x)")
-    print(f"baseline, scalar equilibrium on a line of 50 points: {scalar * 1e3:.1f} ms per "
-          f"point; batched: {batch * 1e3:.1f} ms ({scalar / batch:.1f}x)")
+    print(f"  equilibrium on a line of {len(line)} points: scalar solver {scalar * 1e3:.1f} ms a "
+          f"point, batched {batch * 1e3:.1f} ms ({scalar / batch:.1f}x)")
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 2)
+    main(sys.argv[1:])

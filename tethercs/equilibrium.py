@@ -813,7 +813,8 @@ class _Trim:
         values = self._moment(self._grid_coefficients, self._grid_arms, qs, qsb, buoyancy)
         scale = (self.weight + buoyancy + qs) * self._length_scale
         pitch = _stable_root(moment, self.grid, values, scale)
-        cl, cd, cm = (float(c) for c in self._coefficients(np.asarray(pitch)))
+        cl, cd, cm = (self._scalar_coefficients(pitch) if self._polynomials is not None
+                      else (float(c) for c in self._coefficients(np.asarray(pitch))))
         state = _BodyState(pitch, qs * cl, qs * cd, qsb * cm, buoyancy, self.weight, density, q,
                            speed, self.mass_properties, self.aerodynamics)
         if state.net_lift <= 0:
