@@ -21,7 +21,7 @@ QUICK = {
     "equilibrium": ["10"],
     "frequency": ["5"],
     "lumped": ["3"],
-    "nonlinear": ["--duration", "120", "--window", "10"],
+    "nonlinear": ["--duration", "60", "--window", "5"],
     "sweep": ["2", "--quick"],
     "turbulence": ["1"],
 }

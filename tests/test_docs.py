@@ -106,3 +106,20 @@ def test_the_documentation_builds_without_warnings(tmp_path):
                           env={**os.environ, "TETHERCS_DOCS_OFFLINE": "1"})  # no network
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "html" / "case-files.html").read_text().count("<table") == len(TABLES)
+
+
+def test_the_performance_page_includes_every_benchmark():
+    """Every benchmarks/bench_<name>.py has its numbers file, included by docs/performance.rst,
+    and the runner knows exactly these benchmarks (its quick arguments name no other)."""
+    benchmarks = DOCS.parent / "benchmarks"
+    names = {p.stem[len("bench_"):] for p in benchmarks.glob("bench_*.py")}
+    page = (DOCS / "performance.rst").read_text()
+    assert set(re.findall(r"_static/(\w+)_benchmark\.txt", page)) == names
+    for name in names:
+        assert (DOCS / "_static" / f"{name}_benchmark.txt").read_text().strip(), name
+    spec = importlib.util.spec_from_file_location("run_all", benchmarks / "run_all.py")
+    run_all = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(run_all)
+    assert set(run_all.names()) == names and set(run_all.QUICK) <= names
+    with pytest.raises(SystemExit, match="unknown benchmarks"):
+        run_all.main(["no_such_benchmark"])

@@ -267,6 +267,16 @@ def test_wind_speed_scales_the_profile():
         float(PchipInterpolator(TABLE_HEIGHTS, TABLE_SPEEDS)(10.0)), rel=1e-14)
 
 
+def test_replace_takes_a_wind_table_with_units_like_a_case_file():
+    base = profile_case("table")
+    sys = base.replace({"environment.wind_heights": ["0 ft", "100 ft", "400 m"],
+                        "environment.wind_speeds": ["2 m/s", "10 ft/s", 9.0]})
+    assert sys.environment.wind_heights == pytest.approx((0.0, 30.48, 400.0), rel=1e-15)
+    assert sys.environment.wind_speeds == pytest.approx((2.0, 3.048, 9.0), rel=1e-15)
+    with pytest.raises(tc.CaseError, match=r"environment\.wind_heights\[1\] = '100 kg'"):
+        base.replace("environment.wind_heights", ["0 ft", "100 kg", "400 m"])
+
+
 def test_profile_round_trips_through_a_case_file(tmp_path):
     sys = profile_case("table")
     assert tc.load_case(tc.save_case(sys, tmp_path / "table.toml")) == sys

@@ -917,6 +917,14 @@ class Environment(_Validated):
                             f"a height above the roughness length {self.roughness_length:g} m "
                             "(the logarithmic profile is zero below it)")
 
+    def _parsed_list(self, name, values):
+        """The list's strings with units (``"20 ft"``, as in case files) converted to SI."""
+        from .units import parse_quantity
+
+        unit = self.__dataclass_fields__[name].metadata["unit"]
+        return [parse_quantity(v, unit, field=f"{self._path(name)}[{k}]")
+                if isinstance(v, str) else v for k, v in enumerate(values)]
+
     def _check_table(self):
         columns = {}
         for name, minimum in (("wind_heights", 0.0), ("wind_speeds", 0.0)):
@@ -926,6 +934,7 @@ class Environment(_Validated):
                 raise CaseError(path, None, "required when wind_profile = 'table'")
             if isinstance(values, (str, bytes)) or not np.iterable(values):
                 raise CaseError(path, values, "a list of at least 2 numbers")
+            values = self._parsed_list(name, values)
             if any(isinstance(v, bool) or not isinstance(v, (int, float, np.floating,
                                                              np.integer)) for v in values):
                 raise CaseError(path, values, "a list of numbers")
