@@ -4,7 +4,8 @@ Run as a script: ``python benchmarks/bench_atmosphere.py [--quick]``. On the pac
 in the ISA (1000 m ground, the winch 2 m above it), each wind profile is timed against the
 uniform wind of the same reference speed:
 
-1. the equilibrium (the issue's target: within 1.5x of the uniform wind);
+1. the equilibrium (the issue's target: within 1.5x of the uniform wind; 15 rounds of 10
+   solutions, cheap next to the rest);
 2. the certified roots of both planes and the exact frequency response of the longitudinal
    plane at 200 frequencies (target: within 1.2x);
 
@@ -54,16 +55,21 @@ def _tasks(sys_, omega):
             lambda: tc.frequency_response(sys_, omega, "longitudinal"))
 
 
+EQUILIBRIUM_ROUNDS, EQUILIBRIUM_SOLUTIONS = 15, 10  # the equilibrium is short: many rounds
+
+
 def same_run_ratios(omega, repeats):
     """CPU times per profile and task, and their ratios to the uniform wind measured in the
     same round (the profiles interleaved, so that a change of the machine's load between
     rounds cancels): medians over the rounds."""
     systems = {name: case(name) for name in PROFILES}
     times = {name: [[] for _ in TASKS] for name in PROFILES}
-    for _ in range(repeats):
+    for round_ in range(max(repeats, EQUILIBRIUM_ROUNDS)):
         for name, sys_ in systems.items():
             for k, task in enumerate(_tasks(sys_, omega)):
-                count = 5 if k == 0 else 1  # the equilibrium is short: time five
+                if k > 0 and round_ >= repeats:
+                    continue
+                count = EQUILIBRIUM_SOLUTIONS if k == 0 else 1
                 times[name][k].append(float(np.sum(timings(task, count)[1])) / count)
     base = times["uniform"]
     return {name: [(float(np.median(t)), float(np.median(np.divide(t, b))))
@@ -75,7 +81,8 @@ def main(quick=False):
     omega = np.logspace(-2, 0.5, 200)
     results = same_run_ratios(omega, repeats)
     print("CPU time and its ratio to the uniform wind in the same round (medians of "
-          f"{repeats} rounds)")
+          f"{repeats} rounds; the equilibrium: of {max(repeats, EQUILIBRIUM_ROUNDS)} rounds of "
+          f"{EQUILIBRIUM_SOLUTIONS} solutions)")
     print(f"{'profile':12s} " + " ".join(f"{t:>18s}" for t in TASKS))
     for name, row in results.items():
         print(f"{name:12s} " + " ".join(f"{t * 1e3:9.1f} ms x{r:5.2f}" for t, r in row))
