@@ -436,14 +436,12 @@ def _shoot(sys, trim, rtol, height_guess=None):
     env, length = sys.environment, sys.cable.length
     # the miss is smooth in the top height only to about the integration error
     converged = max(_SHOOTING_TOL, 100 * rtol) * length
-    if _usable_guess(height_guess, length):
-        top = float(height_guess)
-    else:
-        top = _first_top(sys, trim)
+    top, slope = (float(height_guess), None) if _usable_guess(height_guess, length) else \
+        _first_top(sys, trim)
     history, fit, tol = [], None, 1.0
-    sheared = not env.wind.is_uniform
+    unknown_slope = not env.wind.is_uniform and slope is None
     for iteration in range(1, _MAX_SHOOTING + 1):
-        tol = _pass_tolerance(history, length, rtol, sheared, tol)
+        tol = _pass_tolerance(history, length, rtol, unknown_slope, tol)
         final = tol <= rtol
         body = _body_state(env, trim, top)
         fit = _covering_fit(env, fit, top - length, top, 0.05 * length)
@@ -457,7 +455,7 @@ def _shoot(sys, trim, rtol, height_guess=None):
                 raise run.grounded
             return _result(sys, body, run, iteration)
         history.append((top, miss))
-        top = _clamped_top(_next_top(history), length)
+        top = _clamped_top(_next_top(history, slope), length)
     if run.grounded is not None:
         raise run.grounded
     raise EquilibriumError(
@@ -466,13 +464,16 @@ def _shoot(sys, trim, rtol, height_guess=None):
 
 
 def _first_top(sys, trim):
-    """The first guess of the top height: the cable under a uniform load, its weight and the
-    normal drag at the top's elevation (see :func:`_hanging_height`).
+    """The first guess of the top height, and under a wind profile the slope of the miss at
+    the anchor against the top height (else None).
 
-    The body is trimmed once, at the anchor's density and the reference wind speed; under a
-    wind profile its forces are then scaled to the dynamic pressure and the density at the
-    guessed height for a few fixed-point steps (no further trim: a guess that saves the
-    shooting a pass in a sheared wind).
+    The guess is the cable under a uniform load, its weight and the normal drag at the top's
+    elevation (see :func:`_hanging_height`). The body is trimmed once, at the anchor's density
+    and the reference wind speed; under a wind profile its forces are then scaled to the
+    dynamic pressure and the density at the guessed height for a few fixed-point steps (no
+    further trim). The same model's height against the top height gives the slope, within a
+    few per cent of its shear part (the slope is near 1 in a uniform wind), so that the
+    second pass is a Newton step rather than a fixed-point one.
     """
     env = sys.environment
     density = _density(env, 0.0)
@@ -480,17 +481,23 @@ def _first_top(sys, trim):
     q = body.dynamic_pressure
     top = _hanging_height(sys, body.drag, body.net_lift, density, q)
     if env.wind.is_uniform or q <= 0.0:
-        return top
-    for _ in range(_GUESS_STEPS):
-        try:
-            density = _density(env, top)
-            mid = 0.5 * _density(env, 0.5 * top) * float(env.wind_at(0.5 * top))**2
-        except EquilibriumError:
-            break
-        ratio = 0.5 * density * float(env.wind_at(top))**2 / q
+        return top, None
+
+    def model(height):
+        density = _density(env, height)
+        mid = 0.5 * _density(env, 0.5 * height) * float(env.wind_at(0.5 * height))**2
+        ratio = 0.5 * density * float(env.wind_at(height))**2 / q
         lift = body.lift * ratio + body.buoyancy * density / body.density - body.weight
-        top = _hanging_height(sys, body.drag * ratio, lift, density, mid)
-    return top
+        return _hanging_height(sys, body.drag * ratio, lift, density, mid)
+
+    try:
+        for _ in range(_GUESS_STEPS):
+            top = model(top)
+        step = 1e-3 * sys.cable.length
+        slope = 1.0 - (model(top + step) - model(top - step)) / (2 * step)
+    except EquilibriumError:
+        return top, None
+    return top, slope
 
 
 def _hanging_height(sys, horizontal, vertical, density, q):
@@ -544,16 +551,16 @@ def _usable_guess(height, length):
             and 0.0 < height <= length)
 
 
-def _pass_tolerance(history, length, rtol, sheared, last_tol):
+def _pass_tolerance(history, length, rtol, unknown_slope, last_tol):
     """Integration tolerance of the next shooting pass, from the last miss at the anchor (and
     the last pass's tolerance ``last_tol``).
 
-    Loose passes aim while the miss is large, and in a sheared wind until two passes give the
-    secant (the first step's slope is off by the shear's share); the full tolerance follows a
-    pass whose miss was both small and accurate.
+    Loose passes aim while the miss is large, and where the slope of the miss is unknown (a
+    sheared wind's, from a given first guess) until two passes give the secant; the full
+    tolerance follows a pass whose miss was both small and accurate.
     """
     cheap, aiming = (max(tol, rtol) for _, tol in _PASS_TOLERANCES)
-    if not history or (sheared and len(history) == 1):
+    if not history or (unknown_slope and len(history) == 1):
         return cheap
     last = abs(history[-1][1]) / length
     if last > _PASS_TOLERANCES[0][0]:
@@ -561,17 +568,18 @@ def _pass_tolerance(history, length, rtol, sheared, last_tol):
     return aiming if last > _PASS_TOLERANCES[1][0] or last_tol > aiming else rtol
 
 
-def _next_top(history):
+def _next_top(history, slope=None):
     """The next top height: the zero of the miss Z(0) as a function of the top height.
 
-    The fixed point Z_L - Z(0) after one pass (the miss has a slope near 1 in the top height),
-    then the secant through the last two passes, and inverse quadratic interpolation through the
+    After one pass, Newton's step on the ``slope`` given (a model's), or the fixed point
+    Z_L - Z(0) (the miss has a slope near 1 in the top height); then the secant through the
+    last two passes, and inverse quadratic interpolation through the
     last three where it lands near the secant step (the miss curves with the density scale
     height, which limits the secant).
     """
     top, miss = history[-1]
     if len(history) == 1:
-        return top - miss
+        return top - miss / (slope if slope is not None and 0.5 < slope < 20.0 else 1.0)
     top0, miss0 = history[-2]
     slope = (miss - miss0) / (top - top0) if top != top0 else 1.0
     # the slope is near 1 in a uniform wind; a sheared wind steepens it (the drag grows with
@@ -1205,7 +1213,7 @@ class _BatchShooting:
         sys = self.systems[i]
         if _usable_guess(self.guesses[i], sys.cable.length):
             return float(self.guesses[i])
-        return _first_top(sys, self.trims[i])
+        return _first_top(sys, self.trims[i])[0]
 
     def _fallback(self, i):
         self.results[i] = _solve_one(self.systems[i], self.rtol, self.guesses[i])
