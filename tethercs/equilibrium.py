@@ -35,8 +35,10 @@ __all__ = ["Equilibrium", "Profile", "solve_equilibrium", "solve_equilibria"]
 _RTOL = 1e-11  # relative tolerance of the cable integration
 # Shooting passes: (miss at the anchor / L above which, integration tolerance); below the last
 # miss the passes use the full tolerance (see _pass_tolerance). The pass before the last must
-# be accurate to well under the convergence test so that one pass at the full tolerance ends.
-_PASS_TOLERANCES = ((1e-2, 1e-6), (1e-4, 1e-9))
+# be accurate to well under the convergence test so that one pass at the full tolerance ends:
+# the step from a miss m leaves ~C m^2, and a wind table's knots curve the miss up to
+# C ~ 2e-4 per metre, so the last aiming miss is below 1e-5 L.
+_PASS_TOLERANCES = ((1e-2, 1e-6), (1e-5, 1e-9))
 _SHOOTING_TOL = 1e-9  # |Z(0)| / L at which the top height has converged
 _MAX_SHOOTING = 30
 # a grounded pass with a miss below _GROUNDED_MISS * L and an elevation whose sine falls below
