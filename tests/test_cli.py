@@ -147,13 +147,15 @@ def test_plot_is_written(capsys, tmp_path):
 
 def test_report_prints_the_equilibrium_and_writes_only_into_its_directory(capsys, tmp_path,
                                                                          monkeypatch):
-    monkeypatch.delattr(tethercs, "roots", raising=False)  # keep this test about the report
+    # keep this test about the text report: no root finding, no HTML report
+    monkeypatch.setattr("tethercs.cli.roots_section", lambda system, bar=None: "Stability: -")
+    monkeypatch.setattr(sys.modules["tethercs.report"], "build_report", lambda *a, **k: [])
     out_dir = tmp_path / "report"
     code, out, _ = run(capsys, "report", write_case(tmp_path), "-o", str(out_dir))
     assert code == 0
     assert table_values(out, "cable tension at the body")["N"] == pytest.approx(500 - 20 * G,
                                                                                rel=1e-5)
-    assert "root finding is not available" in out
+    assert "Stability: -" in out
     assert "tethercs equilibrium" in out and "tethercs roots" in out
     assert {p.name for p in tmp_path.iterdir()} == {"case.toml", "report"}
     written = {p.name for p in out_dir.iterdir()}
@@ -221,12 +223,6 @@ def test_malformed_region(capsys, region):
     message = one_line_error(*run(capsys, "roots", "delaurier1972", "--region",
                                   *region)[::2])
     assert "--region" in message and "RE_MIN < RE_MAX" in message
-
-
-def test_roots_unavailable_in_a_build_without_root_finding(capsys, monkeypatch):
-    monkeypatch.delattr(tethercs, "roots", raising=False)
-    message = one_line_error(*run(capsys, "roots", "delaurier1972")[::2])
-    assert "root finding is not available" in message
 
 
 @pytest.mark.parametrize("argv", [[], ["equilibrium"], ["roots", "delaurier1972", "--plane",

@@ -496,12 +496,12 @@ def note(text, json_output):
 
 def cmd_roots(args):
     """``tethercs roots CASE``: the characteristic roots of the chosen planes."""
+    from .roots import roots as find_roots
+
     region = parse_region(args.region)
-    find_roots = roots_api()
     system = load_system(args.case, args.overrides)
     planes = PLANES if args.plane == "both" else (args.plane,)
-    with feature("root finding"):
-        results = {plane: find_roots(system, plane, region=region) for plane in planes}
+    results = {plane: find_roots(system, plane, region=region) for plane in planes}
     if args.json:
         print(to_json({plane: rs.to_dict() for plane, rs in results.items()}))
     else:
@@ -518,8 +518,7 @@ def cmd_report(args):
     """``tethercs report CASE``: case summary, equilibrium, roots and what to run next."""
     from .files import check_directory, staged_directory
 
-    html = roots_api(required=False) is not None  # the HTML report needs root finding
-    names = REPORT_DIRECTORY_FILES if html else REPORT_TEXT_FILES
+    names = REPORT_DIRECTORY_FILES
     replaced = [] if args.output is None else check_directory(args.output, names,
                                                               option="-o")
     system = load_system(args.case, args.overrides)
@@ -535,11 +534,10 @@ def cmd_report(args):
         return EXIT_OK
     with staged_directory(args.output, names) as staging:
         written = write_report_files(staging, text, eq)
-        if html:
-            from .report import build_report
+        from .report import build_report
 
-            written += build_report(system, staging, wind_speed=grid[0],
-                                    cable_length=grid[1], progress=progress)
+        written += build_report(system, staging, wind_speed=grid[0],
+                                cable_length=grid[1], progress=progress)
     directory = Path(args.output)
     print("\nWritten: " + ", ".join(str(directory / p.name) for p in written)
           + (f" (replaced the existing {', '.join(replaced)})" if replaced else ""))
@@ -936,8 +934,8 @@ def cmd_nyquist(args):
 
 def cmd_statespace(args):
     """``tethercs statespace CASE``: the lumped model, optionally reduced, saved to a file."""
-    with feature("lumped models"):
-        from .lumped import STATESPACE_FORMATS, balanced_truncation, lumped_ss, save_statespace
+    from .lumped import STATESPACE_FORMATS, balanced_truncation, lumped_ss, save_statespace
+
     output = planned_output(args.file, "-o", STATESPACE_FORMATS)
     system = load_system(args.case, args.overrides)
     G = lumped_ss(system, args.plane, elements=args.elements, inputs=args.input,
@@ -960,9 +958,9 @@ def cmd_statespace(args):
 
 def exact_response(args):
     """The exact FRD of ``--input`` to ``--output`` on ``--omega`` and a title for it."""
-    with feature("frequency responses"):
-        from .exact import physical_scales
-        from .frequency import frequency_response
+    from .exact import physical_scales
+    from .frequency import frequency_response
+
     omega = None if args.omega is None else parse_omega(args.omega)
     system = load_system(args.case, args.overrides)
     from .linear import linearize
@@ -1162,25 +1160,19 @@ def parse_region(values):
 
 
 def roots_section(system, bar=None):
-    """A stability summary and the roots of both planes, or a note without root finding.
+    """A stability summary and the roots of both planes.
 
     ``bar``, a progress bar, advances once per plane.
     """
-    unavailable = "Stability: root finding is not available in this build of tethercs."
-    find_roots = roots_api(required=False)
-    if find_roots is None:
-        return unavailable
+    from .roots import roots as find_roots
+
     results = {}
-    try:
-        with feature("root finding"):
-            for plane in PLANES:
-                if bar is not None:
-                    bar.set_postfix_str(f"{plane} roots")
-                results[plane] = find_roots(system, plane)
-                if bar is not None:
-                    bar.update()
-    except CommandLineError:
-        return unavailable
+    for plane in PLANES:
+        if bar is not None:
+            bar.set_postfix_str(f"{plane} roots")
+        results[plane] = find_roots(system, plane)
+        if bar is not None:
+            bar.update()
     summary = _titled("Stability", "\n".join(stability_line(plane, rs)
                                              for plane, rs in results.items()))
     return "\n\n".join([summary] + [_titled(f"{plane.capitalize()} roots", str(rs))
@@ -1200,47 +1192,12 @@ def stability_line(plane, rs):
     return f"{plane:<12}  {rs.stability}, dominant root {shape}{certified}"
 
 
-@contextlib.contextmanager
-def feature(what):
-    """Turn a missing tethercs module (a build still growing) into a one-line error."""
-    try:
-        yield
-    except ModuleNotFoundError as exc:
-        if not (exc.name or "").startswith("tethercs"):
-            raise
-        raise CommandLineError(f"{what} is not available in this build of tethercs "
-                               f"(no module {exc.name})") from None
-
-
-def roots_api(required=True):
-    """The root finder ``tethercs.roots`` when this build has it.
-
-    Parameters
-    ----------
-    required : bool
-        Raise when it is missing (else return None).
-
-    Returns
-    -------
-    callable or None
-    """
-    import tethercs
-
-    find_roots = getattr(tethercs, "roots", None)
-    if callable(find_roots):
-        return find_roots
-    if required:
-        raise CommandLineError("root finding is not available in this build of tethercs")
-    return None
-
-
 def save_plot(eq, path):
     """Save ``eq.plot()`` to an image file, atomically (no display needed)."""
     from .files import save_figure as save
 
     fig = new_figure((7, 5))
-    with feature("plotting"):
-        eq.plot(ax=fig.add_subplot())
+    eq.plot(ax=fig.add_subplot())
     save(fig, path, dpi=120)
 
 
@@ -1341,17 +1298,13 @@ def write_report_files(directory, text, eq):
     Returns
     -------
     list of pathlib.Path
-        :data:`REPORT_TEXT_FILES` in ``directory`` (without the plot in a build without
-        plotting).
+        :data:`REPORT_TEXT_FILES` in ``directory``.
     """
     from .files import write_text
 
     text_file, data_file, plot_file = (directory / name for name in REPORT_TEXT_FILES)
     written = [write_text(text_file, text + "\n"),
                write_text(data_file, to_json(eq.to_dict()) + "\n")]
-    try:
-        save_plot(eq, plot_file)
-        written.append(plot_file)
-    except CommandLineError:
-        pass  # no plotting in this build: the text and data are still written
+    save_plot(eq, plot_file)
+    written.append(plot_file)
     return written
