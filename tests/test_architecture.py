@@ -21,7 +21,7 @@ LAYERS = [
     {"theories", "theories.base", "theories.paper", "theories.coupled", "exact", "coupled",
      "coupled_polynomial", "frequency", "coupled_response"},
     {"roots", "lumped", "nonlinear", "sweep", "design", "turbulence"},
-    {"report", "cli", "__main__"},
+    {"report", "text_report", "cli", "__main__"},
 ]
 
 
@@ -144,7 +144,7 @@ def test_layers_keep_their_order():
 
 
 @pytest.mark.parametrize("consumer", ["exact", "frequency", "lumped", "roots", "sweep",
-                                      "design", "report", "cli"])
+                                      "design", "report", "text_report", "cli"])
 def test_consumers_never_test_which_theory_they_hold(consumer):
     # The theory classes and their function types are named only inside tethercs/theories and
     # the theories' own modules; a consumer holds a CableTheory.

@@ -370,7 +370,7 @@ def test_the_report_shows_the_gas_model_and_the_mass_over_the_map():
                          progress=False)
     assert "mass-map" in report._maps_section(m)
     assert "Lifting gas (helium) and ballonet" in report._inputs_section(sys)
-    from tethercs.cli import case_summary
+    from tethercs.text_report import case_summary
 
     assert "pressure ceiling" in case_summary(sys) and "structure mass" in case_summary(sys)
 

@@ -329,7 +329,7 @@ def test_first_order_theory_lumped_model_converges_to_its_exact_roots(sheared):
 
 
 def test_report_and_summary_show_the_density_and_wind_along_the_cable():
-    from tethercs.cli import case_summary
+    from tethercs.text_report import case_summary
     from tethercs.report import _fluid_section
 
     sys = profile_case("power")

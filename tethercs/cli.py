@@ -35,7 +35,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import dataclasses
-import json
 import math
 import os
 import re
@@ -52,6 +51,8 @@ from .files import FIGURE_FORMATS
 from .model import PLANES, Curve
 from .plot import plain_text
 from .report import REPORT_FILES, point_text
+from .text_report import (REPORT_TEXT_FILES, case_summary, new_figure, next_steps,
+                          roots_section, save_plot, to_json, write_report_files)
 from .theories import theory_for
 from .validation import field_path
 
@@ -379,7 +380,6 @@ MAP_DATA_FORMATS = (".csv", ".npz", ".nc")
 SIMULATION_DATA_FORMATS = (".csv", ".npz")
 CASE_FORMATS = (".toml",)
 # what ``report -o DIR`` writes: the text report and its data, then the HTML report's files
-REPORT_TEXT_FILES = ("report.txt", "equilibrium.json", "equilibrium.png")
 REPORT_DIRECTORY_FILES = REPORT_TEXT_FILES + REPORT_FILES
 
 
@@ -431,13 +431,6 @@ def save_figure(fig, output, dpi=110):
     from .files import save_figure as save
 
     save(fig, output.path, dpi=dpi)
-
-
-def new_figure(size):
-    """A figure outside pyplot: the command saves it and nothing displays or keeps it."""
-    from matplotlib.figure import Figure
-
-    return Figure(figsize=size, layout="constrained")
 
 
 def write_table(output, names, units, columns):
@@ -1159,152 +1152,3 @@ def parse_region(values):
     return re_min, re_max, im_min, im_max
 
 
-def roots_section(system, bar=None):
-    """A stability summary and the roots of both planes.
-
-    ``bar``, a progress bar, advances once per plane.
-    """
-    from .roots import roots as find_roots
-
-    results = {}
-    for plane in PLANES:
-        if bar is not None:
-            bar.set_postfix_str(f"{plane} roots")
-        results[plane] = find_roots(system, plane)
-        if bar is not None:
-            bar.update()
-    summary = _titled("Stability", "\n".join(stability_line(plane, rs)
-                                             for plane, rs in results.items()))
-    return "\n\n".join([summary] + [_titled(f"{plane.capitalize()} roots", str(rs))
-                                     for plane, rs in results.items()])
-
-
-def stability_line(plane, rs):
-    """One line: the plane's verdict and its dominant root with period and damping."""
-    root = rs.dominant
-    if root is None:
-        return f"{plane:<12}  {rs.stability}: no root in the region searched"
-    k = int(np.argmin(np.abs(rs.roots - root)))
-    shape = (f"{root.real:.4g} ± {abs(root.imag):.4g}i rad/s, period {rs.period[k]:.4g} s, "
-             f"damping ratio {rs.damping_ratio[k]:.3g}" if root.imag else
-             f"{root.real:.4g} rad/s (not oscillating)")
-    certified = "" if rs.certified else " (NOT certified: see the notes below)"
-    return f"{plane:<12}  {rs.stability}, dominant root {shape}{certified}"
-
-
-def save_plot(eq, path):
-    """Save ``eq.plot()`` to an image file, atomically (no display needed)."""
-    from .files import save_figure as save
-
-    fig = new_figure((7, 5))
-    eq.plot(ax=fig.add_subplot())
-    save(fig, path, dpi=120)
-
-
-def to_json(data):
-    """JSON text of results, with numpy arrays and complex numbers made plain."""
-    return json.dumps(data, indent=2, default=_plain)
-
-
-def _plain(obj):
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, complex):
-        return [obj.real, obj.imag]
-    if isinstance(obj, (set, frozenset, tuple)):
-        return list(obj)
-    raise TypeError(f"{type(obj).__name__} is not JSON serialisable")
-
-
-def _titled(title, body):
-    return f"{title}\n{'-' * len(title)}\n{body}"
-
-
-def case_summary(system):
-    """A short description of the case's inputs, in SI and (for US cases) US units.
-
-    Parameters
-    ----------
-    system : TetheredSystem
-
-    Returns
-    -------
-    str
-    """
-    from .units import format_quantity
-
-    cable, body, env = system.cable, system.body, system.environment
-    rows = [("cable length", cable.length, "m"), ("cable diameter", cable.diameter, "m"),
-            ("cable mass per length", cable.mass_per_length, "kg/m"),
-            ("wind speed", env.wind_speed, "m/s"),
-            ("structure mass (without gas and ballonet air)" if body.gas is not None
-             else "body mass", body.mass, "kg")]
-    if body.volume is not None:
-        rows.append(("hull volume" if body.gas is not None else "body volume", body.volume,
-                     "m^3"))
-    if body.gas is not None:
-        rows.append(("pressure ceiling", body.gas.ceiling(body.volume), "m"))
-    if body.buoyancy is not None:
-        rows.append(("body buoyancy", body.buoyancy, "N"))
-    systems = ("SI", "US") if system.display_units == "US" else ("SI",)
-    cells = [(label, *(format_quantity(value, unit, s) for s in systems))
-             for label, value, unit in rows]
-    fluid = ("ISA standard atmosphere" if env.fluid == "isa"
-             else f"constant density {format_quantity(env.density, 'kg/m^3', 'SI')}")
-    ground = format_quantity(env.ground_altitude, "m", systems[-1])
-    title = f"Case {system.name}" if system.name else "Case"
-    lines = [title, "-" * len(title)] + ([system.description] if system.description else [])
-    from .report import wind_description
-
-    lines += [_table(cells), f"fluid: {fluid}, ground altitude {ground}",
-              f"wind: {wind_description(env)}"]
-    return "\n".join(lines)
-
-
-def _table(rows):
-    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
-    return "\n".join("  ".join(cell.ljust(w) if i == 0 else cell.rjust(w)
-                               for i, (cell, w) in enumerate(zip(row, widths))).rstrip()
-                     for row in rows)
-
-
-def next_steps(case):
-    """The commands to run next on this case."""
-    steps = [(f"tethercs equilibrium {case} --json", "the equilibrium as JSON, with the profile"),
-             (f"tethercs equilibrium {case} --plot eq.png", "a plot of the cable profile"),
-             (f"tethercs roots {case} --plane lateral", "the roots of one plane"),
-             (f"tethercs report {case} --set environment.wind_speed=\"30 ft/s\"",
-              "the same in another wind"),
-             (f"tethercs report {case} -o report", "write this report into a directory"),
-             ("tethercs cases", "the packaged cases")]
-    width = max(len(command) for command, _ in steps)
-    return "\n".join(["Commands", "--------"]
-                     + [f"{command:<{width}}  {what}" for command, what in steps])
-
-
-def write_report_files(directory, text, eq):
-    """Write the report text, the equilibrium data and the profile plot into ``directory``.
-
-    Parameters
-    ----------
-    directory : pathlib.Path
-        An existing directory (the report's staging directory: see
-        :func:`tethercs.files.staged_directory`).
-    text : str
-    eq : Equilibrium
-
-    Returns
-    -------
-    list of pathlib.Path
-        :data:`REPORT_TEXT_FILES` in ``directory``.
-    """
-    from .files import write_text
-
-    text_file, data_file, plot_file = (directory / name for name in REPORT_TEXT_FILES)
-    written = [write_text(text_file, text + "\n"),
-               write_text(data_file, to_json(eq.to_dict()) + "\n")]
-    save_plot(eq, plot_file)
-    written.append(plot_file)
-    return written
