@@ -20,7 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 import tethercs as tc
-from tethercs.nonlinear import limit_cycle
+from tethercs.limit_cycles import limit_cycle
 
 
 def main(argv=None):

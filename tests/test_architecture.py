@@ -20,7 +20,7 @@ LAYERS = [
     {"model", "equilibrium", "case", "fins", "linear", "validation"},
     {"theories", "theories.base", "theories.paper", "theories.coupled", "exact", "coupled",
      "coupled_polynomial", "frequency", "coupled_response"},
-    {"roots", "lumped", "nonlinear", "sweep", "design", "turbulence"},
+    {"roots", "lumped", "nonlinear", "limit_cycles", "sweep", "design", "turbulence"},
     {"report", "text_report", "cli", "__main__"},
 ]
 
@@ -166,3 +166,19 @@ def test_every_subpackage_is_installed():
              for p in source.rglob("__init__.py")}
     assert "tethercs.theories" in found
     assert found <= listed, f"add to [tool.setuptools] packages: {sorted(found - listed)}"
+
+
+# Names that moved to a module of their own stay importable from where docs and users name them.
+MOVED = [
+    ("nonlinear", "limit_cycles", ("limit_cycle", "LimitCycleStudy", "LimitCycleRun")),
+]
+
+
+@pytest.mark.parametrize("old, new, names", MOVED, ids=[f"{o}->{n}" for o, n, _ in MOVED])
+def test_moved_names_stay_importable_from_their_old_module(old, new, names):
+    import importlib
+
+    before, after = (importlib.import_module(f"tethercs.{m}") for m in (old, new))
+    for name in names:
+        assert getattr(before, name) is getattr(after, name), name
+        assert name in after.__all__

@@ -10,7 +10,8 @@ from conftest import taut_string_system
 from scipy.integrate import solve_ivp
 
 import tethercs as tc
-from tethercs.nonlinear import NONLINEAR_INPUTS, NonlinearModel, extrapolated_roots, limit_cycle
+from tethercs.limit_cycles import limit_cycle
+from tethercs.nonlinear import NONLINEAR_INPUTS, NonlinearModel, extrapolated_roots
 
 
 def windy_balloon(wind_speed):

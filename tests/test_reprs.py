@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import tethercs as tc
-from tethercs.nonlinear import LimitCycleRun, LimitCycleStudy, NonlinearModel
+from tethercs.limit_cycles import LimitCycleRun, LimitCycleStudy
+from tethercs.nonlinear import NonlinearModel
 
 MARKUP = "<script>alert('x')</script> & <b>bold</b>"
 
