@@ -15,12 +15,13 @@ ROOT = pathlib.Path(tethercs.__file__).parent
 
 # Lowest first. A module imports only from its own layer or below.
 LAYERS = [
-    {"errors", "realpair", "plot", "files", "display", "units", "atmosphere", "gas", "spectra",
-     "cable"},
+    {"errors", "realpair", "plot", "mapplot", "files", "display", "units", "atmosphere", "gas",
+     "spectra", "cable"},
     {"model", "equilibrium", "case", "fins", "linear", "validation"},
     {"theories", "theories.base", "theories.paper", "theories.coupled", "exact", "coupled",
      "coupled_polynomial", "frequency", "coupled_response"},
-    {"roots", "lumped", "nonlinear", "limit_cycles", "sweep", "design", "turbulence"},
+    {"roots", "lumped", "nonlinear", "limit_cycles", "sweep", "sweep_results",
+     "design", "turbulence"},
     {"report", "text_report", "cli", "__main__"},
 ]
 
@@ -171,6 +172,8 @@ def test_every_subpackage_is_installed():
 # Names that moved to a module of their own stay importable from where docs and users name them.
 MOVED = [
     ("nonlinear", "limit_cycles", ("limit_cycle", "LimitCycleStudy", "LimitCycleRun")),
+    ("sweep", "sweep_results", ("SweepResult", "PlaneMap", "load_sweep", "SAVE_FORMATS")),
+    ("sweep", "mapplot", ("plot_frequency_map", "plot_stability_map")),
 ]
 
 
