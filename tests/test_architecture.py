@@ -21,7 +21,7 @@ LAYERS = [
     {"theories", "theories.base", "theories.paper", "theories.coupled", "exact", "coupled",
      "coupled_polynomial", "frequency", "coupled_response"},
     {"roots", "lumped", "nonlinear", "limit_cycles", "sweep", "sweep_results",
-     "design", "turbulence"},
+     "design", "design_spec", "turbulence"},
     {"report", "text_report", "cli", "__main__"},
 ]
 
@@ -174,6 +174,7 @@ MOVED = [
     ("nonlinear", "limit_cycles", ("limit_cycle", "LimitCycleStudy", "LimitCycleRun")),
     ("sweep", "sweep_results", ("SweepResult", "PlaneMap", "load_sweep", "SAVE_FORMATS")),
     ("sweep", "mapplot", ("plot_frequency_map", "plot_stability_map")),
+    ("design", "design_spec", ("Variable", "Constraints", "load_spec")),
 ]
 
 

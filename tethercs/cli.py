@@ -770,7 +770,7 @@ def cmd_design(args):
 
 def design_units(result):
     """The units map of ``design --json`` (dotted keys, as in ``equilibrium --json``)."""
-    from .design import _variable_unit
+    from .design_spec import _variable_unit
 
     units = {f"variables.{name}": _variable_unit(name, result.system)
              for name in result.variables}
