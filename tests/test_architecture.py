@@ -16,7 +16,7 @@ ROOT = pathlib.Path(tethercs.__file__).parent
 # Lowest first. A module imports only from its own layer or below.
 LAYERS = [
     {"errors", "realpair", "plot", "mapplot", "files", "display", "units", "atmosphere", "gas",
-     "spectra", "cable"},
+     "spectra", "cable", "signals"},
     {"model", "equilibrium", "case", "fins", "linear", "validation"},
     {"theories", "theories.base", "theories.paper", "theories.coupled", "exact", "coupled",
      "coupled_polynomial", "frequency", "coupled_response"},
@@ -175,6 +175,8 @@ MOVED = [
     ("sweep", "sweep_results", ("SweepResult", "PlaneMap", "load_sweep", "SAVE_FORMATS")),
     ("sweep", "mapplot", ("plot_frequency_map", "plot_stability_map")),
     ("design", "design_spec", ("Variable", "Constraints", "load_spec")),
+    ("linear", "signals", ("Signal", "INPUT_SIGNALS", "OUTPUT_SIGNALS")),
+    ("nonlinear", "signals", ("NONLINEAR_INPUTS", "NONLINEAR_OUTPUTS")),
 ]
 
 

@@ -784,14 +784,15 @@ SIMULATED = ("x_cm", "y_cm", "z_cm", "theta", "psi", "tension_A")
 
 def output_unit(name):
     """The SI unit of a nonlinear model's output."""
-    from .nonlinear import _OUTPUT_UNITS
+    from .signals import _OUTPUT_UNITS
 
     return _OUTPUT_UNITS.get(name, "")
 
 
 def cmd_simulate(args):
     """``tethercs simulate CASE --gust U V W -o FILE``: nonlinear response to a gust."""
-    from .nonlinear import NONLINEAR_INPUTS, NONLINEAR_OUTPUTS, NonlinearModel
+    from .nonlinear import NonlinearModel
+    from .signals import NONLINEAR_INPUTS, NONLINEAR_OUTPUTS
 
     output = planned_output(args.file, "-o", FIGURE_FORMATS + SIMULATION_DATA_FORMATS)
     gust = np.array([option_quantity(v, "--gust", "m/s") for v in args.gust])
@@ -829,7 +830,7 @@ def cmd_simulate(args):
 
 def simulation_figure(t, y, system):
     """The simulated outputs against time, each axis with its unit."""
-    from .nonlinear import NONLINEAR_OUTPUTS
+    from .signals import NONLINEAR_OUTPUTS
 
     fig = new_figure((7.0, 9.0))
     axes = fig.subplots(len(SIMULATED), 1, sharex=True)
@@ -988,7 +989,7 @@ def parse_omega(text):
 
 def response_unit(args):
     """The unit of the response ``--output`` per ``--input``, e.g. ``m per m/s``."""
-    from .linear import INPUT_SIGNALS, OUTPUT_SIGNALS
+    from .signals import INPUT_SIGNALS, OUTPUT_SIGNALS
 
     units = {s.name: s.unit for s in INPUT_SIGNALS[args.plane] + OUTPUT_SIGNALS[args.plane]}
     return f"{units.get(args.output, '?')} per {units.get(args.input, '?')}"

@@ -71,7 +71,8 @@ from .coupled import _system_matrices, _taylor_polynomial, coupled_basis, couple
 from .errors import CaseError
 from .frequency import (ExactTransfer, _outputs, _solve, band_section_count,
                         check_integration)
-from .linear import INPUT_SIGNALS, OUTPUT_SIGNALS, plane_signals
+from .linear import plane_signals
+from .signals import INPUT_SIGNALS, OUTPUT_SIGNALS
 
 __all__ = ["COUPLED_INPUTS", "COUPLED_OUTPUTS", "coupled_transfer", "CoupledTransfer",
            "CoupledCable"]

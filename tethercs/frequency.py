@@ -24,7 +24,6 @@ it stays accurate for strongly damped cables where a plain product would cancel.
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,6 +31,7 @@ import numpy as np
 from .cable import GAUSS_POINTS, CableChain, altitude_stiffness, section_edges
 from .errors import CaseError, TethercsError
 from .model import PLANES
+from .signals import _system_name
 from .theories import theory_for
 from .validation import (MAX_ADAPTIVE_SEGMENTS, check_order, check_plane, check_segments,
                          check_tolerance)
@@ -733,12 +733,6 @@ def _omega_and_plane(omega, plane):
                         f"frequency_response(sys, omega, {omega!r}) or "
                         f"frequency_response(sys, {omega!r}, omega)")
     return plane, omega
-
-
-def _system_name(text):
-    """A python-control system name: no dots (they address subsystem signals)."""
-    name = re.sub(r"[^0-9A-Za-z_]", "_", str(text)).strip("_")
-    return name or "tethercs"
 
 
 def _linear_model(sys):

@@ -16,7 +16,8 @@ import numpy as np
 
 from .display import Table, rich_display
 from .errors import CaseError, TethercsError
-from .nonlinear import _OUTPUT_UNITS, NONLINEAR_OUTPUTS, NonlinearModel
+from .nonlinear import NonlinearModel
+from .signals import _OUTPUT_UNITS, NONLINEAR_OUTPUTS
 
 __all__ = ["LimitCycleRun", "LimitCycleStudy", "limit_cycle"]
 

@@ -39,6 +39,7 @@ import numpy as np
 from .display import Table, rich_display
 from .errors import CaseError
 from .model import LATERAL_DERIVATIVES, LONGITUDINAL_DERIVATIVES, PLANES
+from .signals import INPUT_SIGNALS, OUTPUT_SIGNALS, Signal, _signal_indices  # noqa: F401
 
 __all__ = [
     "CableLine",
@@ -905,88 +906,6 @@ def linearize(sys_or_equilibrium):
 # Named inputs and outputs of each plane
 # --------------------------------------------------------------------------------------------
 
-@dataclass(frozen=True)
-class Signal:
-    """A named input or output of a plane.
-
-    Attributes
-    ----------
-    name : str
-        Signal name as python-control shows it (no dots).
-    unit : str
-        SI unit.
-    description : str
-        Meaning and sign.
-    """
-
-    name: str
-    unit: str
-    description: str
-
-
-_ANCHOR_TEXT = ("anchor displacement along the cable's normal at the anchor, "
-                "n(0) = (sin phi_0, 0, -cos phi_0) in F (upwind and up)")
-
-INPUT_SIGNALS = {
-    "longitudinal": (
-        Signal("u_gust", "m/s", "gust: the air's velocity perturbation along x (forward, "
-               "upwind); the body and the cable see the air-relative velocity change by "
-               "-u_gust, so a wind-speed increase dU is u_gust = -dU"),
-        Signal("w_gust", "m/s", "gust: the air's velocity perturbation along z (down)"),
-        Signal("F_x", "N", "external force on the body at the mass centre along x (forward)"),
-        Signal("F_z", "N", "external force on the body at the mass centre along z (down)"),
-        Signal("M_y", "N m", "external moment on the body about the mass centre, about y "
-               "(nose up positive)"),
-        Signal("x_anchor", "m", _ANCHOR_TEXT),
-    ),
-    "lateral": (
-        Signal("v_gust", "m/s", "gust: the air's velocity perturbation along y (starboard)"),
-        Signal("F_y", "N", "external force on the body at the mass centre along y (starboard)"),
-        Signal("M_x", "N m", "external moment on the body about the mass centre, about x "
-               "(roll, starboard side down positive)"),
-        Signal("M_z", "N m", "external moment on the body about the mass centre, about z "
-               "(yaw, nose to starboard positive)"),
-        Signal("y_anchor", "m", "anchor displacement along y (starboard)"),
-    ),
-}
-
-_SLOPE_TEXT = {
-    "longitudinal": "change of the cable's elevation angle {where} (steeper positive): the "
-                    "slope dzeta/ds of the normal displacement",
-    "lateral": "angle of the cable's tangent {where} toward starboard: the slope dy/ds of the "
-               "lateral displacement",
-}
-
-
-def _slope_signals(plane):
-    text = _SLOPE_TEXT[plane]
-    return (Signal("cable_angle_anchor", "rad", text.format(where="at the anchor")),
-            Signal("cable_angle_top", "rad", text.format(where="at the attachment point")))
-
-
-OUTPUT_SIGNALS = {
-    "longitudinal": (
-        Signal("x_cm", "m", "displacement of the body's mass centre along x (forward)"),
-        Signal("z_cm", "m", "displacement of the body's mass centre along z (down)"),
-        Signal("theta", "rad", "pitch angle (nose up positive)"),
-        Signal("q", "rad/s", "pitch rate"),
-        Signal("zeta_A", "m", "displacement of the attachment point A along the cable's "
-               "normal at the top, n0 = (sin phi_t, 0, -cos phi_t) in F (upwind and up)"),
-        *_slope_signals("longitudinal"),
-        Signal("tension_A", "N", "tension perturbation of the cable at A (more tension "
-               "positive): the constraint reaction of the force balance along the cable"),
-    ),
-    "lateral": (
-        Signal("y_cm", "m", "displacement of the body's mass centre along y (starboard)"),
-        Signal("phi", "rad", "roll angle (starboard side down positive)"),
-        Signal("psi", "rad", "yaw angle (nose to starboard positive)"),
-        Signal("p", "rad/s", "roll rate"),
-        Signal("r", "rad/s", "yaw rate"),
-        Signal("y_A", "m", "displacement of the attachment point A along y (starboard)"),
-        *_slope_signals("lateral"),
-    ),
-}
-
 # 6-DOF rows: what each load input pushes on (force x, y, z; moment x, y, z).
 _LOAD_ROWS = {"F_x": 0, "F_y": 1, "F_z": 2, "M_x": 3, "M_y": 4, "M_z": 5}
 # Velocity column of each gust input in the derivative matrices (u, v, w).
@@ -1106,30 +1025,6 @@ class PlaneSignals:
             gust=self.gust[:, i], anchor=self.anchor[i],
             output_state=self.output_state[:, o, :], output_slope=self.output_slope[o],
             output_input=self.output_input[np.ix_(o, i)], cable=self.cable)
-
-
-def _signal_indices(names, allowed, field_name, plane):
-    """Indices of ``names`` in ``allowed`` (all when None), with a clear error otherwise."""
-    if names is None:
-        return list(range(len(allowed)))
-    if isinstance(names, str):
-        names = [names]
-    try:
-        names = list(names)
-    except TypeError:
-        raise CaseError(field_name, names, f"a signal name or a list of them: "
-                        f"{', '.join(allowed)}") from None
-    if not names:
-        raise CaseError(field_name, names, f"at least one of {', '.join(allowed)}")
-    out = []
-    for name in names:
-        if not isinstance(name, str) or name not in allowed:
-            raise CaseError(field_name, name, f"the {plane} {field_name} "
-                            f"{', '.join(allowed)}")
-        out.append(allowed.index(name))
-    if len(set(out)) != len(out):
-        raise CaseError(field_name, names, "each signal at most once")
-    return out
 
 
 def _input_loads(plane, aero):

@@ -189,7 +189,7 @@ def string_lumped(model, plane, N, inputs, outputs, name):
     """The paper's theory lumped: N - 1 cable nodes moving normal to the cable, and the body."""
     import control
 
-    from .frequency import _system_name
+    from .signals import _system_name
 
     pm = model.plane(plane)
     signals = model.signals(plane).select(inputs, outputs)
@@ -333,7 +333,7 @@ def balanced_truncation(G, order):
     """
     import control
 
-    from .frequency import _system_name
+    from .signals import _system_name
 
     A, B, C, D = (np.asarray(M, dtype=float) for M in (G.A, G.B, G.C, G.D))
     if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or not (
@@ -424,7 +424,7 @@ def _statespace_json(matrices, names, name, extra):
     """JSON text of a model: matrices as nested lists, names, and the signals' SI units."""
     import json
 
-    from .linear import INPUT_SIGNALS, OUTPUT_SIGNALS
+    from .signals import INPUT_SIGNALS, OUTPUT_SIGNALS
 
     known = {s.name: s.unit for table in (INPUT_SIGNALS, OUTPUT_SIGNALS)
              for signals in table.values() for s in signals}

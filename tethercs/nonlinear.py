@@ -42,6 +42,7 @@ import numpy as np
 
 from .display import Table, rich_display
 from .errors import CaseError, EquilibriumError, TethercsError
+from .signals import _OUTPUT_UNITS, NONLINEAR_INPUTS, NONLINEAR_OUTPUTS  # noqa: F401
 from .linear import (dimensional_derivatives, mass_properties, operating_aerodynamics,
                      pitch_rotation)
 
@@ -59,25 +60,6 @@ __all__ = [
 ]
 
 Z_HAT = np.array([0.0, 0.0, 1.0])
-
-NONLINEAR_INPUTS = ("u_gust", "v_gust", "w_gust", "F_x", "F_y", "F_z", "M_x", "M_y", "M_z",
-                    "x_anchor", "y_anchor")
-"""Input names: gusts (the air's velocity perturbation in F) [m/s]; force on the body at the mass
-centre along F's axes [N] and moment about it [N m]; anchor displacement along the cable's normal
-at the anchor ``n(0) = (sin phi_0, 0, -cos phi_0)`` and along y [m] (as the linear models)."""
-
-NONLINEAR_OUTPUTS = ("x_cm", "y_cm", "z_cm", "phi", "theta", "psi", "p", "q", "r", "zeta_A",
-                     "y_A", "cable_angle_anchor", "cable_angle_top", "cable_side_angle_anchor",
-                     "cable_side_angle_top", "tension_A")
-"""Output names, all perturbations from the lumped equilibrium: mass-centre displacement in F
-[m]; Euler angles of the body relative to its trim attitude [rad] and rates in S [rad/s];
-attachment displacement along the top normal ``n0`` and along y [m]; change of the elevation of
-the first and last links (``cable_angle_*``, steeper positive) and the sine of their angle toward
-starboard (``cable_side_angle_*``) [rad]; tension change at the attachment point [N]. The
-cable's angles and tension at its ends are extrapolated linearly from the two links next to
-each end (their midpoints lie h/2 and 3h/2 from it), so they converge at second order in the
-link length as the other outputs do; the extrapolated tension is not allowed below zero (when
-the end link goes slack, ``tension_A`` is minus the static tension, not less)."""
 
 def _at_end(pair):
     """A cable quantity at an end from its values on the nearest and the next link (axis -1):
@@ -1585,12 +1567,6 @@ def nonlinear_system(sys, elements=20, *, stretch=1e-6, name=None):
     ...     solve_ivp_kwargs=nl.model.solver_options())
     """
     return NonlinearModel(sys, elements, stretch=stretch).io_system(name=name)
-
-
-_OUTPUT_UNITS = dict(x_cm="m", y_cm="m", z_cm="m", phi="rad", theta="rad", psi="rad",
-                     p="rad/s", q="rad/s", r="rad/s", zeta_A="m", y_A="m",
-                     cable_angle_anchor="rad", cable_angle_top="rad",
-                     cable_side_angle_anchor="rad", cable_side_angle_top="rad", tension_A="N")
 
 
 def _richardson(values, elements):

@@ -196,9 +196,9 @@ def lumped(system, elements, inputs, outputs, name):
     """
     import control
 
-    from ..frequency import _system_name
-    from ..linear import INPUT_SIGNALS, OUTPUT_SIGNALS, _signal_indices
-    from ..nonlinear import NONLINEAR_INPUTS, NONLINEAR_OUTPUTS, NonlinearModel
+    from ..nonlinear import NonlinearModel
+    from ..signals import (INPUT_SIGNALS, NONLINEAR_INPUTS, NONLINEAR_OUTPUTS, OUTPUT_SIGNALS,
+                           _signal_indices, _system_name)
 
     nonlinear = NonlinearModel(system, elements)
     full = nonlinear.linearize()
