@@ -17,7 +17,7 @@ ROOT = pathlib.Path(tethercs.__file__).parent
 LAYERS = [
     {"errors", "realpair", "plot", "mapplot", "files", "display", "units", "atmosphere", "gas",
      "spectra", "cable", "signals"},
-    {"model", "equilibrium", "case", "fins", "linear", "validation"},
+    {"model", "equilibrium", "case", "fins", "linear", "validation", "studyplot"},
     {"theories", "theories.base", "theories.paper", "theories.coupled", "exact", "coupled",
      "coupled_polynomial", "frequency", "coupled_response"},
     {"roots", "lumped", "nonlinear", "limit_cycles", "sweep", "sweep_results",

@@ -693,32 +693,9 @@ class DesignResult:
         -------
         ndarray of matplotlib Axes
         """
-        import matplotlib.pyplot as plt
+        from .studyplot import plot_design
 
-        planes = sorted({plane for _, plane in self.roots_after}, key=PLANES.index)
-        if ax is None:
-            _, ax = plt.subplots(1, len(planes), figsize=(5.5 * len(planes), 4.2),
-                                 squeeze=False)
-            ax = ax[0]
-        colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-        for axis, plane in zip(ax, planes):
-            for (k, pl), after in self.roots_after.items():
-                if pl != plane:
-                    continue
-                color = colors[k % len(colors)]
-                label = _point_label(self.operating_points[k], k)
-                before = self.roots_before[k, pl].roots
-                axis.plot(before.real, before.imag, "o", mfc="none", color=color)
-                axis.plot(after.roots.real, after.roots.imag, "o", color=color, label=label)
-            dominant = [rs.dominant for (k, pl), rs in self.roots_after.items() if pl == plane]
-            top = max(abs(d.imag) for d in dominant)
-            span = max(abs(d.real) for d in dominant) or top
-            re_min, re_max, im_min, im_max = window or (-2.5 * span, 0.5 * span, 0.0, 2 * top)
-            axis.set(xlim=(re_min, re_max), ylim=(im_min, im_max), xlabel="Re sigma [1/s]",
-                     ylabel="Im sigma [rad/s]", title=f"{plane}: before (open), after")
-            axis.axvline(0.0, color="0.6", lw=0.8)
-            axis.legend(fontsize="small")
-        return np.asarray(ax)
+        return plot_design(self, ax=ax, window=window)
 
     def _summary(self):
         names = ", ".join(self.variables) or "no variables"
@@ -915,13 +892,6 @@ def _progress_bar(enabled, rounds):
 
     return tqdm(total=rounds, desc="design", unit="round", disable=not enabled, leave=True,
                 postfix="certified roots of the initial design")
-
-
-def _point_label(point, k):
-    text = ", ".join(f"{key.rsplit('.', 1)[-1]} "
-                     + (value if isinstance(value, str) else f"{value:.4g}")
-                     for key, value in point.items())
-    return f"point {k}" + (f": {text}" if text else "")
 
 
 def _notes(root_sets, tracks, chains, status, success):

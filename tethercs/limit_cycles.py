@@ -152,29 +152,9 @@ class LimitCycleStudy:
         -------
         matplotlib.figure.Figure
         """
-        import matplotlib.pyplot as plt
+        from .studyplot import plot_limit_cycles
 
-        fig = fig or plt.figure(figsize=(8.0, 6.5))
-        top, bottom = fig.subplots(2, 1)
-        unit = _OUTPUT_UNITS.get(self.output, "")
-        cycles = [r for r in self.runs if r.status == "limit cycle"]
-        top.plot([r.wind_speed for r in cycles], [r.amplitude for r in cycles], "o-",
-                 label="limit cycle")
-        for r in self.runs:
-            if r.status != "limit cycle":
-                top.plot(r.wind_speed, np.max(np.abs(r.signal)), "x", color="C3")
-                top.annotate(r.status, (r.wind_speed, np.max(np.abs(r.signal))), fontsize=8)
-        top.set_xlabel("wind speed [m/s]")
-        top.set_ylabel(f"amplitude of {self.output} [{unit}]")
-        top.grid(True)
-        for r in self.runs:
-            bottom.plot(r.time, r.signal, lw=0.8, label=f"{r.wind_speed:g} m/s")
-        bottom.set_xlabel("t [s]")
-        bottom.set_ylabel(f"{self.output} [{unit}]")
-        bottom.legend(fontsize=8, ncol=3)
-        bottom.grid(True)
-        fig.tight_layout()
-        return fig
+        return plot_limit_cycles(self, fig=fig)
 
 
 def limit_cycle(sys, wind_speeds=None, *, output="y_cm", elements=20, disturbance=1e-3,

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["plot_frequency_map", "plot_stability_map"]
+__all__ = ["plot_frequency_map", "plot_stability_map", "plot_equilibrium_map"]
 
 _PAPER = "delaurier"
 
@@ -191,4 +191,30 @@ def plot_stability_map(result, plane, ax=None, quantity="spectral_abscissa"):
         ax.legend(handles=handles, fontsize="x-small", loc="upper center",
                   bbox_to_anchor=(0.5, -0.14), ncol=len(handles), frameon=False)
     ax.set(xlabel=xlabel, ylabel=ylabel, title=title)
+    return ax
+
+
+def plot_equilibrium_map(result, name="mass", *, lines=8, ax=None, unit=""):
+    """An equilibrium variable (``"mass"``, ``"ballonet_fill"``, ``"altitude"``, ...)
+    against the first parameter, one line per value of the second (in SI units).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    values = result.equilibrium(name)
+    if ax is None:
+        ax = _new_axes(1)[0]
+    x = result.coords[0]
+    columns = values.reshape(len(x), -1)
+    picks = np.unique(np.linspace(0, columns.shape[1] - 1, min(lines, columns.shape[1]))
+                      .round().astype(int))
+    for j in picks:
+        label = (f"{result.parameters[1]} = {result.coords[1][j]:.6g} {result.units[1]}"
+                 if len(result.parameters) > 1 else None)
+        ax.plot(x, columns[:, j], marker=".", label=label)
+    ax.set(xlabel=f"{result.parameters[0]} [{result.units[0]}]",
+           ylabel=f"{name} [{unit}]" if unit else name)
+    if len(result.parameters) > 1:
+        ax.legend(fontsize="small")
     return ax

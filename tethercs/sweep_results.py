@@ -512,23 +512,10 @@ class SweepResult:
         -------
         matplotlib.axes.Axes
         """
-        values = self.equilibrium(name)
-        if ax is None:
-            ax = _new_axes(1)[0]
-        x = self.coords[0]
-        columns = values.reshape(len(x), -1)
-        picks = np.unique(np.linspace(0, columns.shape[1] - 1, min(lines, columns.shape[1]))
-                          .round().astype(int))
-        for j in picks:
-            label = (f"{self.parameters[1]} = {self.coords[1][j]:.6g} {self.units[1]}"
-                     if len(self.parameters) > 1 else None)
-            ax.plot(x, columns[:, j], marker=".", label=label)
-        unit = _EQUILIBRIUM_UNITS[name]
-        ax.set(xlabel=f"{self.parameters[0]} [{self.units[0]}]",
-               ylabel=f"{name} [{unit}]" if unit else name)
-        if len(self.parameters) > 1:
-            ax.legend(fontsize="small")
-        return ax
+        from .mapplot import plot_equilibrium_map
+
+        return plot_equilibrium_map(self, name=name, lines=lines, ax=ax,
+                                    unit=_EQUILIBRIUM_UNITS.get(name, ""))
 
 
 SAVE_FORMATS = (".npz", ".nc", ".csv")

@@ -213,28 +213,9 @@ class TurbulenceResponse:
         -------
         ndarray of Axes
         """
-        import matplotlib.pyplot as plt
+        from .studyplot import plot_turbulence_psd
 
-        planes = list(self.psd)
-        if ax is None:
-            _, ax = plt.subplots(len(planes), 1, squeeze=False, figsize=(7, 3.2 * len(planes)))
-            ax = ax[:, 0]
-        ax = np.atleast_1d(ax)
-        if len(ax) != len(planes):
-            raise CaseError("ax", ax, f"{len(planes)} axes, one per plane ({', '.join(planes)})")
-        for a, plane in zip(ax, planes):
-            omega, S = self.psd[plane]
-            stats = [s for s in self.statistics if s.plane == plane]
-            for s, row in zip(stats, S):
-                if np.any(row > 0):
-                    a.loglog(omega, np.where(row > 0, row, np.nan),
-                             label=f"{s.name} [({s.unit})$^2$/(rad/s)]")
-            a.set_title(f"{plane}: output PSDs")
-            a.set_ylabel("PSD")
-            a.grid(True, which="both", alpha=0.3)
-            a.legend(fontsize="x-small")
-        ax[-1].set_xlabel("omega [rad/s]")
-        return ax
+        return plot_turbulence_psd(self, ax=ax)
 
 
 def _table(rows):
@@ -601,22 +582,9 @@ class TurbulenceMap:
         -------
         ndarray of Axes
         """
-        import matplotlib.pyplot as plt
+        from .studyplot import plot_turbulence_map
 
-        stats = self.responses[0].statistics
-        if ax is None:
-            _, ax = plt.subplots(len(stats), 1, sharex=True, squeeze=False,
-                                 figsize=(6, 1.6 * len(stats)))
-            ax = ax[:, 0]
-        ax = np.atleast_1d(ax)
-        if len(ax) != len(stats):
-            raise CaseError("ax", ax, f"{len(stats)} axes, one per output")
-        for a, s in zip(ax, stats):
-            a.plot(self.wind_speed, self.rms(s.plane, s.name), marker="o")
-            a.set_ylabel(f"{s.name} [{s.unit}]", fontsize="small")
-            a.grid(True, alpha=0.3)
-        ax[-1].set_xlabel("wind speed [m/s]")
-        return ax
+        return plot_turbulence_map(self, ax=ax)
 
 
 def turbulence_map(sys, wind_speed, intensity="moderate", *, spectrum="dryden", outputs=None,
