@@ -7,6 +7,7 @@ trapezoidal rule on circles, and the verdict of the default region.
 """
 
 import dataclasses
+import sys
 
 import numpy as np
 import pytest
@@ -187,10 +188,11 @@ def test_cli_exits_3_when_the_result_is_not_certified(capsys, monkeypatch):
     def uncertified(*args, **kwargs):
         return dataclasses.replace(real(*args, **kwargs), certified=False)
 
-    monkeypatch.setattr(tc, "roots", uncertified)
+    finder = sys.modules["tethercs.roots"]  # the module the command imports the finder from
+    monkeypatch.setattr(finder, "roots", uncertified)
     code, out, _ = run(capsys, "roots", "windy300", "--plane", "lateral")
     assert code == 3 and "not certified" in out
-    monkeypatch.setattr(tc, "roots", real)
+    monkeypatch.setattr(finder, "roots", real)
     code, out, _ = run(capsys, "roots", "windy300", "--plane", "lateral")
     assert code == 0 and "(neutral)" in out
 
