@@ -32,6 +32,25 @@ from .model import (
     TetheredSystem,
 )
 
+from .case import list_cases, load_case, save_case
+from .gas import GasState, MassProperties
+from .equilibrium import Equilibrium, Profile, solve_equilibria, solve_equilibrium
+from .linear import CableLine, LinearModel, PlaneModel, linearize
+from .exact import CharacteristicFunction, Convergence, characteristic
+from .roots import RootSet, roots, track_root
+from .frequency import CablePort, ExactTransfer, frequency_response, transfer
+from .lumped import (BalancedTruncation, balanced_truncation, load_statespace, lumped_ss,
+                     save_statespace, static_state)
+from .nonlinear import LumpedEquilibrium, NonlinearModel, extrapolated_roots, nonlinear_system
+from .limit_cycles import LimitCycleStudy, limit_cycle
+from .sweep import stability_map, sweep
+from .sweep_results import SweepResult, load_sweep
+from .report import report
+from .spectra import Dryden, GustSpectrum, VonKarman, gust_spectrum, mil_turbulence
+from .turbulence import TurbulenceMap, TurbulenceResponse, turbulence_map, turbulence_response
+from .fins import FinGeometry, apply_fins
+from .design import DesignResult
+
 __version__ = "0.1.0"
 
 __all__ = [
@@ -41,37 +60,21 @@ __all__ = [
     "Gas", "Gyration", "Inertia", "Point",
     "StaticAerodynamics", "TetheredSystem", "PLANES", "LONGITUDINAL_DERIVATIVES",
     "LATERAL_DERIVATIVES",
+    "load_case", "save_case", "list_cases",
+    "MassProperties", "GasState",
+    "Equilibrium", "Profile", "solve_equilibrium", "solve_equilibria",
+    "LinearModel", "PlaneModel", "CableLine", "linearize",
+    "characteristic", "CharacteristicFunction", "Convergence",
+    "roots", "RootSet", "track_root",
+    "frequency_response", "transfer", "ExactTransfer", "CablePort",
+    "lumped_ss", "balanced_truncation", "BalancedTruncation", "save_statespace",
+    "load_statespace", "static_state",
+    "nonlinear_system", "NonlinearModel", "LumpedEquilibrium", "extrapolated_roots",
+    "limit_cycle", "LimitCycleStudy",
+    "sweep", "stability_map", "SweepResult", "load_sweep",
+    "report",
+    "GustSpectrum", "Dryden", "VonKarman", "gust_spectrum", "mil_turbulence",
+    "turbulence_response", "TurbulenceResponse", "turbulence_map", "TurbulenceMap",
+    "FinGeometry", "apply_fins",
+    "DesignResult",
 ]
-
-
-def _export(module, names):
-    globals().update({n: getattr(module, n) for n in names})
-    __all__.extend(names)
-
-
-# Optional parts are imported when present so that the package stays importable while it grows.
-for _mod, _names in (
-    ("case", ("load_case", "save_case", "list_cases")),
-    ("gas", ("MassProperties", "GasState")),
-    ("equilibrium", ("Equilibrium", "Profile", "solve_equilibrium", "solve_equilibria")),
-    ("linear", ("LinearModel", "PlaneModel", "CableLine", "linearize")),
-    ("exact", ("characteristic", "CharacteristicFunction", "Convergence")),
-    ("roots", ("roots", "RootSet", "track_root")),
-    ("frequency", ("frequency_response", "transfer", "ExactTransfer", "CablePort")),
-    ("lumped", ("lumped_ss", "balanced_truncation", "BalancedTruncation", "save_statespace",
-                "load_statespace", "static_state")),
-    ("nonlinear", ("nonlinear_system", "NonlinearModel", "LumpedEquilibrium",
-                   "extrapolated_roots", "limit_cycle", "LimitCycleStudy")),
-    ("sweep", ("sweep", "stability_map", "SweepResult", "load_sweep")),
-    ("report", ("report",)),
-    ("spectra", ("GustSpectrum", "Dryden", "VonKarman", "gust_spectrum", "mil_turbulence")),
-    ("turbulence", ("turbulence_response", "TurbulenceResponse", "turbulence_map",
-                    "TurbulenceMap")),
-    ("fins", ("FinGeometry", "apply_fins")),
-    ("design", ("DesignResult",)),
-):
-    try:
-        _export(__import__(f"{__name__}.{_mod}", fromlist=list(_names)), list(_names))
-    except ModuleNotFoundError as _exc:  # pragma: no cover - only while modules are missing
-        if _exc.name != f"{__name__}.{_mod}":
-            raise

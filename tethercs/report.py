@@ -313,13 +313,9 @@ def _root_locus_figure(rs, plane):
 
 
 def _bode_section(sys):
-    """Bode plots of the gust responses, when this build has frequency responses."""
-    try:
-        from .frequency import frequency_response
-    except ModuleNotFoundError:
-        return _section("Gust responses", "<p>Frequency responses are not available in this "
-                        "build.</p>", anchor="bode")
+    """Bode plots of the gust responses."""
     from .exact import physical_scales
+    from .frequency import frequency_response
     from .linear import linearize
 
     lin = linearize(sys)
