@@ -1,8 +1,17 @@
-"""Test systems shared by several test modules (closed-form cases of MODEL.md section 7)."""
+"""Test systems and checks shared by several test modules (closed-form cases of MODEL.md
+section 7, small cases in wind and in a current, the design-gradient check).
+
+Test modules import these from here, never from one another or from conftest.
+"""
+
+import math
+
+import numpy as np
 
 import tethercs as tc
 
 G0 = 9.80665
+GRAVITY = G0
 
 
 def vacuum_system(length, tension, mass, mass_per_length, *, gravity=G0, attachment=(0.0, 0.0),
@@ -16,3 +25,95 @@ def vacuum_system(length, tension, mass, mass_per_length, *, gravity=G0, attachm
         environment=tc.Environment(fluid="constant", density=0.0, gravity=gravity),
         analysis=tc.Analysis(**analysis),
     )
+
+
+def taut_string_system(length=100.0, tension=1000.0, mass=10.0, mass_per_length=0.1,
+                       density=0.0, wind_speed=0.0, **body):
+    """A point-like body on a vertical cable in a fluid of given density (0: vacuum checks).
+
+    The buoyancy is chosen so that the tension at the top is ``tension``; the attachment is
+    directly below the mass centre, so the body hangs level.
+    """
+    g = 9.80665
+    body.setdefault("inertia", tc.Inertia(xx=1.0, yy=1.0, zz=1.0))
+    body.setdefault("attachment", tc.Point(0.0, 0.5))
+    return tc.TetheredSystem(
+        cable=tc.Cable(length=length, diameter=0.005, mass_per_length=mass_per_length),
+        body=tc.Body(mass=mass, buoyancy=tension + mass * g, **body),
+        environment=tc.Environment(wind_speed=wind_speed, fluid="constant", density=density),
+    )
+
+
+def windy_balloon(wind_speed):
+    """A point-mass-like balloon (drag only, no lift or moment) on 300 m of cable in wind.
+
+    The wind curves the cable: the turn phi_top - phi_anchor is 2.6 deg at 4 m/s and 4.9 deg at
+    5.5 m/s.
+    """
+    return tc.load_case("windy300").replace("environment.wind_speed", wind_speed)
+
+
+def low_roots(sys, plane, limit=3.0, in_plane=None):
+    """Exact roots of the upper half plane below ``limit`` rad/s, without the neutral yaw
+    (``in_plane``: the longitudinal cable theory, default the case's)."""
+    r = tc.roots(sys, plane, in_plane=in_plane).roots
+    return r[(np.abs(r) < limit) & (r.imag >= 0) & (np.abs(r) > 1e-6)]
+
+
+def straight_current_cable():
+    """A buoyant cable in a water current, straight at 72.6 deg although loaded by drag.
+
+    Its weight in the water is negative and chosen so that ``w cos(phi) + q d K sin^2(phi) = 0``
+    at the top angle the body sets: the curvature vanishes there, hence everywhere (the
+    equation for phi' does not involve T), while the tension varies (31 N at the top, 206 N at
+    the anchor) and the drag terms of the normal equation are all present.
+    """
+    rho, d, K, U = 1000.0, 0.02, 1.2, 0.25
+    drag_coefficient, area, net_lift = 0.6, 0.5, 30.0
+    body = tc.Body(mass=50.0, buoyancy=50.0 * GRAVITY + net_lift,
+                   inertia=tc.Inertia(xx=2.0, yy=3.0, zz=3.0),
+                   attachment=tc.Point(0.2, 0.4), center_of_buoyancy=tc.Point(0.0, -0.2),
+                   reference_length=1.0, reference_area=area,
+                   aerodynamics=tc.StaticAerodynamics(drag=tc.Curve(
+                       coefficients=(drag_coefficient,))))
+    phi = math.atan2(net_lift, 0.5 * rho * U**2 * area * drag_coefficient)
+    weight = -0.5 * rho * d * K * U**2 * math.sin(phi) ** 2 / math.cos(phi)
+    cable = tc.Cable(length=80.0, diameter=d, normal_drag_coefficient=K,
+                     mass_per_length=weight / GRAVITY + rho * math.pi * d * d / 4,
+                     tangential_drag_coefficient=0.01)
+    return tc.TetheredSystem(cable=cable, body=body, environment=tc.Environment(
+        wind_speed=U, fluid="constant", density=rho))
+
+
+# -- checks shared by several test modules ----------------------------------------------------
+
+def root_with_sections(sys, plane, root, segments, in_plane=None):
+    """Newton's method to rounding on the characteristic function of ``segments`` sections:
+    the root the optimiser's chain of that many sections has (an independent numpy path)."""
+    f = tc.characteristic(sys, plane, segments=segments, in_plane=in_plane)
+    z = complex(root)
+    for _ in range(30):
+        step = 1.0 / f.log_derivative_at(z)
+        z -= step
+        if abs(step) < 1e-15 * abs(z):
+            break
+    return z
+
+
+def check_design_gradient(sys, problem, track, name, x0, in_plane=None):
+    """The optimiser's root gradient against a central difference of the root of a chain of
+    the optimiser's own sections; that chain's root against the fully accurate one."""
+    n = problem.layouts[track.point].sections[track.plane]
+    root = root_with_sections(sys, track.plane, track.root, n, in_plane)
+    gradient = problem.root_gradient(track, problem.initial, root)[0]
+    h = 1e-4
+    moved = [root_with_sections(sys.replace(name, x0 + d), track.plane, root, n, in_plane)
+             for d in (h, -h)]
+    fd = (moved[0] - moved[1]) / (2 * h)
+    # Roots to rounding (1e-14 relative) give the central difference to ~1e-9 relative of the
+    # root over h; theta's central difference inside the gradient measured 3e-9 .. 3e-8.
+    assert abs(gradient - fd) <= 1e-6 * abs(fd), track.plane
+    # The optimiser's sections meet its tolerance (1e-6) at the tracked root
+    accurate = tc.track_root(sys, track.plane, track.root, tolerance=1e-11, in_plane=in_plane)[0]
+    assert abs(root - accurate) <= 1e-6 * abs(accurate)
+    return fd

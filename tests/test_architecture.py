@@ -188,3 +188,17 @@ def test_moved_names_stay_importable_from_their_old_module(old, new, names):
     for name in names:
         assert getattr(before, name) is getattr(after, name), name
         assert name in after.__all__
+
+
+def test_tests_share_systems_through_helper_modules():
+    # Shared systems and checks live in tests/systems.py, tests/cli_helpers.py and
+    # tests/fuzzing.py: no test module imports from another test module or from conftest.
+    tests = pathlib.Path(__file__).parent
+    found = []
+    for path in sorted(tests.glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = ([a.name for a in node.names] if isinstance(node, ast.Import) else
+                     [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
+            found += [f"{path.name}: {n}" for n in names
+                      if n.split(".")[0].startswith("test_") or n.split(".")[0] == "conftest"]
+    assert found == []

@@ -18,9 +18,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cli_helpers import one_line_error, run
+from cli_helpers import one_line_error, run, write_case
 from scipy.io import loadmat
-from test_cli import write_case
 
 import tethercs as tc
 import tethercs.cli as cli

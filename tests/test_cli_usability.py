@@ -8,8 +8,7 @@ import warnings
 import matplotlib
 import numpy as np
 import pytest
-from cli_helpers import one_line_error, run
-from test_cli import SMALL_CASE, write_case
+from cli_helpers import SMALL_CASE, one_line_error, run, write_case
 
 import tethercs as tc
 import tethercs.cli as cli

@@ -9,8 +9,7 @@ import pytest
 import scipy.linalg
 
 import tethercs as tc
-from conftest import taut_string_system
-from test_nonlinear import low_roots, windy_balloon
+from systems import low_roots, straight_current_cable, taut_string_system, windy_balloon
 from tethercs.coupled import (CoupledCharacteristicFunction, additive_compound,
                               coupled_body_matrices, coupled_characteristic,
                               multiplicative_compound)
@@ -19,31 +18,6 @@ from tethercs.nonlinear import extrapolated_roots
 from tethercs.roots import _newton, default_region
 
 GRAVITY = 9.80665
-
-
-def straight_current_cable():
-    """A buoyant cable in a water current, straight at 72.6 deg although loaded by drag.
-
-    Its weight in the water is negative and chosen so that ``w cos(phi) + q d K sin^2(phi) = 0``
-    at the top angle the body sets: the curvature vanishes there, hence everywhere (the
-    equation for phi' does not involve T), while the tension varies (31 N at the top, 206 N at
-    the anchor) and the drag terms of the normal equation are all present.
-    """
-    rho, d, K, U = 1000.0, 0.02, 1.2, 0.25
-    drag_coefficient, area, net_lift = 0.6, 0.5, 30.0
-    body = tc.Body(mass=50.0, buoyancy=50.0 * GRAVITY + net_lift,
-                   inertia=tc.Inertia(xx=2.0, yy=3.0, zz=3.0),
-                   attachment=tc.Point(0.2, 0.4), center_of_buoyancy=tc.Point(0.0, -0.2),
-                   reference_length=1.0, reference_area=area,
-                   aerodynamics=tc.StaticAerodynamics(drag=tc.Curve(
-                       coefficients=(drag_coefficient,))))
-    phi = math.atan2(net_lift, 0.5 * rho * U**2 * area * drag_coefficient)
-    weight = -0.5 * rho * d * K * U**2 * math.sin(phi) ** 2 / math.cos(phi)
-    cable = tc.Cable(length=80.0, diameter=d, normal_drag_coefficient=K,
-                     mass_per_length=weight / GRAVITY + rho * math.pi * d * d / 4,
-                     tangential_drag_coefficient=0.01)
-    return tc.TetheredSystem(cable=cable, body=body, environment=tc.Environment(
-        wind_speed=U, fluid="constant", density=rho))
 
 
 def straight_cases():

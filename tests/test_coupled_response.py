@@ -7,8 +7,7 @@ import numpy as np
 import pytest
 
 import tethercs as tc
-from conftest import taut_string_system
-from test_coupled import straight_current_cable
+from systems import straight_current_cable, taut_string_system
 from tethercs.coupled_response import COUPLED_INPUTS, COUPLED_OUTPUTS
 from tethercs.linear import INPUT_SIGNALS, OUTPUT_SIGNALS
 from tethercs.nonlinear import NonlinearModel

@@ -7,6 +7,7 @@ force from its local flow, and the numpy characteristic function itself.
 
 import numpy as np
 import pytest
+from systems import check_design_gradient
 
 import tethercs as tc
 from tethercs.cable import squarings_for
@@ -128,38 +129,6 @@ def test_optimum_matches_a_dense_scan(light_wind):
     # The dominant lateral root is the objective there; longitudinal stays below it.
     lon = result.roots_after[0, "longitudinal"].dominant.real
     assert lon < result.final_abscissa
-
-
-def root_with_sections(sys, plane, root, segments, in_plane=None):
-    """Newton's method to rounding on the characteristic function of ``segments`` sections:
-    the root the optimiser's chain of that many sections has (an independent numpy path)."""
-    f = tc.characteristic(sys, plane, segments=segments, in_plane=in_plane)
-    z = complex(root)
-    for _ in range(30):
-        step = 1.0 / f.log_derivative_at(z)
-        z -= step
-        if abs(step) < 1e-15 * abs(z):
-            break
-    return z
-
-
-def check_design_gradient(sys, problem, track, name, x0, in_plane=None):
-    """The optimiser's root gradient against a central difference of the root of a chain of
-    the optimiser's own sections; that chain's root against the fully accurate one."""
-    n = problem.layouts[track.point].sections[track.plane]
-    root = root_with_sections(sys, track.plane, track.root, n, in_plane)
-    gradient = problem.root_gradient(track, problem.initial, root)[0]
-    h = 1e-4
-    moved = [root_with_sections(sys.replace(name, x0 + d), track.plane, root, n, in_plane)
-             for d in (h, -h)]
-    fd = (moved[0] - moved[1]) / (2 * h)
-    # Roots to rounding (1e-14 relative) give the central difference to ~1e-9 relative of the
-    # root over h; theta's central difference inside the gradient measured 3e-9 .. 3e-8.
-    assert abs(gradient - fd) <= 1e-6 * abs(fd), track.plane
-    # The optimiser's sections meet its tolerance (1e-6) at the tracked root
-    accurate = tc.track_root(sys, track.plane, track.root, tolerance=1e-11, in_plane=in_plane)[0]
-    assert abs(root - accurate) <= 1e-6 * abs(accurate)
-    return fd
 
 
 @pytest.mark.parametrize("name, plane", [("body.derivatives.C_nr", "lateral"),

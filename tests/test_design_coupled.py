@@ -13,7 +13,7 @@ import tethercs as tc
 from tethercs import coupled_polynomial
 from tethercs.coupled import coupled_characteristic
 from tethercs.theories import theory_named
-from test_design import check_design_gradient
+from systems import check_design_gradient
 from tethercs.design import (
     DesignProblem,
     Variable,

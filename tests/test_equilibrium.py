@@ -11,7 +11,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 import tethercs as tc
-from conftest import taut_string_system
+from systems import taut_string_system
 
 matplotlib.use("Agg")
 

@@ -14,7 +14,7 @@ import re
 import control as ct
 import numpy as np
 import pytest
-from conftest import taut_string_system
+from systems import taut_string_system
 from scipy.special import j0, j1, y0, y1
 
 import tethercs as tc

@@ -87,7 +87,7 @@ def test_coupled_frequency_response_agrees_with_the_nonlinear_model(wind_speed):
     """Body loads to body motion on the curved 300 m cable (4.9 and 12.4 deg turns), against
     the linearised nonlinear lumped-mass model extrapolated from 16 and 32 links."""
     import control as ct
-    from test_nonlinear import windy_balloon
+    from systems import windy_balloon
 
     from tethercs.nonlinear import NonlinearModel
 
@@ -117,7 +117,7 @@ def test_coupled_lumped_model_converges_to_the_exact_coupled_response():
     """lumped_ss with the coupled model (the linearised nonlinear model's longitudinal plane):
     second-order convergence to the exact coupled transfer, and the plane's signal names."""
     import control as ct
-    from test_nonlinear import windy_balloon
+    from systems import windy_balloon
 
     sys = windy_balloon(5.5).replace("analysis.in_plane", "coupled")
     omega = np.array([0.05, 0.3, 1.0])

@@ -614,7 +614,7 @@ def test_taut_string_system_with_library_equilibrium():
     # [-m a_z, Iyy + m a_z^2]], K_lon[1, 1] = (B - W) a_z = T0 a_z. The equilibrium solver's
     # tolerance bounds the agreement (1e-8).
     pytest.importorskip("tethercs.equilibrium")
-    from conftest import taut_string_system
+    from systems import taut_string_system
 
     system = taut_string_system(length=100.0, tension=1000.0, mass=10.0)
     model = linearize(system)

@@ -6,28 +6,12 @@ import math
 import control
 import numpy as np
 import pytest
-from conftest import taut_string_system
+from systems import low_roots, taut_string_system, windy_balloon
 from scipy.integrate import solve_ivp
 
 import tethercs as tc
 from tethercs.limit_cycles import limit_cycle
 from tethercs.nonlinear import NONLINEAR_INPUTS, NonlinearModel, extrapolated_roots
-
-
-def windy_balloon(wind_speed):
-    """A point-mass-like balloon (drag only, no lift or moment) on 300 m of cable in wind.
-
-    The wind curves the cable: the turn phi_top - phi_anchor is 2.6 deg at 4 m/s and 4.9 deg at
-    5.5 m/s.
-    """
-    return tc.load_case("windy300").replace("environment.wind_speed", wind_speed)
-
-
-def low_roots(sys, plane, limit=3.0, in_plane=None):
-    """Exact roots of the upper half plane below ``limit`` rad/s, without the neutral yaw
-    (``in_plane``: the longitudinal cable theory, default the case's)."""
-    r = tc.roots(sys, plane, in_plane=in_plane).roots
-    return r[(np.abs(r) < limit) & (r.imag >= 0) & (np.abs(r) > 1e-6)]
 
 
 # --------------------------------------------------------------------------------------------

@@ -2,7 +2,6 @@
 warnings on valid fuzzed cases."""
 
 import dataclasses
-import sys
 import warnings
 
 import numpy as np
@@ -80,8 +79,7 @@ def test_time_limit_ends_in_one_line_and_its_own_status(capsys):
 
 def test_valid_fuzzed_cases_raise_no_numpy_warnings(tmp_path):
     """Issue 20: the fuzz test's valid cases, with every warning an error."""
-    sys.path.insert(0, str(__import__("pathlib").Path(__file__).parent))
-    import test_fuzz_cases as fuzz
+    import fuzzing as fuzz
 
     rng = np.random.default_rng(fuzz.SEED)
     bases = [case_to_dict(tc.load_case(name)) for name in ("delaurier1972", "windy300")]
