@@ -298,12 +298,6 @@ def _ddet(B, dB):
     return total
 
 
-def selected_in_plane(lin, in_plane=None):
-    """The in-plane model asked for: the keyword, else the case's ``analysis.in_plane``."""
-    analysis = lin.equilibrium.system.analysis
-    return check_in_plane(analysis.in_plane if in_plane is None else in_plane)
-
-
 def characteristic(sys, plane, *, tolerance=None, segments=None, order=None, probes=None,
                    in_plane=None):
     """The exact characteristic function of one plane.
