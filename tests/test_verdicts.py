@@ -197,7 +197,8 @@ def test_cli_exits_3_when_the_result_is_not_certified(capsys, monkeypatch):
     assert code == 0 and "(neutral)" in out
 
 
-def test_map_summary_says_how_each_point_was_obtained(capsys):
+def test_map_summary_says_how_each_point_was_obtained(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # the map's default figure, map.png, is written to the cwd
     code, out, _ = run(capsys, "map", "windy300", "--wind", "45:65:5", "--length", "300:300:1")
     assert code == 0
     lateral = [line for line in out.splitlines()[out.splitlines().index(next(
