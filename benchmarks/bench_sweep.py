@@ -10,8 +10,7 @@ Prints the two targets of the map, each against its baseline measured in the sam
    the CPU time is the steadier number, also printed).
 
 It also prints each phase's CPU time per point and the batched equilibrium of a line against
-the scalar solver. Run as a script: ``python benchmarks/bench_sweep.py [workers] [--quick]``
-(``--quick``: a smaller sample for the baseline).
+the scalar solver. Run as a script: ``python benchmarks/bench_sweep.py [workers]``.
 """
 
 import concurrent.futures
@@ -44,8 +43,7 @@ def the_map(case, workers):
 
 
 def main(argv):
-    workers = int(next((a for a in argv if a.isdigit()), 2))
-    quick = "--quick" in argv
+    workers = int(argv[0]) if argv else 2
     case = tc.load_case("delaurier1972")
     m, wall = the_map(case, workers)
     points = m.status.size
@@ -53,7 +51,7 @@ def main(argv):
     total = sum(m.seconds.values())
     # the baseline on a sample of solved points spread over the map
     solved_at = np.argwhere(m.status != "failed")
-    sample = solved_at[np.linspace(0, len(solved_at) - 1, 4 if quick else 8).astype(int)]
+    sample = solved_at[np.linspace(0, len(solved_at) - 1, 8).astype(int)]
     systems = [case.replace({"environment.wind_speed": float(m.coordinate(
         "environment.wind_speed")[i]), "cable.length": float(m.coordinate("cable.length")[j])})
         for i, j in sample]

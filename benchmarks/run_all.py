@@ -23,7 +23,6 @@ QUICK = {
     "lumped": ["3"],
     "nonlinear": ["--duration", "60", "--window", "5"],
     "roots": ["--skip-cxroots"],  # the peer library's search takes minutes: --full
-    "sweep": ["2", "--quick"],
     "turbulence": ["1"],
 }
 
