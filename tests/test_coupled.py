@@ -212,7 +212,8 @@ def test_cable_stiffness_closes_the_three_dof_body(windy):
     # stiffness and the function are two writings of the same top conditions.
     f = CoupledCharacteristicFunction(windy.longitudinal, 32, 4)
     z = np.array([0.05 + 0.3j, -0.3 + 1.1j, -0.4 + 6.0j])
-    K = f.cable_stiffness(z)
+    K = f.cable_stiffness_matrix(z)
+    assert np.array_equal(f.cable_stiffness(z), K[:, 0, 0])  # the base's scalar contract
     p = f.chain.top_state(z, derivative=False)[0]
     m3, c3, k3 = coupled_body_matrices(windy.longitudinal)
     B = m3 * z[:, None, None] ** 2 + c3 * z[:, None, None] + k3 + 0j

@@ -32,14 +32,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .chain_numerics import COSH, DSINHC, SINHC, horner, sample_points
 from .errors import WorkLimitError
 
 __all__ = ["CableChain", "discretize", "section_edges", "altitude_stiffness", "check_section_count", "MAX_SECTIONS",
-           "GAUSS_POINTS", "section_exponent", "polynomial_top_state", "polynomial_section",
+           "section_exponent", "polynomial_top_state", "polynomial_section",
            "squarings_for"]
 
 MAX_SECTIONS = 100_000  # the largest analysis.segments; beyond, memory and time run out
-GAUSS_POINTS = np.array([0.5 - np.sqrt(3.0) / 6.0, 0.5 + np.sqrt(3.0) / 6.0])  # on [0, 1]
 _SMALL = 1e-2  # |delta^2| below which sinh(delta)/delta and its derivative use their series
 
 
@@ -65,10 +65,7 @@ def discretize(line, segments, order):
         For more than :data:`MAX_SECTIONS` sections.
     """
     check_section_count(segments)
-    edges = section_edges(line, segments)
-    h, start = np.diff(edges), edges[:-1]
-    fractions = np.array([0.5, 0.5]) if order == 2 else GAUSS_POINTS
-    s = start[:, None] + h[:, None] * fractions[None, :]
+    h, s = sample_points(section_edges(line, segments), order)
     T, G, m, c = (np.asarray(a, dtype=float).reshape(s.shape) for a in line.coefficients(s))
     return CableChain.from_samples(h, T, G, m, c, order, altitude_stiffness(line, s))
 
@@ -552,23 +549,12 @@ def _series(D, derivative):
 
     Accurate to rounding for |D| <= 1/2 (the first omitted terms are below 2e-16).
     """
-    C = _horner(D, _COSH)
-    S = _horner(D, _SINHC)
-    return C, S, (_horner(D, _DSINHC) if derivative else None)
+    C = horner(D, _COSH)
+    S = horner(D, _SINHC)
+    return C, S, (horner(D, _DSINHC) if derivative else None)
 
 
-def _horner(D, coefficients):
-    acc = D * coefficients[-1]
-    acc += coefficients[-2]
-    for c in coefficients[-3::-1]:  # in place: these arrays are the hot loop
-        acc *= D
-        acc += c
-    return acc
-
-
-_COSH = [1.0 / math.factorial(2 * k) for k in range(8)]
-_SINHC = [1.0 / math.factorial(2 * k + 1) for k in range(8)]
-_DSINHC = [(k + 1) / math.factorial(2 * k + 3) for k in range(8)]
+_COSH, _SINHC, _DSINHC = COSH[:8], SINHC[:8], DSINHC[:8]  # to rounding for |D| <= 1/2
 
 
 def _cosh_sinhc(D, derivative):

@@ -66,7 +66,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .cable import GAUSS_POINTS, check_section_count, section_edges
+from .cable import check_section_count, section_edges
+from .chain_numerics import (balanced_norm, magnus_exponent, sample_points, squarings_to,
+                             taylor_degree, taylor_polynomial)
 from .errors import CaseError, WorkLimitError
 from .exact import (CharacteristicFunction, Convergence, _state_change, accurate_function,
                     default_probes)
@@ -136,10 +138,6 @@ def _system_matrices(line, s):
     Z[..., 1, 0] = m / T
     Z[..., 3, 2] = rho_c / T0
     return X, Y, Z
-
-
-def _commutator(a, b):
-    return a @ b - b @ a
 
 
 def additive_compound(W):
@@ -226,21 +224,9 @@ class CoupledChain:
             commutator.
         """
         check_section_count(segments)
-        edges = section_edges(line, segments)  # on the knots of the atmosphere's profiles
-        h, start = np.diff(edges)[:, None, None], edges[:-1]
-        if order == 2:
-            X, Y, Z = _system_matrices(line, start + 0.5 * h[:, 0, 0])
-            omega = h[:, None] * np.stack([X, Y, Z], axis=1)
-        else:
-            s = start[:, None] + h[:, 0] * GAUSS_POINTS[None, :]
-            (X1, X2), (Y1, Y2), (Z1, Z2) = (np.moveaxis(a, 1, 0) for a in _system_matrices(line, s))
-            k = math.sqrt(3.0) / 12.0 * h * h
-            omega = np.stack([
-                0.5 * h * (X1 + X2) + k * _commutator(X2, X1),
-                0.5 * h * (Y1 + Y2) + k * (_commutator(X2, Y1) + _commutator(Y2, X1)),
-                0.5 * h * (Z1 + Z2) + k * (_commutator(X2, Z1) + _commutator(Z2, X1)
-                                           + _commutator(Y2, Y1)),
-            ], axis=1)
+        # on the knots of the atmosphere's profiles
+        h, s = sample_points(section_edges(line, segments), order, pair=False)
+        omega = magnus_exponent(h, *_system_matrices(line, s), order)
         trace = np.trace(omega[:, 0], axis1=-2, axis2=-1)
         exponent = omega.copy()
         exponent[:, 0] -= 0.25 * trace[:, None, None] * np.eye(4)
@@ -267,7 +253,7 @@ class CoupledChain:
         diagonal similarity that balances its displacement-slope pair (zeta and u scaled by
         ``d``): the raw norm is dominated by the ``ds`` entry, which is not small, while the
         exponential's Taylor terms fall like the balanced norm."""
-        return _balanced_norm(np.einsum("nkij,k->nij", self.magnitude, radius ** np.arange(3)))
+        return balanced_norm(np.einsum("nkij,k->nij", self.magnitude, radius ** np.arange(3)))
 
     def top_state(self, sigma, derivative=True):
         """The exterior product of the two anchor solutions at the top, and its derivative.
@@ -354,7 +340,7 @@ class CoupledChain:
         G[..., :4, :4] = A
         G[..., 4:, 4:] = A
         G[..., :4, 4:] = W1 + x * dW2
-        E = _taylor_polynomial(G, degree)
+        E = taylor_polynomial(G, degree)
         for _ in range(squarings):
             E = E @ E
         while group > 1:  # a tree level on the 4x4 propagators (no cancellation yet)
@@ -484,7 +470,7 @@ class CoupledChain:
             while True:
                 series, magnitude, peaks = self._series_bounds(group, degree)
                 majorant = (magnitude @ powers).reshape(-1, 4, 4)
-                balanced = _balanced_norm(majorant)
+                balanced = balanced_norm(majorant)
                 tail = (peaks * powers / majorant.max(axis=(1, 2))[:, None]).max(axis=0)
                 if balanced.max() > math.exp(_SERIES_GROWTH):
                     break
@@ -623,37 +609,6 @@ class CoupledChain:
             object.__setattr__(self, "_entries", lists)
         return lists
 
-    # ---------------------------------------------------------------- compound march (reference)
-
-    def _top_state_compound_march(self, sigma, derivative):
-        """March the exterior product section by section with Taylor steps of the 6x6 compound
-        exponent on it (the former many-point path, kept as a reference for it)."""
-        P = sigma.size
-        p = np.zeros((6, P), dtype=complex)
-        p[_ANCHOR] = 1.0
-        dp = np.zeros_like(p) if derivative else None
-        log_scale = np.full(P, float(self.log_factor.sum()))
-        plans = self._plans(float(np.abs(sigma).max()))
-        x = sigma[None, None, :]
-        for i, (steps, degree) in enumerate(plans):
-            W0, W1, W2 = (self.compound[i, k][:, :, None] for k in range(3))
-            h = 1.0 / steps
-            N = (W0 + x * (W1 + x * W2)) * h
-            dN = (W1 + 2.0 * x * W2) * h if derivative else None
-            for step in range(steps):
-                p, dp = _taylor_vector(N, dN, p, dp, degree)
-                if step % 8 == 7 or step == steps - 1 and (i % 4 == 3 or i == self.segments - 1):
-                    p, dp, log_size = _renormalised(p, dp)
-                    log_scale += log_size
-        return p, dp, log_scale
-
-
-def _renormalised(p, dp):
-    """p and dp divided by the largest |p_ij| of each point, and the logarithm of it."""
-    size = np.abs(p).max(axis=0)
-    size = np.where(size > 0, size, 1.0)
-    return p / size, None if dp is None else dp / size, np.log(size)
-
 
 def _series_product(later, earlier, degree):
     """Truncated product ``later(sigma) @ earlier(sigma)`` of matrix series (axis 1: powers)."""
@@ -661,18 +616,6 @@ def _series_product(later, earlier, degree):
     for a in range(degree + 1):
         out[:, a:] += later[:, a:a + 1] @ earlier[:, :degree + 1 - a]
     return out
-
-
-def _balanced_norm(bound):
-    """Infinity norms of non-negative 4x4 bounds after the diagonal similarity that balances
-    their displacement-slope pair (zeta and u scaled by ``d``; see
-    :meth:`CoupledChain._balanced_norms`)."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        d = np.sqrt(bound[:, 0, 1] / bound[:, 1, 0])
-    d = np.where(np.isfinite(d) & (d > 0), d, 1.0)
-    scale = np.ones((d.size, 4))
-    scale[:, 0] = scale[:, 2] = d
-    return (bound * scale[:, None, :] / scale[:, :, None]).sum(axis=-1).max(axis=-1)
 
 
 def _real_times_complex(R, Z):
@@ -703,12 +646,7 @@ def _march_plan(rho):
     best = None
     least = max(1, math.ceil(rho))
     for steps in range(least, least + 3):
-        r = rho / steps
-        degree, term = 1, r
-        while degree < 40 and term * r / (degree + 1) * math.exp(r) >= 1e-17:
-            degree += 1
-            term *= r / degree
-        degree = max(degree, 2)
+        degree = taylor_degree(rho / steps, 40)
         if best is None or steps * degree < best[0] * best[1]:
             best = (steps, degree)
     return best
@@ -805,41 +743,11 @@ def _fast_degrees(rho, segments):
     """Squarings, Taylor degree and group size (a power of 2 dividing ``segments``) for
     exponents of balanced norm ``rho``: halve to ``rho <= 1/2``, then the first degree whose
     remainder ``r^(m+1)/(m+1)! e^r`` is below 1e-17."""
-    squarings = max(0, math.ceil(math.log2(rho / 0.5))) if rho > 0.5 else 0
-    r = rho * 2.0 ** -squarings
-    degree, term = 1, r
-    while degree < 30 and term * r / (degree + 1) * math.exp(r) >= 1e-17:
-        degree += 1
-        term *= r / degree
+    squarings = squarings_to(rho)
     group = 1
     while segments % (2 * group) == 0 and 2 * group * rho <= _GROUP_GROWTH:
         group *= 2
-    return squarings, max(degree, 2), group
-
-
-def _taylor_polynomial(G, degree):
-    """``sum_k G^k / k!`` to ``degree`` by the Paterson-Stockmeyer scheme (about
-    2 sqrt(degree) matrix products instead of degree)."""
-    block = max(2, math.isqrt(degree))
-    eye = np.eye(G.shape[-1])
-    powers = [None, G]
-    for _ in range(2, block + 1):
-        powers.append(powers[-1] @ G)
-    coefficients = [1.0 / math.factorial(k) for k in range(degree + 1)]
-
-    def chunk(j):  # sum_{i < block} c_{j block + i} G^i
-        out = coefficients[j * block] * eye
-        for i in range(1, block):
-            k = j * block + i
-            if k <= degree:
-                out = out + coefficients[k] * powers[i]
-        return out
-
-    top = degree // block
-    result = chunk(top)
-    for j in range(top - 1, -1, -1):
-        result = chunk(j) + powers[block] @ result
-    return result
+    return squarings, taylor_degree(rho * 2.0 ** -squarings), group
 
 
 def _compound_with_derivative(E, dE):
@@ -882,30 +790,6 @@ def _taylor_matrix(N, dN, degree):
         E += X
         dE += dX
     return E, dE
-
-
-def _matvec(N, v):
-    """Entry-wise ``N @ v`` for N of shape (6, 6, P) and v of shape (6, P)."""
-    out = N[:, 0] * v[0]
-    for b in range(1, 6):
-        out += N[:, b] * v[b]
-    return out
-
-
-def _taylor_vector(N, dN, p, dp, degree):
-    """``exp(N) p`` and ``d/dsigma [exp(N) p] = dexp(N)[dN] p + exp(N) dp`` by Taylor terms."""
-    y, out = p, p.copy()
-    if dN is None:
-        for k in range(1, degree + 1):
-            y = _matvec(N, y) / k
-            out += y
-        return out, None
-    z, dout = dp, dp.copy()
-    for k in range(1, degree + 1):
-        y, z = _matvec(N, y) / k, (_matvec(N, z) + _matvec(dN, y)) / k
-        out += y
-        dout += z
-    return out, dout
 
 
 def _tree_product_bounded(C, dC, log_bound):
@@ -1098,6 +982,13 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
         return dvalue / value if value != 0 else complex("nan")
 
     def cable_stiffness(self, s):
+        """The cable's normal dynamic stiffness at the top [N/m]: the normal force per unit
+        normal displacement of the attachment held along the cable, ``K[0, 0]`` of
+        :meth:`cable_stiffness_matrix` (the paper's ``T0 y'(L)/y(L)`` for a straight cable).
+        """
+        return self.cable_stiffness_matrix(s)[..., 0, 0]
+
+    def cable_stiffness_matrix(self, s):
         """The cable's 2x2 dynamic stiffness at the top [N/m].
 
         ``K(s)`` maps the attachment displacement ``(zeta_A, u_A)`` to ``(T0 beta(L),

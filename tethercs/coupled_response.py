@@ -66,9 +66,10 @@ import math
 
 import numpy as np
 
-from .cable import GAUSS_POINTS, section_edges
-from .coupled import _system_matrices, _taylor_polynomial, coupled_basis, coupled_body_matrices
-from .errors import CaseError
+from .cable import section_edges
+from .chain_numerics import (band_of, balancing, magnus_exponent, sample_points, squarings_to,
+                             taylor_degree, taylor_polynomial)
+from .coupled import _system_matrices, coupled_basis, coupled_body_matrices
 from .frequency import (ExactTransfer, _outputs, _solve, band_section_count,
                         check_integration)
 from .linear import INPUT_SIGNALS, OUTPUT_SIGNALS, plane_signals
@@ -83,7 +84,6 @@ _X, _Y = [0, 2], [1, 3]  # displacements (zeta, u) and loads (beta, tau/T0) in t
 _CHUNK = 1 << 16  # points x sections whose propagators are formed together
 _HALF = 0.5  # balanced norm of a section's exponent after scaling (before squaring)
 _GROUP_GROWTH = 2.0  # largest summed balanced norm of sections multiplied before the march
-_LOWEST_BAND = -14  # bands below the first cable mode / 2^14 share the static accuracy
 
 
 def coupled_transfer(lin, inputs=None, outputs=None, name="tethercs_longitudinal", *,
@@ -117,7 +117,7 @@ def coupled_transfer(lin, inputs=None, outputs=None, name="tethercs_longitudinal
     basis = coupled_basis(lin.longitudinal)[:, _ORDER]
     signals = plane_signals(lin, "longitudinal", basis).select(inputs, outputs)
     cable = CoupledCable(lin.longitudinal.cable, tolerance, segments, order)
-    return CoupledTransfer(lin.longitudinal, signals, name, cable)
+    return CoupledTransfer(cable, lin.longitudinal, signals, name)
 
 
 class CoupledCable:
@@ -167,9 +167,7 @@ class CoupledCable:
         return max((e for _, e in self.bands.values()), default=0.0)
 
     def band_of(self, radius):
-        with np.errstate(divide="ignore"):
-            k = np.ceil(np.log2(np.maximum(radius, 1e-300) / self.reference))
-        return np.maximum(k, _LOWEST_BAND).astype(int)
+        return band_of(radius, self.reference)
 
     def band_segments(self, band):
         """Section count meeting the tolerance at the top of a band (cached)."""
@@ -228,29 +226,14 @@ class CoupledCable:
 def _augmented_exponents(line, segments, order):
     """Per section, the Magnus exponent of ``(v, 1)' = [[A, b], [0, 0]] (v, 1)`` as
     coefficients of 1, s and s^2 (see the module docstring)."""
-    edges = section_edges(line, segments, graded=True)
-    h, start = np.diff(edges)[:, None, None], edges[:-1]
-    fractions = np.array([0.5]) if order == 2 else GAUSS_POINTS
-    s = start[:, None] + h[:, 0] * fractions[None, :]
-    X, Y, Z = _system_matrices(line, s)  # (n, g, 4, 4)
-    b = _gust_forcing(line, s)  # (n, g, 4, 2)
-    W = np.zeros((segments, 3, 6, 6))
-    if order == 2:
-        W[:, 0, :4, :4], W[:, 1, :4, :4], W[:, 2, :4, :4] = h * X[:, 0], h * Y[:, 0], h * Z[:, 0]
-        W[:, 0, :4, 4:] = h * b[:, 0]
-        return W
-    k = math.sqrt(3.0) / 12.0 * h * h
-    (X1, X2), (Y1, Y2), (Z1, Z2), (b1, b2) = (np.moveaxis(a, 1, 0) for a in (X, Y, Z, b))
-
-    def commutator(p, q):
-        return p @ q - q @ p
-
-    W[:, 0, :4, :4] = 0.5 * h * (X1 + X2) + k * commutator(X2, X1)
-    W[:, 1, :4, :4] = 0.5 * h * (Y1 + Y2) + k * (commutator(X2, Y1) + commutator(Y2, X1))
-    W[:, 2, :4, :4] = 0.5 * h * (Z1 + Z2) + k * (commutator(X2, Z1) + commutator(Z2, X1))
-    # Y and Z act only on zeta and u, where b vanishes: the forcing has no s terms
-    W[:, 0, :4, 4:] = 0.5 * h * (b1 + b2) + k * (X2 @ b1 - X1 @ b2)
-    return W
+    h, s = sample_points(section_edges(line, segments, graded=True), order, pair=False)
+    XYZ = [np.zeros(s.shape + (6, 6)) for _ in range(3)]  # (n, g, 6, 6)
+    for target, part in zip(XYZ, _system_matrices(line, s)):
+        target[..., :4, :4] = part
+    # the forcing column b: Y and Z act only on zeta and u, where b vanishes, so the
+    # exponent's forcing has no s terms
+    XYZ[0][..., :4, 4:] = _gust_forcing(line, s)
+    return magnus_exponent(h, *XYZ, order)
 
 
 def _gust_forcing(line, s):
@@ -281,21 +264,13 @@ def _propagators(W, sigma):
     """
     x = sigma[:, None, None, None]
     N = W[None, :, 0] + x * (W[None, :, 1] + x * W[None, :, 2])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        d = np.sqrt(np.abs(N[..., 0, 1]) / np.abs(N[..., 1, 0]))
-    d = np.where(np.isfinite(d) & (d > 0), d, 1.0)
     D = np.ones(N.shape[:-1])
-    D[..., 0] = D[..., 2] = d
+    D[..., 0] = D[..., 2] = balancing(N)
     N *= D[..., None, :] / D[..., :, None]
     rho = float(np.abs(N[..., :4, :4]).sum(axis=-1).max()) if N.size else 0.0
-    squarings = max(0, math.ceil(math.log2(rho / _HALF))) if rho > _HALF else 0
-    r = rho * 2.0 ** -squarings
-    degree, term = 1, r
-    while degree < 30 and term * r / (degree + 1) * math.exp(r) >= 1e-17:
-        degree += 1
-        term *= r / degree
+    squarings = squarings_to(rho, _HALF)
     N *= 2.0 ** -squarings
-    E = _taylor_polynomial(N, max(degree, 2))
+    E = taylor_polynomial(N, taylor_degree(rho * 2.0 ** -squarings))
     for _ in range(squarings):
         E = E @ E
     E *= D[..., :, None] / D[..., None, :]
@@ -339,34 +314,18 @@ def _inverse2(M):
 
 
 class CoupledTransfer(ExactTransfer):
-    """The longitudinal transfer matrix of the coupled model (all the paper's signals)."""
+    """The longitudinal transfer matrix of the coupled model (all the paper's signals), on
+    the engine :class:`CoupledCable`."""
 
-    def __init__(self, plane_model, signals, name, cable):
-        super().__init__(None, plane_model, signals, name)
-        self._cable = cable
-        self._M, self._C, self._K = (np.asarray(a, float)[np.ix_(_ORDER, _ORDER)]
-                                     for a in coupled_body_matrices(plane_model))
-
-    @property
-    def estimated_error(self):
-        """Estimated relative error of the cable integration at the frequencies evaluated."""
-        return self._cable.estimated_error
-
-    @property
-    def tolerance(self):
-        return self._cable.tolerance
-
-    def select(self, inputs=None, outputs=None):
-        return CoupledTransfer(self._plane_model, self._signals.select(inputs, outputs),
-                               self.name, self._cable)
-
-    def cable_port(self, s):
-        raise CaseError("cable_port", "coupled", "the paper's in-plane theory (its port "
-                        "functions are those of the 2x2 chain)")
+    @staticmethod
+    def _body_matrices(plane_model):
+        """The body's 3x3 matrices in ``(zeta_A, theta, u_A)``."""
+        return tuple(np.asarray(a, float)[np.ix_(_ORDER, _ORDER)]
+                     for a in coupled_body_matrices(plane_model))
 
     def _evaluate(self, s):
         sig = self._signals
-        R, xi, Q, eta = self._cable.imbedding(s, sig.has_gust)
+        R, xi, Q, eta = self._engine.imbedding(s, sig.has_gust)
         # per input: the gust components and the anchor displacement loading the cable
         loading = np.vstack([sig.gust, sig.anchor[None, :]]).astype(complex)  # (3, n_in)
         xi, eta = xi @ loading, eta @ loading

@@ -191,10 +191,16 @@ class CharacteristicFunction:
             return np.log(np.abs(value)) + log_scale
 
     def cable_stiffness(self, s):
-        """The cable's dynamic stiffness at the top, T0 y'(L)/y(L) [N/m]."""
+        """The cable's normal dynamic stiffness at the top, T0 y'(L)/y(L) [N/m] (shape of
+        ``s``)."""
         y, yp, *_ = self.chain.top_state(np.asarray(s, dtype=complex), derivative=False)
         with np.errstate(divide="ignore", invalid="ignore"):
             return self._T0 * yp / y
+
+    def cable_stiffness_matrix(self, s):
+        """The cable's dynamic stiffness at the top as a matrix over the theory's attachment
+        displacements [N/m]: shape ``s.shape + (k, k)``; here k = 1 (the normal displacement)."""
+        return self.cable_stiffness(s)[..., None, None]
 
     def from_top_state(self, state, s):
         """chi(s), scaled as :meth:`evaluate`, from ``chain.top_state(s, False)``: the body's

@@ -29,7 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .cable import GAUSS_POINTS, CableChain, altitude_stiffness, section_edges
+from .cable import CableChain, altitude_stiffness, section_edges
+from .chain_numerics import COSH, LOWEST_BAND, SINHC, band_of, horner, sample_points
 from .errors import CaseError, TethercsError
 from .model import PLANES
 from .theories import theory_for
@@ -40,20 +41,16 @@ __all__ = ["transfer", "frequency_response", "cable_port", "ExactTransfer", "Cab
 
 _MAX_D = 4.0  # largest |delta^2| of a section evaluated by series (refined otherwise)
 _SERIES_TOL = 1e-17  # smallest truncation of the series in delta^2
-_MAX_TERMS = 14  # enough for |delta^2| <= _MAX_D at _SERIES_TOL
+_MAX_TERMS = COSH.size  # enough for |delta^2| <= _MAX_D at _SERIES_TOL
 _BLOCK_GROWTH = 10.0  # e-folds of growth allowed inside a block of sections
 _CHUNK = 16384  # points x sections evaluated together (fits the cache)
 _BAND = 2.0  # ratio of |s| across a band of frequencies sharing one section count
-_LOWEST_BAND = -14  # bands below the first cable mode / 2^14 share the static accuracy
 _QUADRATURE = np.polynomial.legendre.leggauss(24)
 _MAX_SEGMENTS = MAX_ADAPTIVE_SEGMENTS  # sections chosen for a tolerance at most
 _MAX_REFINED = 65536  # sections at most when a point lies beyond its band's probes
 _FFT_FLOOR = 1e-14  # Taylor coefficients below this (relative) are rounding noise
 _CHECK = 1e-2  # a band polynomial must reproduce the chain to this fraction of the tolerance
 
-# Series coefficients of cosh(delta) and sinh(delta)/delta in D = delta^2.
-_COSH = np.array([1.0 / math.factorial(2 * k) for k in range(_MAX_TERMS)])
-_SINHC = np.array([1.0 / math.factorial(2 * k + 1) for k in range(_MAX_TERMS)])
 
 
 def _terms(d_max, tolerance):
@@ -62,16 +59,6 @@ def _terms(d_max, tolerance):
         if d_max ** k / math.factorial(2 * k) < tolerance:
             return k
     return _MAX_TERMS
-
-
-def _horner(D, coefficients):
-    """sum_k coefficients[k] D^k; coefficients of shape (K,) or (K, n) per section."""
-    acc = np.empty(D.shape, complex)
-    acc[...] = coefficients[-1]
-    for c in coefficients[-2::-1]:
-        acc *= D
-        acc += c
-    return acc
 
 
 @dataclass(frozen=True)
@@ -124,10 +111,7 @@ class _Sections:
     """
 
     def __init__(self, line, segments, order, with_gust):
-        edges = section_edges(line, segments, graded=True)  # on the profiles' knots
-        h = np.diff(edges)
-        fractions = np.array([0.5, 0.5]) if order == 2 else GAUSS_POINTS
-        s = edges[:-1, None] + h[:, None] * fractions[None, :]
+        h, s = sample_points(section_edges(line, segments, graded=True), order)  # on the knots
         T, G, m, c = (np.asarray(a, dtype=float).reshape(s.shape) for a in line.coefficients(s))
         chain = CableChain.from_samples(h, T, G, m, c, order, altitude_stiffness(line, s))
         size = 1 << (segments - 1).bit_length()
@@ -169,7 +153,7 @@ class _Sections:
         weights = w[None, :] * np.exp((theta[None, :] - 1.0) * tau[:, None])  # (n, Q)
         moments = weights @ powers.T  # (n, 2K)
         moments = np.concatenate([moments, np.zeros((pad, moments.shape[1]))])  # unforced
-        even, odd = moments[:, 0::2] * _COSH, moments[:, 1::2] * _SINHC
+        even, odd = moments[:, 0::2] * COSH, moments[:, 1::2] * SINHC
         return y0, y1, np.ascontiguousarray(even.T), np.ascontiguousarray(odd.T)  # (K, size)
 
 
@@ -197,15 +181,15 @@ def _section_matrices(sec, sigma, tolerance):
     d_max = float(np.abs(D).max())
     # Each section's truncation adds up along the chain: keep the sum well below tolerance.
     terms = _terms(min(d_max, _MAX_D), max(_SERIES_TOL, 1e-3 * tolerance / sec.size))
-    C = _horner(D, _COSH[:terms])
-    S = _horner(D, _SINHC[:terms])
+    C = horner(D, COSH[:terms])
+    S = horner(D, SINHC[:terms])
     Sa = S * alpha
     E = [C + Sa, S * sec.beta, S * gamma, C - Sa]
     if sec.gust is None:
         return E, None, d_max
     y0, y1, even, odd = sec.gust
-    a = _horner(D, even[:terms])
-    b = _horner(D, odd[:terms])
+    a = horner(D, even[:terms])
+    b = horner(D, odd[:terms])
     ba = b * alpha
     apb, amb = a + ba, a - ba
     bb, bg = b * sec.beta, b * gamma
@@ -417,9 +401,7 @@ class _Engine:
                               / self.tension_top, 1e-300)
 
     def band_of(self, radius):
-        with np.errstate(divide="ignore"):
-            k = np.ceil(np.log(np.maximum(radius, 1e-300) / self.reference) / math.log(_BAND))
-        return np.maximum(k, _LOWEST_BAND).astype(int)
+        return band_of(radius, self.reference, _BAND)
 
     def band_segments(self, band):
         """Section count meeting the tolerance at the top of a band (cached)."""
@@ -435,7 +417,7 @@ class _Engine:
         if band not in self.polynomials:
             n = self.band_segments(band)
             r = self.reference * _BAND ** band
-            center, radius = (0.0, r) if band == _LOWEST_BAND else (0.75j * r, 0.3 * r)
+            center, radius = (0.0, r) if band == LOWEST_BAND else (0.75j * r, 0.3 * r)
             self.polynomials[band] = _BandPolynomial.build(self.chain(n, True), center, radius,
                                                            self.tolerance)
         return self.polynomials[band]
@@ -525,6 +507,11 @@ class ExactTransfer:
     names. Everything that does not depend on s (equilibrium, linear model, cable sections per
     band of |s|) is computed once and cached.
 
+    Each theory's transfer is a subclass that solves the body's end condition on its own
+    cable engine (:class:`PaperTransfer`,
+    :class:`tethercs.coupled_response.CoupledTransfer`); the engine gives the integration's
+    ``tolerance`` and ``estimated_error``.
+
     Attributes
     ----------
     plane : str
@@ -548,9 +535,13 @@ class ExactTransfer:
         self.input_labels = list(signals.input_names)
         self.output_labels = list(signals.output_names)
         self.ninputs, self.noutputs = len(self.inputs), len(self.outputs)
-        self._M, self._C, self._K = (np.asarray(a, float) for a in (
-            plane_model.M, plane_model.C, plane_model.K))
+        self._M, self._C, self._K = self._body_matrices(plane_model)
         self._T0 = float(plane_model.tension_top)
+
+    @staticmethod
+    def _body_matrices(plane_model):
+        """The body's M, C, K in the theory's coordinates (the paper's plane matrices)."""
+        return tuple(np.asarray(a, float) for a in (plane_model.M, plane_model.C, plane_model.K))
 
     def __repr__(self):
         return (f"<ExactTransfer {self.name}: {self.plane}, inputs {self.input_labels}, "
@@ -567,18 +558,12 @@ class ExactTransfer:
 
     def select(self, inputs=None, outputs=None):
         """The transfer matrix from some inputs to some outputs (sharing the caches)."""
-        return ExactTransfer(self._engine, self._plane_model,
-                             self._signals.select(inputs, outputs), self.name)
+        return type(self)(self._engine, self._plane_model,
+                          self._signals.select(inputs, outputs), self.name)
 
-    def cable_port(self, s):
-        """The cable's port quantities at complex ``s`` [rad/s] (any shape); see
-        :func:`cable_port`.
-
-        Returns
-        -------
-        CablePort
-        """
-        return _port(self._engine, s)
+    def _evaluate(self, s):
+        """The transfer matrix at the points ``s`` (1-D): shape (P, noutputs, ninputs)."""
+        raise NotImplementedError
 
     def __call__(self, s, squeeze=None):
         """The transfer matrix at complex ``s`` [rad/s].
@@ -603,29 +588,6 @@ class ExactTransfer:
         if squeeze or (squeeze is None and self.ninputs == self.noutputs == 1):
             out = out.reshape(s.shape) if self.ninputs == self.noutputs == 1 else out.squeeze()
         return out
-
-    def _evaluate(self, s):
-        sig = self._signals
-        with_gust = sig.has_gust
-        W, rho0, rho, inv_u1, kappa, chi = self._engine.port_values(s, with_gust)
-        T0 = self._T0
-        # Cable slope residual at the top per unit input, beyond W times the top displacement.
-        top = rho0[:, None] * sig.anchor
-        if with_gust:
-            top = top + rho @ sig.gust
-        x = s[:, None, None]
-        A = (self._M * x + self._C) * x + self._K + 0j
-        A[:, 0, 0] += T0 * W
-        rhs = np.broadcast_to(sig.body_load.astype(complex), (s.size,) + sig.body_load.shape)
-        rhs = rhs.copy()
-        rhs[:, 0, :] -= T0 * top
-        q = _solve(A, rhs, s)  # (P, n, n_in)
-        q0 = q[:, 0, :]
-        slope_top = W[:, None] * q0 + top
-        slope_anchor = inv_u1[:, None] * q0 - kappa[:, None] * sig.anchor
-        if with_gust:
-            slope_anchor = slope_anchor - chi @ sig.gust
-        return _outputs(sig, s, q, slope_anchor, slope_top)
 
     def frequency_response(self, omega, *, name=None):
         """The exact frequency response on the frequencies ``omega``.
@@ -657,6 +619,44 @@ class ExactTransfer:
 
     __add__ = __radd__ = __sub__ = __rsub__ = __mul__ = __rmul__ = _unsupported
     __truediv__ = __rtruediv__ = __matmul__ = __rmatmul__ = __neg__ = __pow__ = _unsupported
+
+
+class PaperTransfer(ExactTransfer):
+    """The exact transfer of a plane in the paper's theory: the body terminated by the
+    cable's three port functions (:class:`CablePort`)."""
+
+    def cable_port(self, s):
+        """The cable's port quantities at complex ``s`` [rad/s] (any shape); see
+        :func:`cable_port`.
+
+        Returns
+        -------
+        CablePort
+        """
+        return _port(self._engine, s)
+
+    def _evaluate(self, s):
+        sig = self._signals
+        with_gust = sig.has_gust
+        W, rho0, rho, inv_u1, kappa, chi = self._engine.port_values(s, with_gust)
+        T0 = self._T0
+        # Cable slope residual at the top per unit input, beyond W times the top displacement.
+        top = rho0[:, None] * sig.anchor
+        if with_gust:
+            top = top + rho @ sig.gust
+        x = s[:, None, None]
+        A = (self._M * x + self._C) * x + self._K + 0j
+        A[:, 0, 0] += T0 * W
+        rhs = np.broadcast_to(sig.body_load.astype(complex), (s.size,) + sig.body_load.shape)
+        rhs = rhs.copy()
+        rhs[:, 0, :] -= T0 * top
+        q = _solve(A, rhs, s)  # (P, n, n_in)
+        q0 = q[:, 0, :]
+        slope_top = W[:, None] * q0 + top
+        slope_anchor = inv_u1[:, None] * q0 - kappa[:, None] * sig.anchor
+        if with_gust:
+            slope_anchor = slope_anchor - chi @ sig.gust
+        return _outputs(sig, s, q, slope_anchor, slope_top)
 
 
 def _solve(A, rhs, s):
@@ -803,7 +803,7 @@ def paper_transfer(model, plane, inputs, outputs, tolerance, segments, order, na
     pm = model.plane(plane)
     engine = _Engine(pm.cable, pm.tension_top, tolerance, segments, order)
     signals = model.signals(plane).select(inputs, outputs)
-    return ExactTransfer(engine, pm, signals, name)
+    return PaperTransfer(engine, pm, signals, name)
 
 
 def check_integration(tolerance, segments, order):
