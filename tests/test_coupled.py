@@ -347,10 +347,14 @@ def test_many_point_march_matches_the_compound_reference(windy):
         value, none, _ = chain._top_state_long(z, False)  # without the derivative vectors
         assert none is None
         assert np.allclose(value, chain._top_state_long(z, True)[0], rtol=0, atol=1e-13)
-    # where the series does not converge (sections too long for |sigma|), the march serves
+    # where the series does not converge (sections too long for |sigma|), the sections are
+    # cut into parts whose series do: the same function as the march to rounding
     chain = CoupledCharacteristicFunction(windy.longitudinal, 24, 4).chain
     far = np.full(20, -5.0 + 100.0j) * np.linspace(1.0, 1.1, 20)
     assert chain._series_plan(float(np.abs(far).max())) is None
-    p, _, scale = chain._top_state_many(far, True)
-    q, _, ref = chain._top_state_long(far, True)
-    assert np.array_equal(p, q) and np.array_equal(scale, ref)
+    p, dp, scale = chain._top_state_many(far, True)
+    q, dq, ref = chain._top_state_long(far, True)
+    ratio = np.exp(ref - scale)
+    for a, b in ((p, q), (dp, dq)):
+        assert (np.abs(a - b * ratio).max(axis=0) / np.abs(a).max(axis=0)).max() < 1e-11
+    assert chain.__dict__["_splits"]  # a split chain served

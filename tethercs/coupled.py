@@ -100,6 +100,7 @@ _SERIES_GROWTH = 4.0  # largest log of the balanced majorant of a group's sigma-
 _SERIES_TAIL = 1e-17  # truncation of a group's sigma-series, relative to its majorant
 _SERIES_APPLY = 20  # cost of applying a group's propagator, in terms of its series
 _SERIES_BLOCK = 1 << 16  # groups x points whose propagators are summed at once
+_MAX_SPLIT = 6  # halvings of the sections the many-point series may use (64 parts)
 
 
 # --------------------------------------------------------------------------------------------
@@ -391,12 +392,40 @@ class CoupledChain:
 
     def _top_state_many(self, sigma, derivative):
         """Many points of similar modulus: the sigma-series of groups of sections where they
-        converge within their precomputed degree, else the Taylor march."""
+        converge within their precomputed degree.
+
+        Where the sections are too long for the series at this modulus, each is cut into
+        ``2^k`` equal parts, ``exp(N) = exp(N / 2^k)^(2^k)`` (:meth:`split`): the same
+        propagators, so the same function, with series that converge; the Taylor march is
+        left for moduli beyond :data:`_MAX_SPLIT` halvings.
+        """
         radius = float(np.abs(sigma).max()) if sigma.size else 0.0
-        plan = self._series_plan(radius)
-        if plan is None:
-            return self._top_state_long(sigma, derivative)
-        return self._top_state_series(sigma, derivative, *plan)
+        for halvings in range(_MAX_SPLIT + 1):
+            chain = self.split(halvings)
+            plan = chain._series_plan(radius)
+            if plan is not None:
+                return chain._top_state_series(sigma, derivative, *plan)
+        return self._top_state_long(sigma, derivative)
+
+    def split(self, halvings):
+        """This chain with every section cut into ``2^halvings`` equal parts (cached): each
+        part's exponent is the section's divided by ``2^halvings``, so the product of the parts
+        is the section's propagator exactly (up to rounding)."""
+        if halvings == 0:
+            return self
+        cache = self.__dict__.setdefault("_splits", {})
+        if halvings not in cache:
+            k = 2 ** halvings
+            w = 1.0 / k
+
+            def parts(a, scale):
+                return np.repeat(a * scale, k, axis=0)
+
+            cache[halvings] = CoupledChain(
+                parts(self.exponent, w), parts(self.compound, w), parts(self.log_factor, w),
+                parts(self.norms, w), parts(self.norms2, w * w), self.order,
+                parts(self.magnitude, w))
+        return cache[halvings]
 
     def _section_series(self, degree):
         """Taylor coefficients in sigma of every section's ``exp(N(sigma))`` (cached).

@@ -32,10 +32,10 @@ import numpy as np
 
 from .display import Table, rich_display
 from .errors import RootFindingError
-from .exact import (_MAX_SEGMENTS, CharacteristicFunction, Convergence, accurate_function,
+from .exact import (_MAX_SEGMENTS, CharacteristicFunction, Convergence,
                     characteristic, check_plane, check_tolerance, default_probes,
                     physical_scales, refined_function)
-from .theories import theory_of
+from .theories import PAPER, theory_of
 
 __all__ = ["roots", "RootSet", "track_root", "default_region", "winding_number",
            "covers_unstable_roots", "disc_windings", "certify_cluster", "uncertainty"]
@@ -339,12 +339,12 @@ def default_region(plane_model):
 
 
 def _covering_region(f):
-    """The default region, widened where needed to hold the roots the paper's theory seeds.
+    """The default region, widened where needed to hold the body modes another theory moves.
 
     The default region is sized from the body modes of the paper's theory. A model that moves
     roots further (the curvature-coupled one: on a strongly curved cable an unstable pitch mode
-    can grow twice as fast) is seeded with the paper's certified roots; every seed that
-    converges by Newton's method on ``f`` must lie inside, with a margin.
+    can grow twice as fast) is seeded with the paper's body modes; every seed that converges
+    by Newton's method on ``f`` must lie inside, with a margin.
     """
     region = default_region(f.model)
     _check_default_work(f, region)
@@ -352,14 +352,22 @@ def _covering_region(f):
 
 
 def paper_seeded_region(f, region):
-    """``region`` widened to hold the roots of ``f`` that the paper's certified roots seed."""
-    paper = accurate_function(f.model, 1e-6, 4, default_probes(f.model), f.time_scale)
-    seeds = roots(paper, f.plane, region).roots
-    seeds = seeds[seeds.imag >= 0]
+    """``region`` widened to hold the roots of ``f`` that the paper's body modes seed.
+
+    The seeds are the body's modes on a massless string (the default region's own sizing),
+    polished by Newton's method on the paper's function on ``f``'s sections, then on ``f``:
+    a few dozen evaluations instead of a certified search of the paper's theory. Only body
+    modes need the margin: the cable modes stay near the chain of the paper's, left of the
+    axis.
+    """
+    seeds = physical_scales(f.model)["body"]
+    seeds = seeds[np.isfinite(seeds) & (seeds.imag >= 0)]
     if not seeds.size:
         return region
     scale = f.scales["pendulum"]
-    z, steps = _newton(f, seeds, scale)
+    paper = PAPER.function(f.model, f.segments, f.order)
+    z, _ = _newton(paper, seeds, scale)
+    z, steps = _newton(f, z[np.isfinite(z)], scale)
     inside = np.isfinite(z) & (steps <= 1e-8 * np.maximum(np.abs(z), scale))
     z = z[inside]
     if not z.size:
@@ -435,12 +443,12 @@ def certified_roots(sys, plane, region=None, *, tolerance=None, in_plane=None,
     region = _covering_region(f) if custom is None else custom
     _check_work(f, region)
     scale = f.scales["pendulum"]
-    count, region, notes = _counted_region(f, region)
+    count, region, notes, samples = _counted_region(f, region)
     found, mult, steps, more = _find_in(f, region, scale)
     notes += more
     if not given:
-        f, count, found, steps = _polish_and_recount(f, region, count, found, mult, steps, tol,
-                                                     notes)
+        f, count, found, steps = _polish_and_recount(f, region, (count, samples), found, mult,
+                                                     steps, tol, notes)
         if count is not None and int(mult.sum()) != count:
             # the map's coarse sections misplaced roots: map again on the polished function
             found, mult, steps, more = _find_in(f, region, scale)
@@ -527,14 +535,14 @@ def _counted_region(f, region):
     """
     moved = region
     for attempt in range(_NUDGES + 1):
-        count, notes, edges = _boundary_count(f, moved)
+        count, notes, edges, samples = _boundary_count(f, moved)
         if count is not None or attempt == _NUDGES:
             break
         moved = _nudged(moved, edges, 0.0037 * (attempt + 1))
     if moved != region and count is not None:
         notes.append(f"the region's edge ran through a root; region moved to "
                      f"{tuple(float(f'{v:.6g}') for v in moved)} rad/s")
-    return count, moved, notes
+    return count, moved, notes, samples
 
 
 def _nudged(region, edges, fraction):
@@ -545,15 +553,20 @@ def _nudged(region, edges, fraction):
             y0 - dy if 0 in edges else y0, y1 + dy if 2 in edges else y1)
 
 
-def _polish_and_recount(f, region, count, found, mult, steps, tol, notes):
-    """Polish the mapped roots to the tolerance and certify the function that is returned."""
+def _polish_and_recount(f, region, counted, found, mult, steps, tol, notes):
+    """Polish the mapped roots to the tolerance and certify the function that is returned.
+
+    ``counted`` is the mapping function's (count, boundary samples): the recount starts from
+    those samples (:func:`_boundary_count`).
+    """
+    count, samples = counted
     mapped = f
     if len(found):
         found, mult, steps, f = _refine(f, found, mult, steps, tol, f.scales["pendulum"])
     else:
         f = refined_function(f, tol)
     if count is not None:
-        recount, more = winding_number(f, region)
+        recount, more, _, _ = _boundary_count(f, region, samples=samples)
         notes += more
         if recount != count:
             notes.append(f"the count changed from {count} to {recount} when the cable "
@@ -701,36 +714,61 @@ def winding_number(f, region, pieces=64):
         None when the boundary could not be resolved (a root on or very near it).
     notes : list of str
     """
-    count, notes, _ = _boundary_count(f, region, pieces)
+    count, notes, _, _ = _boundary_count(f, region, pieces)
     return count, notes
 
 
-def _boundary_count(f, region, pieces=64):
-    """:func:`winding_number`, and the edges (0 bottom, 1 right, 2 top, 3 left) that could
-    not be resolved."""
+def _boundary_count(f, region, pieces=64, samples=None):
+    """:func:`winding_number`, the edges (0 bottom, 1 right, 2 top, 3 left) that could not be
+    resolved, and the boundary's resolved samples.
+
+    ``samples`` (the last value of an earlier count on the same region) start the sampling
+    where that count ended: a function that differs little (more cable sections) is resolved
+    there in one evaluation, and bisected only where it is not.
+
+    Returns
+    -------
+    count, notes, edges
+    samples : (points, sides) or None
+        The start points of the resolved pieces in order around the boundary, and the side
+        each lies on; None when the count failed.
+    """
     x0, x1, y0, y1 = region
-    corners = np.array([x0 + 1j * y0, x1 + 1j * y0, x1 + 1j * y1, x0 + 1j * y1])
-    za, zb = corners, np.roll(corners, -1)
-    t = np.linspace(0.0, 1.0, pieces + 1)
-    pts = za[:, None] + t[None, :] * (zb - za)[:, None]
-    v, logd, _ = f.evaluate(pts)
-    phase, ok = _edge_phases(f, pts[:, :-1].ravel(), pts[:, 1:].ravel(), v[:, :-1].ravel(),
-                             v[:, 1:].ravel(), logd[:, :-1].ravel(), logd[:, 1:].ravel())
+    if samples is None:
+        corners = np.array([x0 + 1j * y0, x1 + 1j * y0, x1 + 1j * y1, x0 + 1j * y1])
+        t = np.linspace(0.0, 1.0, pieces + 1)[:-1]
+        za = (corners[:, None] + t[None, :] * (np.roll(corners, -1) - corners)[:, None]).ravel()
+        sides = np.repeat(np.arange(4), pieces)
+    else:
+        za, sides = samples
+    v, logd, _ = f.evaluate(za)
+    zb, vb, lb = (np.roll(a, -1) for a in (za, v, logd))
+    starts = []
+    phase, ok = _edge_phases(f, za, zb, v, vb, logd, lb, starts=starts)
     if not ok.all():
-        where = 0.5 * (pts[:, :-1].ravel() + pts[:, 1:].ravel())[~ok][0]
-        edges = set(np.flatnonzero(~ok.reshape(4, pieces).all(axis=1)).tolist())
+        where = 0.5 * (za + zb)[~ok][0]
         return None, [f"boundary: a root lies on or very near the region's edge near "
-                      f"{where:.6g} rad/s; move that edge"], edges
+                      f"{where:.6g} rad/s; move that edge"], set(sides[~ok].tolist()), None
     total = phase.sum() / (2 * np.pi)
     count = int(round(total))
     if abs(total - count) > 1e-6:
-        return None, [f"boundary: winding {total:.6f} is not an integer"], {0, 1, 2, 3}
+        return None, [f"boundary: winding {total:.6f} is not an integer"], {0, 1, 2, 3}, None
     if count > _MAX_ROOTS:
         raise RootFindingError(
             f"region = {tuple(float(f'{v:.6g}') for v in region)}: it holds {count} roots by "
             f"the argument principle, more than the {_MAX_ROOTS} a search maps; make the "
             "region smaller (a lower im_max)")
-    return count, [], set()
+    return count, [], set(), _ordered_samples(za, zb, sides, starts)
+
+
+def _ordered_samples(za, zb, sides, starts):
+    """The start points of the resolved pieces of the edges ``za -> zb`` in order along
+    them, with their sides (see :func:`_boundary_count`)."""
+    ids = np.concatenate([i for i, _ in starts])
+    points = np.concatenate([z for _, z in starts])
+    along = np.abs(points - za[ids]) / np.abs(zb - za)[ids]
+    order = np.lexsort((along, ids))
+    return points[order], sides[ids[order]]
 
 
 _MAX_MAPS = 20_000  # cells of a region mapped again (a work bound)
@@ -757,10 +795,11 @@ _MAX_MISMATCH = 0.15  # rad between the measured and the predicted phase step
 _MAX_REACH = 1.0  # step length over the distance to the nearest root, |dz chi'/chi|
 
 
-def _edge_phases(f, za, zb, va, vb, la, lb, max_rounds=60):
+def _edge_phases(f, za, zb, va, vb, la, lb, max_rounds=60, starts=None):
     """Total phase change of f along straight edges za -> zb, resolved by bisection.
 
     All edges are refined together (one evaluation per round for every unresolved piece).
+    ``starts``, a list, receives (edge indices, start points) of the resolved pieces.
 
     Returns
     -------
@@ -776,6 +815,8 @@ def _edge_phases(f, za, zb, va, vb, la, lb, max_rounds=60):
     for _ in range(max_rounds):
         step, good = _phase_steps((va, vb), (la, lb), zb - za)
         np.add.at(phase, ids[good], step[good])
+        if starts is not None:
+            starts.append((ids[good], za[good]))
         bad = ~good
         stuck = bad & (np.abs(zb - za) < tiny)
         ok[ids[stuck]] = False
