@@ -16,7 +16,7 @@ ROOT = pathlib.Path(tethercs.__file__).parent
 # Lowest first. A module imports only from its own layer or below.
 LAYERS = [
     {"errors", "realpair", "plot", "files", "display", "units", "atmosphere", "gas", "spectra",
-     "cable", "chain_numerics"},
+     "cable", "chain_numerics", "chain_kernels"},
     {"model", "equilibrium", "case", "fins", "linear", "validation"},
     {"theories", "theories.base", "theories.paper", "theories.coupled", "exact", "coupled",
      "coupled_polynomial", "frequency", "coupled_response"},

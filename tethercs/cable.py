@@ -27,6 +27,7 @@ the argument unchanged, which is all the root finder needs.
 from __future__ import annotations
 
 import cmath
+import functools
 import math
 from dataclasses import dataclass
 
@@ -319,8 +320,11 @@ class CableChain:
         """
         sigma = np.asarray(sigma, dtype=complex)
         flat = sigma.ravel()
+        kernels = compiled_kernels()
         if flat.size == 1:
             out = [np.array([v]) for v in self._top_state_scalar(complex(flat[0]))]
+        elif kernels is not None:
+            out = list(kernels.paper_top_state(self, flat, derivative))
         elif flat.size <= _WIDE:
             out = self._top_state_wide(flat)
         else:
@@ -339,7 +343,15 @@ class CableChain:
         return [E[1][:, 0], E[3][:, 0], dE[1][:, 0], dE[3][:, 0], log_scale + norm]
 
     def _top_state_scalar(self, x):
-        """One point (Newton steps, continuation): plain complex arithmetic is fastest."""
+        """One point (Newton steps, continuation): the compiled kernel, else plain complex
+        arithmetic (faster than numpy on one point)."""
+        kernels = compiled_kernels()
+        if kernels is not None:
+            return kernels.paper_point(self, x)
+        return self._top_state_python(x)
+
+    def _top_state_python(self, x):
+        """:meth:`_top_state_scalar` in plain Python complex arithmetic."""
         y, p, dy, dp, log_scale = 0j, 1 + 0j, 0j, 0j, 0.0
         x2, two_x = x * x, 2.0 * x
         sqrt, exp, cis = cmath.sqrt, math.exp, cmath.exp
@@ -430,6 +442,15 @@ class CableChain:
                     dy, dp = dy / scale, dp / scale
                 log_scale += np.log(scale)
         return [y, p, dy, dp, log_scale]
+
+
+@functools.lru_cache(maxsize=None)
+def compiled_kernels():
+    """The compiled kernels (:mod:`tethercs.chain_kernels`) where numba is installed and not
+    switched off, else None: imported on first use (numba takes a while to import)."""
+    from . import chain_kernels
+
+    return chain_kernels if chain_kernels.AVAILABLE else None
 
 
 def section_exponent(chain, i, x, x2):

@@ -1,0 +1,61 @@
+"""The compiled chain kernels (optional extra ``tethercs[fast]``) against the numpy paths.
+
+Reference: the numpy march, tree product and plain-Python loop of tethercs.cable, which the
+kernels replace where numba is installed; all carry the same state by the same propagators,
+so they agree to rounding (measured 1e-14 relative to the state's size, 1e-12 allowed).
+"""
+
+import numpy as np
+import pytest
+
+import tethercs as tc
+from tethercs.cable import compiled_kernels
+from tethercs.roots import default_region
+
+kernels = compiled_kernels()
+pytestmark = pytest.mark.skipif(kernels is None, reason="numba is not installed")
+
+
+def _points(pm, count, stretch=1.0, seed=3):
+    x0, x1, y0, y1 = default_region(pm)
+    rng = np.random.default_rng(seed)
+    return stretch * (x0 + (x1 - x0) * rng.random(count)
+                      + 1j * (y0 + (y1 - y0) * rng.random(count)))
+
+
+def _agree(a, b):
+    """Two (y, y', dy, dy', log_scale) results, each divided by its own positive factor."""
+    ratio = np.exp(np.asarray(a[4]) - np.asarray(b[4]))
+    for k in (0, 2):
+        size = np.abs(b[k]) + np.abs(b[k + 1])
+        for j in (k, k + 1):
+            assert np.max(np.abs(np.asarray(a[j]) * ratio - b[j]) / size) < 1e-12
+
+
+@pytest.mark.parametrize("case, stretch", [("delaurier1972", 1.0), ("windy300", 1.0),
+                                           ("windy300", 6.0)])
+def test_bulk_kernel_matches_the_numpy_march(case, stretch):
+    # 6x the windy300 region puts sections beyond the series (the exponential branch)
+    lin = tc.linearize(tc.load_case(case))
+    chain = tc.characteristic(lin, "longitudinal", in_plane="delaurier").chain
+    z = _points(lin.longitudinal, 700, stretch)
+    _agree(kernels.paper_top_state(chain, z, True), chain._top_state_long(z, True))
+    _agree(kernels.paper_top_state(chain, z[:40], True), chain._top_state_wide(z[:40]))
+    value = kernels.paper_top_state(chain, z, False)
+    assert value[2] is None and value[3] is None
+    assert np.array_equal(value[0], kernels.paper_top_state(chain, z, True)[0])
+
+
+def test_point_kernel_matches_the_python_loop():
+    lin = tc.linearize(tc.load_case("windy300"))
+    chain = tc.characteristic(lin, "lateral").chain
+    for x in _points(lin.lateral, 5, 3.0):
+        _agree(kernels.paper_point(chain, complex(x)), chain._top_state_python(complex(x)))
+
+
+def test_long_chains_stay_finite():
+    # 4096 sections at high |s|: the renormalisation keeps the state finite, as in numpy
+    lin = tc.linearize(tc.load_case("windy300"))
+    f = tc.characteristic(lin, "longitudinal", in_plane="delaurier", segments=4096)
+    z = np.array([-1.0 + 300.0j, 0.5 + 20.0j, 1e-4j])
+    _agree(kernels.paper_top_state(f.chain, z, True), f.chain._top_state_long(z, True))

@@ -1,0 +1,264 @@
+"""Compiled kernels of the chain recurrences (optional: ``pip install tethercs[fast]``).
+
+With numba installed, the paper's chain (:class:`tethercs.cable.CableChain`) is marched by a
+compiled loop: sections outer, points inner, real and imaginary parts in separate arrays, so
+that the common case (every section short against the wavelength: the cosh and sinhc series)
+runs as one vectorised loop over the points. Without numba the numpy paths of
+:mod:`tethercs.cable` serve, with the same numbers to rounding
+(``tests/test_chain_kernels.py``); ``TETHERCS_COMPILED=0`` in the environment chooses them
+with numba installed.
+
+Numba compiles on the first call of a session (about 2 s; cached on disk afterwards, where
+the package's ``__pycache__`` or numba's cache directory is writable).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import os
+
+import numpy as np
+
+from .chain_numerics import COSH, DSINHC, SINHC
+
+__all__ = ["AVAILABLE", "paper_top_state", "paper_point"]
+
+AVAILABLE = (importlib.util.find_spec("numba") is not None
+             and os.environ.get("TETHERCS_COMPILED", "1") != "0")
+if AVAILABLE:  # imported with this module only (the chains import it when first used)
+    import numba
+else:
+    numba = None
+_BLOCK = 256  # points marched together: their state and temporaries stay in the L1 cache
+_TERMS = 8  # series terms in D = delta^2: to rounding for |D| <= 1/2 (as tethercs.cable)
+_SMALL = 0.25  # |D|^2 at most this: series (|D| <= 1/2)
+
+
+def _jit(function=None, inline=False):
+    if function is None:
+        return lambda f: _jit(f, inline)
+    if numba is None:  # pragma: no cover
+        return function
+    return numba.njit(cache=True, fastmath={"contract"}, error_model="numpy",
+                      inline="always" if inline else "never")(function)
+
+
+def paper_top_state(chain, sigma, derivative):
+    """:meth:`tethercs.cable.CableChain.top_state` on the compiled kernel.
+
+    Parameters
+    ----------
+    chain : CableChain
+    sigma : complex ndarray, 1-D
+    derivative : bool
+
+    Returns
+    -------
+    y, dy_ds, dy_dsigma, d2y_ds_dsigma, log_scale : ndarrays of the shape of sigma (the
+    derivatives None without ``derivative``), scaled as the numpy paths scale them.
+    """
+    sigma = np.asarray(sigma, dtype=complex)
+    out = np.empty((9, sigma.size))
+    if sigma.size == 1:
+        x = complex(sigma[0])
+        _paper_march(_columns(chain), np.array([x.real]), np.array([x.imag]), derivative, out)
+    else:  # blocks of similar |sigma|: a block of short sections runs vectorised
+        order = np.argsort(np.abs(sigma), kind="stable")
+        z = sigma[order]
+        _paper_march(_columns(chain), z.real.copy(), z.imag.copy(), bool(derivative), out)
+        out[:, order] = out.copy()
+    y, p = out[0] + 1j * out[1], out[2] + 1j * out[3]
+    if not derivative:
+        return y, p, None, None, out[8]
+    return y, p, out[4] + 1j * out[5], out[6] + 1j * out[7], out[8]
+
+
+def paper_point(chain, x, derivative=True):
+    """:func:`paper_top_state` at one complex point, as Python numbers (Newton steps)."""
+    yr, yi, pr, pi, dyr, dyi, dpr, dpi, log = _paper_point(_columns(chain), x.real, x.imag,
+                                                           derivative)
+    return complex(yr, yi), complex(pr, pi), complex(dyr, dyi), complex(dpr, dpi), log
+
+
+def _columns(chain):
+    """The chain's per-section coefficients as one (8, n) array (cached on the chain)."""
+    cached = chain.__dict__.get("_kernel_columns")
+    if cached is None:
+        cached = np.ascontiguousarray(np.array([
+            chain.alpha2, chain.alpha1, chain.alpha0, chain.beta, chain.gamma2, chain.gamma1,
+            chain.gamma0, chain.half_trace], dtype=float))
+        object.__setattr__(chain, "_kernel_columns", cached)
+    return cached
+
+
+_C = tuple(float(c) for c in COSH[:_TERMS])
+_S = tuple(float(c) for c in SINHC[:_TERMS])
+_DS = tuple(float(c) for c in DSINHC[:_TERMS])
+
+
+@_jit(inline=True)
+def _series(dr, di, coefficients):
+    """sum_k c_k D^k for complex D = dr + i di (Horner, real coefficients)."""
+    n = len(coefficients)
+    ar, ai = coefficients[n - 1], 0.0
+    for k in range(n - 2, -1, -1):
+        ar, ai = ar * dr - ai * di + coefficients[k], ar * di + ai * dr
+    return ar, ai
+
+
+@_jit
+def _exponential(dr, di):
+    """cosh(delta), sinhc(delta), d sinhc/dD times exp(-Re delta), and Re delta, for a
+    section too long for the series (delta = sqrt(D), Re delta >= 0)."""
+    D = complex(dr, di)
+    delta = np.sqrt(D)  # principal branch: Re >= 0
+    rot = complex(math.cos(delta.imag), math.sin(delta.imag))
+    decay = math.exp(-2.0 * delta.real) * rot.conjugate()
+    C = 0.5 * (rot + decay)
+    S = (rot - decay) / (2.0 * delta)
+    S2 = (C - S) / (2.0 * D)
+    return C, S, S2, delta.real
+
+
+@_jit
+def _paper_march(cols, xr, xi, derivative, out):
+    n, P = cols.shape[1], xr.size
+    st = np.zeros((8, _BLOCK))  # per point: y, p, dy, dp (re, im)
+    log = np.zeros(_BLOCK)
+    for b0 in range(0, P, _BLOCK):
+        m = min(_BLOCK, P - b0)
+        bx, bw = xr[b0:b0 + m], xi[b0:b0 + m]
+        st[:, :m] = 0.0
+        st[2, :m] = 1.0  # y(0) = 0, y'(0) = 1
+        log[:m] = 0.0
+        for i in range(n):
+            # the coefficients as scalars: loaded once, not again after every store
+            c = (cols[0, i], cols[1, i], cols[2, i], cols[3, i], cols[4, i], cols[5, i],
+                 cols[6, i], cols[7, i])
+            if not _all_short(bx, bw, c, m):
+                for k in range(m):
+                    log[k] += _section(bx[k], bw[k], c, derivative, st, k)
+            elif derivative:  # the common case: one vectorised loop
+                for k in range(m):
+                    _short_section(bx[k], bw[k], c, True, st, k)
+            else:
+                for k in range(m):
+                    _short_section(bx[k], bw[k], c, False, st, k)
+            for k in range(m):
+                log[k] += c[7]
+            if i % 8 == 7 or i == n - 1:  # renormalise now and then, as the numpy march
+                _renormalise(st, log, m)
+        out[:8, b0:b0 + m] = st[:, :m]
+        out[8, b0:b0 + m] = log[:m]
+
+
+@_jit
+def _paper_point(cols, x, w, derivative):
+    st = np.zeros((8, 1))
+    st[2, 0] = 1.0
+    log = np.zeros(1)
+    n = cols.shape[1]
+    for i in range(n):
+        c = (cols[0, i], cols[1, i], cols[2, i], cols[3, i], cols[4, i], cols[5, i],
+             cols[6, i], cols[7, i])
+        log[0] += _section(x, w, c, derivative, st, 0) + c[7]
+        if i % 8 == 7 or i == n - 1:
+            _renormalise(st, log, 1)
+    return (st[0, 0], st[1, 0], st[2, 0], st[3, 0], st[4, 0], st[5, 0], st[6, 0], st[7, 0],
+            log[0])
+
+
+@_jit(inline=True)
+def _exponent(x, w, c):
+    """alpha, gamma (re, im) and D = alpha^2 + beta gamma of section c at sigma = x + i w."""
+    x2r, x2i = x * x - w * w, 2.0 * x * w
+    ar, ai = c[0] * x2r + c[1] * x + c[2], c[0] * x2i + c[1] * w
+    gr, gi = c[4] * x2r + c[5] * x + c[6], c[4] * x2i + c[5] * w
+    return ar, ai, gr, gi, ar * ar - ai * ai + c[3] * gr, 2.0 * ar * ai + c[3] * gi
+
+
+@_jit
+def _all_short(bx, bw, c, m):
+    """Whether every point's |D| is at most 1/2 in this section (series everywhere)."""
+    long = 0
+    for k in range(m):
+        _, _, _, _, dr, di = _exponent(bx[k], bw[k], c)
+        long += dr * dr + di * di > _SMALL
+    return long == 0
+
+
+@_jit(inline=True)
+def _short_section(x, w, c, derivative, st, k):
+    """A section short against the wavelength at point k: series, no branch."""
+    ar, ai, gr, gi, dr, di = _exponent(x, w, c)
+    cr, ci = _series(dr, di, _C)
+    sr, si = _series(dr, di, _S)
+    s2r, s2i = _series(dr, di, _DS) if derivative else (0.0, 0.0)
+    _apply(x, w, c, derivative, st, k, ar, ai, gr, gi, cr, ci, sr, si, s2r, s2i)
+
+
+@_jit
+def _section(x, w, c, derivative, st, k):
+    """Any section at point k; returns the logarithm of the factor divided out."""
+    ar, ai, gr, gi, dr, di = _exponent(x, w, c)
+    if dr * dr + di * di <= _SMALL:
+        cr, ci = _series(dr, di, _C)
+        sr, si = _series(dr, di, _S)
+        s2r, s2i = _series(dr, di, _DS)
+        growth = 0.0
+    else:
+        C, S, S2, growth = _exponential(dr, di)
+        cr, ci, sr, si, s2r, s2i = C.real, C.imag, S.real, S.imag, S2.real, S2.imag
+    _apply(x, w, c, derivative, st, k, ar, ai, gr, gi, cr, ci, sr, si, s2r, s2i)
+    return growth
+
+
+@_jit(inline=True)
+def _apply(x, w, c, derivative, st, k, ar, ai, gr, gi, cr, ci, sr, si, s2r, s2i):
+    """Point k's state times the section's propagator (and its derivative)."""
+    beta = c[3]
+    sar, sai = sr * ar - si * ai, sr * ai + si * ar
+    sgr, sgi = sr * gr - si * gi, sr * gi + si * gr
+    e00r, e00i, e11r, e11i = cr + sar, ci + sai, cr - sar, ci - sai
+    e01r, e01i = sr * beta, si * beta
+    yr, yi, pr, pi = st[0, k], st[1, k], st[2, k], st[3, k]
+    if derivative:
+        # dE = S2 dD N + S dN + S dD / 2 I, dD = 2 alpha d_alpha + beta d_gamma
+        dar, dai = 2.0 * c[0] * x + c[1], 2.0 * c[0] * w
+        dgr, dgi = 2.0 * c[4] * x + c[5], 2.0 * c[4] * w
+        ddr = 2.0 * (ar * dar - ai * dai) + beta * dgr
+        ddi = 2.0 * (ar * dai + ai * dar) + beta * dgi
+        hr, hi = 0.5 * (sr * ddr - si * ddi), 0.5 * (sr * ddi + si * ddr)
+        tr, ti = s2r * ddr - s2i * ddi, s2r * ddi + s2i * ddr  # S2 dD
+        u00r = hr + (tr * ar - ti * ai) + (sr * dar - si * dai)
+        u00i = hi + (tr * ai + ti * ar) + (sr * dai + si * dar)
+        u11r, u11i = 2.0 * hr - u00r, 2.0 * hi - u00i
+        u01r, u01i = tr * beta, ti * beta
+        u10r = (tr * gr - ti * gi) + (sr * dgr - si * dgi)
+        u10i = (tr * gi + ti * gr) + (sr * dgi + si * dgr)
+        dyr, dyi, dpr, dpi = st[4, k], st[5, k], st[6, k], st[7, k]
+        st[4, k] = (u00r * yr - u00i * yi + u01r * pr - u01i * pi
+                    + e00r * dyr - e00i * dyi + e01r * dpr - e01i * dpi)
+        st[5, k] = (u00r * yi + u00i * yr + u01r * pi + u01i * pr
+                    + e00r * dyi + e00i * dyr + e01r * dpi + e01i * dpr)
+        st[6, k] = (u10r * yr - u10i * yi + u11r * pr - u11i * pi
+                    + sgr * dyr - sgi * dyi + e11r * dpr - e11i * dpi)
+        st[7, k] = (u10r * yi + u10i * yr + u11r * pi + u11i * pr
+                    + sgr * dyi + sgi * dyr + e11r * dpi + e11i * dpr)
+    st[0, k] = e00r * yr - e00i * yi + e01r * pr - e01i * pi
+    st[1, k] = e00r * yi + e00i * yr + e01r * pi + e01i * pr
+    st[2, k] = sgr * yr - sgi * yi + e11r * pr - e11i * pi
+    st[3, k] = sgr * yi + sgi * yr + e11r * pi + e11i * pr
+
+
+@_jit
+def _renormalise(st, log, m):
+    """Divide each point's state by its larger of |y|, |y'| and add its logarithm."""
+    for k in range(m):
+        scale = max(math.hypot(st[0, k], st[1, k]), math.hypot(st[2, k], st[3, k]))
+        if scale > 0.0:
+            inv = 1.0 / scale
+            for j in range(8):
+                st[j, k] *= inv
+            log[k] += math.log(scale)
