@@ -59,3 +59,22 @@ def test_long_chains_stay_finite():
     f = tc.characteristic(lin, "longitudinal", in_plane="delaurier", segments=4096)
     z = np.array([-1.0 + 300.0j, 0.5 + 20.0j, 1e-4j])
     _agree(kernels.paper_top_state(f.chain, z, True), f.chain._top_state_long(z, True))
+
+
+@pytest.mark.parametrize("case, stretch", [("delaurier1972", 1.0), ("windy300", 1.0),
+                                           ("windy300", 3.0)])
+def test_coupled_kernel_matches_the_compound_reference(case, stretch):
+    # Few points take the compiled series march; the reference exponentiates every section's
+    # 6x6 compound (tests/test_coupled.py): exp(Omega) both, to rounding
+    from tethercs.coupled import CoupledCharacteristicFunction
+
+    lin = tc.linearize(tc.load_case(case))
+    chain = CoupledCharacteristicFunction(lin.longitudinal, 64, 4).chain
+    for z in (_points(lin.longitudinal, 12, stretch), _points(lin.longitudinal, 1, stretch)):
+        p, dp, scale = chain.top_state(z, True)
+        q, dq, ref = chain._top_state_reference(z)
+        ratio = np.exp(ref - scale)
+        for a, b in ((p, q), (dp, dq)):
+            assert (np.abs(a - b * ratio).max(axis=0) / np.abs(a).max(axis=0)).max() < 1e-11
+        value, none, _ = chain.top_state(z, False)
+        assert none is None and np.allclose(value, p, rtol=0, atol=1e-13)

@@ -262,3 +262,125 @@ def _renormalise(st, log, m):
             for j in range(8):
                 st[j, k] *= inv
             log[k] += math.log(scale)
+
+
+# --------------------------------------------------------------------------------------------
+# The coupled chain: the march of the two anchor solutions over groups of sections
+# --------------------------------------------------------------------------------------------
+
+def coupled_series(chain, sigma, derivative, plan, weight, limit):
+    """:meth:`tethercs.coupled.CoupledChain._top_state_series` on the compiled kernel, point
+    by point: each group's propagator (and its sigma-derivative) summed from its real
+    sigma-series by Horner's rule, applied to the two anchor solutions and their derivatives,
+    re-orthonormalised (inner product ``weight``) where the groups' growths add up to
+    ``limit``, as the numpy path does.
+
+    Parameters
+    ----------
+    chain : CoupledChain
+    sigma : complex ndarray, 1-D
+    derivative : bool
+    plan : tuple
+        ``(group, degree, series, growths)`` of :meth:`CoupledChain._series_plan`.
+    weight : ndarray, shape (4,)
+    limit : float
+
+    Returns
+    -------
+    p, dp : complex ndarray, shape (6, P) (dp None without ``derivative``)
+    log_scale : float ndarray, shape (P,)
+    """
+    group, degree, series, growths = plan
+    sigma = np.ascontiguousarray(sigma, dtype=complex)
+    p = np.empty((6, sigma.size), complex)
+    dp = np.empty((6, sigma.size), complex)
+    log = np.empty(sigma.size)
+    _coupled_march(_series_rows(chain, group, degree, series), growths, sigma, weight,
+                   bool(derivative), float(limit), float(chain.log_factor.sum()), p, dp, log)
+    return p, (dp if derivative else None), log
+
+
+def _series_rows(chain, group, degree, series):
+    """The group series as (groups, 16 entries, degree + 1 powers), contiguous (cached)."""
+    cache = chain.__dict__.setdefault("_kernel_rows", {})
+    if (group, degree) not in cache:
+        cache[group, degree] = np.ascontiguousarray(
+            series[:, :degree + 1].transpose(0, 2, 3, 1).reshape(series.shape[0], 16,
+                                                                  degree + 1))
+    return cache[group, degree]
+
+
+_PAIRS = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))  # as tethercs.coupled.PAIRS
+
+
+@_jit
+def _coupled_march(rows, growths, sigma, weight, derivative, limit, log0, p, dp, log):
+    G, degree = rows.shape[0], rows.shape[2] - 1
+    M = np.empty(16, np.complex128)
+    dM = np.empty(16, np.complex128)
+    V = np.empty((4, 4), np.complex128)  # V[i, j]: component i of vector j
+    W = np.empty((4, 4), np.complex128)
+    for k in range(sigma.size):
+        s = sigma[k]
+        V[:, :] = 0.0
+        V[1, 0] = 1.0  # the unit beta and unit tau anchor solutions
+        V[3, 1] = 1.0
+        scale, growth = log0, 0.0
+        for g in range(G):
+            for e in range(16):
+                acc, dacc = complex(rows[g, e, degree]), 0j
+                for j in range(degree - 1, -1, -1):
+                    dacc = dacc * s + acc
+                    acc = acc * s + rows[g, e, j]
+                M[e], dM[e] = acc, dacc
+            for i in range(4):
+                for j in range(4):
+                    total = 0j
+                    for q in range(4):
+                        total += M[4 * i + q] * V[q, j]
+                    if derivative and j >= 2:
+                        for q in range(4):
+                            total += dM[4 * i + q] * V[q, j - 2]
+                    W[i, j] = total
+            V[:, :] = W
+            growth += growths[g]
+            if growth >= limit:
+                scale += _orthonormalise(V, weight, derivative)
+                growth = 0.0
+        scale += _orthonormalise(V, weight, derivative)
+        for a in range(6):
+            i, j = _PAIRS[a]
+            p[a, k] = V[i, 0] * V[j, 1] - V[j, 0] * V[i, 1]
+            if derivative:
+                dp[a, k] = (V[i, 2] * V[j, 1] - V[j, 2] * V[i, 1]
+                            + V[i, 0] * V[j, 3] - V[j, 0] * V[i, 3])
+        log[k] = scale
+
+
+@_jit
+def _dot(weight, V, a, b):
+    """The weighted inner product of vectors a and b of V (conjugating a)."""
+    total = 0j
+    for i in range(4):
+        total += weight[i] * V[i, a].conjugate() * V[i, b]
+    return total
+
+
+@_jit
+def _orthonormalise(V, weight, derivative):
+    """:func:`tethercs.coupled._orthonormalise` on one point's vectors."""
+    r11 = math.sqrt(_dot(weight, V, 0, 0).real)
+    r11 = r11 if r11 > 0 else 1.0
+    V[:, 0] /= r11
+    r12 = _dot(weight, V, 0, 1)
+    V[:, 1] -= r12 * V[:, 0]
+    r22 = math.sqrt(_dot(weight, V, 1, 1).real)
+    r22 = r22 if r22 > 0 else 1.0
+    V[:, 1] /= r22
+    if derivative:
+        V[:, 2] /= r11
+        V[:, 3] -= r12 * V[:, 2]
+        V[:, 3] /= r22
+        V[:, 3] -= _dot(weight, V, 0, 3) * V[:, 0]
+        V[:, 2] -= _dot(weight, V, 1, 2) * V[:, 1]
+    return math.log(r11) + math.log(r22)

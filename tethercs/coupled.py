@@ -66,7 +66,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .cable import check_section_count, section_edges
+from .cable import check_section_count, compiled_kernels, section_edges
 from .chain_numerics import (balanced_norm, magnus_exponent, sample_points, squarings_to,
                              taylor_degree, taylor_polynomial)
 from .errors import CaseError, WorkLimitError
@@ -273,7 +273,12 @@ class CoupledChain:
         """
         sigma = np.asarray(sigma, dtype=complex)
         flat = sigma.ravel()
-        if flat.size <= _WIDE:
+        kernels = compiled_kernels()
+        if flat.size <= _WIDE and kernels is not None and self._series_for(flat) is not None:
+            chain, plan, weight = self._series_for(flat)
+            p, dp, log_scale = kernels.coupled_series(chain, flat, derivative, plan, weight,
+                                                      _SERIES_GROWTH)
+        elif flat.size <= _WIDE:
             p, dp, log_scale = self._top_state_wide(flat)
         else:
             # blocks of similar |sigma|: the slow points need fewer Taylor terms
@@ -399,13 +404,29 @@ class CoupledChain:
         propagators, so the same function, with series that converge; the Taylor march is
         left for moduli beyond :data:`_MAX_SPLIT` halvings.
         """
+        found = self._series_for(sigma)
+        if found is None:
+            return self._top_state_long(sigma, derivative)
+        chain, plan, _ = found
+        return chain._top_state_series(sigma, derivative, *plan)
+
+    def _series_for(self, sigma):
+        """(chain, series plan, weights of the re-orthonormalisation) for the points
+        ``sigma``: this chain's or the least split one whose series converge
+        (:meth:`_series_plan`), or None. Cached on radii rounded up to quarter powers of 2 (a
+        plan for a larger radius is as exact)."""
         radius = float(np.abs(sigma).max()) if sigma.size else 0.0
-        for halvings in range(_MAX_SPLIT + 1):
-            chain = self.split(halvings)
-            plan = chain._series_plan(radius)
-            if plan is not None:
-                return chain._top_state_series(sigma, derivative, *plan)
-        return self._top_state_long(sigma, derivative)
+        bucket = 2.0 ** (math.ceil(4.0 * math.log2(radius)) / 4.0) if radius > 0 else 0.0
+        cache = self.__dict__.setdefault("_series_plans", {})
+        if bucket not in cache:
+            cache[bucket] = None
+            for halvings in range(_MAX_SPLIT + 1):
+                chain = self.split(halvings)
+                plan = chain._series_plan(bucket)
+                if plan is not None:
+                    cache[bucket] = chain, plan, chain._ortho_weight(bucket)
+                    break
+        return cache[bucket]
 
     def split(self, halvings):
         """This chain with every section cut into ``2^halvings`` equal parts (cached): each
