@@ -1,13 +1,14 @@
 """Benchmark of the curvature-coupled in-plane model against the paper's theory.
 
-Run as a script: ``python benchmarks/bench_coupled.py``. For the packaged DeLaurier case and a
+Run as a script: ``python benchmarks/bench_coupled.py`` (the numbers also go to
+``docs/_static/coupled_benchmark.txt``). For the packaged DeLaurier case and a
 300 m windy balloon, both characteristic functions of the longitudinal plane are built to the
 same tolerance (each chooses its own section count) and timed on
 
 1. 10^4 points spread over the default root region (the root finder's maps);
 2. one point, ``log_derivative_at`` (Newton steps and continuation);
 
-and the ratio coupled / paper is printed (the issue's target: at most 2); where the coupled
+and the ratio coupled / paper is printed (target: at most 1.5); where the coupled
 function needs more sections for the tolerance, one point is also timed at the paper's count.
 CPU times by default; ``--wall`` for wall-clock times (the coupled many-point path spends its
 time in a real matrix product, which BLAS may spread over the cores).
@@ -23,7 +24,7 @@ from tethercs.coupled import coupled_characteristic
 from tethercs.roots import default_region
 
 sys.path.insert(0, os.path.dirname(__file__))
-from timing import timings
+from timing import recorded, timings
 
 TOLERANCE = 1e-8
 CLOCK = 1  # 0: wall-clock, 1: CPU time (summed over threads: BLAS threads count twice)
@@ -51,14 +52,14 @@ def bench(name, system):
           f"tolerance {TOLERANCE:.0e}")
     for label, run, repeats in (
             ("10^4 points, value and chi'/chi", lambda f: f.evaluate(z), 2),
-            ("one point, log_derivative_at", lambda f: f.log_derivative_at(point), 20)):
-        t_paper, t_coupled = (np.min(timings(lambda f=f, run=run: run(f), repeats)[CLOCK])
+            ("one point, log_derivative_at", lambda f: f.log_derivative_at(point), 200)):
+        t_paper, t_coupled = (np.median(timings(lambda f=f, run=run: run(f), repeats)[CLOCK])
                               for f in (paper, coupled))
         print(f"   {label:34s} paper {t_paper * 1e3:9.2f} ms   coupled "
-              f"{t_coupled * 1e3:9.2f} ms   ratio {t_coupled / t_paper:6.1f} (target <= 2)")
+              f"{t_coupled * 1e3:9.2f} ms   ratio {t_coupled / t_paper:6.1f} (target <= 1.5)")
     if coupled.segments != paper.segments:  # the part of the ratio the section count explains
         same = coupled.resized(paper.segments)
-        t_paper, t_same = (np.min(timings(lambda f=f: f.log_derivative_at(point), 20)[CLOCK])
+        t_paper, t_same = (np.median(timings(lambda f=f: f.log_derivative_at(point), 200)[CLOCK])
                            for f in (paper, same))
         print(f"   {'one point, same section count':34s} paper {t_paper * 1e3:9.2f} ms   coupled "
               f"{t_same * 1e3:9.2f} ms   ratio {t_same / t_paper:6.1f}")
@@ -74,4 +75,5 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    with recorded("coupled"):
+        main()

@@ -6,7 +6,8 @@ polynomials built) and warm (everything that does not depend on omega cached; ta
 less), and the ratio to what a user would otherwise write with the chain of tethercs.cable: the
 cable's top state at every frequency on the section count the accuracy check picks for the
 whole range, then the same body solve. Run as a script:
-``python benchmarks/bench_frequency.py [repeats]``.
+``python benchmarks/bench_frequency.py [repeats]`` (the numbers also go to
+``docs/_static/frequency_benchmark.txt``).
 """
 
 import sys
@@ -15,7 +16,7 @@ import time
 import numpy as np
 
 import tethercs as tc
-from timing import timings
+from timing import recorded, timings
 from tethercs.exact import characteristic
 from tethercs.frequency import transfer
 
@@ -65,4 +66,5 @@ def main(repeats=20):
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 20)
+    with recorded("frequency"):
+        main(int(sys.argv[1]) if len(sys.argv) > 1 else 20)

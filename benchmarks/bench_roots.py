@@ -1,22 +1,33 @@
 """Benchmarks of the exact model: certified roots, continuation, bulk evaluation.
 
-Run as a script: ``python benchmarks/bench_roots.py [--skip-cxroots]``. Prints, for the packaged
-DeLaurier case:
+Run as a script: ``python benchmarks/bench_roots.py [--skip-cxroots]``; the numbers also go to
+``docs/_static/roots_benchmark.txt``. Prints, for the packaged DeLaurier case:
 
 1. all roots in the default region with the argument-principle certificate, against cxroots
    (the peer library) finding the roots of the same function in the same region: time ratio
    and the largest difference between the two root sets;
 2. refreshing the dominant root by continuation to a neighbouring wind speed (target <= 1 ms);
 3. the characteristic function on 10^5 points at the default tolerance (target <= 0.2 s), and
-   the ratio against DeLaurier's piecewise-constant segments (order 2) at equal root accuracy.
+   the ratio against DeLaurier's piecewise-constant segments (order 2) at equal root accuracy;
+4. the chain recurrence per point and section, compiled (``tethercs[fast]``) against numpy,
+   and against the arithmetic lower bound (the kernel's flops at this core's peak);
+5. the crossovers that set the evaluation paths' thresholds (re-measured here);
+6. the windy300 coupled roots in 1x, 2x and 3x the default region (CPU time ratios).
 """
 
+import os
 import sys
 import time
 
 import numpy as np
 
 import tethercs as tc
+
+sys.path.insert(0, os.path.dirname(__file__))
+from timing import recorded, timings  # noqa: E402
+
+PEAK = 2.445 * 16  # Gflop/s of one core here: 2.445 GHz, AVX2 with two FMA units
+FLOPS = {False: 160, True: 350}  # per point and section of the paper's series step (counted)
 
 
 def best_of(fn, repeats):
@@ -91,13 +102,109 @@ def bench_bulk(system):
                   f" ratio {t2 / t:5.1f}x")
 
 
+def cpu(func, repeats=5):
+    """Median CPU time [s] of ``repeats`` calls."""
+    return float(np.median(timings(func, repeats)[1]))
+
+
+def region_points(pm, count, stretch=1.0, seed=0):
+    from tethercs.roots import default_region
+
+    x0, x1, y0, y1 = default_region(pm)
+    rng = np.random.default_rng(seed)
+    return stretch * (x0 + (x1 - x0) * rng.random(count)
+                      + 1j * (y0 + (y1 - y0) * rng.random(count)))
+
+
+def bench_kernels():
+    from tethercs.cable import compiled_kernels
+
+    print("4. chain recurrence per point and section (10^4 points over the default region; "
+          "CPU medians)")
+    kernels = compiled_kernels()
+    if kernels is None:
+        print("   numba not installed: numpy paths only (pip install tethercs[fast])")
+        return
+    for case in ("delaurier1972", "windy300"):
+        lin = tc.linearize(tc.load_case(case))
+        chain = tc.characteristic(lin, "longitudinal", in_plane="delaurier").chain
+        z = region_points(lin.longitudinal, 10_000)
+        unit = 1e9 / (z.size * chain.segments)
+        for derivative in (False, True):
+            t_numpy = cpu(lambda: chain._top_state_long(z, derivative)) * unit
+            t_kernel = cpu(lambda: kernels.paper_top_state(chain, z, derivative)) * unit
+            bound = FLOPS[derivative] / PEAK
+            print(f"   {case:14s} {chain.segments:4d} sections, "
+                  f"{'value + derivative' if derivative else 'value':18s}: numpy "
+                  f"{t_numpy:5.1f} ns, compiled {t_kernel:5.1f} ns ({t_numpy / t_kernel:4.1f}x); "
+                  f"lower bound {bound:4.1f} ns ({FLOPS[derivative]} flops at peak): "
+                  f"{t_kernel / bound:4.1f}x")
+        point = complex(z[0])
+        t_python = cpu(lambda: [chain._top_state_python(point) for _ in range(50)]) / 50
+        t_point = cpu(lambda: [kernels.paper_point(chain, point) for _ in range(50)]) / 50
+        print(f"   {case:14s} one point: Python loop {t_python * 1e6:6.1f} us, compiled "
+              f"{t_point * 1e6:5.1f} us ({t_python / t_point:4.0f}x)")
+
+
+def bench_thresholds():
+    from tethercs.cable import compiled_kernels
+    from tethercs.coupled import CoupledCharacteristicFunction
+
+    print("5. crossovers of the evaluation paths (time ratio; < 1: the first is faster)")
+    kernels = compiled_kernels()
+    for case in ("delaurier1972", "windy300"):
+        lin = tc.linearize(tc.load_case(case))
+        z = region_points(lin.longitudinal, 512)
+        for n in (64, 128):
+            chain = tc.characteristic(lin, "longitudinal", in_plane="delaurier",
+                                      segments=n).chain
+            coupled = CoupledCharacteristicFunction(lin.longitudinal, n, 4).chain
+            wide, series = [], []
+            for P in (32, 64, 128, 256, 512):
+                w, reps = z[:P], max(1, 256 // P)
+                wide.append(cpu(lambda: [chain._top_state_wide(w) for _ in range(reps)])
+                            / cpu(lambda: [chain._top_state_long(w, True) for _ in range(reps)]))
+                if kernels is not None:
+                    _, plan, weight = coupled._series_for(w)
+                    sorted_w = w[np.argsort(np.abs(w))]
+                    series.append(cpu(lambda: [kernels.coupled_series(
+                        coupled, w, True, plan, weight, 4.0) for _ in range(reps)]) / cpu(
+                        lambda: [coupled._top_state_many(sorted_w, True) for _ in range(reps)]))
+            print(f"   {case:14s} {n:4d} sections, points 32..512: paper all-sections/march "
+                  + " ".join(f"{r:4.2f}" for r in wide)
+                  + ("" if not series else "; coupled compiled/numpy series "
+                     + " ".join(f"{r:4.2f}" for r in series)))
+
+
+def bench_region_scaling(rounds=3):
+    from tethercs.roots import default_region
+
+    print("6. windy300 longitudinal (coupled) roots in k x the default region (CPU, median of "
+          f"{rounds}; target at 3x: at most 4x the time at 1x)")
+    system = tc.load_case("windy300")
+    system.equilibrium()
+    base = default_region(tc.linearize(system).longitudinal)
+    times = {}
+    for k in (1, 2, 3):
+        region = tuple(k * v for v in base)
+        # a fresh linear model each time: its chains and their series caches start empty
+        times[k] = cpu(lambda: tc.roots(tc.linearize(system), "longitudinal", region), rounds)
+        rs = tc.roots(tc.linearize(system), "longitudinal", region)
+        print(f"   {k}x: {times[k]:6.2f} s, {len(rs.roots):3d} roots, certified={rs.certified}, "
+              f"ratio to 1x {times[k] / times[1]:4.2f}")
+
+
 def main(argv):
     system = tc.load_case("delaurier1972")
     system.equilibrium()
     bench_certified_roots(system, "--skip-cxroots" not in argv)
     bench_continuation(system)
     bench_bulk(system)
+    bench_kernels()
+    bench_thresholds()
+    bench_region_scaling()
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    with recorded("roots"):
+        main(sys.argv[1:])

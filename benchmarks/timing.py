@@ -14,3 +14,35 @@ def timings(func, repeats):
         cpu.append(time.process_time() - start_cpu)
         wall.append(time.perf_counter() - start)
     return np.array(wall), np.array(cpu)
+
+
+class recorded:
+    """Print to the terminal and to ``docs/_static/<name>_benchmark.txt`` (the numbers the
+    performance page includes): ``with recorded("roots"): main()``."""
+
+    def __init__(self, name):
+        import pathlib
+
+        self.path = (pathlib.Path(__file__).resolve().parent.parent / "docs" / "_static"
+                     / f"{name}_benchmark.txt")
+
+    def __enter__(self):
+        import sys
+
+        self.file, self.stdout = open(self.path, "w"), sys.stdout
+        sys.stdout = self
+        return self
+
+    def write(self, text):
+        self.stdout.write(text)
+        self.file.write(text)
+
+    def flush(self):
+        self.stdout.flush()
+        self.file.flush()
+
+    def __exit__(self, *exc):
+        import sys
+
+        sys.stdout = self.stdout
+        self.file.close()

@@ -529,7 +529,8 @@ def squarings_for(chain, sigma):
     return [int(k) for k in np.maximum(halvings, 0)]
 
 
-_WIDE = 64  # up to this many points, evaluate all sections at once
+_WIDE = 192  # up to this many points, all sections at once (numpy path; measured crossover
+# with the march 150-350 points on 64-128 sections: benchmarks/bench_roots.py)
 _CHUNK = 16384  # block of points marched together (measured fastest: numpy call overhead vs cache)
 
 

@@ -92,6 +92,8 @@ _PAIR_I = np.array([i for i, _ in PAIRS])
 _PAIR_J = np.array([j for _, j in PAIRS])
 _THETA = 1.0  # largest decay rate of a Taylor step of the exponential (larger are subdivided)
 _WIDE = 16  # up to this many points, every section's propagator is built at once
+_KERNEL_POINTS = 64  # up to this many, the compiled series march (measured crossover with the
+# numpy series 64-128 points on 64-128 sections: benchmarks/bench_roots.py)
 _CHUNK = 2048  # points marched together over the sections
 _FAST_LIMIT = 4.0  # largest balanced exponent norm the fast path accepts
 _GROUP_GROWTH = 2.0  # largest summed exponent norm of sections multiplied as 4x4 matrices
@@ -274,7 +276,8 @@ class CoupledChain:
         sigma = np.asarray(sigma, dtype=complex)
         flat = sigma.ravel()
         kernels = compiled_kernels()
-        if flat.size <= _WIDE and kernels is not None and self._series_for(flat) is not None:
+        if (flat.size <= _KERNEL_POINTS and kernels is not None
+                and self._series_for(flat) is not None):
             chain, plan, weight = self._series_for(flat)
             p, dp, log_scale = kernels.coupled_series(chain, flat, derivative, plan, weight,
                                                       _SERIES_GROWTH)
@@ -404,19 +407,22 @@ class CoupledChain:
         propagators, so the same function, with series that converge; the Taylor march is
         left for moduli beyond :data:`_MAX_SPLIT` halvings.
         """
-        found = self._series_for(sigma)
+        found = self._series_for(sigma, bucketed=False)
         if found is None:
             return self._top_state_long(sigma, derivative)
         chain, plan, _ = found
         return chain._top_state_series(sigma, derivative, *plan)
 
-    def _series_for(self, sigma):
+    def _series_for(self, sigma, bucketed=True):
         """(chain, series plan, weights of the re-orthonormalisation) for the points
         ``sigma``: this chain's or the least split one whose series converge
-        (:meth:`_series_plan`), or None. Cached on radii rounded up to quarter powers of 2 (a
-        plan for a larger radius is as exact)."""
+        (:meth:`_series_plan`), or None. With ``bucketed`` (few points: the plan costs more
+        than their march) cached on radii rounded up to quarter powers of 2: a plan for a
+        larger radius is as exact."""
         radius = float(np.abs(sigma).max()) if sigma.size else 0.0
-        bucket = 2.0 ** (math.ceil(4.0 * math.log2(radius)) / 4.0) if radius > 0 else 0.0
+        bucket = radius
+        if bucketed and radius > 0:
+            bucket = 2.0 ** (math.ceil(4.0 * math.log2(radius)) / 4.0)
         cache = self.__dict__.setdefault("_series_plans", {})
         if bucket not in cache:
             cache[bucket] = None
