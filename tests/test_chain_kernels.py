@@ -78,3 +78,18 @@ def test_coupled_kernel_matches_the_compound_reference(case, stretch):
             assert (np.abs(a - b * ratio).max(axis=0) / np.abs(a).max(axis=0)).max() < 1e-11
         value, none, _ = chain.top_state(z, False)
         assert none is None and np.allclose(value, p, rtol=0, atol=1e-13)
+
+
+def test_numpy_paths_find_the_same_roots(monkeypatch):
+    # The whole search on the numpy paths (as without numba) against the compiled one
+    import tethercs.cable
+    import tethercs.coupled
+
+    system = tc.load_case("delaurier1972")
+    compiled = {plane: tc.roots(system, plane) for plane in tc.PLANES}
+    for module in (tethercs.cable, tethercs.coupled):
+        monkeypatch.setattr(module, "compiled_kernels", lambda: None)
+    for plane in tc.PLANES:
+        rs = tc.roots(system, plane)
+        assert rs.certified and rs.count == compiled[plane].count
+        assert np.allclose(rs.roots, compiled[plane].roots, rtol=1e-9, atol=1e-12)
