@@ -1014,28 +1014,25 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
         return CoupledCharacteristicFunction(self.model, segments, self.order,
                                              time_scale=self.time_scale)
 
-    def evaluate(self, s, derivative=True):
-        """As :meth:`tethercs.exact.CharacteristicFunction.evaluate`: chi on the exterior
-        product of the anchor solutions, ``sum c_ij p_ij``."""
-        s = np.asarray(s, dtype=complex)
-        p, dp, log_scale = self.chain.top_state(s, derivative)
-        c, dc = self._body_coefficients(s, derivative)
-        value = sum(c[k] * p[k] for k in range(6))
-        if not derivative:
-            return value, None, log_scale
-        dvalue = sum(dc[k] * p[k] + c[k] * dp[k] for k in range(6))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return value, dvalue / value, log_scale
+    # chi = sum c_ij p_ij on the exterior product p of the anchor solutions (the base's
+    # evaluation, Newton steps and terminations use these)
 
-    def log_derivative_at(self, s):
-        """chi'(s)/chi(s) at one complex s (Newton steps): the body in plain complex numbers."""
-        s = complex(s)
+    def _top(self, s, derivative):
+        return self.chain.top_state(s, derivative)
+
+    def _top_at(self, s):
         p, dp, _ = self.chain.top_state(np.array([s]))
-        p, dp = p[:, 0].tolist(), dp[:, 0].tolist()
-        c, dc = self._body_coefficients(s, True)
-        value = sum(c[k] * p[k] for k in range(6))
-        dvalue = sum(dc[k] * p[k] + c[k] * dp[k] for k in range(6))
-        return dvalue / value if value != 0 else complex("nan")
+        return p[:, 0].tolist(), dp[:, 0].tolist()
+
+    @staticmethod
+    def _state_of(state):
+        return state[0]
+
+    def _coefficients(self, s, derivative):
+        return self._body_coefficients(s, derivative)
+
+    def _coefficients_at(self, s):
+        return self._body_coefficients(s, True)
 
     def cable_stiffness(self, s):
         """The cable's normal dynamic stiffness at the top [N/m]: the normal force per unit
@@ -1064,13 +1061,6 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
             scale = self._T0 / p02
             rows = [[p12 * scale, p01 * scale], [-p23 * scale, p03 * scale]]
         return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
-
-    def from_top_state(self, state, s):
-        """chi(s), scaled as :meth:`evaluate`, from ``chain.top_state(s, False)`` (see
-        :meth:`tethercs.exact.CharacteristicFunction.from_top_state`)."""
-        p = state[0]
-        c, _ = self._body_coefficients(s, False)
-        return sum(c[k] * p[k] for k in range(len(c)))
 
     def _body_coefficients(self, s, derivative):
         """``c_ij = det[col_i, col_j, b]`` of the top conditions, and their derivatives.

@@ -79,6 +79,12 @@ class CharacteristicFunction:
     :meth:`evaluate` for its logarithm of scale and logarithmic derivative, and :meth:`entire`
     for chi itself.
 
+    Every theory's chi has one form, ``chi(s) = sum_k c_k(s) p_k(s)``: ``p`` the cable's top
+    state (here ``(y, y')``; the coupled theory's the exterior product of its anchor
+    solutions), ``c`` the body's termination of it (here ``(det B, T0 det B11)``). A theory
+    gives :meth:`_top` and :meth:`_coefficients` (and their one-point forms); evaluation,
+    Newton steps and the root finder's perturbed terminations are written once, here.
+
     Parameters
     ----------
     plane_model : tethercs.linear.PlaneModel
@@ -151,12 +157,12 @@ class CharacteristicFunction:
         log_scale : float ndarray
         """
         s = np.asarray(s, dtype=complex)
-        y, yp, dy, dyp, log_scale = self.chain.top_state(s, derivative)
-        det, ddet, minor, dminor = self._body_determinants(s, derivative)
-        value = y * det + self._T0 * yp * minor
+        p, dp, log_scale = self._top(s, derivative)
+        c, dc = self._coefficients(s, derivative)
+        value = combination(c, p)
         if not derivative:
             return value, None, log_scale
-        dvalue = dy * det + y * ddet + self._T0 * (dyp * minor + yp * dminor)
+        dvalue = combination(dc, p) + combination(c, dp)
         with np.errstate(divide="ignore", invalid="ignore"):
             return value, dvalue / value, log_scale
 
@@ -167,10 +173,10 @@ class CharacteristicFunction:
     def log_derivative_at(self, s):
         """chi'(s)/chi(s) at one complex s, in plain Python arithmetic (Newton steps)."""
         s = complex(s)
-        y, yp, dy, dyp, _ = self.chain._top_state_scalar(s)
-        det, ddet, minor, dminor = self._body_determinants_at(s, True)
-        value = y * det + self._T0 * yp * minor
-        dvalue = dy * det + y * ddet + self._T0 * (dyp * minor + yp * dminor)
+        p, dp = self._top_at(s)
+        c, dc = self._coefficients_at(s)
+        value = combination(c, p)
+        dvalue = combination(dc, p) + combination(c, dp)
         return dvalue / value if value != 0 else complex("nan")
 
     def newton_step(self, s):
@@ -205,9 +211,36 @@ class CharacteristicFunction:
     def from_top_state(self, state, s):
         """chi(s), scaled as :meth:`evaluate`, from ``chain.top_state(s, False)``: the body's
         termination of a given cable state (the root finder perturbs the body alone)."""
-        y, yp = state[0], state[1]
-        det, _, minor, _ = body_determinants(self._M, self._C, self._K, s, derivative=False)
-        return y * det + self._T0 * yp * minor
+        return combination(self._coefficients(np.asarray(s, dtype=complex), False)[0],
+                           self._state_of(state))
+
+    # The theory's part: the top state p and the body's coefficients c of chi = sum c_k p_k
+
+    def _top(self, s, derivative):
+        """(p, dp/ds or None, log_scale) at the points ``s``: here ``p = (y, y')``."""
+        y, yp, dy, dyp, log_scale = self.chain.top_state(s, derivative)
+        return (y, yp), (None if dy is None else (dy, dyp)), log_scale
+
+    def _top_at(self, s):
+        """(p, dp/ds) at one complex ``s``, as Python numbers."""
+        y, yp, dy, dyp, _ = self.chain._top_state_scalar(s)
+        return (y, yp), (dy, dyp)
+
+    @staticmethod
+    def _state_of(state):
+        """p from the chain's ``top_state(s, False)``."""
+        return state[0], state[1]
+
+    def _coefficients(self, s, derivative):
+        """(c, dc/ds or None) at the points ``s``: here ``(det B, T0 det B11)``."""
+        det, ddet, minor, dminor = self._body_determinants(s, derivative)
+        T0 = self._T0
+        return (det, T0 * minor), (None if ddet is None else (ddet, T0 * dminor))
+
+    def _coefficients_at(self, s):
+        """(c, dc/ds) at one complex ``s``, as Python numbers."""
+        det, ddet, minor, dminor = self._body_determinants_at(s, True)
+        return (det, self._T0 * minor), (ddet, self._T0 * dminor)
 
     def _body_determinants(self, s, derivative):
         """det B, d det B/ds, det B11 and its derivative, entry-wise over s."""
@@ -222,6 +255,14 @@ class CharacteristicFunction:
             lists = self.__dict__["_lists"] = tuple(a.tolist() for a in (self._M, self._C,
                                                                            self._K))
         return body_determinants(*lists, s, derivative)
+
+
+def combination(c, p):
+    """``sum_k c_k p_k``: chi from the body's coefficients and the cable's top state."""
+    total = c[0] * p[0]
+    for ck, pk in zip(c[1:], p[1:]):
+        total = total + ck * pk
+    return total
 
 
 def cable_chain(line, segments, order):

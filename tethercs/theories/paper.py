@@ -92,7 +92,7 @@ class PaperBatch:
     def log_derivative(self, z, rows):
         """chi'/chi at z[i] for the models ``rows`` [s/rad]."""
         from ..cable import CableChain
-        from ..exact import body_determinants
+        from ..exact import body_determinants, combination
 
         # a chain whose arrays have one row per model: each row meets its own point of z
         chain = CableChain(**{k: v[rows] for k, v in self.arrays.items()}, order=self.order)
@@ -100,10 +100,9 @@ class PaperBatch:
         stacks = (np.moveaxis(a[rows], 0, -1) for a in (self.M, self.C, self.K))  # [i][j] rows
         det, ddet, minor, dminor = body_determinants(*stacks, z)
         T0 = self.T0[rows]
-        value = y * det + T0 * yp * minor
-        dvalue = dy * det + y * ddet + T0 * (dyp * minor + yp * dminor)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return dvalue / value
+        c, dc, p, dp = (det, T0 * minor), (ddet, T0 * dminor), (y, yp), (dy, dyp)
+        with np.errstate(divide="ignore", invalid="ignore"):  # as CharacteristicFunction
+            return (combination(dc, p) + combination(c, dp)) / combination(c, p)
 
 
 # The polynomial form of chi for CasADi (tethercs.design)
