@@ -295,18 +295,20 @@ def coupled_series(chain, sigma, derivative, plan, weight, limit):
     p = np.empty((6, sigma.size), complex)
     dp = np.empty((6, sigma.size), complex)
     log = np.empty(sigma.size)
-    _coupled_march(_series_rows(chain, group, degree, series), growths, sigma, weight,
-                   bool(derivative), float(limit), float(chain.log_factor.sum()), p, dp, log)
+    rows, log0 = _series_rows(chain, group, degree, series)
+    _coupled_march(rows, growths, sigma, weight, derivative, limit, log0, p, dp, log)
     return p, (dp if derivative else None), log
 
 
 def _series_rows(chain, group, degree, series):
-    """The group series as (groups, 16 entries, degree + 1 powers), contiguous (cached)."""
+    """The group series as (groups, 16 entries, degree + 1 powers), contiguous, and the
+    chain's log factor (cached)."""
     cache = chain.__dict__.setdefault("_kernel_rows", {})
     if (group, degree) not in cache:
         cache[group, degree] = np.ascontiguousarray(
             series[:, :degree + 1].transpose(0, 2, 3, 1).reshape(series.shape[0], 16,
-                                                                  degree + 1))
+                                                                  degree + 1)), float(
+            chain.log_factor.sum())
     return cache[group, degree]
 
 

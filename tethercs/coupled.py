@@ -413,13 +413,29 @@ class CoupledChain:
         chain, plan, _ = found
         return chain._top_state_series(sigma, derivative, *plan)
 
+    def top_state_at(self, x):
+        """p and dp/dsigma at one complex point, as lists (Newton steps): the compiled series
+        march where it applies, with no array work around it."""
+        kernels = compiled_kernels()
+        found = None if kernels is None else self._series_at(abs(x))
+        if found is None:
+            p, dp, _ = self.top_state(np.array([x]))
+        else:
+            chain, plan, weight = found
+            p, dp, _ = kernels.coupled_series(chain, np.array([x]), True, plan, weight,
+                                              _SERIES_GROWTH)
+        return p[:, 0].tolist(), dp[:, 0].tolist()
+
     def _series_for(self, sigma, bucketed=True):
         """(chain, series plan, weights of the re-orthonormalisation) for the points
         ``sigma``: this chain's or the least split one whose series converge
         (:meth:`_series_plan`), or None. With ``bucketed`` (few points: the plan costs more
         than their march) cached on radii rounded up to quarter powers of 2: a plan for a
         larger radius is as exact."""
-        radius = float(np.abs(sigma).max()) if sigma.size else 0.0
+        return self._series_at(float(np.abs(sigma).max()) if sigma.size else 0.0, bucketed)
+
+    def _series_at(self, radius, bucketed=True):
+        """:meth:`_series_for` points of modulus at most ``radius``."""
         bucket = radius
         if bucketed and radius > 0:
             bucket = 2.0 ** (math.ceil(4.0 * math.log2(radius)) / 4.0)
@@ -1021,8 +1037,7 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
         return self.chain.top_state(s, derivative)
 
     def _top_at(self, s):
-        p, dp, _ = self.chain.top_state(np.array([s]))
-        return p[:, 0].tolist(), dp[:, 0].tolist()
+        return self.chain.top_state_at(s)
 
     @staticmethod
     def _state_of(state):
