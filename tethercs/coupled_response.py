@@ -72,7 +72,8 @@ from .chain_numerics import (band_of, balancing, magnus_exponent, sample_points,
 from .coupled import _system_matrices, coupled_basis, coupled_body_matrices
 from .frequency import (ExactTransfer, _outputs, _solve, band_section_count,
                         check_integration)
-from .linear import INPUT_SIGNALS, OUTPUT_SIGNALS, plane_signals
+from .linear import plane_signals
+from .signals import INPUT_SIGNALS, OUTPUT_SIGNALS
 
 __all__ = ["COUPLED_INPUTS", "COUPLED_OUTPUTS", "coupled_transfer", "CoupledTransfer",
            "CoupledCable"]
