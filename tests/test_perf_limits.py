@@ -58,7 +58,7 @@ def test_placed_sections_keep_accuracy_with_far_fewer_sections(wind, monkeypatch
     omega = np.logspace(-2, 0.5, 12)
     G = tc.transfer(sys_, "longitudinal")
     H = G(1j * omega)
-    assert max(n for n, _ in G._cable.bands.values()) <= 256  # was 512 (power), 4096 (table)
+    assert max(n for n, _ in G._engine.bands.values()) <= 256  # was 512 (power), 4096 (table)
     monkeypatch.setattr(cable, "_knots", lambda line: np.zeros(0))
     monkeypatch.setattr(cable, "_anchor_singularity", lambda line: None)
     reference = tc.transfer(sys_, "longitudinal", segments=4096)(1j * omega)

@@ -450,7 +450,13 @@ def compiled_kernels():
     switched off, else None: imported on first use (numba takes a while to import)."""
     from . import chain_kernels
 
-    return chain_kernels if chain_kernels.AVAILABLE else None
+    if not chain_kernels.AVAILABLE:
+        return None
+    try:  # numba sets up its compiler on the first call; where that fails, numpy serves
+        chain_kernels.ready()
+    except Exception:  # an interrupted set-up leaves numba unusable in this process
+        return None
+    return chain_kernels
 
 
 def section_exponent(chain, i, x, x2):

@@ -22,7 +22,7 @@ import numpy as np
 
 from .chain_numerics import COSH, DSINHC, SINHC
 
-__all__ = ["AVAILABLE", "paper_top_state", "paper_point"]
+__all__ = ["AVAILABLE", "ready", "paper_top_state", "paper_point", "coupled_series"]
 
 AVAILABLE = (importlib.util.find_spec("numba") is not None
              and os.environ.get("TETHERCS_COMPILED", "1") != "0")
@@ -79,6 +79,12 @@ def paper_point(chain, x, derivative=True):
     yr, yi, pr, pi, dyr, dyi, dpr, dpi, log = _paper_point(_columns(chain), x.real, x.imag,
                                                            derivative)
     return complex(yr, yi), complex(pr, pi), complex(dyr, dyi), complex(dpr, dpi), log
+
+
+def ready():
+    """One call of a kernel on a one-section chain: numba sets up its compiler (or loads the
+    kernels from its cache) here, where a failure can still be caught."""
+    _paper_point(np.zeros((8, 1)), 0.0, 1.0, True)
 
 
 def _columns(chain):
