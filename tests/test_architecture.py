@@ -15,7 +15,7 @@ ROOT = pathlib.Path(tethercs.__file__).parent
 
 # Lowest first. A module imports only from its own layer or below.
 LAYERS = [
-    {"errors", "realpair", "plot", "mapplot", "files", "display", "units", "atmosphere", "gas",
+    {"errors", "realpair", "plot", "mapplot", "responseplot", "files", "display", "units", "atmosphere", "gas",
      "spectra", "cable", "signals"},
     {"model", "equilibrium", "case", "fins", "linear", "validation", "studyplot"},
     {"theories", "theories.base", "theories.paper", "theories.coupled", "exact", "coupled",

@@ -49,7 +49,6 @@ from . import __version__
 from .errors import TethercsError
 from .files import FIGURE_FORMATS
 from .model import PLANES, Curve
-from .plot import plain_text
 from .report import REPORT_FILES, point_text
 from .text_report import (REPORT_TEXT_FILES, case_summary, new_figure, next_steps,
                           roots_section, save_plot, to_json, write_report_files)
@@ -655,13 +654,9 @@ _EXAMPLE_UNIT = {"m/s": "ft/s", "m": "ft", "s": "min"}
 
 def save_map_figure(result, output):
     """The stability maps (top row) and frequency maps (bottom row) of both planes."""
-    planes = result.planes
-    fig = new_figure((5.8 * len(planes), 9.0))
-    axes = np.atleast_2d(fig.subplots(2, len(planes)).reshape(2, len(planes)))
-    for col, plane in enumerate(planes):
-        result.plot("stability", plane, ax=axes[0, col])
-        result.plot("frequency", plane, ax=axes[1, col])
-    save_figure(fig, output)
+    from .mapplot import plot_maps
+
+    save_figure(plot_maps(result, fig=new_figure((5.8 * len(result.planes), 9.0))), output)
 
 
 def map_summary(result):
@@ -712,7 +707,7 @@ def grid_range(values, unit, display_units):
 
 def cmd_bode(args):
     """``tethercs bode CASE``: the exact frequency response U -> Y as a Bode plot."""
-    import control
+    from .responseplot import plot_bode
 
     output = planned_output(args.file, "-o", FIGURE_FORMATS + (".csv",))
     H, line = exact_response(args)
@@ -720,14 +715,7 @@ def cmd_bode(args):
     if output.suffix == ".csv":
         write_response_table(H, output, unit)
     else:
-        fig = new_figure((7.0, 6.0))
-        axes = fig.subplots(2, 1, sharex=True).reshape(2, 1)
-        control.bode_plot(H, ax=axes)
-        axes[0, 0].set_title(plain_text(line))
-        axes[0, 0].set_ylabel(f"magnitude [{unit}]")
-        axes[1, 0].set_ylabel("phase [deg]")
-        axes[1, 0].set_xlabel("frequency ω [rad/s]")
-        save_figure(fig, output)
+        save_figure(plot_bode(H, line, unit, fig=new_figure((7.0, 6.0))), output)
     print(response_summary(H, args))
     print("\n" + output.written("Bode data" if output.suffix == ".csv" else "Bode plot"))
     return EXIT_OK
@@ -792,6 +780,7 @@ def output_unit(name):
 def cmd_simulate(args):
     """``tethercs simulate CASE --gust U V W -o FILE``: nonlinear response to a gust."""
     from .nonlinear import NonlinearModel
+    from .responseplot import plot_simulation
     from .signals import NONLINEAR_INPUTS, NONLINEAR_OUTPUTS
 
     output = planned_output(args.file, "-o", FIGURE_FORMATS + SIMULATION_DATA_FORMATS)
@@ -820,27 +809,14 @@ def cmd_simulate(args):
     if output.suffix in SIMULATION_DATA_FORMATS:
         write_table(output, ["t", *NONLINEAR_OUTPUTS], ["s", *units], [t, *y.T])
     else:
-        save_figure(simulation_figure(t, y, model.system), output)
+        save_figure(plot_simulation(t, y, SIMULATED, f"{model.system.name or 'case'}: "
+                                    "nonlinear gust response", fig=new_figure((7.0, 9.0))),
+                    output)
     for name in SIMULATED:
         k = NONLINEAR_OUTPUTS.index(name)
         print(f"{name:10s} final {y[-1, k]: .4g} {units[k]}")
     print("\n" + output.written("Time response"))
     return EXIT_OK
-
-
-def simulation_figure(t, y, system):
-    """The simulated outputs against time, each axis with its unit."""
-    from .signals import NONLINEAR_OUTPUTS
-
-    fig = new_figure((7.0, 9.0))
-    axes = fig.subplots(len(SIMULATED), 1, sharex=True)
-    for ax, name in zip(axes, SIMULATED):
-        ax.plot(t, y[:, NONLINEAR_OUTPUTS.index(name)])
-        ax.set_ylabel(f"{name} [{output_unit(name)}]")
-        ax.grid(True)
-    axes[0].set_title(plain_text(f"{system.name or 'case'}: nonlinear gust response"))
-    axes[-1].set_xlabel("t [s]")
-    return fig
 
 
 def simulate_with_progress(model, t, table, progress, rtol=None, chunks=20):
@@ -901,22 +877,15 @@ def cmd_turbulence(args):
 
 def cmd_nyquist(args):
     """``tethercs nyquist CASE``: the exact frequency response U -> Y as a Nyquist plot."""
-    import control
+    from .responseplot import plot_nyquist
 
     output = planned_output(args.file, "-o", FIGURE_FORMATS + (".csv",))
     H, line = exact_response(args)
     if output.suffix == ".csv":
         write_response_table(H, output, response_unit(args))
     else:
-        fig = new_figure((6.5, 6.0))
-        ax = fig.add_subplot()
-        # The frequencies start above 0, so the contour is not closed: no encirclement count.
-        control.nyquist_plot(control.nyquist_response(H, warn_encirclements=False), ax=ax)
-        ax.set_title(plain_text(line))
-        unit = response_unit(args)
-        ax.set_xlabel(f"real part [{unit}]")
-        ax.set_ylabel(f"imaginary part [{unit}]")
-        save_figure(fig, output)
+        save_figure(plot_nyquist(H, line, response_unit(args), fig=new_figure((6.5, 6.0))),
+                    output)
     response = H.frdata[0, 0]
     k = int(np.argmin(np.abs(1 + response)))
     print(response_summary(H, args))

@@ -1,7 +1,8 @@
 """Figures of sweeps: frequency maps and stability maps (the paper's Figs 8-11).
 
-This module owns the drawing of a :class:`tethercs.sweep_results.SweepResult`;
-:meth:`SweepResult.plot` forwards here. The functions follow the rules of :mod:`tethercs.plot`:
+This module owns the drawing of a :class:`tethercs.sweep_results.SweepResult`:
+:meth:`SweepResult.plot` forwards here, and the figures of several maps (the command line's
+``map`` figure, the report's maps) are drawn here. The functions follow the rules of :mod:`tethercs.plot`:
 an optional ``ax``, a new pyplot figure without it, never ``pyplot.show()``, case text drawn
 as plain text.
 """
@@ -10,7 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["plot_frequency_map", "plot_stability_map", "plot_equilibrium_map"]
+__all__ = ["plot_frequency_map", "plot_stability_map", "plot_equilibrium_map", "plot_maps",
+           "plot_equilibrium_maps"]
 
 _PAPER = "delaurier"
 
@@ -218,3 +220,57 @@ def plot_equilibrium_map(result, name="mass", *, lines=8, ax=None, unit=""):
     if len(result.parameters) > 1:
         ax.legend(fontsize="small")
     return ax
+
+
+def _figure(fig, size):
+    """``fig``, or a new pyplot figure of ``size`` (constrained layout)."""
+    if fig is not None:
+        return fig
+    import matplotlib.pyplot as plt
+
+    return plt.figure(figsize=size, layout="constrained")
+
+
+def plot_maps(result, kinds=("stability", "frequency"), fig=None):
+    """A figure of maps: one row per kind, one column per plane.
+
+    Parameters
+    ----------
+    result : SweepResult
+    kinds : sequence of {"stability", "frequency"}
+        The rows, from the top.
+    fig : matplotlib.figure.Figure, optional
+        A new pyplot figure by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    planes = result.planes
+    fig = _figure(fig, (5.8 * len(planes), 4.5 * len(kinds)))
+    axes = fig.subplots(len(kinds), len(planes), squeeze=False)
+    for row, kind in enumerate(kinds):
+        for col, plane in enumerate(planes):
+            result.plot(kind, plane, ax=axes[row, col])
+    return fig
+
+
+def plot_equilibrium_maps(result, names=("mass", "ballonet_fill"), fig=None):
+    """A figure of equilibrium variables over a sweep, side by side.
+
+    Parameters
+    ----------
+    result : SweepResult
+    names : sequence of str
+        Equilibrium variables (see :func:`plot_equilibrium_map`).
+    fig : matplotlib.figure.Figure, optional
+        A new pyplot figure by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig = _figure(fig, (5.6 * len(names), 4.4))
+    for ax, name in zip(fig.subplots(1, len(names), squeeze=False)[0], names):
+        result.plot_equilibrium(name, ax=ax)
+    return fig

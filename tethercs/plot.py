@@ -1,5 +1,9 @@
 """Figures of tethercs results, as plain functions that draw on matplotlib Axes.
 
+This module owns the figures of an equilibrium (the cable profile; the density and wind along
+the cable) and of a root set (the roots locus); the other results' figures are in
+:mod:`tethercs.mapplot`, :mod:`tethercs.studyplot` and :mod:`tethercs.responseplot`.
+
 Each function takes the result to draw and an optional ``ax`` and returns the axes drawn on.
 Without ``ax`` it draws on a new pyplot figure (``plt.figure``/``plt.subplots``), so that
 ``plt.show()`` and Jupyter display it; with ``ax`` it makes no figure. None of them calls
@@ -14,7 +18,7 @@ import math
 
 import numpy as np
 
-__all__ = ["plot_equilibrium", "plot_root_locus", "plain_text"]
+__all__ = ["plot_equilibrium", "plot_fluid_profile", "plot_root_locus", "plain_text"]
 
 _FT, _LBF = 0.3048, 4.4482216152605
 _DISPLAY = {"SI": ("m", 1.0, "N", 1.0), "US": ("ft", 1 / _FT, "lbf", 1 / _LBF)}
@@ -96,6 +100,38 @@ def plot_equilibrium(eq, ax=None, *, units=None, cmap="viridis", colorbar=True):
     if colorbar:
         ax.figure.colorbar(lines, ax=ax, label=f"tension [{force_unit}]")
     return ax
+
+
+def plot_fluid_profile(eq, fig=None):
+    """Density and wind speed along the cable against the height above the anchor (SI).
+
+    Parameters
+    ----------
+    eq : Equilibrium
+    fig : matplotlib.figure.Figure, optional
+        A new pyplot figure by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if fig is None:
+        import matplotlib.pyplot as plt
+
+        fig = plt.figure(figsize=(8.0, 4.0), layout="constrained")
+    profile = eq.profile
+    height = profile.z
+    density, wind = profile.density_along(profile.s), profile.wind_along(profile.s)
+    left, right = fig.subplots(1, 2, sharey=True)
+    for ax, values, label in ((left, density, "density [kg/m^3]"),
+                              (right, wind, "wind speed [m/s]")):
+        ax.plot(values, height)
+        ax.plot(values[-1:], height[-1:], "o", color="C3", label="body (A)")
+        ax.set_xlabel(label)
+        ax.grid(True, alpha=0.3)
+    left.set_ylabel("height above the anchor [m]")
+    right.legend(loc="best")
+    return fig
 
 
 def _annotate_end(ax, point, tension, angle, force_unit, above):

@@ -5,8 +5,9 @@ modelling assumptions, the equilibrium (table and figure), the certified roots o
 (table and roots-locus plot), Bode plots of the gust responses (vertical gust to pitch, side gust
 to yaw), the RMS motion and tension in light MIL-F-8785C turbulence (tables and output PSDs) and
 the stability and frequency maps over a modest grid around the operating point. The
-figures are embedded as PNG images, so the file stands alone; a ``map.npz`` with the map's data
-is written beside it (:data:`REPORT_FILES`).
+figures (drawn by the plotting modules :mod:`tethercs.plot`, :mod:`tethercs.responseplot`,
+:mod:`tethercs.mapplot` and :mod:`tethercs.studyplot`) are embedded as PNG images, so the file
+stands alone; a ``map.npz`` with the map's data is written beside it (:data:`REPORT_FILES`).
 
 Every text that comes from the case (its name, description, values, reasons) is escaped before it
 reaches the page, and nothing is written outside the directory: the files are built in a
@@ -253,19 +254,11 @@ def _fluid_section(eq):
     """Density and wind along the cable against the height above the anchor (a figure)."""
     from matplotlib.figure import Figure
 
+    from .plot import plot_fluid_profile
+
     profile = eq.profile
-    height = profile.z
     density, wind = profile.density_along(profile.s), profile.wind_along(profile.s)
-    fig = Figure(figsize=(8.0, 4.0), layout="constrained")
-    left, right = fig.subplots(1, 2, sharey=True)
-    for ax, values, label in ((left, density, "density [kg/m^3]"),
-                              (right, wind, "wind speed [m/s]")):
-        ax.plot(values, height)
-        ax.plot(values[-1:], height[-1:], "o", color="C3", label="body (A)")
-        ax.set_xlabel(label)
-        ax.grid(True, alpha=0.3)
-    left.set_ylabel("height above the anchor [m]")
-    right.legend(loc="best")
+    fig = plot_fluid_profile(eq, Figure(figsize=(8.0, 4.0), layout="constrained"))
     text = (f"<p>Along the cable from the anchor to the body: density {density[0]:.6g} to "
             f"{density[-1]:.6g} kg/m^3, wind {wind[0]:.4g} to {wind[-1]:.4g} m/s "
             f"({_e(wind_description(eq.system.environment))}).</p>")
@@ -314,9 +307,12 @@ def _root_locus_figure(rs, plane):
 
 def _bode_section(sys):
     """Bode plots of the gust responses."""
+    from matplotlib.figure import Figure
+
     from .exact import physical_scales
     from .frequency import frequency_response
     from .linear import linearize
+    from .responseplot import plot_gust_bode
 
     lin = linearize(sys)
     parts = [_coupled_note(sys)]
@@ -325,7 +321,9 @@ def _bode_section(sys):
         omega = np.logspace(math.log10(0.05 * scales["pendulum"]),
                             math.log10(scales["frequency_top"]), 150)
         H = frequency_response(lin, omega, plane, inputs=[gust], outputs=[output])
-        parts.append(_figure(_bode_figure(H, gust, output, what), f"bode-{gust}-{output}",
+        fig = plot_gust_bode(H, gust, output, what, Figure(figsize=(7.0, 5.2),
+                                                           layout="constrained"))
+        parts.append(_figure(fig, f"bode-{gust}-{output}",
                              f"Bode plot, {what} ({gust} to {output})"))
     return _section("Gust responses", "<p>Exact frequency responses (transcendental transfer "
                     "functions) from a unit gust [m/s] to the body's attitude [rad].</p>",
@@ -367,38 +365,19 @@ def _turbulence_section(sys, intensity="light"):
     return _section(title, text, *parts, anchor="turbulence")
 
 
-def _bode_figure(H, gust, output, what):
-    from matplotlib.figure import Figure
-
-    response = np.asarray(H.frdata)[0, 0]
-    fig = Figure(figsize=(7.0, 5.2), layout="constrained")
-    mag, phase = fig.subplots(2, 1, sharex=True)
-    mag.loglog(H.omega, np.abs(response))
-    mag.set_ylabel(f"|{output}/{gust}| [rad/(m/s)]")
-    mag.set_title(f"{what}: {gust} → {output}")
-    mag.grid(True, which="both", alpha=0.3)
-    phase.semilogx(H.omega, np.degrees(np.unwrap(np.angle(response))))
-    phase.set_ylabel("phase [deg]")
-    phase.set_xlabel("ω [rad/s]")
-    phase.grid(True, which="both", alpha=0.3)
-    return fig
-
-
 def _maps_section(stability, note=""):
     from matplotlib.figure import Figure
+
+    from .mapplot import plot_equilibrium_maps, plot_maps
 
     parts = [note]
     for kind, what in (("stability", "spectral abscissa with the neutral boundary"),
                        ("frequency", "frequency of the dominant mode")):
-        fig = Figure(figsize=(11.0, 4.4), layout="constrained")
-        axes = fig.subplots(1, len(stability.planes))
-        for ax, plane in zip(np.atleast_1d(axes), stability.planes):
-            stability.plot(kind, plane, ax=ax)
+        fig = plot_maps(stability, (kind,), Figure(figsize=(11.0, 4.4), layout="constrained"))
         parts.append(_figure(fig, f"{kind}-map", f"{kind} map: {what}"))
     if np.isfinite(stability.data.get("ballonet_fill", np.nan)).any():
-        fig = Figure(figsize=(11.0, 4.4), layout="constrained")
-        for ax, name in zip(fig.subplots(1, 2), ("mass", "ballonet_fill")):
-            stability.plot_equilibrium(name, ax=ax)
+        fig = plot_equilibrium_maps(stability, ("mass", "ballonet_fill"),
+                                    Figure(figsize=(11.0, 4.4), layout="constrained"))
         parts.append(_figure(fig, "mass-map", "body mass and ballonet fill over the map"))
     failures = stability.failures()
     rows = [(point_text(point, stability), reason) for point, reason in failures]
