@@ -164,3 +164,22 @@ def test_quantity_text_reads_back_exactly(value, unit, system):
 def test_unit_system(text, system):
     assert unit_system(text) == system
     assert is_us_customary(text) == (system == "US")
+
+
+def test_the_unit_factors_are_pints_and_live_only_in_units():
+    import pathlib
+
+    import tethercs.units as units
+
+    for name, text, si in (("FOOT", "1 ft", "m"), ("POUND_FORCE", "1 lbf", "N"),
+                           ("SLUG", "1 slug", "kg"), ("KNOT", "1 knot", "m/s")):
+        assert getattr(units, name) == parse_quantity(text, si, name)
+    root = pathlib.Path(units.__file__).parent
+    factors = ("0.3048", "4.448221", "14.5939", "1852.0 / 3600", "0.45359")
+    found = []
+    for path in root.rglob("*.py"):
+        if path.name != "units.py":  # the examples of docstrings may convert as users do
+            code = [line for line in path.read_text().splitlines()
+                    if not line.lstrip().startswith(">>>")]
+            found += [(path.name, f) for f in factors if any(f in line for line in code)]
+    assert found == []

@@ -29,6 +29,7 @@ from scipy.optimize import brentq
 
 from .errors import CaseError, EquilibriumError
 from .display import Table, rich_display
+from .units import FOOT, POUND_FORCE, SLUG
 
 __all__ = ["Equilibrium", "Profile", "solve_equilibrium", "solve_equilibria"]
 
@@ -45,7 +46,7 @@ _PROFILE_POINTS = 257
 _PITCH_GRID = 721  # trim search grid, 0.5 deg over a full turn
 _SLACK = 1e-9  # tension / top tension regarded as zero
 
-_LBF, _FT, _SLUG = 4.4482216152605, 0.3048, 14.593902937206364
+_LBF, _FT, _SLUG = POUND_FORCE, FOOT, SLUG
 # quantity kind -> (SI unit, US unit, factor from SI to US)
 _UNITS = {
     "force": ("N", "lbf", 1 / _LBF),

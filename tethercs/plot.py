@@ -20,7 +20,9 @@ import numpy as np
 
 __all__ = ["plot_equilibrium", "plot_fluid_profile", "plot_root_locus", "plain_text"]
 
-_FT, _LBF = 0.3048, 4.4482216152605
+from .units import FOOT as _FT
+from .units import POUND_FORCE as _LBF
+
 _DISPLAY = {"SI": ("m", 1.0, "N", 1.0), "US": ("ft", 1 / _FT, "lbf", 1 / _LBF)}
 
 

@@ -36,6 +36,7 @@ from abc import ABC, abstractmethod
 import numpy as np
 
 from .errors import CaseError
+from .units import FOOT, KNOT
 
 __all__ = ["GustSpectrum", "Dryden", "VonKarman", "mil_turbulence", "gust_spectrum",
            "INTENSITIES", "COMPONENTS"]
@@ -45,8 +46,7 @@ COMPONENTS = ("u", "v", "w")
 GUST_INPUT = {"u": "u_gust", "v": "v_gust", "w": "w_gust"}
 INTENSITIES = ("light", "moderate", "severe")
 
-FT = 0.3048
-KNOT = 1852.0 / 3600.0
+FT = FOOT
 _W20_KNOTS = {"light": 15.0, "moderate": 30.0, "severe": 45.0}
 # MIL-F-8785C figure 7: RMS intensity [ft/s] against altitude [ft] for the exceedance
 # probabilities 1e-2 (light), 1e-3 (moderate) and 1e-5 (severe).

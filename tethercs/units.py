@@ -27,6 +27,14 @@ __all__ = ["parse_quantity", "describe_quantity", "format_quantity", "quantity_t
 
 SYSTEMS = ("SI", "US")
 
+# US customary units in SI, pint's exact values rounded to float, for the modules that convert
+# fixed units without parsing (the equilibrium's tables, the profile figure, the MIL spectra):
+# the package's only unit factors outside pint.
+FOOT = 0.3048  # m
+POUND_FORCE = 4.4482216152605  # N: 0.45359237 kg x 9.80665 m/s^2
+SLUG = 14.593902937206364  # kg: 1 lbf s^2/ft
+KNOT = 1852.0 / 3600.0  # m/s: 1 nautical mile per hour
+
 # SI unit of a model field -> (what it measures, an example in the paper's units).
 _DESCRIPTIONS = {
     "m": ("length", "4000 ft"),
