@@ -90,3 +90,16 @@ def test_titles_are_plain_text(pyplot_clean):
     fig = plot_simulation(np.zeros(2), np.zeros((2, len(NONLINEAR_OUTPUTS))), ("theta",), NAME)
     assert fig.axes[0].get_title() == NAME.replace("$", r"\$")
     assert fig.axes[0].get_ylabel() == "theta [rad]"
+
+
+@pytest.mark.parametrize("in_plane, tag", [("coupled", " (coupled)"), ("delaurier", "")])
+def test_map_titles_name_the_theory_by_its_figure_label(pyplot_clean, sweep, in_plane, tag):
+    import dataclasses
+
+    result = dataclasses.replace(sweep, options={**sweep.options, "in_plane": in_plane})
+    assert result.theory("longitudinal").name == in_plane
+    assert result.theory("lateral").name == "delaurier"
+    for kind in ("stability", "frequency"):
+        for plane in result.planes:
+            title = result.plot(kind, plane, ax=Figure().add_subplot()).get_title()
+            assert title.startswith(f"{plane}{tag if plane == 'longitudinal' else ''} {kind}")

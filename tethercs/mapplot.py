@@ -14,9 +14,6 @@ import numpy as np
 __all__ = ["plot_frequency_map", "plot_stability_map", "plot_equilibrium_map", "plot_maps",
            "plot_equilibrium_maps"]
 
-_PAPER = "delaurier"
-
-
 def _new_axes(n):
     """A new pyplot figure of ``n`` panels (``plt.show()`` and Jupyter display it)."""
     import matplotlib.pyplot as plt
@@ -40,8 +37,9 @@ def _display(result, axis):
 
 
 def _title(result, plane, what):
-    """"<plane> <what>: <case>", naming the coupled model where the plane uses it."""
-    model = " (coupled)" if plane == "longitudinal" and result.in_plane != _PAPER else ""
+    """"<plane> <what>: <case>", naming the plane's cable theory if it has a figure label."""
+    label = result.theory(plane).figure_label
+    model = f" ({label})" if label else ""
     from .plot import plain_text
 
     return f"{plane}{model} {what}{': ' + plain_text(result.name) if result.name else ''}"

@@ -237,6 +237,12 @@ class SweepResult:
         theory) or "coupled" (curvature-coupled); the lateral plane is always the paper's."""
         return str(self.options.get("in_plane", _PAPER))
 
+    def theory(self, plane):
+        """The cable theory of one plane (a :class:`tethercs.theories.CableTheory`)."""
+        from .theories import theory_for
+
+        return theory_for(None, plane, self.in_plane)
+
     def coordinate(self, path):
         """The values of one parameter [SI]."""
         return self.coords[self._axis(path)]

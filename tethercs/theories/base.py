@@ -31,6 +31,7 @@ class CableTheory(abc.ABC):
     summary: str = ""  # the report's one-sentence statement of the theory
     note: str = ""  # the report's note on where it is used (HTML), if any
     lumped_label: str = ""  # how the statespace command names its lumped model, if specially
+    figure_label: str = ""  # how figure titles (the maps) name it, if at all
 
     def __repr__(self):
         return f"<{type(self).__name__} {self.name!r}>"

@@ -30,6 +30,7 @@ class CoupledTheory(CableTheory):
             "responses and maps use it; the lateral plane has no curvature coupling and uses "
             "the paper's theory, which is exact there.</p>")
     lumped_label = "curvature-coupled: the linearised lumped-mass model, stiff links"
+    figure_label = "coupled"
 
     def function(self, plane_model, segments, order, convergence=None, time_scale=None):
         from ..coupled import CoupledCharacteristicFunction
