@@ -202,3 +202,28 @@ def test_tests_share_systems_through_helper_modules():
             found += [f"{path.name}: {n}" for n in names
                       if n.split(".")[0].startswith("test_") or n.split(".")[0] == "conftest"]
     assert found == []
+
+
+def test_no_module_outside_the_theories_branches_on_a_theory_name():
+    """A comparison with a theory's name (``in_plane == "coupled"``) belongs to the theories;
+    elsewhere the names are only parsed (validation) and displayed."""
+    from tethercs.theories import THEORIES
+
+    allowed = {"validation", "coupled", "coupled_response", "coupled_polynomial"}
+    found = []
+    for path in ROOT.rglob("*.py"):
+        module = _name(path, ROOT)
+        if module in allowed or module.startswith("theories"):
+            continue
+        tree = ast.parse(path.read_text())
+        # names bound to a theory's name at module level (_PAPER = "delaurier") count too
+        aliases = {t.id for node in tree.body if isinstance(node, ast.Assign)
+                   and isinstance(node.value, ast.Constant) and node.value.value in THEORIES
+                   for t in node.targets if isinstance(t, ast.Name)}
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Compare):
+                operands = [n for o in [node.left, *node.comparators] for n in ast.walk(o)]
+                if any(isinstance(n, ast.Constant) and n.value in THEORIES
+                       or isinstance(n, ast.Name) and n.id in aliases for n in operands):
+                    found.append(f"{module}:{node.lineno}")
+    assert found == []
