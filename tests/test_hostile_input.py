@@ -378,6 +378,8 @@ def test_case_file_key_typo_gets_a_suggestion(delaurier, tmp_path):
 @pytest.mark.parametrize("argv, suggestion", [
     (["mapp", "delaurier1972"], "did you mean 'map'?"),
     (["equilibrium", "delaurier1972", "--jsn"], "did you mean '--json'?"),
+    # an option of another command is named with its command, not suggested back
+    (["map", "delaurier1972", "--plot", "x"], "--plot is an option of equilibrium)"),
 ])
 def test_command_line_typos_get_a_suggestion(capsys, argv, suggestion):
     code, _, err = run(capsys, *argv)

@@ -200,8 +200,11 @@ class _SuggestingParser(argparse.ArgumentParser):
             unknown = re.search(r"unrecognized arguments: (\S+)", message)
             options = _option_strings(self)
             word = unknown.group(1) if unknown else ""
+        owners = _commands_with_option(self, word) if word in options else []
         close = difflib.get_close_matches(word[:100], options, n=1) if word else []
-        if close:
+        if owners:  # a real option, of another command: suggesting it back would not help
+            message += f" ({word} is an option of {', '.join(owners)})"
+        elif close:
             message += f" (did you mean {close[0]!r}?)"
         super().error(message)
 
@@ -218,6 +221,13 @@ def _option_strings(parser):
             for sub in action.choices.values():
                 options += [o for o in _option_strings(sub) if o not in options]
     return options
+
+
+def _commands_with_option(parser, option):
+    """The subcommands of ``parser`` that take ``option``."""
+    return [name for action in parser._actions
+            if isinstance(action, argparse._SubParsersAction)
+            for name, sub in action.choices.items() if option in _option_strings(sub)]
 
 
 def build_parser():
