@@ -41,8 +41,10 @@ The cable
     exterior product needs); the propagators of groups of sections come from their Taylor
     series in sigma, whose real coefficients are computed once per chain, so a block of points
     costs a real matrix product with the powers of sigma per block of groups. Where that series
-    does not converge (long sections, large |sigma|) each section's exponential is applied by
-    Taylor terms on the vectors instead.
+    does not converge (long sections, large |sigma|) the sections are cut into equal parts,
+    ``exp(N) = exp(N/2^k)^(2^k)``, whose series do; only beyond 64 parts is each section's
+    exponential applied by Taylor terms on the vectors. With numba (:mod:`tethercs.chain_kernels`)
+    few points take the same series march compiled, point by point.
 
 The body
     Three in-plane degrees of freedom ``q = (zeta_A, u_A, theta)``: attachment displacement along
