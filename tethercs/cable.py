@@ -27,19 +27,20 @@ the argument unchanged, which is all the root finder needs.
 from __future__ import annotations
 
 import cmath
+import functools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from .chain_numerics import COSH, DSINHC, SINHC, horner, sample_points
 from .errors import WorkLimitError
 
 __all__ = ["CableChain", "discretize", "section_edges", "altitude_stiffness", "check_section_count", "MAX_SECTIONS",
-           "GAUSS_POINTS", "section_exponent", "polynomial_top_state", "polynomial_section",
+           "section_exponent", "polynomial_top_state", "polynomial_section",
            "squarings_for"]
 
 MAX_SECTIONS = 100_000  # the largest analysis.segments; beyond, memory and time run out
-GAUSS_POINTS = np.array([0.5 - np.sqrt(3.0) / 6.0, 0.5 + np.sqrt(3.0) / 6.0])  # on [0, 1]
 _SMALL = 1e-2  # |delta^2| below which sinh(delta)/delta and its derivative use their series
 
 
@@ -65,10 +66,7 @@ def discretize(line, segments, order):
         For more than :data:`MAX_SECTIONS` sections.
     """
     check_section_count(segments)
-    edges = section_edges(line, segments)
-    h, start = np.diff(edges), edges[:-1]
-    fractions = np.array([0.5, 0.5]) if order == 2 else GAUSS_POINTS
-    s = start[:, None] + h[:, None] * fractions[None, :]
+    h, s = sample_points(section_edges(line, segments), order)
     T, G, m, c = (np.asarray(a, dtype=float).reshape(s.shape) for a in line.coefficients(s))
     return CableChain.from_samples(h, T, G, m, c, order, altitude_stiffness(line, s))
 
@@ -322,8 +320,11 @@ class CableChain:
         """
         sigma = np.asarray(sigma, dtype=complex)
         flat = sigma.ravel()
+        kernels = compiled_kernels()
         if flat.size == 1:
             out = [np.array([v]) for v in self._top_state_scalar(complex(flat[0]))]
+        elif kernels is not None:
+            out = list(kernels.paper_top_state(self, flat, derivative))
         elif flat.size <= _WIDE:
             out = self._top_state_wide(flat)
         else:
@@ -342,7 +343,15 @@ class CableChain:
         return [E[1][:, 0], E[3][:, 0], dE[1][:, 0], dE[3][:, 0], log_scale + norm]
 
     def _top_state_scalar(self, x):
-        """One point (Newton steps, continuation): plain complex arithmetic is fastest."""
+        """One point (Newton steps, continuation): the compiled kernel, else plain complex
+        arithmetic (faster than numpy on one point)."""
+        kernels = compiled_kernels()
+        if kernels is not None:
+            return kernels.paper_point(self, x)
+        return self._top_state_python(x)
+
+    def _top_state_python(self, x):
+        """:meth:`_top_state_scalar` in plain Python complex arithmetic."""
         y, p, dy, dp, log_scale = 0j, 1 + 0j, 0j, 0j, 0.0
         x2, two_x = x * x, 2.0 * x
         sqrt, exp, cis = cmath.sqrt, math.exp, cmath.exp
@@ -435,6 +444,21 @@ class CableChain:
         return [y, p, dy, dp, log_scale]
 
 
+@functools.lru_cache(maxsize=None)
+def compiled_kernels():
+    """The compiled kernels (:mod:`tethercs.chain_kernels`) where numba is installed and not
+    switched off, else None: imported on first use (numba takes a while to import)."""
+    from . import chain_kernels
+
+    if not chain_kernels.AVAILABLE:
+        return None
+    try:  # numba sets up its compiler on the first call; where that fails, numpy serves
+        chain_kernels.ready()
+    except Exception:  # an interrupted set-up leaves numba unusable in this process
+        return None
+    return chain_kernels
+
+
 def section_exponent(chain, i, x, x2):
     """Entries (alpha, beta, gamma) of section i's traceless exponent at sigma = x.
 
@@ -511,7 +535,8 @@ def squarings_for(chain, sigma):
     return [int(k) for k in np.maximum(halvings, 0)]
 
 
-_WIDE = 64  # up to this many points, evaluate all sections at once
+_WIDE = 192  # up to this many points, all sections at once (numpy path; measured crossover
+# with the march 150-350 points on 64-128 sections: benchmarks/bench_roots.py)
 _CHUNK = 16384  # block of points marched together (measured fastest: numpy call overhead vs cache)
 
 
@@ -552,23 +577,12 @@ def _series(D, derivative):
 
     Accurate to rounding for |D| <= 1/2 (the first omitted terms are below 2e-16).
     """
-    C = _horner(D, _COSH)
-    S = _horner(D, _SINHC)
-    return C, S, (_horner(D, _DSINHC) if derivative else None)
+    C = horner(D, _COSH)
+    S = horner(D, _SINHC)
+    return C, S, (horner(D, _DSINHC) if derivative else None)
 
 
-def _horner(D, coefficients):
-    acc = D * coefficients[-1]
-    acc += coefficients[-2]
-    for c in coefficients[-3::-1]:  # in place: these arrays are the hot loop
-        acc *= D
-        acc += c
-    return acc
-
-
-_COSH = [1.0 / math.factorial(2 * k) for k in range(8)]
-_SINHC = [1.0 / math.factorial(2 * k + 1) for k in range(8)]
-_DSINHC = [(k + 1) / math.factorial(2 * k + 3) for k in range(8)]
+_COSH, _SINHC, _DSINHC = COSH[:8], SINHC[:8], DSINHC[:8]  # to rounding for |D| <= 1/2
 
 
 def _cosh_sinhc(D, derivative):
