@@ -12,7 +12,7 @@ import sys
 import numpy as np
 
 import tethercs as tc
-from timing import timings
+from timing import recorded, timings
 from tethercs import equilibrium as eqm
 
 
@@ -58,4 +58,5 @@ def main(repeats=50):
           f"{abs(tension / eq.tension_top - 1):.1e}")
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 50)
+    with recorded("equilibrium"):
+        main(int(sys.argv[1]) if len(sys.argv) > 1 else 50)

@@ -21,6 +21,7 @@ import numpy as np
 
 import tethercs as tc
 from tethercs.equilibrium import solve_equilibria
+from timing import recorded
 from tethercs.sweep import stability_map
 
 FT = 0.3048
@@ -85,4 +86,5 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    with recorded("sweep"):
+        main(sys.argv[1:])

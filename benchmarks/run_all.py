@@ -3,7 +3,8 @@
 Usage: ``python benchmarks/run_all.py [--full] [name ...]``. Each ``benchmarks/bench_<name>.py``
 runs as its own process (in quick mode unless ``--full``: fewer rounds or a shorter
 simulation, the same cases and the same baselines); what it prints goes to
-``docs/_static/<name>_benchmark.txt``, which the docs' performance page includes. The quick run
+``docs/_static/<name>_benchmark.txt``, which the docs' performance page includes (a benchmark
+run alone writes the same file where it prints through ``timing.recorded``). The quick run
 of all of them takes under 10 minutes on a 2-core machine. A benchmark that fails keeps its
 previous file and the run ends with exit status 1.
 """
