@@ -70,10 +70,25 @@ def isa_density(altitude):
     EquilibriumError
         Outside -5 km to 20 km.
     """
+    if isinstance(altitude, float) and -5000.0 <= altitude <= ISA_CEILING:
+        return _scalar_density(altitude)
     H = _geopotential(altitude)  # once for the pressure and the temperature
     temperature = np.where(H < _H_TROPOPAUSE, _T0 - _LAPSE * H, _T11)
     out = _pressure(H) / (_R * temperature)
     return out if np.ndim(out) else float(out)
+
+
+def _scalar_density(altitude):
+    """isa_density of one float with math functions (the shooting and the trim ask for one
+    altitude at a time; numpy's overhead is most of such a call)."""
+    H = _EARTH_RADIUS * altitude / (_EARTH_RADIUS + altitude)
+    if H < _H_TROPOPAUSE:
+        temperature = _T0 - _LAPSE * H
+        pressure = _P0 * (max(temperature, _T11) / _T0) ** (_G0 / (_R * _LAPSE))
+    else:
+        temperature = _T11
+        pressure = _P11 * math.exp(-_G0 * (H - _H_TROPOPAUSE) / (_R * _T11))
+    return pressure / (_R * temperature)
 
 
 def isa_density_gradient(altitude):

@@ -487,9 +487,9 @@ def _first_top(sys, trim):
         return top, None
 
     def model(height):
-        density = _density(env, height)
-        mid = 0.5 * _density(env, 0.5 * height) * float(env.wind_at(0.5 * height))**2
-        ratio = 0.5 * density * float(env.wind_at(height))**2 / q
+        density, wind = _density(env, height), env.wind.scalar
+        mid = 0.5 * _density(env, 0.5 * height) * wind(env.anchor_height + 0.5 * height)**2
+        ratio = 0.5 * density * wind(env.anchor_height + height)**2 / q
         lift = body.lift * ratio + body.buoyancy * density / body.density - body.weight
         return _hanging_height(sys, body.drag * ratio, lift, density, mid)
 
