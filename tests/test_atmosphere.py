@@ -51,3 +51,11 @@ def test_density_is_vectorised_over_altitude():
 def test_outside_the_modelled_atmosphere_is_an_error(altitude):
     with pytest.raises(EquilibriumError, match="standard atmosphere"):
         isa_density(altitude)
+
+
+def test_one_altitude_gives_the_density_of_the_array_path():
+    # a float takes a math-function path (the trim and the shooting's guess call it often)
+    altitudes = np.linspace(-5000.0, ISA_CEILING, 2001)
+    one_at_a_time = np.array([isa_density(float(z)) for z in altitudes])
+    np.testing.assert_allclose(one_at_a_time, isa_density(altitudes), rtol=1e-15, atol=0)
+    assert isinstance(isa_density(1000.0), float)
