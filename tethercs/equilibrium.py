@@ -504,7 +504,7 @@ def _first_top(sys, trim):
 
 
 def _hanging_height(sys, horizontal, vertical, density, q):
-    """Height above the anchor, within [1e-3 L, L], of the top of a cable pulled at the top by
+    """Height above the anchor, within [1e-6 L, L], of the top of a cable pulled at the top by
     the force (horizontal, vertical) under a uniform load per length: its weight in the fluid
     and the normal drag q d K sin^2(phi) of the top's elevation phi, normal to the cable there.
 
@@ -536,8 +536,9 @@ def _hanging_height(sys, horizontal, vertical, density, q):
 
 
 def _clamped_top(height, length):
-    """A top height inside [1e-3 L, L] (a secant step may leave the possible heights)."""
-    return min(max(height, 1e-3 * length), length)
+    """A top height inside [1e-6 L, L] (a secant step may leave the possible heights: a
+    positive net lift puts the top above the anchor, the cable's length bounds it)."""
+    return min(max(height, 1e-6 * length), length)
 
 
 def _surely_grounded(miss, length, lowest):
