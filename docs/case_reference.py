@@ -17,7 +17,7 @@ import types
 import typing
 from dataclasses import dataclass
 
-from tethercs import model
+from tethercs import bodies, model
 
 __all__ = ["KeyRow", "Table", "case_tables", "case_reference_rst", "model_classes",
            "INTERNAL_FIELDS"]
@@ -37,6 +37,10 @@ _PLAIN_FIELDS = {
     (model.TetheredSystem, "display_units"): (
         "", "units in which reports show results besides SI"),
     (model.TetheredSystem, "cable"): ("", "the tether"),
+    (bodies.PointBody, "name"): ("", "the point body's name: it prefixes its signals "
+                                     "(``payload.z_cm``) and names it in errors"),
+    (bodies.RigidBody, "name"): ("", "the rigid body's name: it prefixes its signals "
+                                     "(``lower.theta``) and names it in errors"),
     (model.TetheredSystem, "body"): ("", "the body on the tether"),
     (model.TetheredSystem, "environment"): ("", "fluid and wind"),
     (model.TetheredSystem, "analysis"): ("", "accuracy and model options"),
@@ -55,6 +59,8 @@ _PLAIN_FIELDS = {
 }
 
 _ALLOWED_PLAIN = {
+    (bodies.PointBody, "name"): "letters, digits and ``_``, starting with a letter; unique",
+    (bodies.RigidBody, "name"): "letters, digits and ``_``, starting with a letter; unique",
     (model.TetheredSystem, "name"): "any string",
     (model.TetheredSystem, "description"): "any string",
     (model.TetheredSystem, "display_units"): "``\"SI\"``, ``\"US\"``",
@@ -139,6 +145,8 @@ def _walk(cls, path):
         rows.append(_row(cls, f, sub, key_path))
         if sub is not None:
             children.append((sub, key_path))
+        if f.metadata.get("kind") == "bodies":  # [[cable.bodies]]: a point or a rigid body
+            children += [(kind, key_path) for kind in (bodies.PointBody, bodies.RigidBody)]
     # Plain values first, then sub-tables: the order of a TOML file.
     rows.sort(key=lambda row: row.allowed == "a table")
     yield Table((path,), cls, _first_paragraph(cls), tuple(rows))
@@ -230,6 +238,8 @@ def _allowed(meta):
         return "a list of numbers or strings with units; optional"
     if kind == "grid":
         return "rows (one per wind speed) of numbers (one per altitude); optional"
+    if kind == "bodies":
+        return "an array of tables ``[[cable.bodies]]``: point or rigid bodies; optional"
     return ""
 
 

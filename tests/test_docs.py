@@ -75,11 +75,19 @@ def test_every_row_has_unit_default_and_allowed_values():
             assert f"``{row.key}``" in rst
 
 
-def _allowed_keys_reported_by_the_reader(data, path):
+def _allowed_keys_reported_by_the_reader(data, path, rigid=False):
     """Insert an unknown key at ``path`` and read the allowed keys from the CaseError."""
     data = copy.deepcopy(data)
     table = data
-    for part in filter(None, path.split(".")):
+    parts = list(filter(None, path.split(".")))
+    if parts[:2] == ["cable", "bodies"]:  # an array of tables: one body of the table's kind
+        body = {"name": "probe", "position": 1.0}
+        if rigid or parts[2:]:  # complete, so that the reader gets to the sub-table
+            body.update(mass=1.0, inertia={"xx": 1.0, "yy": 1.0, "zz": 1.0},
+                        lower_attachment={}, upper_attachment={})
+        data["cable"]["bodies"] = [body]
+        table, parts = body, parts[2:]
+    for part in parts:
         table = table.setdefault(part, {})
     table["no_such_key"] = 1.0
     with pytest.raises(tethercs.CaseError) as info:
@@ -94,7 +102,8 @@ def test_documented_keys_are_exactly_those_the_case_reader_accepts():
     for table in TABLES:
         documented = {row.key for row in table.rows}
         for path in table.paths:
-            assert _allowed_keys_reported_by_the_reader(data, path) == documented, path
+            rigid = table.cls is tethercs.RigidBody
+            assert _allowed_keys_reported_by_the_reader(data, path, rigid) == documented, path
 
 
 def test_the_documentation_builds_without_warnings(tmp_path):

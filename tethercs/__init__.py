@@ -51,6 +51,7 @@ def _export(module, names):
 
 # Optional parts are imported when present so that the package stays importable while it grows.
 for _mod, _names in (
+    ("bodies", ("PointBody", "RigidBody")),
     ("case", ("load_case", "save_case", "list_cases")),
     ("gas", ("MassProperties", "GasState")),
     ("equilibrium", ("Equilibrium", "Profile", "solve_equilibrium", "solve_equilibria")),

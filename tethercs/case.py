@@ -31,6 +31,7 @@ from pathlib import Path
 
 import tomli_w
 
+from .bodies import read_bodies
 from .errors import CaseError
 from .model import (Curve, Environment, TetheredSystem, did_you_mean, relocate,
                     section_class)
@@ -158,6 +159,8 @@ def _read_value(key, value, path, reader):
                      for k, v in enumerate(value))
     if key.kind == "section":
         return _read_table(key.cls, value, path, reader)
+    if key.kind == "bodies":
+        return read_bodies(value, path, lambda cls, t, p: _read_table(cls, t, p, reader))
     if key.kind == "grid":
         if not isinstance(value, list) or not all(isinstance(row, list) for row in value):
             raise CaseError(path, value, "a list of rows, each a list of numbers")
@@ -465,6 +468,8 @@ def _write_table(obj, system):
             out[name] = [list(row) for row in value]
         elif key.kind == "section":
             out[name] = _write_table(value, system)
+        elif key.kind == "bodies":
+            out[name] = [_write_table(b, system) for b in value]
         else:
             out[name] = value
     return out

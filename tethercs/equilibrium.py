@@ -393,6 +393,8 @@ def solve_equilibrium(sys, *, rtol=_RTOL, height_guess=None):
     """
     if isinstance(rtol, bool) or not isinstance(rtol, (int, float)) or not 0 < rtol <= 1e-3:
         raise CaseError("rtol", rtol, "a relative tolerance > 0 and <= 1e-3")
+    if sys.cable.bodies:
+        raise EquilibriumError("bodies along the cable are not supported by the statics yet")
     env = sys.environment
     trim = _Trim(sys)
     if env.fluid == "constant" and env.wind.is_uniform:

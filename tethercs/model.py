@@ -222,6 +222,12 @@ class Cable(_Validated):
     added_mass_coefficient: float = quantity(
         "", "added-mass coefficient C_A of the cross-flow (1 for a circular cylinder)", 1.0,
         minimum=0, maximum=5)
+    bodies: tuple = field(default=(), metadata=dict(
+        kind="bodies", doc="bodies along the cable ([[cable.bodies]] tables, from the anchor "
+        "up): tethercs.PointBody or tethercs.RigidBody"))
+
+    def _check(self):
+        _check_bodies(self.bodies, self.length)
 
     @property
     def friction_length(self):
@@ -241,6 +247,34 @@ class Cable(_Validated):
     def virtual_mass_per_length(self, density):
         """Mass per length including the fluid's added mass of cross-flow [kg/m]."""
         return self.mass_per_length + self.added_mass_coefficient * density * self.area
+
+
+MAX_BODIES_ALONG = 100  # bodies along one cable: each adds a junction to every evaluation
+
+
+def _check_bodies(bodies, length):
+    """Bodies along the cable: strictly inside it, listed from the anchor up, names unique."""
+    if not isinstance(bodies, tuple) or not all(getattr(b, "along_cable", False)
+                                                for b in bodies):
+        raise CaseError("cable.bodies", bodies, "a tuple of tethercs.PointBody or "
+                        "tethercs.RigidBody")
+    if len(bodies) > MAX_BODIES_ALONG:
+        raise CaseError("cable.bodies", f"{len(bodies)} bodies", f"at most {MAX_BODIES_ALONG}")
+    seen, below = set(), (0.0, "the anchor")
+    for b in bodies:
+        if b.name in seen:
+            raise CaseError(f"cable.bodies.{b.name}.name", b.name,
+                            "a name not used by another body along the cable")
+        seen.add(b.name)
+        if not b.position < length:
+            raise CaseError(f"cable.bodies.{b.name}.position", b.position,
+                            f"an arc length strictly inside the cable, below its length "
+                            f"{length:g} m")
+        if not b.position > below[0]:
+            raise CaseError(f"cable.bodies.{b.name}.position", b.position,
+                            f"an arc length above {below[1]} (at {below[0]:g} m; bodies are "
+                            "listed from the anchor up, at distinct positions)")
+        below = (b.position, f"body {b.name!r}")
 
 
 @dataclass(frozen=True)
@@ -1145,6 +1179,8 @@ class _Changes(dict):
 
 def _replace_tree(obj, tree, path):
     """``obj`` with the changes of ``tree`` made, each object rebuilt (and validated) once."""
+    if isinstance(obj, tuple) and all(getattr(b, "along_cable", False) for b in obj):
+        return _replace_named(obj, tree, path)
     fields = {f.name: f for f in dataclasses.fields(obj)} if dataclasses.is_dataclass(obj) else {}
     updates = {}
     for name, change in tree.items():
@@ -1163,6 +1199,21 @@ def _replace_tree(obj, tree, path):
     except CaseError as exc:
         section = obj.name if isinstance(obj, Curve) else getattr(obj, "_section", "")
         raise _relocated(exc, section, path) from None
+
+
+def _replace_named(bodies, tree, path):
+    """Bodies along the cable with changes keyed by the bodies' names (``cable.bodies.payload.
+    position``): a set of field changes, or a whole new body."""
+    names = [b.name for b in bodies]
+    out = list(bodies)
+    for name, change in tree.items():
+        full = f"{path}.{name}"
+        if name not in names:
+            raise CaseError(full, _display_value(change), "the name of a body along the cable: "
+                            + (", ".join(names) if names else "none (the cable has none)"))
+        k = names.index(name)
+        out[k] = _replace_tree(out[k], change, full) if isinstance(change, _Changes) else change
+    return tuple(out)
 
 
 def _empty_section(obj, f, full):
