@@ -17,7 +17,7 @@ ROOT = pathlib.Path(tethercs.__file__).parent
 LAYERS = [
     {"errors", "realpair", "plot", "files", "display", "units", "atmosphere", "gas", "spectra",
      "cable"},
-    {"model", "bodies", "equilibrium", "case", "fins", "linear", "validation"},
+    {"model", "bodies", "equilibrium", "junction_statics", "case", "fins", "linear", "validation"},
     {"theories", "theories.base", "theories.paper", "theories.coupled", "exact", "coupled",
      "coupled_polynomial", "frequency", "coupled_response"},
     {"roots", "lumped", "nonlinear", "sweep", "design", "turbulence"},

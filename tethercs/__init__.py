@@ -55,6 +55,7 @@ for _mod, _names in (
     ("case", ("load_case", "save_case", "list_cases")),
     ("gas", ("MassProperties", "GasState")),
     ("equilibrium", ("Equilibrium", "Profile", "solve_equilibrium", "solve_equilibria")),
+    ("junction_statics", ("BodyEquilibrium",)),
     ("linear", ("LinearModel", "PlaneModel", "CableLine", "linearize")),
     ("exact", ("characteristic", "CharacteristicFunction", "Convergence")),
     ("roots", ("roots", "RootSet", "track_root")),

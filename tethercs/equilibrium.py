@@ -45,6 +45,7 @@ _PROFILE_POINTS = 257
 _PITCH_GRID = 721  # trim search grid, 0.5 deg over a full turn
 _SLACK = 1e-9  # tension / top tension regarded as zero
 
+ALONG_CABLE = {}  # "solve": the statics of a cable with bodies along it (junction_statics)
 _LBF, _FT, _SLUG = 4.4482216152605, 0.3048, 14.593902937206364
 # quantity kind -> (SI unit, US unit, factor from SI to US)
 _UNITS = {
@@ -232,6 +233,7 @@ class Equilibrium:
     wind_at_body: float = 0.0
     mass_properties: object = field(default=None, repr=False)
     aerodynamics: object = field(default=None, repr=False)
+    bodies: tuple = ()  # BodyEquilibrium of each body along the cable, from the anchor up
 
     @property
     def mass(self):
@@ -393,8 +395,8 @@ def solve_equilibrium(sys, *, rtol=_RTOL, height_guess=None):
     """
     if isinstance(rtol, bool) or not isinstance(rtol, (int, float)) or not 0 < rtol <= 1e-3:
         raise CaseError("rtol", rtol, "a relative tolerance > 0 and <= 1e-3")
-    if sys.cable.bodies:
-        raise EquilibriumError("bodies along the cable are not supported by the statics yet")
+    if sys.cable.bodies:  # tethercs.junction_statics registers the solver (it imports this)
+        return ALONG_CABLE["solve"](sys, rtol)
     env = sys.environment
     trim = _Trim(sys)
     if env.fluid == "constant" and env.wind.is_uniform:
@@ -957,6 +959,8 @@ def solve_equilibria(systems, *, rtol=_RTOL, height_guesses=None):
     guesses = [None] * len(systems) if height_guesses is None else list(height_guesses)
     if len(guesses) != len(systems):
         raise CaseError("height_guesses", len(guesses), f"{len(systems)} values, one a system")
+    if any(s.cable.bodies for s in systems):  # the vectorised pieces have no junctions
+        return [_solve_one(s, rtol, g) for s, g in zip(systems, guesses)]
     return _BatchShooting(systems, rtol, guesses).run()
 
 
