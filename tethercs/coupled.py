@@ -68,6 +68,7 @@ import numpy as np
 
 from .cable import GAUSS_POINTS, check_section_count, section_edges
 from .errors import CaseError, WorkLimitError
+from .junctions import refuse_bodies
 from .exact import (CharacteristicFunction, Convergence, _state_change, accurate_function,
                     default_probes)
 from .theories import theory_named
@@ -1018,6 +1019,7 @@ def coupled_chain(line, segments, order):
     cache = line.__dict__.setdefault("_coupled_chains", {})
     key = (int(segments), int(order))
     if key not in cache:
+        refuse_bodies(line.equilibrium.system, "the curvature-coupled theory")
         cache[key] = CoupledChain.from_line(line, segments, order)
     return cache[key]
 

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .cable import discretize, polynomial_top_state
+from .junctions import discretize_with_junctions, junctions_of
 from .theories import PAPER, theory_for, theory_of
 from .validation import (IN_PLANE_MODELS, MAX_ADAPTIVE_SEGMENTS, check_in_plane,  # noqa: F401
                          check_order, check_plane, check_planes, check_segments,
@@ -227,7 +228,8 @@ def cable_chain(line, segments, order):
     cache = line.__dict__.setdefault("_chains", {})
     key = (int(segments), int(order))
     if key not in cache:
-        cache[key] = discretize(line, segments, order)
+        cache[key] = (discretize_with_junctions(line, segments, order) if junctions_of(line)
+                      else discretize(line, segments, order))
     return cache[key]
 
 

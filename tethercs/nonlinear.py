@@ -1571,6 +1571,9 @@ def nonlinear_system(sys, elements=20, *, stretch=1e-6, name=None):
     ...     nl, t, 0.0, X0=nl.x_eq, solve_ivp_method="BDF",
     ...     solve_ivp_kwargs=nl.model.solver_options())
     """
+    from .junctions import refuse_bodies
+
+    refuse_bodies(sys, "the nonlinear model")
     return NonlinearModel(sys, elements, stretch=stretch).io_system(name=name)
 
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import TethercsError
+from ..junctions import refuse_bodies
 from .base import CableTheory
 
 __all__ = ["CoupledTheory", "CoupledBatch", "lumped", "chain_theta", "chi_function"]
@@ -48,13 +49,17 @@ class CoupledTheory(CableTheory):
     def transfer(self, model, plane, inputs, outputs, tolerance, segments, order, name):
         from ..coupled_response import coupled_transfer
 
+        refuse_bodies(model.equilibrium.system, "the exact frequency response")
         return coupled_transfer(model, inputs, outputs, name, tolerance=tolerance,
                                 segments=segments, order=order)
 
     def lumped(self, model, plane, elements, inputs, outputs, name):
+        refuse_bodies(model.equilibrium.system, "the lumped model")
         return lumped(model.equilibrium.system, elements, inputs, outputs, name)
 
     def batch(self, plane_models, segments, order):
+        for pm in plane_models:
+            refuse_bodies(pm.cable.equilibrium.system, "the batch evaluation of sweeps")
         return CoupledBatch(plane_models, segments, order)
 
     def search_region(self, region, roots):
@@ -80,6 +85,7 @@ class CoupledTheory(CableTheory):
     def design_theta(self, plane_model, n):
         from ..coupled import coupled_body_matrices
 
+        refuse_bodies(plane_model.cable.equilibrium.system, "the CasADi design")
         return chain_theta(plane_model.cable, n), coupled_body_matrices(plane_model)
 
     def design_chi(self, plane, plane_model, n, dofs, ring):

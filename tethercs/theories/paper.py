@@ -15,6 +15,7 @@ import dataclasses
 import numpy as np
 
 from ..cable import discretize
+from ..junctions import refuse_bodies
 from ..realpair import RealPair
 from .base import CableTheory
 
@@ -41,11 +42,13 @@ class PaperTheory(CableTheory):
     def transfer(self, model, plane, inputs, outputs, tolerance, segments, order, name):
         from ..frequency import paper_transfer
 
+        refuse_bodies(model.equilibrium.system, "the exact frequency response")
         return paper_transfer(model, plane, inputs, outputs, tolerance, segments, order, name)
 
     def lumped(self, model, plane, elements, inputs, outputs, name):
         from ..lumped import string_lumped
 
+        refuse_bodies(model.equilibrium.system, "the lumped model")
         return string_lumped(model, plane, elements, inputs, outputs, name)
 
     def batch(self, plane_models, segments, order):
@@ -58,6 +61,7 @@ class PaperTheory(CableTheory):
         return len(CHAIN_FIELDS)
 
     def design_theta(self, plane_model, n):
+        refuse_bodies(plane_model.cable.equilibrium.system, "the CasADi design")
         return (chain_theta(plane_model.cable, n),
                 (plane_model.M, plane_model.C, plane_model.K))
 
@@ -79,6 +83,8 @@ class PaperBatch:
     def __init__(self, plane_models, segments, order):
         from ..cable import discretize
 
+        for pm in plane_models:
+            refuse_bodies(pm.cable.equilibrium.system, "the batch evaluation of sweeps")
         unique = {id(pm): pm for pm in plane_models}  # candidates share their line's model
         chains = {key: discretize(pm.cable, segments, order) for key, pm in unique.items()}
         each = [chains[id(pm)] for pm in plane_models]

@@ -1,0 +1,363 @@
+"""Junctions: the bodies along the cable as links of the transmission-line chain.
+
+Between two bodies the cable is a line like any other (tethercs.cable). A body along the cable
+joins the line below it to the line above it: it carries the state of the paper's theory,
+``v = (y, y')`` at the top of the lower piece, to the state at the foot of the upper piece,
+
+    v+ = P(sigma) v-,
+
+with ``P`` an entire (polynomial) function of sigma, so that the chain and the characteristic
+function stay entire. A :class:`Junction` gives ``P`` and ``dP/dsigma``; the chain
+(:class:`JunctionChain`) is the product of pieces and junctions from the anchor up, with the
+interface of :class:`tethercs.cable.CableChain` the characteristic function uses.
+
+Point body (mass m, added mass m_a, drag area, in the plane's normal direction): continuity of
+the displacement and the force balance normal to the cable, the tension perturbation being the
+constraint reaction along it,
+
+    T+ y'+ = T- y'- + Z(sigma) y,     Z = (m + m_a) sigma^2 + c sigma + k,
+
+``P = [[T+, 0], [Z, T-]]`` (times the positive constant T+). Rigid body: its Newton-Euler
+equations with both cable forces, the displacement of each attachment continuous with its
+cable's end, and in the plane the inextensibility of both cables (neither end moves along its
+cable); the reactions are eliminated on the null space of those constraints, and ``P`` comes
+from Cramer's rule on the remaining square system ``A(sigma) u = R v-`` (``P = S adj(A) R``:
+entire; the factor det A is the amplitude of the lower line).
+"""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import scipy.linalg
+
+from .cable import _cosh_sinhc, discretize, section_exponent
+from .errors import CaseError
+from .linear import (assemble_6dof, cross_matrix, dimensional_derivatives, pitch_rotation,
+                     stratified)
+
+__all__ = ["Junction", "PointJunction", "RigidJunction", "JunctionChain", "junctions_of",
+           "discretize_with_junctions", "refuse_bodies"]
+
+_PLANE_DOFS = {"longitudinal": (0, 2, 4), "lateral": (1, 3, 5)}
+
+
+def refuse_bodies(system, what):
+    """A clear error where an analysis does not support bodies along the cable yet."""
+    bodies = getattr(getattr(system, "cable", None), "bodies", ())
+    if bodies:
+        raise CaseError("cable.bodies", ", ".join(b.name for b in bodies),
+                        f"no bodies along the cable: {what} does not support them yet")
+
+
+class Junction:
+    """A body along the cable in one plane: the entire transfer ``v+ = P(sigma) v-``."""
+
+    def transfer(self, sigma, derivative=True):
+        """``P`` and ``dP/dsigma`` as four arrays each (P00, P01, P10, P11), shape of sigma."""
+        raise NotImplementedError
+
+
+class PointJunction(Junction):
+    """A point body: ``P = [[T+, 0], [Z(sigma), T-]]``."""
+
+    def __init__(self, body, state, plane, system):
+        self.name = body.name
+        self.below, self.above = state.tension_below, state.tension_above
+        self.mass = body.mass + body.added_mass
+        self.damping, self.stiffness = _point_loads(body, state, plane, system)
+
+    def transfer(self, sigma, derivative=True):
+        zero, one = np.zeros(sigma.shape, complex), np.ones(sigma.shape)
+        Z = (self.mass * sigma + self.damping) * sigma + self.stiffness
+        P = (self.above * one, zero, Z, self.below * one)
+        if not derivative:
+            return P, None
+        dZ = 2.0 * self.mass * sigma + self.damping
+        return P, (zero, zero, dZ, zero)
+
+
+def _normal(state):
+    """The bisector of the kink: the normal the first-order theory uses at the body."""
+    angle = 0.5 * (state.angle_below + state.angle_above)
+    return angle, np.array([-math.sin(angle), math.cos(angle)])  # cable frame (X, Z)
+
+
+def _point_loads(body, state, plane, system):
+    """Linearised drag damping and altitude stiffness of a point body along the normal.
+
+    The drag ``rho C_D A |V| V / 2`` of the air-relative velocity ``V = U X - v`` changes by
+    ``-rho C_D A U (I + X X^T) v / 2``: along the in-plane normal ``n`` the factor is
+    ``1 + (n . X)^2``, laterally 1. In a stratified fluid a normal displacement climbs
+    ``zeta cos(phi)`` and meets the loads' height gradient (drag through rho and U, buoyancy
+    through rho).
+    """
+    angle, n = _normal(state)
+    drag = 0.5 * state.density * body.drag_area * state.wind
+    if plane == "lateral":
+        return drag, 0.0
+    damping = drag * (1.0 + n[0] ** 2)
+    if not stratified(system):
+        return damping, 0.0
+    env = system.environment
+    d_density = float(env.density_gradient_at(state.altitude))
+    shear = float(env.wind_shear_at(state.z))
+    d_drag = (0.5 * d_density * state.wind**2 + state.density * state.wind * shear) \
+        * body.drag_area
+    d_buoyancy = body.buoyancy_force(d_density, env.gravity) if body.volume is not None else 0.0
+    return damping, -float(n @ np.array([d_drag, d_buoyancy])) * math.cos(angle)
+
+
+# ---------------------------------------------------------------------------------------------
+# Rigid body
+# ---------------------------------------------------------------------------------------------
+
+def _stand_in(body, state, system):
+    """An equilibrium-like record of a rigid body along the cable, for the top body's
+    Newton-Euler assembly (:func:`tethercs.linear.assemble_6dof`) without a cable term."""
+    record = SimpleNamespace(
+        system=SimpleNamespace(body=body.as_body("lower"), environment=system.environment,
+                               analysis=system.analysis),
+        trim_pitch=state.pitch, angle_of_attack=state.pitch, drag=state.drag,
+        lift=state.lift, pitching_moment=state.pitching_moment, buoyancy=state.buoyancy,
+        density=state.density, dynamic_pressure=state.dynamic_pressure,
+        altitude=state.altitude, height=state.z, wind_at_body=state.wind,
+        mass_properties=None, aerodynamics=None, tension_top=0.0, angle_top=0.0)
+    return record
+
+
+def _directions(angle):
+    """Tangent (away from the anchor) and in-plane normal in F (x = -X, z = -Z)."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([-c, 0.0, -s]), np.array([s, 0.0, -c])
+
+
+def _point_map(r):
+    """Displacement of the body point ``r`` per X = (d, eps): ``d - r x eps``."""
+    return np.hstack([np.eye(3), -cross_matrix(r)])
+
+
+class RigidJunction(Junction):
+    """A rigid body between two cables; see the module docstring.
+
+    Attributes
+    ----------
+    M, C, K : ndarray
+        The body's reduced matrices on the unconstrained coordinates ``q`` (``X = N q``),
+        both cables' trim forces included in K.
+    """
+
+    def __init__(self, body, state, plane, system):
+        self.name, self.plane = body.name, plane
+        record = _stand_in(body, state, system)
+        M6, C6, K6 = assemble_6dof(record, dimensional_derivatives(record))
+        rotation = pitch_rotation(state.pitch)
+        r_lower, r_upper, _ = (rotation @ p for p in body.points())
+        t_lo, n_lo = _directions(state.angle_below)
+        t_up, n_up = _directions(state.angle_above)
+        K6 = K6.copy()
+        for force, r in ((state.tension_above * t_up, r_upper),
+                         (-state.tension_below * t_lo, r_lower)):
+            K6[3:, 3:] -= cross_matrix(force) @ cross_matrix(r)
+        lower, upper = _point_map(r_lower), _point_map(r_upper)
+        if plane == "longitudinal":
+            e_lo, e_up = n_lo, n_up
+            constraints = np.array([t_lo @ lower, t_up @ upper])
+        else:
+            e_lo = e_up = np.array([0.0, 1.0, 0.0])
+            constraints = np.zeros((0, 6))
+        dofs = list(_PLANE_DOFS[plane])
+        N = _null_space(constraints[:, dofs], body.name)
+        self.M, self.C, self.K = (N.T @ a[np.ix_(dofs, dofs)] @ N for a in (M6, C6, K6))
+        self._lower = (e_lo @ lower)[dofs] @ N  # y- per q
+        self._upper = (e_up @ upper)[dofs] @ N  # y+ per q
+        self._force_lower = -state.tension_below * (lower.T @ e_lo)[dofs] @ N  # per y'-
+        self._force_upper = state.tension_above * (upper.T @ e_up)[dofs] @ N  # per y'+
+        self._check_regular(body)
+
+    def _check_regular(self, body):
+        """The junction must determine the upper state: else the body has a motion that
+        neither cable sees (coincident attachments) and the chain cannot carry it."""
+        probe = np.array([0.37 + 1.3j])
+        P, _ = self.transfer(probe, derivative=False)
+        size = sum(abs(complex(p[0])) for p in P)
+        scale = (1.0 + np.max(np.abs(self.M)) + np.max(np.abs(self.K))) ** self.M.shape[0]
+        if not size > 1e-12 * scale:
+            raise CaseError(f"cable.bodies.{body.name}", "its attachments",
+                            "attachment points that both cables see (distinct lower and upper "
+                            "attachments, or a point body instead)")
+
+    def _system(self, sigma):
+        """``A(sigma)`` on u = (q, y+, y'+) and the constant ``R`` on v- = (y-, y'-)."""
+        nq = self.M.shape[0]
+        B = (self.M * sigma[:, None, None] + self.C) * sigma[:, None, None] + self.K
+        A = np.zeros((sigma.size, nq + 2, nq + 2), complex)
+        A[:, 0, :nq] = self._lower
+        A[:, 1, :nq] = self._upper
+        A[:, 1, nq] = -1.0
+        A[:, 2:, :nq] = B
+        A[:, 2:, nq + 1] = -self._force_upper
+        R = np.zeros((nq + 2, 2))
+        R[0, 0] = 1.0
+        R[2:, 1] = self._force_lower
+        dA = np.zeros_like(A)
+        dA[:, 2:, :nq] = 2.0 * self.M * sigma[:, None, None] + self.C
+        return A, dA, R, nq
+
+    def transfer(self, sigma, derivative=True):
+        shape = sigma.shape
+        A, dA, R, nq = self._system(np.ravel(sigma))
+        P, dP = [], []
+        for k in (nq, nq + 1):  # the columns of y+ and y'+
+            for col in range(2):
+                Ak = A.copy()
+                Ak[:, :, k] = R[:, col]
+                P.append(np.linalg.det(Ak).reshape(shape))
+                if derivative:  # d det = sum over the sigma-dependent columns (q's)
+                    total = 0.0
+                    for j in range(nq):
+                        Aj = Ak.copy()
+                        Aj[:, :, j] = dA[:, :, j]
+                        total = total + np.linalg.det(Aj)
+                    dP.append(np.asarray(total).reshape(shape))
+        return tuple(P), (tuple(dP) if derivative else None)
+
+
+def _null_space(constraints, name):
+    """An orthonormal basis of the plane's motions the constraints allow (rank-revealing)."""
+    if constraints.shape[0] == 0:
+        return np.eye(constraints.shape[1])
+    return scipy.linalg.null_space(constraints, rcond=1e-10)
+
+
+_KINDS = {False: PointJunction, True: RigidJunction}
+
+
+def junctions_of(line):
+    """The junctions of a plane's cable line, from the anchor up (none without bodies)."""
+    eq = getattr(line, "equilibrium", None)
+    states = getattr(eq, "bodies", ())
+    if not states:
+        return ()
+    cached = line.__dict__.get("_junctions")
+    if cached is None:
+        system = eq.system
+        cached = tuple(_KINDS[body.is_rigid](body, state, line.plane, system)
+                       for body, state in zip(system.cable.bodies, states))
+        line.__dict__["_junctions"] = cached
+    return cached
+
+
+# ---------------------------------------------------------------------------------------------
+# The chain of pieces and junctions
+# ---------------------------------------------------------------------------------------------
+
+class _Piece:
+    """The cable line between two stations, as a line of its own (arc length from its foot)."""
+
+    def __init__(self, line, start, end):
+        self._line, self.start, self.length = line, float(start), float(end - start)
+        self.plane = line.plane
+
+    def coefficients(self, s):
+        return self._line.coefficients(self.start + np.asarray(s, dtype=float))
+
+    def altitude_stiffness(self, s):
+        return self._line.altitude_stiffness(self.start + np.asarray(s, dtype=float))
+
+
+def _section_counts(lengths, segments):
+    """Sections of each piece: its share of ``segments``, at least one."""
+    total = sum(lengths)
+    return [max(1, int(round(segments * h / total))) for h in lengths]
+
+
+def discretize_with_junctions(line, segments, order):
+    """The chain of a line with bodies along it: each piece discretised on its own sections
+    (their edges fall on the bodies, where the coefficients jump)."""
+    junctions = junctions_of(line)
+    stations = [0.0] + [b.position for b in line.equilibrium.bodies] + [float(line.length)]
+    pieces = [_Piece(line, a, b) for a, b in zip(stations[:-1], stations[1:])]
+    counts = _section_counts([p.length for p in pieces], int(segments))
+    return JunctionChain([discretize(p, n, order) for p, n in zip(pieces, counts)], junctions)
+
+
+class JunctionChain:
+    """Pieces of cable and the junctions between them, with :class:`CableChain`'s top state."""
+
+    def __init__(self, pieces, junctions):
+        self.pieces, self.junctions = list(pieces), tuple(junctions)
+        self.order = self.pieces[0].order
+
+    @property
+    def segments(self):
+        return sum(p.segments for p in self.pieces)
+
+    def top_state(self, sigma, derivative=True):
+        """(y, y') at the top for y(0) = 0, y'(0) = 1, their sigma-derivatives and the
+        logarithm of the positive factor divided out (see CableChain.top_state)."""
+        sigma = np.asarray(sigma, dtype=complex)
+        x = sigma.ravel()
+        state = [np.zeros_like(x), np.ones_like(x), np.zeros_like(x), np.zeros_like(x)]
+        log_scale = np.zeros(x.shape)
+        for k, piece in enumerate(self.pieces):
+            state, log_piece = _propagate(piece, x, state)
+            log_scale += log_piece
+            if k < len(self.junctions):
+                state = _through(self.junctions[k], x, state)
+            state, log_norm = _normalised(state)
+            log_scale += log_norm
+        out = [a.reshape(sigma.shape) for a in state]
+        if not derivative:
+            out[2] = out[3] = None
+        return (*out, log_scale.reshape(sigma.shape))
+
+    def _top_state_scalar(self, x):
+        y, p, dy, dp, log_scale = self.top_state(np.array([complex(x)]))
+        return complex(y[0]), complex(p[0]), complex(dy[0]), complex(dp[0]), float(log_scale[0])
+
+
+def _through(junction, x, state):
+    """The state above a junction: v+ = P v-, dv+ = dP v- + P dv-."""
+    y, p, dy, dp = state
+    (a, b, c, d), (da, db, dc, dd) = junction.transfer(x)
+    return [a * y + b * p, c * y + d * p,
+            da * y + db * p + a * dy + b * dp, dc * y + dd * p + c * dy + d * dp]
+
+
+def _normalised(state):
+    scale = np.maximum(np.abs(state[0]), np.abs(state[1]))
+    scale = np.where(scale > 0, scale, 1.0)
+    return [a / scale for a in state], np.log(scale)
+
+
+def _propagate(chain, x, state):
+    """March a state (y, y', dy, dy') up a piece's sections (CableChain's long march, from
+    any start)."""
+    y, p, dy, dp = state
+    x2 = x * x
+    log_scale = np.zeros(x.shape)
+    for i in range(chain.segments):
+        alpha, beta, gamma = section_exponent(chain, i, x, x2)
+        D = alpha * alpha + beta * gamma
+        C, S, S2, log_section = _cosh_sinhc(D, True)
+        e00, e01, e10, e11 = C + S * alpha, S * beta, S * gamma, C - S * alpha
+        d_alpha = 2.0 * chain.alpha2[i] * x + chain.alpha1[i]
+        d_gamma = 2.0 * chain.gamma2[i] * x + chain.gamma1[i]
+        dD = 2.0 * alpha * d_alpha + beta * d_gamma
+        half, s2 = 0.5 * S * dD, S2 * dD
+        f00 = half + s2 * alpha + S * d_alpha
+        f10 = s2 * gamma + S * d_gamma
+        f11 = half - s2 * alpha - S * d_alpha
+        dy, dp = (f00 * y + s2 * beta * p + e00 * dy + e01 * dp,
+                  f10 * y + f11 * p + e10 * dy + e11 * dp)
+        y, p = e00 * y + e01 * p, e10 * y + e11 * p
+        log_scale += chain.half_trace[i]
+        if log_section is not None:
+            log_scale += log_section
+        if i % 8 == 7:
+            (y, p, dy, dp), log_norm = _normalised([y, p, dy, dp])
+            log_scale += log_norm
+    return [y, p, dy, dp], log_scale
