@@ -18,7 +18,7 @@ LAYERS = [
     {"errors", "realpair", "plot", "files", "display", "units", "atmosphere", "gas", "spectra",
      "cable"},
     {"model", "bodies", "equilibrium", "junction_statics", "case", "fins", "linear", "validation"},
-    {"junctions", "theories", "theories.base", "theories.paper", "theories.coupled", "exact", "coupled",
+    {"junctions", "coupled_junctions", "theories", "theories.base", "theories.paper", "theories.coupled", "exact", "coupled",
      "coupled_polynomial", "frequency", "coupled_response"},
     {"roots", "lumped", "nonlinear", "sweep", "design", "turbulence"},
     {"report", "cli", "__main__"},

@@ -12,7 +12,7 @@ from scipy.special import j0, j1, y0, y1
 
 import tethercs as tc
 from systems import G0, vacuum_system
-from tethercs.exact import CharacteristicFunction
+from tethercs.theories import theory_for
 
 LBF, FT, SLUG = 4.4482216152605, 0.3048, 14.593902937206364
 
@@ -63,13 +63,16 @@ def _bessel_frequencies(top):
                      for i in brackets])
 
 
-@pytest.mark.parametrize("plane", tc.PLANES)
-def test_point_body_on_a_heavy_vertical_cable(plane):
-    # Magnus order 4 on 256 sections: the change to 512 sections is below 1e-10 here.
+@pytest.mark.parametrize("plane, in_plane", [("lateral", "delaurier"),
+                                             ("longitudinal", "delaurier"),
+                                             ("longitudinal", "coupled")])
+def test_point_body_on_a_heavy_vertical_cable(plane, in_plane):
+    # Magnus order 4 on 256 sections: the change to 512 sections is below 1e-10 here. The
+    # straight cable has no curvature: both theories are exact.
     expected = _bessel_frequencies(1.0)
     assert expected.size == 5
     sys = _with(vacuum_system(L, T0, M, W / G0, inertia=(1e3, 1e3, 1e3, 0.0),
-                              segments=256, in_plane="delaurier"),
+                              segments=256, in_plane=in_plane),
                 tc.PointBody(name="payload", position=SP, mass=MP))
     rs = tc.roots(sys, plane, region=(-0.05, 0.05, 0.01, 1.0))
     assert rs.certified and rs.count == 5
@@ -82,16 +85,19 @@ def test_point_body_on_a_heavy_vertical_cable(plane):
 POINTS = np.array([0.02j, -0.01 + 0.05j, 0.1 + 0.3j, -0.3 + 2.0j, 1.5j])
 
 
-@pytest.mark.parametrize("plane", tc.PLANES)
-def test_body_of_nothing_is_the_plain_cable(plane):
+@pytest.mark.parametrize("plane, in_plane", [("lateral", "delaurier"),
+                                             ("longitudinal", "delaurier"),
+                                             ("longitudinal", "coupled")])
+def test_body_of_nothing_is_the_plain_cable(plane, in_plane):
     # A point body with no mass, buoyancy or drag at mid-cable: two pieces of 32 sections
     # each have the edges of the plain cable's 64, so chi'/chi agrees to rounding (the
     # equilibria differ by the integrator's tolerance, 1e-11).
-    plain = tc.load_case("delaurier1972").replace("analysis.in_plane", "delaurier")
+    plain = tc.load_case("delaurier1972").replace("analysis.in_plane", in_plane)
     half = plain.cable.length / 2
     split = plain.replace("cable.bodies", (tc.PointBody(name="nothing", position=half),))
-    a = CharacteristicFunction(tc.linearize(plain).plane(plane), 64, 4)
-    b = CharacteristicFunction(tc.linearize(split).plane(plane), 64, 4)
+    theory = theory_for(plain, plane)
+    a = theory.function(tc.linearize(plain).plane(plane), 64, 4)
+    b = theory.function(tc.linearize(split).plane(plane), 64, 4)
     assert [p.segments for p in b.chain.pieces] == [32, 32]
     np.testing.assert_allclose(b.log_derivative(POINTS), a.log_derivative(POINTS), rtol=1e-8)
     for s in POINTS[:2]:
@@ -108,3 +114,145 @@ def test_two_pieces_with_nothing_between_are_one_piece():
     cut = _with(base, tc.PointBody(name="cut", position=37.0))
     np.testing.assert_allclose(tc.roots(cut, "lateral", region=region).roots, reference,
                                rtol=1e-11)
+
+
+# ------------------------------------------------------------ the double pendulum
+
+sp = pytest.importorskip("sympy")  # a test extra
+
+G = 10.0
+LOWER = dict(mass=2.0, buoyancy=40.0, inertia=(1.5, 2.5, 2.2, 0.3), lower=(0.3, 1.2),
+             upper=(-0.2, -1.1), cb=(0.25, -0.4), length=4.0)
+TOP = dict(mass=3.0, buoyancy=50.0, inertia=(2.0, 3.5, 3.1, 0.4), attachment=(0.7, 1.9),
+           cb=(0.4, -0.8), length=3.0)
+
+
+def _rotation(phi, theta, psi):
+    """Body axes to the world (X downwind, Y, Z up): the flight frame (x = -X, y = Y,
+    z = -Z) times the yaw-pitch-roll rotation."""
+    c, s = sp.cos, sp.sin
+    Rz = sp.Matrix([[c(psi), -s(psi), 0], [s(psi), c(psi), 0], [0, 0, 1]])
+    Ry = sp.Matrix([[c(theta), 0, s(theta)], [0, 1, 0], [-s(theta), 0, c(theta)]])
+    Rx = sp.Matrix([[1, 0, 0], [0, c(phi), -s(phi)], [0, s(phi), c(phi)]])
+    return sp.diag(-1, 1, -1) * Rz * Ry * Rx
+
+
+def _body_rates(phi, theta, rates):
+    """Body angular velocity from the yaw-pitch-roll rates (dphi, dtheta, dpsi)."""
+    dphi, dtheta, dpsi = rates
+    c, s = sp.cos, sp.sin
+    return sp.Matrix([dphi - dpsi * s(theta), dtheta * c(phi) + dpsi * s(phi) * c(theta),
+                      -dtheta * s(phi) + dpsi * c(phi) * c(theta)])
+
+
+def _inertia(xx, yy, zz, xz):
+    return sp.Matrix([[xx, 0, -xz], [0, yy, 0], [-xz, 0, zz]])
+
+
+def _point(xz):
+    return sp.Matrix([xz[0], 0, xz[1]])
+
+
+def _lagrangian_model():
+    """Exact kinematics of anchor - string - rigid body - string - rigid body, linearised.
+
+    Coordinates: each string's direction (a, b) -> (sin a cos b, sin b, cos a cos b), each
+    body's roll, pitch, yaw. Returns the equilibrium pitches and the squared frequencies of
+    both planes (the stiffness is the Hessian of the potential, the mass matrix the kinetic
+    energy's, both at the equilibrium)."""
+    q = sp.symbols("a1 b1 r1 p1 y1 a2 b2 r2 p2 y2")
+    dq = sp.symbols("da1 db1 dr1 dp1 dy1 da2 db2 dr2 dp2 dy2")
+    a1, b1, r1, p1, y1, a2, b2, r2, p2, y2 = q
+
+    def direction(a, b):
+        return sp.Matrix([sp.sin(a) * sp.cos(b), sp.sin(b), sp.cos(a) * sp.cos(b)])
+
+    R1, R2 = _rotation(r1, p1, y1), _rotation(r2, p2, y2)
+    lower_point = LOWER["length"] * direction(a1, b1)
+    cm1 = lower_point - R1 * _point(LOWER["lower"])
+    upper_point = cm1 + R1 * _point(LOWER["upper"])
+    cm2 = upper_point + TOP["length"] * direction(a2, b2) - R2 * _point(TOP["attachment"])
+    cb1, cb2 = cm1 + R1 * _point(LOWER["cb"]), cm2 + R2 * _point(TOP["cb"])
+    V = sum(body["mass"] * G * cm[2] - body["buoyancy"] * cb[2]
+            for body, cm, cb in ((LOWER, cm1, cb1), (TOP, cm2, cb2)))
+    gradient = sp.lambdify([q], [sp.diff(V, x) for x in q])
+    hessian = sp.lambdify([q], sp.hessian(V, q))
+    parts = [(LOWER, cm1, (r1, p1), dq[2:5]), (TOP, cm2, (r2, p2), dq[7:10])]
+    jacobians = [(body["mass"], sp.lambdify([q], cm.jacobian(q)),
+                  _inertia(*body["inertia"]),
+                  sp.lambdify([q], _body_rates(*angles, rates).jacobian(dq)))
+                 for body, cm, angles, rates in parts]
+    from scipy.optimize import fsolve
+
+    plane = [0, 3, 5, 8]  # a1, p1, a2, p2
+    x0 = fsolve(lambda x: np.array(gradient(_full(x, plane)), float)[plane], np.zeros(4),
+                xtol=1e-14)
+    q0 = _full(x0, plane)
+    K = np.array(hessian(q0), float)
+    Mq = sum(m * np.array(Jc(q0), float).T @ np.array(Jc(q0), float)
+             + np.array(Jw(q0), float).T @ np.array(I, float) @ np.array(Jw(q0), float)
+             for m, Jc, I, Jw in jacobians)
+    lateral = [1, 2, 4, 6, 7, 9]
+    frequencies = {name: np.sort(np.linalg.eigvals(np.linalg.solve(Mq[np.ix_(i, i)],
+                                                                   K[np.ix_(i, i)])).real)
+                   for name, i in (("longitudinal", plane), ("lateral", lateral))}
+    return (x0[1], x0[3]), frequencies
+
+
+def _full(x, plane):
+    q = np.zeros(10)
+    q[plane] = x
+    return q
+
+
+def _pendulum_system():
+    top = tc.Body(mass=TOP["mass"], buoyancy=TOP["buoyancy"],
+                  inertia=tc.Inertia(*TOP["inertia"]), attachment=tc.Point(*TOP["attachment"]),
+                  center_of_buoyancy=tc.Point(*TOP["cb"]))
+    lower = tc.RigidBody(name="lower", position=LOWER["length"], mass=LOWER["mass"],
+                         buoyancy=LOWER["buoyancy"], inertia=tc.Inertia(*LOWER["inertia"]),
+                         lower_attachment=tc.Point(*LOWER["lower"]),
+                         upper_attachment=tc.Point(*LOWER["upper"]),
+                         center_of_buoyancy=tc.Point(*LOWER["cb"]))
+    cable = tc.Cable(length=LOWER["length"] + TOP["length"], diameter=1e-3,
+                     mass_per_length=1e-14, bodies=(lower,))
+    return tc.TetheredSystem(cable=cable, body=top, environment=tc.Environment(
+        fluid="constant", density=0.0, gravity=G))
+
+
+@pytest.fixture(scope="module")
+def lagrangian():
+    return _lagrangian_model()
+
+
+def test_double_pendulum_trim(lagrangian):
+    (pitch_lower, pitch_top), _ = lagrangian
+    eq = _pendulum_system().equilibrium()
+    assert eq.bodies[0].pitch == pytest.approx(pitch_lower, abs=1e-10)
+    assert eq.trim_pitch == pytest.approx(pitch_top, abs=1e-10)
+    assert abs(pitch_lower) > 0.05 and abs(pitch_top) > 0.05  # a real trim, not level
+
+
+@pytest.mark.parametrize("plane", tc.PLANES)
+def test_double_pendulum_frequencies(lagrangian, plane):
+    # massless strings (1e-14 kg/m): the cable's own modes are far away; each nonzero
+    # Lagrangian frequency is a root, to the root finder's 1e-8 (the plane: the coupled
+    # theory, the one that lets the lower body's pitch move the string above it along itself)
+    _, frequencies = lagrangian
+    squares = frequencies[plane]
+    omega = np.sqrt(squares[squares > 1e-9])
+    # laterally two motions are free: the top body's yaw about its string, and the whole
+    # system's turn about the vertical through the anchor
+    assert omega.size == 4
+    rs = tc.roots(_pendulum_system(), plane,
+                  region=(-0.5, 0.5, 0.5 * omega.min(), 1.2 * omega.max()))
+    assert rs.certified
+    np.testing.assert_allclose(_positive(rs), omega, rtol=1e-8)
+    np.testing.assert_allclose(rs.roots.real, 0.0, atol=1e-8 * omega.max())
+
+
+def test_the_papers_theory_refuses_a_rigid_body_in_the_plane():
+    sys = _pendulum_system().replace("analysis.in_plane", "delaurier")
+    with pytest.raises(tc.CaseError, match="analysis.in_plane.*'lower'.*along its own length"):
+        tc.characteristic(sys, "longitudinal")
+    assert tc.characteristic(sys, "lateral") is not None

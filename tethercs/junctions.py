@@ -17,12 +17,14 @@ constraint reaction along it,
 
     T+ y'+ = T- y'- + Z(sigma) y,     Z = (m + m_a) sigma^2 + c sigma + k,
 
-``P = [[T+, 0], [Z, T-]]`` (times the positive constant T+). Rigid body: its Newton-Euler
-equations with both cable forces, the displacement of each attachment continuous with its
-cable's end, and in the plane the inextensibility of both cables (neither end moves along its
-cable); the reactions are eliminated on the null space of those constraints, and ``P`` comes
-from Cramer's rule on the remaining square system ``A(sigma) u = R v-`` (``P = S adj(A) R``:
-entire; the factor det A is the amplitude of the lower line).
+``P = [[T+, 0], [Z, T-]]`` (times the positive constant T+); the kink is neglected as the
+theory neglects the cable's curvature. Rigid body, laterally: its Newton-Euler equations with
+both cable forces and the side displacement of each attachment continuous with its cable's
+end; ``P`` comes from Cramer's rule on the square system ``A(sigma) u = R v-``
+(``P = S adj(A) R``: entire; the factor det A is the amplitude of the lower line). In the
+plane a rigid body's pitch moves the cable above it along its length, which the paper's
+theory leaves out: there the curvature-coupled theory's junctions
+(:mod:`tethercs.coupled_junctions`) are needed.
 """
 
 from __future__ import annotations
@@ -31,7 +33,6 @@ import math
 from types import SimpleNamespace
 
 import numpy as np
-import scipy.linalg
 
 from .cable import _cosh_sinhc, discretize, section_exponent
 from .errors import CaseError
@@ -39,7 +40,8 @@ from .linear import (assemble_6dof, cross_matrix, dimensional_derivatives, pitch
                      stratified)
 
 __all__ = ["Junction", "PointJunction", "RigidJunction", "JunctionChain", "junctions_of",
-           "discretize_with_junctions", "refuse_bodies"]
+           "discretize_with_junctions", "refuse_bodies", "rigid_parts", "Piece",
+           "section_counts"]
 
 _PLANE_DOFS = {"longitudinal": (0, 2, 4), "lateral": (1, 3, 5)}
 
@@ -139,8 +141,35 @@ def _point_map(r):
     return np.hstack([np.eye(3), -cross_matrix(r)])
 
 
+_NEEDS_COUPLED = (
+    "'coupled' for a rigid body along the cable ({!r}): its pitch moves the cable above it "
+    "along its own length, a motion the paper's first-order theory leaves out (the lateral "
+    "plane keeps the paper's theory)")
+
+
+def rigid_parts(body, state, system):
+    """A rigid body's 6-DOF matrices in F with both cables' trim forces, and the maps from
+    X = (d, eps) to the displacements of its lower and upper attachments.
+
+    ``K6`` adds to the top body's trim-load stiffness (aerodynamics and buoyancy turning
+    with the body) the moments ``(eps x r) x F`` of the two cable forces ``F`` at their
+    attachments ``r``.
+    """
+    record = _stand_in(body, state, system)
+    M6, C6, K6 = assemble_6dof(record, dimensional_derivatives(record))
+    rotation = pitch_rotation(state.pitch)
+    r_lower, r_upper, _ = (rotation @ p for p in body.points())
+    t_lo, t_up = _directions(state.angle_below)[0], _directions(state.angle_above)[0]
+    K6 = K6.copy()
+    for force, r in ((state.tension_above * t_up, r_upper),
+                     (-state.tension_below * t_lo, r_lower)):
+        K6[3:, 3:] -= cross_matrix(force) @ cross_matrix(r)
+    return (M6, C6, K6), (_point_map(r_lower), _point_map(r_upper))
+
+
 class RigidJunction(Junction):
-    """A rigid body between two cables; see the module docstring.
+    """A rigid body between two cables, in the lateral plane of the paper's theory (the
+    longitudinal plane needs the curvature-coupled theory, :mod:`tethercs.coupled_junctions`).
 
     Attributes
     ----------
@@ -151,30 +180,16 @@ class RigidJunction(Junction):
 
     def __init__(self, body, state, plane, system):
         self.name, self.plane = body.name, plane
-        record = _stand_in(body, state, system)
-        M6, C6, K6 = assemble_6dof(record, dimensional_derivatives(record))
-        rotation = pitch_rotation(state.pitch)
-        r_lower, r_upper, _ = (rotation @ p for p in body.points())
-        t_lo, n_lo = _directions(state.angle_below)
-        t_up, n_up = _directions(state.angle_above)
-        K6 = K6.copy()
-        for force, r in ((state.tension_above * t_up, r_upper),
-                         (-state.tension_below * t_lo, r_lower)):
-            K6[3:, 3:] -= cross_matrix(force) @ cross_matrix(r)
-        lower, upper = _point_map(r_lower), _point_map(r_upper)
         if plane == "longitudinal":
-            e_lo, e_up = n_lo, n_up
-            constraints = np.array([t_lo @ lower, t_up @ upper])
-        else:
-            e_lo = e_up = np.array([0.0, 1.0, 0.0])
-            constraints = np.zeros((0, 6))
+            raise CaseError("analysis.in_plane", "delaurier", _NEEDS_COUPLED.format(body.name))
+        (M6, C6, K6), (lower, upper) = rigid_parts(body, state, system)
+        side = np.array([0.0, 1.0, 0.0])  # the lateral displacement of both cables
         dofs = list(_PLANE_DOFS[plane])
-        N = _null_space(constraints[:, dofs], body.name)
-        self.M, self.C, self.K = (N.T @ a[np.ix_(dofs, dofs)] @ N for a in (M6, C6, K6))
-        self._lower = (e_lo @ lower)[dofs] @ N  # y- per q
-        self._upper = (e_up @ upper)[dofs] @ N  # y+ per q
-        self._force_lower = -state.tension_below * (lower.T @ e_lo)[dofs] @ N  # per y'-
-        self._force_upper = state.tension_above * (upper.T @ e_up)[dofs] @ N  # per y'+
+        self.M, self.C, self.K = (a[np.ix_(dofs, dofs)] for a in (M6, C6, K6))
+        self._lower = (side @ lower)[dofs]  # y- per q
+        self._upper = (side @ upper)[dofs]  # y+ per q
+        self._force_lower = -state.tension_below * (lower.T @ side)[dofs]  # per y'-
+        self._force_upper = state.tension_above * (upper.T @ side)[dofs]  # per y'+
         self._check_regular(body)
 
     def _check_regular(self, body):
@@ -225,13 +240,6 @@ class RigidJunction(Junction):
         return tuple(P), (tuple(dP) if derivative else None)
 
 
-def _null_space(constraints, name):
-    """An orthonormal basis of the plane's motions the constraints allow (rank-revealing)."""
-    if constraints.shape[0] == 0:
-        return np.eye(constraints.shape[1])
-    return scipy.linalg.null_space(constraints, rcond=1e-10)
-
-
 _KINDS = {False: PointJunction, True: RigidJunction}
 
 
@@ -254,7 +262,7 @@ def junctions_of(line):
 # The chain of pieces and junctions
 # ---------------------------------------------------------------------------------------------
 
-class _Piece:
+class Piece:
     """The cable line between two stations, as a line of its own (arc length from its foot)."""
 
     def __init__(self, line, start, end):
@@ -267,8 +275,22 @@ class _Piece:
     def altitude_stiffness(self, s):
         return self._line.altitude_stiffness(self.start + np.asarray(s, dtype=float))
 
+    # the curvature-coupled theory's coefficients (tethercs.coupled._system_matrices)
+    @property
+    def tension_top(self):
+        return self._line.tension_top
 
-def _section_counts(lengths, segments):
+    def tangential_coefficients(self, s):
+        return self._line.tangential_coefficients(self.start + np.asarray(s, dtype=float))
+
+    def altitude_loads(self, s):
+        return self._line.altitude_loads(self.start + np.asarray(s, dtype=float))
+
+    def _local_state(self, s):
+        return self._line._local_state(self.start + np.asarray(s, dtype=float))
+
+
+def section_counts(lengths, segments):
     """Sections of each piece: its share of ``segments``, at least one."""
     total = sum(lengths)
     return [max(1, int(round(segments * h / total))) for h in lengths]
@@ -279,8 +301,8 @@ def discretize_with_junctions(line, segments, order):
     (their edges fall on the bodies, where the coefficients jump)."""
     junctions = junctions_of(line)
     stations = [0.0] + [b.position for b in line.equilibrium.bodies] + [float(line.length)]
-    pieces = [_Piece(line, a, b) for a, b in zip(stations[:-1], stations[1:])]
-    counts = _section_counts([p.length for p in pieces], int(segments))
+    pieces = [Piece(line, a, b) for a, b in zip(stations[:-1], stations[1:])]
+    counts = section_counts([p.length for p in pieces], int(segments))
     return JunctionChain([discretize(p, n, order) for p, n in zip(pieces, counts)], junctions)
 
 

@@ -35,6 +35,11 @@ class CoupledTheory(CableTheory):
     def function(self, plane_model, segments, order, convergence=None, time_scale=None):
         from ..coupled import CoupledCharacteristicFunction
 
+        if getattr(plane_model.cable.equilibrium, "bodies", ()):  # junctions in the chain
+            from ..coupled_junctions import CoupledJunctionFunction
+
+            return CoupledJunctionFunction(plane_model, segments, order, convergence,
+                                           time_scale)
         return CoupledCharacteristicFunction(plane_model, segments, order, convergence,
                                              time_scale)
 
@@ -74,6 +79,9 @@ class CoupledTheory(CableTheory):
         a strongly curved cable an unstable pitch mode can grow twice as fast)."""
         from ..roots import paper_seeded_region
 
+        system = function.model.cable.equilibrium.system
+        if any(b.is_rigid for b in system.cable.bodies):  # the paper has no such junction
+            return region
         return paper_seeded_region(function, region)
 
     def design_dofs(self, plane_model):

@@ -1,0 +1,274 @@
+"""Bodies along the cable in the curvature-coupled theory.
+
+The coupled theory's state ``v = (zeta, beta, u, tau/T0)`` (:mod:`tethercs.coupled`) keeps the
+tangential displacement and the tension perturbation, so a junction is exact to first order,
+kink included: the displacement of each attachment is continuous with its cable's end
+(``d = zeta n + u t`` of each cable there), and the body's Newton-Euler equations take both cable
+forces, ``+(tau t + T beta n)`` from the cable above and ``-(tau t + T beta n)`` from the one
+below. The junction maps ``v-`` to ``v+ = P(sigma) v-`` (4x4, entire); the chain carries the
+exterior product of the two anchor solutions, which ``P`` maps by its 2x2 minors.
+
+Point body: ``d = zeta- n- + u- t-``, ``zeta+ = n+ . d``, ``u+ = t+ . d`` and
+``tau+ t+ + T+ beta+ n+ = tau- t- + T- beta- n- + B(sigma) d`` with the body's 2x2
+``B = (m + m_a) sigma^2 I + C sigma + K`` (drag ``rho C_D A U (I + X X^T)/2``; in a stratified
+fluid the loads' height gradient). Rigid body: seven unknowns ``(x, z, theta, v+)`` and the
+seven equations of both attachments and Newton-Euler; ``P`` by Cramer's rule.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .cable import check_section_count
+from .coupled import (_ANCHOR, _GROUP_GROWTH, CoupledChain, CoupledCharacteristicFunction,
+                      _compound_with_derivative, _taylor_matrix, _taylor_polynomial,
+                      _tree_product, _tree_product_bounded)
+from .junctions import Piece, rigid_parts, section_counts
+from .linear import stratified
+
+__all__ = ["CoupledPointJunction", "CoupledRigidJunction", "CoupledJunctionChain",
+           "CoupledJunctionFunction", "coupled_junctions_of"]
+
+_DOFS = [0, 2, 4]  # x, z, theta of X = (d, eps)
+_BLOCK = 32  # points whose section propagators are built together
+
+
+def _frame(angle):
+    """Tangent (away from the anchor) and normal in the cable frame (X, Z)."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([c, s]), np.array([-s, c])
+
+
+class CoupledPointJunction:
+    """A point body in the coupled theory (see the module docstring)."""
+
+    def __init__(self, body, state, system, T0):
+        self.name = body.name
+        t_lo, n_lo = _frame(state.angle_below)
+        t_up, n_up = _frame(state.angle_above)
+        drag = 0.5 * state.density * body.drag_area * state.wind
+        self.M = (body.mass + body.added_mass) * np.eye(2)
+        self.C = drag * np.diag([2.0, 1.0])  # I + X X^T along the wind
+        self.K = _altitude_stiffness(body, state, system)
+        self.moves = np.column_stack([n_lo, np.zeros(2), t_lo, np.zeros(2)])  # d per v-
+        self.pulls = np.column_stack([np.zeros(2), state.tension_below * n_lo, np.zeros(2),
+                                      T0 * t_lo])  # lower cable force per v-
+        self.rows = (n_up, t_up, state.tension_above, T0)
+
+    def transfer(self, sigma):
+        x = sigma[:, None, None]
+        B = (self.M * x + self.C) * x + self.K
+        force = B @ self.moves + self.pulls
+        dforce = (2.0 * self.M * x + self.C) @ self.moves
+        n_up, t_up, T_up, T0 = self.rows
+        P = np.stack([np.broadcast_to(n_up @ self.moves, force.shape[:1] + (4,)),
+                      np.einsum("i,nij->nj", n_up, force) / T_up,
+                      np.broadcast_to(t_up @ self.moves, force.shape[:1] + (4,)),
+                      np.einsum("i,nij->nj", t_up, force) / T0], axis=1)
+        dP = np.zeros_like(P)
+        dP[:, 1] = np.einsum("i,nij->nj", n_up, dforce) / T_up
+        dP[:, 3] = np.einsum("i,nij->nj", t_up, dforce) / T0
+        return P, dP
+
+
+def _altitude_stiffness(body, state, system):
+    """``-F' e_Z^T``: a climb ``dz`` changes the body's loads by ``F'(z) dz`` (cable frame)."""
+    if not stratified(system):
+        return np.zeros((2, 2))
+    env = system.environment
+    d_density = float(env.density_gradient_at(state.altitude))
+    shear = float(env.wind_shear_at(state.z))
+    d_drag = (0.5 * d_density * state.wind**2 + state.density * state.wind * shear) \
+        * body.drag_area
+    d_buoyancy = body.buoyancy_force(d_density, env.gravity) if body.volume is not None else 0.0
+    return -np.outer([d_drag, d_buoyancy], [0.0, 1.0])
+
+
+def _frame_f(angle):
+    """Tangent and normal in F (x = -X, z = -Z), as 3-vectors."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([-c, 0.0, -s]), np.array([s, 0.0, -c])
+
+
+class CoupledRigidJunction:
+    """A rigid body in the coupled theory: ``A(sigma) (X, v+) = R v-`` on seven unknowns."""
+
+    def __init__(self, body, state, system, T0):
+        self.name = body.name
+        (M6, C6, K6), (lower, upper) = rigid_parts(body, state, system)
+        self.M, self.C, self.K = (a[np.ix_(_DOFS, _DOFS)] for a in (M6, C6, K6))
+        t_lo, n_lo = _frame_f(state.angle_below)
+        t_up, n_up = _frame_f(state.angle_above)
+        xz = [0, 2]
+        A = np.zeros((7, 7))
+        R = np.zeros((7, 4))
+        A[0:2, :3] = lower[np.ix_(xz, _DOFS)]
+        R[0:2, 0], R[0:2, 2] = n_lo[xz], t_lo[xz]
+        A[2:4, :3] = upper[np.ix_(xz, _DOFS)]
+        A[2:4, 3], A[2:4, 5] = -n_up[xz], -t_up[xz]
+        A[4:, 4] = -state.tension_above * (upper.T @ n_up)[_DOFS]
+        A[4:, 6] = -T0 * (upper.T @ t_up)[_DOFS]
+        R[4:, 1] = -state.tension_below * (lower.T @ n_lo)[_DOFS]
+        R[4:, 3] = -T0 * (lower.T @ t_lo)[_DOFS]
+        self._A, self._R = A, R
+
+    def transfer(self, sigma):
+        x = sigma[:, None, None]
+        A = np.broadcast_to(self._A, sigma.shape + (7, 7)).astype(complex)
+        A[:, 4:, :3] = (self.M * x + self.C) * x + self.K
+        dB = 2.0 * self.M * x + self.C
+        P = np.zeros(sigma.shape + (4, 4), complex)
+        dP = np.zeros_like(P)
+        for k in range(4):  # Cramer: the column of v+_k replaced by R's column l
+            for col in range(4):
+                Ak = A.copy()
+                Ak[:, :, 3 + k] = self._R[:, col]
+                P[:, k, col] = np.linalg.det(Ak)
+                for j in range(3):  # d det: the sigma-dependent columns (the body's)
+                    Aj = Ak.copy()
+                    Aj[:, :, j] = 0.0
+                    Aj[:, 4:, j] = dB[:, :, j]
+                    dP[:, k, col] += np.linalg.det(Aj)
+        return P, dP
+
+
+def coupled_junctions_of(line):
+    """The coupled junctions of the longitudinal line, from the anchor up (cached)."""
+    cached = line.__dict__.get("_coupled_junctions")
+    if cached is None:
+        eq = line.equilibrium
+        system, T0 = eq.system, float(line.tension_top)
+        cached = tuple((CoupledRigidJunction if body.is_rigid else CoupledPointJunction)(
+            body, state, system, T0) for body, state in zip(system.cable.bodies, eq.bodies))
+        line.__dict__["_coupled_junctions"] = cached
+    return cached
+
+
+def _piece_propagator(chain, sigma):
+    """A piece's full exterior-product propagator (6x6) and its sigma-derivative, with the
+    logarithm of the factor divided out: the chain's fast path (4x4 exponentials, minors of
+    short groups) where it applies, else its reference (the compound exponent), on every
+    column rather than the anchor's."""
+    plan = chain._fast_plan(float(np.abs(sigma).max()) if sigma.size else 0.0)
+    if plan is not None:
+        return _fast_propagator(chain, sigma, plan)
+    return _reference_propagator(chain, sigma)
+
+
+def _fast_propagator(chain, sigma, plan):
+    """:meth:`CoupledChain._top_state_fast`, keeping every column."""
+    squarings, degree, group = plan
+    x = sigma[:, None, None, None]
+    W0, W1, W2, dW2 = chain._scaled_exponent(squarings)
+    G = np.zeros(sigma.shape + (chain.segments, 8, 8), dtype=complex)
+    A = W0 + x * (W1 + x * W2)
+    G[..., :4, :4] = A
+    G[..., 4:, 4:] = A
+    G[..., :4, 4:] = W1 + x * dW2
+    E = _taylor_polynomial(G, degree)
+    for _ in range(squarings):
+        E = E @ E
+    while group > 1:
+        E = E[:, 1::2] @ E[:, 0::2]
+        group //= 2
+    C, dC = _compound_with_derivative(E[..., :4, :4], E[..., :4, 4:])
+    C, dC, norm = _tree_product_bounded(C, dC, 2.0 * _GROUP_GROWTH + math.log(6.0))
+    return C, dC, norm + chain.log_factor.sum()
+
+
+def _reference_propagator(chain, sigma):
+    """:meth:`CoupledChain._top_state_reference`, keeping every column."""
+    x = sigma[:, None, None, None]
+    W0, W1, W2 = (chain.compound[None, :, k] for k in range(3))
+    radius = float(np.abs(sigma).max()) if sigma.size else 0.0
+    steps, degree = max(chain._plans(radius))
+    squarings = (steps - 1).bit_length()
+    scale = 2.0 ** -squarings
+    N = (W0 + x * (W1 + x * W2)) * scale
+    dN = (W1 + 2.0 * x * W2) * scale
+    C, dC = _taylor_matrix(N, dN, degree)
+    log_scale = np.zeros(C.shape[:2])
+    for _ in range(squarings):
+        C, dC = C @ C, dC @ C + C @ dC
+        size = np.abs(C).max(axis=(-2, -1))
+        C, dC = C / size[..., None, None], dC / size[..., None, None]
+        log_scale = 2.0 * log_scale + np.log(size)
+    C, dC, norm = _tree_product(C, dC)
+    return C, dC, norm + log_scale.sum(axis=1) + chain.log_factor.sum()
+
+
+class CoupledJunctionChain:
+    """Coupled pieces and junctions, with :class:`CoupledChain`'s ``top_state``."""
+
+    def __init__(self, pieces, junctions):
+        self.pieces, self.junctions = list(pieces), tuple(junctions)
+        self.order = self.pieces[0].order
+
+    @property
+    def segments(self):
+        return sum(p.segments for p in self.pieces)
+
+    def top_state(self, sigma, derivative=True):
+        sigma = np.asarray(sigma, dtype=complex)
+        flat = sigma.ravel()
+        parts = [self._block(flat[i:i + _BLOCK]) for i in range(0, flat.size, _BLOCK)]
+        p = np.concatenate([a[0] for a in parts], axis=1) if parts else np.zeros((6, 0))
+        dp = np.concatenate([a[1] for a in parts], axis=1) if parts else np.zeros((6, 0))
+        log_scale = np.concatenate([a[2] for a in parts]) if parts else np.zeros(0)
+        shape = (6,) + sigma.shape
+        return (p.reshape(shape), dp.reshape(shape) if derivative else None,
+                log_scale.reshape(sigma.shape))
+
+    def _block(self, x):
+        p = np.zeros((x.size, 6), complex)
+        p[:, _ANCHOR] = 1.0
+        dp = np.zeros_like(p)
+        log_scale = np.zeros(x.size)
+        for k, piece in enumerate(self.pieces):
+            C, dC, log_piece = _piece_propagator(piece, x)
+            p, dp = _apply(C, dC, p, dp)
+            log_scale += log_piece
+            if k < len(self.junctions):
+                P, dP = self.junctions[k].transfer(x)
+                p, dp = _apply(*_compound_with_derivative(P, dP), p, dp)
+            size = np.abs(p).max(axis=1)
+            size = np.where(size > 0, size, 1.0)
+            p, dp = p / size[:, None], dp / size[:, None]
+            log_scale += np.log(size)
+        return p.T, dp.T, log_scale
+
+
+def _apply(C, dC, p, dp):
+    return (np.einsum("nij,nj->ni", C, p),
+            np.einsum("nij,nj->ni", dC, p) + np.einsum("nij,nj->ni", C, dp))
+
+
+def coupled_junction_chain(line, segments, order):
+    """The coupled chain of a line with bodies: each piece on its own sections (cached)."""
+    cache = line.__dict__.setdefault("_coupled_junction_chains", {})
+    key = (int(segments), int(order))
+    if key not in cache:
+        check_section_count(segments)
+        bodies = line.equilibrium.bodies
+        stations = [0.0] + [b.position for b in bodies] + [float(line.length)]
+        pieces = [Piece(line, a, b) for a, b in zip(stations[:-1], stations[1:])]
+        counts = section_counts([p.length for p in pieces], int(segments))
+        cache[key] = CoupledJunctionChain(
+            [CoupledChain.from_line(p, n, order) for p, n in zip(pieces, counts)],
+            coupled_junctions_of(line))
+    return cache[key]
+
+
+class CoupledJunctionFunction(CoupledCharacteristicFunction):
+    """The coupled characteristic function of a cable with bodies along it."""
+
+    @staticmethod
+    def _chain(line, segments, order):
+        return coupled_junction_chain(line, segments, order)
+
+    def resized(self, segments):
+        return CoupledJunctionFunction(self.model, segments, self.order,
+                                       time_scale=self.time_scale)
+
