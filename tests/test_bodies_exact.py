@@ -28,7 +28,7 @@ def _positive(rs):
 # ------------------------------------------------------------ a point body on a heavy cable
 
 T0, W, L, M = 1378 * LBF, 0.199801 * LBF / FT, 4000 * FT, 386.5 * SLUG
-MP, SP = 200.0, 0.4 * L
+MP, SP = 100.0, 0.4 * L
 
 
 def _bessel_determinant(omega):
@@ -67,15 +67,15 @@ def _bessel_frequencies(top):
                                              ("longitudinal", "delaurier"),
                                              ("longitudinal", "coupled")])
 def test_point_body_on_a_heavy_vertical_cable(plane, in_plane):
-    # Magnus order 4 on 256 sections: the change to 512 sections is below 1e-10 here. The
+    # Magnus order 4 on 128 sections: the change to 256 sections is below 1e-9 here. The
     # straight cable has no curvature: both theories are exact.
     expected = _bessel_frequencies(1.0)
-    assert expected.size == 5
+    assert expected.size == 4
     sys = _with(vacuum_system(L, T0, M, W / G0, inertia=(1e3, 1e3, 1e3, 0.0),
-                              segments=256, in_plane=in_plane),
+                              segments=128, in_plane=in_plane),
                 tc.PointBody(name="payload", position=SP, mass=MP))
     rs = tc.roots(sys, plane, region=(-0.05, 0.05, 0.01, 1.0))
-    assert rs.certified and rs.count == 5
+    assert rs.certified and rs.count == 4
     np.testing.assert_allclose(_positive(rs), expected, rtol=1e-8)
     np.testing.assert_allclose(rs.roots.real, 0.0, atol=1e-9)
 

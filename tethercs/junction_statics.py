@@ -24,7 +24,7 @@ from scipy.integrate import solve_ivp
 
 from .equilibrium import (ALONG_CABLE, _MAX_EVALUATIONS, _MAX_SHOOTING, _PROFILE_POINTS, _SHOOTING_TOL,
                           _SLACK, Equilibrium, Profile, _body_state, _CableLoads,
-                          _check_wind_covers, _DenseSolution, _next_top, _stable_root, _Trim)
+                          _check_wind_covers, _covering_fit, _DenseSolution, _next_top, _stable_root, _Trim)
 from .errors import EquilibriumError
 
 __all__ = ["BodyEquilibrium", "solve_with_bodies"]
@@ -316,18 +316,21 @@ def solve_with_bodies(sys, rtol):
     trim, trims = _Trim(sys), {}
     constant = env.fluid == "constant" and env.wind.is_uniform
 
-    def density(z):
+    def exact(z):
         return float(env.density_at(env.altitude_of(z)))
 
     if constant:
+        density = exact
         top_body = _body_state(env, trim, 0.0)
         return _result(sys, top_body, _Run(sys, top_body, 0.0, density, rtol, trims), 1)
     top_body = _body_state(env, trim, 0.0)
     top = length * math.sin(math.atan2(top_body.net_lift, top_body.drag))
-    history = []
+    history, fit = [], None
+    reach = 0.05 * length + sum(_size(b) for b in sys.cable.bodies)  # beyond the cable
     for iteration in range(1, _MAX_SHOOTING + 1):
         top_body = _body_state(env, trim, top)
-        run = _Run(sys, top_body, top, density, rtol, trims)
+        fit = _covering_fit(env, fit, top - length, top, reach)
+        run = _Run(sys, top_body, top, fit._call, rtol, trims)
         if abs(run.miss) < max(_SHOOTING_TOL, 100 * rtol) * length:
             return _result(sys, top_body, run, iteration)
         history.append((top, run.miss))
@@ -335,6 +338,13 @@ def solve_with_bodies(sys, rtol):
     raise EquilibriumError(
         f"no equilibrium found: the top height did not converge in {_MAX_SHOOTING} shooting "
         f"iterations (last miss at the anchor {history[-1][1]:.3g} m)")
+
+
+def _size(body):
+    """How far a rigid body reaches beyond its lower attachment [m] (0 for a point)."""
+    if not body.is_rigid:
+        return 0.0
+    return sum(float(np.abs(p).sum()) for p in body.points()) + (body.reference_length or 0.0)
 
 
 def _profile_grid(run):

@@ -29,12 +29,13 @@ theory leaves out: there the curvature-coupled theory's junctions
 
 from __future__ import annotations
 
+import cmath
 import math
 from types import SimpleNamespace
 
 import numpy as np
 
-from .cable import _cosh_sinhc, discretize, section_exponent
+from .cable import _SMALL, _WIDE, _chain_product, _cosh_sinhc, discretize, section_exponent
 from .errors import CaseError
 from .linear import (assemble_6dof, cross_matrix, dimensional_derivatives, pitch_rotation,
                      stratified)
@@ -61,6 +62,14 @@ class Junction:
         """``P`` and ``dP/dsigma`` as four arrays each (P00, P01, P10, P11), shape of sigma."""
         raise NotImplementedError
 
+    def through_at(self, x, state):
+        """The state (y, y', dy, dy') above the junction at one complex ``x``."""
+        (a, b, c, d), (da, db, dc, dd) = (tuple(complex(v[0]) for v in part)
+                                          for part in self.transfer(np.array([x])))
+        y, p, dy, dp = state
+        return (a * y + b * p, c * y + d * p,
+                da * y + db * p + a * dy + b * dp, dc * y + dd * p + c * dy + d * dp)
+
 
 class PointJunction(Junction):
     """A point body: ``P = [[T+, 0], [Z(sigma), T-]]``."""
@@ -70,6 +79,13 @@ class PointJunction(Junction):
         self.below, self.above = state.tension_below, state.tension_above
         self.mass = body.mass + body.added_mass
         self.damping, self.stiffness = _point_loads(body, state, plane, system)
+
+    def through_at(self, x, state):
+        y, p, dy, dp = state
+        Z = (self.mass * x + self.damping) * x + self.stiffness
+        dZ = 2.0 * self.mass * x + self.damping
+        return (self.above * y, Z * y + self.below * p, self.above * dy,
+                dZ * y + Z * dy + self.below * dp)
 
     def transfer(self, sigma, derivative=True):
         zero, one = np.zeros(sigma.shape, complex), np.ones(sigma.shape)
@@ -324,8 +340,9 @@ class JunctionChain:
         x = sigma.ravel()
         state = [np.zeros_like(x), np.ones_like(x), np.zeros_like(x), np.zeros_like(x)]
         log_scale = np.zeros(x.shape)
+        march = _propagate_wide if x.size <= _WIDE else _propagate
         for k, piece in enumerate(self.pieces):
-            state, log_piece = _propagate(piece, x, state)
+            state, log_piece = march(piece, x, state)
             log_scale += log_piece
             if k < len(self.junctions):
                 state = _through(self.junctions[k], x, state)
@@ -337,8 +354,19 @@ class JunctionChain:
         return (*out, log_scale.reshape(sigma.shape))
 
     def _top_state_scalar(self, x):
-        y, p, dy, dp, log_scale = self.top_state(np.array([complex(x)]))
-        return complex(y[0]), complex(p[0]), complex(dy[0]), complex(dp[0]), float(log_scale[0])
+        """One point (Newton steps) in plain complex arithmetic, as CableChain's."""
+        x = complex(x)
+        state, log_scale = (0j, 1 + 0j, 0j, 0j), 0.0
+        for k, piece in enumerate(self.pieces):
+            state, log_piece = _propagate_scalar(piece, x, state)
+            log_scale += log_piece
+            if k < len(self.junctions):
+                state = self.junctions[k].through_at(x, state)
+            size = max(abs(state[0]), abs(state[1]))
+            if size > 0:
+                state = tuple(v / size for v in state)
+                log_scale += math.log(size)
+        return (*state, log_scale)
 
 
 def _through(junction, x, state):
@@ -353,6 +381,56 @@ def _normalised(state):
     scale = np.maximum(np.abs(state[0]), np.abs(state[1]))
     scale = np.where(scale > 0, scale, 1.0)
     return [a / scale for a in state], np.log(scale)
+
+
+def _propagate_wide(chain, x, state):
+    """A few points: the piece's sections multiplied at once (CableChain's wide path)."""
+    E, dE, log_scale = chain.sections(x)
+    E, dE, norm = _chain_product(E, dE)
+    (a, b, c, d), (da, db, dc, dd) = ([e[:, 0] for e in E], [e[:, 0] for e in dE])
+    y, p, dy, dp = state
+    return [a * y + b * p, c * y + d * p, da * y + db * p + a * dy + b * dp,
+            dc * y + dd * p + c * dy + d * dp], log_scale + norm
+
+
+def _propagate_scalar(chain, x, state):
+    """March one point's state up a piece (CableChain._top_state_scalar, from any start)."""
+    y, p, dy, dp = state
+    log_scale = 0.0
+    x2, two_x = x * x, 2.0 * x
+    sqrt, exp, cis = cmath.sqrt, math.exp, cmath.exp
+    for a2, a1, a0, beta, g2, g1, g0, ht in chain._columns:
+        alpha = a2 * x2 + a1 * x + a0
+        gamma = g2 * x2 + g1 * x + g0
+        d_alpha, d_gamma = a2 * two_x + a1, g2 * two_x + g1
+        D = alpha * alpha + beta * gamma
+        delta = sqrt(D)
+        rot = cis(1j * delta.imag)
+        decay = exp(-2.0 * delta.real) * rot.conjugate()
+        C = 0.5 * (rot + decay)
+        if abs(D) < _SMALL:
+            damp = exp(-delta.real)
+            S = damp * (1 + D * (1 / 6 + D * (1 / 120 + D * (1 / 5040 + D / 362880))))
+            S2 = damp * (1 / 6 + D * (1 / 60 + D * (1 / 1680 + D * (1 / 90720
+                                                                    + D / 7983360))))
+        else:
+            S = (rot - decay) / (2.0 * delta)
+            S2 = (C - S) / (2.0 * D)
+        log_scale += delta.real + ht
+        dD = 2.0 * alpha * d_alpha + beta * d_gamma
+        s2, half = S2 * dD, 0.5 * S * dD
+        Sa, Sg = S * alpha, S * gamma
+        e00, e01, e11 = C + Sa, S * beta, C - Sa
+        f00 = half + s2 * alpha + S * d_alpha
+        dy, dp = (f00 * y + s2 * beta * p + e00 * dy + e01 * dp,
+                  (s2 * gamma + S * d_gamma) * y + (2.0 * half - f00) * p
+                  + Sg * dy + e11 * dp)
+        y, p = e00 * y + e01 * p, Sg * y + e11 * p
+        size = abs(y) + abs(p)
+        if size > 1e150 or size < 1e-150:
+            y, p, dy, dp = y / size, p / size, dy / size, dp / size
+            log_scale += math.log(size)
+    return (y, p, dy, dp), log_scale
 
 
 def _propagate(chain, x, state):
