@@ -80,3 +80,39 @@ def test_python_objects_are_checked_by_the_cable():
         tc.Cable(length=10.0, diameter=0.01, mass_per_length=0.1, bodies=("p",))
     with pytest.raises(tc.CaseError, match="cable.bodies.nobody"):
         tc.load_case("delaurier1972").replace("cable.bodies.nobody.position", 1.0)
+
+
+BODY_CASES = ("delaurier1972_payload", "tandem_aerostat", "towed_depressor")
+
+
+@pytest.mark.parametrize("name", BODY_CASES)
+def test_packaged_cases_with_bodies(name):
+    sys = tc.load_case(name)
+    assert sys.cable.bodies and name in dict(tc.list_cases())
+    eq = sys.equilibrium()
+    assert len(eq.bodies) == len(sys.cable.bodies)
+    for body, state in zip(sys.cable.bodies, eq.bodies):
+        assert state.name == body.name and 0.0 < state.z < eq.height
+        assert f"{body.name}: tension below" in str(eq)
+    rs = tc.roots(sys, "lateral")
+    assert rs.certified
+
+
+@pytest.mark.parametrize("name", BODY_CASES)
+def test_packaged_case_values_have_sources(name):
+    from pathlib import Path
+
+    text = (Path(tc.__file__).parent / "cases" / f"{name}.toml").read_text()
+    for line in text.splitlines():
+        if "=" in line and not line.startswith(("#", "name", "description")):
+            assert "#" in line, f"value without a source comment: {line}"
+
+
+def test_sweep_over_a_body_along_the_cable_matches_direct_roots():
+    # the sweep's Newton continuation against certified roots of each point's system
+    sys = tc.load_case("delaurier1972_payload")
+    positions = [400.0, 800.0]
+    result = tc.sweep(sys, {"cable.bodies.payload.position": positions}, progress=False)
+    for k, position in enumerate(positions):
+        direct = tc.roots(sys.replace("cable.bodies.payload.position", position), "lateral")
+        assert result["lateral"].root[k] == pytest.approx(direct.dominant, rel=1e-7)

@@ -282,6 +282,8 @@ class Equilibrium:
             out["profile"][attr] = getattr(self.profile, attr).tolist()
             units["profile." + attr] = _UNITS[kind][0]
         out["units"] = units
+        if self.bodies:  # along the cable, from the anchor up (SI)
+            out["bodies"] = [dataclasses.asdict(b) for b in self.bodies]
         return out
 
     def _title(self):
@@ -326,6 +328,8 @@ class Equilibrium:
                 continue
             rows.append((label, f"{value:.6g} {si_unit}",
                          f"{value * factor:.6g} {us_unit}" if us else ""))
+        for b in self.bodies:
+            rows += _body_rows(b, us)
         return rows
 
     def plot(self, ax=None, **kwargs):
@@ -338,6 +342,29 @@ class Equilibrium:
         from .plot import plot_equilibrium
 
         return plot_equilibrium(self, ax=ax, **kwargs)
+
+
+_BODY_ROWS = (("position", "length", "arc length from the anchor"),
+              ("tension_below", "force", "tension below"), ("tension_above", "force",
+                                                             "tension above"),
+              ("angle_below", "angle", "elevation below"), ("angle_above", "angle",
+                                                            "elevation above"),
+              ("z", "length", "height above the anchor"), ("x", "length", "downwind offset"),
+              ("pitch", "angle", "trim pitch"))
+
+
+def _body_rows(b, us):
+    """The report rows of one body along the cable (named by it)."""
+    rows = []
+    for attr, kind, label in _BODY_ROWS:
+        si_unit, us_unit, factor = _UNITS[kind]
+        value = getattr(b, attr)
+        if kind == "angle":
+            rows.append((f"{b.name}: {label}", f"{value * factor:.6g} deg", ""))
+        else:
+            rows.append((f"{b.name}: {label}", f"{value:.6g} {si_unit}",
+                         f"{value * factor:.6g} {us_unit}" if us else ""))
+    return rows
 
 
 @dataclass(frozen=True)

@@ -83,6 +83,11 @@ def plot_equilibrium(eq, ax=None, *, units=None, cmap="viridis", colorbar=True):
             label="anchor")
     ax.plot([p.x[-1] * lk], [p.z[-1] * lk], marker="o", color="tab:red", markersize=10,
             linestyle="none", label="body (attachment point)")
+    for k, b in enumerate(getattr(eq, "bodies", ())):  # bodies along the cable
+        ax.plot([b.x * lk, b.x_upper * lk], [b.z * lk, b.z_upper * lk], marker="s",
+                color="tab:orange", markersize=7, label=None if k else "body along the cable")
+        ax.annotate(b.name, (b.x_upper * lk, b.z_upper * lk), textcoords="offset points",
+                    xytext=(6, 0), fontsize=8)
     _annotate_end(ax, points[-1], eq.tension_top * fk, eq.angle_top, force_unit, above=True)
     _annotate_end(ax, points[0], eq.tension_anchor * fk, eq.angle_anchor, force_unit,
                   above=False)

@@ -136,12 +136,15 @@ def default_map_grid(sys):
     Returns
     -------
     wind_speed, cable_length : ndarray
-        13 wind speeds [m/s] and 6 cable lengths [m] (10 m/s wide in calm air).
+        13 wind speeds [m/s] and 6 cable lengths [m] (10 m/s wide in calm air; with bodies
+        along the cable, from just above the highest one).
     """
     top = 3.0 * sys.environment.wind_speed if sys.environment.wind_speed > 0 else 10.0
     length = sys.cable.length
+    # bodies along the cable stay where they are: the shortest cable still holds them
+    shortest = max([0.25 * length] + [1.05 * b.position for b in sys.cable.bodies])
     return (np.linspace(0.0, min(top, 200.0), _MAP_POINTS[0]),
-            np.linspace(0.25 * length, 2.0 * length, _MAP_POINTS[1]))
+            np.linspace(shortest, 2.0 * length, _MAP_POINTS[1]))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -322,6 +325,10 @@ def _bode_section(sys):
     from .exact import physical_scales
     from .linear import linearize
 
+    if sys.cable.bodies:  # said, not dropped: the exact transfer has no junctions yet
+        return _section("Gust responses", "<p>Frequency responses of a cable with bodies "
+                        "along it are not built yet; the roots above include the bodies.</p>",
+                        anchor="bode")
     lin = linearize(sys)
     parts = [_coupled_note(sys)]
     for plane, gust, output, what in BODE:

@@ -92,6 +92,11 @@ def field_path(obj, path):
     """
     steps = []
     for name in path.split("."):
+        named = _named_body(obj, name)
+        if named is not None:  # cable.bodies.<name>: a body along the cable by its name
+            steps.append((type(obj), _NamedItem(name), named))
+            obj = named
+            continue
         fields = {f.name: f for f in dataclasses.fields(obj)} if dataclasses.is_dataclass(
             obj) else {}
         if name not in fields:
@@ -99,3 +104,17 @@ def field_path(obj, path):
         steps.append((type(obj), fields[name], getattr(obj, name)))
         obj = steps[-1][2]
     return steps
+
+
+@dataclasses.dataclass(frozen=True)
+class _NamedItem:
+    """The step of a path into a tuple of named bodies (it stands where a field would)."""
+
+    name: str
+    metadata: dict = dataclasses.field(default_factory=lambda: {"kind": "section"})
+
+
+def _named_body(obj, name):
+    if isinstance(obj, tuple) and all(getattr(b, "along_cable", False) for b in obj):
+        return next((b for b in obj if b.name == name), None)
+    return None

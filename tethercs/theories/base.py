@@ -12,7 +12,29 @@ from __future__ import annotations
 
 import abc
 
-__all__ = ["CableTheory"]
+import numpy as np
+
+__all__ = ["CableTheory", "FunctionBatch", "has_bodies"]
+
+
+def has_bodies(plane_model):
+    """Whether a plane model's cable has bodies along it (junctions in its chain)."""
+    return bool(getattr(getattr(plane_model.cable, "equilibrium", None), "bodies", ()))
+
+
+class FunctionBatch:
+    """A batch evaluated row by row, each with its model's own characteristic function: for
+    models whose chains the vectorised batches cannot stack (bodies along the cable)."""
+
+    def __init__(self, theory, plane_models, segments, order):
+        unique = {id(pm): pm for pm in plane_models}
+        functions = {key: theory.function(pm, segments, order) for key, pm in unique.items()}
+        self.functions = [functions[id(pm)] for pm in plane_models]
+
+    def log_derivative(self, z, rows):
+        """chi'/chi at z[i] for the models ``rows`` [s/rad]."""
+        return np.array([self.functions[r].log_derivative_at(complex(x))
+                         for x, r in zip(np.atleast_1d(z), np.atleast_1d(rows))], complex)
 
 
 class CableTheory(abc.ABC):

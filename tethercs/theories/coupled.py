@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import TethercsError
 from ..junctions import refuse_bodies
-from .base import CableTheory
+from .base import CableTheory, FunctionBatch, has_bodies
 
 __all__ = ["CoupledTheory", "CoupledBatch", "lumped", "chain_theta", "chi_function"]
 
@@ -63,8 +63,8 @@ class CoupledTheory(CableTheory):
         return lumped(model.equilibrium.system, elements, inputs, outputs, name)
 
     def batch(self, plane_models, segments, order):
-        for pm in plane_models:
-            refuse_bodies(pm.cable.equilibrium.system, "the batch evaluation of sweeps")
+        if any(has_bodies(pm) for pm in plane_models):
+            return FunctionBatch(self, plane_models, segments, order)
         return CoupledBatch(plane_models, segments, order)
 
     def search_region(self, region, roots):

@@ -17,7 +17,7 @@ import numpy as np
 from ..cable import discretize
 from ..junctions import refuse_bodies
 from ..realpair import RealPair
-from .base import CableTheory
+from .base import CableTheory, FunctionBatch, has_bodies
 
 __all__ = ["PaperTheory", "PaperBatch", "chain_theta", "chi_function"]
 
@@ -52,6 +52,8 @@ class PaperTheory(CableTheory):
         return string_lumped(model, plane, elements, inputs, outputs, name)
 
     def batch(self, plane_models, segments, order):
+        if any(has_bodies(pm) for pm in plane_models):
+            return FunctionBatch(self, plane_models, segments, order)
         return PaperBatch(plane_models, segments, order)
 
     def design_dofs(self, plane_model):
@@ -83,8 +85,6 @@ class PaperBatch:
     def __init__(self, plane_models, segments, order):
         from ..cable import discretize
 
-        for pm in plane_models:
-            refuse_bodies(pm.cable.equilibrium.system, "the batch evaluation of sweeps")
         unique = {id(pm): pm for pm in plane_models}  # candidates share their line's model
         chains = {key: discretize(pm.cable, segments, order) for key, pm in unique.items()}
         each = [chains[id(pm)] for pm in plane_models]
