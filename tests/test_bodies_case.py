@@ -5,6 +5,7 @@ import pytest
 
 import tethercs as tc
 from tethercs.case import case_from_dict, case_to_dict
+from tethercs.frequency import cable_port
 
 
 @pytest.fixture(scope="module")
@@ -116,3 +117,17 @@ def test_sweep_over_a_body_along_the_cable_matches_direct_roots():
     for k, position in enumerate(positions):
         direct = tc.roots(sys.replace("cable.bodies.payload.position", position), "lateral")
         assert result["lateral"].root[k] == pytest.approx(direct.dominant, rel=1e-7)
+
+
+def test_analyses_without_junctions_refuse_bodies_by_name():
+    # nothing may silently drop a body: each analysis that cannot take one says so
+    sys = tc.load_case("delaurier1972_payload")
+    lin = tc.linearize(sys)
+    calls = [lambda: tc.frequency_response(sys, [0.1], "lateral"),
+             lambda: tc.lumped_ss(sys, "lateral"),
+             lambda: tc.nonlinear_system(sys),
+             lambda: tc.NonlinearModel(sys),
+             lambda: cable_port(lin.lateral.cable, [0.1j])]
+    for call in calls:
+        with pytest.raises(tc.CaseError, match="cable.bodies.*'payload'.*not support"):
+            call()

@@ -31,6 +31,7 @@ import numpy as np
 
 from .cable import GAUSS_POINTS, CableChain, altitude_stiffness, section_edges
 from .errors import CaseError, TethercsError
+from .junctions import refuse_bodies
 from .model import PLANES
 from .theories import theory_for
 from .validation import (MAX_ADAPTIVE_SEGMENTS, check_order, check_plane, check_segments,
@@ -399,6 +400,8 @@ class _Engine:
     """
 
     def __init__(self, line, tension_top, tolerance, segments, order):
+        refuse_bodies(getattr(getattr(line, "equilibrium", None), "system", None),
+                      "the exact frequency response")
         self.line = line
         self.tension_top = float(tension_top)
         self.tolerance, self.segments, self.order = check_integration(tolerance, segments, order)

@@ -332,6 +332,9 @@ class NonlinearModel:
         if isinstance(axial_damping, bool) or not isinstance(axial_damping, (int, float)) \
                 or not 0.0 <= axial_damping <= 100.0:
             raise CaseError("axial_damping", axial_damping, "a damping ratio from 0 to 100")
+        from .junctions import refuse_bodies
+
+        refuse_bodies(sys, "the nonlinear model")
         self.damping_ratio = float(axial_damping)
         self.system = sys
         self.reference = sys.equilibrium()
@@ -1571,9 +1574,6 @@ def nonlinear_system(sys, elements=20, *, stretch=1e-6, name=None):
     ...     nl, t, 0.0, X0=nl.x_eq, solve_ivp_method="BDF",
     ...     solve_ivp_kwargs=nl.model.solver_options())
     """
-    from .junctions import refuse_bodies
-
-    refuse_bodies(sys, "the nonlinear model")
     return NonlinearModel(sys, elements, stretch=stretch).io_system(name=name)
 
 

@@ -70,6 +70,7 @@ class PaperTheory(CableTheory):
     def design_chi(self, plane, plane_model, n, dofs, ring):
         from ..cable import squarings_for
 
+        refuse_bodies(plane_model.cable.equilibrium.system, "the CasADi design")
         squarings = squarings_for(discretize(plane_model.cable, n, 4), ring)
         return squarings, chi_function(plane, n, dofs, max(squarings))
 
