@@ -153,7 +153,7 @@ def _point(xz):
     return sp.Matrix([xz[0], 0, xz[1]])
 
 
-def _lagrangian_model():
+def _lagrangian_model(LOWER=LOWER, TOP=TOP):  # noqa: N803 (the module constants)
     """Exact kinematics of anchor - string - rigid body - string - rigid body, linearised.
 
     Coordinates: each string's direction (a, b) -> (sin a cos b, sin b, cos a cos b), each
@@ -205,7 +205,7 @@ def _full(x, plane):
     return q
 
 
-def _pendulum_system():
+def _pendulum_system(LOWER=LOWER, TOP=TOP):  # noqa: N803
     top = tc.Body(mass=TOP["mass"], buoyancy=TOP["buoyancy"],
                   inertia=tc.Inertia(*TOP["inertia"]), attachment=tc.Point(*TOP["attachment"]),
                   center_of_buoyancy=tc.Point(*TOP["cb"]))
@@ -256,3 +256,26 @@ def test_the_papers_theory_refuses_a_rigid_body_in_the_plane():
     with pytest.raises(tc.CaseError, match="analysis.in_plane.*'lower'.*along its own length"):
         tc.characteristic(sys, "longitudinal")
     assert tc.characteristic(sys, "lateral") is not None
+
+
+def test_default_region_holds_a_rigid_body_mode_beyond_the_top_bodys():
+    # a small lower body (a hundredth of the inertia) of the pendulum: its pitch about the
+    # string (18 rad/s, the Lagrangian's) is above every scale of the top body and, on a real
+    # 0.5 kg/m string, of the cable; the default region is sized from the bodies' own modes
+    # held by their strings too, which bound it from above (the lower attachment held along
+    # its cable: stiffer than the pendulum, where the whole cable above moves with it)
+    from tethercs.exact import massless_string_eigenvalues, physical_scales
+    from tethercs.junctions import junction_eigenvalues
+    from tethercs.roots import default_region
+
+    small = dict(LOWER, inertia=(0.015, 0.025, 0.022, 0.003))
+    _, frequencies = _lagrangian_model(small)
+    pitch = math.sqrt(frequencies["longitudinal"].max())
+    massless = tc.linearize(_pendulum_system(small)).plane("longitudinal")
+    estimate = np.abs(junction_eigenvalues(massless).imag).max()
+    assert pitch <= estimate < 2.0 * pitch
+    pm = tc.linearize(_pendulum_system(small).replace("cable.mass_per_length", 0.5)).plane(
+        "longitudinal")
+    assert np.abs(massless_string_eigenvalues(pm).imag).max() < 0.5 * pitch
+    assert 3.5 * physical_scales(pm)["cable_mode"] < pitch
+    assert default_region(pm)[3] > 1.2 * np.abs(junction_eigenvalues(pm).imag).max()

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .cable import discretize, polynomial_top_state
-from .junctions import discretize_with_junctions, junctions_of
+from .junctions import discretize_with_junctions, junction_eigenvalues, junctions_of
 from .theories import PAPER, theory_for, theory_of
 from .validation import (IN_PLANE_MODELS, MAX_ADAPTIVE_SEGMENTS, check_in_plane,  # noqa: F401
                          check_order, check_plane, check_planes, check_segments,
@@ -404,7 +404,8 @@ def physical_scales(plane_model):
     """
     cable = plane_model.cable
     T0, L = plane_model.tension_top, cable.length
-    body = massless_string_eigenvalues(plane_model)
+    body = np.concatenate([massless_string_eigenvalues(plane_model),
+                           junction_eigenvalues(plane_model)])  # and the bodies along it
     m_eff = max(float(plane_model.M[0, 0]), 1e-300)
     pendulum = math.sqrt(T0 / (m_eff * L))
     cable_mode = math.pi / cable.travel_time

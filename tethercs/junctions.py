@@ -35,7 +35,10 @@ from types import SimpleNamespace
 
 import numpy as np
 
+import scipy.linalg
+
 from .cable import _SMALL, _WIDE, _chain_product, _cosh_sinhc, discretize, section_exponent
+
 from .errors import CaseError
 from .linear import (assemble_6dof, cross_matrix, dimensional_derivatives, pitch_rotation,
                      stratified)
@@ -257,6 +260,53 @@ class RigidJunction(Junction):
 
 
 _KINDS = {False: PointJunction, True: RigidJunction}
+
+
+def junction_eigenvalues(plane_model):
+    """The rigid bodies' own modes on massless strings, for sizing root-search regions: each
+    held by the two cable pieces next to it (stiffness T/length each side, the lower cable's
+    end fixed along itself), with its mass, damping and stiffness. A point body is passive
+    (drag damps it) and its modes are the cable's: none. Empty without rigid bodies."""
+    line = plane_model.cable
+    eq = getattr(line, "equilibrium", None)
+    states = getattr(eq, "bodies", ())
+    if not states:
+        return np.zeros(0, complex)
+    system = eq.system
+    stations = [0.0] + [b.position for b in states] + [float(line.length)]
+    out = []
+    for k, (body, state) in enumerate(zip(system.cable.bodies, states)):
+        if not body.is_rigid:
+            continue
+        springs = (state.tension_below / (stations[k + 1] - stations[k]),
+                   state.tension_above / (stations[k + 2] - stations[k + 1]))
+        M, C, K = _held_body(body, state, line.plane, system, springs)
+        out.append(_quadratic_eigenvalues(M, C, K))
+    return np.concatenate(out) if out else np.zeros(0, complex)
+
+
+def _held_body(body, state, plane, system, springs):
+    """(M, C, K) of a rigid body along the cable held by the strings next to it."""
+    (M6, C6, K6), (lower, upper) = rigid_parts(body, state, system)
+    dofs = list(_PLANE_DOFS[plane])
+    if plane == "longitudinal":
+        (t_lo, e_lo), e_up = _directions(state.angle_below), _directions(state.angle_above)[1]
+        basis = scipy.linalg.null_space((t_lo @ lower)[dofs][None, :])
+    else:
+        e_lo = e_up = np.array([0.0, 1.0, 0.0])
+        basis = np.eye(3)
+    K = K6[np.ix_(dofs, dofs)].copy()
+    for spring, e, point in ((springs[0], e_lo, lower), (springs[1], e_up, upper)):
+        row = (e @ point)[dofs]
+        K += spring * np.outer(row, row)
+    return tuple(basis.T @ a @ basis for a in (M6[np.ix_(dofs, dofs)], C6[np.ix_(dofs, dofs)], K))
+
+
+def _quadratic_eigenvalues(M, C, K):
+    n = M.shape[0]
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
+    B = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), M]])
+    return scipy.linalg.eig(A, B, right=False)
 
 
 def junctions_of(line):
