@@ -388,20 +388,43 @@ class JunctionChain:
         logarithm of the positive factor divided out (see CableChain.top_state)."""
         sigma = np.asarray(sigma, dtype=complex)
         x = sigma.ravel()
+        if x.size <= _WIDE:
+            out, log_scale = self._top_state_wide(x)
+        else:
+            out, log_scale = self._top_state_long(x)
+        out = [a.reshape(sigma.shape) for a in out]
+        if not derivative:
+            out[2] = out[3] = None
+        return (*out, log_scale.reshape(sigma.shape))
+
+    def _top_state_wide(self, x):
+        """Few points: every section and junction as a factor of one tree product."""
+        factors, log_scale = [], np.zeros(x.shape)
+        for k, piece in enumerate(self.pieces):
+            E, dE, log_piece = piece.sections(x)
+            factors.append((E, dE))
+            log_scale += log_piece
+            if k < len(self.junctions):
+                P, dP = self.junctions[k].transfer(x)
+                factors.append((tuple(a[:, None] for a in P), tuple(a[:, None] for a in dP)))
+        E = tuple(np.concatenate([f[0][i] for f in factors], axis=1) for i in range(4))
+        dE = tuple(np.concatenate([f[1][i] for f in factors], axis=1) for i in range(4))
+        E, dE, norm = _chain_product(E, dE)
+        # v0 = (0, 1): the second column of the product
+        return [E[1][:, 0], E[3][:, 0], dE[1][:, 0], dE[3][:, 0]], log_scale + norm
+
+    def _top_state_long(self, x):
+        """Many points: march piece by piece."""
         state = [np.zeros_like(x), np.ones_like(x), np.zeros_like(x), np.zeros_like(x)]
         log_scale = np.zeros(x.shape)
-        march = _propagate_wide if x.size <= _WIDE else _propagate
         for k, piece in enumerate(self.pieces):
-            state, log_piece = march(piece, x, state)
+            state, log_piece = _propagate(piece, x, state)
             log_scale += log_piece
             if k < len(self.junctions):
                 state = _through(self.junctions[k], x, state)
             state, log_norm = _normalised(state)
             log_scale += log_norm
-        out = [a.reshape(sigma.shape) for a in state]
-        if not derivative:
-            out[2] = out[3] = None
-        return (*out, log_scale.reshape(sigma.shape))
+        return state, log_scale
 
     def _top_state_scalar(self, x):
         """One point (Newton steps) in plain complex arithmetic, as CableChain's."""
@@ -431,16 +454,6 @@ def _normalised(state):
     scale = np.maximum(np.abs(state[0]), np.abs(state[1]))
     scale = np.where(scale > 0, scale, 1.0)
     return [a / scale for a in state], np.log(scale)
-
-
-def _propagate_wide(chain, x, state):
-    """A few points: the piece's sections multiplied at once (CableChain's wide path)."""
-    E, dE, log_scale = chain.sections(x)
-    E, dE, norm = _chain_product(E, dE)
-    (a, b, c, d), (da, db, dc, dd) = ([e[:, 0] for e in E], [e[:, 0] for e in dE])
-    y, p, dy, dp = state
-    return [a * y + b * p, c * y + d * p, da * y + db * p + a * dy + b * dp,
-            dc * y + dd * p + c * dy + d * dp], log_scale + norm
 
 
 def _propagate_scalar(chain, x, state):
