@@ -22,9 +22,12 @@ import math
 import numpy as np
 
 from .cable import check_section_count
-from .coupled import (_ANCHOR, _GROUP_GROWTH, CoupledChain, CoupledCharacteristicFunction,
-                      _compound_with_derivative, _taylor_matrix, _taylor_polynomial,
-                      _tree_product, _tree_product_bounded)
+from .coupled import (_ANCHOR, _CHUNK, _GROUP_GROWTH, _ORTHO_GROWTH, _SERIES_BLOCK,
+                      _SERIES_GROWTH, CoupledChain, CoupledCharacteristicFunction)
+from .coupled import _apply as _apply_pair
+from .coupled import (_compound_with_derivative, _march_plan, _orthonormalise,
+                      _real_times_complex, _section_entries, _taylor_matrix, _taylor_pair,
+                      _taylor_polynomial, _tree_product, _tree_product_bounded, _wedge)
 from .junctions import Piece, rigid_parts, section_counts
 from .linear import stratified
 
@@ -33,6 +36,7 @@ __all__ = ["CoupledPointJunction", "CoupledRigidJunction", "CoupledJunctionChain
 
 _DOFS = [0, 2, 4]  # x, z, theta of X = (d, eps)
 _BLOCK = 32  # points whose section propagators are built together
+_PAIR_FROM = 16  # more points than this march the anchor pair (the pieces' many-point paths)
 
 
 def _frame(angle):
@@ -213,6 +217,17 @@ class CoupledJunctionChain:
     def top_state(self, sigma, derivative=True):
         sigma = np.asarray(sigma, dtype=complex)
         flat = sigma.ravel()
+        if flat.size > _PAIR_FROM:  # march the pair of anchor solutions
+            order = np.argsort(np.abs(flat))  # blocks of similar |sigma|, as the plain chain
+            parts = [self._pair_block(flat[order[i:i + _CHUNK]])
+                     for i in range(0, flat.size, _CHUNK)]
+            back = np.argsort(order)
+            p = np.concatenate([a[0] for a in parts], axis=1)[:, back]
+            dp = np.concatenate([a[1] for a in parts], axis=1)[:, back]
+            log_scale = np.concatenate([a[2] for a in parts])[back]
+            shape = (6,) + sigma.shape
+            return (p.reshape(shape), dp.reshape(shape) if derivative else None,
+                    log_scale.reshape(sigma.shape))
         parts = [self._block(flat[i:i + _BLOCK]) for i in range(0, flat.size, _BLOCK)]
         p = np.concatenate([a[0] for a in parts], axis=1) if parts else np.zeros((6, 0))
         dp = np.concatenate([a[1] for a in parts], axis=1) if parts else np.zeros((6, 0))
@@ -238,6 +253,75 @@ class CoupledJunctionChain:
             p, dp = p / size[:, None], dp / size[:, None]
             log_scale += np.log(size)
         return p.T, dp.T, log_scale
+
+
+    def _pair_block(self, x):
+        """The two anchor solutions marched by each piece's own many-point path, carried
+        through each junction as vectors (``v -> P v``), wedged at the top."""
+        V = np.zeros((4, 4, x.size), dtype=complex)
+        V[1, 0] = V[3, 1] = 1.0  # unit beta and unit tau at the anchor
+        log_scale = np.zeros(x.size)
+        for k, piece in enumerate(self.pieces):
+            V, log_piece = _march_pair(piece, x, V)
+            log_scale += log_piece
+            if k < len(self.junctions):
+                P, dP = self.junctions[k].transfer(x)
+                V = _apply_pair(np.moveaxis(P, 0, -1), np.moveaxis(dP, 0, -1), V)
+                log_scale += _orthonormalise(V, piece._ortho_weight(float(np.abs(x).max())))
+        p, dp = _wedge(V, True)
+        return p, dp, log_scale
+
+
+def _march_pair(chain, sigma, V):
+    """March a pair of solutions (and their derivatives), ``V[:, k]``, up a piece: the
+    chain's own many-point paths (:meth:`CoupledChain._top_state_many`) from any start."""
+    radius = float(np.abs(sigma).max()) if sigma.size else 0.0
+    plan = chain._series_plan(radius)
+    weight = chain._ortho_weight(radius)
+    log_scale = np.full(sigma.size, float(chain.log_factor.sum()))
+    if plan is None:
+        return _long_pair(chain, sigma, V, weight, radius, log_scale)
+    group, degree, series, growths = plan
+    P = sigma.size
+    powers = np.empty((degree + 1, P), dtype=complex)
+    powers[0] = 1.0
+    for k in range(1, degree + 1):
+        np.multiply(powers[k - 1], sigma, out=powers[k])
+    slopes = np.zeros_like(powers)
+    slopes[1:] = powers[:-1] * np.arange(1, degree + 1)[:, None]
+    rows = series[:, :degree + 1].transpose(0, 2, 3, 1).reshape(series.shape[0], 16, -1)
+    growth, block = 0.0, max(1, _SERIES_BLOCK // P)
+    for first in range(0, series.shape[0], block):
+        coefficients = rows[first:first + block].reshape(-1, degree + 1)
+        M = _real_times_complex(coefficients, powers).reshape(-1, 4, 4, P)
+        dM = _real_times_complex(coefficients, slopes).reshape(-1, 4, 4, P)
+        for g in range(M.shape[0]):
+            V = _apply_pair(M[g], dM[g], V)
+            growth += growths[first + g]
+            if growth >= _SERIES_GROWTH:
+                log_scale += _orthonormalise(V, weight)
+                growth = 0.0
+    log_scale += _orthonormalise(V, weight)
+    return V, log_scale
+
+
+def _long_pair(chain, sigma, V, weight, radius, log_scale):
+    """:meth:`CoupledChain._top_state_long` from any start, returning the pair."""
+    rho = chain._balanced_norms(radius)
+    x2 = sigma * sigma
+    entries = chain._entry_lists()
+    growth = 0.0
+    for i in range(chain.segments):
+        steps, degree = _march_plan(float(rho[i]))
+        N, dN = _section_entries(entries[i], sigma, x2, 1.0 / steps, True)
+        for _ in range(steps):
+            V = _taylor_pair(N, dN, V, degree)
+            growth += rho[i] / steps
+            if growth >= _ORTHO_GROWTH:
+                log_scale += _orthonormalise(V, weight)
+                growth = 0.0
+    log_scale += _orthonormalise(V, weight)
+    return V, log_scale
 
 
 def _apply(C, dC, p, dp):
