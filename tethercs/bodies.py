@@ -18,18 +18,17 @@ one without a point body. Errors name the body: ``cable.bodies.payload.position`
 
 from __future__ import annotations
 
-import dataclasses
 import re
 from dataclasses import dataclass
 from typing import ClassVar
 
 from .errors import CaseError
-from .model import (MAX_BODIES_ALONG, MAX_BODY_SIZE, MAX_BUOYANCY, MAX_CABLE_LENGTH, MAX_MASS, MAX_VOLUME, Body,
+from .model import (MAX_BODIES_ALONG, MAX_BODY_SIZE, MAX_BUOYANCY, MAX_CABLE_LENGTH, MAX_MASS,
+                    MAX_VOLUME, Body,
                     Derivatives, Inertia, Point, StaticAerodynamics, _Validated, quantity,
                     section)
 
-__all__ = ["PointBody", "RigidBody", "MAX_BODIES", "read_bodies", "body_kind", "zero_like",
-           "with_positions"]
+__all__ = ["PointBody", "RigidBody", "MAX_BODIES", "read_bodies", "body_kind"]
 
 MAX_BODIES = MAX_BODIES_ALONG
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,39}$")
@@ -182,14 +181,3 @@ def read_bodies(value, path, read_table):
         _check_name(name, f"{path}[{k}].name")
         bodies.append(read_table(body_kind(table), table, f"{path}.{label}"))
     return tuple(bodies)
-
-
-def zero_like(body):
-    """A point body at the same position with no mass, buoyancy, drag or added mass."""
-    return PointBody(name=body.name, position=body.position)
-
-
-def with_positions(bodies, positions):
-    """The bodies moved to new arc lengths (sweeps and design)."""
-    return tuple(dataclasses.replace(b, position=float(p)) for b, p in zip(bodies, positions))
-

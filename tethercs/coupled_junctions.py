@@ -17,6 +17,7 @@ seven equations of both attachments and Newton-Euler; ``P`` by Cramer's rule.
 
 from __future__ import annotations
 
+import abc
 import math
 
 import numpy as np
@@ -31,8 +32,8 @@ from .coupled import (_compound_with_derivative, _march_plan, _orthonormalise,
 from .junctions import Piece, rigid_parts, section_counts
 from .linear import stratified
 
-__all__ = ["CoupledPointJunction", "CoupledRigidJunction", "CoupledJunctionChain",
-           "CoupledJunctionFunction", "coupled_junctions_of"]
+__all__ = ["CoupledJunction", "CoupledPointJunction", "CoupledRigidJunction",
+           "CoupledJunctionChain", "CoupledJunctionFunction", "coupled_junctions_of"]
 
 _DOFS = [0, 2, 4]  # x, z, theta of X = (d, eps)
 _BLOCK = 32  # points whose section propagators are built together
@@ -45,7 +46,16 @@ def _frame(angle):
     return np.array([c, s]), np.array([-s, c])
 
 
-class CoupledPointJunction:
+class CoupledJunction(abc.ABC):
+    """A body along the cable in the coupled theory: ``v+ = P(sigma) v-`` on the state
+    ``v = (zeta, beta, u, tau/T0)``."""
+
+    @abc.abstractmethod
+    def transfer(self, sigma):
+        """``P`` and ``dP/dsigma``, arrays of shape ``sigma.shape + (4, 4)``."""
+
+
+class CoupledPointJunction(CoupledJunction):
     """A point body in the coupled theory (see the module docstring)."""
 
     def __init__(self, body, state, system, T0):
@@ -96,7 +106,7 @@ def _frame_f(angle):
     return np.array([-c, 0.0, -s]), np.array([s, 0.0, -c])
 
 
-class CoupledRigidJunction:
+class CoupledRigidJunction(CoupledJunction):
     """A rigid body in the coupled theory: ``A(sigma) (X, v+) = R v-`` on seven unknowns."""
 
     def __init__(self, body, state, system, T0):

@@ -22,9 +22,10 @@ from types import SimpleNamespace
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .equilibrium import (ALONG_CABLE, _MAX_EVALUATIONS, _MAX_SHOOTING, _PROFILE_POINTS, _SHOOTING_TOL,
-                          _SLACK, Equilibrium, Profile, _body_state, _CableLoads,
-                          _check_wind_covers, _covering_fit, _DenseSolution, _next_top, _stable_root, _Trim)
+from .equilibrium import (ALONG_CABLE, _MAX_EVALUATIONS, _MAX_SHOOTING, _PROFILE_POINTS,
+                          _SHOOTING_TOL, _SLACK, Equilibrium, Profile, _body_state, _CableLoads,
+                          _check_wind_covers, _covering_fit, _DenseSolution, _next_top,
+                          _stable_root, _Trim)
 from .errors import EquilibriumError
 
 __all__ = ["BodyEquilibrium", "solve_with_bodies"]

@@ -29,6 +29,7 @@ theory leaves out: there the curvature-coupled theory's junctions
 
 from __future__ import annotations
 
+import abc
 import cmath
 import math
 from types import SimpleNamespace
@@ -58,12 +59,14 @@ def refuse_bodies(system, what):
                         f"no bodies along the cable: {what} does not support them yet")
 
 
-class Junction:
-    """A body along the cable in one plane: the entire transfer ``v+ = P(sigma) v-``."""
+class Junction(abc.ABC):
+    """A body along the cable in one plane of the paper's theory: the entire transfer
+    ``v+ = P(sigma) v-`` of the state ``v = (y, y')``. A new kind of junction (or of end)
+    implements :meth:`transfer`; the chain needs nothing else."""
 
+    @abc.abstractmethod
     def transfer(self, sigma, derivative=True):
         """``P`` and ``dP/dsigma`` as four arrays each (P00, P01, P10, P11), shape of sigma."""
-        raise NotImplementedError
 
     def through_at(self, x, state):
         """The state (y, y', dy, dy') above the junction at one complex ``x``."""
