@@ -37,10 +37,10 @@ _PLAIN_FIELDS = {
     (model.TetheredSystem, "display_units"): (
         "", "units in which reports show results besides SI"),
     (model.TetheredSystem, "cable"): ("", "the tether"),
-    (bodies.PointBody, "name"): ("", "the point body's name: it prefixes its signals "
-                                     "(``payload.z_cm``) and names it in errors"),
-    (bodies.RigidBody, "name"): ("", "the rigid body's name: it prefixes its signals "
-                                     "(``lower.theta``) and names it in errors"),
+    (bodies.PointBody, "name"): ("", "the point body's name: it names the body "
+                                     "in errors and field paths (``cable.bodies.payload.mass``)"),
+    (bodies.RigidBody, "name"): ("", "the rigid body's name: it names the body "
+                                     "in errors and field paths (``cable.bodies.lower.mass``)"),
     (model.TetheredSystem, "body"): ("", "the body on the tether"),
     (model.TetheredSystem, "environment"): ("", "fluid and wind"),
     (model.TetheredSystem, "analysis"): ("", "accuracy and model options"),

@@ -39,7 +39,8 @@ def _check_name(name, where):
     if not isinstance(name, str) or not _NAME.match(name) or name in RESERVED_NAMES:
         raise CaseError(where, name, "a name of letters, digits and '_' starting with a letter "
                         "(at most 40 characters; not " + ", ".join(map(repr, RESERVED_NAMES))
-                        + "): it prefixes the body's signals, e.g. 'payload.z_cm'")
+                        + "): it names the body in errors and field paths, e.g. "
+                        "cable.bodies.payload.mass")
 
 
 class _AlongCable(_Validated):
