@@ -20,7 +20,7 @@ LAYERS = [
     {"model", "bodies", "equilibrium", "junction_statics", "case", "fins", "linear",
      "validation", "studyplot"},
     {"junctions", "coupled_junctions", "theories", "theories.base", "theories.paper",
-     "theories.coupled", "exact", "coupled",
+     "theories.coupled", "exact", "coupled", "junction_response",
      "coupled_polynomial", "frequency", "coupled_response"},
     {"roots", "lumped", "nonlinear", "limit_cycles", "sweep", "sweep_results",
      "design", "design_spec", "turbulence"},

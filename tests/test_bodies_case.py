@@ -123,8 +123,9 @@ def test_analyses_without_junctions_refuse_bodies_by_name():
     # nothing may silently drop a body: each analysis that cannot take one says so
     sys = tc.load_case("delaurier1972_payload")
     lin = tc.linearize(sys)
-    calls = [lambda: tc.frequency_response(sys, [0.1], "lateral"),
-             lambda: tc.lumped_ss(sys, "lateral"),
+    with pytest.raises(tc.CaseError, match="inputs.*v_gust.*not built yet"):
+        tc.frequency_response(sys, [0.1], "lateral", inputs="v_gust")
+    calls = [lambda: tc.lumped_ss(sys, "lateral"),
              lambda: tc.nonlinear_system(sys),
              lambda: tc.NonlinearModel(sys),
              lambda: cable_port(lin.lateral.cable, [0.1j])]

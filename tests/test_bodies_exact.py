@@ -279,3 +279,64 @@ def test_default_region_holds_a_rigid_body_mode_beyond_the_top_bodys():
     assert np.abs(massless_string_eigenvalues(pm).imag).max() < 0.5 * pitch
     assert 3.5 * physical_scales(pm)["cable_mode"] < pitch
     assert default_region(pm)[3] > 1.2 * np.abs(junction_eigenvalues(pm).imag).max()
+
+
+# ------------------------------------------------------------ the top body's response
+
+def _bessel_stiffness(omega):
+    """T0 y'(L)/y(L) of the heavy vertical cable with the point body (the Bessel solution
+    through the junction), for the response of a top body on it."""
+    upper0 = T0 - W * L
+    lower0 = upper0 - MP * G0
+
+    def basis(r):
+        z, dz = 2 * omega * math.sqrt(r / G0), omega / math.sqrt(G0 * r)
+        return np.array([j0(z), y0(z)]), np.array([-j1(z) * dz, -y1(z) * dz])
+
+    anchor, _ = basis(lower0 / W)
+    below = np.array([anchor[1], -anchor[0]])  # Y(0) = 0
+    f, df = basis(SP + lower0 / W)
+    y, slope = f @ below, df @ below
+    slope_above = ((lower0 + W * SP) * slope - MP * omega**2 * y) / (upper0 + W * SP)
+    fa, dfa = basis(SP + upper0 / W)
+    above = np.linalg.solve(np.array([fa, dfa]), np.array([y, slope_above]))
+    ft, dft = basis(L + upper0 / W)
+    return T0 * (dft @ above) / (ft @ above)
+
+
+def test_top_body_response_through_a_point_body():
+    # the top body's attachment is its mass centre: y_A / F_y = 1 / (T0 W(i w) - m w^2)
+    sys = _with(vacuum_system(L, T0, M, W / G0, inertia=(1e3, 1e3, 1e3, 0.0), segments=256),
+                tc.PointBody(name="payload", position=SP, mass=MP))
+    omega = np.array([0.01, 0.05, 0.12, 0.3, 0.45])
+    H = tc.frequency_response(sys, omega, "lateral", inputs="F_y", outputs="y_A")
+    expected = [1.0 / (_bessel_stiffness(w) - M * w**2) for w in omega]
+    np.testing.assert_allclose(np.asarray(H.frdata)[0, 0], expected, rtol=1e-7)
+
+
+def test_response_of_a_body_of_nothing_is_the_plain_one():
+    plain = tc.load_case("delaurier1972")
+    split = plain.replace("cable.bodies", (tc.PointBody(name="nothing", position=600.0),))
+    omega = np.array([0.005, 0.02, 0.1])
+    for plane, inputs, outputs in (("lateral", ["F_y", "M_z"], ["psi", "y_A",
+                                                                 "cable_angle_anchor"]),
+                                   ("longitudinal", ["F_x", "M_y"], ["theta", "zeta_A"])):
+        a = tc.frequency_response(plain, omega, plane, inputs=inputs, outputs=outputs)
+        b = tc.frequency_response(split, omega, plane, inputs=inputs, outputs=outputs)
+        np.testing.assert_allclose(np.asarray(b.frdata), np.asarray(a.frdata), rtol=1e-6)
+    with pytest.raises(tc.CaseError, match="gusts and the anchor's motion"):
+        tc.frequency_response(split, omega, "lateral", inputs="v_gust")
+
+
+def test_top_body_response_with_a_rigid_body_laterally():
+    # the lateral double pendulum: the response's poles are the certified roots (the
+    # response blows up toward them along the imaginary axis, as 1/|omega - root|)
+    sys = _pendulum_system()
+    rs = tc.roots(sys, "lateral", region=(-0.5, 0.5, 0.5, 9.0))
+    root = _positive(rs)[0]
+    omega = root * (1.0 + np.array([1e-3, 1e-4]))
+    H = tc.frequency_response(sys, omega, "lateral", inputs="F_y", outputs="y_A")
+    gain = np.abs(np.asarray(H.frdata)[0, 0])
+    assert gain[1] / gain[0] == pytest.approx(10.0, rel=2e-2)
+    with pytest.raises(tc.CaseError, match="cable_angle_anchor"):
+        tc.frequency_response(sys, omega, "lateral", outputs="cable_angle_anchor")

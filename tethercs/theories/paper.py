@@ -42,7 +42,11 @@ class PaperTheory(CableTheory):
     def transfer(self, model, plane, inputs, outputs, tolerance, segments, order, name):
         from ..frequency import paper_transfer
 
-        refuse_bodies(model.equilibrium.system, "the exact frequency response")
+        if model.equilibrium.system.cable.bodies:  # the top body's signals, junctions in W
+            from ..junction_response import junction_transfer
+
+            return junction_transfer(model, plane, inputs, outputs, tolerance, segments, order,
+                                     name)
         return paper_transfer(model, plane, inputs, outputs, tolerance, segments, order, name)
 
     def lumped(self, model, plane, elements, inputs, outputs, name):
