@@ -15,8 +15,8 @@ ROOT = pathlib.Path(tethercs.__file__).parent
 
 # Lowest first. A module imports only from its own layer or below.
 LAYERS = [
-    {"errors", "realpair", "plot", "mapplot", "responseplot", "files", "display", "units", "atmosphere", "gas",
-     "spectra", "cable", "signals"},
+    {"errors", "realpair", "plot", "mapplot", "responseplot", "files", "display", "units",
+     "atmosphere", "gas", "spectra", "cable", "chain_numerics", "chain_kernels", "signals"},
     {"model", "bodies", "equilibrium", "junction_statics", "case", "fins", "linear",
      "validation", "studyplot"},
     {"junctions", "coupled_junctions", "theories", "theories.base", "theories.paper",

@@ -186,7 +186,8 @@ def test_cable_stiffness_closes_the_three_dof_body(windy):
     # stiffness and the function are two writings of the same top conditions.
     f = CoupledCharacteristicFunction(windy.longitudinal, 32, 4)
     z = np.array([0.05 + 0.3j, -0.3 + 1.1j, -0.4 + 6.0j])
-    K = f.cable_stiffness(z)
+    K = f.cable_stiffness_matrix(z)
+    assert np.array_equal(f.cable_stiffness(z), K[:, 0, 0])  # the base's scalar contract
     p = f.chain.top_state(z, derivative=False)[0]
     m3, c3, k3 = coupled_body_matrices(windy.longitudinal)
     B = m3 * z[:, None, None] ** 2 + c3 * z[:, None, None] + k3 + 0j
@@ -320,10 +321,14 @@ def test_many_point_march_matches_the_compound_reference(windy):
         value, none, _ = chain._top_state_long(z, False)  # without the derivative vectors
         assert none is None
         assert np.allclose(value, chain._top_state_long(z, True)[0], rtol=0, atol=1e-13)
-    # where the series does not converge (sections too long for |sigma|), the march serves
+    # where the series does not converge (sections too long for |sigma|), the sections are
+    # cut into parts whose series do: the same function as the march to rounding
     chain = CoupledCharacteristicFunction(windy.longitudinal, 24, 4).chain
     far = np.full(20, -5.0 + 100.0j) * np.linspace(1.0, 1.1, 20)
     assert chain._series_plan(float(np.abs(far).max())) is None
-    p, _, scale = chain._top_state_many(far, True)
-    q, _, ref = chain._top_state_long(far, True)
-    assert np.array_equal(p, q) and np.array_equal(scale, ref)
+    p, dp, scale = chain._top_state_many(far, True)
+    q, dq, ref = chain._top_state_long(far, True)
+    ratio = np.exp(ref - scale)
+    for a, b in ((p, q), (dp, dq)):
+        assert (np.abs(a - b * ratio).max(axis=0) / np.abs(a).max(axis=0)).max() < 1e-11
+    assert chain.__dict__["_splits"]  # a split chain served

@@ -41,8 +41,10 @@ The cable
     exterior product needs); the propagators of groups of sections come from their Taylor
     series in sigma, whose real coefficients are computed once per chain, so a block of points
     costs a real matrix product with the powers of sigma per block of groups. Where that series
-    does not converge (long sections, large |sigma|) each section's exponential is applied by
-    Taylor terms on the vectors instead.
+    does not converge (long sections, large |sigma|) the sections are cut into equal parts,
+    ``exp(N) = exp(N/2^k)^(2^k)``, whose series do; only beyond 64 parts is each section's
+    exponential applied by Taylor terms on the vectors. With numba (:mod:`tethercs.chain_kernels`)
+    few points take the same series march compiled, point by point.
 
 The body
     Three in-plane degrees of freedom ``q = (zeta_A, u_A, theta)``: attachment displacement along
@@ -66,7 +68,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .cable import GAUSS_POINTS, check_section_count, section_edges
+from .cable import check_section_count, compiled_kernels, section_edges
+from .chain_numerics import (balanced_norm, magnus_exponent, sample_points, squarings_to,
+                             taylor_degree, taylor_polynomial)
 from .errors import CaseError, WorkLimitError
 from .junctions import refuse_bodies
 from .exact import (CharacteristicFunction, Convergence, _state_change, accurate_function,
@@ -91,6 +95,8 @@ _PAIR_I = np.array([i for i, _ in PAIRS])
 _PAIR_J = np.array([j for _, j in PAIRS])
 _THETA = 1.0  # largest decay rate of a Taylor step of the exponential (larger are subdivided)
 _WIDE = 16  # up to this many points, every section's propagator is built at once
+_KERNEL_POINTS = 64  # up to this many, the compiled series march (measured crossover with the
+# numpy series 64-128 points on 64-128 sections: benchmarks/bench_roots.py)
 _CHUNK = 2048  # points marched together over the sections
 _FAST_LIMIT = 4.0  # largest balanced exponent norm the fast path accepts
 _GROUP_GROWTH = 2.0  # largest summed exponent norm of sections multiplied as 4x4 matrices
@@ -99,6 +105,7 @@ _SERIES_GROWTH = 4.0  # largest log of the balanced majorant of a group's sigma-
 _SERIES_TAIL = 1e-17  # truncation of a group's sigma-series, relative to its majorant
 _SERIES_APPLY = 20  # cost of applying a group's propagator, in terms of its series
 _SERIES_BLOCK = 1 << 16  # groups x points whose propagators are summed at once
+_MAX_SPLIT = 6  # halvings of the sections the many-point series may use (64 parts)
 
 
 # --------------------------------------------------------------------------------------------
@@ -137,10 +144,6 @@ def _system_matrices(line, s):
     Z[..., 1, 0] = m / T
     Z[..., 3, 2] = rho_c / T0
     return X, Y, Z
-
-
-def _commutator(a, b):
-    return a @ b - b @ a
 
 
 def additive_compound(W):
@@ -227,21 +230,9 @@ class CoupledChain:
             commutator.
         """
         check_section_count(segments)
-        edges = section_edges(line, segments)  # on the knots of the atmosphere's profiles
-        h, start = np.diff(edges)[:, None, None], edges[:-1]
-        if order == 2:
-            X, Y, Z = _system_matrices(line, start + 0.5 * h[:, 0, 0])
-            omega = h[:, None] * np.stack([X, Y, Z], axis=1)
-        else:
-            s = start[:, None] + h[:, 0] * GAUSS_POINTS[None, :]
-            (X1, X2), (Y1, Y2), (Z1, Z2) = (np.moveaxis(a, 1, 0) for a in _system_matrices(line, s))
-            k = math.sqrt(3.0) / 12.0 * h * h
-            omega = np.stack([
-                0.5 * h * (X1 + X2) + k * _commutator(X2, X1),
-                0.5 * h * (Y1 + Y2) + k * (_commutator(X2, Y1) + _commutator(Y2, X1)),
-                0.5 * h * (Z1 + Z2) + k * (_commutator(X2, Z1) + _commutator(Z2, X1)
-                                           + _commutator(Y2, Y1)),
-            ], axis=1)
+        # on the knots of the atmosphere's profiles
+        h, s = sample_points(section_edges(line, segments), order, pair=False)
+        omega = magnus_exponent(h, *_system_matrices(line, s), order)
         trace = np.trace(omega[:, 0], axis1=-2, axis2=-1)
         exponent = omega.copy()
         exponent[:, 0] -= 0.25 * trace[:, None, None] * np.eye(4)
@@ -268,7 +259,7 @@ class CoupledChain:
         diagonal similarity that balances its displacement-slope pair (zeta and u scaled by
         ``d``): the raw norm is dominated by the ``ds`` entry, which is not small, while the
         exponential's Taylor terms fall like the balanced norm."""
-        return _balanced_norm(np.einsum("nkij,k->nij", self.magnitude, radius ** np.arange(3)))
+        return balanced_norm(np.einsum("nkij,k->nij", self.magnitude, radius ** np.arange(3)))
 
     def top_state(self, sigma, derivative=True):
         """The exterior product of the two anchor solutions at the top, and its derivative.
@@ -287,7 +278,13 @@ class CoupledChain:
         """
         sigma = np.asarray(sigma, dtype=complex)
         flat = sigma.ravel()
-        if flat.size <= _WIDE:
+        kernels = compiled_kernels()
+        if (flat.size <= _KERNEL_POINTS and kernels is not None
+                and self._series_for(flat) is not None):
+            chain, plan, weight = self._series_for(flat)
+            p, dp, log_scale = kernels.coupled_series(chain, flat, derivative, plan, weight,
+                                                      _SERIES_GROWTH)
+        elif flat.size <= _WIDE:
             p, dp, log_scale = self._top_state_wide(flat)
         else:
             # blocks of similar |sigma|: the slow points need fewer Taylor terms
@@ -355,7 +352,7 @@ class CoupledChain:
         G[..., :4, :4] = A
         G[..., 4:, 4:] = A
         G[..., :4, 4:] = W1 + x * dW2
-        E = _taylor_polynomial(G, degree)
+        E = taylor_polynomial(G, degree)
         for _ in range(squarings):
             E = E @ E
         while group > 1:  # a tree level on the 4x4 propagators (no cancellation yet)
@@ -406,12 +403,75 @@ class CoupledChain:
 
     def _top_state_many(self, sigma, derivative):
         """Many points of similar modulus: the sigma-series of groups of sections where they
-        converge within their precomputed degree, else the Taylor march."""
-        radius = float(np.abs(sigma).max()) if sigma.size else 0.0
-        plan = self._series_plan(radius)
-        if plan is None:
+        converge within their precomputed degree.
+
+        Where the sections are too long for the series at this modulus, each is cut into
+        ``2^k`` equal parts, ``exp(N) = exp(N / 2^k)^(2^k)`` (:meth:`split`): the same
+        propagators, so the same function, with series that converge; the Taylor march is
+        left for moduli beyond :data:`_MAX_SPLIT` halvings.
+        """
+        found = self._series_for(sigma, bucketed=False)
+        if found is None:
             return self._top_state_long(sigma, derivative)
-        return self._top_state_series(sigma, derivative, *plan)
+        chain, plan, _ = found
+        return chain._top_state_series(sigma, derivative, *plan)
+
+    def top_state_at(self, x):
+        """p and dp/dsigma at one complex point, as lists (Newton steps): the compiled series
+        march where it applies, with no array work around it."""
+        kernels = compiled_kernels()
+        found = None if kernels is None else self._series_at(abs(x))
+        if found is None:
+            p, dp, _ = self.top_state(np.array([x]))
+        else:
+            chain, plan, weight = found
+            p, dp, _ = kernels.coupled_series(chain, np.array([x]), True, plan, weight,
+                                              _SERIES_GROWTH)
+        return p[:, 0].tolist(), dp[:, 0].tolist()
+
+    def _series_for(self, sigma, bucketed=True):
+        """(chain, series plan, weights of the re-orthonormalisation) for the points
+        ``sigma``: this chain's or the least split one whose series converge
+        (:meth:`_series_plan`), or None. With ``bucketed`` (few points: the plan costs more
+        than their march) cached on radii rounded up to quarter powers of 2: a plan for a
+        larger radius is as exact."""
+        return self._series_at(float(np.abs(sigma).max()) if sigma.size else 0.0, bucketed)
+
+    def _series_at(self, radius, bucketed=True):
+        """:meth:`_series_for` points of modulus at most ``radius``."""
+        bucket = radius
+        if bucketed and radius > 0:
+            bucket = 2.0 ** (math.ceil(4.0 * math.log2(radius)) / 4.0)
+        cache = self.__dict__.setdefault("_series_plans", {})
+        if bucket not in cache:
+            cache[bucket] = None
+            for halvings in range(_MAX_SPLIT + 1):
+                chain = self.split(halvings)
+                plan = chain._series_plan(bucket)
+                if plan is not None:
+                    cache[bucket] = chain, plan, chain._ortho_weight(bucket)
+                    break
+        return cache[bucket]
+
+    def split(self, halvings):
+        """This chain with every section cut into ``2^halvings`` equal parts (cached): each
+        part's exponent is the section's divided by ``2^halvings``, so the product of the parts
+        is the section's propagator exactly (up to rounding)."""
+        if halvings == 0:
+            return self
+        cache = self.__dict__.setdefault("_splits", {})
+        if halvings not in cache:
+            k = 2 ** halvings
+            w = 1.0 / k
+
+            def parts(a, scale):
+                return np.repeat(a * scale, k, axis=0)
+
+            cache[halvings] = CoupledChain(
+                parts(self.exponent, w), parts(self.compound, w), parts(self.log_factor, w),
+                parts(self.norms, w), parts(self.norms2, w * w), self.order,
+                parts(self.magnitude, w))
+        return cache[halvings]
 
     def _section_series(self, degree):
         """Taylor coefficients in sigma of every section's ``exp(N(sigma))`` (cached).
@@ -485,7 +545,7 @@ class CoupledChain:
             while True:
                 series, magnitude, peaks = self._series_bounds(group, degree)
                 majorant = (magnitude @ powers).reshape(-1, 4, 4)
-                balanced = _balanced_norm(majorant)
+                balanced = balanced_norm(majorant)
                 tail = (peaks * powers / majorant.max(axis=(1, 2))[:, None]).max(axis=0)
                 if balanced.max() > math.exp(_SERIES_GROWTH):
                     break
@@ -624,37 +684,6 @@ class CoupledChain:
             object.__setattr__(self, "_entries", lists)
         return lists
 
-    # ---------------------------------------------------------------- compound march (reference)
-
-    def _top_state_compound_march(self, sigma, derivative):
-        """March the exterior product section by section with Taylor steps of the 6x6 compound
-        exponent on it (the former many-point path, kept as a reference for it)."""
-        P = sigma.size
-        p = np.zeros((6, P), dtype=complex)
-        p[_ANCHOR] = 1.0
-        dp = np.zeros_like(p) if derivative else None
-        log_scale = np.full(P, float(self.log_factor.sum()))
-        plans = self._plans(float(np.abs(sigma).max()))
-        x = sigma[None, None, :]
-        for i, (steps, degree) in enumerate(plans):
-            W0, W1, W2 = (self.compound[i, k][:, :, None] for k in range(3))
-            h = 1.0 / steps
-            N = (W0 + x * (W1 + x * W2)) * h
-            dN = (W1 + 2.0 * x * W2) * h if derivative else None
-            for step in range(steps):
-                p, dp = _taylor_vector(N, dN, p, dp, degree)
-                if step % 8 == 7 or step == steps - 1 and (i % 4 == 3 or i == self.segments - 1):
-                    p, dp, log_size = _renormalised(p, dp)
-                    log_scale += log_size
-        return p, dp, log_scale
-
-
-def _renormalised(p, dp):
-    """p and dp divided by the largest |p_ij| of each point, and the logarithm of it."""
-    size = np.abs(p).max(axis=0)
-    size = np.where(size > 0, size, 1.0)
-    return p / size, None if dp is None else dp / size, np.log(size)
-
 
 def _series_product(later, earlier, degree):
     """Truncated product ``later(sigma) @ earlier(sigma)`` of matrix series (axis 1: powers)."""
@@ -662,18 +691,6 @@ def _series_product(later, earlier, degree):
     for a in range(degree + 1):
         out[:, a:] += later[:, a:a + 1] @ earlier[:, :degree + 1 - a]
     return out
-
-
-def _balanced_norm(bound):
-    """Infinity norms of non-negative 4x4 bounds after the diagonal similarity that balances
-    their displacement-slope pair (zeta and u scaled by ``d``; see
-    :meth:`CoupledChain._balanced_norms`)."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        d = np.sqrt(bound[:, 0, 1] / bound[:, 1, 0])
-    d = np.where(np.isfinite(d) & (d > 0), d, 1.0)
-    scale = np.ones((d.size, 4))
-    scale[:, 0] = scale[:, 2] = d
-    return (bound * scale[:, None, :] / scale[:, :, None]).sum(axis=-1).max(axis=-1)
 
 
 def _real_times_complex(R, Z):
@@ -704,12 +721,7 @@ def _march_plan(rho):
     best = None
     least = max(1, math.ceil(rho))
     for steps in range(least, least + 3):
-        r = rho / steps
-        degree, term = 1, r
-        while degree < 40 and term * r / (degree + 1) * math.exp(r) >= 1e-17:
-            degree += 1
-            term *= r / degree
-        degree = max(degree, 2)
+        degree = taylor_degree(rho / steps, 40)
         if best is None or steps * degree < best[0] * best[1]:
             best = (steps, degree)
     return best
@@ -806,41 +818,11 @@ def _fast_degrees(rho, segments):
     """Squarings, Taylor degree and group size (a power of 2 dividing ``segments``) for
     exponents of balanced norm ``rho``: halve to ``rho <= 1/2``, then the first degree whose
     remainder ``r^(m+1)/(m+1)! e^r`` is below 1e-17."""
-    squarings = max(0, math.ceil(math.log2(rho / 0.5))) if rho > 0.5 else 0
-    r = rho * 2.0 ** -squarings
-    degree, term = 1, r
-    while degree < 30 and term * r / (degree + 1) * math.exp(r) >= 1e-17:
-        degree += 1
-        term *= r / degree
+    squarings = squarings_to(rho)
     group = 1
     while segments % (2 * group) == 0 and 2 * group * rho <= _GROUP_GROWTH:
         group *= 2
-    return squarings, max(degree, 2), group
-
-
-def _taylor_polynomial(G, degree):
-    """``sum_k G^k / k!`` to ``degree`` by the Paterson-Stockmeyer scheme (about
-    2 sqrt(degree) matrix products instead of degree)."""
-    block = max(2, math.isqrt(degree))
-    eye = np.eye(G.shape[-1])
-    powers = [None, G]
-    for _ in range(2, block + 1):
-        powers.append(powers[-1] @ G)
-    coefficients = [1.0 / math.factorial(k) for k in range(degree + 1)]
-
-    def chunk(j):  # sum_{i < block} c_{j block + i} G^i
-        out = coefficients[j * block] * eye
-        for i in range(1, block):
-            k = j * block + i
-            if k <= degree:
-                out = out + coefficients[k] * powers[i]
-        return out
-
-    top = degree // block
-    result = chunk(top)
-    for j in range(top - 1, -1, -1):
-        result = chunk(j) + powers[block] @ result
-    return result
+    return squarings, taylor_degree(rho * 2.0 ** -squarings), group
 
 
 def _compound_with_derivative(E, dE):
@@ -883,30 +865,6 @@ def _taylor_matrix(N, dN, degree):
         E += X
         dE += dX
     return E, dE
-
-
-def _matvec(N, v):
-    """Entry-wise ``N @ v`` for N of shape (6, 6, P) and v of shape (6, P)."""
-    out = N[:, 0] * v[0]
-    for b in range(1, 6):
-        out += N[:, b] * v[b]
-    return out
-
-
-def _taylor_vector(N, dN, p, dp, degree):
-    """``exp(N) p`` and ``d/dsigma [exp(N) p] = dexp(N)[dN] p + exp(N) dp`` by Taylor terms."""
-    y, out = p, p.copy()
-    if dN is None:
-        for k in range(1, degree + 1):
-            y = _matvec(N, y) / k
-            out += y
-        return out, None
-    z, dout = dp, dp.copy()
-    for k in range(1, degree + 1):
-        y, z = _matvec(N, y) / k, (_matvec(N, z) + _matvec(dN, y)) / k
-        out += y
-        dout += z
-    return out, dout
 
 
 def _tree_product_bounded(C, dC, log_bound):
@@ -1076,30 +1034,33 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
         return CoupledCharacteristicFunction(self.model, segments, self.order,
                                              time_scale=self.time_scale)
 
-    def evaluate(self, s, derivative=True):
-        """As :meth:`tethercs.exact.CharacteristicFunction.evaluate`: chi on the exterior
-        product of the anchor solutions, ``sum c_ij p_ij``."""
-        s = np.asarray(s, dtype=complex)
-        p, dp, log_scale = self.chain.top_state(s, derivative)
-        c, dc = self._body_coefficients(s, derivative)
-        value = sum(c[k] * p[k] for k in range(6))
-        if not derivative:
-            return value, None, log_scale
-        dvalue = sum(dc[k] * p[k] + c[k] * dp[k] for k in range(6))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return value, dvalue / value, log_scale
+    # chi = sum c_ij p_ij on the exterior product p of the anchor solutions (the base's
+    # evaluation, Newton steps and terminations use these)
 
-    def log_derivative_at(self, s):
-        """chi'(s)/chi(s) at one complex s (Newton steps): the body in plain complex numbers."""
-        s = complex(s)
-        p, dp, _ = self.chain.top_state(np.array([s]))
-        p, dp = p[:, 0].tolist(), dp[:, 0].tolist()
-        c, dc = self._body_coefficients(s, True)
-        value = sum(c[k] * p[k] for k in range(6))
-        dvalue = sum(dc[k] * p[k] + c[k] * dp[k] for k in range(6))
-        return dvalue / value if value != 0 else complex("nan")
+    def _top(self, s, derivative):
+        return self.chain.top_state(s, derivative)
+
+    def _top_at(self, s):
+        return self.chain.top_state_at(s)
+
+    @staticmethod
+    def _state_of(state):
+        return state[0]
+
+    def _coefficients(self, s, derivative):
+        return self._body_coefficients(s, derivative)
+
+    def _coefficients_at(self, s):
+        return self._body_coefficients(s, True)
 
     def cable_stiffness(self, s):
+        """The cable's normal dynamic stiffness at the top [N/m]: the normal force per unit
+        normal displacement of the attachment held along the cable, ``K[0, 0]`` of
+        :meth:`cable_stiffness_matrix` (the paper's ``T0 y'(L)/y(L)`` for a straight cable).
+        """
+        return self.cable_stiffness_matrix(s)[..., 0, 0]
+
+    def cable_stiffness_matrix(self, s):
         """The cable's 2x2 dynamic stiffness at the top [N/m].
 
         ``K(s)`` maps the attachment displacement ``(zeta_A, u_A)`` to ``(T0 beta(L),
@@ -1119,13 +1080,6 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
             scale = self._T0 / p02
             rows = [[p12 * scale, p01 * scale], [-p23 * scale, p03 * scale]]
         return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
-
-    def from_top_state(self, state, s):
-        """chi(s), scaled as :meth:`evaluate`, from ``chain.top_state(s, False)`` (see
-        :meth:`tethercs.exact.CharacteristicFunction.from_top_state`)."""
-        p = state[0]
-        c, _ = self._body_coefficients(s, False)
-        return sum(c[k] * p[k] for k in range(len(c)))
 
     def _body_coefficients(self, s, derivative):
         """``c_ij = det[col_i, col_j, b]`` of the top conditions, and their derivatives.

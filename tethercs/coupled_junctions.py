@@ -23,12 +23,13 @@ import math
 import numpy as np
 
 from .cable import check_section_count
+from .chain_numerics import taylor_polynomial
 from .coupled import (_ANCHOR, _CHUNK, _GROUP_GROWTH, _ORTHO_GROWTH, _SERIES_BLOCK,
                       _SERIES_GROWTH, CoupledChain, CoupledCharacteristicFunction)
 from .coupled import _apply as _apply_pair
 from .coupled import (_compound_with_derivative, _march_plan, _orthonormalise,
                       _real_times_complex, _section_entries, _taylor_matrix, _taylor_pair,
-                      _taylor_polynomial, _tree_product, _tree_product_bounded, _wedge)
+                      _tree_product, _tree_product_bounded, _wedge)
 from .junctions import Piece, rigid_parts, section_counts
 from .linear import stratified
 
@@ -181,7 +182,7 @@ def _fast_propagator(chain, sigma, plan):
     G[..., :4, :4] = A
     G[..., 4:, 4:] = A
     G[..., :4, 4:] = W1 + x * dW2
-    E = _taylor_polynomial(G, degree)
+    E = taylor_polynomial(G, degree)
     for _ in range(squarings):
         E = E @ E
     while group > 1:
@@ -264,6 +265,11 @@ class CoupledJunctionChain:
             log_scale += np.log(size)
         return p.T, dp.T, log_scale
 
+
+    def top_state_at(self, x):
+        """p and dp/dsigma at one complex point, as lists (Newton steps)."""
+        p, dp, _ = self.top_state(np.array([complex(x)]))
+        return p[:, 0].tolist(), dp[:, 0].tolist()
 
     def _pair_block(self, x):
         """The two anchor solutions marched by each piece's own many-point path, carried

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import CaseError
-from .frequency import ExactTransfer
+from .frequency import PaperTransfer
 
 __all__ = ["junction_transfer"]
 
@@ -27,6 +27,7 @@ class _JunctionEngine:
 
     def __init__(self, function):
         self.function, self.tolerance = function, function.convergence.tolerance
+        self.tension_top = float(function.model.tension_top)
         self.estimated_error = function.convergence.estimated_error
         self._factor = _physical_factor(function.chain.junctions)
 
@@ -75,4 +76,4 @@ def junction_transfer(model, plane, inputs, outputs, tolerance, segments, order,
     if "cable_angle_anchor" in selected.output_names and not np.isfinite(engine._factor):
         raise CaseError("outputs", "cable_angle_anchor", "outputs of the top body: the "
                         "cable's slope at the anchor is not built with a rigid body along it")
-    return ExactTransfer(engine, model.plane(plane), selected, name)
+    return PaperTransfer(engine, model.plane(plane), selected, name)
