@@ -17,8 +17,10 @@ ROOT = pathlib.Path(tethercs.__file__).parent
 LAYERS = [
     {"errors", "realpair", "plot", "mapplot", "responseplot", "files", "display", "units",
      "atmosphere", "gas", "spectra", "cable", "chain_numerics", "chain_kernels", "signals"},
-    {"model", "equilibrium", "case", "fins", "linear", "validation", "studyplot"},
-    {"theories", "theories.base", "theories.paper", "theories.coupled", "exact", "coupled",
+    {"model", "bodies", "equilibrium", "junction_statics", "case", "fins", "linear",
+     "validation", "studyplot"},
+    {"junctions", "coupled_junctions", "theories", "theories.base", "theories.paper",
+     "theories.coupled", "exact", "coupled", "junction_response",
      "coupled_polynomial", "frequency", "coupled_response"},
     {"roots", "lumped", "nonlinear", "limit_cycles", "sweep", "sweep_results",
      "design", "design_spec", "turbulence"},

@@ -72,6 +72,7 @@ from .cable import check_section_count, compiled_kernels, section_edges
 from .chain_numerics import (balanced_norm, magnus_exponent, sample_points, squarings_to,
                              taylor_degree, taylor_polynomial)
 from .errors import CaseError, WorkLimitError
+from .junctions import refuse_bodies
 from .exact import (CharacteristicFunction, Convergence, _state_change, accurate_function,
                     default_probes)
 from .theories import theory_named
@@ -976,6 +977,7 @@ def coupled_chain(line, segments, order):
     cache = line.__dict__.setdefault("_coupled_chains", {})
     key = (int(segments), int(order))
     if key not in cache:
+        refuse_bodies(line.equilibrium.system, "the curvature-coupled theory")
         cache[key] = CoupledChain.from_line(line, segments, order)
     return cache[key]
 

@@ -54,6 +54,7 @@ _PROFILE_POINTS = 257
 _PITCH_GRID = 721  # trim search grid, 0.5 deg over a full turn
 _SLACK = 1e-9  # tension / top tension regarded as zero
 
+ALONG_CABLE = {}  # "solve": the statics of a cable with bodies along it (junction_statics)
 _LBF, _FT, _SLUG = POUND_FORCE, FOOT, SLUG
 # quantity kind -> (SI unit, US unit, factor from SI to US)
 _UNITS = {
@@ -241,6 +242,7 @@ class Equilibrium:
     wind_at_body: float = 0.0
     mass_properties: object = field(default=None, repr=False)
     aerodynamics: object = field(default=None, repr=False)
+    bodies: tuple = ()  # BodyEquilibrium of each body along the cable, from the anchor up
 
     @property
     def mass(self):
@@ -289,6 +291,8 @@ class Equilibrium:
             out["profile"][attr] = getattr(self.profile, attr).tolist()
             units["profile." + attr] = _UNITS[kind][0]
         out["units"] = units
+        if self.bodies:  # along the cable, from the anchor up (SI)
+            out["bodies"] = [dataclasses.asdict(b) for b in self.bodies]
         return out
 
     def _title(self):
@@ -333,6 +337,8 @@ class Equilibrium:
                 continue
             rows.append((label, f"{value:.6g} {si_unit}",
                          f"{value * factor:.6g} {us_unit}" if us else ""))
+        for b in self.bodies:
+            rows += _body_rows(b, us)
         return rows
 
     def plot(self, ax=None, **kwargs):
@@ -345,6 +351,29 @@ class Equilibrium:
         from .plot import plot_equilibrium
 
         return plot_equilibrium(self, ax=ax, **kwargs)
+
+
+_BODY_ROWS = (("position", "length", "arc length from the anchor"),
+              ("tension_below", "force", "tension below"), ("tension_above", "force",
+                                                             "tension above"),
+              ("angle_below", "angle", "elevation below"), ("angle_above", "angle",
+                                                            "elevation above"),
+              ("z", "length", "height above the anchor"), ("x", "length", "downwind offset"),
+              ("pitch", "angle", "trim pitch"))
+
+
+def _body_rows(b, us):
+    """The report rows of one body along the cable (named by it)."""
+    rows = []
+    for attr, kind, label in _BODY_ROWS:
+        si_unit, us_unit, factor = _UNITS[kind]
+        value = getattr(b, attr)
+        if kind == "angle":
+            rows.append((f"{b.name}: {label}", f"{value * factor:.6g} deg", ""))
+        else:
+            rows.append((f"{b.name}: {label}", f"{value:.6g} {si_unit}",
+                         f"{value * factor:.6g} {us_unit}" if us else ""))
+    return rows
 
 
 @dataclass(frozen=True)
@@ -402,6 +431,8 @@ def solve_equilibrium(sys, *, rtol=_RTOL, height_guess=None):
     """
     if isinstance(rtol, bool) or not isinstance(rtol, (int, float)) or not 0 < rtol <= 1e-3:
         raise CaseError("rtol", rtol, "a relative tolerance > 0 and <= 1e-3")
+    if sys.cable.bodies:  # tethercs.junction_statics registers the solver (it imports this)
+        return ALONG_CABLE["solve"](sys, rtol)
     env = sys.environment
     trim = _Trim(sys)
     if env.fluid == "constant" and env.wind.is_uniform:
@@ -1179,6 +1210,8 @@ def solve_equilibria(systems, *, rtol=_RTOL, height_guesses=None):
     guesses = [None] * len(systems) if height_guesses is None else list(height_guesses)
     if len(guesses) != len(systems):
         raise CaseError("height_guesses", len(guesses), f"{len(systems)} values, one a system")
+    if any(s.cable.bodies for s in systems):  # the vectorised pieces have no junctions
+        return [_solve_one(s, rtol, g) for s, g in zip(systems, guesses)]
     return _BatchShooting(systems, rtol, guesses).run()
 
 

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .cable import discretize, polynomial_top_state
+from .junctions import discretize_with_junctions, junction_eigenvalues, junctions_of
 from .theories import PAPER, theory_for, theory_of
 from .validation import (IN_PLANE_MODELS, MAX_ADAPTIVE_SEGMENTS, check_in_plane,  # noqa: F401
                          check_order, check_plane, check_planes, check_segments,
@@ -274,7 +275,8 @@ def cable_chain(line, segments, order):
     cache = line.__dict__.setdefault("_chains", {})
     key = (int(segments), int(order))
     if key not in cache:
-        cache[key] = discretize(line, segments, order)
+        cache[key] = (discretize_with_junctions(line, segments, order) if junctions_of(line)
+                      else discretize(line, segments, order))
     return cache[key]
 
 
@@ -443,7 +445,8 @@ def physical_scales(plane_model):
     """
     cable = plane_model.cable
     T0, L = plane_model.tension_top, cable.length
-    body = massless_string_eigenvalues(plane_model)
+    body = np.concatenate([massless_string_eigenvalues(plane_model),
+                           junction_eigenvalues(plane_model)])  # and the bodies along it
     m_eff = max(float(plane_model.M[0, 0]), 1e-300)
     pendulum = math.sqrt(T0 / (m_eff * L))
     cable_mode = math.pi / cable.travel_time

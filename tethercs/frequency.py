@@ -31,6 +31,7 @@ import numpy as np
 from .cable import CableChain, altitude_stiffness, section_edges
 from .chain_numerics import COSH, LOWEST_BAND, SINHC, band_of, horner, sample_points
 from .errors import CaseError, TethercsError
+from .junctions import refuse_bodies
 from .model import PLANES
 from .signals import _system_name
 from .theories import theory_for
@@ -383,6 +384,8 @@ class _Engine:
     """
 
     def __init__(self, line, tension_top, tolerance, segments, order):
+        refuse_bodies(getattr(getattr(line, "equilibrium", None), "system", None),
+                      "the exact frequency response")
         self.line = line
         self.tension_top = float(tension_top)
         self.tolerance, self.segments, self.order = check_integration(tolerance, segments, order)

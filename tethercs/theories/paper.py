@@ -15,8 +15,9 @@ import dataclasses
 import numpy as np
 
 from ..cable import discretize
+from ..junctions import refuse_bodies
 from ..realpair import RealPair
-from .base import CableTheory
+from .base import CableTheory, FunctionBatch, has_bodies
 
 __all__ = ["PaperTheory", "PaperBatch", "chain_theta", "chi_function"]
 
@@ -41,14 +42,22 @@ class PaperTheory(CableTheory):
     def transfer(self, model, plane, inputs, outputs, tolerance, segments, order, name):
         from ..frequency import paper_transfer
 
+        if model.equilibrium.system.cable.bodies:  # the top body's signals, junctions in W
+            from ..junction_response import junction_transfer
+
+            return junction_transfer(model, plane, inputs, outputs, tolerance, segments, order,
+                                     name)
         return paper_transfer(model, plane, inputs, outputs, tolerance, segments, order, name)
 
     def lumped(self, model, plane, elements, inputs, outputs, name):
         from ..lumped import string_lumped
 
+        refuse_bodies(model.equilibrium.system, "the lumped model")
         return string_lumped(model, plane, elements, inputs, outputs, name)
 
     def batch(self, plane_models, segments, order):
+        if any(has_bodies(pm) for pm in plane_models):
+            return FunctionBatch(self, plane_models, segments, order)
         return PaperBatch(plane_models, segments, order)
 
     def design_dofs(self, plane_model):
@@ -58,12 +67,14 @@ class PaperTheory(CableTheory):
         return len(CHAIN_FIELDS)
 
     def design_theta(self, plane_model, n):
+        refuse_bodies(plane_model.cable.equilibrium.system, "the CasADi design")
         return (chain_theta(plane_model.cable, n),
                 (plane_model.M, plane_model.C, plane_model.K))
 
     def design_chi(self, plane, plane_model, n, dofs, ring):
         from ..cable import squarings_for
 
+        refuse_bodies(plane_model.cable.equilibrium.system, "the CasADi design")
         squarings = squarings_for(discretize(plane_model.cable, n, 4), ring)
         return squarings, chi_function(plane, n, dofs, max(squarings))
 
