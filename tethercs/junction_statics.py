@@ -278,6 +278,11 @@ class _Run:
         return self.anchor[3]
 
 
+def _dense(sol):
+    """A piece's solution at many arc lengths in one pass (scipy's OdeSolution loops)."""
+    return _DenseSolution(sol.interpolants) if hasattr(sol, "interpolants") else sol
+
+
 def _balance(body, state, fluid, gravity, trims):
     if body.is_rigid:
         if body.name not in trims:
@@ -292,8 +297,7 @@ class _PiecewiseState:
 
     def __init__(self, pieces):
         self.starts = np.array([lo for lo, _, _ in pieces])
-        self.solutions = [_DenseSolution(run.sol) if hasattr(run.sol, "interpolants")
-                          else run.sol for _, _, run in pieces]
+        self.solutions = [_dense(run.sol) for _, _, run in pieces]
 
     def __call__(self, s):
         s = np.atleast_1d(np.asarray(s, dtype=float))
