@@ -19,7 +19,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from timing import timings  # noqa: E402
+from timing import recorded, timings  # noqa: E402
 
 import tethercs as tc  # noqa: E402
 from tethercs.theories import theory_for  # noqa: E402
@@ -58,4 +58,5 @@ def main(quick=False):
 
 
 if __name__ == "__main__":
-    main(quick="--quick" in sys.argv)
+    with recorded("bodies"):
+        main(quick="--quick" in sys.argv)

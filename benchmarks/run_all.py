@@ -19,6 +19,7 @@ STATIC = os.path.join(os.path.dirname(HERE), "docs", "_static")
 # quick-mode arguments: each benchmark's own fewer rounds / shorter runs
 QUICK = {
     "atmosphere": ["--quick"],
+    "bodies": ["--quick"],
     "equilibrium": ["10"],
     "frequency": ["5"],
     "lumped": ["3"],
