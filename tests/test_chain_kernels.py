@@ -93,3 +93,77 @@ def test_numpy_paths_find_the_same_roots(monkeypatch):
         rs = tc.roots(system, plane)
         assert rs.certified and rs.count == compiled[plane].count
         assert np.allclose(rs.roots, compiled[plane].roots, rtol=1e-9, atol=1e-12)
+
+
+# ------------------------------------------------------------ bodies along the cable
+
+def _bodied(in_plane):
+    """The DeLaurier case with two point bodies, one massive and draggy."""
+    base = tc.load_case("delaurier1972").replace("analysis.in_plane", in_plane)
+    length = base.cable.length
+    bodies = [tc.PointBody(name="lower", position=0.3 * length, mass=40.0, drag_area=2.0),
+              tc.PointBody(name="upper", position=0.7 * length, mass=10.0)]
+    return tc.linearize(base.replace("cable.bodies", tuple(bodies)))
+
+
+def _state(out):
+    state, log = out
+    return (*state, log)
+
+
+@pytest.mark.parametrize("plane, stretch", [("lateral", 1.0), ("longitudinal", 1.0),
+                                            ("longitudinal", 6.0)])
+def test_junction_kernel_matches_the_numpy_paths(plane, stretch):
+    # each piece on the plain chain's kernel, junctions between: the numpy march, the tree
+    # product and the plain-Python loop carry the same state through the same factors
+    lin = _bodied("delaurier")
+    chain = tc.characteristic(lin, plane, in_plane="delaurier").chain
+    assert len(chain.junctions) == 2
+    z = _points(lin.plane(plane), 700, stretch)
+    _agree(kernels.junction_top_state(chain, z, True), _state(chain._top_state_long(z)))
+    wide = _state(chain._top_state_wide(z[:40]))
+    _agree(kernels.junction_top_state(chain, z[:40], True), wide)
+    _agree(chain.top_state(z[:40]), wide)
+    value = kernels.junction_top_state(chain, z, False)
+    assert value[2] is None and np.array_equal(value[0], chain.top_state(z)[0])
+    for x in z[:5]:
+        _agree(chain._top_state_scalar(complex(x)), chain._top_state_python(complex(x)))
+
+
+@pytest.mark.parametrize("count", [1, 12, 40])
+def test_coupled_junction_kernel_matches_the_numpy_paths(count):
+    from tethercs.coupled_junctions import coupled_junction_chain
+
+    lin = _bodied("coupled")
+    chain = coupled_junction_chain(lin.longitudinal.cable, 64, 4)
+    z = _points(lin.longitudinal, count)
+    p, dp, scale = chain.top_state(z, True)
+    for q, dq, ref in (chain._block(z), chain._pair_block(z)):
+        ratio = np.exp(ref - scale)
+        for a, b in ((p, q), (dp, dq)):
+            assert (np.abs(a - b * ratio).max(axis=0) / np.abs(a).max(axis=0)).max() < 1e-11
+    value, none, _ = chain.top_state(z, False)
+    assert none is None and np.allclose(value, p, rtol=0, atol=1e-13)
+    at, d_at = chain.top_state_at(complex(z[0]))  # its own plan: another positive factor
+    factor = np.linalg.norm(at) / np.linalg.norm(p[:, 0])
+    for a, b in ((at, p[:, 0]), (d_at, dp[:, 0])):
+        assert np.abs(np.asarray(a) - factor * b).max() < 1e-11 * np.abs(a).max()
+
+
+def test_numpy_paths_find_the_same_roots_with_bodies(monkeypatch):
+    import tethercs.cable
+    import tethercs.coupled
+    import tethercs.coupled_junctions
+    import tethercs.junctions
+
+    systems = {in_plane: _bodied(in_plane) for in_plane in ("delaurier", "coupled")}
+    cases = [("delaurier", "lateral"), ("delaurier", "longitudinal"),
+             ("coupled", "longitudinal")]
+    compiled = {c: tc.roots(systems[c[0]], c[1]) for c in cases}
+    for module in (tethercs.cable, tethercs.coupled, tethercs.junctions,
+                   tethercs.coupled_junctions):
+        monkeypatch.setattr(module, "compiled_kernels", lambda: None)
+    for c in cases:
+        rs = tc.roots(_bodied(c[0]), c[1])
+        assert rs.certified and rs.count == compiled[c].count
+        assert np.allclose(rs.roots, compiled[c].roots, rtol=1e-9, atol=1e-12)

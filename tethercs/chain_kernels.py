@@ -22,7 +22,8 @@ import numpy as np
 
 from .chain_numerics import COSH, DSINHC, SINHC
 
-__all__ = ["AVAILABLE", "ready", "paper_top_state", "paper_point", "coupled_series"]
+__all__ = ["AVAILABLE", "ready", "paper_top_state", "paper_point", "coupled_series",
+           "junction_top_state", "coupled_junction_series"]
 
 AVAILABLE = (importlib.util.find_spec("numba") is not None
              and os.environ.get("TETHERCS_COMPILED", "1") != "0")
@@ -173,6 +174,128 @@ def _paper_point(cols, x, w, derivative):
             _renormalise(st, log, 1)
     return (st[0, 0], st[1, 0], st[2, 0], st[3, 0], st[4, 0], st[5, 0], st[6, 0], st[7, 0],
             log[0])
+
+
+# --------------------------------------------------------------------------------------------
+# The paper's chain with junctions: pieces marched by the same sections, junctions between
+# --------------------------------------------------------------------------------------------
+
+def junction_top_state(chain, sigma, derivative):
+    """:meth:`tethercs.junctions.JunctionChain.top_state` on the compiled kernel: every piece
+    marched as :func:`paper_top_state` marches a plain chain, each junction's transfer
+    ``v+ = P v-`` (evaluated by the junction, in numpy) applied between pieces.
+
+    Parameters
+    ----------
+    chain : JunctionChain
+    sigma : complex ndarray, 1-D
+    derivative : bool
+
+    Returns
+    -------
+    As :func:`paper_top_state`.
+    """
+    sigma = np.asarray(sigma, dtype=complex)
+    cols, ends = _joined_columns(chain)
+    P = sigma.size
+    J = np.empty((16, len(chain.junctions), P))
+    if P == 1:
+        x = complex(sigma[0])
+        for j, junction in enumerate(chain.junctions):
+            values, slopes = junction.transfer_at(x)
+            for e, v in enumerate(values + slopes):
+                J[2 * e, j, 0], J[2 * e + 1, j, 0] = v.real, v.imag
+        order = None
+        z = sigma
+    else:  # blocks of similar |sigma|, as the plain chain
+        order = np.argsort(np.abs(sigma), kind="stable")
+        z = sigma[order]
+        for j, junction in enumerate(chain.junctions):
+            values, slopes = junction.transfer(z, derivative)
+            entries = values + (slopes if derivative else (0.0,) * 4)
+            for e, v in enumerate(entries):
+                v = np.broadcast_to(np.asarray(v, dtype=complex), z.shape)
+                J[2 * e, j], J[2 * e + 1, j] = v.real, v.imag
+    out = np.empty((9, P))
+    _paper_joined(cols, ends, J, z.real.copy(), z.imag.copy(), bool(derivative), out)
+    if order is not None:
+        out[:, order] = out.copy()
+    y, p = out[0] + 1j * out[1], out[2] + 1j * out[3]
+    if not derivative:
+        return y, p, None, None, out[8]
+    return y, p, out[4] + 1j * out[5], out[6] + 1j * out[7], out[8]
+
+
+def _joined_columns(chain):
+    """The pieces' coefficients side by side, (8, n), and each piece's end (cached)."""
+    cached = chain.__dict__.get("_kernel_joined")
+    if cached is None:
+        parts = [_columns(piece) for piece in chain.pieces]
+        cached = (np.ascontiguousarray(np.concatenate(parts, axis=1)),
+                  np.cumsum([p.shape[1] for p in parts]).astype(np.int64))
+        chain.__dict__["_kernel_joined"] = cached
+    return cached
+
+
+@_jit
+def _paper_joined(cols, ends, J, xr, xi, derivative, out):
+    P, joints = xr.size, J.shape[1]
+    st = np.zeros((8, _BLOCK))
+    log = np.zeros(_BLOCK)
+    for b0 in range(0, P, _BLOCK):
+        m = min(_BLOCK, P - b0)
+        bx, bw = xr[b0:b0 + m], xi[b0:b0 + m]
+        st[:, :m] = 0.0
+        st[2, :m] = 1.0
+        log[:m] = 0.0
+        first = 0
+        for piece in range(ends.size):
+            last = ends[piece]
+            for i in range(first, last):
+                c = (cols[0, i], cols[1, i], cols[2, i], cols[3, i], cols[4, i], cols[5, i],
+                     cols[6, i], cols[7, i])
+                if not _all_short(bx, bw, c, m):
+                    for k in range(m):
+                        log[k] += _section(bx[k], bw[k], c, derivative, st, k)
+                elif derivative:
+                    for k in range(m):
+                        _short_section(bx[k], bw[k], c, True, st, k)
+                else:
+                    for k in range(m):
+                        _short_section(bx[k], bw[k], c, False, st, k)
+                for k in range(m):
+                    log[k] += c[7]
+                if (i - first) % 8 == 7 or i == last - 1:
+                    _renormalise(st, log, m)
+            if piece < joints:
+                for k in range(m):
+                    _junction(J, piece, b0 + k, derivative, st, k)
+                _renormalise(st, log, m)
+            first = last
+        out[:8, b0:b0 + m] = st[:, :m]
+        out[8, b0:b0 + m] = log[:m]
+
+
+@_jit(inline=True)
+def _junction(J, j, g, derivative, st, k):
+    """Point k's state through junction j (its values at point g): v+ = P v-,
+    dv+ = dP v- + P dv-."""
+    a = complex(J[0, j, g], J[1, j, g])
+    b = complex(J[2, j, g], J[3, j, g])
+    c = complex(J[4, j, g], J[5, j, g])
+    d = complex(J[6, j, g], J[7, j, g])
+    y, p = complex(st[0, k], st[1, k]), complex(st[2, k], st[3, k])
+    if derivative:
+        da = complex(J[8, j, g], J[9, j, g])
+        db = complex(J[10, j, g], J[11, j, g])
+        dc = complex(J[12, j, g], J[13, j, g])
+        dd = complex(J[14, j, g], J[15, j, g])
+        dy, dp = complex(st[4, k], st[5, k]), complex(st[6, k], st[7, k])
+        u = da * y + db * p + a * dy + b * dp
+        v = dc * y + dd * p + c * dy + d * dp
+        st[4, k], st[5, k], st[6, k], st[7, k] = u.real, u.imag, v.real, v.imag
+    u, v = a * y + b * p, c * y + d * p
+    st[0, k], st[1, k], st[2, k], st[3, k] = u.real, u.imag, v.real, v.imag
 
 
 @_jit(inline=True)
@@ -392,3 +515,125 @@ def _orthonormalise(V, weight, derivative):
         V[:, 3] -= _dot(weight, V, 0, 3) * V[:, 0]
         V[:, 2] -= _dot(weight, V, 1, 2) * V[:, 1]
     return math.log(r11) + math.log(r22)
+
+
+# --------------------------------------------------------------------------------------------
+# The coupled chain with junctions: each piece's series march, junctions between
+# --------------------------------------------------------------------------------------------
+
+def coupled_junction_series(chain, sigma, derivative, found):
+    """:meth:`tethercs.coupled_junctions.CoupledJunctionChain.top_state` on the compiled
+    kernel: each piece's groups marched as :func:`coupled_series` marches a plain chain, the
+    pair carried through each junction (``V -> P V``) and re-orthonormalised in its piece's
+    weight, as the numpy path does, wedged at the top.
+
+    Parameters
+    ----------
+    chain : CoupledJunctionChain
+    sigma : complex ndarray, 1-D
+    derivative : bool
+    found : list
+        Each piece's ``(chain, plan, weight)`` of :meth:`CoupledChain._series_for`.
+
+    Returns
+    -------
+    As :func:`coupled_series`.
+    """
+    sigma = np.ascontiguousarray(sigma, dtype=complex)
+    rows, growths, ends, weights, log0 = _joined_rows(chain, found)
+    joints = len(chain.junctions)
+    J = np.zeros((joints, 2, 4, 4, sigma.size), complex)
+    for j, junction in enumerate(chain.junctions):
+        P, dP = junction.transfer(sigma)
+        J[j, 0] = np.moveaxis(P, 0, -1)
+        J[j, 1] = np.moveaxis(dP, 0, -1)
+    p = np.empty((6, sigma.size), complex)
+    dp = np.empty((6, sigma.size), complex)
+    log = np.empty(sigma.size)
+    from .coupled import _SERIES_GROWTH
+    _coupled_joined(rows, growths, ends, weights, J, sigma, bool(derivative), _SERIES_GROWTH,
+                    log0, p, dp, log)
+    return p, (dp if derivative else None), log
+
+
+def _joined_rows(chain, found):
+    """The pieces' group series side by side, padded with zero powers to the largest degree
+    (Horner's rule adds them exactly), with the groups' growths, each piece's end, weights and
+    the chain's log factor (cached on the plans)."""
+    key = tuple((id(c), plan[0], plan[1], tuple(weight)) for c, plan, weight in found)
+    cache = chain.__dict__.setdefault("_kernel_joined_rows", {})
+    if key not in cache:
+        parts = [_series_rows(c, plan[0], plan[1], plan[2]) for c, plan, _ in found]
+        degree = max(r.shape[2] for r, _ in parts)
+        rows = np.zeros((sum(r.shape[0] for r, _ in parts), 16, degree))
+        first = 0
+        for r, _ in parts:
+            rows[first:first + r.shape[0], :, :r.shape[2]] = r
+            first += r.shape[0]
+        growths = np.ascontiguousarray(np.concatenate(
+            [np.asarray(plan[3], float) for _, plan, _ in found]))
+        ends = np.cumsum([r.shape[0] for r, _ in parts]).astype(np.int64)
+        weights = np.ascontiguousarray(np.array([w for _, _, w in found], float))
+        cache[key] = (rows, growths, ends, weights, float(sum(l for _, l in parts)))
+    return cache[key]
+
+
+@_jit
+def _coupled_joined(rows, growths, ends, weights, J, sigma, derivative, limit, log0, p, dp,
+                    log):
+    degree, joints = rows.shape[2] - 1, J.shape[0]
+    M = np.empty(16, np.complex128)
+    dM = np.empty(16, np.complex128)
+    V = np.empty((4, 4), np.complex128)
+    W = np.empty((4, 4), np.complex128)
+    for k in range(sigma.size):
+        s = sigma[k]
+        V[:, :] = 0.0
+        V[1, 0] = 1.0
+        V[3, 1] = 1.0
+        scale, first = log0, 0
+        for piece in range(ends.size):
+            weight = weights[piece]
+            growth = 0.0
+            for g in range(first, ends[piece]):
+                for e in range(16):
+                    acc, dacc = complex(rows[g, e, degree]), 0j
+                    for j in range(degree - 1, -1, -1):
+                        dacc = dacc * s + acc
+                        acc = acc * s + rows[g, e, j]
+                    M[e], dM[e] = acc, dacc
+                for i in range(4):
+                    for j in range(4):
+                        total = 0j
+                        for q in range(4):
+                            total += M[4 * i + q] * V[q, j]
+                        if derivative and j >= 2:
+                            for q in range(4):
+                                total += dM[4 * i + q] * V[q, j - 2]
+                        W[i, j] = total
+                V[:, :] = W
+                growth += growths[g]
+                if growth >= limit:
+                    scale += _orthonormalise(V, weight, derivative)
+                    growth = 0.0
+            scale += _orthonormalise(V, weight, derivative)
+            if piece < joints:
+                for i in range(4):
+                    for j in range(4):
+                        total = 0j
+                        for q in range(4):
+                            total += J[piece, 0, i, q, k] * V[q, j]
+                        if derivative and j >= 2:
+                            for q in range(4):
+                                total += J[piece, 1, i, q, k] * V[q, j - 2]
+                        W[i, j] = total
+                V[:, :] = W
+                scale += _orthonormalise(V, weight, derivative)
+            first = ends[piece]
+        for a in range(6):
+            i, j = _PAIRS[a]
+            p[a, k] = V[i, 0] * V[j, 1] - V[j, 0] * V[i, 1]
+            if derivative:
+                dp[a, k] = (V[i, 2] * V[j, 1] - V[j, 2] * V[i, 1]
+                            + V[i, 0] * V[j, 3] - V[j, 0] * V[i, 3])
+        log[k] = scale

@@ -22,10 +22,11 @@ import math
 
 import numpy as np
 
-from .cable import check_section_count
+from .cable import check_section_count, compiled_kernels
 from .chain_numerics import taylor_polynomial
-from .coupled import (_ANCHOR, _CHUNK, _GROUP_GROWTH, _ORTHO_GROWTH, _SERIES_BLOCK,
-                      _SERIES_GROWTH, CoupledChain, CoupledCharacteristicFunction)
+from .coupled import (_ANCHOR, _CHUNK, _GROUP_GROWTH, _KERNEL_POINTS, _ORTHO_GROWTH,
+                      _SERIES_BLOCK, _SERIES_GROWTH, CoupledChain,
+                      CoupledCharacteristicFunction)
 from .coupled import _apply as _apply_pair
 from .coupled import (_compound_with_derivative, _march_plan, _orthonormalise,
                       _real_times_complex, _section_entries, _taylor_matrix, _taylor_pair,
@@ -228,6 +229,16 @@ class CoupledJunctionChain:
     def top_state(self, sigma, derivative=True):
         sigma = np.asarray(sigma, dtype=complex)
         flat = sigma.ravel()
+        kernels = compiled_kernels()
+        if kernels is not None and flat.size <= _KERNEL_POINTS:
+            radius = float(np.abs(flat).max()) if flat.size else 0.0
+            found = self._series_plans(radius)
+            if found is not None:  # each piece's compiled series march, junctions between
+                p, dp, log_scale = kernels.coupled_junction_series(self, flat, derivative,
+                                                                   found)
+                shape = (6,) + sigma.shape
+                return (p.reshape(shape), dp.reshape(shape) if derivative else None,
+                        log_scale.reshape(sigma.shape))
         if flat.size > _PAIR_FROM:  # march the pair of anchor solutions
             order = np.argsort(np.abs(flat))  # blocks of similar |sigma|, as the plain chain
             parts = [self._pair_block(flat[order[i:i + _CHUNK]])
@@ -270,6 +281,12 @@ class CoupledJunctionChain:
         """p and dp/dsigma at one complex point, as lists (Newton steps)."""
         p, dp, _ = self.top_state(np.array([complex(x)]))
         return p[:, 0].tolist(), dp[:, 0].tolist()
+
+    def _series_plans(self, radius):
+        """Each piece's ``(chain, plan, weight)`` for points of modulus at most ``radius``
+        (:meth:`CoupledChain._series_at`, bucketed), or None where a piece has none."""
+        found = [piece._series_at(radius) for piece in self.pieces]
+        return None if any(f is None for f in found) else found
 
     def _pair_block(self, x):
         """The two anchor solutions marched by each piece's own many-point path, carried

@@ -38,7 +38,8 @@ import numpy as np
 
 import scipy.linalg
 
-from .cable import _SMALL, _WIDE, _chain_product, _cosh_sinhc, discretize, section_exponent
+from .cable import (_SMALL, _WIDE, _chain_product, _cosh_sinhc, compiled_kernels, discretize,
+                    section_exponent)
 
 from .errors import CaseError
 from .linear import (assemble_6dof, cross_matrix, dimensional_derivatives, pitch_rotation,
@@ -68,10 +69,13 @@ class Junction(abc.ABC):
     def transfer(self, sigma, derivative=True):
         """``P`` and ``dP/dsigma`` as four arrays each (P00, P01, P10, P11), shape of sigma."""
 
+    def transfer_at(self, x):
+        """``P`` and ``dP/dsigma`` at one complex ``x``: two tuples of four complex numbers."""
+        return tuple(tuple(complex(v[0]) for v in part) for part in self.transfer(np.array([x])))
+
     def through_at(self, x, state):
         """The state (y, y', dy, dy') above the junction at one complex ``x``."""
-        (a, b, c, d), (da, db, dc, dd) = (tuple(complex(v[0]) for v in part)
-                                          for part in self.transfer(np.array([x])))
+        (a, b, c, d), (da, db, dc, dd) = self.transfer_at(x)
         y, p, dy, dp = state
         return (a * y + b * p, c * y + d * p,
                 da * y + db * p + a * dy + b * dp, dc * y + dd * p + c * dy + d * dp)
@@ -92,6 +96,12 @@ class PointJunction(Junction):
         dZ = 2.0 * self.mass * x + self.damping
         return (self.above * y, Z * y + self.below * p, self.above * dy,
                 dZ * y + Z * dy + self.below * dp)
+
+    def transfer_at(self, x):
+        Z = (self.mass * x + self.damping) * x + self.stiffness
+        dZ = 2.0 * self.mass * x + self.damping
+        return ((complex(self.above), 0j, complex(Z), complex(self.below)),
+                (0j, 0j, complex(dZ), 0j))
 
     def transfer(self, sigma, derivative=True):
         zero, one = np.zeros(sigma.shape, complex), np.ones(sigma.shape)
@@ -391,6 +401,11 @@ class JunctionChain:
         logarithm of the positive factor divided out (see CableChain.top_state)."""
         sigma = np.asarray(sigma, dtype=complex)
         x = sigma.ravel()
+        kernels = compiled_kernels()
+        if kernels is not None:  # each piece on the plain chain's kernel, junctions between
+            *out, log_scale = kernels.junction_top_state(self, x, derivative)
+            out = [a.reshape(sigma.shape) if a is not None else None for a in out]
+            return (*out, log_scale.reshape(sigma.shape))
         if x.size <= _WIDE:
             out, log_scale = self._top_state_wide(x)
         else:
@@ -430,7 +445,18 @@ class JunctionChain:
         return state, log_scale
 
     def _top_state_scalar(self, x):
-        """One point (Newton steps) in plain complex arithmetic, as CableChain's."""
+        """One point (Newton steps): the compiled kernel, else plain complex arithmetic, as
+        CableChain's."""
+        kernels = compiled_kernels()
+        if kernels is not None:
+            y, p, dy, dp, log_scale = kernels.junction_top_state(
+                self, np.array([complex(x)]), True)
+            return complex(y[0]), complex(p[0]), complex(dy[0]), complex(dp[0]), float(
+                log_scale[0])
+        return self._top_state_python(x)
+
+    def _top_state_python(self, x):
+        """:meth:`_top_state_scalar` in plain complex arithmetic."""
         x = complex(x)
         state, log_scale = (0j, 1 + 0j, 0j, 0j), 0.0
         for k, piece in enumerate(self.pieces):
