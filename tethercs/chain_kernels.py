@@ -23,7 +23,7 @@ import numpy as np
 from .chain_numerics import COSH, DSINHC, SINHC
 
 __all__ = ["AVAILABLE", "ready", "paper_top_state", "paper_point", "coupled_series",
-           "junction_top_state", "coupled_junction_series"]
+           "junction_top_state", "junction_point", "coupled_junction_series"]
 
 AVAILABLE = (importlib.util.find_spec("numba") is not None
              and os.environ.get("TETHERCS_COMPILED", "1") != "0")
@@ -196,34 +196,46 @@ def junction_top_state(chain, sigma, derivative):
     As :func:`paper_top_state`.
     """
     sigma = np.asarray(sigma, dtype=complex)
+    if sigma.size == 1:
+        y, p, dy, dp, log = junction_point(chain, complex(sigma[0]))
+        out = [np.array([v]) for v in (y, p, dy, dp, log)]
+        if not derivative:
+            out[2] = out[3] = None
+        return tuple(out)
     cols, ends = _joined_columns(chain)
     P = sigma.size
     J = np.empty((16, len(chain.junctions), P))
-    if P == 1:
-        x = complex(sigma[0])
-        for j, junction in enumerate(chain.junctions):
-            values, slopes = junction.transfer_at(x)
-            for e, v in enumerate(values + slopes):
-                J[2 * e, j, 0], J[2 * e + 1, j, 0] = v.real, v.imag
-        order = None
-        z = sigma
-    else:  # blocks of similar |sigma|, as the plain chain
-        order = np.argsort(np.abs(sigma), kind="stable")
-        z = sigma[order]
-        for j, junction in enumerate(chain.junctions):
-            values, slopes = junction.transfer(z, derivative)
-            entries = values + (slopes if derivative else (0.0,) * 4)
-            for e, v in enumerate(entries):
-                v = np.broadcast_to(np.asarray(v, dtype=complex), z.shape)
-                J[2 * e, j], J[2 * e + 1, j] = v.real, v.imag
+    order = np.argsort(np.abs(sigma), kind="stable")  # blocks of similar |sigma|
+    z = sigma[order]
+    for j, junction in enumerate(chain.junctions):
+        values, slopes = junction.transfer(z, derivative)
+        entries = values + (slopes if derivative else (0.0,) * 4)
+        for e, v in enumerate(entries):
+            v = np.broadcast_to(np.asarray(v, dtype=complex), z.shape)
+            J[2 * e, j], J[2 * e + 1, j] = v.real, v.imag
     out = np.empty((9, P))
     _paper_joined(cols, ends, J, z.real.copy(), z.imag.copy(), bool(derivative), out)
-    if order is not None:
-        out[:, order] = out.copy()
+    out[:, order] = out.copy()
     y, p = out[0] + 1j * out[1], out[2] + 1j * out[3]
     if not derivative:
         return y, p, None, None, out[8]
     return y, p, out[4] + 1j * out[5], out[6] + 1j * out[7], out[8]
+
+
+def junction_point(chain, x):
+    """:func:`junction_top_state` at one complex point with its derivative, as Python numbers
+    (Newton steps)."""
+    cols, ends = _joined_columns(chain)
+    values = []
+    for junction in chain.junctions:
+        P, dP = junction.transfer_at(x)
+        for v in P + dP:
+            values += (v.real, v.imag)
+    J = np.array(values).reshape(-1, 16).T.copy().reshape(16, -1, 1)
+    out = np.empty((9, 1))
+    _paper_joined(cols, ends, J, np.array([x.real]), np.array([x.imag]), True, out)
+    yr, yi, pr, pi, dyr, dyi, dpr, dpi, log = out[:, 0].tolist()
+    return complex(yr, yi), complex(pr, pi), complex(dyr, dyi), complex(dpr, dpi), log
 
 
 def _joined_columns(chain):
@@ -541,28 +553,43 @@ def coupled_junction_series(chain, sigma, derivative, found):
     """
     sigma = np.ascontiguousarray(sigma, dtype=complex)
     rows, growths, ends, weights, log0 = _joined_rows(chain, found)
-    joints = len(chain.junctions)
-    J = np.zeros((joints, 2, 4, 4, sigma.size), complex)
+    kinds, poly = _junction_polynomials(chain)
+    J = np.zeros((kinds.size, 2, 4, 4, sigma.size if (kinds == 0).any() else 0), complex)
     for j, junction in enumerate(chain.junctions):
-        P, dP = junction.transfer(sigma)
-        J[j, 0] = np.moveaxis(P, 0, -1)
-        J[j, 1] = np.moveaxis(dP, 0, -1)
+        if kinds[j] == 0:  # its values; a point body's polynomial is summed in the kernel
+            P, dP = junction.transfer(sigma)
+            J[j, 0] = np.moveaxis(P, 0, -1)
+            J[j, 1] = np.moveaxis(dP, 0, -1)
     p = np.empty((6, sigma.size), complex)
     dp = np.empty((6, sigma.size), complex)
     log = np.empty(sigma.size)
     from .coupled import _SERIES_GROWTH
-    _coupled_joined(rows, growths, ends, weights, J, sigma, bool(derivative), _SERIES_GROWTH,
-                    log0, p, dp, log)
+    _coupled_joined(rows, growths, ends, weights, kinds, poly, J, sigma, bool(derivative),
+                    _SERIES_GROWTH, log0, p, dp, log)
     return p, (dp if derivative else None), log
+
+
+def _junction_polynomials(chain):
+    """Which junctions are polynomials ``P0 + sigma P1 + sigma^2 P2`` with real coefficients
+    (1, else 0: their values are passed) and those coefficients, (joints, 3, 4, 4) (cached)."""
+    cached = chain.__dict__.get("_kernel_polynomials")
+    if cached is None:
+        poly = np.zeros((len(chain.junctions), 3, 4, 4))
+        kinds = np.zeros(len(chain.junctions), np.int64)
+        for j, junction in enumerate(chain.junctions):
+            if getattr(junction, "polynomial", None) is not None:
+                poly[j], kinds[j] = junction.polynomial, 1
+        cached = chain.__dict__["_kernel_polynomials"] = kinds, poly
+    return cached
 
 
 def _joined_rows(chain, found):
     """The pieces' group series side by side, padded with zero powers to the largest degree
     (Horner's rule adds them exactly), with the groups' growths, each piece's end, weights and
     the chain's log factor (cached on the plans)."""
-    key = tuple((id(c), plan[0], plan[1], tuple(weight)) for c, plan, weight in found)
+    key = id(found)  # the chain's cached list of the pieces' plans
     cache = chain.__dict__.setdefault("_kernel_joined_rows", {})
-    if key not in cache:
+    if key not in cache or cache[key][0] is not found:
         parts = [_series_rows(c, plan[0], plan[1], plan[2]) for c, plan, _ in found]
         degree = max(r.shape[2] for r, _ in parts)
         rows = np.zeros((sum(r.shape[0] for r, _ in parts), 16, degree))
@@ -574,14 +601,16 @@ def _joined_rows(chain, found):
             [np.asarray(plan[3], float) for _, plan, _ in found]))
         ends = np.cumsum([r.shape[0] for r, _ in parts]).astype(np.int64)
         weights = np.ascontiguousarray(np.array([w for _, _, w in found], float))
-        cache[key] = (rows, growths, ends, weights, float(sum(l for _, l in parts)))
-    return cache[key]
+        cache[key] = found, (rows, growths, ends, weights, float(sum(v for _, v in parts)))
+    return cache[key][1]
 
 
 @_jit
-def _coupled_joined(rows, growths, ends, weights, J, sigma, derivative, limit, log0, p, dp,
-                    log):
-    degree, joints = rows.shape[2] - 1, J.shape[0]
+def _coupled_joined(rows, growths, ends, weights, kinds, poly, J, sigma, derivative, limit,
+                    log0, p, dp, log):
+    degree, joints = rows.shape[2] - 1, kinds.size
+    Q = np.empty((4, 4), np.complex128)
+    dQ = np.empty((4, 4), np.complex128)
     M = np.empty(16, np.complex128)
     dM = np.empty(16, np.complex128)
     V = np.empty((4, 4), np.complex128)
@@ -619,13 +648,21 @@ def _coupled_joined(rows, growths, ends, weights, J, sigma, derivative, limit, l
             scale += _orthonormalise(V, weight, derivative)
             if piece < joints:
                 for i in range(4):
+                    for q in range(4):
+                        if kinds[piece] == 1:
+                            c1, c2 = poly[piece, 1, i, q], poly[piece, 2, i, q]
+                            Q[i, q] = poly[piece, 0, i, q] + s * (c1 + s * c2)
+                            dQ[i, q] = c1 + 2.0 * s * c2
+                        else:
+                            Q[i, q], dQ[i, q] = J[piece, 0, i, q, k], J[piece, 1, i, q, k]
+                for i in range(4):
                     for j in range(4):
                         total = 0j
                         for q in range(4):
-                            total += J[piece, 0, i, q, k] * V[q, j]
+                            total += Q[i, q] * V[q, j]
                         if derivative and j >= 2:
                             for q in range(4):
-                                total += J[piece, 1, i, q, k] * V[q, j - 2]
+                                total += dQ[i, q] * V[q, j - 2]
                         W[i, j] = total
                 V[:, :] = W
                 scale += _orthonormalise(V, weight, derivative)

@@ -72,6 +72,12 @@ class CoupledPointJunction(CoupledJunction):
         self.pulls = np.column_stack([np.zeros(2), state.tension_below * n_lo, np.zeros(2),
                                       T0 * t_lo])  # lower cable force per v-
         self.rows = (n_up, t_up, state.tension_above, T0)
+        # P = P0 + sigma P1 + sigma^2 P2 (the compiled chain evaluates it per point)
+        forces = (self.K @ self.moves + self.pulls, self.C @ self.moves, self.M @ self.moves)
+        self.polynomial = np.array([
+            [n_up @ self.moves if k == 0 else np.zeros(4), n_up @ F / state.tension_above,
+             t_up @ self.moves if k == 0 else np.zeros(4), t_up @ F / T0]
+            for k, F in enumerate(forces)])
 
     def transfer(self, sigma):
         x = sigma[:, None, None]
@@ -278,15 +284,27 @@ class CoupledJunctionChain:
 
 
     def top_state_at(self, x):
-        """p and dp/dsigma at one complex point, as lists (Newton steps)."""
-        p, dp, _ = self.top_state(np.array([complex(x)]))
+        """p and dp/dsigma at one complex point, as lists (Newton steps): the compiled series
+        march of every piece where it applies, with no array work around it."""
+        kernels = compiled_kernels()
+        found = None if kernels is None else self._series_plans(abs(x))
+        if found is None:
+            p, dp, _ = self.top_state(np.array([complex(x)]))
+        else:
+            p, dp, _ = kernels.coupled_junction_series(self, np.array([complex(x)]), True,
+                                                       found)
         return p[:, 0].tolist(), dp[:, 0].tolist()
 
     def _series_plans(self, radius):
         """Each piece's ``(chain, plan, weight)`` for points of modulus at most ``radius``
-        (:meth:`CoupledChain._series_at`, bucketed), or None where a piece has none."""
-        found = [piece._series_at(radius) for piece in self.pieces]
-        return None if any(f is None for f in found) else found
+        (:meth:`CoupledChain._series_at`, bucketed as it), or None where a piece has none
+        (cached on the bucket)."""
+        bucket = 2.0 ** (math.ceil(4.0 * math.log2(radius)) / 4.0) if radius > 0 else 0.0
+        cache = self.__dict__.setdefault("_series_plans_cache", {})
+        if bucket not in cache:
+            found = [piece._series_at(bucket) for piece in self.pieces]
+            cache[bucket] = None if any(f is None for f in found) else found
+        return cache[bucket]
 
     def _pair_block(self, x):
         """The two anchor solutions marched by each piece's own many-point path, carried

@@ -449,10 +449,7 @@ class JunctionChain:
         CableChain's."""
         kernels = compiled_kernels()
         if kernels is not None:
-            y, p, dy, dp, log_scale = kernels.junction_top_state(
-                self, np.array([complex(x)]), True)
-            return complex(y[0]), complex(p[0]), complex(dy[0]), complex(dp[0]), float(
-                log_scale[0])
+            return kernels.junction_point(self, complex(x))
         return self._top_state_python(x)
 
     def _top_state_python(self, x):
