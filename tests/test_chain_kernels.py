@@ -130,7 +130,7 @@ def test_junction_kernel_matches_the_numpy_paths(plane, stretch):
         _agree(chain._top_state_scalar(complex(x)), chain._top_state_python(complex(x)))
 
 
-@pytest.mark.parametrize("count", [1, 12, 40])
+@pytest.mark.parametrize("count", [1, 12, 40, 300])
 def test_coupled_junction_kernel_matches_the_numpy_paths(count):
     from tethercs.coupled_junctions import coupled_junction_chain
 

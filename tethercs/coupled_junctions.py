@@ -236,15 +236,12 @@ class CoupledJunctionChain:
         sigma = np.asarray(sigma, dtype=complex)
         flat = sigma.ravel()
         kernels = compiled_kernels()
-        if kernels is not None and flat.size <= _KERNEL_POINTS:
-            radius = float(np.abs(flat).max()) if flat.size else 0.0
-            found = self._series_plans(radius)
-            if found is not None:  # each piece's compiled series march, junctions between
-                p, dp, log_scale = kernels.coupled_junction_series(self, flat, derivative,
-                                                                   found)
-                shape = (6,) + sigma.shape
-                return (p.reshape(shape), dp.reshape(shape) if derivative else None,
-                        log_scale.reshape(sigma.shape))
+        compiled = None if kernels is None else self._compiled(kernels, flat, derivative)
+        if compiled is not None:  # each piece's compiled series march, junctions between
+            p, dp, log_scale = compiled
+            shape = (6,) + sigma.shape
+            return (p.reshape(shape), dp.reshape(shape) if derivative else None,
+                    log_scale.reshape(sigma.shape))
         if flat.size > _PAIR_FROM:  # march the pair of anchor solutions
             order = np.argsort(np.abs(flat))  # blocks of similar |sigma|, as the plain chain
             parts = [self._pair_block(flat[order[i:i + _CHUNK]])
@@ -294,6 +291,31 @@ class CoupledJunctionChain:
             p, dp, _ = kernels.coupled_junction_series(self, np.array([complex(x)]), True,
                                                        found)
         return p[:, 0].tolist(), dp[:, 0].tolist()
+
+    def _compiled(self, kernels, flat, derivative):
+        """The compiled series march on blocks of similar |sigma| (each block with the plans
+        of its radius: the slow points need fewer terms), or None where a piece has no
+        series at some block's radius (then the numpy paths serve)."""
+        if flat.size <= _KERNEL_POINTS:
+            found = self._series_plans(float(np.abs(flat).max()) if flat.size else 0.0)
+            if found is None:
+                return None
+            return kernels.coupled_junction_series(self, flat, derivative, found)
+        size = np.abs(flat)
+        order = np.argsort(size, kind="stable")
+        blocks = [order[i:i + _KERNEL_POINTS] for i in range(0, flat.size, _KERNEL_POINTS)]
+        plans = [self._series_plans(float(size[b].max())) for b in blocks]
+        if any(f is None for f in plans):
+            return None
+        p = np.empty((6, flat.size), complex)
+        dp = np.empty((6, flat.size), complex)
+        log_scale = np.empty(flat.size)
+        for b, found in zip(blocks, plans):
+            q, dq, scale = kernels.coupled_junction_series(self, flat[b], derivative, found)
+            p[:, b], log_scale[b] = q, scale
+            if derivative:
+                dp[:, b] = dq
+        return p, (dp if derivative else None), log_scale
 
     def _series_plans(self, radius):
         """Each piece's ``(chain, plan, weight)`` for points of modulus at most ``radius``
