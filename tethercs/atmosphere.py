@@ -217,6 +217,27 @@ class WindProfile:
         x, (c3, c2, c1, c0) = z - breaks[i], self._cubics[i]
         return self._factor * (((c3 * x + c2) * x + c1) * x + c0)
 
+    def scalar_with_shear(self, z):
+        """U and dU/dz at one height, with plain floats (the cable's variational equation)."""
+        kind = self.kind
+        if kind == "uniform":
+            return self.speed, 0.0
+        if kind == "power":
+            if not z > 0.0:
+                return 0.0, 0.0
+            u = self._factor * z**self.exponent
+            return u, self.exponent * u / z
+        if kind == "logarithmic":
+            return (self._factor * math.log(z / self.roughness_length), self._factor / z) \
+                if z > self.roughness_length else (0.0, 0.0)
+        breaks = self._breaks
+        inside = breaks[0] <= z <= self._top
+        z = min(max(z, breaks[0]), self._top)
+        i = min(max(bisect.bisect_right(breaks, z) - 1, 0), len(self._cubics) - 1)
+        x, (c3, c2, c1, c0) = z - breaks[i], self._cubics[i]
+        shear = self._factor * ((3.0 * c3 * x + 2.0 * c2) * x + c1) if inside else 0.0
+        return self._factor * (((c3 * x + c2) * x + c1) * x + c0), shear
+
     def __call__(self, z):
         """U [m/s] at heights ``z`` above the ground [m] (array)."""
         return self._evaluate(z, 0)

@@ -40,6 +40,9 @@ _RTOL = 1e-11  # relative tolerance of the cable integration
 # the step from a miss m leaves ~C m^2, and a wind table's knots curve the miss up to
 # C ~ 2e-4 per metre, so the last aiming miss is below 1e-5 L.
 _PASS_TOLERANCES = ((1e-2, 1e-6), (1e-5, 1e-9))
+# the aiming pass that integrates the miss's derivative too (a wind table's): its Newton step
+# lands within the miss's integration error, which must be well below the convergence test
+_NEWTON_TOLERANCE = 1e-10
 _SHOOTING_TOL = 1e-9  # |Z(0)| / L at which the top height has converged
 _MAX_SHOOTING = 30
 # a grounded pass with a miss below _GROUNDED_MISS * L and an elevation whose sine falls below
@@ -474,13 +477,20 @@ def _shoot(sys, trim, rtol, height_guess=None):
         _first_top(sys, trim)
     history, fit, tol = [], None, 1.0
     unknown_slope = not env.wind.is_uniform and slope is None
+    # under a wind table the miss curves with the top height (the knots move along the
+    # cable): the aiming pass also integrates the miss's derivative, for a Newton step
+    newton, ready = env.wind.kind == "table", False
     for iteration in range(1, _MAX_SHOOTING + 1):
-        tol = _pass_tolerance(history, length, rtol, unknown_slope, tol)
+        tol = rtol if ready else _pass_tolerance(history, length, rtol, unknown_slope, tol)
         final = tol <= rtol
         body = _body_state(env, trim, top)
         fit = _covering_fit(env, fit, top - length, top, 0.05 * length)
+        aiming = newton and not final and tol <= _PASS_TOLERANCES[1][1]
+        direction = _top_direction(env, trim, top, length) if aiming else None
+        if direction is not None:  # the Newton step is as good as this pass's miss
+            tol = max(_NEWTON_TOLERANCE, rtol)
         run = _integrate_cable(sys, body, top, fit._call, tol, dense=final,
-                               through_ground=True)
+                               through_ground=True, direction=direction)
         miss = run.y[3, -1]  # Z at the anchor end
         if run.grounded is not None and _surely_grounded(miss, length, run.lowest):
             raise run.grounded
@@ -489,12 +499,56 @@ def _shoot(sys, trim, rtol, height_guess=None):
                 raise run.grounded
             return _result(sys, body, run, iteration)
         history.append((top, miss))
+        if direction is not None and run.grounded is None:
+            step, ready = _newton_step(history, run.y[7, -1], converged)
+            if step is not None:
+                top = _clamped_top(_inside_bracket(top + step, history), length)
+                continue
+        ready = False
         top = _clamped_top(_next_top(history, slope), length)
     if run.grounded is not None:
         raise run.grounded
     raise EquilibriumError(
         f"no equilibrium found: the top height did not converge in {_MAX_SHOOTING} shooting "
         f"iterations (last miss at the anchor {history[-1][1]:.3g} m)")
+
+
+def _top_direction(env, trim, top, length):
+    """d(T, phi, X, Z)/d(top height) at the top: the body's force follows the density and
+    the wind at its height (central differences of the trim), Z the height itself."""
+    delta = 1e-4 * length
+    try:
+        hi, lo = (_body_state(env, trim, top + sign * delta) for sign in (1.0, -1.0))
+    except EquilibriumError:
+        return None
+    (t_hi, a_hi), (t_lo, a_lo) = ((math.hypot(b.drag, b.net_lift),
+                                   math.atan2(b.net_lift, b.drag)) for b in (hi, lo))
+    return ((t_hi - t_lo) / (2 * delta), (a_hi - a_lo) / (2 * delta), 0.0, 1.0)
+
+
+def _newton_step(history, slope, converged):
+    """Newton's step on the miss from the last pass, whose ``slope`` (d miss / d top) is
+    exact, and whether the next pass may be the last one.
+
+    With an earlier pass, the miss's curvature follows from its value there, so that the step
+    also takes the quadratic term; the next pass is the last when the curvature leaves the
+    plain Newton step a residual well below ``converged``. Returns (None, False) when the
+    slope is unusable.
+    """
+    top, miss = history[-1]
+    if not 0.5 < slope < 20.0:
+        return None, False
+    step = -miss / slope
+    if len(history) < 2 or history[-2][0] == top:
+        return step, abs(miss) < _PASS_TOLERANCES[1][0] * converged / _SHOOTING_TOL
+    top0, miss0 = history[-2]
+    gap = top0 - top
+    curvature = (miss0 - miss - slope * gap) / gap**2  # half the second derivative
+    residual = curvature * step * step
+    ready = abs(residual) < 0.1 * converged
+    if abs(curvature * step) < 0.5 * slope:
+        step = -miss / (slope + curvature * step)
+    return step, ready
 
 
 def _first_top(sys, trim):
@@ -930,7 +984,8 @@ class _CableLoads:
                 (w * c + q * self.normal * sn * abs(sn)) / tension, c, sn)
 
 
-def _integrate_cable(sys, body, top, density, rtol, dense, through_ground=False):
+def _integrate_cable(sys, body, top, density, rtol, dense, through_ground=False,
+                     direction=None):
     """Integrate the cable from the top (X = 0, Z = top) down to the anchor end s = 0.
 
     ``density`` is a function of the height Z above the anchor; the wind follows the
@@ -944,12 +999,16 @@ def _integrate_cable(sys, body, top, density, rtol, dense, through_ground=False)
     tension0 = math.hypot(body.drag, body.net_lift)
     angle0 = math.atan2(body.net_lift, body.drag)
     shift = _stretch(env, length, angle0)
-    rhs = _cable_rhs(sys, density, shift)
+    rhs = _cable_rhs(sys, density, shift, variational=direction is not None)
     ends = (length, 0.0) if shift is None else (math.log(length + shift), math.log(shift))
     knots = sorted((k - env.anchor_height for k in env.wind.knots
                     if 0.0 < k - env.anchor_height < top), reverse=True)
     scale = np.array([tension0, 1.0, length, length])
-    march = _March(rhs, ends, [tension0, angle0, 0.0, top], rtol, rtol * scale, knots, dense)
+    start = [tension0, angle0, 0.0, top]
+    if direction is not None:  # the variational states ride on the steps of the cable's
+        start += list(direction)
+        scale = np.concatenate([scale, np.full(4, 1e300 / rtol)])
+    march = _March(rhs, ends, start, rtol, rtol * scale, knots, dense)
     march.run(_SLACK * tension0, through_ground)
 
     def arc(t):
@@ -986,21 +1045,62 @@ def _stretch(env, length, angle):
     return max(3.0 * (env.anchor_height - floor) / max(math.sin(angle), 1e-3), 1e-6 * length)
 
 
-def _cable_rhs(sys, density, shift):
-    """d(T, phi, X, Z)/dt with t = s, or t = ln(s + c) (ds/dt = e^t)."""
+def _raise_evaluations():
+    raise EquilibriumError(
+        f"no equilibrium found: the cable integration needed more than "
+        f"{_MAX_EVALUATIONS} evaluations (the loads vary too fast along the cable): "
+        "change cable.length, cable.diameter or environment.wind_speed")
+
+
+def _variational_rhs(loads, density, env, shift, calls):
+    """d(T, phi, X, Z, dT, dphi, dX, dZ)/dt: the cable and its variational equation (the
+    derivatives of the state along one direction, here the top height's; the loads are C1
+    in the height, the wind table's PCHIP and the density fit included)."""
+    sin, cos, exp, wind = math.sin, math.cos, math.exp, env.wind.scalar_with_shear
+    m, area, g = loads.mass_per_length, loads.area, loads.gravity
+    friction, normal, base = loads.friction, loads.normal, env.anchor_height
+
+    def rhs(t, y):
+        if next(calls, None) is None:
+            _raise_evaluations()
+        tension, angle, _, z, v_t, v_phi, _, v_z = y.tolist()
+        rho = density(z)
+        rho_z = (density(z + 0.5) - density(z - 0.5))  # per metre; the fit is smooth
+        u, shear = wind(base + z)
+        w, w_z = (m - rho * area) * g, -rho_z * area * g
+        q, q_z = 0.5 * rho * u * u, 0.5 * rho_z * u * u + rho * u * shear
+        c, sn = cos(angle), sin(angle)
+        ac, asn = abs(c), abs(sn)
+        g1 = w * c + q * normal * sn * asn
+        out = [w * sn - q * friction * c * ac, g1 / tension, c, sn,
+               (w * c + 2.0 * q * friction * ac * sn) * v_phi
+               + (w_z * sn - q_z * friction * c * ac) * v_z,
+               (-g1 / tension * v_t + (-w * sn + 2.0 * q * normal * asn * c) * v_phi
+                + (w_z * c + q_z * normal * sn * asn) * v_z) / tension,
+               -sn * v_phi, c * v_phi]
+        if shift is None:
+            return out
+        k = exp(t)
+        return [v * k for v in out]
+
+    return rhs
+
+
+def _cable_rhs(sys, density, shift, variational=False):
+    """d(T, phi, X, Z)/dt with t = s, or t = ln(s + c) (ds/dt = e^t); with ``variational``
+    also the derivatives along a direction of the state (:func:`_variational_rhs`)."""
     loads = _CableLoads.of(sys)
     sin, cos, slopes, exp = math.sin, math.cos, loads.slopes, math.exp
     env = sys.environment
     calls = iter(range(_MAX_EVALUATIONS))
     wind, base = env.wind.scalar, env.anchor_height
     uniform = env.wind.is_uniform
+    if variational:
+        return _variational_rhs(loads, density, env, shift, calls)
 
     def rhs(t, y):
         if next(calls, None) is None:
-            raise EquilibriumError(
-                f"no equilibrium found: the cable integration needed more than "
-                f"{_MAX_EVALUATIONS} evaluations (the loads vary too fast along the cable): "
-                "change cable.length, cable.diameter or environment.wind_speed")
+            _raise_evaluations()
         tension, angle, _, z = y.tolist()
         out = slopes(tension, angle, density(z), sin, cos,
                      None if uniform else wind(base + z)**2)
