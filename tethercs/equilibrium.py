@@ -51,6 +51,8 @@ _MAX_SHOOTING = 30
 # elevation by ~0.05 (sine), a quarter of the margin
 _GROUNDED_MISS, _GROUNDED_SINE = 1e-2, -0.2
 _GUESS_STEPS = 4  # fixed-point steps of the first top height under a wind profile
+# a step whose error was far below the tolerance may grow by this factor to end on a knot
+_KNOT_STRETCH = 1.5
 _KNOT_LANDING = 1e-2  # a step ends on a knot to this fraction of its length
 _MAX_EVALUATIONS = 200_000  # of the cable's slopes in one integration (a smooth one needs 1e3)
 _PROFILE_POINTS = 257
@@ -490,7 +492,8 @@ def _shoot(sys, trim, rtol, height_guess=None):
         if direction is not None:  # the Newton step is as good as this pass's miss
             tol = max(_NEWTON_TOLERANCE, rtol)
         run = _integrate_cable(sys, body, top, fit._call, tol, dense=final,
-                               through_ground=True, direction=direction)
+                               through_ground=True, direction=direction,
+                               density_slope=fit.slope)
         miss = run.y[3, -1]  # Z at the anchor end
         if run.grounded is not None and _surely_grounded(miss, length, run.lowest):
             raise run.grounded
@@ -747,7 +750,7 @@ class _DensityFit:
         if not hi > lo:
             lo, hi = lo - 1.0, lo + 1.0
         self.lo, self.hi = lo, hi
-        self._breaks, self._pieces = [], []
+        self._breaks, self._pieces, self._slopes = [], [], []
         stack = [(lo, hi, 0)]
         while stack:
             a, b, level = stack.pop()
@@ -762,12 +765,18 @@ class _DensityFit:
             coef = coef[: keep[-1] + 1 if keep.size else 1]
             self._breaks.append(a)
             self._pieces.append((mid, 1.0 / half, tuple(coef[::-1].tolist())))
+            slope = np.polynomial.chebyshev.chebder(coef) / half if coef.size > 1 else [0.0]
+            self._slopes.append(tuple(np.asarray(slope, dtype=float)[::-1].tolist()))
 
         self._call = self._evaluator()
+        self.slope = self._evaluator(self._slopes)
 
-    def _evaluator(self):
-        """A scalar evaluator (Clenshaw's recurrence) with its data bound to locals."""
+    def _evaluator(self, series=None):
+        """A scalar evaluator (Clenshaw's recurrence) with its data bound to locals: of the
+        density, or of the pieces' ``series`` (the derivative's) on the same pieces."""
         breaks, pieces, locate = self._breaks, self._pieces, bisect.bisect_right
+        if series is not None:
+            pieces = [(mid, inv_half, c) for (mid, inv_half, _), c in zip(pieces, series)]
 
         def density(height):
             i = locate(breaks, height) - 1 if len(pieces) > 1 else 0
@@ -985,7 +994,7 @@ class _CableLoads:
 
 
 def _integrate_cable(sys, body, top, density, rtol, dense, through_ground=False,
-                     direction=None):
+                     direction=None, density_slope=None):
     """Integrate the cable from the top (X = 0, Z = top) down to the anchor end s = 0.
 
     ``density`` is a function of the height Z above the anchor; the wind follows the
@@ -999,7 +1008,8 @@ def _integrate_cable(sys, body, top, density, rtol, dense, through_ground=False,
     tension0 = math.hypot(body.drag, body.net_lift)
     angle0 = math.atan2(body.net_lift, body.drag)
     shift = _stretch(env, length, angle0)
-    rhs = _cable_rhs(sys, density, shift, variational=direction is not None)
+    rhs = _cable_rhs(sys, density, shift, variational=direction is not None,
+                     density_slope=density_slope)
     ends = (length, 0.0) if shift is None else (math.log(length + shift), math.log(shift))
     knots = sorted((k - env.anchor_height for k in env.wind.knots
                     if 0.0 < k - env.anchor_height < top), reverse=True)
@@ -1052,7 +1062,7 @@ def _raise_evaluations():
         "change cable.length, cable.diameter or environment.wind_speed")
 
 
-def _variational_rhs(loads, density, env, shift, calls):
+def _variational_rhs(loads, density, density_slope, env, shift, calls):
     """d(T, phi, X, Z, dT, dphi, dX, dZ)/dt: the cable and its variational equation (the
     derivatives of the state along one direction, here the top height's; the loads are C1
     in the height, the wind table's PCHIP and the density fit included)."""
@@ -1064,8 +1074,7 @@ def _variational_rhs(loads, density, env, shift, calls):
         if next(calls, None) is None:
             _raise_evaluations()
         tension, angle, _, z, v_t, v_phi, _, v_z = y.tolist()
-        rho = density(z)
-        rho_z = (density(z + 0.5) - density(z - 0.5))  # per metre; the fit is smooth
+        rho, rho_z = density(z), density_slope(z)
         u, shear = wind(base + z)
         w, w_z = (m - rho * area) * g, -rho_z * area * g
         q, q_z = 0.5 * rho * u * u, 0.5 * rho_z * u * u + rho * u * shear
@@ -1086,7 +1095,7 @@ def _variational_rhs(loads, density, env, shift, calls):
     return rhs
 
 
-def _cable_rhs(sys, density, shift, variational=False):
+def _cable_rhs(sys, density, shift, variational=False, density_slope=None):
     """d(T, phi, X, Z)/dt with t = s, or t = ln(s + c) (ds/dt = e^t); with ``variational``
     also the derivatives along a direction of the state (:func:`_variational_rhs`)."""
     loads = _CableLoads.of(sys)
@@ -1096,7 +1105,7 @@ def _cable_rhs(sys, density, shift, variational=False):
     wind, base = env.wind.scalar, env.anchor_height
     uniform = env.wind.is_uniform
     if variational:
-        return _variational_rhs(loads, density, env, shift, calls)
+        return _variational_rhs(loads, density, density_slope, env, shift, calls)
 
     def rhs(t, y):
         if next(calls, None) is None:
@@ -1130,6 +1139,7 @@ class _March:
         self.end, self.knots, self.dense = ends[1], list(knots), dense
         self.steps, self.slack, self.ground = [], None, None
         self.lowest = math.sin(self.start[1])  # least sin(elevation) at the step ends
+        self.growing = False  # the last step's error far below the tolerance
 
     def run(self, slack, through_ground=False):
         """Step to the end, or to the first zero of the tension, or of the elevation unless
@@ -1158,6 +1168,9 @@ class _March:
                 self.steps.append(solver.dense_output())
             if solver.t != t:
                 curvature = (solver.f[3] - slope) / (solver.t - t)
+                # the step size grew by the solver's cap: its error was far below the
+                # tolerance (DOP853 grows at most tenfold a step)
+                self.growing = landing is None and solver.h_abs >= 9.9 * abs(solver.t - t)
 
     def _aim(self, t, z, slope, curvature):
         """End the next step on the next knot where the step would cross it; returns the
@@ -1169,7 +1182,8 @@ class _March:
             return None
         h = -solver.h_abs  # downward: t decreases
         gap = self.knots[0] - z  # negative
-        if z + 1.5 * (slope * h + 0.5 * curvature * h * h) > self.knots[0]:
+        reach = _KNOT_STRETCH if self.growing else 1.0
+        if z + 1.5 * reach * (slope * h + 0.5 * curvature * h * h) > self.knots[0]:
             return None  # not reached by this step
         # the step to the knot: slope x + curvature x^2 / 2 = gap, the root of the same sign
         a, b = 0.5 * curvature, slope
@@ -1180,6 +1194,8 @@ class _March:
         if target <= self.end or x >= 0:
             return None
         planned = solver.h_abs
+        if -x <= reach * planned:  # a step far below the tolerance (the start-up's) stretches
+            solver.h_abs = -x      # to the knot rather than stop just short of it
         solver.t_bound = target
         return planned
 
