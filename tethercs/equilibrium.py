@@ -481,7 +481,7 @@ def _shoot(sys, trim, rtol, height_guess=None):
     unknown_slope = not env.wind.is_uniform and slope is None
     # under a wind table the miss curves with the top height (the knots move along the
     # cable): the aiming pass also integrates the miss's derivative, for a Newton step
-    newton, ready = env.wind.kind == "table", False
+    newton, ready, after_knots = env.wind.kind == "table", False, None
     for iteration in range(1, _MAX_SHOOTING + 1):
         tol = rtol if ready else _pass_tolerance(history, length, rtol, unknown_slope, tol)
         final = tol <= rtol
@@ -493,7 +493,8 @@ def _shoot(sys, trim, rtol, height_guess=None):
             tol = max(_NEWTON_TOLERANCE, rtol)
         run = _integrate_cable(sys, body, top, fit._call, tol, dense=final,
                                through_ground=True, direction=direction,
-                               density_slope=fit.slope)
+                               density_slope=fit.slope, after_knots=after_knots)
+        after_knots = run.after_knots
         miss = run.y[3, -1]  # Z at the anchor end
         if run.grounded is not None and _surely_grounded(miss, length, run.lowest):
             raise run.grounded
@@ -994,7 +995,7 @@ class _CableLoads:
 
 
 def _integrate_cable(sys, body, top, density, rtol, dense, through_ground=False,
-                     direction=None, density_slope=None):
+                     direction=None, density_slope=None, after_knots=None):
     """Integrate the cable from the top (X = 0, Z = top) down to the anchor end s = 0.
 
     ``density`` is a function of the height Z above the anchor; the wind follows the
@@ -1018,7 +1019,7 @@ def _integrate_cable(sys, body, top, density, rtol, dense, through_ground=False,
     if direction is not None:  # the variational states ride on the steps of the cable's
         start += list(direction)
         scale = np.concatenate([scale, np.full(4, 1e300 / rtol)])
-    march = _March(rhs, ends, start, rtol, rtol * scale, knots, dense)
+    march = _March(rhs, ends, start, rtol, rtol * scale, knots, dense, after_knots)
     march.run(_SLACK * tension0, through_ground)
 
     def arc(t):
@@ -1036,7 +1037,7 @@ def _integrate_cable(sys, body, top, density, rtol, dense, through_ground=False,
         raise grounded
     sol = _DenseSolution(march.steps, shift) if dense else None
     return _PiecewiseRun(np.column_stack([march.start, march.solver.y]), sol, grounded,
-                         march.lowest)
+                         march.lowest, march.after_knots)
 
 
 def _stretch(env, length, angle):
@@ -1133,13 +1134,18 @@ class _March:
     estimate is poor).
     """
 
-    def __init__(self, rhs, ends, start, rtol, atol, knots, dense):
+    def __init__(self, rhs, ends, start, rtol, atol, knots, dense, after_knots=None):
         self.start = np.asarray(start, dtype=float)
         self.solver = DOP853(rhs, ends[0], self.start, ends[1], rtol=rtol, atol=atol)
         self.end, self.knots, self.dense = ends[1], list(knots), dense
         self.steps, self.slack, self.ground = [], None, None
         self.lowest = math.sin(self.start[1])  # least sin(elevation) at the step ends
         self.growing = False  # the last step's error far below the tolerance
+        # knot -> (size, tolerance) of the first step below it: this pass's and the last one's
+        # (the loads' second derivative jumps there: a step from the one before the knot
+        # is often rejected)
+        self.memory = after_knots or {}
+        self.rtol, self.after_knots, self._fresh = rtol, dict(self.memory), None
 
     def run(self, slack, through_ground=False):
         """Step to the end, or to the first zero of the tension, or of the elevation unless
@@ -1149,12 +1155,12 @@ class _March:
         while solver.status == "running":
             t, z, slope = solver.t, solver.y[3], solver.f[3]
             landing = self._aim(t, z, slope, curvature)
+            below = self._fresh  # the knot that this step starts on, if any
             message = solver.step()
             if solver.status == "failed":
                 raise EquilibriumError(
                     f"no equilibrium: the cable integration failed: {message}")
-            if landing is not None:
-                self._landed(landing, z)
+            clipped = landing is not None and self._landed(landing, z)
             y = solver.y
             self.lowest = min(self.lowest, math.sin(y[1]))
             if self.ground is None and math.sin(y[1]) <= 0.0:
@@ -1168,6 +1174,11 @@ class _March:
                 self.steps.append(solver.dense_output())
             if solver.t != t:
                 curvature = (solver.f[3] - slope) / (solver.t - t)
+                if below is not None:  # the first step below a knot
+                    if not clipped:
+                        self.after_knots[below] = (abs(solver.t - t), self.rtol)
+                    if self._fresh == below:
+                        self._fresh = None
                 # the step size grew by the solver's cap: its error was far below the
                 # tolerance (DOP853 grows at most tenfold a step)
                 self.growing = landing is None and solver.h_abs >= 9.9 * abs(solver.t - t)
@@ -1200,15 +1211,23 @@ class _March:
         return planned
 
     def _landed(self, planned, z_before):
-        """Resume toward the end after a step that was to end on a knot."""
+        """Resume toward the end after a step that was to end on a knot; whether it did."""
         solver = self.solver
-        if solver.status == "finished":
+        clipped = solver.status == "finished"
+        if clipped:
             solver.status = "running"
             drop = z_before - solver.y[3]
             if abs(solver.y[3] - self.knots[0]) <= _KNOT_LANDING * abs(drop):
-                self.knots.pop(0)  # near enough: the next step starts on the knot
+                knot = self.knots.pop(0)  # near enough: the next step starts on the knot
+                self._fresh = knot
+                if knot in self.memory:  # the step that the last pass took below it
+                    h, tol = self.memory[knot]
+                    solver.h_abs = h * (self.rtol / tol) ** 0.125
+                    solver.t_bound = self.end
+                    return clipped
             solver.h_abs = max(solver.h_abs, planned)  # the clipped step is no measure
         solver.t_bound = self.end
+        return clipped
 
     def _locate(self, event):
         """Where ``event`` of the state falls to zero inside the last step (the variable t)."""
@@ -1620,6 +1639,7 @@ class _PiecewiseRun:
     sol: object
     grounded: object = None  # the EquilibriumError of a cable whose elevation fell to zero
     lowest: float = 1.0  # least sin(elevation) found
+    after_knots: object = None  # the first steps below the wind table's knots (_March)
 
 
 class _PiecewiseChebyshev:
