@@ -53,6 +53,7 @@ _GROUNDED_MISS, _GROUNDED_SINE = 1e-2, -0.2
 _GUESS_STEPS = 4  # fixed-point steps of the first top height under a wind profile
 # a step whose error was far below the tolerance may grow by this factor to end on a knot
 _KNOT_STRETCH = 1.5
+_END_STRETCH = 1.1  # any step may grow by this factor to end on a knot or the cable's end
 _KNOT_LANDING = 1e-2  # a step ends on a knot to this fraction of its length
 _MAX_EVALUATIONS = 200_000  # of the cable's slopes in one integration (a smooth one needs 1e3)
 _PROFILE_POINTS = 257
@@ -1190,10 +1191,12 @@ class _March:
         while self.knots and self.knots[0] >= z:
             self.knots.pop(0)  # crossed (or on it)
         if not self.knots or slope <= 0.0:
+            if abs(self.end - t) <= _END_STRETCH * solver.h_abs:
+                solver.h_abs = abs(self.end - t)  # rather than a sliver of a last step
             return None
         h = -solver.h_abs  # downward: t decreases
         gap = self.knots[0] - z  # negative
-        reach = _KNOT_STRETCH if self.growing else 1.0
+        reach = _KNOT_STRETCH if self.growing else _END_STRETCH
         if z + 1.5 * reach * (slope * h + 0.5 * curvature * h * h) > self.knots[0]:
             return None  # not reached by this step
         # the step to the knot: slope x + curvature x^2 / 2 = gap, the root of the same sign
