@@ -43,6 +43,9 @@ _PASS_TOLERANCES = ((1e-2, 1e-6), (1e-5, 1e-9))
 # the aiming pass that integrates the miss's derivative too (a wind table's): its Newton step
 # lands within the miss's integration error, which must be well below the convergence test
 _NEWTON_TOLERANCE = 1e-10
+# the miss / L below which the next pass is the Newton pass (its step leaves ~C m^2, and the
+# curvature's estimate corrects most of that: one pass more at 1e-9 where it does not)
+_NEWTON_MISS = 5e-2
 _SHOOTING_TOL = 1e-9  # |Z(0)| / L at which the top height has converged
 _MAX_SHOOTING = 30
 # a grounded pass with a miss below _GROUNDED_MISS * L and an elevation whose sine falls below
@@ -484,7 +487,8 @@ def _shoot(sys, trim, rtol, height_guess=None):
     # cable): the aiming pass also integrates the miss's derivative, for a Newton step
     newton, ready, after_knots = env.wind.kind == "table", False, None
     for iteration in range(1, _MAX_SHOOTING + 1):
-        tol = rtol if ready else _pass_tolerance(history, length, rtol, unknown_slope, tol)
+        tol = rtol if ready else _pass_tolerance(history, length, rtol, unknown_slope, tol,
+                                                 _NEWTON_MISS if newton else None)
         final = tol <= rtol
         body = _body_state(env, trim, top)
         fit = _covering_fit(env, fit, top - length, top, 0.05 * length)
@@ -645,9 +649,10 @@ def _usable_guess(height, length):
             and 0.0 < height <= length)
 
 
-def _pass_tolerance(history, length, rtol, unknown_slope, last_tol):
+def _pass_tolerance(history, length, rtol, unknown_slope, last_tol, loose_miss=None):
     """Integration tolerance of the next shooting pass, from the last miss at the anchor (and
-    the last pass's tolerance ``last_tol``).
+    the last pass's tolerance ``last_tol``; ``loose_miss``: the miss / L above which the
+    passes are loose, when not the usual one).
 
     Loose passes aim while the miss is large, and where the slope of the miss is unknown (a
     sheared wind's, from a given first guess) until two passes give the secant; the full
@@ -657,7 +662,7 @@ def _pass_tolerance(history, length, rtol, unknown_slope, last_tol):
     if not history or (unknown_slope and len(history) == 1):
         return cheap
     last = abs(history[-1][1]) / length
-    if last > _PASS_TOLERANCES[0][0]:
+    if last > (_PASS_TOLERANCES[0][0] if loose_miss is None else loose_miss):
         return cheap
     return aiming if last > _PASS_TOLERANCES[1][0] or last_tol > aiming else rtol
 
