@@ -45,7 +45,7 @@ from .linear import (assemble_6dof, cross_matrix, dimensional_derivatives, pitch
                      stratified)
 
 __all__ = ["Junction", "PointJunction", "RigidJunction", "JunctionChain", "junctions_of",
-           "discretize_with_junctions", "refuse_bodies", "rigid_parts", "Piece",
+           "discretize_with_junctions", "link_lengths", "refuse_bodies", "rigid_parts", "Piece",
            "section_counts"]
 
 _PLANE_DOFS = {"longitudinal": (0, 2, 4), "lateral": (1, 3, 5)}
@@ -57,6 +57,31 @@ def refuse_bodies(system, what):
     if bodies:
         raise CaseError("cable.bodies", ", ".join(b.name for b in bodies),
                         f"no bodies along the cable: {what} does not support them yet")
+
+
+def link_lengths(cable, elements):
+    """Link lengths putting a node exactly at each body along the cable, and those nodes.
+
+    The pieces between the anchor, the bodies and the top share the ``elements`` links in
+    proportion to their lengths (largest remainders, at least one each), each piece cut
+    evenly. Returns the lengths (elements,) and the bodies' free-node indices (0-based).
+    """
+    bodies = cable.bodies
+    if not bodies:
+        return np.full(elements, cable.length / elements), np.zeros(0, dtype=int)
+    ends = np.array([0.0] + [b.position for b in bodies] + [cable.length])
+    pieces = np.diff(ends)
+    if elements < pieces.size:
+        raise CaseError("elements", elements, f"at least {pieces.size}: one link per piece "
+                        f"of cable between the {len(bodies)} bodies along it and the ends")
+    share = elements * pieces / cable.length
+    count = np.maximum(np.floor(share).astype(int), 1)
+    while count.sum() > elements:  # the minimum of one took links from the longest pieces
+        count[np.argmax(np.where(count > 1, count - share, -np.inf))] -= 1
+    for k in np.argsort(count - share)[:elements - count.sum()]:
+        count[k] += 1
+    lengths = np.repeat(pieces / count, count)
+    return lengths, np.cumsum(count)[:-1] - 1
 
 
 class Junction(abc.ABC):

@@ -148,14 +148,15 @@ def _sx_euler_rates(euler, omega):
     return ca.vertcat(omega[0] + tt * turn, omega[1] * cf - omega[2] * sf, turn / ct)
 
 
-def _sx_solve_node_mass(diag, outer, tangent, force):
+def _sx_solve_node_mass(diag, outer, tangent, force, extra=None):
     """Node accelerations: solve ``M a = F`` with ``M`` the mean of the two adjacent links'
     ``diag I - outer t t^T``, by the symmetric 3 x 3 inverse, all nodes at once."""
     import casadi as ca
 
     def entry(i, j):
         own = outer * tangent[:, i] * tangent[:, j]
-        return 0.5 * ((diag[:-1] + diag[1:]) * float(i == j) - own[:-1] - own[1:])
+        value = 0.5 * ((diag[:-1] + diag[1:]) * float(i == j) - own[:-1] - own[1:])
+        return value + extra if extra is not None and i == j else value
 
     a, b, c = entry(0, 0), entry(1, 1), entry(2, 2)
     d, e, f = entry(0, 1), entry(1, 2), entry(0, 2)
@@ -317,9 +318,7 @@ class NonlinearModel:
         if isinstance(axial_damping, bool) or not isinstance(axial_damping, (int, float)) \
                 or not 0.0 <= axial_damping <= 100.0:
             raise CaseError("axial_damping", axial_damping, "a damping ratio from 0 to 100")
-        from .junctions import refuse_bodies
-
-        refuse_bodies(sys, "the nonlinear model")
+        _refuse_rigid_bodies(sys)
         self.damping_ratio = float(axial_damping)
         self.system = sys
         self.reference = sys.equilibrium()
@@ -334,7 +333,10 @@ class NonlinearModel:
     def _setup_cable(self):
         sys, eq = self.system, self.reference
         cable, env = sys.cable, sys.environment
-        self.link_length = cable.length / self.elements
+        self.link_length = cable.length / self.elements  # nominal (the longest with bodies)
+        from .junctions import link_lengths
+
+        self.link_lengths, self.body_nodes = link_lengths(cable, self.elements)
         self.axial_stiffness = float(np.max(eq.profile.tension)) / self.stretch
         self.mass_per_length = cable.mass_per_length
         # strain-rate damping D giving the first axial mode (fixed-free, wavenumber pi/2L) the
@@ -346,11 +348,33 @@ class NonlinearModel:
         self.tangential_drag = 0.5 * cable.friction_length * cable.tangential_drag_coefficient
         self.added_mass = cable.added_mass_coefficient * cable.area
         self.gravity, self.wind_speed = env.gravity, env.wind_speed
+        self._setup_point_bodies()
         self.body_wind = float(getattr(eq, "wind_at_body", env.wind_speed))
         phi0 = eq.angle_anchor
         self.anchor_normal = np.array([math.sin(phi0), 0.0, -math.cos(phi0)])
         phit = eq.angle_top
         self.top_normal = np.array([math.sin(phit), 0.0, -math.cos(phit)])
+
+    def _setup_point_bodies(self):
+        """The point bodies along the cable: free nodes with their own mass and loads."""
+        bodies = self.system.cable.bodies
+        self.point_inertia = np.array([b.mass + b.added_mass for b in bodies])
+        self.point_weight = np.array([b.mass for b in bodies]) * self.gravity
+        self.point_drag = 0.5 * np.array([b.drag_area for b in bodies])
+
+    def _point_loads(self, depth, velocity, u):
+        """Loads in F on the point bodies at ``depth`` (..., k) moving at ``velocity``
+        (..., k, 3): weight, buoyancy at the local density, drag along the relative wind."""
+        bodies = self.system.cable.bodies
+        density = self._density(depth)
+        buoyancy = np.stack([np.broadcast_to(b.buoyancy_force(density[..., k], self.gravity),
+                                             density.shape[:-1])
+                             for k, b in enumerate(bodies)], axis=-1)
+        air = np.stack([self._air(depth[..., k], u) for k in range(len(bodies))], axis=-2)
+        relative = velocity - air
+        speed = np.sqrt(np.sum(relative**2, axis=-1))
+        return ((self.point_weight - buoyancy)[..., None] * Z_HAT
+                - (density * self.point_drag * speed)[..., None] * relative)
 
     def _setup_body(self):
         sys, eq = self.system, self.reference
@@ -518,7 +542,7 @@ class NonlinearModel:
 
     def _links(self, points, speeds, u):
         """Tension, tangent, per-link loads and mass matrices of all links (vectorised)."""
-        h = self.link_length
+        h = self.link_lengths
         chord = np.diff(points, axis=-2)
         length = np.sqrt(np.sum(chord**2, axis=-1))
         tangent = chord / length[..., None]
@@ -533,13 +557,13 @@ class NonlinearModel:
         v_n = relative - v_t[..., None] * tangent
         speed_n = np.sqrt(np.sum(v_n**2, axis=-1))
         weight = (self.mass_per_length - density * self.area) * self.gravity
-        loads = h * (weight[..., None] * Z_HAT
+        loads = h[:, None] * (weight[..., None] * Z_HAT
                      - (density * self.normal_drag * speed_n)[..., None] * v_n
                      - (density * self.tangential_drag * np.abs(v_t) * v_t)[..., None] * tangent)
         added = self.added_mass * density
         eye = np.eye(3)
         outer = tangent[..., :, None] * tangent[..., None, :]
-        mass = h * ((self.mass_per_length + added)[..., None, None] * eye
+        mass = h[:, None, None] * ((self.mass_per_length + added)[..., None, None] * eye
                     - added[..., None, None] * outer)
         return tension, tangent, loads, mass
 
@@ -563,6 +587,11 @@ class NonlinearModel:
         node_force = 0.5 * (loads[..., :-1, :] + loads[..., 1:, :]) + pull[..., 1:, :] \
             - pull[..., :-1, :]
         node_mass = 0.5 * (mass[..., :-1, :, :] + mass[..., 1:, :, :])
+        if self.body_nodes.size:  # the point bodies along the cable are free nodes
+            j = self.body_nodes
+            node_force[..., j, :] += self._point_loads(points[..., j + 1, 2],
+                                                       speeds[..., j + 1, :], u)
+            node_mass[..., j, :, :] += self.point_inertia[:, None, None] * np.eye(3)
         node_acc = np.linalg.solve(node_mass, node_force[..., None])[..., 0]
         force_a = 0.5 * loads[..., -1, :] - pull[..., -1, :]
         mass_a = 0.5 * mass[..., -1, :, :]
@@ -681,7 +710,10 @@ class NonlinearModel:
         tension, tangent, loads, mass_diag, mass_outer = self._symbolic_links(points, speeds, u)
         pull = ca.repmat(tension, 1, 3) * tangent
         node_force = 0.5 * (loads[:-1, :] + loads[1:, :]) + pull[1:, :] - pull[:-1, :]
-        node_acc = _sx_solve_node_mass(mass_diag, mass_outer, tangent, node_force)
+        extra = None
+        if self.body_nodes.size:  # the point bodies along the cable are free nodes
+            node_force, extra = self._symbolic_point_bodies(points, speeds, u, node_force)
+        node_acc = _sx_solve_node_mass(mass_diag, mass_outer, tangent, node_force, extra)
         force_a = (0.5 * loads[-1, :] - pull[-1, :]).T
         t_top = tangent[-1, :].T
         mass_a = 0.5 * (mass_diag[-1] * ca.DM.eye(3) - mass_outer[-1] * ca.mtimes(t_top, t_top.T))
@@ -689,6 +721,25 @@ class NonlinearModel:
                                    points[-1, 2])
         cable = ca.reshape(ca.horzcat(nodes[:, 3:], node_acc).T, 6 * n, 1)
         return ca.vertcat(cable, body)
+
+    def _symbolic_point_bodies(self, points, speeds, u, node_force):
+        """:meth:`_point_loads` added to the SX node forces; the bodies' node masses."""
+        import casadi as ca
+
+        extra = np.zeros(self.free_nodes)
+        for k, (body, j) in enumerate(zip(self.system.cable.bodies, self.body_nodes)):
+            depth = points[j + 1, 2]
+            density = self._symbolic_density(depth)
+            buoyancy = (density * body.volume * self.gravity if body.volume is not None
+                        else ca.DM(body.buoyancy or 0.0))
+            air = ca.horzcat(-self._symbolic_wind(depth) + u[0], u[1:3].T)
+            relative = speeds[j + 1, :] - air
+            speed = _sx_norm(relative)
+            load = ca.horzcat(0.0, 0.0, self.point_weight[k] - buoyancy) \
+                - density * self.point_drag[k] * speed * relative
+            node_force[j, :] = node_force[j, :] + load
+            extra[j] = self.point_inertia[k]
+        return node_force, ca.DM(extra)
 
     def _symbolic_kinematics(self, x, u):
         """:meth:`_kinematics` in SX: node positions and velocities (anchor, free nodes, A) as
@@ -724,7 +775,7 @@ class NonlinearModel:
         """Tension, tangent, loads and the mass matrices ``a I - b t t^T`` as (a, b) per link."""
         import casadi as ca
 
-        h = self.link_length
+        h = ca.DM(self.link_lengths)
         chord = points[1:, :] - points[:-1, :]
         length = ca.sqrt(ca.sum2(chord**2))
         tangent = chord / ca.repmat(length, 1, 3)
@@ -739,7 +790,7 @@ class NonlinearModel:
         v_n = relative - ca.repmat(v_t, 1, 3) * tangent
         speed_n = _sx_norm(v_n)
         weight = (self.mass_per_length - density * self.area) * self.gravity
-        loads = h * (ca.horzcat(ca.DM.zeros(self.elements, 2), weight)
+        loads = ca.repmat(h, 1, 3) * (ca.horzcat(ca.DM.zeros(self.elements, 2), weight)
                      - ca.repmat(density * self.normal_drag * speed_n, 1, 3) * v_n
                      - ca.repmat(density * self.tangential_drag * ca.fabs(v_t) * v_t, 1, 3)
                      * tangent)
@@ -943,15 +994,18 @@ class NonlinearModel:
         """Masses that turn the static accelerations into forces (and a moment per length)."""
         unknowns = self._in_plane_unknowns()
         names = [self.state_names[i] for i in unknowns]
-        node = self.link_length * self.system.cable.mass_per_length
-        out = np.array([self.mass if n.startswith("cm") else node for n in names])
+        h = self.link_lengths
+        node = 0.5 * (h[:-1] + h[1:]) * self.system.cable.mass_per_length
+        node[self.body_nodes] += self.point_inertia
+        out = np.array([node[int(n.split("_")[1]) - 1] if n[:2] in ("x_", "z_") else self.mass
+                        for n in names])
         out[-1] = self.inertia[1, 1] / max(np.linalg.norm(self.r_attach), 1e-3)
         return out
 
     def _initial_state(self):
         """Links along the ODE tangent at their midpoints, stretched by the ODE tension."""
-        h, n = self.link_length, self.elements
-        mid = (np.arange(n) + 0.5) * h
+        h, n = self.link_lengths, self.elements
+        mid = np.cumsum(h) - 0.5 * h
         tension, angle, _, _ = self.reference.profile.cable_state(mid)
         links = (h * (1.0 + tension / self.axial_stiffness))[:, None] * np.stack(
             [-np.cos(angle), np.zeros(n), -np.sin(angle)], axis=1)
@@ -1103,14 +1157,19 @@ class NonlinearModel:
         kinetic = 0.5 * np.einsum("...ki,...kij,...kj->...", v, node_mass, v)
         kinetic += 0.5 * self.mass * np.sum(v_cm**2, axis=-1)
         kinetic += 0.5 * np.einsum("...i,ij,...j->...", omega, self.inertia, omega)
-        lumped = np.full(self.elements, self.link_length * self.system.cable.mass_per_length)
-        lumped[-1] *= 0.5
+        h = self.link_lengths
+        lumped = 0.5 * (h + np.append(h[1:], 0.0)) * self.system.cable.mass_per_length
         gravity = -self.gravity * (np.sum(lumped * points[..., 1:, 2], axis=-1)
                                    + self.mass * r_cm[..., 2])
+        for body, j in zip(self.system.cable.bodies, self.body_nodes):  # the point bodies
+            vj, zj = v[..., j, :], points[..., j + 1, 2]
+            kinetic += 0.5 * (body.mass + body.added_mass) * np.sum(vj**2, axis=-1)
+            gravity += (body.buoyancy_force(self._density(zj), self.gravity)
+                        - body.mass * self.gravity) * zj
         r_b = r_cm + _apply(rotation, np.broadcast_to(self.r_buoyancy, r_cm.shape))
         density = self._density(points[..., -1, 2])
         buoyancy = self.system.body.buoyancy_force(density, self.gravity) * r_b[..., 2]
-        strain = tension**2 * self.link_length / (2 * self.axial_stiffness)
+        strain = tension**2 * self.link_lengths / (2 * self.axial_stiffness)
         return kinetic + gravity + buoyancy + np.sum(strain, axis=-1)
 
     # ---------------------------------------------------------------------------- python-control
@@ -1417,6 +1476,15 @@ class NonlinearModel:
 
 
 @functools.cache
+def _refuse_rigid_bodies(sys):
+    """The nonlinear model takes point bodies along the cable; a rigid one not yet."""
+    for body in getattr(getattr(sys, "cable", None), "bodies", ()):
+        if body.is_rigid:
+            raise CaseError(f"cable.bodies.{body.name}", "a rigid body",
+                            "point bodies (tethercs.PointBody) only: the nonlinear and lumped "
+                            "models do not support rigid bodies along the cable yet")
+
+
 def _tethered_io_system_class():
     """:class:`TetheredIOSystem`, built on first use (python-control is imported lazily)."""
     import control

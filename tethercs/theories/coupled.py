@@ -60,7 +60,7 @@ class CoupledTheory(CableTheory):
                                 segments=segments, order=order)
 
     def lumped(self, model, plane, elements, inputs, outputs, name):
-        refuse_bodies(model.equilibrium.system, "the lumped model")
+        # point bodies are nodes of the lumped chain; NonlinearModel refuses rigid ones
         return lumped(model.equilibrium.system, elements, inputs, outputs, name)
 
     def batch(self, plane_models, segments, order):

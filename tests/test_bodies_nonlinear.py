@@ -1,0 +1,95 @@
+"""The nonlinear lumped-mass model with point bodies along the cable: each body a node of the
+chain with its own mass, added mass, buoyancy and drag.
+
+Its linearisation is the coupled theory's lumped model with bodies: on a windy 300 m cable
+with a drag body halfway (a kink), the roots of 32 and 64 links, extrapolated as N^-2, meet
+the certified exact roots of the coupled theory (validated against closed forms) to 4e-6 in
+the plane and 1e-6 laterally (bound 2e-5).
+"""
+
+import numpy as np
+import pytest
+
+import tethercs as tc
+from tethercs.junctions import link_lengths
+
+
+def windy_payload(**kw):
+    s = tc.load_case("windy300").replace("environment.wind_speed", 5.5)
+    body = tc.PointBody(name="drogue", position=kw.pop("position", 150.0), mass=5.0,
+                        drag_area=3.0, added_mass=2.0, **(kw or {"buoyancy": 10.0}))
+    return s.replace("cable.bodies", (body,))
+
+
+def _nearest(values, targets):
+    return np.array([values[np.argmin(np.abs(values - t))] for t in targets])
+
+
+@pytest.fixture(scope="module")
+def linearised():
+    sys = windy_payload()
+    return sys, {n: tc.NonlinearModel(sys, n) for n in (32, 64)}
+
+
+@pytest.mark.parametrize("plane", tc.PLANES)
+def test_linearisation_converges_to_the_coupled_theory(linearised, plane):
+    sys, models = linearised
+    rs = tc.roots(sys, plane, in_plane="coupled")
+    exact = rs.roots[rs.roots.imag > 1e-6]
+    exact = exact[np.argsort(np.abs(exact))][:3]
+    coarse, fine = (_nearest(models[n].eigenvalues(plane), exact) for n in (32, 64))
+    assert np.all(np.abs(fine / exact - 1.0) < 2e-3)  # second order: 1e-3 at 64 links
+    extrapolated = (4.0 * fine - coarse) / 3.0
+    np.testing.assert_array_less(np.abs(extrapolated / exact - 1.0), 2e-5)
+
+
+def test_lumped_ss_coupled_with_a_body(linearised):
+    sys, models = linearised
+    G = tc.lumped_ss(sys, "longitudinal", 32, in_plane="coupled")
+    ev = np.linalg.eigvals(G.A)
+    ref = models[32].eigenvalues("longitudinal")
+    slow = ref[(np.abs(ref) < 3.0) & (ref.imag > 1e-6)]
+    assert np.allclose(_nearest(ev, slow), slow, rtol=1e-7)  # stiff links: round-off
+
+
+def test_a_node_sits_on_each_body():
+    cable = windy_payload(position=101.0).cable
+    h, nodes = link_lengths(cable, 10)
+    assert h.size == 10 and abs(h.sum() - cable.length) < 1e-9
+    assert abs(np.cumsum(h)[nodes[0]] - 101.0) < 1e-9
+    with pytest.raises(tc.CaseError, match="elements"):
+        link_lengths(tc.TetheredSystem.replace(windy_payload(), "cable.bodies", (
+            tc.PointBody(name="a", position=100.0), tc.PointBody(name="b", position=200.0))
+        ).cable, 2)
+
+
+def test_the_body_node_sits_where_the_exact_statics_put_the_body():
+    # the lumped statics (a buoyancy by volume here) converge to the exact ones at the body,
+    # kink included, at second order: 5e-3 m with 8 links, 1.2e-3 m with 16
+    sys = windy_payload(volume=8.0)
+    state = sys.equilibrium().bodies[0]
+    exact = np.array([-state.x, -state.z])  # cable frame (X downwind, Z up) to F
+    errors = []
+    for n in (8, 16):
+        model = tc.NonlinearModel(sys, n)
+        j = model.body_nodes[0]
+        assert abs(np.cumsum(model.link_lengths)[j] - 150.0) < 1e-9
+        node = model.equilibrium().nodes[j + 1]
+        errors.append(np.hypot(*(node[[0, 2]] - exact)))
+    assert errors[1] < 2e-3 and 3.0 < errors[0] / errors[1] < 5.0, errors
+
+
+def test_a_time_simulation_with_a_body_runs():
+    model = tc.NonlinearModel(windy_payload(), 8)
+    t = np.linspace(0.0, 2.0, 5)
+    res = model.simulate(t, model.swinging_state(forward=0.2))
+    assert np.all(np.isfinite(res.states)) and res.states.shape == (model.nstates, 5)
+
+
+def test_rigid_bodies_are_refused_by_name():
+    rigid = tc.RigidBody(name="hull", position=150.0, mass=5.0,
+                         inertia=tc.Inertia(1.0, 1.0, 1.0), lower_attachment=tc.Point(),
+                         upper_attachment=tc.Point())
+    sys = windy_payload().replace("cable.bodies", (rigid,))
+    with pytest.raises(tc.CaseError, match="cable.bodies.hull.*point bodies"):
+        tc.NonlinearModel(sys, 8)
