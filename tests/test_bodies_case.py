@@ -125,12 +125,12 @@ def test_analyses_without_junctions_refuse_bodies_by_name():
     lin = tc.linearize(sys)
     with pytest.raises(tc.CaseError, match="inputs.*v_gust.*not built yet"):
         tc.frequency_response(sys, [0.1], "lateral", inputs="v_gust")
-    calls = [lambda: tc.lumped_ss(sys, "lateral"),
-             lambda: cable_port(lin.lateral.cable, [0.1j])]
+    calls = [lambda: cable_port(lin.lateral.cable, [0.1j])]
     for call in calls:
         with pytest.raises(tc.CaseError, match="cable.bodies.*'payload'.*not support"):
             call()
-    # the nonlinear model takes point bodies (tests/test_bodies_nonlinear.py), not rigid ones
+    # the nonlinear and lumped models take point bodies (tests/test_bodies_nonlinear.py,
+    # tests/test_bodies_lumped.py), not rigid ones
     tandem = tc.load_case("tandem_aerostat")
     rigid = next(b.name for b in tandem.cable.bodies if b.is_rigid)
     with pytest.raises(tc.CaseError, match=f"cable.bodies.{rigid}.*point bodies"):

@@ -70,6 +70,53 @@ def _cable_matrices(line, elements, signals):
                 upper=upper, top=top, top_cell=top_cell, load=load, anchor=anchor)
 
 
+def _junction_cable_matrices(line, lengths, body_nodes, junctions, signals):
+    """:func:`_cable_matrices` on the piecewise-even nodes of a cable with point bodies.
+
+    A body is a node (:func:`tethercs.junctions.link_lengths`): it adds its mass ``m + m_a``,
+    drag damping and altitude stiffness (the junction's ``Z``). Its half cells take the
+    coefficients of their own side, and the slope term ``(G - T') y'`` of each half cell is
+    its own side's, by one-sided differences: the slope ``y'`` is discontinuous at the body and
+    a central difference across it would leave an error of first order in h. The tension's
+    jump ``T+ - T-`` at the body is the junction's, not part of ``T'``.
+    """
+    h = np.asarray(lengths, dtype=float)
+    N = h.size
+    nodes = np.cumsum(h)
+    mids = nodes - 0.5 * h
+    T_mid = np.asarray(line.coefficients(mids)[0], dtype=float)
+    delta = 1e-9 * line.length
+    below, above = nodes.copy(), nodes.copy()
+    below[body_nodes] -= delta
+    above[body_nodes] += delta
+    Tb, Gb, mb, cb = (np.asarray(a, float) for a in line.coefficients(below))
+    Ta, Ga, ma, ca = (np.asarray(a, float) for a in line.coefficients(above))
+    eb, ea = altitude_stiffness(line, below), altitude_stiffness(line, above)
+    hb, ha = 0.5 * h, 0.5 * np.append(h[1:], 0.0)  # each node's half cells below and above
+    mass, damping, stiffness = hb * mb + ha * ma, hb * cb + ha * ca, hb * eb + ha * ea
+    # interior nodes: (G - T') y' by the central difference
+    slope = (hb + ha)[:-1] * Gb[:-1] - (T_mid[1:] - T_mid[:-1])
+    span = h[:-1] + h[1:]
+    lower = -T_mid[:-1] / h[:-1] + slope / span
+    diagonal = T_mid[:-1] / h[:-1] + T_mid[1:] / h[1:] + stiffness[:-1]
+    upper = -T_mid[1:] / h[1:] - slope / span
+    for j, junction in zip(body_nodes, junctions):
+        # each half cell's own slope term, one-sided: a y' with a = h/2 G - (T change over it)
+        a_below = hb[j] * Gb[j] - (Tb[j] - T_mid[j])
+        a_above = ha[j] * Ga[j] - (T_mid[j + 1] - Ta[j])
+        lower[j] = -T_mid[j] / h[j] + a_below / h[j]
+        upper[j] = -T_mid[j + 1] / h[j + 1] - a_above / h[j + 1]
+        diagonal[j] += -a_below / h[j] + a_above / h[j + 1] + junction.stiffness
+        mass[j] += junction.mass
+        damping[j] += junction.damping
+    top = (Tb[-1] - 0.5 * h[-1] * Gb[-1]) / h[-1]
+    top_cell = 0.5 * h[-1] * eb[-1]
+    load = np.zeros((N, len(signals.inputs)))  # gusts with bodies are refused upstream
+    anchor = -lower[0] * signals.anchor
+    return dict(h=(h[0], h[-1]), mass=mass, damping=damping, lower=lower, diagonal=diagonal,
+                upper=upper, top=top, top_cell=top_cell, load=load, anchor=anchor)
+
+
 def _assemble(pm, cab, signals):
     """Second-order matrices Mz, Cz, Kz and input matrix Bz on z = (y_1..y_(N-1), q)."""
     n = pm.M.shape[0]
@@ -102,6 +149,7 @@ def _assemble(pm, cab, signals):
 def _output_matrices(signals, nc, n, h):
     """Output maps on z, dz/dt, d2z/dt2 and the inputs (slopes by second-order differences)."""
     size = nc + n
+    h_anchor, h = (h, h) if np.ndim(h) == 0 else h  # the first and the last link
     O0, O1, O2 = (np.zeros((len(signals.outputs), size)) for _ in range(3))
     O0[:, nc:], O1[:, nc:], O2[:, nc:] = signals.output_state
     D = np.array(signals.output_input, dtype=float)
@@ -109,9 +157,9 @@ def _output_matrices(signals, nc, n, h):
     # y'(0) = (-3 y_0 + 4 y_1 - y_2)/(2h) with y_0 the anchor; y'(L) = (3 y_N - 4 y_N-1 +
     # y_N-2)/(2h), where y_N = q_0 and y_N-2 is the anchor when N = 2.
     second = 1 if nc > 1 else nc  # index of y_2 (q_0 when N = 2)
-    O0[:, 0] += at_anchor * 4 / (2 * h)
-    O0[:, second] -= at_anchor / (2 * h)
-    D -= np.outer(at_anchor * 3 / (2 * h), signals.anchor)
+    O0[:, 0] += at_anchor * 4 / (2 * h_anchor)
+    O0[:, second] -= at_anchor / (2 * h_anchor)
+    D -= np.outer(at_anchor * 3 / (2 * h_anchor), signals.anchor)
     O0[:, nc] += at_top * 3 / (2 * h)
     O0[:, nc - 1] -= at_top * 4 / (2 * h)
     if nc > 1:
@@ -192,8 +240,11 @@ def string_lumped(model, plane, N, inputs, outputs, name):
     from .signals import _system_name
 
     pm = model.plane(plane)
-    signals = model.signals(plane).select(inputs, outputs)
-    cab = _cable_matrices(pm.cable, N, signals)
+    if model.equilibrium.system.cable.bodies:
+        signals, cab = _with_bodies(model, plane, N, inputs, outputs)
+    else:
+        signals = model.signals(plane).select(inputs, outputs)
+        cab = _cable_matrices(pm.cable, N, signals)
     Mz, Cz, Kz, Bz = _assemble(pm, cab, signals)
     nc, n = N - 1, pm.M.shape[0]
     size = nc + n
@@ -214,6 +265,33 @@ def string_lumped(model, plane, N, inputs, outputs, name):
     return control.StateSpace(A, B, C, D, inputs=list(signals.input_names),
                               outputs=list(signals.output_names), states=states,
                               name=_system_name(name))
+
+
+def _with_bodies(model, plane, N, inputs, outputs):
+    """The signals and the cable's matrices of a plane with point bodies along the cable (the
+    top body's inputs and outputs, as the exact response with bodies has them)."""
+    from .junction_response import _REFUSED_INPUTS
+    from .junctions import junctions_of, link_lengths
+
+    system = model.equilibrium.system
+    for body in system.cable.bodies:
+        if body.is_rigid:
+            raise CaseError(f"cable.bodies.{body.name}", "a rigid body",
+                            "point bodies (tethercs.PointBody) only: the lumped model does "
+                            "not support rigid bodies along the cable yet")
+    signals = model.signals(plane)
+    allowed = [n for n in signals.input_names if not any(w in n for w in _REFUSED_INPUTS)]
+    if inputs is None:
+        inputs = allowed
+    for name in [inputs] if isinstance(inputs, str) else inputs:
+        if name in signals.input_names and name not in allowed:
+            raise CaseError("inputs", name, "with bodies along the cable, one of "
+                            + ", ".join(allowed) + " (gusts and the anchor's motion load the "
+                            "cable and its bodies: not built yet in the paper's lumped model)")
+    signals = signals.select(inputs, outputs)
+    lengths, nodes = link_lengths(system.cable, N)
+    line = model.plane(plane).cable
+    return signals, _junction_cable_matrices(line, lengths, nodes, junctions_of(line), signals)
 
 
 def static_state(G, **displacements):

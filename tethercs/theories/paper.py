@@ -52,7 +52,7 @@ class PaperTheory(CableTheory):
     def lumped(self, model, plane, elements, inputs, outputs, name):
         from ..lumped import string_lumped
 
-        refuse_bodies(model.equilibrium.system, "the lumped model")
+        # a node at each point body; string_lumped refuses rigid ones
         return string_lumped(model, plane, elements, inputs, outputs, name)
 
     def batch(self, plane_models, segments, order):

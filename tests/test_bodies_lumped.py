@@ -1,0 +1,62 @@
+"""The paper's lumped model (a string of masses) with point bodies along the cable: a node at
+each body with its mass, drag damping and altitude stiffness, the tension's jump there, and
+each half cell's slope term on its own side.
+
+Against the certified exact roots of the paper's theory with bodies (validated against closed
+forms in tests/test_bodies_exact.py), DeLaurier's case with its payload pod: the three
+dominant roots of 20 and 40 elements, extrapolated as N^-2, agree to 6e-8..7e-6 in both planes
+(bound 2e-5). A central difference of the slope across the body (y' jumps there) left a first
+order error of 1e-5 that the extrapolation could not remove.
+"""
+
+import numpy as np
+import pytest
+
+import tethercs as tc
+
+
+def _nearest(values, targets):
+    return np.array([values[np.argmin(np.abs(values - t))] for t in targets])
+
+
+@pytest.mark.parametrize("plane", tc.PLANES)
+@pytest.mark.parametrize("position", [None, 1000.0])
+def test_string_lumped_converges_with_a_point_body(plane, position):
+    sys = tc.load_case("delaurier1972_payload")
+    if position is not None:  # a quarter of the way up (a piece of 1 in 4 of the links)
+        sys = sys.replace("cable.bodies.payload.position", position * 0.3048)
+    rs = tc.roots(sys, plane, in_plane="delaurier")
+    exact = rs.roots[rs.roots.imag > 1e-6]
+    exact = exact[np.argsort(np.abs(exact))][:3]
+    coarse, fine = (_nearest(np.linalg.eigvals(tc.lumped_ss(sys, plane, n,
+                                                            in_plane="delaurier").A), exact)
+                    for n in (20, 40))
+    assert np.all(np.abs(fine / exact - 1.0) < 3e-3)
+    extrapolated = (4.0 * fine - coarse) / 3.0
+    np.testing.assert_array_less(np.abs(extrapolated / exact - 1.0), 2e-5)
+
+
+def test_a_body_of_nothing_is_the_plain_cable():
+    # on the same nodes; the body's node takes its half cells' slope terms one-sided, which
+    # differs from the plain central difference at second order: 1.2e-6 on the slow roots
+    plain = tc.load_case("delaurier1972")
+    nothing = plain.replace("cable.bodies", (tc.PointBody(name="nil",
+                                                          position=0.5 * plain.cable.length),))
+    for plane in tc.PLANES:
+        a, b = (np.linalg.eigvals(tc.lumped_ss(s, plane, 20, in_plane="delaurier").A)
+                for s in (plain, nothing))
+        slow = a[np.abs(a) < 1.0]
+        assert slow.size >= 4
+        assert np.allclose(_nearest(b, slow), slow, rtol=3e-6, atol=0)
+
+
+def test_inputs_and_bodies_the_lumped_model_cannot_take_are_refused():
+    sys = tc.load_case("delaurier1972_payload")
+    G = tc.lumped_ss(sys, "lateral", 10)
+    assert not any("gust" in n or "anchor" in n for n in G.input_labels)
+    with pytest.raises(tc.CaseError, match="inputs.*v_gust.*not built yet"):
+        tc.lumped_ss(sys, "lateral", 10, inputs="v_gust")
+    tandem = tc.load_case("tandem_aerostat")
+    rigid = next(b.name for b in tandem.cable.bodies if b.is_rigid)
+    with pytest.raises(tc.CaseError, match=f"cable.bodies.{rigid}.*point bodies"):
+        tc.lumped_ss(tandem, "lateral", 10)
