@@ -9,7 +9,8 @@ the friction share of the tension gradient), acts at the nodes as a central diff
 finite-volume form of the same line equation ``T y'' + G y' - (m s^2 + c s) y = -f`` that the
 exact model integrates, so the two converge to each other: eigenvalues and responses at
 second order in h. The top half cell joins the body, whose matrices M, C, K and input and output
-maps come from the same LinearModel.
+maps come from the same LinearModel. A point body along the cable is a node (the links split
+so that one sits there) with the junction's mass, damping and stiffness; a rigid one is refused.
 
 States are the node displacements (``zeta_1`` ... or ``y_1`` ...), the body's coordinates
 (``zeta_A``, ``theta`` or ``y_A``, ``phi``, ``psi``) and their rates (``..._dot``).

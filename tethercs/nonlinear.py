@@ -11,6 +11,10 @@ The cable
     midpoint, normal ``-1/2 rho d K |v_n| v_n`` and tangential ``-1/2 rho d_t C_a0 |v_t| v_t``
     independently, and the added mass ``C_A rho pi d^2/4`` of cross-flow only (normal to the
     link); half of each link's mass and loads go to either end. The half at A rides on the body.
+    A point body along the cable (``cable.bodies``) is a free node, the links split so that
+    one sits exactly there (:func:`tethercs.junctions.link_lengths`), with its own mass and
+    isotropic added mass, weight, buoyancy at the local density and drag along its relative
+    wind. Rigid bodies along the cable are refused (not built yet).
 
 The body
     A rigid body with mass, inertia (with Ixz), buoyancy at the centre of buoyancy, weight at the
