@@ -80,7 +80,8 @@ def test_the_body_node_sits_where_the_exact_statics_put_the_body():
 
 
 def test_a_time_simulation_with_a_body_runs():
-    model = tc.NonlinearModel(windy_payload(), 8)
+    model = tc.NonlinearModel(windy_payload(position=101.0), 8)  # links of two lengths
+    model.check_state(model.equilibrium().state)  # each link's strain against its own length
     t = np.linspace(0.0, 2.0, 5)
     res = model.simulate(t, model.swinging_state(forward=0.2))
     assert np.all(np.isfinite(res.states)) and res.states.shape == (model.nstates, 5)
@@ -93,3 +94,24 @@ def test_rigid_bodies_are_refused_by_name():
     sys = windy_payload().replace("cable.bodies", (rigid,))
     with pytest.raises(tc.CaseError, match="cable.bodies.hull.*point bodies"):
         tc.NonlinearModel(sys, 8)
+
+
+def test_the_energy_holds_the_bodys_potential():
+    # calm air, no link damping: the body node's force is minus the gradient of the energy
+    # (its weight, its buoyancy rho V g and the links' strain); measured to 1e-5 (the cable's
+    # added mass, left out of the mass below)
+    sys = windy_payload(volume=8.0).replace("environment.wind_speed", 0.0)
+    model = tc.NonlinearModel(sys, 8, axial_damping=0.0)
+    x = model.equilibrium().state.copy()
+    n = model.free_nodes
+    x[:6 * n].reshape(n, 6)[:, :3] += 1e-4 * np.random.default_rng(1).standard_normal((n, 3))
+    j = model.body_nodes[0]
+    acc = model.derivative(x, np.zeros(11))[6 * j + 3:6 * j + 6]
+    h = model.link_lengths
+    mass = 0.5 * (h[j] + h[j + 1]) * sys.cable.mass_per_length + 5.0 + 2.0
+    grad = np.zeros(3)
+    for c in range(3):
+        dx = np.zeros_like(x)
+        dx[6 * j + c] = 1e-6
+        grad[c] = (model.energy(x + dx) - model.energy(x - dx)) / 2e-6
+    np.testing.assert_allclose(mass * acc, -grad, rtol=1e-4, atol=1e-3)

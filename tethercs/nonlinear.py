@@ -1257,7 +1257,7 @@ class NonlinearModel:
             raise TethercsError(f"the body pitch {np.degrees(np.max(pitch)):.2f} deg is within "
                                 "0.1 deg of 90 deg, where the Euler angles are singular" + hint)
         points, _, _ = self._kinematics(x, u)
-        strain = np.sqrt(np.sum(np.diff(points, axis=-2)**2, axis=-1)) / self.link_length - 1.0
+        strain = np.sqrt(np.sum(np.diff(points, axis=-2)**2, axis=-1)) / self.link_lengths - 1.0
         if np.min(strain) <= -1.0 + 1e-9:
             k = int(np.argmin(strain))
             raise TethercsError(f"link {k + 1} of {self.elements} has zero length (its end "
