@@ -60,3 +60,20 @@ def test_inputs_and_bodies_the_lumped_model_cannot_take_are_refused():
     rigid = next(b.name for b in tandem.cable.bodies if b.is_rigid)
     with pytest.raises(tc.CaseError, match=f"cable.bodies.{rigid}.*point bodies"):
         tc.lumped_ss(tandem, "lateral", 10)
+
+
+@pytest.mark.parametrize("plane, inp, out", [("lateral", "F_y", "y_A"),
+                                             ("longitudinal", "M_y", "theta")])
+def test_string_lumped_response_meets_the_exact_response_with_a_body(plane, inp, out):
+    # the top body's exact response through the junction (tethercs.junction_response):
+    # 40 elements 1e-6..3e-5 off, 20/40 extrapolated 5e-10..1.3e-6 (bound 5e-6)
+    sys = tc.load_case("delaurier1972_payload")
+    omega = np.array([0.05, 0.2, 0.6])
+    exact = np.asarray(tc.frequency_response(sys, omega, plane, inputs=inp,
+                                             outputs=out).frdata).ravel()
+    lumped = [np.asarray(tc.lumped_ss(sys, plane, n, inputs=inp, outputs=out,
+                                      in_plane="delaurier")(1j * omega)).ravel()
+              for n in (20, 40)]
+    assert np.all(np.abs(lumped[1] / exact - 1.0) < 1e-4)
+    extrapolated = (4.0 * lumped[1] - lumped[0]) / 3.0
+    np.testing.assert_array_less(np.abs(extrapolated / exact - 1.0), 5e-6)
