@@ -115,3 +115,15 @@ def test_the_energy_holds_the_bodys_potential():
         dx[6 * j + c] = 1e-6
         grad[c] = (model.energy(x + dx) - model.energy(x - dx)) / 2e-6
     np.testing.assert_allclose(mass * acc, -grad, rtol=1e-4, atol=1e-3)
+
+
+@pytest.mark.parametrize("buoyancy", [{"buoyancy": 10.0}, {"volume": 8.0}])
+def test_the_compiled_equations_are_the_numpy_ones_with_a_body(buoyancy):
+    # the CasADi twin (what linearize differentiates and simulate integrates), off
+    # equilibrium and with gust and anchor inputs: equal to round-off
+    model = tc.NonlinearModel(windy_payload(**buoyancy), 8)
+    rng = np.random.default_rng(0)
+    x = model.equilibrium().state + 1e-3 * rng.standard_normal(model.nstates)
+    u = 0.1 * rng.standard_normal(11)
+    fast, slow = np.asarray(model.compiled(x, u)).ravel(), model.derivative(x, u)
+    assert np.max(np.abs(fast - slow)) < 1e-13 * np.max(np.abs(slow))
