@@ -40,6 +40,12 @@ _RTOL = 1e-11  # relative tolerance of the cable integration
 # the step from a miss m leaves ~C m^2, and a wind table's knots curve the miss up to
 # C ~ 2e-4 per metre, so the last aiming miss is below 1e-5 L.
 _PASS_TOLERANCES = ((1e-2, 1e-6), (1e-5, 1e-9))
+# the aiming pass that integrates the miss's derivative too (a wind table's): its Newton step
+# lands within the miss's integration error, which must be well below the convergence test
+_NEWTON_TOLERANCE = 1e-10
+# the miss / L below which the next pass is the Newton pass (its step leaves ~C m^2, and the
+# curvature's estimate corrects most of that: one pass more at 1e-9 where it does not)
+_NEWTON_MISS = 5e-2
 _SHOOTING_TOL = 1e-9  # |Z(0)| / L at which the top height has converged
 _MAX_SHOOTING = 30
 # a grounded pass with a miss below _GROUNDED_MISS * L and an elevation whose sine falls below
@@ -48,6 +54,9 @@ _MAX_SHOOTING = 30
 # elevation by ~0.05 (sine), a quarter of the margin
 _GROUNDED_MISS, _GROUNDED_SINE = 1e-2, -0.2
 _GUESS_STEPS = 4  # fixed-point steps of the first top height under a wind profile
+# a step whose error was far below the tolerance may grow by this factor to end on a knot
+_KNOT_STRETCH = 1.5
+_END_STRETCH = 1.1  # any step may grow by this factor to end on a knot or the cable's end
 _KNOT_LANDING = 1e-2  # a step ends on a knot to this fraction of its length
 _MAX_EVALUATIONS = 200_000  # of the cable's slopes in one integration (a smooth one needs 1e3)
 _PROFILE_POINTS = 257
@@ -474,13 +483,23 @@ def _shoot(sys, trim, rtol, height_guess=None):
         _first_top(sys, trim)
     history, fit, tol = [], None, 1.0
     unknown_slope = not env.wind.is_uniform and slope is None
+    # under a wind table the miss curves with the top height (the knots move along the
+    # cable): the aiming pass also integrates the miss's derivative, for a Newton step
+    newton, ready, after_knots = env.wind.kind == "table", False, None
     for iteration in range(1, _MAX_SHOOTING + 1):
-        tol = _pass_tolerance(history, length, rtol, unknown_slope, tol)
+        tol = rtol if ready else _pass_tolerance(history, length, rtol, unknown_slope, tol,
+                                                 _NEWTON_MISS if newton else None)
         final = tol <= rtol
         body = _body_state(env, trim, top)
         fit = _covering_fit(env, fit, top - length, top, 0.05 * length)
+        aiming = newton and not final and tol <= _PASS_TOLERANCES[1][1]
+        direction = _top_direction(env, trim, top, length) if aiming else None
+        if direction is not None:  # the Newton step is as good as this pass's miss
+            tol = max(_NEWTON_TOLERANCE, rtol)
         run = _integrate_cable(sys, body, top, fit._call, tol, dense=final,
-                               through_ground=True)
+                               through_ground=True, direction=direction,
+                               density_slope=fit.slope, after_knots=after_knots)
+        after_knots = run.after_knots
         miss = run.y[3, -1]  # Z at the anchor end
         if run.grounded is not None and _surely_grounded(miss, length, run.lowest):
             raise run.grounded
@@ -489,12 +508,56 @@ def _shoot(sys, trim, rtol, height_guess=None):
                 raise run.grounded
             return _result(sys, body, run, iteration)
         history.append((top, miss))
+        if direction is not None and run.grounded is None:
+            step, ready = _newton_step(history, run.y[7, -1], converged)
+            if step is not None:
+                top = _clamped_top(_inside_bracket(top + step, history), length)
+                continue
+        ready = False
         top = _clamped_top(_next_top(history, slope), length)
     if run.grounded is not None:
         raise run.grounded
     raise EquilibriumError(
         f"no equilibrium found: the top height did not converge in {_MAX_SHOOTING} shooting "
         f"iterations (last miss at the anchor {history[-1][1]:.3g} m)")
+
+
+def _top_direction(env, trim, top, length):
+    """d(T, phi, X, Z)/d(top height) at the top: the body's force follows the density and
+    the wind at its height (central differences of the trim), Z the height itself."""
+    delta = 1e-4 * length
+    try:
+        hi, lo = (_body_state(env, trim, top + sign * delta) for sign in (1.0, -1.0))
+    except EquilibriumError:
+        return None
+    (t_hi, a_hi), (t_lo, a_lo) = ((math.hypot(b.drag, b.net_lift),
+                                   math.atan2(b.net_lift, b.drag)) for b in (hi, lo))
+    return ((t_hi - t_lo) / (2 * delta), (a_hi - a_lo) / (2 * delta), 0.0, 1.0)
+
+
+def _newton_step(history, slope, converged):
+    """Newton's step on the miss from the last pass, whose ``slope`` (d miss / d top) is
+    exact, and whether the next pass may be the last one.
+
+    With an earlier pass, the miss's curvature follows from its value there, so that the step
+    also takes the quadratic term; the next pass is the last when the curvature leaves the
+    plain Newton step a residual well below ``converged``. Returns (None, False) when the
+    slope is unusable.
+    """
+    top, miss = history[-1]
+    if not 0.5 < slope < 20.0:
+        return None, False
+    step = -miss / slope
+    if len(history) < 2 or history[-2][0] == top:
+        return step, abs(miss) < _PASS_TOLERANCES[1][0] * converged / _SHOOTING_TOL
+    top0, miss0 = history[-2]
+    gap = top0 - top
+    curvature = (miss0 - miss - slope * gap) / gap**2  # half the second derivative
+    residual = curvature * step * step
+    ready = abs(residual) < 0.1 * converged
+    if abs(curvature * step) < 0.5 * slope:
+        step = -miss / (slope + curvature * step)
+    return step, ready
 
 
 def _first_top(sys, trim):
@@ -586,9 +649,10 @@ def _usable_guess(height, length):
             and 0.0 < height <= length)
 
 
-def _pass_tolerance(history, length, rtol, unknown_slope, last_tol):
+def _pass_tolerance(history, length, rtol, unknown_slope, last_tol, loose_miss=None):
     """Integration tolerance of the next shooting pass, from the last miss at the anchor (and
-    the last pass's tolerance ``last_tol``).
+    the last pass's tolerance ``last_tol``; ``loose_miss``: the miss / L above which the
+    passes are loose, when not the usual one).
 
     Loose passes aim while the miss is large, and where the slope of the miss is unknown (a
     sheared wind's, from a given first guess) until two passes give the secant; the full
@@ -598,7 +662,7 @@ def _pass_tolerance(history, length, rtol, unknown_slope, last_tol):
     if not history or (unknown_slope and len(history) == 1):
         return cheap
     last = abs(history[-1][1]) / length
-    if last > _PASS_TOLERANCES[0][0]:
+    if last > (_PASS_TOLERANCES[0][0] if loose_miss is None else loose_miss):
         return cheap
     return aiming if last > _PASS_TOLERANCES[1][0] or last_tol > aiming else rtol
 
@@ -693,7 +757,7 @@ class _DensityFit:
         if not hi > lo:
             lo, hi = lo - 1.0, lo + 1.0
         self.lo, self.hi = lo, hi
-        self._breaks, self._pieces = [], []
+        self._breaks, self._pieces, self._slopes = [], [], []
         stack = [(lo, hi, 0)]
         while stack:
             a, b, level = stack.pop()
@@ -708,12 +772,18 @@ class _DensityFit:
             coef = coef[: keep[-1] + 1 if keep.size else 1]
             self._breaks.append(a)
             self._pieces.append((mid, 1.0 / half, tuple(coef[::-1].tolist())))
+            slope = np.polynomial.chebyshev.chebder(coef) / half if coef.size > 1 else [0.0]
+            self._slopes.append(tuple(np.asarray(slope, dtype=float)[::-1].tolist()))
 
         self._call = self._evaluator()
+        self.slope = self._evaluator(self._slopes)
 
-    def _evaluator(self):
-        """A scalar evaluator (Clenshaw's recurrence) with its data bound to locals."""
+    def _evaluator(self, series=None):
+        """A scalar evaluator (Clenshaw's recurrence) with its data bound to locals: of the
+        density, or of the pieces' ``series`` (the derivative's) on the same pieces."""
         breaks, pieces, locate = self._breaks, self._pieces, bisect.bisect_right
+        if series is not None:
+            pieces = [(mid, inv_half, c) for (mid, inv_half, _), c in zip(pieces, series)]
 
         def density(height):
             i = locate(breaks, height) - 1 if len(pieces) > 1 else 0
@@ -930,7 +1000,8 @@ class _CableLoads:
                 (w * c + q * self.normal * sn * abs(sn)) / tension, c, sn)
 
 
-def _integrate_cable(sys, body, top, density, rtol, dense, through_ground=False):
+def _integrate_cable(sys, body, top, density, rtol, dense, through_ground=False,
+                     direction=None, density_slope=None, after_knots=None):
     """Integrate the cable from the top (X = 0, Z = top) down to the anchor end s = 0.
 
     ``density`` is a function of the height Z above the anchor; the wind follows the
@@ -944,12 +1015,17 @@ def _integrate_cable(sys, body, top, density, rtol, dense, through_ground=False)
     tension0 = math.hypot(body.drag, body.net_lift)
     angle0 = math.atan2(body.net_lift, body.drag)
     shift = _stretch(env, length, angle0)
-    rhs = _cable_rhs(sys, density, shift)
+    rhs = _cable_rhs(sys, density, shift, variational=direction is not None,
+                     density_slope=density_slope)
     ends = (length, 0.0) if shift is None else (math.log(length + shift), math.log(shift))
     knots = sorted((k - env.anchor_height for k in env.wind.knots
                     if 0.0 < k - env.anchor_height < top), reverse=True)
     scale = np.array([tension0, 1.0, length, length])
-    march = _March(rhs, ends, [tension0, angle0, 0.0, top], rtol, rtol * scale, knots, dense)
+    start = [tension0, angle0, 0.0, top]
+    if direction is not None:  # the variational states ride on the steps of the cable's
+        start += list(direction)
+        scale = np.concatenate([scale, np.full(4, 1e300 / rtol)])
+    march = _March(rhs, ends, start, rtol, rtol * scale, knots, dense, after_knots)
     march.run(_SLACK * tension0, through_ground)
 
     def arc(t):
@@ -967,7 +1043,7 @@ def _integrate_cable(sys, body, top, density, rtol, dense, through_ground=False)
         raise grounded
     sol = _DenseSolution(march.steps, shift) if dense else None
     return _PiecewiseRun(np.column_stack([march.start, march.solver.y]), sol, grounded,
-                         march.lowest)
+                         march.lowest, march.after_knots)
 
 
 def _stretch(env, length, angle):
@@ -986,21 +1062,61 @@ def _stretch(env, length, angle):
     return max(3.0 * (env.anchor_height - floor) / max(math.sin(angle), 1e-3), 1e-6 * length)
 
 
-def _cable_rhs(sys, density, shift):
-    """d(T, phi, X, Z)/dt with t = s, or t = ln(s + c) (ds/dt = e^t)."""
+def _raise_evaluations():
+    raise EquilibriumError(
+        f"no equilibrium found: the cable integration needed more than "
+        f"{_MAX_EVALUATIONS} evaluations (the loads vary too fast along the cable): "
+        "change cable.length, cable.diameter or environment.wind_speed")
+
+
+def _variational_rhs(loads, density, density_slope, env, shift, calls):
+    """d(T, phi, X, Z, dT, dphi, dX, dZ)/dt: the cable and its variational equation (the
+    derivatives of the state along one direction, here the top height's; the loads are C1
+    in the height, the wind table's PCHIP and the density fit included)."""
+    sin, cos, exp, wind = math.sin, math.cos, math.exp, env.wind.scalar_with_shear
+    m, area, g = loads.mass_per_length, loads.area, loads.gravity
+    friction, normal, base = loads.friction, loads.normal, env.anchor_height
+
+    def rhs(t, y):
+        if next(calls, None) is None:
+            _raise_evaluations()
+        tension, angle, _, z, v_t, v_phi, _, v_z = y.tolist()
+        rho, rho_z = density(z), density_slope(z)
+        u, shear = wind(base + z)
+        w, w_z = (m - rho * area) * g, -rho_z * area * g
+        q, q_z = 0.5 * rho * u * u, 0.5 * rho_z * u * u + rho * u * shear
+        c, sn = cos(angle), sin(angle)
+        ac, asn = abs(c), abs(sn)
+        g1 = w * c + q * normal * sn * asn
+        out = [w * sn - q * friction * c * ac, g1 / tension, c, sn,
+               (w * c + 2.0 * q * friction * ac * sn) * v_phi
+               + (w_z * sn - q_z * friction * c * ac) * v_z,
+               (-g1 / tension * v_t + (-w * sn + 2.0 * q * normal * asn * c) * v_phi
+                + (w_z * c + q_z * normal * sn * asn) * v_z) / tension,
+               -sn * v_phi, c * v_phi]
+        if shift is None:
+            return out
+        k = exp(t)
+        return [v * k for v in out]
+
+    return rhs
+
+
+def _cable_rhs(sys, density, shift, variational=False, density_slope=None):
+    """d(T, phi, X, Z)/dt with t = s, or t = ln(s + c) (ds/dt = e^t); with ``variational``
+    also the derivatives along a direction of the state (:func:`_variational_rhs`)."""
     loads = _CableLoads.of(sys)
     sin, cos, slopes, exp = math.sin, math.cos, loads.slopes, math.exp
     env = sys.environment
     calls = iter(range(_MAX_EVALUATIONS))
     wind, base = env.wind.scalar, env.anchor_height
     uniform = env.wind.is_uniform
+    if variational:
+        return _variational_rhs(loads, density, density_slope, env, shift, calls)
 
     def rhs(t, y):
         if next(calls, None) is None:
-            raise EquilibriumError(
-                f"no equilibrium found: the cable integration needed more than "
-                f"{_MAX_EVALUATIONS} evaluations (the loads vary too fast along the cable): "
-                "change cable.length, cable.diameter or environment.wind_speed")
+            _raise_evaluations()
         tension, angle, _, z = y.tolist()
         out = slopes(tension, angle, density(z), sin, cos,
                      None if uniform else wind(base + z)**2)
@@ -1024,12 +1140,18 @@ class _March:
     estimate is poor).
     """
 
-    def __init__(self, rhs, ends, start, rtol, atol, knots, dense):
+    def __init__(self, rhs, ends, start, rtol, atol, knots, dense, after_knots=None):
         self.start = np.asarray(start, dtype=float)
         self.solver = DOP853(rhs, ends[0], self.start, ends[1], rtol=rtol, atol=atol)
         self.end, self.knots, self.dense = ends[1], list(knots), dense
         self.steps, self.slack, self.ground = [], None, None
         self.lowest = math.sin(self.start[1])  # least sin(elevation) at the step ends
+        self.growing = False  # the last step's error far below the tolerance
+        # knot -> (size, tolerance) of the first step below it: this pass's and the last one's
+        # (the loads' second derivative jumps there: a step from the one before the knot
+        # is often rejected)
+        self.memory = after_knots or {}
+        self.rtol, self.after_knots, self._fresh = rtol, dict(self.memory), None
 
     def run(self, slack, through_ground=False):
         """Step to the end, or to the first zero of the tension, or of the elevation unless
@@ -1039,12 +1161,12 @@ class _March:
         while solver.status == "running":
             t, z, slope = solver.t, solver.y[3], solver.f[3]
             landing = self._aim(t, z, slope, curvature)
+            below = self._fresh  # the knot that this step starts on, if any
             message = solver.step()
             if solver.status == "failed":
                 raise EquilibriumError(
                     f"no equilibrium: the cable integration failed: {message}")
-            if landing is not None:
-                self._landed(landing, z)
+            clipped = landing is not None and self._landed(landing, z)
             y = solver.y
             self.lowest = min(self.lowest, math.sin(y[1]))
             if self.ground is None and math.sin(y[1]) <= 0.0:
@@ -1058,6 +1180,14 @@ class _March:
                 self.steps.append(solver.dense_output())
             if solver.t != t:
                 curvature = (solver.f[3] - slope) / (solver.t - t)
+                if below is not None:  # the first step below a knot
+                    if not clipped:
+                        self.after_knots[below] = (abs(solver.t - t), self.rtol)
+                    if self._fresh == below:
+                        self._fresh = None
+                # the step size grew by the solver's cap: its error was far below the
+                # tolerance (DOP853 grows at most tenfold a step)
+                self.growing = landing is None and solver.h_abs >= 9.9 * abs(solver.t - t)
 
     def _aim(self, t, z, slope, curvature):
         """End the next step on the next knot where the step would cross it; returns the
@@ -1066,10 +1196,13 @@ class _March:
         while self.knots and self.knots[0] >= z:
             self.knots.pop(0)  # crossed (or on it)
         if not self.knots or slope <= 0.0:
+            if abs(self.end - t) <= _END_STRETCH * solver.h_abs:
+                solver.h_abs = abs(self.end - t)  # rather than a sliver of a last step
             return None
         h = -solver.h_abs  # downward: t decreases
         gap = self.knots[0] - z  # negative
-        if z + 1.5 * (slope * h + 0.5 * curvature * h * h) > self.knots[0]:
+        reach = _KNOT_STRETCH if self.growing else _END_STRETCH
+        if z + 1.5 * reach * (slope * h + 0.5 * curvature * h * h) > self.knots[0]:
             return None  # not reached by this step
         # the step to the knot: slope x + curvature x^2 / 2 = gap, the root of the same sign
         a, b = 0.5 * curvature, slope
@@ -1080,19 +1213,29 @@ class _March:
         if target <= self.end or x >= 0:
             return None
         planned = solver.h_abs
+        if -x <= reach * planned:  # a step far below the tolerance (the start-up's) stretches
+            solver.h_abs = -x      # to the knot rather than stop just short of it
         solver.t_bound = target
         return planned
 
     def _landed(self, planned, z_before):
-        """Resume toward the end after a step that was to end on a knot."""
+        """Resume toward the end after a step that was to end on a knot; whether it did."""
         solver = self.solver
-        if solver.status == "finished":
+        clipped = solver.status == "finished"
+        if clipped:
             solver.status = "running"
             drop = z_before - solver.y[3]
             if abs(solver.y[3] - self.knots[0]) <= _KNOT_LANDING * abs(drop):
-                self.knots.pop(0)  # near enough: the next step starts on the knot
+                knot = self.knots.pop(0)  # near enough: the next step starts on the knot
+                self._fresh = knot
+                if knot in self.memory:  # the step that the last pass took below it
+                    h, tol = self.memory[knot]
+                    solver.h_abs = h * (self.rtol / tol) ** 0.125
+                    solver.t_bound = self.end
+                    return clipped
             solver.h_abs = max(solver.h_abs, planned)  # the clipped step is no measure
         solver.t_bound = self.end
+        return clipped
 
     def _locate(self, event):
         """Where ``event`` of the state falls to zero inside the last step (the variable t)."""
@@ -1504,6 +1647,7 @@ class _PiecewiseRun:
     sol: object
     grounded: object = None  # the EquilibriumError of a cable whose elevation fell to zero
     lowest: float = 1.0  # least sin(elevation) found
+    after_knots: object = None  # the first steps below the wind table's knots (_March)
 
 
 class _PiecewiseChebyshev:
