@@ -3,7 +3,10 @@
 With numba installed, the paper's chain (:class:`tethercs.cable.CableChain`) is marched by a
 compiled loop: sections outer, points inner, real and imaginary parts in separate arrays, so
 that the common case (every section short against the wavelength: the cosh and sinhc series)
-runs as one vectorised loop over the points. Without numba the numpy paths of
+runs as one vectorised loop over the points. A chain with bodies along the cable
+(:class:`tethercs.junctions.JunctionChain`, the coupled
+:class:`tethercs.coupled_junctions.CoupledJunctionChain`) runs on the same loops piece by piece,
+each junction's transfer applied between pieces. Without numba the numpy paths of
 :mod:`tethercs.cable` serve, with the same numbers to rounding
 (``tests/test_chain_kernels.py``); ``TETHERCS_COMPILED=0`` in the environment chooses them
 with numba installed.
