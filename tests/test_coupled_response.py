@@ -34,7 +34,7 @@ def test_all_signal_names_are_accepted():
         [s.name for s in OUTPUT_SIGNALS["longitudinal"]]
     assert (G.input_labels, G.output_labels) == names
     assert (list(COUPLED_INPUTS), list(COUPLED_OUTPUTS)) == names
-    assert G(0.1j).shape == (8, 6)
+    assert G(0.1j).shape == (8, 7)
     H = G.select("w_gust", "cable_angle_anchor").frequency_response([0.0, 0.1])
     assert H.input_labels == ["w_gust"] and H.output_labels == ["cable_angle_anchor"]
     assert np.all(np.isfinite(H.complex))
@@ -135,4 +135,4 @@ def test_a_thousand_frequencies_run_fast():
     start = time.process_time()
     H = G.frequency_response(omega)
     assert time.process_time() - start < 2.0
-    assert H.complex.shape == (8, 6, 1000) and np.all(np.isfinite(H.complex))
+    assert H.complex.shape == (8, 7, 1000) and np.all(np.isfinite(H.complex))

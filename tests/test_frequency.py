@@ -370,7 +370,7 @@ def test_transfer_shapes_and_squeeze(model):
     G = transfer(model, "lateral")
     assert isinstance(G, ExactTransfer)
     s = np.array([[0.01j, 0.1j], [0.2j, -0.1 + 0.4j]])
-    assert G(s).shape == (8, 5, 2, 2)
+    assert G(s).shape == (8, 6, 2, 2)
     siso = G.select("F_y", "y_A")
     assert siso(s).shape == (2, 2)
     np.testing.assert_allclose(siso(s), G(s)[5, 1], rtol=1e-14)

@@ -124,7 +124,8 @@ def test_coupled_lumped_model_converges_to_the_exact_coupled_response():
     exact = tc.frequency_response(sys, omega, "longitudinal", inputs="F_z",
                                   outputs="theta").complex.ravel()
     models = {n: tc.lumped_ss(sys, "longitudinal", elements=n) for n in (8, 16, 32)}
-    assert models[16].input_labels == ["u_gust", "w_gust", "F_x", "F_z", "M_y", "x_anchor"]
+    assert models[16].input_labels == ["u_gust", "w_gust", "F_x", "F_z", "M_y", "x_anchor",
+                                          "delta_e"]
     assert "tension_A" in models[16].output_labels
     errors = [np.abs(ct.frequency_response(models[n]["theta", "F_z"], omega).complex.ravel()
                      - exact) / np.abs(exact) for n in (8, 16, 32)]

@@ -155,7 +155,7 @@ def test_python_control_linearize_and_operating_point_agree(delaurier):
     model = NonlinearModel(delaurier, 4)
     nl = tc.nonlinear.nonlinear_system(delaurier, 4)
     assert isinstance(nl, control.NonlinearIOSystem)
-    assert nl.ninputs == 11 and nl.noutputs == 16 and nl.nstates == model.nstates
+    assert nl.ninputs == len(NONLINEAR_INPUTS) and nl.noutputs == 16 and nl.nstates == model.nstates
     eq = model.equilibrium()
     # find_operating_point from the ODE-based initial guess lands on the Newton solution
     op = control.find_operating_point(nl, model._initial_state(), eq.inputs)
@@ -187,7 +187,7 @@ def test_input_output_response_of_a_gust(delaurier):
     nl = model.io_system()
     eq = model.equilibrium()
     t = np.linspace(0.0, 5.0, 11)
-    u = np.zeros((11, t.size))
+    u = np.zeros((len(NONLINEAR_INPUTS), t.size))
     u[NONLINEAR_INPUTS.index("v_gust")] = 1.0
     resp = control.input_output_response(nl, t, u, eq.state, solve_ivp_method="BDF",
                                          solve_ivp_kwargs=model.solver_options(rtol=1e-5))

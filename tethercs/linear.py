@@ -232,6 +232,9 @@ class AerodynamicDerivatives:
 
     Attributes
     ----------
+    control : ndarray, shape (6, 2)
+        Force and moment per radian of elevator ``delta_e`` and rudder ``delta_r`` deflection
+        (``q S C_x_delta``, ..., ``q S b C_n_delta``).
     velocity : ndarray, shape (6, 6)
         d(X, Y, Z, L, M, N)/d(u, v, w, p, q, r): force and moment about the mass centre per unit
         body-frame air-relative velocity and rate.
@@ -241,10 +244,11 @@ class AerodynamicDerivatives:
 
     velocity: np.ndarray
     acceleration: np.ndarray
+    control: np.ndarray = field(default_factory=lambda: np.zeros((6, 2)))
 
     def __post_init__(self):
-        object.__setattr__(self, "velocity", _frozen(self.velocity))
-        object.__setattr__(self, "acceleration", _frozen(self.acceleration))
+        for name in ("velocity", "acceleration", "control"):
+            object.__setattr__(self, name, _frozen(getattr(self, name)))
 
 
 def _time_scale_factor(body):
@@ -276,7 +280,24 @@ def dimensional_derivatives(eq):
     rows = 0.5 * eq.density * body.reference_area * np.repeat([1.0, b], 3)
     columns = np.repeat([speed, speed * kb, kb, kb * kb], 3)
     table = rows[:, None] * nondimensional_derivatives(eq) * columns[None, :]
-    return AerodynamicDerivatives(velocity=table[:, :6], acceleration=table[:, 6:])
+    control = rows[:, None] * speed**2 * control_coefficients(eq)
+    return AerodynamicDerivatives(velocity=table[:, :6], acceleration=table[:, 6:],
+                                  control=control)
+
+
+# Row (X, Y, Z, L, M, N) and column (elevator, rudder) of each control derivative.
+_CONTROL_POSITION = {"C_x_delta": (0, 0), "C_z_delta": (2, 0), "C_m_delta": (4, 0),
+                     "C_Y_delta": (1, 1), "C_l_delta": (3, 1), "C_n_delta": (5, 1)}
+
+
+def control_coefficients(eq):
+    """The 6 x 2 nondimensional control derivatives (elevator, rudder columns) at an
+    equilibrium: the operating derivatives' ``C_x_delta`` ... ``C_n_delta``, zero without."""
+    table = np.zeros((6, 2))
+    derivatives = operating_derivatives(eq)
+    for name, position in _CONTROL_POSITION.items():
+        table[position] = getattr(derivatives, name, 0.0) if derivatives is not None else 0.0
+    return table
 
 
 # --------------------------------------------------------------------------------------------
@@ -938,6 +959,8 @@ INPUT_SIGNALS = {
         Signal("M_y", "N m", "external moment on the body about the mass centre, about y "
                "(nose up positive)"),
         Signal("x_anchor", "m", _ANCHOR_TEXT),
+        Signal("delta_e", "rad", "elevator deflection: loads q S (C_x_delta, C_z_delta, "
+               "b C_m_delta) per radian (body.derivatives)"),
     ),
     "lateral": (
         Signal("v_gust", "m/s", "gust: the air's velocity perturbation along y (starboard)"),
@@ -947,6 +970,8 @@ INPUT_SIGNALS = {
         Signal("M_z", "N m", "external moment on the body about the mass centre, about z "
                "(yaw, nose to starboard positive)"),
         Signal("y_anchor", "m", "anchor displacement along y (starboard)"),
+        Signal("delta_r", "rad", "rudder deflection: loads q S (C_Y_delta, b C_l_delta, "
+               "b C_n_delta) per radian (body.derivatives)"),
     ),
 }
 
@@ -993,6 +1018,7 @@ _LOAD_ROWS = {"F_x": 0, "F_y": 1, "F_z": 2, "M_x": 3, "M_y": 4, "M_z": 5}
 _GUST_COLUMNS = {"u_gust": 0, "v_gust": 1, "w_gust": 2}
 _GUST_ORDER = {"longitudinal": ("u_gust", "w_gust"), "lateral": ("v_gust",)}
 _ANCHOR_INPUT = {"longitudinal": "x_anchor", "lateral": "y_anchor"}
+_CONTROL_INPUTS = {"delta_e": 0, "delta_r": 1}  # column of AerodynamicDerivatives.control
 # Output -> (coordinate index, derivative order) for outputs read off the coordinates.
 _COORDINATE_OUTPUTS = {
     "theta": (1, 0), "q": (1, 1), "zeta_A": (0, 0),
@@ -1147,6 +1173,8 @@ def _input_loads(plane, aero):
             gust[gusts.index(name), j] = 1.0
         elif name in _LOAD_ROWS:
             loads[_LOAD_ROWS[name], j] = 1.0
+        elif name in _CONTROL_INPUTS:
+            loads[:, j] = aero.control[:, _CONTROL_INPUTS[name]]
         elif name == _ANCHOR_INPUT[plane]:
             anchor[j] = 1.0
     return loads, gust, anchor
@@ -1210,7 +1238,7 @@ def plane_signals(model, plane, basis=None):
     """The named inputs and outputs of one plane and their linear maps.
 
     Inputs (see :data:`INPUT_SIGNALS`): gusts, a force and moment on the body, a transverse
-    motion of the anchor. Outputs (:data:`OUTPUT_SIGNALS`): body displacements, attitude and
+    motion of the anchor, a control-surface deflection. Outputs (:data:`OUTPUT_SIGNALS`): body displacements, attitude and
     rates, the attachment displacement, the cable angle at the anchor and at the top and, in
     the plane, the tension perturbation at the attachment.
 
@@ -1231,7 +1259,7 @@ def plane_signals(model, plane, basis=None):
     >>> import tethercs as tc
     >>> sig = tc.linearize(tc.load_case("delaurier1972")).signals("lateral")
     >>> sig.input_names
-    ('v_gust', 'F_y', 'M_x', 'M_z', 'y_anchor')
+    ('v_gust', 'F_y', 'M_x', 'M_z', 'y_anchor', 'delta_r')
     """
     pm = model.plane(plane)
     basis = pm.J if basis is None else np.asarray(basis, float)

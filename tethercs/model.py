@@ -33,6 +33,7 @@ __all__ = [
     "DerivativeTable",
     "LONGITUDINAL_DERIVATIVES",
     "LATERAL_DERIVATIVES",
+    "CONTROL_DERIVATIVES",
     "Body",
     "Gas",
     "Gyration",
@@ -416,6 +417,9 @@ LATERAL_DERIVATIVES = (
     "C_lv", "C_lp", "C_lr", "C_la2", "C_l_alpha1", "C_l_alpha3",
     "C_nv", "C_np", "C_nr", "C_na2", "C_n_alpha1", "C_n_alpha3",
 )
+# Control derivatives: per radian of elevator (x, z, m) and rudder (Y, l, n) deflection.
+CONTROL_DERIVATIVES = ("C_x_delta", "C_z_delta", "C_m_delta", "C_Y_delta", "C_l_delta",
+                       "C_n_delta")
 
 
 def _derivative_field(name):
@@ -424,7 +428,10 @@ def _derivative_field(name):
     var = name[3:].lstrip("_")
     what = {"u": "u/U", "w": "w/U", "v": "v/U", "q": "q t*", "p": "p t*", "r": "r t*",
             "a1": "du/dt t*/U", "a2": "dv/dt t*/U", "a3": "dw/dt t*/U",
-            "alpha1": "dp/dt t*^2", "alpha2": "dq/dt t*^2", "alpha3": "dr/dt t*^2"}[var]
+            "alpha1": "dp/dt t*^2", "alpha2": "dq/dt t*^2", "alpha3": "dr/dt t*^2",
+            "delta": ("the elevator deflection delta_e [rad], trailing edge down positive"
+                      if name[2] in "xzm" else "the rudder deflection delta_r [rad], trailing "
+                      "edge to port positive")}[var]
     return quantity("", f"derivative of the {axis} coefficient with respect to {what}", 0.0,
                     minimum=-MAX_DERIVATIVE, maximum=MAX_DERIVATIVE)
 
@@ -455,7 +462,7 @@ def _make_derivatives():
     ns["u_reading"] = choice(("coefficient_only", "as_given"),
                              "how C_xu, C_zu, C_mu are read (see the class docs)",
                              "coefficient_only")
-    for name in LONGITUDINAL_DERIVATIVES + LATERAL_DERIVATIVES:
+    for name in LONGITUDINAL_DERIVATIVES + LATERAL_DERIVATIVES + CONTROL_DERIVATIVES:
         ns["__annotations__"][name] = float
         ns[name] = _derivative_field(name)
     cls = type("Derivatives", (_Validated,), ns)

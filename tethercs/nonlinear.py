@@ -58,10 +58,12 @@ __all__ = [
 Z_HAT = np.array([0.0, 0.0, 1.0])
 
 NONLINEAR_INPUTS = ("u_gust", "v_gust", "w_gust", "F_x", "F_y", "F_z", "M_x", "M_y", "M_z",
-                    "x_anchor", "y_anchor")
+                    "x_anchor", "y_anchor", "delta_e", "delta_r")
 """Input names: gusts (the air's velocity perturbation in F) [m/s]; force on the body at the mass
 centre along F's axes [N] and moment about it [N m]; anchor displacement along the cable's normal
-at the anchor ``n(0) = (sin phi_0, 0, -cos phi_0)`` and along y [m] (as the linear models)."""
+at the anchor ``n(0) = (sin phi_0, 0, -cos phi_0)`` and along y [m]; elevator and rudder
+deflections [rad], loading the body in its own axes by the control derivatives (scaled with the
+density, as the other derivatives) (as the linear models)."""
 
 NONLINEAR_OUTPUTS = ("x_cm", "y_cm", "z_cm", "phi", "theta", "psi", "p", "q", "r", "zeta_A",
                      "y_A", "cable_angle_anchor", "cable_angle_top", "cable_side_angle_anchor",
@@ -86,6 +88,7 @@ _STATIC_TOLERANCE = 1e-9  # static force left by Newton's method, relative to th
 _GUST = slice(0, 3)
 _FORCE = slice(3, 6)
 _MOMENT = slice(6, 9)
+_CONTROL = slice(11, 13)
 
 
 def _cross(a, b):
@@ -382,6 +385,7 @@ class NonlinearModel:
         self._b = (body.reference_length or 0.0)
         derivatives = dimensional_derivatives(eq)
         self.acceleration_derivatives = np.array(derivatives.acceleration)
+        self.control_loads = np.array(derivatives.control)  # per rad of delta_e, delta_r
         increments = np.array(derivatives.velocity)
         increments[:, :3] -= self._static_derivatives(eq.density)
         self.velocity_increments = increments
@@ -561,7 +565,7 @@ class NonlinearModel:
         Parameters
         ----------
         x : array_like, shape (..., nstates)
-        u : array_like, shape (..., 11)
+        u : array_like, shape (..., 13)
             Inputs in the order of :data:`NONLINEAR_INPUTS`.
 
         Returns
@@ -599,6 +603,7 @@ class NonlinearModel:
         da = np.asarray(scale)[..., None, None] * self.acceleration_derivatives
         gyro = _cross(velocity, omega)  # d(velocity)/dt = R^T a_cm + velocity x omega
         known = _apply(dv, perturbation) + _apply(da[..., :, :3], gyro)
+        known = known + np.asarray(scale)[..., None] * (u[..., _CONTROL] @ self.control_loads.T)
         # centripetal acceleration of A
         r_a = np.broadcast_to(self.r_attach, omega.shape)
         centripetal = _apply(rotation, _cross(omega, _cross(omega, r_a)))
@@ -640,7 +645,7 @@ class NonlinearModel:
         Returns
         -------
         casadi.Function
-            Inputs ``x`` (nstates) and ``u`` (11), output ``xdot`` (nstates).
+            Inputs ``x`` (nstates) and ``u`` (13), output ``xdot`` (nstates).
         """
         import casadi as ca
 
@@ -791,7 +796,8 @@ class NonlinearModel:
         dv = scale * ca.DM(self.velocity_increments)
         da = scale * ca.DM(self.acceleration_derivatives)
         gyro = ca.cross(velocity, omega)
-        known = ca.mtimes(dv, perturbation) + ca.mtimes(da[:, :3], gyro)
+        known = (ca.mtimes(dv, perturbation) + ca.mtimes(da[:, :3], gyro)
+                 + scale * ca.mtimes(ca.DM(self.control_loads), u[_CONTROL]))
         r_a = ca.DM(self.r_attach)
         centripetal = ca.mtimes(rotation, ca.cross(omega, ca.cross(omega, r_a)))
         z_hat = ca.DM(Z_HAT)
@@ -844,7 +850,7 @@ class NonlinearModel:
         Parameters
         ----------
         x : array_like, shape (..., nstates)
-        u : array_like, shape (..., 11)
+        u : array_like, shape (..., 13)
 
         Returns
         -------
@@ -903,7 +909,7 @@ class NonlinearModel:
     def _solve_statics(self):
         unknowns = self._in_plane_unknowns()
         guess = self._initial_state()
-        inputs = np.zeros(11)
+        inputs = np.zeros(len(NONLINEAR_INPUTS))
         scale = self._residual_scale()
         x = guess[unknowns]
 
@@ -1105,7 +1111,7 @@ class NonlinearModel:
         ndarray, shape (...)
         """
         x = np.asarray(x, dtype=float)
-        u = np.zeros(x.shape[:-1] + (11,))
+        u = np.zeros(x.shape[:-1] + (len(NONLINEAR_INPUTS),))
         points, speeds, rotation = self._kinematics(x, u)
         _, _, r_cm, v_cm, _, omega = self._unpack(x)
         tension, _, _, mass = self._links(points, np.zeros_like(points), u)
@@ -1189,7 +1195,7 @@ class NonlinearModel:
         Parameters
         ----------
         x : array_like, shape (nstates,)
-        u : array_like, shape (11,), optional
+        u : array_like, shape (13,), optional
 
         Raises
         ------
@@ -1307,8 +1313,8 @@ class NonlinearModel:
             Initial state (default: the lumped equilibrium, :meth:`equilibrium`); see also
             :meth:`swinging_state`.
         inputs : array_like or dict, optional
-            Zero by default. An array of 11 values (constant inputs), an array of shape
-            ``(11, len(timepts))`` interpolated linearly in time (as
+            Zero by default. An array of 13 values (constant inputs), an array of shape
+            ``(13, len(timepts))`` interpolated linearly in time (as
             ``control.input_output_response`` does), or a mapping of input names
             (:data:`NONLINEAR_INPUTS`) to a value or an array over ``timepts``.
         rtol : float, optional
@@ -1360,7 +1366,7 @@ class NonlinearModel:
                   f"({self.elements} links)")
 
     def _input_table(self, inputs, timepts):
-        """Inputs as an array (11, len(timepts))."""
+        """Inputs as an array (13, len(timepts))."""
         count = len(NONLINEAR_INPUTS)
         table = np.zeros((count, timepts.size))
         if inputs is None:
@@ -1406,7 +1412,7 @@ class NonlinearModel:
 
     def _build_integrator(self, grid, varying, rtol, scale, max_steps):
         """CVODES on ``f(x_eq + scale xi, u(t)) / scale``: inputs ``x0 = xi(0)`` and ``p`` (the
-        11 inputs at the start, then the rows ``varying`` over the grid, interpolated)."""
+        13 inputs at the start, then the rows ``varying`` over the grid, interpolated)."""
         import casadi as ca
 
         count = len(NONLINEAR_INPUTS)
@@ -1808,7 +1814,7 @@ def _follow(model, output, disturbance, duration, step, chunk, tolerance, rtol):
     grid = np.arange(0.0, chunk + 0.5 * step, step)
     column = NONLINEAR_OUTPUTS.index(output)
     pitch = NONLINEAR_OUTPUTS.index("theta")
-    times, values = [np.zeros(1)], [model.outputs(state, np.zeros(11))[column:column + 1]]
+    times, values = [np.zeros(1)], [model.outputs(state, np.zeros(len(NONLINEAR_INPUTS)))[column:column + 1]]
     status, reason, start = "unsettled", f"not settled in {duration:g} s", 0.0
     while start < duration - 0.5 * step:
         try:
