@@ -69,6 +69,8 @@ for _mod, _names in (
                     "TurbulenceMap")),
     ("fins", ("FinGeometry", "apply_fins")),
     ("design", ("DesignResult",)),
+    ("feedback", ("feedback", "ClosedLoop")),
+    ("margins", ("loop_margins", "LoopMargins", "disk_margins")),
 ):
     try:
         _export(__import__(f"{__name__}.{_mod}", fromlist=list(_names)), list(_names))

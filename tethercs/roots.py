@@ -387,13 +387,15 @@ def widened_region(region, points):
     return (left, right, -top, top)
 
 
-def roots(sys, plane, region=None, *, tolerance=None, in_plane=None):
+def roots(sys, plane=None, region=None, *, tolerance=None, in_plane=None):
     """All characteristic roots of one plane in a region, certified complete.
 
     Parameters
     ----------
-    sys : TetheredSystem, LinearModel or CharacteristicFunction
+    sys : TetheredSystem, LinearModel, CharacteristicFunction or ClosedLoop
+        A closed loop (:func:`tethercs.feedback`) gives its closed-loop roots.
     plane : {"longitudinal", "lateral"}
+        Required except for a closed loop (its own plane).
     region : tuple, optional
         (re_min, re_max, im_min, im_max) in rad/s. Default: :func:`default_region`. An edge
         that runs through a root is moved slightly outward (the notes say so); a region
@@ -418,6 +420,8 @@ def roots(sys, plane, region=None, *, tolerance=None, in_plane=None):
     >>> rs.certified
     True
     """
+    if hasattr(sys, "closed_loop_roots"):  # a tethercs.feedback.ClosedLoop
+        return sys.closed_loop_roots(plane, region, tolerance=tolerance, in_plane=in_plane)
     return certified_roots(sys, plane, region, tolerance=tolerance, in_plane=in_plane)
 
 

@@ -1,0 +1,157 @@
+"""Closed loops on the exact plant (tethercs.feedback): the closed-loop characteristic
+function and its certified roots, the closed-loop responses and the lumped closed loop.
+
+References: a rigid body on a light string with a PD on a thruster, whose closed-loop matrix
+is written here by hand; the lumped closed loop's eigenvalues (second-order convergence in
+the element count); python-control's own ``feedback`` on the exact frequency response.
+"""
+
+import control
+import numpy as np
+import pytest
+
+import tethercs as tc
+
+# A body hanging level on a light string in vacuum (MODEL.md 7(e) without the offsets that
+# tilt it): m, B, g, attachment a_z below and centre of buoyancy b_z above the mass centre.
+M_BODY, BUOYANCY, G, A_Z, B_Z, I_YY, LENGTH, RHO_C = 3.0, 50.0, 10.0, 1.9, -0.8, 3.5, 7.0, 1e-9
+KP, KD, TAU = 4.0, 3.0, 0.2  # PD with a first-order derivative filter, on x_cm through F_x
+
+
+def hanging_body():
+    return tc.TetheredSystem(
+        cable=tc.Cable(length=LENGTH, diameter=1e-3, mass_per_length=RHO_C),
+        body=tc.Body(mass=M_BODY, buoyancy=BUOYANCY, inertia=tc.Inertia(2.0, I_YY, 3.1, 0.0),
+                     attachment=tc.Point(0.0, A_Z), center_of_buoyancy=tc.Point(0.0, B_Z)),
+        environment=tc.Environment(fluid="constant", density=0.0, gravity=G))
+
+
+def pd():
+    return control.tf([KP * TAU + KD, KP], [TAU, 1.0], inputs="x_cm", outputs="F_x")
+
+
+def hand_closed_loop():
+    """Coordinates (x_A, theta): kinetic energy m (x_A' - a_z theta')^2/2 + I theta'^2/2, the
+    string's T0 x_A^2/(2L) with its mass rho_c L/3 at the top (T0 gamma coth(gamma L) to
+    first order; its weight lowers the stiffness by w L/(2 T0)), the buoyancy-weight couple
+    theta^2 (B (a_z - b_z) - W a_z)/2; the thruster
+    pushes x_cm = x_A - a_z theta. K(s) = kp + kd/tau - (kd/tau^2)/(s + 1/tau)."""
+    T0 = BUOYANCY - M_BODY * G
+    M = np.array([[M_BODY + RHO_C * LENGTH / 3, -M_BODY * A_Z],
+                  [-M_BODY * A_Z, I_YY + M_BODY * A_Z**2]])
+    # the string's weight w makes the tension T0 - w (L - s): stiffness 1 / int ds/T
+    w = RHO_C * G
+    K = np.diag([w / np.log1p(w * LENGTH / (T0 - w * LENGTH)),
+                 BUOYANCY * (A_Z - B_Z) - M_BODY * G * A_Z])
+    c = np.array([1.0, -A_Z])  # x_cm, and the generalised force of F_x
+    d0, c0 = KP + KD / TAU, KD / TAU**2
+    Minv = np.linalg.inv(M)
+    A = np.zeros((5, 5))
+    A[:2, 2:4] = np.eye(2)
+    A[2:4, :2] = -Minv @ K - d0 * Minv @ np.outer(c, c)
+    A[2:4, 4] = c0 * Minv @ c
+    A[4, :2], A[4, 4] = c, -1.0 / TAU
+    return A, M, K, c
+
+
+@pytest.mark.parametrize("in_plane", ["delaurier", "coupled"])
+def test_pd_on_a_thruster_matches_the_hand_closed_loop_matrix(in_plane):
+    hand = np.linalg.eigvals(hand_closed_loop()[0])
+    cl = tc.feedback(hanging_body(), pd(), in_plane=in_plane, tolerance=1e-12)
+    assert (cl.plane, cl.inputs, cl.outputs) == ("longitudinal", ["F_x"], ["x_cm"])
+    rs = tc.roots(cl, region=(-10.0, 1.0, -6.0, 6.0))
+    assert rs.certified and rs.count == 5
+    order = lambda z: z[np.lexsort((z.real, z.imag))]  # noqa: E731
+    # 1e-10: the string's next term is (rho_c L / m)^2 ~ 1e-18; the roots are to 1e-12
+    np.testing.assert_allclose(order(rs.roots), order(hand), rtol=1e-10, atol=1e-10)
+
+
+def test_closed_loop_function_is_chi_times_the_loop_determinant():
+    # chi_cl / chi = a_K(s) (1 + K G) for SISO: the controller's denominator and the return
+    # difference, from python-control's own evaluation of K and the exact G
+    cl = tc.feedback(hanging_body(), pd(), in_plane="delaurier", tolerance=1e-12)
+    f = cl.characteristic()
+    s = np.array([0.3 + 1.1j, -2.0 + 0.5j, 0.05j])
+    ratio = f(s) / f.open(s)
+    G = tc.transfer(hanging_body(), "longitudinal", inputs="F_x", outputs="x_cm")(s)
+    K = np.array([complex(pd()(z)) for z in s])
+    np.testing.assert_allclose(ratio, (TAU * s + 1.0) * (1.0 + K * G) / TAU, rtol=1e-9)
+    # chi_cl'/chi_cl against a centred difference of log chi_cl
+    h = 1e-6
+    numeric = (np.log(f(s + h) / f(s - h))) / (2 * h)
+    np.testing.assert_allclose(f.evaluate(s)[1], numeric, rtol=1e-6)
+
+
+@pytest.fixture(scope="module")
+def delaurier_pitch():
+    """A pitch stiffener-damper on theta through M_y of the packaged case."""
+    K = control.tf([2e6, 1e6], [0.5, 1.0], inputs="theta", outputs="M_y")
+    return tc.feedback(tc.load_case("delaurier1972"), K)
+
+
+def test_exact_closed_loop_roots_are_the_limit_of_the_lumped_closed_loop(delaurier_pitch):
+    rs = tc.roots(delaurier_pitch)
+    assert rs.certified and rs.covers and rs.stable
+    slow = rs.roots[(rs.roots.imag >= 0) & (np.abs(rs.roots) < 0.6)]
+    errors = []
+    for n in (10, 20, 40):
+        ev = np.linalg.eigvals(delaurier_pitch.lumped_ss(n).A)
+        errors.append(np.array([np.min(np.abs(ev - z)) / abs(z) for z in slow]))
+    ratios = errors[1] / errors[2]
+    assert np.all((3.0 < ratios) & (ratios < 5.0)), ratios  # O(N^-2)
+    assert errors[2].max() < 1e-3
+
+
+def test_controller_pole_and_zero_at_open_loop_roots_lose_and_invent_nothing(delaurier):
+    p = tc.roots(delaurier, "longitudinal").dominant
+    # a zero on the dominant open-loop pair (it stays a closed-loop root: the loop cannot see
+    # it) and a pole pair 1e-4 beside it
+    q = p * (1 + 1e-4j)
+    num = np.real(np.poly([p, np.conj(p)])) * 3e5
+    den = np.real(np.poly([q, np.conj(q), -0.4]))
+    K = control.tf(num, den, inputs="theta", outputs="M_y")
+    cl = tc.feedback(delaurier, K)
+    rs = tc.roots(cl)
+    assert rs.certified and int(rs.multiplicity.sum()) == rs.count
+    assert np.min(np.abs(rs.roots - p)) < 1e-7 * abs(p)  # the cancelled mode is still there
+    # the lumped closed loop has as many roots in the region (away from its faster modes)
+    x0, x1, y0, y1 = rs.region
+    ev = np.linalg.eigvals(cl.lumped_ss(60).A)
+    inside = ev[(ev.real > x0) & (ev.real < x1) & (ev.imag > y0) & (ev.imag < y1)]
+    assert len(inside) == rs.count
+
+
+def test_closed_loop_response_against_python_control_feedback(delaurier_pitch):
+    omega = np.logspace(-3, 0.5, 60)
+    G = tc.frequency_response(tc.load_case("delaurier1972"), omega, "longitudinal",
+                              inputs="M_y", outputs=["theta", "x_cm"])
+    theta_only = control.ss([], [], [], [[1.0, 0.0]])  # the controller reads theta
+    reference = control.feedback(G, control.ss(delaurier_pitch.controller) * theta_only)
+    ours = delaurier_pitch.frequency_response(omega, inputs="M_y", outputs=["theta", "x_cm"])
+    assert ours.input_labels == ["M_y"] and ours.output_labels == ["theta", "x_cm"]
+    np.testing.assert_allclose(ours.complex, reference.complex, rtol=1e-7)
+    lumped = control.frequency_response(delaurier_pitch.lumped_ss(40)[["theta", "x_cm"],
+                                                                      "M_y"], omega)
+    np.testing.assert_allclose(lumped.complex, ours.complex, rtol=2e-2)
+
+
+def test_bad_controllers_are_refused(delaurier):
+    with pytest.raises(tc.CaseError, match="proper"):
+        tc.feedback(delaurier, control.tf([1.0, 2.0, 0.0], [1.0, 0.0], inputs="theta",
+                                          outputs="M_y"))
+    with pytest.raises(tc.CaseError, match="dt"):
+        tc.feedback(delaurier, control.tf([1.0], [1.0, 0.5], 0.1, inputs="theta",
+                                          outputs="M_y"))
+    with pytest.raises(tc.CaseError, match="controller"):
+        tc.feedback(delaurier, np.eye(2))
+    with pytest.raises(tc.CaseError, match="plane"):
+        tc.feedback(delaurier, control.tf([1.0], [1.0, 1.0]))
+    with pytest.raises(tc.CaseError, match="outputs"):
+        tc.feedback(delaurier, control.tf([1.0], [1.0, 1.0]), inputs="M_y", outputs="psi",
+                    plane="longitudinal")
+    with pytest.raises(tc.CaseError, match="sign"):
+        tc.feedback(delaurier, control.tf([1.0], [1.0, 1.0], inputs="theta", outputs="M_y"),
+                    sign=0)
+    with pytest.raises(TypeError):
+        tc.feedback(delaurier, control.tf([1.0], [1.0, 1.0], inputs="theta", outputs="M_y"),
+                    gain=2)
