@@ -20,7 +20,7 @@ LAYERS = [
     {"model", "equilibrium", "case", "fins", "linear", "validation"},
     {"theories", "theories.base", "theories.paper", "theories.coupled", "exact", "coupled",
      "coupled_polynomial", "frequency", "coupled_response"},
-    {"roots", "lumped", "nonlinear", "sweep", "design", "turbulence", "feedback", "margins"},
+    {"roots", "lumped", "nonlinear", "sweep", "design", "turbulence", "feedback", "margins", "controllers"},
     {"report", "cli", "__main__"},
 ]
 

@@ -267,6 +267,14 @@ def build_parser():
                        help="rectangle of the complex plane to search [rad/s]")
     roots.add_argument("--json", action="store_true", help="print the results as JSON")
 
+    loop = command("feedback", cmd_feedback, "close a controller around one plane: certified "
+                   "closed-loop roots and the exact loop's margins")
+    loop.add_argument("--controller", required=True, metavar="CONTROLLER.toml",
+                      help="the controller: a [controller] table (docs: feedback)")
+    loop.add_argument("--region", nargs=4, metavar=("RE_MIN", "RE_MAX", "IM_MIN", "IM_MAX"),
+                      help="rectangle of the complex plane to search [rad/s]")
+    loop.add_argument("--json", action="store_true", help="print the results as JSON")
+
     report = command("report", cmd_report, "everything about one case (the main job)")
     report.add_argument("-o", "--output", metavar="DIR",
                         help="also write " + ", ".join(REPORT_DIRECTORY_FILES) + " into DIR "
@@ -507,6 +515,25 @@ def cmd_roots(args):
     else:
         print("\n\n".join(str(rs) for rs in results.values()))
     return EXIT_OK if all(_trustworthy(rs) for rs in results.values()) else EXIT_UNCERTIFIED
+
+
+def cmd_feedback(args):
+    """``tethercs feedback CASE --controller FILE``: the closed loop's certified roots and
+    margins on the exact plant."""
+    from .controllers import feedback_summary, load_controller
+    from .feedback import feedback
+    from .margins import disk_margins, loop_margins
+
+    region = parse_region(args.region)
+    controller, options = load_controller(args.controller)
+    system = load_system(args.case, args.overrides)
+    with feature("root finding"):
+        loop = feedback(system, controller, **options)
+        rs = loop.roots(region)
+        classic = loop_margins(loop) if len(loop.inputs) == 1 else None
+        text, data = feedback_summary(loop, rs, (classic, disk_margins(loop)))
+    print(to_json(data) if args.json else text)
+    return EXIT_OK if _trustworthy(rs) else EXIT_UNCERTIFIED
 
 
 def _trustworthy(rs):

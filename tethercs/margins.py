@@ -330,6 +330,17 @@ def _mu_upper(X, sweeps=30, descents=3):
     return np.minimum(start, norm(log_d))
 
 
+def _polished_peak(h, omega, values, where=False):
+    """The maximum of h over frequency: the grid's, polished by golden-section search between
+    the neighbours of its largest value (and its frequency with ``where``)."""
+    k = int(np.argmax(values))
+    a, b = omega[max(k - 1, 0)], omega[min(k + 1, len(omega) - 1)]
+    w, neg = _golden(lambda x: -h(x), np.array([a]), np.array([b]))
+    peak, at = (float(-neg[0]), float(w[0])) if -neg[0] > values[k] else (float(values[k]),
+                                                                          float(omega[k]))
+    return (peak, at) if where else peak
+
+
 def _disk_gain_phase(alpha):
     """python-control's disk-based gain margin [dB] and phase margin [deg] (skew 0)."""
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -402,14 +413,12 @@ def disk_margins(sys, omega_limits=None):
     omega, S = adaptive_grid(sensitivity, limits)
     X = S - 0.5 * eye
     mu = _mu_upper(X)
-    k = int(np.argmax(mu))
-    a, b = omega[max(k - 1, 0)], omega[min(k + 1, len(omega) - 1)]
-    w, neg = _golden(lambda w: -_mu_upper(sensitivity(w) - 0.5 * eye), np.array([a]),
-                     np.array([b]))
-    worst, peak = (float(w[0]), float(-neg[0])) if -neg[0] > mu[k] else (float(omega[k]),
-                                                                          float(mu[k]))
+    peak, worst = _polished_peak(lambda w: _mu_upper(sensitivity(w) - 0.5 * eye), omega, mu,
+                                 where=True)
     alpha = 1.0 / peak
     gain, phase = _disk_gain_phase(np.array([alpha]))
-    single = 1.0 / np.abs(np.einsum("pii->pi", X)).max(axis=0)
+    single = np.array([1.0 / _polished_peak(
+        lambda w, i=i: np.abs(sensitivity(w)[:, i, i] - 0.5), omega,
+        np.abs(X[:, i, i])) for i in range(n)])
     return DiskMargins(DM=alpha, DGM=float(gain[0]), DPM=float(phase[0]), omega=worst,
                        loop_at_a_time=single)
