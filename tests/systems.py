@@ -1,8 +1,18 @@
-"""Test systems shared by several test modules (closed-form cases of MODEL.md section 7)."""
+"""Test systems and checks shared by several test modules (closed-form cases of MODEL.md
+section 7, small cases in wind and in a current, the design-gradient check).
+
+Test modules import these from here, never from one another or from conftest.
+"""
+
+import math
+
+import control
+import numpy as np
 
 import tethercs as tc
 
 G0 = 9.80665
+GRAVITY = G0
 
 
 def vacuum_system(length, tension, mass, mass_per_length, *, gravity=G0, attachment=(0.0, 0.0),
@@ -16,3 +26,149 @@ def vacuum_system(length, tension, mass, mass_per_length, *, gravity=G0, attachm
         environment=tc.Environment(fluid="constant", density=0.0, gravity=gravity),
         analysis=tc.Analysis(**analysis),
     )
+
+
+def taut_string_system(length=100.0, tension=1000.0, mass=10.0, mass_per_length=0.1,
+                       density=0.0, wind_speed=0.0, **body):
+    """A point-like body on a vertical cable in a fluid of given density (0: vacuum checks).
+
+    The buoyancy is chosen so that the tension at the top is ``tension``; the attachment is
+    directly below the mass centre, so the body hangs level.
+    """
+    g = 9.80665
+    body.setdefault("inertia", tc.Inertia(xx=1.0, yy=1.0, zz=1.0))
+    body.setdefault("attachment", tc.Point(0.0, 0.5))
+    return tc.TetheredSystem(
+        cable=tc.Cable(length=length, diameter=0.005, mass_per_length=mass_per_length),
+        body=tc.Body(mass=mass, buoyancy=tension + mass * g, **body),
+        environment=tc.Environment(wind_speed=wind_speed, fluid="constant", density=density),
+    )
+
+
+def windy_balloon(wind_speed):
+    """A point-mass-like balloon (drag only, no lift or moment) on 300 m of cable in wind.
+
+    The wind curves the cable: the turn phi_top - phi_anchor is 2.6 deg at 4 m/s and 4.9 deg at
+    5.5 m/s.
+    """
+    return tc.load_case("windy300").replace("environment.wind_speed", wind_speed)
+
+
+def low_roots(sys, plane, limit=3.0, in_plane=None):
+    """Exact roots of the upper half plane below ``limit`` rad/s, without the neutral yaw
+    (``in_plane``: the longitudinal cable theory, default the case's)."""
+    r = tc.roots(sys, plane, in_plane=in_plane).roots
+    return r[(np.abs(r) < limit) & (r.imag >= 0) & (np.abs(r) > 1e-6)]
+
+
+def straight_current_cable():
+    """A buoyant cable in a water current, straight at 72.6 deg although loaded by drag.
+
+    Its weight in the water is negative and chosen so that ``w cos(phi) + q d K sin^2(phi) = 0``
+    at the top angle the body sets: the curvature vanishes there, hence everywhere (the
+    equation for phi' does not involve T), while the tension varies (31 N at the top, 206 N at
+    the anchor) and the drag terms of the normal equation are all present.
+    """
+    rho, d, K, U = 1000.0, 0.02, 1.2, 0.25
+    drag_coefficient, area, net_lift = 0.6, 0.5, 30.0
+    body = tc.Body(mass=50.0, buoyancy=50.0 * GRAVITY + net_lift,
+                   inertia=tc.Inertia(xx=2.0, yy=3.0, zz=3.0),
+                   attachment=tc.Point(0.2, 0.4), center_of_buoyancy=tc.Point(0.0, -0.2),
+                   reference_length=1.0, reference_area=area,
+                   aerodynamics=tc.StaticAerodynamics(drag=tc.Curve(
+                       coefficients=(drag_coefficient,))))
+    phi = math.atan2(net_lift, 0.5 * rho * U**2 * area * drag_coefficient)
+    weight = -0.5 * rho * d * K * U**2 * math.sin(phi) ** 2 / math.cos(phi)
+    cable = tc.Cable(length=80.0, diameter=d, normal_drag_coefficient=K,
+                     mass_per_length=weight / GRAVITY + rho * math.pi * d * d / 4,
+                     tangential_drag_coefficient=0.01)
+    return tc.TetheredSystem(cable=cable, body=body, environment=tc.Environment(
+        wind_speed=U, fluid="constant", density=rho))
+
+
+# -- checks shared by several test modules ----------------------------------------------------
+
+def root_with_sections(sys, plane, root, segments, in_plane=None):
+    """Newton's method to rounding on the characteristic function of ``segments`` sections:
+    the root the optimiser's chain of that many sections has (an independent numpy path)."""
+    f = tc.characteristic(sys, plane, segments=segments, in_plane=in_plane)
+    z = complex(root)
+    for _ in range(30):
+        step = 1.0 / f.log_derivative_at(z)
+        z -= step
+        if abs(step) < 1e-15 * abs(z):
+            break
+    return z
+
+
+def check_design_gradient(sys, problem, track, name, x0, in_plane=None):
+    """The optimiser's root gradient against a central difference of the root of a chain of
+    the optimiser's own sections; that chain's root against the fully accurate one."""
+    n = problem.layouts[track.point].sections[track.plane]
+    root = root_with_sections(sys, track.plane, track.root, n, in_plane)
+    gradient = problem.root_gradient(track, problem.initial, root)[0]
+    h = 1e-4
+    moved = [root_with_sections(sys.replace(name, x0 + d), track.plane, root, n, in_plane)
+             for d in (h, -h)]
+    fd = (moved[0] - moved[1]) / (2 * h)
+    # Roots to rounding (1e-14 relative) give the central difference to ~1e-9 relative of the
+    # root over h; theta's central difference inside the gradient measured 3e-9 .. 3e-8.
+    assert abs(gradient - fd) <= 1e-6 * abs(fd), track.plane
+    # The optimiser's sections meet its tolerance (1e-6) at the tracked root
+    accurate = tc.track_root(sys, track.plane, track.root, tolerance=1e-11, in_plane=in_plane)[0]
+    assert abs(root - accurate) <= 1e-6 * abs(accurate)
+    return fd
+
+
+# ---------------------------------------------------------------- closed loops (feedback)
+
+# A body hanging level on a light string in vacuum (MODEL.md 7(e) without the offsets that
+# tilt it): m, B, g, attachment a_z below and centre of buoyancy b_z above the mass centre.
+M_BODY, BUOYANCY, G, A_Z, B_Z, I_YY, LENGTH, RHO_C = 3.0, 50.0, 10.0, 1.9, -0.8, 3.5, 7.0, 1e-9
+KP, KD, TAU = 4.0, 3.0, 0.2  # PD with a first-order derivative filter, on x_cm through F_x
+
+
+def hanging_body():
+    return tc.TetheredSystem(
+        cable=tc.Cable(length=LENGTH, diameter=1e-3, mass_per_length=RHO_C),
+        body=tc.Body(mass=M_BODY, buoyancy=BUOYANCY, inertia=tc.Inertia(2.0, I_YY, 3.1, 0.0),
+                     attachment=tc.Point(0.0, A_Z), center_of_buoyancy=tc.Point(0.0, B_Z)),
+        environment=tc.Environment(fluid="constant", density=0.0, gravity=G))
+
+
+def pd():
+    return control.tf([KP * TAU + KD, KP], [TAU, 1.0], inputs="x_cm", outputs="F_x")
+
+
+def hand_closed_loop():
+    """Coordinates (x_A, theta): kinetic energy m (x_A' - a_z theta')^2/2 + I theta'^2/2, the
+    string's T0 x_A^2/(2L) with its mass rho_c L/3 at the top (T0 gamma coth(gamma L) to
+    first order; its weight lowers the stiffness by w L/(2 T0)), the buoyancy-weight couple
+    theta^2 (B (a_z - b_z) - W a_z)/2; the thruster
+    pushes x_cm = x_A - a_z theta. K(s) = kp + kd/tau - (kd/tau^2)/(s + 1/tau)."""
+    T0 = BUOYANCY - M_BODY * G
+    M = np.array([[M_BODY + RHO_C * LENGTH / 3, -M_BODY * A_Z],
+                  [-M_BODY * A_Z, I_YY + M_BODY * A_Z**2]])
+    # the string's weight w makes the tension T0 - w (L - s): stiffness 1 / int ds/T
+    w = RHO_C * G
+    K = np.diag([w / np.log1p(w * LENGTH / (T0 - w * LENGTH)),
+                 BUOYANCY * (A_Z - B_Z) - M_BODY * G * A_Z])
+    c = np.array([1.0, -A_Z])  # x_cm, and the generalised force of F_x
+    d0, c0 = KP + KD / TAU, KD / TAU**2
+    Minv = np.linalg.inv(M)
+    A = np.zeros((5, 5))
+    A[:2, 2:4] = np.eye(2)
+    A[2:4, :2] = -Minv @ K - d0 * Minv @ np.outer(c, c)
+    A[2:4, 4] = c0 * Minv @ c
+    A[4, :2], A[4, 4] = c, -1.0 / TAU
+    return A, M, K, c
+
+
+def hand_loop():
+    """The rational loop K(s) c^T (M s^2 + K)^-1 c of the hanging body with the PD."""
+    _, M, K, c = hand_closed_loop()
+    plant = control.ss(np.block([[np.zeros((2, 2)), np.eye(2)],
+                                 [-np.linalg.solve(M, K), np.zeros((2, 2))]]),
+                       np.concatenate([np.zeros(2), np.linalg.solve(M, c)])[:, None],
+                       np.concatenate([c, np.zeros(2)])[None, :], 0.0)
+    return control.ss(control.tf([KP * TAU + KD, KP], [TAU, 1.0])) * plant

@@ -15,13 +15,14 @@ ROOT = pathlib.Path(tethercs.__file__).parent
 
 # Lowest first. A module imports only from its own layer or below.
 LAYERS = [
-    {"errors", "realpair", "plot", "files", "display", "units", "atmosphere", "gas", "spectra",
-     "cable"},
-    {"model", "equilibrium", "case", "fins", "linear", "validation"},
+    {"errors", "realpair", "plot", "mapplot", "files", "display", "units", "atmosphere", "gas",
+     "spectra", "cable", "signals"},
+    {"model", "equilibrium", "case", "fins", "linear", "validation", "studyplot"},
     {"theories", "theories.base", "theories.paper", "theories.coupled", "exact", "coupled",
      "coupled_polynomial", "frequency", "coupled_response"},
-    {"roots", "lumped", "nonlinear", "sweep", "design", "turbulence", "feedback", "margins", "controllers"},
-    {"report", "cli", "__main__"},
+    {"roots", "lumped", "nonlinear", "limit_cycles", "sweep", "sweep_results",
+     "design", "design_spec", "turbulence", "feedback", "margins", "controllers"},
+    {"report", "text_report", "cli", "__main__"},
 ]
 
 
@@ -144,7 +145,7 @@ def test_layers_keep_their_order():
 
 
 @pytest.mark.parametrize("consumer", ["exact", "frequency", "lumped", "roots", "sweep",
-                                      "design", "report", "cli"])
+                                      "design", "report", "text_report", "cli"])
 def test_consumers_never_test_which_theory_they_hold(consumer):
     # The theory classes and their function types are named only inside tethercs/theories and
     # the theories' own modules; a consumer holds a CableTheory.
@@ -166,3 +167,38 @@ def test_every_subpackage_is_installed():
              for p in source.rglob("__init__.py")}
     assert "tethercs.theories" in found
     assert found <= listed, f"add to [tool.setuptools] packages: {sorted(found - listed)}"
+
+
+# Names that moved to a module of their own stay importable from where docs and users name them.
+MOVED = [
+    ("nonlinear", "limit_cycles", ("limit_cycle", "LimitCycleStudy", "LimitCycleRun")),
+    ("sweep", "sweep_results", ("SweepResult", "PlaneMap", "load_sweep", "SAVE_FORMATS")),
+    ("sweep", "mapplot", ("plot_frequency_map", "plot_stability_map")),
+    ("design", "design_spec", ("Variable", "Constraints", "load_spec")),
+    ("linear", "signals", ("Signal", "INPUT_SIGNALS", "OUTPUT_SIGNALS")),
+    ("nonlinear", "signals", ("NONLINEAR_INPUTS", "NONLINEAR_OUTPUTS")),
+]
+
+
+@pytest.mark.parametrize("old, new, names", MOVED, ids=[f"{o}->{n}" for o, n, _ in MOVED])
+def test_moved_names_stay_importable_from_their_old_module(old, new, names):
+    import importlib
+
+    before, after = (importlib.import_module(f"tethercs.{m}") for m in (old, new))
+    for name in names:
+        assert getattr(before, name) is getattr(after, name), name
+        assert name in after.__all__
+
+
+def test_tests_share_systems_through_helper_modules():
+    # Shared systems and checks live in tests/systems.py, tests/cli_helpers.py and
+    # tests/fuzzing.py: no test module imports from another test module or from conftest.
+    tests = pathlib.Path(__file__).parent
+    found = []
+    for path in sorted(tests.glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = ([a.name for a in node.names] if isinstance(node, ast.Import) else
+                     [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
+            found += [f"{path.name}: {n}" for n in names
+                      if n.split(".")[0].startswith("test_") or n.split(".")[0] == "conftest"]
+    assert found == []

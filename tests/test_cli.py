@@ -13,45 +13,12 @@ import sys
 
 import numpy as np
 import pytest
-from cli_helpers import one_line_error, run
+from cli_helpers import SMALL_CASE, one_line_error, run, write_case
 
 import tethercs
 
 LBF = 4.4482216152605  # N, exact: 0.45359237 kg x 9.80665 m/s^2
 G = 9.80665
-
-# A small balloon on a light cable in calm air of constant density: the cable hangs vertically.
-SMALL_CASE = """\
-name = "small"
-description = "a small balloon on a light cable in calm air"
-
-[environment]
-fluid = "constant"
-density = 1.225
-
-[cable]
-length = 100.0
-diameter = 0.005
-mass_per_length = 0.02
-
-[body]
-mass = {mass}
-buoyancy = 500.0
-
-[body.inertia]
-xx = 5.0
-yy = 8.0
-zz = 8.0
-
-[body.attachment]
-z = 1.0
-"""
-
-
-def write_case(tmp_path, text=None, mass=20.0, name="case.toml"):
-    path = tmp_path / name
-    path.write_text(SMALL_CASE.format(mass=mass) if text is None else text, encoding="utf-8")
-    return str(path)
 
 
 def table_values(out, label):
@@ -147,13 +114,15 @@ def test_plot_is_written(capsys, tmp_path):
 
 def test_report_prints_the_equilibrium_and_writes_only_into_its_directory(capsys, tmp_path,
                                                                          monkeypatch):
-    monkeypatch.delattr(tethercs, "roots", raising=False)  # keep this test about the report
+    # keep this test about the text report: no root finding, no HTML report
+    monkeypatch.setattr("tethercs.cli.roots_section", lambda system, bar=None: "Stability: -")
+    monkeypatch.setattr(sys.modules["tethercs.report"], "build_report", lambda *a, **k: [])
     out_dir = tmp_path / "report"
     code, out, _ = run(capsys, "report", write_case(tmp_path), "-o", str(out_dir))
     assert code == 0
     assert table_values(out, "cable tension at the body")["N"] == pytest.approx(500 - 20 * G,
                                                                                rel=1e-5)
-    assert "root finding is not available" in out
+    assert "Stability: -" in out
     assert "tethercs equilibrium" in out and "tethercs roots" in out
     assert {p.name for p in tmp_path.iterdir()} == {"case.toml", "report"}
     written = {p.name for p in out_dir.iterdir()}
@@ -221,12 +190,6 @@ def test_malformed_region(capsys, region):
     message = one_line_error(*run(capsys, "roots", "delaurier1972", "--region",
                                   *region)[::2])
     assert "--region" in message and "RE_MIN < RE_MAX" in message
-
-
-def test_roots_unavailable_in_a_build_without_root_finding(capsys, monkeypatch):
-    monkeypatch.delattr(tethercs, "roots", raising=False)
-    message = one_line_error(*run(capsys, "roots", "delaurier1972")[::2])
-    assert "root finding is not available" in message
 
 
 @pytest.mark.parametrize("argv", [[], ["equilibrium"], ["roots", "delaurier1972", "--plane",

@@ -7,8 +7,7 @@ import control
 import numpy as np
 import pytest
 from cli_helpers import one_line_error, run
-from test_feedback import KD, KP, TAU, hand_closed_loop, hanging_body
-from test_margins import hand_loop
+from systems import KD, KP, TAU, hand_closed_loop, hand_loop, hanging_body
 
 import tethercs as tc
 

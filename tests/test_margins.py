@@ -9,19 +9,9 @@ hand-derived rational loop of a rigid body on a light string; python-control's
 import control
 import numpy as np
 import pytest
-from test_feedback import KD, KP, TAU, hand_closed_loop, hanging_body, pd
+from systems import hand_loop, hanging_body, pd
 
 import tethercs as tc
-
-
-def hand_loop():
-    """The rational loop K(s) c^T (M s^2 + K)^-1 c of the hanging body with the PD."""
-    _, M, K, c = hand_closed_loop()
-    plant = control.ss(np.block([[np.zeros((2, 2)), np.eye(2)],
-                                 [-np.linalg.solve(M, K), np.zeros((2, 2))]]),
-                       np.concatenate([np.zeros(2), np.linalg.solve(M, c)])[:, None],
-                       np.concatenate([c, np.zeros(2)])[None, :], 0.0)
-    return control.ss(control.tf([KP * TAU + KD, KP], [TAU, 1.0])) * plant
 
 
 @pytest.fixture(scope="module")

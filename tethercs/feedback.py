@@ -453,7 +453,7 @@ class ClosedLoop:
         """The exact closed-loop transfer at complex ``s`` (flat), shape (P, n_out, n_in):
         ``H + H S_u (I - sign K G)^-1 sign K S_y H``, from the external inputs (every input of
         the plane, the driven ones as disturbances at the actuator) to the plane's outputs."""
-        from .linear import _signal_indices
+        from .signals import _signal_indices
 
         s = np.asarray(s, complex).ravel()
         H = self._plant(s)
@@ -484,7 +484,7 @@ class ClosedLoop:
         import control
 
         from .frequency import _check_omega
-        from .linear import _signal_indices
+        from .signals import _signal_indices
 
         omega = _check_omega(omega)
         H = self.transfer(1j * omega, inputs, outputs)
@@ -622,8 +622,9 @@ def feedback(sys, controller, inputs=None, outputs=None, plane=None, *, sign=-1,
     >>> cl.plane, cl.inputs, cl.outputs
     ('longitudinal', ['M_y'], ['theta'])
     """
-    from .frequency import _linear_model, _system_name, transfer
-    from .linear import INPUT_SIGNALS, OUTPUT_SIGNALS
+    from .frequency import _linear_model, transfer
+    from .signals import _system_name
+    from .signals import INPUT_SIGNALS, OUTPUT_SIGNALS
 
     K = as_controller(controller)
     if sign not in (-1, 1):
