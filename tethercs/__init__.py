@@ -52,6 +52,7 @@ from .fins import FinGeometry, apply_fins
 from .design import DesignResult
 from .feedback import ClosedLoop, feedback
 from .margins import LoopMargins, disk_margins, loop_margins
+from .tuning import TuningResult, tune
 
 __version__ = "0.1.0"
 
@@ -79,5 +80,6 @@ __all__ = [
     "turbulence_response", "TurbulenceResponse", "turbulence_map", "TurbulenceMap",
     "FinGeometry", "apply_fins",
     "DesignResult",
-    "feedback", "ClosedLoop", "loop_margins", "LoopMargins", "disk_margins",
+    "feedback", "ClosedLoop", "loop_margins", "LoopMargins", "disk_margins", "tune",
+    "TuningResult",
 ]

@@ -538,6 +538,36 @@ class ClosedLoop:
                           outputs=list(P.output_labels), states=states,
                           name=f"{self.name}_lumped{elements}")
 
+    def nonlinear_response(self, timepts, inputs=None, *, elements=8, rtol=None):
+        """The closed loop on the nonlinear lumped-mass model: a time simulation.
+
+        The controller reads the measured outputs of :class:`tethercs.NonlinearModel`
+        (perturbations from its equilibrium) and drives its inputs; CVODES integrates the
+        compiled equations of the cable and the body with the controller's states
+        (:meth:`tethercs.NonlinearModel.simulate`'s integrator, with the loop closed inside).
+
+        Parameters
+        ----------
+        timepts : array_like
+            Increasing times [s] from 0.
+        inputs : dict, optional
+            External inputs ``{name: value or array over timepts}`` of the nonlinear model
+            (:data:`tethercs.nonlinear.NONLINEAR_INPUTS`), added to the controller's.
+        elements : int
+            Cable links of the nonlinear model.
+        rtol : float, optional
+
+        Returns
+        -------
+        control.TimeResponseData
+            The nonlinear model's outputs, then the controller's outputs (the driven inputs
+            it commands, named ``<input>_command``); ``.plot()`` works.
+        """
+        from .nonlinear import NonlinearModel
+
+        return _nonlinear_closed_loop(self, NonlinearModel(self.model.equilibrium.system,
+                                                           elements), timepts, inputs, rtol)
+
     def margins(self, omega_limits=None):
         """Margins of the exact loop; see :func:`tethercs.margins.loop_margins`."""
         from .margins import loop_margins
@@ -658,3 +688,63 @@ def _plane_of(K, inputs, outputs, input_signals, output_signals):
     raise CaseError("plane", None, f"a plane with inputs {wanted_u} and outputs {wanted_y}: "
                     "name the controller's signals as the plane's (e.g. inputs 'theta', "
                     "outputs 'M_y'), or give plane=, inputs= and outputs=")
+
+
+def _nonlinear_closed_loop(loop, model, timepts, inputs, rtol):
+    """CVODES on the nonlinear model's departure from equilibrium and the controller's
+    states, the controller's commands added to the external inputs."""
+    import casadi as ca
+    import control
+
+    from .nonlinear import _check_timepts, _cvodes_reason
+    from .signals import NONLINEAR_INPUTS, NONLINEAR_OUTPUTS
+
+    missing = [n for n in loop.inputs + loop.outputs
+               if n not in NONLINEAR_INPUTS + NONLINEAR_OUTPUTS]
+    if missing:
+        raise CaseError("inputs/outputs", missing, "signals the nonlinear model has: "
+                        + ", ".join(NONLINEAR_INPUTS + NONLINEAR_OUTPUTS))
+    timepts = _check_timepts(timepts)
+    table = model._input_table(inputs, timepts)
+    rtol = model.default_rtol() if rtol is None else rtol
+    scale = model._tolerance_scale(rtol, None)
+    eq = model.equilibrium()
+    K = loop.controller
+    A, B, C, D = (ca.DM(np.asarray(m, float)) for m in (K.A, K.B, K.C, K.D))
+    nk, count = K.nstates, len(NONLINEAR_INPUTS)
+    xi, xk, time = ca.SX.sym("xi", model.nstates), ca.SX.sym("xk", nk), ca.SX.sym("t")
+    grid = tuple(timepts - timepts[0])
+    values = ca.SX.sym("inputs", count * len(grid))
+    external = ca.interpolant("inputs", "linear", [grid], count)(time, values)
+    state = ca.DM(eq.state) + ca.DM(scale) * xi
+    offset = ca.DM(np.asarray(model._raw_outputs(eq.state, eq.inputs), float).ravel())
+    measured = model._symbolic_outputs(state, external) - offset
+    y = ca.vertcat(*(measured[NONLINEAR_OUTPUTS.index(n)] for n in loop.outputs))
+    command = loop.sign * ((ca.mtimes(C, xk) if nk else 0) + ca.mtimes(D, y))
+    u = ca.vertcat(*(external[k] + (command[loop.inputs.index(n)] if n in loop.inputs else 0)
+                     for k, n in enumerate(NONLINEAR_INPUTS)))
+    rate = ca.vertcat(model.compiled(state, u) / ca.DM(scale),
+                      ca.mtimes(A, xk) + ca.mtimes(B, y) if nk else ca.SX(0, 1))
+    options = dict(reltol=rtol, abstol=rtol, max_order=2, max_num_steps=100_000,
+                   linear_solver="csparse")
+    integrator = ca.integrator("closed", "cvodes",
+                               dict(x=ca.vertcat(xi, xk), p=values, t=time, ode=rate),
+                               0.0, list(grid[1:]), options)
+    parameters = table.T.ravel()
+    try:
+        final = np.array(integrator(x0=np.zeros(model.nstates + nk), p=parameters)["xf"])
+    except RuntimeError as exc:
+        raise TethercsError("the integrator stopped: " + _cvodes_reason(exc)) from None
+    z = np.hstack([np.zeros((model.nstates + nk, 1)), final])
+    states = eq.state[:, None] + scale[:, None] * z[:model.nstates]
+    outputs = model.outputs(states.T, table.T).T
+    y_val = outputs[[NONLINEAR_OUTPUTS.index(n) for n in loop.outputs]]
+    commands = loop.sign * (np.asarray(K.C, float) @ z[model.nstates:]
+                            + np.asarray(K.D, float) @ y_val)
+    return control.TimeResponseData(
+        timepts, np.vstack([outputs, commands]), np.vstack([states, z[model.nstates:]]), table,
+        output_labels=list(NONLINEAR_OUTPUTS) + [f"{n}_command" for n in loop.inputs],
+        state_labels=list(model.state_names) + [f"{loop.controller_name}_x{k}"
+                                                for k in range(nk)],
+        input_labels=list(NONLINEAR_INPUTS), sysname=loop.name,
+        title=f"Nonlinear closed loop of {loop.name} ({model.elements} links)")
