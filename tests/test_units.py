@@ -164,3 +164,14 @@ def test_quantity_text_reads_back_exactly(value, unit, system):
 def test_unit_system(text, system):
     assert unit_system(text) == system
     assert is_us_customary(text) == (system == "US")
+
+
+def test_a_field_whose_si_unit_has_parentheses_converts_and_rejects_cleanly():
+    # the gas constant's SI unit is J/(kg*K): a case file's unit may not have parentheses,
+    # the field's own may (it was parsed as a case file's and raised a bare ValueError)
+    import tethercs as tc
+
+    with pytest.raises(CaseError, match="right dimension"):
+        tc.Gas(gas="custom", gas_constant="4000 ft")
+    with pytest.raises(CaseError, match="gas.mass"):  # the unit is accepted: next check
+        tc.Gas(gas="custom", gas_constant="4124 J/kg/K")

@@ -89,10 +89,19 @@ def _root(unit_text):
     return Fraction(factor), root
 
 
+@functools.lru_cache(maxsize=128)
+def _si_root(si_unit):
+    """:func:`_root` of a field's own SI unit (trusted text: ``J/(kg*K)`` has parentheses,
+    which a case file's unit may not)."""
+    registry = _registry()
+    factor, root = registry.get_root_units(registry.parse_units(si_unit))
+    return Fraction(factor), root
+
+
 def _factor(unit_text, si_unit):
     """The exact SI value of one ``unit_text``; ValueError when the dimensions differ."""
     factor, root = _root(unit_text)
-    si_factor, si_root = _root(si_unit)
+    si_factor, si_root = _si_root(si_unit)
     if root != si_root:
         raise ValueError(f"{unit_text!r} is not a unit of {si_unit!r}")
     return factor / si_factor
@@ -173,14 +182,14 @@ def _parse_text(text, unit, field):
     if match is None:
         raise CaseError(field, text, "a number followed by a unit: " + describe_quantity(unit))
     number, unit_text = match.group("number"), match.group("unit")
-    if not unit_text and _root(unit)[1] != _root("")[1]:
+    if not unit_text and _si_root(unit)[1] != _si_root("")[1]:
         raise CaseError(field, text, "a unit after the number: " + describe_quantity(unit))
     try:
         factor, root = _root(unit_text)
     except Exception:  # pint raises several kinds (undefined unit, syntax)
         raise CaseError(field, text, f"a known unit, not {unit_text!r}{_unit_suggestion(unit_text)}"
                         ": " + describe_quantity(unit)) from None
-    si_factor, si_root = _root(unit)
+    si_factor, si_root = _si_root(unit)
     if root != si_root:
         raise CaseError(field, text, "a unit of the right dimension: " + describe_quantity(unit))
     factor /= si_factor
