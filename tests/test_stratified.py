@@ -17,6 +17,7 @@ from scipy.optimize import brentq
 import tethercs as tc
 from tethercs.atmosphere import isa_density, isa_density_gradient
 from tethercs.case import case_from_dict, case_to_dict
+from tethercs.signals import NONLINEAR_INPUTS
 from tethercs.nonlinear import extrapolated_roots
 
 
@@ -352,7 +353,7 @@ def test_compiled_nonlinear_model_uses_the_same_profile(kind):
     model = NonlinearModel(profile_case(kind), 6)
     rng = np.random.default_rng(1)
     x = model.equilibrium().state + 1e-3 * rng.standard_normal(model.nstates)
-    u = 1e-2 * rng.standard_normal(11)
+    u = 1e-2 * rng.standard_normal(len(NONLINEAR_INPUTS))
     expected = model.derivative(x, u)
     compiled = np.array(model.compiled(x, u)).ravel()
     assert np.allclose(compiled, expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max())
