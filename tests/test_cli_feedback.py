@@ -1,6 +1,7 @@
 """``tethercs feedback CASE --controller FILE``: the closed loop's certified roots and the
 exact loop's margins, against the hand-derived closed loop of a body on a light string."""
 
+import dataclasses
 import json
 
 import control
@@ -20,7 +21,7 @@ kp = {KP}
 kd = {KD}
 derivative_filter = {TAU}
 """
-REGION = ["--region", "-10", "1", "-6", "6"]
+REGION = ["--region", "-10", "1", "-6", "6", "--omega-limits", "1e-3", "1e3"]
 
 
 @pytest.fixture()
@@ -81,3 +82,13 @@ def test_a_missing_controller_file_is_a_one_line_error(capsys, files, tmp_path):
     code, _, err = run(capsys, "feedback", files[0], "--controller",
                        str(tmp_path / "none.toml"))
     one_line_error(code, err)
+
+
+def test_uncertified_closed_loop_roots_exit_with_status_3(capsys, files, monkeypatch):
+    from tethercs.feedback import ClosedLoop
+
+    certified = ClosedLoop.roots
+    monkeypatch.setattr(ClosedLoop, "roots", lambda self, region=None: dataclasses.replace(
+        certified(self, region), certified=False))
+    code, out, _ = run(capsys, "feedback", files[0], "--controller", files[1], *REGION)
+    assert code == 3 and "phase margin" in out

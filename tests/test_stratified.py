@@ -17,8 +17,8 @@ from scipy.optimize import brentq
 import tethercs as tc
 from tethercs.atmosphere import isa_density, isa_density_gradient
 from tethercs.case import case_from_dict, case_to_dict
-from tethercs.signals import NONLINEAR_INPUTS
 from tethercs.nonlinear import extrapolated_roots
+from tethercs.signals import NONLINEAR_INPUTS
 
 
 def with_environment(sys, **changes):

@@ -274,6 +274,9 @@ def build_parser():
                       help="the controller: a [controller] table (docs: feedback)")
     loop.add_argument("--region", nargs=4, metavar=("RE_MIN", "RE_MAX", "IM_MIN", "IM_MAX"),
                       help="rectangle of the complex plane to search [rad/s]")
+    loop.add_argument("--omega-limits", nargs=2, type=float, metavar=("MIN", "MAX"),
+                      help="frequencies searched for the margins [rad/s] (default: from the "
+                      "slowest physical or controller rate to the fastest)")
     loop.add_argument("--json", action="store_true", help="print the results as JSON")
 
     report = command("report", cmd_report, "everything about one case (the main job)")
@@ -522,8 +525,9 @@ def cmd_feedback(args):
     system = load_system(args.case, args.overrides)
     loop = feedback(system, controller, **options)
     rs = loop.roots(region)
-    classic = loop_margins(loop) if len(loop.inputs) == 1 else None
-    text, data = feedback_summary(loop, rs, (classic, disk_margins(loop)))
+    limits = args.omega_limits
+    classic = loop_margins(loop, omega_limits=limits) if len(loop.inputs) == 1 else None
+    text, data = feedback_summary(loop, rs, (classic, disk_margins(loop, omega_limits=limits)))
     print(to_json(data) if args.json else text)
     return EXIT_OK if _trustworthy(rs) else EXIT_UNCERTIFIED
 
