@@ -32,9 +32,11 @@ from .model import (
     TetheredSystem,
 )
 
+from .bodies import PointBody, RigidBody
 from .case import list_cases, load_case, save_case
 from .gas import GasState, MassProperties
 from .equilibrium import Equilibrium, Profile, solve_equilibria, solve_equilibrium
+from .junction_statics import BodyEquilibrium  # also registers the statics with bodies
 from .linear import CableLine, LinearModel, PlaneModel, linearize
 from .exact import CharacteristicFunction, Convergence, characteristic
 from .roots import RootSet, roots, track_root
@@ -63,9 +65,10 @@ __all__ = [
     "Gas", "Gyration", "Inertia", "Point",
     "StaticAerodynamics", "TetheredSystem", "PLANES", "LONGITUDINAL_DERIVATIVES",
     "LATERAL_DERIVATIVES",
+    "PointBody", "RigidBody",
     "load_case", "save_case", "list_cases",
     "MassProperties", "GasState",
-    "Equilibrium", "Profile", "solve_equilibrium", "solve_equilibria",
+    "Equilibrium", "Profile", "solve_equilibrium", "solve_equilibria", "BodyEquilibrium",
     "LinearModel", "PlaneModel", "CableLine", "linearize",
     "characteristic", "CharacteristicFunction", "Convergence",
     "roots", "RootSet", "track_root",

@@ -50,10 +50,16 @@ def isa_temperature(altitude):
 
 def isa_pressure(altitude):
     """ISA pressure [Pa] at geometric ``altitude`` [m]."""
-    H = _geopotential(altitude)
+    return _pressure(_geopotential(altitude))
+
+
+def _pressure(H):
     tropo = _P0 * (np.maximum(_T0 - _LAPSE * H, _T11) / _T0) ** (_G0 / (_R * _LAPSE))
+    below = H < _H_TROPOPAUSE
+    if np.all(below):  # the troposphere alone (the usual case): no stratosphere to evaluate
+        return tropo
     strato = _P11 * np.exp(-_G0 * (H - _H_TROPOPAUSE) / (_R * _T11))
-    return np.where(H < _H_TROPOPAUSE, tropo, strato)
+    return np.where(below, tropo, strato)
 
 
 def isa_density(altitude):
@@ -64,8 +70,25 @@ def isa_density(altitude):
     EquilibriumError
         Outside -5 km to 20 km.
     """
-    out = isa_pressure(altitude) / (_R * isa_temperature(altitude))
+    if isinstance(altitude, float) and -5000.0 <= altitude <= ISA_CEILING:
+        return _scalar_density(altitude)
+    H = _geopotential(altitude)  # once for the pressure and the temperature
+    temperature = np.where(H < _H_TROPOPAUSE, _T0 - _LAPSE * H, _T11)
+    out = _pressure(H) / (_R * temperature)
     return out if np.ndim(out) else float(out)
+
+
+def _scalar_density(altitude):
+    """isa_density of one float with math functions (the shooting and the trim ask for one
+    altitude at a time; numpy's overhead is most of such a call)."""
+    H = _EARTH_RADIUS * altitude / (_EARTH_RADIUS + altitude)
+    if H < _H_TROPOPAUSE:
+        temperature = _T0 - _LAPSE * H
+        pressure = _P0 * (max(temperature, _T11) / _T0) ** (_G0 / (_R * _LAPSE))
+    else:
+        temperature = _T11
+        pressure = _P11 * math.exp(-_G0 * (H - _H_TROPOPAUSE) / (_R * _T11))
+    return pressure / (_R * temperature)
 
 
 def isa_density_gradient(altitude):
@@ -156,6 +179,21 @@ class WindProfile:
     def is_uniform(self):
         """True for the uniform profile (no shear anywhere)."""
         return self.kind == "uniform"
+
+    @property
+    def knots(self):
+        """Heights above the ground [m] where U(z) is less smooth than elsewhere: a table's
+        points (its cubics join with a jump of d2U/dz2) and the logarithmic profile's
+        roughness length (below it, no wind)."""
+        if self.kind == "table":
+            return tuple(self._breaks)
+        return (self.roughness_length,) if self.kind == "logarithmic" else ()
+
+    @property
+    def singular_height(self):
+        """Height above the ground [m] where the shear of a power or logarithmic profile grows
+        without bound (0, or the roughness length), or None for a smooth profile."""
+        return {"power": 0.0, "logarithmic": self.roughness_length}.get(self.kind)
 
     def covers(self, lo, hi):
         """Whether heights [lo, hi] lie where the profile is defined (the table's range)."""

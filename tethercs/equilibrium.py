@@ -24,28 +24,38 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import DOP853
 from scipy.optimize import brentq
 
 from .errors import CaseError, EquilibriumError
 from .display import Table, rich_display
+from .units import FOOT, POUND_FORCE, SLUG
 
 __all__ = ["Equilibrium", "Profile", "solve_equilibrium", "solve_equilibria"]
 
 _RTOL = 1e-11  # relative tolerance of the cable integration
 # Shooting passes: (miss at the anchor / L above which, integration tolerance); below the last
-# miss the passes use the full tolerance. The pass before the last must be accurate to well
-# under the convergence test so that a single pass at the full tolerance finishes.
-_FIRST_PASS_RTOL = 1e-6
-_PASS_TOLERANCES = ((1e-2, 1e-7), (1e-4, 1e-10))
+# miss the passes use the full tolerance (see _pass_tolerance). The pass before the last must
+# be accurate to well under the convergence test so that one pass at the full tolerance ends:
+# the step from a miss m leaves ~C m^2, and a wind table's knots curve the miss up to
+# C ~ 2e-4 per metre, so the last aiming miss is below 1e-5 L.
+_PASS_TOLERANCES = ((1e-2, 1e-6), (1e-5, 1e-9))
 _SHOOTING_TOL = 1e-9  # |Z(0)| / L at which the top height has converged
 _MAX_SHOOTING = 30
+# a grounded pass with a miss below _GROUNDED_MISS * L and an elevation whose sine falls below
+# _GROUNDED_SINE settles "no equilibrium" without the full-tolerance passes: the last 1 % of L
+# changes the density at the body by under 0.1 % per 100 m of cable and turns the lowest
+# elevation by ~0.05 (sine), a quarter of the margin
+_GROUNDED_MISS, _GROUNDED_SINE = 1e-2, -0.2
+_GUESS_STEPS = 4  # fixed-point steps of the first top height under a wind profile
+_KNOT_LANDING = 1e-2  # a step ends on a knot to this fraction of its length
 _MAX_EVALUATIONS = 200_000  # of the cable's slopes in one integration (a smooth one needs 1e3)
 _PROFILE_POINTS = 257
 _PITCH_GRID = 721  # trim search grid, 0.5 deg over a full turn
 _SLACK = 1e-9  # tension / top tension regarded as zero
 
-_LBF, _FT, _SLUG = 4.4482216152605, 0.3048, 14.593902937206364
+ALONG_CABLE = {}  # "solve": the statics of a cable with bodies along it (junction_statics)
+_LBF, _FT, _SLUG = POUND_FORCE, FOOT, SLUG
 # quantity kind -> (SI unit, US unit, factor from SI to US)
 _UNITS = {
     "force": ("N", "lbf", 1 / _LBF),
@@ -232,6 +242,7 @@ class Equilibrium:
     wind_at_body: float = 0.0
     mass_properties: object = field(default=None, repr=False)
     aerodynamics: object = field(default=None, repr=False)
+    bodies: tuple = ()  # BodyEquilibrium of each body along the cable, from the anchor up
 
     @property
     def mass(self):
@@ -280,6 +291,8 @@ class Equilibrium:
             out["profile"][attr] = getattr(self.profile, attr).tolist()
             units["profile." + attr] = _UNITS[kind][0]
         out["units"] = units
+        if self.bodies:  # along the cable, from the anchor up (SI)
+            out["bodies"] = [dataclasses.asdict(b) for b in self.bodies]
         return out
 
     def _title(self):
@@ -324,6 +337,8 @@ class Equilibrium:
                 continue
             rows.append((label, f"{value:.6g} {si_unit}",
                          f"{value * factor:.6g} {us_unit}" if us else ""))
+        for b in self.bodies:
+            rows += _body_rows(b, us)
         return rows
 
     def plot(self, ax=None, **kwargs):
@@ -336,6 +351,29 @@ class Equilibrium:
         from .plot import plot_equilibrium
 
         return plot_equilibrium(self, ax=ax, **kwargs)
+
+
+_BODY_ROWS = (("position", "length", "arc length from the anchor"),
+              ("tension_below", "force", "tension below"), ("tension_above", "force",
+                                                             "tension above"),
+              ("angle_below", "angle", "elevation below"), ("angle_above", "angle",
+                                                            "elevation above"),
+              ("z", "length", "height above the anchor"), ("x", "length", "downwind offset"),
+              ("pitch", "angle", "trim pitch"))
+
+
+def _body_rows(b, us):
+    """The report rows of one body along the cable (named by it)."""
+    rows = []
+    for attr, kind, label in _BODY_ROWS:
+        si_unit, us_unit, factor = _UNITS[kind]
+        value = getattr(b, attr)
+        if kind == "angle":
+            rows.append((f"{b.name}: {label}", f"{value * factor:.6g} deg", ""))
+        else:
+            rows.append((f"{b.name}: {label}", f"{value:.6g} {si_unit}",
+                         f"{value * factor:.6g} {us_unit}" if us else ""))
+    return rows
 
 
 @dataclass(frozen=True)
@@ -393,6 +431,8 @@ def solve_equilibrium(sys, *, rtol=_RTOL, height_guess=None):
     """
     if isinstance(rtol, bool) or not isinstance(rtol, (int, float)) or not 0 < rtol <= 1e-3:
         raise CaseError("rtol", rtol, "a relative tolerance > 0 and <= 1e-3")
+    if sys.cable.bodies:  # tethercs.junction_statics registers the solver (it imports this)
+        return ALONG_CABLE["solve"](sys, rtol)
     env = sys.environment
     trim = _Trim(sys)
     if env.fluid == "constant" and env.wind.is_uniform:
@@ -424,30 +464,119 @@ def _shoot(sys, trim, rtol, height_guess=None):
 
     The first passes use loose tolerances without dense output (they only aim the top height);
     once the miss at the anchor is small, a pass at the full tolerance finishes the iteration.
+    A pass that puts the cable on the ground goes on through it (its miss still aims the
+    next pass); only the converged cable's grounding is the error.
     """
     env, length = sys.environment, sys.cable.length
     # the miss is smooth in the top height only to about the integration error
     converged = max(_SHOOTING_TOL, 100 * rtol) * length
-    if _usable_guess(height_guess, length):
-        top = float(height_guess)
-    else:
-        body = trim(_density(env, 0.0), env.wind.speed, float(env.altitude_of(0.0)))
-        top = length * math.sin(math.atan2(body.net_lift, body.drag))
-    history, fit = [], None
+    top, slope = (float(height_guess), None) if _usable_guess(height_guess, length) else \
+        _first_top(sys, trim)
+    history, fit, tol = [], None, 1.0
+    unknown_slope = not env.wind.is_uniform and slope is None
     for iteration in range(1, _MAX_SHOOTING + 1):
-        tol = _pass_tolerance(history, length, rtol)
+        tol = _pass_tolerance(history, length, rtol, unknown_slope, tol)
         final = tol <= rtol
         body = _body_state(env, trim, top)
         fit = _covering_fit(env, fit, top - length, top, 0.05 * length)
-        run = _integrate_cable(sys, body, top, fit._call, tol, dense=final)
+        run = _integrate_cable(sys, body, top, fit._call, tol, dense=final,
+                               through_ground=True)
         miss = run.y[3, -1]  # Z at the anchor end
+        if run.grounded is not None and _surely_grounded(miss, length, run.lowest):
+            raise run.grounded
         if final and abs(miss) < converged:
+            if run.grounded is not None:
+                raise run.grounded
             return _result(sys, body, run, iteration)
         history.append((top, miss))
-        top = _next_top(history)
+        top = _clamped_top(_next_top(history, slope), length)
+    if run.grounded is not None:
+        raise run.grounded
     raise EquilibriumError(
         f"no equilibrium found: the top height did not converge in {_MAX_SHOOTING} shooting "
         f"iterations (last miss at the anchor {history[-1][1]:.3g} m)")
+
+
+def _first_top(sys, trim):
+    """The first guess of the top height, and under a wind profile the slope of the miss at
+    the anchor against the top height (else None).
+
+    The guess is the cable under a uniform load, its weight and the normal drag at the top's
+    elevation (see :func:`_hanging_height`). The body is trimmed once, at the anchor's density
+    and the reference wind speed; under a wind profile its forces are then scaled to the
+    dynamic pressure and the density at the guessed height for a few fixed-point steps (no
+    further trim). The same model's height against the top height gives the slope, within a
+    few per cent of its shear part (the slope is near 1 in a uniform wind), so that the
+    second pass is a Newton step rather than a fixed-point one.
+    """
+    env = sys.environment
+    density = _density(env, 0.0)
+    body = trim(density, env.wind.speed, float(env.altitude_of(0.0)))
+    q = body.dynamic_pressure
+    top = _hanging_height(sys, body.drag, body.net_lift, density, q)
+    if env.wind.is_uniform or q <= 0.0:
+        return top, None
+
+    def model(height):
+        density, wind = _density(env, height), env.wind.scalar
+        mid = 0.5 * _density(env, 0.5 * height) * wind(env.anchor_height + 0.5 * height)**2
+        ratio = 0.5 * density * wind(env.anchor_height + height)**2 / q
+        lift = body.lift * ratio + body.buoyancy * density / body.density - body.weight
+        return _hanging_height(sys, body.drag * ratio, lift, density, mid)
+
+    try:
+        for _ in range(_GUESS_STEPS):
+            top = model(top)
+        step = 1e-3 * sys.cable.length
+        slope = 1.0 - (model(top + step) - model(top - step)) / (2 * step)
+    except EquilibriumError:
+        return top, None
+    return top, slope
+
+
+def _hanging_height(sys, horizontal, vertical, density, q):
+    """Height above the anchor, within [1e-6 L, L], of the top of a cable pulled at the top by
+    the force (horizontal, vertical) under a uniform load per length: its weight in the fluid
+    and the normal drag q d K sin^2(phi) of the top's elevation phi, normal to the cable there.
+
+    The tension vector is then linear in the arc length, F + p u (u from the top), and the
+    chord the closed form of the integral of (F + p u)/|F + p u| (a catenary in the frame of
+    the load).
+    """
+    cable, length = sys.cable, sys.cable.length
+    force = np.array([horizontal, vertical], dtype=float)
+    magnitude = math.hypot(horizontal, vertical)
+    if not magnitude > 0:
+        return length
+    sine, cosine = vertical / magnitude, horizontal / magnitude
+    weight = (cable.mass_per_length - density * cable.area) * sys.environment.gravity
+    drag = q * cable.diameter * cable.normal_drag_coefficient * sine * abs(sine)
+    load = np.array([drag * sine, -drag * cosine - weight])  # on the cable, per length
+    strength = math.hypot(*load)
+    if strength * length <= 1e-9 * magnitude:
+        return _clamped_top(length * sine, length)
+    along = load / strength
+    a = float(force @ along)
+    across = force - a * along
+    b = math.hypot(*across)
+    end = a + strength * length
+    chord = along * (math.hypot(b, end) - math.hypot(b, a)) / strength
+    if b > 0:
+        chord += across / strength * (math.asinh(end / b) - math.asinh(a / b))
+    return _clamped_top(float(chord[1]), length)
+
+
+def _clamped_top(height, length):
+    """A top height inside [1e-6 L, L] (a secant step may leave the possible heights: a
+    positive net lift puts the top above the anchor, the cable's length bounds it)."""
+    return min(max(height, 1e-6 * length), length)
+
+
+def _surely_grounded(miss, length, lowest):
+    """Whether a cable that reached the ground with this miss at the anchor stays there at
+    the converged top height: it is already near (the miss below 1e-2 L) and dips well below
+    zero elevation (sin < -0.2), far more than the last correction can lift it."""
+    return abs(miss) < _GROUNDED_MISS * length and lowest < _GROUNDED_SINE
 
 
 def _usable_guess(height, length):
@@ -457,25 +586,35 @@ def _usable_guess(height, length):
             and 0.0 < height <= length)
 
 
-def _pass_tolerance(history, length, rtol):
-    """Integration tolerance of the next shooting pass, from the last miss at the anchor."""
-    if not history:
-        return max(_FIRST_PASS_RTOL, rtol)
+def _pass_tolerance(history, length, rtol, unknown_slope, last_tol):
+    """Integration tolerance of the next shooting pass, from the last miss at the anchor (and
+    the last pass's tolerance ``last_tol``).
+
+    Loose passes aim while the miss is large, and where the slope of the miss is unknown (a
+    sheared wind's, from a given first guess) until two passes give the secant; the full
+    tolerance follows a pass whose miss was both small and accurate.
+    """
+    cheap, aiming = (max(tol, rtol) for _, tol in _PASS_TOLERANCES)
+    if not history or (unknown_slope and len(history) == 1):
+        return cheap
     last = abs(history[-1][1]) / length
-    return max(next((tol for above, tol in _PASS_TOLERANCES if last > above), rtol), rtol)
+    if last > _PASS_TOLERANCES[0][0]:
+        return cheap
+    return aiming if last > _PASS_TOLERANCES[1][0] or last_tol > aiming else rtol
 
 
-def _next_top(history):
+def _next_top(history, slope=None):
     """The next top height: the zero of the miss Z(0) as a function of the top height.
 
-    The fixed point Z_L - Z(0) after one pass (the miss has a slope near 1 in the top height),
-    then the secant through the last two passes, and inverse quadratic interpolation through the
+    After one pass, Newton's step on the ``slope`` given (a model's), or the fixed point
+    Z_L - Z(0) (the miss has a slope near 1 in the top height); then the secant through the
+    last two passes, and inverse quadratic interpolation through the
     last three where it lands near the secant step (the miss curves with the density scale
     height, which limits the secant).
     """
     top, miss = history[-1]
     if len(history) == 1:
-        return top - miss
+        return top - miss / (slope if slope is not None and 0.5 < slope < 20.0 else 1.0)
     top0, miss0 = history[-2]
     slope = (miss - miss0) / (top - top0) if top != top0 else 1.0
     # the slope is near 1 in a uniform wind; a sheared wind steepens it (the drag grows with
@@ -717,7 +856,8 @@ class _Trim:
         values = self._moment(self._grid_coefficients, self._grid_arms, qs, qsb, buoyancy)
         scale = (self.weight + buoyancy + qs) * self._length_scale
         pitch = _stable_root(moment, self.grid, values, scale)
-        cl, cd, cm = (float(c) for c in self._coefficients(np.asarray(pitch)))
+        cl, cd, cm = (self._scalar_coefficients(pitch) if self._polynomials is not None
+                      else (float(c) for c in self._coefficients(np.asarray(pitch))))
         state = _BodyState(pitch, qs * cl, qs * cd, qsb * cm, buoyancy, self.weight, density, q,
                            speed, self.mass_properties, self.aerodynamics)
         if state.net_lift <= 0:
@@ -790,59 +930,177 @@ class _CableLoads:
                 (w * c + q * self.normal * sn * abs(sn)) / tension, c, sn)
 
 
-def _integrate_cable(sys, body, top, density, rtol, dense):
+def _integrate_cable(sys, body, top, density, rtol, dense, through_ground=False):
     """Integrate the cable from the top (X = 0, Z = top) down to the anchor end s = 0.
 
     ``density`` is a function of the height Z above the anchor; the wind follows the
-    environment's profile.
+    environment's profile. Returns the top and anchor states (``y``) and, if ``dense``, the
+    solution at any arc length (``sol``). Where the elevation falls to zero the cable is on
+    the ground: an error, or with ``through_ground`` the error is kept (``grounded``) and the
+    integration goes on (a shooting pass aimed at a wrong top height may ground a cable whose
+    equilibrium does not).
     """
-    length = sys.cable.length
-    loads = _CableLoads.of(sys)
+    length, env = sys.cable.length, sys.environment
     tension0 = math.hypot(body.drag, body.net_lift)
     angle0 = math.atan2(body.net_lift, body.drag)
-    sin, cos, slopes = math.sin, math.cos, loads.slopes
+    shift = _stretch(env, length, angle0)
+    rhs = _cable_rhs(sys, density, shift)
+    ends = (length, 0.0) if shift is None else (math.log(length + shift), math.log(shift))
+    knots = sorted((k - env.anchor_height for k in env.wind.knots
+                    if 0.0 < k - env.anchor_height < top), reverse=True)
+    scale = np.array([tension0, 1.0, length, length])
+    march = _March(rhs, ends, [tension0, angle0, 0.0, top], rtol, rtol * scale, knots, dense)
+    march.run(_SLACK * tension0, through_ground)
+
+    def arc(t):
+        return t if shift is None else math.exp(t) - shift
+
+    grounded = None if march.ground is None else EquilibriumError(
+        f"no equilibrium: the cable is blown down / on the ground at s = {arc(march.ground):.6g}"
+        f" m from the anchor (its elevation falls to zero; top elevation "
+        f"{math.degrees(angle0):.3f} deg)")
+    if march.slack is not None:
+        raise grounded or EquilibriumError(  # grounded first: that is the reason
+            f"no equilibrium: cable too heavy: tension falls to zero at s = "
+            f"{arc(march.slack):.6g} m from the anchor (top tension {tension0:.6g} N)")
+    if grounded is not None and not through_ground:
+        raise grounded
+    sol = _DenseSolution(march.steps, shift) if dense else None
+    return _PiecewiseRun(np.column_stack([march.start, march.solver.y]), sol, grounded,
+                         march.lowest)
+
+
+def _stretch(env, length, angle):
+    """The shift c of the integration variable t = ln(s + c) under a power or logarithmic
+    wind, or None (integrate in s).
+
+    Their shear grows as 1/height toward the ground, so that steps in s shrink toward the
+    anchor; in t, which is nearly the log of the distance from the singular height along the
+    cable (c: three times the anchor's height above it, along the cable's top direction), the
+    profile is smooth and the steps stay long. The map is fixed, so that the dense output's
+    lookup in s costs one logarithm.
+    """
+    floor = env.wind.singular_height
+    if floor is None or env.anchor_height < floor:
+        return None
+    return max(3.0 * (env.anchor_height - floor) / max(math.sin(angle), 1e-3), 1e-6 * length)
+
+
+def _cable_rhs(sys, density, shift):
+    """d(T, phi, X, Z)/dt with t = s, or t = ln(s + c) (ds/dt = e^t)."""
+    loads = _CableLoads.of(sys)
+    sin, cos, slopes, exp = math.sin, math.cos, loads.slopes, math.exp
     env = sys.environment
     calls = iter(range(_MAX_EVALUATIONS))
-    if env.wind.is_uniform:
-        def local_loads(tension, angle, z):
-            return slopes(tension, angle, density(z), sin, cos)
-    else:
-        wind, base = env.wind.scalar, env.anchor_height
+    wind, base = env.wind.scalar, env.anchor_height
+    uniform = env.wind.is_uniform
 
-        def local_loads(tension, angle, z):
-            return slopes(tension, angle, density(z), sin, cos, wind(base + z)**2)
-
-    def rhs(s, y):
+    def rhs(t, y):
         if next(calls, None) is None:
             raise EquilibriumError(
                 f"no equilibrium found: the cable integration needed more than "
                 f"{_MAX_EVALUATIONS} evaluations (the loads vary too fast along the cable): "
                 "change cable.length, cable.diameter or environment.wind_speed")
         tension, angle, _, z = y.tolist()
-        return local_loads(tension, angle, z)
+        out = slopes(tension, angle, density(z), sin, cos,
+                     None if uniform else wind(base + z)**2)
+        if shift is None:
+            return out
+        k = exp(t)
+        return [v * k for v in out]
 
-    def slack(s, y):
-        return y[0] - _SLACK * tension0
+    return rhs
 
-    def ground(s, y):
-        return sin(y[1])
 
-    slack.terminal = ground.terminal = True
-    scale = np.array([tension0, 1.0, length, length])
-    run = solve_ivp(rhs, (length, 0.0), [tension0, angle0, 0.0, top], method="DOP853",
-                    rtol=rtol, atol=rtol * scale, dense_output=dense, events=(slack, ground))
-    if run.t_events[0].size:
-        raise EquilibriumError(
-            f"no equilibrium: cable too heavy: tension falls to zero at s = "
-            f"{run.t_events[0][0]:.6g} m from the anchor (top tension {tension0:.6g} N)")
-    if run.t_events[1].size:
-        raise EquilibriumError(
-            f"no equilibrium: the cable is blown down / on the ground at s = "
-            f"{run.t_events[1][0]:.6g} m from the anchor (its elevation falls to zero; "
-            f"top elevation {math.degrees(angle0):.3f} deg)")
-    if run.status != 0:
-        raise EquilibriumError(f"no equilibrium: the cable integration failed: {run.message}")
-    return run
+class _March:
+    """DOP853 from the top down, stepped here rather than by ``solve_ivp``.
+
+    Driving the solver directly saves what ``solve_ivp`` spends on every step when it watches
+    events (a dense output, three more slope evaluations a step): the slack and ground events
+    are checked at the step ends, and located on that step's dense output only where one
+    occurs. A step ends on each ``knot`` (a height above the anchor, where the loads' second
+    derivative jumps): the knot's crossing is predicted from the slope and the curvature of Z,
+    so that no step straddles it (such a step is rejected until it is tiny, and its error
+    estimate is poor).
+    """
+
+    def __init__(self, rhs, ends, start, rtol, atol, knots, dense):
+        self.start = np.asarray(start, dtype=float)
+        self.solver = DOP853(rhs, ends[0], self.start, ends[1], rtol=rtol, atol=atol)
+        self.end, self.knots, self.dense = ends[1], list(knots), dense
+        self.steps, self.slack, self.ground = [], None, None
+        self.lowest = math.sin(self.start[1])  # least sin(elevation) at the step ends
+
+    def run(self, slack, through_ground=False):
+        """Step to the end, or to the first zero of the tension, or of the elevation unless
+        ``through_ground``; ``slack`` and ``ground`` are where these occurred (or None)."""
+        solver = self.solver
+        curvature = 0.0
+        while solver.status == "running":
+            t, z, slope = solver.t, solver.y[3], solver.f[3]
+            landing = self._aim(t, z, slope, curvature)
+            message = solver.step()
+            if solver.status == "failed":
+                raise EquilibriumError(
+                    f"no equilibrium: the cable integration failed: {message}")
+            if landing is not None:
+                self._landed(landing, z)
+            y = solver.y
+            self.lowest = min(self.lowest, math.sin(y[1]))
+            if self.ground is None and math.sin(y[1]) <= 0.0:
+                self.ground = self._locate(lambda y: math.sin(y[1]))
+                if not through_ground:
+                    return
+            if y[0] <= slack:
+                self.slack = self._locate(lambda y: y[0] - slack)
+                return
+            if self.dense:
+                self.steps.append(solver.dense_output())
+            if solver.t != t:
+                curvature = (solver.f[3] - slope) / (solver.t - t)
+
+    def _aim(self, t, z, slope, curvature):
+        """End the next step on the next knot where the step would cross it; returns the
+        planned step size, or None."""
+        solver = self.solver
+        while self.knots and self.knots[0] >= z:
+            self.knots.pop(0)  # crossed (or on it)
+        if not self.knots or slope <= 0.0:
+            return None
+        h = -solver.h_abs  # downward: t decreases
+        gap = self.knots[0] - z  # negative
+        if z + 1.5 * (slope * h + 0.5 * curvature * h * h) > self.knots[0]:
+            return None  # not reached by this step
+        # the step to the knot: slope x + curvature x^2 / 2 = gap, the root of the same sign
+        a, b = 0.5 * curvature, slope
+        disc = b * b + 4.0 * a * gap
+        x = gap / b if abs(a * gap) < 1e-12 * b * b or disc < 0 else \
+            2.0 * gap / (b + math.sqrt(disc))
+        target = t + x
+        if target <= self.end or x >= 0:
+            return None
+        planned = solver.h_abs
+        solver.t_bound = target
+        return planned
+
+    def _landed(self, planned, z_before):
+        """Resume toward the end after a step that was to end on a knot."""
+        solver = self.solver
+        if solver.status == "finished":
+            solver.status = "running"
+            drop = z_before - solver.y[3]
+            if abs(solver.y[3] - self.knots[0]) <= _KNOT_LANDING * abs(drop):
+                self.knots.pop(0)  # near enough: the next step starts on the knot
+            solver.h_abs = max(solver.h_abs, planned)  # the clipped step is no measure
+        solver.t_bound = self.end
+
+    def _locate(self, event):
+        """Where ``event`` of the state falls to zero inside the last step (the variable t)."""
+        sol = self.solver.dense_output()
+        t0, t1 = sol.t_old, sol.t
+        if not event(sol(t1)) <= 0.0 < event(sol(t0)):
+            return t1
+        return brentq(lambda t: event(sol(t)), t1, t0, xtol=1e-14 * max(1.0, abs(t0)))
 
 
 class _DenseSolution:
@@ -850,35 +1108,32 @@ class _DenseSolution:
 
     The same polynomials and arithmetic as ``scipy``'s ``OdeSolution`` (same values), without
     its Python loop over the solver's steps: the linear model samples the profile at thousands
-    of points, and a sheared wind takes several times more steps than a uniform one.
+    of points, and a sheared wind takes several times more steps than a uniform one. Under a
+    stretched variable (``shift`` c) the arc length s is looked up at t = ln(s + c).
     """
 
-    def __init__(self, solution):
-        steps = solution.interpolants
+    def __init__(self, steps, shift=None):
         self._F = np.stack([np.asarray(p.F)[::-1] for p in steps])  # (steps, terms, states)
         self._t_old = np.array([p.t_old for p in steps])
         self._h = np.array([p.h for p in steps])
         self._y_old = np.stack([p.y_old for p in steps])
-        ends = np.asarray(solution.ts, float)
-        self._descending = ends[-1] < ends[0]
-        self._sorted = ends[::-1] if self._descending else ends
+        self._shift = shift
+        self._sorted = np.concatenate([[steps[-1].t], self._t_old[::-1]])
 
-    def __call__(self, t):
-        t = np.asarray(t, dtype=float)
-        flat = np.atleast_1d(t).ravel()
+    def __call__(self, s):
+        s = np.asarray(s, dtype=float)
+        flat = np.atleast_1d(s).ravel()
+        t = flat if self._shift is None else np.log(flat + self._shift)
         n = self._t_old.size
-        side = "right" if self._descending else "left"
-        index = np.clip(np.searchsorted(self._sorted, flat, side=side) - 1, 0, n - 1)
-        if self._descending:
-            index = n - 1 - index
-        x = ((flat - self._t_old[index]) / self._h[index])[:, None]
+        index = n - 1 - np.clip(np.searchsorted(self._sorted, t, side="right") - 1, 0, n - 1)
+        x = ((t - self._t_old[index]) / self._h[index])[:, None]
         y = np.zeros((flat.size, self._y_old.shape[1]))
         F = self._F[index]
         for i in range(F.shape[1]):
             y += F[:, i]
             y *= x if i % 2 == 0 else 1 - x
         y += self._y_old[index]
-        return y.T if t.ndim else y[0]
+        return y.T if s.ndim else y[0]
 
 
 def _result(sys, body, run, iterations):
@@ -887,7 +1142,7 @@ def _result(sys, body, run, iterations):
     anchor = run.y[:, -1]
     origin = (float(anchor[2]), float(anchor[3]))
     s = np.linspace(0.0, length, _PROFILE_POINTS)
-    sol = _DenseSolution(run.sol) if hasattr(run.sol, "interpolants") else run.sol
+    sol = run.sol
     tension, angle, x, z = sol(s)
     arrays = [s, x - origin[0], z - origin[1], tension, angle]
     for a in arrays:
@@ -955,6 +1210,8 @@ def solve_equilibria(systems, *, rtol=_RTOL, height_guesses=None):
     guesses = [None] * len(systems) if height_guesses is None else list(height_guesses)
     if len(guesses) != len(systems):
         raise CaseError("height_guesses", len(guesses), f"{len(systems)} values, one a system")
+    if any(s.cable.bodies for s in systems):  # the vectorised pieces have no junctions
+        return [_solve_one(s, rtol, g) for s, g in zip(systems, guesses)]
     return _BatchShooting(systems, rtol, guesses).run()
 
 
@@ -993,9 +1250,7 @@ class _BatchShooting:
         sys = self.systems[i]
         if _usable_guess(self.guesses[i], sys.cable.length):
             return float(self.guesses[i])
-        env = sys.environment
-        body = self.trims[i](_density(env, 0.0), env.wind_speed, float(env.altitude_of(0.0)))
-        return sys.cable.length * math.sin(math.atan2(body.net_lift, body.drag))
+        return _first_top(sys, self.trims[i])[0]
 
     def _fallback(self, i):
         self.results[i] = _solve_one(self.systems[i], self.rtol, self.guesses[i])
@@ -1067,17 +1322,28 @@ class _BatchShooting:
                                 pieces)
         retry = []
         for j, i in enumerate(ids):
-            if not cable.ok[j]:
+            # a grounded cable converges slowly on its pieces (the loads' kink at zero
+            # elevation) but aims the next pass all the same, as in _shoot
+            grounded = cable.grounded[j]
+            if not (cable.ok[j] or grounded and cable.converged[j] and cable.taut[j]):
+                retry.append(i)
+                continue
+            self.states[i] = cable.nodes[j]
+            miss = cable.anchor[j, 3]
+            length = self.systems[i].cable.length
+            done = abs(miss) < max(_SHOOTING_TOL, 100 * self.rtol) * length
+            if grounded and (done or not self.isa[i]
+                             or _surely_grounded(miss, length, cable.lowest[j])):
                 error = cable.ground_error(j)
                 if error is None:
                     retry.append(i)
                 else:
                     self.results[i] = error
                 continue
-            self.states[i] = cable.nodes[j]
-            miss = cable.anchor[j, 3]
-            length = self.systems[i].cable.length
-            done = abs(miss) < max(_SHOOTING_TOL, 100 * self.rtol) * length
+            if not cable.ok[j]:  # grounded, aiming
+                self.histories[i].append((self.tops[i], miss))
+                self.tops[i] = _clamped_top(_next_top(self.histories[i]), length)
+                continue
             if done or not self.isa[i]:
                 try:
                     self.results[i] = _result(self.systems[i], bodies[i], cable.run(j),
@@ -1086,7 +1352,7 @@ class _BatchShooting:
                     self.results[i] = exc
                 continue
             self.histories[i].append((self.tops[i], miss))
-            self.tops[i] = _next_top(self.histories[i])
+            self.tops[i] = _clamped_top(_next_top(self.histories[i]), length)
         return retry
 
 
@@ -1156,8 +1422,9 @@ class _ChebyshevCable:
         self.converged = self.ok.copy()
         self.settled = self.ok & (self.tails <= rtol).all(axis=1)
         self.grounded = (np.sin(self.nodes[:, 1]) <= 0).any(axis=(1, 2))
-        self.ok = self.settled & ~self.grounded & (
-            self.nodes[:, 0] > _SLACK * tension0[:, None, None]).all(axis=(1, 2))
+        self.taut = (self.nodes[:, 0] > _SLACK * tension0[:, None, None]).all(axis=(1, 2))
+        self.lowest = np.min(np.sin(self.nodes[:, 1]), axis=(1, 2))
+        self.ok = self.settled & self.taut
 
     def ground_error(self, j):
         """The error of a converged cable whose elevation falls to zero, as the integrator's.
@@ -1235,6 +1502,8 @@ class _PiecewiseRun:
 
     y: np.ndarray  # columns: the top (s = L) and the anchor (s = 0)
     sol: object
+    grounded: object = None  # the EquilibriumError of a cable whose elevation fell to zero
+    lowest: float = 1.0  # least sin(elevation) found
 
 
 class _PiecewiseChebyshev:
@@ -1243,18 +1512,18 @@ class _PiecewiseChebyshev:
     def __init__(self, coefficients, length):
         self.coefficients = coefficients  # (4, pieces, terms)
         self.length = length
+        self._by_piece = np.ascontiguousarray(coefficients.transpose(1, 2, 0))  # (p, terms, 4)
+        self._orders = np.arange(coefficients.shape[2])
 
     def __call__(self, s):
         s = np.asarray(s, dtype=float)
-        pieces = self.coefficients.shape[1]
-        sigma = (1.0 - s / self.length) * pieces
+        flat = s.ravel()
+        pieces = self._by_piece.shape[0]
+        sigma = (1.0 - flat / self.length) * pieces
         piece = np.clip(np.floor(sigma).astype(int), 0, pieces - 1)
         t = 2.0 * (sigma - piece) - 1.0
-        # T_k(t) = cos(k arccos t): the basis at all points in two array operations
-        basis = np.cos(np.arccos(np.clip(t, -1.0, 1.0))[..., None]
-                       * np.arange(self.coefficients.shape[2]))
-        out = np.empty((4,) + s.shape)
-        for p in np.unique(piece):
-            here = piece == p
-            out[:, here] = (basis[here] @ self.coefficients[:, p, :].T).T
-        return out
+        # T_k(t) = cos(k arccos t): the basis at all points in two array operations, then
+        # each point's own piece (the linear model asks for a few points at a time)
+        basis = np.cos(np.arccos(np.clip(t, -1.0, 1.0))[:, None] * self._orders)
+        out = np.einsum("nk,nks->sn", basis, self._by_piece[piece])
+        return out.reshape((4,) + s.shape)

@@ -318,6 +318,9 @@ class NonlinearModel:
         if isinstance(axial_damping, bool) or not isinstance(axial_damping, (int, float)) \
                 or not 0.0 <= axial_damping <= 100.0:
             raise CaseError("axial_damping", axial_damping, "a damping ratio from 0 to 100")
+        from .junctions import refuse_bodies
+
+        refuse_bodies(sys, "the nonlinear model")
         self.damping_ratio = float(axial_damping)
         self.system = sys
         self.reference = sys.equilibrium()

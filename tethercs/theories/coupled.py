@@ -13,7 +13,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import TethercsError
-from .base import CableTheory
+from ..junctions import refuse_bodies
+from .base import CableTheory, FunctionBatch, has_bodies
 
 __all__ = ["CoupledTheory", "CoupledBatch", "lumped", "chain_theta", "chi_function"]
 
@@ -30,10 +31,16 @@ class CoupledTheory(CableTheory):
             "responses and maps use it; the lateral plane has no curvature coupling and uses "
             "the paper's theory, which is exact there.</p>")
     lumped_label = "curvature-coupled: the linearised lumped-mass model, stiff links"
+    figure_label = "coupled"
 
     def function(self, plane_model, segments, order, convergence=None, time_scale=None):
         from ..coupled import CoupledCharacteristicFunction
 
+        if getattr(plane_model.cable.equilibrium, "bodies", ()):  # junctions in the chain
+            from ..coupled_junctions import CoupledJunctionFunction
+
+            return CoupledJunctionFunction(plane_model, segments, order, convergence,
+                                           time_scale)
         return CoupledCharacteristicFunction(plane_model, segments, order, convergence,
                                              time_scale)
 
@@ -48,13 +55,17 @@ class CoupledTheory(CableTheory):
     def transfer(self, model, plane, inputs, outputs, tolerance, segments, order, name):
         from ..coupled_response import coupled_transfer
 
+        refuse_bodies(model.equilibrium.system, "the exact frequency response")
         return coupled_transfer(model, inputs, outputs, name, tolerance=tolerance,
                                 segments=segments, order=order)
 
     def lumped(self, model, plane, elements, inputs, outputs, name):
+        refuse_bodies(model.equilibrium.system, "the lumped model")
         return lumped(model.equilibrium.system, elements, inputs, outputs, name)
 
     def batch(self, plane_models, segments, order):
+        if any(has_bodies(pm) for pm in plane_models):
+            return FunctionBatch(self, plane_models, segments, order)
         return CoupledBatch(plane_models, segments, order)
 
     def search_region(self, region, roots):
@@ -69,6 +80,9 @@ class CoupledTheory(CableTheory):
         a strongly curved cable an unstable pitch mode can grow twice as fast)."""
         from ..roots import paper_seeded_region
 
+        system = function.model.cable.equilibrium.system
+        if any(b.is_rigid for b in system.cable.bodies):  # the paper has no such junction
+            return region
         return paper_seeded_region(function, region)
 
     def design_dofs(self, plane_model):
@@ -80,6 +94,7 @@ class CoupledTheory(CableTheory):
     def design_theta(self, plane_model, n):
         from ..coupled import coupled_body_matrices
 
+        refuse_bodies(plane_model.cable.equilibrium.system, "the CasADi design")
         return chain_theta(plane_model.cable, n), coupled_body_matrices(plane_model)
 
     def design_chi(self, plane, plane_model, n, dofs, ring):

@@ -15,8 +15,9 @@ import dataclasses
 import numpy as np
 
 from ..cable import discretize
+from ..junctions import refuse_bodies
 from ..realpair import RealPair
-from .base import CableTheory
+from .base import CableTheory, FunctionBatch, has_bodies
 
 __all__ = ["PaperTheory", "PaperBatch", "chain_theta", "chi_function"]
 
@@ -41,14 +42,22 @@ class PaperTheory(CableTheory):
     def transfer(self, model, plane, inputs, outputs, tolerance, segments, order, name):
         from ..frequency import paper_transfer
 
+        if model.equilibrium.system.cable.bodies:  # the top body's signals, junctions in W
+            from ..junction_response import junction_transfer
+
+            return junction_transfer(model, plane, inputs, outputs, tolerance, segments, order,
+                                     name)
         return paper_transfer(model, plane, inputs, outputs, tolerance, segments, order, name)
 
     def lumped(self, model, plane, elements, inputs, outputs, name):
         from ..lumped import string_lumped
 
+        refuse_bodies(model.equilibrium.system, "the lumped model")
         return string_lumped(model, plane, elements, inputs, outputs, name)
 
     def batch(self, plane_models, segments, order):
+        if any(has_bodies(pm) for pm in plane_models):
+            return FunctionBatch(self, plane_models, segments, order)
         return PaperBatch(plane_models, segments, order)
 
     def design_dofs(self, plane_model):
@@ -58,12 +67,14 @@ class PaperTheory(CableTheory):
         return len(CHAIN_FIELDS)
 
     def design_theta(self, plane_model, n):
+        refuse_bodies(plane_model.cable.equilibrium.system, "the CasADi design")
         return (chain_theta(plane_model.cable, n),
                 (plane_model.M, plane_model.C, plane_model.K))
 
     def design_chi(self, plane, plane_model, n, dofs, ring):
         from ..cable import squarings_for
 
+        refuse_bodies(plane_model.cable.equilibrium.system, "the CasADi design")
         squarings = squarings_for(discretize(plane_model.cable, n, 4), ring)
         return squarings, chi_function(plane, n, dofs, max(squarings))
 
@@ -92,7 +103,7 @@ class PaperBatch:
     def log_derivative(self, z, rows):
         """chi'/chi at z[i] for the models ``rows`` [s/rad]."""
         from ..cable import CableChain
-        from ..exact import body_determinants
+        from ..exact import body_determinants, combination
 
         # a chain whose arrays have one row per model: each row meets its own point of z
         chain = CableChain(**{k: v[rows] for k, v in self.arrays.items()}, order=self.order)
@@ -100,10 +111,9 @@ class PaperBatch:
         stacks = (np.moveaxis(a[rows], 0, -1) for a in (self.M, self.C, self.K))  # [i][j] rows
         det, ddet, minor, dminor = body_determinants(*stacks, z)
         T0 = self.T0[rows]
-        value = y * det + T0 * yp * minor
-        dvalue = dy * det + y * ddet + T0 * (dyp * minor + yp * dminor)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return dvalue / value
+        c, dc, p, dp = (det, T0 * minor), (ddet, T0 * dminor), (y, yp), (dy, dyp)
+        with np.errstate(divide="ignore", invalid="ignore"):  # as CharacteristicFunction
+            return (combination(dc, p) + combination(c, dp)) / combination(c, p)
 
 
 # The polynomial form of chi for CasADi (tethercs.design)

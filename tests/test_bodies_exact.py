@@ -1,0 +1,342 @@
+"""The characteristic function with bodies along the cable, against independent references:
+the Bessel-function determinant of a heavy vertical cable with a point body, the plain cable
+(a body of nothing), and the exact Lagrangian of a double pendulum of rigid bodies."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+from scipy.special import j0, j1, y0, y1
+
+import tethercs as tc
+from systems import G0, vacuum_system
+from tethercs.theories import theory_for
+
+LBF, FT, SLUG = 4.4482216152605, 0.3048, 14.593902937206364
+
+
+def _with(sys, *bodies):
+    return dataclasses.replace(sys, cable=dataclasses.replace(sys.cable, bodies=tuple(bodies)))
+
+
+def _positive(rs):
+    return np.sort(rs.roots.imag[rs.roots.imag > 0])
+
+
+# ------------------------------------------------------------ a point body on a heavy cable
+
+T0, W, L, M = 1378 * LBF, 0.199801 * LBF / FT, 4000 * FT, 386.5 * SLUG
+MP, SP = 100.0, 0.4 * L
+
+
+def _bessel_determinant(omega):
+    """Calm vacuum: T = w r on each piece (r = s + T(0)/w), Y = A J0(z) + B Y0(z),
+    z = 2 omega sqrt(r/g); Y(0) = 0; at the body Y continuous and T+ Y'+ - T- Y'- = -m w^2 Y;
+    at the top -m omega^2 Y + T0 Y' = 0. Unknowns (A, B) below and above the body."""
+    upper0 = T0 - W * L  # the upper piece's tension extrapolated to s = 0
+    lower0 = upper0 - MP * G0
+
+    def basis(r):
+        z, dz = 2 * omega * math.sqrt(r / G0), omega / math.sqrt(G0 * r)
+        return np.array([j0(z), y0(z)]), np.array([-j1(z) * dz, -y1(z) * dz])
+
+    anchor, _ = basis(lower0 / W)
+    below, d_below = basis(SP + lower0 / W)
+    above, d_above = basis(SP + upper0 / W)
+    top, d_top = basis(L + upper0 / W)
+    rows = np.zeros((4, 4))
+    rows[0, :2] = anchor
+    rows[1, :2], rows[1, 2:] = below, -above
+    rows[2, :2] = -(lower0 + W * SP) * d_below + MP * omega**2 * below
+    rows[2, 2:] = (upper0 + W * SP) * d_above
+    rows[3, 2:] = -M * omega**2 * top + T0 * d_top
+    return np.linalg.det(rows)
+
+
+def _bessel_frequencies(top):
+    grid = np.linspace(1e-3, top, 3000)
+    values = np.array([_bessel_determinant(o) for o in grid])
+    brackets = np.nonzero(np.sign(values[:-1]) != np.sign(values[1:]))[0]
+    return np.array([brentq(_bessel_determinant, grid[i], grid[i + 1], xtol=1e-15)
+                     for i in brackets])
+
+
+@pytest.mark.parametrize("plane, in_plane", [("lateral", "delaurier"),
+                                             ("longitudinal", "delaurier"),
+                                             ("longitudinal", "coupled")])
+def test_point_body_on_a_heavy_vertical_cable(plane, in_plane):
+    # Magnus order 4 on 128 sections: the change to 256 sections is below 1e-9 here. The
+    # straight cable has no curvature: both theories are exact.
+    expected = _bessel_frequencies(1.0)
+    assert expected.size == 4
+    sys = _with(vacuum_system(L, T0, M, W / G0, inertia=(1e3, 1e3, 1e3, 0.0),
+                              segments=128, in_plane=in_plane),
+                tc.PointBody(name="payload", position=SP, mass=MP))
+    rs = tc.roots(sys, plane, region=(-0.05, 0.05, 0.01, 1.0))
+    assert rs.certified and rs.count == 4
+    np.testing.assert_allclose(_positive(rs), expected, rtol=1e-8)
+    np.testing.assert_allclose(rs.roots.real, 0.0, atol=1e-9)
+
+
+# ------------------------------------------------------------ a body of nothing
+
+POINTS = np.array([0.02j, -0.01 + 0.05j, 0.1 + 0.3j, -0.3 + 2.0j, 1.5j])
+
+
+@pytest.mark.parametrize("plane, in_plane", [("lateral", "delaurier"),
+                                             ("longitudinal", "delaurier"),
+                                             ("longitudinal", "coupled")])
+def test_body_of_nothing_is_the_plain_cable(plane, in_plane):
+    # A point body with no mass, buoyancy or drag at mid-cable: two pieces of 32 sections
+    # each have the edges of the plain cable's 64, so chi'/chi agrees to rounding (the
+    # equilibria differ by the integrator's tolerance, 1e-11).
+    plain = tc.load_case("delaurier1972").replace("analysis.in_plane", in_plane)
+    half = plain.cable.length / 2
+    split = plain.replace("cable.bodies", (tc.PointBody(name="nothing", position=half),))
+    theory = theory_for(plain, plane)
+    a = theory.function(tc.linearize(plain).plane(plane), 64, 4)
+    b = theory.function(tc.linearize(split).plane(plane), 64, 4)
+    assert [p.segments for p in b.chain.pieces] == [32, 32]
+    np.testing.assert_allclose(b.log_derivative(POINTS), a.log_derivative(POINTS), rtol=1e-8)
+    for s in POINTS[:2]:
+        assert b.log_derivative_at(s) == pytest.approx(a.log_derivative_at(s), rel=1e-8)
+
+
+def test_two_pieces_with_nothing_between_are_one_piece():
+    # uniform taut string (no gravity, no fluid): cutting it anywhere changes nothing, as
+    # segmentation invariance (MODEL.md 7f) says, with a junction in the cut
+    base = vacuum_system(100.0, 1000.0, 10.0, 0.1, gravity=1e-9, inertia=(1, 1000, 1, 0),
+                         segments=7, order=2)
+    region = (-0.3, 0.3, 0.2, 7.0)
+    reference = tc.roots(base, "lateral", region=region).roots
+    cut = _with(base, tc.PointBody(name="cut", position=37.0))
+    np.testing.assert_allclose(tc.roots(cut, "lateral", region=region).roots, reference,
+                               rtol=1e-11)
+
+
+# ------------------------------------------------------------ the double pendulum
+
+sp = pytest.importorskip("sympy")  # a test extra
+
+G = 10.0
+LOWER = dict(mass=2.0, buoyancy=40.0, inertia=(1.5, 2.5, 2.2, 0.3), lower=(0.3, 1.2),
+             upper=(-0.2, -1.1), cb=(0.25, -0.4), length=4.0)
+TOP = dict(mass=3.0, buoyancy=50.0, inertia=(2.0, 3.5, 3.1, 0.4), attachment=(0.7, 1.9),
+           cb=(0.4, -0.8), length=3.0)
+
+
+def _rotation(phi, theta, psi):
+    """Body axes to the world (X downwind, Y, Z up): the flight frame (x = -X, y = Y,
+    z = -Z) times the yaw-pitch-roll rotation."""
+    c, s = sp.cos, sp.sin
+    Rz = sp.Matrix([[c(psi), -s(psi), 0], [s(psi), c(psi), 0], [0, 0, 1]])
+    Ry = sp.Matrix([[c(theta), 0, s(theta)], [0, 1, 0], [-s(theta), 0, c(theta)]])
+    Rx = sp.Matrix([[1, 0, 0], [0, c(phi), -s(phi)], [0, s(phi), c(phi)]])
+    return sp.diag(-1, 1, -1) * Rz * Ry * Rx
+
+
+def _body_rates(phi, theta, rates):
+    """Body angular velocity from the yaw-pitch-roll rates (dphi, dtheta, dpsi)."""
+    dphi, dtheta, dpsi = rates
+    c, s = sp.cos, sp.sin
+    return sp.Matrix([dphi - dpsi * s(theta), dtheta * c(phi) + dpsi * s(phi) * c(theta),
+                      -dtheta * s(phi) + dpsi * c(phi) * c(theta)])
+
+
+def _inertia(xx, yy, zz, xz):
+    return sp.Matrix([[xx, 0, -xz], [0, yy, 0], [-xz, 0, zz]])
+
+
+def _point(xz):
+    return sp.Matrix([xz[0], 0, xz[1]])
+
+
+def _lagrangian_model(LOWER=LOWER, TOP=TOP):  # noqa: N803 (the module constants)
+    """Exact kinematics of anchor - string - rigid body - string - rigid body, linearised.
+
+    Coordinates: each string's direction (a, b) -> (sin a cos b, sin b, cos a cos b), each
+    body's roll, pitch, yaw. Returns the equilibrium pitches and the squared frequencies of
+    both planes (the stiffness is the Hessian of the potential, the mass matrix the kinetic
+    energy's, both at the equilibrium)."""
+    q = sp.symbols("a1 b1 r1 p1 y1 a2 b2 r2 p2 y2")
+    dq = sp.symbols("da1 db1 dr1 dp1 dy1 da2 db2 dr2 dp2 dy2")
+    a1, b1, r1, p1, y1, a2, b2, r2, p2, y2 = q
+
+    def direction(a, b):
+        return sp.Matrix([sp.sin(a) * sp.cos(b), sp.sin(b), sp.cos(a) * sp.cos(b)])
+
+    R1, R2 = _rotation(r1, p1, y1), _rotation(r2, p2, y2)
+    lower_point = LOWER["length"] * direction(a1, b1)
+    cm1 = lower_point - R1 * _point(LOWER["lower"])
+    upper_point = cm1 + R1 * _point(LOWER["upper"])
+    cm2 = upper_point + TOP["length"] * direction(a2, b2) - R2 * _point(TOP["attachment"])
+    cb1, cb2 = cm1 + R1 * _point(LOWER["cb"]), cm2 + R2 * _point(TOP["cb"])
+    V = sum(body["mass"] * G * cm[2] - body["buoyancy"] * cb[2]
+            for body, cm, cb in ((LOWER, cm1, cb1), (TOP, cm2, cb2)))
+    gradient = sp.lambdify([q], [sp.diff(V, x) for x in q])
+    hessian = sp.lambdify([q], sp.hessian(V, q))
+    parts = [(LOWER, cm1, (r1, p1), dq[2:5]), (TOP, cm2, (r2, p2), dq[7:10])]
+    jacobians = [(body["mass"], sp.lambdify([q], cm.jacobian(q)),
+                  _inertia(*body["inertia"]),
+                  sp.lambdify([q], _body_rates(*angles, rates).jacobian(dq)))
+                 for body, cm, angles, rates in parts]
+    from scipy.optimize import fsolve
+
+    plane = [0, 3, 5, 8]  # a1, p1, a2, p2
+    x0 = fsolve(lambda x: np.array(gradient(_full(x, plane)), float)[plane], np.zeros(4),
+                xtol=1e-14)
+    q0 = _full(x0, plane)
+    K = np.array(hessian(q0), float)
+    Mq = sum(m * np.array(Jc(q0), float).T @ np.array(Jc(q0), float)
+             + np.array(Jw(q0), float).T @ np.array(I, float) @ np.array(Jw(q0), float)
+             for m, Jc, I, Jw in jacobians)
+    lateral = [1, 2, 4, 6, 7, 9]
+    frequencies = {name: np.sort(np.linalg.eigvals(np.linalg.solve(Mq[np.ix_(i, i)],
+                                                                   K[np.ix_(i, i)])).real)
+                   for name, i in (("longitudinal", plane), ("lateral", lateral))}
+    return (x0[1], x0[3]), frequencies
+
+
+def _full(x, plane):
+    q = np.zeros(10)
+    q[plane] = x
+    return q
+
+
+def _pendulum_system(LOWER=LOWER, TOP=TOP):  # noqa: N803
+    top = tc.Body(mass=TOP["mass"], buoyancy=TOP["buoyancy"],
+                  inertia=tc.Inertia(*TOP["inertia"]), attachment=tc.Point(*TOP["attachment"]),
+                  center_of_buoyancy=tc.Point(*TOP["cb"]))
+    lower = tc.RigidBody(name="lower", position=LOWER["length"], mass=LOWER["mass"],
+                         buoyancy=LOWER["buoyancy"], inertia=tc.Inertia(*LOWER["inertia"]),
+                         lower_attachment=tc.Point(*LOWER["lower"]),
+                         upper_attachment=tc.Point(*LOWER["upper"]),
+                         center_of_buoyancy=tc.Point(*LOWER["cb"]))
+    cable = tc.Cable(length=LOWER["length"] + TOP["length"], diameter=1e-3,
+                     mass_per_length=1e-14, bodies=(lower,))
+    return tc.TetheredSystem(cable=cable, body=top, environment=tc.Environment(
+        fluid="constant", density=0.0, gravity=G))
+
+
+@pytest.fixture(scope="module")
+def lagrangian():
+    return _lagrangian_model()
+
+
+def test_double_pendulum_trim(lagrangian):
+    (pitch_lower, pitch_top), _ = lagrangian
+    eq = _pendulum_system().equilibrium()
+    assert eq.bodies[0].pitch == pytest.approx(pitch_lower, abs=1e-10)
+    assert eq.trim_pitch == pytest.approx(pitch_top, abs=1e-10)
+    assert abs(pitch_lower) > 0.05 and abs(pitch_top) > 0.05  # a real trim, not level
+
+
+@pytest.mark.parametrize("plane", tc.PLANES)
+def test_double_pendulum_frequencies(lagrangian, plane):
+    # massless strings (1e-14 kg/m): the cable's own modes are far away; each nonzero
+    # Lagrangian frequency is a root, to the root finder's 1e-8 (the plane: the coupled
+    # theory, the one that lets the lower body's pitch move the string above it along itself)
+    _, frequencies = lagrangian
+    squares = frequencies[plane]
+    omega = np.sqrt(squares[squares > 1e-9])
+    # laterally two motions are free: the top body's yaw about its string, and the whole
+    # system's turn about the vertical through the anchor
+    assert omega.size == 4
+    rs = tc.roots(_pendulum_system(), plane,
+                  region=(-0.5, 0.5, 0.5 * omega.min(), 1.2 * omega.max()))
+    assert rs.certified
+    np.testing.assert_allclose(_positive(rs), omega, rtol=1e-8)
+    np.testing.assert_allclose(rs.roots.real, 0.0, atol=1e-8 * omega.max())
+
+
+def test_the_papers_theory_refuses_a_rigid_body_in_the_plane():
+    sys = _pendulum_system().replace("analysis.in_plane", "delaurier")
+    with pytest.raises(tc.CaseError, match="analysis.in_plane.*'lower'.*along its own length"):
+        tc.characteristic(sys, "longitudinal")
+    assert tc.characteristic(sys, "lateral") is not None
+
+
+def test_default_region_holds_a_rigid_body_mode_beyond_the_top_bodys():
+    # a small lower body (a hundredth of the inertia) of the pendulum: its pitch about the
+    # string (18 rad/s, the Lagrangian's) is above every scale of the top body and, on a real
+    # 0.5 kg/m string, of the cable; the default region is sized from the bodies' own modes
+    # held by their strings too, which bound it from above (the lower attachment held along
+    # its cable: stiffer than the pendulum, where the whole cable above moves with it)
+    from tethercs.exact import massless_string_eigenvalues, physical_scales
+    from tethercs.junctions import junction_eigenvalues
+    from tethercs.roots import default_region
+
+    small = dict(LOWER, inertia=(0.015, 0.025, 0.022, 0.003))
+    _, frequencies = _lagrangian_model(small)
+    pitch = math.sqrt(frequencies["longitudinal"].max())
+    massless = tc.linearize(_pendulum_system(small)).plane("longitudinal")
+    estimate = np.abs(junction_eigenvalues(massless).imag).max()
+    assert pitch <= estimate < 2.0 * pitch
+    pm = tc.linearize(_pendulum_system(small).replace("cable.mass_per_length", 0.5)).plane(
+        "longitudinal")
+    assert np.abs(massless_string_eigenvalues(pm).imag).max() < 0.5 * pitch
+    assert 3.5 * physical_scales(pm)["cable_mode"] < pitch
+    assert default_region(pm)[3] > 1.2 * np.abs(junction_eigenvalues(pm).imag).max()
+
+
+# ------------------------------------------------------------ the top body's response
+
+def _bessel_stiffness(omega):
+    """T0 y'(L)/y(L) of the heavy vertical cable with the point body (the Bessel solution
+    through the junction), for the response of a top body on it."""
+    upper0 = T0 - W * L
+    lower0 = upper0 - MP * G0
+
+    def basis(r):
+        z, dz = 2 * omega * math.sqrt(r / G0), omega / math.sqrt(G0 * r)
+        return np.array([j0(z), y0(z)]), np.array([-j1(z) * dz, -y1(z) * dz])
+
+    anchor, _ = basis(lower0 / W)
+    below = np.array([anchor[1], -anchor[0]])  # Y(0) = 0
+    f, df = basis(SP + lower0 / W)
+    y, slope = f @ below, df @ below
+    slope_above = ((lower0 + W * SP) * slope - MP * omega**2 * y) / (upper0 + W * SP)
+    fa, dfa = basis(SP + upper0 / W)
+    above = np.linalg.solve(np.array([fa, dfa]), np.array([y, slope_above]))
+    ft, dft = basis(L + upper0 / W)
+    return T0 * (dft @ above) / (ft @ above)
+
+
+def test_top_body_response_through_a_point_body():
+    # the top body's attachment is its mass centre: y_A / F_y = 1 / (T0 W(i w) - m w^2)
+    sys = _with(vacuum_system(L, T0, M, W / G0, inertia=(1e3, 1e3, 1e3, 0.0), segments=256),
+                tc.PointBody(name="payload", position=SP, mass=MP))
+    omega = np.array([0.01, 0.05, 0.12, 0.3, 0.45])
+    H = tc.frequency_response(sys, omega, "lateral", inputs="F_y", outputs="y_A")
+    expected = [1.0 / (_bessel_stiffness(w) - M * w**2) for w in omega]
+    np.testing.assert_allclose(np.asarray(H.frdata)[0, 0], expected, rtol=1e-7)
+
+
+def test_response_of_a_body_of_nothing_is_the_plain_one():
+    plain = tc.load_case("delaurier1972")
+    split = plain.replace("cable.bodies", (tc.PointBody(name="nothing", position=600.0),))
+    omega = np.array([0.005, 0.02, 0.1])
+    for plane, inputs, outputs in (("lateral", ["F_y", "M_z"], ["psi", "y_A",
+                                                                 "cable_angle_anchor"]),
+                                   ("longitudinal", ["F_x", "M_y"], ["theta", "zeta_A"])):
+        a = tc.frequency_response(plain, omega, plane, inputs=inputs, outputs=outputs)
+        b = tc.frequency_response(split, omega, plane, inputs=inputs, outputs=outputs)
+        np.testing.assert_allclose(np.asarray(b.frdata), np.asarray(a.frdata), rtol=1e-6)
+    with pytest.raises(tc.CaseError, match="gusts and the anchor's motion"):
+        tc.frequency_response(split, omega, "lateral", inputs="v_gust")
+
+
+def test_top_body_response_with_a_rigid_body_laterally():
+    # the lateral double pendulum: the response's poles are the certified roots (the
+    # response blows up toward them along the imaginary axis, as 1/|omega - root|)
+    sys = _pendulum_system()
+    rs = tc.roots(sys, "lateral", region=(-0.5, 0.5, 0.5, 9.0))
+    root = _positive(rs)[0]
+    omega = root * (1.0 + np.array([1e-3, 1e-4]))
+    H = tc.frequency_response(sys, omega, "lateral", inputs="F_y", outputs="y_A")
+    gain = np.abs(np.asarray(H.frdata)[0, 0])
+    assert gain[1] / gain[0] == pytest.approx(10.0, rel=2e-2)
+    with pytest.raises(tc.CaseError, match="cable_angle_anchor"):
+        tc.frequency_response(sys, omega, "lateral", outputs="cable_angle_anchor")
