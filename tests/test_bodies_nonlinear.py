@@ -12,6 +12,7 @@ import pytest
 
 import tethercs as tc
 from tethercs.junctions import link_lengths
+from tethercs.signals import NONLINEAR_INPUTS
 
 
 def windy_payload(**kw):
@@ -106,7 +107,7 @@ def test_the_energy_holds_the_bodys_potential():
     n = model.free_nodes
     x[:6 * n].reshape(n, 6)[:, :3] += 1e-4 * np.random.default_rng(1).standard_normal((n, 3))
     j = model.body_nodes[0]
-    acc = model.derivative(x, np.zeros(11))[6 * j + 3:6 * j + 6]
+    acc = model.derivative(x, np.zeros(len(NONLINEAR_INPUTS)))[6 * j + 3:6 * j + 6]
     h = model.link_lengths
     mass = 0.5 * (h[j] + h[j + 1]) * sys.cable.mass_per_length + 5.0 + 2.0
     grad = np.zeros(3)
@@ -124,6 +125,6 @@ def test_the_compiled_equations_are_the_numpy_ones_with_a_body(buoyancy):
     model = tc.NonlinearModel(windy_payload(**buoyancy), 8)
     rng = np.random.default_rng(0)
     x = model.equilibrium().state + 1e-3 * rng.standard_normal(model.nstates)
-    u = 0.1 * rng.standard_normal(11)
+    u = 0.1 * rng.standard_normal(len(NONLINEAR_INPUTS))
     fast, slow = np.asarray(model.compiled(x, u)).ravel(), model.derivative(x, u)
     assert np.max(np.abs(fast - slow)) < 1e-13 * np.max(np.abs(slow))
