@@ -6,6 +6,7 @@ Test modules import these from here, never from one another or from conftest.
 
 import math
 
+import control
 import numpy as np
 
 import tethercs as tc
@@ -117,3 +118,57 @@ def check_design_gradient(sys, problem, track, name, x0, in_plane=None):
     accurate = tc.track_root(sys, track.plane, track.root, tolerance=1e-11, in_plane=in_plane)[0]
     assert abs(root - accurate) <= 1e-6 * abs(accurate)
     return fd
+
+
+# ---------------------------------------------------------------- closed loops (feedback)
+
+# A body hanging level on a light string in vacuum (MODEL.md 7(e) without the offsets that
+# tilt it): m, B, g, attachment a_z below and centre of buoyancy b_z above the mass centre.
+M_BODY, BUOYANCY, G, A_Z, B_Z, I_YY, LENGTH, RHO_C = 3.0, 50.0, 10.0, 1.9, -0.8, 3.5, 7.0, 1e-9
+KP, KD, TAU = 4.0, 3.0, 0.2  # PD with a first-order derivative filter, on x_cm through F_x
+
+
+def hanging_body():
+    return tc.TetheredSystem(
+        cable=tc.Cable(length=LENGTH, diameter=1e-3, mass_per_length=RHO_C),
+        body=tc.Body(mass=M_BODY, buoyancy=BUOYANCY, inertia=tc.Inertia(2.0, I_YY, 3.1, 0.0),
+                     attachment=tc.Point(0.0, A_Z), center_of_buoyancy=tc.Point(0.0, B_Z)),
+        environment=tc.Environment(fluid="constant", density=0.0, gravity=G))
+
+
+def pd():
+    return control.tf([KP * TAU + KD, KP], [TAU, 1.0], inputs="x_cm", outputs="F_x")
+
+
+def hand_closed_loop():
+    """Coordinates (x_A, theta): kinetic energy m (x_A' - a_z theta')^2/2 + I theta'^2/2, the
+    string's T0 x_A^2/(2L) with its mass rho_c L/3 at the top (T0 gamma coth(gamma L) to
+    first order; its weight lowers the stiffness by w L/(2 T0)), the buoyancy-weight couple
+    theta^2 (B (a_z - b_z) - W a_z)/2; the thruster
+    pushes x_cm = x_A - a_z theta. K(s) = kp + kd/tau - (kd/tau^2)/(s + 1/tau)."""
+    T0 = BUOYANCY - M_BODY * G
+    M = np.array([[M_BODY + RHO_C * LENGTH / 3, -M_BODY * A_Z],
+                  [-M_BODY * A_Z, I_YY + M_BODY * A_Z**2]])
+    # the string's weight w makes the tension T0 - w (L - s): stiffness 1 / int ds/T
+    w = RHO_C * G
+    K = np.diag([w / np.log1p(w * LENGTH / (T0 - w * LENGTH)),
+                 BUOYANCY * (A_Z - B_Z) - M_BODY * G * A_Z])
+    c = np.array([1.0, -A_Z])  # x_cm, and the generalised force of F_x
+    d0, c0 = KP + KD / TAU, KD / TAU**2
+    Minv = np.linalg.inv(M)
+    A = np.zeros((5, 5))
+    A[:2, 2:4] = np.eye(2)
+    A[2:4, :2] = -Minv @ K - d0 * Minv @ np.outer(c, c)
+    A[2:4, 4] = c0 * Minv @ c
+    A[4, :2], A[4, 4] = c, -1.0 / TAU
+    return A, M, K, c
+
+
+def hand_loop():
+    """The rational loop K(s) c^T (M s^2 + K)^-1 c of the hanging body with the PD."""
+    _, M, K, c = hand_closed_loop()
+    plant = control.ss(np.block([[np.zeros((2, 2)), np.eye(2)],
+                                 [-np.linalg.solve(M, K), np.zeros((2, 2))]]),
+                       np.concatenate([np.zeros(2), np.linalg.solve(M, c)])[:, None],
+                       np.concatenate([c, np.zeros(2)])[None, :], 0.0)
+    return control.ss(control.tf([KP * TAU + KD, KP], [TAU, 1.0])) * plant

@@ -23,7 +23,7 @@ LAYERS = [
      "theories.coupled", "exact", "coupled", "junction_response",
      "coupled_polynomial", "frequency", "coupled_response"},
     {"roots", "lumped", "nonlinear", "limit_cycles", "sweep", "sweep_results",
-     "design", "design_spec", "turbulence"},
+     "design", "design_spec", "turbulence", "feedback", "margins", "controllers", "tuning"},
     {"report", "text_report", "cli", "__main__"},
 ]
 

@@ -166,6 +166,17 @@ def test_unit_system(text, system):
     assert is_us_customary(text) == (system == "US")
 
 
+def test_a_field_whose_si_unit_has_parentheses_converts_and_rejects_cleanly():
+    # the gas constant's SI unit is J/(kg*K): a case file's unit may not have parentheses,
+    # the field's own may (it was parsed as a case file's and raised a bare ValueError)
+    import tethercs as tc
+
+    with pytest.raises(CaseError, match="right dimension"):
+        tc.Gas(gas="custom", gas_constant="4000 ft")
+    with pytest.raises(CaseError, match="gas.mass"):  # the unit is accepted: next check
+        tc.Gas(gas="custom", gas_constant="4124 J/kg/K")
+
+
 def test_the_unit_factors_are_pints_and_live_only_in_units():
     import pathlib
 
