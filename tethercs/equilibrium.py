@@ -93,6 +93,8 @@ _REPORT = (
     ("wind_at_body", "speed", "wind speed at the body"),
     ("iterations", "count", "shooting iterations"),
 )
+_PROFILE_SAMPLES = 8  # arrays of points whose profile samples a Profile keeps
+
 _PROFILE_KINDS = (("s", "length"), ("x", "length"), ("z", "length"), ("tension", "force"),
                   ("angle", "angle"))
 
@@ -144,18 +146,41 @@ class Profile:
             Arrays of the shape of ``s`` [N, rad, m, m], accurate to the solver tolerance.
         """
         s = np.asarray(s, dtype=float)
+        state = self._sampled(s)[0]
+        return tuple(a.copy() for a in state)
+
+    def density_along(self, s):
+        """Fluid density at the altitude of the cable point at arc length ``s`` [kg/m^3]."""
+        s = np.asarray(s, dtype=float)
+        sampled = self._sampled(s)
+        if sampled[1] is None:
+            sampled[1] = np.asarray(self._density(self._ground_altitude + sampled[0][3]))
+        return sampled[1].copy() if sampled[1].ndim else sampled[1][()]
+
+    def _sampled(self, s):
+        """[(tension, angle, x, z), density or None] at ``s``, kept for the last few arrays.
+
+        A linear model samples the profile at the same points several times (both planes'
+        coefficients, the altitude stiffness, the fluid): the dense output and the density
+        model are evaluated once per array of points. The values are those of one evaluation
+        (callers get copies).
+        """
+        cache = self.__dict__.setdefault("_samples", {})
+        key = (s.shape, s.tobytes())
+        hit = cache.get(key)
+        if hit is not None:
+            return hit
         length = self.length
         slack = 1e-12 * length
         if np.any(~np.isfinite(s)) or np.any(s < -slack) or np.any(s > length + slack):
             raise CaseError("s", s, f"arc lengths from 0 to {length:g} m")
         y = self._state(np.clip(s, 0.0, length).ravel())
         tension, angle, x, z = (row.reshape(s.shape) for row in y)
-        return tension, angle, x - self._origin[0], z - self._origin[1]
-
-    def density_along(self, s):
-        """Fluid density at the altitude of the cable point at arc length ``s`` [kg/m^3]."""
-        z = self.cable_state(s)[3]
-        return self._density(self._ground_altitude + z)
+        entry = [(tension, angle, x - self._origin[0], z - self._origin[1]), None]
+        if len(cache) >= _PROFILE_SAMPLES:
+            cache.pop(next(iter(cache)))
+        cache[key] = entry
+        return entry
 
     def wind_along(self, s):
         """Wind speed at the height of the cable point at arc length ``s`` [m/s]."""
