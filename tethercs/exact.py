@@ -415,8 +415,9 @@ def accurate_function(plane_model, tolerance, order, probes, time_scale=None, th
     """The characteristic function of ``theory`` with sections increased (by the theory's
     rule) until the probes meet the tolerance: the one accuracy loop of every theory."""
     n = initial_segments(plane_model, probes, order)
+    memo = dict(scale=physical_scales(plane_model)["pendulum"])  # and the steps of each n
     while True:
-        error = _state_change(plane_model, n, order, probes, theory)
+        error = _state_change(plane_model, n, order, probes, theory, memo)
         if error <= tolerance or 2 * n > _MAX_SEGMENTS:
             break
         n = theory.next_segments(n, error, tolerance, order)
@@ -479,14 +480,22 @@ def initial_segments(plane_model, probes, order):
     return 1 << (n - 1).bit_length()
 
 
-def _state_change(plane_model, n, order, probes, theory=PAPER):
+def _state_change(plane_model, n, order, probes, theory=PAPER, memo=None):
     """Estimated relative root error of n sections: the change of the Newton correction.
 
     Near a probe, chi/chi' is the distance to the nearby roots; how much it moves when the
     sections are halved is how much those roots move. Measured relative to max(|probe|,
-    pendulum frequency), as the root tolerance is.
+    pendulum frequency), as the root tolerance is. ``memo`` (a dict, for an accuracy loop on
+    the same model and probes) keeps the scale and each section count's Newton steps: a
+    doubling loop evaluates each count once.
     """
-    scale = physical_scales(plane_model)["pendulum"]
-    steps = [theory.function(plane_model, k, order).newton_step(probes) for k in (n, 2 * n)]
+    memo = {} if memo is None else memo
+    if "scale" not in memo:
+        memo["scale"] = physical_scales(plane_model)["pendulum"]
+    scale = memo["scale"]
+    for k in (n, 2 * n):
+        if k not in memo:
+            memo[k] = theory.function(plane_model, k, order).newton_step(probes)
+    steps = [memo[n], memo[2 * n]]
     change = np.abs(steps[1] - steps[0]) / np.maximum(np.abs(probes), scale)
     return float(change.max()) * 2**order / (2**order - 1)

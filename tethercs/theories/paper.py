@@ -88,10 +88,12 @@ class PaperBatch:
     """
 
     def __init__(self, plane_models, segments, order):
-        from ..cable import discretize
+        from ..exact import cable_chain
 
         unique = {id(pm): pm for pm in plane_models}  # candidates share their line's model
-        chains = {key: discretize(pm.cable, segments, order) for key, pm in unique.items()}
+        # the chain kept on the line: a certified search at the same point and section count
+        # (a sweep's check) reuses it instead of sampling the equilibrium again
+        chains = {key: cable_chain(pm.cable, segments, order) for key, pm in unique.items()}
         each = [chains[id(pm)] for pm in plane_models]
         self.order = order
         self.arrays = {f.name: np.stack([getattr(c, f.name) for c in each])
