@@ -95,6 +95,7 @@ class PaperBatch:
         # (a sweep's check) reuses it instead of sampling the equilibrium again
         chains = {key: cable_chain(pm.cable, segments, order) for key, pm in unique.items()}
         each = [chains[id(pm)] for pm in plane_models]
+        self.chains = each
         self.order = order
         self.arrays = {f.name: np.stack([getattr(c, f.name) for c in each])
                        for f in dataclasses.fields(each[0]) if f.name != "order"}
@@ -107,9 +108,18 @@ class PaperBatch:
         from ..cable import CableChain
         from ..exact import body_determinants, combination
 
-        # a chain whose arrays have one row per model: each row meets its own point of z
-        chain = CableChain(**{k: v[rows] for k, v in self.arrays.items()}, order=self.order)
-        y, yp, dy, dyp, _ = chain._top_state_wide(z)
+        from ..cable import compiled_kernels
+
+        kernels = compiled_kernels()
+        if kernels is not None:  # each row's chain marched at its own point (compiled)
+            tops = [kernels.paper_point(self.chains[r], complex(x))
+                    for r, x in zip(np.asarray(rows).tolist(), np.asarray(z).tolist())]
+            y, yp, dy, dyp = (np.array(a, dtype=complex) for a in list(zip(*tops))[:4])
+        else:
+            # a chain whose arrays have one row per model: each row meets its own point of z
+            chain = CableChain(**{k: v[rows] for k, v in self.arrays.items()},
+                               order=self.order)
+            y, yp, dy, dyp, _ = chain._top_state_wide(z)
         stacks = (np.moveaxis(a[rows], 0, -1) for a in (self.M, self.C, self.K))  # [i][j] rows
         det, ddet, minor, dminor = body_determinants(*stacks, z)
         T0 = self.T0[rows]
