@@ -52,6 +52,9 @@ from .spectra import Dryden, GustSpectrum, VonKarman, gust_spectrum, mil_turbule
 from .turbulence import TurbulenceMap, TurbulenceResponse, turbulence_map, turbulence_response
 from .fins import FinGeometry, apply_fins
 from .design import DesignResult
+from .feedback import ClosedLoop, feedback
+from .margins import LoopMargins, disk_margins, loop_margins
+from .tuning import TuningResult, tune
 
 __version__ = "0.1.0"
 
@@ -80,4 +83,6 @@ __all__ = [
     "turbulence_response", "TurbulenceResponse", "turbulence_map", "TurbulenceMap",
     "FinGeometry", "apply_fins",
     "DesignResult",
+    "feedback", "ClosedLoop", "loop_margins", "LoopMargins", "disk_margins", "tune",
+    "TuningResult",
 ]

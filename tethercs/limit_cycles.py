@@ -17,7 +17,7 @@ import numpy as np
 from .display import Table, rich_display
 from .errors import CaseError, TethercsError
 from .nonlinear import NonlinearModel
-from .signals import _OUTPUT_UNITS, NONLINEAR_OUTPUTS
+from .signals import _OUTPUT_UNITS, NONLINEAR_INPUTS, NONLINEAR_OUTPUTS
 
 __all__ = ["LimitCycleRun", "LimitCycleStudy", "limit_cycle"]
 
@@ -228,7 +228,8 @@ def _follow(model, output, disturbance, duration, step, chunk, tolerance, rtol):
     grid = np.arange(0.0, chunk + 0.5 * step, step)
     column = NONLINEAR_OUTPUTS.index(output)
     pitch = NONLINEAR_OUTPUTS.index("theta")
-    times, values = [np.zeros(1)], [model.outputs(state, np.zeros(11))[column:column + 1]]
+    rest = np.zeros(len(NONLINEAR_INPUTS))
+    times, values = [np.zeros(1)], [model.outputs(state, rest)[column:column + 1]]
     status, reason, start = "unsettled", f"not settled in {duration:g} s", 0.0
     while start < duration - 0.5 * step:
         try:

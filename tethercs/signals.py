@@ -53,6 +53,8 @@ INPUT_SIGNALS = {
         Signal("M_y", "N m", "external moment on the body about the mass centre, about y "
                "(nose up positive)"),
         Signal("x_anchor", "m", _ANCHOR_TEXT),
+        Signal("delta_e", "rad", "elevator deflection: loads q S (C_x_delta, C_z_delta, "
+               "b C_m_delta) per radian (body.derivatives)"),
     ),
     "lateral": (
         Signal("v_gust", "m/s", "gust: the air's velocity perturbation along y (starboard)"),
@@ -62,6 +64,8 @@ INPUT_SIGNALS = {
         Signal("M_z", "N m", "external moment on the body about the mass centre, about z "
                "(yaw, nose to starboard positive)"),
         Signal("y_anchor", "m", "anchor displacement along y (starboard)"),
+        Signal("delta_r", "rad", "rudder deflection: loads q S (C_Y_delta, b C_l_delta, "
+               "b C_n_delta) per radian (body.derivatives)"),
     ),
 }
 
@@ -134,10 +138,12 @@ def _system_name(text):
 
 
 NONLINEAR_INPUTS = ("u_gust", "v_gust", "w_gust", "F_x", "F_y", "F_z", "M_x", "M_y", "M_z",
-                    "x_anchor", "y_anchor")
+                    "x_anchor", "y_anchor", "delta_e", "delta_r")
 """Input names: gusts (the air's velocity perturbation in F) [m/s]; force on the body at the mass
 centre along F's axes [N] and moment about it [N m]; anchor displacement along the cable's normal
-at the anchor ``n(0) = (sin phi_0, 0, -cos phi_0)`` and along y [m] (as the linear models)."""
+at the anchor ``n(0) = (sin phi_0, 0, -cos phi_0)`` and along y [m]; elevator and rudder
+deflections [rad], loading the body in its own axes by the control derivatives (scaled with the
+density, as the other derivatives) (as the linear models)."""
 
 NONLINEAR_OUTPUTS = ("x_cm", "y_cm", "z_cm", "phi", "theta", "psi", "p", "q", "r", "zeta_A",
                      "y_A", "cable_angle_anchor", "cable_angle_top", "cable_side_angle_anchor",
