@@ -1,0 +1,140 @@
+"""Each point body's own signals in the exact frequency response (paper's theory).
+
+References: the paper's lumped model with the body's node (tethercs' string lumped model),
+loaded and read at that node, extrapolated in N; and reciprocity where the system is
+reciprocal (calm vacuum, attachment at the mass centre).
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+import tethercs as tc
+from tethercs.junctions import _normal, link_lengths
+
+from systems import G0, vacuum_system
+
+OMEGA = np.array([0.05, 0.2, 0.6])
+
+
+def _string_parts(model, plane, N):
+    """Mz, Cz, Kz, Bz of the paper's lumped model and its signals (wherever it lives)."""
+    try:
+        from tethercs.lumped import _assemble, _with_bodies
+    except ImportError:  # the string lumped model moved out of lumped.py
+        from tethercs.lumped_string import _assemble, _with_bodies
+    signals, cab = _with_bodies(model, plane, N, None, None)
+    return (*_assemble(model.plane(plane), cab, signals), signals)
+
+
+def _lumped(model, plane, N, top_input):
+    """(body -> body, body -> zeta_A or y_A, top force -> body) per unit normal force."""
+    Mz, Cz, Kz, Bz, signals = _string_parts(model, plane, N)
+    k = link_lengths(model.equilibrium.system.cable, N)[1][0]
+    top = Bz[:, list(signals.input_names).index(top_input)]
+    out = []
+    for x in 1j * OMEGA:
+        Z = (Mz * x + Cz) * x + Kz
+        unit = np.zeros(Z.shape[0])
+        unit[k] = 1.0
+        zb, zt = np.linalg.solve(Z, unit), np.linalg.solve(Z, top)
+        out.append([zb[k], zb[N - 1], zt[k]])
+    return np.array(out).T
+
+
+@pytest.mark.parametrize("plane, bound", [("lateral", 5e-8), ("longitudinal", 3e-7)])
+def test_body_signals_meet_the_lumped_model_at_the_body_node(plane, bound):
+    # 40, 80, 160 elements extrapolated twice (h^2, h^4): 6e-9 lateral, 5e-8 in the plane;
+    # 160 elements alone 1e-4..5e-4
+    sys = tc.load_case("delaurier1972_payload")
+    model = tc.linearize(sys)
+    if plane == "lateral":
+        G = tc.transfer(model, plane, inputs=["payload_F_y", "F_y"],
+                        outputs=["payload_y_cm", "y_A"])
+        H = G(1j * OMEGA)
+        exact, top = np.array([H[0, 0], H[1, 0], H[0, 1]]), "F_y"
+    else:
+        G = tc.transfer(model, plane, inputs=["payload_F_x", "F_x"],
+                        outputs=["payload_zeta", "zeta_A"])
+        nx = math.sin(_normal(model.plane(plane).cable.equilibrium.bodies[0])[0])
+        H = G(1j * OMEGA)  # the lumped node is forced along its normal: F_n = F_x / n_x
+        exact, top = np.array([H[0, 0] / nx, H[1, 0] / nx, H[0, 1]]), "F_x"
+    lumped = [_lumped(model, plane, N, top) for N in (40, 80, 160)]
+    once = [(4.0 * b - a) / 3.0 for a, b in zip(lumped[:-1], lumped[1:])]
+    twice = (16.0 * once[1] - once[0]) / 15.0
+    np.testing.assert_array_less(np.abs(twice / exact - 1.0), bound)
+
+
+def test_components_and_order_of_the_body_signals():
+    sys = tc.load_case("delaurier1972_payload")
+    G = tc.transfer(sys, "longitudinal")
+    assert G.input_labels[-2:] == ["payload_F_x", "payload_F_z"]
+    assert G.output_labels[-3:] == ["payload_x_cm", "payload_z_cm", "payload_zeta"]
+    assert G.output_labels[:2] == ["x_cm", "z_cm"]  # the top body's names unchanged
+    angle = _normal(tc.linearize(sys).plane("longitudinal").cable.equilibrium.bodies[0])[0]
+    n = np.array([math.sin(angle), -math.cos(angle)])
+    H = G(0.1j)
+    zeta = H[-1, -2:]
+    np.testing.assert_allclose(H[-3, -2:], n[0] * zeta, rtol=1e-14)
+    np.testing.assert_allclose(H[-2, -2:], n[1] * zeta, rtol=1e-14)
+    np.testing.assert_allclose(zeta / n, zeta[0] / n[0], rtol=1e-12)  # the normal component
+    # the order asked for is kept, and select shares the transfer
+    G2 = tc.transfer(sys, "longitudinal", inputs=["payload_F_z", "M_y"],
+                     outputs=["payload_zeta", "theta"])
+    assert G2.input_labels == ["payload_F_z", "M_y"]
+    assert G2.output_labels == ["payload_zeta", "theta"]
+    i, o = G.input_labels, G.output_labels
+    want = H[np.ix_([o.index("payload_zeta"), o.index("theta")],
+                    [i.index("payload_F_z"), i.index("M_y")])]
+    np.testing.assert_allclose(G2(0.1j), want, rtol=1e-12)
+    np.testing.assert_allclose(G.select("payload_F_z", "theta")(0.1j),
+                               want[1, 0], rtol=1e-12)
+    H = tc.frequency_response(sys, OMEGA, "lateral", inputs="payload_F_y",
+                              outputs=["y_A", "payload_y_cm"])
+    assert H.input_labels == ["payload_F_y"] and H.output_labels == ["y_A", "payload_y_cm"]
+
+
+def test_reciprocity_in_calm_vacuum():
+    # calm vacuum, attachment at the mass centre: the system is conservative and reciprocal,
+    # force at the body -> top displacement = force at the top -> body displacement
+    sys = vacuum_system(500.0, 2000.0, 50.0, 0.2, inertia=(1e3, 1e3, 1e3, 0.0),
+                         in_plane="delaurier")
+    sys = dataclasses.replace(sys, cable=dataclasses.replace(
+        sys.cable, bodies=(tc.PointBody(name="pod", position=200.0, mass=5.0),)))
+    s = np.array([0.03j, 0.4j, 0.2 + 0.7j])
+    G = tc.transfer(sys, "lateral", inputs=["F_y", "pod_F_y"], outputs=["y_cm", "pod_y_cm"])
+    H = G(s)
+    np.testing.assert_allclose(H[0, 1], H[1, 0], rtol=1e-9)
+    G = tc.transfer(sys, "longitudinal", inputs=["F_x", "pod_F_x"],
+                    outputs=["x_cm", "pod_x_cm"])
+    H = G(s)
+    np.testing.assert_allclose(H[0, 1], H[1, 0], rtol=1e-9)
+
+
+def test_the_windy_case_is_not_reciprocal():
+    # the top body's aerodynamic derivatives are not symmetric: no reciprocity to assert
+    G = tc.transfer(tc.load_case("delaurier1972_payload"), "lateral",
+                    inputs=["F_y", "payload_F_y"], outputs=["y_cm", "payload_y_cm"])
+    H = G(0.2j)
+    assert abs(H[0, 1] / H[1, 0] - 1.0) > 1e-2
+
+
+def test_an_unknown_body_signal_lists_the_available_ones():
+    sys = tc.load_case("delaurier1972_payload")
+    with pytest.raises(tc.CaseError, match="payload_F_x, payload_F_z"):
+        tc.transfer(sys, "longitudinal", inputs="pod_F_x")
+    with pytest.raises(tc.CaseError, match="payload_y_cm"):
+        tc.frequency_response(sys, OMEGA, "lateral", outputs="payload_z_cm")
+    with pytest.raises(tc.CaseError, match="not built yet"):
+        tc.transfer(sys, "lateral", inputs=["v_gust", "payload_F_y"])
+
+
+def test_body_signals_are_refused_with_a_rigid_body_along_the_cable():
+    from test_bodies_exact import _pendulum_system
+
+    sys = _pendulum_system()
+    names = [b.name for b in sys.cable.bodies]
+    with pytest.raises(tc.CaseError, match="available|lateral inputs"):
+        tc.transfer(sys, "lateral", inputs=f"{names[0]}_F_y")
