@@ -14,9 +14,9 @@ slope, ``T+ y'+ = T- y'- + Z y - F_n``; its displacement is the line's ``y`` at 
 forced solution is the anchor solution ``a u`` plus the particular solution ``w`` started above
 the body from ``(0, -F_n/T+)``, marched up through the pieces and junctions above: the top body
 sees it as a slope residual ``w'(L) - W w(L)`` (as an anchor motion without bodies), and
-``a = (zeta_A - w(L))/u(L)``. Gusts, which load the cable and the
-bodies along it, the moving anchor, and the bodies' own inputs and outputs are not built yet:
-they are refused by name.
+``a = (zeta_A - w(L))/u(L)``; the bodies above see ``a u + w``, those below ``a u``. Gusts,
+which load the cable and the bodies along it, the moving anchor, and a rigid body's own signals
+are not built yet: they are refused by name.
 """
 
 from __future__ import annotations
