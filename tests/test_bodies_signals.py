@@ -138,3 +138,20 @@ def test_body_signals_are_refused_with_a_rigid_body_along_the_cable():
     names = [b.name for b in sys.cable.bodies]
     with pytest.raises(tc.CaseError, match="available|lateral inputs"):
         tc.transfer(sys, "lateral", inputs=f"{names[0]}_F_y")
+
+
+def test_reciprocity_between_two_bodies_in_calm_vacuum():
+    # the particular solution of the lower body reaches the upper one (a u + w), the upper
+    # body's reaches the lower one only through the top (a u): both paths, one number
+    sys = vacuum_system(500.0, 2000.0, 50.0, 0.2, inertia=(1e3, 1e3, 1e3, 0.0),
+                        in_plane="delaurier")
+    sys = dataclasses.replace(sys, cable=dataclasses.replace(
+        sys.cable, bodies=(tc.PointBody(name="low", position=150.0, mass=5.0),
+                           tc.PointBody(name="high", position=380.0, mass=8.0))))
+    s = np.array([0.03j, 0.4j, 0.2 + 0.7j])
+    for plane, f, y in (("lateral", "F_y", "y_cm"), ("longitudinal", "F_x", "x_cm")):
+        G = tc.transfer(sys, plane, inputs=[f"low_{f}", f"high_{f}", f],
+                        outputs=[f"low_{y}", f"high_{y}", y])
+        H = G(s)
+        for i, j in ((0, 1), (0, 2), (1, 2)):
+            np.testing.assert_allclose(H[i, j], H[j, i], rtol=1e-9)
