@@ -35,7 +35,9 @@ from .errors import RootFindingError
 from .exact import (_MAX_SEGMENTS, CharacteristicFunction, Convergence,
                     characteristic, check_plane, check_tolerance, default_probes,
                     physical_scales, refined_function)
-from .theories import PAPER, theory_of
+from .regions import (_NEWTON_ITERATIONS, _newton, paper_seeded_region,  # noqa: F401
+                      widened_region)
+from .theories import theory_of
 
 __all__ = ["roots", "RootSet", "track_root", "default_region", "winding_number",
            "covers_unstable_roots", "disc_windings", "certify_cluster", "uncertainty"]
@@ -43,7 +45,6 @@ __all__ = ["roots", "RootSet", "track_root", "default_region", "winding_number",
 _GRID = 48  # cells along each side of the first map of a region
 _SUBGRID = 6  # cells along each side when a cell is mapped again
 _MAX_DEPTH = 12
-_NEWTON_ITERATIONS = 60
 _CLUSTER = 1e-6  # cells holding several roots are not mapped below this (times the pendulum
 # frequency): their roots are left to the small-disc certificate of multiplicities
 
@@ -351,30 +352,6 @@ def _covering_region(f):
     return theory_of(f).covering_region(f, region)
 
 
-def paper_seeded_region(f, region):
-    """``region`` widened to hold the roots of ``f`` that the paper's body modes seed.
-
-    The seeds are the body's modes on a massless string (the default region's own sizing),
-    polished by Newton's method on the paper's function on ``f``'s sections, then on ``f``:
-    a few dozen evaluations instead of a certified search of the paper's theory. Only body
-    modes need the margin: the cable modes stay near the chain of the paper's, left of the
-    axis.
-    """
-    seeds = physical_scales(f.model)["body"]
-    seeds = seeds[np.isfinite(seeds) & (seeds.imag >= 0)]
-    if not seeds.size:
-        return region
-    scale = f.scales["pendulum"]
-    paper = PAPER.function(f.model, f.segments, f.order)
-    z, _ = _newton(paper, seeds, scale)
-    z, steps = _newton(f, z[np.isfinite(z)], scale)
-    inside = np.isfinite(z) & (steps <= 1e-8 * np.maximum(np.abs(z), scale))
-    z = z[inside]
-    if not z.size:
-        return region
-    return widened_region(region, z)
-
-
 def _judged_cover(f, region):
     """Whether a given region holds every possibly unstable root; False (no system verdict)
     where the default region that decides it is too large to search."""
@@ -382,17 +359,6 @@ def _judged_cover(f, region):
         return covers_unstable_roots(region, _covering_region(f))
     except RootFindingError:
         return False
-
-
-def widened_region(region, points):
-    """``region`` widened to hold ``points`` with a margin of about 30 % (the factors are
-    irregular so that a widened edge does not fall on a root by construction)."""
-    points = np.asarray(points, dtype=complex)
-    re_min, re_max, im_min, im_max = region
-    right = max(re_max, 1.3091 * float(points.real.max()))
-    left = min(re_min, 1.3137 * float(points.real.min()))
-    top = max(im_max, 1.3073 * float(np.abs(points.imag).max()))
-    return (left, right, -top, top)
 
 
 def roots(sys, plane=None, region=None, *, tolerance=None, in_plane=None):
@@ -1132,44 +1098,6 @@ def _certify_multiplicities(f, found, mult, steps, scale):
 def _inside(z, rect, margin):
     return (rect[0] - margin <= z.real <= rect[1] + margin
             and rect[2] - margin <= z.imag <= rect[3] + margin)
-
-
-def _newton(f, z, scale, multiplicity=None, accuracy=1e-14):
-    """Vectorised Newton iteration (times the multiplicity for multiple roots).
-
-    Stops where the last step is below ``accuracy`` (relative to max(|z|, scale)), or where the
-    iteration is visibly quadratic and the error it predicts after the last step,
-    step^2/previous step, is below that: this saves the final evaluation.
-
-    Returns
-    -------
-    z : complex ndarray
-    error : float ndarray
-        The last step, or the predicted error when the iteration stopped on it.
-    """
-    z = z.astype(complex).copy()
-    mult = np.ones(z.shape) if multiplicity is None else multiplicity.astype(float)
-    error = np.full(z.shape, np.inf)
-    previous = np.full(z.shape, np.inf)
-    active = np.ones(z.shape, bool)
-    for _ in range(_NEWTON_ITERATIONS):
-        if not active.any():
-            break
-        with np.errstate(divide="ignore", invalid="ignore"):
-            dz = mult[active] / f.evaluate(z[active])[1]
-        dz = np.where(np.isfinite(dz), dz, 0.0)
-        z[active] -= dz
-        step = np.abs(dz)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            before = previous[active]
-            predicted = np.where(np.isfinite(before) & (step < 0.1 * before),
-                                 step**2 / before, np.inf)
-        bound = accuracy * np.maximum(np.abs(z[active]), scale)
-        done = (step <= bound) | (predicted <= bound)
-        error[active] = np.where(step <= bound, step, np.minimum(predicted, step))
-        previous[active] = step
-        active[active] = ~done
-    return z, error
 
 
 def _newton_scalar(f, z, scale, accuracy):

@@ -11,15 +11,15 @@ from __future__ import annotations
 from ..validation import IN_PLANE_MODELS, check_in_plane
 from .base import CableTheory
 from .coupled import CoupledTheory
-from .paper import PaperTheory
+from .paper import PAPER, PaperTheory
 
 __all__ = ["CableTheory", "PaperTheory", "CoupledTheory", "THEORIES", "theory_for",
            "theory_named", "theory_of"]
 
-THEORIES = {theory.name: theory for theory in (PaperTheory(), CoupledTheory())}
+THEORIES = {theory.name: theory for theory in (PAPER, CoupledTheory())}
 assert tuple(THEORIES) == IN_PLANE_MODELS
 
-PAPER = THEORIES["delaurier"]
+assert THEORIES["delaurier"] is PAPER
 
 
 def theory_named(in_plane, where="in_plane"):

@@ -71,14 +71,14 @@ class CoupledTheory(CableTheory):
     def search_region(self, region, roots):
         """The paper's default region widened around ``roots``: the coupled model's roots can
         lie beyond the region sized from the paper's body modes."""
-        from ..roots import widened_region
+        from ..regions import widened_region
 
         return widened_region(region, roots)
 
     def covering_region(self, function, region):
         """The default region widened to hold the roots the paper's certified roots seed (on
         a strongly curved cable an unstable pitch mode can grow twice as fast)."""
-        from ..roots import paper_seeded_region
+        from ..regions import paper_seeded_region
 
         system = function.model.cable.equilibrium.system
         if any(b.is_rigid for b in system.cable.bodies):  # the paper has no such junction

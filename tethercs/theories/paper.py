@@ -5,7 +5,7 @@ terminated by the body's plane matrices (:class:`tethercs.exact.CharacteristicFu
 lateral plane always uses it. This module owns the theory's binding (:class:`PaperTheory`), its
 batch evaluation for sweeps (:class:`PaperBatch`) and its chi as a CasADi function for design
 (:func:`chi_function`); the exact transfer is :mod:`tethercs.frequency`'s engine, the lumped
-model :func:`tethercs.lumped.string_lumped`.
+model :func:`tethercs.string_lumped.string_lumped`.
 """
 
 from __future__ import annotations
@@ -50,7 +50,7 @@ class PaperTheory(CableTheory):
         return paper_transfer(model, plane, inputs, outputs, tolerance, segments, order, name)
 
     def lumped(self, model, plane, elements, inputs, outputs, name):
-        from ..lumped import string_lumped
+        from ..string_lumped import string_lumped
 
         # a node at each point body; string_lumped refuses rigid ones
         return string_lumped(model, plane, elements, inputs, outputs, name)
@@ -78,6 +78,9 @@ class PaperTheory(CableTheory):
         squarings = squarings_for(discretize(plane_model.cable, n, 4), ring)
         return squarings, chi_function(plane, n, dofs, max(squarings))
 
+
+
+PAPER = PaperTheory()  # the one instance (THEORIES["delaurier"])
 
 class PaperBatch:
     """The characteristic functions of several plane models, evaluated in one call.
