@@ -23,7 +23,7 @@ import os
 
 import numpy as np
 
-from .chain_numerics import COSH, DSINHC, SINHC
+from .chain_numerics import _SERIES_GROWTH, COSH, DSINHC, SINHC
 
 __all__ = ["AVAILABLE", "ready", "paper_top_state", "paper_point", "coupled_series",
            "junction_top_state", "junction_point", "coupled_junction_series"]
@@ -566,7 +566,6 @@ def coupled_junction_series(chain, sigma, derivative, found):
     p = np.empty((6, sigma.size), complex)
     dp = np.empty((6, sigma.size), complex)
     log = np.empty(sigma.size)
-    from .coupled import _SERIES_GROWTH
     _coupled_joined(rows, growths, ends, weights, kinds, poly, J, sigma, bool(derivative),
                     _SERIES_GROWTH, log0, p, dp, log)
     return p, (dp if derivative else None), log

@@ -69,8 +69,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .cable import check_section_count, compiled_kernels, section_edges
-from .chain_numerics import (balanced_norm, magnus_exponent, sample_points, squarings_to,
-                             taylor_degree, taylor_polynomial)
+from .chain_numerics import (_SERIES_GROWTH, balanced_norm, magnus_exponent,
+                             sample_points, squarings_to, taylor_degree, taylor_polynomial)
 from .errors import CaseError, WorkLimitError
 from .junctions import refuse_bodies
 from .exact import (CharacteristicFunction, Convergence, _state_change, accurate_function,
@@ -101,7 +101,6 @@ _CHUNK = 2048  # points marched together over the sections
 _FAST_LIMIT = 4.0  # largest balanced exponent norm the fast path accepts
 _GROUP_GROWTH = 2.0  # largest summed exponent norm of sections multiplied as 4x4 matrices
 _SERIES_DEGREES = (24, 48)  # sigma-Taylor degrees of the section propagators tried in turn
-_SERIES_GROWTH = 4.0  # largest log of the balanced majorant of a group's sigma-series
 _SERIES_TAIL = 1e-17  # truncation of a group's sigma-series, relative to its majorant
 _SERIES_APPLY = 20  # cost of applying a group's propagator, in terms of its series
 _SERIES_BLOCK = 1 << 16  # groups x points whose propagators are summed at once
