@@ -21,8 +21,9 @@ LAYERS = [
      "validation", "studyplot"},
     {"junctions", "coupled_junctions", "theories", "theories.base", "theories.paper",
      "theories.coupled", "exact", "coupled", "junction_response",
-     "coupled_polynomial", "frequency", "coupled_response"},
-    {"roots", "lumped", "nonlinear", "limit_cycles", "sweep", "sweep_results",
+     "coupled_polynomial", "frequency", "coupled_response", "regions", "string_lumped",
+     "nonlinear"},
+    {"roots", "lumped", "limit_cycles", "sweep", "sweep_results",
      "design", "design_spec", "turbulence", "feedback", "margins", "controllers", "tuning"},
     {"report", "text_report", "cli", "__main__"},
 ]
@@ -71,14 +72,24 @@ def import_graph(root=ROOT):
     return graph
 
 
-def _binding(module, deferred):
-    """A theory's deferred import of its implementation in an analysis module (the theories
-    bind to code that still lives there); every other edge counts."""
-    return deferred and module.startswith("theories.")
+def every_edge(graph):
+    """{module: {imported module}}: every edge, deferred or not."""
+    return {m: {t for t, _ in edges} for m, edges in graph.items()}
+
+
+_LEVEL = {m: k for k, layer in enumerate(LAYERS) for m in layer}
+
+
+def _binding(module, target, deferred):
+    """A theory's deferred import of its numerics in its own layer: the numerics' entry points
+    (``characteristic``, ``transfer``) choose a theory through the registry, which binds the
+    numerics back. Only the loop test skips these; the layer test counts every edge."""
+    return (deferred and module.startswith("theories.") and module in _LEVEL
+            and _LEVEL.get(target) == _LEVEL[module])
 
 
 def dependencies(graph):
-    return {m: {t for t, deferred in edges if not _binding(m, deferred)}
+    return {m: {t for t, deferred in edges if not _binding(m, t, deferred)}
             for m, edges in graph.items()}
 
 
@@ -140,8 +151,8 @@ def test_every_module_has_a_layer():
 
 
 def test_layers_keep_their_order():
-    level = {m: k for k, layer in enumerate(LAYERS) for m in layer}
-    upward = sorted(f"{m} -> {t}" for m, targets in dependencies(import_graph()).items()
+    level = _LEVEL
+    upward = sorted(f"{m} -> {t}" for m, targets in every_edge(import_graph()).items()
                     if m in level for t in targets if level.get(t, -1) > level[m])
     assert upward == []
 
@@ -179,6 +190,8 @@ MOVED = [
     ("design", "design_spec", ("Variable", "Constraints", "load_spec")),
     ("linear", "signals", ("Signal", "INPUT_SIGNALS", "OUTPUT_SIGNALS")),
     ("nonlinear", "signals", ("NONLINEAR_INPUTS", "NONLINEAR_OUTPUTS")),
+    ("lumped", "string_lumped", ("string_lumped",)),
+    ("roots", "regions", ("widened_region", "paper_seeded_region")),
 ]
 
 
