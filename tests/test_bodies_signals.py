@@ -20,11 +20,8 @@ OMEGA = np.array([0.05, 0.2, 0.6])
 
 
 def _string_parts(model, plane, N):
-    """Mz, Cz, Kz, Bz of the paper's lumped model and its signals (wherever it lives)."""
-    try:
-        from tethercs.lumped import _assemble, _with_bodies
-    except ImportError:  # the string lumped model moved out of lumped.py
-        from tethercs.lumped_string import _assemble, _with_bodies
+    """Mz, Cz, Kz, Bz of the paper's lumped model and its signals."""
+    from tethercs.string_lumped import _assemble, _with_bodies
     signals, cab = _with_bodies(model, plane, N, None, None)
     return (*_assemble(model.plane(plane), cab, signals), signals)
 
