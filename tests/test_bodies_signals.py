@@ -128,13 +128,12 @@ def test_an_unknown_body_signal_lists_the_available_ones():
         tc.transfer(sys, "lateral", inputs=["v_gust", "payload_F_y"])
 
 
-def test_body_signals_are_refused_with_a_rigid_body_along_the_cable():
-    from test_bodies_exact import _pendulum_system
-
-    sys = _pendulum_system()
-    names = [b.name for b in sys.cable.bodies]
-    with pytest.raises(tc.CaseError, match="available|lateral inputs"):
-        tc.transfer(sys, "lateral", inputs=f"{names[0]}_F_y")
+def test_a_rigid_body_along_the_cable_has_no_signals_yet():
+    # a rigid body has no signals of its own yet: its names are unknown ones, listed
+    sys = tc.load_case("tandem_aerostat")
+    rigid = next(b.name for b in sys.cable.bodies if b.is_rigid)
+    with pytest.raises(tc.CaseError, match="lateral inputs F_y, M_x"):
+        tc.transfer(sys, "lateral", inputs=f"{rigid}_F_y")
 
 
 def test_reciprocity_between_two_bodies_in_calm_vacuum():
@@ -152,3 +151,15 @@ def test_reciprocity_between_two_bodies_in_calm_vacuum():
         H = G(s)
         for i, j in ((0, 1), (0, 2), (1, 2)):
             np.testing.assert_allclose(H[i, j], H[j, i], rtol=1e-9)
+
+
+def test_point_bodies_signals_are_refused_with_a_rigid_body_along_the_cable():
+    sys = tc.load_case("tandem_aerostat")
+    lower = sys.cable.bodies
+    pod = tc.PointBody(name="pod", position=0.5 * lower[0].position, mass=1.0)
+    sys = dataclasses.replace(sys, cable=dataclasses.replace(sys.cable,
+                                                             bodies=(pod, *lower)))
+    G = tc.transfer(sys, "lateral", outputs="y_A")  # by default the top body's inputs
+    assert G.input_labels == ["F_y", "M_x", "M_z", "delta_r"]
+    with pytest.raises(tc.CaseError, match="point bodies only.*pod_F_y"):
+        tc.transfer(sys, "lateral", inputs="pod_F_y")

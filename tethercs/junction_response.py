@@ -290,12 +290,15 @@ def junction_transfer(model, plane, inputs, outputs, tolerance, segments, order,
             raise CaseError("inputs", name_, "with bodies along the cable, one of "
                             + ", ".join(in_names) + " (gusts and the anchor's motion load the "
                             "cable and its bodies: not built yet)")
+    rigid = [b.name for b in system.cable.bodies if b.is_rigid]
+    if rigid:  # by default the top body's signals only (the bodies' are refused with one)
+        inputs = allowed if inputs is None else inputs
+        outputs = list(signals.output_names) if outputs is None else outputs
     ins = _signal_indices(inputs, in_names, "inputs", plane)
     outs = _signal_indices(outputs, out_names, "outputs", plane)
     top_index = {n: i for i, n in enumerate(signals.input_names)}
     top_in = [top_index[n] for n in allowed]
     top_out = list(range(len(signals.output_names)))
-    rigid = [b.name for b in system.cable.bodies if b.is_rigid]
     asked = [n for n in (in_names[i] for i in ins) if n not in allowed] + \
         [n for n in (out_names[i] for i in outs) if n not in signals.output_names]
     if rigid and asked:
