@@ -23,6 +23,7 @@ LAYERS = [
      "theories.coupled", "exact", "coupled", "junction_response",
      "coupled_polynomial", "frequency", "coupled_response", "regions", "string_lumped",
      "nonlinear"},
+    {"entry_points"},
     {"roots", "lumped", "limit_cycles", "sweep", "sweep_results",
      "design", "design_spec", "turbulence", "feedback", "margins", "controllers", "tuning"},
     {"report", "text_report", "cli", "__main__"},
@@ -80,17 +81,8 @@ def every_edge(graph):
 _LEVEL = {m: k for k, layer in enumerate(LAYERS) for m in layer}
 
 
-def _binding(module, target, deferred):
-    """A theory's deferred import of its numerics in its own layer: the numerics' entry points
-    (``characteristic``, ``transfer``) choose a theory through the registry, which binds the
-    numerics back. Only the loop test skips these; the layer test counts every edge."""
-    return (deferred and module.startswith("theories.") and module in _LEVEL
-            and _LEVEL.get(target) == _LEVEL[module])
-
-
 def dependencies(graph):
-    return {m: {t for t, deferred in edges if not _binding(m, t, deferred)}
-            for m, edges in graph.items()}
+    return every_edge(graph)
 
 
 def find_cycle(deps):
@@ -192,6 +184,9 @@ MOVED = [
     ("nonlinear", "signals", ("NONLINEAR_INPUTS", "NONLINEAR_OUTPUTS")),
     ("lumped", "string_lumped", ("string_lumped",)),
     ("roots", "regions", ("widened_region", "paper_seeded_region")),
+    ("exact", "entry_points", ("characteristic", "refined_function", "accurate_function")),
+    ("frequency", "entry_points", ("transfer", "frequency_response")),
+    ("coupled", "entry_points", ("coupled_characteristic",)),
 ]
 
 

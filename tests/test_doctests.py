@@ -22,5 +22,5 @@ def test_docstring_examples(name):
 
 def test_examples_are_found():
     # the examples exist where the API reference shows them
-    found = doctest.DocTestFinder().find(importlib.import_module("tethercs.exact"))
+    found = doctest.DocTestFinder().find(importlib.import_module("tethercs.entry_points"))
     assert any(t.examples for t in found)

@@ -38,9 +38,10 @@ from .gas import GasState, MassProperties
 from .equilibrium import Equilibrium, Profile, solve_equilibria, solve_equilibrium
 from .junction_statics import BodyEquilibrium  # also registers the statics with bodies
 from .linear import CableLine, LinearModel, PlaneModel, linearize
-from .exact import CharacteristicFunction, Convergence, characteristic
+from .exact import CharacteristicFunction, Convergence
+from .entry_points import characteristic, frequency_response, transfer
 from .roots import RootSet, roots, track_root
-from .frequency import CablePort, ExactTransfer, frequency_response, transfer
+from .frequency import CablePort, ExactTransfer
 from .lumped import (BalancedTruncation, balanced_truncation, load_statespace, lumped_ss,
                      save_statespace, static_state)
 from .nonlinear import LumpedEquilibrium, NonlinearModel, extrapolated_roots, nonlinear_system

@@ -73,10 +73,7 @@ from .chain_numerics import (_SERIES_GROWTH, balanced_norm, magnus_exponent,
                              sample_points, squarings_to, taylor_degree, taylor_polynomial)
 from .errors import CaseError, WorkLimitError
 from .junctions import refuse_bodies
-from .exact import (CharacteristicFunction, Convergence, _state_change, accurate_function,
-                    default_probes)
-from .theories import theory_named
-from .validation import check_order, check_segments, check_tolerance
+from .exact import CharacteristicFunction
 
 __all__ = [
     "CoupledCharacteristicFunction",
@@ -1154,50 +1151,13 @@ def _more_segments(n, error, tolerance, order):
     return int(min(2 * n, max(n + 8, 8 * math.ceil(wanted / 8))))
 
 
-def coupled_characteristic(lin, *, tolerance, segments=None, order=4, probes=None):
-    """The curvature-coupled characteristic function of the longitudinal plane.
+# The entry points that choose a theory live above the theories (tethercs.entry_points).
+_MOVED = {name: "entry_points" for name in ('coupled_characteristic',)}
 
-    Parameters
-    ----------
-    lin : LinearModel or PlaneModel
-        A linear model (its longitudinal plane is used) or its longitudinal plane.
-    tolerance : float
-        Relative accuracy of the roots: the sections are increased (see
-        :func:`_more_segments`) until doubling them moves the Newton correction chi/chi' at the
-        probes by less than this.
-    segments : int, optional
-        A fixed number of sections instead.
-    order : {2, 4}
-        Magnus order of the sections.
-    probes : complex array_like, optional
-        Frequencies [rad/s] where the accuracy is measured; default
-        :func:`tethercs.exact.default_probes` of the plane.
 
-    Returns
-    -------
-    CoupledCharacteristicFunction
-        ``.convergence`` says what accuracy was achieved.
+def __getattr__(name):
+    if name in _MOVED:
+        import importlib
 
-    Examples
-    --------
-    >>> import tethercs as tc
-    >>> from tethercs.coupled import coupled_characteristic
-    >>> lin = tc.linearize(tc.load_case("delaurier1972"))
-    >>> f = coupled_characteristic(lin, tolerance=1e-6)
-    >>> f.plane
-    'longitudinal'
-    """
-    pm = lin.plane("longitudinal") if hasattr(lin, "plane") and callable(lin.plane) else lin
-    _check_plane_model(pm)
-    time_scale = getattr(lin, "time_scale", None)
-    tolerance = check_tolerance(tolerance)
-    order = check_order(order)
-    probes = default_probes(pm) if probes is None else np.atleast_1d(
-        np.asarray(probes, dtype=complex))
-    theory = theory_named("coupled")
-    if segments is not None:
-        segments = check_segments(segments)
-        error = _state_change(pm, segments, order, probes, theory)
-        conv = Convergence(segments, order, tolerance, error, probes, fixed=True)
-        return CoupledCharacteristicFunction(pm, segments, order, conv, time_scale)
-    return accurate_function(pm, tolerance, order, probes, time_scale, theory)
+        return getattr(importlib.import_module(f"{__package__}.{_MOVED[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -26,7 +26,6 @@ import numpy as np
 
 from .cable import discretize, polynomial_top_state
 from .junctions import discretize_with_junctions, junction_eigenvalues, junctions_of
-from .theories import PAPER, theory_for, theory_of
 from .validation import (IN_PLANE_MODELS, MAX_ADAPTIVE_SEGMENTS, check_in_plane,  # noqa: F401
                          check_order, check_plane, check_planes, check_segments,
                          check_tolerance)
@@ -347,53 +346,10 @@ def _ddet(B, dB):
     return total
 
 
-def characteristic(sys, plane, *, tolerance=None, segments=None, order=None, probes=None,
-                   in_plane=None):
-    """The exact characteristic function of one plane.
-
-    Parameters
-    ----------
-    sys : TetheredSystem or LinearModel
-        The system (its equilibrium is solved and linearised) or an existing linear model.
-    plane : {"longitudinal", "lateral"}
-    tolerance : float, optional
-        Relative accuracy of the roots; default ``sys.analysis.tolerance``. The number of
-        sections is doubled until halving them moves the Newton correction chi/chi' at the
-        probe frequencies (the distance to the roots near them) by less than this.
-    segments : int, optional
-        Fixed number of cable sections instead (default ``sys.analysis.segments``).
-    order : {2, 4}, optional
-        Magnus order (default ``sys.analysis.order``); 2 with fixed ``segments`` is DeLaurier's
-        piecewise-constant method.
-    probes : complex array_like, optional
-        Frequencies [rad/s] at which accuracy is measured; default: the physical scales of the
-        system (pendulum frequency, first cable modes, body modes).
-    in_plane : {"delaurier", "coupled"}, optional
-        In-plane cable model of the longitudinal plane (default ``sys.analysis.in_plane``):
-        the paper's first-order theory or the curvature-coupled model
-        (:mod:`tethercs.coupled`). The lateral plane has no such coupling.
-
-    Returns
-    -------
-    CharacteristicFunction
-        Callable on complex arrays; ``.convergence`` says what accuracy was achieved.
-
-    Examples
-    --------
-    >>> import numpy as np, tethercs as tc
-    >>> f = tc.characteristic(tc.load_case("delaurier1972"), "lateral")
-    >>> f(np.array([0.02j, -0.01 + 0.3j])).shape
-    (2,)
-    """
-    check_plane(plane)
-    from .linear import LinearModel, linearize
-
-    lin = sys if isinstance(sys, LinearModel) else linearize(sys)
-    analysis = lin.equilibrium.system.analysis
-    tolerance = check_tolerance(analysis.tolerance if tolerance is None else tolerance)
-    order = check_order(analysis.order if order is None else order)
-    segments = analysis.segments if segments is None else segments
-    theory = theory_for(lin, plane, in_plane)
+def plane_function(lin, plane, theory, tolerance, segments, order, probes):
+    """The characteristic function of ``theory`` (a :class:`~tethercs.theories.CableTheory`,
+    chosen by the caller) for one plane of a linear model: on ``segments`` sections, else by
+    the accuracy loop; the numerics of :func:`tethercs.characteristic`."""
     pm = lin.plane(plane)
     probes = default_probes(pm) if probes is None else np.atleast_1d(
         np.asarray(probes, dtype=complex))
@@ -402,18 +358,13 @@ def characteristic(sys, plane, *, tolerance=None, segments=None, order=None, pro
         error = _state_change(pm, segments, order, probes, theory)
         conv = Convergence(segments, order, tolerance, error, probes, fixed=True)
         return theory.function(pm, segments, order, conv, lin.time_scale)
-    return accurate_function(pm, tolerance, order, probes, lin.time_scale, theory)
+    return accuracy_loop(pm, tolerance, order, probes, lin.time_scale, theory)
 
 
-def refined_function(f, tolerance):
-    """A function of the same model as ``f`` with sections chosen for ``tolerance``."""
-    probes = f.convergence.probes if f.convergence is not None else default_probes(f.model)
-    return accurate_function(f.model, tolerance, f.order, probes, f.time_scale, theory_of(f))
-
-
-def accurate_function(plane_model, tolerance, order, probes, time_scale=None, theory=PAPER):
+def accuracy_loop(plane_model, tolerance, order, probes, time_scale, theory):
     """The characteristic function of ``theory`` with sections increased (by the theory's
-    rule) until the probes meet the tolerance: the one accuracy loop of every theory."""
+    rule) until the probes meet the tolerance: the one accuracy loop of every theory
+    (:func:`tethercs.exact.accurate_function` chooses the paper's theory by default)."""
     n = initial_segments(plane_model, probes, order)
     memo = dict(scale=physical_scales(plane_model)["pendulum"])  # and the steps of each n
     while True:
@@ -480,7 +431,7 @@ def initial_segments(plane_model, probes, order):
     return 1 << (n - 1).bit_length()
 
 
-def _state_change(plane_model, n, order, probes, theory=PAPER, memo=None):
+def _state_change(plane_model, n, order, probes, theory, memo=None):
     """Estimated relative root error of n sections: the change of the Newton correction.
 
     Near a probe, chi/chi' is the distance to the nearby roots; how much it moves when the
@@ -499,3 +450,16 @@ def _state_change(plane_model, n, order, probes, theory=PAPER, memo=None):
     steps = [memo[n], memo[2 * n]]
     change = np.abs(steps[1] - steps[0]) / np.maximum(np.abs(probes), scale)
     return float(change.max()) * 2**order / (2**order - 1)
+
+
+# The entry points that choose a theory live above the theories (tethercs.entry_points).
+_MOVED = {name: "entry_points" for name in ("characteristic", "refined_function",
+                                             "accurate_function")}
+
+
+def __getattr__(name):
+    if name in _MOVED:
+        import importlib
+
+        return getattr(importlib.import_module(f"{__package__}.{_MOVED[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -350,7 +350,8 @@ class ClosedLoop:
             Frequencies where the open loop's chi is integrated to the tolerance (default:
             its physical scales and the lumped closed loop's slow eigenvalues).
         """
-        from .exact import characteristic, default_probes
+        from .entry_points import characteristic
+        from .exact import default_probes
 
         cached = self.__dict__.get("_function")
         if cached is not None and probes is None:
@@ -652,7 +653,8 @@ def feedback(sys, controller, inputs=None, outputs=None, plane=None, *, sign=-1,
     >>> cl.plane, cl.inputs, cl.outputs
     ('longitudinal', ['M_y'], ['theta'])
     """
-    from .frequency import _linear_model, transfer
+    from .entry_points import transfer
+    from .frequency import _linear_model
     from .signals import _system_name
     from .signals import INPUT_SIGNALS, OUTPUT_SIGNALS
 

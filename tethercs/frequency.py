@@ -34,9 +34,7 @@ from .errors import CaseError, TethercsError
 from .junctions import refuse_bodies
 from .model import PLANES
 from .signals import _system_name
-from .theories import theory_for
-from .validation import (MAX_ADAPTIVE_SEGMENTS, check_order, check_plane, check_segments,
-                         check_tolerance)
+from .validation import MAX_ADAPTIVE_SEGMENTS, check_order, check_segments, check_tolerance
 
 __all__ = ["transfer", "frequency_response", "cable_port", "ExactTransfer", "CablePort"]
 
@@ -744,57 +742,6 @@ def _linear_model(sys):
     return sys if isinstance(sys, LinearModel) else linearize(sys)
 
 
-def transfer(sys, plane, *, inputs=None, outputs=None, tolerance=None, segments=None,
-             order=None, name=None, in_plane=None):
-    """The exact transfer matrix of one plane, as a callable on complex s.
-
-    Parameters
-    ----------
-    sys : TetheredSystem or LinearModel
-    plane : {"longitudinal", "lateral"}
-    inputs, outputs : str or list of str, optional
-        Signal names (default all; see :data:`tethercs.linear.INPUT_SIGNALS` and
-        :data:`tethercs.linear.OUTPUT_SIGNALS`).
-    tolerance : float, optional
-        Relative accuracy of the cable integration (default ``sys.analysis.tolerance``).
-    segments : int, optional
-        Fixed number of cable sections instead of choosing them per band of |s|.
-    order : {2, 4}, optional
-        Magnus order of the sections (default ``sys.analysis.order``).
-    name : str, optional
-        System name (default ``<case name>_<plane>``).
-    in_plane : {"delaurier", "coupled"}, optional
-        In-plane cable theory of the longitudinal plane (default ``sys.analysis.in_plane``);
-        see :func:`tethercs.characteristic`.
-
-    Returns
-    -------
-    ExactTransfer
-
-    Raises
-    ------
-    CaseError
-        For an unknown plane or signal name (the message lists the allowed names).
-
-    Examples
-    --------
-    >>> import tethercs as tc
-    >>> G = tc.transfer(tc.load_case("delaurier1972"), "lateral", inputs="F_y",
-    ...                 outputs="y_A")
-    >>> G(0.02j).shape
-    ()
-    """
-    check_plane(plane)
-    model = _linear_model(sys)
-    analysis = model.equilibrium.system.analysis
-    if name is None:
-        name = f"{model.equilibrium.system.name or 'tethercs'}_{plane}"
-    return theory_for(model, plane, in_plane).transfer(
-        model, plane, inputs, outputs, analysis.tolerance if tolerance is None else tolerance,
-        analysis.segments if segments is None else segments,
-        analysis.order if order is None else order, _system_name(name))
-
-
 def paper_transfer(model, plane, inputs, outputs, tolerance, segments, order, name):
     """The exact transfer of a plane in the paper's theory (its cable port engine)."""
     pm = model.plane(plane)
@@ -839,56 +786,13 @@ def _outputs(sig, s, q, slope_anchor, slope_top):
     return Y
 
 
-def frequency_response(sys, omega, plane=None, inputs=None, outputs=None, *, tolerance=None,
-                       segments=None, order=None, name=None, in_plane=None):
-    """The exact frequency response of one plane as a ``control.FrequencyResponseData``.
+# The entry points that choose a theory live above the theories (tethercs.entry_points).
+_MOVED = {name: "entry_points" for name in ('transfer', 'frequency_response')}
 
-    The transfer matrix is the transcendental one of the cable-body system: the only
-    approximation is the cable integration, to ``tolerance``. The result is a plain
-    python-control object with the signal names; it works with ``control.bode_plot``,
-    ``control.nyquist_plot``, ``control.stability_margins`` and with ``series``/``feedback``
-    against python-control controllers (evaluated on the same frequencies).
 
-    Parameters
-    ----------
-    sys : TetheredSystem, LinearModel or ExactTransfer
-        An ExactTransfer reuses its caches (then ``plane`` may be omitted).
-    omega : array_like
-        Frequencies [rad/s], finite and >= 0.
-    plane : {"longitudinal", "lateral"}
-        The plane may also come first, ``frequency_response(sys, plane, omega)``, in the
-        order of :func:`transfer` and :func:`tethercs.lumped_ss`.
-    inputs, outputs : str or list of str, optional
-        Signal names (default all).
-    tolerance, segments, order, name, in_plane
-        As in :func:`transfer`.
+def __getattr__(name):
+    if name in _MOVED:
+        import importlib
 
-    Returns
-    -------
-    control.FrequencyResponseData
-
-    Examples
-    --------
-    >>> import numpy as np, tethercs as tc
-    >>> H = tc.frequency_response(tc.load_case("delaurier1972"), np.logspace(-3, 0, 200),
-    ...                           "longitudinal", inputs=["u_gust"], outputs=["x_cm"])
-    >>> H.input_labels, H.output_labels
-    (['u_gust'], ['x_cm'])
-    """
-    omega, plane = _omega_and_plane(omega, plane)
-    if isinstance(sys, ExactTransfer):
-        if plane is not None and plane != sys.plane:
-            raise CaseError("plane", plane, f"{sys.plane!r}, the plane of the transfer given")
-        given = {k: v for k, v in dict(tolerance=tolerance, segments=segments, order=order,
-                                       in_plane=in_plane).items() if v is not None}
-        if given:
-            raise TypeError(f"{', '.join(given)} cannot change an existing ExactTransfer; "
-                            "build a new one with tc.transfer")
-        G = sys if inputs is None and outputs is None else sys.select(inputs, outputs)
-        return G.frequency_response(omega, name=name)
-    if plane is None:
-        raise CaseError("plane", None, "one of 'longitudinal', 'lateral'")
-    omega = _check_omega(omega)
-    G = transfer(sys, plane, inputs=inputs, outputs=outputs, tolerance=tolerance,
-                 segments=segments, order=order, name=name, in_plane=in_plane)
-    return G.frequency_response(omega)
+        return getattr(importlib.import_module(f"{__package__}.{_MOVED[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -26,8 +26,10 @@ import math
 import numpy as np
 
 from .errors import CaseError
+from .exact import plane_function
 from .frequency import PaperTransfer, _outputs, _solve
 from .signals import Signal
+from .validation import check_order, check_tolerance
 
 __all__ = ["junction_transfer", "body_signals"]
 
@@ -273,10 +275,10 @@ def _pick(names, allowed, field_name, plane):
 _REFUSED_INPUTS = ("gust", "anchor")
 
 
-def junction_transfer(model, plane, inputs, outputs, tolerance, segments, order, name):
+def junction_transfer(model, plane, inputs, outputs, tolerance, segments, order, name, theory):
     """The exact transfer of the top body's and the point bodies' inputs and outputs with
-    bodies along the cable."""
-    from .exact import characteristic
+    bodies along the cable; ``theory`` is the paper's
+    (:class:`~tethercs.theories.paper.PaperTheory`, passing itself)."""
     from .signals import _signal_indices
 
     signals = model.signals(plane)
@@ -305,8 +307,8 @@ def junction_transfer(model, plane, inputs, outputs, tolerance, segments, order,
         raise CaseError(f"cable.bodies.{rigid[0]}", "a rigid body", "point bodies only for "
                         f"the bodies' own signals ({', '.join(asked)}): the response through a "
                         "rigid body along the cable carries only the top body's signals yet")
-    f = characteristic(model, plane, tolerance=tolerance, segments=segments, order=order,
-                       in_plane="delaurier")
+    f = plane_function(model, plane, theory, check_tolerance(tolerance), segments,
+                       check_order(order), None)
     engine = _JunctionEngine(f)
     if "cable_angle_anchor" in [out_names[i] for i in outs] and not np.isfinite(engine._factor):
         raise CaseError("outputs", "cable_angle_anchor", "outputs of the top body: the "

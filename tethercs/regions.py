@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .exact import physical_scales
+from .exact import CharacteristicFunction, physical_scales
 
 __all__ = ["widened_region", "paper_seeded_region"]
 
@@ -43,9 +43,7 @@ def paper_seeded_region(f, region):
     if not seeds.size:
         return region
     scale = f.scales["pendulum"]
-    from .theories.paper import PAPER
-
-    paper = PAPER.function(f.model, f.segments, f.order)
+    paper = CharacteristicFunction(f.model, f.segments, f.order)  # the paper's theory
     z, _ = _newton(paper, seeds, scale)
     z, steps = _newton(f, z[np.isfinite(z)], scale)
     inside = np.isfinite(z) & (steps <= 1e-8 * np.maximum(np.abs(z), scale))

@@ -32,9 +32,9 @@ import numpy as np
 
 from .display import Table, rich_display
 from .errors import RootFindingError
-from .exact import (_MAX_SEGMENTS, CharacteristicFunction, Convergence,
-                    characteristic, check_plane, check_tolerance, default_probes,
-                    physical_scales, refined_function)
+from .entry_points import characteristic, refined_function
+from .exact import (_MAX_SEGMENTS, CharacteristicFunction, Convergence, check_plane,
+                    check_tolerance, default_probes, physical_scales)
 from .regions import (_NEWTON_ITERATIONS, _newton, paper_seeded_region,  # noqa: F401
                       widened_region)
 from .theories import theory_of

@@ -229,7 +229,7 @@ def _table(rows):
 
 def _plane_psd(sys, model, plane, spectrum, outputs, spatial):
     """(callable omega -> S (n_out, P), output signals, cable integration error callable)."""
-    from .frequency import transfer
+    from .entry_points import transfer
     from .linear import body_gust_loads
 
     comps = _COMPONENTS[plane]

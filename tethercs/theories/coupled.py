@@ -12,8 +12,19 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import coupled_polynomial
+from ..coupled import (PAIRS, CoupledChain, CoupledCharacteristicFunction, _more_segments,
+                       coupled_body_matrices)
+from ..coupled_junctions import CoupledJunctionFunction
+from ..coupled_polynomial import EXPONENT_PATTERN
+from ..coupled_response import coupled_transfer
 from ..errors import TethercsError
 from ..junctions import refuse_bodies
+from ..nonlinear import NonlinearModel
+from ..realpair import RealPair
+from ..regions import paper_seeded_region, widened_region
+from ..signals import (INPUT_SIGNALS, NONLINEAR_INPUTS, NONLINEAR_OUTPUTS, OUTPUT_SIGNALS,
+                       _signal_indices, _system_name)
 from .base import CableTheory, FunctionBatch, has_bodies
 
 __all__ = ["CoupledTheory", "CoupledBatch", "lumped", "chain_theta", "chi_function"]
@@ -34,11 +45,7 @@ class CoupledTheory(CableTheory):
     figure_label = "coupled"
 
     def function(self, plane_model, segments, order, convergence=None, time_scale=None):
-        from ..coupled import CoupledCharacteristicFunction
-
         if getattr(plane_model.cable.equilibrium, "bodies", ()):  # junctions in the chain
-            from ..coupled_junctions import CoupledJunctionFunction
-
             return CoupledJunctionFunction(plane_model, segments, order, convergence,
                                            time_scale)
         return CoupledCharacteristicFunction(plane_model, segments, order, convergence,
@@ -48,13 +55,9 @@ class CoupledTheory(CableTheory):
         """The count the error's ``n^-order`` law puts at the tolerance (see
         :func:`tethercs.coupled._more_segments`): sections cost in proportion, and the coupled
         model is often just short of the tolerance at a power of 2."""
-        from ..coupled import _more_segments
-
         return _more_segments(n, error, tolerance, order)
 
     def transfer(self, model, plane, inputs, outputs, tolerance, segments, order, name):
-        from ..coupled_response import coupled_transfer
-
         refuse_bodies(model.equilibrium.system, "the exact frequency response")
         return coupled_transfer(model, inputs, outputs, name, tolerance=tolerance,
                                 segments=segments, order=order)
@@ -71,15 +74,11 @@ class CoupledTheory(CableTheory):
     def search_region(self, region, roots):
         """The paper's default region widened around ``roots``: the coupled model's roots can
         lie beyond the region sized from the paper's body modes."""
-        from ..regions import widened_region
-
         return widened_region(region, roots)
 
     def covering_region(self, function, region):
         """The default region widened to hold the roots the paper's certified roots seed (on
         a strongly curved cable an unstable pitch mode can grow twice as fast)."""
-        from ..regions import paper_seeded_region
-
         system = function.model.cable.equilibrium.system
         if any(b.is_rigid for b in system.cable.bodies):  # the paper has no such junction
             return region
@@ -92,15 +91,10 @@ class CoupledTheory(CableTheory):
         return exponent_entries() + 1
 
     def design_theta(self, plane_model, n):
-        from ..coupled import coupled_body_matrices
-
         refuse_bodies(plane_model.cable.equilibrium.system, "the CasADi design")
         return chain_theta(plane_model.cable, n), coupled_body_matrices(plane_model)
 
     def design_chi(self, plane, plane_model, n, dofs, ring):
-        from .. import coupled_polynomial
-        from ..coupled import CoupledChain
-
         chain = CoupledChain.from_line(plane_model.cable, n, 4)
         squarings = coupled_polynomial.squarings_for(chain, ring)
         return squarings, chi_function(plane, n, max(squarings))
@@ -119,8 +113,6 @@ class CoupledBatch:
     """
 
     def __init__(self, plane_models, segments, order):
-        from ..coupled import CoupledCharacteristicFunction
-
         unique = {id(pm): CoupledCharacteristicFunction(pm, segments, order)
                   for pm in plane_models}  # candidates share their line's function
         self.functions = [unique[id(pm)] for pm in plane_models]
@@ -137,17 +129,12 @@ def exponent_entries():
     """Per section of the coupled chain: the possibly non-zero exponent entries (theta carries
     them, then the log factor, like the paper's half_trace: chi leaves out that positive
     constant)."""
-    from ..coupled_polynomial import EXPONENT_PATTERN
-
     return sum(len(p) for p in EXPONENT_PATTERN)
 
 
 def chain_theta(line, n):
     """The coupled chain's exponent entries, entry by entry over the sections (the layout
     :func:`chi_function` reads), then the log factors."""
-    from .. import coupled_polynomial
-    from ..coupled import CoupledChain
-
     chain = CoupledChain.from_line(line, n, 4)
     return (coupled_polynomial.exponent_entries(chain).T.ravel().tolist()
             + chain.log_factor.tolist())
@@ -161,10 +148,6 @@ def chi_function(plane, n, halvings):
     the n sections; the body's 3x3 determinants terminate it.
     """
     import casadi as ca
-
-    from .. import coupled_polynomial
-    from ..coupled import PAIRS
-    from ..realpair import RealPair
 
     m = exponent_entries()
     c, state = ca.SX.sym("c", m), ca.SX.sym("state", 12)
@@ -210,10 +193,6 @@ def lumped(system, elements, inputs, outputs, name):
     top tension), so it has fast axial modes besides the slow ones.
     """
     import control
-
-    from ..nonlinear import NonlinearModel
-    from ..signals import (INPUT_SIGNALS, NONLINEAR_INPUTS, NONLINEAR_OUTPUTS, OUTPUT_SIGNALS,
-                           _signal_indices, _system_name)
 
     nonlinear = NonlinearModel(system, elements)
     full = nonlinear.linearize()

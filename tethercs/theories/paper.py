@@ -14,9 +14,13 @@ import dataclasses
 
 import numpy as np
 
-from ..cable import discretize
+from ..cable import CableChain, compiled_kernels, discretize, polynomial_section, squarings_for
+from ..exact import CharacteristicFunction, body_determinants, cable_chain, combination, terminated
+from ..frequency import paper_transfer
+from ..junction_response import junction_transfer
 from ..junctions import refuse_bodies
 from ..realpair import RealPair
+from ..string_lumped import string_lumped
 from .base import CableTheory, FunctionBatch, has_bodies
 
 __all__ = ["PaperTheory", "PaperBatch", "chain_theta", "chi_function"]
@@ -35,23 +39,15 @@ class PaperTheory(CableTheory):
                "perturbation")
 
     def function(self, plane_model, segments, order, convergence=None, time_scale=None):
-        from ..exact import CharacteristicFunction
-
         return CharacteristicFunction(plane_model, segments, order, convergence, time_scale)
 
     def transfer(self, model, plane, inputs, outputs, tolerance, segments, order, name):
-        from ..frequency import paper_transfer
-
         if model.equilibrium.system.cable.bodies:  # the top body's signals, junctions in W
-            from ..junction_response import junction_transfer
-
             return junction_transfer(model, plane, inputs, outputs, tolerance, segments, order,
-                                     name)
+                                     name, self)
         return paper_transfer(model, plane, inputs, outputs, tolerance, segments, order, name)
 
     def lumped(self, model, plane, elements, inputs, outputs, name):
-        from ..string_lumped import string_lumped
-
         # a node at each point body; string_lumped refuses rigid ones
         return string_lumped(model, plane, elements, inputs, outputs, name)
 
@@ -72,8 +68,6 @@ class PaperTheory(CableTheory):
                 (plane_model.M, plane_model.C, plane_model.K))
 
     def design_chi(self, plane, plane_model, n, dofs, ring):
-        from ..cable import squarings_for
-
         refuse_bodies(plane_model.cable.equilibrium.system, "the CasADi design")
         squarings = squarings_for(discretize(plane_model.cable, n, 4), ring)
         return squarings, chi_function(plane, n, dofs, max(squarings))
@@ -91,8 +85,6 @@ class PaperBatch:
     """
 
     def __init__(self, plane_models, segments, order):
-        from ..exact import cable_chain
-
         unique = {id(pm): pm for pm in plane_models}  # candidates share their line's model
         # the chain kept on the line: a certified search at the same point and section count
         # (a sweep's check) reuses it instead of sampling the equilibrium again
@@ -108,11 +100,6 @@ class PaperBatch:
 
     def log_derivative(self, z, rows):
         """chi'/chi at z[i] for the models ``rows`` [s/rad]."""
-        from ..cable import CableChain
-        from ..exact import body_determinants, combination
-
-        from ..cable import compiled_kernels
-
         kernels = compiled_kernels()
         if kernels is not None:  # each row's chain marched at its own point (compiled)
             tops = [kernels.paper_point(self.chains[r], complex(x))
@@ -156,9 +143,6 @@ def chi_function(plane, n, dofs, halvings):
     once per section type instead of once per section.
     """
     import casadi as ca
-
-    from ..cable import polynomial_section
-    from ..exact import terminated
 
     c, state = ca.SX.sym("c", _EXPONENT_FIELDS), ca.SX.sym("state", 4)
     xr, xi = ca.SX.sym("xr"), ca.SX.sym("xi")
