@@ -22,8 +22,11 @@ def test_derivative_bearing_paper_case_converges_to_the_exact_coupled_theory():
     # 1219 m cable turning 18 deg) with the coupled theory in the consistent ISA atmosphere.
     # Extrapolated in N (40, 80) at the default stretch 1e-6, the lumped model still differs
     # by up to 2.4e-5: the links' compliance, which halves with the stretch. Extrapolated in
-    # the stretch as well (to an inextensible cable), all four slow roots agree to 1e-5
-    # (measured 3e-6 .. 7e-6: the remainder of the N extrapolation).
+    # the stretch as well (to an inextensible cable), all four slow roots agree within the
+    # 2e-5 the exact-against-nonlinear checks ask of the coupled theory: measured 1.1e-6 ..
+    # 4.1e-6 with one BLAS thread and 4.2e-6 .. 1.03e-5 with threaded BLAS (the summation
+    # order moves the stiff lumped model's slow eigenvalues, and the two extrapolations
+    # amplify that), so the bound is not tighter.
     sys = tc.load_case("delaurier1972").replace({"analysis.in_plane": "coupled",
                                                  "analysis.stratification": "consistent"})
     exact = slow_roots(sys)
@@ -33,9 +36,9 @@ def test_derivative_bearing_paper_case_converges_to_the_exact_coupled_theory():
                                     stretch=5e-7)
     inextensible = 2 * stiffer - stiff
     error = np.abs(inextensible - exact) / np.abs(exact)
-    assert np.all(error < 1e-5), error
-    compliance = np.abs(stiff - exact) / np.abs(exact)
-    assert compliance.max() > 1.5e-5 > 1.5 * error.max()
+    assert np.all(error < 2e-5), error
+    compliance = np.abs(stiff - exact) / np.abs(exact)  # what the stretch extrapolation removes
+    assert compliance.max() > 1.5e-5 and compliance.max() > 2 * error.max()
 
 
 def test_lumped_linearisation_has_no_round_off_floor():
