@@ -1,21 +1,12 @@
-"""Lumped-mass reduction of the cable-body system to a python-control StateSpace.
+"""Lumped models as python-control StateSpace objects: the entry point and what serves them.
 
-The cable of each plane is cut into N elements of length h = L/N with nodes at s_i = i h; node
-N is the attachment point, whose displacement is the body's first coordinate. Node i carries the
-cable of its cell [s_i - h/2, s_i + h/2] (mass per length including added mass, cross-flow drag
-damping, the gust load), the elements carry the tension at their midpoints, and the
-non-conservative part of the slope coefficient, ``(G - T') y'`` (the aerodynamic slope term and
-the friction share of the tension gradient), acts at the nodes as a central difference. This is a
-finite-volume form of the same line equation ``T y'' + G y' - (m s^2 + c s) y = -f`` that the
-exact model integrates, so the two converge to each other: eigenvalues and responses at
-second order in h. The top half cell joins the body, whose matrices M, C, K and input and output
-maps come from the same LinearModel. A point body along the cable is a node (the links split
-so that one sits there) with the junction's mass, damping and stiffness; a rigid one is refused.
-
-States are the node displacements (``zeta_1`` ... or ``y_1`` ...), the body's coordinates
-(``zeta_A``, ``theta`` or ``y_A``, ``phi``, ``psi``) and their rates (``..._dot``).
-
-The paper's string of masses is built in :mod:`tethercs.string_lumped` (below the theories).
+:func:`lumped_ss` asks the plane's cable theory for its lumped reduction: the paper's theory
+gives the string of masses of :mod:`tethercs.string_lumped` (finite volumes of the same line
+equation the exact model integrates, converging to it at second order in the element length),
+the curvature-coupled theory the linearised nonlinear lumped-mass model. Beside it: the
+equilibrium state of a lumped model under static loads (:func:`static_state`), balanced
+truncation to a few states (:func:`balanced_truncation`), and StateSpace files
+(:func:`save_statespace`, :func:`load_statespace`).
 """
 
 from __future__ import annotations
