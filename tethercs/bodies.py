@@ -63,11 +63,7 @@ class _AlongCable(_Validated):
             raise CaseError(self._path("volume"), self.volume,
                             "give either buoyancy or volume, not both")
 
-    def buoyancy_force(self, density, gravity):
-        """Buoyancy [N] in a fluid of ``density`` [kg/m^3]."""
-        if self.volume is not None:
-            return density * self.volume * gravity
-        return self.buoyancy or 0.0
+    buoyancy_force = Body.buoyancy_force  # the same keys (buoyancy or volume) as the top body
 
 
 @dataclass(frozen=True)
