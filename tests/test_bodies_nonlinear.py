@@ -88,15 +88,6 @@ def test_a_time_simulation_with_a_body_runs():
     assert np.all(np.isfinite(res.states)) and res.states.shape == (model.nstates, 5)
 
 
-def test_rigid_bodies_are_refused_by_name():
-    rigid = tc.RigidBody(name="hull", position=150.0, mass=5.0,
-                         inertia=tc.Inertia(1.0, 1.0, 1.0), lower_attachment=tc.Point(),
-                         upper_attachment=tc.Point())
-    sys = windy_payload().replace("cable.bodies", (rigid,))
-    with pytest.raises(tc.CaseError, match="cable.bodies.hull.*point bodies"):
-        tc.NonlinearModel(sys, 8)
-
-
 def test_the_energy_holds_the_bodys_potential():
     # calm air, no link damping: the body node's force is minus the gradient of the energy
     # (its weight, its buoyancy rho V g and the links' strain); measured to 1e-5 (the cable's

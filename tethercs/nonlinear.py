@@ -14,7 +14,10 @@ The cable
     A point body along the cable (``cable.bodies``) is a free node, the links split so that
     one sits exactly there (:func:`tethercs.junctions.link_lengths`), with its own mass and
     isotropic added mass, weight, buoyancy at the local density and drag along its relative
-    wind. Rigid bodies along the cable are refused (not built yet).
+    wind. A rigid body along the cable is a 6-DOF body between two links, as the top body
+    is (one definition of both, :class:`_RigidLoads`): the link below it ends at its lower
+    attachment, the link above starts at its upper one; its buoyancy and aerodynamics take
+    the density and the wind at its upper attachment, as its statics do.
 
 The body
     A rigid body with mass, inertia (with Ixz), buoyancy at the centre of buoyancy, weight at the
@@ -76,6 +79,9 @@ _GUST = slice(0, 3)
 _FORCE = slice(3, 6)
 _MOMENT = slice(6, 9)
 _CONTROL = slice(11, 13)
+_BODY_STATES = ("cm_x", "cm_y", "cm_z", "cm_vx", "cm_vy", "cm_vz", "phi", "theta", "psi",
+                "p", "q", "r")  # a rigid body's twelve (prefixed by its name along the cable)
+_IN_PLANE_RATES = {"cm_x": "cm_vx", "cm_z": "cm_vz", "theta": "q"}
 
 
 def _cross(a, b):
@@ -153,14 +159,16 @@ def _sx_euler_rates(euler, omega):
     return ca.vertcat(omega[0] + tt * turn, omega[1] * cf - omega[2] * sf, turn / ct)
 
 
-def _sx_solve_node_mass(diag, outer, tangent, force, extra=None):
+def _sx_solve_node_mass(diag, outer, tangent, force, extra=None, nodes=None):
     """Node accelerations: solve ``M a = F`` with ``M`` the mean of the two adjacent links'
-    ``diag I - outer t t^T``, by the symmetric 3 x 3 inverse, all nodes at once."""
+    ``diag I - outer t t^T``, by the symmetric 3 x 3 inverse, all nodes at once (the
+    stations ``nodes`` only, when given)."""
     import casadi as ca
 
     def entry(i, j):
         own = outer * tangent[:, i] * tangent[:, j]
         value = 0.5 * ((diag[:-1] + diag[1:]) * float(i == j) - own[:-1] - own[1:])
+        value = value if nodes is None else value[nodes]
         return value + extra if extra is not None and i == j else value
 
     a, b, c = entry(0, 0), entry(1, 1), entry(2, 2)
@@ -286,6 +294,218 @@ class LumpedEquilibrium:
                      ("link", "tension [N]", "elevation [deg]"), rows)
 
 
+class _RigidLoads:
+    """A rigid body of the nonlinear model: its mass, its loads and its Newton-Euler equations.
+
+    One definition serves the top body (from the equilibrium) and each rigid body along the
+    cable (from its stand-in record, :func:`tethercs.junctions.rigid_record`): weight at the
+    mass centre, buoyancy at the centre of buoyancy with the density where the body meets its
+    upper cable (as the statics take it), the static curves with the dynamic pressure of the
+    actual air-relative speed, and linear increments with the linear model's dimensional
+    derivatives, corrected by what the curves already give. ``arms`` are the points where
+    cables pull (in S): the top body's attachment, or a rigid body's lower and upper ones.
+    """
+
+    def __init__(self, record, arms, wind):
+        body = record.system.body
+        rotation = pitch_rotation(record.trim_pitch)
+        props = mass_properties(record)  # held at the equilibrium's (the ballonet air too)
+        self.mass = props.mass
+        self.inertia = rotation @ props.inertia @ rotation.T
+        self.arms = tuple(rotation @ np.asarray(a, dtype=float) for a in arms)
+        self.r_buoyancy = rotation @ props.center_of_buoyancy
+        self.trim_alpha = record.angle_of_attack
+        self.wind = float(wind)
+        self.reference_density = record.density
+        self.buoyancy_force = body.buoyancy_force
+        aero = operating_aerodynamics(record)  # the curves of the reference operating point
+        self._curves = None if aero is None else tuple(
+            c._interpolant() if c.is_table else c
+            for c in (aero.lift, aero.drag, aero.pitching_moment))
+        self._qs = (body.reference_area or 0.0)
+        self._b = (body.reference_length or 0.0)
+        derivatives = dimensional_derivatives(record)
+        self.acceleration_derivatives = np.array(derivatives.acceleration)
+        self.control_loads = np.array(derivatives.control)  # per rad of delta_e, delta_r
+        increments = np.array(derivatives.velocity)
+        increments[:, :3] -= self._static_derivatives(record.density)
+        self.velocity_increments = increments
+
+    def _static_derivatives(self, density):
+        """d(force, moment)/d(air-relative velocity) of the static curves at trim (6 x 3).
+
+        Central differences on the smooth static model (error ~1e-10 relative).
+        """
+        speed = self.wind
+        if self._curves is None or speed <= 0.0:
+            return np.zeros((6, 3))
+        step = 1e-5 * speed
+        velocity = np.array([speed, 0.0, 0.0]) + step * np.concatenate([np.eye(3), -np.eye(3)])
+        force, moment = self.static_aerodynamics(velocity, np.full(6, density))
+        loads = np.concatenate([force, moment], axis=1)
+        return ((loads[:3] - loads[3:]) / (2 * step)).T
+
+    def static_aerodynamics(self, velocity, density):
+        """Static force and moment in S from the curves, for air-relative velocities in S."""
+        shape = velocity.shape[:-1]
+        if self._curves is None:
+            return np.zeros(shape + (3,)), np.zeros(shape + (3,))
+        u, w = velocity[..., 0], velocity[..., 2]
+        speed2 = np.sum(velocity**2, axis=-1)
+        speed = np.sqrt(speed2)
+        safe = np.where(speed > 0.0, speed, 1.0)
+        alpha = self.trim_alpha + np.arctan2(w, u)
+        lift, drag, moment = (np.asarray(c(alpha), dtype=float) for c in self._curves)
+        qs = 0.5 * density * speed2 * self._qs
+        along = velocity / safe[..., None]
+        # lift is normal to the relative wind in the plane of symmetry: y x v / |y x v|
+        side = np.hypot(u, w)
+        side = np.where(side > 0.0, side, 1.0)
+        lift_dir = np.stack([w / side, np.zeros_like(u), -u / side], axis=-1)
+        force = qs[..., None] * (lift[..., None] * lift_dir - drag[..., None] * along)
+        torque = np.zeros(shape + (3,))
+        torque[..., 1] = qs * self._b * moment
+        return force, torque
+
+    def symbolic_static_aerodynamics(self, velocity, density):
+        """:meth:`static_aerodynamics` of an SX column."""
+        import casadi as ca
+
+        if self._curves is None:
+            return ca.DM.zeros(3), ca.DM.zeros(3)
+        u, w = velocity[0], velocity[2]
+        speed2 = ca.sumsqr(velocity)
+        speed = _sx_norm(velocity.T)
+        safe = ca.if_else(speed > 0.0, speed, 1.0)
+        alpha = self.trim_alpha + ca.atan2(w, u)
+        lift, drag, moment = (_sx_curve(c, alpha) for c in self._curves)
+        qs = 0.5 * density * speed2 * self._qs
+        side = _sx_norm(ca.horzcat(u, w))
+        side = ca.if_else(side > 0.0, side, 1.0)
+        lift_dir = ca.vertcat(w / side, 0.0, -u / side)
+        force = qs * (lift * lift_dir - drag * velocity / safe)
+        return force, ca.vertcat(0.0, qs * self._b * moment, 0.0)
+
+    def points(self, r_cm, v_cm, rotation, omega):
+        """Positions and velocities in F of the cables' points (one pair per arm)."""
+        out = []
+        for arm in self.arms:
+            arm = np.broadcast_to(arm, r_cm.shape)
+            out.append((r_cm + _apply(rotation, arm),
+                        v_cm + _apply(rotation, _cross(omega, arm))))
+        return out
+
+    def derivative(self, state, rotation, air, density, pulls, gravity, inputs=None):
+        """The body's 12 state derivatives (numpy, over leading axes).
+
+        ``state`` is (r_cm, v_cm, euler, omega); ``air`` the air's velocity in F and
+        ``density`` the fluid's, where the body takes them; ``pulls`` one (force, mass matrix)
+        in F per arm: the cable's pull there and the half link riding on the body. ``inputs``
+        (the top body's): the force and moment inputs in F and the control deflections.
+        """
+        _, v_cm, euler, omega = state
+        buoyancy = np.broadcast_to(self.buoyancy_force(density, gravity), density.shape)
+        velocity = _apply_transpose(rotation, v_cm - air)  # air-relative, in S
+        static_f, static_m = self.static_aerodynamics(velocity, density)
+        perturbation = np.concatenate([velocity - np.array([self.wind, 0.0, 0.0]), omega],
+                                      axis=-1)
+        scale = np.asarray(density / self.reference_density if self.reference_density > 0
+                           else 0.0 * density)
+        dv = scale[..., None, None] * self.velocity_increments
+        da = scale[..., None, None] * self.acceleration_derivatives
+        gyro = _cross(velocity, omega)  # d(velocity)/dt = R^T a_cm + velocity x omega
+        known = _apply(dv, perturbation) + _apply(da[..., :, :3], gyro)
+        rhs_f = (self.mass * gravity * Z_HAT - buoyancy[..., None] * Z_HAT
+                 + _apply(rotation, static_f))
+        rhs_m = (-_cross(omega, _apply(np.broadcast_to(self.inertia, rotation.shape), omega))
+                 + _cross(np.broadcast_to(self.r_buoyancy, omega.shape),
+                          _apply_transpose(rotation, -buoyancy[..., None] * Z_HAT)) + static_m)
+        if inputs is not None:
+            force, moment, control = inputs
+            known = known + scale[..., None] * (control @ self.control_loads.T)
+            rhs_f = rhs_f + force
+            rhs_m = rhs_m + _apply_transpose(rotation, moment)
+        rhs_f = rhs_f + _apply(rotation, known[..., :3])
+        rhs_m = rhs_m + known[..., 3:]
+        rt = np.swapaxes(rotation, -1, -2)
+        eye = np.eye(3)
+        a11 = self.mass * eye - rotation @ da[..., :3, :3] @ rt
+        a12 = -rotation @ da[..., :3, 3:]
+        a21 = -da[..., 3:, :3] @ rt
+        a22 = self.inertia - da[..., 3:, 3:]
+        for arm, (force, mass) in zip(self.arms, pulls):
+            r = np.broadcast_to(arm, omega.shape)
+            centripetal = _apply(rotation, _cross(omega, _cross(omega, r)))
+            pull = force - _apply(mass, centripetal)
+            rhs_f = rhs_f + pull
+            rhs_m = rhs_m + _cross(r, _apply_transpose(rotation, pull))
+            skew = _skew(arm)
+            a11 = a11 + mass
+            a12 = a12 - mass @ rotation @ skew
+            a21 = a21 + skew @ rt @ mass
+            a22 = a22 - skew @ (rt @ mass @ rotation) @ skew
+        matrix = np.concatenate([np.concatenate([a11, a12], axis=-1),
+                                 np.concatenate([a21, a22], axis=-1)], axis=-2)
+        acc = np.linalg.solve(matrix, np.concatenate([rhs_f, rhs_m], axis=-1)[..., None])[..., 0]
+        return np.concatenate([v_cm, acc[..., :3], _euler_rates(euler, omega), acc[..., 3:]],
+                              axis=-1)
+
+    def symbolic_points(self, r_cm, v_cm, rotation, omega):
+        """:meth:`points` of SX columns."""
+        import casadi as ca
+
+        return [(r_cm + ca.mtimes(rotation, ca.DM(arm)),
+                 v_cm + ca.mtimes(rotation, ca.cross(omega, ca.DM(arm)))) for arm in self.arms]
+
+    def symbolic_derivative(self, state, rotation, air, density, pulls, gravity, inputs=None):
+        """:meth:`derivative` in SX (columns)."""
+        import casadi as ca
+
+        _, v_cm, euler, omega = state
+        buoyancy = self.buoyancy_force(density, gravity) * ca.DM.ones(1)
+        rt = rotation.T
+        velocity = ca.mtimes(rt, v_cm - air)
+        static_f, static_m = self.symbolic_static_aerodynamics(velocity, density)
+        perturbation = ca.vertcat(velocity - ca.DM([self.wind, 0.0, 0.0]), omega)
+        scale = (density / self.reference_density if self.reference_density > 0
+                 else 0 * density)
+        dv = scale * ca.DM(self.velocity_increments)
+        da = scale * ca.DM(self.acceleration_derivatives)
+        gyro = ca.cross(velocity, omega)
+        known = ca.mtimes(dv, perturbation) + ca.mtimes(da[:, :3], gyro)
+        z_hat = ca.DM(Z_HAT)
+        inertia = ca.DM(self.inertia)
+        rhs_f = self.mass * gravity * z_hat - buoyancy * z_hat + ca.mtimes(rotation, static_f)
+        rhs_m = (-ca.cross(omega, ca.mtimes(inertia, omega))
+                 + ca.cross(ca.DM(self.r_buoyancy), ca.mtimes(rt, -buoyancy * z_hat))
+                 + static_m)
+        if inputs is not None:
+            force, moment, control = inputs
+            known = known + scale * ca.mtimes(ca.DM(self.control_loads), control)
+            rhs_f = rhs_f + force
+            rhs_m = rhs_m + ca.mtimes(rt, moment)
+        rhs_f = rhs_f + ca.mtimes(rotation, known[:3])
+        rhs_m = rhs_m + known[3:]
+        a11 = self.mass * ca.DM.eye(3) - ca.mtimes([rotation, da[:3, :3], rt])
+        a12 = -ca.mtimes(rotation, da[:3, 3:])
+        a21 = -ca.mtimes(da[3:, :3], rt)
+        a22 = inertia - da[3:, 3:]
+        for arm, (force, mass) in zip(self.arms, pulls):
+            r = ca.DM(arm)
+            centripetal = ca.mtimes(rotation, ca.cross(omega, ca.cross(omega, r)))
+            pull = force - ca.mtimes(mass, centripetal)
+            rhs_f = rhs_f + pull
+            rhs_m = rhs_m + ca.cross(r, ca.mtimes(rt, pull))
+            skew = ca.DM(_skew(arm))
+            a11 = a11 + mass
+            a12 = a12 - ca.mtimes([mass, rotation, skew])
+            a21 = a21 + ca.mtimes([skew, rt, mass])
+            a22 = a22 - ca.mtimes([skew, rt, mass, rotation, skew])
+        matrix = ca.vertcat(ca.horzcat(a11, a12), ca.horzcat(a21, a22))
+        acc = ca.solve(matrix, ca.vertcat(rhs_f, rhs_m))
+        return ca.vertcat(v_cm, acc[:3], _sx_euler_rates(euler, omega), acc[3:])
+
+
 class NonlinearModel:
     """The lumped-mass cable and the 6-DOF body of a tethered system.
 
@@ -309,8 +529,11 @@ class NonlinearModel:
     The state holds, for each free node from the anchor up, its position and velocity in F
     (``x_k, y_k, z_k, vx_k, vy_k, vz_k``), then the body: the mass-centre position
     (``cm_x, cm_y, cm_z``) and velocity (``cm_vx, cm_vy, cm_vz``) in F, the Euler angles
-    (``phi, theta, psi``) and the rates in S (``p, q, r``). Node by node, the Jacobian is banded
-    (:meth:`jacobian_sparsity`), which stiff integrators exploit.
+    (``phi, theta, psi``) and the rates in S (``p, q, r``). Each rigid body along the cable has
+    the same twelve, prefixed by its name (``hull_cm_x``, ..., ``hull_theta``, ..., ``hull_r``),
+    between the nodes and the top body, from the anchor up; a free node keeps the number of its
+    station (the link ends from the anchor), so none is named at a rigid body. Node by node,
+    the Jacobian is banded (:meth:`jacobian_sparsity`), which stiff integrators exploit.
     """
 
     def __init__(self, sys, elements=20, *, stretch=1e-6, axial_damping=1.0):
@@ -323,7 +546,6 @@ class NonlinearModel:
         if isinstance(axial_damping, bool) or not isinstance(axial_damping, (int, float)) \
                 or not 0.0 <= axial_damping <= 100.0:
             raise CaseError("axial_damping", axial_damping, "a damping ratio from 0 to 100")
-        _refuse_rigid_bodies(sys)
         self.damping_ratio = float(axial_damping)
         self.system = sys
         self.reference = sys.equilibrium()
@@ -341,7 +563,8 @@ class NonlinearModel:
         self.link_length = cable.length / self.elements  # nominal (the longest with bodies)
         from .junctions import link_lengths
 
-        self.link_lengths, self.body_nodes = link_lengths(cable, self.elements)
+        self.link_lengths, stations = link_lengths(cable, self.elements)
+        self._setup_layout(stations)
         self.axial_stiffness = float(np.max(eq.profile.tension)) / self.stretch
         self.mass_per_length = cable.mass_per_length
         # strain-rate damping D giving the first axial mode (fixed-free, wavenumber pi/2L) the
@@ -360,9 +583,41 @@ class NonlinearModel:
         phit = eq.angle_top
         self.top_normal = np.array([math.sin(phit), 0.0, -math.cos(phit)])
 
+    def _setup_layout(self, stations):
+        """Where the bodies along the cable sit in the chain of links.
+
+        The N - 1 stations (where two links meet) are free nodes, a point body's too, except a
+        rigid body's: there the link below ends at its lower attachment and the link above
+        starts at its upper one. The points array holds the anchor, each station's point (a
+        rigid body's upper attachment right after its lower one) and A; each link runs from
+        the row ``_bottom[k]`` to the row ``_top[k]``.
+        """
+        bodies = self.system.cable.bodies
+        rigid = [j for b, j in zip(bodies, stations) if b.is_rigid]
+        self.rigid_bodies = tuple(b for b in bodies if b.is_rigid)
+        self.point_bodies = tuple(b for b in bodies if not b.is_rigid)
+        self.rigid_stations = np.array(rigid, dtype=int)
+        self.free_stations = np.setdiff1d(np.arange(self.elements - 1), rigid)
+        self.point_stations = np.array([j for b, j in zip(bodies, stations)
+                                        if not b.is_rigid], dtype=int)
+        # a point body's free-node index
+        self.body_nodes = np.searchsorted(self.free_stations, self.point_stations)
+        rows, row = [], 1
+        for j in range(self.elements - 1):
+            rows.append((row, row + 1 if j in rigid else row))
+            row = rows[-1][1] + 1
+        self._rows = row + 1  # the anchor, the stations' points, A
+        self._bottom = np.array([0] + [up for _, up in rows])
+        self._top = np.array([lo for lo, _ in rows] + [row])
+        self._free_rows = np.array([rows[j][0] for j in self.free_stations], dtype=int)
+        self._rigid_rows = [rows[j] for j in rigid]
+        plain = not rigid  # slices: the plain chain's differences as before
+        self._link_rows = ((slice(0, self.elements), slice(1, self.elements + 1)) if plain
+                           else (self._bottom.tolist(), self._top.tolist()))
+
     def _setup_point_bodies(self):
         """The point bodies along the cable: free nodes with their own mass and loads."""
-        bodies = self.system.cable.bodies
+        bodies = self.point_bodies
         self.point_inertia = np.array([b.mass + b.added_mass for b in bodies])
         self.point_weight = np.array([b.mass for b in bodies]) * self.gravity
         self.point_drag = 0.5 * np.array([b.drag_area for b in bodies])
@@ -370,7 +625,7 @@ class NonlinearModel:
     def _point_loads(self, depth, velocity, u):
         """Loads in F on the point bodies at ``depth`` (..., k) moving at ``velocity``
         (..., k, 3): weight, buoyancy at the local density, drag along the relative wind."""
-        bodies = self.system.cable.bodies
+        bodies = self.point_bodies
         density = self._density(depth)
         buoyancy = np.stack([np.broadcast_to(b.buoyancy_force(density[..., k], self.gravity),
                                              density.shape[:-1])
@@ -382,61 +637,51 @@ class NonlinearModel:
                 - (density * self.point_drag * speed)[..., None] * relative)
 
     def _setup_body(self):
-        sys, eq = self.system, self.reference
-        body = sys.body
-        rotation = pitch_rotation(eq.trim_pitch)
-        props = mass_properties(eq)  # held at the equilibrium's (the ballonet air too)
-        self.mass = props.mass
-        self.inertia = rotation @ props.inertia @ rotation.T
-        self.r_attach = rotation @ props.attachment
-        self.r_buoyancy = rotation @ props.center_of_buoyancy
-        self.trim_alpha = eq.angle_of_attack
-        aero = operating_aerodynamics(eq)  # the curves of the reference operating point
-        self._curves = None if aero is None else tuple(
-            c._interpolant() if c.is_table else c
-            for c in (aero.lift, aero.drag, aero.pitching_moment))
-        self._qs = (body.reference_area or 0.0)
-        self._b = (body.reference_length or 0.0)
-        derivatives = dimensional_derivatives(eq)
-        self.acceleration_derivatives = np.array(derivatives.acceleration)
-        self.control_loads = np.array(derivatives.control)  # per rad of delta_e, delta_r
-        increments = np.array(derivatives.velocity)
-        increments[:, :3] -= self._static_derivatives(eq.density)
-        self.velocity_increments = increments
+        eq = self.reference
+        props = mass_properties(eq)
+        self.top = _RigidLoads(eq, (props.attachment,), self.body_wind)
+        self.mass, self.inertia, self.r_attach, self.r_buoyancy = (
+            self.top.mass, self.top.inertia, self.top.arms[0], self.top.r_buoyancy)
+        from .junctions import _stand_in
 
-    def _static_derivatives(self, density):
-        """d(force, moment)/d(air-relative velocity) of the static curves at trim (6 x 3).
-
-        Central differences on the smooth static model (error ~1e-10 relative).
-        """
-        speed = self.body_wind
-        if self._curves is None or speed <= 0.0:
-            return np.zeros((6, 3))
-        step = 1e-5 * speed
-        velocity = np.array([speed, 0.0, 0.0]) + step * np.concatenate([np.eye(3), -np.eye(3)])
-        force, moment = self._static_aerodynamics(velocity, np.full(6, density))
-        loads = np.concatenate([force, moment], axis=1)
-        return ((loads[:3] - loads[3:]) / (2 * step)).T
+        self.rigid = tuple(
+            _RigidLoads(_stand_in(body, state, self.system),
+                        (body.lower_attachment.vector(), body.upper_attachment.vector()),
+                        state.wind)
+            for body, state in zip(self.system.cable.bodies, eq.bodies) if body.is_rigid)
+        # the top body last; a rigid body along the cable before it, from the anchor up
+        self._body_offsets = [6 * self.free_nodes + 12 * k for k in range(len(self.rigid) + 1)]
 
     # ---------------------------------------------------------------------------- names, layout
 
     @property
     def free_nodes(self):
-        return self.elements - 1
+        return int(self.free_stations.size)
 
     @functools.cached_property
     def state_names(self):
         """Names of the states, node by node from the anchor up, then the body."""
         names = []
-        for k in range(1, self.elements):
+        for k in self.free_stations + 1:
             names += [f"{c}_{k}" for c in ("x", "y", "z", "vx", "vy", "vz")]
-        names += ["cm_x", "cm_y", "cm_z", "cm_vx", "cm_vy", "cm_vz", "phi", "theta", "psi",
-                  "p", "q", "r"]
-        return tuple(names)
+        for body in self.rigid_bodies:
+            names += [f"{body.name}_{c}" for c in _BODY_STATES]
+        return tuple(names + list(_BODY_STATES))
 
     @property
     def nstates(self):
-        return 6 * self.free_nodes + 12
+        return 6 * self.free_nodes + 12 * (len(self.rigid_bodies) + 1)
+
+    @functools.cached_property
+    def position_rates(self):
+        """Each in-plane position state's rate state (``x_3 -> vx_3``, ``theta -> q``,
+        ``hull_cm_x -> hull_cm_vx``)."""
+        rates = {}
+        for k in self.free_stations + 1:
+            rates.update({f"x_{k}": f"vx_{k}", f"z_{k}": f"vz_{k}"})
+        for prefix in [f"{b.name}_" for b in self.rigid_bodies] + [""]:
+            rates.update({prefix + a: prefix + b for a, b in _IN_PLANE_RATES.items()})
+        return rates
 
     def plane_states(self, plane):
         """Indices of the states of one plane of motion (the planes decouple at equilibrium).
@@ -451,14 +696,11 @@ class NonlinearModel:
         """
         if plane not in ("longitudinal", "lateral"):
             raise CaseError("plane", plane, "one of 'longitudinal', 'lateral'")
-        names = self.state_names
-        lateral_body = {"cm_y", "cm_vy", "phi", "psi", "p", "r"}
-
-        def is_lateral(name):
-            return name in lateral_body or name.split("_")[0] in ("y", "vy")
-
-        keep = [i for i, n in enumerate(names) if is_lateral(n) == (plane == "lateral")]
-        return np.array(keep)
+        lateral = {"cm_y", "cm_vy", "phi", "psi", "p", "r"}
+        nodes = [6 * i + np.array([1, 4] if plane == "lateral" else [0, 2, 3, 5])
+                 for i in range(self.free_nodes)]
+        body = [k for k, n in enumerate(_BODY_STATES) if (n in lateral) == (plane == "lateral")]
+        return np.concatenate(nodes + [o + np.array(body) for o in self._body_offsets])
 
     def jacobian_sparsity(self):
         """Boolean structure of d(state derivative)/d(state): banded, node by node.
@@ -469,8 +711,9 @@ class NonlinearModel:
         """
         from scipy.sparse import csr_matrix
 
-        block = np.concatenate([np.repeat(np.arange(self.free_nodes), 6),
-                                np.full(12, self.free_nodes)])  # node blocks, then the body
+        block = np.concatenate([np.repeat(self.free_stations, 6),
+                                np.repeat(self.rigid_stations, 12),
+                                np.full(12, self.elements - 1)])  # by station: neighbours
         near = np.abs(block[:, None] - block[None, :]) <= 1
         return csr_matrix(near)
 
@@ -494,28 +737,6 @@ class NonlinearModel:
         out[..., 0] -= wind
         return out
 
-    def _static_aerodynamics(self, velocity, density):
-        """Static force and moment in S from the curves, for air-relative velocities in S."""
-        shape = velocity.shape[:-1]
-        if self._curves is None:
-            return np.zeros(shape + (3,)), np.zeros(shape + (3,))
-        u, w = velocity[..., 0], velocity[..., 2]
-        speed2 = np.sum(velocity**2, axis=-1)
-        speed = np.sqrt(speed2)
-        safe = np.where(speed > 0.0, speed, 1.0)
-        alpha = self.trim_alpha + np.arctan2(w, u)
-        lift, drag, moment = (np.asarray(c(alpha), dtype=float) for c in self._curves)
-        qs = 0.5 * density * speed2 * self._qs
-        along = velocity / safe[..., None]
-        # lift is normal to the relative wind in the plane of symmetry: y x v / |y x v|
-        side = np.hypot(u, w)
-        side = np.where(side > 0.0, side, 1.0)
-        lift_dir = np.stack([w / side, np.zeros_like(u), -u / side], axis=-1)
-        force = qs[..., None] * (lift[..., None] * lift_dir - drag[..., None] * along)
-        torque = np.zeros(shape + (3,))
-        torque[..., 1] = qs * self._b * moment
-        return force, torque
-
     def _batch(self, x, u):
         """States and inputs broadcast against each other over their leading axes."""
         x, u = np.asarray(x, dtype=float), np.asarray(u, dtype=float)
@@ -529,36 +750,47 @@ class NonlinearModel:
     def _unpack(self, x):
         n = self.free_nodes
         nodes = x[..., :6 * n].reshape(x.shape[:-1] + (n, 6))
-        body = x[..., 6 * n:]
+        body = x[..., -12:]
         return (nodes[..., :3], nodes[..., 3:], body[..., 0:3], body[..., 3:6], body[..., 6:9],
                 body[..., 9:12])
 
+    def _rigid_states(self, x):
+        """(r_cm, v_cm, euler, omega) of each rigid body along the cable."""
+        return [tuple(x[..., o + 3 * k:o + 3 * k + 3] for k in range(4))
+                for o in self._body_offsets[:-1]]
+
     def _kinematics(self, x, u):
-        """Node positions and velocities (anchor, free nodes, A) and the body's frame."""
+        """The points' positions and velocities (rows of :meth:`_setup_layout`) and the top
+        body's frame."""
         pos, vel, r_cm, v_cm, euler, omega = self._unpack(x)
         rotation = _euler_rotation(euler)
-        arm = _apply(rotation, np.broadcast_to(self.r_attach, r_cm.shape))
-        r_a = r_cm + arm
-        v_a = v_cm + _apply(rotation, _cross(omega, np.broadcast_to(self.r_attach, omega.shape)))
+        (r_a, v_a), = self.top.points(r_cm, v_cm, rotation, omega)
         anchor = u[..., 9, None] * self.anchor_normal + u[..., 10, None] * np.array([0, 1.0, 0])
-        points = np.concatenate([anchor[..., None, :], pos, r_a[..., None, :]], axis=-2)
-        speeds = np.concatenate([np.zeros_like(anchor)[..., None, :], vel, v_a[..., None, :]],
-                                axis=-2)
+        points = np.zeros(anchor.shape[:-1] + (self._rows, 3))
+        speeds = np.zeros_like(points)
+        points[..., 0, :] = anchor
+        points[..., self._free_rows, :], speeds[..., self._free_rows, :] = pos, vel
+        for body, rows, state in zip(self.rigid, self._rigid_rows, self._rigid_states(x)):
+            ends = body.points(state[0], state[1], _euler_rotation(state[2]), state[3])
+            for row, (r, v) in zip(rows, ends):
+                points[..., row, :], speeds[..., row, :] = r, v
+        points[..., -1, :], speeds[..., -1, :] = r_a, v_a
         return points, speeds, rotation
 
     def _links(self, points, speeds, u):
         """Tension, tangent, per-link loads and mass matrices of all links (vectorised)."""
         h = self.link_lengths
-        chord = np.diff(points, axis=-2)
+        bottom, top = self._link_rows
+        chord = points[..., top, :] - points[..., bottom, :]
         length = np.sqrt(np.sum(chord**2, axis=-1))
         tangent = chord / length[..., None]
-        rate = np.sum((speeds[..., 1:, :] - speeds[..., :-1, :]) * tangent, axis=-1)
+        rate = np.sum((speeds[..., top, :] - speeds[..., bottom, :]) * tangent, axis=-1)
         tension = np.maximum(self.axial_stiffness * (length / h - 1.0)
                              + self.axial_damping * rate / h, 0.0)
-        middle = 0.5 * (points[..., 1:, :] + points[..., :-1, :])
+        middle = 0.5 * (points[..., top, :] + points[..., bottom, :])
         density = self._density(middle[..., 2])
         air = self._air(middle[..., 2], u)
-        relative = 0.5 * (speeds[..., 1:, :] + speeds[..., :-1, :]) - air
+        relative = 0.5 * (speeds[..., top, :] + speeds[..., bottom, :]) - air
         v_t = np.sum(relative * tangent, axis=-1)
         v_n = relative - v_t[..., None] * tangent
         speed_n = np.sqrt(np.sum(v_n**2, axis=-1))
@@ -590,65 +822,38 @@ class NonlinearModel:
         points, speeds, rotation = self._kinematics(x, u)
         tension, tangent, loads, mass = self._links(points, speeds, u)
         pull = tension[..., None] * tangent
-        node_force = 0.5 * (loads[..., :-1, :] + loads[..., 1:, :]) + pull[..., 1:, :] \
-            - pull[..., :-1, :]
-        node_mass = 0.5 * (mass[..., :-1, :, :] + mass[..., 1:, :, :])
+        free = self.free_stations
+        node_force = (0.5 * (loads[..., :-1, :] + loads[..., 1:, :]) + pull[..., 1:, :]
+                      - pull[..., :-1, :])[..., free, :]
+        node_mass = 0.5 * (mass[..., :-1, :, :] + mass[..., 1:, :, :])[..., free, :, :]
         if self.body_nodes.size:  # the point bodies along the cable are free nodes
-            j = self.body_nodes
-            node_force[..., j, :] += self._point_loads(points[..., j + 1, 2],
-                                                       speeds[..., j + 1, :], u)
+            j, rows = self.body_nodes, self._free_rows[self.body_nodes]
+            node_force[..., j, :] += self._point_loads(points[..., rows, 2],
+                                                       speeds[..., rows, :], u)
             node_mass[..., j, :, :] += self.point_inertia[:, None, None] * np.eye(3)
         node_acc = np.linalg.solve(node_mass, node_force[..., None])[..., 0]
-        force_a = 0.5 * loads[..., -1, :] - pull[..., -1, :]
-        mass_a = 0.5 * mass[..., -1, :, :]
-        body = self._body_derivative(x, u, rotation, force_a, mass_a, points[..., -1, 2])
-        vel = speeds[..., 1:-1, :]
+        rigid = [self._rigid_derivative(k, x, u, points, loads, pull, mass)
+                 for k in range(len(self.rigid))]
+        depth_a = points[..., -1, 2]
+        body = self.top.derivative(
+            self._unpack(x)[2:], rotation, self._air(depth_a, u), self._density(depth_a),
+            [(0.5 * loads[..., -1, :] - pull[..., -1, :], 0.5 * mass[..., -1, :, :])],
+            self.gravity, (u[..., _FORCE], u[..., _MOMENT], u[..., _CONTROL]))
+        vel = speeds[..., self._free_rows, :]
         cable = np.concatenate([vel, node_acc], axis=-1).reshape(x.shape[:-1] + (-1,))
-        return np.concatenate([cable, body], axis=-1)
+        return np.concatenate([cable, *rigid, body], axis=-1)
 
-    def _body_derivative(self, x, u, rotation, force_a, mass_a, depth_a):
-        """Newton-Euler equations of the body with the half link at A and the added mass."""
-        _, _, r_cm, v_cm, euler, omega = self._unpack(x)
-        density = self._density(depth_a)
-        buoyancy = np.broadcast_to(self.system.body.buoyancy_force(density, self.gravity),
-                                   density.shape)
-        air = self._air(depth_a, u)
-        velocity = _apply_transpose(rotation, v_cm - air)  # air-relative, in S
-        static_f, static_m = self._static_aerodynamics(velocity, density)
-        trim = np.array([self.body_wind, 0.0, 0.0])
-        perturbation = np.concatenate([velocity - trim, omega], axis=-1)
-        scale = density / self.reference.density if self.reference.density > 0 else 0.0 * density
-        dv = np.asarray(scale)[..., None, None] * self.velocity_increments
-        da = np.asarray(scale)[..., None, None] * self.acceleration_derivatives
-        gyro = _cross(velocity, omega)  # d(velocity)/dt = R^T a_cm + velocity x omega
-        known = _apply(dv, perturbation) + _apply(da[..., :, :3], gyro)
-        known = known + np.asarray(scale)[..., None] * (u[..., _CONTROL] @ self.control_loads.T)
-        # centripetal acceleration of A
-        r_a = np.broadcast_to(self.r_attach, omega.shape)
-        centripetal = _apply(rotation, _cross(omega, _cross(omega, r_a)))
-        skew_a = _skew(self.r_attach)
-        weight = self.mass * self.gravity * Z_HAT
-        rhs_f = (weight - buoyancy[..., None] * Z_HAT + u[..., _FORCE]
-                 + _apply(rotation, static_f + known[..., :3]) + force_a
-                 - _apply(mass_a, centripetal))
-        inertia_omega = _apply(np.broadcast_to(self.inertia, rotation.shape), omega)
-        load_a = _apply_transpose(rotation, force_a - _apply(mass_a, centripetal))
-        rhs_m = (-_cross(omega, inertia_omega) + _cross(r_a, load_a)
-                 + _cross(np.broadcast_to(self.r_buoyancy, omega.shape),
-                          _apply_transpose(rotation, -buoyancy[..., None] * Z_HAT))
-                 + _apply_transpose(rotation, u[..., _MOMENT]) + static_m + known[..., 3:])
-        rt = np.swapaxes(rotation, -1, -2)
-        mass_rotated = rt @ mass_a @ rotation  # the half link's mass matrix in S
-        eye = np.eye(3)
-        a11 = self.mass * eye + mass_a - rotation @ da[..., :3, :3] @ rt
-        a12 = -mass_a @ rotation @ skew_a - rotation @ da[..., :3, 3:]
-        a21 = -da[..., 3:, :3] @ rt + skew_a @ rt @ mass_a
-        a22 = self.inertia - da[..., 3:, 3:] - skew_a @ mass_rotated @ skew_a
-        matrix = np.concatenate([np.concatenate([a11, a12], axis=-1),
-                                 np.concatenate([a21, a22], axis=-1)], axis=-2)
-        acc = np.linalg.solve(matrix, np.concatenate([rhs_f, rhs_m], axis=-1)[..., None])[..., 0]
-        return np.concatenate([v_cm, acc[..., :3], _euler_rates(euler, omega), acc[..., 3:]],
-                              axis=-1)
+    def _rigid_derivative(self, k, x, u, points, loads, pull, mass):
+        """A rigid body along the cable: the links below and above pull at its attachments
+        (half of each link riding on it); fluid and wind at its upper attachment."""
+        j, upper = self.rigid_stations[k], self._rigid_rows[k][1]
+        state = self._rigid_states(x)[k]
+        depth = points[..., upper, 2]
+        pulls = [(0.5 * loads[..., j, :] - pull[..., j, :], 0.5 * mass[..., j, :, :]),
+                 (0.5 * loads[..., j + 1, :] + pull[..., j + 1, :],
+                  0.5 * mass[..., j + 1, :, :])]
+        return self.rigid[k].derivative(state, _euler_rotation(state[2]), self._air(depth, u),
+                                        self._density(depth), pulls, self.gravity)
 
     # ---------------------------------------------------------------------------- compiled
 
@@ -685,62 +890,67 @@ class NonlinearModel:
         return ca.Function("tethered_jacobians", [x, u],
                            [ca.densify(ca.jacobian(f, v)) for f in (rate, out) for v in (x, u)])
 
-    def _symbolic_outputs(self, x, u):
-        """:meth:`_raw_outputs` in SX (what the linearisation differentiates)."""
-        import casadi as ca
-
-        n = self.free_nodes
-        r_cm, euler, omega = x[6 * n:6 * n + 3], x[6 * n + 6:6 * n + 9], x[6 * n + 9:]
-        points, speeds, _ = self._symbolic_kinematics(x, u)
-        tension = self._symbolic_links(points, speeds, u)[0]
-        ends = [0, 1, 2, -3, -2, -1]
-        chords = [points[ends[k + 1], :] - points[ends[k], :] for k in (0, 1, 4, 3)]
-        elevation = [ca.atan2(-c[2], _sx_norm(c[:2])) for c in chords]
-        side = [c[1] / _sx_norm(c) for c in chords]
-        top = points[-1, :].T
-
-        def at_end(first, second):
-            return 1.5 * first - 0.5 * second
-
-        return ca.vertcat(r_cm, euler, omega, ca.dot(top, ca.DM(self.top_normal)), top[1],
-                          at_end(*elevation[:2]), at_end(*elevation[2:]), at_end(*side[:2]),
-                          at_end(*side[2:]), at_end(tension[-1], tension[-2]))
-
     def _symbolic_derivative(self, x, u):
         """:meth:`derivative` on CasADi SX columns (rows of matrices are nodes or links)."""
         import casadi as ca
 
         n = self.free_nodes
         nodes = ca.reshape(x[:6 * n], 6, n).T
-        r_cm, v_cm, euler, omega = (x[6 * n + 3 * k:6 * n + 3 * k + 3] for k in range(4))
         points, speeds, rotation = self._symbolic_kinematics(x, u)
         tension, tangent, loads, mass_diag, mass_outer = self._symbolic_links(points, speeds, u)
         pull = ca.repmat(tension, 1, 3) * tangent
         node_force = 0.5 * (loads[:-1, :] + loads[1:, :]) + pull[1:, :] - pull[:-1, :]
+        free = None if not self.rigid else self.free_stations.tolist()
+        if free is not None:
+            node_force = node_force[free, :]
         extra = None
         if self.body_nodes.size:  # the point bodies along the cable are free nodes
             node_force, extra = self._symbolic_point_bodies(points, speeds, u, node_force)
-        node_acc = _sx_solve_node_mass(mass_diag, mass_outer, tangent, node_force, extra)
-        force_a = (0.5 * loads[-1, :] - pull[-1, :]).T
-        t_top = tangent[-1, :].T
-        mass_a = 0.5 * (mass_diag[-1] * ca.DM.eye(3) - mass_outer[-1] * ca.mtimes(t_top, t_top.T))
-        body = self._symbolic_body(u, r_cm, v_cm, euler, omega, rotation, force_a, mass_a,
-                                   points[-1, 2])
+        node_acc = _sx_solve_node_mass(mass_diag, mass_outer, tangent, node_force, extra, free)
+
+        def link_mass(k):  # half of link k's mass matrix
+            t = tangent[k, :].T
+            return 0.5 * (mass_diag[k] * ca.DM.eye(3) - mass_outer[k] * ca.mtimes(t, t.T))
+
+        rigid = []
+        for k, (body, j) in enumerate(zip(self.rigid, self.rigid_stations.tolist())):
+            o = self._body_offsets[k]
+            state = tuple(x[o + 3 * i:o + 3 * i + 3] for i in range(4))
+            depth = points[self._rigid_rows[k][1], 2]
+            pulls = [((0.5 * loads[j, :] - pull[j, :]).T, link_mass(j)),
+                     ((0.5 * loads[j + 1, :] + pull[j + 1, :]).T, link_mass(j + 1))]
+            rigid.append(body.symbolic_derivative(
+                state, _sx_rotation(state[2]), self._symbolic_air(depth, u),
+                self._symbolic_density(depth), pulls, self.gravity))
+        o = self._body_offsets[-1]
+        top = tuple(x[o + 3 * i:o + 3 * i + 3] for i in range(4))
+        depth_a = points[-1, 2]
+        body = self.top.symbolic_derivative(
+            top, rotation, self._symbolic_air(depth_a, u), self._symbolic_density(depth_a),
+            [((0.5 * loads[-1, :] - pull[-1, :]).T, link_mass(-1))], self.gravity,
+            (u[3:6], u[6:9], u[_CONTROL]))
         cable = ca.reshape(ca.horzcat(nodes[:, 3:], node_acc).T, 6 * n, 1)
-        return ca.vertcat(cable, body)
+        return ca.vertcat(cable, *rigid, body)
+
+    def _symbolic_air(self, depth, u):
+        """:meth:`_air` at one SX depth (a column)."""
+        import casadi as ca
+
+        return ca.vertcat(-self._symbolic_wind(depth) + u[0], u[1], u[2])
 
     def _symbolic_point_bodies(self, points, speeds, u, node_force):
         """:meth:`_point_loads` added to the SX node forces; the bodies' node masses."""
         import casadi as ca
 
         extra = np.zeros(self.free_nodes)
-        for k, (body, j) in enumerate(zip(self.system.cable.bodies, self.body_nodes)):
-            depth = points[j + 1, 2]
+        for k, (body, j) in enumerate(zip(self.point_bodies, self.body_nodes)):
+            row = int(self._free_rows[j])
+            depth = points[row, 2]
             density = self._symbolic_density(depth)
             buoyancy = (density * body.volume * self.gravity if body.volume is not None
                         else ca.DM(body.buoyancy or 0.0))
             air = ca.horzcat(-self._symbolic_wind(depth) + u[0], u[1:3].T)
-            relative = speeds[j + 1, :] - air
+            relative = speeds[row, :] - air
             speed = _sx_norm(relative)
             load = ca.horzcat(0.0, 0.0, self.point_weight[k] - buoyancy) \
                 - density * self.point_drag[k] * speed * relative
@@ -749,21 +959,32 @@ class NonlinearModel:
         return node_force, ca.DM(extra)
 
     def _symbolic_kinematics(self, x, u):
-        """:meth:`_kinematics` in SX: node positions and velocities (anchor, free nodes, A) as
-        rows, and the body's rotation."""
+        """:meth:`_kinematics` in SX: the points' positions and velocities as rows, and the
+        top body's rotation."""
         import casadi as ca
 
         n = self.free_nodes
         nodes = ca.reshape(x[:6 * n], 6, n).T
-        r_cm, v_cm, euler, omega = (x[6 * n + 3 * k:6 * n + 3 * k + 3] for k in range(4))
+        o = self._body_offsets[-1]
+        r_cm, v_cm, euler, omega = (x[o + 3 * k:o + 3 * k + 3] for k in range(4))
         rotation = _sx_rotation(euler)
-        r_attach = ca.DM(self.r_attach)
-        r_a = r_cm + ca.mtimes(rotation, r_attach)
-        v_a = v_cm + ca.mtimes(rotation, ca.cross(omega, r_attach))
+        (r_a, v_a), = self.top.symbolic_points(r_cm, v_cm, rotation, omega)
         anchor = u[9] * ca.DM(self.anchor_normal) + u[10] * ca.DM([0.0, 1.0, 0.0])
-        points = ca.vertcat(anchor.T, nodes[:, :3], r_a.T)
-        speeds = ca.vertcat(ca.DM.zeros(1, 3), nodes[:, 3:], v_a.T)
-        return points, speeds, rotation
+        if not self.rigid:
+            points = ca.vertcat(anchor.T, nodes[:, :3], r_a.T)
+            speeds = ca.vertcat(ca.DM.zeros(1, 3), nodes[:, 3:], v_a.T)
+            return points, speeds, rotation
+        rows = [None] * self._rows
+        rows[0], rows[-1] = (anchor.T, ca.DM.zeros(1, 3)), (r_a.T, v_a.T)
+        for i, row in enumerate(self._free_rows.tolist()):
+            rows[row] = (nodes[i, :3], nodes[i, 3:])
+        for k, body in enumerate(self.rigid):
+            o = self._body_offsets[k]
+            r, v, e, w = (x[o + 3 * i:o + 3 * i + 3] for i in range(4))
+            for row, (p, pv) in zip(self._rigid_rows[k],
+                                    body.symbolic_points(r, v, _sx_rotation(e), w)):
+                rows[row] = (p.T, pv.T)
+        return (ca.vertcat(*(r[0] for r in rows)), ca.vertcat(*(r[1] for r in rows)), rotation)
 
     def _symbolic_density(self, depth):
         import casadi as ca
@@ -783,13 +1004,14 @@ class NonlinearModel:
         import casadi as ca
 
         h = ca.DM(self.link_lengths)
-        chord = points[1:, :] - points[:-1, :]
+        bottom, top = self._link_rows
+        chord = points[top, :] - points[bottom, :]
         length = ca.sqrt(ca.sum2(chord**2))
         tangent = chord / ca.repmat(length, 1, 3)
-        rate = ca.sum2((speeds[1:, :] - speeds[:-1, :]) * tangent)
+        rate = ca.sum2((speeds[top, :] - speeds[bottom, :]) * tangent)
         tension = ca.fmax(self.axial_stiffness * (length / h - 1.0)
                           + self.axial_damping * rate / h, 0.0)
-        middle = 0.5 * (points[1:, 2] + points[:-1, 2])
+        middle = 0.5 * (points[top, 2] + points[bottom, 2])
         density = self._symbolic_density(middle)
         air = ca.horzcat(-self._symbolic_wind(middle) + u[0], ca.repmat(u[1:3].T, self.elements, 1))
         relative = 0.5 * (speeds[1:, :] + speeds[:-1, :]) - air
@@ -804,72 +1026,17 @@ class NonlinearModel:
         added = self.added_mass * density
         return tension, tangent, loads, h * (self.mass_per_length + added), h * added
 
-    def _symbolic_static_aerodynamics(self, velocity, density):
-        import casadi as ca
-
-        if self._curves is None:
-            return ca.DM.zeros(3), ca.DM.zeros(3)
-        u, w = velocity[0], velocity[2]
-        speed2 = ca.sumsqr(velocity)
-        speed = _sx_norm(velocity.T)
-        safe = ca.if_else(speed > 0.0, speed, 1.0)
-        alpha = self.trim_alpha + ca.atan2(w, u)
-        lift, drag, moment = (_sx_curve(c, alpha) for c in self._curves)
-        qs = 0.5 * density * speed2 * self._qs
-        side = _sx_norm(ca.horzcat(u, w))
-        side = ca.if_else(side > 0.0, side, 1.0)
-        lift_dir = ca.vertcat(w / side, 0.0, -u / side)
-        force = qs * (lift * lift_dir - drag * velocity / safe)
-        return force, ca.vertcat(0.0, qs * self._b * moment, 0.0)
-
-    def _symbolic_body(self, u, r_cm, v_cm, euler, omega, rotation, force_a, mass_a, depth_a):
-        """:meth:`_body_derivative` in SX."""
-        import casadi as ca
-
-        density = self._symbolic_density(depth_a)
-        buoyancy = self.system.body.buoyancy_force(density, self.gravity) * ca.DM.ones(1)
-        air = ca.vertcat(-self._symbolic_wind(depth_a) + u[0], u[1], u[2])
-        rt = rotation.T
-        velocity = ca.mtimes(rt, v_cm - air)
-        static_f, static_m = self._symbolic_static_aerodynamics(velocity, density)
-        perturbation = ca.vertcat(velocity - ca.DM([self.body_wind, 0.0, 0.0]), omega)
-        scale = density / self.reference.density if self.reference.density > 0 else 0 * density
-        dv = scale * ca.DM(self.velocity_increments)
-        da = scale * ca.DM(self.acceleration_derivatives)
-        gyro = ca.cross(velocity, omega)
-        known = (ca.mtimes(dv, perturbation) + ca.mtimes(da[:, :3], gyro)
-                 + scale * ca.mtimes(ca.DM(self.control_loads), u[_CONTROL]))
-        r_a = ca.DM(self.r_attach)
-        centripetal = ca.mtimes(rotation, ca.cross(omega, ca.cross(omega, r_a)))
-        z_hat = ca.DM(Z_HAT)
-        pull_a = force_a - ca.mtimes(mass_a, centripetal)
-        rhs_f = (self.mass * self.gravity * z_hat - buoyancy * z_hat + u[3:6]
-                 + ca.mtimes(rotation, static_f + known[:3]) + pull_a)
-        inertia = ca.DM(self.inertia)
-        rhs_m = (-ca.cross(omega, ca.mtimes(inertia, omega)) + ca.cross(r_a, ca.mtimes(rt, pull_a))
-                 + ca.cross(ca.DM(self.r_buoyancy), ca.mtimes(rt, -buoyancy * z_hat))
-                 + ca.mtimes(rt, u[6:9]) + static_m + known[3:])
-        skew_a = ca.DM(_skew(self.r_attach))
-        mass_rotated = ca.mtimes([rt, mass_a, rotation])
-        a11 = self.mass * ca.DM.eye(3) + mass_a - ca.mtimes([rotation, da[:3, :3], rt])
-        a12 = -ca.mtimes([mass_a, rotation, skew_a]) - ca.mtimes(rotation, da[:3, 3:])
-        a21 = -ca.mtimes(da[3:, :3], rt) + ca.mtimes([skew_a, rt, mass_a])
-        a22 = inertia - da[3:, 3:] - ca.mtimes([skew_a, mass_rotated, skew_a])
-        matrix = ca.vertcat(ca.horzcat(a11, a12), ca.horzcat(a21, a22))
-        acc = ca.solve(matrix, ca.vertcat(rhs_f, rhs_m))
-        return ca.vertcat(v_cm, acc[:3], _sx_euler_rates(euler, omega), acc[3:])
-
     def _symbolic_outputs(self, x, u):
         """:meth:`_raw_outputs` in SX (the constant offset left out)."""
         import casadi as ca
 
-        n = self.free_nodes
-        r_cm, _, euler, omega = (x[6 * n + 3 * k:6 * n + 3 * k + 3] for k in range(4))
+        o = self._body_offsets[-1]
+        r_cm, _, euler, omega = (x[o + 3 * k:o + 3 * k + 3] for k in range(4))
         points, speeds, _ = self._symbolic_kinematics(x, u)
         tension = self._symbolic_links(points, speeds, u)[0]
-        chord = points[1:, :] - points[:-1, :]
         ends = [0, 1, self.elements - 1, self.elements - 2]  # first, second, last, second last
-        ends_chord = ca.vertcat(*(chord[k, :] for k in ends))
+        ends_chord = ca.vertcat(*(points[int(self._top[k]), :] - points[int(self._bottom[k]), :]
+                                  for k in ends))
         elevation = ca.atan2(-ends_chord[:, 2], _sx_norm(ends_chord[:, :2]))
         side = ends_chord[:, 1] / _sx_norm(ends_chord)
         top = points[-1, :].T
@@ -904,7 +1071,8 @@ class NonlinearModel:
         _, _, r_cm, _, euler, omega = self._unpack(x)
         points, speeds, _ = self._kinematics(x, u)
         # the two links at each end: (first, second) and (last, second last)
-        chord = np.diff(points[..., [0, 1, 2, -3, -2, -1], :], axis=-2)[..., [0, 1, 4, 3], :]
+        ends = [0, 1, self.elements - 1, self.elements - 2]
+        chord = points[..., self._top[ends], :] - points[..., self._bottom[ends], :]
         length = np.sqrt(np.sum(chord**2, axis=-1))
         elevation = np.arctan2(-chord[..., 2], np.hypot(chord[..., 0], chord[..., 1]))
         side = chord[..., 1] / length
@@ -992,23 +1160,24 @@ class NonlinearModel:
 
         Their derivatives sit 3 places later in each block (velocities after positions).
         """
-        names = self.state_names
-        want = {"cm_x", "cm_z"}
-        idx = [i for i, n in enumerate(names) if n in want or n.split("_")[0] in ("x", "z")]
-        idx.append(names.index("theta"))
-        return np.array(idx)
+        nodes = 6 * np.arange(self.free_nodes)[:, None] + np.array([0, 2])
+        bodies = [o + np.array([0, 2, 7]) for o in self._body_offsets]  # cm_x, cm_z, theta
+        return np.concatenate([nodes.ravel()] + bodies)
+
+    def _body_arms(self):
+        """A length per body (rigid ones along the cable, then the top) turning its angles
+        into displacements: its (lower) attachment's distance from the mass centre."""
+        return [float(np.linalg.norm(b.arms[0])) for b in self.rigid + (self.top,)]
 
     def _residual_scale(self):
         """Masses that turn the static accelerations into forces (and a moment per length)."""
-        unknowns = self._in_plane_unknowns()
-        names = [self.state_names[i] for i in unknowns]
         h = self.link_lengths
         node = 0.5 * (h[:-1] + h[1:]) * self.system.cable.mass_per_length
-        node[self.body_nodes] += self.point_inertia
-        out = np.array([node[int(n.split("_")[1]) - 1] if n[:2] in ("x_", "z_") else self.mass
-                        for n in names])
-        out[-1] = self.inertia[1, 1] / max(np.linalg.norm(self.r_attach), 1e-3)
-        return out
+        node[self.point_stations] += self.point_inertia
+        out = [np.repeat(node[self.free_stations], 2)]
+        for body, arm in zip(self.rigid + (self.top,), self._body_arms()):
+            out.append([body.mass, body.mass, body.inertia[1, 1] / max(arm, 1e-3)])
+        return np.concatenate(out)
 
     def _initial_state(self):
         """Links along the ODE tangent at their midpoints, stretched by the ODE tension."""
@@ -1017,34 +1186,41 @@ class NonlinearModel:
         tension, angle, _, _ = self.reference.profile.cable_state(mid)
         links = (h * (1.0 + tension / self.axial_stiffness))[:, None] * np.stack(
             [-np.cos(angle), np.zeros(n), -np.sin(angle)], axis=1)
-        points = np.cumsum(links, axis=0)
+        for body, j in zip(self.rigid, self.rigid_stations):  # the link above starts higher
+            links[j + 1] += body.arms[1] - body.arms[0]
+        points = np.cumsum(links, axis=0)  # each link's top end
         state = np.zeros(self.nstates)
-        nodes = np.concatenate([points[:-1], np.zeros((n - 1, 3))], axis=1)
-        state[:6 * (n - 1)] = nodes.ravel()
-        state[6 * (n - 1):6 * (n - 1) + 3] = points[-1] - self.r_attach
+        nodes = np.concatenate([points[self.free_stations], np.zeros((self.free_nodes, 3))],
+                               axis=1)
+        state[:6 * self.free_nodes] = nodes.ravel()
+        for body, j, o in zip(self.rigid, self.rigid_stations, self._body_offsets):
+            state[o:o + 3] = points[j] - body.arms[0]
+        o = self._body_offsets[-1]
+        state[o:o + 3] = points[-1] - self.r_attach
         return state
+
+    def _fill_blocks(self, values, node, body):
+        """Per-state values: ``node`` (position, velocity) for each free node; ``body(arm)``
+        (position, velocity, angle, rate) for each body."""
+        n = 6 * self.free_nodes
+        blocks = values[:n].reshape(-1, 6)
+        blocks[:, :3], blocks[:, 3:] = node
+        for o, arm in zip(self._body_offsets, self._body_arms()):
+            for k, value in enumerate(body(arm)):
+                values[o + 3 * k:o + 3 * k + 3] = value
+        return values
 
     def _state_steps(self):
         """Finite-difference steps: small against the links' stretch, large against round-off."""
         position = 1e-3 * self.stretch * self.link_length
         speed = 1e-7 * max(self.wind_speed, 1.0)
-        steps = np.empty(self.nstates)
-        n = 6 * self.free_nodes
-        blocks = steps[:n].reshape(-1, 6)
-        blocks[:, :3], blocks[:, 3:] = position, speed
-        steps[n:n + 3], steps[n + 3:n + 6] = position, speed
-        steps[n + 6:n + 9] = position / max(np.linalg.norm(self.r_attach), 1.0)
-        steps[n + 9:] = 1e-8
-        return steps
+        return self._fill_blocks(np.empty(self.nstates), (position, speed),
+                                 lambda arm: (position, speed, position / max(arm, 1.0), 1e-8))
 
     def _state_scales(self):
         """Typical magnitudes of the state changes: a link length, the wind speed, a radian."""
-        scales = np.ones(self.nstates)
-        n = 6 * self.free_nodes
-        blocks = scales[:n].reshape(-1, 6)
-        blocks[:, :3], blocks[:, 3:] = self.link_length, max(self.wind_speed, 1.0)
-        scales[n:n + 3], scales[n + 3:n + 6] = self.link_length, max(self.wind_speed, 1.0)
-        return scales
+        scale = (self.link_length, max(self.wind_speed, 1.0))
+        return self._fill_blocks(np.ones(self.nstates), scale, lambda arm: scale + (1.0, 1.0))
 
     def tolerance_scales(self):
         """Absolute tolerance per state for a unit relative tolerance, from the links' stiffness.
@@ -1065,14 +1241,8 @@ class NonlinearModel:
             Multiply by ``rtol`` for the absolute tolerances.
         """
         position = min(self.stretch * self.link_length, 1.0)
-        arm = max(float(np.linalg.norm(self.r_attach)), 1.0)
-        scales = np.empty(self.nstates)
-        n = 6 * self.free_nodes
-        blocks = scales[:n].reshape(-1, 6)
-        blocks[:, :3], blocks[:, 3:] = position, 1.0
-        scales[n:n + 3], scales[n + 3:n + 6] = position, 1.0
-        scales[n + 6:n + 9], scales[n + 9:] = position / arm, 1.0 / arm
-        return scales
+        return self._fill_blocks(np.empty(self.nstates), (position, 1.0), lambda arm: (
+            position, 1.0, position / max(arm, 1.0), 1.0 / max(arm, 1.0)))
 
     def default_rtol(self):
         """The relative tolerance of :meth:`simulate` by default, from the links' damping.
@@ -1159,26 +1329,31 @@ class NonlinearModel:
         points, speeds, rotation = self._kinematics(x, u)
         _, _, r_cm, v_cm, _, omega = self._unpack(x)
         tension, _, _, mass = self._links(points, np.zeros_like(points), u)
-        node_mass = 0.5 * (mass[..., :-1, :, :] + mass[..., 1:, :, :])
-        node_mass = np.concatenate([node_mass, 0.5 * mass[..., -1:, :, :]], axis=-3)
-        v = speeds[..., 1:, :]
-        kinetic = 0.5 * np.einsum("...ki,...kij,...kj->...", v, node_mass, v)
-        kinetic += 0.5 * self.mass * np.sum(v_cm**2, axis=-1)
-        kinetic += 0.5 * np.einsum("...i,ij,...j->...", omega, self.inertia, omega)
-        h = self.link_lengths
-        lumped = 0.5 * (h + np.append(h[1:], 0.0)) * self.system.cable.mass_per_length
-        gravity = -self.gravity * (np.sum(lumped * points[..., 1:, 2], axis=-1)
-                                   + self.mass * r_cm[..., 2])
-        for body, j in zip(self.system.cable.bodies, self.body_nodes):  # the point bodies
-            vj, zj = v[..., j, :], points[..., j + 1, 2]
+        bottom, top = self._link_rows
+        kinetic, gravity = 0.0, 0.0
+        for end in (bottom, top):  # half of each link at either end
+            v = speeds[..., end, :]
+            kinetic = kinetic + 0.25 * np.einsum("...ki,...kij,...kj->...", v, mass, v)
+            gravity = gravity - 0.5 * self.gravity * self.system.cable.mass_per_length * np.sum(
+                self.link_lengths * points[..., end, 2], axis=-1)
+        for body, j in zip(self.point_bodies, self.body_nodes):  # the point bodies
+            row = self._free_rows[j]
+            vj, zj = speeds[..., row, :], points[..., row, 2]
             kinetic += 0.5 * (body.mass + body.added_mass) * np.sum(vj**2, axis=-1)
             gravity += (body.buoyancy_force(self._density(zj), self.gravity)
                         - body.mass * self.gravity) * zj
-        r_b = r_cm + _apply(rotation, np.broadcast_to(self.r_buoyancy, r_cm.shape))
-        density = self._density(points[..., -1, 2])
-        buoyancy = self.system.body.buoyancy_force(density, self.gravity) * r_b[..., 2]
+        bodies = list(zip(self.rigid, self._rigid_states(x), (r[1] for r in self._rigid_rows)))
+        bodies.append((self.top, (r_cm, v_cm, None, omega), -1))
+        for body, (r, v, euler, w), row in bodies:
+            turn = rotation if euler is None else _euler_rotation(euler)
+            kinetic += 0.5 * body.mass * np.sum(v**2, axis=-1)
+            kinetic += 0.5 * np.einsum("...i,ij,...j->...", w, body.inertia, w)
+            r_b = r + _apply(turn, np.broadcast_to(body.r_buoyancy, r.shape))
+            density = self._density(points[..., row, 2])
+            gravity += (body.buoyancy_force(density, self.gravity) * r_b[..., 2]
+                        - self.gravity * body.mass * r[..., 2])
         strain = tension**2 * self.link_lengths / (2 * self.axial_stiffness)
-        return kinetic + gravity + buoyancy + np.sum(strain, axis=-1)
+        return kinetic + gravity + np.sum(strain, axis=-1)
 
     # ---------------------------------------------------------------------------- python-control
 
@@ -1256,12 +1431,14 @@ class NonlinearModel:
                 "tc.nonlinear_system, or model.equilibrium().state")
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(u))):
             raise TethercsError("the state or input is not finite" + hint)
-        pitch = np.abs(self._unpack(x)[4][..., 1])
+        pitch = np.abs(x[..., np.array(self._body_offsets) + 7])
         if np.max(pitch) > 0.5 * np.pi - math.radians(0.1):
             raise TethercsError(f"the body pitch {np.degrees(np.max(pitch)):.2f} deg is within "
                                 "0.1 deg of 90 deg, where the Euler angles are singular" + hint)
         points, _, _ = self._kinematics(x, u)
-        strain = np.sqrt(np.sum(np.diff(points, axis=-2)**2, axis=-1)) / self.link_lengths - 1.0
+        bottom, top = self._link_rows
+        chord = points[..., top, :] - points[..., bottom, :]
+        strain = np.sqrt(np.sum(chord**2, axis=-1)) / self.link_lengths - 1.0
         if np.min(strain) <= -1.0 + 1e-9:
             k = int(np.argmin(strain))
             raise TethercsError(f"link {k + 1} of {self.elements} has zero length (its end "
@@ -1338,9 +1515,10 @@ class NonlinearModel:
         n = self.free_nodes
         nodes = state[:6 * n].reshape(n, 6)
         nodes[:, 3:] = np.cross(spin, nodes[:, :3])
-        state[6 * n + 3:6 * n + 6] = np.cross(spin, state[6 * n:6 * n + 3])
-        rotation = _euler_rotation(state[6 * n + 6:6 * n + 9])
-        state[6 * n + 9:] = rotation.T @ spin  # the body turns with the cable; rates in S
+        for o in self._body_offsets:
+            state[o + 3:o + 6] = np.cross(spin, state[o:o + 3])
+            rotation = _euler_rotation(state[o + 6:o + 9])
+            state[o + 9:o + 12] = rotation.T @ spin  # the body turns with the cable; rates in S
         return state
 
     def simulate(self, timepts, x0=None, inputs=None, *, rtol=None, atol=None,
@@ -1481,16 +1659,6 @@ class NonlinearModel:
         return ca.integrator("nonlinear", "cvodes",
                              dict(x=departure, p=parameters, t=time, ode=rate),
                              0.0, list(grid[1:]), options)
-
-
-@functools.cache
-def _refuse_rigid_bodies(sys):
-    """The nonlinear model takes point bodies along the cable; a rigid one not yet."""
-    for body in getattr(getattr(sys, "cable", None), "bodies", ()):
-        if body.is_rigid:
-            raise CaseError(f"cable.bodies.{body.name}", "a rigid body",
-                            "point bodies (tethercs.PointBody) only: the nonlinear and lumped "
-                            "models do not support rigid bodies along the cable yet")
 
 
 def _tethered_io_system_class():
