@@ -906,7 +906,8 @@ class NonlinearModel:
         extra = None
         if self.body_nodes.size:  # the point bodies along the cable are free nodes
             node_force, extra = self._symbolic_point_bodies(points, speeds, u, node_force)
-        node_acc = _sx_solve_node_mass(mass_diag, mass_outer, tangent, node_force, extra, free)
+        node_acc = (_sx_solve_node_mass(mass_diag, mass_outer, tangent, node_force, extra, free)
+                    if n else ca.SX(0, 3))  # no free node: two rigid bodies on two links
 
         def link_mass(k):  # half of link k's mass matrix
             t = tangent[k, :].T
@@ -929,7 +930,7 @@ class NonlinearModel:
             top, rotation, self._symbolic_air(depth_a, u), self._symbolic_density(depth_a),
             [((0.5 * loads[-1, :] - pull[-1, :]).T, link_mass(-1))], self.gravity,
             (u[3:6], u[6:9], u[_CONTROL]))
-        cable = ca.reshape(ca.horzcat(nodes[:, 3:], node_acc).T, 6 * n, 1)
+        cable = ca.reshape(ca.horzcat(nodes[:, 3:], node_acc).T, 6 * n, 1) if n else ca.SX(0, 1)
         return ca.vertcat(cable, *rigid, body)
 
     def _symbolic_air(self, depth, u):
@@ -1014,7 +1015,7 @@ class NonlinearModel:
         middle = 0.5 * (points[top, 2] + points[bottom, 2])
         density = self._symbolic_density(middle)
         air = ca.horzcat(-self._symbolic_wind(middle) + u[0], ca.repmat(u[1:3].T, self.elements, 1))
-        relative = 0.5 * (speeds[1:, :] + speeds[:-1, :]) - air
+        relative = 0.5 * (speeds[top, :] + speeds[bottom, :]) - air
         v_t = ca.sum2(relative * tangent)
         v_n = relative - ca.repmat(v_t, 1, 3) * tangent
         speed_n = _sx_norm(v_n)
