@@ -11,7 +11,8 @@ from scipy.optimize import brentq
 from scipy.special import j0, j1, y0, y1
 
 import tethercs as tc
-from systems import G0, vacuum_system
+from systems import (G0, PENDULUM_LOWER, double_pendulum_lagrangian,
+                     double_pendulum_system, vacuum_system)
 from tethercs.theories import theory_for
 
 LBF, FT, SLUG = 4.4482216152605, 0.3048, 14.593902937206364
@@ -118,106 +119,9 @@ def test_two_pieces_with_nothing_between_are_one_piece():
 
 # ------------------------------------------------------------ the double pendulum
 
-sp = pytest.importorskip("sympy")  # a test extra
-
-G = 10.0
-LOWER = dict(mass=2.0, buoyancy=40.0, inertia=(1.5, 2.5, 2.2, 0.3), lower=(0.3, 1.2),
-             upper=(-0.2, -1.1), cb=(0.25, -0.4), length=4.0)
-TOP = dict(mass=3.0, buoyancy=50.0, inertia=(2.0, 3.5, 3.1, 0.4), attachment=(0.7, 1.9),
-           cb=(0.4, -0.8), length=3.0)
-
-
-def _rotation(phi, theta, psi):
-    """Body axes to the world (X downwind, Y, Z up): the flight frame (x = -X, y = Y,
-    z = -Z) times the yaw-pitch-roll rotation."""
-    c, s = sp.cos, sp.sin
-    Rz = sp.Matrix([[c(psi), -s(psi), 0], [s(psi), c(psi), 0], [0, 0, 1]])
-    Ry = sp.Matrix([[c(theta), 0, s(theta)], [0, 1, 0], [-s(theta), 0, c(theta)]])
-    Rx = sp.Matrix([[1, 0, 0], [0, c(phi), -s(phi)], [0, s(phi), c(phi)]])
-    return sp.diag(-1, 1, -1) * Rz * Ry * Rx
-
-
-def _body_rates(phi, theta, rates):
-    """Body angular velocity from the yaw-pitch-roll rates (dphi, dtheta, dpsi)."""
-    dphi, dtheta, dpsi = rates
-    c, s = sp.cos, sp.sin
-    return sp.Matrix([dphi - dpsi * s(theta), dtheta * c(phi) + dpsi * s(phi) * c(theta),
-                      -dtheta * s(phi) + dpsi * c(phi) * c(theta)])
-
-
-def _inertia(xx, yy, zz, xz):
-    return sp.Matrix([[xx, 0, -xz], [0, yy, 0], [-xz, 0, zz]])
-
-
-def _point(xz):
-    return sp.Matrix([xz[0], 0, xz[1]])
-
-
-def _lagrangian_model(LOWER=LOWER, TOP=TOP):  # noqa: N803 (the module constants)
-    """Exact kinematics of anchor - string - rigid body - string - rigid body, linearised.
-
-    Coordinates: each string's direction (a, b) -> (sin a cos b, sin b, cos a cos b), each
-    body's roll, pitch, yaw. Returns the equilibrium pitches and the squared frequencies of
-    both planes (the stiffness is the Hessian of the potential, the mass matrix the kinetic
-    energy's, both at the equilibrium)."""
-    q = sp.symbols("a1 b1 r1 p1 y1 a2 b2 r2 p2 y2")
-    dq = sp.symbols("da1 db1 dr1 dp1 dy1 da2 db2 dr2 dp2 dy2")
-    a1, b1, r1, p1, y1, a2, b2, r2, p2, y2 = q
-
-    def direction(a, b):
-        return sp.Matrix([sp.sin(a) * sp.cos(b), sp.sin(b), sp.cos(a) * sp.cos(b)])
-
-    R1, R2 = _rotation(r1, p1, y1), _rotation(r2, p2, y2)
-    lower_point = LOWER["length"] * direction(a1, b1)
-    cm1 = lower_point - R1 * _point(LOWER["lower"])
-    upper_point = cm1 + R1 * _point(LOWER["upper"])
-    cm2 = upper_point + TOP["length"] * direction(a2, b2) - R2 * _point(TOP["attachment"])
-    cb1, cb2 = cm1 + R1 * _point(LOWER["cb"]), cm2 + R2 * _point(TOP["cb"])
-    V = sum(body["mass"] * G * cm[2] - body["buoyancy"] * cb[2]
-            for body, cm, cb in ((LOWER, cm1, cb1), (TOP, cm2, cb2)))
-    gradient = sp.lambdify([q], [sp.diff(V, x) for x in q])
-    hessian = sp.lambdify([q], sp.hessian(V, q))
-    parts = [(LOWER, cm1, (r1, p1), dq[2:5]), (TOP, cm2, (r2, p2), dq[7:10])]
-    jacobians = [(body["mass"], sp.lambdify([q], cm.jacobian(q)),
-                  _inertia(*body["inertia"]),
-                  sp.lambdify([q], _body_rates(*angles, rates).jacobian(dq)))
-                 for body, cm, angles, rates in parts]
-    from scipy.optimize import fsolve
-
-    plane = [0, 3, 5, 8]  # a1, p1, a2, p2
-    x0 = fsolve(lambda x: np.array(gradient(_full(x, plane)), float)[plane], np.zeros(4),
-                xtol=1e-14)
-    q0 = _full(x0, plane)
-    K = np.array(hessian(q0), float)
-    Mq = sum(m * np.array(Jc(q0), float).T @ np.array(Jc(q0), float)
-             + np.array(Jw(q0), float).T @ np.array(I, float) @ np.array(Jw(q0), float)
-             for m, Jc, I, Jw in jacobians)
-    lateral = [1, 2, 4, 6, 7, 9]
-    frequencies = {name: np.sort(np.linalg.eigvals(np.linalg.solve(Mq[np.ix_(i, i)],
-                                                                   K[np.ix_(i, i)])).real)
-                   for name, i in (("longitudinal", plane), ("lateral", lateral))}
-    return (x0[1], x0[3]), frequencies
-
-
-def _full(x, plane):
-    q = np.zeros(10)
-    q[plane] = x
-    return q
-
-
-def _pendulum_system(LOWER=LOWER, TOP=TOP):  # noqa: N803
-    top = tc.Body(mass=TOP["mass"], buoyancy=TOP["buoyancy"],
-                  inertia=tc.Inertia(*TOP["inertia"]), attachment=tc.Point(*TOP["attachment"]),
-                  center_of_buoyancy=tc.Point(*TOP["cb"]))
-    lower = tc.RigidBody(name="lower", position=LOWER["length"], mass=LOWER["mass"],
-                         buoyancy=LOWER["buoyancy"], inertia=tc.Inertia(*LOWER["inertia"]),
-                         lower_attachment=tc.Point(*LOWER["lower"]),
-                         upper_attachment=tc.Point(*LOWER["upper"]),
-                         center_of_buoyancy=tc.Point(*LOWER["cb"]))
-    cable = tc.Cable(length=LOWER["length"] + TOP["length"], diameter=1e-3,
-                     mass_per_length=1e-14, bodies=(lower,))
-    return tc.TetheredSystem(cable=cable, body=top, environment=tc.Environment(
-        fluid="constant", density=0.0, gravity=G))
+pytest.importorskip("sympy")  # a test extra (the Lagrangian's derivation)
+LOWER = PENDULUM_LOWER
+_lagrangian_model, _pendulum_system = double_pendulum_lagrangian, double_pendulum_system
 
 
 @pytest.fixture(scope="module")

@@ -205,7 +205,7 @@ def lumped(system, elements, inputs, outputs, name):
     i = [NONLINEAR_INPUTS.index(n) for n in ins]
     o = [NONLINEAR_OUTPUTS.index(n) for n in outs]
     A, B, C, D = (np.asarray(m) for m in (full.A, full.B, full.C, full.D))
-    keep, states = _positions_then_rates(nonlinear.state_names, keep, A)
+    keep, states = _positions_then_rates(nonlinear, keep, A)
     if name is None:
         name = f"{system.name or 'tethercs'}_longitudinal_coupled{elements}"
     return control.ss(A[np.ix_(keep, keep)], B[np.ix_(keep, i)], C[np.ix_(o, keep)],
@@ -213,17 +213,16 @@ def lumped(system, elements, inputs, outputs, name):
                       name=_system_name(name))
 
 
-_RATES = {"theta": "q", "cm_x": "cm_vx", "cm_z": "cm_vz"}  # else x_i -> vx_i, z_i -> vz_i
-
-
-def _positions_then_rates(names, keep, A):
+def _positions_then_rates(nonlinear, keep, A):
     """The nonlinear model's in-plane states ordered as :func:`tethercs.lumped_ss` orders its
     own (positions, then their rates named ``<position>_dot``), so that
     :func:`tethercs.lumped.static_state` and the reductions read both models alike; checks
     that each rate is its position's derivative in the linearisation."""
+    names = nonlinear.state_names
     chosen = [names[k] for k in keep]
-    positions = [n for n in chosen if n in _RATES or n[:2] in ("x_", "z_")]
-    rates = [_RATES.get(n, "v" + n) for n in positions]
+    rates_of = nonlinear.position_rates
+    positions = [n for n in chosen if n in rates_of]
+    rates = [rates_of[n] for n in positions]
     order = [names.index(n) for n in positions + rates]
     if sorted(order) != sorted(keep):
         raise TethercsError(f"unexpected states of the nonlinear model's plane: {chosen}")
