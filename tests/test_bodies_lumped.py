@@ -56,10 +56,11 @@ def test_inputs_and_bodies_the_lumped_model_cannot_take_are_refused():
     assert not any("gust" in n or "anchor" in n for n in G.input_labels)
     with pytest.raises(tc.CaseError, match="inputs.*v_gust.*not built yet"):
         tc.lumped_ss(sys, "lateral", 10, inputs="v_gust")
+    # the paper's theory takes a rigid body laterally only (its pitch moves the cable above
+    # it along itself): in the plane it names the coupled theory
     tandem = tc.load_case("tandem_aerostat")
-    rigid = next(b.name for b in tandem.cable.bodies if b.is_rigid)
-    with pytest.raises(tc.CaseError, match=f"cable.bodies.{rigid}.*point bodies"):
-        tc.lumped_ss(tandem, "lateral", 10)
+    with pytest.raises(tc.CaseError, match="analysis.in_plane.*'coupled'.*'lower'"):
+        tc.lumped_ss(tandem, "longitudinal", 10, in_plane="delaurier")
 
 
 @pytest.mark.parametrize("plane, inp, out", [("lateral", "F_y", "y_A"),

@@ -12,33 +12,25 @@ import numpy as np
 import pytest
 
 import tethercs as tc
-from tethercs.junctions import _normal, link_lengths
+from tethercs.junctions import _normal
 
 from systems import G0, vacuum_system
 
 OMEGA = np.array([0.05, 0.2, 0.6])
 
 
-def _string_parts(model, plane, N):
-    """Mz, Cz, Kz, Bz of the paper's lumped model and its signals."""
-    from tethercs.string_lumped import _assemble, _with_bodies
-    signals, cab = _with_bodies(model, plane, N, None, None)
-    return (*_assemble(model.plane(plane), cab, signals), signals)
-
-
 def _lumped(model, plane, N, top_input):
-    """(body -> body, body -> zeta_A or y_A, top force -> body) per unit normal force."""
-    Mz, Cz, Kz, Bz, signals = _string_parts(model, plane, N)
-    k = link_lengths(model.equilibrium.system.cable, N)[1][0]
-    top = Bz[:, list(signals.input_names).index(top_input)]
-    out = []
-    for x in 1j * OMEGA:
-        Z = (Mz * x + Cz) * x + Kz
-        unit = np.zeros(Z.shape[0])
-        unit[k] = 1.0
-        zb, zt = np.linalg.solve(Z, unit), np.linalg.solve(Z, top)
-        out.append([zb[k], zb[N - 1], zt[k]])
-    return np.array(out).T
+    """(body -> body, body -> zeta_A or y_A, top force -> body) per unit normal force, from
+    the paper's lumped model with the body's own signals at its node."""
+    body, top_output = (("payload_F_y", "payload_y_cm"), "y_A") if plane == "lateral" else (
+        ("payload_F_x", "payload_zeta"), "zeta_A")
+    G = tc.lumped_ss(model, plane, N, inputs=[body[0], top_input],
+                     outputs=[body[1], top_output], in_plane="delaurier")
+    H = G(1j * OMEGA)
+    scale = 1.0
+    if plane == "longitudinal":  # payload_F_x loads the node by its normal component
+        scale = math.sin(_normal(model.plane(plane).cable.equilibrium.bodies[0])[0])
+    return np.array([H[0, 0] / scale, H[1, 0] / scale, H[0, 1]])
 
 
 @pytest.mark.parametrize("plane, bound", [("lateral", 5e-8), ("longitudinal", 3e-7)])

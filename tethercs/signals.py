@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from .errors import CaseError
 
 __all__ = ["Signal", "INPUT_SIGNALS", "OUTPUT_SIGNALS", "NONLINEAR_INPUTS",
-           "NONLINEAR_OUTPUTS"]
+           "NONLINEAR_OUTPUTS", "rigid_body_signals"]
 
 
 @dataclass(frozen=True)
@@ -105,6 +105,28 @@ OUTPUT_SIGNALS = {
         *_slope_signals("lateral"),
     ),
 }
+
+
+RIGID_BODY_INPUTS = {"longitudinal": ("F_x", "F_z", "M_y"), "lateral": ("F_y", "M_x", "M_z")}
+RIGID_BODY_OUTPUTS = {"longitudinal": ("x_cm", "z_cm", "theta", "q"),
+                      "lateral": ("y_cm", "phi", "psi", "p", "r")}
+
+
+def rigid_body_signals(name, plane):
+    """A rigid body's own inputs and outputs along the cable: the top body's of the same
+    quantity, prefixed by the body's name and an underscore (``hull_F_y``, ``hull_psi``).
+
+    Returns
+    -------
+    inputs, outputs : tuple of Signal
+    """
+    def prefixed(table, names):
+        signals = {s.name: s for s in table[plane]}
+        return tuple(Signal(f"{name}_{n}", signals[n].unit, f"{signals[n].description} (of "
+                            f"the body {name!r} along the cable)") for n in names)
+
+    return prefixed(INPUT_SIGNALS, RIGID_BODY_INPUTS[plane]), prefixed(
+        OUTPUT_SIGNALS, RIGID_BODY_OUTPUTS[plane])
 
 
 def _signal_indices(names, allowed, field_name, plane):

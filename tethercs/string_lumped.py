@@ -10,10 +10,18 @@ finite-volume form of the same line equation ``T y'' + G y' - (m s^2 + c s) y = 
 exact model integrates, so the two converge to each other: eigenvalues and responses at
 second order in h. The top half cell joins the body, whose matrices M, C, K and input and output
 maps come from the same LinearModel. A point body along the cable is a node (the links split
-so that one sits there) with the junction's mass, damping and stiffness; a rigid one is refused.
+so that one sits there) with the junction's mass, damping and stiffness. A rigid body (the
+lateral plane: the paper's theory takes none in the plane) replaces its node by its own
+coordinates: the half cell below moves with its lower attachment, the half cell above with its
+upper one, and its equations are the junction's Newton-Euler equations with both cables'
+forces, each half cell's row carried to the body by its attachment's map.
 
-States are the node displacements (``zeta_1`` ... or ``y_1`` ...), the body's coordinates
-(``zeta_A``, ``theta`` or ``y_A``, ``phi``, ``psi``) and their rates (``..._dot``).
+States are the node displacements (``zeta_1`` ... or ``y_1`` ..., numbered by station: none at
+a rigid body), a rigid body's coordinates (``<name>_y_cm``, ``<name>_phi``, ``<name>_psi``: its
+mass centre's displacement and its small rotation), the top body's coordinates (``zeta_A``,
+``theta`` or ``y_A``, ``phi``, ``psi``) and their rates (``..._dot``). Each body along the
+cable has its own inputs and outputs, named as in the exact response
+(:func:`tethercs.junction_response.body_signals`, :func:`tethercs.signals.rigid_body_signals`).
 
 :func:`tethercs.lumped_ss` reaches it through the paper's theory
 (:class:`tethercs.theories.paper.PaperTheory`); it lives below the theories, which it serves.
@@ -97,12 +105,17 @@ def _junction_cable_matrices(line, lengths, body_nodes, junctions, signals):
     lower = -T_mid[:-1] / h[:-1] + slope / span
     diagonal = T_mid[:-1] / h[:-1] + T_mid[1:] / h[1:] + stiffness[:-1]
     upper = -T_mid[1:] / h[1:] - slope / span
+    halves = {}
     for j, junction in zip(body_nodes, junctions):
         # each half cell's own slope term, one-sided: a y' with a = h/2 G - (T change over it)
         a_below = hb[j] * Gb[j] - (Tb[j] - T_mid[j])
         a_above = ha[j] * Ga[j] - (T_mid[j + 1] - Ta[j])
         lower[j] = -T_mid[j] / h[j] + a_below / h[j]
         upper[j] = -T_mid[j + 1] / h[j + 1] - a_above / h[j + 1]
+        if hasattr(junction, "M"):  # a rigid body: each half cell moves with its attachment
+            halves[j] = ((-lower[j], hb[j] * mb[j], hb[j] * cb[j], hb[j] * eb[j]),
+                         (-upper[j], ha[j] * ma[j], ha[j] * ca[j], ha[j] * ea[j]))
+            continue
         diagonal[j] += -a_below / h[j] + a_above / h[j + 1] + junction.stiffness
         mass[j] += junction.mass
         damping[j] += junction.damping
@@ -111,7 +124,8 @@ def _junction_cable_matrices(line, lengths, body_nodes, junctions, signals):
     load = np.zeros((N, len(signals.inputs)))  # gusts with bodies are refused upstream
     anchor = -lower[0] * signals.anchor
     return dict(h=(h[0], h[-1]), mass=mass, damping=damping, lower=lower, diagonal=diagonal,
-                upper=upper, top=top, top_cell=top_cell, load=load, anchor=anchor)
+                upper=upper, top=top, top_cell=top_cell, load=load, anchor=anchor,
+                halves=halves)
 
 
 def _assemble(pm, cab, signals):
@@ -183,54 +197,210 @@ def string_lumped(model, plane, N, inputs, outputs, name):
 
     pm = model.plane(plane)
     if model.equilibrium.system.cable.bodies:
-        signals, cab = _with_bodies(model, plane, N, inputs, outputs)
+        lumped = _chain_lumped(model, plane, N, inputs, outputs)
     else:
         signals = model.signals(plane).select(inputs, outputs)
         cab = _cable_matrices(pm.cable, N, signals)
-    Mz, Cz, Kz, Bz = _assemble(pm, cab, signals)
-    nc, n = N - 1, pm.M.shape[0]
-    size = nc + n
-    MK, MC, MB = (_solve_mass(Mz, nc, X) for X in (Kz, Cz, Bz))
+        Mz, Cz, Kz, Bz = _assemble(pm, cab, signals)
+        nc, n = N - 1, pm.M.shape[0]
+        var = _NODE_NAME[plane]
+        coords = [f"{var}_{i}" for i in range(1, N)] + list(pm.coordinates)
+        lumped = (Mz, Cz, Kz, Bz, _output_matrices(signals, nc, n, cab["h"]), coords,
+                  signals.input_names, signals.output_names,
+                  lambda X: _solve_mass(Mz, nc, X))
+    Mz, Cz, Kz, Bz, (O0, O1, O2, D), coords, in_names, out_names, solve = lumped
+    size = len(coords)
+    MK, MC, MB = (solve(X) for X in (Kz, Cz, Bz))
     A = np.zeros((2 * size, 2 * size))
     A[:size, size:] = np.eye(size)
     A[size:, :size] = -MK
     A[size:, size:] = -MC
     B = np.vstack([np.zeros_like(Bz), MB])
-    O0, O1, O2, D = _output_matrices(signals, nc, n, cab["h"])
     C = np.hstack([O0 - O2 @ MK, O1 - O2 @ MC])
     D = D + O2 @ MB
-    var = _NODE_NAME[plane]
-    coords = [f"{var}_{i}" for i in range(1, N)] + list(pm.coordinates)
     states = coords + [f"{c}_dot" for c in coords]
     if name is None:
         name = f"{model.equilibrium.system.name or 'tethercs'}_{plane}_lumped{N}"
-    return control.StateSpace(A, B, C, D, inputs=list(signals.input_names),
-                              outputs=list(signals.output_names), states=states,
-                              name=_system_name(name))
+    return control.StateSpace(A, B, C, D, inputs=list(in_names), outputs=list(out_names),
+                              states=states, name=_system_name(name))
 
 
-def _with_bodies(model, plane, N, inputs, outputs):
-    """The signals and the cable's matrices of a plane with point bodies along the cable (the
-    top body's inputs and outputs, as the exact response with bodies has them)."""
-    from .junction_response import _REFUSED_INPUTS
+class _Layout:
+    """The coordinates z of a lumped chain with bodies along it, from the anchor up: each
+    station's node (a point body's too) or a rigid body's coordinates, then the top body's.
+
+    ``lower[i]`` and ``upper[i]`` map z to the displacement at station i (0: the anchor, which
+    does not move here; N: the attachment point A) as the cable below and above it sees it:
+    one node's, or a rigid body's attachment (``y = attachment map . q``).
+    """
+
+    def __init__(self, N, rigid, n_top):
+        self.index, count = [], 0
+        for j in range(N - 1):
+            size = rigid[j].M.shape[0] if j in rigid else 1
+            self.index.append(slice(count, count + size) if j in rigid else count)
+            count += size
+        self.top, self.size = count, count + n_top
+        self.free = np.array([j for j in range(N - 1) if j not in rigid], dtype=int)
+        self.rows = np.array([self.index[j] for j in self.free], dtype=int)
+        self.lower, self.upper = np.zeros((N + 1, self.size)), np.zeros((N + 1, self.size))
+        self.lower[self.free + 1, self.rows] = self.upper[self.free + 1, self.rows] = 1.0
+        for j, junction in rigid.items():
+            self.lower[j + 1, self.index[j]] = junction._lower
+            self.upper[j + 1, self.index[j]] = junction._upper
+        self.lower[N, self.top] = self.upper[N, self.top] = 1.0
+
+
+def _assemble_chain(pm, cab, signals, layout, rigid):
+    """:func:`_assemble` on the coordinates of a :class:`_Layout`: free nodes' rows by their
+    neighbours' displacements as the cable sees them, a rigid body's rows its Newton-Euler
+    equations plus each half cell's row carried by its attachment's map."""
+    L, U, size = layout.lower, layout.upper, layout.size
+    Mz, Cz, Kz = (np.zeros((size, size)) for _ in range(3))
+    f, rows = layout.free, layout.rows
+    Mz[rows, rows] = cab["mass"][f]
+    Cz[rows, rows] = cab["damping"][f]
+    Kz[rows] = (cab["lower"][f, None] * U[f] + cab["diagonal"][f, None] * L[f + 1]
+                + cab["upper"][f, None] * L[f + 2])
+    for j, junction in rigid.items():
+        q = layout.index[j]
+        for (coef, mass, damping, stiffness), own, other, arm in (
+                (cab["halves"][j][0], L[j + 1], U[j], junction._lower),
+                (cab["halves"][j][1], U[j + 1], L[j + 2], junction._upper)):
+            Mz[q] += mass * np.outer(arm, own)
+            Cz[q] += damping * np.outer(arm, own)
+            Kz[q] += np.outer(arm, coef * (own - other) + stiffness * own)
+        Mz[q, q] += junction.M
+        Cz[q, q] += junction.C
+        Kz[q, q] += junction.K
+    t, N = layout.top, L.shape[0] - 1
+    body = slice(t, size)
+    Mz[body, body] += pm.M
+    Cz[body, body] += pm.C
+    Kz[body, body] += pm.K
+    Mz[t, t] += cab["mass"][-1]
+    Cz[t, t] += cab["damping"][-1]
+    Kz[t] += cab["top"] * (L[N] - U[N - 1]) + cab["top_cell"] * L[N]
+    Bz = np.zeros((size, len(signals.inputs)))
+    Bz[body] = signals.body_load
+    if 0 in layout.free:  # the moving anchor (refused with bodies: zero)
+        Bz[layout.index[0]] += cab["anchor"]
+    return Mz, Cz, Kz, Bz
+
+
+def _chain_output_matrices(signals, layout, h):
+    """:func:`_output_matrices` on a :class:`_Layout`'s coordinates (the slopes at the ends
+    from the displacements the end links see)."""
+    L, U, t = layout.lower, layout.upper, layout.top
+    N = L.shape[0] - 1
+    O0, O1, O2 = (np.zeros((len(signals.outputs), layout.size)) for _ in range(3))
+    O0[:, t:], O1[:, t:], O2[:, t:] = signals.output_state
+    D = np.array(signals.output_input, dtype=float)
+    at_anchor, at_top = signals.output_slope[:, 0], signals.output_slope[:, 1]
+    O0 += np.outer(at_anchor, 4 * L[1] - L[2]) / (2 * h[0])
+    D -= np.outer(at_anchor * 3 / (2 * h[0]), signals.anchor)
+    O0 += np.outer(at_top, 3 * L[N] - 4 * U[N - 1] + U[N - 2]) / (2 * h[1])
+    if N == 2:  # U[0] is the anchor
+        D += np.outer(at_top / (2 * h[1]), signals.anchor)
+    return O0, O1, O2, D
+
+
+def _chain_lumped(model, plane, N, inputs, outputs):
+    """The second-order matrices, output maps and names of a plane with bodies along the
+    cable: the top body's signals and each body's own."""
     from .junctions import junctions_of, link_lengths
 
     system = model.equilibrium.system
-    for body in system.cable.bodies:
+    line = model.plane(plane).cable
+    junctions = junctions_of(line)
+    lengths, stations = link_lengths(system.cable, N)
+    rigid = {int(j): jn for j, jn in zip(stations, junctions) if hasattr(jn, "M")}
+    top, bodies_in, bodies_out = _chain_signals(model, plane, inputs, outputs)
+    cab = _junction_cable_matrices(line, lengths, stations, junctions, top)
+    pm = model.plane(plane)
+    layout = _Layout(N, rigid, pm.M.shape[0])
+    Mz, Cz, Kz, Bz = _assemble_chain(pm, cab, top, layout, rigid)
+    O0, O1, O2, D = _chain_output_matrices(top, layout, cab["h"])
+    # the bodies' own: a force on a body's node (its component along the normal) or on a
+    # rigid body's coordinates; a node's displacement (times the normal's component) or a
+    # rigid body's coordinate or rate
+    Bb, Ob = np.zeros((layout.size, len(bodies_in))), np.zeros((2, len(bodies_out), layout.size))
+    for c, (_, k, coef, part) in enumerate(bodies_in):
+        Bb[_coordinate(layout, stations[k], part), c] = coef
+    for r, (_, k, coef, part, rate) in enumerate(bodies_out):
+        Ob[int(rate), r, _coordinate(layout, stations[k], part)] = coef
+    zeros = np.zeros((len(bodies_out), layout.size))
+    maps = (np.vstack([O0, Ob[0]]), np.vstack([O1, Ob[1]]), np.vstack([O2, zeros]),
+            np.block([[D, np.zeros((D.shape[0], len(bodies_in)))],
+                      [np.zeros((len(bodies_out), D.shape[1] + len(bodies_in)))]]))
+    coords = _chain_coordinates(system, plane, layout, stations, pm)
+    in_names = list(top.input_names) + [s.name for s, *_ in bodies_in]
+    out_names = list(top.output_names) + [s.name for s, *_ in bodies_out]
+    order_in, order_out = _asked_order(inputs, in_names), _asked_order(outputs, out_names)
+    Bz = np.hstack([Bz, Bb])[:, order_in]
+    maps = (maps[0][order_out], maps[1][order_out], maps[2][order_out],
+            maps[3][np.ix_(order_out, order_in)])
+    def solve(X):  # a rigid body's block among the nodes: dense (bodies are few)
+        return np.linalg.solve(Mz, X) if rigid else _solve_mass(Mz, layout.top, X)
+
+    return (Mz, Cz, Kz, Bz, maps, coords, [in_names[i] for i in order_in],
+            [out_names[i] for i in order_out], solve)
+
+
+def _coordinate(layout, station, part):
+    """The coordinate of a body's node (``part`` None) or of a rigid body's ``part``."""
+    index = layout.index[station]
+    return index if part is None else index.start + part
+
+
+def _chain_coordinates(system, plane, layout, stations, pm):
+    """Coordinate names: nodes by station, a rigid body's by its name, the top body's."""
+    var = _NODE_NAME[plane]
+    names = [f"{var}_{j + 1}" for j in range(len(layout.index))]
+    for body, j in zip(system.cable.bodies, stations):
         if body.is_rigid:
-            raise CaseError(f"cable.bodies.{body.name}", "a rigid body",
-                            "point bodies (tethercs.PointBody) only: the lumped model does "
-                            "not support rigid bodies along the cable yet")
+            names[j] = [f"{body.name}_{c}" for c in _RIGID_COORDINATES[plane]]
+    flat = [n for item in names for n in ([item] if isinstance(item, str) else item)]
+    return flat + list(pm.coordinates)
+
+
+_RIGID_COORDINATES = {"lateral": ("y_cm", "phi", "psi")}
+_RIGID_PARTS = {"y_cm": (0, False), "phi": (1, False), "psi": (2, False), "p": (1, True),
+                "r": (2, True), "F_y": 0, "M_x": 1, "M_z": 2}
+
+
+def _chain_signals(model, plane, inputs, outputs):
+    """The top body's signals (the inputs that load the cable refused by name) and each body's
+    own: (Signal, body index, coefficient, rigid coordinate or None[, is a rate])."""
+    from .junction_response import _REFUSED_INPUTS, body_signals_of
+    from .signals import _signal_indices, rigid_body_signals
+
+    system = model.equilibrium.system
     signals = model.signals(plane)
     allowed = [n for n in signals.input_names if not any(w in n for w in _REFUSED_INPUTS)]
-    if inputs is None:
-        inputs = allowed
-    for name in [inputs] if isinstance(inputs, str) else inputs:
+    point_in, point_out = body_signals_of(model, plane)
+    bodies_in = [(s, k, c, None) for s, k, c in point_in]
+    bodies_out = [(s, k, c, None, False) for s, k, c in point_out]
+    for k, body in enumerate(system.cable.bodies):
+        if body.is_rigid:
+            ins, outs = rigid_body_signals(body.name, plane)
+            base = len(body.name) + 1
+            bodies_in += [(s, k, 1.0, _RIGID_PARTS[s.name[base:]]) for s in ins]
+            bodies_out += [(s, k, 1.0, *_RIGID_PARTS[s.name[base:]]) for s in outs]
+    names = allowed + [s.name for s, *_ in bodies_in]
+    for name in [] if inputs is None else [inputs] if isinstance(inputs, str) else inputs:
         if name in signals.input_names and name not in allowed:
             raise CaseError("inputs", name, "with bodies along the cable, one of "
-                            + ", ".join(allowed) + " (gusts and the anchor's motion load the "
+                            + ", ".join(names) + " (gusts and the anchor's motion load the "
                             "cable and its bodies: not built yet in the paper's lumped model)")
-    signals = signals.select(inputs, outputs)
-    lengths, nodes = link_lengths(system.cable, N)
-    line = model.plane(plane).cable
-    return signals, _junction_cable_matrices(line, lengths, nodes, junctions_of(line), signals)
+    _signal_indices(inputs, names, "inputs", plane)  # a clear error for an unknown name
+    _signal_indices(outputs, list(signals.output_names) + [s.name for s, *_ in bodies_out],
+                    "outputs", plane)
+    return signals.select(allowed, None), bodies_in, bodies_out
+
+
+def _asked_order(asked, names):
+    """Indices of the signals asked for (all by default) in ``names``."""
+    if asked is None:
+        return list(range(len(names)))
+    return [names.index(n) for n in ([asked] if isinstance(asked, str) else asked)]
