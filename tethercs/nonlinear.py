@@ -479,9 +479,10 @@ class _RigidLoads:
         rhs_m = (-ca.cross(omega, ca.mtimes(inertia, omega))
                  + ca.cross(ca.DM(self.r_buoyancy), ca.mtimes(rt, -buoyancy * z_hat))
                  + static_m)
-        if inputs is not None:
+        if inputs is not None:  # (a body along the cable: no control surfaces)
             force, moment, control = inputs
-            known = known + scale * ca.mtimes(ca.DM(self.control_loads), control)
+            if control is not None:
+                known = known + scale * ca.mtimes(ca.DM(self.control_loads), control)
             rhs_f = rhs_f + force
             rhs_m = rhs_m + ca.mtimes(rt, moment)
         rhs_f = rhs_f + ca.mtimes(rotation, known[:3])
@@ -879,6 +880,64 @@ class NonlinearModel:
                            ["x", "u"], ["xdot"])
 
     @functools.cached_property
+    def _load_slots(self):
+        """Where each body along the cable has its external loads in the vector of
+        :meth:`body_load_matrix`: a force (3) on a point body, a force and a moment (6) on a
+        rigid one, in F, from the anchor up."""
+        slots, start = {}, 0
+        for body in self.system.cable.bodies:
+            size = 6 if body.is_rigid else 3
+            slots[body.name] = slice(start, start + size)
+            start += size
+        return slots
+
+    def _external(self, loads, body):
+        """(force, moment, no control) of a body along the cable from the SX ``loads``."""
+        own = self._load_slots[body.name]
+        force = loads[own.start:own.start + 3]
+        return force, (loads[own.start + 3:own.stop] if own.stop - own.start == 6 else None), None
+
+    @functools.cached_property
+    def _body_load_function(self):
+        import casadi as ca
+
+        x = ca.SX.sym("x", self.nstates)
+        u = ca.SX.sym("u", len(NONLINEAR_INPUTS))
+        count = max((s.stop for s in self._load_slots.values()), default=0)
+        w = ca.SX.sym("w", count)
+        rate = self._symbolic_derivative(x, u, w)
+        return ca.Function("body_loads", [x, u, w], [ca.densify(ca.jacobian(rate, w))])
+
+    def body_load_matrix(self):
+        """d(state derivative)/d(external loads on the bodies along the cable), at the
+        equilibrium: the input matrix of the bodies' own force (and a rigid body's moment)
+        inputs.
+
+        Returns
+        -------
+        matrix : ndarray, shape (nstates, n)
+            Columns by body from the anchor up: ``F_x, F_y, F_z`` in F [N] on a point body,
+            then ``M_x, M_y, M_z`` in F [N m] on a rigid one.
+        slots : dict
+            Each body's name to its slice of the columns.
+        """
+        eq = self.equilibrium()
+        count = max((s.stop for s in self._load_slots.values()), default=0)
+        matrix = np.array(self._body_load_function(eq.state, eq.inputs, np.zeros(count)))
+        return matrix.reshape(self.nstates, count), dict(self._load_slots)
+
+    def body_states(self, name):
+        """Indices of a body along the cable's states: a point body's node (x, y, z, vx, vy,
+        vz), a rigid body's twelve (:data:`_BODY_STATES` order)."""
+        names = self.system.cable.bodies
+        k = [b.name for b in names].index(name)
+        if names[k].is_rigid:
+            o = self._body_offsets[[b.name for b in self.rigid_bodies].index(name)]
+            return np.arange(o, o + 12)
+        j = self.body_nodes[[b.name for b in self.point_bodies].index(name)]
+        return np.arange(6 * j, 6 * j + 6)
+
+    @functools.cached_property
     def _jacobians(self):
         """CasADi function ``(x, u) -> (A, B, C, D)``: the exact derivatives of the state
         derivative and of the outputs."""
@@ -890,8 +949,9 @@ class NonlinearModel:
         return ca.Function("tethered_jacobians", [x, u],
                            [ca.densify(ca.jacobian(f, v)) for f in (rate, out) for v in (x, u)])
 
-    def _symbolic_derivative(self, x, u):
-        """:meth:`derivative` on CasADi SX columns (rows of matrices are nodes or links)."""
+    def _symbolic_derivative(self, x, u, external=None):
+        """:meth:`derivative` on CasADi SX columns (rows of matrices are nodes or links);
+        ``external``: loads on the bodies along the cable (:meth:`body_load_matrix`)."""
         import casadi as ca
 
         n = self.free_nodes
@@ -905,7 +965,8 @@ class NonlinearModel:
             node_force = node_force[free, :]
         extra = None
         if self.body_nodes.size:  # the point bodies along the cable are free nodes
-            node_force, extra = self._symbolic_point_bodies(points, speeds, u, node_force)
+            node_force, extra = self._symbolic_point_bodies(points, speeds, u, node_force,
+                                                            external)
         node_acc = (_sx_solve_node_mass(mass_diag, mass_outer, tangent, node_force, extra, free)
                     if n else ca.SX(0, 3))  # no free node: two rigid bodies on two links
 
@@ -922,7 +983,8 @@ class NonlinearModel:
                      ((0.5 * loads[j + 1, :] + pull[j + 1, :]).T, link_mass(j + 1))]
             rigid.append(body.symbolic_derivative(
                 state, _sx_rotation(state[2]), self._symbolic_air(depth, u),
-                self._symbolic_density(depth), pulls, self.gravity))
+                self._symbolic_density(depth), pulls, self.gravity,
+                None if external is None else self._external(external, self.rigid_bodies[k])))
         o = self._body_offsets[-1]
         top = tuple(x[o + 3 * i:o + 3 * i + 3] for i in range(4))
         depth_a = points[-1, 2]
@@ -939,8 +1001,9 @@ class NonlinearModel:
 
         return ca.vertcat(-self._symbolic_wind(depth) + u[0], u[1], u[2])
 
-    def _symbolic_point_bodies(self, points, speeds, u, node_force):
-        """:meth:`_point_loads` added to the SX node forces; the bodies' node masses."""
+    def _symbolic_point_bodies(self, points, speeds, u, node_force, loads=None):
+        """:meth:`_point_loads` added to the SX node forces (and the external ``loads``); the
+        bodies' node masses."""
         import casadi as ca
 
         extra = np.zeros(self.free_nodes)
@@ -955,6 +1018,8 @@ class NonlinearModel:
             speed = _sx_norm(relative)
             load = ca.horzcat(0.0, 0.0, self.point_weight[k] - buoyancy) \
                 - density * self.point_drag[k] * speed * relative
+            if loads is not None:
+                load = load + self._external(loads, body)[0].T
             node_force[j, :] = node_force[j, :] + load
             extra[j] = self.point_inertia[k]
         return node_force, ca.DM(extra)

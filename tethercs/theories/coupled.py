@@ -190,27 +190,71 @@ def lumped(system, elements, inputs, outputs, name):
 
     It carries the coupled physics (normal and tangential motion of each node, the tension
     through the links); inextensibility is the links' stiffness (a stretch of 1e-6 under the
-    top tension), so it has fast axial modes besides the slow ones.
+    top tension), so it has fast axial modes besides the slow ones. Each body along the cable
+    has its own inputs and outputs (:func:`_body_signal_maps`).
     """
     import control
 
     nonlinear = NonlinearModel(system, elements)
     full = nonlinear.linearize()
     keep = nonlinear.plane_states("longitudinal")
-    names = [s.name for s in INPUT_SIGNALS["longitudinal"]]
-    out_names = [s.name for s in OUTPUT_SIGNALS["longitudinal"]]
-    ins = [names[k] for k in _signal_indices(inputs, names, "inputs", "longitudinal")]
-    outs = [out_names[k] for k in _signal_indices(outputs, out_names, "outputs",
-                                                  "longitudinal")]
-    i = [NONLINEAR_INPUTS.index(n) for n in ins]
-    o = [NONLINEAR_OUTPUTS.index(n) for n in outs]
     A, B, C, D = (np.asarray(m) for m in (full.A, full.B, full.C, full.D))
+    top_in = [s.name for s in INPUT_SIGNALS["longitudinal"]]
+    top_out = [s.name for s in OUTPUT_SIGNALS["longitudinal"]]
+    body_in, body_out = _body_signal_maps(nonlinear)
+    B = np.hstack([B[:, [NONLINEAR_INPUTS.index(n) for n in top_in]]]
+                  + [column[:, None] for _, column in body_in])
+    C = np.vstack([C[[NONLINEAR_OUTPUTS.index(n) for n in top_out]]]
+                  + [row[None, :] for _, row in body_out])
+    D = np.vstack([D[np.ix_([NONLINEAR_OUTPUTS.index(n) for n in top_out],
+                            [NONLINEAR_INPUTS.index(n) for n in top_in])],
+                   np.zeros((len(body_out), len(top_in)))])
+    D = np.hstack([D, np.zeros((D.shape[0], len(body_in)))])
+    names = top_in + [n for n, _ in body_in]
+    out_names = top_out + [n for n, _ in body_out]
+    i = _signal_indices(inputs, names, "inputs", "longitudinal")
+    o = _signal_indices(outputs, out_names, "outputs", "longitudinal")
     keep, states = _positions_then_rates(nonlinear, keep, A)
     if name is None:
         name = f"{system.name or 'tethercs'}_longitudinal_coupled{elements}"
     return control.ss(A[np.ix_(keep, keep)], B[np.ix_(keep, i)], C[np.ix_(o, keep)],
-                      D[np.ix_(o, i)], inputs=ins, outputs=outs, states=states,
+                      D[np.ix_(o, i)], inputs=[names[k] for k in i],
+                      outputs=[out_names[k] for k in o], states=states,
                       name=_system_name(name))
+
+
+def _body_signal_maps(nonlinear):
+    """Each body along the cable's in-plane inputs (name, column of B) and outputs (name, row
+    of C), named as in the exact response: a point body's force ``F_x``, ``F_z`` in F (whole:
+    the coupled theory moves the node both ways) and its displacement ``x_cm``, ``z_cm`` and
+    ``zeta`` (along the normal of the statics' kink bisector); a rigid body's ``F_x``, ``F_z``,
+    ``M_y`` and ``x_cm``, ``z_cm``, ``theta``, ``q`` (:func:`tethercs.signals.rigid_body_signals`).
+    """
+    from ..junctions import _normal
+    from ..signals import RIGID_BODY_INPUTS, RIGID_BODY_OUTPUTS
+
+    loads, slots = nonlinear.body_load_matrix() if nonlinear.system.cable.bodies else (None, {})
+    n = nonlinear.nstates
+    ins, outs = [], []
+    states = nonlinear.reference.bodies
+    for body, state in zip(nonlinear.system.cable.bodies, states):
+        own, where = slots[body.name], nonlinear.body_states(body.name)
+        force = {"F_x": 0, "F_z": 2, "M_y": 4}
+        names = RIGID_BODY_INPUTS["longitudinal"] if body.is_rigid else ("F_x", "F_z")
+        ins += [(f"{body.name}_{m}", loads[:, own.start + force[m]]) for m in names]
+        if body.is_rigid:
+            rows = {"x_cm": 0, "z_cm": 2, "theta": 7, "q": 10}
+            picks = {m: {where[rows[m]]: 1.0} for m in RIGID_BODY_OUTPUTS["longitudinal"]}
+        else:
+            angle = _normal(state)[0]
+            picks = {"x_cm": {where[0]: 1.0}, "z_cm": {where[2]: 1.0},
+                     "zeta": {where[0]: np.sin(angle), where[2]: -np.cos(angle)}}
+        for m, entries in picks.items():
+            row = np.zeros(n)
+            for k, value in entries.items():
+                row[k] = value
+            outs.append((f"{body.name}_{m}", row))
+    return ins, outs
 
 
 def _positions_then_rates(nonlinear, keep, A):
