@@ -218,14 +218,21 @@ def _point(xz):
     return sp.Matrix([xz[0], 0, xz[1]])
 
 
-def double_pendulum_lagrangian(LOWER=PENDULUM_LOWER, TOP=PENDULUM_TOP):  # noqa: N803
+PENDULUM_PLANES = {"longitudinal": [0, 3, 5, 8], "lateral": [1, 2, 4, 6, 7, 9]}
+
+
+def double_pendulum_linear(LOWER=PENDULUM_LOWER, TOP=PENDULUM_TOP):  # noqa: N803
     """Exact kinematics of anchor - string - rigid body - string - rigid body, linearised.
 
     Coordinates: each string's direction (a, b) -> (sin a cos b, sin b, cos a cos b), each
-    body's roll, pitch, yaw. Returns the equilibrium pitches and the squared frequencies of
-    both planes (the stiffness is the Hessian of the potential, the mass matrix the kinetic
-    energy's, both at the equilibrium)."""
+    body's roll, pitch, yaw (sympy, a test extra). Returns the equilibrium coordinates ``q0``,
+    the mass matrix ``M`` (the kinetic energy's) and the stiffness ``K`` (the potential's
+    Hessian) at it, and for each body (lower, top) the maps from the coordinates' changes to
+    its mass centre's displacement and to its small rotation, both in the flight frame F
+    (x = -X, y = Y, z = -Z): a force ``f`` (moment ``m``) in F on a body is the generalised
+    force ``J^T f`` (``E^T m``)."""
     import sympy as sp
+    from scipy.optimize import fsolve
 
     q = sp.symbols("a1 b1 r1 p1 y1 a2 b2 r2 p2 y2")
     dq = sp.symbols("da1 db1 dr1 dp1 dy1 da2 db2 dr2 dp2 dy2")
@@ -249,9 +256,7 @@ def double_pendulum_lagrangian(LOWER=PENDULUM_LOWER, TOP=PENDULUM_TOP):  # noqa:
                   _inertia(*body["inertia"]),
                   sp.lambdify([q], _body_rates(*angles, rates).jacobian(dq)))
                  for body, cm, angles, rates in parts]
-    from scipy.optimize import fsolve
-
-    plane = [0, 3, 5, 8]  # a1, p1, a2, p2
+    plane = PENDULUM_PLANES["longitudinal"]  # a1, p1, a2, p2
     x0 = fsolve(lambda x: np.array(gradient(_full(x, plane)), float)[plane], np.zeros(4),
                 xtol=1e-14)
     q0 = _full(x0, plane)
@@ -259,11 +264,23 @@ def double_pendulum_lagrangian(LOWER=PENDULUM_LOWER, TOP=PENDULUM_TOP):  # noqa:
     Mq = sum(m * np.array(Jc(q0), float).T @ np.array(Jc(q0), float)
              + np.array(Jw(q0), float).T @ np.array(I, float) @ np.array(Jw(q0), float)
              for m, Jc, I, Jw in jacobians)
-    lateral = [1, 2, 4, 6, 7, 9]
+    flip = np.diag([-1.0, 1.0, -1.0])  # world (X, Y, Z up) to F
+    maps = []
+    for (_, Jc, _, Jw), pitch in zip(jacobians, (q0[3], q0[8])):
+        c, s = math.cos(pitch), math.sin(pitch)
+        turn = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])  # body axes to F
+        maps.append((flip @ np.array(Jc(q0), float), turn @ np.array(Jw(q0), float)))
+    return q0, Mq, K, maps
+
+
+def double_pendulum_lagrangian(LOWER=PENDULUM_LOWER, TOP=PENDULUM_TOP):  # noqa: N803
+    """The equilibrium pitches and the squared frequencies of both planes of
+    :func:`double_pendulum_linear`."""
+    q0, Mq, K, _ = double_pendulum_linear(LOWER, TOP)
     frequencies = {name: np.sort(np.linalg.eigvals(np.linalg.solve(Mq[np.ix_(i, i)],
                                                                    K[np.ix_(i, i)])).real)
-                   for name, i in (("longitudinal", plane), ("lateral", lateral))}
-    return (x0[1], x0[3]), frequencies
+                   for name, i in PENDULUM_PLANES.items()}
+    return (q0[3], q0[8]), frequencies
 
 
 def _full(x, plane):

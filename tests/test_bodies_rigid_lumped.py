@@ -149,3 +149,151 @@ def test_a_time_simulation_with_a_rigid_body_runs(tandem_models):
     t = np.linspace(0.0, 2.0, 5)
     res = model.simulate(t, model.swinging_state(forward=0.2, sideways=0.1))
     assert np.all(np.isfinite(res.states)) and res.states.shape == (model.nstates, 5)
+
+
+# ------------------------------------------------------------ the paper's lumped model
+
+def test_papers_lumped_double_pendulum_laterally(pendulum):
+    # massless straight strings: the string of masses is exact (round-off), with no free node
+    # (two elements) and with one on each string (four)
+    (_, frequencies), sys = pendulum
+    squares = frequencies["lateral"]
+    exact = np.sqrt(squares[squares > 1e-9])
+    for n in (2, 4):
+        G = tc.lumped_ss(sys, "lateral", n, in_plane="delaurier")
+        ev = np.linalg.eigvals(G.A)
+        slow = np.sort(ev.imag[(ev.imag > 1e-3) & (np.abs(ev) < 3 * exact.max())])
+        np.testing.assert_allclose(slow, exact, rtol=1e-10)
+    assert G.state_labels[:4] == ["y_1", "lower_y_cm", "lower_phi", "lower_psi"]
+
+
+def test_papers_lumped_converges_to_the_exact_roots_laterally():
+    # the tandem aerostat's lateral plane (the paper's theory takes the rigid hull laterally):
+    # extrapolated in N^2 from 40 and 80 elements, measured 2e-9..8e-8 (bound 2e-5)
+    sys = tc.load_case("tandem_aerostat")
+    rs = tc.roots(sys, "lateral")
+    exact = rs.roots[rs.roots.imag > 1e-6]
+    exact = exact[np.argsort(np.abs(exact))][:4]
+    coarse, fine = (_nearest(np.linalg.eigvals(tc.lumped_ss(sys, "lateral", n).A), exact)
+                    for n in (40, 80))
+    assert np.all(np.abs(fine / exact - 1.0) > 1e-6)  # a real discretisation error
+    np.testing.assert_array_less(np.abs((4.0 * fine - coarse) / 3.0 / exact - 1.0), 2e-7)
+
+
+def test_papers_lumped_refuses_a_rigid_body_in_the_plane():
+    with pytest.raises(tc.CaseError, match="analysis.in_plane.*'coupled'.*'lower'"):
+        tc.lumped_ss(tandem(), "longitudinal", 10, in_plane="delaurier")
+
+
+# ------------------------------------------------------------ the bodies' own signals
+
+OMEGA = np.array([0.5, 1.7, 5.0])  # between the pendulum's frequencies
+# signal -> (body: 0 the lower one, 1 the top one; force/centre or moment/rotation; axis in F)
+_PENDULUM_SIGNALS = {
+    "lower_F_x": (0, 0, 0), "lower_F_y": (0, 0, 1), "lower_F_z": (0, 0, 2),
+    "lower_M_y": (0, 1, 1), "lower_M_x": (0, 1, 0), "lower_M_z": (0, 1, 2),
+    "F_x": (1, 0, 0), "F_y": (1, 0, 1),
+    "lower_x_cm": (0, 0, 0), "lower_y_cm": (0, 0, 1), "lower_z_cm": (0, 0, 2),
+    "lower_phi": (0, 1, 0), "lower_theta": (0, 1, 1), "lower_psi": (0, 1, 2),
+    "x_cm": (1, 0, 0), "y_cm": (1, 0, 1), "theta": (1, 1, 1), "psi": (1, 1, 2)}
+
+
+def _lagrangian_response(plane, inputs, outputs):
+    """C (K - omega^2 M)^-1 B of the Lagrangian, in the plane's coordinates."""
+    from systems import PENDULUM_PLANES, double_pendulum_linear
+
+    _, M, K, maps = double_pendulum_linear()
+    keep = PENDULUM_PLANES[plane]
+
+    def row(name):
+        body, kind, axis = _PENDULUM_SIGNALS[name]
+        return maps[body][kind][axis, keep]
+
+    B = np.array([row(n) for n in inputs]).T
+    C = np.array([row(n) for n in outputs])
+    Mp, Kp = M[np.ix_(keep, keep)], K[np.ix_(keep, keep)]
+    return np.array([C @ np.linalg.solve(Kp - w**2 * Mp, B) for w in OMEGA]).transpose(1, 2, 0)
+
+
+LATERAL = (["lower_F_y", "lower_M_z", "lower_M_x", "F_y"],
+           ["lower_y_cm", "lower_psi", "lower_phi", "y_cm", "psi"])
+IN_PLANE = (["lower_F_x", "lower_F_z", "lower_M_y", "F_x"],
+            ["lower_x_cm", "lower_z_cm", "lower_theta", "x_cm", "theta"])
+
+
+def _relative(H, exact):
+    scale = np.max(np.abs(exact), axis=(0, 1))  # per frequency
+    return np.max(np.abs(H - exact) / scale)
+
+
+def test_rigid_body_signals_meet_the_lagrangian_laterally(pendulum):
+    # the paper's string of masses is exact on massless strings (measured 3e-14)
+    _, sys = pendulum
+    G = tc.lumped_ss(sys, "lateral", 2, inputs=LATERAL[0], outputs=LATERAL[1],
+                     in_plane="delaurier")
+    assert G.input_labels == LATERAL[0] and G.output_labels == LATERAL[1]
+    assert _relative(G(1j * OMEGA), _lagrangian_response("lateral", *LATERAL)) < 1e-9
+
+
+def _linearised_response(sys, stretch, inputs, outputs):
+    """The nonlinear model's in-plane response with the bodies' own signals (the maps of
+    the coupled lumped model) at a given stretch of its links."""
+    from tethercs.signals import NONLINEAR_OUTPUTS
+    from tethercs.theories.coupled import _body_signal_maps
+
+    model = tc.NonlinearModel(sys, 2, stretch=stretch)
+    A, B, C, _ = model.jacobians()
+    body_in, body_out = (dict(m) for m in _body_signal_maps(model))
+    B = np.array([body_in[n] if n in body_in else B[:, NONLINEAR_INPUTS.index(n)]
+                  for n in inputs]).T
+    C = np.array([body_out[n] if n in body_out else C[NONLINEAR_OUTPUTS.index(n)]
+                  for n in outputs])
+    eye = np.eye(A.shape[0])
+    return np.array([C @ np.linalg.solve(1j * w * eye - A, B) for w in OMEGA]).transpose(1, 2, 0)
+
+
+def test_rigid_body_signals_meet_the_lagrangian_in_the_plane(pendulum):
+    # the coupled lumped model (the nonlinear model linearised): its links' stretch (1e-6)
+    # leaves 9.9e-6, first order in the stretch; from 1e-6 and 1e-7, extrapolated, 9e-9
+    _, sys = pendulum
+    exact = _lagrangian_response("longitudinal", *IN_PLANE)
+    G = tc.lumped_ss(sys, "longitudinal", 2, inputs=IN_PLANE[0], outputs=IN_PLANE[1],
+                     in_plane="coupled")
+    assert G.input_labels == IN_PLANE[0] and G.output_labels == IN_PLANE[1]
+    assert 1e-6 < _relative(G(1j * OMEGA), exact) < 2e-5
+    coarse, fine = (_linearised_response(sys, s, *IN_PLANE) for s in (1e-6, 1e-7))
+    assert _relative((10.0 * fine - coarse) / 9.0, exact) < 3e-8
+
+
+def _vertical_payload(position=3.0, length=7.0):
+    """A point body on a vertical massless string in calm vacuum below a top body held at
+    its mass centre (its pitch apart from its translation)."""
+    payload = tc.PointBody(name="payload", position=position, mass=2.0, buoyancy=30.0)
+    body = tc.Body(mass=3.0, buoyancy=80.0, inertia=tc.Inertia(2.0, 3.5, 3.1),
+                   attachment=tc.Point(0.0, 0.0), center_of_buoyancy=tc.Point(0.0, -1.0))
+    cable = tc.Cable(length=length, diameter=1e-3, mass_per_length=1e-14, bodies=(payload,))
+    return tc.TetheredSystem(cable=cable, body=body, environment=tc.Environment(
+        fluid="constant", density=0.0, gravity=10.0))
+
+
+@pytest.mark.parametrize("plane, in_plane, force, shift, rtol", [
+    ("lateral", "delaurier", "F_y", "y_cm", 1e-10),
+    ("longitudinal", "delaurier", "F_x", "x_cm", 1e-10),
+    ("longitudinal", "coupled", "F_x", "x_cm", 1e-5)])
+def test_point_body_signals_meet_the_two_masses(plane, in_plane, force, shift, rtol):
+    # two masses on a vertical string across the body's motion: tensions T1 below, T2 above,
+    # stiffness [[T1/s + T2/l, -T2/l], [-T2/l, T2/l]]; the closed form of both models
+    sys = _vertical_payload()
+    t2 = 80.0 - 3.0 * 10.0
+    t1 = t2 + 30.0 - 2.0 * 10.0
+    K = np.array([[t1 / 3.0 + t2 / 4.0, -t2 / 4.0], [-t2 / 4.0, t2 / 4.0]])
+    M = np.diag([2.0, 3.0])
+    exact = np.array([np.linalg.inv(K - w**2 * M) for w in OMEGA]).transpose(1, 2, 0)
+    names = ([f"payload_{force}", force], [f"payload_{shift}", shift])
+    G = tc.lumped_ss(sys, plane, 2, inputs=names[0], outputs=names[1], in_plane=in_plane)
+    H = G(1j * OMEGA)
+    np.testing.assert_allclose(H, exact, rtol=rtol, atol=rtol * np.abs(exact).max())
+    if plane == "longitudinal":  # the normal of a vertical cable is x: zeta is x_cm
+        Z = tc.lumped_ss(sys, plane, 2, inputs=[f"payload_{force}"],
+                         outputs=["payload_zeta"], in_plane=in_plane)(1j * OMEGA)
+        np.testing.assert_allclose(Z, exact[0, 0], rtol=rtol)
