@@ -180,6 +180,21 @@ def test_papers_lumped_converges_to_the_exact_roots_laterally():
     np.testing.assert_array_less(np.abs((4.0 * fine - coarse) / 3.0 / exact - 1.0), 2e-7)
 
 
+def test_papers_lumped_response_through_a_rigid_body_meets_the_exact_one():
+    # the top body's lateral response through the lower hull in wind (the exact response's
+    # junction, tethercs.junction_response): 160 elements 4e-5 off; 40, 80, 160 extrapolated
+    # twice (h^2, h^4) 4.5e-9
+    sys = tc.load_case("tandem_aerostat")
+    omega = np.array([0.01, 0.05, 0.2, 0.6])
+    signals = dict(inputs=["F_y", "M_z"], outputs=["y_A", "psi", "phi"])
+    exact = tc.transfer(sys, "lateral", **signals)(1j * omega)
+    lumped = [tc.lumped_ss(sys, "lateral", n, **signals)(1j * omega) for n in (40, 80, 160)]
+    once = [(4.0 * b - a) / 3.0 for a, b in zip(lumped[:-1], lumped[1:])]
+    twice = (16.0 * once[1] - once[0]) / 15.0
+    assert np.max(np.abs(lumped[-1] / exact - 1.0)) > 1e-5
+    assert np.max(np.abs(twice / exact - 1.0)) < 5e-8
+
+
 def test_papers_lumped_refuses_a_rigid_body_in_the_plane():
     with pytest.raises(tc.CaseError, match="analysis.in_plane.*'coupled'.*'lower'"):
         tc.lumped_ss(tandem(), "longitudinal", 10, in_plane="delaurier")
@@ -297,3 +312,22 @@ def test_point_body_signals_meet_the_two_masses(plane, in_plane, force, shift, r
         Z = tc.lumped_ss(sys, plane, 2, inputs=[f"payload_{force}"],
                          outputs=["payload_zeta"], in_plane=in_plane)(1j * OMEGA)
         np.testing.assert_allclose(Z, exact[0, 0], rtol=rtol)
+
+
+def test_static_state_takes_a_rigid_bodys_coordinates():
+    # the cable at rest in its static shape under displaced body coordinates (the rigid
+    # hull's among them): no cable node accelerates
+    from tethercs.lumped import static_state
+
+    G = tc.lumped_ss(tc.load_case("tandem_aerostat"), "lateral", 12)
+    x = static_state(G, lower_psi=0.01, y_A=0.5)
+    names = G.state_labels
+    size = len(names) // 2
+    assert x[names.index("lower_psi")] == 0.01 and x[names.index("y_A")] == 0.5
+    nodes = [k for k, n in enumerate(names[:size]) if n.startswith("y_") and n[2:].isdigit()]
+    assert len(nodes) == 10 and np.any(x[nodes] != 0.0)
+    rate = np.asarray(G.A) @ x
+    np.testing.assert_allclose(rate[size + np.array(nodes)], 0.0,
+                               atol=1e-12 * np.abs(rate).max())
+    with pytest.raises(tc.CaseError, match="lower_phi"):
+        static_state(G, y_5=1.0)

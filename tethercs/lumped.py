@@ -108,17 +108,18 @@ def static_state(G, **displacements):
         raise CaseError("G", getattr(G, "name", G), "a model from lumped_ss (states: "
                         "positions, then their rates named ..._dot)")
     nodes = [k for k, s in enumerate(names[:size]) if s.rsplit("_", 1)[-1].isdigit()]
-    body = [s for s in names[len(nodes):size]]
+    coordinates = [k for k in range(size) if k not in set(nodes)]  # bodies' (along the cable
+    body = [names[k] for k in coordinates]                          # too) and the top body's
     for key in displacements:
         if key not in body:
             raise CaseError(key, displacements[key], f"a body coordinate: {', '.join(body)}")
     q = np.array([float(displacements.get(s, 0.0)) for s in body])
     # At rest, the cable rows of dv/dt = -Mz^-1 Kz z vanish: K_cc y_c = -K_cb q.
-    stiffness = -np.asarray(G.A)[size:size + len(nodes), :size]
-    y = np.linalg.solve(stiffness[:, nodes], -stiffness[:, len(nodes):] @ q)
+    stiffness = -np.asarray(G.A)[size + np.array(nodes, dtype=int), :size]
+    y = np.linalg.solve(stiffness[:, nodes], -stiffness[:, coordinates] @ q)
     x = np.zeros(len(names))
     x[nodes] = y
-    x[len(nodes):size] = q
+    x[coordinates] = q
     return x
 
 
