@@ -63,7 +63,7 @@ class CoupledTheory(CableTheory):
                                 segments=segments, order=order)
 
     def lumped(self, model, plane, elements, inputs, outputs, name):
-        # point bodies are nodes of the lumped chain; NonlinearModel refuses rigid ones
+        # a point body is a node of the lumped chain, a rigid one a 6-DOF body between links
         return lumped(model.equilibrium.system, elements, inputs, outputs, name)
 
     def batch(self, plane_models, segments, order):

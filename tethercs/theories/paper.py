@@ -48,7 +48,7 @@ class PaperTheory(CableTheory):
         return paper_transfer(model, plane, inputs, outputs, tolerance, segments, order, name)
 
     def lumped(self, model, plane, elements, inputs, outputs, name):
-        # a node at each point body; string_lumped refuses rigid ones
+        # a node at each point body; a rigid one's coordinates laterally (refused in the plane)
         return string_lumped(model, plane, elements, inputs, outputs, name)
 
     def batch(self, plane_models, segments, order):
