@@ -294,7 +294,12 @@ def _statespace_json(matrices, names, name, extra):
 
     known = {s.name: s.unit for table in (INPUT_SIGNALS, OUTPUT_SIGNALS)
              for signals in table.values() for s in signals}
-    units = {n: known.get(n, "") for n in names["inputs"] + names["outputs"]}
+    def unit(name):  # a body along the cable's signal: its name, "_", the top body's
+        parts = name.split("_")
+        return next((known[q] for q in ("_".join(parts[k:]) for k in range(len(parts)))
+                     if q in known), "")
+
+    units = {n: unit(n) for n in names["inputs"] + names["outputs"]}
     return json.dumps({"name": name, **{k: v.tolist() for k, v in matrices.items()}, **names,
                        "units": units, "metadata": extra}, indent=1) + "\n"
 
