@@ -108,8 +108,8 @@ OUTPUT_SIGNALS = {
 
 
 RIGID_BODY_INPUTS = {"longitudinal": ("F_x", "F_z", "M_y"), "lateral": ("F_y", "M_x", "M_z")}
-RIGID_BODY_OUTPUTS = {"longitudinal": ("x_cm", "z_cm", "theta", "q"),
-                      "lateral": ("y_cm", "phi", "psi", "p", "r")}
+RIGID_BODY_OUTPUTS = {"longitudinal": ("x_cm", "z_cm", "theta"),
+                      "lateral": ("y_cm", "phi", "psi")}
 
 
 def rigid_body_signals(name, plane):

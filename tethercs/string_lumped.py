@@ -323,14 +323,14 @@ def _chain_lumped(model, plane, N, inputs, outputs):
     O0, O1, O2, D = _chain_output_matrices(top, layout, cab["h"])
     # the bodies' own: a force on a body's node (its component along the normal) or on a
     # rigid body's coordinates; a node's displacement (times the normal's component) or a
-    # rigid body's coordinate or rate
-    Bb, Ob = np.zeros((layout.size, len(bodies_in))), np.zeros((2, len(bodies_out), layout.size))
+    # rigid body's coordinate
+    Bb, Ob = np.zeros((layout.size, len(bodies_in))), np.zeros((len(bodies_out), layout.size))
     for c, (_, k, coef, part) in enumerate(bodies_in):
         Bb[_coordinate(layout, stations[k], part), c] = coef
-    for r, (_, k, coef, part, rate) in enumerate(bodies_out):
-        Ob[int(rate), r, _coordinate(layout, stations[k], part)] = coef
+    for r, (_, k, coef, part) in enumerate(bodies_out):
+        Ob[r, _coordinate(layout, stations[k], part)] = coef
     zeros = np.zeros((len(bodies_out), layout.size))
-    maps = (np.vstack([O0, Ob[0]]), np.vstack([O1, Ob[1]]), np.vstack([O2, zeros]),
+    maps = (np.vstack([O0, Ob]), np.vstack([O1, zeros]), np.vstack([O2, zeros]),
             np.block([[D, np.zeros((D.shape[0], len(bodies_in)))],
                       [np.zeros((len(bodies_out), D.shape[1] + len(bodies_in)))]]))
     coords = _chain_coordinates(system, plane, layout, stations, pm)
@@ -365,13 +365,12 @@ def _chain_coordinates(system, plane, layout, stations, pm):
 
 
 _RIGID_COORDINATES = {"lateral": ("y_cm", "phi", "psi")}
-_RIGID_PARTS = {"y_cm": (0, False), "phi": (1, False), "psi": (2, False), "p": (1, True),
-                "r": (2, True), "F_y": 0, "M_x": 1, "M_z": 2}
+_RIGID_PARTS = {"F_y": 0, "M_x": 1, "M_z": 2, "y_cm": 0, "phi": 1, "psi": 2}  # coordinates
 
 
 def _chain_signals(model, plane, inputs, outputs):
     """The top body's signals (the inputs that load the cable refused by name) and each body's
-    own: (Signal, body index, coefficient, rigid coordinate or None[, is a rate])."""
+    own, body by body: (Signal, body index, coefficient, rigid coordinate or None)."""
     from .junction_response import _REFUSED_INPUTS, body_signals_of
     from .signals import _signal_indices, rigid_body_signals
 
@@ -379,14 +378,16 @@ def _chain_signals(model, plane, inputs, outputs):
     signals = model.signals(plane)
     allowed = [n for n in signals.input_names if not any(w in n for w in _REFUSED_INPUTS)]
     point_in, point_out = body_signals_of(model, plane)
-    bodies_in = [(s, k, c, None) for s, k, c in point_in]
-    bodies_out = [(s, k, c, None, False) for s, k, c in point_out]
+    bodies_in, bodies_out = [], []
     for k, body in enumerate(system.cable.bodies):
         if body.is_rigid:
             ins, outs = rigid_body_signals(body.name, plane)
             base = len(body.name) + 1
             bodies_in += [(s, k, 1.0, _RIGID_PARTS[s.name[base:]]) for s in ins]
-            bodies_out += [(s, k, 1.0, *_RIGID_PARTS[s.name[base:]]) for s in outs]
+            bodies_out += [(s, k, 1.0, _RIGID_PARTS[s.name[base:]]) for s in outs]
+        else:
+            bodies_in += [(s, j, c, None) for s, j, c in point_in if j == k]
+            bodies_out += [(s, j, c, None) for s, j, c in point_out if j == k]
     names = allowed + [s.name for s, *_ in bodies_in]
     for name in [] if inputs is None else [inputs] if isinstance(inputs, str) else inputs:
         if name in signals.input_names and name not in allowed:

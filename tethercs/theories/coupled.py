@@ -228,7 +228,7 @@ def _body_signal_maps(nonlinear):
     of C), named as in the exact response: a point body's force ``F_x``, ``F_z`` in F (whole:
     the coupled theory moves the node both ways) and its displacement ``x_cm``, ``z_cm`` and
     ``zeta`` (along the normal of the statics' kink bisector); a rigid body's ``F_x``, ``F_z``,
-    ``M_y`` and ``x_cm``, ``z_cm``, ``theta``, ``q`` (:func:`tethercs.signals.rigid_body_signals`).
+    ``M_y`` and ``x_cm``, ``z_cm``, ``theta`` (:func:`tethercs.signals.rigid_body_signals`).
     """
     from ..junctions import _normal
     from ..signals import RIGID_BODY_INPUTS, RIGID_BODY_OUTPUTS
@@ -243,7 +243,7 @@ def _body_signal_maps(nonlinear):
         names = RIGID_BODY_INPUTS["longitudinal"] if body.is_rigid else ("F_x", "F_z")
         ins += [(f"{body.name}_{m}", loads[:, own.start + force[m]]) for m in names]
         if body.is_rigid:
-            rows = {"x_cm": 0, "z_cm": 2, "theta": 7, "q": 10}
+            rows = {"x_cm": 0, "z_cm": 2, "theta": 7}
             picks = {m: {where[rows[m]]: 1.0} for m in RIGID_BODY_OUTPUTS["longitudinal"]}
         else:
             angle = _normal(state)[0]
