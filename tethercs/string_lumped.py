@@ -372,22 +372,29 @@ def _chain_signals(model, plane, inputs, outputs):
     """The top body's signals (the inputs that load the cable refused by name) and each body's
     own, body by body: (Signal, body index, coefficient, rigid coordinate or None)."""
     from .junction_response import _REFUSED_INPUTS, body_signals_of
+    from .junctions import _normal
     from .signals import _signal_indices, rigid_body_signals
 
     system = model.equilibrium.system
     signals = model.signals(plane)
     allowed = [n for n in signals.input_names if not any(w in n for w in _REFUSED_INPUTS)]
-    point_in, point_out = body_signals_of(model, plane)
+    described = {entry[0].name: entry[0] for entry in sum(body_signals_of(model, plane), [])}
     bodies_in, bodies_out = [], []
-    for k, body in enumerate(system.cable.bodies):
+    for k, (body, state) in enumerate(zip(system.cable.bodies, model.equilibrium.bodies)):
         if body.is_rigid:
             ins, outs = rigid_body_signals(body.name, plane)
             base = len(body.name) + 1
             bodies_in += [(s, k, 1.0, _RIGID_PARTS[s.name[base:]]) for s in ins]
             bodies_out += [(s, k, 1.0, _RIGID_PARTS[s.name[base:]]) for s in outs]
-        else:
-            bodies_in += [(s, j, c, None) for s, j, c in point_in if j == k]
-            bodies_out += [(s, j, c, None) for s, j, c in point_out if j == k]
+            continue
+        # the node moves along the normal n of the kink's bisector (or along y)
+        angle = _normal(state)[0]
+        n = {"x": np.sin(angle), "z": -np.cos(angle), "y": 1.0, "zeta": 1.0}
+        forces, shifts = (("F_y",), ("y_cm",)) if plane == "lateral" else (
+            ("F_x", "F_z"), ("x_cm", "z_cm", "zeta"))
+        bodies_in += [(described[f"{body.name}_{f}"], k, n[f[-1]], None) for f in forces]
+        bodies_out += [(described[f"{body.name}_{m}"], k, n[m.removesuffix("_cm")], None)
+                       for m in shifts]
     names = allowed + [s.name for s, *_ in bodies_in]
     for name in [] if inputs is None else [inputs] if isinstance(inputs, str) else inputs:
         if name in signals.input_names and name not in allowed:
