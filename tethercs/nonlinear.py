@@ -298,21 +298,23 @@ class _RigidLoads:
     """A rigid body of the nonlinear model: its mass, its loads and its Newton-Euler equations.
 
     One definition serves the top body (from the equilibrium) and each rigid body along the
-    cable (from its stand-in record, :func:`tethercs.junctions.rigid_record`): weight at the
-    mass centre, buoyancy at the centre of buoyancy with the density where the body meets its
-    upper cable (as the statics take it), the static curves with the dynamic pressure of the
-    actual air-relative speed, and linear increments with the linear model's dimensional
-    derivatives, corrected by what the curves already give. ``arms`` are the points where
-    cables pull (in S): the top body's attachment, or a rigid body's lower and upper ones.
+    cable (from the equilibrium-like record the exact theory's junction assembles,
+    :mod:`tethercs.junctions`): weight at the mass centre, buoyancy at the centre of buoyancy,
+    the static curves with the dynamic pressure of the actual air-relative speed, and linear
+    increments with the linear model's dimensional derivatives, corrected by what the curves
+    already give; the caller gives the fluid where the body meets the cable above it (A for
+    the top body), as the statics take it. ``arms`` are the points where cables pull (body
+    axes): the top body's attachment by default, or a rigid body's lower and upper ones.
     """
 
-    def __init__(self, record, arms, wind):
+    def __init__(self, record, wind, arms=None):
         body = record.system.body
         rotation = pitch_rotation(record.trim_pitch)
         props = mass_properties(record)  # held at the equilibrium's (the ballonet air too)
         self.mass = props.mass
         self.inertia = rotation @ props.inertia @ rotation.T
-        self.arms = tuple(rotation @ np.asarray(a, dtype=float) for a in arms)
+        arms = (props.attachment,) if arms is None else arms
+        self.arms = tuple(rotation @ np.asarray(a, dtype=float) for a in arms)  # in S
         self.r_buoyancy = rotation @ props.center_of_buoyancy
         self.trim_alpha = record.angle_of_attack
         self.wind = float(wind)
@@ -639,16 +641,14 @@ class NonlinearModel:
 
     def _setup_body(self):
         eq = self.reference
-        props = mass_properties(eq)
-        self.top = _RigidLoads(eq, (props.attachment,), self.body_wind)
+        self.top = _RigidLoads(eq, self.body_wind)
         self.mass, self.inertia, self.r_attach, self.r_buoyancy = (
             self.top.mass, self.top.inertia, self.top.arms[0], self.top.r_buoyancy)
         from .junctions import _stand_in
 
         self.rigid = tuple(
-            _RigidLoads(_stand_in(body, state, self.system),
-                        (body.lower_attachment.vector(), body.upper_attachment.vector()),
-                        state.wind)
+            _RigidLoads(_stand_in(body, state, self.system), state.wind,
+                        (body.lower_attachment.vector(), body.upper_attachment.vector()))
             for body, state in zip(self.system.cable.bodies, eq.bodies) if body.is_rigid)
         # the top body last; a rigid body along the cable before it, from the anchor up
         self._body_offsets = [6 * self.free_nodes + 12 * k for k in range(len(self.rigid) + 1)]
@@ -891,11 +891,11 @@ class NonlinearModel:
             start += size
         return slots
 
-    def _external(self, loads, body):
-        """(force, moment, no control) of a body along the cable from the SX ``loads``."""
+    def _external(self, external, body):
+        """(force, moment, no control) of a body along the cable from the SX ``external``."""
         own = self._load_slots[body.name]
-        force = loads[own.start:own.start + 3]
-        return force, (loads[own.start + 3:own.stop] if own.stop - own.start == 6 else None), None
+        moment = external[own.start + 3:own.stop] if own.stop - own.start == 6 else None
+        return external[own.start:own.start + 3], moment, None
 
     @functools.cached_property
     def _body_load_function(self):
@@ -1001,8 +1001,8 @@ class NonlinearModel:
 
         return ca.vertcat(-self._symbolic_wind(depth) + u[0], u[1], u[2])
 
-    def _symbolic_point_bodies(self, points, speeds, u, node_force, loads=None):
-        """:meth:`_point_loads` added to the SX node forces (and the external ``loads``); the
+    def _symbolic_point_bodies(self, points, speeds, u, node_force, external=None):
+        """:meth:`_point_loads` added to the SX node forces (and the ``external`` loads); the
         bodies' node masses."""
         import casadi as ca
 
@@ -1018,8 +1018,8 @@ class NonlinearModel:
             speed = _sx_norm(relative)
             load = ca.horzcat(0.0, 0.0, self.point_weight[k] - buoyancy) \
                 - density * self.point_drag[k] * speed * relative
-            if loads is not None:
-                load = load + self._external(loads, body)[0].T
+            if external is not None:
+                load = load + self._external(external, body)[0].T
             node_force[j, :] = node_force[j, :] + load
             extra[j] = self.point_inertia[k]
         return node_force, ca.DM(extra)
