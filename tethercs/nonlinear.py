@@ -614,9 +614,11 @@ class NonlinearModel:
         self._top = np.array([lo for lo, _ in rows] + [row])
         self._free_rows = np.array([rows[j][0] for j in self.free_stations], dtype=int)
         self._rigid_rows = [rows[j] for j in rigid]
-        plain = not rigid  # slices: the plain chain's differences as before
+        plain = not rigid  # slices on the plain chain (views, not copies)
         self._link_rows = ((slice(0, self.elements), slice(1, self.elements + 1)) if plain
                            else (self._bottom.tolist(), self._top.tolist()))
+        self._free_index = slice(None) if plain else self.free_stations
+        self._node_rows = slice(1, self.elements) if plain else self._free_rows
 
     def _setup_point_bodies(self):
         """The point bodies along the cable: free nodes with their own mass and loads."""
@@ -770,7 +772,7 @@ class NonlinearModel:
         points = np.zeros(anchor.shape[:-1] + (self._rows, 3))
         speeds = np.zeros_like(points)
         points[..., 0, :] = anchor
-        points[..., self._free_rows, :], speeds[..., self._free_rows, :] = pos, vel
+        points[..., self._node_rows, :], speeds[..., self._node_rows, :] = pos, vel
         for body, rows, state in zip(self.rigid, self._rigid_rows, self._rigid_states(x)):
             ends = body.points(state[0], state[1], _euler_rotation(state[2]), state[3])
             for row, (r, v) in zip(rows, ends):
@@ -823,7 +825,7 @@ class NonlinearModel:
         points, speeds, rotation = self._kinematics(x, u)
         tension, tangent, loads, mass = self._links(points, speeds, u)
         pull = tension[..., None] * tangent
-        free = self.free_stations
+        free = self._free_index
         node_force = (0.5 * (loads[..., :-1, :] + loads[..., 1:, :]) + pull[..., 1:, :]
                       - pull[..., :-1, :])[..., free, :]
         node_mass = 0.5 * (mass[..., :-1, :, :] + mass[..., 1:, :, :])[..., free, :, :]
@@ -840,7 +842,7 @@ class NonlinearModel:
             self._unpack(x)[2:], rotation, self._air(depth_a, u), self._density(depth_a),
             [(0.5 * loads[..., -1, :] - pull[..., -1, :], 0.5 * mass[..., -1, :, :])],
             self.gravity, (u[..., _FORCE], u[..., _MOMENT], u[..., _CONTROL]))
-        vel = speeds[..., self._free_rows, :]
+        vel = speeds[..., self._node_rows, :]
         cable = np.concatenate([vel, node_acc], axis=-1).reshape(x.shape[:-1] + (-1,))
         return np.concatenate([cable, *rigid, body], axis=-1)
 
