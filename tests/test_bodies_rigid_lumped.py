@@ -113,9 +113,25 @@ def test_linearisation_converges_to_the_exact_roots(tandem_models, plane):
     np.testing.assert_array_less(np.abs((4.0 * fine - coarse) / 3.0 / exact - 1.0), 2e-5)
 
 
-def test_the_compiled_equations_are_the_numpy_ones(tandem_models):
+def _three_bodies():
+    """The tandem with a drag pod below the hull and a second hull above it, its attachments
+    apart (its pitch moves the cable above along itself)."""
+    import dataclasses
+
+    sys = tandem()
+    hull = sys.cable.bodies[0]
+    second = dataclasses.replace(hull, name="second", position=900.0,
+                                 lower_attachment=tc.Point(0.3, 2.0),
+                                 upper_attachment=tc.Point(-0.2, -1.5))
+    pod = tc.PointBody(name="pod", position=300.0, mass=20.0, volume=5.0, drag_area=0.5)
+    return sys.replace("cable.bodies", (pod, hull, second))
+
+
+@pytest.mark.parametrize("which", ["tandem", "three bodies"])
+def test_the_compiled_equations_are_the_numpy_ones(tandem_models, which):
     # off equilibrium, with gust, anchor, force and control inputs: equal to round-off
-    model = tandem_models[1][16]
+    model = tandem_models[1][16] if which == "tandem" else tc.NonlinearModel(_three_bodies(), 8)
+    assert model.equilibrium().residual < 1e-8
     rng = np.random.default_rng(0)
     x = model.equilibrium().state + 1e-3 * rng.standard_normal(model.nstates)
     u = 0.1 * rng.standard_normal(len(NONLINEAR_INPUTS))
