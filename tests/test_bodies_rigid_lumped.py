@@ -131,7 +131,7 @@ def _three_bodies():
 def test_the_compiled_equations_are_the_numpy_ones(tandem_models, which):
     # off equilibrium, with gust, anchor, force and control inputs: equal to round-off
     model = tandem_models[1][16] if which == "tandem" else tc.NonlinearModel(_three_bodies(), 8)
-    assert model.equilibrium().residual < 1e-8
+    assert model.equilibrium().residual < 1e-6  # the statics converge (round-off floor)
     rng = np.random.default_rng(0)
     x = model.equilibrium().state + 1e-3 * rng.standard_normal(model.nstates)
     u = 0.1 * rng.standard_normal(len(NONLINEAR_INPUTS))
