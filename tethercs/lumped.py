@@ -49,7 +49,9 @@ def lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=None, 
     -------
     control.StateSpace
         With named inputs, outputs and states: ``2 (N - 1 + n)`` states for the ``n`` body
-        coordinates of the plane.
+        coordinates of the plane (the paper's string of masses; a rigid body along the cable
+        replaces its node by its own coordinates). With bodies along the cable, each body's
+        own inputs and outputs follow the top body's (named as in the exact response).
 
     Raises
     ------
