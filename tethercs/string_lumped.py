@@ -33,6 +33,7 @@ import numpy as np
 
 from .cable import altitude_stiffness
 from .errors import CaseError
+from .junctions import RigidJunction, junctions_of, link_lengths
 
 __all__ = ["string_lumped"]
 
@@ -76,7 +77,7 @@ def _cable_matrices(line, elements, signals):
 
 
 def _junction_cable_matrices(line, lengths, body_nodes, junctions, signals):
-    """:func:`_cable_matrices` on the piecewise-even nodes of a cable with point bodies.
+    """:func:`_cable_matrices` on the piecewise-even nodes of a cable with bodies.
 
     A body is a node (:func:`tethercs.junctions.link_lengths`): it adds its mass ``m + m_a``,
     drag damping and altitude stiffness (the junction's ``Z``). Its half cells take the
@@ -112,7 +113,7 @@ def _junction_cable_matrices(line, lengths, body_nodes, junctions, signals):
         a_above = ha[j] * Ga[j] - (T_mid[j + 1] - Ta[j])
         lower[j] = -T_mid[j] / h[j] + a_below / h[j]
         upper[j] = -T_mid[j + 1] / h[j + 1] - a_above / h[j + 1]
-        if hasattr(junction, "M"):  # a rigid body: each half cell moves with its attachment
+        if isinstance(junction, RigidJunction):  # each half cell moves with its attachment
             halves[j] = ((-lower[j], hb[j] * mb[j], hb[j] * cb[j], hb[j] * eb[j]),
                          (-upper[j], ha[j] * ma[j], ha[j] * ca[j], ha[j] * ea[j]))
             continue
@@ -195,20 +196,9 @@ def string_lumped(model, plane, N, inputs, outputs, name):
 
     from .signals import _system_name
 
-    pm = model.plane(plane)
-    if model.equilibrium.system.cable.bodies:
-        lumped = _chain_lumped(model, plane, N, inputs, outputs)
-    else:
-        signals = model.signals(plane).select(inputs, outputs)
-        cab = _cable_matrices(pm.cable, N, signals)
-        Mz, Cz, Kz, Bz = _assemble(pm, cab, signals)
-        nc, n = N - 1, pm.M.shape[0]
-        var = _NODE_NAME[plane]
-        coords = [f"{var}_{i}" for i in range(1, N)] + list(pm.coordinates)
-        lumped = (Mz, Cz, Kz, Bz, _output_matrices(signals, nc, n, cab["h"]), coords,
-                  signals.input_names, signals.output_names,
-                  lambda X: _solve_mass(Mz, nc, X))
-    Mz, Cz, Kz, Bz, (O0, O1, O2, D), coords, in_names, out_names, solve = lumped
+    parts = _chain_lumped if model.equilibrium.system.cable.bodies else _plain_lumped
+    Mz, Cz, Kz, Bz, (O0, O1, O2, D), coords, in_names, out_names, solve = parts(
+        model, plane, N, inputs, outputs)
     size = len(coords)
     MK, MC, MB = (solve(X) for X in (Kz, Cz, Bz))
     A = np.zeros((2 * size, 2 * size))
@@ -223,6 +213,22 @@ def string_lumped(model, plane, N, inputs, outputs, name):
         name = f"{model.equilibrium.system.name or 'tethercs'}_{plane}_lumped{N}"
     return control.StateSpace(A, B, C, D, inputs=list(in_names), outputs=list(out_names),
                               states=states, name=_system_name(name))
+
+
+def _plain_lumped(model, plane, N, inputs, outputs):
+    """The second-order matrices, output maps, names and mass solve of a plain cable."""
+    pm = model.plane(plane)
+    signals = model.signals(plane).select(inputs, outputs)
+    cab = _cable_matrices(pm.cable, N, signals)
+    Mz, Cz, Kz, Bz = _assemble(pm, cab, signals)
+    nc, n = N - 1, pm.M.shape[0]
+    coords = [f"{_NODE_NAME[plane]}_{i}" for i in range(1, N)] + list(pm.coordinates)
+
+    def solve(X):
+        return _solve_mass(Mz, nc, X)
+
+    return (Mz, Cz, Kz, Bz, _output_matrices(signals, nc, n, cab["h"]), coords,
+            signals.input_names, signals.output_names, solve)
 
 
 class _Layout:
@@ -308,13 +314,11 @@ def _chain_output_matrices(signals, layout, h):
 def _chain_lumped(model, plane, N, inputs, outputs):
     """The second-order matrices, output maps and names of a plane with bodies along the
     cable: the top body's signals and each body's own."""
-    from .junctions import junctions_of, link_lengths
-
     system = model.equilibrium.system
     line = model.plane(plane).cable
     junctions = junctions_of(line)
     lengths, stations = link_lengths(system.cable, N)
-    rigid = {int(j): jn for j, jn in zip(stations, junctions) if hasattr(jn, "M")}
+    rigid = {int(j): jn for j, jn in zip(stations, junctions) if isinstance(jn, RigidJunction)}
     top, bodies_in, bodies_out = _chain_signals(model, plane, inputs, outputs)
     cab = _junction_cable_matrices(line, lengths, stations, junctions, top)
     pm = model.plane(plane)
