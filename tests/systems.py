@@ -221,16 +221,16 @@ def _point(xz):
 PENDULUM_PLANES = {"longitudinal": [0, 3, 5, 8], "lateral": [1, 2, 4, 6, 7, 9]}
 
 
-def double_pendulum_linear(LOWER=PENDULUM_LOWER, TOP=PENDULUM_TOP):  # noqa: N803
+def double_pendulum_lagrangian(LOWER=PENDULUM_LOWER, TOP=PENDULUM_TOP):  # noqa: N803
     """Exact kinematics of anchor - string - rigid body - string - rigid body, linearised.
 
     Coordinates: each string's direction (a, b) -> (sin a cos b, sin b, cos a cos b), each
-    body's roll, pitch, yaw (sympy, a test extra). Returns the equilibrium coordinates ``q0``,
-    the mass matrix ``M`` (the kinetic energy's) and the stiffness ``K`` (the potential's
-    Hessian) at it, and for each body (lower, top) the maps from the coordinates' changes to
-    its mass centre's displacement and to its small rotation, both in the flight frame F
-    (x = -X, y = Y, z = -Z): a force ``f`` (moment ``m``) in F on a body is the generalised
-    force ``J^T f`` (``E^T m``)."""
+    body's roll, pitch, yaw (sympy, a test extra). Returns the equilibrium pitches, the
+    squared frequencies of both planes (the stiffness is the Hessian of the potential, the
+    mass matrix the kinetic energy's, both at the equilibrium), and ``(M, K, maps)``: the
+    matrices on all ten coordinates and, for each body ("lower", "top"), its mass centre's
+    displacement (world frame X downwind, Y, Z up) and its rotation (body axes) per change of
+    the coordinates."""
     import sympy as sp
     from scipy.optimize import fsolve
 
@@ -264,23 +264,12 @@ def double_pendulum_linear(LOWER=PENDULUM_LOWER, TOP=PENDULUM_TOP):  # noqa: N80
     Mq = sum(m * np.array(Jc(q0), float).T @ np.array(Jc(q0), float)
              + np.array(Jw(q0), float).T @ np.array(I, float) @ np.array(Jw(q0), float)
              for m, Jc, I, Jw in jacobians)
-    flip = np.diag([-1.0, 1.0, -1.0])  # world (X, Y, Z up) to F
-    maps = []
-    for (_, Jc, _, Jw), pitch in zip(jacobians, (q0[3], q0[8])):
-        c, s = math.cos(pitch), math.sin(pitch)
-        turn = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])  # body axes to F
-        maps.append((flip @ np.array(Jc(q0), float), turn @ np.array(Jw(q0), float)))
-    return q0, Mq, K, maps
-
-
-def double_pendulum_lagrangian(LOWER=PENDULUM_LOWER, TOP=PENDULUM_TOP):  # noqa: N803
-    """The equilibrium pitches and the squared frequencies of both planes of
-    :func:`double_pendulum_linear`."""
-    q0, Mq, K, _ = double_pendulum_linear(LOWER, TOP)
     frequencies = {name: np.sort(np.linalg.eigvals(np.linalg.solve(Mq[np.ix_(i, i)],
                                                                    K[np.ix_(i, i)])).real)
                    for name, i in PENDULUM_PLANES.items()}
-    return (q0[3], q0[8]), frequencies
+    maps = {name: (np.array(Jc(q0), float), np.array(Jw(q0), float))
+            for name, (_, Jc, _, Jw) in zip(("lower", "top"), jacobians)}
+    return (x0[1], x0[3]), frequencies, (Mq, K, maps)
 
 
 def _full(x, plane):

@@ -130,7 +130,7 @@ def lagrangian():
 
 
 def test_double_pendulum_trim(lagrangian):
-    (pitch_lower, pitch_top), _ = lagrangian
+    (pitch_lower, pitch_top), _, _ = lagrangian
     eq = _pendulum_system().equilibrium()
     assert eq.bodies[0].pitch == pytest.approx(pitch_lower, abs=1e-10)
     assert eq.trim_pitch == pytest.approx(pitch_top, abs=1e-10)
@@ -142,7 +142,7 @@ def test_double_pendulum_frequencies(lagrangian, plane):
     # massless strings (1e-14 kg/m): the cable's own modes are far away; each nonzero
     # Lagrangian frequency is a root, to the root finder's 1e-8 (the plane: the coupled
     # theory, the one that lets the lower body's pitch move the string above it along itself)
-    _, frequencies = lagrangian
+    _, frequencies, _ = lagrangian
     squares = frequencies[plane]
     omega = np.sqrt(squares[squares > 1e-9])
     # laterally two motions are free: the top body's yaw about its string, and the whole
@@ -173,7 +173,7 @@ def test_default_region_holds_a_rigid_body_mode_beyond_the_top_bodys():
     from tethercs.roots import default_region
 
     small = dict(LOWER, inertia=(0.015, 0.025, 0.022, 0.003))
-    _, frequencies = _lagrangian_model(small)
+    _, frequencies, _ = _lagrangian_model(small)
     pitch = math.sqrt(frequencies["longitudinal"].max())
     massless = tc.linearize(_pendulum_system(small)).plane("longitudinal")
     estimate = np.abs(junction_eigenvalues(massless).imag).max()

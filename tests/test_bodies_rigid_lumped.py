@@ -41,7 +41,7 @@ def _pendulum_model(sys, stretch):
 
 def test_double_pendulum_trim(pendulum):
     # straight massless strings: the lumped statics are exact (round-off)
-    ((lower, top), _), sys = pendulum
+    ((lower, top), _, _), sys = pendulum
     model = _pendulum_model(sys, 1e-6)
     state = model.equilibrium().state
     o = model._body_offsets
@@ -54,7 +54,7 @@ def test_double_pendulum_trim(pendulum):
 def test_double_pendulum_frequencies(pendulum, plane):
     # the links' elasticity lowers each frequency in proportion to their stretch: up to 1.9e-6 at a
     # stretch of 1e-6; extrapolated linearly from 1e-6 and 1e-7 to inextensible links
-    (_, frequencies), sys = pendulum
+    (_, frequencies, _), sys = pendulum
     squares = frequencies[plane]
     exact = np.sqrt(squares[squares > 1e-9])
     found = []
@@ -172,7 +172,7 @@ def test_a_time_simulation_with_a_rigid_body_runs(tandem_models):
 def test_papers_lumped_double_pendulum_laterally(pendulum):
     # massless straight strings: the string of masses is exact (round-off), with no free node
     # (two elements) and with one on each string (four)
-    (_, frequencies), sys = pendulum
+    (_, frequencies, _), sys = pendulum
     squares = frequencies["lateral"]
     exact = np.sqrt(squares[squares > 1e-9])
     for n in (2, 4):
@@ -230,15 +230,26 @@ _PENDULUM_SIGNALS = {
 
 
 def _lagrangian_response(plane, inputs, outputs):
-    """C (K - omega^2 M)^-1 B of the Lagrangian, in the plane's coordinates."""
-    from systems import PENDULUM_PLANES, double_pendulum_linear
+    """C (K - omega^2 M)^-1 B of the Lagrangian, in the plane's coordinates: a force (moment)
+    in F on a body is the generalised force J^T f (E^T m), with J its mass centre's
+    displacement and E its small rotation in F per change of the coordinates."""
+    import math
 
-    _, M, K, maps = double_pendulum_linear()
+    from systems import PENDULUM_PLANES
+
+    pitches, _, (M, K, maps) = double_pendulum_lagrangian()
     keep = PENDULUM_PLANES[plane]
+    flip = np.diag([-1.0, 1.0, -1.0])  # world (X, Y, Z up) to F
+
+    def in_f(body):
+        c, s = math.cos(pitches[body]), math.sin(pitches[body])
+        turn = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])  # body axes to F
+        centre, rotation = maps[("lower", "top")[body]]
+        return flip @ centre, turn @ rotation
 
     def row(name):
         body, kind, axis = _PENDULUM_SIGNALS[name]
-        return maps[body][kind][axis, keep]
+        return in_f(body)[kind][axis, keep]
 
     B = np.array([row(n) for n in inputs]).T
     C = np.array([row(n) for n in outputs])
