@@ -129,9 +129,5 @@ def test_analyses_without_junctions_refuse_bodies_by_name():
     for call in calls:
         with pytest.raises(tc.CaseError, match="cable.bodies.*'payload'.*not support"):
             call()
-    # the nonlinear and lumped models take point bodies (tests/test_bodies_nonlinear.py,
-    # tests/test_bodies_lumped.py), not rigid ones
-    tandem = tc.load_case("tandem_aerostat")
-    rigid = next(b.name for b in tandem.cable.bodies if b.is_rigid)
-    with pytest.raises(tc.CaseError, match=f"cable.bodies.{rigid}.*point bodies"):
-        tc.NonlinearModel(tandem)
+    # the nonlinear and lumped models take point and rigid bodies
+    # (tests/test_bodies_nonlinear.py, tests/test_bodies_rigid_lumped.py)
