@@ -81,8 +81,9 @@ def tandem_models():
 
 def test_trim_is_the_statics_trim(tandem_models):
     # the lumped statics converge to the exact ones at second order: the lower hull's
-    # attachment 0.045 m off with 16 links, 0.011 m with 32; extrapolated from 16 and 32, within 1e-4 m of
-    # 600 m and the pitch within 1e-7 rad (the Euler angles are zero at the exact trim)
+    # attachment 0.045 m off with 16 links, 0.011 m with 32; extrapolated from 16 and 32,
+    # within 1e-4 m of 600 m and the pitch within 1e-7 rad (the Euler angles are zero at the
+    # exact trim)
     sys, models = tandem_models
     exact = sys.equilibrium().bodies[0]
     points, pitch = [], []
