@@ -163,6 +163,9 @@ def test_energy_is_conserved_in_vacuum(pendulum):
 
 def test_a_time_simulation_with_a_rigid_body_runs(tandem_models):
     model = tandem_models[1][16]
+    assert model.state_names[model.body_states("lower")[7]] == "lower_theta"
+    with pytest.raises(tc.CaseError, match="name.*'hull'.*lower"):
+        model.body_states("hull")
     t = np.linspace(0.0, 2.0, 5)
     res = model.simulate(t, model.swinging_state(forward=0.2, sideways=0.1))
     assert np.all(np.isfinite(res.states)) and res.states.shape == (model.nstates, 5)

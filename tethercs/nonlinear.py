@@ -932,7 +932,11 @@ class NonlinearModel:
         """Indices of a body along the cable's states: a point body's node (x, y, z, vx, vy,
         vz), a rigid body's twelve (:data:`_BODY_STATES` order)."""
         names = self.system.cable.bodies
-        k = [b.name for b in names].index(name)
+        known = [b.name for b in names]
+        if name not in known:
+            raise CaseError("name", name, "a body along the cable: " + (", ".join(known)
+                                                                          or "none here"))
+        k = known.index(name)
         if names[k].is_rigid:
             o = self._body_offsets[[b.name for b in self.rigid_bodies].index(name)]
             return np.arange(o, o + 12)
