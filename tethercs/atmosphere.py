@@ -238,6 +238,42 @@ class WindProfile:
         shear = self._factor * ((3.0 * c3 * x + 2.0 * c2) * x + c1) if inside else 0.0
         return self._factor * (((c3 * x + c2) * x + c1) * x + c0), shear
 
+    def scalar_function(self, shear=False):
+        """A function of one height [m] giving U (or ``(U, dU/dz)`` with ``shear``), the values
+        of :meth:`scalar` / :meth:`scalar_with_shear` (a cable integration calls it a few
+        hundred times). For a table it keeps the cubic piece it used last: an integrator walks
+        the heights monotonically, so that the lookup is rarely needed."""
+        if self.kind != "table":
+            return self.scalar_with_shear if shear else self.scalar
+        breaks, cubics, factor, bottom, top = (self._breaks, self._cubics, self._factor,
+                                               self._breaks[0], self._top)
+        edges = breaks[1:-1] + [math.inf]  # the last piece extends to the clamped top
+        pieces = [(lo, hi) + c for lo, hi, c in zip(breaks, edges, cubics)]
+        last = [pieces[0]]
+
+        def piece(z):
+            lo, hi, c3, c2, c1, c0 = p = last[0]
+            if not lo <= z < hi:
+                p = pieces[min(max(bisect.bisect_right(breaks, z) - 1, 0), len(pieces) - 1)]
+                last[0] = p
+            return p
+
+        def speed(z):
+            z = min(max(z, bottom), top)
+            lo, _, c3, c2, c1, c0 = piece(z)
+            x = z - lo
+            return factor * (((c3 * x + c2) * x + c1) * x + c0)
+
+        def speed_and_shear(z):
+            inside = bottom <= z <= top
+            z = min(max(z, bottom), top)
+            lo, _, c3, c2, c1, c0 = piece(z)
+            x = z - lo
+            gradient = factor * ((3.0 * c3 * x + 2.0 * c2) * x + c1) if inside else 0.0
+            return factor * (((c3 * x + c2) * x + c1) * x + c0), gradient
+
+        return speed_and_shear if shear else speed
+
     def __call__(self, z):
         """U [m/s] at heights ``z`` above the ground [m] (array)."""
         return self._evaluate(z, 0)

@@ -1098,7 +1098,8 @@ def _variational_rhs(loads, density, density_slope, env, shift, calls):
     """d(T, phi, X, Z, dT, dphi, dX, dZ)/dt: the cable and its variational equation (the
     derivatives of the state along one direction, here the top height's; the loads are C1
     in the height, the wind table's PCHIP and the density fit included)."""
-    sin, cos, exp, wind = math.sin, math.cos, math.exp, env.wind.scalar_with_shear
+    sin, cos, exp = math.sin, math.cos, math.exp
+    wind = env.wind.scalar_function(shear=True)
     m, area, g = loads.mass_per_length, loads.area, loads.gravity
     friction, normal, base = loads.friction, loads.normal, env.anchor_height
 
@@ -1134,7 +1135,7 @@ def _cable_rhs(sys, density, shift, variational=False, density_slope=None):
     sin, cos, slopes, exp = math.sin, math.cos, loads.slopes, math.exp
     env = sys.environment
     calls = iter(range(_MAX_EVALUATIONS))
-    wind, base = env.wind.scalar, env.anchor_height
+    wind, base = env.wind.scalar_function(), env.anchor_height
     uniform = env.wind.is_uniform
     if variational:
         return _variational_rhs(loads, density, density_slope, env, shift, calls)
