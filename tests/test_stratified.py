@@ -236,6 +236,21 @@ def test_profile_between_the_solver_steps_matches_an_independent_integration(kin
         assert np.max(np.abs(got - want)) < 1e-9 * sys.cable.length
 
 
+@pytest.mark.parametrize("kind", ["power", "logarithmic"])
+def test_statics_moved_along_the_derivatives_match_an_independent_integration(kind):
+    # In a sheared wind the full-tolerance pass integrates the cable's derivatives in the top
+    # height: at low wind its Newton step is small and the cable moves along them (2 passes);
+    # in strong wind the step is too large and one more pass follows. Both to 1e-8.
+    passes = set()
+    for speed in (3.0, 14.0):
+        sys = profile_case(kind).replace("environment.wind_speed", speed)
+        eq = sys.equilibrium()
+        passes.add(eq.iterations)
+        for name, value in independent_statics(sys, kind).items():
+            assert getattr(eq, name) == pytest.approx(value, rel=1e-8), (speed, name)
+    assert passes == {2, 3}
+
+
 def test_steep_shear_statics_converge():
     # A linear wind profile (39 m/s at the balloon, 70 m up): the miss at the anchor rises
     # three times faster than the top height, where the fixed-point step diverged (30

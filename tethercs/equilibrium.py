@@ -19,6 +19,7 @@ the anchor.
 from __future__ import annotations
 
 import bisect
+import copy
 import dataclasses
 import math
 from dataclasses import dataclass, field
@@ -37,14 +38,13 @@ _RTOL = 1e-11  # relative tolerance of the cable integration
 # Shooting passes: (miss at the anchor / L above which, integration tolerance); below the last
 # miss the passes use the full tolerance (see _pass_tolerance). The pass before the last must
 # be accurate to well under the convergence test so that one pass at the full tolerance ends:
-# the step from a miss m leaves ~C m^2, and a wind table's knots curve the miss up to
-# C ~ 2e-4 per metre, so the last aiming miss is below 1e-5 L.
+# the secant step from a miss m leaves ~C m^2 (C ~ 3e-8 per metre in a uniform wind on the
+# 300 m case; a sheared wind's 1e-4 to 3e-4 is why it takes the Newton pass instead).
 _PASS_TOLERANCES = ((1e-2, 1e-6), (1e-5, 1e-9))
-# the aiming pass that integrates the miss's derivative too (a wind table's): its Newton step
-# lands within the miss's integration error, which must be well below the convergence test
-_NEWTON_TOLERANCE = 1e-10
-# the miss / L below which the next pass is the Newton pass (its step leaves ~C m^2, and the
-# curvature's estimate corrects most of that: one pass more at 1e-9 where it does not)
+# the miss / L below which the next pass in a sheared wind is the full-tolerance one carrying
+# the derivatives in the top height (its Newton step leaves ~C m^2, which the curvature's
+# estimate tells: where it is small the solution moves along the derivatives instead of
+# integrating once more)
 _NEWTON_MISS = 5e-2
 _SHOOTING_TOL = 1e-9  # |Z(0)| / L at which the top height has converged
 _MAX_SHOOTING = 30
@@ -498,6 +498,11 @@ def _shoot(sys, trim, rtol, height_guess=None):
 
     The first passes use loose tolerances without dense output (they only aim the top height);
     once the miss at the anchor is small, a pass at the full tolerance finishes the iteration.
+    In a sheared wind that pass also integrates the derivatives of the cable in the top
+    height: where Newton's step on the miss leaves a residual far below the convergence test
+    (its curvature estimated from the pass before), the cable moves along the derivatives
+    by that step, a first-order change whose error is that residual's size, instead of
+    being integrated once more.
     A pass that puts the cable on the ground goes on through it (its miss still aims the
     next pass); only the converged cable's grounding is the error.
     """
@@ -508,22 +513,22 @@ def _shoot(sys, trim, rtol, height_guess=None):
         _first_top(sys, trim)
     history, fit, tol = [], None, 1.0
     unknown_slope = not env.wind.is_uniform and slope is None
-    # under a wind table the miss curves with the top height (the knots move along the
-    # cable): the aiming pass also integrates the miss's derivative, for a Newton step
-    newton, ready, after_knots = env.wind.kind == "table", False, None
+    # in a sheared wind the miss curves with the top height (the drag grows with it; a
+    # table's knots move along the cable), so that the secant needs an aiming pass more:
+    # once the miss is small the final pass also integrates the cable's derivative in the
+    # top height, and its Newton step moves the solution (in a uniform wind the miss is
+    # nearly linear and the cheap 4-state aiming pass costs about what it would save)
+    newton, ready, after_knots = not env.wind.is_uniform, False, None
     for iteration in range(1, _MAX_SHOOTING + 1):
-        tol = rtol if ready else _pass_tolerance(history, length, rtol, unknown_slope, tol,
-                                                 _NEWTON_MISS if newton else None)
+        tol = rtol if ready or newton and history and abs(history[-1][1]) < \
+            _NEWTON_MISS * length else _pass_tolerance(history, length, rtol, unknown_slope, tol)
         final = tol <= rtol
         body = _body_state(env, trim, top)
         fit = _covering_fit(env, fit, top - length, top, 0.05 * length)
-        aiming = newton and not final and tol <= _PASS_TOLERANCES[1][1]
-        direction = _top_direction(env, trim, top, length) if aiming else None
-        if direction is not None:  # the Newton step is as good as this pass's miss
-            tol = max(_NEWTON_TOLERANCE, rtol)
+        direction = _top_direction(env, trim, top, length) if newton and final else None
         run = _integrate_cable(sys, body, top, fit._call, tol, dense=final,
                                through_ground=True, direction=direction,
-                               density_slope=fit.slope, after_knots=after_knots)
+                               density_slope=fit.with_slope, after_knots=after_knots)
         after_knots = run.after_knots
         miss = run.y[3, -1]  # Z at the anchor end
         if run.grounded is not None and _surely_grounded(miss, length, run.lowest):
@@ -531,10 +536,15 @@ def _shoot(sys, trim, rtol, height_guess=None):
         if final and abs(miss) < converged:
             if run.grounded is not None:
                 raise run.grounded
-            return _result(sys, body, run, iteration)
+            return _result(sys, body, run.moved(0.0), iteration)
         history.append((top, miss))
         if direction is not None and run.grounded is None:
             step, ready = _newton_step(history, run.y[7, -1], converged)
+            if step is not None and ready:  # the step's residual is far below the test
+                moved = top + step
+                if _clamped_top(moved, length) == moved:
+                    body = _body_state(env, trim, moved)
+                    return _result(sys, body, run.moved(step, _top_state(body)), iteration)
             if step is not None:
                 top = _clamped_top(_inside_bracket(top + step, history), length)
                 continue
@@ -562,12 +572,12 @@ def _top_direction(env, trim, top, length):
 
 def _newton_step(history, slope, converged):
     """Newton's step on the miss from the last pass, whose ``slope`` (d miss / d top) is
-    exact, and whether the next pass may be the last one.
+    exact, and whether the step is sure to converge.
 
     With an earlier pass, the miss's curvature follows from its value there, so that the step
-    also takes the quadratic term; the next pass is the last when the curvature leaves the
-    plain Newton step a residual well below ``converged``. Returns (None, False) when the
-    slope is unusable.
+    also takes the quadratic term; the step is sure when the curvature leaves the plain
+    Newton step a residual well below ``converged`` (then the cable may move along its
+    derivatives by the step). Returns (None, False) when the slope is unusable.
     """
     top, miss = history[-1]
     if not 0.5 < slope < 20.0:
@@ -674,10 +684,9 @@ def _usable_guess(height, length):
             and 0.0 < height <= length)
 
 
-def _pass_tolerance(history, length, rtol, unknown_slope, last_tol, loose_miss=None):
+def _pass_tolerance(history, length, rtol, unknown_slope, last_tol):
     """Integration tolerance of the next shooting pass, from the last miss at the anchor (and
-    the last pass's tolerance ``last_tol``; ``loose_miss``: the miss / L above which the
-    passes are loose, when not the usual one).
+    the last pass's tolerance ``last_tol``).
 
     Loose passes aim while the miss is large, and where the slope of the miss is unknown (a
     sheared wind's, from a given first guess) until two passes give the secant; the full
@@ -687,7 +696,7 @@ def _pass_tolerance(history, length, rtol, unknown_slope, last_tol, loose_miss=N
     if not history or (unknown_slope and len(history) == 1):
         return cheap
     last = abs(history[-1][1]) / length
-    if last > (_PASS_TOLERANCES[0][0] if loose_miss is None else loose_miss):
+    if last > _PASS_TOLERANCES[0][0]:
         return cheap
     return aiming if last > _PASS_TOLERANCES[1][0] or last_tol > aiming else rtol
 
@@ -801,17 +810,23 @@ class _DensityFit:
             self._slopes.append(tuple(np.asarray(slope, dtype=float)[::-1].tolist()))
 
         self._call = self._evaluator()
-        self.slope = self._evaluator(self._slopes)
+        self.with_slope = self._evaluator(self._slopes)
 
-    def _evaluator(self, series=None):
+    def _evaluator(self, slopes=None):
         """A scalar evaluator (Clenshaw's recurrence) with its data bound to locals: of the
-        density, or of the pieces' ``series`` (the derivative's) on the same pieces."""
+        density, or with the pieces' ``slopes`` (the derivative's series) of the density and
+        its derivative on the same piece (one lookup for both: the variational equation's)."""
         breaks, pieces, locate = self._breaks, self._pieces, bisect.bisect_right
-        if series is not None:
-            pieces = [(mid, inv_half, c) for (mid, inv_half, _), c in zip(pieces, series)]
+        single = len(pieces) == 1
 
-        def density(height):
-            i = locate(breaks, height) - 1 if len(pieces) > 1 else 0
+        def clenshaw(t, coef):
+            two_t, b1, b2 = 2.0 * t, 0.0, 0.0
+            for c in coef[:-1]:
+                b1, b2 = two_t * b1 - b2 + c, b1
+            return t * b1 - b2 + coef[-1]
+
+        def density(height):  # clenshaw inlined: the cable integrator's hottest call
+            i = 0 if single else locate(breaks, height) - 1
             mid, inv_half, coef = pieces[i if i > 0 else 0]
             t = (height - mid) * inv_half
             two_t, b1, b2 = 2.0 * t, 0.0, 0.0
@@ -819,7 +834,13 @@ class _DensityFit:
                 b1, b2 = two_t * b1 - b2 + c, b1
             return t * b1 - b2 + coef[-1]
 
-        return density
+        def density_and_slope(height):
+            i = 0 if single else max(locate(breaks, height) - 1, 0)
+            mid, inv_half, coef = pieces[i]
+            t = (height - mid) * inv_half
+            return clenshaw(t, coef), clenshaw(t, slopes[i])
+
+        return density if slopes is None else density_and_slope
 
     def __call__(self, height):
         return self._call(height)
@@ -1025,6 +1046,11 @@ class _CableLoads:
                 (w * c + q * self.normal * sn * abs(sn)) / tension, c, sn)
 
 
+def _top_state(body):
+    """Tension and elevation of the cable at the top: the trimmed body's net force."""
+    return math.hypot(body.drag, body.net_lift), math.atan2(body.net_lift, body.drag)
+
+
 def _integrate_cable(sys, body, top, density, rtol, dense, through_ground=False,
                      direction=None, density_slope=None, after_knots=None):
     """Integrate the cable from the top (X = 0, Z = top) down to the anchor end s = 0.
@@ -1037,8 +1063,7 @@ def _integrate_cable(sys, body, top, density, rtol, dense, through_ground=False,
     equilibrium does not).
     """
     length, env = sys.cable.length, sys.environment
-    tension0 = math.hypot(body.drag, body.net_lift)
-    angle0 = math.atan2(body.net_lift, body.drag)
+    tension0, angle0 = _top_state(body)
     shift = _stretch(env, length, angle0)
     rhs = _cable_rhs(sys, density, shift, variational=direction is not None,
                      density_slope=density_slope)
@@ -1107,7 +1132,7 @@ def _variational_rhs(loads, density, density_slope, env, shift, calls):
         if next(calls, None) is None:
             _raise_evaluations()
         tension, angle, _, z, v_t, v_phi, _, v_z = y.tolist()
-        rho, rho_z = density(z), density_slope(z)
+        rho, rho_z = density_slope(z)
         u, shear = wind(base + z)
         w, w_z = (m - rho * area) * g, -rho_z * area * g
         q, q_z = 0.5 * rho * u * u, 0.5 * rho_z * u * u + rho * u * shear
@@ -1303,6 +1328,17 @@ class _DenseSolution:
             y *= x if i % 2 == 0 else 1 - x
         y += self._y_old[index]
         return y.T if s.ndim else y[0]
+
+    def moved(self, step, top=None):
+        """The solution of the states 0-3 plus ``step`` times the states 4-7 (their
+        derivatives in the top height: the dense output is linear in the states), with the
+        tension and elevation ``top`` at the top (the first step starts there)."""
+        out = copy.copy(self)
+        out._F = self._F[..., :4] + step * self._F[..., 4:]
+        out._y_old = self._y_old[:, :4] + step * self._y_old[:, 4:]
+        if top is not None:
+            out._y_old[0, :2] = top
+        return out
 
 
 def _result(sys, body, run, iterations):
@@ -1674,6 +1710,19 @@ class _PiecewiseRun:
     grounded: object = None  # the EquilibriumError of a cable whose elevation fell to zero
     lowest: float = 1.0  # least sin(elevation) found
     after_knots: object = None  # the first steps below the wind table's knots (_March)
+
+    def moved(self, step, top=None):
+        """The cable (T, phi, X, Z) of a top ``step`` higher, to first order: a run that also
+        integrated the derivatives in the top height (states 4-7) moves along them; another
+        run, with ``step`` 0, is itself. ``top``: the tension and elevation at the top, exact
+        (the body's force at the new height, which the first order leaves off by ~step^2)."""
+        if self.y.shape[0] == 4:
+            return self
+        y = self.y[:4] + step * self.y[4:]
+        sol = None if self.sol is None else self.sol.moved(step, top)
+        if top is not None:
+            y[:2, 0] = top
+        return dataclasses.replace(self, y=y, sol=sol)
 
 
 class _PiecewiseChebyshev:
