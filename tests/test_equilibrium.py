@@ -223,8 +223,13 @@ def test_cable_through_the_tropopause_agrees_with_a_cartesian_force_balance():
     eq = sys.equilibrium()
     assert eq.altitude > 11000.0 > sys.environment.ground_altitude
     assert abs(eq.profile.z[0]) < 1e-9 * cable.length
+    # the body meets the fluid at its centre of buoyancy, 3.5 m above A at the trim pitch
+    c, s = math.cos(eq.trim_pitch), math.sin(eq.trim_pitch)
+    rise = (0.0 - 0.5) * s - (-0.5 - 3.0) * c
+    assert eq.fluid_height == pytest.approx(eq.height + rise, rel=1e-12)
     # tolerance: the shooting closes to 1e-9 L, a micrometre of altitude, 2e-10 in density
-    assert eq.buoyancy == pytest.approx(tc.Environment().density_at(eq.altitude) * 500 * G,
+    altitude = sys.environment.altitude_of(eq.height + rise)
+    assert eq.buoyancy == pytest.approx(tc.Environment().density_at(altitude) * 500 * G,
                                         rel=1e-9)
     assert_lands_on_top(sys, eq)
 

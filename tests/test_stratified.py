@@ -65,6 +65,21 @@ def test_isa_and_sheared_wind_agree_with_the_nonlinear_model(sheared, plane):
         assert off.max() > 100 * error.max()
 
 
+@pytest.mark.parametrize("plane", ["longitudinal", "lateral"])
+def test_a_tall_balloon_meets_the_fluid_at_its_centre_of_buoyancy(sheared, plane):
+    # The centre of buoyancy 20 m above A (tall_balloon), buoyancy from the volume: the
+    # exact model against the nonlinear model, whose body takes the density and the wind at
+    # its moving centre of buoyancy, extrapolated from 24 and 48 links (the issue's 2e-5).
+    sys = dataclasses.replace(tall_balloon(sheared), environment=sheared.environment)
+    eq = sys.equilibrium()
+    assert eq.fluid_height - eq.height > 19.0
+    exact = slow_roots(sys, plane)
+    assert exact.size >= 2
+    reference, _ = extrapolated_roots(sys, plane, exact, elements=(24, 48))
+    error = np.abs(exact - reference) / np.abs(reference)
+    assert np.all(error < 2e-5), error
+
+
 def test_the_paper_case_in_the_isa_agrees_with_its_lumped_model():
     # The issue's reproducer: with ISA air the coupled exact root was -0.016736+0.017484j
     # against -0.01646+0.01855j of the lumped model (6 % in frequency): the buoyancy gradient
@@ -99,27 +114,57 @@ def test_constant_density_and_uniform_wind_are_unchanged():
 # Hand checks
 # --------------------------------------------------------------------------------------------
 
+def tall_balloon(base):
+    """A drag-only balloon given by its volume, whose centre of buoyancy stands 20 m above the
+    attachment A and 3 m ahead of it (a long bridle): the body meets the fluid there."""
+    body = dataclasses.replace(base.body, buoyancy=None, volume=150.0,
+                               attachment=tc.Point(x=0.0, z=12.0),
+                               center_of_buoyancy=tc.Point(x=3.0, z=-8.0))
+    return dataclasses.replace(base, body=body)
+
+
 def test_buoyancy_gradient_stiffness_by_hand():
-    # A drag-only balloon given by its volume, in the ISA at 1 km on a light, inclined string.
-    # A normal displacement zeta of A climbs zeta cos(phi_t); the buoyancy changes by
-    # rho' V g per metre and the drag by (rho'/rho) D, so the stiffness of zeta gains
-    #   -cos(phi_t) [rho' V g cos(phi_t) + (rho'/rho)(L cos(phi_t) - D sin(phi_t))]
-    # and a pitch about A (which does not move A) gains nothing.
-    base = tc.load_case("windy300")
-    body = dataclasses.replace(base.body, buoyancy=None, volume=150.0)
-    sys = with_environment(dataclasses.replace(base, body=body), **ISA)
+    # In the ISA at 1 km on a light, inclined string. The fluid is taken at the centre of
+    # buoyancy B: at the trim pitch theta, B is (x, z)_F = R(theta) (body x, z) from the mass
+    # centre, and its height above the anchor is that of A minus (z_B - z_A)_F. A normal
+    # displacement zeta of A and a pitch theta about A raise B by
+    #   dh = zeta cos(phi_t) + theta (x_B - x_A)_F;
+    # per metre of climb the buoyancy changes by rho' V g (upward, at B) and the drag by
+    # (rho'/rho) D, with generalised forces Q = (n0 . f, moment about A), so that the
+    # stiffness changes by -Q dh^T against the homogeneous stream (the row of the pitch is
+    # not zero: B is ahead of A). Laterally B does not climb.
+    sys = with_environment(tall_balloon(tc.load_case("windy300")), **ISA)
     eq = sys.equilibrium()
-    consistent = tc.linearize(sys).longitudinal.K
-    homogeneous = tc.linearize(sys.replace("analysis.stratification", "homogeneous")
-                               ).longitudinal.K
-    rho, d_rho = eq.density, isa_density_gradient(eq.altitude)
-    assert rho == pytest.approx(isa_density(eq.altitude), rel=1e-14)
+    env, gravity = sys.environment, sys.environment.gravity
+    c_t, s_t = math.cos(eq.trim_pitch), math.sin(eq.trim_pitch)
+    (xa, za), (xb, zb) = ((x * c_t + z * s_t, -x * s_t + z * c_t)
+                          for x, z in ((0.0, 12.0), (3.0, -8.0)))
+    height = eq.height - (zb - za)
+    assert height - eq.height > 19.0  # B is well above A
+    rho, d_rho = (f(env.ground_altitude + height) for f in (isa_density, isa_density_gradient))
+    assert eq.fluid_height == pytest.approx(height, rel=1e-12)
+    assert eq.density == pytest.approx(rho, rel=1e-12)
+    assert eq.buoyancy == pytest.approx(rho * 150.0 * gravity, rel=1e-12)
+    assert abs(eq.density / isa_density(eq.altitude) - 1.0) > 1e-3  # not A's density
+    # the paper's homogeneous stream takes the fluid at A (its case's B = rho(z_top) V g)
+    paper = sys.replace("analysis.stratification", "homogeneous").equilibrium()
+    assert paper.density == pytest.approx(isa_density(paper.altitude), rel=1e-12)
+    assert paper.fluid_height == paper.height
     c, s = math.cos(eq.angle_top), math.sin(eq.angle_top)
-    gravity = sys.environment.gravity
-    expected = -c * (d_rho * 150.0 * gravity * c + d_rho / rho * (eq.lift * c - eq.drag * s))
-    change = consistent - homogeneous
-    assert change[0, 0] == pytest.approx(expected, rel=1e-10)
-    assert np.all(np.abs(change[:, 1]) <= 1e-14 * abs(expected))  # rounding of r_A terms
+    f_x, f_z = -d_rho / rho * eq.drag, -d_rho / rho * eq.lift - d_rho * 150.0 * gravity
+    q_zeta = s * f_x - c * f_z
+    # moments about A (y, nose up: r_z f_x - r_x f_z): the drag at the mass centre, the
+    # buoyancy at B
+    q_theta = (-za * (-d_rho / rho * eq.drag) + xa * (-d_rho / rho * eq.lift)
+               - (xb - xa) * (-d_rho * 150.0 * gravity))
+    expected = -np.outer([q_zeta, q_theta], [c, xb - xa])
+    # the same statics linearised without the altitude terms
+    homogeneous = dataclasses.replace(
+        eq, system=sys.replace("analysis.stratification", "homogeneous"))
+    change = {plane: tc.linearize(eq).plane(plane).K - tc.linearize(homogeneous).plane(plane).K
+              for plane in ("longitudinal", "lateral")}
+    assert np.allclose(change["longitudinal"], expected, rtol=1e-10, atol=0)
+    assert np.all(change["lateral"] == 0.0)
 
 
 def test_isa_density_gradient_is_the_derivative_of_the_density():
@@ -187,22 +232,35 @@ def independent_rhs(sys, kind):
     return fluid, rhs
 
 
+def windy300_body_force(fluid, top, buoyancy, weight):
+    """The drag-only windy300 balloon's force on the cable, (D, B - mg) with D = q C_D S, and
+    the height of its centre of buoyancy. The balloon meets the fluid there: A is 0.5 m below
+    the mass centre, the centre 0.5 m above, so at pitch theta the moment about A,
+    0.5 D cos(theta) + (0.5 W - B) sin(theta), vanishes for tan(theta) = 0.5 D/(B - 0.5 W),
+    and the centre stands cos(theta) above A (a fixed point: D depends on its height)."""
+    drag = 0.0
+    for _ in range(60):
+        rise = math.cos(math.atan2(0.5 * drag, buoyancy - 0.5 * weight))
+        drag = fluid(top + rise)[1] * 5.0  # C_D S = 5 m^2
+    return drag, buoyancy - weight, top + rise
+
+
 def independent_statics(sys, kind):
     """Shoot on the top height with solve_ivp (RK45, rtol 1e-13) on the cable ODEs of the
-    drag-only windy300 balloon: top force (D, B - mg) with D = q(top) C_D S."""
+    drag-only windy300 balloon (its force: :func:`windy300_body_force`)."""
     cable, body, g = sys.cable, sys.body, sys.environment.gravity
     fluid, rhs = independent_rhs(sys, kind)
 
     def run(top):
-        drag = fluid(top)[1] * 5.0  # C_D S = 5 m^2
-        lift = body.buoyancy - body.mass * g
+        drag, lift, _ = windy300_body_force(fluid, top, body.buoyancy, body.mass * g)
         y0 = [math.hypot(drag, lift), math.atan2(lift, drag), 0.0, top]
         return solve_ivp(rhs, (cable.length, 0.0), y0, method="RK45", rtol=1e-13, atol=1e-12)
 
     top = brentq(lambda h: run(h).y[3, -1], 0.1 * cable.length, cable.length, xtol=1e-12)
     end = run(top).y
     return dict(tension_top=end[0, 0], angle_top=end[1, 0], tension_anchor=end[0, -1],
-                angle_anchor=end[1, -1], height=top, offset=-end[2, -1])
+                angle_anchor=end[1, -1], height=top, offset=-end[2, -1],
+                fluid_height=windy300_body_force(fluid, top, body.buoyancy, body.mass * g)[2])
 
 
 @pytest.mark.parametrize("kind", ["uniform", "power", "logarithmic", "table"])
@@ -213,7 +271,7 @@ def test_profile_statics_match_an_independent_integration(kind):
     for name, value in expected.items():
         assert getattr(eq, name) == pytest.approx(value, rel=1e-8), name
     assert eq.wind_at_body == pytest.approx(
-        profile_speed(kind, 3.0 + eq.height, sys.environment.wind_speed), rel=1e-9)  # shooting
+        profile_speed(kind, 3.0 + eq.fluid_height, sys.environment.wind_speed), rel=1e-9)
 
 
 @pytest.mark.parametrize("kind", ["power", "logarithmic", "table"])

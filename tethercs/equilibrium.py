@@ -32,7 +32,8 @@ from .errors import CaseError, EquilibriumError
 from .display import Table, rich_display
 from .units import FOOT, POUND_FORCE, SLUG
 
-__all__ = ["Equilibrium", "Profile", "solve_equilibrium", "solve_equilibria"]
+__all__ = ["Equilibrium", "Profile", "solve_equilibrium", "solve_equilibria",
+           "meets_fluid_at_buoyancy"]
 
 _RTOL = 1e-11  # relative tolerance of the cable integration
 # Shooting passes: (miss at the anchor / L above which, integration tolerance); below the last
@@ -62,6 +63,9 @@ _MAX_EVALUATIONS = 200_000  # of the cable's slopes in one integration (a smooth
 _PROFILE_POINTS = 257
 _PITCH_GRID = 721  # trim search grid, 0.5 deg over a full turn
 _SLACK = 1e-9  # tension / top tension regarded as zero
+# the height of the centre of buoyancy above A (where the body meets the fluid) settles with
+# the trim pitch to this relative change (each trim moves it ~1e-4 of the last change)
+_RISE_TOL, _RISE_ITERATIONS = 1e-13, 20
 
 ALONG_CABLE = {}  # "solve": the statics of a cable with bodies along it (junction_statics)
 _LBF, _FT, _SLUG = POUND_FORCE, FOOT, SLUG
@@ -85,6 +89,7 @@ _REPORT = (
     ("tension_anchor", "force", "cable tension at the anchor"),
     ("angle_anchor", "angle", "cable elevation at the anchor"),
     ("height", "length", "height of the attachment above the anchor"),
+    ("fluid_height", "length", "height of the body's fluid point above the anchor"),
     ("altitude", "length", "altitude of the attachment"),
     ("offset", "length", "downwind offset of the attachment"),
     ("trim_pitch", "angle", "trim pitch (nose up +)"),
@@ -224,6 +229,11 @@ class Equilibrium:
         Elevation of the cable tangent above the horizontal at A and at the anchor [rad].
     height : float
         Height of A above the anchor [m].
+    fluid_height : float
+        Height above the anchor [m] where the body meets the fluid (``density``,
+        ``wind_at_body``, and the altitude of a gas body's ballonet or of an aerodynamics
+        function's operating point): its centre of buoyancy at the trim pitch, or A under the
+        paper's homogeneous stream (:func:`meets_fluid_at_buoyancy`).
     altitude : float
         Altitude of A above sea level, ``ground_altitude + height`` [m].
     offset : float
@@ -239,13 +249,14 @@ class Equilibrium:
     pitching_moment : float
         Aerodynamic pitching moment about the mass centre at trim, nose up positive [N m].
     density, dynamic_pressure : float
-        Fluid density [kg/m^3] and dynamic pressure [Pa] at the body (at A).
+        Fluid density [kg/m^3] and dynamic pressure [Pa] at the body, at ``fluid_height``
+        (its buoyancy and aerodynamics).
     iterations : int
         Number of cable integrations of the altitude shooting (1 for a constant density).
     profile : Profile
         The cable shape and tension from the anchor to the top.
     wind_at_body : float
-        Wind speed at the body (at A) [m/s]: the profile's speed at its height.
+        Wind speed at the body [m/s]: the profile's speed at ``fluid_height``.
     mass_properties : tethercs.gas.MassProperties
         The body's mass, mass centre, inertia and positions at this equilibrium (with a
         lifting gas: at its altitude, the ballonet air included).
@@ -277,6 +288,7 @@ class Equilibrium:
     mass_properties: object = field(default=None, repr=False)
     aerodynamics: object = field(default=None, repr=False)
     bodies: tuple = ()  # BodyEquilibrium of each body along the cable, from the anchor up
+    fluid_height: float = None
 
     @property
     def mass(self):
@@ -425,6 +437,7 @@ class _BodyState:
     speed: float = 0.0
     mass_properties: object = None
     aerodynamics: object = None
+    rise: float = 0.0  # height of the centre of buoyancy above A, where the fluid is taken
 
     @property
     def net_lift(self):
@@ -471,16 +484,50 @@ def solve_equilibrium(sys, *, rtol=_RTOL, height_guess=None):
     trim = _Trim(sys)
     if env.fluid == "constant" and env.wind.is_uniform:
         density = float(env.density)
-        body = trim(density, env.wind_speed, float(env.altitude_of(0.0)))
+        body = _body_state(env, trim, 0.0)
         run = _integrate_cable(sys, body, 0.0, lambda z: density, rtol, dense=True)
         return _result(sys, body, run, 1)
     return _shoot(sys, trim, rtol, height_guess)
 
 
+def meets_fluid_at_buoyancy(system):
+    """Whether the body meets the fluid (density, wind) at its centre of buoyancy.
+
+    So it does with the consistent stratification (``analysis.stratification``), where
+    the statics, the linear model and the nonlinear model take the fluid there: a hull's
+    buoyancy is the integral of rho g over its volume, rho(centroid) V g in a linear
+    gradient. The paper's homogeneous stream takes it at the attachment point A, as the
+    completion of the paper's case does (B = rho(z_top) V g, MODEL.md section 8).
+    """
+    return system.analysis.stratification == "consistent"
+
+
 def _body_state(env, trim, height):
-    """The trimmed body with its top at ``height`` above the anchor (a wind table is held at
-    its end values while the shooting aims; the result is checked to lie inside it)."""
-    return trim(_density(env, height), float(env.wind_at(height)), float(env.altitude_of(height)))
+    """The trimmed body with its attachment A at ``height`` above the anchor.
+
+    Where the body meets the fluid at its centre of buoyancy (:func:`meets_fluid_at_buoyancy`)
+    the density, the wind and the altitude of its operating point (a gas body's ballonet, a
+    body's aerodynamics function) are taken at the centre's height, which follows the trim
+    pitch; from the last trim's pitch a few trims settle it (the pitch hardly moves with the
+    fluid). A uniform fluid has no height: one trim at ``height`` (a constant fluid's
+    altitude is a convention). A wind table is held at its end values while the shooting
+    aims; the result is checked to lie inside it.
+    """
+    if not trim.at_buoyancy:
+        return trim(_density(env, height), float(env.wind_at(height)),
+                    float(env.altitude_of(height)))
+    uniform = env.fluid == "constant" and env.wind.is_uniform
+    rise = trim.rise(trim.pitch)
+    for _ in range(_RISE_ITERATIONS):
+        at = height if uniform else height + rise
+        body = trim(_density(env, at), float(env.wind_at(at)), float(env.altitude_of(at)))
+        new = trim.rise(body.pitch)
+        if uniform or abs(new - rise) <= _RISE_TOL * (1.0 + abs(new)):
+            return dataclasses.replace(body, rise=new)
+        rise = new
+    raise EquilibriumError(
+        f"no equilibrium: the height of the centre of buoyancy did not settle with the trim "
+        f"pitch in {_RISE_ITERATIONS} trims (last change {abs(new - rise):.3g} m)")
 
 
 def _check_wind_covers(env, lo, hi):
@@ -876,6 +923,8 @@ class _Trim:
         self._operating_point = None
         self._set_curves(body.aerodynamics)
         self._altitude = None
+        self.pitch = 0.0  # of the last trim
+        self._system = sys
         self._use(body.mass_properties(0.0 if body.gas is not None else None, clamp=True))
 
     def _set_curves(self, aero):
@@ -935,6 +984,17 @@ class _Trim:
             return zero, zero, zero
         return tuple(np.asarray(c(theta), dtype=float) for c in self._curves)
 
+    @property
+    def at_buoyancy(self):
+        """Whether the body meets the fluid at its centre of buoyancy (else at A)."""
+        return meets_fluid_at_buoyancy(self._system)
+
+    def rise(self, pitch):
+        """Height of the centre of buoyancy above the attachment point at ``pitch`` [m]
+        (body axes x forward, z down, turned nose up by the pitch)."""
+        ax, az, bx, bz = self._points
+        return (bx - ax) * math.sin(pitch) - (bz - az) * math.cos(pitch)
+
     def _arms(self, cos, sin):
         """Attachment (x, z) and buoyancy-centre x in the flight frame at the pitch (cos, sin)."""
         ax, az, bx, bz = self._points
@@ -974,6 +1034,7 @@ class _Trim:
         pitch = _stable_root(moment, self.grid, values, scale)
         cl, cd, cm = (self._scalar_coefficients(pitch) if self._polynomials is not None
                       else (float(c) for c in self._coefficients(np.asarray(pitch))))
+        self.pitch = pitch
         state = _BodyState(pitch, qs * cl, qs * cd, qsb * cm, buoyancy, self.weight, density, q,
                            speed, self.mass_properties, self.aerodynamics)
         if state.net_lift <= 0:
@@ -1356,9 +1417,11 @@ def _result(sys, body, run, iterations):
     profile = Profile(*arrays, _state=sol, _origin=origin, _density=env.density_at,
                       _ground_altitude=float(env.altitude_of(0.0)), _wind=env.wind_at)
     height = float(run.y[3, 0] - origin[1])
-    _check_wind_covers(env, float(np.min(profile.z)), height)
+    fluid_height = height + body.rise  # the rise is 0 where the fluid is taken at A
+    _check_wind_covers(env, min(float(np.min(profile.z)), fluid_height),
+                       max(height, fluid_height))
     if sys.body.gas is not None:  # the shooting may have aimed above the pressure ceiling
-        sys.body.mass_properties(float(env.altitude_of(height)))
+        sys.body.mass_properties(float(env.altitude_of(fluid_height)))
     if np.min(profile.z) < -1e-9 * length:
         raise EquilibriumError(
             f"no equilibrium: the cable is on the ground: it dips {-np.min(profile.z):.6g} m "
@@ -1371,7 +1434,8 @@ def _result(sys, body, run, iterations):
         buoyancy=body.buoyancy, weight=body.weight, pitching_moment=body.moment,
         density=body.density, dynamic_pressure=body.dynamic_pressure, iterations=iterations,
         profile=profile, wind_at_body=body.speed,
-        mass_properties=body.mass_properties, aerodynamics=body.aerodynamics)
+        mass_properties=body.mass_properties, aerodynamics=body.aerodynamics,
+        fluid_height=fluid_height)
 
 
 
@@ -1466,14 +1530,10 @@ class _BatchShooting:
             if not pending:
                 break
             bodies = {}
-            densities = self._top_densities(pending)
-            for i, density in zip(pending, densities):
-                try:
-                    if density is None:
-                        raise EquilibriumError("outside the density model")
-                    env = self.systems[i].environment
-                    bodies[i] = self.trims[i](density, env.wind_speed,
-                                              float(env.altitude_of(self.tops[i])))
+            for i in pending:
+                try:  # the fluid at the centre of buoyancy, as for one system
+                    bodies[i] = _body_state(self.systems[i].environment, self.trims[i],
+                                            self.tops[i])
                 except EquilibriumError:
                     self._fallback(i)
             pending = [i for i in pending if i in bodies]
@@ -1483,23 +1543,6 @@ class _BatchShooting:
             if r is None:
                 self._fallback(i)
         return self.results
-
-    def _top_densities(self, pending):
-        """Fluid density at each pending body (None outside the density model's range)."""
-        from .atmosphere import ISA_CEILING, isa_density
-
-        out = []
-        altitudes = np.array([float(self.systems[i].environment.altitude_of(self.tops[i]))
-                              for i in pending])
-        inside = np.isfinite(altitudes) & (altitudes >= -5000.0) & (altitudes <= ISA_CEILING)
-        rho = np.atleast_1d(isa_density(np.where(inside, altitudes, 0.0)))
-        for j, i in enumerate(pending):
-            env = self.systems[i].environment
-            if not self.isa[i]:
-                out.append(float(env.density))
-            else:
-                out.append(float(rho[j]) if inside[j] else None)
-        return out
 
     def _pass(self, pending, bodies, iteration):
         """One shooting pass of the pending systems, grouped by their number of pieces.

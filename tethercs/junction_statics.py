@@ -388,7 +388,7 @@ def _result(sys, body, run, iterations):
         buoyancy=body.buoyancy, weight=body.weight, pitching_moment=body.moment,
         density=body.density, dynamic_pressure=body.dynamic_pressure, iterations=iterations,
         profile=profile, wind_at_body=body.speed, mass_properties=body.mass_properties,
-        aerodynamics=body.aerodynamics, bodies=bodies)
+        aerodynamics=body.aerodynamics, bodies=bodies, fluid_height=height + body.rise)
 
 
 def _check_ground(bodies, profile, length):

@@ -19,7 +19,8 @@ The body
     of the body on the coordinates ``q`` of the plane, where ``X = J q`` keeps the attachment
     point on the cable's normal plane (the tension perturbation is the constraint reaction and
     does no work). In a stratified fluid or a sheared wind the stiffness includes the change of
-    the buoyancy and of the aerodynamic loads with the height of A (``analysis.stratification``).
+    the buoyancy and of the aerodynamic loads with the height of the body's centre of buoyancy,
+    where it meets the fluid as in the statics (``analysis.stratification``).
 
 Frames: the flight frame F is the trim stability frame of the body, x forward (upwind),
 y starboard, z down. Body-axes vectors are rotated into F by the trim pitch. The 6-DOF
@@ -37,6 +38,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .display import Table, rich_display
+from .equilibrium import meets_fluid_at_buoyancy
 from .errors import CaseError
 from .model import LATERAL_DERIVATIVES, LONGITUDINAL_DERIVATIVES, PLANES
 from .signals import INPUT_SIGNALS, OUTPUT_SIGNALS, Signal, _signal_indices  # noqa: F401
@@ -222,7 +224,8 @@ def operating_derivatives(eq):
     body and the altitude), resolved once per equilibrium."""
     cached = eq.__dict__.get("_derivatives", dataclasses.MISSING)
     if cached is dataclasses.MISSING:
-        cached = eq.system.body.derivatives_at(body_wind(eq), eq.altitude)
+        altitude = float(eq.system.environment.altitude_of(fluid_height(eq)))
+        cached = eq.system.body.derivatives_at(body_wind(eq), altitude)
         object.__setattr__(eq, "_derivatives", cached)
     return cached
 
@@ -369,13 +372,27 @@ def assemble_6dof(eq, aero=None):
     mass = rigid - aero.acceleration
     _check_virtual_mass(mass, rigid)
     damping = -(aero.velocity + aero.acceleration @ turning)
+    r_fluid = r_buoyancy if _at_buoyancy(eq) else r_attach
     stiffness = (_static_stiffness(eq, r_attach, r_buoyancy) - aero.velocity @ turning
-                 - np.outer(_altitude_loads(eq, aero, r_buoyancy), _altitude_row(r_attach)))
+                 - np.outer(_altitude_loads(eq, aero, r_buoyancy), _altitude_row(r_fluid)))
     return mass, damping, stiffness
 
 
+def fluid_height(eq):
+    """Height above the anchor [m] where the body meets the fluid (density, wind), that of
+    the statics (:attr:`tethercs.Equilibrium.fluid_height`); A for a record without one (a
+    rigid body along the cable, whose statics take the fluid at its attachment)."""
+    height = getattr(eq, "fluid_height", None)
+    return eq.height if height is None else height
+
+
+def _at_buoyancy(eq):
+    """Whether the body meets the fluid at its centre of buoyancy (else at A)."""
+    return getattr(eq, "fluid_height", None) is not None and meets_fluid_at_buoyancy(eq.system)
+
+
 def body_wind(eq):
-    """Wind speed at the body [m/s] (the profile's speed at A)."""
+    """Wind speed at the body [m/s] (the profile's speed at its centre of buoyancy)."""
     speed = getattr(eq, "wind_at_body", None)
     return eq.system.environment.wind_speed if speed is None else float(speed)
 
@@ -385,13 +402,15 @@ def stratified(system):
     return system.analysis.stratification == "consistent"
 
 
-def _altitude_row(r_attach):
-    """Height change of A per unit X = (d, eps): ``-(d + eps x r_A) . z`` (F's z is down)."""
-    return np.concatenate([-Z_HAT, cross_matrix(r_attach)[2]])
+def _altitude_row(r_point):
+    """Height change of the body point ``r_point`` (from the mass centre, in F) per unit
+    X = (d, eps): ``-(d + eps x r) . z`` (F's z is down)."""
+    return np.concatenate([-Z_HAT, cross_matrix(r_point)[2]])
 
 
 def _altitude_loads(eq, aero, r_buoyancy):
-    """d(force, moment about the mass centre)/dh of the body's loads for a climb h of A.
+    """d(force, moment about the mass centre)/dh of the body's loads for a climb h of the
+    point where it meets the fluid (:func:`fluid_height`).
 
     Buoyancy (volume cases) ``rho V g`` changes by ``rho' V g`` per metre; the trim aerodynamic
     force and moment scale with the density, ``(rho'/rho) (F0, M0)``; the wind at the new height
@@ -404,8 +423,9 @@ def _altitude_loads(eq, aero, r_buoyancy):
     out = np.zeros(6)
     if not stratified(sys):
         return out
-    d_density = float(env.density_gradient_at(eq.altitude))
-    shear = float(env.wind_shear_at(eq.height))
+    height = fluid_height(eq)
+    d_density = float(env.density_gradient_at(env.altitude_of(height)))
+    shear = float(env.wind_shear_at(height))
     d_buoyancy = -(body.buoyancy_force(d_density, env.gravity) if body.volume is not None
                    else 0.0) * Z_HAT
     out[:3] += d_buoyancy

@@ -29,8 +29,8 @@ Frames as in the linear model: F is fixed, x upwind, y starboard, z down, origin
 The body's attitude is given by the 3-2-1 Euler angles (psi, theta, phi) of its trim stability
 axes S (body axes turned by the trim pitch) relative to F: zero at trim. Rates (p, q, r) are in S.
 Density and wind follow the case's fluid model and wind profile at each link's midpoint; the
-body's buoyancy and aerodynamics use the density and the wind at A, as the static equilibrium
-does.
+body's buoyancy and aerodynamics use the density and the wind at its centre of buoyancy (at A
+under the paper's homogeneous stream), as the static equilibrium does.
 
 This module owns the model and its simulation; the limit-cycle study on it is
 :mod:`tethercs.limit_cycles` (its names stay importable from here).
@@ -45,6 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .display import Table, rich_display
+from .equilibrium import meets_fluid_at_buoyancy
 from .errors import CaseError, EquilibriumError, TethercsError
 from .signals import _OUTPUT_UNITS, NONLINEAR_INPUTS, NONLINEAR_OUTPUTS  # noqa: F401
 from .linear import (dimensional_derivatives, mass_properties, operating_aerodynamics,
@@ -390,6 +391,8 @@ class NonlinearModel:
         self.inertia = rotation @ props.inertia @ rotation.T
         self.r_attach = rotation @ props.attachment
         self.r_buoyancy = rotation @ props.center_of_buoyancy
+        # the body point that meets the fluid (density, wind), as in the statics
+        self.r_fluid = self.r_buoyancy if meets_fluid_at_buoyancy(sys) else self.r_attach
         self.trim_alpha = eq.angle_of_attack
         aero = operating_aerodynamics(eq)  # the curves of the reference operating point
         self._curves = None if aero is None else tuple(
@@ -601,18 +604,20 @@ class NonlinearModel:
         node_acc = np.linalg.solve(node_mass, node_force[..., None])[..., 0]
         force_a = 0.5 * loads[..., -1, :] - pull[..., -1, :]
         mass_a = 0.5 * mass[..., -1, :, :]
-        body = self._body_derivative(x, u, rotation, force_a, mass_a, points[..., -1, 2])
+        body = self._body_derivative(x, u, rotation, force_a, mass_a)
         vel = speeds[..., 1:-1, :]
         cable = np.concatenate([vel, node_acc], axis=-1).reshape(x.shape[:-1] + (-1,))
         return np.concatenate([cable, body], axis=-1)
 
-    def _body_derivative(self, x, u, rotation, force_a, mass_a, depth_a):
-        """Newton-Euler equations of the body with the half link at A and the added mass."""
+    def _body_derivative(self, x, u, rotation, force_a, mass_a):
+        """Newton-Euler equations of the body with the half link at A and the added mass; the
+        body meets the fluid at ``r_fluid`` (as in the statics)."""
         _, _, r_cm, v_cm, euler, omega = self._unpack(x)
-        density = self._density(depth_a)
+        depth_b = (r_cm + _apply(rotation, np.broadcast_to(self.r_fluid, r_cm.shape)))[..., 2]
+        density = self._density(depth_b)
         buoyancy = np.broadcast_to(self.system.body.buoyancy_force(density, self.gravity),
                                    density.shape)
-        air = self._air(depth_a, u)
+        air = self._air(depth_b, u)
         velocity = _apply_transpose(rotation, v_cm - air)  # air-relative, in S
         static_f, static_m = self._static_aerodynamics(velocity, density)
         trim = np.array([self.body_wind, 0.0, 0.0])
@@ -724,8 +729,7 @@ class NonlinearModel:
         force_a = (0.5 * loads[-1, :] - pull[-1, :]).T
         t_top = tangent[-1, :].T
         mass_a = 0.5 * (mass_diag[-1] * ca.DM.eye(3) - mass_outer[-1] * ca.mtimes(t_top, t_top.T))
-        body = self._symbolic_body(u, r_cm, v_cm, euler, omega, rotation, force_a, mass_a,
-                                   points[-1, 2])
+        body = self._symbolic_body(u, r_cm, v_cm, euler, omega, rotation, force_a, mass_a)
         cable = ca.reshape(ca.horzcat(nodes[:, 3:], node_acc).T, 6 * n, 1)
         return ca.vertcat(cable, body)
 
@@ -822,13 +826,14 @@ class NonlinearModel:
         force = qs * (lift * lift_dir - drag * velocity / safe)
         return force, ca.vertcat(0.0, qs * self._b * moment, 0.0)
 
-    def _symbolic_body(self, u, r_cm, v_cm, euler, omega, rotation, force_a, mass_a, depth_a):
+    def _symbolic_body(self, u, r_cm, v_cm, euler, omega, rotation, force_a, mass_a):
         """:meth:`_body_derivative` in SX."""
         import casadi as ca
 
-        density = self._symbolic_density(depth_a)
+        depth_b = r_cm[2] + ca.mtimes(rotation, ca.DM(self.r_fluid))[2]
+        density = self._symbolic_density(depth_b)
         buoyancy = self.system.body.buoyancy_force(density, self.gravity) * ca.DM.ones(1)
-        air = ca.vertcat(-self._symbolic_wind(depth_a) + u[0], u[1], u[2])
+        air = ca.vertcat(-self._symbolic_wind(depth_b) + u[0], u[1], u[2])
         rt = rotation.T
         velocity = ca.mtimes(rt, v_cm - air)
         static_f, static_m = self._symbolic_static_aerodynamics(velocity, density)
@@ -1175,7 +1180,7 @@ class NonlinearModel:
             gravity += (body.buoyancy_force(self._density(zj), self.gravity)
                         - body.mass * self.gravity) * zj
         r_b = r_cm + _apply(rotation, np.broadcast_to(self.r_buoyancy, r_cm.shape))
-        density = self._density(points[..., -1, 2])
+        density = self._density(r_b[..., 2])
         buoyancy = self.system.body.buoyancy_force(density, self.gravity) * r_b[..., 2]
         strain = tension**2 * self.link_lengths / (2 * self.axial_stiffness)
         return kinetic + gravity + buoyancy + np.sum(strain, axis=-1)
