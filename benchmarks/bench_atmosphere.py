@@ -11,7 +11,7 @@ uniform wind of the same reference speed:
 
 and, for the paper's case, the consistent atmosphere against the homogeneous stream (the cost
 of the altitude terms alone). Median CPU times (robust to a busy machine); each ratio is taken
-within one round, the profiles interleaved.
+within one round, the profiles interleaved, each task in rounds of its own.
 """
 
 import dataclasses
@@ -56,33 +56,36 @@ def _tasks(sys_, omega):
 
 
 EQUILIBRIUM_ROUNDS, EQUILIBRIUM_SOLUTIONS = 15, 10  # the equilibrium is short: many rounds
+RESPONSE_ROUNDS = 9  # the response: its ratio is the noisiest (~0.1 s a call)
 
 
 def same_run_ratios(omega, repeats):
     """CPU times per profile and task, and their ratios to the uniform wind measured in the
-    same round (the profiles interleaved, so that a change of the machine's load between
-    rounds cancels): medians over the rounds."""
+    same round: medians over the rounds. Each task is timed in rounds of its own (not
+    between the others, whose caches and load would shift it), the profiles interleaved in
+    each round, so that a change of the machine's load between rounds cancels."""
     systems = {name: case(name) for name in PROFILES}
+    tasks = {name: _tasks(sys_, omega) for name, sys_ in systems.items()}
+    rounds = (max(repeats, EQUILIBRIUM_ROUNDS), repeats, repeats, max(repeats, RESPONSE_ROUNDS))
     times = {name: [[] for _ in TASKS] for name in PROFILES}
-    for round_ in range(max(repeats, EQUILIBRIUM_ROUNDS)):
-        for name, sys_ in systems.items():
-            for k, task in enumerate(_tasks(sys_, omega)):
-                if k > 0 and round_ >= repeats:
-                    continue
-                count = EQUILIBRIUM_SOLUTIONS if k == 0 else 1
-                times[name][k].append(float(np.sum(timings(task, count)[1])) / count)
+    for k, count in enumerate(rounds):
+        solutions = EQUILIBRIUM_SOLUTIONS if k == 0 else 1
+        for _ in range(count):
+            for name in PROFILES:
+                times[name][k].append(float(np.sum(timings(tasks[name][k], solutions)[1]))
+                                      / solutions)
     base = times["uniform"]
-    return {name: [(float(np.median(t)), float(np.median(np.divide(t, b))))
-                   for t, b in zip(rows, base)] for name, rows in times.items()}
+    return rounds, {name: [(float(np.median(t)), float(np.median(np.divide(t, b))))
+                           for t, b in zip(rows, base)] for name, rows in times.items()}
 
 
 def main(quick=False):
     repeats = 3 if quick else 7
     omega = np.logspace(-2, 0.5, 200)
-    results = same_run_ratios(omega, repeats)
-    print("CPU time and its ratio to the uniform wind in the same round (medians of "
-          f"{repeats} rounds; the equilibrium: of {max(repeats, EQUILIBRIUM_ROUNDS)} rounds of "
-          f"{EQUILIBRIUM_SOLUTIONS} solutions)")
+    rounds, results = same_run_ratios(omega, repeats)
+    print("CPU time and its ratio to the uniform wind in the same round (medians over the "
+          f"rounds: equilibrium {rounds[0]} rounds of {EQUILIBRIUM_SOLUTIONS} solutions, roots "
+          f"{rounds[1]}, response {rounds[3]}; each task in rounds of its own)")
     print(f"{'profile':12s} " + " ".join(f"{t:>18s}" for t in TASKS))
     for name, row in results.items():
         print(f"{name:12s} " + " ".join(f"{t * 1e3:9.1f} ms x{r:5.2f}" for t, r in row))
@@ -93,6 +96,22 @@ def main(quick=False):
         t = median_cpu(lambda: tc.roots(s, "longitudinal"), repeats)
         f = median_cpu(lambda: tc.frequency_response(s, omega, "longitudinal"), repeats)
         print(f"{label:26s} roots {t * 1e3:8.1f} ms  FRD {f * 1e3:8.1f} ms")
+    print_sections(omega)
+
+
+def print_sections(omega):
+    """The response's cost: the cable sections of each band of |s| (a factor 2 each, from the
+    first cable mode down), the fewest that meet the tolerance. The profiles' coefficients
+    vary on the scale of the height above the ground near the anchor (a power or logarithmic
+    shear growing as 1/z, a table's steep first interval), which the low bands resolve."""
+    print("cable sections per band of |s| of the longitudinal response (band: sections)")
+    for name in PROFILES:
+        G = tc.transfer(case(name), "longitudinal")
+        G.frequency_response(omega)
+        bands = sorted(G._engine.bands.items())
+        points = np.bincount(G._engine.band_of(omega) - bands[0][0])
+        print(f"{name:12s} " + "  ".join(f"{k}: {n}" for k, (n, _) in bands)
+              + f"   (points per band: {' '.join(str(p) for p in points)})")
 
 
 if __name__ == "__main__":
