@@ -502,32 +502,39 @@ def meets_fluid_at_buoyancy(system):
     return system.analysis.stratification == "consistent"
 
 
-def _body_state(env, trim, height):
+def _body_state(env, trim, height, settle=True):
     """The trimmed body with its attachment A at ``height`` above the anchor.
 
     Where the body meets the fluid at its centre of buoyancy (:func:`meets_fluid_at_buoyancy`)
     the density, the wind and the altitude of its operating point (a gas body's ballonet, a
     body's aerodynamics function) are taken at the centre's height, which follows the trim
-    pitch; from the last trim's pitch a few trims settle it (the pitch hardly moves with the
-    fluid). A uniform fluid has no height: one trim at ``height`` (a constant fluid's
-    altitude is a convention). A wind table is held at its end values while the shooting
-    aims; the result is checked to lie inside it.
+    pitch: from the last trim's pitch a few trims settle it (the pitch hardly moves with the
+    fluid), or with ``settle`` False one trim takes the fluid at the last pitch's centre
+    (what an aiming pass needs: the centre is off by micrometres). A uniform fluid has no
+    height: one trim at ``height`` (a constant fluid's altitude is a convention). A wind
+    table is held at its end values while the shooting aims; the result is checked to lie
+    inside it.
     """
-    if not trim.at_buoyancy:
-        return trim(_density(env, height), float(env.wind_at(height)),
-                    float(env.altitude_of(height)))
-    uniform = env.fluid == "constant" and env.wind.is_uniform
+    if not trim.at_buoyancy or env.fluid == "constant" and env.wind.is_uniform:
+        return _trimmed(env, trim, height, 0.0)
     rise = trim.rise(trim.pitch)
     for _ in range(_RISE_ITERATIONS):
-        at = height if uniform else height + rise
-        body = trim(_density(env, at), float(env.wind_at(at)), float(env.altitude_of(at)))
+        body = _trimmed(env, trim, height, rise)
         new = trim.rise(body.pitch)
-        if uniform or abs(new - rise) <= _RISE_TOL * (1.0 + abs(new)):
-            return dataclasses.replace(body, rise=new)
+        if not settle or abs(new - rise) <= _RISE_TOL * (1.0 + abs(new)):
+            return body
         rise = new
     raise EquilibriumError(
         f"no equilibrium: the height of the centre of buoyancy did not settle with the trim "
         f"pitch in {_RISE_ITERATIONS} trims (last change {abs(new - rise):.3g} m)")
+
+
+def _trimmed(env, trim, height, rise):
+    """The body trimmed with the fluid at ``rise`` above A, A at ``height`` (plain floats)."""
+    at = height + rise
+    altitude = env.ground_altitude + env.anchor_height + at
+    body = trim(_density(env, at), env.wind.scalar(env.anchor_height + at), altitude)
+    return dataclasses.replace(body, rise=rise)
 
 
 def _check_wind_covers(env, lo, hi):
@@ -570,7 +577,7 @@ def _shoot(sys, trim, rtol, height_guess=None):
         tol = rtol if ready or newton and history and abs(history[-1][1]) < \
             _NEWTON_MISS * length else _pass_tolerance(history, length, rtol, unknown_slope, tol)
         final = tol <= rtol
-        body = _body_state(env, trim, top)
+        body = _body_state(env, trim, top, settle=final)
         fit = _covering_fit(env, fit, top - length, top, 0.05 * length)
         direction = _top_direction(env, trim, top, length) if newton and final else None
         run = _integrate_cable(sys, body, top, fit._call, tol, dense=final,
@@ -608,8 +615,9 @@ def _top_direction(env, trim, top, length):
     """d(T, phi, X, Z)/d(top height) at the top: the body's force follows the density and
     the wind at its height (central differences of the trim), Z the height itself."""
     delta = 1e-4 * length
+    rise = trim.rise(trim.pitch) if trim.at_buoyancy else 0.0  # the centre's (nearly fixed)
     try:
-        hi, lo = (_body_state(env, trim, top + sign * delta) for sign in (1.0, -1.0))
+        hi, lo = (_trimmed(env, trim, top + sign * delta, rise) for sign in (1.0, -1.0))
     except EquilibriumError:
         return None
     (t_hi, a_hi), (t_lo, a_lo) = ((math.hypot(b.drag, b.net_lift),
