@@ -6,8 +6,8 @@ uniform wind of the same reference speed:
 
 1. the equilibrium (the issue's target: within 1.5x of the uniform wind; 15 rounds of 10
    solutions, cheap next to the rest);
-2. the certified roots of both planes and the exact frequency response of the longitudinal
-   plane at 200 frequencies (target: within 1.2x);
+2. the certified roots and the exact frequency response (200 frequencies) of both planes
+   (target: within 1.2x);
 
 and, for the paper's case, the consistent atmosphere against the homogeneous stream (the cost
 of the altitude terms alone). Median CPU times (robust to a busy machine); each ratio is taken
@@ -46,13 +46,14 @@ def median_cpu(func, repeats):
     return float(np.median(timings(func, repeats)[1]))
 
 
-TASKS = ("equilibrium", "roots lon", "roots lat", "FRD lon")
+TASKS = ("equilibrium", "roots lon", "roots lat", "FRD lon", "FRD lat")
 
 
 def _tasks(sys_, omega):
     return (lambda: solve_equilibrium(sys_), lambda: tc.roots(sys_, "longitudinal"),
             lambda: tc.roots(sys_, "lateral"),
-            lambda: tc.frequency_response(sys_, omega, "longitudinal"))
+            lambda: tc.frequency_response(sys_, omega, "longitudinal"),
+            lambda: tc.frequency_response(sys_, omega, "lateral"))
 
 
 EQUILIBRIUM_ROUNDS, EQUILIBRIUM_SOLUTIONS = 15, 10  # the equilibrium is short: many rounds
@@ -66,7 +67,8 @@ def same_run_ratios(omega, repeats):
     each round, so that a change of the machine's load between rounds cancels."""
     systems = {name: case(name) for name in PROFILES}
     tasks = {name: _tasks(sys_, omega) for name, sys_ in systems.items()}
-    rounds = (max(repeats, EQUILIBRIUM_ROUNDS), repeats, repeats, max(repeats, RESPONSE_ROUNDS))
+    rounds = (max(repeats, EQUILIBRIUM_ROUNDS), repeats, repeats) + (max(repeats,
+                                                                        RESPONSE_ROUNDS),) * 2
     times = {name: [[] for _ in TASKS] for name in PROFILES}
     for k, count in enumerate(rounds):
         solutions = EQUILIBRIUM_SOLUTIONS if k == 0 else 1
@@ -100,18 +102,19 @@ def main(quick=False):
 
 
 def print_sections(omega):
-    """The response's cost: the cable sections of each band of |s| (a factor 2 each, from the
-    first cable mode down), the fewest that meet the tolerance. The profiles' coefficients
-    vary on the scale of the height above the ground near the anchor (a power or logarithmic
-    shear growing as 1/z, a table's steep first interval), which the low bands resolve."""
-    print("cable sections per band of |s| of the longitudinal response (band: sections)")
-    for name in PROFILES:
-        G = tc.transfer(case(name), "longitudinal")
-        G.frequency_response(omega)
-        bands = sorted(G._engine.bands.items())
-        points = np.bincount(G._engine.band_of(omega) - bands[0][0])
-        print(f"{name:12s} " + "  ".join(f"{k}: {n}" for k, (n, _) in bands)
-              + f"   (points per band: {' '.join(str(p) for p in points)})")
+    """The responses' cost: the cable sections of each band of |s| (from the first cable
+    mode down), the fewest that meet the tolerance. The profiles' coefficients vary on the
+    scale of the height above the ground near the anchor (a power or logarithmic shear
+    growing as 1/z, a table's steep first interval), which the low bands resolve."""
+    for plane in ("longitudinal", "lateral"):
+        print(f"cable sections per band of |s| of the {plane} response (band: sections)")
+        for name in PROFILES:
+            G = tc.transfer(case(name), plane)
+            G.frequency_response(omega)
+            bands = sorted(G._engine.bands.items())
+            points = np.bincount(G._engine.band_of(omega) - bands[0][0])
+            print(f"{name:12s} " + "  ".join(f"{k}: {n}" for k, (n, _) in bands)
+                  + f"   (points per band: {' '.join(str(p) for p in points)})")
 
 
 if __name__ == "__main__":
