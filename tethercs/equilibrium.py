@@ -89,7 +89,7 @@ _REPORT = (
     ("tension_anchor", "force", "cable tension at the anchor"),
     ("angle_anchor", "angle", "cable elevation at the anchor"),
     ("height", "length", "height of the attachment above the anchor"),
-    ("fluid_height", "length", "height of the body's fluid point above the anchor"),
+    ("fluid_height", "length", "height of the body's density and wind above the anchor"),
     ("altitude", "length", "altitude of the attachment"),
     ("offset", "length", "downwind offset of the attachment"),
     ("trim_pitch", "angle", "trim pitch (nose up +)"),
