@@ -309,6 +309,30 @@ def test_statics_moved_along_the_derivatives_match_an_independent_integration(ki
     assert passes == {2, 3}
 
 
+def test_the_cables_derivative_in_the_top_height_is_the_misss_slope():
+    # The derivative pass's slope of the miss (its Newton step, and the move along it) against
+    # a central difference of two whole integrations (h = 1 mm: truncation ~1e-10), on a
+    # balloon whose centre of buoyancy, where it meets the fluid, stands 20 m above A (its
+    # height moves with the pitch: holding it fixed left 2.4e-4 of the slope).
+    from tethercs import equilibrium as statics
+
+    sys = with_environment(tall_balloon(profile_case("power")), **ISA)
+    eq = sys.equilibrium()
+    env, length, trim = sys.environment, sys.cable.length, statics._Trim(sys)
+    top = eq.height + 0.01
+    fit = statics._covering_fit(env, None, top - length, top, 0.05 * length)
+
+    def run(height, derivative=False):
+        body = statics._body_state(env, trim, height)
+        direction = statics._top_direction(env, trim, height, length, body) if derivative \
+            else None
+        return statics._integrate_cable(sys, body, height, fit._call, 1e-12, dense=False,
+                                        direction=direction, density_slope=fit.with_slope)
+
+    difference = (run(top + 1e-3).y[3, -1] - run(top - 1e-3).y[3, -1]) / 2e-3
+    assert run(top, derivative=True).y[7, -1] == pytest.approx(difference, rel=1e-7)
+
+
 def test_steep_shear_statics_converge():
     # A linear wind profile (39 m/s at the balloon, 70 m up): the miss at the anchor rises
     # three times faster than the top height, where the fixed-point step diverged (30

@@ -47,6 +47,7 @@ _PASS_TOLERANCES = ((1e-2, 1e-6), (1e-5, 1e-9))
 # estimate tells: where it is small the solution moves along the derivatives instead of
 # integrating once more)
 _NEWTON_MISS = 5e-2
+_CURVATURE = 3e-4  # the largest measured half second derivative of a sheared wind's miss [1/m]
 _SHOOTING_TOL = 1e-9  # |Z(0)| / L at which the top height has converged
 _MAX_SHOOTING = 30
 # a grounded pass with a miss below _GROUNDED_MISS * L and an elevation whose sine falls below
@@ -58,6 +59,7 @@ _GUESS_STEPS = 4  # fixed-point steps of the first top height under a wind profi
 # a step whose error was far below the tolerance may grow by this factor to end on a knot
 _KNOT_STRETCH = 1.5
 _END_STRETCH = 1.1  # any step may grow by this factor to end on a knot or the cable's end
+_END_MEMORY = 4.0  # a step that ended on the cable's end is remembered at most this much longer
 _KNOT_LANDING = 1e-2  # a step ends on a knot to this fraction of its length
 _MAX_EVALUATIONS = 200_000  # of the cable's slopes in one integration (a smooth one needs 1e3)
 _PROFILE_POINTS = 257
@@ -572,14 +574,14 @@ def _shoot(sys, trim, rtol, height_guess=None):
     # once the miss is small the final pass also integrates the cable's derivative in the
     # top height, and its Newton step moves the solution (in a uniform wind the miss is
     # nearly linear and the cheap 4-state aiming pass costs about what it would save)
-    newton, ready, after_knots = not env.wind.is_uniform, False, None
+    newton, after_knots = not env.wind.is_uniform, None
     for iteration in range(1, _MAX_SHOOTING + 1):
-        tol = rtol if ready or newton and history and abs(history[-1][1]) < \
-            _NEWTON_MISS * length else _pass_tolerance(history, length, rtol, unknown_slope, tol)
+        tol = rtol if newton and history and abs(history[-1][1]) < _NEWTON_MISS * length \
+            else _pass_tolerance(history, length, rtol, unknown_slope, tol)
         final = tol <= rtol
         body = _body_state(env, trim, top, settle=final)
         fit = _covering_fit(env, fit, top - length, top, 0.05 * length)
-        direction = _top_direction(env, trim, top, length) if newton and final else None
+        direction = _top_direction(env, trim, top, length, body) if newton and final else None
         run = _integrate_cable(sys, body, top, fit._call, tol, dense=final,
                                through_ground=True, direction=direction,
                                density_slope=fit.with_slope, after_knots=after_knots)
@@ -593,8 +595,8 @@ def _shoot(sys, trim, rtol, height_guess=None):
             return _result(sys, body, run.moved(0.0), iteration)
         history.append((top, miss))
         if direction is not None and run.grounded is None:
-            step, ready = _newton_step(history, run.y[7, -1], converged)
-            if step is not None and ready:  # the step's residual is far below the test
+            step, residual = _newton_step(history, run.y[7, -1], converged)
+            if step is not None and residual < 0.1 * converged:  # far below the test
                 moved = top + step
                 if _clamped_top(moved, length) == moved:
                     body = _body_state(env, trim, moved)
@@ -602,7 +604,6 @@ def _shoot(sys, trim, rtol, height_guess=None):
             if step is not None:
                 top = _clamped_top(_inside_bracket(top + step, history), length)
                 continue
-        ready = False
         top = _clamped_top(_next_top(history, slope), length)
     if run.grounded is not None:
         raise run.grounded
@@ -611,43 +612,45 @@ def _shoot(sys, trim, rtol, height_guess=None):
         f"iterations (last miss at the anchor {history[-1][1]:.3g} m)")
 
 
-def _top_direction(env, trim, top, length):
-    """d(T, phi, X, Z)/d(top height) at the top: the body's force follows the density and
-    the wind at its height (central differences of the trim), Z the height itself."""
-    delta = 1e-4 * length
-    rise = trim.rise(trim.pitch) if trim.at_buoyancy else 0.0  # the centre's (nearly fixed)
+def _top_direction(env, trim, top, length, body):
+    """d(T, phi, X, Z)/d(top height) at the top, ``body`` trimmed there: the body's force
+    follows the density and the wind at its height (a forward difference of the trim over
+    3e-8 L, each settling its centre of buoyancy: the centre's height moves with the pitch,
+    and holding it fixed left 1e-4 of the miss's slope), Z the height itself. The step
+    balances truncation (2e-7 of the slope at 1e-6 L) and the trims' rounding (6e-7 at
+    1e-9 L): a few 1e-9, measured against differences of whole integrations."""
+    delta = 3e-8 * length
     try:
-        hi, lo = (_trimmed(env, trim, top + sign * delta, rise) for sign in (1.0, -1.0))
+        hi = _body_state(env, trim, top + delta)
     except EquilibriumError:
         return None
-    (t_hi, a_hi), (t_lo, a_lo) = ((math.hypot(b.drag, b.net_lift),
-                                   math.atan2(b.net_lift, b.drag)) for b in (hi, lo))
-    return ((t_hi - t_lo) / (2 * delta), (a_hi - a_lo) / (2 * delta), 0.0, 1.0)
+    (t_hi, a_hi), (t_0, a_0) = (_top_state(b) for b in (hi, body))
+    return ((t_hi - t_0) / delta, (a_hi - a_0) / delta, 0.0, 1.0)
 
 
 def _newton_step(history, slope, converged):
     """Newton's step on the miss from the last pass, whose ``slope`` (d miss / d top) is
-    exact, and whether the step is sure to converge.
+    exact, and the residual it leaves.
 
     With an earlier pass, the miss's curvature follows from its value there, so that the step
-    also takes the quadratic term; the step is sure when the curvature leaves the plain
-    Newton step a residual well below ``converged`` (then the cable may move along its
-    derivatives by the step). Returns (None, False) when the slope is unusable.
+    also takes the quadratic term; the residual returned is the plain Newton step's, the
+    curvature times the step squared, which the quadratic term mostly removes (without an
+    earlier pass, a sheared wind's largest measured curvature, :data:`_CURVATURE`). Returns
+    (None, None) when the slope is unusable.
     """
     top, miss = history[-1]
     if not 0.5 < slope < 20.0:
-        return None, False
+        return None, None
     step = -miss / slope
     if len(history) < 2 or history[-2][0] == top:
-        return step, abs(miss) < _PASS_TOLERANCES[1][0] * converged / _SHOOTING_TOL
+        return step, _CURVATURE * step * step
     top0, miss0 = history[-2]
     gap = top0 - top
     curvature = (miss0 - miss - slope * gap) / gap**2  # half the second derivative
-    residual = curvature * step * step
-    ready = abs(residual) < 0.1 * converged
+    residual = abs(curvature) * step * step
     if abs(curvature * step) < 0.5 * slope:
         step = -miss / (slope + curvature * step)
-    return step, ready
+    return step, residual
 
 
 def _first_top(sys, trim):
@@ -1301,8 +1304,10 @@ class _March:
             if solver.t != t:
                 curvature = (solver.f[3] - slope) / (solver.t - t)
                 if below is not None:  # the first step below a knot
-                    if not clipped:
-                        self.after_knots[below] = (abs(solver.t - t), self.rtol)
+                    if not clipped:  # one ending on the cable's end: the size proposed next
+                        size = abs(solver.t - t) if solver.status == "running" else \
+                            min(solver.h_abs, _END_MEMORY * abs(solver.t - t))
+                        self.after_knots[below] = (size, self.rtol)
                     if self._fresh == below:
                         self._fresh = None
                 # the step size grew by the solver's cap: its error was far below the
