@@ -877,13 +877,7 @@ class _DensityFit:
         breaks, pieces, locate = self._breaks, self._pieces, bisect.bisect_right
         single = len(pieces) == 1
 
-        def clenshaw(t, coef):
-            two_t, b1, b2 = 2.0 * t, 0.0, 0.0
-            for c in coef[:-1]:
-                b1, b2 = two_t * b1 - b2 + c, b1
-            return t * b1 - b2 + coef[-1]
-
-        def density(height):  # clenshaw inlined: the cable integrator's hottest call
+        def density(height):  # the recurrence inlined: the cable integrator's hottest call
             i = 0 if single else locate(breaks, height) - 1
             mid, inv_half, coef = pieces[i if i > 0 else 0]
             t = (height - mid) * inv_half
@@ -896,7 +890,13 @@ class _DensityFit:
             i = 0 if single else max(locate(breaks, height) - 1, 0)
             mid, inv_half, coef = pieces[i]
             t = (height - mid) * inv_half
-            return clenshaw(t, coef), clenshaw(t, slopes[i])
+            two_t, out = 2.0 * t, []
+            for series in (coef, slopes[i]):
+                b1, b2 = 0.0, 0.0
+                for c in series[:-1]:
+                    b1, b2 = two_t * b1 - b2 + c, b1
+                out.append(t * b1 - b2 + series[-1])
+            return out
 
         return density if slopes is None else density_and_slope
 
