@@ -32,6 +32,7 @@ from pathlib import Path
 import tomli_w
 
 from .bodies import read_bodies
+from .lower_end import free_body_kind, read_lower_end
 from .errors import CaseError
 from .model import (Curve, Environment, TetheredSystem, did_you_mean, relocate,
                     section_class)
@@ -161,6 +162,10 @@ def _read_value(key, value, path, reader):
         return _read_table(key.cls, value, path, reader)
     if key.kind == "bodies":
         return read_bodies(value, path, lambda cls, t, p: _read_table(cls, t, p, reader))
+    if key.kind == "lower_end":
+        return read_lower_end(value, path, lambda cls, t, p: _read_table(cls, t, p, reader))
+    if key.kind == "free_body":
+        return _read_table(free_body_kind(value), value, path, reader)
     if key.kind == "grid":
         if not isinstance(value, list) or not all(isinstance(row, list) for row in value):
             raise CaseError(path, value, "a list of rows, each a list of numbers")
@@ -470,6 +475,8 @@ def _write_table(obj, system):
             out[name] = _write_table(value, system)
         elif key.kind == "bodies":
             out[name] = [_write_table(b, system) for b in value]
+        elif key.kind in ("lower_end", "free_body"):
+            out[name] = _write_table(value, system)
         else:
             out[name] = value
     return out

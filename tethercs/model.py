@@ -1107,6 +1107,10 @@ class TetheredSystem:
     name: str = ""
     description: str = ""
     display_units: str = "SI"
+    lower_end: Any = field(default=None, metadata=dict(
+        kind="lower_end", doc="the cable's lower end ([lower_end]): None or kind = 'anchor' "
+        "for the anchor, kind = 'free' with a body for a system in free flight "
+        "(tethercs.LowerEnd)"))
 
     def __post_init__(self):
         for attr, cls in (("cable", Cable), ("body", Body), ("environment", Environment),
@@ -1123,6 +1127,40 @@ class TetheredSystem:
         for attr in ("name", "description"):
             if not isinstance(getattr(self, attr), str):
                 raise CaseError(attr, getattr(self, attr), "a string")
+        self._check_lower_end()
+
+    def _check_lower_end(self):
+        """A free system: no wind (the force balance finds the stream), nothing not built."""
+        end = self.lower_end
+        if end is None:
+            return
+        if getattr(end, "_section", None) != "lower_end":
+            raise CaseError("lower_end", type(end).__name__, "a tethercs.LowerEnd")
+        if not end.is_free:
+            return
+        env = self.environment
+        if env.wind_speed != 0.0 or env.wind_profile != "uniform":
+            raise CaseError("environment.wind_speed", env.wind_speed,
+                            "none with lower_end.kind = 'free': nothing holds a free system, "
+                            "so the stream relative to it is not given but found by the force "
+                            "balance (the terminal speed); remove the wind (a steady wind "
+                            "carries the whole system and changes no relative velocity)")
+        if env.anchor_height != 0.0:
+            raise CaseError("environment.anchor_height", env.anchor_height,
+                            "none with lower_end.kind = 'free' (lower_end.altitude places the "
+                            "system)")
+        if self.cable.bodies:
+            raise CaseError("cable.bodies", ", ".join(b.name for b in self.cable.bodies),
+                            "none with lower_end.kind = 'free' yet (bodies along the cable of "
+                            "a free system are not built)")
+        if self.body.gas is not None:
+            raise CaseError("body.gas", "a gas model", "none with lower_end.kind = 'free' yet "
+                            "(give the buoyancy or the volume)")
+
+    @property
+    def is_free(self):
+        """Whether the system flies free (``lower_end.kind = 'free'``): no anchor."""
+        return self.lower_end is not None and self.lower_end.is_free
 
     def replace(self, path, value=dataclasses.MISSING):
         """A copy with one field (or several) changed.
@@ -1162,6 +1200,11 @@ class TetheredSystem:
             Where no equilibrium exists, with the reason.
         """
         cached = self.__dict__.get("_equilibrium")
+        if cached is None and self.is_free:
+            from .free_statics import free_equilibrium
+
+            cached = free_equilibrium(self)
+            object.__setattr__(self, "_equilibrium", cached)
         if cached is None:
             from .equilibrium import solve_equilibrium
 
