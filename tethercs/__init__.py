@@ -33,6 +33,10 @@ from .model import (
 )
 
 from .bodies import PointBody, RigidBody
+from .lower_end import FreePointBody, FreeRigidBody, LowerEnd
+from .free_statics import FreeBodyState, FreeEquilibrium, free_equilibrium
+from .free_linear import FreeLinearModel, free_linearize
+from .free_exact import FixedEnd, FreeCharacteristicFunction, FreeEnd, free_characteristic
 from .case import list_cases, load_case, save_case
 from .gas import GasState, MassProperties
 from .equilibrium import Equilibrium, Profile, solve_equilibria, solve_equilibrium
@@ -40,7 +44,7 @@ from .junction_statics import BodyEquilibrium  # also registers the statics with
 from .linear import CableLine, LinearModel, PlaneModel, linearize
 from .exact import CharacteristicFunction, Convergence
 from .entry_points import characteristic, frequency_response, transfer
-from .roots import RootSet, roots, track_root
+from .roots import RootSet, free_roots, roots, track_root
 from .frequency import CablePort, ExactTransfer
 from .lumped import (BalancedTruncation, balanced_truncation, load_statespace, lumped_ss,
                      save_statespace, static_state)
@@ -67,12 +71,15 @@ __all__ = [
     "StaticAerodynamics", "TetheredSystem", "PLANES", "LONGITUDINAL_DERIVATIVES",
     "LATERAL_DERIVATIVES",
     "PointBody", "RigidBody",
+    "LowerEnd", "FreePointBody", "FreeRigidBody", "FreeEquilibrium", "FreeBodyState",
+    "free_equilibrium", "FreeLinearModel", "free_linearize", "free_characteristic",
+    "FreeCharacteristicFunction", "FreeEnd", "FixedEnd",
     "load_case", "save_case", "list_cases",
     "MassProperties", "GasState",
     "Equilibrium", "Profile", "solve_equilibrium", "solve_equilibria", "BodyEquilibrium",
     "LinearModel", "PlaneModel", "CableLine", "linearize",
     "characteristic", "CharacteristicFunction", "Convergence",
-    "roots", "RootSet", "track_root",
+    "roots", "RootSet", "track_root", "free_roots",
     "frequency_response", "transfer", "ExactTransfer", "CablePort",
     "lumped_ss", "balanced_truncation", "BalancedTruncation", "save_statespace",
     "load_statespace", "static_state",

@@ -38,6 +38,7 @@ import numpy as np
 
 from .display import Table, rich_display
 from .errors import CaseError
+from .lower_end import refuse_free
 from .model import LATERAL_DERIVATIVES, LONGITUDINAL_DERIVATIVES, PLANES
 from .signals import INPUT_SIGNALS, OUTPUT_SIGNALS, Signal, _signal_indices  # noqa: F401
 
@@ -910,6 +911,7 @@ def linearize(sys_or_equilibrium):
     ('zeta_A', 'theta')
     """
     eq = sys_or_equilibrium
+    refuse_free(getattr(eq, "system", eq), "the anchored linear model (tc.linearize)")
     if hasattr(eq, "equilibrium") and callable(eq.equilibrium):
         eq = eq.equilibrium()
     if not hasattr(eq, "tension_top"):

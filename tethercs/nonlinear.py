@@ -46,6 +46,7 @@ import numpy as np
 
 from .display import Table, rich_display
 from .errors import CaseError, EquilibriumError, TethercsError
+from .lower_end import refuse_free
 from .signals import _OUTPUT_UNITS, NONLINEAR_INPUTS, NONLINEAR_OUTPUTS  # noqa: F401
 from .linear import (dimensional_derivatives, mass_properties, operating_aerodynamics,
                      pitch_rotation)
@@ -324,6 +325,7 @@ class NonlinearModel:
                 or not 0.0 <= axial_damping <= 100.0:
             raise CaseError("axial_damping", axial_damping, "a damping ratio from 0 to 100")
         _refuse_rigid_bodies(sys)
+        refuse_free(sys, "the nonlinear lumped model")
         self.damping_ratio = float(axial_damping)
         self.system = sys
         self.reference = sys.equilibrium()

@@ -37,10 +37,12 @@ from .exact import (_MAX_SEGMENTS, CharacteristicFunction, Convergence, check_pl
                     check_tolerance, default_probes, physical_scales)
 from .regions import (_NEWTON_ITERATIONS, _newton, paper_seeded_region,  # noqa: F401
                       widened_region)
+from .free_exact import FreeCharacteristicFunction, free_characteristic, free_region
 from .theories import theory_of
 
 __all__ = ["roots", "RootSet", "track_root", "default_region", "winding_number",
-           "covers_unstable_roots", "disc_windings", "certify_cluster", "uncertainty"]
+           "covers_unstable_roots", "disc_windings", "certify_cluster", "uncertainty",
+           "free_roots"]
 
 _GRID = 48  # cells along each side of the first map of a region
 _SUBGRID = 6  # cells along each side when a cell is mapped again
@@ -396,6 +398,8 @@ def roots(sys, plane=None, region=None, *, tolerance=None, in_plane=None):
     """
     if hasattr(sys, "closed_loop_roots"):  # a tethercs.feedback.ClosedLoop
         return sys.closed_loop_roots(plane, region, tolerance=tolerance, in_plane=in_plane)
+    if getattr(sys, "is_free", False) or isinstance(sys, FreeCharacteristicFunction):
+        return free_roots(sys, plane, region, tolerance=tolerance)
     return certified_roots(sys, plane, region, tolerance=tolerance, in_plane=in_plane)
 
 
@@ -1140,3 +1144,45 @@ def _refine(f, found, mult, steps, tol, scale):
             break
     f.convergence = Convergence(f.segments, f.order, tol, error, probes)
     return found, mult, steps, f
+
+
+def free_roots(sys, plane, region=None, *, tolerance=None):
+    """All roots of one horizontal plane of a free system in a region, certified complete.
+
+    The free system's own position is a root at exactly zero; the default region
+    (:func:`tethercs.free_exact.free_region`) holds it inside, with the drag-damped
+    translation, the pendulum and body modes and the first cable modes. A drag-only free
+    system is passive (its loads are weight, buoyancy, tension and a dissipative drag), so no
+    root lies right of the imaginary axis and the default region speaks for the system.
+
+    Parameters
+    ----------
+    sys : TetheredSystem or FreeCharacteristicFunction
+        With ``lower_end.kind = "free"``.
+    plane : {"longitudinal", "lateral"}
+    region : tuple, optional
+        (re_min, re_max, im_min, im_max) in rad/s.
+    tolerance : float, optional
+
+    Returns
+    -------
+    RootSet
+    """
+    check_plane(plane)
+    if isinstance(sys, FreeCharacteristicFunction):
+        if tolerance is not None:
+            raise RootFindingError("tolerance: a characteristic function fixes its own "
+                                   "accuracy; give the system instead to choose a tolerance")
+        f = _function(sys, plane, None)
+    else:
+        f = free_characteristic(sys, plane, tolerance=tolerance and check_tolerance(tolerance))
+    custom = region is not None
+    region = check_region(region) if custom else free_region(f)
+    _check_work(f, region)
+    scale = f.scales["pendulum"]
+    count, region, notes, _ = _counted_region(f, region)
+    found, mult, steps, more = _find_in(f, region, scale)
+    found = np.where(np.abs(found) < 1e-12 * scale, 0j, found)  # the position: exactly 0
+    found, mult, steps, last = _certify_multiplicities(f, found, mult, steps, scale)
+    return _root_set(f, region, count, found, mult, steps, notes + more + last,
+                     not custom or covers_unstable_roots(region, free_region(f)))

@@ -1,0 +1,197 @@
+"""The linear model of a free system in its steady vertical flight (the paper's theory).
+
+In the frame moving with the system the stream is vertical and the cable hangs straight along
+it, from the lower body (arc length 0) to the top body (``L``). Both horizontal planes are
+alike: ``"longitudinal"`` is the body's x-z plane (pitch, ``I_yy``), ``"lateral"`` its y-z
+plane (roll, ``I_xx``).
+
+Cable. A horizontal displacement ``y(s, t)`` obeys ``m y_tt = (T y_s)_s + f y_s``: the skin
+friction ``f`` (per length, along the cable) turns with the element, and the tension grows by
+the weight and the friction, ``T_s = w - f``: so ``m y_tt = T y_ss + w y_s``. The cross-flow
+drag ``rho d K |V_n| V_n / 2`` is quadratic in the normal relative velocity: along the stream
+(``phi = 0`` in MODEL section 3, ``c_N = rho d K U sin(phi)``) its linear damping vanishes.
+So the cable line has ``G = w`` and ``c = 0``; the bodies' drag damps the system.
+
+Top body (drag-only; its loads on the vertical through the mass centre): coordinates
+``(x_A, theta)``, the attachment's horizontal displacement and the rotation;
+``M = [[m, -k m a], [-k m a, I + m a^2]]``, the drag ``D`` through the centre of buoyancy
+damps its horizontal velocity by ``c = D/U``, ``C = c [[1, k e], [k e, e^2]]`` with
+``e = b - a``, and the vertical loads at their depths below the mass centre give the
+rotational stiffness ``K = -B b + sign D b + T0 a`` (``a``, ``b`` the depths of the attachment
+and the centre of buoyancy; ``sign`` +1 in ascent, -1 in descent; ``k`` +1 in the x-z plane,
+-1 in the y-z plane).
+
+Lower body: ``Z(sigma) y(0) = T(0) y'(0)``, ``Z = (m + m_a) sigma^2 + c sigma``, ``c = D/U``:
+the cable's state at its foot is ``(T(0), Z(sigma))`` instead of the anchor's ``(0, 1)``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import CaseError
+from .free_statics import FreeEquilibrium, free_equilibrium
+
+__all__ = ["FreeLine", "FreePlaneModel", "FreeLinearModel", "free_linearize", "LowerBody"]
+
+_PLANES = {"longitudinal": ("x_A", "theta", "yy", 1.0), "lateral": ("y_A", "phi", "xx", -1.0)}
+
+
+@dataclass(frozen=True, eq=False)
+class FreeLine:
+    """The vertical cable of a free system as a line: ``T y'' + w y' - m sigma^2 y = 0``.
+
+    Arc length ``s`` from the lower body (0) to the top body (``length``).
+    """
+
+    plane: str
+    length: float
+    tension_top: float
+    free_equilibrium: FreeEquilibrium = field(repr=False)
+
+    def coefficients(self, s):
+        """Tension, ``G = w``, virtual mass per length and the (zero) drag damping at ``s``."""
+        s = np.asarray(s, dtype=float)
+        eq = self.free_equilibrium
+        cable, env = eq.system.cable, eq.system.environment
+        rho = eq.density_at(s)
+        return (eq.tension_at(s), cable.weight_per_length(rho, env.gravity) + 0.0 * s,
+                cable.virtual_mass_per_length(rho) + 0.0 * s, np.zeros(s.shape))
+
+    @property
+    def travel_time(self):
+        """Wave travel time along the cable, the integral of ``sqrt(m/T) ds`` [s]."""
+        nodes, weights = np.polynomial.legendre.leggauss(24)
+        s = 0.5 * self.length * (1.0 + nodes)
+        tension, _, mass, _ = self.coefficients(s)
+        return float(0.5 * self.length * np.sum(weights * np.sqrt(mass / tension)))
+
+    @property
+    def asymptote(self):
+        """0: the cable's own waves are undamped in an axial stream (the bodies damp them)."""
+        return 0.0
+
+    @property
+    def static_stiffness(self):
+        """The cable's horizontal stiffness between its ends as a massless string,
+        ``1 / int ds/T`` [N/m]."""
+        nodes, weights = np.polynomial.legendre.leggauss(24)
+        s = 0.5 * self.length * (1.0 + nodes)
+        return float(1.0 / (0.5 * self.length * np.sum(weights / self.coefficients(s)[0])))
+
+
+@dataclass(frozen=True)
+class LowerBody:
+    """The free lower body in one plane: ``Z(sigma) = mass sigma^2 + damping sigma``."""
+
+    name: str
+    mass: float
+    damping: float
+    tension: float
+
+
+@dataclass(frozen=True, eq=False)
+class FreePlaneModel:
+    """One horizontal plane of a free system: the top body's ``M, C, K`` on
+    ``coordinates``, the cable line and the lower body (the interface of
+    :class:`tethercs.linear.PlaneModel` the characteristic function reads)."""
+
+    plane: str
+    coordinates: tuple
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+    cable: FreeLine
+    tension_top: float
+    lower: LowerBody
+
+
+@dataclass(frozen=True, eq=False)
+class FreeLinearModel:
+    """The linear model of a free system: both horizontal planes (:func:`free_linearize`)."""
+
+    equilibrium: FreeEquilibrium
+    longitudinal: FreePlaneModel
+    lateral: FreePlaneModel
+    time_scale: float | None = None
+
+    is_free = True
+
+    def plane(self, name):
+        if name not in _PLANES:
+            raise CaseError("plane", name, "'longitudinal' or 'lateral'")
+        return getattr(self, name)
+
+
+def free_linearize(sys_or_equilibrium):
+    """The linear model of a free system about its steady flight.
+
+    Parameters
+    ----------
+    sys_or_equilibrium : TetheredSystem or FreeEquilibrium
+
+    Returns
+    -------
+    FreeLinearModel
+    """
+    eq = sys_or_equilibrium
+    if not isinstance(eq, FreeEquilibrium):
+        eq = free_equilibrium(eq)
+    body = eq.system.body
+    if body.inertia.xz != 0.0:
+        raise CaseError("body.inertia.xz", body.inertia.xz, "0 with lower_end.kind = 'free' "
+                        "yet (it couples the roll to the spin about the stream)")
+    planes = {name: _plane_model(name, eq) for name in _PLANES}
+    return FreeLinearModel(eq, planes["longitudinal"], planes["lateral"])
+
+
+def _plane_model(plane, eq):
+    position, rotation, axis, k = _PLANES[plane]
+    system = eq.system
+    body, top = system.body, eq.bodies[0]
+    m, inertia = body.mass, getattr(body.inertia, axis)
+    a, b = body.attachment.z, body.center_of_buoyancy.z
+    e = b - a
+    sign = 1.0 if eq.ascending else -1.0
+    c = _drag_damping(top.drag, eq.stream_speed)
+    M = np.array([[m, -k * m * a], [-k * m * a, inertia + m * a * a]])
+    C = c * np.array([[1.0, k * e], [k * e, e * e]])
+    K = np.array([[0.0, 0.0], [0.0, -top.buoyancy * b + sign * top.drag * b
+                              + eq.tension_top * a]])
+    low, state = system.lower_end.body, eq.bodies[1]
+    lower = LowerBody(low.name, low.mass + low.added_mass,
+                      _drag_damping(state.drag, eq.stream_speed), eq.tension_bottom)
+    line = FreeLine(plane, float(system.cable.length), eq.tension_top, eq)
+    return FreePlaneModel(plane, (position, rotation), M, C, K, line, eq.tension_top, lower)
+
+
+def _drag_damping(drag, speed):
+    """``D/U``: the drag ``rho C_D A |V| V/2`` turned by a velocity normal to the stream."""
+    return drag / speed if speed > 0 else 0.0
+
+
+def massless_eigenvalues(plane_model):
+    """Eigenvalues of both bodies on a massless string (``1/int ds/T``): the scales of the
+    root search. Coordinates (x_A, rotation, x_lower)."""
+    from scipy.linalg import eig
+
+    pm, low = plane_model, plane_model.lower
+    k = pm.cable.static_stiffness
+    M, C, K = (np.zeros((3, 3)) for _ in range(3))
+    M[:2, :2], C[:2, :2], K[:2, :2] = pm.M, pm.C, pm.K
+    M[2, 2], C[2, 2] = low.mass, low.damping
+    for i, j, v in ((0, 0, k), (2, 2, k), (0, 2, -k), (2, 0, -k)):
+        K[i, j] += v
+    A = np.block([[np.zeros((3, 3)), np.eye(3)], [-K, -C]])
+    B = np.block([[np.eye(3), np.zeros((3, 3))], [np.zeros((3, 3)), M]])
+    return eig(A, B, right=False)
+
+
+def pendulum_rate(plane_model):
+    """sqrt(k (1/m_top + 1/m_lower)): the two bodies swinging against each other [rad/s]."""
+    pm = plane_model
+    k = pm.cable.static_stiffness
+    return math.sqrt(k * (1.0 / pm.M[0, 0] + 1.0 / pm.lower.mass))
