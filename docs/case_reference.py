@@ -17,7 +17,7 @@ import types
 import typing
 from dataclasses import dataclass
 
-from tethercs import bodies, model
+from tethercs import bodies, lower_end, model
 
 __all__ = ["KeyRow", "Table", "case_tables", "case_reference_rst", "model_classes",
            "INTERNAL_FIELDS"]
@@ -42,6 +42,10 @@ _PLAIN_FIELDS = {
     (bodies.RigidBody, "name"): ("", "the rigid body's name: it names the body "
                                      "in errors and field paths (``cable.bodies.lower.mass``)"),
     (model.TetheredSystem, "body"): ("", "the body on the tether"),
+    (lower_end.FreePointBody, "name"): ("", "the free lower body's name: it names its signals "
+                                            "and errors"),
+    (lower_end.FreeRigidBody, "name"): ("", "the free lower body's name: it names its signals "
+                                            "and errors"),
     (model.TetheredSystem, "environment"): ("", "fluid and wind"),
     (model.TetheredSystem, "analysis"): ("", "accuracy and model options"),
     (model.StaticAerodynamics, "lift"): ("", "lift coefficient C_L(alpha) on S"),
@@ -61,6 +65,8 @@ _PLAIN_FIELDS = {
 _ALLOWED_PLAIN = {
     (bodies.PointBody, "name"): "letters, digits and ``_``, starting with a letter; unique",
     (bodies.RigidBody, "name"): "letters, digits and ``_``, starting with a letter; unique",
+    (lower_end.FreePointBody, "name"): "letters, digits and ``_``, starting with a letter",
+    (lower_end.FreeRigidBody, "name"): "letters, digits and ``_``, starting with a letter",
     (model.TetheredSystem, "name"): "any string",
     (model.TetheredSystem, "description"): "any string",
     (model.TetheredSystem, "display_units"): "``\"SI\"``, ``\"US\"``",
@@ -147,6 +153,11 @@ def _walk(cls, path):
             children.append((sub, key_path))
         if f.metadata.get("kind") == "bodies":  # [[cable.bodies]]: a point or a rigid body
             children += [(kind, key_path) for kind in (bodies.PointBody, bodies.RigidBody)]
+        if f.metadata.get("kind") == "lower_end":  # [lower_end]
+            children.append((lower_end.LowerEnd, key_path))
+        if f.metadata.get("kind") == "free_body":  # [lower_end.body]: a point or a rigid body
+            children += [(kind, key_path) for kind in (lower_end.FreePointBody,
+                                                        lower_end.FreeRigidBody)]
     # Plain values first, then sub-tables: the order of a TOML file.
     rows.sort(key=lambda row: row.allowed == "a table")
     yield Table((path,), cls, _first_paragraph(cls), tuple(rows))
@@ -157,7 +168,7 @@ def _walk(cls, path):
 def _top_level_order(children, path):
     if path:
         return children
-    order = {"environment": 0, "cable": 1, "body": 2, "analysis": 3}
+    order = {"environment": 0, "cable": 1, "body": 2, "lower_end": 3, "analysis": 4}
     return sorted(children, key=lambda item: order.get(item[1], len(order)))
 
 
@@ -240,6 +251,11 @@ def _allowed(meta):
         return "rows (one per wind speed) of numbers (one per altitude); optional"
     if kind == "bodies":
         return "an array of tables ``[[cable.bodies]]``: point or rigid bodies; optional"
+    if kind == "lower_end":
+        return "a table ``[lower_end]``; optional (default: the anchor)"
+    if kind == "free_body":
+        return ("a table ``[lower_end.body]``: a point body, or a rigid one with ``inertia``; "
+                "required with ``kind = \"free\"``")
     return ""
 
 

@@ -87,6 +87,9 @@ def _allowed_keys_reported_by_the_reader(data, path, rigid=False):
                         lower_attachment={}, upper_attachment={})
         data["cable"]["bodies"] = [body]
         table, parts = body, parts[2:]
+    if parts[:2] == ["lower_end", "body"] and (rigid or parts[2:]):
+        data["lower_end"] = {"body": {"mass": 1.0, "attachment": {},
+                                      "inertia": {"xx": 1.0, "yy": 1.0, "zz": 1.0}}}
     for part in parts:
         table = table.setdefault(part, {})
     table["no_such_key"] = 1.0
@@ -102,7 +105,7 @@ def test_documented_keys_are_exactly_those_the_case_reader_accepts():
     for table in TABLES:
         documented = {row.key for row in table.rows}
         for path in table.paths:
-            rigid = table.cls is tethercs.RigidBody
+            rigid = table.cls in (tethercs.RigidBody, tethercs.FreeRigidBody)
             assert _allowed_keys_reported_by_the_reader(data, path, rigid) == documented, path
 
 

@@ -1,0 +1,250 @@
+"""Free systems: two bodies on a cable in steady flight, no anchor (lower_end.kind = "free").
+
+References: hand force balances (the terminal speed in closed form), the Lagrangian of two
+point masses on a massless string derived by sympy here, the anchored end as the limit of a
+free lower body of infinite mass, and the closed form of a body on an anchored massless string.
+"""
+
+import math
+
+import numpy as np
+import pytest
+import sympy as sp
+from scipy.integrate import quad
+
+import tethercs as tc
+from tethercs.case import case_from_dict, case_to_dict
+
+G = 9.80665
+
+
+def free_pair(*, m1=50.0, lift1=2000.0, area1=2.0, cd1=0.5, m2=80.0, buoyancy2=0.0,
+              drag2=1.5, added2=0.0, length=40.0, mass_per_length=0.3, diameter=0.01,
+              friction=0.02, density=1.2, attachment=0.0, centre=-1.0, inertia=(20.0, 30.0),
+              altitude=0.0, fluid="constant"):
+    """A drag-only top body and a free point body below it on a line."""
+    env = (tc.Environment(fluid="constant", density=density) if fluid == "constant"
+           else tc.Environment())
+    aero = tc.StaticAerodynamics(drag=tc.Curve(coefficients=(cd1,))) if cd1 else None
+    return tc.TetheredSystem(
+        cable=tc.Cable(length=length, diameter=diameter, mass_per_length=mass_per_length,
+                       tangential_drag_coefficient=friction),
+        body=tc.Body(mass=m1, buoyancy=lift1, inertia=tc.Inertia(inertia[0], inertia[1], 10.0),
+                     attachment=tc.Point(0.0, attachment),
+                     center_of_buoyancy=tc.Point(0.0, centre), reference_length=2.0,
+                     reference_area=area1, aerodynamics=aero),
+        environment=env,
+        lower_end=tc.LowerEnd(kind="free", altitude=altitude, body=tc.FreePointBody(
+            mass=m2, buoyancy=buoyancy2, drag_area=drag2, added_mass=added2, name="pod")))
+
+
+# -- model and case files ------------------------------------------------------------------
+
+def test_the_packaged_flight_train_reads_and_writes_back(tmp_path):
+    sys = tc.load_case("balloon_flight_train")
+    assert sys.is_free and sys.lower_end.body.name == "gondola"
+    again = tc.load_case(tc.save_case(sys, tmp_path / "train.toml"))
+    assert case_to_dict(again) == case_to_dict(sys)
+
+
+def _balloon_dict():
+    return case_to_dict(tc.load_case("balloon_flight_train"))
+
+
+def _edit(data, path, value):
+    *parents, key = path.split(".")
+    table = data
+    for name in parents:
+        table = table.setdefault(name, {})
+    if value is None:
+        table.pop(key)
+    else:
+        table[key] = value
+    return data
+
+
+@pytest.mark.parametrize("path, value, field, words", [
+    ("lower_end.body.mass", None, "lower_end.body.mass", "required"),
+    ("lower_end.body.mass", 0.0, "lower_end.body.mass", "> 0"),
+    ("environment.wind_speed", 5.0, "environment.wind_speed", "force balance"),
+    ("lower_end.body.masss", 3.0, "lower_end.body.masss", "did you mean"),
+    ("lower_end.colour", "red", "lower_end.colour", "a key allowed at [lower_end]"),
+    ("lower_end.body", None, "lower_end.body", "required when lower_end.kind = 'free'"),
+    ("lower_end.kind", "floating", "lower_end.kind", "'anchor', 'free'"),
+    ("lower_end.altitude", 3e4, "lower_end.altitude", "20000"),
+])
+def test_bad_free_cases_name_the_field(path, value, field, words):
+    with pytest.raises(tc.CaseError) as err:
+        case_from_dict(_edit(_balloon_dict(), path, value))
+    assert err.value.field == field
+    assert words.lower() in str(err.value).lower()
+
+
+def test_an_anchor_carries_no_body_and_a_free_system_no_bodies_along_it():
+    data = _edit(_balloon_dict(), "lower_end.kind", "anchor")
+    with pytest.raises(tc.CaseError, match="an anchor carries no body") as err:
+        case_from_dict(data)
+    assert err.value.field == "lower_end.body"
+    data = _balloon_dict()
+    data["cable"]["bodies"] = [dict(name="sensor", position=10.0, mass=1.0)]
+    with pytest.raises(tc.CaseError) as err:
+        case_from_dict(data)
+    assert err.value.field == "cable.bodies"
+
+
+@pytest.mark.parametrize("analysis", [
+    lambda s: tc.linearize(s), lambda s: tc.lumped_ss(s, "lateral", 10),
+    lambda s: tc.nonlinear_system(s, elements=8), lambda s: tc.frequency_response(
+        s, [0.1], "lateral"),
+])
+def test_the_anchored_analyses_refuse_a_free_system(analysis):
+    with pytest.raises(tc.CaseError) as err:
+        analysis(tc.load_case("balloon_flight_train"))
+    assert err.value.field == "lower_end.kind"
+
+
+# -- statics --------------------------------------------------------------------------------
+
+def _hand_balance(sys, sign):
+    """Terminal speed and tensions of a constant-density system by hand."""
+    rho, cable, top, low = (sys.environment.density, sys.cable, sys.body,
+                            sys.lower_end.body)
+    w = (cable.mass_per_length - rho * math.pi * cable.diameter**2 / 4) * G
+    L = cable.length
+    net = top.buoyancy + low.buoyancy - (top.mass + low.mass) * G - w * L
+    area1 = top.reference_area * top.aerodynamics.drag.coefficients[0]
+    per_q = area1 + low.drag_area + cable.diameter * cable.tangential_drag_coefficient * L
+    speed = math.sqrt(2 * abs(net) / (rho * per_q))
+    q = 0.5 * rho * speed**2
+    bottom = low.mass * G - low.buoyancy + sign * q * low.drag_area
+    top_tension = bottom + (w + sign * q * cable.diameter * cable.tangential_drag_coefficient) * L
+    return speed, bottom, top_tension
+
+
+@pytest.mark.parametrize("lift1, sign", [(2000.0, 1.0), (500.0, -1.0)])
+def test_terminal_speed_and_tensions_against_the_hand_balance(lift1, sign):
+    sys = free_pair(lift1=lift1)
+    eq = sys.equilibrium()
+    speed, bottom, top = _hand_balance(sys, sign)
+    assert eq.stream_speed == pytest.approx(speed, rel=1e-12)
+    assert eq.path_angle == pytest.approx(sign * math.pi / 2, rel=1e-15)
+    assert eq.tension_bottom == pytest.approx(bottom, rel=1e-10)
+    assert eq.tension_top == pytest.approx(top, rel=1e-10)
+    # the top body's own balance closes: buoyancy - weight -/+ drag = cable pull
+    body = eq.bodies[0]
+    assert body.buoyancy - body.weight - sign * body.drag == pytest.approx(eq.tension_top,
+                                                                         rel=1e-10)
+
+
+def test_terminal_speed_in_the_standard_atmosphere_against_quadrature():
+    sys = free_pair(fluid="isa", altitude=8000.0, length=300.0, lift1=3000.0)
+    eq = sys.equilibrium()
+    env, cable, L = sys.environment, sys.cable, sys.cable.length
+    rho = lambda z: float(env.density_at(z))  # noqa: E731
+    w = quad(lambda s: cable.weight_per_length(rho(8000.0 + s), G), 0, L, epsabs=0,
+             epsrel=1e-13)[0]
+    friction = quad(lambda s: 0.5 * rho(8000.0 + s) * cable.diameter * 0.02, 0, L,
+                    epsabs=0, epsrel=1e-13)[0]
+    net = 3000.0 - 130.0 * G - w
+    per_u2 = 0.5 * rho(8000.0 + L) * 2.0 * 0.5 + 0.5 * rho(8000.0) * 1.5 + friction
+    assert eq.stream_speed == pytest.approx(math.sqrt(net / per_u2), rel=1e-10)
+    assert eq.bodies[0].density == pytest.approx(rho(8300.0), rel=1e-14)
+
+
+def test_no_steady_flight_reasons():
+    with pytest.raises(tc.EquilibriumError, match="slack"):  # the pod outruns the balloon
+        free_pair(buoyancy2=3000.0).equilibrium()
+    with pytest.raises(tc.EquilibriumError, match="not balanced by any drag"):
+        free_pair(cd1=0.0, drag2=0.0, friction=0.0).equilibrium()
+    with pytest.raises(tc.CaseError, match="glide path") as err:
+        sys = free_pair()
+        aero = tc.StaticAerodynamics(lift=tc.Curve(coefficients=(0.3,)),
+                                     drag=tc.Curve(coefficients=(0.5,)))
+        sys.replace("body.aerodynamics", aero).equilibrium()
+    assert err.value.field == "body.aerodynamics.lift"
+
+
+# -- linear model and exact theory ------------------------------------------------------------
+
+def _two_masses_roots(m1, m2, c2, k):
+    """Roots of two point masses on a massless string of stiffness k, the lower one damped:
+    the Lagrangian with Rayleigh dissipation, by sympy."""
+    t, s = sp.symbols("t s")
+    x1, x2 = sp.Function("x1")(t), sp.Function("x2")(t)
+    lagrangian = (sp.Rational(1, 2) * m1 * x1.diff(t)**2 + sp.Rational(1, 2) * m2
+                  * x2.diff(t)**2 - sp.Rational(1, 2) * k * (x1 - x2)**2)
+    rayleigh = sp.Rational(1, 2) * c2 * x2.diff(t)**2
+    eqs = [sp.diff(lagrangian.diff(q.diff(t)), t) - lagrangian.diff(q)
+           + rayleigh.diff(q.diff(t)) for q in (x1, x2)]
+    X1, X2 = sp.symbols("X1 X2")
+    laplace = {x1.diff(t, 2): s**2 * X1, x2.diff(t, 2): s**2 * X2, x1.diff(t): s * X1,
+               x2.diff(t): s * X2, x1: X1, x2: X2}
+    matrix = sp.Matrix([[sp.expand(e.subs(laplace)).coeff(X) for X in (X1, X2)] for e in eqs])
+    poly = sp.Poly(sp.expand(matrix.det()), s)
+    return np.roots([float(c) for c in poly.all_coeffs()])
+
+
+def _massless_pair(**kw):
+    """Two point-like bodies on a (nearly) massless string: the top body hangs at its
+    attachment, its buoyancy 1 m above (a rotation of its own, decoupled)."""
+    return free_pair(cd1=0.0, mass_per_length=1e-12, diameter=1e-6, friction=0.0, **kw)
+
+
+@pytest.mark.parametrize("plane", ["longitudinal", "lateral"])
+def test_two_point_bodies_on_a_massless_string_against_the_closed_form(plane):
+    sys = _massless_pair()
+    eq = sys.equilibrium()
+    k = eq.tension_top / sys.cable.length
+    c2 = 0.5 * 1.2 * 1.5 * eq.stream_speed  # D/U of the pod
+    expected = _two_masses_roots(50.0, 80.0, c2, k)
+    inertia = 30.0 if plane == "longitudinal" else 20.0
+    pitch = math.sqrt(2000.0 * 1.0 / inertia)  # buoyancy 1 m above the mass centre
+    expected = np.concatenate([expected, [1j * pitch, -1j * pitch]])
+    rs = tc.roots(sys, plane)
+    assert rs.certified and rs.count == 6
+    assert 0j in rs.roots  # the position: exactly zero, inside the region
+    for root in expected:
+        error = np.min(np.abs(rs.roots - root)) / max(abs(root), 1.0)
+        assert error < 1e-8, (root, rs.roots)
+    damped = expected[np.isclose(expected.imag, 0) & (expected.real < -1e-9)]
+    assert damped.size == 1  # the drag-damped translation
+
+
+def _newton(f, z, steps=30):
+    for _ in range(steps):
+        d = f.log_derivative_at(z)
+        if not np.isfinite(d) or abs(1.0 / d) < 1e-15 * abs(z):
+            break  # on the root to rounding
+        z = z - 1.0 / d
+    return z
+
+
+def test_a_very_heavy_free_lower_body_is_the_anchor():
+    """Z(sigma) y = T y' with Z -> infinity is y(0) = 0: the free roots approach the held
+    end's as T/|Z| ~ 1/m2 (the statics kept: the pod's buoyancy carries its extra weight).
+    The pendulum k (1/m1 + 1/m2) moves by m1/(2 m2) relative: 2.5e-8 at the largest mass."""
+    held = None
+    errors = []
+    for m2 in (1e5, 1e7, 1e9):
+        sys = _massless_pair(m2=m2, buoyancy2=(m2 - 80.0) * G)
+        free = tc.free_characteristic(sys, "lateral")
+        if held is None:
+            held = tc.free_characteristic(sys, "lateral", end=tc.FixedEnd())
+            eq = sys.equilibrium()
+            k = eq.tension_top / sys.cable.length  # anchored massless string
+            root = complex(np.roots([50.0, 0.0, k])[0])
+            assert _newton(held, root * 1.01) == pytest.approx(root, rel=1e-10)
+        root = complex(np.roots([50.0, 0.0, eq.tension_top / sys.cable.length])[0])
+        errors.append(abs(_newton(free, root) - root) / abs(root))
+    assert errors[2] == pytest.approx(50.0 / (2 * 1e9), rel=1e-3)
+    assert errors[0] / errors[1] == pytest.approx(100.0, rel=0.05)  # 1/m2
+    assert errors[1] / errors[2] == pytest.approx(100.0, rel=0.05)
+
+
+def test_the_flight_train_has_certified_roots_in_both_planes():
+    sys = tc.load_case("balloon_flight_train")
+    lon, lat = tc.roots(sys, "longitudinal"), tc.roots(sys, "lateral")
+    assert lon.certified and lat.certified and lon.covers
+    assert 0j in lon.roots and np.all(lon.roots.real <= 0)
+    np.testing.assert_allclose(np.sort_complex(lon.roots), np.sort_complex(lat.roots),
+                               rtol=0, atol=1e-9)  # Ixx = Iyy: the two planes alike
