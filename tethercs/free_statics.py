@@ -147,6 +147,18 @@ class FreeEquilibrium:
     def __str__(self):
         return self._table().text()
 
+    def plot(self, ax=None):
+        """The tension along the line and the bodies; see
+        :func:`tethercs.plot.plot_free_flight`.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
+        from .plot import plot_free_flight
+
+        return plot_free_flight(self, ax=ax)
+
 
 def free_equilibrium(sys):
     """The steady flight of a free system: terminal speed, path angle, tensions, trims.

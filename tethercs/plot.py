@@ -18,7 +18,8 @@ import math
 
 import numpy as np
 
-__all__ = ["plot_equilibrium", "plot_fluid_profile", "plot_root_locus", "plain_text"]
+__all__ = ["plot_equilibrium", "plot_fluid_profile", "plot_root_locus", "plain_text",
+           "plot_free_flight"]
 
 from .units import FOOT as _FT
 from .units import POUND_FORCE as _LBF
@@ -200,4 +201,39 @@ def plot_root_locus(rootset, ax=None, grid=200):
     status = "certified" if rootset.certified else "not certified"
     ax.set_title(f"{rootset.plane} roots locus ({len(rootset.roots)} roots, {status})")
     ax.legend(loc="best", fontsize="small")
+    return ax
+
+
+def plot_free_flight(eq, ax=None):
+    """A free system in its steady flight: the tension along the vertical line, the bodies at
+    its ends and the stream past them (arrow), in the frame moving with the system.
+
+    Parameters
+    ----------
+    eq : tethercs.FreeEquilibrium
+    ax : matplotlib.axes.Axes, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    ax = _new_axes() if ax is None else ax
+    length_unit, lk, force_unit, fk = _DISPLAY[eq.system.display_units]
+    s = np.linspace(0.0, eq.length, 101)
+    altitude = (eq.altitude_bottom + s) * lk
+    ax.plot(eq.tension_at(s) * fk, altitude, color="k")
+    for body, z in zip(eq.bodies, (eq.altitude_top, eq.altitude_bottom)):
+        tension = eq.tension_top if z == eq.altitude_top else eq.tension_bottom
+        ax.plot([tension * fk], [z * lk], "o", color="C0")
+        ax.annotate(plain_text(body.name), (tension * fk, z * lk), xytext=(6, 0),
+                    textcoords="offset points", va="center")
+    way = "ascent" if eq.ascending else "descent"
+    ax.annotate("", xy=(0.92, 0.15 if eq.ascending else 0.85), xycoords="axes fraction",
+                xytext=(0.92, 0.85 if eq.ascending else 0.15),
+                arrowprops=dict(arrowstyle="->", color="C1"))
+    ax.text(0.9, 0.5, "relative stream", rotation=90, transform=ax.transAxes, ha="right",
+            va="center", color="C1")
+    ax.set_xlabel(f"tension [{force_unit}]")
+    ax.set_ylabel(f"altitude [{length_unit}]")
+    ax.set_title(plain_text(f"{eq.system.name}: {way} at {eq.stream_speed:.3g} m/s"))
     return ax

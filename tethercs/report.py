@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import TethercsError
+from .lower_end import refuse_free
 from .model import PLANES
 from .theories import theory_for
 
@@ -98,6 +99,8 @@ def build_report(sys, directory, *, wind_speed=None, cable_length=None, executor
 
     from .sweep import stability_map
 
+    refuse_free(sys, "the HTML report (the text report, tethercs report without -o, "
+                "shows a free system)")
     default_wind, default_length = default_map_grid(sys)
     grid = dict(wind_speed=default_wind if wind_speed is None else wind_speed,
                 cable_length=default_length if cable_length is None else cable_length)

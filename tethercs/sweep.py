@@ -59,6 +59,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .lower_end import refuse_free
 from .errors import CaseError, TethercsError
 from .exact import check_in_plane, check_planes
 from .theories import PAPER, theory_for
@@ -170,6 +171,7 @@ def sweep(sys, parameters, *, planes=PLANES, executor=None, progress=True,
     """
     if not isinstance(sys, TetheredSystem):
         raise TypeError(f"sweep() needs a TetheredSystem, not {type(sys).__name__}")
+    refuse_free(sys, "a sweep")
     planes = check_planes(planes)
     if certify_every is not None:
         certify_every = _check_count("certify_every", certify_every)
