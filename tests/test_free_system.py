@@ -248,3 +248,105 @@ def test_the_flight_train_has_certified_roots_in_both_planes():
     assert 0j in lon.roots and np.all(lon.roots.real <= 0)
     np.testing.assert_allclose(np.sort_complex(lon.roots), np.sort_complex(lat.roots),
                                rtol=0, atol=1e-9)  # Ixx = Iyy: the two planes alike
+
+
+# -- a heavy line against an independent lumped model ------------------------------------------
+
+class _LumpedTrain:
+    """Both ends free, N links: a nonlinear lumped-mass model of the flight train written here
+    (the hand force balance for the link tensions and the speed; Hoerner's loads on each link
+    in its relative velocity; the top body rigid, its drag at the centre of buoyancy), with
+    the horizontal coordinates (x_0 .. x_{N-1}, X_1, theta) about the straight vertical line."""
+
+    def __init__(self, sys, links, sign):
+        self.sys, self.n, self.sign = sys, links, sign
+        self.speed, self.t_bottom, _ = _hand_balance(sys, sign)
+        cable, self.rho = sys.cable, sys.environment.density
+        self.h = cable.length / links
+        self.w = (cable.mass_per_length - self.rho * cable.area) * G
+        self.q_t = 0.5 * self.rho * cable.diameter * cable.tangential_drag_coefficient
+        self.tension = self.t_bottom + (self.w + sign * self.q_t * self.speed**2) \
+            * (np.arange(links) + 0.5) * self.h
+        self.z = np.arange(links) * self.h  # node heights; node N is the attachment
+
+    def _points(self, X1, theta, p):
+        a_z = p[1]  # body point (0, z) from the mass centre, z down
+        Z1 = self.sys.cable.length + self.sys.body.attachment.z
+        return np.array([X1 + a_z * math.sin(theta), Z1 - a_z * math.cos(theta)]), \
+            np.array([a_z * math.cos(theta), a_z * math.sin(theta)])
+
+    def forces(self, q, v):
+        """Generalised forces on (x_0 .. x_{N-1}, X_1, theta) at positions q, velocities v."""
+        sys, n, sign, U, rho = self.sys, self.n, self.sign, self.speed, self.rho
+        body, low, cable = sys.body, sys.lower_end.body, sys.cable
+        A, dA = self._points(q[n], q[n + 1], (0.0, body.attachment.z))
+        B, dB = self._points(q[n], q[n + 1], (0.0, body.center_of_buoyancy.z))
+        pos = np.vstack([np.column_stack([q[:n], self.z]), A])
+        vel = np.vstack([np.column_stack([v[:n], np.zeros(n)]),
+                         dA * v[n + 1] + np.array([v[n], 0.0])])
+        link = np.diff(pos, axis=0)
+        length = np.linalg.norm(link, axis=1)
+        t = link / length[:, None]
+        rel = np.array([0.0, -sign * U]) - 0.5 * (vel[1:] + vel[:-1])
+        along = np.sum(rel * t, axis=1)
+        normal = rel - along[:, None] * t
+        load = (0.5 * rho * cable.diameter * cable.normal_drag_coefficient
+                * np.linalg.norm(normal, axis=1)[:, None] * normal
+                + self.q_t * np.abs(along)[:, None] * along[:, None] * t) * self.h
+        load[:, 1] -= self.w * self.h
+        node = np.zeros((n + 1, 2))
+        node[:-1] += self.tension[:, None] * t + 0.5 * load
+        node[1:] += -self.tension[:, None] * t + 0.5 * load
+        low_rel = np.array([0.0, -sign * U]) - vel[0]
+        node[0] += 0.5 * rho * low.drag_area * np.linalg.norm(low_rel) * low_rel
+        node[0, 1] += low.buoyancy - low.mass * G
+        top_rel = np.array([0.0, -sign * U]) - (dB * v[n + 1] + np.array([v[n], 0.0]))
+        area = body.reference_area * body.aerodynamics.drag.coefficients[0]
+        at_b = 0.5 * rho * area * np.linalg.norm(top_rel) * top_rel + np.array(
+            [0.0, body.buoyancy])
+        Q = np.empty(n + 2)
+        Q[:n] = node[:n, 0]
+        Q[n] = node[n, 0] + at_b[0]
+        Q[n + 1] = node[n] @ dA + at_b @ dB  # virtual work of the forces at A and B
+        return Q
+
+    def roots(self):
+        n, sys = self.n, self.sys
+        cable, body, low = sys.cable, sys.body, sys.lower_end.body
+        mv = cable.virtual_mass_per_length(self.rho) * self.h
+        a = body.attachment.z
+        M = np.zeros((n + 2, n + 2))
+        M[np.arange(n), np.arange(n)] = mv
+        M[0, 0] = low.mass + low.added_mass + 0.5 * mv
+        M[n:, n:] = [[body.mass + 0.5 * mv, 0.5 * mv * a],
+                     [0.5 * mv * a, body.inertia.yy + 0.5 * mv * a * a]]
+        K, C = np.zeros_like(M), np.zeros_like(M)
+        zero = np.zeros(n + 2)
+        for j in range(n + 2):
+            e = np.zeros(n + 2)
+            e[j] = 1e-6
+            K[:, j] = -(self.forces(e, zero) - self.forces(-e, zero)) / 2e-6
+            C[:, j] = -(self.forces(zero, e) - self.forces(zero, -e)) / 2e-6
+        A = np.block([[np.zeros_like(M), np.eye(n + 2)],
+                      [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+        return np.linalg.eigvals(A)
+
+
+def test_a_heavy_flight_train_against_an_independent_lumped_model():
+    """Friction turning with the line, the tension gradient, the rigid top body: the lumped
+    model's roots converge as N^-2 to the exact theory's; 40 and 80 links extrapolated agree
+    to about 1e-8 (80 links alone: 1e-7 to 1e-4); the bound 1e-6 leaves room for the
+    extrapolation's N^-4 remainder."""
+    sys = free_pair(attachment=1.5, centre=-0.8, friction=0.05, mass_per_length=0.5,
+                    drag2=3.0)
+    exact = tc.roots(sys, "longitudinal")
+    wanted = exact.roots[(np.abs(exact.roots) < 12.0) & (exact.roots.imag >= 0)]
+    assert wanted.size >= 5 and 0j in wanted
+    coarse, fine = (_LumpedTrain(sys, n, 1.0).roots() for n in (40, 80))
+    worst = 0.0
+    for root in wanted[wanted != 0]:
+        r1, r2 = (z[np.argmin(np.abs(z - root))] for z in (coarse, fine))
+        extrapolated = (4.0 * r2 - r1) / 3.0
+        assert abs(extrapolated - root) / abs(root) < 1e-6, (root, r1, r2)
+        worst = max(worst, abs(r2 - root) / abs(root))
+    assert worst > 1e-5  # 80 links alone are not that close: the extrapolation is needed
