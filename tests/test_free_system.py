@@ -94,8 +94,8 @@ def test_an_anchor_carries_no_body_and_a_free_system_no_bodies_along_it():
 
 @pytest.mark.parametrize("analysis", [
     lambda s: tc.linearize(s), lambda s: tc.lumped_ss(s, "lateral", 10),
-    lambda s: tc.nonlinear_system(s, elements=8), lambda s: tc.frequency_response(
-        s, [0.1], "lateral"),
+    lambda s: tc.nonlinear_system(s, elements=8), lambda s: tc.transfer(s, "lateral"),
+    lambda s: tc.sweep(s, {"cable.length": [50.0, 60.0]}, progress=False),
 ])
 def test_the_anchored_analyses_refuse_a_free_system(analysis):
     with pytest.raises(tc.CaseError) as err:
@@ -350,3 +350,38 @@ def test_a_heavy_flight_train_against_an_independent_lumped_model():
         assert abs(extrapolated - root) / abs(root) < 1e-6, (root, r1, r2)
         worst = max(worst, abs(r2 - root) / abs(root))
     assert worst > 1e-5  # 80 links alone are not that close: the extrapolation is needed
+
+
+# -- exact frequency response ---------------------------------------------------------------
+
+def test_each_bodys_response_on_a_massless_string_against_the_closed_form():
+    """x1, x2 of two masses on a string k (the pod damped) forced at either; the top body's
+    rotation decoupled (attachment at its mass centre); the line's angle (x1 - x2)/L."""
+    sys = _massless_pair()
+    eq = sys.equilibrium()
+    k, c2 = eq.tension_top / sys.cable.length, 0.5 * 1.2 * 1.5 * eq.stream_speed
+    omega = np.array([0.05, 0.7, 1.3, 4.0])
+    H = tc.frequency_response(sys, omega, "lateral")
+    assert H.input_labels == ["F_y", "M_x", "pod_F_y"]
+    assert H.output_labels == ["y_cm", "phi", "y_A", "pod_y_cm", "pod_slope"]
+    for w, s in zip(omega, 1j * omega):
+        A = np.array([[50.0 * s**2 + k, -k], [-k, 80.0 * s**2 + c2 * s + k]])
+        for col, force in ((0, [1.0, 0.0]), (2, [0.0, 1.0])):
+            x1, x2 = np.linalg.solve(A, force)
+            got = H.frdata[:, col, list(omega).index(w)]
+            expected = [x1, 0.0, x1, x2, (x1 - x2) / sys.cable.length]
+            np.testing.assert_allclose(got, expected, rtol=1e-8, atol=1e-8 * abs(x1))
+        phi = H.frdata[1, 1, list(omega).index(w)]
+        assert phi == pytest.approx(1.0 / (20.0 * s**2 + 2000.0), rel=1e-8)
+
+
+def test_the_response_is_reciprocal_without_friction():
+    """No skin friction: the line's operator is self-adjoint, so the force on one body to the
+    other's displacement equals the converse (with friction it is not)."""
+    omega = np.array([0.1, 0.9, 3.0])
+    for friction, holds in ((0.0, True), (0.05, False)):
+        sys = free_pair(attachment=1.5, centre=-0.8, friction=friction, mass_per_length=0.5)
+        H = tc.frequency_response(sys, omega, "longitudinal", inputs=["F_x", "pod_F_x"],
+                                  outputs=["x_cm", "pod_x_cm"])
+        gap = np.abs(H.frdata[1, 0] - H.frdata[0, 1]) / np.abs(H.frdata[1, 0])
+        assert (gap.max() < 1e-9) == holds, gap

@@ -17,6 +17,7 @@ from .coupled import CoupledCharacteristicFunction, _check_plane_model
 from .errors import CaseError
 from .exact import (Convergence, _state_change, accuracy_loop, default_probes,
                     plane_function)
+from .free_response import free_frequency_response
 from .frequency import ExactTransfer, _check_omega, _linear_model, _omega_and_plane
 from .signals import _system_name
 from .theories import PAPER, theory_for, theory_named, theory_of
@@ -225,6 +226,12 @@ def frequency_response(sys, omega, plane=None, inputs=None, outputs=None, *, tol
     (['u_gust'], ['x_cm'])
     """
     omega, plane = _omega_and_plane(omega, plane)
+    if getattr(sys, "is_free", False):  # a free system: both bodies' signals
+        if in_plane not in (None, "delaurier") or order is not None:
+            raise CaseError("in_plane", in_plane, "the paper's theory ('delaurier', order 4) "
+                            "for a free system: the only one built for it yet")
+        return free_frequency_response(sys, omega, plane, inputs, outputs,
+                                       tolerance=tolerance, segments=segments, name=name)
     if isinstance(sys, ExactTransfer):
         if plane is not None and plane != sys.plane:
             raise CaseError("plane", plane, f"{sys.plane!r}, the plane of the transfer given")

@@ -83,6 +83,13 @@ class FreeEndChain:
         return tuple(complex(a[0]) if i < 4 else float(a[0])
                      for i, a in enumerate(self._block(np.array([complex(x)]))))
 
+    def propagator(self, x):
+        """The chain's 2 x 2 propagator from the foot to the top, ``(E00, E01, E10, E11)``
+        divided by ``exp(log_scale)``, and ``log_scale``."""
+        E, dE, log_scale = self.chain.sections(np.asarray(x, dtype=complex))
+        E, _, norm = _chain_product(E, dE)
+        return tuple(v[:, 0] for v in E), log_scale + norm
+
     def _block(self, x):
         """The whole chain's propagator (a tree product) applied to the foot's state."""
         y0, p0, dy0, dp0 = self.end.start(x)
@@ -169,7 +176,8 @@ def free_region(function):
     return (-left * 1.0137, right * 1.0091, -top * 1.0073, top * 1.0073)
 
 
-def free_characteristic(sys, plane, *, tolerance=None, segments=None, order=4, end=None):
+def free_characteristic(sys, plane, *, tolerance=None, segments=None, order=4, end=None,
+                        probes=None):
     """The characteristic function of one horizontal plane of a free system.
 
     Parameters
@@ -186,6 +194,8 @@ def free_characteristic(sys, plane, *, tolerance=None, segments=None, order=4, e
     end : EndCondition, optional
         Another lower end for the same cable and top body (:class:`FixedEnd`: the lower end
         held, a prescribed-motion point); default the free lower body.
+    probes : array_like, optional
+        Complex frequencies [rad/s] the accuracy is measured at, besides the default ones.
 
     Returns
     -------
@@ -199,9 +209,11 @@ def free_characteristic(sys, plane, *, tolerance=None, segments=None, order=4, e
     if tolerance is None:
         tolerance = lin.equilibrium.system.analysis.tolerance
     scale = free_scales(pm)
-    probes = np.array([1j * scale["pendulum"], 1j * scale["frequency_top"],
+    default = np.array([1j * scale["pendulum"], 1j * scale["frequency_top"],
                        (-0.5 + 0.5j) * scale["frequency_top"],
                        (0.3 + 0.7j) * scale["frequency_top"]])
+    probes = default if probes is None else np.concatenate(
+        [default, np.atleast_1d(np.asarray(probes, dtype=complex))])
     if segments is not None:
         conv = Convergence(int(segments), order, tolerance, 0.0, probes, fixed=True)
         return theory.function(pm, segments, order, conv)

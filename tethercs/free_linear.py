@@ -107,6 +107,7 @@ class FreePlaneModel:
     cable: FreeLine
     tension_top: float
     lower: LowerBody
+    attachment_depth: float = 0.0  # a: the attachment below the top body's mass centre [m]
 
 
 @dataclass(frozen=True, eq=False)
@@ -165,7 +166,7 @@ def _plane_model(plane, eq):
     lower = LowerBody(low.name, low.mass + low.added_mass,
                       _drag_damping(state.drag, eq.stream_speed), eq.tension_bottom)
     line = FreeLine(plane, float(system.cable.length), eq.tension_top, eq)
-    return FreePlaneModel(plane, (position, rotation), M, C, K, line, eq.tension_top, lower)
+    return FreePlaneModel(plane, (position, rotation), M, C, K, line, eq.tension_top, lower, a)
 
 
 def _drag_damping(drag, speed):

@@ -1,0 +1,117 @@
+"""The exact frequency response of a free system, each body's signals (paper's theory).
+
+In one horizontal plane the cable's displacement is ``y = alpha u + beta v``, ``u`` and ``v``
+the solutions started at the foot from ``(1, 0)`` and ``(0, 1)``; with the top body's
+coordinates ``(x_A, theta)`` four linear equations hold at each ``sigma``:
+
+* the lower body: ``Z alpha - T(0) beta = F_lower`` (its force balance, ``y(0) = alpha``,
+  ``y'(0) = beta``);
+* the attachment: ``alpha u(L) + beta v(L) = x_A``;
+* the top body: ``B(sigma) q + T0 y'(L) e1 = Q``, ``Q`` the generalised forces of a force at
+  its mass centre ``(F, -k a F)`` and of a moment ``(0, M)``.
+
+Signals (longitudinal; lateral with y, phi, M_x): inputs ``F_x``, ``M_y`` (top body) and
+``<lower>_F_x`` (the lower body's name); outputs ``x_cm``, ``theta``, ``x_A`` (the top
+body) and ``<lower>_x_cm``, ``<lower>_slope``: the lower body's displacement and the line's
+angle at it (a gondola hung from the line points with it).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import CaseError
+from .free_exact import free_characteristic
+from .free_linear import FreeLinearModel, free_linearize
+from .frequency import _check_omega
+from .signals import _system_name
+from .validation import check_plane
+
+__all__ = ["free_frequency_response", "free_signals", "free_response_matrix"]
+
+_NAMES = {"longitudinal": ("F_x", "M_y", "x_cm", "theta", "x_A", "x"),
+          "lateral": ("F_y", "M_x", "y_cm", "phi", "y_A", "y")}
+_SIGN = {"longitudinal": 1.0, "lateral": -1.0}  # k of tethercs.free_linear
+
+
+def free_signals(plane_model):
+    """(input names, output names) of one plane of a free system."""
+    force, moment, cm, rotation, attach, axis = _NAMES[plane_model.plane]
+    low = plane_model.lower.name
+    return ((force, moment, f"{low}_F_{axis}"),
+            (cm, rotation, attach, f"{low}_{axis}_cm", f"{low}_slope"))
+
+
+def free_response_matrix(function, sigma):
+    """The transfer matrix at complex ``sigma``: shape ``sigma.shape + (5, 3)`` (outputs by
+    inputs, in the order of :func:`free_signals`)."""
+    pm = function.model
+    sigma = np.atleast_1d(np.asarray(sigma, dtype=complex)).ravel()
+    (a, b, c, d), log_scale = function.chain.propagator(sigma)
+    scale = np.exp(log_scale)
+    k, arm = _SIGN[pm.plane], pm.attachment_depth
+    B = (pm.M * sigma[:, None, None] + pm.C) * sigma[:, None, None] + pm.K
+    low, T0 = pm.lower, pm.tension_top
+    A = np.zeros((sigma.size, 4, 4), complex)  # unknowns (alpha, beta) * scale, x_A, theta
+    A[:, 0, 0], A[:, 0, 1] = (low.mass * sigma + low.damping) * sigma, -low.tension
+    A[:, 1, 0], A[:, 1, 1], A[:, 1, 2] = a, b, -1.0
+    A[:, 2, 0], A[:, 2, 1] = T0 * c, T0 * d
+    A[:, 2:, 2:] = B
+    R = np.zeros((sigma.size, 4, 3), complex)  # inputs: F, M at the top, F at the lower body
+    R[:, 2, 0], R[:, 3, 0] = 1.0, -k * arm
+    R[:, 3, 1] = 1.0
+    R[:, 0, 2] = scale
+    X = np.linalg.solve(A, R)
+    alpha, beta = X[:, 0] / scale[:, None], X[:, 1] / scale[:, None]
+    x_A, theta = X[:, 2], X[:, 3]
+    return np.stack([x_A - k * arm * theta, theta, x_A, alpha, beta], axis=1)
+
+
+def free_frequency_response(sys, omega, plane, inputs=None, outputs=None, *, tolerance=None,
+                            segments=None, name=None):
+    """The exact frequency response of one horizontal plane of a free system.
+
+    Parameters
+    ----------
+    sys : TetheredSystem or FreeLinearModel
+        With ``lower_end.kind = "free"``.
+    omega : array_like
+        Frequencies [rad/s], finite and >= 0.
+    plane : {"longitudinal", "lateral"}
+    inputs, outputs : str or list of str, optional
+        Signal names (default all; see :func:`free_signals`).
+    tolerance, segments
+        The cable integration (see :func:`tethercs.free_characteristic`); the highest
+        frequency is among the accuracy probes.
+    name : str, optional
+
+    Returns
+    -------
+    control.FrequencyResponseData
+        Forces in N, moments in N m, displacements in m, angles in rad.
+    """
+    import control
+
+    check_plane(plane)
+    omega = _check_omega(omega)
+    lin = sys if isinstance(sys, FreeLinearModel) else free_linearize(sys)
+    f = free_characteristic(lin, plane, tolerance=tolerance, segments=segments,
+                            probes=[1j * float(omega.max())])
+    names_in, names_out = free_signals(f.model)
+    rows, cols = _selected(outputs, names_out, "outputs"), _selected(inputs, names_in,
+                                                                      "inputs")
+    H = free_response_matrix(f, 1j * omega)[:, rows][:, :, cols]
+    return control.FrequencyResponseData(
+        np.moveaxis(H, 0, -1), omega, inputs=[names_in[i] for i in cols],
+        outputs=[names_out[i] for i in rows],
+        name=None if name is None else _system_name(name))
+
+
+def _selected(given, names, what):
+    if given is None:
+        return list(range(len(names)))
+    given = [given] if isinstance(given, str) else list(given)
+    for g in given:
+        if g not in names:
+            raise CaseError(what, g, f"signals of this plane: {', '.join(names)}")
+    return [names.index(g) for g in given]
