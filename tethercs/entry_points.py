@@ -227,7 +227,7 @@ def frequency_response(sys, omega, plane=None, inputs=None, outputs=None, *, tol
     """
     omega, plane = _omega_and_plane(omega, plane)
     if getattr(sys, "is_free", False):  # a free system: both bodies' signals
-        if in_plane not in (None, "delaurier") or order is not None:
+        if (in_plane is not None and theory_named(in_plane) is not PAPER) or order is not None:
             raise CaseError("in_plane", in_plane, "the paper's theory ('delaurier', order 4) "
                             "for a free system: the only one built for it yet")
         return free_frequency_response(sys, omega, plane, inputs, outputs,
