@@ -241,13 +241,18 @@ def test_a_very_heavy_free_lower_body_is_the_anchor():
     assert errors[1] / errors[2] == pytest.approx(100.0, rel=0.05)
 
 
-def test_the_flight_train_has_certified_roots_in_both_planes():
-    sys = tc.load_case("balloon_flight_train")
+@pytest.mark.parametrize("case, ascending", [("balloon_flight_train", True),
+                                             ("capsule_drogue", False)])
+def test_the_packaged_free_cases_have_certified_roots_in_both_planes(case, ascending):
+    sys = tc.load_case(case)
+    assert sys.equilibrium().ascending == ascending
     lon, lat = tc.roots(sys, "longitudinal"), tc.roots(sys, "lateral")
     assert lon.certified and lat.certified and lon.covers
     assert 0j in lon.roots and np.all(lon.roots.real <= 0)
-    np.testing.assert_allclose(np.sort_complex(lon.roots), np.sort_complex(lat.roots),
-                               rtol=0, atol=1e-9)  # Ixx = Iyy: the two planes alike
+    assert lon.stability == "neutral"
+    if sys.body.inertia.xx == sys.body.inertia.yy:  # the two planes alike
+        np.testing.assert_allclose(np.sort_complex(lon.roots), np.sort_complex(lat.roots),
+                                   rtol=0, atol=1e-9)
 
 
 # -- a heavy line against an independent lumped model ------------------------------------------
