@@ -93,7 +93,7 @@ def test_an_anchor_carries_no_body_and_a_free_system_no_bodies_along_it():
 
 
 @pytest.mark.parametrize("analysis", [
-    lambda s: tc.linearize(s), lambda s: tc.lumped_ss(s, "lateral", 10),
+    lambda s: tc.linearize(s),
     lambda s: tc.nonlinear_system(s, elements=8), lambda s: tc.transfer(s, "lateral"),
     lambda s: tc.sweep(s, {"cable.length": [50.0, 60.0]}, progress=False),
 ])
@@ -390,3 +390,27 @@ def test_the_response_is_reciprocal_without_friction():
                                   outputs=["x_cm", "pod_x_cm"])
         gap = np.abs(H.frdata[1, 0] - H.frdata[0, 1]) / np.abs(H.frdata[1, 0])
         assert (gap.max() < 1e-9) == holds, gap
+
+
+# -- lumped model -------------------------------------------------------------------------
+
+def test_the_lumped_model_converges_to_the_exact_roots_and_responses():
+    """Second order in 1/N: 40 and 80 links extrapolated meet the certified roots (measured
+    1e-8 and below) and the exact responses (6e-8 of each response's largest value)."""
+    import control
+
+    sys = tc.load_case("balloon_flight_train")
+    exact = tc.roots(sys, "longitudinal").roots
+    wanted = exact[(exact.imag >= 0) & (np.abs(exact) < 6.0)]
+    models = [tc.lumped_ss(sys, "longitudinal", n) for n in (40, 80)]
+    assert models[1].input_labels == ["F_x", "M_y", "gondola_F_x"]
+    eigs = [np.linalg.eigvals(G.A) for G in models]
+    for root in wanted:
+        r1, r2 = (e[np.argmin(np.abs(e - root))] for e in eigs)
+        assert abs((4 * r2 - r1) / 3 - root) < 1e-7 * max(abs(root), 0.1), root
+    omega = np.array([0.05, 0.4, 1.0, 3.0])
+    H = tc.frequency_response(sys, omega, "longitudinal").frdata
+    L1, L2 = (control.frequency_response(G, omega).frdata for G in models)
+    size = np.abs(H).max(axis=2, keepdims=True)
+    assert np.max(np.abs((4 * L2 - L1) / 3 - H) / size) < 1e-6
+    assert np.max(np.abs(L2 - H) / size) > 1e-5  # the extrapolation is needed

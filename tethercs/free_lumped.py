@@ -1,0 +1,113 @@
+"""The lumped-mass state-space model of a free system (both ends free, paper's theory).
+
+The line is cut into ``N`` equal links; node 0 is the lower body, node ``N`` the top body's
+attachment. Each link carries its tension (the statics at its middle) and its skin friction
+``f h`` along itself; each node half of the line's mass on either side. In one horizontal plane
+node ``j`` obeys
+
+    m_j x_j'' = T_j (x_{j+1} - x_j)/h - T_{j-1} (x_j - x_{j-1})/h
+                + f_j (x_{j+1} - x_j)/2 + f_{j-1} (x_j - x_{j-1})/2,
+
+the discrete ``m y_tt = (T y_s)_s + f y_s`` of :mod:`tethercs.free_linear`; the lower body
+adds its mass and drag damping at node 0, the top body its ``M, C, K`` on ``(x_A, theta)``.
+Roots and responses converge to the exact ones at second order in ``1/N``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import CaseError
+from .free_linear import FreeLinearModel, free_linearize
+from .free_response import _selected, free_signals
+from .signals import _system_name
+from .validation import check_plane
+
+__all__ = ["free_lumped_ss", "free_lumped_matrices"]
+
+_SIGN = {"longitudinal": 1.0, "lateral": -1.0}
+
+
+def free_lumped_matrices(plane_model, elements):
+    """``M, C, K`` on ``(x_0 .. x_{N-1}, x_A, theta)`` and the line's link length."""
+    pm, n = plane_model, int(elements)
+    eq = pm.cable.free_equilibrium
+    h = pm.cable.length / n
+    mid = (np.arange(n) + 0.5) * h
+    tension, _, mass, _ = pm.cable.coefficients(mid)
+    sign = 1.0 if eq.ascending else -1.0
+    cable = eq.system.cable
+    friction = -sign * 0.5 * eq.density_at(mid) * eq.stream_speed**2 \
+        * cable.friction_length * cable.tangential_drag_coefficient  # up positive
+    size = n + 2
+    M, C, K = (np.zeros((size, size)) for _ in range(3))
+    node_mass = np.zeros(n + 1)
+    node_mass[:-1] += 0.5 * mass * h
+    node_mass[1:] += 0.5 * mass * h
+    M[np.arange(n), np.arange(n)] = node_mass[:-1]
+    M[0, 0] += pm.lower.mass
+    C[0, 0] = pm.lower.damping
+    M[n:, n:] += pm.M
+    M[n, n] += node_mass[-1]  # the last half link moves with the attachment
+    C[n:, n:] += pm.C
+    K[n:, n:] += pm.K
+    links = np.arange(n)  # link j between nodes j and j + 1 (node n is x_A)
+    stiff, turn = tension / h, 0.5 * friction  # turn: each node's half of f (x_{j+1} - x_j)
+    np.add.at(K, (links, links), stiff + turn)
+    np.add.at(K, (links, links + 1), -stiff - turn)
+    np.add.at(K, (links + 1, links), -stiff + turn)
+    np.add.at(K, (links + 1, links + 1), stiff - turn)
+    return M, C, K, h
+
+
+def free_lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=None):
+    """The lumped-mass state-space model of one horizontal plane of a free system.
+
+    Parameters
+    ----------
+    sys : TetheredSystem or FreeLinearModel
+        With ``lower_end.kind = "free"``.
+    plane : {"longitudinal", "lateral"}
+    elements : int
+        Links N of the line (>= 2).
+    inputs, outputs : str or list of str, optional
+        The names of :func:`tethercs.free_response.free_signals`; ``<lower>_slope`` is the
+        first link's angle.
+    name : str, optional
+
+    Returns
+    -------
+    control.StateSpace
+        ``2 (N + 2)`` states: the nodes' and the top body's displacements, then their rates.
+    """
+    import control
+
+    check_plane(plane)
+    if isinstance(elements, bool) or not isinstance(elements, (int, np.integer)) \
+            or not 2 <= elements <= 5000:
+        raise CaseError("elements", elements, "an integer from 2 to 5000")
+    lin = sys if isinstance(sys, FreeLinearModel) else free_linearize(sys)
+    pm = lin.plane(plane)
+    n = int(elements)
+    M, C, K, h = free_lumped_matrices(pm, n)
+    size = n + 2
+    k, arm = _SIGN[plane], pm.attachment_depth
+    loads = np.zeros((size, 3))  # F, M at the top; F on the lower body
+    loads[n, 0], loads[n + 1, 0], loads[n + 1, 1], loads[0, 2] = 1.0, -k * arm, 1.0, 1.0
+    reads = np.zeros((5, size))  # x_cm, rotation, x_A, lower x, lower slope
+    reads[0, n], reads[0, n + 1] = 1.0, -k * arm
+    reads[1, n + 1], reads[2, n], reads[3, 0] = 1.0, 1.0, 1.0
+    reads[4, :3] = np.array([-3.0, 4.0, -1.0]) / (2.0 * h)  # second order at the foot
+    A = np.block([[np.zeros((size, size)), np.eye(size)],
+                  [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+    B = np.vstack([np.zeros((size, 3)), np.linalg.solve(M, loads)])
+    Cm = np.hstack([reads, np.zeros((5, size))])
+    names_in, names_out = free_signals(pm)
+    rows, cols = _selected(outputs, names_out, "outputs"), _selected(inputs, names_in,
+                                                                      "inputs")
+    coords = [f"x{j}" for j in range(n)] + list(pm.coordinates)
+    states = coords + [f"{c}_dot" for c in coords]
+    return control.ss(A, B[:, cols], Cm[rows], np.zeros((len(rows), len(cols))),
+                      inputs=[names_in[i] for i in cols], outputs=[names_out[i] for i in rows],
+                      states=states,
+                      name=_system_name(name) if name else f"free_{plane}_lumped{n}")
