@@ -5,6 +5,7 @@ point masses on a massless string derived by sympy here, the anchored end as the
 free lower body of infinite mass, and the closed form of a body on an anchored massless string.
 """
 
+import json
 import math
 
 import numpy as np
@@ -13,6 +14,7 @@ import sympy as sp
 from scipy.integrate import quad
 
 import tethercs as tc
+from cli_helpers import one_line_error, run
 from tethercs.case import case_from_dict, case_to_dict
 
 G = 9.80665
@@ -414,3 +416,21 @@ def test_the_lumped_model_converges_to_the_exact_roots_and_responses():
     size = np.abs(H).max(axis=2, keepdims=True)
     assert np.max(np.abs((4 * L2 - L1) / 3 - H) / size) < 1e-6
     assert np.max(np.abs(L2 - H) / size) > 1e-5  # the extrapolation is needed
+
+
+# -- command line ---------------------------------------------------------------------------
+
+def test_the_command_line_takes_a_free_system(capsys, tmp_path):
+    code, out, _ = run(capsys, "equilibrium", "balloon_flight_train", "--json")
+    assert code == 0
+    assert json.loads(out)["stream_speed"] == pytest.approx(
+        tc.load_case("balloon_flight_train").equilibrium().stream_speed, rel=1e-12)
+    code, out, _ = run(capsys, "roots", "balloon_flight_train", "--plane", "lateral")
+    assert code == 0 and "certified" in out
+    code, out, _ = run(capsys, "bode", "balloon_flight_train", "--plane", "lateral",
+                       "--input", "gondola_F_y", "--output", "gondola_slope", "-o",
+                       str(tmp_path / "b.csv"))
+    assert code == 0 and "rad per N" in out
+    line = one_line_error(*run(capsys, "simulate", "balloon_flight_train", "-o",
+                               str(tmp_path / "x.csv"))[::2])
+    assert "lower_end.kind" in line

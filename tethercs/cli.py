@@ -966,11 +966,14 @@ def exact_response(args):
 
     omega = None if args.omega is None else parse_omega(args.omega)
     system = load_system(args.case, args.overrides)
+    from .free_exact import free_scales
+    from .free_linear import free_linearize
     from .linear import linearize
 
-    model = linearize(system)
+    free = getattr(system, "is_free", False)
+    model = free_linearize(system) if free else linearize(system)
     if omega is None:
-        scales = physical_scales(model.plane(args.plane))
+        scales = (free_scales if free else physical_scales)(model.plane(args.plane))
         omega = np.logspace(math.log10(scales["pendulum"] / 30),
                             math.log10(3 * scales["frequency_top"]), 1000)
     H = frequency_response(model, omega, args.plane, inputs=[args.input],
@@ -1001,7 +1004,12 @@ def response_unit(args):
     from .signals import INPUT_SIGNALS, OUTPUT_SIGNALS
 
     units = {s.name: s.unit for s in INPUT_SIGNALS[args.plane] + OUTPUT_SIGNALS[args.plane]}
-    return f"{units.get(args.output, '?')} per {units.get(args.input, '?')}"
+    units.update(x_A="m", slope="rad")  # a free system's attachment and the line's angle
+
+    def unit(name):  # a body's signal: its name, an underscore, the quantity's name
+        return units.get(name) or units.get(name.partition("_")[2], "?")
+
+    return f"{unit(args.output)} per {unit(args.input)}"
 
 
 def response_summary(H, args):
