@@ -22,7 +22,7 @@ LAYERS = [
     {"junctions", "coupled_junctions", "theories", "theories.base", "theories.paper",
      "theories.coupled", "exact", "coupled", "junction_response",
      "coupled_polynomial", "frequency", "coupled_response", "regions", "string_lumped",
-     "nonlinear", "free_exact", "free_response", "free_lumped"},
+     "nonlinear", "free_exact", "free_response", "free_lumped", "free_nonlinear"},
     {"entry_points"},
     {"roots", "lumped", "limit_cycles", "sweep", "sweep_results",
      "design", "design_spec", "turbulence", "feedback", "margins", "controllers", "tuning"},

@@ -434,3 +434,24 @@ def test_the_command_line_takes_a_free_system(capsys, tmp_path):
     line = one_line_error(*run(capsys, "simulate", "balloon_flight_train", "-o",
                                str(tmp_path / "x.csv"))[::2])
     assert "lower_end.kind" in line
+
+
+# -- nonlinear model in the moving frame --------------------------------------------------------
+
+def test_the_nonlinear_model_rests_in_the_steady_flight_and_linearises_to_the_exact_roots():
+    """Both ends free, 20 and 40 stiff links (strain 1e-7), linearised by central differences
+    and extrapolated as N^-2: the exact roots to 2e-5 (the issue's bound; measured below
+    2e-6)."""
+    sys = tc.load_case("balloon_flight_train")
+    exact = tc.roots(sys, "longitudinal").roots
+    wanted = exact[(exact.imag >= 0) & (np.abs(exact) < 6.0) & (exact != 0)]
+    eigs = []
+    for n in (20, 40):
+        nl = tc.free_nonlinear_system(sys, n, stretch=1e-7)
+        rest = nl.model.accelerations(nl.x_eq, nl.u_eq)
+        assert np.abs(rest).max() < 1e-5 * G  # at rest, to the stiff links' rounding
+        eigs.append(np.linalg.eigvals(nl.model.jacobian()))
+    for root in wanted:
+        r1, r2 = (e[np.argmin(np.abs(e - root))] for e in eigs)
+        assert abs((4 * r2 - r1) / 3 - root) / abs(root) < 2e-5, (root, r1, r2)
+    assert nl.input_labels[3:] == ["gondola_F_x", "gondola_F_z"]

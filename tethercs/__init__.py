@@ -37,6 +37,7 @@ from .lower_end import FreePointBody, FreeRigidBody, LowerEnd
 from .free_statics import FreeBodyState, FreeEquilibrium, free_equilibrium
 from .free_linear import FreeLinearModel, free_linearize
 from .free_exact import FixedEnd, FreeCharacteristicFunction, FreeEnd, free_characteristic
+from .free_nonlinear import FreeFlightModel, free_nonlinear_system
 from .case import list_cases, load_case, save_case
 from .gas import GasState, MassProperties
 from .equilibrium import Equilibrium, Profile, solve_equilibria, solve_equilibrium
@@ -73,7 +74,8 @@ __all__ = [
     "PointBody", "RigidBody",
     "LowerEnd", "FreePointBody", "FreeRigidBody", "FreeEquilibrium", "FreeBodyState",
     "free_equilibrium", "FreeLinearModel", "free_linearize", "free_characteristic",
-    "FreeCharacteristicFunction", "FreeEnd", "FixedEnd",
+    "FreeCharacteristicFunction", "FreeEnd", "FixedEnd", "FreeFlightModel",
+    "free_nonlinear_system",
     "load_case", "save_case", "list_cases",
     "MassProperties", "GasState",
     "Equilibrium", "Profile", "solve_equilibrium", "solve_equilibria", "BodyEquilibrium",

@@ -170,5 +170,5 @@ def refuse_free(system, what):
     if is_free(system):
         raise CaseError("lower_end.kind", "free",
                         f"an anchored system: {what} does not support a free lower end yet "
-                        "(the free system has its statics, tc.free_equilibrium, and its exact "
-                        "linear theory, tc.free_roots, tc.free_characteristic)")
+                        "(a free system has its own: sys.equilibrium(), tc.roots, "
+                        "tc.frequency_response, tc.lumped_ss, tc.free_nonlinear_system)")
