@@ -37,20 +37,23 @@ class FreeFlightModel:
     centre) and ``<lower>_F_x, <lower>_F_z`` on the lower body.
     """
 
-    def __init__(self, sys, elements=20, stretch=1e-6):
+    def __init__(self, sys, elements=20, stretch=1e-6, axial_damping=1.0):
         if isinstance(elements, bool) or not isinstance(elements, (int, np.integer)) \
                 or not 2 <= elements <= 2000:
             raise CaseError("elements", elements, "an integer from 2 to 2000")
         if not (isinstance(stretch, float) and 1e-9 <= stretch <= 1e-2):
             raise CaseError("stretch", stretch, "a strain from 1e-9 to 1e-2")
+        if isinstance(axial_damping, bool) or not isinstance(axial_damping, (int, float)) \
+                or not 0.0 <= axial_damping <= 100.0:
+            raise CaseError("axial_damping", axial_damping, "a damping ratio from 0 to 100")
         self.system, self.n = sys, int(elements)
         self.top, self.lower = _top_loads(sys), _lower_loads(sys)
-        self._statics(stretch)
+        self._statics(stretch, float(axial_damping))
         self._top_body()
 
     # -- set-up --------------------------------------------------------------------------
 
-    def _statics(self, stretch):
+    def _statics(self, stretch, axial_damping):
         sys, n = self.system, self.n
         env, cable = sys.environment, sys.cable
         g, L, bottom = env.gravity, float(cable.length), float(sys.lower_end.altitude)
@@ -81,6 +84,9 @@ class FreeFlightModel:
                                    "tension is not positive)")
         self.stiffness = float(self.tension.max()) / stretch  # EA
         self.rest = h / (1.0 + self.tension / self.stiffness)
+        # strain-rate damping of each link's axial mode (no load at rest, none on a
+        # horizontal motion to first order): what keeps the stiff links integrable
+        self.axial = 2.0 * axial_damping * np.sqrt(self.stiffness / self.rest * self.mass)
 
     def _top_body(self):
         """The top body with the last half link at its attachment: mass, mass centre (from
@@ -141,7 +147,9 @@ class FreeFlightModel:
         load = (self.cross[:, None] * np.linalg.norm(normal, axis=1)[:, None] * normal
                 + (self.skin * np.abs(along) * along)[:, None] * t) * length[:, None]
         load[:, 1] -= self.weight * self.h
-        pull = self.stiffness * np.maximum(length / self.rest - 1.0, 0.0)
+        stretching = np.sum(t * np.diff(vel, axis=0), axis=1)
+        pull = np.maximum(self.stiffness * (length / self.rest - 1.0)
+                          + self.axial * stretching, 0.0)
         force = np.zeros((n + 1, 2))
         force[:-1] += pull[:, None] * t + 0.5 * load
         force[1:] += -pull[:, None] * t + 0.5 * load
@@ -194,7 +202,7 @@ def _cross(r, f):
     return float(r[0] * f[1] - r[1] * f[0])
 
 
-def free_nonlinear_system(sys, elements=20, *, stretch=1e-6, name=None):
+def free_nonlinear_system(sys, elements=20, *, stretch=1e-6, axial_damping=1.0, name=None):
     """The nonlinear lumped-mass model of a free system in the moving frame.
 
     Parameters
@@ -205,6 +213,9 @@ def free_nonlinear_system(sys, elements=20, *, stretch=1e-6, name=None):
         Links of the line.
     stretch : float
         Strain of the stiffest link at its steady tension (the links' elasticity).
+    axial_damping : float
+        Damping ratio of each link's axial mode (strain-rate damping: none at rest, none on
+        horizontal motion to first order).
     name : str, optional
 
     Returns
@@ -218,7 +229,7 @@ def free_nonlinear_system(sys, elements=20, *, stretch=1e-6, name=None):
     """
     import control
 
-    model = FreeFlightModel(sys, elements, stretch)
+    model = FreeFlightModel(sys, elements, stretch, axial_damping)
     low = sys.lower_end.body.name
     n = model.n
     states = ([f"x{j}" for j in range(n)] + [f"z{j}" for j in range(n)] + ["X", "Z", "theta"])
