@@ -560,7 +560,8 @@ def cmd_report(args):
         eq = system.equilibrium()
         bar.update()
         roots = roots_section(system, bar)
-    text = "\n\n".join([case_summary(system), str(eq), roots, next_steps(args.case)])
+    free = getattr(system, "is_free", False)
+    text = "\n\n".join([case_summary(system), str(eq), roots, next_steps(args.case, free)])
     print(text, flush=True)
     if args.output is None:
         return EXIT_OK

@@ -107,11 +107,16 @@ def case_summary(system):
     from .units import format_quantity
 
     cable, body, env = system.cable, system.body, system.environment
+    free = getattr(system, "is_free", False)
+    lower = system.lower_end.body if free else None
     rows = [("cable length", cable.length, "m"), ("cable diameter", cable.diameter, "m"),
-            ("cable mass per length", cable.mass_per_length, "kg/m"),
-            ("wind speed", env.wind_speed, "m/s"),
-            ("structure mass (without gas and ballonet air)" if body.gas is not None
-             else "body mass", body.mass, "kg")]
+            ("cable mass per length", cable.mass_per_length, "kg/m")]
+    rows += ([(f"lower body {lower.name!r} mass", lower.mass, "kg"),
+              (f"lower body {lower.name!r} drag area", lower.drag_area, "m^2"),
+              ("lower body altitude", system.lower_end.altitude, "m")] if free
+             else [("wind speed", env.wind_speed, "m/s")])
+    rows.append(("structure mass (without gas and ballonet air)" if body.gas is not None
+                 else "body mass", body.mass, "kg"))
     if body.volume is not None:
         rows.append(("hull volume" if body.gas is not None else "body volume", body.volume,
                      "m^3"))
@@ -129,6 +134,9 @@ def case_summary(system):
     lines = [title, "-" * len(title)] + ([system.description] if system.description else [])
     from .report import wind_description
 
+    if free:  # nothing holds it: no ground, no wind
+        return "\n".join(lines + [_table(cells), f"fluid: {fluid}; free flight: the stream "
+                                   "relative to the system is found by its force balance"])
     lines += [_table(cells), f"fluid: {fluid}, ground altitude {ground}",
               f"wind: {wind_description(env)}"]
     return "\n".join(lines)
@@ -141,15 +149,17 @@ def _table(rows):
                      for row in rows)
 
 
-def next_steps(case):
-    """The commands to run next on this case."""
+def next_steps(case, free=False):
+    """The commands to run next on this case (``free``: a free system's)."""
     steps = [(f"tethercs equilibrium {case} --json", "the equilibrium as JSON, with the profile"),
              (f"tethercs equilibrium {case} --plot eq.png", "a plot of the cable profile"),
-             (f"tethercs roots {case} --plane lateral", "the roots of one plane"),
-             (f"tethercs report {case} --set environment.wind_speed=\"30 ft/s\"",
-              "the same in another wind"),
-             (f"tethercs report {case} -o report", "write this report into a directory"),
-             ("tethercs cases", "the packaged cases")]
+             (f"tethercs roots {case} --plane lateral", "the roots of one plane")]
+    steps += ([(f"tethercs report {case} --set cable.length=\"120 m\"",
+                "the same on another line")] if free else
+              [(f"tethercs report {case} --set environment.wind_speed=\"30 ft/s\"",
+                "the same in another wind"),
+               (f"tethercs report {case} -o report", "write this report into a directory")])
+    steps.append(("tethercs cases", "the packaged cases"))
     width = max(len(command) for command, _ in steps)
     return "\n".join(["Commands", "--------"]
                      + [f"{command:<{width}}  {what}" for command, what in steps])
