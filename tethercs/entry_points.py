@@ -202,7 +202,9 @@ def frequency_response(sys, omega, plane=None, inputs=None, outputs=None, *, tol
     Parameters
     ----------
     sys : TetheredSystem, LinearModel or ExactTransfer
-        An ExactTransfer reuses its caches (then ``plane`` may be omitted).
+        An ExactTransfer reuses its caches (then ``plane`` may be omitted). A free system
+        (``lower_end.kind = "free"``) gives both bodies' signals
+        (:func:`tethercs.free_response.free_frequency_response`).
     omega : array_like
         Frequencies [rad/s], finite and >= 0.
     plane : {"longitudinal", "lateral"}
@@ -226,12 +228,11 @@ def frequency_response(sys, omega, plane=None, inputs=None, outputs=None, *, tol
     (['u_gust'], ['x_cm'])
     """
     omega, plane = _omega_and_plane(omega, plane)
-    if getattr(sys, "is_free", False):  # a free system: both bodies' signals
-        if (in_plane is not None and theory_named(in_plane) is not PAPER) or order is not None:
-            raise CaseError("in_plane", in_plane, "the paper's theory ('delaurier', order 4) "
-                            "for a free system: the only one built for it yet")
+    if getattr(sys, "is_free", False):  # both bodies' signals; the line is straight, so
+        # the two theories agree in its horizontal planes (in_plane changes nothing)
         return free_frequency_response(sys, omega, plane, inputs, outputs,
-                                       tolerance=tolerance, segments=segments, name=name)
+                                       tolerance=tolerance, segments=segments, order=order,
+                                       name=name)
     if isinstance(sys, ExactTransfer):
         if plane is not None and plane != sys.plane:
             raise CaseError("plane", plane, f"{sys.plane!r}, the plane of the transfer given")

@@ -25,7 +25,7 @@ from .free_exact import free_characteristic
 from .free_linear import FreeLinearModel, free_linearize
 from .frequency import _check_omega
 from .signals import _system_name
-from .validation import check_plane
+from .validation import check_order, check_plane
 
 __all__ = ["free_frequency_response", "free_signals", "free_response_matrix"]
 
@@ -68,7 +68,7 @@ def free_response_matrix(function, sigma):
 
 
 def free_frequency_response(sys, omega, plane, inputs=None, outputs=None, *, tolerance=None,
-                            segments=None, name=None):
+                            segments=None, order=None, name=None):
     """The exact frequency response of one horizontal plane of a free system.
 
     Parameters
@@ -80,7 +80,7 @@ def free_frequency_response(sys, omega, plane, inputs=None, outputs=None, *, tol
     plane : {"longitudinal", "lateral"}
     inputs, outputs : str or list of str, optional
         Signal names (default all; see :func:`free_signals`).
-    tolerance, segments
+    tolerance, segments, order
         The cable integration (see :func:`tethercs.free_characteristic`); the highest
         frequency is among the accuracy probes.
     name : str, optional
@@ -96,6 +96,7 @@ def free_frequency_response(sys, omega, plane, inputs=None, outputs=None, *, tol
     omega = _check_omega(omega)
     lin = sys if isinstance(sys, FreeLinearModel) else free_linearize(sys)
     f = free_characteristic(lin, plane, tolerance=tolerance, segments=segments,
+                            order=4 if order is None else check_order(order),
                             probes=[1j * float(omega.max())])
     names_in, names_out = free_signals(f.model)
     rows, cols = _selected(outputs, names_out, "outputs"), _selected(inputs, names_in,

@@ -20,7 +20,7 @@ from .display import Table, rich_display
 from .errors import CaseError, TethercsError
 from .string_lumped import string_lumped  # noqa: F401  (its old home)
 from .free_lumped import free_lumped_ss
-from .theories import PAPER, theory_for, theory_named
+from .theories import theory_for
 from .validation import check_elements, check_plane
 
 __all__ = ["lumped_ss", "balanced_truncation", "BalancedTruncation", "save_statespace",
@@ -80,10 +80,8 @@ def lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=None, 
 
     check_plane(plane)
     N = check_elements(elements)
-    if getattr(sys, "is_free", False):  # both ends free: its own string of masses
-        if in_plane is not None and theory_named(in_plane) is not PAPER:
-            raise CaseError("in_plane", in_plane, "the paper's theory ('delaurier') for a "
-                            "free system: the only one built for it yet")
+    if getattr(sys, "is_free", False):  # both ends free: its own string of masses (the
+        # line is straight: the theories agree in its horizontal planes)
         return free_lumped_ss(sys, plane, N, inputs=inputs, outputs=outputs, name=name)
     model = _linear_model(sys)
     return theory_for(model, plane, in_plane).lumped(model, plane, N, inputs, outputs, name)

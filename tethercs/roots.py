@@ -369,7 +369,8 @@ def roots(sys, plane=None, region=None, *, tolerance=None, in_plane=None):
     Parameters
     ----------
     sys : TetheredSystem, LinearModel, CharacteristicFunction or ClosedLoop
-        A closed loop (:func:`tethercs.feedback`) gives its closed-loop roots.
+        A closed loop (:func:`tethercs.feedback`) gives its closed-loop roots; a free system
+        (``lower_end.kind = "free"``) the roots of its horizontal planes (:func:`free_roots`).
     plane : {"longitudinal", "lateral"}
         Required except for a closed loop (its own plane).
     region : tuple, optional
@@ -399,7 +400,8 @@ def roots(sys, plane=None, region=None, *, tolerance=None, in_plane=None):
     if hasattr(sys, "closed_loop_roots"):  # a tethercs.feedback.ClosedLoop
         return sys.closed_loop_roots(plane, region, tolerance=tolerance, in_plane=in_plane)
     if getattr(sys, "is_free", False) or isinstance(sys, FreeCharacteristicFunction):
-        return free_roots(sys, plane, region, tolerance=tolerance)
+        return free_roots(sys, plane, region, tolerance=tolerance)  # a straight line: the
+        # theories agree in its horizontal planes (in_plane changes nothing)
     return certified_roots(sys, plane, region, tolerance=tolerance, in_plane=in_plane)
 
 
