@@ -382,6 +382,12 @@ def test_each_bodys_response_on_a_massless_string_against_the_closed_form():
         assert phi == pytest.approx(1.0 / (20.0 * s**2 + 2000.0), rel=1e-8)
 
 
+def test_a_free_system_has_no_static_response():
+    with pytest.raises(tc.CaseError, match="root at zero") as err:
+        tc.frequency_response(tc.load_case("balloon_flight_train"), [0.0, 0.1], "lateral")
+    assert err.value.field == "omega"
+
+
 def test_the_response_is_reciprocal_without_friction():
     """No skin friction: the line's operator is self-adjoint, so the force on one body to the
     other's displacement equals the converse (with friction it is not)."""

@@ -94,6 +94,9 @@ def free_frequency_response(sys, omega, plane, inputs=None, outputs=None, *, tol
 
     check_plane(plane)
     omega = _check_omega(omega)
+    if not np.all(omega > 0):
+        raise CaseError("omega", 0.0, "frequencies > 0 for a free system: its position is a "
+                        "root at zero, so a steady force moves it without bound")
     lin = sys if isinstance(sys, FreeLinearModel) else free_linearize(sys)
     f = free_characteristic(lin, plane, tolerance=tolerance, segments=segments,
                             order=4 if order is None else check_order(order),
