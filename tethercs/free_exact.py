@@ -166,12 +166,16 @@ def free_scales(plane_model):
 
 def free_region(function):
     """The default search region of a free system's plane: its body modes, the zero root
-    and the first cable modes (odd factors keep the edges off symmetric places)."""
+    and the first cable modes, and right of the imaginary axis past the bound on any root
+    there (:attr:`tethercs.free_linear.FreeLine.follower_rate`; odd factors keep the edges off
+    symmetric places)."""
     sc = function.scales
     body = sc["body"][np.isfinite(sc["body"])]
-    left = max(1.3 * abs(min(body.real.min(), 0.0)) if body.size else 0.0,
+    left = max(1.3 * abs(min(float(body.real.min()), 0.0)) if body.size else 0.0,
                0.5 * sc["pendulum"])
-    right = max(0.25 * sc["pendulum"], 0.1 * left)
+    right = max(0.25 * sc["pendulum"], 0.1 * left,
+                1.3 * max(float(body.real.max()), 0.0) if body.size else 0.0,  # divergence
+                1.3 * function.model.cable.follower_rate)  # the friction's bound
     top = sc["frequency_top"]
     return (-left * 1.0137, right * 1.0091, -top * 1.0073, top * 1.0073)
 

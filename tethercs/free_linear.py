@@ -75,6 +75,24 @@ class FreeLine:
         return 0.0
 
     @property
+    def follower_rate(self):
+        """A bound on how fast the skin friction's turning part can feed a motion [1/s].
+
+        ``f y_s`` is a follower load (the friction turning with the line); every other load is
+        conservative or dissipative. With ``E = int (m y_t^2 + T y_s^2)/2`` (and the bodies'
+        energies), ``dE/dt <= int |f y_s y_t| <= max |f|/sqrt(T m) E``: no root lies right of
+        ``max |f| / (2 sqrt(T m))``, 0 without friction.
+        """
+        nodes, _ = np.polynomial.legendre.leggauss(24)
+        s = 0.5 * self.length * (1.0 + nodes)
+        eq = self.free_equilibrium
+        cable = eq.system.cable
+        tension, _, mass, _ = self.coefficients(s)
+        friction = 0.5 * eq.density_at(s) * eq.stream_speed**2 * cable.friction_length \
+            * cable.tangential_drag_coefficient
+        return float(np.max(friction / (2.0 * np.sqrt(tension * mass))))
+
+    @property
     def static_stiffness(self):
         """The cable's horizontal stiffness between its ends as a massless string,
         ``1 / int ds/T`` [N/m]."""

@@ -1153,9 +1153,11 @@ def free_roots(sys, plane, region=None, *, tolerance=None):
 
     The free system's own position is a root at exactly zero; the default region
     (:func:`tethercs.free_exact.free_region`) holds it inside, with the drag-damped
-    translation, the pendulum and body modes and the first cable modes. A drag-only free
-    system is passive (its loads are weight, buoyancy, tension and a dissipative drag), so no
-    root lies right of the imaginary axis and the default region speaks for the system.
+    translation, the pendulum and body modes and the first cable modes. Weight, buoyancy and
+    tension are conservative and drag dissipative; only the skin friction's turning part (a
+    follower load) can feed a motion, and the region reaches right past the bound on that
+    (:attr:`tethercs.free_linear.FreeLine.follower_rate`): the default region speaks for the
+    system.
 
     Parameters
     ----------
