@@ -461,3 +461,26 @@ def test_the_nonlinear_model_rests_in_the_steady_flight_and_linearises_to_the_ex
         r1, r2 = (e[np.argmin(np.abs(e - root))] for e in eigs)
         assert abs((4 * r2 - r1) / 3 - root) / abs(root) < 2e-5, (root, r1, r2)
     assert nl.input_labels[3:] == ["gondola_F_x", "gondola_F_z"]
+
+
+# -- maps -------------------------------------------------------------------------------------
+
+def test_the_pendulum_map_against_the_closed_form_and_its_best_point():
+    """Over the string's length: the pendulum pair of the two-mass closed form at each length
+    (1e-8); the best point is the largest damping ratio of the grid."""
+    sys = _massless_pair()
+    lengths = [20.0, 40.0, 80.0]
+    m = tc.free_map(sys, {"cable.length": lengths}, "lateral")
+    assert m.certified.all() and m.roots.shape == (3,)
+    for k, length in enumerate(lengths):
+        eq = sys.replace("cable.length", length).equilibrium()
+        c2 = 0.5 * 1.2 * 1.5 * eq.stream_speed
+        closed = _two_masses_roots(50.0, 80.0, c2, eq.tension_top / length)
+        pair = closed[closed.imag > 1e-9]
+        assert abs(m.roots[k] - pair[0]) < 1e-8 * abs(pair[0])
+    best, root = m.best()
+    assert m.damping_ratio.max() == pytest.approx(-root.real / abs(root))
+    assert best["cable.length"] == lengths[int(np.argmax(m.damping_ratio))]
+    with pytest.raises(tc.CaseError) as err:
+        tc.free_map(tc.load_case("delaurier1972"), {"cable.length": [100.0]})
+    assert err.value.field == "lower_end.kind"

@@ -52,6 +52,7 @@ from .lumped import (BalancedTruncation, balanced_truncation, load_statespace, l
 from .nonlinear import LumpedEquilibrium, NonlinearModel, extrapolated_roots, nonlinear_system
 from .limit_cycles import LimitCycleStudy, limit_cycle
 from .sweep import stability_map, sweep
+from .free_map import FreeMap, free_map
 from .sweep_results import SweepResult, load_sweep
 from .report import report
 from .spectra import Dryden, GustSpectrum, VonKarman, gust_spectrum, mil_turbulence
@@ -87,7 +88,7 @@ __all__ = [
     "load_statespace", "static_state",
     "nonlinear_system", "NonlinearModel", "LumpedEquilibrium", "extrapolated_roots",
     "limit_cycle", "LimitCycleStudy",
-    "sweep", "stability_map", "SweepResult", "load_sweep",
+    "sweep", "stability_map", "free_map", "FreeMap", "SweepResult", "load_sweep",
     "report",
     "GustSpectrum", "Dryden", "VonKarman", "gust_spectrum", "mil_turbulence",
     "turbulence_response", "TurbulenceResponse", "turbulence_map", "TurbulenceMap",

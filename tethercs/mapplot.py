@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["plot_frequency_map", "plot_stability_map", "plot_equilibrium_map", "plot_maps",
-           "plot_equilibrium_maps"]
+           "plot_equilibrium_maps", "plot_free_map"]
 
 def _new_axes(n):
     """A new pyplot figure of ``n`` panels (``plt.show()`` and Jupyter display it)."""
@@ -272,3 +272,33 @@ def plot_equilibrium_maps(result, names=("mass", "ballonet_fill"), fig=None):
     for ax, name in zip(fig.subplots(1, len(names), squeeze=False)[0], names):
         result.plot_equilibrium(name, ax=ax)
     return fig
+
+
+def plot_free_map(result, ax=None):
+    """A free system's pendulum mode: its damping ratio against the map's first field, one
+    line per value of the second (:class:`tethercs.free_map.FreeMap`).
+
+    Parameters
+    ----------
+    result : tethercs.free_map.FreeMap
+    ax : matplotlib.axes.Axes, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    from .plot import plain_text
+
+    ax = _new_axes(1)[0] if ax is None else ax
+    x = result.values[0]
+    zeta = result.damping_ratio.reshape(len(x), -1)
+    others = result.values[1] if len(result.values) > 1 else [None]
+    for k, other in enumerate(others):
+        label = None if other is None else f"{result.parameters[1]} = {other:.4g}"
+        ax.plot(x, zeta[:, k], marker="o", label=label)
+    ax.set_xlabel(f"{result.parameters[0]} (SI)")
+    ax.set_ylabel("pendulum mode damping ratio")
+    ax.set_title(plain_text(f"{result.system.name} {result.plane}: the pendulum mode"))
+    if others[0] is not None:
+        ax.legend()
+    return ax
