@@ -35,9 +35,17 @@ import numpy as np
 from .errors import CaseError
 from .free_statics import FreeEquilibrium, free_equilibrium
 
-__all__ = ["FreeLine", "FreePlaneModel", "FreeLinearModel", "free_linearize", "LowerBody"]
+__all__ = ["FreeLine", "FreePlaneModel", "FreeLinearModel", "free_linearize", "LowerBody",
+           "plane_sign", "massless_eigenvalues", "pendulum_rate"]
 
 _PLANES = {"longitudinal": ("x_A", "theta", "yy", 1.0), "lateral": ("y_A", "phi", "xx", -1.0)}
+_NODES, _WEIGHTS = np.polynomial.legendre.leggauss(24)
+
+
+def plane_sign(plane):
+    """k: +1 in the x-z plane (a point below the mass centre moves by +z theta), -1 in the
+    y-z plane (by -z phi)."""
+    return _PLANES[plane][3]
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,13 +69,26 @@ class FreeLine:
         return (eq.tension_at(s), cable.weight_per_length(rho, env.gravity) + 0.0 * s,
                 cable.virtual_mass_per_length(rho) + 0.0 * s, np.zeros(s.shape))
 
+    def friction(self, s):
+        """The skin friction per length along the line at ``s``, up positive [N/m] (it
+        opposes the flight: down in ascent)."""
+        eq = self.free_equilibrium
+        cable = eq.system.cable
+        sign = 1.0 if eq.ascending else -1.0
+        return -sign * 0.5 * eq.density_at(s) * eq.stream_speed**2 * cable.friction_length \
+            * cable.tangential_drag_coefficient
+
+    def _quadrature(self):
+        """Gauss nodes along the line, their weights, and the tension and mass there."""
+        s = 0.5 * self.length * (1.0 + _NODES)
+        tension, _, mass, _ = self.coefficients(s)
+        return s, 0.5 * self.length * _WEIGHTS, tension, mass
+
     @property
     def travel_time(self):
         """Wave travel time along the cable, the integral of ``sqrt(m/T) ds`` [s]."""
-        nodes, weights = np.polynomial.legendre.leggauss(24)
-        s = 0.5 * self.length * (1.0 + nodes)
-        tension, _, mass, _ = self.coefficients(s)
-        return float(0.5 * self.length * np.sum(weights * np.sqrt(mass / tension)))
+        _, weights, tension, mass = self._quadrature()
+        return float(np.sum(weights * np.sqrt(mass / tension)))
 
     @property
     def asymptote(self):
@@ -83,22 +104,15 @@ class FreeLine:
         energies), ``dE/dt <= int |f y_s y_t| <= max |f|/sqrt(T m) E``: no root lies right of
         ``max |f| / (2 sqrt(T m))``, 0 without friction.
         """
-        nodes, _ = np.polynomial.legendre.leggauss(24)
-        s = 0.5 * self.length * (1.0 + nodes)
-        eq = self.free_equilibrium
-        cable = eq.system.cable
-        tension, _, mass, _ = self.coefficients(s)
-        friction = 0.5 * eq.density_at(s) * eq.stream_speed**2 * cable.friction_length \
-            * cable.tangential_drag_coefficient
-        return float(np.max(friction / (2.0 * np.sqrt(tension * mass))))
+        s, _, tension, mass = self._quadrature()
+        return float(np.max(np.abs(self.friction(s)) / (2.0 * np.sqrt(tension * mass))))
 
     @property
     def static_stiffness(self):
         """The cable's horizontal stiffness between its ends as a massless string,
         ``1 / int ds/T`` [N/m]."""
-        nodes, weights = np.polynomial.legendre.leggauss(24)
-        s = 0.5 * self.length * (1.0 + nodes)
-        return float(1.0 / (0.5 * self.length * np.sum(weights / self.coefficients(s)[0])))
+        _, weights, tension, _ = self._quadrature()
+        return float(1.0 / np.sum(weights / tension))
 
 
 @dataclass(frozen=True)

@@ -18,27 +18,22 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import CaseError
-from .free_linear import FreeLinearModel, free_linearize
+from .free_linear import FreeLinearModel, free_linearize, plane_sign
 from .free_response import _selected, free_signals
 from .signals import _system_name
 from .validation import check_plane
 
 __all__ = ["free_lumped_ss", "free_lumped_matrices"]
 
-_SIGN = {"longitudinal": 1.0, "lateral": -1.0}
 
 
 def free_lumped_matrices(plane_model, elements):
     """``M, C, K`` on ``(x_0 .. x_{N-1}, x_A, theta)`` and the line's link length."""
     pm, n = plane_model, int(elements)
-    eq = pm.cable.free_equilibrium
     h = pm.cable.length / n
     mid = (np.arange(n) + 0.5) * h
     tension, _, mass, _ = pm.cable.coefficients(mid)
-    sign = 1.0 if eq.ascending else -1.0
-    cable = eq.system.cable
-    friction = -sign * 0.5 * eq.density_at(mid) * eq.stream_speed**2 \
-        * cable.friction_length * cable.tangential_drag_coefficient  # up positive
+    friction = pm.cable.friction(mid)
     size = n + 2
     M, C, K = (np.zeros((size, size)) for _ in range(3))
     node_mass = np.zeros(n + 1)
@@ -91,7 +86,7 @@ def free_lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=N
     n = int(elements)
     M, C, K, h = free_lumped_matrices(pm, n)
     size = n + 2
-    k, arm = _SIGN[plane], pm.attachment_depth
+    k, arm = plane_sign(plane), pm.attachment_depth
     loads = np.zeros((size, 3))  # F, M at the top; F on the lower body
     loads[n, 0], loads[n + 1, 0], loads[n + 1, 1], loads[0, 2] = 1.0, -k * arm, 1.0, 1.0
     reads = np.zeros((5, size))  # x_cm, rotation, x_A, lower x, lower slope

@@ -22,7 +22,7 @@ import numpy as np
 
 from .errors import CaseError
 from .free_exact import free_characteristic
-from .free_linear import FreeLinearModel, free_linearize
+from .free_linear import FreeLinearModel, free_linearize, plane_sign
 from .frequency import _check_omega
 from .signals import _system_name
 from .validation import check_order, check_plane
@@ -31,7 +31,6 @@ __all__ = ["free_frequency_response", "free_signals", "free_response_matrix"]
 
 _NAMES = {"longitudinal": ("F_x", "M_y", "x_cm", "theta", "x_A", "x"),
           "lateral": ("F_y", "M_x", "y_cm", "phi", "y_A", "y")}
-_SIGN = {"longitudinal": 1.0, "lateral": -1.0}  # k of tethercs.free_linear
 
 
 def free_signals(plane_model):
@@ -49,7 +48,7 @@ def free_response_matrix(function, sigma):
     sigma = np.atleast_1d(np.asarray(sigma, dtype=complex)).ravel()
     (a, b, c, d), log_scale = function.chain.propagator(sigma)
     scale = np.exp(log_scale)
-    k, arm = _SIGN[pm.plane], pm.attachment_depth
+    k, arm = plane_sign(pm.plane), pm.attachment_depth
     B = (pm.M * sigma[:, None, None] + pm.C) * sigma[:, None, None] + pm.K
     low, T0 = pm.lower, pm.tension_top
     A = np.zeros((sigma.size, 4, 4), complex)  # unknowns (alpha, beta) * scale, x_A, theta
