@@ -24,12 +24,11 @@ import numpy as np
 
 from .cable import _chain_product
 from .exact import CharacteristicFunction, Convergence, accuracy_loop, cable_chain
-from .free_linear import (FreeLinearModel, FreePlaneModel, free_linearize, massless_eigenvalues,
-                          pendulum_rate)
+from .free_linear import FreeLinearModel, free_linearize, massless_eigenvalues, pendulum_rate
 from .validation import check_plane
 
-__all__ = ["EndCondition", "FixedEnd", "FreeEnd", "FreeCharacteristicFunction",
-           "free_characteristic", "free_region"]
+__all__ = ["EndCondition", "FixedEnd", "FreeEnd", "FreeEndChain", "FreeCharacteristicFunction",
+           "free_characteristic", "free_region", "free_scales"]
 
 _BLOCK = 1024  # points per tree product (memory: points x sections)
 
@@ -223,5 +222,3 @@ def free_characteristic(sys, plane, *, tolerance=None, segments=None, order=4, e
         return theory.function(pm, segments, order, conv)
     return accuracy_loop(pm, tolerance, order, probes, None, theory)
 
-
-__all__ += ["FreePlaneModel", "free_scales"]
