@@ -189,7 +189,8 @@ def _two_masses_roots(m1, m2, c2, k):
 def _massless_pair(**kw):
     """Two point-like bodies on a (nearly) massless string: the top body hangs at its
     attachment, its buoyancy 1 m above (a rotation of its own, decoupled)."""
-    return free_pair(cd1=0.0, mass_per_length=1e-12, diameter=1e-6, friction=0.0, **kw)
+    kw.setdefault("cd1", 0.0)
+    return free_pair(mass_per_length=1e-12, diameter=1e-6, friction=0.0, **kw)
 
 
 @pytest.mark.parametrize("plane", ["longitudinal", "lateral"])
@@ -484,3 +485,74 @@ def test_the_pendulum_map_against_the_closed_form_and_its_best_point():
     with pytest.raises(tc.CaseError) as err:
         tc.free_map(tc.load_case("delaurier1972"), {"cable.length": [100.0]})
     assert err.value.field == "lower_end.kind"
+
+
+# -- a rigid lower body (the payload's pointing) ------------------------------------------------
+
+def _rigid_pair():
+    sys = _massless_pair(attachment=0.8, cd1=0.5)
+    gondola = tc.FreeRigidBody(mass=80.0, inertia=tc.Inertia(15.0, 25.0, 10.0),
+                               attachment=tc.Point(0.0, -0.6),
+                               center_of_buoyancy=tc.Point(0.0, -0.2), buoyancy=100.0,
+                               reference_length=1.0, reference_area=1.0, name="pod",
+                               aerodynamics=tc.StaticAerodynamics(
+                                   drag=tc.Curve(coefficients=(1.5,))))
+    return sys.replace("lower_end", tc.LowerEnd(kind="free", body=gondola))
+
+
+def _two_rigid_bodies(sys):
+    """M, C, K on (x1, theta1, x2, theta2), the mass centres' displacements and pitches, of
+    two rigid bodies on a massless string of constant tension T: V = T |A1 - A2| plus the
+    vertical loads' sum F z cos(theta) (buoyancy, drag through the centres of buoyancy),
+    Rayleigh's function of the drags; by sympy."""
+    eq = sys.equilibrium()
+    x1, t1, x2, t2 = q = sp.symbols("x1 t1 x2 t2")
+    v = sp.symbols("v1:5")
+    top, low = sys.body, sys.lower_end.body
+    a1, b1, a2, b2 = (top.attachment.z, top.center_of_buoyancy.z, low.attachment.z,
+                      low.center_of_buoyancy.z)
+    (s1, s2), L, T = eq.bodies, sys.cable.length, eq.tension_top
+    dz = L + a1 * (1 - sp.cos(t1)) - a2 * (1 - sp.cos(t2))  # A1 above A2
+    dx = (x1 + a1 * sp.sin(t1)) - (x2 + a2 * sp.sin(t2))
+    V = T * sp.sqrt(dz**2 + dx**2)
+    for (state, b, t) in ((s1, b1, t1), (s2, b2, t2)):
+        V += (state.buoyancy - state.drag) * b * sp.cos(t)  # up forces F at depth b: F b cos
+    K = sp.hessian(V, q).subs({s: 0 for s in q})
+    M = sp.diag(top.mass, top.inertia.yy, low.mass, low.inertia.yy)
+    U = eq.stream_speed
+    R = sum(sp.Rational(1, 2) * (st.drag / U) * (vx + b * vt)**2
+            for st, b, vx, vt in ((s1, b1, v[0], v[1]), (s2, b2, v[2], v[3])))
+    C = sp.hessian(R, v)
+    return (np.array(m.evalf(), dtype=float) for m in (M, C, K))
+
+
+def test_a_rigid_lower_body_on_a_massless_string_against_its_lagrangian():
+    """Two rigid bodies, each with its drag through its centre of buoyancy: the roots (1e-8)
+    and the lower body's rotation (its pointing) forced by a moment on it (1e-7)."""
+    sys = _rigid_pair()
+    M, C, K = _two_rigid_bodies(sys)
+    A = np.block([[np.zeros((4, 4)), np.eye(4)], [-np.linalg.solve(M, K),
+                                                  -np.linalg.solve(M, C)]])
+    expected = np.linalg.eigvals(A)
+    rs = tc.roots(sys, "longitudinal")
+    assert rs.certified and rs.count == 8 and 0j in rs.roots
+    for root in expected:
+        assert np.min(np.abs(rs.roots - root)) < 1e-8 * max(abs(root), 1.0), root
+    omega = np.array([0.3, 2.0, 7.0])
+    H = tc.frequency_response(sys, omega, "longitudinal", inputs=["pod_M_y"],
+                              outputs=["pod_theta", "theta"])
+    for w, s in zip(range(3), 1j * omega):
+        X = np.linalg.solve(M * s**2 + C * s + K, [0.0, 0.0, 0.0, 1.0])
+        np.testing.assert_allclose(H.frdata[:, 0, w], [X[3], X[1]], rtol=1e-7,
+                                   atol=1e-7 * abs(X[3]))
+    heavy = sys.replace({"cable.mass_per_length": 0.5, "cable.diameter": 0.01})
+    exact = tc.roots(heavy, "longitudinal").roots
+    models = [tc.lumped_ss(heavy, "longitudinal", n) for n in (40, 80)]
+    assert "pod_theta" in models[0].output_labels and "pod_M_y" in models[0].input_labels
+    eigs = [np.linalg.eigvals(G.A) for G in models]
+    for root in exact[(exact.imag >= 0) & (np.abs(exact) < 8.0) & (exact != 0)]:
+        r1, r2 = (e[np.argmin(np.abs(e - root))] for e in eigs)
+        assert abs((4 * r2 - r1) / 3 - root) < 1e-6 * abs(root), root  # the lumped model
+    with pytest.raises(tc.CaseError) as err:
+        tc.free_nonlinear_system(sys, 8)
+    assert err.value.field == "lower_end.body.inertia"

@@ -5,8 +5,9 @@ junctions of the bodies along the cable (:class:`tethercs.junctions.Junction`): 
 cable's state at its foot, entire in sigma,
 
 * :class:`FixedEnd`: the anchor (or a prescribed-motion point), ``(y, y') = (0, 1)``;
-* :class:`FreeEnd`: a free body, ``(y, y') = (T(0), Z(sigma))``,
-  ``Z = m sigma^2 + c sigma`` (the body's force balance ``Z y = T(0) y'``).
+* :class:`FreeEnd`: a free point body, ``(y, y') = (T(0), Z(sigma))``,
+  ``Z = m sigma^2 + c sigma`` (the body's force balance ``Z y = T(0) y'``); a rigid one,
+  ``(T(0) det B11, det B)`` (its rotation eliminated: ``det B y = T(0) B11 y'``).
 
 The chain carries that state to the top, where the top body terminates it as in the anchored
 system: ``chi = det B y(L) + T0 det B11 y'(L)`` (:class:`tethercs.exact.CharacteristicFunction`),
@@ -23,7 +24,8 @@ import math
 import numpy as np
 
 from .cable import _chain_product
-from .exact import CharacteristicFunction, Convergence, accuracy_loop, cable_chain
+from .exact import (CharacteristicFunction, Convergence, accuracy_loop, body_determinants,
+                    cable_chain)
 from .free_linear import FreeLinearModel, free_linearize, massless_eigenvalues, pendulum_rate
 from .validation import check_plane
 
@@ -50,15 +52,18 @@ class FixedEnd(EndCondition):
 
 
 class FreeEnd(EndCondition):
-    """A free point body: ``(T(0), Z(sigma))``, ``Z = m sigma^2 + c sigma``."""
+    """A free body: ``(T(0) det B11(sigma), det B(sigma))``, ``B`` its matrix on (y(0), and a
+    rigid body's rotation); for a point body ``(T(0), Z(sigma))``."""
 
     def __init__(self, lower):
-        self.mass, self.damping, self.tension = lower.mass, lower.damping, lower.tension
+        self.lower = lower
 
     def start(self, sigma):
+        low = self.lower
+        det, ddet, minor, dminor = body_determinants(low.M, low.C, low.K, sigma)
         zero = np.zeros(sigma.shape, complex)
-        Z = (self.mass * sigma + self.damping) * sigma
-        return zero + self.tension, Z, zero, 2.0 * self.mass * sigma + self.damping
+        return (zero + low.tension * minor, zero + det, zero + low.tension * dminor,
+                zero + ddet)
 
 
 class FreeEndChain:

@@ -115,14 +115,26 @@ class FreeLine:
         return float(1.0 / np.sum(weights / tension))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class LowerBody:
-    """The free lower body in one plane: ``Z(sigma) = mass sigma^2 + damping sigma``."""
+    """The free lower body in one plane: ``B(sigma) = M sigma^2 + C sigma + K`` on its
+    coordinates (the attachment's displacement ``y(0)`` first, then a rigid body's rotation),
+    the cable pulling with ``tension`` at the attachment."""
 
     name: str
-    mass: float
-    damping: float
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
     tension: float
+    attachment_depth: float = 0.0  # a rigid body's attachment below its mass centre [m]
+
+    @property
+    def is_rigid(self):
+        return self.M.shape[0] > 1
+
+    @property
+    def mass(self):
+        return float(self.M[0, 0])
 
 
 @dataclass(frozen=True, eq=False)
@@ -182,23 +194,36 @@ def free_linearize(sys_or_equilibrium):
 
 
 def _plane_model(plane, eq):
-    position, rotation, axis, k = _PLANES[plane]
+    position, rotation = _PLANES[plane][:2]
     system = eq.system
-    body, top = system.body, eq.bodies[0]
+    M, C, K = _rigid_matrices(system.body, eq.bodies[0], plane, eq, -eq.tension_top)
+    low, state = system.lower_end.body, eq.bodies[1]
+    if low.is_rigid:
+        lower = LowerBody(low.name, *_rigid_matrices(low, state, plane, eq, eq.tension_bottom),
+                          eq.tension_bottom, low.attachment.z)
+    else:
+        lower = LowerBody(low.name, np.array([[low.mass + low.added_mass]]),
+                          np.array([[_drag_damping(state.drag, eq.stream_speed)]]),
+                          np.zeros((1, 1)), eq.tension_bottom)
+    line = FreeLine(plane, float(system.cable.length), eq.tension_top, eq)
+    return FreePlaneModel(plane, (position, rotation), M, C, K, line, eq.tension_top, lower,
+                          system.body.attachment.z)
+
+
+def _rigid_matrices(body, state, plane, eq, pull):
+    """M, C, K of a drag-only rigid body on (x_A, rotation): its drag through the centre of
+    buoyancy, the vertical loads at their depths (``pull`` the cable's, up positive) giving
+    the rotation's stiffness ``sum F_z z``."""
+    k, axis = plane_sign(plane), _PLANES[plane][2]
     m, inertia = body.mass, getattr(body.inertia, axis)
     a, b = body.attachment.z, body.center_of_buoyancy.z
     e = b - a
-    sign = 1.0 if eq.ascending else -1.0
-    c = _drag_damping(top.drag, eq.stream_speed)
+    c = _drag_damping(state.drag, eq.stream_speed)
+    drag_down = state.drag if eq.ascending else -state.drag
     M = np.array([[m, -k * m * a], [-k * m * a, inertia + m * a * a]])
     C = c * np.array([[1.0, k * e], [k * e, e * e]])
-    K = np.array([[0.0, 0.0], [0.0, -top.buoyancy * b + sign * top.drag * b
-                              + eq.tension_top * a]])
-    low, state = system.lower_end.body, eq.bodies[1]
-    lower = LowerBody(low.name, low.mass + low.added_mass,
-                      _drag_damping(state.drag, eq.stream_speed), eq.tension_bottom)
-    line = FreeLine(plane, float(system.cable.length), eq.tension_top, eq)
-    return FreePlaneModel(plane, (position, rotation), M, C, K, line, eq.tension_top, lower, a)
+    K = np.array([[0.0, 0.0], [0.0, (drag_down - state.buoyancy) * b - pull * a]])
+    return M, C, K
 
 
 def _drag_damping(drag, speed):
@@ -208,18 +233,17 @@ def _drag_damping(drag, speed):
 
 def massless_eigenvalues(plane_model):
     """Eigenvalues of both bodies on a massless string (``1/int ds/T``): the scales of the
-    root search. Coordinates (x_A, rotation, x_lower)."""
-    from scipy.linalg import eig
+    root search. Coordinates (x_A, rotation, the lower body's)."""
+    from scipy.linalg import block_diag, eig
 
     pm, low = plane_model, plane_model.lower
     k = pm.cable.static_stiffness
-    M, C, K = (np.zeros((3, 3)) for _ in range(3))
-    M[:2, :2], C[:2, :2], K[:2, :2] = pm.M, pm.C, pm.K
-    M[2, 2], C[2, 2] = low.mass, low.damping
+    M, C, K = (block_diag(a, b) for a, b in ((pm.M, low.M), (pm.C, low.C), (pm.K, low.K)))
+    n = M.shape[0]
     for i, j, v in ((0, 0, k), (2, 2, k), (0, 2, -k), (2, 0, -k)):
         K[i, j] += v
-    A = np.block([[np.zeros((3, 3)), np.eye(3)], [-K, -C]])
-    B = np.block([[np.eye(3), np.zeros((3, 3))], [np.zeros((3, 3)), M]])
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
+    B = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), M]])
     return eig(A, B, right=False)
 
 

@@ -34,18 +34,19 @@ def free_lumped_matrices(plane_model, elements):
     mid = (np.arange(n) + 0.5) * h
     tension, _, mass, _ = pm.cable.coefficients(mid)
     friction = pm.cable.friction(mid)
-    size = n + 2
+    low = pm.lower
+    size = n + 2 + int(low.is_rigid)  # a rigid lower body's rotation last
     M, C, K = (np.zeros((size, size)) for _ in range(3))
     node_mass = np.zeros(n + 1)
     node_mass[:-1] += 0.5 * mass * h
     node_mass[1:] += 0.5 * mass * h
     M[np.arange(n), np.arange(n)] = node_mass[:-1]
-    M[0, 0] += pm.lower.mass
-    C[0, 0] = pm.lower.damping
-    M[n:, n:] += pm.M
+    dofs = [0, n + 2][:low.M.shape[0]]  # the lower body's attachment (node 0), rotation
+    top, lower = np.ix_([n, n + 1], [n, n + 1]), np.ix_(dofs, dofs)
+    for matrix, body, part in ((M, pm.M, top), (C, pm.C, top), (K, pm.K, top),
+                               (M, low.M, lower), (C, low.C, lower), (K, low.K, lower)):
+        matrix[part] += body
     M[n, n] += node_mass[-1]  # the last half link moves with the attachment
-    C[n:, n:] += pm.C
-    K[n:, n:] += pm.K
     links = np.arange(n)  # link j between nodes j and j + 1 (node n is x_A)
     stiff, turn = tension / h, 0.5 * friction  # turn: each node's half of f (x_{j+1} - x_j)
     np.add.at(K, (links, links), stiff + turn)
@@ -73,7 +74,8 @@ def free_lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=N
     Returns
     -------
     control.StateSpace
-        ``2 (N + 2)`` states: the nodes' and the top body's displacements, then their rates.
+        ``2 (N + 2)`` states (one more pair for a rigid lower body's rotation): the nodes' and
+        the bodies' displacements, then their rates.
     """
     import control
 
@@ -85,22 +87,27 @@ def free_lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=N
     pm = lin.plane(plane)
     n = int(elements)
     M, C, K, h = free_lumped_matrices(pm, n)
-    size = n + 2
+    size = M.shape[0]
     k, arm = plane_sign(plane), pm.attachment_depth
-    loads = np.zeros((size, 3))  # F, M at the top; F on the lower body
+    names_in, names_out = free_signals(pm)
+    loads = np.zeros((size, len(names_in)))  # F, M at the top; F (and M) on the lower body
     loads[n, 0], loads[n + 1, 0], loads[n + 1, 1], loads[0, 2] = 1.0, -k * arm, 1.0, 1.0
-    reads = np.zeros((5, size))  # x_cm, rotation, x_A, lower x, lower slope
+    reads = np.zeros((len(names_out), size))  # x_cm, rotation, x_A, lower x, slope, (turn)
     reads[0, n], reads[0, n + 1] = 1.0, -k * arm
     reads[1, n + 1], reads[2, n], reads[3, 0] = 1.0, 1.0, 1.0
     reads[4, :3] = np.array([-3.0, 4.0, -1.0]) / (2.0 * h)  # second order at the foot
+    if pm.lower.is_rigid:
+        depth = pm.lower.attachment_depth
+        loads[n + 2, 2], loads[n + 2, 3] = -k * depth, 1.0
+        reads[3, n + 2], reads[5, n + 2] = -k * depth, 1.0
     A = np.block([[np.zeros((size, size)), np.eye(size)],
                   [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
-    B = np.vstack([np.zeros((size, 3)), np.linalg.solve(M, loads)])
-    Cm = np.hstack([reads, np.zeros((5, size))])
-    names_in, names_out = free_signals(pm)
+    B = np.vstack([np.zeros(loads.shape), np.linalg.solve(M, loads)])
+    Cm = np.hstack([reads, np.zeros((len(names_out), size))])
     rows, cols = _selected(outputs, names_out, "outputs"), _selected(inputs, names_in,
                                                                       "inputs")
     coords = [f"x{j}" for j in range(n)] + list(pm.coordinates)
+    coords += [f"{pm.lower.name}_{pm.coordinates[1]}"] if pm.lower.is_rigid else []
     states = coords + [f"{c}_dot" for c in coords]
     return control.ss(A, B[:, cols], Cm[rows], np.zeros((len(rows), len(cols))),
                       inputs=[names_in[i] for i in cols], outputs=[names_out[i] for i in rows],

@@ -46,6 +46,10 @@ class FreeFlightModel:
         if isinstance(axial_damping, bool) or not isinstance(axial_damping, (int, float)) \
                 or not 0.0 <= axial_damping <= 100.0:
             raise CaseError("axial_damping", axial_damping, "a damping ratio from 0 to 100")
+        if sys.lower_end.body.is_rigid:
+            raise CaseError("lower_end.body.inertia", "given", "a point lower body for the "
+                            "nonlinear model (a rigid one is built in the exact and lumped "
+                            "models only)")
         self.system, self.n = sys, int(elements)
         self.top, self.lower = _top_loads(sys), _lower_loads(sys)
         self._statics(stretch, float(axial_damping))

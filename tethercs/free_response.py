@@ -34,36 +34,50 @@ _NAMES = {"longitudinal": ("F_x", "M_y", "x_cm", "theta", "x_A", "x"),
 
 
 def free_signals(plane_model):
-    """(input names, output names) of one plane of a free system."""
+    """(input names, output names) of one plane of a free system; a rigid lower body adds its
+    moment and its rotation (``<lower>_M_y``, ``<lower>_theta``: the payload's pointing)."""
     force, moment, cm, rotation, attach, axis = _NAMES[plane_model.plane]
     low = plane_model.lower.name
-    return ((force, moment, f"{low}_F_{axis}"),
-            (cm, rotation, attach, f"{low}_{axis}_cm", f"{low}_slope"))
+    inputs = (force, moment, f"{low}_F_{axis}")
+    outputs = (cm, rotation, attach, f"{low}_{axis}_cm", f"{low}_slope")
+    if plane_model.lower.is_rigid:
+        inputs, outputs = inputs + (f"{low}_{moment}",), outputs + (f"{low}_{rotation}",)
+    return inputs, outputs
 
 
 def free_response_matrix(function, sigma):
-    """The transfer matrix at complex ``sigma``: shape ``sigma.shape + (5, 3)`` (outputs by
-    inputs, in the order of :func:`free_signals`)."""
+    """The transfer matrix at complex ``sigma``: shape ``sigma.shape + (outputs, inputs)``
+    in the order of :func:`free_signals`."""
     pm = function.model
     sigma = np.atleast_1d(np.asarray(sigma, dtype=complex)).ravel()
     (a, b, c, d), log_scale = function.chain.propagator(sigma)
     scale = np.exp(log_scale)
     k, arm = plane_sign(pm.plane), pm.attachment_depth
-    B = (pm.M * sigma[:, None, None] + pm.C) * sigma[:, None, None] + pm.K
     low, T0 = pm.lower, pm.tension_top
-    A = np.zeros((sigma.size, 4, 4), complex)  # unknowns (alpha, beta) * scale, x_A, theta
-    A[:, 0, 0], A[:, 0, 1] = (low.mass * sigma + low.damping) * sigma, -low.tension
-    A[:, 1, 0], A[:, 1, 1], A[:, 1, 2] = a, b, -1.0
-    A[:, 2, 0], A[:, 2, 1] = T0 * c, T0 * d
-    A[:, 2:, 2:] = B
-    R = np.zeros((sigma.size, 4, 3), complex)  # inputs: F, M at the top, F at the lower body
-    R[:, 2, 0], R[:, 3, 0] = 1.0, -k * arm
-    R[:, 3, 1] = 1.0
-    R[:, 0, 2] = scale
+    rigid = int(low.is_rigid)
+    x = sigma[:, None, None]
+    B, BL = ((m.M * x + m.C) * x + m.K for m in (pm, low))
+    # unknowns: (alpha, beta) * scale, x_A, theta, (the lower body's rotation * scale)
+    A = np.zeros((sigma.size, 4 + rigid, 4 + rigid), complex)
+    A[:, 0, 0], A[:, 0, 1] = BL[:, 0, 0], -low.tension  # the lower body's force balance
+    A[:, 1, 0], A[:, 1, 1], A[:, 1, 2] = a, b, -1.0  # the attachment: y(L) = x_A
+    A[:, 2, 0], A[:, 2, 1] = T0 * c, T0 * d  # the top body, the cable's pull T0 y'(L)
+    A[:, 2:4, 2:4] = B
+    R = np.zeros((sigma.size, 4 + rigid, 3 + rigid), complex)
+    R[:, 2, 0], R[:, 3, 0], R[:, 3, 1] = 1.0, -k * arm, 1.0  # F at the top's centre, M
+    R[:, 0, 2] = scale  # F at the lower body (its centre)
+    if rigid:  # its rotation's row and column, and its moment
+        A[:, 0, 4], A[:, 4, 0], A[:, 4, 4] = BL[:, 0, 1], BL[:, 1, 0], BL[:, 1, 1]
+        R[:, 4, 2], R[:, 4, 3] = -k * low.attachment_depth * scale, scale
     X = np.linalg.solve(A, R)
     alpha, beta = X[:, 0] / scale[:, None], X[:, 1] / scale[:, None]
     x_A, theta = X[:, 2], X[:, 3]
-    return np.stack([x_A - k * arm * theta, theta, x_A, alpha, beta], axis=1)
+    rows = [x_A - k * arm * theta, theta, x_A, alpha, beta]
+    if rigid:
+        turn = X[:, 4] / scale[:, None]
+        rows[3] = alpha - k * low.attachment_depth * turn
+        rows.append(turn)
+    return np.stack(rows, axis=1)
 
 
 def free_frequency_response(sys, omega, plane, inputs=None, outputs=None, *, tolerance=None,

@@ -264,16 +264,28 @@ def _check_taut(sys, t_bottom, t_top, net, lower, top):
 
 def _top_loads(sys):
     """The top body as a drag-only body in a vertical stream, or a clear refusal."""
-    body = sys.body
+    return _Loads("body", sys.body.mass, _drag_area(sys.body, "body"),
+                  sys.body.buoyancy_force)
+
+
+def _lower_loads(sys):
+    body = sys.lower_end.body
+    area = _drag_area(body, "lower_end.body") if body.is_rigid else body.drag_area
+    return _Loads(body.name, body.mass, area, body.buoyancy_force)
+
+
+def _drag_area(body, path):
+    """``S C_D(0)`` of a rigid body flying a vertical path, or a clear refusal of what that
+    path cannot take (lift, a moment, stability derivatives, offset points)."""
     for name in ("derivatives", "derivative_table", "derivative_function",
                  "aerodynamics_function"):
-        if getattr(body, name) is not None:
-            raise CaseError(f"body.{name}", "given", "none with lower_end.kind = 'free' yet: "
-                            "the free system's top body is drag-only (static drag curve at "
-                            "zero angle of attack; stability derivatives are not built)")
+        if getattr(body, name, None) is not None:
+            raise CaseError(f"{path}.{name}", "given", "none with lower_end.kind = 'free' "
+                            "yet: the free system's bodies are drag-only (static drag curve "
+                            "at zero angle of attack; stability derivatives are not built)")
     for point in ("attachment", "center_of_buoyancy"):
         if getattr(body, point).x != 0.0:
-            raise CaseError(f"body.{point}.x", getattr(body, point).x,
+            raise CaseError(f"{path}.{point}.x", getattr(body, point).x,
                             "0 with lower_end.kind = 'free' (on the vertical through the mass "
                             "centre: the trim of an offset attachment is not built yet)")
     drag = lift = moment = 0.0
@@ -283,24 +295,15 @@ def _top_loads(sys):
                                                       aero.pitching_moment))
     if lift != 0.0 or moment != 0.0:
         name = "lift" if lift != 0.0 else "pitching_moment"
-        raise CaseError(f"body.aerodynamics.{name}", lift if lift != 0.0 else moment,
+        raise CaseError(f"{path}.aerodynamics.{name}", lift if lift != 0.0 else moment,
                         "zero at zero angle of attack with lower_end.kind = 'free' yet: a "
                         "body with lift flies a glide path, which is not built (drag-only "
                         "bodies fly a vertical path)")
     area = 0.0 if body.reference_area is None else body.reference_area * drag
     if area < 0.0:
-        raise CaseError("body.aerodynamics.drag", drag, "a drag coefficient >= 0 at zero "
+        raise CaseError(f"{path}.aerodynamics.drag", drag, "a drag coefficient >= 0 at zero "
                         "angle of attack")
-    return _Loads("body", body.mass, area, body.buoyancy_force)
-
-
-def _lower_loads(sys):
-    body = sys.lower_end.body
-    if body.is_rigid:
-        raise CaseError("lower_end.body.inertia", "given", "a point body (no inertia) for now: "
-                        "the statics and linear model of a rigid free lower body are not "
-                        "built yet")
-    return _Loads(body.name, body.mass, body.drag_area, body.buoyancy_force)
+    return area
 
 
 @dataclass(frozen=True)
