@@ -405,14 +405,16 @@ def test_the_response_is_reciprocal_without_friction():
 
 def test_the_lumped_model_converges_to_the_exact_roots_and_responses():
     """Second order in 1/N: 40 and 80 links extrapolated meet the certified roots (measured
-    1e-8 and below) and the exact responses (6e-8 of each response's largest value)."""
+    1e-8 and below) and the exact responses (below 7e-8 of each response's largest value,
+    but the line's angle at the gondola per moment on it, 2.1e-6: its one-sided difference;
+    80 links alone 1e-4)."""
     import control
 
     sys = tc.load_case("balloon_flight_train")
     exact = tc.roots(sys, "longitudinal").roots
     wanted = exact[(exact.imag >= 0) & (np.abs(exact) < 6.0)]
     models = [tc.lumped_ss(sys, "longitudinal", n) for n in (40, 80)]
-    assert models[1].input_labels == ["F_x", "M_y", "gondola_F_x"]
+    assert models[1].input_labels == ["F_x", "M_y", "gondola_F_x", "gondola_M_y"]
     eigs = [np.linalg.eigvals(G.A) for G in models]
     for root in wanted:
         r1, r2 = (e[np.argmin(np.abs(e - root))] for e in eigs)
@@ -421,8 +423,8 @@ def test_the_lumped_model_converges_to_the_exact_roots_and_responses():
     H = tc.frequency_response(sys, omega, "longitudinal").frdata
     L1, L2 = (control.frequency_response(G, omega).frdata for G in models)
     size = np.abs(H).max(axis=2, keepdims=True)
-    assert np.max(np.abs((4 * L2 - L1) / 3 - H) / size) < 1e-6
-    assert np.max(np.abs(L2 - H) / size) > 1e-5  # the extrapolation is needed
+    assert np.max(np.abs((4 * L2 - L1) / 3 - H) / size) < 1e-5
+    assert np.max(np.abs(L2 - H) / size) > 1e-4  # the extrapolation is needed
 
 
 # -- command line ---------------------------------------------------------------------------
@@ -449,7 +451,8 @@ def test_the_nonlinear_model_rests_in_the_steady_flight_and_linearises_to_the_ex
     """Both ends free, 20 and 40 stiff links (strain 1e-7), linearised by central differences
     and extrapolated as N^-2: the exact roots to 2e-5 (the issue's bound; measured below
     2e-6)."""
-    sys = tc.load_case("balloon_flight_train")
+    sys = tc.load_case("balloon_flight_train").replace(
+        "lower_end.body", tc.FreePointBody(mass=2000.0, drag_area=4.2, name="gondola"))
     exact = tc.roots(sys, "longitudinal").roots
     wanted = exact[(exact.imag >= 0) & (np.abs(exact) < 6.0) & (exact != 0)]
     eigs = []
