@@ -19,6 +19,7 @@ import numpy as np
 from .display import Table, rich_display
 from .errors import CaseError, TethercsError
 from .string_lumped import string_lumped  # noqa: F401  (its old home)
+from .free_lumped import free_lumped_ss
 from .theories import theory_for
 from .validation import check_elements, check_plane
 
@@ -32,6 +33,8 @@ def lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=None, 
     Parameters
     ----------
     sys : TetheredSystem or LinearModel
+        A free system (``lower_end.kind = "free"``) gives its own string of masses with both
+        ends free (:func:`tethercs.free_lumped.free_lumped_ss`).
     plane : {"longitudinal", "lateral"}
     elements : int
         Number N of cable elements (>= 2). Eigenvalues and responses converge to the exact
@@ -77,6 +80,9 @@ def lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=None, 
 
     check_plane(plane)
     N = check_elements(elements)
+    if getattr(sys, "is_free", False):  # both ends free: its own string of masses (the
+        # line is straight: the theories agree in its horizontal planes)
+        return free_lumped_ss(sys, plane, N, inputs=inputs, outputs=outputs, name=name)
     model = _linear_model(sys)
     return theory_for(model, plane, in_plane).lumped(model, plane, N, inputs, outputs, name)
 
