@@ -80,6 +80,29 @@ def test_a_tall_balloon_meets_the_fluid_at_its_centre_of_buoyancy(sheared, plane
     assert np.all(error < 2e-5), error
 
 
+@pytest.mark.parametrize("in_plane", ["delaurier", "coupled"])
+def test_the_design_problem_sees_the_same_atmosphere(sheared, in_plane):
+    # The CasADi characteristic function that tethercs.design optimises, built from the
+    # chain's and the body's coefficients (design_theta), against the exact one on the
+    # sheared ISA case with the tall balloon (the altitude terms of the cable and of the
+    # centre of buoyancy): equal up to a positive factor, to 1e-8.
+    ca = pytest.importorskip("casadi")
+    from tethercs.theories import THEORIES
+
+    sys = dataclasses.replace(tall_balloon(sheared), environment=sheared.environment)
+    theory, pm, n = THEORIES[in_plane], tc.linearize(sys).longitudinal, 32
+    s = np.array([0.05 + 0.2j, -0.1 + 0.4j, 0.3j])
+    chain, matrices = theory.design_theta(pm, n)
+    theta = chain + [x for a in matrices for x in np.asarray(a, float).ravel()]
+    theta.append(float(pm.tension_top))
+    _, chi = theory.design_chi("longitudinal", pm, n, theory.design_dofs(pm), s)
+    values = np.array([complex(*(float(v) for v in chi(z.real, z.imag, ca.DM(theta))))
+                       for z in s])
+    value, _, log_scale = theory.function(pm, n, 4).evaluate(s, derivative=False)
+    reference = value * np.exp(log_scale - log_scale[0])
+    np.testing.assert_allclose(values / values[0], reference / reference[0], rtol=1e-8)
+
+
 def test_the_paper_case_in_the_isa_agrees_with_its_lumped_model():
     # The reproducer: with ISA air the coupled exact root was -0.016736+0.017484j
     # against -0.01646+0.01855j of the lumped model (6 % in frequency): the buoyancy gradient
