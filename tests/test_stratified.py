@@ -65,6 +65,44 @@ def test_isa_and_sheared_wind_agree_with_the_nonlinear_model(sheared, plane):
         assert off.max() > 100 * error.max()
 
 
+@pytest.mark.parametrize("plane", ["longitudinal", "lateral"])
+def test_a_tall_balloon_meets_the_fluid_at_its_centre_of_buoyancy(sheared, plane):
+    # The centre of buoyancy 20 m above A (tall_balloon), buoyancy from the volume: the
+    # exact model against the nonlinear model, whose body takes the density and the wind at
+    # its moving centre of buoyancy, extrapolated from 24 and 48 links (the issue's 2e-5).
+    sys = dataclasses.replace(tall_balloon(sheared), environment=sheared.environment)
+    eq = sys.equilibrium()
+    assert eq.fluid_height - eq.height > 19.0
+    exact = slow_roots(sys, plane)
+    assert exact.size >= 2
+    reference, _ = extrapolated_roots(sys, plane, exact, elements=(24, 48))
+    error = np.abs(exact - reference) / np.abs(reference)
+    assert np.all(error < 2e-5), error
+
+
+@pytest.mark.parametrize("in_plane", ["delaurier", "coupled"])
+def test_the_design_problem_sees_the_same_atmosphere(sheared, in_plane):
+    # The CasADi characteristic function that tethercs.design optimises, built from the
+    # chain's and the body's coefficients (design_theta), against the exact one on the
+    # sheared ISA case with the tall balloon (the altitude terms of the cable and of the
+    # centre of buoyancy): equal up to a positive factor, to 1e-8.
+    ca = pytest.importorskip("casadi")
+    from tethercs.theories import THEORIES
+
+    sys = dataclasses.replace(tall_balloon(sheared), environment=sheared.environment)
+    theory, pm, n = THEORIES[in_plane], tc.linearize(sys).longitudinal, 32
+    s = np.array([0.05 + 0.2j, -0.1 + 0.4j, 0.3j])
+    chain, matrices = theory.design_theta(pm, n)
+    theta = chain + [x for a in matrices for x in np.asarray(a, float).ravel()]
+    theta.append(float(pm.tension_top))
+    _, chi = theory.design_chi("longitudinal", pm, n, theory.design_dofs(pm), s)
+    values = np.array([complex(*(float(v) for v in chi(z.real, z.imag, ca.DM(theta))))
+                       for z in s])
+    value, _, log_scale = theory.function(pm, n, 4).evaluate(s, derivative=False)
+    reference = value * np.exp(log_scale - log_scale[0])
+    np.testing.assert_allclose(values / values[0], reference / reference[0], rtol=1e-8)
+
+
 def test_the_paper_case_in_the_isa_agrees_with_its_lumped_model():
     # The issue's reproducer: with ISA air the coupled exact root was -0.016736+0.017484j
     # against -0.01646+0.01855j of the lumped model (6 % in frequency): the buoyancy gradient
@@ -99,27 +137,57 @@ def test_constant_density_and_uniform_wind_are_unchanged():
 # Hand checks
 # --------------------------------------------------------------------------------------------
 
+def tall_balloon(base):
+    """A drag-only balloon given by its volume, whose centre of buoyancy stands 20 m above the
+    attachment A and 3 m ahead of it (a long bridle): the body meets the fluid there."""
+    body = dataclasses.replace(base.body, buoyancy=None, volume=150.0,
+                               attachment=tc.Point(x=0.0, z=12.0),
+                               center_of_buoyancy=tc.Point(x=3.0, z=-8.0))
+    return dataclasses.replace(base, body=body)
+
+
 def test_buoyancy_gradient_stiffness_by_hand():
-    # A drag-only balloon given by its volume, in the ISA at 1 km on a light, inclined string.
-    # A normal displacement zeta of A climbs zeta cos(phi_t); the buoyancy changes by
-    # rho' V g per metre and the drag by (rho'/rho) D, so the stiffness of zeta gains
-    #   -cos(phi_t) [rho' V g cos(phi_t) + (rho'/rho)(L cos(phi_t) - D sin(phi_t))]
-    # and a pitch about A (which does not move A) gains nothing.
-    base = tc.load_case("windy300")
-    body = dataclasses.replace(base.body, buoyancy=None, volume=150.0)
-    sys = with_environment(dataclasses.replace(base, body=body), **ISA)
+    # In the ISA at 1 km on a light, inclined string. The fluid is taken at the centre of
+    # buoyancy B: at the trim pitch theta, B is (x, z)_F = R(theta) (body x, z) from the mass
+    # centre, and its height above the anchor is that of A minus (z_B - z_A)_F. A normal
+    # displacement zeta of A and a pitch theta about A raise B by
+    #   dh = zeta cos(phi_t) + theta (x_B - x_A)_F;
+    # per metre of climb the buoyancy changes by rho' V g (upward, at B) and the drag by
+    # (rho'/rho) D, with generalised forces Q = (n0 . f, moment about A), so that the
+    # stiffness changes by -Q dh^T against the homogeneous stream (the row of the pitch is
+    # not zero: B is ahead of A). Laterally B does not climb.
+    sys = with_environment(tall_balloon(tc.load_case("windy300")), **ISA)
     eq = sys.equilibrium()
-    consistent = tc.linearize(sys).longitudinal.K
-    homogeneous = tc.linearize(sys.replace("analysis.stratification", "homogeneous")
-                               ).longitudinal.K
-    rho, d_rho = eq.density, isa_density_gradient(eq.altitude)
-    assert rho == pytest.approx(isa_density(eq.altitude), rel=1e-14)
+    env, gravity = sys.environment, sys.environment.gravity
+    c_t, s_t = math.cos(eq.trim_pitch), math.sin(eq.trim_pitch)
+    (xa, za), (xb, zb) = ((x * c_t + z * s_t, -x * s_t + z * c_t)
+                          for x, z in ((0.0, 12.0), (3.0, -8.0)))
+    height = eq.height - (zb - za)
+    assert height - eq.height > 19.0  # B is well above A
+    rho, d_rho = (f(env.ground_altitude + height) for f in (isa_density, isa_density_gradient))
+    assert eq.fluid_height == pytest.approx(height, rel=1e-12)
+    assert eq.density == pytest.approx(rho, rel=1e-12)
+    assert eq.buoyancy == pytest.approx(rho * 150.0 * gravity, rel=1e-12)
+    assert abs(eq.density / isa_density(eq.altitude) - 1.0) > 1e-3  # not A's density
+    # the paper's homogeneous stream takes the fluid at A (its case's B = rho(z_top) V g)
+    paper = sys.replace("analysis.stratification", "homogeneous").equilibrium()
+    assert paper.density == pytest.approx(isa_density(paper.altitude), rel=1e-12)
+    assert paper.fluid_height == paper.height
     c, s = math.cos(eq.angle_top), math.sin(eq.angle_top)
-    gravity = sys.environment.gravity
-    expected = -c * (d_rho * 150.0 * gravity * c + d_rho / rho * (eq.lift * c - eq.drag * s))
-    change = consistent - homogeneous
-    assert change[0, 0] == pytest.approx(expected, rel=1e-10)
-    assert np.all(np.abs(change[:, 1]) <= 1e-14 * abs(expected))  # rounding of r_A terms
+    f_x, f_z = -d_rho / rho * eq.drag, -d_rho / rho * eq.lift - d_rho * 150.0 * gravity
+    q_zeta = s * f_x - c * f_z
+    # moments about A (y, nose up: r_z f_x - r_x f_z): the drag at the mass centre, the
+    # buoyancy at B
+    q_theta = (-za * (-d_rho / rho * eq.drag) + xa * (-d_rho / rho * eq.lift)
+               - (xb - xa) * (-d_rho * 150.0 * gravity))
+    expected = -np.outer([q_zeta, q_theta], [c, xb - xa])
+    # the same statics linearised without the altitude terms
+    homogeneous = dataclasses.replace(
+        eq, system=sys.replace("analysis.stratification", "homogeneous"))
+    change = {plane: tc.linearize(eq).plane(plane).K - tc.linearize(homogeneous).plane(plane).K
+              for plane in ("longitudinal", "lateral")}
+    assert np.allclose(change["longitudinal"], expected, rtol=1e-10, atol=0)
+    assert np.all(change["lateral"] == 0.0)
 
 
 def test_isa_density_gradient_is_the_derivative_of_the_density():
@@ -187,22 +255,35 @@ def independent_rhs(sys, kind):
     return fluid, rhs
 
 
+def windy300_body_force(fluid, top, buoyancy, weight):
+    """The drag-only windy300 balloon's force on the cable, (D, B - mg) with D = q C_D S, and
+    the height of its centre of buoyancy. The balloon meets the fluid there: A is 0.5 m below
+    the mass centre, the centre 0.5 m above, so at pitch theta the moment about A,
+    0.5 D cos(theta) + (0.5 W - B) sin(theta), vanishes for tan(theta) = 0.5 D/(B - 0.5 W),
+    and the centre stands cos(theta) above A (a fixed point: D depends on its height)."""
+    drag = 0.0
+    for _ in range(60):
+        rise = math.cos(math.atan2(0.5 * drag, buoyancy - 0.5 * weight))
+        drag = fluid(top + rise)[1] * 5.0  # C_D S = 5 m^2
+    return drag, buoyancy - weight, top + rise
+
+
 def independent_statics(sys, kind):
     """Shoot on the top height with solve_ivp (RK45, rtol 1e-13) on the cable ODEs of the
-    drag-only windy300 balloon: top force (D, B - mg) with D = q(top) C_D S."""
+    drag-only windy300 balloon (its force: :func:`windy300_body_force`)."""
     cable, body, g = sys.cable, sys.body, sys.environment.gravity
     fluid, rhs = independent_rhs(sys, kind)
 
     def run(top):
-        drag = fluid(top)[1] * 5.0  # C_D S = 5 m^2
-        lift = body.buoyancy - body.mass * g
+        drag, lift, _ = windy300_body_force(fluid, top, body.buoyancy, body.mass * g)
         y0 = [math.hypot(drag, lift), math.atan2(lift, drag), 0.0, top]
         return solve_ivp(rhs, (cable.length, 0.0), y0, method="RK45", rtol=1e-13, atol=1e-12)
 
     top = brentq(lambda h: run(h).y[3, -1], 0.1 * cable.length, cable.length, xtol=1e-12)
     end = run(top).y
     return dict(tension_top=end[0, 0], angle_top=end[1, 0], tension_anchor=end[0, -1],
-                angle_anchor=end[1, -1], height=top, offset=-end[2, -1])
+                angle_anchor=end[1, -1], height=top, offset=-end[2, -1],
+                fluid_height=windy300_body_force(fluid, top, body.buoyancy, body.mass * g)[2])
 
 
 @pytest.mark.parametrize("kind", ["uniform", "power", "logarithmic", "table"])
@@ -213,7 +294,7 @@ def test_profile_statics_match_an_independent_integration(kind):
     for name, value in expected.items():
         assert getattr(eq, name) == pytest.approx(value, rel=1e-8), name
     assert eq.wind_at_body == pytest.approx(
-        profile_speed(kind, 3.0 + eq.height, sys.environment.wind_speed), rel=1e-9)  # shooting
+        profile_speed(kind, 3.0 + eq.fluid_height, sys.environment.wind_speed), rel=1e-9)
 
 
 @pytest.mark.parametrize("kind", ["power", "logarithmic", "table"])
@@ -234,6 +315,45 @@ def test_profile_between_the_solver_steps_matches_an_independent_integration(kin
     assert np.allclose(angle, expected[1], rtol=1e-9, atol=0)
     for got, want in ((x, expected[2]), (z, expected[3])):
         assert np.max(np.abs(got - want)) < 1e-9 * sys.cable.length
+
+
+@pytest.mark.parametrize("kind", ["power", "logarithmic"])
+def test_statics_moved_along_the_derivatives_match_an_independent_integration(kind):
+    # In a sheared wind the full-tolerance pass integrates the cable's derivatives in the top
+    # height: at low wind its Newton step is small and the cable moves along them (2 passes);
+    # in strong wind the step is too large and one more pass follows. Both to 1e-8.
+    passes = set()
+    for speed in (3.0, 14.0):
+        sys = profile_case(kind).replace("environment.wind_speed", speed)
+        eq = sys.equilibrium()
+        passes.add(eq.iterations)
+        for name, value in independent_statics(sys, kind).items():
+            assert getattr(eq, name) == pytest.approx(value, rel=1e-8), (speed, name)
+    assert passes == {2, 3}
+
+
+def test_the_cables_derivative_in_the_top_height_is_the_misss_slope():
+    # The derivative pass's slope of the miss (its Newton step, and the move along it) against
+    # a central difference of two whole integrations (h = 1 mm: truncation ~1e-10), on a
+    # balloon whose centre of buoyancy, where it meets the fluid, stands 20 m above A (its
+    # height moves with the pitch: holding it fixed left 2.4e-4 of the slope).
+    from tethercs import equilibrium as statics
+
+    sys = with_environment(tall_balloon(profile_case("power")), **ISA)
+    eq = sys.equilibrium()
+    env, length, trim = sys.environment, sys.cable.length, statics._Trim(sys)
+    top = eq.height + 0.01
+    fit = statics._covering_fit(env, None, top - length, top, 0.05 * length)
+
+    def run(height, derivative=False):
+        body = statics._body_state(env, trim, height)
+        direction = statics._top_direction(env, trim, height, length, body) if derivative \
+            else None
+        return statics._integrate_cable(sys, body, height, fit._call, 1e-12, dense=False,
+                                        direction=direction, density_slope=fit.with_slope)
+
+    difference = (run(top + 1e-3).y[3, -1] - run(top - 1e-3).y[3, -1]) / 2e-3
+    assert run(top, derivative=True).y[7, -1] == pytest.approx(difference, rel=1e-7)
 
 
 def test_steep_shear_statics_converge():
