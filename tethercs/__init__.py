@@ -33,6 +33,11 @@ from .model import (
 )
 
 from .bodies import PointBody, RigidBody
+from .lower_end import FreePointBody, FreeRigidBody, LowerEnd
+from .free_statics import FreeBodyState, FreeEquilibrium, free_equilibrium
+from .free_linear import FreeLinearModel, free_linearize
+from .free_exact import FixedEnd, FreeCharacteristicFunction, FreeEnd, free_characteristic
+from .free_nonlinear import FreeFlightModel, free_nonlinear_system
 from .case import list_cases, load_case, save_case
 from .gas import GasState, MassProperties
 from .equilibrium import Equilibrium, Profile, solve_equilibria, solve_equilibrium
@@ -40,13 +45,14 @@ from .junction_statics import BodyEquilibrium  # also registers the statics with
 from .linear import CableLine, LinearModel, PlaneModel, linearize
 from .exact import CharacteristicFunction, Convergence
 from .entry_points import characteristic, frequency_response, transfer
-from .roots import RootSet, roots, track_root
+from .roots import RootSet, free_roots, roots, track_root
 from .frequency import CablePort, ExactTransfer
 from .lumped import (BalancedTruncation, balanced_truncation, load_statespace, lumped_ss,
                      save_statespace, static_state)
 from .nonlinear import LumpedEquilibrium, NonlinearModel, extrapolated_roots, nonlinear_system
 from .limit_cycles import LimitCycleStudy, limit_cycle
 from .sweep import stability_map, sweep
+from .free_map import FreeMap, free_map
 from .sweep_results import SweepResult, load_sweep
 from .report import report
 from .spectra import Dryden, GustSpectrum, VonKarman, gust_spectrum, mil_turbulence
@@ -67,18 +73,22 @@ __all__ = [
     "StaticAerodynamics", "TetheredSystem", "PLANES", "LONGITUDINAL_DERIVATIVES",
     "LATERAL_DERIVATIVES",
     "PointBody", "RigidBody",
+    "LowerEnd", "FreePointBody", "FreeRigidBody", "FreeEquilibrium", "FreeBodyState",
+    "free_equilibrium", "FreeLinearModel", "free_linearize", "free_characteristic",
+    "FreeCharacteristicFunction", "FreeEnd", "FixedEnd", "FreeFlightModel",
+    "free_nonlinear_system",
     "load_case", "save_case", "list_cases",
     "MassProperties", "GasState",
     "Equilibrium", "Profile", "solve_equilibrium", "solve_equilibria", "BodyEquilibrium",
     "LinearModel", "PlaneModel", "CableLine", "linearize",
     "characteristic", "CharacteristicFunction", "Convergence",
-    "roots", "RootSet", "track_root",
+    "roots", "RootSet", "track_root", "free_roots",
     "frequency_response", "transfer", "ExactTransfer", "CablePort",
     "lumped_ss", "balanced_truncation", "BalancedTruncation", "save_statespace",
     "load_statespace", "static_state",
     "nonlinear_system", "NonlinearModel", "LumpedEquilibrium", "extrapolated_roots",
     "limit_cycle", "LimitCycleStudy",
-    "sweep", "stability_map", "SweepResult", "load_sweep",
+    "sweep", "stability_map", "free_map", "FreeMap", "SweepResult", "load_sweep",
     "report",
     "GustSpectrum", "Dryden", "VonKarman", "gust_spectrum", "mil_turbulence",
     "turbulence_response", "TurbulenceResponse", "turbulence_map", "TurbulenceMap",

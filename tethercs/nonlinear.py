@@ -32,8 +32,8 @@ Frames as in the linear model: F is fixed, x upwind, y starboard, z down, origin
 The body's attitude is given by the 3-2-1 Euler angles (psi, theta, phi) of its trim stability
 axes S (body axes turned by the trim pitch) relative to F: zero at trim. Rates (p, q, r) are in S.
 Density and wind follow the case's fluid model and wind profile at each link's midpoint; the
-body's buoyancy and aerodynamics use the density and the wind at A, as the static equilibrium
-does.
+body's buoyancy and aerodynamics use the density and the wind at its centre of buoyancy (at A
+under the paper's homogeneous stream), as the static equilibrium does.
 
 This module owns the model and its simulation; the limit-cycle study on it is
 :mod:`tethercs.limit_cycles` (its names stay importable from here).
@@ -48,7 +48,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .display import Table, rich_display
+from .equilibrium import meets_fluid_at_buoyancy
 from .errors import CaseError, EquilibriumError, TethercsError
+from .lower_end import refuse_free
 from .signals import _OUTPUT_UNITS, NONLINEAR_INPUTS, NONLINEAR_OUTPUTS  # noqa: F401
 from .linear import (dimensional_derivatives, mass_properties, operating_aerodynamics,
                      pitch_rotation)
@@ -302,12 +304,12 @@ class _RigidLoads:
     :mod:`tethercs.junctions`): weight at the mass centre, buoyancy at the centre of buoyancy,
     the static curves with the dynamic pressure of the actual air-relative speed, and linear
     increments with the linear model's dimensional derivatives, corrected by what the curves
-    already give; the caller gives the fluid where the body meets the cable above it (A for
-    the top body), as the statics take it. ``arms`` are the points where cables pull (body
-    axes): the top body's attachment by default, or a rigid body's lower and upper ones.
+    already give. ``arms`` are the points where cables pull (body axes): the top body's
+    attachment by default, or a rigid body's lower and upper ones; ``fluid`` the point where
+    the body meets the fluid (density, wind) as its statics do (default the first arm).
     """
 
-    def __init__(self, record, wind, arms=None):
+    def __init__(self, record, wind, arms=None, fluid=None):
         body = record.system.body
         rotation = pitch_rotation(record.trim_pitch)
         props = mass_properties(record)  # held at the equilibrium's (the ballonet air too)
@@ -315,6 +317,7 @@ class _RigidLoads:
         self.inertia = rotation @ props.inertia @ rotation.T
         arms = (props.attachment,) if arms is None else arms
         self.arms = tuple(rotation @ np.asarray(a, dtype=float) for a in arms)  # in S
+        self.r_fluid = self.arms[0] if fluid is None else rotation @ np.asarray(fluid, float)
         self.r_buoyancy = rotation @ props.center_of_buoyancy
         self.trim_alpha = record.angle_of_attack
         self.wind = float(wind)
@@ -387,6 +390,16 @@ class _RigidLoads:
         lift_dir = ca.vertcat(w / side, 0.0, -u / side)
         force = qs * (lift * lift_dir - drag * velocity / safe)
         return force, ca.vertcat(0.0, qs * self._b * moment, 0.0)
+
+    def fluid_depth(self, r_cm, rotation):
+        """Depth (F's z) of the point where the body meets the fluid."""
+        return (r_cm + _apply(rotation, np.broadcast_to(self.r_fluid, r_cm.shape)))[..., 2]
+
+    def symbolic_fluid_depth(self, r_cm, rotation):
+        """:meth:`fluid_depth` of SX columns."""
+        import casadi as ca
+
+        return r_cm[2] + ca.mtimes(rotation, ca.DM(self.r_fluid))[2]
 
     def points(self, r_cm, v_cm, rotation, omega):
         """Positions and velocities in F of the cables' points (one pair per arm)."""
@@ -549,6 +562,7 @@ class NonlinearModel:
         if isinstance(axial_damping, bool) or not isinstance(axial_damping, (int, float)) \
                 or not 0.0 <= axial_damping <= 100.0:
             raise CaseError("axial_damping", axial_damping, "a damping ratio from 0 to 100")
+        refuse_free(sys, "the nonlinear lumped model")
         self.damping_ratio = float(axial_damping)
         self.system = sys
         self.reference = sys.equilibrium()
@@ -643,14 +657,19 @@ class NonlinearModel:
 
     def _setup_body(self):
         eq = self.reference
-        self.top = _RigidLoads(eq, self.body_wind)
+        # the top body meets the fluid where its statics take it: its centre of buoyancy
+        # (consistent stratification) or A
+        fluid = mass_properties(eq).center_of_buoyancy if meets_fluid_at_buoyancy(
+            self.system) else None
+        self.top = _RigidLoads(eq, self.body_wind, fluid=fluid)
         self.mass, self.inertia, self.r_attach, self.r_buoyancy = (
             self.top.mass, self.top.inertia, self.top.arms[0], self.top.r_buoyancy)
         from .junctions import _stand_in
 
         self.rigid = tuple(
             _RigidLoads(_stand_in(body, state, self.system), state.wind,
-                        (body.lower_attachment.vector(), body.upper_attachment.vector()))
+                        (body.lower_attachment.vector(), body.upper_attachment.vector()),
+                        fluid=body.upper_attachment.vector())
             for body, state in zip(self.system.cable.bodies, eq.bodies) if body.is_rigid)
         # the top body last; a rigid body along the cable before it, from the anchor up
         self._body_offsets = [6 * self.free_nodes + 12 * k for k in range(len(self.rigid) + 1)]
@@ -835,27 +854,29 @@ class NonlinearModel:
                                                        speeds[..., rows, :], u)
             node_mass[..., j, :, :] += self.point_inertia[:, None, None] * np.eye(3)
         node_acc = np.linalg.solve(node_mass, node_force[..., None])[..., 0]
-        rigid = [self._rigid_derivative(k, x, u, points, loads, pull, mass)
+        rigid = [self._rigid_derivative(k, x, u, loads, pull, mass)
                  for k in range(len(self.rigid))]
-        depth_a = points[..., -1, 2]
+        top = self._unpack(x)[2:]
+        depth = self.top.fluid_depth(top[0], rotation)
         body = self.top.derivative(
-            self._unpack(x)[2:], rotation, self._air(depth_a, u), self._density(depth_a),
+            top, rotation, self._air(depth, u), self._density(depth),
             [(0.5 * loads[..., -1, :] - pull[..., -1, :], 0.5 * mass[..., -1, :, :])],
             self.gravity, (u[..., _FORCE], u[..., _MOMENT], u[..., _CONTROL]))
         vel = speeds[..., self._node_rows, :]
         cable = np.concatenate([vel, node_acc], axis=-1).reshape(x.shape[:-1] + (-1,))
         return np.concatenate([cable, *rigid, body], axis=-1)
 
-    def _rigid_derivative(self, k, x, u, points, loads, pull, mass):
+    def _rigid_derivative(self, k, x, u, loads, pull, mass):
         """A rigid body along the cable: the links below and above pull at its attachments
         (half of each link riding on it); fluid and wind at its upper attachment."""
-        j, upper = self.rigid_stations[k], self._rigid_rows[k][1]
+        j = self.rigid_stations[k]
         state = self._rigid_states(x)[k]
-        depth = points[..., upper, 2]
+        rotation = _euler_rotation(state[2])
+        depth = self.rigid[k].fluid_depth(state[0], rotation)
         pulls = [(0.5 * loads[..., j, :] - pull[..., j, :], 0.5 * mass[..., j, :, :]),
                  (0.5 * loads[..., j + 1, :] + pull[..., j + 1, :],
                   0.5 * mass[..., j + 1, :, :])]
-        return self.rigid[k].derivative(state, _euler_rotation(state[2]), self._air(depth, u),
+        return self.rigid[k].derivative(state, rotation, self._air(depth, u),
                                         self._density(depth), pulls, self.gravity)
 
     # ---------------------------------------------------------------------------- compiled
@@ -984,18 +1005,19 @@ class NonlinearModel:
         for k, (body, j) in enumerate(zip(self.rigid, self.rigid_stations.tolist())):
             o = self._body_offsets[k]
             state = tuple(x[o + 3 * i:o + 3 * i + 3] for i in range(4))
-            depth = points[self._rigid_rows[k][1], 2]
+            turn = _sx_rotation(state[2])
+            depth = body.symbolic_fluid_depth(state[0], turn)
             pulls = [((0.5 * loads[j, :] - pull[j, :]).T, link_mass(j)),
                      ((0.5 * loads[j + 1, :] + pull[j + 1, :]).T, link_mass(j + 1))]
             rigid.append(body.symbolic_derivative(
-                state, _sx_rotation(state[2]), self._symbolic_air(depth, u),
+                state, turn, self._symbolic_air(depth, u),
                 self._symbolic_density(depth), pulls, self.gravity,
                 None if external is None else self._external(external, self.rigid_bodies[k])))
         o = self._body_offsets[-1]
         top = tuple(x[o + 3 * i:o + 3 * i + 3] for i in range(4))
-        depth_a = points[-1, 2]
+        depth = self.top.symbolic_fluid_depth(top[0], rotation)
         body = self.top.symbolic_derivative(
-            top, rotation, self._symbolic_air(depth_a, u), self._symbolic_density(depth_a),
+            top, rotation, self._symbolic_air(depth, u), self._symbolic_density(depth),
             [((0.5 * loads[-1, :] - pull[-1, :]).T, link_mass(-1))], self.gravity,
             (u[3:6], u[6:9], u[_CONTROL]))
         cable = ca.reshape(ca.horzcat(nodes[:, 3:], node_acc).T, 6 * n, 1) if n else ca.SX(0, 1)
@@ -1414,14 +1436,14 @@ class NonlinearModel:
             kinetic += 0.5 * (body.mass + body.added_mass) * np.sum(vj**2, axis=-1)
             gravity += (body.buoyancy_force(self._density(zj), self.gravity)
                         - body.mass * self.gravity) * zj
-        bodies = list(zip(self.rigid, self._rigid_states(x), (r[1] for r in self._rigid_rows)))
-        bodies.append((self.top, (r_cm, v_cm, None, omega), -1))
-        for body, (r, v, euler, w), row in bodies:
+        bodies = list(zip(self.rigid, self._rigid_states(x)))
+        bodies.append((self.top, (r_cm, v_cm, None, omega)))
+        for body, (r, v, euler, w) in bodies:
             turn = rotation if euler is None else _euler_rotation(euler)
             kinetic += 0.5 * body.mass * np.sum(v**2, axis=-1)
             kinetic += 0.5 * np.einsum("...i,ij,...j->...", w, body.inertia, w)
             r_b = r + _apply(turn, np.broadcast_to(body.r_buoyancy, r.shape))
-            density = self._density(points[..., row, 2])
+            density = self._density(body.fluid_depth(r, turn))
             gravity += (body.buoyancy_force(density, self.gravity) * r_b[..., 2]
                         - self.gravity * body.mass * r[..., 2])
         strain = tension**2 * self.link_lengths / (2 * self.axial_stiffness)
