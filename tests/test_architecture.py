@@ -20,7 +20,7 @@ LAYERS = [
     {"model", "bodies", "equilibrium", "junction_statics", "case", "fins", "linear",
      "validation", "studyplot"},
     {"junctions", "coupled_junctions", "theories", "theories.base", "theories.paper",
-     "theories.coupled", "exact", "coupled", "junction_response",
+     "theories.coupled", "exact", "coupled", "junction_response", "coupled_junction_response",
      "coupled_polynomial", "frequency", "coupled_response", "regions", "string_lumped",
      "nonlinear"},
     {"entry_points"},

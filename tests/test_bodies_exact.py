@@ -196,7 +196,10 @@ def _lagrangian_model(LOWER=LOWER, TOP=TOP):  # noqa: N803 (the module constants
     frequencies = {name: np.sort(np.linalg.eigvals(np.linalg.solve(Mq[np.ix_(i, i)],
                                                                    K[np.ix_(i, i)])).real)
                    for name, i in (("longitudinal", plane), ("lateral", lateral))}
-    return (x0[1], x0[3]), frequencies
+    # each body's mass-centre displacement (world frame) and rotation (body axes) per dq
+    maps = {name: (np.array(Jc(q0), float), np.array(Jw(q0), float))
+            for name, (_, Jc, _, Jw) in zip(("lower", "top"), jacobians)}
+    return (x0[1], x0[3]), frequencies, (Mq, K, maps)
 
 
 def _full(x, plane):
@@ -226,7 +229,7 @@ def lagrangian():
 
 
 def test_double_pendulum_trim(lagrangian):
-    (pitch_lower, pitch_top), _ = lagrangian
+    (pitch_lower, pitch_top), _, _ = lagrangian
     eq = _pendulum_system().equilibrium()
     assert eq.bodies[0].pitch == pytest.approx(pitch_lower, abs=1e-10)
     assert eq.trim_pitch == pytest.approx(pitch_top, abs=1e-10)
@@ -238,7 +241,7 @@ def test_double_pendulum_frequencies(lagrangian, plane):
     # massless strings (1e-14 kg/m): the cable's own modes are far away; each nonzero
     # Lagrangian frequency is a root, to the root finder's 1e-8 (the plane: the coupled
     # theory, the one that lets the lower body's pitch move the string above it along itself)
-    _, frequencies = lagrangian
+    _, frequencies, _ = lagrangian
     squares = frequencies[plane]
     omega = np.sqrt(squares[squares > 1e-9])
     # laterally two motions are free: the top body's yaw about its string, and the whole
@@ -340,3 +343,33 @@ def test_top_body_response_with_a_rigid_body_laterally():
     assert gain[1] / gain[0] == pytest.approx(10.0, rel=2e-2)
     with pytest.raises(tc.CaseError, match="cable_angle_anchor"):
         tc.frequency_response(sys, omega, "lateral", outputs="cable_angle_anchor")
+
+
+def _lagrangian_response(lagrangian, s, plane_coordinates, rows):
+    """``C (M s^2 + K)^-1 C^T`` of the double pendulum: ``rows`` are (body, kind, axis) with
+    kind "cm" (force at the mass centre / its displacement, F's axis x 0, y 1, z 2) or "rot"
+    (moment about a body axis / rotation about it): each input's conjugate output."""
+    _, _, (Mq, K, maps) = lagrangian
+    to_f = np.array([-1.0, 1.0, -1.0])  # world (X, Y, Z up) to F (x = -X, z = -Z)
+    C = np.array([to_f[axis] * maps[body][0][axis] if kind == "cm" else maps[body][1][axis]
+                  for body, kind, axis in rows])[:, plane_coordinates]
+    i = plane_coordinates
+    return np.array([C @ np.linalg.solve(Mq[np.ix_(i, i)] * x * x + K[np.ix_(i, i)], C.T)
+                     for x in s])
+
+
+def test_double_pendulum_forced_in_the_plane(lagrangian):
+    # every body's forces and moment to every body's displacements and pitch (the coupled
+    # theory with the rigid body's own signals) against the Lagrangian's forced response
+    s = np.array([0.3j, 1.7j, 0.2 + 1.1j])
+    rows = [("lower", "cm", 0), ("lower", "cm", 2), ("lower", "rot", 1),
+            ("top", "cm", 0), ("top", "cm", 2), ("top", "rot", 1)]
+    reference = _lagrangian_response(lagrangian, s, [0, 3, 5, 8], rows)
+    G = tc.transfer(_pendulum_system(), "longitudinal",
+                    inputs=["lower_F_x", "lower_F_z", "lower_M_y", "F_x", "F_z", "M_y"],
+                    outputs=["lower_x_cm", "lower_z_cm", "lower_theta", "x_cm", "z_cm",
+                             "theta"])
+    H = np.moveaxis(G(s), -1, 0)
+    scale = np.abs(reference).max(axis=(1, 2))[:, None, None]
+    # 2e-14 measured: round-off and the strings' 1e-14 kg/m
+    np.testing.assert_array_less(np.abs(H - reference) / scale, 1e-10)

@@ -31,8 +31,8 @@ from .coupled import _apply as _apply_pair
 from .coupled import (_compound_with_derivative, _march_plan, _orthonormalise,
                       _real_times_complex, _section_entries, _taylor_matrix, _taylor_pair,
                       _tree_product, _tree_product_bounded, _wedge)
-from .junctions import Piece, rigid_parts, section_counts
-from .linear import stratified
+from .junctions import Piece, _stand_in, rigid_parts, section_counts
+from .linear import dimensional_derivatives, stratified
 
 __all__ = ["CoupledJunction", "CoupledPointJunction", "CoupledRigidJunction",
            "CoupledJunctionChain", "CoupledJunctionFunction", "coupled_junctions_of"]
@@ -55,6 +55,33 @@ class CoupledJunction(abc.ABC):
     @abc.abstractmethod
     def transfer(self, sigma):
         """``P`` and ``dP/dsigma``, arrays of shape ``sigma.shape + (4, 4)``."""
+
+    @abc.abstractmethod
+    def response(self, sigma, loads):
+        """The junction loaded by external forces, for the frequency response.
+
+        Parameters
+        ----------
+        sigma : complex ndarray, shape (P,)
+        loads : ndarray, shape (3, c)
+            Columns of generalised loads on the body in F: the force ``(F_x, F_z)`` and the
+            moment ``M_y`` about its mass centre (a point body takes no moment).
+
+        Returns
+        -------
+        P : complex ndarray, shape (P, 4, 4)
+        F : complex ndarray, shape (P, 4, c)
+            ``v+ = P v- + F l``: the physical transfer (no factor) and the loads' forcing.
+        D : complex ndarray, shape (P, 3, 4)
+        G : complex ndarray, shape (P, 3, c)
+            The body's displacement ``(x, z, theta)`` in F (of its mass centre; a point
+            body's theta is 0) ``= D v- + G l``.
+        """
+
+    @abc.abstractmethod
+    def gust_loads(self):
+        """The generalised loads (3, 2) on the body per unit ``u_gust`` and ``w_gust`` (the
+        air's velocity perturbation in F), as :meth:`response` takes them."""
 
 
 class CoupledPointJunction(CoupledJunction):
@@ -93,6 +120,26 @@ class CoupledPointJunction(CoupledJunction):
         dP[:, 1] = np.einsum("i,nij->nj", n_up, dforce) / T_up
         dP[:, 3] = np.einsum("i,nij->nj", t_up, dforce) / T0
         return P, dP
+
+    def response(self, sigma, loads):
+        n_up, t_up, T_up, T0 = self.rows
+        P = self.transfer(sigma)[0]
+        force = -np.asarray(loads, float)[:2]  # F (x, z) to the cable frame (X, Z)
+        # the external force relieves the upper cable: tau+ t+ + T+ beta+ n+ = ... - F
+        forcing = np.zeros((4, force.shape[1]))
+        forcing[1], forcing[3] = -n_up @ force / T_up, -t_up @ force / T0
+        D = np.zeros((3, 4))
+        D[:2] = -self.moves  # the displacement d (cable frame) in F
+        return (P, np.broadcast_to(forcing, (sigma.size,) + forcing.shape),
+                np.broadcast_to(D, (sigma.size, 3, 4)),
+                np.zeros((sigma.size, 3, force.shape[1])))
+
+    def gust_loads(self):
+        # the drag of the air-relative velocity U X + g - v changes by C (g - v): the gust's
+        # load is C g (C is diagonal, the same in F and in the cable frame)
+        out = np.zeros((3, 2))
+        out[:2] = self.C
+        return out
 
 
 def _altitude_stiffness(body, state, system):
@@ -135,11 +182,31 @@ class CoupledRigidJunction(CoupledJunction):
         R[4:, 1] = -state.tension_below * (lower.T @ n_lo)[_DOFS]
         R[4:, 3] = -T0 * (lower.T @ t_lo)[_DOFS]
         self._A, self._R = A, R
+        record = _stand_in(body, state, system)
+        self._gust = -dimensional_derivatives(record).velocity[np.ix_(_DOFS, [0, 2])]
 
-    def transfer(self, sigma):
+    def _matrix(self, sigma):
+        """``A(sigma)``, shape (P, 7, 7)."""
         x = sigma[:, None, None]
         A = np.broadcast_to(self._A, sigma.shape + (7, 7)).astype(complex)
         A[:, 4:, :3] = (self.M * x + self.C) * x + self.K
+        return A
+
+    def response(self, sigma, loads):
+        loads = np.asarray(loads, float)
+        rhs = np.zeros((7, 4 + loads.shape[1]))
+        rhs[:, :4] = self._R
+        rhs[4:, 4:] = loads  # the Newton-Euler rows (x, z, theta) take the loads
+        u = np.linalg.solve(self._matrix(sigma), rhs)
+        return u[:, 3:, :4], u[:, 3:, 4:], u[:, :3, :4], u[:, :3, 4:]
+
+    def gust_loads(self):
+        # the air-relative velocity changes by -g: the velocity derivatives times -1
+        return self._gust
+
+    def transfer(self, sigma):
+        x = sigma[:, None, None]
+        A = self._matrix(sigma)
         dB = 2.0 * self.M * x + self.C
         P = np.zeros(sigma.shape + (4, 4), complex)
         dP = np.zeros_like(P)

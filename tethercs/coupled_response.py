@@ -76,7 +76,7 @@ from .linear import plane_signals
 from .signals import INPUT_SIGNALS, OUTPUT_SIGNALS
 
 __all__ = ["COUPLED_INPUTS", "COUPLED_OUTPUTS", "coupled_transfer", "CoupledTransfer",
-           "CoupledCable"]
+           "CoupledCable", "imbedding_step"]
 
 COUPLED_INPUTS = tuple(sig.name for sig in INPUT_SIGNALS["longitudinal"])
 COUPLED_OUTPUTS = tuple(sig.name for sig in OUTPUT_SIGNALS["longitudinal"])
@@ -296,13 +296,25 @@ def _march(E):
     xi[:, 0, 2] = 1.0  # the anchor moves along its normal: zeta(0) = 1, u(0) = 0
     eta = np.zeros((P, 2, 3), complex)
     for i in range(n):
-        inverse = _inverse2(Byx[i] @ R + Byy[i])
-        g = Byx[i] @ xi + fy[i]
-        R = (Bxx[i] @ R + Bxy[i]) @ inverse
-        xi = Bxx[i] @ xi + fx[i] - R @ g
-        Q = Q @ inverse
-        eta = eta - Q @ g
+        R, xi, [(Q, eta)] = imbedding_step(R, xi, [(Q, eta)], Bxx[i], Bxy[i], Byx[i], Byy[i],
+                                           fx[i], fy[i])
     return R, xi, Q, eta
+
+
+def imbedding_step(R, xi, loads, Bxx, Bxy, Byx, Byy, fx, fy):
+    """One step of the imbedding (the module docstring's recursion) through a propagator with
+    the blocks ``[[Bxx, Bxy, fx], [Byx, Byy, fy]]``: the new ``R`` and ``xi`` at its top, and
+    each ``(Q, eta)`` of ``loads`` (the loads at some station below from those here) carried to
+    its top."""
+    inverse = _inverse2(Byx @ R + Byy)
+    g = Byx @ xi + fy
+    R = (Bxx @ R + Bxy) @ inverse
+    xi = Bxx @ xi + fx - R @ g
+    carried = []
+    for Q, eta in loads:
+        Q = Q @ inverse
+        carried.append((Q, eta - Q @ g))
+    return R, xi, carried
 
 
 def _inverse2(M):
@@ -330,6 +342,14 @@ class CoupledTransfer(ExactTransfer):
         # per input: the gust components and the anchor displacement loading the cable
         loading = np.vstack([sig.gust, sig.anchor[None, :]]).astype(complex)  # (3, n_in)
         xi, eta = xi @ loading, eta @ loading
+        q, top = self._top_solution(s, R, xi, sig.body_load)
+        slope_anchor = (Q @ top + eta)[:, 0]
+        return _outputs(sig, s, q, slope_anchor, top[:, 0])
+
+    def _top_solution(self, s, R, xi, body_load):
+        """The body's coordinates ``q`` and the cable's loads ``y(L) = (beta, tau/T0)`` at
+        the top per input, from the imbedding at the top (the module docstring's 3x3
+        system)."""
         x = s[:, None, None]
         B = (self._M * x + self._C) * x + self._K + 0j
         Bx = B[:, :, [0, 2]]  # the columns of zeta_A and u_A
@@ -338,11 +358,9 @@ class CoupledTransfer(ExactTransfer):
         A[:, 0, 0] += self._T0  # the cable's pull on the body: T0 beta along n0, tau along t0
         A[:, 2, 1] += self._T0
         A[:, :, 2] = B[:, :, 1]
-        rhs = sig.body_load.astype(complex) - Bx @ xi
+        rhs = body_load.astype(complex) - Bx @ xi
         z = _solve(A, rhs, s)  # (beta(L), tau(L)/T0, theta) per input
         top = z[:, :2]
         displacement = R @ top + xi
         q = np.stack([displacement[:, 0], z[:, 2], displacement[:, 1]], axis=1)
-        slope_anchor = (Q @ top + eta)[:, 0]
-        slope_top = top[:, 0]
-        return _outputs(sig, s, q, slope_anchor, slope_top)
+        return q, top

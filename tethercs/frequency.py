@@ -778,6 +778,11 @@ def _outputs(sig, s, q, slope_anchor, slope_top):
     Y += sig.output_slope[:, 0][None, :, None] * slope_anchor[:, None, :]
     Y += sig.output_slope[:, 1][None, :, None] * slope_top[:, None, :]
     Y += sig.output_input
+    return check_finite(Y, s)
+
+
+def check_finite(Y, s):
+    """``Y`` (a transfer matrix per point of ``s``), or an error where it is not finite."""
     if not np.all(np.isfinite(Y)):
         bad = s[~np.isfinite(Y).all(axis=(1, 2))][0]
         raise TethercsError(f"the transfer matrix is not finite at s = {bad:.6g} rad/s: "

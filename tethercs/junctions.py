@@ -393,6 +393,13 @@ class Piece:
     def _local_state(self, s):
         return self._line._local_state(self.start + np.asarray(s, dtype=float))
 
+    # the gust's loads (the frequency responses)
+    def gust_loads(self, s):
+        return self._line.gust_loads(self.start + np.asarray(s, dtype=float))
+
+    def tangential_gust_loads(self, s):
+        return self._line.tangential_gust_loads(self.start + np.asarray(s, dtype=float))
+
 
 def section_counts(lengths, segments):
     """Sections of each piece: its share of ``segments``, at least one."""

@@ -15,6 +15,7 @@ import numpy as np
 from .. import coupled_polynomial
 from ..coupled import (PAIRS, CoupledChain, CoupledCharacteristicFunction, _more_segments,
                        coupled_body_matrices)
+from ..coupled_junction_response import coupled_junction_transfer
 from ..coupled_junctions import CoupledJunctionFunction
 from ..coupled_polynomial import EXPONENT_PATTERN
 from ..coupled_response import coupled_transfer
@@ -58,7 +59,10 @@ class CoupledTheory(CableTheory):
         return _more_segments(n, error, tolerance, order)
 
     def transfer(self, model, plane, inputs, outputs, tolerance, segments, order, name):
-        refuse_bodies(model.equilibrium.system, "the exact frequency response")
+        if model.equilibrium.system.cable.bodies:  # junctions in the imbedding
+            return coupled_junction_transfer(model, inputs, outputs, name,
+                                             tolerance=tolerance, segments=segments,
+                                             order=order)
         return coupled_transfer(model, inputs, outputs, name, tolerance=tolerance,
                                 segments=segments, order=order)
 
