@@ -123,8 +123,6 @@ def test_analyses_without_junctions_refuse_bodies_by_name():
     # nothing may silently drop a body: each analysis that cannot take one says so
     sys = tc.load_case("delaurier1972_payload")
     lin = tc.linearize(sys)
-    with pytest.raises(tc.CaseError, match="inputs.*v_gust.*not built yet"):
-        tc.frequency_response(sys, [0.1], "lateral", inputs="v_gust")
     calls = [lambda: cable_port(lin.lateral.cable, [0.1j])]
     for call in calls:
         with pytest.raises(tc.CaseError, match="cable.bodies.*'payload'.*not support"):

@@ -272,7 +272,7 @@ def test_default_region_holds_a_rigid_body_mode_beyond_the_top_bodys():
     from tethercs.roots import default_region
 
     small = dict(LOWER, inertia=(0.015, 0.025, 0.022, 0.003))
-    _, frequencies = _lagrangian_model(small)
+    _, frequencies, _ = _lagrangian_model(small)
     pitch = math.sqrt(frequencies["longitudinal"].max())
     massless = tc.linearize(_pendulum_system(small)).plane("longitudinal")
     estimate = np.abs(junction_eigenvalues(massless).imag).max()
@@ -321,14 +321,13 @@ def test_response_of_a_body_of_nothing_is_the_plain_one():
     plain = tc.load_case("delaurier1972")
     split = plain.replace("cable.bodies", (tc.PointBody(name="nothing", position=600.0),))
     omega = np.array([0.005, 0.02, 0.1])
-    for plane, inputs, outputs in (("lateral", ["F_y", "M_z"], ["psi", "y_A",
-                                                                 "cable_angle_anchor"]),
-                                   ("longitudinal", ["F_x", "M_y"], ["theta", "zeta_A"])):
+    for plane, inputs, outputs in (("lateral", ["F_y", "M_z", "v_gust", "y_anchor"],
+                                    ["psi", "y_A", "cable_angle_anchor"]),
+                                   ("longitudinal", ["F_x", "M_y", "w_gust", "x_anchor"],
+                                    ["theta", "zeta_A", "cable_angle_anchor"])):
         a = tc.frequency_response(plain, omega, plane, inputs=inputs, outputs=outputs)
         b = tc.frequency_response(split, omega, plane, inputs=inputs, outputs=outputs)
         np.testing.assert_allclose(np.asarray(b.frdata), np.asarray(a.frdata), rtol=1e-6)
-    with pytest.raises(tc.CaseError, match="gusts and the anchor's motion"):
-        tc.frequency_response(split, omega, "lateral", inputs="v_gust")
 
 
 def test_top_body_response_with_a_rigid_body_laterally():
@@ -341,35 +340,47 @@ def test_top_body_response_with_a_rigid_body_laterally():
     H = tc.frequency_response(sys, omega, "lateral", inputs="F_y", outputs="y_A")
     gain = np.abs(np.asarray(H.frdata)[0, 0])
     assert gain[1] / gain[0] == pytest.approx(10.0, rel=2e-2)
-    with pytest.raises(tc.CaseError, match="cable_angle_anchor"):
-        tc.frequency_response(sys, omega, "lateral", outputs="cable_angle_anchor")
 
 
 def _lagrangian_response(lagrangian, s, plane_coordinates, rows):
     """``C (M s^2 + K)^-1 C^T`` of the double pendulum: ``rows`` are (body, kind, axis) with
-    kind "cm" (force at the mass centre / its displacement, F's axis x 0, y 1, z 2) or "rot"
-    (moment about a body axis / rotation about it): each input's conjugate output."""
-    _, _, (Mq, K, maps) = lagrangian
+    kind "cm" (a force at the mass centre and its displacement along F's axis x 0, y 1, z 2)
+    or "rot" (a moment about F's axis and the small rotation about it: the Lagrangian's
+    rotation in body axes turned into F by the body's trim pitch)."""
+    pitches, _, (Mq, K, maps) = lagrangian
     to_f = np.array([-1.0, 1.0, -1.0])  # world (X, Y, Z up) to F (x = -X, z = -Z)
-    C = np.array([to_f[axis] * maps[body][0][axis] if kind == "cm" else maps[body][1][axis]
+
+    def turned(body):
+        c, s = math.cos(pitches[body == "top"]), math.sin(pitches[body == "top"])
+        return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]) @ maps[body][1]
+
+    C = np.array([to_f[axis] * maps[body][0][axis] if kind == "cm" else turned(body)[axis]
                   for body, kind, axis in rows])[:, plane_coordinates]
     i = plane_coordinates
     return np.array([C @ np.linalg.solve(Mq[np.ix_(i, i)] * x * x + K[np.ix_(i, i)], C.T)
                      for x in s])
 
 
-def test_double_pendulum_forced_in_the_plane(lagrangian):
-    # every body's forces and moment to every body's displacements and pitch (the coupled
-    # theory with the rigid body's own signals) against the Lagrangian's forced response
+_FORCED = {  # Lagrangian coordinates, rows, and tethercs's signals (inputs, conjugate outputs)
+    "longitudinal": ([0, 3, 5, 8], [("cm", 0), ("cm", 2), ("rot", 1)],
+                     [("F_x", "x_cm"), ("F_z", "z_cm"), ("M_y", "theta")]),
+    "lateral": ([1, 2, 4, 6, 7, 9], [("cm", 1), ("rot", 0), ("rot", 2)],
+                [("F_y", "y_cm"), ("M_x", "phi"), ("M_z", "psi")]),
+}
+
+
+@pytest.mark.parametrize("plane", tc.PLANES)
+def test_double_pendulum_forced(lagrangian, plane):
+    # every body's forces and moments to every body's displacements and rotations (the
+    # rigid body's own signals; in the plane the coupled theory) against the Lagrangian's
+    # forced response: 3e-14 measured in both planes (round-off; the strings' 1e-14 kg/m)
+    coordinates, kinds, signals = _FORCED[plane]
     s = np.array([0.3j, 1.7j, 0.2 + 1.1j])
-    rows = [("lower", "cm", 0), ("lower", "cm", 2), ("lower", "rot", 1),
-            ("top", "cm", 0), ("top", "cm", 2), ("top", "rot", 1)]
-    reference = _lagrangian_response(lagrangian, s, [0, 3, 5, 8], rows)
-    G = tc.transfer(_pendulum_system(), "longitudinal",
-                    inputs=["lower_F_x", "lower_F_z", "lower_M_y", "F_x", "F_z", "M_y"],
-                    outputs=["lower_x_cm", "lower_z_cm", "lower_theta", "x_cm", "z_cm",
-                             "theta"])
+    rows = [(body, kind, axis) for body in ("lower", "top") for kind, axis in kinds]
+    reference = _lagrangian_response(lagrangian, s, coordinates, rows)
+    names = [(f"lower_{i}", f"lower_{o}") for i, o in signals] + signals
+    G = tc.transfer(_pendulum_system(), plane, inputs=[i for i, _ in names],
+                    outputs=[o for _, o in names], tolerance=1e-10)
     H = np.moveaxis(G(s), -1, 0)
     scale = np.abs(reference).max(axis=(1, 2))[:, None, None]
-    # 2e-14 measured: round-off and the strings' 1e-14 kg/m
     np.testing.assert_array_less(np.abs(H - reference) / scale, 1e-10)

@@ -101,11 +101,13 @@ def test_reciprocity_in_calm_vacuum():
     sys = dataclasses.replace(sys, cable=dataclasses.replace(
         sys.cable, bodies=(tc.PointBody(name="pod", position=200.0, mass=5.0),)))
     s = np.array([0.03j, 0.4j, 0.2 + 0.7j])
-    G = tc.transfer(sys, "lateral", inputs=["F_y", "pod_F_y"], outputs=["y_cm", "pod_y_cm"])
+    # the cable integrated to 1e-10 (at the default 1e-8 the two sides differ by 8e-9)
+    G = tc.transfer(sys, "lateral", inputs=["F_y", "pod_F_y"], outputs=["y_cm", "pod_y_cm"],
+                    tolerance=1e-10)
     H = G(s)
     np.testing.assert_allclose(H[0, 1], H[1, 0], rtol=1e-9)
     G = tc.transfer(sys, "longitudinal", inputs=["F_x", "pod_F_x"],
-                    outputs=["x_cm", "pod_x_cm"])
+                    outputs=["x_cm", "pod_x_cm"], tolerance=1e-10)
     H = G(s)
     np.testing.assert_allclose(H[0, 1], H[1, 0], rtol=1e-9)
 
@@ -124,16 +126,6 @@ def test_an_unknown_body_signal_lists_the_available_ones():
         tc.transfer(sys, "longitudinal", inputs="pod_F_x")
     with pytest.raises(tc.CaseError, match="payload_y_cm"):
         tc.frequency_response(sys, OMEGA, "lateral", outputs="payload_z_cm")
-    with pytest.raises(tc.CaseError, match="not built yet"):
-        tc.transfer(sys, "lateral", inputs=["v_gust", "payload_F_y"])
-
-
-def test_a_rigid_body_along_the_cable_has_no_signals_yet():
-    # a rigid body has no signals of its own yet: its names are unknown ones, listed
-    sys = tc.load_case("tandem_aerostat")
-    rigid = next(b.name for b in sys.cable.bodies if b.is_rigid)
-    with pytest.raises(tc.CaseError, match="lateral inputs F_y, M_x"):
-        tc.transfer(sys, "lateral", inputs=f"{rigid}_F_y")
 
 
 def test_reciprocity_between_two_bodies_in_calm_vacuum():
@@ -147,19 +139,28 @@ def test_reciprocity_between_two_bodies_in_calm_vacuum():
     s = np.array([0.03j, 0.4j, 0.2 + 0.7j])
     for plane, f, y in (("lateral", "F_y", "y_cm"), ("longitudinal", "F_x", "x_cm")):
         G = tc.transfer(sys, plane, inputs=[f"low_{f}", f"high_{f}", f],
-                        outputs=[f"low_{y}", f"high_{y}", y])
+                        outputs=[f"low_{y}", f"high_{y}", y], tolerance=1e-10)
         H = G(s)
         for i, j in ((0, 1), (0, 2), (1, 2)):
             np.testing.assert_allclose(H[i, j], H[j, i], rtol=1e-9)
 
 
-def test_point_bodies_signals_are_refused_with_a_rigid_body_along_the_cable():
-    sys = tc.load_case("tandem_aerostat")
-    lower = sys.cable.bodies
-    pod = tc.PointBody(name="pod", position=0.5 * lower[0].position, mass=1.0)
-    sys = dataclasses.replace(sys, cable=dataclasses.replace(sys.cable,
-                                                             bodies=(pod, *lower)))
-    G = tc.transfer(sys, "lateral", outputs="y_A")  # by default the top body's inputs
-    assert G.input_labels == ["F_y", "M_x", "M_z", "delta_r"]
-    with pytest.raises(tc.CaseError, match="point bodies only.*pod_F_y"):
-        tc.transfer(sys, "lateral", inputs="pod_F_y")
+def test_point_and_rigid_bodies_together_laterally():
+    # calm vacuum: every force or moment to its conjugate displacement or rotation and back,
+    # through a point body and a rigid one (the paper's lateral theory), to 1e-9
+    rigid = tc.RigidBody(name="hull", position=380.0, mass=8.0, buoyancy=30.0,
+                         inertia=tc.Inertia(4.0, 6.0, 5.0, 0.5),
+                         lower_attachment=tc.Point(0.1, 0.6),
+                         upper_attachment=tc.Point(0.0, -0.5),
+                         center_of_buoyancy=tc.Point(0.0, -0.2))
+    sys = vacuum_system(500.0, 2000.0, 50.0, 0.2, inertia=(1e3, 1e3, 1e3, 0.0))
+    sys = dataclasses.replace(sys, cable=dataclasses.replace(
+        sys.cable, bodies=(tc.PointBody(name="pod", position=150.0, mass=5.0), rigid)))
+    pairs = [("pod_F_y", "pod_y_cm"), ("hull_F_y", "hull_y_cm"), ("hull_M_x", "hull_phi"),
+             ("hull_M_z", "hull_psi"), ("F_y", "y_cm"), ("M_z", "psi")]
+    G = tc.transfer(sys, "lateral", inputs=[p[0] for p in pairs],
+                    outputs=[p[1] for p in pairs], tolerance=1e-10)
+    assert G.input_labels == [p[0] for p in pairs]
+    H = G(np.array([0.03j, 0.4j, 0.2 + 0.7j]))
+    np.testing.assert_allclose(H, np.swapaxes(H, 0, 1), rtol=1e-9, atol=1e-9 * np.abs(H).max())
+    assert np.abs(H[1, 0]).min() > 1e-6 * np.abs(H).max()  # the bodies do move each other

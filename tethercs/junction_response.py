@@ -1,22 +1,34 @@
-"""The exact frequency response of the top body with bodies along the cable (paper's theory).
+"""The exact frequency response with bodies along the cable.
 
-The cable below the top body, junctions included, presents the dynamic stiffness
-``T0 W(sigma)``, ``W = y'(L)/y(L)`` of the anchor solution carried through every body along
-the cable (:class:`tethercs.junctions.JunctionChain`): the body's coordinates follow from the
-same end condition as without bodies. This gives the transfer from the top body's force and
-moment inputs to all its outputs; the cable's slope at the anchor needs the physical anchor
-solution (``y'(0) = 1``), which the point junctions' constant factors give (a rigid body's
-factor depends on sigma: that output is refused with one).
+Every input at once: the top body's forces, moments and control, the gusts (on the cable, the
+top body and every body along it), the anchor's motion, and each body's own forces and moments
+(:func:`body_signals`); every output: the top body's and each body's displacements.
 
-Each point body's own signals (:func:`body_signals`): a force on the body, projected on the
-normal the theory moves it along (the junction's bisector ``n``, or y laterally), jumps the
-slope, ``T+ y'+ = T- y'- + Z y - F_n``; its displacement is the line's ``y`` at the body. The
-forced solution is the anchor solution ``a u`` plus the particular solution ``w`` started above
-the body from ``(0, -F_n/T+)``, marched up through the pieces and junctions above: the top body
-sees it as a slope residual ``w'(L) - W w(L)`` (as an anchor motion without bodies), and
-``a = (zeta_A - w(L))/u(L)``; the bodies above see ``a u + w``, those below ``a u``. Gusts,
-which load the cable and the bodies along it, the moving anchor, and a rigid body's own signals
-are not built yet: they are refused by name.
+The cable below the top body is carried from the anchor up in an **imbedding**: the
+displacements at ``s`` are a linear function of the loads there plus a particular part,
+``x = R y + xi``, one column of ``xi`` per forcing (the anchor's motion, a gust component, a
+unit load on a body), and the loads at a station below follow from those at ``s`` as
+``y(station) = Q y(s) + eta``. Only ratios of the growing waves are carried, so nothing large is
+subtracted. A junction (:meth:`tethercs.junctions.Junction.response`,
+:meth:`tethercs.coupled_junctions.CoupledJunction.response`) is the physical transfer
+``v+ = P v- + F l`` of the state across its body, with the forcing of the loads ``l`` on it:
+one more step of the imbedding. At the top the body's end condition is the plain cable's, and
+each body's displacement is ``D v- + G l`` with ``v-`` from the imbedding kept at its junction
+and a ``(Q, eta)`` started there.
+
+Paper's theory: the state is ``v = (y, y')``, ``x = y``, ``y = y'`` (1x1 blocks); each piece
+of cable between two bodies is a line of its own on :class:`tethercs.frequency._Engine` (its
+sections per band of ``|s|`` meeting the tolerance), entering the imbedding through its port
+quantities: with ``u0 = (1, 0)``, ``u1 = (0, 1)`` and the gust's particular solution ``y_p``
+started at its foot, ``kappa = u0/u1``, ``rho0 = u0' - W u0``, ``chi = y_p/u1``,
+``rho = y_p' - W y_p`` at its top and ``a = rho0/u1 + W kappa``,
+
+    R <- (kappa R + 1)/den,    den = a R + W,
+    xi <- (-rho0 xi + rho0 R chi g - (kappa R + 1) rho g)/den,
+    Q <- Q/(u1 den),           eta <- eta - Q u1 (a xi + (rho/u1 + W chi) g),
+
+the products of growing and decaying factors cancelled by hand (``kappa W - a = -rho0/u1``).
+The curvature-coupled theory: :mod:`tethercs.coupled_junction_response`.
 """
 
 from __future__ import annotations
@@ -25,299 +37,308 @@ import math
 
 import numpy as np
 
-from .errors import CaseError
-from .exact import plane_function
-from .frequency import PaperTransfer, _outputs, _solve
-from .signals import Signal
-from .validation import check_order, check_tolerance
+from .frequency import ExactTransfer, _Engine, _outputs, _solve, check_finite
+from .junctions import Piece, _normal, junctions_of, section_counts
+from .signals import Signal, _signal_indices
+from .validation import check_order, check_segments, check_tolerance
 
-__all__ = ["junction_transfer", "body_signals"]
+__all__ = ["junction_transfer", "body_signals", "BodyTransfer", "junction_loads"]
 
-
-class _JunctionEngine:
-    """The port quantities of :class:`tethercs.frequency._Engine` from the junction chain (no
-    gust or anchor terms: their inputs are refused)."""
-
-    def __init__(self, function):
-        self.function, self.tolerance = function, function.convergence.tolerance
-        self.tension_top = float(function.model.tension_top)
-        self.estimated_error = function.convergence.estimated_error
-        self._factor = _physical_factor(function.chain.junctions)
-
-    def port_values(self, sigma, with_gust):
-        y, yp, _, _, log_scale = self.function.chain.top_state(sigma, derivative=False)
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            W = yp / y
-            # 1/y(L) for y'(0) = 1; with a rigid junction unknown and unused (its output,
-            # cable_angle_anchor, is refused): zero keeps the other outputs finite
-            factor = self._factor if np.isfinite(self._factor) else 0.0
-            inv_u1 = factor * np.exp(-log_scale) / y
-        zero = np.zeros(sigma.shape, complex)
-        gust = np.zeros(sigma.shape + (0,), complex)
-        return W, zero, gust, inv_u1, zero, gust
-
-
-def _physical_factor(junctions):
-    """The product of the point junctions' constant factors (``T+`` each); NaN with a rigid
-    junction, whose factor depends on sigma."""
-    factor = 1.0
-    for junction in junctions:
-        factor *= getattr(junction, "above", float("nan"))
-    return factor
-
-
+# the paper's lumped model with bodies refuses these inputs (tethercs.string_lumped)
 _REFUSED_INPUTS = ("gust", "anchor")
+
+_ROWS = {"longitudinal": ("F_x", "F_z", "M_y"), "lateral": ("F_y", "M_x", "M_z")}
+_COORDINATES = {"longitudinal": ("x_cm", "z_cm", "theta"), "lateral": ("y_cm", "phi", "psi")}
+_UNITS = {"F": "N", "M": "N m", "x": "m", "y": "m", "z": "m", "t": "rad", "p": "rad"}
+_AXES = {"x": "x (forward)", "y": "y (starboard)", "z": "z (down)"}
+_ROTATIONS = {"theta": "pitch (nose up)", "phi": "roll (starboard down)",
+              "psi": "yaw (nose to starboard)"}
 
 
 def body_signals(system, states, plane):
-    """The inputs and outputs of the point bodies along the cable in one plane, with the
-    bodies' equilibrium states (``line.equilibrium.bodies``).
+    """The inputs and outputs of the bodies along the cable in one plane.
 
     Names are the body's name, an underscore and the top body's name of the same quantity
-    (``payload_F_x``, ``payload_z_cm``; python-control refuses dots). In the plane the
-    paper's theory moves a point body only along its normal ``n = (sin phi, 0, -cos phi)``
-    (``phi`` the mean of the cable's elevations below and above it): a force enters by its
-    component along ``n``, the displacement ``<body>_zeta`` along ``n`` has the components
-    ``<body>_x_cm = n_x zeta`` and ``<body>_z_cm = n_z zeta``. Laterally: ``<body>_F_y`` and
-    ``<body>_y_cm``. Rigid bodies along the cable have none yet (and with one along it the
-    point bodies' signals are refused: the march would need its sigma-dependent factor).
+    (``payload_F_x``, ``payload_z_cm``; python-control refuses dots). A point body has the
+    plane's forces (``F_x``, ``F_z``; ``F_y``) and its displacements (``x_cm``, ``z_cm`` and
+    ``zeta``, along the bisector normal of its kink; ``y_cm``); a rigid body also the plane's
+    moments about its mass centre (``M_y``; ``M_x``, ``M_z``) and rotations (``theta``;
+    ``phi``, ``psi``). In the paper's theory a point body moves along the bisector normal
+    only, and a force on it enters by its component along that normal.
+
+    Parameters
+    ----------
+    system : TetheredSystem
+    states : sequence
+        The bodies' equilibrium states (``Equilibrium.bodies``).
+    plane : {"longitudinal", "lateral"}
 
     Returns
     -------
-    inputs, outputs : list of (Signal, body index, coefficient)
+    inputs : list of (Signal, body index, load row)
+        The row of the body's generalised load (``F_x, F_z, M_y`` or ``F_y, M_x, M_z``).
+    outputs : list of (Signal, body index, ndarray (3,))
+        Weights on the body's displacement (``x, z, theta`` or ``y, phi, psi``).
     """
-    return _body_signals(system, states, plane)
-
-
-def _body_signals(system, states, plane):
-    from .junctions import _normal
-
     ins, outs = [], []
     for k, (body, state) in enumerate(zip(system.cable.bodies, states)):
-        if body.is_rigid:
-            continue
-        b = body.name
-        if plane == "lateral":
-            ins.append((Signal(f"{b}_F_y", "N", f"external force on the body {b!r} along the "
-                               "cable along y (starboard)"), k, 1.0))
-            outs.append((Signal(f"{b}_y_cm", "m", f"displacement of the body {b!r} along y "
-                                "(starboard)"), k, 1.0))
-            continue
-        angle = _normal(state)[0]
-        nx, nz = math.sin(angle), -math.cos(angle)
-        where = f"the body {b!r} along the cable"
-        ins += [(Signal(f"{b}_F_x", "N", f"external force on {where} along x (forward); the "
-                        "paper's theory takes its component along the body's normal n"), k, nx),
-                (Signal(f"{b}_F_z", "N", f"external force on {where} along z (down); its "
-                        "component along n"), k, nz)]
-        outs += [(Signal(f"{b}_x_cm", "m", f"displacement of {where} along x (forward): "
-                         "n_x times its normal displacement"), k, nx),
-                 (Signal(f"{b}_z_cm", "m", f"displacement of {where} along z (down): n_z times "
-                         "its normal displacement"), k, nz),
-                 (Signal(f"{b}_zeta", "m", f"displacement of {where} along its normal n "
-                         "(upwind and up)"), k, 1.0)]
+        count = 3 if body.is_rigid else (2 if plane == "longitudinal" else 1)
+        where = f"the body {body.name!r} along the cable"
+        for row, name in enumerate(_ROWS[plane][:count]):
+            kind = ("external force on " + where + " along " + _AXES[name[-1]]
+                    if name[0] == "F" else f"external moment on {where} about its mass "
+                    f"centre, about {name[-1]}")
+            ins.append((Signal(f"{body.name}_{name}", _UNITS[name[0]], kind), k, row))
+        for row, name in enumerate(_COORDINATES[plane][:count]):
+            kind = (f"displacement of {where} along {_AXES[name[0]]}" if name.endswith("_cm")
+                    else f"{_ROTATIONS[name]} of {where}")
+            outs.append((Signal(f"{body.name}_{name}", "m" if name.endswith("_cm") else "rad",
+                                kind), k, np.eye(3)[row]))
+        if plane == "longitudinal" and not body.is_rigid:
+            angle = _normal(state)[0]
+            outs.append((Signal(f"{body.name}_zeta", "m", f"displacement of {where} along the "
+                                "bisector of its kink's normals (upwind and up)"), k,
+                         np.array([math.sin(angle), -math.cos(angle), 0.0])))
     return ins, outs
 
 
+def junction_loads(junctions, gusts, forced, own=True):
+    """Each junction's loads (3, c) per forcing column.
 
-class BodyTransfer(PaperTransfer):
-    """The exact transfer with bodies along the cable: the top body's signals and each point
-    body's own (:func:`body_signals`)."""
+    The columns: ``gusts`` gust components, the anchor's motion, then (with ``own``) a unit
+    load in each of the three rows of every junction in turn. A junction's gust columns hold
+    the gust's loads on its body (when ``forced``).
+    """
+    c = gusts + 1 + (3 * len(junctions) if own else 0)
+    out = []
+    for k, junction in enumerate(junctions):
+        loads = np.zeros((3, c))
+        if forced:
+            loads[:, :gusts] = junction.gust_loads()
+        if own:
+            loads[:, gusts + 1 + 3 * k:gusts + 4 + 3 * k] = np.eye(3)
+        out.append(loads)
+    return out
 
-    def __init__(self, engine, plane_model, full, top_in, top_out, body_in, body_out, name,
-                 pieces=None, junctions=None, order=None):
-        self._full, self._top_in, self._top_out = full, top_in, top_out
-        self._body_in, self._body_out = body_in, body_out
-        self._pieces, self._junctions = pieces, junctions
-        self._engine = engine
-        self._plane_model = plane_model
-        self.plane = plane_model.plane
-        self.name = name
-        inputs = tuple(full.inputs[i] for i in top_in) + tuple(s for s, _, _ in body_in)
-        outputs = tuple(full.outputs[i] for i in top_out) + tuple(s for s, _, _ in body_out)
-        # evaluated top body first, shown in the order asked for
-        self._order = order or (list(range(len(inputs))), list(range(len(outputs))))
-        self.inputs = tuple(inputs[i] for i in self._order[0])
-        self.outputs = tuple(outputs[i] for i in self._order[1])
+
+class BodyTransfer(ExactTransfer):
+    """An exact transfer with bodies along the cable: the top body's signals and each body's
+    (:func:`body_signals`), in the order asked for. A theory's subclass solves the cable
+    (:meth:`_solve`).
+
+    Parameters
+    ----------
+    engine
+        The theory's cable with junctions (``solve``, ``junctions``, ``gust_count``).
+    plane_model : PlaneModel
+    full : PlaneSignals
+        The top body's signals on the theory's coordinates.
+    body_in, body_out : list
+        :func:`body_signals`.
+    inputs, outputs : str or sequence of str or None
+        The signals asked for (None: the top body's, then the bodies').
+    name : str
+    """
+
+    def __init__(self, engine, plane_model, full, body_in, body_out, inputs, outputs, name):
+        self._engine, self._plane_model = engine, plane_model
+        self._parts = (full, body_in, body_out)
+        self.plane, self.name = plane_model.plane, name
+        nt_in, nt_out = len(full.inputs), len(full.outputs)
+        in_all = list(full.inputs) + [s for s, _, _ in body_in]
+        out_all = list(full.outputs) + [s for s, _, _ in body_out]
+        ins = _signal_indices(inputs, [s.name for s in in_all], "inputs", self.plane)
+        outs = _signal_indices(outputs, [s.name for s in out_all], "outputs", self.plane)
+        self.inputs = tuple(in_all[i] for i in ins)
+        self.outputs = tuple(out_all[i] for i in outs)
         self.input_labels = [s.name for s in self.inputs]
         self.output_labels = [s.name for s in self.outputs]
         self.ninputs, self.noutputs = len(self.inputs), len(self.outputs)
         self._M, self._C, self._K = self._body_matrices(plane_model)
         self._T0 = float(plane_model.tension_top)
-        self._signals = full
+        self._columns(full, body_in, ins, nt_in)
+        top_out = [i for i in outs if i < nt_out]
+        self._body_rows = [body_out[i - nt_out][1:] for i in outs if i >= nt_out]
+        self._stations = sorted({k for k, _ in self._body_rows})
+        direct = np.zeros((len(top_out), len(ins)))
+        for c, i in enumerate(ins):
+            if i < nt_in:
+                direct[:, c] = full.output_input[top_out, i]
+        self._view = _TopOutputs(full.output_state[:, top_out, :], full.output_slope[top_out],
+                                 direct)
+        natural = top_out + [i for i in outs if i >= nt_out]
+        self._row_order = [natural.index(i) for i in outs]
+
+    def _columns(self, full, body_in, ins, nt_in):
+        """Per input asked: its forcing columns (gusts, anchor, the bodies' loads) and the
+        top body's load."""
+        junctions, gusts = self._engine.junctions, full.gust.shape[0]
+        self._loading = np.zeros((gusts + 1 + 3 * len(junctions), len(ins)))
+        self._body_load = np.zeros((full.body_load.shape[0], len(ins)))
+        for c, i in enumerate(ins):
+            if i < nt_in:
+                self._loading[:gusts, c] = full.gust[:, i]
+                self._loading[gusts, c] = full.anchor[i]
+                self._body_load[:, c] = full.body_load[:, i]
+            else:
+                _, k, row = body_in[i - nt_in]
+                self._loading[gusts + 1 + 3 * k + row, c] = 1.0
+        self._forced = bool(np.any(self._loading[:gusts]))
+        self._loads = junction_loads(junctions, gusts, self._forced)
 
     def select(self, inputs=None, outputs=None):
         """The transfer matrix from some inputs to some outputs (sharing the caches)."""
-        ins = [self._order[0][i] for i in _pick(inputs, self.input_labels, "inputs",
-                                                 self.plane)]
-        outs = [self._order[1][i] for i in _pick(outputs, self.output_labels, "outputs",
-                                                  self.plane)]
-        return _split(self._engine, self._plane_model, self._full,
-                      self._top_in, self._top_out, self._body_in, self._body_out, ins, outs,
-                      self.name, self._pieces, self._junctions)
+        inputs = self.input_labels if inputs is None else inputs
+        outputs = self.output_labels if outputs is None else outputs
+        _signal_indices(inputs, self.input_labels, "inputs", self.plane)
+        _signal_indices(outputs, self.output_labels, "outputs", self.plane)
+        return type(self)(self._engine, self._plane_model, *self._parts, inputs, outputs,
+                          self.name)
 
-    def _march(self, x):
-        """The anchor solution at each body and the top, and each forced body's particular
-        solution at the bodies above it and the top, all physical (junctions' factors out)."""
-        from .junctions import _propagate
-
-        pieces, junctions = self._pieces, self._junctions
-        wanted = sorted({k for _, k, _ in self._body_in})
-
-        def march(start_piece, state):
-            """(y at each junction at or above start_piece, (y, y') at the top), as
-            complex values (scale restored)."""
-            y, p = state
-            log = np.zeros(x.shape)
-            at = {}
-            for k in range(start_piece, len(pieces)):
-                (y, p, _, _), lp = _propagate(pieces[k], x, [y, p, 0 * y, 0 * y])
-                log = log + lp
-                if k < len(junctions):
-                    at[k] = y * np.exp(log)
-                    j = junctions[k]
-                    Z = (j.mass * x + j.damping) * x + j.stiffness
-                    y, p = y, (Z * y + j.below * p) / j.above
-                scale = np.maximum(np.abs(y), np.abs(p))
-                scale = np.where(scale > 0, scale, 1.0)
-                y, p, log = y / scale, p / scale, log + np.log(scale)
-            e = np.exp(log)
-            return at, (y * e, p * e)
-
-        one, zero = np.ones(x.shape, complex), np.zeros(x.shape, complex)
-        u_at, u_top = march(0, (zero, one))
-        forced = {}
-        for j in wanted:
-            jun = junctions[j]
-            start = -one / jun.above  # the slope's jump per unit normal force
-            at, top = march(j + 1, (zero, start))
-            forced[j] = (at, top)
-        return u_at, u_top, forced
+    def _solve(self, s):
+        """``(q, slope_anchor, slope_top, bodies)`` per input: the top body's coordinates,
+        the cable's slopes at its ends, and each wanted body's displacement (P, 3, n_in)."""
+        raise NotImplementedError
 
     def _evaluate(self, s):
-        H = self._evaluate_natural(s)
-        return H[:, self._order[1], :][:, :, self._order[0]]
+        q, slope_anchor, slope_top, bodies = self._solve(s)
+        rows = [_outputs(self._view, s, q, slope_anchor, slope_top)]
+        for k, weights in self._body_rows:
+            rows.append(np.einsum("i,nij->nj", weights, bodies[k])[:, None, :])
+        return check_finite(np.concatenate(rows, axis=1), s)[:, self._row_order, :]
 
-    def _evaluate_natural(self, s):
-        full, ti, to = self._full, self._top_in, self._top_out
-        P, nt, nb = s.size, len(ti), len(self._body_in)
-        W, rho0, rho, inv_u1, kappa, chi = self._engine.port_values(s, False)
-        needs_march = nb or self._body_out
-        if needs_march:
-            u_at, u_top, forced = self._march(s)
-            W = u_top[1] / u_top[0]
-        T0 = self._T0
-        n = self._M.shape[0]
-        top = np.zeros((P, nt + nb), complex)
-        w_top = np.zeros((P, nt + nb), complex)
-        for c, (_, j, coef) in enumerate(self._body_in):
-            wy, wp = forced[j][1]
-            top[:, nt + c] = coef * (wp - W * wy)
-            w_top[:, nt + c] = coef * wy
+
+class _TopOutputs:
+    """The top body's output maps on the inputs asked for (zero for the bodies' inputs)."""
+
+    def __init__(self, output_state, output_slope, output_input):
+        self.output_state, self.output_slope = output_state, output_slope
+        self.output_input = output_input
+
+
+# ---------------------------------------------------------------------------------------------
+# The paper's theory
+# ---------------------------------------------------------------------------------------------
+
+class PieceCable:
+    """The paper's cable with bodies along it: each piece on its own port engine, the
+    junctions between (the module docstring's imbedding, 1x1).
+
+    Parameters
+    ----------
+    line : tethercs.linear.CableLine
+    tolerance, segments, order
+        As :class:`tethercs.frequency._Engine` (``segments`` shared among the pieces).
+    """
+
+    def __init__(self, line, tolerance, segments, order):
+        stations = [0.0] + [b.position for b in line.equilibrium.bodies] + [float(line.length)]
+        pieces = [Piece(line, a, b) for a, b in zip(stations[:-1], stations[1:])]
+        counts = (section_counts([p.length for p in pieces], segments) if segments
+                  else [None] * len(pieces))
+        self.engines = [_Engine(p, line.tension_top, tolerance, n, order)
+                        for p, n in zip(pieces, counts)]
+        self.junctions = junctions_of(line)
+        self.tolerance = tolerance
+        self.tension_top = float(line.tension_top)
+
+    @property
+    def estimated_error(self):
+        return max(e.estimated_error for e in self.engines)
+
+    def solve(self, sigma, forced, loads, stations):
+        """``(R, xi, Q, eta, at)``: the imbedding at the top (R, Q of shape (P,), xi, eta
+        (P, c)) and per station ``(R_k, xi_k, Q_k, eta_k, D_k, G_k)``."""
+        P, c = sigma.size, loads[0].shape[1]
+        R = np.zeros(P, complex)
+        xi = np.zeros((P, c), complex)
+        gusts = self.engines[0].gust_count
+        xi[:, gusts] = 1.0  # the anchor's unit displacement
+        carried = [(np.ones(P, complex), np.zeros((P, c), complex))]
+        kept = {}
+        for k, engine in enumerate(self.engines):
+            R, xi, carried = _through_piece(engine, sigma, forced, R, xi, carried)
+            if k == len(self.junctions):
+                break
+            Pj, Fj, D, G = self.junctions[k].response(sigma, loads[k])
+            if k in stations:
+                kept[k] = (R, xi, len(carried), D, G)
+                carried.append((np.ones(P, complex), np.zeros((P, c), complex)))
+            R, xi, carried = _through_junction(Pj, Fj, R, xi, carried)
+        at = [kept[k][:2] + carried[kept[k][2]] + kept[k][3:] for k in stations]
+        return R, xi, *carried[0], at
+
+
+def _through_piece(engine, sigma, forced, R, xi, carried):
+    """The imbedding carried up a piece by its port quantities (the module docstring)."""
+    W, rho0, rho, inv_u1, kappa, chi = engine.port_values(sigma, forced)
+    gust_rho, gust_chi = (np.zeros(xi.shape, complex) for _ in range(2))
+    gust_rho[:, :rho.shape[1]], gust_chi[:, :chi.shape[1]] = rho, chi
+    a = rho0 * inv_u1 + W * kappa
+    den = a * R + W
+    up = kappa * R + 1.0
+    r = R[:, None]
+    new_xi = (-rho0[:, None] * xi + rho0[:, None] * r * gust_chi
+              - up[:, None] * gust_rho) / den[:, None]
+    scale = inv_u1 / den
+    offset = -(a[:, None] * xi + gust_rho * inv_u1[:, None] + W[:, None] * gust_chi) \
+        / den[:, None]
+    carried = [(Q * scale, eta + Q[:, None] * offset) for Q, eta in carried]
+    return up / den, new_xi, carried
+
+
+def _through_junction(P, F, R, xi, carried):
+    """The imbedding across a junction ``v+ = P v- + F l`` (1x1 blocks)."""
+    den = P[:, 1, 0] * R + P[:, 1, 1]
+    g = P[:, 1, 0, None] * xi + F[:, 1]
+    R = (P[:, 0, 0] * R + P[:, 0, 1]) / den
+    xi = P[:, 0, 0, None] * xi + F[:, 0] - R[:, None] * g
+    out = []
+    for Q, eta in carried:
+        Q = Q / den
+        out.append((Q, eta - Q[:, None] * g))
+    return R, xi, out
+
+
+class PaperBodyTransfer(BodyTransfer):
+    """The paper's theory's exact transfer with bodies along the cable (:class:`PieceCable`)."""
+
+    def _solve(self, s):
+        L = self._loading
+        R, xi, Q, eta, at = self._engine.solve(s, self._forced, self._loads, self._stations)
+        W = 1.0 / R  # y'(L)/y(L) of a fixed anchor, the cable's dynamic stiffness / T0
+        top = -W[:, None] * (xi @ L)  # the slope residual: y'(L) = W y(L) + top
         x = s[:, None, None]
         A = (self._M * x + self._C) * x + self._K + 0j
-        A[:, 0, 0] += T0 * W
-        rhs = np.zeros((P, n, nt + nb), complex)
-        rhs[:, :, :nt] = full.body_load[:, ti]
-        rhs[:, 0, :] -= T0 * top
+        A[:, 0, 0] += self._T0 * W
+        rhs = np.broadcast_to(self._body_load.astype(complex), (s.size,)
+                              + self._body_load.shape).copy()
+        rhs[:, 0, :] -= self._T0 * top
         q = _solve(A, rhs, s)
-        q0 = q[:, 0, :]
-        slope_top = W[:, None] * q0 + top
-        slope_anchor = inv_u1[:, None] * (q0 - w_top)
-        view = _View(full, ti, to, nb)
-        Y = _outputs(view, s, q, slope_anchor, slope_top) if to else np.zeros((P, 0, nt + nb))
-        if not self._body_out:
-            return Y
-        rows = []
-        amplitude = (q0 - w_top) / u_top[0][:, None]  # a per input
-        for _, k, coef in self._body_out:
-            zeta = amplitude * u_at[k][:, None]
-            for c, (_, j, cin) in enumerate(self._body_in):
-                if j < k:  # the particular solution of a body below reaches this one
-                    zeta[:, nt + c] += cin * forced[j][0][k]
-            rows.append(coef * zeta)
-        B = np.stack(rows, axis=1)
-        if not np.all(np.isfinite(B)):
-            return _outputs(view, s, q, slope_anchor * np.nan, slope_top)
-        return np.concatenate([Y, B], axis=1)
+        slope_top = W[:, None] * q[:, 0, :] + top
+        slope_anchor = Q[:, None] * slope_top + eta @ L
+        bodies = {}
+        for k, (Rk, xik, Qk, etak, D, G) in zip(self._stations, at):
+            slope = Qk[:, None] * slope_top + etak @ L  # y'- per input
+            v = np.stack([Rk[:, None] * slope + xik @ L, slope], axis=1)
+            bodies[k] = D @ v + G @ L
+        return q, slope_anchor, slope_top, bodies
 
 
-def _split(engine, plane_model, full, top_in, top_out, body_in, body_out, ins, outs, name,
-           pieces, junctions):
-    """A BodyTransfer on the signals ``ins``/``outs`` (indices into the natural order: the
-    top body's ``top_in``/``top_out`` first, then the bodies'), in that order."""
-    nt_in, nt_out = len(top_in), len(top_out)
-    t_in, b_in = [i for i in ins if i < nt_in], [i for i in ins if i >= nt_in]
-    t_out, b_out = [i for i in outs if i < nt_out], [i for i in outs if i >= nt_out]
-    natural_in, natural_out = t_in + b_in, t_out + b_out
-    order = ([natural_in.index(i) for i in ins], [natural_out.index(i) for i in outs])
-    return BodyTransfer(engine, plane_model, full, [top_in[i] for i in t_in],
-                        [top_out[i] for i in t_out], [body_in[i - nt_in] for i in b_in],
-                        [body_out[i - nt_out] for i in b_out], name, pieces, junctions, order)
-
-
-class _View:
-    """The top body's output maps on the selected top inputs, zero for the bodies' inputs."""
-
-    def __init__(self, full, ti, to, nb):
-        self.output_state = full.output_state[:, to, :]
-        self.output_slope = full.output_slope[to]
-        self.output_input = np.concatenate(
-            [full.output_input[np.ix_(to, ti)], np.zeros((len(to), nb))], axis=1)
-
-
-def _pick(names, allowed, field_name, plane):
-    from .signals import _signal_indices
-
-    return _signal_indices(names, allowed, field_name, plane)
-
-
-_REFUSED_INPUTS = ("gust", "anchor")
-
-
-def junction_transfer(model, plane, inputs, outputs, tolerance, segments, order, name, theory):
-    """The exact transfer of the top body's and the point bodies' inputs and outputs with
-    bodies along the cable; ``theory`` is the paper's
-    (:class:`~tethercs.theories.paper.PaperTheory`, passing itself)."""
-    from .signals import _signal_indices
-
-    signals = model.signals(plane)
-    system = model.equilibrium.system
-    allowed = [n for n in signals.input_names if not any(w in n for w in _REFUSED_INPUTS)]
-    body_in, body_out = body_signals_of(model, plane)
-    in_names = allowed + [s.name for s, _, _ in body_in]
-    out_names = list(signals.output_names) + [s.name for s, _, _ in body_out]
-    for name_ in [] if inputs is None else [inputs] if isinstance(inputs, str) else inputs:
-        if name_ in signals.input_names and name_ not in allowed:
-            raise CaseError("inputs", name_, "with bodies along the cable, one of "
-                            + ", ".join(in_names) + " (gusts and the anchor's motion load the "
-                            "cable and its bodies: not built yet)")
-    rigid = [b.name for b in system.cable.bodies if b.is_rigid]
-    if rigid:  # by default the top body's signals only (the bodies' are refused with one)
-        inputs = allowed if inputs is None else inputs
-        outputs = list(signals.output_names) if outputs is None else outputs
-    ins = _signal_indices(inputs, in_names, "inputs", plane)
-    outs = _signal_indices(outputs, out_names, "outputs", plane)
-    top_index = {n: i for i, n in enumerate(signals.input_names)}
-    top_in = [top_index[n] for n in allowed]
-    top_out = list(range(len(signals.output_names)))
-    asked = [n for n in (in_names[i] for i in ins) if n not in allowed] + \
-        [n for n in (out_names[i] for i in outs) if n not in signals.output_names]
-    if rigid and asked:
-        raise CaseError(f"cable.bodies.{rigid[0]}", "a rigid body", "point bodies only for "
-                        f"the bodies' own signals ({', '.join(asked)}): the response through a "
-                        "rigid body along the cable carries only the top body's signals yet")
-    f = plane_function(model, plane, theory, check_tolerance(tolerance), segments,
-                       check_order(order), None)
-    engine = _JunctionEngine(f)
-    if "cable_angle_anchor" in [out_names[i] for i in outs] and not np.isfinite(engine._factor):
-        raise CaseError("outputs", "cable_angle_anchor", "outputs of the top body: the "
-                        "cable's slope at the anchor is not built with a rigid body along it")
-    return _split(engine, model.plane(plane), signals, top_in, top_out, body_in, body_out,
-                  ins, outs, name, f.chain.pieces, f.chain.junctions)
+def junction_transfer(model, plane, inputs, outputs, tolerance, segments, order, name,
+                      theory=None):
+    """The paper's theory's exact transfer of a plane with bodies along the cable: every
+    input and output of the top body and of each body (:func:`body_signals`)."""
+    pm = model.plane(plane)
+    line = pm.cable
+    body_in, body_out = body_signals(line.equilibrium.system, line.equilibrium.bodies, plane)
+    engine = PieceCable(line, check_tolerance(tolerance), check_segments(segments),
+                        check_order(order))
+    return PaperBodyTransfer(engine, pm, model.signals(plane), body_in, body_out, inputs,
+                             outputs, name)
 
 
 def body_signals_of(model, plane):
     """:func:`body_signals` of a linear model's plane."""
     line = model.plane(plane).cable
-    return _body_signals(line.equilibrium.system, line.equilibrium.bodies, plane)
+    return body_signals(line.equilibrium.system, line.equilibrium.bodies, plane)

@@ -105,6 +105,35 @@ class Junction(abc.ABC):
         return (a * y + b * p, c * y + d * p,
                 da * y + db * p + a * dy + b * dp, dc * y + dd * p + c * dy + d * dp)
 
+    def response(self, sigma, loads):
+        """The junction loaded by external forces, for the frequency responses.
+
+        Parameters
+        ----------
+        sigma : complex ndarray, shape (P,)
+        loads : ndarray, shape (3, c)
+            Columns of generalised loads on the body in F, ``(F_x, F_z, M_y)`` in the plane,
+            ``(F_y, M_x, M_z)`` laterally, moments about its mass centre.
+
+        Returns
+        -------
+        P : complex ndarray, shape (P, 2, 2)
+        F : complex ndarray, shape (P, 2, c)
+            ``v+ = P v- + F l``: the physical transfer (no factor) and the loads' forcing.
+        D : complex ndarray, shape (P, 3, 2)
+        G : complex ndarray, shape (P, 3, c)
+            The body's displacement ``(x, z, theta)`` or ``(y, phi, psi)`` of its mass
+            centre ``= D v- + G l``.
+        """
+        raise CaseError("cable.bodies", self.name, "bodies whose junction has a frequency "
+                        f"response ({type(self).__name__} has none yet)")
+
+    def gust_loads(self):
+        """The generalised loads (3, k) on the body per unit gust component of the plane
+        (``u_gust``, ``w_gust``; ``v_gust``), as :meth:`response` takes them."""
+        raise CaseError("cable.bodies", self.name, "bodies whose junction has a frequency "
+                        f"response ({type(self).__name__} has none yet)")
+
 
 class PointJunction(Junction):
     """A point body: ``P = [[T+, 0], [Z(sigma), T-]]``."""
@@ -114,6 +143,26 @@ class PointJunction(Junction):
         self.below, self.above = state.tension_below, state.tension_above
         self.mass = body.mass + body.added_mass
         self.damping, self.stiffness = _point_loads(body, state, plane, system)
+        # the direction it moves along, on its generalised load rows (and its displacement's)
+        angle = _normal(state)[0]
+        self._direction = (np.array([math.sin(angle), -math.cos(angle), 0.0])
+                           if plane == "longitudinal" else np.array([1.0, 0.0, 0.0]))
+        drag = 0.5 * state.density * body.drag_area * state.wind  # the gust's: (I + X X^T)
+        self._gust = drag * (np.diag([2.0, 1.0, 0.0])[:, :2] if plane == "longitudinal"
+                             else np.array([[1.0], [0.0], [0.0]]))
+
+    def response(self, sigma, loads):
+        P, _ = self.transfer(sigma, derivative=False)
+        transfer = np.stack([np.stack([P[0], P[1]], -1), np.stack([P[2], P[3]], -1)],
+                            -2) / self.above
+        forcing = np.zeros((sigma.size, 2, loads.shape[1]), complex)
+        forcing[:, 1] = -(self._direction @ loads) / self.above  # T+ y'+ = ... - F_n
+        D = np.zeros((sigma.size, 3, 2))
+        D[:, :, 0] = self._direction
+        return transfer, forcing, D, np.zeros((sigma.size, 3, loads.shape[1]))
+
+    def gust_loads(self):
+        return self._gust
 
     def through_at(self, x, state):
         y, p, dy, dp = state
@@ -248,6 +297,20 @@ class RigidJunction(Junction):
         self._force_lower = -state.tension_below * (lower.T @ side)[dofs]  # per y'-
         self._force_upper = state.tension_above * (upper.T @ side)[dofs]  # per y'+
         self._check_regular(body)
+        # a gust changes the air-relative velocity by -v_gust
+        self._gust = -dimensional_derivatives(_stand_in(body, state, system)).velocity[
+            np.ix_(dofs, [1])]
+
+    def response(self, sigma, loads):
+        A, _, R, nq = self._system(np.ravel(sigma))
+        rhs = np.zeros((nq + 2, 2 + loads.shape[1]))
+        rhs[:, :2] = R
+        rhs[2:, 2:] = loads  # the Newton-Euler rows take the loads
+        u = np.linalg.solve(A, rhs)
+        return u[:, nq:, :2], u[:, nq:, 2:], u[:, :nq, :2], u[:, :nq, 2:]
+
+    def gust_loads(self):
+        return self._gust
 
     def _check_regular(self, body):
         """The junction must determine the upper state: else the body has a motion that
