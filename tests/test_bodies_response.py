@@ -1,4 +1,5 @@
-"""The coupled theory's exact frequency response with bodies along the cable.
+"""The exact frequency response with bodies along the cable: the coupled theory in the plane,
+the paper's laterally (exact there), every input (gusts and the anchor's motion included).
 
 References: the linearised nonlinear lumped-mass model (tethercs.NonlinearModel, validated on
 its own against MoorDyn and the closed forms), forced and read at the body's node,
@@ -18,8 +19,11 @@ from tethercs.signals import NONLINEAR_INPUTS, NONLINEAR_OUTPUTS
 from systems import vacuum_system
 
 OMEGA = np.array([0.05, 0.2, 0.6])
-INPUTS = ["drogue_F_x", "drogue_F_z", "F_x", "u_gust", "w_gust", "x_anchor"]
-OUTPUTS = ["drogue_x_cm", "drogue_z_cm", "x_cm", "theta"]
+SIGNALS = {  # the drogue's force columns first, the drogue's displacements first
+    "longitudinal": (["drogue_F_x", "drogue_F_z", "F_x", "u_gust", "w_gust", "x_anchor"],
+                     ["drogue_x_cm", "drogue_z_cm", "x_cm", "theta"]),
+    "lateral": (["drogue_F_y", "F_y", "v_gust", "y_anchor"], ["drogue_y_cm", "y_cm", "psi"]),
+}
 
 
 def windy_payload():
@@ -39,40 +43,48 @@ class _Pushed(tc.NonlinearModel):
         return super()._point_loads(depth, velocity, u) + self.push
 
 
-def _lumped_response(sys, N, stretch):
-    """INPUTS -> OUTPUTS of the linearised nonlinear model at 1j OMEGA, shape (P, 4, 6): the
+def _lumped_response(sys, N, plane):
+    """SIGNALS of the linearised nonlinear model (links stretching 1e-7) at 1j OMEGA: the
     body's force columns by central differences of the state derivative (exact: it is
     linear in the force), the others from the linearisation."""
-    model = _Pushed(sys, N, stretch=stretch)
+    inputs, outputs = SIGNALS[plane]
+    model = _Pushed(sys, N, stretch=1e-7)
     ss, eq = model.linearize(), model.equilibrium()
-    keep = model.plane_states("longitudinal")
+    keep = model.plane_states(plane)
+    pushes = [n for n in inputs if n.startswith("drogue_")]
     columns = []
-    for push in np.eye(3)[[0, 2]]:
-        model.push = push
+    for name in pushes:
+        model.push = np.eye(3)["xyz".index(name[-1])]
         plus = model.derivative(eq.state, eq.inputs)
-        model.push = -push
+        model.push = -model.push
         columns.append(0.5 * (plus - model.derivative(eq.state, eq.inputs))[keep])
     model.push = np.zeros(3)
     B = np.column_stack(columns + [np.asarray(ss.B)[keep, NONLINEAR_INPUTS.index(n)]
-                                   for n in INPUTS[2:]])
+                                   for n in inputs[len(pushes):]])
     names = [model.state_names[i] for i in keep]
     node = model.body_nodes[0] + 1
-    C = np.zeros((4, keep.size))
-    C[0, names.index(f"x_{node}")] = C[1, names.index(f"z_{node}")] = 1.0
-    C[2:] = np.asarray(ss.C)[[NONLINEAR_OUTPUTS.index(n) for n in OUTPUTS[2:]]][:, keep]
+    reads = [n for n in outputs if n.startswith("drogue_")]
+    C = np.zeros((len(outputs), keep.size))
+    for row, name in enumerate(reads):
+        C[row, names.index(f"{name[-4]}_{node}")] = 1.0
+    C[len(reads):] = np.asarray(ss.C)[[NONLINEAR_OUTPUTS.index(n)
+                                       for n in outputs[len(reads):]]][:, keep]
     A = np.asarray(ss.A)[np.ix_(keep, keep)]
     return np.array([C @ np.linalg.solve(1j * w * np.eye(keep.size) - A, B) for w in OMEGA])
 
 
-def test_response_meets_the_linearised_nonlinear_model_at_the_body():
-    # 32 and 64 links extrapolated as N^-2: 3e-7 on most entries, 7e-6 at most (the body's
-    # vertical response to its vertical force and to w_gust: the links' stretch, ten times
-    # larger with stretch 1e-6); 64 links alone 1e-6..1e-4. The gusts load the cable, the
-    # drogue's drag and the top body; the anchor's motion the cable's foot.
+@pytest.mark.parametrize("plane", tc.PLANES)
+def test_response_meets_the_linearised_nonlinear_model_at_the_body(plane):
+    # 32 and 64 links extrapolated as N^-2. In the plane (the coupled theory) 3e-7 on most
+    # entries, 7e-6 at most (the body's vertical response to its vertical force and to
+    # w_gust: the links' stretch, ten times larger with stretch 1e-6); laterally (the
+    # paper's theory, exact there) 7e-7. 64 links alone 1e-6..1e-4. The gusts load the
+    # cable, the drogue's drag and the top body; the anchor's motion the cable's foot.
     sys = windy_payload()
-    G = tc.transfer(sys, "longitudinal", inputs=INPUTS, outputs=OUTPUTS, in_plane="coupled")
+    inputs, outputs = SIGNALS[plane]
+    G = tc.transfer(sys, plane, inputs=inputs, outputs=outputs, in_plane="coupled")
     exact = np.moveaxis(G(1j * OMEGA), -1, 0)
-    coarse, fine = (_lumped_response(sys, N, 1e-7) for N in (32, 64))
+    coarse, fine = (_lumped_response(sys, N, plane) for N in (32, 64))
     error = np.abs((4.0 * fine - coarse) / 3.0 / exact - 1.0)
     assert error.max() < 2e-5, error.max()
     assert np.median(error) < 1e-6
@@ -145,3 +157,21 @@ def test_signals_and_selection():
     assert frd.input_labels == [f"{rigid}_F_x"] and frd.output_labels[0] == f"{rigid}_x_cm"
     with pytest.raises(tc.CaseError, match=f"{rigid}_M_y"):
         tc.transfer(sys, "longitudinal", inputs="nobody_F_x")
+
+
+def test_papers_theory_meets_the_coupled_one_on_a_nearly_straight_cable():
+    # the paper's in-plane response with a body (its forces, the gust on it, the anchor) has
+    # no independent lumped model here; where the cable turns by 0.18 deg and the body kinks
+    # it by 0.01 deg the two theories differ by the turn's square: 1e-5 measured (4x the turn
+    # at 2 m/s: 1.6e-4). Only the normal motions: a force along the cable, and the vertical
+    # gust on a nearly vertical cable, load the tangential motion the paper's theory leaves
+    # out (there the two differ by tens of percent)
+    sys = tc.load_case("windy300").replace("environment.wind_speed", 1.0)
+    sys = sys.replace("cable.bodies", (tc.PointBody(name="drogue", position=150.0, mass=0.5,
+                                                    drag_area=0.3, buoyancy=3.0),))
+    inputs = ["drogue_F_x", "F_x", "u_gust", "x_anchor"]
+    outputs = ["drogue_x_cm", "drogue_zeta", "x_cm", "theta"]
+    s = np.array([0.05j, 0.2j, 0.6j])
+    paper, coupled = (tc.transfer(sys, "longitudinal", inputs=inputs, outputs=outputs,
+                                  in_plane=theory)(s) for theory in ("delaurier", "coupled"))
+    np.testing.assert_allclose(paper, coupled, rtol=1e-4)
