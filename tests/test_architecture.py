@@ -24,7 +24,7 @@ LAYERS = [
      "coupled_polynomial", "frequency", "coupled_response", "regions", "string_lumped",
      "nonlinear"},
     {"entry_points"},
-    {"roots", "lumped", "limit_cycles", "sweep", "sweep_results",
+    {"roots", "mode_shapes", "lumped", "limit_cycles", "sweep", "sweep_results",
      "design", "design_spec", "turbulence", "feedback", "margins", "controllers", "tuning"},
     {"report", "text_report", "cli", "__main__"},
 ]

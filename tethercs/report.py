@@ -317,10 +317,6 @@ def _bode_section(sys):
     from .linear import linearize
     from .responseplot import plot_gust_bode
 
-    if sys.cable.bodies:  # said, not dropped: the exact transfer has no junctions yet
-        return _section("Gust responses", "<p>Frequency responses of a cable with bodies "
-                        "along it are not built yet; the roots above include the bodies.</p>",
-                        anchor="bode")
     lin = linearize(sys)
     parts = [_coupled_note(sys)]
     for plane, gust, output, what in BODE:

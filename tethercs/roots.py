@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import cmath
 import copy
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -183,7 +184,10 @@ class RootSet:
         return verdict
 
     def to_dict(self):
-        """JSON-friendly summary."""
+        """JSON-friendly summary (with bodies along the cable, ``moves_most``: per root the
+        body with the largest share of the mode's kinetic energy, and that share)."""
+        extra = {} if self.mode_bodies is None else dict(
+            moves_most=[[name, share] for name, share in self.mode_bodies])
         return dict(
             plane=self.plane,
             roots=[[float(r.real), float(r.imag)] for r in self.roots],
@@ -206,6 +210,7 @@ class RootSet:
             estimated_error=self.convergence.estimated_error,
             units=dict(roots="rad/s", frequency="rad/s", errors="rad/s", region="rad/s",
                        asymptote="1/s", time_scale="s"),
+            **extra,
         )
 
     def _model_label(self):
@@ -237,9 +242,28 @@ class RootSet:
                 "every root that could be unstable, so this is no verdict on the system "
                 "(search the default region for one)")
 
+    @functools.cached_property
+    def mode_bodies(self):
+        """Per root, ``(name, share)``: the body with the largest share of its mode's kinetic
+        energy (:func:`tethercs.mode_shapes.body_energy_shares`; the top body is ``"top"``),
+        or None for a system without bodies along the cable."""
+        eq = getattr(getattr(getattr(self.function, "model", None), "cable", None),
+                     "equilibrium", None)
+        system = getattr(eq, "system", None)
+        if not getattr(getattr(system, "cable", None), "bodies", ()) or not len(self.roots):
+            return None
+        from .mode_shapes import body_energy_shares
+
+        names, shares = body_energy_shares(system, self.plane, self.roots,
+                                           in_plane=theory_of(self.function).name)
+        return [(names[k], float(row[k])) for row, k in zip(shares, shares.argmax(axis=1))]
+
     def _root_rows(self):
-        """One row of strings per root, one per conjugate pair (written with ±)."""
+        """One row of strings per root, one per conjugate pair (written with ±); with bodies
+        along the cable the mode's dominant body and its share of the bodies' kinetic
+        energy."""
         sig = self.sigma_hat
+        bodies = self.mode_bodies
         rows = []
         for k, root in enumerate(self.roots):
             paired = abs(root.imag) > 1e-12 * max(1.0, abs(root)) and np.any(np.isclose(
@@ -249,20 +273,29 @@ class RootSet:
             im = f"{'±' if paired else ''}{abs(root.imag) if paired else root.imag:.6g}"
             shat = "" if sig is None else f"{sig[k].real:.4g}"
             mult = f" (x{self.multiplicity[k]})" if self.multiplicity[k] > 1 else ""
-            rows.append((f"{root.real:.6g}", im, f"{self.damping_ratio[k]:.4g}",
-                         f"{self.period[k]:.4g}", shat, f"{self.errors[k]:.1e}{mult}"))
+            row = (f"{root.real:.6g}", im, f"{self.damping_ratio[k]:.4g}",
+                   f"{self.period[k]:.4g}", shat, f"{self.errors[k]:.1e}{mult}")
+            if bodies is not None:
+                row += (f"{bodies[k][0]} {100.0 * bodies[k][1]:.0f}%",)
+            rows.append(row)
         return rows
 
     _HEADER = ("Re [1/s]", "Im [rad/s]", "zeta", "period [s]", "sigma t*", "error")
+    _BODY = "moves most"  # the column with bodies along the cable
+
+    def _header(self):
+        return self._HEADER + ((self._BODY,) if self.mode_bodies is not None else ())
 
     def _table(self):
         head = self._head()
-        return Table(head[0], self._HEADER, self._root_rows(),
+        return Table(head[0], self._header(), self._root_rows(),
                      notes=tuple(head[1:]) + (self._tail(),))
 
     def __str__(self):
-        rows = ["  {:>12} {:>12} {:>10} {:>10} {:>10} {:>9}".format(*row)
-                for row in [self._HEADER] + self._root_rows()]
+        header = self._header()
+        line = "  {:>12} {:>12} {:>10} {:>10} {:>10} {:>9}" + (
+            "  {:<}" if len(header) > len(self._HEADER) else "")
+        rows = [line.format(*row) for row in [header] + self._root_rows()]
         head = self._head()
         return "\n".join([head[0]] + ["  " + h for h in head[1:]] + rows
                          + ["  " + self._tail()])
