@@ -154,6 +154,7 @@ class _Layout:
     sections: dict  # plane -> section count
     dofs: dict  # plane -> body degrees of freedom
     theories: dict = field(default_factory=dict)  # plane -> its CableTheory
+    bodies: int = 0  # bodies along the cable
     offsets: dict = field(default_factory=dict)  # plane -> start of its block
     size: int = 0
 
@@ -171,9 +172,10 @@ class _Layout:
         return self.theories[plane].design_section_size()
 
     def block_size(self, plane):
-        """Chain coefficients, M, C, K and T0 of one plane."""
-        return (self.section_size(plane) * self.sections[plane] + 3 * self.dofs[plane] ** 2
-                + 1)
+        """Chain coefficients (bodies along the cable included), M, C, K and T0 of one
+        plane."""
+        return self.theories[plane].design_block_size(self.sections[plane], self.dofs[plane],
+                                                      self.bodies)
 
 
 class _ModelMap:
@@ -472,7 +474,7 @@ class DesignProblem:
                                  for pl in self.planes},
                                 {pl: self.theories[k][pl].design_dofs(
                                     root_sets[k, pl].function.model) for pl in self.planes},
-                                self.theories[k])
+                                self.theories[k], len(self.point_systems[k].cable.bodies))
                         for k in range(len(self.points))]
         self._functions = {}
         self.map.forget()  # the layout (section counts) may have changed

@@ -47,7 +47,7 @@ from .linear import (assemble_6dof, cross_matrix, dimensional_derivatives, pitch
 
 __all__ = ["Junction", "PointJunction", "RigidJunction", "JunctionChain", "junctions_of",
            "discretize_with_junctions", "link_lengths", "refuse_bodies", "rigid_parts", "Piece",
-           "section_counts"]
+           "section_counts", "design_pieces", "JUNCTION_FIELDS"]
 
 _PLANE_DOFS = {"longitudinal": (0, 2, 4), "lateral": (1, 3, 5)}
 
@@ -462,6 +462,25 @@ class Piece:
 
     def tangential_gust_loads(self, s):
         return self._line.tangential_gust_loads(self.start + np.asarray(s, dtype=float))
+
+
+JUNCTION_FIELDS = ("above", "below", "mass", "damping", "stiffness")
+"""A point junction's numbers in the CasADi design's theta (:class:`PointJunction`)."""
+
+
+def design_pieces(line, n, order=4):
+    """Each piece of a line with bodies on n sections of its own, and the junctions: the
+    CasADi design's fixed layout (a design may move a body along the cable). Point bodies
+    only: a rigid body's junction is refused by name."""
+    junctions = junctions_of(line)
+    for junction in junctions:
+        if not isinstance(junction, PointJunction):
+            raise CaseError(f"cable.bodies.{junction.name}", "a rigid body", "point bodies "
+                            "only in the CasADi design (tethercs.design.optimize)")
+    stations = [0.0] + [b.position for b in line.equilibrium.bodies] + [float(line.length)]
+    return ([discretize(Piece(line, a, b), n, order) for a, b in zip(stations[:-1],
+                                                                     stations[1:])],
+            junctions)
 
 
 def section_counts(lengths, segments):

@@ -113,6 +113,11 @@ class CableTheory(abc.ABC):
     def design_section_size(self):
         """theta entries per cable section."""
 
+    def design_block_size(self, n, dofs, bodies):
+        """theta entries of one plane: its chain on n sections, M, C, K and T0 (a theory that
+        takes ``bodies`` along the cable in its design adds their entries)."""
+        return self.design_section_size() * n + 3 * dofs**2 + 1
+
     @abc.abstractmethod
     def design_theta(self, plane_model, n):
         """(chain entries, (M, C, K)) of a plane model on n sections: its part of theta."""

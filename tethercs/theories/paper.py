@@ -18,7 +18,7 @@ from ..cable import CableChain, compiled_kernels, discretize, polynomial_section
 from ..exact import CharacteristicFunction, body_determinants, cable_chain, combination, terminated
 from ..frequency import paper_transfer
 from ..junction_response import junction_transfer
-from ..junctions import refuse_bodies
+from ..junctions import JUNCTION_FIELDS, design_pieces
 from ..realpair import RealPair
 from ..string_lumped import string_lumped
 from .base import CableTheory, FunctionBatch, has_bodies
@@ -62,13 +62,23 @@ class PaperTheory(CableTheory):
     def design_section_size(self):
         return len(CHAIN_FIELDS)
 
+    def design_block_size(self, n, dofs, bodies):
+        # each piece of cable between the bodies on n sections, each point body's entries
+        return (len(CHAIN_FIELDS) * n * (bodies + 1) + len(JUNCTION_FIELDS) * bodies
+                + 3 * dofs**2 + 1)
+
     def design_theta(self, plane_model, n):
-        refuse_bodies(plane_model.cable.equilibrium.system, "the CasADi design")
-        return (chain_theta(plane_model.cable, n),
-                (plane_model.M, plane_model.C, plane_model.K))
+        matrices = (plane_model.M, plane_model.C, plane_model.K)
+        if has_bodies(plane_model):
+            return junction_chain_theta(plane_model.cable, n), matrices
+        return chain_theta(plane_model.cable, n), matrices
 
     def design_chi(self, plane, plane_model, n, dofs, ring):
-        refuse_bodies(plane_model.cable.equilibrium.system, "the CasADi design")
+        if has_bodies(plane_model):
+            chains, junctions = design_pieces(plane_model.cable, n)
+            squarings = [k for chain in chains for k in squarings_for(chain, ring)]
+            return squarings, junction_chi_function(plane, n, len(junctions), dofs,
+                                                    max(squarings))
         squarings = squarings_for(discretize(plane_model.cable, n, 4), ring)
         return squarings, chi_function(plane, n, dofs, max(squarings))
 
@@ -170,3 +180,56 @@ def chi_function(plane, n, dofs, halvings):
     # Expanded to scalar operations once built: evaluating it in the root finders is then ~4x
     # faster than through the MX graph (measured on benchmarks/bench_design.py).
     return ca.Function(f"chi_{plane}", [re, im, theta], [value.re, value.im]).expand()
+
+
+# The design with point bodies along the cable
+
+def junction_chain_theta(line, n):
+    """Each piece's chain coefficients on n sections (the layout of :func:`chain_theta`),
+    then each point body's :data:`~tethercs.junctions.JUNCTION_FIELDS`."""
+    chains, junctions = design_pieces(line, n)
+    return ([x for chain in chains for name in CHAIN_FIELDS for x in getattr(chain, name)]
+            + [float(getattr(j, name)) for j in junctions for name in JUNCTION_FIELDS])
+
+
+def junction_chi_function(plane, n, bodies, dofs, halvings):
+    """:func:`chi_function` through the point bodies along the cable: each piece's n sections
+    folded as there, each body's transfer ``y+ = y-``, ``y'+ = (Z y- + T- y'-)/T+``,
+    ``Z = m s^2 + c s + k`` between the pieces (the physical transfer: chi up to a positive
+    factor)."""
+    import casadi as ca
+
+    c, state = ca.SX.sym("c", _EXPONENT_FIELDS), ca.SX.sym("state", 4)
+    xr, xi = ca.SX.sym("xr"), ca.SX.sym("xi")
+    x = RealPair(xr, xi)
+    y, p = polynomial_section(_Section(c), 0, x, x * x, RealPair(state[0], state[1]),
+                              RealPair(state[2], state[3]), halvings)
+    section = ca.Function("section", [state, c, xr, xi], [ca.vertcat(y.re, y.im, p.re, p.im)])
+    chain = section.mapaccum("chain", n)
+
+    fields, pieces = len(CHAIN_FIELDS), bodies + 1
+    junction_at = fields * n * pieces
+    theta = ca.MX.sym("theta", junction_at + len(JUNCTION_FIELDS) * bodies + 3 * dofs**2 + 1)
+    re, im = ca.MX.sym("re"), ca.MX.sym("im")
+    s = RealPair(re, im)
+    top = ca.DM([0.0, 0.0, 1.0, 0.0])
+    for k in range(pieces):
+        start = fields * n * k
+        coefficients = ca.reshape(theta[start:start + _EXPONENT_FIELDS * n], n,
+                                  _EXPONENT_FIELDS).T
+        top = chain(top, coefficients, ca.repmat(re, 1, n), ca.repmat(im, 1, n))[:, n - 1]
+        y, p = RealPair(top[0], top[1]), RealPair(top[2], top[3])
+        if k < bodies:
+            above, below, mass, damping, stiffness = (
+                theta[junction_at + len(JUNCTION_FIELDS) * k + i]
+                for i in range(len(JUNCTION_FIELDS)))
+            Z = (s * mass + damping) * s + stiffness
+            p = (Z * y + p * below) * (1.0 / above)
+            top = ca.vertcat(y.re, y.im, p.re, p.im)
+    at = junction_at + len(JUNCTION_FIELDS) * bodies
+    mats = []
+    for _ in range(3):
+        mats.append([[theta[at + i * dofs + j] for j in range(dofs)] for i in range(dofs)])
+        at += dofs * dofs
+    value = terminated(y, p, *mats, theta[at], s)
+    return ca.Function(f"chi_{plane}_bodies", [re, im, theta], [value.re, value.im]).expand()

@@ -1,0 +1,72 @@
+"""Design variables on a point body along the cable (tethercs.design.optimize, the paper's
+theory): the CasADi chi through the junctions, each piece of cable on the design's sections.
+
+References: a brute-force scan of certified root searches over the variable, and central
+differences of accurate roots for the root gradient.
+"""
+
+import numpy as np
+import pytest
+
+import tethercs as tc
+from tethercs.design import DesignProblem, Variable, _pick_tracks, optimize
+
+
+@pytest.fixture(scope="module")
+def payload():
+    return tc.load_case("delaurier1972_payload").replace("analysis.in_plane", "delaurier")
+
+
+def test_payload_position_optimum_matches_a_scan(payload):
+    # the lateral pendulum mode is least damped with the pod near 430 m up the tether, and
+    # the certified abscissa of each scan point has its minimum there (a parabola through the
+    # scan's 7.5 m grid is good to ~0.5 m)
+    name = "cable.bodies.payload.position"
+    result = optimize(payload, [Variable(name, 150.0, 1000.0)], planes=["lateral"])
+    assert result.certified and result.stats["success"]
+    xs = np.linspace(400.0, 460.0, 9)
+    values = [tc.roots(payload.replace(name, float(x)), "lateral").spectral_abscissa
+              for x in xs]
+    i = int(np.argmin(values))
+    assert 0 < i < xs.size - 1
+    fit = np.polyfit(xs[i - 2:i + 3], values[i - 2:i + 3], 2)
+    best = -fit[1] / (2.0 * fit[0])
+    assert result.variables[name] == pytest.approx(best, abs=3.0)
+    assert result.final_abscissa <= min(values) + 1e-12  # no scan point is better
+    assert result.final_abscissa == pytest.approx(np.polyval(fit, best), rel=2e-6)
+    assert result.final_abscissa < result.initial_abscissa
+    fresh = tc.roots(payload.replace(name, result.variables[name]), "lateral")
+    assert fresh.certified and fresh.spectral_abscissa == pytest.approx(
+        result.final_abscissa, rel=1e-7)
+
+
+def test_root_gradient_in_the_payload_mass(payload):
+    # the implicit-function gradient through the junction against a central difference of
+    # roots accurate to 1e-11 (the design's sections meet 1e-6: 1e-4 on the gradient)
+    name = "cable.bodies.payload.mass"
+    m0 = payload.cable.bodies[0].mass
+    problem = DesignProblem(payload, [Variable(name, 0.5 * m0, 2.0 * m0)],
+                            planes=["longitudinal"])
+    before = problem.certified_roots(problem.initial)
+    tracks = _pick_tracks(before, 1)
+    problem.prepare(before, tracks)
+    track = tracks[0]
+    gradient = problem.root_gradient(track, problem.initial, track.root)[0]
+    h = 1e-3 * m0
+    moved = [tc.track_root(payload.replace(name, m0 + d), "longitudinal", track.root,
+                           tolerance=1e-11)[0] for d in (h, -h)]
+    fd = (moved[0] - moved[1]) / (2.0 * h)
+    assert abs(fd) > 0
+    assert abs(gradient - fd) <= 1e-3 * abs(fd)
+
+
+def test_refused_where_the_design_has_no_junction(payload):
+    tandem = tc.load_case("tandem_aerostat")
+    rigid = next(b.name for b in tandem.cable.bodies if b.is_rigid)
+    with pytest.raises(tc.CaseError, match=f"cable.bodies.{rigid}.*point bodies only"):
+        optimize(tandem, [Variable(f"cable.bodies.{rigid}.mass", 500.0, 700.0)],
+                 planes=["lateral"])
+    with pytest.raises(tc.CaseError, match="cable.bodies.*CasADi design"):
+        optimize(payload.replace("analysis.in_plane", "coupled"),
+                 [Variable("cable.bodies.payload.mass", 100.0, 200.0)],
+                 planes=["longitudinal"])
