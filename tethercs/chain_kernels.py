@@ -227,8 +227,14 @@ def junction_top_state(chain, sigma, derivative):
 
 def junction_point(chain, x):
     """:func:`junction_top_state` at one complex point with its derivative, as Python numbers
-    (Newton steps)."""
+    (Newton steps): with point bodies only, one kernel call on plain numbers (each junction
+    from its polynomial coefficients), else each junction's transfer passed in."""
     cols, ends = _joined_columns(chain)
+    coefficients = _point_coefficients(chain)
+    if coefficients is not None:
+        yr, yi, pr, pi, dyr, dyi, dpr, dpi, log = _paper_joined_point(cols, ends, coefficients,
+                                                                      x.real, x.imag)
+        return complex(yr, yi), complex(pr, pi), complex(dyr, dyi), complex(dpr, dpi), log
     values = []
     for junction in chain.junctions:
         P, dP = junction.transfer_at(x)
@@ -239,6 +245,55 @@ def junction_point(chain, x):
     _paper_joined(cols, ends, J, np.array([x.real]), np.array([x.imag]), True, out)
     yr, yi, pr, pi, dyr, dyi, dpr, dpi, log = out[:, 0].tolist()
     return complex(yr, yi), complex(pr, pi), complex(dyr, dyi), complex(dpr, dpi), log
+
+
+def _point_coefficients(chain):
+    """Each point junction's ``(T+, T-, m, c, k)``, (joints, 5), or None where a junction is
+    not a point body's (cached)."""
+    if "_kernel_points" not in chain.__dict__:
+        fields = ("above", "below", "mass", "damping", "stiffness")
+        rows = [[float(getattr(j, f, math.nan)) for f in fields] for j in chain.junctions]
+        table = np.array(rows, dtype=float).reshape(-1, 5)
+        kinds = {type(j).__name__ for j in chain.junctions}
+        chain.__dict__["_kernel_points"] = (table if kinds == {"PointJunction"}
+                                            and np.isfinite(table).all() else None)
+    return chain.__dict__["_kernel_points"]
+
+
+@_jit
+def _paper_joined_point(cols, ends, coefficients, x, w):
+    """:func:`_paper_joined` at one point with point junctions only, on plain numbers: each
+    piece as :func:`_paper_point` marches a chain, ``y+ = T+ y``, ``y'+ = Z y + T- y'`` (and
+    their derivatives) between the pieces."""
+    st = np.zeros((8, 1))
+    st[2, 0] = 1.0
+    log = np.zeros(1)
+    first = 0
+    s = complex(x, w)
+    for piece in range(ends.size):
+        last = ends[piece]
+        for i in range(first, last):
+            c = (cols[0, i], cols[1, i], cols[2, i], cols[3, i], cols[4, i], cols[5, i],
+                 cols[6, i], cols[7, i])
+            log[0] += _section(x, w, c, True, st, 0) + c[7]
+            if (i - first) % 8 == 7 or i == last - 1:
+                _renormalise(st, log, 1)
+        if piece < coefficients.shape[0]:
+            above, below, mass, damping, stiffness = (
+                coefficients[piece, 0], coefficients[piece, 1], coefficients[piece, 2],
+                coefficients[piece, 3], coefficients[piece, 4])
+            Z = (mass * s + damping) * s + stiffness
+            dZ = 2.0 * mass * s + damping
+            y, p = complex(st[0, 0], st[1, 0]), complex(st[2, 0], st[3, 0])
+            dy, dp = complex(st[4, 0], st[5, 0]), complex(st[6, 0], st[7, 0])
+            u, v = above * dy, dZ * y + Z * dy + below * dp
+            st[4, 0], st[5, 0], st[6, 0], st[7, 0] = u.real, u.imag, v.real, v.imag
+            u, v = above * y, Z * y + below * p
+            st[0, 0], st[1, 0], st[2, 0], st[3, 0] = u.real, u.imag, v.real, v.imag
+            _renormalise(st, log, 1)
+        first = last
+    return (st[0, 0], st[1, 0], st[2, 0], st[3, 0], st[4, 0], st[5, 0], st[6, 0], st[7, 0],
+            log[0])
 
 
 def _joined_columns(chain):
