@@ -26,7 +26,8 @@ import numpy as np
 from .chain_numerics import _SERIES_GROWTH, COSH, DSINHC, SINHC
 
 __all__ = ["AVAILABLE", "ready", "paper_top_state", "paper_point", "coupled_series",
-           "junction_top_state", "junction_point", "coupled_junction_series"]
+           "junction_top_state", "junction_point", "coupled_junction_series",
+           "coupled_junction_point"]
 
 AVAILABLE = (importlib.util.find_spec("numba") is not None
              and os.environ.get("TETHERCS_COMPILED", "1") != "0")
@@ -624,6 +625,30 @@ def coupled_junction_series(chain, sigma, derivative, found):
     _coupled_joined(rows, growths, ends, weights, kinds, poly, J, sigma, bool(derivative),
                     _SERIES_GROWTH, log0, p, dp, log)
     return p, (dp if derivative else None), log
+
+
+def coupled_junction_point(chain, x, found):
+    """:func:`coupled_junction_series` at one point with its derivative (Newton steps), as
+    lists (p, dp); None where a junction is not a polynomial (then pass its values). The
+    kernel's inputs are prepared once per plan (cached)."""
+    cache = chain.__dict__.setdefault("_kernel_point_inputs", {})
+    key = id(found)
+    if key not in cache or cache[key][0] is not found:
+        kinds, poly = _junction_polynomials(chain)
+        if (kinds == 0).any():
+            cache[key] = found, None
+        else:
+            rows, growths, ends, weights, log0 = _joined_rows(chain, found)
+            cache[key] = found, (rows, growths, ends, weights, kinds, poly,
+                                 np.zeros((kinds.size, 2, 4, 4, 0), complex), log0)
+    inputs = cache[key][1]
+    if inputs is None:
+        return None
+    rows, growths, ends, weights, kinds, poly, J, log0 = inputs
+    p, dp = np.empty((6, 1), complex), np.empty((6, 1), complex)
+    _coupled_joined(rows, growths, ends, weights, kinds, poly, J, np.array([x]), True,
+                    _SERIES_GROWTH, log0, p, dp, np.empty(1))
+    return p[:, 0].tolist(), dp[:, 0].tolist()
 
 
 def _junction_polynomials(chain):

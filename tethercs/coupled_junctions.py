@@ -354,9 +354,11 @@ class CoupledJunctionChain:
         found = None if kernels is None else self._series_plans(abs(x))
         if found is None:
             p, dp, _ = self.top_state(np.array([complex(x)]))
-        else:
-            p, dp, _ = kernels.coupled_junction_series(self, np.array([complex(x)]), True,
-                                                       found)
+            return p[:, 0].tolist(), dp[:, 0].tolist()
+        point = kernels.coupled_junction_point(self, complex(x), found)
+        if point is not None:  # point bodies: the kernel alone, its inputs prepared once
+            return point
+        p, dp, _ = kernels.coupled_junction_series(self, np.array([complex(x)]), True, found)
         return p[:, 0].tolist(), dp[:, 0].tolist()
 
     def _compiled(self, kernels, flat, derivative):
