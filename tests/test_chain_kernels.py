@@ -138,7 +138,7 @@ def test_coupled_junction_kernel_matches_the_numpy_paths(count):
     chain = coupled_junction_chain(lin.longitudinal.cable, 64, 4)
     z = _points(lin.longitudinal, count)
     p, dp, scale = chain.top_state(z, True)
-    for q, dq, ref in (chain._block(z), chain._pair_block(z)):
+    for q, dq, ref in (chain._block(z), chain._pair_block(z), chain._series_block(z, True)):
         ratio = np.exp(ref - scale)
         for a, b in ((p, q), (dp, dq)):
             assert (np.abs(a - b * ratio).max(axis=0) / np.abs(a).max(axis=0)).max() < 1e-11

@@ -300,33 +300,36 @@ class CoupledJunctionChain:
         return sum(p.segments for p in self.pieces)
 
     def top_state(self, sigma, derivative=True):
+        """:meth:`CoupledChain.top_state` of the chain with junctions: up to
+        :data:`_KERNEL_POINTS` points each piece's compiled series march with the junctions
+        between; more points the plain chain's series march in blocks of similar ``|sigma|``
+        (:meth:`_series_block`), else the pair of anchor solutions marched piece by piece;
+        few points without the kernels every section and junction at once."""
         sigma = np.asarray(sigma, dtype=complex)
         flat = sigma.ravel()
         kernels = compiled_kernels()
-        compiled = None if kernels is None else self._compiled(kernels, flat, derivative)
-        if compiled is not None:  # each piece's compiled series march, junctions between
-            p, dp, log_scale = compiled
-            shape = (6,) + sigma.shape
-            return (p.reshape(shape), dp.reshape(shape) if derivative else None,
-                    log_scale.reshape(sigma.shape))
-        if flat.size > _PAIR_FROM:  # march the pair of anchor solutions
-            order = np.argsort(np.abs(flat))  # blocks of similar |sigma|, as the plain chain
-            parts = [self._pair_block(flat[order[i:i + _CHUNK]])
-                     for i in range(0, flat.size, _CHUNK)]
-            back = np.argsort(order)
-            p = np.concatenate([a[0] for a in parts], axis=1)[:, back]
-            dp = np.concatenate([a[1] for a in parts], axis=1)[:, back]
-            log_scale = np.concatenate([a[2] for a in parts])[back]
-            shape = (6,) + sigma.shape
-            return (p.reshape(shape), dp.reshape(shape) if derivative else None,
-                    log_scale.reshape(sigma.shape))
-        parts = [self._block(flat[i:i + _BLOCK]) for i in range(0, flat.size, _BLOCK)]
-        p = np.concatenate([a[0] for a in parts], axis=1) if parts else np.zeros((6, 0))
-        dp = np.concatenate([a[1] for a in parts], axis=1) if parts else np.zeros((6, 0))
-        log_scale = np.concatenate([a[2] for a in parts]) if parts else np.zeros(0)
+        found = None
+        if kernels is not None and flat.size <= _KERNEL_POINTS:
+            found = self._compiled(kernels, flat, derivative)
+        if found is None and flat.size > _PAIR_FROM:
+            found = self._sorted_blocks(flat, derivative)
+        if found is None:
+            parts = [self._block(flat[i:i + _BLOCK]) for i in range(0, flat.size, _BLOCK)]
+            found = _joined(parts, flat.size, np.arange(flat.size))
+        p, dp, log_scale = found
         shape = (6,) + sigma.shape
         return (p.reshape(shape), dp.reshape(shape) if derivative else None,
                 log_scale.reshape(sigma.shape))
+
+    def _sorted_blocks(self, flat, derivative):
+        """Many points in blocks of similar ``|sigma|`` (as the plain chain): the series
+        march where it applies, else the pair marched piece by piece."""
+        order = np.argsort(np.abs(flat))
+        blocks = [flat[order[i:i + _CHUNK]] for i in range(0, flat.size, _CHUNK)]
+        parts = [self._series_block(x, derivative) for x in blocks]
+        if any(part is None for part in parts):
+            parts = [self._pair_block(x) for x in blocks]
+        return _joined(parts, flat.size, np.argsort(order))
 
     def _block(self, x):
         p = np.zeros((x.size, 6), complex)
@@ -362,29 +365,12 @@ class CoupledJunctionChain:
         return p[:, 0].tolist(), dp[:, 0].tolist()
 
     def _compiled(self, kernels, flat, derivative):
-        """The compiled series march on blocks of similar |sigma| (each block with the plans
-        of its radius: the slow points need fewer terms), or None where a piece has no
-        series at some block's radius (then the numpy paths serve)."""
-        if flat.size <= _KERNEL_POINTS:
-            found = self._series_plans(float(np.abs(flat).max()) if flat.size else 0.0)
-            if found is None:
-                return None
-            return kernels.coupled_junction_series(self, flat, derivative, found)
-        size = np.abs(flat)
-        order = np.argsort(size, kind="stable")
-        blocks = [order[i:i + _KERNEL_POINTS] for i in range(0, flat.size, _KERNEL_POINTS)]
-        plans = [self._series_plans(float(size[b].max())) for b in blocks]
-        if any(f is None for f in plans):
+        """The compiled series march of a few points, or None where a piece has no series at
+        their radius (then the numpy paths serve)."""
+        found = self._series_plans(float(np.abs(flat).max()) if flat.size else 0.0)
+        if found is None:
             return None
-        p = np.empty((6, flat.size), complex)
-        dp = np.empty((6, flat.size), complex)
-        log_scale = np.empty(flat.size)
-        for b, found in zip(blocks, plans):
-            q, dq, scale = kernels.coupled_junction_series(self, flat[b], derivative, found)
-            p[:, b], log_scale[b] = q, scale
-            if derivative:
-                dp[:, b] = dq
-        return p, (dp if derivative else None), log_scale
+        return kernels.coupled_junction_series(self, flat, derivative, found)
 
     def _series_plans(self, radius):
         """Each piece's ``(chain, plan, weight)`` for points of modulus at most ``radius``
@@ -396,6 +382,37 @@ class CoupledJunctionChain:
             found = [piece._series_at(bucket) for piece in self.pieces]
             cache[bucket] = None if any(f is None for f in found) else found
         return cache[bucket]
+
+    def _series_block(self, x, derivative):
+        """Many points on the plain chain's series march
+        (:meth:`CoupledChain._top_state_series`) over the pieces' groups, each point
+        junction's polynomial ``P0 + sigma P1 + sigma^2 P2`` multiplied into the last group
+        of the piece below it (its series two terms longer: no more groups than the plain
+        chain); None where a junction is not a polynomial or a piece has no series here."""
+        if any(getattr(j, "polynomial", None) is None for j in self.junctions):
+            return None
+        found = [piece._series_for(x, bucketed=False) for piece in self.pieces]
+        if any(f is None for f in found):
+            return None
+        degree = max(plan[1] for _, plan, _ in found) + (2 if self.junctions else 0)
+        series, growths = [], []
+        for k, (_, (_, used, piece_series, piece_growths), _) in enumerate(found):
+            groups = np.zeros((piece_series.shape[0], degree + 1, 4, 4))
+            groups[:, :used + 1] = piece_series[:, :used + 1]
+            if k < len(self.junctions):  # P(sigma) M(sigma), term by term
+                P = self.junctions[k].polynomial
+                last = groups[-1, :used + 1].copy()
+                groups[-1] = 0.0
+                for a in range(3):
+                    groups[-1, a:a + used + 1] += P[a] @ last
+            series.append(groups)
+            growths.append(piece_growths)
+        first, plan, _ = found[0]
+        p, dp, log_scale = first._top_state_series(x, derivative, plan[0], degree,
+                                                   np.concatenate(series),
+                                                   np.concatenate(growths))
+        log_scale = log_scale + sum(float(f[0].log_factor.sum()) for f in found[1:])
+        return p, dp, log_scale
 
     def _pair_block(self, x):
         """The two anchor solutions marched by each piece's own many-point path, carried
@@ -418,12 +435,13 @@ def _march_pair(chain, sigma, V):
     """March a pair of solutions (and their derivatives), ``V[:, k]``, up a piece: the
     chain's own many-point paths (:meth:`CoupledChain._top_state_many`) from any start."""
     radius = float(np.abs(sigma).max()) if sigma.size else 0.0
-    plan = chain._series_plan(radius)
-    weight = chain._ortho_weight(radius)
-    log_scale = np.full(sigma.size, float(chain.log_factor.sum()))
-    if plan is None:
+    found = chain._series_for(sigma, bucketed=False)  # cached, split where needed
+    if found is None:
+        weight = chain._ortho_weight(radius)
+        log_scale = np.full(sigma.size, float(chain.log_factor.sum()))
         return _long_pair(chain, sigma, V, weight, radius, log_scale)
-    group, degree, series, growths = plan
+    chain, (group, degree, series, growths), weight = found
+    log_scale = np.full(sigma.size, float(chain.log_factor.sum()))
     P = sigma.size
     powers = np.empty((degree + 1, P), dtype=complex)
     powers[0] = 1.0
@@ -464,6 +482,16 @@ def _long_pair(chain, sigma, V, weight, radius, log_scale):
                 growth = 0.0
     log_scale += _orthonormalise(V, weight)
     return V, log_scale
+
+
+def _joined(parts, size, back):
+    """(p, dp, log_scale) of blocks of points, put back in the points' order."""
+    if not parts:
+        return np.zeros((6, 0), complex), np.zeros((6, 0), complex), np.zeros(0)
+    p = np.concatenate([a[0] for a in parts], axis=1)[:, back]
+    dp = (None if parts[0][1] is None
+          else np.concatenate([a[1] for a in parts], axis=1)[:, back])
+    return p, dp, np.concatenate([a[2] for a in parts])[back]
 
 
 def _apply(C, dC, p, dp):
