@@ -208,17 +208,23 @@ def junction_top_state(chain, sigma, derivative):
         return tuple(out)
     cols, ends = _joined_columns(chain)
     P = sigma.size
-    J = np.empty((16, len(chain.junctions), P))
     order = np.argsort(np.abs(sigma), kind="stable")  # blocks of similar |sigma|
     z = sigma[order]
-    for j, junction in enumerate(chain.junctions):
-        values, slopes = junction.transfer(z, derivative)
-        entries = values + (slopes if derivative else (0.0,) * 4)
-        for e, v in enumerate(entries):
-            v = np.broadcast_to(np.asarray(v, dtype=complex), z.shape)
-            J[2 * e, j], J[2 * e + 1, j] = v.real, v.imag
+    coefficients = _point_coefficients(chain)
+    if coefficients is not None:  # point bodies: their polynomials evaluated in the kernel
+        J = np.empty((16, 0, P))
+    else:
+        coefficients = np.empty((0, 5))
+        J = np.empty((16, len(chain.junctions), P))
+        for j, junction in enumerate(chain.junctions):
+            values, slopes = junction.transfer(z, derivative)
+            entries = values + (slopes if derivative else (0.0,) * 4)
+            for e, v in enumerate(entries):
+                v = np.broadcast_to(np.asarray(v, dtype=complex), z.shape)
+                J[2 * e, j], J[2 * e + 1, j] = v.real, v.imag
     out = np.empty((9, P))
-    _paper_joined(cols, ends, J, z.real.copy(), z.imag.copy(), bool(derivative), out)
+    _paper_joined(cols, ends, coefficients, J, z.real.copy(), z.imag.copy(), bool(derivative),
+                  out)
     out[:, order] = out.copy()
     y, p = out[0] + 1j * out[1], out[2] + 1j * out[3]
     if not derivative:
@@ -243,7 +249,8 @@ def junction_point(chain, x):
             values += (v.real, v.imag)
     J = np.array(values).reshape(-1, 16).T.copy().reshape(16, -1, 1)
     out = np.empty((9, 1))
-    _paper_joined(cols, ends, J, np.array([x.real]), np.array([x.imag]), True, out)
+    _paper_joined(cols, ends, np.empty((0, 5)), J, np.array([x.real]), np.array([x.imag]), True,
+                  out)
     yr, yi, pr, pi, dyr, dyi, dpr, dpi, log = out[:, 0].tolist()
     return complex(yr, yi), complex(pr, pi), complex(dyr, dyi), complex(dpr, dpi), log
 
@@ -270,7 +277,6 @@ def _paper_joined_point(cols, ends, coefficients, x, w):
     st[2, 0] = 1.0
     log = np.zeros(1)
     first = 0
-    s = complex(x, w)
     for piece in range(ends.size):
         last = ends[piece]
         for i in range(first, last):
@@ -280,21 +286,30 @@ def _paper_joined_point(cols, ends, coefficients, x, w):
             if (i - first) % 8 == 7 or i == last - 1:
                 _renormalise(st, log, 1)
         if piece < coefficients.shape[0]:
-            above, below, mass, damping, stiffness = (
-                coefficients[piece, 0], coefficients[piece, 1], coefficients[piece, 2],
-                coefficients[piece, 3], coefficients[piece, 4])
-            Z = (mass * s + damping) * s + stiffness
-            dZ = 2.0 * mass * s + damping
-            y, p = complex(st[0, 0], st[1, 0]), complex(st[2, 0], st[3, 0])
-            dy, dp = complex(st[4, 0], st[5, 0]), complex(st[6, 0], st[7, 0])
-            u, v = above * dy, dZ * y + Z * dy + below * dp
-            st[4, 0], st[5, 0], st[6, 0], st[7, 0] = u.real, u.imag, v.real, v.imag
-            u, v = above * y, Z * y + below * p
-            st[0, 0], st[1, 0], st[2, 0], st[3, 0] = u.real, u.imag, v.real, v.imag
+            _point_junction(coefficients, piece, x, w, True, st, 0)
             _renormalise(st, log, 1)
         first = last
     return (st[0, 0], st[1, 0], st[2, 0], st[3, 0], st[4, 0], st[5, 0], st[6, 0], st[7, 0],
             log[0])
+
+
+@_jit(inline=True)
+def _point_junction(coefficients, j, x, w, derivative, st, k):
+    """Point k's state through point junction j: ``y+ = T+ y``, ``y'+ = Z y + T- y'``,
+    ``Z = m s^2 + c s + k`` from its coefficients ``(T+, T-, m, c, k)``, and the
+    derivatives."""
+    above, below, mass = coefficients[j, 0], coefficients[j, 1], coefficients[j, 2]
+    damping, stiffness = coefficients[j, 3], coefficients[j, 4]
+    s = complex(x, w)
+    Z = (mass * s + damping) * s + stiffness
+    y, p = complex(st[0, k], st[1, k]), complex(st[2, k], st[3, k])
+    if derivative:
+        dZ = 2.0 * mass * s + damping
+        dy, dp = complex(st[4, k], st[5, k]), complex(st[6, k], st[7, k])
+        u, v = above * dy, dZ * y + Z * dy + below * dp
+        st[4, k], st[5, k], st[6, k], st[7, k] = u.real, u.imag, v.real, v.imag
+    u, v = above * y, Z * y + below * p
+    st[0, k], st[1, k], st[2, k], st[3, k] = u.real, u.imag, v.real, v.imag
 
 
 def _joined_columns(chain):
@@ -309,8 +324,11 @@ def _joined_columns(chain):
 
 
 @_jit
-def _paper_joined(cols, ends, J, xr, xi, derivative, out):
-    P, joints = xr.size, J.shape[1]
+def _paper_joined(cols, ends, coefficients, J, xr, xi, derivative, out):
+    """The pieces marched as :func:`_paper_march`, each junction between them from its point
+    coefficients (:func:`_point_coefficients`) or else from its values ``J``."""
+    P = xr.size
+    joints = max(coefficients.shape[0], J.shape[1])
     st = np.zeros((8, _BLOCK))
     log = np.zeros(_BLOCK)
     for b0 in range(0, P, _BLOCK):
@@ -340,7 +358,10 @@ def _paper_joined(cols, ends, J, xr, xi, derivative, out):
                     _renormalise(st, log, m)
             if piece < joints:
                 for k in range(m):
-                    _junction(J, piece, b0 + k, derivative, st, k)
+                    if coefficients.shape[0]:
+                        _point_junction(coefficients, piece, bx[k], bw[k], derivative, st, k)
+                    else:
+                        _junction(J, piece, b0 + k, derivative, st, k)
                 _renormalise(st, log, m)
             first = last
         out[:8, b0:b0 + m] = st[:, :m]

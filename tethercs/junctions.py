@@ -38,8 +38,10 @@ import numpy as np
 
 import scipy.linalg
 
-from .cable import (_SMALL, _WIDE, _chain_product, _cosh_sinhc, compiled_kernels, discretize,
+from .cable import (_SMALL, _WIDE, CableChain, _chain_product, _cosh_sinhc, altitude_stiffness,
+                    check_section_count, compiled_kernels, discretize, section_edges,
                     section_exponent)
+from .chain_numerics import sample_points
 
 from .errors import CaseError
 from .linear import (assemble_6dof, cross_matrix, dimensional_derivatives, pitch_rotation,
@@ -491,12 +493,26 @@ def section_counts(lengths, segments):
 
 def discretize_with_junctions(line, segments, order):
     """The chain of a line with bodies along it: each piece discretised on its own sections
-    (their edges fall on the bodies, where the coefficients jump)."""
+    (their edges fall on the bodies, where the coefficients jump), as
+    :func:`tethercs.cable.discretize` does, the line sampled once for all pieces."""
     junctions = junctions_of(line)
     stations = [0.0] + [b.position for b in line.equilibrium.bodies] + [float(line.length)]
     pieces = [Piece(line, a, b) for a, b in zip(stations[:-1], stations[1:])]
     counts = section_counts([p.length for p in pieces], int(segments))
-    return JunctionChain([discretize(p, n, order) for p, n in zip(pieces, counts)], junctions)
+    for n in counts:
+        check_section_count(n)
+    samples = [sample_points(section_edges(p, n), order) for p, n in zip(pieces, counts)]
+    where = np.concatenate([p.start + s.ravel() for p, (_, s) in zip(pieces, samples)])
+    T, G, m, c = (np.asarray(a, dtype=float) for a in line.coefficients(where))
+    e = altitude_stiffness(line, where)
+    chains, first = [], 0
+    for h, s in samples:
+        part = slice(first, first + s.size)
+        chains.append(CableChain.from_samples(h, *(a[part].reshape(s.shape)
+                                                   for a in (T, G, m, c)), order,
+                                              e[part].reshape(s.shape)))
+        first += s.size
+    return JunctionChain(chains, junctions)
 
 
 class JunctionChain:
