@@ -352,42 +352,7 @@ class CableChain:
 
     def _top_state_python(self, x):
         """:meth:`_top_state_scalar` in plain Python complex arithmetic."""
-        y, p, dy, dp, log_scale = 0j, 1 + 0j, 0j, 0j, 0.0
-        x2, two_x = x * x, 2.0 * x
-        sqrt, exp, cis = cmath.sqrt, math.exp, cmath.exp
-        for a2, a1, a0, beta, g2, g1, g0, ht in self._columns:
-            alpha = a2 * x2 + a1 * x + a0
-            gamma = g2 * x2 + g1 * x + g0
-            d_alpha = a2 * two_x + a1
-            d_gamma = g2 * two_x + g1
-            D = alpha * alpha + beta * gamma
-            delta = sqrt(D)  # principal branch: Re >= 0
-            rot = cis(1j * delta.imag)
-            decay = exp(-2.0 * delta.real) * rot.conjugate()
-            C = 0.5 * (rot + decay)
-            if abs(D) < _SMALL:  # sinh(delta)/delta and its derivative by series
-                damp = exp(-delta.real)
-                S = damp * (1 + D * (1 / 6 + D * (1 / 120 + D * (1 / 5040 + D / 362880))))
-                S2 = damp * (1 / 6 + D * (1 / 60 + D * (1 / 1680 + D * (1 / 90720
-                                                                        + D / 7983360))))
-            else:
-                S = (rot - decay) / (2.0 * delta)
-                S2 = (C - S) / (2.0 * D)
-            log_scale += delta.real
-            dD = 2.0 * alpha * d_alpha + beta * d_gamma
-            s2, half = S2 * dD, 0.5 * S * dD
-            Sa, Sg = S * alpha, S * gamma
-            e00, e01, e11 = C + Sa, S * beta, C - Sa
-            f00 = half + s2 * alpha + S * d_alpha
-            dy, dp = (f00 * y + s2 * beta * p + e00 * dy + e01 * dp,
-                      (s2 * gamma + S * d_gamma) * y + (2.0 * half - f00) * p
-                      + Sg * dy + e11 * dp)
-            y, p = e00 * y + e01 * p, Sg * y + e11 * p
-            log_scale += ht
-            size = abs(y) + abs(p)
-            if size > 1e150 or size < 1e-150:
-                y, p, dy, dp = y / size, p / size, dy / size, dp / size
-                log_scale += math.log(size)
+        (y, p, dy, dp), log_scale = march_point(self, x, (0j, 1 + 0j, 0j, 0j))
         scale = max(abs(y), abs(p))
         if scale > 0:
             y, p, dy, dp = y / scale, p / scale, dy / scale, dp / scale
@@ -411,37 +376,107 @@ class CableChain:
         cosh and sinh(delta)/delta come from their series in delta^2: a few multiplications
         instead of a square root and three exponentials, and no scaling is needed.
         """
-        x, x2 = sigma, sigma * sigma
-        y, p = np.zeros_like(x), np.ones_like(x)
-        dy = dp = np.zeros_like(x) if derivative else None
-        log_scale = np.zeros(x.shape)
-        for i in range(self.segments):
-            alpha, beta, gamma = section_exponent(self, i, x, x2)
-            D = alpha * alpha + beta * gamma
-            C, S, S2, log_section = _cosh_sinhc(D, derivative)
-            e00, e01, e10, e11 = C + S * alpha, S * beta, S * gamma, C - S * alpha
+        zero = np.zeros_like(sigma)
+        start = [zero, np.ones_like(sigma)] + [zero if derivative else None] * 2
+        state, log_scale = march_sections(self, sigma, start, derivative)
+        return [*state, log_scale]
+
+
+def march_sections(chain, x, state, derivative=True):
+    """March a state ``(y, y', dy, dy')`` (the derivatives None without ``derivative``) up a
+    chain's sections at the points ``x``, from any start: the long march of
+    :meth:`CableChain.top_state`, renormalised every 8 sections and at the top; also the
+    junction chains' march of each piece.
+
+    Returns
+    -------
+    state : list of four arrays (or None)
+    log_scale : ndarray
+        The logarithm of the positive factor divided out.
+    """
+    y, p, dy, dp = state
+    x2 = x * x
+    log_scale = np.zeros(x.shape)
+    for i in range(chain.segments):
+        alpha, beta, gamma = section_exponent(chain, i, x, x2)
+        D = alpha * alpha + beta * gamma
+        C, S, S2, log_section = _cosh_sinhc(D, derivative)
+        e00, e01, e10, e11 = C + S * alpha, S * beta, S * gamma, C - S * alpha
+        if derivative:
+            d_alpha = 2.0 * chain.alpha2[i] * x + chain.alpha1[i]
+            d_gamma = 2.0 * chain.gamma2[i] * x + chain.gamma1[i]
+            dD = 2.0 * alpha * d_alpha + beta * d_gamma
+            half, s2 = 0.5 * S * dD, S2 * dD
+            f00 = half + s2 * alpha + S * d_alpha
+            f10 = s2 * gamma + S * d_gamma
+            f11 = half - s2 * alpha - S * d_alpha
+            dy, dp = (f00 * y + s2 * beta * p + e00 * dy + e01 * dp,
+                      f10 * y + f11 * p + e10 * dy + e11 * dp)
+        y, p = e00 * y + e01 * p, e10 * y + e11 * p
+        log_scale += chain.half_trace[i]
+        if log_section is not None:
+            log_scale += log_section
+        if i % 8 == 7 or i == chain.segments - 1:  # renormalise now and then
+            scale = np.maximum(np.abs(y), np.abs(p))
+            scale = np.where(scale > 0, scale, 1.0)
+            y, p = y / scale, p / scale
             if derivative:
-                d_alpha = 2.0 * self.alpha2[i] * x + self.alpha1[i]
-                d_gamma = 2.0 * self.gamma2[i] * x + self.gamma1[i]
-                dD = 2.0 * alpha * d_alpha + beta * d_gamma
-                half, s2 = 0.5 * S * dD, S2 * dD
-                f00 = half + s2 * alpha + S * d_alpha
-                f10 = s2 * gamma + S * d_gamma
-                f11 = half - s2 * alpha - S * d_alpha
-                dy, dp = (f00 * y + s2 * beta * p + e00 * dy + e01 * dp,
-                          f10 * y + f11 * p + e10 * dy + e11 * dp)
-            y, p = e00 * y + e01 * p, e10 * y + e11 * p
-            log_scale += self.half_trace[i]
-            if log_section is not None:
-                log_scale += log_section
-            if i % 8 == 7 or i == self.segments - 1:  # renormalise now and then
-                scale = np.maximum(np.abs(y), np.abs(p))
-                scale = np.where(scale > 0, scale, 1.0)
-                y, p = y / scale, p / scale
-                if derivative:
-                    dy, dp = dy / scale, dp / scale
-                log_scale += np.log(scale)
-        return [y, p, dy, dp, log_scale]
+                dy, dp = dy / scale, dp / scale
+            log_scale += np.log(scale)
+    return [y, p, dy, dp], log_scale
+
+
+def march_point(chain, x, state):
+    """March one point's state ``(y, y', dy, dy')`` up a chain's sections from any start, in
+    plain Python complex arithmetic (faster than numpy on one point): the Newton steps of
+    :meth:`CableChain._top_state_python` and of the junction chains' pieces.
+
+    Returns
+    -------
+    state : tuple of four complex
+    log_scale : float
+        The logarithm of the positive factor divided out (rescaled only to stay within
+        1e+-150).
+    """
+    y, p, dy, dp = state
+    log_scale = 0.0
+    x = complex(x)
+    x2, two_x = x * x, 2.0 * x
+    sqrt, exp, cis = cmath.sqrt, math.exp, cmath.exp
+    for a2, a1, a0, beta, g2, g1, g0, ht in chain._columns:
+        alpha = a2 * x2 + a1 * x + a0
+        gamma = g2 * x2 + g1 * x + g0
+        d_alpha = a2 * two_x + a1
+        d_gamma = g2 * two_x + g1
+        D = alpha * alpha + beta * gamma
+        delta = sqrt(D)  # principal branch: Re >= 0
+        rot = cis(1j * delta.imag)
+        decay = exp(-2.0 * delta.real) * rot.conjugate()
+        C = 0.5 * (rot + decay)
+        if abs(D) < _SMALL:  # sinh(delta)/delta and its derivative by series
+            damp = exp(-delta.real)
+            S = damp * (1 + D * (1 / 6 + D * (1 / 120 + D * (1 / 5040 + D / 362880))))
+            S2 = damp * (1 / 6 + D * (1 / 60 + D * (1 / 1680 + D * (1 / 90720
+                                                                    + D / 7983360))))
+        else:
+            S = (rot - decay) / (2.0 * delta)
+            S2 = (C - S) / (2.0 * D)
+        log_scale += delta.real
+        dD = 2.0 * alpha * d_alpha + beta * d_gamma
+        s2, half = S2 * dD, 0.5 * S * dD
+        Sa, Sg = S * alpha, S * gamma
+        e00, e01, e11 = C + Sa, S * beta, C - Sa
+        f00 = half + s2 * alpha + S * d_alpha
+        dy, dp = (f00 * y + s2 * beta * p + e00 * dy + e01 * dp,
+                  (s2 * gamma + S * d_gamma) * y + (2.0 * half - f00) * p
+                  + Sg * dy + e11 * dp)
+        y, p = e00 * y + e01 * p, Sg * y + e11 * p
+        log_scale += ht
+        size = abs(y) + abs(p)
+        if size > 1e150 or size < 1e-150:
+            y, p, dy, dp = y / size, p / size, dy / size, dp / size
+            log_scale += math.log(size)
+    return (y, p, dy, dp), log_scale
 
 
 @functools.lru_cache(maxsize=None)

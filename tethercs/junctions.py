@@ -30,7 +30,6 @@ theory leaves out: there the curvature-coupled theory's junctions
 from __future__ import annotations
 
 import abc
-import cmath
 import math
 from types import SimpleNamespace
 
@@ -38,9 +37,8 @@ import numpy as np
 
 import scipy.linalg
 
-from .cable import (_SMALL, _WIDE, CableChain, _chain_product, _cosh_sinhc, altitude_stiffness,
-                    check_section_count, compiled_kernels, discretize, section_edges,
-                    section_exponent)
+from .cable import (_WIDE, CableChain, _chain_product, altitude_stiffness, check_section_count,
+                    compiled_kernels, discretize, march_point, march_sections, section_edges)
 from .chain_numerics import sample_points
 
 from .errors import CaseError
@@ -566,7 +564,7 @@ class JunctionChain:
         state = [np.zeros_like(x), np.ones_like(x), np.zeros_like(x), np.zeros_like(x)]
         log_scale = np.zeros(x.shape)
         for k, piece in enumerate(self.pieces):
-            state, log_piece = _propagate(piece, x, state)
+            state, log_piece = march_sections(piece, x, state)
             log_scale += log_piece
             if k < len(self.junctions):
                 state = _through(self.junctions[k], x, state)
@@ -587,7 +585,7 @@ class JunctionChain:
         x = complex(x)
         state, log_scale = (0j, 1 + 0j, 0j, 0j), 0.0
         for k, piece in enumerate(self.pieces):
-            state, log_piece = _propagate_scalar(piece, x, state)
+            state, log_piece = march_point(piece, x, state)
             log_scale += log_piece
             if k < len(self.junctions):
                 state = self.junctions[k].through_at(x, state)
@@ -610,73 +608,3 @@ def _normalised(state):
     scale = np.maximum(np.abs(state[0]), np.abs(state[1]))
     scale = np.where(scale > 0, scale, 1.0)
     return [a / scale for a in state], np.log(scale)
-
-
-def _propagate_scalar(chain, x, state):
-    """March one point's state up a piece (CableChain._top_state_scalar, from any start)."""
-    y, p, dy, dp = state
-    log_scale = 0.0
-    x2, two_x = x * x, 2.0 * x
-    sqrt, exp, cis = cmath.sqrt, math.exp, cmath.exp
-    for a2, a1, a0, beta, g2, g1, g0, ht in chain._columns:
-        alpha = a2 * x2 + a1 * x + a0
-        gamma = g2 * x2 + g1 * x + g0
-        d_alpha, d_gamma = a2 * two_x + a1, g2 * two_x + g1
-        D = alpha * alpha + beta * gamma
-        delta = sqrt(D)
-        rot = cis(1j * delta.imag)
-        decay = exp(-2.0 * delta.real) * rot.conjugate()
-        C = 0.5 * (rot + decay)
-        if abs(D) < _SMALL:
-            damp = exp(-delta.real)
-            S = damp * (1 + D * (1 / 6 + D * (1 / 120 + D * (1 / 5040 + D / 362880))))
-            S2 = damp * (1 / 6 + D * (1 / 60 + D * (1 / 1680 + D * (1 / 90720
-                                                                    + D / 7983360))))
-        else:
-            S = (rot - decay) / (2.0 * delta)
-            S2 = (C - S) / (2.0 * D)
-        log_scale += delta.real + ht
-        dD = 2.0 * alpha * d_alpha + beta * d_gamma
-        s2, half = S2 * dD, 0.5 * S * dD
-        Sa, Sg = S * alpha, S * gamma
-        e00, e01, e11 = C + Sa, S * beta, C - Sa
-        f00 = half + s2 * alpha + S * d_alpha
-        dy, dp = (f00 * y + s2 * beta * p + e00 * dy + e01 * dp,
-                  (s2 * gamma + S * d_gamma) * y + (2.0 * half - f00) * p
-                  + Sg * dy + e11 * dp)
-        y, p = e00 * y + e01 * p, Sg * y + e11 * p
-        size = abs(y) + abs(p)
-        if size > 1e150 or size < 1e-150:
-            y, p, dy, dp = y / size, p / size, dy / size, dp / size
-            log_scale += math.log(size)
-    return (y, p, dy, dp), log_scale
-
-
-def _propagate(chain, x, state):
-    """March a state (y, y', dy, dy') up a piece's sections (CableChain's long march, from
-    any start)."""
-    y, p, dy, dp = state
-    x2 = x * x
-    log_scale = np.zeros(x.shape)
-    for i in range(chain.segments):
-        alpha, beta, gamma = section_exponent(chain, i, x, x2)
-        D = alpha * alpha + beta * gamma
-        C, S, S2, log_section = _cosh_sinhc(D, True)
-        e00, e01, e10, e11 = C + S * alpha, S * beta, S * gamma, C - S * alpha
-        d_alpha = 2.0 * chain.alpha2[i] * x + chain.alpha1[i]
-        d_gamma = 2.0 * chain.gamma2[i] * x + chain.gamma1[i]
-        dD = 2.0 * alpha * d_alpha + beta * d_gamma
-        half, s2 = 0.5 * S * dD, S2 * dD
-        f00 = half + s2 * alpha + S * d_alpha
-        f10 = s2 * gamma + S * d_gamma
-        f11 = half - s2 * alpha - S * d_alpha
-        dy, dp = (f00 * y + s2 * beta * p + e00 * dy + e01 * dp,
-                  f10 * y + f11 * p + e10 * dy + e11 * dp)
-        y, p = e00 * y + e01 * p, e10 * y + e11 * p
-        log_scale += chain.half_trace[i]
-        if log_section is not None:
-            log_scale += log_section
-        if i % 8 == 7:
-            (y, p, dy, dp), log_norm = _normalised([y, p, dy, dp])
-            log_scale += log_norm
-    return [y, p, dy, dp], log_scale
