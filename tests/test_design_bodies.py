@@ -1,5 +1,5 @@
-"""Design variables on a point body along the cable (tethercs.design.optimize, the paper's
-theory): the CasADi chi through the junctions, each piece of cable on the design's sections.
+"""Design variables on a point body along the cable (tethercs.design.optimize, both theories):
+the CasADi chi through the junctions, each piece of cable on the design's sections.
 
 References: a brute-force scan of certified root searches over the variable, and central
 differences of accurate roots for the root gradient.
@@ -40,33 +40,47 @@ def test_payload_position_optimum_matches_a_scan(payload):
         result.final_abscissa, rel=1e-7)
 
 
-def test_root_gradient_in_the_payload_mass(payload):
-    # the implicit-function gradient through the junction against a central difference of
-    # roots accurate to 1e-11 (the design's sections meet 1e-6: 1e-4 on the gradient)
-    name = "cable.bodies.payload.mass"
-    m0 = payload.cable.bodies[0].mass
-    problem = DesignProblem(payload, [Variable(name, 0.5 * m0, 2.0 * m0)],
-                            planes=["longitudinal"])
+@pytest.mark.parametrize("in_plane, name, bound", [
+    ("delaurier", "cable.bodies.payload.mass", 1e-4),
+    ("coupled", "cable.bodies.payload.mass", 1e-4),
+    ("coupled", "cable.bodies.payload.position", 1e-4)])
+def test_root_gradient_through_the_junction(payload, in_plane, name, bound):
+    # the implicit-function gradient of the dominant longitudinal root against a central
+    # difference of roots accurate to 1e-11; measured 3e-7 .. 2e-6 (the design's sections
+    # meet 1e-6 at the root)
+    sys = payload.replace("analysis.in_plane", in_plane)
+    x0 = sys.cable.bodies[0].position if name.endswith("position") else sys.cable.bodies[0].mass
+    problem = DesignProblem(sys, [Variable(name, 0.5 * x0, 1.5 * x0)], planes=["longitudinal"])
     before = problem.certified_roots(problem.initial)
     tracks = _pick_tracks(before, 1)
     problem.prepare(before, tracks)
     track = tracks[0]
     gradient = problem.root_gradient(track, problem.initial, track.root)[0]
-    h = 1e-3 * m0
-    moved = [tc.track_root(payload.replace(name, m0 + d), "longitudinal", track.root,
+    h = 1e-3 * x0
+    moved = [tc.track_root(sys.replace(name, x0 + d), "longitudinal", track.root,
                            tolerance=1e-11)[0] for d in (h, -h)]
     fd = (moved[0] - moved[1]) / (2.0 * h)
     assert abs(fd) > 0
-    assert abs(gradient - fd) <= 1e-3 * abs(fd)
+    assert abs(gradient - fd) <= bound * abs(fd)
 
 
-def test_refused_where_the_design_has_no_junction(payload):
+def test_coupled_theory_moves_the_pod_down_to_its_bound(payload):
+    # in the coupled theory the plane's abscissa grows with the pod's height on this case (a
+    # scan of certified searches): the optimum is the lower bound, certified afresh
+    name = "cable.bodies.payload.position"
+    sys = payload.replace("analysis.in_plane", "coupled")
+    result = optimize(sys, [Variable(name, 150.0, 1000.0)], planes=["longitudinal"])
+    scan = [tc.roots(sys.replace(name, x), "longitudinal").spectral_abscissa
+            for x in (150.0, 300.0, 600.0, 900.0)]
+    assert np.all(np.diff(scan) > 0)
+    assert result.certified and result.variables[name] == pytest.approx(150.0, abs=1e-6)
+    assert result.final_abscissa == pytest.approx(scan[0], rel=1e-7)
+
+
+def test_refused_where_the_design_has_no_junction():
     tandem = tc.load_case("tandem_aerostat")
     rigid = next(b.name for b in tandem.cable.bodies if b.is_rigid)
-    with pytest.raises(tc.CaseError, match=f"cable.bodies.{rigid}.*point bodies only"):
-        optimize(tandem, [Variable(f"cable.bodies.{rigid}.mass", 500.0, 700.0)],
-                 planes=["lateral"])
-    with pytest.raises(tc.CaseError, match="cable.bodies.*CasADi design"):
-        optimize(payload.replace("analysis.in_plane", "coupled"),
-                 [Variable("cable.bodies.payload.mass", 100.0, 200.0)],
-                 planes=["longitudinal"])
+    for plane in tc.PLANES:  # the coupled theory in the plane, the paper's laterally
+        with pytest.raises(tc.CaseError, match=f"cable.bodies.{rigid}.*point bodies only"):
+            optimize(tandem, [Variable(f"cable.bodies.{rigid}.mass", 500.0, 700.0)],
+                     planes=[plane])

@@ -213,6 +213,12 @@ def polynomial_section(N, x, x2, p, halvings, degree=DEGREE):
     E = _taylor(G, degree, zero + 1.0)
     for _ in range(halvings):
         E = _matmul(E, E)
+    return compound_apply(E, p, zero)
+
+
+def compound_apply(E, p, zero):
+    """``p`` (an exterior product, :data:`~tethercs.coupled.PAIRS`) carried by the 4x4 ``E``
+    (nested lists, None for zeros): the 2x2 minors of ``E`` applied to it."""
     out = []
     for i, j in PAIRS:
         total = None

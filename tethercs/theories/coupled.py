@@ -16,11 +16,10 @@ from .. import coupled_polynomial
 from ..coupled import (PAIRS, CoupledChain, CoupledCharacteristicFunction, _more_segments,
                        coupled_body_matrices)
 from ..coupled_junction_response import coupled_junction_transfer
-from ..coupled_junctions import CoupledJunctionFunction
+from ..coupled_junctions import CoupledJunctionFunction, coupled_design_pieces
 from ..coupled_polynomial import EXPONENT_PATTERN
 from ..coupled_response import coupled_transfer
 from ..errors import TethercsError
-from ..junctions import refuse_bodies
 from ..nonlinear import NonlinearModel
 from ..realpair import RealPair
 from ..regions import paper_seeded_region, widened_region
@@ -94,11 +93,23 @@ class CoupledTheory(CableTheory):
     def design_section_size(self):
         return exponent_entries() + 1
 
+    def design_block_size(self, n, dofs, bodies):
+        # each piece of cable between the bodies on n sections, each point body's P0, P1, P2
+        return self.design_section_size() * n * (bodies + 1) + 48 * bodies + 3 * dofs**2 + 1
+
     def design_theta(self, plane_model, n):
-        refuse_bodies(plane_model.cable.equilibrium.system, "the CasADi design")
-        return chain_theta(plane_model.cable, n), coupled_body_matrices(plane_model)
+        matrices = coupled_body_matrices(plane_model)
+        if has_bodies(plane_model):
+            chains, junctions = coupled_design_pieces(plane_model.cable, n)
+            return ([x for chain in chains for x in _chain_entries(chain)]
+                    + [float(x) for j in junctions for x in j.polynomial.ravel()]), matrices
+        return chain_theta(plane_model.cable, n), matrices
 
     def design_chi(self, plane, plane_model, n, dofs, ring):
+        if has_bodies(plane_model):
+            chains, junctions = coupled_design_pieces(plane_model.cable, n)
+            squarings = [k for c in chains for k in coupled_polynomial.squarings_for(c, ring)]
+            return squarings, chi_function(plane, n, max(squarings), len(junctions))
         chain = CoupledChain.from_line(plane_model.cable, n, 4)
         squarings = coupled_polynomial.squarings_for(chain, ring)
         return squarings, chi_function(plane, n, max(squarings))
@@ -139,17 +150,22 @@ def exponent_entries():
 def chain_theta(line, n):
     """The coupled chain's exponent entries, entry by entry over the sections (the layout
     :func:`chi_function` reads), then the log factors."""
-    chain = CoupledChain.from_line(line, n, 4)
+    return _chain_entries(CoupledChain.from_line(line, n, 4))
+
+
+def _chain_entries(chain):
     return (coupled_polynomial.exponent_entries(chain).T.ravel().tolist()
             + chain.log_factor.tolist())
 
 
-def chi_function(plane, n, halvings):
+def chi_function(plane, n, halvings, bodies=0):
     """CasADi function (re, im, theta_plane) -> (Re chi, Im chi) of the coupled in-plane model.
 
     One section of :func:`tethercs.coupled_polynomial.polynomial_top_state` (the 4x4
     exponential's minors applied to the exterior product) is a small CasADi function folded over
-    the n sections; the body's 3x3 determinants terminate it.
+    the n sections; the body's 3x3 determinants terminate it. With ``bodies`` point bodies
+    along the cable, each of the ``bodies + 1`` pieces is folded over its own n sections and
+    each body's transfer ``P0 + s P1 + s^2 P2`` (its minors) carries the product between them.
     """
     import casadi as ca
 
@@ -164,19 +180,25 @@ def chi_function(plane, n, halvings):
                           [ca.vertcat(*[part for q in out for part in (q.re, q.im)])])
     chain = section.mapaccum("chain", n)
 
-    theta = ca.MX.sym("theta", (m + 1) * n + 3 * 9 + 1)
+    pieces = bodies + 1
+    junctions_at = (m + 1) * n * pieces
+    theta = ca.MX.sym("theta", junctions_at + 48 * bodies + 3 * 9 + 1)
     re, im = ca.MX.sym("re"), ca.MX.sym("im")
+    s = RealPair(re, im)
     start = np.zeros(12)
     start[2 * PAIRS.index((1, 3))] = 1.0  # the unit beta and unit tau anchor states
-    states = chain(ca.DM(start), ca.reshape(theta[:m * n], n, m).T, ca.repmat(re, 1, n),
-                   ca.repmat(im, 1, n))
-    top = states[:, n - 1]
-    at = (m + 1) * n
+    top = ca.DM(start)
+    for k in range(pieces):
+        first = (m + 1) * n * k
+        top = chain(top, ca.reshape(theta[first:first + m * n], n, m).T, ca.repmat(re, 1, n),
+                    ca.repmat(im, 1, n))[:, n - 1]
+        if k < bodies:
+            top = _through_junction(theta, junctions_at + 48 * k, s, top)
+    at = junctions_at + 48 * bodies
     mats = []
     for _ in range(3):
         mats.append([[theta[at + 3 * i + j] for j in range(3)] for i in range(3)])
         at += 9
-    s = RealPair(re, im)
     coefficients = coupled_polynomial.body_coefficients(*mats, theta[at], s)
     value = s * 0.0
     for k, ck in enumerate(coefficients):
@@ -185,6 +207,19 @@ def chi_function(plane, n, halvings):
     # building the root finders and the NLP 2 s slower and the solve no faster (measured on
     # DeLaurier's case at 4 m/s).
     return ca.Function(f"chi_{plane}", [re, im, theta], [value.re, value.im])
+
+
+def _through_junction(theta, at, s, top):
+    """The exterior product ``top`` (12 reals) carried by a point body's transfer, its
+    polynomial ``P0 + s P1 + s^2 P2`` at ``theta[at:at + 48]``."""
+    import casadi as ca
+
+    s2 = s * s
+    E = [[s2 * theta[at + 32 + 4 * i + j] + s * theta[at + 16 + 4 * i + j]
+          + theta[at + 4 * i + j] for j in range(4)] for i in range(4)]
+    p = [RealPair(top[2 * k], top[2 * k + 1]) for k in range(6)]
+    out = coupled_polynomial.compound_apply(E, p, s * 0.0)
+    return ca.vertcat(*[part for q in out for part in (q.re, q.im)])
 
 
 # The lumped reduction
