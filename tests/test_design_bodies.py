@@ -77,10 +77,26 @@ def test_coupled_theory_moves_the_pod_down_to_its_bound(payload):
     assert result.final_abscissa == pytest.approx(scan[0], rel=1e-7)
 
 
-def test_refused_where_the_design_has_no_junction():
-    tandem = tc.load_case("tandem_aerostat")
-    rigid = next(b.name for b in tandem.cable.bodies if b.is_rigid)
-    for plane in tc.PLANES:  # the coupled theory in the plane, the paper's laterally
-        with pytest.raises(tc.CaseError, match=f"cable.bodies.{rigid}.*point bodies only"):
-            optimize(tandem, [Variable(f"cable.bodies.{rigid}.mass", 500.0, 700.0)],
-                     planes=[plane])
+@pytest.mark.parametrize("plane, name", [
+    ("lateral", "cable.bodies.lower.derivatives.C_nr"),
+    ("longitudinal", "cable.bodies.lower.derivatives.C_mq"),
+    ("longitudinal", "cable.bodies.lower.mass")])
+def test_root_gradient_through_a_rigid_body(plane, name):
+    # the tandem aerostat's lower hull: its transfer (Cramer determinants, degree 6 in sigma)
+    # in the CasADi chi as the coefficients of its powers, both theories (the coupled one in
+    # the plane); against central differences of accurate roots: 2e-8 .. 4e-6 measured
+    sys = tc.load_case("tandem_aerostat")
+    lower = sys.cable.bodies[0]
+    x0 = lower.mass if name.endswith("mass") else getattr(lower.derivatives,
+                                                          name.rsplit(".", 1)[1])
+    problem = DesignProblem(sys, [Variable(name, x0 - abs(x0), x0 + abs(x0))], planes=[plane])
+    before = problem.certified_roots(problem.initial)
+    tracks = _pick_tracks(before, 1)
+    problem.prepare(before, tracks)
+    track = tracks[0]
+    gradient = problem.root_gradient(track, problem.initial, track.root)[0]
+    h = 1e-3 * abs(x0)
+    moved = [tc.track_root(sys.replace(name, x0 + d), plane, track.root, tolerance=1e-11)[0]
+             for d in (h, -h)]
+    fd = (moved[0] - moved[1]) / (2.0 * h)
+    assert abs(gradient - fd) <= 1e-4 * abs(fd)

@@ -31,8 +31,7 @@ from .coupled import _apply as _apply_pair
 from .coupled import (_compound_with_derivative, _march_plan, _orthonormalise,
                       _real_times_complex, _section_entries, _taylor_matrix, _taylor_pair,
                       _tree_product, _tree_product_bounded, _wedge)
-from .junctions import Piece, _stand_in, rigid_parts, section_counts
-from .errors import CaseError
+from .junctions import Piece, _stand_in, rigid_parts, section_counts, transfer_polynomial
 from .linear import dimensional_derivatives, stratified
 
 __all__ = ["CoupledJunction", "CoupledPointJunction", "CoupledRigidJunction",
@@ -517,17 +516,15 @@ def coupled_junction_chain(line, segments, order):
 
 
 def coupled_design_pieces(line, n):
-    """Each piece of a line with bodies on n sections of its own (order 4) and the coupled
-    junctions: the CasADi design's fixed layout (a design may move a body). Point bodies
-    only: a rigid body's junction is refused by name."""
-    junctions = coupled_junctions_of(line)
-    for junction in junctions:
-        if getattr(junction, "polynomial", None) is None:
-            raise CaseError(f"cable.bodies.{junction.name}", "a rigid body", "point bodies "
-                            "only in the CasADi design (tethercs.design.optimize)")
+    """Each piece of a line with bodies on n sections of its own (order 4) and each coupled
+    junction's transfer as the coefficients of its powers of sigma
+    (:func:`tethercs.junctions.transfer_polynomial`): the CasADi design's fixed layout (a
+    design may move a body)."""
     stations = [0.0] + [b.position for b in line.equilibrium.bodies] + [float(line.length)]
     return ([CoupledChain.from_line(Piece(line, a, b), n, 4)
-             for a, b in zip(stations[:-1], stations[1:])], junctions)
+             for a, b in zip(stations[:-1], stations[1:])],
+            [transfer_polynomial(j, lambda x, j=j: j.transfer(x)[0], 4)
+             for j in coupled_junctions_of(line)])
 
 
 class CoupledJunctionFunction(CoupledCharacteristicFunction):

@@ -47,7 +47,7 @@ from .linear import (assemble_6dof, cross_matrix, dimensional_derivatives, pitch
 
 __all__ = ["Junction", "PointJunction", "RigidJunction", "JunctionChain", "junctions_of",
            "discretize_with_junctions", "link_lengths", "refuse_bodies", "rigid_parts", "Piece",
-           "section_counts", "design_pieces", "JUNCTION_FIELDS"]
+           "section_counts", "design_pieces", "transfer_polynomial", "POLYNOMIAL_DEGREE"]
 
 _PLANE_DOFS = {"longitudinal": (0, 2, 4), "lateral": (1, 3, 5)}
 
@@ -150,6 +150,10 @@ class PointJunction(Junction):
         drag = 0.5 * state.density * body.drag_area * state.wind  # the gust's: (I + X X^T)
         self._gust = drag * (np.diag([2.0, 1.0, 0.0])[:, :2] if plane == "longitudinal"
                              else np.array([[1.0], [0.0], [0.0]]))
+        # P = P0 + sigma P1 + sigma^2 P2
+        self.polynomial = np.array([[[self.above, 0.0], [self.stiffness, self.below]],
+                                    [[0.0, 0.0], [self.damping, 0.0]],
+                                    [[0.0, 0.0], [self.mass, 0.0]]])
 
     def response(self, sigma, loads):
         P, _ = self.transfer(sigma, derivative=False)
@@ -464,23 +468,63 @@ class Piece:
         return self._line.tangential_gust_loads(self.start + np.asarray(s, dtype=float))
 
 
-JUNCTION_FIELDS = ("above", "below", "mass", "damping", "stiffness")
-"""A point junction's numbers in the CasADi design's theta (:class:`PointJunction`)."""
+POLYNOMIAL_DEGREE = 6
+"""Degree in sigma of every junction's transfer in the CasADi design: a rigid body's Cramer
+determinants have its three quadratic columns (a point body's, degree 2, is padded)."""
 
 
 def design_pieces(line, n, order=4):
     """Each piece of a line with bodies on n sections of its own, and the junctions: the
-    CasADi design's fixed layout (a design may move a body along the cable). Point bodies
-    only: a rigid body's junction is refused by name."""
-    junctions = junctions_of(line)
-    for junction in junctions:
-        if not isinstance(junction, PointJunction):
-            raise CaseError(f"cable.bodies.{junction.name}", "a rigid body", "point bodies "
-                            "only in the CasADi design (tethercs.design.optimize)")
+    CasADi design's fixed layout (a design may move a body along the cable)."""
     stations = [0.0] + [b.position for b in line.equilibrium.bodies] + [float(line.length)]
     return ([discretize(Piece(line, a, b), n, order) for a, b in zip(stations[:-1],
                                                                      stations[1:])],
-            junctions)
+            junctions_of(line))
+
+
+def transfer_polynomial(junction, transfer, size):
+    """A junction's entire transfer ``P(sigma)`` as the coefficients (degree + 1, size, size)
+    of its powers of sigma, ``degree = POLYNOMIAL_DEGREE``: a point body's exactly, a rigid
+    body's from its values on a circle of the radius of its own modes (a discrete Fourier
+    transform, unitary: to rounding), checked against ``transfer`` inside and outside it.
+
+    Parameters
+    ----------
+    junction : Junction or CoupledJunction
+    transfer : callable
+        sigma (P,) -> P(sigma) (P, size, size).
+    size : int
+    """
+    exact = getattr(junction, "polynomial", None)
+    out = np.zeros((POLYNOMIAL_DEGREE + 1, size, size))
+    if exact is not None:
+        out[:exact.shape[0]] = exact
+        return out
+    M, K = np.abs(junction.M).max(), np.abs(junction.K).max()
+    radius = math.sqrt(K / M) if M > 0 and K > 0 else 1.0
+    count = POLYNOMIAL_DEGREE + 2
+    circle = radius * np.exp(2j * np.pi * np.arange(count) / count)
+    coefficients = np.fft.fft(transfer(circle), axis=0) / count
+    out = (coefficients[:POLYNOMIAL_DEGREE + 1].real
+           / radius ** np.arange(POLYNOMIAL_DEGREE + 1)[:, None, None])
+    probes = radius * np.array([0.1 + 0.3j, -0.4 + 0.7j, 2.5 + 1.5j])
+    values = transfer(probes)
+    fitted = sum(c[None] * probes[:, None, None] ** k for k, c in enumerate(out))
+    scale = np.abs(values).max(axis=(1, 2))[:, None, None]
+    if not np.all(np.abs(fitted - values) <= 1e-9 * scale):
+        raise CaseError(f"cable.bodies.{junction.name}", "its transfer", "a body whose "
+                        f"junction is a polynomial of degree {POLYNOMIAL_DEGREE} in sigma (the "
+                        "CasADi design)")
+    return out
+
+
+def paper_transfer_matrix(junction):
+    """The callable sigma -> P (P, 2, 2) of a junction of the paper's theory."""
+    def matrix(sigma):
+        P, _ = junction.transfer(sigma, derivative=False)
+        return np.stack([np.stack([P[0], P[1]], -1), np.stack([P[2], P[3]], -1)], -2)
+
+    return matrix
 
 
 def section_counts(lengths, segments):

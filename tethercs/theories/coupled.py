@@ -17,6 +17,7 @@ from ..coupled import (PAIRS, CoupledChain, CoupledCharacteristicFunction, _more
                        coupled_body_matrices)
 from ..coupled_junction_response import coupled_junction_transfer
 from ..coupled_junctions import CoupledJunctionFunction, coupled_design_pieces
+from ..junctions import POLYNOMIAL_DEGREE
 from ..coupled_polynomial import EXPONENT_PATTERN
 from ..coupled_response import coupled_transfer
 from ..errors import TethercsError
@@ -94,15 +95,16 @@ class CoupledTheory(CableTheory):
         return exponent_entries() + 1
 
     def design_block_size(self, n, dofs, bodies):
-        # each piece of cable between the bodies on n sections, each point body's P0, P1, P2
-        return self.design_section_size() * n * (bodies + 1) + 48 * bodies + 3 * dofs**2 + 1
+        # each piece of cable between the bodies on n sections, each body's transfer
+        return (self.design_section_size() * n * (bodies + 1) + _JUNCTION_SIZE * bodies
+                + 3 * dofs**2 + 1)
 
     def design_theta(self, plane_model, n):
         matrices = coupled_body_matrices(plane_model)
         if has_bodies(plane_model):
-            chains, junctions = coupled_design_pieces(plane_model.cable, n)
+            chains, polynomials = coupled_design_pieces(plane_model.cable, n)
             return ([x for chain in chains for x in _chain_entries(chain)]
-                    + [float(x) for j in junctions for x in j.polynomial.ravel()]), matrices
+                    + [float(x) for P in polynomials for x in P.ravel()]), matrices
         return chain_theta(plane_model.cable, n), matrices
 
     def design_chi(self, plane, plane_model, n, dofs, ring):
@@ -182,7 +184,7 @@ def chi_function(plane, n, halvings, bodies=0):
 
     pieces = bodies + 1
     junctions_at = (m + 1) * n * pieces
-    theta = ca.MX.sym("theta", junctions_at + 48 * bodies + 3 * 9 + 1)
+    theta = ca.MX.sym("theta", junctions_at + _JUNCTION_SIZE * bodies + 3 * 9 + 1)
     re, im = ca.MX.sym("re"), ca.MX.sym("im")
     s = RealPair(re, im)
     start = np.zeros(12)
@@ -193,8 +195,8 @@ def chi_function(plane, n, halvings, bodies=0):
         top = chain(top, ca.reshape(theta[first:first + m * n], n, m).T, ca.repmat(re, 1, n),
                     ca.repmat(im, 1, n))[:, n - 1]
         if k < bodies:
-            top = _through_junction(theta, junctions_at + 48 * k, s, top)
-    at = junctions_at + 48 * bodies
+            top = _through_junction(theta, junctions_at + _JUNCTION_SIZE * k, s, top)
+    at = junctions_at + _JUNCTION_SIZE * bodies
     mats = []
     for _ in range(3):
         mats.append([[theta[at + 3 * i + j] for j in range(3)] for i in range(3)])
@@ -209,14 +211,20 @@ def chi_function(plane, n, halvings, bodies=0):
     return ca.Function(f"chi_{plane}", [re, im, theta], [value.re, value.im])
 
 
+_JUNCTION_SIZE = (POLYNOMIAL_DEGREE + 1) * 16  # a body's transfer: 4x4 per power of sigma
+
+
 def _through_junction(theta, at, s, top):
-    """The exterior product ``top`` (12 reals) carried by a point body's transfer, its
-    polynomial ``P0 + s P1 + s^2 P2`` at ``theta[at:at + 48]``."""
+    """The exterior product ``top`` (12 reals) carried by a body's transfer, the 4x4
+    coefficients of its powers of sigma at ``theta[at:]`` (Horner's rule)."""
     import casadi as ca
 
-    s2 = s * s
-    E = [[s2 * theta[at + 32 + 4 * i + j] + s * theta[at + 16 + 4 * i + j]
-          + theta[at + 4 * i + j] for j in range(4)] for i in range(4)]
+    E = [[None] * 4 for _ in range(4)]
+    for k in range(POLYNOMIAL_DEGREE, -1, -1):
+        for i in range(4):
+            for j in range(4):
+                c = theta[at + 16 * k + 4 * i + j]
+                E[i][j] = s * 0.0 + c if E[i][j] is None else s * E[i][j] + c
     p = [RealPair(top[2 * k], top[2 * k + 1]) for k in range(6)]
     out = coupled_polynomial.compound_apply(E, p, s * 0.0)
     return ca.vertcat(*[part for q in out for part in (q.re, q.im)])

@@ -18,7 +18,8 @@ from ..cable import CableChain, compiled_kernels, discretize, polynomial_section
 from ..exact import CharacteristicFunction, body_determinants, cable_chain, combination, terminated
 from ..frequency import paper_transfer
 from ..junction_response import junction_transfer
-from ..junctions import JUNCTION_FIELDS, design_pieces
+from ..junctions import (POLYNOMIAL_DEGREE, design_pieces, paper_transfer_matrix,
+                         transfer_polynomial)
 from ..realpair import RealPair
 from ..string_lumped import string_lumped
 from .base import CableTheory, FunctionBatch, has_bodies
@@ -63,8 +64,8 @@ class PaperTheory(CableTheory):
         return len(CHAIN_FIELDS)
 
     def design_block_size(self, n, dofs, bodies):
-        # each piece of cable between the bodies on n sections, each point body's entries
-        return (len(CHAIN_FIELDS) * n * (bodies + 1) + len(JUNCTION_FIELDS) * bodies
+        # each piece of cable between the bodies on n sections, each body's transfer
+        return (len(CHAIN_FIELDS) * n * (bodies + 1) + _JUNCTION_SIZE * bodies
                 + 3 * dofs**2 + 1)
 
     def design_theta(self, plane_model, n):
@@ -184,19 +185,23 @@ def chi_function(plane, n, dofs, halvings):
 
 # The design with point bodies along the cable
 
+_JUNCTION_SIZE = (POLYNOMIAL_DEGREE + 1) * 4  # a body's transfer: 2x2 per power of sigma
+
+
 def junction_chain_theta(line, n):
     """Each piece's chain coefficients on n sections (the layout of :func:`chain_theta`),
-    then each point body's :data:`~tethercs.junctions.JUNCTION_FIELDS`."""
+    then each body's transfer, the 2x2 coefficient of each power of sigma
+    (:func:`tethercs.junctions.transfer_polynomial`)."""
     chains, junctions = design_pieces(line, n)
     return ([x for chain in chains for name in CHAIN_FIELDS for x in getattr(chain, name)]
-            + [float(getattr(j, name)) for j in junctions for name in JUNCTION_FIELDS])
+            + [float(x) for j in junctions
+               for x in transfer_polynomial(j, paper_transfer_matrix(j), 2).ravel()])
 
 
 def junction_chi_function(plane, n, bodies, dofs, halvings):
-    """:func:`chi_function` through the point bodies along the cable: each piece's n sections
-    folded as there, each body's transfer ``y+ = y-``, ``y'+ = (Z y- + T- y'-)/T+``,
-    ``Z = m s^2 + c s + k`` between the pieces (the physical transfer: chi up to a positive
-    factor)."""
+    """:func:`chi_function` through the bodies along the cable: each piece's n sections
+    folded as there, each body's transfer ``P(s) = sum_k s^k P_k`` (2x2, entire: a point
+    body's ``[[T+, 0], [Z, T-]]``, a rigid body's Cramer determinants) between the pieces."""
     import casadi as ca
 
     c, state = ca.SX.sym("c", _EXPONENT_FIELDS), ca.SX.sym("state", 4)
@@ -209,7 +214,7 @@ def junction_chi_function(plane, n, bodies, dofs, halvings):
 
     fields, pieces = len(CHAIN_FIELDS), bodies + 1
     junction_at = fields * n * pieces
-    theta = ca.MX.sym("theta", junction_at + len(JUNCTION_FIELDS) * bodies + 3 * dofs**2 + 1)
+    theta = ca.MX.sym("theta", junction_at + _JUNCTION_SIZE * bodies + 3 * dofs**2 + 1)
     re, im = ca.MX.sym("re"), ca.MX.sym("im")
     s = RealPair(re, im)
     top = ca.DM([0.0, 0.0, 1.0, 0.0])
@@ -220,16 +225,24 @@ def junction_chi_function(plane, n, bodies, dofs, halvings):
         top = chain(top, coefficients, ca.repmat(re, 1, n), ca.repmat(im, 1, n))[:, n - 1]
         y, p = RealPair(top[0], top[1]), RealPair(top[2], top[3])
         if k < bodies:
-            above, below, mass, damping, stiffness = (
-                theta[junction_at + len(JUNCTION_FIELDS) * k + i]
-                for i in range(len(JUNCTION_FIELDS)))
-            Z = (s * mass + damping) * s + stiffness
-            p = (Z * y + p * below) * (1.0 / above)
+            y, p = _through_junction(theta, junction_at + _JUNCTION_SIZE * k, s, y, p)
             top = ca.vertcat(y.re, y.im, p.re, p.im)
-    at = junction_at + len(JUNCTION_FIELDS) * bodies
+    at = junction_at + _JUNCTION_SIZE * bodies
     mats = []
     for _ in range(3):
         mats.append([[theta[at + i * dofs + j] for j in range(dofs)] for i in range(dofs)])
         at += dofs * dofs
     value = terminated(y, p, *mats, theta[at], s)
     return ca.Function(f"chi_{plane}_bodies", [re, im, theta], [value.re, value.im]).expand()
+
+
+def _through_junction(theta, at, s, y, p):
+    """(y, y') carried by a body's transfer, its powers' 2x2 coefficients at ``theta[at:]``
+    (Horner's rule from the highest power)."""
+    rows = [[None, None], [None, None]]
+    for k in range(POLYNOMIAL_DEGREE, -1, -1):
+        for i in range(2):
+            for j in range(2):
+                c = theta[at + 4 * k + 2 * i + j]
+                rows[i][j] = s * 0.0 + c if rows[i][j] is None else s * rows[i][j] + c
+    return rows[0][0] * y + rows[0][1] * p, rows[1][0] * y + rows[1][1] * p
