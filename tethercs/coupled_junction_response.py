@@ -86,31 +86,19 @@ class JunctionCable(CoupledCable):
             Per station ``(R_k, xi_k, Q_k, eta_k, D_k, G_k)``.
         """
         bands = self.band_of(np.abs(sigma))
-        out = None
-        for band in np.unique(bands).tolist():
-            index = np.nonzero(bands == band)[0]
-            part = _flatten(self.march(self.band_segments(band), sigma[index], forced, loads,
-                                       stations))
-            if out is None:
-                out = [np.empty((sigma.size,) + a.shape[1:], a.dtype) for a in part]
-            for target, value in zip(out, part):
-                target[index] = value
-        return _unflatten(out, len(stations))
+        groups = [(band, np.nonzero(bands == band)[0]) for band in np.unique(bands).tolist()]
+        return _gathered(sigma.size, len(stations), (
+            (index, self.march(self.band_segments(band), sigma[index], forced, loads, stations))
+            for band, index in groups))
 
     def march(self, segments, sigma, forced, loads, stations):
         """:meth:`solve` at one section count, in chunks of similar ``|s|``."""
         exponents = [W if forced else W[:, :, :4, :4] for W in self.exponents(segments)]
         order = np.argsort(np.abs(sigma))
         step = max(1, _CHUNK // segments)
-        out = None
-        for start in range(0, sigma.size, step):
-            index = order[start:start + step]
-            part = _flatten(self._march(exponents, sigma[index], loads, stations))
-            if out is None:
-                out = [np.empty((sigma.size,) + a.shape[1:], a.dtype) for a in part]
-            for target, value in zip(out, part):
-                target[index] = value
-        return _unflatten(out, len(stations))
+        chunks = (order[start:start + step] for start in range(0, sigma.size, step))
+        return _gathered(sigma.size, len(stations), (
+            (index, self._march(exponents, sigma[index], loads, stations)) for index in chunks))
 
     def _march(self, exponents, sigma, loads, stations):
         P, c = sigma.size, loads[0].shape[1] if loads else _GUSTS + 1
@@ -146,13 +134,17 @@ def _eye(P):
     return np.broadcast_to(np.eye(2, dtype=complex), (P, 2, 2)).copy()
 
 
-def _flatten(result):
-    R, xi, Q, eta, at = result
-    return [R, xi, Q, eta] + [a for station in at for a in station]
-
-
-def _unflatten(arrays, stations):
-    return (*arrays[:4], [tuple(arrays[4 + 6 * k:10 + 6 * k]) for k in range(stations)])
+def _gathered(size, stations, parts):
+    """The results ``(R, xi, Q, eta, at)`` of groups of points, ``parts`` of (indices,
+    result), put together in the points' order."""
+    out = None
+    for index, (R, xi, Q, eta, at) in parts:
+        arrays = [R, xi, Q, eta] + [a for station in at for a in station]
+        if out is None:
+            out = [np.empty((size,) + a.shape[1:], a.dtype) for a in arrays]
+        for target, value in zip(out, arrays):
+            target[index] = value
+    return (*out[:4], [tuple(out[4 + 6 * k:10 + 6 * k]) for k in range(stations)])
 
 
 class CoupledBodyTransfer(BodyTransfer, CoupledTransfer):

@@ -500,8 +500,8 @@ def transfer_polynomial(junction, transfer, size):
     if exact is not None:
         out[:exact.shape[0]] = exact
         return out
-    M, K = np.abs(junction.M).max(), np.abs(junction.K).max()
-    radius = math.sqrt(K / M) if M > 0 and K > 0 else 1.0
+    M, K = (float(np.abs(getattr(junction, name, 0.0)).max()) for name in "MK")
+    radius = math.sqrt(K / M) if M > 0 and K > 0 else 1.0  # its own modes' scale
     count = POLYNOMIAL_DEGREE + 2
     circle = radius * np.exp(2j * np.pi * np.arange(count) / count)
     coefficients = np.fft.fft(transfer(circle), axis=0) / count
