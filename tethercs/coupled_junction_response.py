@@ -24,7 +24,7 @@ from .coupled_junctions import coupled_junctions_of
 from .coupled_response import (_CHUNK, _ORDER, _X, _Y, CoupledCable, CoupledTransfer,
                                _augmented_exponents, _propagators, imbedding_step)
 from .junction_response import BodyTransfer, body_signals, junction_loads
-from .junctions import Piece, section_counts
+from .junctions import pieces_of, section_counts
 from .linear import plane_signals
 
 __all__ = ["JunctionCable", "CoupledBodyTransfer", "coupled_junction_transfer"]
@@ -46,8 +46,7 @@ class JunctionCable(CoupledCable):
 
     def __init__(self, line, tolerance, segments=None, order=4):
         super().__init__(line, tolerance, segments, order)
-        stations = [0.0] + [b.position for b in line.equilibrium.bodies] + [float(line.length)]
-        self.pieces = [Piece(line, a, b) for a, b in zip(stations[:-1], stations[1:])]
+        self.pieces = pieces_of(line)
         self.junctions = coupled_junctions_of(line)
 
     def exponents(self, segments):

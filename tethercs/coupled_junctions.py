@@ -31,7 +31,7 @@ from .coupled import _apply as _apply_pair
 from .coupled import (_compound_with_derivative, _march_plan, _orthonormalise,
                       _real_times_complex, _section_entries, _taylor_matrix, _taylor_pair,
                       _tree_product, _tree_product_bounded, _wedge)
-from .junctions import Piece, _stand_in, rigid_parts, section_counts, transfer_polynomial
+from .junctions import _stand_in, pieces_of, rigid_parts, section_counts, transfer_polynomial
 from .linear import dimensional_derivatives, stratified
 
 __all__ = ["CoupledJunction", "CoupledPointJunction", "CoupledRigidJunction",
@@ -505,9 +505,7 @@ def coupled_junction_chain(line, segments, order):
     key = (int(segments), int(order))
     if key not in cache:
         check_section_count(segments)
-        bodies = line.equilibrium.bodies
-        stations = [0.0] + [b.position for b in bodies] + [float(line.length)]
-        pieces = [Piece(line, a, b) for a, b in zip(stations[:-1], stations[1:])]
+        pieces = pieces_of(line)
         counts = section_counts([p.length for p in pieces], int(segments))
         cache[key] = CoupledJunctionChain(
             [CoupledChain.from_line(p, n, order) for p, n in zip(pieces, counts)],
@@ -520,9 +518,7 @@ def coupled_design_pieces(line, n):
     junction's transfer as the coefficients of its powers of sigma
     (:func:`tethercs.junctions.transfer_polynomial`): the CasADi design's fixed layout (a
     design may move a body)."""
-    stations = [0.0] + [b.position for b in line.equilibrium.bodies] + [float(line.length)]
-    return ([CoupledChain.from_line(Piece(line, a, b), n, 4)
-             for a, b in zip(stations[:-1], stations[1:])],
+    return ([CoupledChain.from_line(p, n, 4) for p in pieces_of(line)],
             [transfer_polynomial(j, lambda x, j=j: j.transfer(x)[0], 4)
              for j in coupled_junctions_of(line)])
 

@@ -38,7 +38,7 @@ import math
 import numpy as np
 
 from .frequency import ExactTransfer, _Engine, _outputs, _solve, check_finite
-from .junctions import Piece, _normal, junctions_of, section_counts
+from .junctions import _normal, junctions_of, pieces_of, section_counts
 from .signals import Signal, _signal_indices
 from .validation import check_order, check_segments, check_tolerance
 
@@ -232,8 +232,7 @@ class PieceCable:
     """
 
     def __init__(self, line, tolerance, segments, order):
-        stations = [0.0] + [b.position for b in line.equilibrium.bodies] + [float(line.length)]
-        pieces = [Piece(line, a, b) for a, b in zip(stations[:-1], stations[1:])]
+        pieces = pieces_of(line)
         counts = (section_counts([p.length for p in pieces], segments) if segments
                   else [None] * len(pieces))
         self.engines = [_Engine(p, line.tension_top, tolerance, n, order)

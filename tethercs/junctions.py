@@ -47,7 +47,8 @@ from .linear import (assemble_6dof, cross_matrix, dimensional_derivatives, pitch
 
 __all__ = ["Junction", "PointJunction", "RigidJunction", "JunctionChain", "junctions_of",
            "discretize_with_junctions", "link_lengths", "refuse_bodies", "rigid_parts", "Piece",
-           "section_counts", "design_pieces", "transfer_polynomial", "POLYNOMIAL_DEGREE"]
+           "section_counts", "pieces_of", "design_pieces", "transfer_polynomial",
+           "POLYNOMIAL_DEGREE"]
 
 _PLANE_DOFS = {"longitudinal": (0, 2, 4), "lateral": (1, 3, 5)}
 
@@ -476,10 +477,7 @@ determinants have its three quadratic columns (a point body's, degree 2, is padd
 def design_pieces(line, n, order=4):
     """Each piece of a line with bodies on n sections of its own, and the junctions: the
     CasADi design's fixed layout (a design may move a body along the cable)."""
-    stations = [0.0] + [b.position for b in line.equilibrium.bodies] + [float(line.length)]
-    return ([discretize(Piece(line, a, b), n, order) for a, b in zip(stations[:-1],
-                                                                     stations[1:])],
-            junctions_of(line))
+    return [discretize(p, n, order) for p in pieces_of(line)], junctions_of(line)
 
 
 def transfer_polynomial(junction, transfer, size):
@@ -527,6 +525,12 @@ def paper_transfer_matrix(junction):
     return matrix
 
 
+def pieces_of(line):
+    """The pieces of cable of a line between the anchor, the bodies along it and the top."""
+    stations = [0.0] + [b.position for b in line.equilibrium.bodies] + [float(line.length)]
+    return [Piece(line, a, b) for a, b in zip(stations[:-1], stations[1:])]
+
+
 def section_counts(lengths, segments):
     """Sections of each piece: its share of ``segments``, at least one."""
     total = sum(lengths)
@@ -538,8 +542,7 @@ def discretize_with_junctions(line, segments, order):
     (their edges fall on the bodies, where the coefficients jump), as
     :func:`tethercs.cable.discretize` does, the line sampled once for all pieces."""
     junctions = junctions_of(line)
-    stations = [0.0] + [b.position for b in line.equilibrium.bodies] + [float(line.length)]
-    pieces = [Piece(line, a, b) for a, b in zip(stations[:-1], stations[1:])]
+    pieces = pieces_of(line)
     counts = section_counts([p.length for p in pieces], int(segments))
     for n in counts:
         check_section_count(n)
