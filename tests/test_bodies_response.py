@@ -175,3 +175,17 @@ def test_papers_theory_meets_the_coupled_one_on_a_nearly_straight_cable():
     paper, coupled = (tc.transfer(sys, "longitudinal", inputs=inputs, outputs=outputs,
                                   in_plane=theory)(s) for theory in ("delaurier", "coupled"))
     np.testing.assert_allclose(paper, coupled, rtol=1e-4)
+
+
+def test_bode_of_a_body_signal_names_its_units(capsys, tmp_path):
+    from cli_helpers import run
+
+    path = tmp_path / "bode.png"
+    code, out, _ = run(capsys, "bode", "tandem_aerostat", "--plane", "longitudinal", "--input",
+                       "lower_M_y", "--output", "lower_theta", "--omega", "1e-2:1:20", "-o",
+                       str(path))
+    assert code == 0 and "rad per N m" in out
+    line = next(line for line in out.splitlines() if line.startswith("gain at 0.01 rad/s"))
+    gain = abs(tc.transfer(tc.load_case("tandem_aerostat"), "longitudinal",
+                           inputs="lower_M_y", outputs="lower_theta")(0.01j))
+    assert float(line.split(":")[1].split()[0]) == pytest.approx(gain, rel=1e-5)

@@ -1001,7 +1001,14 @@ def response_unit(args):
     from .signals import INPUT_SIGNALS, OUTPUT_SIGNALS
 
     units = {s.name: s.unit for s in INPUT_SIGNALS[args.plane] + OUTPUT_SIGNALS[args.plane]}
-    return f"{units.get(args.output, '?')} per {units.get(args.input, '?')}"
+    units["zeta"] = "m"  # a point body's displacement along its normal
+
+    def unit(name):  # a body's signal is <body>_<the top body's name of the quantity>
+        found = [units[name[i + 1:]] for i, c in enumerate(name) if c == "_"
+                 and name[i + 1:] in units]
+        return units.get(name, found[0] if found else "?")
+
+    return f"{unit(args.output)} per {unit(args.input)}"
 
 
 def response_summary(H, args):
