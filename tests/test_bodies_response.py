@@ -189,3 +189,12 @@ def test_bode_of_a_body_signal_names_its_units(capsys, tmp_path):
     gain = abs(tc.transfer(tc.load_case("tandem_aerostat"), "longitudinal",
                            inputs="lower_M_y", outputs="lower_theta")(0.01j))
     assert float(line.split(":")[1].split()[0]) == pytest.approx(gain, rel=1e-5)
+
+
+def test_turbulence_with_bodies_has_the_top_tension_only():
+    # a body's loads along the cable change the fluctuating tension below it: the anchor's is
+    # not the top's, so it is not reported (the gust responses take the body)
+    r = tc.turbulence_response(tc.load_case("delaurier1972_payload"),
+                               tc.gust_spectrum(tc.load_case("delaurier1972_payload")),
+                               outputs=["tension_A", "psi"])
+    assert set(r.tension) == {"top"} and r.tension["top"]["rms"] > 0

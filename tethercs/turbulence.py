@@ -149,7 +149,8 @@ class TurbulenceResponse:
         ``plane -> (omega, S)``: the quadrature nodes [rad/s], increasing, and the outputs'
         PSDs there, shape (noutputs, len(omega)) [unit^2 / (rad/s)].
     tension : dict or None
-        ``"top"`` and ``"anchor"``: mean (equilibrium) tension, RMS, expected extreme [N].
+        ``"top"`` and ``"anchor"`` (with bodies along the cable ``"top"`` only): mean
+        (equilibrium) tension, RMS, expected extreme [N].
     """
 
     def __init__(self, spectrum, spatial, exposure, statistics, psd, tension, nevaluations):
@@ -530,16 +531,20 @@ def _tensions(model, stats, exposure):
 
     The fluctuating tension at the anchor is taken as the one at the top: in the inextensible
     first-order cable the tension perturbation is carried along the cable unchanged except by
-    the cable's tangential inertia and drag perturbations, both small against the body's.
+    the cable's tangential inertia and drag perturbations, both small against the body's. A
+    body along the cable changes it by its own loads along the cable: with bodies the top's
+    only.
     """
     t = [s for s in stats if s.name == "tension_A"]
     if not t:
         return None
     t = t[0]
     eq = model.equilibrium
+    ends = [("top", eq.tension_top)]
+    if not eq.system.cable.bodies:
+        ends.append(("anchor", eq.tension_anchor))
     return {end: {"mean": float(mean), "rms": t.rms, "peak_factor": t.peak_factor,
-                  "extreme": float(mean + t.peak)}
-            for end, mean in (("top", eq.tension_top), ("anchor", eq.tension_anchor))}
+                  "extreme": float(mean + t.peak)} for end, mean in ends}
 
 
 class TurbulenceMap:
@@ -561,7 +566,11 @@ class TurbulenceMap:
         return np.array([r[plane, name].rms for r in self.responses])
 
     def extreme_tension(self, end="anchor"):
-        """Mean plus expected extreme tension at ``end`` ("top" or "anchor") [N]."""
+        """Mean plus expected extreme tension at ``end`` ("top" or "anchor"; with bodies
+        along the cable "top" only) [N]."""
+        if any(r.tension and end not in r.tension for r in self.responses):
+            raise CaseError("end", end, "'top' (with bodies along the cable the anchor's "
+                            "fluctuating tension is not the top's)")
         return np.array([r.tension[end]["extreme"] if r.tension else np.nan
                          for r in self.responses])
 
