@@ -673,15 +673,18 @@ def coupled_junction_point(chain, x, found):
 
 
 def _junction_polynomials(chain):
-    """Which junctions are polynomials ``P0 + sigma P1 + sigma^2 P2`` with real coefficients
-    (1, else 0: their values are passed) and those coefficients, (joints, 3, 4, 4) (cached)."""
+    """Which junctions are polynomials ``sum_k sigma^k P_k`` with real coefficients (1, else
+    0: their values are passed) and those coefficients, (joints, degree + 1, 4, 4), padded
+    to the highest degree (cached)."""
     cached = chain.__dict__.get("_kernel_polynomials")
     if cached is None:
-        poly = np.zeros((len(chain.junctions), 3, 4, 4))
+        found = [getattr(j, "polynomial", None) for j in chain.junctions]
+        terms = max([P.shape[0] for P in found if P is not None], default=1)
+        poly = np.zeros((len(chain.junctions), terms, 4, 4))
         kinds = np.zeros(len(chain.junctions), np.int64)
-        for j, junction in enumerate(chain.junctions):
-            if getattr(junction, "polynomial", None) is not None:
-                poly[j], kinds[j] = junction.polynomial, 1
+        for j, P in enumerate(found):
+            if P is not None:
+                poly[j, :P.shape[0]], kinds[j] = P, 1
         cached = chain.__dict__["_kernel_polynomials"] = kinds, poly
     return cached
 
@@ -711,7 +714,7 @@ def _joined_rows(chain, found):
 @_jit
 def _coupled_joined(rows, growths, ends, weights, kinds, poly, J, sigma, derivative, limit,
                     log0, p, dp, log):
-    degree, joints = rows.shape[2] - 1, kinds.size
+    degree, joints, top = rows.shape[2] - 1, kinds.size, poly.shape[1] - 1
     Q = np.empty((4, 4), np.complex128)
     dQ = np.empty((4, 4), np.complex128)
     M = np.empty(16, np.complex128)
@@ -752,10 +755,12 @@ def _coupled_joined(rows, growths, ends, weights, kinds, poly, J, sigma, derivat
             if piece < joints:
                 for i in range(4):
                     for q in range(4):
-                        if kinds[piece] == 1:
-                            c1, c2 = poly[piece, 1, i, q], poly[piece, 2, i, q]
-                            Q[i, q] = poly[piece, 0, i, q] + s * (c1 + s * c2)
-                            dQ[i, q] = c1 + 2.0 * s * c2
+                        if kinds[piece] == 1:  # Horner's rule, with the derivative
+                            acc, dacc = complex(poly[piece, top, i, q]), 0j
+                            for d in range(top - 1, -1, -1):
+                                dacc = dacc * s + acc
+                                acc = acc * s + poly[piece, d, i, q]
+                            Q[i, q], dQ[i, q] = acc, dacc
                         else:
                             Q[i, q], dQ[i, q] = J[piece, 0, i, q, k], J[piece, 1, i, q, k]
                 for i in range(4):

@@ -32,6 +32,7 @@ from .coupled import (_compound_with_derivative, _march_plan, _orthonormalise,
                       _real_times_complex, _section_entries, _taylor_matrix, _taylor_pair,
                       _tree_product, _tree_product_bounded, _wedge)
 from .junctions import _stand_in, pieces_of, rigid_parts, section_counts, transfer_polynomial
+from .errors import CaseError
 from .linear import dimensional_derivatives, stratified
 
 __all__ = ["CoupledJunction", "CoupledPointJunction", "CoupledRigidJunction",
@@ -184,6 +185,12 @@ class CoupledRigidJunction(CoupledJunction):
         self._A, self._R = A, R
         record = _stand_in(body, state, system)
         self._gust = -dimensional_derivatives(record).velocity[np.ix_(_DOFS, [0, 2])]
+        # its Cramer determinants as polynomials in sigma (the kernels, the series march and
+        # the design evaluate them so); None where they do not fit (its values serve then)
+        try:
+            self.polynomial = transfer_polynomial(self, lambda x: self.transfer(x)[0], 4)
+        except CaseError:
+            self.polynomial = None
 
     def _matrix(self, sigma):
         """``A(sigma)``, shape (P, 7, 7)."""
@@ -385,16 +392,17 @@ class CoupledJunctionChain:
 
     def _series_block(self, x, derivative):
         """Many points on the plain chain's series march
-        (:meth:`CoupledChain._top_state_series`) over the pieces' groups, each point
-        junction's polynomial ``P0 + sigma P1 + sigma^2 P2`` multiplied into the last group
-        of the piece below it (its series two terms longer: no more groups than the plain
-        chain); None where a junction is not a polynomial or a piece has no series here."""
+        (:meth:`CoupledChain._top_state_series`) over the pieces' groups, each junction's
+        polynomial ``sum_k sigma^k P_k`` multiplied into the last group of the piece below it
+        (its series longer by the junction's degree: no more groups than the plain chain);
+        None where a junction is not a polynomial or a piece has no series here."""
         if any(getattr(j, "polynomial", None) is None for j in self.junctions):
             return None
         found = [piece._series_for(x, bucketed=False) for piece in self.pieces]
         if any(f is None for f in found):
             return None
-        degree = max(plan[1] for _, plan, _ in found) + (2 if self.junctions else 0)
+        degree = max(plan[1] for _, plan, _ in found) + max(
+            [j.polynomial.shape[0] - 1 for j in self.junctions], default=0)
         series, growths = [], []
         for k, (_, (_, used, piece_series, piece_growths), _) in enumerate(found):
             groups = np.zeros((piece_series.shape[0], degree + 1, 4, 4))
@@ -403,7 +411,7 @@ class CoupledJunctionChain:
                 P = self.junctions[k].polynomial
                 last = groups[-1, :used + 1].copy()
                 groups[-1] = 0.0
-                for a in range(3):
+                for a in range(P.shape[0]):
                     groups[-1, a:a + used + 1] += P[a] @ last
             series.append(groups)
             growths.append(piece_growths)
