@@ -169,25 +169,29 @@ def test_numpy_paths_find_the_same_roots_with_bodies(monkeypatch):
         assert np.allclose(rs.roots, compiled[c].roots, rtol=1e-9, atol=1e-12)
 
 
-def test_rigid_junction_as_polynomial_finds_the_numpy_roots(monkeypatch):
-    # the tandem aerostat's lower hull: its Cramer determinants as degree-6 polynomials in
-    # the kernels and the series march, against its values in the numpy paths
+@pytest.mark.parametrize("plane", ["longitudinal", "lateral"])
+def test_rigid_junction_as_polynomial_finds_the_numpy_roots(monkeypatch, plane):
+    # the tandem aerostat's lower hull (coupled theory in the plane, the paper's laterally):
+    # its Cramer determinants as degree-6 polynomials in the kernels (and the coupled series
+    # march), against its values in the numpy paths
     import tethercs.cable
     import tethercs.coupled
     import tethercs.coupled_junctions
     import tethercs.junctions
+    from tethercs.junctions import paper_transfer_matrix
 
     sys = tc.load_case("tandem_aerostat")
-    compiled = tc.roots(sys, "longitudinal")
-    chain = tc.characteristic(sys, "longitudinal").chain
+    compiled = tc.roots(sys, plane)
+    chain = tc.characteristic(sys, plane).chain
     junction = chain.junctions[0]
     z = np.array([0.02 + 0.1j, -0.3 + 1.7j, 4.0j])
     fitted = sum(c[None] * z[:, None, None] ** k for k, c in enumerate(junction.polynomial))
-    values = junction.transfer(z)[0]
+    values = (junction.transfer(z)[0] if plane == "longitudinal"
+              else paper_transfer_matrix(junction)(z))
     assert np.abs(fitted - values).max() <= 1e-10 * np.abs(values).max()
     for module in (tethercs.cable, tethercs.coupled, tethercs.junctions,
                    tethercs.coupled_junctions):
         monkeypatch.setattr(module, "compiled_kernels", lambda: None)
-    rs = tc.roots(tc.load_case("tandem_aerostat"), "longitudinal")
+    rs = tc.roots(tc.load_case("tandem_aerostat"), plane)
     assert rs.certified and rs.count == compiled.count
     assert np.allclose(rs.roots, compiled.roots, rtol=1e-9, atol=1e-12)

@@ -210,11 +210,11 @@ def junction_top_state(chain, sigma, derivative):
     P = sigma.size
     order = np.argsort(np.abs(sigma), kind="stable")  # blocks of similar |sigma|
     z = sigma[order]
-    coefficients = _point_coefficients(chain)
-    if coefficients is not None:  # point bodies: their polynomials evaluated in the kernel
+    coefficients = _paper_polynomials(chain)
+    if coefficients is not None:  # the junctions' polynomials evaluated in the kernel
         J = np.empty((16, 0, P))
     else:
-        coefficients = np.empty((0, 5))
+        coefficients = np.empty((0, 1, 2, 2))
         J = np.empty((16, len(chain.junctions), P))
         for j, junction in enumerate(chain.junctions):
             values, slopes = junction.transfer(z, derivative)
@@ -234,10 +234,10 @@ def junction_top_state(chain, sigma, derivative):
 
 def junction_point(chain, x):
     """:func:`junction_top_state` at one complex point with its derivative, as Python numbers
-    (Newton steps): with point bodies only, one kernel call on plain numbers (each junction
-    from its polynomial coefficients), else each junction's transfer passed in."""
+    (Newton steps): where every junction is a polynomial, one kernel call on plain numbers
+    (each junction from its coefficients), else each junction's transfer passed in."""
     cols, ends = _joined_columns(chain)
-    coefficients = _point_coefficients(chain)
+    coefficients = _paper_polynomials(chain)
     if coefficients is not None:
         yr, yi, pr, pi, dyr, dyi, dpr, dpi, log = _paper_joined_point(cols, ends, coefficients,
                                                                       x.real, x.imag)
@@ -249,30 +249,31 @@ def junction_point(chain, x):
             values += (v.real, v.imag)
     J = np.array(values).reshape(-1, 16).T.copy().reshape(16, -1, 1)
     out = np.empty((9, 1))
-    _paper_joined(cols, ends, np.empty((0, 5)), J, np.array([x.real]), np.array([x.imag]), True,
-                  out)
+    _paper_joined(cols, ends, np.empty((0, 1, 2, 2)), J, np.array([x.real]),
+                  np.array([x.imag]), True, out)
     yr, yi, pr, pi, dyr, dyi, dpr, dpi, log = out[:, 0].tolist()
     return complex(yr, yi), complex(pr, pi), complex(dyr, dyi), complex(dpr, dpi), log
 
 
-def _point_coefficients(chain):
-    """Each point junction's ``(T+, T-, m, c, k)``, (joints, 5), or None where a junction is
-    not a point body's (cached)."""
-    if "_kernel_points" not in chain.__dict__:
-        fields = ("above", "below", "mass", "damping", "stiffness")
-        rows = [[float(getattr(j, f, math.nan)) for f in fields] for j in chain.junctions]
-        table = np.array(rows, dtype=float).reshape(-1, 5)
-        kinds = {type(j).__name__ for j in chain.junctions}
-        chain.__dict__["_kernel_points"] = (table if kinds == {"PointJunction"}
-                                            and np.isfinite(table).all() else None)
-    return chain.__dict__["_kernel_points"]
+def _paper_polynomials(chain):
+    """Each junction's ``sum_k sigma^k P_k`` as its coefficients (joints, degree + 1, 2, 2),
+    padded to the highest degree, or None where a junction has none (cached)."""
+    if "_kernel_polynomials" not in chain.__dict__:
+        found = [getattr(j, "polynomial", None) for j in chain.junctions]
+        table = None
+        if all(P is not None for P in found):
+            table = np.zeros((len(found), max(P.shape[0] for P in found), 2, 2))
+            for j, P in enumerate(found):
+                table[j, :P.shape[0]] = P
+        chain.__dict__["_kernel_polynomials"] = table
+    return chain.__dict__["_kernel_polynomials"]
 
 
 @_jit
 def _paper_joined_point(cols, ends, coefficients, x, w):
-    """:func:`_paper_joined` at one point with point junctions only, on plain numbers: each
-    piece as :func:`_paper_point` marches a chain, ``y+ = T+ y``, ``y'+ = Z y + T- y'`` (and
-    their derivatives) between the pieces."""
+    """:func:`_paper_joined` at one point with polynomial junctions, on plain numbers: each
+    piece as :func:`_paper_point` marches a chain, each junction's transfer (and its
+    derivative) between the pieces."""
     st = np.zeros((8, 1))
     st[2, 0] = 1.0
     log = np.zeros(1)
@@ -286,7 +287,7 @@ def _paper_joined_point(cols, ends, coefficients, x, w):
             if (i - first) % 8 == 7 or i == last - 1:
                 _renormalise(st, log, 1)
         if piece < coefficients.shape[0]:
-            _point_junction(coefficients, piece, x, w, True, st, 0)
+            _polynomial_junction(coefficients, piece, x, w, True, st, 0)
             _renormalise(st, log, 1)
         first = last
     return (st[0, 0], st[1, 0], st[2, 0], st[3, 0], st[4, 0], st[5, 0], st[6, 0], st[7, 0],
@@ -294,21 +295,25 @@ def _paper_joined_point(cols, ends, coefficients, x, w):
 
 
 @_jit(inline=True)
-def _point_junction(coefficients, j, x, w, derivative, st, k):
-    """Point k's state through point junction j: ``y+ = T+ y``, ``y'+ = Z y + T- y'``,
-    ``Z = m s^2 + c s + k`` from its coefficients ``(T+, T-, m, c, k)``, and the
-    derivatives."""
-    above, below, mass = coefficients[j, 0], coefficients[j, 1], coefficients[j, 2]
-    damping, stiffness = coefficients[j, 3], coefficients[j, 4]
+def _polynomial_junction(coefficients, j, x, w, derivative, st, k):
+    """Point k's state through junction j, ``v+ = P v-`` and ``dv+ = dP v- + P dv-``, with
+    ``P = sum_d sigma^d P_d`` from its coefficients (Horner's rule)."""
     s = complex(x, w)
-    Z = (mass * s + damping) * s + stiffness
+    top = coefficients.shape[1] - 1
+    a, b = complex(coefficients[j, top, 0, 0]), complex(coefficients[j, top, 0, 1])
+    c, d = complex(coefficients[j, top, 1, 0]), complex(coefficients[j, top, 1, 1])
+    da, db, dc, dd = 0j, 0j, 0j, 0j
+    for n in range(top - 1, -1, -1):
+        da, db, dc, dd = da * s + a, db * s + b, dc * s + c, dd * s + d
+        a, b = a * s + coefficients[j, n, 0, 0], b * s + coefficients[j, n, 0, 1]
+        c, d = c * s + coefficients[j, n, 1, 0], d * s + coefficients[j, n, 1, 1]
     y, p = complex(st[0, k], st[1, k]), complex(st[2, k], st[3, k])
     if derivative:
-        dZ = 2.0 * mass * s + damping
         dy, dp = complex(st[4, k], st[5, k]), complex(st[6, k], st[7, k])
-        u, v = above * dy, dZ * y + Z * dy + below * dp
+        u = da * y + db * p + a * dy + b * dp
+        v = dc * y + dd * p + c * dy + d * dp
         st[4, k], st[5, k], st[6, k], st[7, k] = u.real, u.imag, v.real, v.imag
-    u, v = above * y, Z * y + below * p
+    u, v = a * y + b * p, c * y + d * p
     st[0, k], st[1, k], st[2, k], st[3, k] = u.real, u.imag, v.real, v.imag
 
 
@@ -325,8 +330,8 @@ def _joined_columns(chain):
 
 @_jit
 def _paper_joined(cols, ends, coefficients, J, xr, xi, derivative, out):
-    """The pieces marched as :func:`_paper_march`, each junction between them from its point
-    coefficients (:func:`_point_coefficients`) or else from its values ``J``."""
+    """The pieces marched as :func:`_paper_march`, each junction between them from its
+    polynomial (:func:`_paper_polynomials`) or else from its values ``J``."""
     P = xr.size
     joints = max(coefficients.shape[0], J.shape[1])
     st = np.zeros((8, _BLOCK))
@@ -359,7 +364,8 @@ def _paper_joined(cols, ends, coefficients, J, xr, xi, derivative, out):
             if piece < joints:
                 for k in range(m):
                     if coefficients.shape[0]:
-                        _point_junction(coefficients, piece, bx[k], bw[k], derivative, st, k)
+                        _polynomial_junction(coefficients, piece, bx[k], bw[k], derivative,
+                                             st, k)
                     else:
                         _junction(J, piece, b0 + k, derivative, st, k)
                 _renormalise(st, log, m)

@@ -305,6 +305,12 @@ class RigidJunction(Junction):
         # a gust changes the air-relative velocity by -v_gust
         self._gust = -dimensional_derivatives(_stand_in(body, state, system)).velocity[
             np.ix_(dofs, [1])]
+        # its Cramer determinants as polynomials in sigma (the compiled kernels and the
+        # design evaluate them so); None where they do not fit (its values serve then)
+        try:
+            self.polynomial = transfer_polynomial(self, paper_transfer_matrix(self), 2)
+        except CaseError:
+            self.polynomial = None
 
     def response(self, sigma, loads):
         A, _, R, nq = self._system(np.ravel(sigma))
