@@ -246,11 +246,13 @@ class RootSet:
     def mode_bodies(self):
         """Per root, ``(name, share)``: the body with the largest share of its mode's kinetic
         energy (:func:`tethercs.mode_shapes.body_energy_shares`; the top body is ``"top"``),
-        or None for a system without bodies along the cable."""
+        or None for a system without bodies along the cable and for a closed loop (whose
+        modes the open loop's response does not show)."""
         eq = getattr(getattr(getattr(self.function, "model", None), "cable", None),
                      "equilibrium", None)
         system = getattr(eq, "system", None)
-        if not getattr(getattr(system, "cable", None), "bodies", ()) or not len(self.roots):
+        if (not getattr(getattr(system, "cable", None), "bodies", ()) or not len(self.roots)
+                or getattr(self.function, "loop", None) is not None):
             return None
         from .mode_shapes import body_energy_shares
 
