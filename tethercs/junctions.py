@@ -490,7 +490,8 @@ def transfer_polynomial(junction, transfer, size):
     """A junction's entire transfer ``P(sigma)`` as the coefficients (degree + 1, size, size)
     of its powers of sigma, ``degree = POLYNOMIAL_DEGREE``: a point body's exactly, a rigid
     body's from its values on a circle of the radius of its own modes (a discrete Fourier
-    transform, unitary: to rounding), checked against ``transfer`` inside and outside it.
+    transform, unitary: to rounding), checked against ``transfer`` inside and outside it (to
+    100 times the radius, 1e-9 of the values there).
 
     Parameters
     ----------
@@ -511,7 +512,7 @@ def transfer_polynomial(junction, transfer, size):
     coefficients = np.fft.fft(transfer(circle), axis=0) / count
     out = (coefficients[:POLYNOMIAL_DEGREE + 1].real
            / radius ** np.arange(POLYNOMIAL_DEGREE + 1)[:, None, None])
-    probes = radius * np.array([0.1 + 0.3j, -0.4 + 0.7j, 2.5 + 1.5j])
+    probes = radius * np.array([0.1 + 0.3j, -0.4 + 0.7j, 2.5 + 1.5j, -6.0 + 8.0j, 100.0j])
     values = transfer(probes)
     fitted = sum(c[None] * probes[:, None, None] ** k for k, c in enumerate(out))
     scale = np.abs(values).max(axis=(1, 2))[:, None, None]
