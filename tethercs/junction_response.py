@@ -49,7 +49,7 @@ _REFUSED_INPUTS = ("gust", "anchor")
 
 _ROWS = {"longitudinal": ("F_x", "F_z", "M_y"), "lateral": ("F_y", "M_x", "M_z")}
 _COORDINATES = {"longitudinal": ("x_cm", "z_cm", "theta"), "lateral": ("y_cm", "phi", "psi")}
-_UNITS = {"F": "N", "M": "N m", "x": "m", "y": "m", "z": "m", "t": "rad", "p": "rad"}
+_UNITS = {"F": "N", "M": "N m"}
 _AXES = {"x": "x (forward)", "y": "y (starboard)", "z": "z (down)"}
 _ROTATIONS = {"theta": "pitch (nose up)", "phi": "roll (starboard down)",
               "psi": "yaw (nose to starboard)"}
