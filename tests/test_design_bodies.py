@@ -18,9 +18,9 @@ def payload():
 
 
 def test_payload_position_optimum_matches_a_scan(payload):
-    # the lateral pendulum mode is least damped with the pod near 430 m up the tether, and
-    # the certified abscissa of each scan point has its minimum there (a parabola through the
-    # scan's 7.5 m grid is good to ~0.5 m)
+    # the lateral pendulum mode is most damped with the pod near 426 m up the tether: a
+    # parabola through a scan of certified searches (7.5 m grid) puts it at 426.20 m, the
+    # optimiser at 426.12 m, abscissas 1e-7 apart
     name = "cable.bodies.payload.position"
     result = optimize(payload, [Variable(name, 150.0, 1000.0)], planes=["lateral"])
     assert result.certified and result.stats["success"]
@@ -31,9 +31,9 @@ def test_payload_position_optimum_matches_a_scan(payload):
     assert 0 < i < xs.size - 1
     fit = np.polyfit(xs[i - 2:i + 3], values[i - 2:i + 3], 2)
     best = -fit[1] / (2.0 * fit[0])
-    assert result.variables[name] == pytest.approx(best, abs=3.0)
+    assert result.variables[name] == pytest.approx(best, abs=0.5)
     assert result.final_abscissa <= min(values) + 1e-12  # no scan point is better
-    assert result.final_abscissa == pytest.approx(np.polyval(fit, best), rel=2e-6)
+    assert result.final_abscissa == pytest.approx(np.polyval(fit, best), rel=1e-6)
     assert result.final_abscissa < result.initial_abscissa
     fresh = tc.roots(payload.replace(name, result.variables[name]), "lateral")
     assert fresh.certified and fresh.spectral_abscissa == pytest.approx(
