@@ -30,7 +30,6 @@ theory leaves out: there the curvature-coupled theory's junctions
 from __future__ import annotations
 
 import abc
-import cmath
 import math
 from types import SimpleNamespace
 
@@ -38,8 +37,9 @@ import numpy as np
 
 import scipy.linalg
 
-from .cable import (_SMALL, _WIDE, _chain_product, _cosh_sinhc, compiled_kernels, discretize,
-                    section_exponent)
+from .cable import (_WIDE, CableChain, _chain_product, altitude_stiffness, check_section_count,
+                    compiled_kernels, discretize, march_point, march_sections, section_edges)
+from .chain_numerics import sample_points
 
 from .errors import CaseError
 from .linear import (assemble_6dof, cross_matrix, dimensional_derivatives, pitch_rotation,
@@ -47,7 +47,8 @@ from .linear import (assemble_6dof, cross_matrix, dimensional_derivatives, pitch
 
 __all__ = ["Junction", "PointJunction", "RigidJunction", "JunctionChain", "junctions_of",
            "discretize_with_junctions", "link_lengths", "refuse_bodies", "rigid_parts", "Piece",
-           "section_counts"]
+           "section_counts", "pieces_of", "design_pieces", "transfer_polynomial",
+           "POLYNOMIAL_DEGREE"]
 
 _PLANE_DOFS = {"longitudinal": (0, 2, 4), "lateral": (1, 3, 5)}
 
@@ -105,6 +106,35 @@ class Junction(abc.ABC):
         return (a * y + b * p, c * y + d * p,
                 da * y + db * p + a * dy + b * dp, dc * y + dd * p + c * dy + d * dp)
 
+    def response(self, sigma, loads):
+        """The junction loaded by external forces, for the frequency responses.
+
+        Parameters
+        ----------
+        sigma : complex ndarray, shape (P,)
+        loads : ndarray, shape (3, c)
+            Columns of generalised loads on the body in F, ``(F_x, F_z, M_y)`` in the plane,
+            ``(F_y, M_x, M_z)`` laterally, moments about its mass centre.
+
+        Returns
+        -------
+        P : complex ndarray, shape (P, 2, 2)
+        F : complex ndarray, shape (P, 2, c)
+            ``v+ = P v- + F l``: the physical transfer (no factor) and the loads' forcing.
+        D : complex ndarray, shape (P, 3, 2)
+        G : complex ndarray, shape (P, 3, c)
+            The body's displacement ``(x, z, theta)`` or ``(y, phi, psi)`` of its mass
+            centre ``= D v- + G l``.
+        """
+        raise CaseError("cable.bodies", self.name, "bodies whose junction has a frequency "
+                        f"response ({type(self).__name__} has none yet)")
+
+    def gust_loads(self):
+        """The generalised loads (3, k) on the body per unit gust component of the plane
+        (``u_gust``, ``w_gust``; ``v_gust``), as :meth:`response` takes them."""
+        raise CaseError("cable.bodies", self.name, "bodies whose junction has a frequency "
+                        f"response ({type(self).__name__} has none yet)")
+
 
 class PointJunction(Junction):
     """A point body: ``P = [[T+, 0], [Z(sigma), T-]]``."""
@@ -114,6 +144,30 @@ class PointJunction(Junction):
         self.below, self.above = state.tension_below, state.tension_above
         self.mass = body.mass + body.added_mass
         self.damping, self.stiffness = _point_loads(body, state, plane, system)
+        # the direction it moves along, on its generalised load rows (and its displacement's)
+        angle = _normal(state)[0]
+        self._direction = (np.array([math.sin(angle), -math.cos(angle), 0.0])
+                           if plane == "longitudinal" else np.array([1.0, 0.0, 0.0]))
+        drag = 0.5 * state.density * body.drag_area * state.wind  # the gust's: (I + X X^T)
+        self._gust = drag * (np.diag([2.0, 1.0, 0.0])[:, :2] if plane == "longitudinal"
+                             else np.array([[1.0], [0.0], [0.0]]))
+        # P = P0 + sigma P1 + sigma^2 P2
+        self.polynomial = np.array([[[self.above, 0.0], [self.stiffness, self.below]],
+                                    [[0.0, 0.0], [self.damping, 0.0]],
+                                    [[0.0, 0.0], [self.mass, 0.0]]])
+
+    def response(self, sigma, loads):
+        P, _ = self.transfer(sigma, derivative=False)
+        transfer = np.stack([np.stack([P[0], P[1]], -1), np.stack([P[2], P[3]], -1)],
+                            -2) / self.above
+        forcing = np.zeros((sigma.size, 2, loads.shape[1]), complex)
+        forcing[:, 1] = -(self._direction @ loads) / self.above  # T+ y'+ = ... - F_n
+        D = np.zeros((sigma.size, 3, 2))
+        D[:, :, 0] = self._direction
+        return transfer, forcing, D, np.zeros((sigma.size, 3, loads.shape[1]))
+
+    def gust_loads(self):
+        return self._gust
 
     def through_at(self, x, state):
         y, p, dy, dp = state
@@ -248,6 +302,26 @@ class RigidJunction(Junction):
         self._force_lower = -state.tension_below * (lower.T @ side)[dofs]  # per y'-
         self._force_upper = state.tension_above * (upper.T @ side)[dofs]  # per y'+
         self._check_regular(body)
+        # a gust changes the air-relative velocity by -v_gust
+        self._gust = -dimensional_derivatives(_stand_in(body, state, system)).velocity[
+            np.ix_(dofs, [1])]
+        # its Cramer determinants as polynomials in sigma (the compiled kernels and the
+        # design evaluate them so); None where they do not fit (its values serve then)
+        try:
+            self.polynomial = transfer_polynomial(self, paper_transfer_matrix(self), 2)
+        except CaseError:
+            self.polynomial = None
+
+    def response(self, sigma, loads):
+        A, _, R, nq = self._system(np.ravel(sigma))
+        rhs = np.zeros((nq + 2, 2 + loads.shape[1]))
+        rhs[:, :2] = R
+        rhs[2:, 2:] = loads  # the Newton-Euler rows take the loads
+        u = np.linalg.solve(A, rhs)
+        return u[:, nq:, :2], u[:, nq:, 2:], u[:, :nq, :2], u[:, :nq, 2:]
+
+    def gust_loads(self):
+        return self._gust
 
     def _check_regular(self, body):
         """The junction must determine the upper state: else the body has a motion that
@@ -393,6 +467,76 @@ class Piece:
     def _local_state(self, s):
         return self._line._local_state(self.start + np.asarray(s, dtype=float))
 
+    # the gust's loads (the frequency responses)
+    def gust_loads(self, s):
+        return self._line.gust_loads(self.start + np.asarray(s, dtype=float))
+
+    def tangential_gust_loads(self, s):
+        return self._line.tangential_gust_loads(self.start + np.asarray(s, dtype=float))
+
+
+POLYNOMIAL_DEGREE = 6
+"""Degree in sigma of every junction's transfer in the CasADi design: a rigid body's Cramer
+determinants have its three quadratic columns (a point body's, degree 2, is padded)."""
+
+
+def design_pieces(line, n, order=4):
+    """Each piece of a line with bodies on n sections of its own, and the junctions: the
+    CasADi design's fixed layout (a design may move a body along the cable)."""
+    return [discretize(p, n, order) for p in pieces_of(line)], junctions_of(line)
+
+
+def transfer_polynomial(junction, transfer, size):
+    """A junction's entire transfer ``P(sigma)`` as the coefficients (degree + 1, size, size)
+    of its powers of sigma, ``degree = POLYNOMIAL_DEGREE``: a point body's exactly, a rigid
+    body's from its values on a circle of the radius of its own modes (a discrete Fourier
+    transform, unitary: to rounding), checked against ``transfer`` inside and outside it (to
+    100 times the radius, 1e-9 of the values there).
+
+    Parameters
+    ----------
+    junction : Junction or CoupledJunction
+    transfer : callable
+        sigma (P,) -> P(sigma) (P, size, size).
+    size : int
+    """
+    exact = getattr(junction, "polynomial", None)
+    out = np.zeros((POLYNOMIAL_DEGREE + 1, size, size))
+    if exact is not None:
+        out[:exact.shape[0]] = exact
+        return out
+    M, K = (float(np.abs(getattr(junction, name, 0.0)).max()) for name in "MK")
+    radius = math.sqrt(K / M) if M > 0 and K > 0 else 1.0  # its own modes' scale
+    count = POLYNOMIAL_DEGREE + 2
+    circle = radius * np.exp(2j * np.pi * np.arange(count) / count)
+    coefficients = np.fft.fft(transfer(circle), axis=0) / count
+    out = (coefficients[:POLYNOMIAL_DEGREE + 1].real
+           / radius ** np.arange(POLYNOMIAL_DEGREE + 1)[:, None, None])
+    probes = radius * np.array([0.1 + 0.3j, -0.4 + 0.7j, 2.5 + 1.5j, -6.0 + 8.0j, 100.0j])
+    values = transfer(probes)
+    fitted = sum(c[None] * probes[:, None, None] ** k for k, c in enumerate(out))
+    scale = np.abs(values).max(axis=(1, 2))[:, None, None]
+    if not np.all(np.abs(fitted - values) <= 1e-9 * scale):
+        raise CaseError(f"cable.bodies.{junction.name}", "its transfer", "a body whose "
+                        f"junction is a polynomial of degree {POLYNOMIAL_DEGREE} in sigma (the "
+                        "CasADi design)")
+    return out
+
+
+def paper_transfer_matrix(junction):
+    """The callable sigma -> P (P, 2, 2) of a junction of the paper's theory."""
+    def matrix(sigma):
+        P, _ = junction.transfer(sigma, derivative=False)
+        return np.stack([np.stack([P[0], P[1]], -1), np.stack([P[2], P[3]], -1)], -2)
+
+    return matrix
+
+
+def pieces_of(line):
+    """The pieces of cable of a line between the anchor, the bodies along it and the top."""
+    stations = [0.0] + [b.position for b in line.equilibrium.bodies] + [float(line.length)]
+    return [Piece(line, a, b) for a, b in zip(stations[:-1], stations[1:])]
+
 
 def section_counts(lengths, segments):
     """Sections of each piece: its share of ``segments``, at least one."""
@@ -402,12 +546,25 @@ def section_counts(lengths, segments):
 
 def discretize_with_junctions(line, segments, order):
     """The chain of a line with bodies along it: each piece discretised on its own sections
-    (their edges fall on the bodies, where the coefficients jump)."""
+    (their edges fall on the bodies, where the coefficients jump), as
+    :func:`tethercs.cable.discretize` does, the line sampled once for all pieces."""
     junctions = junctions_of(line)
-    stations = [0.0] + [b.position for b in line.equilibrium.bodies] + [float(line.length)]
-    pieces = [Piece(line, a, b) for a, b in zip(stations[:-1], stations[1:])]
+    pieces = pieces_of(line)
     counts = section_counts([p.length for p in pieces], int(segments))
-    return JunctionChain([discretize(p, n, order) for p, n in zip(pieces, counts)], junctions)
+    for n in counts:
+        check_section_count(n)
+    samples = [sample_points(section_edges(p, n), order) for p, n in zip(pieces, counts)]
+    where = np.concatenate([p.start + s.ravel() for p, (_, s) in zip(pieces, samples)])
+    T, G, m, c = (np.asarray(a, dtype=float) for a in line.coefficients(where))
+    e = altitude_stiffness(line, where)
+    chains, first = [], 0
+    for h, s in samples:
+        part = slice(first, first + s.size)
+        chains.append(CableChain.from_samples(h, *(a[part].reshape(s.shape)
+                                                   for a in (T, G, m, c)), order,
+                                              e[part].reshape(s.shape)))
+        first += s.size
+    return JunctionChain(chains, junctions)
 
 
 class JunctionChain:
@@ -461,7 +618,7 @@ class JunctionChain:
         state = [np.zeros_like(x), np.ones_like(x), np.zeros_like(x), np.zeros_like(x)]
         log_scale = np.zeros(x.shape)
         for k, piece in enumerate(self.pieces):
-            state, log_piece = _propagate(piece, x, state)
+            state, log_piece = march_sections(piece, x, state)
             log_scale += log_piece
             if k < len(self.junctions):
                 state = _through(self.junctions[k], x, state)
@@ -482,7 +639,7 @@ class JunctionChain:
         x = complex(x)
         state, log_scale = (0j, 1 + 0j, 0j, 0j), 0.0
         for k, piece in enumerate(self.pieces):
-            state, log_piece = _propagate_scalar(piece, x, state)
+            state, log_piece = march_point(piece, x, state)
             log_scale += log_piece
             if k < len(self.junctions):
                 state = self.junctions[k].through_at(x, state)
@@ -505,73 +662,3 @@ def _normalised(state):
     scale = np.maximum(np.abs(state[0]), np.abs(state[1]))
     scale = np.where(scale > 0, scale, 1.0)
     return [a / scale for a in state], np.log(scale)
-
-
-def _propagate_scalar(chain, x, state):
-    """March one point's state up a piece (CableChain._top_state_scalar, from any start)."""
-    y, p, dy, dp = state
-    log_scale = 0.0
-    x2, two_x = x * x, 2.0 * x
-    sqrt, exp, cis = cmath.sqrt, math.exp, cmath.exp
-    for a2, a1, a0, beta, g2, g1, g0, ht in chain._columns:
-        alpha = a2 * x2 + a1 * x + a0
-        gamma = g2 * x2 + g1 * x + g0
-        d_alpha, d_gamma = a2 * two_x + a1, g2 * two_x + g1
-        D = alpha * alpha + beta * gamma
-        delta = sqrt(D)
-        rot = cis(1j * delta.imag)
-        decay = exp(-2.0 * delta.real) * rot.conjugate()
-        C = 0.5 * (rot + decay)
-        if abs(D) < _SMALL:
-            damp = exp(-delta.real)
-            S = damp * (1 + D * (1 / 6 + D * (1 / 120 + D * (1 / 5040 + D / 362880))))
-            S2 = damp * (1 / 6 + D * (1 / 60 + D * (1 / 1680 + D * (1 / 90720
-                                                                    + D / 7983360))))
-        else:
-            S = (rot - decay) / (2.0 * delta)
-            S2 = (C - S) / (2.0 * D)
-        log_scale += delta.real + ht
-        dD = 2.0 * alpha * d_alpha + beta * d_gamma
-        s2, half = S2 * dD, 0.5 * S * dD
-        Sa, Sg = S * alpha, S * gamma
-        e00, e01, e11 = C + Sa, S * beta, C - Sa
-        f00 = half + s2 * alpha + S * d_alpha
-        dy, dp = (f00 * y + s2 * beta * p + e00 * dy + e01 * dp,
-                  (s2 * gamma + S * d_gamma) * y + (2.0 * half - f00) * p
-                  + Sg * dy + e11 * dp)
-        y, p = e00 * y + e01 * p, Sg * y + e11 * p
-        size = abs(y) + abs(p)
-        if size > 1e150 or size < 1e-150:
-            y, p, dy, dp = y / size, p / size, dy / size, dp / size
-            log_scale += math.log(size)
-    return (y, p, dy, dp), log_scale
-
-
-def _propagate(chain, x, state):
-    """March a state (y, y', dy, dy') up a piece's sections (CableChain's long march, from
-    any start)."""
-    y, p, dy, dp = state
-    x2 = x * x
-    log_scale = np.zeros(x.shape)
-    for i in range(chain.segments):
-        alpha, beta, gamma = section_exponent(chain, i, x, x2)
-        D = alpha * alpha + beta * gamma
-        C, S, S2, log_section = _cosh_sinhc(D, True)
-        e00, e01, e10, e11 = C + S * alpha, S * beta, S * gamma, C - S * alpha
-        d_alpha = 2.0 * chain.alpha2[i] * x + chain.alpha1[i]
-        d_gamma = 2.0 * chain.gamma2[i] * x + chain.gamma1[i]
-        dD = 2.0 * alpha * d_alpha + beta * d_gamma
-        half, s2 = 0.5 * S * dD, S2 * dD
-        f00 = half + s2 * alpha + S * d_alpha
-        f10 = s2 * gamma + S * d_gamma
-        f11 = half - s2 * alpha - S * d_alpha
-        dy, dp = (f00 * y + s2 * beta * p + e00 * dy + e01 * dp,
-                  f10 * y + f11 * p + e10 * dy + e11 * dp)
-        y, p = e00 * y + e01 * p, e10 * y + e11 * p
-        log_scale += chain.half_trace[i]
-        if log_section is not None:
-            log_scale += log_section
-        if i % 8 == 7:
-            (y, p, dy, dp), log_norm = _normalised([y, p, dy, dp])
-            log_scale += log_norm
-    return [y, p, dy, dp], log_scale

@@ -15,11 +15,12 @@ import numpy as np
 from .. import coupled_polynomial
 from ..coupled import (PAIRS, CoupledChain, CoupledCharacteristicFunction, _more_segments,
                        coupled_body_matrices)
-from ..coupled_junctions import CoupledJunctionFunction
+from ..coupled_junction_response import coupled_junction_transfer
+from ..coupled_junctions import CoupledJunctionFunction, coupled_design_pieces
+from ..junctions import POLYNOMIAL_DEGREE
 from ..coupled_polynomial import EXPONENT_PATTERN
 from ..coupled_response import coupled_transfer
 from ..errors import TethercsError
-from ..junctions import refuse_bodies
 from ..nonlinear import NonlinearModel
 from ..realpair import RealPair
 from ..regions import paper_seeded_region, widened_region
@@ -58,7 +59,10 @@ class CoupledTheory(CableTheory):
         return _more_segments(n, error, tolerance, order)
 
     def transfer(self, model, plane, inputs, outputs, tolerance, segments, order, name):
-        refuse_bodies(model.equilibrium.system, "the exact frequency response")
+        if model.equilibrium.system.cable.bodies:  # junctions in the imbedding
+            return coupled_junction_transfer(model, inputs, outputs, name,
+                                             tolerance=tolerance, segments=segments,
+                                             order=order)
         return coupled_transfer(model, inputs, outputs, name, tolerance=tolerance,
                                 segments=segments, order=order)
 
@@ -90,11 +94,24 @@ class CoupledTheory(CableTheory):
     def design_section_size(self):
         return exponent_entries() + 1
 
+    def design_block_size(self, n, dofs, bodies):
+        # each piece of cable between the bodies on n sections, each body's transfer
+        return (self.design_section_size() * n * (bodies + 1) + _JUNCTION_SIZE * bodies
+                + 3 * dofs**2 + 1)
+
     def design_theta(self, plane_model, n):
-        refuse_bodies(plane_model.cable.equilibrium.system, "the CasADi design")
-        return chain_theta(plane_model.cable, n), coupled_body_matrices(plane_model)
+        matrices = coupled_body_matrices(plane_model)
+        if has_bodies(plane_model):
+            chains, polynomials = coupled_design_pieces(plane_model.cable, n)
+            return ([x for chain in chains for x in _chain_entries(chain)]
+                    + [float(x) for P in polynomials for x in P.ravel()]), matrices
+        return chain_theta(plane_model.cable, n), matrices
 
     def design_chi(self, plane, plane_model, n, dofs, ring):
+        if has_bodies(plane_model):
+            chains, junctions = coupled_design_pieces(plane_model.cable, n)
+            squarings = [k for c in chains for k in coupled_polynomial.squarings_for(c, ring)]
+            return squarings, chi_function(plane, n, max(squarings), len(junctions))
         chain = CoupledChain.from_line(plane_model.cable, n, 4)
         squarings = coupled_polynomial.squarings_for(chain, ring)
         return squarings, chi_function(plane, n, max(squarings))
@@ -135,17 +152,22 @@ def exponent_entries():
 def chain_theta(line, n):
     """The coupled chain's exponent entries, entry by entry over the sections (the layout
     :func:`chi_function` reads), then the log factors."""
-    chain = CoupledChain.from_line(line, n, 4)
+    return _chain_entries(CoupledChain.from_line(line, n, 4))
+
+
+def _chain_entries(chain):
     return (coupled_polynomial.exponent_entries(chain).T.ravel().tolist()
             + chain.log_factor.tolist())
 
 
-def chi_function(plane, n, halvings):
+def chi_function(plane, n, halvings, bodies=0):
     """CasADi function (re, im, theta_plane) -> (Re chi, Im chi) of the coupled in-plane model.
 
     One section of :func:`tethercs.coupled_polynomial.polynomial_top_state` (the 4x4
     exponential's minors applied to the exterior product) is a small CasADi function folded over
-    the n sections; the body's 3x3 determinants terminate it.
+    the n sections; the body's 3x3 determinants terminate it. With ``bodies`` point bodies
+    along the cable, each of the ``bodies + 1`` pieces is folded over its own n sections and
+    each body's transfer ``P0 + s P1 + s^2 P2`` (its minors) carries the product between them.
     """
     import casadi as ca
 
@@ -160,19 +182,25 @@ def chi_function(plane, n, halvings):
                           [ca.vertcat(*[part for q in out for part in (q.re, q.im)])])
     chain = section.mapaccum("chain", n)
 
-    theta = ca.MX.sym("theta", (m + 1) * n + 3 * 9 + 1)
+    pieces = bodies + 1
+    junctions_at = (m + 1) * n * pieces
+    theta = ca.MX.sym("theta", junctions_at + _JUNCTION_SIZE * bodies + 3 * 9 + 1)
     re, im = ca.MX.sym("re"), ca.MX.sym("im")
+    s = RealPair(re, im)
     start = np.zeros(12)
     start[2 * PAIRS.index((1, 3))] = 1.0  # the unit beta and unit tau anchor states
-    states = chain(ca.DM(start), ca.reshape(theta[:m * n], n, m).T, ca.repmat(re, 1, n),
-                   ca.repmat(im, 1, n))
-    top = states[:, n - 1]
-    at = (m + 1) * n
+    top = ca.DM(start)
+    for k in range(pieces):
+        first = (m + 1) * n * k
+        top = chain(top, ca.reshape(theta[first:first + m * n], n, m).T, ca.repmat(re, 1, n),
+                    ca.repmat(im, 1, n))[:, n - 1]
+        if k < bodies:
+            top = _through_junction(theta, junctions_at + _JUNCTION_SIZE * k, s, top)
+    at = junctions_at + _JUNCTION_SIZE * bodies
     mats = []
     for _ in range(3):
         mats.append([[theta[at + 3 * i + j] for j in range(3)] for i in range(3)])
         at += 9
-    s = RealPair(re, im)
     coefficients = coupled_polynomial.body_coefficients(*mats, theta[at], s)
     value = s * 0.0
     for k, ck in enumerate(coefficients):
@@ -181,6 +209,25 @@ def chi_function(plane, n, halvings):
     # building the root finders and the NLP 2 s slower and the solve no faster (measured on
     # DeLaurier's case at 4 m/s).
     return ca.Function(f"chi_{plane}", [re, im, theta], [value.re, value.im])
+
+
+_JUNCTION_SIZE = (POLYNOMIAL_DEGREE + 1) * 16  # a body's transfer: 4x4 per power of sigma
+
+
+def _through_junction(theta, at, s, top):
+    """The exterior product ``top`` (12 reals) carried by a body's transfer, the 4x4
+    coefficients of its powers of sigma at ``theta[at:]`` (Horner's rule)."""
+    import casadi as ca
+
+    E = [[None] * 4 for _ in range(4)]
+    for k in range(POLYNOMIAL_DEGREE, -1, -1):
+        for i in range(4):
+            for j in range(4):
+                c = theta[at + 16 * k + 4 * i + j]
+                E[i][j] = s * 0.0 + c if E[i][j] is None else s * E[i][j] + c
+    p = [RealPair(top[2 * k], top[2 * k + 1]) for k in range(6)]
+    out = coupled_polynomial.compound_apply(E, p, s * 0.0)
+    return ca.vertcat(*[part for q in out for part in (q.re, q.im)])
 
 
 # The lumped reduction
