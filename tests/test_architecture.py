@@ -20,11 +20,11 @@ LAYERS = [
     {"model", "bodies", "equilibrium", "junction_statics", "case", "fins", "linear",
      "validation", "studyplot", "lower_end", "free_statics", "free_linear"},
     {"junctions", "coupled_junctions", "theories", "theories.base", "theories.paper",
-     "theories.coupled", "exact", "coupled", "junction_response",
+     "theories.coupled", "exact", "coupled", "junction_response", "coupled_junction_response",
      "coupled_polynomial", "frequency", "coupled_response", "regions", "string_lumped",
      "nonlinear", "free_exact", "free_response", "free_lumped", "free_nonlinear"},
     {"entry_points"},
-    {"roots", "lumped", "free_map", "limit_cycles", "sweep", "sweep_results",
+    {"roots", "mode_shapes", "lumped", "free_map", "limit_cycles", "sweep", "sweep_results",
      "design", "design_spec", "turbulence", "feedback", "margins", "controllers", "tuning"},
     {"report", "text_report", "cli", "__main__"},
 ]

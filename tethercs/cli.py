@@ -1005,10 +1005,13 @@ def response_unit(args):
     from .signals import INPUT_SIGNALS, OUTPUT_SIGNALS
 
     units = {s.name: s.unit for s in INPUT_SIGNALS[args.plane] + OUTPUT_SIGNALS[args.plane]}
-    units.update(x_A="m", slope="rad")  # a free system's attachment and the line's angle
+    # a free system's attachment and the line's angle; a point body's normal displacement
+    units.update(x_A="m", slope="rad", zeta="m")
 
     def unit(name):  # a body's signal: its name, an underscore, the quantity's name
-        return units.get(name) or units.get(name.partition("_")[2], "?")
+        found = [units[name[i + 1:]] for i, c in enumerate(name) if c == "_"
+                 and name[i + 1:] in units]  # (a body's name may hold underscores)
+        return units.get(name, found[0] if found else "?")
 
     return f"{unit(args.output)} per {unit(args.input)}"
 
