@@ -211,6 +211,37 @@ def test_two_point_bodies_on_a_massless_string_against_the_closed_form(plane):
         assert error < 1e-8, (root, rs.roots)
     damped = expected[np.isclose(expected.imag, 0) & (expected.real < -1e-9)]
     assert damped.size == 1  # the drag-damped translation
+    # The position is the one rigid-body root; the verdict is on the motions: neutral for the
+    # top body's undamped rocking (no drag on it), not for the position.
+    assert rs.rigid_body_roots.tolist() == [0j] and rs.errors[rs.rigid_body].tolist() == [0.0]
+    assert abs(rs.dominant - 1j * pitch) < 1e-8 * pitch and rs.stability == "neutral"
+
+
+@pytest.mark.parametrize("case", ["balloon_flight_train", "capsule_drogue"])
+def test_the_verdict_is_on_the_motions_and_the_position_root_exactly_zero(case):
+    """chi(0) = 0 exactly (the translation invariance): the position root is 0 by
+    construction and named; the others decide. A second formulation agrees: the lumped
+    model (20 links) has one eigenvalue at 0 (to 1e-10 of the pendulum rate: its matrix
+    rounding) and every other left of the axis."""
+    sys = tc.load_case(case)
+    rs = tc.roots(sys, "longitudinal")
+    assert rs.function(np.array([0j]))[0] == 0
+    assert rs.rigid_body_roots.tolist() == [0j] and rs.multiplicity[rs.rigid_body].tolist() == [1]
+    motions = rs.roots[~rs.rigid_body]
+    assert np.all(motions.real + rs.errors[~rs.rigid_body] < 0) and rs.stability == "stable"
+    assert rs.dominant == motions[(motions.imag >= 0)][np.argmax(motions[motions.imag >= 0].real)]
+    assert "position (rigid-body)" in str(rs) and rs.to_dict()["rigid_body"][0] is True
+    # The cable modes above the region approach the axis from the left (the asymptote 0 is
+    # a decay tending to zero, not a neutral mode): four times higher, all still left.
+    x0, x1, _, top = rs.region
+    beyond = tc.roots(sys, "longitudinal", region=(0.2 * x0, x1, 0.98 * top, 4 * top))
+    assert beyond.certified and len(beyond) >= 8 and np.all(beyond.roots.real < 0)
+    order = np.argsort(beyond.roots.imag)
+    assert np.all(np.diff(beyond.roots.real[order][1:]) > 0)  # decaying ever more slowly
+    eigs = np.linalg.eigvals(tc.lumped_ss(sys, "longitudinal", 20).A)
+    near = np.argmin(np.abs(eigs))
+    assert abs(eigs[near]) < 1e-10 * rs.function.scales["pendulum"]
+    assert np.all(np.delete(eigs, near).real < 0)
 
 
 def _newton(f, z, steps=30):
@@ -252,7 +283,7 @@ def test_the_packaged_free_cases_have_certified_roots_in_both_planes(case, ascen
     lon, lat = tc.roots(sys, "longitudinal"), tc.roots(sys, "lateral")
     assert lon.certified and lat.certified and lon.covers
     assert 0j in lon.roots and np.all(lon.roots.real <= 0)
-    assert lon.stability == "neutral"
+    assert lon.stability == "stable"
     if sys.body.inertia.xx == sys.body.inertia.yy:  # the two planes alike
         np.testing.assert_allclose(np.sort_complex(lon.roots), np.sort_complex(lat.roots),
                                    rtol=0, atol=1e-9)
@@ -435,7 +466,8 @@ def test_the_command_line_takes_a_free_system(capsys, tmp_path):
     assert json.loads(out)["stream_speed"] == pytest.approx(
         tc.load_case("balloon_flight_train").equilibrium().stream_speed, rel=1e-12)
     code, out, _ = run(capsys, "roots", "balloon_flight_train", "--plane", "lateral")
-    assert code == 0 and "certified" in out
+    assert code == 0 and "certified" in out and "position (rigid-body)" in out
+    assert "(stable); the rigid-body position root at 0" in out
     code, out, _ = run(capsys, "bode", "balloon_flight_train", "--plane", "lateral",
                        "--input", "gondola_F_y", "--output", "gondola_slope", "-o",
                        str(tmp_path / "b.csv"))

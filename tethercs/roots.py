@@ -86,6 +86,10 @@ class RootSet:
         True when the region holds every root that can lie right of the imaginary axis (the
         default region, or one containing its right part): only then does a stable or
         neutral verdict speak for the system (see :attr:`stability`).
+    rigid_body : bool ndarray or None
+        Which roots are the rigid-body roots of a free system (its position, exactly 0 by
+        the translation invariance): reported, but left out of :attr:`dominant` and the
+        verdict, which speak for the motions (None: no rigid-body root).
     """
 
     plane: str
@@ -101,6 +105,7 @@ class RootSet:
     convergence: Convergence
     function: CharacteristicFunction = field(repr=False, compare=False)
     covers: bool = True
+    rigid_body: np.ndarray | None = None
 
     def __len__(self):
         return len(self.roots)
@@ -135,25 +140,44 @@ class RootSet:
         return None if self.time_scale is None else self.roots * self.time_scale
 
     @property
+    def rigid_body_roots(self):
+        """The rigid-body roots [rad/s] (a free system's position: 0), empty otherwise."""
+        return self.roots[self._rigid_mask()]
+
+    def _rigid_mask(self):
+        if self.rigid_body is None:
+            return np.zeros(len(self.roots), bool)
+        return np.asarray(self.rigid_body, bool)
+
+    def _motion(self):
+        """(roots, errors) of the motions: every root but the rigid-body ones."""
+        keep = ~self._rigid_mask()
+        return self.roots[keep], self.errors[keep]
+
+    @property
     def dominant(self):
-        """The rightmost root: of the roots whose real parts tie with the largest within their
-        errors (calm air puts every mode on the imaginary axis), the slowest, in the upper
-        half-plane."""
-        i = dominant_index(self.roots, self.errors)
-        return None if i is None else complex(self.roots[i])
+        """The rightmost root of the motions (not the rigid-body roots): of the roots whose
+        real parts tie with the largest within their errors (calm air puts every mode on the
+        imaginary axis), the slowest, in the upper half-plane."""
+        roots, errors = self._motion()
+        i = dominant_index(roots, errors)
+        return None if i is None else complex(roots[i])
 
     @property
     def spectral_abscissa(self):
-        """max(Re of the roots, asymptote of the cable-mode chain) [1/s]."""
-        top = self.roots.real.max() if len(self.roots) else -np.inf
+        """max(Re of the motions' roots, asymptote of the cable-mode chain) [1/s]."""
+        roots = self._motion()[0]
+        top = roots.real.max() if len(roots) else -np.inf
         return float(max(top, self.asymptote))
 
     def _abscissa_bounds(self):
-        """(lowest, highest) spectral abscissa the roots allow, each within its own error."""
-        if not len(self.roots):
+        """(lowest, highest) spectral abscissa the motions' roots allow, each within its own
+        error."""
+        roots, errors = self._motion()
+        if not len(roots):
             return self.asymptote, self.asymptote
-        return (float(max(np.max(self.roots.real - self.errors), self.asymptote)),
-                float(max(np.max(self.roots.real + self.errors), self.asymptote)))
+        return (float(max(np.max(roots.real - errors), self.asymptote)),
+                float(max(np.max(roots.real + errors), self.asymptote)))
 
     @property
     def stable(self):
@@ -198,6 +222,7 @@ class RootSet:
             certified=bool(self.certified),
             notes=list(self.notes),
             dominant=None if self.dominant is None else [self.dominant.real, self.dominant.imag],
+            rigid_body=[bool(v) for v in self._rigid_mask()],
             asymptote=self.asymptote,
             spectral_abscissa=self.spectral_abscissa,
             stability=self.stability,
@@ -240,8 +265,10 @@ class RootSet:
                 "(search the default region for one)")
 
     def _root_rows(self):
-        """One row of strings per root, one per conjugate pair (written with ±)."""
+        """One row of strings per root, one per conjugate pair (written with ±); a rigid-body
+        root is named instead of its error."""
         sig = self.sigma_hat
+        rigid = self._rigid_mask()
         rows = []
         for k, root in enumerate(self.roots):
             paired = abs(root.imag) > 1e-12 * max(1.0, abs(root)) and np.any(np.isclose(
@@ -251,8 +278,9 @@ class RootSet:
             im = f"{'±' if paired else ''}{abs(root.imag) if paired else root.imag:.6g}"
             shat = "" if sig is None else f"{sig[k].real:.4g}"
             mult = f" (x{self.multiplicity[k]})" if self.multiplicity[k] > 1 else ""
+            error = "position (rigid-body)" if rigid[k] else f"{self.errors[k]:.1e}"
             rows.append((f"{root.real:.6g}", im, f"{self.damping_ratio[k]:.4g}",
-                         f"{self.period[k]:.4g}", shat, f"{self.errors[k]:.1e}{mult}"))
+                         f"{self.period[k]:.4g}", shat, f"{error}{mult}"))
         return rows
 
     _HEADER = ("Re [1/s]", "Im [rad/s]", "zeta", "period [s]", "sigma t*", "error")
@@ -285,6 +313,33 @@ class RootSet:
         from .plot import plot_root_locus
 
         return plot_root_locus(self, ax=ax, grid=grid)
+
+
+@rich_display
+@dataclass(frozen=True)
+class FreeRootSet(RootSet):
+    """The roots of one plane of a free system: its rigid-body root (the position, exactly 0)
+    named in :attr:`rigid_body`, the verdict on the motions.
+
+    The chain of cable modes approaches the imaginary axis from the left (an axial stream
+    does not damp the line's waves; the bodies' drag does, ever less as their inertia grows
+    with the frequency): a decay that tends to 0, not a neutral mode, so the asymptote (0)
+    does not make the verdict neutral. The spectral abscissa stays 0: no uniform decay rate.
+    """
+
+    def _abscissa_bounds(self):
+        roots, errors = self._motion()
+        if not len(roots):
+            return self.asymptote, self.asymptote
+        return float(np.max(roots.real - errors)), float(np.max(roots.real + errors))
+
+    def _tail(self):
+        if not self.covers:
+            return super()._tail()
+        return (f"dominant root of the motions {self.dominant} ({self.stability}); the "
+                "rigid-body position root at 0 (the free system's translation) is left out of "
+                f"the verdict; chain asymptote {self.asymptote:.4g} 1/s: the cable modes' decay "
+                "tends to 0 with their frequency")
 
 
 def dominant_index(roots, errors):
@@ -1151,7 +1206,8 @@ def _refine(f, found, mult, steps, tol, scale):
 def free_roots(sys, plane, region=None, *, tolerance=None):
     """All roots of one horizontal plane of a free system in a region, certified complete.
 
-    The free system's own position is a root at exactly zero; the default region
+    The free system's own position is a root at exactly zero, the rigid-body root
+    (:attr:`FreeRootSet.rigid_body`), left out of the verdict; the default region
     (:func:`tethercs.free_exact.free_region`) holds it inside, with the drag-damped
     translation, the pendulum and body modes and the first cable modes. Weight, buoyancy and
     tension are conservative and drag dissipative; only the skin friction's turning part (a
@@ -1170,7 +1226,7 @@ def free_roots(sys, plane, region=None, *, tolerance=None):
 
     Returns
     -------
-    RootSet
+    FreeRootSet
     """
     check_plane(plane)
     if isinstance(sys, FreeCharacteristicFunction):
@@ -1186,7 +1242,28 @@ def free_roots(sys, plane, region=None, *, tolerance=None):
     scale = f.scales["pendulum"]
     count, region, notes, _ = _counted_region(f, region)
     found, mult, steps, more = _find_in(f, region, scale)
-    found = np.where(np.abs(found) < 1e-12 * scale, 0j, found)  # the position: exactly 0
+    found = _position_root(f, found, region)
     found, mult, steps, last = _certify_multiplicities(f, found, mult, steps, scale)
-    return _root_set(f, region, count, found, mult, steps, notes + more + last,
-                     not custom or covers_unstable_roots(region, free_region(f)))
+    rs = _root_set(f, region, count, found, mult, steps, notes + more + last,
+                   not custom or covers_unstable_roots(region, free_region(f)))
+    rigid = rs.roots == 0  # only the position root is exactly 0 (set so above)
+    fields = {k: getattr(rs, k) for k in rs.__dataclass_fields__}
+    fields.update(errors=np.where(rigid, 0.0, rs.errors), rigid_body=rigid)
+    return FreeRootSet(**fields)
+
+
+def _position_root(f, found, region):
+    """The found root nearest 0 set to exactly 0: the free system's position.
+
+    By construction, not by a tolerance: at sigma = 0 the cable's state (T, 0) is constant
+    and the top body's ``det B(0)`` vanishes (no horizontal stiffness: the translation
+    invariance), so chi(0) = 0 exactly and the root there is the rigid-body position; the
+    search's nearest root is its approximation. Outside the region, or if chi(0) were not
+    exactly 0, nothing is set.
+    """
+    x0, x1, y0, y1 = region
+    if not (found.size and x0 < 0 < x1 and y0 < 0 < y1 and f(np.array([0j]))[0] == 0):
+        return found
+    found = found.copy()
+    found[np.argmin(np.abs(found))] = 0j
+    return found
