@@ -591,3 +591,41 @@ def test_a_rigid_lower_body_on_a_massless_string_against_its_lagrangian():
     with pytest.raises(tc.CaseError) as err:
         tc.free_nonlinear_system(sys, 8)
     assert err.value.field == "lower_end.body.inertia"
+
+
+# -- the axial motion -----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("lift1, sign", [(2000.0, 1.0), (500.0, -1.0)])
+def test_the_axial_motion_is_the_drag_damped_heave_of_the_whole_train(lift1, sign):
+    """Closed form: M w_t = -c w with M both bodies, the pod's added mass and the line, and
+    c = d(drags)/dV = rho U (A1 + A2 + d C_t L) at the hand balance's speed (1e-10: the
+    balance's rounding)."""
+    sys = free_pair(lift1=lift1, added2=30.0)
+    speed = _hand_balance(sys, sign)[0]
+    per_q = 2.0 * 0.5 + 1.5 + sys.cable.diameter * 0.02 * 40.0
+    heave = -1.2 * speed * per_q / (50.0 + 80.0 + 30.0 + 0.3 * 40.0)
+    axial = tc.free_axial_motion(sys)
+    assert axial.heave_root == pytest.approx(heave, rel=1e-10)
+    assert axial.roots[0] == 0 and axial.rigid_body_roots.tolist() == [0j]
+    assert axial.stability == "stable" and "position (rigid-body)" in str(axial)
+    G_ = axial.ss()
+    np.testing.assert_allclose(np.sort(G_.poles().real), [heave, 0.0], rtol=1e-12, atol=0)
+    assert G_.input_labels == ["F_z"] and G_.output_labels == ["z", "w"]
+
+
+@pytest.mark.parametrize("case", ["balloon_flight_train", "capsule_drogue"])
+def test_the_heave_damping_is_the_statics_speed_change_per_force(case):
+    """A second formulation, in the standard atmosphere: a steady force F on the system
+    changes the terminal speed by F/c (the steady state of the heave); the statics with the
+    lower body's weight changed by -+h g give it by central differences (their error
+    (h g/N)^2/8 for U ~ sqrt(N): 1e-9 here, rounding 1e-11)."""
+    sys = tc.load_case(case)
+    axial = tc.free_axial_motion(sys)
+    m, h = sys.lower_end.body.mass, 1e-5 * sys.lower_end.body.mass
+    climb = [sys.replace("lower_end.body.mass", m + d).equilibrium().climb_rate
+             for d in (-h, h)]
+    per_force = (climb[0] - climb[1]) / (2 * h * sys.environment.gravity)
+    gain = axial.ss()(1e-9j)[1, 0].real  # w per F_z at rest (z integrates: not steady)
+    assert gain == pytest.approx(per_force, rel=1e-8)
+    assert gain == pytest.approx(1.0 / axial.damping, rel=1e-12)
+

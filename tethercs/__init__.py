@@ -35,6 +35,7 @@ from .model import (
 from .bodies import PointBody, RigidBody
 from .lower_end import FreePointBody, FreeRigidBody, LowerEnd
 from .free_statics import FreeBodyState, FreeEquilibrium, free_equilibrium
+from .free_axial import AxialMotion, free_axial_motion
 from .free_linear import FreeLinearModel, free_linearize
 from .free_exact import FixedEnd, FreeCharacteristicFunction, FreeEnd, free_characteristic
 from .free_nonlinear import FreeFlightModel, free_nonlinear_system
@@ -74,7 +75,7 @@ __all__ = [
     "LATERAL_DERIVATIVES",
     "PointBody", "RigidBody",
     "LowerEnd", "FreePointBody", "FreeRigidBody", "FreeEquilibrium", "FreeBodyState",
-    "free_equilibrium", "FreeLinearModel", "free_linearize", "free_characteristic",
+    "free_equilibrium", "AxialMotion", "free_axial_motion", "FreeLinearModel", "free_linearize", "free_characteristic",
     "FreeCharacteristicFunction", "FreeEnd", "FixedEnd", "FreeFlightModel",
     "free_nonlinear_system",
     "load_case", "save_case", "list_cases",
