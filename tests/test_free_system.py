@@ -468,6 +468,14 @@ def test_the_command_line_takes_a_free_system(capsys, tmp_path):
     code, out, _ = run(capsys, "roots", "balloon_flight_train", "--plane", "lateral")
     assert code == 0 and "certified" in out and "position (rigid-body)" in out
     assert "(stable); the rigid-body position root at 0" in out
+    code, out, _ = run(capsys, "roots", "capsule_drogue", "--json")
+    data = json.loads(out)
+    assert code == 0 and data["axial"]["heave_root"] == pytest.approx(
+        tc.free_axial_motion(tc.load_case("capsule_drogue")).heave_root, rel=1e-12)
+    assert data["lateral"]["rigid_body"].count(True) == 1
+    code, out, _ = run(capsys, "report", "balloon_flight_train")  # a rigid lower body
+    assert code == 0 and "'gondola' drag area    4.2 m^2" in out
+    assert "axial         stable, heave root -0.2377 1/s" in out
     code, out, _ = run(capsys, "bode", "balloon_flight_train", "--plane", "lateral",
                        "--input", "gondola_F_y", "--output", "gondola_slope", "-o",
                        str(tmp_path / "b.csv"))

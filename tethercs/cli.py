@@ -515,11 +515,22 @@ def cmd_roots(args):
     system = load_system(args.case, args.overrides)
     planes = PLANES if args.plane == "both" else (args.plane,)
     results = {plane: find_roots(system, plane, region=region) for plane in planes}
+    extra = _axial_motion(system, args.plane)
     if args.json:
-        print(to_json({plane: rs.to_dict() for plane, rs in results.items()}))
+        print(to_json({plane: rs.to_dict() for plane, rs in results.items()}
+                      | {k: v.to_dict() for k, v in extra.items()}))
     else:
-        print("\n\n".join(str(rs) for rs in results.values()))
+        print("\n\n".join(str(rs) for rs in [*results.values(), *extra.values()]))
     return EXIT_OK if all(_trustworthy(rs) for rs in results.values()) else EXIT_UNCERTIFIED
+
+
+def _axial_motion(system, plane):
+    """A free system's axial motion beside both horizontal planes' roots ({} otherwise)."""
+    if plane != "both" or not getattr(system, "is_free", False):
+        return {}
+    from .free_axial import free_axial_motion
+
+    return {"axial": free_axial_motion(system)}
 
 
 def cmd_feedback(args):

@@ -268,6 +268,11 @@ def _top_loads(sys):
                   sys.body.buoyancy_force)
 
 
+def lower_drag_area(sys):
+    """The free lower body's ``C_D A`` [m^2] (a rigid one's ``S C_D(0)``)."""
+    return _lower_loads(sys).drag_area
+
+
 def _lower_loads(sys):
     body = sys.lower_end.body
     area = _drag_area(body, "lower_end.body") if body.is_rigid else body.drag_area

@@ -44,10 +44,21 @@ def roots_section(system, bar=None):
         results[plane] = find_roots(system, plane)
         if bar is not None:
             bar.update()
-    summary = _titled("Stability", "\n".join(stability_line(plane, rs)
-                                             for plane, rs in results.items()))
+    lines = [stability_line(plane, rs) for plane, rs in results.items()]
+    if getattr(system, "is_free", False):
+        lines.append(axial_line(system))
+    summary = _titled("Stability", "\n".join(lines))
     return "\n\n".join([summary] + [_titled(f"{plane.capitalize()} roots", str(rs))
                                      for plane, rs in results.items()])
+
+
+def axial_line(system):
+    """A free system's axial motion in one line: its heave and its rigid-body root."""
+    from .free_axial import free_axial_motion
+
+    ax = free_axial_motion(system)
+    return (f"{'axial':<12}  {ax.stability}, heave root {ax.heave_root:.4g} 1/s (time "
+            f"constant {ax.time_constant:.4g} s); position root 0 (rigid-body)")
 
 
 def stability_line(plane, rs):
@@ -104,6 +115,7 @@ def case_summary(system):
     -------
     str
     """
+    from .free_statics import lower_drag_area
     from .units import format_quantity
 
     cable, body, env = system.cable, system.body, system.environment
@@ -112,7 +124,7 @@ def case_summary(system):
     rows = [("cable length", cable.length, "m"), ("cable diameter", cable.diameter, "m"),
             ("cable mass per length", cable.mass_per_length, "kg/m")]
     rows += ([(f"lower body {lower.name!r} mass", lower.mass, "kg"),
-              (f"lower body {lower.name!r} drag area", lower.drag_area, "m^2"),
+              (f"lower body {lower.name!r} drag area", lower_drag_area(system), "m^2"),
               ("lower body altitude", system.lower_end.altitude, "m")] if free
              else [("wind speed", env.wind_speed, "m/s")])
     rows.append(("structure mass (without gas and ballonet air)" if body.gas is not None
