@@ -80,6 +80,32 @@ def test_coupled_kernel_matches_the_compound_reference(case, stretch):
         assert none is None and np.allclose(value, p, rtol=0, atol=1e-13)
 
 
+@pytest.mark.parametrize("case, stretch, segments", [("delaurier1972", 1.0, 64),
+                                                     ("windy300", 1.0, 64),
+                                                     ("windy300", 3.0, 256)])
+def test_coupled_bulk_kernel_matches_the_numpy_series(case, stretch, segments):
+    # Many points: the same series plan marched by numpy (matrix products over the points)
+    # and by the compiled kernel (points innermost): the same sums in another order, so equal
+    # to rounding (measured 1e-14 relative to each point's largest coordinate)
+    from tethercs.chain_numerics import _SERIES_GROWTH
+    from tethercs.coupled import CoupledCharacteristicFunction
+
+    lin = tc.linearize(tc.load_case(case))
+    chain = CoupledCharacteristicFunction(lin.longitudinal, segments, 4).chain
+    z = _points(lin.longitudinal, 300, stretch)  # not a multiple of the kernel's block
+    z = z[np.argsort(np.abs(z))]
+    split, plan, weight = chain._series_for(z, bucketed=False)
+    for derivative in (False, True):
+        p, dp, scale = kernels.coupled_series_bulk(split, z, derivative, plan, weight,
+                                                   _SERIES_GROWTH)
+        q, dq, ref = split._top_state_series(z, derivative, *plan)
+        ratio = np.exp(scale - ref)
+        pairs = ((p, q), (dp, dq)) if derivative else ((p, q),)
+        for a, b in pairs:
+            assert (np.abs(a * ratio - b).max(axis=0) / np.abs(b).max(axis=0)).max() < 1e-12
+        assert (dp is None) == (not derivative)
+
+
 def test_numpy_paths_find_the_same_roots(monkeypatch):
     # The whole search on the numpy paths (as without numba) against the compiled one
     import tethercs.cable

@@ -503,6 +503,167 @@ def _coupled_march(rows, growths, sigma, weight, derivative, limit, log0, p, dp,
         log[k] = scale
 
 
+def coupled_series_bulk(chain, sigma, derivative, plan, weight, limit):
+    """:func:`coupled_series` for many points: the same march, points innermost.
+
+    Blocks of :data:`_BULK` points share each group's coefficients; the powers of sigma (and
+    their derivatives ``k sigma^(k-1)``) are tabled once per point, so a group's propagator
+    entry is one real dot product with the table (as the numpy path's matrix product), and
+    the propagators never leave the cache. Real and imaginary parts are kept apart so that
+    the loops over the points run as vector instructions.
+
+    Parameters and returns as :func:`coupled_series`.
+    """
+    group, degree, series, growths = plan
+    sigma = np.asarray(sigma, dtype=complex)
+    p = np.empty((6, sigma.size), complex)
+    dp = np.empty((6, sigma.size) if derivative else (6, 0), complex)
+    log = np.empty(sigma.size)
+    rows, log0 = _series_rows(chain, group, degree, series)
+    _coupled_bulk(rows, np.asarray(growths, float), sigma.real.copy(), sigma.imag.copy(),
+                  weight, bool(derivative), limit, log0, p, dp, log)
+    return p, (dp if derivative else None), log
+
+
+_BULK = 64  # points marched together by the bulk kernel (its tables stay in the L1 cache)
+
+
+@_jit
+def _coupled_bulk(rows, growths, sr, si, weight, derivative, limit, log0, p, dp, log):
+    G, D1 = rows.shape[0], rows.shape[2]
+    B = _BULK
+    vectors = 4 if derivative else 2
+    pr, pi = np.empty((D1, B)), np.empty((D1, B))  # powers of sigma
+    qr, qi = np.zeros((D1, B)), np.zeros((D1, B))  # their derivatives
+    mr, mi = np.empty((16, B)), np.empty((16, B))  # a group's propagator
+    dmr, dmi = np.empty((16, B)), np.empty((16, B))
+    vr, vi = np.empty((4, 4, B)), np.empty((4, 4, B))  # vr[i, k]: component i of vector k
+    wr, wi = np.empty((4, 4, B)), np.empty((4, 4, B))
+    scale = np.empty(B)
+    for start in range(0, sr.size, B):
+        n = min(B, sr.size - start)
+        for b in range(n):
+            x, y = sr[start + b], si[start + b]
+            pr[0, b], pi[0, b] = 1.0, 0.0
+            for j in range(1, D1):
+                pr[j, b] = pr[j - 1, b] * x - pi[j - 1, b] * y
+                pi[j, b] = pr[j - 1, b] * y + pi[j - 1, b] * x
+                qr[j, b], qi[j, b] = j * pr[j - 1, b], j * pi[j - 1, b]
+        vr[:, :, :n] = 0.0
+        vi[:, :, :n] = 0.0
+        vr[1, 0, :n] = 1.0  # the unit beta and unit tau anchor solutions
+        vr[3, 1, :n] = 1.0
+        scale[:n] = log0
+        growth = 0.0
+        for g in range(G):
+            _group_propagator(rows, g, pr, pi, qr, qi, derivative, n, mr, mi, dmr, dmi)
+            for i in range(4):
+                for k in range(vectors):
+                    for b in range(n):
+                        tr, ti = 0.0, 0.0
+                        for q in range(4):
+                            e = 4 * i + q
+                            tr += mr[e, b] * vr[q, k, b] - mi[e, b] * vi[q, k, b]
+                            ti += mr[e, b] * vi[q, k, b] + mi[e, b] * vr[q, k, b]
+                        if k >= 2:
+                            for q in range(4):
+                                e = 4 * i + q
+                                tr += dmr[e, b] * vr[q, k - 2, b] - dmi[e, b] * vi[q, k - 2, b]
+                                ti += dmr[e, b] * vi[q, k - 2, b] + dmi[e, b] * vr[q, k - 2, b]
+                        wr[i, k, b], wi[i, k, b] = tr, ti
+            vr, wr = wr, vr
+            vi, wi = wi, vi
+            growth += growths[g]
+            if growth >= limit:
+                _orthonormalise_block(vr, vi, weight, derivative, n, scale)
+                growth = 0.0
+        _orthonormalise_block(vr, vi, weight, derivative, n, scale)
+        for a in range(6):
+            i, j = _PAIRS[a]
+            for b in range(n):
+                p[a, start + b] = complex(vr[i, 0, b], vi[i, 0, b]) * complex(
+                    vr[j, 1, b], vi[j, 1, b]) - complex(vr[j, 0, b], vi[j, 0, b]) * complex(
+                    vr[i, 1, b], vi[i, 1, b])
+                if derivative:
+                    dp[a, start + b] = (
+                        complex(vr[i, 2, b], vi[i, 2, b]) * complex(vr[j, 1, b], vi[j, 1, b])
+                        - complex(vr[j, 2, b], vi[j, 2, b]) * complex(vr[i, 1, b], vi[i, 1, b])
+                        + complex(vr[i, 0, b], vi[i, 0, b]) * complex(vr[j, 3, b], vi[j, 3, b])
+                        - complex(vr[j, 0, b], vi[j, 0, b]) * complex(vr[i, 3, b], vi[i, 3, b]))
+        for b in range(n):
+            log[start + b] = scale[b]
+
+
+@_jit(inline=True)
+def _group_propagator(rows, g, pr, pi, qr, qi, derivative, n, mr, mi, dmr, dmi):
+    """Group g's 16 propagator entries (and their derivatives) at n points: the real
+    series coefficients dotted with the tables of powers."""
+    for e in range(16):
+        mr[e, :n] = 0.0
+        mi[e, :n] = 0.0
+        if derivative:
+            dmr[e, :n] = 0.0
+            dmi[e, :n] = 0.0
+        for j in range(rows.shape[2]):
+            c = rows[g, e, j]
+            for b in range(n):
+                mr[e, b] += c * pr[j, b]
+                mi[e, b] += c * pi[j, b]
+            if derivative:
+                for b in range(n):
+                    dmr[e, b] += c * qr[j, b]
+                    dmi[e, b] += c * qi[j, b]
+
+
+@_jit(inline=True)
+def _weighted_dot(weight, vr, vi, a, c, b):
+    """The weighted inner product of vectors a and c of point b (conjugating a)."""
+    tr, ti = 0.0, 0.0
+    for i in range(4):
+        tr += weight[i] * (vr[i, a, b] * vr[i, c, b] + vi[i, a, b] * vi[i, c, b])
+        ti += weight[i] * (vr[i, a, b] * vi[i, c, b] - vi[i, a, b] * vr[i, c, b])
+    return tr, ti
+
+
+@_jit(inline=True)
+def _subtract(vr, vi, target, source, cr, ci, b):
+    """Vector target -= (cr + i ci) * vector source, at point b."""
+    for i in range(4):
+        r, m = vr[i, source, b], vi[i, source, b]
+        vr[i, target, b] -= cr * r - ci * m
+        vi[i, target, b] -= cr * m + ci * r
+
+
+@_jit(inline=True)
+def _divide(vr, vi, k, value, b):
+    for i in range(4):
+        vr[i, k, b] /= value
+        vi[i, k, b] /= value
+
+
+@_jit
+def _orthonormalise_block(vr, vi, weight, derivative, n, scale):
+    """:func:`_orthonormalise` on each of n points of a block; adds the log to ``scale``."""
+    for b in range(n):
+        r11 = math.sqrt(_weighted_dot(weight, vr, vi, 0, 0, b)[0])
+        r11 = r11 if r11 > 0 else 1.0
+        _divide(vr, vi, 0, r11, b)
+        cr, ci = _weighted_dot(weight, vr, vi, 0, 1, b)
+        _subtract(vr, vi, 1, 0, cr, ci, b)
+        r22 = math.sqrt(_weighted_dot(weight, vr, vi, 1, 1, b)[0])
+        r22 = r22 if r22 > 0 else 1.0
+        _divide(vr, vi, 1, r22, b)
+        if derivative:
+            _divide(vr, vi, 2, r11, b)
+            _subtract(vr, vi, 3, 2, cr, ci, b)
+            _divide(vr, vi, 3, r22, b)
+            dr, di = _weighted_dot(weight, vr, vi, 0, 3, b)
+            _subtract(vr, vi, 3, 0, dr, di, b)
+            dr, di = _weighted_dot(weight, vr, vi, 1, 2, b)
+            _subtract(vr, vi, 2, 1, dr, di, b)
+        scale[b] += math.log(r11) + math.log(r22)
+
+
 @_jit
 def _dot(weight, V, a, b):
     """The weighted inner product of vectors a and b of V (conjugating a)."""

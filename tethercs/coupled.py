@@ -409,7 +409,11 @@ class CoupledChain:
         found = self._series_for(sigma, bucketed=False)
         if found is None:
             return self._top_state_long(sigma, derivative)
-        chain, plan, _ = found
+        chain, plan, weight = found
+        kernels = compiled_kernels()
+        if kernels is not None:
+            return kernels.coupled_series_bulk(chain, sigma, derivative, plan, weight,
+                                               _SERIES_GROWTH)
         return chain._top_state_series(sigma, derivative, *plan)
 
     def top_state_at(self, x):
