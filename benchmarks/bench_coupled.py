@@ -51,7 +51,7 @@ def bench(name, system):
     print(f"{name}: {paper.segments} sections (paper), {coupled.segments} (coupled), "
           f"tolerance {TOLERANCE:.0e}")
     for label, run, repeats in (
-            ("10^4 points, value and chi'/chi", lambda f: f.evaluate(z), 2),
+            ("10^4 points, value and chi'/chi", lambda f: f.evaluate(z), 7),
             ("one point, log_derivative_at", lambda f: f.log_derivative_at(point), 200)):
         t_paper, t_coupled = (np.median(timings(lambda f=f, run=run: run(f), repeats)[CLOCK])
                               for f in (paper, coupled))

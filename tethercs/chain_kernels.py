@@ -525,94 +525,98 @@ def coupled_series_bulk(chain, sigma, derivative, plan, weight, limit):
     return p, (dp if derivative else None), log
 
 
-_BULK = 64  # points marched together by the bulk kernel (its tables stay in the L1 cache)
+_BULK = 64  # points marched together by the bulk kernel (its tables stay in the cache)
+_BULK_GROUPS = 16  # groups whose propagators one matrix product sums
 
 
 @_jit
 def _coupled_bulk(rows, growths, sr, si, weight, derivative, limit, log0, p, dp, log):
     G, D1 = rows.shape[0], rows.shape[2]
+    flat = rows.reshape(G * 16, D1)
     B = _BULK
     vectors = 4 if derivative else 2
-    pr, pi = np.empty((D1, B)), np.empty((D1, B))  # powers of sigma
-    qr, qi = np.zeros((D1, B)), np.zeros((D1, B))  # their derivatives
-    mr, mi = np.empty((16, B)), np.empty((16, B))  # a group's propagator
-    dmr, dmi = np.empty((16, B)), np.empty((16, B))
+    width = (4 if derivative else 2) * B
+    # the powers of sigma and their derivatives k sigma^(k-1), as columns [re | im | dre | dim]
+    table = np.zeros((D1, width))
     vr, vi = np.empty((4, 4, B)), np.empty((4, 4, B))  # vr[i, k]: component i of vector k
     wr, wi = np.empty((4, 4, B)), np.empty((4, 4, B))
     scale = np.empty(B)
     for start in range(0, sr.size, B):
         n = min(B, sr.size - start)
-        for b in range(n):
-            x, y = sr[start + b], si[start + b]
-            pr[0, b], pi[0, b] = 1.0, 0.0
-            for j in range(1, D1):
-                pr[j, b] = pr[j - 1, b] * x - pi[j - 1, b] * y
-                pi[j, b] = pr[j - 1, b] * y + pi[j - 1, b] * x
-                qr[j, b], qi[j, b] = j * pr[j - 1, b], j * pi[j - 1, b]
-        vr[:, :, :n] = 0.0
-        vi[:, :, :n] = 0.0
-        vr[1, 0, :n] = 1.0  # the unit beta and unit tau anchor solutions
-        vr[3, 1, :n] = 1.0
-        scale[:n] = log0
+        _power_table(sr[start:start + n], si[start:start + n], derivative, B, table)
+        vr[:, :, :] = 0.0
+        vi[:, :, :] = 0.0
+        vr[1, 0, :] = 1.0  # the unit beta and unit tau anchor solutions
+        vr[3, 1, :] = 1.0
+        scale[:] = log0
         growth = 0.0
-        for g in range(G):
-            _group_propagator(rows, g, pr, pi, qr, qi, derivative, n, mr, mi, dmr, dmi)
-            for i in range(4):
-                for k in range(vectors):
-                    for b in range(n):
-                        tr, ti = 0.0, 0.0
-                        for q in range(4):
-                            e = 4 * i + q
-                            tr += mr[e, b] * vr[q, k, b] - mi[e, b] * vi[q, k, b]
-                            ti += mr[e, b] * vi[q, k, b] + mi[e, b] * vr[q, k, b]
-                        if k >= 2:
-                            for q in range(4):
-                                e = 4 * i + q
-                                tr += dmr[e, b] * vr[q, k - 2, b] - dmi[e, b] * vi[q, k - 2, b]
-                                ti += dmr[e, b] * vi[q, k - 2, b] + dmi[e, b] * vr[q, k - 2, b]
-                        wr[i, k, b], wi[i, k, b] = tr, ti
-            vr, wr = wr, vr
-            vi, wi = wi, vi
-            growth += growths[g]
-            if growth >= limit:
-                _orthonormalise_block(vr, vi, weight, derivative, n, scale)
-                growth = 0.0
+        for first in range(0, G, _BULK_GROUPS):
+            last = min(G, first + _BULK_GROUPS)
+            # every entry of these groups' propagators at every point: one real product
+            M = np.dot(flat[16 * first:16 * last], table)
+            for g in range(last - first):
+                _apply_block(M, 16 * g, B, vectors, n, vr, vi, wr, wi)
+                vr, wr = wr, vr
+                vi, wi = wi, vi
+                growth += growths[first + g]
+                if growth >= limit:
+                    _orthonormalise_block(vr, vi, weight, derivative, n, scale)
+                    growth = 0.0
         _orthonormalise_block(vr, vi, weight, derivative, n, scale)
-        for a in range(6):
-            i, j = _PAIRS[a]
-            for b in range(n):
-                p[a, start + b] = complex(vr[i, 0, b], vi[i, 0, b]) * complex(
-                    vr[j, 1, b], vi[j, 1, b]) - complex(vr[j, 0, b], vi[j, 0, b]) * complex(
-                    vr[i, 1, b], vi[i, 1, b])
-                if derivative:
-                    dp[a, start + b] = (
-                        complex(vr[i, 2, b], vi[i, 2, b]) * complex(vr[j, 1, b], vi[j, 1, b])
-                        - complex(vr[j, 2, b], vi[j, 2, b]) * complex(vr[i, 1, b], vi[i, 1, b])
-                        + complex(vr[i, 0, b], vi[i, 0, b]) * complex(vr[j, 3, b], vi[j, 3, b])
-                        - complex(vr[j, 0, b], vi[j, 0, b]) * complex(vr[i, 3, b], vi[i, 3, b]))
+        _wedge_block(vr, vi, derivative, n, start, p, dp)
         for b in range(n):
             log[start + b] = scale[b]
 
 
-@_jit(inline=True)
-def _group_propagator(rows, g, pr, pi, qr, qi, derivative, n, mr, mi, dmr, dmi):
-    """Group g's 16 propagator entries (and their derivatives) at n points: the real
-    series coefficients dotted with the tables of powers."""
-    for e in range(16):
-        mr[e, :n] = 0.0
-        mi[e, :n] = 0.0
-        if derivative:
-            dmr[e, :n] = 0.0
-            dmi[e, :n] = 0.0
-        for j in range(rows.shape[2]):
-            c = rows[g, e, j]
-            for b in range(n):
-                mr[e, b] += c * pr[j, b]
-                mi[e, b] += c * pi[j, b]
+@_jit
+def _power_table(xr, xi, derivative, B, table):
+    """Columns [re | im | d re | d im] of sigma^j (j = rows) at the block's points; unused
+    columns of a short block are zero."""
+    table[:, :] = 0.0
+    for b in range(xr.size):
+        x, y = xr[b], xi[b]
+        table[0, b] = 1.0
+        for j in range(1, table.shape[0]):
+            table[j, b] = table[j - 1, b] * x - table[j - 1, B + b] * y
+            table[j, B + b] = table[j - 1, b] * y + table[j - 1, B + b] * x
             if derivative:
-                for b in range(n):
-                    dmr[e, b] += c * qr[j, b]
-                    dmi[e, b] += c * qi[j, b]
+                table[j, 2 * B + b] = j * table[j - 1, b]
+                table[j, 3 * B + b] = j * table[j - 1, B + b]
+
+
+@_jit(inline=True)
+def _apply_block(M, row, B, vectors, n, vr, vi, wr, wi):
+    """w = P v for the block's vectors, P the group's propagator at rows ``row..row+15`` of M
+    (columns as the power table); the derivative vectors (2, 3) gain P' v."""
+    for i in range(4):
+        for k in range(vectors):
+            for b in range(n):
+                tr, ti = 0.0, 0.0
+                for q in range(4):
+                    e = row + 4 * i + q
+                    tr += M[e, b] * vr[q, k, b] - M[e, B + b] * vi[q, k, b]
+                    ti += M[e, b] * vi[q, k, b] + M[e, B + b] * vr[q, k, b]
+                if k >= 2:
+                    for q in range(4):
+                        e = row + 4 * i + q
+                        tr += M[e, 2 * B + b] * vr[q, k - 2, b] - M[e, 3 * B + b] * vi[q, k - 2, b]
+                        ti += M[e, 2 * B + b] * vi[q, k - 2, b] + M[e, 3 * B + b] * vr[q, k - 2, b]
+                wr[i, k, b], wi[i, k, b] = tr, ti
+
+
+@_jit
+def _wedge_block(vr, vi, derivative, n, start, p, dp):
+    """p = v1 ^ v2 (and dp) of the block's points into columns start.. of p, dp."""
+    for a in range(6):
+        i, j = _PAIRS[a]
+        for b in range(n):
+            v1i, v1j = complex(vr[i, 0, b], vi[i, 0, b]), complex(vr[j, 0, b], vi[j, 0, b])
+            v2i, v2j = complex(vr[i, 1, b], vi[i, 1, b]), complex(vr[j, 1, b], vi[j, 1, b])
+            p[a, start + b] = v1i * v2j - v1j * v2i
+            if derivative:
+                d1i, d1j = complex(vr[i, 2, b], vi[i, 2, b]), complex(vr[j, 2, b], vi[j, 2, b])
+                d2i, d2j = complex(vr[i, 3, b], vi[i, 3, b]), complex(vr[j, 3, b], vi[j, 3, b])
+                dp[a, start + b] = d1i * v2j - d1j * v2i + v1i * d2j - v1j * d2i
 
 
 @_jit(inline=True)

@@ -94,7 +94,8 @@ _THETA = 1.0  # largest decay rate of a Taylor step of the exponential (larger a
 _WIDE = 16  # up to this many points, every section's propagator is built at once
 _KERNEL_POINTS = 64  # up to this many, the compiled series march (measured crossover with the
 # numpy series 64-128 points on 64-128 sections: benchmarks/bench_roots.py)
-_CHUNK = 2048  # points marched together over the sections
+_CHUNK = 1024  # points of similar |sigma| marched together, on a plan for the largest (2048
+# cost 5-10 % more: bench_coupled.py)
 _FAST_LIMIT = 4.0  # largest balanced exponent norm the fast path accepts
 _GROUP_GROWTH = 2.0  # largest summed exponent norm of sections multiplied as 4x4 matrices
 _SERIES_DEGREES = (24, 48)  # sigma-Taylor degrees of the section propagators tried in turn
@@ -1088,6 +1089,8 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
         ``B3[:, 0]``, ``(T0, 0, 0)``, ``B3[:, 1]`` and ``(0, T0, 0)``; ``b = B3[:, 2]`` is
         theta's column.
         """
+        if isinstance(s, np.ndarray) and s.size > _WIDE:  # many points: one product
+            return self._body_coefficients_many(s, derivative)
         M, C, K = self._lists()
         B = [[(M[i][j] * s + C[i][j]) * s + K[i][j] for j in range(3)] for i in range(3)]
         dB = [[2.0 * M[i][j] * s + C[i][j] for j in range(3)] for i in range(3)]
@@ -1105,6 +1108,40 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
               T0 * T0 * db[2] + 0.0 * s,
               T0 * (du[0] * b[2] + u[0] * db[2] - du[2] * b[0] - u[2] * db[0])]
         return c, dc
+
+    def _body_coefficients_many(self, s, derivative):
+        """:meth:`_body_coefficients` at many points: each ``c_ij`` (and its derivative) is
+        a real polynomial of degree at most 6 in s, summed with the powers of s as one real
+        matrix product (a few dozen array operations fewer than the determinants)."""
+        coefficients = self._body_polynomials()[:12 if derivative else 6]
+        powers = np.empty((coefficients.shape[1],) + s.shape, complex)
+        powers[0] = 1.0
+        for k in range(1, powers.shape[0]):
+            np.multiply(powers[k - 1], s, out=powers[k])
+        flat = powers.reshape(powers.shape[0], -1)
+        values = _real_times_complex(coefficients, flat).reshape((-1,) + s.shape)
+        return list(values[:6]), (list(values[6:]) if derivative else None)
+
+    def _body_polynomials(self):
+        """Coefficients (lowest power first) of the six ``c_ij`` and their derivatives,
+        shape (12, 7): the determinants of :func:`top_determinants` multiplied out as
+        polynomials. Cached against the body matrices and tension themselves (the root
+        finder and the closed loop evaluate copies with other matrices)."""
+        key = (self._M, self._C, self._K, self._T0)
+        cached = self.__dict__.get("_body_polynomial_cache")
+        if cached is None or any(a is not b for a, b in zip(cached[0], key)):
+            from numpy.polynomial import Polynomial
+
+            M, C, K = (np.asarray(a, dtype=float) for a in key[:3])
+            B = [[Polynomial([K[i, j], C[i, j], M[i, j]]) for j in range(3)] for i in range(3)]
+            z, u, b = ([B[r][col] for r in range(3)] for col in range(3))
+            polynomials = top_determinants(z, u, b, float(self._T0))
+            table = np.zeros((12, 7))
+            for k, poly in enumerate(polynomials):
+                table[k, :poly.coef.size] = poly.coef
+                table[6 + k, :poly.coef.size - 1] = poly.deriv().coef
+            cached = self.__dict__["_body_polynomial_cache"] = key, table
+        return cached[1]
 
     def _lists(self):
         lists = self.__dict__.get("_body_lists")
