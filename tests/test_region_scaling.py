@@ -3,13 +3,17 @@
 Reference: the work the search does in the default region of the same case. In 3x the region
 (3x the roots, and sections for 3x the frequency) no evaluation may fall back to the
 Python-level Taylor march (the cliff: sections too long for the sigma-series plan), and the CPU
-time stays within a small multiple of the default region's (the benchmark's target is 4x,
-measured 4.4-4.8x on a busy 2-core machine; 8x allowed here for the noise of a shared one).
+time stays within the issue's target, 4x the default region's (measured 2.9-3.1x on a busy
+2-core machine with numba; CPU time, the median of three searches, is robust to the load).
+Without numba the numpy march serves, measured 4.4-5.4x: 8x allowed there.
 """
 
 import time
 
+import numpy as np
+
 import tethercs as tc
+from tethercs.cable import compiled_kernels
 from tethercs.coupled import CoupledChain
 from tethercs.roots import default_region
 
@@ -26,8 +30,12 @@ def test_three_times_the_region_has_no_cliff(monkeypatch):
     monkeypatch.setattr(CoupledChain, "_top_state_long", refuse)
     cost = {}
     for k in (1, 3):
-        start = time.process_time()
-        rs = tc.roots(tc.linearize(system), "longitudinal", tuple(k * v for v in base))
-        cost[k] = time.process_time() - start
-        assert rs.certified
-    assert cost[3] < 8.0 * cost[1], cost
+        region = tuple(k * v for v in base)
+        times = []
+        for _ in range(3):
+            start = time.process_time()
+            rs = tc.roots(tc.linearize(system), "longitudinal", region)  # fresh chains
+            times.append(time.process_time() - start)
+            assert rs.certified
+        cost[k] = float(np.median(times))
+    assert cost[3] < (4.0 if compiled_kernels() is not None else 8.0) * cost[1], cost
