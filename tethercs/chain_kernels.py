@@ -135,6 +135,7 @@ def _exponential(dr, di):
 def _paper_march(cols, xr, xi, derivative, out):
     n, P = cols.shape[1], xr.size
     st = np.zeros((8, _BLOCK))  # per point: y, p, dy, dp (re, im)
+    ex = np.empty((6, _BLOCK))  # per point: the section's alpha, gamma and D (re, im)
     log = np.zeros(_BLOCK)
     for b0 in range(0, P, _BLOCK):
         m = min(_BLOCK, P - b0)
@@ -146,15 +147,15 @@ def _paper_march(cols, xr, xi, derivative, out):
             # the coefficients as scalars: loaded once, not again after every store
             c = (cols[0, i], cols[1, i], cols[2, i], cols[3, i], cols[4, i], cols[5, i],
                  cols[6, i], cols[7, i])
-            if not _all_short(bx, bw, c, m):
+            if not _exponents(bx, bw, c, m, ex):
                 for k in range(m):
                     log[k] += _section(bx[k], bw[k], c, derivative, st, k)
             elif derivative:  # the common case: one vectorised loop
                 for k in range(m):
-                    _short_section(bx[k], bw[k], c, True, st, k)
+                    _short_step(bx[k], bw[k], c, True, st, k, ex)
             else:
                 for k in range(m):
-                    _short_section(bx[k], bw[k], c, False, st, k)
+                    _short_step(bx[k], bw[k], c, False, st, k, ex)
             for k in range(m):
                 log[k] += c[7]
             if i % 8 == 7 or i == n - 1:  # renormalise now and then, as the numpy march
@@ -330,6 +331,28 @@ def _all_short(bx, bw, c, m):
         _, _, _, _, dr, di = _exponent(bx[k], bw[k], c)
         long += dr * dr + di * di > _SMALL
     return long == 0
+
+
+@_jit
+def _exponents(bx, bw, c, m, ex):
+    """:func:`_all_short`, keeping each point's exponent in ``ex`` for :func:`_short_step`
+    (computed once per point and section)."""
+    long = 0
+    for k in range(m):
+        ar, ai, gr, gi, dr, di = _exponent(bx[k], bw[k], c)
+        ex[0, k], ex[1, k], ex[2, k], ex[3, k], ex[4, k], ex[5, k] = ar, ai, gr, gi, dr, di
+        long += dr * dr + di * di > _SMALL
+    return long == 0
+
+
+@_jit(inline=True)
+def _short_step(x, w, c, derivative, st, k, ex):
+    """:func:`_short_section` on the exponent :func:`_exponents` kept."""
+    ar, ai, gr, gi, dr, di = ex[0, k], ex[1, k], ex[2, k], ex[3, k], ex[4, k], ex[5, k]
+    cr, ci = _series(dr, di, _C)
+    sr, si = _series(dr, di, _S)
+    s2r, s2i = _series(dr, di, _DS) if derivative else (0.0, 0.0)
+    _apply(x, w, c, derivative, st, k, ar, ai, gr, gi, cr, ci, sr, si, s2r, s2i)
 
 
 @_jit(inline=True)
