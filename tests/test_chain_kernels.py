@@ -83,21 +83,22 @@ def test_coupled_kernel_matches_the_compound_reference(case, stretch):
 @pytest.mark.parametrize("case, stretch, segments", [("delaurier1972", 1.0, 64),
                                                      ("windy300", 1.0, 64),
                                                      ("windy300", 3.0, 256)])
-def test_coupled_bulk_kernel_matches_the_numpy_series(case, stretch, segments):
-    # Many points: the same series plan marched by numpy (matrix products over the points)
-    # and by the compiled kernel (points innermost): the same sums in another order, so equal
-    # to rounding (measured 1e-14 relative to each point's largest coordinate)
+def test_coupled_kernel_matches_the_numpy_series(case, stretch, segments):
+    # The same series plan marched by numpy (matrix products over the points) and by the
+    # compiled kernel (points innermost): the same sums in another order, so equal to rounding
+    # (measured 1e-14 relative to each point's largest coordinate); 300 points are not a
+    # multiple of the kernel's block of points, 3 fill part of one
     from tethercs.chain_numerics import _SERIES_GROWTH
     from tethercs.coupled import CoupledCharacteristicFunction
 
     lin = tc.linearize(tc.load_case(case))
     chain = CoupledCharacteristicFunction(lin.longitudinal, segments, 4).chain
-    z = _points(lin.longitudinal, 300, stretch)  # not a multiple of the kernel's block
+    z = _points(lin.longitudinal, 300, stretch)
     z = z[np.argsort(np.abs(z))]
     split, plan, weight = chain._series_for(z, bucketed=False)
-    for derivative in (False, True):
-        p, dp, scale = kernels.coupled_series_bulk(split, z, derivative, plan, weight,
-                                                   _SERIES_GROWTH)
+    for derivative, z in ((False, z), (True, z), (True, z[-3:])):
+        p, dp, scale = kernels.coupled_series(split, z, derivative, plan, weight,
+                                              _SERIES_GROWTH)
         q, dq, ref = split._top_state_series(z, derivative, *plan)
         ratio = np.exp(scale - ref)
         pairs = ((p, q), (dp, dq)) if derivative else ((p, q),)

@@ -436,11 +436,18 @@ def _renormalise(st, log, m):
 # --------------------------------------------------------------------------------------------
 
 def coupled_series(chain, sigma, derivative, plan, weight, limit):
-    """:meth:`tethercs.coupled.CoupledChain._top_state_series` on the compiled kernel, point
-    by point: each group's propagator (and its sigma-derivative) summed from its real
-    sigma-series by Horner's rule, applied to the two anchor solutions and their derivatives,
-    re-orthonormalised (inner product ``weight``) where the groups' growths add up to
-    ``limit``, as the numpy path does.
+    """:meth:`tethercs.coupled.CoupledChain._top_state_series` on the compiled kernel: each
+    group's propagator (and its sigma-derivative) summed from its real sigma-series, applied
+    to the two anchor solutions and their derivatives, re-orthonormalised (inner product
+    ``weight``) where the groups' growths add up to ``limit``, as the numpy path does.
+
+    Blocks of up to :data:`_BULK` points share each group's coefficients: the powers of sigma
+    (and their derivatives ``k sigma^(k-1)``) are tabled once per point, so the propagators of
+    :data:`_BULK_GROUPS` groups at every point of a block are one real matrix product with
+    the table, which never leaves the cache; real and imaginary parts are kept apart so that
+    the loops over the points run as vector instructions. From one point on this is faster
+    than summing each point's series by Horner's rule (which costs twice the flops: a complex
+    times a complex per term; ``benchmarks/bench_roots.py``).
 
     Parameters
     ----------
@@ -458,12 +465,13 @@ def coupled_series(chain, sigma, derivative, plan, weight, limit):
     log_scale : float ndarray, shape (P,)
     """
     group, degree, series, growths = plan
-    sigma = np.ascontiguousarray(sigma, dtype=complex)
+    sigma = np.asarray(sigma, dtype=complex)
     p = np.empty((6, sigma.size), complex)
-    dp = np.empty((6, sigma.size), complex)
+    dp = np.empty((6, sigma.size) if derivative else (6, 0), complex)
     log = np.empty(sigma.size)
     rows, log0 = _series_rows(chain, group, degree, series)
-    _coupled_march(rows, growths, sigma, weight, derivative, limit, log0, p, dp, log)
+    _coupled_bulk(rows, np.asarray(growths, float), sigma.real.copy(), sigma.imag.copy(),
+                  weight, bool(derivative), limit, log0, p, dp, log)
     return p, (dp if derivative else None), log
 
 
@@ -482,72 +490,6 @@ def _series_rows(chain, group, degree, series):
 _PAIRS = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))  # as tethercs.coupled.PAIRS
 
 
-@_jit
-def _coupled_march(rows, growths, sigma, weight, derivative, limit, log0, p, dp, log):
-    G, degree = rows.shape[0], rows.shape[2] - 1
-    M = np.empty(16, np.complex128)
-    dM = np.empty(16, np.complex128)
-    V = np.empty((4, 4), np.complex128)  # V[i, j]: component i of vector j
-    W = np.empty((4, 4), np.complex128)
-    for k in range(sigma.size):
-        s = sigma[k]
-        V[:, :] = 0.0
-        V[1, 0] = 1.0  # the unit beta and unit tau anchor solutions
-        V[3, 1] = 1.0
-        scale, growth = log0, 0.0
-        for g in range(G):
-            for e in range(16):
-                acc, dacc = complex(rows[g, e, degree]), 0j
-                for j in range(degree - 1, -1, -1):
-                    dacc = dacc * s + acc
-                    acc = acc * s + rows[g, e, j]
-                M[e], dM[e] = acc, dacc
-            for i in range(4):
-                for j in range(4):
-                    total = 0j
-                    for q in range(4):
-                        total += M[4 * i + q] * V[q, j]
-                    if derivative and j >= 2:
-                        for q in range(4):
-                            total += dM[4 * i + q] * V[q, j - 2]
-                    W[i, j] = total
-            V[:, :] = W
-            growth += growths[g]
-            if growth >= limit:
-                scale += _orthonormalise(V, weight, derivative)
-                growth = 0.0
-        scale += _orthonormalise(V, weight, derivative)
-        for a in range(6):
-            i, j = _PAIRS[a]
-            p[a, k] = V[i, 0] * V[j, 1] - V[j, 0] * V[i, 1]
-            if derivative:
-                dp[a, k] = (V[i, 2] * V[j, 1] - V[j, 2] * V[i, 1]
-                            + V[i, 0] * V[j, 3] - V[j, 0] * V[i, 3])
-        log[k] = scale
-
-
-def coupled_series_bulk(chain, sigma, derivative, plan, weight, limit):
-    """:func:`coupled_series` for many points: the same march, points innermost.
-
-    Blocks of :data:`_BULK` points share each group's coefficients; the powers of sigma (and
-    their derivatives ``k sigma^(k-1)``) are tabled once per point, so a group's propagator
-    entry is one real dot product with the table (as the numpy path's matrix product), and
-    the propagators never leave the cache. Real and imaginary parts are kept apart so that
-    the loops over the points run as vector instructions.
-
-    Parameters and returns as :func:`coupled_series`.
-    """
-    group, degree, series, growths = plan
-    sigma = np.asarray(sigma, dtype=complex)
-    p = np.empty((6, sigma.size), complex)
-    dp = np.empty((6, sigma.size) if derivative else (6, 0), complex)
-    log = np.empty(sigma.size)
-    rows, log0 = _series_rows(chain, group, degree, series)
-    _coupled_bulk(rows, np.asarray(growths, float), sigma.real.copy(), sigma.imag.copy(),
-                  weight, bool(derivative), limit, log0, p, dp, log)
-    return p, (dp if derivative else None), log
-
-
 _BULK = 64  # points marched together by the bulk kernel (its tables stay in the cache)
 _BULK_GROUPS = 16  # groups whose propagators one matrix product sums
 
@@ -556,7 +498,7 @@ _BULK_GROUPS = 16  # groups whose propagators one matrix product sums
 def _coupled_bulk(rows, growths, sr, si, weight, derivative, limit, log0, p, dp, log):
     G, D1 = rows.shape[0], rows.shape[2]
     flat = rows.reshape(G * 16, D1)
-    B = _BULK
+    B = max(1, min(_BULK, sr.size))  # fewer points: a narrower table, no zero columns
     vectors = 4 if derivative else 2
     width = (4 if derivative else 2) * B
     # the powers of sigma and their derivatives k sigma^(k-1), as columns [re | im | dre | dim]

@@ -92,8 +92,8 @@ _PAIR_I = np.array([i for i, _ in PAIRS])
 _PAIR_J = np.array([j for _, j in PAIRS])
 _THETA = 1.0  # largest decay rate of a Taylor step of the exponential (larger are subdivided)
 _WIDE = 16  # up to this many points, every section's propagator is built at once
-_KERNEL_POINTS = 64  # up to this many, the compiled series march (measured crossover with the
-# numpy series 64-128 points on 64-128 sections: benchmarks/bench_roots.py)
+_KERNEL_POINTS = 64  # up to this many, the compiled series march on the cached plan of a
+# radius rounded up (the plan search costs more than their march); more: a plan per block
 _CHUNK = 1024  # points of similar |sigma| marched together, on a plan for the largest (2048
 # cost 5-10 % more: bench_coupled.py)
 _FAST_LIMIT = 4.0  # largest balanced exponent norm the fast path accepts
@@ -413,8 +413,7 @@ class CoupledChain:
         chain, plan, weight = found
         kernels = compiled_kernels()
         if kernels is not None:
-            return kernels.coupled_series_bulk(chain, sigma, derivative, plan, weight,
-                                               _SERIES_GROWTH)
+            return kernels.coupled_series(chain, sigma, derivative, plan, weight, _SERIES_GROWTH)
         return chain._top_state_series(sigma, derivative, *plan)
 
     def top_state_at(self, x):
