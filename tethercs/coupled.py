@@ -1129,16 +1129,14 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
         key = (self._M, self._C, self._K, self._T0)
         cached = self.__dict__.get("_body_polynomial_cache")
         if cached is None or any(a is not b for a, b in zip(cached[0], key)):
-            from numpy.polynomial import Polynomial
-
             M, C, K = (np.asarray(a, dtype=float) for a in key[:3])
-            B = [[Polynomial([K[i, j], C[i, j], M[i, j]]) for j in range(3)] for i in range(3)]
+            B = [[_Polynomial(np.array([K[i, j], C[i, j], M[i, j], 0, 0, 0, 0]))
+                  for j in range(3)] for i in range(3)]
             z, u, b = ([B[r][col] for r in range(3)] for col in range(3))
-            polynomials = top_determinants(z, u, b, float(self._T0))
             table = np.zeros((12, 7))
-            for k, poly in enumerate(polynomials):
-                table[k, :poly.coef.size] = poly.coef
-                table[6 + k, :poly.coef.size - 1] = poly.deriv().coef
+            for k, poly in enumerate(top_determinants(z, u, b, float(self._T0))):
+                table[k] = poly.c
+                table[6 + k, :6] = poly.c[1:] * np.arange(1, 7)
             cached = self.__dict__["_body_polynomial_cache"] = key, table
         return cached[1]
 
@@ -1148,6 +1146,28 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
             lists = self.__dict__["_body_lists"] = tuple(a.tolist() for a in
                                                          (self._M, self._C, self._K))
         return lists
+
+
+class _Polynomial:
+    """A real polynomial of degree at most 6 (coefficients ``c``, lowest power first, always
+    7 of them) with the arithmetic :func:`top_determinants` uses: products of up to three
+    quadratics are convolutions, truncated to the 7 coefficients they fill."""
+
+    def __init__(self, c):
+        self.c = c
+
+    def __add__(self, other):
+        return _Polynomial(self.c + other.c)
+
+    def __sub__(self, other):
+        return _Polynomial(self.c - other.c)
+
+    def __mul__(self, other):
+        if isinstance(other, _Polynomial):
+            return _Polynomial(np.convolve(self.c, other.c)[:7])
+        return _Polynomial(self.c * other)
+
+    __rmul__ = __mul__
 
 
 def top_determinants(z, u, b, T0):
