@@ -10,8 +10,9 @@ Run as a script: ``python benchmarks/bench_roots.py [--skip-cxroots]``; the numb
 3. the characteristic function on 10^5 points at the default tolerance (target <= 0.2 s), and
    the ratio against DeLaurier's piecewise-constant segments (order 2) at equal root accuracy;
 4. the chain recurrence per point and section, compiled (``tethercs[fast]``) against numpy,
-   and against the arithmetic lower bound (the kernel's flops at this core's peak);
-5. the crossovers that set the evaluation paths' thresholds (re-measured here);
+   and against the arithmetic lower bound (the fewest flops of a section step at this core's
+   peak); the coupled chain's series march per point and group of sections;
+5. the crossover that sets the paper's numpy paths' threshold (re-measured here);
 6. the windy300 coupled roots in 1x, 2x and 3x the default region (CPU time ratios).
 """
 
@@ -27,7 +28,12 @@ sys.path.insert(0, os.path.dirname(__file__))
 from timing import recorded, timings  # noqa: E402
 
 PEAK = 2.445 * 16  # Gflop/s of one core here: 2.445 GHz, AVX2 with two FMA units
-FLOPS = {False: 160, True: 350}  # per point and section of the paper's series step (counted)
+# The fewest flops one section step of the paper's recurrence can take (docs/performance.rst
+# counts them): the exponent alpha, gamma and D = alpha^2 + beta gamma (23), cosh and sinhc of
+# sqrt(D) by their 8-term series in D (90), the propagator (18) and its product with (y, y')
+# (28); the derivative adds d alpha, d gamma, dD (22), d sinhc/dD (45), the propagator's
+# derivative (50) and its products (60).
+FLOPS = {False: 159, True: 336}
 
 
 def best_of(fn, repeats):
@@ -139,6 +145,7 @@ def bench_kernels():
                   f"{t_numpy:5.1f} ns, compiled {t_kernel:5.1f} ns ({t_numpy / t_kernel:4.1f}x); "
                   f"lower bound {bound:4.1f} ns ({FLOPS[derivative]} flops at peak): "
                   f"{t_kernel / bound:4.1f}x")
+        coupled_bulk(lin, z)
         point = complex(z[0])
         t_python = cpu(lambda: [chain._top_state_python(point) for _ in range(50)]) / 50
         t_point = cpu(lambda: [kernels.paper_point(chain, point) for _ in range(50)]) / 50
@@ -146,34 +153,40 @@ def bench_kernels():
               f"{t_point * 1e6:5.1f} us ({t_python / t_point:4.0f}x)")
 
 
-def bench_thresholds():
-    from tethercs.cable import compiled_kernels
-    from tethercs.coupled import CoupledCharacteristicFunction
+def coupled_bulk(lin, z):
+    """The coupled chain's many-point series march, compiled against numpy, per point and
+    group of sections (the same plan, the same points)."""
+    from tethercs.chain_kernels import coupled_series
+    from tethercs.chain_numerics import _SERIES_GROWTH
+    from tethercs.coupled import coupled_characteristic
 
-    print("5. crossovers of the evaluation paths (time ratio; < 1: the first is faster)")
-    kernels = compiled_kernels()
+    chain = coupled_characteristic(lin, tolerance=1e-8).chain
+    w = z[:2048][np.argsort(np.abs(z[:2048]))]  # the plan of the largest |sigma|
+    split, plan, weight = chain._series_for(w, bucketed=False)
+    unit = 1e9 / (w.size * plan[2].shape[0])
+    t_numpy = cpu(lambda: split._top_state_series(w, True, *plan)) * unit
+    t_kernel = cpu(lambda: coupled_series(split, w, True, plan, weight, _SERIES_GROWTH)) * unit
+    print(f"   {'':14s} coupled ({chain.segments} sections), value + derivative, per point and "
+          f"group of {plan[0]} sections (degree {plan[1]}): numpy {t_numpy:5.0f} ns, compiled "
+          f"{t_kernel:5.0f} ns ({t_numpy / t_kernel:4.1f}x)")
+
+
+def bench_thresholds():
+    print("5. crossover of the paper's numpy paths (time ratio; < 1: the first is faster; the "
+          "compiled coupled march serves every count, see 4)")
     for case in ("delaurier1972", "windy300"):
         lin = tc.linearize(tc.load_case(case))
         z = region_points(lin.longitudinal, 512)
         for n in (64, 128):
             chain = tc.characteristic(lin, "longitudinal", in_plane="delaurier",
                                       segments=n).chain
-            coupled = CoupledCharacteristicFunction(lin.longitudinal, n, 4).chain
-            wide, series = [], []
+            wide = []
             for P in (32, 64, 128, 256, 512):
                 w, reps = z[:P], max(1, 256 // P)
                 wide.append(cpu(lambda: [chain._top_state_wide(w) for _ in range(reps)])
                             / cpu(lambda: [chain._top_state_long(w, True) for _ in range(reps)]))
-                if kernels is not None:
-                    _, plan, weight = coupled._series_for(w)
-                    sorted_w = w[np.argsort(np.abs(w))]
-                    series.append(cpu(lambda: [kernels.coupled_series(
-                        coupled, w, True, plan, weight, 4.0) for _ in range(reps)]) / cpu(
-                        lambda: [coupled._top_state_many(sorted_w, True) for _ in range(reps)]))
             print(f"   {case:14s} {n:4d} sections, points 32..512: paper all-sections/march "
-                  + " ".join(f"{r:4.2f}" for r in wide)
-                  + ("" if not series else "; coupled compiled/numpy series "
-                     + " ".join(f"{r:4.2f}" for r in series)))
+                  + " ".join(f"{r:4.2f}" for r in wide))
 
 
 def bench_region_scaling(rounds=3):
