@@ -1051,7 +1051,15 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
         return self._body_coefficients(s, derivative)
 
     def _coefficients_at(self, s):
-        return self._body_coefficients(s, True)
+        """The body's coefficients and their derivatives at one complex s by Horner's rule on
+        their polynomials, in plain Python arithmetic (a Newton step)."""
+        values = []
+        for row in self._body_polynomials()[1]:
+            acc = row[6]
+            for c in row[5::-1]:
+                acc = acc * s + c
+            values.append(acc)
+        return values[:6], values[6:]
 
     def cable_stiffness(self, s):
         """The cable's normal dynamic stiffness at the top [N/m]: the normal force per unit
@@ -1112,7 +1120,7 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
         """:meth:`_body_coefficients` at many points: each ``c_ij`` (and its derivative) is
         a real polynomial of degree at most 6 in s, summed with the powers of s as one real
         matrix product (a few dozen array operations fewer than the determinants)."""
-        coefficients = self._body_polynomials()[:12 if derivative else 6]
+        coefficients = self._body_polynomials()[0][:12 if derivative else 6]
         powers = np.empty((coefficients.shape[1],) + s.shape, complex)
         powers[0] = 1.0
         for k in range(1, powers.shape[0]):
@@ -1123,9 +1131,10 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
 
     def _body_polynomials(self):
         """Coefficients (lowest power first) of the six ``c_ij`` and their derivatives,
-        shape (12, 7): the determinants of :func:`top_determinants` multiplied out as
-        polynomials. Cached against the body matrices and tension themselves (the root
-        finder and the closed loop evaluate copies with other matrices)."""
+        shape (12, 7), and the same as lists: the determinants of :func:`top_determinants`
+        multiplied out as polynomials. Cached against the body matrices and tension
+        themselves (the root finder and the closed loop evaluate copies with other
+        matrices)."""
         key = (self._M, self._C, self._K, self._T0)
         cached = self.__dict__.get("_body_polynomial_cache")
         if cached is None or any(a is not b for a, b in zip(cached[0], key)):
@@ -1137,7 +1146,7 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
             for k, poly in enumerate(top_determinants(z, u, b, float(self._T0))):
                 table[k] = poly.c
                 table[6 + k, :6] = poly.c[1:] * np.arange(1, 7)
-            cached = self.__dict__["_body_polynomial_cache"] = key, table
+            cached = self.__dict__["_body_polynomial_cache"] = key, (table, table.tolist())
         return cached[1]
 
     def _lists(self):
