@@ -393,8 +393,16 @@ def physical_scales(plane_model):
         ``pendulum``: sqrt(T0/(m_eff L)); ``cable_mode``: pi/travel time (first cable mode);
         ``body``: the eigenvalues of the body on a massless string (complex array);
         ``asymptote``: abscissa of the high-frequency root chain; ``frequency_top``: a frequency
-        above the body modes and the first three cable modes.
+        above the body modes and the first three cable modes. Computed once per plane model
+        (a root search asks for them from several functions and regions).
     """
+    cached = plane_model.__dict__.get("_physical_scales")
+    if cached is None:
+        cached = plane_model.__dict__["_physical_scales"] = _physical_scales(plane_model)
+    return cached
+
+
+def _physical_scales(plane_model):
     cable = plane_model.cable
     T0, L = plane_model.tension_top, cable.length
     body = np.concatenate([massless_string_eigenvalues(plane_model),
