@@ -1090,36 +1090,15 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
         return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
 
     def _body_coefficients(self, s, derivative):
-        """``c_ij = det[col_i, col_j, b]`` of the top conditions, and their derivatives.
+        """``c_ij = det[col_i, col_j, b]`` of the top conditions, and their derivatives, at
+        the points ``s``: each a real polynomial of degree at most 6 in s
+        (:meth:`_body_polynomials`), summed with the powers of s as one real matrix product.
 
         The columns of the state ``(zeta, beta, u, tau/T0)`` in the three top conditions are
         ``B3[:, 0]``, ``(T0, 0, 0)``, ``B3[:, 1]`` and ``(0, T0, 0)``; ``b = B3[:, 2]`` is
         theta's column.
         """
-        if isinstance(s, np.ndarray) and s.size > _WIDE:  # many points: one product
-            return self._body_coefficients_many(s, derivative)
-        M, C, K = self._lists()
-        B = [[(M[i][j] * s + C[i][j]) * s + K[i][j] for j in range(3)] for i in range(3)]
-        dB = [[2.0 * M[i][j] * s + C[i][j] for j in range(3)] for i in range(3)]
-        T0 = self._T0
-        z, u, b = ([B[r][col] for r in range(3)] for col in range(3))
-        c = top_determinants(z, u, b, T0)
-        c[4] = c[4] + 0.0 * s
-        if not derivative:
-            return c, None
-        dz, du, db = ([dB[r][col] for r in range(3)] for col in range(3))
-        dc = [-T0 * (dz[1] * b[2] + z[1] * db[2] - dz[2] * b[1] - z[2] * db[1]),
-              _det3(dz, u, b) + _det3(z, du, b) + _det3(z, u, db),
-              T0 * (dz[0] * b[2] + z[0] * db[2] - dz[2] * b[0] - z[2] * db[0]),
-              T0 * (du[1] * b[2] + u[1] * db[2] - du[2] * b[1] - u[2] * db[1]),
-              T0 * T0 * db[2] + 0.0 * s,
-              T0 * (du[0] * b[2] + u[0] * db[2] - du[2] * b[0] - u[2] * db[0])]
-        return c, dc
-
-    def _body_coefficients_many(self, s, derivative):
-        """:meth:`_body_coefficients` at many points: each ``c_ij`` (and its derivative) is
-        a real polynomial of degree at most 6 in s, summed with the powers of s as one real
-        matrix product (a few dozen array operations fewer than the determinants)."""
+        s = np.asarray(s, dtype=complex)
         coefficients = self._body_polynomials()[0][:12 if derivative else 6]
         powers = np.empty((coefficients.shape[1],) + s.shape, complex)
         powers[0] = 1.0
@@ -1148,13 +1127,6 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
                 table[6 + k, :6] = poly.c[1:] * np.arange(1, 7)
             cached = self.__dict__["_body_polynomial_cache"] = key, (table, table.tolist())
         return cached[1]
-
-    def _lists(self):
-        lists = self.__dict__.get("_body_lists")
-        if lists is None:
-            lists = self.__dict__["_body_lists"] = tuple(a.tolist() for a in
-                                                         (self._M, self._C, self._K))
-        return lists
 
 
 class _Polynomial:
