@@ -490,7 +490,7 @@ def _series_rows(chain, group, degree, series):
 _PAIRS = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))  # as tethercs.coupled.PAIRS
 
 
-_BULK = 64  # points marched together by the bulk kernel (its tables stay in the cache)
+_BULK = 32  # points marched together by the bulk kernel (its tables stay in the cache)
 _BULK_GROUPS = 16  # groups whose propagators one matrix product sums
 
 
