@@ -1092,28 +1092,28 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
     def _body_coefficients(self, s, derivative):
         """``c_ij = det[col_i, col_j, b]`` of the top conditions, and their derivatives, at
         the points ``s``: each a real polynomial of degree at most 6 in s
-        (:meth:`_body_polynomials`), summed with the powers of s as one real matrix product.
+        (:meth:`_body_polynomials`), summed with the powers of s as one matrix product
+        (complex: BLAS serves this short real product, 7 powers deep, 4x slower).
 
         The columns of the state ``(zeta, beta, u, tau/T0)`` in the three top conditions are
         ``B3[:, 0]``, ``(T0, 0, 0)``, ``B3[:, 1]`` and ``(0, T0, 0)``; ``b = B3[:, 2]`` is
         theta's column.
         """
         s = np.asarray(s, dtype=complex)
-        coefficients = self._body_polynomials()[0][:12 if derivative else 6]
+        coefficients = self._body_polynomials()[2][:12 if derivative else 6]
         powers = np.empty((coefficients.shape[1],) + s.shape, complex)
         powers[0] = 1.0
         for k in range(1, powers.shape[0]):
             np.multiply(powers[k - 1], s, out=powers[k])
-        flat = powers.reshape(powers.shape[0], -1)
-        values = _real_times_complex(coefficients, flat).reshape((-1,) + s.shape)
+        values = (coefficients @ powers.reshape(powers.shape[0], -1)).reshape((-1,) + s.shape)
         return list(values[:6]), (list(values[6:]) if derivative else None)
 
     def _body_polynomials(self):
         """Coefficients (lowest power first) of the six ``c_ij`` and their derivatives,
-        shape (12, 7), and the same as lists: the determinants of :func:`top_determinants`
-        multiplied out as polynomials. Cached against the body matrices and tension
-        themselves (the root finder and the closed loop evaluate copies with other
-        matrices)."""
+        shape (12, 7), the same as lists and as complex numbers: the determinants of
+        :func:`top_determinants` multiplied out as polynomials. Cached against the body
+        matrices and tension themselves (the root finder and the closed loop evaluate copies
+        with other matrices)."""
         key = (self._M, self._C, self._K, self._T0)
         cached = self.__dict__.get("_body_polynomial_cache")
         if cached is None or any(a is not b for a, b in zip(cached[0], key)):
@@ -1125,7 +1125,8 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
             for k, poly in enumerate(top_determinants(z, u, b, float(self._T0))):
                 table[k] = poly.c
                 table[6 + k, :6] = poly.c[1:] * np.arange(1, 7)
-            cached = self.__dict__["_body_polynomial_cache"] = key, (table, table.tolist())
+            cached = self.__dict__["_body_polynomial_cache"] = key, (
+                table, table.tolist(), table.astype(complex))
         return cached[1]
 
 
