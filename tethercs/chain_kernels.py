@@ -3,7 +3,9 @@
 With numba installed, the paper's chain (:class:`tethercs.cable.CableChain`) is marched by a
 compiled loop: sections outer, points inner, real and imaginary parts in separate arrays, so
 that the common case (every section short against the wavelength: the cosh and sinhc series)
-runs as one vectorised loop over the points. A chain with bodies along the cable
+runs as one vectorised loop over the points; the coupled chain
+(:class:`tethercs.coupled.CoupledChain`) by its series march over groups of sections, blocks of
+points innermost. A chain with bodies along the cable
 (:class:`tethercs.junctions.JunctionChain`, the coupled
 :class:`tethercs.coupled_junctions.CoupledJunctionChain`) runs on the same loops piece by piece,
 each junction's transfer applied between pieces. Without numba the numpy paths of

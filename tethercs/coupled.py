@@ -44,7 +44,7 @@ The cable
     does not converge (long sections, large |sigma|) the sections are cut into equal parts,
     ``exp(N) = exp(N/2^k)^(2^k)``, whose series do; only beyond 64 parts is each section's
     exponential applied by Taylor terms on the vectors. With numba (:mod:`tethercs.chain_kernels`)
-    few points take the same series march compiled, point by point.
+    the same series march runs compiled, for any number of points.
 
 The body
     Three in-plane degrees of freedom ``q = (zeta_A, u_A, theta)``: attachment displacement along
