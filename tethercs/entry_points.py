@@ -17,6 +17,7 @@ from .coupled import CoupledCharacteristicFunction, _check_plane_model
 from .errors import CaseError
 from .exact import (Convergence, _state_change, accuracy_loop, default_probes,
                     plane_function)
+from .free_response import free_frequency_response
 from .frequency import ExactTransfer, _check_omega, _linear_model, _omega_and_plane
 from .signals import _system_name
 from .theories import PAPER, theory_for, theory_named, theory_of
@@ -201,7 +202,9 @@ def frequency_response(sys, omega, plane=None, inputs=None, outputs=None, *, tol
     Parameters
     ----------
     sys : TetheredSystem, LinearModel or ExactTransfer
-        An ExactTransfer reuses its caches (then ``plane`` may be omitted).
+        An ExactTransfer reuses its caches (then ``plane`` may be omitted). A free system
+        (``lower_end.kind = "free"``) gives both bodies' signals
+        (:func:`tethercs.free_response.free_frequency_response`).
     omega : array_like
         Frequencies [rad/s], finite and >= 0.
     plane : {"longitudinal", "lateral"}
@@ -225,6 +228,11 @@ def frequency_response(sys, omega, plane=None, inputs=None, outputs=None, *, tol
     (['u_gust'], ['x_cm'])
     """
     omega, plane = _omega_and_plane(omega, plane)
+    if getattr(sys, "is_free", False):  # both bodies' signals; the line is straight, so
+        # the two theories agree in its horizontal planes (in_plane changes nothing)
+        return free_frequency_response(sys, omega, plane, inputs, outputs,
+                                       tolerance=tolerance, segments=segments, order=order,
+                                       name=name)
     if isinstance(sys, ExactTransfer):
         if plane is not None and plane != sys.plane:
             raise CaseError("plane", plane, f"{sys.plane!r}, the plane of the transfer given")
