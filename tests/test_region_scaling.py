@@ -3,7 +3,7 @@
 Reference: the work the search does in the default region of the same case. In 3x the region
 (3x the roots, and sections for 3x the frequency) no evaluation may fall back to the
 Python-level Taylor march (the cliff: sections too long for the sigma-series plan), and the CPU
-time stays within the issue's target, 4x the default region's (measured 3.0-3.4x on a busy
+time stays within the issue's target, 4x the default region's (measured 3.0-3.6x on a busy
 2-core machine with numba; CPU time, the median of three searches, is robust to the load).
 Without numba the numpy march serves, measured 4.4-5.4x: 8x allowed there.
 """
