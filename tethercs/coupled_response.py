@@ -148,6 +148,7 @@ class CoupledCable:
         self.reference = math.pi / line.travel_time
         self._exponents = {}  # section count -> Magnus exponents
         self.bands = {}  # band index -> (sections, estimated error)
+        self._probes = {}  # (sections, probes) -> imbedding at a band's probes
 
     def exponents(self, segments):
         """Magnus exponents of the augmented sections, ``W0 + s W1 + s^2 W2`` (cached).
@@ -176,16 +177,25 @@ class CoupledCable:
             below = [n for k, (n, _) in self.bands.items() if k < band]
             start = max(below, default=4)  # higher bands never need fewer
             self.bands[band] = band_section_count(self._change, self.reference * 2.0 ** band,
-                                                  start, self.tolerance, self.segments)
+                                                  start, self.tolerance, self.segments,
+                                                  self.order)
         return self.bands[band][0]
 
     def _change(self, n, probes):
         """Richardson-corrected relative change of the imbedding from n to 2n sections (each
         of R, xi, Q, eta relative to its largest entry)."""
-        a, b = (self._imbedding(k, probes, True) for k in (n, 2 * n))
+        a, b = (self._probe_imbedding(k, probes) for k in (n, 2 * n))
         change = max(float(np.abs(u - v).max() / max(np.abs(v).max(), 1e-300))
                      for u, v in zip(a, b))
         return change * 2 ** self.order / (2 ** self.order - 1)
+
+    def _probe_imbedding(self, n, probes):
+        """The forced imbedding of n sections at a band's probes (cached: the next trial's n
+        is this trial's 2n)."""
+        key = (n, probes.tobytes())
+        if key not in self._probes:
+            self._probes[key] = self._imbedding(n, probes, True)
+        return self._probes[key]
 
     def imbedding(self, sigma, forced):
         """``R``, ``xi``, ``Q`` and ``eta`` at the top, at the points ``sigma`` (1-D).

@@ -395,6 +395,7 @@ class _Engine:
         self.bands = {}  # band index -> (segments, estimated error)
         self.sections = {}  # (segments, with_gust) -> _Sections
         self.polynomials = {}  # band index -> _BandPolynomial or None
+        self._probes = {}  # (segments, probes) -> port values at a band's probes
         loads = np.abs(np.asarray(line.gust_loads(s), dtype=float))
         self.gust_count = loads.shape[0]
         # A unit for the gust slope residual: the quasi-static gust load over the tension.
@@ -408,8 +409,10 @@ class _Engine:
         """Section count meeting the tolerance at the top of a band (cached)."""
         if band not in self.bands:
             r = self.reference * _BAND ** band
-            self.bands[band] = band_section_count(self._change, r, 4, self.tolerance,
-                                                  self.segments)
+            below = [n for k, (n, _) in self.bands.items() if k < band]
+            start = max(below, default=4)  # higher bands never need fewer
+            self.bands[band] = band_section_count(self._change, r, start, self.tolerance,
+                                                  self.segments, self.order)
         return self.bands[band][0]
 
     def band_polynomial(self, band):
@@ -428,14 +431,21 @@ class _Engine:
         2n of the dynamic stiffness, the anchor transmission and the gust force (infinite when
         the sections are too long for their series)."""
         L = self.line.length
-        a, b = (_cable_port_values(self.chain(k, True), probes, self.tolerance)
-                for k in (n, 2 * n))
+        a, b = (self._probe_values(k, probes) for k in (n, 2 * n))
         if a is None or b is None:
             return math.inf
         floors = (1.0 / L, 1.0 / L, self._gust_unit)
         change = max(float(np.max(np.abs(u - v) / np.maximum(np.abs(v), f)))
                      for u, v, f in zip(a[:3], b[:3], floors))
         return change * 2 ** self.order / (2 ** self.order - 1)
+
+    def _probe_values(self, n, probes):
+        """Port values of n sections at a band's probes (cached: the next trial's n is this
+        trial's 2n)."""
+        key = (n, probes.tobytes())
+        if key not in self._probes:
+            self._probes[key] = _cable_port_values(self.chain(n, True), probes, self.tolerance)
+        return self._probes[key]
 
     def chain(self, segments, with_gust):
         key = (segments, with_gust)
@@ -756,17 +766,38 @@ def check_integration(tolerance, segments, order):
     return check_tolerance(tolerance), check_segments(segments), order
 
 
-def band_section_count(change, radius, start, tolerance, fixed=None):
-    """(sections, estimated error) for a band of radius ``radius``: from ``start`` sections,
-    doubled until ``change(n, probes)`` (the Richardson-corrected change from n to 2n at the
-    band's top, on the axis and off it) meets the tolerance; ``fixed`` sections if given."""
+def band_section_count(change, radius, start, tolerance, fixed=None, order=4):
+    """(sections, estimated error) for a band of radius ``radius``: from ``start`` sections
+    (a power of two), increased until ``change(n, probes)`` (the Richardson-corrected change
+    from n to 2n at the band's top, on the axis and off it) meets the tolerance; ``fixed``
+    sections if given. Each increase goes to the power of two the error's convergence as
+    ``n^-order`` predicts, at least a doubling; where that overshoots (the error at few
+    sections not yet in its asymptotic range) the halved counts above the last failure are
+    tried back, each cheap (its 2n is the count just tried), so the result is the fewest
+    sections that doubling would reach, in fewer trials."""
     probes = np.array([1j * radius, radius * (-0.6 + 0.8j)])
-    n = fixed or start
+    n, failed = fixed or start, start // 2  # never below the start
     while True:
         error = change(n, probes)
         if fixed or error <= tolerance or 2 * n > _MAX_SEGMENTS:
-            return n, error
-        n *= 2
+            break
+        n, failed = _predicted_count(n, error, tolerance, order), n
+    while not fixed and error <= tolerance and n // 2 > failed:
+        below = change(n // 2, probes)
+        if below > tolerance:
+            break
+        n, error = n // 2, below
+    return n, error
+
+
+def _predicted_count(n, error, tolerance, order):
+    """The fewest sections, a power of two from 2n to the largest count, at which an error of
+    ``error`` at n sections, falling as ``n^-order``, meets the tolerance (2n when it is not
+    finite)."""
+    if not math.isfinite(error):
+        return 2 * n
+    wanted = n * (error / tolerance) ** (1.0 / order)
+    return min(max(2 * n, 1 << math.ceil(math.log2(wanted))), _MAX_SEGMENTS)
 
 
 def _outputs(sig, s, q, slope_anchor, slope_top):
