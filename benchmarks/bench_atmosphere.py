@@ -98,7 +98,26 @@ def main(quick=False):
         t = median_cpu(lambda: tc.roots(s, "longitudinal"), repeats)
         f = median_cpu(lambda: tc.frequency_response(s, omega, "longitudinal"), repeats)
         print(f"{label:26s} roots {t * 1e3:8.1f} ms  FRD {f * 1e3:8.1f} ms")
+    print_evaluation_floor(omega, repeats)
     print_sections(omega)
+
+
+def print_evaluation_floor(omega, repeats):
+    """The response's cost without its setup (sections searched per band, band polynomials
+    built): a second call on the same transfer, against the uniform wind in the same round.
+    The setup's share is what a cheaper section search can remove; this ratio is the floor
+    the section counts themselves set."""
+    for plane in ("longitudinal", "lateral"):
+        transfers = {name: tc.transfer(case(name), plane) for name in PROFILES}
+        for G in transfers.values():
+            G.frequency_response(omega)
+        times = {name: [] for name in PROFILES}
+        for _ in range(max(repeats, RESPONSE_ROUNDS)):
+            for name, G in transfers.items():
+                times[name].append(float(timings(lambda: G.frequency_response(omega), 1)[1][0]))
+        print(f"{plane} response without its setup (second call, medians): " + "  ".join(
+            f"{name} {np.median(t) * 1e3:.1f} ms x{np.median(np.divide(t, times['uniform'])):.2f}"
+            for name, t in times.items()))
 
 
 def print_sections(omega):

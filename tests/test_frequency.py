@@ -438,3 +438,37 @@ def test_the_signal_table_documents_every_signal_with_its_unit():
     for plane in tc.PLANES:
         for signal in INPUT_SIGNALS[plane] + OUTPUT_SIGNALS[plane]:
             assert rows.get(signal.name) == signal.unit, signal.name
+
+
+def _doubling_count(error, start, tolerance, cap):
+    """The plain search: double from ``start`` until the error meets the tolerance."""
+    n = start
+    while error(n) > tolerance and 2 * n <= cap:
+        n *= 2
+    return n
+
+
+@pytest.mark.parametrize("error", [
+    lambda n: 3.0 * n ** -4.0,  # in its asymptotic range from the start
+    lambda n: 3.0 * n ** -4.0 * (1.0 + 400.0 / n ** 2),  # far larger at few sections
+    lambda n: math.inf if n < 32 else 50.0 * n ** -4.0,  # too long for the series at first
+    lambda n: 1e-3 * n ** -1.0,  # slower than the order assumes
+])
+@pytest.mark.parametrize("start", [4, 16])
+def test_band_section_count_finds_the_doubling_searchs_count(error, start):
+    """The predicted search returns the count (and its error) that plain doubling reaches,
+    never below the start, whatever the error's convergence."""
+    from tethercs.frequency import _MAX_SEGMENTS, band_section_count
+
+    trials = []
+
+    def change(n, probes):
+        trials.append(n)
+        return error(n)
+
+    tolerance = 1e-8
+    n, e = band_section_count(change, 1.0, start, tolerance)
+    expected = _doubling_count(error, start, tolerance, _MAX_SEGMENTS)
+    assert (n, e) == (expected, error(expected))
+    assert min(trials) >= start
+    assert len(trials) <= 2 + int(math.log2(expected / start))
