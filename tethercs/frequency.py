@@ -773,8 +773,8 @@ def band_section_count(change, radius, start, tolerance, fixed=None, order=4):
     sections if given. Each increase goes to the power of two the error's convergence as
     ``n^-order`` predicts, at least a doubling; where that overshoots (the error at few
     sections not yet in its asymptotic range) the halved counts above the last failure are
-    tried back, each cheap (its 2n is the count just tried), so the result is the fewest
-    sections that doubling would reach, in fewer trials."""
+    tried back, each cheap (its 2n is the count just tried): for an error that falls with n
+    the result is the count doubling would reach, in fewer trials."""
     probes = np.array([1j * radius, radius * (-0.6 + 0.8j)])
     n, failed = fixed or start, start // 2  # never below the start
     while True:
