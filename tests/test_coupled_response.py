@@ -33,7 +33,7 @@ def test_all_signal_names_are_accepted():
         [s.name for s in OUTPUT_SIGNALS["longitudinal"]]
     assert (G.input_labels, G.output_labels) == names
     assert (list(COUPLED_INPUTS), list(COUPLED_OUTPUTS)) == names
-    assert G(0.1j).shape == (8, 7)
+    assert G(0.1j).shape == (9, 8)
     H = G.select("w_gust", "cable_angle_anchor").frequency_response([0.0, 0.1])
     assert H.input_labels == ["w_gust"] and H.output_labels == ["cable_angle_anchor"]
     assert np.all(np.isfinite(H.complex))
@@ -55,7 +55,10 @@ def test_straight_cable_in_a_current_equals_the_paper_theory():
     Both with the same 16 fixed sections: they agree to rounding (measured below 1e-11)."""
     coupled, paper = both_theories(straight_current_cable(), segments=16, tolerance=1e-10)
     s = np.concatenate([1j * np.array([0.0, 0.01, 0.1, 0.5, 1.0]), [-0.05 + 0.3j, 0.02 - 1j]])
-    error = relative_error(coupled(s), paper(s))
+    # not the tension at the anchor: there the coupled theory's tension varies along the cable
+    # (the tangent's rotation changes the friction), the paper's does not
+    rows = [k for k, name in enumerate(COUPLED_OUTPUTS) if name != "tension_anchor"]
+    error = relative_error(coupled(s)[rows], paper(s)[rows])
     assert error.max() < 1e-9, error.max()
 
 
@@ -134,4 +137,4 @@ def test_a_thousand_frequencies_run_fast():
     start = time.process_time()
     H = G.frequency_response(omega)
     assert time.process_time() - start < 2.0
-    assert H.complex.shape == (8, 7, 1000) and np.all(np.isfinite(H.complex))
+    assert H.complex.shape == (9, 8, 1000) and np.all(np.isfinite(H.complex))

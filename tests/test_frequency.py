@@ -215,9 +215,11 @@ def test_vertical_cable_in_vacuum_tension_and_anchor():
 def test_low_frequency_response_agrees_with_fine_lumped_model(model, plane):
     # All inputs to all outputs at low frequency. The lumped model converges at second order:
     # its error at N = 400 is predicted from N = 200 and 400 by Richardson, (H400 - H200)/3.
+    # (the paper's lumped model takes the winch only when asked for: tests/test_winch.py)
     s = 1j * np.array([0.002, 0.01, 0.03])
-    exact = transfer(model, plane)(s)
-    H200, H400 = (lumped_ss(model, plane, elements=n)(s) for n in (200, 400))
+    G200 = lumped_ss(model, plane, elements=200)
+    exact = transfer(model, plane, inputs=G200.input_labels)(s)
+    H200, H400 = (G(s) for G in (G200, lumped_ss(model, plane, elements=400)))
     scale = np.abs(exact).max(axis=-1, keepdims=True) + 1e-300
     predicted = np.abs(H400 - H200) / 3 / scale
     actual = np.abs(H400 - exact) / scale
@@ -334,7 +336,9 @@ def test_names_survive_the_operations_that_keep_them(model):
     assert H.copy().input_labels == H.input_labels
     G = lumped_ss(model, "longitudinal", elements=20)
     sampled = ct.frd(G, omega[:5])
-    assert sampled.input_labels == H.input_labels and sampled.output_labels == H.output_labels
+    # the paper's lumped model takes the winch only when asked for (some outputs follow its rate)
+    assert sampled.input_labels == [n for n in H.input_labels if n != "winch_l"]
+    assert sampled.output_labels == H.output_labels
     # Named interconnection: python-control wires the lumped model to a controller by names;
     # closing the loop with gain k moves the poles to those of A - k B C.
     K = ct.tf([-200.0], [1.0], inputs="e", outputs="F_x", name="K")

@@ -158,7 +158,8 @@ def test_static_state_is_at_rest_in_the_static_shape():
 @pytest.mark.parametrize("plane", tc.PLANES)
 def test_names_match_the_exact_response(model, plane):
     G = lumped_ss(model, plane, elements=5)
-    assert G.input_labels == [s.name for s in INPUT_SIGNALS[plane]]
+    # the paper's lumped model takes the winch only when asked for (tests/test_winch.py)
+    assert G.input_labels == [s.name for s in INPUT_SIGNALS[plane] if s.name != "winch_l"]
     assert G.output_labels == [s.name for s in OUTPUT_SIGNALS[plane]]
     node = "zeta" if plane == "longitudinal" else "y"
     coordinates = list(model.plane(plane).coordinates)

@@ -11,7 +11,8 @@ from scipy.integrate import solve_ivp
 
 import tethercs as tc
 from tethercs.limit_cycles import limit_cycle
-from tethercs.nonlinear import NONLINEAR_INPUTS, NonlinearModel, extrapolated_roots
+from tethercs.nonlinear import (NONLINEAR_INPUTS, NONLINEAR_OUTPUTS, NonlinearModel,
+                                extrapolated_roots)
 
 
 # --------------------------------------------------------------------------------------------
@@ -140,7 +141,8 @@ def test_python_control_linearize_and_operating_point_agree(delaurier):
     model = NonlinearModel(delaurier, 4)
     nl = tc.nonlinear.nonlinear_system(delaurier, 4)
     assert isinstance(nl, control.NonlinearIOSystem)
-    assert nl.ninputs == len(NONLINEAR_INPUTS) and nl.noutputs == 16 and nl.nstates == model.nstates
+    assert (nl.ninputs, nl.noutputs) == (len(NONLINEAR_INPUTS), len(NONLINEAR_OUTPUTS))
+    assert nl.nstates == model.nstates
     eq = model.equilibrium()
     # find_operating_point from the ODE-based initial guess lands on the Newton solution
     op = control.find_operating_point(nl, model._initial_state(), eq.inputs)

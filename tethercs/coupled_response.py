@@ -17,7 +17,10 @@ Forcing of the cable
 
     so ``v' = A(s) v + b g`` with ``b = (0, -f_n/T, 0, -f_t/T0)`` per gust component. The
     anchor displacement ``a n(0)`` (input ``x_anchor``) prescribes ``zeta(0) = a`` and
-    ``u(0) = 0`` (its two components on the anchor's normal and tangent).
+    ``u(0) = 0`` (its two components on the anchor's normal and tangent); a winch paying out
+    the length ``l`` (input ``winch_l``) moves the cable's material end along its tangent,
+    ``zeta(0) = 0`` and ``u(0) = l``. The tension at the winch is then ``tau(0)`` less the
+    static gradient ``dT/ds(0) l`` of the cable paid out past it.
 
 Sections
     On each of the equal sections the augmented state ``(v, 1)`` obeys ``(v, 1)' = [[A, b],
@@ -32,7 +35,7 @@ Invariant imbedding
     The solutions of the unforced cable that leave a fixed anchor form a plane: there the
     displacements ``x = (zeta, u)`` are a linear function of the loads ``y = (beta, tau/T0)``,
     ``x = R y`` with ``R(0) = 0``; a forced solution (gust, anchor motion) adds a particular
-    part, ``x = R y + xi``, ``xi(0) = (a, 0)``; and the anchor's loads follow from those at
+    part, ``x = R y + xi``, ``xi(0) = (a, l)``; and the anchor's loads follow from those at
     ``s`` as ``y(0) = Q y(s) + eta``, ``Q(0) = I``, ``eta(0) = 0``. A section with the
     blocks ``[[Bxx, Bxy, fx], [Byx, Byy, fy]]`` of its propagator updates them by
 
@@ -56,8 +59,9 @@ Top conditions
     with ``E`` the columns ``e_0`` and ``e_2``. Straight cables need no limit: there ``u``
     stays 0 (``R``'s second row vanishes) and the system is the paper's. The outputs are
     read off ``q`` as in the paper's theory (the tension at A from the body's momentum balance
-    along the cable), and the cable angles are the tangent's rotation ``beta`` (at the anchor
-    ``beta(0) = Q y(L) + eta``, at the top ``beta(L)``), which is ``zeta'`` where ``u = 0``.
+    along the cable), the cable angles are the tangent's rotation ``beta`` (at the anchor
+    ``beta(0)``, the first entry of ``y(0) = Q y(L) + eta``, at the top ``beta(L)``), which is
+    ``zeta'`` where ``u = 0``, and the tension at the anchor is ``T0`` times its second entry.
 """
 
 from __future__ import annotations
@@ -71,7 +75,7 @@ from .chain_numerics import (band_of, balancing, magnus_exponent, sample_points,
                              taylor_degree, taylor_polynomial)
 from .coupled import _system_matrices, coupled_basis, coupled_body_matrices
 from .frequency import (ExactTransfer, _outputs, _solve, band_section_count,
-                        check_integration)
+                        check_integration, winch_terms)
 from .linear import plane_signals
 from .signals import INPUT_SIGNALS, OUTPUT_SIGNALS
 
@@ -85,6 +89,7 @@ _X, _Y = [0, 2], [1, 3]  # displacements (zeta, u) and loads (beta, tau/T0) in t
 _CHUNK = 1 << 16  # points x sections whose propagators are formed together
 _HALF = 0.5  # balanced norm of a section's exponent after scaling (before squaring)
 _GROUP_GROWTH = 2.0  # largest summed balanced norm of sections multiplied before the march
+_SHAPES = (2, 4, 2, 4)  # columns of R, xi, Q, eta: xi and eta per gust, anchor and winch
 
 
 def coupled_transfer(lin, inputs=None, outputs=None, name="tethercs_longitudinal", *,
@@ -116,7 +121,7 @@ def coupled_transfer(lin, inputs=None, outputs=None, name="tethercs_longitudinal
         For a name that is not a longitudinal signal, or bad integration options.
     """
     basis = coupled_basis(lin.longitudinal)[:, _ORDER]
-    signals = plane_signals(lin, "longitudinal", basis).select(inputs, outputs)
+    signals = plane_signals(lin, "longitudinal", basis, tangential=True).select(inputs, outputs)
     cable = CoupledCable(lin.longitudinal.cable, tolerance, segments, order)
     return CoupledTransfer(cable, lin.longitudinal, signals, name)
 
@@ -199,10 +204,10 @@ class CoupledCable:
         Returns
         -------
         R, Q : complex ndarray, shape (P, 2, 2)
-        xi, eta : complex ndarray, shape (P, 2, 3)
-            Columns: unit u_gust, unit w_gust, unit anchor displacement.
+        xi, eta : complex ndarray, shape (P, 2, 4)
+            Columns: unit u_gust, unit w_gust, unit anchor displacement, unit length paid out.
         """
-        out = [np.empty((sigma.size, 2, k), complex) for k in (2, 3, 2, 3)]
+        out = [np.empty((sigma.size, 2, k), complex) for k in _SHAPES]
         bands = self.band_of(np.abs(sigma))
         for band in np.unique(bands).tolist():
             index = np.nonzero(bands == band)[0]
@@ -214,7 +219,7 @@ class CoupledCable:
     def _imbedding(self, segments, sigma, forced):
         W = self.exponents(segments)
         W = W if forced else W[:, :, :4, :4]
-        out = [np.empty((sigma.size, 2, k), complex) for k in (2, 3, 2, 3)]
+        out = [np.empty((sigma.size, 2, k), complex) for k in _SHAPES]
         order = np.argsort(np.abs(sigma))  # chunks of similar |s| share their Taylor degree
         step = max(1, _CHUNK // segments)
         for start in range(0, sigma.size, step):
@@ -287,14 +292,15 @@ def _march(E):
     P, n, m = E.shape[0], E.shape[1], E.shape[-1]
     blocks = [E[:, :, rows][:, :, :, cols] for rows in (_X, _Y) for cols in (_X, _Y)]
     Bxx, Bxy, Byx, Byy = (np.ascontiguousarray(np.moveaxis(b, 1, 0)) for b in blocks)
-    f = np.zeros((n, P, 4, 3), complex)  # gust columns (zero without forcing), anchor column
+    f = np.zeros((n, P, 4, 4), complex)  # gust columns (zero without forcing), anchor, winch
     f[..., :m - 4] = np.moveaxis(E[:, :, :4, 4:], 1, 0)
     fx, fy = f[:, :, _X], f[:, :, _Y]
     R = np.zeros((P, 2, 2), complex)
     Q = np.broadcast_to(np.eye(2, dtype=complex), (P, 2, 2)).copy()
-    xi = np.zeros((P, 2, 3), complex)
+    xi = np.zeros((P, 2, 4), complex)
     xi[:, 0, 2] = 1.0  # the anchor moves along its normal: zeta(0) = 1, u(0) = 0
-    eta = np.zeros((P, 2, 3), complex)
+    xi[:, 1, 3] = 1.0  # the winch pays out cable along the tangent: zeta(0) = 0, u(0) = 1
+    eta = np.zeros((P, 2, 4), complex)
     for i in range(n):
         inverse = _inverse2(Byx[i] @ R + Byy[i])
         g = Byx[i] @ xi + fy[i]
@@ -327,8 +333,8 @@ class CoupledTransfer(ExactTransfer):
     def _evaluate(self, s):
         sig = self._signals
         R, xi, Q, eta = self._engine.imbedding(s, sig.has_gust)
-        # per input: the gust components and the anchor displacement loading the cable
-        loading = np.vstack([sig.gust, sig.anchor[None, :]]).astype(complex)  # (3, n_in)
+        # per input: the gust components, the anchor displacement and the winch's length
+        loading = np.vstack([sig.gust, sig.anchor, sig.winch]).astype(complex)  # (4, n_in)
         xi, eta = xi @ loading, eta @ loading
         x = s[:, None, None]
         B = (self._M * x + self._C) * x + self._K + 0j
@@ -343,6 +349,8 @@ class CoupledTransfer(ExactTransfer):
         top = z[:, :2]
         displacement = R @ top + xi
         q = np.stack([displacement[:, 0], z[:, 2], displacement[:, 1]], axis=1)
-        slope_anchor = (Q @ top + eta)[:, 0]
+        anchor = Q @ top + eta  # (beta(0), tau(0)/T0) per input
         slope_top = top[:, 0]
-        return _outputs(sig, s, q, slope_anchor, slope_top)
+        Y = _outputs(sig, s, q, anchor[:, 0], slope_top)
+        Y += sig.output_anchor_tension[None, :, None] * (self._T0 * anchor[:, 1])[:, None, :]
+        return Y + winch_terms(sig.winch_output, sig.winch, s)

@@ -649,7 +649,7 @@ class PaperTransfer(ExactTransfer):
         A = (self._M * x + self._C) * x + self._K + 0j
         A[:, 0, 0] += T0 * W
         rhs = np.broadcast_to(sig.body_load.astype(complex), (s.size,) + sig.body_load.shape)
-        rhs = rhs.copy()
+        rhs = rhs + winch_terms(sig.winch_load, sig.winch, s)  # the body moved along the cable
         rhs[:, 0, :] -= T0 * top
         q = _solve(A, rhs, s)  # (P, n, n_in)
         q0 = q[:, 0, :]
@@ -657,7 +657,16 @@ class PaperTransfer(ExactTransfer):
         slope_anchor = inv_u1[:, None] * q0 - kappa[:, None] * sig.anchor
         if with_gust:
             slope_anchor = slope_anchor - chi @ sig.gust
-        return _outputs(sig, s, q, slope_anchor, slope_top)
+        return _outputs(sig, s, q, slope_anchor, slope_top) + winch_terms(sig.winch_output,
+                                                                          sig.winch, s)
+
+
+def winch_terms(coefficients, winch, s):
+    """``(P0 + P1 s + P2 s^2) winch`` at the points ``s``: shape (P, rows, n_in), for the
+    coefficients (3, rows) of :class:`tethercs.linear.PlaneSignals`' winch maps."""
+    x = s[:, None, None]
+    P0, P1, P2 = (np.asarray(c)[:, None] * winch for c in coefficients)
+    return ((P2 * x + P1) * x + P0).astype(complex)
 
 
 def _solve(A, rhs, s):

@@ -555,6 +555,21 @@ class CableLine:
         mass = np.full(s.shape, float(cable.mass_per_length))
         return kappa, mass, np.asarray(damping, float), np.asarray(rotation, float)
 
+    def tension_gradient(self, s):
+        """The equilibrium's tension gradient ``dT/ds = w sin(phi) - F_t`` at arc lengths ``s``,
+        with the tangential friction ``F_t = 1/2 rho d_t C_a0 U^2 cos(phi)|cos(phi)|`` [N/m].
+
+        Cable paid out at the anchor lies there with this gradient: the tension at the winch
+        falls by ``dT/ds(0)`` per metre paid out.
+        """
+        s = np.asarray(s, dtype=float)
+        cable, env = self._cable_and_environment
+        _, angle, density = self._local_state(s)
+        speed = self._fluid(s)[0]
+        friction = 0.5 * density * cable.friction_length * cable.tangential_drag_coefficient \
+            * speed**2 * np.cos(angle) * np.abs(np.cos(angle))
+        return cable.weight_per_length(density, env.gravity) * np.sin(angle) - friction
+
     def altitude_loads(self, s):
         """Load changes per unit climb of a cable element: ``(k_n, k_t)`` at arc lengths ``s``.
 
@@ -933,6 +948,8 @@ _LOAD_ROWS = {"F_x": 0, "F_y": 1, "F_z": 2, "M_x": 3, "M_y": 4, "M_z": 5}
 _GUST_COLUMNS = {"u_gust": 0, "v_gust": 1, "w_gust": 2}
 _GUST_ORDER = {"longitudinal": ("u_gust", "w_gust"), "lateral": ("v_gust",)}
 _ANCHOR_INPUT = {"longitudinal": "x_anchor", "lateral": "y_anchor"}
+_WINCH_INPUT = "winch_l"
+_TENSIONS = ("tension_A", "tension_anchor")  # uniform in the paper's theory
 _CONTROL_INPUTS = {"delta_e": 0, "delta_r": 1}  # column of AerodynamicDerivatives.control
 # Output -> (coordinate index, derivative order) for outputs read off the coordinates.
 _COORDINATE_OUTPUTS = {
@@ -959,6 +976,17 @@ class PlaneSignals:
     with ``(O0, O1, O2) = output_state``, ``S = output_slope`` acting on the cable slopes at the
     anchor and at the top, and ``D = output_input``.
 
+    A winch input pays out the length ``l = winch u`` at the anchor. In the paper's theory the
+    cable cannot move along itself, so the body translates along the cable's top tangent by
+    ``l``: the body end condition gains the load ``(L0 + L1 sigma + L2 sigma^2) l`` with
+    ``(L0, L1, L2) = winch_load`` (minus the 6-DOF matrices acting on that translation) and the
+    outputs the terms ``(P0 + P1 sigma + P2 sigma^2) l``, ``(P0, P1, P2) = winch_output``.
+    In the coupled theory the cable's anchor moves along its tangent (``u(0) = l``) and the
+    body's coordinates carry its motion along the cable: ``winch_load`` is zero and the tension
+    at the anchor is the cable's own, ``output_anchor_tension`` times ``tau(0)``. Either way
+    the winch's tension falls by the static gradient ``dT/ds(0)`` per metre of cable paid out
+    past it (in ``P0``).
+
     Attributes
     ----------
     plane : str
@@ -974,6 +1002,14 @@ class PlaneSignals:
     output_state : ndarray, shape (3, n_out, n)
     output_slope : ndarray, shape (n_out, 2)
     output_input : ndarray, shape (n_out, n_in)
+    winch : ndarray, shape (n_in,)
+        Cable length paid out at the anchor per unit input.
+    winch_load : ndarray, shape (3, n)
+        Coefficients of 1, sigma, sigma^2 of the generalised force per metre paid out.
+    winch_output : ndarray, shape (3, n_out)
+        Coefficients of 1, sigma, sigma^2 of the outputs per metre paid out.
+    output_anchor_tension : ndarray, shape (n_out,)
+        Outputs per newton of the cable's tension perturbation at its anchor end.
     cable : CableLine
     """
 
@@ -986,11 +1022,16 @@ class PlaneSignals:
     output_state: np.ndarray
     output_slope: np.ndarray
     output_input: np.ndarray
+    winch: np.ndarray
+    winch_load: np.ndarray
+    winch_output: np.ndarray
+    output_anchor_tension: np.ndarray
     cable: CableLine = field(repr=False)
 
     def __post_init__(self):
         for name in ("body_load", "gust", "anchor", "output_state", "output_slope",
-                     "output_input"):
+                     "output_input", "winch", "winch_load", "winch_output",
+                     "output_anchor_tension"):
             object.__setattr__(self, name, _frozen(getattr(self, name)))
 
     @property
@@ -1046,7 +1087,14 @@ class PlaneSignals:
             outputs=tuple(self.outputs[k] for k in o), body_load=self.body_load[:, i],
             gust=self.gust[:, i], anchor=self.anchor[i],
             output_state=self.output_state[:, o, :], output_slope=self.output_slope[o],
-            output_input=self.output_input[np.ix_(o, i)], cable=self.cable)
+            output_input=self.output_input[np.ix_(o, i)], winch=self.winch[i],
+            winch_load=self.winch_load, winch_output=self.winch_output[:, o],
+            output_anchor_tension=self.output_anchor_tension[o], cable=self.cable)
+
+    @property
+    def has_winch(self):
+        """True when an input pays out cable at the anchor."""
+        return bool(np.any(self.winch))
 
 
 def _input_loads(plane, aero):
@@ -1057,6 +1105,7 @@ def _input_loads(plane, aero):
     loads = np.zeros((6, len(names)))
     gust = np.zeros((len(gusts), len(names)))
     anchor = np.zeros(len(names))
+    winch = np.array([float(name == _WINCH_INPUT) for name in names])
     for j, name in enumerate(names):
         if name in _GUST_COLUMNS:
             # The air-relative velocity changes by -gust: the velocity derivatives times -1.
@@ -1068,7 +1117,7 @@ def _input_loads(plane, aero):
             loads[:, j] = aero.control[:, _CONTROL_INPUTS[name]]
         elif name == _ANCHOR_INPUT[plane]:
             anchor[j] = 1.0
-    return loads, gust, anchor
+    return loads, gust, anchor, winch
 
 
 def body_gust_loads(plane, aero):
@@ -1099,9 +1148,10 @@ def body_gust_loads(plane, aero):
     return forces, gusts, mix
 
 
-def _output_maps(plane, pm, basis, tangent, loads):
+def _output_maps(plane, pm, basis, tangent, loads, tangential):
     """(O0, O1, O2), slope and feedthrough matrices of the plane's outputs, on the coordinates
-    that ``basis`` maps to the 6-DOF perturbation."""
+    that ``basis`` maps to the 6-DOF perturbation (with the tension at the anchor the cable's
+    own when ``tangential``, else the tension at A)."""
     names = [sig.name for sig in OUTPUT_SIGNALS[plane]]
     n = basis.shape[1]
     state = np.zeros((3, len(names), n))
@@ -1117,7 +1167,7 @@ def _output_maps(plane, pm, basis, tangent, loads):
             slope[k, 0] = 1.0
         elif name == "cable_angle_top":
             slope[k, 1] = 1.0
-        elif name == "tension_A":
+        elif name == "tension_A" or (name == "tension_anchor" and not tangential):
             # Force balance along the cable: A6 X = dF_c + f_ext with tangent . dF_c = -dT.
             for order, matrix in enumerate((pm.K6, pm.C6, pm.M6)):
                 state[order, k] = -tangent @ (matrix[:3] @ basis)
@@ -1125,7 +1175,42 @@ def _output_maps(plane, pm, basis, tangent, loads):
     return state, slope, direct
 
 
-def plane_signals(model, plane, basis=None):
+def _sliding_loads(line):
+    """Tangential drag and inertia of the whole cable sliding along itself, per unit speed
+    and acceleration: the integrals of ``c_t`` and ``rho_c`` over the arc length."""
+    s, weights = _quadrature(line.length)
+    _, mass, damping, _ = line.tangential_coefficients(s)
+    return np.array([weights @ damping, weights @ mass])
+
+
+def _winch_maps(plane, pm, basis, tangent, tangential):
+    """(winch_load, winch_output, output_anchor_tension) of :class:`PlaneSignals`."""
+    names = [sig.name for sig in OUTPUT_SIGNALS[plane]]
+    load = np.zeros((3, basis.shape[1]))
+    direct = np.zeros((3, len(names)))
+    cable_tension = np.zeros(len(names))
+    if _WINCH_INPUT not in [sig.name for sig in INPUT_SIGNALS[plane]]:
+        return load, direct, cable_tension
+    shift = np.concatenate([tangent, np.zeros(3)])  # the body moved along the cable
+    matrices = (pm.K6, pm.C6, pm.M6)
+    for k, name in enumerate(names):
+        if name == "tension_anchor":
+            direct[0, k] -= float(pm.cable.tension_gradient(0.0))
+            cable_tension[k] = float(tangential)
+            if not tangential:  # the whole cable slides along itself: its mass and friction
+                direct[1:, k] -= _sliding_loads(pm.cable)
+        if tangential:
+            continue
+        if name in _CM_OUTPUTS:
+            direct[0, k] = shift[_CM_OUTPUTS[name]]
+        elif name in _TENSIONS:
+            direct[:, k] += [-tangent @ (m[:3] @ shift) for m in matrices]
+    if not tangential:
+        load = np.array([-basis.T @ (m @ shift) for m in matrices])
+    return load, direct, cable_tension
+
+
+def plane_signals(model, plane, basis=None, tangential=False):
     """The named inputs and outputs of one plane and their linear maps.
 
     Inputs (see :data:`INPUT_SIGNALS`): gusts, a force and moment on the body, a transverse
@@ -1140,6 +1225,11 @@ def plane_signals(model, plane, basis=None):
     basis : ndarray, shape (6, n), optional
         The coordinates' map to the 6-DOF perturbation, when they are not the plane's own
         (``PlaneModel.J``): e.g. the three in-plane coordinates of the coupled model.
+    tangential : bool
+        The coordinates include the attachment's motion along the cable and the cable carries
+        its tension perturbation (the coupled theory): the winch then moves the cable's anchor
+        along the cable, and the tension at the anchor is the cable's. Otherwise (the paper's
+        theory) the winch moves the body along the cable and the tension is uniform.
 
     Returns
     -------
@@ -1154,9 +1244,12 @@ def plane_signals(model, plane, basis=None):
     """
     pm = model.plane(plane)
     basis = pm.J if basis is None else np.asarray(basis, float)
-    loads, gust, anchor = _input_loads(plane, model.aerodynamics)
+    loads, gust, anchor, winch = _input_loads(plane, model.aerodynamics)
     tangent = _top_directions(model.equilibrium.angle_top)[0]
-    state, slope, direct = _output_maps(plane, pm, basis, tangent, loads)
+    state, slope, direct = _output_maps(plane, pm, basis, tangent, loads, tangential)
+    winch_load, winch_output, cable_tension = _winch_maps(plane, pm, basis, tangent, tangential)
     return PlaneSignals(plane=plane, inputs=INPUT_SIGNALS[plane], outputs=OUTPUT_SIGNALS[plane],
                         body_load=basis.T @ loads, gust=gust, anchor=anchor, output_state=state,
-                        output_slope=slope, output_input=direct, cable=pm.cable)
+                        output_slope=slope, output_input=direct, winch=winch,
+                        winch_load=winch_load, winch_output=winch_output,
+                        output_anchor_tension=cable_tension, cable=pm.cable)

@@ -47,7 +47,7 @@ import numpy as np
 from .display import Table, rich_display
 from .errors import CaseError, EquilibriumError, TethercsError
 from .signals import _OUTPUT_UNITS, NONLINEAR_INPUTS, NONLINEAR_OUTPUTS  # noqa: F401
-from .linear import (dimensional_derivatives, mass_properties, operating_aerodynamics,
+from .linear import (CableLine, dimensional_derivatives, mass_properties, operating_aerodynamics,
                      pitch_rotation)
 
 __all__ = [
@@ -76,6 +76,9 @@ _GUST = slice(0, 3)
 _FORCE = slice(3, 6)
 _MOMENT = slice(6, 9)
 _CONTROL = slice(11, 13)
+_WINCH = 13  # cable paid out at the anchor: the cable's end moves along the anchor's tangent
+
+
 
 
 def _cross(a, b):
@@ -357,6 +360,11 @@ class NonlinearModel:
         self.body_wind = float(getattr(eq, "wind_at_body", env.wind_speed))
         phi0 = eq.angle_anchor
         self.anchor_normal = np.array([math.sin(phi0), 0.0, -math.cos(phi0)])
+        # the winch pays out along the anchor's tangent: that cable lies still there, its
+        # tension falling by the static gradient per metre toward the winch
+        self.anchor_tangent = np.array([-math.cos(phi0), 0.0, -math.sin(phi0)])
+        self.anchor_gradient = float(CableLine("longitudinal", cable.length, eq.tension_top,
+                                               eq).tension_gradient(0.0))
         phit = eq.angle_top
         self.top_normal = np.array([math.sin(phit), 0.0, -math.cos(phit)])
 
@@ -540,7 +548,8 @@ class NonlinearModel:
         arm = _apply(rotation, np.broadcast_to(self.r_attach, r_cm.shape))
         r_a = r_cm + arm
         v_a = v_cm + _apply(rotation, _cross(omega, np.broadcast_to(self.r_attach, omega.shape)))
-        anchor = u[..., 9, None] * self.anchor_normal + u[..., 10, None] * np.array([0, 1.0, 0])
+        anchor = (u[..., 9, None] * self.anchor_normal + u[..., 10, None] * np.array([0, 1.0, 0])
+                  + u[..., _WINCH, None] * self.anchor_tangent)
         points = np.concatenate([anchor[..., None, :], pos, r_a[..., None, :]], axis=-2)
         speeds = np.concatenate([np.zeros_like(anchor)[..., None, :], vel, v_a[..., None, :]],
                                 axis=-2)
@@ -579,7 +588,7 @@ class NonlinearModel:
         Parameters
         ----------
         x : array_like, shape (..., nstates)
-        u : array_like, shape (..., 13)
+        u : array_like, shape (..., 14)
             Inputs in the order of :data:`NONLINEAR_INPUTS`.
 
         Returns
@@ -760,7 +769,8 @@ class NonlinearModel:
         r_attach = ca.DM(self.r_attach)
         r_a = r_cm + ca.mtimes(rotation, r_attach)
         v_a = v_cm + ca.mtimes(rotation, ca.cross(omega, r_attach))
-        anchor = u[9] * ca.DM(self.anchor_normal) + u[10] * ca.DM([0.0, 1.0, 0.0])
+        anchor = (u[9] * ca.DM(self.anchor_normal) + u[10] * ca.DM([0.0, 1.0, 0.0])
+                  + u[_WINCH] * ca.DM(self.anchor_tangent))
         points = ca.vertcat(anchor.T, nodes[:, :3], r_a.T)
         speeds = ca.vertcat(ca.DM.zeros(1, 3), nodes[:, 3:], v_a.T)
         return points, speeds, rotation
@@ -881,7 +891,8 @@ class NonlinearModel:
             r_cm, euler, omega, ca.dot(top, ca.DM(self.top_normal)), top[1],
             at_end(elevation[0], elevation[1]), at_end(elevation[2], elevation[3]),
             at_end(side[0], side[1]), at_end(side[2], side[3]),
-            ca.fmax(at_end(tension[-1], tension[-2]), 0.0))
+            ca.fmax(at_end(tension[-1], tension[-2]), 0.0),
+            ca.fmax(at_end(tension[0], tension[1]) - self.anchor_gradient * u[_WINCH], 0.0))
 
     # ---------------------------------------------------------------------------- outputs
 
@@ -891,11 +902,11 @@ class NonlinearModel:
         Parameters
         ----------
         x : array_like, shape (..., nstates)
-        u : array_like, shape (..., 13)
+        u : array_like, shape (..., 14)
 
         Returns
         -------
-        ndarray, shape (..., 16)
+        ndarray, shape (..., 17)
         """
         x, u = self._batch(x, u)
         return self._raw_outputs(x, u) - self._output_offset
@@ -911,11 +922,13 @@ class NonlinearModel:
         top = points[..., -1, :]
         links = self._links(points, speeds, u)[0]  # the links' force, their damping included
         tension = links[..., [-1, -2]]
+        winch = _at_end(links[..., :2]) - self.anchor_gradient * u[..., _WINCH, None]
         return np.concatenate([
             r_cm, euler, omega, (top @ self.top_normal)[..., None], top[..., 1:2],
             _at_end(elevation[..., :2]), _at_end(elevation[..., 2:]),
             _at_end(side[..., :2]), _at_end(side[..., 2:]),
-            np.maximum(_at_end(tension), 0.0)], axis=-1)  # a slack end link pulls nothing
+            np.maximum(_at_end(tension), 0.0), np.maximum(winch, 0.0)],
+            axis=-1)  # a slack end link pulls nothing
 
     @functools.cached_property
     def _output_offset(self):

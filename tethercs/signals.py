@@ -42,6 +42,10 @@ class Signal:
 _ANCHOR_TEXT = ("anchor displacement along the cable's normal at the anchor, "
                 "n(0) = (sin phi_0, 0, -cos phi_0) in F (upwind and up)")
 
+_WINCH_TEXT = ("cable length paid out by a winch at the anchor (longer positive); the cable "
+               "leaves the anchor along its tangent. The reel-out speed is its rate, "
+               "s winch_l")
+
 INPUT_SIGNALS = {
     "longitudinal": (
         Signal("u_gust", "m/s", "gust: the air's velocity perturbation along x (forward, "
@@ -55,6 +59,7 @@ INPUT_SIGNALS = {
         Signal("x_anchor", "m", _ANCHOR_TEXT),
         Signal("delta_e", "rad", "elevator deflection: loads q S (C_x_delta, C_z_delta, "
                "b C_m_delta) per radian (body.derivatives)"),
+        Signal("winch_l", "m", _WINCH_TEXT),
     ),
     "lateral": (
         Signal("v_gust", "m/s", "gust: the air's velocity perturbation along y (starboard)"),
@@ -94,6 +99,8 @@ OUTPUT_SIGNALS = {
         *_slope_signals("longitudinal"),
         Signal("tension_A", "N", "tension perturbation of the cable at A (more tension "
                "positive): the constraint reaction of the force balance along the cable"),
+        Signal("tension_anchor", "N", "tension perturbation of the cable at the anchor (at "
+               "the winch; more tension positive)"),
     ),
     "lateral": (
         Signal("y_cm", "m", "displacement of the body's mass centre along y (starboard)"),
@@ -138,16 +145,17 @@ def _system_name(text):
 
 
 NONLINEAR_INPUTS = ("u_gust", "v_gust", "w_gust", "F_x", "F_y", "F_z", "M_x", "M_y", "M_z",
-                    "x_anchor", "y_anchor", "delta_e", "delta_r")
+                    "x_anchor", "y_anchor", "delta_e", "delta_r", "winch_l")
 """Input names: gusts (the air's velocity perturbation in F) [m/s]; force on the body at the mass
 centre along F's axes [N] and moment about it [N m]; anchor displacement along the cable's normal
 at the anchor ``n(0) = (sin phi_0, 0, -cos phi_0)`` and along y [m]; elevator and rudder
 deflections [rad], loading the body in its own axes by the control derivatives (scaled with the
-density, as the other derivatives) (as the linear models)."""
+density, as the other derivatives); cable length paid out at the anchor [m] (the first link's
+unstretched length grows by it) (as the linear models)."""
 
 NONLINEAR_OUTPUTS = ("x_cm", "y_cm", "z_cm", "phi", "theta", "psi", "p", "q", "r", "zeta_A",
                      "y_A", "cable_angle_anchor", "cable_angle_top", "cable_side_angle_anchor",
-                     "cable_side_angle_top", "tension_A")
+                     "cable_side_angle_top", "tension_A", "tension_anchor")
 """Output names, all perturbations from the lumped equilibrium: mass-centre displacement in F
 [m]; Euler angles of the body relative to its trim attitude [rad] and rates in S [rad/s];
 attachment displacement along the top normal ``n0`` and along y [m]; change of the elevation of
@@ -156,9 +164,11 @@ starboard (``cable_side_angle_*``) [rad]; tension change at the attachment point
 cable's angles and tension at its ends are extrapolated linearly from the two links next to
 each end (their midpoints lie h/2 and 3h/2 from it), so they converge at second order in the
 link length as the other outputs do; the extrapolated tension is not allowed below zero (when
-the end link goes slack, ``tension_A`` is minus the static tension, not less)."""
+the end link goes slack, ``tension_A`` is minus the static tension, not less); the tension at the
+anchor, ``tension_anchor``, is extrapolated to the winch, past the paid-out cable."""
 
 _OUTPUT_UNITS = dict(x_cm="m", y_cm="m", z_cm="m", phi="rad", theta="rad", psi="rad",
                      p="rad/s", q="rad/s", r="rad/s", zeta_A="m", y_A="m",
                      cable_angle_anchor="rad", cable_angle_top="rad",
-                     cable_side_angle_anchor="rad", cable_side_angle_top="rad", tension_A="N")
+                     cable_side_angle_anchor="rad", cable_side_angle_top="rad", tension_A="N",
+                     tension_anchor="N")

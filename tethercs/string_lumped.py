@@ -15,6 +15,15 @@ so that one sits there) with the junction's mass, damping and stiffness; a rigid
 States are the node displacements (``zeta_1`` ... or ``y_1`` ...), the body's coordinates
 (``zeta_A``, ``theta`` or ``y_A``, ``phi``, ``psi``) and their rates (``..._dot``).
 
+The winch input ``winch_l`` moves the body along the cable (the paper's theory), a load on the
+body in ``l``, its rate and its acceleration: ``M z'' + C z' + K z = B0 u + B1 u' + B2 u''``.
+The states are then shifted by the input, ``z = w + P u`` with ``P = M^-1 B2`` and
+``w' = v + E u`` with ``E = M^-1 (B1 - C P)``, which leaves ``(w, v)`` a first-order system
+in ``u`` alone (:func:`_realise`); the states so named are the coordinates less these shifts.
+The tension's response to the winch has a term in ``u''`` and the pitch rate's one in ``u'``
+(the inextensible cable drags the body along it): such pairs are refused, and ``winch_l`` is
+an input only when asked for (:func:`tethercs.lumped_ss` ``inputs=``).
+
 :func:`tethercs.lumped_ss` reaches it through the paper's theory
 (:class:`tethercs.theories.paper.PaperTheory`); it lives below the theories, which it serves.
 """
@@ -143,8 +152,17 @@ def _assemble(pm, cab, signals):
     return Mz, Cz, Kz, Bz
 
 
+def _winch_inputs(Bz, n, signals):
+    """(B0, B1, B2): the inputs' loads on z per unit input, its rate and its acceleration,
+    with the winch's load on the body (the last n rows) added to ``Bz``."""
+    B = np.stack([Bz, 0 * Bz, 0 * Bz])
+    B[:, -n:] += signals.winch_load[:, :, None] * signals.winch  # the body moved by the winch
+    return B
+
+
 def _output_matrices(signals, nc, n, h):
-    """Output maps on z, dz/dt, d2z/dt2 and the inputs (slopes by second-order differences)."""
+    """Output maps on z, dz/dt, d2z/dt2 and on the inputs, their rates and accelerations
+    (slopes by second-order differences)."""
     size = nc + n
     h_anchor, h = (h, h) if np.ndim(h) == 0 else h  # the first and the last link
     O0, O1, O2 = (np.zeros((len(signals.outputs), size)) for _ in range(3))
@@ -163,7 +181,39 @@ def _output_matrices(signals, nc, n, h):
         O0[:, nc - 2] += at_top / (2 * h)
     else:
         D += np.outer(at_top / (2 * h), signals.anchor)
+    D = signals.winch_output[:, :, None] * signals.winch + np.stack([D, 0 * D, 0 * D])
     return O0, O1, O2, D
+
+
+def _realise(Mz, Cz, Kz, Bz, outputs, nc, signals):
+    """State-space matrices of ``Mz z'' + Cz z' + Kz z = B0 u + B1 u' + B2 u''`` with the
+    outputs ``O0 z + O1 z' + O2 z'' + D0 u + D1 u' + D2 u''`` (the module docstring's shift);
+    a CaseError for an output that responds to an input's rate or acceleration."""
+    O0, O1, O2, D = outputs
+    MK, MC = (_solve_mass(Mz, nc, X) for X in (Kz, Cz))
+    MB0, MB1, MB2 = (_solve_mass(Mz, nc, X) for X in Bz)
+    P = MB2
+    E = MB1 - MC @ P
+    rate = O1 @ P + O2 @ E + D[1]
+    acceleration = O2 @ P + D[2]
+    scale = max(np.abs(O0).max(), np.abs(O1).max(), np.abs(O2).max(), 1.0)
+    bad = np.argwhere((np.abs(rate) > 1e-9 * scale) | (np.abs(acceleration) > 1e-9 * scale))
+    if bad.size:
+        out, inp = (signals.output_names[bad[0][0]], signals.input_names[bad[0][1]])
+        raise CaseError("outputs", out, f"an output that does not follow the rate of {inp}: "
+                        f"the paper's lumped model holds the cable inextensible, so {out} "
+                        "follows the winch's speed or acceleration (an improper transfer); "
+                        "choose other outputs, in_plane='coupled' (elastic links) or the "
+                        "exact response")
+    size = Mz.shape[0]
+    A = np.zeros((2 * size, 2 * size))
+    A[:size, size:] = np.eye(size)
+    A[size:, :size] = -MK
+    A[size:, size:] = -MC
+    B = np.vstack([E, MB0 - MK @ P - MC @ E])
+    C = np.hstack([O0 - O2 @ MK, O1 - O2 @ MC])
+    D = D[0] + O0 @ P + O1 @ E + O2 @ (MB0 - MC @ E - MK @ P)
+    return A, B, C, D
 
 
 def _solve_mass(Mz, nc, rhs):
@@ -185,20 +235,15 @@ def string_lumped(model, plane, N, inputs, outputs, name):
     if model.equilibrium.system.cable.bodies:
         signals, cab = _with_bodies(model, plane, N, inputs, outputs)
     else:
-        signals = model.signals(plane).select(inputs, outputs)
+        signals = model.signals(plane)
+        if inputs is None:  # the winch only when asked for: some outputs follow its rate
+            inputs = [n for n in signals.input_names if n != "winch_l"]
+        signals = signals.select(inputs, outputs)
         cab = _cable_matrices(pm.cable, N, signals)
     Mz, Cz, Kz, Bz = _assemble(pm, cab, signals)
     nc, n = N - 1, pm.M.shape[0]
-    size = nc + n
-    MK, MC, MB = (_solve_mass(Mz, nc, X) for X in (Kz, Cz, Bz))
-    A = np.zeros((2 * size, 2 * size))
-    A[:size, size:] = np.eye(size)
-    A[size:, :size] = -MK
-    A[size:, size:] = -MC
-    B = np.vstack([np.zeros_like(Bz), MB])
-    O0, O1, O2, D = _output_matrices(signals, nc, n, cab["h"])
-    C = np.hstack([O0 - O2 @ MK, O1 - O2 @ MC])
-    D = D + O2 @ MB
+    A, B, C, D = _realise(Mz, Cz, Kz, _winch_inputs(Bz, n, signals),
+                          _output_matrices(signals, nc, n, cab["h"]), nc, signals)
     var = _NODE_NAME[plane]
     coords = [f"{var}_{i}" for i in range(1, N)] + list(pm.coordinates)
     states = coords + [f"{c}_dot" for c in coords]
