@@ -985,7 +985,7 @@ class PlaneSignals:
     body's coordinates carry its motion along the cable: ``winch_load`` is zero and the tension
     at the anchor is the cable's own, ``output_anchor_tension`` times ``tau(0)``. Either way
     the winch's tension falls by the static gradient ``dT/ds(0)`` per metre of cable paid out
-    past it (in ``P0``).
+    past it, and the cable's angle there by its curvature ``kappa(0)`` (in ``P0``).
 
     Attributes
     ----------
@@ -1199,6 +1199,8 @@ def _winch_maps(plane, pm, basis, tangent, tangential):
             cable_tension[k] = float(tangential)
             if not tangential:  # the whole cable slides along itself: its mass and friction
                 direct[1:, k] -= _sliding_loads(pm.cable)
+        elif name == "cable_angle_anchor":  # the cable paid out is curved as at the anchor
+            direct[0, k] -= float(pm.cable.tangential_coefficients(0.0)[0])
         if tangential:
             continue
         if name in _CM_OUTPUTS:

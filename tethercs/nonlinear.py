@@ -360,11 +360,12 @@ class NonlinearModel:
         self.body_wind = float(getattr(eq, "wind_at_body", env.wind_speed))
         phi0 = eq.angle_anchor
         self.anchor_normal = np.array([math.sin(phi0), 0.0, -math.cos(phi0)])
-        # the winch pays out along the anchor's tangent: that cable lies still there, its
-        # tension falling by the static gradient per metre toward the winch
+        # the winch pays out along the anchor's tangent: the outputs at the winch take that
+        # cable with the equilibrium's tension gradient and curvature at the anchor
         self.anchor_tangent = np.array([-math.cos(phi0), 0.0, -math.sin(phi0)])
-        self.anchor_gradient = float(CableLine("longitudinal", cable.length, eq.tension_top,
-                                               eq).tension_gradient(0.0))
+        line = CableLine("longitudinal", cable.length, eq.tension_top, eq)
+        self.anchor_gradient = float(line.tension_gradient(0.0))
+        self.anchor_curvature = float(line.tangential_coefficients(0.0)[0])
         phit = eq.angle_top
         self.top_normal = np.array([math.sin(phit), 0.0, -math.cos(phit)])
 
@@ -889,7 +890,8 @@ class NonlinearModel:
 
         return ca.vertcat(
             r_cm, euler, omega, ca.dot(top, ca.DM(self.top_normal)), top[1],
-            at_end(elevation[0], elevation[1]), at_end(elevation[2], elevation[3]),
+            at_end(elevation[0], elevation[1]) - self.anchor_curvature * u[_WINCH],
+            at_end(elevation[2], elevation[3]),
             at_end(side[0], side[1]), at_end(side[2], side[3]),
             ca.fmax(at_end(tension[-1], tension[-2]), 0.0),
             ca.fmax(at_end(tension[0], tension[1]) - self.anchor_gradient * u[_WINCH], 0.0))
@@ -925,8 +927,8 @@ class NonlinearModel:
         winch = _at_end(links[..., :2]) - self.anchor_gradient * u[..., _WINCH, None]
         return np.concatenate([
             r_cm, euler, omega, (top @ self.top_normal)[..., None], top[..., 1:2],
-            _at_end(elevation[..., :2]), _at_end(elevation[..., 2:]),
-            _at_end(side[..., :2]), _at_end(side[..., 2:]),
+            _at_end(elevation[..., :2]) - self.anchor_curvature * u[..., _WINCH, None],
+            _at_end(elevation[..., 2:]), _at_end(side[..., :2]), _at_end(side[..., 2:]),
             np.maximum(_at_end(tension), 0.0), np.maximum(winch, 0.0)],
             axis=-1)  # a slack end link pulls nothing
 
