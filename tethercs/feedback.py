@@ -523,6 +523,10 @@ class ClosedLoop:
         from .lumped import lumped_ss
 
         P = lumped_ss(self.model, self.plane, elements=elements, in_plane=self.in_plane)
+        missing = [n for n in self.inputs if n not in P.input_labels]
+        if missing:  # the paper's lumped model has the winch only when asked for
+            P = lumped_ss(self.model, self.plane, elements=elements, in_plane=self.in_plane,
+                          inputs=list(P.input_labels) + missing)
         K = self.controller
         u = [list(P.input_labels).index(n) for n in self.inputs]
         y = [list(P.output_labels).index(n) for n in self.outputs]
