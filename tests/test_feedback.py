@@ -23,6 +23,12 @@ def test_pd_on_a_thruster_matches_the_hand_closed_loop_matrix(in_plane):
     order = lambda z: z[np.lexsort((z.real, z.imag))]  # noqa: E731
     # 1e-10: the string's next term is (rho_c L / m)^2 ~ 1e-18; the roots are to 1e-12
     np.testing.assert_allclose(order(rs.roots), order(hand), rtol=1e-10, atol=1e-10)
+    # the printed set says it is a closed loop's, with its controller and loop signals
+    text = str(rs).splitlines()
+    assert text[0].startswith("longitudinal closed-loop roots")
+    assert text[1].strip() == (f"closed loop: controller {cl.controller_name} from x_cm to "
+                               "F_x, sign -1")
+    assert "closed-loop" in rs._summary() and "x_cm" in rs._summary()
 
 
 def test_closed_loop_function_is_chi_times_the_loop_determinant():

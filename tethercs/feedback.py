@@ -170,6 +170,13 @@ class ClosedLoopFunction(CharacteristicFunction):
     def scales(self):
         return self.open.scales
 
+    @property
+    def loop_label(self):
+        """The controller and the loop's signals, as the closed loop's RootSet prints them."""
+        loop = self.loop
+        return (f"controller {loop.controller_name} from {', '.join(loop.outputs)} to "
+                f"{', '.join(loop.inputs)}, sign {loop.sign:+d}")
+
     def resized(self, segments):
         raise TethercsError("a closed-loop function fixes its own accuracy: build it again "
                             "with tc.feedback(..., tolerance=...)")

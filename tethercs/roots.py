@@ -214,16 +214,28 @@ class RootSet:
             return ""
         return f" ({theory_of(self.function).label})"
 
+    def _loop_label(self):
+        """The controller and loop signals of a closed loop's roots, else None."""
+        return getattr(self.function, "loop_label", None)
+
+    def _subject(self):
+        """``longitudinal`` or, for a closed loop's roots, ``longitudinal closed-loop``."""
+        return self.plane + (" closed-loop" if self._loop_label() else "")
+
     def _summary(self):
         dominant = "none" if self.dominant is None else f"{self.dominant:.6g}"
-        return (f"{self.plane}{self._model_label()}: {len(self.roots)} roots, "
+        loop = self._loop_label()
+        return (f"{self._subject()}{self._model_label()}{f' ({loop})' if loop else ''}: "
+                f"{len(self.roots)} roots, "
                 f"{'certified' if self.certified else 'NOT certified'}, dominant {dominant} "
                 f"rad/s, {self.stability}")
 
     def _head(self):
         r = self.region
-        return [f"{self.plane} roots{self._model_label()} in Re [{r[0]:.4g}, {r[1]:.4g}], "
-                f"Im [{r[2]:.4g}, {r[3]:.4g}] rad/s",
+        loop = self._loop_label()
+        return [f"{self._subject()} roots{self._model_label()} in Re [{r[0]:.4g}, "
+                f"{r[1]:.4g}], Im [{r[2]:.4g}, {r[3]:.4g}] rad/s"] + (
+                [f"closed loop: {loop}"] if loop else []) + [
                 f"count by argument principle {self.count}, found {int(self.multiplicity.sum())}"
                 f": {'certified' if self.certified else 'NOT certified'}",
                 f"{self.convergence}"] + [f"note: {n}" for n in self.notes]
