@@ -173,3 +173,50 @@ def test_bodies_along_the_cable_refuse_the_winch():
     with pytest.raises(tc.CaseError) as info:
         tc.transfer(sys, "longitudinal", inputs="winch_l")
     assert "winch_l" in str(info.value)
+
+
+def test_the_winch_tension_controller_of_the_tutorial():
+    # docs/feedback.rst: a speed command on the tension through a second-order drive, on the
+    # paper's balloon with its altitude terms. Checked: the exact loop's margins, certified
+    # closed-loop roots near the pendulum mode (the tutorial's full default region takes
+    # ~30 s; here a small region, and the loop gain below 1 above the default one), the
+    # exact gust-to-tension ratio, and the nonlinear model under 1 m/s more wind for 20 s.
+    import control
+
+    sys = tc.load_case("delaurier1972").replace("analysis.stratification", "consistent")
+    k, ww, zw = 1e-3, 0.5, 0.7
+    K = control.tf([-k * ww**2], [1.0, 2 * zw * ww, ww**2, 0.0],
+                   inputs="tension_anchor", outputs="winch_l", name="winch")
+    cl = tc.feedback(sys, K, in_plane="coupled", tolerance=1e-6)
+    margins = cl.margins()
+    assert margins.gm == np.inf and margins.pm == pytest.approx(110.99, abs=0.05)
+    rs = tc.roots(cl, region=(-0.1, 0.05, -0.1, 0.1))
+    assert rs.certified and rs.count == 3
+    np.testing.assert_allclose(np.sort_complex(rs.roots), [-0.016292 - 0.017376j,
+                                                           -0.016292 + 0.017376j, -0.003114],
+                               atol=2e-6)
+    assert cl.covers(cl.default_region())[0]
+    w = np.array([0.005, 0.017, 0.05, 0.2])
+    closed = cl.transfer(1j * w, inputs="u_gust", outputs="tension_anchor")[:, 0, 0]
+    opened = _winch_free_gust(sys, w)
+    assert np.all((np.abs(closed / opened) > 0.39) & (np.abs(closed / opened) < 0.46))
+    # the nonlinear model: bounded, the tension's variation nearly halved, decaying
+    from tethercs.signals import NONLINEAR_OUTPUTS as names
+
+    t = np.linspace(0.0, 600.0, 601)
+    gust = {"u_gust": np.where(t < 20.0, -1.0, 0.0)}
+    yc = np.asarray(cl.nonlinear_response(t, gust, elements=8).outputs)
+    yo = np.asarray(NonlinearModel(sys, 8).simulate(t, inputs=gust).outputs)
+    tension = names.index("tension_anchor")
+    assert np.abs(yc[tension]).max() < 0.6 * np.abs(yo[tension]).max()
+    assert np.sqrt(np.mean(yc[tension]**2)) < 0.5 * np.sqrt(np.mean(yo[tension]**2))
+    winch = yc[-1]
+    assert np.abs(winch).max() < 3.0 and np.abs(np.diff(winch)).max() < 0.2
+    assert abs(winch[-1]) < 0.25 * np.abs(winch).max()  # the slow return, e^(-t/321 s)
+    assert np.abs(yc[tension][-100:]).max() < 0.02 * np.abs(yc[tension]).max()
+
+
+def _winch_free_gust(sys, omega):
+    H = tc.transfer(sys, "longitudinal", inputs="u_gust", outputs="tension_anchor",
+                    in_plane="coupled")
+    return H(1j * omega)

@@ -731,11 +731,16 @@ def _nonlinear_closed_loop(loop, model, timepts, inputs, rtol):
     external = ca.interpolant("inputs", "linear", [grid], count)(time, values)
     state = ca.DM(eq.state) + ca.DM(scale) * xi
     offset = ca.DM(np.asarray(model._raw_outputs(eq.state, eq.inputs), float).ravel())
-    measured = model._symbolic_outputs(state, external) - offset
+    def driven(command):  # the external inputs with the controller's commands added
+        return ca.vertcat(*(external[k] + (command[loop.inputs.index(n)] if n in loop.inputs
+                                           else 0) for k, n in enumerate(NONLINEAR_INPUTS)))
+
+    # the outputs see the states' commands (the winch moves the anchor, and so the tension
+    # measured there, at once); a feedthrough D_K y is left out of them (no algebraic loop)
+    by_states = loop.sign * (ca.mtimes(C, xk) if nk else ca.DM.zeros(len(loop.inputs), 1))
+    measured = model._symbolic_outputs(state, driven(by_states)) - offset
     y = ca.vertcat(*(measured[NONLINEAR_OUTPUTS.index(n)] for n in loop.outputs))
-    command = loop.sign * ((ca.mtimes(C, xk) if nk else 0) + ca.mtimes(D, y))
-    u = ca.vertcat(*(external[k] + (command[loop.inputs.index(n)] if n in loop.inputs else 0)
-                     for k, n in enumerate(NONLINEAR_INPUTS)))
+    u = driven(by_states + loop.sign * ca.mtimes(D, y))
     rate = ca.vertcat(model.compiled(state, u) / ca.DM(scale),
                       ca.mtimes(A, xk) + ca.mtimes(B, y) if nk else ca.SX(0, 1))
     options = dict(reltol=rtol, abstol=rtol, max_order=2, max_num_steps=100_000,
@@ -750,10 +755,17 @@ def _nonlinear_closed_loop(loop, model, timepts, inputs, rtol):
         raise TethercsError("the integrator stopped: " + _cvodes_reason(exc)) from None
     z = np.hstack([np.zeros((model.nstates + nk, 1)), final])
     states = eq.state[:, None] + scale[:, None] * z[:model.nstates]
-    outputs = model.outputs(states.T, table.T).T
-    y_val = outputs[[NONLINEAR_OUTPUTS.index(n) for n in loop.outputs]]
-    commands = loop.sign * (np.asarray(K.C, float) @ z[model.nstates:]
-                            + np.asarray(K.D, float) @ y_val)
+    columns = [NONLINEAR_INPUTS.index(n) for n in loop.inputs]
+
+    def outputs_with(command):
+        applied = table.copy()
+        applied[columns] += command
+        return model.outputs(states.T, applied.T).T
+
+    by_states = loop.sign * (np.asarray(K.C, float) @ z[model.nstates:])
+    y_val = outputs_with(by_states)[[NONLINEAR_OUTPUTS.index(n) for n in loop.outputs]]
+    commands = by_states + loop.sign * (np.asarray(K.D, float) @ y_val)
+    outputs = outputs_with(commands)
     return control.TimeResponseData(
         timepts, np.vstack([outputs, commands]), np.vstack([states, z[model.nstates:]]), table,
         output_labels=list(NONLINEAR_OUTPUTS) + [f"{n}_command" for n in loop.inputs],
