@@ -731,6 +731,7 @@ def _nonlinear_closed_loop(loop, model, timepts, inputs, rtol):
     external = ca.interpolant("inputs", "linear", [grid], count)(time, values)
     state = ca.DM(eq.state) + ca.DM(scale) * xi
     offset = ca.DM(np.asarray(model._raw_outputs(eq.state, eq.inputs), float).ravel())
+
     def driven(command):  # the external inputs with the controller's commands added
         return ca.vertcat(*(external[k] + (command[loop.inputs.index(n)] if n in loop.inputs
                                            else 0) for k, n in enumerate(NONLINEAR_INPUTS)))

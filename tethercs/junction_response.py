@@ -290,8 +290,8 @@ def junction_transfer(model, plane, inputs, outputs, tolerance, segments, order,
     for name_ in [] if inputs is None else [inputs] if isinstance(inputs, str) else inputs:
         if name_ in signals.input_names and name_ not in allowed:
             raise CaseError("inputs", name_, "with bodies along the cable, one of "
-                            + ", ".join(in_names) + " (gusts, the anchor's motion and the "
-                            "winch load the cable and its bodies: not built yet)")
+                            + ", ".join(in_names) + " (gusts and the anchor's motion load the "
+                            "cable and its bodies, the winch moves them: not built yet)")
     rigid = [b.name for b in system.cable.bodies if b.is_rigid]
     if rigid:  # by default the top body's signals only (the bodies' are refused with one)
         inputs = allowed if inputs is None else inputs

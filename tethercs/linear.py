@@ -1091,11 +1091,6 @@ class PlaneSignals:
             winch_load=self.winch_load, winch_output=self.winch_output[:, o],
             output_anchor_tension=self.output_anchor_tension[o], cable=self.cable)
 
-    @property
-    def has_winch(self):
-        """True when an input pays out cable at the anchor."""
-        return bool(np.any(self.winch))
-
 
 def _input_loads(plane, aero):
     """6-DOF external load per unit input (force, moment about the mass centre), and the gust
@@ -1186,30 +1181,36 @@ def _sliding_loads(line):
 def _winch_maps(plane, pm, basis, tangent, tangential):
     """(winch_load, winch_output, output_anchor_tension) of :class:`PlaneSignals`."""
     names = [sig.name for sig in OUTPUT_SIGNALS[plane]]
-    load = np.zeros((3, basis.shape[1]))
-    direct = np.zeros((3, len(names)))
-    cable_tension = np.zeros(len(names))
+    load, direct = np.zeros((3, basis.shape[1])), np.zeros((3, len(names)))
+    cable_tension = np.array([float(tangential and n == "tension_anchor") for n in names])
     if _WINCH_INPUT not in [sig.name for sig in INPUT_SIGNALS[plane]]:
         return load, direct, cable_tension
-    shift = np.concatenate([tangent, np.zeros(3)])  # the body moved along the cable
-    matrices = (pm.K6, pm.C6, pm.M6)
+    if not tangential:
+        load, direct = _body_translation(names, pm, basis, tangent)
+    # the cable paid out lies at the anchor with the equilibrium's gradient and curvature
+    past_winch = {"tension_anchor": pm.cable.tension_gradient(0.0),
+                  "cable_angle_anchor": pm.cable.tangential_coefficients(0.0)[0]}
     for k, name in enumerate(names):
-        if name == "tension_anchor":
-            direct[0, k] -= float(pm.cable.tension_gradient(0.0))
-            cable_tension[k] = float(tangential)
-            if not tangential:  # the whole cable slides along itself: its mass and friction
-                direct[1:, k] -= _sliding_loads(pm.cable)
-        elif name == "cable_angle_anchor":  # the cable paid out is curved as at the anchor
-            direct[0, k] -= float(pm.cable.tangential_coefficients(0.0)[0])
-        if tangential:
-            continue
+        direct[0, k] -= float(past_winch.get(name, 0.0))
+    return load, direct, cable_tension
+
+
+def _body_translation(names, pm, basis, tangent):
+    """The paper's winch: the body moved along the cable's top tangent by the length paid
+    out, its load on the coordinates and its outputs (the whole cable sliding along itself
+    adds its mass and friction to the tension at the anchor)."""
+    shift = np.concatenate([tangent, np.zeros(3)])
+    matrices = (pm.K6, pm.C6, pm.M6)
+    load = np.array([-basis.T @ (m @ shift) for m in matrices])
+    direct = np.zeros((3, len(names)))
+    for k, name in enumerate(names):
         if name in _CM_OUTPUTS:
             direct[0, k] = shift[_CM_OUTPUTS[name]]
         elif name in _TENSIONS:
-            direct[:, k] += [-tangent @ (m[:3] @ shift) for m in matrices]
-    if not tangential:
-        load = np.array([-basis.T @ (m @ shift) for m in matrices])
-    return load, direct, cable_tension
+            direct[:, k] = [-tangent @ (m[:3] @ shift) for m in matrices]
+        if name == "tension_anchor":
+            direct[1:, k] -= _sliding_loads(pm.cable)
+    return load, direct
 
 
 def plane_signals(model, plane, basis=None, tangential=False):
