@@ -174,8 +174,10 @@ class ClosedLoopFunction(CharacteristicFunction):
     def loop_label(self):
         """The controller and the loop's signals, as the closed loop's RootSet prints them."""
         loop = self.loop
-        return (f"controller {loop.controller_name} from {', '.join(loop.outputs)} to "
-                f"{', '.join(loop.inputs)}, sign {loop.sign:+d}")
+        name = loop.controller_name
+        who = "controller" if name == "controller" else f"controller {name}"
+        return (f"{who} from {', '.join(loop.outputs)} to {', '.join(loop.inputs)}, "
+                f"sign {loop.sign:+d}")
 
     def resized(self, segments):
         raise TethercsError("a closed-loop function fixes its own accuracy: build it again "
