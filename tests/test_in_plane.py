@@ -125,8 +125,8 @@ def test_coupled_lumped_model_converges_to_the_exact_coupled_response():
                                   outputs="theta").complex.ravel()
     models = {n: tc.lumped_ss(sys, "longitudinal", elements=n) for n in (8, 16, 32)}
     assert models[16].input_labels == ["u_gust", "w_gust", "F_x", "F_z", "M_y", "x_anchor",
-                                          "delta_e"]
-    assert "tension_A" in models[16].output_labels
+                                          "delta_e", "winch_l"]
+    assert {"tension_A", "tension_anchor"} <= set(models[16].output_labels)
     errors = [np.abs(ct.frequency_response(models[n]["theta", "F_z"], omega).complex.ravel()
                      - exact) / np.abs(exact) for n in (8, 16, 32)]
     ratios = errors[1] / errors[2]

@@ -1648,8 +1648,8 @@ def nonlinear_system(sys, elements=20, *, stretch=1e-6, name=None):
     >>> bool(abs(nl.dynamics(0, nl.x_eq, nl.u_eq)).max() < 1e-4)  # the static residual
     True
     >>> plant = control.linearize(nl, nl.x_eq, nl.u_eq)  # exact, with the signal names
-    >>> plant.output_labels[-1]
-    'tension_A'
+    >>> plant.output_labels[-2:]
+    ['tension_A', 'tension_anchor']
 
     Simulate from the equilibrium (python-control's default ``X0 = 0`` puts every node at the
     anchor, which is refused), with the stiff integrator options of the model:
