@@ -1217,9 +1217,10 @@ def plane_signals(model, plane, basis=None, tangential=False):
     """The named inputs and outputs of one plane and their linear maps.
 
     Inputs (see :data:`INPUT_SIGNALS`): gusts, a force and moment on the body, a transverse
-    motion of the anchor, a control-surface deflection. Outputs (:data:`OUTPUT_SIGNALS`): body displacements, attitude and
-    rates, the attachment displacement, the cable angle at the anchor and at the top and, in
-    the plane, the tension perturbation at the attachment.
+    motion of the anchor, a control-surface deflection and, in the plane, the winch.
+    Outputs (:data:`OUTPUT_SIGNALS`): body displacements, attitude and rates, the attachment
+    displacement, the cable angle at the anchor and at the top and, in the plane, the
+    tension perturbation at the attachment and at the anchor.
 
     Parameters
     ----------

@@ -79,8 +79,6 @@ _CONTROL = slice(11, 13)
 _WINCH = 13  # cable paid out at the anchor: the cable's end moves along the anchor's tangent
 
 
-
-
 def _cross(a, b):
     """Cross product along the last axis (faster than np.cross for small arrays)."""
     return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
