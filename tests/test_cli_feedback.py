@@ -92,3 +92,14 @@ def test_uncertified_closed_loop_roots_exit_with_status_3(capsys, files, monkeyp
         certified(self, region), certified=False))
     code, out, _ = run(capsys, "feedback", files[0], "--controller", files[1], *REGION)
     assert code == 3 and "phase margin" in out
+
+
+def test_a_winch_loop_on_the_paper_lumped_model_is_one_line_naming_the_way_out(capsys,
+                                                                               tmp_path):
+    # the paper's theory has no lumped model of a tension loop on the winch (improper there)
+    controller = tmp_path / "winch.toml"
+    controller.write_text('[controller]\ninputs = "tension_anchor"\noutputs = "winch_l"\n'
+                          "num = [-2.5e-4]\nden = [1.0, 0.7, 0.25, 0.0]\n")
+    code, out, err = run(capsys, "feedback", "delaurier1972", "--controller", str(controller))
+    one_line_error(code, err)
+    assert "in_plane='coupled'" in err and "winch_l" in err
