@@ -62,8 +62,8 @@ def _length_derivatives(sys, step):
 @pytest.mark.parametrize("case", ["windy300", "delaurier1972"])
 def test_a_slow_winch_moves_the_system_as_the_equilibria_of_two_lengths_differ(case):
     # The coupled theory is exact to first order: its response at s -> 0 is the derivative of
-    # the equilibrium with respect to L (central differences with dL = L/10^4: measured 2e-8
-    # to 1e-6 relative on the two curved cables, 5 and 18 deg turns). The DeLaurier case in
+    # the equilibrium with respect to L (central differences with dL = L/10^4: measured 2e-9
+    # and 5e-8 relative on the two curved cables, 5 and 18 deg turns). The DeLaurier case in
     # a constant density: with the ISA and its altitude terms the two differ by 1e-5.
     sys = tc.load_case(case).replace({"environment.fluid": "constant",
                                       "environment.density": 1.1})
@@ -91,7 +91,7 @@ def _extrapolated(responses, order=2):
 
 def test_the_paper_lumped_model_converges_to_the_exact_winch_response():
     # The string of masses with the input-shifted states: second order in 1/N; 40/80
-    # elements extrapolated meet the exact response to 2e-5 of each row's size (measured 4e-6).
+    # elements extrapolated meet the exact response to 2e-5 of each row's size (measured 1.2e-5).
     sys = tc.load_case("windy300")
     outputs = ["zeta_A", "theta", "x_cm", "z_cm", "cable_angle_anchor", "cable_angle_top"]
     s = 1j * np.array([0.0, 0.05, 0.3, 1.0])
