@@ -19,6 +19,7 @@ the anchor.
 from __future__ import annotations
 
 import bisect
+import copy
 import dataclasses
 import math
 from dataclasses import dataclass, field
@@ -31,21 +32,22 @@ from .errors import CaseError, EquilibriumError
 from .display import Table, rich_display
 from .units import FOOT, POUND_FORCE, SLUG
 
-__all__ = ["Equilibrium", "Profile", "solve_equilibrium", "solve_equilibria"]
+__all__ = ["Equilibrium", "Profile", "solve_equilibrium", "solve_equilibria",
+           "meets_fluid_at_buoyancy"]
 
 _RTOL = 1e-11  # relative tolerance of the cable integration
 # Shooting passes: (miss at the anchor / L above which, integration tolerance); below the last
 # miss the passes use the full tolerance (see _pass_tolerance). The pass before the last must
 # be accurate to well under the convergence test so that one pass at the full tolerance ends:
-# the step from a miss m leaves ~C m^2, and a wind table's knots curve the miss up to
-# C ~ 2e-4 per metre, so the last aiming miss is below 1e-5 L.
+# the secant step from a miss m leaves ~C m^2 (C ~ 3e-8 per metre in a uniform wind on the
+# 300 m case; a sheared wind's 1e-4 to 3e-4 is why it takes the Newton pass instead).
 _PASS_TOLERANCES = ((1e-2, 1e-6), (1e-5, 1e-9))
-# the aiming pass that integrates the miss's derivative too (a wind table's): its Newton step
-# lands within the miss's integration error, which must be well below the convergence test
-_NEWTON_TOLERANCE = 1e-10
-# the miss / L below which the next pass is the Newton pass (its step leaves ~C m^2, and the
-# curvature's estimate corrects most of that: one pass more at 1e-9 where it does not)
+# the miss / L below which the next pass in a sheared wind is the full-tolerance one carrying
+# the derivatives in the top height (its Newton step leaves ~C m^2, which the curvature's
+# estimate tells: where it is small the solution moves along the derivatives instead of
+# integrating once more)
 _NEWTON_MISS = 5e-2
+_CURVATURE = 3e-4  # the largest measured half second derivative of a sheared wind's miss [1/m]
 _SHOOTING_TOL = 1e-9  # |Z(0)| / L at which the top height has converged
 _MAX_SHOOTING = 30
 # a grounded pass with a miss below _GROUNDED_MISS * L and an elevation whose sine falls below
@@ -57,11 +59,15 @@ _GUESS_STEPS = 4  # fixed-point steps of the first top height under a wind profi
 # a step whose error was far below the tolerance may grow by this factor to end on a knot
 _KNOT_STRETCH = 1.5
 _END_STRETCH = 1.1  # any step may grow by this factor to end on a knot or the cable's end
+_END_MEMORY = 4.0  # a step that ended on the cable's end is remembered at most this much longer
 _KNOT_LANDING = 1e-2  # a step ends on a knot to this fraction of its length
 _MAX_EVALUATIONS = 200_000  # of the cable's slopes in one integration (a smooth one needs 1e3)
 _PROFILE_POINTS = 257
 _PITCH_GRID = 721  # trim search grid, 0.5 deg over a full turn
 _SLACK = 1e-9  # tension / top tension regarded as zero
+# the height of the centre of buoyancy above A (where the body meets the fluid) settles with
+# the trim pitch to this relative change (each trim moves it ~1e-4 of the last change)
+_RISE_TOL, _RISE_ITERATIONS = 1e-13, 20
 
 ALONG_CABLE = {}  # "solve": the statics of a cable with bodies along it (junction_statics)
 _LBF, _FT, _SLUG = POUND_FORCE, FOOT, SLUG
@@ -85,6 +91,7 @@ _REPORT = (
     ("tension_anchor", "force", "cable tension at the anchor"),
     ("angle_anchor", "angle", "cable elevation at the anchor"),
     ("height", "length", "height of the attachment above the anchor"),
+    ("fluid_height", "length", "height of the body's density and wind above the anchor"),
     ("altitude", "length", "altitude of the attachment"),
     ("offset", "length", "downwind offset of the attachment"),
     ("trim_pitch", "angle", "trim pitch (nose up +)"),
@@ -224,6 +231,11 @@ class Equilibrium:
         Elevation of the cable tangent above the horizontal at A and at the anchor [rad].
     height : float
         Height of A above the anchor [m].
+    fluid_height : float
+        Height above the anchor [m] where the body meets the fluid (``density``,
+        ``wind_at_body``, and the altitude of a gas body's ballonet or of an aerodynamics
+        function's operating point): its centre of buoyancy at the trim pitch, or A under the
+        paper's homogeneous stream (:func:`meets_fluid_at_buoyancy`).
     altitude : float
         Altitude of A above sea level, ``ground_altitude + height`` [m].
     offset : float
@@ -239,13 +251,14 @@ class Equilibrium:
     pitching_moment : float
         Aerodynamic pitching moment about the mass centre at trim, nose up positive [N m].
     density, dynamic_pressure : float
-        Fluid density [kg/m^3] and dynamic pressure [Pa] at the body (at A).
+        Fluid density [kg/m^3] and dynamic pressure [Pa] at the body, at ``fluid_height``
+        (its buoyancy and aerodynamics).
     iterations : int
         Number of cable integrations of the altitude shooting (1 for a constant density).
     profile : Profile
         The cable shape and tension from the anchor to the top.
     wind_at_body : float
-        Wind speed at the body (at A) [m/s]: the profile's speed at its height.
+        Wind speed at the body [m/s]: the profile's speed at ``fluid_height``.
     mass_properties : tethercs.gas.MassProperties
         The body's mass, mass centre, inertia and positions at this equilibrium (with a
         lifting gas: at its altitude, the ballonet air included).
@@ -277,6 +290,7 @@ class Equilibrium:
     mass_properties: object = field(default=None, repr=False)
     aerodynamics: object = field(default=None, repr=False)
     bodies: tuple = ()  # BodyEquilibrium of each body along the cable, from the anchor up
+    fluid_height: float = None
 
     @property
     def mass(self):
@@ -425,6 +439,7 @@ class _BodyState:
     speed: float = 0.0
     mass_properties: object = None
     aerodynamics: object = None
+    rise: float = 0.0  # height of the centre of buoyancy above A, where the fluid is taken
 
     @property
     def net_lift(self):
@@ -471,16 +486,57 @@ def solve_equilibrium(sys, *, rtol=_RTOL, height_guess=None):
     trim = _Trim(sys)
     if env.fluid == "constant" and env.wind.is_uniform:
         density = float(env.density)
-        body = trim(density, env.wind_speed, float(env.altitude_of(0.0)))
+        body = _body_state(env, trim, 0.0)
         run = _integrate_cable(sys, body, 0.0, lambda z: density, rtol, dense=True)
         return _result(sys, body, run, 1)
     return _shoot(sys, trim, rtol, height_guess)
 
 
-def _body_state(env, trim, height):
-    """The trimmed body with its top at ``height`` above the anchor (a wind table is held at
-    its end values while the shooting aims; the result is checked to lie inside it)."""
-    return trim(_density(env, height), float(env.wind_at(height)), float(env.altitude_of(height)))
+def meets_fluid_at_buoyancy(system):
+    """Whether the body meets the fluid (density, wind) at its centre of buoyancy.
+
+    So it does with the consistent stratification (``analysis.stratification``), where
+    the statics, the linear model and the nonlinear model take the fluid there: a hull's
+    buoyancy is the integral of rho g over its volume, rho(centroid) V g in a linear
+    gradient. The paper's homogeneous stream takes it at the attachment point A, as the
+    completion of the paper's case does (B = rho(z_top) V g, MODEL.md section 8).
+    """
+    return system.analysis.stratification == "consistent"
+
+
+def _body_state(env, trim, height, settle=True):
+    """The trimmed body with its attachment A at ``height`` above the anchor.
+
+    Where the body meets the fluid at its centre of buoyancy (:func:`meets_fluid_at_buoyancy`)
+    the density, the wind and the altitude of its operating point (a gas body's ballonet, a
+    body's aerodynamics function) are taken at the centre's height, which follows the trim
+    pitch: from the last trim's pitch a few trims settle it (the pitch hardly moves with the
+    fluid), or with ``settle`` False one trim takes the fluid at the last pitch's centre
+    (what an aiming pass needs: the centre is off by micrometres). A uniform fluid has no
+    height: one trim at ``height`` (a constant fluid's altitude is a convention). A wind
+    table is held at its end values while the shooting aims; the result is checked to lie
+    inside it.
+    """
+    if not trim.at_buoyancy or env.fluid == "constant" and env.wind.is_uniform:
+        return _trimmed(env, trim, height, 0.0)
+    rise = trim.rise(trim.pitch)
+    for _ in range(_RISE_ITERATIONS):
+        body = _trimmed(env, trim, height, rise)
+        new = trim.rise(body.pitch)
+        if not settle or abs(new - rise) <= _RISE_TOL * (1.0 + abs(new)):
+            return body
+        rise = new
+    raise EquilibriumError(
+        f"no equilibrium: the height of the centre of buoyancy did not settle with the trim "
+        f"pitch in {_RISE_ITERATIONS} trims (last change {abs(new - rise):.3g} m)")
+
+
+def _trimmed(env, trim, height, rise):
+    """The body trimmed with the fluid at ``rise`` above A, A at ``height`` (plain floats)."""
+    at = height + rise
+    altitude = env.ground_altitude + env.anchor_height + at
+    body = trim(_density(env, at), env.wind.scalar(env.anchor_height + at), altitude)
+    return dataclasses.replace(body, rise=rise)
 
 
 def _check_wind_covers(env, lo, hi):
@@ -498,6 +554,11 @@ def _shoot(sys, trim, rtol, height_guess=None):
 
     The first passes use loose tolerances without dense output (they only aim the top height);
     once the miss at the anchor is small, a pass at the full tolerance finishes the iteration.
+    In a sheared wind that pass also integrates the derivatives of the cable in the top
+    height: where Newton's step on the miss leaves a residual far below the convergence test
+    (its curvature estimated from the pass before), the cable moves along the derivatives
+    by that step, a first-order change whose error is that residual's size, instead of
+    being integrated once more.
     A pass that puts the cable on the ground goes on through it (its miss still aims the
     next pass); only the converged cable's grounding is the error.
     """
@@ -508,22 +569,22 @@ def _shoot(sys, trim, rtol, height_guess=None):
         _first_top(sys, trim)
     history, fit, tol = [], None, 1.0
     unknown_slope = not env.wind.is_uniform and slope is None
-    # under a wind table the miss curves with the top height (the knots move along the
-    # cable): the aiming pass also integrates the miss's derivative, for a Newton step
-    newton, ready, after_knots = env.wind.kind == "table", False, None
+    # in a sheared wind the miss curves with the top height (the drag grows with it; a
+    # table's knots move along the cable), so that the secant needs an aiming pass more:
+    # once the miss is small the final pass also integrates the cable's derivative in the
+    # top height, and its Newton step moves the solution (in a uniform wind the miss is
+    # nearly linear and the cheap 4-state aiming pass costs about what it would save)
+    newton, after_knots = not env.wind.is_uniform, None
     for iteration in range(1, _MAX_SHOOTING + 1):
-        tol = rtol if ready else _pass_tolerance(history, length, rtol, unknown_slope, tol,
-                                                 _NEWTON_MISS if newton else None)
+        tol = rtol if newton and history and abs(history[-1][1]) < _NEWTON_MISS * length \
+            else _pass_tolerance(history, length, rtol, unknown_slope, tol)
         final = tol <= rtol
-        body = _body_state(env, trim, top)
+        body = _body_state(env, trim, top, settle=final)
         fit = _covering_fit(env, fit, top - length, top, 0.05 * length)
-        aiming = newton and not final and tol <= _PASS_TOLERANCES[1][1]
-        direction = _top_direction(env, trim, top, length) if aiming else None
-        if direction is not None:  # the Newton step is as good as this pass's miss
-            tol = max(_NEWTON_TOLERANCE, rtol)
+        direction = _top_direction(env, trim, top, length, body) if newton and final else None
         run = _integrate_cable(sys, body, top, fit._call, tol, dense=final,
                                through_ground=True, direction=direction,
-                               density_slope=fit.slope, after_knots=after_knots)
+                               density_slope=fit.with_slope, after_knots=after_knots)
         after_knots = run.after_knots
         miss = run.y[3, -1]  # Z at the anchor end
         if run.grounded is not None and _surely_grounded(miss, length, run.lowest):
@@ -531,14 +592,18 @@ def _shoot(sys, trim, rtol, height_guess=None):
         if final and abs(miss) < converged:
             if run.grounded is not None:
                 raise run.grounded
-            return _result(sys, body, run, iteration)
+            return _result(sys, body, run.moved(0.0), iteration)
         history.append((top, miss))
         if direction is not None and run.grounded is None:
-            step, ready = _newton_step(history, run.y[7, -1], converged)
+            step, residual = _newton_step(history, run.y[7, -1], converged)
+            if step is not None and residual < 0.1 * converged:  # far below the test
+                moved = top + step
+                if _clamped_top(moved, length) == moved:
+                    body = _body_state(env, trim, moved)
+                    return _result(sys, body, run.moved(step, _top_state(body)), iteration)
             if step is not None:
                 top = _clamped_top(_inside_bracket(top + step, history), length)
                 continue
-        ready = False
         top = _clamped_top(_next_top(history, slope), length)
     if run.grounded is not None:
         raise run.grounded
@@ -547,42 +612,45 @@ def _shoot(sys, trim, rtol, height_guess=None):
         f"iterations (last miss at the anchor {history[-1][1]:.3g} m)")
 
 
-def _top_direction(env, trim, top, length):
-    """d(T, phi, X, Z)/d(top height) at the top: the body's force follows the density and
-    the wind at its height (central differences of the trim), Z the height itself."""
-    delta = 1e-4 * length
+def _top_direction(env, trim, top, length, body):
+    """d(T, phi, X, Z)/d(top height) at the top, ``body`` trimmed there: the body's force
+    follows the density and the wind at its height (a forward difference of the trim over
+    3e-8 L, each settling its centre of buoyancy: the centre's height moves with the pitch,
+    and holding it fixed left 1e-4 of the miss's slope), Z the height itself. The step
+    balances truncation (2e-7 of the slope at 1e-6 L) and the trims' rounding (6e-7 at
+    1e-9 L): a few 1e-9, measured against differences of whole integrations."""
+    delta = 3e-8 * length
     try:
-        hi, lo = (_body_state(env, trim, top + sign * delta) for sign in (1.0, -1.0))
+        hi = _body_state(env, trim, top + delta)
     except EquilibriumError:
         return None
-    (t_hi, a_hi), (t_lo, a_lo) = ((math.hypot(b.drag, b.net_lift),
-                                   math.atan2(b.net_lift, b.drag)) for b in (hi, lo))
-    return ((t_hi - t_lo) / (2 * delta), (a_hi - a_lo) / (2 * delta), 0.0, 1.0)
+    (t_hi, a_hi), (t_0, a_0) = (_top_state(b) for b in (hi, body))
+    return ((t_hi - t_0) / delta, (a_hi - a_0) / delta, 0.0, 1.0)
 
 
 def _newton_step(history, slope, converged):
     """Newton's step on the miss from the last pass, whose ``slope`` (d miss / d top) is
-    exact, and whether the next pass may be the last one.
+    exact, and the residual it leaves.
 
     With an earlier pass, the miss's curvature follows from its value there, so that the step
-    also takes the quadratic term; the next pass is the last when the curvature leaves the
-    plain Newton step a residual well below ``converged``. Returns (None, False) when the
-    slope is unusable.
+    also takes the quadratic term; the residual returned is the plain Newton step's, the
+    curvature times the step squared, which the quadratic term mostly removes (without an
+    earlier pass, a sheared wind's largest measured curvature, :data:`_CURVATURE`). Returns
+    (None, None) when the slope is unusable.
     """
     top, miss = history[-1]
     if not 0.5 < slope < 20.0:
-        return None, False
+        return None, None
     step = -miss / slope
     if len(history) < 2 or history[-2][0] == top:
-        return step, abs(miss) < _PASS_TOLERANCES[1][0] * converged / _SHOOTING_TOL
+        return step, _CURVATURE * step * step
     top0, miss0 = history[-2]
     gap = top0 - top
     curvature = (miss0 - miss - slope * gap) / gap**2  # half the second derivative
-    residual = curvature * step * step
-    ready = abs(residual) < 0.1 * converged
+    residual = abs(curvature) * step * step
     if abs(curvature * step) < 0.5 * slope:
         step = -miss / (slope + curvature * step)
-    return step, ready
+    return step, residual
 
 
 def _first_top(sys, trim):
@@ -674,10 +742,9 @@ def _usable_guess(height, length):
             and 0.0 < height <= length)
 
 
-def _pass_tolerance(history, length, rtol, unknown_slope, last_tol, loose_miss=None):
+def _pass_tolerance(history, length, rtol, unknown_slope, last_tol):
     """Integration tolerance of the next shooting pass, from the last miss at the anchor (and
-    the last pass's tolerance ``last_tol``; ``loose_miss``: the miss / L above which the
-    passes are loose, when not the usual one).
+    the last pass's tolerance ``last_tol``).
 
     Loose passes aim while the miss is large, and where the slope of the miss is unknown (a
     sheared wind's, from a given first guess) until two passes give the secant; the full
@@ -687,7 +754,7 @@ def _pass_tolerance(history, length, rtol, unknown_slope, last_tol, loose_miss=N
     if not history or (unknown_slope and len(history) == 1):
         return cheap
     last = abs(history[-1][1]) / length
-    if last > (_PASS_TOLERANCES[0][0] if loose_miss is None else loose_miss):
+    if last > _PASS_TOLERANCES[0][0]:
         return cheap
     return aiming if last > _PASS_TOLERANCES[1][0] or last_tol > aiming else rtol
 
@@ -801,17 +868,17 @@ class _DensityFit:
             self._slopes.append(tuple(np.asarray(slope, dtype=float)[::-1].tolist()))
 
         self._call = self._evaluator()
-        self.slope = self._evaluator(self._slopes)
+        self.with_slope = self._evaluator(self._slopes)
 
-    def _evaluator(self, series=None):
+    def _evaluator(self, slopes=None):
         """A scalar evaluator (Clenshaw's recurrence) with its data bound to locals: of the
-        density, or of the pieces' ``series`` (the derivative's) on the same pieces."""
+        density, or with the pieces' ``slopes`` (the derivative's series) of the density and
+        its derivative on the same piece (one lookup for both: the variational equation's)."""
         breaks, pieces, locate = self._breaks, self._pieces, bisect.bisect_right
-        if series is not None:
-            pieces = [(mid, inv_half, c) for (mid, inv_half, _), c in zip(pieces, series)]
+        single = len(pieces) == 1
 
-        def density(height):
-            i = locate(breaks, height) - 1 if len(pieces) > 1 else 0
+        def density(height):  # the recurrence inlined: the cable integrator's hottest call
+            i = 0 if single else locate(breaks, height) - 1
             mid, inv_half, coef = pieces[i if i > 0 else 0]
             t = (height - mid) * inv_half
             two_t, b1, b2 = 2.0 * t, 0.0, 0.0
@@ -819,7 +886,19 @@ class _DensityFit:
                 b1, b2 = two_t * b1 - b2 + c, b1
             return t * b1 - b2 + coef[-1]
 
-        return density
+        def density_and_slope(height):
+            i = 0 if single else max(locate(breaks, height) - 1, 0)
+            mid, inv_half, coef = pieces[i]
+            t = (height - mid) * inv_half
+            two_t, out = 2.0 * t, []
+            for series in (coef, slopes[i]):
+                b1, b2 = 0.0, 0.0
+                for c in series[:-1]:
+                    b1, b2 = two_t * b1 - b2 + c, b1
+                out.append(t * b1 - b2 + series[-1])
+            return out
+
+        return density if slopes is None else density_and_slope
 
     def __call__(self, height):
         return self._call(height)
@@ -855,6 +934,8 @@ class _Trim:
         self._operating_point = None
         self._set_curves(body.aerodynamics)
         self._altitude = None
+        self.pitch = 0.0  # of the last trim
+        self._system = sys
         self._use(body.mass_properties(0.0 if body.gas is not None else None, clamp=True))
 
     def _set_curves(self, aero):
@@ -914,6 +995,17 @@ class _Trim:
             return zero, zero, zero
         return tuple(np.asarray(c(theta), dtype=float) for c in self._curves)
 
+    @property
+    def at_buoyancy(self):
+        """Whether the body meets the fluid at its centre of buoyancy (else at A)."""
+        return meets_fluid_at_buoyancy(self._system)
+
+    def rise(self, pitch):
+        """Height of the centre of buoyancy above the attachment point at ``pitch`` [m]
+        (body axes x forward, z down, turned nose up by the pitch)."""
+        ax, az, bx, bz = self._points
+        return (bx - ax) * math.sin(pitch) - (bz - az) * math.cos(pitch)
+
     def _arms(self, cos, sin):
         """Attachment (x, z) and buoyancy-centre x in the flight frame at the pitch (cos, sin)."""
         ax, az, bx, bz = self._points
@@ -953,6 +1045,7 @@ class _Trim:
         pitch = _stable_root(moment, self.grid, values, scale)
         cl, cd, cm = (self._scalar_coefficients(pitch) if self._polynomials is not None
                       else (float(c) for c in self._coefficients(np.asarray(pitch))))
+        self.pitch = pitch
         state = _BodyState(pitch, qs * cl, qs * cd, qsb * cm, buoyancy, self.weight, density, q,
                            speed, self.mass_properties, self.aerodynamics)
         if state.net_lift <= 0:
@@ -1025,6 +1118,11 @@ class _CableLoads:
                 (w * c + q * self.normal * sn * abs(sn)) / tension, c, sn)
 
 
+def _top_state(body):
+    """Tension and elevation of the cable at the top: the trimmed body's net force."""
+    return math.hypot(body.drag, body.net_lift), math.atan2(body.net_lift, body.drag)
+
+
 def _integrate_cable(sys, body, top, density, rtol, dense, through_ground=False,
                      direction=None, density_slope=None, after_knots=None):
     """Integrate the cable from the top (X = 0, Z = top) down to the anchor end s = 0.
@@ -1037,8 +1135,7 @@ def _integrate_cable(sys, body, top, density, rtol, dense, through_ground=False,
     equilibrium does not).
     """
     length, env = sys.cable.length, sys.environment
-    tension0 = math.hypot(body.drag, body.net_lift)
-    angle0 = math.atan2(body.net_lift, body.drag)
+    tension0, angle0 = _top_state(body)
     shift = _stretch(env, length, angle0)
     rhs = _cable_rhs(sys, density, shift, variational=direction is not None,
                      density_slope=density_slope)
@@ -1098,7 +1195,8 @@ def _variational_rhs(loads, density, density_slope, env, shift, calls):
     """d(T, phi, X, Z, dT, dphi, dX, dZ)/dt: the cable and its variational equation (the
     derivatives of the state along one direction, here the top height's; the loads are C1
     in the height, the wind table's PCHIP and the density fit included)."""
-    sin, cos, exp, wind = math.sin, math.cos, math.exp, env.wind.scalar_with_shear
+    sin, cos, exp = math.sin, math.cos, math.exp
+    wind = env.wind.scalar_function(shear=True)
     m, area, g = loads.mass_per_length, loads.area, loads.gravity
     friction, normal, base = loads.friction, loads.normal, env.anchor_height
 
@@ -1106,7 +1204,7 @@ def _variational_rhs(loads, density, density_slope, env, shift, calls):
         if next(calls, None) is None:
             _raise_evaluations()
         tension, angle, _, z, v_t, v_phi, _, v_z = y.tolist()
-        rho, rho_z = density(z), density_slope(z)
+        rho, rho_z = density_slope(z)
         u, shear = wind(base + z)
         w, w_z = (m - rho * area) * g, -rho_z * area * g
         q, q_z = 0.5 * rho * u * u, 0.5 * rho_z * u * u + rho * u * shear
@@ -1134,7 +1232,7 @@ def _cable_rhs(sys, density, shift, variational=False, density_slope=None):
     sin, cos, slopes, exp = math.sin, math.cos, loads.slopes, math.exp
     env = sys.environment
     calls = iter(range(_MAX_EVALUATIONS))
-    wind, base = env.wind.scalar, env.anchor_height
+    wind, base = env.wind.scalar_function(), env.anchor_height
     uniform = env.wind.is_uniform
     if variational:
         return _variational_rhs(loads, density, density_slope, env, shift, calls)
@@ -1206,8 +1304,10 @@ class _March:
             if solver.t != t:
                 curvature = (solver.f[3] - slope) / (solver.t - t)
                 if below is not None:  # the first step below a knot
-                    if not clipped:
-                        self.after_knots[below] = (abs(solver.t - t), self.rtol)
+                    if not clipped:  # one ending on the cable's end: the size proposed next
+                        size = abs(solver.t - t) if solver.status == "running" else \
+                            min(solver.h_abs, _END_MEMORY * abs(solver.t - t))
+                        self.after_knots[below] = (size, self.rtol)
                     if self._fresh == below:
                         self._fresh = None
                 # the step size grew by the solver's cap: its error was far below the
@@ -1303,6 +1403,17 @@ class _DenseSolution:
         y += self._y_old[index]
         return y.T if s.ndim else y[0]
 
+    def moved(self, step, top=None):
+        """The solution of the states 0-3 plus ``step`` times the states 4-7 (their
+        derivatives in the top height: the dense output is linear in the states), with the
+        tension and elevation ``top`` at the top (the first step starts there)."""
+        out = copy.copy(self)
+        out._F = self._F[..., :4] + step * self._F[..., 4:]
+        out._y_old = self._y_old[:, :4] + step * self._y_old[:, 4:]
+        if top is not None:
+            out._y_old[0, :2] = top
+        return out
+
 
 def _result(sys, body, run, iterations):
     """Assemble the Equilibrium from the trimmed body and the integrated cable."""
@@ -1319,9 +1430,11 @@ def _result(sys, body, run, iterations):
     profile = Profile(*arrays, _state=sol, _origin=origin, _density=env.density_at,
                       _ground_altitude=float(env.altitude_of(0.0)), _wind=env.wind_at)
     height = float(run.y[3, 0] - origin[1])
-    _check_wind_covers(env, float(np.min(profile.z)), height)
+    fluid_height = height + body.rise  # the rise is 0 where the fluid is taken at A
+    _check_wind_covers(env, min(float(np.min(profile.z)), fluid_height),
+                       max(height, fluid_height))
     if sys.body.gas is not None:  # the shooting may have aimed above the pressure ceiling
-        sys.body.mass_properties(float(env.altitude_of(height)))
+        sys.body.mass_properties(float(env.altitude_of(fluid_height)))
     if np.min(profile.z) < -1e-9 * length:
         raise EquilibriumError(
             f"no equilibrium: the cable is on the ground: it dips {-np.min(profile.z):.6g} m "
@@ -1334,7 +1447,8 @@ def _result(sys, body, run, iterations):
         buoyancy=body.buoyancy, weight=body.weight, pitching_moment=body.moment,
         density=body.density, dynamic_pressure=body.dynamic_pressure, iterations=iterations,
         profile=profile, wind_at_body=body.speed,
-        mass_properties=body.mass_properties, aerodynamics=body.aerodynamics)
+        mass_properties=body.mass_properties, aerodynamics=body.aerodynamics,
+        fluid_height=fluid_height)
 
 
 
@@ -1429,14 +1543,10 @@ class _BatchShooting:
             if not pending:
                 break
             bodies = {}
-            densities = self._top_densities(pending)
-            for i, density in zip(pending, densities):
-                try:
-                    if density is None:
-                        raise EquilibriumError("outside the density model")
-                    env = self.systems[i].environment
-                    bodies[i] = self.trims[i](density, env.wind_speed,
-                                              float(env.altitude_of(self.tops[i])))
+            for i in pending:
+                try:  # the fluid at the centre of buoyancy, as for one system
+                    bodies[i] = _body_state(self.systems[i].environment, self.trims[i],
+                                            self.tops[i])
                 except EquilibriumError:
                     self._fallback(i)
             pending = [i for i in pending if i in bodies]
@@ -1446,23 +1556,6 @@ class _BatchShooting:
             if r is None:
                 self._fallback(i)
         return self.results
-
-    def _top_densities(self, pending):
-        """Fluid density at each pending body (None outside the density model's range)."""
-        from .atmosphere import ISA_CEILING, isa_density
-
-        out = []
-        altitudes = np.array([float(self.systems[i].environment.altitude_of(self.tops[i]))
-                              for i in pending])
-        inside = np.isfinite(altitudes) & (altitudes >= -5000.0) & (altitudes <= ISA_CEILING)
-        rho = np.atleast_1d(isa_density(np.where(inside, altitudes, 0.0)))
-        for j, i in enumerate(pending):
-            env = self.systems[i].environment
-            if not self.isa[i]:
-                out.append(float(env.density))
-            else:
-                out.append(float(rho[j]) if inside[j] else None)
-        return out
 
     def _pass(self, pending, bodies, iteration):
         """One shooting pass of the pending systems, grouped by their number of pieces.
@@ -1673,6 +1766,19 @@ class _PiecewiseRun:
     grounded: object = None  # the EquilibriumError of a cable whose elevation fell to zero
     lowest: float = 1.0  # least sin(elevation) found
     after_knots: object = None  # the first steps below the wind table's knots (_March)
+
+    def moved(self, step, top=None):
+        """The cable (T, phi, X, Z) of a top ``step`` higher, to first order: a run that also
+        integrated the derivatives in the top height (states 4-7) moves along them; another
+        run, with ``step`` 0, is itself. ``top``: the tension and elevation at the top, exact
+        (the body's force at the new height, which the first order leaves off by ~step^2)."""
+        if self.y.shape[0] == 4:
+            return self
+        y = self.y[:4] + step * self.y[4:]
+        sol = None if self.sol is None else self.sol.moved(step, top)
+        if top is not None:
+            y[:2, 0] = top
+        return dataclasses.replace(self, y=y, sol=sol)
 
 
 class _PiecewiseChebyshev:
