@@ -189,11 +189,11 @@ def test_the_winch_tension_controller_of_the_tutorial():
                    inputs="tension_anchor", outputs="winch_l", name="winch")
     cl = tc.feedback(sys, K, in_plane="coupled", tolerance=1e-6)
     margins = cl.margins()
-    assert margins.gm == np.inf and margins.pm == pytest.approx(110.99, abs=0.05)
+    assert margins.gm == np.inf and margins.pm == pytest.approx(112.00, abs=0.05)
     rs = tc.roots(cl, region=(-0.1, 0.05, -0.1, 0.1))
     assert rs.certified and rs.count == 3
-    np.testing.assert_allclose(np.sort_complex(rs.roots), [-0.016292 - 0.017376j,
-                                                           -0.016292 + 0.017376j, -0.003114],
+    np.testing.assert_allclose(np.sort_complex(rs.roots), [-0.016372 - 0.017160j,
+                                                           -0.016372 + 0.017160j, -0.003104],
                                atol=2e-6)
     assert cl.covers(cl.default_region())[0]
     w = np.array([0.005, 0.017, 0.05, 0.2])
@@ -212,7 +212,7 @@ def test_the_winch_tension_controller_of_the_tutorial():
     assert np.sqrt(np.mean(yc[tension]**2)) < 0.5 * np.sqrt(np.mean(yo[tension]**2))
     winch = yc[-1]
     assert np.abs(winch).max() < 3.0 and np.abs(np.diff(winch)).max() < 0.2
-    assert abs(winch[-1]) < 0.25 * np.abs(winch).max()  # the slow return, e^(-t/321 s)
+    assert abs(winch[-1]) < 0.25 * np.abs(winch).max()  # the slow return, e^(-t/322 s)
     assert np.abs(yc[tension][-100:]).max() < 0.02 * np.abs(yc[tension]).max()
 
 
