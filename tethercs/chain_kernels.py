@@ -26,7 +26,8 @@ import numpy as np
 from .chain_numerics import _SERIES_GROWTH, COSH, DSINHC, SINHC
 
 __all__ = ["AVAILABLE", "ready", "paper_top_state", "paper_point", "coupled_series",
-           "junction_top_state", "junction_point", "coupled_junction_series"]
+           "junction_top_state", "junction_point", "coupled_junction_series",
+           "coupled_junction_point"]
 
 AVAILABLE = (importlib.util.find_spec("numba") is not None
              and os.environ.get("TETHERCS_COMPILED", "1") != "0")
@@ -207,17 +208,23 @@ def junction_top_state(chain, sigma, derivative):
         return tuple(out)
     cols, ends = _joined_columns(chain)
     P = sigma.size
-    J = np.empty((16, len(chain.junctions), P))
     order = np.argsort(np.abs(sigma), kind="stable")  # blocks of similar |sigma|
     z = sigma[order]
-    for j, junction in enumerate(chain.junctions):
-        values, slopes = junction.transfer(z, derivative)
-        entries = values + (slopes if derivative else (0.0,) * 4)
-        for e, v in enumerate(entries):
-            v = np.broadcast_to(np.asarray(v, dtype=complex), z.shape)
-            J[2 * e, j], J[2 * e + 1, j] = v.real, v.imag
+    coefficients = _paper_polynomials(chain)
+    if coefficients is not None:  # the junctions' polynomials evaluated in the kernel
+        J = np.empty((16, 0, P))
+    else:
+        coefficients = np.empty((0, 1, 2, 2))
+        J = np.empty((16, len(chain.junctions), P))
+        for j, junction in enumerate(chain.junctions):
+            values, slopes = junction.transfer(z, derivative)
+            entries = values + (slopes if derivative else (0.0,) * 4)
+            for e, v in enumerate(entries):
+                v = np.broadcast_to(np.asarray(v, dtype=complex), z.shape)
+                J[2 * e, j], J[2 * e + 1, j] = v.real, v.imag
     out = np.empty((9, P))
-    _paper_joined(cols, ends, J, z.real.copy(), z.imag.copy(), bool(derivative), out)
+    _paper_joined(cols, ends, coefficients, J, z.real.copy(), z.imag.copy(), bool(derivative),
+                  out)
     out[:, order] = out.copy()
     y, p = out[0] + 1j * out[1], out[2] + 1j * out[3]
     if not derivative:
@@ -227,8 +234,14 @@ def junction_top_state(chain, sigma, derivative):
 
 def junction_point(chain, x):
     """:func:`junction_top_state` at one complex point with its derivative, as Python numbers
-    (Newton steps)."""
+    (Newton steps): where every junction is a polynomial, one kernel call on plain numbers
+    (each junction from its coefficients), else each junction's transfer passed in."""
     cols, ends = _joined_columns(chain)
+    coefficients = _paper_polynomials(chain)
+    if coefficients is not None:
+        yr, yi, pr, pi, dyr, dyi, dpr, dpi, log = _paper_joined_point(cols, ends, coefficients,
+                                                                      x.real, x.imag)
+        return complex(yr, yi), complex(pr, pi), complex(dyr, dyi), complex(dpr, dpi), log
     values = []
     for junction in chain.junctions:
         P, dP = junction.transfer_at(x)
@@ -236,9 +249,72 @@ def junction_point(chain, x):
             values += (v.real, v.imag)
     J = np.array(values).reshape(-1, 16).T.copy().reshape(16, -1, 1)
     out = np.empty((9, 1))
-    _paper_joined(cols, ends, J, np.array([x.real]), np.array([x.imag]), True, out)
+    _paper_joined(cols, ends, np.empty((0, 1, 2, 2)), J, np.array([x.real]),
+                  np.array([x.imag]), True, out)
     yr, yi, pr, pi, dyr, dyi, dpr, dpi, log = out[:, 0].tolist()
     return complex(yr, yi), complex(pr, pi), complex(dyr, dyi), complex(dpr, dpi), log
+
+
+def _paper_polynomials(chain):
+    """Each junction's ``sum_k sigma^k P_k`` as its coefficients (joints, degree + 1, 2, 2),
+    padded to the highest degree, or None where a junction has none (cached)."""
+    if "_kernel_polynomials" not in chain.__dict__:
+        found = [getattr(j, "polynomial", None) for j in chain.junctions]
+        table = None
+        if all(P is not None for P in found):
+            table = np.zeros((len(found), max(P.shape[0] for P in found), 2, 2))
+            for j, P in enumerate(found):
+                table[j, :P.shape[0]] = P
+        chain.__dict__["_kernel_polynomials"] = table
+    return chain.__dict__["_kernel_polynomials"]
+
+
+@_jit
+def _paper_joined_point(cols, ends, coefficients, x, w):
+    """:func:`_paper_joined` at one point with polynomial junctions, on plain numbers: each
+    piece as :func:`_paper_point` marches a chain, each junction's transfer (and its
+    derivative) between the pieces."""
+    st = np.zeros((8, 1))
+    st[2, 0] = 1.0
+    log = np.zeros(1)
+    first = 0
+    for piece in range(ends.size):
+        last = ends[piece]
+        for i in range(first, last):
+            c = (cols[0, i], cols[1, i], cols[2, i], cols[3, i], cols[4, i], cols[5, i],
+                 cols[6, i], cols[7, i])
+            log[0] += _section(x, w, c, True, st, 0) + c[7]
+            if (i - first) % 8 == 7 or i == last - 1:
+                _renormalise(st, log, 1)
+        if piece < coefficients.shape[0]:
+            _polynomial_junction(coefficients, piece, x, w, True, st, 0)
+            _renormalise(st, log, 1)
+        first = last
+    return (st[0, 0], st[1, 0], st[2, 0], st[3, 0], st[4, 0], st[5, 0], st[6, 0], st[7, 0],
+            log[0])
+
+
+@_jit(inline=True)
+def _polynomial_junction(coefficients, j, x, w, derivative, st, k):
+    """Point k's state through junction j, ``v+ = P v-`` and ``dv+ = dP v- + P dv-``, with
+    ``P = sum_d sigma^d P_d`` from its coefficients (Horner's rule)."""
+    s = complex(x, w)
+    top = coefficients.shape[1] - 1
+    a, b = complex(coefficients[j, top, 0, 0]), complex(coefficients[j, top, 0, 1])
+    c, d = complex(coefficients[j, top, 1, 0]), complex(coefficients[j, top, 1, 1])
+    da, db, dc, dd = 0j, 0j, 0j, 0j
+    for n in range(top - 1, -1, -1):
+        da, db, dc, dd = da * s + a, db * s + b, dc * s + c, dd * s + d
+        a, b = a * s + coefficients[j, n, 0, 0], b * s + coefficients[j, n, 0, 1]
+        c, d = c * s + coefficients[j, n, 1, 0], d * s + coefficients[j, n, 1, 1]
+    y, p = complex(st[0, k], st[1, k]), complex(st[2, k], st[3, k])
+    if derivative:
+        dy, dp = complex(st[4, k], st[5, k]), complex(st[6, k], st[7, k])
+        u = da * y + db * p + a * dy + b * dp
+        v = dc * y + dd * p + c * dy + d * dp
+        st[4, k], st[5, k], st[6, k], st[7, k] = u.real, u.imag, v.real, v.imag
+    u, v = a * y + b * p, c * y + d * p
+    st[0, k], st[1, k], st[2, k], st[3, k] = u.real, u.imag, v.real, v.imag
 
 
 def _joined_columns(chain):
@@ -253,8 +329,11 @@ def _joined_columns(chain):
 
 
 @_jit
-def _paper_joined(cols, ends, J, xr, xi, derivative, out):
-    P, joints = xr.size, J.shape[1]
+def _paper_joined(cols, ends, coefficients, J, xr, xi, derivative, out):
+    """The pieces marched as :func:`_paper_march`, each junction between them from its
+    polynomial (:func:`_paper_polynomials`) or else from its values ``J``."""
+    P = xr.size
+    joints = max(coefficients.shape[0], J.shape[1])
     st = np.zeros((8, _BLOCK))
     log = np.zeros(_BLOCK)
     for b0 in range(0, P, _BLOCK):
@@ -284,7 +363,11 @@ def _paper_joined(cols, ends, J, xr, xi, derivative, out):
                     _renormalise(st, log, m)
             if piece < joints:
                 for k in range(m):
-                    _junction(J, piece, b0 + k, derivative, st, k)
+                    if coefficients.shape[0]:
+                        _polynomial_junction(coefficients, piece, bx[k], bw[k], derivative,
+                                             st, k)
+                    else:
+                        _junction(J, piece, b0 + k, derivative, st, k)
                 _renormalise(st, log, m)
             first = last
         out[:8, b0:b0 + m] = st[:, :m]
@@ -571,16 +654,43 @@ def coupled_junction_series(chain, sigma, derivative, found):
     return p, (dp if derivative else None), log
 
 
+def coupled_junction_point(chain, x, found):
+    """:func:`coupled_junction_series` at one point with its derivative (Newton steps), as
+    lists (p, dp); None where a junction is not a polynomial (then pass its values). The
+    kernel's inputs are prepared once per plan (cached)."""
+    cache = chain.__dict__.setdefault("_kernel_point_inputs", {})
+    key = id(found)
+    if key not in cache or cache[key][0] is not found:
+        kinds, poly = _junction_polynomials(chain)
+        if (kinds == 0).any():
+            cache[key] = found, None
+        else:
+            rows, growths, ends, weights, log0 = _joined_rows(chain, found)
+            cache[key] = found, (rows, growths, ends, weights, kinds, poly,
+                                 np.zeros((kinds.size, 2, 4, 4, 0), complex), log0)
+    inputs = cache[key][1]
+    if inputs is None:
+        return None
+    rows, growths, ends, weights, kinds, poly, J, log0 = inputs
+    p, dp = np.empty((6, 1), complex), np.empty((6, 1), complex)
+    _coupled_joined(rows, growths, ends, weights, kinds, poly, J, np.array([x]), True,
+                    _SERIES_GROWTH, log0, p, dp, np.empty(1))
+    return p[:, 0].tolist(), dp[:, 0].tolist()
+
+
 def _junction_polynomials(chain):
-    """Which junctions are polynomials ``P0 + sigma P1 + sigma^2 P2`` with real coefficients
-    (1, else 0: their values are passed) and those coefficients, (joints, 3, 4, 4) (cached)."""
+    """Which junctions are polynomials ``sum_k sigma^k P_k`` with real coefficients (1, else
+    0: their values are passed) and those coefficients, (joints, degree + 1, 4, 4), padded
+    to the highest degree (cached)."""
     cached = chain.__dict__.get("_kernel_polynomials")
     if cached is None:
-        poly = np.zeros((len(chain.junctions), 3, 4, 4))
+        found = [getattr(j, "polynomial", None) for j in chain.junctions]
+        terms = max([P.shape[0] for P in found if P is not None], default=1)
+        poly = np.zeros((len(chain.junctions), terms, 4, 4))
         kinds = np.zeros(len(chain.junctions), np.int64)
-        for j, junction in enumerate(chain.junctions):
-            if getattr(junction, "polynomial", None) is not None:
-                poly[j], kinds[j] = junction.polynomial, 1
+        for j, P in enumerate(found):
+            if P is not None:
+                poly[j, :P.shape[0]], kinds[j] = P, 1
         cached = chain.__dict__["_kernel_polynomials"] = kinds, poly
     return cached
 
@@ -610,7 +720,7 @@ def _joined_rows(chain, found):
 @_jit
 def _coupled_joined(rows, growths, ends, weights, kinds, poly, J, sigma, derivative, limit,
                     log0, p, dp, log):
-    degree, joints = rows.shape[2] - 1, kinds.size
+    degree, joints, top = rows.shape[2] - 1, kinds.size, poly.shape[1] - 1
     Q = np.empty((4, 4), np.complex128)
     dQ = np.empty((4, 4), np.complex128)
     M = np.empty(16, np.complex128)
@@ -651,10 +761,12 @@ def _coupled_joined(rows, growths, ends, weights, kinds, poly, J, sigma, derivat
             if piece < joints:
                 for i in range(4):
                     for q in range(4):
-                        if kinds[piece] == 1:
-                            c1, c2 = poly[piece, 1, i, q], poly[piece, 2, i, q]
-                            Q[i, q] = poly[piece, 0, i, q] + s * (c1 + s * c2)
-                            dQ[i, q] = c1 + 2.0 * s * c2
+                        if kinds[piece] == 1:  # Horner's rule, with the derivative
+                            acc, dacc = complex(poly[piece, top, i, q]), 0j
+                            for d in range(top - 1, -1, -1):
+                                dacc = dacc * s + acc
+                                acc = acc * s + poly[piece, d, i, q]
+                            Q[i, q], dQ[i, q] = acc, dacc
                         else:
                             Q[i, q], dQ[i, q] = J[piece, 0, i, q, k], J[piece, 1, i, q, k]
                 for i in range(4):

@@ -31,8 +31,9 @@ from .coupled import _apply as _apply_pair
 from .coupled import (_compound_with_derivative, _march_plan, _orthonormalise,
                       _real_times_complex, _section_entries, _taylor_matrix, _taylor_pair,
                       _tree_product, _tree_product_bounded, _wedge)
-from .junctions import Piece, rigid_parts, section_counts
-from .linear import stratified
+from .junctions import _stand_in, pieces_of, rigid_parts, section_counts, transfer_polynomial
+from .errors import CaseError
+from .linear import dimensional_derivatives, stratified
 
 __all__ = ["CoupledJunction", "CoupledPointJunction", "CoupledRigidJunction",
            "CoupledJunctionChain", "CoupledJunctionFunction", "coupled_junctions_of"]
@@ -55,6 +56,33 @@ class CoupledJunction(abc.ABC):
     @abc.abstractmethod
     def transfer(self, sigma):
         """``P`` and ``dP/dsigma``, arrays of shape ``sigma.shape + (4, 4)``."""
+
+    @abc.abstractmethod
+    def response(self, sigma, loads):
+        """The junction loaded by external forces, for the frequency response.
+
+        Parameters
+        ----------
+        sigma : complex ndarray, shape (P,)
+        loads : ndarray, shape (3, c)
+            Columns of generalised loads on the body in F: the force ``(F_x, F_z)`` and the
+            moment ``M_y`` about its mass centre (a point body takes no moment).
+
+        Returns
+        -------
+        P : complex ndarray, shape (P, 4, 4)
+        F : complex ndarray, shape (P, 4, c)
+            ``v+ = P v- + F l``: the physical transfer (no factor) and the loads' forcing.
+        D : complex ndarray, shape (P, 3, 4)
+        G : complex ndarray, shape (P, 3, c)
+            The body's displacement ``(x, z, theta)`` in F (of its mass centre; a point
+            body's theta is 0) ``= D v- + G l``.
+        """
+
+    @abc.abstractmethod
+    def gust_loads(self):
+        """The generalised loads (3, 2) on the body per unit ``u_gust`` and ``w_gust`` (the
+        air's velocity perturbation in F), as :meth:`response` takes them."""
 
 
 class CoupledPointJunction(CoupledJunction):
@@ -93,6 +121,26 @@ class CoupledPointJunction(CoupledJunction):
         dP[:, 1] = np.einsum("i,nij->nj", n_up, dforce) / T_up
         dP[:, 3] = np.einsum("i,nij->nj", t_up, dforce) / T0
         return P, dP
+
+    def response(self, sigma, loads):
+        n_up, t_up, T_up, T0 = self.rows
+        P = self.transfer(sigma)[0]
+        force = -np.asarray(loads, float)[:2]  # F (x, z) to the cable frame (X, Z)
+        # the external force relieves the upper cable: tau+ t+ + T+ beta+ n+ = ... - F
+        forcing = np.zeros((4, force.shape[1]))
+        forcing[1], forcing[3] = -n_up @ force / T_up, -t_up @ force / T0
+        D = np.zeros((3, 4))
+        D[:2] = -self.moves  # the displacement d (cable frame) in F
+        return (P, np.broadcast_to(forcing, (sigma.size,) + forcing.shape),
+                np.broadcast_to(D, (sigma.size, 3, 4)),
+                np.zeros((sigma.size, 3, force.shape[1])))
+
+    def gust_loads(self):
+        # the drag of the air-relative velocity U X + g - v changes by C (g - v): the gust's
+        # load is C g (C is diagonal, the same in F and in the cable frame)
+        out = np.zeros((3, 2))
+        out[:2] = self.C
+        return out
 
 
 def _altitude_stiffness(body, state, system):
@@ -135,11 +183,37 @@ class CoupledRigidJunction(CoupledJunction):
         R[4:, 1] = -state.tension_below * (lower.T @ n_lo)[_DOFS]
         R[4:, 3] = -T0 * (lower.T @ t_lo)[_DOFS]
         self._A, self._R = A, R
+        record = _stand_in(body, state, system)
+        self._gust = -dimensional_derivatives(record).velocity[np.ix_(_DOFS, [0, 2])]
+        # its Cramer determinants as polynomials in sigma (the kernels, the series march and
+        # the design evaluate them so); None where they do not fit (its values serve then)
+        try:
+            self.polynomial = transfer_polynomial(self, lambda x: self.transfer(x)[0], 4)
+        except CaseError:
+            self.polynomial = None
 
-    def transfer(self, sigma):
+    def _matrix(self, sigma):
+        """``A(sigma)``, shape (P, 7, 7)."""
         x = sigma[:, None, None]
         A = np.broadcast_to(self._A, sigma.shape + (7, 7)).astype(complex)
         A[:, 4:, :3] = (self.M * x + self.C) * x + self.K
+        return A
+
+    def response(self, sigma, loads):
+        loads = np.asarray(loads, float)
+        rhs = np.zeros((7, 4 + loads.shape[1]))
+        rhs[:, :4] = self._R
+        rhs[4:, 4:] = loads  # the Newton-Euler rows (x, z, theta) take the loads
+        u = np.linalg.solve(self._matrix(sigma), rhs)
+        return u[:, 3:, :4], u[:, 3:, 4:], u[:, :3, :4], u[:, :3, 4:]
+
+    def gust_loads(self):
+        # the air-relative velocity changes by -g: the velocity derivatives times -1
+        return self._gust
+
+    def transfer(self, sigma):
+        x = sigma[:, None, None]
+        A = self._matrix(sigma)
         dB = 2.0 * self.M * x + self.C
         P = np.zeros(sigma.shape + (4, 4), complex)
         dP = np.zeros_like(P)
@@ -233,33 +307,36 @@ class CoupledJunctionChain:
         return sum(p.segments for p in self.pieces)
 
     def top_state(self, sigma, derivative=True):
+        """:meth:`CoupledChain.top_state` of the chain with junctions: up to
+        :data:`_KERNEL_POINTS` points each piece's compiled series march with the junctions
+        between; more points the plain chain's series march in blocks of similar ``|sigma|``
+        (:meth:`_series_block`), else the pair of anchor solutions marched piece by piece;
+        few points without the kernels every section and junction at once."""
         sigma = np.asarray(sigma, dtype=complex)
         flat = sigma.ravel()
         kernels = compiled_kernels()
-        compiled = None if kernels is None else self._compiled(kernels, flat, derivative)
-        if compiled is not None:  # each piece's compiled series march, junctions between
-            p, dp, log_scale = compiled
-            shape = (6,) + sigma.shape
-            return (p.reshape(shape), dp.reshape(shape) if derivative else None,
-                    log_scale.reshape(sigma.shape))
-        if flat.size > _PAIR_FROM:  # march the pair of anchor solutions
-            order = np.argsort(np.abs(flat))  # blocks of similar |sigma|, as the plain chain
-            parts = [self._pair_block(flat[order[i:i + _CHUNK]])
-                     for i in range(0, flat.size, _CHUNK)]
-            back = np.argsort(order)
-            p = np.concatenate([a[0] for a in parts], axis=1)[:, back]
-            dp = np.concatenate([a[1] for a in parts], axis=1)[:, back]
-            log_scale = np.concatenate([a[2] for a in parts])[back]
-            shape = (6,) + sigma.shape
-            return (p.reshape(shape), dp.reshape(shape) if derivative else None,
-                    log_scale.reshape(sigma.shape))
-        parts = [self._block(flat[i:i + _BLOCK]) for i in range(0, flat.size, _BLOCK)]
-        p = np.concatenate([a[0] for a in parts], axis=1) if parts else np.zeros((6, 0))
-        dp = np.concatenate([a[1] for a in parts], axis=1) if parts else np.zeros((6, 0))
-        log_scale = np.concatenate([a[2] for a in parts]) if parts else np.zeros(0)
+        found = None
+        if kernels is not None and flat.size <= _KERNEL_POINTS:
+            found = self._compiled(kernels, flat, derivative)
+        if found is None and flat.size > _PAIR_FROM:
+            found = self._sorted_blocks(flat, derivative)
+        if found is None:
+            parts = [self._block(flat[i:i + _BLOCK]) for i in range(0, flat.size, _BLOCK)]
+            found = _joined(parts, flat.size, np.arange(flat.size))
+        p, dp, log_scale = found
         shape = (6,) + sigma.shape
         return (p.reshape(shape), dp.reshape(shape) if derivative else None,
                 log_scale.reshape(sigma.shape))
+
+    def _sorted_blocks(self, flat, derivative):
+        """Many points in blocks of similar ``|sigma|`` (as the plain chain): the series
+        march where it applies, else the pair marched piece by piece."""
+        order = np.argsort(np.abs(flat))
+        blocks = [flat[order[i:i + _CHUNK]] for i in range(0, flat.size, _CHUNK)]
+        parts = [self._series_block(x, derivative) for x in blocks]
+        if any(part is None for part in parts):
+            parts = [self._pair_block(x) for x in blocks]
+        return _joined(parts, flat.size, np.argsort(order))
 
     def _block(self, x):
         p = np.zeros((x.size, 6), complex)
@@ -287,35 +364,20 @@ class CoupledJunctionChain:
         found = None if kernels is None else self._series_plans(abs(x))
         if found is None:
             p, dp, _ = self.top_state(np.array([complex(x)]))
-        else:
-            p, dp, _ = kernels.coupled_junction_series(self, np.array([complex(x)]), True,
-                                                       found)
+            return p[:, 0].tolist(), dp[:, 0].tolist()
+        point = kernels.coupled_junction_point(self, complex(x), found)
+        if point is not None:  # point bodies: the kernel alone, its inputs prepared once
+            return point
+        p, dp, _ = kernels.coupled_junction_series(self, np.array([complex(x)]), True, found)
         return p[:, 0].tolist(), dp[:, 0].tolist()
 
     def _compiled(self, kernels, flat, derivative):
-        """The compiled series march on blocks of similar |sigma| (each block with the plans
-        of its radius: the slow points need fewer terms), or None where a piece has no
-        series at some block's radius (then the numpy paths serve)."""
-        if flat.size <= _KERNEL_POINTS:
-            found = self._series_plans(float(np.abs(flat).max()) if flat.size else 0.0)
-            if found is None:
-                return None
-            return kernels.coupled_junction_series(self, flat, derivative, found)
-        size = np.abs(flat)
-        order = np.argsort(size, kind="stable")
-        blocks = [order[i:i + _KERNEL_POINTS] for i in range(0, flat.size, _KERNEL_POINTS)]
-        plans = [self._series_plans(float(size[b].max())) for b in blocks]
-        if any(f is None for f in plans):
+        """The compiled series march of a few points, or None where a piece has no series at
+        their radius (then the numpy paths serve)."""
+        found = self._series_plans(float(np.abs(flat).max()) if flat.size else 0.0)
+        if found is None:
             return None
-        p = np.empty((6, flat.size), complex)
-        dp = np.empty((6, flat.size), complex)
-        log_scale = np.empty(flat.size)
-        for b, found in zip(blocks, plans):
-            q, dq, scale = kernels.coupled_junction_series(self, flat[b], derivative, found)
-            p[:, b], log_scale[b] = q, scale
-            if derivative:
-                dp[:, b] = dq
-        return p, (dp if derivative else None), log_scale
+        return kernels.coupled_junction_series(self, flat, derivative, found)
 
     def _series_plans(self, radius):
         """Each piece's ``(chain, plan, weight)`` for points of modulus at most ``radius``
@@ -327,6 +389,38 @@ class CoupledJunctionChain:
             found = [piece._series_at(bucket) for piece in self.pieces]
             cache[bucket] = None if any(f is None for f in found) else found
         return cache[bucket]
+
+    def _series_block(self, x, derivative):
+        """Many points on the plain chain's series march
+        (:meth:`CoupledChain._top_state_series`) over the pieces' groups, each junction's
+        polynomial ``sum_k sigma^k P_k`` multiplied into the last group of the piece below it
+        (its series longer by the junction's degree: no more groups than the plain chain);
+        None where a junction is not a polynomial or a piece has no series here."""
+        if any(getattr(j, "polynomial", None) is None for j in self.junctions):
+            return None
+        found = [piece._series_for(x, bucketed=False) for piece in self.pieces]
+        if any(f is None for f in found):
+            return None
+        degree = max(plan[1] for _, plan, _ in found) + max(
+            [j.polynomial.shape[0] - 1 for j in self.junctions], default=0)
+        series, growths = [], []
+        for k, (_, (_, used, piece_series, piece_growths), _) in enumerate(found):
+            groups = np.zeros((piece_series.shape[0], degree + 1, 4, 4))
+            groups[:, :used + 1] = piece_series[:, :used + 1]
+            if k < len(self.junctions):  # P(sigma) M(sigma), term by term
+                P = self.junctions[k].polynomial
+                last = groups[-1, :used + 1].copy()
+                groups[-1] = 0.0
+                for a in range(P.shape[0]):
+                    groups[-1, a:a + used + 1] += P[a] @ last
+            series.append(groups)
+            growths.append(piece_growths)
+        first, plan, _ = found[0]
+        p, dp, log_scale = first._top_state_series(x, derivative, plan[0], degree,
+                                                   np.concatenate(series),
+                                                   np.concatenate(growths))
+        log_scale = log_scale + sum(float(f[0].log_factor.sum()) for f in found[1:])
+        return p, dp, log_scale
 
     def _pair_block(self, x):
         """The two anchor solutions marched by each piece's own many-point path, carried
@@ -349,12 +443,13 @@ def _march_pair(chain, sigma, V):
     """March a pair of solutions (and their derivatives), ``V[:, k]``, up a piece: the
     chain's own many-point paths (:meth:`CoupledChain._top_state_many`) from any start."""
     radius = float(np.abs(sigma).max()) if sigma.size else 0.0
-    plan = chain._series_plan(radius)
-    weight = chain._ortho_weight(radius)
-    log_scale = np.full(sigma.size, float(chain.log_factor.sum()))
-    if plan is None:
+    found = chain._series_for(sigma, bucketed=False)  # cached, split where needed
+    if found is None:
+        weight = chain._ortho_weight(radius)
+        log_scale = np.full(sigma.size, float(chain.log_factor.sum()))
         return _long_pair(chain, sigma, V, weight, radius, log_scale)
-    group, degree, series, growths = plan
+    chain, (group, degree, series, growths), weight = found
+    log_scale = np.full(sigma.size, float(chain.log_factor.sum()))
     P = sigma.size
     powers = np.empty((degree + 1, P), dtype=complex)
     powers[0] = 1.0
@@ -397,6 +492,16 @@ def _long_pair(chain, sigma, V, weight, radius, log_scale):
     return V, log_scale
 
 
+def _joined(parts, size, back):
+    """(p, dp, log_scale) of blocks of points, put back in the points' order."""
+    if not parts:
+        return np.zeros((6, 0), complex), np.zeros((6, 0), complex), np.zeros(0)
+    p = np.concatenate([a[0] for a in parts], axis=1)[:, back]
+    dp = (None if parts[0][1] is None
+          else np.concatenate([a[1] for a in parts], axis=1)[:, back])
+    return p, dp, np.concatenate([a[2] for a in parts])[back]
+
+
 def _apply(C, dC, p, dp):
     return (np.einsum("nij,nj->ni", C, p),
             np.einsum("nij,nj->ni", dC, p) + np.einsum("nij,nj->ni", C, dp))
@@ -408,14 +513,22 @@ def coupled_junction_chain(line, segments, order):
     key = (int(segments), int(order))
     if key not in cache:
         check_section_count(segments)
-        bodies = line.equilibrium.bodies
-        stations = [0.0] + [b.position for b in bodies] + [float(line.length)]
-        pieces = [Piece(line, a, b) for a, b in zip(stations[:-1], stations[1:])]
+        pieces = pieces_of(line)
         counts = section_counts([p.length for p in pieces], int(segments))
         cache[key] = CoupledJunctionChain(
             [CoupledChain.from_line(p, n, order) for p, n in zip(pieces, counts)],
             coupled_junctions_of(line))
     return cache[key]
+
+
+def coupled_design_pieces(line, n):
+    """Each piece of a line with bodies on n sections of its own (order 4) and each coupled
+    junction's transfer as the coefficients of its powers of sigma
+    (:func:`tethercs.junctions.transfer_polynomial`): the CasADi design's fixed layout (a
+    design may move a body)."""
+    return ([CoupledChain.from_line(p, n, 4) for p in pieces_of(line)],
+            [transfer_polynomial(j, lambda x, j=j: j.transfer(x)[0], 4)
+             for j in coupled_junctions_of(line)])
 
 
 class CoupledJunctionFunction(CoupledCharacteristicFunction):

@@ -1274,8 +1274,14 @@ def plane_signals(model, plane, basis=None, tangential=False):
     tangent = _top_directions(model.equilibrium.angle_top)[0]
     state, slope, direct = _output_maps(plane, pm, basis, tangent, loads, tangential)
     winch_load, winch_output, cable_tension = _winch_maps(plane, pm, basis, tangent, tangential)
-    return PlaneSignals(plane=plane, inputs=INPUT_SIGNALS[plane], outputs=OUTPUT_SIGNALS[plane],
-                        body_load=basis.T @ loads, gust=gust, anchor=anchor, output_state=state,
-                        output_slope=slope, output_input=direct, winch=winch,
-                        winch_load=winch_load, winch_output=winch_output,
-                        output_anchor_tension=cable_tension, cable=pm.cable)
+    signals = PlaneSignals(plane=plane, inputs=INPUT_SIGNALS[plane],
+                           outputs=OUTPUT_SIGNALS[plane], body_load=basis.T @ loads, gust=gust,
+                           anchor=anchor, output_state=state, output_slope=slope,
+                           output_input=direct, winch=winch, winch_load=winch_load,
+                           winch_output=winch_output, output_anchor_tension=cable_tension,
+                           cable=pm.cable)
+    if not model.equilibrium.system.cable.bodies:
+        return signals
+    # the exact responses through bodies along the cable have no winch yet
+    return signals.select([n for n in signals.input_names if n != _WINCH_INPUT],
+                          [n for n in signals.output_names if n != "tension_anchor"])

@@ -18,7 +18,8 @@ from ..cable import CableChain, compiled_kernels, discretize, polynomial_section
 from ..exact import CharacteristicFunction, body_determinants, cable_chain, combination, terminated
 from ..frequency import paper_transfer
 from ..junction_response import junction_transfer
-from ..junctions import refuse_bodies
+from ..junctions import (POLYNOMIAL_DEGREE, design_pieces, paper_transfer_matrix,
+                         transfer_polynomial)
 from ..realpair import RealPair
 from ..string_lumped import string_lumped
 from .base import CableTheory, FunctionBatch, has_bodies
@@ -62,13 +63,23 @@ class PaperTheory(CableTheory):
     def design_section_size(self):
         return len(CHAIN_FIELDS)
 
+    def design_block_size(self, n, dofs, bodies):
+        # each piece of cable between the bodies on n sections, each body's transfer
+        return (len(CHAIN_FIELDS) * n * (bodies + 1) + _JUNCTION_SIZE * bodies
+                + 3 * dofs**2 + 1)
+
     def design_theta(self, plane_model, n):
-        refuse_bodies(plane_model.cable.equilibrium.system, "the CasADi design")
-        return (chain_theta(plane_model.cable, n),
-                (plane_model.M, plane_model.C, plane_model.K))
+        matrices = (plane_model.M, plane_model.C, plane_model.K)
+        if has_bodies(plane_model):
+            return junction_chain_theta(plane_model.cable, n), matrices
+        return chain_theta(plane_model.cable, n), matrices
 
     def design_chi(self, plane, plane_model, n, dofs, ring):
-        refuse_bodies(plane_model.cable.equilibrium.system, "the CasADi design")
+        if has_bodies(plane_model):
+            chains, junctions = design_pieces(plane_model.cable, n)
+            squarings = [k for chain in chains for k in squarings_for(chain, ring)]
+            return squarings, junction_chi_function(plane, n, len(junctions), dofs,
+                                                    max(squarings))
         squarings = squarings_for(discretize(plane_model.cable, n, 4), ring)
         return squarings, chi_function(plane, n, dofs, max(squarings))
 
@@ -170,3 +181,68 @@ def chi_function(plane, n, dofs, halvings):
     # Expanded to scalar operations once built: evaluating it in the root finders is then ~4x
     # faster than through the MX graph (measured on benchmarks/bench_design.py).
     return ca.Function(f"chi_{plane}", [re, im, theta], [value.re, value.im]).expand()
+
+
+# The design with point bodies along the cable
+
+_JUNCTION_SIZE = (POLYNOMIAL_DEGREE + 1) * 4  # a body's transfer: 2x2 per power of sigma
+
+
+def junction_chain_theta(line, n):
+    """Each piece's chain coefficients on n sections (the layout of :func:`chain_theta`),
+    then each body's transfer, the 2x2 coefficient of each power of sigma
+    (:func:`tethercs.junctions.transfer_polynomial`)."""
+    chains, junctions = design_pieces(line, n)
+    return ([x for chain in chains for name in CHAIN_FIELDS for x in getattr(chain, name)]
+            + [float(x) for j in junctions
+               for x in transfer_polynomial(j, paper_transfer_matrix(j), 2).ravel()])
+
+
+def junction_chi_function(plane, n, bodies, dofs, halvings):
+    """:func:`chi_function` through the bodies along the cable: each piece's n sections
+    folded as there, each body's transfer ``P(s) = sum_k s^k P_k`` (2x2, entire: a point
+    body's ``[[T+, 0], [Z, T-]]``, a rigid body's Cramer determinants) between the pieces."""
+    import casadi as ca
+
+    c, state = ca.SX.sym("c", _EXPONENT_FIELDS), ca.SX.sym("state", 4)
+    xr, xi = ca.SX.sym("xr"), ca.SX.sym("xi")
+    x = RealPair(xr, xi)
+    y, p = polynomial_section(_Section(c), 0, x, x * x, RealPair(state[0], state[1]),
+                              RealPair(state[2], state[3]), halvings)
+    section = ca.Function("section", [state, c, xr, xi], [ca.vertcat(y.re, y.im, p.re, p.im)])
+    chain = section.mapaccum("chain", n)
+
+    fields, pieces = len(CHAIN_FIELDS), bodies + 1
+    junction_at = fields * n * pieces
+    theta = ca.MX.sym("theta", junction_at + _JUNCTION_SIZE * bodies + 3 * dofs**2 + 1)
+    re, im = ca.MX.sym("re"), ca.MX.sym("im")
+    s = RealPair(re, im)
+    top = ca.DM([0.0, 0.0, 1.0, 0.0])
+    for k in range(pieces):
+        start = fields * n * k
+        coefficients = ca.reshape(theta[start:start + _EXPONENT_FIELDS * n], n,
+                                  _EXPONENT_FIELDS).T
+        top = chain(top, coefficients, ca.repmat(re, 1, n), ca.repmat(im, 1, n))[:, n - 1]
+        y, p = RealPair(top[0], top[1]), RealPair(top[2], top[3])
+        if k < bodies:
+            y, p = _through_junction(theta, junction_at + _JUNCTION_SIZE * k, s, y, p)
+            top = ca.vertcat(y.re, y.im, p.re, p.im)
+    at = junction_at + _JUNCTION_SIZE * bodies
+    mats = []
+    for _ in range(3):
+        mats.append([[theta[at + i * dofs + j] for j in range(dofs)] for i in range(dofs)])
+        at += dofs * dofs
+    value = terminated(y, p, *mats, theta[at], s)
+    return ca.Function(f"chi_{plane}_bodies", [re, im, theta], [value.re, value.im]).expand()
+
+
+def _through_junction(theta, at, s, y, p):
+    """(y, y') carried by a body's transfer, its powers' 2x2 coefficients at ``theta[at:]``
+    (Horner's rule from the highest power)."""
+    rows = [[None, None], [None, None]]
+    for k in range(POLYNOMIAL_DEGREE, -1, -1):
+        for i in range(2):
+            for j in range(2):
+                c = theta[at + 4 * k + 2 * i + j]
+                rows[i][j] = s * 0.0 + c if rows[i][j] is None else s * rows[i][j] + c
+    return rows[0][0] * y + rows[0][1] * p, rows[1][0] * y + rows[1][1] * p
