@@ -211,6 +211,37 @@ def test_two_point_bodies_on_a_massless_string_against_the_closed_form(plane):
         assert error < 1e-8, (root, rs.roots)
     damped = expected[np.isclose(expected.imag, 0) & (expected.real < -1e-9)]
     assert damped.size == 1  # the drag-damped translation
+    # The position is the one rigid-body root; the verdict is on the motions: neutral for the
+    # top body's undamped rocking (no drag on it), not for the position.
+    assert rs.rigid_body_roots.tolist() == [0j] and rs.errors[rs.rigid_body].tolist() == [0.0]
+    assert abs(rs.dominant - 1j * pitch) < 1e-8 * pitch and rs.stability == "neutral"
+
+
+@pytest.mark.parametrize("case", ["balloon_flight_train", "capsule_drogue"])
+def test_the_verdict_is_on_the_motions_and_the_position_root_exactly_zero(case):
+    """chi(0) = 0 exactly (the translation invariance): the position root is 0 by
+    construction and named; the others decide. A second formulation agrees: the lumped
+    model (20 links) has one eigenvalue at 0 (to 1e-10 of the pendulum rate: its matrix
+    rounding) and every other left of the axis."""
+    sys = tc.load_case(case)
+    rs = tc.roots(sys, "longitudinal")
+    assert rs.function(np.array([0j]))[0] == 0
+    assert rs.rigid_body_roots.tolist() == [0j] and rs.multiplicity[rs.rigid_body].tolist() == [1]
+    motions = rs.roots[~rs.rigid_body]
+    assert np.all(motions.real + rs.errors[~rs.rigid_body] < 0) and rs.stability == "stable"
+    assert rs.dominant == motions[(motions.imag >= 0)][np.argmax(motions[motions.imag >= 0].real)]
+    assert "position (rigid-body)" in str(rs) and rs.to_dict()["rigid_body"][0] is True
+    # The cable modes above the region approach the axis from the left (the asymptote 0 is
+    # a decay tending to zero, not a neutral mode): four times higher, all still left.
+    x0, x1, _, top = rs.region
+    beyond = tc.roots(sys, "longitudinal", region=(0.2 * x0, x1, 0.98 * top, 4 * top))
+    assert beyond.certified and len(beyond) >= 8 and np.all(beyond.roots.real < 0)
+    order = np.argsort(beyond.roots.imag)
+    assert np.all(np.diff(beyond.roots.real[order][1:]) > 0)  # decaying ever more slowly
+    eigs = np.linalg.eigvals(tc.lumped_ss(sys, "longitudinal", 20).A)
+    near = np.argmin(np.abs(eigs))
+    assert abs(eigs[near]) < 1e-10 * rs.function.scales["pendulum"]
+    assert np.all(np.delete(eigs, near).real < 0)
 
 
 def _newton(f, z, steps=30):
@@ -252,7 +283,7 @@ def test_the_packaged_free_cases_have_certified_roots_in_both_planes(case, ascen
     lon, lat = tc.roots(sys, "longitudinal"), tc.roots(sys, "lateral")
     assert lon.certified and lat.certified and lon.covers
     assert 0j in lon.roots and np.all(lon.roots.real <= 0)
-    assert lon.stability == "neutral"
+    assert lon.stability == "stable"
     if sys.body.inertia.xx == sys.body.inertia.yy:  # the two planes alike
         np.testing.assert_allclose(np.sort_complex(lon.roots), np.sort_complex(lat.roots),
                                    rtol=0, atol=1e-9)
@@ -435,7 +466,16 @@ def test_the_command_line_takes_a_free_system(capsys, tmp_path):
     assert json.loads(out)["stream_speed"] == pytest.approx(
         tc.load_case("balloon_flight_train").equilibrium().stream_speed, rel=1e-12)
     code, out, _ = run(capsys, "roots", "balloon_flight_train", "--plane", "lateral")
-    assert code == 0 and "certified" in out
+    assert code == 0 and "certified" in out and "position (rigid-body)" in out
+    assert "(stable); the rigid-body position root at 0" in out
+    code, out, _ = run(capsys, "roots", "capsule_drogue", "--json")
+    data = json.loads(out)
+    assert code == 0 and data["axial"]["heave_root"] == pytest.approx(
+        tc.free_axial_motion(tc.load_case("capsule_drogue")).heave_root, rel=1e-12)
+    assert data["lateral"]["rigid_body"].count(True) == 1
+    code, out, _ = run(capsys, "report", "balloon_flight_train")  # a rigid lower body
+    assert code == 0 and "'gondola' drag area    4.2 m^2" in out
+    assert "axial         stable, heave root -0.2377 1/s" in out
     code, out, _ = run(capsys, "bode", "balloon_flight_train", "--plane", "lateral",
                        "--input", "gondola_F_y", "--output", "gondola_slope", "-o",
                        str(tmp_path / "b.csv"))
@@ -559,3 +599,41 @@ def test_a_rigid_lower_body_on_a_massless_string_against_its_lagrangian():
     with pytest.raises(tc.CaseError) as err:
         tc.free_nonlinear_system(sys, 8)
     assert err.value.field == "lower_end.body.inertia"
+
+
+# -- the axial motion -----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("lift1, sign", [(2000.0, 1.0), (500.0, -1.0)])
+def test_the_axial_motion_is_the_drag_damped_heave_of_the_whole_train(lift1, sign):
+    """Closed form: M w_t = -c w with M both bodies, the pod's added mass and the line, and
+    c = d(drags)/dV = rho U (A1 + A2 + d C_t L) at the hand balance's speed (1e-10: the
+    balance's rounding)."""
+    sys = free_pair(lift1=lift1, added2=30.0)
+    speed = _hand_balance(sys, sign)[0]
+    per_q = 2.0 * 0.5 + 1.5 + sys.cable.diameter * 0.02 * 40.0
+    heave = -1.2 * speed * per_q / (50.0 + 80.0 + 30.0 + 0.3 * 40.0)
+    axial = tc.free_axial_motion(sys)
+    assert axial.heave_root == pytest.approx(heave, rel=1e-10)
+    assert axial.roots[0] == 0 and axial.rigid_body_roots.tolist() == [0j]
+    assert axial.stability == "stable" and "position (rigid-body)" in str(axial)
+    G_ = axial.ss()
+    np.testing.assert_allclose(np.sort(G_.poles().real), [heave, 0.0], rtol=1e-12, atol=0)
+    assert G_.input_labels == ["F_z"] and G_.output_labels == ["z", "w"]
+
+
+@pytest.mark.parametrize("case", ["balloon_flight_train", "capsule_drogue"])
+def test_the_heave_damping_is_the_statics_speed_change_per_force(case):
+    """A second formulation, in the standard atmosphere: a steady force F on the system
+    changes the terminal speed by F/c (the steady state of the heave); the statics with the
+    lower body's weight changed by -+h g give it by central differences (their error
+    (h g/N)^2/8 for U ~ sqrt(N): 1e-9 here, rounding 1e-11)."""
+    sys = tc.load_case(case)
+    axial = tc.free_axial_motion(sys)
+    m, h = sys.lower_end.body.mass, 1e-5 * sys.lower_end.body.mass
+    climb = [sys.replace("lower_end.body.mass", m + d).equilibrium().climb_rate
+             for d in (-h, h)]
+    per_force = (climb[0] - climb[1]) / (2 * h * sys.environment.gravity)
+    gain = axial.ss()(1e-9j)[1, 0].real  # w per F_z at rest (z integrates: not steady)
+    assert gain == pytest.approx(per_force, rel=1e-8)
+    assert gain == pytest.approx(1.0 / axial.damping, rel=1e-12)
+

@@ -3,7 +3,9 @@
 With numba installed, the paper's chain (:class:`tethercs.cable.CableChain`) is marched by a
 compiled loop: sections outer, points inner, real and imaginary parts in separate arrays, so
 that the common case (every section short against the wavelength: the cosh and sinhc series)
-runs as one vectorised loop over the points. A chain with bodies along the cable
+runs as one vectorised loop over the points; the coupled chain
+(:class:`tethercs.coupled.CoupledChain`) by its series march over groups of sections, blocks of
+points innermost. A chain with bodies along the cable
 (:class:`tethercs.junctions.JunctionChain`, the coupled
 :class:`tethercs.coupled_junctions.CoupledJunctionChain`) runs on the same loops piece by piece,
 each junction's transfer applied between pieces. Without numba the numpy paths of
@@ -136,6 +138,7 @@ def _exponential(dr, di):
 def _paper_march(cols, xr, xi, derivative, out):
     n, P = cols.shape[1], xr.size
     st = np.zeros((8, _BLOCK))  # per point: y, p, dy, dp (re, im)
+    ex = np.empty((6, _BLOCK))  # per point: the section's alpha, gamma and D (re, im)
     log = np.zeros(_BLOCK)
     for b0 in range(0, P, _BLOCK):
         m = min(_BLOCK, P - b0)
@@ -147,15 +150,15 @@ def _paper_march(cols, xr, xi, derivative, out):
             # the coefficients as scalars: loaded once, not again after every store
             c = (cols[0, i], cols[1, i], cols[2, i], cols[3, i], cols[4, i], cols[5, i],
                  cols[6, i], cols[7, i])
-            if not _all_short(bx, bw, c, m):
+            if not _exponents(bx, bw, c, m, ex):
                 for k in range(m):
                     log[k] += _section(bx[k], bw[k], c, derivative, st, k)
             elif derivative:  # the common case: one vectorised loop
                 for k in range(m):
-                    _short_section(bx[k], bw[k], c, True, st, k)
+                    _short_step(bx[k], bw[k], c, True, st, k, ex)
             else:
                 for k in range(m):
-                    _short_section(bx[k], bw[k], c, False, st, k)
+                    _short_step(bx[k], bw[k], c, False, st, k, ex)
             for k in range(m):
                 log[k] += c[7]
             if i % 8 == 7 or i == n - 1:  # renormalise now and then, as the numpy march
@@ -415,6 +418,28 @@ def _all_short(bx, bw, c, m):
     return long == 0
 
 
+@_jit
+def _exponents(bx, bw, c, m, ex):
+    """:func:`_all_short`, keeping each point's exponent in ``ex`` for :func:`_short_step`
+    (computed once per point and section)."""
+    long = 0
+    for k in range(m):
+        ar, ai, gr, gi, dr, di = _exponent(bx[k], bw[k], c)
+        ex[0, k], ex[1, k], ex[2, k], ex[3, k], ex[4, k], ex[5, k] = ar, ai, gr, gi, dr, di
+        long += dr * dr + di * di > _SMALL
+    return long == 0
+
+
+@_jit(inline=True)
+def _short_step(x, w, c, derivative, st, k, ex):
+    """:func:`_short_section` on the exponent :func:`_exponents` kept."""
+    ar, ai, gr, gi, dr, di = ex[0, k], ex[1, k], ex[2, k], ex[3, k], ex[4, k], ex[5, k]
+    cr, ci = _series(dr, di, _C)
+    sr, si = _series(dr, di, _S)
+    s2r, s2i = _series(dr, di, _DS) if derivative else (0.0, 0.0)
+    _apply(x, w, c, derivative, st, k, ar, ai, gr, gi, cr, ci, sr, si, s2r, s2i)
+
+
 @_jit(inline=True)
 def _short_section(x, w, c, derivative, st, k):
     """A section short against the wavelength at point k: series, no branch."""
@@ -496,11 +521,18 @@ def _renormalise(st, log, m):
 # --------------------------------------------------------------------------------------------
 
 def coupled_series(chain, sigma, derivative, plan, weight, limit):
-    """:meth:`tethercs.coupled.CoupledChain._top_state_series` on the compiled kernel, point
-    by point: each group's propagator (and its sigma-derivative) summed from its real
-    sigma-series by Horner's rule, applied to the two anchor solutions and their derivatives,
-    re-orthonormalised (inner product ``weight``) where the groups' growths add up to
-    ``limit``, as the numpy path does.
+    """:meth:`tethercs.coupled.CoupledChain._top_state_series` on the compiled kernel: each
+    group's propagator (and its sigma-derivative) summed from its real sigma-series, applied
+    to the two anchor solutions and their derivatives, re-orthonormalised (inner product
+    ``weight``) where the groups' growths add up to ``limit``, as the numpy path does.
+
+    Blocks of up to :data:`_BULK` points share each group's coefficients: the powers of sigma
+    (and their derivatives ``k sigma^(k-1)``) are tabled once per point, so the propagators of
+    :data:`_BULK_GROUPS` groups at every point of a block are one real matrix product with
+    the table, which never leaves the cache; real and imaginary parts are kept apart so that
+    the loops over the points run as vector instructions. From one point on this is faster
+    than summing each point's series by Horner's rule (which costs twice the flops: a complex
+    times a complex per term; ``benchmarks/bench_roots.py``).
 
     Parameters
     ----------
@@ -518,12 +550,13 @@ def coupled_series(chain, sigma, derivative, plan, weight, limit):
     log_scale : float ndarray, shape (P,)
     """
     group, degree, series, growths = plan
-    sigma = np.ascontiguousarray(sigma, dtype=complex)
+    sigma = np.asarray(sigma, dtype=complex)
     p = np.empty((6, sigma.size), complex)
-    dp = np.empty((6, sigma.size), complex)
+    dp = np.empty((6, sigma.size) if derivative else (6, 0), complex)
     log = np.empty(sigma.size)
     rows, log0 = _series_rows(chain, group, degree, series)
-    _coupled_march(rows, growths, sigma, weight, derivative, limit, log0, p, dp, log)
+    _coupled_bulk(rows, np.asarray(growths, float), sigma.real.copy(), sigma.imag.copy(),
+                  weight, bool(derivative), limit, log0, p, dp, log)
     return p, (dp if derivative else None), log
 
 
@@ -542,48 +575,147 @@ def _series_rows(chain, group, degree, series):
 _PAIRS = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))  # as tethercs.coupled.PAIRS
 
 
+_BULK = 32  # points marched together by the bulk kernel (its tables stay in the cache)
+_BULK_GROUPS = 16  # groups whose propagators one matrix product sums
+
+
 @_jit
-def _coupled_march(rows, growths, sigma, weight, derivative, limit, log0, p, dp, log):
-    G, degree = rows.shape[0], rows.shape[2] - 1
-    M = np.empty(16, np.complex128)
-    dM = np.empty(16, np.complex128)
-    V = np.empty((4, 4), np.complex128)  # V[i, j]: component i of vector j
-    W = np.empty((4, 4), np.complex128)
-    for k in range(sigma.size):
-        s = sigma[k]
-        V[:, :] = 0.0
-        V[1, 0] = 1.0  # the unit beta and unit tau anchor solutions
-        V[3, 1] = 1.0
-        scale, growth = log0, 0.0
-        for g in range(G):
-            for e in range(16):
-                acc, dacc = complex(rows[g, e, degree]), 0j
-                for j in range(degree - 1, -1, -1):
-                    dacc = dacc * s + acc
-                    acc = acc * s + rows[g, e, j]
-                M[e], dM[e] = acc, dacc
-            for i in range(4):
-                for j in range(4):
-                    total = 0j
-                    for q in range(4):
-                        total += M[4 * i + q] * V[q, j]
-                    if derivative and j >= 2:
-                        for q in range(4):
-                            total += dM[4 * i + q] * V[q, j - 2]
-                    W[i, j] = total
-            V[:, :] = W
-            growth += growths[g]
-            if growth >= limit:
-                scale += _orthonormalise(V, weight, derivative)
-                growth = 0.0
-        scale += _orthonormalise(V, weight, derivative)
-        for a in range(6):
-            i, j = _PAIRS[a]
-            p[a, k] = V[i, 0] * V[j, 1] - V[j, 0] * V[i, 1]
+def _coupled_bulk(rows, growths, sr, si, weight, derivative, limit, log0, p, dp, log):
+    G, D1 = rows.shape[0], rows.shape[2]
+    flat = rows.reshape(G * 16, D1)
+    B = max(1, min(_BULK, sr.size))  # fewer points: a narrower table, no zero columns
+    vectors = 4 if derivative else 2
+    width = (4 if derivative else 2) * B
+    # the powers of sigma and their derivatives k sigma^(k-1), as columns [re | im | dre | dim]
+    table = np.zeros((D1, width))
+    vr, vi = np.empty((4, 4, B)), np.empty((4, 4, B))  # vr[i, k]: component i of vector k
+    wr, wi = np.empty((4, 4, B)), np.empty((4, 4, B))
+    scale = np.empty(B)
+    for start in range(0, sr.size, B):
+        n = min(B, sr.size - start)
+        _power_table(sr[start:start + n], si[start:start + n], derivative, B, table)
+        vr[:, :, :] = 0.0
+        vi[:, :, :] = 0.0
+        vr[1, 0, :] = 1.0  # the unit beta and unit tau anchor solutions
+        vr[3, 1, :] = 1.0
+        scale[:] = log0
+        growth = 0.0
+        for first in range(0, G, _BULK_GROUPS):
+            last = min(G, first + _BULK_GROUPS)
+            # every entry of these groups' propagators at every point: one real product
+            M = np.dot(flat[16 * first:16 * last], table)
+            for g in range(last - first):
+                _apply_block(M, 16 * g, B, vectors, n, vr, vi, wr, wi)
+                vr, wr = wr, vr
+                vi, wi = wi, vi
+                growth += growths[first + g]
+                if growth >= limit:
+                    _orthonormalise_block(vr, vi, weight, derivative, n, scale)
+                    growth = 0.0
+        _orthonormalise_block(vr, vi, weight, derivative, n, scale)
+        _wedge_block(vr, vi, derivative, n, start, p, dp)
+        for b in range(n):
+            log[start + b] = scale[b]
+
+
+@_jit
+def _power_table(xr, xi, derivative, B, table):
+    """Columns [re | im | d re | d im] of sigma^j (j = rows) at the block's points; unused
+    columns of a short block are zero."""
+    table[:, :] = 0.0
+    for b in range(xr.size):
+        x, y = xr[b], xi[b]
+        table[0, b] = 1.0
+        for j in range(1, table.shape[0]):
+            table[j, b] = table[j - 1, b] * x - table[j - 1, B + b] * y
+            table[j, B + b] = table[j - 1, b] * y + table[j - 1, B + b] * x
             if derivative:
-                dp[a, k] = (V[i, 2] * V[j, 1] - V[j, 2] * V[i, 1]
-                            + V[i, 0] * V[j, 3] - V[j, 0] * V[i, 3])
-        log[k] = scale
+                table[j, 2 * B + b] = j * table[j - 1, b]
+                table[j, 3 * B + b] = j * table[j - 1, B + b]
+
+
+@_jit(inline=True)
+def _apply_block(M, row, B, vectors, n, vr, vi, wr, wi):
+    """w = P v for the block's vectors, P the group's propagator at rows ``row..row+15`` of M
+    (columns as the power table); the derivative vectors (2, 3) gain P' v."""
+    for i in range(4):
+        for k in range(vectors):
+            for b in range(n):
+                tr, ti = 0.0, 0.0
+                for q in range(4):
+                    e = row + 4 * i + q
+                    tr += M[e, b] * vr[q, k, b] - M[e, B + b] * vi[q, k, b]
+                    ti += M[e, b] * vi[q, k, b] + M[e, B + b] * vr[q, k, b]
+                if k >= 2:
+                    for q in range(4):
+                        e = row + 4 * i + q
+                        tr += M[e, 2 * B + b] * vr[q, k - 2, b] - M[e, 3 * B + b] * vi[q, k - 2, b]
+                        ti += M[e, 2 * B + b] * vi[q, k - 2, b] + M[e, 3 * B + b] * vr[q, k - 2, b]
+                wr[i, k, b], wi[i, k, b] = tr, ti
+
+
+@_jit
+def _wedge_block(vr, vi, derivative, n, start, p, dp):
+    """p = v1 ^ v2 (and dp) of the block's points into columns start.. of p, dp."""
+    for a in range(6):
+        i, j = _PAIRS[a]
+        for b in range(n):
+            v1i, v1j = complex(vr[i, 0, b], vi[i, 0, b]), complex(vr[j, 0, b], vi[j, 0, b])
+            v2i, v2j = complex(vr[i, 1, b], vi[i, 1, b]), complex(vr[j, 1, b], vi[j, 1, b])
+            p[a, start + b] = v1i * v2j - v1j * v2i
+            if derivative:
+                d1i, d1j = complex(vr[i, 2, b], vi[i, 2, b]), complex(vr[j, 2, b], vi[j, 2, b])
+                d2i, d2j = complex(vr[i, 3, b], vi[i, 3, b]), complex(vr[j, 3, b], vi[j, 3, b])
+                dp[a, start + b] = d1i * v2j - d1j * v2i + v1i * d2j - v1j * d2i
+
+
+@_jit(inline=True)
+def _weighted_dot(weight, vr, vi, a, c, b):
+    """The weighted inner product of vectors a and c of point b (conjugating a)."""
+    tr, ti = 0.0, 0.0
+    for i in range(4):
+        tr += weight[i] * (vr[i, a, b] * vr[i, c, b] + vi[i, a, b] * vi[i, c, b])
+        ti += weight[i] * (vr[i, a, b] * vi[i, c, b] - vi[i, a, b] * vr[i, c, b])
+    return tr, ti
+
+
+@_jit(inline=True)
+def _subtract(vr, vi, target, source, cr, ci, b):
+    """Vector target -= (cr + i ci) * vector source, at point b."""
+    for i in range(4):
+        r, m = vr[i, source, b], vi[i, source, b]
+        vr[i, target, b] -= cr * r - ci * m
+        vi[i, target, b] -= cr * m + ci * r
+
+
+@_jit(inline=True)
+def _divide(vr, vi, k, value, b):
+    for i in range(4):
+        vr[i, k, b] /= value
+        vi[i, k, b] /= value
+
+
+@_jit
+def _orthonormalise_block(vr, vi, weight, derivative, n, scale):
+    """:func:`_orthonormalise` on each of n points of a block; adds the log to ``scale``."""
+    for b in range(n):
+        r11 = math.sqrt(_weighted_dot(weight, vr, vi, 0, 0, b)[0])
+        r11 = r11 if r11 > 0 else 1.0
+        _divide(vr, vi, 0, r11, b)
+        cr, ci = _weighted_dot(weight, vr, vi, 0, 1, b)
+        _subtract(vr, vi, 1, 0, cr, ci, b)
+        r22 = math.sqrt(_weighted_dot(weight, vr, vi, 1, 1, b)[0])
+        r22 = r22 if r22 > 0 else 1.0
+        _divide(vr, vi, 1, r22, b)
+        if derivative:
+            _divide(vr, vi, 2, r11, b)
+            _subtract(vr, vi, 3, 2, cr, ci, b)
+            _divide(vr, vi, 3, r22, b)
+            dr, di = _weighted_dot(weight, vr, vi, 0, 3, b)
+            _subtract(vr, vi, 3, 0, dr, di, b)
+            dr, di = _weighted_dot(weight, vr, vi, 1, 2, b)
+            _subtract(vr, vi, 2, 1, dr, di, b)
+        scale[b] += math.log(r11) + math.log(r22)
 
 
 @_jit

@@ -44,7 +44,7 @@ The cable
     does not converge (long sections, large |sigma|) the sections are cut into equal parts,
     ``exp(N) = exp(N/2^k)^(2^k)``, whose series do; only beyond 64 parts is each section's
     exponential applied by Taylor terms on the vectors. With numba (:mod:`tethercs.chain_kernels`)
-    few points take the same series march compiled, point by point.
+    the same series march runs compiled, for any number of points.
 
 The body
     Three in-plane degrees of freedom ``q = (zeta_A, u_A, theta)``: attachment displacement along
@@ -92,9 +92,10 @@ _PAIR_I = np.array([i for i, _ in PAIRS])
 _PAIR_J = np.array([j for _, j in PAIRS])
 _THETA = 1.0  # largest decay rate of a Taylor step of the exponential (larger are subdivided)
 _WIDE = 16  # up to this many points, every section's propagator is built at once
-_KERNEL_POINTS = 64  # up to this many, the compiled series march (measured crossover with the
-# numpy series 64-128 points on 64-128 sections: benchmarks/bench_roots.py)
-_CHUNK = 2048  # points marched together over the sections
+_KERNEL_POINTS = 64  # up to this many, the compiled series march on the cached plan of a
+# radius rounded up (the plan search costs more than their march); more: a plan per block
+_CHUNK = 1024  # points of similar |sigma| marched together, on a plan for the largest (2048
+# cost 5-10 % more: bench_coupled.py)
 _FAST_LIMIT = 4.0  # largest balanced exponent norm the fast path accepts
 _GROUP_GROWTH = 2.0  # largest summed exponent norm of sections multiplied as 4x4 matrices
 _SERIES_DEGREES = (24, 48)  # sigma-Taylor degrees of the section propagators tried in turn
@@ -409,7 +410,10 @@ class CoupledChain:
         found = self._series_for(sigma, bucketed=False)
         if found is None:
             return self._top_state_long(sigma, derivative)
-        chain, plan, _ = found
+        chain, plan, weight = found
+        kernels = compiled_kernels()
+        if kernels is not None:
+            return kernels.coupled_series(chain, sigma, derivative, plan, weight, _SERIES_GROWTH)
         return chain._top_state_series(sigma, derivative, *plan)
 
     def top_state_at(self, x):
@@ -1047,7 +1051,15 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
         return self._body_coefficients(s, derivative)
 
     def _coefficients_at(self, s):
-        return self._body_coefficients(s, True)
+        """The body's coefficients and their derivatives at one complex s by Horner's rule on
+        their polynomials, in plain Python arithmetic (a Newton step)."""
+        values = []
+        for row in self._body_polynomials()[1]:
+            acc = row[6]
+            for c in row[5::-1]:
+                acc = acc * s + c
+            values.append(acc)
+        return values[:6], values[6:]
 
     def cable_stiffness(self, s):
         """The cable's normal dynamic stiffness at the top [N/m]: the normal force per unit
@@ -1078,36 +1090,66 @@ class CoupledCharacteristicFunction(CharacteristicFunction):
         return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
 
     def _body_coefficients(self, s, derivative):
-        """``c_ij = det[col_i, col_j, b]`` of the top conditions, and their derivatives.
+        """``c_ij = det[col_i, col_j, b]`` of the top conditions, and their derivatives, at
+        the points ``s``: each a real polynomial of degree at most 6 in s
+        (:meth:`_body_polynomials`), summed with the powers of s as one matrix product
+        (complex: BLAS serves this short real product, 7 powers deep, 4x slower).
 
         The columns of the state ``(zeta, beta, u, tau/T0)`` in the three top conditions are
         ``B3[:, 0]``, ``(T0, 0, 0)``, ``B3[:, 1]`` and ``(0, T0, 0)``; ``b = B3[:, 2]`` is
         theta's column.
         """
-        M, C, K = self._lists()
-        B = [[(M[i][j] * s + C[i][j]) * s + K[i][j] for j in range(3)] for i in range(3)]
-        dB = [[2.0 * M[i][j] * s + C[i][j] for j in range(3)] for i in range(3)]
-        T0 = self._T0
-        z, u, b = ([B[r][col] for r in range(3)] for col in range(3))
-        c = top_determinants(z, u, b, T0)
-        c[4] = c[4] + 0.0 * s
-        if not derivative:
-            return c, None
-        dz, du, db = ([dB[r][col] for r in range(3)] for col in range(3))
-        dc = [-T0 * (dz[1] * b[2] + z[1] * db[2] - dz[2] * b[1] - z[2] * db[1]),
-              _det3(dz, u, b) + _det3(z, du, b) + _det3(z, u, db),
-              T0 * (dz[0] * b[2] + z[0] * db[2] - dz[2] * b[0] - z[2] * db[0]),
-              T0 * (du[1] * b[2] + u[1] * db[2] - du[2] * b[1] - u[2] * db[1]),
-              T0 * T0 * db[2] + 0.0 * s,
-              T0 * (du[0] * b[2] + u[0] * db[2] - du[2] * b[0] - u[2] * db[0])]
-        return c, dc
+        s = np.asarray(s, dtype=complex)
+        coefficients = self._body_polynomials()[2][:12 if derivative else 6]
+        powers = np.empty((coefficients.shape[1],) + s.shape, complex)
+        powers[0] = 1.0
+        for k in range(1, powers.shape[0]):
+            np.multiply(powers[k - 1], s, out=powers[k])
+        values = (coefficients @ powers.reshape(powers.shape[0], -1)).reshape((-1,) + s.shape)
+        return list(values[:6]), (list(values[6:]) if derivative else None)
 
-    def _lists(self):
-        lists = self.__dict__.get("_body_lists")
-        if lists is None:
-            lists = self.__dict__["_body_lists"] = tuple(a.tolist() for a in
-                                                         (self._M, self._C, self._K))
-        return lists
+    def _body_polynomials(self):
+        """Coefficients (lowest power first) of the six ``c_ij`` and their derivatives,
+        shape (12, 7), the same as lists and as complex numbers: the determinants of
+        :func:`top_determinants` multiplied out as polynomials. Cached against the body
+        matrices and tension themselves (the root finder and the closed loop evaluate copies
+        with other matrices)."""
+        key = (self._M, self._C, self._K, self._T0)
+        cached = self.__dict__.get("_body_polynomial_cache")
+        if cached is None or any(a is not b for a, b in zip(cached[0], key)):
+            M, C, K = (np.asarray(a, dtype=float) for a in key[:3])
+            B = [[_Polynomial(np.array([K[i, j], C[i, j], M[i, j], 0, 0, 0, 0]))
+                  for j in range(3)] for i in range(3)]
+            z, u, b = ([B[r][col] for r in range(3)] for col in range(3))
+            table = np.zeros((12, 7))
+            for k, poly in enumerate(top_determinants(z, u, b, float(self._T0))):
+                table[k] = poly.c
+                table[6 + k, :6] = poly.c[1:] * np.arange(1, 7)
+            cached = self.__dict__["_body_polynomial_cache"] = key, (
+                table, table.tolist(), table.astype(complex))
+        return cached[1]
+
+
+class _Polynomial:
+    """A real polynomial of degree at most 6 (coefficients ``c``, lowest power first, always
+    7 of them) with the arithmetic :func:`top_determinants` uses: products of up to three
+    quadratics are convolutions, truncated to the 7 coefficients they fill."""
+
+    def __init__(self, c):
+        self.c = c
+
+    def __add__(self, other):
+        return _Polynomial(self.c + other.c)
+
+    def __sub__(self, other):
+        return _Polynomial(self.c - other.c)
+
+    def __mul__(self, other):
+        if isinstance(other, _Polynomial):
+            return _Polynomial(np.convolve(self.c, other.c)[:7])
+        return _Polynomial(self.c * other)
+
+    __rmul__ = __mul__
 
 
 def top_determinants(z, u, b, T0):

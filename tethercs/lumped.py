@@ -52,7 +52,9 @@ def lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=None, 
     -------
     control.StateSpace
         With named inputs, outputs and states: ``2 (N - 1 + n)`` states for the ``n`` body
-        coordinates of the plane.
+        coordinates of the plane (the paper's string of masses; a rigid body along the cable
+        replaces its node by its own coordinates). With bodies along the cable, each body's
+        own inputs and outputs follow the top body's (named as in the exact response).
 
     Raises
     ------
@@ -114,17 +116,18 @@ def static_state(G, **displacements):
         raise CaseError("G", getattr(G, "name", G), "a model from lumped_ss (states: "
                         "positions, then their rates named ..._dot)")
     nodes = [k for k, s in enumerate(names[:size]) if s.rsplit("_", 1)[-1].isdigit()]
-    body = [s for s in names[len(nodes):size]]
+    coordinates = [k for k in range(size) if k not in set(nodes)]  # bodies' (along the cable
+    body = [names[k] for k in coordinates]                          # too) and the top body's
     for key in displacements:
         if key not in body:
             raise CaseError(key, displacements[key], f"a body coordinate: {', '.join(body)}")
     q = np.array([float(displacements.get(s, 0.0)) for s in body])
     # At rest, the cable rows of dv/dt = -Mz^-1 Kz z vanish: K_cc y_c = -K_cb q.
-    stiffness = -np.asarray(G.A)[size:size + len(nodes), :size]
-    y = np.linalg.solve(stiffness[:, nodes], -stiffness[:, len(nodes):] @ q)
+    stiffness = -np.asarray(G.A)[size + np.array(nodes, dtype=int), :size]
+    y = np.linalg.solve(stiffness[:, nodes], -stiffness[:, coordinates] @ q)
     x = np.zeros(len(names))
     x[nodes] = y
-    x[len(nodes):size] = q
+    x[coordinates] = q
     return x
 
 
@@ -299,7 +302,12 @@ def _statespace_json(matrices, names, name, extra):
 
     known = {s.name: s.unit for table in (INPUT_SIGNALS, OUTPUT_SIGNALS)
              for signals in table.values() for s in signals}
-    units = {n: known.get(n, "") for n in names["inputs"] + names["outputs"]}
+    def unit(name):  # a body along the cable's signal: its name, "_", the top body's
+        parts = name.split("_")
+        return next((known[q] for q in ("_".join(parts[k:]) for k in range(len(parts)))
+                     if q in known), "")
+
+    units = {n: unit(n) for n in names["inputs"] + names["outputs"]}
     return json.dumps({"name": name, **{k: v.tolist() for k, v in matrices.items()}, **names,
                        "units": units, "metadata": extra}, indent=1) + "\n"
 
