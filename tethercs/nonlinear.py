@@ -52,7 +52,7 @@ from .equilibrium import meets_fluid_at_buoyancy
 from .errors import CaseError, EquilibriumError, TethercsError
 from .lower_end import refuse_free
 from .signals import _OUTPUT_UNITS, NONLINEAR_INPUTS, NONLINEAR_OUTPUTS  # noqa: F401
-from .linear import (dimensional_derivatives, mass_properties, operating_aerodynamics,
+from .linear import (CableLine, dimensional_derivatives, mass_properties, operating_aerodynamics,
                      pitch_rotation)
 
 __all__ = [
@@ -81,6 +81,7 @@ _GUST = slice(0, 3)
 _FORCE = slice(3, 6)
 _MOMENT = slice(6, 9)
 _CONTROL = slice(11, 13)
+_WINCH = 13  # cable paid out at the anchor: the cable's end moves along the anchor's tangent
 _BODY_STATES = ("cm_x", "cm_y", "cm_z", "cm_vx", "cm_vy", "cm_vz", "phi", "theta", "psi",
                 "p", "q", "r")  # a rigid body's twelve (prefixed by its name along the cable)
 _IN_PLANE_RATES = {"cm_x": "cm_vx", "cm_z": "cm_vz", "theta": "q"}
@@ -597,6 +598,12 @@ class NonlinearModel:
         self.body_wind = float(getattr(eq, "wind_at_body", env.wind_speed))
         phi0 = eq.angle_anchor
         self.anchor_normal = np.array([math.sin(phi0), 0.0, -math.cos(phi0)])
+        # the winch pays out along the anchor's tangent: the outputs at the winch take that
+        # cable with the equilibrium's tension gradient and curvature at the anchor
+        self.anchor_tangent = np.array([-math.cos(phi0), 0.0, -math.sin(phi0)])
+        line = CableLine("longitudinal", cable.length, eq.tension_top, eq)
+        self.anchor_gradient = float(line.tension_gradient(0.0))
+        self.anchor_curvature = float(line.tangential_coefficients(0.0)[0])
         phit = eq.angle_top
         self.top_normal = np.array([math.sin(phit), 0.0, -math.cos(phit)])
 
@@ -787,7 +794,8 @@ class NonlinearModel:
         pos, vel, r_cm, v_cm, euler, omega = self._unpack(x)
         rotation = _euler_rotation(euler)
         (r_a, v_a), = self.top.points(r_cm, v_cm, rotation, omega)
-        anchor = u[..., 9, None] * self.anchor_normal + u[..., 10, None] * np.array([0, 1.0, 0])
+        anchor = (u[..., 9, None] * self.anchor_normal + u[..., 10, None] * np.array([0, 1.0, 0])
+                  + u[..., _WINCH, None] * self.anchor_tangent)
         points = np.zeros(anchor.shape[:-1] + (self._rows, 3))
         speeds = np.zeros_like(points)
         points[..., 0, :] = anchor
@@ -833,7 +841,7 @@ class NonlinearModel:
         Parameters
         ----------
         x : array_like, shape (..., nstates)
-        u : array_like, shape (..., 13)
+        u : array_like, shape (..., 14)
             Inputs in the order of :data:`NONLINEAR_INPUTS`.
 
         Returns
@@ -1063,7 +1071,8 @@ class NonlinearModel:
         r_cm, v_cm, euler, omega = (x[o + 3 * k:o + 3 * k + 3] for k in range(4))
         rotation = _sx_rotation(euler)
         (r_a, v_a), = self.top.symbolic_points(r_cm, v_cm, rotation, omega)
-        anchor = u[9] * ca.DM(self.anchor_normal) + u[10] * ca.DM([0.0, 1.0, 0.0])
+        anchor = (u[9] * ca.DM(self.anchor_normal) + u[10] * ca.DM([0.0, 1.0, 0.0])
+                  + u[_WINCH] * ca.DM(self.anchor_tangent))
         if not self.rigid:
             points = ca.vertcat(anchor.T, nodes[:, :3], r_a.T)
             speeds = ca.vertcat(ca.DM.zeros(1, 3), nodes[:, 3:], v_a.T)
@@ -1140,9 +1149,11 @@ class NonlinearModel:
 
         return ca.vertcat(
             r_cm, euler, omega, ca.dot(top, ca.DM(self.top_normal)), top[1],
-            at_end(elevation[0], elevation[1]), at_end(elevation[2], elevation[3]),
+            at_end(elevation[0], elevation[1]) - self.anchor_curvature * u[_WINCH],
+            at_end(elevation[2], elevation[3]),
             at_end(side[0], side[1]), at_end(side[2], side[3]),
-            ca.fmax(at_end(tension[-1], tension[-2]), 0.0))
+            ca.fmax(at_end(tension[-1], tension[-2]), 0.0),
+            ca.fmax(at_end(tension[0], tension[1]) - self.anchor_gradient * u[_WINCH], 0.0))
 
     # ---------------------------------------------------------------------------- outputs
 
@@ -1152,11 +1163,11 @@ class NonlinearModel:
         Parameters
         ----------
         x : array_like, shape (..., nstates)
-        u : array_like, shape (..., 13)
+        u : array_like, shape (..., 14)
 
         Returns
         -------
-        ndarray, shape (..., 16)
+        ndarray, shape (..., 17)
         """
         x, u = self._batch(x, u)
         return self._raw_outputs(x, u) - self._output_offset
@@ -1173,11 +1184,13 @@ class NonlinearModel:
         top = points[..., -1, :]
         links = self._links(points, speeds, u)[0]  # the links' force, their damping included
         tension = links[..., [-1, -2]]
+        winch = _at_end(links[..., :2]) - self.anchor_gradient * u[..., _WINCH, None]
         return np.concatenate([
             r_cm, euler, omega, (top @ self.top_normal)[..., None], top[..., 1:2],
-            _at_end(elevation[..., :2]), _at_end(elevation[..., 2:]),
-            _at_end(side[..., :2]), _at_end(side[..., 2:]),
-            np.maximum(_at_end(tension), 0.0)], axis=-1)  # a slack end link pulls nothing
+            _at_end(elevation[..., :2]) - self.anchor_curvature * u[..., _WINCH, None],
+            _at_end(elevation[..., 2:]), _at_end(side[..., :2]), _at_end(side[..., 2:]),
+            np.maximum(_at_end(tension), 0.0), np.maximum(winch, 0.0)],
+            axis=-1)  # a slack end link pulls nothing
 
     @functools.cached_property
     def _output_offset(self):
@@ -1895,8 +1908,8 @@ def nonlinear_system(sys, elements=20, *, stretch=1e-6, name=None):
     >>> bool(abs(nl.dynamics(0, nl.x_eq, nl.u_eq)).max() < 1e-4)  # the static residual
     True
     >>> plant = control.linearize(nl, nl.x_eq, nl.u_eq)  # exact, with the signal names
-    >>> plant.output_labels[-1]
-    'tension_A'
+    >>> plant.output_labels[-2:]
+    ['tension_A', 'tension_anchor']
 
     Simulate from the equilibrium (python-control's default ``X0 = 0`` puts every node at the
     anchor, which is refused), with the stiff integrator options of the model:
