@@ -5,12 +5,15 @@ Reference: the work the search does in the default region of the same case. In 3
 Python-level Taylor march (the cliff: sections too long for the sigma-series plan), and the CPU
 time stays within the issue's target, 4x the default region's (measured 3.0-3.6x on a busy
 2-core machine with numba; CPU time, the median of three searches, is robust to the load).
-Without numba the numpy march serves, measured 4.4-5.4x: 8x allowed there.
+Without numba the numpy march serves, measured 4.4-5.4x: 8x allowed there. The searches run
+with one BLAS thread: a threaded BLAS counts its threads' waiting as CPU time, which grows with
+the machine's load (7.2x measured under a load of 4) and says nothing about the algorithm.
 """
 
 import time
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 import tethercs as tc
 from tethercs.cable import compiled_kernels
@@ -33,9 +36,10 @@ def test_three_times_the_region_has_no_cliff(monkeypatch):
         region = tuple(k * v for v in base)
         times = []
         for _ in range(3):
-            start = time.process_time()
-            rs = tc.roots(tc.linearize(system), "longitudinal", region)  # fresh chains
-            times.append(time.process_time() - start)
+            with threadpool_limits(1, "blas"):
+                start = time.process_time()
+                rs = tc.roots(tc.linearize(system), "longitudinal", region)  # fresh chains
+                times.append(time.process_time() - start)
             assert rs.certified
         cost[k] = float(np.median(times))
     assert cost[3] < (4.0 if compiled_kernels() is not None else 8.0) * cost[1], cost

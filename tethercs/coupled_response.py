@@ -122,7 +122,8 @@ def coupled_transfer(lin, inputs=None, outputs=None, name="tethercs_longitudinal
     """
     basis = coupled_basis(lin.longitudinal)[:, _ORDER]
     signals = plane_signals(lin, "longitudinal", basis, tangential=True).select(inputs, outputs)
-    cable = CoupledCable(lin.longitudinal.cable, tolerance, segments, order)
+    cable = CoupledCable(lin.longitudinal.cable, tolerance, segments, order,
+                         winch=bool(np.any(signals.winch)))
     return CoupledTransfer(cable, lin.longitudinal, signals, name)
 
 
@@ -145,10 +146,15 @@ class CoupledCable:
         A fixed number of sections instead.
     order : {2, 4}
         Magnus order of the sections.
+    winch : bool
+        Whether the winch's column of ``xi`` and ``eta`` is used, and so enters the error
+        estimate (it converges more slowly than the others: without a winch input it would
+        only add sections).
     """
 
-    def __init__(self, line, tolerance, segments=None, order=4):
+    def __init__(self, line, tolerance, segments=None, order=4, winch=True):
         self.line = line
+        self._checked = slice(None) if winch else slice(0, 3)  # xi/eta columns the estimate sees
         self.tolerance, self.segments, self.order = check_integration(tolerance, segments, order)
         self.reference = math.pi / line.travel_time
         self._exponents = {}  # section count -> Magnus exponents
@@ -189,10 +195,14 @@ class CoupledCable:
     def _change(self, n, probes):
         """Richardson-corrected relative change of the imbedding from n to 2n sections (each
         of R, xi, Q, eta relative to its largest entry)."""
-        a, b = (self._probe_imbedding(k, probes) for k in (n, 2 * n))
+        a, b = (self._checked_columns(self._probe_imbedding(k, probes)) for k in (n, 2 * n))
         change = max(float(np.abs(u - v).max() / max(np.abs(v).max(), 1e-300))
                      for u, v in zip(a, b))
         return change * 2 ** self.order / (2 ** self.order - 1)
+
+    def _checked_columns(self, imbedding):
+        R, xi, Q, eta = imbedding
+        return R, xi[..., self._checked], Q, eta[..., self._checked]
 
     def _probe_imbedding(self, n, probes):
         """The forced imbedding of n sections at a band's probes (cached: the next trial's n
