@@ -23,7 +23,8 @@ from .coupled import coupled_basis
 from .coupled_junctions import coupled_junctions_of
 from .coupled_response import (_CHUNK, _ORDER, _X, _Y, CoupledCable, CoupledTransfer,
                                _augmented_exponents, _propagators, imbedding_step)
-from .junction_response import BodyTransfer, body_signals, junction_loads
+from .junction_response import BodyTransfer, junction_loads
+from .signals import body_signals
 from .junctions import pieces_of, section_counts
 from .linear import plane_signals
 
@@ -168,7 +169,7 @@ def coupled_junction_transfer(lin, inputs=None, outputs=None, name="tethercs_lon
     """The coupled theory's longitudinal transfer with bodies along the cable.
 
     Parameters and returns as :func:`tethercs.coupled_response.coupled_transfer`; the
-    signals are the top body's and each body's (:func:`tethercs.junction_response.body_signals`).
+    signals are the top body's and each body's (:func:`tethercs.signals.body_signals`).
     """
     pm = lin.longitudinal
     full = plane_signals(lin, "longitudinal", coupled_basis(pm)[:, _ORDER])

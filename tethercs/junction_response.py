@@ -2,7 +2,8 @@
 
 Every input at once: the top body's forces, moments and control, the gusts (on the cable, the
 top body and every body along it), the anchor's motion, and each body's own forces and moments
-(:func:`body_signals`); every output: the top body's and each body's displacements.
+(:func:`tethercs.signals.body_signals`); every output: the top body's and each body's
+displacements.
 
 The cable below the top body is carried from the anchor up in an **imbedding**: the
 displacements at ``s`` are a linear function of the loads there plus a particular part,
@@ -33,74 +34,17 @@ The curvature-coupled theory: :mod:`tethercs.coupled_junction_response`.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from .frequency import ExactTransfer, _Engine, _outputs, _solve, check_finite
-from .junctions import _normal, junctions_of, pieces_of, section_counts
-from .signals import Signal, _signal_indices
+from .junctions import junctions_of, pieces_of, section_counts
+from .signals import _signal_indices, body_signals
 from .validation import check_order, check_segments, check_tolerance
 
-__all__ = ["junction_transfer", "body_signals", "BodyTransfer", "junction_loads"]
+__all__ = ["junction_transfer", "BodyTransfer", "junction_loads"]
 
 # the paper's lumped model with bodies refuses these inputs (tethercs.string_lumped)
 _REFUSED_INPUTS = ("gust", "anchor")
-
-_ROWS = {"longitudinal": ("F_x", "F_z", "M_y"), "lateral": ("F_y", "M_x", "M_z")}
-_COORDINATES = {"longitudinal": ("x_cm", "z_cm", "theta"), "lateral": ("y_cm", "phi", "psi")}
-_UNITS = {"F": "N", "M": "N m"}
-_AXES = {"x": "x (forward)", "y": "y (starboard)", "z": "z (down)"}
-_ROTATIONS = {"theta": "pitch (nose up)", "phi": "roll (starboard down)",
-              "psi": "yaw (nose to starboard)"}
-
-
-def body_signals(system, states, plane):
-    """The inputs and outputs of the bodies along the cable in one plane.
-
-    Names are the body's name, an underscore and the top body's name of the same quantity
-    (``payload_F_x``, ``payload_z_cm``; python-control refuses dots). A point body has the
-    plane's forces (``F_x``, ``F_z``; ``F_y``) and its displacements (``x_cm``, ``z_cm`` and
-    ``zeta``, along the bisector normal of its kink; ``y_cm``); a rigid body also the plane's
-    moments about its mass centre (``M_y``; ``M_x``, ``M_z``) and rotations (``theta``;
-    ``phi``, ``psi``). In the paper's theory a point body moves along the bisector normal
-    only, and a force on it enters by its component along that normal.
-
-    Parameters
-    ----------
-    system : TetheredSystem
-    states : sequence
-        The bodies' equilibrium states (``Equilibrium.bodies``).
-    plane : {"longitudinal", "lateral"}
-
-    Returns
-    -------
-    inputs : list of (Signal, body index, load row)
-        The row of the body's generalised load (``F_x, F_z, M_y`` or ``F_y, M_x, M_z``).
-    outputs : list of (Signal, body index, ndarray (3,))
-        Weights on the body's displacement (``x, z, theta`` or ``y, phi, psi``).
-    """
-    ins, outs = [], []
-    for k, (body, state) in enumerate(zip(system.cable.bodies, states)):
-        count = 3 if body.is_rigid else (2 if plane == "longitudinal" else 1)
-        where = f"the body {body.name!r} along the cable"
-        for row, name in enumerate(_ROWS[plane][:count]):
-            kind = ("external force on " + where + " along " + _AXES[name[-1]]
-                    if name[0] == "F" else f"external moment on {where} about its mass "
-                    f"centre, about {name[-1]}")
-            ins.append((Signal(f"{body.name}_{name}", _UNITS[name[0]], kind), k, row))
-        for row, name in enumerate(_COORDINATES[plane][:count]):
-            kind = (f"displacement of {where} along {_AXES[name[0]]}" if name.endswith("_cm")
-                    else f"{_ROTATIONS[name]} of {where}")
-            outs.append((Signal(f"{body.name}_{name}", "m" if name.endswith("_cm") else "rad",
-                                kind), k, np.eye(3)[row]))
-        if plane == "longitudinal" and not body.is_rigid:
-            angle = _normal(state)[0]
-            outs.append((Signal(f"{body.name}_zeta", "m", f"displacement of {where} along the "
-                                "bisector of its kink's normals (upwind and up)"), k,
-                         np.array([math.sin(angle), -math.cos(angle), 0.0])))
-    return ins, outs
-
 
 def junction_loads(junctions, gusts, forced, own=True):
     """Each junction's loads (3, c) per forcing column.
@@ -123,8 +67,8 @@ def junction_loads(junctions, gusts, forced, own=True):
 
 class BodyTransfer(ExactTransfer):
     """An exact transfer with bodies along the cable: the top body's signals and each body's
-    (:func:`body_signals`), in the order asked for. A theory's subclass solves the cable
-    (:meth:`_solve`).
+    (:func:`tethercs.signals.body_signals`), in the order asked for. A theory's subclass solves
+    the cable (:meth:`_solve`).
 
     Parameters
     ----------
@@ -134,7 +78,7 @@ class BodyTransfer(ExactTransfer):
     full : PlaneSignals
         The top body's signals on the theory's coordinates.
     body_in, body_out : list
-        :func:`body_signals`.
+        :func:`tethercs.signals.body_signals`.
     inputs, outputs : str or sequence of str or None
         The signals asked for (None: the top body's, then the bodies').
     name : str
@@ -327,7 +271,8 @@ class PaperBodyTransfer(BodyTransfer):
 def junction_transfer(model, plane, inputs, outputs, tolerance, segments, order, name,
                       theory=None):
     """The paper's theory's exact transfer of a plane with bodies along the cable: every
-    input and output of the top body and of each body (:func:`body_signals`)."""
+    input and output of the top body and of each body
+    (:func:`tethercs.signals.body_signals`)."""
     pm = model.plane(plane)
     line = pm.cable
     body_in, body_out = body_signals(line.equilibrium.system, line.equilibrium.bodies, plane)
@@ -338,6 +283,6 @@ def junction_transfer(model, plane, inputs, outputs, tolerance, segments, order,
 
 
 def body_signals_of(model, plane):
-    """:func:`body_signals` of a linear model's plane."""
+    """:func:`tethercs.signals.body_signals` of a linear model's plane."""
     line = model.plane(plane).cable
     return body_signals(line.equilibrium.system, line.equilibrium.bodies, plane)

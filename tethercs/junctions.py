@@ -44,6 +44,7 @@ from .chain_numerics import sample_points
 from .errors import CaseError
 from .linear import (assemble_6dof, cross_matrix, dimensional_derivatives, pitch_rotation,
                      stratified)
+from .signals import kink_bisector
 
 __all__ = ["Junction", "PointJunction", "RigidJunction", "JunctionChain", "junctions_of",
            "discretize_with_junctions", "link_lengths", "refuse_bodies", "rigid_parts", "Piece",
@@ -194,7 +195,7 @@ class PointJunction(Junction):
 
 def _normal(state):
     """The bisector of the kink: the normal the first-order theory uses at the body."""
-    angle = 0.5 * (state.angle_below + state.angle_above)
+    angle = kink_bisector(state)
     return angle, np.array([-math.sin(angle), math.cos(angle)])  # cable frame (X, Z)
 
 

@@ -3,21 +3,26 @@
 This module owns the catalogue of signals: :class:`Signal` (a name, its SI unit, its meaning
 and sign), the inputs and outputs of each plane of the linear models (:data:`INPUT_SIGNALS`,
 :data:`OUTPUT_SIGNALS`), those of the nonlinear model (:data:`NONLINEAR_INPUTS`,
-:data:`NONLINEAR_OUTPUTS`), the choice of signals by name with its errors, and python-control
-system names (no dots). The linear maps from the signals to the equations stay with the linear
-model (:func:`tethercs.linear.plane_signals`). The names stay importable from
+:data:`NONLINEAR_OUTPUTS`), the choice of signals by name with its errors, python-control
+system names (no dots), and the signals of the bodies along the cable (:func:`body_signals`).
+The linear maps from the signals to the equations stay with the linear model
+(:func:`tethercs.linear.plane_signals`). The names stay importable from
 :mod:`tethercs.linear`, :mod:`tethercs.nonlinear` and :mod:`tethercs.frequency`.
 """
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass
+
+import numpy as np
 
 from .errors import CaseError
 
 __all__ = ["Signal", "INPUT_SIGNALS", "OUTPUT_SIGNALS", "NONLINEAR_INPUTS",
-           "NONLINEAR_OUTPUTS", "rigid_body_signals"]
+           "NONLINEAR_OUTPUTS", "BODY_INPUTS",
+           "BODY_OUTPUTS", "body_signals", "kink_bisector"]
 
 
 @dataclass(frozen=True)
@@ -107,26 +112,70 @@ OUTPUT_SIGNALS = {
 }
 
 
-RIGID_BODY_INPUTS = {"longitudinal": ("F_x", "F_z", "M_y"), "lateral": ("F_y", "M_x", "M_z")}
-RIGID_BODY_OUTPUTS = {"longitudinal": ("x_cm", "z_cm", "theta"),
-                      "lateral": ("y_cm", "phi", "psi")}
+BODY_INPUTS = {"longitudinal": ("F_x", "F_z", "M_y"), "lateral": ("F_y", "M_x", "M_z")}
+"""A body's generalised loads along the cable, rows of its junction's load vector: a point
+body has the plane's forces (the first two; laterally the first), a rigid body all three."""
+BODY_OUTPUTS = {"longitudinal": ("x_cm", "z_cm", "theta"), "lateral": ("y_cm", "phi", "psi")}
+"""A body's displacement (mass centre, then rotations), counted as :data:`BODY_INPUTS`."""
+
+_UNITS = {"F": "N", "M": "N m"}
+_AXES = {"x": "x (forward)", "y": "y (starboard)", "z": "z (down)"}
+_ROTATIONS = {"theta": "pitch (nose up)", "phi": "roll (starboard down)",
+              "psi": "yaw (nose to starboard)"}
 
 
-def rigid_body_signals(name, plane):
-    """A rigid body's own inputs and outputs along the cable: the top body's of the same
-    quantity, prefixed by the body's name and an underscore (``hull_F_y``, ``hull_psi``).
+def kink_bisector(state):
+    """The elevation angle of the bisector of a point body's kink [rad]: its normal
+    ``(-sin, cos)`` in the cable frame (X, Z) is the one the paper's theory moves it along."""
+    return 0.5 * (state.angle_below + state.angle_above)
+
+
+def body_signals(system, states, plane):
+    """The inputs and outputs of the bodies along the cable in one plane: the one definition
+    the exact responses, the lumped models and the docs use.
+
+    Names are the body's name, an underscore and the top body's name of the same quantity
+    (``payload_F_x``, ``payload_z_cm``; python-control refuses dots). A point body has the
+    plane's forces (``F_x``, ``F_z``; ``F_y``) and its displacements (``x_cm``, ``z_cm`` and
+    ``zeta``, along the bisector normal of its kink; ``y_cm``); a rigid body also the plane's
+    moments about its mass centre (``M_y``; ``M_x``, ``M_z``) and rotations (``theta``;
+    ``phi``, ``psi``). In the paper's theory a point body moves along the bisector normal
+    only, and a force on it enters by its component along that normal.
+
+    Parameters
+    ----------
+    system : TetheredSystem
+    states : sequence
+        The bodies' equilibrium states (``Equilibrium.bodies``).
+    plane : {"longitudinal", "lateral"}
 
     Returns
     -------
-    inputs, outputs : tuple of Signal
+    inputs : list of (Signal, body index, load row)
+        The row of the body's generalised load (:data:`BODY_INPUTS`).
+    outputs : list of (Signal, body index, ndarray (3,))
+        Weights on the body's displacement (:data:`BODY_OUTPUTS`).
     """
-    def prefixed(table, names):
-        signals = {s.name: s for s in table[plane]}
-        return tuple(Signal(f"{name}_{n}", signals[n].unit, f"{signals[n].description} (of "
-                            f"the body {name!r} along the cable)") for n in names)
-
-    return prefixed(INPUT_SIGNALS, RIGID_BODY_INPUTS[plane]), prefixed(
-        OUTPUT_SIGNALS, RIGID_BODY_OUTPUTS[plane])
+    ins, outs = [], []
+    for k, (body, state) in enumerate(zip(system.cable.bodies, states)):
+        count = 3 if body.is_rigid else (2 if plane == "longitudinal" else 1)
+        where = f"the body {body.name!r} along the cable"
+        for row, name in enumerate(BODY_INPUTS[plane][:count]):
+            kind = ("external force on " + where + " along " + _AXES[name[-1]]
+                    if name[0] == "F" else f"external moment on {where} about its mass "
+                    f"centre, about {name[-1]}")
+            ins.append((Signal(f"{body.name}_{name}", _UNITS[name[0]], kind), k, row))
+        for row, name in enumerate(BODY_OUTPUTS[plane][:count]):
+            kind = (f"displacement of {where} along {_AXES[name[0]]}" if name.endswith("_cm")
+                    else f"{_ROTATIONS[name]} of {where}")
+            outs.append((Signal(f"{body.name}_{name}", "m" if name.endswith("_cm") else "rad",
+                                kind), k, np.eye(3)[row]))
+        if plane == "longitudinal" and not body.is_rigid:
+            angle = kink_bisector(state)
+            outs.append((Signal(f"{body.name}_zeta", "m", f"displacement of {where} along the "
+                                "bisector of its kink's normals (upwind and up)"), k,
+                         np.array([math.sin(angle), -math.cos(angle), 0.0])))
+    return ins, outs
 
 
 def _signal_indices(names, allowed, field_name, plane):

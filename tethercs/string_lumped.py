@@ -21,7 +21,7 @@ a rigid body), a rigid body's coordinates (``<name>_y_cm``, ``<name>_phi``, ``<n
 mass centre's displacement and its small rotation), the top body's coordinates (``zeta_A``,
 ``theta`` or ``y_A``, ``phi``, ``psi``) and their rates (``..._dot``). Each body along the
 cable has its own inputs and outputs, named as in the exact response
-(:func:`tethercs.junction_response.body_signals`, :func:`tethercs.signals.rigid_body_signals`).
+(:func:`tethercs.signals.body_signals`).
 
 :func:`tethercs.lumped_ss` reaches it through the paper's theory
 (:class:`tethercs.theories.paper.PaperTheory`); it lives below the theories, which it serves.
@@ -29,11 +29,14 @@ cable has its own inputs and outputs, named as in the exact response
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .cable import altitude_stiffness
 from .errors import CaseError
 from .junctions import RigidJunction, junctions_of, link_lengths
+from .signals import kink_bisector
 
 __all__ = ["string_lumped"]
 
@@ -369,36 +372,37 @@ def _chain_coordinates(system, plane, layout, stations, pm):
 
 
 _RIGID_COORDINATES = {"lateral": ("y_cm", "phi", "psi")}
-_RIGID_PARTS = {"F_y": 0, "M_x": 1, "M_z": 2, "y_cm": 0, "phi": 1, "psi": 2}  # coordinates
+
+
+def _node_normal(state, plane):
+    """A point body's node direction on its displacement (x, z, theta) or (y, phi, psi)."""
+    if plane == "lateral":
+        return np.eye(3)[0]
+    angle = kink_bisector(state)
+    return np.array([math.sin(angle), -math.cos(angle), 0.0])
 
 
 def _chain_signals(model, plane, inputs, outputs):
     """The top body's signals (the inputs that load the cable refused by name) and each body's
-    own, body by body: (Signal, body index, coefficient, rigid coordinate or None)."""
-    from .junction_response import _REFUSED_INPUTS, body_signals_of
-    from .junctions import _normal
-    from .signals import _signal_indices, rigid_body_signals
+    own (:func:`tethercs.signals.body_signals`): (Signal, body index, coefficient, rigid
+    coordinate or None). A point body's node moves along the normal of its kink's bisector
+    (or along y): a force enters, and a displacement is read, by its component along it."""
+    from .junction_response import _REFUSED_INPUTS
+    from .signals import _signal_indices, body_signals
 
     system = model.equilibrium.system
     signals = model.signals(plane)
     allowed = [n for n in signals.input_names if not any(w in n for w in _REFUSED_INPUTS)]
-    described = {entry[0].name: entry[0] for entry in sum(body_signals_of(model, plane), [])}
+    body_in, body_out = body_signals(system, model.equilibrium.bodies, plane)
+    normal = [_node_normal(state, plane) for state in model.equilibrium.bodies]
     bodies_in, bodies_out = [], []
-    for k, (body, state) in enumerate(zip(system.cable.bodies, model.equilibrium.bodies)):
-        if body.is_rigid:
-            ins, outs = rigid_body_signals(body.name, plane)
-            base = len(body.name) + 1
-            bodies_in += [(s, k, 1.0, _RIGID_PARTS[s.name[base:]]) for s in ins]
-            bodies_out += [(s, k, 1.0, _RIGID_PARTS[s.name[base:]]) for s in outs]
-            continue
-        # the node moves along the normal n of the kink's bisector (or along y)
-        angle = _normal(state)[0]
-        n = {"x": np.sin(angle), "z": -np.cos(angle), "y": 1.0, "zeta": 1.0}
-        forces, shifts = (("F_y",), ("y_cm",)) if plane == "lateral" else (
-            ("F_x", "F_z"), ("x_cm", "z_cm", "zeta"))
-        bodies_in += [(described[f"{body.name}_{f}"], k, n[f[-1]], None) for f in forces]
-        bodies_out += [(described[f"{body.name}_{m}"], k, n[m.removesuffix("_cm")], None)
-                       for m in shifts]
+    for signal, k, row in body_in:
+        rigid = system.cable.bodies[k].is_rigid
+        bodies_in.append((signal, k, 1.0 if rigid else normal[k][row], row if rigid else None))
+    for signal, k, weights in body_out:
+        rigid = system.cable.bodies[k].is_rigid
+        bodies_out.append((signal, k, 1.0 if rigid else float(weights @ normal[k]),
+                           int(np.argmax(weights)) if rigid else None))
     names = allowed + [s.name for s, *_ in bodies_in]
     for name in [] if inputs is None else [inputs] if isinstance(inputs, str) else inputs:
         if name in signals.input_names and name not in allowed:

@@ -275,32 +275,24 @@ def _body_signal_maps(nonlinear):
     of C), named as in the exact response: a point body's force ``F_x``, ``F_z`` in F (whole:
     the coupled theory moves the node both ways) and its displacement ``x_cm``, ``z_cm`` and
     ``zeta`` (along the normal of the statics' kink bisector); a rigid body's ``F_x``, ``F_z``,
-    ``M_y`` and ``x_cm``, ``z_cm``, ``theta`` (:func:`tethercs.signals.rigid_body_signals`).
+    ``M_y`` and ``x_cm``, ``z_cm``, ``theta`` (:func:`tethercs.signals.body_signals`).
     """
-    from ..junctions import _normal
-    from ..signals import RIGID_BODY_INPUTS, RIGID_BODY_OUTPUTS
+    from ..signals import body_signals
 
-    loads, slots = nonlinear.body_load_matrix() if nonlinear.system.cable.bodies else (None, {})
-    n = nonlinear.nstates
-    ins, outs = [], []
-    states = nonlinear.reference.bodies
-    for body, state in zip(nonlinear.system.cable.bodies, states):
-        own, where = slots[body.name], nonlinear.body_states(body.name)
-        force = {"F_x": 0, "F_z": 2, "M_y": 4}
-        names = RIGID_BODY_INPUTS["longitudinal"] if body.is_rigid else ("F_x", "F_z")
-        ins += [(f"{body.name}_{m}", loads[:, own.start + force[m]]) for m in names]
-        if body.is_rigid:
-            rows = {"x_cm": 0, "z_cm": 2, "theta": 7}
-            picks = {m: {where[rows[m]]: 1.0} for m in RIGID_BODY_OUTPUTS["longitudinal"]}
-        else:
-            angle = _normal(state)[0]
-            picks = {"x_cm": {where[0]: 1.0}, "z_cm": {where[2]: 1.0},
-                     "zeta": {where[0]: np.sin(angle), where[2]: -np.cos(angle)}}
-        for m, entries in picks.items():
-            row = np.zeros(n)
-            for k, value in entries.items():
-                row[k] = value
-            outs.append((f"{body.name}_{m}", row))
+    system = nonlinear.system
+    loads, slots = nonlinear.body_load_matrix() if system.cable.bodies else (None, {})
+    body_in, body_out = body_signals(system, nonlinear.reference.bodies, "longitudinal")
+    load_slot, state_slot = (0, 2, 4), (0, 2, 7)  # F_x, F_z, M_y and x, z, theta
+    ins = [(signal.name, loads[:, slots[system.cable.bodies[k].name].start + load_slot[row]])
+           for signal, k, row in body_in]
+    outs = []
+    for signal, k, weights in body_out:
+        where = nonlinear.body_states(system.cable.bodies[k].name)
+        row = np.zeros(nonlinear.nstates)
+        for slot, weight in zip(state_slot, weights):
+            if weight:
+                row[where[slot]] = weight
+        outs.append((signal.name, row))
     return ins, outs
 
 
