@@ -50,12 +50,7 @@ def test_a_body_of_nothing_is_the_plain_cable():
         assert np.allclose(_nearest(b, slow), slow, rtol=3e-6, atol=0)
 
 
-def test_inputs_and_bodies_the_lumped_model_cannot_take_are_refused():
-    sys = tc.load_case("delaurier1972_payload")
-    G = tc.lumped_ss(sys, "lateral", 10)
-    assert not any("gust" in n or "anchor" in n for n in G.input_labels)
-    with pytest.raises(tc.CaseError, match="inputs.*v_gust.*not built yet"):
-        tc.lumped_ss(sys, "lateral", 10, inputs="v_gust")
+def test_bodies_the_lumped_model_cannot_take_are_refused():
     # the paper's theory takes a rigid body laterally only (its pitch moves the cable above
     # it along itself): in the plane it names the coupled theory
     tandem = tc.load_case("tandem_aerostat")

@@ -43,9 +43,6 @@ from .validation import check_order, check_segments, check_tolerance
 
 __all__ = ["junction_transfer", "BodyTransfer", "junction_loads"]
 
-# the paper's lumped model with bodies refuses these inputs (tethercs.string_lumped)
-_REFUSED_INPUTS = ("gust", "anchor")
-
 def junction_loads(junctions, gusts, forced, own=True):
     """Each junction's loads (3, c) per forcing column.
 

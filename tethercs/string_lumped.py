@@ -83,7 +83,8 @@ def _junction_cable_matrices(line, lengths, body_nodes, junctions, signals):
     """:func:`_cable_matrices` on the piecewise-even nodes of a cable with bodies.
 
     A body is a node (:func:`tethercs.junctions.link_lengths`): it adds its mass ``m + m_a``,
-    drag damping and altitude stiffness (the junction's ``Z``). Its half cells take the
+    drag damping and altitude stiffness (the junction's ``Z``) and its gust load (the
+    junction's, along the node's normal). Its half cells take the
     coefficients of their own side, and the slope term ``(G - T') y'`` of each half cell is
     its own side's, by one-sided differences: the slope ``y'`` is discontinuous at the body and
     a central difference across it would leave an error of first order in h. The tension's
@@ -109,27 +110,35 @@ def _junction_cable_matrices(line, lengths, body_nodes, junctions, signals):
     lower = -T_mid[:-1] / h[:-1] + slope / span
     diagonal = T_mid[:-1] / h[:-1] + T_mid[1:] / h[1:] + stiffness[:-1]
     upper = -T_mid[1:] / h[1:] - slope / span
-    halves = {}
+    # the gust's loads on each half cell, on its own side of a body (none at the top's upper)
+    load_below, load_above = (signals.cable_load(x).T if signals.has_gust
+                              else np.zeros((N, len(signals.inputs))) for x in (below, above))
+    load = hb[:, None] * load_below + ha[:, None] * load_above
+    halves, own_loads = {}, {}
     for j, junction in zip(body_nodes, junctions):
         # each half cell's own slope term, one-sided: a y' with a = h/2 G - (T change over it)
         a_below = hb[j] * Gb[j] - (Tb[j] - T_mid[j])
         a_above = ha[j] * Ga[j] - (T_mid[j + 1] - Ta[j])
         lower[j] = -T_mid[j] / h[j] + a_below / h[j]
         upper[j] = -T_mid[j + 1] / h[j + 1] - a_above / h[j + 1]
+        gust = junction.gust_loads() @ signals.gust  # the body's own loads (3, n_in)
         if isinstance(junction, RigidJunction):  # each half cell moves with its attachment
-            halves[j] = ((-lower[j], hb[j] * mb[j], hb[j] * cb[j], hb[j] * eb[j]),
-                         (-upper[j], ha[j] * ma[j], ha[j] * ca[j], ha[j] * ea[j]))
+            halves[j] = ((-lower[j], hb[j] * mb[j], hb[j] * cb[j], hb[j] * eb[j],
+                          hb[j] * load_below[j]),
+                         (-upper[j], ha[j] * ma[j], ha[j] * ca[j], ha[j] * ea[j],
+                          ha[j] * load_above[j]))
+            own_loads[j] = gust
             continue
+        load[j] += junction._direction @ gust
         diagonal[j] += -a_below / h[j] + a_above / h[j + 1] + junction.stiffness
         mass[j] += junction.mass
         damping[j] += junction.damping
     top = (Tb[-1] - 0.5 * h[-1] * Gb[-1]) / h[-1]
     top_cell = 0.5 * h[-1] * eb[-1]
-    load = np.zeros((N, len(signals.inputs)))  # gusts with bodies are refused upstream
     anchor = -lower[0] * signals.anchor
     return dict(h=(h[0], h[-1]), mass=mass, damping=damping, lower=lower, diagonal=diagonal,
                 upper=upper, top=top, top_cell=top_cell, load=load, anchor=anchor,
-                halves=halves)
+                halves=halves, own_loads=own_loads)
 
 
 def _assemble(pm, cab, signals):
@@ -266,19 +275,23 @@ def _assemble_chain(pm, cab, signals, layout, rigid):
     equations plus each half cell's row carried by its attachment's map."""
     L, U, size = layout.lower, layout.upper, layout.size
     Mz, Cz, Kz = (np.zeros((size, size)) for _ in range(3))
+    Bz = np.zeros((size, len(signals.inputs)))
     f, rows = layout.free, layout.rows
+    Bz[rows] = cab["load"][f]
     Mz[rows, rows] = cab["mass"][f]
     Cz[rows, rows] = cab["damping"][f]
     Kz[rows] = (cab["lower"][f, None] * U[f] + cab["diagonal"][f, None] * L[f + 1]
                 + cab["upper"][f, None] * L[f + 2])
     for j, junction in rigid.items():
         q = layout.index[j]
-        for (coef, mass, damping, stiffness), own, other, arm in (
+        for (coef, mass, damping, stiffness, load), own, other, arm in (
                 (cab["halves"][j][0], L[j + 1], U[j], junction._lower),
                 (cab["halves"][j][1], U[j + 1], L[j + 2], junction._upper)):
             Mz[q] += mass * np.outer(arm, own)
             Cz[q] += damping * np.outer(arm, own)
             Kz[q] += np.outer(arm, coef * (own - other) + stiffness * own)
+            Bz[q] += np.outer(arm, load)
+        Bz[q] += cab["own_loads"][j]
         Mz[q, q] += junction.M
         Cz[q, q] += junction.C
         Kz[q, q] += junction.K
@@ -290,10 +303,11 @@ def _assemble_chain(pm, cab, signals, layout, rigid):
     Mz[t, t] += cab["mass"][-1]
     Cz[t, t] += cab["damping"][-1]
     Kz[t] += cab["top"] * (L[N] - U[N - 1]) + cab["top_cell"] * L[N]
-    Bz = np.zeros((size, len(signals.inputs)))
-    Bz[body] = signals.body_load
-    if 0 in layout.free:  # the moving anchor (refused with bodies: zero)
-        Bz[layout.index[0]] += cab["anchor"]
+    Bz[body] += signals.body_load
+    Bz[t] += cab["load"][-1]
+    # the moving anchor pulls the first station, a node or a rigid body's lower attachment
+    first = rigid[0]._lower[:, None] if 0 in rigid else 1.0
+    Bz[layout.index[0]] += first * cab["anchor"]
     return Mz, Cz, Kz, Bz
 
 
@@ -383,16 +397,14 @@ def _node_normal(state, plane):
 
 
 def _chain_signals(model, plane, inputs, outputs):
-    """The top body's signals (the inputs that load the cable refused by name) and each body's
+    """The top body's signals and each body's
     own (:func:`tethercs.signals.body_signals`): (Signal, body index, coefficient, rigid
     coordinate or None). A point body's node moves along the normal of its kink's bisector
     (or along y): a force enters, and a displacement is read, by its component along it."""
-    from .junction_response import _REFUSED_INPUTS
     from .signals import _signal_indices, body_signals
 
     system = model.equilibrium.system
     signals = model.signals(plane)
-    allowed = [n for n in signals.input_names if not any(w in n for w in _REFUSED_INPUTS)]
     body_in, body_out = body_signals(system, model.equilibrium.bodies, plane)
     normal = [_node_normal(state, plane) for state in model.equilibrium.bodies]
     bodies_in, bodies_out = [], []
@@ -403,16 +415,11 @@ def _chain_signals(model, plane, inputs, outputs):
         rigid = system.cable.bodies[k].is_rigid
         bodies_out.append((signal, k, 1.0 if rigid else float(weights @ normal[k]),
                            int(np.argmax(weights)) if rigid else None))
-    names = allowed + [s.name for s, *_ in bodies_in]
-    for name in [] if inputs is None else [inputs] if isinstance(inputs, str) else inputs:
-        if name in signals.input_names and name not in allowed:
-            raise CaseError("inputs", name, "with bodies along the cable, one of "
-                            + ", ".join(names) + " (gusts and the anchor's motion load the "
-                            "cable and its bodies: not built yet in the paper's lumped model)")
+    names = list(signals.input_names) + [s.name for s, *_ in bodies_in]
     _signal_indices(inputs, names, "inputs", plane)  # a clear error for an unknown name
     _signal_indices(outputs, list(signals.output_names) + [s.name for s, *_ in bodies_out],
                     "outputs", plane)
-    return signals.select(allowed, None), bodies_in, bodies_out
+    return signals, bodies_in, bodies_out
 
 
 def _asked_order(asked, names):
