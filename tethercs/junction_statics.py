@@ -25,10 +25,10 @@ from scipy.integrate import solve_ivp
 from .equilibrium import (ALONG_CABLE, _MAX_EVALUATIONS, _MAX_SHOOTING, _PROFILE_POINTS,
                           _SHOOTING_TOL, _SLACK, Equilibrium, Profile, _body_state, _CableLoads,
                           _check_wind_covers, _covering_fit, _DenseSolution, _next_top,
-                          _stable_root, _Trim)
+                          _stable_root, _Trim, meets_fluid_at_buoyancy)
 from .errors import EquilibriumError
 
-__all__ = ["BodyEquilibrium", "solve_with_bodies"]
+__all__ = ["BodyEquilibrium", "solve_with_bodies", "fluid_point", "fluid_height"]
 
 
 @dataclass(frozen=True)
@@ -95,11 +95,35 @@ def _replace(obj, **changes):
 # The junctions' force balance
 # ---------------------------------------------------------------------------------------------
 
+def fluid_point(body, system):
+    """Body-axis point (from the mass centre) where a rigid body along the cable meets the
+    fluid (density, wind): its centre of buoyancy where the top body meets it at its own
+    (:func:`tethercs.equilibrium.meets_fluid_at_buoyancy`: a hull's buoyancy is rho g over
+    its volume, rho at the centroid in a linear gradient), else its upper attachment. The
+    statics, the exact junction and the nonlinear model all take it here."""
+    lower, upper, buoy = body.points()
+    return np.asarray(buoy if meets_fluid_at_buoyancy(system) else upper, dtype=float)
+
+
+def fluid_height(body, state, system):
+    """Height above the anchor [m] of a rigid body's :func:`fluid_point` in its equilibrium
+    ``state`` (a :class:`BodyEquilibrium`)."""
+    return _height_of(fluid_point(body, system), body, state.pitch, state.z_upper)
+
+
+def _height_of(point, body, pitch, z_upper):
+    """Height of a body-axis point at ``pitch``, its upper attachment at ``z_upper``."""
+    c, s = math.cos(pitch), math.sin(pitch)
+    upper = body.points()[1]
+    # F's z (down) of a body-axis point (x, z) rotated by the pitch: -x sin + z cos
+    return z_upper - ((-point[0] * s + point[2] * c) - (-upper[0] * s + upper[2] * c))
+
+
 class _Fluid:
     """Density, wind and dynamic pressure at a height above the anchor."""
 
-    def __init__(self, env, density):
-        self.env, self.density = env, density
+    def __init__(self, env, density, system):
+        self.env, self.density, self.system = env, density, system
 
     def at(self, z):
         rho = float(self.density(z))
@@ -161,22 +185,38 @@ class _RigidTrim:
         return total, lower_force, (qs * cl, qs * cd, qsb * cm)
 
 
-def _rigid_balance(body, rigid, state, fluid, gravity):
-    """Lower cable state and the body's trim from the upper state (T, phi, X, Z)."""
-    tension, angle, x, z = state
-    rho, speed, q = fluid.at(z)
-    buoyancy = body.buoyancy_force(rho, gravity)
-    upper = (-tension * math.cos(angle), -tension * math.sin(angle))  # in F: toward the top
+_FLUID_TRIMS = 8  # the fluid point's height settles to round-off in 3-4 trims
+
+
+def _rigid_pitch(body, rigid, upper, q, buoyancy, tension):
+    """The statically stable trim pitch of a rigid body along the cable."""
     grid = rigid.trim.grid
     values = rigid.moment(grid, upper, q, buoyancy)[0]
     scale = (tension + rigid.trim.weight + buoyancy + q * (body.reference_area or 0.0)) * max(
         sum(abs(a) for p in rigid.points for a in p) + (body.reference_length or 0.0), 1e-9)
     try:
-        pitch = _stable_root(lambda t: float(rigid.moment(t, upper, q, buoyancy)[0]), grid,
-                             values, scale)
+        return _stable_root(lambda t: float(rigid.moment(t, upper, q, buoyancy)[0]), grid,
+                            values, scale)
     except EquilibriumError as exc:
         raise EquilibriumError(f"no equilibrium of body {body.name!r} along the cable: "
                                + str(exc).removeprefix("no equilibrium: ")) from None
+
+
+def _rigid_balance(body, rigid, state, fluid, gravity):
+    """Lower cable state and the body's trim from the upper state (T, phi, X, Z).
+
+    The body meets the fluid at :func:`fluid_point`, whose height follows the pitch: from the
+    upper attachment's height a few trims settle it (the pitch hardly moves with the fluid)."""
+    tension, angle, x, z = state
+    upper = (-tension * math.cos(angle), -tension * math.sin(angle))  # in F: toward the top
+    point, height = fluid_point(body, fluid.system), z
+    for _ in range(_FLUID_TRIMS):
+        rho, speed, q = fluid.at(height)
+        buoyancy = body.buoyancy_force(rho, gravity)
+        pitch = _rigid_pitch(body, rigid, upper, q, buoyancy, tension)
+        moved, height = height, _height_of(point, body, pitch, z)
+        if abs(height - moved) <= 1e-12 * (abs(z) + 1.0):
+            break
     _, lower_force, (lift, drag, moment) = rigid.moment(pitch, upper, q, buoyancy)
     (lx, lz), (ux, uz), _ = rigid.rotated(pitch)
     # the lower attachment, from the upper one: F's (x, z) are (-X, -Z)
@@ -252,7 +292,7 @@ class _Run:
 
     def __init__(self, sys, top_body, top, density, rtol, trims):
         env, length = sys.environment, sys.cable.length
-        fluid = _Fluid(env, density)
+        fluid = _Fluid(env, density, sys)
         state = (math.hypot(top_body.drag, top_body.net_lift),
                  math.atan2(top_body.net_lift, top_body.drag), 0.0, top)
         self.pieces, self.bodies = [], []

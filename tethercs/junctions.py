@@ -42,6 +42,7 @@ from .cable import (_WIDE, CableChain, _chain_product, altitude_stiffness, check
 from .chain_numerics import sample_points
 
 from .errors import CaseError
+from .junction_statics import fluid_height
 from .linear import (assemble_6dof, cross_matrix, dimensional_derivatives, pitch_rotation,
                      stratified)
 from .signals import kink_bisector
@@ -230,7 +231,8 @@ def _point_loads(body, state, plane, system):
 
 def _stand_in(body, state, system):
     """An equilibrium-like record of a rigid body along the cable, for the top body's
-    Newton-Euler assembly (:func:`tethercs.linear.assemble_6dof`) without a cable term."""
+    Newton-Euler assembly (:func:`tethercs.linear.assemble_6dof`) without a cable term; it
+    meets the fluid where its statics do (:func:`tethercs.junction_statics.fluid_height`)."""
     record = SimpleNamespace(
         system=SimpleNamespace(body=body.as_body("lower"), environment=system.environment,
                                analysis=system.analysis),
@@ -238,7 +240,7 @@ def _stand_in(body, state, system):
         lift=state.lift, pitching_moment=state.pitching_moment, buoyancy=state.buoyancy,
         density=state.density, dynamic_pressure=state.dynamic_pressure,
         altitude=state.altitude, height=state.z, wind_at_body=state.wind,
-        mass_properties=None, aerodynamics=None, tension_top=0.0, angle_top=0.0)
+        fluid_height=fluid_height(body, state, system), mass_properties=None, aerodynamics=None, tension_top=0.0, angle_top=0.0)
     return record
 
 

@@ -17,7 +17,8 @@ The cable
     wind. A rigid body along the cable is a 6-DOF body between two links, as the top body
     is (one definition of both, :class:`_RigidLoads`): the link below it ends at its lower
     attachment, the link above starts at its upper one; its buoyancy and aerodynamics take
-    the density and the wind at its upper attachment, as its statics do.
+    the density and the wind where its statics do
+    (:func:`tethercs.junction_statics.fluid_point`).
 
 The body
     A rigid body with mass, inertia (with Ixz), buoyancy at the centre of buoyancy, weight at the
@@ -49,6 +50,7 @@ import numpy as np
 
 from .display import Table, rich_display
 from .equilibrium import meets_fluid_at_buoyancy
+from .junction_statics import fluid_point
 from .errors import CaseError, EquilibriumError, TethercsError
 from .lower_end import refuse_free
 from .signals import _OUTPUT_UNITS, NONLINEAR_INPUTS, NONLINEAR_OUTPUTS  # noqa: F401
@@ -669,7 +671,7 @@ class NonlinearModel:
         self.rigid = tuple(
             _RigidLoads(_stand_in(body, state, self.system), state.wind,
                         (body.lower_attachment.vector(), body.upper_attachment.vector()),
-                        fluid=body.upper_attachment.vector())
+                        fluid=fluid_point(body, self.system))
             for body, state in zip(self.system.cable.bodies, eq.bodies) if body.is_rigid)
         # the top body last; a rigid body along the cable before it, from the anchor up
         self._body_offsets = [6 * self.free_nodes + 12 * k for k in range(len(self.rigid) + 1)]
@@ -868,7 +870,7 @@ class NonlinearModel:
 
     def _rigid_derivative(self, k, x, u, loads, pull, mass):
         """A rigid body along the cable: the links below and above pull at its attachments
-        (half of each link riding on it); fluid and wind at its upper attachment."""
+        (half of each link riding on it); fluid and wind where its statics take them."""
         j = self.rigid_stations[k]
         state = self._rigid_states(x)[k]
         rotation = _euler_rotation(state[2])
