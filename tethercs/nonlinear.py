@@ -1194,6 +1194,32 @@ class NonlinearModel:
             np.maximum(_at_end(tension), 0.0), np.maximum(winch, 0.0)],
             axis=-1)  # a slack end link pulls nothing
 
+    def body_outputs(self):
+        """The bodies along the cable's own outputs in both planes, named as the linear
+        models name them (:func:`tethercs.signals.body_signals`): each a row of weights on
+        the state's departure from the lumped equilibrium (a point body's node position, a
+        rigid body's mass centre and Euler angles).
+
+        Returns
+        -------
+        names : list of str
+        weights : ndarray, shape (len(names), nstates)
+        """
+        from .signals import body_signals
+
+        names, rows = [], []
+        bodies = self.system.cable.bodies
+        for plane, slots in (("longitudinal", (0, 2, 7)), ("lateral", (1, 6, 8))):
+            for signal, k, weights in body_signals(self.system, self.reference.bodies,
+                                                   plane)[1]:
+                where, row = self.body_states(bodies[k].name), np.zeros(self.nstates)
+                for slot, weight in zip(slots, weights):
+                    if weight:  # a point body has no rotation slots
+                        row[where[slot]] = weight
+                names.append(signal.name)
+                rows.append(row)
+        return names, np.array(rows).reshape(len(rows), self.nstates)
+
     @functools.cached_property
     def _output_offset(self):
         eq = self.equilibrium()
@@ -1665,7 +1691,8 @@ class NonlinearModel:
         Returns
         -------
         control.TimeResponseData
-            Named outputs (:data:`NONLINEAR_OUTPUTS`), states and inputs; ``.plot()`` works.
+            Named outputs (:data:`NONLINEAR_OUTPUTS`, then each body along the cable's own,
+            :meth:`body_outputs`), states and inputs; ``.plot()`` works.
 
         Raises
         ------
@@ -1693,9 +1720,12 @@ class NonlinearModel:
             raise TethercsError("the integrator stopped: " + _cvodes_reason(exc)) from None
         states = reference[:, None] + scale[:, None] * np.hstack(
             [((start - reference) / scale)[:, None], np.array(final)])
-        outputs = self.outputs(states.T, table.T).T
+        body_names, body_weights = self.body_outputs()
+        outputs = np.vstack([self.outputs(states.T, table.T).T,
+                             body_weights @ (states - self.equilibrium().state[:, None])])
         return control.TimeResponseData(
-            timepts, outputs, states, table, output_labels=list(NONLINEAR_OUTPUTS),
+            timepts, outputs, states, table,
+            output_labels=list(NONLINEAR_OUTPUTS) + body_names,
             state_labels=list(self.state_names), input_labels=list(NONLINEAR_INPUTS),
             sysname=self.system.name or "tethered", plot_inputs=bool(np.any(table)),
             title=f"Nonlinear response of {self.system.name or 'the case'} "
