@@ -101,7 +101,7 @@ def fluid_point(body, system):
     (:func:`tethercs.equilibrium.meets_fluid_at_buoyancy`: a hull's buoyancy is rho g over
     its volume, rho at the centroid in a linear gradient), else its upper attachment. The
     statics, the exact junction and the nonlinear model all take it here."""
-    lower, upper, buoy = body.points()
+    _, upper, buoy = body.points()
     return np.asarray(buoy if meets_fluid_at_buoyancy(system) else upper, dtype=float)
 
 

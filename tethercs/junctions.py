@@ -240,7 +240,8 @@ def _stand_in(body, state, system):
         lift=state.lift, pitching_moment=state.pitching_moment, buoyancy=state.buoyancy,
         density=state.density, dynamic_pressure=state.dynamic_pressure,
         altitude=state.altitude, height=state.z, wind_at_body=state.wind,
-        fluid_height=fluid_height(body, state, system), mass_properties=None, aerodynamics=None, tension_top=0.0, angle_top=0.0)
+        fluid_height=fluid_height(body, state, system), mass_properties=None,
+        aerodynamics=None, tension_top=0.0, angle_top=0.0)
     return record
 
 
