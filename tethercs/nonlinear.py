@@ -17,7 +17,8 @@ The cable
     wind. A rigid body along the cable is a 6-DOF body between two links, as the top body
     is (one definition of both, :class:`_RigidLoads`): the link below it ends at its lower
     attachment, the link above starts at its upper one; its buoyancy and aerodynamics take
-    the density and the wind at its upper attachment, as its statics do.
+    the density and the wind where its statics do
+    (:func:`tethercs.junction_statics.fluid_point`).
 
 The body
     A rigid body with mass, inertia (with Ixz), buoyancy at the centre of buoyancy, weight at the
@@ -49,6 +50,7 @@ import numpy as np
 
 from .display import Table, rich_display
 from .equilibrium import meets_fluid_at_buoyancy
+from .junction_statics import fluid_point
 from .errors import CaseError, EquilibriumError, TethercsError
 from .lower_end import refuse_free
 from .signals import _OUTPUT_UNITS, NONLINEAR_INPUTS, NONLINEAR_OUTPUTS  # noqa: F401
@@ -676,7 +678,7 @@ class NonlinearModel:
         self.rigid = tuple(
             _RigidLoads(_stand_in(body, state, self.system), state.wind,
                         (body.lower_attachment.vector(), body.upper_attachment.vector()),
-                        fluid=body.upper_attachment.vector())
+                        fluid=fluid_point(body, self.system))
             for body, state in zip(self.system.cable.bodies, eq.bodies) if body.is_rigid)
         # the top body last; a rigid body along the cable before it, from the anchor up
         self._body_offsets = [6 * self.free_nodes + 12 * k for k in range(len(self.rigid) + 1)]
@@ -876,7 +878,7 @@ class NonlinearModel:
 
     def _rigid_derivative(self, k, x, u, loads, pull, mass):
         """A rigid body along the cable: the links below and above pull at its attachments
-        (half of each link riding on it); fluid and wind at its upper attachment."""
+        (half of each link riding on it); fluid and wind where its statics take them."""
         j = self.rigid_stations[k]
         state = self._rigid_states(x)[k]
         rotation = _euler_rotation(state[2])
@@ -1191,6 +1193,32 @@ class NonlinearModel:
             _at_end(elevation[..., 2:]), _at_end(side[..., :2]), _at_end(side[..., 2:]),
             np.maximum(_at_end(tension), 0.0), np.maximum(winch, 0.0)],
             axis=-1)  # a slack end link pulls nothing
+
+    def body_outputs(self):
+        """The bodies along the cable's own outputs in both planes, named as the linear
+        models name them (:func:`tethercs.signals.body_signals`): each a row of weights on
+        the state's departure from the lumped equilibrium (a point body's node position, a
+        rigid body's mass centre and Euler angles).
+
+        Returns
+        -------
+        names : list of str
+        weights : ndarray, shape (len(names), nstates)
+        """
+        from .signals import body_signals
+
+        names, rows = [], []
+        bodies = self.system.cable.bodies
+        for plane, slots in (("longitudinal", (0, 2, 7)), ("lateral", (1, 6, 8))):
+            for signal, k, weights in body_signals(self.system, self.reference.bodies,
+                                                   plane)[1]:
+                where, row = self.body_states(bodies[k].name), np.zeros(self.nstates)
+                for slot, weight in zip(slots, weights):
+                    if weight:  # a point body has no rotation slots
+                        row[where[slot]] = weight
+                names.append(signal.name)
+                rows.append(row)
+        return names, np.array(rows).reshape(len(rows), self.nstates)
 
     @functools.cached_property
     def _output_offset(self):
@@ -1663,7 +1691,8 @@ class NonlinearModel:
         Returns
         -------
         control.TimeResponseData
-            Named outputs (:data:`NONLINEAR_OUTPUTS`), states and inputs; ``.plot()`` works.
+            Named outputs (:data:`NONLINEAR_OUTPUTS`, then each body along the cable's own,
+            :meth:`body_outputs`), states and inputs; ``.plot()`` works.
 
         Raises
         ------
@@ -1691,9 +1720,12 @@ class NonlinearModel:
             raise TethercsError("the integrator stopped: " + _cvodes_reason(exc)) from None
         states = reference[:, None] + scale[:, None] * np.hstack(
             [((start - reference) / scale)[:, None], np.array(final)])
-        outputs = self.outputs(states.T, table.T).T
+        body_names, body_weights = self.body_outputs()
+        outputs = np.vstack([self.outputs(states.T, table.T).T,
+                             body_weights @ (states - self.equilibrium().state[:, None])])
         return control.TimeResponseData(
-            timepts, outputs, states, table, output_labels=list(NONLINEAR_OUTPUTS),
+            timepts, outputs, states, table,
+            output_labels=list(NONLINEAR_OUTPUTS) + body_names,
             state_labels=list(self.state_names), input_labels=list(NONLINEAR_INPUTS),
             sysname=self.system.name or "tethered", plot_inputs=bool(np.any(table)),
             title=f"Nonlinear response of {self.system.name or 'the case'} "
