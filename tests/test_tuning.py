@@ -35,7 +35,7 @@ def test_tuned_loop_is_better_and_meets_its_constraints_on_a_fresh_check(delauri
 
 def test_tuned_loop_holds_the_nonlinear_model_after_a_gust(delaurier, tuned):
     t = np.linspace(0.0, 400.0, 401)
-    gust = {"u_gust": np.where(t < 20.0, 1.0, 0.0)}  # 1 m/s more wind for 20 s
+    gust = {"u_gust": np.where(t < 20.0, 1.0, 0.0)}  # 1 m/s less wind for 20 s (u_gust = -dU)
     closed = tuned.loop.nonlinear_response(t, gust, elements=6)
     opened = tc.NonlinearModel(delaurier, 6).simulate(t, inputs=gust)
     x_closed = closed.outputs[list(closed.output_labels).index("x_cm")]
