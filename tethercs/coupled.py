@@ -635,13 +635,20 @@ class CoupledChain:
         rho = self._balanced_norms(radius)
         weight = self._ortho_weight(radius)
         V, log_scale = self._anchor_pair(P, derivative)
-        x = sigma
-        x2 = x * x
+        V, log_scale = self._taylor_march(sigma, V, weight, rho, log_scale, derivative)
+        p, dp = _wedge(V, derivative)
+        return p, dp, log_scale
+
+    def _taylor_march(self, sigma, V, weight, rho, log_scale, derivative):
+        """The pair ``V`` marched by Taylor steps through every section from the anchor,
+        orthonormalised as it grows (``rho``: the sections' balanced norms): ``(V, log_scale)``
+        at the top."""
+        x2 = sigma * sigma
         entries = self._entry_lists()
         growth = 0.0
         for i in range(self.segments):
             steps, degree = _march_plan(float(rho[i]))
-            N, dN = _section_entries(entries[i], x, x2, 1.0 / steps, derivative)
+            N, dN = _section_entries(entries[i], sigma, x2, 1.0 / steps, derivative)
             for _ in range(steps):
                 V = _taylor_pair(N, dN, V, degree)
                 growth += rho[i] / steps
@@ -649,8 +656,7 @@ class CoupledChain:
                     log_scale += _orthonormalise(V, weight)
                     growth = 0.0
         log_scale += _orthonormalise(V, weight)
-        p, dp = _wedge(V, derivative)
-        return p, dp, log_scale
+        return V, log_scale
 
     def _anchor_pair(self, points, derivative):
         """The two anchor solutions (unit beta, unit tau) at ``points`` points, with zero

@@ -24,13 +24,11 @@ import numpy as np
 
 from .cable import check_section_count, compiled_kernels
 from .chain_numerics import taylor_polynomial
-from .coupled import (_ANCHOR, _CHUNK, _GROUP_GROWTH, _KERNEL_POINTS, _ORTHO_GROWTH,
-                      _SERIES_BLOCK, _SERIES_GROWTH, CoupledChain,
-                      CoupledCharacteristicFunction)
+from .coupled import (_ANCHOR, _CHUNK, _GROUP_GROWTH, _KERNEL_POINTS, _SERIES_BLOCK,
+                      _SERIES_GROWTH, CoupledChain, CoupledCharacteristicFunction)
 from .coupled import _apply as _apply_pair
-from .coupled import (_compound_with_derivative, _march_plan, _orthonormalise,
-                      _real_times_complex, _section_entries, _taylor_matrix, _taylor_pair,
-                      _tree_product, _tree_product_bounded, _wedge)
+from .coupled import (_compound_with_derivative, _orthonormalise, _real_times_complex,
+                      _taylor_matrix, _tree_product, _tree_product_bounded, _wedge)
 from .junctions import _stand_in, pieces_of, rigid_parts, section_counts, transfer_polynomial
 from .errors import CaseError
 from .linear import dimensional_derivatives, stratified
@@ -447,7 +445,8 @@ def _march_pair(chain, sigma, V):
     if found is None:
         weight = chain._ortho_weight(radius)
         log_scale = np.full(sigma.size, float(chain.log_factor.sum()))
-        return _long_pair(chain, sigma, V, weight, radius, log_scale)
+        return chain._taylor_march(sigma, V, weight, chain._balanced_norms(radius), log_scale,
+                                   True)
     chain, (group, degree, series, growths), weight = found
     log_scale = np.full(sigma.size, float(chain.log_factor.sum()))
     P = sigma.size
@@ -467,25 +466,6 @@ def _march_pair(chain, sigma, V):
             V = _apply_pair(M[g], dM[g], V)
             growth += growths[first + g]
             if growth >= _SERIES_GROWTH:
-                log_scale += _orthonormalise(V, weight)
-                growth = 0.0
-    log_scale += _orthonormalise(V, weight)
-    return V, log_scale
-
-
-def _long_pair(chain, sigma, V, weight, radius, log_scale):
-    """:meth:`CoupledChain._top_state_long` from any start, returning the pair."""
-    rho = chain._balanced_norms(radius)
-    x2 = sigma * sigma
-    entries = chain._entry_lists()
-    growth = 0.0
-    for i in range(chain.segments):
-        steps, degree = _march_plan(float(rho[i]))
-        N, dN = _section_entries(entries[i], sigma, x2, 1.0 / steps, True)
-        for _ in range(steps):
-            V = _taylor_pair(N, dN, V, degree)
-            growth += rho[i] / steps
-            if growth >= _ORTHO_GROWTH:
                 log_scale += _orthonormalise(V, weight)
                 growth = 0.0
     log_scale += _orthonormalise(V, weight)

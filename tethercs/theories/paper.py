@@ -155,13 +155,7 @@ def chi_function(plane, n, dofs, halvings):
     """
     import casadi as ca
 
-    c, state = ca.SX.sym("c", _EXPONENT_FIELDS), ca.SX.sym("state", 4)
-    xr, xi = ca.SX.sym("xr"), ca.SX.sym("xi")
-    x = RealPair(xr, xi)
-    y, p = polynomial_section(_Section(c), 0, x, x * x, RealPair(state[0], state[1]),
-                              RealPair(state[2], state[3]), halvings)
-    section = ca.Function("section", [state, c, xr, xi], [ca.vertcat(y.re, y.im, p.re, p.im)])
-    chain = section.mapaccum("chain", n)
+    chain = _section_chain(n, halvings)
 
     fields = len(CHAIN_FIELDS)
     theta = ca.MX.sym("theta", fields * n + 3 * dofs**2 + 1)
@@ -181,6 +175,20 @@ def chi_function(plane, n, dofs, halvings):
     # Expanded to scalar operations once built: evaluating it in the root finders is then ~4x
     # faster than through the MX graph (measured on benchmarks/bench_design.py).
     return ca.Function(f"chi_{plane}", [re, im, theta], [value.re, value.im]).expand()
+
+
+def _section_chain(n, halvings):
+    """The section step of :func:`tethercs.cable.polynomial_top_state` as one small CasADi
+    function, folded over n sections (``mapaccum``): (state, coefficients, re, im) -> states."""
+    import casadi as ca
+
+    c, state = ca.SX.sym("c", _EXPONENT_FIELDS), ca.SX.sym("state", 4)
+    xr, xi = ca.SX.sym("xr"), ca.SX.sym("xi")
+    x = RealPair(xr, xi)
+    y, p = polynomial_section(_Section(c), 0, x, x * x, RealPair(state[0], state[1]),
+                              RealPair(state[2], state[3]), halvings)
+    section = ca.Function("section", [state, c, xr, xi], [ca.vertcat(y.re, y.im, p.re, p.im)])
+    return section.mapaccum("chain", n)
 
 
 # The design with point bodies along the cable
@@ -204,13 +212,7 @@ def junction_chi_function(plane, n, bodies, dofs, halvings):
     body's ``[[T+, 0], [Z, T-]]``, a rigid body's Cramer determinants) between the pieces."""
     import casadi as ca
 
-    c, state = ca.SX.sym("c", _EXPONENT_FIELDS), ca.SX.sym("state", 4)
-    xr, xi = ca.SX.sym("xr"), ca.SX.sym("xi")
-    x = RealPair(xr, xi)
-    y, p = polynomial_section(_Section(c), 0, x, x * x, RealPair(state[0], state[1]),
-                              RealPair(state[2], state[3]), halvings)
-    section = ca.Function("section", [state, c, xr, xi], [ca.vertcat(y.re, y.im, p.re, p.im)])
-    chain = section.mapaccum("chain", n)
+    chain = _section_chain(n, halvings)
 
     fields, pieces = len(CHAIN_FIELDS), bodies + 1
     junction_at = fields * n * pieces
