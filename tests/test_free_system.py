@@ -97,7 +97,6 @@ def test_an_anchor_carries_no_body_and_a_free_system_no_bodies_along_it():
 @pytest.mark.parametrize("analysis", [
     lambda s: tc.linearize(s),
     lambda s: tc.nonlinear_system(s, elements=8), lambda s: tc.transfer(s, "lateral"),
-    lambda s: tc.sweep(s, {"cable.length": [50.0, 60.0]}, progress=False),
 ])
 def test_the_anchored_analyses_refuse_a_free_system(analysis):
     with pytest.raises(tc.CaseError) as err:

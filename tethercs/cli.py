@@ -7,7 +7,9 @@
     tethercs roots CASE [--plane longitudinal|lateral|both] [--region RE_MIN RE_MAX IM_MIN IM_MAX]
     tethercs report CASE [-o DIR]               the main job: everything about one case
     tethercs map CASE [--wind START:STOP:COUNT] [--length START:STOP:COUNT] [--workers N]
-                 [-o MAP.png] [--data MAP.npz]  stability and frequency maps
+                 [--mass START:STOP:COUNT] [-o MAP.png] [--data MAP.npz]
+                                                stability and frequency maps (a free
+                                                system's: over --length and --mass)
     tethercs bode CASE --plane P --input U --output Y [--omega MIN:MAX:COUNT] [-o FILE.png]
     tethercs nyquist CASE --plane P --input U --output Y [--omega MIN:MAX:COUNT] [-o FILE.png]
     tethercs statespace CASE --plane P [--elements N] [--input U ...] [--output Y ...]
@@ -297,13 +299,17 @@ def build_parser():
     report.add_argument("--length", metavar="START:STOP:COUNT",
                         help="cable lengths of the report's maps (as for 'tethercs map')")
 
-    maps = command("map", cmd_map, "stability and frequency maps over wind speed and length")
+    maps = command("map", cmd_map, "stability and frequency maps over wind speed and length "
+                   "(a free system's over its line's length and its lower body's mass)")
     maps.add_argument("--wind", metavar="START:STOP:COUNT",
                       help="wind speeds in m/s, or with a unit, e.g. 0:18:31 or "
                       "'0:60:31 ft/s' (default: calm to 3 U, 13 values)")
     maps.add_argument("--length", metavar="START:STOP:COUNT",
                       help="cable lengths in m, or with a unit, e.g. 300:2400:15 or "
                       "'1000:8000:15 ft' (default: L/4 to 2 L, 6 values)")
+    maps.add_argument("--mass", metavar="START:STOP:COUNT",
+                      help="a free system's lower-body masses in kg, or with a unit, e.g. "
+                      "1000:3000:5 or '2000:6000:5 lb' (default: M/2 to 2 M, 4 values)")
     maps.add_argument("--workers", type=int, default=1, metavar="N",
                       help="processes to run the map on (default 1: this process)")
     maps.add_argument("--cadence", type=int, default=None, metavar="K",
@@ -589,8 +595,9 @@ def cmd_report(args):
 
 
 def cmd_map(args):
-    """``tethercs map CASE``: stability and frequency maps over wind speed and cable length."""
-    from .sweep import stability_map
+    """``tethercs map CASE``: stability and frequency maps over wind speed and cable length
+    (a free system's over its line's length and its lower body's mass)."""
+    from .sweep import sweep
 
     figure = planned_output(args.output, "-o", FIGURE_FORMATS + MAP_DATA_FORMATS)
     data = None if args.data is None else planned_output(args.data, "--data",
@@ -601,11 +608,10 @@ def cmd_map(args):
     if cadence is not None and cadence < 1:
         raise CommandLineError(f"--cadence {cadence}: expected a positive integer")
     system = load_system(args.case, args.overrides)
-    wind, length = map_grid(system, args)
+    parameters = map_parameters(system, args)
     with map_executor(args.workers) as executor:
-        result = stability_map(system, wind_speed=wind, cable_length=length,
-                               executor=executor, progress=show_progress(args),
-                               certify_every=cadence)
+        result = sweep(system, parameters, executor=executor, progress=show_progress(args),
+                       certify_every=cadence)
     if figure.suffix in MAP_DATA_FORMATS:
         result.save(figure.path)
     else:
@@ -642,6 +648,31 @@ def map_executor(workers):
         executor.shutdown(wait=False, cancel_futures=True)
         raise
     executor.shutdown()
+
+
+def map_parameters(system, args):
+    """The map's grid: wind speed and cable length, or a free system's line length and
+    lower-body mass (``--mass``; a free system has no wind: its force balance finds the
+    stream)."""
+    if getattr(system, "is_free", False):
+        if getattr(args, "wind", None) is not None:
+            raise CommandLineError("--wind: a free system (lower_end.kind = 'free') has no "
+                                   "wind, its force balance finds the stream; map its "
+                                   "--length and --mass")
+        length, mass = system.cable.length, system.lower_end.body.mass
+        lengths = (np.linspace(0.25 * length, 2.0 * length, _MAP_LENGTHS) if args.length is None
+                   else parse_range(args.length, "--length", "m", "m"))
+        masses = (np.linspace(0.5 * mass, 2.0 * mass, _MAP_MASSES) if args.mass is None
+                  else parse_range(args.mass, "--mass", "kg", "kg"))
+        return {"cable.length": lengths, "lower_end.body.mass": masses}
+    if getattr(args, "mass", None) is not None:
+        raise CommandLineError("--mass: a free system's lower-body mass (lower_end.kind = "
+                               "'free'); an anchored system's map is over --wind and --length")
+    wind, length = map_grid(system, args)
+    return {"environment.wind_speed": wind, "cable.length": length}
+
+
+_MAP_LENGTHS, _MAP_MASSES = 6, 4  # a free system's default map: line lengths x masses
 
 
 def map_grid(system, args):
@@ -701,25 +732,29 @@ def parse_range(text, option, default_unit, si_unit):
     return np.linspace(lo, hi, int(count))
 
 
-_EXAMPLE_UNIT = {"m/s": "ft/s", "m": "ft", "s": "min"}
+_EXAMPLE_UNIT = {"m/s": "ft/s", "m": "ft", "s": "min", "kg": "lb"}
 
 
 def save_map_figure(result, output):
     """The stability maps (top row) and frequency maps (bottom row) of both planes."""
     from .mapplot import plot_maps
 
-    save_figure(plot_maps(result, fig=new_figure((5.8 * len(result.planes), 9.0))), output)
+    kinds = ("stability", "frequency") + result.mode_names  # a free system's pendulum mode
+    save_figure(plot_maps(result, kinds, fig=new_figure((5.8 * len(result.planes),
+                                                         4.5 * len(kinds)))), output)
 
 
 def map_summary(result):
     """A few lines: the grid, the points without a result, each plane's stability range."""
     counts = {s: int(np.sum(result.status == s)) for s in ("ok", "uncertified", "failed")}
-    lines = [f"Stability map of {result.name or 'the case'}: "
-             f"{result.shape[0]} wind speeds x {result.shape[1]} cable lengths; "
+    grid = " x ".join(f"{n} {_GRID_LABELS.get(p, p)}" for n, p in zip(result.shape,
+                                                                        result.parameters))
+    lines = [f"Stability map of {result.name or 'the case'}: {grid}; "
              f"{counts['ok']} points ok (how each was obtained: below), "
              f"{counts['uncertified']} uncertified, "
-             f"{counts['failed']} without an equilibrium or root; in-plane cable model "
-             f"{result.in_plane!r}"]
+             f"{counts['failed']} without an equilibrium or root; " + (
+                 "a free system: its line straight along the stream" if result.is_free
+                 else f"in-plane cable model {result.in_plane!r}")]
     lines += [f"{_GRID_LABELS.get(p, p)}: {grid_range(c, u, result.display_units)}"
               for p, u, c in zip(result.parameters, result.units, result.coords)]
     for plane in result.planes:
@@ -734,6 +769,12 @@ def map_summary(result):
                      f"{abscissa.max():.4g} 1/s; {verdicts['stable']} stable, "
                      f"{verdicts['neutral']} neutral, {verdicts['unstable']} unstable points")
         lines.append(f"{'':<12}  points: {'; '.join(pm.provenance())}")
+        for mode in pm.modes:
+            zeta = pm.mode_damping_ratio(mode)
+            zeta = zeta[np.isfinite(zeta)]
+            if zeta.size:
+                lines.append(f"{'':<12}  {mode} mode: damping ratio from {zeta.min():.4g} to "
+                             f"{zeta.max():.4g}")
     failures = result.failures()
     if failures:
         point, reason = failures[0]
@@ -742,7 +783,8 @@ def map_summary(result):
     return "\n".join(lines)
 
 
-_GRID_LABELS = {"environment.wind_speed": "wind speeds", "cable.length": "cable lengths"}
+_GRID_LABELS = {"environment.wind_speed": "wind speeds", "cable.length": "cable lengths",
+                "lower_end.body.mass": "lower-body masses"}
 
 
 def grid_range(values, unit, display_units):

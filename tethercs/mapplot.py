@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["plot_frequency_map", "plot_stability_map", "plot_equilibrium_map", "plot_maps",
-           "plot_equilibrium_maps", "plot_free_map"]
+           "plot_equilibrium_maps", "plot_mode_map"]
 
 def _new_axes(n):
     """A new pyplot figure of ``n`` panels (``plt.show()`` and Jupyter display it)."""
@@ -22,7 +22,8 @@ def _new_axes(n):
     return list(axes[0])
 
 
-_LABELS = {"environment.wind_speed": "wind speed U", "cable.length": "cable length L"}
+_LABELS = {"environment.wind_speed": "wind speed U", "cable.length": "cable length L",
+           "lower_end.body.mass": "lower body's mass"}
 
 
 def _display(result, axis):
@@ -38,7 +39,7 @@ def _display(result, axis):
 
 def _title(result, plane, what):
     """"<plane> <what>: <case>", naming the plane's cable theory if it has a figure label."""
-    label = result.theory(plane).figure_label
+    label = "" if result.is_free else result.theory(plane).figure_label
     model = f" ({label})" if label else ""
     from .plot import plain_text
 
@@ -274,31 +275,43 @@ def plot_equilibrium_maps(result, names=("mass", "ballonet_fill"), fig=None):
     return fig
 
 
-def plot_free_map(result, ax=None):
-    """A free system's pendulum mode: its damping ratio against the map's first field, one
-    line per value of the second (:class:`tethercs.free_map.FreeMap`).
+def plot_mode_map(result, plane, mode="pendulum", ax=None, lines=8):
+    """A named mode's damping ratio against the first parameter, one line per value of the
+    second (a free system's ``"pendulum"``: the two bodies swinging against each other).
 
     Parameters
     ----------
-    result : tethercs.free_map.FreeMap
+    result : SweepResult
+    plane : str
+    mode : str
+        One of ``result.mode_names``.
     ax : matplotlib.axes.Axes, optional
+    lines : int
+        At most this many lines.
 
     Returns
     -------
     matplotlib.axes.Axes
     """
-    from .plot import plain_text
+    import matplotlib
 
     ax = _new_axes(1)[0] if ax is None else ax
-    x = result.values[0]
-    zeta = result.damping_ratio.reshape(len(x), -1)
-    others = result.values[1] if len(result.values) > 1 else [None]
-    for k, other in enumerate(others):
-        label = None if other is None else f"{result.parameters[1]} = {other:.4g}"
-        ax.plot(x, zeta[:, k], marker="o", label=label)
-    ax.set_xlabel(f"{result.parameters[0]} (SI)")
-    ax.set_ylabel("pendulum mode damping ratio")
-    ax.set_title(plain_text(f"{result.system.name} {result.plane}: the pendulum mode"))
-    if others[0] is not None:
-        ax.legend()
+    x, xlabel = _display(result, 0)
+    zeta = result[plane].mode_damping_ratio(mode).reshape(len(x), -1)
+    if len(result.coords) > 1:
+        values, vlabel = _display(result, 1)
+        columns = np.unique(np.linspace(0, zeta.shape[1] - 1, min(lines, zeta.shape[1]))
+                            .round().astype(int))
+        cmap = matplotlib.colormaps["viridis"]
+        for n, j in enumerate(columns):
+            ax.plot(x, zeta[:, j], "-o", ms=2.5, color=cmap(n / max(len(columns) - 1, 1)),
+                    label=f"{vlabel.split(' [')[0].split()[-1]} = {values[j]:.4g}")
+        ax.legend(fontsize="x-small", title=vlabel, title_fontsize="x-small", ncol=3,
+                  loc="upper center", bbox_to_anchor=(0.5, -0.14), frameon=False)
+    else:
+        ax.plot(x, zeta[:, 0], "-o", ms=2.5)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(f"damping ratio of the {mode} mode ζ")
+    ax.set_title(_title(result, plane, f"{mode} mode"))
+    ax.grid(alpha=0.3)
     return ax

@@ -59,8 +59,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .lower_end import refuse_free
 from .errors import CaseError, TethercsError
+from .free_sweep import FREE_POINTS
 from .exact import check_in_plane, check_planes
 from .theories import PAPER, theory_for
 from .theories.coupled import CoupledBatch
@@ -70,6 +70,7 @@ from .model import PLANES, TetheredSystem
 from .mapplot import plot_frequency_map, plot_stability_map  # noqa: F401 (their old home)
 from .sweep_results import (_EQUILIBRIUM_FIELDS, _STATUSES, SAVE_FORMATS, PlaneMap,  # noqa: F401
                             SweepResult, load_sweep)
+from .lower_end import is_free
 
 __all__ = ["sweep", "stability_map", "SweepResult", "PlaneMap", "load_sweep"]
 
@@ -120,6 +121,11 @@ def stability_map(sys, wind_speed=None, cable_length=None, planes=PLANES, execut
     >>> m.shape
     (2, 1)
     """
+    if is_free(sys):
+        raise CaseError("environment.wind_speed", wind_speed, "no wind map for a free system "
+                        "(lower_end.kind = 'free': its force balance finds the stream); map "
+                        "its fields with tc.sweep, e.g. {'cable.length': [...], "
+                        "'lower_end.body.mass': [...]}")
     parameters = {
         "environment.wind_speed": (sys.environment.wind_speed if wind_speed is None
                                    else wind_speed),
@@ -136,11 +142,15 @@ def sweep(sys, parameters, *, planes=PLANES, executor=None, progress=True,
     Parameters
     ----------
     sys : TetheredSystem
-        The base case.
+        The base case: anchored, or free (``lower_end.kind = "free"``: its steady flight,
+        the free end condition and its certified roots, the position root left out of the
+        dominant root and the verdict, and the pendulum mode in ``PlaneMap.modes``).
     parameters : dict
         Dotted field path -> values, e.g. ``{"environment.wind_speed": [5, 10, 15],
-        "cable.length": ["2000 ft", "4000 ft"]}``; values in SI or strings with units. The grid
-        is their outer product, in this order; lines of continuation run along the first.
+        "cable.length": ["2000 ft", "4000 ft"]}`` or, for a free system,
+        ``{"cable.length": [40, 80, 120], "lower_end.body.mass": ["1 t", "2 t"]}``; values
+        in SI or strings with units. The grid is their outer product, in this order; lines of
+        continuation run along the first.
     planes : sequence of {"longitudinal", "lateral"}
     executor : concurrent.futures.Executor or dask.distributed.Client, optional
         Runs the chunks; serial in this process when None.
@@ -148,7 +158,8 @@ def sweep(sys, parameters, *, planes=PLANES, executor=None, progress=True,
         Show a progress bar (tqdm) over the points.
     certify_every : int, optional
         Cadence of the certified searches along a line (see the module notes); 1 certifies
-        every point. Default: a quarter of the points of a line, from 4 to 25.
+        every point. Default: a quarter of the points of a line, from 4 to 25; 1 for a free
+        system (see :class:`tethercs.free_sweep.FreePoints`).
     tolerance : float, optional
         Relative accuracy of the roots (default: the case's ``analysis.tolerance``).
     chunk_lines : int, optional
@@ -171,7 +182,7 @@ def sweep(sys, parameters, *, planes=PLANES, executor=None, progress=True,
     """
     if not isinstance(sys, TetheredSystem):
         raise TypeError(f"sweep() needs a TetheredSystem, not {type(sys).__name__}")
-    refuse_free(sys, "a sweep")
+    kind = points_for(sys)
     planes = check_planes(planes)
     if certify_every is not None:
         certify_every = _check_count("certify_every", certify_every)
@@ -179,20 +190,83 @@ def sweep(sys, parameters, *, planes=PLANES, executor=None, progress=True,
     base = _with_in_plane(_fresh(sys), in_plane)
     paths, units, coords = _grid_coordinates(base, parameters)
     if certify_every is None:
-        certify_every = default_cadence(len(coords[0]))
+        certify_every = kind.cadence(len(coords[0]))
     shape = tuple(len(c) for c in coords)
     lines = _lines(shape)
     per_chunk = _chunk_size(len(lines), chunk_lines)
     tasks = [_ChunkTask(base, paths, coords, lines[i:i + per_chunk], planes, certify_every,
                         tolerance) for i in range(0, len(lines), per_chunk)]
-    data, seconds = _empty_data(shape, planes), {}
+    data, seconds = _empty_data(shape, planes, kind), {}
     for task, result in _execute(tasks, executor, progress, int(np.prod(shape))):
         _store(data, task.lines, result, seconds)
     return SweepResult(name=sys.name, parameters=paths, units=units, coords=coords,
                        planes=planes, data=data, display_units=sys.display_units,
                        options=dict(certify_every=certify_every, tolerance=tolerance,
-                                    chunk_lines=per_chunk, in_plane=base.analysis.in_plane),
+                                    chunk_lines=per_chunk, in_plane=base.analysis.in_plane,
+                                    lower_end=kind.lower_end, modes=",".join(kind.modes)),
                        seconds=seconds)
+
+
+# ---------------------------------------------------------------------------------------------
+# The kinds of system a sweep solves
+# ---------------------------------------------------------------------------------------------
+
+class AnchoredPoints:
+    """An anchored system's points in a sweep: its statics (solved as a batch), linear model,
+    cable theories and certified roots. A free system's are
+    :class:`tethercs.free_sweep.FreePoints` (the same interface)."""
+
+    lower_end = "anchor"
+    fields = _EQUILIBRIUM_FIELDS  # the equilibrium variables recorded
+    modes = ()  # named modes followed beside the dominant roots
+
+    @staticmethod
+    def equilibria(systems):
+        from .equilibrium import solve_equilibria
+
+        return solve_equilibria(systems)
+
+    @staticmethod
+    def linearize(eq):
+        from .linear import linearize
+
+        return linearize(eq)
+
+    @staticmethod
+    def theory(system, plane):
+        return theory_for(system, plane)
+
+    @staticmethod
+    def roots(lin, plane, region, tolerance):
+        from .roots import certified_roots
+
+        return certified_roots(lin, plane, region=region, tolerance=tolerance,
+                               judge_cover=False)
+
+    @staticmethod
+    def check_region(theory, plane_model, root):
+        """The region a check right of ``root`` searches part of: the default one (sized
+        from the paper's body modes), widened by the theory where its roots may lie beyond."""
+        from .roots import default_region
+
+        return theory.search_region(default_region(plane_model), [root])
+
+    @staticmethod
+    def asymptote(plane_model):
+        return plane_model.cable.asymptote
+
+    @staticmethod
+    def cadence(points):
+        """The default cadence of certified checks on a line of ``points`` points."""
+        return default_cadence(points)
+
+
+ANCHORED_POINTS = AnchoredPoints()
+
+
+def points_for(system):
+    """The kind of points a system's sweep solves: anchored, or free (no anchor)."""
+    return FREE_POINTS if is_free(system) else ANCHORED_POINTS
 
 
 # ---------------------------------------------------------------------------------------------
@@ -345,12 +419,14 @@ def run_chunk(task):
     return _Chunk(task).run()
 
 
-def _empty_data(shape, planes):
+def _empty_data(shape, planes, kind):
     data = {"status": np.full(shape, "failed", dtype="<U11"),
             "reason": np.full(shape, "not computed", dtype=object)}
-    for name, _, _ in _EQUILIBRIUM_FIELDS:
+    for name, _, _ in kind.fields:
         data[name] = np.full(shape, np.nan)
     for plane in planes:
+        for mode in kind.modes:
+            data[f"{plane}_{mode}"] = np.full(shape, complex(np.nan, np.nan))
         data[f"{plane}_root"] = np.full(shape, complex(np.nan, np.nan))
         data[f"{plane}_asymptote"] = np.full(shape, np.nan)
         data[f"{plane}_error"] = np.full(shape, np.nan)
@@ -425,7 +501,8 @@ class _Chunk:
     def __init__(self, task):
         self.task = task
         self.n_lines, self.n_steps = len(task.lines), len(task.coords[0])
-        self.out = _empty_data((self.n_lines, self.n_steps), task.planes)
+        self.kind = points_for(task.system)
+        self.out = _empty_data((self.n_lines, self.n_steps), task.planes, self.kind)
         self.tracks = {p: [_Track() for _ in task.lines] for p in task.planes}
         self.seconds = {}
 
@@ -437,6 +514,8 @@ class _Chunk:
             models = [self._linear_model(k, step) for k in range(self.n_lines)]
             for plane in self.task.planes:
                 self._advance(plane, step, models)
+                for mode in self.kind.modes:
+                    self._follow_mode(plane, step, models, mode)
             self._finish_step(step)
         self.out["reason"] = self.out["reason"].astype(str)
         for plane in self.task.planes:
@@ -460,8 +539,6 @@ class _Chunk:
 
     def _equilibria(self):
         """The equilibria of all points of the chunk, solved together (line-major order)."""
-        from .equilibrium import solve_equilibria
-
         systems, errors = [], {}
         for k in range(self.n_lines):
             for step in range(self.n_steps):
@@ -470,27 +547,25 @@ class _Chunk:
                 except _POINT_ERRORS as exc:
                     errors[(k, step)] = exc
                     systems.append(None)
-        solved = iter(solve_equilibria([s for s in systems if s is not None]))
+        solved = iter(self.kind.equilibria([s for s in systems if s is not None]))
         results = [next(solved) if s is not None else None for s in systems]
         return {(k, step): errors.get((k, step), results[k * self.n_steps + step])
                 for k in range(self.n_lines) for step in range(self.n_steps)}
 
     def _linear_model(self, k, step):
         """The linear model of point (k, step), or None with the reason recorded."""
-        from .linear import linearize
-
         eq = self.equilibria.pop((k, step))
         try:
             if isinstance(eq, Exception):
                 raise eq
-            lin = self._timed("linear model", linearize, eq)
+            lin = self._timed("linear model", self.kind.linearize, eq)
         except _POINT_ERRORS as exc:
             self.out["reason"][k, step] = _reason(exc)
             for plane in self.task.planes:
                 self.tracks[plane][k].reset()
                 self._fail(plane, k, step, _reason(exc))
             return None
-        for name, _, _ in _EQUILIBRIUM_FIELDS:
+        for name, _, _ in self.kind.fields:
             value = getattr(eq, name)
             self.out[name][k, step] = np.nan if value is None else value
         return lin
@@ -641,9 +716,27 @@ class _Chunk:
     def _order(lin):
         return lin.equilibrium.system.analysis.order
 
+    def _follow_mode(self, plane, step, models, mode):
+        """A named mode at each line's point: Newton's method from the kind's estimate
+        (:meth:`~tethercs.free_sweep.FreePoints.mode_seed`) on the sections of the line's
+        last certified search; NaN where it does not converge."""
+        by_segments = {}
+        for k, lin in enumerate(models):
+            segments = self.tracks[plane][k].segments
+            if lin is not None and segments:
+                by_segments.setdefault(segments, []).append(k)
+        for segments, ids in sorted(by_segments.items()):
+            pms = [models[k].plane(plane) for k in ids]
+            seeds = np.array([self.kind.mode_seed(pm, mode) for pm in pms])
+            found, ok = self._timed("continuation", _track_batch, pms, segments,
+                                    self._order(models[ids[0]]), seeds,
+                                    self._in_plane(plane))
+            self.out[f"{plane}_{mode}"][ids, step] = np.where(ok, found, complex(np.nan,
+                                                                                 np.nan))
+
     def _in_plane(self, plane):
         """The cable theory of a plane (:func:`tethercs.theories.theory_for`)."""
-        return theory_for(self.task.system, plane)
+        return self.kind.theory(self.task.system, plane)
 
     def _check_region(self, plane, lin, root):
         """The region whose part right of ``root`` a cadence check searches.
@@ -653,9 +746,7 @@ class _Chunk:
         paper's seeds converge to), so for it the region is widened around the tracked root
         by the same margins.
         """
-        from .roots import default_region
-
-        return self._in_plane(plane).search_region(default_region(lin.plane(plane)), [root])
+        return self.kind.check_region(self._in_plane(plane), lin.plane(plane), root)
 
     def _check(self, plane, step, k, lin, candidates, x):
         """Certified search right of the tracked root; False when a full search is needed."""
@@ -666,9 +757,9 @@ class _Chunk:
             return False
         strip = (left, region[1], -0.0131 * abs(root), region[3])
         rs = self._roots(plane, step, k, lin, strip)
-        if rs is None or not rs.certified or not len(rs.roots):
+        ranked = _ranked_rootset(rs) if rs is not None else ()
+        if rs is None or not rs.certified or not len(ranked):
             return False
-        ranked = _ranked_rootset(rs)
         same = abs(ranked[0] - root) <= 1e-6 * max(abs(root), _pendulum(lin.plane(plane)))
         others = [c for c in candidates[1:] if c.real < left]  # secondary roots left of it
         self._accept_search(plane, step, k, lin, rs, x, "checked" if same else "search",
@@ -680,18 +771,16 @@ class _Chunk:
         rs = self._roots(plane, step, k, lin, None)
         if rs is None:
             return
-        if not len(rs.roots):
+        if not len(_ranked_rootset(rs)):
             self._fail(plane, k, step, "no characteristic root in the region searched "
                        f"{tuple(round(v, 6) for v in rs.region)} rad/s")
             return
         self._accept_search(plane, step, k, lin, rs, x, "search")
 
     def _roots(self, plane, step, k, lin, region):
-        from .roots import certified_roots
-
         try:
-            return self._timed("certified search", lambda: certified_roots(
-                lin, plane, region=region, tolerance=self.task.tolerance, judge_cover=False))
+            return self._timed("certified search", self.kind.roots, lin, plane, region,
+                               self.task.tolerance)
         except _POINT_ERRORS as exc:
             self.tracks[plane][k].reset()
             self._fail(plane, k, step, "root finding failed: " + _reason(exc))
@@ -717,8 +806,8 @@ class _Chunk:
         out = self.out
         pm = lin.plane(plane)
         out[f"{plane}_root"][k, step] = root
-        out[f"{plane}_asymptote"][k, step] = self._timed("linear model",
-                                                         lambda: pm.cable.asymptote)
+        out[f"{plane}_asymptote"][k, step] = self._timed("linear model", self.kind.asymptote,
+                                                         pm)
         out[f"{plane}_error"][k, step] = np.nan if error is None else error
         out[f"{plane}_segments"][k, step] = segments
         out[f"{plane}_certified"][k, step] = certified
@@ -757,8 +846,10 @@ def _ranked(roots, scale, tie=None):
 def _ranked_rootset(rs):
     """The roots of a RootSet in the upper half-plane: its dominant root first (the slowest
     of those tied with the rightmost within their own errors, :attr:`RootSet.dominant`),
-    then the others by decreasing real part."""
-    upper = rs.roots[rs.roots.imag >= 0]
+    then the others by decreasing real part. A free system's rigid-body root (its position,
+    exactly 0) is no candidate: the dominant root is the motions'."""
+    motion = rs.roots if rs.rigid_body is None else rs.roots[~np.asarray(rs.rigid_body, bool)]
+    upper = motion[motion.imag >= 0]
     if not upper.size:
         return upper
     first = int(np.argmin(np.abs(upper - rs.dominant)))

@@ -16,7 +16,7 @@ import numpy as np
 
 from .display import Table, rich_display
 from .errors import CaseError
-from .mapplot import _new_axes, plot_frequency_map, plot_stability_map
+from .mapplot import _new_axes, plot_frequency_map, plot_mode_map, plot_stability_map
 
 __all__ = ["SweepResult", "PlaneMap", "load_sweep", "SAVE_FORMATS"]
 
@@ -33,6 +33,15 @@ _EQUILIBRIUM_FIELDS = (
     ("mass", "kg", "body mass (a gas body's with its ballonet air)"),
     ("ballonet_fill", "", "ballonet volume / hull volume (NaN without body.gas)"),
     ("pressure_ceiling", "m", "pressure ceiling (NaN without body.gas)"),
+)
+# a free system's steady flight (lower_end.kind = "free": no anchor, no trim in a wind)
+_FREE_EQUILIBRIUM_FIELDS = (
+    ("tension_top", "N", "cable tension at the top body"),
+    ("tension_bottom", "N", "cable tension at the lower body"),
+    ("stream_speed", "m/s", "terminal speed: the stream relative to the system"),
+    ("path_angle", "rad", "flight-path angle above the horizontal"),
+    ("altitude_top", "m", "altitude of the top of the cable"),
+    ("altitude_bottom", "m", "altitude of the lower body"),
 )
 _PLANE_FIELDS = ("root", "asymptote", "error", "segments", "certified", "method", "status",
                  "reason")
@@ -68,6 +77,14 @@ class PlaneMap:
         "failed".
     reason : str ndarray
         Why a point is not "ok" ("" where it is).
+    modes : dict
+        Named modes followed beside the dominant root: name -> root [rad/s] at each point
+        (upper half-plane; NaN where it was not found). A free system's sweep has
+        ``"pendulum"``, the two bodies swinging against each other.
+
+    A free system's (``lower_end.kind = "free"``) ``asymptote`` is NaN: its cable modes'
+    decay tends to 0 with their frequency, and its verdict reads the dominant root of the
+    motions (the rigid-body position root left out), as :class:`tethercs.roots.FreeRootSet`.
     """
 
     plane: str
@@ -80,6 +97,7 @@ class PlaneMap:
     status: np.ndarray
     reason: np.ndarray
     tolerance: float = 1e-8
+    modes: dict = field(default_factory=dict)
 
     @property
     def frequency(self):
@@ -123,6 +141,15 @@ class PlaneMap:
     def stable(self):
         """True where the point is stable (False where neutral, unstable or failed)."""
         return self.stability == "stable"
+
+    def mode_damping_ratio(self, name):
+        """-Re sigma / |sigma| of a named mode (see :attr:`modes`) over the grid."""
+        if name not in self.modes:
+            raise CaseError("mode", name, "one of the sweep's modes: " + (
+                ", ".join(self.modes) or "none (a free system's sweep has 'pendulum')"))
+        root = self.modes[name]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return -root.real / np.abs(root)
 
     def provenance(self):
         """How the points were obtained: a line per method with its count and error.
@@ -190,12 +217,16 @@ class SweepResult:
         ``tension_top``, ``tension_anchor`` [N], ``angle_top``, ``angle_anchor``,
         ``trim_pitch`` [rad], ``height``, ``offset`` [m]; per plane ``<plane>_root``,
         ``_asymptote``, ``_error``, ``_segments``, ``_certified``, ``_method``, ``_status``,
-        ``_reason`` (see :class:`PlaneMap`).
+        ``_reason`` (see :class:`PlaneMap`). A free system's sweep has the steady flight
+        instead (``tension_top``, ``tension_bottom`` [N], ``stream_speed`` [m/s],
+        ``path_angle`` [rad], ``altitude_top``, ``altitude_bottom`` [m]) and each named mode
+        (``<plane>_pendulum``).
     display_units : str
         "SI" or "US": the units of the plots.
     options : dict
         The sweep's options: ``certify_every`` (cadence), ``tolerance``, ``chunk_lines``
-        (lines per chunk) and ``in_plane`` (the longitudinal plane's cable theory).
+        (lines per chunk), ``in_plane`` (the longitudinal plane's cable theory),
+        ``lower_end`` ("anchor" or "free") and ``modes`` (the named modes, comma-separated).
     seconds : dict
         CPU time spent in each phase, summed over the chunks: ``equilibrium``, ``linear
         model`` (linearisation and cable sampling), ``continuation`` (Newton's method on the
@@ -232,6 +263,17 @@ class SweepResult:
         return self.status == "ok"
 
     @property
+    def is_free(self):
+        """True for a sweep of a free system (``lower_end.kind = "free"``)."""
+        return self.options.get("lower_end") == "free"
+
+    @property
+    def mode_names(self):
+        """The named modes followed beside the dominant roots (see :attr:`PlaneMap.modes`)."""
+        text = str(self.options.get("modes", ""))
+        return tuple(text.split(",")) if text else ()
+
+    @property
     def in_plane(self):
         """The longitudinal plane's cable theory: "delaurier" (the paper's first-order
         theory) or "coupled" (curvature-coupled); the lateral plane is always the paper's."""
@@ -257,7 +299,8 @@ class SweepResult:
         if plane not in self.planes:
             raise CaseError("plane", plane, "one of " + ", ".join(map(repr, self.planes)))
         return PlaneMap(plane, *(self.data[f"{plane}_{name}"] for name in _PLANE_FIELDS),
-                        tolerance=float(self.options.get("tolerance", 1e-8)))
+                        tolerance=float(self.options.get("tolerance", 1e-8)),
+                        modes={m: self.data[f"{plane}_{m}"] for m in self.mode_names})
 
     @property
     def longitudinal(self):
@@ -269,9 +312,9 @@ class SweepResult:
 
     def equilibrium(self, name):
         """One equilibrium variable over the grid (see ``data``)."""
-        if name not in {n for n, _, _ in _EQUILIBRIUM_FIELDS}:
-            raise CaseError("name", name, "one of " + ", ".join(
-                n for n, _, _ in _EQUILIBRIUM_FIELDS))
+        names = [n for n, _, _ in equilibrium_fields(self.is_free)]
+        if name not in names:
+            raise CaseError("name", name, "one of " + ", ".join(names))
         return self.data[name]
 
     def failures(self):
@@ -375,7 +418,7 @@ class SweepResult:
             self.parameters, self.units, np.meshgrid(*self.coords, indexing="ij"))}
         columns.update(status=self.status, reason=self.reason)
         columns.update({f"{k} [{u or '1'}]": self.data[k]  # [1]: a dimensionless ratio
-                        for k, u in _EQUILIBRIUM_UNITS.items() if k in self.data})
+                        for k, u, _ in equilibrium_fields(self.is_free) if k in self.data})
         for plane in self.planes:
             pm = self[plane]
             columns.update({
@@ -387,6 +430,10 @@ class SweepResult:
                 f"{plane} damping ratio": pm.damping_ratio,
                 f"{plane} error [rad/s]": pm.error,
                 f"{plane} method": pm.method, f"{plane} status": pm.status})
+            for mode, root in pm.modes.items():
+                columns.update({f"{plane} {mode} real [1/s]": root.real,
+                                f"{plane} {mode} imag [rad/s]": root.imag,
+                                f"{plane} {mode} damping ratio": pm.mode_damping_ratio(mode)})
         buffer = io.StringIO()
         writer = csv.writer(buffer, lineterminator="\n")
         writer.writerow(columns)
@@ -473,11 +520,13 @@ class SweepResult:
 
         Parameters
         ----------
-        kind : {"stability", "frequency"}
+        kind : {"stability", "frequency"} or a mode's name
             "frequency": the dominant frequency against the first parameter, one line per
             value of the second; "stability": filled contours of ``quantity`` over the first
             two parameters with its zero contour (the neutral boundary) drawn bold, or a curve
-            for a one-parameter sweep.
+            for a one-parameter sweep; a named mode (``"pendulum"`` of a free system, see
+            :attr:`mode_names`): its damping ratio and frequency against the first
+            parameter, one line per value of the second.
         plane : str, optional
             One plane; all the sweep's planes side by side by default.
         quantity : {"spectral_abscissa", "damping_ratio"}
@@ -492,8 +541,9 @@ class SweepResult:
         -------
         matplotlib.axes.Axes or list of Axes
         """
-        if kind not in ("stability", "frequency"):
-            raise CaseError("kind", kind, "'stability' or 'frequency'")
+        if kind not in ("stability", "frequency") + self.mode_names:
+            raise CaseError("kind", kind, "'stability', 'frequency'" + "".join(
+                f" or {m!r}" for m in self.mode_names))
         if quantity not in ("spectral_abscissa", "damping_ratio"):
             raise CaseError("quantity", quantity, "'spectral_abscissa' or 'damping_ratio'")
         planes = self.planes if plane is None else (self[plane].plane,)
@@ -506,6 +556,8 @@ class SweepResult:
         for a, p in zip(axes, planes):
             if kind == "frequency":
                 plot_frequency_map(self, p, ax=a, lines=lines)
+            elif kind in self.mode_names:
+                plot_mode_map(self, p, kind, ax=a, lines=lines)
             else:
                 plot_stability_map(self, p, ax=a, quantity=quantity)
         return axes[0] if len(axes) == 1 else axes
@@ -520,12 +572,18 @@ class SweepResult:
         """
         from .mapplot import plot_equilibrium_map
 
+        units = {n: u for n, u, _ in equilibrium_fields(self.is_free)}
         return plot_equilibrium_map(self, name=name, lines=lines, ax=ax,
-                                    unit=_EQUILIBRIUM_UNITS.get(name, ""))
+                                    unit=units.get(name, ""))
 
 
 SAVE_FORMATS = (".npz", ".nc", ".csv")
-_EQUILIBRIUM_UNITS = {name: unit for name, unit, _ in _EQUILIBRIUM_FIELDS}
+
+
+def equilibrium_fields(free):
+    """(name, SI unit, meaning) of the equilibrium variables a sweep records: an anchored
+    system's, or a free system's steady flight."""
+    return _FREE_EQUILIBRIUM_FIELDS if free else _EQUILIBRIUM_FIELDS
 
 
 def _option_arrays(options):

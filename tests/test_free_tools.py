@@ -1,0 +1,138 @@
+"""Maps, design and the nonlinear model of free systems (lower_end.kind = "free").
+
+References: fresh certified root searches at every point of a map, the closed form of two
+point masses on a massless string (the quartic of their Lagrangian, written out here), and the
+exact free theory's roots for the nonlinear model's linearisation.
+"""
+
+import warnings
+
+import numpy as np
+import pytest
+
+import tethercs as tc
+from cli_helpers import one_line_error, run
+
+G = 9.80665
+LENGTHS, MASSES = [40.0, 80.0, 120.0], [1000.0, 2000.0]
+
+
+@pytest.fixture(scope="module")
+def train():
+    return tc.load_case("balloon_flight_train")
+
+
+@pytest.fixture(scope="module")
+def train_map(train):
+    return tc.sweep(train, {"cable.length": LENGTHS, "lower_end.body.mass": ["1 t", "2 t"]},
+                    progress=False)
+
+
+def free_pair(*, m1=50.0, m2=80.0, length=40.0, drag2=1.5, density=1.2):
+    """A top body of 2000 N buoyancy and a free point body on a nearly massless string: no
+    drag on the top body or the string, the lower body's drag damps the translation."""
+    return tc.TetheredSystem(
+        cable=tc.Cable(length=length, diameter=1e-6, mass_per_length=1e-12,
+                       tangential_drag_coefficient=0.0),
+        body=tc.Body(mass=m1, buoyancy=2000.0, inertia=tc.Inertia(20.0, 30.0, 10.0),
+                     attachment=tc.Point(0.0, 0.0),
+                     center_of_buoyancy=tc.Point(0.0, -1.0), reference_length=2.0,
+                     reference_area=2.0),
+        environment=tc.Environment(fluid="constant", density=density),
+        lower_end=tc.LowerEnd(kind="free", body=tc.FreePointBody(
+            mass=m2, drag_area=drag2, name="pod")))
+
+
+def two_mass_roots(m1, m2, c2, k):
+    """The two masses' horizontal roots: det [[m1 s^2 + k, -k], [-k, m2 s^2 + c2 s + k]] = 0,
+    i.e. m1 m2 s^4 + m1 c2 s^3 + k (m1 + m2) s^2 + c2 k s = 0."""
+    return np.roots([m1 * m2, m1 * c2, k * (m1 + m2), c2 * k, 0.0])
+
+
+# -- 1. maps and sweeps -----------------------------------------------------------------------
+
+def test_a_free_map_against_fresh_certified_searches(train, train_map):
+    """Each point of the 3 x 2 map: the dominant root of the motions (the position root left
+    out) equals a fresh certified search's to the roots' tolerance, its verdict too; the
+    pendulum mode is one of the search's roots; the steady flight is the point's own."""
+    assert train_map.is_free and train_map.mode_names == ("pendulum",)
+    tolerance = train_map.options["tolerance"]
+    for plane in ("longitudinal", "lateral"):
+        pm = train_map[plane]
+        assert (pm.status == "ok").all() and pm.certified.all()
+        for i, length in enumerate(LENGTHS):
+            for j, mass in enumerate(MASSES):
+                point = train.replace({"cable.length": length, "lower_end.body.mass": mass})
+                rs = tc.roots(point, plane)
+                assert rs.certified and rs.rigid_body_roots.tolist() == [0j]
+                bar = tolerance * abs(rs.dominant) + rs.errors.max()
+                assert abs(pm.root[i, j] - rs.dominant) <= bar
+                assert pm.stability[i, j] == rs.stability == "stable"
+                pendulum = pm.modes["pendulum"][i, j]
+                assert np.min(np.abs(rs.roots - pendulum)) <= tolerance * abs(pendulum) \
+                    + rs.errors.max()
+                eq = point.equilibrium()
+                assert train_map.equilibrium("stream_speed")[i, j] == eq.stream_speed
+                assert train_map.data["tension_bottom"][i, j] == eq.tension_bottom
+    assert np.isnan(train_map.longitudinal.asymptote).all()  # the verdict reads the roots
+
+
+def test_the_pendulum_trend_against_the_two_mass_closed_form():
+    """Over the string's length and the lower mass, the pendulum pair of the quartic at each
+    point to 1e-8 (the string's mass is 1e-12 kg/m: the closed form is the exact limit)."""
+    lengths, masses = [20.0, 40.0, 80.0], [60.0, 80.0]
+    result = tc.sweep(free_pair(), {"cable.length": lengths, "lower_end.body.mass": masses},
+                      planes=["lateral"], progress=False)
+    pendulum = result.lateral.modes["pendulum"]
+    for i, length in enumerate(lengths):
+        for j, m2 in enumerate(masses):
+            eq = free_pair(length=length, m2=m2).equilibrium()
+            c2 = 0.5 * 1.2 * 1.5 * eq.stream_speed  # D/U of the pod
+            closed = two_mass_roots(50.0, m2, c2, eq.tension_top / length)
+            pair = closed[closed.imag > 1e-9][0]
+            assert abs(pendulum[i, j] - pair) < 1e-8 * abs(pair), (length, m2)
+    # the trend: a longer string swings slower, a heavier pod damps less per cycle
+    assert np.all(np.diff(pendulum.imag, axis=0) < 0)
+    assert np.all(np.diff(result.lateral.mode_damping_ratio("pendulum"), axis=1) < 0)
+
+
+def test_a_free_map_saves_and_loads(train_map, tmp_path):
+    again = tc.load_sweep(train_map.save(tmp_path / "map.npz"))
+    assert again.equals(train_map) and again.is_free
+    assert again.lateral.modes["pendulum"].shape == (3, 2)
+    header = train_map.to_csv().splitlines()[0]
+    assert "stream_speed [m/s]" in header and "lateral pendulum damping ratio" in header
+    assert "tension_anchor" not in header
+
+
+def test_the_map_command_on_the_flight_train(capsys, tmp_path):
+    out = tmp_path / "train.npz"
+    code, text, _ = run(capsys, "map", "balloon_flight_train", "--length", "60:100:2",
+                        "--mass", "2000:2000:1", "-o", str(out), "--data",
+                        str(tmp_path / "train.csv"))
+    assert code == 0 and "2 cable lengths x 1 lower-body masses" in text
+    assert "pendulum mode: damping ratio" in text
+    result = tc.load_sweep(out)
+    assert result.parameters == ("cable.length", "lower_end.body.mass") and result.ok.all()
+    assert (tmp_path / "train.csv").read_text().count("\n") == 3
+    line = one_line_error(*run(capsys, "map", "balloon_flight_train", "--wind", "0:5:2",
+                               "-o", str(out))[::2])
+    assert "--wind" in line and "free system" in line
+    line = one_line_error(*run(capsys, "map", "delaurier1972", "--mass", "1:2:2",
+                               "-o", str(out))[::2])
+    assert "--mass" in line
+
+
+def test_wind_maps_and_the_old_free_map(train):
+    with pytest.raises(tc.CaseError) as err:
+        tc.stability_map(train, cable_length=[60.0])
+    assert err.value.field == "environment.wind_speed"
+    with pytest.raises(tc.CaseError) as err:
+        tc.sweep(train, {"environment.wind_speed": [1.0]}, progress=False)
+    assert err.value.field == "environment.wind_speed"
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        old = tc.free_map(train, {"cable.length": [80.0]}, "lateral")
+    assert caught[0].category is DeprecationWarning
+    rs = tc.roots(train, "lateral")
+    assert np.min(np.abs(rs.roots - old.roots[0])) < 1e-6 * abs(old.roots[0])
