@@ -25,7 +25,8 @@ LAYERS = [
      "coupled_polynomial", "frequency", "coupled_response", "regions", "string_lumped",
      "nonlinear", "free_exact", "free_response", "free_lumped", "free_nonlinear"},
     {"entry_points"},
-    {"roots", "mode_shapes", "lumped", "free_map", "free_sweep", "limit_cycles", "sweep", "sweep_results",
+    {"roots", "mode_shapes", "lumped", "free_map", "free_sweep", "free_design",
+     "limit_cycles", "sweep", "sweep_results",
      "design", "design_spec", "turbulence", "feedback", "margins", "controllers", "tuning"},
     {"report", "text_report", "cli", "__main__"},
 ]

@@ -136,3 +136,70 @@ def test_wind_maps_and_the_old_free_map(train):
     assert caught[0].category is DeprecationWarning
     rs = tc.roots(train, "lateral")
     assert np.min(np.abs(rs.roots - old.roots[0])) < 1e-6 * abs(old.roots[0])
+
+
+# -- 2. design ----------------------------------------------------------------------------------
+
+def _pendulum_of(rs, eq, m1, m2, length):
+    """The certified root nearest the two bodies' swing on a massless string,
+    sqrt(T/L (1/m1 + 1/m2)) (upper half-plane)."""
+    rate = np.sqrt(eq.tension_top / length * (1.0 / m1 + 1.0 / m2))
+    upper = rs.roots[rs.roots.imag > 0]
+    return upper[np.argmin(np.abs(upper.imag - rate))]
+
+
+def test_the_line_length_that_best_damps_the_swing_against_a_dense_scan(train):
+    """The optimum over 40..200 m against the maximum of a quartic through a scan of 7
+    certified searches 2 m apart around it (the scan's fit is good to ~3e-3 m: it moves by
+    that from the 10 m scan's parabola); the optimum is as good as every scanned point."""
+    from tethercs.design import Variable
+
+    d = tc.design.optimize(train, [Variable("cable.length", 40.0, 200.0)], planes=["lateral"],
+                           objective="damping_ratio")
+    assert d.certified and d.stats["success"] and d.active_constraints == []
+    lengths = np.linspace(98.0, 110.0, 7)
+    zeta = []
+    for length in lengths:
+        point = train.replace("cable.length", length)
+        rs = tc.roots(point, "lateral")
+        assert rs.certified
+        root = _pendulum_of(rs, point.equilibrium(), 2500.0, 2000.0, length)
+        zeta.append(-root.real / abs(root))
+    fit = np.polyfit(lengths, zeta, 4)
+    fine = np.linspace(98.0, 110.0, 120001)
+    best = fine[np.argmax(np.polyval(fit, fine))]
+    assert abs(d.variables["cable.length"] - best) < 0.05
+    assert d.final_damping_ratio >= max(zeta) - 1e-12
+    assert d.final_damping_ratio - np.polyval(fit, best) < 1e-8
+    assert d.final_damping_ratio > d.initial_damping_ratio
+    assert d.system.cable.length == d.variables["cable.length"]
+
+
+@pytest.mark.parametrize("variable, field", [
+    (("environment.wind_speed", 0.0, 5.0), "design.variables[0].name"),
+    (("horizontal_fin_area", 0.0, 10.0), "design.variables[0].name"),
+    (("cable.bodies", 0.0, 1.0), "design.variables[0].name"),
+    (("lower_end.body.nose", 0.0, 1.0), "design.variables[0].name"),
+    (("cable.length", -10.0, 100.0), "cable.length"),
+    (("cable.length", 90.0, 60.0), "design.variables[0].upper"),
+])
+def test_bad_variables_of_a_free_design_name_the_field(train, variable, field):
+    from tethercs.design import Variable
+
+    with pytest.raises(tc.CaseError) as err:
+        tc.design.optimize(train, [Variable(*variable)])
+    assert err.value.field == field
+    assert variable[0] in str(err.value) or field != "design.variables[0].name"
+
+
+def test_a_free_design_refuses_what_it_does_not_take(train):
+    from tethercs.design import Constraints, FinGeometry, Variable
+
+    length = [Variable("cable.length", 60.0, 100.0)]
+    for kwargs, field in ((dict(objective="fin_area"), "design.objective"),
+                          (dict(fins=FinGeometry()), "design.fins"),
+                          (dict(constraints=Constraints(tension_top_max=1e5)),
+                           "design.constraints")):
+        with pytest.raises(tc.CaseError) as err:
+            tc.design.optimize(train, length, **kwargs)
+        assert err.value.field == field

@@ -51,6 +51,7 @@ from .theories import theory_for
 from .theories.coupled import chi_function as _coupled_chi_function  # noqa: F401 (its tests)
 from .validation import field_path
 from .fins import FIN_VARIABLES, FinGeometry, apply_fins
+from .free_design import free_optimize
 from .model import PLANES
 from .design_spec import Constraints, Variable, _is_number, _variable_unit, load_spec
 
@@ -818,6 +819,10 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
         When an operating point has no equilibrium at the initial design, or the solver finds
         the constraints infeasible.
     """
+    if getattr(sys, "is_free", False):  # a free system: its pendulum mode (free_design)
+        return free_optimize(sys, variables, operating_points=operating_points, planes=planes,
+                             objective=objective, constraints=constraints, fins=fins,
+                             track=track, tolerance=tolerance, options=options)
     if objective not in OBJECTIVES:
         raise CaseError("design.objective", objective, "one of " + ", ".join(map(repr,
                                                                                   OBJECTIVES)))
