@@ -193,11 +193,11 @@ def test_bad_variables_of_a_free_design_name_the_field(train, variable, field):
 
 
 def test_a_free_design_refuses_what_it_does_not_take(train):
-    from tethercs.design import Constraints, FinGeometry, Variable
+    from tethercs.design import Constraints, Variable
 
     length = [Variable("cable.length", 60.0, 100.0)]
     for kwargs, field in ((dict(objective="fin_area"), "design.objective"),
-                          (dict(fins=FinGeometry()), "design.fins"),
+                          (dict(track=[(0, "lateral", 0.4j)]), "design.track"),
                           (dict(constraints=Constraints(tension_top_max=1e5)),
                            "design.constraints")):
         with pytest.raises(tc.CaseError) as err:

@@ -138,7 +138,8 @@ def free_optimize(sys, variables, *, operating_points=None, planes=PLANES,
     arguments, with these differences: the designed mode is the pendulum mode (the two
     bodies swinging against each other); ``objective`` is "damping_ratio" (maximise its
     least damping ratio over the operating points and planes) or "abscissa" (minimise its
-    largest real part); no fins, constraints or tracked roots (bound the variables instead).
+    largest real part); no fin sizes, constraints or tracked roots (bound the variables
+    instead; ``fins`` is unused).
 
     Parameters
     ----------
@@ -162,12 +163,13 @@ def free_optimize(sys, variables, *, operating_points=None, planes=PLANES,
     Raises
     ------
     CaseError
-        For a variable that is not a quantity of the free system, bad bounds, an unknown
-        objective, fins, constraints or tracked roots.
+        For a variable that is not a quantity of the free system (a fin size, the wind
+        speed), bad bounds, an unknown objective, constraints or tracked roots.
     DesignError
         When an operating point has no steady flight at the initial design.
     """
-    _refuse_unsupported(objective, constraints, fins, track)
+    del fins  # no fin variables on a free system (a fin size is no quantity of its case)
+    _refuse_unsupported(objective, constraints, track)
     planes = tuple(check_plane(p) for p in planes)
     variables = _checked_variables(sys, variables)
     points = [dict(p) for p in (operating_points or [{}])]
@@ -198,12 +200,15 @@ def free_optimize(sys, variables, *, operating_points=None, planes=PLANES,
         operating_points=points, notes=tuple(notes))
 
 
-def _refuse_unsupported(objective, constraints, fins, track):
+def _refuse_unsupported(objective, constraints, track):
     if objective not in FREE_OBJECTIVES:
         raise CaseError("design.objective", objective, "for a free system, one of "
                         + ", ".join(map(repr, FREE_OBJECTIVES)) + " (of its pendulum mode)")
-    for name, value in (("constraints", constraints), ("fins", fins), ("track", track)):
-        if value is not None:
+    limits = constraints is not None and any(getattr(constraints, f) is not None
+                                             for f in constraints.__dataclass_fields__)
+    for name, value, given in (("constraints", constraints, limits),
+                               ("track", track, track is not None)):
+        if given:
             raise CaseError(f"design.{name}", value, "none for a free system: its design "
                             "bounds the variables and follows the pendulum mode")
 
