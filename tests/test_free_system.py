@@ -595,9 +595,6 @@ def test_a_rigid_lower_body_on_a_massless_string_against_its_lagrangian():
     for root in exact[(exact.imag >= 0) & (np.abs(exact) < 8.0) & (exact != 0)]:
         r1, r2 = (e[np.argmin(np.abs(e - root))] for e in eigs)
         assert abs((4 * r2 - r1) / 3 - root) < 1e-6 * abs(root), root  # the lumped model
-    with pytest.raises(tc.CaseError) as err:
-        tc.free_nonlinear_system(sys, 8)
-    assert err.value.field == "lower_end.body.inertia"
 
 
 # -- the axial motion -----------------------------------------------------------------------------

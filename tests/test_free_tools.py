@@ -203,3 +203,48 @@ def test_a_free_design_refuses_what_it_does_not_take(train):
         with pytest.raises(tc.CaseError) as err:
             tc.design.optimize(train, length, **kwargs)
         assert err.value.field == field
+
+
+# -- 3. a rigid lower body in the nonlinear model ------------------------------------------------
+
+def test_the_rigid_gondola_in_the_nonlinear_model_linearises_to_the_exact_roots(train):
+    """balloon_flight_train with its rigid gondola, 20 and 40 stiff links (strain 1e-7),
+    linearised by central differences and extrapolated as N^-2: every exact root below
+    6 rad/s (the pendulum, the gondola's and the balloon's rocking, the drag-damped
+    translation, the first string mode) to 2e-5 (measured: 1.7e-6)."""
+    exact = tc.roots(train, "longitudinal").roots
+    wanted = exact[(exact.imag >= 0) & (np.abs(exact) < 6.0) & (exact != 0)]
+    assert len(wanted) == 5
+    eigs = []
+    for n in (20, 40):
+        nl = tc.free_nonlinear_system(train, n, stretch=1e-7)
+        assert np.abs(nl.model.accelerations(nl.x_eq, nl.u_eq)).max() < 1e-5 * G  # at rest
+        eigs.append(np.linalg.eigvals(nl.model.jacobian()))
+    for root in wanted:
+        r1, r2 = (e[np.argmin(np.abs(e - root))] for e in eigs)
+        assert abs((4 * r2 - r1) / 3 - root) / abs(root) < 2e-5, (root, r1, r2)
+    assert nl.input_labels[3:] == ["gondola_F_x", "gondola_F_z", "gondola_M_y"]
+    assert nl.output_labels[-1] == "gondola_theta" and "gondola_theta_dot" in nl.state_labels
+
+
+def test_a_pitched_gondola_flies_on_bounded(train):
+    """20 s after a pitch rate of 0.05 rad/s given to the gondola (6 links): it rocks at its
+    own mode (5.98 rad/s, damping ratio 3e-5: amplitude 0.05/5.98 = 8.4e-3 rad, a few per
+    cent more with the coupled swing) without growing, the line taut, the train where its
+    steady flight is."""
+    from scipy.integrate import solve_ivp
+
+    nl = tc.free_nonlinear_system(train, 6, stretch=1e-4)
+    model = nl.model
+    x0 = nl.x_eq.copy()
+    x0[nl.state_labels.index("gondola_theta_dot")] = 0.05
+    inputs = np.zeros(6)
+    sol = solve_ivp(lambda t, x: model.accelerations(x, inputs), (0.0, 20.0), x0,
+                    method="BDF", jac=model.jacobian(), rtol=1e-6, atol=1e-8)
+    assert sol.status == 0
+    out = np.array([model.outputs(x) for x in sol.y.T])
+    pitch = np.abs(out[:, nl.output_labels.index("gondola_theta")])
+    early, late = pitch[sol.t < 5.0].max(), pitch[sol.t > 15.0].max()
+    assert 8.0e-3 < early < 9.0e-3 and late < 1.02 * early
+    assert np.abs(out[:, nl.output_labels.index("z_cm")] - out[0, 1]).max() < 1e-3
+    assert np.abs(out[:, nl.output_labels.index("gondola_x_cm")]).max() < 0.01
