@@ -230,8 +230,8 @@ def test_the_rigid_gondola_in_the_nonlinear_model_linearises_to_the_exact_roots(
 def test_a_pitched_gondola_flies_on_bounded(train):
     """20 s after a pitch rate of 0.05 rad/s given to the gondola (6 links): it rocks at its
     own mode (5.98 rad/s, damping ratio 3e-5: amplitude 0.05/5.98 = 8.4e-3 rad, a few per
-    cent more with the coupled swing) without growing, the line taut, the train where its
-    steady flight is."""
+    cent more with the coupled swing) without growing, the train where its steady flight
+    is."""
     from scipy.integrate import solve_ivp
 
     nl = tc.free_nonlinear_system(train, 6, stretch=1e-4)
