@@ -339,7 +339,8 @@ class SweepResult:
         dims = ", ".join(f"{p}: {len(c)}" for p, c in zip(self.parameters, self.coords))
         counts = {s: int(np.sum(self.status == s)) for s in _STATUSES}
         return (f"{self.name or 'case'} ({dims}); planes {', '.join(self.planes)};"
-                f" in-plane {self.in_plane}; {counts['ok']} ok, {counts['uncertified']} "
+                f" {'a free system' if self.is_free else 'in-plane ' + self.in_plane};"
+                f" {counts['ok']} ok, {counts['uncertified']} "
                 f"uncertified, {counts['failed']} failed")
 
     def _table(self):
@@ -349,7 +350,8 @@ class SweepResult:
                  for plane in self.planes]
         notes += [f"{n} points {s}" for s in _STATUSES
                   if (n := int(np.sum(self.status == s))) and s != "ok"]
-        return Table(f"Sweep of {self.name or 'the case'} (in-plane {self.in_plane})",
+        model = "a free system" if self.is_free else f"in-plane {self.in_plane}"
+        return Table(f"Sweep of {self.name or 'the case'} ({model})",
                      ("parameter", "unit", "range", "values"), rows, tuple(notes))
 
     # -- saving ------------------------------------------------------------------------------
