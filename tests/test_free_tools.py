@@ -96,6 +96,26 @@ def test_the_pendulum_trend_against_the_two_mass_closed_form():
     assert np.all(np.diff(result.lateral.mode_damping_ratio("pendulum"), axis=1) < 0)
 
 
+def test_continuation_and_processes_on_a_free_map(train):
+    """With a cadence the dominant root is continued between certified searches (lengths
+    close enough that no new string mode enters the region): fresh searches to 1e-6; two
+    processes give the serial numbers exactly."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    grid = {"cable.length": [78.0, 80.0, 82.0], "lower_end.body.mass": [1900.0, 2000.0]}
+    serial = tc.sweep(train, grid, planes=["lateral"], certify_every=4, progress=False)
+    pm = serial.lateral
+    assert (pm.method == "continuation").sum() == 4 and (pm.status == "ok").all()
+    for i, length in enumerate(grid["cable.length"]):
+        point = train.replace({"cable.length": length, "lower_end.body.mass": 1900.0})
+        dominant = tc.roots(point, "lateral").dominant
+        assert abs(pm.root[i, 0] - dominant) < 1e-6 * abs(dominant)
+    with ProcessPoolExecutor(2) as pool:
+        parallel = tc.sweep(train, grid, planes=["lateral"], certify_every=4,
+                            executor=pool, progress=False)
+    assert parallel.equals(serial)
+
+
 def test_a_free_map_saves_and_loads(train_map, tmp_path):
     again = tc.load_sweep(train_map.save(tmp_path / "map.npz"))
     assert again.equals(train_map) and again.is_free
