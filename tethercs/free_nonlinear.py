@@ -7,8 +7,11 @@ vertical stream makes every vertical plane alike). The line is ``N`` elastic lin
 ``stretch`` is the strain at the largest tension), the nodes carry the line's mass and added
 mass (isotropic), each link Hoerner's loads in its own relative velocity (cross-flow drag
 ``rho d K |V_n| V_n / 2``, skin friction ``rho d_t C_a0 |V_t| V_t / 2``) and its weight in the
-fluid; node 0 is the lower body (its drag ``rho A |V| V / 2``, weight, buoyancy); the top body
-is rigid, carrying the last half link at its attachment, its drag at the centre of buoyancy.
+fluid. A point lower body is node 0 (its drag ``rho A |V| V / 2``, weight, buoyancy); a rigid
+one (``inertia`` and ``attachment``: a gondola with its pitch, the payload's pointing) is a
+body like the top one, node 0 at its attachment. The rigid bodies (:class:`_RigidEnd`, one
+type for both ends) carry the line's half link at their attachment, their drag along their
+relative velocity at the centre of buoyancy (drag-only bodies, as in the linear model).
 
 The steady state is the lumped model's own (its sums over links in place of the integrals:
 its terminal speed differs from the exact one by the midpoint rule's error), so the model
@@ -195,13 +198,12 @@ class FreeFlightModel:
         """The state's time derivative at ``state`` under ``inputs``."""
         n, U = self.n, self.speed
         (node_pos, node_vel), (top_q, top_v), (foot_q, foot_v) = self._split(state)
+        # the line's nodes 0..n: a rigid foot's attachment, the free nodes, the top's
         ends = [self._attachment(self.top_body, top_q, top_v)]
         if self.foot is not None:
             ends.insert(0, self._attachment(self.foot, foot_q, foot_v))
-        pos = np.vstack(([ends[0][0]] if self.foot is not None else []) + [node_pos,
-                                                                          ends[-1][0][None]])
-        vel = np.vstack(([ends[0][1]] if self.foot is not None else []) + [node_vel,
-                                                                          ends[-1][1][None]])
+        pos = np.vstack([ends[0][0]] * (self.foot is not None) + [node_pos, ends[-1][0]])
+        vel = np.vstack([ends[0][1]] * (self.foot is not None) + [node_vel, ends[-1][1]])
         link = np.diff(pos, axis=0)
         length = np.linalg.norm(link, axis=1)
         t = link / length[:, None]
