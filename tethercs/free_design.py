@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .design_spec import Variable, _is_number
+from .display import Table, rich_display
 from .errors import CaseError, DesignError, TethercsError
 from .free_exact import free_characteristic
 from .free_linear import free_linearize
@@ -36,6 +37,7 @@ _NEWTON_ITERATIONS = 40
 _NEWTON_STEP = 1e-12  # relative step at which the mode's root is converged
 
 
+@rich_display
 @dataclass
 class FreeDesignResult:
     """The outcome of the design of a free system (:func:`free_optimize`).
@@ -114,10 +116,30 @@ class FreeDesignResult:
 
         return plot_design(self, ax=ax, window=window)
 
+    def _headline(self):
+        """What the objective changed: the mode's damping ratio, or its real part."""
+        what, before, after, unit = (
+            ("damping ratio", self.initial_damping_ratio, self.final_damping_ratio, "")
+            if self.objective == "damping_ratio" else
+            ("real part", self.initial_abscissa, self.final_abscissa, " 1/s"))
+        return (f"{what} of the {self.mode} mode {before:.6g} -> {after:.6g}{unit} "
+                f"({'certified' if self.certified else 'NOT certified'})")
+
+    def _summary(self):
+        return (f"{self.system.name or 'case'}: {self._headline()}; "
+                + (", ".join(self.variables) or "no variables"))
+
+    def _table(self):
+        rows = [("variable", name, f"{value:.6g}") for name, value in self.variables.items()]
+        rows += [(f"point {k} {plane}", f"{self.mode} root [rad/s]",
+                  f"{self.mode_before[k, plane]:.6g} -> {root:.6g}")
+                 for (k, plane), root in self.mode_after.items()]
+        notes = ("active: " + (", ".join(self.active_constraints) or "none"),) + self.notes
+        return Table(f"Design of {self.system.name or 'the case'}: {self._headline()}",
+                     ("", "name", "value"), rows, notes)
+
     def __str__(self):
-        lines = [f"design of the {self.mode} mode: damping ratio "
-                 f"{self.initial_damping_ratio:.6g} -> {self.final_damping_ratio:.6g} "
-                 f"({'certified' if self.certified else 'NOT certified'})"]
+        lines = [f"design: {self._headline()}"]
         lines += [f"  {name} = {value:.6g}" for name, value in self.variables.items()]
         lines.append("  active: " + (", ".join(self.active_constraints) or "none"))
         lines += [f"  point {k} {plane}: {self.mode} {self.mode_before[k, plane]:.6g} -> "
