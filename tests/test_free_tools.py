@@ -125,6 +125,22 @@ def test_a_free_map_saves_and_loads(train_map, tmp_path):
     assert "tension_anchor" not in header
 
 
+def test_the_figures_of_a_free_map(train_map):
+    from matplotlib.figure import Figure
+
+    from tethercs.mapplot import plot_maps
+
+    fig = plot_maps(train_map, ("stability", "frequency", "pendulum"), fig=Figure())
+    axes = fig.axes
+    mode = [a for a in axes if a.get_ylabel().startswith("damping ratio of the pendulum")]
+    assert len(mode) == 2 and len(mode[0].lines) == 2  # one line per mass
+    assert np.allclose(mode[0].lines[1].get_ydata(),
+                       train_map.longitudinal.mode_damping_ratio("pendulum")[:, 1])
+    assert "(coupled)" not in mode[0].get_title()  # one theory on a straight line
+    with pytest.raises(tc.CaseError, match="'pendulum'"):
+        train_map.plot("swing")
+
+
 def test_the_map_command_on_the_flight_train(capsys, tmp_path):
     out = tmp_path / "train.npz"
     code, text, _ = run(capsys, "map", "balloon_flight_train", "--length", "60:100:2",
