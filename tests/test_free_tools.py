@@ -209,7 +209,8 @@ def test_the_line_length_that_best_damps_the_swing_against_a_dense_scan(train):
     assert d.final_damping_ratio - np.polyval(fit, best) < 1e-8
     assert d.final_damping_ratio > d.initial_damping_ratio
     assert d.system.cable.length == d.variables["cable.length"]
-    assert "damping ratio of the pendulum mode 0.105694 -> 0.108059" in repr(d) and "(certified)" in str(d)
+    assert "damping ratio of the pendulum mode 0.105694 -> 0.108059" in repr(d)
+    assert "(certified)" in str(d)
 
 
 @pytest.mark.parametrize("variable, field", [
