@@ -25,7 +25,7 @@ from .display import Table, rich_display
 from .errors import CaseError, DesignError, TethercsError
 from .free_exact import free_characteristic
 from .free_linear import free_linearize
-from .free_sweep import pendulum_seed
+from .free_sweep import pendulum_root
 from .model import PLANES
 from .validation import check_plane, field_path
 
@@ -33,8 +33,6 @@ __all__ = ["FreeDesignResult", "free_optimize", "FREE_OBJECTIVES", "FREE_MODES"]
 
 FREE_OBJECTIVES = ("damping_ratio", "abscissa")
 FREE_MODES = ("pendulum",)
-_NEWTON_ITERATIONS = 40
-_NEWTON_STEP = 1e-12  # relative step at which the mode's root is converged
 
 
 @rich_display
@@ -352,15 +350,12 @@ class _Problem:
 
 
 def _pendulum_root(lin, plane, tolerance):
-    f = free_characteristic(lin, plane, tolerance=tolerance)
-    z = pendulum_seed(lin.plane(plane))
-    for _ in range(_NEWTON_ITERATIONS):
-        step = 1.0 / f.log_derivative_at(z)
-        z -= step
-        if abs(step) <= _NEWTON_STEP * abs(z):
-            return complex(z.real, abs(z.imag))
-    raise DesignError(f"the pendulum mode of the {plane} plane: Newton's method did not "
-                      f"converge from the massless string's swing (last root {z:.6g})")
+    root = pendulum_root(free_characteristic(lin, plane, tolerance=tolerance),
+                         lin.plane(plane))
+    if root is None:
+        raise DesignError(f"the pendulum mode of the {plane} plane: Newton's method did not "
+                          "converge from the massless string's swing")
+    return root
 
 
 def _zeta(root):
@@ -368,10 +363,11 @@ def _zeta(root):
 
 
 def _mode_roots(root_sets, modes):
-    """(point, plane) -> the certified root nearest the mode's (upper half-plane)."""
+    """(point, plane) -> the certified root nearest the mode's (upper half-plane or real,
+    not the position root)."""
     out = {}
     for key, rs in root_sets.items():
-        upper = rs.roots[rs.roots.imag > 0]
+        upper = rs.roots[(rs.roots.imag >= 0) & ~np.asarray(rs.rigid_body, bool)]
         out[key] = complex(upper[np.argmin(np.abs(upper - modes[key]))])
     return out
 

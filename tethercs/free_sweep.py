@@ -9,8 +9,8 @@ certification, chunks and files as an anchored system's map follow.
 
 Beside the dominant root each plane follows the **pendulum mode**, the two bodies swinging
 against each other: at each point, Newton's method on the exact function from the swing of
-the two bodies on a massless string (the complex eigenvalue of
-:func:`tethercs.free_linear.massless_eigenvalues` nearest ``i sqrt(k (1/m1 + 1/m2))``). It is
+the two bodies on a massless string (:func:`pendulum_seed`, an eigenvalue of
+:func:`tethercs.free_linear.massless_eigenvalues`; :func:`pendulum_root`). It is
 the mode that spoils a payload's pointing; a map of its damping over the line's length or the
 payload's mass is what a flight-train designer reads.
 """
@@ -26,15 +26,35 @@ from .free_statics import free_equilibrium
 from .sweep_results import _FREE_EQUILIBRIUM_FIELDS
 from .theories.base import FunctionBatch
 
-__all__ = ["FreePoints", "FREE_POINTS", "pendulum_seed"]
+__all__ = ["FreePoints", "FREE_POINTS", "pendulum_seed", "pendulum_root"]
 
 def pendulum_seed(plane_model):
-    """The pendulum mode of the two bodies on a massless string [rad/s]: the complex
-    eigenvalue nearest ``i sqrt(k (1/m1 + 1/m2))`` (upper half-plane)."""
+    """The pendulum mode of the two bodies on a massless string [rad/s]: its eigenvalue
+    (upper half-plane or real, the position root left out) whose modulus is nearest, in
+    ratio, the undamped swing ``sqrt(k (1/m1 + 1/m2))``. A pendulum that the drags overdamp
+    (a light drogue) is a pair of real roots whose product is about the swing's square: one
+    of them is picked; the drag-damped translation, far slower, is not."""
+    rate = pendulum_rate(plane_model)
     guess = massless_eigenvalues(plane_model)
-    guess = guess[np.isfinite(guess) & (guess.imag > 0)]
-    target = 1j * pendulum_rate(plane_model)
-    return complex(guess[np.argmin(np.abs(guess - target))]) if guess.size else target
+    guess = guess[np.isfinite(guess) & (guess.imag >= 0) & (np.abs(guess) > 1e-9 * rate)]
+    if not guess.size:
+        return 1j * rate
+    return complex(guess[np.argmin(np.abs(np.log(np.abs(guess) / rate)))])
+
+
+def pendulum_root(function, plane_model, iterations=40, step=1e-12):
+    """The pendulum mode's root [rad/s] (upper half-plane or real): Newton's method on a
+    plane's exact characteristic ``function`` from :func:`pendulum_seed`, to a relative
+    ``step``; None where it does not converge."""
+    z = pendulum_seed(plane_model)
+    for _ in range(iterations):
+        dz = 1.0 / function.log_derivative_at(z)
+        if not np.isfinite(dz):
+            return None
+        z -= dz
+        if abs(dz) <= step * abs(z):
+            return complex(z.real, abs(z.imag))
+    return None
 
 
 class _FreeTheory:
@@ -110,9 +130,12 @@ class FreePoints:
         return 1
 
     @staticmethod
-    def mode_seed(plane_model, mode):
-        """Where Newton's method starts for a named mode (``"pendulum"``)."""
-        return pendulum_seed(plane_model)
+    def mode_root(plane_model, mode, segments, order):
+        """A named mode's root (``"pendulum"``) on the exact function of ``segments``
+        sections (:func:`pendulum_root`); NaN where Newton's method does not converge."""
+        root = pendulum_root(FreeCharacteristicFunction(plane_model, segments, order),
+                             plane_model)
+        return complex(np.nan, np.nan) if root is None else root
 
 
 FREE_POINTS = FreePoints()

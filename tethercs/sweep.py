@@ -717,22 +717,14 @@ class _Chunk:
         return lin.equilibrium.system.analysis.order
 
     def _follow_mode(self, plane, step, models, mode):
-        """A named mode at each line's point: Newton's method from the kind's estimate
-        (:meth:`~tethercs.free_sweep.FreePoints.mode_seed`) on the sections of the line's
-        last certified search; NaN where it does not converge."""
-        by_segments = {}
+        """A named mode at each line's point (:meth:`~tethercs.free_sweep.FreePoints.
+        mode_root`), on the sections of the line's last certified search."""
         for k, lin in enumerate(models):
             segments = self.tracks[plane][k].segments
             if lin is not None and segments:
-                by_segments.setdefault(segments, []).append(k)
-        for segments, ids in sorted(by_segments.items()):
-            pms = [models[k].plane(plane) for k in ids]
-            seeds = np.array([self.kind.mode_seed(pm, mode) for pm in pms])
-            found, ok = self._timed("continuation", _track_batch, pms, segments,
-                                    self._order(models[ids[0]]), seeds,
-                                    self._in_plane(plane))
-            self.out[f"{plane}_{mode}"][ids, step] = np.where(ok, found, complex(np.nan,
-                                                                                 np.nan))
+                self.out[f"{plane}_{mode}"][k, step] = self._timed(
+                    "continuation", self.kind.mode_root, lin.plane(plane), mode, segments,
+                    self._order(lin))
 
     def _in_plane(self, plane):
         """The cable theory of a plane (:func:`tethercs.theories.theory_for`)."""
