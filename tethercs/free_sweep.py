@@ -28,6 +28,7 @@ from .theories.base import FunctionBatch
 
 __all__ = ["FreePoints", "FREE_POINTS", "pendulum_seed", "pendulum_root"]
 
+
 def pendulum_seed(plane_model):
     """The pendulum mode of the two bodies on a massless string [rad/s]: its eigenvalue
     (upper half-plane or real, the position root left out) whose modulus is nearest, in
