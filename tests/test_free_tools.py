@@ -116,6 +116,23 @@ def test_continuation_and_processes_on_a_free_map(train):
     assert parallel.equals(serial)
 
 
+def test_the_drogues_pendulum_is_heavily_damped_then_overdamped():
+    """capsule_drogue: the light drogue's drag damps the pendulum to a ratio of 0.95 on 20 m
+    of line and overdamps it on 40 m (a real root); either is a root of a fresh certified
+    search, not the drag-damped translation (the slowest real root)."""
+    sys = tc.load_case("capsule_drogue")
+    result = tc.sweep(sys, {"cable.length": [20.0, 40.0]}, planes=["lateral"],
+                      progress=False)
+    pendulum = result.lateral.modes["pendulum"]
+    assert 0.9 < result.lateral.mode_damping_ratio("pendulum")[0] < 0.99
+    assert pendulum[1].imag == 0.0 and pendulum[1].real < 0.0
+    for length, root in zip((20.0, 40.0), pendulum):
+        rs = tc.roots(sys.replace("cable.length", length), "lateral")
+        assert np.min(np.abs(rs.roots - root)) < 1e-6 * abs(root)
+        real = rs.roots[(rs.roots.imag == 0) & (rs.roots != 0)]
+        assert abs(root) > 5 * abs(real).min()
+
+
 def test_a_free_map_saves_and_loads(train_map, tmp_path):
     again = tc.load_sweep(train_map.save(tmp_path / "map.npz"))
     assert again.equals(train_map) and again.is_free
