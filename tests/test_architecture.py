@@ -18,7 +18,7 @@ LAYERS = [
     {"errors", "realpair", "plot", "mapplot", "responseplot", "files", "display", "units",
      "atmosphere", "gas", "spectra", "cable", "chain_numerics", "chain_kernels", "signals"},
     {"model", "bodies", "equilibrium", "junction_statics", "case", "fins", "linear",
-     "validation", "studyplot", "lower_end", "free_statics", "free_linear",
+     "validation", "studyplot", "lower_end", "free_glide", "free_statics", "free_linear",
      "free_axial"},
     {"junctions", "coupled_junctions", "theories", "theories.base", "theories.paper",
      "theories.coupled", "exact", "coupled", "junction_response", "coupled_junction_response",

@@ -158,11 +158,11 @@ def test_no_steady_flight_reasons():
         free_pair(buoyancy2=3000.0).equilibrium()
     with pytest.raises(tc.EquilibriumError, match="not balanced by any drag"):
         free_pair(cd1=0.0, drag2=0.0, friction=0.0).equilibrium()
-    with pytest.raises(tc.CaseError, match="glide path") as err:
+    with pytest.raises(tc.CaseError, match="glide path") as err:  # its statics are built
         sys = free_pair()
         aero = tc.StaticAerodynamics(lift=tc.Curve(coefficients=(0.3,)),
                                      drag=tc.Curve(coefficients=(0.5,)))
-        sys.replace("body.aerodynamics", aero).equilibrium()
+        tc.free_linearize(sys.replace("body.aerodynamics", aero))
     assert err.value.field == "body.aerodynamics.lift"
 
 

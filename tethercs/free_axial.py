@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .display import Table, rich_display
+from .free_glide import refuse_glide
 from .free_statics import FreeEquilibrium, _cable_nodes, free_equilibrium
 
 __all__ = ["AxialMotion", "free_axial_motion"]
@@ -135,6 +136,7 @@ def free_axial_motion(sys_or_equilibrium):
     True
     """
     eq = sys_or_equilibrium
+    refuse_glide(getattr(eq, "system", eq), "the axial motion")
     if not isinstance(eq, FreeEquilibrium):
         eq = free_equilibrium(eq)
     system = eq.system

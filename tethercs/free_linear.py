@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import CaseError
+from .free_glide import refuse_glide
 from .free_statics import FreeEquilibrium, free_equilibrium
 
 __all__ = ["FreeLine", "FreePlaneModel", "FreeLinearModel", "free_linearize", "LowerBody",
@@ -183,6 +184,7 @@ def free_linearize(sys_or_equilibrium):
     FreeLinearModel
     """
     eq = sys_or_equilibrium
+    refuse_glide(getattr(eq, "system", eq), "the linear model")
     if not isinstance(eq, FreeEquilibrium):
         eq = free_equilibrium(eq)
     body = eq.system.body

@@ -18,6 +18,9 @@ fluid. The cable hangs along the stream (straight, vertical), from the lower bod
 
 There is no steady flight with a taut line when either end's tension is not positive (one body
 would outrun the other: the line goes slack), or when nothing has drag.
+
+Bodies with lift or a pitching moment (or trimmed attitudes) fly a glide path instead
+(:mod:`tethercs.free_glide`): the same result type, with the line's curved profile.
 """
 
 from __future__ import annotations
@@ -29,8 +32,9 @@ import numpy as np
 
 from .display import Table, rich_display
 from .errors import CaseError, EquilibriumError
+from .free_glide import glide_field, refuse_glide, solve_glide
 
-__all__ = ["FreeEquilibrium", "FreeBodyState", "free_equilibrium"]
+__all__ = ["FreeEquilibrium", "FreeBodyState", "StraightLine", "free_equilibrium"]
 
 _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(24)  # exact for the ISA's smooth density
 
@@ -51,7 +55,14 @@ class FreeBodyState:
     cable_force : float
         The cable's vertical pull on the body [N] (up on the lower body, down on the top one).
     trim_pitch : float
-        Pitch of a rigid body [rad] (0: all loads act on the vertical through its mass centre).
+        Pitch of a rigid body above the horizontal [rad] (0 on the vertical path: all loads
+        act on the vertical through its mass centre).
+    lift : float
+        Lift [N], normal to the path (0 on the vertical path).
+    angle_of_attack : float
+        Between the body's x-axis and the flight path [rad] (a rigid body on a glide path).
+    cable_force_horizontal : float
+        The cable's pull on the body along the path's forward horizontal [N].
     """
 
     name: str
@@ -63,6 +74,9 @@ class FreeBodyState:
     drag_area: float
     cable_force: float
     trim_pitch: float = 0.0
+    lift: float = 0.0
+    angle_of_attack: float = 0.0
+    cable_force_horizontal: float = 0.0
 
 
 @rich_display
@@ -74,15 +88,20 @@ class FreeEquilibrium:
     ----------
     system : TetheredSystem
     stream_speed : float
-        Terminal speed U [m/s]: the fluid's speed relative to the system.
+        Terminal (flight) speed U [m/s]: the fluid's speed relative to the system.
     path_angle : float
-        Flight-path angle [rad] above the horizontal: +pi/2 in ascent, -pi/2 in descent.
+        Flight-path angle [rad] above the horizontal: +pi/2 in a vertical ascent, -pi/2 in a
+        vertical descent, between them on a glide path.
     tension_top, tension_bottom : float
         Cable tension at the top body and at the lower body [N].
     altitude_top, altitude_bottom : float
         Altitudes of the cable's ends above sea level [m].
     bodies : tuple of FreeBodyState
         The top body first, then the lower body.
+    profile : StraightLine or tethercs.free_glide.CurvedLine
+        The line from the lower body (arc length 0) to the top body: ``tension(s)``,
+        ``angle(s)``, ``position(s)`` (forward horizontal, up; from the lower attachment),
+        ``density(s)``; ``kind`` "vertical" or "glide".
     """
 
     system: object = field(repr=False)
@@ -93,6 +112,7 @@ class FreeEquilibrium:
     altitude_top: float
     altitude_bottom: float
     bodies: tuple = field(repr=False)
+    profile: object = field(repr=False)
 
     is_free = True
 
@@ -109,15 +129,18 @@ class FreeEquilibrium:
     def length(self):
         return float(self.system.cable.length)
 
+    @property
+    def is_glide(self):
+        """Whether the system flies a glide path (bodies with lift: the line curves)."""
+        return self.profile.kind == "glide"
+
     def tension_at(self, s):
         """Tension [N] at arc lengths ``s`` from the lower body [m] (array)."""
-        return _tension(self.system, self.stream_speed, self.path_angle, self.tension_bottom,
-                        np.asarray(s, dtype=float))
+        return self.profile.tension(s)
 
     def density_at(self, s):
         """Fluid density [kg/m^3] along the cable at arc lengths ``s`` [m]."""
-        env = self.system.environment
-        return np.asarray(env.density_at(self.altitude_bottom + np.asarray(s, float)), float)
+        return self.profile.density(s)
 
     def to_dict(self):
         """Plain numbers (SI) for JSON."""
@@ -130,34 +153,79 @@ class FreeEquilibrium:
 
     def _summary(self):
         way = "ascent" if self.ascending else "descent"
+        if self.is_glide:
+            way = f"{'climbing' if self.ascending else 'gliding'} path at " \
+                  f"{math.degrees(self.path_angle):+.2f} deg"
         return (f"free flight, {way} at {self.stream_speed:.4g} m/s; tension "
                 f"{self.tension_top:.5g} N at the top, {self.tension_bottom:.5g} N at the "
                 "lower body")
 
     def _table(self):
         rows = [(b.name, f"{b.altitude:.6g}", f"{b.density:.5g}", f"{b.weight:.6g}",
-                 f"{b.buoyancy:.6g}", f"{b.drag:.6g}", f"{b.cable_force:.6g}")
+                 f"{b.buoyancy:.6g}", f"{b.drag:.6g}", f"{b.lift:.6g}",
+                 f"{math.degrees(b.angle_of_attack):.3f}", f"{b.cable_force:.6g}")
                 for b in self.bodies]
         return Table("Free flight (" + self._summary() + ")",
                      ("body", "altitude [m]", "density [kg/m^3]", "weight [N]",
-                      "buoyancy [N]", "drag [N]", "cable pull [N]"), rows,
-                     notes=(f"flight-path angle {math.degrees(self.path_angle):+.1f} deg; the "
-                            "cable hangs straight along the stream",))
+                      "buoyancy [N]", "drag [N]", "lift [N]", "alpha [deg]",
+                      "cable pull up [N]"), rows,
+                     notes=(f"flight-path angle {math.degrees(self.path_angle):+.2f} deg; "
+                            + self.profile.note,))
 
     def __str__(self):
         return self._table().text()
 
     def plot(self, ax=None):
-        """The tension along the line and the bodies; see
-        :func:`tethercs.plot.plot_free_flight`.
+        """The line and the bodies: the tension along a vertical line
+        (:func:`tethercs.plot.plot_free_flight`), the profile of a glide path's curved line
+        (:func:`tethercs.plot.plot_glide_path`).
 
         Returns
         -------
         matplotlib.axes.Axes
         """
+        return self.profile.plot(self, ax=ax)
+
+
+@dataclass(frozen=True, eq=False)
+class StraightLine:
+    """The line of a vertical path: straight along the stream, its tension by quadrature."""
+
+    system: object = field(repr=False)
+    stream_speed: float
+    path_angle: float
+    tension_bottom: float
+
+    kind = "vertical"
+    note = "the cable hangs straight along the stream"
+
+    @property
+    def length(self):
+        return float(self.system.cable.length)
+
+    def tension(self, s):
+        """Tension [N] at arc lengths ``s`` from the lower body [m]."""
+        return _tension(self.system, self.stream_speed, self.path_angle, self.tension_bottom,
+                        np.asarray(s, dtype=float))
+
+    def angle(self, s):
+        """The tangent's angle above the horizontal [rad]: pi/2."""
+        return np.full(np.shape(s), 0.5 * math.pi)
+
+    def position(self, s):
+        """(horizontal, up) from the lower attachment [m]."""
+        s = np.asarray(s, dtype=float)
+        return np.zeros(s.shape), np.clip(s, 0.0, self.length)
+
+    def density(self, s):
+        env = self.system.environment
+        return np.asarray(env.density_at(self.system.lower_end.altitude
+                                         + np.asarray(s, float)), float)
+
+    def plot(self, eq, ax=None):
         from .plot import plot_free_flight
 
-        return plot_free_flight(self, ax=ax)
+        return plot_free_flight(eq, ax=ax)
 
 
 def free_equilibrium(sys):
@@ -177,8 +245,8 @@ def free_equilibrium(sys):
     EquilibriumError
         No steady flight: the line would go slack, or nothing has drag.
     CaseError
-        A part of the model the free statics do not take yet (lift, stability derivatives,
-        offset attachments, a rigid lower body), naming the field.
+        A part of the model the free statics do not take yet (stability derivatives on a
+        vertical path, curves that follow the operating point), naming the field.
 
     Examples
     --------
@@ -190,6 +258,32 @@ def free_equilibrium(sys):
     if not getattr(sys, "is_free", False):
         raise CaseError("lower_end.kind", "anchor", "'free' for the free statics (an anchored "
                         "system's statics: sys.equilibrium())")
+    if glide_field(sys) is not None:
+        return _glide_equilibrium(sys)
+    return _vertical_equilibrium(sys)
+
+
+def _glide_equilibrium(sys):
+    """The steady glide (:func:`tethercs.free_glide.solve_glide`) as a FreeEquilibrium."""
+    glide = solve_glide(sys)
+    line, length = glide.line, float(sys.cable.length)
+    ends = (length, 0.0)
+    states = []
+    for body, loads, s, sign in zip(glide.bodies, (glide.top, glide.lower), ends, (-1, 1)):
+        pull = sign * line.tension(s) * np.array([math.cos(line.angle(s)),
+                                                   math.sin(line.angle(s))])
+        area = loads.drag / (0.5 * loads.density * glide.speed**2) if glide.speed else 0.0
+        states.append(FreeBodyState(
+            body.name, float(line.altitude(s)), loads.density, loads.weight, loads.buoyancy,
+            loads.drag, area, float(pull[1]), loads.pitch if body.is_rigid else 0.0,
+            loads.lift, loads.angle_of_attack, float(pull[0])))
+    return FreeEquilibrium(sys, glide.speed, glide.path_angle, float(line.tension(length)),
+                           float(line.tension(0.0)), float(line.altitude(length)),
+                           float(line.altitude(0.0)), tuple(states), line)
+
+
+def _vertical_equilibrium(sys):
+    """Drag-only bodies: the vertical path at the closed-form terminal speed."""
     top, lower = _top_loads(sys), _lower_loads(sys)
     env, cable = sys.environment, sys.cable
     g, length = env.gravity, float(cable.length)
@@ -217,7 +311,8 @@ def free_equilibrium(sys):
                       top.buoyancy_force(rho_top, g), drags[0], top.drag_area, -t_top),
         FreeBodyState(lower.name, bottom, rho_low, weight_low, lift_low, drags[1],
                       lower.drag_area, t_bottom))
-    return FreeEquilibrium(sys, speed, angle, t_top, t_bottom, bottom + length, bottom, states)
+    return FreeEquilibrium(sys, speed, angle, t_top, t_bottom, bottom + length, bottom, states,
+                           StraightLine(sys, speed, angle, t_bottom))
 
 
 def _cable_nodes(length, start=0.0):
@@ -263,14 +358,21 @@ def _check_taut(sys, t_bottom, t_top, net, lower, top):
 
 
 def _top_loads(sys):
-    """The top body as a drag-only body in a vertical stream, or a clear refusal."""
+    """The top body as a drag-only body in a vertical stream, or a clear refusal (of a
+    system that glides, too)."""
+    refuse_glide(sys, "this model")
     return _Loads("body", sys.body.mass, _drag_area(sys.body, "body"),
                   sys.body.buoyancy_force)
 
 
 def lower_drag_area(sys):
-    """The free lower body's ``C_D A`` [m^2] (a rigid one's ``S C_D(0)``)."""
-    return _lower_loads(sys).drag_area
+    """The free lower body's ``C_D A`` [m^2] (a rigid one's ``S C_D`` at zero angle of
+    attack)."""
+    body = sys.lower_end.body
+    if not body.is_rigid:
+        return body.drag_area
+    aero, area = body.aerodynamics, body.reference_area
+    return 0.0 if aero is None or area is None else area * float(aero.drag(0.0))
 
 
 def _lower_loads(sys):
@@ -301,9 +403,10 @@ def _drag_area(body, path):
     if lift != 0.0 or moment != 0.0:
         name = "lift" if lift != 0.0 else "pitching_moment"
         raise CaseError(f"{path}.aerodynamics.{name}", lift if lift != 0.0 else moment,
-                        "zero at zero angle of attack with lower_end.kind = 'free' yet: a "
-                        "body with lift flies a glide path, which is not built (drag-only "
-                        "bodies fly a vertical path)")
+                        "zero at zero angle of attack for this model of a free system yet: a "
+                        "body with lift flies a glide path, whose statics are built "
+                        "(sys.equilibrium()) but not this model (drag-only bodies fly a "
+                        "vertical path)")
     area = 0.0 if body.reference_area is None else body.reference_area * drag
     if area < 0.0:
         raise CaseError(f"{path}.aerodynamics.drag", drag, "a drag coefficient >= 0 at zero "

@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 __all__ = ["plot_equilibrium", "plot_fluid_profile", "plot_root_locus", "plain_text",
-           "plot_free_flight"]
+           "plot_free_flight", "plot_glide_path"]
 
 from .units import FOOT as _FT
 from .units import POUND_FORCE as _LBF
@@ -201,6 +201,44 @@ def plot_root_locus(rootset, ax=None, grid=200):
     status = "certified" if rootset.certified else "not certified"
     ax.set_title(f"{rootset.plane} roots locus ({len(rootset.roots)} roots, {status})")
     ax.legend(loc="best", fontsize="small")
+    return ax
+
+
+def plot_glide_path(eq, ax=None):
+    """A free system on its glide path: the line's profile in the frame moving with the
+    system (forward horizontal, altitude), the bodies at its ends and the stream past them.
+
+    Parameters
+    ----------
+    eq : tethercs.FreeEquilibrium
+        On a glide path (``eq.is_glide``).
+    ax : matplotlib.axes.Axes, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    ax = _new_axes() if ax is None else ax
+    length_unit, lk, _, _ = _DISPLAY[eq.system.display_units]
+    s = np.linspace(0.0, eq.length, 201)
+    x, z = eq.profile.position(s)
+    ax.plot(x * lk, (eq.altitude_bottom + z) * lk, color="k")
+    for body, end in zip(eq.bodies, (s[-1], 0.0)):
+        bx, bz = (float(v) for v in eq.profile.position(end))
+        ax.plot([bx * lk], [(eq.altitude_bottom + bz) * lk], "o", color="C0")
+        ax.annotate(plain_text(body.name), (bx * lk, (eq.altitude_bottom + bz) * lk),
+                    xytext=(6, 0), textcoords="offset points", va="center")
+    c, sn = np.cos(eq.path_angle), np.sin(eq.path_angle)
+    ax.annotate("", xy=(0.8 - 0.12 * c, 0.5 - 0.12 * sn), xycoords="axes fraction",
+                xytext=(0.8 + 0.12 * c, 0.5 + 0.12 * sn),
+                arrowprops=dict(arrowstyle="->", color="C1"))
+    ax.text(0.8, 0.5 - 0.17, "relative stream", transform=ax.transAxes, ha="center",
+            color="C1")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel(f"forward along the path [{length_unit}]")
+    ax.set_ylabel(f"altitude [{length_unit}]")
+    ax.set_title(plain_text(f"{eq.system.name}: path {np.degrees(eq.path_angle):+.1f} deg at "
+                            f"{eq.stream_speed:.3g} m/s"))
     return ax
 
 
