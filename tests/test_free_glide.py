@@ -263,3 +263,31 @@ def test_the_plot_shows_the_lines_profile():
     np.testing.assert_allclose(x, sx)
     np.testing.assert_allclose(y, eq.altitude_bottom + sz)
     assert "path" in ax.get_title()
+
+
+# -- the packaged case and the command line --------------------------------------------------
+
+def test_the_packaged_parafoil_glides_at_its_lift_over_drag(tmp_path):
+    sys = tc.load_case("parafoil_payload")
+    assert tc.load_case(tc.save_case(sys, tmp_path / "p.toml")).equilibrium().stream_speed \
+        == sys.equilibrium().stream_speed
+    eq = sys.equilibrium()
+    canopy, payload = eq.bodies
+    # the system's glide ratio: its lift over its drag, the line's drag included
+    assert 2.5 < -1.0 / math.tan(eq.path_angle) < canopy.lift / canopy.drag < 4.0
+    assert 15.0 < eq.stream_speed < 30.0
+    vertical = canopy.lift * math.cos(eq.path_angle) - canopy.drag * math.sin(eq.path_angle)
+    assert vertical - payload.drag * math.sin(eq.path_angle) == pytest.approx(
+        canopy.weight + payload.weight + 0.15 * 6.0 * G
+        - sys.cable.area * 6.0 * G * float(np.mean(eq.density_at(np.linspace(0, 6, 9)))),
+        rel=2e-3)  # the riser's drag (not in this sum) is 0.2 % of the weight
+
+
+def test_the_command_line_takes_a_glide_path(capsys):
+    code, out, _ = run(capsys, "equilibrium", "parafoil_payload", "--json")
+    data = json.loads(out)
+    assert code == 0 and data["path_angle"] == pytest.approx(
+        tc.load_case("parafoil_payload").equilibrium().path_angle, rel=1e-12)
+    assert data["bodies"][0]["lift"] > 0
+    line = one_line_error(*run(capsys, "roots", "parafoil_payload")[::2])
+    assert "body.aerodynamics.lift" in line and "glide path" in line

@@ -324,25 +324,41 @@ class _GlideProblem:
             raise EquilibriumError(
                 "no steady glide: the net static force of the system is zero, so it floats at "
                 "rest in the fluid: no stream, and no path for its lift to act on")
-        speed, gamma = 1.0, math.copysign(0.5 * math.pi, net)
+        sign = math.copysign(1.0, net)
+        drag, lift = self._coefficients(((self.top, rho_top), (self.lower, rho_low)))
+        speed, gamma = None, None  # first from the curves at zero angle of attack
         for _ in range(_MAX_FIXED_POINT):
-            drag = lift = 0.0
-            for body, rho in ((self.top, rho_top), (self.lower, rho_low)):
-                loads = body.loads(rho, speed, gamma)
-                drag, lift = drag + loads.drag / speed**2, lift + loads.lift / speed**2
+            if speed is not None:
+                drag = lift = 0.0
+                for body, rho in ((self.top, rho_top), (self.lower, rho_low)):
+                    loads = body.loads(rho, speed, gamma)
+                    drag, lift = drag + loads.drag / speed**2, lift + loads.lift / speed**2
             size = math.hypot(drag, lift)
             if not size > 0.0:
                 raise EquilibriumError(
                     f"no steady flight: the net static force {net:.6g} N is not balanced by "
                     "any drag or lift (the bodies' curves and drag areas give none, or the "
                     "fluid has no density): the system accelerates without bound")
-            sign = math.copysign(1.0, net)
             new = (math.sqrt(abs(net) / size), math.atan2(sign * drag, -sign * lift))
-            done = abs(new[0] - speed) < 1e-12 * new[0] and abs(new[1] - gamma) < 1e-12
+            done = speed is not None and abs(new[0] - speed) < 1e-12 * new[0] \
+                and abs(new[1] - gamma) < 1e-12
             speed, gamma = new
             if done:
                 break
         return speed, gamma
+
+    @staticmethod
+    def _coefficients(bodies):
+        """(drag, lift) per V^2 of the bodies' curves at zero angle of attack [N s^2/m^2]."""
+        drag = lift = 0.0
+        for body, rho in bodies:
+            b = body.body
+            if not body.is_rigid:
+                drag += 0.5 * rho * b.drag_area
+            elif b.aerodynamics is not None:
+                drag += 0.5 * rho * b.reference_area * float(b.aerodynamics.drag(0.0))
+                lift += 0.5 * rho * b.reference_area * float(b.aerodynamics.lift(0.0))
+        return drag, lift
 
     def residual(self, x):
         """The shooting's residual at (log V, gamma), continued past a slack line (the
