@@ -289,5 +289,9 @@ def test_the_command_line_takes_a_glide_path(capsys):
     assert code == 0 and data["path_angle"] == pytest.approx(
         tc.load_case("parafoil_payload").equilibrium().path_angle, rel=1e-12)
     assert data["bodies"][0]["lift"] > 0
+    profile = data["profile"]
+    assert profile["kind"] == "glide" and profile["altitude"][0] == data["altitude_bottom"]
+    assert profile["altitude"][-1] == pytest.approx(data["altitude_top"], rel=1e-12)
+    assert profile["tension"][-1] == pytest.approx(data["tension_top"], rel=1e-12)
     line = one_line_error(*run(capsys, "roots", "parafoil_payload")[::2])
     assert "body.aerodynamics.lift" in line and "glide path" in line

@@ -52,6 +52,7 @@ __all__ = ["GlideBody", "GlideLoads", "CurvedLine", "GlideSolution", "glide_fiel
 _ALPHA_GRID = 1441  # a quarter degree over a full turn: brackets every stable trim
 _RTOL = 1e-12  # the line's integration
 _MAX_FIXED_POINT = 30
+_MAX_SHOTS = 150  # line integrations in the Newton iteration: a bound on its time
 
 
 def _identically_zero(curve):
@@ -274,7 +275,7 @@ def solve_glide(sys):
     problem = _GlideProblem(sys, top, lower)
     speed, gamma = problem.massless_guess()
     answer = root(problem.residual, [math.log(speed), gamma], method="hybr",
-                  options=dict(xtol=1e-13))
+                  options=dict(xtol=1e-13, maxfev=_MAX_SHOTS))
     log_speed, gamma = answer.x
     speed, gamma = math.exp(log_speed), math.atan2(math.sin(gamma), math.cos(gamma))
     try:
@@ -282,11 +283,14 @@ def solve_glide(sys):
     except _Slack as slack:
         raise EquilibriumError(str(slack)) from None
     if not np.all(np.abs(residual) < 1e-9):
+        trims = ", ".join(f"{b.name!r} {math.degrees(t.angle_of_attack):.2f} deg"
+                          for b, t in zip((top, lower), (top_loads, low_loads)) if b.is_rigid)
         raise EquilibriumError(
             f"no steady glide: the force balance of the top body and the line is not met "
             f"(relative residual {np.max(np.abs(residual)):.3g} after {answer.nfev} "
-            f"evaluations near {speed:.6g} m/s, {math.degrees(gamma):.3f} deg): a lift the "
-            "line and the other body cannot balance")
+            f"evaluations near {speed:.6g} m/s, {math.degrees(gamma):.3f} deg; trims "
+            f"{trims or 'none'}): a lift the line and the other body cannot balance, or a "
+            "trim that jumps between stable branches of the curves near the balance")
     return GlideSolution(speed, gamma, line, top_loads, low_loads, (top, lower))
 
 

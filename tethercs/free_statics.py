@@ -149,7 +149,16 @@ class FreeEquilibrium:
                     tension_bottom=self.tension_bottom, altitude_top=self.altitude_top,
                     altitude_bottom=self.altitude_bottom,
                     bodies=[{k: getattr(b, k) for k in b.__dataclass_fields__}
-                            for b in self.bodies])
+                            for b in self.bodies], profile=self._profile_samples())
+
+    def _profile_samples(self, points=41):
+        """The line's profile at ``points`` arc lengths from the lower body."""
+        s = np.linspace(0.0, self.length, points)
+        forward, up = self.profile.position(s)
+        return dict(kind=self.profile.kind, arc_length=s.tolist(), forward=forward.tolist(),
+                    altitude=(self.altitude_bottom + up).tolist(),
+                    tension=np.asarray(self.profile.tension(s), float).tolist(),
+                    angle=np.asarray(self.profile.angle(s), float).tolist())
 
     def _summary(self):
         way = "ascent" if self.ascending else "descent"
