@@ -60,7 +60,8 @@ class FreeBodyState:
     lift : float
         Lift [N], normal to the path (0 on the vertical path).
     angle_of_attack : float
-        Between the body's x-axis and the flight path [rad] (a rigid body on a glide path).
+        Between the body's x-axis and the flight path [rad] (a rigid body on a glide path;
+        0 on the vertical path, where every drag is constant in it).
     cable_force_horizontal : float
         The cable's pull on the body along the path's forward horizontal [N].
     """
