@@ -264,6 +264,13 @@ def free_equilibrium(sys):
     >>> eq = tc.free_equilibrium(tc.load_case("balloon_flight_train"))
     >>> eq.ascending
     True
+
+    A canopy with lift glides (its curved line in ``eq.profile``):
+
+    >>> import math
+    >>> eq = tc.load_case("parafoil_payload").equilibrium()
+    >>> eq.is_glide, round(math.degrees(eq.path_angle), 1), round(eq.stream_speed, 1)
+    (True, -17.6, 24.5)
     """
     if not getattr(sys, "is_free", False):
         raise CaseError("lower_end.kind", "anchor", "'free' for the free statics (an anchored "
