@@ -104,6 +104,13 @@ def capsule(**kw):
         aerodynamics=curves(cl=(0.1, 1.5), cd=(0.9, 0.0, 0.8), cm=(-0.02, -0.3)), **kw)
 
 
+def heavy_glide():
+    """A 150 m heavy line in the ISA between a lifting top body and the capsule."""
+    return glider(fluid="isa", altitude=3000.0, length=150.0, mass_per_length=0.6,
+                  diameter=0.02, friction=0.03, attachment=(0.4, 0.6), centre=(0.1, -0.5),
+                  buoyancy1=500.0, lower=capsule()).replace("body.reference_area", 12.0)
+
+
 def _moment_about_attachment(body, alpha, gamma, q, rho):
     """The body's moment about its attachment in body axes (x forward, z down), nose up:
     M_y = m_aero + sum over forces of (r - r_A) x F, its y component z F_x - x F_z."""
@@ -153,9 +160,7 @@ def _line_in_cartesian(sys, speed, gamma, tension0, altitude0, s_eval):
 
 
 def test_a_heavy_line_against_an_independent_integration_and_the_bodies_balances():
-    sys = glider(fluid="isa", altitude=3000.0, length=150.0, mass_per_length=0.6,
-                 diameter=0.02, friction=0.03, attachment=(0.4, 0.6), centre=(0.1, -0.5),
-                 buoyancy1=500.0, lower=capsule()).replace("body.reference_area", 12.0)
+    sys = heavy_glide()
     eq = sys.equilibrium()
     speed, gamma = eq.stream_speed, eq.path_angle
     bodies = (sys.body, sys.lower_end.body)
@@ -188,6 +193,29 @@ def test_a_heavy_line_against_an_independent_integration_and_the_bodies_balances
     assert eq.altitude_top == pytest.approx(3000.0 + z[-1], abs=1e-8 * 150)
     assert eq.bodies[0].density == pytest.approx(
         float(sys.environment.density_at(3000.0 + z[-1])), rel=1e-10)
+
+
+def test_the_curved_line_carries_the_heading_symmetry_of_its_lateral_equation():
+    """Turning the system and its flight direction by chi about the vertical,
+    y = chi x(s) + V cos(gamma) chi t, solves the line's lateral equation (theory page) on the
+    found profile: T y'' + (T' + f_t - c W.t) y' - c y_t = 0 (second differences of the dense
+    profile: 1e-4 of the drift's drag)."""
+    sys = heavy_glide()
+    eq = sys.equilibrium()
+    speed, gamma, cable = eq.stream_speed, eq.path_angle, sys.cable
+    s, h = np.linspace(10.0, 140.0, 6), 1e-3
+    forward = lambda s: eq.profile.position(s)[0]  # noqa: E731
+    slope = (forward(s + h) - forward(s - h)) / (2 * h)
+    bend = (forward(s + h) - 2 * forward(s) + forward(s - h)) / h**2
+    gradient = (eq.tension_at(s + h) - eq.tension_at(s - h)) / (2 * h)
+    psi, rho = eq.profile.angle(s) - gamma, eq.density_at(s)
+    c = 0.5 * rho * cable.diameter * cable.normal_drag_coefficient * speed * np.abs(np.sin(psi))
+    f_t = -0.5 * rho * speed**2 * cable.diameter * cable.tangential_drag_coefficient \
+        * np.cos(psi) * np.abs(np.cos(psi))
+    drift = speed * math.cos(gamma)
+    residual = eq.tension_at(s) * bend + (gradient + f_t + c * speed * np.cos(psi)) * slope \
+        - c * drift
+    np.testing.assert_allclose(residual / (c * drift), 0.0, atol=1e-4)
 
 
 # -- the vertical path: unchanged, and the glide solution's limit ----------------------------
