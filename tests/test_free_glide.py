@@ -274,6 +274,10 @@ def test_the_glide_paths_unbuilt_analyses_refuse_by_field():
         tc.free_linearize(offset)
     assert err.value.field == "body.attachment.x"
     assert offset.equilibrium().is_glide  # its statics are built: a trimmed attitude
+    with pytest.raises(tc.CaseError) as err:  # a lifting lower body needs its references
+        tc.FreeRigidBody(mass=400.0, inertia=tc.Inertia(60.0, 80.0, 70.0),
+                         attachment=tc.Point(-1.2, 0.0), aerodynamics=curves(cl=(0.1,)))
+    assert err.value.field == "lower_end.body.reference_length"
     moving = sys.replace("body.aerodynamics_function", lambda speed, altitude: curves())
     with pytest.raises(tc.CaseError) as err:
         moving.equilibrium()

@@ -106,6 +106,13 @@ class FreeRigidBody(_FreeBody):
     derivatives: Derivatives | None = section("stability derivatives", None, optional=True)
     name: str = "payload"
 
+    def _check(self):
+        if self.aerodynamics is not None or self.derivatives is not None:
+            for name in ("reference_length", "reference_area"):
+                if getattr(self, name) is None:
+                    raise CaseError(self._path(name), None,
+                                    "required when aerodynamics or derivatives are given")
+
 
 @dataclass(frozen=True)
 class LowerEnd(_Validated):
