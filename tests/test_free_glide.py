@@ -78,8 +78,9 @@ def test_a_massless_line_flies_the_hand_balance(buoyancy1):
     tension = np.hypot(*pod)
     s = np.linspace(0.0, 40.0, 5)
     np.testing.assert_allclose(eq.tension_at(s), tension, rtol=1e-10)
-    x, z = eq.profile.position(s)
+    _, angle, x, z = eq.profile.cable_state(s)
     np.testing.assert_allclose(np.c_[x, z], -np.outer(s, pod) / tension, atol=1e-9)
+    np.testing.assert_allclose(angle, math.atan2(-pod[1], -pod[0]), atol=1e-10)
     assert eq.altitude_top - eq.altitude_bottom == pytest.approx(-40.0 * pod[1] / tension,
                                                                  rel=1e-10)
 
@@ -185,10 +186,10 @@ def test_a_heavy_line_against_an_independent_integration_and_the_bodies_balances
     s = np.linspace(0.0, 150.0, 7)
     Tx, Tz, x, z = _line_in_cartesian(sys, speed, gamma, -loads(eq.bodies[1]), 3000.0, s)
     np.testing.assert_allclose(eq.tension_at(s), np.hypot(Tx, Tz), rtol=1e-8)
-    np.testing.assert_allclose(np.array(eq.profile.position(s)), [x, z], atol=1e-8 * 150)
+    np.testing.assert_allclose(eq.profile.cable_state(s)[2:], [x, z], atol=1e-8 * 150)
     np.testing.assert_allclose(np.array([Tx[-1], Tz[-1]]), loads(eq.bodies[0]),
                                atol=1e-8 * (eq.bodies[0].weight + eq.bodies[1].weight))
-    turn = eq.profile.angle(150.0) - eq.profile.angle(0.0)
+    turn = eq.profile.angle[-1] - eq.profile.angle[0]
     assert abs(turn) > math.radians(1.0)  # the line is curved
     assert eq.altitude_top == pytest.approx(3000.0 + z[-1], abs=1e-8 * 150)
     assert eq.bodies[0].density == pytest.approx(
@@ -204,11 +205,11 @@ def test_the_curved_line_carries_the_heading_symmetry_of_its_lateral_equation():
     eq = sys.equilibrium()
     speed, gamma, cable = eq.stream_speed, eq.path_angle, sys.cable
     s, h = np.linspace(10.0, 140.0, 6), 1e-3
-    forward = lambda s: eq.profile.position(s)[0]  # noqa: E731
+    forward = lambda s: eq.profile.cable_state(s)[2]  # noqa: E731
     slope = (forward(s + h) - forward(s - h)) / (2 * h)
     bend = (forward(s + h) - 2 * forward(s) + forward(s - h)) / h**2
     gradient = (eq.tension_at(s + h) - eq.tension_at(s - h)) / (2 * h)
-    psi, rho = eq.profile.angle(s) - gamma, eq.density_at(s)
+    psi, rho = eq.profile.cable_state(s)[1] - gamma, eq.density_at(s)
     c = 0.5 * rho * cable.diameter * cable.normal_drag_coefficient * speed * np.abs(np.sin(psi))
     f_t = -0.5 * rho * speed**2 * cable.diameter * cable.tangential_drag_coefficient \
         * np.cos(psi) * np.abs(np.cos(psi))
@@ -229,8 +230,10 @@ def test_drag_only_bodies_fly_the_vertical_path_which_the_glide_solver_reproduce
     assert glide.path_angle == pytest.approx(0.5 * math.pi, abs=1e-12)
     assert glide.speed == pytest.approx(eq.stream_speed, rel=1e-11)
     s = np.linspace(0.0, 200.0, 5)
-    np.testing.assert_allclose(glide.line.tension(s), eq.tension_at(s), rtol=1e-11)
-    np.testing.assert_allclose(glide.line.position(s)[0], 0.0, atol=1e-9)
+    tension, _, x, z = glide.line.cable_state(s)
+    np.testing.assert_allclose(tension, eq.tension_at(s), rtol=1e-11)
+    np.testing.assert_allclose(x, 0.0, atol=1e-9)
+    np.testing.assert_allclose(z, eq.profile.cable_state(s)[3], rtol=1e-12)
     # its level trim: buoyancy above the mass centre, the stream from above (alpha -90 deg)
     assert glide.top.angle_of_attack == pytest.approx(-0.5 * math.pi, abs=1e-12)
 
@@ -291,9 +294,9 @@ def test_the_plot_shows_the_lines_profile():
     eq = glider(length=60.0).equilibrium()
     ax = eq.plot()
     x, y = ax.lines[0].get_data()
-    sx, sz = eq.profile.position(np.linspace(0.0, 60.0, x.size))
-    np.testing.assert_allclose(x, sx)
-    np.testing.assert_allclose(y, eq.altitude_bottom + sz)
+    np.testing.assert_allclose(x, eq.profile.x)
+    np.testing.assert_allclose(y, eq.altitude_bottom + eq.profile.z)
+    assert eq.profile.s[-1] == 60.0 and x.size > 100
     assert "path" in ax.get_title()
 
 
@@ -322,8 +325,9 @@ def test_the_command_line_takes_a_glide_path(capsys):
         tc.load_case("parafoil_payload").equilibrium().path_angle, rel=1e-12)
     assert data["bodies"][0]["lift"] > 0
     profile = data["profile"]
-    assert profile["kind"] == "glide" and profile["altitude"][0] == data["altitude_bottom"]
-    assert profile["altitude"][-1] == pytest.approx(data["altitude_top"], rel=1e-12)
+    assert profile["kind"] == "glide" and profile["z"][0] == 0.0
+    assert data["altitude_bottom"] + profile["z"][-1] == pytest.approx(data["altitude_top"],
+                                                                      rel=1e-12)
     assert profile["tension"][-1] == pytest.approx(data["tension_top"], rel=1e-12)
     line = one_line_error(*run(capsys, "roots", "parafoil_payload")[::2])
     assert "body.aerodynamics.lift" in line and "glide path" in line

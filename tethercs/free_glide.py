@@ -46,8 +46,8 @@ from scipy.optimize import root
 from .equilibrium import _pitch_range, _stable_root
 from .errors import CaseError, EquilibriumError
 
-__all__ = ["GlideBody", "GlideLoads", "CurvedLine", "GlideSolution", "glide_field",
-           "refuse_glide", "solve_glide"]
+__all__ = ["GlideBody", "GlideLoads", "FreeLineProfile", "CurvedLine", "GlideSolution",
+           "glide_field", "refuse_glide", "solve_glide"]
 
 _ALPHA_GRID = 1441  # a quarter degree over a full turn: brackets every stable trim
 _RTOL = 1e-12  # the line's integration
@@ -192,43 +192,69 @@ class GlideBody:
                 f"{math.degrees(gamma):.2f} deg: {err}") from None
 
 
-@dataclass(frozen=True, eq=False)
-class CurvedLine:
-    """The line's profile on a glide path, from the lower body (``s = 0``) to the top body.
+class FreeLineProfile:
+    """The line of a free system in its steady flight, from the lower body (``s = 0``) to the
+    top body: the interface of the anchored :class:`tethercs.equilibrium.Profile`.
 
-    Positions from the lower attachment: ``x`` forward along the path's horizontal, ``Z`` up.
+    Positions from the lower attachment: ``x`` forward along the path's horizontal, ``z`` up.
+    ``kind`` is "vertical" (the straight line of drag-only bodies) or "glide".
+
+    Attributes
+    ----------
+    s, x, z, tension, angle : ndarray
+        On a grid of arc lengths [m, m, m, N, rad]; ``angle`` above the forward horizontal.
     """
 
-    solution: object = field(repr=False)  # scipy OdeSolution of (T, phi, x, Z)
-    length: float
-    altitude_bottom: float
-    environment: object = field(repr=False)
+    kind = ""
+    note = ""
+    _GRID = 201
+
+    @property
+    def length(self):
+        return float(self._length)
+
+    def cable_state(self, s):
+        """Tension, angle, x and z at arc lengths ``s`` from the lower body [N, rad, m, m]."""
+        s = np.asarray(s, dtype=float)
+        if np.any(~np.isfinite(s)) or np.any(s < -1e-12 * self.length) \
+                or np.any(s > self.length * (1 + 1e-12)):
+            raise CaseError("s", s, f"arc lengths from 0 to {self.length:g} m")
+        return self._state(np.clip(s, 0.0, self.length))
+
+    def density_along(self, s):
+        """Fluid density [kg/m^3] at the altitude of the line's point at ``s``."""
+        z = self.cable_state(s)[3]
+        return np.asarray(self._environment.density_at(self._altitude_bottom + z), float)
+
+    def _grid(self, k):
+        cached = self.__dict__.get("_on_grid")
+        if cached is None:
+            s = np.linspace(0.0, self.length, self._GRID)
+            cached = (s,) + tuple(self.cable_state(s))
+            object.__setattr__(self, "_on_grid", cached)
+        return cached[k]
+
+    s = property(lambda self: self._grid(0))
+    tension = property(lambda self: self._grid(1))
+    angle = property(lambda self: self._grid(2))
+    x = property(lambda self: self._grid(3))
+    z = property(lambda self: self._grid(4))
+
+
+@dataclass(frozen=True, eq=False)
+class CurvedLine(FreeLineProfile):
+    """The line's profile on a glide path: the line's equations integrated (dense output)."""
+
+    _solution: object = field(repr=False)  # scipy OdeSolution of (T, phi, x, Z)
+    _length: float
+    _altitude_bottom: float
+    _environment: object = field(repr=False)
 
     kind = "glide"
-    note = ("the line curves in the inclined stream (profile: eq.profile.position(s))")
+    note = "the line curves in the inclined stream (eq.profile: x, z, tension, angle)"
 
     def _state(self, s):
-        s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
-        return self.solution(s.ravel()).reshape((4,) + s.shape)
-
-    def tension(self, s):
-        """Tension [N] at arc lengths ``s`` from the lower body [m]."""
-        return self._state(s)[0]
-
-    def angle(self, s):
-        """The tangent's angle above the forward horizontal [rad]."""
-        return self._state(s)[1]
-
-    def position(self, s):
-        """(x forward, Z up) from the lower attachment [m]."""
-        state = self._state(s)
-        return state[2], state[3]
-
-    def altitude(self, s):
-        return self.altitude_bottom + self._state(s)[3]
-
-    def density(self, s):
-        return np.asarray(self.environment.density_at(self.altitude(s)), float)
+        return tuple(self._solution(s.ravel()).reshape((4,) + s.shape))
 
     def plot(self, eq, ax=None):
         from .plot import plot_glide_path

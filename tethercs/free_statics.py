@@ -32,7 +32,7 @@ import numpy as np
 
 from .display import Table, rich_display
 from .errors import CaseError, EquilibriumError
-from .free_glide import glide_field, refuse_glide, solve_glide
+from .free_glide import FreeLineProfile, glide_field, refuse_glide, solve_glide
 
 __all__ = ["FreeEquilibrium", "FreeBodyState", "StraightLine", "free_equilibrium"]
 
@@ -99,10 +99,11 @@ class FreeEquilibrium:
         Altitudes of the cable's ends above sea level [m].
     bodies : tuple of FreeBodyState
         The top body first, then the lower body.
-    profile : StraightLine or tethercs.free_glide.CurvedLine
-        The line from the lower body (arc length 0) to the top body: ``tension(s)``,
-        ``angle(s)``, ``position(s)`` (forward horizontal, up; from the lower attachment),
-        ``density(s)``; ``kind`` "vertical" or "glide".
+    profile : tethercs.free_glide.FreeLineProfile
+        The line from the lower body (arc length 0) to the top body, as the anchored
+        ``Profile``: arrays ``s, x, z, tension, angle`` (x forward along the path's
+        horizontal, z up, from the lower attachment), ``cable_state(s)``,
+        ``density_along(s)``; ``kind`` "vertical" (straight) or "glide" (curved).
     """
 
     system: object = field(repr=False)
@@ -137,11 +138,11 @@ class FreeEquilibrium:
 
     def tension_at(self, s):
         """Tension [N] at arc lengths ``s`` from the lower body [m] (array)."""
-        return self.profile.tension(s)
+        return self.profile.cable_state(s)[0]
 
     def density_at(self, s):
         """Fluid density [kg/m^3] along the cable at arc lengths ``s`` [m]."""
-        return self.profile.density(s)
+        return self.profile.density_along(s)
 
     def to_dict(self):
         """Plain numbers (SI) for JSON."""
@@ -155,11 +156,9 @@ class FreeEquilibrium:
     def _profile_samples(self, points=41):
         """The line's profile at ``points`` arc lengths from the lower body."""
         s = np.linspace(0.0, self.length, points)
-        forward, up = self.profile.position(s)
-        return dict(kind=self.profile.kind, arc_length=s.tolist(), forward=forward.tolist(),
-                    altitude=(self.altitude_bottom + up).tolist(),
-                    tension=np.asarray(self.profile.tension(s), float).tolist(),
-                    angle=np.asarray(self.profile.angle(s), float).tolist())
+        tension, angle, x, z = (np.asarray(v, float) for v in self.profile.cable_state(s))
+        return dict(kind=self.profile.kind, s=s.tolist(), x=x.tolist(), z=z.tolist(),
+                    tension=tension.tolist(), angle=angle.tolist())
 
     def _summary(self):
         way = "ascent" if self.ascending else "descent"
@@ -198,7 +197,7 @@ class FreeEquilibrium:
 
 
 @dataclass(frozen=True, eq=False)
-class StraightLine:
+class StraightLine(FreeLineProfile):
     """The line of a vertical path: straight along the stream, its tension by quadrature."""
 
     system: object = field(repr=False)
@@ -209,28 +208,14 @@ class StraightLine:
     kind = "vertical"
     note = "the cable hangs straight along the stream"
 
-    @property
-    def length(self):
-        return float(self.system.cable.length)
+    _length = property(lambda self: self.system.cable.length)
+    _altitude_bottom = property(lambda self: self.system.lower_end.altitude)
+    _environment = property(lambda self: self.system.environment)
 
-    def tension(self, s):
-        """Tension [N] at arc lengths ``s`` from the lower body [m]."""
-        return _tension(self.system, self.stream_speed, self.path_angle, self.tension_bottom,
-                        np.asarray(s, dtype=float))
-
-    def angle(self, s):
-        """The tangent's angle above the horizontal [rad]: pi/2."""
-        return np.full(np.shape(s), 0.5 * math.pi)
-
-    def position(self, s):
-        """(horizontal, up) from the lower attachment [m]."""
-        s = np.asarray(s, dtype=float)
-        return np.zeros(s.shape), np.clip(s, 0.0, self.length)
-
-    def density(self, s):
-        env = self.system.environment
-        return np.asarray(env.density_at(self.system.lower_end.altitude
-                                         + np.asarray(s, float)), float)
+    def _state(self, s):
+        tension = _tension(self.system, self.stream_speed, self.path_angle,
+                           self.tension_bottom, s)
+        return tension, np.full(s.shape, 0.5 * math.pi), np.zeros(s.shape), s.copy()
 
     def plot(self, eq, ax=None):
         from .plot import plot_free_flight
@@ -284,19 +269,20 @@ def _glide_equilibrium(sys):
     """The steady glide (:func:`tethercs.free_glide.solve_glide`) as a FreeEquilibrium."""
     glide = solve_glide(sys)
     line, length = glide.line, float(sys.cable.length)
-    ends = (length, 0.0)
     states = []
-    for body, loads, s, sign in zip(glide.bodies, (glide.top, glide.lower), ends, (-1, 1)):
-        pull = sign * line.tension(s) * np.array([math.cos(line.angle(s)),
-                                                   math.sin(line.angle(s))])
-        area = loads.drag / (0.5 * loads.density * glide.speed**2) if glide.speed else 0.0
+    bottom = float(sys.lower_end.altitude)
+    ends = [tuple(float(v) for v in line.cable_state(s)) for s in (length, 0.0)]
+    for body, loads, (tension, angle, _, z), sign in zip(
+            glide.bodies, (glide.top, glide.lower), ends, (-1, 1)):
+        pull = sign * tension * np.array([math.cos(angle), math.sin(angle)])
+        area = loads.drag / (0.5 * loads.density * glide.speed**2)
         states.append(FreeBodyState(
-            body.name, float(line.altitude(s)), loads.density, loads.weight, loads.buoyancy,
-            loads.drag, area, float(pull[1]), loads.pitch if body.is_rigid else 0.0,
-            loads.lift, loads.angle_of_attack, float(pull[0])))
-    return FreeEquilibrium(sys, glide.speed, glide.path_angle, float(line.tension(length)),
-                           float(line.tension(0.0)), float(line.altitude(length)),
-                           float(line.altitude(0.0)), tuple(states), line)
+            body.name, bottom + z, loads.density, loads.weight, loads.buoyancy, loads.drag,
+            area, float(pull[1]), loads.pitch if body.is_rigid else 0.0, loads.lift,
+            loads.angle_of_attack, float(pull[0])))
+    (t_top, _, _, z_top), (t_bottom, *_) = ends
+    return FreeEquilibrium(sys, glide.speed, glide.path_angle, t_top, t_bottom,
+                           bottom + z_top, bottom, tuple(states), line)
 
 
 def _vertical_equilibrium(sys):

@@ -220,11 +220,10 @@ def plot_glide_path(eq, ax=None):
     """
     ax = _new_axes() if ax is None else ax
     length_unit, lk, _, _ = _DISPLAY[eq.system.display_units]
-    s = np.linspace(0.0, eq.length, 201)
-    x, z = eq.profile.position(s)
+    x, z = eq.profile.x, eq.profile.z
     ax.plot(x * lk, (eq.altitude_bottom + z) * lk, color="k")
-    for body, end in zip(eq.bodies, (s[-1], 0.0)):
-        bx, bz = (float(v) for v in eq.profile.position(end))
+    for body, end in zip(eq.bodies, (-1, 0)):
+        bx, bz = float(x[end]), float(z[end])
         ax.plot([bx * lk], [(eq.altitude_bottom + bz) * lk], "o", color="C0")
         ax.annotate(plain_text(body.name), (bx * lk, (eq.altitude_bottom + bz) * lk),
                     xytext=(6, 0), textcoords="offset points", va="center")
