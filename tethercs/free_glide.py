@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -52,7 +53,7 @@ __all__ = ["GlideBody", "GlideLoads", "FreeLineProfile", "CurvedLine", "GlideSol
 _ALPHA_GRID = 1441  # a quarter degree over a full turn: brackets every stable trim
 _RTOL = 1e-12  # the line's integration
 _MAX_FIXED_POINT = 30
-_MAX_SHOTS = 150  # line integrations in the Newton iteration: a bound on its time
+_MAX_SHOTS = 100  # line integrations in the Newton iteration (10-40 when it converges)
 
 
 def _identically_zero(curve):
@@ -132,6 +133,16 @@ class GlideBody:
     def is_rigid(self):
         return getattr(self.body, "is_rigid", True)
 
+    @cached_property
+    def curves(self):
+        """(lift, drag, moment) as callables of alpha, tables' interpolants built once (None
+        without curves)."""
+        aero = self.body.aerodynamics if self.is_rigid else None
+        if aero is None:
+            return None
+        return tuple(c._interpolant() if c.is_table else c
+                     for c in (aero.lift, aero.drag, aero.pitching_moment))
+
     def loads(self, density, speed, gamma):
         """:class:`GlideLoads` at the fluid ``density``, flight speed and path angle."""
         b = self.body
@@ -143,10 +154,10 @@ class GlideBody:
         drag = 0.0 if self.is_rigid else q * b.drag_area  # a point body's drag
         if self.is_rigid:
             alpha = self._trim(q, gamma, weight, buoyancy)
-        if self.is_rigid and b.aerodynamics is not None:
-            qs, aero = q * b.reference_area, b.aerodynamics
-            lift, drag = (qs * float(c(alpha)) for c in (aero.lift, aero.drag))
-            moment = qs * b.reference_length * float(aero.pitching_moment(alpha))
+        if self.curves is not None:
+            qs, (cl, cd, cm) = q * b.reference_area, self.curves
+            lift, drag = qs * float(cl(alpha)), qs * float(cd(alpha))
+            moment = qs * b.reference_length * float(cm(alpha))
         force = -drag * d + lift * up + np.array([0.0, buoyancy - weight])
         return GlideLoads(force, lift, drag, moment, alpha, gamma + alpha, weight, buoyancy,
                           density)
@@ -161,14 +172,12 @@ class GlideBody:
         r_a = b.attachment.x * ex + b.attachment.z * ez
         r_b = b.center_of_buoyancy.x * ex + b.center_of_buoyancy.z * ez
         total = (r_b[0] - r_a[0]) * buoyancy + r_a[0] * weight  # r x F = r_x F_Z - r_Z F_x
-        aero = b.aerodynamics
-        if aero is not None:
-            qs = q * b.reference_area
-            lift, drag = qs * aero.lift(alpha), qs * aero.drag(alpha)
+        if self.curves is not None:
+            qs, (cl, cd, cm) = q * b.reference_area, self.curves
+            lift, drag = qs * cl(alpha), qs * cd(alpha)
             fx = -drag * math.cos(gamma) - lift * math.sin(gamma)
             fz = -drag * math.sin(gamma) + lift * math.cos(gamma)
-            total = total + qs * b.reference_length * aero.pitching_moment(alpha) \
-                - (r_a[0] * fz - r_a[1] * fx)
+            total = total + qs * b.reference_length * cm(alpha) - (r_a[0] * fz - r_a[1] * fx)
         return total
 
     def _trim(self, q, gamma, weight, buoyancy):
