@@ -287,6 +287,11 @@ class _Slack(Exception):
     pass
 
 
+def _speed(log_speed):
+    """The speed of the iteration's variable, kept finite where the iterates stray."""
+    return math.exp(min(max(float(log_speed), -300.0), 300.0))
+
+
 def solve_glide(sys):
     """The steady glide of a free system (see the module's text).
 
@@ -311,8 +316,7 @@ def solve_glide(sys):
     speed, gamma = problem.massless_guess()
     answer = root(problem.residual, [math.log(speed), gamma], method="hybr",
                   options=dict(xtol=1e-13, maxfev=_MAX_SHOTS))
-    log_speed, gamma = answer.x
-    speed, gamma = math.exp(log_speed), math.atan2(math.sin(gamma), math.cos(gamma))
+    speed, gamma = _speed(answer.x[0]), math.remainder(float(answer.x[1]), 2.0 * math.pi)
     try:
         residual, line, top_loads, low_loads = problem.shoot(speed, gamma)
     except _Slack as slack:
@@ -402,7 +406,7 @@ class _GlideProblem:
     def residual(self, x):
         """The shooting's residual at (log V, gamma), continued past a slack line (the
         iterates may cross it; the answer may not)."""
-        return self.shoot(math.exp(min(max(x[0], -300.0), 300.0)), x[1], taut=False)[0]
+        return self.shoot(_speed(x[0]), x[1], taut=False)[0]
 
     def shoot(self, speed, gamma, taut=True):
         """The top body's unbalanced force (relative to the system's forces) after the line
