@@ -90,6 +90,8 @@ def test_a_glide_down_in_the_direction_of_the_lift():
     assert -0.5 * math.pi < eq.path_angle < 0.0  # down, forward
     assert eq.climb_rate == pytest.approx(eq.stream_speed * math.sin(eq.path_angle))
     assert "gliding path" in str(eq) and "line curves" in str(eq)
+    assert repr(eq.profile).startswith("<CurvedLine glide line, 40 m: tension")
+    assert "Line profile" in str(eq.profile)
     data = eq.to_dict()
     assert data["bodies"][0]["angle_of_attack"] == pytest.approx(0.05, abs=1e-10)
     json.dumps(data)

@@ -44,6 +44,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import root
 
+from .display import Table, rich_display
 from .equilibrium import _pitch_range, _stable_root
 from .errors import CaseError, EquilibriumError
 
@@ -249,7 +250,20 @@ class FreeLineProfile:
     x = property(lambda self: self._grid(3))
     z = property(lambda self: self._grid(4))
 
+    def _summary(self):
+        return (f"{self.kind} line, {self.length:.6g} m: tension {self.tension[0]:.6g} -> "
+                f"{self.tension[-1]:.6g} N, elevation {math.degrees(self.angle[0]):.4g} -> "
+                f"{math.degrees(self.angle[-1]):.4g} deg")
 
+    def _table(self):
+        picks = np.linspace(0, self.s.size - 1, 11).round().astype(int)
+        rows = [(f"{self.s[k]:.6g}", f"{self.x[k]:.6g}", f"{self.z[k]:.6g}",
+                 f"{self.tension[k]:.6g}", f"{math.degrees(self.angle[k]):.5g}") for k in picks]
+        return Table("Line profile (forward x, up z from the lower body)",
+                     ("s [m]", "x [m]", "z [m]", "tension [N]", "elevation [deg]"), rows)
+
+
+@rich_display
 @dataclass(frozen=True, eq=False)
 class CurvedLine(FreeLineProfile):
     """The line's profile on a glide path: the line's equations integrated (dense output)."""

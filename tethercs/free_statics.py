@@ -196,6 +196,7 @@ class FreeEquilibrium:
         return self.profile.plot(self, ax=ax)
 
 
+@rich_display
 @dataclass(frozen=True, eq=False)
 class StraightLine(FreeLineProfile):
     """The line of a vertical path: straight along the stream, its tension by quadrature."""
