@@ -166,6 +166,25 @@ class CharacteristicFunction:
         with np.errstate(divide="ignore", invalid="ignore"):
             return value, dvalue / value, log_scale
 
+    def evaluate_pairs(self, s, derivative=True):
+        """:meth:`evaluate`, each pair of conjugate points evaluated once.
+
+        chi has real coefficients, so ``chi(conj s) = conj chi(s)`` with the same positive
+        factor and ``chi'/chi`` conjugated too. The root finder's grids, boundaries and
+        Newton iterates are symmetric about the real axis: folding the points below it onto
+        their mirror images halves its work. Points that do not pair are evaluated as by
+        :meth:`evaluate`.
+        """
+        s = np.asarray(s, dtype=complex)
+        unique, inverse, lower = conjugate_pairs(s)
+        if unique.size == s.size:
+            return self.evaluate(s, derivative)
+        value, logd, log_scale = self.evaluate(unique, derivative)
+        value = unfolded(value, inverse, lower).reshape(s.shape)
+        if logd is not None:
+            logd = unfolded(logd, inverse, lower).reshape(s.shape)
+        return value, logd, log_scale[inverse].reshape(s.shape)
+
     def log_derivative(self, s):
         """chi'(s)/chi(s) [s/rad]."""
         return self.evaluate(s)[1]
@@ -255,6 +274,31 @@ class CharacteristicFunction:
             lists = self.__dict__["_lists"] = tuple(a.tolist() for a in (self._M, self._C,
                                                                            self._K))
         return body_determinants(*lists, s, derivative)
+
+
+def conjugate_pairs(s):
+    """The points ``s`` folded onto the closed upper half-plane, each once.
+
+    Returns
+    -------
+    unique : complex ndarray, 1-D
+        Sorted distinct points with ``Im >= 0``.
+    inverse : int ndarray
+        ``s.ravel()[i]`` is ``unique[inverse[i]]``, conjugated where ``lower[i]``.
+    lower : bool ndarray
+    """
+    flat = np.asarray(s, dtype=complex).ravel()
+    lower = flat.imag < 0
+    unique, inverse = np.unique(np.where(lower, flat.conj(), flat), return_inverse=True)
+    return unique, inverse.ravel(), lower
+
+
+def unfolded(values, inverse, lower):
+    """Values at the points of :func:`conjugate_pairs` carried back to the original points
+    (conjugated where the point was mirrored): ``values(conj s) = conj values(s)``."""
+    out = values[inverse]
+    out[lower] = out[lower].conj()
+    return out
 
 
 def combination(c, p):

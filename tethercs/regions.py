@@ -75,7 +75,7 @@ def _newton(f, z, scale, multiplicity=None, accuracy=1e-14):
         if not active.any():
             break
         with np.errstate(divide="ignore", invalid="ignore"):
-            dz = mult[active] / f.evaluate(z[active])[1]
+            dz = mult[active] / f.evaluate_pairs(z[active])[1]  # conjugate seeds stay so
         dz = np.where(np.isfinite(dz), dz, 0.0)
         z[active] -= dz
         step = np.abs(dz)

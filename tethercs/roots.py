@@ -35,7 +35,7 @@ from .display import Table, rich_display
 from .errors import RootFindingError
 from .entry_points import characteristic, refined_function
 from .exact import (_MAX_SEGMENTS, CharacteristicFunction, Convergence, check_plane,
-                    check_tolerance, default_probes, physical_scales)
+                    check_tolerance, conjugate_pairs, default_probes, physical_scales)
 from .regions import (_NEWTON_ITERATIONS, _newton, paper_seeded_region,  # noqa: F401
                       widened_region)
 from .free_exact import FreeCharacteristicFunction, free_characteristic, free_region
@@ -810,15 +810,11 @@ def _boundary_count(f, region, pieces=64, samples=None):
         The start points of the resolved pieces in order around the boundary, and the side
         each lies on; None when the count failed.
     """
-    x0, x1, y0, y1 = region
     if samples is None:
-        corners = np.array([x0 + 1j * y0, x1 + 1j * y0, x1 + 1j * y1, x0 + 1j * y1])
-        t = np.linspace(0.0, 1.0, pieces + 1)[:-1]
-        za = (corners[:, None] + t[None, :] * (np.roll(corners, -1) - corners)[:, None]).ravel()
-        sides = np.repeat(np.arange(4), pieces)
+        za, sides = _boundary_points(region, pieces)
     else:
         za, sides = samples
-    v, logd, _ = f.evaluate(za)
+    v, logd, _ = f.evaluate_pairs(za)
     zb, vb, lb = (np.roll(a, -1) for a in (za, v, logd))
     starts = []
     phase, ok = _edge_phases(f, za, zb, v, vb, logd, lb, starts=starts)
@@ -836,6 +832,25 @@ def _boundary_count(f, region, pieces=64, samples=None):
             f"the argument principle, more than the {_MAX_ROOTS} a search maps; make the "
             "region smaller (a lower im_max)")
     return count, [], set(), _ordered_samples(za, zb, sides, starts)
+
+
+def _boundary_points(region, pieces):
+    """``pieces`` points along each side of the rectangle, counterclockwise from its lower
+    left corner, and the side of each: a region symmetric about the real axis gets points
+    that are exact conjugates of one another (evaluated once each pair)."""
+    x0, x1, y0, y1 = region
+    x = _grid_line(x0, x1, pieces)
+    y = _grid_line(y0, y1, pieces)
+    za = np.concatenate([x[:-1] + 1j * y0, x1 + 1j * y[:-1], x[:0:-1] + 1j * y1,
+                         x0 + 1j * y[:0:-1]])
+    return za, np.repeat(np.arange(4), pieces)
+
+
+def _grid_line(a, b, n):
+    """``n + 1`` equally spaced values from a to b, exactly antisymmetric when ``a = -b``
+    (``linspace`` is so only to rounding)."""
+    t = np.linspace(a, b, n + 1)
+    return 0.5 * (t - t[::-1]) if a == -b else t
 
 
 def _ordered_samples(za, zb, sides, starts):
@@ -904,8 +919,8 @@ def _edge_phases(f, za, zb, va, vb, la, lb, max_rounds=60, starts=None):
         if za.size > _MAX_PIECES:  # phase noise everywhere: give up rather than double on
             ok[ids] = False
             break
-        zm = 0.5 * (za + zb)
-        vm, lm, _ = f.evaluate(zm)
+        zm = 0.5 * (za + zb)  # conjugate pieces have conjugate midpoints
+        vm, lm, _ = f.evaluate_pairs(zm)
         za, zb = np.concatenate([za, zm]), np.concatenate([zm, zb])
         va, vb = np.concatenate([va, vm]), np.concatenate([vm, vb])
         la, lb = np.concatenate([la, lm]), np.concatenate([lm, lb])
@@ -988,9 +1003,9 @@ def _cell_windings(f, rect, n):
     nx = int(np.clip(round(n / np.sqrt(aspect)), 2, 8 * n)) | 1
     ny = int(np.clip(round(n * np.sqrt(aspect)), 2, 8 * n)) | 1
     x = np.linspace(x0, x1, nx + 1)
-    y = np.linspace(y0, y1, ny + 1)
+    y = _grid_line(y0, y1, ny)
     z = x[None, :] + 1j * y[:, None]
-    v, logd, _ = f.evaluate(z)
+    v, logd, _ = f.evaluate_pairs(z)
     h = [a[:, :-1].ravel() for a in (z, v, logd)] + [a[:, 1:].ravel() for a in (z, v, logd)]
     u = [a[:-1, :].ravel() for a in (z, v, logd)] + [a[1:, :].ravel() for a in (z, v, logd)]
     dh, okh = _edge_phases(f, h[0], h[3], h[1], h[4], h[2], h[5])
@@ -1031,13 +1046,15 @@ def uncertainty(f, s):
         An estimate of |delta chi(s)|, scaled as ``f.evaluate(s)[0]``.
     """
     s = np.asarray(s, dtype=complex)
-    state = f.chain.top_state(s, False)  # the cable's part, shared by the perturbed bodies
-    value = _terminated(f, state, s)
+    points, inverse, _ = conjugate_pairs(s)  # |delta chi| is the same at conjugate points
+    state = f.chain.top_state(points, False)  # the cable's part, shared by perturbed bodies
+    value = _terminated(f, state, points)
     rng = np.random.default_rng(20261216)
-    change = np.zeros(s.shape)
+    change = np.zeros(points.shape)
     for _ in range(3):
-        change = np.maximum(change, np.abs(_terminated(_perturbed(f, rng), state, s) - value))
-    return change + _ETA * np.abs(value)
+        change = np.maximum(change, np.abs(_terminated(_perturbed(f, rng), state, points)
+                                           - value))
+    return (change + _ETA * np.abs(value))[inverse].reshape(s.shape)
 
 
 def _terminated(f, state, s):
@@ -1073,8 +1090,11 @@ def disc_windings(f, centres, radii):
     centres = np.atleast_1d(np.asarray(centres, dtype=complex))
     radii = np.atleast_1d(np.asarray(radii, dtype=float))
     angles = np.exp(2j * np.pi * (np.arange(_SIDES + 1) + 0.37) / _SIDES)
-    pts = centres[:, None] + radii[:, None] * angles[None, :]
-    v, logd, _ = f.evaluate(pts)
+    # below the real axis the mirror image of the polygon above (counterclockwise too), so
+    # that conjugate centres share their evaluations
+    turns = np.where((centres.imag < 0)[:, None], angles[::-1].conj(), angles)
+    pts = centres[:, None] + radii[:, None] * turns
+    v, logd, _ = f.evaluate_pairs(pts)
     resolved = np.all(np.abs(v) > _RESOLVED * uncertainty(f, pts), axis=1)
     phase, ok = _edge_phases(f, pts[:, :-1].ravel(), pts[:, 1:].ravel(), v[:, :-1].ravel(),
                              v[:, 1:].ravel(), logd[:, :-1].ravel(), logd[:, 1:].ravel())
@@ -1106,7 +1126,7 @@ def certify_cluster(f, centre, multiplicity, radius, growth=64.0):
 
 def _conditioning(f, z):
     """The distance a root moves under the uncertainty of chi: |delta chi| / |chi'| [rad/s]."""
-    v, logd, _ = f.evaluate(z)
+    v, logd, _ = f.evaluate_pairs(z)
     with np.errstate(divide="ignore", invalid="ignore"):
         e = uncertainty(f, z) / np.abs(v * logd)
     return np.where(np.isfinite(e), e, np.inf)
@@ -1128,7 +1148,7 @@ def _clusters(f, found):
     np.fill_diagonal(distance, np.inf)
     nearest = np.argmin(distance, axis=1)
     middle = 0.5 * (found + found[nearest])
-    value = np.abs(f.evaluate(middle, derivative=False)[0])
+    value = np.abs(f.evaluate_pairs(middle, derivative=False)[0])
     merged = value <= _RESOLVED * uncertainty(f, middle)
     for i in np.flatnonzero(merged):  # union of the two groups
         a, b = labels[i], labels[nearest[i]]
