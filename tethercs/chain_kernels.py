@@ -28,6 +28,7 @@ import numpy as np
 from .chain_numerics import _SERIES_GROWTH, COSH, DSINHC, SINHC
 
 __all__ = ["AVAILABLE", "ready", "paper_top_state", "paper_point", "coupled_series",
+           "section_series", "series_product",
            "junction_top_state", "junction_point", "coupled_junction_series",
            "coupled_junction_point"]
 
@@ -570,6 +571,69 @@ def _series_rows(chain, group, degree, series):
                                                                   degree + 1)), float(
             chain.log_factor.sum())
     return cache[group, degree]
+
+
+def section_series(exponent, degree, terms):
+    """:meth:`tethercs.coupled.CoupledChain._section_series` compiled: the sigma-series of
+    every section's ``exp(N0 + sigma N1 + sigma^2 N2)`` by the same double recurrence in
+    ``t`` and ``sigma``, shape (n, degree + 1, 4, 4). The recurrence runs over the entries
+    of ``N0, N1, N2`` that are not zero in every section (a half of them), and term ``j``
+    over the powers ``k >= 2 (j - terms)``, as the numpy path's ``terms`` past ``k/2``."""
+    exponent = np.ascontiguousarray(exponent)
+    pattern = np.abs(exponent).max(axis=0) > 0  # (3, 4, 4)
+    which, rows, cols = (a.astype(np.int64) for a in np.nonzero(pattern))
+    out = np.zeros((exponent.shape[0], degree + 1, 4, 4))
+    _section_series(exponent, which, rows, cols, degree, degree // 2 + terms, terms, out)
+    return out
+
+
+@_jit
+def _section_series(exponent, which, rows, cols, degree, last, past, out):
+    term = np.zeros((degree + 1, 4, 4))
+    new = np.zeros((degree + 1, 4, 4))
+    for n in range(exponent.shape[0]):
+        term[:, :, :] = 0.0
+        for i in range(4):
+            term[0, i, i] = 1.0
+            out[n, 0, i, i] = 1.0
+        for j in range(last):
+            top = min(degree, 2 * j + 2)  # c_jk vanishes for k > 2j
+            low = max(0, 2 * (j + 1 - past))  # and is left out for j > k/2 + past
+            new[low:top + 1] = 0.0
+            for e in range(which.size):
+                d, i, m = which[e], rows[e], cols[e]
+                a = exponent[n, d, i, m]
+                for k in range(max(low, d), top + 1):
+                    for c in range(4):
+                        new[k, i, c] += a * term[k - d, m, c]
+            scale = 1.0 / (j + 1)
+            for k in range(low, top + 1):
+                for i in range(4):
+                    for c in range(4):
+                        value = new[k, i, c] * scale
+                        term[k, i, c] = value
+                        out[n, k, i, c] += value
+
+
+def series_product(later, earlier, degree):
+    """:func:`tethercs.coupled._series_product` compiled: the truncated products
+    ``later(sigma) @ earlier(sigma)`` of matrix series, shape (groups, degree + 1, 4, 4)."""
+    out = np.zeros_like(later)
+    _series_product(np.ascontiguousarray(later), np.ascontiguousarray(earlier), degree, out)
+    return out
+
+
+@_jit
+def _series_product(later, earlier, degree, out):
+    for g in range(later.shape[0]):
+        for k in range(degree + 1):
+            for i in range(4):
+                for c in range(4):
+                    acc = 0.0
+                    for a in range(k + 1):
+                        for m in range(4):
+                            acc += later[g, a, i, m] * earlier[g, k - a, m, c]
+                    out[g, k, i, c] = acc
 
 
 _PAIRS = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))  # as tethercs.coupled.PAIRS

@@ -103,6 +103,7 @@ _SERIES_TAIL = 1e-17  # truncation of a group's sigma-series, relative to its ma
 _SERIES_APPLY = 20  # cost of applying a group's propagator, in terms of its series
 _SERIES_BLOCK = 1 << 16  # groups x points whose propagators are summed at once
 _MAX_SPLIT = 6  # halvings of the sections the many-point series may use (64 parts)
+_SERIES_PAST = 16  # orders in t of a section's series kept past half the power of sigma
 
 
 # --------------------------------------------------------------------------------------------
@@ -486,6 +487,9 @@ class CoupledChain:
         ndarray, shape (n, degree + 1, 4, 4), real
         """
         cache = self.__dict__.setdefault("_series", {})
+        kernels = compiled_kernels()
+        if degree not in cache and kernels is not None:
+            cache[degree] = kernels.section_series(self.exponent, degree, _SERIES_PAST)
         if degree not in cache:
             N0, N1, N2 = (self.exponent[:, k] for k in range(3))
             # layout (section, row, power * 4 + column): one 4 x 4(degree+1) product per section
@@ -493,7 +497,7 @@ class CoupledChain:
             term = np.zeros((self.segments, 4, width))
             term[:, :, :4] = np.eye(4)
             total = term.copy()
-            for j in range(degree // 2 + 16):
+            for j in range(degree // 2 + _SERIES_PAST):
                 top = 4 * (min(degree, 2 * j + 2) + 1)  # c_jk vanishes for k > 2j
                 new = N0 @ term[:, :, :top]
                 new[:, :, 4:] += N1 @ term[:, :, :top - 4]
@@ -522,7 +526,9 @@ class CoupledChain:
                 if lower.shape[0] % 2:  # pad with an identity section
                     lower = np.concatenate([lower, np.zeros_like(lower[:1])])
                     lower[-1, 0] = np.eye(4)
-                cache[key] = _series_product(lower[1::2], lower[0::2], degree)
+                kernels = compiled_kernels()
+                product = _series_product if kernels is None else kernels.series_product
+                cache[key] = product(lower[1::2], lower[0::2], degree)
         return cache[key]
 
     def _series_plan(self, radius):
