@@ -510,11 +510,13 @@ class CoupledChain:
 
     def _group_series(self, group, degree):
         """The sigma-series of the products of ``group`` consecutive sections (cached):
-        truncated products of the section series, by a tree.
+        truncated products of the section series. A group of ``2h`` sections is the product
+        of two of ``h`` (a tree), one of ``3h`` the product of one of ``2h`` and one of ``h``
+        (``h`` a power of 2, see :func:`_group_sizes`); the last group may be short.
 
         Returns
         -------
-        series : ndarray, shape (n / group, degree + 1, 4, 4), real
+        series : ndarray, shape (ceil(n / group), degree + 1, 4, 4), real
         """
         cache = self.__dict__.setdefault("_group_series_cache", {})
         key = (group, degree)
@@ -522,19 +524,35 @@ class CoupledChain:
             if group == 1:
                 cache[key] = self._section_series(degree)
             else:
-                lower = self._group_series(group // 2, degree)
-                if lower.shape[0] % 2:  # pad with an identity section
-                    lower = np.concatenate([lower, np.zeros_like(lower[:1])])
-                    lower[-1, 0] = np.eye(4)
+                later, earlier = self._group_factors(group, degree)
                 kernels = compiled_kernels()
                 product = _series_product if kernels is None else kernels.series_product
-                cache[key] = product(lower[1::2], lower[0::2], degree)
+                cache[key] = product(later, earlier, degree)
         return cache[key]
+
+    def _group_factors(self, group, degree):
+        """The series ``(later, earlier)`` whose products are the groups of ``group``
+        sections: pairs of groups of ``group / 2``, or for ``group = 3h`` a group of ``2h``
+        and one of ``h`` (in that order along the cable for even groups, the other for odd),
+        padded with identity sections past the top."""
+        count = -(-self.segments // group)
+        if group & (group - 1) == 0:  # a power of 2
+            half = _padded(self._group_series(group // 2, degree), 2 * count)
+            return half[1::2], half[0::2]
+        h = group // 3
+        one = _padded(self._group_series(h, degree), 3 * count + 1)
+        two = _padded(self._group_series(2 * h, degree), (3 * count + 1) // 2 + 1)
+        i = np.arange(count)
+        even = i % 2 == 0  # group i spans the h-blocks 3i, 3i + 1, 3i + 2
+        later = np.where(even[:, None, None, None], one[3 * i + 2], two[(3 * i + 1) // 2])
+        earlier = np.where(even[:, None, None, None], two[3 * i // 2], one[3 * i])
+        return later, earlier
 
     def _series_plan(self, radius):
         """(group, degree, series, log growth per group) for |sigma| <= radius, or None.
 
-        Groups are powers of 2 (the last one may be short). A group is admissible where its
+        Groups are 1, 2, 3, 4, 6, 8, 12, ... sections (the last one may be short; a ladder
+        of powers of 2 alone wastes a quarter of the groups' reach). A group is admissible where its
         series, summed with absolute values at ``radius`` (its majorant), stays below
         ``exp(_SERIES_GROWTH)`` in the balanced norm, which bounds both the rounding of the
         sum (it loses at most that factor against the largest propagator entry) and how far
@@ -564,7 +582,7 @@ class CoupledChain:
                 plans.append((cost, group, used, series, np.log(balanced)))
                 if group >= self.segments:
                     break
-                group *= 2
+                group = _next_group(group)
             if not short:
                 break
         if not plans:
@@ -695,6 +713,24 @@ class CoupledChain:
                       for i, j in index] for n in range(self.segments)]
             object.__setattr__(self, "_entries", lists)
         return lists
+
+
+def _next_group(group):
+    """The group size after ``group`` in 1, 2, 3, 4, 6, 8, 12, ...: powers of 2 and three
+    times them."""
+    if group < 2:
+        return 2
+    return group * 3 // 2 if group & (group - 1) == 0 else group * 4 // 3
+
+
+def _padded(series, length):
+    """Group series extended to ``length`` groups by identity sections."""
+    if series.shape[0] >= length:
+        return series
+    out = np.zeros((length,) + series.shape[1:])
+    out[:series.shape[0]] = series
+    out[series.shape[0]:, 0] = np.eye(4)
+    return out
 
 
 def _series_product(later, earlier, degree):
