@@ -20,7 +20,7 @@ __all__ = ["GAUSS_POINTS", "sample_points", "magnus_exponent", "taylor_degree",
 
 GAUSS_POINTS = np.array([0.5 - np.sqrt(3.0) / 6.0, 0.5 + np.sqrt(3.0) / 6.0])  # on [0, 1]
 _REMAINDER = 1e-17  # Taylor remainder of an exponential, relative: below rounding
-_SERIES_GROWTH = 4.0  # largest log of the balanced majorant of a group's sigma-series
+_SERIES_GROWTH = 5.0  # largest log of the balanced majorant of a group's sigma-series
 # (the coupled chain's groups, tethercs.coupled, and their compiled kernel)
 
 # Series coefficients in D = delta^2 of cosh(delta), sinh(delta)/delta and d/dD of the latter.
