@@ -93,9 +93,9 @@ _PAIR_J = np.array([j for _, j in PAIRS])
 _THETA = 1.0  # largest decay rate of a Taylor step of the exponential (larger are subdivided)
 _WIDE = 16  # up to this many points, every section's propagator is built at once
 _KERNEL_POINTS = 64  # up to this many, the compiled series march on the cached plan of a
-# radius rounded up (the plan search costs more than their march); more: a plan per block
-_CHUNK = 1024  # points of similar |sigma| marched together, on a plan for the largest (2048
-# cost 5-10 % more: bench_coupled.py)
+# radius rounded up to a quarter power of 2; more: a plan per block (a sixteenth power)
+_CHUNK = 256  # points of similar |sigma| marched together, on a plan for the largest (1024
+# cost 5 % more at 10^4 points, 2048 10-15 %: bench_coupled.py)
 _FAST_LIMIT = 4.0  # largest balanced exponent norm the fast path accepts
 _GROUP_GROWTH = 2.0  # largest summed exponent norm of sections multiplied as 4x4 matrices
 _SERIES_DEGREES = (24, 48)  # sigma-Taylor degrees of the section propagators tried in turn
@@ -433,16 +433,18 @@ class CoupledChain:
     def _series_for(self, sigma, bucketed=True):
         """(chain, series plan, weights of the re-orthonormalisation) for the points
         ``sigma``: this chain's or the least split one whose series converge
-        (:meth:`_series_plan`), or None. With ``bucketed`` (few points: the plan costs more
-        than their march) cached on radii rounded up to quarter powers of 2: a plan for a
-        larger radius is as exact."""
+        (:meth:`_series_plan`), or None. Cached on radii rounded up (a plan for a larger
+        radius is as exact): with ``bucketed`` (few points: the plan costs more than their
+        march) to quarter powers of 2, else to sixteenth powers (many points: a search's
+        calls share their plans, which cost 1-4 ms each to find, at most 4 % more groups)."""
         return self._series_at(float(np.abs(sigma).max()) if sigma.size else 0.0, bucketed)
 
     def _series_at(self, radius, bucketed=True):
         """:meth:`_series_for` points of modulus at most ``radius``."""
         bucket = radius
-        if bucketed and radius > 0:
-            bucket = 2.0 ** (math.ceil(4.0 * math.log2(radius)) / 4.0)
+        if radius > 0:
+            steps = 4.0 if bucketed else 16.0
+            bucket = 2.0 ** (math.ceil(steps * math.log2(radius)) / steps)
         cache = self.__dict__.setdefault("_series_plans", {})
         if bucket not in cache:
             cache[bucket] = None
