@@ -107,6 +107,36 @@ def test_coupled_kernel_matches_the_numpy_series(case, stretch, segments):
         assert (dp is None) == (not derivative)
 
 
+def test_coupled_plan_kernels_match_numpy(monkeypatch):
+    # The series plans' building blocks compiled against numpy: every section's sigma-series
+    # of exp(N(sigma)) and the truncated products that make the groups (the same sums in
+    # another order; measured 2e-16 of the largest coefficient). The groups of 3h sections
+    # (a group of 2h times one of h) against the definition, the truncated product of the
+    # group's section series one after another; 37 sections leave short last groups.
+    import tethercs.coupled as coupled
+
+    lin = tc.linearize(tc.load_case("windy300"))
+    chain = coupled.CoupledCharacteristicFunction(lin.longitudinal, 37, 4).chain
+    compiled = {d: chain._section_series(d) for d in (24, 48)}
+    groups = {g: chain._group_series(g, 24) for g in (2, 3, 6, 12)}
+    monkeypatch.setattr(coupled, "compiled_kernels", lambda: None)
+    numpy_chain = coupled.CoupledChain(*(getattr(chain, f) for f in (
+        "exponent", "compound", "log_factor", "norms", "norms2", "order", "magnitude")))
+    for d, series in compiled.items():
+        reference = numpy_chain._section_series(d)
+        assert np.abs(series - reference).max() < 1e-15 * np.abs(reference).max()
+    sections = numpy_chain._section_series(24)
+    for g, series in groups.items():
+        reference = numpy_chain._group_series(g, 24)
+        assert np.abs(series - reference).max() < 1e-15 * np.abs(reference).max()
+        assert series.shape[0] == -(-37 // g)
+        for i in range(series.shape[0]):
+            product = sections[i * g]
+            for j in range(i * g + 1, min(37, (i + 1) * g)):
+                product = coupled._series_product(sections[j][None], product[None], 24)[0]
+            assert np.abs(series[i] - product).max() < 1e-14 * np.abs(product).max()
+
+
 def test_numpy_paths_find_the_same_roots(monkeypatch):
     # The whole search on the numpy paths (as without numba) against the compiled one
     import tethercs.cable

@@ -252,6 +252,31 @@ def test_root_on_the_boundary_is_reported(delaurier):
     assert rs.certified and rs.count == 1 and abs(rs.roots[0] - dom) < 1e-12
 
 
+def test_conjugate_points_are_evaluated_once(delaurier):
+    # chi has real coefficients, so the root finder evaluates each conjugate pair of points
+    # once; reference: the plain evaluation at every point (the same numbers to rounding).
+    # A region symmetric about the real axis is sampled at exact conjugates (its boundary's
+    # 4 x 64 points: 129 distinct after folding, the real axis' two crossings unpaired).
+    from tethercs.roots import _boundary_points, default_region
+
+    lin = tc.linearize(delaurier)
+    for plane in tc.PLANES:
+        f = tc.characteristic(lin, plane, tolerance=1e-6)
+        region = default_region(lin.plane(plane))
+        z, _ = _boundary_points(region, 64)
+        z = np.concatenate([z, z[:7] + 0.3 * (z[7:14] - z[:7])])  # and points that do not pair
+        value, logd, scale = f.evaluate_pairs(z)
+        plain, plain_logd, plain_scale = f.evaluate(z)
+        assert np.allclose(value * np.exp(scale - plain_scale), plain, rtol=1e-12, atol=0)
+        assert np.allclose(logd, plain_logd, rtol=1e-12, atol=0)
+        sizes = []
+        evaluate = f.evaluate
+        f.evaluate = lambda s, derivative=True: sizes.append(np.size(s)) or evaluate(s,
+                                                                                   derivative)
+        assert winding_number(f, region)[0] == tc.roots(f, plane).count
+        assert sizes[0] == 4 * 64 // 2 + 1
+
+
 @pytest.mark.parametrize("region", [(0.1, -0.1, 0.0, 1.0), (0.0, 0.0, 0.0, 1.0),
                                     (-1, 1, 2, 1), (-1, 1, 0), (-1, 1, 0, float("nan")),
                                     "abcd"])

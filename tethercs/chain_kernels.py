@@ -626,14 +626,17 @@ def series_product(later, earlier, degree):
 @_jit
 def _series_product(later, earlier, degree, out):
     for g in range(later.shape[0]):
-        for k in range(degree + 1):
-            for i in range(4):
-                for c in range(4):
-                    acc = 0.0
-                    for a in range(k + 1):
-                        for m in range(4):
-                            acc += later[g, a, i, m] * earlier[g, k - a, m, c]
-                    out[g, k, i, c] = acc
+        for a in range(degree + 1):
+            for i in range(4):  # row i of later's power a times every power of earlier
+                l0, l1, l2, l3 = (later[g, a, i, 0], later[g, a, i, 1], later[g, a, i, 2],
+                                  later[g, a, i, 3])
+                if l0 == 0.0 and l1 == 0.0 and l2 == 0.0 and l3 == 0.0:
+                    continue
+                for b in range(degree + 1 - a):
+                    for c in range(4):
+                        out[g, a + b, i, c] += (l0 * earlier[g, b, 0, c] + l1 * earlier[g, b, 1, c]
+                                                + l2 * earlier[g, b, 2, c]
+                                                + l3 * earlier[g, b, 3, c])
 
 
 _PAIRS = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))  # as tethercs.coupled.PAIRS
