@@ -996,6 +996,11 @@ def _cell_windings(f, rect, n):
     """(cell, winding) of the cells of a grid over rect that hold roots, and whether all
     edges were resolved (the winding is None for a cell with an unresolved edge: a root on a
     grid line).
+
+    The columns are counted first, on the vertical grid lines and the grid's bottom and top
+    edges; the horizontal lines inside are sampled only across the columns that hold roots
+    (a chain of cable modes is one column wide: across an empty column the inner lines would
+    cost as much as the rest of the map, more the wider the region).
     """
     x0, x1, y0, y1 = rect
     # Near-square cells; odd counts keep grid lines off the axes of a symmetric region.
@@ -1005,20 +1010,37 @@ def _cell_windings(f, rect, n):
     x = np.linspace(x0, x1, nx + 1)
     y = _grid_line(y0, y1, ny)
     z = x[None, :] + 1j * y[:, None]
-    v, logd, _ = f.evaluate_pairs(z)
-    h = [a[:, :-1].ravel() for a in (z, v, logd)] + [a[:, 1:].ravel() for a in (z, v, logd)]
-    u = [a[:-1, :].ravel() for a in (z, v, logd)] + [a[1:, :].ravel() for a in (z, v, logd)]
-    dh, okh = _edge_phases(f, h[0], h[3], h[1], h[4], h[2], h[5])
-    dv, okv = _edge_phases(f, u[0], u[3], u[1], u[4], u[2], u[5])
-    dh, okh = dh.reshape(ny + 1, nx), okh.reshape(ny + 1, nx)
-    dv, okv = dv.reshape(ny, nx + 1), okv.reshape(ny, nx + 1)
+    grid = f.evaluate_pairs(z)[:2]
+    rows, columns = np.arange(ny + 1)[:, None], np.arange(nx)[None, :]
+    dv, okv = _grid_phases(f, z, grid, rows[:-1], np.arange(nx + 1)[None, :], vertical=True)
+    dh, okh = np.zeros((ny + 1, nx)), np.ones((ny + 1, nx), bool)
+    ends = np.array([[0], [ny]])
+    dh[ends, columns], okh[ends, columns] = _grid_phases(f, z, grid, ends, columns, False)
+    winding = (dh[0] + dv[:, 1:].sum(axis=0) - dh[ny] - dv[:, :-1].sum(axis=0)) / (2 * np.pi)
+    busy = ((np.abs(winding - np.rint(winding)) > 1e-6) | (np.rint(winding) != 0)
+            | ~(okv[:, 1:].all(axis=0) & okv[:, :-1].all(axis=0) & okh[0] & okh[ny]))
+    inner = np.flatnonzero(busy)[None, :]
+    if inner.size:  # the inner lines across the columns that hold roots
+        dh[rows[1:-1], inner], okh[rows[1:-1], inner] = _grid_phases(f, z, grid, rows[1:-1],
+                                                                     inner, False)
     w = (dh[:-1, :] + dv[:, 1:] - dh[1:, :] - dv[:, :-1]) / (2 * np.pi)
     resolved = okh[:-1, :] & okh[1:, :] & okv[:, 1:] & okv[:, :-1]
-    k = np.rint(w).astype(int)
+    k = np.where(busy[None, :], np.rint(w), 0).astype(int)  # an empty column holds none
     out = []
     for i, j in zip(*np.nonzero(~resolved | (k != 0))):
         out.append(((x[j], x[j + 1], y[i], y[i + 1]), int(k[i, j]) if resolved[i, j] else None))
     return out, bool(resolved.all())
+
+
+def _grid_phases(f, z, grid, rows, columns, vertical):
+    """Phase changes along the grid's edges from the nodes ``(rows, columns)`` (broadcast)
+    up (``vertical``) or to the right, and whether each was resolved; ``grid`` holds chi and
+    chi'/chi at the nodes ``z``."""
+    a = tuple(np.broadcast_arrays(rows, columns))
+    b = (a[0] + 1, a[1]) if vertical else (a[0], a[1] + 1)
+    phase, ok = _edge_phases(f, z[a].ravel(), z[b].ravel(), grid[0][a].ravel(),
+                             grid[0][b].ravel(), grid[1][a].ravel(), grid[1][b].ravel())
+    return phase.reshape(a[0].shape), ok.reshape(a[0].shape)
 
 
 _RESOLVED = 8.0  # |chi| above this many times its uncertainty is resolved
