@@ -483,11 +483,15 @@ class CoupledChain:
         ``sum c_jk t^j sigma^k``, ``c_(j+1)k = (N0 c_jk + N1 c_j(k-1) + N2 c_j(k-2))/(j+1)``,
         summed at ``t = 1``. The sections are short (their balanced exponent norm is well
         below 1), so ``j`` need not run much beyond ``k/2``: 16 terms past it are kept.
+        A lower degree than the highest of :data:`_SERIES_DEGREES` is the highest one's
+        first coefficients (most plans need both).
 
         Returns
         -------
         ndarray, shape (n, degree + 1, 4, 4), real
         """
+        if degree < _SERIES_DEGREES[-1]:
+            return self._section_series(_SERIES_DEGREES[-1])[:, :degree + 1]
         cache = self.__dict__.setdefault("_series", {})
         kernels = compiled_kernels()
         if degree not in cache and kernels is not None:
