@@ -518,7 +518,7 @@ class CoupledChain:
         """The sigma-series of the products of ``group`` consecutive sections (cached):
         truncated products of the section series. A group of ``2h`` sections is the product
         of two of ``h`` (a tree), one of ``3h`` the product of one of ``2h`` and one of ``h``
-        (``h`` a power of 2, see :func:`_group_sizes`); the last group may be short.
+        (``h`` a power of 2, see :func:`_next_group`); the last group may be short.
 
         Returns
         -------
@@ -557,8 +557,8 @@ class CoupledChain:
     def _series_plan(self, radius):
         """(group, degree, series, log growth per group) for |sigma| <= radius, or None.
 
-        Groups are 1, 2, 3, 4, 6, 8, 12, ... sections (the last one may be short; a ladder
-        of powers of 2 alone wastes a quarter of the groups' reach). A group is admissible where its
+        Groups are 1, 2, 3, 4, 6, 8, 12, ... sections (the last one may be short; powers of 2
+        alone would waste up to a half of a group's reach). A group is admissible where its
         series, summed with absolute values at ``radius`` (its majorant), stays below
         ``exp(_SERIES_GROWTH)`` in the balanced norm, which bounds both the rounding of the
         sum (it loses at most that factor against the largest propagator entry) and how far
