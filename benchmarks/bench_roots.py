@@ -202,9 +202,32 @@ def bench_region_scaling(rounds=3):
         region = tuple(k * v for v in base)
         # a fresh linear model each time: its chains and their series caches start empty
         times[k] = cpu(lambda: tc.roots(tc.linearize(system), "longitudinal", region), rounds)
-        rs = tc.roots(tc.linearize(system), "longitudinal", region)
+        with counted_points() as points:
+            rs = tc.roots(tc.linearize(system), "longitudinal", region)
         print(f"   {k}x: {times[k]:6.2f} s, {len(rs.roots):3d} roots, certified={rs.certified}, "
-              f"ratio to 1x {times[k] / times[1]:4.2f}")
+              f"{points[0]:6d} points evaluated, ratio to 1x {times[k] / times[1]:4.2f}")
+
+
+class counted_points:
+    """Count the points the coupled characteristic functions are evaluated at (a conjugate
+    pair once: the root finder folds them)."""
+
+    def __enter__(self):
+        from tethercs.coupled import CoupledCharacteristicFunction as F
+
+        self.evaluate, self.points = F.evaluate, [0]
+
+        def evaluate(f, s, derivative=True):
+            self.points[0] += np.size(s)
+            return self.evaluate(f, s, derivative)
+
+        F.evaluate = evaluate
+        return self.points
+
+    def __exit__(self, *exc):
+        from tethercs.coupled import CoupledCharacteristicFunction as F
+
+        F.evaluate = self.evaluate
 
 
 def main(argv):

@@ -3,12 +3,12 @@
 Reference: the work the search does in the default region of the same case. In 3x the region
 (3x the roots, and sections for 3x the frequency) no evaluation may fall back to the
 Python-level Taylor march (the cliff: sections too long for the sigma-series plan, 60x the
-default region's time before it was removed), and the CPU time stays within 6x the default
+default region's time before it was removed), and the CPU time stays within 5x the default
 region's. The issue's target is 4x: the benchmark (benchmarks/bench_roots.py, section 6)
-measures 3.0-3.6x with numba, but inside a full run of the suite a 0.4 s search measured 4.3x
-once, so the test asserts the cliff's absence with a margin, not the target. Without numba the
-numpy march serves, measured 4.4-5.4x: 8x allowed there. The searches run with one BLAS thread:
-a threaded BLAS counts its threads' waiting as CPU time, which grows with the machine's load
+measures 2.3-3.6x with numba on a loaded machine (the search's own share of a core varies), so
+the test asserts the cliff's absence with a margin, not the target. Without numba the numpy
+paths serve, measured 3.2x: 6x allowed there. The searches run with one BLAS thread: a
+threaded BLAS counts its threads' waiting as CPU time, which grows with the machine's load
 (7.2x measured under a load of 4) and says nothing about the algorithm.
 """
 
@@ -44,4 +44,4 @@ def test_three_times_the_region_has_no_cliff(monkeypatch):
                 times.append(time.process_time() - start)
             assert rs.certified
         cost[k] = float(np.median(times))
-    assert cost[3] < (6.0 if compiled_kernels() is not None else 8.0) * cost[1], cost
+    assert cost[3] < (5.0 if compiled_kernels() is not None else 6.0) * cost[1], cost
