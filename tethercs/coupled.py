@@ -287,12 +287,15 @@ class CoupledChain:
         else:
             # blocks of similar |sigma|: the slow points need fewer Taylor terms
             order = np.argsort(np.abs(flat))
-            parts = [self._top_state_many(flat[order[i:i + _CHUNK]], derivative)
-                     for i in range(0, flat.size, _CHUNK)]
-            back = np.argsort(order)
-            p = np.concatenate([q[0] for q in parts], axis=1)[:, back]
-            dp = np.concatenate([q[1] for q in parts], axis=1)[:, back] if derivative else None
-            log_scale = np.concatenate([q[2] for q in parts])[back]
+            p = np.empty((6, flat.size), complex)
+            dp = np.empty_like(p) if derivative else None
+            log_scale = np.empty(flat.size)
+            for i in range(0, flat.size, _CHUNK):
+                index = order[i:i + _CHUNK]
+                q, dq, log_scale[index] = self._top_state_many(flat[index], derivative)
+                p[:, index] = q
+                if derivative:
+                    dp[:, index] = dq
         if not derivative:
             dp = None
         shape = (6,) + sigma.shape
