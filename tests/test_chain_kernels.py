@@ -110,7 +110,8 @@ def test_coupled_kernel_matches_the_numpy_series(case, stretch, segments):
 def test_coupled_plan_kernels_match_numpy(monkeypatch):
     # The series plans' building blocks compiled against numpy: every section's sigma-series
     # of exp(N(sigma)) and the truncated products that make the groups (the same sums in
-    # another order; measured 2e-16 of the largest coefficient). The groups of 3h sections
+    # another order; measured 2e-16 of the largest coefficient), and the plan search's
+    # majorant bounds (measured 8e-16). The groups of 3h sections
     # (a group of 2h times one of h) against the definition, the truncated product of the
     # group's section series one after another; 37 sections leave short last groups.
     import tethercs.coupled as coupled
@@ -119,6 +120,12 @@ def test_coupled_plan_kernels_match_numpy(monkeypatch):
     chain = coupled.CoupledCharacteristicFunction(lin.longitudinal, 37, 4).chain
     compiled = {d: chain._section_series(d) for d in (24, 48)}
     groups = {g: chain._group_series(g, 24) for g in (2, 3, 6, 12)}
+    for g, r in ((1, 100.0), (3, 30.0), (12, 1.0)):  # the plan search's bounds
+        _, magnitude, peaks = chain._series_bounds(g, 48)
+        powers = r ** np.arange(49.0)
+        for a, b in zip(kernels.majorant_bounds(magnitude, peaks, powers),
+                        coupled._majorant_bounds(magnitude, peaks, powers)):
+            assert np.abs(a - b).max() < 1e-14 * np.abs(b).max()
     monkeypatch.setattr(coupled, "compiled_kernels", lambda: None)
     numpy_chain = coupled.CoupledChain(*(getattr(chain, f) for f in (
         "exponent", "compound", "log_factor", "norms", "norms2", "order", "magnitude")))

@@ -28,7 +28,7 @@ import numpy as np
 from .chain_numerics import _SERIES_GROWTH, COSH, DSINHC, SINHC
 
 __all__ = ["AVAILABLE", "ready", "paper_top_state", "paper_point", "coupled_series",
-           "section_series", "series_product",
+           "section_series", "series_product", "majorant_bounds",
            "junction_top_state", "junction_point", "coupled_junction_series",
            "coupled_junction_point"]
 
@@ -637,6 +637,43 @@ def _series_product(later, earlier, degree, out):
                         out[g, a + b, i, c] += (l0 * earlier[g, b, 0, c] + l1 * earlier[g, b, 1, c]
                                                 + l2 * earlier[g, b, 2, c]
                                                 + l3 * earlier[g, b, 3, c])
+
+
+def majorant_bounds(magnitude, peaks, powers):
+    """:func:`tethercs.coupled._majorant_bounds` compiled (a plan search tries a dozen
+    levels of groups, each some twenty numpy calls on small arrays)."""
+    balanced = np.empty(peaks.shape[0])
+    tail = np.zeros(peaks.shape[1])
+    _majorant_bounds(magnitude, peaks, powers, balanced, tail)
+    return balanced, tail
+
+
+@_jit
+def _majorant_bounds(magnitude, peaks, powers, balanced, tail):
+    m = np.empty((4, 4))
+    for g in range(peaks.shape[0]):
+        top = 0.0
+        for e in range(16):
+            acc = 0.0
+            for k in range(powers.size):
+                acc += magnitude[16 * g + e, k] * powers[k]
+            m[e // 4, e % 4] = acc
+            top = max(top, acc)
+        d = 1.0  # tethercs.chain_numerics.balancing: zeta and u scaled by d
+        if m[0, 1] > 0.0 and m[1, 0] > 0.0:
+            d = math.sqrt(m[0, 1] / m[1, 0])
+            if not (d > 0.0 and d < math.inf):
+                d = 1.0
+        scale = (d, 1.0, d, 1.0)
+        norm = 0.0
+        for i in range(4):
+            row = 0.0
+            for j in range(4):
+                row += m[i, j] * scale[j] / scale[i]
+            norm = max(norm, row)
+        balanced[g] = norm
+        for k in range(powers.size):
+            tail[k] = max(tail[k], peaks[g, k] * powers[k] / top)
 
 
 _PAIRS = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))  # as tethercs.coupled.PAIRS

@@ -572,14 +572,14 @@ class CoupledChain:
         ``groups * (degree + _SERIES_APPLY)``); None if there is none.
         """
         plans = []
+        kernels = compiled_kernels()
+        bounds = _majorant_bounds if kernels is None else kernels.majorant_bounds
         for degree in _SERIES_DEGREES:
             powers = radius ** np.arange(degree + 1.0)
             group, short = 1, False
             while True:
                 series, magnitude, peaks = self._series_bounds(group, degree)
-                majorant = (magnitude @ powers).reshape(-1, 4, 4)
-                balanced = balanced_norm(majorant)
-                tail = (peaks * powers / majorant.max(axis=(1, 2))[:, None]).max(axis=0)
+                balanced, tail = bounds(magnitude, peaks, powers)
                 if balanced.max() > math.exp(_SERIES_GROWTH):
                     break
                 if tail[-1] > _SERIES_TAIL:
@@ -722,6 +722,15 @@ class CoupledChain:
                       for i, j in index] for n in range(self.segments)]
             object.__setattr__(self, "_entries", lists)
         return lists
+
+
+def _majorant_bounds(magnitude, peaks, powers):
+    """Per group, the balanced norm of its series' majorant at ``|sigma| = r`` (``powers``:
+    ``r^k``), and per power, the largest term relative to its group's largest majorant entry
+    (see :meth:`CoupledChain._series_plan`)."""
+    majorant = (magnitude @ powers).reshape(-1, 4, 4)
+    tail = (peaks * powers / majorant.max(axis=(1, 2))[:, None]).max(axis=0)
+    return balanced_norm(majorant), tail
 
 
 def _next_group(group):
