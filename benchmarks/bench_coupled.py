@@ -10,8 +10,7 @@ same tolerance (each chooses its own section count) and timed on
 
 and the ratio coupled / paper is printed (target: at most 1.5); where the coupled
 function needs more sections for the tolerance, one point is also timed at the paper's count.
-CPU times by default; ``--wall`` for wall-clock times (the coupled many-point path spends its
-time in a real matrix product, which BLAS may spread over the cores).
+CPU times by default, with BLAS on one thread; ``--wall`` for wall-clock times.
 """
 
 import os
@@ -24,7 +23,7 @@ from tethercs.coupled import coupled_characteristic
 from tethercs.roots import default_region
 
 sys.path.insert(0, os.path.dirname(__file__))
-from timing import recorded, timings
+from timing import one_blas_thread, recorded, timings
 
 TOLERANCE = 1e-8
 CLOCK = 1  # 0: wall-clock, 1: CPU time (summed over threads: BLAS threads count twice)
@@ -75,5 +74,5 @@ def main():
 
 
 if __name__ == "__main__":
-    with recorded("coupled"):
+    with recorded("coupled"), one_blas_thread():
         main()

@@ -25,7 +25,7 @@ import numpy as np
 import tethercs as tc
 
 sys.path.insert(0, os.path.dirname(__file__))
-from timing import recorded, timings  # noqa: E402
+from timing import one_blas_thread, recorded, timings  # noqa: E402
 
 PEAK = 2.445 * 16  # Gflop/s of one core here: 2.445 GHz, AVX2 with two FMA units
 # The fewest flops one section step of the paper's recurrence can take (docs/performance.rst
@@ -192,8 +192,8 @@ def bench_thresholds():
 def bench_region_scaling(rounds=3):
     from tethercs.roots import default_region
 
-    print("6. windy300 longitudinal (coupled) roots in k x the default region (CPU, median of "
-          f"{rounds}; target at 3x: at most 4x the time at 1x)")
+    print("6. windy300 longitudinal (coupled) roots in k x the default region (CPU, one BLAS "
+          f"thread, median of {rounds}; target at 3x: at most 4x the time at 1x)")
     system = tc.load_case("windy300")
     system.equilibrium()
     base = default_region(tc.linearize(system).longitudinal)
@@ -201,7 +201,9 @@ def bench_region_scaling(rounds=3):
     for k in (1, 2, 3):
         region = tuple(k * v for v in base)
         # a fresh linear model each time: its chains and their series caches start empty
-        times[k] = cpu(lambda: tc.roots(tc.linearize(system), "longitudinal", region), rounds)
+        with one_blas_thread():
+            times[k] = cpu(lambda: tc.roots(tc.linearize(system), "longitudinal", region),
+                           rounds)
         with counted_points() as points:
             rs = tc.roots(tc.linearize(system), "longitudinal", region)
         print(f"   {k}x: {times[k]:6.2f} s, {len(rs.roots):3d} roots, certified={rs.certified}, "

@@ -16,6 +16,19 @@ def timings(func, repeats):
     return np.array(wall), np.array(cpu)
 
 
+def one_blas_thread():
+    """A context in which BLAS runs on one thread (threadpoolctl, from the test extra; else
+    the environment's ``OMP_NUM_THREADS`` decides): a threaded BLAS counts its threads'
+    waiting as CPU time, which grows with the machine's load."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover
+        import contextlib
+
+        return contextlib.nullcontext()
+    return threadpool_limits(1, "blas")
+
+
 class recorded:
     """Print to the terminal and to ``docs/_static/<name>_benchmark.txt`` (the numbers the
     performance page includes): ``with recorded("roots"): main()``."""
