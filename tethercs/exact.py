@@ -176,6 +176,8 @@ class CharacteristicFunction:
         :meth:`evaluate`.
         """
         s = np.asarray(s, dtype=complex)
+        if not ((s.imag < 0).any() and (s.imag > 0).any()):  # nothing to pair
+            return self.evaluate(s, derivative)
         unique, inverse, lower = conjugate_pairs(s)
         if unique.size == s.size:
             return self.evaluate(s, derivative)
