@@ -52,16 +52,22 @@ def bench(name, system):
     for label, run, repeats in (
             ("10^4 points, value and chi'/chi", lambda f: f.evaluate(z), 7),
             ("one point, log_derivative_at", lambda f: f.log_derivative_at(point), 200)):
-        t_paper, t_coupled = (np.median(timings(lambda f=f, run=run: run(f), repeats)[CLOCK])
-                              for f in (paper, coupled))
+        t_paper, t_coupled = alternated(paper, coupled, run, repeats)
         print(f"   {label:34s} paper {t_paper * 1e3:9.2f} ms   coupled "
               f"{t_coupled * 1e3:9.2f} ms   ratio {t_coupled / t_paper:6.1f} (target <= 1.5)")
     if coupled.segments != paper.segments:  # the part of the ratio the section count explains
         same = coupled.resized(paper.segments)
-        t_paper, t_same = (np.median(timings(lambda f=f: f.log_derivative_at(point), 200)[CLOCK])
-                           for f in (paper, same))
+        t_paper, t_same = alternated(paper, same, lambda f: f.log_derivative_at(point), 200)
         print(f"   {'one point, same section count':34s} paper {t_paper * 1e3:9.2f} ms   coupled "
               f"{t_same * 1e3:9.2f} ms   ratio {t_same / t_paper:6.1f}")
+
+
+def alternated(first, second, run, repeats):
+    """Median times of ``run(first)`` and ``run(second)``, called in turn (a change of the
+    machine's load between two series of calls would bias their ratio)."""
+    t = np.array([[timings(lambda f=f: run(f), 1)[CLOCK][0] for f in (first, second)]
+                  for _ in range(repeats)])
+    return np.median(t, axis=0)
 
 
 def main():
