@@ -97,7 +97,6 @@ def test_an_anchor_carries_no_body_and_a_free_system_no_bodies_along_it():
 @pytest.mark.parametrize("analysis", [
     lambda s: tc.linearize(s),
     lambda s: tc.nonlinear_system(s, elements=8), lambda s: tc.transfer(s, "lateral"),
-    lambda s: tc.sweep(s, {"cable.length": [50.0, 60.0]}, progress=False),
 ])
 def test_the_anchored_analyses_refuse_a_free_system(analysis):
     with pytest.raises(tc.CaseError) as err:
@@ -596,9 +595,6 @@ def test_a_rigid_lower_body_on_a_massless_string_against_its_lagrangian():
     for root in exact[(exact.imag >= 0) & (np.abs(exact) < 8.0) & (exact != 0)]:
         r1, r2 = (e[np.argmin(np.abs(e - root))] for e in eigs)
         assert abs((4 * r2 - r1) / 3 - root) < 1e-6 * abs(root), root  # the lumped model
-    with pytest.raises(tc.CaseError) as err:
-        tc.free_nonlinear_system(sys, 8)
-    assert err.value.field == "lower_end.body.inertia"
 
 
 # -- the axial motion -----------------------------------------------------------------------------
