@@ -60,10 +60,17 @@ _GUESS_STEPS = 4  # fixed-point steps of the first top height under a wind profi
 _KNOT_STRETCH = 1.5
 _END_STRETCH = 1.1  # any step may grow by this factor to end on a knot or the cable's end
 _END_MEMORY = 4.0  # a step that ended on the cable's end is remembered at most this much longer
+_GROWTH_CAP = 9.9  # DOP853 grows a step at most tenfold: a proposal at the cap tells no size
+# a step size remembered from a pass at another tolerance scales as tol^(1/8) (DOP853's
+# order), times this: the measured sizes fell 0.8-1.05 times that law between 1e-6 and 1e-11
+_MEMORY_SAFETY = 0.85
 _KNOT_LANDING = 1e-2  # a step ends on a knot to this fraction of its length
 _MAX_EVALUATIONS = 200_000  # of the cable's slopes in one integration (a smooth one needs 1e3)
 _PROFILE_POINTS = 257
 _PITCH_GRID = 721  # trim search grid, 0.5 deg over a full turn
+# a trim near the last one (the fluid changed by a settling centre of buoyancy or a shooting
+# step of millimetres: the pitch by ~1e-6 rad) brackets its root within this [rad] first
+_NEAR_PITCH = 1e-4
 _SLACK = 1e-9  # tension / top tension regarded as zero
 # the height of the centre of buoyancy above A (where the body meets the fluid) settles with
 # the trim pitch to this relative change (each trim moves it ~1e-4 of the last change)
@@ -504,7 +511,7 @@ def meets_fluid_at_buoyancy(system):
     return system.analysis.stratification == "consistent"
 
 
-def _body_state(env, trim, height, settle=True):
+def _body_state(env, trim, height, settle=True, near=False):
     """The trimmed body with its attachment A at ``height`` above the anchor.
 
     Where the body meets the fluid at its centre of buoyancy (:func:`meets_fluid_at_buoyancy`)
@@ -515,13 +522,14 @@ def _body_state(env, trim, height, settle=True):
     (what an aiming pass needs: the centre is off by micrometres). A uniform fluid has no
     height: one trim at ``height`` (a constant fluid's altitude is a convention). A wind
     table is held at its end values while the shooting aims; the result is checked to lie
-    inside it.
+    inside it. The settling trims, and every trim with ``near`` (a height close to the last
+    trim's), search the pitch near the last one (:meth:`_Trim.__call__`).
     """
     if not trim.at_buoyancy or env.fluid == "constant" and env.wind.is_uniform:
-        return _trimmed(env, trim, height, 0.0)
+        return _trimmed(env, trim, height, 0.0, near)
     rise = trim.rise(trim.pitch)
-    for _ in range(_RISE_ITERATIONS):
-        body = _trimmed(env, trim, height, rise)
+    for i in range(_RISE_ITERATIONS):
+        body = _trimmed(env, trim, height, rise, near or i > 0)
         new = trim.rise(body.pitch)
         if not settle or abs(new - rise) <= _RISE_TOL * (1.0 + abs(new)):
             return body
@@ -531,11 +539,13 @@ def _body_state(env, trim, height, settle=True):
         f"pitch in {_RISE_ITERATIONS} trims (last change {abs(new - rise):.3g} m)")
 
 
-def _trimmed(env, trim, height, rise):
-    """The body trimmed with the fluid at ``rise`` above A, A at ``height`` (plain floats)."""
+def _trimmed(env, trim, height, rise, near=False):
+    """The body trimmed with the fluid at ``rise`` above A, A at ``height`` (plain floats);
+    with ``near``, the pitch searched near the last trim's first."""
     at = height + rise
     altitude = env.ground_altitude + env.anchor_height + at
-    body = trim(_density(env, at), env.wind.scalar(env.anchor_height + at), altitude)
+    body = trim(_density(env, at), env.wind.scalar(env.anchor_height + at), altitude,
+                near=trim.pitch if near else None)
     return dataclasses.replace(body, rise=rise)
 
 
@@ -599,7 +609,7 @@ def _shoot(sys, trim, rtol, height_guess=None):
             if step is not None and residual < 0.1 * converged:  # far below the test
                 moved = top + step
                 if _clamped_top(moved, length) == moved:
-                    body = _body_state(env, trim, moved)
+                    body = _body_state(env, trim, moved, near=True)
                     return _result(sys, body, run.moved(step, _top_state(body)), iteration)
             if step is not None:
                 top = _clamped_top(_inside_bracket(top + step, history), length)
@@ -621,7 +631,7 @@ def _top_direction(env, trim, top, length, body):
     1e-9 L): a few 1e-9, measured against differences of whole integrations."""
     delta = 3e-8 * length
     try:
-        hi = _body_state(env, trim, top + delta)
+        hi = _body_state(env, trim, top + delta, near=True)
     except EquilibriumError:
         return None
     (t_hi, a_hi), (t_0, a_0) = (_top_state(b) for b in (hi, body))
@@ -1016,7 +1026,10 @@ class _Trim:
         (cl, cd, cm), (xa, za, xb) = coefficients, arms
         return qsb * cm + buoyancy * (xb - xa) + za * qs * cd + xa * (self.weight - qs * cl)
 
-    def __call__(self, density, speed, altitude=None):
+    def __call__(self, density, speed, altitude=None, near=None):
+        """The trimmed body in the fluid (density, speed) at ``altitude``; with ``near`` (the
+        last trim's pitch, the fluid hardly changed since) the root continuing it, where the
+        moment falls through zero within :data:`_NEAR_PITCH` of it (else the full search)."""
         if altitude is not None:
             self.at_altitude(altitude)
             self._follow(speed, altitude)
@@ -1040,9 +1053,11 @@ class _Trim:
             return self._moment(self._coefficients(theta),
                                 self._arms(np.cos(theta), np.sin(theta)), qs, qsb, buoyancy)
 
-        values = self._moment(self._grid_coefficients, self._grid_arms, qs, qsb, buoyancy)
         scale = (self.weight + buoyancy + qs) * self._length_scale
-        pitch = _stable_root(moment, self.grid, values, scale)
+        pitch = None if near is None else _root_near(moment, near, scale)
+        if pitch is None:
+            values = self._moment(self._grid_coefficients, self._grid_arms, qs, qsb, buoyancy)
+            pitch = _stable_root(moment, self.grid, values, scale)
         cl, cd, cm = (self._scalar_coefficients(pitch) if self._polynomials is not None
                       else (float(c) for c in self._coefficients(np.asarray(pitch))))
         self.pitch = pitch
@@ -1059,6 +1074,18 @@ def _raise_net_lift(lift, buoyancy, weight, where):
         f"no equilibrium: the net lift (lift + buoyancy - weight) is not positive {where}: "
         f"lift {lift:.6g} N + buoyancy {buoyancy:.6g} N - weight {weight:.6g} N = "
         f"{lift + buoyancy - weight:.6g} N")
+
+
+def _root_near(moment, pitch, scale):
+    """The root where the moment falls through zero within :data:`_NEAR_PITCH` of ``pitch``
+    (the same tests and tolerances as :func:`_stable_root`), or None (also for a moment at
+    the neutral body's level, which the full search settles)."""
+    lo, hi = pitch - _NEAR_PITCH, pitch + _NEAR_PITCH
+    a, b = float(moment(lo)), float(moment(hi))
+    if not (a > 0 >= b or a >= 0 > b) or max(abs(a), abs(b)) <= 1e-13 * scale:
+        return None
+    return float(brentq(lambda t: float(moment(t)), lo, hi, xtol=1e-15,
+                        rtol=4 * np.finfo(float).eps))
 
 
 def _stable_root(moment, grid, values, scale):
@@ -1289,6 +1316,7 @@ class _March:
             if solver.status == "failed":
                 raise EquilibriumError(
                     f"no equilibrium: the cable integration failed: {message}")
+            proposal = solver.h_abs  # from this step's error (before a landing resets it)
             clipped = landing is not None and self._landed(landing, z)
             y = solver.y
             self.lowest = min(self.lowest, math.sin(y[1]))
@@ -1304,15 +1332,26 @@ class _March:
             if solver.t != t:
                 curvature = (solver.f[3] - slope) / (solver.t - t)
                 if below is not None:  # the first step below a knot
-                    if not clipped:  # one ending on the cable's end: the size proposed next
-                        size = abs(solver.t - t) if solver.status == "running" else \
-                            min(solver.h_abs, _END_MEMORY * abs(solver.t - t))
+                    size = self._natural_size(abs(solver.t - t), proposal, clipped)
+                    if size is not None:
                         self.after_knots[below] = (size, self.rtol)
                     if self._fresh == below:
                         self._fresh = None
                 # the step size grew by the solver's cap: its error was far below the
                 # tolerance (DOP853 grows at most tenfold a step)
-                self.growing = landing is None and solver.h_abs >= 9.9 * abs(solver.t - t)
+                self.growing = landing is None and solver.h_abs >= _GROWTH_CAP * abs(
+                    solver.t - t)
+
+    def _natural_size(self, step, proposal, clipped):
+        """The size that the first step below a knot could have taken, as far as this step
+        tells: the step itself, or where it was cut short (on the next knot, or on the cable's
+        end) the size the solver proposed from its error; None when the proposal is only the
+        solver's cap on growth (an error far below the tolerance tells no size)."""
+        if not clipped and self.solver.status == "running":
+            return step
+        if proposal < _GROWTH_CAP * step:
+            return proposal
+        return None if clipped else min(proposal, _END_MEMORY * step)
 
     def _aim(self, t, z, slope, curvature):
         """End the next step on the next knot where the step would cross it; returns the
@@ -1321,19 +1360,20 @@ class _March:
         while self.knots and self.knots[0] >= z:
             self.knots.pop(0)  # crossed (or on it)
         if not self.knots or slope <= 0.0:
-            if abs(self.end - t) <= _END_STRETCH * solver.h_abs:
-                solver.h_abs = abs(self.end - t)  # rather than a sliver of a last step
+            solver.h_abs = _even_steps(abs(self.end - t), solver.h_abs)
             return None
         h = -solver.h_abs  # downward: t decreases
         gap = self.knots[0] - z  # negative
         reach = _KNOT_STRETCH if self.growing else _END_STRETCH
-        if z + 1.5 * reach * (slope * h + 0.5 * curvature * h * h) > self.knots[0]:
-            return None  # not reached by this step
         # the step to the knot: slope x + curvature x^2 / 2 = gap, the root of the same sign
         a, b = 0.5 * curvature, slope
         disc = b * b + 4.0 * a * gap
         x = gap / b if abs(a * gap) < 1e-12 * b * b or disc < 0 else \
             2.0 * gap / (b + math.sqrt(disc))
+        if z + 1.5 * reach * (slope * h + 0.5 * curvature * h * h) > self.knots[0]:
+            if x < 0:  # not reached by this step: steps that end on it, if a stretch allows
+                solver.h_abs = _even_steps(-x, solver.h_abs)
+            return None
         target = t + x
         if target <= self.end or x >= 0:
             return None
@@ -1355,7 +1395,8 @@ class _March:
                 self._fresh = knot
                 if knot in self.memory:  # the step that the last pass took below it
                     h, tol = self.memory[knot]
-                    solver.h_abs = h * (self.rtol / tol) ** 0.125
+                    solver.h_abs = h if tol == self.rtol else \
+                        _MEMORY_SAFETY * h * (self.rtol / tol) ** 0.125
                     solver.t_bound = self.end
                     return clipped
             solver.h_abs = max(solver.h_abs, planned)  # the clipped step is no measure
@@ -1369,6 +1410,14 @@ class _March:
         if not event(sol(t1)) <= 0.0 < event(sol(t0)):
             return t1
         return brentq(lambda t: event(sol(t)), t1, t0, xtol=1e-14 * max(1.0, abs(t0)))
+
+
+def _even_steps(distance, size):
+    """The step size toward a point ``distance`` away (a knot, the cable's end): ``size``, or
+    stretched by at most :data:`_END_STRETCH` where n such steps then end on the point instead
+    of n steps and a sliver."""
+    n = math.floor(distance / size)
+    return distance / n if 1 <= n and distance <= n * _END_STRETCH * size else size
 
 
 class _DenseSolution:
