@@ -74,7 +74,7 @@ from .cable import section_edges
 from .chain_numerics import (band_of, balancing, magnus_exponent, sample_points, squarings_to,
                              taylor_degree, taylor_polynomial)
 from .coupled import _system_matrices, coupled_basis, coupled_body_matrices
-from .frequency import (ExactTransfer, _outputs, _solve, band_section_count,
+from .frequency import (ExactTransfer, GradedEdges, _outputs, _solve, band_section_count,
                         check_integration, winch_terms)
 from .linear import plane_signals
 from .signals import INPUT_SIGNALS, OUTPUT_SIGNALS
@@ -158,6 +158,7 @@ class CoupledCable:
         self.tolerance, self.segments, self.order = check_integration(tolerance, segments, order)
         self.reference = math.pi / line.travel_time
         self._exponents = {}  # section count -> Magnus exponents
+        self._edges = GradedEdges(line)
         self.bands = {}  # band index -> (sections, estimated error)
         self._probes = {}  # (sections, probes) -> imbedding at a band's probes
 
@@ -171,7 +172,8 @@ class CoupledCable:
             forcing of a unit u_gust and w_gust (the last two rows are zero).
         """
         if segments not in self._exponents:
-            self._exponents[segments] = _augmented_exponents(self.line, segments, self.order)
+            self._exponents[segments] = _augmented_exponents(self.line, segments, self.order,
+                                                             self._edges(segments))
         return self._exponents[segments]
 
     @property
@@ -249,10 +251,13 @@ class CoupledCable:
         return out
 
 
-def _augmented_exponents(line, segments, order):
-    """Per section, the Magnus exponent of ``(v, 1)' = [[A, b], [0, 0]] (v, 1)`` as
-    coefficients of 1, s and s^2 (see the module docstring)."""
-    h, s = sample_points(section_edges(line, segments, graded=True), order, pair=False)
+def _augmented_exponents(line, segments, order, edges=None):
+    """Per section (between the arc lengths ``edges``, else the graded ones), the Magnus
+    exponent of ``(v, 1)' = [[A, b], [0, 0]] (v, 1)`` as coefficients of 1, s and s^2 (see
+    the module docstring)."""
+    if edges is None:
+        edges = section_edges(line, segments, graded=True)
+    h, s = sample_points(edges, order, pair=False)
     XYZ = [np.zeros(s.shape + (6, 6)) for _ in range(3)]  # (n, g, 6, 6)
     for target, part in zip(XYZ, _system_matrices(line, s)):
         target[..., :4, :4] = part

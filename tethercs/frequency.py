@@ -101,6 +101,29 @@ class CablePort:
 # The cable: sections, their products, the port quantities
 # --------------------------------------------------------------------------------------------
 
+class GradedEdges:
+    """The responses' section edges of one line (:func:`tethercs.cable.section_edges`,
+    graded) for any section count.
+
+    The edges are a pointwise map of the fractions ``k/n`` of the sections, and for a power
+    of two ``n`` these fractions are every ``(N/n)``-th of those of ``N`` sections (exactly,
+    in floating point): one cut of ``N`` (the most sections chosen for a tolerance) serves
+    every such count. Finding a profile's knots and grading the first piece is most of a
+    cut's cost, and a response's section search cuts the line a dozen times. Other counts
+    are cut directly.
+    """
+
+    def __init__(self, line):
+        self.line, self._finest = line, None
+
+    def __call__(self, segments):
+        if _MAX_SEGMENTS % segments:
+            return section_edges(self.line, segments, graded=True)
+        if self._finest is None:
+            self._finest = section_edges(self.line, _MAX_SEGMENTS, graded=True)
+        return self._finest[::_MAX_SEGMENTS // segments]
+
+
 class _Sections:
     """The s-independent data of a cable cut into equal sections, padded to a power of two.
 
@@ -109,8 +132,9 @@ class _Sections:
     section to the gust load, from a zero state, times ``decay``.
     """
 
-    def __init__(self, line, segments, order, with_gust):
-        h, s = sample_points(section_edges(line, segments, graded=True), order)  # on the knots
+    def __init__(self, line, segments, order, with_gust, edges=None):
+        edges = section_edges(line, segments, graded=True) if edges is None else edges
+        h, s = sample_points(edges, order)  # on the knots
         T, G, m, c = (np.asarray(a, dtype=float).reshape(s.shape) for a in line.coefficients(s))
         chain = CableChain.from_samples(h, T, G, m, c, order, altitude_stiffness(line, s))
         size = 1 << (segments - 1).bit_length()
@@ -394,6 +418,7 @@ class _Engine:
         self.reference = math.pi / travel_time  # the first cable mode: bands start here
         self.bands = {}  # band index -> (segments, estimated error)
         self.sections = {}  # (segments, with_gust) -> _Sections
+        self._edges = GradedEdges(line)
         self.polynomials = {}  # band index -> _BandPolynomial or None
         self._probes = {}  # (segments, probes) -> port values at a band's probes
         loads = np.abs(np.asarray(line.gust_loads(s), dtype=float))
@@ -450,7 +475,8 @@ class _Engine:
     def chain(self, segments, with_gust):
         key = (segments, with_gust)
         if key not in self.sections:
-            self.sections[key] = _Sections(self.line, segments, self.order, with_gust)
+            self.sections[key] = _Sections(self.line, segments, self.order, with_gust,
+                                           self._edges(segments))
         return self.sections[key]
 
     def port_values(self, sigma, with_gust):
