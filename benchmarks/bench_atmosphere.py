@@ -10,8 +10,10 @@ uniform wind of the same reference speed:
    (target: within 1.2x);
 
 and, for the paper's case, the consistent atmosphere against the homogeneous stream (the cost
-of the altitude terms alone). Median CPU times (robust to a busy machine); each ratio is taken
-within one round, the profiles interleaved, each task in rounds of its own.
+of the altitude terms alone); then where the responses' time goes: the evaluation without the
+setup, the responses with the same sections for every profile, and each band's sections.
+Median CPU times (robust to a busy machine); each ratio is taken within one round, the
+profiles interleaved, each task in rounds of its own.
 """
 
 import dataclasses
@@ -99,6 +101,7 @@ def main(quick=False):
         f = median_cpu(lambda: tc.frequency_response(s, omega, "longitudinal"), repeats)
         print(f"{label:26s} roots {t * 1e3:8.1f} ms  FRD {f * 1e3:8.1f} ms")
     print_evaluation_floor(omega, repeats)
+    print_equal_sections(omega, repeats)
     print_sections(omega)
 
 
@@ -120,20 +123,44 @@ def print_evaluation_floor(omega, repeats):
             for name, t in times.items()))
 
 
+EQUAL_SECTIONS = 64
+
+
+def print_equal_sections(omega, repeats):
+    """The response with the same sections in every band and for every profile (the
+    ``segments`` option): what a profile costs beyond its section counts (its coefficients,
+    its knots), against the uniform wind in the same round."""
+    for plane in ("longitudinal", "lateral"):
+        systems = {name: case(name) for name in PROFILES}
+        times = {name: [] for name in PROFILES}
+        for _ in range(max(repeats, RESPONSE_ROUNDS)):
+            for name, s in systems.items():
+                times[name].append(float(timings(lambda: tc.frequency_response(
+                    s, omega, plane, segments=EQUAL_SECTIONS), 1)[1][0]))
+        print(f"{plane} response with {EQUAL_SECTIONS} sections in every band (medians): "
+              + "  ".join(f"{name} {np.median(t) * 1e3:.1f} ms "
+                          f"x{np.median(np.divide(t, times['uniform'])):.2f}"
+                          for name, t in times.items()))
+
+
 def print_sections(omega):
     """The responses' cost: the cable sections of each band of |s| (from the first cable
     mode down), the fewest that meet the tolerance. The profiles' coefficients vary on the
     scale of the height above the ground near the anchor (a power or logarithmic shear
     growing as 1/z, a table's steep first interval), which the low bands resolve."""
     for plane in ("longitudinal", "lateral"):
-        print(f"cable sections per band of |s| of the {plane} response (band: sections)")
+        print(f"cable sections per band of |s| of the {plane} response (band: sections; "
+              "work: the sum of points x sections, and its ratio to the uniform wind's)")
+        work = {}
         for name in PROFILES:
             G = tc.transfer(case(name), plane)
             G.frequency_response(omega)
             bands = sorted(G._engine.bands.items())
             points = np.bincount(G._engine.band_of(omega) - bands[0][0])
+            work[name] = int(sum(p * n for p, (_, (n, _)) in zip(points, bands)))
             print(f"{name:12s} " + "  ".join(f"{k}: {n}" for k, (n, _) in bands)
-                  + f"   (points per band: {' '.join(str(p) for p in points)})")
+                  + f"   (points per band: {' '.join(str(p) for p in points)})"
+                  + f"  work {work[name]} x{work[name] / work['uniform']:.2f}")
 
 
 if __name__ == "__main__":
