@@ -43,7 +43,7 @@ def test_one_cut_gives_every_power_of_two_counts_edges_exactly(systems, profile,
     # the very same floats as cutting anew (knots of the table, the graded first piece)
     line = tc.transfer(systems[profile], plane)._engine.line
     edges = GradedEdges(line)
-    for n in (1, 4, 16, 64, 256, 4096, 20, 48):  # the last two: not powers of two
+    for n in (1, 4, 16, 64, 512, 1024, 20, 48):  # beyond the finest cut, not powers of two
         assert np.array_equal(edges(n), section_edges(line, n, graded=True))
 
 

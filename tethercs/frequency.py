@@ -49,6 +49,7 @@ _MAX_SEGMENTS = MAX_ADAPTIVE_SEGMENTS  # sections chosen for a tolerance at most
 _MAX_REFINED = 65536  # sections at most when a point lies beyond its band's probes
 _FFT_FLOOR = 1e-14  # Taylor coefficients below this (relative) are rounding noise
 _CHECK = 1e-2  # a band polynomial must reproduce the chain to this fraction of the tolerance
+_FINEST_CUT = 512  # sections of the one cut of the line that GradedEdges slices
 
 
 
@@ -107,21 +108,22 @@ class GradedEdges:
 
     The edges are a pointwise map of the fractions ``k/n`` of the sections, and for a power
     of two ``n`` these fractions are every ``(N/n)``-th of those of ``N`` sections (exactly,
-    in floating point): one cut of ``N`` (the most sections chosen for a tolerance) serves
-    every such count. Finding a profile's knots and grading the first piece is most of a
-    cut's cost, and a response's section search cuts the line a dozen times. Other counts
-    are cut directly.
+    in floating point): one cut of ``N`` = :data:`_FINEST_CUT` sections (more than a response
+    of this tolerance's usual bands takes, with the search's doubling) serves every such
+    count. A cut under a profile costs about 0.2 ms whatever its count (finding the knots,
+    grading the first piece), and a response's section search cuts the line a dozen times.
+    Other counts are cut directly.
     """
 
     def __init__(self, line):
         self.line, self._finest = line, None
 
     def __call__(self, segments):
-        if _MAX_SEGMENTS % segments:
+        if _FINEST_CUT % segments:
             return section_edges(self.line, segments, graded=True)
         if self._finest is None:
-            self._finest = section_edges(self.line, _MAX_SEGMENTS, graded=True)
-        return self._finest[::_MAX_SEGMENTS // segments]
+            self._finest = section_edges(self.line, _FINEST_CUT, graded=True)
+        return self._finest[::_FINEST_CUT // segments]
 
 
 class _Sections:
