@@ -59,7 +59,7 @@ _GUESS_STEPS = 4  # fixed-point steps of the first top height under a wind profi
 # a step whose error was far below the tolerance may grow by this factor to end on a knot
 _KNOT_STRETCH = 1.5
 _END_STRETCH = 1.1  # any step may grow by this factor to end on a knot or the cable's end
-_END_MEMORY = 4.0  # a step that ended on the cable's end is remembered at most this much longer
+_END_MEMORY = 4.0  # a step cut short (on a knot, the end) is remembered at most this much longer
 _GROWTH_CAP = 9.9  # DOP853 grows a step at most tenfold: a proposal at the cap tells no size
 # a step size remembered from a pass at another tolerance scales as tol^(1/8) (DOP853's
 # order), times this: the measured sizes fell 0.8-1.05 times that law between 1e-6 and 1e-11
@@ -1349,9 +1349,9 @@ class _March:
         solver's cap on growth (an error far below the tolerance tells no size)."""
         if not clipped and self.solver.status == "running":
             return step
-        if proposal < _GROWTH_CAP * step:
-            return proposal
-        return None if clipped else min(proposal, _END_MEMORY * step)
+        if clipped and proposal >= _GROWTH_CAP * step:
+            return None
+        return min(proposal, _END_MEMORY * step)
 
     def _aim(self, t, z, slope, curvature):
         """End the next step on the next knot where the step would cross it; returns the
