@@ -50,6 +50,9 @@ _MAX_REFINED = 65536  # sections at most when a point lies beyond its band's pro
 _FFT_FLOOR = 1e-14  # Taylor coefficients below this (relative) are rounding noise
 _CHECK = 1e-2  # a band polynomial must reproduce the chain to this fraction of the tolerance
 _FINEST_CUT = 512  # sections of the one cut of the line that GradedEdges slices
+# points on a band polynomial's circle, tried in turn until the Taylor coefficients' last
+# quarter is rounding: the lowest bands' 8 to 11 coefficients need 16
+_CIRCLE_SIZES = (16, 32, 64, 128)
 
 
 
@@ -336,13 +339,18 @@ class _BandPolynomial:
         """The polynomial, or None when the chain is not suited (then evaluate directly)."""
         # Rounding on the circle, times its growth there, must stay far below the tolerance.
         growth = math.log(_CHECK * tolerance / np.finfo(float).eps)
-        for size in (32, 64, 128):
+        f = None
+        for size in _CIRCLE_SIZES:
             circle = center + radius * np.exp(2j * np.pi * np.arange(size) / size)
-            values = _chain_product(sec, circle, tolerance, growth)
+            # the circle of half the points is every other point of this one: only the
+            # points between them are new
+            values = _chain_product(sec, circle if f is None else circle[1::2], tolerance,
+                                    growth)
             if values is None:
                 return None
             k = values[-1].shape[-1] if len(values) > 4 else 0
-            f = np.column_stack([v.reshape(size, -1) for v in values])  # (N, F)
+            new = np.column_stack([v.reshape(v.shape[0], -1) for v in values])  # (N, F)
+            f = new if f is None else np.stack([f, new], axis=1).reshape(size, -1)
             c = np.fft.fft(f, axis=0) / size
             top = np.abs(c).max(axis=0) + 1e-300  # per function: entries differ in units
             relative = np.abs(c) / top
