@@ -72,7 +72,7 @@ import numpy as np
 
 from .cable import section_edges
 from .chain_numerics import (band_of, balancing, magnus_exponent, sample_points, squarings_to,
-                             taylor_degree, taylor_polynomial)
+                             taylor_degree)
 from .coupled import _system_matrices, coupled_basis, coupled_body_matrices
 from .frequency import (ExactTransfer, GradedEdges, _outputs, _solve, band_section_count,
                         check_integration, winch_terms)
@@ -284,31 +284,70 @@ def _gust_forcing(line, s):
 
 
 def _propagators(W, sigma):
-    """Propagators of groups of consecutive sections at each point: shape (P, groups, m, m).
+    """The top four rows of the propagators of groups of consecutive sections at each point:
+    shape (P, groups, 4, m) (the augmented rows of a forced section are ``(0, I)``).
 
     Each section's exponent is balanced by ``D = diag(d, 1, d, 1, 1, ...)``,
     ``d = sqrt(|N01|/|N10|)`` (its raw norm is dominated by the ``ds`` entry, while the Taylor
     terms fall like the balanced norm), scaled by ``2^-j`` to a balanced norm of at most 1/2,
     summed to the first degree whose remainder is below 1e-17, and squared back. Sections whose
     balanced norms add up to at most :data:`_GROUP_GROWTH` are then multiplied (no wave
-    outgrows another by much inside such a group).
+    outgrows another by much inside such a group). An exponent ``[[A, B], [0, 0]]`` has the
+    exponential ``[[e^A, phi(A) B], [0, I]]``: every product acts on the top rows alone, with
+    4x4 matrices on the left (a third of the 6x6 products' work).
     """
     x = sigma[:, None, None, None]
-    N = W[None, :, 0] + x * (W[None, :, 1] + x * W[None, :, 2])
-    D = np.ones(N.shape[:-1])
+    N = W[None, :, 0, :4] + x * (W[None, :, 1, :4] + x * W[None, :, 2, :4])  # (P, n, 4, m)
+    D = np.ones(N.shape[:-2] + N.shape[-1:])
     D[..., 0] = D[..., 2] = balancing(N)
-    N *= D[..., None, :] / D[..., :, None]
-    rho = float(np.abs(N[..., :4, :4]).sum(axis=-1).max()) if N.size else 0.0
+    N *= D[..., None, :] / D[..., :4, None]
+    rho = float(np.abs(N[..., :4]).sum(axis=-1).max()) if N.size else 0.0
     squarings = squarings_to(rho, _HALF)
     N *= 2.0 ** -squarings
-    E = taylor_polynomial(N, taylor_degree(rho * 2.0 ** -squarings))
+    E = _exponential_rows(N, taylor_degree(rho * 2.0 ** -squarings))
     for _ in range(squarings):
-        E = E @ E
-    E *= D[..., :, None] / D[..., None, :]
+        E = _product_rows(E, E)
+    E *= D[..., :4, None] / D[..., None, :]
     while E.shape[1] % 2 == 0 and 2 * rho <= _GROUP_GROWTH:
-        E = E[:, 1::2] @ E[:, 0::2]
+        E = _product_rows(E[:, 1::2], E[:, 0::2])
         rho *= 2.0
     return E
+
+
+def _product_rows(hi, lo):
+    """Top rows of ``[[H, h], [0, I]] [[L, l], [0, I]] = [[H L, H l + h], [0, I]]``."""
+    out = hi[..., :4] @ lo
+    out[..., 4:] += hi[..., 4:]
+    return out
+
+
+def _exponential_rows(T, degree):
+    """Top rows of the Taylor polynomial of degree ``degree`` of ``exp([[A, B], [0, 0]])``
+    from the top rows ``T = [A, B]``: ``[I, 0] + p(A) T``, ``p(A) = sum_{j < degree}
+    A^j/(j + 1)!``, by the Paterson-Stockmeyer scheme (as
+    :func:`tethercs.chain_numerics.taylor_polynomial`)."""
+    A = T[..., :4]
+    coefficients = [1.0 / math.factorial(j + 1) for j in range(degree)]
+    block = max(2, math.isqrt(degree))
+    eye = np.eye(4)
+    powers = [eye, A]
+    for _ in range(2, block + 1):
+        powers.append(powers[-1] @ A)
+
+    def chunk(j):  # sum_{i < block} c_{j block + i} A^i
+        out = coefficients[j * block] * eye
+        for i in range(1, block):
+            if j * block + i < degree:
+                out = out + coefficients[j * block + i] * powers[i]
+        return out
+
+    top = (degree - 1) // block
+    p = chunk(top)
+    for j in range(top - 1, -1, -1):
+        p = chunk(j) + powers[block] @ p
+    out = p @ T
+    out[..., :4] += eye
+    return out
 
 
 def _march(E):
