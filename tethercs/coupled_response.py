@@ -329,24 +329,26 @@ def _exponential_rows(T, degree):
     A = T[..., :4]
     coefficients = [1.0 / math.factorial(j + 1) for j in range(degree)]
     block = max(2, math.isqrt(degree))
-    eye = np.eye(4)
-    powers = [eye, A]
+    powers = [None, A]
     for _ in range(2, block + 1):
         powers.append(powers[-1] @ A)
 
-    def chunk(j):  # sum_{i < block} c_{j block + i} A^i
-        out = coefficients[j * block] * eye
-        for i in range(1, block):
-            if j * block + i < degree:
-                out = out + coefficients[j * block + i] * powers[i]
+    diagonal = (..., range(4), range(4))
+
+    def chunk(j):  # sum_{i < block} c_{j block + i} A^i, summed in place
+        out = np.zeros_like(A)
+        for i in range(1, min(block, degree - j * block)):
+            out += coefficients[j * block + i] * powers[i]
+        out[diagonal] += coefficients[j * block]
         return out
 
     top = (degree - 1) // block
     p = chunk(top)
     for j in range(top - 1, -1, -1):
-        p = chunk(j) + powers[block] @ p
+        p = powers[block] @ p
+        p += chunk(j)
     out = p @ T
-    out[..., :4] += eye
+    out[diagonal] += 1.0
     return out
 
 
