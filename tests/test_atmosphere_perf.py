@@ -93,22 +93,3 @@ def test_the_statics_with_remembered_steps_match_an_independent_integration(syst
     tension, _, _, z = _reference_anchor(sys_, eq)
     assert abs(z) < 1e-8 * sys_.cable.length
     assert eq.tension_anchor == pytest.approx(tension, rel=1e-9)
-
-
-def test_a_band_takes_its_polynomial_once_asked_for_points_enough(systems):
-    # a band asked for fewer points than its polynomial costs is evaluated section by
-    # section; asked again, it takes the polynomial, which must agree with the sections to
-    # well under the tolerance (the polynomial is checked to 1e-2 of it on the chain)
-    from tethercs import frequency
-
-    G = tc.transfer(systems["power"], "lateral")
-    engine = G._engine
-    band = 1
-    s = 1j * engine.reference * 2.0 ** (band - 0.5) * np.linspace(0.95, 1.05, 24)
-    direct = G(s)
-    assert band not in engine.polynomials
-    assert frequency._POLYNOMIAL_POINTS <= 2 * s.size
-    again = G(s)
-    assert engine.polynomials.get(band) is not None
-    scale = np.abs(direct).max(axis=-1, keepdims=True) + 1e-300  # rows of zeros
-    assert np.max(np.abs(again - direct) / scale) < 1e-9

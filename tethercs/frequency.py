@@ -53,10 +53,6 @@ _FINEST_CUT = 512  # sections of the one cut of the line that GradedEdges slices
 # points on a band polynomial's circle, tried in turn until the Taylor coefficients' last
 # quarter is rounding: the lowest bands' 8 to 11 coefficients need 16
 _CIRCLE_SIZES = (16, 32, 64, 128)
-# a band's polynomial is built once the band has been asked for this many points: about its
-# cost (its circle of 16 to 64 points and 6 checks, each an evaluation of the whole chain,
-# as a point evaluated section by section costs)
-_POLYNOMIAL_POINTS = 48
 
 
 
@@ -433,8 +429,7 @@ class _Engine:
         self.bands = {}  # band index -> (segments, estimated error)
         self.sections = {}  # (segments, with_gust) -> _Sections
         self._edges = GradedEdges(line)
-        self.polynomials = {}  # band index, or ("disk", band) -> _BandPolynomial or None
-        self._asked = {}  # band index -> points evaluated in it so far
+        self.polynomials = {}  # band index -> _BandPolynomial or None
         self._probes = {}  # (segments, probes) -> port values at a band's probes
         loads = np.abs(np.asarray(line.gust_loads(s), dtype=float))
         self.gust_count = loads.shape[0]
@@ -457,11 +452,7 @@ class _Engine:
 
     def band_polynomial(self, band):
         """The band's chain as Taylor polynomials on a disk around its stretch of the
-        imaginary axis (the whole disk |s| <= r for the lowest band), or None (cached; also
-        None while the band has been asked for fewer points than :data:`_POLYNOMIAL_POINTS`,
-        about what building it costs)."""
-        if self._asked.get(band, 0) < _POLYNOMIAL_POINTS:
-            return None
+        imaginary axis (the whole disk |s| <= r for the lowest band), or None (cached)."""
         if band not in self.polynomials:
             n = self.band_segments(band)
             r = self.reference * _BAND ** band
@@ -469,17 +460,6 @@ class _Engine:
             self.polynomials[band] = _BandPolynomial.build(self.chain(n, True), center, radius,
                                                            self.tolerance)
         return self.polynomials[band]
-
-    def disk_polynomial(self, band):
-        """The chain of a band's sections as Taylor polynomials on the whole disk
-        ``|s| <= r`` of its top, for it and the bands below that take as many sections (one
-        circle instead of one per band), or None (cached)."""
-        key = ("disk", band)
-        if key not in self.polynomials:
-            r = self.reference * _BAND ** band
-            self.polynomials[key] = _BandPolynomial.build(
-                self.chain(self.band_segments(band), True), 0.0, r, self.tolerance)
-        return self.polynomials[key]
 
     def _change(self, n, probes):
         """Estimated relative error of n sections: the Richardson-corrected change from n to
@@ -522,19 +502,10 @@ class _Engine:
                 gust[0][index], gust[1][index] = rho, chi
 
         bands = self.band_of(np.abs(sigma))
-        present = np.unique(bands).tolist()
-        counts = [self.band_segments(band) for band in present]
-        for band in present:
-            self._asked[band] = self._asked.get(band, 0) + int(np.count_nonzero(bands == band))
-        # the lowest bands taking as many sections share one disk where they were asked for
-        # points enough between them
-        low = counts.count(counts[0]) - 1
-        shared = self.disk_polynomial(present[low]) if low > 0 and sum(
-            self._asked[band] for band in present[:low + 1]) >= _POLYNOMIAL_POINTS else None
-        for i, band in enumerate(present):
+        for band in np.unique(bands).tolist():
             index = np.nonzero(bands == band)[0]
-            n = counts[i]
-            poly = shared if shared is not None and i <= low else self.band_polynomial(band)
+            n = self.band_segments(band)
+            poly = self.band_polynomial(band)
             if poly is not None:
                 inside = poly.covers(sigma[index])
                 product = poly.product(sigma[index[inside]])
