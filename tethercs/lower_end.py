@@ -179,4 +179,5 @@ def refuse_free(system, what):
                         f"an anchored system: {what} does not support a free lower end yet "
                         "(a free system has its own: sys.equilibrium(), tc.roots, "
                         "tc.free_axial_motion, tc.frequency_response, tc.lumped_ss, "
-                        "tc.free_nonlinear_system, and tc.free_map for maps over its fields)")
+                        "tc.free_nonlinear_system, tc.sweep for maps over its fields and "
+                        "tc.design.optimize)")
