@@ -52,10 +52,11 @@ from .theories.coupled import chi_function as _coupled_chi_function  # noqa: F40
 from .validation import field_path
 from .fins import FIN_VARIABLES, FinGeometry, apply_fins
 from .model import PLANES
-from .design_spec import Constraints, Variable, _is_number, _variable_unit, load_spec
+from .design_spec import (GAIN_PREFIX, Constraints, Controller, Variable, _is_number,
+                          _variable_unit, load_spec)
 
-__all__ = ["Variable", "Constraints", "DesignResult", "DesignError", "DesignProblem",
-           "optimize", "design_system", "load_spec"]
+__all__ = ["Variable", "Controller", "Constraints", "DesignResult", "DesignError",
+           "DesignProblem", "optimize", "design_system", "load_spec"]
 
 OBJECTIVES = ("abscissa", "damping_ratio", "fin_area")
 _EQUILIBRIUM_FIELDS = ("angle_of_attack", "angle_top", "angle_anchor", "tension_top",
@@ -84,10 +85,13 @@ def design_system(sys, variables, values, fins=None):
     Returns
     -------
     TetheredSystem
+        The controller's gains (``controller.*``) are not a part of the case: they are
+        skipped.
     """
     paths, sizes = {}, {}
     for var, value in zip(variables, values):
-        (sizes if var.name in FIN_VARIABLES else paths)[var.name] = float(value)
+        if not _is_gain(var.name):
+            (sizes if var.name in FIN_VARIABLES else paths)[var.name] = float(value)
     out = sys.replace(paths) if paths else sys
     if not sizes:
         return out
@@ -97,21 +101,33 @@ def design_system(sys, variables, values, fins=None):
     return apply_fins(out, fins, **sizes)
 
 
+def _is_gain(name):
+    return isinstance(name, str) and name.startswith(GAIN_PREFIX)
+
+
 def _current_value(sys, name):
-    if name in FIN_VARIABLES:
+    if name in FIN_VARIABLES or _is_gain(name):
         return 0.0
     steps = field_path(sys, name)
     return steps[-1][2] if len(steps) == name.count(".") + 1 else None
 
 
-def _check_variables(sys, variables):
+def _check_variables(sys, variables, controller):
     if not variables:
         raise CaseError("design.variables", variables, "at least one design variable")
     names = [v.name for v in variables]
+    gains = controller.gain_names if controller is not None else []
+    for name in gains:
+        if name not in names:
+            raise CaseError("design.variables", name, "a variable for each of the controller's "
+                            "gains (" + ", ".join(gains) + ")")
     for i, var in enumerate(variables):
         where = f"design.variables[{i}]"
         if names.count(var.name) > 1:
             raise CaseError(f"{where}.name", var.name, "each variable once")
+        if _is_gain(var.name) and var.name not in gains:
+            raise CaseError(f"{where}.name", var.name, "a gain of the design's controller ("
+                            + (", ".join(gains) or "none: give controller=") + ")")
         current = _current_value(sys, var.name) if isinstance(var.name, str) else None
         if not _is_number(current):
             raise CaseError(f"{where}.name", var.name,
@@ -128,7 +144,7 @@ def _check_variables(sys, variables):
                                             and var.lower <= var.initial <= var.upper):
             raise CaseError(f"{where}.initial", var.initial,
                             f"a number within [{var.lower!r}, {var.upper!r}]")
-        if var.name not in FIN_VARIABLES:
+        if var.name not in FIN_VARIABLES and not _is_gain(var.name):
             sys.replace(var.name, float(np.clip(current, var.lower, var.upper)))  # validates
 
 
@@ -155,16 +171,27 @@ class _Layout:
     dofs: dict  # plane -> body degrees of freedom
     theories: dict = field(default_factory=dict)  # plane -> its CableTheory
     bodies: int = 0  # bodies along the cable
-    offsets: dict = field(default_factory=dict)  # plane -> start of its block
+    controller: Controller | None = None
+    offsets: dict = field(default_factory=dict)  # plane -> start of its block; "loop"
     size: int = 0
 
     def __post_init__(self):
-        # equilibrium quantities, then each plane's cable-mode asymptote, then the planes' blocks
+        # equilibrium quantities, then each plane's cable-mode asymptote, then the planes'
+        # blocks, then the controller's loop maps
         at = len(_EQUILIBRIUM_FIELDS) + len(self.sections)
         for plane in self.sections:
             self.offsets[plane] = at
             at += self.block_size(plane)
-        self.size = at
+        self.offsets["loop"] = at
+        self.size = at + self.loop_size
+
+    @property
+    def loop_size(self):
+        """The controller's loop maps: per (driven, measured) pair, the M, C, K entries of
+        one unit of its gain (:func:`_loop_entries`)."""
+        c = self.controller
+        return 0 if c is None else (len(c.inputs) * len(c.outputs) * 3
+                                    * self.dofs[c.plane] ** 2)
 
     def section_size(self, plane):
         """theta entries per cable section: 8 (paper), or the coupled exponent's and its log
@@ -214,7 +241,7 @@ class _ModelMap:
     def thetas(self, ps):
         """theta of several designs (or the DesignError of a design without equilibrium); the
         equilibria not yet known are solved in one batch."""
-        keys = [np.asarray(p, dtype=float).tobytes() for p in ps]
+        keys = [self.problem.physical(p).tobytes() for p in ps]
         todo = [i for i, key in enumerate(keys) if key not in self._cache]
         if todo:
             if len(self._cache) > 256:
@@ -255,7 +282,9 @@ class _ModelMap:
         """Central differences of theta, all perturbed designs analysed in one batch."""
         p = np.asarray(p, dtype=float)
         steps, designs = [], []
-        for i, var in enumerate(self.problem.variables):
+        physical = [i for i, v in enumerate(self.problem.variables) if not _is_gain(v.name)]
+        for i in physical:  # theta does not depend on the gains: their columns are zero
+            var = self.problem.variables[i]
             h = _STEP * max(abs(p[i]), var.upper - var.lower, 1e-3)
             for sign in (1.0, -1.0):
                 q = p.copy()
@@ -276,7 +305,10 @@ class _ModelMap:
                 up, down, h = ((centre, down, h / 2) if isinstance(up, DesignError)
                                else (up, centre, h / 2))
             columns.append((up - down) / (2.0 * h))
-        return np.stack(columns, axis=1)
+        out = np.zeros((self.size, p.size))
+        if physical:
+            out[:, physical] = np.stack(columns, axis=1)
+        return out
 
 
 def _theta_of(lin, layout):
@@ -289,7 +321,44 @@ def _theta_of(lin, layout):
         out += chain
         out += [x for a in matrices for x in np.asarray(a, float).ravel()]
         out.append(float(pm.tension_top))
+    if layout.controller is not None:
+        out += _loop_entries(lin, layout.controller)
     return np.array(out)
+
+
+def _loop_maps(lin, controller):
+    """The generalised forces ``B`` of the controller's driven inputs and the maps
+    ``(O0, O1, O2)`` of its measured outputs on the body's coordinates (a body loop only)."""
+    where = "design.controller"
+    if "winch_l" in controller.outputs:
+        raise CaseError(f"{where}.outputs", "winch_l", "a body input: the winch pays out cable "
+                        "at the anchor, not a load on the body (tune a winch loop on the exact "
+                        "plant with tethercs.tune)")
+    sig = lin.signals(controller.plane)
+    missing = [n for n in controller.outputs + controller.inputs
+               if n not in sig.input_names + sig.output_names]
+    if missing:
+        raise CaseError(where, missing[0], "a signal of this system's "
+                        f"{controller.plane} plane")
+    sig = sig.select(list(controller.outputs), list(controller.inputs))
+    for i, name in enumerate(controller.outputs):
+        if np.any(sig.gust[:, i]) or sig.anchor[i] or sig.winch[i]:
+            raise CaseError(f"{where}.outputs", name, "a body input (a force, a moment or a "
+                            "control surface): it loads the cable")
+    for j, name in enumerate(controller.inputs):
+        if (np.any(sig.output_slope[j]) or np.any(sig.output_input[j])
+                or sig.output_anchor_tension[j]):
+            raise CaseError(f"{where}.inputs", name, "a body output (a coordinate, rate or "
+                            "displacement of the body): it reads the cable or the inputs")
+    return sig.body_load, sig.output_state
+
+
+def _loop_entries(lin, controller):
+    """Per (driven i, measured j) pair, ``b_i o_j^T`` for M, C and K (from ``O2, O1, O0``):
+    a unit gain ``u_i = y_j`` adds ``-sign`` times these to the body's matrices."""
+    B, O = _loop_maps(lin, controller)
+    return [x for i in range(B.shape[1]) for j in range(O.shape[1]) for order in (2, 1, 0)
+            for x in np.outer(B[:, i], O[order, j]).ravel()]
 
 
 def _statics_callback(model_map, n_in, n_out):
@@ -408,15 +477,23 @@ class DesignProblem:
     fins : FinGeometry, optional
     tolerance : float, optional
         Relative accuracy of the certified root searches (default the case's).
+    controller : Controller, optional
+        A controller whose gains are among the variables: the roots are the closed loop's.
     """
 
     def __init__(self, sys, variables, operating_points=None, planes=PLANES, constraints=None,
-                 fins=None, tolerance=None):
+                 fins=None, tolerance=None, controller=None):
         self.base = sys
         self.variables = tuple(variables)
-        _check_variables(sys, self.variables)
+        if controller is not None and not isinstance(controller, Controller):
+            raise CaseError("design.controller", controller, "a tethercs.design.Controller")
+        self.controller = controller
+        _check_variables(sys, self.variables, controller)
         self.points, self.point_systems = _check_points(sys, operating_points)
         self.planes = check_planes(planes, "design.planes")
+        if controller is not None and controller.plane not in self.planes:
+            raise CaseError("design.planes", list(self.planes), f"the controller's plane "
+                            f"{controller.plane!r} among them")
         # the in-plane cable model of each operating point (the lateral plane has one only)
         self.in_plane = [s.analysis.in_plane for s in self.point_systems]
         self.theories = [{pl: theory_for(s, pl) for pl in self.planes}
@@ -430,8 +507,34 @@ class DesignProblem:
             _current_value(sys, v.name) if v.initial is None else v.initial, v.lower, v.upper))
             for v in self.variables])
         self._check_fin_budget()
+        self._check_controller_limits()
+        self.gains = [i for i, v in enumerate(self.variables) if _is_gain(v.name)]
         self.layouts, self.squarings, self.pendulum = [], {}, {}
+        self.loops = {}  # point -> the certified ClosedLoop of the last design searched
         self.map = _ModelMap(self)
+
+    def _check_controller_limits(self):
+        limits = self.constraints
+        for name in ("gain_max", "stability_margin_min"):
+            if getattr(limits, name) is not None and self.controller is None:
+                raise CaseError(f"design.constraints.{name}", getattr(limits, name),
+                                "a controller to limit (give controller=)")
+        if limits.stability_margin_min is not None and len(self.controller.outputs) != 1:
+            raise CaseError("design.constraints.stability_margin_min",
+                            limits.stability_margin_min, "a controller with one driven input "
+                            "(the margin |1 + L| of one loop)")
+
+    def physical(self, p):
+        """The design ``p`` with the gains zeroed: what the case and theta depend on."""
+        q = np.array(p, dtype=float)
+        q[self.gains] = 0.0
+        return q
+
+    def controller_system(self, p):
+        """The controller (``control.StateSpace``) of the design ``p``, or None."""
+        if self.controller is None:
+            return None
+        return self.controller.system({v.name: float(x) for v, x in zip(self.variables, p)})
 
     def _check_fin_budget(self):
         budget = self.constraints.fin_area_max
@@ -463,9 +566,22 @@ class DesignProblem:
                 raise DesignError(f"operating point {k} ({self.points[k] or 'the case'}): "
                                   f"{exc}") from exc
             for plane in self.planes:
+                if self.controller is not None and plane == self.controller.plane:
+                    out[k, plane] = self._closed_loop(k, lin, p).roots()
+                    continue
                 out[k, plane] = roots(lin, plane, tolerance=self.tolerance,
                                       in_plane=self.in_plane[k])
         return out
+
+    def _closed_loop(self, k, lin, p):
+        """The controller of the design ``p`` closed around point k's exact plant."""
+        from .feedback import feedback
+
+        _loop_maps(lin, self.controller)  # a body loop, or the field that is not
+        c = self.controller
+        self.loops[k] = feedback(lin, self.controller_system(p), plane=c.plane, sign=c.sign,
+                                 tolerance=self.tolerance, in_plane=self.in_plane[k])
+        return self.loops[k]
 
     def prepare(self, root_sets, tracks):
         """Fix section counts and squarings from the root sets; scale the tracked roots."""
@@ -474,7 +590,8 @@ class DesignProblem:
                                  for pl in self.planes},
                                 {pl: self.theories[k][pl].design_dofs(
                                     root_sets[k, pl].function.model) for pl in self.planes},
-                                self.theories[k], len(self.point_systems[k].cable.bodies))
+                                self.theories[k], len(self.point_systems[k].cable.bodies),
+                                self.controller)
                         for k in range(len(self.points))]
         self._functions = {}
         self.map.forget()  # the layout (section counts) may have changed
@@ -488,8 +605,11 @@ class DesignProblem:
             self.squarings[k, plane], self._functions[k, plane] = self.theories[k][
                 plane].design_chi(plane, f.model, n, self.layouts[k].dofs[plane], ring)
         theta = self.map.theta(self.initial)
+        if self.controller is not None:
+            for k in range(len(self.points)):
+                self._functions[k, self.controller.plane] = self._closed_chi(k, theta)
         for t in tracks:
-            t.scale = self._residual_scale(t, theta)
+            t.scale = self._residual_scale(t, theta, self.initial)
 
     def _point_start(self, k):
         return sum(lay.size for lay in self.layouts[:k])
@@ -500,8 +620,86 @@ class DesignProblem:
         start = self._point_start(k) + lay.offsets[plane]
         return slice(start, start + lay.block_size(plane))
 
-    def _block(self, theta, k, plane):
-        return theta[self._plane_slice(k, plane)]
+    def _block(self, theta, k, plane, p):
+        """What point k's chi of ``plane`` reads: the plane's block of theta, and with the
+        controller's plane its loop maps and the gains (numpy, or CasADi expressions)."""
+        block = theta[self._plane_slice(k, plane)]
+        if self.controller is None or plane != self.controller.plane:
+            return block
+        lay = self.layouts[k]
+        start = self._point_start(k) + lay.offsets["loop"]
+        maps = theta[start:start + lay.loop_size]
+        gains = [p[i] for i in self.gains]
+        if isinstance(block, np.ndarray):
+            return np.concatenate([block, maps, np.asarray(gains, float)])
+        import casadi as ca
+
+        return ca.vertcat(block, maps, *gains)
+
+    def _block_jacobian(self, p, k, plane):
+        """d (:meth:`_block`)/d p: theta's central differences, the gains' identity."""
+        d_theta = self.map.jacobian(p)
+        rows = [d_theta[self._plane_slice(k, plane)]]
+        if self.controller is not None and plane == self.controller.plane:
+            lay = self.layouts[k]
+            start = self._point_start(k) + lay.offsets["loop"]
+            rows += [d_theta[start:start + lay.loop_size], np.eye(p.size)[self.gains]]
+        return np.vstack(rows)
+
+    def _closed_chi(self, k, theta):
+        """chi of the closed loop at point k as a CasADi function (re, im, block) of
+        :meth:`_block`'s vector, from the open loop's chi of the plane's block.
+
+        The driven inputs ``u = sign (D y + ki/s y_0)`` and the measured ``y = O(s) q`` make
+        the body's end condition ``A - sign B D O(s)``: its M, C, K (the last entries of the
+        block before T0, in every theory's layout) gain ``-sign`` times the gains times the
+        loop maps. An integral gain is one rank-one term ``(ki/s) E``: chi is affine in its
+        coefficient t (the matrix determinant lemma), so ``s chi(A + (ki/s) E) = s chi(A) +
+        ki (chi(A + h E) - chi(A))/h`` for any h, taken where ``h E`` is the size of the
+        body's stiffness (no cancellation). That is ClosedLoop's chi_cl with the controller's
+        denominator s.
+        """
+        import casadi as ca
+
+        c, lay = self.controller, self.layouts[k]
+        plane, f = c.plane, self._functions[k, c.plane]
+        dofs, size = lay.dofs[plane], lay.block_size(plane)
+        unit = 3 * dofs * dofs
+        pair_count = len(c.inputs)
+        vector = ca.MX.sym("block", size + lay.loop_size + len(self.gains))
+        re, im = ca.MX.sym("re"), ca.MX.sym("im")
+        block, maps = vector[:size], vector[size:size + lay.loop_size]
+        gains = {self.variables[i].name: vector[size + lay.loop_size + n]
+                 for n, i in enumerate(self.gains)}
+
+        def pair(ij):
+            at = (ij[0] * pair_count + ij[1]) * unit
+            return -c.sign * maps[at:at + unit]
+
+        def with_body(update):
+            body = size - unit - 1
+            return ca.vertcat(block[:body], block[body:body + unit] + update, block[size - 1:])
+
+        direct = sum(gains[name] * pair(ij) for name, ij, integral in c.terms() if not integral)
+        vr, vi = f(re, im, with_body(direct))
+        for name, ij, integral in c.terms():
+            if integral:
+                h = self._integral_step(theta, k, ij)
+                br, bi = f(re, im, with_body(direct + h * pair(ij)))
+                vr, vi = (re * vr - im * vi + gains[name] * (br - vr) / h,
+                          re * vi + im * vr + gains[name] * (bi - vi) / h)
+        return ca.Function(f"chi_closed_{plane}_{k}", [re, im, vector], [vr, vi])
+
+    def _integral_step(self, theta, k, ij):
+        """h of :meth:`_closed_chi`: |h E| = |K| of the body at the initial design."""
+        lay, c = self.layouts[k], self.controller
+        dofs, size = lay.dofs[c.plane], lay.block_size(c.plane)
+        block = theta[self._plane_slice(k, c.plane)]
+        stiffness = block[size - dofs * dofs - 1:size - 1]
+        start = self._point_start(k) + lay.offsets["loop"]
+        at = start + (ij[0] * len(c.inputs) + ij[1] + 1) * 3 * dofs * dofs - dofs * dofs
+        E = theta[at:at + dofs * dofs]  # the K part (O0) of the pair's maps
+        return float(np.linalg.norm(stiffness) / max(np.linalg.norm(E), 1e-300))
 
     def _equilibrium_values(self, theta, k):
         start = self._point_start(k)
@@ -512,13 +710,13 @@ class DesignProblem:
         return theta[self._point_start(k) + len(_EQUILIBRIUM_FIELDS)
                      + self.planes.index(plane)]
 
-    def _residual_scale(self, track, theta):
+    def _residual_scale(self, track, theta, p):
         """|d chi/d sigma| times the pendulum rate: residuals then read as relative root moves."""
         import casadi as ca
 
         f = self._functions[track.point, track.plane]
         re, im = ca.MX.sym("re"), ca.MX.sym("im")
-        block = self._block(theta, track.point, track.plane)
+        block = self._block(theta, track.point, track.plane, p)
         out = f(re, im, ca.DM(block))
         jac = ca.Function("j", [re, im], [ca.jacobian(ca.vertcat(*out), re)])
         d = np.array(jac(track.root.real, track.root.imag)).ravel()
@@ -534,7 +732,7 @@ class DesignProblem:
 
         f = self._functions[track.point, track.plane]
         w = self.pendulum[track.point, track.plane]
-        size = self.layouts[track.point].block_size(track.plane)
+        size = f.size1_in(2)
         theta = ca.MX.sym("theta", size)
         z = ca.MX.sym("z", 1 if track.real else 2)
         re, im = f(z[0] * w, 0.0 if track.real else z[1] * w, theta)
@@ -564,7 +762,7 @@ class DesignProblem:
 
         p = np.asarray(p, dtype=float)
         theta = self.map.theta(p)
-        block = self._block(theta, track.point, track.plane)
+        block = self._block(theta, track.point, track.plane, p)
         f = self._functions[track.point, track.plane]
         re, im = ca.MX.sym("re"), ca.MX.sym("im")
         th = ca.MX.sym("th", block.size)
@@ -572,7 +770,7 @@ class DesignProblem:
         jac = ca.Function("j", [re, im, th], [ca.jacobian(value, ca.vertcat(re, im)),
                                               ca.jacobian(value, th)])
         d_sigma, d_theta = (np.array(a) for a in jac(root.real, root.imag, block))
-        d_theta_p = self.map.jacobian(p)[self._plane_slice(track.point, track.plane)]
+        d_theta_p = self._block_jacobian(p, track.point, track.plane)
         move = -np.linalg.solve(d_sigma, d_theta @ d_theta_p)  # rows: Re, Im
         return move[0] + 1j * move[1]
 
@@ -609,6 +807,17 @@ class DesignResult:
     notes : tuple of str
     fins : FinGeometry or None
         The fin properties the fin variables were sized with.
+    controller : control.StateSpace or None
+        The designed controller (its gains are also in ``variables``).
+    loops : dict
+        Operating point index -> the designed controller's :class:`~tethercs.ClosedLoop`.
+    margins : dict
+        Operating point index -> the margins of its exact loop
+        (:class:`~tethercs.margins.LoopMargins`; :class:`~tethercs.margins.DiskMargins` with
+        several driven inputs).
+    feasible : bool
+        Certified, and the limits checked after the solve hold (the stability margin on the
+        exact loop, the actuator gain); ``notes`` says which does not.
     """
 
     system: object
@@ -623,6 +832,10 @@ class DesignResult:
     operating_points: list
     notes: tuple = ()
     fins: object = None
+    controller: object = None
+    loops: dict = field(default_factory=dict)
+    margins: dict = field(default_factory=dict)
+    feasible: bool = True
 
     def provenance(self):
         """What the designed case was made from, as comment lines for its case file.
@@ -773,8 +986,8 @@ def _untracked(root_sets, tracks, level):
 
 
 def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective="abscissa",
-             constraints=None, fins=None, tracked=2, track=None, max_rounds=4, tolerance=None,
-             options=None, progress=False):
+             constraints=None, fins=None, controller=None, tracked=2, track=None, max_rounds=4,
+             tolerance=None, options=None, progress=False):
     """Choose design variables that maximise the damping of the dominant characteristic root.
 
     Parameters
@@ -793,6 +1006,12 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
     constraints : Constraints, optional
     fins : FinGeometry, optional
         Properties of the fins whose sizes are variables.
+    controller : Controller, optional
+        A controller from body outputs to body inputs whose gains are among the variables
+        (``"controller.kp"``, ...): co-design. The roots are then the closed loop's in its
+        plane (certified searches of :func:`tethercs.feedback` loops), ``constraints.gain_max``
+        bounds its actuator gain in the problem, and its stability margin is checked after the
+        solve on the exact loop (``constraints.stability_margin_min``).
     tracked : int
         Rightmost roots (upper half plane) tracked per operating point and plane at the start.
     track : sequence of (point, plane, root), optional
@@ -829,14 +1048,15 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
     start = time.perf_counter()
     bar = _progress_bar(progress, max_rounds)
     problem = DesignProblem(sys, variables, operating_points, planes, constraints, fins,
-                            tolerance)
+                            tolerance, controller)
     before = problem.certified_roots(problem.initial)
     tracks = (_pick_tracks(before, tracked) if track is None
               else [_Track(int(k), pl, complex(r)) for k, pl, r in track])
     problem.prepare(before, tracks)
     chains = []  # (point, plane) whose cable-mode asymptote bounds the abscissa
     p, iterations, rounds, after, status, success = problem.initial, 0, 0, before, "", False
-    best = (_score(before, objective), p, before)
+    best = (_score(before, objective), p, before, dict(problem.loops))
+    loops = best[3]
     while rounds < max_rounds:
         rounds += 1
         bar.set_postfix_str(f"round {rounds}: IPOPT, then certified roots")
@@ -849,11 +1069,12 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
         try:
             after = problem.certified_roots(p)
         except DesignError as exc:  # IPOPT ended where an operating point has no equilibrium
-            p, after = best[1], best[2]
+            p, after, loops = best[1:]
             status, success = f"ended without equilibrium ({exc}); kept the best design", False
             break
+        loops = dict(problem.loops)
         if objective != "fin_area" and _score(after, objective) < best[0]:
-            best = (_score(after, objective), p, after)
+            best = (_score(after, objective), p, after, loops)
         bar.update()
         _update_tracks(tracks, after)
         level = max(t_root.root.real for t_root in tracks)
@@ -867,7 +1088,7 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
         chains += new_chains
         problem.prepare(after, tracks)
     if objective != "fin_area" and _score(after, objective) > best[0]:  # keep the best round
-        p, after = best[1], best[2]
+        p, after, loops = best[1:]
         _update_tracks(tracks, after)
     bar.total = rounds  # the rounds it took: the bar ends full
     bar.set_postfix_str("done")
@@ -876,6 +1097,8 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
     notes = _notes(after, tracks, chains, status, success)
     certified = all(rs.certified for rs in after.values()) and not _untracked(
         after, tracks, max(t.root.real for t in tracks) - 1e-3 * abs(final))
+    margins = {k: _loop_margins(loop) for k, loop in loops.items()}
+    unmet = _unmet_limits(problem, p, margins)
     return DesignResult(
         system=problem.system(p), variables={v.name: float(x) for v, x in
                                              zip(problem.variables, p)},
@@ -885,7 +1108,32 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
         stats=dict(status=status, success=success, iterations=iterations, rounds=rounds,
                    evaluations=problem.map.evaluations, time=time.perf_counter() - start,
                    tracked=[(t.point, t.plane, t.root) for t in tracks], chains=chains),
-        operating_points=problem.points, notes=tuple(notes), fins=problem.fins)
+        operating_points=problem.points, notes=tuple(notes + unmet), fins=problem.fins,
+        controller=problem.controller_system(p), loops=loops, margins=margins,
+        feasible=bool(certified and not unmet))
+
+
+def _loop_margins(loop):
+    """The margins of the exact loop: gain, phase and stability margins of one driven input,
+    else the disk margins."""
+    from .margins import disk_margins, loop_margins
+
+    return loop_margins(loop) if len(loop.inputs) == 1 else disk_margins(loop)
+
+
+def _unmet_limits(problem, p, margins):
+    """Why the design misses a limit checked after the solve (the loop's stability margin on
+    the exact loop, the actuator gain), one note each."""
+    limits, out = problem.constraints, []
+    if limits.stability_margin_min is not None:
+        out += [f"point {k}: stability margin {m.sm:.6g} below the limit "
+                f"{limits.stability_margin_min:g} (exact loop): not feasible"
+                for k, m in margins.items() if not m.sm >= limits.stability_margin_min]
+    if limits.gain_max is not None:
+        out += [f"{name} gain {gain:.6g} above the limit {limits.gain_max:g}: not feasible"
+                for name, gain in zip(problem.controller.outputs, actuator_gains(problem, p))
+                if gain > limits.gain_max * (1 + 1e-6)]
+    return out
 
 
 def _progress_bar(enabled, rounds):
@@ -943,7 +1191,7 @@ def _solve(problem, tracks, chains, p0, objective, options):
     unit = max(problem.pendulum.values())  # t is the abscissa in units of the fastest pendulum
     for j, t in enumerate(tracks):
         w = problem.pendulum[t.point, t.plane]
-        z = problem.root_function(t, j)(_guess(t), problem._block(theta, t.point, t.plane))
+        z = problem.root_function(t, j)(_guess(t), problem._block(theta, t.point, t.plane, p))
         a, b = (z, 0.0) if t.real else (z[0], z[1])  # the root over its own pendulum rate
         real_parts.append(a * (w / unit))
         sizes.append(ca.sqrt(a * a + b * b) * (w / unit))
@@ -1035,7 +1283,26 @@ def _limit_expressions(problem, theta, p):
     if budget is not None and areas:
         total = sum(p[i] for i in areas)
         out.append(((total - budget) / max(budget, 1.0), -np.inf, 0.0))
+    limit = problem.constraints.gain_max
+    if limit is not None:
+        out += [(sum(p[i] ** 2 for i in row) / limit**2 - 1.0, -np.inf, 0.0)
+                for row in _actuator_rows(problem)]
     return out
+
+
+def _actuator_rows(problem):
+    """Per driven input, the indices of its static gains among the variables."""
+    index = {v.name: i for i, v in enumerate(problem.variables)}
+    c = problem.controller
+    return [[index[name] for name, (i, _), integral in c.terms() if i == row and not integral]
+            for row in range(len(c.outputs))]
+
+
+def actuator_gains(problem, p):
+    """Each driven input's static gain (the norm of its row of gains), or an empty list."""
+    if problem.controller is None:
+        return []
+    return [float(np.sqrt(sum(p[i] ** 2 for i in row))) for row in _actuator_rows(problem)]
 
 
 def _active(problem, p):
@@ -1058,4 +1325,9 @@ def _active(problem, p):
     areas = [i for i, v in enumerate(problem.variables) if v.name.endswith("fin_area")]
     if budget is not None and areas and sum(p[i] for i in areas) >= budget * (1 - 1e-6):
         out.append(f"fin area <= {budget:g}")
+    limit = problem.constraints.gain_max
+    for name, gain in zip(problem.controller.outputs if problem.controller else (),
+                          actuator_gains(problem, p)):
+        if limit is not None and gain >= limit * (1 - 1e-6):
+            out.append(f"{name} gain <= {limit:g}")
     return out

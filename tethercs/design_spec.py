@@ -1,9 +1,10 @@
 """The design specification: what :func:`tethercs.design.optimize` varies and respects.
 
-This module owns the design variables (:class:`Variable`), the limits (:class:`Constraints`)
-and the reader of design specification files (:func:`load_spec`: TOML with units, checked key
-by key, into the keyword arguments of :func:`~tethercs.design.optimize`). The optimiser is
-:mod:`tethercs.design`, where these names stay importable.
+This module owns the design variables (:class:`Variable`), the controller whose gains are
+variables (:class:`Controller`), the limits (:class:`Constraints`) and the reader of design
+specification files (:func:`load_spec`: TOML with units, checked key by key, into the keyword
+arguments of :func:`~tethercs.design.optimize`). The optimiser is :mod:`tethercs.design`,
+where these names stay importable.
 """
 
 from __future__ import annotations
@@ -18,7 +19,9 @@ from .errors import CaseError
 from .fins import FIN_VARIABLES, FinGeometry
 from .validation import field_path
 
-__all__ = ["Variable", "Constraints", "load_spec"]
+__all__ = ["Variable", "Controller", "Constraints", "load_spec"]
+
+GAIN_PREFIX = "controller."  # design variables named so are the controller's gains
 
 
 @dataclass(frozen=True)
@@ -30,16 +33,146 @@ class Variable:
     name : str
         A fin size (``horizontal_fin_area``, ``horizontal_fin_arm``, ``vertical_fin_area``,
         ``vertical_fin_arm``) or the dotted path of a quantity of the case, e.g.
-        ``"body.attachment.x"`` or ``"body.derivatives.C_nr"`` (a raw derivative).
+        ``"body.attachment.x"`` or ``"body.derivatives.C_nr"`` (a raw derivative), or a gain of
+        the design's :class:`Controller` (``"controller.kp"``, ``"controller.M_y.theta"``).
     lower, upper : float
     initial : float, optional
-        Start value; default the case's value (0 for fin sizes), clipped to the bounds.
+        Start value; default the case's value (0 for fin sizes and gains), clipped to the
+        bounds.
     """
 
     name: str
     lower: float
     upper: float
     initial: float | None = None
+
+
+CONTROLLER_KINDS = ("static", "pd", "pid")
+
+
+@dataclass(frozen=True)
+class Controller:
+    """A controller from body outputs to body inputs whose gains are design variables.
+
+    The plant's driven inputs are ``u = sign K y`` (``sign = -1``: negative feedback, as
+    ``control.feedback``), with ``y`` the measured outputs:
+
+    * ``"static"``: ``K`` a matrix; its entry from ``y_j`` to ``u_i`` is the variable
+      ``"controller.<u_i>.<y_j>"`` (e.g. ``"controller.M_y.theta"``);
+    * ``"pd"``: ``inputs = (y, its rate)`` (e.g. ``("theta", "q")``), one driven input,
+      ``u = sign (kp y + kd y')``: variables ``"controller.kp"``, ``"controller.kd"``;
+    * ``"pid"``: the same with the integral of ``y``, ``"controller.ki"`` (one more state).
+
+    A body output is a coordinate, rate or displacement of the body (``theta``, ``q``,
+    ``x_cm``, ``psi``, ``r``, ``y_A``, ...); a body input a force, a moment or a control
+    surface (``M_y``, ``F_x``, ``delta_e``, ``M_z``, ...). The winch, anchor motion and gusts
+    act on the cable, and the tensions and cable angles are the cable's: such loops are
+    tuned on a given plant with :func:`tethercs.tune`.
+
+    Attributes
+    ----------
+    kind : {"static", "pd", "pid"}
+    inputs : str or tuple of str
+        The plant outputs the controller measures.
+    outputs : str or tuple of str
+        The plant inputs it drives.
+    sign : {-1, 1}
+    name : str
+    """
+
+    kind: str
+    inputs: tuple
+    outputs: tuple
+    sign: int = -1
+    name: str = "controller"
+
+    def __post_init__(self):
+        from .signals import INPUT_SIGNALS, OUTPUT_SIGNALS
+
+        if self.kind not in CONTROLLER_KINDS:
+            raise CaseError("design.controller.kind", self.kind,
+                            "one of " + ", ".join(map(repr, CONTROLLER_KINDS)))
+        for key in ("inputs", "outputs"):
+            value = getattr(self, key)
+            names = (value,) if isinstance(value, str) else value
+            if not isinstance(names, (tuple, list)) or not names or not all(
+                    isinstance(n, str) for n in names) or len(set(names)) != len(names):
+                raise CaseError(f"design.controller.{key}", value,
+                                "a signal name or a list of distinct names")
+            object.__setattr__(self, key, tuple(names))
+        if self.kind != "static" and (len(self.inputs) != 2 or len(self.outputs) != 1):
+            raise CaseError("design.controller.inputs", list(self.inputs),
+                            f"two measured outputs (a signal and its rate, e.g. ['theta', "
+                            f"'q']) and one driven input for a {self.kind!r} controller")
+        if self.sign not in (-1, 1) or isinstance(self.sign, bool):
+            raise CaseError("design.controller.sign", self.sign, "-1 (negative feedback) or 1")
+        if not isinstance(self.name, str) or not self.name:
+            raise CaseError("design.controller.name", self.name, "a non-empty name")
+        for plane in ("longitudinal", "lateral"):
+            if set(self.outputs) <= {s.name for s in INPUT_SIGNALS[plane]} and set(
+                    self.inputs) <= {s.name for s in OUTPUT_SIGNALS[plane]}:
+                object.__setattr__(self, "_plane", plane)
+                return
+        raise CaseError("design.controller", f"inputs {list(self.inputs)}, outputs "
+                        f"{list(self.outputs)}", "outputs and inputs of one plane (the "
+                        "controller's inputs are plant outputs, e.g. 'theta'; its outputs "
+                        "plant inputs, e.g. 'M_y')")
+
+    @property
+    def plane(self):
+        """The plane whose signals the controller connects."""
+        return self._plane
+
+    def terms(self):
+        """(variable name, (driven index, measured index), integral) of each gain."""
+        if self.kind == "static":
+            return [(f"{GAIN_PREFIX}{u}.{y}", (i, j), False) for i, u in enumerate(self.outputs)
+                    for j, y in enumerate(self.inputs)]
+        out = [(f"{GAIN_PREFIX}kp", (0, 0), False), (f"{GAIN_PREFIX}kd", (0, 1), False)]
+        return out + ([(f"{GAIN_PREFIX}ki", (0, 0), True)] if self.kind == "pid" else [])
+
+    @property
+    def gain_names(self):
+        return [name for name, _, _ in self.terms()]
+
+    def gains(self, values):
+        """(static gain matrix, integral gain row or None) from ``{name: value}``."""
+        D = np.zeros((len(self.outputs), len(self.inputs)))
+        integral = None
+        for name, (i, j), is_integral in self.terms():
+            if is_integral:
+                integral = float(values[name])
+            else:
+                D[i, j] = float(values[name])
+        return D, integral
+
+    def system(self, values):
+        """The controller with the gains ``{name: value}``, as a ``control.StateSpace`` with
+        its signal names (a PID's state is the integral of its first input)."""
+        import control
+
+        D, integral = self.gains(values)
+        if integral is None:
+            return control.ss([], [], [], D, inputs=list(self.inputs),
+                              outputs=list(self.outputs), name=self.name)
+        return control.ss([[0.0]], [[1.0, 0.0]], [[integral]], D, inputs=list(self.inputs),
+                          outputs=list(self.outputs), states=[f"{self.name}_integral"],
+                          name=self.name)
+
+    def gain_unit(self, name):
+        """The SI unit of a gain: the driven input's per measured output's (per second for
+        the integral gain)."""
+        from .signals import INPUT_SIGNALS, OUTPUT_SIGNALS
+
+        units = {s.name: s.unit for plane in INPUT_SIGNALS for s in INPUT_SIGNALS[plane]}
+        units.update({s.name: s.unit for plane in OUTPUT_SIGNALS
+                      for s in OUTPUT_SIGNALS[plane]})
+        for term, (i, j), integral in self.terms():
+            if term == name:
+                return (f"({units[self.outputs[i]]})/({units[self.inputs[j]]}"
+                        + ("*s)" if integral else ")"))
+        raise CaseError("design.variables.name", name,
+                        "a gain of the controller: " + ", ".join(self.gain_names))
 
 
 @dataclass(frozen=True)
@@ -61,6 +194,15 @@ class Constraints:
         asymptote): a stability margin.
     damping_ratio_min : float, optional
         Least damping ratio allowed for every tracked root.
+    gain_max : float, optional
+        Largest actuator gain of the design's :class:`Controller`: the norm of each driven
+        input's row of static gains (proportional and rate; with one measured signal, the
+        gain's magnitude) [SI units of the input per output]. An integral gain is bounded by
+        its variable's bounds.
+    stability_margin_min : float, optional
+        Least stability (vector) margin ``min |1 + L(i omega)|`` of the controller's loop at
+        every operating point, checked after the solve on the exact loop
+        (:func:`tethercs.loop_margins`): a design that misses it is not ``feasible``.
     """
 
     angle_of_attack: tuple | None = None
@@ -71,6 +213,8 @@ class Constraints:
     fin_area_max: float | None = None
     abscissa_max: float | None = None
     damping_ratio_min: float | None = None
+    gain_max: float | None = None
+    stability_margin_min: float | None = None
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -96,6 +240,12 @@ class Constraints:
             if getattr(self, name) is not None and getattr(self, name) <= 0:
                 raise CaseError(f"design.constraints.{name}", getattr(self, name),
                                 "a positive tension")
+        if self.gain_max is not None and self.gain_max <= 0:
+            raise CaseError("design.constraints.gain_max", self.gain_max, "a positive gain")
+        if self.stability_margin_min is not None and not 0 < self.stability_margin_min <= 1:
+            raise CaseError("design.constraints.stability_margin_min", self.stability_margin_min,
+                            "a margin in (0, 1] (min |1 + L| tends to 1 where the loop gain "
+                            "falls off)")
 
     def statics(self):
         """(field, sign, limit) triples: sign * (value - limit) <= 0 must hold."""
