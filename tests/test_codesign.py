@@ -8,13 +8,24 @@ first body row), and the plant is ``G = c^T A^-1 b``. By the matrix determinant 
 the design problem differentiates (no plant G needed). These tests check that form against
 :class:`tethercs.feedback.ClosedLoop`'s chi_cl, an independent formulation (the exact plant
 from the transfer integration and the Schur complement of the controller's realisation).
+
+The co-design (:func:`tethercs.design.optimize` with a :class:`~tethercs.design.Controller`)
+is checked against the same independent loop: its CasADi closed-loop chi against ClosedLoop's,
+its root gradients against central differences of ClosedLoop's roots, its result by a fresh
+certified search of ``tc.feedback`` and the margins of :func:`tethercs.loop_margins`, and its
+abscissa against fins alone and against :func:`tethercs.tune` on the controller alone.
 """
+
+import math
 
 import control
 import numpy as np
 import pytest
 
 import tethercs as tc
+from tethercs.design import Constraints, Controller, DesignProblem, Variable, _unmet_limits, optimize
+from tethercs.fins import FinGeometry
+from tethercs.tuning import static_gain_family
 
 THETA = 1  # the paper's longitudinal body coordinates: (zeta, theta)
 
@@ -85,3 +96,204 @@ def test_augmented_determinant_is_the_matrix_determinant_lemma(points):
         return np.linalg.det(A)
     np.testing.assert_allclose(_loop_determinant(loop, points),
                                det_of(C_cl, K_cl) / det_of(C, Kb), rtol=RTOL)
+
+
+# ---------------------------------------------------------------- co-design (tc.design.optimize)
+# The balloon with a pitch-damping derivative of the wrong sign (C_mq = +0.5, as in
+# test_design): its pitch mode grows at 0.047/s at 4 m/s. Horizontal fins damp it, and so does
+# a pitch damper (theta, q -> M_y); the bounds make neither enough alone.
+FIN_BOUNDS = (0.0, 20.0)  # m^2 on a 20 m arm: the pitch mode still grows at +0.016/s
+GAIN_MAX = 1e5  # N m per rad and per rad/s: the damper alone leaves it at about +0.004/s
+GAIN_BOUNDS = (1e3, GAIN_MAX)
+
+
+@pytest.fixture(scope="module")
+def unstable():
+    return tc.load_case("delaurier1972").replace({
+        "analysis.in_plane": "delaurier", "environment.wind_speed": 4.0,
+        "body.derivatives.C_mq": 0.5})
+
+
+def _pitch_damper():
+    return Controller("pd", ["theta", "q"], "M_y")
+
+
+def _gain_variables():
+    return [Variable("controller.kp", *GAIN_BOUNDS, initial=1e4),
+            Variable("controller.kd", *GAIN_BOUNDS, initial=1e4)]
+
+
+FINS = FinGeometry(horizontal_arm=20.0)
+
+
+@pytest.fixture(scope="module")
+def codesigned(unstable):
+    return optimize(unstable, [Variable("horizontal_fin_area", *FIN_BOUNDS)] + _gain_variables(),
+                    planes=["longitudinal"], controller=_pitch_damper(), fins=FINS,
+                    constraints=Constraints(gain_max=GAIN_MAX, stability_margin_min=0.1),
+                    tolerance=1e-6)
+
+
+def test_codesign_is_certified_afresh_and_meets_its_limits(codesigned):
+    result = codesigned
+    kp, kd = result.variables["controller.kp"], result.variables["controller.kd"]
+    assert math.hypot(kp, kd) <= GAIN_MAX * (1 + 1e-6)  # the actuator-gain constraint
+    K = control.ss([], [], [], [[kp, kd]], inputs=["theta", "q"], outputs="M_y")
+    fresh = tc.feedback(result.system, K, tolerance=1e-6)
+    rs = tc.roots(fresh)  # the closed loop's default region, widened to its lumped roots
+    assert rs.certified and rs.covers and rs.stability == "stable"
+    assert rs.spectral_abscissa == pytest.approx(result.final_abscissa, rel=1e-5)
+    assert result.final_abscissa < 0 < result.initial_abscissa
+    # the reported margin is margins.py's on the exact loop of the designed system
+    exact = tc.loop_margins(fresh)
+    assert result.margins[0].sm == pytest.approx(exact.sm, rel=1e-9)
+    assert result.feasible == (exact.sm >= 0.1)
+    assert result.controller.D.tolist() == [[kp, kd]]
+
+
+def test_codesign_beats_fins_alone_and_the_controller_alone(unstable, codesigned):
+    fins_only = optimize(unstable, [Variable("horizontal_fin_area", *FIN_BOUNDS)],
+                         planes=["longitudinal"], fins=FINS, tolerance=1e-6)
+    # tc.tune's Nelder-Mead on the same gains and bounds (its check at tolerance 1e-6, as the
+    # designs'); it ends at +0.0039/s, the damper at its gain limit
+    tuned = tc.tune(unstable.replace("analysis.tolerance", 1e-6),
+                    static_gain_family(["theta", "q"], "M_y"), [1e4, 1e4],
+                    bounds=[GAIN_BOUNDS, GAIN_BOUNDS], max_gain=GAIN_MAX, maxiter=30)
+    assert tuned.met and fins_only.certified
+    # measured: -0.00996 (co-design, the pendulum mode's floor), +0.0159 (fins), +0.0039
+    assert codesigned.final_abscissa < 0 < tuned.final_abscissa < fins_only.final_abscissa
+
+
+def test_a_margin_or_gain_the_design_misses_is_not_feasible(unstable, codesigned):
+    """The judgement after the solve, on the design's own margins: a limit above them, or a
+    gain limit below its gains, is reported and not feasible."""
+    sm = codesigned.margins[0].sm
+    p = [codesigned.variables[v] for v in ("horizontal_fin_area", "controller.kp",
+                                           "controller.kd")]
+    for limits, words in ((Constraints(stability_margin_min=min(1.0, 1.5 * sm)),
+                           "stability margin"),
+                          (Constraints(gain_max=0.5 * math.hypot(*p[1:])), "M_y gain")):
+        problem = DesignProblem(unstable, [Variable("horizontal_fin_area", *FIN_BOUNDS)]
+                                + _gain_variables(), planes=["longitudinal"],
+                                controller=_pitch_damper(), constraints=limits, fins=FINS)
+        notes = _unmet_limits(problem, p, codesigned.margins)
+        assert len(notes) == 1 and words in notes[0] and "not feasible" in notes[0]
+    assert codesigned.feasible == (sm >= 0.1) and sm < 1.0
+
+
+def _closed_root(system, kp, kd, guess):
+    """A closed-loop root by Newton's method on ClosedLoop's chi_cl (the exact plant's
+    transfer, an independent formulation of the loop), from ``guess``."""
+    K = control.ss([], [], [], [[kp, kd]], inputs=["theta", "q"], outputs="M_y")
+    loop = tc.feedback(system, K, tolerance=1e-10)
+    return tc.track_root(loop.characteristic(probes=[guess]), "longitudinal", guess)[0]
+
+
+def test_closed_loop_root_gradient_against_central_differences(unstable):
+    """d sigma/d p of the tracked closed-loop pitch root from CasADi (the implicit function
+    theorem on the design's closed-loop chi) against central differences of the root of
+    ClosedLoop's chi_cl, for a gain (kd) and a fin area (which moves the equilibrium)."""
+    from tethercs.design import _pick_tracks
+    from tethercs.fins import apply_fins
+
+    variables = [Variable("horizontal_fin_area", *FIN_BOUNDS, initial=10.0)] + _gain_variables()
+    problem = DesignProblem(unstable, variables, planes=["longitudinal"],
+                            controller=_pitch_damper(), fins=FINS, tolerance=1e-6)
+    before = problem.certified_roots(problem.initial)
+    track = _pick_tracks(before, 1)[0]
+    problem.prepare(before, [track])
+    area, kp, kd = problem.initial
+    system = apply_fins(unstable, FINS, horizontal_fin_area=area, horizontal_fin_arm=20.0)
+    root = _closed_root(system, kp, kd, track.root)
+    gradient = problem.root_gradient(track, problem.initial, root)
+    systems = {0: lambda d: (apply_fins(unstable, FINS, horizontal_fin_area=area + d,
+                                        horizontal_fin_arm=20.0), kp, kd),
+               1: lambda d: (system, kp + d, kd), 2: lambda d: (system, kp, kd + d)}
+    for i, x in enumerate(problem.initial):  # the fin area (moves the equilibrium), kp, kd
+        h = 1e-3 * x
+        fd = (_closed_root(*systems[i](h), root) - _closed_root(*systems[i](-h), root)) / (2 * h)
+        # measured 3.0e-6 for each: the design's chain has the sections that meet 1e-6 at the
+        # tracked root (the certified search's chain more); the differences' truncation and
+        # the roots' rounding are below 1e-8
+        assert abs(gradient[i] - fd) <= 2e-5 * abs(fd), problem.variables[i].name
+
+
+@pytest.mark.parametrize("controller, gains", [
+    (Controller("pid", ["theta", "q"], "M_y"),
+     {"controller.kp": 2e5, "controller.kd": 5e5, "controller.ki": 3e4}),
+    (Controller("static", ["psi", "r"], ["M_z", "F_y"]),
+     {"controller.M_z.psi": 1e5, "controller.M_z.r": 3e5, "controller.F_y.psi": -2e3,
+      "controller.F_y.r": 1e3})])
+def test_design_closed_loop_chi_is_closed_loops_chi(unstable, controller, gains):
+    """The optimiser's CasADi closed-loop chi over its open-loop chi (gains zeroed: for the
+    PID, s chi) is ClosedLoop's det N = det(sI - A_K) det(I - sign K G) near the slow roots."""
+    from tethercs.design import _pick_tracks
+
+    variables = [Variable("body.attachment.x", 0.0, 20.0)] + [
+        Variable(name, -1e6, 1e6, initial=value) for name, value in gains.items()]
+    problem = DesignProblem(unstable, variables, planes=[controller.plane],
+                            controller=controller, tolerance=1e-6)
+    before = problem.certified_roots(problem.initial)
+    problem.prepare(before, _pick_tracks(before, 1))
+    theta = problem.map.theta(problem.initial)
+    f = problem._functions[0, controller.plane]
+    s = 0.05 * (np.random.default_rng(4).normal(size=4) + 1j * np.random.default_rng(5).normal(
+        size=4))
+
+    def chi(p):
+        block = problem._block(theta, 0, controller.plane, p)
+        return np.array([complex(*(float(v) for v in f(z.real, z.imag, block))) for z in s])
+
+    ratio = chi(problem.initial) / chi(problem.physical(problem.initial))
+    if controller.kind == "pid":
+        ratio *= s
+    # ClosedLoop integrates the cable to 1e-8; the design's chain has the sections that meet
+    # 1e-6 at the tracked root (measured here: 1.3e-9 and 1.3e-8 relative)
+    np.testing.assert_allclose(ratio, problem.loops[0]._loop_determinant(s, False)[0],
+                               rtol=1e-7)
+
+
+def _fin_and(*names):
+    return [Variable("horizontal_fin_area", 0.0, 20.0)] + [Variable(n, 0.0, 1e5) for n in names]
+
+
+@pytest.mark.parametrize("make, field", [
+    (lambda: Controller("lqr", ["theta", "q"], "M_y"), "design.controller.kind"),
+    (lambda: Controller("pd", ["theta"], "M_y"), "design.controller.inputs"),
+    (lambda: Controller("static", ["theta"], ["M_z"]), "design.controller"),
+    (lambda: Controller("static", [], ["M_y"]), "design.controller.inputs"),
+    (lambda: Controller("pd", ["theta", "q"], "M_y", sign=2), "design.controller.sign"),
+    (lambda: Constraints(stability_margin_min=1.5), "design.constraints.stability_margin_min"),
+    (lambda: Constraints(gain_max=-1.0), "design.constraints.gain_max"),
+])
+def test_bad_controllers_and_limits_name_the_field(make, field):
+    with pytest.raises(tc.CaseError) as info:
+        make()
+    assert info.value.field == field
+
+
+@pytest.mark.parametrize("variables, kwargs, field", [
+    (_fin_and("controller.kp"), {}, "design.variables[1].name"),  # no controller
+    (_fin_and("controller.kp"), {"controller": Controller("pd", ["theta", "q"], "M_y")},
+     "design.variables"),  # kd missing
+    (_fin_and("controller.kp", "controller.kd", "controller.ki"),
+     {"controller": Controller("pd", ["theta", "q"], "M_y")}, "design.variables[3].name"),
+    (_fin_and(), {"constraints": Constraints(gain_max=1e5)}, "design.constraints.gain_max"),
+    (_fin_and("controller.kp", "controller.kd"),
+     {"controller": Controller("pd", ["theta", "q"], "M_y"), "planes": ["lateral"]},
+     "design.planes"),
+    (_fin_and("controller.M_y.theta", "controller.F_x.theta"),
+     {"controller": Controller("static", ["theta"], ["M_y", "F_x"]),
+      "constraints": Constraints(stability_margin_min=0.5)},
+     "design.constraints.stability_margin_min"),  # one loop's margin: one driven input
+    (_fin_and("controller.winch_l.theta"),
+     {"controller": Controller("static", ["theta"], ["winch_l"])},
+     "design.controller.outputs"),  # the winch is not a body loop
+    (_fin_and("controller.M_y.cable_angle_top"),
+     {"controller": Controller("static", ["cable_angle_top"], ["M_y"])},
+     "design.controller.inputs"),  # reads the cable
+])
+def test_bad_codesign_problems_name_the_field(unstable, variables, kwargs, field):
+    with pytest.raises(tc.CaseError) as info:
+        optimize(unstable, variables, **{"planes": ["longitudinal"], **kwargs})
+    assert info.value.field == field
