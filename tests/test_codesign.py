@@ -16,14 +16,26 @@ certified search of ``tc.feedback`` and the margins of :func:`tethercs.loop_marg
 abscissa against fins alone and against :func:`tethercs.tune` on the controller alone.
 """
 
+import json
 import math
+import tomllib
 
 import control
 import numpy as np
 import pytest
 
 import tethercs as tc
-from tethercs.design import Constraints, Controller, DesignProblem, Variable, _unmet_limits, optimize
+from cli_helpers import one_line_error, run
+
+from tethercs.design import (
+    Constraints,
+    Controller,
+    DesignProblem,
+    Variable,
+    _unmet_limits,
+    load_spec,
+    optimize,
+)
 from tethercs.fins import FinGeometry
 from tethercs.tuning import static_gain_family
 
@@ -126,12 +138,35 @@ def _gain_variables():
 FINS = FinGeometry(horizontal_arm=20.0)
 
 
+# the co-design's specification file (tethercs design --spec), units parsed to SI
+SPEC = """
+planes = ["longitudinal"]
+tolerance = 1e-6
+[fins]
+horizontal_arm = 20.0
+[[variables]]
+name = "horizontal_fin_area"
+lower = "0 m^2"
+upper = "20 m^2"
+[controller]
+kind = "pd"
+inputs = ["theta", "q"]
+outputs = "M_y"
+[controller.gains]
+kp = {lower = "1 kN*m/rad", upper = "100 kN*m/rad", initial = "10 kN*m/rad"}
+kd = {lower = 1e3, upper = "100 kN*m*s/rad", initial = 1e4}
+[constraints]
+gain_max = 1e5
+stability_margin_min = 0.1
+"""
+
+
 @pytest.fixture(scope="module")
 def codesigned(unstable):
-    return optimize(unstable, [Variable("horizontal_fin_area", *FIN_BOUNDS)] + _gain_variables(),
-                    planes=["longitudinal"], controller=_pitch_damper(), fins=FINS,
-                    constraints=Constraints(gain_max=GAIN_MAX, stability_margin_min=0.1),
-                    tolerance=1e-6)
+    spec = load_spec(tomllib.loads(SPEC), unstable)
+    assert spec["variables"] == [Variable("horizontal_fin_area", *FIN_BOUNDS)] + _gain_variables()
+    assert spec["controller"] == _pitch_damper() and spec["fins"] == FINS
+    return optimize(unstable, **spec)
 
 
 def test_codesign_is_certified_afresh_and_meets_its_limits(codesigned):
@@ -297,3 +332,48 @@ def test_bad_codesign_problems_name_the_field(unstable, variables, kwargs, field
     with pytest.raises(tc.CaseError) as info:
         optimize(unstable, variables, **{"planes": ["longitudinal"], **kwargs})
     assert info.value.field == field
+
+
+def test_design_json_reports_the_loops_margins_and_feasibility(codesigned):
+    from tethercs.cli import _codesign_json, design_units
+
+    data = json.loads(json.dumps(_codesign_json(codesigned)))
+    assert data["feasible"] == codesigned.feasible
+    assert data["margins"]["0"]["sm"] == codesigned.margins[0].sm
+    units = design_units(codesigned)
+    assert units["variables.controller.kd"] == "(N m)/(rad/s)"
+    assert units["margins.pm"] == "deg"
+
+
+CONTROLLER = '[controller]\nkind = "pd"\ninputs = ["theta", "q"]\noutputs = "M_y"\n'
+KP = 'kp = {lower = 1e3, upper = 1e5}\n'
+
+
+@pytest.mark.parametrize("text, needle", [
+    ('[controller]\ninputs = "r"\noutputs = "M_z"\n', "design.controller.kind"),
+    (CONTROLLER.replace('"pd"', '"lqr"'), "design.controller.kind"),
+    (CONTROLLER + "gain = 3\n", "design.controller.gain"),
+    (CONTROLLER + "[controller.gains]\n" + KP + "kx = {lower = 0, upper = 1}\n",
+     "design.controller.gains.kx"),
+    (CONTROLLER + "[controller.gains]\n" + KP + "kd = {lower = 0}\n",
+     "design.controller.gains.kd.upper"),
+    (CONTROLLER + "[controller.gains]\n" + KP, "design.controller.gains.kd"),
+    (CONTROLLER + '[controller.gains]\nkp = {lower = "3 kg", upper = 1}\n'
+     'kd = {lower = 0, upper = 1}\n', "design.controller.gains.kp.lower"),
+    ('[controller]\nkind = "static"\ninputs = "theta"\noutputs = "M_y"\n'
+     '[controller.gains]\nM_y.phi = {lower = 0, upper = 1}\n', "design.controller.gains.M_y"),
+    ('[[variables]]\nname = "controller.kp"\nlower = 0\nupper = 1\n',
+     "design.variables[0].name"),
+    ('[controller]\nkind = "static"\ninputs = "theta"\noutputs = "winch_l"\n'
+     '[controller.gains]\nwinch_l.theta = {lower = 0, upper = 1}\n',
+     "design.controller.outputs"),
+    (CONTROLLER + "[controller.gains]\n" + KP + "kd = {lower = 0, upper = 1}\n"
+     "[constraints]\nstability_margin_min = 2\n", "design.constraints.stability_margin_min"),
+])
+def test_bad_controller_entries_in_the_design_file_give_one_line(capsys, tmp_path, text,
+                                                                  needle):
+    spec = tmp_path / "design.toml"
+    spec.write_text('planes = ["longitudinal"]\n' + text)
+    code, _, err = run(capsys, "design", "delaurier1972", "--set", "analysis.in_plane=delaurier",
+                       "--spec", str(spec))
+    assert needle in one_line_error(code, err)

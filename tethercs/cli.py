@@ -347,7 +347,8 @@ def build_parser():
                        help="file to write: .mat (MATLAB), .npz (numpy) or .json (matrices, "
                        "signal names and units) (default model.mat)")
 
-    design = command("design", cmd_design, "optimise fins and attachment point for stability")
+    design = command("design", cmd_design, "optimise fins, attachment point and a controller's "
+                     "gains for stability")
     design.add_argument("--spec", required=True, metavar="DESIGN.toml",
                         help="design variables, operating points and limits (TOML)")
     design.add_argument("--json", action="store_true",
@@ -784,7 +785,8 @@ def write_response_table(H, output, unit):
 
 
 def cmd_design(args):
-    """``tethercs design CASE --spec FILE``: fins and attachment point by optimisation."""
+    """``tethercs design CASE --spec FILE``: fins, attachment point and a controller's gains
+    by optimisation."""
     from .design import load_spec, optimize
 
     save = None if args.save is None else planned_output(args.save, "--save", CASE_FORMATS)
@@ -800,7 +802,7 @@ def cmd_design(args):
                            dominant={f"{k} {plane}": rs.dominant
                                      for (k, plane), rs in result.roots_after.items()},
                            stats={k: v for k, v in result.stats.items() if k != "tracked"},
-                           units=design_units(result))))
+                           **_codesign_json(result), units=design_units(result))))
     else:
         print(result)
     if save is not None:
@@ -808,14 +810,25 @@ def cmd_design(args):
     return EXIT_OK
 
 
+def _codesign_json(result):
+    """The co-design's part of ``design --json``: feasibility and the exact loops' margins."""
+    if result.controller is None:
+        return {}
+    return dict(feasible=result.feasible, margins={
+        str(k): {n: getattr(m, n) for n in ("gm", "pm", "sm", "wpc", "wgc", "wms")}
+        if hasattr(m, "sm") else {n: getattr(m, n) for n in ("DM", "DGM", "DPM", "omega")}
+        for k, m in result.margins.items()})
+
+
 def design_units(result):
     """The units map of ``design --json`` (dotted keys, as in ``equilibrium --json``)."""
-    from .design_spec import _variable_unit
-
-    units = {f"variables.{name}": _variable_unit(name, result.system)
-             for name in result.variables}
+    units = {f"variables.{name}": result.unit(name) for name in result.variables}
     units.update(initial_abscissa="1/s", final_abscissa="1/s", dominant="rad/s",
                  **{"stats.time": "s"})
+    if result.controller is not None:
+        units.update({"margins.pm": "deg", "margins.wpc": "rad/s", "margins.wgc": "rad/s",
+                      "margins.wms": "rad/s", "margins.DGM": "dB", "margins.DPM": "deg",
+                      "margins.omega": "rad/s"})
     return units
 
 

@@ -818,6 +818,8 @@ class DesignResult:
     feasible : bool
         Certified, and the limits checked after the solve hold (the stability margin on the
         exact loop, the actuator gain); ``notes`` says which does not.
+    gain_units : dict
+        The SI unit of each of the controller's gains, by variable name.
     """
 
     system: object
@@ -836,6 +838,11 @@ class DesignResult:
     loops: dict = field(default_factory=dict)
     margins: dict = field(default_factory=dict)
     feasible: bool = True
+    gain_units: dict = field(default_factory=dict)
+
+    def unit(self, name):
+        """The SI unit of a design variable."""
+        return self.gain_units.get(name) or _variable_unit(name, self.system)
 
     def provenance(self):
         """What the designed case was made from, as comment lines for its case file.
@@ -861,7 +868,12 @@ class DesignResult:
                                               for n, v in fins.items()))
             lines.append("fin geometry: " + ", ".join(
                 f"{f.name} = {getattr(geometry, f.name)!r}" for f in dataclasses.fields(geometry)))
-        others = {n: v for n, v in self.variables.items() if n not in FIN_VARIABLES}
+        others = {n: v for n, v in self.variables.items()
+                  if n not in FIN_VARIABLES and not _is_gain(n)}
+        gains = {n: v for n, v in self.variables.items() if _is_gain(n)}
+        if gains:
+            lines.append("designed with a controller (not a part of the case): "
+                         + ", ".join(f"{n} = {v:.12g}" for n, v in gains.items()))
         if others:
             lines.append("variables (SI): " + ", ".join(f"{n} = {v:.12g}" for n, v in
                                                        others.items()))
@@ -925,7 +937,8 @@ class DesignResult:
             rows.append((f"point {k} {plane}", "dominant root [rad/s]",
                          f"{before:.6g} -> {rs.dominant:.6g}"))
         notes = ("active: " + (", ".join(self.active_constraints) or "none"),) + tuple(
-            self.notes)
+            f"point {k}: margins of the exact loop: {m}" for k, m in self.margins.items()
+        ) + tuple(self.notes)
         return Table(f"Design of {self.system.name or 'the case'}: spectral abscissa "
                      f"{self.initial_abscissa:.6g} -> {self.final_abscissa:.6g} 1/s "
                      f"({'certified' if self.certified else 'NOT certified'})",
@@ -935,13 +948,16 @@ class DesignResult:
         lines = [f"design: spectral abscissa {self.initial_abscissa:.6g} -> "
                  f"{self.final_abscissa:.6g} 1/s "
                  f"({'certified' if self.certified else 'NOT certified'})"]
-        lines += [f"  {name} = {value:.6g} {_variable_unit(name, self.system)}".rstrip()
+        lines += [f"  {name} = {value:.6g} {self.unit(name)}".rstrip()
                   for name, value in self.variables.items()]
         lines.append("  active: " + (", ".join(self.active_constraints) or "none"))
         for (k, plane), rs in self.roots_after.items():
             before = self.roots_before[k, plane].dominant
             lines.append(f"  point {k} {plane}: dominant {before:.6g} -> {rs.dominant:.6g} "
                          "rad/s")
+        lines += [f"  point {k}: margins of the exact loop: {m}" for k, m in self.margins.items()]
+        if self.controller is not None:
+            lines.append(f"  controller: {'feasible' if self.feasible else 'NOT feasible'}")
         lines += [f"  note: {note}" for note in self.notes]
         s = self.stats
         lines.append(f"  solver: {s['status']}, {s['iterations']} iterations in "
@@ -1110,7 +1126,9 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
                    tracked=[(t.point, t.plane, t.root) for t in tracks], chains=chains),
         operating_points=problem.points, notes=tuple(notes + unmet), fins=problem.fins,
         controller=problem.controller_system(p), loops=loops, margins=margins,
-        feasible=bool(certified and not unmet))
+        feasible=bool(certified and not unmet),
+        gain_units={n: problem.controller.gain_unit(n) for n in problem.controller.gain_names}
+        if problem.controller else {})
 
 
 def _loop_margins(loop):

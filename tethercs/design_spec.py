@@ -265,10 +265,12 @@ def _is_number(value):
 
 
 _SPEC_KEYS = {"objective", "planes", "tracked", "max_rounds", "tolerance", "fins", "variables",
-              "operating_points", "constraints"}
+              "operating_points", "constraints", "controller"}
 _CONSTRAINT_UNITS = {"angle_of_attack": "rad", "angle_top_min": "rad", "angle_anchor_min": "rad",
                      "tension_top_max": "N", "tension_anchor_max": "N", "fin_area_max": "m^2",
-                     "abscissa_max": "1/s", "damping_ratio_min": ""}
+                     "abscissa_max": "1/s", "damping_ratio_min": "", "gain_max": "",
+                     "stability_margin_min": ""}
+_CONTROLLER_KEYS = {"kind", "inputs", "outputs", "sign", "name", "gains"}
 
 
 def load_spec(path_or_table, sys=None):
@@ -308,6 +310,21 @@ def load_spec(path_or_table, sys=None):
         [constraints]
         angle_of_attack = ["-8 deg", "12 deg"]
         fin_area_max = "800 ft^2"
+
+    A controller designed with them (co-design; see :class:`Controller`): its gains' bounds,
+    with units, in ``[controller.gains]`` (a static controller's as
+    ``<driven>.<measured> = {...}``, e.g. ``M_y.theta``)::
+
+        [controller]
+        kind = "pd"                     # "static", "pd" or "pid"
+        inputs = ["theta", "q"]         # the plant outputs it measures
+        outputs = "M_y"                 # the plant input it drives
+        [controller.gains]
+        kp = {lower = "1 kN*m/rad", upper = "100 kN*m/rad", initial = "10 kN*m/rad"}
+        kd = {lower = 1e3, upper = 1e5}   # N m s/rad
+        [constraints]
+        gain_max = 1e5                  # SI
+        stability_margin_min = 0.3
     """
     from .units import parse_quantity
 
@@ -323,6 +340,9 @@ def load_spec(path_or_table, sys=None):
         where = f"design.variables[{i}]"
         _only(item, {"name", "lower", "upper", "initial"}, where)
         name = item.get("name")
+        if isinstance(name, str) and name.startswith(GAIN_PREFIX):
+            raise CaseError(f"{where}.name", name, "a quantity of the case or a fin size (a "
+                            "controller's gains have their bounds in [controller.gains])")
         unit = _variable_unit(name, sys)
         values = {k: parse_quantity(item[k], unit, f"{where}.{k}")
                   for k in ("lower", "upper", "initial") if k in item}
@@ -331,6 +351,9 @@ def load_spec(path_or_table, sys=None):
                 raise CaseError(f"{where}.{k}", None, "a bound is required")
         variables.append(Variable(str(name), values["lower"], values["upper"],
                                   values.get("initial")))
+    if "controller" in table:
+        out["controller"], gains = _controller(table["controller"])
+        variables += gains
     out["variables"] = variables
     out["operating_points"] = _table_list(table.get("operating_points", []),
                                           "design.operating_points") or None
@@ -350,6 +373,41 @@ def load_spec(path_or_table, sys=None):
     _only(fins, {f.name for f in dataclasses.fields(FinGeometry)}, "design.fins")
     out["fins"] = FinGeometry(**fins)
     return out
+
+
+def _controller(table):
+    """The :class:`Controller` of a ``[controller]`` table and its gains' variables."""
+    from .units import parse_quantity
+
+    where = "design.controller"
+    _only(table, _CONTROLLER_KEYS, where)
+    for key in ("kind", "inputs", "outputs"):
+        if key not in table:
+            raise CaseError(f"{where}.{key}", None, "required")
+    controller = Controller(**{k: v for k, v in table.items() if k != "gains"})
+    gains = table.get("gains", {})
+    paths = [name[len(GAIN_PREFIX):].split(".") for name in controller.gain_names]
+    _only(gains, {path[0] for path in paths}, f"{where}.gains")
+    for key, value in gains.items():  # a static controller's: driven -> measured
+        if controller.kind == "static":
+            _only(value, set(controller.inputs), f"{where}.gains.{key}")
+    variables = []
+    for name, path in zip(controller.gain_names, paths):
+        at = f"{where}.gains." + ".".join(path)
+        item = gains
+        for key in path:
+            item = item.get(key) if isinstance(item, dict) else None
+        if not isinstance(item, dict) or not item:
+            raise CaseError(at, item, "a table {lower, upper[, initial]} of the gain's bounds")
+        _only(item, {"lower", "upper", "initial"}, at)
+        unit = controller.gain_unit(name)
+        values = {k: parse_quantity(v, unit, f"{at}.{k}") for k, v in item.items()}
+        for k in ("lower", "upper"):
+            if k not in values:
+                raise CaseError(f"{at}.{k}", None, "a bound is required")
+        variables.append(Variable(name, values["lower"], values["upper"],
+                                  values.get("initial")))
+    return controller, variables
 
 
 def _read_toml(path):
