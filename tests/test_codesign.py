@@ -253,39 +253,45 @@ def test_closed_loop_root_gradient_against_central_differences(unstable):
         assert abs(gradient[i] - fd) <= 2e-5 * abs(fd), problem.variables[i].name
 
 
+@pytest.mark.parametrize("in_plane", ["delaurier", "coupled"])
 @pytest.mark.parametrize("controller, gains", [
     (Controller("pid", ["theta", "q"], "M_y"),
      {"controller.kp": 2e5, "controller.kd": 5e5, "controller.ki": 3e4}),
-    (Controller("static", ["psi", "r"], ["M_z", "F_y"]),
-     {"controller.M_z.psi": 1e5, "controller.M_z.r": 3e5, "controller.F_y.psi": -2e3,
-      "controller.F_y.r": 1e3})])
-def test_design_closed_loop_chi_is_closed_loops_chi(unstable, controller, gains):
+    (Controller("static", ["x_cm", "theta", "q"], ["F_x", "M_y"]),
+     {"controller.F_x.x_cm": 300.0, "controller.F_x.theta": 1e4, "controller.F_x.q": 1e3,
+      "controller.M_y.x_cm": 2e3, "controller.M_y.theta": 1e5, "controller.M_y.q": 1e5})])
+def test_design_closed_loop_chi_is_closed_loops_chi(unstable, monkeypatch, in_plane, controller,
+                                                   gains):
     """The optimiser's CasADi closed-loop chi over its open-loop chi (gains zeroed: for the
-    PID, s chi) is ClosedLoop's det N = det(sI - A_K) det(I - sign K G) near the slow roots."""
+    PID, s chi) is ClosedLoop's det N = det(sI - A_K) det(I - sign K G), in both in-plane
+    theories (the coupled one's body in (zeta_A, u_A, theta), its cable carrying the tension)."""
+    import tethercs.design
     from tethercs.design import _pick_tracks
 
+    tolerance = 1e-9
+    monkeypatch.setattr(tethercs.design, "_DESIGN_TOLERANCE", tolerance)  # the analysis' chain
+    system = unstable.replace("analysis.in_plane", in_plane)
     variables = [Variable("body.attachment.x", 0.0, 20.0)] + [
         Variable(name, -1e6, 1e6, initial=value) for name, value in gains.items()]
-    problem = DesignProblem(unstable, variables, planes=[controller.plane],
-                            controller=controller, tolerance=1e-6)
-    before = problem.certified_roots(problem.initial)
-    problem.prepare(before, _pick_tracks(before, 1))
+    problem = DesignProblem(system, variables, planes=["longitudinal"], controller=controller,
+                            tolerance=tolerance)
+    root_sets = {(0, "longitudinal"): tc.roots(system, "longitudinal", tolerance=tolerance)}
+    problem.prepare(root_sets, _pick_tracks(root_sets, 1))  # the layout of the open loop's
     theta = problem.map.theta(problem.initial)
-    f = problem._functions[0, controller.plane]
-    s = 0.05 * (np.random.default_rng(4).normal(size=4) + 1j * np.random.default_rng(5).normal(
-        size=4))
+    f = problem._functions[0, "longitudinal"]
+    rng = np.random.default_rng(4)
+    s = 0.05 * (rng.normal(size=4) + 1j * rng.normal(size=4))
 
     def chi(p):
-        block = problem._block(theta, 0, controller.plane, p)
+        block = problem._block(theta, 0, "longitudinal", p)
         return np.array([complex(*(float(v) for v in f(z.real, z.imag, block))) for z in s])
 
     ratio = chi(problem.initial) / chi(problem.physical(problem.initial))
     if controller.kind == "pid":
         ratio *= s
-    # ClosedLoop integrates the cable to 1e-8; the design's chain has the sections that meet
-    # 1e-6 at the tracked root (measured here: 1.3e-9 and 1.3e-8 relative)
-    np.testing.assert_allclose(ratio, problem.loops[0]._loop_determinant(s, False)[0],
-                               rtol=1e-7)
+    loop = tc.feedback(system, problem.controller_system(problem.initial), tolerance=tolerance)
+    # both sides integrate the cable to 1e-9 (measured: 1e-11 .. 3e-10 relative)
+    np.testing.assert_allclose(ratio, loop._loop_determinant(s, False)[0], rtol=1e-9)
 
 
 def _fin_and(*names):

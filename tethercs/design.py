@@ -322,19 +322,21 @@ def _theta_of(lin, layout):
         out += [x for a in matrices for x in np.asarray(a, float).ravel()]
         out.append(float(pm.tension_top))
     if layout.controller is not None:
-        out += _loop_entries(lin, layout.controller)
+        c = layout.controller
+        out += _loop_entries(lin, c, layout.theories[c.plane])
     return np.array(out)
 
 
-def _loop_maps(lin, controller):
+def _loop_maps(lin, controller, theory):
     """The generalised forces ``B`` of the controller's driven inputs and the maps
-    ``(O0, O1, O2)`` of its measured outputs on the body's coordinates (a body loop only)."""
+    ``(O0, O1, O2)`` of its measured outputs on the theory's body coordinates (a body loop
+    only)."""
     where = "design.controller"
     if "winch_l" in controller.outputs:
         raise CaseError(f"{where}.outputs", "winch_l", "a body input: the winch pays out cable "
                         "at the anchor, not a load on the body (tune a winch loop on the exact "
                         "plant with tethercs.tune)")
-    sig = lin.signals(controller.plane)
+    sig = theory.design_signals(lin, controller.plane)
     missing = [n for n in controller.outputs + controller.inputs
                if n not in sig.input_names + sig.output_names]
     if missing:
@@ -353,10 +355,10 @@ def _loop_maps(lin, controller):
     return sig.body_load, sig.output_state
 
 
-def _loop_entries(lin, controller):
+def _loop_entries(lin, controller, theory):
     """Per (driven i, measured j) pair, ``b_i o_j^T`` for M, C and K (from ``O2, O1, O0``):
     a unit gain ``u_i = y_j`` adds ``-sign`` times these to the body's matrices."""
-    B, O = _loop_maps(lin, controller)
+    B, O = _loop_maps(lin, controller, theory)
     return [x for i in range(B.shape[1]) for j in range(O.shape[1]) for order in (2, 1, 0)
             for x in np.outer(B[:, i], O[order, j]).ravel()]
 
@@ -577,7 +579,7 @@ class DesignProblem:
         """The controller of the design ``p`` closed around point k's exact plant."""
         from .feedback import feedback
 
-        _loop_maps(lin, self.controller)  # a body loop, or the field that is not
+        _loop_maps(lin, self.controller, self.theories[k][self.controller.plane])  # or why not
         c = self.controller
         self.loops[k] = feedback(lin, self.controller_system(p), plane=c.plane, sign=c.sign,
                                  tolerance=self.tolerance, in_plane=self.in_plane[k])

@@ -118,6 +118,11 @@ class CableTheory(abc.ABC):
         takes ``bodies`` along the cable in its design adds their entries)."""
         return self.design_section_size() * n + 3 * dofs**2 + 1
 
+    def design_signals(self, model, plane):
+        """The plane's named inputs and outputs (:class:`tethercs.linear.PlaneSignals`) on the
+        body coordinates of :meth:`design_theta`'s matrices: the plane model's own."""
+        return model.signals(plane)
+
     @abc.abstractmethod
     def design_theta(self, plane_model, n):
         """(chain entries, (M, C, K)) of a plane model on n sections: its part of theta."""

@@ -10,14 +10,17 @@ linearised nonlinear lumped-mass model).
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from .. import coupled_polynomial
 from ..coupled import (PAIRS, CoupledChain, CoupledCharacteristicFunction, _more_segments,
-                       coupled_body_matrices)
+                       coupled_basis, coupled_body_matrices)
 from ..coupled_junction_response import coupled_junction_transfer
 from ..coupled_junctions import CoupledJunctionFunction, coupled_design_pieces
 from ..junctions import POLYNOMIAL_DEGREE
+from ..linear import plane_signals
 from ..coupled_polynomial import EXPONENT_PATTERN
 from ..coupled_response import coupled_transfer
 from ..errors import TethercsError
@@ -29,6 +32,9 @@ from ..signals import (INPUT_SIGNALS, NONLINEAR_INPUTS, NONLINEAR_OUTPUTS, OUTPU
 from .base import CableTheory, FunctionBatch, has_bodies
 
 __all__ = ["CoupledTheory", "CoupledBatch", "lumped", "chain_theta", "chi_function"]
+
+
+_PAPER_FIRST = [0, 2, 1]  # (zeta_A, u_A, theta) <-> (zeta_A, theta, u_A), its own inverse
 
 
 class CoupledTheory(CableTheory):
@@ -98,6 +104,15 @@ class CoupledTheory(CableTheory):
         # each piece of cable between the bodies on n sections, each body's transfer
         return (self.design_section_size() * n * (bodies + 1) + _JUNCTION_SIZE * bodies
                 + 3 * dofs**2 + 1)
+
+    def design_signals(self, model, plane):
+        # the coordinate outputs are numbered as the paper's (zeta_A, theta, then u_A): the
+        # maps are formed so and put back in the order of coupled_body_matrices
+        sig = plane_signals(model, plane, coupled_basis(model.plane(plane))[:, _PAPER_FIRST],
+                            tangential=True)
+        return dataclasses.replace(sig, body_load=sig.body_load[_PAPER_FIRST],
+                                   output_state=sig.output_state[:, :, _PAPER_FIRST],
+                                   winch_load=sig.winch_load[:, _PAPER_FIRST])
 
     def design_theta(self, plane_model, n):
         matrices = coupled_body_matrices(plane_model)
