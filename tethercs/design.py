@@ -1,4 +1,5 @@
-"""Design of fins and attachment point by constrained optimisation on the characteristic roots.
+"""Design of fins, attachment point and controller gains by constrained optimisation on the
+characteristic roots.
 
 The problem, over the design variables p (fin sizes, the attachment point, any quantity of the
 case) and a bound t, with the tracked roots sigma_j(p) = a_j + i b_j of every operating point
@@ -25,6 +26,14 @@ derivatives are exact. With ``analysis.in_plane = "coupled"`` the longitudinal p
 :func:`tethercs.coupled_polynomial.polynomial_characteristic` instead (4x4 section exponentials,
 their minors on the exterior product, the 3-DOF body), and theta carries its exponent
 coefficients and the 3x3 body matrices. IPOPT solves the problem with a limited-memory Hessian.
+
+With a :class:`~tethercs.design_spec.Controller` (co-design), its gains are variables that
+theta does not depend on, and its plane's chi is the closed loop's: the static gains ``D``
+from the measured outputs ``y = O(s) q`` to the body loads ``B u`` add ``-sign B D O(s)`` to the
+body's M, C and K (their maps ride in theta, so they follow the equilibrium), and an integral
+gain is one rank-one term whose coefficient chi is affine in (:meth:`DesignProblem._closed_chi`).
+The certified searches are then those of :func:`tethercs.feedback` loops, and the exact loop's
+margins are computed after the solve.
 
 Tracked roots are an active set: after each solve a certified search of every operating point
 and plane (:func:`tethercs.roots.roots`) checks that no untracked root is as far right as the
