@@ -347,7 +347,7 @@ def test_design_json_reports_the_loops_margins_and_feasibility(codesigned):
     assert data["feasible"] == codesigned.feasible
     assert data["margins"]["0"]["sm"] == codesigned.margins[0].sm
     units = design_units(codesigned)
-    assert units["variables.controller.kd"] == "(N m)/(rad/s)"
+    assert units["variables.controller.kd"] == "N m s/rad"
     assert units["margins.pm"] == "deg"
 
 

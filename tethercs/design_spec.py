@@ -169,8 +169,14 @@ class Controller:
                       for s in OUTPUT_SIGNALS[plane]})
         for term, (i, j), integral in self.terms():
             if term == name:
-                return (f"({units[self.outputs[i]]})/({units[self.inputs[j]]}"
-                        + ("*s)" if integral else ")"))
+                # u/(top/bottom), per second more for the integral: the form unit strings
+                # take (no parentheses)
+                top, _, bottom = units[self.inputs[j]].partition("/")
+                per_second = integral and bottom != "s"
+                if integral and bottom == "s":
+                    bottom = ""
+                return (units[self.outputs[i]] + (f" {bottom}" if bottom else "") + f"/{top}"
+                        + ("/s" if per_second else ""))
         raise CaseError("design.variables.name", name,
                         "a gain of the controller: " + ", ".join(self.gain_names))
 
