@@ -259,12 +259,15 @@ def test_closed_loop_root_gradient_against_central_differences(unstable):
      {"controller.kp": 2e5, "controller.kd": 5e5, "controller.ki": 3e4}),
     (Controller("static", ["x_cm", "theta", "q"], ["F_x", "M_y"]),
      {"controller.F_x.x_cm": 300.0, "controller.F_x.theta": 1e4, "controller.F_x.q": 1e3,
-      "controller.M_y.x_cm": 2e3, "controller.M_y.theta": 1e5, "controller.M_y.q": 1e5})])
+      "controller.M_y.x_cm": 2e3, "controller.M_y.theta": 1e5, "controller.M_y.q": 1e5}),
+    (Controller("lead_lag", "q", "M_y"),
+     {"controller.k": 4e5, "controller.zero": 0.2, "controller.pole": 2.0})])
 def test_design_closed_loop_chi_is_closed_loops_chi(unstable, monkeypatch, in_plane, controller,
                                                    gains):
-    """The optimiser's CasADi closed-loop chi over its open-loop chi (gains zeroed: for the
-    PID, s chi) is ClosedLoop's det N = det(sI - A_K) det(I - sign K G), in both in-plane
-    theories (the coupled one's body in (zeta_A, u_A, theta), its cable carrying the tension)."""
+    """The optimiser's CasADi closed-loop chi over its open-loop chi (the gains zeroed) is
+    ClosedLoop's det N = det(sI - A_K) det(I - sign K G) over det(sI - A_K) at zero gains (s for
+    the PID, s + pole for the lead-lag), in both in-plane theories (the coupled one's body in
+    (zeta_A, u_A, theta), its cable carrying the tension)."""
     import tethercs.design
     from tethercs.design import _pick_tracks
 
@@ -286,9 +289,12 @@ def test_design_closed_loop_chi_is_closed_loops_chi(unstable, monkeypatch, in_pl
         block = problem._block(theta, 0, "longitudinal", p)
         return np.array([complex(*(float(v) for v in f(z.real, z.imag, block))) for z in s])
 
-    ratio = chi(problem.initial) / chi(problem.physical(problem.initial))
-    if controller.kind == "pid":
-        ratio *= s
+    open_loop = problem.physical(problem.initial)
+    if controller.kind == "lead_lag":  # the pole stays: its state's own root at -pole
+        open_loop[-1] = problem.initial[-1]
+    ratio = chi(problem.initial) / chi(open_loop)
+    if controller.kind != "static":  # the controller's pole, det(sI - A_K)
+        ratio *= s + gains.get("controller.pole", 0.0)
     loop = tc.feedback(system, problem.controller_system(problem.initial), tolerance=tolerance)
     # both sides integrate the cable to 1e-9 (measured: 1e-11 .. 3e-10 relative)
     np.testing.assert_allclose(ratio, loop._loop_determinant(s, False)[0], rtol=1e-9)
@@ -303,6 +309,7 @@ def _fin_and(*names):
     (lambda: Controller("pd", ["theta"], "M_y"), "design.controller.inputs"),
     (lambda: Controller("static", ["theta"], ["M_z"]), "design.controller"),
     (lambda: Controller("static", [], ["M_y"]), "design.controller.inputs"),
+    (lambda: Controller("lead_lag", ["theta", "q"], "M_y"), "design.controller.inputs"),
     (lambda: Controller("pd", ["theta", "q"], "M_y", sign=2), "design.controller.sign"),
     (lambda: Constraints(stability_margin_min=1.5), "design.constraints.stability_margin_min"),
     (lambda: Constraints(gain_max=-1.0), "design.constraints.gain_max"),

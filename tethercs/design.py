@@ -661,14 +661,14 @@ class DesignProblem:
         """chi of the closed loop at point k as a CasADi function (re, im, block) of
         :meth:`_block`'s vector, from the open loop's chi of the plane's block.
 
-        The driven inputs ``u = sign (D y + ki/s y_0)`` and the measured ``y = O(s) q`` make
+        The driven inputs ``u = sign (D y + n/d y_j)`` and the measured ``y = O(s) q`` make
         the body's end condition ``A - sign B D O(s)``: its M, C, K (the last entries of the
         block before T0, in every theory's layout) gain ``-sign`` times the gains times the
-        loop maps. An integral gain is one rank-one term ``(ki/s) E``: chi is affine in its
-        coefficient t (the matrix determinant lemma), so ``s chi(A + (ki/s) E) = s chi(A) +
-        ki (chi(A + h E) - chi(A))/h`` for any h, taken where ``h E`` is the size of the
-        body's stiffness (no cancellation). That is ClosedLoop's chi_cl with the controller's
-        denominator s.
+        loop maps. The controller's state (a PID's integral, a lead-lag's pole) adds one
+        rank-one term ``(n/d) E``: chi is affine in its coefficient t (the matrix determinant
+        lemma), so ``d chi(A + (n/d) E) = d chi(A) + n (chi(A + h E) - chi(A))/h`` for any h,
+        taken where ``h E`` is the size of the body's stiffness (no cancellation). That is
+        ClosedLoop's chi_cl with the controller's denominator d.
         """
         import casadi as ca
 
@@ -691,26 +691,30 @@ class DesignProblem:
             body = size - unit - 1
             return ca.vertcat(block[:body], block[body:body + unit] + update, block[size - 1:])
 
-        direct = sum(gains[name] * pair(ij) for name, ij, integral in c.terms() if not integral)
+        direct = sum(gain * pair(ij) for ij, gain in c.direct(gains).items())
         vr, vi = f(re, im, with_body(direct))
-        for name, ij, integral in c.terms():
-            if integral:
-                h = self._integral_step(theta, k, ij)
-                br, bi = f(re, im, with_body(direct + h * pair(ij)))
-                vr, vi = (re * vr - im * vi + gains[name] * (br - vr) / h,
-                          re * vi + im * vr + gains[name] * (bi - vi) / h)
+        dynamic = c.dynamic(gains)
+        if dynamic is not None:  # d(s) chi(A) + n(s) (chi(A + h E) - chi(A))/h
+            ij, num, den = dynamic
+            h = self._dynamic_step(theta, k, ij)
+            br, bi = f(re, im, with_body(direct + h * pair(ij)))
+            nr, ni = _polynomial(num, re, im)
+            dr, di = _polynomial(den, re, im)
+            er, ei = (br - vr) / h, (bi - vi) / h
+            vr, vi = dr * vr - di * vi + nr * er - ni * ei, dr * vi + di * vr + nr * ei + ni * er
         return ca.Function(f"chi_closed_{plane}_{k}", [re, im, vector], [vr, vi])
 
-    def _integral_step(self, theta, k, ij):
-        """h of :meth:`_closed_chi`: |h E| = |K| of the body at the initial design."""
+    def _dynamic_step(self, theta, k, ij):
+        """h of :meth:`_closed_chi`: ``h E`` as large as the body's own M, C or K at the
+        initial design, in the matrix where E is largest relative to it."""
         lay, c = self.layouts[k], self.controller
-        dofs, size = lay.dofs[c.plane], lay.block_size(c.plane)
-        block = theta[self._plane_slice(k, c.plane)]
-        stiffness = block[size - dofs * dofs - 1:size - 1]
-        start = self._point_start(k) + lay.offsets["loop"]
-        at = start + (ij[0] * len(c.inputs) + ij[1] + 1) * 3 * dofs * dofs - dofs * dofs
-        E = theta[at:at + dofs * dofs]  # the K part (O0) of the pair's maps
-        return float(np.linalg.norm(stiffness) / max(np.linalg.norm(E), 1e-300))
+        n2, size = lay.dofs[c.plane] ** 2, lay.block_size(c.plane)
+        body = theta[self._plane_slice(k, c.plane)][size - 3 * n2 - 1:size - 1]
+        at = self._point_start(k) + lay.offsets["loop"] + (ij[0] * len(c.inputs) + ij[1]) * 3 * n2
+        E = theta[at:at + 3 * n2]
+        ratios = [np.linalg.norm(body[r:r + n2]) / np.linalg.norm(E[r:r + n2])
+                  for r in range(0, 3 * n2, n2) if np.any(E[r:r + n2])]
+        return float(min(ratios, default=1.0))  # E = 0: a driven input that does nothing
 
     def _equilibrium_values(self, theta, k):
         start = self._point_start(k)
@@ -1314,24 +1318,32 @@ def _limit_expressions(problem, theta, p):
         out.append(((total - budget) / max(budget, 1.0), -np.inf, 0.0))
     limit = problem.constraints.gain_max
     if limit is not None:
-        out += [(sum(p[i] ** 2 for i in row) / limit**2 - 1.0, -np.inf, 0.0)
-                for row in _actuator_rows(problem)]
+        out += [(square / limit**2 - 1.0, -np.inf, 0.0)
+                for _, square in _squared_gains(problem, p)]
     return out
 
 
-def _actuator_rows(problem):
-    """Per driven input, the indices of its static gains among the variables."""
-    index = {v.name: i for i, v in enumerate(problem.variables)}
-    c = problem.controller
-    return [[index[name] for name, (i, _), integral in c.terms() if i == row and not integral]
-            for row in range(len(c.outputs))]
+def _squared_gains(problem, p):
+    """(driven index, squared gain) of :meth:`Controller.actuator_gains_squared` at p."""
+    return problem.controller.actuator_gains_squared(
+        {v.name: p[i] for i, v in enumerate(problem.variables)})
 
 
 def actuator_gains(problem, p):
-    """Each driven input's static gain (the norm of its row of gains), or an empty list."""
+    """Each driven input's actuator gain (the largest that ``gain_max`` bounds), or []."""
     if problem.controller is None:
         return []
-    return [float(np.sqrt(sum(p[i] ** 2 for i in row))) for row in _actuator_rows(problem)]
+    squares = _squared_gains(problem, p)
+    return [math.sqrt(max(float(v) for i, v in squares if i == row))
+            for row in range(len(problem.controller.outputs))]
+
+
+def _polynomial(coefficients, re, im):
+    """(Re, Im) of a polynomial at s = re + i im, by Horner's rule (descending powers)."""
+    vr, vi = 0.0, 0.0
+    for a in coefficients:
+        vr, vi = vr * re - vi * im + a, vr * im + vi * re
+    return vr, vi
 
 
 def _active(problem, p):

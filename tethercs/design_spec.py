@@ -47,7 +47,7 @@ class Variable:
     initial: float | None = None
 
 
-CONTROLLER_KINDS = ("static", "pd", "pid")
+CONTROLLER_KINDS = ("static", "pd", "pid", "lead_lag")
 
 
 @dataclass(frozen=True)
@@ -61,7 +61,9 @@ class Controller:
       ``"controller.<u_i>.<y_j>"`` (e.g. ``"controller.M_y.theta"``);
     * ``"pd"``: ``inputs = (y, its rate)`` (e.g. ``("theta", "q")``), one driven input,
       ``u = sign (kp y + kd y')``: variables ``"controller.kp"``, ``"controller.kd"``;
-    * ``"pid"``: the same with the integral of ``y``, ``"controller.ki"`` (one more state).
+    * ``"pid"``: the same with the integral of ``y``, ``"controller.ki"`` (one more state);
+    * ``"lead_lag"``: one measured output, one driven input, ``u = sign k (s + zero)/(s +
+      pole) y``: ``"controller.k"``, ``"controller.zero"``, ``"controller.pole"`` [rad/s].
 
     A body output is a coordinate, rate or displacement of the body (``theta``, ``q``,
     ``x_cm``, ``psi``, ``r``, ``y_A``, ...); a body input a force, a moment or a control
@@ -71,7 +73,7 @@ class Controller:
 
     Attributes
     ----------
-    kind : {"static", "pd", "pid"}
+    kind : {"static", "pd", "pid", "lead_lag"}
     inputs : str or tuple of str
         The plant outputs the controller measures.
     outputs : str or tuple of str
@@ -100,10 +102,13 @@ class Controller:
                 raise CaseError(f"design.controller.{key}", value,
                                 "a signal name or a list of distinct names")
             object.__setattr__(self, key, tuple(names))
-        if self.kind != "static" and (len(self.inputs) != 2 or len(self.outputs) != 1):
+        if self.kind in ("pd", "pid") and (len(self.inputs) != 2 or len(self.outputs) != 1):
             raise CaseError("design.controller.inputs", list(self.inputs),
                             f"two measured outputs (a signal and its rate, e.g. ['theta', "
                             f"'q']) and one driven input for a {self.kind!r} controller")
+        if self.kind == "lead_lag" and (len(self.inputs) != 1 or len(self.outputs) != 1):
+            raise CaseError("design.controller.inputs", list(self.inputs),
+                            "one measured output and one driven input for a lead-lag")
         if self.sign not in (-1, 1) or isinstance(self.sign, bool):
             raise CaseError("design.controller.sign", self.sign, "-1 (negative feedback) or 1")
         if not isinstance(self.name, str) or not self.name:
@@ -123,62 +128,90 @@ class Controller:
         """The plane whose signals the controller connects."""
         return self._plane
 
-    def terms(self):
-        """(variable name, (driven index, measured index), integral) of each gain."""
-        if self.kind == "static":
-            return [(f"{GAIN_PREFIX}{u}.{y}", (i, j), False) for i, u in enumerate(self.outputs)
-                    for j, y in enumerate(self.inputs)]
-        out = [(f"{GAIN_PREFIX}kp", (0, 0), False), (f"{GAIN_PREFIX}kd", (0, 1), False)]
-        return out + ([(f"{GAIN_PREFIX}ki", (0, 0), True)] if self.kind == "pid" else [])
-
     @property
     def gain_names(self):
-        return [name for name, _, _ in self.terms()]
+        """The variables of its gains (and a lead-lag's zero and pole), in order."""
+        if self.kind == "static":
+            return [f"{GAIN_PREFIX}{u}.{y}" for u in self.outputs for y in self.inputs]
+        return [GAIN_PREFIX + n for n in _PARAMETERS[self.kind]]
 
-    def gains(self, values):
-        """(static gain matrix, integral gain row or None) from ``{name: value}``."""
-        D = np.zeros((len(self.outputs), len(self.inputs)))
-        integral = None
-        for name, (i, j), is_integral in self.terms():
-            if is_integral:
-                integral = float(values[name])
-            else:
-                D[i, j] = float(values[name])
-        return D, integral
+    def direct(self, g):
+        """``{(driven i, measured j): gain}`` of the static part (feedthrough), from the
+        parameters ``g`` by name (numbers or CasADi expressions)."""
+        if self.kind == "static":
+            return {(i, j): g[f"{GAIN_PREFIX}{u}.{y}"] for i, u in enumerate(self.outputs)
+                    for j, y in enumerate(self.inputs)}
+        if self.kind == "lead_lag":
+            return {(0, 0): g[GAIN_PREFIX + "k"]}
+        return {(0, 0): g[GAIN_PREFIX + "kp"], (0, 1): g[GAIN_PREFIX + "kd"]}
+
+    def dynamic(self, g):
+        """The part with a state, ``(pair, n, d)``: ``n(s)/d(s)`` from the pair's measured
+        output to its driven input (coefficients in descending powers of s), or None. A PID's
+        is ``ki/s``; a lead-lag's ``k (s + zero)/(s + pole) - k = k (zero - pole)/(s + pole)``
+        (its feedthrough ``k`` is in :meth:`direct`)."""
+        if self.kind == "pid":
+            return (0, 0), [g[GAIN_PREFIX + "ki"]], [1.0, 0.0]
+        if self.kind == "lead_lag":
+            k, zero, pole = (g[GAIN_PREFIX + n] for n in _PARAMETERS["lead_lag"])
+            return (0, 0), [k * (zero - pole)], [1.0, pole]
+        return None
+
+    def actuator_gains_squared(self, g):
+        """(driven index, squared gain) pairs that ``Constraints.gain_max`` bounds: each driven
+        input's row of static gains; a lead-lag's gain at zero and at infinite frequency."""
+        if self.kind == "lead_lag":
+            k, zero, pole = (g[GAIN_PREFIX + n] for n in _PARAMETERS["lead_lag"])
+            return [(0, k * k), (0, (k * zero) ** 2 / (pole * pole))]
+        direct = self.direct(g)
+        return [(i, sum(v * v for (row, _), v in direct.items() if row == i))
+                for i in range(len(self.outputs))]
 
     def system(self, values):
-        """The controller with the gains ``{name: value}``, as a ``control.StateSpace`` with
-        its signal names (a PID's state is the integral of its first input)."""
+        """The controller with the parameters ``{name: value}``, as a ``control.StateSpace``
+        with its signal names (a PID's state is the integral of its first input)."""
         import control
 
-        D, integral = self.gains(values)
-        if integral is None:
-            return control.ss([], [], [], D, inputs=list(self.inputs),
-                              outputs=list(self.outputs), name=self.name)
-        return control.ss([[0.0]], [[1.0, 0.0]], [[integral]], D, inputs=list(self.inputs),
-                          outputs=list(self.outputs), states=[f"{self.name}_integral"],
-                          name=self.name)
+        D = np.zeros((len(self.outputs), len(self.inputs)))
+        for (i, j), v in self.direct(values).items():
+            D[i, j] = float(v)
+        dynamic = self.dynamic(values)
+        names = dict(inputs=list(self.inputs), outputs=list(self.outputs), name=self.name)
+        if dynamic is None:
+            return control.ss([], [], [], D, **names)
+        (i, j), num, den = dynamic
+        B, C = np.zeros((1, len(self.inputs))), np.zeros((len(self.outputs), 1))
+        B[0, j], C[i, 0] = 1.0, float(num[0])
+        return control.ss([[-float(den[1])]], B, C, D, states=[f"{self.name}_x0"], **names)
 
     def gain_unit(self, name):
-        """The SI unit of a gain: the driven input's per measured output's (per second for
-        the integral gain)."""
+        """The SI unit of a parameter: the driven input's per measured output's (per second
+        for the integral gain; rad/s for a lead-lag's zero and pole)."""
         from .signals import INPUT_SIGNALS, OUTPUT_SIGNALS
 
+        if name not in self.gain_names:
+            raise CaseError("design.variables.name", name,
+                            "a gain of the controller: " + ", ".join(self.gain_names))
+        short = name[len(GAIN_PREFIX):]
+        if short in ("zero", "pole"):
+            return "rad/s"
         units = {s.name: s.unit for plane in INPUT_SIGNALS for s in INPUT_SIGNALS[plane]}
         units.update({s.name: s.unit for plane in OUTPUT_SIGNALS
                       for s in OUTPUT_SIGNALS[plane]})
-        for term, (i, j), integral in self.terms():
-            if term == name:
-                # u/(top/bottom), per second more for the integral: the form unit strings
-                # take (no parentheses)
-                top, _, bottom = units[self.inputs[j]].partition("/")
-                per_second = integral and bottom != "s"
-                if integral and bottom == "s":
-                    bottom = ""
-                return (units[self.outputs[i]] + (f" {bottom}" if bottom else "") + f"/{top}"
-                        + ("/s" if per_second else ""))
-        raise CaseError("design.variables.name", name,
-                        "a gain of the controller: " + ", ".join(self.gain_names))
+        i, j = (self.outputs.index(short.split(".")[0]), self.inputs.index(short.split(".")[1])
+                ) if self.kind == "static" else (0, int(short == "kd"))
+        # u/(top/bottom), per second more for the integral: the form unit strings take (no
+        # parentheses)
+        top, _, bottom = units[self.inputs[j]].partition("/")
+        integral = short == "ki"
+        per_second = integral and bottom != "s"
+        if integral and bottom == "s":
+            bottom = ""
+        return (units[self.outputs[i]] + (f" {bottom}" if bottom else "") + f"/{top}"
+                + ("/s" if per_second else ""))
+
+
+_PARAMETERS = {"pd": ("kp", "kd"), "pid": ("kp", "kd", "ki"), "lead_lag": ("k", "zero", "pole")}
 
 
 @dataclass(frozen=True)
@@ -322,7 +355,7 @@ def load_spec(path_or_table, sys=None):
     ``<driven>.<measured> = {...}``, e.g. ``M_y.theta``)::
 
         [controller]
-        kind = "pd"                     # "static", "pd" or "pid"
+        kind = "pd"                     # "static", "pd", "pid" or "lead_lag"
         inputs = ["theta", "q"]         # the plant outputs it measures
         outputs = "M_y"                 # the plant input it drives
         [controller.gains]
