@@ -20,6 +20,7 @@ STATIC = os.path.join(os.path.dirname(HERE), "docs", "_static")
 QUICK = {
     "atmosphere": ["--quick"],
     "bodies": ["--quick"],
+    "codesign": ["--quick"],
     "equilibrium": ["10"],
     "frequency": ["5"],
     "lumped": ["3"],

@@ -2,11 +2,13 @@
 model.
 
 The DeLaurier balloon with a pitch-damping derivative of the wrong sign (C_mq = +0.5) has a
-pitch mode growing at 0.047/s at 4 m/s. The specification examples/design_codesign.toml sizes
-a horizontal fin (at most 20 m^2 on a 20 m arm) and the gains of a pitch damper (theta, q ->
-M_y, actuator gain at most 1e5) together; the script compares the fins alone, prints the exact
-loop's margins, and flies the designed loop and the fins alone on the nonlinear lumped-mass
-model through a 1 m/s gust for 10 s, drawing ``codesign-gust.png``.
+pitch mode that grows at 4 m/s. The specification examples/design_codesign.toml sizes a
+horizontal fin (at most 40 m^2 on a 20 m arm) and the gains of a pitch damper (theta, q ->
+M_y, actuator gain at most 3e5) together, on the curvature-coupled in-plane theory (the
+nonlinear lumped-mass model's linearisation); the script compares the fins alone, prints the
+exact loop's margins, and flies the designed loop and the fins alone on the nonlinear model
+through a 1 m/s gust for 10 s, drawing ``codesign-gust.png``. It takes a few minutes: the
+certified searches of the coupled closed loop are the slow part.
 
 Usage::
 
@@ -37,7 +39,7 @@ def main(argv=None):
     out = Path(argv[0]) if argv else Path(tempfile.mkdtemp(prefix="tethercs-"))
     out.mkdir(parents=True, exist_ok=True)
     case = tc.load_case("delaurier1972").replace({
-        "analysis.in_plane": "delaurier", "environment.wind_speed": 4.0,
+        "analysis.in_plane": "coupled", "environment.wind_speed": 4.0,
         "body.derivatives.C_mq": 0.5})
     spec = load_spec(HERE / "design_codesign.toml", case)
     result = optimize(case, **spec)
@@ -55,11 +57,12 @@ def main(argv=None):
     theta_closed = closed.outputs[list(closed.output_labels).index("theta")]
     theta_open = opened.outputs[list(opened.output_labels).index("theta")]
     moment = closed.outputs[list(closed.output_labels).index("M_y_command")]
+    late = t > 200.0
     print(f"pitch after the gust: at most {np.degrees(abs(theta_closed).max()):.3g} deg with "
           f"the damper (at most {abs(moment).max():.4g} N m), "
           f"{np.degrees(abs(theta_open).max()):.3g} deg with the fins alone; in the last "
-          f"100 s {np.degrees(abs(theta_closed[t > 200]).max()):.2g} deg against "
-          f"{np.degrees(abs(theta_open[t > 200]).max()):.2g} deg")
+          f"100 s {np.degrees(abs(theta_closed[late]).max()):.2g} deg against "
+          f"{np.degrees(abs(theta_open[late]).max()):.2g} deg")
 
     fig = Figure(figsize=(7.0, 5.0), layout="constrained")
     top, bottom = fig.subplots(2, 1, sharex=True)

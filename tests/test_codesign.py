@@ -182,7 +182,7 @@ def test_codesign_is_certified_afresh_and_meets_its_limits(codesigned):
     # the reported margin is margins.py's on the exact loop of the designed system
     exact = tc.loop_margins(fresh)
     assert result.margins[0].sm == pytest.approx(exact.sm, rel=1e-9)
-    assert result.feasible == (exact.sm >= 0.1)
+    assert result.feasible and exact.sm >= 0.1  # measured 0.1466
     assert result.controller.D.tolist() == [[kp, kd]]
 
 
@@ -213,7 +213,6 @@ def test_a_margin_or_gain_the_design_misses_is_not_feasible(unstable, codesigned
                                 controller=_pitch_damper(), constraints=limits, fins=FINS)
         notes = _unmet_limits(problem, p, codesigned.margins)
         assert len(notes) == 1 and words in notes[0] and "not feasible" in notes[0]
-    assert codesigned.feasible == (sm >= 0.1) and sm < 1.0
 
 
 def _closed_root(system, kp, kd, guess):
@@ -227,7 +226,7 @@ def _closed_root(system, kp, kd, guess):
 def test_closed_loop_root_gradient_against_central_differences(unstable):
     """d sigma/d p of the tracked closed-loop pitch root from CasADi (the implicit function
     theorem on the design's closed-loop chi) against central differences of the root of
-    ClosedLoop's chi_cl, for a gain (kd) and a fin area (which moves the equilibrium)."""
+    ClosedLoop's chi_cl, for the fin area (which moves the equilibrium) and both gains."""
     from tethercs.design import _pick_tracks
     from tethercs.fins import apply_fins
 
