@@ -6,8 +6,8 @@ pitch mode that grows at 4 m/s. The specification examples/design_codesign.toml 
 horizontal fin (at most 40 m^2 on a 20 m arm) and the gains of a pitch damper (theta, q ->
 M_y, actuator gain at most 3e5) together, on the curvature-coupled in-plane theory (the
 nonlinear lumped-mass model's linearisation); the script compares the fins alone, prints the
-exact loop's margins, and flies the designed loop and the fins alone on the nonlinear model
-through a 1 m/s gust for 10 s, drawing ``codesign-gust.png``. It takes a few minutes: the
+exact loop's margins, and flies the designed loop (300 s) and the fins alone (60 s) on the
+nonlinear model through a 1 m/s gust for 10 s, drawing ``codesign-gust.png``. It takes a few minutes: the
 certified searches of the coupled closed loop are the slow part.
 
 Usage::
@@ -53,20 +53,24 @@ def main(argv=None):
     t = np.linspace(0.0, 300.0, 601)
     gust = {"u_gust": np.where(t < 10.0, 1.0, 0.0)}  # 1 m/s less wind for 10 s
     closed = result.loops[0].nonlinear_response(t, gust, elements=8)
-    opened = tc.NonlinearModel(alone.system, 8).simulate(t, inputs=gust)
+    # the fins alone leave the pitch mode growing: 60 s show it (a longer run is a large,
+    # slow one for the integrator)
+    t_open = t[t <= 60.0]
+    opened = tc.NonlinearModel(alone.system, 8).simulate(
+        t_open, inputs={"u_gust": gust["u_gust"][t <= 60.0]})
     theta_closed = closed.outputs[list(closed.output_labels).index("theta")]
     theta_open = opened.outputs[list(opened.output_labels).index("theta")]
     moment = closed.outputs[list(closed.output_labels).index("M_y_command")]
     late = t > 200.0
-    print(f"pitch after the gust: at most {np.degrees(abs(theta_closed).max()):.3g} deg with "
-          f"the damper (at most {abs(moment).max():.4g} N m), "
-          f"{np.degrees(abs(theta_open).max()):.3g} deg with the fins alone; in the last "
-          f"100 s {np.degrees(abs(theta_closed[late]).max()):.2g} deg against "
-          f"{np.degrees(abs(theta_open[late]).max()):.2g} deg")
+    print(f"pitch with the damper: at most {np.degrees(abs(theta_closed).max()):.3g} deg "
+          f"(moment at most {abs(moment).max():.4g} N m), "
+          f"{np.degrees(abs(theta_closed[late]).max()):.2g} deg in the last 100 s; with the "
+          f"fins alone {np.degrees(abs(theta_open[t_open <= 10.0]).max()):.3g} deg in the gust, "
+          f"{np.degrees(abs(theta_open[-20:]).max()):.3g} deg at 60 s")
 
     fig = Figure(figsize=(7.0, 5.0), layout="constrained")
     top, bottom = fig.subplots(2, 1, sharex=True)
-    top.plot(t, np.degrees(theta_open), label="fins alone")
+    top.plot(t_open, np.degrees(theta_open), label="fins alone")
     top.plot(t, np.degrees(theta_closed), label="fins and pitch damper")
     top.set_ylabel("theta [deg]")
     top.legend()
