@@ -355,6 +355,12 @@ def test_design_json_reports_the_loops_margins_and_feasibility(codesigned):
     units = design_units(codesigned)
     assert units["variables.controller.kd"] == "N m s/rad"
     assert units["margins.pm"] == "deg"
+    # the text and the saved case's record name the gains (not a part of the case)
+    assert "controller: feasible" in str(codesigned)
+    assert f"controller.kp = {codesigned.variables['controller.kp']:.6g} N m/rad" in str(
+        codesigned)
+    record = [line for line in codesigned.provenance() if "controller (not a part" in line]
+    assert len(record) == 1 and "controller.kd" in record[0]
 
 
 CONTROLLER = '[controller]\nkind = "pd"\ninputs = ["theta", "q"]\noutputs = "M_y"\n'
