@@ -33,6 +33,7 @@ from tethercs.design import (
     DesignProblem,
     Variable,
     _unmet_limits,
+    design_system,
     load_spec,
     optimize,
 )
@@ -395,3 +396,28 @@ def test_bad_controller_entries_in_the_design_file_give_one_line(capsys, tmp_pat
     code, _, err = run(capsys, "design", "delaurier1972", "--set", "analysis.in_plane=delaurier",
                        "--spec", str(spec))
     assert needle in one_line_error(code, err)
+
+
+def test_coupled_codesign_flies_bounded_on_the_nonlinear_model():
+    # The coupled theory's co-design of examples/codesign_pitch_damper.py (40 m^2 of fin on a
+    # 20 m arm, kp 77536 N m/rad, kd 167670 N m s/rad; its certified abscissa -0.00981/s),
+    # flown on the nonlinear model through a 1 m/s gust for 10 s: an independent model of the
+    # same loop. Measured: pitch at most 0.89 deg, 0.02 deg after 100 s; the fins alone grow.
+    case = tc.load_case("delaurier1972").replace({
+        "analysis.in_plane": "coupled", "environment.wind_speed": 4.0,
+        "body.derivatives.C_mq": 0.5})
+    system = design_system(case, [Variable("horizontal_fin_area", 0.0, 40.0)], [40.0],
+                           fins=FinGeometry(horizontal_arm=20.0))
+    K = control.ss([], [], [], [[77536.0, 167670.0]], inputs=["theta", "q"], outputs="M_y")
+    loop = tc.feedback(system, K, tolerance=1e-6)
+    lumped = loop.lumped_ss(elements=16)
+    assert np.linalg.eigvals(lumped.A).real.max() < 0  # the lumped closed loop is stable too
+    t = np.linspace(0.0, 120.0, 241)
+    gust = np.where(t < 10.0, 1.0, 0.0)
+    closed = loop.nonlinear_response(t, {"u_gust": gust}, elements=8)
+    theta = np.abs(closed.outputs[list(closed.output_labels).index("theta")])
+    assert np.degrees(theta.max()) < 1.5 and np.degrees(theta[t > 100.0].max()) < 0.1
+    short = t <= 60.0
+    opened = tc.NonlinearModel(system, 8).simulate(t[short], inputs={"u_gust": gust[short]})
+    theta_open = np.abs(opened.outputs[list(opened.output_labels).index("theta")])
+    assert theta_open[t[short] > 50.0].max() > 2.0 * theta_open[t[short] <= 10.0].max()
