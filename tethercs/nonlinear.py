@@ -982,7 +982,8 @@ class NonlinearModel:
 
         x = ca.SX.sym("x", self.nstates)
         u = ca.SX.sym("u", len(NONLINEAR_INPUTS))
-        rate, out = self.compiled(x, u), self._symbolic_outputs(x, u)
+        rate = self.compiled(x, u)
+        out = ca.vertcat(self._symbolic_outputs(x, u), ca.mtimes(ca.DM(self._body_rows[1]), x))
         return ca.Function("tethered_jacobians", [x, u],
                            [ca.densify(ca.jacobian(f, v)) for f in (rate, out) for v in (x, u)])
 
@@ -1173,6 +1174,34 @@ class NonlinearModel:
         """
         x, u = self._batch(x, u)
         return self._raw_outputs(x, u) - self._output_offset
+
+    @functools.cached_property
+    def output_names(self):
+        """Names of :meth:`response_outputs`: :data:`NONLINEAR_OUTPUTS`, then each body along
+        the cable's own (:meth:`body_outputs`); the outputs of :meth:`simulate`,
+        :meth:`io_system` and :meth:`linearize`."""
+        return tuple(NONLINEAR_OUTPUTS) + tuple(self._body_rows[0])
+
+    @functools.cached_property
+    def _body_rows(self):
+        return self.body_outputs()
+
+    def response_outputs(self, x, u):
+        """All the outputs (:attr:`output_names`) at states ``x``, vectorised: :meth:`outputs`,
+        then the bodies along the cable's own (their departures from the equilibrium).
+
+        Parameters
+        ----------
+        x : array_like, shape (..., nstates)
+        u : array_like, shape (..., 14)
+
+        Returns
+        -------
+        ndarray, shape (..., len(output_names))
+        """
+        x, u = self._batch(x, u)
+        bodies = (x - self.equilibrium().state) @ self._body_rows[1].T
+        return np.concatenate([self.outputs(x, u), bodies], axis=-1)
 
     def _raw_outputs(self, x, u):
         _, _, r_cm, _, euler, omega = self._unpack(x)
@@ -1425,7 +1454,7 @@ class NonlinearModel:
         eq = self.equilibrium()
         a, b, c, d = self.jacobians(eq.state, eq.inputs)
         return control.ss(a, b, c, d, states=list(self.state_names),
-                          inputs=list(NONLINEAR_INPUTS), outputs=list(NONLINEAR_OUTPUTS),
+                          inputs=list(NONLINEAR_INPUTS), outputs=list(self.output_names),
                           name=self.system.name or "tethered")
 
     def eigenvalues(self, plane):
@@ -1503,9 +1532,9 @@ class NonlinearModel:
         Returns
         -------
         TetheredIOSystem
-            A ``control.NonlinearIOSystem`` whose ``x_eq`` and ``u_eq`` are the lumped
-            equilibrium and whose ``linearize`` (reached by ``control.linearize``) uses the exact
-            Jacobian.
+            A ``control.NonlinearIOSystem`` with the outputs of :meth:`simulate`
+            (:attr:`output_names`), whose ``x_eq`` and ``u_eq`` are the lumped equilibrium and
+            whose ``linearize`` (reached by ``control.linearize``) uses the exact Jacobian.
         """
         return _tethered_io_system_class()(self, name=name)
 
@@ -1527,7 +1556,8 @@ class NonlinearModel:
         Returns
         -------
         A, B, C, D : ndarray
-            ``d(xdot)/dx``, ``d(xdot)/du``, ``d(y)/dx``, ``d(y)/du``.
+            ``d(xdot)/dx``, ``d(xdot)/du``, ``d(y)/dx``, ``d(y)/du`` with ``y`` the outputs
+            :attr:`output_names`.
 
         Raises
         ------
@@ -1691,8 +1721,8 @@ class NonlinearModel:
         Returns
         -------
         control.TimeResponseData
-            Named outputs (:data:`NONLINEAR_OUTPUTS`, then each body along the cable's own,
-            :meth:`body_outputs`), states and inputs; ``.plot()`` works.
+            Named outputs (:attr:`output_names`: :data:`NONLINEAR_OUTPUTS`, then each body
+            along the cable's own), states and inputs; ``.plot()`` works.
 
         Raises
         ------
@@ -1720,12 +1750,9 @@ class NonlinearModel:
             raise TethercsError("the integrator stopped: " + _cvodes_reason(exc)) from None
         states = reference[:, None] + scale[:, None] * np.hstack(
             [((start - reference) / scale)[:, None], np.array(final)])
-        body_names, body_weights = self.body_outputs()
-        outputs = np.vstack([self.outputs(states.T, table.T).T,
-                             body_weights @ (states - self.equilibrium().state[:, None])])
         return control.TimeResponseData(
-            timepts, outputs, states, table,
-            output_labels=list(NONLINEAR_OUTPUTS) + body_names,
+            timepts, self.response_outputs(states.T, table.T).T, states, table,
+            output_labels=list(self.output_names),
             state_labels=list(self.state_names), input_labels=list(NONLINEAR_INPUTS),
             sysname=self.system.name or "tethered", plot_inputs=bool(np.any(table)),
             title=f"Nonlinear response of {self.system.name or 'the case'} "
@@ -1836,10 +1863,10 @@ def _tethered_io_system_class():
 
             def output(t, x, u, params):
                 model.check_state(x, u)
-                return model.outputs(x, u)
+                return model.response_outputs(x, u)
 
             super().__init__(update, output, states=list(model.state_names),
-                             inputs=list(NONLINEAR_INPUTS), outputs=list(NONLINEAR_OUTPUTS),
+                             inputs=list(NONLINEAR_INPUTS), outputs=list(model.output_names),
                              name=name or model.system.name or "tethered")
             self.model = model
             eq = model.equilibrium()
@@ -1928,10 +1955,12 @@ def nonlinear_system(sys, elements=20, *, stretch=1e-6, name=None):
     -------
     TetheredIOSystem
         A ``control.NonlinearIOSystem``: states as :attr:`NonlinearModel.state_names`, inputs
-        :data:`NONLINEAR_INPUTS`, outputs :data:`NONLINEAR_OUTPUTS` (perturbations from the
-        lumped equilibrium). Its ``x_eq`` and ``u_eq`` are the equilibrium state and inputs,
-        ``model`` the :class:`NonlinearModel`; ``control.linearize(nl, nl.x_eq, nl.u_eq)``
-        uses the exact Jacobian (:meth:`NonlinearModel.jacobians`).
+        :data:`NONLINEAR_INPUTS`, outputs :attr:`NonlinearModel.output_names` (perturbations
+        from the lumped equilibrium: :data:`NONLINEAR_OUTPUTS`, then each body along the
+        cable's own, as :meth:`NonlinearModel.simulate` gives them). Its ``x_eq`` and
+        ``u_eq`` are the equilibrium state and inputs, ``model`` the :class:`NonlinearModel`;
+        ``control.linearize(nl, nl.x_eq, nl.u_eq)`` uses the exact Jacobian
+        (:meth:`NonlinearModel.jacobians`).
 
     Examples
     --------
