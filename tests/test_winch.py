@@ -117,34 +117,39 @@ def test_the_paper_lumped_model_refuses_outputs_that_follow_the_winch_rate(outpu
 
 
 def test_the_nonlinear_model_linearised_converges_to_the_coupled_winch_response():
-    # Without the links' strain-rate damping (which does not see the winch's speed, an error
-    # of s D/EA that does not fall with N) the linearisation converges at second order; 32/64
-    # links extrapolated meet the coupled theory to 3e-5 of each row (measured 6e-6), the
-    # anchor's angle to 2e-4 (8e-5: slower convergence at the anchor).
+    # With the links' strain-rate damping (none on the first link, whose lower end is the
+    # paid-out cable) the linearisation converges at second order; 32/64 links extrapolated
+    # meet the coupled theory to 1e-5 of each row (measured 4.1e-6, as without damping), the
+    # anchor's angle to 1e-4 (4.5e-5: slower convergence at the anchor).
     sys = tc.load_case("windy300")
     outputs = ["theta", "x_cm", "z_cm", "tension_anchor", "tension_A", "cable_angle_anchor"]
     s = 1j * np.array([0.05, 0.3, 1.0])
     exact = _winch(sys, outputs, s, "coupled")
     rows, column = [NONLINEAR_OUTPUTS.index(n) for n in outputs], NONLINEAR_INPUTS.index(
         "winch_l")
-    runs = [(N, NonlinearModel(sys, N, axial_damping=0.0, stretch=1e-7).linearize()[
-        rows, column](s)[:, 0]) for N in (32, 64)]
+    runs = [(N, NonlinearModel(sys, N, stretch=1e-7).linearize()[rows, column](s)[:, 0])
+            for N in (32, 64)]
     error = np.abs(_extrapolated(runs) - exact) / np.abs(exact).max(axis=1, keepdims=True)
-    assert error[:-1].max() < 3e-5 and error[-1].max() < 2e-4, error
+    assert error[:-1].max() < 1e-5 and error[-1].max() < 1e-4, error
 
 
-def test_the_coupled_lumped_model_meets_the_slow_winch_and_bounds_the_damping_error():
+def test_the_coupled_lumped_model_meets_the_winch_response_and_converges():
     # tc.lumped_ss's coupled model (default strain-rate damping): exact at s -> 0 to the
-    # links' discretisation (1e-6), and off by at most ~s D/EA at 0.3 rad/s (measured 1.0e-3).
+    # links' discretisation (1e-6); at 0.3 and 1 rad/s the tension is off by 3.3e-5, 1.2e-5
+    # with 16 links and 1.6e-5, 2.8e-6 with 32 (z_cm 1.7e-6, 1.7e-5 and 8.0e-7, 7.9e-6), first
+    # order: the first link's tangential drag misses the paid-out cable's sliding (second
+    # order without tangential drag). A damping that counted the pay-out as stretch lagged
+    # it by s D/EA: 1.1e-3 and 3.4e-3 at every N.
     sys = tc.load_case("windy300")
-    G = tc.lumped_ss(sys, "longitudinal", 32, inputs="winch_l",
-                     outputs=["z_cm", "tension_anchor"], in_plane="coupled")
-    s = 1j * np.array([1e-6, 0.3])
+    s = 1j * np.array([1e-6, 0.3, 1.0])
     exact = _winch(sys, ["z_cm", "tension_anchor"], s, "coupled")
-    error = np.abs(G(s)[:, 0] - exact) / np.abs(exact)
-    model = NonlinearModel(sys, 32)
-    assert error[:, 0].max() < 1e-6
-    assert error[:, 1].max() < 1.5 * 0.3 * model.axial_damping / model.axial_stiffness
+    coarse, fine = (np.abs(tc.lumped_ss(sys, "longitudinal", N, inputs="winch_l",
+                                        outputs=["z_cm", "tension_anchor"],
+                                        in_plane="coupled")(s)[:, 0] - exact) / np.abs(exact)
+                    for N in (16, 32))
+    assert fine[:, 0].max() < 1e-6
+    assert fine[:, 1:].max() < 2.5e-5, fine
+    assert np.all(fine[:, 1:] < 0.6 * coarse[:, 1:]), fine / coarse
 
 
 def test_the_nonlinear_winch_column_is_its_finite_difference():

@@ -542,6 +542,8 @@ class NonlinearModel:
         the links (the higher axial modes get proportionally more). It removes the stiff axial
         ringing that would otherwise limit an integrator's steps; its effect on the transverse
         motion is of the order of the stretch. 0 makes the model conservative without fluid.
+        The first link has none: its lower end is the winch's paid-out cable, whose speed
+        the model does not have (its inputs are positions).
 
     Notes
     -----
@@ -591,6 +593,10 @@ class NonlinearModel:
         # damping ratio asked: zeta_k = D k / (2 sqrt(EA m)); the higher modes get more
         self.axial_damping = self.damping_ratio * 4.0 * cable.length * math.sqrt(
             self.axial_stiffness * cable.virtual_mass_per_length(0.0)) / math.pi
+        # per link; none on the first: its lower end is the winch's paid-out cable, whose
+        # speed (the rate of an input) would count as stretch, lagging the pay-out by s D/EA
+        self.link_damping = np.full(self.elements, self.axial_damping)
+        self.link_damping[0] = 0.0
         self.area = cable.area
         self.normal_drag = 0.5 * cable.diameter * cable.normal_drag_coefficient
         self.tangential_drag = 0.5 * cable.friction_length * cable.tangential_drag_coefficient
@@ -818,7 +824,7 @@ class NonlinearModel:
         tangent = chord / length[..., None]
         rate = np.sum((speeds[..., top, :] - speeds[..., bottom, :]) * tangent, axis=-1)
         tension = np.maximum(self.axial_stiffness * (length / h - 1.0)
-                             + self.axial_damping * rate / h, 0.0)
+                             + self.link_damping * rate / h, 0.0)
         middle = 0.5 * (points[..., top, :] + points[..., bottom, :])
         density = self._density(middle[..., 2])
         air = self._air(middle[..., 2], u)
@@ -1116,7 +1122,7 @@ class NonlinearModel:
         tangent = chord / ca.repmat(length, 1, 3)
         rate = ca.sum2((speeds[top, :] - speeds[bottom, :]) * tangent)
         tension = ca.fmax(self.axial_stiffness * (length / h - 1.0)
-                          + self.axial_damping * rate / h, 0.0)
+                          + ca.DM(self.link_damping) * rate / h, 0.0)
         middle = 0.5 * (points[top, 2] + points[bottom, 2])
         density = self._symbolic_density(middle)
         air = ca.horzcat(-self._symbolic_wind(middle) + u[0], ca.repmat(u[1:3].T, self.elements, 1))
