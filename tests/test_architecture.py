@@ -125,27 +125,33 @@ def test_the_cycle_finder_finds_a_loop(tmp_path):
     assert find_cycle(dependencies(import_graph(pkg))) is None
 
 
-def test_no_import_loops():
-    cycle = find_cycle(dependencies(import_graph()))
+@pytest.fixture(scope="module")
+def package_graph():
+    """The package's import graph, read once for the tests below."""
+    return import_graph()
+
+
+def test_no_import_loops(package_graph):
+    cycle = find_cycle(dependencies(package_graph))
     assert cycle is None, "import loop: " + " -> ".join(cycle)
 
 
-def test_no_module_level_import_loops():
-    top = {m: {t for t, deferred in edges if not deferred} for m, edges in import_graph().items()}
+def test_no_module_level_import_loops(package_graph):
+    top = {m: {t for t, deferred in edges if not deferred} for m, edges in package_graph.items()}
     cycle = find_cycle(top)
     assert cycle is None, "import loop at import time: " + " -> ".join(cycle)
 
 
-def test_every_module_has_a_layer():
+def test_every_module_has_a_layer(package_graph):
     placed = set().union(*LAYERS)
-    modules = set(import_graph()) - {""}
+    modules = set(package_graph) - {""}
     assert modules - placed == set(), "place new modules in a layer of LAYERS"
     assert placed - modules == set()
 
 
-def test_layers_keep_their_order():
+def test_layers_keep_their_order(package_graph):
     level = _LEVEL
-    upward = sorted(f"{m} -> {t}" for m, targets in every_edge(import_graph()).items()
+    upward = sorted(f"{m} -> {t}" for m, targets in every_edge(package_graph).items()
                     if m in level for t in targets if level.get(t, -1) > level[m])
     assert upward == []
 
