@@ -48,10 +48,33 @@ def pitch_loops():
     return tc.feedback(sys, stiff), tc.feedback(sys, lag)
 
 
+def _dense_grid(loop, limits, points, coarse=10):
+    """The loop on the log grid of ``points`` points, evaluated where it matters: a grid
+    ``coarse`` times coarser brackets every gain and phase crossing and the near-minima of
+    |1 + L|, and only the coarse intervals beside those take the fine points."""
+    x = np.linspace(np.log(limits[0]), np.log(limits[1]), points)
+    rough = x[::coarse]
+    L = loop.loop_transfer(1j * np.exp(rough))[:, 0, 0]
+    d = np.abs(1 + L)
+    marked = (np.flatnonzero(np.diff(np.sign(np.abs(L) - 1.0)))
+              .tolist() + np.flatnonzero(np.diff(np.sign(L.imag))).tolist()
+              + np.flatnonzero(d < 1.1 * d.min()).tolist())
+    fine = np.zeros(x.size, bool)
+    for k in marked:  # two coarse intervals either side, at full density
+        fine[max(coarse * (k - 2), 0):coarse * (k + 3) + 1] = True
+    fine[::coarse] = False
+    values = np.empty(x.size, complex)
+    values[::coarse] = L
+    values[fine] = loop.loop_transfer(1j * np.exp(x[fine]))[:, 0, 0]
+    keep = fine.copy()
+    keep[::coarse] = True
+    return np.exp(x[keep]), values[keep]
+
+
 def _dense_reference(loop, limits, points=40001):
-    """Margins from a uniform log grid: crossings by linear interpolation in log omega."""
-    w = np.logspace(np.log10(limits[0]), np.log10(limits[1]), points)
-    L = loop.loop_transfer(1j * w)[:, 0, 0]
+    """Margins from a log grid as dense as ``points`` uniform points around every crossing
+    and the minimum of |1 + L|: crossings by linear interpolation in log omega."""
+    w, L = _dense_grid(loop, limits, points)
     x, g = np.log(w), np.log(np.abs(L))
     k = np.flatnonzero(np.sign(g[:-1]) != np.sign(g[1:]))
     wgc = np.exp(x[k] - g[k] * (x[k + 1] - x[k]) / (g[k + 1] - g[k]))
