@@ -420,13 +420,13 @@ def test_equilibrium_integration_has_a_work_bound(delaurier, monkeypatch):
 
 # -- the report --------------------------------------------------------------------------------
 
-def test_report_escapes_markup_in_name_and_description(delaurier, tmp_path):
-    from tethercs.report import report
-
+def test_report_escapes_markup_in_name_and_description(hostile_report):
+    # the shared report (conftest): a name ending in a script, a description that would
+    # close an attribute and open an image with a script
     script, attribute = "<script>alert(1)</script>", '"><img src=x onerror=alert(1)>'
-    case = delaurier.replace({"name": script, "description": attribute})
-    page = report(case, tmp_path / "out", wind_speed=[6.0], cable_length=[1219.2]).read_text(
-        encoding="utf-8")
+    assert hostile_report.name.endswith(script)
+    assert hostile_report.description.startswith(attribute)
+    page = hostile_report.page
     assert "<script>" not in page and "<img src=x" not in page
     assert html.escape(script) in page and html.escape(attribute) in page
     # the text is visible as text: unescaped, the page's title and heading read it back

@@ -1,6 +1,5 @@
 """The HTML report: every promised figure and table, escaping of case text, its directory only."""
 
-import dataclasses
 import html
 import re
 
@@ -15,16 +14,12 @@ from tethercs.sweep import load_sweep
 matplotlib.use("Agg")
 
 FT = 0.3048
-MALICIOUS = "<script>alert('owned')</script> & <b>co</b>"
 
 
 @pytest.fixture(scope="module")
-def written(delaurier, tmp_path_factory):
-    case = dataclasses.replace(delaurier, name=MALICIOUS, description='"quoted" <i>text</i>')
-    root = tmp_path_factory.mktemp("reports")
-    path = report(case, root / "out", wind_speed=[10 * FT, 30 * FT, 50 * FT],
-                  cable_length=[3000 * FT, 4000 * FT])
-    return root, path, path.read_text(encoding="utf-8")
+def written(hostile_report):
+    """The shared report of the paper case with markup in its text (conftest)."""
+    return hostile_report.root, hostile_report.path, hostile_report.page
 
 
 def test_report_has_every_figure_and_table(written):
@@ -55,10 +50,10 @@ def test_report_states_the_inputs_in_the_case_units_and_the_results(written):
     assert match and float(match.group(1)) == pytest.approx(-0.0149, abs=2e-4)
 
 
-def test_case_text_is_escaped(written):
+def test_case_text_is_escaped(written, hostile_report):
     _, _, page = written
     assert "<script>" not in page and "<b>co</b>" not in page and "<i>text</i>" not in page
-    assert html.escape(MALICIOUS) in page
+    assert html.escape(hostile_report.name) in page
     assert "&quot;quoted&quot; &lt;i&gt;text&lt;/i&gt;" in page
 
 

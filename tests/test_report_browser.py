@@ -10,12 +10,8 @@ import subprocess
 
 import pytest
 
-import tethercs as tc
-
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed")
-
-FT = 0.3048
 
 
 def _chromium(*args, tmp_path):
@@ -26,11 +22,12 @@ def _chromium(*args, tmp_path):
     return subprocess.run(command, capture_output=True, text=True, timeout=120)
 
 
-def test_report_renders_every_figure_without_console_errors(tmp_path):
-    case = tc.load_case("delaurier1972").replace(
-        {"name": '<script>alert(1)</script>', "description": '"><img src=x onerror=alert(1)>'})
-    page = tc.report(case, tmp_path / "out", wind_speed=[10 * FT, 30 * FT],
-                     cable_length=[4000 * FT])
+def test_report_renders_every_figure_without_console_errors(tmp_path, hostile_report):
+    # the shared report (conftest): its name ends in a script, its description would open an
+    # image with a script
+    assert hostile_report.name.endswith("<script>alert(1)</script>")
+    assert hostile_report.description.startswith('"><img src=x onerror=alert(1)>')
+    page = hostile_report.path
     # the DOM after the page's own processing: the figures are there and decoded images
     dom = _chromium("--dump-dom", page.as_uri(), tmp_path=tmp_path)
     assert dom.returncode == 0, dom.stderr[-2000:]
