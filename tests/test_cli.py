@@ -200,16 +200,17 @@ def test_usage_errors_exit_2(capsys, argv):
 
 
 def test_real_exit_code_and_stderr_of_the_command(tmp_path):
-    """Through the interpreter: the process status and a stderr without a traceback."""
+    """Through the interpreter: the process status and a stderr without a traceback, for a
+    failure (a body too heavy to fly; the other bad inputs take the same path in-process
+    above) and a success."""
     heavy = write_case(tmp_path, mass=60.0)
-    for argv in (["equilibrium", "no_such_case"], ["equilibrium", heavy]):
-        proc = subprocess.run([sys.executable, "-m", "tethercs", *argv], capture_output=True,
-                              text=True, timeout=120, cwd=tmp_path)
-        assert proc.returncode == 2
-        assert "Traceback" not in proc.stderr
-        assert len(proc.stderr.strip().splitlines()) == 1
-        assert proc.stderr.startswith("tethercs: error: ")
-        assert proc.stdout == ""
+    proc = subprocess.run([sys.executable, "-m", "tethercs", "equilibrium", heavy],
+                          capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+    assert proc.stderr.startswith("tethercs: error: ")
+    assert proc.stdout == ""
     proc = subprocess.run([sys.executable, "-m", "tethercs", "cases"], capture_output=True,
                           text=True, timeout=120, cwd=tmp_path)
     assert proc.returncode == 0 and "delaurier1972" in proc.stdout and proc.stderr == ""
