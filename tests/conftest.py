@@ -1,5 +1,9 @@
-"""Shared fixtures: small analytic systems, the packaged DeLaurier case and one HTML report."""
+"""Shared fixtures: the packaged DeLaurier case, and one HTML report of it built through the
+API and one through the command line."""
 
+import contextlib
+import io
+from importlib import resources
 from types import SimpleNamespace
 
 import pytest
@@ -35,3 +39,29 @@ def hostile_report(delaurier, tmp_path_factory):
                   cable_length=[3000 * ft, 4000 * ft])
     return SimpleNamespace(root=root, path=path, page=path.read_text(encoding="utf-8"),
                            name=name, description=description)
+
+
+@pytest.fixture(scope="session")
+def cli_report(tmp_path_factory):
+    """One ``tethercs report`` run (in-process) of the paper case renamed to a name that
+    mathtext cannot parse, over a 2 x 1 map (10 to 40 ft/s at 4000 ft), for the tests that
+    read the command's report.
+
+    Attributes: ``code``, ``out`` and ``err`` (the command's exit code, stdout and stderr),
+    ``page`` (the report's text) and ``name`` (the case's).
+    """
+    from tethercs.cli import main
+
+    name = r"$\frac{a}{$"  # unbalanced
+    text = resources.files("tethercs.cases").joinpath("delaurier1972.toml").read_text(
+        encoding="utf-8").replace('name = "delaurier1972"', f"name = '{name}'", 1)
+    root = tmp_path_factory.mktemp("cli-report")
+    case = root / "case.toml"
+    case.write_text(text, encoding="utf-8")
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(["report", str(case), "-o", str(root / "r"), "--wind", "10:40:2 ft/s",
+                     "--length", "4000:4000:1 ft"])
+    page = (root / "r" / "report.html").read_text(encoding="utf-8") if code == 0 else ""
+    return SimpleNamespace(code=code, out=out.getvalue(), err=err.getvalue(), page=page,
+                           name=name)

@@ -65,10 +65,9 @@ def test_parse_range_raises_a_tethercs_error():
         parse_range("1:2", "--length", "m", "m")
 
 
-def test_report_command_writes_the_html_report(capsys, tmp_path):
-    code, out, err = run(capsys, "report", "delaurier1972", "-o", str(tmp_path / "r"),
-                         "--wind", "10:40:2 ft/s", "--length", "4000:4000:1 ft")
-    assert code == 0, err
-    page = (tmp_path / "r" / "report.html").read_text(encoding="utf-8")
+def test_report_command_writes_the_html_report(cli_report):
+    # the shared run (conftest): ``report`` on the paper case, 10 to 40 ft/s at 4000 ft
+    assert cli_report.code == 0, cli_report.err
+    page = cli_report.page
     assert page.count("data:image/png;base64,") == 9  # with the fluid and turbulence figures
-    assert "report.html" in out
+    assert "report.html" in cli_report.out

@@ -72,14 +72,14 @@ def test_a_mathtext_breaking_name_draws_as_text(pyplot_clean, tmp_path):
     assert ax.get_title().startswith(MATHTEXT_NAME.replace("$", r"\$"))
 
 
-def test_mathtext_name_in_plot_and_report_commands(capsys, tmp_path):
+def test_mathtext_name_in_plot_and_report_commands(capsys, tmp_path, cli_report):
     case = _small_case(tmp_path, MATHTEXT_NAME)
     code, _, err = run(capsys, "equilibrium", case, "--plot", str(tmp_path / "eq.png"))
     assert code == 0, err
-    code, _, err = run(capsys, "report", case, "-o", str(tmp_path / "r"), "--wind", "0:1:2",
-                       "--length", "100:100:1")
-    assert code == 0, err
-    page = (tmp_path / "r" / "report.html").read_text(encoding="utf-8")
+    # the shared ``report`` run (conftest): the paper case under this name, every figure
+    assert cli_report.name == MATHTEXT_NAME
+    assert cli_report.code == 0, cli_report.err
+    page = cli_report.page
     assert r"$\frac{a}{$" in page and page.count("data:image/png;base64,") >= 5
 
 
