@@ -106,10 +106,13 @@ def test_margins_against_a_dense_grid_of_the_exact_loop(pitch_loops, which):
 
 
 def test_margins_agree_with_python_control_on_the_exact_frequency_response(pitch_loops):
+    # the exact response as dense as 20000 uniform log points beside the crossings and the
+    # minimum of |1 + L| (elsewhere 10x coarser): python-control's margins from it agree
+    # with those from the uniform grid to 2e-11 (measured)
     loop = pitch_loops[1]
     m = tc.loop_margins(loop)
-    w = np.logspace(np.log10(m.omega_limits[0]), np.log10(m.omega_limits[1]), 20000)
-    theirs = control.stability_margins(loop.loop_frequency_response(w))
+    w, L = _dense_grid(loop, m.omega_limits, 20000)
+    theirs = control.stability_margins(control.frd(L, w))
     np.testing.assert_allclose(tuple(m), theirs, rtol=1e-6)
 
 
