@@ -129,10 +129,14 @@ def test_mimo_disk_margin_is_a_lower_bound_close_to_the_optimally_scaled_one():
     w = np.logspace(-4, 1.5, 3000)
     S = np.linalg.inv(np.eye(2) + loop.loop_transfer(1j * w))
     X = S - 0.5 * np.eye(2)
-    mu = np.full(len(w), np.inf)
-    for d in np.exp(np.linspace(-9, 9, 451)):  # steps of 4 % in the scaling
-        scaled = X * np.array([[1.0, d], [1.0 / d, 1.0]])
-        mu = np.minimum(mu, np.linalg.norm(scaled, ord=2, axis=(1, 2)))
+    d = np.exp(np.linspace(-9, 9, 451))[:, None]  # steps of 4 % in the scaling
+    # the largest singular value of [[X11, d X12], [X21 / d, X22]] in closed form (2 x 2):
+    # sigma^2 = (F^2 + sqrt(F^4 - 4 |det|^2)) / 2, F the Frobenius norm; det is d's free
+    frobenius = (np.abs(X[:, 0, 0])**2 + np.abs(X[:, 1, 1])**2 + d**2 * np.abs(X[:, 0, 1])**2
+                 + np.abs(X[:, 1, 0])**2 / d**2)
+    det = np.abs(X[:, 0, 0] * X[:, 1, 1] - X[:, 0, 1] * X[:, 1, 0])**2
+    sigma = np.sqrt(0.5 * (frobenius + np.sqrt(np.maximum(frobenius**2 - 4 * det, 0.0))))
+    mu = sigma.min(axis=0)
     alpha_ref = 1 / mu.max()
     assert disk.DM <= alpha_ref * (1 + 1e-3)
     assert disk.DM > 0.9 * alpha_ref
