@@ -93,9 +93,9 @@ _PAIR_J = np.array([j for _, j in PAIRS])
 _THETA = 1.0  # largest decay rate of a Taylor step of the exponential (larger are subdivided)
 _WIDE = 16  # up to this many points, every section's propagator is built at once
 _KERNEL_POINTS = 64  # up to this many, the compiled series march on the cached plan of a
-# radius rounded up (the plan search costs more than their march); more: a plan per block
-_CHUNK = 1024  # points of similar |sigma| marched together, on a plan for the largest (2048
-# cost 5-10 % more: bench_coupled.py)
+# radius rounded up to a quarter power of 2; more: a plan per block (a sixteenth power)
+_CHUNK = 256  # points of similar |sigma| marched together, on a plan for the largest (1024
+# cost 5 % more at 10^4 points, 2048 10-15 %: bench_coupled.py)
 _FAST_LIMIT = 4.0  # largest balanced exponent norm the fast path accepts
 _GROUP_GROWTH = 2.0  # largest summed exponent norm of sections multiplied as 4x4 matrices
 _SERIES_DEGREES = (24, 48)  # sigma-Taylor degrees of the section propagators tried in turn
@@ -103,6 +103,7 @@ _SERIES_TAIL = 1e-17  # truncation of a group's sigma-series, relative to its ma
 _SERIES_APPLY = 20  # cost of applying a group's propagator, in terms of its series
 _SERIES_BLOCK = 1 << 16  # groups x points whose propagators are summed at once
 _MAX_SPLIT = 6  # halvings of the sections the many-point series may use (64 parts)
+_SERIES_PAST = 16  # orders in t of a section's series kept past half the power of sigma
 
 
 # --------------------------------------------------------------------------------------------
@@ -286,12 +287,15 @@ class CoupledChain:
         else:
             # blocks of similar |sigma|: the slow points need fewer Taylor terms
             order = np.argsort(np.abs(flat))
-            parts = [self._top_state_many(flat[order[i:i + _CHUNK]], derivative)
-                     for i in range(0, flat.size, _CHUNK)]
-            back = np.argsort(order)
-            p = np.concatenate([q[0] for q in parts], axis=1)[:, back]
-            dp = np.concatenate([q[1] for q in parts], axis=1)[:, back] if derivative else None
-            log_scale = np.concatenate([q[2] for q in parts])[back]
+            p = np.empty((6, flat.size), complex)
+            dp = np.empty_like(p) if derivative else None
+            log_scale = np.empty(flat.size)
+            for i in range(0, flat.size, _CHUNK):
+                index = order[i:i + _CHUNK]
+                q, dq, log_scale[index] = self._top_state_many(flat[index], derivative)
+                p[:, index] = q
+                if derivative:
+                    dp[:, index] = dq
         if not derivative:
             dp = None
         shape = (6,) + sigma.shape
@@ -432,16 +436,18 @@ class CoupledChain:
     def _series_for(self, sigma, bucketed=True):
         """(chain, series plan, weights of the re-orthonormalisation) for the points
         ``sigma``: this chain's or the least split one whose series converge
-        (:meth:`_series_plan`), or None. With ``bucketed`` (few points: the plan costs more
-        than their march) cached on radii rounded up to quarter powers of 2: a plan for a
-        larger radius is as exact."""
+        (:meth:`_series_plan`), or None. Cached on radii rounded up (a plan for a larger
+        radius is as exact): with ``bucketed`` (few points: the plan costs more than their
+        march) to quarter powers of 2, else to sixteenth powers (many points: a search's
+        calls share their plans, which cost 1-4 ms each to find, at most 4 % more groups)."""
         return self._series_at(float(np.abs(sigma).max()) if sigma.size else 0.0, bucketed)
 
     def _series_at(self, radius, bucketed=True):
         """:meth:`_series_for` points of modulus at most ``radius``."""
         bucket = radius
-        if bucketed and radius > 0:
-            bucket = 2.0 ** (math.ceil(4.0 * math.log2(radius)) / 4.0)
+        if radius > 0:
+            steps = 4.0 if bucketed else 16.0
+            bucket = 2.0 ** (math.ceil(steps * math.log2(radius)) / steps)
         cache = self.__dict__.setdefault("_series_plans", {})
         if bucket not in cache:
             cache[bucket] = None
@@ -480,12 +486,19 @@ class CoupledChain:
         ``sum c_jk t^j sigma^k``, ``c_(j+1)k = (N0 c_jk + N1 c_j(k-1) + N2 c_j(k-2))/(j+1)``,
         summed at ``t = 1``. The sections are short (their balanced exponent norm is well
         below 1), so ``j`` need not run much beyond ``k/2``: 16 terms past it are kept.
+        A lower degree than the highest of :data:`_SERIES_DEGREES` is the highest one's
+        first coefficients (most plans need both).
 
         Returns
         -------
         ndarray, shape (n, degree + 1, 4, 4), real
         """
+        if degree < _SERIES_DEGREES[-1]:
+            return self._section_series(_SERIES_DEGREES[-1])[:, :degree + 1]
         cache = self.__dict__.setdefault("_series", {})
+        kernels = compiled_kernels()
+        if degree not in cache and kernels is not None:
+            cache[degree] = kernels.section_series(self.exponent, degree, _SERIES_PAST)
         if degree not in cache:
             N0, N1, N2 = (self.exponent[:, k] for k in range(3))
             # layout (section, row, power * 4 + column): one 4 x 4(degree+1) product per section
@@ -493,7 +506,7 @@ class CoupledChain:
             term = np.zeros((self.segments, 4, width))
             term[:, :, :4] = np.eye(4)
             total = term.copy()
-            for j in range(degree // 2 + 16):
+            for j in range(degree // 2 + _SERIES_PAST):
                 top = 4 * (min(degree, 2 * j + 2) + 1)  # c_jk vanishes for k > 2j
                 new = N0 @ term[:, :, :top]
                 new[:, :, 4:] += N1 @ term[:, :, :top - 4]
@@ -506,11 +519,13 @@ class CoupledChain:
 
     def _group_series(self, group, degree):
         """The sigma-series of the products of ``group`` consecutive sections (cached):
-        truncated products of the section series, by a tree.
+        truncated products of the section series. A group of ``2h`` sections is the product
+        of two of ``h`` (a tree), one of ``3h`` the product of one of ``2h`` and one of ``h``
+        (``h`` a power of 2, see :func:`_next_group`); the last group may be short.
 
         Returns
         -------
-        series : ndarray, shape (n / group, degree + 1, 4, 4), real
+        series : ndarray, shape (ceil(n / group), degree + 1, 4, 4), real
         """
         cache = self.__dict__.setdefault("_group_series_cache", {})
         key = (group, degree)
@@ -518,17 +533,35 @@ class CoupledChain:
             if group == 1:
                 cache[key] = self._section_series(degree)
             else:
-                lower = self._group_series(group // 2, degree)
-                if lower.shape[0] % 2:  # pad with an identity section
-                    lower = np.concatenate([lower, np.zeros_like(lower[:1])])
-                    lower[-1, 0] = np.eye(4)
-                cache[key] = _series_product(lower[1::2], lower[0::2], degree)
+                later, earlier = self._group_factors(group, degree)
+                kernels = compiled_kernels()
+                product = _series_product if kernels is None else kernels.series_product
+                cache[key] = product(later, earlier, degree)
         return cache[key]
+
+    def _group_factors(self, group, degree):
+        """The series ``(later, earlier)`` whose products are the groups of ``group``
+        sections: pairs of groups of ``group / 2``, or for ``group = 3h`` a group of ``2h``
+        and one of ``h`` (in that order along the cable for even groups, the other for odd),
+        padded with identity sections past the top."""
+        count = -(-self.segments // group)
+        if group & (group - 1) == 0:  # a power of 2
+            half = _padded(self._group_series(group // 2, degree), 2 * count)
+            return half[1::2], half[0::2]
+        h = group // 3
+        one = _padded(self._group_series(h, degree), 3 * count + 1)
+        two = _padded(self._group_series(2 * h, degree), (3 * count + 1) // 2 + 1)
+        i = np.arange(count)
+        even = i % 2 == 0  # group i spans the h-blocks 3i, 3i + 1, 3i + 2
+        later = np.where(even[:, None, None, None], one[3 * i + 2], two[(3 * i + 1) // 2])
+        earlier = np.where(even[:, None, None, None], two[3 * i // 2], one[3 * i])
+        return later, earlier
 
     def _series_plan(self, radius):
         """(group, degree, series, log growth per group) for |sigma| <= radius, or None.
 
-        Groups are powers of 2 (the last one may be short). A group is admissible where its
+        Groups are 1, 2, 3, 4, 6, 8, 12, ... sections (the last one may be short; powers of 2
+        alone would waste up to a half of a group's reach). A group is admissible where its
         series, summed with absolute values at ``radius`` (its majorant), stays below
         ``exp(_SERIES_GROWTH)`` in the balanced norm, which bounds both the rounding of the
         sum (it loses at most that factor against the largest propagator entry) and how far
@@ -539,14 +572,14 @@ class CoupledChain:
         ``groups * (degree + _SERIES_APPLY)``); None if there is none.
         """
         plans = []
+        kernels = compiled_kernels()
+        bounds = _majorant_bounds if kernels is None else kernels.majorant_bounds
         for degree in _SERIES_DEGREES:
             powers = radius ** np.arange(degree + 1.0)
             group, short = 1, False
             while True:
                 series, magnitude, peaks = self._series_bounds(group, degree)
-                majorant = (magnitude @ powers).reshape(-1, 4, 4)
-                balanced = balanced_norm(majorant)
-                tail = (peaks * powers / majorant.max(axis=(1, 2))[:, None]).max(axis=0)
+                balanced, tail = bounds(magnitude, peaks, powers)
                 if balanced.max() > math.exp(_SERIES_GROWTH):
                     break
                 if tail[-1] > _SERIES_TAIL:
@@ -558,7 +591,7 @@ class CoupledChain:
                 plans.append((cost, group, used, series, np.log(balanced)))
                 if group >= self.segments:
                     break
-                group *= 2
+                group = _next_group(group)
             if not short:
                 break
         if not plans:
@@ -689,6 +722,33 @@ class CoupledChain:
                       for i, j in index] for n in range(self.segments)]
             object.__setattr__(self, "_entries", lists)
         return lists
+
+
+def _majorant_bounds(magnitude, peaks, powers):
+    """Per group, the balanced norm of its series' majorant at ``|sigma| = r`` (``powers``:
+    ``r^k``), and per power, the largest term relative to its group's largest majorant entry
+    (see :meth:`CoupledChain._series_plan`)."""
+    majorant = (magnitude @ powers).reshape(-1, 4, 4)
+    tail = (peaks * powers / majorant.max(axis=(1, 2))[:, None]).max(axis=0)
+    return balanced_norm(majorant), tail
+
+
+def _next_group(group):
+    """The group size after ``group`` in 1, 2, 3, 4, 6, 8, 12, ...: powers of 2 and three
+    times them."""
+    if group < 2:
+        return 2
+    return group * 3 // 2 if group & (group - 1) == 0 else group * 4 // 3
+
+
+def _padded(series, length):
+    """Group series extended to ``length`` groups by identity sections."""
+    if series.shape[0] >= length:
+        return series
+    out = np.zeros((length,) + series.shape[1:])
+    out[:series.shape[0]] = series
+    out[series.shape[0]:, 0] = np.eye(4)
+    return out
 
 
 def _series_product(later, earlier, degree):
