@@ -49,6 +49,10 @@ _MAX_SEGMENTS = MAX_ADAPTIVE_SEGMENTS  # sections chosen for a tolerance at most
 _MAX_REFINED = 65536  # sections at most when a point lies beyond its band's probes
 _FFT_FLOOR = 1e-14  # Taylor coefficients below this (relative) are rounding noise
 _CHECK = 1e-2  # a band polynomial must reproduce the chain to this fraction of the tolerance
+_FINEST_CUT = 512  # sections of the one cut of the line that GradedEdges slices
+# points on a band polynomial's circle, tried in turn until the Taylor coefficients' last
+# quarter is rounding: the lowest bands' 8 to 11 coefficients need 16
+_CIRCLE_SIZES = (16, 32, 64, 128)
 
 
 
@@ -101,6 +105,30 @@ class CablePort:
 # The cable: sections, their products, the port quantities
 # --------------------------------------------------------------------------------------------
 
+class GradedEdges:
+    """The responses' section edges of one line (:func:`tethercs.cable.section_edges`,
+    graded) for any section count.
+
+    The edges are a pointwise map of the fractions ``k/n`` of the sections, and for a power
+    of two ``n`` these fractions are every ``(N/n)``-th of those of ``N`` sections (exactly,
+    in floating point): one cut of ``N`` = :data:`_FINEST_CUT` sections (more than a response
+    of this tolerance's usual bands takes, with the search's doubling) serves every such
+    count. A cut under a profile costs about 0.2 ms whatever its count (finding the knots,
+    grading the first piece), and a response's section search cuts the line a dozen times.
+    Other counts are cut directly.
+    """
+
+    def __init__(self, line):
+        self.line, self._finest = line, None
+
+    def __call__(self, segments):
+        if _FINEST_CUT % segments:
+            return section_edges(self.line, segments, graded=True)
+        if self._finest is None:
+            self._finest = section_edges(self.line, _FINEST_CUT, graded=True)
+        return self._finest[::_FINEST_CUT // segments]
+
+
 class _Sections:
     """The s-independent data of a cable cut into equal sections, padded to a power of two.
 
@@ -109,8 +137,9 @@ class _Sections:
     section to the gust load, from a zero state, times ``decay``.
     """
 
-    def __init__(self, line, segments, order, with_gust):
-        h, s = sample_points(section_edges(line, segments, graded=True), order)  # on the knots
+    def __init__(self, line, segments, order, with_gust, edges=None):
+        edges = section_edges(line, segments, graded=True) if edges is None else edges
+        h, s = sample_points(edges, order)  # on the knots
         T, G, m, c = (np.asarray(a, dtype=float).reshape(s.shape) for a in line.coefficients(s))
         chain = CableChain.from_samples(h, T, G, m, c, order, altitude_stiffness(line, s))
         size = 1 << (segments - 1).bit_length()
@@ -310,13 +339,18 @@ class _BandPolynomial:
         """The polynomial, or None when the chain is not suited (then evaluate directly)."""
         # Rounding on the circle, times its growth there, must stay far below the tolerance.
         growth = math.log(_CHECK * tolerance / np.finfo(float).eps)
-        for size in (32, 64, 128):
+        f = None
+        for size in _CIRCLE_SIZES:
             circle = center + radius * np.exp(2j * np.pi * np.arange(size) / size)
-            values = _chain_product(sec, circle, tolerance, growth)
+            # the circle of half the points is every other point of this one: only the
+            # points between them are new
+            values = _chain_product(sec, circle if f is None else circle[1::2], tolerance,
+                                    growth)
             if values is None:
                 return None
             k = values[-1].shape[-1] if len(values) > 4 else 0
-            f = np.column_stack([v.reshape(size, -1) for v in values])  # (N, F)
+            new = np.column_stack([v.reshape(v.shape[0], -1) for v in values])  # (N, F)
+            f = new if f is None else np.stack([f, new], axis=1).reshape(size, -1)
             c = np.fft.fft(f, axis=0) / size
             top = np.abs(c).max(axis=0) + 1e-300  # per function: entries differ in units
             relative = np.abs(c) / top
@@ -394,6 +428,7 @@ class _Engine:
         self.reference = math.pi / travel_time  # the first cable mode: bands start here
         self.bands = {}  # band index -> (segments, estimated error)
         self.sections = {}  # (segments, with_gust) -> _Sections
+        self._edges = GradedEdges(line)
         self.polynomials = {}  # band index -> _BandPolynomial or None
         self._probes = {}  # (segments, probes) -> port values at a band's probes
         loads = np.abs(np.asarray(line.gust_loads(s), dtype=float))
@@ -450,7 +485,8 @@ class _Engine:
     def chain(self, segments, with_gust):
         key = (segments, with_gust)
         if key not in self.sections:
-            self.sections[key] = _Sections(self.line, segments, self.order, with_gust)
+            self.sections[key] = _Sections(self.line, segments, self.order, with_gust,
+                                           self._edges(segments))
         return self.sections[key]
 
     def port_values(self, sigma, with_gust):

@@ -106,6 +106,13 @@ class FreeRigidBody(_FreeBody):
     derivatives: Derivatives | None = section("stability derivatives", None, optional=True)
     name: str = "payload"
 
+    def _check(self):
+        if self.aerodynamics is not None or self.derivatives is not None:
+            for name in ("reference_length", "reference_area"):
+                if getattr(self, name) is None:
+                    raise CaseError(self._path(name), None,
+                                    "required when aerodynamics or derivatives are given")
+
 
 @dataclass(frozen=True)
 class LowerEnd(_Validated):
@@ -172,4 +179,5 @@ def refuse_free(system, what):
                         f"an anchored system: {what} does not support a free lower end yet "
                         "(a free system has its own: sys.equilibrium(), tc.roots, "
                         "tc.free_axial_motion, tc.frequency_response, tc.lumped_ss, "
-                        "tc.free_nonlinear_system, and tc.free_map for maps over its fields)")
+                        "tc.free_nonlinear_system, tc.sweep for maps over its fields and "
+                        "tc.design.optimize)")
