@@ -48,10 +48,33 @@ def pitch_loops():
     return tc.feedback(sys, stiff), tc.feedback(sys, lag)
 
 
+def _dense_grid(loop, limits, points, coarse=10):
+    """The loop on the log grid of ``points`` points, evaluated where it matters: a grid
+    ``coarse`` times coarser brackets every gain and phase crossing and the near-minima of
+    |1 + L|, and only the coarse intervals beside those take the fine points."""
+    x = np.linspace(np.log(limits[0]), np.log(limits[1]), points)
+    rough = x[::coarse]
+    L = loop.loop_transfer(1j * np.exp(rough))[:, 0, 0]
+    d = np.abs(1 + L)
+    marked = (np.flatnonzero(np.diff(np.sign(np.abs(L) - 1.0)))
+              .tolist() + np.flatnonzero(np.diff(np.sign(L.imag))).tolist()
+              + np.flatnonzero(d < 1.1 * d.min()).tolist())
+    fine = np.zeros(x.size, bool)
+    for k in marked:  # two coarse intervals either side, at full density
+        fine[max(coarse * (k - 2), 0):coarse * (k + 3) + 1] = True
+    fine[::coarse] = False
+    values = np.empty(x.size, complex)
+    values[::coarse] = L
+    values[fine] = loop.loop_transfer(1j * np.exp(x[fine]))[:, 0, 0]
+    keep = fine.copy()
+    keep[::coarse] = True
+    return np.exp(x[keep]), values[keep]
+
+
 def _dense_reference(loop, limits, points=40001):
-    """Margins from a uniform log grid: crossings by linear interpolation in log omega."""
-    w = np.logspace(np.log10(limits[0]), np.log10(limits[1]), points)
-    L = loop.loop_transfer(1j * w)[:, 0, 0]
+    """Margins from a log grid as dense as ``points`` uniform points around every crossing
+    and the minimum of |1 + L|: crossings by linear interpolation in log omega."""
+    w, L = _dense_grid(loop, limits, points)
     x, g = np.log(w), np.log(np.abs(L))
     k = np.flatnonzero(np.sign(g[:-1]) != np.sign(g[1:]))
     wgc = np.exp(x[k] - g[k] * (x[k + 1] - x[k]) / (g[k + 1] - g[k]))
@@ -83,10 +106,13 @@ def test_margins_against_a_dense_grid_of_the_exact_loop(pitch_loops, which):
 
 
 def test_margins_agree_with_python_control_on_the_exact_frequency_response(pitch_loops):
+    # the exact response as dense as 20000 uniform log points beside the crossings and the
+    # minimum of |1 + L| (elsewhere 10x coarser): python-control's margins from it agree
+    # with those from the uniform grid to 2e-11 (measured)
     loop = pitch_loops[1]
     m = tc.loop_margins(loop)
-    w = np.logspace(np.log10(m.omega_limits[0]), np.log10(m.omega_limits[1]), 20000)
-    theirs = control.stability_margins(loop.loop_frequency_response(w))
+    w, L = _dense_grid(loop, m.omega_limits, 20000)
+    theirs = control.stability_margins(control.frd(L, w))
     np.testing.assert_allclose(tuple(m), theirs, rtol=1e-6)
 
 
@@ -103,10 +129,14 @@ def test_mimo_disk_margin_is_a_lower_bound_close_to_the_optimally_scaled_one():
     w = np.logspace(-4, 1.5, 3000)
     S = np.linalg.inv(np.eye(2) + loop.loop_transfer(1j * w))
     X = S - 0.5 * np.eye(2)
-    mu = np.full(len(w), np.inf)
-    for d in np.exp(np.linspace(-9, 9, 451)):  # steps of 4 % in the scaling
-        scaled = X * np.array([[1.0, d], [1.0 / d, 1.0]])
-        mu = np.minimum(mu, np.linalg.norm(scaled, ord=2, axis=(1, 2)))
+    d = np.exp(np.linspace(-9, 9, 451))[:, None]  # steps of 4 % in the scaling
+    # the largest singular value of [[X11, d X12], [X21 / d, X22]] in closed form (2 x 2):
+    # sigma^2 = (F^2 + sqrt(F^4 - 4 |det|^2)) / 2, F the Frobenius norm; det is d's free
+    frobenius = (np.abs(X[:, 0, 0])**2 + np.abs(X[:, 1, 1])**2 + d**2 * np.abs(X[:, 0, 1])**2
+                 + np.abs(X[:, 1, 0])**2 / d**2)
+    det = np.abs(X[:, 0, 0] * X[:, 1, 1] - X[:, 0, 1] * X[:, 1, 0])**2
+    sigma = np.sqrt(0.5 * (frobenius + np.sqrt(np.maximum(frobenius**2 - 4 * det, 0.0))))
+    mu = sigma.min(axis=0)
     alpha_ref = 1 / mu.max()
     assert disk.DM <= alpha_ref * (1 + 1e-3)
     assert disk.DM > 0.9 * alpha_ref

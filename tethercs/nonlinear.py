@@ -542,6 +542,8 @@ class NonlinearModel:
         the links (the higher axial modes get proportionally more). It removes the stiff axial
         ringing that would otherwise limit an integrator's steps; its effect on the transverse
         motion is of the order of the stretch. 0 makes the model conservative without fluid.
+        The first link has none: its lower end is the winch's paid-out cable, whose speed
+        the model does not have (its inputs are positions).
 
     Notes
     -----
@@ -591,6 +593,10 @@ class NonlinearModel:
         # damping ratio asked: zeta_k = D k / (2 sqrt(EA m)); the higher modes get more
         self.axial_damping = self.damping_ratio * 4.0 * cable.length * math.sqrt(
             self.axial_stiffness * cable.virtual_mass_per_length(0.0)) / math.pi
+        # per link; none on the first: its lower end is the winch's paid-out cable, whose
+        # speed (the rate of an input) would count as stretch, lagging the pay-out by s D/EA
+        self.link_damping = np.full(self.elements, self.axial_damping)
+        self.link_damping[0] = 0.0
         self.area = cable.area
         self.normal_drag = 0.5 * cable.diameter * cable.normal_drag_coefficient
         self.tangential_drag = 0.5 * cable.friction_length * cable.tangential_drag_coefficient
@@ -818,7 +824,7 @@ class NonlinearModel:
         tangent = chord / length[..., None]
         rate = np.sum((speeds[..., top, :] - speeds[..., bottom, :]) * tangent, axis=-1)
         tension = np.maximum(self.axial_stiffness * (length / h - 1.0)
-                             + self.axial_damping * rate / h, 0.0)
+                             + self.link_damping * rate / h, 0.0)
         middle = 0.5 * (points[..., top, :] + points[..., bottom, :])
         density = self._density(middle[..., 2])
         air = self._air(middle[..., 2], u)
@@ -982,7 +988,8 @@ class NonlinearModel:
 
         x = ca.SX.sym("x", self.nstates)
         u = ca.SX.sym("u", len(NONLINEAR_INPUTS))
-        rate, out = self.compiled(x, u), self._symbolic_outputs(x, u)
+        rate = self.compiled(x, u)
+        out = ca.vertcat(self._symbolic_outputs(x, u), ca.mtimes(ca.DM(self._body_rows[1]), x))
         return ca.Function("tethered_jacobians", [x, u],
                            [ca.densify(ca.jacobian(f, v)) for f in (rate, out) for v in (x, u)])
 
@@ -1115,7 +1122,7 @@ class NonlinearModel:
         tangent = chord / ca.repmat(length, 1, 3)
         rate = ca.sum2((speeds[top, :] - speeds[bottom, :]) * tangent)
         tension = ca.fmax(self.axial_stiffness * (length / h - 1.0)
-                          + self.axial_damping * rate / h, 0.0)
+                          + ca.DM(self.link_damping) * rate / h, 0.0)
         middle = 0.5 * (points[top, 2] + points[bottom, 2])
         density = self._symbolic_density(middle)
         air = ca.horzcat(-self._symbolic_wind(middle) + u[0], ca.repmat(u[1:3].T, self.elements, 1))
@@ -1173,6 +1180,34 @@ class NonlinearModel:
         """
         x, u = self._batch(x, u)
         return self._raw_outputs(x, u) - self._output_offset
+
+    @functools.cached_property
+    def output_names(self):
+        """Names of :meth:`response_outputs`: :data:`NONLINEAR_OUTPUTS`, then each body along
+        the cable's own (:meth:`body_outputs`); the outputs of :meth:`simulate`,
+        :meth:`io_system` and :meth:`linearize`."""
+        return tuple(NONLINEAR_OUTPUTS) + tuple(self._body_rows[0])
+
+    @functools.cached_property
+    def _body_rows(self):
+        return self.body_outputs()
+
+    def response_outputs(self, x, u):
+        """All the outputs (:attr:`output_names`) at states ``x``, vectorised: :meth:`outputs`,
+        then the bodies along the cable's own (their departures from the equilibrium).
+
+        Parameters
+        ----------
+        x : array_like, shape (..., nstates)
+        u : array_like, shape (..., 14)
+
+        Returns
+        -------
+        ndarray, shape (..., len(output_names))
+        """
+        x, u = self._batch(x, u)
+        bodies = (x - self.equilibrium().state) @ self._body_rows[1].T
+        return np.concatenate([self.outputs(x, u), bodies], axis=-1)
 
     def _raw_outputs(self, x, u):
         _, _, r_cm, _, euler, omega = self._unpack(x)
@@ -1425,7 +1460,7 @@ class NonlinearModel:
         eq = self.equilibrium()
         a, b, c, d = self.jacobians(eq.state, eq.inputs)
         return control.ss(a, b, c, d, states=list(self.state_names),
-                          inputs=list(NONLINEAR_INPUTS), outputs=list(NONLINEAR_OUTPUTS),
+                          inputs=list(NONLINEAR_INPUTS), outputs=list(self.output_names),
                           name=self.system.name or "tethered")
 
     def eigenvalues(self, plane):
@@ -1503,9 +1538,9 @@ class NonlinearModel:
         Returns
         -------
         TetheredIOSystem
-            A ``control.NonlinearIOSystem`` whose ``x_eq`` and ``u_eq`` are the lumped
-            equilibrium and whose ``linearize`` (reached by ``control.linearize``) uses the exact
-            Jacobian.
+            A ``control.NonlinearIOSystem`` with the outputs of :meth:`simulate`
+            (:attr:`output_names`), whose ``x_eq`` and ``u_eq`` are the lumped equilibrium and
+            whose ``linearize`` (reached by ``control.linearize``) uses the exact Jacobian.
         """
         return _tethered_io_system_class()(self, name=name)
 
@@ -1527,7 +1562,8 @@ class NonlinearModel:
         Returns
         -------
         A, B, C, D : ndarray
-            ``d(xdot)/dx``, ``d(xdot)/du``, ``d(y)/dx``, ``d(y)/du``.
+            ``d(xdot)/dx``, ``d(xdot)/du``, ``d(y)/dx``, ``d(y)/du`` with ``y`` the outputs
+            :attr:`output_names`.
 
         Raises
         ------
@@ -1691,8 +1727,8 @@ class NonlinearModel:
         Returns
         -------
         control.TimeResponseData
-            Named outputs (:data:`NONLINEAR_OUTPUTS`, then each body along the cable's own,
-            :meth:`body_outputs`), states and inputs; ``.plot()`` works.
+            Named outputs (:attr:`output_names`: :data:`NONLINEAR_OUTPUTS`, then each body
+            along the cable's own), states and inputs; ``.plot()`` works.
 
         Raises
         ------
@@ -1720,12 +1756,9 @@ class NonlinearModel:
             raise TethercsError("the integrator stopped: " + _cvodes_reason(exc)) from None
         states = reference[:, None] + scale[:, None] * np.hstack(
             [((start - reference) / scale)[:, None], np.array(final)])
-        body_names, body_weights = self.body_outputs()
-        outputs = np.vstack([self.outputs(states.T, table.T).T,
-                             body_weights @ (states - self.equilibrium().state[:, None])])
         return control.TimeResponseData(
-            timepts, outputs, states, table,
-            output_labels=list(NONLINEAR_OUTPUTS) + body_names,
+            timepts, self.response_outputs(states.T, table.T).T, states, table,
+            output_labels=list(self.output_names),
             state_labels=list(self.state_names), input_labels=list(NONLINEAR_INPUTS),
             sysname=self.system.name or "tethered", plot_inputs=bool(np.any(table)),
             title=f"Nonlinear response of {self.system.name or 'the case'} "
@@ -1836,10 +1869,10 @@ def _tethered_io_system_class():
 
             def output(t, x, u, params):
                 model.check_state(x, u)
-                return model.outputs(x, u)
+                return model.response_outputs(x, u)
 
             super().__init__(update, output, states=list(model.state_names),
-                             inputs=list(NONLINEAR_INPUTS), outputs=list(NONLINEAR_OUTPUTS),
+                             inputs=list(NONLINEAR_INPUTS), outputs=list(model.output_names),
                              name=name or model.system.name or "tethered")
             self.model = model
             eq = model.equilibrium()
@@ -1928,10 +1961,12 @@ def nonlinear_system(sys, elements=20, *, stretch=1e-6, name=None):
     -------
     TetheredIOSystem
         A ``control.NonlinearIOSystem``: states as :attr:`NonlinearModel.state_names`, inputs
-        :data:`NONLINEAR_INPUTS`, outputs :data:`NONLINEAR_OUTPUTS` (perturbations from the
-        lumped equilibrium). Its ``x_eq`` and ``u_eq`` are the equilibrium state and inputs,
-        ``model`` the :class:`NonlinearModel`; ``control.linearize(nl, nl.x_eq, nl.u_eq)``
-        uses the exact Jacobian (:meth:`NonlinearModel.jacobians`).
+        :data:`NONLINEAR_INPUTS`, outputs :attr:`NonlinearModel.output_names` (perturbations
+        from the lumped equilibrium: :data:`NONLINEAR_OUTPUTS`, then each body along the
+        cable's own, as :meth:`NonlinearModel.simulate` gives them). Its ``x_eq`` and
+        ``u_eq`` are the equilibrium state and inputs, ``model`` the :class:`NonlinearModel`;
+        ``control.linearize(nl, nl.x_eq, nl.u_eq)`` uses the exact Jacobian
+        (:meth:`NonlinearModel.jacobians`).
 
     Examples
     --------
