@@ -63,7 +63,7 @@ from .fins import FIN_VARIABLES, FinGeometry, apply_fins
 from .free_design import free_optimize
 from .model import PLANES
 from .design_spec import (GAIN_PREFIX, Constraints, Controller, Variable, _is_number,
-                          _variable_unit, load_spec)
+                          _variable_unit, check_bounds, load_spec)
 
 __all__ = ["Variable", "Controller", "Constraints", "DesignResult", "DesignError",
            "DesignProblem", "optimize", "design_system", "load_spec"]
@@ -143,17 +143,7 @@ def _check_variables(sys, variables, controller):
             raise CaseError(f"{where}.name", var.name,
                             "a fin size (" + ", ".join(FIN_VARIABLES) + ") or the dotted path "
                             "of a quantity of the case, e.g. 'body.attachment.x'")
-        for bound in ("lower", "upper"):
-            value = getattr(var, bound)
-            if not _is_number(value) or not math.isfinite(value):
-                raise CaseError(f"{where}.{bound}", value, "a finite number (SI)")
-        if not var.lower < var.upper:
-            raise CaseError(f"{where}.upper", var.upper,
-                            f"above the lower bound {var.lower!r}: the bounds are empty")
-        if var.initial is not None and not (_is_number(var.initial)
-                                            and var.lower <= var.initial <= var.upper):
-            raise CaseError(f"{where}.initial", var.initial,
-                            f"a number within [{var.lower!r}, {var.upper!r}]")
+        check_bounds(var, where)
         if var.name not in FIN_VARIABLES and not _is_gain(var.name):
             sys.replace(var.name, float(np.clip(current, var.lower, var.upper)))  # validates
 

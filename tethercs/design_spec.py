@@ -303,6 +303,21 @@ def _is_number(value):
     return isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(value, bool)
 
 
+def check_bounds(var, where):
+    """A clear error unless ``var`` has finite bounds, in order, and its initial value within."""
+    for bound in ("lower", "upper"):
+        value = getattr(var, bound)
+        if not _is_number(value) or not math.isfinite(value):
+            raise CaseError(f"{where}.{bound}", value, "a finite number (SI)")
+    if not var.lower < var.upper:
+        raise CaseError(f"{where}.upper", var.upper,
+                        f"above the lower bound {var.lower!r}: the bounds are empty")
+    if var.initial is not None and not (_is_number(var.initial)
+                                        and var.lower <= var.initial <= var.upper):
+        raise CaseError(f"{where}.initial", var.initial,
+                        f"a number within [{var.lower!r}, {var.upper!r}]")
+
+
 _SPEC_KEYS = {"objective", "planes", "tracked", "max_rounds", "tolerance", "fins", "variables",
               "operating_points", "constraints", "controller"}
 _CONSTRAINT_UNITS = {"angle_of_attack": "rad", "angle_top_min": "rad", "angle_anchor_min": "rad",

@@ -333,7 +333,7 @@ class ClosedLoop:
         dG = np.einsum("pkij,k->pij", ring, 1.0 / _CAUCHY) / (4.0 * radius[:, None, None])
         K = self.controller
         B, D = np.asarray(K.B, float), np.asarray(K.D, float)
-        n, m = K.A.shape[0], D.shape[0]
+        n = K.A.shape[0]
         dN = np.zeros_like(N)
         dN[:, :n, :n] = np.eye(n)
         dN[:, :n, n:] = -B @ dG

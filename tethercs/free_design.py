@@ -14,13 +14,12 @@ result: every root set complete, and the optimised mode one of its roots.
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass
 
 import numpy as np
 
-from .design_spec import Variable, _is_number
+from .design_spec import Variable, _is_number, check_bounds
 from .display import Table, rich_display
 from .errors import CaseError, DesignError, TethercsError
 from .free_exact import free_characteristic
@@ -256,18 +255,9 @@ def _checked_variables(sys, variables):
             raise CaseError(f"{where}.name", var.name, "a quantity of the free system by its "
                             "dotted path, e.g. 'cable.length', 'lower_end.body.mass' or "
                             "'lower_end.body.attachment.z' (no fins, no wind speed)")
-        for bound in ("lower", "upper"):
-            value = getattr(var, bound)
-            if not _is_number(value) or not math.isfinite(value):
-                raise CaseError(f"{where}.{bound}", value, "a finite number (SI)")
-            sys.replace(var.name, float(value))  # the model checks the field's range
-        if not var.lower < var.upper:
-            raise CaseError(f"{where}.upper", var.upper,
-                            f"above the lower bound {var.lower!r}: the bounds are empty")
-        if var.initial is not None and not (_is_number(var.initial)
-                                            and var.lower <= var.initial <= var.upper):
-            raise CaseError(f"{where}.initial", var.initial,
-                            f"a number within [{var.lower!r}, {var.upper!r}]")
+        check_bounds(var, where)
+        for bound in (var.lower, var.upper):
+            sys.replace(var.name, float(bound))  # the model checks the field's range
     return list(variables)
 
 
