@@ -216,6 +216,29 @@ def test_a_margin_or_gain_the_design_misses_is_not_feasible(unstable, codesigned
         assert len(notes) == 1 and words in notes[0] and "not feasible" in notes[0]
 
 
+def test_a_margin_limit_the_optimum_misses_is_imposed_by_the_exchange(unstable, codesigned):
+    """The co-design of SPEC with a stability margin above its optimum's 0.1466: the exchange
+    loop adds the exact loop's minimum frequency as a cut that follows the resonant dip of
+    |1 + L|, and the design ends with the exact margin at the limit (the constraint active),
+    a certified stable closed loop, and an abscissa no better than without the limit."""
+    limit = 0.2
+    assert codesigned.margins[0].sm < limit  # measured 0.1466: the limit cuts the optimum off
+    spec = load_spec(tomllib.loads(SPEC.replace("stability_margin_min = 0.1",
+                                                f"stability_margin_min = {limit}")), unstable)
+    result = optimize(unstable, **spec)
+    kp, kd = result.variables["controller.kp"], result.variables["controller.kd"]
+    K = control.ss([], [], [], [[kp, kd]], inputs=["theta", "q"], outputs="M_y")
+    fresh = tc.feedback(result.system, K, tolerance=1e-6)
+    exact = tc.loop_margins(fresh)
+    # measured 0.200020: the limit raised by the optimiser's slack of 1e-4
+    assert limit <= exact.sm <= limit * 1.001 and result.feasible
+    assert any(followed for _, _, followed in result.stats["margin_frequencies"])
+    rs = tc.roots(fresh)
+    assert rs.certified and rs.covers and rs.stability == "stable"
+    # measured -0.0099605 against -0.0099635 without the limit: the price of the margin
+    assert result.final_abscissa >= codesigned.final_abscissa
+
+
 def _closed_root(system, kp, kd, guess):
     """A closed-loop root by Newton's method on ClosedLoop's chi_cl (the exact plant's
     transfer, an independent formulation of the loop), from ``guess``."""
@@ -298,6 +321,14 @@ def test_design_closed_loop_chi_is_closed_loops_chi(unstable, monkeypatch, in_pl
     loop = tc.feedback(system, problem.controller_system(problem.initial), tolerance=tolerance)
     # both sides integrate the cable to 1e-9 (measured: 1e-11 .. 3e-10 relative)
     np.testing.assert_allclose(ratio, loop._loop_determinant(s, False)[0], rtol=1e-9)
+    if len(controller.outputs) == 1:  # the margin constraint's |1 + L| = |chi_cl|/|d_K chi_ol|
+        margin = problem.margin_function(0)
+        omega = np.exp(rng.uniform(np.log(0.01), np.log(3.0), size=4))
+        block = problem._block(theta, 0, "longitudinal", problem.initial)
+        ours = np.sqrt([float(margin(w, block)) for w in omega])
+        # margins.py's |1 + L| on the exact loop (measured: 3e-12 .. 5e-10 relative)
+        np.testing.assert_allclose(ours, np.abs(1.0 + loop.loop_transfer(1j * omega)[:, 0, 0]),
+                                   rtol=1e-9)
 
 
 def _fin_and(*names):

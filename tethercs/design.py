@@ -422,6 +422,13 @@ def _statics_callback(model_map, n_in, n_out):
 # --------------------------------------------------------------------------------------------
 
 _DESIGN_TOLERANCE = 1e-6  # loosest relative error of the tracked roots inside the optimiser
+# The stability margin the optimiser imposes at its frequencies, over the limit: the design's
+# chi differs from the exact loop's by ~_DESIGN_TOLERANCE and IPOPT ends within ~1e-6 of its
+# constraints, so the exact margin of a converged design lands above the limit.
+_MARGIN_SLACK = 1e-4
+# Log-spaced frequencies per decade, one decade either side of each local minimum of
+# |1 + L| of the initial loop, where the margin constraint starts.
+_MARGIN_GRID = 4
 
 
 def _design_sections(root_set, tracked):
@@ -513,6 +520,7 @@ class DesignProblem:
         self.gains = [i for i, v in enumerate(self.variables) if _is_gain(v.name)]
         self.layouts, self.squarings, self.pendulum = [], {}, {}
         self.loops = {}  # point -> the certified ClosedLoop of the last design searched
+        self.margin_cuts = []  # (point, omega, followed): where the optimiser imposes the margin
         self.map = _ModelMap(self)
 
     def _check_controller_limits(self):
@@ -610,6 +618,8 @@ class DesignProblem:
         if self.controller is not None:
             for k in range(len(self.points)):
                 self._functions[k, self.controller.plane] = self._closed_chi(k, theta)
+            if self.constraints.stability_margin_min is not None:
+                self._margins = {k: self.margin_function(k) for k in range(len(self.points))}
         for t in tracks:
             t.scale = self._residual_scale(t, theta, self.initial)
 
@@ -694,6 +704,26 @@ class DesignProblem:
             er, ei = (br - vr) / h, (bi - vi) / h
             vr, vi = dr * vr - di * vi + nr * er - ni * ei, dr * vi + di * vr + nr * ei + ni * er
         return ca.Function(f"chi_closed_{plane}_{k}", [re, im, vector], [vr, vi])
+
+    def margin_function(self, k):
+        """``|1 + L(i omega)|^2`` of point k's loop as a CasADi function (omega, vector) of
+        :meth:`_block`'s vector.
+
+        ``1 + L = det(I - sign K G) = chi_cl / (d_K chi_ol)``: the closed loop's chi over
+        the same chi with the gains zeroed, which is the open loop's chi times the
+        controller's denominator d_K (a lead-lag keeps its pole, ``d_K = s + pole``).
+        """
+        import casadi as ca
+
+        f = self._functions[k, self.controller.plane]
+        vector, omega = ca.MX.sym("block", f.size1_in(2)), ca.MX.sym("omega")
+        start = vector.numel() - len(self.gains)
+        opened = [vector[start + n] if self.variables[i].name == GAIN_PREFIX + "pole" else 0.0
+                  for n, i in enumerate(self.gains)]
+        cr, ci = f(0.0, omega, vector)
+        orr, oi = f(0.0, omega, ca.vertcat(vector[:start], *opened))
+        return ca.Function(f"margin_{k}", [omega, vector],
+                           [(cr * cr + ci * ci) / (orr * orr + oi * oi)])
 
     def _dynamic_step(self, theta, k, ij):
         """h of :meth:`_closed_chi`: ``h E`` as large as the body's own M, C or K at the
@@ -1081,8 +1111,13 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
     problem.prepare(before, tracks)
     chains = []  # (point, plane) whose cable-mode asymptote bounds the abscissa
     p, iterations, rounds, after, status, success = problem.initial, 0, 0, before, "", False
-    best = (_score(before, objective), p, before, dict(problem.loops))
-    loops = best[3]
+    loops = dict(problem.loops)
+    margins = {k: _loop_margins(loop) for k, loop in loops.items()}
+    if problem.constraints.stability_margin_min is not None:
+        problem.margin_cuts = _initial_cuts(margins)
+    # the best round: the margin limit met (or missed the least), then the best score
+    best = ((_shortfall(problem, margins), _score(before, objective)), p, before, loops,
+            margins)
     while rounds < max_rounds:
         rounds += 1
         bar.set_postfix_str(f"round {rounds}: IPOPT, then certified roots")
@@ -1095,12 +1130,14 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
         try:
             after = problem.certified_roots(p)
         except DesignError as exc:  # IPOPT ended where an operating point has no equilibrium
-            p, after, loops = best[1:]
+            p, after, loops, margins = best[1:]
             status, success = f"ended without equilibrium ({exc}); kept the best design", False
             break
         loops = dict(problem.loops)
-        if objective != "fin_area" and _score(after, objective) < best[0]:
-            best = (_score(after, objective), p, after, loops)
+        margins = {k: _loop_margins(loop) for k, loop in loops.items()}
+        key = (_shortfall(problem, margins), _score(after, objective))
+        if objective != "fin_area" and key < best[0]:
+            best = (key, p, after, loops, margins)
         bar.update()
         _update_tracks(tracks, after)
         level = max(t_root.root.real for t_root in tracks)
@@ -1108,13 +1145,16 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
         bounded = objective == "abscissa" or problem.constraints.abscissa_max is not None
         new_chains = [key for key, rs in after.items() if key not in chains and bounded
                       and rs.asymptote >= level - 1e-3 * abs(level)]
-        if not missing and not new_chains:
+        cuts = _margin_cuts(problem, margins)  # the exchange: where the exact margin misses
+        if not missing and not new_chains and not cuts:
             break
         tracks += missing
         chains += new_chains
+        problem.margin_cuts += cuts
         problem.prepare(after, tracks)
-    if objective != "fin_area" and _score(after, objective) > best[0]:  # keep the best round
-        p, after, loops = best[1:]
+    if objective != "fin_area" and (_shortfall(problem, margins), _score(after, objective)) \
+            > best[0]:  # keep the best round
+        p, after, loops, margins = best[1:]
         _update_tracks(tracks, after)
     bar.total = rounds  # the rounds it took: the bar ends full
     bar.set_postfix_str("done")
@@ -1123,7 +1163,6 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
     notes = _notes(after, tracks, chains, status, success)
     certified = all(rs.certified for rs in after.values()) and not _untracked(
         after, tracks, max(t.root.real for t in tracks) - 1e-3 * abs(final))
-    margins = {k: _loop_margins(loop) for k, loop in loops.items()}
     unmet = _unmet_limits(problem, p, margins)
     return DesignResult(
         system=problem.system(p), variables={v.name: float(x) for v, x in
@@ -1133,7 +1172,8 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
         active_constraints=_active(problem, p),
         stats=dict(status=status, success=success, iterations=iterations, rounds=rounds,
                    evaluations=problem.map.evaluations, time=time.perf_counter() - start,
-                   tracked=[(t.point, t.plane, t.root) for t in tracks], chains=chains),
+                   tracked=[(t.point, t.plane, t.root) for t in tracks], chains=chains,
+                   margin_frequencies=list(problem.margin_cuts)),
         operating_points=problem.points, notes=tuple(notes + unmet), fins=problem.fins,
         controller=problem.controller_system(p), loops=loops, margins=margins,
         feasible=bool(certified and not unmet),
@@ -1251,7 +1291,8 @@ def _solve(problem, tracks, chains, p0, objective, options):
     if limits.damping_ratio_min is not None:
         g += [a + limits.damping_ratio_min * r for a, r in zip(real_parts, sizes)]
     lbg, ubg = [-ca.inf] * len(g), [0.0] * len(g)
-    for expr, lo, hi in _limit_expressions(problem, theta, p):
+    for expr, lo, hi in _limit_expressions(problem, theta, p) + _margin_expressions(
+            problem, theta, p):
         g.append(expr)
         lbg.append(lo)
         ubg.append(hi)
@@ -1316,6 +1357,72 @@ def _limit_expressions(problem, theta, p):
         out += [(square / limit**2 - 1.0, -np.inf, 0.0)
                 for _, square in _squared_gains(problem, p)]
     return out
+
+
+def _margin_expressions(problem, theta, p):
+    """(expression, lower, upper) of the stability margin at the frequencies of
+    ``problem.margin_cuts``: ``1 - |1 + L(i omega)|^2 / sm^2 <= 0``, sm the limit raised by
+    ``_MARGIN_SLACK`` (the form ``|chi_cl|^2 >= sm^2 |d_K chi_ol|^2`` of
+    :meth:`DesignProblem.margin_function` over ``|d_K chi_ol|^2``, nonzero on the axis for a
+    plant with no undamped mode)."""
+    limit = problem.constraints.stability_margin_min
+    if limit is None:
+        return []
+    target = (limit * (1.0 + _MARGIN_SLACK)) ** 2
+    plane = problem.controller.plane
+    out = []
+    for k, w, follow in problem.margin_cuts:
+        block = problem._block(theta, k, plane, p)
+        w = _local_minimum(problem._margins[k], w)(block) if follow else w
+        out.append((1.0 - problem._margins[k](w, block) / target, -np.inf, 0.0))
+    return out
+
+
+def _local_minimum(margin, omega):
+    """CasADi function (block) -> the frequency of the local minimum of ``margin`` next to
+    ``omega``: Newton's method on its slope in log-frequency (differentiated by the implicit
+    function theorem), so the cut follows a resonant dip of |1 + L| as the design moves it.
+    """
+    import casadi as ca
+
+    x, block = ca.MX.sym("x"), ca.MX.sym("block", margin.size1_in(1))
+    slope = ca.gradient(margin(omega * ca.exp(x), block), x)
+    newton = ca.rootfinder("dip", "newton", ca.Function("slope", [x, block], [slope]),
+                           {"abstol": 1e-12, "max_iter": 30, "show_eval_warnings": False})
+    v = ca.MX.sym("v", block.numel())
+    return ca.Function("dip_omega", [v], [omega * ca.exp(newton(0.0, v))])
+
+
+def _initial_cuts(margins):
+    """(point, omega, False) where the margin constraint starts, fixed frequencies: each local minimum of |1 + L| on
+    the initial loop's adaptive grid (the crossover region) with a log grid of _MARGIN_GRID
+    points per decade one decade either side."""
+    out = []
+    for k, m in margins.items():
+        distance = np.abs(1.0 + m.loop)
+        inner = 1 + np.flatnonzero((distance[1:-1] <= distance[:-2])
+                                   & (distance[1:-1] <= distance[2:]))
+        centres = np.unique(np.concatenate([m.omega[inner], [m.wms]]))
+        steps = np.logspace(-1.0, 1.0, 2 * _MARGIN_GRID + 1)
+        out += [(k, float(w), False) for w in np.unique(np.outer(centres, steps))]
+    return out
+
+
+def _margin_cuts(problem, margins):
+    """(point, omega, True) of each loop whose exact margin misses the limit: its minimum's
+    frequency, the cut the next solve adds and follows (:func:`_local_minimum`)."""
+    limit = problem.constraints.stability_margin_min
+    if limit is None:
+        return []
+    return [(k, float(m.wms), True) for k, m in margins.items() if not m.sm >= limit]
+
+
+def _shortfall(problem, margins):
+    """How far the exact margins fall below the limit (0 when met or unlimited)."""
+    limit = problem.constraints.stability_margin_min
+    if limit is None or not margins:
+        return 0.0
+    return max(0.0, limit - min(m.sm for m in margins.values()))
 
 
 def _squared_gains(problem, p):
