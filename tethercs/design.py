@@ -838,7 +838,9 @@ class DesignResult:
         Bounds and limits that hold with equality at the optimum.
     stats : dict
         Solver statistics: ``status``, ``success``, ``iterations``, ``rounds``,
-        ``evaluations`` (analyses of the design), ``time`` [s], ``tracked`` roots.
+        ``evaluations`` (analyses of the design), ``time`` [s], ``tracked`` roots,
+        ``margin_frequencies`` ((point, omega [rad/s], followed) where the stability margin
+        was imposed; followed: the cut moves with its local minimum of ``|1 + L|``).
     operating_points : list of dict
     notes : tuple of str
     fins : FinGeometry or None
@@ -1062,14 +1064,18 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
         A controller from body outputs to body inputs whose gains are among the variables
         (``"controller.kp"``, ...): co-design. The roots are then the closed loop's in its
         plane (certified searches of :func:`tethercs.feedback` loops), ``constraints.gain_max``
-        bounds its actuator gain in the problem, and its stability margin is checked after the
-        solve on the exact loop (``constraints.stability_margin_min``).
+        bounds its actuator gain in the problem, and ``constraints.stability_margin_min`` its
+        stability margin: imposed at frequencies of the initial loop's crossover region, then
+        checked after each solve on the exact loop (:func:`tethercs.loop_margins`); where the
+        exact margin misses the limit its frequency joins the problem and the design is solved
+        again (an exchange loop within ``max_rounds``).
     tracked : int
         Rightmost roots (upper half plane) tracked per operating point and plane at the start.
     track : sequence of (point, plane, root), optional
         Roots to track instead (the certificate adds any dominant root left out).
     max_rounds : int
-        Solves at most; each adds the untracked roots the certificate finds.
+        Solves at most; each adds the untracked roots the certificate finds and the
+        frequencies where the exact margin misses its limit.
     tolerance : float, optional
         Relative accuracy of the certified root searches.
     options : dict, optional
@@ -1409,12 +1415,14 @@ def _initial_cuts(margins):
 
 
 def _margin_cuts(problem, margins):
-    """(point, omega, True) of each loop whose exact margin misses the limit: its minimum's
-    frequency, the cut the next solve adds and follows (:func:`_local_minimum`)."""
+    """(point, omega, followed) of each loop whose exact margin misses the limit: its
+    minimum's frequency, the cut the next solve adds; one inside the grid is a dip the cut
+    follows (:func:`_local_minimum`), one at the grid's end stays there."""
     limit = problem.constraints.stability_margin_min
     if limit is None:
         return []
-    return [(k, float(m.wms), True) for k, m in margins.items() if not m.sm >= limit]
+    return [(k, float(m.wms), bool(m.omega[0] < m.wms < m.omega[-1]))
+            for k, m in margins.items() if not m.sm >= limit]
 
 
 def _shortfall(problem, margins):

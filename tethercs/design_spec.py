@@ -240,8 +240,9 @@ class Constraints:
         its variable's bounds.
     stability_margin_min : float, optional
         Least stability (vector) margin ``min |1 + L(i omega)|`` of the controller's loop at
-        every operating point, checked after the solve on the exact loop
-        (:func:`tethercs.loop_margins`): a design that misses it is not ``feasible``.
+        every operating point: a constraint of the problem at a set of frequencies that an
+        exchange loop grows from the exact loop's check (:func:`tethercs.loop_margins`) after
+        each solve; a design that misses it on the exact loop is not ``feasible``.
     """
 
     angle_of_attack: tuple | None = None
