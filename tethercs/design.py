@@ -521,6 +521,7 @@ class DesignProblem:
         self.layouts, self.squarings, self.pendulum = [], {}, {}
         self.loops = {}  # point -> the certified ClosedLoop of the last design searched
         self.margin_cuts = []  # (point, omega, followed): where the optimiser imposes the margin
+        self._margins = {}  # point -> |1 + L|^2 (margin_function) of the current layout
         self.map = _ModelMap(self)
 
     def _check_controller_limits(self):
@@ -1400,9 +1401,9 @@ def _local_minimum(margin, omega):
 
 
 def _initial_cuts(margins):
-    """(point, omega, False) where the margin constraint starts, fixed frequencies: each local minimum of |1 + L| on
-    the initial loop's adaptive grid (the crossover region) with a log grid of _MARGIN_GRID
-    points per decade one decade either side."""
+    """(point, omega, False): the fixed frequencies where the margin constraint starts, each
+    local minimum of |1 + L| on the initial loop's adaptive grid (the crossover region) with
+    a log grid of _MARGIN_GRID points per decade one decade either side."""
     out = []
     for k, m in margins.items():
         distance = np.abs(1.0 + m.loop)
