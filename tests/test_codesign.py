@@ -239,6 +239,16 @@ def test_a_margin_limit_the_optimum_misses_is_imposed_by_the_exchange(unstable, 
     assert result.final_abscissa >= codesigned.final_abscissa
 
 
+def test_a_margin_met_by_an_unstable_closed_loop_is_not_feasible(unstable):
+    """A limit of 0.95 is met by the smallest gains, where the pitch mode still grows: a
+    stability margin presumes a stable closed loop, so the design is not feasible."""
+    spec = load_spec(tomllib.loads(SPEC.replace("stability_margin_min = 0.1",
+                                                "stability_margin_min = 0.95")), unstable)
+    result = optimize(unstable, **spec)
+    assert result.margins[0].sm >= 0.95 and result.final_abscissa > 0  # measured +0.0154
+    assert not result.feasible and any("closed loop is unstable" in n for n in result.notes)
+
+
 def _closed_root(system, kp, kd, guess):
     """A closed-loop root by Newton's method on ClosedLoop's chi_cl (the exact plant's
     transfer, an independent formulation of the loop), from ``guess``."""

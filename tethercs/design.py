@@ -1170,7 +1170,7 @@ def optimize(sys, variables, *, operating_points=None, planes=PLANES, objective=
     notes = _notes(after, tracks, chains, status, success)
     certified = all(rs.certified for rs in after.values()) and not _untracked(
         after, tracks, max(t.root.real for t in tracks) - 1e-3 * abs(final))
-    unmet = _unmet_limits(problem, p, margins)
+    unmet = _unmet_limits(problem, p, margins) + _unstable_loops(problem, after)
     return DesignResult(
         system=problem.system(p), variables={v.name: float(x) for v, x in
                                              zip(problem.variables, p)},
@@ -1209,6 +1209,19 @@ def _unmet_limits(problem, p, margins):
                 for name, gain in zip(problem.controller.outputs, actuator_gains(problem, p))
                 if gain > limits.gain_max * (1 + 1e-6)]
     return out
+
+
+def _unstable_loops(problem, root_sets):
+    """A stability margin limit presumes a stable closed loop (|1 + L| says how far the loop
+    is from losing its stability): one note per point whose closed loop is unstable or
+    neutral (an uncertified verdict is the ``certified`` flag's)."""
+    if problem.constraints.stability_margin_min is None:
+        return []
+    plane = problem.controller.plane
+    return [f"point {k}: the closed loop is {root_sets[k, plane].stability} (abscissa "
+            f"{root_sets[k, plane].spectral_abscissa:.6g} 1/s): its stability margin is no "
+            "margin, not feasible" for k in range(len(problem.points))
+            if not root_sets[k, plane].stability.startswith("stable")]
 
 
 def _progress_bar(enabled, rounds):
