@@ -37,6 +37,7 @@ __all__ = ["feedback", "ClosedLoop", "ClosedLoopFunction", "controller_response"
 
 _TRANSFER_MARGIN = 1e-2  # the plant's integration tolerance relative to the roots'
 _CAUCHY = np.array([1.0, 1j, -1.0, -1j])  # points of the 4-point Cauchy derivative
+_POLE_FRACTION = 0.1  # the Cauchy circle of G' over the distance to G's nearest pole
 _ABOVE = 400  # frequencies sampled above the region for the loop-gain check
 
 
@@ -144,9 +145,11 @@ class ClosedLoopFunction(CharacteristicFunction):
 
     ``chi_cl(s) = chi(s) det N(s)``, ``N = [[s I - A_K, -B_K G], [-sign C_K, I - sign D_K G]]``,
     scaled as chi is. chi_cl'/chi_cl adds ``tr(N^-1 N')`` to chi'/chi, with G' by the 4-point
-    Cauchy formula on a circle of radius 1e-4 max(|s|, pendulum frequency) (error of order
-    (radius/distance to the nearest open-loop root)^4: Newton's steps and the phase checks
-    need only a few digits of it).
+    Cauchy formula on a circle of radius 1e-4 max(|s|, pendulum frequency), shrunk near an
+    open-loop root (a pole of G) to a tenth of its distance, which ``1/|chi'/chi|`` measures
+    (error of order (radius/distance)^4: Newton's steps and the phase checks need only a few
+    digits of it; a circle around the pole would give a wrong G', and a closed-loop root the
+    loop barely moves, close to its open-loop root, would be missed).
 
     Parameters
     ----------
@@ -190,7 +193,8 @@ class ClosedLoopFunction(CharacteristicFunction):
         """Scaled value, logarithmic derivative and logarithm of the scale (as chi's)."""
         s = np.asarray(s, dtype=complex)
         value, logd, log_scale = self.open.evaluate(s, derivative)
-        det, dlog = self.loop._loop_determinant(s.ravel(), derivative)
+        det, dlog = self.loop._loop_determinant(
+            s.ravel(), derivative, None if logd is None else np.ravel(logd))
         value = value * det.reshape(s.shape)
         if derivative:
             logd = logd + dlog.reshape(s.shape)
@@ -320,14 +324,15 @@ class ClosedLoop:
         N[:, n:, n:] = np.eye(m) - self.sign * D @ G
         return N
 
-    def _loop_determinant(self, s, derivative):
-        """det N(s) and, with ``derivative``, d log det N / ds, over flat ``s``."""
+    def _loop_determinant(self, s, derivative, open_logd=None):
+        """det N(s) and, with ``derivative``, d log det N / ds, over flat ``s`` (``open_logd``,
+        the open loop's chi'/chi there, places the Cauchy circle of G')."""
         G = self.loop_plant(s)
         N = self._schur(s, G)
         det = np.linalg.det(N)
         if not derivative:
             return det, None
-        radius = 1e-4 * np.maximum(np.abs(s), self._scale)
+        radius = self._cauchy_radius(s, open_logd)
         points = (s[:, None] + radius[:, None] * _CAUCHY[None, :]).ravel()
         ring = self.loop_plant(points).reshape((s.size, 4) + G.shape[1:])
         dG = np.einsum("pkij,k->pij", ring, 1.0 / _CAUCHY) / (4.0 * radius[:, None, None])
@@ -347,6 +352,20 @@ class ClosedLoop:
             ddet += np.linalg.det(Nj)
         with np.errstate(all="ignore"):
             return det, ddet / det
+
+    def _cauchy_radius(self, s, open_logd):
+        """Radius of the circle G' is taken on: 1e-4 of the frequency scale, and below a
+        tenth of the distance to the nearest open-loop root (G's poles are chi's roots, and
+        near one ``|chi'/chi|`` is the inverse distance), so that no pole of G lies on or
+        inside it. The floor, 1e-12 of the scale, keeps rounding out of G' at a root."""
+        scale = np.maximum(np.abs(s), self._scale)
+        radius = 1e-4 * scale
+        if open_logd is None:
+            return radius
+        with np.errstate(divide="ignore", invalid="ignore"):
+            near = _POLE_FRACTION / np.abs(open_logd)
+        near = np.where(np.isfinite(near), near, 0.0)
+        return np.minimum(radius, np.maximum(near, 1e-12 * scale))
 
     # ---------------------------------------------------------------- the characteristic
 
