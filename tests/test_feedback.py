@@ -120,3 +120,40 @@ def test_bad_controllers_are_refused(delaurier):
     with pytest.raises(TypeError):
         tc.feedback(delaurier, control.tf([1.0], [1.0, 1.0], inputs="theta", outputs="M_y"),
                     gain=2)
+
+
+def test_a_mode_the_loop_barely_moves_is_found_beside_its_open_loop_root():
+    # A weak PD on the finless balloon in a light wind moves its slow mode by only ~1e-6
+    # rad/s: the closed-loop root lies closer to the open-loop root (a pole of G) than the
+    # circle G' used to be taken on, so Newton's method went to the open-loop root and the
+    # closed-loop one was dropped, uncertified (found 14 of 16).
+    from tethercs.design import Variable, design_system
+    from tethercs.fins import FinGeometry
+
+    case = tc.load_case("delaurier1972").replace({
+        "analysis.in_plane": "delaurier", "environment.wind_speed": 4.0,
+        "body.derivatives.C_mq": 0.5})
+    sys = design_system(case, [Variable("horizontal_fin_area", 0, 20)], [0.0],
+                        fins=FinGeometry(horizontal_arm=20.0))
+    K = control.ss([], [], [], [[1e3, 1e3]], inputs=["theta", "q"], outputs="M_y")
+    cl = tc.feedback(sys, K, tolerance=1e-6)
+    rs = tc.roots(cl)
+    assert rs.certified and int(rs.multiplicity.sum()) == rs.count == 16, rs.notes
+    p = tc.roots(sys, "longitudinal", tolerance=1e-6).roots
+    p = p[np.argmin(np.abs(p - (-0.00995 + 0.0182j)))]
+    k = np.argmin(np.abs(rs.roots - p))
+    z, shift = rs.roots[k], rs.roots[k] - p
+    assert 1e-7 < abs(shift) < 1e-5 and abs(shift) > 100 * rs.errors[k]  # not the open root
+    # the lumped closed loop's root converges to it as N^-2; the lumped loop's own shift
+    # (closed minus open, on the same elements) agrees to 1e-3 of it (its error at 40
+    # elements is ~6e-5 of it)
+    errors = []
+    for n in (10, 20, 40):
+        closed = np.linalg.eigvals(cl.lumped_ss(n).A)
+        opened = np.linalg.eigvals(tc.lumped_ss(sys, "longitudinal", elements=n,
+                                                in_plane="delaurier").A)
+        near = closed[np.argmin(np.abs(closed - z))]
+        errors.append(abs(near - z))
+    ratios = np.array(errors[:-1]) / np.array(errors[1:])
+    assert np.all((3.0 < ratios) & (ratios < 5.0)), ratios
+    assert abs(near - opened[np.argmin(np.abs(opened - p))] - shift) < 1e-3 * abs(shift)
