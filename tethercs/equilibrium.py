@@ -216,11 +216,16 @@ class Profile:
                 f"{math.degrees(self.angle[0]):.4g} -> {math.degrees(self.angle[-1]):.4g} deg")
 
     def _table(self):
-        picks = np.unique(np.linspace(0, self.s.size - 1, 11).round().astype(int))
-        rows = [(f"{self.s[k]:.6g}", f"{self.x[k]:.6g}", f"{self.z[k]:.6g}",
-                 f"{self.tension[k]:.6g}", f"{math.degrees(self.angle[k]):.5g}") for k in picks]
-        return Table("Cable profile (downwind x, up z from the anchor)",
-                     ("s [m]", "x [m]", "z [m]", "tension [N]", "elevation [deg]"), rows)
+        return profile_table(self, "Cable profile (downwind x, up z from the anchor)")
+
+
+def profile_table(profile, title):
+    """Eleven samples of a cable's profile (its ``s, x, z, tension, angle``) as a Table."""
+    picks = np.unique(np.linspace(0, profile.s.size - 1, 11).round().astype(int))
+    rows = [(f"{profile.s[k]:.6g}", f"{profile.x[k]:.6g}", f"{profile.z[k]:.6g}",
+             f"{profile.tension[k]:.6g}", f"{math.degrees(profile.angle[k]):.5g}")
+            for k in picks]
+    return Table(title, ("s [m]", "x [m]", "z [m]", "tension [N]", "elevation [deg]"), rows)
 
 
 @rich_display

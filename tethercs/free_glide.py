@@ -44,8 +44,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import root
 
-from .display import Table, rich_display
-from .equilibrium import _pitch_range, _stable_root
+from .display import rich_display
+from .equilibrium import _pitch_range, _stable_root, profile_table
 from .errors import CaseError, EquilibriumError
 
 __all__ = ["GlideBody", "GlideLoads", "FreeLineProfile", "CurvedLine", "GlideSolution",
@@ -256,11 +256,7 @@ class FreeLineProfile:
                 f"{math.degrees(self.angle[-1]):.4g} deg")
 
     def _table(self):
-        picks = np.linspace(0, self.s.size - 1, 11).round().astype(int)
-        rows = [(f"{self.s[k]:.6g}", f"{self.x[k]:.6g}", f"{self.z[k]:.6g}",
-                 f"{self.tension[k]:.6g}", f"{math.degrees(self.angle[k]):.5g}") for k in picks]
-        return Table("Line profile (forward x, up z from the lower body)",
-                     ("s [m]", "x [m]", "z [m]", "tension [N]", "elevation [deg]"), rows)
+        return profile_table(self, "Line profile (forward x, up z from the lower body)")
 
 
 @rich_display
