@@ -600,6 +600,36 @@ class FreeFlightModel:
         return _complex_step(lambda x: self.derivative(x, np.zeros(self.input_size)),
                              self.steady_state())
 
+    def eigenvalues(self):
+        """Eigenvalues of the linearisation at the steady flight [rad/s], smallest first.
+
+        The pencil ``[[0, I], [dF/dq, dF/dv]] x = s diag(I, M) x`` (``F`` the coordinates'
+        forces, ``M`` their masses) by the QZ algorithm, then each eigenvalue below a
+        thousandth of the largest polished by inverse iteration on the LU factors of
+        ``A - s B``: the QZ's round-off is relative to the stiff links' ``EA / h`` (1e11 N/m
+        on a short riser) and moves the slow roots by 1e-5, while the elimination's stays
+        relative to each entry (the slow roots to about 1e-9).
+
+        Returns
+        -------
+        ndarray of complex
+        """
+        from scipy.linalg import eig, lu_factor, lu_solve
+
+        A, masses = self.jacobian(), self.coordinate_masses
+        A[self.coordinates:] *= masses[:, None]
+        B = np.diag(np.concatenate([np.ones(masses.size), masses]))
+        values, vectors = eig(A, B)
+        limit = 1e-3 * np.max(np.abs(values))
+        for k in np.flatnonzero(np.abs(values) < limit):
+            shift, x = values[k], vectors[:, k]
+            factors = lu_factor(A - shift * B)
+            for _ in range(3):
+                x = lu_solve(factors, B @ x)
+                x = x / np.linalg.norm(x)
+            values[k] = shift + np.vdot(x, x) / np.vdot(x, lu_solve(factors, B @ x))
+        return values[np.argsort(np.abs(values), kind="stable")]
+
     def linearize(self, name=None):
         """The linearisation at the steady flight.
 
