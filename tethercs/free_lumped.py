@@ -11,6 +11,12 @@ node ``j`` obeys
 the discrete ``m y_tt = (T y_s)_s + f y_s`` of :mod:`tethercs.free_linear`; the lower body
 adds its mass and drag damping at node 0, the top body its ``M, C, K`` on ``(x_A, theta)``.
 Roots and responses converge to the exact ones at second order in ``1/N``.
+
+On a glide path the motion along the path joins the longitudinal plane (the lift's speed
+derivatives, the stream's turn, the curved line's tension): the longitudinal lumped model is
+then the linearisation of the nonlinear lumped-mass model (:mod:`tethercs.free_nonlinear`)
+at its steady glide, the nodes moving along and across the path, the bodies' static curves
+differentiated exactly (the complex step).
 """
 
 from __future__ import annotations
@@ -18,13 +24,16 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import CaseError
+from .free_glide import glide_field
 from .free_linear import FreeLinearModel, free_linearize, plane_sign
+from .free_nonlinear import FreeFlightModel
 from .free_response import _selected, free_signals
 from .signals import _system_name
 from .validation import check_plane
 
-__all__ = ["free_lumped_ss", "free_lumped_matrices"]
+__all__ = ["free_lumped_ss", "free_lumped_matrices", "glide_lumped_ss"]
 
+GLIDE_STRETCH = 1e-7  # the glide's lumped links: inextensible to the roots' 1e-7
 
 
 def free_lumped_matrices(plane_model, elements):
@@ -75,7 +84,8 @@ def free_lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=N
     -------
     control.StateSpace
         ``2 (N + 2)`` states (one more pair for a rigid lower body's rotation): the nodes' and
-        the bodies' displacements, then their rates.
+        the bodies' displacements, then their rates. On a glide path the longitudinal plane
+        is :func:`glide_lumped_ss`.
     """
     import control
 
@@ -83,6 +93,10 @@ def free_lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=N
     if isinstance(elements, bool) or not isinstance(elements, (int, np.integer)) \
             or not 2 <= elements <= 5000:
         raise CaseError("elements", elements, "an integer from 2 to 5000")
+    system = getattr(getattr(sys, "equilibrium", None), "system", sys)
+    if glide_field(system) is not None:
+        return glide_lumped_ss(system, plane, elements, inputs=inputs, outputs=outputs,
+                               name=name)
     lin = sys if isinstance(sys, FreeLinearModel) else free_linearize(sys)
     pm = lin.plane(plane)
     n = int(elements)
@@ -113,3 +127,50 @@ def free_lumped_ss(sys, plane, elements=40, *, inputs=None, outputs=None, name=N
                       inputs=[names_in[i] for i in cols], outputs=[names_out[i] for i in rows],
                       states=states,
                       name=_system_name(name) if name else f"free_{plane}_lumped{n}")
+
+
+def glide_lumped_ss(sys, plane="longitudinal", elements=40, *, inputs=None, outputs=None,
+                    name=None):
+    """The lumped-mass state-space model of a free system's longitudinal plane on a glide
+    path: the nonlinear lumped-mass model linearised at its steady glide.
+
+    Parameters
+    ----------
+    sys : TetheredSystem
+        A free system that glides (:func:`tethercs.free_glide.glide_field`).
+    plane : {"longitudinal"}
+        The plane of the path and the lift (the lateral plane's lumped model is not built).
+    elements : int
+        Links N of the line (2 to 2000).
+    inputs, outputs : str or list of str, optional
+        Of :class:`tethercs.free_nonlinear.FreeFlightModel`'s names: ``F_x, F_z, M_y``
+        (top body), ``<lower>_F_x, <lower>_F_z`` (a rigid lower body ``<lower>_M_y`` too);
+        ``x_cm, z_cm, theta, x_A, <lower>_x_cm, <lower>_z_cm, <lower>_slope`` (a rigid lower
+        body ``<lower>_theta``), ``x`` forward along the path's horizontal, ``z`` up.
+    name : str, optional
+
+    Returns
+    -------
+    control.StateSpace
+        ``2 (2 N + 3)`` states (a point lower body; a rigid one 2 (2 N + 5)): the nodes'
+        forward positions and heights, the bodies' ``X, Z, theta``, then their rates. Its
+        links stretch by 1e-7 at the largest tension, so the state matrix holds their fast
+        axial modes (up to 1e5-1e6 rad/s on a short riser): for its roots take
+        ``FreeFlightModel(sys, N).eigenvalues()``, which solves them accurately.
+    """
+    import control
+
+    if plane != "longitudinal":
+        check_plane(plane)
+        raise CaseError("plane", plane, "'longitudinal' for the lumped model of a glide "
+                        "path (the plane of the path and the lift; the lateral plane's lumped "
+                        "model is not built yet)")
+    model = FreeFlightModel(sys, int(elements), GLIDE_STRETCH)
+    G = model.linearize()
+    rows = _selected(outputs, model.output_names, "outputs")
+    cols = _selected(inputs, model.input_names, "inputs")
+    A, B, C, D = (np.asarray(m) for m in (G.A, G.B, G.C, G.D))
+    return control.ss(A, B[:, cols], C[rows], D[np.ix_(rows, cols)],
+                      inputs=[model.input_names[i] for i in cols],
+                      outputs=[model.output_names[i] for i in rows], states=model.state_names,
+                      name=_system_name(name) if name else f"free_{plane}_glide_lumped{model.n}")

@@ -48,6 +48,7 @@ __all__ = ["FreeFlightModel", "free_nonlinear_system"]
 _STEP = 1e-30  # the complex step
 _NEWTON = 40  # most Newton steps on the glide's lumped statics
 _PASSES = 4  # Newton solves, each with the rest lengths of the last one's tensions
+_SOLVE_STRETCH = 1e-5  # the links' strain while the glide's lumped statics are solved
 
 
 # -- complex-step-safe elementary functions -----------------------------------------------------
@@ -275,27 +276,45 @@ class _GlidePath:
         """The lumped steady state: positions, speed and path angle where every acceleration
         vanishes with the lower attachment at the origin (Newton's method, its Jacobian by
         the complex step), the links' rest lengths then reset to the found tensions so that
-        each link is ``h`` long at rest, until they no longer change."""
+        each link is ``h`` long at rest, until they no longer change.
+
+        The links are first as soft as a strain of ``_SOLVE_STRETCH``: at rest each link is
+        ``h`` long whatever its stiffness, so the state is the same, and Newton's steps on
+        the stiff links' equations would lose the soft ones' to round-off; the model's
+        stiffness then takes over with the rest lengths that keep the found tensions.
+        """
+        stiffness = model.stiffness
+        model.stiffness = min(stiffness, float(np.max(model.tension)) / _SOLVE_STRETCH)
+        model.set_tension(model.tension)
         unknowns = np.concatenate([self._start(model), [math.log(model.speed),
                                                         model.path_angle]])
         for last in range(_PASSES)[::-1]:
             unknowns = self._newton(model, unknowns)
             state = np.concatenate([unknowns[:-2], np.zeros(model.coordinates)])
-            model.speed, model.path_angle = math.exp(unknowns[-2]), float(unknowns[-1])
             pulls = model.link_pulls(state)
             if last == 0 or np.max(np.abs(pulls - model.tension)) < 1e-13 * np.max(pulls):
-                return state
+                break
             model.set_tension(pulls)
+        model.speed, model.path_angle = math.exp(unknowns[-2]), float(unknowns[-1])
+        model.stiffness = stiffness
+        model.set_tension(pulls, model.link_lengths(state))
+        return state
 
     def _start(self, model):
-        """Positions on the exact profile: the nodes at ``s = j h``, the bodies trimmed."""
-        profile, eq = self.eq.profile, self.eq
-        s = np.arange(model.first, model.n) * model.h
-        _, _, x, z = (np.asarray(v, float) for v in profile.cable_state(s))
-        _, _, x_top, z_top = (float(v) for v in profile.cable_state(model.length))
-        q = [x, z, model.top_body.placed((x_top, z_top), eq.bodies[0].trim_pitch)]
+        """Positions on the exact profile: each link ``h`` long along the profile's chord
+        from ``s = j h`` to ``(j + 1) h`` (its tension then the exact one: a point on the
+        curve instead would shorten the link by ``kappa^2 h^3 / 24``, far more than its
+        stretch), the bodies trimmed."""
+        s = np.arange(model.n + 1) * model.h
+        _, _, x, z = (np.asarray(v, float) for v in self.eq.profile.cable_state(s))
+        chords = np.diff(np.column_stack([x, z]), axis=0)
+        chords *= model.h / _norm(chords)[:, None]
+        nodes = np.vstack([np.zeros(2), np.cumsum(chords, axis=0)])
+        free = nodes[model.first:model.n]
+        q = [free[:, 0], free[:, 1],
+             model.top_body.placed(nodes[-1], self.eq.bodies[0].trim_pitch)]
         if model.foot is not None:
-            q.append(model.foot.placed((0.0, 0.0), eq.bodies[1].trim_pitch))
+            q.append(model.foot.placed((0.0, 0.0), self.eq.bodies[1].trim_pitch))
         return np.concatenate(q)
 
     def _residual(self, model, unknowns):
@@ -322,7 +341,13 @@ class _GlidePath:
                 break
             best = min(best, size)
             J = _complex_step(lambda p: self._residual(model, p), unknowns)
-            unknowns = unknowns - np.linalg.solve(J, residual)
+            step = np.linalg.solve(J, residual)
+            for _ in range(30):  # halved while it makes the residual worse
+                trial = unknowns - step
+                if np.max(np.abs(self._residual(model, trial))) < max(size, floor):
+                    break
+                step = 0.5 * step
+            unknowns = trial
         if not size < floor:
             raise EquilibriumError(
                 f"no steady glide of the lumped model with {model.n} links: Newton's method "
@@ -398,12 +423,13 @@ class FreeFlightModel:
             * cable.tangential_drag_coefficient  # per length per U^2
         self.cross = 0.5 * self.rho_links * cable.diameter * cable.normal_drag_coefficient
 
-    def set_tension(self, tension):
-        """Rest lengths that make each link ``h`` long under ``tension``, and the strain-rate
-        damping of each link's axial mode (no load at rest, none on a motion across the link
-        to first order): what keeps the stiff links integrable."""
+    def set_tension(self, tension, lengths=None):
+        """Rest lengths that make each link ``h`` long (or ``lengths``) under ``tension``, and
+        the strain-rate damping of each link's axial mode (no load at rest, none on a motion
+        across the link to first order): what keeps the stiff links integrable."""
         self.tension = np.asarray(tension, float)
-        self.rest = self.h / (1.0 + self.tension / self.stiffness)
+        self.rest = (self.h if lengths is None else lengths) / (
+            1.0 + self.tension / self.stiffness)
         self.axial = 2.0 * self.axial_damping * np.sqrt(self.stiffness / self.rest * self.mass)
 
     def _bodies(self):
@@ -502,6 +528,10 @@ class FreeFlightModel:
     def link_pulls(self, state):
         """The links' tensions [N] at ``state``."""
         return np.real(self._links(*self._line_nodes(state))[2])
+
+    def link_lengths(self, state):
+        """The links' lengths [m] at ``state``."""
+        return np.real(self._links(*self._line_nodes(state))[1])
 
     def lower_attachment(self, state):
         """The lower body's attachment (node 0) [m]."""
