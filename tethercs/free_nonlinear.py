@@ -333,14 +333,15 @@ class _GlidePath:
         # positions' rounding over the link's length
         floor = 1e-9 + 10.0 * np.finfo(float).eps * model.stiffness * model.n \
             / model.force_scale
-        best = np.inf
+        best, J = np.inf, None
         for _ in range(_NEWTON):
             residual = self._residual(model, unknowns)
             size = float(np.max(np.abs(residual)))
             if size == 0.0 or (size > 0.5 * best and size < floor):  # at round-off
                 break
+            if J is None or size > 1e-3 * best:  # kept while it converges fast
+                J = _complex_step(lambda p: self._residual(model, p), unknowns)
             best = min(best, size)
-            J = _complex_step(lambda p: self._residual(model, p), unknowns)
             step = np.linalg.solve(J, residual)
             for _ in range(30):  # halved while it makes the residual worse
                 trial = unknowns - step
