@@ -291,3 +291,42 @@ def double_pendulum_system(LOWER=PENDULUM_LOWER, TOP=PENDULUM_TOP):  # noqa: N80
                      mass_per_length=1e-14, bodies=(lower,))
     return tc.TetheredSystem(cable=cable, body=top, environment=tc.Environment(
         fluid="constant", density=0.0, gravity=PENDULUM_G))
+
+
+# -- free systems on a glide path ----------------------------------------------------------
+
+def curves(cl=(), cd=(), cm=()):
+    return tc.StaticAerodynamics(lift=tc.Curve(coefficients=cl), drag=tc.Curve(coefficients=cd),
+                                 pitching_moment=tc.Curve(coefficients=cm))
+
+
+def glider(*, aero=None, m1=50.0, buoyancy1=300.0, attachment=(0.0, 0.0), centre=(0.0, 0.0),
+           lower=None, length=40.0, mass_per_length=0.3, diameter=0.01, normal=1.2,
+           friction=0.02, fluid="constant", altitude=1000.0):
+    """A lifting top body and a free lower body on a line."""
+    env = (tc.Environment(fluid="constant", density=1.2) if fluid == "constant"
+           else tc.Environment())
+    aero = curves(cl=(0.5, 2.0), cd=(0.2, 0.0, 1.0), cm=(0.02, -0.4)) if aero is None else aero
+    lower = tc.FreePointBody(mass=80.0, drag_area=1.5, name="pod") if lower is None else lower
+    return tc.TetheredSystem(
+        cable=tc.Cable(length=length, diameter=diameter, mass_per_length=mass_per_length,
+                       normal_drag_coefficient=normal, tangential_drag_coefficient=friction),
+        body=tc.Body(mass=m1, buoyancy=buoyancy1, inertia=tc.Inertia(20.0, 30.0, 10.0),
+                     attachment=tc.Point(*attachment), center_of_buoyancy=tc.Point(*centre),
+                     reference_length=2.0, reference_area=2.0, aerodynamics=aero),
+        environment=env, lower_end=tc.LowerEnd(kind="free", altitude=altitude, body=lower))
+
+
+def capsule(**kw):
+    """A rigid lifting lower body hung from its apex, behind and above its mass centre."""
+    return tc.FreeRigidBody(
+        mass=400.0, inertia=tc.Inertia(60.0, 80.0, 70.0), attachment=tc.Point(-1.2, -0.3),
+        reference_length=2.0, reference_area=3.0, name="capsule",
+        aerodynamics=curves(cl=(0.1, 1.5), cd=(0.9, 0.0, 0.8), cm=(-0.02, -0.3)), **kw)
+
+
+def heavy_glide():
+    """A 150 m heavy line in the ISA between a lifting top body and the capsule."""
+    return glider(fluid="isa", altitude=3000.0, length=150.0, mass_per_length=0.6,
+                  diameter=0.02, friction=0.03, attachment=(0.4, 0.6), centre=(0.1, -0.5),
+                  buoyancy1=500.0, lower=capsule()).replace("body.reference_area", 12.0)

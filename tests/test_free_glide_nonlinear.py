@@ -17,7 +17,7 @@ from scipy.optimize import fsolve
 
 import tethercs as tc
 from tethercs.free_nonlinear import FreeFlightModel
-from test_free_glide import curves, glider, heavy_glide
+from systems import curves, glider, heavy_glide
 
 G = 9.80665
 
