@@ -352,8 +352,8 @@ class _GlidePath:
         if not size < floor:
             raise EquilibriumError(
                 f"no steady glide of the lumped model with {model.n} links: Newton's method "
-                f"from the exact statics left a relative residual {size:.3g} (the exact glide "
-                "is there; more links, or a less stiff line, may help)")
+                f"from the exact statics stopped at a relative residual {size:.3g} (the exact "
+                "glide exists; with so few links the lumped one may not: take more)")
         return unknowns
 
 
