@@ -16,8 +16,9 @@ import pytest
 from scipy.optimize import fsolve
 
 import tethercs as tc
-from tethercs.free_nonlinear import FreeFlightModel
+from cli_helpers import one_line_error, run
 from systems import curves, glider, heavy_glide
+from tethercs.free_nonlinear import FreeFlightModel
 
 G = 9.80665
 
@@ -340,3 +341,15 @@ def test_bad_simulation_options_are_refused_by_name():
         with pytest.raises(tc.CaseError) as err:
             model.simulate(**kwargs)
         assert err.value.field == field
+
+
+def test_the_command_line_writes_the_glides_lumped_model(capsys, tmp_path):
+    path = tmp_path / "glide.npz"
+    code, out, _ = run(capsys, "statespace", "parafoil_payload", "--plane", "longitudinal",
+                       "--elements", "4", "-o", str(path))
+    assert code == 0 and "payload_slope" in out
+    with np.load(path, allow_pickle=False) as data:
+        assert data["A"].shape == (2 * (2 * 4 + 3),) * 2
+    line = one_line_error(*run(capsys, "statespace", "parafoil_payload", "--plane",
+                               "lateral", "-o", str(tmp_path / "x.npz"))[::2])
+    assert "plane" in line and "glide path" in line
