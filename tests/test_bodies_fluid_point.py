@@ -13,15 +13,11 @@ nonlinear model's fluid at the upper one (as before) the dominant in-plane root 
 
 import dataclasses
 
-import numpy as np
 import pytest
 
 import tethercs as tc
+from convergence import assert_extrapolates_to, slowest_oscillatory
 from tethercs.junction_statics import fluid_height
-
-
-def _nearest(values, targets):
-    return np.array([values[np.argmin(np.abs(values - t))] for t in targets])
 
 
 @pytest.fixture(scope="module")
@@ -48,8 +44,5 @@ def test_linearisation_converges_to_the_exact_roots(apart, plane):
     sys, models = apart
     rs = tc.roots(sys, plane, in_plane="coupled")
     assert rs.certified
-    exact = rs.roots[rs.roots.imag > 1e-6]
-    exact = exact[np.argsort(np.abs(exact))][:3]
-    coarse, fine = (_nearest(models[n].eigenvalues(plane), exact) for n in (32, 64))
-    assert np.all(np.abs(fine / exact - 1.0) < 1e-2)
-    np.testing.assert_array_less(np.abs((4.0 * fine - coarse) / 3.0 / exact - 1.0), 2e-5)
+    coarse, fine = (models[n].eigenvalues(plane) for n in (32, 64))
+    assert_extrapolates_to(coarse, fine, slowest_oscillatory(rs), fine_bar=1e-2)

@@ -13,10 +13,7 @@ import numpy as np
 import pytest
 
 import tethercs as tc
-
-
-def _nearest(values, targets):
-    return np.array([values[np.argmin(np.abs(values - t))] for t in targets])
+from convergence import assert_extrapolates_to, nearest, slowest_oscillatory
 
 
 @pytest.mark.parametrize("plane", tc.PLANES)
@@ -26,14 +23,9 @@ def test_string_lumped_converges_with_a_point_body(plane, position):
     if position is not None:  # a quarter of the way up (a piece of 1 in 4 of the links)
         sys = sys.replace("cable.bodies.payload.position", position * 0.3048)
     rs = tc.roots(sys, plane, in_plane="delaurier")
-    exact = rs.roots[rs.roots.imag > 1e-6]
-    exact = exact[np.argsort(np.abs(exact))][:3]
-    coarse, fine = (_nearest(np.linalg.eigvals(tc.lumped_ss(sys, plane, n,
-                                                            in_plane="delaurier").A), exact)
+    coarse, fine = (np.linalg.eigvals(tc.lumped_ss(sys, plane, n, in_plane="delaurier").A)
                     for n in (20, 40))
-    assert np.all(np.abs(fine / exact - 1.0) < 3e-3)
-    extrapolated = (4.0 * fine - coarse) / 3.0
-    np.testing.assert_array_less(np.abs(extrapolated / exact - 1.0), 2e-5)
+    assert_extrapolates_to(coarse, fine, slowest_oscillatory(rs), fine_bar=3e-3)
 
 
 def test_a_body_of_nothing_is_the_plain_cable():
@@ -47,7 +39,7 @@ def test_a_body_of_nothing_is_the_plain_cable():
                 for s in (plain, nothing))
         slow = a[np.abs(a) < 1.0]
         assert slow.size >= 4
-        assert np.allclose(_nearest(b, slow), slow, rtol=3e-6, atol=0)
+        assert np.allclose(nearest(b, slow), slow, rtol=3e-6, atol=0)
 
 
 def test_bodies_the_lumped_model_cannot_take_are_refused():

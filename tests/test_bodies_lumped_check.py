@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import tethercs as tc
+from convergence import assert_extrapolates_to, nearest, slowest_oscillatory
 
 RHO, U, G = 1.225, 5.5, 9.80665
 L, D, RC, K, CA0, CA = 300.0, 0.01, 0.1, 1.2, 0.01, 1.0
@@ -128,11 +129,6 @@ class Lumped:
         return out
 
 
-
-def _nearest(values, targets):
-    return np.array([values[np.argmin(np.abs(values - t))] for t in targets])
-
-
 @pytest.fixture(scope="module")
 def lumped_roots():
     eq = system().equilibrium()
@@ -143,11 +139,8 @@ def lumped_roots():
 @pytest.mark.parametrize("plane", tc.PLANES)
 def test_coupled_junction_against_the_lumped_model(lumped_roots, plane):
     rs = tc.roots(system(), plane)
-    exact = rs.roots[rs.roots.imag > 1e-6]
-    exact = exact[np.argsort(np.abs(exact))][:3]
-    coarse, fine = (_nearest(lumped_roots[n][plane], exact) for n in (40, 80))
-    extrapolated = (4.0 * fine - coarse) / 3.0
-    np.testing.assert_array_less(np.abs(extrapolated / exact - 1.0), 2e-5)
+    exact = slowest_oscillatory(rs)
+    assert_extrapolates_to(lumped_roots[40][plane], lumped_roots[80][plane], exact)
     if plane == "longitudinal":  # the paper's theory neglects the kink: it is far off
         paper = tc.roots(system("delaurier"), plane).roots
-        assert np.max(np.abs(_nearest(paper, exact) / exact - 1.0)) > 1e-3
+        assert np.max(np.abs(nearest(paper, exact) / exact - 1.0)) > 1e-3

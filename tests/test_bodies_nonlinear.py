@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import tethercs as tc
+from convergence import assert_extrapolates_to, nearest, slowest_oscillatory
 from tethercs.junctions import link_lengths
 from tethercs.signals import NONLINEAR_INPUTS
 
@@ -20,10 +21,6 @@ def windy_payload(**kw):
     body = tc.PointBody(name="drogue", position=kw.pop("position", 150.0), mass=5.0,
                         drag_area=3.0, added_mass=2.0, **(kw or {"buoyancy": 10.0}))
     return s.replace("cable.bodies", (body,))
-
-
-def _nearest(values, targets):
-    return np.array([values[np.argmin(np.abs(values - t))] for t in targets])
 
 
 @pytest.fixture(scope="module")
@@ -36,12 +33,9 @@ def linearised():
 def test_linearisation_converges_to_the_coupled_theory(linearised, plane):
     sys, models = linearised
     rs = tc.roots(sys, plane, in_plane="coupled")
-    exact = rs.roots[rs.roots.imag > 1e-6]
-    exact = exact[np.argsort(np.abs(exact))][:3]
-    coarse, fine = (_nearest(models[n].eigenvalues(plane), exact) for n in (32, 64))
-    assert np.all(np.abs(fine / exact - 1.0) < 2e-3)  # second order: 1e-3 at 64 links
-    extrapolated = (4.0 * fine - coarse) / 3.0
-    np.testing.assert_array_less(np.abs(extrapolated / exact - 1.0), 2e-5)
+    coarse, fine = (models[n].eigenvalues(plane) for n in (32, 64))
+    # second order: 1e-3 at 64 links
+    assert_extrapolates_to(coarse, fine, slowest_oscillatory(rs), fine_bar=2e-3)
 
 
 def test_lumped_ss_coupled_with_a_body(linearised):
@@ -50,7 +44,7 @@ def test_lumped_ss_coupled_with_a_body(linearised):
     ev = np.linalg.eigvals(G.A)
     ref = models[32].eigenvalues("longitudinal")
     slow = ref[(np.abs(ref) < 3.0) & (ref.imag > 1e-6)]
-    assert np.allclose(_nearest(ev, slow), slow, rtol=1e-7)  # stiff links: round-off
+    assert np.allclose(nearest(ev, slow), slow, rtol=1e-7)  # stiff links: round-off
 
 
 def test_a_node_sits_on_each_body():

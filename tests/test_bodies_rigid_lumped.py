@@ -10,12 +10,9 @@ import numpy as np
 import pytest
 
 import tethercs as tc
+from convergence import assert_extrapolates_to, nearest, slowest_oscillatory
 from systems import double_pendulum_lagrangian, double_pendulum_system
 from tethercs.signals import NONLINEAR_INPUTS
-
-
-def _nearest(values, targets):
-    return np.array([values[np.argmin(np.abs(values - t))] for t in targets])
 
 
 def tandem():
@@ -107,11 +104,8 @@ def test_linearisation_converges_to_the_exact_roots(tandem_models, plane):
     sys, models = tandem_models
     rs = tc.roots(sys, plane, in_plane="coupled")
     assert rs.certified
-    exact = rs.roots[rs.roots.imag > 1e-6]
-    exact = exact[np.argsort(np.abs(exact))][:3]
-    coarse, fine = (_nearest(models[n].eigenvalues(plane), exact) for n in (32, 64))
-    assert np.all(np.abs(fine / exact - 1.0) < 1e-2)
-    np.testing.assert_array_less(np.abs((4.0 * fine - coarse) / 3.0 / exact - 1.0), 2e-5)
+    coarse, fine = (models[n].eigenvalues(plane) for n in (32, 64))
+    assert_extrapolates_to(coarse, fine, slowest_oscillatory(rs), fine_bar=1e-2)
 
 
 def _three_bodies():
@@ -194,7 +188,7 @@ def test_papers_lumped_converges_to_the_exact_roots_laterally():
     rs = tc.roots(sys, "lateral")
     exact = rs.roots[rs.roots.imag > 1e-6]
     exact = exact[np.argsort(np.abs(exact))][:4]
-    coarse, fine = (_nearest(np.linalg.eigvals(tc.lumped_ss(sys, "lateral", n).A), exact)
+    coarse, fine = (nearest(np.linalg.eigvals(tc.lumped_ss(sys, "lateral", n).A), exact)
                     for n in (40, 80))
     assert np.all(np.abs(fine / exact - 1.0) > 1e-6)  # a real discretisation error
     np.testing.assert_array_less(np.abs((4.0 * fine - coarse) / 3.0 / exact - 1.0), 2e-7)
