@@ -17,6 +17,7 @@ from scipy.optimize import fsolve
 
 import tethercs as tc
 from cli_helpers import one_line_error, run
+from convergence import nearest
 from systems import curves, glider, heavy_glide
 from tethercs.free_nonlinear import FreeFlightModel
 
@@ -105,9 +106,8 @@ def test_the_heavy_line_roots_converge_in_n_and_the_two_translations_are_zero(he
         eigs[n] = values[2:]
     wanted = eigs[40][(eigs[40].imag >= 0) & (np.abs(eigs[40]) < 5.0)]
     assert len(wanted) == 6
-    for root in wanted:
-        r10, r20, r40 = (e[np.argmin(np.abs(e - root))] for e in eigs.values())
-        assert abs((r10 - r20) / (r20 - r40) - 4.0) < 0.2, root
+    r10, r20, r40 = (nearest(e, wanted) for e in eigs.values())
+    assert np.all(np.abs((r10 - r20) / (r20 - r40) - 4.0) < 0.2)
     assert all(np.all(v[1:].real < 0) for v in eigs.values())
 
 
@@ -211,9 +211,8 @@ def test_the_massless_line_limit_meets_two_bodies_on_a_rigid_string():
         assert math.atan2(x[model.nodes + 1] - x[model.nodes], x[1] - x[0]) \
             == pytest.approx(beta, abs=1e-9)  # the first link's angle
         found[stretch] = model.eigenvalues()
-    for root in ref[2:]:
-        coarse, fine = (v[np.argmin(np.abs(v - root))] for v in found.values())
-        assert abs((10 * fine - coarse) / 9 - root) < 1e-6 * abs(root), (root, coarse, fine)
+    coarse, fine = (nearest(v, ref[2:]) for v in found.values())
+    np.testing.assert_array_less(np.abs((10 * fine - coarse) / 9 / ref[2:] - 1.0), 1e-6)
 
 
 def test_the_complex_step_jacobian_against_central_differences():
@@ -262,7 +261,7 @@ def test_as_the_lift_vanishes_the_glide_model_meets_the_vertical_one():
         assert abs(model.path_angle - vertical.path_angle) < 7.5 * lift
         assert model.speed == pytest.approx(vertical.speed, rel=lift**2)
         values = model.eigenvalues()
-        gap = max(abs(values[np.argmin(np.abs(values - r))] - r) / abs(r) for r in target[2:])
+        gap = np.max(np.abs(nearest(values, target[2:]) / target[2:] - 1.0))
         assert gap < 10 * lift
         gaps.append(gap)
     assert 8.0 < gaps[0] / gaps[1] < 12.0
