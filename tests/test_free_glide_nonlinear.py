@@ -270,6 +270,8 @@ def test_as_the_lift_vanishes_the_glide_model_meets_the_vertical_one():
 # -- the lumped model, the simulation, the refusals -------------------------------------------
 
 def test_lumped_ss_of_a_glide_is_the_nonlinear_models_linearisation():
+    import control
+
     sys = tc.load_case("parafoil_payload")
     G = tc.lumped_ss(sys, "longitudinal", elements=6)
     model = FreeFlightModel(sys, 6, stretch=1e-7)
@@ -282,6 +284,8 @@ def test_lumped_ss_of_a_glide_is_the_nonlinear_models_linearisation():
     one = tc.lumped_ss(sys, "longitudinal", 6, inputs="payload_F_x", outputs=["theta"])
     assert np.array_equal(np.asarray(one.C), C[[2]])
     assert G.name == "free_longitudinal_glide_lumped6"
+    nl = tc.free_nonlinear_system(sys, 6, stretch=1e-7)  # control.linearize: exact too
+    assert np.array_equal(np.asarray(control.linearize(nl, nl.x_eq, nl.u_eq).A), A)
 
 
 def test_a_pulse_on_the_payload_swings_it_and_the_glide_recovers():

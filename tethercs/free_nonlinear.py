@@ -618,9 +618,11 @@ class FreeFlightModel:
         return ["x_cm", "z_cm", "theta", "x_A", f"{low}_x_cm", f"{low}_z_cm",
                 f"{low}_slope"] + ([f"{low}_theta"] if self.foot is not None else [])
 
-    def jacobians(self):
-        """``A, B, C, D`` at the steady flight, by the complex step: exact to round-off."""
-        x0, u0 = self.steady_state(), np.zeros(self.input_size)
+    def jacobians(self, x0=None, u0=None):
+        """``A, B, C, D`` at a state and input (default the steady flight), by the complex
+        step: exact to round-off."""
+        x0 = self.steady_state() if x0 is None else np.asarray(x0, float)
+        u0 = np.zeros(self.input_size) if u0 is None else np.asarray(u0, float)
         A = _complex_step(lambda x: self.derivative(x, u0), x0)
         B = _complex_step(lambda u: self.derivative(x0, u), u0)
         C = _complex_step(self.outputs, x0)
@@ -768,9 +770,8 @@ def free_nonlinear_system(sys, elements=20, *, stretch=1e-6, axial_damping=1.0, 
     -------
     control.NonlinearIOSystem
         (The links are stiff: integrate with an implicit method, e.g.
-        ``solve_ivp_method="BDF"``, or ``nl.model.simulate``; linearise with
-        ``nl.model.linearize()``, exact by the complex step, rather than
-        ``control.linearize``'s differences.) Inputs ``F_x, F_z, M_y, <lower>_F_x,
+        ``solve_ivp_method="BDF"``, or ``nl.model.simulate``; ``control.linearize(nl,
+        nl.x_eq, nl.u_eq)`` is exact, by the complex step.) Inputs ``F_x, F_z, M_y, <lower>_F_x,
         <lower>_F_z`` (a rigid lower body adds ``<lower>_M_y``); outputs ``x_cm, z_cm, theta,
         x_A, <lower>_x_cm, <lower>_z_cm, <lower>_slope`` (a rigid lower body adds
         ``<lower>_theta``, its pitch: the payload's pointing); ``x_eq``, ``u_eq`` the steady
@@ -791,13 +792,40 @@ def free_nonlinear_system(sys, elements=20, *, stretch=1e-6, axial_damping=1.0, 
     >>> nl.model.kind, nl.input_labels[3:]
     ('glide', ['payload_F_x', 'payload_F_z'])
     """
-    import control
-
     model = FreeFlightModel(sys, elements, stretch, axial_damping)
-    nl = control.nlsys(
-        lambda t, x, u, params: model.derivative(x, u),
-        lambda t, x, u, params: model.outputs(x),
-        inputs=model.input_names, outputs=model.output_names, states=model.state_names,
-        name=name or f"free_nonlinear{model.n}")
+    nl = _free_io_system_class()(model, name or f"free_nonlinear{model.n}")
     nl.x_eq, nl.u_eq, nl.model = model.steady_state(), np.zeros(model.input_size), model
     return nl
+
+
+def _free_io_system_class():
+    """A ``control.NonlinearIOSystem`` whose ``linearize`` (reached by
+    ``control.linearize``) is the model's exact one (built on first use: python-control
+    is imported late)."""
+    import control
+
+    class FreeFlightIOSystem(control.NonlinearIOSystem):
+        def __init__(self, model, name):
+            super().__init__(lambda t, x, u, params: model.derivative(x, u),
+                             lambda t, x, u, params: model.outputs(x),
+                             inputs=model.input_names, outputs=model.output_names,
+                             states=model.state_names, name=name)
+
+        def linearize(self, x0=None, u0=None, t=0, params=None, eps=None, copy_names=False,
+                      **kwargs):
+            """The exact linearisation at a state and input (default the steady flight);
+            ``eps``, ``t`` and ``params`` are accepted and ignored (no differences are taken;
+            the model is time-invariant)."""
+            if isinstance(x0, control.OperatingPoint):
+                x0, u0 = x0.states, x0.inputs if u0 is None else u0
+            if u0 is not None and np.ndim(u0) == 0:
+                u0 = np.full(self.ninputs, float(u0))
+            linear = control.StateSpace(
+                *self.model.jacobians(x0, u0), remove_useless_states=False,
+                states=list(self.state_labels), inputs=list(self.input_labels),
+                outputs=list(self.output_labels), name=f"{self.name}_linearized")
+            if copy_names:
+                linear._copy_names(self, prefix_suffix_name="linearized")
+            return control.StateSpace(linear, **kwargs) if kwargs else linear
+
+    return FreeFlightIOSystem
