@@ -49,7 +49,7 @@ def test_the_lumped_steady_glide_converges_to_the_exact_statics_as_n_squared(hea
     """V, gamma, both trims, the tensions at the ends and the middle, the top attachment's
     position: errors fall by 4 per doubling (3.9-4.1 measured), and 20/40 links
     extrapolated meet the exact statics to 1e-6 (relative; angles in rad; measured 1.2e-7
-    for the end tensions, 3e-10 and below for the rest)."""
+    for the end tensions, 5e-10 and below for the rest)."""
     sys, models = heavy
     eq = sys.equilibrium()
     L = sys.cable.length
