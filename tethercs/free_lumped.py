@@ -155,8 +155,9 @@ def glide_lumped_ss(sys, plane="longitudinal", elements=40, *, inputs=None, outp
         ``2 (2 N + 3)`` states (a point lower body; a rigid one 2 (2 N + 5)): the nodes'
         forward positions and heights, the bodies' ``X, Z, theta``, then their rates. Its
         links stretch by 1e-7 at the largest tension, so the state matrix holds their fast
-        axial modes (up to 1e5-1e6 rad/s on a short riser): for its roots take
-        ``FreeFlightModel(sys, N).eigenvalues()``, which solves them accurately.
+        axial modes (4e7 rad/s with 40 links on ``parafoil_payload``'s 6 m riser): for its
+        roots take ``FreeFlightModel(sys, N, stretch=1e-7).eigenvalues()``, which solves them
+        accurately; for a small model, :func:`tethercs.lumped.balanced_truncation`.
     """
     import control
 
@@ -166,10 +167,9 @@ def glide_lumped_ss(sys, plane="longitudinal", elements=40, *, inputs=None, outp
                         "path (the plane of the path and the lift; the lateral plane's lumped "
                         "model is not built yet)")
     model = FreeFlightModel(sys, int(elements), GLIDE_STRETCH)
-    G = model.linearize()
     rows = _selected(outputs, model.output_names, "outputs")
     cols = _selected(inputs, model.input_names, "inputs")
-    A, B, C, D = (np.asarray(m) for m in (G.A, G.B, G.C, G.D))
+    A, B, C, D = model.jacobians()
     return control.ss(A, B[:, cols], C[rows], D[np.ix_(rows, cols)],
                       inputs=[model.input_names[i] for i in cols],
                       outputs=[model.output_names[i] for i in rows], states=model.state_names,
