@@ -267,6 +267,26 @@ def test_as_the_lift_vanishes_the_glide_model_meets_the_vertical_one():
     assert 8.0 < gaps[0] / gaps[1] < 12.0
 
 
+def test_the_line_carries_no_added_fluid_along_itself():
+    """A float and a sinker on 50 m of heavy line in water, the vertical path: the heave root
+    of the lumped model (10 and 20 links) is the axial motion's -c/M, M without the line's
+    added mass (100 kg of 700), to 2e-7 (the links' stretch); with the added mass along the
+    line too it would be 14 % slower."""
+    sys = tc.TetheredSystem(
+        cable=tc.Cable(length=50.0, diameter=0.05, mass_per_length=4.0,
+                       normal_drag_coefficient=1.2, tangential_drag_coefficient=0.01),
+        body=tc.Body(mass=200.0, buoyancy=6000.0, inertia=tc.Inertia(50.0, 60.0, 40.0),
+                     attachment=tc.Point(0.0, 0.5), reference_length=2.0, reference_area=2.0,
+                     aerodynamics=curves(cd=(0.8,))),
+        environment=tc.Environment(fluid="constant", density=1025.0),
+        lower_end=tc.LowerEnd(kind="free", altitude=0.0, body=tc.FreePointBody(
+            mass=300.0, drag_area=0.5, name="sinker")))
+    heave = tc.free_axial_motion(sys).heave_root
+    for n in (10, 20):
+        values = FreeFlightModel(sys, n, stretch=1e-7).eigenvalues()
+        assert nearest(values, [heave])[0] == pytest.approx(heave, rel=2e-7)
+
+
 # -- the lumped model, the simulation, the refusals -------------------------------------------
 
 def test_lumped_ss_of_a_glide_is_the_nonlinear_models_linearisation():

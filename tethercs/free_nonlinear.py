@@ -5,8 +5,9 @@ at the flight speed: this model lives in that frame (its density frozen at the a
 each point when the flight was steady), in the vertical plane of the flight (x forward along
 the path's horizontal, z up; on the vertical path the top body's x-z plane: a vertical stream
 makes every vertical plane alike). The line is ``N`` elastic links (stiff: ``stretch`` is the
-strain at the largest tension), the nodes carry the line's mass and added mass (isotropic),
-each link Hoerner's loads in its own relative velocity (cross-flow drag
+strain at the largest tension), the nodes carry the line's mass and each link's added mass
+across it (none along it: a line moving along itself carries no fluid), each link Hoerner's
+loads in its own relative velocity (cross-flow drag
 ``rho d K |V_n| V_n / 2``, skin friction ``rho d_t C_a0 |V_t| V_t / 2``) and its weight in the
 fluid. A point lower body is node 0 (its drag ``rho A |V| V / 2``, weight, buoyancy); a rigid
 one (``inertia`` and ``attachment``: a gondola with its pitch, the payload's pointing) is a
@@ -164,9 +165,18 @@ class _RigidEnd:
         return max(1.0, *(float(_norm(r - self.r_centre)) for r in (
             self.r_attach, self.r_buoy, np.zeros(2))))
 
-    def accelerations(self, q, v, line_force, inputs, stream):
+    def mass_matrix(self, q, added):
+        """The 3 x 3 mass matrix on ``(X, Z, theta)`` with ``added`` (2 x 2) at the
+        attachment (the half link's added mass across the link), and the attachment's
+        Jacobian."""
+        _, dA = self.point(q, self.r_attach)
+        J = np.array([[1.0, 0.0, dA[0]], [0.0, 1.0, dA[1]]], dtype=dA.dtype)
+        return np.diag([self.mass, self.mass, self.inertia]) + J.T @ added @ J, J
+
+    def accelerations(self, q, v, line_force, inputs, stream, added):
         """(X'', Z'', theta'') under the line's force at the attachment and ``inputs``
-        (F_x, F_z, M_y at the body's own mass centre)."""
+        (F_x, F_z, M_y at the body's own mass centre), with the added mass ``added`` at the
+        attachment (its centripetal acceleration ``-(A - X) theta'^2`` included)."""
         A, _ = self.point(q, self.r_attach)
         B, _ = self.point(q, self.r_buoy)
         C, _ = self.point(q, np.zeros(2))
@@ -176,7 +186,9 @@ class _RigidEnd:
         centre = q[:2]
         moment = inputs[2] + aero_moment + sum(_cross(r - centre, f) for r, f in loads)
         force = sum(f for _, f in loads)
-        return np.concatenate([force / self.mass, [moment / self.inertia]])
+        M, J = self.mass_matrix(q, added)
+        turning = J.T @ (added @ ((A - centre) * v[2] * v[2]))
+        return np.linalg.solve(M, np.concatenate([force, [moment]]) + turning)
 
     def outputs(self, q):
         """The body's own mass centre (x, z) and the attachment (x, z)."""
@@ -419,7 +431,8 @@ class FreeFlightModel:
         self.h = self.length / n
         self.rho_links, self.rho_low, self.rho_top = path.rho_links, path.rho_low, path.rho_top
         self.weight = cable.weight_per_length(self.rho_links, self.gravity)  # per length
-        self.mass = cable.virtual_mass_per_length(self.rho_links) * self.h  # per link
+        self.mass = np.full(self.n, cable.mass_per_length * self.h)  # per link, its own
+        self.added = cable.virtual_mass_per_length(self.rho_links) * self.h - self.mass
         self.skin = 0.5 * self.rho_links * cable.friction_length \
             * cable.tangential_drag_coefficient  # per length per U^2
         self.cross = 0.5 * self.rho_links * cable.diameter * cable.normal_drag_coefficient
@@ -438,11 +451,12 @@ class FreeFlightModel:
         masses (a point lower body's node 0 with its mass and added mass)."""
         sys, g, path = self.system, self.gravity, self.path
         self.top, self.lower = path.top, path.lower
-        self.top_body = _RigidEnd(sys.body, 0.5 * self.mass[-1],
+        half = 0.5 * self.mass  # a body carries its half link's own mass
+        self.top_body = _RigidEnd(sys.body, half[-1],
                                   path.aerodynamics(sys.body, self.top, self.rho_top),
                                   self.top.buoyancy_force(self.rho_top, g), g)
         low = sys.lower_end.body
-        self.foot = (_RigidEnd(low, 0.5 * self.mass[0],
+        self.foot = (_RigidEnd(low, half[0],
                                path.aerodynamics(low, self.lower, self.rho_low),
                                self.lower.buoyancy_force(self.rho_low, g), g)
                      if low.is_rigid else None)
@@ -450,7 +464,23 @@ class FreeFlightModel:
         node[1:] = 0.5 * (self.mass[:-1] + self.mass[1:])
         node[0] = self.lower.mass + getattr(low, "added_mass", 0.0) + 0.5 * self.mass[0]
         self.first = 0 if self.foot is None else 1  # the first free node
-        self.node_mass = node[self.first:]
+        self.node_mass = node[self.first:]  # isotropic; the links' added mass across them
+
+    def _added_masses(self, t):
+        """The 2 x 2 added masses at the nodes 0..n with the links' unit vectors ``t``: half
+        of each adjacent link's added mass across that link (a line moving along itself
+        carries no fluid)."""
+        across = np.eye(2) - t[:, :, None] * t[:, None, :]
+        half = 0.5 * self.added[:, None, None] * across
+        blocks = np.zeros((self.n + 1, 2, 2), dtype=t.dtype)
+        blocks[:-1] += half
+        blocks[1:] += half
+        return blocks
+
+    def _node_masses(self, added):
+        """Each free node's 2 x 2 mass matrix: its own (and a point lower body's) isotropic
+        mass and its added mass (:meth:`_added_masses`)."""
+        return added[self.first:self.n] + self.node_mass[:, None, None] * np.eye(2)
 
     # -- geometry and loads -------------------------------------------------------------
 
@@ -478,10 +508,29 @@ class FreeFlightModel:
 
     @property
     def coordinate_masses(self):
-        """Each coordinate's mass (the nodes', the bodies' masses and pitch inertias)."""
+        """Each coordinate's mass (the nodes' isotropic, the bodies' masses and pitch
+        inertias): the scale of its force."""
         bodies = [b for b in (self.top_body, self.foot) if b is not None]
         return np.concatenate([self.node_mass, self.node_mass] + [
             [b.mass, b.mass, b.inertia] for b in bodies])
+
+    def mass_matrix(self):
+        """The coordinates' mass matrix at the steady flight: the free nodes' 2 x 2 blocks
+        (forward and up), the bodies' 3 x 3 (their masses, pitch inertias and the added mass
+        of their half links)."""
+        m, x = self.nodes, self.steady_state()
+        added = self._added_masses(self._links(*self._line_nodes(x))[0])
+        (_, _), (top_q, _), (foot_q, _) = self._split(x)
+        M = np.zeros((self.coordinates, self.coordinates))
+        blocks = self._node_masses(added)
+        j = np.arange(m)
+        for a in range(2):
+            for b in range(2):
+                M[a * m + j, b * m + j] = blocks[:, a, b]
+        M[2 * m:2 * m + 3, 2 * m:2 * m + 3] = self.top_body.mass_matrix(top_q, added[-1])[0]
+        if self.foot is not None:
+            M[2 * m + 3:, 2 * m + 3:] = self.foot.mass_matrix(foot_q, added[0])[0]
+        return M
 
     @property
     def force_scale(self):
@@ -555,7 +604,9 @@ class FreeFlightModel:
         force = np.zeros((n + 1, 2), dtype=np.result_type(state, stream, inputs))
         force[:-1] += pull[:, None] * t + 0.5 * load
         force[1:] += -pull[:, None] * t + 0.5 * load
-        top_acc = self.top_body.accelerations(top_q, top_v, force[n], inputs[:3], stream)
+        added = self._added_masses(t)
+        top_acc = self.top_body.accelerations(top_q, top_v, force[n], inputs[:3], stream,
+                                              added[n])
         if self.foot is None:  # node 0 is the point lower body
             low = self.lower
             v_low = stream - vel[0]
@@ -564,8 +615,9 @@ class FreeFlightModel:
             force[0] += inputs[3:5]
             foot_acc = np.zeros(0)
         else:
-            foot_acc = self.foot.accelerations(foot_q, foot_v, force[0], inputs[3:6], stream)
-        free = force[self.first:n] / self.node_mass[:, None]
+            foot_acc = self.foot.accelerations(foot_q, foot_v, force[0], inputs[3:6], stream,
+                                               added[0])
+        free = np.linalg.solve(self._node_masses(added), force[self.first:n, :, None])[..., 0]
         acc = np.concatenate([free[:, 0], free[:, 1], top_acc, foot_acc])
         return np.concatenate([state[self.coordinates:], acc])
 
@@ -649,9 +701,10 @@ class FreeFlightModel:
         """
         from scipy.linalg import eig, lu_factor, lu_solve
 
-        A, masses = self.jacobian(), self.coordinate_masses
-        A[self.coordinates:] *= masses[:, None]
-        B = np.diag(np.concatenate([np.ones(masses.size), masses]))
+        A, M = self.jacobian(), self.mass_matrix()
+        size = self.coordinates
+        A[size:] = M @ A[size:]  # the forces' Jacobian (no M' F term: F = 0 at rest)
+        B = np.block([[np.eye(size), np.zeros((size, size))], [np.zeros((size, size)), M]])
         values, vectors = eig(A, B)
         limit = 1e-3 * np.max(np.abs(values))
         for k in np.flatnonzero(np.abs(values) < limit):
