@@ -1140,6 +1140,10 @@ class _CableLoads:
         return cls(*(np.array([getattr(e, f.name) for e in each])[:, None]
                      for f in dataclasses.fields(cls)))
 
+    def rows(self, index):
+        """The stacked loads of the systems ``index`` (column arrays)."""
+        return _CableLoads(*(getattr(self, f.name)[index] for f in dataclasses.fields(self)))
+
     def slopes(self, tension, angle, density, sin, cos, speed_squared=None):
         """dT/ds, dphi/ds, dX/ds, dZ/ds at the given tension, elevation and fluid density (and
         squared wind speed, where it varies along the cable)."""
@@ -1598,9 +1602,10 @@ class _BatchShooting:
                 break
             bodies = {}
             for i in pending:
-                try:  # the fluid at the centre of buoyancy, as for one system
+                try:  # the fluid at the centre of buoyancy, as for one system; after the
+                    # first pass the pitch is searched near the last one (the top moved)
                     bodies[i] = _body_state(self.systems[i].environment, self.trims[i],
-                                            self.tops[i])
+                                            self.tops[i], near=iteration > 1)
                 except EquilibriumError:
                     self._fallback(i)
             pending = [i for i in pending if i in bodies]
@@ -1755,7 +1760,7 @@ class _ChebyshevCable:
                                                              self.lengths[j])
         pieces = self.coefficients.shape[2]
         s = np.linspace(length, 0.0, 4 * pieces * _BATCH_NODES + 1)
-        below = np.nonzero(np.sin(dense(s)[1]) <= 0)[0]
+        below = np.nonzero(np.sin(dense.component(s, 1)) <= 0)[0]
         if not below.size or below[0] == 0:
             return None
         hi, lo = s[below[0] - 1], s[below[0]]  # elevation > 0 at hi, <= 0 at lo
@@ -1766,7 +1771,7 @@ class _ChebyshevCable:
         if np.any(self.tails[j, :piece] > self.rtol) or self.tails[j, piece] > 1e-2:
             return None
         fine = np.linspace(hi, lo, 1025)
-        angle = dense(fine)[1]
+        angle = dense.component(fine, 1)
         i = max(int(np.argmax(angle <= 0)), 1)  # first sample at or below zero elevation
         lo = fine[i] + (fine[i - 1] - fine[i]) * (-angle[i]) / (angle[i - 1] - angle[i])
         return EquilibriumError(
@@ -1780,28 +1785,39 @@ class _ChebyshevCable:
         self.isa = np.array([e.fluid == "isa" for e in envs])[:, None]
         self.constant = np.array([0.0 if e.density is None else e.density for e in envs])[:, None]
 
-    def _density(self, height):
+    def _density(self, height, rows):
+        """The density at the heights (n, nodes) of the systems ``rows``; a system whose
+        cable leaves the density model is flagged."""
         from .atmosphere import ISA_CEILING, isa_density
 
-        if not self.isa.any():
-            return np.broadcast_to(self.constant, height.shape)
-        altitude = self.ground + height
+        isa, constant = self.isa[rows], self.constant[rows]
+        if not isa.any():
+            return np.broadcast_to(constant, height.shape)
+        altitude = self.ground[rows] + height
         inside = np.isfinite(altitude) & (altitude >= -5000.0) & (altitude <= ISA_CEILING)
-        self.ok &= inside.all(axis=1) | ~self.isa[:, 0]
+        self.ok[rows] &= inside.all(axis=1) | ~isa[:, 0]
         rho = isa_density(np.where(inside, altitude, 0.0))
-        return np.where(self.isa, rho, self.constant)
+        return np.where(isa, rho, constant)
 
     def _picard(self, y, start, factor, integral, rtol):
-        loads = self.loads
+        """The Picard iteration on one piece. Each system iterates until its own change
+        settles: a slow one (a nearly slack anchor end) holds up no other, and a system
+        flagged is dropped."""
+        y = y.copy()
+        change = np.full(len(y), np.inf)
+        rows = np.nonzero(self.ok)[0]
         for _ in range(_PICARD_ITERATIONS):
-            with np.errstate(all="ignore"):
-                slopes = loads.slopes(y[:, 0], y[:, 1], self._density(y[:, 3]), np.sin, np.cos)
-                new = start[:, :, None] + np.stack(slopes, axis=1) @ (integral.T) * factor[
-                    :, :, None]
-            change = np.max(np.abs(new - y) / self.scale, axis=(1, 2))
-            y = new
-            if not np.any(change[self.ok] > 0.01 * rtol):
+            if not rows.size:
                 break
+            loads, state = self.loads.rows(rows), y[rows]
+            with np.errstate(all="ignore"):
+                slopes = loads.slopes(state[:, 0], state[:, 1],
+                                      self._density(state[:, 3], rows), np.sin, np.cos)
+                new = start[rows, :, None] + np.stack(slopes, axis=1) @ integral.T * factor[
+                    rows, :, None]
+            change[rows] = np.max(np.abs(new - state) / self.scale[rows], axis=(1, 2))
+            y[rows] = new
+            rows = rows[self.ok[rows] & (change[rows] > 0.01 * rtol)]  # a NaN change stops
         self.ok &= np.isfinite(change) & (change <= 0.01 * rtol)
         return y
 
@@ -1856,3 +1872,17 @@ class _PiecewiseChebyshev:
         basis = np.cos(np.arccos(np.clip(t, -1.0, 1.0))[:, None] * self._orders)
         out = np.einsum("nk,nks->sn", basis, self._by_piece[piece])
         return out.reshape((4,) + s.shape)
+
+    def component(self, s, index):
+        """One state (0 T, 1 phi, 2 X, 3 Z) at the arc lengths ``s`` (1-D), by Clenshaw's
+        rule piece by piece (what the search for a grounding point reads)."""
+        s = np.asarray(s, dtype=float)
+        pieces = self.coefficients.shape[1]
+        sigma = (1.0 - s / self.length) * pieces
+        piece = np.clip(np.floor(sigma).astype(int), 0, pieces - 1)
+        t = 2.0 * (sigma - piece) - 1.0
+        out = np.empty_like(t)
+        for p in np.unique(piece):
+            mine = piece == p
+            out[mine] = np.polynomial.chebyshev.chebval(t[mine], self.coefficients[index, p])
+        return out
