@@ -1857,30 +1857,33 @@ class _PiecewiseChebyshev:
     def __init__(self, coefficients, length):
         self.coefficients = coefficients  # (4, pieces, terms)
         self.length = length
-        self._by_piece = np.ascontiguousarray(coefficients.transpose(1, 2, 0))  # (p, terms, 4)
-        self._orders = np.arange(coefficients.shape[2])
+        terms = coefficients.shape[2]
+        # (terms, 4 * pieces): one column per state and piece
+        self._columns = np.ascontiguousarray(coefficients.transpose(2, 0, 1).reshape(terms, -1))
+        self._orders = np.arange(terms)
+
+    def _locate(self, s):
+        """Each arc length's piece and its coordinate t in [-1, 1] on it."""
+        pieces = self.coefficients.shape[1]
+        sigma = (1.0 - s / self.length) * pieces
+        piece = np.clip(np.floor(sigma).astype(int), 0, pieces - 1)
+        return piece, np.clip(2.0 * (sigma - piece) - 1.0, -1.0, 1.0)
 
     def __call__(self, s):
         s = np.asarray(s, dtype=float)
-        flat = s.ravel()
-        pieces = self._by_piece.shape[0]
-        sigma = (1.0 - flat / self.length) * pieces
-        piece = np.clip(np.floor(sigma).astype(int), 0, pieces - 1)
-        t = 2.0 * (sigma - piece) - 1.0
-        # T_k(t) = cos(k arccos t): the basis at all points in two array operations, then
-        # each point's own piece (the linear model asks for a few points at a time)
-        basis = np.cos(np.arccos(np.clip(t, -1.0, 1.0))[:, None] * self._orders)
-        out = np.einsum("nk,nks->sn", basis, self._by_piece[piece])
-        return out.reshape((4,) + s.shape)
+        piece, t = self._locate(s.ravel())
+        # T_k(t) = cos(k arccos t): the basis at all points in two array operations; every
+        # piece's series at every point is one small product (the linear model asks for a
+        # few dozen points at a time), of which each point keeps its own piece's
+        basis = np.cos(np.arccos(t)[:, None] * self._orders)
+        every = (basis @ self._columns).reshape(t.size, 4, -1)
+        out = every[np.arange(t.size), :, piece]
+        return out.T.reshape((4,) + s.shape)
 
     def component(self, s, index):
         """One state (0 T, 1 phi, 2 X, 3 Z) at the arc lengths ``s`` (1-D), by Clenshaw's
         rule piece by piece (what the search for a grounding point reads)."""
-        s = np.asarray(s, dtype=float)
-        pieces = self.coefficients.shape[1]
-        sigma = (1.0 - s / self.length) * pieces
-        piece = np.clip(np.floor(sigma).astype(int), 0, pieces - 1)
-        t = 2.0 * (sigma - piece) - 1.0
+        piece, t = self._locate(np.asarray(s, dtype=float))
         out = np.empty_like(t)
         for p in np.unique(piece):
             mine = piece == p
