@@ -1574,6 +1574,7 @@ class _BatchShooting:
         self.histories = [[] for _ in systems]
         self.states = [None] * len(systems)  # last pass's nodes, to start the next one
         self.pieces = [_BATCH_SEGMENTS] * len(systems)
+        self._trims_of_bodies = {}
         for i, sys in enumerate(systems):
             if not sys.environment.wind.is_uniform:
                 # the vectorised cable carries one wind speed per system: a profile is
@@ -1581,10 +1582,21 @@ class _BatchShooting:
                 self.results[i] = _solve_one(sys, rtol, guesses[i])
                 continue
             try:
-                self.trims[i] = _Trim(sys)
+                self.trims[i] = self._trim(sys)
                 self.tops[i] = self._first_top(i) if self.isa[i] else 0.0
             except EquilibriumError as exc:
                 self.results[i] = exc
+
+    def _trim(self, sys):
+        """The system's trim: a copy of the one made for its body (a map's points share their
+        body, whose pitch grid of curves and arms is then computed once; a trim only rebinds
+        its attributes, so that the copies are independent)."""
+        key = (id(sys.body), sys.environment.gravity)
+        if key not in self._trims_of_bodies:
+            self._trims_of_bodies[key] = _Trim(sys)
+        trim = copy.copy(self._trims_of_bodies[key])
+        trim._system = sys
+        return trim
 
     def _first_top(self, i):
         sys = self.systems[i]
