@@ -16,9 +16,11 @@ of the whole region. A certified search (:func:`tethercs.roots`) is made
 * at the first point of every line, and after a point without a result;
 * every ``certify_every`` points along a line (the *cadence*; default a quarter of the line,
   from 4 to 25 points, since a mode that continuation does not follow can overtake the
-  tracked one between checks): a certified search
-  of the part of the region to the right of the tracked root confirms that it is still the
-  rightmost root (or hands over to the root that overtook it);
+  tracked one between checks), on the part of the region to the right of the tracked root:
+  where the argument principle on its boundary counts exactly the roots continued into it
+  (and the tracked root stays put on twice the sections), they are all its roots and the
+  tracked one is the rightmost, the certificate a search would give; otherwise a certified
+  search of that part confirms it or hands over to the root that overtook it;
 * wherever continuation is in doubt: Newton's method did not converge, the root moved by more
   than half its modulus, or by more than 3/4 of the distance to its mirror image (a sign of a
   collision on the real axis or a jump to another mode).
@@ -717,14 +719,65 @@ class _Chunk:
         # A simple root neutral within its error (calm air: every mode is on the axis) ties
         # with roots continuation does not follow: certify which one is dominant.
         tied = track.cluster is None and abs(roots[0].real) <= error
-        if track.since_check >= self.task.certify_every or tied:
-            if not self._check(plane, step, k, lin, roots, x):
-                doubtful.append(k)
-            return
         continued = len(roots) == len(track.roots)
-        self._record(plane, k, step, lin, roots[0], segments, "continuation", certified=False,
+        method, certified = "continuation", False
+        if track.since_check >= self.task.certify_every or tied:
+            counted = (None if tied or track.cluster is not None
+                       else self._counted(plane, lin, roots, segments))
+            if counted is None:  # the certified search of the strip decides
+                if not self._check(plane, step, k, lin, roots, x):
+                    doubtful.append(k)
+                return
+            (segments, roots[0]), method, certified = counted, "checked", True
+            track.since_check = 0
+        self._record(plane, k, step, lin, roots[0], segments, method, certified=certified,
                      error=error)
         track.accept(x, roots, segments, continued, previous=old_roots[origin])
+
+    def _counted(self, plane, lin, roots, segments):
+        """The cadence check without a search: (sections, dominant root) where the continued
+        roots are certified as a search certifies its roots, else None.
+
+        The argument principle on the boundary of the check's strip (:meth:`_strip`) must
+        count exactly the continued roots inside it (so there is no other there, and the
+        rightmost of them is the dominant root: the search's certificate, the count equal
+        to the roots found), and the root must move by less than the tolerance on twice the
+        sections (the accuracy loop's test; where it moves by more than a sixteenth of it,
+        the line goes on with the doubled sections). Where either fails the certified search
+        of the strip decides: it hands over to a root that overtook, or chooses the sections
+        again.
+        """
+        from .roots import winding_number
+
+        root, pm = roots[0], lin.plane(plane)
+        strip = self._strip(plane, lin, root)
+        if strip is None:
+            return None
+        known = _distinct(np.concatenate([roots, roots.conjugate()]))
+        x0, x1, y0, y1 = strip
+        inside = ((known.real > x0) & (known.real < x1) & (known.imag > y0)
+                  & (known.imag < y1))
+        theory, order = self._in_plane(plane), self._order(lin)
+        f = _function(pm, segments, order, theory)
+        count = self._timed("certified search", lambda: winding_number(f, strip)[0])
+        if count != int(inside.sum()):
+            return None
+        refined, ok = self._timed("certified search", _track_batch, [pm], 2 * segments, order,
+                                  np.array([root]), theory)
+        change = abs(refined[0] - root) / (self.task.tolerance * max(abs(root), _pendulum(pm)))
+        if not ok[0] or change > 1.0:
+            return None
+        # the error on the sections is about the change (16/15 of it at the fourth order)
+        return (segments, root) if change <= 1.0 / 16.0 else (2 * segments, refined[0])
+
+    def _strip(self, plane, lin, root):
+        """The part of the check region right of ``root`` (less a margin of 0.3 |root|) that
+        a check certifies, or None where the root is not inside the region."""
+        region = self._check_region(plane, lin, root)
+        left = root.real - max(0.3 * abs(root), 1e-9)
+        if not (region[0] < left and root.real < region[1] and abs(root.imag) < region[3]):
+            return None
+        return (left, region[1], -0.0131 * abs(root), region[3])
 
     @staticmethod
     def _order(lin):
@@ -757,11 +810,10 @@ class _Chunk:
     def _check(self, plane, step, k, lin, candidates, x):
         """Certified search right of the tracked root; False when a full search is needed."""
         root = candidates[0]
-        region = self._check_region(plane, lin, root)
-        left = root.real - max(0.3 * abs(root), 1e-9)
-        if not (region[0] < left and root.real < region[1] and abs(root.imag) < region[3]):
+        strip = self._strip(plane, lin, root)
+        if strip is None:
             return False
-        strip = (left, region[1], -0.0131 * abs(root), region[3])
+        left = strip[0]
         rs = self._roots(plane, step, k, lin, strip)
         ranked = _ranked_rootset(rs) if rs is not None else ()
         if rs is None or not rs.certified or not len(ranked):
