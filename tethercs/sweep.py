@@ -366,7 +366,7 @@ def _chunk_sizes(n_lines, chunk_lines):
     weights = np.arange(_TARGET_CHUNKS, 0, -1)
     ends = np.round(np.cumsum(weights) / weights.sum() * n_lines).astype(int)
     sizes = np.diff(np.concatenate([[0], ends]))
-    return [int(n) for n in sizes if n > 0]
+    return sorted((int(n) for n in sizes if n > 0), reverse=True)  # rounding may swap two
 
 
 # ---------------------------------------------------------------------------------------------
