@@ -83,6 +83,9 @@ class FreePoints:
     lower_end = "free"
     fields = _FREE_EQUILIBRIUM_FIELDS
     modes = ("pendulum",)
+    # every point is searched (cadence 1): the position root, which continuation does not
+    # follow, would fail a count of the continued roots anyway
+    counted_checks = False
     _theory = _FreeTheory()
 
     @staticmethod

@@ -222,6 +222,7 @@ class AnchoredPoints:
     lower_end = "anchor"
     fields = _EQUILIBRIUM_FIELDS  # the equilibrium variables recorded
     modes = ()  # named modes followed beside the dominant roots
+    counted_checks = True  # a cadence check may certify the continued roots by their count
 
     @staticmethod
     def equilibria(systems):
@@ -722,8 +723,8 @@ class _Chunk:
         continued = len(roots) == len(track.roots)
         method, certified = "continuation", False
         if track.since_check >= self.task.certify_every or tied:
-            counted = (None if tied or track.cluster is not None
-                       else self._counted(plane, lin, roots, segments))
+            counted = (None if tied or track.cluster is not None or not
+                       self.kind.counted_checks else self._counted(plane, lin, roots, segments))
             if counted is None:  # the certified search of the strip decides
                 if not self._check(plane, step, k, lin, roots, x):
                     doubtful.append(k)
