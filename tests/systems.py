@@ -54,6 +54,27 @@ def windy_balloon(wind_speed):
     return tc.load_case("windy300").replace("environment.wind_speed", wind_speed)
 
 
+WIND_PROFILES = {
+    "uniform": {},
+    "power": dict(wind_profile="power", power_exponent=0.2),
+    "logarithmic": dict(wind_profile="logarithmic", roughness_length=0.05),
+    "table": dict(wind_profile="table", wind_heights=(0.0, 20.0, 80.0, 200.0, 400.0),
+                  wind_speeds=(2.0, 5.0, 7.0, 8.5, 9.0)),
+}
+
+
+def sheared_windy300(profile):
+    """The packaged 300 m case in the ISA, 1000 m up, the winch 2 m above the ground, in a wind
+    profile of :data:`WIND_PROFILES` (the atmosphere benchmark's cases)."""
+    import dataclasses
+
+    base = tc.load_case("windy300")
+    env = dataclasses.replace(base.environment, fluid="isa", density=None,
+                              ground_altitude=1000.0, anchor_height=2.0,
+                              **WIND_PROFILES[profile])
+    return dataclasses.replace(base, environment=env)
+
+
 def low_roots(sys, plane, limit=3.0, in_plane=None):
     """Exact roots of the upper half plane below ``limit`` rad/s, without the neutral yaw
     (``in_plane``: the longitudinal cable theory, default the case's)."""

@@ -3,8 +3,6 @@ they replace gives: the responses' section edges cut once (against a cut per cou
 trim searched near the last pitch (against the search over the full turn), and the statics'
 remembered step sizes (against a solve_ivp integration of the cable)."""
 
-import dataclasses
-
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -13,27 +11,12 @@ import tethercs as tc
 from tethercs import equilibrium as statics
 from tethercs.cable import section_edges
 from tethercs.frequency import GradedEdges
-
-PROFILES = {
-    "uniform": {},
-    "power": dict(wind_profile="power", power_exponent=0.2),
-    "logarithmic": dict(wind_profile="logarithmic", roughness_length=0.05),
-    "table": dict(wind_profile="table", wind_heights=(0.0, 20.0, 80.0, 200.0, 400.0),
-                  wind_speeds=(2.0, 5.0, 7.0, 8.5, 9.0)),
-}
-
-
-def windy(profile):
-    """The packaged 300 m case in the ISA, 1000 m up, the winch 2 m above the ground."""
-    base = tc.load_case("windy300")
-    env = dataclasses.replace(base.environment, fluid="isa", density=None,
-                              ground_altitude=1000.0, anchor_height=2.0, **PROFILES[profile])
-    return dataclasses.replace(base, environment=env)
+from systems import WIND_PROFILES as PROFILES, sheared_windy300
 
 
 @pytest.fixture(scope="module")
 def systems():
-    return {name: windy(name) for name in PROFILES}
+    return {name: sheared_windy300(name) for name in PROFILES}
 
 
 @pytest.mark.parametrize("profile", PROFILES)

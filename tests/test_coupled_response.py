@@ -52,8 +52,10 @@ def test_straight_cable_in_a_current_equals_the_paper_theory():
     """The buoyant cable straight at 72.6 deg with all drag terms (test_coupled): the coupled
     sections are block triangular with the paper's, the tangential motion stays zero and the
     gust's tangential load only changes the tension, so every pair is the paper's transfer.
-    Both with the same 16 fixed sections: they agree to rounding (measured below 1e-11)."""
-    coupled, paper = both_theories(straight_current_cable(), segments=16, tolerance=1e-10)
+    Both integrated to 1e-10 (the coupled sections take a sixth-order step, the paper's a
+    fourth-order one, so equal section counts would differ by their truncation): they agree
+    to 1e-9 (measured 4e-11)."""
+    coupled, paper = both_theories(straight_current_cable(), tolerance=1e-10)
     s = np.concatenate([1j * np.array([0.0, 0.01, 0.1, 0.5, 1.0]), [-0.05 + 0.3j, 0.02 - 1j]])
     # not the tension at the anchor: there the coupled theory's tension varies along the cable
     # (the tangent's rotation changes the friction), the paper's does not
@@ -67,7 +69,7 @@ def test_heavy_vertical_cable_in_vacuum_equals_the_paper_theory():
     off the imaginary axis; gusts load nothing (zero in both theories)."""
     sys = taut_string_system(length=100.0, tension=1000.0, mass=10.0, mass_per_length=0.5,
                              center_of_buoyancy=tc.Point(0.1, -0.3))
-    coupled, paper = both_theories(sys, segments=16, tolerance=1e-10)
+    coupled, paper = both_theories(sys, tolerance=1e-10)  # measured 8e-12
     s = np.array([-0.02 + 0.05j, -0.1 + 1.0j, -0.3 + 3.0j])
     error = relative_error(coupled(s), paper(s))
     assert error.max() < 1e-9, error.max()

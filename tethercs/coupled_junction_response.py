@@ -54,7 +54,7 @@ class JunctionCable(CoupledCable):
         """Each piece's augmented Magnus exponents (:meth:`CoupledCable.exponents`)."""
         if segments not in self._exponents:
             counts = section_counts([p.length for p in self.pieces], segments)
-            self._exponents[segments] = [_augmented_exponents(p, n, self.order)
+            self._exponents[segments] = [_augmented_exponents(p, n, self.magnus_order)
                                          for p, n in zip(self.pieces, counts)]
         return self._exponents[segments]
 
@@ -86,6 +86,7 @@ class JunctionCable(CoupledCable):
             Per station ``(R_k, xi_k, Q_k, eta_k, D_k, G_k)``.
         """
         bands = self.band_of(np.abs(sigma))
+        self.size_bands(np.unique(bands))
         groups = [(band, np.nonzero(bands == band)[0]) for band in np.unique(bands).tolist()]
         return _gathered(sigma.size, len(stations), (
             (index, self.march(self.band_segments(band), sigma[index], forced, loads, stations))

@@ -71,13 +71,14 @@ import math
 import numpy as np
 
 from .cable import section_edges
-from .chain_numerics import (band_of, balancing, magnus_exponent, sample_points, squarings_to,
+from .chain_numerics import (GAUSS_POINTS, band_of, balancing, magnus_exponent, squarings_to,
                              taylor_degree)
 from .coupled import _system_matrices, coupled_basis, coupled_body_matrices
-from .frequency import (ExactTransfer, GradedEdges, _outputs, _solve, band_section_count,
-                        check_integration, winch_terms)
+from .frequency import (ExactTransfer, GradedEdges, _outputs, _solve, check_integration,
+                        winch_terms)
 from .linear import plane_signals
 from .signals import INPUT_SIGNALS, OUTPUT_SIGNALS
+from .validation import MAX_ADAPTIVE_SEGMENTS
 
 __all__ = ["COUPLED_INPUTS", "COUPLED_OUTPUTS", "coupled_transfer", "CoupledTransfer",
            "CoupledCable", "imbedding_step"]
@@ -90,6 +91,11 @@ _CHUNK = 1 << 16  # points x sections whose propagators are formed together
 _HALF = 0.5  # balanced norm of a section's exponent after scaling (before squaring)
 _GROUP_GROWTH = 2.0  # largest summed balanced norm of sections multiplied before the march
 _SHAPES = (2, 4, 2, 4)  # columns of R, xi, Q, eta: xi and eta per gust, anchor and winch
+_MAGNUS_ORDER = {2: 2, 4: 6}  # the sections' step per option: midpoint, three Gauss points
+_GAUSS3 = 0.5 + np.array([-1.0, 0.0, 1.0]) * math.sqrt(15.0) / 10.0  # on [0, 1]
+_SAMPLES = {2: np.array([0.5]), 4: GAUSS_POINTS, 6: _GAUSS3}  # where a step samples A
+_START = 4  # sections of the lowest band's first trial
+_BATCH = 128  # powers of two up to this share one evaluation of the coefficients
 
 
 def coupled_transfer(lin, inputs=None, outputs=None, name="tethercs_longitudinal", *,
@@ -156,25 +162,44 @@ class CoupledCable:
         self.line = line
         self._checked = slice(None) if winch else slice(0, 3)  # xi/eta columns the estimate sees
         self.tolerance, self.segments, self.order = check_integration(tolerance, segments, order)
+        self.magnus_order = _MAGNUS_ORDER[self.order]
         self.reference = math.pi / line.travel_time
         self._exponents = {}  # section count -> Magnus exponents
+        self._sampled = None  # the line's coefficients on its cuts
         self._edges = GradedEdges(line)
         self.bands = {}  # band index -> (sections, estimated error)
-        self._probes = {}  # (sections, probes) -> imbedding at a band's probes
 
     def exponents(self, segments):
-        """Magnus exponents of the augmented sections, ``W0 + s W1 + s^2 W2`` (cached).
+        """Magnus exponents of the augmented sections, the coefficients of the powers of s
+        (cached). The line's coefficients are sampled once
+        for all the powers of two up to :data:`_BATCH` (a profile's coefficients cost about
+        the same for a few points as for a few hundred), the exponents formed per count as
+        the section search asks for them.
 
         Returns
         -------
-        ndarray, shape (segments, 3, 6, 6)
+        ndarray, shape (segments, degree + 1, 6, 6)
             Rows and columns 0-3 the state ``(zeta, beta, u, tau/T0)``, columns 4 and 5 the
             forcing of a unit u_gust and w_gust (the last two rows are zero).
         """
         if segments not in self._exponents:
-            self._exponents[segments] = _augmented_exponents(self.line, segments, self.order,
-                                                             self._edges(segments))
+            if segments > _BATCH or segments & (segments - 1):
+                W = _augmented_exponents(self.line, segments, self.magnus_order,
+                                         self._edges(segments))
+            else:
+                h, A = self._samples()
+                part = slice(segments - 1, 2 * segments - 1)  # after the counts below it
+                W = _exponents_of(h[part], A[part], self.magnus_order)
+            self._exponents[segments] = W
         return self._exponents[segments]
+
+    def _samples(self):
+        """:func:`_sampled_system` of the cuts into 1, 2, 4, ... :data:`_BATCH` sections, in
+        that order (cached)."""
+        if self._sampled is None:
+            cuts = [self._edges(1 << k) for k in range(_BATCH.bit_length())]
+            self._sampled = _sampled_system(self.line, cuts, self.magnus_order)
+        return self._sampled
 
     @property
     def estimated_error(self):
@@ -186,33 +211,58 @@ class CoupledCable:
 
     def band_segments(self, band):
         """Section count meeting the tolerance at the top of a band (cached)."""
-        if band not in self.bands:
-            below = [n for k, (n, _) in self.bands.items() if k < band]
-            start = max(below, default=4)  # higher bands never need fewer
-            self.bands[band] = band_section_count(self._change, self.reference * 2.0 ** band,
-                                                  start, self.tolerance, self.segments,
-                                                  self.order)
+        self.size_bands([band])
         return self.bands[band][0]
 
-    def _change(self, n, probes):
+    def size_bands(self, bands):
+        """Give each band of ``bands`` not yet sized its section count: the fewest, a power of
+        two, whose imbedding changes by less than the tolerance, Richardson-corrected, when
+        they are doubled, at probes on the top of the band (on the imaginary axis and on the
+        stable side); never fewer than a band below (higher bands need more), nor than half
+        a wavelength of the band's top per section (coarser sections only overflow). All
+        their probes are integrated together, one count at a time up the doublings (a march
+        of a few dozen points costs what one of two does), so the search costs a few marches,
+        not a few per band. A fixed section count applies to every band instead."""
+        todo = sorted(set(int(b) for b in bands) - set(self.bands))
+        if not todo:
+            return
+        below = [n for k, (n, _) in self.bands.items() if k < todo[0]]
+        floor = max(below, default=_START)
+        # the band's top is pi 2^band / travel_time: 2^band sections span half a wave each
+        start = {b: self.segments or max(floor, 1 << max(b, 0)) for b in todo}
+        n, coarse = min(start.values()), {}
+        while todo:
+            active = [b for b in todo if start[b] <= n]
+            fresh = [b for b in active if b not in coarse]
+            coarse.update(zip(fresh, self._probe_imbedding(n, fresh) if fresh else ()))
+            fine = dict(zip(active, self._probe_imbedding(2 * n, active)))
+            while todo and todo[0] in fine:  # the lowest bands first: counts never fall
+                error = self._change(coarse[todo[0]], fine[todo[0]])
+                if not (self.segments or error <= self.tolerance
+                        or 2 * n > MAX_ADAPTIVE_SEGMENTS):
+                    break
+                self.bands[todo.pop(0)] = (n, error)
+            coarse, n = {b: fine[b] for b in todo if b in fine}, 2 * n
+
+    def _probe_imbedding(self, n, bands):
+        """The forced imbedding of n sections at each band's probes (its checked columns),
+        one march for all."""
+        radius = self.reference * 2.0 ** np.repeat(np.asarray(bands, float), 2)
+        probes = radius * np.tile([1j, -0.6 + 0.8j], len(bands))
+        values = self._checked_columns(self._imbedding(n, probes, True))
+        return [[v[2 * k:2 * k + 2] for v in values] for k in range(len(bands))]
+
+    def _change(self, coarse, fine):
         """Richardson-corrected relative change of the imbedding from n to 2n sections (each
         of R, xi, Q, eta relative to its largest entry)."""
-        a, b = (self._checked_columns(self._probe_imbedding(k, probes)) for k in (n, 2 * n))
         change = max(float(np.abs(u - v).max() / max(np.abs(v).max(), 1e-300))
-                     for u, v in zip(a, b))
-        return change * 2 ** self.order / (2 ** self.order - 1)
+                     for u, v in zip(coarse, fine))
+        p = self.magnus_order
+        return change * 2 ** p / (2 ** p - 1)
 
     def _checked_columns(self, imbedding):
         R, xi, Q, eta = imbedding
         return R, xi[..., self._checked], Q, eta[..., self._checked]
-
-    def _probe_imbedding(self, n, probes):
-        """The forced imbedding of n sections at a band's probes (cached: the next trial's n
-        is this trial's 2n)."""
-        key = (n, probes.tobytes())
-        if key not in self._probes:
-            self._probes[key] = self._imbedding(n, probes, True)
-        return self._probes[key]
 
     def imbedding(self, sigma, forced):
         """``R``, ``xi``, ``Q`` and ``eta`` at the top, at the points ``sigma`` (1-D).
@@ -230,13 +280,20 @@ class CoupledCable:
             Columns: unit u_gust, unit w_gust, unit anchor displacement, unit length paid out.
         """
         out = [np.empty((sigma.size, 2, k), complex) for k in _SHAPES]
-        bands = self.band_of(np.abs(sigma))
-        for band in np.unique(bands).tolist():
-            index = np.nonzero(bands == band)[0]
-            values = self._imbedding(self.band_segments(band), sigma[index], forced)
+        for segments, index in self.section_groups(sigma):
+            values = self._imbedding(segments, sigma[index], forced)
             for target, value in zip(out, values):
                 target[index] = value
         return out
+
+    def section_groups(self, sigma):
+        """The points of ``sigma`` grouped by the section count of their bands: pairs
+        (sections, indices), one march each (bands of equal counts march together)."""
+        bands = self.band_of(np.abs(sigma))
+        used, where = np.unique(bands, return_inverse=True)
+        self.size_bands(used)
+        counts = np.array([self.bands[b][0] for b in used.tolist()])[where]  # per point
+        return [(n, np.nonzero(counts == n)[0]) for n in np.unique(counts).tolist()]
 
     def _imbedding(self, segments, sigma, forced):
         W = self.exponents(segments)
@@ -253,18 +310,90 @@ class CoupledCable:
 
 def _augmented_exponents(line, segments, order, edges=None):
     """Per section (between the arc lengths ``edges``, else the graded ones), the Magnus
-    exponent of ``(v, 1)' = [[A, b], [0, 0]] (v, 1)`` as coefficients of 1, s and s^2 (see
-    the module docstring)."""
+    exponent of ``(v, 1)' = [[A, b], [0, 0]] (v, 1)`` as coefficients of the powers of s (see
+    the module docstring), shape (segments, degree + 1, 6, 6)."""
     if edges is None:
         edges = section_edges(line, segments, graded=True)
-    h, s = sample_points(edges, order, pair=False)
-    XYZ = [np.zeros(s.shape + (6, 6)) for _ in range(3)]  # (n, g, 6, 6)
-    for target, part in zip(XYZ, _system_matrices(line, s)):
-        target[..., :4, :4] = part
-    # the forcing column b: Y and Z act only on zeta and u, where b vanishes, so the
+    return _cut_exponents(line, [edges], order)[0]
+
+
+def _cut_exponents(line, cuts, order):
+    """:func:`_augmented_exponents` of several cuts of the line (arrays of edges), on one
+    evaluation of its coefficients."""
+    W = _exponents_of(*_sampled_system(line, cuts, order), order)
+    return np.split(W, np.cumsum([e.size - 1 for e in cuts])[:-1])
+
+
+def _sampled_system(line, cuts, order):
+    """The sections' lengths ``h`` (n,) of several cuts of the line (arrays of edges) and the
+    coefficients of 1, s and s^2 of the augmented ``[[A, b], [0, 0]]`` at each section's
+    sample points, shape (n, points, 3, 6, 6)."""
+    h = np.concatenate([np.diff(e) for e in cuts])
+    s = np.concatenate([e[:-1] for e in cuts])[:, None] + h[:, None] * _SAMPLES[order]
+    A = np.zeros(s.shape + (3, 6, 6))
+    A[..., :4, :4] = np.stack(_system_matrices(line, s), axis=-3)
+    # the forcing column b: the s entries act only on zeta and u, where b vanishes, so the
     # exponent's forcing has no s terms
-    XYZ[0][..., :4, 4:] = _gust_forcing(line, s)
-    return magnus_exponent(h, *XYZ, order)
+    A[..., 0, :4, 4:] = _gust_forcing(line, s)
+    return h, A
+
+
+def _exponents_of(h, A, order):
+    """The Magnus exponents of the sections of :func:`_sampled_system`, shape
+    (n, degree + 1, 6, 6)."""
+    if order == 6:
+        return _sixth_order_exponent(h, A)
+    return magnus_exponent(h, *(A[:, :, k] for k in range(3)), order)
+
+
+def _sixth_order_exponent(h, A):
+    """The sixth-order Magnus exponent on three Gauss points (Blanes, Casas and Ros 2000):
+    with ``a1 = h A2``, ``a2 = sqrt(15) h/3 (A3 - A1)``, ``a3 = 10 h/3 (A3 - 2 A2 + A1)``,
+    ``C1 = [a1, a2]``, ``C2 = -[a1, 2 a3 + C1]/60``,
+
+        Omega = a1 + a3/12 + [-20 a1 - a3 + C1, a2 + C2]/240.
+
+    ``A`` holds the coefficients of 1, s and s^2 at each Gauss point, shape (n, 3, 3, 6, 6);
+    the exponent is a polynomial in s carried as its coefficients (products convolve them).
+    Its degree stays at 6, not 10: the s entries map displacements to loads, so a product of
+    two of them vanishes; trailing zero coefficients are dropped.
+    """
+    h = h[:, None, None, None]
+    A1, A2, A3 = A[:, 0], A[:, 1], A[:, 2]  # (n, 3, m, m) each
+    a1 = h * A2
+    a2 = math.sqrt(15.0) / 3.0 * h * (A3 - A1)
+    a3 = 10.0 / 3.0 * h * (A3 - 2.0 * A2 + A1)
+    C1 = _commutator(a1, a2)
+    C2 = _commutator(a1, _sum(2.0 * a3, C1)) / -60.0
+    omega = _sum(a1, a3 / 12.0, _commutator(_sum(-20.0 * a1, -a3, C1), _sum(a2, C2)) / 240.0)
+    used = np.nonzero(np.any(omega != 0.0, axis=(0, 2, 3)))[0]
+    return omega[:, :used[-1] + 1]
+
+
+def _sum(*polynomials):
+    """Sum of matrix polynomials (coefficients on axis 1)."""
+    out = np.zeros((polynomials[0].shape[0], max(p.shape[1] for p in polynomials))
+                   + polynomials[0].shape[2:])
+    for p in polynomials:
+        out[:, :p.shape[1]] += p
+    return out
+
+
+def _commutator(a, b):
+    """``a b - b a`` of polynomials of augmented matrices (coefficients on axis 1, the last two
+    rows zero, as the products keep them): the products of their coefficients whose sparsity
+    patterns meet, in one stack, summed by degree."""
+    i, j = np.divmod(np.arange(a.shape[1] * b.shape[1]), b.shape[1])
+    pa, pb = ((np.abs(p).max(axis=0) > 0.0).astype(float) for p in (a, b))
+    meet = np.any(pa[i] @ pb[j] + pb[j] @ pa[i], axis=(1, 2))
+    i, j = i[meet], j[meet]
+    left, right = a[:, i, :4], b[:, j, :4]
+    products = left[..., :4] @ right
+    products -= right[..., :4] @ left
+    out = np.zeros((a.shape[0], a.shape[1] + b.shape[1] - 1) + a.shape[2:])
+    for k in np.unique(i + j).tolist():
+        out[:, k, :4] = products[:, i + j == k].sum(axis=1)
+    return out
 
 
 def _gust_forcing(line, s):
@@ -297,7 +426,10 @@ def _propagators(W, sigma):
     4x4 matrices on the left (a third of the 6x6 products' work).
     """
     x = sigma[:, None, None, None]
-    N = W[None, :, 0, :4] + x * (W[None, :, 1, :4] + x * W[None, :, 2, :4])  # (P, n, 4, m)
+    N = W[None, :, -1, :4] * x + W[None, :, -2, :4]  # (P, n, 4, m): the exponent, by Horner
+    for k in range(W.shape[1] - 3, -1, -1):
+        N *= x
+        N += W[None, :, k, :4]
     D = np.ones(N.shape[:-2] + N.shape[-1:])
     D[..., 0] = D[..., 2] = balancing(N)
     N *= D[..., None, :] / D[..., :4, None]
