@@ -23,6 +23,7 @@ from .coupled import coupled_basis
 from .coupled_junctions import coupled_junctions_of
 from .coupled_response import (_CHUNK, _ORDER, _X, _Y, CoupledCable, CoupledTransfer,
                                _augmented_exponents, _propagators, imbedding_step)
+from .frequency import ExactTransfer
 from .junction_response import BodyTransfer, junction_loads
 from .signals import body_signals
 from .junctions import pieces_of, section_counts
@@ -109,7 +110,7 @@ class JunctionCable(CoupledCable):
         carried = [(_eye(P), np.zeros((P, 2, c), complex))]  # the anchor's (Q, eta)
         kept = {}
         for k, W in enumerate(exponents):
-            E = _propagators(W, sigma)
+            E, = _propagators(W, sigma)
             f = np.zeros(E.shape[:2] + (4, c), complex)
             f[..., :E.shape[-1] - 4] = E[..., :4, 4:]  # the gust on the cable
             for g in range(E.shape[1]):
@@ -152,10 +153,13 @@ class CoupledBodyTransfer(BodyTransfer, CoupledTransfer):
     """The coupled theory's longitudinal transfer with bodies along the cable (every signal
     of :class:`tethercs.junction_response.BodyTransfer`), on :class:`JunctionCable`."""
 
+    # the plain cable's derivative does not see the junctions: the Cauchy formula's
+    _evaluate_derivative = ExactTransfer._evaluate_derivative
+
     def _solve(self, s):
         L = self._loading
         R, xi, Q, eta, at = self._engine.solve(s, self._forced, self._loads, self._stations)
-        q, top = self._top_solution(s, R, xi @ L, self._body_load)
+        q, top = self._top_solution(s, R, xi @ L, self._body_load)[:2]
         bodies = {}
         for k, (Rk, xik, Qk, etak, D, G) in zip(self._stations, at):
             y = Qk @ top + etak @ L  # the cable's loads below the junction

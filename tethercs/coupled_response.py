@@ -23,12 +23,16 @@ Forcing of the cable
     static gradient ``dT/ds(0) l`` of the cable paid out past it.
 
 Sections
-    On each of the equal sections the augmented state ``(v, 1)`` obeys ``(v, 1)' = [[A, b],
-    [0, 0]] (v, 1)`` (one forcing column per gust component). Its 4th-order Magnus exponent is
-    ``h/2 (Â1 + Â2) + sqrt(3) h^2/12 [Â2, Â1]``: the 4x4 block is the chain's, the forcing
-    column ``h/2 (b1 + b2) + sqrt(3) h^2/12 (A2 b1 - A1 b2)`` does not depend on s (the s
-    entries of A act on zeta and u, where b is zero). Its exponential ``[[E, e], [0, I]]``
-    is a Taylor polynomial with scaling and squaring, after the diagonal similarity that
+    On each section the augmented state ``(v, 1)`` obeys ``(v, 1)' = [[A, b], [0, 0]] (v, 1)``
+    (one forcing column per gust component). Its Magnus exponent is the sixth-order one of
+    Blanes, Casas and Ros on three Gauss points (``order = 4``; the midpoint for ``order = 2``):
+    nested commutators of the samples, a polynomial of degree 6 in s because the s entries of
+    A map displacements to loads and so never multiply each other; its coefficients are formed
+    once per section count (:func:`_sixth_order_exponent`). The sixth order takes a quarter to
+    a half of the fourth order's sections at 1e-8 (4-32 below the first cable mode, where a
+    wind profile's shear sets the error, 64 at three times it). The forcing column has no s
+    terms (the s entries act on zeta and u, where b is zero). The exponential ``[[E, e], [0,
+    I]]`` is a Taylor polynomial with scaling and squaring, after the diagonal similarity that
     balances the displacement-slope pair.
 
 Invariant imbedding
@@ -74,8 +78,8 @@ from .cable import section_edges
 from .chain_numerics import (GAUSS_POINTS, band_of, balancing, magnus_exponent, squarings_to,
                              taylor_degree)
 from .coupled import _system_matrices, coupled_basis, coupled_body_matrices
-from .frequency import (ExactTransfer, GradedEdges, _outputs, _solve, check_integration,
-                        winch_terms)
+from .frequency import (ExactTransfer, GradedEdges, _outputs, _solve, check_finite,
+                        check_integration, winch_terms)
 from .linear import plane_signals
 from .signals import INPUT_SIGNALS, OUTPUT_SIGNALS
 from .validation import MAX_ADAPTIVE_SEGMENTS
@@ -114,7 +118,8 @@ def coupled_transfer(lin, inputs=None, outputs=None, name="tethercs_longitudinal
     segments : int, optional
         A fixed number of cable sections instead.
     order : {2, 4}
-        Magnus order of the sections.
+        The sections' Magnus step: 2 the midpoint; 4 (default) the Gauss points, here the
+        sixth-order step on three of them (the sections meet the tolerance with fewer).
 
     Returns
     -------
@@ -151,7 +156,8 @@ class CoupledCable:
     segments : int or None
         A fixed number of sections instead.
     order : {2, 4}
-        Magnus order of the sections.
+        The sections' Magnus step (:func:`coupled_transfer`); ``magnus_order`` is its order
+        of convergence (2 or 6).
     winch : bool
         Whether the winch's column of ``xi`` and ``eta`` is used, and so enters the error
         estimate (it converges more slowly than the others: without a winch input it would
@@ -264,7 +270,7 @@ class CoupledCable:
         R, xi, Q, eta = imbedding
         return R, xi[..., self._checked], Q, eta[..., self._checked]
 
-    def imbedding(self, sigma, forced):
+    def imbedding(self, sigma, forced, derivative=False):
         """``R``, ``xi``, ``Q`` and ``eta`` at the top, at the points ``sigma`` (1-D).
 
         Parameters
@@ -272,16 +278,21 @@ class CoupledCable:
         sigma : complex ndarray, shape (P,)
         forced : bool
             Carry the gust forcing (else only the anchor displacement).
+        derivative : bool
+            Also their derivatives in s, carried through the sections' exponentials and the
+            imbedding (forward mode: each product gains the two products of its derivative).
 
         Returns
         -------
         R, Q : complex ndarray, shape (P, 2, 2)
         xi, eta : complex ndarray, shape (P, 2, 4)
             Columns: unit u_gust, unit w_gust, unit anchor displacement, unit length paid out.
+        dR, dxi, dQ, deta : complex ndarray
+            With ``derivative``: d/ds of each.
         """
-        out = [np.empty((sigma.size, 2, k), complex) for k in _SHAPES]
+        out = [np.empty((sigma.size, 2, k), complex) for k in _SHAPES * (1 + derivative)]
         for segments, index in self.section_groups(sigma):
-            values = self._imbedding(segments, sigma[index], forced)
+            values = self._imbedding(segments, sigma[index], forced, derivative)
             for target, value in zip(out, values):
                 target[index] = value
         return out
@@ -295,15 +306,16 @@ class CoupledCable:
         counts = np.array([self.bands[b][0] for b in used.tolist()])[where]  # per point
         return [(n, np.nonzero(counts == n)[0]) for n in np.unique(counts).tolist()]
 
-    def _imbedding(self, segments, sigma, forced):
+    def _imbedding(self, segments, sigma, forced, derivative=False):
         W = self.exponents(segments)
         W = W if forced else W[:, :, :4, :4]
-        out = [np.empty((sigma.size, 2, k), complex) for k in _SHAPES]
+        out = [np.empty((sigma.size, 2, k), complex) for k in _SHAPES * (1 + derivative)]
         order = np.argsort(np.abs(sigma))  # chunks of similar |s| share their Taylor degree
-        step = max(1, _CHUNK // segments)
+        step = max(1, _CHUNK // segments // (1 + 2 * derivative))
         for start in range(0, sigma.size, step):
             index = order[start:start + step]
-            for target, value in zip(out, _march(_propagators(W, sigma[index]))):
+            march = _march_derivative if derivative else _march
+            for target, value in zip(out, march(*_propagators(W, sigma[index], derivative))):
                 target[index] = value
         return out
 
@@ -412,9 +424,10 @@ def _gust_forcing(line, s):
     return b
 
 
-def _propagators(W, sigma):
+def _propagators(W, sigma, derivative=False):
     """The top four rows of the propagators of groups of consecutive sections at each point:
-    shape (P, groups, 4, m) (the augmented rows of a forced section are ``(0, I)``).
+    shape (P, groups, 4, m) (the augmented rows of a forced section are ``(0, I)``), in a
+    tuple, with their derivatives in s after them if asked.
 
     Each section's exponent is balanced by ``D = diag(d, 1, d, 1, 1, ...)``,
     ``d = sqrt(|N01|/|N10|)`` (its raw norm is dominated by the ``ds`` entry, while the Taylor
@@ -423,86 +436,149 @@ def _propagators(W, sigma):
     balanced norms add up to at most :data:`_GROUP_GROWTH` are then multiplied (no wave
     outgrows another by much inside such a group). An exponent ``[[A, B], [0, 0]]`` has the
     exponential ``[[e^A, phi(A) B], [0, I]]``: every product acts on the top rows alone, with
-    4x4 matrices on the left (a third of the 6x6 products' work).
+    4x4 matrices on the left (a third of the 6x6 products' work). The derivative follows each
+    step (a similarity by a fixed ``D`` commutes with the differentiation).
     """
     x = sigma[:, None, None, None]
     N = W[None, :, -1, :4] * x + W[None, :, -2, :4]  # (P, n, 4, m): the exponent, by Horner
     for k in range(W.shape[1] - 3, -1, -1):
         N *= x
         N += W[None, :, k, :4]
+    dN = None
+    if derivative:
+        degree = W.shape[1] - 1
+        dN = degree * W[None, :, -1, :4] * x + (degree - 1) * W[None, :, -2, :4]
+        for k in range(degree - 2, 0, -1):
+            dN *= x
+            dN += k * W[None, :, k, :4]
     D = np.ones(N.shape[:-2] + N.shape[-1:])
     D[..., 0] = D[..., 2] = balancing(N)
-    N *= D[..., None, :] / D[..., :4, None]
+    similar = D[..., None, :] / D[..., :4, None]
+    N *= similar
     rho = float(np.abs(N[..., :4]).sum(axis=-1).max()) if N.size else 0.0
     squarings = squarings_to(rho, _HALF)
     N *= 2.0 ** -squarings
-    E = _exponential_rows(N, taylor_degree(rho * 2.0 ** -squarings))
+    if derivative:
+        dN *= similar * 2.0 ** -squarings
+    E = _exponential_rows(N, taylor_degree(rho * 2.0 ** -squarings), dN)
     for _ in range(squarings):
         E = _product_rows(E, E)
-    E *= D[..., :4, None] / D[..., None, :]
-    while E.shape[1] % 2 == 0 and 2 * rho <= _GROUP_GROWTH:
-        E = _product_rows(E[:, 1::2], E[:, 0::2])
+    back = D[..., :4, None] / D[..., None, :]
+    E = tuple(e * back for e in E)
+    while E[0].shape[1] % 2 == 0 and 2 * rho <= _GROUP_GROWTH:
+        E = _product_rows(tuple(e[:, 1::2] for e in E), tuple(e[:, 0::2] for e in E))
         rho *= 2.0
     return E
 
 
 def _product_rows(hi, lo):
-    """Top rows of ``[[H, h], [0, I]] [[L, l], [0, I]] = [[H L, H l + h], [0, I]]``."""
-    out = hi[..., :4] @ lo
-    out[..., 4:] += hi[..., 4:]
-    return out
+    """Top rows of ``[[H, h], [0, I]] [[L, l], [0, I]] = [[H L, H l + h], [0, I]]``, of the
+    tuples ``(H, dH)`` and ``(L, dL)`` (or of ``(H,)`` and ``(L,)``): ``(HL, dH L + H dL)``."""
+    out = hi[0][..., :4] @ lo[0]
+    out[..., 4:] += hi[0][..., 4:]
+    if len(hi) == 1:
+        return (out,)
+    d = hi[1][..., :4] @ lo[0]
+    d += hi[0][..., :4] @ lo[1]
+    d[..., 4:] += hi[1][..., 4:]
+    return out, d
 
 
-def _exponential_rows(T, degree):
+def _exponential_rows(T, degree, dT=None):
     """Top rows of the Taylor polynomial of degree ``degree`` of ``exp([[A, B], [0, 0]])``
     from the top rows ``T = [A, B]``: ``[I, 0] + p(A) T``, ``p(A) = sum_{j < degree}
     A^j/(j + 1)!``, by the Paterson-Stockmeyer scheme (as
-    :func:`tethercs.chain_numerics.taylor_polynomial`)."""
+    :func:`tethercs.chain_numerics.taylor_polynomial`); in a tuple, with its derivative along
+    ``dT`` after it if given."""
     A = T[..., :4]
     coefficients = [1.0 / math.factorial(j + 1) for j in range(degree)]
     block = max(2, math.isqrt(degree))
     powers = [None, A]
     for _ in range(2, block + 1):
         powers.append(powers[-1] @ A)
+    if dT is not None:
+        dA = dT[..., :4]
+        dpowers = [None, dA]
+        for k in range(2, block + 1):
+            dpowers.append(dpowers[-1] @ A + powers[k - 1] @ dA)
 
     diagonal = (..., range(4), range(4))
 
-    def chunk(j):  # sum_{i < block} c_{j block + i} A^i, summed in place
+    def chunk(j, terms, constant=True):  # sum_{i < block} c_{j block + i} A^i, in place
         out = np.zeros_like(A)
         for i in range(1, min(block, degree - j * block)):
-            out += coefficients[j * block + i] * powers[i]
-        out[diagonal] += coefficients[j * block]
+            out += coefficients[j * block + i] * terms[i]
+        if constant:
+            out[diagonal] += coefficients[j * block]
         return out
 
     top = (degree - 1) // block
-    p = chunk(top)
+    p = chunk(top, powers)
+    dp = None if dT is None else chunk(top, dpowers, False)
     for j in range(top - 1, -1, -1):
+        if dT is not None:
+            dp = powers[block] @ dp + dpowers[block] @ p + chunk(j, dpowers, False)
         p = powers[block] @ p
-        p += chunk(j)
+        p += chunk(j, powers)
     out = p @ T
     out[diagonal] += 1.0
-    return out
+    return (out,) if dT is None else (out, dp @ T + p @ dT)
 
 
 def _march(E):
     """The imbedding (R, xi, Q, eta) at the top from the section propagators E (P, n, m, m),
     section by section from the anchor (the module docstring's recursion)."""
-    P, n, m = E.shape[0], E.shape[1], E.shape[-1]
-    blocks = [E[:, :, rows][:, :, :, cols] for rows in (_X, _Y) for cols in (_X, _Y)]
-    Bxx, Bxy, Byx, Byy = (np.ascontiguousarray(np.moveaxis(b, 1, 0)) for b in blocks)
-    f = np.zeros((n, P, 4, 4), complex)  # gust columns (zero without forcing), anchor, winch
-    f[..., :m - 4] = np.moveaxis(E[:, :, :4, 4:], 1, 0)
-    fx, fy = f[:, :, _X], f[:, :, _Y]
+    R, xi, Q, eta = _anchor_imbedding(E.shape[0])
+    for blocks in zip(*_step_blocks(E)):
+        R, xi, [(Q, eta)] = imbedding_step(R, xi, [(Q, eta)], *blocks)
+    return R, xi, Q, eta
+
+
+def _march_derivative(E, dE):
+    """:func:`_march` and the derivatives of (R, xi, Q, eta) from those ``dE`` of the
+    propagators, by the product rule through each step (the anchor's values are fixed)."""
+    state = _anchor_imbedding(E.shape[0])
+    slope = [np.zeros_like(a) for a in state]
+    for blocks, dblocks in zip(zip(*_step_blocks(E)), zip(*_step_blocks(dE))):
+        state, slope = _derivative_step(state, slope, blocks, dblocks)
+    return (*state, *slope)
+
+
+def _anchor_imbedding(P):
+    """R, xi, Q, eta at the anchor for P points."""
     R = np.zeros((P, 2, 2), complex)
     Q = np.broadcast_to(np.eye(2, dtype=complex), (P, 2, 2)).copy()
     xi = np.zeros((P, 2, 4), complex)
     xi[:, 0, 2] = 1.0  # the anchor moves along its normal: zeta(0) = 1, u(0) = 0
     xi[:, 1, 3] = 1.0  # the winch pays out cable along the tangent: zeta(0) = 0, u(0) = 1
-    eta = np.zeros((P, 2, 4), complex)
-    for i in range(n):
-        R, xi, [(Q, eta)] = imbedding_step(R, xi, [(Q, eta)], Bxx[i], Bxy[i], Byx[i], Byy[i],
-                                           fx[i], fy[i])
-    return R, xi, Q, eta
+    return R, xi, Q, np.zeros((P, 2, 4), complex)
+
+
+def _step_blocks(E):
+    """The blocks ``Bxx, Bxy, Byx, Byy, fx, fy`` of the propagators E (P, n, 4, m), each with
+    the sections first; the forcing has the gust columns (zero without forcing), then the
+    anchor's and the winch's (zero: they enter at the anchor)."""
+    P, n, m = E.shape[0], E.shape[1], E.shape[-1]
+    blocks = [E[:, :, rows][:, :, :, cols] for rows in (_X, _Y) for cols in (_X, _Y)]
+    f = np.zeros((n, P, 4, 4), complex)
+    f[..., :m - 4] = np.moveaxis(E[:, :, :4, 4:], 1, 0)
+    return [np.ascontiguousarray(np.moveaxis(b, 1, 0)) for b in blocks] + [f[:, :, _X],
+                                                                          f[:, :, _Y]]
+
+
+def _derivative_step(state, slope, blocks, dblocks):
+    """:func:`imbedding_step` on ``state = (R, xi, Q, eta)`` with the derivatives ``slope``
+    of the state and ``dblocks`` of the blocks: the new state and its derivatives."""
+    (R, xi, Q, eta), (dR, dxi, dQ, deta) = state, slope
+    (Bxx, Bxy, Byx, Byy, fx, fy), (dBxx, dBxy, dByx, dByy, dfx, dfy) = blocks, dblocks
+    inverse = _inverse2(Byx @ R + Byy)
+    dinverse = -inverse @ (dByx @ R + Byx @ dR + dByy) @ inverse
+    g, dg = Byx @ xi + fy, dByx @ xi + Byx @ dxi + dfy
+    top = Bxx @ R + Bxy
+    R, dR = top @ inverse, (dBxx @ R + Bxx @ dR + dBxy) @ inverse + top @ dinverse
+    xi, dxi = Bxx @ xi + fx - R @ g, dBxx @ xi + Bxx @ dxi + dfx - dR @ g - R @ dg
+    Q, dQ = Q @ inverse, dQ @ inverse + Q @ dinverse
+    return (R, xi, Q, eta - Q @ g), (dR, dxi, dQ, deta - dQ @ g - Q @ dg)
 
 
 def imbedding_step(R, xi, loads, Bxx, Bxy, Byx, Byy, fx, fy):
@@ -541,32 +617,85 @@ class CoupledTransfer(ExactTransfer):
                      for a in coupled_body_matrices(plane_model))
 
     def _evaluate(self, s):
+        return self._solution(s, derivative=False)[0]
+
+    def _evaluate_derivative(self, s, radius=None):
+        """The transfer matrix and its derivative in s, carried through the integration
+        (:meth:`CoupledCable.imbedding`), the body's equations and the output maps: one
+        integration a point (``radius``, the Cauchy circle of the default, is not needed)."""
+        return self._solution(s, derivative=True)
+
+    def _solution(self, s, derivative):
+        """The transfer matrix at ``s`` and, with ``derivative``, its derivative (else None)."""
         sig = self._signals
-        R, xi, Q, eta = self._engine.imbedding(s, sig.has_gust)
+        values = self._engine.imbedding(s, sig.has_gust, derivative)
         # per input: the gust components, the anchor displacement and the winch's length
         loading = np.vstack([sig.gust, sig.anchor, sig.winch]).astype(complex)  # (4, n_in)
-        xi, eta = xi @ loading, eta @ loading
-        q, top = self._top_solution(s, R, xi, sig.body_load)
+        R, xi, Q, eta, *slopes = (v @ loading if v.shape[-1] == 4 else v for v in values)
+        q, top, dq, dtop = self._top_solution(s, R, xi, sig.body_load, *slopes[:2])
         anchor = Q @ top + eta  # (beta(0), tau(0)/T0) per input
-        Y = _outputs(sig, s, q, anchor[:, 0], top[:, 0])
-        Y += sig.output_anchor_tension[None, :, None] * (self._T0 * anchor[:, 1])[:, None, :]
-        return Y + winch_terms(sig.winch_output, sig.winch, s)
+        Y = self._outputs(s, q, anchor, top)
+        if not derivative:
+            return Y, None
+        dQ, deta = slopes[2:]
+        danchor = dQ @ top + Q @ dtop + deta
+        x = s[:, None, None]
+        O0, O1, O2 = sig.output_state
+        dY = (2.0 * O2 * x + O1) @ q + self._outputs(s, dq, danchor, dtop, slope=True)
+        P0, P1, P2 = (np.asarray(c)[:, None] * sig.winch for c in sig.winch_output)
+        return Y, check_finite(dY + (2.0 * P2 * x + P1), s)
 
-    def _top_solution(self, s, R, xi, body_load):
+    def _outputs(self, s, q, anchor, top, slope=False):
+        """The outputs from the body coordinates and the cable's loads at both ends (per
+        input); with ``slope``, the terms linear in them of the outputs' derivative."""
+        sig = self._signals
+        if slope:
+            x = s[:, None, None]
+            O0, O1, O2 = sig.output_state
+            Y = ((O2 * x + O1) * x + O0) @ q
+            Y += sig.output_slope[:, 0][None, :, None] * anchor[:, None, 0]
+            Y += sig.output_slope[:, 1][None, :, None] * top[:, None, 0]
+        else:
+            Y = _outputs(sig, s, q, anchor[:, 0], top[:, 0])
+            Y = Y + winch_terms(sig.winch_output, sig.winch, s)
+        return Y + sig.output_anchor_tension[None, :, None] * (self._T0 * anchor[:, None, 1])
+
+    def _top_solution(self, s, R, xi, body_load, dR=None, dxi=None):
         """The body's coordinates ``q`` and the cable's loads ``y(L) = (beta, tau/T0)`` at
         the top per input, from the imbedding at the top (the module docstring's 3x3
-        system)."""
+        system); with ``dR`` and ``dxi``, their derivatives in s too (else None)."""
         x = s[:, None, None]
         B = (self._M * x + self._C) * x + self._K + 0j
-        Bx = B[:, :, [0, 2]]  # the columns of zeta_A and u_A
-        A = np.empty_like(B)
-        A[:, :, :2] = Bx @ R
-        A[:, 0, 0] += self._T0  # the cable's pull on the body: T0 beta along n0, tau along t0
-        A[:, 2, 1] += self._T0
-        A[:, :, 2] = B[:, :, 1]
-        rhs = body_load.astype(complex) - Bx @ xi
+        A = self._top_matrix(B, R)
+        rhs = body_load.astype(complex) - B[:, :, [0, 2]] @ xi
         z = _solve(A, rhs, s)  # (beta(L), tau(L)/T0, theta) per input
+        q, top = self._coordinates(z, R, xi)
+        if dR is None:
+            return q, top, None, None
+        dB = 2.0 * self._M * x + self._C + 0j
+        dA = self._top_matrix(dB, R, dR, B)
+        drhs = -(dB[:, :, [0, 2]] @ xi + B[:, :, [0, 2]] @ dxi)
+        dz = np.linalg.solve(A, drhs - dA @ z)
+        dq, dtop = self._coordinates(dz, R, dxi)
+        dq[:, [0, 2]] += (dR @ top)
+        return q, top, dq, dtop
+
+    def _top_matrix(self, B, R, dR=None, B0=None):
+        """The 3x3 matrix of the top conditions in ``(beta(L), tau(L)/T0, theta)`` from the
+        body's ``B`` (or its derivative ``dA`` from ``dB = B``, ``dR`` and ``B0``)."""
+        A = np.empty_like(B)
+        A[:, :, :2] = B[:, :, [0, 2]] @ R
+        A[:, :, 2] = B[:, :, 1]
+        if dR is None:  # the cable's pull on the body: T0 beta along n0, tau along t0
+            A[:, 0, 0] += self._T0
+            A[:, 2, 1] += self._T0
+        else:
+            A[:, :, :2] += B0[:, :, [0, 2]] @ dR
+        return A
+
+    @staticmethod
+    def _coordinates(z, R, xi):
+        """``q = (zeta_A, theta, u_A)`` and ``y(L)`` from the solution ``z``."""
         top = z[:, :2]
         displacement = R @ top + xi
-        q = np.stack([displacement[:, 0], z[:, 2], displacement[:, 1]], axis=1)
-        return q, top
+        return np.stack([displacement[:, 0], z[:, 2], displacement[:, 1]], axis=1), top

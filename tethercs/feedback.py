@@ -36,7 +36,6 @@ __all__ = ["feedback", "ClosedLoop", "ClosedLoopFunction", "controller_response"
            "as_controller"]
 
 _TRANSFER_MARGIN = 1e-2  # the plant's integration tolerance relative to the roots'
-_CAUCHY = np.array([1.0, 1j, -1.0, -1j])  # points of the 4-point Cauchy derivative
 _POLE_FRACTION = 0.1  # the Cauchy circle of G' over the distance to G's nearest pole
 _ABOVE = 400  # frequencies sampled above the region for the loop-gain check
 
@@ -144,12 +143,13 @@ class ClosedLoopFunction(CharacteristicFunction):
     :class:`tethercs.exact.CharacteristicFunction` (what :func:`tethercs.roots` reads).
 
     ``chi_cl(s) = chi(s) det N(s)``, ``N = [[s I - A_K, -B_K G], [-sign C_K, I - sign D_K G]]``,
-    scaled as chi is. chi_cl'/chi_cl adds ``tr(N^-1 N')`` to chi'/chi, with G' by the 4-point
-    Cauchy formula on a circle of radius 1e-4 max(|s|, pendulum frequency), shrunk near an
-    open-loop root (a pole of G) to a tenth of its distance, which ``1/|chi'/chi|`` measures
-    (error of order (radius/distance)^4: Newton's steps and the phase checks need only a few
-    digits of it; a circle around the pole would give a wrong G', and a closed-loop root the
-    loop barely moves, close to its open-loop root, would be missed).
+    scaled as chi is. chi_cl'/chi_cl adds ``tr(N^-1 N')`` to chi'/chi. The coupled theory's
+    plant carries G' through its integration (one evaluation a point); the others take it by
+    the 4-point Cauchy formula on a circle of radius 1e-4 max(|s|, pendulum frequency), shrunk
+    near an open-loop root (a pole of G) to a tenth of its distance, which ``1/|chi'/chi|``
+    measures (error of order (radius/distance)^4: Newton's steps and the phase checks need
+    only a few digits of it; a circle around the pole would give a wrong G', and a
+    closed-loop root the loop barely moves, close to its open-loop root, would be missed).
 
     Parameters
     ----------
@@ -281,15 +281,21 @@ class ClosedLoop:
         y = [self.plant.output_labels.index(n) for n in self.outputs]
         return u, y
 
-    def _plant(self, s):
-        """The full exact transfer at flat ``s``, shape (P, n_out, n_in). A point on an
-        open-loop root (a mode the loop neither sees nor moves is a closed-loop root there)
-        is moved by 1e-11 of the frequency scale, far below any tolerance."""
+    def _plant(self, s, radius=None):
+        """The full exact transfer at flat ``s``, shape (P, n_out, n_in), and with ``radius``
+        (the Cauchy circles of a plant that does not carry its derivative) its derivative in
+        s after it. A point on an open-loop root (a mode the loop neither sees nor moves is a
+        closed-loop root there) is moved by 1e-11 of the frequency scale, far below any
+        tolerance."""
+        def at(points):
+            if radius is None:
+                return self.plant._evaluate(points)
+            return self.plant._evaluate_derivative(points, radius)
+
         try:
-            return self.plant._evaluate(s)
+            return at(s)
         except TethercsError:
-            step = 1e-11 * np.maximum(np.abs(s), self._scale) * np.exp(0.7j)
-            return self.plant._evaluate(s + step)
+            return at(s + 1e-11 * np.maximum(np.abs(s), self._scale) * np.exp(0.7j))
 
     @property
     def _scale(self):
@@ -301,10 +307,14 @@ class ClosedLoop:
             object.__setattr__(self, "_scale_cache", cached)
         return cached
 
-    def loop_plant(self, s):
-        """``G(s)``: the measured outputs per driven input, shape (P, n_y, n_u)."""
+    def loop_plant(self, s, radius=None):
+        """``G(s)``: the measured outputs per driven input, shape (P, n_y, n_u); with
+        ``radius`` (see :meth:`_plant`), ``(G, dG/ds)``."""
         u, y = self._indices()
-        return self._plant(np.asarray(s, complex).ravel())[:, y][:, :, u]
+        if radius is None:
+            return self._plant(np.asarray(s, complex).ravel())[:, y][:, :, u]
+        return tuple(G[:, y][:, :, u] for G in self._plant(np.asarray(s, complex).ravel(),
+                                                           radius))
 
     def loop_transfer(self, s):
         """The loop transfer broken at the plant's inputs, ``L(s) = -sign K(s) G(s)``, with
@@ -325,17 +335,15 @@ class ClosedLoop:
         return N
 
     def _loop_determinant(self, s, derivative, open_logd=None):
-        """det N(s) and, with ``derivative``, d log det N / ds, over flat ``s`` (``open_logd``,
-        the open loop's chi'/chi there, places the Cauchy circle of G')."""
-        G = self.loop_plant(s)
+        """det N(s) and, with ``derivative``, d log det N / ds, over flat ``s``: G' from the
+        plant's own derivative (the coupled theory's carries it through the integration), else
+        the Cauchy formula on a circle that ``open_logd``, the open loop's chi'/chi there,
+        places."""
+        if not derivative:
+            return np.linalg.det(self._schur(s, self.loop_plant(s))), None
+        G, dG = self.loop_plant(s, self._cauchy_radius(s, open_logd))
         N = self._schur(s, G)
         det = np.linalg.det(N)
-        if not derivative:
-            return det, None
-        radius = self._cauchy_radius(s, open_logd)
-        points = (s[:, None] + radius[:, None] * _CAUCHY[None, :]).ravel()
-        ring = self.loop_plant(points).reshape((s.size, 4) + G.shape[1:])
-        dG = np.einsum("pkij,k->pij", ring, 1.0 / _CAUCHY) / (4.0 * radius[:, None, None])
         K = self.controller
         B, D = np.asarray(K.B, float), np.asarray(K.D, float)
         n = K.A.shape[0]

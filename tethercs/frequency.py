@@ -53,6 +53,7 @@ _FINEST_CUT = 512  # sections of the one cut of the line that GradedEdges slices
 # points on a band polynomial's circle, tried in turn until the Taylor coefficients' last
 # quarter is rounding: the lowest bands' 8 to 11 coefficients need 16
 _CIRCLE_SIZES = (16, 32, 64, 128)
+_CAUCHY = np.array([1.0, 1j, -1.0, -1j])  # points of the four-point Cauchy derivative
 
 
 
@@ -611,6 +612,17 @@ class ExactTransfer:
     def _evaluate(self, s):
         """The transfer matrix at the points ``s`` (1-D): shape (P, noutputs, ninputs)."""
         raise NotImplementedError
+
+    def _evaluate_derivative(self, s, radius):
+        """The transfer matrix and its derivative in s at the points ``s`` (1-D), each of
+        shape (P, noutputs, ninputs): here by the four-point Cauchy formula on circles of the
+        radii ``radius`` (no pole on or inside them; error of order (radius/distance)^4), four
+        more evaluations a point. A theory whose integration carries the derivative
+        overrides it."""
+        ring = self._evaluate((s[:, None] + radius[:, None] * _CAUCHY).ravel())
+        ring = ring.reshape((s.size, 4) + ring.shape[1:])
+        slope = np.einsum("pkij,k->pij", ring, 1.0 / _CAUCHY) / (4.0 * radius[:, None, None])
+        return self._evaluate(s), slope
 
     def __call__(self, s, squeeze=None):
         """The transfer matrix at complex ``s`` [rad/s].
