@@ -439,18 +439,14 @@ def _propagators(W, sigma, derivative=False):
     4x4 matrices on the left (a third of the 6x6 products' work). The derivative follows each
     step (a similarity by a fixed ``D`` commutes with the differentiation).
     """
-    x = sigma[:, None, None, None]
-    N = W[None, :, -1, :4] * x + W[None, :, -2, :4]  # (P, n, 4, m): the exponent, by Horner
-    for k in range(W.shape[1] - 3, -1, -1):
-        N *= x
-        N += W[None, :, k, :4]
+    n, terms, m = W.shape[0], W.shape[1], W.shape[-1]
+    coefficients = np.moveaxis(W[:, :, :4], 1, 0).reshape(terms, -1)  # per power of s
+    powers = sigma[:, None] ** np.arange(terms)[None, :]  # (P, terms)
+    N = (powers @ coefficients).reshape(sigma.size, n, 4, m)  # the exponent: one product
     dN = None
     if derivative:
-        degree = W.shape[1] - 1
-        dN = degree * W[None, :, -1, :4] * x + (degree - 1) * W[None, :, -2, :4]
-        for k in range(degree - 2, 0, -1):
-            dN *= x
-            dN += k * W[None, :, k, :4]
+        slopes = powers[:, :-1] * np.arange(1, terms)[None, :]
+        dN = (slopes @ coefficients[1:]).reshape(N.shape)
     D = np.ones(N.shape[:-2] + N.shape[-1:])
     D[..., 0] = D[..., 2] = balancing(N)
     similar = D[..., None, :] / D[..., :4, None]
@@ -505,8 +501,9 @@ def _exponential_rows(T, degree, dT=None):
     diagonal = (..., range(4), range(4))
 
     def chunk(j, terms, constant=True):  # sum_{i < block} c_{j block + i} A^i, in place
-        out = np.zeros_like(A)
-        for i in range(1, min(block, degree - j * block)):
+        used = range(1, min(block, degree - j * block))
+        out = coefficients[j * block + 1] * terms[1] if used else np.zeros_like(A)
+        for i in used[1:]:
             out += coefficients[j * block + i] * terms[i]
         if constant:
             out[diagonal] += coefficients[j * block]
