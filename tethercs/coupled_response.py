@@ -78,8 +78,8 @@ from .cable import section_edges
 from .chain_numerics import (GAUSS_POINTS, band_of, balancing, magnus_exponent, squarings_to,
                              taylor_degree)
 from .coupled import _system_matrices, coupled_basis, coupled_body_matrices
-from .frequency import (ExactTransfer, GradedEdges, _outputs, _solve, check_finite,
-                        check_integration, winch_terms)
+from .frequency import (ExactTransfer, GradedEdges, _solve, check_finite, check_integration,
+                        winch_terms)
 from .linear import plane_signals
 from .signals import INPUT_SIGNALS, OUTPUT_SIGNALS
 from .validation import MAX_ADAPTIVE_SEGMENTS
@@ -177,10 +177,9 @@ class CoupledCable:
 
     def exponents(self, segments):
         """Magnus exponents of the augmented sections, the coefficients of the powers of s
-        (cached). The line's coefficients are sampled once
-        for all the powers of two up to :data:`_BATCH` (a profile's coefficients cost about
-        the same for a few points as for a few hundred), the exponents formed per count as
-        the section search asks for them.
+        (cached). The line's coefficients are sampled once for all the powers of two up to
+        :data:`_BATCH` (a profile's coefficients cost about the same for a few points as for a
+        few hundred), the exponents formed per count as the section search asks for them.
 
         Returns
         -------
@@ -626,35 +625,32 @@ class CoupledTransfer(ExactTransfer):
         """The transfer matrix at ``s`` and, with ``derivative``, its derivative (else None)."""
         sig = self._signals
         values = self._engine.imbedding(s, sig.has_gust, derivative)
-        # per input: the gust components, the anchor displacement and the winch's length
+        # per input (xi, eta and their derivatives, the odd places): the gust components, the
+        # anchor displacement and the winch's length
         loading = np.vstack([sig.gust, sig.anchor, sig.winch]).astype(complex)  # (4, n_in)
-        R, xi, Q, eta, *slopes = (v @ loading if v.shape[-1] == 4 else v for v in values)
+        R, xi, Q, eta, *slopes = (v @ loading if k % 2 else v for k, v in enumerate(values))
         q, top, dq, dtop = self._top_solution(s, R, xi, sig.body_load, *slopes[:2])
         anchor = Q @ top + eta  # (beta(0), tau(0)/T0) per input
-        Y = self._outputs(s, q, anchor, top)
+        Y = self._linear_outputs(s, q, anchor, top) + sig.output_input
+        Y = check_finite(Y + winch_terms(sig.winch_output, sig.winch, s), s)
         if not derivative:
             return Y, None
         dQ, deta = slopes[2:]
-        danchor = dQ @ top + Q @ dtop + deta
         x = s[:, None, None]
         O0, O1, O2 = sig.output_state
-        dY = (2.0 * O2 * x + O1) @ q + self._outputs(s, dq, danchor, dtop, slope=True)
         P0, P1, P2 = (np.asarray(c)[:, None] * sig.winch for c in sig.winch_output)
-        return Y, check_finite(dY + (2.0 * P2 * x + P1), s)
+        dY = self._linear_outputs(s, dq, dQ @ top + Q @ dtop + deta, dtop)
+        return Y, check_finite(dY + (2.0 * O2 * x + O1) @ q + (2.0 * P2 * x + P1), s)
 
-    def _outputs(self, s, q, anchor, top, slope=False):
-        """The outputs from the body coordinates and the cable's loads at both ends (per
-        input); with ``slope``, the terms linear in them of the outputs' derivative."""
+    def _linear_outputs(self, s, q, anchor, top):
+        """The outputs' terms in the body coordinates ``q`` and the cable's loads at the
+        anchor and the top ``(beta, tau/T0)``, per input (the output maps at ``s``)."""
         sig = self._signals
-        if slope:
-            x = s[:, None, None]
-            O0, O1, O2 = sig.output_state
-            Y = ((O2 * x + O1) * x + O0) @ q
-            Y += sig.output_slope[:, 0][None, :, None] * anchor[:, None, 0]
-            Y += sig.output_slope[:, 1][None, :, None] * top[:, None, 0]
-        else:
-            Y = _outputs(sig, s, q, anchor[:, 0], top[:, 0])
-            Y = Y + winch_terms(sig.winch_output, sig.winch, s)
+        x = s[:, None, None]
+        O0, O1, O2 = sig.output_state
+        Y = ((O2 * x + O1) * x + O0) @ q
+        Y += sig.output_slope[:, 0][None, :, None] * anchor[:, None, 0]
+        Y += sig.output_slope[:, 1][None, :, None] * top[:, None, 0]
         return Y + sig.output_anchor_tension[None, :, None] * (self._T0 * anchor[:, None, 1])
 
     def _top_solution(self, s, R, xi, body_load, dR=None, dxi=None):
