@@ -234,7 +234,8 @@ class CoupledCable:
         below = [n for k, (n, _) in self.bands.items() if k < todo[0]]
         floor = max(below, default=_START)
         # the band's top is pi 2^band / travel_time: 2^band sections span half a wave each
-        start = {b: self.segments or max(floor, 1 << max(b, 0)) for b in todo}
+        start = {b: self.segments or max(floor, min(1 << max(b, 0), MAX_ADAPTIVE_SEGMENTS))
+                 for b in todo}
         n, coarse = min(start.values()), {}
         while todo:
             active = [b for b in todo if start[b] <= n]
