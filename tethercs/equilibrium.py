@@ -1140,6 +1140,10 @@ class _CableLoads:
         return cls(*(np.array([getattr(e, f.name) for e in each])[:, None]
                      for f in dataclasses.fields(cls)))
 
+    def rows(self, index):
+        """The stacked loads of the systems ``index`` (column arrays)."""
+        return _CableLoads(*(getattr(self, f.name)[index] for f in dataclasses.fields(self)))
+
     def slopes(self, tension, angle, density, sin, cos, speed_squared=None):
         """dT/ds, dphi/ds, dX/ds, dZ/ds at the given tension, elevation and fluid density (and
         squared wind speed, where it varies along the cable)."""
@@ -1570,6 +1574,7 @@ class _BatchShooting:
         self.histories = [[] for _ in systems]
         self.states = [None] * len(systems)  # last pass's nodes, to start the next one
         self.pieces = [_BATCH_SEGMENTS] * len(systems)
+        self._trims_of_bodies = {}
         for i, sys in enumerate(systems):
             if not sys.environment.wind.is_uniform:
                 # the vectorised cable carries one wind speed per system: a profile is
@@ -1577,10 +1582,21 @@ class _BatchShooting:
                 self.results[i] = _solve_one(sys, rtol, guesses[i])
                 continue
             try:
-                self.trims[i] = _Trim(sys)
+                self.trims[i] = self._trim(sys)
                 self.tops[i] = self._first_top(i) if self.isa[i] else 0.0
             except EquilibriumError as exc:
                 self.results[i] = exc
+
+    def _trim(self, sys):
+        """The system's trim: a copy of the one made for its body (a map's points share their
+        body, whose pitch grid of curves and arms is then computed once; a trim only rebinds
+        its attributes, so that the copies are independent)."""
+        key = (id(sys.body), sys.environment.gravity)
+        if key not in self._trims_of_bodies:
+            self._trims_of_bodies[key] = _Trim(sys)
+        trim = copy.copy(self._trims_of_bodies[key])
+        trim._system = sys
+        return trim
 
     def _first_top(self, i):
         sys = self.systems[i]
@@ -1598,9 +1614,10 @@ class _BatchShooting:
                 break
             bodies = {}
             for i in pending:
-                try:  # the fluid at the centre of buoyancy, as for one system
+                try:  # the fluid at the centre of buoyancy, as for one system; after the
+                    # first pass the pitch is searched near the last one (the top moved)
                     bodies[i] = _body_state(self.systems[i].environment, self.trims[i],
-                                            self.tops[i])
+                                            self.tops[i], near=iteration > 1)
                 except EquilibriumError:
                     self._fallback(i)
             pending = [i for i in pending if i in bodies]
@@ -1755,7 +1772,7 @@ class _ChebyshevCable:
                                                              self.lengths[j])
         pieces = self.coefficients.shape[2]
         s = np.linspace(length, 0.0, 4 * pieces * _BATCH_NODES + 1)
-        below = np.nonzero(np.sin(dense(s)[1]) <= 0)[0]
+        below = np.nonzero(np.sin(dense.component(s, 1)) <= 0)[0]
         if not below.size or below[0] == 0:
             return None
         hi, lo = s[below[0] - 1], s[below[0]]  # elevation > 0 at hi, <= 0 at lo
@@ -1766,7 +1783,7 @@ class _ChebyshevCable:
         if np.any(self.tails[j, :piece] > self.rtol) or self.tails[j, piece] > 1e-2:
             return None
         fine = np.linspace(hi, lo, 1025)
-        angle = dense(fine)[1]
+        angle = dense.component(fine, 1)
         i = max(int(np.argmax(angle <= 0)), 1)  # first sample at or below zero elevation
         lo = fine[i] + (fine[i - 1] - fine[i]) * (-angle[i]) / (angle[i - 1] - angle[i])
         return EquilibriumError(
@@ -1780,28 +1797,39 @@ class _ChebyshevCable:
         self.isa = np.array([e.fluid == "isa" for e in envs])[:, None]
         self.constant = np.array([0.0 if e.density is None else e.density for e in envs])[:, None]
 
-    def _density(self, height):
+    def _density(self, height, rows):
+        """The density at the heights (n, nodes) of the systems ``rows``; a system whose
+        cable leaves the density model is flagged."""
         from .atmosphere import ISA_CEILING, isa_density
 
-        if not self.isa.any():
-            return np.broadcast_to(self.constant, height.shape)
-        altitude = self.ground + height
+        isa, constant = self.isa[rows], self.constant[rows]
+        if not isa.any():
+            return np.broadcast_to(constant, height.shape)
+        altitude = self.ground[rows] + height
         inside = np.isfinite(altitude) & (altitude >= -5000.0) & (altitude <= ISA_CEILING)
-        self.ok &= inside.all(axis=1) | ~self.isa[:, 0]
+        self.ok[rows] &= inside.all(axis=1) | ~isa[:, 0]
         rho = isa_density(np.where(inside, altitude, 0.0))
-        return np.where(self.isa, rho, self.constant)
+        return np.where(isa, rho, constant)
 
     def _picard(self, y, start, factor, integral, rtol):
-        loads = self.loads
+        """The Picard iteration on one piece. Each system iterates until its own change
+        settles: a slow one (a nearly slack anchor end) holds up no other, and a system
+        flagged is dropped."""
+        y = y.copy()
+        change = np.full(len(y), np.inf)
+        rows = np.nonzero(self.ok)[0]
         for _ in range(_PICARD_ITERATIONS):
-            with np.errstate(all="ignore"):
-                slopes = loads.slopes(y[:, 0], y[:, 1], self._density(y[:, 3]), np.sin, np.cos)
-                new = start[:, :, None] + np.stack(slopes, axis=1) @ (integral.T) * factor[
-                    :, :, None]
-            change = np.max(np.abs(new - y) / self.scale, axis=(1, 2))
-            y = new
-            if not np.any(change[self.ok] > 0.01 * rtol):
+            if not rows.size:
                 break
+            loads, state = self.loads.rows(rows), y[rows]
+            with np.errstate(all="ignore"):
+                slopes = loads.slopes(state[:, 0], state[:, 1],
+                                      self._density(state[:, 3], rows), np.sin, np.cos)
+                new = start[rows, :, None] + np.stack(slopes, axis=1) @ integral.T * factor[
+                    rows, :, None]
+            change[rows] = np.max(np.abs(new - state) / self.scale[rows], axis=(1, 2))
+            y[rows] = new
+            rows = rows[self.ok[rows] & (change[rows] > 0.01 * rtol)]  # a NaN change stops
         self.ok &= np.isfinite(change) & (change <= 0.01 * rtol)
         return y
 
@@ -1841,18 +1869,35 @@ class _PiecewiseChebyshev:
     def __init__(self, coefficients, length):
         self.coefficients = coefficients  # (4, pieces, terms)
         self.length = length
-        self._by_piece = np.ascontiguousarray(coefficients.transpose(1, 2, 0))  # (p, terms, 4)
-        self._orders = np.arange(coefficients.shape[2])
+        terms = coefficients.shape[2]
+        # (terms, 4 * pieces): one column per state and piece
+        self._columns = np.ascontiguousarray(coefficients.transpose(2, 0, 1).reshape(terms, -1))
+        self._orders = np.arange(terms)
+
+    def _locate(self, s):
+        """Each arc length's piece and its coordinate t in [-1, 1] on it."""
+        pieces = self.coefficients.shape[1]
+        sigma = (1.0 - s / self.length) * pieces
+        piece = np.clip(np.floor(sigma).astype(int), 0, pieces - 1)
+        return piece, np.clip(2.0 * (sigma - piece) - 1.0, -1.0, 1.0)
 
     def __call__(self, s):
         s = np.asarray(s, dtype=float)
-        flat = s.ravel()
-        pieces = self._by_piece.shape[0]
-        sigma = (1.0 - flat / self.length) * pieces
-        piece = np.clip(np.floor(sigma).astype(int), 0, pieces - 1)
-        t = 2.0 * (sigma - piece) - 1.0
-        # T_k(t) = cos(k arccos t): the basis at all points in two array operations, then
-        # each point's own piece (the linear model asks for a few points at a time)
-        basis = np.cos(np.arccos(np.clip(t, -1.0, 1.0))[:, None] * self._orders)
-        out = np.einsum("nk,nks->sn", basis, self._by_piece[piece])
-        return out.reshape((4,) + s.shape)
+        piece, t = self._locate(s.ravel())
+        # T_k(t) = cos(k arccos t): the basis at all points in two array operations; every
+        # piece's series at every point is one small product (the linear model asks for a
+        # few dozen points at a time), of which each point keeps its own piece's
+        basis = np.cos(np.arccos(t)[:, None] * self._orders)
+        every = (basis @ self._columns).reshape(t.size, 4, -1)
+        out = every[np.arange(t.size), :, piece]
+        return out.T.reshape((4,) + s.shape)
+
+    def component(self, s, index):
+        """One state (0 T, 1 phi, 2 X, 3 Z) at the arc lengths ``s`` (1-D), by Clenshaw's
+        rule piece by piece (what the search for a grounding point reads)."""
+        piece, t = self._locate(np.asarray(s, dtype=float))
+        out = np.empty_like(t)
+        for p in np.unique(piece):
+            mine = piece == p
+            out[mine] = np.polynomial.chebyshev.chebval(t[mine], self.coefficients[index, p])
+        return out
