@@ -28,7 +28,7 @@ LAYERS = [
     {"roots", "mode_shapes", "lumped", "free_map", "free_sweep", "free_design",
      "limit_cycles", "sweep", "sweep_results",
      "design", "design_spec", "turbulence", "feedback", "margins", "controllers", "tuning"},
-    {"report", "text_report", "cli", "__main__"},
+    {"report", "report_html", "free_report", "text_report", "cli", "__main__"},
 ]
 
 

@@ -51,7 +51,7 @@ from . import __version__
 from .errors import TethercsError
 from .files import FIGURE_FORMATS
 from .model import PLANES, Curve
-from .report import REPORT_FILES, point_text
+from .report import GRID_LABELS, REPORT_FILES, point_text
 from .text_report import (REPORT_TEXT_FILES, case_summary, new_figure, next_steps,
                           roots_section, save_plot, to_json, write_report_files)
 from .theories import theory_for
@@ -298,6 +298,9 @@ def build_parser():
                         help="wind speeds of the report's maps (as for 'tethercs map')")
     report.add_argument("--length", metavar="START:STOP:COUNT",
                         help="cable lengths of the report's maps (as for 'tethercs map')")
+    report.add_argument("--mass", metavar="START:STOP:COUNT",
+                        help="a free system's lower-body masses of the report's maps (as for "
+                        "'tethercs map')")
 
     maps = command("map", cmd_map, "stability and frequency maps over wind speed and length "
                    "(a free system's over its line's length and its lower body's mass)")
@@ -572,7 +575,7 @@ def cmd_report(args):
     replaced = [] if args.output is None else check_directory(args.output, names,
                                                               option="-o")
     system = load_system(args.case, args.overrides)
-    grid = map_grid(system, args)
+    grid = map_parameters(system, args)
     progress = show_progress(args)
     with progress_bar(progress, total=3, desc="report") as bar:
         eq = system.equilibrium()
@@ -587,8 +590,7 @@ def cmd_report(args):
         written = write_report_files(staging, text, eq)
         from .report import build_report
 
-        written += build_report(system, staging, wind_speed=grid[0],
-                                cable_length=grid[1], progress=progress)
+        written += build_report(system, staging, parameters=grid, progress=progress)
     directory = Path(args.output)
     print("\nWritten: " + ", ".join(str(directory / p.name) for p in written)
           + (f" (replaced the existing {', '.join(replaced)})" if replaced else ""))
@@ -660,20 +662,19 @@ def map_parameters(system, args):
             raise CommandLineError("--wind: a free system (lower_end.kind = 'free') has no "
                                    "wind, its force balance finds the stream; map its "
                                    "--length and --mass")
-        length, mass = system.cable.length, system.lower_end.body.mass
-        lengths = (np.linspace(0.25 * length, 2.0 * length, _MAP_LENGTHS) if args.length is None
-                   else parse_range(args.length, "--length", "m", "m"))
-        masses = (np.linspace(0.5 * mass, 2.0 * mass, _MAP_MASSES) if args.mass is None
-                  else parse_range(args.mass, "--mass", "kg", "kg"))
-        return {"cable.length": lengths, "lower_end.body.mass": masses}
+        from .free_report import default_free_grid
+
+        grid = default_free_grid(system)
+        if args.length is not None:
+            grid["cable.length"] = parse_range(args.length, "--length", "m", "m")
+        if args.mass is not None:
+            grid["lower_end.body.mass"] = parse_range(args.mass, "--mass", "kg", "kg")
+        return grid
     if getattr(args, "mass", None) is not None:
         raise CommandLineError("--mass: a free system's lower-body mass (lower_end.kind = "
                                "'free'); an anchored system's map is over --wind and --length")
     wind, length = map_grid(system, args)
     return {"environment.wind_speed": wind, "cable.length": length}
-
-
-_MAP_LENGTHS, _MAP_MASSES = 6, 4  # a free system's default map: line lengths x masses
 
 
 def map_grid(system, args):
@@ -748,7 +749,7 @@ def save_map_figure(result, output):
 def map_summary(result):
     """A few lines: the grid, the points without a result, each plane's stability range."""
     counts = {s: int(np.sum(result.status == s)) for s in ("ok", "uncertified", "failed")}
-    grid = " x ".join(f"{n} {_GRID_LABELS.get(p, p)}" for n, p in zip(result.shape,
+    grid = " x ".join(f"{n} {GRID_LABELS.get(p, p)}" for n, p in zip(result.shape,
                                                                         result.parameters))
     lines = [f"Stability map of {result.name or 'the case'}: {grid}; "
              f"{counts['ok']} points ok (how each was obtained: below), "
@@ -756,7 +757,7 @@ def map_summary(result):
              f"{counts['failed']} without an equilibrium or root; " + (
                  "a free system: its line straight along the stream" if result.is_free
                  else f"in-plane cable model {result.in_plane!r}")]
-    lines += [f"{_GRID_LABELS.get(p, p)}: {grid_range(c, u, result.display_units)}"
+    lines += [f"{GRID_LABELS.get(p, p)}: {grid_range(c, u, result.display_units)}"
               for p, u, c in zip(result.parameters, result.units, result.coords)]
     for plane in result.planes:
         pm = result[plane]
@@ -783,9 +784,6 @@ def map_summary(result):
                      f"{point_text(point, result)}: {reason}")
     return "\n".join(lines)
 
-
-_GRID_LABELS = {"environment.wind_speed": "wind speeds", "cable.length": "cable lengths",
-                "lower_end.body.mass": "lower-body masses"}
 
 
 def grid_range(values, unit, display_units):

@@ -1,37 +1,50 @@
 """The stability report of one case: a self-contained HTML page.
 
-:func:`report` writes ``report.html`` into a directory: the case's inputs in its own units and the
-modelling assumptions, the equilibrium (table and figure), the certified roots of each plane
-(table and roots-locus plot), Bode plots of the gust responses (vertical gust to pitch, side gust
-to yaw), the RMS motion and tension in light MIL-F-8785C turbulence (tables and output PSDs) and
-the stability and frequency maps over a modest grid around the operating point. The
-figures (drawn by the plotting modules :mod:`tethercs.plot`, :mod:`tethercs.responseplot`,
-:mod:`tethercs.mapplot` and :mod:`tethercs.studyplot`) are embedded as PNG images, so the file
-stands alone; a ``map.npz`` with the map's data is written beside it (:data:`REPORT_FILES`).
+:func:`report` writes ``report.html`` into a directory. For an anchored system: the case's
+inputs in its own units and the modelling assumptions, the equilibrium (table and figure),
+the certified roots of each plane (table and roots-locus plot), Bode plots of the gust
+responses (vertical gust to pitch, side gust to yaw), the RMS motion and tension in light
+MIL-F-8785C turbulence (tables and output PSDs) and the stability and frequency maps over a
+modest grid around the operating point. For a free system (``lower_end.kind = "free"``,
+:mod:`tethercs.free_report`): its inputs, its steady flight, the certified roots of both
+horizontal planes with the rigid-body, translation and pendulum roots named, the pendulum
+mode and the payload's pointing, the axial motion and the maps over the line's length and
+the lower body's mass. The figures (drawn by the plotting modules :mod:`tethercs.plot`,
+:mod:`tethercs.responseplot`, :mod:`tethercs.mapplot` and :mod:`tethercs.studyplot`) are
+embedded as PNG images, so the file stands alone; a ``map.npz`` with the map's data is written
+beside it (:data:`REPORT_FILES`).
 
-Every text that comes from the case (its name, description, values, reasons) is escaped before it
-reaches the page, and nothing is written outside the directory: the files are built in a
-temporary directory inside it and moved into place together at the end, an interrupted or
-failed report leaves the directory as it was, and symbolic links in it are refused.
+The kind of system chooses the sections (:func:`report_kind`: an :class:`AnchoredReport` or a
+:class:`~tethercs.free_report.FreeReport`); the page, the maps and the files are the same.
+Every text that comes from the case (its name, description, values, reasons) is escaped before
+it reaches the page (:mod:`tethercs.report_html`), and nothing is written outside the
+directory: the files are built in a temporary directory inside it and moved into place
+together at the end, an interrupted or failed report leaves the directory as it was, and
+symbolic links in it are refused.
 """
 
 from __future__ import annotations
 
-import base64
-import datetime
-import html
-import io
 import math
 from pathlib import Path
 
 import numpy as np
 
-from .errors import TethercsError
-from .lower_end import refuse_free
+from .errors import CaseError
+from .free_report import FreeReport
+from .lower_end import is_free
 from .model import PLANES
+from .report_html import case_rows, find_roots, roots_section, wind_description
+from .report_html import escape as _e
+from .report_html import note as note_html
+from .report_html import figure as _figure
+from .report_html import page as _page
+from .report_html import section as _section
+from .report_html import table as _table
 from .theories import theory_for
 
-__all__ = ["report", "default_map_grid", "REPORT_FILES"]
+__all__ = ["report", "default_map_grid", "report_kind", "AnchoredReport", "REPORT_FILES",
+           "GRID_LABELS", "wind_description"]
 
 REPORT_FILE = "report.html"
 MAP_FILE = "map.npz"
@@ -40,15 +53,19 @@ REPORT_FILES = (REPORT_FILE, MAP_FILE)  # everything report() writes, in its dir
 BODE = (("longitudinal", "w_gust", "theta", "vertical gust to pitch"),
         ("lateral", "v_gust", "psi", "side gust to yaw"))
 _MAP_POINTS = (13, 6)  # wind speeds x cable lengths of the default map
+GRID_LABELS = {"environment.wind_speed": "wind speeds", "cable.length": "cable lengths",
+               "lower_end.body.mass": "lower-body masses"}  # the maps' dimensions, in words
 
 
-def report(sys, directory, *, wind_speed=None, cable_length=None, executor=None,
+def report(sys, directory, *, wind_speed=None, cable_length=None, mass=None, executor=None,
            progress=False):
     """Write the stability report of a case into a directory.
 
     Parameters
     ----------
     sys : TetheredSystem
+        Anchored, or free (``lower_end.kind = "free"``: its steady flight, the pendulum mode
+        and the payload's pointing, the axial motion; no gust responses).
     directory : str or os.PathLike
         Created if missing; only ``report.html`` and ``map.npz`` (:data:`REPORT_FILES`) are
         written, inside it, replacing earlier ones. They are built in a temporary directory
@@ -56,7 +73,11 @@ def report(sys, directory, *, wind_speed=None, cable_length=None, executor=None,
         directory as it was. A symbolic link of either name in it is refused.
     wind_speed, cable_length : array_like of float or str, optional
         The grid of the stability and frequency maps (SI, or strings with units); by default
-        :func:`default_map_grid`.
+        :func:`default_map_grid`. A free system has no wind: its map is over
+        ``cable_length`` and ``mass``.
+    mass : array_like of float or str, optional
+        A free system's lower-body masses of its map (default
+        :func:`tethercs.free_report.default_free_grid`).
     executor : concurrent.futures.Executor, optional
         Runs the map (see :func:`tethercs.sweep`).
     progress : bool
@@ -71,24 +92,37 @@ def report(sys, directory, *, wind_speed=None, cable_length=None, executor=None,
     ------
     tethercs.files.OutputError
         When ``directory`` is a file, or holds a link or a directory of a report file's name.
+    CaseError
+        A map dimension the system does not have (``wind_speed`` of a free system, ``mass``
+        of an anchored one).
 
     Examples
     --------
     >>> import tethercs as tc
     >>> path = tc.report(tc.load_case("delaurier1972"), "report")  # doctest: +SKIP
+    >>> path = tc.report(tc.load_case("balloon_flight_train"), "train")  # doctest: +SKIP
     """
     from .files import staged_directory
 
+    parameters = report_kind(sys).map_parameters(sys, wind_speed, cable_length, mass)
     directory = Path(directory)
     with staged_directory(directory, REPORT_FILES) as staging:
-        build_report(sys, staging, wind_speed=wind_speed, cable_length=cable_length,
-                     executor=executor, progress=progress)
+        build_report(sys, staging, parameters=parameters, executor=executor,
+                     progress=progress)
     return directory / REPORT_FILE
 
 
-def build_report(sys, directory, *, wind_speed=None, cable_length=None, executor=None,
-                 progress=False):
+def report_kind(sys):
+    """The sections of a system's report: :class:`~tethercs.free_report.FreeReport` for a
+    free system, :class:`AnchoredReport` otherwise."""
+    return FreeReport() if is_free(sys) else AnchoredReport()
+
+
+def build_report(sys, directory, *, parameters=None, executor=None, progress=False):
     """Write :data:`REPORT_FILES` into an existing (staging) directory; see :func:`report`.
+
+    ``parameters`` is the map's grid, ``{field path: values}`` (default: the kind's,
+    :meth:`AnchoredReport.map_parameters`).
 
     Returns
     -------
@@ -97,32 +131,63 @@ def build_report(sys, directory, *, wind_speed=None, cable_length=None, executor
     """
     from tqdm.auto import tqdm
 
-    from .sweep import stability_map
-
-    refuse_free(sys, "the HTML report (the text report, tethercs report without -o, "
-                "shows a free system)")
-    default_wind, default_length = default_map_grid(sys)
-    grid = dict(wind_speed=default_wind if wind_speed is None else wind_speed,
-                cable_length=default_length if cable_length is None else cable_length)
-    eq = sys.equilibrium()
-    steps = [("equilibrium", lambda: _equilibrium_section(eq)),
-             ("fluid along the cable", lambda: _fluid_section(eq))]
-    steps += [(f"{plane} roots", lambda plane=plane: _roots_section(sys, plane))
-              for plane in PLANES]
-    steps.append(("gust responses", lambda: _bode_section(sys)))
-    steps.append(("turbulence", lambda: _turbulence_section(sys)))
-    sections = [_inputs_section(sys)]
-    with tqdm(steps, desc="HTML report", disable=not progress, leave=True) as bar:
-        for what, section in bar:
-            bar.set_postfix_str(what)
-            sections.append(section())
-    stability = stability_map(sys, executor=executor, progress=progress, **grid)
-    stability.save(directory / MAP_FILE)
-    sections.append(_maps_section(stability, _coupled_note(sys)))
     from .files import write_text
+    from .sweep import sweep
 
+    kind = report_kind(sys)
+    if parameters is None:
+        parameters = kind.map_parameters(sys)
+    eq = sys.equilibrium()
+    sections = [kind.inputs_section(sys)]
+    with tqdm(kind.steps(sys, eq), desc="HTML report", disable=not progress,
+              leave=True) as bar:
+        for what, build in bar:
+            bar.set_postfix_str(what)
+            sections.append(build())
+    stability = sweep(sys, parameters, executor=executor, progress=progress)
+    stability.save(directory / MAP_FILE)
+    sections.append(_maps_section(stability, kind.map_note(sys)))
     page = write_text(directory / REPORT_FILE, _page(sys, sections))
     return [page, directory / MAP_FILE]
+
+
+class AnchoredReport:
+    """The sections of an anchored system's report.
+
+    A kind of report provides ``map_parameters(sys, wind_speed, cable_length, mass)`` (the
+    map's grid), ``inputs_section(sys)``, ``steps(sys, eq)`` (the other sections before the
+    maps, as (what, build) pairs that the progress bar names) and ``map_note(sys)``.
+    """
+
+    @staticmethod
+    def map_parameters(sys, wind_speed=None, cable_length=None, mass=None):
+        """The grid over wind speed and cable length (:func:`default_map_grid` where not
+        given)."""
+        if mass is not None:
+            raise CaseError("mass", mass, "none for an anchored system: the lower-body mass "
+                            "is a free system's map dimension (lower_end.kind = 'free'); map "
+                            "wind_speed and cable_length")
+        default_wind, default_length = default_map_grid(sys)
+        return {"environment.wind_speed": default_wind if wind_speed is None else wind_speed,
+                "cable.length": default_length if cable_length is None else cable_length}
+
+    @staticmethod
+    def inputs_section(sys):
+        return _inputs_section(sys)
+
+    @staticmethod
+    def steps(sys, eq):
+        steps = [("equilibrium", lambda: _equilibrium_section(eq)),
+                 ("fluid along the cable", lambda: _fluid_section(eq))]
+        steps += [(f"{plane} roots", lambda plane=plane: roots_section(
+            plane, find_roots(sys, plane))) for plane in PLANES]
+        steps.append(("gust responses", lambda: _bode_section(sys)))
+        steps.append(("turbulence", lambda: _turbulence_section(sys)))
+        return steps
+
+    @staticmethod
+    def map_note(sys):
+        return _coupled_note(sys)
 
 
 def _coupled_note(sys):
@@ -152,41 +217,12 @@ def default_map_grid(sys):
 
 
 # ---------------------------------------------------------------------------------------------
-# Sections
+# Sections of an anchored system
 # ---------------------------------------------------------------------------------------------
-
-def _e(value):
-    """Escaped text of anything that may come from the case."""
-    return html.escape(str(value), quote=True)
-
-
-def _section(title, *parts, anchor):
-    return f'<section id="{anchor}">\n<h2>{_e(title)}</h2>\n' + "\n".join(parts) + "\n</section>"
-
-
-def _table(header, rows, css="data"):
-    head = "".join(f"<th>{_e(h)}</th>" for h in header)
-    body = "\n".join("<tr>" + "".join(f"<td>{_e(c)}</td>" for c in row) + "</tr>"
-                     for row in rows)
-    return (f'<table class="{css}">\n<thead><tr>{head}</tr></thead>\n'
-            f"<tbody>\n{body}\n</tbody>\n</table>")
-
-
-def _flatten(data, prefix=""):
-    for key, value in data.items():
-        path = f"{prefix}.{key}" if prefix else key
-        if isinstance(value, dict):
-            yield from _flatten(value, path)
-        else:
-            yield path, value
-
 
 def _inputs_section(sys):
     """The case as its file states it (its own units) and the modelling assumptions."""
-    from .case import case_to_dict
-
-    rows = [(path, ", ".join(map(str, v)) if isinstance(v, (list, tuple)) else v)
-            for path, v in _flatten(case_to_dict(sys)) if path not in ("name", "description")]
+    rows = case_rows(sys)
     env, analysis, body = sys.environment, sys.analysis, sys.body
     derivatives = body.derivatives
     assumptions = [
@@ -240,22 +276,6 @@ def _equilibrium_section(eq):
                     anchor="equilibrium")
 
 
-def wind_description(env):
-    """The wind profile in words (SI), e.g. ``"power law 5.5 m/s at 10 m, exponent 0.2"``."""
-    kind, speed, height = env.wind_profile, env.wind_speed, env.reference_height
-    text = {"uniform": f"uniform {speed:g} m/s",
-            "power": f"power law, {speed:g} m/s at {height:g} m, exponent "
-                     f"{env.power_exponent:g}",
-            "logarithmic": f"logarithmic, {speed:g} m/s at {height:g} m, roughness length "
-                           f"{env.roughness_length:g} m",
-            "table": f"table of {len(env.wind_heights or ())} heights from "
-                     f"{(env.wind_heights or (0,))[0]:g} to {(env.wind_heights or (0,))[-1]:g} m, "
-                     f"{speed:g} m/s at {height:g} m"}[kind]
-    if env.anchor_height:
-        text += f"; anchor {env.anchor_height:g} m above the ground"
-    return text
-
-
 def _fluid_section(eq):
     """Density and wind along the cable against the height above the anchor (a figure)."""
     from matplotlib.figure import Figure
@@ -271,44 +291,6 @@ def _fluid_section(eq):
     return _section("Density and wind along the cable", text,
                     _figure(fig, "fluid", "density and wind speed along the cable"),
                     anchor="fluid")
-
-
-def _roots_section(sys, plane):
-    from .roots import roots
-
-    try:
-        rs = roots(sys, plane)
-    except TethercsError as exc:
-        return _section(f"{plane.capitalize()} roots", f"<p>{_e(exc)}</p>",
-                        anchor=f"roots-{plane}")
-    data = rs.to_dict()
-    rows = [(f"{re_:.6g}", f"{im:.6g}", f"{f:.5g}", f"{z:.4g}",
-             f"{2 * math.pi / f:.4g}" if f > 0 else "inf", f"{err:.1e}")
-            for (re_, im), f, z, err in zip(data["roots"], data["frequency"],
-                                            data["damping_ratio"], data["errors"])]
-    parts = [f"<p>Verdict: <strong>{_e(rs.stability)}</strong>; dominant root "
-             f"{_e(f'{rs.dominant:.6g}' if rs.dominant is not None else 'none')} rad/s; "
-             f"{'certified' if rs.certified else 'NOT certified'}.</p>",
-             _table(("Re [1/s]", "Im [rad/s]", "frequency [rad/s]", "damping ratio",
-                     "period [s]", "error [rad/s]"), rows, f"roots roots-{plane}"),
-             f"<pre>{_e(rs)}</pre>"]
-    figure = _root_locus_figure(rs, plane)
-    if figure:
-        parts.append(figure)
-    return _section(f"{plane.capitalize()} roots", *parts, anchor=f"roots-{plane}")
-
-
-def _root_locus_figure(rs, plane):
-    """The roots-locus plot when this build has it."""
-    from matplotlib.figure import Figure
-
-    from . import plot
-
-    if not hasattr(plot, "plot_root_locus"):
-        return ""
-    fig = Figure(figsize=(7.0, 5.0), layout="constrained")
-    rs.plot(ax=fig.add_subplot(), grid=120)
-    return _figure(fig, f"root-locus-{plane}", f"{plane} roots locus")
 
 
 def _bode_section(sys):
@@ -371,30 +353,41 @@ def _turbulence_section(sys, intensity="light"):
     return _section(title, text, *parts, anchor="turbulence")
 
 
+_MAP_KINDS = {"stability": "spectral abscissa with the neutral boundary",
+              "frequency": "frequency of the dominant mode"}
+
+
 def _maps_section(stability, note=""):
+    """The maps of the sweep's planes (a free system's pendulum mode too), its points without
+    a result; no figure when no point has one (a note says why)."""
     from matplotlib.figure import Figure
 
     from .mapplot import plot_equilibrium_maps, plot_maps
 
-    parts = [note]
-    for kind, what in (("stability", "spectral abscissa with the neutral boundary"),
-                       ("frequency", "frequency of the dominant mode")):
+    failures = stability.failures()
+    counts = {s: int(np.sum(stability.status == s)) for s in ("ok", "uncertified", "failed")}
+    grid = " × ".join(f"{n} {GRID_LABELS.get(p, p)}"
+                      for n, p in zip(stability.shape, stability.parameters))
+    parts = [note, f"<p>{_e(grid)}: {counts['ok']} points ok, {counts['uncertified']} "
+             f"uncertified, {counts['failed']} without a result. Data: "
+             f"<code>{MAP_FILE}</code>.</p>"]
+    kinds = {**_MAP_KINDS, **{m: f"damping ratio of the {m} mode"
+                              for m in stability.mode_names}}
+    if counts["failed"] == stability.status.size:
+        parts.append(note_html(failures[0][1], "No map: no point has a result; the first "
+                               "point's reason: "))
+        kinds = {}
+    for kind, what in kinds.items():
         fig = plot_maps(stability, (kind,), Figure(figsize=(11.0, 4.4), layout="constrained"))
         parts.append(_figure(fig, f"{kind}-map", f"{kind} map: {what}"))
     if np.isfinite(stability.data.get("ballonet_fill", np.nan)).any():
         fig = plot_equilibrium_maps(stability, ("mass", "ballonet_fill"),
                                     Figure(figsize=(11.0, 4.4), layout="constrained"))
         parts.append(_figure(fig, "mass-map", "body mass and ballonet fill over the map"))
-    failures = stability.failures()
-    rows = [(point_text(point, stability), reason) for point, reason in failures]
-    counts = {s: int(np.sum(stability.status == s)) for s in ("ok", "uncertified", "failed")}
-    summary = (f"<p>{stability.shape[0]} wind speeds × {stability.shape[1]} cable lengths: "
-               f"{counts['ok']} points ok, {counts['uncertified']} uncertified, "
-               f"{counts['failed']} without a result. Data: <code>{MAP_FILE}</code>.</p>")
-    parts.insert(1, summary)
-    if rows:
+    if failures:
         parts.append("<h3>Points without a certified result</h3>")
-        parts.append(_table(("point", "reason"), rows, "failures"))
+        parts.append(_table(("point", "reason"), [(point_text(point, stability), reason)
+                                                  for point, reason in failures], "failures"))
     return _section("Stability and frequency maps", *parts, anchor="maps")
 
 
@@ -422,38 +415,3 @@ def point_text(point, stability):
                  else [f"{value:.6g}"])
         parts.append(f"{path} = {shown[0]}" + (f" ({shown[1]})" if len(shown) > 1 else ""))
     return ", ".join(parts)
-
-
-# ---------------------------------------------------------------------------------------------
-# Page
-# ---------------------------------------------------------------------------------------------
-
-def _figure(fig, name, caption):
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=90)
-    data = base64.b64encode(buffer.getvalue()).decode("ascii")
-    return (f'<figure id="fig-{_e(name)}"><img alt="{_e(caption)}" '
-            f'src="data:image/png;base64,{data}">\n<figcaption>{_e(caption)}</figcaption>'
-            "</figure>")
-
-
-_STYLE = """
-body { font-family: sans-serif; max-width: 70em; margin: 2em auto; padding: 0 1em; }
-table { border-collapse: collapse; margin: 0.5em 0; font-size: 0.9em; }
-th, td { border: 1px solid #ccc; padding: 0.2em 0.6em; text-align: left; }
-pre { background: #f6f6f6; padding: 0.6em; overflow-x: auto; font-size: 0.85em; }
-figure { margin: 1em 0; } img { max-width: 100%; }
-"""
-
-
-def _page(sys, sections):
-    from . import __version__
-
-    title = f"Stability report: {sys.name or 'case'}"
-    stamp = datetime.datetime.now().strftime("%Y-%m-%d %H:%M")
-    description = f"<p>{_e(sys.description)}</p>" if sys.description else ""
-    return ("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
-            f"<title>{_e(title)}</title>\n<style>{_STYLE}</style>\n</head>\n<body>\n"
-            f"<h1>{_e(title)}</h1>\n{description}\n"
-            f"<p>tethercs {_e(__version__)}, {_e(stamp)}.</p>\n" + "\n".join(sections)
-            + "\n</body>\n</html>\n")

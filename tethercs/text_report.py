@@ -144,7 +144,7 @@ def case_summary(system):
     ground = format_quantity(env.ground_altitude, "m", systems[-1])
     title = f"Case {system.name}" if system.name else "Case"
     lines = [title, "-" * len(title)] + ([system.description] if system.description else [])
-    from .report import wind_description
+    from .report_html import wind_description
 
     if free:  # nothing holds it: no ground, no wind
         return "\n".join(lines + [_table(cells), f"fluid: {fluid}; free flight: the stream "
