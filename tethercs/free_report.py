@@ -26,6 +26,7 @@ import math
 import numpy as np
 
 from .errors import CaseError, TethercsError
+from .free_exact import free_scales
 from .model import PLANES
 from .report_html import (case_rows, escape, figure, find_roots, note, roots_section,
                           section, table)
@@ -213,11 +214,34 @@ def pendulum_motions(rs, plane_model, eq):
         named[int(real[np.argmin(np.abs(roots[real] - _translation_rate(eq)))])] = \
             "drag-damped translation"
     pendulum = pendulum_mode(rs, plane_model)
-    if pendulum is not None:
-        same = np.isclose(roots, pendulum) | np.isclose(roots, pendulum.conjugate())
-        for k in np.flatnonzero(same):
-            named.setdefault(int(k), "pendulum" if pendulum.imag else "pendulum (overdamped)")
+    if pendulum is None:
+        return named
+    same = np.isclose(roots, pendulum) | np.isclose(roots, pendulum.conjugate())
+    if not pendulum.imag:  # overdamped: a real pair, the other one too
+        partner = _overdamped_partner(rs, plane_model, named, pendulum)
+        same |= np.arange(len(roots)) == partner
+    for k in np.flatnonzero(same):
+        named.setdefault(int(k), "pendulum" if pendulum.imag else "pendulum (overdamped)")
     return named
+
+
+def _overdamped_partner(rs, plane_model, named, pendulum):
+    """The index of the other real root of an overdamped pendulum, or -1: on a massless
+    string its two roots are the real eigenvalues nearest the swing's rate
+    (:func:`tethercs.free_linear.pendulum_rate`) in ratio, but for the position and the
+    translation; the exact root nearest the one the pendulum's root did not come from."""
+    from .free_linear import massless_eigenvalues, pendulum_rate
+
+    guess = massless_eigenvalues(plane_model)
+    guess = guess[np.isfinite(guess) & (guess.imag == 0)].real
+    rate = pendulum_rate(plane_model)
+    pair = guess[np.argsort(np.abs(np.log(np.maximum(np.abs(guess), 1e-300) / rate)))[:2]]
+    if pair.size < 2:
+        return -1
+    other = pair[np.argmax(np.abs(pair - pendulum.real))]
+    free = [k for k in range(len(rs.roots)) if k not in named and not rs.roots[k].imag
+            and not np.isclose(rs.roots[k], pendulum)]
+    return min(free, key=lambda k: abs(rs.roots[k] - other), default=-1)
 
 
 def _translation_rate(eq):
@@ -259,42 +283,46 @@ def pointing_section(sys, model, plane_roots):
     for plane in PLANES:
         parts.append(f"<h3>{escape(plane.capitalize())} plane</h3>")
         try:
-            parts += _plane_pointing(model, plane, plane_roots(plane))
-            responses.append(_pointing_response(model, plane))
+            text, response = _plane_pointing(model, plane, plane_roots(plane))
         except TethercsError as exc:
-            parts.append(note(exc, "Not built for this system: "))
+            text, response = [note(exc, "Not built for this system: ")], None
+        parts += text
+        responses += [response] if response is not None else []
     if responses:
         parts.append(_pointing_bode(sys, responses))
     return section(title, *parts, anchor="pendulum")
 
 
-def _pointing_signals(plane_model):
-    """(the lower body's displacement, its pointing, the force on it): a rigid lower body
-    points with its rotation, a point body with the line's angle at it (the last output of
-    :func:`tethercs.free_response.free_signals`)."""
-    from .free_response import free_signals
-
-    inputs, outputs = free_signals(plane_model)
-    return outputs[3], outputs[-1], inputs[2]
-
-
 def _plane_pointing(model, plane, rs):
-    """The pendulum's text and the table of the responses at its frequency."""
+    """The pendulum's text, the table of the responses at its frequency, and the response of
+    the lower body's pointing to a force on it (a control.FrequencyResponseData, or None
+    without a pendulum mode)."""
+    import control
+
     from .free_response import free_frequency_response, free_signals
 
     if isinstance(rs, TethercsError):
         raise rs
     plane_model = model.plane(plane)
-    root = pendulum_mode(rs, plane_model)
-    if root is None:
+    named = pendulum_motions(rs, plane_model, model.equilibrium)
+    pendulum = np.array([rs.roots[k] for k, what in named.items()
+                         if what.startswith("pendulum") and rs.roots[k].imag >= 0])
+    if not pendulum.size:
         return [note("Newton's method from the two bodies' swing on a massless string did "
-                     "not converge: no pendulum mode named.")]
+                     "not converge: no pendulum mode named.")], None
     inputs, outputs = free_signals(plane_model)
     low = plane_model.lower.name
-    swing, pointing, push = _pointing_signals(plane_model)
-    omega_n = abs(root)
-    H = free_frequency_response(model, [omega_n], plane).frdata[:, :, 0]
-    of = {name: np.abs(H[k]) for k, name in enumerate(outputs)}
+    # in free_signals' order: the lower body's displacement, its pointing (a rigid body's
+    # rotation, else the line's angle at it), the force on it
+    swing, pointing, push = outputs[3], outputs[-1], inputs[2]
+    omega_n = natural_frequency(pendulum)
+    scales = free_scales(plane_model)
+    omega = np.union1d(np.logspace(math.log10(scales["pendulum"] / 30),
+                                   math.log10(3 * scales["frequency_top"]), _BODE_POINTS),
+                       [omega_n])
+    H = free_frequency_response(model, omega, plane).frdata  # every signal, one evaluation
+    at = np.abs(H[:, :, np.searchsorted(omega, omega_n)])
+    of = dict(zip(outputs, at))
     shown = [name for name in outputs if name.startswith(f"{low}_")]
     units = dict(zip(inputs, ("N", "N m", "N", "N m")))
     rows = [(name, units[name]) + tuple(f"{of[out][j]:.4g}" for out in shown)
@@ -303,24 +331,12 @@ def _plane_pointing(model, plane, rs):
               + tuple(f"|{out}| [{'m' if out == swing else 'rad'} per unit]" for out in shown)
               + (f"|{pointing}| [arcsec per unit]",))
     force = inputs.index(push)
-    return [f"<p>{escape(pendulum_text(root, low))}</p>",
-            f"<p>{escape(pointing_text(low, pointing, omega_n, of[swing][force], of[pointing][force]))}"
-            "</p>", table(header, rows, f"pointing pointing-{plane}")]
-
-
-def _pointing_response(model, plane):
-    """The exact response of the lower body's pointing to a force on it, from a thirtieth of
-    the pendulum rate to thrice the plane's top frequency."""
-    from .free_exact import free_scales
-    from .free_response import free_frequency_response
-
-    plane_model = model.plane(plane)
-    _, pointing, push = _pointing_signals(plane_model)
-    scales = free_scales(plane_model)
-    omega = np.logspace(math.log10(scales["pendulum"] / 30),
-                        math.log10(3 * scales["frequency_top"]), _BODE_POINTS)
-    return free_frequency_response(model, omega, plane, inputs=[push], outputs=[pointing],
-                                   name=plane)
+    response = control.FrequencyResponseData(
+        H[outputs.index(pointing), force], omega, inputs=[push], outputs=[pointing],
+        name=plane)
+    meaning = pointing_text(low, pointing, omega_n, of[swing][force], of[pointing][force])
+    return [f"<p>{escape(pendulum_text(pendulum, low))}</p>", f"<p>{escape(meaning)}</p>",
+            table(header, rows, f"pointing pointing-{plane}")], response
 
 
 def _pointing_bode(sys, responses):
@@ -330,26 +346,38 @@ def _pointing_bode(sys, responses):
 
     what = ", ".join(f"{H.output_labels[0]} / {H.input_labels[0]}" for H in responses)
     fig = plot_bode(responses, f"{sys.name or 'case'}: {what}", "rad per N",
-                    Figure(figsize=(7.0, 5.6), layout="constrained"))
-    return figure(fig, "bode-pointing", f"Bode plot of the lower body's pointing per "
-                  f"horizontal force on it ({what})")
+                    Figure(figsize=(7.0, 5.6), layout="constrained"), wrap_phase=True)
+    return figure(fig, "bode-pointing", "Bode plot of the lower body's pointing per "
+                  f"horizontal force on it ({what}; exact frequency response)")
 
 
-def pendulum_text(root, lower):
-    """The pendulum root in words: frequency, damping ratio, period (or overdamped)."""
-    omega_n = abs(root)
-    zeta = -root.real / omega_n
+def natural_frequency(pendulum):
+    """``|sigma|`` of an oscillating pendulum's root; ``sqrt(sigma_1 sigma_2)`` of an
+    overdamped one's two real roots (the undamped rate of the pair) [rad/s]."""
+    return float(np.sqrt(np.abs(np.prod(pendulum)))) if len(pendulum) == 2 else float(
+        abs(pendulum[0]))
+
+
+def pendulum_text(pendulum, lower):
+    """The pendulum mode in words: its root, frequency, damping ratio and period (or its
+    overdamped real roots and time constants). ``pendulum``: its root in the upper
+    half-plane, or its one or two real roots."""
+    omega_n = natural_frequency(pendulum)
+    root = complex(pendulum[0])
     if root.imag:
-        return (f"Pendulum mode ({lower} swinging against the top body): root "
-                f"{root.real:.6g} ± {abs(root.imag):.6g}i rad/s, natural frequency "
-                f"{omega_n:.6g} rad/s, damping ratio {zeta:.4g}, period "
-                f"{2 * math.pi / abs(root.imag):.4g} s; a swing decays to a tenth in "
-                f"{math.log(10) / -root.real:.4g} s." if root.real < 0 else
-                f"Pendulum mode: root {root.real:.6g} ± {abs(root.imag):.6g}i rad/s, "
-                f"period {2 * math.pi / abs(root.imag):.4g} s, NOT damped.")
-    return (f"Pendulum mode ({lower} against the top body): overdamped, a real root "
-            f"{root.real:.6g} 1/s (time constant {1 / abs(root.real):.4g} s): the drags "
-            "return a swing without oscillation.")
+        zeta = -root.real / omega_n
+        text = (f"Pendulum mode ({lower!r} swinging against the top body): root "
+                f"{root.real:.6g} ± {root.imag:.6g}i rad/s, natural frequency {omega_n:.6g} "
+                f"rad/s, damping ratio {zeta:.4g}, period {2 * math.pi / root.imag:.4g} s")
+        return text + (f"; a swing decays to a tenth in {math.log(10) / -root.real:.4g} s."
+                       if root.real < 0 else ": NOT damped.")
+    rates = sorted(-pendulum.real)
+    zeta = sum(rates) / (2.0 * omega_n) if len(rates) == 2 else 1.0
+    return (f"Pendulum mode ({lower!r} against the top body): overdamped, the drags return a "
+            "swing without oscillation: real root" + ("s " if len(rates) == 2 else " ")
+            + " and ".join(f"{-r:.6g}" for r in rates) + " 1/s (time constant"
+            + ("s " if len(rates) == 2 else " ") + " and ".join(f"{1 / r:.4g}" for r in rates)
+            + f" s), natural frequency {omega_n:.6g} rad/s, damping ratio {zeta:.4g}.")
 
 
 def pointing_text(lower, pointing, omega, swing, turn):

@@ -26,17 +26,21 @@ def _figure(fig, size):
     return plt.figure(figsize=size, layout="constrained")
 
 
-def plot_bode(H, title, unit, fig=None):
+def plot_bode(H, title, unit, fig=None, *, wrap_phase=False):
     """The Bode plot of a one-input, one-output response (``control.bode_plot``).
 
     Parameters
     ----------
-    H : control.FrequencyResponseData
+    H : control.FrequencyResponseData or list of them
+        Several responses share the axes (their names label them).
     title : str
         Drawn as plain text.
     unit : str
         The response's unit, e.g. ``"rad per m/s"``.
     fig : matplotlib.figure.Figure, optional
+    wrap_phase : bool
+        The phase within [-180, 180) deg instead of unwrapped (a response through many
+        resonances turns by thousands of degrees).
 
     Returns
     -------
@@ -46,7 +50,7 @@ def plot_bode(H, title, unit, fig=None):
 
     fig = _figure(fig, (7.0, 6.0))
     axes = fig.subplots(2, 1, sharex=True).reshape(2, 1)
-    control.bode_plot(H, ax=axes)
+    control.bode_plot(H, ax=axes, wrap_phase=wrap_phase)
     axes[0, 0].set_title(plain_text(title))
     axes[0, 0].set_ylabel(f"magnitude [{unit}]")
     axes[1, 0].set_ylabel("phase [deg]")

@@ -13,6 +13,7 @@ import json
 
 import numpy as np
 
+from .errors import CaseError
 from .model import PLANES
 
 __all__ = ["REPORT_TEXT_FILES", "case_summary", "next_steps", "roots_section",
@@ -31,38 +32,57 @@ REPORT_TEXT_FILES = ("report.txt", "equilibrium.json", "equilibrium.png")
 
 
 def roots_section(system, bar=None):
-    """A stability summary and the roots of both planes.
+    """A stability summary and the roots of both planes (a free system's axial motion too).
 
-    ``bar``, a progress bar, advances once per plane.
+    ``bar``, a progress bar, advances once per plane. An analysis not built for a free
+    system (a glide path's) gives its reason in place of its roots.
     """
     from .roots import roots as find_roots
 
+    free = getattr(system, "is_free", False)
     results = {}
     for plane in PLANES:
         if bar is not None:
             bar.set_postfix_str(f"{plane} roots")
-        results[plane] = find_roots(system, plane)
+        results[plane] = _refused(free, find_roots, system, plane)
         if bar is not None:
             bar.update()
     lines = [stability_line(plane, rs) for plane, rs in results.items()]
-    if getattr(system, "is_free", False):
+    if free:
         lines.append(axial_line(system))
     summary = _titled("Stability", "\n".join(lines))
     return "\n\n".join([summary] + [_titled(f"{plane.capitalize()} roots", str(rs))
-                                     for plane, rs in results.items()])
+                                     for plane, rs in results.items()
+                                     if not isinstance(rs, CaseError)])
+
+
+def _refused(free, analysis, *args):
+    """``analysis(*args)``, or for a free system the CaseError of an analysis not built for
+    it (returned, to be shown)."""
+    try:
+        return analysis(*args)
+    except CaseError as exc:
+        if not free:
+            raise
+        return exc
 
 
 def axial_line(system):
     """A free system's axial motion in one line: its heave and its rigid-body root."""
     from .free_axial import free_axial_motion
 
-    ax = free_axial_motion(system)
+    ax = _refused(True, free_axial_motion, system)
+    if isinstance(ax, CaseError):
+        return f"{'axial':<12}  not built for this system: {ax}"
     return (f"{'axial':<12}  {ax.stability}, heave root {ax.heave_root:.4g} 1/s (time "
             f"constant {ax.time_constant:.4g} s); position root 0 (rigid-body)")
 
 
 def stability_line(plane, rs):
-    """One line: the plane's verdict and its dominant root with period and damping."""
+    """One line: the plane's verdict and its dominant root with period and damping (or the
+    reason an analysis gave for not taking the system, a CaseError)."""
+    if isinstance(rs, CaseError):
+        return f"{plane:<12}  not built for this system: {rs}"
     root = rs.dominant
     if root is None:
         return f"{plane:<12}  {rs.stability}: no root in the region searched"
@@ -166,11 +186,12 @@ def next_steps(case, free=False):
     steps = [(f"tethercs equilibrium {case} --json", "the equilibrium as JSON, with the profile"),
              (f"tethercs equilibrium {case} --plot eq.png", "a plot of the cable profile"),
              (f"tethercs roots {case} --plane lateral", "the roots of one plane")]
-    steps += ([(f"tethercs report {case} --set cable.length=\"120 m\"",
-                "the same on another line")] if free else
-              [(f"tethercs report {case} --set environment.wind_speed=\"30 ft/s\"",
-                "the same in another wind"),
-               (f"tethercs report {case} -o report", "write this report into a directory")])
+    steps.append((f"tethercs report {case} --set cable.length=\"120 m\"",
+                  "the same on another line") if free else
+                 (f"tethercs report {case} --set environment.wind_speed=\"30 ft/s\"",
+                  "the same in another wind"))
+    steps.append((f"tethercs report {case} -o report", "write this report (and the HTML "
+                  "report) into a directory"))
     steps.append(("tethercs cases", "the packaged cases"))
     width = max(len(command) for command, _ in steps)
     return "\n".join(["Commands", "--------"]
