@@ -36,8 +36,8 @@ from .lower_end import is_free
 from .model import PLANES
 from .report_html import case_rows, find_roots, roots_section, wind_description
 from .report_html import escape as _e
-from .report_html import note as note_html
 from .report_html import figure as _figure
+from .report_html import note as _note
 from .report_html import page as _page
 from .report_html import section as _section
 from .report_html import table as _table
@@ -374,8 +374,8 @@ def _maps_section(stability, note=""):
     kinds = {**_MAP_KINDS, **{m: f"damping ratio of the {m} mode"
                               for m in stability.mode_names}}
     if counts["failed"] == stability.status.size:
-        parts.append(note_html(failures[0][1], "No map: no point has a result; the first "
-                               "point's reason: "))
+        parts.append(_note(failures[0][1], "No map: no point has a result; the first "
+                           "point's reason: "))
         kinds = {}
     for kind, what in kinds.items():
         fig = plot_maps(stability, (kind,), Figure(figsize=(11.0, 4.4), layout="constrained"))
