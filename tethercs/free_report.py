@@ -345,7 +345,7 @@ def _pointing_bode(sys, responses):
     from .responseplot import plot_bode
 
     what = ", ".join(f"{H.output_labels[0]} / {H.input_labels[0]}" for H in responses)
-    fig = plot_bode(responses, f"{sys.name or 'case'}: {what}", "rad per N",
+    fig = plot_bode(responses, f"{sys.name or 'case'}: the lower body's pointing", "rad per N",
                     Figure(figsize=(7.0, 5.6), layout="constrained"), wrap_phase=True)
     return figure(fig, "bode-pointing", "Bode plot of the lower body's pointing per "
                   f"horizontal force on it ({what}; exact frequency response)")
