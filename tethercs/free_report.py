@@ -28,8 +28,8 @@ import numpy as np
 from .errors import CaseError, TethercsError
 from .free_exact import free_scales
 from .model import PLANES
-from .report_html import (case_rows, escape, figure, find_roots, note, roots_section,
-                          section, table)
+from .report_html import (ReportKind, case_rows, escape, figure, find_roots, note,
+                          roots_section, section, table)
 from .text_report import case_summary
 
 __all__ = ["FreeReport", "default_free_grid", "pendulum_motions"]
@@ -58,11 +58,15 @@ def default_free_grid(sys):
             "lower_end.body.mass": np.linspace(0.5 * mass, 2.0 * mass, _MAP_POINTS[1])}
 
 
-class FreeReport:
-    """The report of a free system (the interface of :class:`tethercs.report.AnchoredReport`)."""
+class FreeReport(ReportKind):
+    """The sections of a free system's report (a :class:`~tethercs.report_html.ReportKind`):
+    the steady flight, both planes' roots with their motions named, the pendulum and the
+    payload's pointing, the axial motion; the maps over the line's length and the lower
+    body's mass."""
 
     @staticmethod
     def map_note(sys):
+        """What the maps follow: the pendulum mode at each point."""
         return ("<p>Each point's steady flight and certified roots, the pendulum mode followed "
                 "at each (the two bodies swinging against each other).</p>")
 

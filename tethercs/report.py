@@ -34,7 +34,8 @@ from .errors import CaseError
 from .free_report import FreeReport
 from .lower_end import is_free
 from .model import PLANES
-from .report_html import case_rows, find_roots, roots_section, wind_description
+from .report_html import (ReportKind, case_rows, find_roots, roots_section,
+                          wind_description)
 from .report_html import escape as _e
 from .report_html import figure as _figure
 from .report_html import note as _note
@@ -151,13 +152,10 @@ def build_report(sys, directory, *, parameters=None, executor=None, progress=Fal
     return [page, directory / MAP_FILE]
 
 
-class AnchoredReport:
-    """The sections of an anchored system's report.
-
-    A kind of report provides ``map_parameters(sys, wind_speed, cable_length, mass)`` (the
-    map's grid), ``inputs_section(sys)``, ``steps(sys, eq)`` (the other sections before the
-    maps, as (what, build) pairs that the progress bar names) and ``map_note(sys)``.
-    """
+class AnchoredReport(ReportKind):
+    """The sections of an anchored system's report (a :class:`~tethercs.report_html.ReportKind`):
+    the equilibrium and the fluid along the cable, both planes' roots, the gust responses and
+    the turbulence; the maps over wind speed and cable length."""
 
     @staticmethod
     def map_parameters(sys, wind_speed=None, cable_length=None, mass=None):
@@ -173,10 +171,12 @@ class AnchoredReport:
 
     @staticmethod
     def inputs_section(sys):
+        """The case in its own units and the modelling assumptions."""
         return _inputs_section(sys)
 
     @staticmethod
     def steps(sys, eq):
+        """Equilibrium, fluid, both planes' roots, gust responses, turbulence."""
         steps = [("equilibrium", lambda: _equilibrium_section(eq)),
                  ("fluid along the cable", lambda: _fluid_section(eq))]
         steps += [(f"{plane} roots", lambda plane=plane: roots_section(
@@ -187,6 +187,7 @@ class AnchoredReport:
 
     @staticmethod
     def map_note(sys):
+        """The longitudinal theory's note (none for the paper's)."""
         return _coupled_note(sys)
 
 

@@ -8,6 +8,7 @@ the same way and embed their figures as PNG images (the page needs no network).
 
 from __future__ import annotations
 
+import abc
 import base64
 import datetime
 import html
@@ -16,8 +17,37 @@ import math
 
 from .errors import TethercsError
 
-__all__ = ["escape", "section", "table", "figure", "note", "case_rows", "find_roots",
+__all__ = ["ReportKind", "escape", "section", "table", "figure", "note", "case_rows", "find_roots",
            "roots_section", "wind_description", "page"]
+
+
+class ReportKind(abc.ABC):
+    """The sections of one kind of system's report (:func:`tethercs.report.report_kind`):
+    :class:`tethercs.report.AnchoredReport`, :class:`tethercs.free_report.FreeReport`. The
+    page, the maps and the files are the report's own (:func:`tethercs.report.build_report`).
+    """
+
+    @staticmethod
+    @abc.abstractmethod
+    def map_parameters(sys, wind_speed=None, cable_length=None, mass=None):
+        """The map's grid, ``{field path: values}``: the kind's defaults where not given; a
+        CaseError for a dimension the kind does not have."""
+
+    @staticmethod
+    @abc.abstractmethod
+    def inputs_section(sys):
+        """The first section: the case as its file states it and the assumptions."""
+
+    @staticmethod
+    @abc.abstractmethod
+    def steps(sys, eq):
+        """The sections between the inputs and the maps, as (what, build) pairs: the progress
+        bar names ``what``, ``build()`` gives the section's HTML."""
+
+    @staticmethod
+    @abc.abstractmethod
+    def map_note(sys):
+        """HTML said above the maps."""
 
 
 def escape(value):
