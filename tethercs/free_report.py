@@ -31,10 +31,10 @@ from .model import PLANES
 from .report_html import (ReportKind, case_rows, escape, figure, find_roots, note,
                           roots_section, section, table)
 from .text_report import case_summary
+from .units import ARCSECOND
 
 __all__ = ["FreeReport", "default_free_grid", "pendulum_motions"]
 
-ARCSEC = math.pi / (180.0 * 3600.0)  # rad
 _MAP_POINTS = (6, 4)  # line lengths x lower-body masses of the default map
 _BODE_POINTS = 300
 
@@ -330,7 +330,7 @@ def _plane_pointing(model, plane, rs):
     shown = [name for name in outputs if name.startswith(f"{low}_")]
     units = dict(zip(inputs, ("N", "N m", "N", "N m")))
     rows = [(name, units[name]) + tuple(f"{of[out][j]:.4g}" for out in shown)
-            + (f"{of[pointing][j] / ARCSEC:.4g}",) for j, name in enumerate(inputs)]
+            + (f"{of[pointing][j] / ARCSECOND:.4g}",) for j, name in enumerate(inputs)]
     header = (("disturbance", "unit")
               + tuple(f"|{out}| [{'m' if out == swing else 'rad'} per unit]" for out in shown)
               + (f"|{pointing}| [arcsec per unit]",))
@@ -388,7 +388,7 @@ def pointing_text(lower, pointing, omega, swing, turn):
     """What the response at the pendulum's frequency means for the payload."""
     return (f"At the pendulum's frequency ({omega:.4g} rad/s) a horizontal force of 1 N on "
             f"{lower!r} swings it by {swing:.4g} m and turns its pointing ({pointing}) by "
-            f"{turn:.4g} rad ({turn / ARCSEC:.4g} arcsec); the table gives each disturbance's "
+            f"{turn:.4g} rad ({turn / ARCSECOND:.4g} arcsec); the table gives each disturbance's "
             "effect (exact frequency response, magnitudes).")
 
 

@@ -34,6 +34,7 @@ FOOT = 0.3048  # m
 POUND_FORCE = 4.4482216152605  # N: 0.45359237 kg x 9.80665 m/s^2
 SLUG = 14.593902937206364  # kg: 1 lbf s^2/ft
 KNOT = 1852.0 / 3600.0  # m/s: 1 nautical mile per hour
+ARCSECOND = math.pi / 648000.0  # rad: the pointing of a payload's instruments
 
 # SI unit of a model field -> (what it measures, an example in the paper's units).
 _DESCRIPTIONS = {
