@@ -785,7 +785,6 @@ def map_summary(result):
     return "\n".join(lines)
 
 
-
 def grid_range(values, unit, display_units):
     """``first..last unit`` in SI, and in US units too for a US case."""
     from .units import format_quantity
