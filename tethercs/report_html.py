@@ -70,9 +70,10 @@ def table(header, rows, css="data"):
             f"<tbody>\n{body}\n</tbody>\n</table>")
 
 
-def note(text, what=""):
-    """A paragraph saying what the report leaves out and why (e.g. an analysis' refusal)."""
-    return f'<p class="note">{escape(what)}{escape(text)}</p>'
+def note(text, prefix=""):
+    """A paragraph saying what the report leaves out and why (e.g. an analysis' refusal,
+    ``text``, after ``prefix``)."""
+    return f'<p class="note">{escape(prefix)}{escape(text)}</p>'
 
 
 def figure(fig, name, caption):
