@@ -24,13 +24,16 @@ import math
 import numpy as np
 
 from .cable import _chain_product
-from .exact import (CharacteristicFunction, Convergence, accuracy_loop, body_determinants,
-                    cable_chain)
+from .errors import CaseError
+from .exact import (CharacteristicFunction, Convergence, _state_change, accuracy_loop,
+                    body_determinants, cable_chain, initial_segments)
+from .free_glide_linear import GlideLinearModel
 from .free_linear import FreeLinearModel, free_linearize, massless_eigenvalues, pendulum_rate
-from .validation import check_plane
+from .validation import MAX_ADAPTIVE_SEGMENTS, check_in_plane, check_plane
 
 __all__ = ["EndCondition", "FixedEnd", "FreeEnd", "FreeEndChain", "FreeCharacteristicFunction",
-           "free_characteristic", "free_region", "free_scales"]
+           "GlideCharacteristicFunction", "free_characteristic", "free_region", "free_scales",
+           "glide_scales"]
 
 _BLOCK = 1024  # points per tree product (memory: points x sections)
 
@@ -185,7 +188,7 @@ def free_region(function):
 
 
 def free_characteristic(sys, plane, *, tolerance=None, segments=None, order=4, end=None,
-                        probes=None):
+                        probes=None, in_plane=None):
     """The characteristic function of one horizontal plane of a free system.
 
     Parameters
@@ -204,19 +207,33 @@ def free_characteristic(sys, plane, *, tolerance=None, segments=None, order=4, e
         held, a prescribed-motion point); default the free lower body.
     probes : array_like, optional
         Complex frequencies [rad/s] the accuracy is measured at, besides the default ones.
+    in_plane : {"delaurier"}, optional
+        On a glide path the longitudinal plane takes the paper's theory only (the line
+        curves: the curvature-coupled theory is not built there); default
+        ``analysis.in_plane``, refused when it is "coupled".
 
     Returns
     -------
     FreeCharacteristicFunction
+        A :class:`GlideCharacteristicFunction` on a glide path.
     """
     check_plane(plane)
-    lin = sys if isinstance(sys, FreeLinearModel) else free_linearize(sys)
+    lin = sys if isinstance(sys, (FreeLinearModel, GlideLinearModel)) else free_linearize(sys)
+    if getattr(lin, "is_glide", False):
+        return _glide_characteristic(lin, plane, tolerance, segments, order, end, probes,
+                                     in_plane)
     pm = lin.plane(plane)
     end = FreeEnd(pm.lower) if end is None else end
-    theory = _FreeTheory(end)
+    scale = free_scales(pm)
+    return _function(_FreeTheory(end), pm, scale, lin, tolerance, segments, order, probes,
+                     accuracy_loop)
+
+
+def _function(theory, pm, scale, lin, tolerance, segments, order, probes, loop):
+    """The theory's function on ``segments``, else by the accuracy ``loop``, measured at the
+    default probes of the ``scale`` and the given ones."""
     if tolerance is None:
         tolerance = lin.equilibrium.system.analysis.tolerance
-    scale = free_scales(pm)
     default = np.array([1j * scale["pendulum"], 1j * scale["frequency_top"],
                        (-0.5 + 0.5j) * scale["frequency_top"],
                        (0.3 + 0.7j) * scale["frequency_top"]])
@@ -225,5 +242,192 @@ def free_characteristic(sys, plane, *, tolerance=None, segments=None, order=4, e
     if segments is not None:
         conv = Convergence(int(segments), order, tolerance, 0.0, probes, fixed=True)
         return theory.function(pm, segments, order, conv)
-    return accuracy_loop(pm, tolerance, order, probes, None, theory)
+    return loop(pm, tolerance, order, probes, None, theory)
 
+
+
+# -- the glide path -----------------------------------------------------------------------
+
+class _LineChain:
+    """The line's propagator from the foot to the top, ``E(sigma)`` and ``dE/dsigma``
+    divided by ``exp(log_scale)``: the state the glide path's function terminates."""
+
+    def __init__(self, chain):
+        self.chain = chain
+        self.segments, self.order = chain.segments, chain.order
+
+    def top_state(self, sigma, derivative=True):
+        """(E entries (E00, E01, E10, E11), their derivatives or None, log_scale), each of
+        the shape of ``sigma``."""
+        sigma = np.asarray(sigma, dtype=complex)
+        flat = sigma.ravel()
+        parts = [self._block(flat[i:i + _BLOCK]) for i in range(0, flat.size, _BLOCK)]
+        E, dE, log_scale = (np.concatenate(p, axis=-1) for p in zip(*parts))
+        shape = sigma.shape
+        return (tuple(e.reshape(shape) for e in E),
+                tuple(e.reshape(shape) for e in dE) if derivative else None,
+                log_scale.reshape(shape))
+
+    def _block(self, x):
+        E, dE, log_scale = self.chain.sections(x)
+        E, dE, norm = _chain_product(E, dE)
+        return (np.array([v[:, 0] for v in E]), np.array([v[:, 0] for v in dE]),
+                log_scale + norm)
+
+
+class GlideCharacteristicFunction(FreeCharacteristicFunction):
+    """chi(sigma) = det A(sigma) of one plane of a gliding free system
+    (:mod:`tethercs.free_glide_linear`), vectorised over sigma.
+
+    ``A = M sigma^2 + C sigma + K`` but for the two rows where the line's propagator ``E``
+    from the foot to the top enters, ``(q, q')(L) - E (q, q')(0) = 0``: entire, as ``E`` is.
+    Evaluated with those two rows divided by the propagator's scale and every row by its
+    size at ``|sigma|`` (positive real factors, carried in the logarithm of the scale);
+    ``chi'/chi`` is the sum over columns of the determinants with that column
+    differentiated, divided by chi (no solve: exact where ``A`` is singular too).
+
+    The two roots at zero (the translations in the plane; across it the translation and the
+    heading) hold by the symmetries of the theory: chi and chi' vanish at 0 (to rounding
+    in the plane, where both translations are exact in the discretised line; across it the
+    heading's Jordan partner is exact in the continuous line, to the integration's error in
+    the discretised one), so the root search counts them (:func:`tethercs.roots.free_roots`).
+    """
+
+    def __init__(self, plane_model, segments, order, convergence=None, time_scale=None):
+        self.model, self.plane = plane_model, plane_model.plane
+        self.segments, self.order = int(segments), int(order)
+        self.convergence, self.time_scale, self.end = convergence, time_scale, None
+        self.chain = _LineChain(cable_chain(plane_model.cable, self.segments, self.order))
+        self._M, self._C, self._K = (np.asarray(a, dtype=float)
+                                     for a in (plane_model.M, plane_model.C, plane_model.K))
+        self._T0 = float(plane_model.tension_top)
+
+    def resized(self, segments):
+        return GlideCharacteristicFunction(self.model, segments, self.order,
+                                           time_scale=self.time_scale)
+
+    @property
+    def scales(self):
+        cached = self.__dict__.get("_scales")
+        if cached is None:
+            cached = self.__dict__["_scales"] = glide_scales(self.model)
+        return cached
+
+    def __repr__(self):
+        return (f"<GlideCharacteristicFunction {self.plane}: {self.segments} sections, "
+                f"order {self.order}>")
+
+    def evaluate(self, s, derivative=True):
+        s = np.asarray(s, dtype=complex)
+        return self._terminate(self.chain.top_state(s, derivative), s, derivative)
+
+    def log_derivative_at(self, s):
+        return complex(self.evaluate(np.array([complex(s)]))[1][0])
+
+    def from_top_state(self, state, s):
+        return self._terminate(state, np.asarray(s, dtype=complex), False)[0]
+
+    def cable_stiffness(self, s):
+        raise NotImplementedError("a glide path's line has no single end stiffness: its "
+                                  "ends' tension and displacements couple (det A)")
+
+    def _terminate(self, state, s, derivative):
+        """(chi scaled, chi'/chi or None, log_scale) from the propagator's state."""
+        E, dE, log_scale = state
+        x = s.reshape(-1)[:, None, None]
+        M, C, K = self._M, self._C, self._K
+        A = (M * x + C) * x + K
+        size = (np.abs(M) * np.abs(x)**2 + np.abs(C) * np.abs(x) + np.abs(K)).max(axis=2)
+        rows, (j0, j1) = self.model.line_rows, self.model.foot
+        unscale = np.exp(-log_scale.reshape(-1))
+        for r, (e0, e1) in zip(rows, ((E[0], E[1]), (E[2], E[3]))):
+            A[:, r] *= unscale[:, None]
+            A[:, r, j0], A[:, r, j1] = -e0.reshape(-1), -e1.reshape(-1)
+            size[:, r] = np.abs(A[:, r]).max(axis=1)
+        size = np.where(size > 0, size, 1.0)
+        A /= size[:, :, None]
+        value = np.linalg.det(A)
+        log_scale = (2.0 * log_scale.reshape(-1) + np.log(size).sum(axis=1))
+        shape = s.shape
+        if not derivative:
+            return value.reshape(shape), None, log_scale.reshape(shape)
+        dA = 2.0 * M * x + C + 0.0 * x
+        for r, (e0, e1) in zip(rows, ((dE[0], dE[1]), (dE[2], dE[3]))):
+            dA[:, r] *= unscale[:, None]
+            dA[:, r, j0], dA[:, r, j1] = -e0.reshape(-1), -e1.reshape(-1)
+        dA /= size[:, :, None]
+        dvalue = 0.0
+        for j in range(A.shape[1]):
+            column = A.copy()
+            column[:, :, j] = dA[:, :, j]
+            dvalue = dvalue + np.linalg.det(column)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            logd = dvalue / value
+        return value.reshape(shape), logd.reshape(shape), log_scale.reshape(shape)
+
+
+def glide_scales(plane_model):
+    """The rates of a gliding system's plane [rad/s] (the keys of :func:`free_scales`): the
+    eigenvalues of the plane with its line as a massless string (its propagator at
+    ``sigma = 0``), the two bodies' swing on that string, the line's first mode and a
+    height for the search region."""
+    from scipy.linalg import eig
+
+    pm = plane_model
+    E, _, log_scale = GlideCharacteristicFunction(pm, 1, 2).chain.top_state(np.zeros(1),
+                                                                             False)
+    E = np.array([e[0].real for e in E]).reshape(2, 2) * math.exp(float(log_scale[0]))
+    K = np.array(pm.K, dtype=float)
+    K[np.ix_(pm.line_rows, pm.foot)] = -E
+    n = K.shape[0]
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-K, -pm.C]])
+    B = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), pm.M]])
+    body = eig(A, B, right=False)
+    top, low = pm.masses
+    pendulum = math.sqrt(pm.cable.static_stiffness * (1.0 / top + 1.0 / low))
+    cable_mode = math.pi / pm.cable.travel_time
+    finite = body[np.isfinite(body)]
+    body_top = float(np.abs(finite.imag).max()) if finite.size else 0.0
+    top = max(1.3 * body_top, 3.0 * pendulum, min(3.5 * cable_mode, 30.0 * pendulum))
+    return dict(pendulum=pendulum, cable_mode=cable_mode, body=finite,
+                asymptote=pm.cable.asymptote, frequency_top=top)
+
+
+class _GlideTheory:
+    """The accuracy loop's theory of a glide path: the function, sections doubled."""
+
+    @staticmethod
+    def function(plane_model, segments, order, convergence=None, time_scale=None):
+        return GlideCharacteristicFunction(plane_model, segments, order, convergence,
+                                           time_scale)
+
+    next_segments = staticmethod(_FreeTheory.next_segments)
+
+
+def _glide_loop(pm, tolerance, order, probes, time_scale, theory):
+    """:func:`tethercs.exact.accuracy_loop` with the glide path's scale."""
+    n = initial_segments(pm, probes, order)
+    memo = dict(scale=glide_scales(pm)["pendulum"])
+    while True:
+        error = _state_change(pm, n, order, probes, theory, memo)
+        if error <= tolerance or 2 * n > MAX_ADAPTIVE_SEGMENTS:
+            break
+        n = theory.next_segments(n, error, tolerance, order)
+    return theory.function(pm, n, order, Convergence(n, order, tolerance, error, probes),
+                           time_scale)
+
+
+def _glide_characteristic(lin, plane, tolerance, segments, order, end, probes, in_plane):
+    """:func:`free_characteristic` on a glide path (the paper's theory)."""
+    if end is not None:
+        raise CaseError("end", end, "None on a glide path: its lower end is the free body")
+    chosen = lin.equilibrium.system.analysis.in_plane if in_plane is None \
+        else check_in_plane(in_plane)
+    if plane == "longitudinal" and chosen != "delaurier":
+        raise CaseError("in_plane" if in_plane is not None else "analysis.in_plane", chosen,
+                        "'delaurier' on a glide path: the line curves there, and the "
+                        "curvature-coupled theory of a free system's glide is not built yet "
+                        "(its exact model is the paper's theory)")
+    pm = lin.glide_plane(plane)
+    return _function(_GlideTheory(), pm, glide_scales(pm), lin, tolerance, segments, order,
+                     probes, _glide_loop)

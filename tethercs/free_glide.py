@@ -97,9 +97,10 @@ def refuse_glide(sys, what):
     name = glide_field(sys)
     if name is not None:
         raise CaseError(name, "given", f"none for {what} of a free system yet: it makes the "
-                        "system fly a glide path, whose statics are built (sys.equilibrium()) "
-                        "but not this analysis (drag-only bodies with their points on the "
-                        "vertical through the mass centre fly the vertical path it takes)")
+                        "system fly a glide path, whose statics (sys.equilibrium()) and exact "
+                        "roots (tc.roots, the paper's theory) are built but not this analysis "
+                        "(drag-only bodies with their points on the vertical through the mass "
+                        "centre fly the vertical path it takes)")
 
 
 @dataclass(frozen=True)

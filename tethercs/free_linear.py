@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import CaseError
-from .free_glide import refuse_glide
+from .free_glide_linear import glide_linearize
 from .free_statics import FreeEquilibrium, free_equilibrium
 
 __all__ = ["FreeLine", "FreePlaneModel", "FreeLinearModel", "free_linearize", "LowerBody",
@@ -181,12 +181,14 @@ def free_linearize(sys_or_equilibrium):
 
     Returns
     -------
-    FreeLinearModel
+    FreeLinearModel or tethercs.free_glide_linear.GlideLinearModel
+        The latter on a glide path (:func:`tethercs.free_glide_linear.glide_linearize`).
     """
     eq = sys_or_equilibrium
-    refuse_glide(getattr(eq, "system", eq), "the linear model")
     if not isinstance(eq, FreeEquilibrium):
         eq = free_equilibrium(eq)
+    if eq.is_glide:
+        return glide_linearize(eq)
     body = eq.system.body
     if body.inertia.xz != 0.0:
         raise CaseError("body.inertia.xz", body.inertia.xz, "0 with lower_end.kind = 'free' "

@@ -22,6 +22,7 @@ import numpy as np
 
 from .errors import CaseError
 from .free_exact import free_characteristic
+from .free_glide import refuse_glide
 from .free_linear import FreeLinearModel, free_linearize, plane_sign
 from .frequency import _check_omega
 from .signals import _system_name
@@ -111,6 +112,8 @@ def free_frequency_response(sys, omega, plane, inputs=None, outputs=None, *, tol
         raise CaseError("omega", 0.0, "frequencies > 0 for a free system: its position is a "
                         "root at zero, so a steady force moves it without bound")
     lin = sys if isinstance(sys, FreeLinearModel) else free_linearize(sys)
+    if getattr(lin, "is_glide", False):
+        refuse_glide(lin.equilibrium.system, "the frequency response")
     f = free_characteristic(lin, plane, tolerance=tolerance, segments=segments,
                             order=4 if order is None else check_order(order),
                             probes=[1j * float(omega.max())])

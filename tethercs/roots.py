@@ -501,8 +501,7 @@ def roots(sys, plane=None, region=None, *, tolerance=None, in_plane=None):
     if hasattr(sys, "closed_loop_roots"):  # a tethercs.feedback.ClosedLoop
         return sys.closed_loop_roots(plane, region, tolerance=tolerance, in_plane=in_plane)
     if getattr(sys, "is_free", False) or isinstance(sys, FreeCharacteristicFunction):
-        return free_roots(sys, plane, region, tolerance=tolerance)  # a straight line: the
-        # theories agree in its horizontal planes (in_plane changes nothing)
+        return free_roots(sys, plane, region, tolerance=tolerance, in_plane=in_plane)
     return certified_roots(sys, plane, region, tolerance=tolerance, in_plane=in_plane)
 
 
@@ -1291,26 +1290,33 @@ def _refine(f, found, mult, steps, tol, scale):
     return found, mult, steps, f
 
 
-def free_roots(sys, plane, region=None, *, tolerance=None):
-    """All roots of one horizontal plane of a free system in a region, certified complete.
+def free_roots(sys, plane, region=None, *, tolerance=None, in_plane=None):
+    """All roots of one plane of a free system in a region, certified complete.
 
     The free system's own position is a root at exactly zero, the rigid-body root
-    (:attr:`FreeRootSet.rigid_body`), left out of the verdict; the default region
+    (:attr:`FreeRootSet.rigid_body`), left out of the verdict; on a glide path a double root
+    at zero in each plane (both translations in the plane of the path; across it the
+    translation and the heading). The default region
     (:func:`tethercs.free_exact.free_region`) holds it inside, with the drag-damped
-    translation, the pendulum and body modes and the first cable modes. Weight, buoyancy and
-    tension are conservative and drag dissipative; only the skin friction's turning part (a
-    follower load) can feed a motion, and the region reaches right past the bound on that
-    (:attr:`tethercs.free_linear.FreeLine.follower_rate`): the default region speaks for the
-    system.
+    translation, the pendulum and body modes and the first cable modes. On the vertical path
+    weight, buoyancy and tension are conservative and drag dissipative; only the skin
+    friction's turning part (a follower load) can feed a motion, and the region reaches right
+    past the bound on that (:attr:`tethercs.free_linear.FreeLine.follower_rate`): the default
+    region speaks for the system. On a glide path it reaches past the bodies' modes on a
+    massless line as well (lift can feed a motion).
 
     Parameters
     ----------
-    sys : TetheredSystem or FreeCharacteristicFunction
+    sys : TetheredSystem, FreeLinearModel or FreeCharacteristicFunction
         With ``lower_end.kind = "free"``.
     plane : {"longitudinal", "lateral"}
     region : tuple, optional
         (re_min, re_max, im_min, im_max) in rad/s.
     tolerance : float, optional
+    in_plane : {"delaurier"}, optional
+        A straight line (the vertical path): the theories agree in its horizontal planes and
+        this changes nothing; a glide path takes the paper's theory only
+        (:func:`tethercs.free_characteristic`).
 
     Returns
     -------
@@ -1323,35 +1329,58 @@ def free_roots(sys, plane, region=None, *, tolerance=None):
                                    "accuracy; give the system instead to choose a tolerance")
         f = _function(sys, plane, None)
     else:
-        f = free_characteristic(sys, plane, tolerance=tolerance and check_tolerance(tolerance))
+        f = free_characteristic(sys, plane, tolerance=tolerance and check_tolerance(tolerance),
+                                in_plane=in_plane)
     custom = region is not None
     region = check_region(region) if custom else free_region(f)
     _check_work(f, region)
     scale = f.scales["pendulum"]
     count, region, notes, _ = _counted_region(f, region)
     found, mult, steps, more = _find_in(f, region, scale)
-    found = _position_root(f, found, region)
+    found, mult, steps = _position_root(f, found, mult, steps, region)
     found, mult, steps, last = _certify_multiplicities(f, found, mult, steps, scale)
     rs = _root_set(f, region, count, found, mult, steps, notes + more + last,
                    not custom or covers_unstable_roots(region, free_region(f)))
-    rigid = rs.roots == 0  # only the position root is exactly 0 (set so above)
+    rigid = rs.roots == 0  # only the rigid-body roots are exactly 0 (set so above)
     fields = {k: getattr(rs, k) for k in rs.__dataclass_fields__}
     fields.update(errors=np.where(rigid, 0.0, rs.errors), rigid_body=rigid)
     return FreeRootSet(**fields)
 
 
-def _position_root(f, found, region):
-    """The found root nearest 0 set to exactly 0: the free system's position.
+_RIGID_DISC = 1e-5  # the disc counting a glide path's double root at zero, per pendulum rate
 
-    By construction, not by a tolerance: at sigma = 0 the cable's state (T, 0) is constant
-    and the top body's ``det B(0)`` vanishes (no horizontal stiffness: the translation
-    invariance), so chi(0) = 0 exactly and the root there is the rigid-body position; the
-    search's nearest root is its approximation. Outside the region, or if chi(0) were not
-    exactly 0, nothing is set.
+
+def _position_root(f, found, mult, steps, region):
+    """The found roots nearest 0 set to exactly 0: the free system's rigid-body roots.
+
+    By construction, not by a tolerance. On the vertical path, at sigma = 0 the cable's state
+    (T, 0) is constant and the top body's ``det B(0)`` vanishes (no horizontal stiffness: the
+    translation invariance), so chi(0) = 0 exactly and the root there is the rigid-body
+    position; the search's nearest root is its approximation. On a glide path
+    (``f.model.rigid_roots`` = 2) chi has a double zero at 0 by the theory's symmetries (both
+    translations in the plane of the path; across it the translation and the heading, whose
+    drift is its Jordan partner), but its discretised chi and chi' vanish there only to
+    rounding (and, across the path, to the line's integration error, which splits the double
+    root by as much): so the roots in a small disc around 0 (``_RIGID_DISC`` times the
+    pendulum rate) are counted by the argument principle, and when that count is the
+    double root's the roots found there become one root at exactly 0 of multiplicity 2.
+    Outside the region, or if the count or chi(0) disagree, nothing is set.
     """
     x0, x1, y0, y1 = region
-    if not (found.size and x0 < 0 < x1 and y0 < 0 < y1 and f(np.array([0j]))[0] == 0):
-        return found
-    found = found.copy()
-    found[np.argmin(np.abs(found))] = 0j
-    return found
+    if not (found.size and x0 < 0 < x1 and y0 < 0 < y1):
+        return found, mult, steps
+    expected = getattr(f.model, "rigid_roots", 1)
+    if expected == 1:
+        if f(np.array([0j]))[0] != 0:
+            return found, mult, steps
+        found = found.copy()
+        found[np.argmin(np.abs(found))] = 0j
+        return found, mult, steps
+    radius = _RIGID_DISC * f.scales["pendulum"]
+    winding, holds = disc_windings(f, [0j], [radius])
+    near = np.abs(found) < radius
+    if not (holds[0] and winding[0] == expected == int(mult[near].sum())):
+        return found, mult, steps
+    keep = ~near
+    return (np.append(found[keep], 0j), np.append(mult[keep], expected),
+            np.append(steps[keep], radius))

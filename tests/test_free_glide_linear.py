@@ -1,0 +1,324 @@
+"""The linear model and exact roots of a free system on a glide path (both planes).
+
+References: an independent nonlinear model written here (a rigid lifting body and a point body
+on a massless rigid string, Newton-Euler in a Z-up Cartesian frame with the string's tension a
+Lagrange multiplier, its steady glide solved here and linearised by central differences); the
+vertical path's roots and axial motion (continuity as the lift goes to zero); physical bounds
+on the packaged parafoil's modes.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import fsolve
+
+import tethercs as tc
+from cli_helpers import run
+
+G = 9.80665
+RHO = 1.2
+
+
+def curves(cl=(), cd=(), cm=()):
+    return tc.StaticAerodynamics(lift=tc.Curve(coefficients=cl), drag=tc.Curve(coefficients=cd),
+                                 pitching_moment=tc.Curve(coefficients=cm))
+
+
+AERO = dict(cl=(0.5, 2.0), cd=(0.2, 0.0, 1.0), cm=(0.02, -0.4))
+
+
+def glider(*, aero=AERO, attachment=(0.3, 1.5), centre=(0.0, -0.2), inertia=(20.0, 30.0, 10.0),
+           length=40.0, diameter=1e-4, normal=0.0, friction=0.0, mass_per_length=None,
+           lower_area=1.5, in_plane="delaurier"):
+    """A lifting rigid body over a point body on a line (massless by default: neutrally
+    buoyant, no drag, a tenth of a millimetre thick)."""
+    mass_per_length = RHO * math.pi * diameter**2 / 4 if mass_per_length is None \
+        else mass_per_length
+    return tc.TetheredSystem(
+        cable=tc.Cable(length=length, diameter=diameter, mass_per_length=mass_per_length,
+                       normal_drag_coefficient=normal, tangential_drag_coefficient=friction),
+        body=tc.Body(mass=50.0, buoyancy=300.0, inertia=tc.Inertia(*inertia),
+                     attachment=tc.Point(*attachment), center_of_buoyancy=tc.Point(*centre),
+                     reference_length=2.0, reference_area=2.0, aerodynamics=curves(**aero)),
+        environment=tc.Environment(fluid="constant", density=RHO),
+        analysis=tc.Analysis(in_plane=in_plane),
+        lower_end=tc.LowerEnd(kind="free", altitude=1000.0, body=tc.FreePointBody(
+            mass=80.0, drag_area=lower_area, name="pod")))
+
+
+# -- the independent reference: two bodies on a massless rigid string -----------------------
+
+def _rodrigues(eta):
+    angle = np.linalg.norm(eta)
+    K = np.array([[0, -eta[2], eta[1]], [eta[2], 0, -eta[0]], [-eta[1], eta[0], 0]])
+    if angle < 1e-300:
+        return np.eye(3) + K
+    return np.eye(3) + np.sin(angle) / angle * K + (1 - np.cos(angle)) / angle**2 * K @ K
+
+
+def _jl_inverse(eta):
+    """Inverse left Jacobian of SO(3): eta_t = J^-1 omega (world-frame rates)."""
+    angle = np.linalg.norm(eta)
+    K = np.array([[0, -eta[2], eta[1]], [eta[2], 0, -eta[0]], [-eta[1], eta[0], 0]])
+    if angle < 1e-8:
+        return np.eye(3) - 0.5 * K + K @ K / 12.0
+    c = 1.0 / angle**2 - (1 + np.cos(angle)) / (2 * angle * np.sin(angle))
+    return np.eye(3) - 0.5 * K + c * K @ K
+
+
+class StringPair:
+    """A rigid body (curves C_L, C_D, C_m of its angle of attack, lift normal to its velocity
+    in its plane of symmetry) over a point body with drag, on a massless string of length
+    L: the string's tension a Lagrange multiplier. World axes X forward, Y left, Z up; body
+    axes x forward, y right, z down; the fluid streams at -V (cos g, 0, sin g)."""
+
+    def __init__(self, sys):
+        b, low = sys.body, sys.lower_end.body
+        self.m1, self.m2, self.L = b.mass, low.mass, sys.cable.length
+        self.B1 = b.buoyancy
+        self.cl, self.cd, self.cm = (np.polynomial.Polynomial(c) for c in (
+            AERO["cl"], AERO["cd"], AERO["cm"]))
+        self.S, self.c = b.reference_area, b.reference_length
+        i = b.inertia
+        self.Ib = np.array([[i.xx, 0, -i.xz], [0, i.yy, 0], [-i.xz, 0, i.zz]])
+        flip = np.diag([1.0, -1.0, -1.0])  # body axes at zero rotation in world axes
+        self.a = flip @ np.array([b.attachment.x, 0, b.attachment.z])
+        self.cb = flip @ np.array([b.center_of_buoyancy.x, 0, b.center_of_buoyancy.z])
+        self.flip, self.CDA = flip, low.drag_area
+        self.V = self.gamma = self.R0 = None
+
+    def top_loads(self, v, R):
+        """Force and moment about the mass centre of the top body's own loads."""
+        air = v + self.V * np.array([np.cos(self.gamma), 0, np.sin(self.gamma)])
+        vb = (R @ self.flip).T @ air
+        alpha = np.arctan2(vb[2], vb[0])
+        q = 0.5 * RHO * air @ air
+        lift = np.array([vb[2], 0, -vb[0]]) / np.hypot(vb[0], vb[2])
+        fb = q * self.S * (self.cl(alpha) * lift - self.cd(alpha) * vb / np.linalg.norm(vb))
+        F = R @ self.flip @ fb + np.array([0, 0, self.B1 - self.m1 * G])
+        Mo = R @ self.flip @ np.array([0, q * self.S * self.c * self.cm(alpha), 0]) \
+            + np.cross(R @ self.cb, [0, 0, self.B1])
+        return F, Mo
+
+    def lower_loads(self, v):
+        air = v + self.V * np.array([np.cos(self.gamma), 0, np.sin(self.gamma)])
+        return -0.5 * RHO * self.CDA * np.linalg.norm(air) * air + np.array(
+            [0, 0, -self.m2 * G])
+
+    def rhs(self, x):
+        r1, eta, r2, v1, w, v2 = x[:3], x[3:6], x[6:9], x[9:12], x[12:15], x[15:]
+        R = _rodrigues(eta) @ self.R0
+        arm = R @ self.a
+        Iw = R @ self.Ib @ R.T
+        F1, M1 = self.top_loads(v1, R)
+        F2 = self.lower_loads(v2)
+        d = r1 + arm - r2
+        e = d / np.linalg.norm(d)
+
+        def accelerations(tension):
+            a1 = (F1 - tension * e) / self.m1
+            dw = np.linalg.solve(Iw, M1 + np.cross(arm, -tension * e) - np.cross(w, Iw @ w))
+            a2 = (F2 + tension * e) / self.m2
+            return a1, dw, a2
+
+        def constraint(tension):  # the second derivative of |d|^2 / 2
+            a1, dw, a2 = accelerations(tension)
+            rel = v1 + np.cross(w, arm) - v2
+            acc = a1 + np.cross(dw, arm) + np.cross(w, np.cross(w, arm)) - a2
+            return d @ acc + rel @ rel
+
+        c0, c1 = constraint(0.0), constraint(1.0)
+        a1, dw, a2 = accelerations(-c0 / (c1 - c0))
+        return np.concatenate([v1, _jl_inverse(eta) @ w, v2, a1, dw, a2])
+
+    def trim(self, guess):
+        """The steady glide: (V, gamma, pitch, the string's angle, tension) with every load
+        balanced, from a guess."""
+
+        def residual(p):
+            self.V, self.gamma, pitch, angle, tension = p
+            R = _rodrigues(np.array([0, -pitch, 0]))  # nose up: about -Y (the right wing)
+            F1, M1 = self.top_loads(np.zeros(3), R)
+            e = np.array([np.cos(angle), 0, np.sin(angle)])
+            F2 = self.lower_loads(np.zeros(3))
+            top = F1 - tension * e
+            moment = M1 + np.cross(R @ self.a, -tension * e)
+            return [*(top[[0, 2]] / 1e3), moment[1] / 1e3, *((F2 + tension * e)[[0, 2]] / 1e3)]
+
+        p = fsolve(residual, guess, xtol=1e-14)
+        assert np.max(np.abs(residual(p))) < 1e-12
+        self.V, self.gamma, pitch, angle, tension = p
+        self.R0 = _rodrigues(np.array([0, -pitch, 0]))
+        r1 = np.zeros(3)
+        r2 = r1 + self.R0 @ self.a - self.L * np.array([np.cos(angle), 0, np.sin(angle)])
+        return np.concatenate([r1, np.zeros(3), r2, np.zeros(9)]), p
+
+    def eigenvalues(self, x0, step=1e-5):
+        J = np.empty((18, 18))
+        for k in range(18):
+            e = np.zeros(18)
+            e[k] = step
+            J[:, k] = (self.rhs(x0 + e) - self.rhs(x0 - e)) / (2 * step)
+        return np.linalg.eigvals(J)
+
+
+@pytest.fixture(scope="module")
+def pair():
+    sys = glider()
+    eq = sys.equilibrium()
+    ref = StringPair(sys)
+    tension, angle, *_ = (float(v) for v in eq.profile.cable_state(sys.cable.length))
+    x0, p = ref.trim([eq.stream_speed, eq.path_angle, eq.bodies[0].trim_pitch, angle,
+                      eq.tension_top])
+    return sys, eq, ref, x0, p
+
+
+def test_the_glide_statics_meet_the_reference_balance(pair):
+    sys, eq, ref, x0, (V, gamma, pitch, angle, tension) = pair
+    assert eq.stream_speed == pytest.approx(V, rel=1e-9)
+    assert eq.path_angle == pytest.approx(gamma, abs=1e-9)
+    assert eq.bodies[0].trim_pitch == pytest.approx(pitch, abs=1e-9)
+    assert eq.tension_top == pytest.approx(tension, rel=1e-9)
+    lin = tc.free_linearize(sys)
+    for end in lin.ends:  # each body in balance with the line's pull at its trim
+        assert np.max(np.abs(end.residual)) < 1e-7 * eq.tension_top
+
+
+def _nonzero(values, count):
+    """The values but the ``count`` nearest zero, sorted."""
+    values = np.asarray(values)
+    kept = values[np.argsort(np.abs(values))[count:]]
+    return kept[np.lexsort((kept.imag, kept.real))]
+
+
+def test_both_planes_meet_the_independent_two_body_model(pair):
+    """The reference's 18 eigenvalues: 6 at zero (the two translations in the plane, the
+    lateral translation and the heading, and the string's constraint g, g_t), the others the
+    exact roots of both planes (2 + 2 rigid-body roots there). Central differences of
+    step 1e-5 (measured: 1e-8 relative, rounding and truncation alike); the line
+    weighs 1e-8 of the bodies. Bound 1e-6 relative."""
+    sys, eq, ref, x0, _ = pair
+    reference = _nonzero(ref.eigenvalues(x0), 6)
+    exact = []
+    for plane in ("longitudinal", "lateral"):
+        rs = tc.roots(sys, plane)
+        assert rs.certified and len(rs.rigid_body_roots) == 1
+        assert rs.multiplicity[rs.rigid_body].tolist() == [2]
+        exact += [r for r, m, rigid in zip(rs.roots, rs.multiplicity, rs.rigid_body)
+                  if not rigid for _ in range(m)]
+    exact = _nonzero(exact, 0)
+    assert len(exact) == len(reference) == 12
+    scale = np.abs(reference).max()
+    np.testing.assert_allclose(exact, reference, rtol=0, atol=1e-6 * scale)
+    assert np.abs(reference).min() > 1e-3 * scale  # no reference root mistaken for a zero
+
+
+# -- continuity: as the lift goes to zero, the vertical path -------------------------------
+
+def _point_like(lift, **kw):
+    """A body whose lift is a constant (zero: the vertical path), its drag at its mass
+    centre, hung from an attachment on the vertical below it: a heavy line with drag."""
+    return glider(aero=dict(cl=(lift,) if lift else (), cd=(0.8,), cm=()), centre=(0.0, 0.0),
+                  attachment=(0.0, 1.5), diameter=0.004, mass_per_length=0.05, normal=1.2,
+                  friction=0.01, length=30.0, **kw)
+
+
+def _distance(a, b):
+    """The largest distance from a root of ``a`` to the nearest root of ``b``."""
+    a, b = np.atleast_1d(a), np.atleast_1d(b)
+    return float(np.max(np.min(np.abs(a[:, None] - b[None, :]), axis=1)))
+
+
+def test_a_vanishing_lift_tends_to_the_vertical_path():
+    """The glide model with a lift coefficient 1e-3 and 1e-4 against the vertical path's
+    planes and axial motion: every vertical root (bar its zero) has a glide root within a
+    distance falling in proportion to the lift (0.1 and 0.01 of the largest root's size are
+    allowed; measured some 1e-3 and 1e-4)."""
+    vertical = _point_like(0.0)
+    assert not vertical.equilibrium().is_glide
+    heave = tc.free_axial_motion(vertical).heave_root
+    gaps = []
+    for lift in (1e-3, 1e-4):
+        sys = _point_like(lift)
+        assert sys.equilibrium().is_glide
+        gap = 0.0
+        for plane in ("longitudinal", "lateral"):
+            ref = tc.roots(vertical, plane)
+            want = ref.roots[~ref.rigid_body]
+            if plane == "longitudinal":
+                want = np.append(want, heave)
+            rs = tc.roots(sys, plane)
+            assert rs.certified
+            gap = max(gap, _distance(want, rs.roots) / np.abs(want).max())
+        gaps.append(gap)
+    assert gaps[0] < 0.1 and gaps[1] < 0.01 and gaps[1] < 0.3 * gaps[0]
+
+
+# -- the rigid-body roots ------------------------------------------------------------------
+
+def test_the_double_zero_root_is_certified_and_rigid():
+    sys = glider(diameter=0.004, mass_per_length=0.05, normal=1.2, friction=0.01)
+    for plane in ("longitudinal", "lateral"):
+        rs = tc.roots(sys, plane)
+        assert rs.certified, rs.notes
+        assert rs.rigid_body.sum() == 1 and rs.roots[rs.rigid_body] == 0
+        assert rs.multiplicity[rs.rigid_body] == 2 and rs.errors[rs.rigid_body] == 0
+        assert rs.dominant != 0 and rs.count == rs.multiplicity.sum()
+        f = rs.function
+        assert abs(f(np.array([0j]))[0]) < 1e-12 * np.abs(f(np.array([0.1j]))[0])
+
+
+# -- the packaged parafoil -----------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def parafoil():
+    sys = tc.load_case("parafoil_payload")
+    return sys, {plane: tc.roots(sys, plane) for plane in ("longitudinal", "lateral")}
+
+
+def test_the_parafoils_modes_make_physical_sense(parafoil):
+    sys, sets = parafoil
+    eq = sys.equilibrium()
+    lon, lat = sets["longitudinal"], sets["lateral"]
+    assert lon.certified and lat.certified
+    assert lon.stability == "stable" and lat.stability == "stable"
+    # the payload swings under the canopy about the confluence point: a pendulum of the
+    # riser's length and the payload's drag damping it (the canopy's mass is 6 %)
+    pendulum = math.sqrt(G / sys.cable.length)
+    for rs in (lon, lat):
+        swing = rs.roots[np.argmin(np.abs(rs.roots.imag - pendulum))]
+        assert 0.7 * pendulum < swing.imag < 1.5 * pendulum and swing.real < 0
+    # the phugoid-like exchange of speed and height: about sqrt(2) g / V, slower than the
+    # pendulum, and lightly damped by the low lift-to-drag ratio
+    phugoid = math.sqrt(2) * G / eq.stream_speed
+    motions = lon.roots[~lon.rigid_body & (lon.roots.imag > 0)]
+    slow = motions[np.argmin(np.abs(motions - 1j * phugoid))]
+    assert 0.5 * phugoid < abs(slow) < 2.0 * phugoid and slow.real < 0
+    # the along-path speed mode: the drag's speed derivative over the system's mass is the
+    # scale of the fastest real decay or the phugoid's damping
+    assert lat.roots[lat.rigid_body] == 0 and lon.roots[lon.rigid_body] == 0
+
+
+def test_the_command_line_prints_the_glide_paths_roots(capsys):
+    code, out, err = run(capsys, "roots", "parafoil_payload")
+    assert code == 0, err
+    assert "rigid" in out and "longitudinal" in out and "lateral" in out
+
+
+# -- what is not built yet -----------------------------------------------------------------
+
+def test_what_the_glide_path_does_not_take_yet_is_refused_by_field():
+    sys = glider()
+    with pytest.raises(tc.CaseError) as err:
+        tc.roots(glider(in_plane="coupled"), "longitudinal")
+    assert err.value.field == "analysis.in_plane"
+    with pytest.raises(tc.CaseError) as err:
+        tc.roots(sys, "longitudinal", in_plane="coupled")
+    assert err.value.field == "in_plane"
+    assert tc.roots(glider(in_plane="coupled"), "lateral").certified  # the paper's anyway
+    for analysis in (lambda s: tc.lumped_ss(s, "longitudinal"), tc.free_axial_motion,
+                     lambda s: tc.frequency_response(s, [1.0], "lateral")):
+        with pytest.raises(tc.CaseError, match="glide path") as err:
+            analysis(sys)
+        assert err.value.field == "body.aerodynamics.lift"
