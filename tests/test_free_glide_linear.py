@@ -76,9 +76,10 @@ class StringPair:
     def __init__(self, sys):
         b, low = sys.body, sys.lower_end.body
         self.m1, self.m2, self.L = b.mass, low.mass, sys.cable.length
-        self.B1 = b.buoyancy
-        self.cl, self.cd, self.cm = (np.polynomial.Polynomial(c) for c in (
-            AERO["cl"], AERO["cd"], AERO["cm"]))
+        self.B1 = b.buoyancy or 0.0
+        aero = b.aerodynamics
+        self.cl, self.cd, self.cm = (np.polynomial.Polynomial(c.coefficients or (0.0,)) for c in (
+            aero.lift, aero.drag, aero.pitching_moment))
         self.S, self.c = b.reference_area, b.reference_length
         i = b.inertia
         self.Ib = np.array([[i.xx, 0, -i.xz], [0, i.yy, 0], [-i.xz, 0, i.zz]])
@@ -277,27 +278,52 @@ def parafoil():
     return sys, {plane: tc.roots(sys, plane) for plane in ("longitudinal", "lateral")}
 
 
+def _canopy_arm(sys, eq):
+    """The payload to the canopy's mass centre [m] (the riser, then the rigging)."""
+    _, _, x, z = (float(v) for v in eq.profile.cable_state(sys.cable.length))
+    pitch, a = eq.bodies[0].trim_pitch, sys.body.attachment
+    down = (a.x * math.cos(pitch) + a.z * math.sin(pitch),  # the arm in (x, up)
+            a.x * math.sin(pitch) - a.z * math.cos(pitch))
+    return math.hypot(x - down[0], z - down[1])
+
+
 def test_the_parafoils_modes_make_physical_sense(parafoil):
+    """Independent estimates of each mode (bounds say how rough each is)."""
     sys, sets = parafoil
     eq = sys.equilibrium()
     lon, lat = sets["longitudinal"], sets["lateral"]
     assert lon.certified and lat.certified
-    assert lon.stability == "stable" and lat.stability == "stable"
-    # the payload swings under the canopy about the confluence point: a pendulum of the
-    # riser's length and the payload's drag damping it (the canopy's mass is 6 %)
-    pendulum = math.sqrt(G / sys.cable.length)
-    for rs in (lon, lat):
-        swing = rs.roots[np.argmin(np.abs(rs.roots.imag - pendulum))]
-        assert 0.7 * pendulum < swing.imag < 1.5 * pendulum and swing.real < 0
-    # the phugoid-like exchange of speed and height: about sqrt(2) g / V, slower than the
-    # pendulum, and lightly damped by the low lift-to-drag ratio
-    phugoid = math.sqrt(2) * G / eq.stream_speed
+    assert lon.stability == "stable" and lon.roots[lon.rigid_body] == 0
     motions = lon.roots[~lon.rigid_body & (lon.roots.imag > 0)]
-    slow = motions[np.argmin(np.abs(motions - 1j * phugoid))]
-    assert 0.5 * phugoid < abs(slow) < 2.0 * phugoid and slow.real < 0
-    # the along-path speed mode: the drag's speed derivative over the system's mass is the
-    # scale of the fastest real decay or the phugoid's damping
-    assert lat.roots[lat.rigid_body] == 0 and lon.roots[lon.rigid_body] == 0
+    # Lanchester's phugoid: the exchange of speed and height at sqrt(2) g / V, damped by
+    # the glide's drag, damping ratio (D/L)/sqrt(2) (a point mass; here within 25 %)
+    glide_ratio = -1.0 / math.tan(eq.path_angle)
+    phugoid = motions[np.argmin(np.abs(motions))]
+    assert abs(phugoid) == pytest.approx(math.sqrt(2) * G / eq.stream_speed, rel=0.25)
+    assert -phugoid.real / abs(phugoid) == pytest.approx(1 / (math.sqrt(2) * glide_ratio),
+                                                         rel=0.25)
+    # the canopy and riser swinging about the heavy payload under the line's pull T l, its
+    # inertia I_yy + m l^2 (the canopy's angle-of-attack stiffness adds up to as much
+    # again: within [1, 2.5] of that estimate), well damped by its lift slope
+    arm = _canopy_arm(sys, eq)
+    estimate = math.sqrt(eq.tension_top * arm / (sys.body.inertia.yy + sys.body.mass * arm**2))
+    swing = motions[(np.abs(motions) > estimate) & (np.abs(motions) < 2.5 * estimate)]
+    assert len(swing) == 1 and 0.2 < -swing[0].real / abs(swing[0]) < 0.8
+    # the riser's first mode in each plane: a taut string between heavy ends
+    string = math.pi * math.sqrt(eq.tension_top / sys.cable.virtual_mass_per_length(
+        eq.bodies[0].density)) / sys.cable.length
+    for rs in (lon, lat):
+        first = rs.roots[np.argmin(np.abs(rs.roots - 1j * string))]
+        assert first.imag == pytest.approx(string, rel=0.05) and first.real < 0
+    # across the path the payload swings sideways under the canopy, a pendulum of the arm;
+    # a canopy without lateral derivatives (no side force, weathercock or dihedral effect)
+    # leaves it undamped (a slow growth) and adds a neutral motion to the rigid-body roots
+    sideways = lat.roots[np.argmin(np.abs(lat.roots - 1j * math.sqrt(G / arm)))]
+    assert sideways.imag == pytest.approx(math.sqrt(G / arm), rel=0.1)
+    assert abs(sideways.real) < 0.1 * sideways.imag
+    near = np.abs(lat.roots) < 1e-3
+    assert lat.multiplicity[near].sum() == 3 and not lat.rigid_body.any()
+    assert any("a neutral motion besides them" in n for n in lat.notes)
 
 
 def test_the_command_line_prints_the_glide_paths_roots(capsys):

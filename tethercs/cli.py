@@ -532,8 +532,11 @@ def cmd_roots(args):
 
 
 def _axial_motion(system, plane):
-    """A free system's axial motion beside both horizontal planes' roots ({} otherwise)."""
-    if plane != "both" or not getattr(system, "is_free", False):
+    """A free system's axial motion beside both horizontal planes' roots ({} otherwise; on
+    a glide path the motion along it is in the longitudinal plane)."""
+    from .free_glide import glide_field
+
+    if plane != "both" or not getattr(system, "is_free", False) or glide_field(system):
         return {}
     from .free_axial import free_axial_motion
 

@@ -425,9 +425,9 @@ def _glide_characteristic(lin, plane, tolerance, segments, order, end, probes, i
         else check_in_plane(in_plane)
     if plane == "longitudinal" and chosen != "delaurier":
         raise CaseError("in_plane" if in_plane is not None else "analysis.in_plane", chosen,
-                        "'delaurier' on a glide path: the line curves there, and the "
-                        "curvature-coupled theory of a free system's glide is not built yet "
-                        "(its exact model is the paper's theory)")
+                        "'delaurier' on a glide path (set analysis.in_plane = 'delaurier'): "
+                        "the line curves there, and the curvature-coupled theory of a free "
+                        "system's glide is not built yet (its exact model is the paper's)")
     pm = lin.glide_plane(plane)
     return _function(_GlideTheory(), pm, glide_scales(pm), lin, tolerance, segments, order,
                      probes, _glide_loop)

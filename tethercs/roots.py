@@ -382,10 +382,16 @@ class FreeRootSet(RootSet):
     def _tail(self):
         if not self.covers:
             return super()._tail()
+        rigid = int(self.multiplicity[self._rigid_mask()].sum())
+        which = {0: "roots near 0 are not marked rigid-body (see the notes) and none is",
+                 1: "rigid-body position root at 0 (the free system's translation) is"}.get(
+            rigid, f"{rigid} rigid-body roots at 0 (the free system's translations, or "
+            "translation and heading) are")
+        tail = ("0 with their frequency" if self.asymptote == 0
+                else "that rate with their frequency")
         return (f"dominant root of the motions {self.dominant} ({self.stability}); the "
-                "rigid-body position root at 0 (the free system's translation) is left out of "
-                f"the verdict; chain asymptote {self.asymptote:.4g} 1/s: the cable modes' decay "
-                "tends to 0 with their frequency")
+                f"{which} left out of the verdict; chain asymptote {self.asymptote:.4g} 1/s: "
+                f"the cable modes' decay tends to {tail}")
 
 
 def dominant_index(roots, errors):
@@ -1337,9 +1343,9 @@ def free_roots(sys, plane, region=None, *, tolerance=None, in_plane=None):
     scale = f.scales["pendulum"]
     count, region, notes, _ = _counted_region(f, region)
     found, mult, steps, more = _find_in(f, region, scale)
-    found, mult, steps = _position_root(f, found, mult, steps, region)
+    found, mult, steps, rigid_notes = _position_root(f, found, mult, steps, region)
     found, mult, steps, last = _certify_multiplicities(f, found, mult, steps, scale)
-    rs = _root_set(f, region, count, found, mult, steps, notes + more + last,
+    rs = _root_set(f, region, count, found, mult, steps, notes + more + rigid_notes + last,
                    not custom or covers_unstable_roots(region, free_region(f)))
     rigid = rs.roots == 0  # only the rigid-body roots are exactly 0 (set so above)
     fields = {k: getattr(rs, k) for k in rs.__dataclass_fields__}
@@ -1364,23 +1370,27 @@ def _position_root(f, found, mult, steps, region):
     root by as much): so the roots in a small disc around 0 (``_RIGID_DISC`` times the
     pendulum rate) are counted by the argument principle, and when that count is the
     double root's the roots found there become one root at exactly 0 of multiplicity 2.
-    Outside the region, or if the count or chi(0) disagree, nothing is set.
+    Outside the region, or if the count or chi(0) disagree, nothing is set (a note says why
+    when more roots than the rigid-body ones lie there: a neutral motion besides them).
     """
     x0, x1, y0, y1 = region
     if not (found.size and x0 < 0 < x1 and y0 < 0 < y1):
-        return found, mult, steps
+        return found, mult, steps, []
     expected = getattr(f.model, "rigid_roots", 1)
     if expected == 1:
         if f(np.array([0j]))[0] != 0:
-            return found, mult, steps
+            return found, mult, steps, []
         found = found.copy()
         found[np.argmin(np.abs(found))] = 0j
-        return found, mult, steps
+        return found, mult, steps, []
     radius = _RIGID_DISC * f.scales["pendulum"]
     winding, holds = disc_windings(f, [0j], [radius])
     near = np.abs(found) < radius
     if not (holds[0] and winding[0] == expected == int(mult[near].sum())):
-        return found, mult, steps
+        note = [] if not holds[0] or winding[0] <= expected else [
+            f"{int(winding[0])} roots within {radius:.1e} rad/s of 0, where the rigid-body "
+            f"roots are {expected}: a neutral motion besides them (none is marked rigid)"]
+        return found, mult, steps, note
     keep = ~near
     return (np.append(found[keep], 0j), np.append(mult[keep], expected),
-            np.append(steps[keep], radius))
+            np.append(steps[keep], radius), [])
