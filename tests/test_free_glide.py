@@ -269,16 +269,16 @@ def test_no_steady_glide_reasons():
 
 def test_the_glide_paths_unbuilt_analyses_refuse_by_field():
     sys = massless_line()
-    for analysis in (tc.free_linearize, tc.free_axial_motion,
-                     lambda sys: tc.roots(sys, "longitudinal")):
+    for analysis in (tc.free_axial_motion, lambda sys: tc.lumped_ss(sys, "lateral")):
         with pytest.raises(tc.CaseError, match="glide path") as err:
             analysis(sys)
         assert err.value.field == "body.aerodynamics.lift"
     offset = glider(aero=curves(cd=(0.5,)), attachment=(0.3, 0.5))
     with pytest.raises(tc.CaseError) as err:
-        tc.free_linearize(offset)
+        tc.free_axial_motion(offset)
     assert err.value.field == "body.attachment.x"
     assert offset.equilibrium().is_glide  # its statics are built: a trimmed attitude
+    assert tc.free_linearize(offset).is_glide  # and its linear model (test_free_glide_linear)
     with pytest.raises(tc.CaseError) as err:  # a lifting lower body needs its references
         tc.FreeRigidBody(mass=400.0, inertia=tc.Inertia(60.0, 80.0, 70.0),
                          attachment=tc.Point(-1.2, 0.0), aerodynamics=curves(cl=(0.1,)))
@@ -331,5 +331,5 @@ def test_the_command_line_takes_a_glide_path(capsys):
     assert data["altitude_bottom"] + profile["z"][-1] == pytest.approx(data["altitude_top"],
                                                                       rel=1e-12)
     assert profile["tension"][-1] == pytest.approx(data["tension_top"], rel=1e-12)
-    line = one_line_error(*run(capsys, "roots", "parafoil_payload")[::2])
+    line = one_line_error(*run(capsys, "statespace", "parafoil_payload", "--plane", "lateral")[::2])
     assert "body.aerodynamics.lift" in line and "glide path" in line

@@ -29,7 +29,8 @@ from .exact import (CharacteristicFunction, Convergence, _state_change, accuracy
                     body_determinants, cable_chain, initial_segments)
 from .free_glide_linear import GlideLinearModel
 from .free_linear import FreeLinearModel, free_linearize, massless_eigenvalues, pendulum_rate
-from .validation import MAX_ADAPTIVE_SEGMENTS, check_in_plane, check_plane
+from .theories import PAPER, theory_for
+from .validation import MAX_ADAPTIVE_SEGMENTS, check_plane
 
 __all__ = ["EndCondition", "FixedEnd", "FreeEnd", "FreeEndChain", "FreeCharacteristicFunction",
            "GlideCharacteristicFunction", "free_characteristic", "free_region", "free_scales",
@@ -421,10 +422,10 @@ def _glide_characteristic(lin, plane, tolerance, segments, order, end, probes, i
     """:func:`free_characteristic` on a glide path (the paper's theory)."""
     if end is not None:
         raise CaseError("end", end, "None on a glide path: its lower end is the free body")
-    chosen = lin.equilibrium.system.analysis.in_plane if in_plane is None \
-        else check_in_plane(in_plane)
-    if plane == "longitudinal" and chosen != "delaurier":
-        raise CaseError("in_plane" if in_plane is not None else "analysis.in_plane", chosen,
+    theory = theory_for(lin, plane, in_plane)
+    if theory is not PAPER:
+        raise CaseError("in_plane" if in_plane is not None else "analysis.in_plane",
+                        theory.name,
                         "'delaurier' on a glide path (set analysis.in_plane = 'delaurier'): "
                         "the line curves there, and the curvature-coupled theory of a free "
                         "system's glide is not built yet (its exact model is the paper's)")

@@ -334,9 +334,8 @@ class GlideLinearModel:
         :meth:`glide_plane`."""
         from .free_glide import refuse_glide
 
-        refuse_glide(self.equilibrium.system, "this analysis (the exact roots, tc.roots, "
-                     "take a glide path)")
-        raise CaseError("lower_end.kind", "free", "a glide path")  # pragma: no cover
+        refuse_glide(self.equilibrium.system, "this analysis")
+        raise AssertionError("a glide path has a field that makes it glide")
 
 
 def glide_linearize(eq):
