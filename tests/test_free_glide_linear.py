@@ -107,13 +107,16 @@ class StringPair:
         return -0.5 * RHO * self.CDA * np.linalg.norm(air) * air + np.array(
             [0, 0, -self.m2 * G])
 
-    def rhs(self, x):
+    def rhs(self, x, forcing=np.zeros(9)):
+        """The state's rate; ``forcing``: a force on the top body's mass centre, a moment on
+        it and a force on the lower body (world axes)."""
         r1, eta, r2, v1, w, v2 = x[:3], x[3:6], x[6:9], x[9:12], x[12:15], x[15:]
         R = _rodrigues(eta) @ self.R0
         arm = R @ self.a
         Iw = R @ self.Ib @ R.T
         F1, M1 = self.top_loads(v1, R)
         F2 = self.lower_loads(v2)
+        F1, M1, F2 = F1 + forcing[:3], M1 + forcing[3:6], F2 + forcing[6:]
         d = r1 + arm - r2
         e = d / np.linalg.norm(d)
 
@@ -155,13 +158,21 @@ class StringPair:
         r2 = r1 + self.R0 @ self.a - self.L * np.array([np.cos(angle), 0, np.sin(angle)])
         return np.concatenate([r1, np.zeros(3), r2, np.zeros(9)]), p
 
-    def eigenvalues(self, x0, step=1e-5):
-        J = np.empty((18, 18))
+    def jacobians(self, x0, step=1e-5):
+        """d rhs / d state and d rhs / d forcing by central differences."""
+        J, B = np.empty((18, 18)), np.empty((18, 9))
         for k in range(18):
             e = np.zeros(18)
             e[k] = step
             J[:, k] = (self.rhs(x0 + e) - self.rhs(x0 - e)) / (2 * step)
-        return np.linalg.eigvals(J)
+        for k in range(9):
+            e = np.zeros(9)
+            e[k] = 1.0  # the rate is affine in the forcing
+            B[:, k] = self.rhs(x0, e) - self.rhs(x0, -e)
+        return J, B / 2.0
+
+    def eigenvalues(self, x0, step=1e-5):
+        return np.linalg.eigvals(self.jacobians(x0, step)[0])
 
 
 @pytest.fixture(scope="module")
@@ -213,6 +224,58 @@ def test_both_planes_meet_the_independent_two_body_model(pair):
     scale = np.abs(reference).max()
     np.testing.assert_allclose(exact, reference, rtol=0, atol=1e-6 * scale)
     assert np.abs(reference).min() > 1e-3 * scale  # no reference root mistaken for a zero
+
+
+# Signals in tethercs' axes (y to starboard, rotations about x forward, y starboard, z down)
+# from the reference's state and forcing (Y left, Z up): (index, sign).
+_STATE = {"x_cm": (0, 1), "y_cm": (1, -1), "z_cm": (2, 1), "phi": (3, 1), "theta": (4, -1),
+          "psi": (5, -1), "pod_x_cm": (6, 1), "pod_y_cm": (7, -1), "pod_z_cm": (8, 1)}
+_FORCING = {"F_x": (0, 1), "F_y": (1, -1), "F_z": (2, 1), "M_x": (3, 1), "M_y": (4, -1),
+            "M_z": (5, -1), "pod_F_x": (6, 1), "pod_F_y": (7, -1), "pod_F_z": (8, 1)}
+
+
+def _output_rows(ref, x0, names):
+    """Rows of C over the reference's state for tethercs' signals: the mass centres and
+    rotations, the attachment (the mass centre and the arm turned) and the string's turn
+    towards its normal at the pod (its direction's change, relative to its length)."""
+    arm = ref.R0 @ ref.a
+    e = (x0[:3] + arm - x0[6:9]) / ref.L
+    flip = np.diag([1.0, -1.0, 1.0])  # Y left to starboard
+    attach = np.hstack([np.eye(3), -np.array([[0, -arm[2], arm[1]], [arm[2], 0, -arm[0]],
+                                              [-arm[1], arm[0], 0]]), np.zeros((3, 3))])
+    turn = (np.eye(3) - np.outer(e, e)) @ (attach - np.hstack([np.zeros((3, 6)), np.eye(3)])
+                                           ) / ref.L  # d e over (r1, eta, r2)
+    normal = np.array([-e[2], 0.0, e[0]])  # the profile's n: (-sin phi, cos phi) in (x, Z)
+    rows = []
+    for name in names:
+        row = np.zeros(18)
+        if name in _STATE:
+            row[_STATE[name][0]] = _STATE[name][1]
+        elif name.endswith("_A"):
+            row[:9] = (flip @ attach)["xyz".index(name[0])]
+        else:  # pod_slope
+            row[:9] = (normal if "z_cm" in names else flip @ np.eye(3)[1]) @ turn
+        rows.append(row)
+    return np.array(rows)
+
+
+def test_the_responses_meet_the_independent_two_body_model(pair):
+    """Every signal of both planes at 0.3, 1 and 5 rad/s against C (i omega - J)^-1 B of
+    the reference: within 1e-6 of each output's largest response (central differences;
+    measured 5e-9 to 5e-7)."""
+    sys, eq, ref, x0, _ = pair
+    J, B = ref.jacobians(x0)
+    omega = np.array([0.3, 1.0, 5.0])
+    for plane in ("longitudinal", "lateral"):
+        H = tc.frequency_response(sys, omega, plane)
+        C = _output_rows(ref, x0, H.output_labels)
+        Bs = np.stack([B[:, _FORCING[n][0]] * _FORCING[n][1] for n in H.input_labels], axis=1)
+        for k, w in enumerate(omega):
+            want = C @ np.linalg.solve(1j * w * np.eye(18) - J, Bs)
+            scale = np.abs(want).max(axis=1, keepdims=True)
+            assert np.all(scale > 0)
+            error = np.abs(H.frdata[:, :, k] - want) / scale
+            assert error.max() < 1e-6, (plane, w, error.max(axis=1))
 
 
 # -- continuity: as the lift goes to zero, the vertical path -------------------------------
@@ -343,8 +406,7 @@ def test_what_the_glide_path_does_not_take_yet_is_refused_by_field():
         tc.roots(sys, "longitudinal", in_plane="coupled")
     assert err.value.field == "in_plane"
     assert tc.roots(glider(in_plane="coupled"), "lateral").certified  # the paper's anyway
-    for analysis in (lambda s: tc.lumped_ss(s, "longitudinal"), tc.free_axial_motion,
-                     lambda s: tc.frequency_response(s, [1.0], "lateral")):
+    for analysis in (lambda s: tc.lumped_ss(s, "longitudinal"), tc.free_axial_motion):
         with pytest.raises(tc.CaseError, match="glide path") as err:
             analysis(sys)
         assert err.value.field == "body.aerodynamics.lift"

@@ -334,37 +334,45 @@ class GlideCharacteristicFunction(FreeCharacteristicFunction):
 
     def _terminate(self, state, s, derivative):
         """(chi scaled, chi'/chi or None, log_scale) from the propagator's state."""
-        E, dE, log_scale = state
-        x = s.reshape(-1)[:, None, None]
-        M, C, K = self._M, self._C, self._K
-        A = (M * x + C) * x + K
-        size = (np.abs(M) * np.abs(x)**2 + np.abs(C) * np.abs(x) + np.abs(K)).max(axis=2)
-        rows, (j0, j1) = self.model.line_rows, self.model.foot
-        unscale = np.exp(-log_scale.reshape(-1))
-        for r, (e0, e1) in zip(rows, ((E[0], E[1]), (E[2], E[3]))):
-            A[:, r] *= unscale[:, None]
-            A[:, r, j0], A[:, r, j1] = -e0.reshape(-1), -e1.reshape(-1)
-            size[:, r] = np.abs(A[:, r]).max(axis=1)
-        size = np.where(size > 0, size, 1.0)
-        A /= size[:, :, None]
+        A, dA, log_scale, _ = self.scaled_matrix(state, s, derivative)
         value = np.linalg.det(A)
-        log_scale = (2.0 * log_scale.reshape(-1) + np.log(size).sum(axis=1))
         shape = s.shape
         if not derivative:
             return value.reshape(shape), None, log_scale.reshape(shape)
-        dA = 2.0 * M * x + C + 0.0 * x
-        for r, (e0, e1) in zip(rows, ((dE[0], dE[1]), (dE[2], dE[3]))):
-            dA[:, r] *= unscale[:, None]
-            dA[:, r, j0], dA[:, r, j1] = -e0.reshape(-1), -e1.reshape(-1)
-        dA /= size[:, :, None]
         dvalue = 0.0
-        for j in range(A.shape[1]):
+        for j in range(A.shape[1]):  # the sum over columns of det with that one differentiated
             column = A.copy()
             column[:, :, j] = dA[:, :, j]
             dvalue = dvalue + np.linalg.det(column)
         with np.errstate(divide="ignore", invalid="ignore"):
             logd = dvalue / value
         return value.reshape(shape), logd.reshape(shape), log_scale.reshape(shape)
+
+    def scaled_matrix(self, state, s, derivative=False):
+        """``D A(s)`` (and ``D A'(s)``) on the points ``s`` (flattened), ``D`` a positive
+        row scaling, ``log(1/det D)`` (``det A = det(D A) exp(log_scale)``) and the size
+        each row is divided by (the propagator's rows also by its scale)."""
+        E, dE, log_scale = state
+        x = s.reshape(-1)[:, None, None]
+        M, C, K = self._M, self._C, self._K
+        A = (M * x + C) * x + K
+        size = (np.abs(M) * np.abs(x)**2 + np.abs(C) * np.abs(x) + np.abs(K)).max(axis=2)
+        rows, foot = self.model.line_rows, list(self.model.foot)
+        unscale = np.exp(-log_scale.reshape(-1))[:, None]
+        for r, e in zip(rows, ((E[0], E[1]), (E[2], E[3]))):
+            A[:, r] *= unscale
+            A[:, r, foot] = -np.stack([v.reshape(-1) for v in e], axis=-1)
+            size[:, r] = np.abs(A[:, r]).max(axis=1)
+        size = np.where(size > 0, size, 1.0)
+        A /= size[:, :, None]
+        log_scale = 2.0 * log_scale.reshape(-1) + np.log(size).sum(axis=1)
+        if not derivative:
+            return A, None, log_scale, size
+        dA = 2.0 * M * x + C + 0.0 * x
+        for r, e in zip(rows, ((dE[0], dE[1]), (dE[2], dE[3]))):
+            dA[:, r] *= unscale
+            dA[:, r, foot] = -np.stack([v.reshape(-1) for v in e], axis=-1)
+        return A, dA / size[:, :, None], log_scale, size
 
 
 def glide_scales(plane_model):

@@ -306,7 +306,25 @@ class GlidePlaneModel:
     cable: GlideLine
     tension_top: float
     masses: tuple
+    rows: tuple = ()
+    ends: tuple = field(default=(), repr=False)  # (top, lower): (_End, t, n) at their ends
     rigid_roots: int = 2
+
+    def motion(self, X, who):
+        """A body's attachment displacement ``d`` and rotation ``eps`` (flight frame) from
+        solutions ``X`` over :attr:`unknowns` (the last axis); ``who`` "top" or "lower"."""
+        end, t, n = self.ends[0 if who == "top" else 1]
+        index = self.unknowns.index
+        X = np.asarray(X)
+        eps = np.zeros(X.shape[:-1] + (3,), X.dtype)
+        for k in range(3):
+            if f"{who} eps{k}" in self.unknowns:
+                eps[..., k] = X[..., index(f"{who} eps{k}")]
+        if self.plane == "longitudinal":
+            d = X[..., index("u"), None] * t + X[..., index(f"zeta {who}"), None] * n
+        else:
+            d = X[..., index(f"y {who}"), None] * np.eye(3)[1]
+        return d, eps
 
 
 @dataclass(frozen=True, eq=False)
@@ -446,4 +464,5 @@ def _plane(plane, ends, line, masses):
     return GlidePlaneModel(plane, a.unknowns, a.M, a.C, a.K,
                            (a.rows.index("line"), a.rows.index("line'")),
                            (index(f"{q} lower"), index(f"{qp} lower")), line,
-                           ends[0][1], masses)
+                           ends[0][1], masses, a.rows,
+                           tuple((end, t, n) for end, _, t, n, _ in ends))

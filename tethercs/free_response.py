@@ -22,13 +22,14 @@ import numpy as np
 
 from .errors import CaseError
 from .free_exact import free_characteristic
-from .free_glide import refuse_glide
+from .free_glide_linear import GlideLinearModel
 from .free_linear import FreeLinearModel, free_linearize, plane_sign
 from .frequency import _check_omega
 from .signals import _system_name
 from .validation import check_order, check_plane
 
-__all__ = ["free_frequency_response", "free_signals", "free_response_matrix"]
+__all__ = ["free_frequency_response", "free_signals", "free_response_matrix", "glide_signals",
+           "glide_response_matrix"]
 
 _NAMES = {"longitudinal": ("F_x", "M_y", "x_cm", "theta", "x_A", "x"),
           "lateral": ("F_y", "M_x", "y_cm", "phi", "y_A", "y")}
@@ -111,16 +112,16 @@ def free_frequency_response(sys, omega, plane, inputs=None, outputs=None, *, tol
     if not np.all(omega > 0):
         raise CaseError("omega", 0.0, "frequencies > 0 for a free system: its position is a "
                         "root at zero, so a steady force moves it without bound")
-    lin = sys if isinstance(sys, FreeLinearModel) else free_linearize(sys)
-    if getattr(lin, "is_glide", False):
-        refuse_glide(lin.equilibrium.system, "the frequency response")
+    lin = sys if isinstance(sys, (FreeLinearModel, GlideLinearModel)) else free_linearize(sys)
     f = free_characteristic(lin, plane, tolerance=tolerance, segments=segments,
                             order=4 if order is None else check_order(order),
                             probes=[1j * float(omega.max())])
-    names_in, names_out = free_signals(f.model)
+    glide = getattr(lin, "is_glide", False)
+    names_in, names_out = (glide_signals if glide else free_signals)(f.model)
     rows, cols = _selected(outputs, names_out, "outputs"), _selected(inputs, names_in,
                                                                       "inputs")
-    H = free_response_matrix(f, 1j * omega)[:, rows][:, :, cols]
+    H = (glide_response_matrix if glide else free_response_matrix)(f, 1j * omega)
+    H = H[:, rows][:, :, cols]
     return control.FrequencyResponseData(
         np.moveaxis(H, 0, -1), omega, inputs=[names_in[i] for i in cols],
         outputs=[names_out[i] for i in rows],
@@ -135,3 +136,75 @@ def _selected(given, names, what):
         if g not in names:
             raise CaseError(what, g, f"signals of this plane: {', '.join(names)}")
     return [names.index(g) for g in given]
+
+
+# -- the glide path ---------------------------------------------------------------------
+# Flight-frame components (x forward, y starboard, z down) of each body's force rows and
+# rotations, with the signs of the signals' axes (z up, as the statics' profile).
+_GLIDE_FORCES = {"longitudinal": (("F_x", 0, 1.0), ("F_z", 2, -1.0)),
+                 "lateral": (("F_y", 1, 1.0),)}
+_GLIDE_MOMENTS = {"longitudinal": (("M_y", 4, 1.0),), "lateral": (("M_x", 3, 1.0),
+                                                                   ("M_z", 5, 1.0))}
+_GLIDE_TURNS = {"M_x": "phi", "M_y": "theta", "M_z": "psi"}
+
+
+def _glide_channels(plane_model):
+    """Per body (top, lower): its prefix, (name, flight-frame component, sign) of its forces
+    and its moments (a point body has none)."""
+    plane = plane_model.plane
+    out = []
+    for (end, _, _), prefix in zip(plane_model.ends, ("", f"{plane_model.ends[1][0].name}_")):
+        moments = _GLIDE_MOMENTS[plane] if end.rigid else ()
+        out.append((prefix, _GLIDE_FORCES[plane], moments))
+    return out
+
+
+def glide_signals(plane_model):
+    """(input names, output names) of one plane of a gliding free system.
+
+    Inputs: forces on each body at its mass centre and moments on a rigid one (``F_x``,
+    ``F_z`` up, ``M_y`` nose up in the plane of the path; ``F_y`` to starboard, ``M_x``,
+    ``M_z`` across it), the lower body's prefixed with its name. Outputs: each body's mass
+    centre (``x_cm``, ``z_cm`` up; ``y_cm``) and rotation (``theta``; ``phi``, ``psi``), the
+    top attachment (``x_A``, ``z_A``; ``y_A``) and the line's angle at the lower body
+    (``<lower>_slope``: ``zeta'(0)`` or ``y'(0)``).
+    """
+    inputs, outputs = [], []
+    for k, (prefix, forces, moments) in enumerate(_glide_channels(plane_model)):
+        inputs += [prefix + name for name, *_ in forces + moments]
+        outputs += [f"{prefix}{name[-1]}_cm" for name, *_ in forces]
+        outputs += [prefix + _GLIDE_TURNS[name] for name, *_ in moments]
+        if k == 0:
+            outputs += [f"{name[-1]}_A" for name, *_ in forces]
+    lower = plane_model.ends[1][0].name
+    return tuple(inputs), tuple(outputs + [f"{lower}_slope"])
+
+
+def glide_response_matrix(function, sigma):
+    """The transfer matrix of a gliding system's plane at complex ``sigma``: shape
+    ``sigma.shape + (outputs, inputs)`` in the order of :func:`glide_signals` (the plane's
+    matrix solved for each body's forces and moments)."""
+    pm = function.model
+    sigma = np.atleast_1d(np.asarray(sigma, dtype=complex)).ravel()
+    A, _, _, size = function.scaled_matrix(function.chain.top_state(sigma, False), sigma)
+    channels = _glide_channels(pm)
+    R = np.zeros((len(pm.rows), sum(len(f) + len(m) for _, f, m in channels)))
+    column = 0
+    for who, (_, forces, moments) in zip(("top", "lower"), channels):
+        for _, k, sign in forces + moments:
+            R[pm.rows.index(f"{who} {k}"), column] = sign
+            column += 1
+    X = np.linalg.solve(A, R[None] / size[:, :, None])  # (points, unknowns, inputs)
+    X = np.moveaxis(X, 1, -1)  # unknowns last
+    outputs = []
+    for who, (prefix, forces, moments) in zip(("top", "lower"), channels):
+        end = pm.ends[0 if who == "top" else 1][0]
+        d, eps = pm.motion(X, who)
+        centre = d + eps @ end.Q[3:].T  # r = d + S eps
+        outputs += [sign * centre[..., k] for _, k, sign in forces]
+        outputs += [eps[..., k - 3] for _, k, _ in moments]
+        if who == "top":
+            outputs += [sign * d[..., k] for _, k, sign in forces]
+    q = "zeta' lower" if pm.plane == "longitudinal" else "y' lower"
+    outputs.append(X[..., pm.unknowns.index(q)])
+    return np.stack(outputs, axis=1)
