@@ -30,14 +30,15 @@ AERO = dict(cl=(0.5, 2.0), cd=(0.2, 0.0, 1.0), cm=(0.02, -0.4))
 
 def glider(*, aero=AERO, attachment=(0.3, 1.5), centre=(0.0, -0.2), inertia=(20.0, 30.0, 10.0),
            length=40.0, diameter=1e-4, normal=0.0, friction=0.0, mass_per_length=None,
-           lower_area=1.5, in_plane="delaurier"):
+           lower_area=1.5, in_plane="delaurier", **cable):
     """A lifting rigid body over a point body on a line (massless by default: neutrally
     buoyant, no drag, a tenth of a millimetre thick)."""
     mass_per_length = RHO * math.pi * diameter**2 / 4 if mass_per_length is None \
         else mass_per_length
     return tc.TetheredSystem(
         cable=tc.Cable(length=length, diameter=diameter, mass_per_length=mass_per_length,
-                       normal_drag_coefficient=normal, tangential_drag_coefficient=friction),
+                       normal_drag_coefficient=normal, tangential_drag_coefficient=friction,
+                       **cable),
         body=tc.Body(mass=50.0, buoyancy=300.0, inertia=tc.Inertia(*inertia),
                      attachment=tc.Point(*attachment), center_of_buoyancy=tc.Point(*centre),
                      reference_length=2.0, reference_area=2.0, aerodynamics=curves(**aero)),
@@ -87,7 +88,15 @@ class StringPair:
         self.a = flip @ np.array([b.attachment.x, 0, b.attachment.z])
         self.cb = flip @ np.array([b.center_of_buoyancy.x, 0, b.center_of_buoyancy.z])
         self.flip, self.CDA = flip, low.drag_area
+        c = sys.cable  # its skin friction on the straight string (no other load on it)
+        self.friction = 0.5 * RHO * c.friction_length * c.tangential_drag_coefficient * c.length
         self.V = self.gamma = self.R0 = None
+
+    def string_friction(self, e, v2):
+        """The skin friction on the whole string along e (its tangential velocity is the
+        pod's, the string being rigid)."""
+        vt = e @ (-self.V * np.array([np.cos(self.gamma), 0, np.sin(self.gamma)]) - v2)
+        return self.friction * abs(vt) * vt
 
     def top_loads(self, v, R):
         """Force and moment about the mass centre of the top body's own loads."""
@@ -119,10 +128,12 @@ class StringPair:
         F1, M1, F2 = F1 + forcing[:3], M1 + forcing[3:6], F2 + forcing[6:]
         d = r1 + arm - r2
         e = d / np.linalg.norm(d)
+        friction = self.string_friction(e, v2)  # T(L) = T(0) - friction
 
         def accelerations(tension):
-            a1 = (F1 - tension * e) / self.m1
-            dw = np.linalg.solve(Iw, M1 + np.cross(arm, -tension * e) - np.cross(w, Iw @ w))
+            a1 = (F1 - (tension - friction) * e) / self.m1
+            dw = np.linalg.solve(Iw, M1 + np.cross(arm, -(tension - friction) * e)
+                                 - np.cross(w, Iw @ w))
             a2 = (F2 + tension * e) / self.m2
             return a1, dw, a2
 
@@ -146,8 +157,9 @@ class StringPair:
             F1, M1 = self.top_loads(np.zeros(3), R)
             e = np.array([np.cos(angle), 0, np.sin(angle)])
             F2 = self.lower_loads(np.zeros(3))
-            top = F1 - tension * e
-            moment = M1 + np.cross(R @ self.a, -tension * e)
+            pull = tension - self.string_friction(e, np.zeros(3))  # at the top; tension below
+            top = F1 - pull * e
+            moment = M1 + np.cross(R @ self.a, -pull * e)
             return [*(top[[0, 2]] / 1e3), moment[1] / 1e3, *((F2 + tension * e)[[0, 2]] / 1e3)]
 
         p = fsolve(residual, guess, xtol=1e-14)
@@ -182,8 +194,20 @@ def pair():
     ref = StringPair(sys)
     tension, angle, *_ = (float(v) for v in eq.profile.cable_state(sys.cable.length))
     x0, p = ref.trim([eq.stream_speed, eq.path_angle, eq.bodies[0].trim_pitch, angle,
-                      eq.tension_top])
+                      eq.tension_bottom])
     return sys, eq, ref, x0, p
+
+
+def _exact_motions(sys):
+    """The exact roots of both planes but the rigid-body ones, with multiplicity."""
+    exact = []
+    for plane in ("longitudinal", "lateral"):
+        rs = tc.roots(sys, plane)
+        assert rs.certified and len(rs.rigid_body_roots) == 1
+        assert rs.multiplicity[rs.rigid_body].tolist() == [2]
+        exact += [r for r, m, rigid in zip(rs.roots, rs.multiplicity, rs.rigid_body)
+                  if not rigid for _ in range(m)]
+    return _nonzero(exact, 0)
 
 
 def test_the_glide_statics_meet_the_reference_balance(pair):
@@ -191,7 +215,7 @@ def test_the_glide_statics_meet_the_reference_balance(pair):
     assert eq.stream_speed == pytest.approx(V, rel=1e-9)
     assert eq.path_angle == pytest.approx(gamma, abs=1e-9)
     assert eq.bodies[0].trim_pitch == pytest.approx(pitch, abs=1e-9)
-    assert eq.tension_top == pytest.approx(tension, rel=1e-9)
+    assert eq.tension_bottom == pytest.approx(tension, rel=1e-9)
     lin = tc.free_linearize(sys)
     for end in lin.ends:  # each body in balance with the line's pull at its trim
         assert np.max(np.abs(end.residual)) < 1e-7 * eq.tension_top
@@ -212,18 +236,31 @@ def test_both_planes_meet_the_independent_two_body_model(pair):
     weighs 1e-8 of the bodies. Bound 1e-6 relative."""
     sys, eq, ref, x0, _ = pair
     reference = _nonzero(ref.eigenvalues(x0), 6)
-    exact = []
-    for plane in ("longitudinal", "lateral"):
-        rs = tc.roots(sys, plane)
-        assert rs.certified and len(rs.rigid_body_roots) == 1
-        assert rs.multiplicity[rs.rigid_body].tolist() == [2]
-        exact += [r for r, m, rigid in zip(rs.roots, rs.multiplicity, rs.rigid_body)
-                  if not rigid for _ in range(m)]
-    exact = _nonzero(exact, 0)
+    exact = _exact_motions(sys)
     assert len(exact) == len(reference) == 12
     scale = np.abs(reference).max()
     np.testing.assert_allclose(exact, reference, rtol=0, atol=1e-6 * scale)
     assert np.abs(reference).min() > 1e-3 * scale  # no reference root mistaken for a zero
+
+
+def test_the_lines_skin_friction_meets_the_independent_model():
+    """A straight line with skin friction only (weightless in the fluid, no cross-flow drag,
+    no added mass): the friction's speed derivative along the line, its turn with the line
+    (the mean h exact on it) and the tension's growth along it, against the reference with
+    the string's friction (its tangential velocity the pod's). The friction is 7 % of the
+    tension; the line's own mass 3e-6 of the bodies': bound 2e-5 of the largest root."""
+    sys = glider(aero=dict(AERO, cl=(0.1, 2.0)), lower_area=0.1, diameter=2e-3, friction=1.0,
+                 tangential_drag_reference="circumference", added_mass_coefficient=0.0)
+    eq = sys.equilibrium()  # the line 63 deg off the stream, which runs up along it
+    assert 0.03 < 1 - eq.tension_top / eq.tension_bottom < 0.2
+    ref = StringPair(sys)
+    angle = float(eq.profile.cable_state(sys.cable.length)[1])
+    x0, _ = ref.trim([eq.stream_speed, eq.path_angle, eq.bodies[0].trim_pitch, angle,
+                      eq.tension_bottom])
+    reference = _nonzero(ref.eigenvalues(x0), 6)
+    exact = _exact_motions(sys)
+    scale = np.abs(reference).max()
+    np.testing.assert_allclose(exact, reference, rtol=0, atol=2e-5 * scale)
 
 
 # Signals in tethercs' axes (y to starboard, rotations about x forward, y starboard, z down)

@@ -1036,14 +1036,15 @@ def exact_response(args):
 
     omega = None if args.omega is None else parse_omega(args.omega)
     system = load_system(args.case, args.overrides)
-    from .free_exact import free_scales
+    from .free_exact import plane_scales
     from .free_linear import free_linearize
     from .linear import linearize
 
     free = getattr(system, "is_free", False)
     model = free_linearize(system) if free else linearize(system)
     if omega is None:
-        scales = (free_scales if free else physical_scales)(model.plane(args.plane))
+        scales = plane_scales(model, args.plane) if free else physical_scales(
+            model.plane(args.plane))
         omega = np.logspace(math.log10(scales["pendulum"] / 30),
                             math.log10(3 * scales["frequency_top"]), 1000)
     H = frequency_response(model, omega, args.plane, inputs=[args.input],

@@ -34,7 +34,7 @@ from .validation import MAX_ADAPTIVE_SEGMENTS, check_plane
 
 __all__ = ["EndCondition", "FixedEnd", "FreeEnd", "FreeEndChain", "FreeCharacteristicFunction",
            "GlideCharacteristicFunction", "free_characteristic", "free_region", "free_scales",
-           "glide_scales"]
+           "glide_scales", "plane_scales"]
 
 _BLOCK = 1024  # points per tree product (memory: points x sections)
 
@@ -373,6 +373,14 @@ class GlideCharacteristicFunction(FreeCharacteristicFunction):
             dA[:, r] *= unscale
             dA[:, r, foot] = -np.stack([v.reshape(-1) for v in e], axis=-1)
         return A, dA / size[:, :, None], log_scale, size
+
+
+def plane_scales(lin, plane):
+    """The rates of one plane of a free system's linear model (:func:`free_scales`, or
+    :func:`glide_scales` on a glide path)."""
+    if getattr(lin, "is_glide", False):
+        return glide_scales(lin.glide_plane(plane))
+    return free_scales(lin.plane(plane))
 
 
 def glide_scales(plane_model):
