@@ -426,10 +426,15 @@ def test_the_parafoils_modes_make_physical_sense(parafoil):
     assert any("a neutral motion besides them" in n for n in lat.notes)
 
 
-def test_the_command_line_prints_the_glide_paths_roots(capsys):
+def test_the_command_line_prints_the_glide_paths_roots_and_responses(capsys, tmp_path):
     code, out, err = run(capsys, "roots", "parafoil_payload")
     assert code == 0, err
     assert "rigid" in out and "longitudinal" in out and "lateral" in out
+    assert "axial" not in out  # the motion along the path is in the longitudinal plane
+    code, out, err = run(capsys, "bode", "parafoil_payload", "--plane", "lateral", "--input",
+                         "payload_F_y", "--output", "payload_y_cm", "--omega", "0.1:10:20",
+                         "-o", str(tmp_path / "b.png"))
+    assert code == 0 and (tmp_path / "b.png").exists(), err
 
 
 # -- what is not built yet -----------------------------------------------------------------
