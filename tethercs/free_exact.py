@@ -246,7 +246,6 @@ def _function(theory, pm, scale, lin, tolerance, segments, order, probes, loop):
     return loop(pm, tolerance, order, probes, None, theory)
 
 
-
 # -- the glide path -----------------------------------------------------------------------
 
 class _LineChain:
