@@ -15,6 +15,7 @@ from scipy.optimize import fsolve
 
 import tethercs as tc
 from cli_helpers import run
+from convergence import nearest
 
 G = 9.80665
 RHO = 1.2
@@ -207,7 +208,7 @@ def _exact_motions(sys):
         assert rs.multiplicity[rs.rigid_body].tolist() == [2]
         exact += [r for r, m, rigid in zip(rs.roots, rs.multiplicity, rs.rigid_body)
                   if not rigid for _ in range(m)]
-    return _nonzero(exact, 0)
+    return np.array(exact)
 
 
 def test_the_glide_statics_meet_the_reference_balance(pair):
@@ -222,10 +223,18 @@ def test_the_glide_statics_meet_the_reference_balance(pair):
 
 
 def _nonzero(values, count):
-    """The values but the ``count`` nearest zero, sorted."""
+    """The values but the ``count`` nearest zero."""
     values = np.asarray(values)
-    kept = values[np.argsort(np.abs(values))[count:]]
-    return kept[np.lexsort((kept.imag, kept.real))]
+    return values[np.argsort(np.abs(values))[count:]]
+
+
+def _assert_same_roots(exact, reference, bound):
+    """Each exact root against the reference's nearest, one to one, within ``bound`` of the
+    largest root."""
+    assert len(exact) == len(reference)
+    matched = nearest(reference, exact)
+    assert len(set(matched.tolist())) == len(reference)
+    np.testing.assert_allclose(exact, matched, rtol=0, atol=bound * np.abs(reference).max())
 
 
 def test_both_planes_meet_the_independent_two_body_model(pair):
@@ -237,10 +246,9 @@ def test_both_planes_meet_the_independent_two_body_model(pair):
     sys, eq, ref, x0, _ = pair
     reference = _nonzero(ref.eigenvalues(x0), 6)
     exact = _exact_motions(sys)
-    assert len(exact) == len(reference) == 12
-    scale = np.abs(reference).max()
-    np.testing.assert_allclose(exact, reference, rtol=0, atol=1e-6 * scale)
-    assert np.abs(reference).min() > 1e-3 * scale  # no reference root mistaken for a zero
+    assert len(exact) == 12
+    _assert_same_roots(exact, reference, 1e-6)
+    assert np.abs(reference).min() > 1e-3 * np.abs(reference).max()  # no zero among them
 
 
 def test_the_lines_skin_friction_meets_the_independent_model():
@@ -257,10 +265,7 @@ def test_the_lines_skin_friction_meets_the_independent_model():
     angle = float(eq.profile.cable_state(sys.cable.length)[1])
     x0, _ = ref.trim([eq.stream_speed, eq.path_angle, eq.bodies[0].trim_pitch, angle,
                       eq.tension_bottom])
-    reference = _nonzero(ref.eigenvalues(x0), 6)
-    exact = _exact_motions(sys)
-    scale = np.abs(reference).max()
-    np.testing.assert_allclose(exact, reference, rtol=0, atol=2e-5 * scale)
+    _assert_same_roots(_exact_motions(sys), _nonzero(ref.eigenvalues(x0), 6), 2e-5)
 
 
 # Signals in tethercs' axes (y to starboard, rotations about x forward, y starboard, z down)
@@ -368,6 +373,20 @@ def test_the_double_zero_root_is_certified_and_rigid():
         assert rs.dominant != 0 and rs.count == rs.multiplicity.sum()
         f = rs.function
         assert abs(f(np.array([0j]))[0]) < 1e-12 * np.abs(f(np.array([0.1j]))[0])
+
+
+def test_a_neutral_yaw_beside_the_rigid_body_roots_is_counted_not_marked():
+    """A drag-only gondola hung on its axis has no stiffness in yaw about its attachment:
+    two more roots at zero across the path, a zero of multiplicity 4, counted on a small
+    square's boundary (beyond the map's resolution) and certified, none marked rigid."""
+    gondola = tc.FreeRigidBody(mass=80.0, inertia=tc.Inertia(6.0, 8.0, 7.0),
+                               attachment=tc.Point(0.0, -0.6), reference_length=1.0,
+                               reference_area=1.0, aerodynamics=curves(cd=(0.8,)),
+                               name="gondola")
+    rs = tc.roots(glider().replace("lower_end.body", gondola), "lateral")
+    assert rs.certified and rs.count == rs.multiplicity.sum()
+    assert rs.multiplicity[rs.roots == 0].tolist() == [4] and not rs.rigid_body.any()
+    assert any("4 roots at 0" in n and "neutral motion" in n for n in rs.notes)
 
 
 # -- the packaged parafoil -----------------------------------------------------------------

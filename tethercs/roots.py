@@ -1342,36 +1342,59 @@ def free_roots(sys, plane, region=None, *, tolerance=None, in_plane=None):
     _check_work(f, region)
     scale = f.scales["pendulum"]
     count, region, notes, _ = _counted_region(f, region)
-    found, mult, steps, more = _find_in(f, region, scale)
+    found, mult, steps, more = _find_in_free(f, region, scale)
     found, mult, steps, rigid_notes = _position_root(f, found, mult, steps, region)
     found, mult, steps, last = _certify_multiplicities(f, found, mult, steps, scale)
     rs = _root_set(f, region, count, found, mult, steps, notes + more + rigid_notes + last,
                    not custom or covers_unstable_roots(region, free_region(f)))
-    rigid = rs.roots == 0  # only the rigid-body roots are exactly 0 (set so above)
+    # only the rigid-body roots are exactly 0 with their multiplicity (set so above)
+    rigid = (rs.roots == 0) & (rs.multiplicity == getattr(f.model, "rigid_roots", 1))
     fields = {k: getattr(rs, k) for k in rs.__dataclass_fields__}
     fields.update(errors=np.where(rigid, 0.0, rs.errors), rigid_body=rigid)
     return FreeRootSet(**fields)
 
 
-_RIGID_DISC = 1e-5  # the disc counting a glide path's double root at zero, per pendulum rate
+_RIGID_DISC = 1e-5  # the square counting a glide path's roots at zero, per pendulum rate
+
+
+def _find_in_free(f, region, scale):
+    """:func:`_find_in`; on a glide path the square of half-side ``_RIGID_DISC`` times the
+    pendulum rate around 0 is counted on its boundary instead of mapped, the region around
+    it mapped in four rectangles. Its roots (the rigid-body double root, and a neutral motion
+    beside it, such as a drag-only body's yaw about its attachment) become one root at exactly
+    0 of that multiplicity: a zero of multiplicity 3 or more is beyond the map's resolution
+    (chi ~ sigma^n sinks below its rounding there) and Newton's method. Without such a count
+    (the square's edge unresolved, or fewer roots than the rigid-body ones), the plain map."""
+    x0, x1, y0, y1 = region
+    r = _RIGID_DISC * scale
+    if getattr(f.model, "rigid_roots", 1) < 2 or not (x0 < -r < r < x1 and y0 < -r < r < y1):
+        return _find_in(f, region, scale)
+    count = _boundary_count(f, (-r, r, -r, r))[0]
+    if count is None or count < f.model.rigid_roots:
+        return _find_in(f, region, scale)
+    pieces = [(x0, x1, r, y1), (x0, x1, y0, -r), (x0, -r, -r, r), (r, x1, -r, r)]
+    parts = [_find_in(f, piece, scale) for piece in pieces]
+    found, mult, steps = (np.concatenate([p[k] for p in parts] + [extra])
+                          for k, extra in ((0, [0j]), (1, [count]), (2, [r])))
+    return found, mult.astype(int), steps, [n for p in parts for n in p[3]]
 
 
 def _position_root(f, found, mult, steps, region):
-    """The found roots nearest 0 set to exactly 0: the free system's rigid-body roots.
+    """The free system's rigid-body roots set to exactly 0, by construction, not by a
+    tolerance, and a note where more roots lie there.
 
-    By construction, not by a tolerance. On the vertical path, at sigma = 0 the cable's state
-    (T, 0) is constant and the top body's ``det B(0)`` vanishes (no horizontal stiffness: the
-    translation invariance), so chi(0) = 0 exactly and the root there is the rigid-body
-    position; the search's nearest root is its approximation. On a glide path
-    (``f.model.rigid_roots`` = 2) chi has a double zero at 0 by the theory's symmetries (both
-    translations in the plane of the path; across it the translation and the heading, whose
-    drift is its Jordan partner), but its discretised chi and chi' vanish there only to
-    rounding (and, across the path, to the line's integration error, which splits the double
-    root by as much): so the roots in a small disc around 0 (``_RIGID_DISC`` times the
-    pendulum rate) are counted by the argument principle, and when that count is the
-    double root's the roots found there become one root at exactly 0 of multiplicity 2.
-    Outside the region, or if the count or chi(0) disagree, nothing is set (a note says why
-    when more roots than the rigid-body ones lie there: a neutral motion besides them).
+    On the vertical path, at sigma = 0 the cable's state (T, 0) is constant and the top
+    body's ``det B(0)`` vanishes (no horizontal stiffness: the translation invariance), so
+    chi(0) = 0 exactly and the root there is the rigid-body position; the search's nearest
+    root is its approximation. On a glide path (``f.model.rigid_roots`` = 2) chi has a double
+    zero at 0 by the theory's symmetries (both translations in the plane of the path; across
+    it the translation and the heading, whose drift is its Jordan partner), but its
+    discretised chi and chi' vanish there only to rounding (and, across the path, to the
+    line's integration error, which splits the double root by as much): so the search counts
+    the roots in a small square around 0 on its boundary (:func:`_find_in_free`) and reports
+    them as one root at exactly 0. When that count is the double root's, it is the rigid-body
+    root; more roots there are a neutral motion besides them (noted; none is marked rigid).
+    Outside the region, or if chi(0) or the count fail, nothing is set.
     """
     x0, x1, y0, y1 = region
     if not (found.size and x0 < 0 < x1 and y0 < 0 < y1):
@@ -1383,14 +1406,10 @@ def _position_root(f, found, mult, steps, region):
         found = found.copy()
         found[np.argmin(np.abs(found))] = 0j
         return found, mult, steps, []
-    radius = _RIGID_DISC * f.scales["pendulum"]
-    winding, holds = disc_windings(f, [0j], [radius])
-    near = np.abs(found) < radius
-    if not (holds[0] and winding[0] == expected == int(mult[near].sum())):
-        note = [] if not holds[0] or winding[0] <= expected else [
-            f"{int(winding[0])} roots within {radius:.1e} rad/s of 0, where the rigid-body "
-            f"roots are {expected}: a neutral motion besides them (none is marked rigid)"]
-        return found, mult, steps, note
-    keep = ~near
-    return (np.append(found[keep], 0j), np.append(mult[keep], expected),
-            np.append(steps[keep], radius), [])
+    at_zero = int(mult[found == 0].sum())
+    if at_zero in (0, expected):
+        return found, mult, steps, []
+    return found, mult, steps, [
+        f"{at_zero} roots at 0 (within {_RIGID_DISC * f.scales['pendulum']:.1e} rad/s, "
+        f"counted on a square's boundary), where the rigid-body roots are {expected}: a "
+        "neutral motion besides them (none is marked rigid)"]
