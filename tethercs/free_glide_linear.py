@@ -152,9 +152,24 @@ class _End:
 
 
 def body_blocks(glide_body, state, speed, gamma, gravity, pull, added_mass=0.0):
-    """``M, C, K`` (6 x 6 on the attachment's displacement and the rotation) and ``Q`` of one
-    body at its trim on the path, ``pull`` the line's force on it there (see the module's
-    text). Returns an ``_End``."""
+    """One body's blocks at its trim on the path (see the module's text).
+
+    Parameters
+    ----------
+    glide_body : tethercs.free_glide.GlideBody
+    state : tethercs.free_statics.FreeBodyState
+    speed, gamma, gravity : float
+    pull : (3,) ndarray
+        The line's force on the body at its trim [N], flight frame.
+    added_mass : float
+        A point body's (isotropic) [kg].
+
+    Returns
+    -------
+    _End
+        ``M, C, K`` (6 x 6 on the attachment's displacement and the rotation), ``Q`` and the
+        trim's residual.
+    """
     b = glide_body.body
     attitude = _pitch(state.trim_pitch) if glide_body.is_rigid else np.eye(3)
     arm = attitude @ _body_point(b.attachment) if glide_body.is_rigid else np.zeros(3)
