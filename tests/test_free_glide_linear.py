@@ -86,6 +86,7 @@ class StringPair:
         i = b.inertia
         self.Ib = np.array([[i.xx, 0, -i.xz], [0, i.yy, 0], [-i.xz, 0, i.zz]])
         flip = np.diag([1.0, -1.0, -1.0])  # body axes at zero rotation in world axes
+        self.Ib = flip @ self.Ib @ flip  # in the axes the rotation R turns
         self.a = flip @ np.array([b.attachment.x, 0, b.attachment.z])
         self.cb = flip @ np.array([b.center_of_buoyancy.x, 0, b.center_of_buoyancy.z])
         self.flip, self.CDA = flip, low.drag_area
@@ -249,6 +250,20 @@ def test_both_planes_meet_the_independent_two_body_model(pair):
     assert len(exact) == 12
     _assert_same_roots(exact, reference, 1e-6)
     assert np.abs(reference).min() > 1e-3 * np.abs(reference).max()  # no zero among them
+
+
+def test_a_product_of_inertia_meets_the_independent_model():
+    """I_xz turned into the flight frame by the trim pitch (-62 deg of path): roll and yaw
+    coupled by inertia, against the reference's world-frame Euler equations (bound 1e-6)."""
+    sys = glider(inertia=(20.0, 30.0, 10.0, 6.0))
+    eq = sys.equilibrium()
+    ref = StringPair(sys)
+    angle = float(eq.profile.cable_state(sys.cable.length)[1])
+    x0, _ = ref.trim([eq.stream_speed, eq.path_angle, eq.bodies[0].trim_pitch, angle,
+                      eq.tension_bottom])
+    _assert_same_roots(_exact_motions(sys), _nonzero(ref.eigenvalues(x0), 6), 1e-6)
+    plain = _exact_motions(glider())
+    assert np.abs(nearest(plain, _exact_motions(sys)) - _exact_motions(sys)).max() > 1e-3
 
 
 def test_the_lines_skin_friction_meets_the_independent_model():
