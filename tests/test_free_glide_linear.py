@@ -379,6 +379,10 @@ def test_a_vanishing_lift_tends_to_the_vertical_path():
 # -- the rigid-body roots ------------------------------------------------------------------
 
 def test_the_double_zero_root_is_certified_and_rigid():
+    """On a heavy line with drag (curved): in the plane both translations; across it the
+    translation and the heading, whose double root holds only where the line's coefficients
+    agree with the statics (integrated apart, in tension and angle): a wrong sign of the
+    cross-flow term of G leaves a simple root there and fails this test."""
     sys = glider(diameter=0.004, mass_per_length=0.05, normal=1.2, friction=0.01)
     for plane in ("longitudinal", "lateral"):
         rs = tc.roots(sys, plane)
