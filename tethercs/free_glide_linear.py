@@ -273,7 +273,7 @@ class GlideLine:
         weighted mean of ``-c/(2m)`` (MODEL section 4)."""
         weights, tension, mass, c = self._sampled()
         tau = weights * np.sqrt(mass / tension)
-        return float(-np.sum(tau * c / (2.0 * mass)) / np.sum(tau))
+        return float(-np.sum(tau * c / (2.0 * mass)) / np.sum(tau)) + 0.0  # not -0.0
 
     @property
     def follower_rate(self):
