@@ -283,6 +283,37 @@ def test_the_lines_skin_friction_meets_the_independent_model():
     _assert_same_roots(_exact_motions(sys), _nonzero(ref.eigenvalues(x0), 6), 2e-5)
 
 
+def _with_pod_buoyancy(sys, buoyancy):
+    return sys.replace("lower_end.body", tc.FreePointBody(mass=80.0, buoyancy=buoyancy,
+                                                          drag_area=sys.lower_end.body.drag_area,
+                                                          name="pod"))
+
+
+@pytest.mark.parametrize("line", [
+    dict(),  # massless
+    dict(aero=dict(AERO, cl=(0.1, 2.0)), lower_area=0.1, diameter=2e-3, friction=1.0,
+         tangential_drag_reference="circumference", added_mass_coefficient=0.0)])
+def test_the_steady_response_is_the_change_of_the_steady_glide(line):
+    """A steady force up on the pod (its buoyancy) moves the system to a new steady glide:
+    the responses of the line's angle at the pod and of the top body's pitch as omega -> 0
+    (their real parts at 1e-4 of the pendulum rate: O(omega^2)) are the statics' changes by
+    central differences (+-1 N of 785 N). On a straight line (massless; friction only) the
+    paper's theory drops nothing: 1e-4 (measured 3e-6). The speed's change enters through
+    every velocity derivative."""
+    sys = _with_pod_buoyancy(glider(**line), 10.0)
+
+    def shape(extra):
+        eq = _with_pod_buoyancy(sys, 10.0 + extra).equilibrium()
+        assert max(np.ptp(eq.profile.angle), 0.0) < 1e-9  # straight
+        return np.array([float(eq.profile.cable_state(0.0)[1]), eq.bodies[0].trim_pitch])
+
+    statics = (shape(1.0) - shape(-1.0)) / 2.0
+    rate = 1e-4 * tc.free_characteristic(sys, "longitudinal").scales["pendulum"]
+    H = tc.frequency_response(sys, [rate], "longitudinal", inputs=["pod_F_z"],
+                              outputs=["pod_slope", "theta"])
+    np.testing.assert_allclose(H.frdata[:, 0, 0].real, statics, rtol=1e-4)
+
+
 # Signals in tethercs' axes (y to starboard, rotations about x forward, y starboard, z down)
 # from the reference's state and forcing (Y left, Z up): (index, sign).
 _STATE = {"x_cm": (0, 1), "y_cm": (1, -1), "z_cm": (2, 1), "phi": (3, 1), "theta": (4, -1),
