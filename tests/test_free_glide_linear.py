@@ -89,7 +89,7 @@ class StringPair:
         self.Ib = flip @ self.Ib @ flip  # in the axes the rotation R turns
         self.a = flip @ np.array([b.attachment.x, 0, b.attachment.z])
         self.cb = flip @ np.array([b.center_of_buoyancy.x, 0, b.center_of_buoyancy.z])
-        self.flip, self.CDA = flip, low.drag_area
+        self.flip, self.CDA = flip, getattr(low, "drag_area", None)
         c = sys.cable  # its skin friction on the straight string (no other load on it)
         self.friction = 0.5 * RHO * c.friction_length * c.tangential_drag_coefficient * c.length
         self.V = self.gamma = self.R0 = None
@@ -187,6 +187,82 @@ class StringPair:
 
     def eigenvalues(self, x0, step=1e-5):
         return np.linalg.eigvals(self.jacobians(x0, step)[0])
+
+
+class RigidPair(StringPair):
+    """The same with a rigid drag-only lower body (a constant drag coefficient at its mass
+    centre, hung from its attachment): 24 states, its rotation and rates after the top
+    body's."""
+
+    def __init__(self, sys):
+        super().__init__(sys)
+        low = sys.lower_end.body
+        i = low.inertia
+        self.I2 = self.flip @ np.array([[i.xx, 0, -i.xz], [0, i.yy, 0], [-i.xz, 0, i.zz]]) \
+            @ self.flip
+        self.a2 = self.flip @ np.array([low.attachment.x, 0, low.attachment.z])
+        self.CDA = low.reference_area * float(low.aerodynamics.drag(0.0))
+        self.R02 = None
+
+    def rhs(self, x):
+        r1, eta, r2, eta2, v1, w, v2, w2 = (x[3 * k:3 * k + 3] for k in range(8))
+        R, R2 = _rodrigues(eta) @ self.R0, _rodrigues(eta2) @ self.R02
+        arm, arm2 = R @ self.a, R2 @ self.a2
+        Iw, I2w = R @ self.Ib @ R.T, R2 @ self.I2 @ R2.T
+        F1, M1 = self.top_loads(v1, R)
+        F2 = self.lower_loads(v2)
+        d = r1 + arm - r2 - arm2
+        e = d / np.linalg.norm(d)
+
+        def accelerations(tension):
+            a1 = (F1 - tension * e) / self.m1
+            dw = np.linalg.solve(Iw, M1 + np.cross(arm, -tension * e) - np.cross(w, Iw @ w))
+            a2 = (F2 + tension * e) / self.m2
+            dw2 = np.linalg.solve(I2w, np.cross(arm2, tension * e) - np.cross(w2, I2w @ w2))
+            return a1, dw, a2, dw2
+
+        def constraint(tension):
+            a1, dw, a2, dw2 = accelerations(tension)
+            rel = v1 + np.cross(w, arm) - v2 - np.cross(w2, arm2)
+            acc = (a1 + np.cross(dw, arm) + np.cross(w, np.cross(w, arm))
+                   - a2 - np.cross(dw2, arm2) - np.cross(w2, np.cross(w2, arm2)))
+            return d @ acc + rel @ rel
+
+        c0, c1 = constraint(0.0), constraint(1.0)
+        a1, dw, a2, dw2 = accelerations(-c0 / (c1 - c0))
+        return np.concatenate([v1, _jl_inverse(eta) @ w, v2, _jl_inverse(eta2) @ w2, a1, dw,
+                               a2, dw2])
+
+    def trim(self, guess):
+        """(V, gamma, the top's pitch, the lower body's pitch, the string's angle, tension)."""
+
+        def residual(p):
+            self.V, self.gamma, pitch, pitch2, angle, tension = p
+            R, R2 = (_rodrigues(np.array([0, -t, 0])) for t in (pitch, pitch2))
+            F1, M1 = self.top_loads(np.zeros(3), R)
+            e = np.array([np.cos(angle), 0, np.sin(angle)])
+            F2 = self.lower_loads(np.zeros(3))
+            top, bottom = F1 - tension * e, F2 + tension * e
+            moments = M1 + np.cross(R @ self.a, -tension * e), np.cross(R2 @ self.a2,
+                                                                       tension * e)
+            return [*(top[[0, 2]] / 1e3), moments[0][1] / 1e3, *(bottom[[0, 2]] / 1e3),
+                    moments[1][1] / 1e3]
+
+        p = fsolve(residual, guess, xtol=1e-14)
+        assert np.max(np.abs(residual(p))) < 1e-12
+        self.V, self.gamma, pitch, pitch2, angle, _ = p
+        self.R0, self.R02 = (_rodrigues(np.array([0, -t, 0])) for t in (pitch, pitch2))
+        r2 = self.R0 @ self.a - self.L * np.array([np.cos(angle), 0, np.sin(angle)]) \
+            - self.R02 @ self.a2
+        return np.concatenate([np.zeros(6), r2, np.zeros(15)])
+
+    def eigenvalues(self, x0, step=1e-5):
+        J = np.empty((24, 24))
+        for k in range(24):
+            e = np.zeros(24)
+            e[k] = step
+            J[:, k] = (self.rhs(x0 + e) - self.rhs(x0 - e)) / (2 * step)
+        return np.linalg.eigvals(J)
 
 
 @pytest.fixture(scope="module")
@@ -425,14 +501,35 @@ def test_the_double_zero_root_is_certified_and_rigid():
         assert abs(f(np.array([0j]))[0]) < 1e-12 * np.abs(f(np.array([0.1j]))[0])
 
 
+GONDOLA = dict(mass=80.0, inertia=tc.Inertia(6.0, 8.0, 7.0), attachment=tc.Point(0.0, -0.6),
+               reference_length=1.0, reference_area=1.0, name="gondola")
+
+
+def test_a_rigid_lower_body_meets_the_independent_model():
+    """A rigid drag-only gondola hung from its attachment 0.6 m above its mass centre: its
+    pitch, roll and yaw on the line. The reference's 24 eigenvalues: 8 at zero (the string's
+    constraint, the translations, the heading, the gondola's free yaw about its attachment,
+    a double root), the others the exact roots of both planes (bound 1e-6)."""
+    sys = glider().replace("lower_end.body", tc.FreeRigidBody(
+        aerodynamics=curves(cd=(0.8,)), **GONDOLA))
+    eq = sys.equilibrium()
+    ref = RigidPair(sys)
+    angle = float(eq.profile.cable_state(sys.cable.length)[1])
+    x0 = ref.trim([eq.stream_speed, eq.path_angle, eq.bodies[0].trim_pitch,
+                   eq.bodies[1].trim_pitch, angle, eq.tension_bottom])
+    exact = []
+    for plane in ("longitudinal", "lateral"):
+        rs = tc.roots(sys, plane)
+        assert rs.certified
+        exact += [r for r, m in zip(rs.roots, rs.multiplicity) if r != 0 for _ in range(m)]
+    _assert_same_roots(np.array(exact), _nonzero(ref.eigenvalues(x0), 8), 1e-6)
+
+
 def test_a_neutral_yaw_beside_the_rigid_body_roots_is_counted_not_marked():
     """A drag-only gondola hung on its axis has no stiffness in yaw about its attachment:
     two more roots at zero across the path, a zero of multiplicity 4, counted on a small
     square's boundary (beyond the map's resolution) and certified, none marked rigid."""
-    gondola = tc.FreeRigidBody(mass=80.0, inertia=tc.Inertia(6.0, 8.0, 7.0),
-                               attachment=tc.Point(0.0, -0.6), reference_length=1.0,
-                               reference_area=1.0, aerodynamics=curves(cd=(0.8,)),
-                               name="gondola")
+    gondola = tc.FreeRigidBody(aerodynamics=curves(cd=(0.8,)), **GONDOLA)
     rs = tc.roots(glider().replace("lower_end.body", gondola), "lateral")
     assert rs.certified and rs.count == rs.multiplicity.sum()
     assert rs.multiplicity[rs.roots == 0].tolist() == [4] and not rs.rigid_body.any()
