@@ -328,7 +328,7 @@ def test_both_planes_meet_the_independent_two_body_model(pair):
     assert np.abs(reference).min() > 1e-3 * np.abs(reference).max()  # no zero among them
 
 
-def test_a_product_of_inertia_meets_the_independent_model():
+def test_a_product_of_inertia_meets_the_independent_model(pair):
     """I_xz turned into the flight frame by the trim pitch (-62 deg of path): roll and yaw
     coupled by inertia, against the reference's world-frame Euler equations (bound 1e-6)."""
     sys = glider(inertia=(20.0, 30.0, 10.0, 6.0))
@@ -337,9 +337,10 @@ def test_a_product_of_inertia_meets_the_independent_model():
     angle = float(eq.profile.cable_state(sys.cable.length)[1])
     x0, _ = ref.trim([eq.stream_speed, eq.path_angle, eq.bodies[0].trim_pitch, angle,
                       eq.tension_bottom])
-    _assert_same_roots(_exact_motions(sys), _nonzero(ref.eigenvalues(x0), 6), 1e-6)
-    plain = _exact_motions(glider())
-    assert np.abs(nearest(plain, _exact_motions(sys)) - _exact_motions(sys)).max() > 1e-3
+    exact = _exact_motions(sys)
+    _assert_same_roots(exact, _nonzero(ref.eigenvalues(x0), 6), 1e-6)
+    plain = _nonzero(pair[2].eigenvalues(pair[3]), 6)  # without I_xz
+    assert np.abs(nearest(plain, exact) - exact).max() > 1e-2
 
 
 def test_the_lines_skin_friction_meets_the_independent_model():
