@@ -1,10 +1,12 @@
 """The linear model and exact roots of a free system on a glide path (both planes).
 
-References: an independent nonlinear model written here (a rigid lifting body and a point body
-on a massless rigid string, Newton-Euler in a Z-up Cartesian frame with the string's tension a
-Lagrange multiplier, its steady glide solved here and linearised by central differences); the
-vertical path's roots and axial motion (continuity as the lift goes to zero); physical bounds
-on the packaged parafoil's modes.
+References: an independent nonlinear model written here (a rigid lifting body over a point
+body, or a rigid drag-only one, on a massless rigid string with its skin friction, Newton-Euler
+in a Z-up Cartesian frame with the string's tension a Lagrange multiplier, its steady glide
+solved here and linearised by central differences: roots and responses); the statics' own
+change of the steady glide under a steady force (the responses as omega -> 0); the vertical
+path's roots and axial motion (continuity as the lift goes to zero); physical estimates of
+the packaged parafoil's modes.
 """
 
 import math
@@ -270,7 +272,7 @@ def pair():
     sys = glider()
     eq = sys.equilibrium()
     ref = StringPair(sys)
-    tension, angle, *_ = (float(v) for v in eq.profile.cable_state(sys.cable.length))
+    angle = float(eq.profile.cable_state(sys.cable.length)[1])
     x0, p = ref.trim([eq.stream_speed, eq.path_angle, eq.bodies[0].trim_pitch, angle,
                       eq.tension_bottom])
     return sys, eq, ref, x0, p
