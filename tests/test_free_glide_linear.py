@@ -283,7 +283,7 @@ def _exact_motions(sys):
     exact = []
     for plane in ("longitudinal", "lateral"):
         rs = tc.roots(sys, plane)
-        assert rs.certified and len(rs.rigid_body_roots) == 1
+        assert rs.certified and rs.rigid_body_roots.tolist() == [0j, 0j]
         assert rs.multiplicity[rs.rigid_body].tolist() == [2]
         exact += [r for r, m, rigid in zip(rs.roots, rs.multiplicity, rs.rigid_body)
                   if not rigid for _ in range(m)]

@@ -379,6 +379,14 @@ class FreeRootSet(RootSet):
             return self.asymptote, self.asymptote
         return float(np.max(roots.real - errors)), float(np.max(roots.real + errors))
 
+    @property
+    def rigid_body_roots(self):
+        """The rigid-body roots [rad/s], each as often as its multiplicity: ``[0]`` on the
+        vertical path (the position), ``[0, 0]`` in each plane of a glide path (the double
+        root: both translations, or the translation and the heading)."""
+        mask = self._rigid_mask()
+        return np.repeat(self.roots[mask], self.multiplicity[mask])
+
     def _tail(self):
         if not self.covers:
             return super()._tail()
