@@ -379,13 +379,27 @@ class FreeRootSet(RootSet):
             return self.asymptote, self.asymptote
         return float(np.max(roots.real - errors)), float(np.max(roots.real + errors))
 
+    @property
+    def rigid_body_roots(self):
+        """The rigid-body roots [rad/s], each as often as its multiplicity: ``[0]`` on the
+        vertical path (the position), ``[0, 0]`` in each plane of a glide path (the double
+        root: both translations, or the translation and the heading)."""
+        mask = self._rigid_mask()
+        return np.repeat(self.roots[mask], self.multiplicity[mask])
+
     def _tail(self):
         if not self.covers:
             return super()._tail()
+        rigid = int(self.multiplicity[self._rigid_mask()].sum())
+        which = {0: "roots near 0 are not marked rigid-body (see the notes) and none is",
+                 1: "rigid-body position root at 0 (the free system's translation) is"}.get(
+            rigid, f"{rigid} rigid-body roots at 0 (the free system's translations, or "
+            "translation and heading) are")
+        tail = ("0 with their frequency" if self.asymptote == 0
+                else "that rate with their frequency")
         return (f"dominant root of the motions {self.dominant} ({self.stability}); the "
-                "rigid-body position root at 0 (the free system's translation) is left out of "
-                f"the verdict; chain asymptote {self.asymptote:.4g} 1/s: the cable modes' decay "
-                "tends to 0 with their frequency")
+                f"{which} left out of the verdict; chain asymptote {self.asymptote:.4g} 1/s: "
+                f"the cable modes' decay tends to {tail}")
 
 
 def dominant_index(roots, errors):
@@ -501,8 +515,7 @@ def roots(sys, plane=None, region=None, *, tolerance=None, in_plane=None):
     if hasattr(sys, "closed_loop_roots"):  # a tethercs.feedback.ClosedLoop
         return sys.closed_loop_roots(plane, region, tolerance=tolerance, in_plane=in_plane)
     if getattr(sys, "is_free", False) or isinstance(sys, FreeCharacteristicFunction):
-        return free_roots(sys, plane, region, tolerance=tolerance)  # a straight line: the
-        # theories agree in its horizontal planes (in_plane changes nothing)
+        return free_roots(sys, plane, region, tolerance=tolerance, in_plane=in_plane)
     return certified_roots(sys, plane, region, tolerance=tolerance, in_plane=in_plane)
 
 
@@ -1291,26 +1304,33 @@ def _refine(f, found, mult, steps, tol, scale):
     return found, mult, steps, f
 
 
-def free_roots(sys, plane, region=None, *, tolerance=None):
-    """All roots of one horizontal plane of a free system in a region, certified complete.
+def free_roots(sys, plane, region=None, *, tolerance=None, in_plane=None):
+    """All roots of one plane of a free system in a region, certified complete.
 
     The free system's own position is a root at exactly zero, the rigid-body root
-    (:attr:`FreeRootSet.rigid_body`), left out of the verdict; the default region
+    (:attr:`FreeRootSet.rigid_body`), left out of the verdict; on a glide path a double root
+    at zero in each plane (both translations in the plane of the path; across it the
+    translation and the heading). The default region
     (:func:`tethercs.free_exact.free_region`) holds it inside, with the drag-damped
-    translation, the pendulum and body modes and the first cable modes. Weight, buoyancy and
-    tension are conservative and drag dissipative; only the skin friction's turning part (a
-    follower load) can feed a motion, and the region reaches right past the bound on that
-    (:attr:`tethercs.free_linear.FreeLine.follower_rate`): the default region speaks for the
-    system.
+    translation, the pendulum and body modes and the first cable modes. On the vertical path
+    weight, buoyancy and tension are conservative and drag dissipative; only the skin
+    friction's turning part (a follower load) can feed a motion, and the region reaches right
+    past the bound on that (:attr:`tethercs.free_linear.FreeLine.follower_rate`): the default
+    region speaks for the system. On a glide path it reaches past the bodies' modes on a
+    massless line as well (lift can feed a motion).
 
     Parameters
     ----------
-    sys : TetheredSystem or FreeCharacteristicFunction
+    sys : TetheredSystem, FreeLinearModel or FreeCharacteristicFunction
         With ``lower_end.kind = "free"``.
     plane : {"longitudinal", "lateral"}
     region : tuple, optional
         (re_min, re_max, im_min, im_max) in rad/s.
     tolerance : float, optional
+    in_plane : {"delaurier"}, optional
+        A straight line (the vertical path): the theories agree in its horizontal planes and
+        this changes nothing; a glide path takes the paper's theory only
+        (:func:`tethercs.free_characteristic`).
 
     Returns
     -------
@@ -1323,35 +1343,81 @@ def free_roots(sys, plane, region=None, *, tolerance=None):
                                    "accuracy; give the system instead to choose a tolerance")
         f = _function(sys, plane, None)
     else:
-        f = free_characteristic(sys, plane, tolerance=tolerance and check_tolerance(tolerance))
+        f = free_characteristic(sys, plane, tolerance=tolerance and check_tolerance(tolerance),
+                                in_plane=in_plane)
     custom = region is not None
     region = check_region(region) if custom else free_region(f)
     _check_work(f, region)
     scale = f.scales["pendulum"]
     count, region, notes, _ = _counted_region(f, region)
-    found, mult, steps, more = _find_in(f, region, scale)
-    found = _position_root(f, found, region)
+    found, mult, steps, more = _find_in_free(f, region, scale)
+    found, mult, steps, rigid_notes = _position_root(f, found, mult, steps, region)
     found, mult, steps, last = _certify_multiplicities(f, found, mult, steps, scale)
-    rs = _root_set(f, region, count, found, mult, steps, notes + more + last,
+    rs = _root_set(f, region, count, found, mult, steps, notes + more + rigid_notes + last,
                    not custom or covers_unstable_roots(region, free_region(f)))
-    rigid = rs.roots == 0  # only the position root is exactly 0 (set so above)
+    # only the rigid-body roots are exactly 0 with their multiplicity (set so above)
+    rigid = (rs.roots == 0) & (rs.multiplicity == getattr(f.model, "rigid_roots", 1))
     fields = {k: getattr(rs, k) for k in rs.__dataclass_fields__}
     fields.update(errors=np.where(rigid, 0.0, rs.errors), rigid_body=rigid)
     return FreeRootSet(**fields)
 
 
-def _position_root(f, found, region):
-    """The found root nearest 0 set to exactly 0: the free system's position.
+_RIGID_DISC = 1e-5  # the square counting a glide path's roots at zero, per pendulum rate
 
-    By construction, not by a tolerance: at sigma = 0 the cable's state (T, 0) is constant
-    and the top body's ``det B(0)`` vanishes (no horizontal stiffness: the translation
-    invariance), so chi(0) = 0 exactly and the root there is the rigid-body position; the
-    search's nearest root is its approximation. Outside the region, or if chi(0) were not
-    exactly 0, nothing is set.
+
+def _find_in_free(f, region, scale):
+    """:func:`_find_in`; on a glide path the square of half-side ``_RIGID_DISC`` times the
+    pendulum rate around 0 is counted on its boundary instead of mapped, the region around
+    it mapped in four rectangles. Its roots (the rigid-body double root, and a neutral motion
+    beside it, such as a drag-only body's yaw about its attachment) become one root at exactly
+    0 of that multiplicity: a zero of multiplicity 3 or more is beyond the map's resolution
+    (chi ~ sigma^n sinks below its rounding there) and Newton's method. Without such a count
+    (the square's edge unresolved, or fewer roots than the rigid-body ones), the plain map."""
+    x0, x1, y0, y1 = region
+    r = _RIGID_DISC * scale
+    if getattr(f.model, "rigid_roots", 1) < 2 or not (x0 < -r < r < x1 and y0 < -r < r < y1):
+        return _find_in(f, region, scale)
+    count = _boundary_count(f, (-r, r, -r, r))[0]
+    if count is None or count < f.model.rigid_roots:
+        return _find_in(f, region, scale)
+    pieces = [(x0, x1, r, y1), (x0, x1, y0, -r), (x0, -r, -r, r), (r, x1, -r, r)]
+    parts = [_find_in(f, piece, scale) for piece in pieces]
+    found, mult, steps = (np.concatenate([p[k] for p in parts] + [extra])
+                          for k, extra in ((0, [0j]), (1, [count]), (2, [r])))
+    return found, mult.astype(int), steps, [n for p in parts for n in p[3]]
+
+
+def _position_root(f, found, mult, steps, region):
+    """The free system's rigid-body roots set to exactly 0, by construction, not by a
+    tolerance, and a note where more roots lie there.
+
+    On the vertical path, at sigma = 0 the cable's state (T, 0) is constant and the top
+    body's ``det B(0)`` vanishes (no horizontal stiffness: the translation invariance), so
+    chi(0) = 0 exactly and the root there is the rigid-body position; the search's nearest
+    root is its approximation. On a glide path (``f.model.rigid_roots`` = 2) chi has a double
+    zero at 0 by the theory's symmetries (both translations in the plane of the path; across
+    it the translation and the heading, whose drift is its Jordan partner), but its
+    discretised chi and chi' vanish there only to rounding (and, across the path, to the
+    line's integration error, which splits the double root by as much): so the search counts
+    the roots in a small square around 0 on its boundary (:func:`_find_in_free`) and reports
+    them as one root at exactly 0. When that count is the double root's, it is the rigid-body
+    root; more roots there are a neutral motion besides them (noted; none is marked rigid).
+    Outside the region, or if chi(0) or the count fail, nothing is set.
     """
     x0, x1, y0, y1 = region
-    if not (found.size and x0 < 0 < x1 and y0 < 0 < y1 and f(np.array([0j]))[0] == 0):
-        return found
-    found = found.copy()
-    found[np.argmin(np.abs(found))] = 0j
-    return found
+    if not (found.size and x0 < 0 < x1 and y0 < 0 < y1):
+        return found, mult, steps, []
+    expected = getattr(f.model, "rigid_roots", 1)
+    if expected == 1:
+        if f(np.array([0j]))[0] != 0:
+            return found, mult, steps, []
+        found = found.copy()
+        found[np.argmin(np.abs(found))] = 0j
+        return found, mult, steps, []
+    at_zero = int(mult[found == 0].sum())
+    if at_zero in (0, expected):
+        return found, mult, steps, []
+    return found, mult, steps, [
+        f"{at_zero} roots at 0 (within {_RIGID_DISC * f.scales['pendulum']:.1e} rad/s, "
+        f"counted on a square's boundary), where the rigid-body roots are {expected}: a "
+        "neutral motion besides them (none is marked rigid)"]
