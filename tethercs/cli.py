@@ -535,8 +535,11 @@ def cmd_roots(args):
 
 
 def _axial_motion(system, plane):
-    """A free system's axial motion beside both horizontal planes' roots ({} otherwise)."""
-    if plane != "both" or not getattr(system, "is_free", False):
+    """A free system's axial motion beside both horizontal planes' roots ({} otherwise; on
+    a glide path the motion along it is in the longitudinal plane)."""
+    from .free_glide import glide_field
+
+    if plane != "both" or not getattr(system, "is_free", False) or glide_field(system):
         return {}
     from .free_axial import free_axial_motion
 
@@ -1030,14 +1033,15 @@ def exact_response(args):
 
     omega = None if args.omega is None else parse_omega(args.omega)
     system = load_system(args.case, args.overrides)
-    from .free_exact import free_scales
+    from .free_exact import plane_scales
     from .free_linear import free_linearize
     from .linear import linearize
 
     free = getattr(system, "is_free", False)
     model = free_linearize(system) if free else linearize(system)
     if omega is None:
-        scales = (free_scales if free else physical_scales)(model.plane(args.plane))
+        scales = plane_scales(model, args.plane) if free else physical_scales(
+            model.plane(args.plane))
         omega = np.logspace(math.log10(scales["pendulum"] / 30),
                             math.log10(3 * scales["frequency_top"]), 1000)
     H = frequency_response(model, omega, args.plane, inputs=[args.input],
