@@ -258,9 +258,14 @@ def test_a_gliding_system_reports_its_flight_and_notes_what_is_not_built(tmp_pat
             assert "body.aerodynamics" in str(found) and html.escape(str(found)) in section
         else:
             assert found.certified and "Verdict" in section
-            assert found.rigid_body.any() and "<td>position (rigid-body)</td>" in section
+            assert ("<td>position (rigid-body)</td>" in section) == found.rigid_body.any()
+            assert f"dominant root {found.dominant:.6g} rad/s" in section
     for anchor in ("pendulum", "axial", "maps"):
         assert f'<section id="{anchor}">' in page
+    with pytest.raises(tc.CaseError) as refused:  # the map of a glide path
+        tc.sweep(sys, {"cable.length": [6.0]}, progress=False)
+    assert html.escape(str(refused.value)) in page.split('<section id="maps">')[1]
+    assert not (tmp_path / "glide" / "map.npz").exists()
 
 
 def test_report_of_a_free_system_on_stdout_and_bad_input(capsys, tmp_path):

@@ -96,10 +96,12 @@ class FreeReport(ReportKind):
                 found[plane] = find_roots(sys, plane)
             return found[plane]
 
-        def motions(plane):
-            if isinstance(model, TethercsError):
-                return None
-            return lambda rs: pendulum_motions(rs, model.plane(plane), eq)
+        def motions(plane):  # the vertical path's plane model names more than the position
+            try:
+                plane_model = model.plane(plane)
+            except (TethercsError, AttributeError):  # a refusal, or no model
+                plane_model = None
+            return lambda rs: pendulum_motions(rs, plane_model, eq)
 
         steps = [("steady flight", lambda: steady_flight_section(eq))]
         steps += [(f"{plane} roots", lambda plane=plane: roots_section(
@@ -200,9 +202,10 @@ def steady_flight_section(eq):
 def pendulum_motions(rs, plane_model, eq):
     """Names of the rigid-body, translation and pendulum roots of a free plane's root set.
 
-    The position is the root set's rigid-body root; the drag-damped translation the real root
-    nearest the bodies' drag over the moving mass, ``-(D_1 + D_2) / (U M)``; the pendulum the
-    root Newton's method reaches from the two bodies' swing on a massless string
+    The position is the root set's rigid-body root(s); with the vertical path's
+    ``plane_model`` (None: the rigid-body roots only), the drag-damped translation is the
+    real root nearest the bodies' drag over the moving mass, ``-(D_1 + D_2) / (U M)``, and the
+    pendulum the root Newton's method reaches from the two bodies' swing on a massless string
     (:func:`tethercs.free_sweep.pendulum_root`), and its conjugate.
 
     Returns
@@ -213,6 +216,8 @@ def pendulum_motions(rs, plane_model, eq):
     roots = rs.roots
     rigid = np.zeros(len(roots), bool) if rs.rigid_body is None else np.asarray(rs.rigid_body)
     named = {int(k): "position (rigid-body)" for k in np.flatnonzero(rigid)}
+    if plane_model is None:
+        return named
     real = np.flatnonzero(~rigid & (roots.imag == 0))
     if real.size and eq.stream_speed > 0:
         named[int(real[np.argmin(np.abs(roots[real] - _translation_rate(eq)))])] = \

@@ -128,7 +128,8 @@ def build_report(sys, directory, *, parameters=None, executor=None, progress=Fal
     Returns
     -------
     list of pathlib.Path
-        The files written.
+        The files written (no ``map.npz`` when the sweep refuses the system's map: the page
+        says why).
     """
     from tqdm.auto import tqdm
 
@@ -145,7 +146,12 @@ def build_report(sys, directory, *, parameters=None, executor=None, progress=Fal
         for what, build in bar:
             bar.set_postfix_str(what)
             sections.append(build())
-    stability = sweep(sys, parameters, executor=executor, progress=progress)
+    try:
+        stability = sweep(sys, parameters, executor=executor, progress=progress)
+    except CaseError as exc:  # a map the sweep does not take (a glide path's): a note
+        sections.append(_section("Stability and frequency maps", _note(exc, "No map: "),
+                                 anchor="maps"))
+        return [write_text(directory / REPORT_FILE, _page(sys, sections))]
     stability.save(directory / MAP_FILE)
     sections.append(_maps_section(stability, kind.map_note(sys)))
     page = write_text(directory / REPORT_FILE, _page(sys, sections))
