@@ -516,7 +516,7 @@ def meets_fluid_at_buoyancy(system):
     return system.analysis.stratification == "consistent"
 
 
-def _body_state(env, trim, height, settle=True, near=False):
+def _body_state(env, trim, height, settle=True, near=False, rise=None):
     """The trimmed body with its attachment A at ``height`` above the anchor.
 
     Where the body meets the fluid at its centre of buoyancy (:func:`meets_fluid_at_buoyancy`)
@@ -528,11 +528,13 @@ def _body_state(env, trim, height, settle=True, near=False):
     height: one trim at ``height`` (a constant fluid's altitude is a convention). A wind
     table is held at its end values while the shooting aims; the result is checked to lie
     inside it. The settling trims, and every trim with ``near`` (a height close to the last
-    trim's), search the pitch near the last one (:meth:`_Trim.__call__`).
+    trim's), search the pitch near the last one (:meth:`_Trim.__call__`). The settling starts
+    from ``rise`` where given (a prediction: one trim then settles it), else from the last
+    trim's.
     """
     if not trim.at_buoyancy or env.fluid == "constant" and env.wind.is_uniform:
         return _trimmed(env, trim, height, 0.0, near)
-    rise = trim.rise(trim.pitch)
+    rise = trim.rise(trim.pitch) if rise is None else rise
     for i in range(_RISE_ITERATIONS):
         body = _trimmed(env, trim, height, rise, near or i > 0)
         new = trim.rise(body.pitch)
@@ -596,7 +598,8 @@ def _shoot(sys, trim, rtol, height_guess=None):
         final = tol <= rtol
         body = _body_state(env, trim, top, settle=final)
         fit = _covering_fit(env, fit, top - length, top, 0.05 * length)
-        direction = _top_direction(env, trim, top, length, body) if newton and final else None
+        direction, rise_rate = _top_slopes(env, trim, top, length, body) if newton and final \
+            else (None, None)
         run = _integrate_cable(sys, body, top, fit._call, tol, dense=final,
                                through_ground=True, direction=direction,
                                density_slope=fit.with_slope, after_knots=after_knots)
@@ -614,7 +617,8 @@ def _shoot(sys, trim, rtol, height_guess=None):
             if step is not None and residual < 0.1 * converged:  # far below the test
                 moved = top + step
                 if _clamped_top(moved, length) == moved:
-                    body = _body_state(env, trim, moved, near=True)
+                    body = _body_state(env, trim, moved, near=True,
+                                       rise=body.rise + step * rise_rate)
                     return _result(sys, body, run.moved(step, _top_state(body)), iteration)
             if step is not None:
                 top = _clamped_top(_inside_bracket(top + step, history), length)
@@ -628,19 +632,29 @@ def _shoot(sys, trim, rtol, height_guess=None):
 
 
 def _top_direction(env, trim, top, length, body):
-    """d(T, phi, X, Z)/d(top height) at the top, ``body`` trimmed there: the body's force
-    follows the density and the wind at its height (a forward difference of the trim over
-    3e-8 L, each settling its centre of buoyancy: the centre's height moves with the pitch,
-    and holding it fixed left 1e-4 of the miss's slope), Z the height itself. The step
-    balances truncation (2e-7 of the slope at 1e-6 L) and the trims' rounding (6e-7 at
-    1e-9 L): a few 1e-9, measured against differences of whole integrations."""
+    """d(T, phi, X, Z)/d(top height) at the top, ``body`` trimmed there (see
+    :func:`_top_slopes`)."""
+    return _top_slopes(env, trim, top, length, body)[0]
+
+
+def _top_slopes(env, trim, top, length, body):
+    """d(T, phi, X, Z)/d(top height) at the top, ``body`` trimmed there, and the rate of
+    the body's rise (the height of its centre of buoyancy above A) with the top height; or
+    (None, None) where the trim above fails.
+
+    The body's force follows the density and the wind at its height (a forward difference
+    of the trim over 3e-8 L, each settling its centre of buoyancy: the centre's height
+    moves with the pitch, and holding it fixed left 1e-4 of the miss's slope), Z the height
+    itself. The step balances truncation (2e-7 of the slope at 1e-6 L) and the trims'
+    rounding (6e-7 at 1e-9 L): a few 1e-9, measured against differences of whole
+    integrations. The rise's rate starts the settling of a body trimmed nearby."""
     delta = 3e-8 * length
     try:
         hi = _body_state(env, trim, top + delta, near=True)
     except EquilibriumError:
-        return None
+        return None, None
     (t_hi, a_hi), (t_0, a_0) = (_top_state(b) for b in (hi, body))
-    return ((t_hi - t_0) / delta, (a_hi - a_0) / delta, 0.0, 1.0)
+    return ((t_hi - t_0) / delta, (a_hi - a_0) / delta, 0.0, 1.0), (hi.rise - body.rise) / delta
 
 
 def _newton_step(history, slope, converged):
@@ -715,26 +729,27 @@ def _hanging_height(sys, horizontal, vertical, density, q):
     the load).
     """
     cable, length = sys.cable, sys.cable.length
-    force = np.array([horizontal, vertical], dtype=float)
     magnitude = math.hypot(horizontal, vertical)
     if not magnitude > 0:
         return length
     sine, cosine = vertical / magnitude, horizontal / magnitude
     weight = (cable.mass_per_length - density * cable.area) * sys.environment.gravity
     drag = q * cable.diameter * cable.normal_drag_coefficient * sine * abs(sine)
-    load = np.array([drag * sine, -drag * cosine - weight])  # on the cable, per length
-    strength = math.hypot(*load)
+    # the load on the cable per length (plain floats: a wind profile's first guess calls
+    # this a few times, where numpy's small arrays would cost more than the arithmetic)
+    load_x, load_z = drag * sine, -drag * cosine - weight
+    strength = math.hypot(load_x, load_z)
     if strength * length <= 1e-9 * magnitude:
         return _clamped_top(length * sine, length)
-    along = load / strength
-    a = float(force @ along)
-    across = force - a * along
-    b = math.hypot(*across)
+    along_x, along_z = load_x / strength, load_z / strength
+    a = horizontal * along_x + vertical * along_z
+    across_x, across_z = horizontal - a * along_x, vertical - a * along_z
+    b = math.hypot(across_x, across_z)
     end = a + strength * length
-    chord = along * (math.hypot(b, end) - math.hypot(b, a)) / strength
+    chord = along_z * (math.hypot(b, end) - math.hypot(b, a)) / strength
     if b > 0:
-        chord += across / strength * (math.asinh(end / b) - math.asinh(a / b))
-    return _clamped_top(float(chord[1]), length)
+        chord += across_z / strength * (math.asinh(end / b) - math.asinh(a / b))
+    return _clamped_top(chord, length)
 
 
 def _clamped_top(height, length):
