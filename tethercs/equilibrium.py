@@ -65,6 +65,7 @@ _GROWTH_CAP = 9.9  # DOP853 grows a step at most tenfold: a proposal at the cap 
 # order), times this: the measured sizes fell 0.8-1.05 times that law between 1e-6 and 1e-11
 _MEMORY_SAFETY = 0.85
 _KNOT_LANDING = 1e-2  # a step ends on a knot to this fraction of its length
+_KNOT_AT_END = 1e-6  # a knot nearer the cable's end than this fraction of a step is not landed
 _MAX_EVALUATIONS = 200_000  # of the cable's slopes in one integration (a smooth one needs 1e3)
 _PROFILE_POINTS = 257
 _PITCH_GRID = 721  # trim search grid, 0.5 deg over a full turn
@@ -1187,8 +1188,13 @@ def _integrate_cable(sys, body, top, density, rtol, dense, through_ground=False,
     rhs = _cable_rhs(sys, density, shift, variational=direction is not None,
                      density_slope=density_slope)
     ends = (length, 0.0) if shift is None else (math.log(length + shift), math.log(shift))
+    # a final pass also lands on a knot at (or below) the anchor: below a table's end its end
+    # value holds (a kink), which a cable ending millimetres below the anchor crosses just
+    # before its end, and a step straddling it is rejected down to it at a tight tolerance
+    # (an aiming pass straddles it at its loose one)
+    lowest = -math.inf if dense else 0.0
     knots = sorted((k - env.anchor_height for k in env.wind.knots
-                    if 0.0 < k - env.anchor_height < top), reverse=True)
+                    if lowest < k - env.anchor_height < top), reverse=True)
     scale = np.array([tension0, 1.0, length, length])
     start = [tension0, angle0, 0.0, top]
     if direction is not None:  # the variational states ride on the steps of the cable's
@@ -1390,11 +1396,18 @@ class _March:
         disc = b * b + 4.0 * a * gap
         x = gap / b if abs(a * gap) < 1e-12 * b * b or disc < 0 else \
             2.0 * gap / (b + math.sqrt(disc))
+        target = t + x
+        if self.knots[0] <= 0.0 and (x >= 0 or
+                                     target <= self.end + _KNOT_AT_END * solver.h_abs):
+            # a knot at or below the anchor that the cable does not cross, or crosses so near
+            # its end that a step straddling it errs by nothing (a kink's error grows as the
+            # square of its distance from the step's end): steps to the end
+            solver.h_abs = _even_steps(abs(self.end - t), solver.h_abs)
+            return None
         if z + 1.5 * reach * (slope * h + 0.5 * curvature * h * h) > self.knots[0]:
             if x < 0:  # not reached by this step: steps that end on it, if a stretch allows
                 solver.h_abs = _even_steps(-x, solver.h_abs)
             return None
-        target = t + x
         if target <= self.end or x >= 0:
             return None
         planned = solver.h_abs
