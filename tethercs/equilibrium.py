@@ -1513,8 +1513,10 @@ def _result(sys, body, run, iterations):
                       _ground_altitude=float(env.altitude_of(0.0)), _wind=env.wind_at)
     height = float(run.y[3, 0] - origin[1])
     fluid_height = height + body.rise  # the rise is 0 where the fluid is taken at A
-    _check_wind_covers(env, min(float(np.min(profile.z)), fluid_height),
-                       max(height, fluid_height))
+    lowest = float(np.min(profile.z))
+    if lowest >= -1e-9 * length:  # on the anchor to rounding (below it: on the ground)
+        lowest = max(lowest, 0.0)
+    _check_wind_covers(env, min(lowest, fluid_height), max(height, fluid_height))
     if sys.body.gas is not None:  # the shooting may have aimed above the pressure ceiling
         sys.body.mass_properties(float(env.altitude_of(fluid_height)))
     if np.min(profile.z) < -1e-9 * length:
