@@ -65,6 +65,7 @@ _GROWTH_CAP = 9.9  # DOP853 grows a step at most tenfold: a proposal at the cap 
 # order), times this: the measured sizes fell 0.8-1.05 times that law between 1e-6 and 1e-11
 _MEMORY_SAFETY = 0.85
 _KNOT_LANDING = 1e-2  # a step ends on a knot to this fraction of its length
+_TOP = math.inf  # the key of the step size after the start-up in the remembered sizes
 _KNOT_AT_END = 1e-6  # a knot nearer the cable's end than this fraction of a step is not landed
 _MAX_EVALUATIONS = 200_000  # of the cable's slopes in one integration (a smooth one needs 1e3)
 _PROFILE_POINTS = 257
@@ -1313,20 +1314,26 @@ class _March:
     occurs. A step ends on each ``knot`` (a height above the anchor, where the loads' second
     derivative jumps): the knot's crossing is predicted from the slope and the curvature of Z,
     so that no step straddles it (such a step is rejected until it is tiny, and its error
-    estimate is poor).
+    estimate is poor). The first step below each knot, and a pass's first step where an
+    earlier pass at the same tolerance passed its start-up, take the sizes that pass found
+    (``after_knots``).
     """
 
     def __init__(self, rhs, ends, start, rtol, atol, knots, dense, after_knots=None):
         self.start = np.asarray(start, dtype=float)
-        self.solver = DOP853(rhs, ends[0], self.start, ends[1], rtol=rtol, atol=atol)
+        # knot -> (size, tolerance) of the first step below it: this pass's and the last one's
+        # (the loads' second derivative jumps there: a step from the one before the knot
+        # is often rejected); under _TOP the size the steps reached after the start-up
+        self.memory = after_knots or {}
+        size, tol = self.memory.get(_TOP, (None, None))
+        first = min(size, abs(ends[1] - ends[0])) if tol == rtol else None
+        self.solver = DOP853(rhs, ends[0], self.start, ends[1], rtol=rtol, atol=atol,
+                             first_step=first)
+        self.starting = first is None  # the steps still grow from the solver's first guess
         self.end, self.knots, self.dense = ends[1], list(knots), dense
         self.steps, self.slack, self.ground = [], None, None
         self.lowest = math.sin(self.start[1])  # least sin(elevation) at the step ends
         self.growing = False  # the last step's error far below the tolerance
-        # knot -> (size, tolerance) of the first step below it: this pass's and the last one's
-        # (the loads' second derivative jumps there: a step from the one before the knot
-        # is often rejected)
-        self.memory = after_knots or {}
         self.rtol, self.after_knots, self._fresh = rtol, dict(self.memory), None
 
     def run(self, slack, through_ground=False):
@@ -1367,6 +1374,18 @@ class _March:
                 # tolerance (DOP853 grows at most tenfold a step)
                 self.growing = landing is None and solver.h_abs >= _GROWTH_CAP * abs(
                     solver.t - t)
+                if self.starting:
+                    self._started(abs(solver.t - t), proposal, clipped)
+
+    def _started(self, step, proposal, clipped):
+        """Remember, under :data:`_TOP`, the size of the first step whose error was not far
+        below the tolerance (the start-up's steps grow tenfold from the solver's guess of
+        centimetres): a later pass at the same tolerance starts with it."""
+        if proposal >= _GROWTH_CAP * step:
+            return  # still growing: the size is unknown
+        self.starting = False
+        size = min(proposal, _END_MEMORY * step) if clipped else proposal
+        self.after_knots[_TOP] = (size, self.rtol)
 
     def _natural_size(self, step, proposal, clipped):
         """The size that the first step below a knot could have taken, as far as this step
@@ -1849,7 +1868,7 @@ class _PiecewiseRun:
     sol: object
     grounded: object = None  # the EquilibriumError of a cable whose elevation fell to zero
     lowest: float = 1.0  # least sin(elevation) found
-    after_knots: object = None  # the first steps below the wind table's knots (_March)
+    after_knots: object = None  # the remembered step sizes: below the knots, the top's (_March)
 
     def moved(self, step, top=None):
         """The cable (T, phi, X, Z) of a top ``step`` higher, to first order: a run that also
