@@ -1,14 +1,14 @@
 """The statics' integration of the cable against scipy's solve_ivp, on every wind profile.
 
-The equilibrium's top state, integrated down by solve_ivp (DOP853, rtol 1e-12) with the
+The equilibrium's top state, integrated down by solve_ivp (DOP853, rtol 1e-13) with the
 cable equations written out here and the fluid read through the public profiles (the
 table's PchipInterpolator, not the integrator's own cubics), must end on the anchor and
 give the same cable in between. The cases cover the steps that end on a wind table's knots
 (the remembered first step below each, a table with 15 knots along the cable, 5 m apart
-near the ground), the steps stretched
-to the cable's end, the cable moved along its derivatives in the top height, and a winch at
-the table's lowest height (a cable ending on the anchor to rounding, where the table's end
-value holds below it).
+near the ground), the steps stretched to the cable's end, a pass started with the step size
+of an earlier pass at its tolerance, the cable moved along its derivatives in the top
+height, and a winch at the table's lowest height (a cable ending on the anchor to rounding,
+where the table's end value holds below it).
 """
 
 import dataclasses
@@ -130,13 +130,16 @@ def test_every_profile_matches_solve_ivp(profile):
     check_against_solve_ivp(sys, eq)
 
 
-@pytest.mark.parametrize("speed", [3.0, 14.0])
-def test_the_tables_two_and_three_pass_statics_match_solve_ivp(speed):
-    # at 3 m/s the full-tolerance pass's Newton step is small and the cable moves along its
-    # derivatives in the top height (2 passes); at 14 m/s one more pass follows (3)
-    sys = windy(speed, **PROFILES["table"])
+@pytest.mark.parametrize("profile, speed, passes", [("table", 3.0, 2), ("table", 14.0, 3),
+                                                    ("uniform", 14.0, 4)])
+def test_two_three_and_four_pass_statics_match_solve_ivp(profile, speed, passes):
+    # Under the table at 3 m/s the full-tolerance pass's Newton step is small and the cable
+    # moves along its derivatives in the top height (2 passes); at 14 m/s one more pass
+    # follows, and the uniform wind takes a second full-tolerance pass: each later pass at
+    # the same tolerance starts with the step size the earlier one reached after its start-up
+    sys = windy(speed, **PROFILES[profile])
     eq = sys.equilibrium()
-    assert eq.iterations == (2 if speed == 3.0 else 3)
+    assert eq.iterations == passes
     check_against_solve_ivp(sys, eq)
 
 

@@ -531,8 +531,7 @@ def _body_state(env, trim, height, settle=True, near=False, rise=None):
     table is held at its end values while the shooting aims; the result is checked to lie
     inside it. The settling trims, and every trim with ``near`` (a height close to the last
     trim's), search the pitch near the last one (:meth:`_Trim.__call__`). The settling starts
-    from ``rise`` where given (a prediction: one trim then settles it), else from the last
-    trim's.
+    from ``rise`` where given (a prediction, which saves a trim), else from the last trim's.
     """
     if not trim.at_buoyancy or env.fluid == "constant" and env.wind.is_uniform:
         return _trimmed(env, trim, height, 0.0, near)
