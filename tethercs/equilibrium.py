@@ -65,6 +65,8 @@ _GROWTH_CAP = 9.9  # DOP853 grows a step at most tenfold: a proposal at the cap 
 # order), times this: the measured sizes fell 0.8-1.05 times that law between 1e-6 and 1e-11
 _MEMORY_SAFETY = 0.85
 _KNOT_LANDING = 1e-2  # a step ends on a knot to this fraction of its length
+_TOP = math.inf  # the key of the step size after the start-up in the remembered sizes
+_KNOT_AT_END = 1e-6  # a knot nearer the cable's end than this fraction of a step is not landed
 _MAX_EVALUATIONS = 200_000  # of the cable's slopes in one integration (a smooth one needs 1e3)
 _PROFILE_POINTS = 257
 _PITCH_GRID = 721  # trim search grid, 0.5 deg over a full turn
@@ -516,7 +518,7 @@ def meets_fluid_at_buoyancy(system):
     return system.analysis.stratification == "consistent"
 
 
-def _body_state(env, trim, height, settle=True, near=False):
+def _body_state(env, trim, height, settle=True, near=False, rise=None):
     """The trimmed body with its attachment A at ``height`` above the anchor.
 
     Where the body meets the fluid at its centre of buoyancy (:func:`meets_fluid_at_buoyancy`)
@@ -528,11 +530,12 @@ def _body_state(env, trim, height, settle=True, near=False):
     height: one trim at ``height`` (a constant fluid's altitude is a convention). A wind
     table is held at its end values while the shooting aims; the result is checked to lie
     inside it. The settling trims, and every trim with ``near`` (a height close to the last
-    trim's), search the pitch near the last one (:meth:`_Trim.__call__`).
+    trim's), search the pitch near the last one (:meth:`_Trim.__call__`). The settling starts
+    from ``rise`` where given (a prediction, which saves a trim), else from the last trim's.
     """
     if not trim.at_buoyancy or env.fluid == "constant" and env.wind.is_uniform:
         return _trimmed(env, trim, height, 0.0, near)
-    rise = trim.rise(trim.pitch)
+    rise = trim.rise(trim.pitch) if rise is None else rise
     for i in range(_RISE_ITERATIONS):
         body = _trimmed(env, trim, height, rise, near or i > 0)
         new = trim.rise(body.pitch)
@@ -596,7 +599,8 @@ def _shoot(sys, trim, rtol, height_guess=None):
         final = tol <= rtol
         body = _body_state(env, trim, top, settle=final)
         fit = _covering_fit(env, fit, top - length, top, 0.05 * length)
-        direction = _top_direction(env, trim, top, length, body) if newton and final else None
+        direction, rise_rate = _top_slopes(env, trim, top, length, body) if newton and final \
+            else (None, None)
         run = _integrate_cable(sys, body, top, fit._call, tol, dense=final,
                                through_ground=True, direction=direction,
                                density_slope=fit.with_slope, after_knots=after_knots)
@@ -614,7 +618,8 @@ def _shoot(sys, trim, rtol, height_guess=None):
             if step is not None and residual < 0.1 * converged:  # far below the test
                 moved = top + step
                 if _clamped_top(moved, length) == moved:
-                    body = _body_state(env, trim, moved, near=True)
+                    body = _body_state(env, trim, moved, near=True,
+                                       rise=body.rise + step * rise_rate)
                     return _result(sys, body, run.moved(step, _top_state(body)), iteration)
             if step is not None:
                 top = _clamped_top(_inside_bracket(top + step, history), length)
@@ -628,19 +633,29 @@ def _shoot(sys, trim, rtol, height_guess=None):
 
 
 def _top_direction(env, trim, top, length, body):
-    """d(T, phi, X, Z)/d(top height) at the top, ``body`` trimmed there: the body's force
-    follows the density and the wind at its height (a forward difference of the trim over
-    3e-8 L, each settling its centre of buoyancy: the centre's height moves with the pitch,
-    and holding it fixed left 1e-4 of the miss's slope), Z the height itself. The step
-    balances truncation (2e-7 of the slope at 1e-6 L) and the trims' rounding (6e-7 at
-    1e-9 L): a few 1e-9, measured against differences of whole integrations."""
+    """d(T, phi, X, Z)/d(top height) at the top, ``body`` trimmed there (see
+    :func:`_top_slopes`)."""
+    return _top_slopes(env, trim, top, length, body)[0]
+
+
+def _top_slopes(env, trim, top, length, body):
+    """d(T, phi, X, Z)/d(top height) at the top, ``body`` trimmed there, and the rate of
+    the body's rise (the height of its centre of buoyancy above A) with the top height; or
+    (None, None) where the trim above fails.
+
+    The body's force follows the density and the wind at its height (a forward difference
+    of the trim over 3e-8 L, each settling its centre of buoyancy: the centre's height
+    moves with the pitch, and holding it fixed left 1e-4 of the miss's slope), Z the height
+    itself. The step balances truncation (2e-7 of the slope at 1e-6 L) and the trims'
+    rounding (6e-7 at 1e-9 L): a few 1e-9, measured against differences of whole
+    integrations. The rise's rate starts the settling of a body trimmed nearby."""
     delta = 3e-8 * length
     try:
         hi = _body_state(env, trim, top + delta, near=True)
     except EquilibriumError:
-        return None
+        return None, None
     (t_hi, a_hi), (t_0, a_0) = (_top_state(b) for b in (hi, body))
-    return ((t_hi - t_0) / delta, (a_hi - a_0) / delta, 0.0, 1.0)
+    return ((t_hi - t_0) / delta, (a_hi - a_0) / delta, 0.0, 1.0), (hi.rise - body.rise) / delta
 
 
 def _newton_step(history, slope, converged):
@@ -715,26 +730,27 @@ def _hanging_height(sys, horizontal, vertical, density, q):
     the load).
     """
     cable, length = sys.cable, sys.cable.length
-    force = np.array([horizontal, vertical], dtype=float)
     magnitude = math.hypot(horizontal, vertical)
     if not magnitude > 0:
         return length
     sine, cosine = vertical / magnitude, horizontal / magnitude
     weight = (cable.mass_per_length - density * cable.area) * sys.environment.gravity
     drag = q * cable.diameter * cable.normal_drag_coefficient * sine * abs(sine)
-    load = np.array([drag * sine, -drag * cosine - weight])  # on the cable, per length
-    strength = math.hypot(*load)
+    # the load on the cable per length (plain floats: a wind profile's first guess calls
+    # this a few times, where numpy's small arrays would cost more than the arithmetic)
+    load_x, load_z = drag * sine, -drag * cosine - weight
+    strength = math.hypot(load_x, load_z)
     if strength * length <= 1e-9 * magnitude:
         return _clamped_top(length * sine, length)
-    along = load / strength
-    a = float(force @ along)
-    across = force - a * along
-    b = math.hypot(*across)
+    along_x, along_z = load_x / strength, load_z / strength
+    a = horizontal * along_x + vertical * along_z
+    across_x, across_z = horizontal - a * along_x, vertical - a * along_z
+    b = math.hypot(across_x, across_z)
     end = a + strength * length
-    chord = along * (math.hypot(b, end) - math.hypot(b, a)) / strength
+    chord = along_z * (math.hypot(b, end) - math.hypot(b, a)) / strength
     if b > 0:
-        chord += across / strength * (math.asinh(end / b) - math.asinh(a / b))
-    return _clamped_top(float(chord[1]), length)
+        chord += across_z / strength * (math.asinh(end / b) - math.asinh(a / b))
+    return _clamped_top(chord, length)
 
 
 def _clamped_top(height, length):
@@ -1176,8 +1192,13 @@ def _integrate_cable(sys, body, top, density, rtol, dense, through_ground=False,
     rhs = _cable_rhs(sys, density, shift, variational=direction is not None,
                      density_slope=density_slope)
     ends = (length, 0.0) if shift is None else (math.log(length + shift), math.log(shift))
+    # a final pass also lands on a knot at (or below) the anchor: below a table's end its end
+    # value holds (a kink), which a cable ending millimetres below the anchor crosses just
+    # before its end, and a step straddling it is rejected down to it at a tight tolerance
+    # (an aiming pass straddles it at its loose one)
+    lowest = -math.inf if dense else 0.0
     knots = sorted((k - env.anchor_height for k in env.wind.knots
-                    if 0.0 < k - env.anchor_height < top), reverse=True)
+                    if lowest < k - env.anchor_height < top), reverse=True)
     scale = np.array([tension0, 1.0, length, length])
     start = [tension0, angle0, 0.0, top]
     if direction is not None:  # the variational states ride on the steps of the cable's
@@ -1296,20 +1317,26 @@ class _March:
     occurs. A step ends on each ``knot`` (a height above the anchor, where the loads' second
     derivative jumps): the knot's crossing is predicted from the slope and the curvature of Z,
     so that no step straddles it (such a step is rejected until it is tiny, and its error
-    estimate is poor).
+    estimate is poor). The first step below each knot, and a pass's first step where an
+    earlier pass at the same tolerance passed its start-up, take the sizes that pass found
+    (``after_knots``).
     """
 
     def __init__(self, rhs, ends, start, rtol, atol, knots, dense, after_knots=None):
         self.start = np.asarray(start, dtype=float)
-        self.solver = DOP853(rhs, ends[0], self.start, ends[1], rtol=rtol, atol=atol)
+        # knot -> (size, tolerance) of the first step below it: this pass's and the last one's
+        # (the loads' second derivative jumps there: a step from the one before the knot
+        # is often rejected); under _TOP the size the steps reached after the start-up
+        self.memory = after_knots or {}
+        size, tol = self.memory.get(_TOP, (None, None))
+        first = min(size, abs(ends[1] - ends[0])) if tol == rtol else None
+        self.solver = DOP853(rhs, ends[0], self.start, ends[1], rtol=rtol, atol=atol,
+                             first_step=first)
+        self.starting = first is None  # the steps still grow from the solver's first guess
         self.end, self.knots, self.dense = ends[1], list(knots), dense
         self.steps, self.slack, self.ground = [], None, None
         self.lowest = math.sin(self.start[1])  # least sin(elevation) at the step ends
         self.growing = False  # the last step's error far below the tolerance
-        # knot -> (size, tolerance) of the first step below it: this pass's and the last one's
-        # (the loads' second derivative jumps there: a step from the one before the knot
-        # is often rejected)
-        self.memory = after_knots or {}
         self.rtol, self.after_knots, self._fresh = rtol, dict(self.memory), None
 
     def run(self, slack, through_ground=False):
@@ -1350,6 +1377,18 @@ class _March:
                 # tolerance (DOP853 grows at most tenfold a step)
                 self.growing = landing is None and solver.h_abs >= _GROWTH_CAP * abs(
                     solver.t - t)
+                if self.starting:
+                    self._started(abs(solver.t - t), proposal, clipped)
+
+    def _started(self, step, proposal, clipped):
+        """Remember, under :data:`_TOP`, the size of the first step whose error was not far
+        below the tolerance (the start-up's steps grow tenfold from the solver's guess of
+        centimetres): a later pass at the same tolerance starts with it."""
+        if proposal >= _GROWTH_CAP * step:
+            return  # still growing: the size is unknown
+        self.starting = False
+        size = min(proposal, _END_MEMORY * step) if clipped else proposal
+        self.after_knots[_TOP] = (size, self.rtol)
 
     def _natural_size(self, step, proposal, clipped):
         """The size that the first step below a knot could have taken, as far as this step
@@ -1379,11 +1418,18 @@ class _March:
         disc = b * b + 4.0 * a * gap
         x = gap / b if abs(a * gap) < 1e-12 * b * b or disc < 0 else \
             2.0 * gap / (b + math.sqrt(disc))
+        target = t + x
+        if self.knots[0] <= 0.0 and (x >= 0 or
+                                     target <= self.end + _KNOT_AT_END * solver.h_abs):
+            # a knot at or below the anchor that the cable does not cross, or crosses so near
+            # its end that a step straddling it errs by nothing (a kink's error grows as the
+            # square of its distance from the step's end): steps to the end
+            solver.h_abs = _even_steps(abs(self.end - t), solver.h_abs)
+            return None
         if z + 1.5 * reach * (slope * h + 0.5 * curvature * h * h) > self.knots[0]:
             if x < 0:  # not reached by this step: steps that end on it, if a stretch allows
                 solver.h_abs = _even_steps(-x, solver.h_abs)
             return None
-        target = t + x
         if target <= self.end or x >= 0:
             return None
         planned = solver.h_abs
@@ -1489,8 +1535,10 @@ def _result(sys, body, run, iterations):
                       _ground_altitude=float(env.altitude_of(0.0)), _wind=env.wind_at)
     height = float(run.y[3, 0] - origin[1])
     fluid_height = height + body.rise  # the rise is 0 where the fluid is taken at A
-    _check_wind_covers(env, min(float(np.min(profile.z)), fluid_height),
-                       max(height, fluid_height))
+    lowest = float(np.min(profile.z))
+    if lowest >= -1e-9 * length:  # on the anchor to rounding (below it: on the ground)
+        lowest = max(lowest, 0.0)
+    _check_wind_covers(env, min(lowest, fluid_height), max(height, fluid_height))
     if sys.body.gas is not None:  # the shooting may have aimed above the pressure ceiling
         sys.body.mass_properties(float(env.altitude_of(fluid_height)))
     if np.min(profile.z) < -1e-9 * length:
@@ -1847,7 +1895,7 @@ class _PiecewiseRun:
     sol: object
     grounded: object = None  # the EquilibriumError of a cable whose elevation fell to zero
     lowest: float = 1.0  # least sin(elevation) found
-    after_knots: object = None  # the first steps below the wind table's knots (_March)
+    after_knots: object = None  # the remembered step sizes: below the knots, the top's (_March)
 
     def moved(self, step, top=None):
         """The cable (T, phi, X, Z) of a top ``step`` higher, to first order: a run that also
