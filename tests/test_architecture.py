@@ -18,7 +18,8 @@ LAYERS = [
     {"errors", "realpair", "plot", "mapplot", "responseplot", "files", "display", "units",
      "atmosphere", "gas", "spectra", "cable", "chain_numerics", "chain_kernels", "signals"},
     {"model", "bodies", "equilibrium", "junction_statics", "case", "fins", "linear",
-     "validation", "studyplot", "lower_end", "free_glide", "free_statics", "free_linear",
+     "validation", "studyplot", "lower_end", "free_glide", "free_statics", "free_glide_linear",
+     "free_linear",
      "free_axial"},
     {"junctions", "coupled_junctions", "theories", "theories.base", "theories.paper",
      "theories.coupled", "exact", "coupled", "junction_response", "coupled_junction_response",
@@ -28,7 +29,7 @@ LAYERS = [
     {"roots", "mode_shapes", "lumped", "free_map", "free_sweep", "free_design",
      "limit_cycles", "sweep", "sweep_results",
      "design", "design_spec", "turbulence", "feedback", "margins", "controllers", "tuning"},
-    {"report", "text_report", "cli", "__main__"},
+    {"report", "report_html", "free_report", "text_report", "cli", "__main__"},
 ]
 
 
