@@ -17,7 +17,7 @@ from scipy.optimize import fsolve
 
 import tethercs as tc
 from cli_helpers import one_line_error, run
-from convergence import nearest
+from convergence import assert_extrapolates_to, nearest
 from systems import curves, glider, heavy_glide
 from tethercs.free_nonlinear import FreeFlightModel
 
@@ -376,3 +376,18 @@ def test_the_command_line_writes_the_glides_lumped_model(capsys, tmp_path):
     line = one_line_error(*run(capsys, "statespace", "parafoil_payload", "--plane",
                                "lateral", "-o", str(tmp_path / "x.npz"))[::2])
     assert "plane" in line and "glide path" in line
+
+
+def test_a_dragless_light_riser_meets_the_exact_glide_roots():
+    """parafoil_payload with its riser light (0.1 g/m) and without drag: the lumped model's
+    roots (20/40 links extrapolated) against the certified exact roots of the glide path
+    (the paper's theory) within the issue's 2e-5 (measured 5e-7 to 1e-6). With the riser's
+    own mass and drag they differ by up to 3.5e-3 (the canopy's rocking): see the report of
+    the cross-check; the bar is not loosened here."""
+    sys = tc.load_case("parafoil_payload").replace("cable.normal_drag_coefficient", 0.0) \
+        .replace("cable.tangential_drag_coefficient", 0.0).replace("cable.mass_per_length", 1e-4)
+    rs = tc.roots(sys, "longitudinal", in_plane="delaurier")
+    exact = rs.roots[(rs.roots.imag > 0) & (np.abs(rs.roots) < 30.0)]
+    assert rs.certified and len(exact) == 3
+    coarse, fine = (FreeFlightModel(sys, n, stretch=1e-7).eigenvalues() for n in (20, 40))
+    assert_extrapolates_to(coarse, fine, exact, bar=2e-5)
