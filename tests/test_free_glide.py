@@ -233,10 +233,11 @@ def test_no_steady_glide_reasons():
 
 def test_the_glide_paths_unbuilt_analyses_refuse_by_field():
     sys = massless_line()
-    for analysis in (tc.free_axial_motion, lambda sys: tc.lumped_ss(sys, "lateral")):
+    for analysis, field in ((tc.free_axial_motion, "body.aerodynamics.lift"),
+                            (lambda sys: tc.lumped_ss(sys, "lateral"), "plane")):
         with pytest.raises(tc.CaseError, match="glide path") as err:
             analysis(sys)
-        assert err.value.field == "body.aerodynamics.lift"
+        assert err.value.field == field
     offset = glider(aero=curves(cd=(0.5,)), attachment=(0.3, 0.5))
     with pytest.raises(tc.CaseError) as err:
         tc.free_axial_motion(offset)
@@ -296,4 +297,4 @@ def test_the_command_line_takes_a_glide_path(capsys):
                                                                       rel=1e-12)
     assert profile["tension"][-1] == pytest.approx(data["tension_top"], rel=1e-12)
     line = one_line_error(*run(capsys, "statespace", "parafoil_payload", "--plane", "lateral")[::2])
-    assert "body.aerodynamics.lift" in line and "glide path" in line
+    assert "plane" in line and "glide path" in line  # its longitudinal plane is built

@@ -617,7 +617,9 @@ def test_what_the_glide_path_does_not_take_yet_is_refused_by_field():
         tc.roots(sys, "longitudinal", in_plane="coupled")
     assert err.value.field == "in_plane"
     assert tc.roots(glider(in_plane="coupled"), "lateral").certified  # the paper's anyway
-    for analysis in (lambda s: tc.lumped_ss(s, "longitudinal"), tc.free_axial_motion):
-        with pytest.raises(tc.CaseError, match="glide path") as err:
-            analysis(sys)
-        assert err.value.field == "body.aerodynamics.lift"
+    with pytest.raises(tc.CaseError, match="glide path") as err:
+        tc.free_axial_motion(sys)
+    assert err.value.field == "body.aerodynamics.lift"
+    with pytest.raises(tc.CaseError, match="glide path") as err:  # the longitudinal is built
+        tc.lumped_ss(sys, "lateral")
+    assert err.value.field == "plane"

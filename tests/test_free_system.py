@@ -157,12 +157,12 @@ def test_no_steady_flight_reasons():
         free_pair(buoyancy2=3000.0).equilibrium()
     with pytest.raises(tc.EquilibriumError, match="not balanced by any drag"):
         free_pair(cd1=0.0, drag2=0.0, friction=0.0).equilibrium()
-    with pytest.raises(tc.CaseError, match="glide path") as err:  # its statics and exact
-        sys = free_pair()  # roots are built (test_free_glide_linear), not its lumped model
+    with pytest.raises(tc.CaseError, match="glide path") as err:  # its statics, exact roots
+        sys = free_pair()  # and longitudinal lumped model are built, not its lateral one
         aero = tc.StaticAerodynamics(lift=tc.Curve(coefficients=(0.3,)),
                                      drag=tc.Curve(coefficients=(0.5,)))
-        tc.lumped_ss(sys.replace("body.aerodynamics", aero), "longitudinal")
-    assert err.value.field == "body.aerodynamics.lift"
+        tc.lumped_ss(sys.replace("body.aerodynamics", aero), "lateral")
+    assert err.value.field == "plane"
 
 
 # -- linear model and exact theory ------------------------------------------------------------
