@@ -149,6 +149,8 @@ def build_report(sys, directory, *, parameters=None, executor=None, progress=Fal
     try:
         stability = sweep(sys, parameters, executor=executor, progress=progress)
     except CaseError as exc:  # a map the sweep does not take (a glide path's): a note
+        if not getattr(eq, "is_glide", False):  # a bad grid or field stays an error
+            raise
         sections.append(_section("Stability and frequency maps", _note(exc, "No map: "),
                                  anchor="maps"))
         return [write_text(directory / REPORT_FILE, _page(sys, sections))]
