@@ -9,6 +9,7 @@ central differences of the model's own equations for its complex-step Jacobian; 
 path's model, which the glide model must meet as the lift vanishes.
 """
 
+import functools
 import math
 
 import numpy as np
@@ -19,7 +20,9 @@ import tethercs as tc
 from cli_helpers import one_line_error, run
 from convergence import assert_extrapolates_to, nearest
 from systems import curves, glider, heavy_glide
+from tethercs.free_glide_linear import glide_linearize
 from tethercs.free_nonlinear import FreeFlightModel
+from tethercs.free_statics import free_equilibrium
 
 G = 9.80665
 
@@ -382,8 +385,7 @@ def test_a_dragless_light_riser_meets_the_exact_glide_roots():
     """parafoil_payload with its riser light (0.1 g/m) and without drag: the lumped model's
     roots (20/40 links extrapolated) against the certified exact roots of the glide path
     (the paper's theory) within the issue's 2e-5 (measured 5e-7 to 1e-6). With the riser's
-    own mass and drag they differ by up to 3.5e-3 (the canopy's rocking): see the report of
-    the cross-check; the bar is not loosened here."""
+    own mass and drag it turns and they differ by up to 3.5e-3 (the tests at the end)."""
     sys = tc.load_case("parafoil_payload").replace("cable.normal_drag_coefficient", 0.0) \
         .replace("cable.tangential_drag_coefficient", 0.0).replace("cable.mass_per_length", 1e-4)
     rs = tc.roots(sys, "longitudinal", in_plane="delaurier")
@@ -391,3 +393,118 @@ def test_a_dragless_light_riser_meets_the_exact_glide_roots():
     assert rs.certified and len(exact) == 3
     coarse, fine = (FreeFlightModel(sys, n, stretch=1e-7).eigenvalues() for n in (20, 40))
     assert_extrapolates_to(coarse, fine, exact, bar=2e-5)
+
+
+# -- the line's drag on the glide path: both models' load derivatives, and the line's turn -----
+
+def _hand_derivatives(rho, cable, V, psi):
+    """Hoerner's loads per length on a straight line at ``psi`` to the path, the fluid at
+    ``W = V (-cos psi t + sin psi n)``: ``f_n = rho d K |W_n| W_n / 2``, ``f_t = rho d_t C_a0
+    |W_t| W_t / 2``, differentiated by hand in the line's velocity (v_t, v_n: W - v) and its
+    turn delta (t -> t + delta n, n -> n - delta t: W_n -> W_n - delta W_t, W_t -> W_t +
+    delta W_n, and each load turns with its direction): rows (f_t, f_n), columns (v_t, v_n,
+    delta), and the loads."""
+    kn = rho * cable.diameter * cable.normal_drag_coefficient
+    kt = rho * cable.friction_length * cable.tangential_drag_coefficient
+    s, c = math.sin(psi), math.cos(psi)
+    f_n, f_t = 0.5 * kn * V**2 * s * abs(s), -0.5 * kt * V**2 * c * abs(c)
+    return np.array([[-kt * V * abs(c), 0.0, kt * V**2 * abs(c) * s - f_n],
+                     [0.0, -kn * V * abs(s), kn * V**2 * abs(s) * c + f_t]]), f_t, f_n
+
+
+@pytest.mark.parametrize("psi_deg", [105.6, 20.0, -70.0, 179.0])
+def test_a_links_drag_derivatives_are_hoerners_differentiated_by_hand(psi_deg):
+    """The lumped model's link loads (per length, differentiated by the complex step) against
+    the hand derivatives of Hoerner's loads on a straight line (1e-12: both exact)."""
+    model = FreeFlightModel(tc.load_case("parafoil_payload"), 4)
+    V, psi = 24.5, math.radians(psi_deg)
+    t0, n0 = np.array([1.0, 0.0]), np.array([0.0, 1.0])
+
+    def per_length(x):  # x = (v_t, v_n, delta): the link's velocity and turn
+        t, n = t0 + x[2] * n0, n0 - x[2] * t0
+        rel = V * (-math.cos(psi) * t0 + math.sin(psi) * n0) - x[0] * t0 - x[1] * n0
+        f = model.link_drag(t[None], np.array([2.0]), rel[None])[0] / 2.0
+        return np.array([f @ t0, f @ n0])  # in the fixed (t, n) of the steady line
+
+    J = np.array([per_length(1e-30j * np.eye(3)[k]).imag / 1e-30 for k in range(3)]).T
+    hand, f_t, f_n = _hand_derivatives(model.rho_links[0], model.system.cable, V, psi)
+    np.testing.assert_allclose(per_length(np.zeros(3)), [f_t, f_n], rtol=1e-12)
+    np.testing.assert_allclose(J, hand, rtol=1e-12, atol=1e-12 * np.abs(hand).max())
+
+
+def test_the_exact_glide_lines_coefficients_are_the_hand_derivatives():
+    """parafoil_payload's riser: the exact model's normal coefficients (``c``; ``G - T_s``,
+    the turn's normal load) and its tangential ones (``C_t`` integrated; ``h``, the turn's
+    tangential load with the steady tension's turn ``-T kappa``) against the hand derivatives
+    at the profile's own angles (1e-6: the profile's T_s and kappa by central differences)."""
+    sys = tc.load_case("parafoil_payload")
+    eq = free_equilibrium(sys)
+    line = glide_linearize(eq).longitudinal.cable
+    V, L, step = eq.stream_speed, line.length, 1e-4
+    s = np.linspace(0.1, L - 0.1, 5)
+    T, phi = (np.asarray(v) for v in eq.profile.cable_state(s)[:2])
+    dT, dphi = ((np.asarray(a) - np.asarray(b)) / (2 * step) for a, b in zip(
+        eq.profile.cable_state(s + step)[:2], eq.profile.cable_state(s - step)[:2]))
+    rho = np.asarray(eq.density_at(s), float)
+    hand = [_hand_derivatives(r, sys.cable, V, p - eq.path_angle) for r, p in zip(rho, phi)]
+    _, G, _, c = line.coefficients(s)
+    np.testing.assert_allclose(c, [-h[0][1, 1] for h in hand], rtol=1e-12)
+    np.testing.assert_allclose(G - dT, [h[0][1, 2] for h in hand], rtol=1e-6)
+    nodes, weights = line._quadrature()
+    sq = np.asarray(eq.profile.cable_state(nodes)[1])
+    rq = np.asarray(eq.density_at(nodes), float)
+    ct = [-_hand_derivatives(r, sys.cable, V, p - eq.path_angle)[0][0, 0] for r, p in zip(rq, sq)]
+    _, damping, h_mean = line.tangential()
+    assert damping == pytest.approx(np.sum(weights * ct), rel=1e-12)
+    h = [hd[0][0, 2] - t * k for hd, t, k in zip(hand, T, dphi)]  # the loads' turn, -T kappa
+    turning = np.polyfit(s, h, 1)  # h is linear in s to the profile's order here
+    assert h_mean == pytest.approx(np.polyval(turning, 0.5 * L), rel=1e-4)
+
+
+@functools.lru_cache(maxsize=None)
+def _glide_gaps(mass_per_length):
+    """parafoil_payload with its riser's mass per length: the riser's turn (deg, top minus
+    foot) and the relative gaps of its lumped roots (20/40 links extrapolated in N^2) to the
+    exact glide theory's certified roots (phugoid, swing, rocking and any other below 30/s)."""
+    sys = tc.load_case("parafoil_payload").replace("cable.mass_per_length", mass_per_length)
+    eq = free_equilibrium(sys)
+    turn = math.degrees(float(eq.profile.cable_state(float(sys.cable.length))[1])
+                        - float(eq.profile.cable_state(0.0)[1]))
+    rs = tc.roots(sys, "longitudinal", in_plane="delaurier")
+    exact = rs.roots[(rs.roots.imag > 0) & (np.abs(rs.roots) < 30.0)]
+    assert rs.certified
+    exact = exact[np.argsort(np.abs(exact))]
+    coarse, fine = (nearest(FreeFlightModel(sys, n, stretch=1e-7).eigenvalues(), exact)
+                    for n in (20, 40))
+    return turn, np.abs((4.0 * fine - coarse) / 3.0 / exact - 1.0)
+
+
+def test_a_straight_riser_with_its_drag_meets_the_exact_glide_roots():
+    """A riser of 11.5 kg/m: its weight across it balances its cross-flow drag, so it stays
+    straight (turn 0.005 deg) with its full drag (K 1.2, C_a0 0.01). The lumped roots meet the
+    exact ones within the issue's 2e-5 (measured 0.8e-6 to 1.1e-5): neither model's drag
+    derivatives are wrong; what the paper's theory leaves out is the line's turn."""
+    turn, gaps = _glide_gaps(11.5)
+    assert abs(turn) < 0.01
+    assert np.all(gaps < 2e-5)
+
+
+def test_the_gap_of_the_paper_theory_is_first_order_in_the_lines_turn():
+    """The phugoid's gap between the lumped and the exact (paper's) glide roots per degree of
+    the riser's turn: the same (measured 5.1e-3 and 5.0e-3 per deg) at 0.15 and 5 kg/m (turns
+    -0.141 and -0.081 deg) and vanishing with the turn (previous test): the curvature the
+    paper's theory drops is of the first order in the turn on a line its drag curves (the
+    text of docs/theory/free-systems.rst, glide section), within 5%."""
+    (turn_a, gaps_a), (turn_b, gaps_b) = _glide_gaps(0.15), _glide_gaps(5.0)
+    per_degree = gaps_a[0] / abs(turn_a), gaps_b[0] / abs(turn_b)
+    assert per_degree[0] == pytest.approx(per_degree[1], rel=0.05)
+    assert per_degree[0] > 1e-3  # well above the 2e-5 of the straight riser
+
+
+@pytest.mark.xfail(strict=True, reason="the paper's theory drops the line's curvature, of the "
+                   "first order in its turn on a line its drag curves: parafoil_payload's "
+                   "riser turns 0.14 deg, the gaps are 7.2e-4 (phugoid), 1.7e-3 (swing) and "
+                   "3.5e-3 (rocking); the curvature-coupled glide theory is not built")
+def test_parafoil_payload_lumped_roots_meet_the_exact_glide_roots():
+    _, gaps = _glide_gaps(0.15)
+    assert np.all(gaps < 2e-5)

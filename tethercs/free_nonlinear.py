@@ -587,6 +587,14 @@ class FreeFlightModel:
         """The lower body's attachment (node 0) [m]."""
         return self._line_nodes(state)[0][0]
 
+    def link_drag(self, t, length, rel):
+        """Each link's fluid load [N] (x, z): Hoerner's cross-flow drag and skin friction in
+        the fluid's velocity ``rel`` relative to the link's midpoint, ``t`` its unit vector."""
+        along = np.sum(rel * t, axis=1)
+        normal = rel - along[:, None] * t
+        return (self.cross[:, None] * _norm(normal)[:, None] * normal
+                + (self.skin * _signed_square(along))[:, None] * t) * length[:, None]
+
     def derivative(self, state, inputs, stream=None):
         """The state's time derivative at ``state`` under ``inputs`` (in the stream
         ``stream``, the steady flight's by default)."""
@@ -595,11 +603,7 @@ class FreeFlightModel:
         (_, _), (top_q, top_v), (foot_q, foot_v) = self._split(state)
         pos, vel = self._line_nodes(state)
         t, length, pull = self._links(pos, vel)
-        rel = stream - 0.5 * (vel[1:] + vel[:-1])
-        along = np.sum(rel * t, axis=1)
-        normal = rel - along[:, None] * t
-        load = (self.cross[:, None] * _norm(normal)[:, None] * normal
-                + (self.skin * _signed_square(along))[:, None] * t) * length[:, None]
+        load = self.link_drag(t, length, stream - 0.5 * (vel[1:] + vel[:-1]))
         load[:, 1] -= self.weight * self.h
         force = np.zeros((n + 1, 2), dtype=np.result_type(state, stream, inputs))
         force[:-1] += pull[:, None] * t + 0.5 * load
