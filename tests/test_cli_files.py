@@ -218,7 +218,7 @@ def test_interrupted_report_keeps_the_old_one(tmp_path):
     (out_dir / "report.html").write_text("old")
     process = subprocess.Popen(
         [sys.executable, "-m", "tethercs", "report", case, "-o", str(out_dir), "--wind",
-         "0:5:200", "--length", "50:150:30"],  # minutes of work: never done before the signal
+         "0:5:40", "--length", "50:150:6"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
     while not any(p.name.startswith(".tethercs-") for p in out_dir.iterdir()):
@@ -252,11 +252,11 @@ def test_interrupted_map_is_one_line_and_keeps_the_old_file(tmp_path, workers):
     old = tmp_path / "map.png"
     old.write_bytes(b"old figure")
     process = subprocess.Popen(
-        [sys.executable, "-m", "tethercs", "map", case, "--wind", "0:5:200", "--length",
-         "50:150:30", "--workers", workers, "-o", str(old), "--data", str(tmp_path / "m.csv")],
+        [sys.executable, "-m", "tethercs", "map", case, "--wind", "0:5:40", "--length",
+         "50:150:6", "--workers", workers, "-o", str(old), "--data", str(tmp_path / "m.csv")],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     deadline = time.monotonic() + 60
-    while _cpu_seconds(process.pid) < 2.0:  # past the imports (~1 s), into the map
+    while _cpu_seconds(process.pid) < 2.0:  # past the imports (~1 s), into the map (~10 s)
         assert process.poll() is None and time.monotonic() < deadline, process.stderr.read()
         time.sleep(0.05)
     os.killpg(process.pid, signal.SIGINT)
