@@ -19,17 +19,14 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import tethercs as tc
+from systems import WIND_PROFILES
 
 CLOSE_HEIGHTS = (0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0, 50.0, 55.0, 70.0,
                  100.0, 130.0, 200.0, 260.0, 400.0)
 CLOSE_SPEEDS = (1.0, 2.0, 2.3, 2.6, 2.9, 3.2, 3.5, 3.8, 4.1, 4.4, 4.7, 5.0, 5.6, 6.2, 6.8, 7.9,
                 8.4, 9.2)
 PROFILES = {
-    "uniform": {},
-    "power": dict(wind_profile="power", power_exponent=0.2),
-    "logarithmic": dict(wind_profile="logarithmic", roughness_length=0.05),
-    "table": dict(wind_profile="table", wind_heights=(0.0, 20.0, 80.0, 200.0, 400.0),
-                  wind_speeds=(2.0, 5.0, 7.0, 8.5, 9.0)),
+    **WIND_PROFILES,
     "close knots": dict(wind_profile="table", wind_heights=CLOSE_HEIGHTS,
                         wind_speeds=CLOSE_SPEEDS),
 }
