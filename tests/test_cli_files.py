@@ -209,6 +209,12 @@ def test_failed_report_leaves_no_directory(capsys, tmp_path, monkeypatch):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["case.toml"]
 
 
+def _sigint_default():
+    """Ctrl-C as a terminal delivers it, whatever the test runner inherited: a suite started
+    in the background of a non-interactive shell ignores SIGINT, and its children would too."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_interrupted_report_keeps_the_old_one(tmp_path):
     """Ctrl-C in the middle of the work: one line, exit 130, the old report untouched and no
     new file beside it."""
@@ -219,7 +225,7 @@ def test_interrupted_report_keeps_the_old_one(tmp_path):
     process = subprocess.Popen(
         [sys.executable, "-m", "tethercs", "report", case, "-o", str(out_dir), "--wind",
          "0:5:40", "--length", "50:150:6"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=_sigint_default)
     deadline = time.monotonic() + 60
     while not any(p.name.startswith(".tethercs-") for p in out_dir.iterdir()):
         assert process.poll() is None and time.monotonic() < deadline, process.stderr.read()
@@ -254,7 +260,8 @@ def test_interrupted_map_is_one_line_and_keeps_the_old_file(tmp_path, workers):
     process = subprocess.Popen(
         [sys.executable, "-m", "tethercs", "map", case, "--wind", "0:5:40", "--length",
          "50:150:6", "--workers", workers, "-o", str(old), "--data", str(tmp_path / "m.csv")],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+        preexec_fn=_sigint_default)
     deadline = time.monotonic() + 60
     while _cpu_seconds(process.pid) < 2.0:  # past the imports (~1 s), into the map (~10 s)
         assert process.poll() is None and time.monotonic() < deadline, process.stderr.read()
